@@ -1,0 +1,76 @@
+"""The ``gravitas`` command line.
+
+Each command group lives in its own module with ``register(subparsers)``,
+which adds its sub-commands and sets ``func`` on them; :data:`COMMANDS` lists
+the modules (a plain registry, as the house style asks). ``main`` turns every
+:class:`~gravitas_smt.errors.InputError` into a diagnostic on stderr and exit
+code 2: exit 0 means the answer holds (or the job succeeded), 1 that a checked
+property is violated or a plan is infeasible, 2 bad input, 3 an internal error
+(always a bug).
+"""
+
+from __future__ import annotations
+
+import argparse
+import importlib
+import sys
+from collections.abc import Sequence
+
+from ..errors import GravitasError, InputError, ModelError
+
+#: command modules, in the order their commands appear in ``--help``
+COMMANDS: tuple[str, ...] = (
+    "gravitas_smt.cli.csp_cmds",  # parse, check
+    "gravitas_smt.cli.mission_cmds",  # mission generate|to-csp, plan, validate
+    "gravitas_smt.cli.goals_cmd",  # goals
+    "gravitas_smt.cli.verify_cmd",  # verify
+    "gravitas_smt.cli.sim_cmds",  # simulate, campaign
+    "gravitas_smt.cli.bench_cmd",  # bench
+)
+
+
+class _Parser(argparse.ArgumentParser):
+    """argparse, but an impossible option is exit code 2 through our own error path."""
+
+    def error(self, message: str):  # type: ignore[override]
+        raise _UsageError(f"{self.prog}: {message}")
+
+
+class _UsageError(Exception):
+    pass
+
+
+def make_parser() -> argparse.ArgumentParser:
+    parser = _Parser(prog="gravitas", description=__doc__.splitlines()[0])
+    sub = parser.add_subparsers(dest="command", required=True, parser_class=_Parser)
+    for name in COMMANDS:
+        try:
+            module = importlib.import_module(name)
+        except ModuleNotFoundError as exc:
+            if exc.name != name:
+                raise
+            continue  # a command group still being built in this checkout
+        module.register(sub)
+    return parser
+
+
+def main(argv: Sequence[str] | None = None) -> int:
+    try:
+        args = make_parser().parse_args(argv)
+        return int(args.func(args) or 0)
+    except _UsageError as exc:
+        print(exc, file=sys.stderr)
+        return 2
+    except (InputError, ModelError) as exc:
+        print(f"error: {exc}", file=sys.stderr)
+        return 2
+    except GravitasError as exc:
+        print(f"internal error: {exc}", file=sys.stderr)
+        return 3
+    except KeyboardInterrupt:
+        print("interrupted", file=sys.stderr)
+        return 130
+
+
+if __name__ == "__main__":
+    sys.exit(main())

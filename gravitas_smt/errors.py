@@ -1,0 +1,117 @@
+"""One error tree for the whole pipeline.
+
+Every exception the library raises on purpose derives from :class:`GravitasError`.
+Exceptions take structured arguments (a :class:`Span`, a name, an expected
+value) and build their message themselves, so a position is never flattened
+into a string and lost. The CLI turns any ``GravitasError`` into a diagnostic
+on stderr and exit code 2; a Python traceback is always a bug.
+"""
+
+from __future__ import annotations
+
+from dataclasses import dataclass
+
+
+@dataclass(frozen=True, slots=True)
+class Span:
+    """A region of a source file: 1-based line and column of its start (and end)."""
+
+    file: str | None
+    line: int
+    column: int
+    end_line: int | None = None
+    end_column: int | None = None
+
+    def __str__(self) -> str:
+        return f"{self.file or '<input>'}:{self.line}:{self.column}"
+
+
+def source_context(text: str, line: int, column: int) -> str:
+    """The source line at ``line`` with a caret under ``column`` (both 1-based)."""
+    lines = text.splitlines()
+    if not 1 <= line <= len(lines):
+        return ""
+    src = lines[line - 1].expandtabs(1)
+    return f"    {src}\n    {' ' * max(column - 1, 0)}^"
+
+
+class GravitasError(Exception):
+    """Root of every error the library raises on purpose.
+
+    ``span`` locates the error in a source file where one is known; ``context``
+    is the offending source line with a caret under the column.
+    """
+
+    def __init__(self, message: str, span: Span | None = None, context: str = "") -> None:
+        self.message = message
+        self.span = span
+        self.context = context
+        super().__init__(self.render())
+
+    def render(self) -> str:
+        where = f"{self.span}: " if self.span else ""
+        tail = f"\n{self.context}" if self.context else ""
+        return f"{where}{self.message}{tail}"
+
+
+class InputError(GravitasError):
+    """Bad input of any kind: the CLI answers these with exit code 2."""
+
+
+class ParseError(InputError):
+    """Text that does not follow the grammar (CSP#, LTL, expressions)."""
+
+
+class SemanticError(InputError):
+    """Text that parses but does not make sense: unknown names, arity, types, scope."""
+
+
+class UnsupportedError(InputError):
+    """A construct or library this project decided not to support; the message names it."""
+
+    def __init__(self, construct: str, span: Span | None = None, context: str = "") -> None:
+        self.construct = construct
+        super().__init__(f"unsupported: {construct}", span, context)
+
+
+class MissionError(InputError):
+    """A malformed mission or world file; ``field`` names the JSON field at fault."""
+
+    def __init__(self, path: str, field: str, problem: str) -> None:
+        self.path = path
+        self.field = field
+        self.problem = problem
+        super().__init__(f"{path}: field {field!r}: {problem}")
+
+
+class OptionError(InputError):
+    """An impossible combination of options (e.g. an engine that cannot answer a query)."""
+
+
+class ModelError(GravitasError):
+    """The model itself went wrong during exploration (e.g. a write outside a range).
+
+    ``trace`` is the event sequence that led to the faulty step.
+    """
+
+    def __init__(self, message: str, span: Span | None = None, trace: tuple[str, ...] = ()) -> None:
+        self.trace = tuple(trace)
+        super().__init__(message, span)
+
+    def render(self) -> str:
+        base = GravitasError.render(self)
+        if self.trace:
+            return f"{base}\n    trace: <init -> {' -> '.join(self.trace)}>" if self.trace else base
+        return base
+
+
+class EncodingError(GravitasError):
+    """Something the symbolic encoder cannot express exactly (it never approximates)."""
+
+
+class SolverError(GravitasError):
+    """A solver answered ``unknown`` or failed where an answer was required."""
+
+
+class InternalError(GravitasError):
+    """A broken internal invariant, e.g. a solver witness that does not replay."""

@@ -1,0 +1,1 @@
+"""The data language: expressions, statements, declarations, the reference interpreter."""

@@ -1,0 +1,66 @@
+"""The one factory for expressions: small helpers that flatten and fold constants.
+
+>>> show(conj(Name("a"), TRUE, ge(Name("e"), 3)))
+'(a && (e >= 3))'
+"""
+
+from __future__ import annotations
+
+from functools import reduce
+
+from .ast import FALSE, TRUE, Binary, Const, Expr, Name, Op, Unary, Value
+from .show import show  # noqa: F401  (used by the doctest)
+
+
+def const(v: Value) -> Const:
+    return Const(v)
+
+
+def name(n: str) -> Name:
+    return Name(n)
+
+
+def lift(x: Expr | Value | str) -> Expr:
+    """An expression from an expression, a Python int/bool, or a bare name."""
+    if isinstance(x, Expr):
+        return x
+    if isinstance(x, bool | int):
+        return Const(x)
+    if isinstance(x, str):
+        return Name(x)
+    raise TypeError(f"not an expression: {x!r}")
+
+
+def conj(*xs: Expr | Value | str) -> Expr:
+    parts = [lift(x) for x in xs]
+    if any(p == FALSE for p in parts):
+        return FALSE
+    parts = [p for p in parts if p != TRUE]
+    return reduce(lambda a, b: Binary(Op.AND, a, b), parts) if parts else TRUE
+
+
+def disj(*xs: Expr | Value | str) -> Expr:
+    parts = [lift(x) for x in xs]
+    if any(p == TRUE for p in parts):
+        return TRUE
+    parts = [p for p in parts if p != FALSE]
+    return reduce(lambda a, b: Binary(Op.OR, a, b), parts) if parts else FALSE
+
+
+def neg(x: Expr | Value | str) -> Expr:
+    e = lift(x)
+    if isinstance(e, Const) and isinstance(e.value, bool):
+        return Const(not e.value)
+    return Unary(Op.NOT, e)
+
+
+def _bin(op: Op):
+    def make(a: Expr | Value | str, b: Expr | Value | str) -> Binary:
+        return Binary(op, lift(a), lift(b))
+
+    make.__name__ = op.name.lower()
+    return make
+
+
+add, sub, mul, div, mod = (_bin(o) for o in (Op.ADD, Op.SUB, Op.MUL, Op.DIV, Op.MOD))
+eq, ne, lt, le, gt, ge = (_bin(o) for o in (Op.EQ, Op.NE, Op.LT, Op.LE, Op.GT, Op.GE))
