@@ -1,0 +1,262 @@
+"""Bounded unrolling of a :class:`~gravitas_smt.ts.system.TransitionSystem` into Z3.
+
+Bounded model checking from pure functions (STYLE.md 12): ``init()`` is the
+constraint on step 0, ``trans(k)`` the step ``k -> k+1``, ``prop(expr, k)`` a
+lang expression at step ``k``. Every per-step term comes from one pool keyed
+by ``(name, step)`` and :meth:`Unrolling.decode` turns a model back into the
+chosen edges, the event trace and the states.
+
+Per step ``k`` there are: ``loc@k`` (the control location, an Int), ``edge@k``
+(the edge taken from step ``k`` to ``k+1``: an Int in ``-1..E-1``, a small
+domain rather than one-hot: measured on the CSP# corpus, the Int choice is
+what Z3's arithmetic solver propagates best and keeps the encoding linear in
+E), and one term per element of every variable some edge writes. Variables no
+edge writes are the constants of their initial values, not variables.
+
+``edge@k == -1`` is the *stutter* ("done") step: nothing changes, and every
+later step stutters too (symmetry breaking: an unused step stays unused), so
+a goal asserted at the last step of a bound ``K`` covers every plan of length
+at most ``K``.
+
+An edge whose guard or update would go wrong in the interpreter (division by
+zero, index out of bounds, a write outside ``{lo..hi}``) has a *fault*;
+``trans`` excludes faulty steps (so decoded witnesses replay) and
+:meth:`fault` exposes the condition so that a caller can ask whether the
+model can go wrong within a bound.
+
+>>> from gravitas_smt.lang.build import eq
+>>> from gravitas_smt.lang.ast import Assign, Block, Const, Name
+>>> from gravitas_smt.lang.decl import Layout, VarDecl
+>>> from gravitas_smt.lang.interp import Env
+>>> from gravitas_smt.ts.system import Edge, Location, TransitionSystem
+>>> lay = Layout([VarDecl("x", (0,), lo=0, hi=5)])
+>>> inc = Block((Assign(Name("x"), "+=", Const(1)),))
+>>> ts = TransitionSystem(lay, Env(lay), (Location("P"),), (Edge(0, 0, "inc", update=inc),))
+>>> u = Unrolling(ts)
+>>> s = z3.Solver()
+>>> s.add(u.init(), *u.trans(0), *u.trans(1), *u.trans(2), u.prop(eq(Name("x"), 2), 3))
+>>> s.check() == z3.sat
+True
+>>> d = u.decode(s.model(), 3)
+>>> d.trace, d.states[-1]
+(('inc', 'inc'), (0, (2,)))
+"""
+
+from __future__ import annotations
+
+from dataclasses import dataclass
+
+import z3
+
+from ..lang.ast import Assign, Block, Expr, If, Index, Name, Stmt, While
+from ..lang.ast import Value as LangValue
+from ..ts.system import State, TransitionSystem
+from .z3expr import SymState, Z3Encoder, as_bool, value_term
+
+#: the value of ``edge@k`` for a stutter ("done") step
+STUTTER = -1
+
+
+@dataclass(frozen=True, slots=True)
+class Decoded:
+    """A model of the unrolling read back: edges taken, their events, every state on the way."""
+
+    edges: tuple[int, ...]
+    trace: tuple[str, ...]
+    states: tuple[State, ...]
+
+
+def written_names(stmt: Stmt, out: set[str] | None = None) -> set[str]:
+    """Names of the variables a statement may assign (locals included; callers filter)."""
+    out = set() if out is None else out
+    if isinstance(stmt, Assign):
+        t = stmt.target
+        while isinstance(t, Index):
+            t = t.base
+        if isinstance(t, Name):
+            out.add(t.name)
+    elif isinstance(stmt, Block):
+        for s in stmt.stmts:
+            written_names(s, out)
+    elif isinstance(stmt, If):
+        written_names(stmt.then, out)
+        if stmt.orelse is not None:
+            written_names(stmt.orelse, out)
+    elif isinstance(stmt, While):
+        written_names(stmt.body, out)
+    return out
+
+
+class Unrolling:
+    """The BMC unrolling of one transition system; terms are created lazily per step.
+
+    ``stutter=False`` drops the stutter step (every step fires an edge), which
+    k-induction and loop-free-path checks use.
+    """
+
+    def __init__(self, system: TransitionSystem, *, stutter: bool = True, prefix: str = "") -> None:
+        self.system = system
+        self.layout = system.layout
+        self.enc = Z3Encoder(system.env)
+        self.stutter = stutter
+        self.prefix = prefix
+        written: set[str] = set()
+        for e in system.edges:
+            written_names(e.update, written)
+        #: names of the variables that some edge writes (the rest are constants)
+        self.written = tuple(d.name for d in self.layout.decls if d.name in written)
+        self._init_values = system.initial()[1]
+        self.pool: dict[tuple[str, int], z3.ExprRef] = {}
+        self._states: dict[int, SymState] = {}
+        self._steps: dict[int, tuple[list, z3.BoolRef]] = {}
+
+    # ------------------------------------------------------------ the pool
+    def term(self, name: str, step: int, is_bool: bool = False) -> z3.ExprRef:
+        """The pooled Z3 constant for ``(name, step)``; named ``name@step``."""
+        key = (name, step)
+        t = self.pool.get(key)
+        if t is None:
+            full = f"{self.prefix}{name}@{step}"
+            t = z3.Bool(full) if is_bool else z3.Int(full)
+            self.pool[key] = t
+        return t
+
+    def loc(self, k: int) -> z3.ArithRef:
+        """The control location at step ``k``."""
+        return self.term("@loc", k)  # type: ignore[return-value]
+
+    def edge(self, k: int) -> z3.ArithRef:
+        """The edge taken from step ``k`` to ``k+1`` (``STUTTER`` for none)."""
+        return self.term("@edge", k)  # type: ignore[return-value]
+
+    def fired(self, k: int) -> z3.BoolRef:
+        """True when step ``k`` takes a real edge."""
+        return self.edge(k) != STUTTER
+
+    def state(self, k: int) -> SymState:
+        """The variables at step ``k`` (constants for never-written ones)."""
+        st = self._states.get(k)
+        if st is None:
+            vals: dict[str, list] = {}
+            for d in self.layout.decls:
+                slot = self.layout[d.name]
+                if d.name in self.written:
+                    if d.shape:
+                        vals[d.name] = [self.term(f"{d.name}[{i}]", k, d.is_bool) for i in range(d.size)]
+                    else:
+                        vals[d.name] = [self.term(d.name, k, d.is_bool)]
+                else:
+                    vals[d.name] = [
+                        value_term(self._init_values[slot.offset + i]) for i in range(d.size)
+                    ]
+            st = SymState(vals)
+            self._states[k] = st
+        return st
+
+    def var(self, name: str, k: int, index: int = 0) -> z3.ExprRef:
+        """Element ``index`` (flat, row-major) of variable ``name`` at step ``k``."""
+        return self.state(k).vals[name][index]
+
+    # ------------------------------------------------------------ constraints
+    def ranges(self, k: int) -> list[z3.BoolRef]:
+        """Declared ranges of the written variables at step ``k`` (redundant for reachable states)."""
+        out: list[z3.BoolRef] = [self.loc(k) >= 0, self.loc(k) < len(self.system.locations)]
+        for name in self.written:
+            d = self.layout[name].decl
+            if d.is_bool:
+                continue
+            for t in self.state(k).vals[name]:
+                if d.lo is not None:
+                    out.append(t >= d.lo)
+                if d.hi is not None:
+                    out.append(t <= d.hi)
+        return out
+
+    def init(self) -> z3.BoolRef:
+        """Step 0 is the initial state."""
+        loc0, values = self.system.initial()
+        parts = [self.loc(0) == loc0]
+        st = self.state(0)
+        for name in self.written:
+            off = self.layout[name].offset
+            for i, t in enumerate(st.vals[name]):
+                parts.append(t == value_term(values[off + i]))
+        return z3.And(parts)
+
+    def _step(self, k: int) -> tuple[list, z3.BoolRef]:
+        cached = self._steps.get(k)
+        if cached is not None:
+            return cached
+        pre, post = self.state(k), self.state(k + 1)
+        sys = self.system
+        choose = self.edge(k)
+        nxt = self.loc(k + 1)
+        cons: list[z3.BoolRef] = [choose >= (STUTTER if self.stutter else 0), choose < len(sys.edges)]
+        faults: list[z3.BoolRef] = []
+        for i, e in enumerate(sys.edges):
+            g_state = pre.copy()
+            guard = as_bool(self.enc.expr(e.guard, g_state))
+            after = self.enc.block(e.update, pre)
+            frame = [post.vals[n][j] == t for n in self.written for j, t in enumerate(after.vals[n])]
+            fire = choose == i
+            cons.append(z3.Implies(fire, z3.And(self.loc(k) == e.src, guard, nxt == e.dst, *frame)))
+            bad = []
+            if g_state.faults:
+                bad.append(g_state.fault())
+            if after.faults:
+                bad.append(z3.And(guard, after.fault()))
+            if bad:
+                faults.append(z3.And(fire, z3.Or(bad)))
+        if self.stutter:
+            same = [post.vals[n][j] == t for n in self.written for j, t in enumerate(pre.vals[n])]
+            cons.append(z3.Implies(choose == STUTTER, z3.And(nxt == self.loc(k), *same)))
+            if k > 0:
+                cons.append(z3.Implies(self.edge(k - 1) == STUTTER, choose == STUTTER))
+        fault = z3.Or(faults) if faults else z3.BoolVal(False)
+        self._steps[k] = (cons, fault)
+        return cons, fault
+
+    def trans(self, k: int, *, exclude_faults: bool = True) -> list[z3.BoolRef]:
+        """Constraints of the step ``k -> k+1`` (with the ranges of step ``k+1``)."""
+        cons, fault = self._step(k)
+        out = list(cons) + self.ranges(k + 1)
+        if exclude_faults and not z3.is_false(fault):
+            out.append(z3.Not(fault))
+        return out
+
+    def fault(self, k: int) -> z3.BoolRef:
+        """The step ``k -> k+1`` takes an edge whose guard or update goes wrong."""
+        return self._step(k)[1]
+
+    def prop(self, expr: Expr, k: int) -> z3.ExprRef:
+        """``expr`` at step ``k``, as a Z3 Bool or Int term."""
+        return self.enc.expr(expr, self.state(k).copy())
+
+    def at(self, location: int, k: int) -> z3.BoolRef:
+        """The control location at step ``k`` is ``location``."""
+        return self.loc(k) == location
+
+    # ------------------------------------------------------------ back
+    def decode(self, model: z3.ModelRef, k: int) -> Decoded:
+        """The path of ``model`` over steps ``0..k``, stopping at the first stutter."""
+        edges: list[int] = []
+        trace: list[str] = []
+        states = [self._read_state(model, 0)]
+        for j in range(k):
+            e = model.eval(self.edge(j), model_completion=True).as_long()
+            if e == STUTTER:
+                break
+            edges.append(e)
+            trace.extend(self.system.edges[e].trace)
+            states.append(self._read_state(model, j + 1))
+        return Decoded(tuple(edges), tuple(trace), tuple(states))
+
+    def _read_state(self, model: z3.ModelRef, k: int) -> State:
+        values: list[LangValue] = list(self._init_values)
+        st = self.state(k)
+        for name in self.written:
+            off = self.layout[name].offset
+            for i, t in enumerate(st.vals[name]):
+                v = model.eval(t, model_completion=True)
+                values[off + i] = z3.is_true(v) if z3.is_bool(v) else v.as_long()
+        return (model.eval(self.loc(k), model_completion=True).as_long(), tuple(values))

@@ -1,0 +1,549 @@
+"""Expressions and statement blocks of :mod:`gravitas_smt.lang` as Z3 terms.
+
+A block is encoded by symbolic execution: the encoder walks the statements
+with a :class:`SymState` that maps every variable to its current Z3 term, so
+each assignment creates a new version of the variable (SSA over the block)
+and ``if``/``else`` merges the two versions with ``If``. Nothing here is an
+approximation; what cannot be expressed exactly is an
+:class:`~gravitas_smt.errors.EncodingError` naming the construct:
+
+- arrays are flattened to one term per element; a symbolic index reads
+  through an ``If`` chain over the elements and writes every element under
+  ``index == position`` (measured: for the small arrays of our models the
+  chain is as fast as Z3's array theory and keeps the problem in QF_LIA);
+- constant tables (``Env.consts`` tuples) become lookup chains, so they cost
+  nothing when their index is known;
+- user functions are tabulated over the finite range of their arguments
+  (from declared variable ranges, at most :data:`TABLE_LIMIT` argument
+  tuples), otherwise EncodingError naming the function;
+- ``while`` is unrolled only while its test is decided by the known values
+  (a static bound), otherwise EncodingError;
+- ``/`` and ``%`` follow C# (truncation toward zero, sign of the dividend).
+
+Whatever would make the interpreter raise (division by zero, an index out of
+bounds, a write outside a declared ``{lo..hi}``, a failing user function) is
+recorded as a *fault*: a Z3 condition under which the step goes wrong, which
+the unrolling excludes or reports.
+
+>>> from gravitas_smt.lang.ast import Binary, Const, Name, Op
+>>> from gravitas_smt.lang.decl import Layout, VarDecl
+>>> from gravitas_smt.lang.interp import Env
+>>> enc = Z3Encoder(Env(Layout([VarDecl("x", (0,))])))
+>>> st = SymState({"x": [z3.IntVal(-7)]})
+>>> z3.simplify(enc.expr(Binary(Op.DIV, Name("x"), Const(2)), st))
+-3
+"""
+
+from __future__ import annotations
+
+import itertools
+from collections.abc import Sequence
+
+import z3
+
+from ..errors import EncodingError, Span
+from ..lang.ast import (
+    Assign,
+    Binary,
+    Block,
+    Call,
+    Cond,
+    Const,
+    Expr,
+    ExprStmt,
+    Fold,
+    If,
+    Index,
+    Local,
+    Name,
+    Op,
+    Stmt,
+    Unary,
+    While,
+)
+from ..lang.interp import Env
+
+#: most argument tuples a user function is tabulated over
+TABLE_LIMIT = 4096
+#: most iterations a statically bounded ``while`` is unrolled
+LOOP_LIMIT = 10_000
+
+Term = z3.ExprRef
+
+
+class SymState:
+    """Current Z3 term of every global (flat element list) and local; faults seen so far.
+
+    ``faults`` collects ``(condition, message)`` pairs: the block goes wrong
+    whenever a condition holds.
+    """
+
+    __slots__ = ("vals", "local", "faults")
+
+    def __init__(self, vals: dict[str, list[Term]], local: dict | None = None, faults=None) -> None:
+        self.vals = vals
+        self.local = local if local is not None else {}
+        self.faults: list[tuple[z3.BoolRef, str]] = faults if faults is not None else []
+
+    def copy(self) -> SymState:
+        loc = {k: (list(v) if isinstance(v, list) else v) for k, v in self.local.items()}
+        return SymState({k: list(v) for k, v in self.vals.items()}, loc, list(self.faults))
+
+    def fault(self) -> z3.BoolRef:
+        """The disjunction of every fault condition (False when there is none)."""
+        return z3.Or([c for c, _ in self.faults]) if self.faults else z3.BoolVal(False)
+
+
+def as_int(t: Term) -> z3.ArithRef:
+    return z3.If(t, z3.IntVal(1), z3.IntVal(0)) if z3.is_bool(t) else t  # type: ignore[return-value]
+
+
+def as_bool(t: Term) -> z3.BoolRef:
+    return t if z3.is_bool(t) else t != 0  # type: ignore[return-value]
+
+
+def value_term(v) -> Term:
+    """A Python bool/int as a Z3 constant."""
+    return z3.BoolVal(v) if isinstance(v, bool) else z3.IntVal(int(v))
+
+
+def concrete(t: Term):
+    """The Python value of ``t`` when Z3 simplifies it to a constant, else None."""
+    s = z3.simplify(t)
+    if z3.is_int_value(s):
+        return s.as_long()
+    if z3.is_true(s):
+        return True
+    if z3.is_false(s):
+        return False
+    return None
+
+
+def c_div_term(a: z3.ArithRef, b: z3.ArithRef) -> z3.ArithRef:
+    """C# ``a / b`` (truncating); Z3's ``/`` on integers rounds toward -inf for b > 0."""
+    bv = concrete(b)
+    if isinstance(bv, int) and not isinstance(bv, bool) and bv > 0:
+        return z3.If(a >= 0, a / bv, -((-a) / bv))
+    q = z3.Abs(a) / z3.Abs(b)
+    return z3.If((a >= 0) == (b >= 0), q, -q)
+
+
+def _ite_select(items: Sequence, idx: Term, span: Span | None, st: SymState, path, what: str):
+    """``items[idx]`` for a Python sequence of terms (or nested sequences) and a Z3 index."""
+    v = concrete(idx)
+    n = len(items)
+    if v is not None:
+        if not 0 <= v < n:
+            st.faults.append((path, f"index {v} out of bounds 0..{n - 1} of {what}"))
+            return items[0]
+        return items[v]
+    st.faults.append((z3.And(path, z3.Or(idx < 0, idx >= n)), f"index out of bounds of {what}"))
+    if isinstance(items[0], list | tuple):
+        return [_ite_select([it[j] for it in items], idx, span, st, z3.BoolVal(False), what)
+                for j in range(len(items[0]))]
+    out = items[n - 1]
+    for i in range(n - 2, -1, -1):
+        out = z3.If(idx == i, items[i], out)
+    return out
+
+
+def _nest(flat: list, shape: tuple[int, ...]) -> list:
+    if len(shape) <= 1:
+        return flat
+    step = len(flat) // shape[0]
+    return [_nest(flat[i * step : (i + 1) * step], shape[1:]) for i in range(shape[0])]
+
+
+def _lift_table(v):
+    if isinstance(v, tuple | list):
+        return [_lift_table(x) for x in v]
+    return value_term(v)
+
+
+class Z3Encoder:
+    """Translate lang expressions and blocks over one layout and environment.
+
+    Instances cache lifted constant tables and tabulated functions, so build
+    one per model and reuse it for every step.
+    """
+
+    def __init__(self, env: Env) -> None:
+        self.env = env
+        self.layout = env.layout
+        self._tables: dict[str, list] = {}
+
+    # ------------------------------------------------------------ expressions
+    def expr(self, e: Expr, st: SymState, path: z3.BoolRef | None = None) -> Term:
+        """The Z3 term of ``e`` in ``st``; faults met under ``path`` go into ``st.faults``."""
+        return self._e(e, st, z3.BoolVal(True) if path is None else path)
+
+    def _e(self, e: Expr, st: SymState, path) -> Term:
+        if isinstance(e, Const):
+            return value_term(e.value)
+        if isinstance(e, Name):
+            return self._name(e, st)
+        if isinstance(e, Binary):
+            return self._binary(e, st, path)
+        if isinstance(e, Unary):
+            v = self._e(e.operand, st, path)
+            return z3.Not(as_bool(v)) if e.op is Op.NOT else -as_int(v)
+        if isinstance(e, Index):
+            return self._index(e, st, path)
+        if isinstance(e, Cond):
+            t = as_bool(self._e(e.test, st, path))
+            a = self._e(e.then, st, z3.And(path, t))
+            b = self._e(e.orelse, st, z3.And(path, z3.Not(t)))
+            if z3.is_bool(a) != z3.is_bool(b):
+                a, b = as_int(a), as_int(b)
+            return z3.If(t, a, b)
+        if isinstance(e, Call):
+            return self._call(e, st, path)
+        if isinstance(e, Fold):
+            return self._fold(e, st, path)
+        raise EncodingError(f"cannot encode expression {type(e).__name__}", getattr(e, "span", None))
+
+    def _name(self, e: Name, st: SymState) -> Term:
+        n = e.name
+        if n in st.local:
+            v = st.local[n]
+            if isinstance(v, list):
+                raise EncodingError(f"array {n} used as a value", e.span)
+            return v
+        if n in self.env.bound:
+            return value_term(self.env.bound[n])
+        if n in st.vals:
+            if self.layout[n].decl.shape:
+                raise EncodingError(f"array {n} used as a value", e.span)
+            return st.vals[n][0]
+        if n in self.env.consts:
+            v = self.env.consts[n]
+            if isinstance(v, tuple | list):
+                raise EncodingError(f"constant table {n} used as a value", e.span)
+            return value_term(v)
+        raise EncodingError(f"undeclared name {n}", e.span)
+
+    def _binary(self, e: Binary, st: SymState, path) -> Term:
+        op = e.op
+        if op in (Op.AND, Op.OR, Op.IMPLIES):
+            a = as_bool(self._e(e.left, st, path))
+            # short circuit: faults of the right operand count only when it is evaluated
+            rpath = z3.And(path, z3.Not(a)) if op is Op.OR else z3.And(path, a)
+            b = as_bool(self._e(e.right, st, rpath))
+            return {Op.AND: z3.And, Op.OR: z3.Or, Op.IMPLIES: z3.Implies}[op](a, b)
+        a, b = self._e(e.left, st, path), self._e(e.right, st, path)
+        if op is Op.XOR:
+            return z3.Xor(as_bool(a), as_bool(b))
+        if op in (Op.EQ, Op.NE):
+            if z3.is_bool(a) != z3.is_bool(b):
+                a, b = as_int(a), as_int(b)
+            return a == b if op is Op.EQ else a != b
+        a, b = as_int(a), as_int(b)
+        if op is Op.ADD:
+            return a + b
+        if op is Op.SUB:
+            return a - b
+        if op is Op.MUL:
+            return a * b
+        if op in (Op.DIV, Op.MOD):
+            st.faults.append((z3.And(path, b == 0), f"division by zero in {e.op.value}"))
+            q = c_div_term(a, b)
+            return q if op is Op.DIV else a - b * q
+        return {Op.LT: a < b, Op.LE: a <= b, Op.GT: a > b, Op.GE: a >= b}[op]
+
+    def _path_of(self, e: Expr, st: SymState, path) -> tuple[Name, list[Term]]:
+        idx: list[Term] = []
+        while isinstance(e, Index):
+            idx.append(as_int(self._e(e.index, st, path)))
+            e = e.base
+        if not isinstance(e, Name):
+            raise EncodingError("only variables can be indexed", getattr(e, "span", None))
+        idx.reverse()
+        return e, idx
+
+    def _index(self, e: Index, st: SymState, path) -> Term:
+        base, idx = self._path_of(e, st, path)
+        n = base.name
+        if n in st.local:
+            arr = st.local[n]
+            if not isinstance(arr, list) or len(idx) != 1:
+                raise EncodingError(f"{n} is not a one-dimensional local array", e.span)
+            return _ite_select(arr, idx[0], e.span, st, path, f"local array {n}")
+        if n in st.vals:
+            shape = self.layout[n].decl.shape
+            if len(idx) != len(shape):
+                raise EncodingError(f"{n} has {len(shape)} dimensions, got {len(idx)} indices", e.span)
+            items = _nest(st.vals[n], shape)
+        elif n in self.env.consts:
+            if n not in self._tables:
+                self._tables[n] = _lift_table(self.env.consts[n])
+            items = self._tables[n]
+        else:
+            raise EncodingError(f"undeclared array {n}", e.span)
+        for i in idx:
+            if not isinstance(items, list):
+                raise EncodingError(f"too many indices for {n}", e.span)
+            items = _ite_select(items, i, e.span, st, path, n)
+        if isinstance(items, list):
+            raise EncodingError(f"array {n} used as a value (too few indices)", e.span)
+        return items
+
+    def _call(self, e: Call, st: SymState, path) -> Term:
+        f = self.env.funcs.get(e.func)
+        if f is None:
+            raise EncodingError(f"unknown function {e.func}", e.span)
+        args = [self._e(a, st, path) for a in e.args]
+        vals = [concrete(a) for a in args]
+        if all(v is not None for v in vals):
+            try:
+                return value_term(f(*vals))
+            except Exception as exc:
+                st.faults.append((path, f"function {e.func}{tuple(vals)} failed: {exc}"))
+                return z3.IntVal(0)
+        ranges = [self.interval(a) for a in e.args]
+        if any(r is None for r in ranges):
+            raise EncodingError(
+                f"function {e.func}: an argument has no finite range, cannot tabulate it", e.span
+            )
+        size = 1
+        for lo, hi in ranges:  # type: ignore[misc]
+            size *= hi - lo + 1
+        if size > TABLE_LIMIT:
+            raise EncodingError(
+                f"function {e.func}: {size} argument tuples exceed the table limit {TABLE_LIMIT}", e.span
+            )
+        out: Term | None = None
+        bad = []
+        for combo in itertools.product(*(range(lo, hi + 1) for lo, hi in ranges)):  # type: ignore[misc]
+            hit = z3.And([as_int(a) == v for a, v in zip(args, combo, strict=True)])
+            try:
+                r = value_term(f(*combo))
+            except Exception:
+                bad.append(hit)
+                continue
+            if out is None:
+                out = r
+            else:
+                if z3.is_bool(out) != z3.is_bool(r):
+                    out, r = as_int(out), as_int(r)
+                out = z3.If(hit, r, out)
+        if bad:
+            st.faults.append((z3.And(path, z3.Or(bad)), f"function {e.func} fails on some arguments"))
+        return out if out is not None else z3.IntVal(0)
+
+    def _fold(self, e: Fold, st: SymState, path) -> Term:
+        lo, hi = concrete(self._e(e.lo, st, path)), concrete(self._e(e.hi, st, path))
+        if lo is None or hi is None:
+            raise EncodingError(f"fold over {e.var}: bounds are not static", e.span)
+        saved = st.local.get(e.var, _MISSING)
+        parts = []
+        try:
+            for i in range(int(lo), int(hi) + 1):
+                st.local[e.var] = z3.IntVal(i)
+                parts.append(self._e(e.body, st, path))
+        finally:
+            if saved is _MISSING:
+                st.local.pop(e.var, None)
+            else:
+                st.local[e.var] = saved
+        if e.op is Op.AND:
+            return z3.And([as_bool(p) for p in parts]) if parts else z3.BoolVal(True)
+        if e.op is Op.OR:
+            return z3.Or([as_bool(p) for p in parts]) if parts else z3.BoolVal(False)
+        if e.op is Op.ADD:
+            return z3.Sum([as_int(p) for p in parts]) if parts else z3.IntVal(0)
+        raise EncodingError(f"fold with operator {e.op.value}", e.span)
+
+    # ------------------------------------------------------------ intervals
+    def interval(self, e: Expr) -> tuple[int, int] | None:
+        """A sound ``(lo, hi)`` of ``e``'s values from declared ranges, or None when unknown."""
+        if isinstance(e, Const):
+            return (int(e.value), int(e.value))
+        if isinstance(e, Name):
+            if e.name in self.env.bound:
+                v = int(self.env.bound[e.name])
+                return (v, v)
+            if e.name in self.layout:
+                d = self.layout[e.name].decl
+                if d.is_bool:
+                    return (0, 1)
+                return (d.lo, d.hi) if d.lo is not None and d.hi is not None else None
+            c = self.env.consts.get(e.name)
+            return (int(c), int(c)) if isinstance(c, int | bool) else None
+        if isinstance(e, Index):
+            while isinstance(e, Index):
+                e = e.base
+            return self.interval(e) if isinstance(e, Name) and e.name in self.layout else (
+                _table_range(self.env.consts.get(e.name)) if isinstance(e, Name) else None
+            )
+        if isinstance(e, Unary):
+            r = self.interval(e.operand)
+            if r is None:
+                return None
+            return (0, 1) if e.op is Op.NOT else (-r[1], -r[0])
+        if isinstance(e, Cond):
+            a, b = self.interval(e.then), self.interval(e.orelse)
+            return None if a is None or b is None else (min(a[0], b[0]), max(a[1], b[1]))
+        if isinstance(e, Binary):
+            if e.op not in (Op.ADD, Op.SUB, Op.MUL):
+                return (0, 1) if e.op not in (Op.DIV, Op.MOD) else None
+            a, b = self.interval(e.left), self.interval(e.right)
+            if a is None or b is None:
+                return None
+            if e.op is Op.ADD:
+                return (a[0] + b[0], a[1] + b[1])
+            if e.op is Op.SUB:
+                return (a[0] - b[1], a[1] - b[0])
+            ps = [x * y for x in a for y in b]
+            return (min(ps), max(ps))
+        return None
+
+    # ------------------------------------------------------------ statements
+    def block(self, s: Stmt, st: SymState, path: z3.BoolRef | None = None) -> SymState:
+        """Run ``s`` symbolically on a copy of ``st`` and return the new state."""
+        out = st.copy()
+        self._s(s, out, z3.BoolVal(True) if path is None else path)
+        return out
+
+    def _s(self, s: Stmt, st: SymState, path) -> None:
+        if isinstance(s, Block):
+            for t in s.stmts:
+                self._s(t, st, path)
+        elif isinstance(s, Assign):
+            self._assign(s, st, path)
+        elif isinstance(s, If):
+            self._if(s, st, path)
+        elif isinstance(s, While):
+            for _ in range(LOOP_LIMIT):
+                t = concrete(as_bool(self._e(s.test, st, path)))
+                if t is None:
+                    raise EncodingError("while loop whose bound is not static", s.span)
+                if not t:
+                    return
+                self._s(s.body, st, path)
+            raise EncodingError(f"while loop runs more than {LOOP_LIMIT} times", s.span)
+        elif isinstance(s, Local):
+            if s.size:
+                n = concrete(self._e(s.size[0], st, path))
+                if n is None:
+                    raise EncodingError(f"local array {s.name}: size is not static", s.span)
+                st.local[s.name] = [z3.IntVal(0)] * int(n)
+            else:
+                st.local[s.name] = self._e(s.init, st, path) if s.init is not None else z3.IntVal(0)
+        elif isinstance(s, ExprStmt):
+            self._e(s.expr, st, path)
+        else:
+            raise EncodingError(f"cannot encode statement {type(s).__name__}", getattr(s, "span", None))
+
+    def _if(self, s: If, st: SymState, path) -> None:
+        t = as_bool(self._e(s.test, st, path))
+        tv = concrete(t)
+        if tv is True:
+            self._s(s.then, st, path)
+            return
+        if tv is False:
+            if s.orelse is not None:
+                self._s(s.orelse, st, path)
+            return
+        a, b = st.copy(), st.copy()
+        n0 = len(st.faults)
+        self._s(s.then, a, z3.And(path, t))
+        if s.orelse is not None:
+            self._s(s.orelse, b, z3.And(path, z3.Not(t)))
+        st.faults.extend(a.faults[n0:])
+        st.faults.extend(b.faults[n0:])
+        for k in st.vals:
+            st.vals[k] = [x if x.eq(y) else _merge(t, x, y) for x, y in zip(a.vals[k], b.vals[k], strict=True)]
+        for k in set(a.local) | set(b.local):
+            x, y = a.local.get(k, b.local.get(k)), b.local.get(k, a.local.get(k))
+            if isinstance(x, list):
+                st.local[k] = [p if p.eq(q) else _merge(t, p, q) for p, q in zip(x, y, strict=True)]
+            else:
+                st.local[k] = x if x.eq(y) else _merge(t, x, y)
+
+    def _assign(self, s: Assign, st: SymState, path) -> None:
+        new = self._e(s.value, st, path)
+        if s.op != "=":
+            old = as_int(self._e(s.target, st, path))
+            op = {"+=": Op.ADD, "-=": Op.SUB, "*=": Op.MUL, "/=": Op.DIV, "%=": Op.MOD}[s.op]
+            new = as_int(new)
+            if op in (Op.DIV, Op.MOD):
+                st.faults.append((z3.And(path, new == 0), "division by zero"))
+                q = c_div_term(old, new)
+                new = q if op is Op.DIV else old - new * q
+            else:
+                new = {Op.ADD: old + new, Op.SUB: old - new, Op.MUL: old * new}[op]
+        base, idx = self._path_of(s.target, st, path)
+        n = base.name
+        if n in st.local:
+            cur = st.local[n]
+            if idx:
+                self._write(cur, idx[0], new, st, path, f"local array {n}")
+            else:
+                st.local[n] = new
+            return
+        if n not in st.vals:
+            if n in self.env.consts or n in self.env.bound:
+                raise EncodingError(f"cannot assign to constant or parameter {n}", s.span)
+            raise EncodingError(f"undeclared variable {n}", s.span)
+        d = self.layout[n].decl
+        if len(idx) != len(d.shape):
+            raise EncodingError(f"{n} has {len(d.shape)} dimensions, got {len(idx)} indices", s.span)
+        if d.is_bool:
+            new = as_bool(new)
+        else:
+            new = as_int(new)
+            out = []
+            if d.lo is not None:
+                out.append(new < d.lo)
+            if d.hi is not None:
+                out.append(new > d.hi)
+            if out:
+                st.faults.append((z3.And(path, z3.Or(out)), f"{n} written outside its range {{{d.lo}..{d.hi}}}"))
+        if not d.shape:
+            st.vals[n][0] = new
+            return
+        flat: Term = z3.IntVal(0)
+        for i, (ix, size) in enumerate(zip(idx, d.shape, strict=True)):
+            st.faults.append((z3.And(path, z3.Or(ix < 0, ix >= size)), f"index {i} out of bounds of {n}"))
+            flat = flat * size + ix
+        self._write(st.vals[n], flat, new, st, path, n, check=False)
+
+    def _write(self, arr: list, idx: Term, new: Term, st: SymState, path, what: str, check=True) -> None:
+        v = concrete(idx)
+        if v is not None:
+            if 0 <= v < len(arr):
+                arr[v] = new
+            elif check:
+                st.faults.append((path, f"index {v} out of bounds of {what}"))
+            else:
+                st.faults.append((path, f"index {v} out of bounds of {what}"))
+            return
+        if check:
+            st.faults.append((z3.And(path, z3.Or(idx < 0, idx >= len(arr))), f"index out of bounds of {what}"))
+        for p in range(len(arr)):
+            arr[p] = z3.If(idx == p, new, arr[p])
+
+
+def _merge(t, x: Term, y: Term) -> Term:
+    if z3.is_bool(x) != z3.is_bool(y):
+        x, y = as_int(x), as_int(y)
+    return z3.If(t, x, y)
+
+
+def _table_range(v) -> tuple[int, int] | None:
+    if v is None:
+        return None
+    flat: list[int] = []
+
+    def walk(x):
+        if isinstance(x, tuple | list):
+            for y in x:
+                walk(y)
+        else:
+            flat.append(int(x))
+
+    walk(v)
+    return (min(flat), max(flat)) if flat else None
+
+
+_MISSING = object()
