@@ -1,0 +1,173 @@
+"""Goals: named conditions over a model's state, with a reward in Λ and a critical flag.
+
+A :class:`Goal` is what the Goals Manager reasons about: its ``condition`` is
+an expression of :mod:`gravitas_smt.lang` over the model's variables (a
+CSP# ``#define``, an inline condition such as ``hvContact == 0``, or a GTN /
+mission goal). A :class:`GoalSet` is an ordered collection of goals with
+unique names; every algorithm of this package works on *names* of goals of
+one set, so a core or a selection prints the way the user wrote it.
+
+Goal sets are made from a CSP# model (:func:`goals_from_model`: each token
+is a ``#define`` name or an inline expression) or from a mission
+(:func:`goals_from_mission` in :mod:`gravitas_smt.goals.mission_goals`).
+"""
+
+from __future__ import annotations
+
+from collections.abc import Iterable, Iterator, Mapping
+from dataclasses import dataclass, fields, replace
+
+from ..errors import SemanticError
+from ..lang.ast import Expr, Fold, Name
+from ..lang.build import conj
+from ..lang.show import show  # noqa: F401  (used by the doctests)
+
+
+@dataclass(frozen=True, slots=True)
+class Goal:
+    """A named goal condition with its reward in the common currency Λ.
+
+    ``critical`` goals are always required: goal selection never drops them.
+
+    >>> from gravitas_smt.lang.build import eq
+    >>> Goal("safe", eq("hvContact", 0), reward=5)
+    Goal(name='safe', condition=Binary(op=<Op.EQ: '=='>, left=Name(name='hvContact'), right=Const(value=0)), reward=5, critical=False)
+    """
+
+    name: str
+    condition: Expr
+    reward: int = 0
+    critical: bool = False
+
+
+@dataclass(frozen=True)
+class GoalSet:
+    """Goals with unique names, in the order the user gave them.
+
+    >>> from gravitas_smt.lang.build import eq
+    >>> gs = GoalSet((Goal("a", eq("x", 1)), Goal("b", eq("y", 2), critical=True)))
+    >>> gs.names, gs.critical
+    (('a', 'b'), frozenset({'b'}))
+    >>> show(gs.condition(["b", "a"]))
+    '((x == 1) && (y == 2))'
+    """
+
+    goals: tuple[Goal, ...]
+
+    def __post_init__(self) -> None:
+        seen: set[str] = set()
+        for g in self.goals:
+            if g.name in seen:
+                raise SemanticError(f"goal {g.name!r} given twice")
+            seen.add(g.name)
+
+    @property
+    def names(self) -> tuple[str, ...]:
+        return tuple(g.name for g in self.goals)
+
+    @property
+    def critical(self) -> frozenset[str]:
+        return frozenset(g.name for g in self.goals if g.critical)
+
+    def __len__(self) -> int:
+        return len(self.goals)
+
+    def __iter__(self) -> Iterator[Goal]:
+        return iter(self.goals)
+
+    def __getitem__(self, name: str) -> Goal:
+        for g in self.goals:
+            if g.name == name:
+                return g
+        raise SemanticError(f"unknown goal {name!r}")
+
+    def ordered(self, names: Iterable[str]) -> tuple[str, ...]:
+        """``names`` in the set's order (unknown names are an error)."""
+        wanted = frozenset(names)
+        unknown = wanted - frozenset(self.names)
+        if unknown:
+            raise SemanticError(f"unknown goal {sorted(unknown)[0]!r}")
+        return tuple(n for n in self.names if n in wanted)
+
+    def condition(self, names: Iterable[str]) -> Expr:
+        """The conjunction of the named goals' conditions, in the set's order."""
+        return conj(*(self[n].condition for n in self.ordered(names)))
+
+    def reward(self, names: Iterable[str]) -> int:
+        return sum(self[n].reward for n in self.ordered(names))
+
+
+def split_goals(text: str) -> list[str]:
+    """Split a ``--goals`` list at the commas that are not inside brackets.
+
+    >>> split_goals("a, hvContact == 0,call(f, 1, 2) > 0")
+    ['a', 'hvContact == 0', 'call(f, 1, 2) > 0']
+    """
+    parts: list[str] = []
+    depth, start = 0, 0
+    for i, ch in enumerate(text):
+        if ch in "([{":
+            depth += 1
+        elif ch in ")]}":
+            depth -= 1
+        elif ch == "," and depth == 0:
+            parts.append(text[start:i])
+            start = i + 1
+    parts.append(text[start:])
+    out = [p.strip() for p in parts]
+    if any(not p for p in out):
+        raise SemanticError(f"empty goal in the list {text!r}")
+    return out
+
+
+def goals_from_model(
+    model,
+    tokens: Iterable[str],
+    rewards: Mapping[str, int] | None = None,
+    critical: Iterable[str] = (),
+) -> GoalSet:
+    """A goal set over a CSP# model: each token a ``#define`` name or an inline condition.
+
+    A ``#define`` goal keeps its name; an inline condition (``hvContact == 0``)
+    is named by its text as written. Inline conditions are parsed with the
+    CSP# front-end and must use the model's variables and constants only.
+    ``rewards`` and ``critical`` refer to goals by those names.
+    """
+    from ..csp import parse_expr
+
+    rewards = dict(rewards or {})
+    critical = frozenset(critical)
+    goals = []
+    for token in tokens:
+        token = token.strip()
+        expr = Name(token) if token in model.conditions else parse_expr(token)
+        cond = resolve(model, expr, token)
+        goals.append(Goal(token, cond, int(rewards.pop(token, 0)), token in critical))
+    names = {g.name for g in goals}
+    for extra in (set(rewards) | critical) - names:
+        raise SemanticError(f"reward or critical flag for {extra!r}, which is not among the goals")
+    return GoalSet(tuple(goals))
+
+
+def resolve(model, cond: Expr, token: str, bound: frozenset[str] = frozenset()) -> Expr:
+    """``cond`` with every named condition replaced by its definition; unknown names are errors."""
+    if isinstance(cond, Name):
+        if cond.name in bound or cond.name in model.consts or any(v.name == cond.name for v in model.variables):
+            return cond
+        if cond.name in model.conditions:
+            return resolve(model, model.conditions[cond.name], token, bound)
+        raise SemanticError(f"goal {token!r}: undeclared name {cond.name}", cond.span)
+    if not isinstance(cond, Expr):
+        return cond
+    inner = bound | {cond.var} if isinstance(cond, Fold) else bound
+    changes = {}
+    for f in fields(cond):
+        v = getattr(cond, f.name)
+        if isinstance(v, Expr):
+            changes[f.name] = resolve(model, v, token, inner)
+        elif isinstance(v, tuple) and v and isinstance(v[0], Expr):
+            changes[f.name] = tuple(resolve(model, x, token, inner) for x in v)
+    return replace(cond, **changes)
+
+
+__all__ = ["Goal", "GoalSet", "goals_from_model", "resolve", "split_goals"]

@@ -1,0 +1,97 @@
+"""The goal-consistency oracle: can one execution reach a state where every goal of S holds?
+
+Every algorithm of the Goals Manager (Algorithm 1, MARCO enumeration, goal
+selection) uses a :class:`Checker` as a black box through
+:meth:`Checker.achievable`, which counts its calls. A checker answers for
+subsets of the names of one :class:`~gravitas_smt.goals.goal.GoalSet`.
+
+Two kinds of "no" exist. A checker whose search is exhaustive (the explicit
+engine, or the SMT engine at a horizon that reaches a proven completeness
+bound) *proves* that no execution reaches the conjunction; a checker with a
+bare horizon ``k`` only knows that none does *within k steps*. The
+checker's :attr:`Checker.complete` says which, and every report built on it
+carries the qualification. A solver's ``unknown`` is never an answer: the
+checker raises :class:`~gravitas_smt.errors.SolverError`.
+
+The two engine-backed checkers live in :mod:`.explicit_checker` and
+:mod:`.smt_checker`.
+"""
+
+from __future__ import annotations
+
+from abc import ABC, abstractmethod
+from collections.abc import Iterable
+from dataclasses import dataclass
+
+from .goal import GoalSet
+
+
+@dataclass(frozen=True, slots=True)
+class Answer:
+    """One oracle answer: achievable or not, with the witness trace when achievable."""
+
+    achievable: bool
+    witness: tuple[str, ...] | None = None
+
+    def __post_init__(self) -> None:
+        if self.achievable and self.witness is None:
+            raise ValueError("an achievable answer needs its witness (use () for the initial state)")
+
+
+class Checker(ABC):
+    """Black-box joint-achievability oracle over the goals of one goal set.
+
+    Subclasses implement :meth:`query`; users call :meth:`achievable`, which
+    counts calls and remembers the last witness. ``horizon`` is the step bound
+    (``None`` for an exhaustive search); ``complete`` is True when a negative
+    answer is proven over all executions.
+    """
+
+    engine: str = "abstract"
+
+    def __init__(self, goals: GoalSet, horizon: int | None = None, complete: bool = True) -> None:
+        self.goals = goals
+        self.horizon = horizon
+        self.complete = complete
+        self.calls = 0
+        self.last: Answer | None = None
+
+    def achievable(self, goals: Iterable[str], background: Iterable[str] = ()) -> bool:
+        """True when one execution reaches a state where every goal of ``goals ∪ background`` holds."""
+        names = frozenset(goals) | frozenset(background)
+        self.goals.ordered(names)  # unknown names are an error, not "achievable"
+        self.calls += 1
+        answer = self.query(names)
+        if not isinstance(answer, Answer):
+            raise TypeError(f"{type(self).__name__}.query returned {answer!r}")
+        self.last = answer
+        return answer.achievable
+
+    def witness(self, goals: Iterable[str]) -> tuple[str, ...] | None:
+        """The event trace reaching ``goals`` jointly, or None (one counted call)."""
+        return self.last.witness if self.achievable(goals) and self.last else None
+
+    @abstractmethod
+    def query(self, names: frozenset[str]) -> Answer:
+        """Decide joint achievability of ``names``; raise SolverError when undecided."""
+
+    def qualifier(self) -> str:
+        """How a negative answer of this checker is qualified in reports."""
+        if self.complete:
+            return "proven"
+        return f"within {self.horizon} steps"
+
+
+__all__ = ["Answer", "Checker", "is_minimal_conflict"]
+
+
+def is_minimal_conflict(checker: Checker, core: Iterable[str], background: Iterable[str] = ()) -> bool:
+    """True when ``core`` is unachievable with ``background`` and each one-goal-smaller subset is achievable.
+
+    This is the check every reported core passes: ``|core| + 1`` counted calls.
+    """
+    core = frozenset(core)
+    background = frozenset(background)
+    if checker.achievable(core, background):
+        return False
+    return all(checker.achievable(core - {g}, background) for g in checker.goals.ordered(core))
