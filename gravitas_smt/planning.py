@@ -1,0 +1,102 @@
+"""The planning front door: ``plan(mission, level, engine=...)`` for every engine.
+
+:data:`ENGINES` is a plain registry (the CLI's ``--engine`` choices): engine
+name -> function ``engine(mission, level, *, timeout=None, **options) ->
+PlanResult``. An engine returns its answer unchecked; :func:`plan` replays
+every plan it reports on the mission model (:func:`~gravitas_smt.mission.validate.validate`,
+one path, no search, cross-checked against the spec's arithmetic) and raises
+:class:`~gravitas_smt.errors.InternalError` when the plan does not replay, its
+Λ differs, or its trace does not decode to the plan. No engine can skip this.
+
+Engines register themselves by module import: this module imports
+:data:`ENGINE_MODULES` lazily the first time the registry is consulted (a
+module not yet in the checkout is skipped), so ``ENGINES`` never needs an
+import cycle. A module registers with ``ENGINES["name"] = function``.
+
+>>> from gravitas_smt.mission import load_mission
+>>> import pathlib
+>>> m = load_mission(pathlib.Path(__file__).parents[1] / "examples/missions/tiny.json")
+>>> r = plan(m, 1)
+>>> r.status.value, [str(s) for s in r.plan]
+('optimal', ['A', 'rendezvous'])
+"""
+
+from __future__ import annotations
+
+import importlib
+import time
+from collections.abc import Callable
+from dataclasses import replace
+from typing import Any
+
+from .errors import InternalError, OptionError
+from .mission.plan import PlanResult, plan_from_trace, trace_from_plan
+from .mission.spec import Mission
+
+Engine = Callable[..., PlanResult]
+
+#: engine name -> planning function; see the module docstring for the signature
+ENGINES: dict[str, Engine] = {}
+
+#: modules that register engines when imported (missing ones are skipped)
+ENGINE_MODULES: tuple[str, ...] = (
+    "gravitas_smt.mission.explicit_engine",  # "explicit"
+    "gravitas_smt.encode.planner",  # "smt", "maxsat" (H4)
+    "gravitas_smt.verify.heuristic",  # "heuristic" (H6)
+)
+
+_loaded = False
+
+
+def _load_engines() -> None:
+    global _loaded
+    if _loaded:
+        return
+    _loaded = True
+    for name in ENGINE_MODULES:
+        try:
+            importlib.import_module(name)
+        except ModuleNotFoundError as exc:
+            if exc.name is None or not name.startswith(exc.name):
+                raise
+            # a module still being written in this checkout
+
+
+def engine_names() -> tuple[str, ...]:
+    """The registered engines, for ``--engine`` choices."""
+    _load_engines()
+    return tuple(ENGINES)
+
+
+def plan(mission: Mission, level: int, engine: str = "explicit", timeout: float | None = None,
+         **options: Any) -> PlanResult:
+    """Plan ``mission`` at ``level`` with ``engine``; the answer's plan has been replayed on the model."""
+    from .mission.validate import validate
+
+    _load_engines()
+    if level not in (1, 2):
+        raise OptionError(f"level must be 1 or 2, got {level!r}")
+    try:
+        fn = ENGINES[engine]
+    except KeyError:
+        raise OptionError(f"unknown engine {engine!r}; choose one of {', '.join(ENGINES) or 'none'}") from None
+    if timeout is not None and timeout <= 0:
+        raise OptionError(f"timeout must be positive, got {timeout}")
+    t0 = time.perf_counter()
+    result = fn(mission, level, timeout=timeout, **options)
+    if not isinstance(result, PlanResult):
+        raise InternalError(f"engine {engine} returned {type(result).__name__}, not a PlanResult")
+    if result.plan is None:
+        return replace(result, seconds=time.perf_counter() - t0)
+    trace = result.trace or trace_from_plan(mission, level, result.plan)
+    decoded = plan_from_trace(mission, level, trace)
+    if decoded != result.plan:
+        raise InternalError(f"engine {engine}: its trace decodes to {decoded}, not to its plan {result.plan}")
+    v = validate(mission, level, result.plan)
+    if not v.ok:
+        raise InternalError(f"engine {engine} reported a plan that does not replay on the model: {v.describe()}")
+    if v.lambda_ != result.lambda_:
+        raise InternalError(f"engine {engine} reported lambda {result.lambda_}, the model gives {v.lambda_}")
+    if result.energy_used is not None and result.energy_used != v.energy_used:
+        raise InternalError(f"engine {engine} reported energy {result.energy_used}, the model gives {v.energy_used}")
+    return replace(result, trace=tuple(trace), energy_used=v.energy_used, seconds=time.perf_counter() - t0)
