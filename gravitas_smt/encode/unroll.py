@@ -217,10 +217,17 @@ class Unrolling:
         return cons, fault
 
     def trans(self, k: int, *, exclude_faults: bool = True) -> list[z3.BoolRef]:
-        """Constraints of the step ``k -> k+1`` (with the ranges of step ``k+1``)."""
+        """Constraints of the step ``k -> k+1``.
+
+        With ``exclude_faults`` (the default) a faulty step is excluded and the
+        declared ranges of step ``k+1`` are added (they then hold anyway and
+        help the solver); without it, neither, so that a fault stays visible.
+        """
         cons, fault = self._step(k)
+        if not exclude_faults:
+            return list(cons)
         out = list(cons) + self.ranges(k + 1)
-        if exclude_faults and not z3.is_false(fault):
+        if not z3.is_false(fault):
             out.append(z3.Not(fault))
         return out
 

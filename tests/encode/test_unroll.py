@@ -1,0 +1,106 @@
+"""The unrolling reaches exactly the states the reference successor function reaches."""
+
+from __future__ import annotations
+
+import z3
+from hypothesis import given, settings
+from hypothesis import strategies as st
+
+from gravitas_smt.encode.unroll import Unrolling
+from gravitas_smt.errors import GravitasError
+from gravitas_smt.lang.ast import TRUE, Assign, Binary, Block, Const, If, Index, Name, Op
+from gravitas_smt.lang.decl import Layout, VarDecl
+from gravitas_smt.lang.interp import Env
+from gravitas_smt.ts.system import Edge, Location, TransitionSystem
+
+LAYOUT = Layout(
+    [
+        VarDecl("x", (0,), lo=0, hi=4),
+        VarDecl("y", (1,), lo=-2, hi=3),
+        VarDecl("d", (False, False), shape=(2,), is_bool=True),
+        VarDecl("c", (2,), lo=0, hi=9),  # never written: a constant
+    ]
+)
+ENV = Env(LAYOUT)
+
+atoms = st.one_of(st.integers(-1, 2).map(Const), st.sampled_from(["x", "y", "c"]).map(Name))
+ints = st.one_of(atoms, st.builds(lambda o, a, b: Binary(o, a, b), st.sampled_from([Op.ADD, Op.SUB, Op.MOD]), atoms, atoms))
+guards = st.one_of(
+    st.just(TRUE),
+    st.builds(lambda o, a, b: Binary(o, a, b), st.sampled_from([Op.LT, Op.LE, Op.NE]), ints, ints),
+    st.builds(lambda i: Index(Name("d"), i), st.integers(0, 1).map(Const)),
+)
+updates = st.one_of(
+    st.builds(Assign, st.sampled_from(["x", "y"]).map(Name), st.sampled_from(["=", "+=", "-="]), ints),
+    st.builds(lambda i, v: Assign(Index(Name("d"), i), "=", v), st.one_of(st.integers(0, 1).map(Const), st.just(Name("x"))), st.booleans().map(Const)),
+    st.builds(lambda t, a: If(t, Block((a,))), guards, st.builds(Assign, st.just(Name("x")), st.just("+="), st.just(Const(1)))),
+)
+edges = st.builds(
+    lambda s, d, g, us, n: Edge(s, d, f"e{n}", guard=g, update=Block(tuple(us))),
+    st.integers(0, 2), st.integers(0, 2), guards, st.lists(updates, max_size=2), st.integers(0, 99),
+)
+
+
+def _explicit(ts: TransitionSystem, k: int):
+    """States reachable in at most k steps; None when a step raises (a fault on the way)."""
+    frontier = {ts.initial()}
+    seen = set(frontier)
+    for _ in range(k):
+        nxt = set()
+        for s in frontier:
+            try:
+                succ = list(ts.successors(s))
+            except GravitasError:
+                return None
+            nxt.update(t for _, t in succ)
+        frontier = nxt - seen
+        seen |= nxt
+    return seen
+
+
+def _symbolic(ts: TransitionSystem, k: int):
+    u = Unrolling(ts)
+    s = z3.Solver()
+    s.add(u.init())
+    for j in range(k):
+        s.add(*u.trans(j))
+    found = set()
+    while s.check() == z3.sat:
+        d = u.decode(s.model(), k)
+        last = d.states[-1]
+        found.add(last)
+        block = [u.loc(k) != last[0]]
+        for name in u.written:
+            off = LAYOUT[name].offset
+            for i, t in enumerate(u.state(k).vals[name]):
+                block.append(t != last[1][off + i])
+        s.add(z3.Or(block))
+        # every decoded path replays on the reference semantics
+        state = ts.initial()
+        for e, nxt in zip(d.edges, d.states[1:], strict=True):
+            assert (ts.edges[e].label, nxt) in list(ts.successors(state))
+            state = nxt
+    return found
+
+
+@settings(max_examples=60, deadline=None)
+@given(st.lists(edges, min_size=1, max_size=4), st.integers(1, 3))
+def test_unrolling_matches_successors(es, k):
+    ts = TransitionSystem(LAYOUT, ENV, (Location("A"), Location("B"), Location("C")), tuple(es))
+    want = _explicit(ts, k)
+    if want is None:  # a faulty step is excluded symbolically; the explicit run raises
+        return
+    assert _symbolic(ts, k) == want
+
+
+def test_fault_is_visible():
+    ts = TransitionSystem(
+        LAYOUT, ENV, (Location("A"),), (Edge(0, 0, "up", update=Block((Assign(Name("x"), "+=", Const(3)),))),)
+    )
+    u = Unrolling(ts)
+    s = z3.Solver()
+    s.add(u.init(), *u.trans(0), *u.trans(1, exclude_faults=False), u.fault(1))
+    assert s.check() == z3.sat  # 0 -> 3 -> 6 leaves {0..4}
+    s2 = z3.Solver()
+    s2.add(u.init(), *u.trans(0), *u.trans(1), u.fired(1))
+    assert s2.check() == z3.unsat

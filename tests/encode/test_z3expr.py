@@ -1,0 +1,191 @@
+"""The Z3 encoder agrees with the reference interpreter on every expression and statement form."""
+
+from __future__ import annotations
+
+import pytest
+import z3
+from hypothesis import given, settings
+from hypothesis import strategies as st
+
+from gravitas_smt.errors import EncodingError, GravitasError
+from gravitas_smt.lang.ast import (
+    Assign,
+    Binary,
+    Block,
+    Call,
+    Cond,
+    Const,
+    ExprStmt,
+    Fold,
+    If,
+    Index,
+    Local,
+    Name,
+    Op,
+    Unary,
+    While,
+)
+from gravitas_smt.lang.decl import Layout, VarDecl
+from gravitas_smt.lang.interp import Env, evaluate, execute
+from gravitas_smt.encode.z3expr import SymState, Z3Encoder
+
+LAYOUT = Layout(
+    [
+        VarDecl("x", (0,), lo=-9, hi=9),
+        VarDecl("y", (0,), lo=-9, hi=9),
+        VarDecl("b", (False,), is_bool=True),
+        VarDecl("a", (0, 0, 0), shape=(3,), lo=-9, hi=9),
+    ]
+)
+ENV = Env(LAYOUT, consts={"T": (4, -7, 2), "K": 3}, funcs={"sq": lambda v: v * v})
+
+ints = st.deferred(
+    lambda: st.one_of(
+        st.integers(-6, 6).map(Const),
+        st.sampled_from(["x", "y", "K"]).map(Name),
+        st.builds(lambda i: Index(Name("a"), i), ints),
+        st.builds(lambda i: Index(Name("T"), i), ints),
+        st.builds(lambda o, l, r: Binary(o, l, r), st.sampled_from([Op.ADD, Op.SUB, Op.MUL, Op.DIV, Op.MOD]), ints, ints),
+        st.builds(lambda v: Unary(Op.NEG, v), ints),
+        st.builds(Cond, bools, ints, ints),
+        st.builds(lambda v: Call("sq", (v,)), st.sampled_from(["x", "y"]).map(Name)),
+    )
+)
+bools = st.deferred(
+    lambda: st.one_of(
+        st.booleans().map(Const),
+        st.just(Name("b")),
+        st.builds(lambda o, l, r: Binary(o, l, r), st.sampled_from([Op.LT, Op.LE, Op.EQ, Op.NE, Op.GT, Op.GE]), ints, ints),
+        st.builds(lambda o, l, r: Binary(o, l, r), st.sampled_from([Op.AND, Op.OR, Op.XOR, Op.IMPLIES]), bools, bools),
+        st.builds(lambda v: Unary(Op.NOT, v), bools),
+    )
+)
+values = st.tuples(st.integers(-9, 9), st.integers(-9, 9), st.booleans(), st.lists(st.integers(-9, 9), min_size=3, max_size=3))
+
+
+def _symbolic():
+    vals = {"x": [z3.Int("x")], "y": [z3.Int("y")], "b": [z3.Bool("b")], "a": [z3.Int(f"a{i}") for i in range(3)]}
+    return SymState(vals)
+
+
+def _pin(s: z3.Solver, st0: SymState, v) -> None:
+    x, y, b, a = v
+    s.add(st0.vals["x"][0] == x, st0.vals["y"][0] == y, st0.vals["b"][0] == b)
+    s.add(*[t == ai for t, ai in zip(st0.vals["a"], a, strict=True)])
+
+
+def _flat(v):
+    x, y, b, a = v
+    return [x, y, b, *a]
+
+
+def _check_expr(e, v):
+    try:
+        want = evaluate(e, ENV, _flat(v))
+        ok = True
+    except GravitasError:
+        ok = False
+    s0 = _symbolic()
+    term = Z3Encoder(ENV).expr(e, s0)
+    s = z3.Solver()
+    _pin(s, s0, v)
+    assert s.check() == z3.sat
+    m = s.model()
+    assert z3.is_true(m.eval(s0.fault(), model_completion=True)) == (not ok), e
+    if ok:
+        got = m.eval(term, model_completion=True)
+        got = z3.is_true(got) if z3.is_bool(got) else got.as_long()
+        assert got == want, e
+
+
+@settings(max_examples=300, deadline=None)
+@given(ints, values)
+def test_int_expressions_agree_with_interp(e, v):
+    _check_expr(e, v)
+
+
+@settings(max_examples=200, deadline=None)
+@given(bools, values)
+def test_bool_expressions_agree_with_interp(e, v):
+    _check_expr(e, v)
+
+
+targets = st.one_of(st.sampled_from(["x", "y"]).map(Name), st.builds(lambda i: Index(Name("a"), i), ints))
+stmts = st.deferred(
+    lambda: st.one_of(
+        st.builds(Assign, targets, st.sampled_from(["=", "+=", "-=", "*=", "/=", "%="]), ints),
+        st.builds(Assign, st.just(Name("b")), st.just("="), bools),
+        st.builds(lambda t, a, b: If(t, Block(tuple(a)), Block(tuple(b)) if b else None), bools,
+                  st.lists(stmts, max_size=2), st.lists(stmts, max_size=2)),
+        st.builds(ExprStmt, ints),
+    )
+)
+
+
+@settings(max_examples=250, deadline=None)
+@given(st.lists(stmts, min_size=1, max_size=4), values)
+def test_blocks_agree_with_interp(body, v):
+    block = Block(tuple(body))
+    vals = _flat(v)
+    try:
+        execute(block, ENV, vals)
+        ok = True
+    except GravitasError:
+        ok = False
+    s0 = _symbolic()
+    out = Z3Encoder(ENV).block(block, s0)
+    s = z3.Solver()
+    _pin(s, s0, v)
+    assert s.check() == z3.sat
+    m = s.model()
+    assert z3.is_true(m.eval(out.fault(), model_completion=True)) == (not ok), block
+    if ok:
+        got = []
+        for n in ("x", "y", "b", "a"):
+            for t in out.vals[n]:
+                r = m.eval(t, model_completion=True)
+                got.append(z3.is_true(r) if z3.is_bool(r) else r.as_long())
+        assert got == vals, block
+
+
+def test_c_sharp_division_and_modulo():
+    enc = Z3Encoder(ENV)
+    for a in range(-7, 8):
+        for b in (-3, -2, 2, 3):
+            e = Binary(Op.DIV, Const(a), Const(b))
+            m = Binary(Op.MOD, Const(a), Const(b))
+            assert z3.simplify(enc.expr(e, _symbolic())).as_long() == evaluate(e, ENV, [0] * 6)
+            assert z3.simplify(enc.expr(m, _symbolic())).as_long() == evaluate(m, ENV, [0] * 6)
+
+
+def test_local_fold_and_static_while():
+    body = Block(
+        (
+            Local("i", Const(0)),
+            Local("s", Const(0)),
+            While(Binary(Op.LT, Name("i"), Const(3)),
+                  Block((Assign(Name("s"), "+=", Index(Name("a"), Name("i"))), Assign(Name("i"), "+=", Const(1))))),
+            Assign(Name("x"), "=", Binary(Op.ADD, Name("s"), Fold(Op.ADD, "j", Const(0), Const(2), Index(Name("T"), Name("j"))))),
+        )
+    )
+    v = (0, 0, False, [1, 2, 3])
+    vals = _flat(v)
+    execute(body, ENV, vals)
+    s0 = _symbolic()
+    out = Z3Encoder(ENV).block(body, s0)
+    s = z3.Solver()
+    _pin(s, s0, v)
+    assert s.check() == z3.sat
+    assert s.model().eval(out.vals["x"][0]).as_long() == vals[0] == 6 + (4 - 7 + 2)
+
+
+def test_symbolic_while_is_an_encoding_error():
+    loop = While(Binary(Op.LT, Name("x"), Const(3)), Block((Assign(Name("x"), "+=", Const(1)),)))
+    with pytest.raises(EncodingError, match="while"):
+        Z3Encoder(ENV).block(loop, _symbolic())
+
+
+def test_untabulable_function_is_named():
+    env = Env(Layout([VarDecl("z", (0,))]), funcs={"mystery": lambda v: v + 1})
+    with pytest.raises(EncodingError, match="mystery"):
+        Z3Encoder(env).expr(Call("mystery", (Name("z"),)), SymState({"z": [z3.Int("z")]}))
