@@ -59,3 +59,92 @@ def brute_force(checker: Checker, names, background=()):
     muses = {s for s, a in ok.items() if not a and all(ok[s - {g}] for g in s)}
     msses = {s for s, a in ok.items() if a and all(not ok[s | {g}] for g in names if g not in s)}
     return muses, msses
+
+
+# ------------------------------------------------------- random small systems
+
+from hypothesis import strategies as st  # noqa: E402
+
+from gravitas_smt.lang.ast import Assign, Block, Const, Name  # noqa: E402
+from gravitas_smt.lang.build import conj, eq, ge, le, ne  # noqa: E402
+from gravitas_smt.ts.system import Edge, Location, TransitionSystem  # noqa: E402
+
+VARS = ("x", "y")
+
+
+def small_system(edges) -> TransitionSystem:
+    """Two variables in 0..3, locations 0..2, edges (src, dst, guard, var, op, amount)."""
+    layout = Layout([VarDecl("x", (0,), lo=0, hi=3), VarDecl("y", (0,), lo=0, hi=3)])
+    out = []
+    for i, (src, dst, guard, var, op, amount) in enumerate(edges):
+        update = Block((Assign(Name(var), op, Const(amount)),))
+        out.append(Edge(src, dst, f"e{i}", guard=guard, update=update))
+    return TransitionSystem(layout, Env(layout), tuple(Location(f"L{i}") for i in range(3)), tuple(out))
+
+
+atom = st.builds(
+    lambda f, v, c: f(Name(v), c), st.sampled_from([eq, ne, le, ge]), st.sampled_from(VARS), st.integers(0, 3)
+)
+condition = st.lists(atom, min_size=1, max_size=2).map(lambda xs: conj(*xs))
+edge = st.tuples(
+    st.integers(0, 2), st.integers(0, 2), condition, st.sampled_from(VARS), st.sampled_from(["=", "+=", "-="]),
+    st.integers(0, 2),
+)
+systems = st.lists(edge, min_size=1, max_size=5).map(small_system)
+goal_sets = st.lists(condition, min_size=1, max_size=5).map(
+    lambda cs: GoalSet(tuple(Goal(f"g{i}", c) for i, c in enumerate(cs)))
+)
+
+
+def reachable_by_depth(system: TransitionSystem) -> dict:
+    """Every reachable state (faulty steps excluded) with its BFS depth."""
+    from gravitas_smt.errors import ModelError
+
+    start = system.initial()
+    depth = {start: 0}
+    frontier = [start]
+    while frontier:
+        nxt = []
+        for s in frontier:
+            try:
+                succ = list(_safe_successors(system, s, ModelError))
+            except ModelError:
+                succ = []
+            for _, t in succ:
+                if t not in depth:
+                    depth[t] = depth[s] + 1
+                    nxt.append(t)
+        frontier = nxt
+    return depth
+
+
+def _safe_successors(system, state, error):
+    from gravitas_smt.lang.interp import evaluate, execute
+
+    loc, values = state
+    for e in system.outgoing(loc):
+        try:
+            if evaluate(e.guard, system.env, values):
+                new = list(values)
+                execute(e.update, system.env, new)
+                yield e.label, (e.dst, tuple(new))
+        except error:
+            continue
+
+
+class DepthChecker(Checker):
+    """Ground truth by exhaustive BFS: achievable within ``horizon`` steps (or ever)."""
+
+    engine = "bfs"
+
+    def __init__(self, system, goals, horizon=None):
+        super().__init__(goals, horizon)
+        self.depth = reachable_by_depth(system)
+        self.env = system.env
+
+    def query(self, names):
+        cond = self.goals.condition(names)
+        for s, d in self.depth.items():
+            if (self.horizon is None or d <= self.horizon) and evaluate(cond, self.env, s[1]):
+                return Answer(True, ())
+        return Answer(False)

@@ -1,0 +1,98 @@
+"""The SMT oracle: joint achievability over the bounded Z3 unrolling, one assumption literal per goal.
+
+One :class:`z3.Solver` holds ``init`` and ``trans(0..K-1)`` of the
+:class:`~gravitas_smt.encode.unroll.Unrolling` once; each goal ``g`` gets a
+literal ``a_g`` with ``a_g -> g@K``. Because the unrolling stutters (a done
+step repeats the state), the goals holding at step ``K`` covers every
+execution of at most ``K`` steps. A query assumes the literals of its goals
+(pyPMT's trick: the solver, its learnt clauses and the unrolling are reused
+by every query), and an unsatisfiable answer leaves Z3's unsat core over
+those literals in :attr:`SmtChecker.last_core`, which :mod:`.cores` shrinks to
+a minimal one.
+
+A negative answer means "not within K steps". It is proven over all
+executions only when ``K`` reaches a completeness bound of the system
+(``bound``, with the argument that gave it); :attr:`complete` says which.
+Every witness is replayed on the explicit semantics before it is returned.
+"""
+
+from __future__ import annotations
+
+import z3
+
+from ..encode.unroll import Unrolling
+from ..errors import InternalError, SolverError
+from ..ts.system import TransitionSystem
+from .goal import GoalSet
+from .oracle import Answer, Checker
+
+
+class SmtChecker(Checker):
+    """Z3 over the bounded unrolling of ``system`` to ``horizon`` steps.
+
+    ``bound`` is a proven completeness bound (every reachable state is reachable
+    within ``bound`` steps), or None when no argument is known.
+    """
+
+    engine = "smt"
+
+    def __init__(
+        self,
+        system: TransitionSystem,
+        goals: GoalSet,
+        horizon: int,
+        bound: int | None = None,
+        bound_reason: str | None = None,
+        timeout_ms: int | None = None,
+    ) -> None:
+        super().__init__(goals, horizon, complete=bound is not None and horizon >= bound)
+        self.system = system
+        self.bound = bound
+        self.bound_reason = bound_reason
+        self.unrolling = Unrolling(system)
+        self.solver = z3.Solver()
+        if timeout_ms is not None:
+            self.solver.set("timeout", timeout_ms)
+        self.solver.add(self.unrolling.init())
+        for k in range(horizon):
+            self.solver.add(*self.unrolling.trans(k))
+        self.literal: dict[str, z3.BoolRef] = {}
+        for i, g in enumerate(goals):
+            lit = z3.Bool(f"@goal{i}")
+            self.literal[g.name] = lit
+            self.solver.add(z3.Implies(lit, self.unrolling.prop(g.condition, horizon)))
+        self._by_literal = {str(lit): name for name, lit in self.literal.items()}
+        self.last_core: frozenset[str] | None = None
+
+    def query(self, names: frozenset[str]) -> Answer:
+        result = self.solver.check(*(self.literal[n] for n in names))
+        if result == z3.unknown:
+            raise SolverError(f"Z3 answered unknown ({self.solver.reason_unknown()}) for goals {sorted(names)}")
+        if result == z3.unsat:
+            self.last_core = frozenset(self._by_literal[str(lit)] for lit in self.solver.unsat_core())
+            return Answer(False)
+        self.last_core = None
+        decoded = self.unrolling.decode(self.solver.model(), self.horizon)
+        if not _replays(self.system, decoded, self.goals.condition(names)):
+            raise InternalError(f"the SMT witness {decoded.trace} for {sorted(names)} does not replay")
+        return Answer(True, decoded.trace)
+
+
+def _replays(system: TransitionSystem, decoded, goal) -> bool:
+    """Each decoded step is its edge's move in the reference interpreter and the last state meets ``goal``."""
+    from ..lang.interp import evaluate, execute
+
+    states = decoded.states
+    for i, index in enumerate(decoded.edges):
+        edge = system.edges[index]
+        loc, values = states[i]
+        if edge.src != loc or not evaluate(edge.guard, system.env, values):
+            return False
+        new = list(values)
+        execute(edge.update, system.env, new)
+        if (edge.dst, tuple(new)) != states[i + 1]:
+            return False
+    return bool(evaluate(goal, system.env, states[-1][1]))
+
+
+__all__ = ["SmtChecker"]
