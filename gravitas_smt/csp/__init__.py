@@ -1,1 +1,134 @@
-"""csp stage."""
+"""The CSP# front end: parse PAT models into a resolved :class:`~gravitas_smt.csp.ast.Model`.
+
+>>> m = load_model("var x = 0; P() = inc{x++} -> P(); #define big x > 2; #assert P() reaches big;")
+>>> m.assertions[0].text, m.assertions[0].condition == parse_expr("x > 2")
+('P() reaches big', True)
+
+``load_model`` accepts a path or CSP# text; ``parse_model`` takes text (with a
+file name for spans and a folder for includes); ``parse_expr`` /
+``parse_block`` / ``parse_ltl`` read the pieces a Python caller (the GTN API)
+writes as strings. The decisions about names, macros, includes and libraries
+are documented in :mod:`.resolve`; the grammar in ``grammar.lark``.
+"""
+
+from __future__ import annotations
+
+from collections.abc import Callable, Iterable, Mapping
+from pathlib import Path
+
+from ..lang.ast import Block, Expr, Value
+from ..lang.decl import Layout, VarDecl
+from .ast import LTL, Model
+from .parser import parse_block_raw, parse_expr_raw, parse_ltl_raw
+from .resolve import Resolver, read_source
+from .scope import Bound, Names, Scope
+
+Funcs = Mapping[str, Callable[..., Value]]
+
+
+def parse_model(
+    text: str,
+    filename: str | None = None,
+    *,
+    funcs: Funcs | None = None,
+    base_dir: str | Path | None = None,
+) -> Model:
+    """Parse and resolve CSP# text (includes are read relative to ``base_dir``).
+
+    >>> parse_model("P() = a -> P();").processes["P"].params
+    ()
+    """
+    if base_dir is None and filename is not None:
+        base_dir = Path(filename).parent
+    r = Resolver(funcs)
+    if filename is not None:
+        r.stack.append(Path(filename).resolve())
+    r.add_file(text, filename, Path(base_dir) if base_dir is not None else None)
+    return r.build(text)
+
+
+def load_model(source: str | Path, *, funcs: Funcs | None = None) -> Model:
+    """A model from a file (a :class:`Path` or the path of an existing file) or from CSP# text.
+
+    >>> load_model("#define N 3; var a[N] = [1..3];").variables[0].init
+    (1, 2, 3)
+    """
+    if isinstance(source, Path) or (_looks_like_path(source) and Path(source).is_file()):
+        path = Path(source)
+        return parse_model(read_source(path), str(path), funcs=funcs, base_dir=path.parent)
+    return parse_model(str(source), None, funcs=funcs)
+
+
+def _looks_like_path(s: str) -> bool:
+    return "\n" not in s and len(s) < 4096 and not s.lstrip().startswith(("#", "var", "//"))
+
+
+def _scope(
+    names: Iterable[str] | Mapping[str, object] | None,
+    funcs: Funcs | None,
+    variables: Iterable[VarDecl] = (),
+) -> Scope | None:
+    if names is None and not variables:
+        return None
+    consts = dict(names) if isinstance(names, Mapping) else {}
+    free = frozenset(names or ()) - set(consts)
+    n = Names(
+        consts=consts,
+        variables={v.name: v for v in variables},
+        macros={},
+        processes={},
+        channels={},
+        funcs=dict(funcs or {}),
+    )
+
+    def fail(msg, span):
+        from ..errors import SemanticError
+
+        return SemanticError(msg, span)
+
+    return Scope(n, {}, fail), Bound(free)  # type: ignore[return-value]
+
+
+def parse_expr(text: str, *, names: Iterable[str] | Mapping[str, object] | None = None, funcs: Funcs | None = None) -> Expr:
+    """An expression from text; with ``names``, every name used must be one of them.
+
+    ``names`` may be a set of allowed names (variables, parameters) or a mapping
+    of constants; without it names are not checked.
+
+    >>> parse_expr("a[i] + 1 > 3 && !done", names={"a", "i", "done"})
+    Binary(op=<Op.AND: '&&'>, left=Binary(op=<Op.GT: '>'>, left=Binary(op=<Op.ADD: '+'>, left=Index(base=Name(name='a'), index=Name(name='i')), right=Const(value=1)), right=Const(value=3)), right=Unary(op=<Op.NOT: '!'>, operand=Name(name='done')))
+    """
+    e = parse_expr_raw(text)
+    sc = _scope(names, funcs)
+    if sc is None:
+        return e
+    scope, bound = sc  # type: ignore[misc]
+    return scope.expr(e, bound)
+
+
+def parse_block(text: str, *, names: Iterable[str] | None = None, funcs: Funcs | None = None) -> Block:
+    """A statement list as written inside ``{ }`` (e.g. a GTN effect).
+
+    >>> from ..lang.show import show_stmt
+    >>> show_stmt(parse_block("x++; y = x * 2"))
+    'x += 1; y = (x * 2);'
+    """
+    blk = parse_block_raw(text)
+    if names is None:
+        return blk
+    variables = [VarDecl(n, (0,)) for n in names]
+    sc = _scope({}, funcs, variables)
+    scope, bound = sc  # type: ignore[misc]
+    return scope.block(blk, bound)
+
+
+def parse_ltl(text: str) -> LTL:
+    """An LTL formula; its atoms are events (:class:`~gravitas_smt.csp.ast.LEvent`) until a model resolves them.
+
+    >>> parse_ltl("[] (a -> <> b)").op
+    '[]'
+    """
+    return parse_ltl_raw(text)
+
+
+__all__ = ["load_model", "parse_model", "parse_expr", "parse_block", "parse_ltl", "Model", "Layout"]

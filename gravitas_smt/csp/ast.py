@@ -72,6 +72,8 @@ class ChanOut(Proc):
     body: Proc
     block: Block | None = None
     span: Span | None = _span()
+    #: indices of a channel array element, ``c[i]!x`` (see ``Model.channel_shapes``)
+    index: tuple[Expr, ...] = ()
 
 
 @dataclass(frozen=True, slots=True)
@@ -84,6 +86,8 @@ class ChanIn(Proc):
     block: Block | None = None
     guard: Expr | None = None
     span: Span | None = _span()
+    #: indices of a channel array element, ``c[i]?x``
+    index: tuple[Expr, ...] = ()
 
 
 @dataclass(frozen=True, slots=True)
@@ -268,6 +272,9 @@ class Assertion:
     sense: str | None = None  # "max" | "min"
     ltl: LTL | None = None
     span: Span | None = _span()
+    #: for ``refines``: the specification process and the model ("T", "F" or "FD")
+    spec: Proc | None = None
+    refinement: str | None = None
 
 
 @dataclass(frozen=True, slots=True)
@@ -307,6 +314,8 @@ class Model:
     macros: Mapping[str, Macro] = field(default_factory=dict)
     funcs: Mapping[str, Callable[..., Value]] = field(default_factory=dict)
     alphabets: Mapping[str, tuple[EventRef, ...]] = field(default_factory=dict)
+    #: channel arrays ``channel c[N] 1;``: name -> shape (capacity in ``channels``)
+    channel_shapes: Mapping[str, tuple[int, ...]] = field(default_factory=dict)
     sources: tuple[str, ...] = ()
     #: the text of the main file, for error contexts
     text: str = ""

@@ -1,0 +1,455 @@
+"""Resolve parsed CSP# files into one :class:`~gravitas_smt.csp.ast.Model`.
+
+Decisions (the engines rely on them):
+
+* ``#include "f.csp";`` is read relative to the including file's folder;
+  Windows backslashes are accepted; the included declarations take the
+  include's place. Including a file that is already being included (a cycle)
+  is an error; spans keep the real file name of each declaration.
+* ``#define N <expr>;`` whose expression only uses literals, constants and
+  enum members is a constant: its value (int or bool) goes into
+  ``Model.consts``, and uses stay ``Name('N')``. Any other ``#define NAME
+  <expr>;`` is a named condition: it goes into ``Model.conditions`` and every
+  use (in a guard, block, assertion, LTL formula or another condition) is
+  replaced by its expression. ``enum {a, b};`` members are constants 0, 1, ...
+  (numbering continues across enums, so members stay distinct, as in PAT).
+* Macros ``#define f(i) {stmts};`` / ``#define f(i) expr;`` / ``#define f
+  {stmts};`` are expanded where called (``call(f, x)`` or ``f(x)``): engines
+  never see them (``Model.macros`` keeps them for reference).
+* Array sizes, ranges and initial values are evaluated at load time.
+  ``var a[3]:{0..5} = [0(3)];`` repeats, ``[1(2), 3..6]`` ranges (also
+  decreasing), nested or flat initialisers of multi-dimensional arrays (flat:
+  row-major), ``var m[2][2];`` is all zeros, ``var b = [1, 2];`` takes its size
+  from the initialiser. A scalar without initialiser starts at 0, or at its
+  range's lower bound when 0 is outside the range. An initial value outside
+  the declared range is an error.
+* ``#import "PAT.Math";`` provides :data:`~gravitas_smt.csp.libs.PAT_MATH`;
+  any other ``PAT.*`` (C#) library is ``unsupported: library NAME``; another
+  name is imported as a Python module (see :mod:`.libs`).
+* A LTL atom that names a condition becomes :class:`LProp` of its
+  expression, one that names a (boolean) variable or constant an ``LProp`` of
+  the name; any other atom is an event (:class:`LEvent`).
+* ``refines`` assertions are kept (kind ``REFINES``, with ``spec`` and
+  ``refinement``); checking them is unsupported elsewhere.
+* Processes that can call themselves again without a step in between
+  (``P() = P();``) are rejected: such recursion cannot be finite.
+"""
+
+from __future__ import annotations
+
+from collections.abc import Callable, Mapping
+from pathlib import Path, PureWindowsPath
+
+from ..errors import GravitasError, SemanticError, Span, UnsupportedError, source_context
+from ..lang.ast import Binary, Block, Call, Cond, Const, Expr, Fold, Index, Name, Unary, Value
+from ..lang.decl import Layout, VarDecl
+from ..lang.interp import Env, evaluate
+from .ast import (
+    LTL,
+    Assertion,
+    AssertKind,
+    EventRef,
+    LBinary,
+    LEvent,
+    LProp,
+    LUnary,
+    Macro,
+    Model,
+    ProcCall,
+    ProcDef,
+)
+from .libs import library_functions
+from .parser import (
+    RawAlphabet,
+    RawArray,
+    RawAssert,
+    RawChannel,
+    RawDefine,
+    RawEnum,
+    RawImport,
+    RawInclude,
+    RawMacro,
+    RawVar,
+    SourceFile,
+    parse_items,
+)
+from .scope import Bound, Names, Scope, head_calls
+
+Funcs = Mapping[str, Callable[..., Value]]
+
+
+def read_source(path: Path) -> str:
+    """A model file's text (UTF-8, a BOM allowed; other bytes replaced, never a crash)."""
+    try:
+        data = path.read_bytes()
+    except OSError as exc:
+        raise SemanticError(f"cannot read {path}: {exc.strerror or exc}") from None
+    return data.decode("utf-8-sig" if data.startswith(b"\xef\xbb\xbf") else "utf-8", errors="replace")
+
+
+class Resolver:
+    """Collects the declarations of a file and its includes, then builds the :class:`Model`."""
+
+    def __init__(self, funcs: Funcs | None = None) -> None:
+        self.texts: dict[str | None, str] = {}
+        self.items: list = []
+        self.stack: list[Path] = []
+        self.funcs: dict[str, Callable] = dict(funcs or {})
+
+    # ------------------------------------------------------------- errors
+    def fail(self, message: str, span: Span | None) -> SemanticError:
+        return SemanticError(message, span, self.context(span))
+
+    def context(self, span: Span | None) -> str:
+        if span is None:
+            return ""
+        return source_context(self.texts.get(span.file, ""), span.line, span.column)
+
+    # ---------------------------------------------------------- files
+    def add_file(self, text: str, filename: str | None, base_dir: Path | None) -> None:
+        self.texts[filename] = text
+        src: SourceFile = parse_items(text, filename)
+        for item in src.items:
+            if isinstance(item, RawInclude):
+                self.include(item, base_dir)
+            else:
+                self.items.append(item)
+
+    def include(self, inc: RawInclude, base_dir: Path | None) -> None:
+        rel = inc.path.replace("\\", "/") if "\\" in inc.path else inc.path
+        p = Path(rel)
+        if PureWindowsPath(inc.path).drive and not p.exists():
+            raise self.fail(f"cannot include {inc.path}: Windows drive paths are not portable", inc.span)
+        if not p.is_absolute():
+            p = (base_dir or Path.cwd()) / p
+        if not p.is_file():
+            raise self.fail(f"included file not found: {inc.path} (looked for {p})", inc.span)
+        real = p.resolve()
+        if real in self.stack:
+            chain = " -> ".join(str(x.name) for x in [*self.stack, real])
+            raise self.fail(f"include cycle: {chain}", inc.span)
+        self.stack.append(real)
+        try:
+            self.add_file(read_source(p), str(p), p.parent)
+        finally:
+            self.stack.pop()
+
+    # ---------------------------------------------------------- build
+    def build(self, main_text: str) -> Model:
+        consts: dict[str, Value | tuple] = {}
+        raw_defines: dict[str, RawDefine] = {}
+        macros: dict[str, RawMacro] = {}
+        seen: dict[str, Span | None] = {}
+
+        def declare(name: str, span: Span | None, what: str) -> None:
+            if name in seen:
+                where = f" (first declared at {seen[name]})" if seen[name] else ""
+                raise self.fail(f"{what} {name} is declared twice{where}", span)
+            seen[name] = span
+
+        enum_next = 0
+        for it in self.items:
+            if isinstance(it, RawImport):
+                try:
+                    self.funcs.update({k: v for k, v in library_functions(it.library, it.span).items() if k not in self.funcs})
+                except UnsupportedError as exc:
+                    exc.context = self.context(it.span)
+                    exc.args = (exc.render(),)
+                    raise
+            elif isinstance(it, RawEnum):
+                for name in it.names:
+                    declare(name, it.span, "enum member")
+                    consts[name] = enum_next
+                    enum_next += 1
+            elif isinstance(it, RawDefine):
+                declare(it.name, it.span, "name")
+                raw_defines[it.name] = it
+            elif isinstance(it, RawMacro):
+                declare(it.name, it.span, "macro")
+                macros[it.name] = it
+
+        # constants: defines whose expressions only need constants (in any order)
+        pending = dict(raw_defines)
+        progress = True
+        while progress:
+            progress = False
+            for name, d in list(pending.items()):
+                if _free_names(d.expr) <= set(consts) and not _has_call(d.expr, set(self.funcs)):
+                    consts[name] = self.const_value(d.expr, consts, what=f"constant {name}")
+                    del pending[name]
+                    progress = True
+        raw_conditions = {name: d.expr for name, d in pending.items()}
+
+        variables: dict[str, VarDecl] = {}
+        for it in self.items:
+            if isinstance(it, RawVar):
+                declare(it.name, it.span, "variable")
+                variables[it.name] = self.var_decl(it, consts)
+
+        channels: dict[str, int] = {}
+        shapes: dict[str, tuple[int, ...]] = {}
+        for it in self.items:
+            if isinstance(it, RawChannel):
+                declare(it.name, it.span, "channel")
+                shapes[it.name] = tuple(self.size(d, consts, f"size of channel {it.name}") for d in it.dims)
+                cap = self.const_value(it.capacity, consts, what=f"capacity of channel {it.name}")
+                if not isinstance(cap, int) or isinstance(cap, bool) or cap < 0:
+                    raise self.fail(f"channel {it.name}: capacity must be a number >= 0, got {cap}", it.span)
+                channels[it.name] = cap
+
+        procdefs: list[ProcDef] = [it for it in self.items if isinstance(it, ProcDef)]
+        arity: dict[str, int] = {}
+        for pd in procdefs:
+            if pd.name in arity:
+                raise self.fail(f"process {pd.name} is defined twice (first at {seen.get(pd.name)})", pd.span)
+            if pd.name in seen:
+                raise self.fail(f"process {pd.name} has the name of another declaration ({seen[pd.name]})", pd.span)
+            if len(set(pd.params)) != len(pd.params):
+                raise self.fail(f"process {pd.name} repeats a parameter name", pd.span)
+            seen[pd.name] = pd.span
+            arity[pd.name] = len(pd.params)
+
+        names = Names(
+            consts=consts,
+            variables=variables,
+            macros={m.name: (m.params, m.body) for m in macros.values()},
+            processes=arity,
+            channels=shapes,
+            funcs=self.funcs,
+        )
+        scope = Scope(names, raw_conditions, self.fail)
+        for name in raw_conditions:
+            scope.condition(name, raw_defines[name].span)
+
+        processes = {
+            pd.name: ProcDef(pd.name, pd.params, scope.proc(pd.body, Bound().plus(*pd.params)), pd.span)
+            for pd in procdefs
+        }
+        self.check_progress(processes)
+
+        assertions = tuple(self.assertion(it, scope) for it in self.items if isinstance(it, RawAssert))
+        alphabets = {}
+        for it in self.items:
+            if isinstance(it, RawAlphabet):
+                if it.process not in processes:
+                    raise self.fail(f"#alphabet of unknown process {it.process}", it.span)
+                alphabets[it.process] = self.alphabet(it, scope, consts)
+
+        return Model(
+            variables=tuple(variables.values()),
+            consts=consts,
+            conditions=dict(names.conditions),
+            processes=processes,
+            assertions=assertions,
+            channels=channels,
+            macros={
+                m.name: Macro(m.name, m.params, m.body if isinstance(m.body, Block) else Block(()), m.span)
+                for m in macros.values()
+            },
+            funcs=dict(self.funcs),
+            alphabets=alphabets,
+            channel_shapes=shapes,
+            sources=tuple(str(k) for k in self.texts if k is not None),
+            text=main_text,
+        )
+
+    # ------------------------------------------------------- constants
+    def const_value(self, e: Expr, consts: Mapping, what: str) -> Value | tuple:
+        try:
+            return evaluate(e, Env(Layout([]), consts, self.funcs), ())
+        except GravitasError as exc:
+            span = exc.span or getattr(e, "span", None)
+            raise self.fail(f"{what} is not a constant expression: {exc.message}", span) from None
+
+    def size(self, e: Expr, consts: Mapping, what: str) -> int:
+        v = self.const_value(e, consts, what)
+        if isinstance(v, bool) or not isinstance(v, int) or v < 0:
+            raise self.fail(f"{what} must be a number >= 0, got {v!r}", getattr(e, "span", None))
+        return v
+
+    def int_value(self, e: Expr, consts: Mapping, what: str) -> int:
+        v = self.const_value(e, consts, what)
+        if isinstance(v, bool) or not isinstance(v, int):
+            raise self.fail(f"{what} must be a number, got {v!r}", getattr(e, "span", None))
+        return v
+
+    # ------------------------------------------------------- variables
+    def var_decl(self, it: RawVar, consts: Mapping) -> VarDecl:
+        shape = tuple(self.size(d, consts, f"size of {it.name}") for d in it.dims)
+        lo = self.int_value(it.lo, consts, f"lower bound of {it.name}") if it.lo is not None else None
+        hi = self.int_value(it.hi, consts, f"upper bound of {it.name}") if it.hi is not None else None
+        if lo is not None and hi is not None and lo > hi:
+            raise self.fail(f"variable {it.name}: empty range {{{lo}..{hi}}}", it.span)
+        if isinstance(it.init, RawArray):
+            values = self.array_values(it.init, consts, it.name)
+            if not shape:
+                shape = (len(values),)
+            size = _prod(shape)
+            if len(values) != size:
+                raise self.fail(
+                    f"variable {it.name}: {len(values)} initial values for an array of size {size}", it.init.span
+                )
+        elif it.init is not None:
+            v = self.const_value(it.init, consts, f"initial value of {it.name}")
+            if isinstance(v, tuple):
+                raise self.fail(f"variable {it.name}: initial value is an array", it.span)
+            if shape:
+                raise self.fail(f"array {it.name} needs an array initialiser such as [0({_prod(shape)})]", it.span)
+            values = [v]
+        else:
+            zero_ok = (lo is None or lo <= 0) and (hi is None or hi >= 0)
+            default = 0 if zero_ok else (lo if lo is not None else hi)
+            values = [default] * (_prod(shape) if shape else 1)
+        is_bool = bool(values) and all(isinstance(v, bool) for v in values)
+        decl = VarDecl(it.name, tuple(values), shape, lo, hi, is_bool, it.hidden, it.span)
+        for k, v in enumerate(values):
+            if not decl.in_range(v):
+                where = f"[{k}]" if shape else ""
+                raise self.fail(
+                    f"initial value {v} of {it.name}{where} is outside its range {{{lo}..{hi}}}", it.span
+                )
+        return decl
+
+    def array_values(self, arr: RawArray, consts: Mapping, name: str) -> list[Value]:
+        out: list[Value] = []
+        for item in arr.items:
+            kind = item[0]
+            if kind == "one":
+                v = self.const_value(item[1], consts, f"initial value of {name}")
+                if isinstance(v, tuple):
+                    out.extend(_flatten(v))
+                else:
+                    out.append(v)
+            elif kind == "repeat":
+                v = self.const_value(item[1], consts, f"initial value of {name}")
+                n = self.size(item[2], consts, f"repeat count in {name}")
+                out.extend([v] * n)  # type: ignore[list-item]
+            elif kind == "range":
+                a = self.int_value(item[1], consts, f"range start in {name}")
+                z = self.int_value(item[2], consts, f"range end in {name}")
+                out.extend(range(a, z + 1) if a <= z else range(a, z - 1, -1))
+            else:
+                out.extend(self.array_values(item[1], consts, name))
+        return out
+
+    # ------------------------------------------------------- processes
+    def check_progress(self, processes: Mapping[str, ProcDef]) -> None:
+        graph = {n: [c for c in head_calls(pd.body)] for n, pd in processes.items()}
+        state: dict[str, int] = {}
+
+        def visit(n: str, path: list[str]) -> None:
+            state[n] = 1
+            for call in graph[n]:
+                if state.get(call.name) == 1:
+                    cycle = [*path[path.index(call.name) :], call.name]
+                    raise self.fail(
+                        "recursion that cannot be finite: "
+                        + " -> ".join(f"{x}()" for x in cycle)
+                        + " calls itself before any event",
+                        call.span,
+                    )
+                if state.get(call.name) is None:
+                    visit(call.name, [*path, call.name])
+            state[n] = 2
+
+        for n in processes:
+            if n not in state:
+                visit(n, [n])
+
+    # ------------------------------------------------------- assertions
+    def assertion(self, ra: RawAssert, scope: Scope) -> Assertion:
+        a = ra.assertion
+        proc = a.process
+        assert isinstance(proc, ProcCall)
+        proc = scope.proc_call(proc, Bound())
+        cond = scope.expr(a.condition, Bound()) if a.condition is not None else None
+        obj = scope.expr(a.objective, Bound()) if a.objective is not None else None
+        ltl = self.ltl(a.ltl, scope) if a.ltl is not None else None
+        spec = scope.proc_call(ra.refines, Bound()) if ra.refines is not None else None
+        return Assertion(proc, a.kind, a.text, cond, obj, a.sense, ltl, a.span, spec=spec, refinement=ra.refinement)
+
+    def ltl(self, f: LTL, scope: Scope) -> LTL:
+        if isinstance(f, LUnary):
+            return LUnary(f.op, self.ltl(f.arg, scope), f.span)
+        if isinstance(f, LBinary):
+            return LBinary(f.op, self.ltl(f.left, scope), self.ltl(f.right, scope), f.span)
+        if isinstance(f, LProp):
+            return LProp(scope.expr(f.expr, Bound()), f.span)
+        if isinstance(f, LEvent):
+            ev = f.event
+            n = ev.name
+            if not ev.indices and (n in scope.raw_conditions or n in scope.n.variables or n in scope.n.consts):
+                return LProp(scope.expr(Name(n, ev.span), Bound()), f.span)
+            return LEvent(scope.event(ev, Bound()), f.span)
+        raise self.fail(f"unexpected LTL node {type(f).__name__}", getattr(f, "span", None))
+
+    def alphabet(self, it: RawAlphabet, scope: Scope, consts: Mapping) -> tuple[EventRef, ...]:
+        out: list[EventRef] = []
+        for item in it.items:
+            if isinstance(item, EventRef):
+                out.append(scope.event(item, Bound()))
+                continue
+            ranges, ev = item
+            envs: list[dict[str, Value]] = [{}]
+            for var, lo, hi in ranges:
+                a = self.int_value(lo, consts, "alphabet range")
+                z = self.int_value(hi, consts, "alphabet range")
+                envs = [{**e, var: v} for e in envs for v in range(a, z + 1)]
+            for e in envs:
+                local = {**consts, **e}
+                idx = tuple(Const(self.const_value(i, local, "alphabet index"), ev.span) for i in ev.indices)
+                out.append(EventRef(ev.name, idx, ev.span))  # type: ignore[arg-type]
+        return tuple(out)
+
+
+# ------------------------------------------------------------------ helpers
+
+
+def _prod(shape: tuple[int, ...]) -> int:
+    n = 1
+    for s in shape:
+        n *= s
+    return n
+
+
+def _flatten(v) -> list:
+    if isinstance(v, tuple):
+        return [x for y in v for x in _flatten(y)]
+    return [v]
+
+
+def _free_names(e: Expr) -> set[str]:
+    if isinstance(e, Name):
+        return {e.name}
+    if isinstance(e, Const):
+        return set()
+    if isinstance(e, Index):
+        return _free_names(e.base) | _free_names(e.index)
+    if isinstance(e, Unary):
+        return _free_names(e.operand)
+    if isinstance(e, Binary):
+        return _free_names(e.left) | _free_names(e.right)
+    if isinstance(e, Cond):
+        return _free_names(e.test) | _free_names(e.then) | _free_names(e.orelse)
+    if isinstance(e, Call):
+        return {n for a in e.args for n in _free_names(a)}
+    if isinstance(e, Fold):
+        return _free_names(e.lo) | _free_names(e.hi) | (_free_names(e.body) - {e.var})
+    return {"<?>"}
+
+
+def _has_call(e: Expr, known: set[str]) -> bool:
+    """True when ``e`` calls something that is not a known pure function (e.g. a macro)."""
+    if isinstance(e, Call):
+        return e.func not in known or any(_has_call(a, known) for a in e.args)
+    if isinstance(e, Unary):
+        return _has_call(e.operand, known)
+    if isinstance(e, Binary):
+        return _has_call(e.left, known) or _has_call(e.right, known)
+    if isinstance(e, Cond):
+        return any(_has_call(x, known) for x in (e.test, e.then, e.orelse))
+    if isinstance(e, Index):
+        return _has_call(e.base, known) or _has_call(e.index, known)
+    if isinstance(e, Fold):
+        return any(_has_call(x, known) for x in (e.lo, e.hi, e.body))
+    return False
