@@ -40,7 +40,6 @@ ENGINES: dict[str, Engine] = {}
 
 #: modules that register engines when imported (missing ones are skipped)
 ENGINE_MODULES: tuple[str, ...] = (
-    "gravitas_smt.mission.explicit_engine",  # "explicit"
     "gravitas_smt.encode.planner",  # "smt", "maxsat" (H4)
     "gravitas_smt.verify.heuristic",  # "heuristic" (H6)
 )
@@ -100,3 +99,39 @@ def plan(mission: Mission, level: int, engine: str = "explicit", timeout: float 
     if result.energy_used is not None and result.energy_used != v.energy_used:
         raise InternalError(f"engine {engine} reported energy {result.energy_used}, the model gives {v.energy_used}")
     return replace(result, trace=tuple(trace), energy_used=v.energy_used, seconds=time.perf_counter() - t0)
+
+
+def explicit_engine(mission: Mission, level: int, *, timeout: float | None = None,
+                    max_states: int | None = None) -> PlanResult:
+    """``reaches goal with max(Lambda)`` on the mission model, by exhaustive explicit search.
+
+    ``optimal`` when the search finishes (every reachable state was seen),
+    ``infeasible`` when no reachable state satisfies the goal, ``unknown`` when
+    the time or state limit stops it first (the reason names the best value seen).
+    """
+    from .explicit.optimise import reaches_optimum
+    from .explicit.store import Limits
+    from .lang.interp import evaluate
+    from .mission.validate import model_system
+    from .result import Status, Verdict
+
+    t0 = time.perf_counter()
+    _, system, goal = model_system(mission, level)
+    env = system.env
+    lam = system.layout["Lambda"].offset
+    r = reaches_optimum(system, lambda v: evaluate(goal, env, v), lambda v: v[lam], "max",
+                        text="main() reaches goal with max(Lambda)",
+                        limits=Limits(max_states=max_states, timeout=timeout))
+    seconds = time.perf_counter() - t0
+    if r.verdict is Verdict.VALID:
+        trace = tuple(e for e in r.witness or () if e not in ("tau", "terminate"))
+        return PlanResult(Status.OPTIMAL, "explicit", level, plan_from_trace(mission, level, trace),
+                          r.value, trace=trace, seconds=seconds, stats=r.stats,
+                          reason="exhaustive explicit-state search")
+    if r.verdict is Verdict.NOT_VALID:
+        return PlanResult(Status.INFEASIBLE, "explicit", level, seconds=seconds, stats=r.stats,
+                          reason="exhaustive search: no reachable state satisfies the goal")
+    return PlanResult(Status.UNKNOWN, "explicit", level, seconds=seconds, stats=r.stats, reason=r.reason)
+
+
+ENGINES["explicit"] = explicit_engine
