@@ -23,6 +23,8 @@ from abc import ABC, abstractmethod
 from collections.abc import Iterable
 from dataclasses import dataclass
 
+from ..errors import OptionError
+from ..lang.ast import Expr
 from .goal import GoalSet
 
 
@@ -36,6 +38,15 @@ class Answer:
     def __post_init__(self) -> None:
         if self.achievable and self.witness is None:
             raise ValueError("an achievable answer needs its witness (use () for the initial state)")
+
+
+@dataclass(frozen=True, slots=True)
+class Optimum:
+    """The best reachable state for goal selection: objective value, trace to it, its variable values."""
+
+    value: int
+    witness: tuple[str, ...]
+    values: tuple
 
 
 class Checker(ABC):
@@ -75,6 +86,14 @@ class Checker(ABC):
     def query(self, names: frozenset[str]) -> Answer:
         """Decide joint achievability of ``names``; raise SolverError when undecided."""
 
+    def optimise(self, required: frozenset[str], objective: Expr) -> Optimum | None:
+        """The reachable state maximising ``objective`` where every goal of ``required`` holds (None: none).
+
+        Within the checker's horizon, like :meth:`achievable`; engines that can
+        optimise override it.
+        """
+        raise OptionError(f"the {self.engine} checker cannot optimise (goal selection needs explicit or smt)")
+
     def qualifier(self) -> str:
         """How a negative answer of this checker is qualified in reports."""
         if self.complete:
@@ -82,7 +101,7 @@ class Checker(ABC):
         return f"within {self.horizon} steps"
 
 
-__all__ = ["Answer", "Checker", "is_minimal_conflict"]
+__all__ = ["Answer", "Checker", "Optimum", "is_minimal_conflict"]
 
 
 def is_minimal_conflict(checker: Checker, core: Iterable[str], background: Iterable[str] = ()) -> bool:

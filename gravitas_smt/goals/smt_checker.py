@@ -22,9 +22,11 @@ import z3
 
 from ..encode.unroll import Unrolling
 from ..errors import InternalError, SolverError
+from ..lang.ast import Expr
+from ..lang.interp import evaluate
 from ..ts.system import TransitionSystem
 from .goal import GoalSet
-from .oracle import Answer, Checker
+from .oracle import Answer, Checker, Optimum
 
 
 class SmtChecker(Checker):
@@ -53,9 +55,11 @@ class SmtChecker(Checker):
         self.solver = z3.Solver()
         if timeout_ms is not None:
             self.solver.set("timeout", timeout_ms)
-        self.solver.add(self.unrolling.init())
+        self.timeout_ms = timeout_ms
+        self.base = [self.unrolling.init()]
         for k in range(horizon):
-            self.solver.add(*self.unrolling.trans(k))
+            self.base.extend(self.unrolling.trans(k))
+        self.solver.add(*self.base)
         self.literal: dict[str, z3.BoolRef] = {}
         for i, g in enumerate(goals):
             lit = z3.Bool(f"@goal{i}")
@@ -77,10 +81,37 @@ class SmtChecker(Checker):
             raise InternalError(f"the SMT witness {decoded.trace} for {sorted(names)} does not replay")
         return Answer(True, decoded.trace)
 
+    def optimise(self, required: frozenset[str], objective: Expr) -> Optimum | None:
+        """``z3.Optimize`` maximising ``objective`` at step K with the ``required`` goals there."""
+        opt = z3.Optimize()
+        if self.timeout_ms is not None:
+            opt.set("timeout", self.timeout_ms)
+        opt.add(*self.base)
+        cond = self.goals.condition(required)
+        opt.add(self.unrolling.prop(cond, self.horizon))
+        value = self.unrolling.prop(objective, self.horizon)
+        if z3.is_bool(value):
+            value = z3.If(value, 1, 0)
+        opt.maximize(value)
+        result = opt.check()
+        if result == z3.unknown:
+            raise SolverError(f"Z3 Optimize answered unknown ({opt.reason_unknown()})")
+        if result == z3.unsat:
+            return None
+        model = opt.model()
+        decoded = self.unrolling.decode(model, self.horizon)
+        if not _replays(self.system, decoded, cond):
+            raise InternalError(f"the SMT optimum {decoded.trace} does not replay")
+        best = model.eval(value, model_completion=True).as_long()
+        values = decoded.states[-1][1]
+        if int(evaluate(objective, self.system.env, values)) != best:
+            raise InternalError(f"the SMT optimum {best} differs from its replayed state's value")
+        return Optimum(best, decoded.trace, values)
+
 
 def _replays(system: TransitionSystem, decoded, goal) -> bool:
     """Each decoded step is its edge's move in the reference interpreter and the last state meets ``goal``."""
-    from ..lang.interp import evaluate, execute
+    from ..lang.interp import execute
 
     states = decoded.states
     for i, index in enumerate(decoded.edges):

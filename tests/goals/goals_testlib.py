@@ -73,12 +73,17 @@ VARS = ("x", "y")
 
 
 def small_system(edges) -> TransitionSystem:
-    """Two variables in 0..3, locations 0..2, edges (src, dst, guard, var, op, amount)."""
+    """Two variables in 0..3, locations 0..2, edges (src, dst, guard, var, op, amount).
+
+    Each guard also keeps the update inside the range, so no step is faulty (the
+    explicit engine reports a faulty step as a model error; the unrolling excludes it).
+    """
     layout = Layout([VarDecl("x", (0,), lo=0, hi=3), VarDecl("y", (0,), lo=0, hi=3)])
     out = []
     for i, (src, dst, guard, var, op, amount) in enumerate(edges):
         update = Block((Assign(Name(var), op, Const(amount)),))
-        out.append(Edge(src, dst, f"e{i}", guard=guard, update=update))
+        safe = {"=": conj(), "+=": le(Name(var), 3 - amount), "-=": ge(Name(var), amount)}[op]
+        out.append(Edge(src, dst, f"e{i}", guard=conj(guard, safe), update=update))
     return TransitionSystem(layout, Env(layout), tuple(Location(f"L{i}") for i in range(3)), tuple(out))
 
 

@@ -1,0 +1,97 @@
+"""The explicit oracle: one exhaustive breadth-first exploration, then every query is a lookup.
+
+The explicit engine's :class:`~gravitas_smt.explicit.store.Search` explores
+every reachable state once; for each state it records which goals hold (a
+bit mask) and keeps, per distinct mask, the first state reached with it (so
+in breadth-first order a nearest one). A set ``S`` of goals is jointly
+achievable exactly when some recorded mask contains ``S``; the witness is the
+store's trace to that state. With ``horizon=k`` only states at most ``k``
+steps deep count, and a negative answer says "not within k steps"; without a
+horizon the search is exhaustive and a negative answer is proven.
+
+A search limit (``max_states``, ``timeout``) leaves the checker undecided,
+which is an error (:class:`~gravitas_smt.errors.SolverError`), never a "no".
+The same exploration answers goal selection (:meth:`ExplicitChecker.optimise`),
+as ``reaches`` with ``max`` over the recorded states would.
+"""
+
+from __future__ import annotations
+
+from ..errors import SolverError
+from ..explicit.store import LimitHit, Limits, Search
+from ..lang.ast import Expr
+from ..lang.codegen import compile_expr
+from ..ts.system import System
+from .goal import GoalSet
+from .oracle import Answer, Checker, Optimum
+
+
+class ExplicitChecker(Checker):
+    """Joint achievability by exhaustive breadth-first search of ``system``."""
+
+    engine = "explicit"
+
+    def __init__(
+        self, system: System, goals: GoalSet, horizon: int | None = None, limits: Limits | None = None
+    ) -> None:
+        super().__init__(goals, horizon, complete=horizon is None)
+        self.system = system
+        tests = [compile_expr(g.condition, system.env) for g in goals]
+        search = Search(system, limits, "bfs")
+        depth: list[int] = []
+        masks: list[int] = []
+
+        def before(i: int, state) -> bool:
+            parent = search.store.parent[i]
+            depth.append(depth[parent] + 1 if parent >= 0 else 0)
+            values = state[1]
+            masks.append(sum(1 << b for b, t in enumerate(tests) if t(values)))
+            return False
+
+        try:
+            search.run(lambda i, s, nxt: False, before=before)
+        except LimitHit as exc:
+            raise SolverError(f"explicit goal search undecided: {exc.reason}") from None
+        self.search = search
+        self.depth = depth
+        self.masks = masks
+        self.bit = {g.name: 1 << b for b, g in enumerate(goals)}
+        first: dict[int, int] = {}
+        for i, m in enumerate(masks):
+            if horizon is None or depth[i] <= horizon:
+                first.setdefault(m, i)
+        self.first = first
+
+    def state_of(self, names: frozenset[str]) -> int | None:
+        """The id of a nearest state where all of ``names`` hold, or None."""
+        want = sum(self.bit[n] for n in names)
+        best = None
+        for m, i in self.first.items():
+            if m & want == want and (best is None or i < best):
+                best = i
+        return best
+
+    def query(self, names: frozenset[str]) -> Answer:
+        i = self.state_of(names)
+        if i is None:
+            return Answer(False)
+        return Answer(True, self.search.store.trace(i))
+
+    def optimise(self, required: frozenset[str], objective: Expr) -> Optimum | None:
+        """The nearest state maximising ``objective`` among recorded states where ``required`` holds."""
+        f = compile_expr(objective, self.system.env)
+        want = sum(self.bit[n] for n in required)
+        best: tuple[int, int] | None = None
+        states = self.search.store.states
+        for i, m in enumerate(self.masks):
+            if m & want != want or (self.horizon is not None and self.depth[i] > self.horizon):
+                continue
+            v = int(f(states[i][1]))
+            if best is None or v > best[0]:
+                best = (v, i)
+        if best is None:
+            return None
+        return Optimum(best[0], self.search.store.trace(best[1]), states[best[1]][1])
+
+
+__all__ = ["ExplicitChecker"]
