@@ -44,6 +44,8 @@ Point = tuple[float, float]
 
 #: the area index of the rendezvous step (the transit to ``final``)
 RENDEZVOUS_AREA = -1
+#: the area index of the reporting step (surface where the vehicle is, report, dive)
+REPORT_AREA = -2
 
 
 @dataclass(frozen=True, slots=True)
@@ -62,7 +64,7 @@ class Option:
 
 @dataclass(frozen=True, slots=True)
 class Visit:
-    """One step of a heuristic plan: an area with its pattern, or the rendezvous."""
+    """One step of a heuristic plan: an area with its pattern, the report, or the rendezvous."""
 
     area: int
     pattern: tuple = ()
@@ -71,8 +73,13 @@ class Visit:
     def is_rendezvous(self) -> bool:
         return self.area == RENDEZVOUS_AREA
 
+    @property
+    def is_survey(self) -> bool:
+        return self.area >= 0
+
 
 RENDEZVOUS = Visit(RENDEZVOUS_AREA)
+REPORT = Visit(REPORT_AREA)
 
 Plan = tuple[Visit, ...]
 
@@ -97,6 +104,7 @@ class Problem:
     energy_per_meter: float = 1.0
     r_energy: float = 1.0
     e_energy: float = 1.0
+    report: str = "none"  # "none" | "optional" | "required": the reporting step before the rendezvous
     names: tuple[str, ...] = ()
 
     def energy(self, length: float) -> float:
@@ -133,6 +141,8 @@ def estimate(problem: Problem, plan: Iterable[Visit]) -> Estimate:
     """
     pos, value, energy = problem.start, 0.0, 0.0
     for v in plan:
+        if v.area == REPORT_AREA:
+            continue  # surfacing where the vehicle is costs no transit
         if v.is_rendezvous:
             leg = _dist(pos, problem.final)
             value += problem.reward_rendezvous - problem.currency(leg)
@@ -171,14 +181,28 @@ class DisabledSet:
         return len(self.prefixes)
 
 
+def split(plan: Plan) -> tuple[list[Visit], Plan]:
+    """The surveys of ``plan`` and the rest (report, rendezvous) after the last of them."""
+    k = len(plan)
+    while k and not plan[k - 1].is_survey:
+        k -= 1
+    return list(plan[:k]), tuple(plan[k:])
+
+
+def tails(problem: Problem) -> list[Plan]:
+    """Every ending the mission's modes allow after the surveys: report?, rendezvous?"""
+    reports = {"none": [()], "optional": [(), (REPORT,)], "required": [(REPORT,)]}[problem.report]
+    rvs = [(RENDEZVOUS,)] if problem.rendezvous_required else [(), (RENDEZVOUS,)]
+    return [r + v for r in reports for v in rvs]
+
+
 def is_admissible(problem: Problem, plan: Plan, disabled: DisabledSet) -> bool:
     """The heuristic's own acceptance test: goal shape, estimated budget, not disabled."""
-    areas = [v.area for v in plan if not v.is_rendezvous]
-    if len(set(areas)) != len(areas) or not problem.critical <= set(areas):
+    body, tail = split(plan)
+    areas = [v.area for v in body]
+    if not all(v.is_survey for v in body) or len(set(areas)) != len(areas):
         return False
-    if any(v.is_rendezvous for v in plan[:-1]):
-        return False
-    if problem.rendezvous_required and not (plan and plan[-1].is_rendezvous):
+    if not problem.critical <= set(areas) or tail not in tails(problem):
         return False
     return estimate(problem, plan).energy <= problem.budget and not disabled.blocks(plan)
 
@@ -217,8 +241,7 @@ class _Builder:
 
     def finish(self, prefix: Plan) -> Plan | None:
         p = self.p
-        with_rv = prefix + (RENDEZVOUS,)
-        candidates = [with_rv] if p.rendezvous_required else [with_rv, prefix]
+        candidates = [prefix + t for t in tails(p)]
         candidates.sort(key=lambda plan: -estimate(p, plan).value)
         for plan in candidates:
             if is_admissible(p, plan, self.disabled):
@@ -245,7 +268,7 @@ class _Builder:
         return done
 
 
-def _best_patterns(problem: Problem, order: list[int], ends_rv: bool) -> Plan | None:
+def _best_patterns(problem: Problem, order: list[int], tail: Plan) -> Plan | None:
     """For a fixed visiting order, the pattern of each area maximising estimated Λ (DP)."""
     # layer: option -> (best value, previous choice chain)
     prev: list[tuple[Point, float, float, Plan]] = [(problem.start, 0.0, 0.0, ())]
@@ -264,14 +287,11 @@ def _best_patterns(problem: Problem, order: list[int], ends_rv: bool) -> Plan | 
         if not layer:
             return None
         prev = layer
-    tail = (RENDEZVOUS,) if ends_rv else ()
     return max((c + tail for *_, c in prev), key=lambda plan: estimate(problem, plan).value)
 
 
 def _neighbours(problem: Problem, plan: Plan, rng: random.Random) -> Iterable[Plan]:
-    ends_rv = bool(plan) and plan[-1].is_rendezvous
-    body = [v for v in plan if not v.is_rendezvous]
-    tail = (RENDEZVOUS,) if ends_rv else ()
+    body, tail = split(plan)
     n = len(body)
     moves: list[list[Visit]] = []
     for i in range(n):  # 2-opt
@@ -294,13 +314,14 @@ def _neighbours(problem: Problem, plan: Plan, rng: random.Random) -> Iterable[Pl
             moves.append(body[:i] + body[i + 1 :])
     rng.shuffle(moves)
     if max((len(o) for o in problem.options), default=0) > 1:  # level 2: re-choose every pattern
-        repatterned = _best_patterns(problem, [v.area for v in body], ends_rv)
+        repatterned = _best_patterns(problem, [v.area for v in body], tail)
         if repatterned is not None:
             yield repatterned
     for m in moves:
         yield tuple(m) + tail
-    if not problem.rendezvous_required:  # toggle the optional rendezvous
-        yield tuple(body) if ends_rv else tuple(body) + (RENDEZVOUS,)
+    for other in tails(problem):  # another ending (optional report, optional rendezvous)
+        if other != tail:
+            yield tuple(body) + other
 
 
 def improve(problem: Problem, plan: Plan, disabled: DisabledSet, rng: random.Random, rounds: int = 200) -> Plan:
@@ -340,3 +361,20 @@ def propose(
             best, best_value = plan, v
     assert best is None or is_admissible(problem, best, disabled)
     return best
+
+
+def heuristic_engine(mission, level: int, **options):
+    """The ``"heuristic"`` planning engine: see :func:`.heuristic_engine.heuristic_engine`."""
+    from .heuristic_engine import heuristic_engine as engine
+
+    return engine(mission, level, **options)
+
+
+def _register() -> None:
+    """Enter the loop as ``"heuristic"`` in :data:`gravitas_smt.planning.ENGINES` (which imports this module)."""
+    from ..planning import ENGINES
+
+    ENGINES.setdefault("heuristic", heuristic_engine)
+
+
+_register()

@@ -1,0 +1,178 @@
+"""``gravitas plan --engine heuristic``: the un-trusted planner behind the verified model.
+
+This module links the mission-agnostic pieces to survey missions:
+
+* :func:`problem_of` builds the heuristic's :class:`~.heuristic.Problem` from a
+  mission: nominal geometry only (float Euclidean legs between the spec's
+  entry and exit points, internal lengths of the spec's patterns, energy per
+  metre *without* the learned consumption scale and without integer
+  rounding). Obstacles, clearances and hostiles are not given to it.
+* :func:`model_replay` replays a heuristic plan on the verified mission model
+  (:func:`gravitas_smt.mission.validate.validate`: one path, no search) and
+  reports the first failing step, which the loop disables as a prefix.
+* :func:`heuristic_engine` runs the loop (:func:`.cegar.run`) and answers a
+  :class:`~gravitas_smt.mission.plan.PlanResult` with status ``feasible``
+  (never ``optimal``: nothing here proves optimality), the number of rejected
+  plans, and -- when a proven optimum is known (``optimum=`` or
+  ``reference=ENGINE``) -- the optimality gap.
+"""
+
+from __future__ import annotations
+
+import time
+from collections.abc import Callable, Sequence
+from typing import Any
+
+from ..errors import InternalError, OptionError
+from ..mission import geometry as g
+from ..mission.plan import RENDEZVOUS_STEP, REPORT_STEP, PlanResult, PlanStep, survey, trace_from_plan
+from ..mission.spec import Mission
+from ..result import Stats, Status
+from .cegar import LoopResult, Replay, run
+from .heuristic import REPORT_AREA, Option, Plan, Problem
+
+
+def problem_of(mission: Mission, level: int) -> Problem:
+    """The heuristic's nominal view of ``mission`` at ``level``.
+
+    >>> from gravitas_smt.mission.spec import Area
+    >>> m = Mission((0, 0), (0, 0), 900, (Area("A", (10, 0), 30, 30, 50),), consumption_scale_percent=162)
+    >>> p = problem_of(m, 2); len(p.options[0]), p.energy_per_meter, p.options[0][0].entry
+    (8, 1.0, (10.0, 0.0))
+    """
+    if level not in (1, 2):
+        raise OptionError(f"level must be 1 or 2, got {level!r}")
+    options = []
+    for i, a in enumerate(mission.areas):
+        if level == 1:
+            c = _pt(g.centre(a))
+            options.append((Option(i, (), c, c, float(g.level1_internal(a, mission.lane_spacing))),))
+            continue
+        cs = g.corners(a)
+        options.append(tuple(
+            Option(i, (p.entry, p.orientation), _pt(cs[p.entry]), _pt(cs[p.exit]), float(p.internal))
+            for p in g.patterns(a, mission.lane_spacing)
+        ))
+    return Problem(
+        start=_pt(mission.start),
+        final=_pt(mission.final),
+        budget=float(mission.energy),
+        options=tuple(options),
+        rewards=tuple(a.reward for a in mission.areas),
+        critical=frozenset(mission.critical),
+        reward_rendezvous=mission.reward_rendezvous,
+        rendezvous_required=mission.rendezvous == "required",
+        energy_per_meter=float(mission.energy_per_meter),
+        r_energy=mission.r_energy,
+        e_energy=mission.e_energy,
+        report=mission.report,
+        names=tuple(a.name for a in mission.areas),
+    )
+
+
+def _pt(p: tuple[int, int]) -> tuple[float, float]:
+    return (float(p[0]), float(p[1]))
+
+
+def to_plan_steps(mission: Mission, level: int, plan: Plan) -> tuple[PlanStep, ...]:
+    """The spec's structured plan of a heuristic plan (step ``k`` is step ``k``)."""
+    out = []
+    for v in plan:
+        if v.is_rendezvous:
+            out.append(RENDEZVOUS_STEP)
+        elif v.area == REPORT_AREA:
+            out.append(REPORT_STEP)
+        elif level == 1:
+            out.append(survey(mission.areas[v.area].name))
+        else:
+            entry, o = v.pattern
+            out.append(survey(mission.areas[v.area].name, entry, g.ORIENTATIONS[o]))
+    return tuple(out)
+
+
+def _validate(mission: Mission, level: int, steps: Sequence[PlanStep]):
+    from ..mission.validate import validate
+
+    return validate(mission, level, steps)
+
+
+def model_replay(mission: Mission, level: int, check: Callable[..., Any] = _validate) -> Callable[[Plan], Replay]:
+    """Replay on the verified model: ``plan -> Replay`` for :func:`.cegar.run`.
+
+    ``check(mission, level, steps)`` answers with ``ok``, ``failed_step``,
+    ``guard``, ``reason``, ``lambda_`` and ``energy_used`` (the model's
+    validator; :func:`gravitas_smt.mission.evaluate.evaluate_plan` has the same
+    shape and serves as a model-free stand-in in tests).
+    """
+
+    def replay(plan: Plan) -> Replay:
+        v = check(mission, level, to_plan_steps(mission, level, plan))
+        if v.ok:
+            return Replay(True, value=v.lambda_, energy_used=v.energy_used)
+        k = v.failed_step
+        if k is not None and k >= len(plan):  # every step taken, but the goal fails: the whole plan
+            k = len(plan) - 1
+        if k is None or k < 0:
+            raise InternalError(f"the model rejects the plan {plan} without naming a step: {v.reason}")
+        return Replay(False, k, f"{v.guard}: {v.reason}" if getattr(v, "guard", None) else str(v.reason))
+
+    return replay
+
+
+def heuristic_engine(
+    mission: Mission,
+    level: int,
+    *,
+    timeout: float | None = None,
+    seed: int = 0,
+    max_rounds: int = 500,
+    restarts: int = 4,
+    optimum: int | None = None,
+    reference: str | None = None,
+    check: Callable[..., Any] = _validate,
+    **_ignored: Any,
+) -> PlanResult:
+    """Plan with the un-trusted heuristic; accept only what the verified model replays.
+
+    ``optimum`` (a proven optimum) or ``reference`` (an engine asked for one)
+    gives the optimality gap ``optimum - Λ`` in ``extra["gap"]``.
+    """
+    t0 = time.perf_counter()
+    loop = run(problem_of(mission, level), model_replay(mission, level, check),
+               seed=seed, max_rounds=max_rounds, timeout=timeout, restarts=restarts)
+    extra: dict[str, Any] = {"rejected": loop.rejected, "rounds": loop.rounds, "stop": loop.stop_reason}
+    stats = Stats("heuristic", seconds=time.perf_counter() - t0, search="greedy+2opt/oropt, CEGAR replay",
+                  extra=dict(extra))
+    if loop.accepted is None:
+        return PlanResult(Status.UNKNOWN, "heuristic", level, seconds=stats.seconds, stats=stats,
+                          reason=f"no plan accepted: {loop.stop_reason} after {loop.rejected} rejected", extra=extra)
+    steps = to_plan_steps(mission, level, loop.accepted)
+    value = loop.replay.value  # type: ignore[union-attr]
+    if reference is not None and optimum is None:
+        optimum = _proven_optimum(mission, level, reference, timeout)
+    if optimum is not None:
+        extra["optimum"] = optimum
+        extra["gap"] = optimum - value
+        extra["gap_percent"] = round(100 * (optimum - value) / abs(optimum), 3) if optimum else 0.0
+    return PlanResult(
+        Status.FEASIBLE, "heuristic", level, plan=steps, lambda_=value,
+        energy_used=loop.replay.energy_used,  # type: ignore[union-attr]
+        trace=trace_from_plan(mission, level, steps), seconds=time.perf_counter() - t0, stats=stats,
+        reason="heuristic plan replayed on the verified model; optimality not proven", extra=extra,
+    )
+
+
+def _proven_optimum(mission: Mission, level: int, reference: str, timeout: float | None) -> int | None:
+    from ..planning import plan
+
+    r = plan(mission, level, engine=reference, timeout=timeout)
+    return r.lambda_ if r.status is Status.OPTIMAL else None
+
+
+def loop_of(mission: Mission, level: int, **options: Any) -> LoopResult:
+    """The raw loop on a mission (for tests and experiments: rejections, disabled set)."""
+    check = options.pop("check", _validate)
+    return run(problem_of(mission, level), model_replay(mission, level, check), **options)
+
+
+__all__ = ["problem_of", "to_plan_steps", "model_replay", "heuristic_engine", "loop_of"]
