@@ -1,0 +1,156 @@
+"""``gravitas mission generate|to-csp``, ``gravitas plan`` and ``gravitas validate``.
+
+Exit codes: 0 a plan was found (``optimal``/``feasible``) or validates;
+1 infeasible, undecided (``unknown``) or a plan that does not validate;
+2 bad input (a malformed mission or plan file names the field at fault).
+"""
+
+from __future__ import annotations
+
+import argparse
+import json
+import sys
+from pathlib import Path
+
+from ..errors import MissionError, OptionError
+from ..io import atomic_write
+
+
+def register(sub) -> None:
+    m = sub.add_parser("mission", help="survey missions: generate instances, write the CSP# model")
+    msub = m.add_subparsers(dest="mission_command", required=True, parser_class=type(m))
+    g = msub.add_parser("generate", help="a seeded random mission (Table 1 style)")
+    g.add_argument("--areas", type=int, required=True, help="number of survey areas")
+    g.add_argument("--seed", type=int, required=True)
+    g.add_argument("--energy-fraction", type=float, default=0.7,
+                   help="launch energy as a fraction of visiting every area (default 0.7)")
+    g.add_argument("--rendezvous", choices=("optional", "required"), default="required")
+    g.add_argument("--critical", type=int, default=0, help="number of critical areas")
+    g.add_argument("--obstacles", type=int, default=0)
+    g.add_argument("--hostiles", type=int, default=0)
+    g.add_argument("--out", help="write the mission here instead of stdout")
+    g.set_defaults(func=cmd_generate)
+    c = msub.add_parser("to-csp", help="the mission's CSP# model (for gravitas check)")
+    c.add_argument("mission")
+    c.add_argument("--level", type=int, choices=(1, 2), required=True)
+    c.add_argument("--out", help="write the model here instead of stdout")
+    c.set_defaults(func=cmd_to_csp)
+
+    p = sub.add_parser("plan", help="plan a survey mission: reaches goal with max(Lambda)")
+    p.add_argument("mission")
+    p.add_argument("--level", type=int, choices=(1, 2), required=True)
+    p.add_argument("--engine", default="explicit", help="explicit (default), smt, maxsat, heuristic, ...")
+    p.add_argument("--timeout", type=float, default=None, help="seconds")
+    p.add_argument("--format", choices=("text", "json"), default="text")
+    p.add_argument("--out", help="also write the JSON report here")
+    p.set_defaults(func=cmd_plan)
+
+    v = sub.add_parser("validate", help="replay a plan on the mission model")
+    v.add_argument("mission")
+    v.add_argument("plan", help="a plan (JSON list of steps) or a planner's JSON report")
+    v.add_argument("--level", type=int, choices=(1, 2), default=None,
+                   help="default: the report's level, else 2 when a step has an entry, else 1")
+    v.add_argument("--format", choices=("text", "json"), default="text")
+    v.set_defaults(func=cmd_validate)
+
+
+def _load(path: str):
+    from ..mission import load_mission
+
+    return load_mission(path)
+
+
+def _emit(text: str, out: str | None) -> None:
+    if out:
+        atomic_write(out, text)
+    else:
+        sys.stdout.write(text)
+
+
+def cmd_generate(args: argparse.Namespace) -> int:
+    from ..mission import generate_mission
+
+    if args.areas < 1:
+        raise OptionError("--areas must be at least 1")
+    if not 0 < args.energy_fraction:
+        raise OptionError("--energy-fraction must be positive")
+    m = generate_mission(args.areas, args.seed, energy_fraction=args.energy_fraction,
+                         rendezvous=args.rendezvous, critical=args.critical,
+                         obstacles=args.obstacles, hostiles=args.hostiles)
+    _emit(json.dumps(m.to_dict(), indent=2) + "\n", args.out)
+    return 0
+
+
+def cmd_to_csp(args: argparse.Namespace) -> int:
+    from ..gtn import to_csp
+    from ..mission import mission_gtn
+
+    text = to_csp(mission_gtn(_load(args.mission), args.level))
+    _emit(text if text.endswith("\n") else text + "\n", args.out)
+    return 0
+
+
+def cmd_plan(args: argparse.Namespace) -> int:
+    from ..planning import plan
+
+    mission = _load(args.mission)
+    result = plan(mission, args.level, engine=args.engine, timeout=args.timeout)
+    report = json.dumps(result.as_dict(), indent=2) + "\n"
+    if args.out:
+        atomic_write(args.out, report)
+    sys.stdout.write(report if args.format == "json" else format_result(mission, result))
+    return 0 if result.plan is not None else 1
+
+
+def format_result(mission, result) -> str:
+    """The text form of a planner's answer: status, plan, Λ, energy, trace."""
+    lines = [f"mission {mission.name or mission.source}, level {result.level}, engine {result.engine}: "
+             f"{result.status.value}"]
+    if result.reason:
+        lines.append(f"  ({result.reason})")
+    if result.plan is not None:
+        lines.append("plan:")
+        if not result.plan:
+            lines.append("  (empty: stay at the start)")
+        lines += [f"  {k + 1}. {s}" for k, s in enumerate(result.plan)]
+        lines.append(f"lambda: {result.lambda_}")
+        lines.append(f"energy used: {result.energy_used} of {mission.energy}")
+        lines.append(f"trace: <init -> {' -> '.join(result.trace)}>" if result.trace else "trace: <init>")
+    if result.stats is not None and result.stats.states is not None:
+        lines.append(f"states: {result.stats.states}")
+    lines.append(f"time: {result.seconds:.3f} s")
+    return "\n".join(lines) + "\n"
+
+
+def cmd_validate(args: argparse.Namespace) -> int:
+    from ..mission import plan_from_json, validate
+
+    mission = _load(args.mission)
+    try:
+        data = json.loads(Path(args.plan).read_text(encoding="utf-8"))
+    except OSError as exc:
+        raise MissionError(args.plan, "<file>", f"cannot read: {exc.strerror or exc}") from None
+    except json.JSONDecodeError as exc:
+        raise MissionError(args.plan, "<file>", f"not JSON: {exc.msg} at line {exc.lineno}") from None
+    level = args.level or _level_of(data)
+    plan = plan_from_json(data, mission, level, args.plan)
+    v = validate(mission, level, plan)
+    if args.format == "json":
+        out = {"ok": v.ok, "level": level, "lambda": v.lambda_, "energy_used": v.energy_used,
+               "energy_left": v.energy_left, "trace": list(v.trace)}
+        if not v.ok:
+            out.update(failed_step=v.failed_step, step=v.step, guard=v.guard, reason=v.reason)
+        sys.stdout.write(json.dumps(out, indent=2) + "\n")
+    else:
+        sys.stdout.write(("plan validates: " if v.ok else "plan does not validate: ") + v.describe() + "\n")
+    return 0 if v.ok else 1
+
+
+def _level_of(data) -> int:
+    if isinstance(data, dict):
+        if data.get("level") in (1, 2):
+            return data["level"]
+        data = data.get("plan")
+    if isinstance(data, list) and any(isinstance(s, dict) and "entry" in s for s in data):
+        return 2
+    return 1
