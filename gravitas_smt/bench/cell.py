@@ -1,0 +1,69 @@
+"""The child side of a fresh-process measurement (see :mod:`gravitas_smt.bench.measure`).
+
+``python -m gravitas_smt.bench.cell '{"mission": PATH, "level": L, "engine": E, "timeout": S}'``
+plans once and prints one JSON line: the answer (already validated by replay
+inside :func:`gravitas_smt.planning.plan`), the CPU seconds of the planning
+call, the CPU seconds of the whole process and its peak resident set.
+"""
+
+from __future__ import annotations
+
+import json
+import resource
+import sys
+import time
+
+
+def _oracle(mission, level: int):
+    """The exact oracle of the test suite (``tests/oracle.py``), its plan replayed on the model."""
+    import importlib.util
+    from pathlib import Path
+
+    from ..errors import InternalError, OptionError
+    from ..mission.validate import validate
+
+    path = Path(__file__).resolve().parents[2] / "tests" / "oracle.py"
+    if not path.exists():
+        raise OptionError(f"the exact oracle lives in the source checkout ({path}); it is not installed")
+    spec = importlib.util.spec_from_file_location("gravitas_oracle", path)
+    module = importlib.util.module_from_spec(spec)
+    spec.loader.exec_module(module)
+    status, value, plan = module.oracle(mission, level)
+    if plan is not None and not validate(mission, level, plan).ok:
+        raise InternalError("the oracle's plan does not replay on the model")
+    return status, value, plan
+
+
+def run(job: dict) -> dict:
+    from ..mission import load_mission
+    from ..mission.plan import plan_to_json
+    from ..planning import plan
+
+    mission = load_mission(job["mission"])
+    level = int(job["level"])
+    t0 = time.process_time()
+    if job["engine"] == "oracle":
+        status, value, steps = _oracle(mission, level)
+    else:
+        result = plan(mission, level, engine=job["engine"], timeout=job.get("timeout"))
+        status, value, steps = result.status.value, result.lambda_, result.plan
+    cpu = time.process_time() - t0
+    usage = resource.getrusage(resource.RUSAGE_SELF)
+    return {
+        "status": status,
+        "lambda": value,
+        "plan": plan_to_json(steps) if steps is not None else [],
+        "cpu_seconds": round(cpu, 4),
+        "process_cpu_seconds": round(usage.ru_utime + usage.ru_stime, 4),
+        "peak_rss_mb": round(usage.ru_maxrss / 1024, 1),  # Linux reports KiB
+    }
+
+
+def main(argv: list[str] | None = None) -> int:
+    args = sys.argv[1:] if argv is None else argv
+    print(json.dumps(run(json.loads(args[0]))))
+    return 0
+
+
+if __name__ == "__main__":
+    sys.exit(main())

@@ -1,0 +1,125 @@
+"""``gravitas bench table1`` and ``gravitas campaign``: the experiments of issue 8."""
+
+from __future__ import annotations
+
+import argparse
+import json
+import sys
+from pathlib import Path
+
+from ..errors import OptionError
+
+
+def register(sub: argparse._SubParsersAction) -> None:
+    bench = sub.add_parser("bench", help="reproduce the paper's experiments")
+    which = bench.add_subparsers(dest="bench", required=True)
+    t1 = which.add_parser("table1", help="planning time and memory against survey areas (the paper's Table 1)")
+    add_table1_arguments(t1)
+    t1.set_defaults(func=run_table1_command)
+
+    camp = sub.add_parser("campaign", help="many seeded simulations of a world, on Dask")
+    camp.add_argument("world", help="world file (JSON, extends a mission file)")
+    camp.add_argument("--runs", type=int, default=20, help="number of simulations (default 20)")
+    camp.add_argument("--seed", type=int, default=0, help="campaign seed; run i uses seed + i")
+    camp.add_argument("--scheduler", default="local",
+                      help="'local' (a local Dask process cluster, default), 'serial', or a Dask "
+                           "scheduler address such as tcp://127.0.0.1:8786")
+    camp.add_argument("--workers", type=int, default=2, help="workers of the local cluster (default 2)")
+    camp.add_argument("--engine", default="smt", help="planning engine of every run (default smt)")
+    camp.add_argument("--out", default="out/campaign", help="folder for the statistics and histogram")
+    camp.add_argument("--format", choices=("text", "json"), default="text")
+    camp.add_argument("--quiet", action="store_true", help="no progress bar")
+    camp.set_defaults(func=run_campaign_command)
+
+
+def add_table1_arguments(p: argparse.ArgumentParser) -> None:
+    from ..bench.table1 import ENGINES
+
+    p.add_argument("--quick", action="store_true",
+                   help="2 to 5 areas, one run per cell, short limits: a few minutes")
+    p.add_argument("--out", default="experiments/results", help="results folder (resumed if present)")
+    p.add_argument("--levels", default="1,2", help="comma-separated levels (default 1,2)")
+    p.add_argument("--min-areas", type=int, default=2)
+    p.add_argument("--max-areas", type=int, default=12)
+    p.add_argument("--runs", type=int, default=5, help="fresh-process runs per cell (default 5)")
+    p.add_argument("--engines", default=",".join(ENGINES), help=f"comma-separated (default {','.join(ENGINES)})")
+    p.add_argument("--seed", type=int, default=1)
+    p.add_argument("--cell-limit", type=float, default=60.0, help="seconds per run before an engine is dropped")
+    p.add_argument("--explicit-limit", type=float, default=20.0,
+                   help="seconds per run for the explicit engine and the oracle")
+    p.add_argument("--quiet", action="store_true", help="no progress bar")
+
+
+def _ints(text: str, what: str) -> tuple[int, ...]:
+    try:
+        return tuple(int(x) for x in text.split(",") if x.strip())
+    except ValueError:
+        raise OptionError(f"{what} must be comma-separated integers, got {text!r}") from None
+
+
+def run_table1_command(args: argparse.Namespace) -> int:
+    from ..bench.table1 import ENGINES, Table1Config, markdown, run_table1, write_outputs
+
+    levels = _ints(args.levels, "--levels")
+    if not levels or any(lv not in (1, 2) for lv in levels):
+        raise OptionError(f"--levels must name levels 1 and/or 2, got {args.levels!r}")
+    engines = tuple(e.strip() for e in args.engines.split(",") if e.strip())
+    unknown = [e for e in engines if e not in ENGINES]
+    if unknown or not engines:
+        raise OptionError(f"unknown engine(s) {unknown}; choose from {', '.join(ENGINES)}")
+    lo, hi, runs = args.min_areas, args.max_areas, args.runs
+    cell_limit, explicit_limit = args.cell_limit, args.explicit_limit
+    if args.quick:
+        hi, runs, cell_limit, explicit_limit = min(hi, 5), 1, min(cell_limit, 30.0), min(explicit_limit, 10.0)
+    if not 1 <= lo <= hi:
+        raise OptionError(f"need 1 <= --min-areas <= --max-areas, got {lo} and {hi}")
+    if runs < 1 or cell_limit <= 0 or explicit_limit <= 0:
+        raise OptionError("--runs and the limits must be positive")
+    cfg = Table1Config(out_dir=Path(args.out), levels=levels, areas=tuple(range(lo, hi + 1)),
+                       engines=engines, runs=runs, seed=args.seed, cell_limit=cell_limit,
+                       explicit_limit=explicit_limit)
+    total = len(levels) * len(cfg.areas) * len(engines) * runs
+    bar = None
+    if not args.quiet:
+        from tqdm import tqdm
+
+        bar = tqdm(total=total, unit="run", file=sys.stderr)
+
+    def progress(label: str) -> None:
+        if bar is not None:
+            bar.set_description(label)
+            bar.update(1)
+
+    try:
+        data = run_table1(cfg, progress)
+    finally:
+        if bar is not None:
+            bar.close()
+    paths = write_outputs(data, cfg.out_dir)
+    print(markdown(data))
+    print(f"written: {', '.join(str(p) for p in (cfg.out_dir / 'table1.json', *paths.values()))}")
+    return 0
+
+
+def run_campaign_command(args: argparse.Namespace) -> int:
+    from ..bench.campaign import run_campaign, text_report, write_campaign
+
+    if args.runs < 1 or args.workers < 1:
+        raise OptionError("--runs and --workers must be at least 1")
+    bar = None
+    if not args.quiet:
+        from tqdm import tqdm
+
+        bar = tqdm(total=args.runs, unit="run", file=sys.stderr)
+    report = run_campaign(args.world, args.runs, args.seed, scheduler=args.scheduler,
+                          workers=args.workers, engine=args.engine,
+                          progress=(lambda n: bar.update(1)) if bar is not None else None)
+    if bar is not None:
+        bar.close()
+    paths = write_campaign(report, Path(args.out))
+    if args.format == "json":
+        print(json.dumps(report["statistics"], indent=2))
+    else:
+        print(text_report(report))
+        print(f"written: {', '.join(str(p) for p in paths.values())}")
+    return 0
