@@ -1,0 +1,217 @@
+"""From a CSP# process to something an engine can explore.
+
+:func:`compile_system` explores the control structure of a process
+symbolically, with :meth:`Semantics.steps` called without data: every term
+reached becomes a :class:`~gravitas_smt.ts.system.Location`, every symbolic
+step an :class:`~gravitas_smt.ts.system.Edge` whose guard and update stay
+expressions. That works whenever no step needs the state's values (call
+arguments constant or built from parameters only, no channels, no
+``atomic``); the result is the finite guarded transition system the Z3
+encoder consumes too.
+
+Where it does not, :class:`TermSystem` explores the same semantics on process
+terms directly, through the :class:`~gravitas_smt.ts.system.System` protocol:
+terms are interned to integer ids, and a term's symbolic steps are computed
+once and cached (with compiled guards and updates) unless they depend on the
+data. :func:`build_system` picks one or the other.
+"""
+
+from __future__ import annotations
+
+from collections.abc import Hashable
+from dataclasses import dataclass
+
+from ..lang.ast import Block, Stmt
+from ..lang.build import conj
+from ..lang.codegen import compile_block, compile_guard
+from ..lang.interp import Env, evaluate, execute
+from ..ts.system import TAU, Edge, Location, State, TransitionSystem
+from .ast import Model, Proc
+from .semantics import Done, NeedsData, Semantics, show_proc
+
+#: a static compilation with more control locations than this falls back to term-level exploration
+MAX_LOCATIONS = 20_000
+
+
+def compile_system(sem: Semantics, proc: Proc, name: str = "", max_locations: int = MAX_LOCATIONS):
+    """The finite guarded transition system of ``proc``, or None where the structure needs data.
+
+    >>> from gravitas_smt.csp.ast import Model, Prefix, EventRef, ProcCall, ProcDef
+    >>> m = Model((), {}, {}, {"P": ProcDef("P", (), Prefix(EventRef("a"), ProcCall("P")))}, ())
+    >>> ts = compile_system(Semantics(m), ProcCall("P"))
+    >>> [(e.src, e.label, e.dst) for e in ts.edges]
+    [(0, 'a', 0)]
+    """
+    start = sem.intern(sem.normal(proc))
+    ids: dict[int, int] = {start: 0}  # term id -> location
+    terms = [start]
+    edges: list[Edge] = []
+    i = 0
+    try:
+        while i < len(terms):
+            for s in sem.steps_of(terms[i]):
+                if s.prio or s.push or s.pop or s.chan is not None:
+                    return None
+                t = sem.intern(s.target)
+                dst = ids.get(t)
+                if dst is None:
+                    if len(terms) >= max_locations:
+                        return None
+                    dst = ids[t] = len(terms)
+                    terms.append(t)
+                stmts: tuple[Stmt, ...] = tuple(st for b in s.blocks for st in b.stmts)
+                edges.append(
+                    Edge(i, dst, s.label, conj(*s.guard), Block(stmts), tau=s.label == TAU)
+                )
+            i += 1
+    except NeedsData:
+        return None
+    locations = tuple(Location(show_proc(sem.terms[t], sem), isinstance(sem.terms[t], Done)) for t in terms)
+    return TransitionSystem(sem.layout, sem.env, locations, tuple(edges), 0, None, name)
+
+
+@dataclass(frozen=True, slots=True)
+class _CStep:
+    """A cached step: label, compiled guard and update, target term id."""
+
+    label: str
+    guard: object
+    update: object
+    target: int
+    prio: bool
+
+
+class TermSystem:
+    """The semantics explored on process terms (a :class:`System`).
+
+    A state is ``(location, values)``; the location is the interned id of the
+    process term, paired with the channel buffers when the model has buffered
+    channels.
+    """
+
+    def __init__(self, sem: Semantics, proc: Proc, name: str = "") -> None:
+        self.sem = sem
+        self.layout = sem.layout
+        self.env: Env = sem.env
+        self.name = name
+        self.terms = sem.terms
+        self._cache: dict[int, list[_CStep] | None] = {}
+        self._guards: dict[tuple, object] = {}
+        self._updates: dict[tuple, object] = {}
+        self.buffered = tuple(sorted(c for c, k in sem.channels.items() if int(k) > 0))
+        self._start = self.intern(sem.normal(proc))
+
+    def intern(self, p: Proc) -> int:
+        return self.sem.intern(p)
+
+    def term(self, state: State) -> Proc:
+        loc = state[0]
+        return self.terms[loc[0] if self.buffered else loc]  # type: ignore[index]
+
+    def initial(self) -> State:
+        loc: Hashable = (self._start, tuple(() for _ in self.buffered)) if self.buffered else self._start
+        return (loc, self.layout.initial())
+
+    def terminated(self, state: State) -> bool:
+        return isinstance(self.term(state), Done)
+
+    def key(self, state: State) -> Hashable:
+        loc, values = state
+        vis = self.layout.visible
+        return (loc, values if len(vis) == len(values) else tuple(values[i] for i in vis))
+
+    def describe(self, state: State) -> str:
+        loc, values = state
+        tail = f"  channels {dict(zip(self.buffered, loc[1], strict=True))}" if self.buffered else ""  # type: ignore[index]
+        return f"{show_proc(self.term(state), self.sem)}  {self.layout.describe(values)}{tail}"
+
+    def _guard(self, guard: tuple):
+        f = self._guards.get(guard, 0)
+        if f == 0:
+            f = self._guards[guard] = compile_guard(guard, self.env)
+        return f
+
+    def _update(self, blocks: tuple):
+        f = self._updates.get(blocks, 0)
+        if f == 0:
+            f = self._updates[blocks] = compile_block(blocks, self.env)
+        return f
+
+    def _cached(self, tid: int) -> list[_CStep] | None:
+        try:
+            return self._cache[tid]
+        except KeyError:
+            pass
+        try:
+            raw = self.sem.steps_of(tid)
+        except NeedsData:
+            self._cache[tid] = None
+            return None
+        out = None
+        if not any(s.chan is not None or s.push or s.pop for s in raw):
+            out = [
+                _CStep(s.label, self._guard(s.guard), self._update(s.blocks), self.intern(s.target), s.prio)
+                for s in raw
+            ]
+        self._cache[tid] = out
+        return out
+
+    def successors(self, state: State) -> list[tuple[str, State]]:
+        loc, values = state
+        if self.buffered:
+            tid, bufs = loc  # type: ignore[misc]
+        else:
+            tid, bufs = loc, None
+        cached = self._cached(tid)  # type: ignore[arg-type]
+        out: list[tuple[str, State]] = []
+        prio = False
+        if cached is not None:
+            for s in cached:
+                if s.guard is None or s.guard(values):
+                    new = values if s.update is None else s.update(values)
+                    if s.prio and not prio:
+                        prio, out = True, []
+                    elif prio and not s.prio:
+                        continue
+                    out.append((s.label, ((s.target, bufs) if self.buffered else s.target, new)))
+            return out
+        bufmap = dict(zip(self.buffered, bufs, strict=True)) if self.buffered else {}
+        for s in self.sem.steps_of(tid, values, bufmap):  # type: ignore[arg-type]
+            if s.chan is not None:
+                continue  # a synchronous channel end nobody meets
+            if not all(evaluate(g, self.env, values) for g in s.guard):
+                continue
+            if s.prio and not prio:
+                prio, out = True, []
+            elif prio and not s.prio:
+                continue
+            new = list(values)
+            for b in s.blocks:
+                execute(b, self.env, new)
+            if self.buffered:
+                nb = dict(bufmap)
+                if s.pop:
+                    nb[s.pop[0]] = nb[s.pop[0]][1:]
+                if s.push:
+                    nb[s.push[0]] = nb[s.push[0]] + (s.push[1],)
+                loc2: Hashable = (self.intern(s.target), tuple(nb[c] for c in self.buffered))
+            else:
+                loc2 = self.intern(s.target)
+            out.append((s.label, (loc2, tuple(new))))
+        return out
+
+
+def build_system(model: Model, proc: Proc, *, compiled: bool | None = None, name: str = ""):
+    """The system to explore for ``proc``: compiled where possible (``compiled=None``), or as asked.
+
+    ``compiled=True`` insists on a :class:`TransitionSystem` (None if impossible);
+    ``compiled=False`` always gives the term-level :class:`TermSystem`.
+    """
+    sem = Semantics(model)
+    if compiled is False:
+        return TermSystem(sem, proc, name)
+    ts = compile_system(sem, proc, name)
+    if ts is not None or compiled:
+        return ts
+    return TermSystem(sem, proc, name)
+

@@ -1,0 +1,889 @@
+"""The operational semantics of CSP# process terms, as PAT defines them.
+
+One function, :meth:`Semantics.steps`, gives the first steps of a process
+term. Each :class:`Step` is *symbolic*: its guard and data operation stay
+expressions of :mod:`gravitas_smt.lang`, its label is a concrete event name,
+and its target is again a process term. Called without the state's values it
+raises :class:`NeedsData` where a step cannot be known without them (a call
+argument computed from variables, a channel communication, an event index
+read from a variable, ``atomic``); called with the values (and the channel
+buffers) it resolves those too. The static compiler
+(:mod:`gravitas_smt.csp.compile`) and the term-level explorer
+(:class:`TermSystem`) are both built on it, so there is one semantics.
+
+Rules (PAT's): ``e -> P`` one step labelled ``e``; ``e{b} -> P`` runs ``b`` in
+that step and never synchronises; ``[g]P`` adds no step, it guards P's first
+steps; ``if`` and ``case`` take one tau step; ``ifa`` evaluates its condition
+with the branch's first step, ``ifb`` blocks until it holds; ``Skip`` makes a
+``terminate`` step into the terminated process :class:`Done`; in ``P; Q`` the
+termination of P becomes a tau step into Q; ``[]`` is resolved by the first
+visible event (or termination), a branch's tau steps leave it open; ``<>``
+is a tau step into each branch; ``||`` synchronises an event on every
+component whose static alphabet holds it (the alphabets are computed once,
+when the parallel composition is first entered) and termination on all
+components, ``|||`` only termination; channels of capacity 0 hand over
+pairwise between ``c!v`` and ``c?x`` of two components (event ``c.v``), buffered
+channels are FIFO queues that are part of the state (events ``c!v``, ``c?v``);
+``atomic{P}``, once started, has priority over every other step; ``P \\ E``
+turns the events of E into tau; ``P interrupt Q`` runs P until Q's first step.
+"""
+
+from __future__ import annotations
+
+from collections.abc import Callable, Iterable
+from dataclasses import dataclass, replace
+
+from ..errors import SemanticError, UnsupportedError
+from ..lang.ast import (
+    Assign,
+    Binary,
+    Block,
+    Call,
+    Cond,
+    Const,
+    Expr,
+    ExprStmt,
+    Fold,
+    If,
+    Index,
+    Local,
+    Name,
+    Stmt,
+    Unary,
+    Value,
+    While,
+)
+from ..lang.build import conj, neg
+from ..lang.decl import Layout
+from ..lang.interp import Env, evaluate
+from ..lang.show import show
+from ..ts.system import TAU, TERMINATE
+from .ast import (
+    Atomic,
+    Case,
+    ChanIn,
+    ChanOut,
+    Choice,
+    EventRef,
+    Guard,
+    Hide,
+    IfKind,
+    IfProc,
+    Indexed,
+    IndexedOp,
+    Interrupt,
+    Model,
+    Parallel,
+    Prefix,
+    Proc,
+    ProcCall,
+    Seq,
+    Skip,
+    Stop,
+)
+
+#: how deep unguarded process calls may nest before the recursion is reported as infinite
+MAX_UNFOLD = 200
+
+
+class NeedsData(Exception):
+    """A step of this term cannot be known without the state's values."""
+
+
+# ------------------------------------------------------- runtime-only terms
+
+
+@dataclass(frozen=True, slots=True)
+class Done(Proc):
+    """The terminated process (what ``Skip`` becomes after its ``terminate`` step)."""
+
+
+@dataclass(frozen=True, slots=True)
+class Par(Proc):
+    """A running parallel composition with the static alphabets of its components.
+
+    The components are interned term ids of the :class:`Semantics` that made
+    it (so hashing a state does not walk every component's term).
+    """
+
+    procs: tuple[int, ...]
+    alphas: tuple[frozenset[str], ...]
+    interleave: bool = False
+
+
+@dataclass(frozen=True, slots=True)
+class Running(Proc):
+    """``atomic{P}`` after its first step: its steps go before any other's."""
+
+    body: Proc
+
+
+DONE = Done()
+SKIP = Skip()
+STOP = Stop()
+
+
+@dataclass(frozen=True, slots=True)
+class Step:
+    """One first step of a term: ``[guard] label {blocks} -> target``.
+
+    ``sync`` marks a visible event without a data operation (the only kind that
+    synchronises in ``||``); ``prio`` a step of a started ``atomic`` block;
+    ``push``/``pop`` are the buffered-channel operations of the step (resolved
+    only with data); ``chan`` a pending synchronous channel end:
+    ``("out", c, values)`` or ``("in", c, bind)`` with ``bind(values) -> Step``.
+    """
+
+    label: str
+    target: Proc
+    guard: tuple[Expr, ...] = ()
+    blocks: tuple[Block, ...] = ()
+    sync: bool = False
+    prio: bool = False
+    push: tuple = ()
+    pop: tuple = ()
+    chan: tuple | None = None
+
+
+def _wrap(step: Step, f: Callable[[Proc], Proc], **changes) -> Step:
+    """The step with its target mapped through ``f`` (also inside a pending channel input)."""
+    if step.chan is not None and step.chan[0] == "in":
+        bind = step.chan[2]
+        changes["chan"] = ("in", step.chan[1], lambda vals, b=bind: _wrap(b(vals), f))
+    if changes:
+        return replace(step, target=f(step.target), **changes)
+    s = step
+    return Step(s.label, f(s.target), s.guard, s.blocks, s.sync, s.prio, s.push, s.pop, s.chan)
+
+
+def _guarded(step: Step, cond: Expr) -> Step:
+    if step.chan is not None and step.chan[0] == "in":
+        bind = step.chan[2]
+        return replace(
+            step, guard=(cond, *step.guard), chan=("in", step.chan[1], lambda v, b=bind: _guarded(b(v), cond))
+        )
+    return replace(step, guard=(cond, *step.guard))
+
+
+# --------------------------------------------------------------- substitution
+
+
+def subst_expr(e: Expr, m: dict[str, Value]) -> Expr:
+    """``e`` with the names of ``m`` replaced by constants (fold variables shadow)."""
+    if not m:
+        return e
+    if isinstance(e, Name):
+        return Const(m[e.name], e.span) if e.name in m else e
+    if isinstance(e, Const):
+        return e
+    if isinstance(e, Binary):
+        return _fold(Binary(e.op, subst_expr(e.left, m), subst_expr(e.right, m), e.span))
+    if isinstance(e, Unary):
+        return _fold(Unary(e.op, subst_expr(e.operand, m), e.span))
+    if isinstance(e, Index):
+        return Index(subst_expr(e.base, m), subst_expr(e.index, m), e.span)
+    if isinstance(e, Cond):
+        return Cond(subst_expr(e.test, m), subst_expr(e.then, m), subst_expr(e.orelse, m), e.span)
+    if isinstance(e, Call):
+        return Call(e.func, tuple(subst_expr(a, m) for a in e.args), e.span)
+    if isinstance(e, Fold):
+        inner = {k: v for k, v in m.items() if k != e.var}
+        return Fold(e.op, e.var, subst_expr(e.lo, m), subst_expr(e.hi, m), subst_expr(e.body, inner), e.span)
+    raise SemanticError(f"cannot substitute into {type(e).__name__}", getattr(e, "span", None))
+
+
+_NO_ENV = Env(Layout([]))
+
+
+def _fold(e: Binary | Unary) -> Expr:
+    """``e`` as a constant when its operands are constants (division by zero stays for run time)."""
+    parts = (e.left, e.right) if isinstance(e, Binary) else (e.operand,)
+    if all(isinstance(x, Const) for x in parts):
+        try:
+            return Const(evaluate(e, _NO_ENV, ()), e.span)
+        except Exception:  # an error the step itself must report
+            return e
+    return e
+
+
+def subst_stmt(s: Stmt, m: dict[str, Value]) -> Stmt:
+    """``s`` with the names of ``m`` replaced; a block-local ``var`` shadows from its declaration on."""
+    if not m:
+        return s
+    if isinstance(s, Block):
+        out, mm = [], m
+        for t in s.stmts:
+            out.append(subst_stmt(t, mm))
+            if isinstance(t, Local) and t.name in mm:
+                mm = {k: v for k, v in mm.items() if k != t.name}
+        return Block(tuple(out), s.span)
+    if isinstance(s, Assign):
+        return Assign(subst_expr(s.target, m), s.op, subst_expr(s.value, m), s.span)
+    if isinstance(s, Local):
+        init = subst_expr(s.init, m) if s.init is not None else None
+        return Local(s.name, init, tuple(subst_expr(x, m) for x in s.size), s.span)
+    if isinstance(s, If):
+        orelse = subst_stmt(s.orelse, m) if s.orelse is not None else None
+        return If(subst_expr(s.test, m), subst_stmt(s.then, m), orelse, s.span)  # type: ignore[arg-type]
+    if isinstance(s, While):
+        return While(subst_expr(s.test, m), subst_stmt(s.body, m), s.span)  # type: ignore[arg-type]
+    if isinstance(s, ExprStmt):
+        return ExprStmt(subst_expr(s.expr, m), s.span)
+    raise SemanticError(f"cannot substitute into {type(s).__name__}", getattr(s, "span", None))
+
+
+def _ev(ev: EventRef, m: dict) -> EventRef:
+    return EventRef(ev.name, tuple(subst_expr(i, m) for i in ev.indices), ev.span) if ev.indices else ev
+
+
+def subst_proc(p: Proc, m: dict[str, Value]) -> Proc:
+    """``p`` with the names of ``m`` replaced by constants (bound names shadow)."""
+    if not m or isinstance(p, (Stop, Skip, Done)):
+        return p
+    S, E = subst_proc, subst_expr
+    if isinstance(p, Prefix):
+        blk = subst_stmt(p.block, m) if p.block is not None else None
+        return Prefix(_ev(p.event, m), S(p.body, m), blk, p.span)  # type: ignore[arg-type]
+    if isinstance(p, ProcCall):
+        return ProcCall(p.name, tuple(E(a, m) for a in p.args), p.span)
+    if isinstance(p, Guard):
+        return Guard(E(p.cond, m), S(p.body, m), p.span)
+    if isinstance(p, Seq):
+        return Seq(S(p.first, m), S(p.second, m), p.span)
+    if isinstance(p, Choice):
+        return Choice(tuple(S(q, m) for q in p.procs), p.internal, p.span)
+    if isinstance(p, Parallel):
+        return Parallel(tuple(S(q, m) for q in p.procs), p.interleave, p.span)
+    if isinstance(p, IfProc):
+        orelse = S(p.orelse, m) if p.orelse is not None else None
+        return IfProc(E(p.test, m), S(p.then, m), orelse, p.kind, p.span)
+    if isinstance(p, Case):
+        default = S(p.default, m) if p.default is not None else None
+        return Case(tuple((E(c, m), S(q, m)) for c, q in p.branches), default, p.span)
+    if isinstance(p, Indexed):
+        inner = {k: v for k, v in m.items() if k != p.var}
+        return Indexed(p.op, p.var, E(p.lo, m), E(p.hi, m), S(p.body, inner), p.span)
+    if isinstance(p, ChanOut):
+        blk = subst_stmt(p.block, m) if p.block is not None else None
+        return ChanOut(p.channel, tuple(E(v, m) for v in p.values), S(p.body, m), blk, p.span)  # type: ignore[arg-type]
+    if isinstance(p, ChanIn):
+        bound = {x.name for x in p.params if isinstance(x, Name)}
+        inner = {k: v for k, v in m.items() if k not in bound}
+        params = tuple(x if isinstance(x, Name) else E(x, m) for x in p.params)
+        blk = subst_stmt(p.block, inner) if p.block is not None else None
+        g = E(p.guard, inner) if p.guard is not None else None
+        return ChanIn(p.channel, params, S(p.body, inner), blk, g, p.span)  # type: ignore[arg-type]
+    if isinstance(p, Atomic):
+        return Atomic(S(p.body, m), p.span)
+    if isinstance(p, Hide):
+        return Hide(S(p.body, m), tuple(_ev(e, m) for e in p.events), p.span)
+    if isinstance(p, Interrupt):
+        return Interrupt(S(p.body, m), S(p.handler, m), p.span)
+    if isinstance(p, Running):
+        return Running(S(p.body, m))
+    raise SemanticError(f"cannot substitute into process {type(p).__name__}", getattr(p, "span", None))
+
+
+def resolve_conditions(e: Expr, conditions) -> Expr:
+    """``e`` with the names of ``#define`` conditions replaced by their expressions."""
+    if not conditions:
+        return e
+
+    def go(x: Expr, seen: frozenset) -> Expr:
+        if isinstance(x, Name):
+            if x.name in conditions and x.name not in seen:
+                return go(conditions[x.name], seen | {x.name})
+            return x
+        if isinstance(x, Binary):
+            return Binary(x.op, go(x.left, seen), go(x.right, seen), x.span)
+        if isinstance(x, Unary):
+            return Unary(x.op, go(x.operand, seen), x.span)
+        if isinstance(x, Cond):
+            return Cond(go(x.test, seen), go(x.then, seen), go(x.orelse, seen), x.span)
+        return x
+
+    return go(e, frozenset())
+
+
+# ------------------------------------------------------------------ semantics
+
+
+class Semantics:
+    """The step function of one model's process terms (see the module docstring).
+
+    >>> from gravitas_smt.csp.ast import Model
+    >>> m = Model((), {}, {}, {}, ())
+    >>> sem = Semantics(m)
+    >>> [(s.label, s.target) for s in sem.steps(Prefix(EventRef("a"), SKIP))]
+    [('a', Skip())]
+    """
+
+    def __init__(self, model: Model, skip_seq_tau: bool = True) -> None:
+        self.model = model
+        self.layout = Layout(model.variables)
+        self.env = Env(self.layout, model.consts, model.funcs)
+        self.channels = dict(model.channels)
+        #: PAT's reading of ``Skip; Q``: when P's step ends in ``Skip``, ``P'; Q`` is ``Q`` at once
+        self.skip_seq_tau = skip_seq_tau
+        self._inst: dict[tuple[str, tuple], Proc] = {}
+        #: interned terms (parallel components refer to these ids)
+        self.terms: list[Proc] = []
+        self.term_ids: dict[Proc, int] = {}
+        self._sym: dict[int, list[Step] | None] = {}  # symbolic steps of a term id (None: needs data)
+        self._shown: dict[int, str] = {}
+        self._members: dict[tuple, tuple[int, ...]] = {}
+        self._alpha: dict[Proc, frozenset[str]] = {}
+        self._const_cache: dict[Expr, Value | None] = {}
+
+    # --------------------------------------------------------------- helpers
+    def intern(self, p: Proc) -> int:
+        """The id of term ``p`` (equal terms share one id)."""
+        i = self.term_ids.get(p)
+        if i is None:
+            i = self.term_ids[p] = len(self.terms)
+            self.terms.append(p)
+        return i
+
+    def show_id(self, k: int) -> str:
+        """The text of interned term ``k`` (cached)."""
+        got = self._shown.get(k)
+        if got is None:
+            got = self._shown[k] = show_proc(self.terms[k], self)
+        return got
+
+    def members(self, alphas: tuple[frozenset[str], ...], label: str) -> tuple[int, ...]:
+        """The components whose alphabet holds ``label`` (cached)."""
+        key = (alphas, label)
+        got = self._members.get(key)
+        if got is None:
+            got = self._members[key] = tuple(j for j, a in enumerate(alphas) if _in_alpha(label, a))
+        return got
+
+    def steps_of(self, k: int, values=None, bufs=None, depth: int = 0) -> list[Step]:
+        """The steps of interned term ``k``: its cached symbolic steps, or (with data) computed afresh."""
+        try:
+            got = self._sym[k]
+        except KeyError:
+            try:
+                got = self.steps(self.terms[k], None, None, depth)
+            except NeedsData:
+                got = None
+            self._sym[k] = got
+        if got is not None:
+            return got
+        if values is None:
+            raise NeedsData
+        return self.steps(self.terms[k], values, bufs, depth)
+
+    def const_value(self, e: Expr) -> Value | None:
+        """The value of ``e`` if it depends on constants only, else None."""
+        if isinstance(e, Const):
+            return e.value
+        try:
+            return self._const_cache[e]
+        except KeyError:
+            pass
+        v: Value | None
+        if _reads_state(e, self.layout, self.model.consts):
+            v = None
+        else:
+            try:
+                v = evaluate(e, self.env, ())
+            except (IndexError, SemanticError):
+                v = None
+        self._const_cache[e] = v
+        return v
+
+    def value(self, e: Expr, values) -> Value:
+        v = self.const_value(e)
+        if v is not None:
+            return v
+        if values is None:
+            raise NeedsData
+        return evaluate(e, self.env, values)
+
+    def label(self, ev: EventRef, values) -> str:
+        if not ev.indices:
+            return ev.name
+        return ".".join([ev.name, *(_fmt(self.value(i, values)) for i in ev.indices)])
+
+    def instantiate(self, name: str, args: tuple[Value, ...], span=None) -> Proc:
+        """The body of process ``name`` with its parameters bound to ``args`` (cached)."""
+        key = (name, args)
+        body = self._inst.get(key)
+        if body is None:
+            d = self.model.processes.get(name)
+            if d is None:
+                raise SemanticError(f"unknown process {name}", span)
+            if len(d.params) != len(args):
+                raise SemanticError(f"process {name} takes {len(d.params)} arguments, got {len(args)}", span)
+            body = subst_proc(d.body, dict(zip(d.params, args, strict=True)))
+            self._inst[key] = body
+        return body
+
+    def unfold(self, p: ProcCall, values) -> Proc:
+        return self.instantiate(p.name, tuple(self.value(a, values) for a in p.args), p.span)
+
+    def normal(self, p: Proc) -> Proc:
+        """A call with constant arguments written as constants (so equal states share one term)."""
+        if isinstance(p, ProcCall) and p.args:
+            vals = [self.const_value(a) for a in p.args]
+            if all(v is not None for v in vals) and not all(isinstance(a, Const) for a in p.args):
+                return ProcCall(p.name, tuple(Const(v) for v in vals), p.span)  # type: ignore[arg-type]
+        return p
+
+    def range_of(self, p: Indexed, values) -> range:
+        lo, hi = self.value(p.lo, values), self.value(p.hi, values)
+        return range(int(lo), int(hi) + 1)
+
+    def expand_indexed(self, p: Indexed, values) -> Proc:
+        parts = tuple(subst_proc(p.body, {p.var: i}) for i in self.range_of(p, values))
+        if p.op is IndexedOp.EXT:
+            return Choice(parts, False, p.span) if parts else STOP
+        if p.op is IndexedOp.INT:
+            return Choice(parts, True, p.span) if parts else STOP
+        if p.op is IndexedOp.SEQ:
+            if not parts:
+                return SKIP
+            out = parts[-1]
+            for q in reversed(parts[:-1]):
+                out = Seq(q, out, p.span)
+            return out
+        return Parallel(parts, p.op is IndexedOp.INTERLEAVE, p.span) if parts else SKIP
+
+    def start_par(self, p: Parallel, values) -> Par:
+        procs = tuple(self.normal(q) for q in p.procs)
+        alphas = () if p.interleave else tuple(self.alphabet(q, values) for q in procs)
+        return Par(tuple(map(self.intern, procs)), alphas, p.interleave)
+
+    # --------------------------------------------------------------- steps
+    def steps(self, p: Proc, values=None, bufs=None, depth: int = 0) -> list[Step]:
+        """The first steps of ``p``; ``values``/``bufs`` None means: symbolically, or raise NeedsData."""
+        if isinstance(p, Prefix):
+            ev = p.event
+            blocks = (p.block,) if p.block is not None and p.block.stmts else ()
+            if ev.name == TAU and not ev.indices:
+                return [Step(TAU, self.normal(p.body), blocks=blocks)]
+            return [Step(self.label(ev, values), self.normal(p.body), blocks=blocks, sync=p.block is None)]
+        if isinstance(p, ProcCall):
+            if depth > MAX_UNFOLD:
+                raise SemanticError(
+                    f"process {p.name} calls itself without an event first: the recursion cannot be finite",
+                    p.span,
+                )
+            return self.steps(self.unfold(p, values), values, bufs, depth + 1)
+        if isinstance(p, Skip):
+            return [Step(TERMINATE, DONE)]
+        if isinstance(p, (Stop, Done)):
+            return []
+        if isinstance(p, Guard):
+            return [_guarded(s, p.cond) for s in self.steps(p.body, values, bufs, depth)]
+        if isinstance(p, Seq):
+            return self._seq(p, values, bufs, depth)
+        if isinstance(p, Choice):
+            return self._choice(p, values, bufs, depth)
+        if isinstance(p, IfProc):
+            return self._if(p, values, bufs, depth)
+        if isinstance(p, Case):
+            out, prior = [], []
+            for c, q in p.branches:
+                out.append(Step(TAU, self.normal(q), guard=(conj(*prior, c),)))
+                prior.append(neg(c))
+            if p.default is not None:
+                out.append(Step(TAU, self.normal(p.default), guard=(conj(*prior),)))
+            return out
+        if isinstance(p, Indexed):
+            return self.steps(self.expand_indexed(p, values), values, bufs, depth + 1)
+        if isinstance(p, Parallel):
+            return self._par(self.start_par(p, values), values, bufs, depth)
+        if isinstance(p, Par):
+            return self._par(p, values, bufs, depth)
+        if isinstance(p, (Atomic, Running)):
+            if values is None:
+                raise NeedsData
+            return [
+                replace(s, prio=True, target=s.target if isinstance(s.target, Done) else Running(s.target))
+                for s in self.steps(p.body, values, bufs, depth)
+            ]
+        if isinstance(p, Hide):
+            return self._hide(p, values, bufs, depth)
+        if isinstance(p, Interrupt):
+            out = []
+            for s in self.steps(p.body, values, bufs, depth):
+                if s.label == TERMINATE:
+                    out.append(s)
+                else:
+                    out.append(_wrap(s, lambda t, h=p.handler: Interrupt(t, h, p.span)))
+            out.extend(self.steps(p.handler, values, bufs, depth))
+            return out
+        if isinstance(p, ChanOut):
+            return self._chan_out(p, values, bufs)
+        if isinstance(p, ChanIn):
+            return self._chan_in(p, values, bufs)
+        raise UnsupportedError(f"process construct {type(p).__name__}", getattr(p, "span", None))
+
+    def _seq(self, p: Seq, values, bufs, depth) -> list[Step]:
+        out = []
+        second = self.normal(p.second)
+        for s in self.steps(p.first, values, bufs, depth):
+            if s.label == TERMINATE:
+                out.append(replace(s, label=TAU, target=second, sync=False))
+            elif self.skip_seq_tau and isinstance(s.target, Skip):
+                out.append(_wrap(s, lambda t: second))
+            else:
+                out.append(_wrap(s, lambda t: Seq(t, second, p.span)))
+        return out
+
+    def _choice(self, p: Choice, values, bufs, depth) -> list[Step]:
+        if p.internal:
+            return [Step(TAU, self.normal(q)) for q in p.procs]
+        out = []
+        procs = p.procs
+        for i, q in enumerate(procs):
+            for s in self.steps(q, values, bufs, depth):
+                if s.label == TAU and not s.prio:
+                    out.append(
+                        _wrap(s, lambda t, i=i: Choice((*procs[:i], t, *procs[i + 1 :]), False, p.span))
+                    )
+                else:
+                    out.append(s)
+        return out
+
+    def _if(self, p: IfProc, values, bufs, depth) -> list[Step]:
+        orelse = p.orelse if p.orelse is not None else SKIP
+        if p.kind is IfKind.IF:
+            return [
+                Step(TAU, self.normal(p.then), guard=(p.test,)),
+                Step(TAU, self.normal(orelse), guard=(neg(p.test),)),
+            ]
+        out = [_guarded(s, p.test) for s in self.steps(p.then, values, bufs, depth)]
+        if p.kind is IfKind.IFA:
+            out += [_guarded(s, neg(p.test)) for s in self.steps(orelse, values, bufs, depth)]
+        return out
+
+    def _hide(self, p: Hide, values, bufs, depth) -> list[Step]:
+        hidden = {self.label(e, values) for e in p.events}
+        bare = {e.name for e in p.events if not e.indices}
+        out = []
+        for s in self.steps(p.body, values, bufs, depth):
+            lab = s.label
+            hit = lab in hidden or lab.split(".", 1)[0] in bare
+            if s.chan is not None and s.chan[1] in bare:
+                raise UnsupportedError("hiding a synchronous channel", p.span)
+            if lab == TERMINATE:
+                out.append(s)
+            elif hit:
+                out.append(_wrap(s, lambda t: Hide(t, p.events, p.span), label=TAU, sync=False))
+            else:
+                out.append(_wrap(s, lambda t: Hide(t, p.events, p.span)))
+        return out
+
+    def _par(self, p: Par, values, bufs, depth) -> list[Step]:
+        procs = p.procs
+        n = len(procs)
+        per = [self.steps_of(q, values, bufs, depth) for q in procs]
+        intern = self.intern
+
+        def put(repl: dict[int, Proc]) -> Proc:
+            return Par(
+                tuple(intern(repl[k]) if k in repl else procs[k] for k in range(n)), p.alphas, p.interleave
+            )
+
+        out: list[Step] = []
+        # termination: every component together
+        terms = [[s for s in ss if s.label == TERMINATE] for ss in per]
+        if all(terms):
+            for combo in _product(terms):
+                out.append(Step(TERMINATE, DONE, guard=_cat(s.guard for s in combo), prio=any(s.prio for s in combo)))
+        alphas = p.alphas
+        for i, ss in enumerate(per):
+            for s in ss:
+                if s.label == TERMINATE:
+                    continue
+                if s.chan is not None:
+                    out.extend(self._handshake(i, s, per, put, values))
+                    if s.chan is not None:
+                        out.append(_wrap(s, lambda t, i=i: put({i: t})))
+                    continue
+                if p.interleave or not s.sync:
+                    out.append(_wrap(s, lambda t, i=i: put({i: t})))
+                    continue
+                lab = s.label
+                members = sorted({i, *self.members(alphas, lab)})
+                if len(members) == 1:
+                    out.append(_wrap(s, lambda t, i=i: put({i: t})))
+                    continue
+                if i != members[0]:
+                    continue
+                partners = [[s] if j == i else [t for t in per[j] if t.sync and t.label == lab] for j in members]
+                if not all(partners):
+                    continue
+                for combo in _product(partners):
+                    repl = {j: t.target for j, t in zip(members, combo, strict=True)}
+                    out.append(
+                        Step(lab, put(repl), guard=_cat(t.guard for t in combo), sync=True, prio=any(t.prio for t in combo))
+                    )
+        return out
+
+    def _handshake(self, i: int, s: Step, per, put, values) -> Iterable[Step]:
+        """Synchronous channel: an output of component ``i`` meets an input of another component."""
+        kind, chan, payload = s.chan  # type: ignore[misc]
+        if kind != "out":
+            return
+        for j, ss in enumerate(per):
+            if j == i:
+                continue
+            for t in ss:
+                if t.chan is None or t.chan[0] != "in" or t.chan[1] != chan:
+                    continue
+                got = t.chan[2](payload)
+                if got is None:
+                    continue
+                lab = ".".join([chan, *map(_fmt, payload)])
+                yield Step(
+                    lab,
+                    put({i: s.target, j: got.target}),
+                    guard=s.guard + got.guard,
+                    blocks=s.blocks + got.blocks,
+                    prio=s.prio or got.prio,
+                )
+
+    def _chan_out(self, p: ChanOut, values, bufs) -> list[Step]:
+        if values is None:
+            raise NeedsData
+        cap = self._capacity(p.channel, p.span)
+        vals = tuple(evaluate(v, self.env, values) for v in p.values)
+        blocks = (p.block,) if p.block is not None and p.block.stmts else ()
+        body = self.normal(p.body)
+        if cap == 0:
+            return [Step(f"{p.channel}!", body, blocks=blocks, chan=("out", p.channel, vals))]
+        if len(bufs[p.channel]) >= cap:
+            return []
+        lab = ".".join([p.channel, *map(_fmt, vals)]).replace(".", "!", 1)
+        return [Step(lab, body, blocks=blocks, push=(p.channel, vals))]
+
+    def _chan_in(self, p: ChanIn, values, bufs) -> list[Step]:
+        if values is None:
+            raise NeedsData
+        cap = self._capacity(p.channel, p.span)
+
+        def bind(vals: tuple) -> Step | None:
+            if len(vals) != len(p.params):
+                raise SemanticError(
+                    f"channel {p.channel}: {len(vals)} values sent, {len(p.params)} received", p.span
+                )
+            m = {}
+            for x, v in zip(p.params, vals, strict=True):
+                if isinstance(x, Name) and x.name not in self.layout and x.name not in self.model.consts:
+                    m[x.name] = v
+                elif evaluate(x, self.env, values) != v:
+                    return None
+            blocks = (subst_stmt(p.block, m),) if p.block is not None and p.block.stmts else ()
+            guard = (subst_expr(p.guard, m),) if p.guard is not None else ()
+            lab = ".".join([p.channel, *map(_fmt, vals)])
+            return Step(lab, self.normal(subst_proc(p.body, m)), guard=guard, blocks=blocks)  # type: ignore[arg-type]
+
+        if cap == 0:
+            return [Step(f"{p.channel}?", STOP, chan=("in", p.channel, bind))]
+        buf = bufs[p.channel]
+        if not buf:
+            return []
+        got = bind(buf[0])
+        if got is None:
+            return []
+        return [replace(got, label=got.label.replace(".", "?", 1), pop=(p.channel,))]
+
+    def _capacity(self, chan: str, span) -> int:
+        if chan not in self.channels:
+            raise SemanticError(f"undeclared channel {chan}", span)
+        return int(self.channels[chan])
+
+    # ------------------------------------------------------------ alphabets
+    def alphabet(self, p: Proc, values=None) -> frozenset[str]:
+        """The events syntactically in ``p``, following calls (``#alphabet`` overrides).
+
+        An event whose indices are not constant stands for every event of its
+        name (written ``name.*``).
+        """
+        got = self._alpha.get(p)
+        if got is None:
+            acc: set[str] = set()
+            self._collect(p, acc, set(), values)
+            got = frozenset(acc)
+            self._alpha[p] = got
+        return got
+
+    def _collect(self, p: Proc, acc: set[str], seen: set, values) -> None:
+        stack = [p]
+        while stack:
+            q = stack.pop()
+            if isinstance(q, Prefix):
+                if q.block is None and q.event.name != TAU:
+                    try:
+                        acc.add(self.label(q.event, None))
+                    except NeedsData:
+                        acc.add(q.event.name + ".*")
+                stack.append(q.body)
+            elif isinstance(q, ProcCall):
+                vals = tuple(self.const_value(a) for a in q.args)
+                key = (q.name, vals)
+                if key in seen:
+                    continue
+                seen.add(key)
+                d = self.model.processes.get(q.name)
+                if d is None:
+                    raise SemanticError(f"unknown process {q.name}", q.span)
+                if q.name in self.model.alphabets:
+                    m = {k: v for k, v in zip(d.params, vals, strict=False) if v is not None}
+                    for e in self.model.alphabets[q.name]:
+                        try:
+                            acc.add(self.label(_ev(e, m), None))
+                        except NeedsData:
+                            acc.add(e.name + ".*")
+                    continue
+                if all(v is not None for v in vals):
+                    stack.append(self.instantiate(q.name, vals, q.span))  # type: ignore[arg-type]
+                else:
+                    stack.append(d.body)
+            elif isinstance(q, (Guard, Atomic, Running)):
+                stack.append(q.body)
+            elif isinstance(q, Seq):
+                stack += [q.first, q.second]
+            elif isinstance(q, (Choice, Parallel)):
+                stack += list(q.procs)
+            elif isinstance(q, Par):
+                stack += [self.terms[k] for k in q.procs]
+            elif isinstance(q, IfProc):
+                stack += [q.then] + ([q.orelse] if q.orelse is not None else [])
+            elif isinstance(q, Case):
+                stack += [b for _, b in q.branches] + ([q.default] if q.default is not None else [])
+            elif isinstance(q, Indexed):
+                try:
+                    stack.append(self.expand_indexed(q, None))
+                except NeedsData:
+                    stack.append(q.body)
+            elif isinstance(q, (ChanOut, ChanIn)):
+                stack.append(q.body)
+            elif isinstance(q, Hide):
+                inner: set[str] = set()
+                self._collect(q.body, inner, seen, values)
+                hidden = set()
+                for e in q.events:
+                    try:
+                        hidden.add(self.label(e, None))
+                    except NeedsData:
+                        hidden.add(e.name + ".*")
+                bare = {e.name for e in q.events if not e.indices}
+                acc.update(x for x in inner if x not in hidden and x.split(".", 1)[0] not in bare)
+            elif isinstance(q, Interrupt):
+                stack += [q.body, q.handler]
+
+
+# ---------------------------------------------------------------- utilities
+
+
+def _fmt(v: Value) -> str:
+    return ("true" if v else "false") if isinstance(v, bool) else str(v)
+
+
+def _in_alpha(label: str, alpha: frozenset[str]) -> bool:
+    if label in alpha:
+        return True
+    return bool(alpha) and label.split(".", 1)[0] + ".*" in alpha
+
+
+def _cat(gs: Iterable[tuple[Expr, ...]]) -> tuple[Expr, ...]:
+    out: tuple[Expr, ...] = ()
+    for g in gs:
+        out += g
+    return out
+
+
+def _product(lists: list[list[Step]]) -> Iterable[tuple[Step, ...]]:
+    if not lists:
+        yield ()
+        return
+    for s in lists[0]:
+        for rest in _product(lists[1:]):
+            yield (s, *rest)
+
+
+def _reads_state(e: Expr, layout: Layout, consts) -> bool:
+    """True when ``e`` reads a variable, or a name that is neither a constant nor fold-bound."""
+
+    def go(x: Expr, bound: frozenset) -> bool:
+        if isinstance(x, Const):
+            return False
+        if isinstance(x, Name):
+            return x.name not in bound and (x.name in layout or x.name not in consts)
+        if isinstance(x, Binary):
+            return go(x.left, bound) or go(x.right, bound)
+        if isinstance(x, Unary):
+            return go(x.operand, bound)
+        if isinstance(x, Index):
+            return go(x.base, bound) or go(x.index, bound)
+        if isinstance(x, Cond):
+            return go(x.test, bound) or go(x.then, bound) or go(x.orelse, bound)
+        if isinstance(x, Call):
+            return True  # a user function may be impure; evaluate it in the state
+        if isinstance(x, Fold):
+            return go(x.lo, bound) or go(x.hi, bound) or go(x.body, bound | {x.var})
+        return True
+
+    return go(e, frozenset())
+
+
+def show_proc(p: Proc, sem: Semantics | None = None) -> str:
+    """A short CSP#-like text of a process term, for describing states.
+
+    Parallel compositions already running need the ``sem`` that interned their components.
+
+    >>> show_proc(Prefix(EventRef("go", (Const(1),)), SKIP))
+    'go.1 -> Skip'
+    """
+    return _Show(sem).go(p)
+
+
+class _Show:
+    def __init__(self, sem: Semantics | None) -> None:
+        self.sem = sem
+
+    def go(self, p: Proc) -> str:
+        show_proc = self.go
+        if isinstance(p, Stop):
+            return "Stop"
+        if isinstance(p, Skip):
+            return "Skip"
+        if isinstance(p, Done):
+            return "(terminated)"
+        if isinstance(p, ProcCall):
+            return f"{p.name}({', '.join(show(a) for a in p.args)})"
+        if isinstance(p, Prefix):
+            ev = ".".join([p.event.name, *(show(i) for i in p.event.indices)])
+            return f"{ev}{'{..}' if p.block is not None else ''} -> {show_proc(p.body)}"
+        if isinstance(p, Guard):
+            return f"[{show(p.cond)}]{show_proc(p.body)}"
+        if isinstance(p, Seq):
+            return f"({show_proc(p.first)}; {show_proc(p.second)})"
+        if isinstance(p, Choice):
+            return "(" + (" <> " if p.internal else " [] ").join(map(show_proc, p.procs)) + ")"
+        if isinstance(p, Par):
+            if self.sem is None:
+                return "(running parallel)"
+            parts = [self.sem.show_id(k) for k in p.procs]
+            return "(" + (" ||| " if p.interleave else " || ").join(parts) + ")"
+        if isinstance(p, Parallel):
+            return "(" + (" ||| " if p.interleave else " || ").join(map(show_proc, p.procs)) + ")"
+        if isinstance(p, IfProc):
+            tail = f" else {{{show_proc(p.orelse)}}}" if p.orelse is not None else ""
+            return f"{p.kind.value} ({show(p.test)}) {{{show_proc(p.then)}}}{tail}"
+        if isinstance(p, Running):
+            return f"atomic*{{{show_proc(p.body)}}}"
+        if isinstance(p, Atomic):
+            return f"atomic{{{show_proc(p.body)}}}"
+        if isinstance(p, Hide):
+            return f"({show_proc(p.body)} \\ {{{', '.join(e.name for e in p.events)}}})"
+        if isinstance(p, Interrupt):
+            return f"({show_proc(p.body)} interrupt {show_proc(p.handler)})"
+        return type(p).__name__
+

@@ -1,0 +1,155 @@
+"""Answer one CSP# assertion with the explicit engine: build the system, dispatch, replay the witness.
+
+Every witness is replayed on the system (:mod:`gravitas_smt.ts.replay`) and
+checked against what it claims (the goal holds at its end, the state is a
+deadlock, the invariant fails) before it is reported; one that does not is an
+:class:`~gravitas_smt.errors.InternalError`, never an answer.
+"""
+
+from __future__ import annotations
+
+from ..csp.ast import LTL, Assertion, AssertKind, LBinary, LEvent, LProp, LUnary, Model
+from ..csp.compile import build_system
+from ..csp.semantics import NeedsData, Semantics, resolve_conditions
+from ..errors import InternalError, OptionError, SemanticError, UnsupportedError
+from ..lang.ast import Expr
+from ..lang.build import conj, disj, neg
+from ..lang.codegen import compile_expr
+from ..result import CheckResult, Verdict
+from ..ts.replay import replay
+from ..ts.system import System
+from .deadlock import deadlock_free
+from .determinism import deterministic
+from .divergence import divergence_free
+from .invariant import invariant
+from .ltl import check_ltl
+from .nonterminating import nonterminating
+from .optimise import reaches_optimum
+from .reach import reaches
+from .store import Limits
+
+SEARCHES = ("bfs", "dfs")
+
+
+def check_assertion(
+    model: Model,
+    assertion: Assertion,
+    *,
+    search: str = "bfs",
+    limits: Limits | None = None,
+    compiled: bool | None = None,
+) -> CheckResult:
+    """The explicit engine's answer to ``assertion`` of ``model``.
+
+    ``compiled`` chooses the exploration: None compiles to a transition
+    system where possible, False explores process terms.
+    """
+    if search not in SEARCHES:
+        raise OptionError(f"unknown search {search!r}: choose one of {', '.join(SEARCHES)}")
+    if assertion.kind is AssertKind.REFINES:
+        raise UnsupportedError("refinement checking (#assert ... refines ...)", assertion.span)
+    system = build_system(model, assertion.process, compiled=compiled)
+    if system is None:
+        raise OptionError("this process cannot be compiled to a finite transition system")
+    limits = limits or Limits()
+    text = assertion.text
+    kind = assertion.kind
+
+    def pred(e: Expr):
+        return compile_expr(resolve_conditions(e, model.conditions), system.env)
+
+    if kind is AssertKind.REACHES:
+        if assertion.condition is None:
+            raise SemanticError("reaches needs a condition", assertion.span)
+        goal = pred(assertion.condition)
+        if assertion.objective is not None:
+            result = reaches_optimum(
+                system, goal, pred(assertion.objective), assertion.sense or "max", text, limits, search
+            )
+        else:
+            result = reaches(system, goal, text, limits, search)
+        if result.verdict is Verdict.VALID:
+            _confirm(system, result, lambda s: bool(goal(s[1])), "does not reach the goal")
+        return result
+    if kind is AssertKind.DEADLOCKFREE:
+        result = deadlock_free(system, text, limits, search)
+        if result.verdict is Verdict.NOT_VALID:
+            _confirm(
+                system, result, lambda s: not list(system.successors(s)) and not system.terminated(s), "is no deadlock"
+            )
+        return result
+    if kind is AssertKind.NONTERMINATING:
+        result = nonterminating(system, text, limits, search)
+        if result.verdict is Verdict.NOT_VALID:
+            _confirm(system, result, lambda s: not list(system.successors(s)), "can still move")
+        return result
+    if kind is AssertKind.DIVERGENCEFREE:
+        return _loop_confirmed(system, divergence_free(system, text, limits))
+    if kind is AssertKind.DETERMINISTIC:
+        return deterministic(system, text, limits)
+    if kind is AssertKind.LTL:
+        if assertion.ltl is None:
+            raise SemanticError("an LTL assertion needs a formula", assertion.span)
+        safety = _state_formula(assertion.ltl.arg) if _is_always(assertion.ltl) else None
+        if safety is not None:
+            prop = pred(safety)
+            result = invariant(system, prop, text, limits, search)
+            if result.verdict is Verdict.NOT_VALID:
+                _confirm(system, result, lambda s: not prop(s[1]), "satisfies the invariant")
+            return result
+        sem = Semantics(model)
+
+        def event_atom(ev) -> str:
+            try:
+                return sem.label(ev, None)
+            except NeedsData:
+                raise SemanticError("an LTL event's indices must be constants", ev.span) from None
+
+        return _loop_confirmed(system, check_ltl(system, assertion.ltl, pred, event_atom, text, limits))
+    raise UnsupportedError(f"assertion kind {kind.value}", assertion.span)
+
+
+def _is_always(f: LTL) -> bool:
+    return isinstance(f, LUnary) and f.op == "[]"
+
+
+def _state_formula(f: LTL) -> Expr | None:
+    """``f`` as an expression when it is a boolean combination of state propositions."""
+    if isinstance(f, LProp):
+        return f.expr
+    if isinstance(f, LEvent):
+        return None
+    if isinstance(f, LUnary) and f.op == "!":
+        a = _state_formula(f.arg)
+        return None if a is None else neg(a)
+    if isinstance(f, LBinary) and f.op in ("&&", "||", "->", "<->"):
+        a, b = _state_formula(f.left), _state_formula(f.right)
+        if a is None or b is None:
+            return None
+        if f.op == "&&":
+            return conj(a, b)
+        if f.op == "||":
+            return disj(a, b)
+        if f.op == "->":
+            return disj(neg(a), b)
+        return disj(conj(a, b), conj(neg(a), neg(b)))
+    return None
+
+
+def _confirm(system: System, result: CheckResult, claim, failure: str) -> None:
+    """Replay ``result``'s witness and check ``claim`` on a state it ends in."""
+    r = replay(system, result.witness or ())
+    if not r.ok:
+        raise InternalError(f"witness of {result.assertion} does not replay: {r.reason}")
+    if not any(claim(s) for s in r.states):
+        raise InternalError(f"witness of {result.assertion} {failure} when replayed")
+
+
+def _loop_confirmed(system: System, result: CheckResult) -> CheckResult:
+    """Replay prefix + loop + loop of a lasso counterexample (it must be takeable twice)."""
+    if result.verdict is Verdict.NOT_VALID and result.loop is not None:
+        trace = (*result.witness, *result.loop, *result.loop)  # type: ignore[misc]
+        r = replay(system, trace)
+        if not r.ok and result.loop:
+            raise InternalError(f"counterexample of {result.assertion} does not replay: {r.reason}")
+    return result

@@ -1,0 +1,44 @@
+"""``divergencefree``: no reachable cycle of tau steps (an infinite internal computation)."""
+
+from __future__ import annotations
+
+import networkx as nx
+
+from ..result import CheckResult, Verdict
+from ..ts.system import TAU, System
+from .store import LimitHit, Limits, Search
+
+
+def divergence_free(system: System, text: str = "divergencefree", limits: Limits | None = None):
+    """VALID when no tau cycle is reachable; else the trace to it and the cycle (all ``tau``).
+
+    >>> from gravitas_smt.ts.system import Edge, Location, TransitionSystem
+    >>> from gravitas_smt.lang.decl import Layout
+    >>> from gravitas_smt.lang.interp import Env
+    >>> lay = Layout([])
+    >>> ts = TransitionSystem(lay, Env(lay), (Location("P"), Location("Q")),
+    ...                       (Edge(0, 1, "a"), Edge(1, 1, "tau", tau=True)))
+    >>> r = divergence_free(ts)
+    >>> r.verdict.value, r.witness, r.loop
+    ('NOT VALID', ('a',), ('tau',))
+    """
+    search = Search(system, limits, "bfs", edges=True)
+    try:
+        search.run(lambda i, s, nxt: False)
+    except LimitHit as exc:
+        return CheckResult(text, Verdict.INCONCLUSIVE, search.stats(), reason=exc.reason)
+    taus = nx.DiGraph()
+    taus.add_edges_from((i, j) for i, label, j in search.edges or () if label == TAU)
+    entry = None
+    for comp in nx.strongly_connected_components(taus):
+        n = min(comp)
+        if (len(comp) > 1 or taus.has_edge(n, n)) and (entry is None or n < entry[0]):
+            entry = (n, comp)
+    if entry is None:
+        return CheckResult(text, Verdict.VALID, search.stats())
+    n, comp = entry
+    sub = taus.subgraph(comp)
+    cycle = min((nx.shortest_path(sub, s, n) for s in sub.successors(n)), key=len)
+    return CheckResult(
+        text, Verdict.NOT_VALID, search.stats(), witness=search.store.trace(n), loop=tuple(TAU for _ in cycle)
+    )

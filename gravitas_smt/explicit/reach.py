@@ -1,0 +1,44 @@
+"""Reachability (``#assert P() reaches cond;``) by breadth- or depth-first search.
+
+Breadth-first (the default) returns a shortest witness, as PAT's "Shortest
+Witness Trace using Breadth First Search" does; depth-first the first one
+found.
+"""
+
+from __future__ import annotations
+
+from collections.abc import Callable
+
+from ..result import CheckResult, Verdict
+from ..ts.system import System
+from .store import LimitHit, Limits, Search
+
+
+def reaches(
+    system: System,
+    goal: Callable[[tuple], object],
+    text: str = "reaches",
+    limits: Limits | None = None,
+    order: str = "bfs",
+) -> CheckResult:
+    """Whether a state whose values satisfy ``goal`` is reachable, with the trace to it.
+
+    >>> from gravitas_smt.ts.system import Edge, Location, TransitionSystem
+    >>> from gravitas_smt.lang.decl import Layout, VarDecl
+    >>> from gravitas_smt.lang.interp import Env
+    >>> from gravitas_smt.lang.ast import Assign, Block, Const, Name
+    >>> lay = Layout([VarDecl("x", (0,))])
+    >>> inc = Block((Assign(Name("x"), "+=", Const(1)),))
+    >>> ts = TransitionSystem(lay, Env(lay), (Location("P"),), (Edge(0, 0, "inc", update=inc),))
+    >>> r = reaches(ts, lambda v: v[0] == 3, limits=Limits(max_states=100))
+    >>> r.verdict.value, r.witness
+    ('VALID', ('inc', 'inc', 'inc'))
+    """
+    search = Search(system, limits, order)
+    try:
+        hit = search.run(lambda i, s, nxt: False, before=lambda i, s: bool(goal(s[1])))
+    except LimitHit as exc:
+        return CheckResult(text, Verdict.INCONCLUSIVE, search.stats(), reason=exc.reason)
+    if hit is None:
+        return CheckResult(text, Verdict.NOT_VALID, search.stats())
+    return CheckResult(text, Verdict.VALID, search.stats(), witness=search.store.trace(hit))

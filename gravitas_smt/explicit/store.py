@@ -1,0 +1,207 @@
+"""The state store and the one search loop every explicit check runs on.
+
+States are interned to integer ids; for each id the store keeps the full
+state (hvars included), the id of the state it was first reached from and the
+event that reached it, so a witness is rebuilt by walking parents, never
+stored per state. Keys are the states themselves (a location and a flat value
+tuple) unless the model has ``hvar``s, whose values are left out of the key.
+
+:func:`kernel` gives the fastest successor function of a system: for a
+compiled :class:`~gravitas_smt.ts.system.TransitionSystem` the guards and
+updates of every edge are compiled to closures once
+(:mod:`gravitas_smt.lang.codegen`); any other system answers with its own
+``successors``.
+"""
+
+from __future__ import annotations
+
+import resource
+import time
+from array import array
+from collections import deque
+from collections.abc import Callable, Hashable
+from dataclasses import dataclass
+
+from ..errors import ModelError
+from ..lang.ast import TRUE as _TRUE
+from ..lang.codegen import compile_block, compile_guard
+from ..result import Stats
+from ..ts.system import State, System, TransitionSystem
+
+
+def kernel(system: System) -> Callable[[State], list[tuple[str, State]]]:
+    """The successor function of ``system``, compiled where the system is a TransitionSystem."""
+    if not isinstance(system, TransitionSystem):
+        return system.successors  # type: ignore[return-value]
+    env = system.env
+    table = []
+    for loc in range(len(system.locations)):
+        row = []
+        for e in system.outgoing(loc):
+            guard = compile_guard([e.guard] if e.guard != _TRUE else [], env)
+            update = compile_block(e.update, env)
+            row.append((e.label, guard, update, e.dst))
+        table.append(tuple(row))
+
+    def succ(state: State) -> list[tuple[str, State]]:
+        loc, values = state
+        out = []
+        for label, guard, update, dst in table[loc]:  # type: ignore[index]
+            if guard is None or guard(values):
+                out.append((label, (dst, values if update is None else update(values))))
+        return out
+
+    return succ
+
+
+@dataclass(frozen=True, slots=True)
+class Limits:
+    """Search limits; a search that hits one ends INCONCLUSIVE, never with a guess."""
+
+    max_states: int | None = None
+    timeout: float | None = None
+
+
+class LimitHit(Exception):
+    """Raised inside a search when a limit is reached; ``reason`` says which."""
+
+    def __init__(self, reason: str) -> None:
+        self.reason = reason
+        super().__init__(reason)
+
+
+class Store:
+    """States interned to ids, with parent ids and reaching events."""
+
+    __slots__ = ("system", "ids", "states", "parent", "event", "hidden")
+
+    def __init__(self, system: System) -> None:
+        self.system = system
+        self.ids: dict[Hashable, int] = {}
+        self.states: list[State] = []
+        self.parent = array("l")
+        self.event: list[str | None] = []
+        lay = system.layout
+        self.hidden = len(lay.visible) != lay.width
+
+    def key(self, state: State) -> Hashable:
+        return self.system.key(state) if self.hidden else state
+
+    def add(self, state: State, parent: int, event: str | None) -> tuple[int, bool]:
+        """The id of ``state`` and whether it is new."""
+        k = self.system.key(state) if self.hidden else state
+        i = self.ids.get(k)
+        if i is not None:
+            return i, False
+        i = self.ids[k] = len(self.states)
+        self.states.append(state)
+        self.parent.append(parent)
+        self.event.append(event)
+        return i, True
+
+    def trace(self, i: int) -> tuple[str, ...]:
+        """The events from the initial state to state ``i``."""
+        out = []
+        parent, event = self.parent, self.event
+        while parent[i] >= 0:
+            out.append(event[i])
+            i = parent[i]
+        return tuple(reversed(out))  # type: ignore[arg-type]
+
+    def __len__(self) -> int:
+        return len(self.states)
+
+
+class Search:
+    """Breadth- or depth-first exploration calling ``visit`` on every expanded state.
+
+    ``visit(id, state, successors)`` (successors as ``(label, state)`` pairs)
+    returns True to stop. ``edges`` (when asked
+    for) records every transition as ``(src, label, dst)``. Model errors raised
+    by a step carry the trace to the state whose step failed.
+    """
+
+    def __init__(self, system: System, limits: Limits | None = None, order: str = "bfs", edges: bool = False):
+        self.system = system
+        self.limits = limits or Limits()
+        self.order = order
+        self.store = Store(system)
+        self.succ = kernel(system)
+        self.transitions = 0
+        self.edges: list[tuple[int, str, int]] | None = [] if edges else None
+        self.started = 0.0
+        self.seconds = 0.0
+        self.rss0 = _rss()
+
+    def run(
+        self, visit: Callable[[int, State, list], bool], before: Callable[[int, State], bool] | None = None
+    ) -> int | None:
+        """Explore; the id at which ``visit`` (or ``before``, asked ahead of expansion) stopped.
+
+        None when everything reachable was explored.
+        """
+        store, succ, lim = self.store, self.succ, self.limits
+        add = store.add
+        self.started = t0 = time.perf_counter()
+        store.add(self.system.initial(), -1, None)
+        frontier: deque[int] = deque([0])
+        pop = frontier.popleft if self.order == "bfs" else frontier.pop
+        edges = self.edges
+        states = store.states
+        budget = lim.max_states
+        deadline = t0 + lim.timeout if lim.timeout is not None else None
+        n = 0
+        try:
+            while frontier:
+                i = pop()
+                state = states[i]
+                if before is not None and before(i, state):
+                    return i
+                try:
+                    nxt = succ(state)
+                except ModelError as exc:
+                    raise ModelError(exc.message, exc.span, store.trace(i)) from None
+                self.transitions += len(nxt)
+                for label, s in nxt:
+                    j, new = add(s, i, label)
+                    if new:
+                        frontier.append(j)
+                    if edges is not None:
+                        edges.append((i, label, j))
+                if visit(i, state, nxt):
+                    return i
+                n += 1
+                if budget is not None and len(states) > budget:
+                    raise LimitHit(f"state limit {budget} reached")
+                if deadline is not None and n & 255 == 0 and time.perf_counter() > deadline:
+                    raise LimitHit(f"timeout of {lim.timeout} s reached")
+            return None
+        finally:
+            self.seconds = time.perf_counter() - t0
+
+    def stats(self, search: str | None = None, **extra) -> Stats:
+        """Figures of the exploration so far: states, transitions, time, peak memory, bytes/state."""
+        peak = resource.getrusage(resource.RUSAGE_SELF).ru_maxrss * 1024
+        grown = max(_rss() - self.rss0, 0)
+        n = len(self.store)
+        more = {"bytes_per_state": round(grown / n) if n else 0}
+        more.update(extra)
+        return Stats(
+            engine="explicit",
+            seconds=self.seconds,
+            states=n,
+            transitions=self.transitions,
+            peak_memory_bytes=peak,
+            search=search or self.order,
+            extra=more,
+        )
+
+
+def _rss() -> int:
+    try:
+        import psutil
+
+        return psutil.Process().memory_info().rss
+    except Exception:  # psutil missing: fall back on the peak
+        return resource.getrusage(resource.RUSAGE_SELF).ru_maxrss * 1024
+

@@ -1,0 +1,329 @@
+"""Compile expressions and statements to Python closures, for the explicit engine's hot loop.
+
+The generated code has the semantics of :mod:`gravitas_smt.lang.interp` (the
+reference; a property test checks that they agree): C#-style ``/`` and ``%``,
+short-circuit ``&&``/``||``, range annotations and array bounds enforced on
+every write (raising :class:`~gravitas_smt.lang.interp.RangeViolation`). A
+state's values are a flat tuple laid out by a
+:class:`~gravitas_smt.lang.decl.Layout`; a compiled block takes such a tuple
+and returns a new one, so states are never copied deeply or shared mutably.
+
+>>> from .decl import Layout, VarDecl
+>>> from .interp import Env
+>>> from .ast import Assign, Binary, Block, Const, Name, Op
+>>> env = Env(Layout([VarDecl("x", (1,), lo=0, hi=5)]))
+>>> compile_expr(Binary(Op.LT, Name("x"), Const(3)), env)((1,))
+True
+>>> compile_block(Block((Assign(Name("x"), "+=", Const(2)),)), env)((1,))
+(3,)
+"""
+
+from __future__ import annotations
+
+from collections.abc import Callable, Sequence
+
+from ..errors import ModelError, SemanticError
+from .ast import (
+    Assign,
+    Binary,
+    Block,
+    Call,
+    Cond,
+    Const,
+    Expr,
+    ExprStmt,
+    Fold,
+    If,
+    Index,
+    Local,
+    Name,
+    Op,
+    Stmt,
+    Unary,
+    While,
+)
+from .interp import MAX_LOOP, Env, RangeViolation, c_div, c_mod
+
+_PY_OP = {
+    Op.ADD: "+", Op.SUB: "-", Op.MUL: "*",
+    Op.EQ: "==", Op.NE: "!=", Op.LT: "<", Op.LE: "<=", Op.GT: ">", Op.GE: ">=",
+}  # fmt: skip
+_COMPOUND = {"+=": Op.ADD, "-=": Op.SUB, "*=": Op.MUL, "/=": Op.DIV, "%=": Op.MOD}
+
+
+def _div(a, b, span):
+    try:
+        return c_div(a, b)
+    except ZeroDivisionError:
+        raise ModelError("division by zero", span) from None
+
+
+def _mod(a, b, span):
+    try:
+        return c_mod(a, b)
+    except ZeroDivisionError:
+        raise ModelError("division by zero", span) from None
+
+
+def _bound(i, n, what, span):
+    if not 0 <= i < n:
+        raise RangeViolation(f"index {i} out of bounds 0..{n - 1} of {what}", span)
+    return i
+
+
+def _range_fail(name, value, lo, hi, span):
+    raise RangeViolation(f"{name} = {value} is outside its range {{{lo}..{hi}}}", span)
+
+
+def _call(f, name, span, *args):
+    try:
+        return f(*args)
+    except Exception as exc:  # a user function's failure is the model's error
+        raise ModelError(f"function {name}{tuple(args)} failed: {exc}", span) from None
+
+
+class _Gen:
+    """Python source for one closure; constants it needs go into ``self.ns``."""
+
+    def __init__(self, env: Env) -> None:
+        self.env = env
+        self.ns: dict[str, object] = {
+            "_div": _div, "_mod": _mod, "_bound": _bound, "_range_fail": _range_fail, "_call": _call,
+        }  # fmt: skip
+        self.locals: dict[str, tuple[str, bool]] = {}  # CSP# local -> (python name, is array)
+        self.fresh = 0
+
+    def const(self, obj) -> str:
+        name = f"_k{len(self.ns)}"
+        self.ns[name] = obj
+        return name
+
+    def tmp(self, stem: str = "t") -> str:
+        self.fresh += 1
+        return f"_{stem}{self.fresh}"
+
+    # ------------------------------------------------------------ expressions
+    def expr(self, e: Expr, v: str) -> str:
+        if isinstance(e, Const):
+            return repr(e.value)
+        if isinstance(e, Name):
+            return self.name(e, v)
+        if isinstance(e, Binary):
+            return self.binary(e, v)
+        if isinstance(e, Unary):
+            inner = self.expr(e.operand, v)
+            return f"(not {inner})" if e.op is Op.NOT else f"(-{inner})"
+        if isinstance(e, Index):
+            return self.index(e, v)
+        if isinstance(e, Cond):
+            return f"({self.expr(e.then, v)} if {self.expr(e.test, v)} else {self.expr(e.orelse, v)})"
+        if isinstance(e, Call):
+            f = self.env.funcs.get(e.func)
+            if f is None:
+                raise SemanticError(f"unknown function {e.func}", e.span)
+            args = "".join(f", {self.expr(a, v)}" for a in e.args)
+            return f"_call({self.const(f)}, {e.func!r}, {self.const(e.span)}{args})"
+        if isinstance(e, Fold):
+            return self.fold(e, v)
+        raise SemanticError(f"cannot compile {type(e).__name__}", getattr(e, "span", None))
+
+    def name(self, e: Name, v: str) -> str:
+        n = e.name
+        if n in self.locals:
+            py, is_array = self.locals[n]
+            if is_array:
+                raise SemanticError(f"array {n} used as a value", e.span)
+            return py
+        if n in self.env.bound:
+            return repr(self.env.bound[n])
+        slots = self.env.layout.slots
+        if n in slots:
+            if slots[n].decl.shape:
+                raise SemanticError(f"array {n} used as a value", e.span)
+            return f"{v}[{slots[n].offset}]"
+        if n in self.env.consts:
+            c = self.env.consts[n]
+            return repr(c) if isinstance(c, int | bool) else self.const(c)
+        raise SemanticError(f"undeclared name {n}", e.span)
+
+    def binary(self, e: Binary, v: str) -> str:
+        a, b = self.expr(e.left, v), self.expr(e.right, v)
+        op = e.op
+        if op is Op.AND:
+            return f"(bool({a}) and bool({b}))"
+        if op is Op.OR:
+            return f"(bool({a}) or bool({b}))"
+        if op is Op.IMPLIES:
+            return f"((not {a}) or bool({b}))"
+        if op is Op.XOR:
+            return f"(bool({a}) != bool({b}))"
+        if op is Op.DIV:
+            return f"_div({a}, {b}, {self.const(e.span)})"
+        if op is Op.MOD:
+            return f"_mod({a}, {b}, {self.const(e.span)})"
+        return f"({a} {_PY_OP[op]} {b})"
+
+    def path(self, e: Expr, v: str) -> tuple[str, list[str]]:
+        idx: list[str] = []
+        while isinstance(e, Index):
+            idx.append(self.expr(e.index, v))
+            e = e.base
+        if not isinstance(e, Name):
+            raise SemanticError("only variables can be indexed", getattr(e, "span", None))
+        idx.reverse()
+        return e.name, idx
+
+    def flat(self, name: str, idx: list[str], span) -> str:
+        """Source of the flat position of global array element ``name[idx]`` (bounds checked)."""
+        slot = self.env.layout.slots[name]
+        shape = slot.decl.shape
+        if len(idx) != len(shape):
+            raise SemanticError(f"{name} has {len(shape)} dimensions, got {len(idx)} indices", span)
+        sp = self.const(span)
+        pos = str(slot.offset)
+        stride = 1
+        for i, n in reversed(list(zip(idx, shape, strict=True))):
+            pos = f"{pos} + {stride} * _bound({i}, {n}, {name!r}, {sp})"
+            stride *= n
+        return pos
+
+    def index(self, e: Index, v: str) -> str:
+        name, idx = self.path(e, v)
+        sp = self.const(e.span)
+        if name in self.locals:
+            py, is_array = self.locals[name]
+            if not is_array or len(idx) != 1:
+                raise SemanticError(f"{name} is not a one-dimensional local array", e.span)
+            return f"{py}[_bound({idx[0]}, len({py}), {name!r}, {sp})]"
+        if name in self.env.layout.slots:
+            return f"{v}[{self.flat(name, idx, e.span)}]"
+        if name in self.env.consts:
+            out = self.const(self.env.consts[name])
+            for i in idx:
+                out = f"{out}[_bound({i}, len({out}), {name!r}, {sp})]"
+            return out
+        raise SemanticError(f"undeclared array {name}", e.span)
+
+    def fold(self, e: Fold, v: str) -> str:
+        py = self.tmp("f")
+        saved = self.locals.get(e.var)
+        self.locals[e.var] = (py, False)
+        try:
+            body = self.expr(e.body, v)
+        finally:
+            if saved is None:
+                del self.locals[e.var]
+            else:
+                self.locals[e.var] = saved
+        rng = f"range({self.expr(e.lo, v)}, ({self.expr(e.hi, v)}) + 1)"
+        if e.op is Op.AND:
+            return f"all({body} for {py} in {rng})"
+        if e.op is Op.OR:
+            return f"any({body} for {py} in {rng})"
+        if e.op is Op.ADD:
+            return f"sum({body} for {py} in {rng})"
+        raise SemanticError(f"cannot fold with {e.op.value}", e.span)
+
+    # ------------------------------------------------------------- statements
+    def stmt(self, s: Stmt, out: list[str], ind: str) -> None:
+        if isinstance(s, Block):
+            for t in s.stmts:
+                self.stmt(t, out, ind)
+            if not s.stmts:
+                out.append(f"{ind}pass")
+        elif isinstance(s, Assign):
+            self.assign(s, out, ind)
+        elif isinstance(s, If):
+            out.append(f"{ind}if {self.expr(s.test, 'w')}:")
+            self.stmt(s.then, out, ind + " ")
+            if s.orelse is not None:
+                out.append(f"{ind}else:")
+                self.stmt(s.orelse, out, ind + " ")
+        elif isinstance(s, While):
+            n = self.tmp("n")
+            out.append(f"{ind}{n} = 0")
+            out.append(f"{ind}while {self.expr(s.test, 'w')}:")
+            self.stmt(s.body, out, ind + " ")
+            out.append(f"{ind} {n} += 1")
+            msg = repr(f"while loop ran more than {MAX_LOOP} times")
+            out.append(f"{ind} if {n} > {MAX_LOOP}: raise _ModelError({msg}, {self.const(s.span)})")
+            self.ns["_ModelError"] = ModelError
+        elif isinstance(s, Local):
+            py = self.tmp("l")
+            if s.size:
+                out.append(f"{ind}{py} = [0] * ({self.expr(s.size[0], 'w')})")
+                self.locals[s.name] = (py, True)
+            else:
+                init = self.expr(s.init, "w") if s.init is not None else "0"
+                out.append(f"{ind}{py} = {init}")
+                self.locals[s.name] = (py, False)
+        elif isinstance(s, ExprStmt):
+            out.append(f"{ind}{self.expr(s.expr, 'w')}")
+        else:
+            raise SemanticError(f"cannot compile {type(s).__name__}", getattr(s, "span", None))
+
+    def assign(self, s: Assign, out: list[str], ind: str) -> None:
+        name, idx = self.path(s.target, "w")
+        new = self.expr(s.value, "w")
+        if s.op != "=":
+            op = _COMPOUND[s.op]
+            new = self.binary(Binary(op, s.target, s.value, s.span), "w")
+        sp = self.const(s.span)
+        if name in self.locals:
+            py, is_array = self.locals[name]
+            if idx:
+                out.append(f"{ind}{py}[_bound({idx[0]}, len({py}), {name!r}, {sp})] = {new}")
+            else:
+                out.append(f"{ind}{py} = {new}")
+            return
+        slots = self.env.layout.slots
+        if name not in slots:
+            if name in self.env.consts or name in self.env.bound:
+                raise SemanticError(f"cannot assign to constant or parameter {name}", s.span)
+            raise SemanticError(f"undeclared variable {name}", s.span)
+        decl = slots[name].decl
+        pos = self.flat(name, idx, s.span) if (idx or decl.shape) else str(slots[name].offset)
+        x = self.tmp("x")
+        out.append(f"{ind}{x} = {new}")
+        if not decl.is_bool and (decl.lo is not None or decl.hi is not None):
+            test = " or ".join(
+                ([f"{x} < {decl.lo}"] if decl.lo is not None else [])
+                + ([f"{x} > {decl.hi}"] if decl.hi is not None else [])
+            )
+            out.append(
+                f"{ind}if {x}.__class__ is not bool and ({test}): "
+                f"_range_fail({name!r}, {x}, {decl.lo}, {decl.hi}, {sp})"
+            )
+        out.append(f"{ind}w[{pos}] = {x}")
+
+
+def compile_expr(e: Expr, env: Env) -> Callable[[Sequence], object]:
+    """A function ``values -> value`` computing ``e`` as :func:`~.interp.evaluate` does."""
+    g = _Gen(env)
+    src = f"lambda v: {g.expr(e, 'v')}"
+    return eval(src, g.ns)  # noqa: S307 - source generated from our own AST
+
+
+def compile_guard(guards: Sequence[Expr], env: Env) -> Callable[[Sequence], bool] | None:
+    """A predicate for the conjunction of ``guards``; None when there is none (always true)."""
+    if not guards:
+        return None
+    g = _Gen(env)
+    src = "lambda v: " + " and ".join(f"bool({g.expr(x, 'v')})" for x in guards)
+    return eval(src, g.ns)  # noqa: S307
+
+
+def compile_block(block: Stmt | Sequence[Stmt], env: Env) -> Callable[[tuple], tuple] | None:
+    """A function ``values -> new values`` running the block(s) in order; None for no statements."""
+    stmts = [block] if isinstance(block, Stmt) else list(block)
+    if not any(not isinstance(s, Block) or s.stmts for s in stmts):
+        return None
+    g = _Gen(env)
+    lines = ["def _run(v):", " w = list(v)"]
+    for s in stmts:
+        saved = dict(g.locals)
+        g.stmt(s, lines, " ")
+        g.locals = saved  # locals live for one block
+    lines.append(" return tuple(w)")
+    exec("\n".join(lines), g.ns)  # noqa: S102
+    return g.ns["_run"]  # type: ignore[return-value]
