@@ -77,16 +77,16 @@ class ExplicitChecker(Checker):
             return Answer(False)
         return Answer(True, self.search.store.trace(i))
 
-    def optimise(self, required: frozenset[str], objective: Expr) -> Optimum | None:
-        """The nearest state maximising ``objective`` among recorded states where ``required`` holds."""
-        f = compile_expr(objective, self.system.env)
-        want = sum(self.bit[n] for n in required)
+    def optimise(self, required: Expr, objective: Expr) -> Optimum | None:
+        """The nearest state maximising ``objective`` among the explored states where ``required`` holds."""
+        env = self.system.env
+        f, ok = compile_expr(objective, env), compile_expr(required, env)
         best: tuple[int, int] | None = None
         states = self.search.store.states
-        for i, m in enumerate(self.masks):
-            if m & want != want or (self.horizon is not None and self.depth[i] > self.horizon):
+        for i, (_, values) in enumerate(states):
+            if (self.horizon is not None and self.depth[i] > self.horizon) or not ok(values):
                 continue
-            v = int(f(states[i][1]))
+            v = int(f(values))
             if best is None or v > best[0]:
                 best = (v, i)
         if best is None:

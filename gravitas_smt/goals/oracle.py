@@ -86,8 +86,8 @@ class Checker(ABC):
     def query(self, names: frozenset[str]) -> Answer:
         """Decide joint achievability of ``names``; raise SolverError when undecided."""
 
-    def optimise(self, required: frozenset[str], objective: Expr) -> Optimum | None:
-        """The reachable state maximising ``objective`` where every goal of ``required`` holds (None: none).
+    def optimise(self, required: Expr, objective: Expr) -> Optimum | None:
+        """The reachable state maximising ``objective`` where ``required`` holds (None: there is none).
 
         Within the checker's horizon, like :meth:`achievable`; engines that can
         optimise override it.

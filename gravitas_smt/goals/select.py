@@ -22,8 +22,8 @@ from dataclasses import dataclass, field
 from functools import reduce
 
 from ..errors import OptionError
-from ..lang.ast import Cond, Const, Expr
-from ..lang.build import add, mul
+from ..lang.ast import TRUE, Cond, Const, Expr
+from ..lang.build import add, conj, mul
 from ..lang.interp import evaluate
 from ..result import Status
 from .oracle import Checker
@@ -75,8 +75,11 @@ def _sum(terms: list[Expr]) -> Expr:
     return reduce(add, terms) if terms else Const(0)
 
 
-def select(checker: Checker, objective: Expr | None = None) -> Selection:
+def select(checker: Checker, objective: Expr | None = None, condition: Expr = TRUE) -> Selection:
     """The subset maximising Λ that includes every critical goal, and the plan to it.
+
+    ``condition`` is required of the final state besides the critical goals
+    (a mission's "not in the middle of a move").
 
     >>> from gravitas_smt.lang.ast import Assign, Block, Const, Name
     >>> from gravitas_smt.lang.build import eq, ge
@@ -95,7 +98,7 @@ def select(checker: Checker, objective: Expr | None = None) -> Selection:
     """
     weighted = selection_objective(checker, objective)
     base = objective if objective is not None else rewards(checker)
-    required = checker.goals.critical
+    required = conj(checker.goals.condition(checker.goals.critical), condition)
     checker.calls += 1
     best = checker.optimise(required, weighted)
     bounded = None if checker.complete else f"within {checker.horizon} steps"

@@ -24,6 +24,7 @@ from ..encode.unroll import Unrolling
 from ..errors import InternalError, SolverError
 from ..lang.ast import Expr
 from ..lang.interp import evaluate
+from ..ts.replay import replay
 from ..ts.system import TransitionSystem
 from .goal import GoalSet
 from .oracle import Answer, Checker, Optimum
@@ -81,13 +82,13 @@ class SmtChecker(Checker):
             raise InternalError(f"the SMT witness {decoded.trace} for {sorted(names)} does not replay")
         return Answer(True, decoded.trace)
 
-    def optimise(self, required: frozenset[str], objective: Expr) -> Optimum | None:
+    def optimise(self, required: Expr, objective: Expr) -> Optimum | None:
         """``z3.Optimize`` maximising ``objective`` at step K with the ``required`` goals there."""
         opt = z3.Optimize()
         if self.timeout_ms is not None:
             opt.set("timeout", self.timeout_ms)
         opt.add(*self.base)
-        cond = self.goals.condition(required)
+        cond = required
         opt.add(self.unrolling.prop(cond, self.horizon))
         value = self.unrolling.prop(objective, self.horizon)
         if z3.is_bool(value):
@@ -110,20 +111,10 @@ class SmtChecker(Checker):
 
 
 def _replays(system: TransitionSystem, decoded, goal) -> bool:
-    """Each decoded step is its edge's move in the reference interpreter and the last state meets ``goal``."""
-    from ..lang.interp import execute
-
-    states = decoded.states
-    for i, index in enumerate(decoded.edges):
-        edge = system.edges[index]
-        loc, values = states[i]
-        if edge.src != loc or not evaluate(edge.guard, system.env, values):
-            return False
-        new = list(values)
-        execute(edge.update, system.env, new)
-        if (edge.dst, tuple(new)) != states[i + 1]:
-            return False
-    return bool(evaluate(goal, system.env, states[-1][1]))
+    """The decoded trace replays on the explicit semantics to the decoded last state, which meets ``goal``."""
+    result = replay(system, decoded.trace)
+    last = decoded.states[-1]
+    return result.ok and last in result.states and bool(evaluate(goal, system.env, last[1]))
 
 
 __all__ = ["SmtChecker"]

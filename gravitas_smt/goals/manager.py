@@ -1,0 +1,206 @@
+"""The Goals Manager's Python API: consistency, minimal conflicts, enumeration and goal selection.
+
+>>> from gravitas_smt.csp import load_model
+>>> m = load_model('''var r = 0; var seen = 0;
+...     P() = acoustic{r = 1} -> Skip [] surface{seen = 1} -> sat{r = 1} -> Skip;
+...     #define done r == 1; #assert P() reaches done;''')
+>>> consistent(m, ["done", "seen == 1"]).achievable
+True
+>>> report = minimal_conflicts(m, ["done", "seen == 1", "r == 0"], method="both")
+>>> sorted(report.conflicts["minimise"]), report.agree, report.qualifier
+(['done', 'r == 0'], True, 'proven')
+
+``model`` is a CSP# :class:`~gravitas_smt.csp.ast.Model` (with ``goals`` as
+``#define`` names or inline conditions), a survey
+:class:`~gravitas_smt.mission.spec.Mission` (``goals`` then names areas and
+``rendezvous``; None means all), or a ready :class:`~.problem.Problem`.
+Every conflict returned is verified minimal (each one-goal-smaller subset is
+achievable); a failed verification, or the two methods disagreeing where
+the goal set has one minimal conflict, is an :class:`InternalError`.
+"""
+
+from __future__ import annotations
+
+from dataclasses import dataclass, field
+
+from ..errors import InternalError, OptionError
+from .cores import core_conflict, shrink_core
+from .enumerate import Enumeration, enumerate_all, shrink_minimise
+from .goal import GoalSet
+from .minimise import minimal_conflict
+from .oracle import Checker, is_minimal_conflict
+from .problem import Problem, make_checker, mission_problem, model_problem
+from .select import Selection, select
+
+METHODS = ("core", "minimise", "both")
+
+
+def problem_of(model, goals=None, *, process: str | None = None, level: int = 2, rewards=None, critical=()):
+    """The :class:`Problem` for a model, mission or problem (see the module docstring)."""
+    from ..csp.ast import Model
+    from ..mission.spec import Mission
+
+    if isinstance(model, Problem):
+        problem = model
+    elif isinstance(model, Mission):
+        problem = mission_problem(model, level)
+    elif isinstance(model, Model):
+        if goals is None:
+            raise OptionError("name the goals to reason about")
+        return model_problem(model, list(goals), process, rewards, critical)
+    else:
+        raise TypeError(f"not a model, mission or problem: {type(model).__name__}")
+    if goals is None:
+        return problem
+    keep = problem.goals.ordered(goals)
+    return Problem(
+        problem.system, GoalSet(tuple(problem.goals[n] for n in keep)), problem.objective,
+        problem.condition, problem.resource, problem.name, problem.bound,
+    )
+
+
+@dataclass(frozen=True, slots=True)
+class Consistency:
+    """Whether the goals are jointly achievable, with the witness, and how a "no" is qualified."""
+
+    goals: tuple[str, ...]
+    achievable: bool
+    witness: tuple[str, ...] | None
+    engine: str
+    qualifier: str  # "proven" or "within k steps"
+
+
+def consistent(model, goals=None, *, engine: str = "explicit", horizon: int | None = None, **kw) -> Consistency:
+    """Can one execution reach a state where every goal holds? (``#assert P() reaches g1 && g2 ...``)."""
+    problem = problem_of(model, goals, **kw)
+    checker = make_checker(problem, engine, horizon)
+    ok = checker.achievable(problem.goals.names)
+    return Consistency(problem.goals.names, ok, checker.last.witness if ok else None, engine, checker.qualifier())
+
+
+@dataclass(frozen=True)
+class ConflictReport:
+    """Minimal conflicts by each method, with checker calls, and (optionally) the full enumeration.
+
+    ``conflicts[method]`` is a verified-minimal conflict, or None when all the
+    goals are jointly achievable. ``calls[method]`` counts the checker calls
+    the method made (verification not included). ``enumerations[method]``
+    holds MARCO's MUSes/MSSes/MCSes with that method as its shrink step.
+    """
+
+    goals: tuple[str, ...]
+    achievable: bool
+    witness: tuple[str, ...] | None
+    conflicts: dict[str, frozenset[str] | None]
+    calls: dict[str, int]
+    engines: dict[str, str]
+    qualifier: str
+    horizon: int | None
+    bound_reason: str | None = None
+    enumerations: dict[str, Enumeration] = field(default_factory=dict)
+
+    @property
+    def agree(self) -> bool:
+        found = list(self.conflicts.values())
+        return all(c == found[0] for c in found)
+
+
+def minimal_conflicts(
+    model,
+    goals=None,
+    *,
+    method: str = "both",
+    engine: str = "explicit",
+    horizon: int | None = None,
+    enumerate: bool = False,
+    **kw,
+) -> ConflictReport:
+    """Minimal incompatible subsets of the goals: by unsat cores (SMT), by Algorithm 1, or both.
+
+    ``engine`` is the oracle Algorithm 1 uses (``explicit`` or ``smt``); the core
+    method always runs on the SMT checker (to ``horizon``, or to a completeness
+    bound). With ``both``, where the two checkers answer the same question (both
+    proven, or the same horizon) and the goals have a single MUS, the two
+    conflicts must be equal.
+    """
+    if method not in METHODS:
+        raise OptionError(f"unknown method {method!r}; choose one of {', '.join(METHODS)}")
+    problem = problem_of(model, goals, **kw)
+    names = problem.goals.names
+    checkers: dict[str, Checker] = {}
+    if method in ("core", "both"):
+        checkers["core"] = make_checker(problem, "smt", horizon)
+    if method in ("minimise", "both"):
+        smt = checkers.get("core")
+        same = engine == "smt" and smt is not None
+        checkers["minimise"] = smt if same else make_checker(problem, engine, horizon)
+    lead = checkers.get("minimise") or checkers["core"]
+    achievable = lead.achievable(names)
+    witness = lead.last.witness if achievable else None
+    conflicts: dict[str, frozenset[str] | None] = {}
+    calls: dict[str, int] = {}
+    run = {"core": core_conflict, "minimise": minimal_conflict}
+    for m, checker in checkers.items():
+        before = checker.calls
+        conflicts[m] = run[m](checker, names)
+        calls[m] = checker.calls - before
+        if conflicts[m] is not None and not is_minimal_conflict(checker, conflicts[m]):
+            raise InternalError(f"the {m} method returned {sorted(conflicts[m])}, which is not a minimal conflict")
+    enumerations: dict[str, Enumeration] = {}
+    if enumerate:
+        shrinks = {"core": shrink_core, "minimise": shrink_minimise}
+        for m, checker in checkers.items():
+            enumerations[m] = enumerate_all(checker, names, shrink=shrinks[m])
+    _cross_check(checkers, conflicts, enumerations)
+    qualifiers = {c.qualifier() for c in checkers.values()}
+    smt = checkers.get("core") or (lead if lead.engine == "smt" else None)
+    return ConflictReport(
+        names, achievable, witness, conflicts, calls, {m: c.engine for m, c in checkers.items()},
+        " / ".join(sorted(qualifiers)), getattr(smt, "horizon", None) if smt else horizon,
+        getattr(smt, "bound_reason", None), enumerations,
+    )
+
+
+def _cross_check(checkers: dict[str, Checker], conflicts: dict, enumerations: dict) -> None:
+    """The two methods on one question: a single MUS means one answer."""
+    if len(conflicts) < 2:
+        return
+    a, b = checkers["core"], checkers["minimise"]
+    same_question = (a.complete and b.complete) or (a.horizon == b.horizon and a.complete == b.complete)
+    if not same_question:
+        return
+    if (conflicts["core"] is None) != (conflicts["minimise"] is None):
+        raise InternalError("the core and minimise methods disagree on whether the goals conflict")
+    if conflicts["core"] == conflicts["minimise"]:
+        return
+    found = enumerations.get("minimise") or enumerate_all(b, tuple(a.goals.names))
+    if len(found.muses) == 1:
+        raise InternalError(
+            f"one minimal conflict {sorted(found.muses[0])}, but core gave {sorted(conflicts['core'])} "
+            f"and minimise {sorted(conflicts['minimise'])}"
+        )
+    for m, c in conflicts.items():
+        if c not in found.muses:
+            raise InternalError(f"the {m} conflict {sorted(c)} is not among the enumerated MUSes")
+
+
+def select_goals(model, goals=None, *, engine: str = "explicit", horizon: int | None = None, **kw) -> Selection:
+    """The goals to pursue: the subset maximising Λ subject to the critical goals, and its plan."""
+    problem = problem_of(model, goals, **kw)
+    checker = make_checker(problem, engine, horizon)
+    return select(checker, problem.objective, problem.condition)
+
+
+def enumerate_goals(
+    model, goals=None, *, engine: str = "explicit", horizon: int | None = None, method: str = "minimise", **kw
+) -> Enumeration:
+    """Every minimal conflict and maximal achievable subset (MARCO), shrinking by ``method``."""
+    problem = problem_of(model, goals, **kw)
+    checker = make_checker(problem, "smt" if method == "core" else engine, horizon)
+    return enumerate_all(checker, problem.goals.names, shrink=shrink_core if method == "core" else shrink_minimise)
+
+
+__all__ = [
+    "METHODS", "ConflictReport", "Consistency", "consistent", "enumerate_goals", "minimal_conflicts",
+    "problem_of", "select_goals",
+]

@@ -1,0 +1,140 @@
+"""What the Goals Manager reasons about: a system, a goal set, and how Λ is read; and its checkers.
+
+A :class:`Problem` is made from a CSP# model and one of its processes
+(:func:`model_problem`), from a survey mission at a level
+(:func:`mission_problem`: one goal per area and one for the rendezvous, Λ the
+model's ``Lambda``, the energy left read from ``energy``), or directly from a
+system and a goal set. :func:`make_checker` builds the oracle for an engine:
+
+* ``explicit``: exhaustive breadth-first search (negative answers proven),
+  or bounded by a horizon;
+* ``smt``: the Z3 unrolling to a horizon. Without a horizon one is taken
+  from a completeness bound of :mod:`gravitas_smt.encode.bounds` (a ranking
+  measure, else the recurrence diameter by deepening); with one, the answer
+  is proven only when a bound argument covers it, and otherwise says
+  "within k steps".
+"""
+
+from __future__ import annotations
+
+from dataclasses import dataclass
+
+from ..errors import OptionError, SemanticError
+from ..lang.ast import TRUE, Expr, Name
+from ..lang.build import eq
+from ..ts.system import System, TransitionSystem
+from .goal import Goal, GoalSet, goals_from_model
+from .oracle import Checker
+
+ENGINES = ("explicit", "smt")
+
+#: deepest recurrence-diameter check tried when looking for a completeness bound
+MAX_DIAMETER = 40
+
+
+@dataclass(frozen=True)
+class Problem:
+    """A system with the goals to reason about; ``objective`` is Λ when the model keeps it."""
+
+    system: System
+    goals: GoalSet
+    objective: Expr | None = None
+    condition: Expr = TRUE  # required of every selected final state (besides critical goals)
+    resource: str | None = None  # a variable reported as "left" (a mission's energy)
+    name: str = ""
+    bound: tuple[int, str] | None = None  # a completeness bound known from the model's structure
+
+
+def model_problem(model, tokens, process: str | None = None, rewards=None, critical=()) -> Problem:
+    """The goals ``tokens`` over ``process`` of a CSP# model (default: the first assertion's process)."""
+    from ..csp.ast import ProcCall
+    from ..csp.compile import build_system
+
+    if process is None:
+        if not model.assertions:
+            raise OptionError("the model has no assertion to take the process from; name one with --process")
+        proc = model.assertions[0].process
+        text = model.assertions[0].text.split(" ")[0]
+    else:
+        if process.endswith("()"):
+            process = process[:-2]
+        if process not in model.processes:
+            raise SemanticError(f"unknown process {process!r}")
+        if model.processes[process].params:
+            raise OptionError(f"process {process} takes parameters; goals need a closed process")
+        proc, text = ProcCall(process), f"{process}()"
+    goals = goals_from_model(model, tokens, rewards, critical)
+    return Problem(build_system(model, proc, name=text), goals, name=text)
+
+
+def mission_problem(mission, level: int) -> Problem:
+    """Area goals (named by the areas) and the rendezvous of a mission, with Λ and the energy left."""
+    from ..gtn.pipeline import gtn_system
+    from ..mission.build import mission_model
+
+    gtn = mission_model(mission, level).gtn
+    critical = set(gtn.critical)
+    goals = [
+        Goal(a.name, gtn.goals[f"surveyed_{i}"], a.reward, f"surveyed_{i}" in critical)
+        for i, a in enumerate(mission.areas)
+    ]
+    goals.append(Goal("rendezvous", gtn.goals["rendezvoused"], mission.reward_rendezvous, "rendezvoused" in critical))
+    if "reported_goal" in gtn.goals:
+        goals.append(Goal("report", gtn.goals["reported_goal"], 0, "reported_goal" in critical))
+    names = {g.name for g in goals}
+    if len(names) != len(goals):
+        raise SemanticError("an area is called 'rendezvous' or 'report'; rename it to reason about goals")
+    return Problem(
+        gtn_system(gtn),
+        GoalSet(tuple(goals)),
+        objective=Name(gtn.objective),
+        condition=eq("busy", 0),
+        resource="energy",
+        name=gtn.name,
+    )
+
+
+def completeness(ts: TransitionSystem, horizon: int | None) -> tuple[int, str] | None:
+    """A proven completeness bound covering ``horizon`` (or the smallest found when None), or None."""
+    from ..encode.bounds import loop_free_bound, ranking_bound
+
+    ranked = ranking_bound(ts)
+    if ranked is not None and (horizon is None or ranked[0] <= horizon):
+        return ranked
+    if horizon is not None:
+        if loop_free_bound(ts, horizon):
+            return horizon, f"no loop-free path longer than {horizon} steps (recurrence diameter)"
+        return None
+    for k in range(MAX_DIAMETER + 1):
+        if loop_free_bound(ts, k):
+            return k, f"no loop-free path longer than {k} steps (recurrence diameter)"
+    return None
+
+
+def make_checker(problem: Problem, engine: str = "explicit", horizon: int | None = None, limits=None) -> Checker:
+    """The oracle of ``engine`` for ``problem`` (see the module docstring)."""
+    if engine == "explicit":
+        from .explicit_checker import ExplicitChecker
+
+        return ExplicitChecker(problem.system, problem.goals, horizon=horizon, limits=limits)
+    if engine == "smt":
+        from .smt_checker import SmtChecker
+
+        ts = problem.system
+        if not isinstance(ts, TransitionSystem):
+            raise OptionError("the smt engine needs a compiled transition system; this model is explored as terms")
+        bound = problem.bound if problem.bound and (horizon is None or problem.bound[0] <= horizon) else None
+        bound = bound or completeness(ts, horizon)
+        if horizon is None:
+            if bound is None:
+                raise OptionError(
+                    f"no completeness bound found (ranking, or recurrence diameter up to {MAX_DIAMETER}); "
+                    "give a --horizon for a bounded answer"
+                )
+            horizon = bound[0]
+        k, reason = bound if bound is not None else (None, None)
+        return SmtChecker(ts, problem.goals, horizon, bound=k, bound_reason=reason)
+    raise OptionError(f"unknown engine {engine!r}; choose one of {', '.join(ENGINES)}")
+
+
+__all__ = ["ENGINES", "Problem", "completeness", "make_checker", "mission_problem", "model_problem"]
