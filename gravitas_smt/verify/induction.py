@@ -60,6 +60,13 @@ class Unrolling(Protocol):
         """The state property ``p`` evaluated at step ``k``."""
         ...
 
+    def bounds(self, k: int) -> z3.BoolRef:
+        """What every reachable state satisfies by construction (declared ranges, location domain).
+
+        Assumed of the arbitrary first state of the inductive step.
+        """
+        ...
+
     def decode(self, model: z3.ModelRef, k: int) -> tuple[tuple[Hashable, ...], tuple[str, ...]]:
         """The states ``s0..sk`` and the events of the ``k`` steps between them."""
         ...
@@ -143,6 +150,8 @@ def k_induction(
         if answer == z3.unknown:
             return unknown("path check", k, path)
         # inductive step: p in s0..sk on a simple path forces p in s_{k+1}
+        if k == 0:
+            step.add(u.bounds(0))
         step.add(u.prop(p, k), u.trans(k), *[u.prop(q, k) for q in strengthen])
         step.add(*[_distinct(u, i, k + 1) for i in range(k + 1)])
         step.push()

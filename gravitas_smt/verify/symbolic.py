@@ -60,6 +60,9 @@ class PureUnrolling:
     def prop(self, p: Callable[[Vars], z3.BoolRef], k: int) -> z3.BoolRef:
         return p(self.vars(k))
 
+    def bounds(self, k: int) -> z3.BoolRef:
+        return z3.BoolVal(True)  # unbounded integers: nothing is known of an arbitrary state
+
     def decode(self, model: z3.ModelRef, k: int) -> tuple[tuple[tuple[int, ...], ...], tuple[str, ...]]:
         states = tuple(
             tuple(model.eval(x, model_completion=True).as_long() for x in self.state(i)) for i in range(k + 1)
@@ -88,3 +91,55 @@ def counter(limit: int) -> PureUnrolling:
             "reset": lambda v, w: z3.And(v["x"] == limit, w["x"] == 0),
         },
     )
+
+
+class SystemUnrolling:
+    """The project's Z3 unrolling of a :class:`~gravitas_smt.ts.system.TransitionSystem`, seen as an
+    :class:`~.induction.Unrolling`.
+
+    Built on :class:`gravitas_smt.encode.unroll.Unrolling` without stuttering
+    (every step fires an edge, so simple paths are loop-free paths of the
+    model). Properties are :mod:`gravitas_smt.lang` expressions; a state is
+    the control location and every variable some edge writes (the others are
+    constants of the encoding).
+
+    >>> from gravitas_smt.lang.ast import Assign, Block, Const, Name
+    >>> from gravitas_smt.lang.build import le
+    >>> from gravitas_smt.lang.decl import Layout, VarDecl
+    >>> from gravitas_smt.lang.interp import Env
+    >>> from gravitas_smt.ts.system import Edge, Location, TransitionSystem
+    >>> from gravitas_smt.verify.induction import k_induction
+    >>> lay = Layout([VarDecl("x", (0,), lo=0, hi=9)])
+    >>> inc = Block((Assign(Name("x"), "+=", Const(1)),))
+    >>> ts = TransitionSystem(lay, Env(lay), (Location("P"),), (Edge(0, 0, "inc", guard=le("x", 2), update=inc),))
+    >>> r = k_induction(SystemUnrolling(ts), le("x", 2)); r.verdict.value, r.trace
+    ('NOT VALID', ('inc', 'inc', 'inc'))
+    """
+
+    def __init__(self, system) -> None:
+        from ..encode.unroll import Unrolling as Z3Unrolling
+
+        self.system = system
+        self.u = Z3Unrolling(system, stutter=False)
+
+    def state(self, k: int) -> list[z3.ExprRef]:
+        st = self.u.state(k)
+        return [self.u.loc(k)] + [t for n in self.u.written for t in st.vals[n]]
+
+    def init(self) -> z3.BoolRef:
+        return self.u.init()
+
+    def trans(self, k: int) -> z3.BoolRef:
+        return z3.And(self.u.trans(k))
+
+    def prop(self, p, k: int) -> z3.BoolRef:
+        from ..encode.z3expr import as_bool
+
+        return as_bool(self.u.prop(p, k))
+
+    def bounds(self, k: int) -> z3.BoolRef:
+        return z3.And(self.u.ranges(k))
+
+    def decode(self, model: z3.ModelRef, k: int):
+        d = self.u.decode(model, k)
+        return d.states, d.trace
