@@ -45,6 +45,8 @@ ENGINE_MODULES: tuple[str, ...] = (
 )
 
 _loaded = False
+#: engine modules that failed to import: module -> why (reported when their engine is asked for)
+BROKEN: dict[str, str] = {}
 
 
 def _load_engines() -> None:
@@ -55,10 +57,10 @@ def _load_engines() -> None:
     for name in ENGINE_MODULES:
         try:
             importlib.import_module(name)
-        except ModuleNotFoundError as exc:
-            if exc.name is None or not name.startswith(exc.name):
-                raise
-            # a module still being written in this checkout
+        except ImportError as exc:
+            # a module missing from this checkout, or one that cannot load: the other
+            # engines still work, and asking for one of its engines names the failure
+            BROKEN[name] = f"{type(exc).__name__}: {exc}"
 
 
 def engine_names() -> tuple[str, ...]:
@@ -78,7 +80,8 @@ def plan(mission: Mission, level: int, engine: str = "explicit", timeout: float 
     try:
         fn = ENGINES[engine]
     except KeyError:
-        raise OptionError(f"unknown engine {engine!r}; choose one of {', '.join(ENGINES) or 'none'}") from None
+        broken = "".join(f"; {m} did not load ({why})" for m, why in BROKEN.items())
+        raise OptionError(f"unknown engine {engine!r}; choose one of {', '.join(ENGINES) or 'none'}{broken}") from None
     if timeout is not None and timeout <= 0:
         raise OptionError(f"timeout must be positive, got {timeout}")
     t0 = time.perf_counter()

@@ -1,0 +1,70 @@
+"""The explicit engine's optimum equals the exact oracle on many random seeded instances."""
+
+from __future__ import annotations
+
+import pytest
+
+from gravitas_smt.mission import evaluate_plan, load_mission, validate
+from gravitas_smt.planning import plan
+from oracle import oracle, oracle_dp, oracle_enumerate
+
+from conftest import EXAMPLES
+from .random_missions import random_mission
+
+CASES_L1 = [(seed, n) for seed in range(40) for n in (1, 2, 3, 4) if (seed + n) % 2 == 0]
+CASES_L2 = [(seed, n) for seed in range(100, 124) for n in (1, 2, 3) if (seed + n) % 3 != 0 and not (n == 3 and seed % 4)]
+
+
+def agree(m, level):
+    want = oracle(m, level)
+    got = plan(m, level, engine="explicit")
+    assert got.status.value == want[0], (m, got.reason)
+    if want[0] == "optimal":
+        assert got.lambda_ == want[1]
+        # both plans are optimal and valid, by the spec's arithmetic and by the model
+        assert evaluate_plan(m, level, want[2]).lambda_ == want[1]
+        assert validate(m, level, want[2]).lambda_ == want[1]
+        assert validate(m, level, got.plan).ok
+    return want[0]
+
+
+@pytest.mark.parametrize("seed,n", CASES_L1)
+def test_explicit_equals_oracle_level1(seed, n):
+    agree(random_mission(seed, n), 1)
+
+
+@pytest.mark.parametrize("seed,n", CASES_L2)
+def test_explicit_equals_oracle_level2(seed, n):
+    agree(random_mission(seed, n), 2)
+
+
+def test_the_random_instances_cover_every_feature():
+    ms = [random_mission(s, n) for s, n in CASES_L1 + CASES_L2]
+    assert {m.rendezvous for m in ms} == {"optional", "required"}
+    assert {m.report for m in ms} == {"none", "optional", "required"}
+    assert any(any(a.critical for a in m.areas) for m in ms)
+    assert any(m.obstacle_clearance > 0 for m in ms)
+    statuses = {oracle(m, 1)[0] for m in ms}
+    assert statuses == {"optimal", "infeasible"}
+
+
+@pytest.mark.parametrize("name", ["case-study", "tiny", "two-areas-tight", "hazards"])
+@pytest.mark.parametrize("level", [1, 2])
+def test_bundled_missions_explicit_equals_oracle(name, level):
+    agree(load_mission(EXAMPLES / "missions" / f"{name}.json"), level)
+
+
+@pytest.mark.parametrize("seed", range(12))
+def test_oracle_methods_agree(seed):
+    m = random_mission(seed, 3 + seed % 2)
+    for level in (1, 2):
+        a, b = oracle_enumerate(m, level), oracle_dp(m, level)
+        assert a[:2] == b[:2]
+
+
+def test_tight_energy_infeasible_with_a_critical_area():
+    m = random_mission(3, 2)
+    crit = m.replace(areas=tuple(a.__class__(a.name, a.origin, a.width, a.height, a.reward, True)
+                                 for a in m.areas), energy=10, rendezvous="required")
+    assert oracle(crit, 1)[0] == "infeasible"
+    assert plan(crit, 1).status.value == "infeasible"
