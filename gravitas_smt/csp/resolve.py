@@ -3,9 +3,17 @@
 Decisions (the engines rely on them):
 
 * ``#include "f.csp";`` is read relative to the including file's folder;
-  Windows backslashes are accepted; the included declarations take the
-  include's place. Including a file that is already being included (a cycle)
-  is an error; spans keep the real file name of each declaration.
+  Windows backslashes are accepted (and a Windows absolute path that does not
+  exist here is looked up by its file name next to the including file); the
+  included declarations take the include's place. Each file is read once:
+  a second include of the same file, or an include cycle (``a`` includes
+  ``b`` includes ``a``, as the DeFi models of the corpus do), adds nothing,
+  like a C include guard. Spans keep the real file name of each declaration.
+* A file that fails to parse and is written in another CSP dialect (FDR's
+  CSPm, Hoare's CSP) is ``unsupported: FDR CSPm syntax (not CSP#)`` (or
+  Hoare's); one that imports an unsupported C# library is ``unsupported:
+  library NAME`` (such models pass library objects around in a syntax
+  CSP# alone does not have).
 * ``#define N <expr>;`` whose expression only uses literals, constants and
   enum members is a constant: its value (int or bool) goes into
   ``Model.consts``, and uses stay ``Name('N')``. Any other ``#define NAME
@@ -37,17 +45,17 @@ Decisions (the engines rely on them):
 
 from __future__ import annotations
 
+import re
 from collections.abc import Callable, Mapping
 from pathlib import Path, PureWindowsPath
 
-from ..errors import GravitasError, SemanticError, Span, UnsupportedError, source_context
+from ..errors import GravitasError, ParseError, SemanticError, Span, UnsupportedError, source_context
 from ..lang.ast import Binary, Block, Call, Cond, Const, Expr, Fold, Index, Name, Unary, Value
 from ..lang.decl import Layout, VarDecl
 from ..lang.interp import Env, evaluate
 from .ast import (
     LTL,
     Assertion,
-    AssertKind,
     EventRef,
     LBinary,
     LEvent,
@@ -59,7 +67,7 @@ from .ast import (
     ProcDef,
 )
 from .libs import library_functions
-from .parser import (
+from .raw import (
     RawAlphabet,
     RawArray,
     RawAssert,
@@ -71,8 +79,8 @@ from .parser import (
     RawMacro,
     RawVar,
     SourceFile,
-    parse_items,
 )
+from .parser import parse_items
 from .scope import Bound, Names, Scope, head_calls
 
 Funcs = Mapping[str, Callable[..., Value]]
@@ -94,6 +102,7 @@ class Resolver:
         self.texts: dict[str | None, str] = {}
         self.items: list = []
         self.stack: list[Path] = []
+        self.done: set[Path] = set()
         self.funcs: dict[str, Callable] = dict(funcs or {})
 
     # ------------------------------------------------------------- errors
@@ -108,31 +117,45 @@ class Resolver:
     # ---------------------------------------------------------- files
     def add_file(self, text: str, filename: str | None, base_dir: Path | None) -> None:
         self.texts[filename] = text
-        src: SourceFile = parse_items(text, filename)
+        try:
+            src: SourceFile = parse_items(text, filename)
+        except ParseError as exc:
+            raise self.explain_parse_error(exc, text, base_dir) from None
         for item in src.items:
             if isinstance(item, RawInclude):
                 self.include(item, base_dir)
             else:
                 self.items.append(item)
 
+    def explain_parse_error(self, exc: ParseError, text: str, base_dir: Path | None) -> GravitasError:
+        """A syntax error in a file that is not CSP#, or that uses an unsupported library, says so."""
+        dialect = foreign_dialect(text)
+        if dialect is not None:
+            return UnsupportedError(dialect, exc.span, exc.context)
+        for lib, span in imported_libraries(text, base_dir, exc.span.file if exc.span else None, set()):
+            try:
+                library_functions(lib)
+            except UnsupportedError:
+                return UnsupportedError(
+                    f"library {lib} (its values make this file unreadable: {exc.message})", span, exc.context
+                )
+        return exc
+
     def include(self, inc: RawInclude, base_dir: Path | None) -> None:
-        rel = inc.path.replace("\\", "/") if "\\" in inc.path else inc.path
-        p = Path(rel)
-        if PureWindowsPath(inc.path).drive and not p.exists():
-            raise self.fail(f"cannot include {inc.path}: Windows drive paths are not portable", inc.span)
-        if not p.is_absolute():
-            p = (base_dir or Path.cwd()) / p
-        if not p.is_file():
-            raise self.fail(f"included file not found: {inc.path} (looked for {p})", inc.span)
+        p = include_path(inc.path, base_dir)
+        if p is None:
+            raise self.fail(f"included file not found: {inc.path}", inc.span)
         real = p.resolve()
         if real in self.stack:
-            chain = " -> ".join(str(x.name) for x in [*self.stack, real])
-            raise self.fail(f"include cycle: {chain}", inc.span)
+            return  # a file already being read (a cycle of includes): its declarations are in
+        if real in self.done:
+            return  # each file is included once, as with a C include guard
         self.stack.append(real)
         try:
             self.add_file(read_source(p), str(p), p.parent)
         finally:
             self.stack.pop()
+        self.done.add(real)
 
     # ---------------------------------------------------------- build
     def build(self, main_text: str) -> Model:
@@ -314,6 +337,10 @@ class Resolver:
         out: list[Value] = []
         for item in arr.items:
             kind = item[0]
+            if kind == "one" and isinstance(item[1], Call) and len(item[1].args) == 1 and item[1].func in consts:
+                # ``[emptySock(numSubs)]``: the parser read ``c(n)`` of a constant c as a call
+                item = ("repeat", Name(item[1].func, item[1].span), item[1].args[0])
+                kind = "repeat"
             if kind == "one":
                 v = self.const_value(item[1], consts, f"initial value of {name}")
                 if isinstance(v, tuple):
@@ -403,6 +430,63 @@ class Resolver:
 
 
 # ------------------------------------------------------------------ helpers
+
+
+def include_path(written: str, base_dir: Path | None) -> Path | None:
+    """Where ``#include "written";`` points, or None when there is no such file.
+
+    Backslashes are folder separators. A Windows absolute path
+    (``C:\\Users\\me\\m.csp``) that does not exist here is looked up by its
+    file name in the including file's folder, where a copied project keeps it.
+    """
+    base = base_dir or Path.cwd()
+    win = PureWindowsPath(written)
+    p = Path(written.replace("\\", "/"))
+    candidates = [p if p.is_absolute() else base / p]
+    if win.drive or win.is_absolute():
+        candidates.append(base / win.name)
+    for c in candidates:
+        if c.is_file():
+            return c
+    return None
+
+
+_IMPORT = re.compile(r'^\s*#\s*import\s+"([^"]+)"', re.M)
+_INCLUDE = re.compile(r'^\s*#\s*include\s+"([^"]+)"', re.M)
+
+
+def imported_libraries(text: str, base_dir: Path | None, filename: str | None, seen: set) -> list:
+    """``(library, span)`` of every ``#import`` in ``text`` and the files it includes (by text scan)."""
+    out = []
+    for m in _IMPORT.finditer(text):
+        line = text.count("\n", 0, m.start()) + 1
+        out.append((m.group(1), Span(filename, line, 1)))
+    for m in _INCLUDE.finditer(text):
+        p = include_path(m.group(1), base_dir)
+        if p is None or p.resolve() in seen:
+            continue
+        seen.add(p.resolve())
+        try:
+            sub = read_source(p)
+        except GravitasError:
+            continue
+        out.extend(imported_libraries(sub, p.parent, str(p), seen))
+    return out
+
+
+#: text markers of languages that are not CSP# (checked only after a syntax error)
+_DIALECTS = (
+    ("FDR CSPm syntax (not CSP#)", re.compile(r"^\s*(--|datatype\b|channel\s+\w+(\s*,\s*\w+)*\s*:|assert\s+\w)", re.M)),
+    ("Hoare's CSP notation (not CSP#)", re.compile(r"::|:=|\*\[")),
+)
+
+
+def foreign_dialect(text: str) -> str | None:
+    """Name the language of a file that failed to parse, when it is clearly another CSP dialect."""
+    for name, pattern in _DIALECTS:
+        if len(pattern.findall(text)) >= 2:
+            return name
+    return None
 
 
 def _prod(shape: tuple[int, ...]) -> int:

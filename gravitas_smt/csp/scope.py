@@ -156,9 +156,12 @@ class Scope:
             return self.condition(n, e.span)
         if n in self.n.macros:
             params, body = self.n.macros[n]
-            if not params and isinstance(body, Expr):
-                return self.expand_expr(n, body, {}, b, e.span)
-            raise self.fail(f"macro {n} used as a value", e.span)
+            value = body if isinstance(body, Expr) else block_value(body)
+            if not params and value is not None:
+                return self.expand_expr(n, value, {}, b, e.span)
+            if params:
+                raise self.fail(f"macro {n} takes {len(params)} argument(s); call it as call({n}, ...)", e.span)
+            raise self.fail(f"macro {n} has a statement body and cannot be used as a value", e.span)
         if n in self.n.processes:
             raise self.fail(f"process {n} used as a value", e.span)
         raise self.fail(f"undeclared name {n}", e.span)
@@ -167,7 +170,8 @@ class Scope:
         f = e.func
         if f in self.n.macros:
             params, body = self.n.macros[f]
-            if not isinstance(body, Expr):
+            body = body if isinstance(body, Expr) else block_value(body)  # type: ignore[assignment]
+            if body is None:
                 raise self.fail(f"macro {f} has a statement body and cannot be used in an expression", e.span)
             self.check_arity("macro", f, len(params), len(e.args), e.span)
             return self.expand_expr(f, body, dict(zip(params, e.args, strict=True)), b, e.span)
@@ -226,7 +230,11 @@ class Scope:
 
     def expr_stmt(self, s: ExprStmt, b: Bound) -> Stmt:
         e = s.expr
-        if isinstance(e, Call) and e.func in self.n.macros:
+        if isinstance(e, Name) and e.name in self.n.macros:
+            e = Call(e.name, (), e.span)
+        if not isinstance(e, Call):
+            raise self.fail("this statement has no effect (an expression that is not a call)", s.span)
+        if e.func in self.n.macros:
             params, body = self.n.macros[e.func]
             self.check_arity("macro", e.func, len(params), len(e.args), e.span)
             if isinstance(body, Block):
@@ -235,9 +243,6 @@ class Scope:
                     return self.block(subst_block(body, dict(zip(params, e.args, strict=True))), b)
                 finally:
                     self._depth -= 1
-        if isinstance(e, Call) and not e.args and e.func not in self.n.funcs and e.func not in self.n.macros:
-            if e.func in self.n.variables or e.func in self.n.consts or e.func in b:
-                raise self.fail(f"{e.func} is not a statement", e.span)
         return ExprStmt(self.expr(e, b), s.span)
 
     def lvalue(self, t: Expr, b: Bound) -> Expr:
@@ -333,6 +338,27 @@ class Scope:
 # -------------------------------------------------------------- substitution
 
 
+def block_value(blk: Block) -> Expr | None:
+    """The value of a macro block used as an expression, when it has one.
+
+    PAT macros are textual; ``#define d if (a > b) {a - b} else {b - a};`` is
+    used as a value. A block of one expression statement is that expression;
+    ``if (c) {v} else {w}`` with value branches is ``c ? v : w``.
+    """
+    if len(blk.stmts) != 1:
+        return None
+    s = blk.stmts[0]
+    if isinstance(s, ExprStmt):
+        return s.expr
+    if isinstance(s, Block):
+        return block_value(s)
+    if isinstance(s, If) and s.orelse is not None:
+        then, orelse = block_value(s.then), block_value(s.orelse)
+        if then is not None and orelse is not None:
+            return Cond(s.test, then, orelse, s.span)
+    return None
+
+
 def subst_expr(e: Expr, m: Mapping[str, Expr]) -> Expr:
     """``e`` with the names in ``m`` replaced (fold variables shadow)."""
     if not m:
@@ -387,13 +413,14 @@ def head_calls(p: Proc) -> list[ProcCall]:
     """Process calls ``p`` can unfold before making any step (event, tau, channel, ``if``).
 
     A cycle of these (``P() = P();``, ``P() = Q() [] a -> P(); Q() = P();``)
-    is recursion that never makes progress.
+    is recursion that never makes progress. A call under a guard is not
+    counted: ``[cap[j] == 0] Visitor(i, j + 1)`` stops when the data says so.
     """
     if isinstance(p, ProcCall):
         return [p]
     if isinstance(p, Choice | Parallel):
         return [c for q in p.procs for c in head_calls(q)]
-    if isinstance(p, Guard | Atomic | Hide | Indexed):
+    if isinstance(p, Atomic | Hide | Indexed):
         return head_calls(p.body)
     if isinstance(p, Interrupt):
         return head_calls(p.body) + head_calls(p.handler)

@@ -1,0 +1,542 @@
+"""The lark tree -> AST transformer of the CSP# grammar (``grammar.lark``).
+
+One method per rule or alias of the grammar; ``__default__`` raises, so a
+rule without a method is a loud bug (a test checks that every rule has one).
+Every node gets the :class:`~gravitas_smt.errors.Span` of its text. Chains of
+one binary process operator are flattened into one n-ary node.
+"""
+
+from __future__ import annotations
+
+from lark import Token, Transformer, v_args
+
+from ..errors import ParseError, Span, UnsupportedError
+from ..lang.ast import (
+    Assign,
+    Binary,
+    Block,
+    Call,
+    Cond,
+    Const,
+    Expr,
+    ExprStmt,
+    Fold,
+    If,
+    Index,
+    Local,
+    Name,
+    Op,
+    Stmt,
+    Unary,
+    While,
+)
+from .ast import (
+    Assertion,
+    AssertKind,
+    Atomic,
+    Case,
+    ChanIn,
+    ChanOut,
+    Choice,
+    EventRef,
+    Guard,
+    Hide,
+    IfKind,
+    IfProc,
+    Indexed,
+    IndexedOp,
+    Interrupt,
+    LBinary,
+    LEvent,
+    LProp,
+    LUnary,
+    Parallel,
+    Prefix,
+    ProcCall,
+    ProcDef,
+    Seq,
+    Skip,
+    Stop,
+)
+from .raw import (
+    RawAlphabet,
+    RawArray,
+    RawAssert,
+    RawChannel,
+    RawDefine,
+    RawEnum,
+    RawImport,
+    RawInclude,
+    RawMacro,
+    RawVar,
+)
+
+#: the character that marks the ``;`` ending a process definition (see :mod:`.parser`)
+END_MARK = "\u2063"
+#: the bound variable of ``|||{N}@P`` (N copies of P); no CSP# name can clash with it
+REPLICA_VAR = "#copy"
+
+
+def _op(tok: str) -> Op:
+    return Op(str(tok))
+
+
+@v_args(meta=True)
+class ToAst(Transformer):
+    """lark tree -> AST. One method per rule or alias; anything else is a bug (``__default__``)."""
+
+    def __init__(self, filename: str | None = None, text: str = "") -> None:
+        super().__init__(visit_tokens=True)
+        self.filename = filename
+        self.text = text
+
+    # ------------------------------------------------------------- helpers
+    def span(self, meta) -> Span | None:
+        if getattr(meta, "empty", True):
+            return None
+        return Span(self.filename, meta.line, meta.column, meta.end_line, meta.end_column)
+
+    def tspan(self, tok: Token) -> Span:
+        return Span(self.filename, tok.line, tok.column, tok.end_line, tok.end_column)
+
+    def source(self, meta) -> str:
+        return self.text[meta.start_pos : meta.end_pos]
+
+    def __default__(self, data, children, meta):
+        raise NotImplementedError(f"no transformer method for grammar rule {data!r}")
+
+    # tokens are kept as Tokens (names, numbers); INT is converted where used
+    # --------------------------------------------------------------- file
+    def start(self, meta, ch):
+        return [c for c in ch if c is not None]
+
+    def expr_entry(self, meta, ch):
+        return ch[0]
+
+    def block_entry(self, meta, ch):
+        return Block(tuple(s for s in ch if s is not None), self.span(meta))
+
+    def ltl_entry(self, meta, ch):
+        return ch[0]
+
+    # -------------------------------------------------------- declarations
+    def var_decl(self, meta, ch):
+        kw, name, dims, rng, init = ch
+        lo, hi = rng if rng is not None else (None, None)
+        return RawVar(str(name), dims, lo, hi, init, kw.type == "HVAR", self.span(meta))
+
+    def dims(self, meta, ch):
+        return tuple(ch)
+
+    def cdims(self, meta, ch):
+        return tuple(ch)
+
+    def range_ann(self, meta, ch):
+        return (ch[0], ch[1])  # the upper bound may be None: ``{0..}``
+
+    def var_init(self, meta, ch):
+        return ch[0]
+
+    def array_lit(self, meta, ch):
+        return RawArray(tuple(c for c in ch if c is not None), self.span(meta))
+
+    def int_list(self, meta, ch):
+        tok = ch[0]
+        span = self.tspan(tok)
+        values = tok[1:-1].split(",")
+        return RawArray(tuple(("one", Const(int(v), span)) for v in values), self.span(meta))
+
+    def item_one(self, meta, ch):
+        return ("one", ch[0])
+
+    def item_repeat(self, meta, ch):
+        return ("repeat", ch[0], ch[1])
+
+    def item_range(self, meta, ch):
+        return ("range", ch[0], ch[1])
+
+    def item_nested(self, meta, ch):
+        return ("nested", ch[0])
+
+    def define(self, meta, ch):
+        return RawDefine(str(ch[0]), ch[1], self.span(meta))
+
+    def macro_one(self, meta, ch):
+        name, param, body = ch
+        if not isinstance(param, Name):
+            raise ParseError(
+                f"#define {name}: expected a parameter name in parentheses or a single expression",
+                getattr(param, "span", None) or self.span(meta),
+            )
+        return RawMacro(str(name), (param.name,), body, self.span(meta))
+
+    def macro_many(self, meta, ch):
+        name, first, rest, body = ch
+        return RawMacro(str(name), (str(first), *rest), body, self.span(meta))
+
+    def macro_none(self, meta, ch):
+        return RawMacro(str(ch[0]), (), ch[1], self.span(meta))
+
+    def macro_plain(self, meta, ch):
+        return RawMacro(str(ch[0]), (), ch[1], self.span(meta))
+
+    def macro_if(self, meta, ch):
+        name, test, then, orelse = ch
+        body = Block((If(test, then, orelse, self.span(meta)),), self.span(meta))
+        return RawMacro(str(name), (), body, self.span(meta))
+
+    def names(self, meta, ch):
+        return tuple(str(c) for c in ch)
+
+    def enum_decl(self, meta, ch):
+        return RawEnum(ch[0], self.span(meta))
+
+    def channel_decl(self, meta, ch):
+        return RawChannel(str(ch[0]), ch[1], ch[2], self.span(meta))
+
+    def import_(self, meta, ch):
+        return RawImport(str(ch[0])[1:-1], self.span(meta))
+
+    def include(self, meta, ch):
+        return RawInclude(str(ch[0])[1:-1], self.span(meta))
+
+    def alphabet(self, meta, ch):
+        return RawAlphabet(str(ch[0]), tuple(c for c in ch[1:] if c is not None), self.span(meta))
+
+    def alpha_indexed(self, meta, ch):
+        return (ch[0], ch[1])
+
+    def proc_def(self, meta, ch):
+        name, params, body, _end = ch
+        return ProcDef(str(name), params or (), body, self.span(meta))
+
+    # ---------------------------------------------------------- assertions
+    def assertion(self, meta, ch):
+        proc, (kind, extra) = ch
+        text = " ".join(self.source(meta).split())
+        text = text.removeprefix("#assert").strip().removesuffix(";").strip()
+        text = " ".join(text.replace(END_MARK, ";").split())
+        span = self.span(meta)
+        if kind is AssertKind.REACHES:
+            cond, sense, obj = extra
+            a = Assertion(proc, kind, text, condition=cond, objective=obj, sense=sense, span=span)
+            return RawAssert(a)
+        if kind is AssertKind.LTL:
+            return RawAssert(Assertion(proc, kind, text, ltl=extra, span=span))
+        if kind is AssertKind.REFINES:
+            model, spec = extra
+            return RawAssert(Assertion(proc, kind, text, span=span), spec, model)
+        return RawAssert(Assertion(proc, kind, text, span=span))
+
+    def proc_ref(self, meta, ch):
+        name, args = ch
+        return ProcCall(str(name), args or (), self.span(meta))
+
+    def a_deadlockfree(self, meta, ch):
+        return (AssertKind.DEADLOCKFREE, None)
+
+    def a_divergencefree(self, meta, ch):
+        return (AssertKind.DIVERGENCEFREE, None)
+
+    def a_deterministic(self, meta, ch):
+        return (AssertKind.DETERMINISTIC, None)
+
+    def a_nonterminating(self, meta, ch):
+        return (AssertKind.NONTERMINATING, None)
+
+    def a_reaches(self, meta, ch):
+        return (AssertKind.REACHES, (ch[0], None, None))
+
+    def a_reaches_max(self, meta, ch):
+        return (AssertKind.REACHES, (ch[0], "max", ch[1]))
+
+    def a_reaches_min(self, meta, ch):
+        return (AssertKind.REACHES, (ch[0], "min", ch[1]))
+
+    def a_ltl(self, meta, ch):
+        return (AssertKind.LTL, ch[0])
+
+    def a_refines(self, meta, ch):
+        model, spec = ch
+        return (AssertKind.REFINES, (str(model)[1:-1] if model is not None else "T", spec))
+
+    # ----------------------------------------------------------------- LTL
+    def _lbin(op):  # noqa: N805
+        def method(self, meta, ch):
+            return LBinary(op, ch[0], ch[-1], self.span(meta))
+
+        return method
+
+    def _lun(op):  # noqa: N805
+        def method(self, meta, ch):
+            return LUnary(op, ch[-1], self.span(meta))
+
+        return method
+
+    l_iff = _lbin("<->")
+    l_implies = _lbin("->")
+    l_or = _lbin("||")
+    l_and = _lbin("&&")
+    l_until = _lbin("U")
+    l_release = _lbin("R")
+    l_not = _lun("!")
+    l_always = _lun("[]")
+    l_eventually = _lun("<>")
+    l_next = _lun("X")
+
+    def l_atom(self, meta, ch):
+        return LEvent(ch[0], self.span(meta))
+
+    def l_true(self, meta, ch):
+        return LProp(Const(True, self.span(meta)), self.span(meta))
+
+    def l_false(self, meta, ch):
+        return LProp(Const(False, self.span(meta)), self.span(meta))
+
+    # ----------------------------------------------------------- processes
+    def _flat(cls, attr, **kw):  # noqa: N805
+        def method(self, meta, ch):
+            procs = []
+            for c in (ch[0], ch[-1]):
+                if isinstance(c, cls) and all(getattr(c, k) == v for k, v in kw.items()):
+                    procs.extend(getattr(c, attr))
+                else:
+                    procs.append(c)
+            return cls(tuple(procs), span=self.span(meta), **kw)
+
+        return method
+
+    p_interleave = _flat(Parallel, "procs", interleave=True)
+    p_parallel = _flat(Parallel, "procs", interleave=False)
+    p_extchoice = _flat(Choice, "procs", internal=False)
+    p_intchoice = _flat(Choice, "procs", internal=True)
+
+    def p_interrupt(self, meta, ch):
+        return Interrupt(ch[0], ch[1], self.span(meta))
+
+    def p_hiding(self, meta, ch):
+        return Hide(ch[0], tuple(c for c in ch[1:] if c is not None), self.span(meta))
+
+    def p_sequence(self, meta, ch):
+        return Seq(ch[0], ch[1], self.span(meta))
+
+    def p_guarded(self, meta, ch):
+        return Guard(ch[0], ch[1], self.span(meta))
+
+    def p_event(self, meta, ch):
+        event, block, body = ch
+        return Prefix(event, body, block, self.span(meta))
+
+    def p_tau_block(self, meta, ch):
+        block, body = ch
+        return Prefix(EventRef("tau", (), self.span(meta)), body, block, self.span(meta))
+
+    def p_chan_out(self, meta, ch):
+        name, idx, vals, block, body = ch
+        return ChanOut(str(name), vals, body, block, self.span(meta), index=idx or ())
+
+    def p_chan_in(self, meta, ch):
+        name, idx, pats, block, body = ch
+        return ChanIn(str(name), pats, body, block, None, self.span(meta), index=idx or ())
+
+    def p_chan_in_guarded(self, meta, ch):
+        name, idx, guard, pats, block, body = ch
+        return ChanIn(str(name), pats, body, block, guard, self.span(meta), index=idx or ())
+
+    def chan_vals(self, meta, ch):
+        return tuple(ch)
+
+    def chan_pats(self, meta, ch):
+        return tuple(ch)
+
+    def p_skip(self, meta, ch):
+        return Skip(self.span(meta))
+
+    def p_stop(self, meta, ch):
+        return Stop(self.span(meta))
+
+    def p_call(self, meta, ch):
+        return ProcCall(str(ch[0]), ch[1] or (), self.span(meta))
+
+    def p_ref(self, meta, ch):
+        return ProcCall(str(ch[0]), (), self.span(meta))
+
+    def p_atomic(self, meta, ch):
+        return Atomic(ch[0], self.span(meta))
+
+    def p_if(self, meta, ch):
+        return IfProc(ch[0], ch[1], ch[2], IfKind.IF, self.span(meta))
+
+    def p_ifa(self, meta, ch):
+        return IfProc(ch[0], ch[1], ch[2], IfKind.IFA, self.span(meta))
+
+    def p_ifb(self, meta, ch):
+        return IfProc(ch[0], ch[1], None, IfKind.IFB, self.span(meta))
+
+    def p_case(self, meta, ch):
+        branches = tuple(c for c in ch[:-1])
+        return Case(branches, ch[-1], self.span(meta))
+
+    def case_branch(self, meta, ch):
+        return (ch[0], ch[1])
+
+    def _indexed(op):  # noqa: N805
+        def method(self, meta, ch):
+            ranges, body = ch
+            span = self.span(meta)
+            for var, lo, hi in reversed(ranges):
+                body = Indexed(op, var, lo, hi, body, span)
+            return body
+
+        return method
+
+    p_ind_interleave = _indexed(IndexedOp.INTERLEAVE)
+    p_ind_parallel = _indexed(IndexedOp.PAR)
+    p_ind_ext = _indexed(IndexedOp.EXT)
+    p_ind_int = _indexed(IndexedOp.INT)
+    p_ind_seq = _indexed(IndexedOp.SEQ)
+
+    def _replicated(op):  # noqa: N805
+        def method(self, meta, ch):
+            count, body = ch
+            span = self.span(meta)
+            hi = Binary(Op.SUB, count, Const(1), span)
+            return Indexed(op, REPLICA_VAR, Const(0, span), hi, body, span)
+
+        return method
+
+    p_rep_interleave = _replicated(IndexedOp.INTERLEAVE)
+    p_rep_parallel = _replicated(IndexedOp.PAR)
+    p_rep_ext = _replicated(IndexedOp.EXT)
+    p_rep_int = _replicated(IndexedOp.INT)
+
+    def p_rep_unbounded(self, meta, ch):
+        raise UnsupportedError("unbounded replication {..}@P (an infinite number of processes)", self.span(meta))
+
+    def ranges(self, meta, ch):
+        return tuple(ch)
+
+    def range(self, meta, ch):
+        return (str(ch[0]), ch[1], ch[2])
+
+    def event(self, meta, ch):
+        return EventRef(str(ch[0]), tuple(ch[1:]), self.span(meta))
+
+    # ---------------------------------------------------------- statements
+    def block(self, meta, ch):
+        return Block(tuple(s for s in ch if s is not None), self.span(meta))
+
+    def stmt_last(self, meta, ch):
+        return ch[0]
+
+    def s_empty(self, meta, ch):
+        return None
+
+    def s_if(self, meta, ch):
+        test, then, orelse = ch
+        return If(test, _as_block(then), _as_block(orelse) if orelse is not None else None, self.span(meta))
+
+    def s_while(self, meta, ch):
+        return While(ch[0], _as_block(ch[1]), self.span(meta))
+
+    def _target(self, target: Expr, meta) -> Expr:
+        base = target
+        while isinstance(base, Index):
+            base = base.base
+        if not isinstance(base, Name):
+            raise ParseError("only a variable or an array element can be assigned", self.span(meta))
+        return target
+
+    def s_assign(self, meta, ch):
+        target, op, value = ch
+        return Assign(self._target(target, meta), str(op), value, self.span(meta))
+
+    def s_incdec(self, meta, ch):
+        target, op = ch
+        return Assign(self._target(target, meta), "+=" if str(op) == "++" else "-=", Const(1), self.span(meta))
+
+    def s_preincdec(self, meta, ch):
+        op, target = ch
+        return Assign(self._target(target, meta), "+=" if str(op) == "++" else "-=", Const(1), self.span(meta))
+
+    def s_local(self, meta, ch):
+        _kw, name, dims, init = ch
+        if isinstance(init, RawArray):
+            raise ParseError("array literals are not supported for local variables", init.span)
+        if len(dims) > 1:
+            raise ParseError("local arrays have one dimension", self.span(meta))
+        return Local(str(name), init, dims, self.span(meta))
+
+    def s_expr(self, meta, ch):
+        return ExprStmt(ch[0], self.span(meta))
+
+
+    # --------------------------------------------------------- expressions
+    def e_cond(self, meta, ch):
+        return Cond(ch[0], ch[1], ch[2], self.span(meta))
+
+    def e_or(self, meta, ch):
+        return Binary(Op.OR, ch[0], ch[1], self.span(meta))
+
+    def e_and(self, meta, ch):
+        return Binary(Op.AND, ch[0], ch[1], self.span(meta))
+
+    def e_xor(self, meta, ch):
+        return Binary(Op.XOR, ch[0], ch[1], self.span(meta))
+
+    def e_bin(self, meta, ch):
+        return Binary(_op(ch[1]), ch[0], ch[2], self.span(meta))
+
+    def _tok(self, meta, ch):
+        return str(ch[0])
+
+    eq_op = rel_op = add_op = mul_op = assign_op = _tok
+
+    def e_not(self, meta, ch):
+        return Unary(Op.NOT, ch[0], self.span(meta))
+
+    def e_neg(self, meta, ch):
+        return Unary(Op.NEG, ch[0], self.span(meta))
+
+    def e_index(self, meta, ch):
+        return Index(ch[0], ch[1], self.span(meta))
+
+    def e_int(self, meta, ch):
+        return Const(int(ch[0]), self.span(meta))
+
+    def e_true(self, meta, ch):
+        return Const(True, self.span(meta))
+
+    def e_false(self, meta, ch):
+        return Const(False, self.span(meta))
+
+    def e_name(self, meta, ch):
+        return Name(str(ch[0]), self.span(meta))
+
+    def e_fold_and(self, meta, ch):
+        return self._fold(Op.AND, meta, ch)
+
+    def e_fold_or(self, meta, ch):
+        return self._fold(Op.OR, meta, ch)
+
+    def _fold(self, op, meta, ch):
+        ranges, body = ch
+        span = self.span(meta)
+        for var, lo, hi in reversed(ranges):
+            body = Fold(op, var, lo, hi, body, span)
+        return body
+
+    def e_call(self, meta, ch):
+        return Call(str(ch[0]), tuple(ch[1:]), self.span(meta))
+
+    def e_func(self, meta, ch):
+        return Call(str(ch[0]), ch[1] or (), self.span(meta))
+
+    def args(self, meta, ch):
+        return tuple(ch)
+
+
+def _as_block(s: Stmt) -> Block:
+    return s if isinstance(s, Block) else Block((s,), getattr(s, "span", None))
+
+
