@@ -4,7 +4,7 @@
 the project's own front-end, :func:`gravitas_smt.csp.parse_expr` and
 :func:`gravitas_smt.csp.parse_block`) or as expressions. :func:`make_gtn`
 declares what the GTN needs besides the caller's variables: one variable per
-resource (starting at its launch amount, never below 0) and the objective
+resource (starting at its launch amount) and the objective
 ``Lambda`` (starting at 0), and puts every critical goal into the goal.
 
 >>> from gravitas_smt.lang.build import ge
@@ -94,7 +94,9 @@ def make_gtn(
 
     A resource already declared in ``variables`` is kept as declared (its
     initial value must equal the launch amount); otherwise it is declared as
-    ``var r:{0..} = initial``. The objective is declared unbounded. Each critical
+    ``var r = initial`` without a range (CSP# ranges are closed intervals, and
+    the consumption guard ``r >= amount`` already keeps ``r`` from going below
+    zero for non-negative amounts). The objective is declared unbounded. Each critical
     goal ``c`` is conjoined to ``goal`` as ``Name(c)`` unless already a conjunct.
     """
     decls = list(variables)
@@ -102,7 +104,7 @@ def make_gtn(
     resources = tuple(resources)
     for r in resources:
         if r.name not in names:
-            decls.append(VarDecl(r.name, (r.initial,), lo=0))
+            decls.append(VarDecl(r.name, (r.initial,)))
             names.add(r.name)
     if objective not in names:
         decls.append(VarDecl(objective, (objective_init,)))

@@ -167,11 +167,11 @@ class Scope:
                     self._expr(x, where, bound)
             bound.add(s.name)
         elif isinstance(s, Assign):
-            self._expr(s.value, where, bound)
-            self._expr(s.target, where, bound)
             n = target_name(s.target)
             if n is None or (n not in bound and n not in self.variables):
                 raise SemanticError(f"{where}: cannot assign to {n}: not a state variable", s.span)
+            self._expr(s.target, where, bound)
+            self._expr(s.value, where, bound)
         elif isinstance(s, If):
             self._expr(s.test, where, bound)
             self.check_stmt(s.then, where, set(bound))
