@@ -1,0 +1,153 @@
+"""``gravitas goals``: goal consistency, minimal conflicts, achievable subsets and goal selection.
+
+``gravitas goals MODEL.csp --goals g1,g2,g3`` reasons about the named
+``#define`` conditions (or inline conditions such as ``hvContact == 0``)
+over a process of the model (``--process``, default the first assertion's);
+``gravitas goals MISSION.json --level 2`` over the mission's areas and its
+rendezvous (``--goals`` picks some; default all), with Λ and the energy left.
+
+It prints whether the goals are jointly achievable (with the witness), a
+minimal conflict by each ``--method`` with the checker calls it took, with
+``--enumerate`` every minimal conflict (MUS), maximal achievable subset (MSS)
+and minimal correction set (MCS), and the goal selection: the subset with the
+largest Λ that keeps the critical goals, and the plan to it. Negative answers
+say whether they are proven or only hold within ``--horizon`` steps.
+Exit code 0 when the goals are jointly achievable, 1 when they conflict.
+"""
+
+from __future__ import annotations
+
+import argparse
+import json
+from pathlib import Path
+
+from ..errors import InputError, OptionError
+
+
+def register(sub: argparse._SubParsersAction) -> None:
+    p = sub.add_parser("goals", help="goal consistency, minimal conflicts and goal selection")
+    p.add_argument("model", help="a .csp model or a gravitas-survey/1 mission .json")
+    p.add_argument("--goals", help="comma-separated goals: #define names or conditions (missions: area names, rendezvous)")
+    p.add_argument("--process", help="the process to reason about (CSP#; default the first assertion's)")
+    p.add_argument("--reward", action="append", default=[], metavar="GOAL=N", help="a goal's reward in Λ (CSP#)")
+    p.add_argument("--critical", default="", help="comma-separated critical goals (CSP#; missions say it in the file)")
+    p.add_argument("--method", default="both", choices=("core", "minimise", "both"))
+    p.add_argument("--engine", default="explicit", choices=("explicit", "smt"),
+                   help="the oracle of Algorithm 1 and of goal selection (unsat cores always use smt)")
+    p.add_argument("--enumerate", action="store_true", help="list every MUS, MSS and MCS (MARCO)")
+    p.add_argument("--horizon", type=int, metavar="K", help="bound executions to K steps (answers say 'within K steps')")
+    p.add_argument("--level", type=int, default=2, choices=(1, 2), help="mission abstraction level")
+    p.add_argument("--format", default="text", choices=("text", "json"))
+    p.set_defaults(func=run_goals)
+
+
+def _problem(args: argparse.Namespace):
+    from ..goals.goal import split_goals
+    from ..goals.manager import problem_of
+
+    path = Path(args.model)
+    if not path.is_file():
+        raise InputError(f"{args.model}: no such file")
+    if args.horizon is not None and args.horizon < 0:
+        raise OptionError("--horizon must be at least 0")
+    goals = split_goals(args.goals) if args.goals else None
+    if path.suffix.lower() == ".json":
+        from ..mission.spec import load_mission
+
+        if args.reward or args.critical or args.process:
+            raise OptionError("--reward, --critical and --process are for CSP# models; a mission file says them")
+        return problem_of(load_mission(path), goals, level=args.level)
+    from ..csp import load_model
+
+    if goals is None:
+        raise OptionError("--goals is required for a CSP# model")
+    rewards = {}
+    for item in args.reward:
+        name, eq, value = item.rpartition("=")
+        if not eq or not name.strip():
+            raise OptionError(f"--reward {item!r}: expected GOAL=N")
+        try:
+            rewards[name.strip()] = int(value)
+        except ValueError:
+            raise OptionError(f"--reward {item!r}: {value!r} is not an integer") from None
+    critical = split_goals(args.critical) if args.critical else ()
+    return problem_of(load_model(path), goals, process=args.process, rewards=rewards, critical=critical)
+
+
+def run_goals(args: argparse.Namespace) -> int:
+    from ..goals.manager import minimal_conflicts, select_goals
+
+    problem = _problem(args)
+    report = minimal_conflicts(
+        problem, method=args.method, engine=args.engine, horizon=args.horizon, enumerate=args.enumerate
+    )
+    selection = select_goals(problem, engine=args.engine, horizon=args.horizon)
+    out = _as_dict(problem, report, selection)
+    if args.format == "json":
+        print(json.dumps(out, indent=2))
+    else:
+        print(_text(out))
+    return 0 if report.achievable else 1
+
+
+def _as_dict(problem, report, selection) -> dict:
+    sets = lambda xs: [sorted(x, key=problem.goals.names.index) for x in xs]  # noqa: E731
+    out = {
+        "model": problem.name,
+        "goals": [
+            {"name": g.name, "reward": g.reward, "critical": g.critical} for g in problem.goals
+        ],
+        "achievable": report.achievable,
+        "witness": list(report.witness) if report.witness is not None else None,
+        "qualifier": report.qualifier,
+        "horizon": report.horizon,
+        "bound_reason": report.bound_reason,
+        "conflicts": {
+            m: (sets([c])[0] if c is not None else None) for m, c in report.conflicts.items()
+        },
+        "engines": report.engines,
+        "calls": report.calls,
+        "selection": selection.as_dict(),
+    }
+    if problem.resource is not None and selection.values:
+        out["selection"][f"{problem.resource}_left"] = selection.values.get(problem.resource)
+    if report.enumerations:
+        out["enumeration"] = {
+            m: {"muses": sets(e.muses), "msses": sets(e.msses), "mcses": sets(e.mcses), "calls": e.calls}
+            for m, e in report.enumerations.items()
+        }
+    return out
+
+
+def _text(out: dict) -> str:
+    def show(xs) -> str:
+        return "{" + ", ".join(xs) + "}"
+
+    lines = [f"goals over {out['model']}: {show(g['name'] for g in out['goals'])}"]
+    if out["achievable"]:
+        lines.append("jointly achievable: yes")
+        lines.append(f"  witness: <init -> {' -> '.join(out['witness'])}>" if out["witness"] else "  witness: <init>")
+    else:
+        lines.append(f"jointly achievable: no ({out['qualifier']})")
+    if out["bound_reason"]:
+        lines.append(f"  smt horizon {out['horizon']}: {out['bound_reason']}")
+    elif out["horizon"] is not None:
+        lines.append(f"  horizon {out['horizon']} (no completeness bound: incompatible only within {out['horizon']} steps)")
+    for m, c in out["conflicts"].items():
+        what = show(c) if c is not None else "none"
+        lines.append(f"minimal conflict ({m}, {out['engines'][m]}): {what}  [{out['calls'][m]} checker calls]")
+    for m, e in out.get("enumeration", {}).items():
+        lines.append(f"enumeration (shrink by {m}): {e['calls']} checker calls")
+        lines.append(f"  minimal conflicts (MUS):       {', '.join(map(show, e['muses'])) or 'none'}")
+        lines.append(f"  maximal achievable (MSS):      {', '.join(map(show, e['msses'])) or 'none'}")
+        lines.append(f"  minimal corrections (MCS):     {', '.join(map(show, e['mcses'])) or 'none'}")
+    s = out["selection"]
+    lines.append(f"selection: {s['status']}" + (f" ({s['reason']})" if s["reason"] else ""))
+    if s["plan"] is not None:
+        lines.append(f"  pursue: {show(s['chosen'])}   drop: {show(s['dropped'])}")
+        lines.append(f"  Λ = {s['lambda']}")
+        for key, value in s.items():
+            if key.endswith("_left"):
+                lines.append(f"  {key.replace('_', ' ')}: {value}")
+        lines.append(f"  plan: <init -> {' -> '.join(s['plan'])}>" if s["plan"] else "  plan: <init>")
+    return "\n".join(lines)
