@@ -1,0 +1,115 @@
+"""``gravitas plan|validate|mission``: output formats, exit codes, files."""
+
+from __future__ import annotations
+
+import json
+
+from conftest import EXAMPLES
+from gravitas_smt.cli import main
+from gravitas_smt.mission import load_mission, mission_from_dict
+
+CS = str(EXAMPLES / "missions" / "case-study.json")
+SPEC_FIELDS = ("status", "lambda", "energy_used", "plan", "trace", "engine", "seconds")
+
+
+def run(capsys, *argv):
+    rc = main(list(argv))
+    out = capsys.readouterr()
+    return rc, out.out, out.err
+
+
+def test_plan_case_study_level2_text(capsys):
+    rc, out, _ = run(capsys, "plan", CS, "--level", "2")
+    assert rc == 0
+    assert "engine explicit: optimal" in out
+    assert "1. LL (entry" in out and "4. rendezvous" in out
+    assert "lambda: 70650" in out and "energy used: 45388 of 60000" in out
+    assert "trace: <init -> go.0." in out and "-> rend>" in out
+
+
+def check_report(rep, level):
+    for key in SPEC_FIELDS:
+        assert key in rep
+    assert rep["status"] in ("optimal", "feasible", "infeasible", "unknown")
+    assert isinstance(rep["lambda"], int) and isinstance(rep["energy_used"], int)
+    assert isinstance(rep["seconds"], float) and rep["engine"] == "explicit"
+    assert all(isinstance(e, str) for e in rep["trace"])
+    for step in rep["plan"]:
+        if step["area"] == "rendezvous":
+            assert step == {"area": "rendezvous"}
+        elif level == 1:
+            assert set(step) == {"area"}
+        else:
+            assert set(step) == {"area", "entry", "orientation"}
+            assert step["entry"] in range(4) and step["orientation"] in ("EW", "NS")
+
+
+def test_plan_json_follows_the_spec_and_validates(capsys, tmp_path):
+    for level in (1, 2):
+        out_file = tmp_path / f"plan{level}.json"
+        rc, out, _ = run(capsys, "plan", CS, "--level", str(level), "--format", "json", "--out", str(out_file))
+        assert rc == 0
+        rep = json.loads(out)
+        assert json.loads(out_file.read_text()) == rep
+        check_report(rep, level)
+        assert rep["status"] == "optimal"
+        rc, out, _ = run(capsys, "validate", CS, str(out_file))
+        assert rc == 0 and "plan validates" in out and f"lambda {rep['lambda']}" in out
+        rc, out, _ = run(capsys, "validate", CS, str(out_file), "--format", "json")
+        v = json.loads(out)
+        assert v["ok"] and v["lambda"] == rep["lambda"] and v["energy_used"] == rep["energy_used"]
+
+
+def test_validate_names_the_failing_step(capsys, tmp_path):
+    bad = tmp_path / "bad.json"
+    bad.write_text(json.dumps([{"area": "LL"}, {"area": "UR"}, {"area": "rendezvous"}]))
+    rc, out, _ = run(capsys, "validate", CS, str(bad))
+    assert rc == 1 and "step 1 (UR)" in out and "clearance" in out
+    rc, out, _ = run(capsys, "validate", CS, str(bad), "--format", "json")
+    v = json.loads(out)
+    assert rc == 1 and not v["ok"] and v["failed_step"] == 1 and v["guard"] == "clearance"
+    bad.write_text(json.dumps([{"area": "LL", "entry": 7, "orientation": "EW"}]))
+    rc, _, err = run(capsys, "validate", CS, str(bad))
+    assert rc == 2 and "plan[0].entry" in err
+    bad.write_text(json.dumps([{"area": "XX"}]))
+    rc, _, err = run(capsys, "validate", CS, str(bad))
+    assert rc == 2 and "plan[0].area" in err and "XX" in err
+
+
+def test_infeasible_plan_exit_1(capsys, tmp_path):
+    d = load_mission(CS).to_dict()
+    d["energy"] = 10
+    f = tmp_path / "poor.json"
+    f.write_text(json.dumps(d))
+    rc, out, _ = run(capsys, "plan", str(f), "--level", "1", "--format", "json")
+    rep = json.loads(out)
+    assert rc == 1 and rep["status"] == "infeasible" and rep["plan"] is None and rep["lambda"] is None
+
+
+def test_unknown_engine_and_bad_timeout(capsys):
+    rc, _, err = run(capsys, "plan", CS, "--level", "1", "--engine", "oracle-of-delphi")
+    assert rc == 2 and "unknown engine" in err
+    rc, _, err = run(capsys, "plan", CS, "--level", "1", "--timeout", "-1")
+    assert rc == 2 and "timeout" in err
+
+
+def test_generate_is_seeded_and_loads(capsys, tmp_path):
+    rc, a, _ = run(capsys, "mission", "generate", "--areas", "5", "--seed", "3")
+    rc2, b, _ = run(capsys, "mission", "generate", "--areas", "5", "--seed", "3")
+    _, c, _ = run(capsys, "mission", "generate", "--areas", "5", "--seed", "4")
+    assert rc == rc2 == 0 and a == b != c
+    m = mission_from_dict(json.loads(a))
+    assert len(m.areas) == 5 and m.name == "random-5-3"
+    f = tmp_path / "m.json"
+    assert main(["mission", "generate", "--areas", "2", "--seed", "1", "--critical", "1", "--out", str(f)]) == 0
+    assert sum(a.critical for a in load_mission(f).areas) == 1
+    rc, _, err = run(capsys, "mission", "generate", "--areas", "0", "--seed", "1")
+    assert rc == 2
+
+
+def test_to_csp_stdout_and_file(capsys, tmp_path):
+    rc, out, _ = run(capsys, "mission", "to-csp", CS, "--level", "2")
+    assert rc == 0 and "#assert main() reaches goal with max(Lambda);" in out and "go.0.1" in out
+    f = tmp_path / "m.csp"
+    assert main(["mission", "to-csp", CS, "--level", "1", "--out", str(f)]) == 0
+    assert "survey.2{" in f.read_text()
