@@ -108,33 +108,51 @@ def explicit_engine(mission: Mission, level: int, *, timeout: float | None = Non
                     max_states: int | None = None) -> PlanResult:
     """``reaches goal with max(Lambda)`` on the mission model, by exhaustive explicit search.
 
-    ``optimal`` when the search finishes (every reachable state was seen),
-    ``infeasible`` when no reachable state satisfies the goal, ``unknown`` when
-    the time or state limit stops it first (the reason names the best value seen).
+    The breadth-first exploration of H2's explicit engine (:class:`~.explicit.store.Search`),
+    as :func:`~.explicit.optimise.reaches_optimum` runs it, keeping the best goal
+    state seen: ``optimal`` when the search finishes (every reachable state
+    was seen), ``infeasible`` when no reachable state satisfies the goal. When
+    the time or state limit stops it first: ``feasible`` with the best goal
+    state found so far (its plan is replayed like any other), or ``unknown``
+    when none was found; the reason names the limit.
     """
-    from .explicit.optimise import reaches_optimum
-    from .explicit.store import Limits
+    from .explicit.store import LimitHit, Limits, Search
     from .lang.interp import evaluate
     from .mission.validate import model_system
-    from .result import Status, Verdict
+    from .result import Status
 
     t0 = time.perf_counter()
     _, system, goal = model_system(mission, level)
     env = system.env
     lam = system.layout["Lambda"].offset
-    r = reaches_optimum(system, lambda v: evaluate(goal, env, v), lambda v: v[lam], "max",
-                        text="main() reaches goal with max(Lambda)",
-                        limits=Limits(max_states=max_states, timeout=timeout))
+    search = Search(system, Limits(max_states=max_states, timeout=timeout))
+    best: list = [None, None]  # value, state id
+
+    def before(i: int, s) -> bool:
+        values = s[1]
+        if (best[0] is None or values[lam] > best[0]) and evaluate(goal, env, values):
+            best[0], best[1] = values[lam], i
+        return False
+
+    limit = None
+    try:
+        search.run(lambda i, s, nxt: False, before=before)
+    except LimitHit as exc:
+        limit = exc.reason
     seconds = time.perf_counter() - t0
-    if r.verdict is Verdict.VALID:
-        trace = tuple(e for e in r.witness or () if e not in ("tau", "terminate"))
-        return PlanResult(Status.OPTIMAL, "explicit", level, plan_from_trace(mission, level, trace),
-                          r.value, trace=trace, seconds=seconds, stats=r.stats,
-                          reason="exhaustive explicit-state search")
-    if r.verdict is Verdict.NOT_VALID:
-        return PlanResult(Status.INFEASIBLE, "explicit", level, seconds=seconds, stats=r.stats,
+    stats = search.stats()
+    if best[1] is None:
+        if limit:
+            return PlanResult(Status.UNKNOWN, "explicit", level, seconds=seconds, stats=stats,
+                              reason=f"{limit} before any goal state was found")
+        return PlanResult(Status.INFEASIBLE, "explicit", level, seconds=seconds, stats=stats,
                           reason="exhaustive search: no reachable state satisfies the goal")
-    return PlanResult(Status.UNKNOWN, "explicit", level, seconds=seconds, stats=r.stats, reason=r.reason)
+    trace = tuple(e for e in search.store.trace(best[1]) if e not in ("tau", "terminate"))
+    status, reason = Status.OPTIMAL, "exhaustive explicit-state search"
+    if limit:
+        status, reason = Status.FEASIBLE, f"{limit}: the best plan found so far, optimality not proven"
+    return PlanResult(status, "explicit", level, plan_from_trace(mission, level, trace), int(best[0]),
+                      trace=trace, seconds=seconds, stats=stats, reason=reason)
 
 
 ENGINES["explicit"] = explicit_engine
