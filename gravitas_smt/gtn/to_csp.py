@@ -32,9 +32,9 @@ conditions, the goal ``#define goal …;``, and the query
 ``#assert root() reaches goal with max(Lambda);``. Named goals are inlined
 wherever they are used, so no condition depends on another.
 
-Names are sanitised into CSP# identifiers; event labels keep their integer
-indices (``go.2.0``) and other dotted parts are folded into the name
-(``go.LR.0`` -> ``go_LR.0``). :class:`CspNames` maps every process and
+Names are sanitised into CSP# identifiers; an event label whose dotted parts
+after the first are integers keeps them as PAT indices (``go.2.0``); any
+other label is folded into one name (``go.LR.0`` -> ``go_LR_0``). :class:`CspNames` maps every process and
 event back to its task.
 
 >>> from gravitas_smt.gtn.build import make_gtn
