@@ -46,6 +46,7 @@ def _lark() -> Lark:
         start=["start", "expr_entry", "block_entry", "ltl_entry"],
         propagate_positions=True,
         maybe_placeholders=True,
+        cache=True,  # the compiled tables are kept in the temp folder: ~10x faster start
     )
 
 
@@ -170,17 +171,32 @@ def _readable(term: str) -> str:
     return term.lower()
 
 
+_EXPR_START = {"'!'", "'-'", "'+'", "'('", "a name", "a number", "'true'", "'false'", "'call'", "'&&'", "'||'"}
+_PROC_START = {
+    "'Skip'", "'Stop'", "'('", "'['", "'[]'", "'<>'", "'||'", "'|||'", "';'", "'{'", "a name",
+    "'atomic'", "'if'", "'ifa'", "'ifb'", "'case'",
+}  # fmt: skip
+
+
 def _expected_words(expected: set[str] | frozenset[str]) -> str:
-    words = sorted({_readable(t) for t in expected if not t.startswith("__ANON") or True})
-    if len(words) > 12:
-        words = words[:12] + ["..."]
-    return ", ".join(words)
+    """The expected tokens in plain words; where an expression or a process may start, says so."""
+    words = {_readable(t) for t in expected}
+    words.discard("int_list")
+    if {"a name", "'['", "'('", "'|||'"} <= words or {"'Skip'", "'Stop'", "a name"} <= words:
+        words = (words - _PROC_START) | {"a process"}
+    elif {"a name", "a number", "'('"} <= words:
+        words = (words - _EXPR_START) | {"an expression"}
+    ordered = sorted(words, key=lambda w: (not w[0].isalpha(), w))
+    if len(ordered) > 14:
+        ordered = ordered[:14] + ["..."]
+    return ", ".join(ordered)
 
 
 def _syntax_error(exc: UnexpectedInput, text: str, filename: str | None) -> ParseError:
     line, column = exc.line, exc.column
-    if isinstance(exc, UnexpectedEOF) or line is None or line < 1:
-        lines = text.splitlines() or [""]
+    at_end = isinstance(exc, UnexpectedEOF) or (isinstance(exc, UnexpectedToken) and exc.token.type == "$END")
+    if at_end or line is None or line < 1:
+        lines = text.rstrip().splitlines() or [""]
         line, column = len(lines), len(lines[-1]) + 1
     if isinstance(exc, UnexpectedCharacters):
         found = repr(text[exc.pos_in_stream]) if exc.pos_in_stream < len(text) else "end of input"
@@ -190,7 +206,10 @@ def _syntax_error(exc: UnexpectedInput, text: str, filename: str | None) -> Pars
     elif isinstance(exc, UnexpectedToken):
         tok = exc.token
         found = "end of input" if tok.type == "$END" else repr(str(tok).replace(END_MARK, ";"))
-        msg = f"unexpected {found}; expected {_expected_words(exc.expected)}"
+        if tok.type == "$END" and "END" in exc.expected:
+            msg = "unexpected end of input: a ';' ending the definition (or a closing bracket) is missing"
+        else:
+            msg = f"unexpected {found}; expected {_expected_words(exc.expected)}"
     else:
         msg = "unexpected end of input"
         if getattr(exc, "expected", None):
