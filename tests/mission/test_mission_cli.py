@@ -113,3 +113,14 @@ def test_to_csp_stdout_and_file(capsys, tmp_path):
     f = tmp_path / "m.csp"
     assert main(["mission", "to-csp", CS, "--level", "1", "--out", str(f)]) == 0
     assert "survey.2{" in f.read_text()
+
+
+def test_to_csp_then_gravitas_check_gives_the_planner_optimum(capsys, tmp_path):
+    for level in (1, 2):
+        f = tmp_path / f"m{level}.csp"
+        assert main(["mission", "to-csp", CS, "--level", str(level), "--out", str(f)]) == 0
+        rc, out, _ = run(capsys, "check", str(f), "--format", "json")
+        answer = json.loads(out)
+        rc2, out2, _ = run(capsys, "plan", CS, "--level", str(level), "--format", "json")
+        assert rc == 0 and rc2 == 0
+        assert answer["verdict"] == "VALID" and answer["value"] == json.loads(out2)["lambda"]
