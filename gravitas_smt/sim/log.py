@@ -1,0 +1,101 @@
+"""The run's log: JSON Lines of every published variable and every decision.
+
+Each line is one JSON object. A variable the database accepted is
+``{"t": time, "var": name, "val": value, "src": source}``; a GRAVITAS decision
+is ``{"t": time, "decision": kind, ...}`` (why it re-planned, the plan,
+planner status and time, the Λ expected, the model it was checked on, ...).
+Wall-clock measurements (planner seconds) sit under the key ``"wall"``; they
+are the only part of a log that differs between two runs of the same world
+and seed, and :func:`digest` leaves them out.
+
+Lines go to a file as they come (``path``) or only into the running digest
+(``path=None``, what campaigns use), so a long run never holds its log in memory.
+
+>>> log = RunLog(None)
+>>> log.decision({"decision": "plan", "time": 0.0, "wall": {"planner_seconds": 0.1}})
+>>> log.lines, len(log.hexdigest())
+(1, 64)
+"""
+
+from __future__ import annotations
+
+import hashlib
+import json
+import os
+from pathlib import Path
+from typing import IO, Any
+
+from .community import Variable
+
+
+def _line(obj: dict[str, Any]) -> str:
+    return json.dumps(obj, separators=(",", ":"), allow_nan=False)
+
+
+def strip_wall(obj: dict[str, Any]) -> dict[str, Any]:
+    """The record without its wall-clock part."""
+    return {k: v for k, v in obj.items() if k != "wall"}
+
+
+class RunLog:
+    """Writes log lines to ``path`` (or nowhere) and keeps a digest of their deterministic part."""
+
+    def __init__(self, path: str | os.PathLike | None) -> None:
+        self.path = Path(path) if path is not None else None
+        self._fh: IO[str] | None = None
+        if self.path is not None:
+            self.path.parent.mkdir(parents=True, exist_ok=True)
+            self._fh = open(self.path, "w", encoding="utf-8")  # noqa: SIM115 (closed in close())
+        self._hash = hashlib.sha256()
+        self.lines = 0
+        self.decisions: list[dict[str, Any]] = []
+        self._heads: dict[tuple[str, str], tuple[str, str]] = {}
+
+    def _emit(self, deterministic: str, full: str) -> None:
+        self.lines += 1
+        self._hash.update(deterministic.encode())
+        self._hash.update(b"\n")
+        if self._fh is not None:
+            self._fh.write(full)
+            self._fh.write("\n")
+
+    def _write(self, obj: dict[str, Any]) -> None:
+        self._emit(_line(strip_wall(obj)), _line(obj))
+
+    def variable(self, var: Variable) -> None:
+        # the hot path: the same text json.dumps would give, without its per-call set-up
+        key = (var.name, var.source)
+        head = self._heads.get(key)
+        if head is None:
+            head = self._heads[key] = (json.dumps(var.name), json.dumps(var.source))
+        val = json.dumps(var.value) if isinstance(var.value, str) else repr(var.value)
+        line = f'{{"t":{round(var.time, 6)!r},"var":{head[0]},"val":{val},"src":{head[1]}}}'
+        self._emit(line, line)
+
+    def decision(self, record: dict[str, Any]) -> None:
+        rec = {"t": record.get("time", 0.0), **record}
+        self.decisions.append(rec)
+        self._write(rec)
+
+    def hexdigest(self) -> str:
+        return self._hash.hexdigest()
+
+    def close(self) -> None:
+        if self._fh is not None:
+            self._fh.close()
+            self._fh = None
+
+
+def read_log(path: str | os.PathLike) -> list[dict[str, Any]]:
+    """The records of a log file, in order."""
+    with open(path, encoding="utf-8") as fh:
+        return [json.loads(line) for line in fh if line.strip()]
+
+
+def digest(path: str | os.PathLike) -> str:
+    """The digest of a log file's deterministic part (equal to :meth:`RunLog.hexdigest`)."""
+    h = hashlib.sha256()
+    for rec in read_log(path):
+        h.update(_line(strip_wall(rec)).encode())
+        h.update(b"\n")
+    return h.hexdigest()

@@ -1,0 +1,128 @@
+"""The paper's panels: initial plan, each re-plan, mission end (matplotlib, Agg backend).
+
+Each panel draws the survey areas (done ones shaded), the plan's order
+numbers on the areas it will survey, the smoothed path the plan asks for from
+the vehicle's position, the track so far, the sonar coverage, the objects of
+interest (found ones filled), the vessels (friendly in green, hostile in red
+with the hostile radius) and the start and rendezvous points.
+"""
+
+from __future__ import annotations
+
+import os
+from typing import TYPE_CHECKING
+
+import matplotlib
+
+matplotlib.use("Agg")
+import matplotlib.pyplot as plt  # noqa: E402
+import numpy as np  # noqa: E402
+from matplotlib.patches import Circle, Rectangle  # noqa: E402
+
+from ..io import atomic_write  # noqa: E402
+from .bezier import smooth  # noqa: E402
+from .lanes import survey_lanes  # noqa: E402
+from .world import World  # noqa: E402
+
+if TYPE_CHECKING:
+    from .run import Snapshot, Summary
+
+
+def planned_path(world: World, snap: Snapshot) -> np.ndarray:
+    """The smoothed path a snapshot's plan asks for, from the vehicle's position."""
+    areas = {a.name: a for a in world.mission.areas}
+    areas.update({ng.area.name: ng.area for ng in world.new_goals})
+    pts: list[tuple[float, float]] = [snap.position]
+    for step in snap.plan:
+        name = step.get("area")
+        if name == "rendezvous":
+            pts.append(tuple(map(float, world.mission.final)))
+        elif name in areas and "entry" in step:
+            pts += list(survey_lanes(areas[name], step["entry"], step["orientation"], world.mission.lane_spacing).waypoints)
+        elif name in areas:
+            a = areas[name]
+            pts.append((a.origin[0] + a.width / 2, a.origin[1] + a.height / 2))
+    from .run import CURVATURE_USE
+    from .vehicle import VehicleParams
+
+    return smooth(pts, CURVATURE_USE * VehicleParams().max_curvature, step=5.0).points
+
+
+def _panel(ax, world: World, summary: Summary, snap: Snapshot, done: set[str]) -> None:
+    m = world.mission
+    from .sonar import Coverage
+
+    cov = Coverage(list(m.areas) + [ng.area for ng in world.new_goals], world.simulation.coverage_cell)
+    grid = snap.coverage
+    if grid is not None and grid.any():
+        extent = (cov.x0, cov.x0 + cov.nx * cov.cell, cov.y0, cov.y0 + cov.ny * cov.cell)
+        ax.imshow(np.where(grid, 1.0, np.nan), origin="lower", extent=extent, cmap="Blues", vmin=0, vmax=1.6,
+                  alpha=0.6, interpolation="nearest")
+    order = {s.get("area"): k + 1 for k, s in enumerate(a for a in snap.plan if a.get("area") != "rendezvous")}
+    for a in list(m.areas) + [ng.area for ng in world.new_goals]:
+        ax.add_patch(Rectangle(a.origin, a.width, a.height, fill=a.name in done, alpha=0.25 if a.name in done else 1,
+                               edgecolor="black", facecolor="grey", linewidth=1))
+        label = a.name + (f"  #{order[a.name]}" if a.name in order else "")
+        ax.text(a.origin[0] + a.width / 2, a.origin[1] + a.height / 2, label, ha="center", va="center", fontsize=8)
+    path = planned_path(world, snap)
+    if len(path) > 1:
+        ax.plot(path[:, 0], path[:, 1], color="tab:orange", linewidth=0.8, label="plan (smoothed)")
+    trail = np.array(summary.trail[: snap.trail_length]) if snap.trail_length else np.zeros((0, 2))
+    if len(trail) > 1:
+        ax.plot(trail[:, 0], trail[:, 1], color="tab:blue", linewidth=0.8, label="track")
+    ax.plot(*snap.position, marker="^", color="tab:blue", markersize=7)
+    ax.plot(*m.start, marker="o", color="black", markersize=5)
+    ax.plot(*m.final, marker="*", color="black", markersize=9, label="rendezvous")
+    found = set(summary.objects_found)
+    for o in world.objects:
+        ax.plot(*o.position, marker="x" if o.name not in found else "X", color="purple", markersize=6)
+    for v in world.vessels:
+        x, y = v.at(snap.time)
+        colour = "tab:green" if v.side == "friendly" else "tab:red"
+        ax.plot(x, y, marker="s", color=colour, markersize=6)
+        if v.side == "hostile":
+            ax.add_patch(Circle((x, y), m.hostile_radius, fill=False, color=colour, linestyle="--"))
+        else:
+            ax.add_patch(Circle((x, y), world.reporting.acoustic_range, fill=False, color=colour, linestyle=":"))
+    for h in m.hostiles:
+        ax.add_patch(Circle(h, m.hostile_radius, fill=False, color="tab:red", linestyle="--"))
+    xs = [m.start[0], m.final[0], snap.position[0]] + [v.at(snap.time)[0] for v in world.vessels]
+    ys = [m.start[1], m.final[1], snap.position[1]] + [v.at(snap.time)[1] for v in world.vessels]
+    for a in list(m.areas) + [ng.area for ng in world.new_goals]:
+        xs += [a.origin[0], a.origin[0] + a.width]
+        ys += [a.origin[1], a.origin[1] + a.height]
+    pad = 0.08 * max(max(xs) - min(xs), max(ys) - min(ys), 50.0)
+    ax.set_xlim(min(xs) - pad, max(xs) + pad)
+    ax.set_ylim(min(ys) - pad, max(ys) + pad)
+    ax.set_title(snap.title, fontsize=9)
+    ax.set_aspect("equal")
+    ax.tick_params(labelsize=7)
+
+
+def draw_panels(world: World, summary: Summary, path: str | os.PathLike) -> None:
+    """Write the panels of a run as one PNG (atomically)."""
+    snaps = list(summary.snapshots)
+    n = len(snaps)
+    cols = min(n, 2) or 1
+    rows = max(1, -(-n // cols))
+    fig, axes = plt.subplots(rows, cols, figsize=(6 * cols, 5.5 * rows), squeeze=False)
+    done_at: list[set[str]] = []
+    decided = [d for d in summary.areas_surveyed]
+    for snap in snaps:
+        # areas surveyed by the time of the snapshot: those outside its model (and not new goals)
+        model = set(snap.model_areas)
+        done_at.append({a for a in decided if a not in model} if snap.model_areas else set(decided))
+    for ax, snap, done in zip(axes.ravel(), snaps, done_at, strict=False):
+        _panel(ax, world, summary, snap, done)
+    for ax in axes.ravel()[n:]:
+        ax.axis("off")
+    axes.ravel()[0].legend(fontsize=7, loc="best")
+    fig.suptitle(f"{summary.world}, seed {summary.seed}: {summary.outcome}, "
+                 f"areas {', '.join(summary.areas_surveyed) or 'none'}, Λ {summary.lambda_achieved}", fontsize=10)
+    fig.tight_layout()
+    import io
+
+    buf = io.BytesIO()
+    fig.savefig(buf, format="png", dpi=110)
+    plt.close(fig)
+    atomic_write(path, buf.getvalue())

@@ -1,0 +1,274 @@
+"""World files: a mission file plus what the simulated sea holds.
+
+A world file is a ``gravitas-survey/1`` mission file (read by
+:func:`gravitas_smt.mission.spec.mission_from_dict`, which ignores fields it
+does not know) with these optional top-level fields, all checked here and
+reported with :class:`~gravitas_smt.errors.MissionError` naming the field:
+
+- ``objects``: objects of interest on the sea floor, ``{"name", "position": [x, y]}``.
+- ``vessels``: surface vessels, ``{"name", "side": "friendly"|"hostile",
+  "position": [x, y], "velocity": [vx, vy]}`` (m/s, default still).
+- ``currents``: ``{"ambient": [vx, vy], "strong": {"chance", "factor", "period",
+  "duration": [lo, hi], "drift": [vx, vy]}, "scripted": [{"start", "duration"}]}``.
+  At the start of each ``period`` seconds a strong current begins with
+  probability ``chance`` (the paper's 20 %) at a random moment of the period,
+  lasts a random time in ``duration`` and multiplies consumption by ``factor``
+  (the paper's doubling); ``scripted`` currents happen whatever the seed.
+- ``reporting``: ``{"acoustic_range", "surface_margin"}`` metres. Hostiles keep
+  the mission's ``hostile_radius`` (the paper's 3 units) from a surfacing vehicle.
+- ``simulation``: ``{"time_step", "max_time", "level", "engine", "planner_timeout",
+  "depth", "heading", "sonar_range", "coverage_cell", "coverage_complete"}``.
+- ``new_goals``: areas that appear during the mission, ``{"time", "area": {...}}``
+  with an area object as in ``areas``.
+
+>>> w = world_from_dict({"format": "gravitas-survey/1", "start": [0, 0], "final": [0, 0],
+...     "energy": 10, "areas": [{"name": "A", "origin": [0, 0], "width": 5, "height": 5, "reward": 1}],
+...     "currents": {"strong": {"chance": 0.5}}})
+>>> w.currents.chance, w.currents.factor, w.simulation.time_step
+(0.5, 2.0, 1.0)
+"""
+
+from __future__ import annotations
+
+import json
+import math
+from collections.abc import Mapping
+from dataclasses import dataclass, field
+from pathlib import Path
+from typing import Any
+
+from ..errors import MissionError
+from ..mission.spec import Area, Mission, mission_from_dict
+
+XY = tuple[float, float]
+
+
+@dataclass(frozen=True, slots=True)
+class WorldObject:
+    name: str
+    position: XY
+
+
+@dataclass(frozen=True, slots=True)
+class Vessel:
+    name: str
+    side: str  # "friendly" or "hostile"
+    position: XY
+    velocity: XY = (0.0, 0.0)
+
+    def at(self, t: float) -> XY:
+        return (self.position[0] + self.velocity[0] * t, self.position[1] + self.velocity[1] * t)
+
+
+@dataclass(frozen=True, slots=True)
+class Currents:
+    ambient: XY = (0.0, 0.0)
+    chance: float = 0.2
+    factor: float = 2.0
+    period: float = 1800.0
+    duration: tuple[float, float] = (900.0, 5400.0)
+    drift: XY = (0.0, 0.0)
+    scripted: tuple[tuple[float, float], ...] = ()  # (start, duration)
+
+
+@dataclass(frozen=True, slots=True)
+class Reporting:
+    acoustic_range: float = 1000.0
+    surface_margin: float = 20.0
+
+
+@dataclass(frozen=True, slots=True)
+class Simulation:
+    time_step: float = 1.0
+    max_time: float = 200000.0
+    level: int = 2
+    engine: str = "explicit"
+    planner_timeout: float = 5.0
+    depth: float = 5.0
+    heading: float = 0.0
+    sonar_range: float = 15.0
+    coverage_cell: float = 5.0
+    coverage_complete: float = 0.99
+
+
+@dataclass(frozen=True, slots=True)
+class NewGoal:
+    time: float
+    area: Area
+
+
+@dataclass(frozen=True, slots=True)
+class World:
+    """A mission and its sea: objects, vessels, currents, reporting and run settings."""
+
+    mission: Mission
+    objects: tuple[WorldObject, ...] = ()
+    vessels: tuple[Vessel, ...] = ()
+    currents: Currents = field(default_factory=Currents)
+    reporting: Reporting = field(default_factory=Reporting)
+    simulation: Simulation = field(default_factory=Simulation)
+    new_goals: tuple[NewGoal, ...] = ()
+    source: str = "<world>"
+
+
+def load_world(path: str | Path) -> World:
+    """Read and check a world file."""
+    p = str(path)
+    try:
+        data = json.loads(Path(path).read_text(encoding="utf-8"))
+    except OSError as exc:
+        raise MissionError(p, "<file>", f"cannot read: {exc.strerror or exc}") from None
+    except json.JSONDecodeError as exc:
+        raise MissionError(p, "<file>", f"not JSON: {exc.msg} at line {exc.lineno} column {exc.colno}") from None
+    return world_from_dict(data, p)
+
+
+class _Check:
+    def __init__(self, source: str) -> None:
+        self.source = source
+
+    def fail(self, where: str, problem: str) -> MissionError:
+        return MissionError(self.source, where, problem)
+
+    def obj(self, v: Any, where: str) -> Mapping:
+        if not isinstance(v, Mapping):
+            raise self.fail(where, "expected an object")
+        return v
+
+    def lst(self, v: Any, where: str) -> list:
+        if not isinstance(v, list):
+            raise self.fail(where, "expected a list")
+        return v
+
+    def num(self, obj: Mapping, key: str, where: str, default: float, lo: float | None = None,
+            hi: float | None = None) -> float:
+        if key not in obj:
+            return default
+        v = obj[key]
+        if isinstance(v, bool) or not isinstance(v, int | float) or not math.isfinite(v):
+            raise self.fail(f"{where}.{key}", "expected a finite number")
+        if (lo is not None and v < lo) or (hi is not None and v > hi):
+            raise self.fail(f"{where}.{key}", f"must be within [{lo}, {hi}], got {v}")
+        return float(v)
+
+    def pair(self, obj: Mapping, key: str, where: str, default: XY | None = None) -> XY:
+        if key not in obj:
+            if default is None:
+                raise self.fail(f"{where}.{key}", "required field is missing")
+            return default
+        v = obj[key]
+        ok = isinstance(v, list) and len(v) == 2 and all(
+            isinstance(c, int | float) and not isinstance(c, bool) and math.isfinite(c) for c in v
+        )
+        if not ok:
+            raise self.fail(f"{where}.{key}", "expected a pair of numbers [x, y]")
+        return (float(v[0]), float(v[1]))
+
+    def name(self, obj: Mapping, where: str) -> str:
+        v = obj.get("name")
+        if not isinstance(v, str) or not v:
+            raise self.fail(f"{where}.name", "expected a non-empty string")
+        return v
+
+    def keys(self, obj: Mapping, allowed: set[str], where: str) -> None:
+        for k in obj:
+            if k not in allowed:
+                raise self.fail(f"{where}.{k}", f"unknown field; expected one of {sorted(allowed)}")
+
+
+def world_from_dict(data: Any, source: str = "<world>") -> World:
+    """Check a decoded world object; the mission part is checked by the mission loader."""
+    mission = mission_from_dict(data, source)
+    c = _Check(source)
+    objects: list[WorldObject] = []
+    for i, o in enumerate(c.lst(data.get("objects", []), "objects")):
+        o = c.obj(o, f"objects[{i}]")
+        objects.append(WorldObject(c.name(o, f"objects[{i}]"), c.pair(o, "position", f"objects[{i}]")))
+    vessels: list[Vessel] = []
+    for i, v in enumerate(c.lst(data.get("vessels", []), "vessels")):
+        where = f"vessels[{i}]"
+        v = c.obj(v, where)
+        side = v.get("side")
+        if side not in ("friendly", "hostile"):
+            raise c.fail(f"{where}.side", f"expected 'friendly' or 'hostile', got {side!r}")
+        vessels.append(Vessel(c.name(v, where), side, c.pair(v, "position", where),
+                              c.pair(v, "velocity", where, (0.0, 0.0))))
+    for what, items in (("objects", objects), ("vessels", vessels)):
+        names = [x.name for x in items]
+        if len(set(names)) != len(names):
+            raise c.fail(what, "names must be unique")
+
+    cur = c.obj(data.get("currents", {}), "currents")
+    c.keys(cur, {"ambient", "strong", "scripted"}, "currents")
+    strong = c.obj(cur.get("strong", {}), "currents.strong")
+    c.keys(strong, {"chance", "factor", "period", "duration", "drift"}, "currents.strong")
+    d = Currents()
+    lo_hi = c.pair(strong, "duration", "currents.strong", d.duration)
+    if not 0 < lo_hi[0] <= lo_hi[1]:
+        raise c.fail("currents.strong.duration", "expected 0 < lo <= hi")
+    scripted = []
+    for i, s in enumerate(c.lst(cur.get("scripted", []), "currents.scripted")):
+        s = c.obj(s, f"currents.scripted[{i}]")
+        start = c.num(s, "start", f"currents.scripted[{i}]", -1.0, lo=0.0)
+        length = c.num(s, "duration", f"currents.scripted[{i}]", -1.0, lo=0.0)
+        if start < 0 or length <= 0:
+            raise c.fail(f"currents.scripted[{i}]", "needs a start >= 0 and a duration > 0")
+        scripted.append((start, length))
+    currents = Currents(
+        ambient=c.pair(cur, "ambient", "currents", d.ambient),
+        chance=c.num(strong, "chance", "currents.strong", d.chance, 0.0, 1.0),
+        factor=c.num(strong, "factor", "currents.strong", d.factor, 1.0),
+        period=c.num(strong, "period", "currents.strong", d.period, 1.0),
+        duration=lo_hi,
+        drift=c.pair(strong, "drift", "currents.strong", d.drift),
+        scripted=tuple(scripted),
+    )
+
+    rep = c.obj(data.get("reporting", {}), "reporting")
+    c.keys(rep, {"acoustic_range", "surface_margin"}, "reporting")
+    r = Reporting()
+    reporting = Reporting(c.num(rep, "acoustic_range", "reporting", r.acoustic_range, 0.0),
+                          c.num(rep, "surface_margin", "reporting", r.surface_margin, 0.0))
+
+    sim = c.obj(data.get("simulation", {}), "simulation")
+    s0 = Simulation()
+    c.keys(sim, set(Simulation.__slots__), "simulation")
+    level = sim.get("level", s0.level)
+    if level not in (1, 2) or isinstance(level, bool):
+        raise c.fail("simulation.level", f"expected 1 or 2, got {level!r}")
+    engine = sim.get("engine", s0.engine)
+    if not isinstance(engine, str):
+        raise c.fail("simulation.engine", "expected an engine name")
+    simulation = Simulation(
+        time_step=c.num(sim, "time_step", "simulation", s0.time_step, 0.05, 10.0),
+        max_time=c.num(sim, "max_time", "simulation", s0.max_time, 1.0),
+        level=level,
+        engine=engine,
+        planner_timeout=c.num(sim, "planner_timeout", "simulation", s0.planner_timeout, 0.001),
+        depth=c.num(sim, "depth", "simulation", s0.depth, 0.0, 100.0),
+        heading=c.num(sim, "heading", "simulation", s0.heading, 0.0, 360.0),
+        sonar_range=c.num(sim, "sonar_range", "simulation", s0.sonar_range, 1.0),
+        coverage_cell=c.num(sim, "coverage_cell", "simulation", s0.coverage_cell, 0.5),
+        coverage_complete=c.num(sim, "coverage_complete", "simulation", s0.coverage_complete, 0.5, 1.0),
+    )
+
+    goals: list[NewGoal] = []
+    names = {a.name for a in mission.areas}
+    for i, gdata in enumerate(c.lst(data.get("new_goals", []), "new_goals")):
+        where = f"new_goals[{i}]"
+        gdata = c.obj(gdata, where)
+        t = c.num(gdata, "time", where, -1.0, lo=0.0)
+        if t < 0:
+            raise c.fail(f"{where}.time", "required field is missing")
+        probe = dict(data)
+        probe["areas"] = [c.obj(gdata.get("area"), f"{where}.area")]
+        try:
+            area = mission_from_dict(probe, source).areas[0]
+        except MissionError as exc:
+            raise c.fail(f"{where}.area{exc.field.removeprefix('areas[0]')}", exc.problem) from None
+        if area.name in names:
+            raise c.fail(f"{where}.area.name", f"duplicate area name {area.name!r}")
+        names.add(area.name)
+        goals.append(NewGoal(t, area))
+    return World(mission, tuple(objects), tuple(vessels), currents, reporting, simulation,
+                 tuple(goals), source)
