@@ -1,0 +1,331 @@
+"""The large-block Z3 encoding of a survey mission: one step per ``survey(i)`` decision.
+
+The mission's CSP# model takes several events per area (``go``, ``survey``,
+the compound tasks' bookkeeping); here one step is one *decision*: which area
+(and, at Level 2, which of its 8 patterns: entry corner and lane orientation),
+so the horizon is the number of decisions, not of events. Each step's
+transit and survey costs are lookups in the mission's precomputed tables
+(:func:`gravitas_smt.mission.tables.mission_tables`, the same numbers the
+model's guards use), keyed on the previous step's exit point and the chosen
+option. After the last survey come the optional (or required) report and
+rendezvous.
+
+Why the bound is complete (``bounds.mission_bound``): every area is surveyed
+at most once (``done[i]``), so a plan has at most N survey decisions; a
+horizon of N (less the areas that can never be surveyed) covers every plan,
+and ``optimal`` is optimal over all plans.
+
+Techniques and what they bought (measured with ``experiments/bench_engines.py``,
+Level 2, seeded generator, 2 cores):
+
+- one-hot Boolean option variables ``x[j][m]`` with ``AtMost``/``AtLeast``
+  cardinalities instead of an Int choice with ``If`` lookups: the costs become
+  linear sums, so the simplex relaxation bounds Λ; the Int version timed out
+  at 6 areas where this one proves 8 areas;
+- symmetry breaking (an unused step stays unused; each area at most once
+  across all steps) and pruning options that no energy budget can afford;
+- per-step lower bounds on each leg's cost (the cheapest way into the chosen
+  option), which tighten the relaxation of Λ;
+- the objective: a ``Solver`` loop that asserts ``Λ > best`` after each model
+  (incremental, keeps learnt clauses), ``z3.Optimize``, or binary search on Λ
+  (``method=``); see the benchmark for the figures per class.
+"""
+
+from __future__ import annotations
+
+import time
+from dataclasses import dataclass
+
+import z3
+
+from ..errors import InternalError, SolverError
+from ..mission.evaluate import evaluate_plan
+from ..mission.geometry import ORIENTATIONS
+from ..mission.plan import RENDEZVOUS_STEP, REPORT_STEP, PlanResult, survey, trace_from_plan
+from ..mission.spec import Mission
+from ..mission.tables import FINAL, START, mission_tables
+from ..result import Stats, Status
+from .bounds import mission_bound
+
+METHODS = ("loop", "optimize", "binary")
+
+
+@dataclass(frozen=True, slots=True)
+class Option:
+    """One survey decision: area ``area`` with pattern ``pattern`` (its index in the tables)."""
+
+    area: int
+    pattern: int
+    entry: int  # position index of the entry point
+    exit: int  # position index of the exit point
+    cons: int  # energy of the internal survey
+    gain: int  # reward minus the internal survey's cost in Λ
+
+
+@dataclass(frozen=True)
+class DecisionProblem:
+    """A mission as decisions over integer tables, shared by the SMT and MaxSAT backends."""
+
+    mission: Mission
+    level: int
+    options: tuple[Option, ...]
+    leg_cons: tuple[tuple[int, ...], ...]
+    leg_cost: tuple[tuple[int, ...], ...]
+    clear: tuple[tuple[int, ...], ...]
+    near: tuple[int, ...]
+    horizon: int
+    bound_reason: str
+
+    def leg_ok(self, p: int, q: int) -> bool:
+        return bool(self.clear[p][q]) and self.leg_cons[p][q] <= self.mission.energy
+
+
+def decision_problem(mission: Mission, level: int) -> DecisionProblem:
+    """The options of every area (those no budget can afford pruned) and the plan-length bound."""
+    t = mission_tables(mission, level)
+    opts = []
+    for i, a in enumerate(mission.areas):
+        if not t.area_clear[i]:
+            continue
+        for k in range(len(t.survey_cons[i])):
+            entry = t.survey_entry[i][k]
+            cheapest = min((t.leg_cons[p][entry] for p in range(t.size) if t.clear[p][entry]), default=None)
+            c = t.survey_cons[i][k]
+            if cheapest is None or cheapest + c > mission.energy:
+                continue  # no plan can afford this option: sound pruning
+            opts.append(Option(i, k, entry, t.survey_exit[i][k], c, a.reward - t.survey_cost[i][k]))
+    horizon, reason = mission_bound(mission, {o.area for o in opts})
+    return DecisionProblem(mission, level, tuple(opts), t.leg_cons, t.leg_cost, t.clear, t.near, horizon, reason)
+
+
+def plan_of(prob: DecisionProblem, chosen: list[Option], report: bool, rendezvous: bool):
+    m = prob.mission
+    steps = []
+    for o in chosen:
+        name = m.areas[o.area].name
+        if prob.level == 1:
+            steps.append(survey(name))
+        else:
+            steps.append(survey(name, o.pattern // 2, ORIENTATIONS[o.pattern % 2]))
+    if report:
+        steps.append(REPORT_STEP)
+    if rendezvous:
+        steps.append(RENDEZVOUS_STEP)
+    return tuple(steps)
+
+
+class MissionSMT:
+    """The Z3 encoding of one decision problem; build once, then :meth:`solve`."""
+
+    def __init__(self, prob: DecisionProblem) -> None:
+        t0 = time.process_time()
+        self.prob = prob
+        m = prob.mission
+        H, opts = prob.horizon, prob.options
+        self.x = [[z3.Bool(f"x{j}_{n}") for n in range(len(opts))] for j in range(H)]
+        self.used = [z3.Bool(f"used{j}") for j in range(H)]
+        self.rep = z3.Bool("report")
+        self.rend = z3.Bool("rendezvous")
+        self.lam = z3.Int("Lambda")
+        A: list[z3.BoolRef] = []
+        gains, energy = [], []
+        # exit point after step j: a point index, as one-hot Booleans over its possible values
+        prev: dict[int, z3.BoolRef] = {START: z3.BoolVal(True)}
+        for j in range(H):
+            xs = self.x[j]
+            A.append(self.used[j] == z3.Or(xs) if xs else z3.Not(self.used[j]))
+            if xs:
+                A.append(z3.AtMost(*xs, 1))
+            if j > 0:
+                A.append(z3.Implies(self.used[j], self.used[j - 1]))  # an unused step stays unused
+            leg_cost = z3.Int(f"legcost{j}")
+            leg_cons = z3.Int(f"legcons{j}")
+            lo_cost, lo_cons = [], []
+            for n, o in enumerate(opts):
+                ok_from = [p for p in prev if prob.leg_ok(p, o.entry)]
+                bad = [prev[p] for p in prev if not prob.leg_ok(p, o.entry)]
+                if bad:
+                    A.append(z3.Implies(xs[n], z3.Not(z3.Or(bad))))
+                for p in ok_from:
+                    A.append(z3.Implies(z3.And(prev[p], xs[n]),
+                                        z3.And(leg_cost == prob.leg_cost[p][o.entry],
+                                               leg_cons == prob.leg_cons[p][o.entry])))
+                if ok_from:
+                    lo_cost.append((xs[n], min(prob.leg_cost[p][o.entry] for p in ok_from)))
+                    lo_cons.append((xs[n], min(prob.leg_cons[p][o.entry] for p in ok_from)))
+                else:
+                    A.append(z3.Not(xs[n]))
+            A.append(z3.Implies(z3.Not(self.used[j]), z3.And(leg_cost == 0, leg_cons == 0)))
+            if lo_cost:  # relaxation: a leg costs at least the cheapest way into its option
+                A.append(leg_cost >= z3.Sum([z3.If(b, c, 0) for b, c in lo_cost]))
+                A.append(leg_cons >= z3.Sum([z3.If(b, c, 0) for b, c in lo_cons]))
+            gains.append(z3.Sum([z3.If(xs[n], o.gain, 0) for n, o in enumerate(opts)]) - leg_cost)
+            energy.append(z3.Sum([z3.If(xs[n], o.cons, 0) for n, o in enumerate(opts)]) + leg_cons)
+            nxt: dict[int, list] = {}
+            for p, b in prev.items():
+                nxt.setdefault(p, []).append(z3.And(b, z3.Not(self.used[j])))
+            for n, o in enumerate(opts):
+                nxt.setdefault(o.exit, []).append(xs[n])
+            prev = {p: z3.Bool(f"at{j}_{p}") for p in nxt}
+            for p, bs in nxt.items():
+                A.append(prev[p] == z3.Or(bs))
+        # each area at most once over all steps; critical areas exactly once
+        for i in range(len(m.areas)):
+            lits = [self.x[j][n] for j in range(H) for n, o in enumerate(opts) if o.area == i]
+            if i in m.critical:
+                A.append(z3.Or(lits) if lits else z3.BoolVal(False))
+            if len(lits) > 1:
+                A.append(z3.AtMost(*lits, 1))
+        # report: at the position after the surveys, no hostile near
+        if m.report == "none":
+            A.append(z3.Not(self.rep))
+        else:
+            if m.report == "required":
+                A.append(self.rep)
+            A.append(z3.Implies(self.rep, z3.Not(z3.Or([b for p, b in prev.items() if prob.near[p]] or [z3.BoolVal(False)]))))
+        # rendezvous: transit from the last position to final
+        rc, re = z3.Int("rendcost"), z3.Int("rendcons")
+        for p, b in prev.items():
+            if prob.leg_ok(p, FINAL):
+                A.append(z3.Implies(z3.And(b, self.rend), z3.And(rc == prob.leg_cost[p][FINAL], re == prob.leg_cons[p][FINAL])))
+            else:
+                A.append(z3.Implies(b, z3.Not(self.rend)))
+        A.append(z3.Implies(z3.Not(self.rend), z3.And(rc == 0, re == 0)))
+        if m.rendezvous == "required":
+            A.append(self.rend)
+        gains.append(z3.If(self.rend, m.reward_rendezvous, 0) - rc)
+        energy.append(re)
+        A.append(self.lam == z3.Sum(gains))
+        A.append(z3.Sum(energy) <= m.energy)
+        # a sound upper bound on Λ from the relaxation: every affordable area's best gain, plus the rendezvous
+        best_gain = {}
+        for o in opts:
+            best_gain[o.area] = max(best_gain.get(o.area, 0), o.gain)
+        self.upper = sum(g for g in best_gain.values() if g > 0) + max(m.reward_rendezvous, 0)
+        A.append(self.lam <= self.upper)
+        self.assertions = A
+        self.encode_seconds = time.process_time() - t0
+
+    def decode(self, model: z3.ModelRef):
+        prob = self.prob
+        chosen = []
+        for j in range(prob.horizon):
+            hit = [n for n, b in enumerate(self.x[j]) if z3.is_true(model.eval(b, model_completion=True))]
+            if not hit:
+                break
+            chosen.append(prob.options[hit[0]])
+        rep = z3.is_true(model.eval(self.rep, model_completion=True))
+        rend = z3.is_true(model.eval(self.rend, model_completion=True))
+        return plan_of(prob, chosen, rep, rend), model.eval(self.lam).as_long()
+
+    def solve(self, method: str = "loop", timeout: float | None = None) -> PlanResult:
+        """Maximise Λ; ``optimal`` only when the search proved no better plan exists."""
+        t0 = time.process_time()
+        deadline = None if timeout is None else time.monotonic() + timeout
+        best = None  # (plan, lambda)
+        proven = False
+        if method == "optimize":
+            opt = z3.Optimize()
+            if timeout is not None:
+                opt.set("timeout", max(1, int(timeout * 1000)))
+            opt.add(self.assertions)
+            opt.maximize(self.lam)
+            r = opt.check()
+            if r == z3.sat:
+                best = self.decode(opt.model())
+                proven = True  # Optimize returns sat only with the optimum
+            elif r == z3.unsat:
+                proven = True
+            n_assert = len(opt.assertions())
+        else:
+            s = z3.Solver()
+            s.add(self.assertions)
+            n_assert = len(s.assertions())
+            hi = self.upper
+            while True:
+                if deadline is not None:
+                    left = deadline - time.monotonic()
+                    if left <= 0:
+                        break
+                    s.set("timeout", max(1, int(left * 1000)))
+                if method == "binary" and best is not None:
+                    if best[1] >= hi:
+                        proven = True
+                        break
+                    mid = (best[1] + 1 + hi + 1) // 2  # some plan better than best with lambda >= mid?
+                    s.push()
+                    s.add(self.lam >= mid)
+                    r = s.check()
+                    if r == z3.sat:
+                        best = self.decode(s.model())
+                        s.pop()
+                        s.add(self.lam >= best[1])
+                    elif r == z3.unsat:
+                        s.pop()
+                        hi = mid - 1
+                        s.add(self.lam <= hi)
+                    else:
+                        s.pop()
+                        break
+                    continue
+                r = s.check()
+                if r == z3.unsat:
+                    proven = True
+                    break
+                if r != z3.sat:
+                    break
+                best = self.decode(s.model())
+                if method == "loop":
+                    s.add(self.lam > best[1])
+        solve_s = time.process_time() - t0
+        stats = Stats(
+            engine="smt", seconds=self.encode_seconds + solve_s, horizon=self.prob.horizon,
+            bound=self.prob.horizon, bound_reason=self.prob.bound_reason,
+            variables=len(self.prob.options) * self.prob.horizon + 3, clauses=n_assert,
+            encode_seconds=self.encode_seconds, solve_seconds=solve_s, peak_memory_bytes=_peak_rss(),
+            search=f"z3 {method}",
+        )
+        return _result(self.prob, best, proven, stats, "smt")
+
+
+def _peak_rss() -> int:
+    import resource
+
+    return resource.getrusage(resource.RUSAGE_SELF).ru_maxrss * 1024
+
+
+def _result(prob: DecisionProblem, best, proven: bool, stats: Stats, engine: str) -> PlanResult:
+    m, level = prob.mission, prob.level
+    if best is None:
+        if proven:
+            return PlanResult(Status.INFEASIBLE, engine, level, stats=stats,
+                              reason=f"no plan within the complete bound: {prob.bound_reason}")
+        return PlanResult(Status.UNKNOWN, engine, level, stats=stats, reason="time limit before any plan")
+    plan, lam = best
+    ev = evaluate_plan(m, level, plan)
+    if not ev.ok or ev.lambda_ != lam:
+        raise InternalError(f"{engine}: decoded plan {plan} gives {ev}, the solver said lambda {lam}")
+    status = Status.OPTIMAL if proven else Status.FEASIBLE
+    return PlanResult(status, engine, level, plan=plan, lambda_=lam, energy_used=ev.energy_used,
+                      trace=trace_from_plan(m, level, plan), stats=stats,
+                      reason=None if proven else "time limit: best plan found, optimality not proven")
+
+
+def plan_smt(mission: Mission, level: int, *, timeout: float | None = None, method: str = "loop",
+             **_: object) -> PlanResult:
+    """Plan ``mission`` with the large-block Z3 encoding.
+
+    >>> from gravitas_smt.mission.spec import Area, Mission
+    >>> m = Mission((0, 0), (100, 0), 1000, (Area("A", (10, 0), 30, 30, 500),), reward_rendezvous=7)
+    >>> r = plan_smt(m, 1)
+    >>> r.status.value, r.lambda_, [str(s) for s in r.plan]
+    ('optimal', 381, ['A'])
+    """
+    if method not in METHODS:
+        from ..errors import OptionError
+
+        raise OptionError(f"unknown smt method {method!r}; choose one of {', '.join(METHODS)}")
+    try:
+        return MissionSMT(decision_problem(mission, level)).solve(method, timeout)
+    except z3.Z3Exception as exc:
+        raise SolverError(f"z3 failed: {exc}") from None
