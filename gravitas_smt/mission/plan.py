@@ -2,7 +2,11 @@
 
 A :class:`Plan` is the spec's structured answer: distinct areas (with entry
 corner and orientation at Level 2), then optionally this project's report
-step, then optionally the rendezvous. A *trace* is the model's own event
+step, then optionally the rendezvous. In JSON a survey step is
+``{"area": name}`` (Level 1) or ``{"area": name, "entry": 0..3,
+"orientation": "EW"|"NS"}`` (Level 2), the rendezvous ``{"area":
+"rendezvous"}`` (so no area may be called that), and the report step, this
+project's extension, ``{"step": "report"}``. A *trace* is the model's own event
 sequence; :func:`trace_from_plan` and :func:`plan_from_trace` convert both ways.
 
 Events of the mission model (``i`` is an area's index in the file, ``c`` a

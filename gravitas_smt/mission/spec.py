@@ -193,7 +193,7 @@ def mission_from_dict(data: Any, source: str = "<mission>") -> Mission:
         name=name,
         start=r.point(data, "start"),
         final=r.point(data, "final"),
-        energy=r.integer(data, "energy", lo=0, required=True),
+        energy=r.integer(data, "energy", lo=0),
         energy_per_meter=r.integer(data, "energy_per_meter", lo=0, default=1),
         consumption_scale_percent=r.integer(data, "consumption_scale_percent", lo=0, default=100),
         r_energy=r.real(data, "r_energy", 1.0),
@@ -262,7 +262,7 @@ class _Reader:
         return v
 
     def integer(self, obj: Mapping, key: str, where: str = "", lo: int | None = None,
-                default: Any = _MISSING, required: bool = True) -> int:
+                default: Any = _MISSING) -> int:
         field = self.path(where, key)
         if key not in obj:
             if default is _MISSING:
