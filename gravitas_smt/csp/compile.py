@@ -21,6 +21,7 @@ from __future__ import annotations
 from collections.abc import Hashable
 from dataclasses import dataclass
 
+from ..errors import ModelError
 from ..lang.ast import Block, Stmt
 from ..lang.build import conj
 from ..lang.codegen import compile_block, compile_guard
@@ -31,6 +32,10 @@ from .semantics import Done, NeedsData, Semantics, show_proc
 
 #: a static compilation with more control locations than this falls back to term-level exploration
 MAX_LOCATIONS = 20_000
+
+
+def proc_span(p: Proc):
+    return getattr(p, "span", None)
 
 
 def compile_system(sem: Semantics, proc: Proc, name: str = "", max_locations: int = MAX_LOCATIONS):
@@ -66,6 +71,10 @@ def compile_system(sem: Semantics, proc: Proc, name: str = "", max_locations: in
             i += 1
     except NeedsData:
         return None
+    except RecursionError:
+        raise ModelError(
+            "the process term grows without bound (e.g. a tau step inside [] that recurses)", proc_span(proc)
+        ) from None
     locations = tuple(Location(show_proc(sem.terms[t], sem), isinstance(sem.terms[t], Done)) for t in terms)
     return TransitionSystem(sem.layout, sem.env, locations, tuple(edges), 0, None, name)
 

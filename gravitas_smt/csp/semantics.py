@@ -318,13 +318,15 @@ class Semantics:
     [('a', Skip())]
     """
 
-    def __init__(self, model: Model, skip_seq_tau: bool = True) -> None:
+    def __init__(self, model: Model, collapse_skip: bool = True) -> None:
         self.model = model
         self.layout = Layout(model.variables)
         self.env = Env(self.layout, model.consts, model.funcs)
         self.channels = dict(model.channels)
-        #: PAT's reading of ``Skip; Q``: when P's step ends in ``Skip``, ``P'; Q`` is ``Q`` at once
-        self.skip_seq_tau = skip_seq_tau
+        #: PAT's reading of ``P; Q``: a step of P that ends in ``Skip`` goes straight into Q (no
+        #: tau). PAT's saved outputs in the corpus match this exactly (e.g. 20201 states and
+        #: 39345 transitions for thiago-amaral's return_home.csp); False gives the textbook tau.
+        self.collapse_skip = collapse_skip
         self._inst: dict[tuple[str, tuple], Proc] = {}
         #: interned terms (parallel components refer to these ids)
         self.terms: list[Proc] = []
@@ -501,8 +503,9 @@ class Semantics:
         if isinstance(p, (Atomic, Running)):
             if values is None:
                 raise NeedsData
+            started = isinstance(p, Running)  # the first step competes, the rest go first
             return [
-                replace(s, prio=True, target=s.target if isinstance(s.target, Done) else Running(s.target))
+                replace(s, prio=started, target=s.target if isinstance(s.target, Done) else Running(s.target))
                 for s in self.steps(p.body, values, bufs, depth)
             ]
         if isinstance(p, Hide):
@@ -528,7 +531,7 @@ class Semantics:
         for s in self.steps(p.first, values, bufs, depth):
             if s.label == TERMINATE:
                 out.append(replace(s, label=TAU, target=second, sync=False))
-            elif self.skip_seq_tau and isinstance(s.target, Skip):
+            elif self.collapse_skip and isinstance(s.target, Skip):
                 out.append(_wrap(s, lambda t: second))
             else:
                 out.append(_wrap(s, lambda t: Seq(t, second, p.span)))

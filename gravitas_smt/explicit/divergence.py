@@ -2,8 +2,6 @@
 
 from __future__ import annotations
 
-import networkx as nx
-
 from ..result import CheckResult, Verdict
 from ..ts.system import TAU, System
 from .store import LimitHit, Limits, Search
@@ -22,6 +20,8 @@ def divergence_free(system: System, text: str = "divergencefree", limits: Limits
     >>> r.verdict.value, r.witness, r.loop
     ('NOT VALID', ('a',), ('tau',))
     """
+    import networkx as nx  # imported here: it is slow to load and only this check needs it
+
     search = Search(system, limits, "bfs", edges=True)
     try:
         search.run(lambda i, s, nxt: False)

@@ -19,11 +19,10 @@ event, so finite behaviours are judged as their infinite stuttering.
 
 from __future__ import annotations
 
+import time
 from collections import deque
 from collections.abc import Callable
 from dataclasses import dataclass, field
-
-import networkx as nx
 
 from ..csp.ast import LTL, EventRef, LBinary, LEvent, LProp, LUnary
 from ..errors import SemanticError
@@ -174,6 +173,8 @@ def check_ltl(
     ``state_atom`` compiles a state proposition to a predicate on values,
     ``event_atom`` gives the printed name of an event proposition.
     """
+    import networkx as nx  # imported here: it is slow to load and only LTL needs it
+
     atoms: list = []
     buchi = to_buchi(nnf(formula, atoms, negate=True))
     props = [state_atom(a[1]) if a[0] == "prop" else None for a in atoms]
@@ -235,7 +236,15 @@ def check_ltl(
             via.append(None)
             queue.append((c0, q))
     edge_label: dict[tuple[int, int], str | None] = {}
+    lim = limits or Limits()
+    deadline = time.perf_counter() + lim.timeout - search.seconds if lim.timeout is not None else None
     while queue:
+        if deadline is not None and time.perf_counter() > deadline:
+            return CheckResult(text, Verdict.INCONCLUSIVE, search.stats(search="product-scc"),
+                               reason=f"timeout of {lim.timeout} s reached (building the Büchi product)")
+        if lim.max_states is not None and len(parent) > lim.max_states:
+            return CheckResult(text, Verdict.INCONCLUSIVE, search.stats(search="product-scc"),
+                               reason=f"state limit {lim.max_states} reached (product states)")
         c, q = queue.popleft()
         src = pid[(c, q)]
         graph.add_node(src)

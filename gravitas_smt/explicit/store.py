@@ -161,6 +161,12 @@ class Search:
                     nxt = succ(state)
                 except ModelError as exc:
                     raise ModelError(exc.message, exc.span, store.trace(i)) from None
+                except RecursionError:
+                    raise ModelError(
+                        "the process term grows without bound (e.g. a tau step inside [] that recurses)",
+                        None,
+                        store.trace(i),
+                    ) from None
                 self.transitions += len(nxt)
                 for label, s in nxt:
                     j, new = add(s, i, label)
@@ -173,7 +179,7 @@ class Search:
                 n += 1
                 if budget is not None and len(states) > budget:
                     raise LimitHit(f"state limit {budget} reached")
-                if deadline is not None and n & 255 == 0 and time.perf_counter() > deadline:
+                if deadline is not None and time.perf_counter() > deadline:
                     raise LimitHit(f"timeout of {lim.timeout} s reached")
             return None
         finally:

@@ -180,6 +180,11 @@ class _Gen:
         if len(idx) != len(shape):
             raise SemanticError(f"{name} has {len(shape)} dimensions, got {len(idx)} indices", span)
         sp = self.const(span)
+        if all(_is_int(i) for i in idx) and all(0 <= int(i) < n for i, n in zip(idx, shape, strict=True)):
+            flat = 0
+            for i, n in zip(idx, shape, strict=True):
+                flat = flat * n + int(i)
+            return str(slot.offset + flat)
         pos = str(slot.offset)
         stride = 1
         for i, n in reversed(list(zip(idx, shape, strict=True))):
@@ -295,6 +300,10 @@ class _Gen:
                 f"_range_fail({name!r}, {x}, {decl.lo}, {decl.hi}, {sp})"
             )
         out.append(f"{ind}w[{pos}] = {x}")
+
+
+def _is_int(src: str) -> bool:
+    return src.lstrip("-").isdigit()
 
 
 def compile_expr(e: Expr, env: Env) -> Callable[[Sequence], object]:

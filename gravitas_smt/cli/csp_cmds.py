@@ -1,0 +1,150 @@
+"""``gravitas parse`` and ``gravitas check``: read a CSP# model, answer its assertions.
+
+``gravitas check MODEL.csp`` answers every ``#assert`` of the model (or only
+the N-th, 1-based, with ``--assert N``) and prints each answer in PAT's
+layout, or as JSON (``--format json``: one object per answer, an array when
+several assertions were checked). Exit code 0 when every checked assertion
+is VALID, 1 when one is NOT VALID or a limit left it INCONCLUSIVE, 2 on bad
+input or a model error (e.g. a write outside a declared range).
+"""
+
+from __future__ import annotations
+
+import argparse
+import json
+import sys
+
+from ..csp.ast import AssertKind, Assertion
+from ..errors import OptionError
+from ..result import CheckResult, Verdict
+
+_SEARCH_NAMES = {
+    "bfs": "Shortest Witness Trace using Breadth First Search",
+    "dfs": "First Witness Trace using Depth First Search",
+    "product-scc": "Strongly Connected Component Based Search (Büchi product)",
+    "subsets": "Subset Construction over the Explored State Graph",
+}
+
+
+def register(sub: argparse._SubParsersAction) -> None:
+    p = sub.add_parser("parse", help="parse and resolve a CSP# model (exit 0 when it is well formed)")
+    p.add_argument("model", help="a .csp file")
+    p.set_defaults(func=run_parse)
+
+    from ..api import ENGINES
+
+    c = sub.add_parser("check", help="check the assertions of a CSP# model")
+    c.add_argument("model", help="a .csp file")
+    c.add_argument("--assert", dest="index", type=int, metavar="N", help="check only the N-th assertion (1-based)")
+    c.add_argument("--engine", default="explicit", choices=sorted(ENGINES))
+    c.add_argument("--search", default="bfs", choices=("bfs", "dfs"))
+    c.add_argument("--format", default="text", choices=("text", "json"))
+    c.add_argument("--max-states", type=int, metavar="N", help="stop (inconclusive) after N states")
+    c.add_argument("--timeout", type=float, metavar="S", help="stop (inconclusive) after S seconds per assertion")
+    c.set_defaults(func=run_check)
+
+
+def _load(path: str):
+    from ..csp import load_model
+
+    return load_model(path)
+
+
+def run_parse(args: argparse.Namespace) -> int:
+    model = _load(args.model)
+    print(
+        f"{args.model}: {len(model.processes)} processes, {len(model.variables)} variables, "
+        f"{len(model.assertions)} assertions"
+    )
+    return 0
+
+
+def run_check(args: argparse.Namespace) -> int:
+    from ..api import check
+
+    model = _load(args.model)
+    assertions: list[Assertion] = list(model.assertions)
+    if args.index is not None:
+        if not 1 <= args.index <= len(assertions):
+            raise OptionError(f"--assert {args.index}: the model has {len(assertions)} assertions")
+        assertions = [assertions[args.index - 1]]
+    if not assertions:
+        raise OptionError(f"{args.model} has no #assert to check")
+    options = {"max_states": args.max_states, "timeout": args.timeout}
+    if args.engine == "explicit":
+        options["search"] = args.search
+    results = []
+    for a in assertions:
+        r = check(model, a, engine=args.engine, **options)
+        results.append(r)
+        if args.format == "text":
+            print(render(r, a.kind))
+            sys.stdout.flush()
+    if args.format == "json":
+        data = [r.as_dict() for r in results]
+        print(json.dumps(data[0] if len(data) == 1 else data, indent=2))
+    return 0 if all(r.verdict is Verdict.VALID for r in results) else 1
+
+
+def trace_text(events, loop=None) -> str:
+    """PAT's trace notation: ``<init -> a -> b>``, a lasso as ``<init -> a -> (b -> c)*>``.
+
+    >>> trace_text(["a", "b"]), trace_text(["a"], ["b", "c"]), trace_text([])
+    ('<init -> a -> b>', '<init -> a -> (b -> c)*>', '<init>')
+    """
+    parts = ["init", *events]
+    if loop:
+        parts.append("(" + " -> ".join(loop) + ")*")
+    return "<" + " -> ".join(parts) + ">"
+
+
+def render(r: CheckResult, kind: AssertKind) -> str:
+    """The answer as PAT prints it: result, trace, setting and statistics."""
+    lines = ["=" * 55, f"Assertion: {r.assertion}", "********Verification Result********"]
+    if r.verdict is Verdict.VALID:
+        lines.append(f"The Assertion ({r.assertion}) is VALID.")
+    elif r.verdict is Verdict.NOT_VALID:
+        lines.append(f"The Assertion ({r.assertion}) is NOT valid.")
+    else:
+        lines.append(f"The Assertion ({r.assertion}) is NEITHER PROVED NOR DISPROVED.")
+        lines.append(f"Reason: {r.reason}")
+    if r.witness is not None:
+        lines.append(_trace_intro(r, kind))
+        lines.append(trace_text(r.witness, r.loop))
+        if r.loop == ():
+            lines.append("(the last state has no move and repeats forever)")
+    s = r.stats
+    lines += [
+        "",
+        "********Verification Setting********",
+        "Admissible Behavior: All",
+        f"Search Engine: {_SEARCH_NAMES.get(s.search or '', s.search or s.engine)}",
+        "System Abstraction: False",
+        "",
+        "********Verification Statistics********",
+        f"Visited States:{s.states if s.states is not None else 0}",
+        f"Total Transitions:{s.transitions if s.transitions is not None else 0}",
+        f"Time Used:{s.seconds:.7f}s",
+    ]
+    if s.peak_memory_bytes is not None:
+        lines.append(f"Estimated Memory Used:{s.peak_memory_bytes / 1000:.3f}KB")
+    if s.states and s.seconds:
+        lines.append(f"States per Second:{s.states / s.seconds:.0f}")
+    lines.append("")
+    return "\n".join(lines)
+
+
+def _trace_intro(r: CheckResult, kind: AssertKind) -> str:
+    if kind is AssertKind.REACHES:
+        if r.value is not None:
+            return f"The following trace leads to a state where the condition is satisfied with the optimal value {r.value}."
+        return "The following trace leads to a state where the condition is satisfied."
+    if kind is AssertKind.DEADLOCKFREE:
+        return "The following trace leads to a deadlock situation."
+    if kind is AssertKind.DIVERGENCEFREE:
+        return "The following trace leads to a divergence (a cycle of tau steps)."
+    if kind is AssertKind.NONTERMINATING:
+        return "The following trace leads to a state without moves (terminated or deadlocked)."
+    if kind is AssertKind.DETERMINISTIC:
+        return "After the following trace the last event may be refused (nondeterminism)."
+    return "A counterexample is presented as follows."
