@@ -69,7 +69,7 @@ class Task:
     """e = <E_e, g_e, τ_e>: sub-tasks, a guard and a transition over integer variables.
 
     ``consumes`` entries ``(r, amount)`` add ``r >= amount`` to the guard and
-    ``r -= amount; Lambda -= λ_r(amount)`` to the transition; ``produces``
+    ``Lambda -= λ_r(amount); r -= amount`` to the transition; ``produces``
     entries add ``r += amount``; ``reward`` adds ``Lambda += reward`` (an int,
     or an expression). Amounts are evaluated in the state before the transition.
     """

@@ -25,7 +25,14 @@ from .semantics import resolve
 
 
 def gtn_model(gtn: GTN) -> Model:
-    """The parsed CSP# model of ``gtn`` (constant tables as constants, user functions registered)."""
+    """The parsed CSP# model of ``gtn`` (constant tables as constants, user functions registered).
+
+    >>> from gravitas_smt.gtn.build import make_gtn
+    >>> from gravitas_smt.gtn.model import Task
+    >>> m = gtn_model(make_gtn([Task("main")], "main", consts={"T": (4, 5)}))
+    >>> [d.name for d in m.variables], m.consts["T"], m.assertions[0].text
+    (['Lambda'], (4, 5), 'main() reaches goal with max(Lambda)')
+    """
     return _model(gtn)[0]
 
 
@@ -54,7 +61,14 @@ def _model(gtn: GTN) -> tuple[Model, CspNames]:
 
 
 def gtn_system(gtn: GTN):
-    """The transition system of ``gtn``'s root process (the System every engine explores)."""
+    """The transition system of ``gtn``'s root process (the System every engine explores).
+
+    >>> from gravitas_smt.gtn.build import make_gtn
+    >>> from gravitas_smt.gtn.model import Task
+    >>> s = gtn_system(make_gtn([Task("main", reward=1)], "main"))
+    >>> [e.label for e in s.edges]
+    ['main', 'terminate']
+    """
     from ..csp.compile import build_system
 
     model, names = _model(gtn)

@@ -163,6 +163,11 @@ def reachable(gtn: GTN, max_states: int | None = None) -> dict[Values, Trace]:
     ``max_states`` bounds the number of (task, entry state) summaries computed;
     past it a ModelError says the state space is too large for this reference
     semantics (it is meant for small models and tests).
+
+    >>> from gravitas_smt.gtn.build import make_gtn
+    >>> g = make_gtn([Task("a", reward=2), Task("main", subtasks=("a",), ordered=True)], "main")
+    >>> sorted(reachable(g).items())
+    [((0,), ()), ((2,), ('a',))]
     """
     g = resolve(gtn)
     steps = _Steps(g)
@@ -219,6 +224,14 @@ def optimum(gtn: GTN, max_states: int | None = None) -> Optimum | None:
     """``reaches goal with max(objective)`` by the direct semantics; None when no goal state is reachable.
 
     Among states of equal value the one with the shortest (then smallest) trace is reported.
+
+    >>> from gravitas_smt.gtn.build import make_gtn
+    >>> from gravitas_smt.lang.ast import Name
+    >>> from gravitas_smt.lang.build import ge
+    >>> g = make_gtn([Task("a", reward=2), Task("b", reward=-1), Task("main", subtasks=("a", "b"), ordered=True)],
+    ...              "main", goal=ge(Name("Lambda"), 1))
+    >>> optimum(g)
+    Optimum(value=2, trace=('a',), values=(2,))
     """
     g = resolve(gtn)
     steps = _Steps(g)

@@ -70,7 +70,7 @@ KEYWORDS = frozenset(
     "var hvar if ifa ifb else case default Skip Stop atomic while true false call tau channel enum "
     "define assert reaches with max min interrupt deadlockfree divergencefree deterministic "
     "nonterminating refines alphabet import include new void int bool xor init "
-    "process procedure property ltl".split()
+    "process procedure property ltl terminate".split()
 )
 _IDENT = re.compile(r"^[A-Za-z_][A-Za-z0-9_]*$")
 
@@ -138,7 +138,14 @@ def to_csp(gtn: GTN) -> str:
 
 
 def emit(gtn: GTN) -> Emitted:
-    """The CSP# text of ``gtn`` and the map back from its names to the GTN's tasks."""
+    """The CSP# text of ``gtn`` and the map back from its names to the GTN's tasks.
+
+    >>> from gravitas_smt.gtn.build import make_gtn
+    >>> from gravitas_smt.gtn.model import Task
+    >>> e = emit(make_gtn([Task("goto(2)"), Task("main", subtasks=("goto(2)",))], "main"))
+    >>> e.names.process["goto(2)"], e.names.event["goto(2)"], e.names.tasks_of(("tau", "goto.2", "main"))
+    ('goto_2_', 'goto.2', ('goto(2)', 'main'))
+    """
     g = resolve(gtn)
     taken = {d.name for d in g.variables} | set(g.consts) | set(g.goals) | set(g.funcs) | KEYWORDS
     for n in taken - KEYWORDS:
@@ -199,8 +206,8 @@ def _event_label(label: str, taken: set[str]) -> str:
         k += 1
     if k < len(parts):  # a non-integer part: fold everything into the name
         base, idx = sanitise("_".join(parts)), []
-    else:
-        base, idx = sanitise(parts[0]), parts[1:]
+    else:  # PAT prints indices as numbers: go.01 is go.1
+        base, idx = sanitise(parts[0]), [str(int(p)) for p in parts[1:]]
     full = ".".join([base, *idx])
     if full in taken or (not idx and base in taken):
         base = _fresh(base, taken)

@@ -112,3 +112,10 @@ def test_name_collisions_get_suffixes():
 def test_sanitise():
     assert sanitise("survey(1, 2)") == "survey_1__2_"
     assert sanitise("if") == "if_" and sanitise("9lives") == "_9lives"
+
+
+def test_indices_print_as_pat_prints_them_and_terminate_is_reserved():
+    tasks = [Task("a", event="go.01.2"), Task("b", event="terminate"), Task("main", subtasks=("a", "b"))]
+    n = emit(make_gtn(tasks, "main")).names
+    assert n.event["a"] == "go.1.2" and n.task_of_event["go.1.2"] == "a"
+    assert n.event["b"] == "terminate_"
