@@ -191,9 +191,14 @@ class Gravitas(App):
         self._control(now)
 
     # ------------------------------------------------------------------ Interpret
-    def model_now(self) -> tuple[Mission, PlanStep | None]:
-        """The re-planning mission of the current state, and the step committed to (mid-survey)."""
-        leg = self.leg
+    def model_now(self, commit: bool = True) -> tuple[Mission, PlanStep | None]:
+        """The re-planning mission of the current state, and the step committed to (mid-survey).
+
+        Mid-survey with ``commit`` (and energy enough to finish at the scale
+        observed so far), the model starts at the area's exit corner; otherwise
+        it starts here, with the half-surveyed area among those left to survey.
+        """
+        leg = self.leg if commit else None
         remaining = tuple(self.areas[n] for n in self.pending)
         placeholder = self.areas[self.done[-1]] if self.done else None
         here = grid_point(*self.position)
@@ -230,7 +235,20 @@ class Gravitas(App):
 
     # ------------------------------------------------------------------ Plan/Goals
     def _replan(self, reason: str, invalid: bool = False) -> None:
-        mission, committed = self.model_now()
+        if self._plan_from(reason, invalid, commit=True):
+            return
+        leg = self.leg
+        if leg is not None and leg.kind == "area" and leg.lane >= 0:
+            # finishing this area leaves no valid plan: plan from here, leaving it half-surveyed
+            if self._plan_from(reason + "; no valid plan after finishing the current area", True, commit=False):
+                return
+        self.plan = ()
+        self.leg = None
+        self.outcome = "aborted: no valid plan"
+
+    def _plan_from(self, reason: str, invalid: bool, commit: bool) -> bool:
+        """Plan from the model of the current state; enact and return True, or log and return False."""
+        mission, committed = self.model_now(commit)
         tail = self._tail(committed) if self.plan is not None else None
         t0 = time.perf_counter()
         result = planning.plan(mission, self.level, engine=self.engine, timeout=self.timeout)
@@ -265,12 +283,11 @@ class Gravitas(App):
             self.replans.append({"time": record["time"], "reason": reason, "seconds": round(seconds, 6),
                                  "status": record["status"]})
         if chosen is None:
-            record["outcome"] = "no valid plan: abort, surface and report"
+            fallback = committed is not None
+            record["outcome"] = ("no valid plan from the area's exit" if fallback
+                                 else "no valid plan: abort, surface and report")
             self.log(record)
-            self.plan = ()
-            self.leg = None
-            self.outcome = "aborted: no valid plan"
-            return
+            return False
         record["plan"] = plan_to_json(chosen)
         record["lambda_enacted"] = lam
         record["model"] = mission.to_dict()
@@ -278,6 +295,7 @@ class Gravitas(App):
         if self.initial is None:
             self.initial = {"plan": plan_to_json(chosen), "lambda": lam}
         self._enact(chosen, committed)
+        return True
 
     def _enact(self, plan: Plan, committed: PlanStep | None) -> None:
         old = self.plan

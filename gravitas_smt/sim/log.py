@@ -8,8 +8,10 @@ Wall-clock measurements (planner seconds) sit under the key ``"wall"``; they
 are the only part of a log that differs between two runs of the same world
 and seed, and :func:`digest` leaves them out.
 
-Lines go to a file as they come (``path``) or only into the running digest
-(``path=None``, what campaigns use), so a long run never holds its log in memory.
+Lines go to a file as they come (``path``; written under a temporary name and
+renamed when the run closes it, so a reader never sees half a log) or only into
+the running digest (``path=None``, what campaigns use), so a long run never
+holds its log in memory.
 
 >>> log = RunLog(None)
 >>> log.decision({"decision": "plan", "time": 0.0, "wall": {"planner_seconds": 0.1}})
@@ -43,9 +45,11 @@ class RunLog:
     def __init__(self, path: str | os.PathLike | None) -> None:
         self.path = Path(path) if path is not None else None
         self._fh: IO[str] | None = None
+        self._tmp: Path | None = None
         if self.path is not None:
             self.path.parent.mkdir(parents=True, exist_ok=True)
-            self._fh = open(self.path, "w", encoding="utf-8")  # noqa: SIM115 (closed in close())
+            self._tmp = self.path.with_name(f".{self.path.name}.tmp")
+            self._fh = open(self._tmp, "w", encoding="utf-8")  # noqa: SIM115 (closed in close())
         self._hash = hashlib.sha256()
         self.lines = 0
         self.decisions: list[dict[str, Any]] = []
@@ -80,10 +84,18 @@ class RunLog:
     def hexdigest(self) -> str:
         return self._hash.hexdigest()
 
-    def close(self) -> None:
+    def close(self, keep: bool = True) -> None:
+        """Finish the file: it appears under its name only now, whole (a rename, as atomic_write does)."""
         if self._fh is not None:
+            self._fh.flush()
+            os.fsync(self._fh.fileno())
             self._fh.close()
             self._fh = None
+            assert self._tmp is not None and self.path is not None
+            if keep:
+                os.replace(self._tmp, self.path)
+            else:
+                self._tmp.unlink(missing_ok=True)
 
 
 def read_log(path: str | os.PathLike) -> list[dict[str, Any]]:

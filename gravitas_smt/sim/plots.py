@@ -3,7 +3,7 @@
 Each panel draws the survey areas (done ones shaded), the plan's order
 numbers on the areas it will survey, the smoothed path the plan asks for from
 the vehicle's position, the track so far, the sonar coverage, the objects of
-interest (found ones filled), the vessels (friendly in green, hostile in red
+interest (found ones as filled dots, the others as crosses), obstacles, the vessels (friendly in green, hostile in red
 with the hostile radius) and the start and rendezvous points.
 """
 
@@ -73,9 +73,14 @@ def _panel(ax, world: World, summary: Summary, snap: Snapshot, done: set[str]) -
     ax.plot(*snap.position, marker="^", color="tab:blue", markersize=7)
     ax.plot(*m.start, marker="o", color="black", markersize=5)
     ax.plot(*m.final, marker="*", color="black", markersize=9, label="rendezvous")
-    found = set(summary.objects_found)
+    found = set(snap.found)
     for o in world.objects:
-        ax.plot(*o.position, marker="x" if o.name not in found else "X", color="purple", markersize=6)
+        ax.plot(*o.position, marker="o" if o.name in found else "x", color="purple", markersize=5,
+                fillstyle="full" if o.name in found else "none")
+    for ob in m.obstacles:
+        ax.plot(*ob, marker="^", color="black", markersize=6)
+        if m.obstacle_clearance:
+            ax.add_patch(Circle(ob, m.obstacle_clearance, fill=False, color="black", linestyle=":"))
     for v in world.vessels:
         x, y = v.at(snap.time)
         colour = "tab:green" if v.side == "friendly" else "tab:red"

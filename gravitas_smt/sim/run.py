@@ -52,6 +52,7 @@ class Snapshot:
     model_areas: tuple[str, ...]
     trail_length: int
     coverage: Any  # a copy of the sonar grid
+    found: tuple[str, ...] = ()
 
 
 @dataclass(frozen=True, slots=True)
@@ -130,6 +131,7 @@ def simulate(
     params = VehicleParams()
     out = Path(out_dir) if out_dir is not None else None
     log = RunLog(out / "log.jsonl" if out is not None else None)
+    complete = False
     try:
         db = Community()
         db.observe(log.variable)
@@ -204,8 +206,9 @@ def simulate(
             snapshots=tuple(snapshots),
             trail=tuple(trail),
         )
+        complete = True
     finally:
-        log.close()
+        log.close(keep=complete)
     if out is not None:
         atomic_write_json(out / "summary.json", summary.as_dict())
         if pictures:
@@ -218,7 +221,8 @@ def simulate(
 def _snap(t: float, title: str, app: Gravitas, record: dict[str, Any], trail: list, sonar: SideScanner) -> Snapshot:
     pos = app.position if "NAV_X" in app.nav else tuple(map(float, app.base.start))
     areas = tuple(a["name"] for a in record.get("model", {}).get("areas", []))
-    return Snapshot(t, title, pos, tuple(record.get("plan") or ()), areas, len(trail), sonar.coverage.grid.copy())
+    return Snapshot(t, title, pos, tuple(record.get("plan") or ()), areas, len(trail), sonar.coverage.grid.copy(),
+                    tuple(sonar.found))
 
 
 def run_summary(world: World | str | os.PathLike, seed: int, engine: str | None = None) -> dict[str, Any]:
