@@ -9,6 +9,7 @@ a local Dask process cluster, or a remote Dask scheduler
 
 from __future__ import annotations
 
+import math
 import statistics
 from collections import Counter
 from collections.abc import Callable
@@ -21,12 +22,19 @@ from .executors import run_all
 
 def one_run(world_path: str, seed: int, engine: str) -> dict[str, Any]:
     """One simulation of the world file with ``seed``: its summary as a plain dict (no files written)."""
-    from ..sim.run import simulate
-    from ..sim.world import load_world
+    from ..sim.run import run_summary
 
-    summary = simulate(load_world(world_path), seed=seed, out_dir=None, quiet=True, engine=engine)
-    out = summary.as_dict()
-    out["seed"] = seed
+    return run_summary(world_path, seed, engine)
+
+
+#: fields of a run's summary that are measurements of this machine, not outcomes of the seed
+TIMING_FIELDS = ("planner_seconds",)
+
+
+def outcome(summary: dict[str, Any]) -> dict[str, Any]:
+    """A summary without its timings: what a seed determines, identical on every executor."""
+    out = {k: v for k, v in summary.items() if k not in TIMING_FIELDS}
+    out["replans"] = [{k: v for k, v in r.items() if k != "seconds"} for r in summary["replans"]]
     return out
 
 
@@ -57,8 +65,7 @@ def _percentiles(xs: list[float]) -> dict[str, float | None]:
 
     def pct(p: float) -> float:
         # nearest-rank percentile: always a value that occurred
-        k = max(0, min(len(s) - 1, int(round(p / 100 * len(s) + 0.5)) - 1))
-        return s[k]
+        return s[max(0, math.ceil(p / 100 * len(s)) - 1)]
 
     return {"p50": pct(50), "p90": pct(90), "p99": pct(99), "max": s[-1]}
 
@@ -66,18 +73,21 @@ def _percentiles(xs: list[float]) -> dict[str, float | None]:
 def statistics_of(summaries: list[dict[str, Any]]) -> dict[str, Any]:
     """Outcome statistics of a campaign (see the README's campaign section).
 
+    ``planner_seconds`` covers every plan of every run, the initial one included.
+
     >>> s = statistics_of([
-    ...     {"rendezvous": True, "lambda": 10, "areas_surveyed": ["A"], "energy_left": 5,
-    ...      "replans": [{"seconds": 0.1}]},
-    ...     {"rendezvous": False, "lambda": 4, "areas_surveyed": [], "energy_left": 0, "replans": []}])
-    >>> s["rendezvous_rate"], s["lambda"]["mean"], s["areas_surveyed"]
-    (0.5, 7, {'0': 1, '1': 1})
+    ...     {"rendezvous": True, "lambda_achieved": 10, "areas_surveyed": ["A"], "energy_left": 5,
+    ...      "replans": [{}], "planner_seconds": [0.2, 0.1]},
+    ...     {"rendezvous": False, "lambda_achieved": 4, "areas_surveyed": [], "energy_left": 0,
+    ...      "replans": [], "planner_seconds": [0.3]}])
+    >>> s["rendezvous_rate"], s["lambda"]["mean"], s["areas_surveyed"], s["planner_seconds"]["max"]
+    (0.5, 7.0, {'0': 1, '1': 1}, 0.3)
     """
     n = len(summaries)
-    lams = [s["lambda"] for s in summaries]
+    lams = [s["lambda_achieved"] for s in summaries]
     margins = [s["energy_left"] for s in summaries]
     replans = [len(s["replans"]) for s in summaries]
-    times = [r["seconds"] for s in summaries for r in s["replans"]]
+    times = [t for s in summaries for t in s["planner_seconds"]]
     areas = Counter(len(s["areas_surveyed"]) for s in summaries)
     return {
         "runs": n,
@@ -132,12 +142,12 @@ def _histogram(report: dict[str, Any]) -> bytes:
 
     runs = report["runs"]
     fig, (a1, a2, a3) = plt.subplots(1, 3, figsize=(11, 3.4))
-    a1.hist([r["lambda"] for r in runs], bins=min(20, max(5, len(runs) // 5)), color="tab:blue")
+    a1.hist([r["lambda_achieved"] for r in runs], bins=min(20, max(5, len(runs) // 5)), color="tab:blue")
     a1.set_title("Λ achieved")
     counts = Counter(len(r["areas_surveyed"]) for r in runs)
     a2.bar([str(k) for k in sorted(counts)], [counts[k] for k in sorted(counts)], color="tab:green")
     a2.set_title("areas surveyed")
-    times = [p["seconds"] for r in runs for p in r["replans"]]
+    times = [t for r in runs for t in r["planner_seconds"]]
     a3.hist(times or [0.0], bins=20, color="tab:orange")
     a3.set_title("planner seconds per (re-)plan")
     for ax in (a1, a2, a3):
