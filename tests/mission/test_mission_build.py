@@ -25,11 +25,12 @@ def test_level2_structure():
     surveys = [t for t in g.tasks if t.startswith("survey_")]
     gotos = [t for t in g.tasks if t.startswith("goto_") and t != "goto_final"]
     assert len(surveys) == 8 * n and len(gotos) == 4 * n
-    assert g.task("main").ordered and g.task("main").subtasks == ("mission", "rendezvous")
+    assert g.task("main").ordered and g.task("main").subtasks == ("mission", "report", "rendezvous")
     assert set(g.task("mission").subtasks) == set(surveys)
     s = g.task("survey_1_3_0")
     assert s.ordered and s.subtasks == ("goto_1_3",) and s.label == "survey.1.3.0"
-    assert {d.name for d in g.variables} == {"pos", "prev", "energy", "Lambda", "done", "busy", "rdv"}
+    assert {d.name for d in g.variables} == {"pos", "prev", "energy", "Lambda", "done", "busy", "rdv",
+                                             "surfaced", "reported"}
     assert show(g.goal) == "((busy == 0) && rendezvoused)"  # rendezvous required, no critical area
     assert g.critical == ("rendezvoused",)
     assert len(g.consts["leg_cons"]) == 2 + 4 * n

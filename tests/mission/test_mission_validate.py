@@ -50,8 +50,10 @@ def test_failing_step_and_guard_are_named():
     assert (v.failed_step, v.guard) == (1, "order")
     v = validate(CS, 1, (survey("LL", 0, "EW"),))
     assert (v.failed_step, v.guard) == (0, "mode")
-    v = validate(CS, 1, (REPORT_STEP,))
+    v = validate(CS.replace(report="none"), 1, (REPORT_STEP,))
     assert (v.failed_step, v.guard) == (0, "mode")
+    v = validate(CS, 2, (survey("LL", 0, "EW"), survey("LR", 3, "EW"), REPORT_STEP, RENDEZVOUS_STEP))
+    assert (v.failed_step, v.guard) == (2, "hostile") and "LR.SE" in v.reason
 
 
 def test_report_and_hostiles():
