@@ -44,6 +44,8 @@ def test_the_random_instances_cover_every_feature():
     assert {m.report for m in ms} == {"none", "optional", "required"}
     assert any(any(a.critical for a in m.areas) for m in ms)
     assert any(m.obstacle_clearance > 0 for m in ms)
+    assert any(m.energy < 1500 for m in ms) and any(m.energy >= 3000 for m in ms)  # tight and loose
+    assert {m.consumption_scale_percent for m in ms} >= {100, 162} and any(m.e_energy != 1.0 for m in ms)
     statuses = {oracle(m, 1)[0] for m in ms}
     assert statuses == {"optimal", "infeasible"}
 
