@@ -13,9 +13,12 @@ are documented in :mod:`.resolve`; the grammar in ``grammar.lark``.
 
 from __future__ import annotations
 
+import sys
 from collections.abc import Callable, Iterable, Mapping
+from contextlib import contextmanager
 from pathlib import Path
 
+from ..errors import SemanticError, UnsupportedError
 from ..lang.ast import Block, Expr, Value
 from ..lang.decl import Layout, VarDecl
 from .ast import LTL, Model
@@ -43,8 +46,26 @@ def parse_model(
     r = Resolver(funcs)
     if filename is not None:
         r.stack.append(Path(filename).resolve())
-    r.add_file(text, filename, Path(base_dir) if base_dir is not None else None)
-    return r.build(text)
+    with _deep_recursion():
+        try:
+            r.add_file(text, filename, Path(base_dir) if base_dir is not None else None)
+            return r.build(text)
+        except RecursionError:
+            raise UnsupportedError(f"nesting deeper than about {DEEPEST} levels (processes or expressions)") from None
+
+
+#: Python recursion limit while a model is resolved (long prefix chains and sums nest deeply)
+DEEPEST = 20_000
+
+
+@contextmanager
+def _deep_recursion():
+    old = sys.getrecursionlimit()
+    sys.setrecursionlimit(max(old, DEEPEST))
+    try:
+        yield
+    finally:
+        sys.setrecursionlimit(old)
 
 
 def load_model(source: str | Path, *, funcs: Funcs | None = None) -> Model:
@@ -53,14 +74,24 @@ def load_model(source: str | Path, *, funcs: Funcs | None = None) -> Model:
     >>> load_model("#define N 3; var a[N] = [1..3];").variables[0].init
     (1, 2, 3)
     """
-    if isinstance(source, Path) or (_looks_like_path(source) and Path(source).is_file()):
+    if isinstance(source, Path) or _looks_like_path(source):
         path = Path(source)
+        if not path.is_file():
+            raise SemanticError(f"model file not found: {path}")
         return parse_model(read_source(path), str(path), funcs=funcs, base_dir=path.parent)
     return parse_model(str(source), None, funcs=funcs)
 
 
 def _looks_like_path(s: str) -> bool:
-    return "\n" not in s and len(s) < 4096 and not s.lstrip().startswith(("#", "var", "//"))
+    """A one-line string naming an existing file, or ending in ``.csp`` without any CSP# punctuation."""
+    if "\n" in s or len(s) > 4096:
+        return False
+    try:
+        if Path(s).is_file():
+            return True
+    except OSError:
+        return False
+    return s.rstrip().endswith(".csp") and not any(c in s for c in ";=#{")
 
 
 def _scope(
@@ -82,8 +113,6 @@ def _scope(
     )
 
     def fail(msg, span):
-        from ..errors import SemanticError
-
         return SemanticError(msg, span)
 
     return Scope(n, {}, fail), Bound(free)  # type: ignore[return-value]

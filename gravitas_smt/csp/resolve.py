@@ -50,7 +50,7 @@ from collections.abc import Callable, Mapping
 from pathlib import Path, PureWindowsPath
 
 from ..errors import GravitasError, ParseError, SemanticError, Span, UnsupportedError, source_context
-from ..lang.ast import Binary, Block, Call, Cond, Const, Expr, Fold, Index, Name, Unary, Value
+from ..lang.ast import Binary, Block, Call, Cond, Const, Expr, ExprStmt, Fold, Index, Name, Unary, Value
 from ..lang.decl import Layout, VarDecl
 from ..lang.interp import Env, evaluate
 from .ast import (
@@ -266,7 +266,7 @@ class Resolver:
             assertions=assertions,
             channels=channels,
             macros={
-                m.name: Macro(m.name, m.params, m.body if isinstance(m.body, Block) else Block(()), m.span)
+                m.name: Macro(m.name, m.params, _as_block(m.body), m.span)
                 for m in macros.values()
             },
             funcs=dict(self.funcs),
@@ -487,6 +487,11 @@ def foreign_dialect(text: str) -> str | None:
         if len(pattern.findall(text)) >= 2:
             return name
     return None
+
+
+def _as_block(body: Block | Expr) -> Block:
+    """A macro's body as a block (an expression body is one expression statement)."""
+    return body if isinstance(body, Block) else Block((ExprStmt(body, getattr(body, "span", None)),))
 
 
 def _prod(shape: tuple[int, ...]) -> int:

@@ -8,7 +8,7 @@ one binary process operator are flattened into one n-ary node.
 
 from __future__ import annotations
 
-from lark import Token, Transformer, v_args
+from lark import Token, Transformer_NonRecursive, v_args
 
 from ..errors import ParseError, Span, UnsupportedError
 from ..lang.ast import (
@@ -82,7 +82,7 @@ def _op(tok: str) -> Op:
 
 
 @v_args(meta=True)
-class ToAst(Transformer):
+class ToAst(Transformer_NonRecursive):
     """lark tree -> AST. One method per rule or alias; anything else is a bug (``__default__``)."""
 
     def __init__(self, filename: str | None = None, text: str = "") -> None:

@@ -458,3 +458,21 @@ def test_spans_point_at_the_source():
 @pytest.mark.parametrize("source", ["Skip", "Stop", "Skip()", "Stop()"])
 def test_skip_and_stop_with_optional_parentheses(source):
     assert body(source) in (Skip(), Stop())
+
+
+def test_long_chains_do_not_hit_the_recursion_limit():
+    n = 2000
+    m = load_model("P() = " + " -> ".join(f"e{i}" for i in range(n)) + " -> Skip; Q() = " + "; ".join(["Skip"] * n) + ";")
+    p = m.processes["P"].body
+    for _ in range(n):
+        p = p.body
+    assert p == Skip()
+    (v,) = load_model("var s = " + " + ".join(["1"] * n) + ";").variables
+    assert v.init == (n,)
+
+
+def test_macros_are_kept_in_the_model_for_reference():
+    m = load_model("var x = 0; #define f(i) (i + 1); #define g {x = 0};")
+    assert m.macros["f"].params == ("i",)
+    assert m.macros["f"].body == Block((ExprStmt(Binary(Op.ADD, I, Const(1))),))
+    assert m.macros["g"].body == Block((Assign(X, "=", Const(0)),))

@@ -84,3 +84,9 @@ def test_byte_order_mark_in_files_and_includes(tmp_path):
 
 def test_load_model_reads_text_when_the_string_is_not_a_file():
     assert load_model("var q = 4;").variables[0].init == (4,)
+
+
+def test_a_missing_model_file_is_a_clear_error(tmp_path):
+    with pytest.raises(SemanticError) as err:
+        load_model(str(tmp_path / "absent.csp"))
+    assert err.value.message.startswith("model file not found")
