@@ -1,0 +1,75 @@
+"""The three lemmas: proven by both methods on the bundled missions, broken by each guard's removal."""
+
+from __future__ import annotations
+
+import pytest
+
+from gravitas_smt.lang.interp import evaluate
+from gravitas_smt.mission import load_mission
+from gravitas_smt.mission.validate import model_system
+from gravitas_smt.result import Verdict
+from gravitas_smt.ts.replay import replay
+from gravitas_smt.verify.lemmas import LEMMAS, lemma, model_mission
+from gravitas_smt.verify.verifier import verify
+
+from conftest import EXAMPLES
+from .missions import energy_trap, hostile_trap, obstacle_trap
+
+BUNDLED = sorted(p.stem for p in (EXAMPLES / "missions").glob("*.json"))
+#: level 2 of the larger bundled missions: tens of seconds of k-induction (and 10^5 explicit states)
+HEAVY = {("case-study", 2), ("hazards", 2)}
+
+
+def _cases():
+    for name in BUNDLED:
+        for level in (1, 2):
+            marks = [pytest.mark.slow] if (name, level) in HEAVY else []
+            yield pytest.param(name, level, id=f"{name}-L{level}", marks=marks)
+
+
+@pytest.mark.parametrize("name,level", list(_cases()))
+def test_bundled_missions_are_proven_safe_by_both_methods(name, level):
+    m = load_mission(EXAMPLES / "missions" / f"{name}.json")
+    results = verify(m, level, method="both")
+    assert [r.lemma for r in results] == [lem.name for lem in LEMMAS]
+    for r in results:
+        assert r.verdict is Verdict.VALID, (r.lemma, r.reason)
+        assert r.details["explicit"]["verdict"] == r.details["induction"]["verdict"] == "VALID"
+
+
+MUTANTS = [("energy", energy_trap), ("clearance", obstacle_trap), ("hostile", hostile_trap)]
+
+
+@pytest.mark.parametrize("guard,make", MUTANTS, ids=[g for g, _ in MUTANTS])
+@pytest.mark.parametrize("level", [1, pytest.param(2, marks=pytest.mark.slow)])  # level 2: ~15 s each
+def test_dropping_a_guard_is_caught_by_both_methods_with_a_replaying_trace(guard, make, level):
+    m = make()
+    lem = next(x for x in LEMMAS if x.guard == guard)
+    assert verify(m, level, lem.name)[0].verdict is Verdict.VALID  # the intact model is safe
+    (r,) = verify(m, level, lem.name, drop_guards={guard})
+    assert r.verdict is Verdict.NOT_VALID
+    ex, ind = r.details["explicit"], r.details["induction"]
+    assert ex["verdict"] == ind["verdict"] == "NOT VALID"
+    cex = tuple(ind["counterexample"])
+    assert len(cex) == len(r.trace)  # both are shortest counterexamples
+    _, mutated, _ = model_system(model_mission(m, lem), level, frozenset({guard}))
+    for trace in (r.trace, cex):  # each replays on the mutated model and ends where the lemma fails
+        out = replay(mutated, trace)
+        assert out.ok and not all(evaluate(lem.prop, mutated.env, s[1]) for s in out.states)
+    _, intact, _ = model_system(model_mission(m, lem), level, frozenset())
+    assert not replay(intact, r.trace).ok  # and the guard is what stops it on the real model
+
+
+def test_method_choice_runs_only_that_method():
+    (r,) = verify(energy_trap(), 1, "energy", method="explicit", drop_guards={"energy"})
+    assert r.verdict is Verdict.NOT_VALID and "induction" not in r.details
+    (r,) = verify(energy_trap(), 1, "energy", method="induction")
+    assert r.verdict is Verdict.VALID and "explicit" not in r.details
+
+
+def test_lemma_aliases_and_csp_text():
+    assert lemma("obstacle").name == "dontRunIntoObstacle"
+    assert lemma("hostile").csp() == (
+        "#define noSurfaceNearHostile !((surfaced == 1) && (near[pos] == 1));\n"
+        "#assert main() |= [] noSurfaceNearHostile;"
+    )
