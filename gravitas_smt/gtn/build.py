@@ -111,7 +111,8 @@ def make_gtn(
     goals_e = {k: expr(v) for k, v in (goals or {}).items()}
     g = expr(goal)
     for c in critical:
-        if c in goals_e and Name(c) not in conjuncts(g) and goals_e[c] not in conjuncts(g):
+        parts = set(conjuncts(g))
+        if c in goals_e and Name(c) not in parts and not set(conjuncts(goals_e[c])) <= parts:
             g = conj(g, Name(c))
     if isinstance(tasks, Mapping):
         task_map = dict(tasks)

@@ -267,8 +267,8 @@ class GTN:
         for c in self.critical:
             if c not in self.goals:
                 raise SemanticError(f"critical goal {c!r} is not a named goal")
-            parts = conjuncts(self.goal)
-            if Name(c) not in parts and self.goals[c] not in parts:
+            parts = set(conjuncts(self.goal))
+            if Name(c) not in parts and not set(conjuncts(self.goals[c])) <= parts:
                 raise SemanticError(f"critical goal {c!r} is not a conjunct of the goal")
 
     def _check_scope(self) -> None:

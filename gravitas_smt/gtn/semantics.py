@@ -61,7 +61,8 @@ def resolve(gtn: GTN) -> GTN:
         n: replace(t, guard=substitute(t.guard, g.goals), effect=substitute_stmt(t.effect, g.goals))
         for n, t in g.tasks.items()
     }
-    return replace(g, tasks=tasks, goal=substitute(g.goal, g.goals))
+    goals = {n: substitute(e, g.goals) for n, e in g.goals.items()}
+    return replace(g, tasks=tasks, goal=substitute(g.goal, g.goals), goals=goals)
 
 
 class _Steps:

@@ -154,3 +154,14 @@ def test_make_gtn_rejects_duplicate_task_names():
 def test_bad_tasks(kwargs, message):
     with pytest.raises(SemanticError, match=message):
         Task(**kwargs)
+
+
+def test_critical_goal_that_is_a_conjunction_stays_valid_once_inlined():
+    # regression (found by the round-trip property): resolve() inlines g0 = (a && b) into the goal,
+    # which flattens to the conjuncts a, b; the critical-goal check must still accept it
+    from gravitas_smt.gtn import resolve
+
+    c = conj(lt(Name("x"), 2), ge(Name("x"), 1))
+    g = make_gtn([Task("main")], "main", [X], goals={"g0": c, "g1": Name("g0")}, critical=["g0", "g1"])
+    r = resolve(g)
+    assert r.goal == c and r.goals["g1"] == c  # g1 is g0, already a conjunct

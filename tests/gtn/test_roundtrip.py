@@ -99,6 +99,20 @@ def statements(draw, names):
     return If(Binary(Op.LT, v, Const(HI)), Block((Assign(v, "+=", Const(1)),)))
 
 
+CONVERSIONS = [
+    Conversion("linear", (0.5,)), Conversion("linear", (2.0, -0.5)), Conversion("power", (1.5, 1.5)),
+    Conversion("logistic", (10.0, 1.0, 1.0)), Conversion("exponential", (1.0, 0.5)),
+    Conversion("logarithmic", (3.0, 1.0)), Conversion("custom", func=lambda x: -x / 3),
+]
+
+
+@st.composite
+def amounts(draw, names):
+    """A positive fuel amount (so that fuel strictly decreases): constant, table lookup, or not tabulable."""
+    v = Name(draw(st.sampled_from(names)))
+    return draw(st.sampled_from([Const(1), Const(2), Index(Name("T"), v), add(v, Const(1))]))
+
+
 @st.composite
 def gtns(draw) -> GTN:
     nvars = draw(st.integers(1, 2))
@@ -118,14 +132,17 @@ def gtns(draw) -> GTN:
         reward = draw(st.sampled_from([0, 0, 1, 4, -3]))
         event = draw(st.sampled_from([None, f"ev.{i}", f"go.{i}.{draw(st.integers(0, 3))}"]))
         tasks.append(Task(
-            f"t{i}", draw(conditions(names)),
+            f"t{i}", TRUE if i == n - 1 and draw(st.booleans()) else draw(conditions(names)),
             Block(tuple(draw(st.lists(statements(names), max_size=2)))),
             tuple(subs), ordered, event,
-            consumes=(("fuel", Const(1)),) if reward else (),
+            consumes=(("fuel", draw(amounts(names))),) if reward else (),
             reward=reward,
         ))
-    fuel = Resource("fuel", draw(st.integers(1, 3)), Conversion("linear", (draw(st.sampled_from([0.0, 0.5, 2.0])),)))
-    return make_gtn(tasks, f"t{n - 1}", variables, resources=[fuel], goal=goal)
+    fuel = Resource("fuel", draw(st.integers(1, 4)), draw(st.sampled_from(CONVERSIONS)))
+    goals = {"g0": draw(conditions(names))}
+    critical = ["g0"] if draw(st.booleans()) else []
+    return make_gtn(tasks, f"t{n - 1}", variables, resources=[fuel], goal=goal, consts={"T": (1, 2, 1)},
+                    goals=goals, critical=critical)
 
 
 # ---------------------------------------------------------------------- checks
