@@ -131,7 +131,8 @@ class Step:
     synchronises in ``||``); ``prio`` a step of a started ``atomic`` block;
     ``push``/``pop`` are the buffered-channel operations of the step (resolved
     only with data); ``chan`` a pending synchronous channel end:
-    ``("out", c, values)`` or ``("in", c, bind)`` with ``bind(values) -> Step``.
+    ``("out", c, values, target)`` or ``("in", c, bind)`` with ``target() -> Proc`` and
+    ``bind(values) -> Step | None`` (lazy: most pending ends never meet a partner).
     """
 
     label: str
@@ -146,23 +147,37 @@ class Step:
 
 
 def _wrap(step: Step, f: Callable[[Proc], Proc], **changes) -> Step:
-    """The step with its target mapped through ``f`` (also inside a pending channel input)."""
-    if step.chan is not None and step.chan[0] == "in":
-        bind = step.chan[2]
-        changes["chan"] = ("in", step.chan[1], lambda vals, b=bind: _wrap(b(vals), f))
+    """The step with its target mapped through ``f`` (lazily inside a pending channel end)."""
+    chan = step.chan
+    if chan is not None:
+        if chan[0] == "in":
+            bind = chan[2]
+            changes["chan"] = ("in", chan[1], lambda vals, b=bind: _lift(b(vals), f))
+        else:
+            mk = chan[3]
+            changes["chan"] = ("out", chan[1], chan[2], lambda m=mk: f(m()))
+        return replace(step, **changes)
     if changes:
         return replace(step, target=f(step.target), **changes)
     s = step
-    return Step(s.label, f(s.target), s.guard, s.blocks, s.sync, s.prio, s.push, s.pop, s.chan)
+    return Step(s.label, f(s.target), s.guard, s.blocks, s.sync, s.prio, s.push, s.pop, None)
+
+
+def _lift(step: Step | None, f: Callable[[Proc], Proc]) -> Step | None:
+    return None if step is None else _wrap(step, f)
 
 
 def _guarded(step: Step, cond: Expr) -> Step:
-    if step.chan is not None and step.chan[0] == "in":
-        bind = step.chan[2]
-        return replace(
-            step, guard=(cond, *step.guard), chan=("in", step.chan[1], lambda v, b=bind: _guarded(b(v), cond))
-        )
-    return replace(step, guard=(cond, *step.guard))
+    s = step
+    if s.chan is not None and s.chan[0] == "in":
+        bind = s.chan[2]
+        chan = ("in", s.chan[1], lambda v, b=bind: _guard_opt(b(v), cond))
+        return Step(s.label, s.target, (cond, *s.guard), s.blocks, s.sync, s.prio, s.push, s.pop, chan)
+    return Step(s.label, s.target, (cond, *s.guard), s.blocks, s.sync, s.prio, s.push, s.pop, s.chan)
+
+
+def _guard_opt(step: Step | None, cond: Expr) -> Step | None:
+    return None if step is None else _guarded(step, cond)
 
 
 # --------------------------------------------------------------- substitution
@@ -528,13 +543,16 @@ class Semantics:
     def _seq(self, p: Seq, values, bufs, depth) -> list[Step]:
         out = []
         second = self.normal(p.second)
+        collapse = self.collapse_skip
+
+        def then(t: Proc) -> Proc:
+            return second if collapse and isinstance(t, Skip) else Seq(t, second, p.span)
+
         for s in self.steps(p.first, values, bufs, depth):
             if s.label == TERMINATE:
                 out.append(replace(s, label=TAU, target=second, sync=False))
-            elif self.collapse_skip and isinstance(s.target, Skip):
-                out.append(_wrap(s, lambda t: second))
             else:
-                out.append(_wrap(s, lambda t: Seq(t, second, p.span)))
+                out.append(_wrap(s, then))
         return out
 
     def _choice(self, p: Choice, values, bufs, depth) -> list[Step]:
@@ -630,9 +648,9 @@ class Semantics:
 
     def _handshake(self, i: int, s: Step, per, put, values) -> Iterable[Step]:
         """Synchronous channel: an output of component ``i`` meets an input of another component."""
-        kind, chan, payload = s.chan  # type: ignore[misc]
-        if kind != "out":
+        if s.chan[0] != "out":  # type: ignore[index]
             return
+        _, chan, payload, _ = s.chan  # type: ignore[misc]
         for j, ss in enumerate(per):
             if j == i:
                 continue
@@ -645,7 +663,7 @@ class Semantics:
                 lab = ".".join([chan, *map(_fmt, payload)])
                 yield Step(
                     lab,
-                    put({i: s.target, j: got.target}),
+                    put({i: s.chan[3](), j: got.target}),  # type: ignore[index]
                     guard=s.guard + got.guard,
                     blocks=s.blocks + got.blocks,
                     prio=s.prio or got.prio,
@@ -659,7 +677,7 @@ class Semantics:
         blocks = (p.block,) if p.block is not None and p.block.stmts else ()
         body = self.normal(p.body)
         if cap == 0:
-            return [Step(f"{p.channel}!", body, blocks=blocks, chan=("out", p.channel, vals))]
+            return [Step(f"{p.channel}!", STOP, blocks=blocks, chan=("out", p.channel, vals, lambda: body))]
         if len(bufs[p.channel]) >= cap:
             return []
         lab = ".".join([p.channel, *map(_fmt, vals)]).replace(".", "!", 1)

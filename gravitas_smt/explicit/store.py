@@ -34,19 +34,28 @@ def kernel(system: System) -> Callable[[State], list[tuple[str, State]]]:
     if not isinstance(system, TransitionSystem):
         return system.successors  # type: ignore[return-value]
     env = system.env
-    table = []
-    for loc in range(len(system.locations)):
-        row = []
+    guards: dict = {}
+    updates: dict = {}
+    table: list = [None] * len(system.locations)
+
+    def row(loc: int) -> tuple:
+        """The compiled edges of ``loc``, built on its first visit (equal guards share one closure)."""
+        out = []
         for e in system.outgoing(loc):
-            guard = compile_guard([e.guard] if e.guard != _TRUE else [], env)
-            update = compile_block(e.update, env)
-            row.append((e.label, guard, update, e.dst))
-        table.append(tuple(row))
+            g = guards.get(e.guard, 0)
+            if g == 0:
+                g = guards[e.guard] = compile_guard([e.guard] if e.guard != _TRUE else [], env)
+            u = updates.get(e.update, 0)
+            if u == 0:
+                u = updates[e.update] = compile_block(e.update, env)
+            out.append((e.label, g, u, e.dst))
+        table[loc] = r = tuple(out)
+        return r
 
     def succ(state: State) -> list[tuple[str, State]]:
         loc, values = state
         out = []
-        for label, guard, update, dst in table[loc]:  # type: ignore[index]
+        for label, guard, update, dst in table[loc] or row(loc):  # type: ignore[index]
             if guard is None or guard(values):
                 out.append((label, (dst, values if update is None else update(values))))
         return out
