@@ -20,7 +20,7 @@ Decisions (the engines rely on them):
   <expr>;`` is a named condition: it goes into ``Model.conditions`` and every
   use (in a guard, block, assertion, LTL formula or another condition) is
   replaced by its expression. ``enum {a, b};`` members are constants 0, 1, ...
-  (numbering continues across enums, so members stay distinct, as in PAT).
+  (PAT documents ``enum`` as that sugar; each enum counts from 0).
 * Macros ``#define f(i) {stmts};`` / ``#define f(i) expr;`` / ``#define f
   {stmts};`` are expanded where called (``call(f, x)`` or ``f(x)``): engines
   never see them (``Model.macros`` keeps them for reference).
@@ -170,7 +170,6 @@ class Resolver:
                 raise self.fail(f"{what} {name} is declared twice{where}", span)
             seen[name] = span
 
-        enum_next = 0
         for it in self.items:
             if isinstance(it, RawImport):
                 try:
@@ -180,10 +179,9 @@ class Resolver:
                     exc.args = (exc.render(),)
                     raise
             elif isinstance(it, RawEnum):
-                for name in it.names:
+                for value, name in enumerate(it.names):
                     declare(name, it.span, "enum member")
-                    consts[name] = enum_next
-                    enum_next += 1
+                    consts[name] = value
             elif isinstance(it, RawDefine):
                 declare(it.name, it.span, "name")
                 raw_defines[it.name] = it

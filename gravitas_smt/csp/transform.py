@@ -10,7 +10,7 @@ from __future__ import annotations
 
 from lark import Token, Transformer_NonRecursive, v_args
 
-from ..errors import ParseError, Span, UnsupportedError
+from ..errors import InternalError, ParseError, Span, UnsupportedError
 from ..lang.ast import (
     Assign,
     Binary,
@@ -103,7 +103,7 @@ class ToAst(Transformer_NonRecursive):
         return self.text[meta.start_pos : meta.end_pos]
 
     def __default__(self, data, children, meta):
-        raise NotImplementedError(f"no transformer method for grammar rule {data!r}")
+        raise InternalError(f"the CSP# transformer has no method for grammar rule {data!r}")
 
     # tokens are kept as Tokens (names, numbers); INT is converted where used
     # --------------------------------------------------------------- file

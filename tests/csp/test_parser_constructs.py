@@ -32,6 +32,7 @@ from gravitas_smt.csp.ast import (
     Stop,
 )
 from gravitas_smt.csp.parser import REPLICA_VAR, ToAst, grammar_rule_names
+from gravitas_smt.errors import InternalError
 from gravitas_smt.lang.ast import (
     Assign,
     Binary,
@@ -75,6 +76,11 @@ def test_every_grammar_rule_has_a_transformer_method():
     assert "p_event" in names and "e_bin" in names
     missing = sorted(n for n in names if not callable(getattr(ToAst, n, None)))
     assert missing == []
+
+
+def test_a_rule_without_a_method_fails_loudly():
+    with pytest.raises(InternalError, match="no method for grammar rule 'new_rule'"):
+        ToAst().__default__("new_rule", [], None)
 
 
 # ------------------------------------------------------------------ variables
@@ -128,7 +134,7 @@ def test_large_number_lists_are_read_quickly_and_exactly():
 
 def test_constants_negative_expressions_and_enums():
     m = load_model("#define N 5; #define M -2; #define L (2*N + M); #define T true; enum {red, green}; enum {blue};")
-    assert dict(m.consts) == {"N": 5, "M": -2, "L": 8, "T": True, "red": 0, "green": 1, "blue": 2}
+    assert dict(m.consts) == {"N": 5, "M": -2, "L": 8, "T": True, "red": 0, "green": 1, "blue": 0}
 
 
 def test_constants_may_be_defined_after_their_use_in_other_constants():
