@@ -70,3 +70,15 @@ def test_tight_energy_infeasible_with_a_critical_area():
                                  for a in m.areas), energy=10, rendezvous="required")
     assert oracle(crit, 1)[0] == "infeasible"
     assert plan(crit, 1).status.value == "infeasible"
+
+
+@pytest.mark.parametrize("seed", range(200, 210))
+def test_explicit_equals_oracle_level1_larger(seed):
+    agree(random_mission(seed, 5 + seed % 2), 1)
+
+
+@pytest.mark.slow
+@pytest.mark.parametrize("seed", range(305, 308))
+def test_explicit_equals_oracle_level2_four_areas_loose(seed):
+    # about a million states each: the explicit engine's exhaustive search, seconds per instance
+    agree(random_mission(seed, 4, tight=False), 2)
