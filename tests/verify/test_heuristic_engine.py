@@ -1,0 +1,74 @@
+"""``--engine heuristic``: the loop on the verified model, through the planning front door."""
+
+from __future__ import annotations
+
+import json
+
+import pytest
+
+from gravitas_smt.cli import main
+from gravitas_smt.mission import load_mission
+from gravitas_smt.mission.plan import REPORT_STEP
+from gravitas_smt.mission.validate import validate
+from gravitas_smt.planning import engine_names, plan
+from gravitas_smt.result import Status
+from gravitas_smt.verify.heuristic import DisabledSet, propose
+from gravitas_smt.verify.heuristic_engine import loop_of, problem_of, to_plan_steps
+
+from conftest import EXAMPLES
+from .missions import brute_optimum, energy_trap, hostile_trap, obstacle_trap
+
+TRAPS = {"energy": energy_trap, "clearance": obstacle_trap, "hostile": hostile_trap}
+
+
+def test_registered_as_an_engine():
+    assert "heuristic" in engine_names()
+
+
+@pytest.mark.parametrize("guard", sorted(TRAPS))
+@pytest.mark.parametrize("level", [1, 2])
+def test_model_rejects_the_first_plan_and_accepts_one_that_validates(guard, level):
+    m = TRAPS[guard]()
+    first = to_plan_steps(m, level, propose(problem_of(m, level), DisabledSet()))
+    v = validate(m, level, first)
+    assert not v.ok and v.guard == guard  # the verified model names the broken guard
+    loop = loop_of(m, level)  # replays on the model (mission.validate)
+    assert loop.rejected >= 1 and loop.rejections[0].reason.startswith(guard)
+    accepted = validate(m, level, to_plan_steps(m, level, loop.accepted))
+    assert accepted.ok and accepted.lambda_ == loop.replay.value
+    proposals = [r.plan for r in loop.rejections] + [loop.accepted]
+    assert len(set(proposals)) == len(proposals)
+
+
+@pytest.mark.parametrize("guard", sorted(TRAPS))
+def test_front_door_feasible_never_optimal_with_gap(guard):
+    m = TRAPS[guard]()
+    r = plan(m, 1, engine="heuristic", reference="explicit")  # plan() replays and cross-checks the answer
+    assert r.status is Status.FEASIBLE and r.extra["rejected"] >= 1
+    assert r.extra["optimum"] == brute_optimum(m, 1) and r.extra["gap"] == r.extra["optimum"] - r.lambda_ >= 0
+    if guard == "hostile":
+        assert REPORT_STEP in r.plan
+
+
+def test_unknown_when_no_plan_can_be_accepted():
+    m = energy_trap().replace(energy=300)  # far too little for any required rendezvous after a survey
+    m = m.replace(areas=tuple(a.__class__(a.name, a.origin, a.width, a.height, a.reward, critical=True)
+                              for a in m.areas))
+    r = plan(m, 1, engine="heuristic", max_rounds=50)
+    assert r.status is Status.UNKNOWN and r.plan is None and "no plan accepted" in r.reason
+
+
+def test_bundled_case_study_cli_json():
+    import contextlib
+    import io
+
+    buf = io.StringIO()
+    with contextlib.redirect_stdout(buf):
+        rc = main(["plan", str(EXAMPLES / "missions" / "case-study.json"), "--level", "2",
+                   "--engine", "heuristic", "--format", "json"])
+    out = json.loads(buf.getvalue())
+    assert rc == 0 and out["status"] == "feasible" and out["engine"] == "heuristic"
+    m = load_mission(EXAMPLES / "missions" / "case-study.json")
+    from gravitas_smt.mission.plan import plan_from_json
+
+    assert validate(m, 2, plan_from_json(out, m, 2)).lambda_ == out["lambda"]
