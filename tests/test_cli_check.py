@@ -1,0 +1,73 @@
+"""``gravitas parse`` and ``gravitas check``: output formats and exit codes."""
+
+from __future__ import annotations
+
+import json
+
+from conftest import EXAMPLES
+from gravitas_smt.cli import main
+
+CSP = EXAMPLES / "csp"
+
+
+def run(capsys, *argv):
+    code = main(list(argv))
+    out, err = capsys.readouterr()
+    return code, out, err
+
+
+def test_parse_ok_and_bad(capsys, tmp_path):
+    code, out, _ = run(capsys, "parse", str(CSP / "dining.csp"))
+    assert code == 0 and "3 processes" in out
+    bad = tmp_path / "bad.csp"
+    bad.write_text("P() = a -> ;\n")
+    code, _, err = run(capsys, "parse", str(bad))
+    assert code == 2 and "bad.csp:1:" in err and "Traceback" not in err
+
+
+def test_check_text_in_pats_layout(capsys):
+    code, out, _ = run(capsys, "check", str(CSP / "dining.csp"), "--assert", "1")
+    assert code == 1
+    assert "The Assertion (College() deadlockfree) is NOT valid." in out
+    assert "<init -> get.0.0 -> get.1.1 -> get.2.2 -> get.3.3>" in out
+    for field in ("Visited States:", "Total Transitions:", "Time Used:", "Estimated Memory Used:"):
+        assert field in out
+    assert "Shortest Witness Trace using Breadth First Search" in out
+
+
+def test_check_all_valid_is_exit_0(capsys):
+    code, out, _ = run(capsys, "check", str(CSP / "dining_free.csp"), "--assert", "1")
+    assert code == 0 and "is VALID." in out
+
+
+def test_check_json(capsys):
+    code, out, _ = run(capsys, "check", str(CSP / "coins.csp"), "--format", "json")
+    data = json.loads(out)
+    assert code == 0 and len(data) == 3
+    first = data[0]
+    assert first["verdict"] == "VALID" and first["value"] == 2 and first["witness"] == ["three", "four"]
+    assert first["stats"]["states"] > 0 and "transitions" in first["stats"]
+    code, out, _ = run(capsys, "check", str(CSP / "mutex.csp"), "--assert", "3", "--format", "json")
+    one = json.loads(out)
+    assert code == 1 and one["verdict"] == "NOT VALID" and one["loop"] == ["enter.1", "leave.1", "req.1"]
+
+
+def test_dfs_option(capsys):
+    code, out, _ = run(capsys, "check", str(CSP / "river.csp"), "--assert", "1", "--search", "dfs")
+    assert code == 0 and "Depth First Search" in out
+
+
+def test_limits_give_inconclusive(capsys):
+    code, out, _ = run(capsys, "check", str(CSP / "dining_free.csp"), "--assert", "1", "--max-states", "10")
+    assert code == 1 and "NEITHER PROVED NOR DISPROVED" in out and "state limit 10" in out
+    code, out, _ = run(capsys, "check", str(CSP / "dining_free.csp"), "--assert", "1", "--timeout", "0")
+    assert code == 1 and "timeout" in out
+
+
+def test_bad_assertion_index_and_model_error(capsys, tmp_path):
+    code, _, err = run(capsys, "check", str(CSP / "coins.csp"), "--assert", "9")
+    assert code == 2 and "3 assertions" in err
+    model = tmp_path / "range.csp"
+    model.write_text("var x:{0..1} = 0;\nP() = inc{x = x + 1;} -> P();\n#assert P() deadlockfree;\n")
+    code, _, err = run(capsys, "check", str(model))
+    assert code == 2 and "outside its range" in err and "<init -> inc>" in err
