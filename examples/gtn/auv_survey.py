@@ -37,21 +37,47 @@ def auv_gtn(energy: int = ENERGY, r: float = 1.0, e: float = 1.0) -> GTN:
     """The survey GTN with ``energy`` on launch and the conversion ``⌊r·consumed^e⌋``."""
     tasks = []
     for i in (1, 2, 3):
-        tasks.append(make_task(f"goto({i})", f"visited[{i}] == 0", f"pos = {i};",
-                               consumes={"energy": f"dist[pos][{i}]"}))
-        tasks.append(make_task(f"survey({i})", effect=f"visited[{i}] = 1;", subtasks=[f"goto({i})"],
-                               ordered=True, consumes={"energy": SURVEY[i]}, reward=REWARD[i]))
+        tasks.append(
+            make_task(
+                f"goto({i})",
+                f"visited[{i}] == 0",
+                f"pos = {i};",
+                consumes={"energy": f"dist[pos][{i}]"},
+            )
+        )
+        tasks.append(
+            make_task(
+                f"survey({i})",
+                effect=f"visited[{i}] = 1;",
+                subtasks=[f"goto({i})"],
+                ordered=True,
+                consumes={"energy": SURVEY[i]},
+                reward=REWARD[i],
+            )
+        )
     tasks += [
         make_task("goto(0)", "pos != 0", "pos = 0;", consumes={"energy": "dist[pos][0]"}),
         make_task("mission", subtasks=["survey(1)", "survey(2)", "survey(3)"]),
-        make_task("rendezvous", effect="home = 1;", subtasks=["goto(0)"], ordered=True, reward=RENDEZVOUS),
+        make_task(
+            "rendezvous", effect="home = 1;", subtasks=["goto(0)"], ordered=True, reward=RENDEZVOUS
+        ),
         make_task("main", subtasks=["mission", "rendezvous"], ordered=True),
     ]
-    variables = [VarDecl("pos", (0,), lo=0, hi=3), VarDecl("visited", (0, 0, 0, 0), shape=(4,), lo=0, hi=1),
-                 VarDecl("home", (0,), lo=0, hi=1)]
-    return make_gtn(tasks, "main", variables, consts={"dist": DIST},
-                    resources=[Resource("energy", energy, Conversion.paper(r, e))],
-                    goals={"back_home": "home == 1"}, critical=["back_home"], name="auv_survey")
+    variables = [
+        VarDecl("pos", (0,), lo=0, hi=3),
+        VarDecl("visited", (0, 0, 0, 0), shape=(4,), lo=0, hi=1),
+        VarDecl("home", (0,), lo=0, hi=1),
+    ]
+    return make_gtn(
+        tasks,
+        "main",
+        variables,
+        consts={"dist": DIST},
+        resources=[Resource("energy", energy, Conversion.paper(r, e))],
+        goals={"back_home": "home == 1"},
+        critical=["back_home"],
+        name="auv_survey",
+    )
 
 
 def plan(g: GTN) -> tuple[int | None, tuple[str, ...], int | None]:

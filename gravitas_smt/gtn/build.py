@@ -66,13 +66,23 @@ def make_task(
     reward: int | Expr | str = 0,
 ) -> Task:
     """A :class:`Task` whose guard, effect, amounts and reward may be given as CSP# text."""
+
     def pairs(x):
         items = x.items() if isinstance(x, Mapping) else x
         return tuple((r, expr(a)) for r, a in items)
 
     rew = reward if isinstance(reward, int) and not isinstance(reward, bool) else expr(reward)
-    return Task(name, expr(guard), block(effect), tuple(subtasks), ordered, event,
-                pairs(consumes), pairs(produces), rew)
+    return Task(
+        name,
+        expr(guard),
+        block(effect),
+        tuple(subtasks),
+        ordered,
+        event,
+        pairs(consumes),
+        pairs(produces),
+        rew,
+    )
 
 
 def make_gtn(
@@ -122,5 +132,16 @@ def make_gtn(
             if t.name in task_map:
                 raise SemanticError(f"two tasks are named {t.name!r}", t.span)
             task_map[t.name] = t
-    return GTN(task_map, root, tuple(decls), dict(consts or {}), dict(funcs or {}), resources,
-               g, tuple(critical), goals_e, objective, name)
+    return GTN(
+        task_map,
+        root,
+        tuple(decls),
+        dict(consts or {}),
+        dict(funcs or {}),
+        resources,
+        g,
+        tuple(critical),
+        goals_e,
+        objective,
+        name,
+    )

@@ -107,7 +107,9 @@ class Conversion:
             )
         for p in params:
             if isinstance(p, bool) or not isinstance(p, int | float) or not math.isfinite(p):
-                raise SemanticError(f"conversion {self.kind!r}: parameter {p!r} is not a finite number")
+                raise SemanticError(
+                    f"conversion {self.kind!r}: parameter {p!r} is not a finite number"
+                )
         if self.kind == "custom" and not callable(self.func):
             raise SemanticError("a 'custom' conversion needs a callable func")
         if self.kind != "custom" and self.func is not None:
@@ -123,21 +125,27 @@ class Conversion:
         return cls("power", (float(r), float(e)))
 
     def real(self, amount: int) -> float:
-        """The conversion before the floor, as a float (raises ModelError when not finite and real)."""
+        """The conversion before the floor, as a float (ModelError when not a finite real)."""
         x = float(amount)
         try:
-            if self.kind == "custom":
-                v = self.func(amount)  # type: ignore[misc]
-            else:
-                v = _FORMULA[self.kind](self.params, x)
+            custom = self.kind == "custom"
+            v = self.func(amount) if custom else _FORMULA[self.kind](self.params, x)  # type: ignore[misc]
         except (OverflowError, ValueError, ZeroDivisionError) as exc:
-            raise ModelError(f"conversion {self.describe()} of amount {amount} failed: {exc}") from None
+            raise ModelError(
+                f"conversion {self.describe()} of amount {amount} failed: {exc}"
+            ) from None
         except Exception as exc:  # a user function's failure is the model's error
-            raise ModelError(f"conversion {self.describe()} of amount {amount} failed: {exc}") from None
-        if isinstance(v, complex) or isinstance(v, bool) or not isinstance(v, int | float):
-            raise ModelError(f"conversion {self.describe()} of amount {amount} is not a real number: {v!r}")
+            raise ModelError(
+                f"conversion {self.describe()} of amount {amount} failed: {exc}"
+            ) from None
+        if isinstance(v, complex | bool) or not isinstance(v, int | float):
+            raise ModelError(
+                f"conversion {self.describe()} of amount {amount} is not a real number: {v!r}"
+            )
         if not math.isfinite(v):
-            raise ModelError(f"conversion {self.describe()} of amount {amount} is not finite: {v!r}")
+            raise ModelError(
+                f"conversion {self.describe()} of amount {amount} is not finite: {v!r}"
+            )
         return float(v)
 
     def cost(self, amount: int) -> int:

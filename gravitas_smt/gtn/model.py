@@ -17,7 +17,8 @@ The hierarchy must be acyclic: a task that is (transitively) its own sub-task
 would be unbounded non-tail recursion, which has no finite transition system.
 
 >>> from gravitas_smt.lang.decl import VarDecl
->>> g = GTN({"a": Task("a"), "main": Task("main", subtasks=("a",))}, "main", (VarDecl("Lambda", (0,)),))
+>>> tasks = {"a": Task("a"), "main": Task("main", subtasks=("a",))}
+>>> g = GTN(tasks, "main", (VarDecl("Lambda", (0,)),))
 >>> g.task("main").primitive, g.task("a").label
 (False, 'a')
 """
@@ -93,15 +94,21 @@ class Task:
         if not isinstance(self.effect, Block):
             raise SemanticError(f"task {self.name}: effect must be a Block", self.span)
         if isinstance(self.subtasks, str):
-            raise SemanticError(f"task {self.name}: subtasks must be a tuple of names, not a string", self.span)
+            raise SemanticError(
+                f"task {self.name}: subtasks must be a tuple of names, not a string", self.span
+            )
         object.__setattr__(self, "subtasks", tuple(self.subtasks))
-        if self.event is not None and (not isinstance(self.event, str) or not _LABEL.match(self.event)):
+        if self.event is not None and (
+            not isinstance(self.event, str) or not _LABEL.match(self.event)
+        ):
             raise SemanticError(f"task {self.name}: bad event label {self.event!r}", self.span)
         for kind in ("consumes", "produces"):
             pairs = tuple((str(r), _amount(a)) for r, a in getattr(self, kind))
             object.__setattr__(self, kind, pairs)
         if isinstance(self.reward, bool) or not isinstance(self.reward, int | Expr):
-            raise SemanticError(f"task {self.name}: reward must be an int or an expression", self.span)
+            raise SemanticError(
+                f"task {self.name}: reward must be an int or an expression", self.span
+            )
 
     @property
     def primitive(self) -> bool:
@@ -124,7 +131,9 @@ class Resource:
 
     def __post_init__(self) -> None:
         if isinstance(self.initial, bool) or not isinstance(self.initial, int):
-            raise SemanticError(f"resource {self.name}: initial amount must be an int, got {self.initial!r}")
+            raise SemanticError(
+                f"resource {self.name}: initial amount must be an int, got {self.initial!r}"
+            )
         if not isinstance(self.conversion, Conversion):
             raise SemanticError(f"resource {self.name}: conversion must be a Conversion")
 
@@ -226,19 +235,26 @@ class GTN:
             cycle = None
         if cycle:
             path = " -> ".join([cycle[0][0], *(v for _, v in cycle)])
-            raise SemanticError(f"the task hierarchy is cyclic ({path}): a GTN's tasks must form a DAG")
+            raise SemanticError(
+                f"the task hierarchy is cyclic ({path}): a GTN's tasks must form a DAG"
+            )
         labels: dict[str, str] = {}
         for t in self.tasks.values():
             if t.label in labels:
                 raise SemanticError(
-                    f"tasks {labels[t.label]!r} and {t.name!r} share the event label {t.label!r}", t.span
+                    f"tasks {labels[t.label]!r} and {t.name!r} share the event label {t.label!r}",
+                    t.span,
                 )
             labels[t.label] = t.name
 
     def _check_declarations(self) -> None:
         seen: dict[str, str] = {}
-        kinds = (("variable", [d.name for d in self.variables]), ("constant", list(self.consts)),
-                 ("goal", list(self.goals)), ("function", list(self.funcs)))
+        kinds = (
+            ("variable", [d.name for d in self.variables]),
+            ("constant", list(self.consts)),
+            ("goal", list(self.goals)),
+            ("function", list(self.funcs)),
+        )
         for kind, names in kinds:
             for n in names:
                 if n in seen:
@@ -247,14 +263,21 @@ class GTN:
         decls = {d.name: d for d in self.variables}
         obj = decls.get(self.objective)
         if obj is None or obj.shape or obj.is_bool:
-            raise SemanticError(f"the objective {self.objective!r} must be a declared integer scalar variable")
+            raise SemanticError(
+                f"the objective {self.objective!r} must be a declared integer scalar variable"
+            )
         rnames: set[str] = set()
         for r in self.resources:
             d = decls.get(r.name)
             if d is None or d.shape or d.is_bool:
-                raise SemanticError(f"resource {r.name!r} must be a declared integer scalar variable")
+                raise SemanticError(
+                    f"resource {r.name!r} must be a declared integer scalar variable"
+                )
             if d.init != (r.initial,):
-                raise SemanticError(f"resource {r.name!r}: variable starts at {d.init[0]}, launch amount is {r.initial}")
+                raise SemanticError(
+                    f"resource {r.name!r}: variable starts at {d.init[0]}, "
+                    f"launch amount is {r.initial}"
+                )
             if r.name in rnames:
                 raise SemanticError(f"resource {r.name!r} declared twice")
             if r.name == self.objective:
@@ -263,7 +286,9 @@ class GTN:
         for t in self.tasks.values():
             for r, _ in (*t.consumes, *t.produces):
                 if r not in rnames:
-                    raise SemanticError(f"task {t.name}: {r!r} is not a resource of the GTN", t.span)
+                    raise SemanticError(
+                        f"task {t.name}: {r!r} is not a resource of the GTN", t.span
+                    )
         for c in self.critical:
             if c not in self.goals:
                 raise SemanticError(f"critical goal {c!r} is not a named goal")
@@ -272,7 +297,9 @@ class GTN:
                 raise SemanticError(f"critical goal {c!r} is not a conjunct of the goal")
 
     def _check_scope(self) -> None:
-        scope = Scope({d.name for d in self.variables}, set(self.consts), set(self.goals), set(self.funcs))
+        scope = Scope(
+            {d.name for d in self.variables}, set(self.consts), set(self.goals), set(self.funcs)
+        )
         for t in self.tasks.values():
             scope.check_expr(t.guard, f"guard of task {t.name}")
             scope.check_stmt(t.effect, f"effect of task {t.name}")

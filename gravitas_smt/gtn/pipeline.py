@@ -20,8 +20,8 @@ from dataclasses import replace
 from ..csp.ast import Model, ProcCall
 from ..errors import InternalError
 from .model import GTN
-from .to_csp import CspNames, emit
 from .semantics import resolve
+from .to_csp import CspNames, emit
 
 
 def gtn_model(gtn: GTN) -> Model:
@@ -37,7 +37,7 @@ def gtn_model(gtn: GTN) -> Model:
 
 
 def gtn_model_and_names(gtn: GTN) -> tuple[Model, CspNames]:
-    """:func:`gtn_model` and the :class:`CspNames` that map its processes and events back to tasks."""
+    """:func:`gtn_model` and the :class:`CspNames` mapping its processes and events to tasks."""
     return _model(gtn)
 
 

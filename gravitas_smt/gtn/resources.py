@@ -51,7 +51,7 @@ from .scope import names_read
 
 
 def lower(gtn: GTN) -> GTN:
-    """The same GTN with resource consumption, production and rewards written into guards and effects."""
+    """The same GTN with consumption, production and rewards written into guards and effects."""
     consts = dict(gtn.consts)
     funcs = dict(gtn.funcs)
     taken = {d.name for d in gtn.variables} | set(consts) | set(funcs) | set(gtn.goals)
@@ -73,7 +73,9 @@ def _fresh(base: str, taken: set[str]) -> str:
     return name
 
 
-def _lower_task(gtn: GTN, t: Task, consts: dict, funcs: dict, taken: set[str], tables: dict) -> Task:
+def _lower_task(
+    gtn: GTN, t: Task, consts: dict, funcs: dict, taken: set[str], tables: dict
+) -> Task:
     written = {r for r, _ in (*t.consumes, *t.produces)} | {gtn.objective}
     local_names = {d.name for d in gtn.variables} | set(consts) | set(funcs) | set(gtn.goals)
     pre: list[Stmt] = []  # locals holding pre-state values
@@ -107,8 +109,9 @@ def _lower_task(gtn: GTN, t: Task, consts: dict, funcs: dict, taken: set[str], t
     return replace(t, guard=guard, effect=effect, consumes=(), produces=(), reward=0)
 
 
-def cost_expr(r: str, conv: Conversion, amount: Expr, consts: dict, funcs: dict,
-              taken: set[str], tables: dict) -> Expr:
+def cost_expr(
+    r: str, conv: Conversion, amount: Expr, consts: dict, funcs: dict, taken: set[str], tables: dict
+) -> Expr:
     """The expression of ``λ_r(amount)``: a constant, a table lookup, or a user-function call.
 
     New cost tables are added to ``consts`` and the fallback function to
@@ -125,11 +128,17 @@ def cost_expr(r: str, conv: Conversion, amount: Expr, consts: dict, funcs: dict,
     return Call(tables[key], (amount,))
 
 
-def _tabulate(r: str, conv: Conversion, e: Expr, consts: dict, taken: set[str], tables: dict) -> Expr | None:
+def _tabulate(
+    r: str, conv: Conversion, e: Expr, consts: dict, taken: set[str], tables: dict
+) -> Expr | None:
     try:
         if isinstance(e, Const) and not isinstance(e.value, bool):
             return Const(conv.cost(e.value))
-        if isinstance(e, Name) and isinstance(consts.get(e.name), int) and not isinstance(consts[e.name], bool):
+        if (
+            isinstance(e, Name)
+            and isinstance(consts.get(e.name), int)
+            and not isinstance(consts[e.name], bool)
+        ):
             return Const(conv.cost(consts[e.name]))
     except ModelError:
         return None

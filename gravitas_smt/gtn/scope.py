@@ -117,7 +117,9 @@ def names_written(s: Stmt) -> set[str]:
 class Scope:
     """The names a GTN declares, by kind, and the checks over them."""
 
-    def __init__(self, variables: set[str], consts: set[str], goals: set[str], funcs: set[str]) -> None:
+    def __init__(
+        self, variables: set[str], consts: set[str], goals: set[str], funcs: set[str]
+    ) -> None:
         self.variables = variables
         self.consts = consts
         self.goals = goals
@@ -131,8 +133,12 @@ class Scope:
         if isinstance(e, Const):
             return
         if isinstance(e, Name):
-            if e.name not in bound and e.name not in self.variables and e.name not in self.consts \
-                    and e.name not in self.goals:
+            if (
+                e.name not in bound
+                and e.name not in self.variables
+                and e.name not in self.consts
+                and e.name not in self.goals
+            ):
                 raise SemanticError(f"{where}: undeclared name {e.name}", e.span)
             return
         if isinstance(e, Fold):
@@ -150,7 +156,9 @@ class Scope:
             Call: lambda: e.args,
         }.get(type(e))
         if children is None:
-            raise SemanticError(f"{where}: unknown expression {type(e).__name__}", getattr(e, "span", None))
+            raise SemanticError(
+                f"{where}: unknown expression {type(e).__name__}", getattr(e, "span", None)
+            )
         for c in children():
             self._expr(c, where, bound)
 
@@ -183,7 +191,9 @@ class Scope:
         elif isinstance(s, ExprStmt):
             self._expr(s.expr, where, bound)
         else:
-            raise SemanticError(f"{where}: unknown statement {type(s).__name__}", getattr(s, "span", None))
+            raise SemanticError(
+                f"{where}: unknown statement {type(s).__name__}", getattr(s, "span", None)
+            )
 
 
 def substitute(e: Expr, defs: Mapping[str, Expr], bound: frozenset[str] = frozenset()) -> Expr:
@@ -193,7 +203,8 @@ def substitute(e: Expr, defs: Mapping[str, Expr], bound: frozenset[str] = frozen
 
     >>> from gravitas_smt.lang.ast import Op
     >>> from gravitas_smt.lang.show import show
-    >>> show(substitute(Binary(Op.AND, Name("g"), Name("x")), {"g": Binary(Op.GT, Name("y"), Const(0))}))
+    >>> g = Binary(Op.GT, Name("y"), Const(0))
+    >>> show(substitute(Binary(Op.AND, Name("g"), Name("x")), {"g": g}))
     '((y > 0) && x)'
     """
     if isinstance(e, Name):
@@ -207,15 +218,23 @@ def substitute(e: Expr, defs: Mapping[str, Expr], bound: frozenset[str] = frozen
     if isinstance(e, Unary):
         return Unary(e.op, substitute(e.operand, defs, bound), e.span)
     if isinstance(e, Binary):
-        return Binary(e.op, substitute(e.left, defs, bound), substitute(e.right, defs, bound), e.span)
+        return Binary(
+            e.op, substitute(e.left, defs, bound), substitute(e.right, defs, bound), e.span
+        )
     if isinstance(e, Cond):
         return Cond(*(substitute(x, defs, bound) for x in (e.test, e.then, e.orelse)), e.span)
     if isinstance(e, Call):
         return Call(e.func, tuple(substitute(a, defs, bound) for a in e.args), e.span)
     if isinstance(e, Fold):
         inner = bound | {e.var}
-        return Fold(e.op, e.var, substitute(e.lo, defs, bound), substitute(e.hi, defs, bound),
-                    substitute(e.body, defs, inner), e.span)
+        return Fold(
+            e.op,
+            e.var,
+            substitute(e.lo, defs, bound),
+            substitute(e.hi, defs, bound),
+            substitute(e.body, defs, inner),
+            e.span,
+        )
     raise TypeError(f"cannot substitute in {type(e).__name__}")
 
 
@@ -229,13 +248,17 @@ def substitute_stmt(s: Stmt, defs: Mapping[str, Expr], bound: frozenset[str] = f
                 bound = bound | {t.name}
         return Block(tuple(out), s.span)
     if isinstance(s, Assign):
-        return Assign(substitute(s.target, defs, bound), s.op, substitute(s.value, defs, bound), s.span)
+        return Assign(
+            substitute(s.target, defs, bound), s.op, substitute(s.value, defs, bound), s.span
+        )
     if isinstance(s, Local):
         init = substitute(s.init, defs, bound) if s.init is not None else None
         return Local(s.name, init, tuple(substitute(x, defs, bound) for x in s.size), s.span)
     if isinstance(s, If):
         orelse = substitute_stmt(s.orelse, defs, bound) if s.orelse is not None else None
-        return If(substitute(s.test, defs, bound), substitute_stmt(s.then, defs, bound), orelse, s.span)
+        return If(
+            substitute(s.test, defs, bound), substitute_stmt(s.then, defs, bound), orelse, s.span
+        )
     if isinstance(s, While):
         return While(substitute(s.test, defs, bound), substitute_stmt(s.body, defs, bound), s.span)
     if isinstance(s, ExprStmt):

@@ -38,7 +38,7 @@ from __future__ import annotations
 
 from collections import deque
 from dataclasses import dataclass, replace
-from functools import lru_cache
+from functools import cache
 
 from ..errors import ModelError
 from ..lang.ast import Value
@@ -92,11 +92,11 @@ class _Steps:
 
 
 def executions(gtn: GTN, max_len: int, complete: bool = True) -> frozenset[Trace]:
-    """The event traces of the root's runs (or, ``complete=False``, its attempts) of length ≤ max_len."""
+    """The event traces of the root's runs (``complete=False``: attempts) of length ≤ max_len."""
     g = resolve(gtn)
     steps = _Steps(g)
 
-    @lru_cache(maxsize=None)
+    @cache
     def runs(name: str, v: Values, budget: int) -> frozenset[tuple[Trace, Values]]:
         t = g.tasks[name]
         out = set()
@@ -107,17 +107,20 @@ def executions(gtn: GTN, max_len: int, complete: bool = True) -> frozenset[Trace
                     out.add(((*tr, t.label), w))
         return frozenset(out)
 
-    @lru_cache(maxsize=None)
+    @cache
     def attempts(name: str, v: Values, budget: int) -> frozenset[Trace]:
         t = g.tasks[name]
         out: set[Trace] = set()
-        for tr, u in _before(t, v, budget, out):
+        for tr, _ in _before(t, v, budget, out):
             out.add(tr)
         out |= {tr for tr, _ in runs(name, v, budget)}
         return frozenset(out)
 
     def _before(t: Task, v: Values, budget: int, partial: set | None = None):
-        """The (trace, state) pairs where ``t``'s sub-task phase may end; adds sub-attempts to ``partial``."""
+        """The (trace, state) pairs where ``t``'s sub-task phase may end.
+
+        Every attempt of a sub-task on the way is added to ``partial``.
+        """
         if t.ordered:
             stage = {((), v)}
             for s in t.subtasks:
@@ -180,7 +183,9 @@ def reachable(gtn: GTN, max_states: int | None = None) -> dict[Values, Trace]:
         if key in done:
             return done[key]
         if max_states is not None and len(done) >= max_states:
-            raise ModelError(f"more than {max_states} task summaries: the GTN is too large to enumerate")
+            raise ModelError(
+                f"more than {max_states} task summaries: the GTN is too large to enumerate"
+            )
         t = g.tasks[name]
         visited: dict[Values, Trace] = {v: ()}
         if t.ordered:
@@ -222,15 +227,16 @@ def reachable(gtn: GTN, max_states: int | None = None) -> dict[Values, Trace]:
 
 
 def optimum(gtn: GTN, max_states: int | None = None) -> Optimum | None:
-    """``reaches goal with max(objective)`` by the direct semantics; None when no goal state is reachable.
+    """``reaches goal with max(objective)`` by the direct semantics; None when no goal is reachable.
 
     Among states of equal value the one with the shortest (then smallest) trace is reported.
 
     >>> from gravitas_smt.gtn.build import make_gtn
     >>> from gravitas_smt.lang.ast import Name
     >>> from gravitas_smt.lang.build import ge
-    >>> g = make_gtn([Task("a", reward=2), Task("b", reward=-1), Task("main", subtasks=("a", "b"), ordered=True)],
-    ...              "main", goal=ge(Name("Lambda"), 1))
+    >>> main = Task("main", subtasks=("a", "b"), ordered=True)
+    >>> tasks = [Task("a", reward=2), Task("b", reward=-1), main]
+    >>> g = make_gtn(tasks, "main", goal=ge(Name("Lambda"), 1))
     >>> optimum(g)
     Optimum(value=2, trace=('a',), values=(2,))
     """

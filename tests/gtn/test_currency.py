@@ -1,4 +1,4 @@
-"""Each conversion kind on hand-worked numbers, floors of negative and fractional values included."""
+"""Each conversion kind on hand-worked numbers, floors of negative and fractional values too."""
 
 from __future__ import annotations
 

@@ -22,7 +22,7 @@ EX = _example()
 
 
 def oracle(energy: int, r: float, e: float) -> int | None:
-    """Best Λ over every order of every non-empty set of areas, then home (goto(0) needs pos != 0)."""
+    """Best Λ over every order of every non-empty set of areas, then home (goto(0): pos != 0)."""
     cost = lambda x: math.floor(r * float(x) ** e)  # noqa: E731
     best = None
     for k in (1, 2, 3):
@@ -48,10 +48,15 @@ def test_hand_worked_case():
     # home -> 2 -> 3 -> home: energy 10+15+4+12+8 = 49 <= 50; 50 + 40 + 100 - 49 = 141
     value, tasks, direct = EX.plan(EX.auv_gtn())
     assert value == direct == oracle(EX.ENERGY, 1.0, 1.0) == 141
-    assert [t for t in tasks if t.startswith("survey")] in (["survey(2)", "survey(3)"], ["survey(3)", "survey(2)"])
+    assert [t for t in tasks if t.startswith("survey")] in (
+        ["survey(2)", "survey(3)"],
+        ["survey(3)", "survey(2)"],
+    )
 
 
-@pytest.mark.parametrize("energy, r, e", [(30, 1.0, 1.0), (45, 0.5, 1.5), (70, 2.0, 0.5), (15, 1.0, 1.0), (5, 1.0, 1.0)])
+@pytest.mark.parametrize(
+    "energy, r, e", [(30, 1.0, 1.0), (45, 0.5, 1.5), (70, 2.0, 0.5), (15, 1.0, 1.0), (5, 1.0, 1.0)]
+)
 def test_against_the_oracle(energy, r, e):
     value, _, direct = EX.plan(EX.auv_gtn(energy, r, e))
     assert value == direct == oracle(energy, r, e)

@@ -1,4 +1,4 @@
-"""The bundled survey missions' GTNs: the direct GTN semantics and the CSP# pipeline agree on the optimum."""
+"""The bundled missions' GTNs: the direct semantics and the CSP# pipeline agree on the optimum."""
 
 from __future__ import annotations
 

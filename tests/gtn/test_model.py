@@ -27,13 +27,25 @@ def test_a_small_gtn_and_its_queries():
 
 
 def test_shared_subtask_is_a_dag_not_a_cycle():
-    gtn([Task("a"), Task("b", subtasks=("a",)), Task("c", subtasks=("a",)), Task("main", subtasks=("b", "c"))])
+    gtn(
+        [
+            Task("a"),
+            Task("b", subtasks=("a",)),
+            Task("c", subtasks=("a",)),
+            Task("main", subtasks=("b", "c")),
+        ]
+    )
 
 
 @pytest.mark.parametrize(
     "name, label",
-    [("goto(3)", "goto.3"), ("survey(1, 2)", "survey.1.2"), ("go(0,0)", "go.0.0"), ("x(a)", "x(a)"),
-     ("main", "main")],
+    [
+        ("goto(3)", "goto.3"),
+        ("survey(1, 2)", "survey.1.2"),
+        ("go(0,0)", "go.0.0"),
+        ("x(a)", "x(a)"),
+        ("main", "main"),
+    ],
 )
 def test_default_labels(name, label):
     assert default_label(name) == label
@@ -48,15 +60,28 @@ def test_event_overrides_the_label():
     [
         ([Task("main", subtasks=("nope",))], "main", "unknown sub-task 'nope'"),
         ([Task("a")], "main", "root task 'main' is not a task"),
-        ([Task("a", subtasks=("b",)), Task("b", subtasks=("a",)), Task("main", subtasks=("a",))], "main",
-         "cyclic"),
+        (
+            [Task("a", subtasks=("b",)), Task("b", subtasks=("a",)), Task("main", subtasks=("a",))],
+            "main",
+            "cyclic",
+        ),
         ([Task("main", subtasks=("main",))], "main", "cyclic"),
-        ([Task("a", event="go.1"), Task("main", subtasks=("a",), event="go.1")], "main",
-         "share the event label 'go.1'"),
+        (
+            [Task("a", event="go.1"), Task("main", subtasks=("a",), event="go.1")],
+            "main",
+            "share the event label 'go.1'",
+        ),
         ([Task("main", guard=lt(Name("y"), 2))], "main", "guard of task main: undeclared name y"),
-        ([Task("main", effect=Block((Assign(Name("y"), "=", Const(1)),)))], "main",
-         "effect of task main: cannot assign to y"),
-        ([Task("main", effect=Block((Assign(Name("x"), "=", Name("z")),)))], "main", "undeclared name z"),
+        (
+            [Task("main", effect=Block((Assign(Name("y"), "=", Const(1)),)))],
+            "main",
+            "effect of task main: cannot assign to y",
+        ),
+        (
+            [Task("main", effect=Block((Assign(Name("x"), "=", Name("z")),)))],
+            "main",
+            "undeclared name z",
+        ),
         ([Task("main", consumes=(("x", 1),))], "main", "'x' is not a resource"),
     ],
 )
@@ -76,7 +101,11 @@ def test_key_must_be_the_task_name():
 
 
 def test_constants_cannot_be_assigned_and_tables_can_be_read():
-    ok = Task("main", guard=eq(Index(Name("T"), Name("x")), 1), effect=Block((Assign(Name("x"), "=", Name("N")),)))
+    ok = Task(
+        "main",
+        guard=eq(Index(Name("T"), Name("x")), 1),
+        effect=Block((Assign(Name("x"), "=", Name("N")),)),
+    )
     gtn([ok], consts={"T": (0, 1, 2), "N": 2})
     bad = Task("main", effect=Block((Assign(Name("N"), "=", Const(1)),)))
     with pytest.raises(SemanticError, match="cannot assign to N"):
@@ -125,9 +154,12 @@ def test_critical_goal_as_a_conjunct_by_name_or_by_expression():
 
 def test_make_gtn_declares_resources_objective_and_critical_goals():
     g = make_gtn(
-        [Task("main", consumes=(("energy", 3),))], "main", [X],
+        [Task("main", consumes=(("energy", 3),))],
+        "main",
+        [X],
         resources=[Resource("energy", 10, Conversion.paper())],
-        goals={"c": eq(Name("x"), 0)}, critical=["c"],
+        goals={"c": eq(Name("x"), 0)},
+        critical=["c"],
     )
     assert g.decl("energy") == VarDecl("energy", (10,))
     assert g.decl("Lambda") == VarDecl("Lambda", (0,))
@@ -162,6 +194,8 @@ def test_critical_goal_that_is_a_conjunction_stays_valid_once_inlined():
     from gravitas_smt.gtn import resolve
 
     c = conj(lt(Name("x"), 2), ge(Name("x"), 1))
-    g = make_gtn([Task("main")], "main", [X], goals={"g0": c, "g1": Name("g0")}, critical=["g0", "g1"])
+    g = make_gtn(
+        [Task("main")], "main", [X], goals={"g0": c, "g1": Name("g0")}, critical=["g0", "g1"]
+    )
     r = resolve(g)
     assert r.goal == c and r.goals["g1"] == c  # g1 is g0, already a conjunct

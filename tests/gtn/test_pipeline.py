@@ -18,12 +18,20 @@ def _strip(d: VarDecl) -> tuple:
 
 
 def test_declarations_survive_the_text():
-    variables = [VarDecl("x", (2,), lo=-1, hi=3), VarDecl("a", (1, -2, 3), shape=(3,)),
-                 VarDecl("b", (True,), is_bool=True), VarDecl("h", (5,), hidden=True),
-                 VarDecl("m", (0, 1, 2, 3, 4, 5), shape=(2, 3), lo=0, hi=9)]
+    variables = [
+        VarDecl("x", (2,), lo=-1, hi=3),
+        VarDecl("a", (1, -2, 3), shape=(3,)),
+        VarDecl("b", (True,), is_bool=True),
+        VarDecl("h", (5,), hidden=True),
+        VarDecl("m", (0, 1, 2, 3, 4, 5), shape=(2, 3), lo=0, hi=9),
+    ]
     consts = {"N": 4, "M": -2, "T": ((0, 1), (2, -3)), "V": (7, 8, 9)}
-    g = make_gtn([Task("main", guard=ge(Index(Index(Name("T"), Const(1)), Const(0)), Name("M")))], "main",
-                 variables, consts=consts)
+    g = make_gtn(
+        [Task("main", guard=ge(Index(Index(Name("T"), Const(1)), Const(0)), Name("M")))],
+        "main",
+        variables,
+        consts=consts,
+    )
     m = gtn_model(g)
     assert [_strip(d) for d in m.variables] == [_strip(d) for d in g.variables]
     for k, v in consts.items():
@@ -33,10 +41,15 @@ def test_declarations_survive_the_text():
 
 def test_system_is_compiled_and_its_events_map_back():
     go = Task("goto(1)", lt(Name("x"), 1), Block((Assign(Name("x"), "+=", Const(1)),)), reward=2)
-    g = make_gtn([go, Task("main", eq(Name("x"), 1), subtasks=("goto(1)",))], "main",
-                 [VarDecl("x", (0,), lo=0, hi=1)])
+    g = make_gtn(
+        [go, Task("main", eq(Name("x"), 1), subtasks=("goto(1)",))],
+        "main",
+        [VarDecl("x", (0,), lo=0, hi=1)],
+    )
     system = gtn_system(g)
-    assert isinstance(system, TransitionSystem)  # the template's tail recursion compiles to finitely many locations
+    assert isinstance(
+        system, TransitionSystem
+    )  # the template's tail recursion compiles to finitely many locations
     model, names = gtn_model_and_names(g)
     result = check_assertion(model, model.assertions[0])
     assert result.verdict is Verdict.VALID and result.value == 2
@@ -45,14 +58,24 @@ def test_system_is_compiled_and_its_events_map_back():
 
 def test_fallback_conversion_is_registered_as_a_user_function():
     x = VarDecl("x", (9,), lo=0, hi=9)
-    spend = Task("spend", ge(Name("x"), 4), Block((Assign(Name("x"), "-=", Const(4)),)),
-                 consumes=(("energy", Name("x")),))
-    g = make_gtn([spend, Task("main", subtasks=("spend",))], "main", [x],
-                 resources=[Resource("energy", 20, Conversion("power", (0.5, 1.5)))], goal=lt(Name("x"), 9))
+    spend = Task(
+        "spend",
+        ge(Name("x"), 4),
+        Block((Assign(Name("x"), "-=", Const(4)),)),
+        consumes=(("energy", Name("x")),),
+    )
+    g = make_gtn(
+        [spend, Task("main", subtasks=("spend",))],
+        "main",
+        [x],
+        resources=[Resource("energy", 20, Conversion("power", (0.5, 1.5)))],
+        goal=lt(Name("x"), 9),
+    )
     model = gtn_model(g)
     assert model.funcs["lambda_energy"](9) == 13
     result = check_assertion(model, model.assertions[0])
-    # spend with x = 9: Lambda -= floor(0.5 * 27) = 13, energy 11, x = 5; again: 0.5 * 5**1.5 = 5.59 -> 5
+    # spend with x = 9: Lambda -= floor(0.5 * 27) = 13, energy 11, x = 5;
+    # again: 0.5 * 5**1.5 = 5.59 -> 5
     assert result.value == -13 == optimum(g).value
     r = replay(gtn_system(g), result.witness)
     assert r.ok

@@ -4,7 +4,7 @@ from __future__ import annotations
 
 from gravitas_smt.gtn import Conversion, Resource, Task, lower, make_gtn
 from gravitas_smt.gtn.semantics import optimum, reachable
-from gravitas_smt.lang.ast import Assign, Block, Call, Cond, Const, Index, Local, Name
+from gravitas_smt.lang.ast import Assign, Block, Cond, Const, Index, Local, Name
 from gravitas_smt.lang.build import div, eq, ge, lt
 from gravitas_smt.lang.decl import VarDecl
 from gravitas_smt.lang.show import show, show_stmt
@@ -15,8 +15,14 @@ POS = VarDecl("pos", (0,), lo=0, hi=1)
 
 
 def one(task, variables=(POS,), consts=None, energy=100, conv=POWER, **kw):
-    g = make_gtn([task], task.name, variables, consts=consts,
-                 resources=[Resource("energy", energy, conv)], **kw)
+    g = make_gtn(
+        [task],
+        task.name,
+        variables,
+        consts=consts,
+        resources=[Resource("energy", energy, conv)],
+        **kw,
+    )
     return g, lower(g).task(task.name), lower(g)
 
 
@@ -36,14 +42,24 @@ def test_zero_cost_is_not_written_and_guard_is_kept_first():
 def test_table_lookup_becomes_a_cost_table():
     amount = Index(Index(Name("dist"), Name("pos")), Const(1))
     effect = Block((Assign(Name("pos"), "=", Const(1)),))
-    _, t, g = one(Task("go", effect=effect, consumes=(("energy", amount),)), consts={"dist": DIST},
-                  goal=eq(Name("pos"), 1))
+    _, t, g = one(
+        Task("go", effect=effect, consumes=(("energy", amount),)),
+        consts={"dist": DIST},
+        goal=eq(Name("pos"), 1),
+    )
     assert g.consts["lambda_energy_dist"] == ((0, 4), (13, 0))
-    assert show_stmt(t.effect) == "Lambda -= lambda_energy_dist[pos][1]; energy -= dist[pos][1]; pos = 1;"
+    assert (
+        show_stmt(t.effect)
+        == "Lambda -= lambda_energy_dist[pos][1]; energy -= dist[pos][1]; pos = 1;"
+    )
     # bookkeeping reads the state before the task's own transition moves pos
     best = optimum(g)
     assert best.value == -4 and best.trace == ("go",)
-    assert dict(zip(("pos", "energy", "Lambda"), best.values)) == {"pos": 1, "energy": 96, "Lambda": -4}
+    assert dict(zip(("pos", "energy", "Lambda"), best.values, strict=True)) == {
+        "pos": 1,
+        "energy": 96,
+        "Lambda": -4,
+    }
 
 
 def test_scalar_constant_and_conditional_amounts_are_tabulated():
@@ -55,7 +71,9 @@ def test_scalar_constant_and_conditional_amounts_are_tabulated():
 
 def test_unknown_amount_calls_a_registered_function():
     x = VarDecl("x", (9,))
-    _, t, g = one(Task("go", consumes=(("energy", Name("x")),)), variables=(x,), goal=lt(Name("energy"), 100))
+    _, t, g = one(
+        Task("go", consumes=(("energy", Name("x")),)), variables=(x,), goal=lt(Name("energy"), 100)
+    )
     assert show_stmt(t.effect) == "Lambda -= call(lambda_energy, x); energy -= x;"
     assert g.funcs["lambda_energy"](9) == 13
     assert optimum(g).value == -13
@@ -64,16 +82,24 @@ def test_unknown_amount_calls_a_registered_function():
 def test_table_whose_costs_are_not_real_falls_back_to_the_function():
     conv = Conversion("power", (1.0, 0.5))  # sqrt: -4 has no real cost
     amount = Index(Name("T"), Name("pos"))
-    _, t, g = one(Task("go", consumes=(("energy", amount),)), consts={"T": (4, -4)}, conv=conv,
-                  goal=eq(Name("energy"), 96))
+    _, t, g = one(
+        Task("go", consumes=(("energy", amount),)),
+        consts={"T": (4, -4)},
+        conv=conv,
+        goal=eq(Name("energy"), 96),
+    )
     assert show_stmt(t.effect) == "Lambda -= call(lambda_energy, T[pos]); energy -= T[pos];"
     assert optimum(g).value == -2  # pos == 0: sqrt(4)
 
 
 def test_amount_reading_bookkept_variable_is_pinned_to_the_pre_state():
     amount = div(Name("energy"), Const(2))
-    _, t, g = one(Task("go", consumes=(("energy", amount),)), energy=10, conv=Conversion("linear", (1.0,)),
-                  goal=eq(Name("energy"), 5))
+    _, t, g = one(
+        Task("go", consumes=(("energy", amount),)),
+        energy=10,
+        conv=Conversion("linear", (1.0,)),
+        goal=eq(Name("energy"), 5),
+    )
     kinds = [type(s) for s in t.effect.stmts]
     assert kinds[:2] == [Local, Local]
     assert show_stmt(t.effect).endswith("Lambda -= gtn_cost_energy; energy -= gtn_amount_energy;")
@@ -93,28 +119,45 @@ def test_production_and_rewards():
 
 
 def test_two_resources_with_their_own_conversions():
-    tasks = [Task("a", consumes=(("energy", 4), ("time", 3)), reward=100), Task("main", subtasks=("a",))]
-    g = make_gtn(tasks, "main", resources=[Resource("energy", 10, Conversion("linear", (2.0,))),
-                                           Resource("time", 5, Conversion("exponential", (1.0, 1.0)))])
+    tasks = [
+        Task("a", consumes=(("energy", 4), ("time", 3)), reward=100),
+        Task("main", subtasks=("a",)),
+    ]
+    g = make_gtn(
+        tasks,
+        "main",
+        resources=[
+            Resource("energy", 10, Conversion("linear", (2.0,))),
+            Resource("time", 5, Conversion("exponential", (1.0, 1.0))),
+        ],
+    )
     a = lower(g).task("a")
     assert show(a.guard) == "((energy >= 4) && (time >= 3))"
     # 2*4 = 8; e^3 - 1 = 19.08 -> 19
-    assert show_stmt(a.effect) == "Lambda -= 8; energy -= 4; Lambda -= 19; time -= 3; Lambda += 100;"
+    assert (
+        show_stmt(a.effect) == "Lambda -= 8; energy -= 4; Lambda -= 19; time -= 3; Lambda += 100;"
+    )
     # a can run once (time 5 -> 2 < 3): best is a then main, Lambda = 73
     best = optimum(g)
     assert best.value == 73 and best.trace == ("a",)  # the shortest trace to that state
 
 
 def test_lowering_is_idempotent_and_keeps_plain_tasks():
-    g = make_gtn([Task("a"), Task("main", subtasks=("a",), consumes=(("energy", 2),))], "main",
-                 resources=[Resource("energy", 3, POWER)])
+    g = make_gtn(
+        [Task("a"), Task("main", subtasks=("a",), consumes=(("energy", 2),))],
+        "main",
+        resources=[Resource("energy", 3, POWER)],
+    )
     once = lower(g)
     assert lower(once) == once
     assert once.task("a") is g.task("a")
 
 
 def test_reachable_respects_the_energy_guard():
-    g = make_gtn([Task("a", consumes=(("energy", 4),)), Task("main", subtasks=("a",))], "main",
-                 resources=[Resource("energy", 10, Conversion("linear", (1.0,)))])
+    g = make_gtn(
+        [Task("a", consumes=(("energy", 4),)), Task("main", subtasks=("a",))],
+        "main",
+        resources=[Resource("energy", 10, Conversion("linear", (1.0,)))],
+    )
     energies = sorted({v[0] for v in reachable(g)})
     assert energies == [2, 6, 10]  # a at most twice

@@ -21,7 +21,16 @@ from hypothesis import HealthCheck, given, settings
 from hypothesis import strategies as st
 
 from gravitas_smt.explicit.check import check_assertion
-from gravitas_smt.gtn import GTN, Conversion, Resource, Task, executions, gtn_system, make_gtn, optimum
+from gravitas_smt.gtn import (
+    GTN,
+    Conversion,
+    Resource,
+    Task,
+    executions,
+    gtn_system,
+    make_gtn,
+    optimum,
+)
 from gravitas_smt.gtn.pipeline import gtn_model_and_names
 from gravitas_smt.lang.ast import TRUE, Assign, Binary, Block, Const, If, Index, Name, Op
 from gravitas_smt.lang.build import add, conj, disj, mod
@@ -36,7 +45,7 @@ HI = 2  # every variable ranges over 0..HI
 
 
 def system_traces(system: System, max_len: int, complete: bool) -> set[tuple[str, ...]]:
-    """Visible traces up to ``max_len`` (all, or those that can end terminated), by subset construction."""
+    """Visible traces up to ``max_len`` (all, or those that can end terminated), by subsets."""
 
     def close(states: dict[Hashable, State]) -> dict[Hashable, State]:
         todo = list(states.values())
@@ -73,7 +82,11 @@ CMP = [Op.LT, Op.LE, Op.EQ, Op.NE, Op.GT, Op.GE]
 
 @st.composite
 def atoms(draw, names):
-    return Binary(draw(st.sampled_from(CMP)), Name(draw(st.sampled_from(names))), Const(draw(st.integers(0, HI))))
+    return Binary(
+        draw(st.sampled_from(CMP)),
+        Name(draw(st.sampled_from(names))),
+        Const(draw(st.integers(0, HI))),
+    )
 
 
 @st.composite
@@ -100,15 +113,19 @@ def statements(draw, names):
 
 
 CONVERSIONS = [
-    Conversion("linear", (0.5,)), Conversion("linear", (2.0, -0.5)), Conversion("power", (1.5, 1.5)),
-    Conversion("logistic", (10.0, 1.0, 1.0)), Conversion("exponential", (1.0, 0.5)),
-    Conversion("logarithmic", (3.0, 1.0)), Conversion("custom", func=lambda x: -x / 3),
+    Conversion("linear", (0.5,)),
+    Conversion("linear", (2.0, -0.5)),
+    Conversion("power", (1.5, 1.5)),
+    Conversion("logistic", (10.0, 1.0, 1.0)),
+    Conversion("exponential", (1.0, 0.5)),
+    Conversion("logarithmic", (3.0, 1.0)),
+    Conversion("custom", func=lambda x: -x / 3),
 ]
 
 
 @st.composite
 def amounts(draw, names):
-    """A positive fuel amount (so that fuel strictly decreases): constant, table lookup, or not tabulable."""
+    """A positive fuel amount (fuel only decreases): a constant, a table lookup, or neither."""
     v = Name(draw(st.sampled_from(names)))
     return draw(st.sampled_from([Const(1), Const(2), Index(Name("T"), v), add(v, Const(1))]))
 
@@ -128,21 +145,38 @@ def gtns(draw) -> GTN:
         if ordered:
             subs = draw(st.lists(st.sampled_from(lower), min_size=1, max_size=3))
         else:
-            subs = draw(st.lists(st.sampled_from(lower), unique=True, min_size=least, max_size=3)) if lower else []
+            subs = (
+                draw(st.lists(st.sampled_from(lower), unique=True, min_size=least, max_size=3))
+                if lower
+                else []
+            )
         reward = draw(st.sampled_from([0, 0, 1, 4, -3]))
         event = draw(st.sampled_from([None, f"ev.{i}", f"go.{i}.{draw(st.integers(0, 3))}"]))
-        tasks.append(Task(
-            f"t{i}", TRUE if i == n - 1 and draw(st.booleans()) else draw(conditions(names)),
-            Block(tuple(draw(st.lists(statements(names), max_size=2)))),
-            tuple(subs), ordered, event,
-            consumes=(("fuel", draw(amounts(names))),) if reward else (),
-            reward=reward,
-        ))
+        tasks.append(
+            Task(
+                f"t{i}",
+                TRUE if i == n - 1 and draw(st.booleans()) else draw(conditions(names)),
+                Block(tuple(draw(st.lists(statements(names), max_size=2)))),
+                tuple(subs),
+                ordered,
+                event,
+                consumes=(("fuel", draw(amounts(names))),) if reward else (),
+                reward=reward,
+            )
+        )
     fuel = Resource("fuel", draw(st.integers(1, 4)), draw(st.sampled_from(CONVERSIONS)))
     goals = {"g0": draw(conditions(names))}
     critical = ["g0"] if draw(st.booleans()) else []
-    return make_gtn(tasks, f"t{n - 1}", variables, resources=[fuel], goal=goal, consts={"T": (1, 2, 1)},
-                    goals=goals, critical=critical)
+    return make_gtn(
+        tasks,
+        f"t{n - 1}",
+        variables,
+        resources=[fuel],
+        goal=goal,
+        consts={"T": (1, 2, 1)},
+        goals=goals,
+        critical=critical,
+    )
 
 
 # ---------------------------------------------------------------------- checks
@@ -159,7 +193,9 @@ def check_round_trip(g: GTN, max_len: int = MAX_LEN) -> None:
     def mapped(traces):
         return {tuple(to_gtn[e] for e in tr) for tr in traces}
 
-    assert mapped(system_traces(system, max_len, complete=False)) == executions(g, max_len, complete=False)
+    assert mapped(system_traces(system, max_len, complete=False)) == executions(
+        g, max_len, complete=False
+    )
     assert mapped(system_traces(system, max_len, complete=True)) == executions(g, max_len)
 
     direct = optimum(g)
@@ -189,21 +225,35 @@ def test_round_trip_random_gtns_quick(g):
 
 
 def _inc(v: str, bound: int, **kw) -> Task:
-    return Task(kw.pop("name"), Binary(Op.LT, Name(v), Const(bound)), Block((Assign(Name(v), "+=", Const(1)),)), **kw)
+    return Task(
+        kw.pop("name"),
+        Binary(Op.LT, Name(v), Const(bound)),
+        Block((Assign(Name(v), "+=", Const(1)),)),
+        **kw,
+    )
 
 
 def test_round_trip_zero_sub_tasks_is_a_valid_execution():
-    g = make_gtn([_inc("x", 2, name="a"), Task("main", subtasks=("a",))], "main", [VarDecl("x", (0,), lo=0, hi=2)])
+    g = make_gtn(
+        [_inc("x", 2, name="a"), Task("main", subtasks=("a",))],
+        "main",
+        [VarDecl("x", (0,), lo=0, hi=2)],
+    )
     system = gtn_system(g)
-    assert ("main",) in system_traces(system, 3, complete=True)  # e() = (sub_e() <> Skip); trans_e()
+    assert ("main",) in system_traces(
+        system, 3, complete=True
+    )  # e() = (sub_e() <> Skip); trans_e()
     check_round_trip(g)
 
 
 def test_round_trip_every_sub_task_may_recur():
     # unparenthesised, `a() <> b(); (sub() <> Skip)` would only let b be followed by more
     x, y = VarDecl("x", (0,), lo=0, hi=2), VarDecl("y", (0,), lo=0, hi=2)
-    g = make_gtn([_inc("x", 2, name="a"), _inc("y", 2, name="b"), Task("main", subtasks=("a", "b"))],
-                 "main", [x, y])
+    g = make_gtn(
+        [_inc("x", 2, name="a"), _inc("y", 2, name="b"), Task("main", subtasks=("a", "b"))],
+        "main",
+        [x, y],
+    )
     assert ("a", "a", "b", "main") in executions(g, 4)
     check_round_trip(g)
 
@@ -211,17 +261,30 @@ def test_round_trip_every_sub_task_may_recur():
 def test_round_trip_with_tables_resources_and_critical_goals():
     pos = VarDecl("pos", (0,), lo=0, hi=2)
     done = VarDecl("done", (0, 0, 0), shape=(3,), lo=0, hi=1)
+
     def go(i):
         leg = Index(Index(Name("dist"), Name("pos")), Const(i))
-        return Task(f"goto({i})", Binary(Op.EQ, Index(Name("done"), Const(i)), Const(0)),
-                    Block((Assign(Name("pos"), "=", Const(i)), Assign(Index(Name("done"), Const(i)), "=", Const(1)))),
-                    consumes=(("energy", leg),), reward=10 * (i + 1))
+        return Task(
+            f"goto({i})",
+            Binary(Op.EQ, Index(Name("done"), Const(i)), Const(0)),
+            Block(
+                (
+                    Assign(Name("pos"), "=", Const(i)),
+                    Assign(Index(Name("done"), Const(i)), "=", Const(1)),
+                )
+            ),
+            consumes=(("energy", leg),),
+            reward=10 * (i + 1),
+        )
 
     g = make_gtn(
-        [go(1), go(2), Task("main", subtasks=("goto(1)", "goto(2)"))], "main", [pos, done],
+        [go(1), go(2), Task("main", subtasks=("goto(1)", "goto(2)"))],
+        "main",
+        [pos, done],
         consts={"dist": ((0, 5, 9), (5, 0, 4), (9, 4, 0))},
         resources=[Resource("energy", 12, Conversion("power", (1.5, 1.0)))],
-        goals={"at2": Binary(Op.EQ, Index(Name("done"), Const(2)), Const(1))}, critical=["at2"],
+        goals={"at2": Binary(Op.EQ, Index(Name("done"), Const(2)), Const(1))},
+        critical=["at2"],
     )
     model, names = gtn_model_and_names(g)
     assert "lambda_energy_dist" in model.consts and "dist" in model.consts
@@ -247,13 +310,17 @@ def _literal_system(g: GTN, old: str, new: str):
 
 def test_the_literal_templates_would_get_the_semantics_wrong():
     x, y = VarDecl("x", (0,), lo=0, hi=2), VarDecl("y", (0,), lo=0, hi=2)
-    g = make_gtn([_inc("x", 2, name="a"), _inc("y", 2, name="b"), Task("main", subtasks=("a", "b"))],
-                 "main", [x, y])
+    g = make_gtn(
+        [_inc("x", 2, name="a"), _inc("y", 2, name="b"), Task("main", subtasks=("a", "b"))],
+        "main",
+        [x, y],
+    )
     ours = system_traces(gtn_system(g), 4, complete=True)
     assert ours == executions(g, 4)
     # e() = sub_e(); trans_e(); forbids zero sub-tasks
-    at_least_one = _literal_system(g, "main() = (sub_main() <> Skip); trans_main();",
-                                   "main() = sub_main(); trans_main();")
+    at_least_one = _literal_system(
+        g, "main() = (sub_main() <> Skip); trans_main();", "main() = sub_main(); trans_main();"
+    )
     assert ours - system_traces(at_least_one, 4, complete=True) == {("main",)}
     # without the parentheses, `;` binds tighter than `<>`: after a, nothing more may run
     unparenthesised = _literal_system(g, "sub_main() = (a() <> b());", "sub_main() = a() <> b();")

@@ -15,18 +15,32 @@ Y = VarDecl("y", (0,), lo=0, hi=2)
 
 
 def inc(v: str, bound: int = 1, **kw) -> Task:
-    return Task(kw.pop("name", f"inc_{v}"), lt(Name(v), bound), Block((Assign(Name(v), "+=", Const(1)),)), **kw)
+    return Task(
+        kw.pop("name", f"inc_{v}"),
+        lt(Name(v), bound),
+        Block((Assign(Name(v), "+=", Const(1)),)),
+        **kw,
+    )
 
 
 def test_unordered_any_order_zero_or_more():
     g = make_gtn([inc("x"), inc("y"), Task("main", subtasks=("inc_x", "inc_y"))], "main", [X, Y])
     assert executions(g, 3) == {
-        ("main",), ("inc_x", "main"), ("inc_y", "main"),
-        ("inc_x", "inc_y", "main"), ("inc_y", "inc_x", "main"),
+        ("main",),
+        ("inc_x", "main"),
+        ("inc_y", "main"),
+        ("inc_x", "inc_y", "main"),
+        ("inc_y", "inc_x", "main"),
     }
     assert executions(g, 2, complete=False) == {
-        (), ("inc_x",), ("inc_y",), ("main",), ("inc_x", "inc_y"), ("inc_y", "inc_x"),
-        ("inc_x", "main"), ("inc_y", "main"),
+        (),
+        ("inc_x",),
+        ("inc_y",),
+        ("main",),
+        ("inc_x", "inc_y"),
+        ("inc_y", "inc_x"),
+        ("inc_x", "main"),
+        ("inc_y", "main"),
     }
 
 
@@ -36,9 +50,18 @@ def test_sub_task_repeats_while_enabled():
 
 
 def test_ordered_runs_each_once_in_order():
-    g = make_gtn([inc("x"), inc("y"), Task("main", subtasks=("inc_y", "inc_x"), ordered=True)], "main", [X, Y])
+    g = make_gtn(
+        [inc("x"), inc("y"), Task("main", subtasks=("inc_y", "inc_x"), ordered=True)],
+        "main",
+        [X, Y],
+    )
     assert executions(g, 5) == {("inc_y", "inc_x", "main")}
-    assert executions(g, 5, complete=False) == {(), ("inc_y",), ("inc_y", "inc_x"), ("inc_y", "inc_x", "main")}
+    assert executions(g, 5, complete=False) == {
+        (),
+        ("inc_y",),
+        ("inc_y", "inc_x"),
+        ("inc_y", "inc_x", "main"),
+    }
     assert executions(g, 2) == set()
 
 
@@ -69,16 +92,28 @@ def test_default_labels_in_traces():
 def test_optimum_with_rewards_and_a_goal():
     a = inc("x", reward=5, name="a")
     b = inc("y", reward=3, name="b")
-    c = Task("c", conj(eq(Name("x"), 1), eq(Name("y"), 0)), Block((Assign(Name("x"), "=", Const(2)),)),
-             reward=10)
+    c = Task(
+        "c",
+        conj(eq(Name("x"), 1), eq(Name("y"), 0)),
+        Block((Assign(Name("x"), "=", Const(2)),)),
+        reward=10,
+    )
     main = Task("main", subtasks=("a", "b", "c"))
-    g = make_gtn([a, b, c, main], "main", [X, Y], goals={"got_y": eq(Name("y"), 1)}, critical=["got_y"])
+    g = make_gtn(
+        [a, b, c, main], "main", [X, Y], goals={"got_y": eq(Name("y"), 1)}, critical=["got_y"]
+    )
     best = optimum(g)
     # c needs y == 0, so with y == 1 required: a (5) + b (3) + c before b (10) = 18
     assert best.value == 18
     assert sorted(best.trace) == ["a", "b", "c"] and best.trace.index("c") < best.trace.index("b")
-    assert optimum(make_gtn([a, main.__class__("main", subtasks=("a",))], "main", [X],
-                            goal=eq(Name("x"), 2))) is None
+    assert (
+        optimum(
+            make_gtn(
+                [a, main.__class__("main", subtasks=("a",))], "main", [X], goal=eq(Name("x"), 2)
+            )
+        )
+        is None
+    )
 
 
 def test_reachable_is_a_finite_fixpoint_over_infinite_runs():
@@ -86,7 +121,7 @@ def test_reachable_is_a_finite_fixpoint_over_infinite_runs():
     g = make_gtn([step, Task("main", subtasks=("step",))], "main", [X])
     states = reachable(g)
     assert sorted(v[0] for v in states) == [0, 1, 2]
-    # every witness replays to its state: traces of length t end in x == t % 3 (main included or not)
+    # every witness leads to its state: x == (number of steps) % 3
     for v, tr in states.items():
         assert v[0] == tr.count("step") % 3
 

@@ -27,32 +27,55 @@ def test_template_for_unordered_tasks_parenthesises_the_choice():
 
 
 def test_template_for_ordered_tasks():
-    g = make_gtn([Task("a"), Task("b"), Task("main", subtasks=("a", "b", "a"), ordered=True)], "main")
+    g = make_gtn(
+        [Task("a"), Task("b"), Task("main", subtasks=("a", "b", "a"), ordered=True)], "main"
+    )
     out = lines(to_csp(g))
     assert "main() = a(); b(); a(); trans_main();" in out
     assert not any(line.startswith("sub_main") for line in out)
 
 
 def test_guard_effect_and_resources_in_the_prefix():
-    t = Task("go", lt(Name("x"), 3), Block((Assign(Name("x"), "+=", Const(1)),)), consumes=(("energy", 4),),
-             reward=10)
+    t = Task(
+        "go",
+        lt(Name("x"), 3),
+        Block((Assign(Name("x"), "+=", Const(1)),)),
+        consumes=(("energy", 4),),
+        reward=10,
+    )
     g = make_gtn([t], "go", [X], resources=[Resource("energy", 20, Conversion("linear", (2.0,)))])
-    assert ("trans_go() = [((x < 3) && (energy >= 4))] go{Lambda -= 8; energy -= 4; Lambda += 10; x += 1;} -> Skip;"
-            in lines(to_csp(g)))
+    assert (
+        "trans_go() = [((x < 3) && (energy >= 4))] "
+        "go{Lambda -= 8; energy -= 4; Lambda += 10; x += 1;} -> Skip;" in lines(to_csp(g))
+    )
 
 
 def test_declarations():
     g = make_gtn(
-        [Task("main", guard=eq(Index(Index(Name("T"), Name("x")), Const(1)), Name("N")))], "main",
-        [X, VarDecl("a", (1, 2, 3), shape=(3,)), VarDecl("b", (False,), is_bool=True),
-         VarDecl("h", (5,), hidden=True), VarDecl("m", (0, 1, 2, 3), shape=(2, 2), lo=0, hi=9)],
+        [Task("main", guard=eq(Index(Index(Name("T"), Name("x")), Const(1)), Name("N")))],
+        "main",
+        [
+            X,
+            VarDecl("a", (1, 2, 3), shape=(3,)),
+            VarDecl("b", (False,), is_bool=True),
+            VarDecl("h", (5,), hidden=True),
+            VarDecl("m", (0, 1, 2, 3), shape=(2, 2), lo=0, hi=9),
+        ],
         consts={"N": 4, "M": -2, "T": ((0, 1), (2, 3)), "F": True},
     )
     out = lines(to_csp(g))
-    for want in ["#define N 4;", "#define M -2;", "#define F true;",
-                 "var T[2][2] = [0, 1, 2, 3]; // constant table",
-                 "var x:{0..3} = 0;", "var a[3] = [1, 2, 3];", "var b = false;", "hvar h = 5;",
-                 "var m[2][2]:{0..9} = [0, 1, 2, 3];", "var Lambda = 0;"]:
+    for want in [
+        "#define N 4;",
+        "#define M -2;",
+        "#define F true;",
+        "var T[2][2] = [0, 1, 2, 3]; // constant table",
+        "var x:{0..3} = 0;",
+        "var a[3] = [1, 2, 3];",
+        "var b = false;",
+        "hvar h = 5;",
+        "var m[2][2]:{0..9} = [0, 1, 2, 3];",
+        "var Lambda = 0;",
+    ]:
         assert want in out
     assert emit(g).names.tables == ("T",)
 
@@ -70,9 +93,14 @@ def test_ragged_table_is_unsupported():
 
 
 def test_goals_are_defines_and_inlined():
-    g = make_gtn([Task("main", guard=Name("low"))], "main", [X],
-                 goals={"low": lt(Name("x"), 2), "one": eq(Name("x"), 1)}, critical=["one"],
-                 goal=conj(Name("low"), lt(Name("Lambda"), 5)))
+    g = make_gtn(
+        [Task("main", guard=Name("low"))],
+        "main",
+        [X],
+        goals={"low": lt(Name("x"), 2), "one": eq(Name("x"), 1)},
+        critical=["one"],
+        goal=conj(Name("low"), lt(Name("Lambda"), 5)),
+    )
     out = lines(to_csp(g))
     assert "#define low (x < 2);" in out and "#define one (x == 1);" in out
     assert "#define goal (((x < 2) && (Lambda < 5)) && (x == 1));" in out
@@ -88,8 +116,12 @@ def test_a_goal_called_goal_gets_a_fresh_define():
 
 
 def test_names_are_sanitised_and_mapped_back():
-    tasks = [Task("goto(1, 2)"), Task("survey(LR)", event="go.LR.0"), Task("Skip"),
-             Task("main", subtasks=("goto(1, 2)", "survey(LR)", "Skip"))]
+    tasks = [
+        Task("goto(1, 2)"),
+        Task("survey(LR)", event="go.LR.0"),
+        Task("Skip"),
+        Task("main", subtasks=("goto(1, 2)", "survey(LR)", "Skip")),
+    ]
     e = emit(make_gtn(tasks, "main"))
     n = e.names
     assert n.process["goto(1, 2)"] == "goto_1__2_" and n.event["goto(1, 2)"] == "goto.1.2"
@@ -98,11 +130,19 @@ def test_names_are_sanitised_and_mapped_back():
     assert "trans_survey_LR_() = go_LR_0 -> Skip;" in lines(e.text)
     assert n.task_of_process["trans_goto_1__2_"] == "goto(1, 2)"
     assert n.tasks_of(("tau", "goto.1.2", "go_LR_0", "tau", "main", "terminate")) == (
-        "goto(1, 2)", "survey(LR)", "main")
+        "goto(1, 2)",
+        "survey(LR)",
+        "main",
+    )
 
 
 def test_name_collisions_get_suffixes():
-    tasks = [Task("a b"), Task("a_b"), Task("trans_a_b"), Task("main", subtasks=("a b", "a_b", "trans_a_b"))]
+    tasks = [
+        Task("a b"),
+        Task("a_b"),
+        Task("trans_a_b"),
+        Task("main", subtasks=("a b", "a_b", "trans_a_b")),
+    ]
     n = emit(make_gtn(tasks, "main", [VarDecl("a_b_x", (0,))])).names
     procs = [*n.process.values(), *n.trans.values(), *n.sub.values()]
     assert len(set(procs)) == len(procs)
@@ -115,7 +155,11 @@ def test_sanitise():
 
 
 def test_indices_print_as_pat_prints_them_and_terminate_is_reserved():
-    tasks = [Task("a", event="go.01.2"), Task("b", event="terminate"), Task("main", subtasks=("a", "b"))]
+    tasks = [
+        Task("a", event="go.01.2"),
+        Task("b", event="terminate"),
+        Task("main", subtasks=("a", "b")),
+    ]
     n = emit(make_gtn(tasks, "main")).names
     assert n.event["a"] == "go.1.2" and n.task_of_event["go.1.2"] == "a"
     assert n.event["b"] == "terminate_"
