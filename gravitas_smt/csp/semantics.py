@@ -474,8 +474,15 @@ class Semantics:
         return Par(tuple(map(self.intern, procs)), alphas, p.interleave)
 
     # --------------------------------------------------------------- steps
-    def steps(self, p: Proc, values=None, bufs=None, depth: int = 0) -> list[Step]:
-        """The first steps of ``p``; ``values``/``bufs`` None means: symbolically, or raise NeedsData."""
+    def steps(self, p: Proc, values=None, bufs=None, depth: int = 0, trail: tuple = (), guards: int = 0) -> list[Step]:
+        """The first steps of ``p``; ``values``/``bufs`` None means: symbolically, or raise NeedsData.
+
+        ``trail`` lists the calls unfolded on the way here through guards and
+        external choices only (with the number of guards passed then): a call
+        met again after a guard adds nothing new (its steps come back with a
+        stronger guard), a call met again with no guard between is recursion
+        that cannot be finite.
+        """
         if isinstance(p, Prefix):
             ev = p.event
             blocks = (p.block,) if p.block is not None and p.block.stmts else ()
@@ -488,19 +495,31 @@ class Semantics:
                     f"process {p.name} calls itself without an event first: the recursion cannot be finite",
                     p.span,
                 )
-            return self.steps(self.unfold(p, values), values, bufs, depth + 1)
+            args = tuple(self.value(a, values) for a in p.args)
+            key = (p.name, args)
+            for k, g in trail:
+                if k == key:
+                    if guards > g:
+                        return []
+                    raise SemanticError(
+                        f"process {p.name} calls itself without an event or guard first: "
+                        "the recursion cannot be finite",
+                        p.span,
+                    )
+            body = self.instantiate(p.name, args, p.span)
+            return self.steps(body, values, bufs, depth + 1, (*trail, (key, guards)), guards)
         if isinstance(p, Skip):
             return [Step(TERMINATE, DONE)]
         if isinstance(p, (Stop, Done)):
             return []
         if isinstance(p, Guard):
-            return [_guarded(s, p.cond) for s in self.steps(p.body, values, bufs, depth)]
+            return [_guarded(s, p.cond) for s in self.steps(p.body, values, bufs, depth, trail, guards + 1)]
         if isinstance(p, Seq):
             return self._seq(p, values, bufs, depth)
         if isinstance(p, Choice):
-            return self._choice(p, values, bufs, depth)
+            return self._choice(p, values, bufs, depth, trail, guards)
         if isinstance(p, IfProc):
-            return self._if(p, values, bufs, depth)
+            return self._if(p, values, bufs, depth, trail, guards + 1)
         if isinstance(p, Case):
             out, prior = [], []
             for c, q in p.branches:
@@ -510,7 +529,10 @@ class Semantics:
                 out.append(Step(TAU, self.normal(p.default), guard=(conj(*prior),)))
             return out
         if isinstance(p, Indexed):
-            return self.steps(self.expand_indexed(p, values), values, bufs, depth + 1)
+            inner = self.expand_indexed(p, values)
+            if p.op in (IndexedOp.EXT, IndexedOp.INT):
+                return self.steps(inner, values, bufs, depth + 1, trail, guards)
+            return self.steps(inner, values, bufs, depth + 1)
         if isinstance(p, Parallel):
             return self._par(self.start_par(p, values), values, bufs, depth)
         if isinstance(p, Par):
@@ -555,13 +577,13 @@ class Semantics:
                 out.append(_wrap(s, then))
         return out
 
-    def _choice(self, p: Choice, values, bufs, depth) -> list[Step]:
+    def _choice(self, p: Choice, values, bufs, depth, trail=(), guards=0) -> list[Step]:
         if p.internal:
             return [Step(TAU, self.normal(q)) for q in p.procs]
         out = []
         procs = p.procs
         for i, q in enumerate(procs):
-            for s in self.steps(q, values, bufs, depth):
+            for s in self.steps(q, values, bufs, depth, trail, guards):
                 if s.label == TAU and not s.prio:
                     out.append(
                         _wrap(s, lambda t, i=i: Choice((*procs[:i], t, *procs[i + 1 :]), False, p.span))
@@ -570,16 +592,16 @@ class Semantics:
                     out.append(s)
         return out
 
-    def _if(self, p: IfProc, values, bufs, depth) -> list[Step]:
+    def _if(self, p: IfProc, values, bufs, depth, trail=(), guards=0) -> list[Step]:
         orelse = p.orelse if p.orelse is not None else SKIP
         if p.kind is IfKind.IF:
             return [
                 Step(TAU, self.normal(p.then), guard=(p.test,)),
                 Step(TAU, self.normal(orelse), guard=(neg(p.test),)),
             ]
-        out = [_guarded(s, p.test) for s in self.steps(p.then, values, bufs, depth)]
+        out = [_guarded(s, p.test) for s in self.steps(p.then, values, bufs, depth, trail, guards)]
         if p.kind is IfKind.IFA:
-            out += [_guarded(s, neg(p.test)) for s in self.steps(orelse, values, bufs, depth)]
+            out += [_guarded(s, neg(p.test)) for s in self.steps(orelse, values, bufs, depth, trail, guards)]
         return out
 
     def _hide(self, p: Hide, values, bufs, depth) -> list[Step]:
@@ -690,9 +712,7 @@ class Semantics:
 
         def bind(vals: tuple) -> Step | None:
             if len(vals) != len(p.params):
-                raise SemanticError(
-                    f"channel {p.channel}: {len(vals)} values sent, {len(p.params)} received", p.span
-                )
+                return None  # a message of another shape: this input does not take it
             m = {}
             for x, v in zip(p.params, vals, strict=True):
                 if isinstance(x, Name) and x.name not in self.layout and x.name not in self.model.consts:

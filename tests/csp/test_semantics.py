@@ -191,6 +191,17 @@ P() = sub(); trans();"""
 def test_unguarded_recursion_is_reported():
     with pytest.raises(SemanticError, match="recursion"):
         first("P() = P();")
+    with pytest.raises(SemanticError, match="recursion"):
+        first("P() = a -> Stop [] P();")
+    with pytest.raises(SemanticError, match="recursion"):
+        first("P() = P() ||| a -> Stop;")
+
+
+def test_recursion_through_guards_is_the_least_fixed_point():
+    # PAT evaluates the guard before unfolding; cycling through false guards adds no step
+    text = "var c[3] = [0, 0, 1];\nV(j) = [c[j] == 0] V((j + 1) % 3) [] [c[j] > 0] take.j -> Stop;\nP() = V(0);"
+    assert traces(text) == {(), ("take.2",)}
+    assert traces(text.replace("[0, 0, 1]", "[0, 0, 0]")) == {()}
 
 
 def test_range_violation_carries_the_trace():
