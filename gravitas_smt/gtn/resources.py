@@ -22,6 +22,12 @@ possible values are known at build time:
   a new constant table ``lambda_<r>_<T>`` of the costs of ``T``'s entries;
 - ``c ? a : b`` with both branches known becomes ``c ? λ(a) : λ(b)``.
 
+Where the amount is not known but λ_r is integer linear (``linear`` with
+integral ``a`` and ``b``, or ``power`` with exponent 1 and integral ``r``, as
+the spec's default ``r_energy = e_energy = 1.0``), the cost is written as the
+integer expression ``a*amount + b``: it equals the float formula's floor
+whenever ``|a*amount| + |b| < 2**53``, where float arithmetic on integers is exact.
+
 Otherwise the cost is the user-function call ``call(lambda_<r>, amount)``,
 registered in ``GTN.funcs``; the explicit engine evaluates it directly, and a
 symbolic encoder can only handle it by tabulating it over a finite range of
@@ -43,7 +49,21 @@ from __future__ import annotations
 from dataclasses import replace
 
 from ..errors import ModelError
-from ..lang.ast import TRUE, Assign, Block, Call, Cond, Const, Expr, Index, Local, Name, Stmt
+from ..lang.ast import (
+    TRUE,
+    Assign,
+    Binary,
+    Block,
+    Call,
+    Cond,
+    Const,
+    Expr,
+    Index,
+    Local,
+    Name,
+    Op,
+    Stmt,
+)
 from ..lang.build import conj, ge
 from .currency import Conversion
 from .model import GTN, Task
@@ -121,11 +141,29 @@ def cost_expr(
     known = _tabulate(r, conv, amount, consts, taken, tables)
     if known is not None:
         return known
+    linear = _integer_linear(conv)
+    if linear is not None:
+        a, b = linear
+        scaled = amount if a == 1 else Binary(Op.MUL, Const(a), amount)
+        return scaled if b == 0 else Binary(Op.ADD, scaled, Const(b))
     key = (r, "")  # the fallback function of resource r
     if key not in tables:
         tables[key] = _fresh(f"lambda_{r}", taken)
         funcs[tables[key]] = conv.cost
     return Call(tables[key], (amount,))
+
+
+def _integer_linear(conv: Conversion) -> tuple[int, int] | None:
+    """``(a, b)`` when ``conv`` is ``x -> a*x + b`` with integral a and b, else None."""
+    if conv.kind == "linear":
+        a, b = conv.params[0], conv.params[1] if len(conv.params) > 1 else 0.0
+    elif conv.kind == "power" and conv.params[1] == 1.0:
+        a, b = conv.params[0], 0.0
+    else:
+        return None
+    if float(a).is_integer() and float(b).is_integer():
+        return int(a), int(b)
+    return None
 
 
 def _tabulate(

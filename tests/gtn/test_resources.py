@@ -2,6 +2,8 @@
 
 from __future__ import annotations
 
+import pytest
+
 from gravitas_smt.gtn import Conversion, Resource, Task, lower, make_gtn
 from gravitas_smt.gtn.semantics import optimum, reachable
 from gravitas_smt.lang.ast import Assign, Block, Cond, Const, Index, Local, Name
@@ -161,3 +163,19 @@ def test_reachable_respects_the_energy_guard():
     )
     energies = sorted({v[0] for v in reachable(g)})
     assert energies == [2, 6, 10]  # a at most twice
+
+
+@pytest.mark.parametrize(
+    "conv, text",
+    [
+        (Conversion("linear", (2.0, -1.0)), "Lambda -= ((2 * x) + -1); energy -= x;"),
+        (Conversion("power", (3.0, 1.0)), "Lambda -= (3 * x); energy -= x;"),
+        (Conversion.paper(), "Lambda -= x; energy -= x;"),
+    ],
+)
+def test_integer_linear_conversion_of_an_unknown_amount_stays_symbolic(conv, text):
+    x = VarDecl("x", (9,))
+    _, t, g = one(Task("go", consumes=(("energy", Name("x")),)), variables=(x,), conv=conv)
+    assert show_stmt(t.effect) == text.replace("+ -1", "+ (-1)")
+    assert not g.funcs
+    assert optimum(g).value == 0 and min(v[-1] for v in reachable(g)) == -conv.cost(9)

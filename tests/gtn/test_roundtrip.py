@@ -119,6 +119,8 @@ CONVERSIONS = [
     Conversion("logistic", (10.0, 1.0, 1.0)),
     Conversion("exponential", (1.0, 0.5)),
     Conversion("logarithmic", (3.0, 1.0)),
+    Conversion("linear", (2.0, -1.0)),
+    Conversion("power", (3.0, 1.0)),
     Conversion("custom", func=lambda x: -x / 3),
 ]
 
