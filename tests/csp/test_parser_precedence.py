@@ -1,6 +1,12 @@
-"""Process operator precedence, one test per rule, loosest first (as PAT's grammar):
+"""Process operator precedence, one test per rule, loosest first, as PAT's documented grammar:
 
-``|||``  <  ``||``  <  ``[]``  <  ``<>``  <  ``interrupt``  <  ``\\`` (hiding)  <  ``;``  <  ``[guard]``  <  ``e -> P``
+``|||``  <  ``||``  <  ``<>``  <  ``[]``  <  ``interrupt``  <  ``\\`` (hiding)  <  ``;``  <  ``[guard]``  <  ``e -> P``
+
+(PAT 3.5 help, Grammar Rules: ``parallelExpr : internalChoiceExpr ('||'
+internalChoiceExpr)*``, ``internalChoiceExpr : externalChoiceExpr ('<>'
+externalChoiceExpr)*``, ``externalChoiceExpr : interruptExpr ('[]'
+interruptExpr)*``, ``interruptExpr : hidingExpr ...``, ``hidingExpr :
+sequentialExpr ('\\' ...)?``, ``sequentialExpr : guardExpr (';' guardExpr)*``.)
 """
 
 from __future__ import annotations
@@ -23,17 +29,18 @@ def test_interleave_is_looser_than_parallel():
     assert proc("a -> Skip || b -> Skip ||| c -> Skip") == Parallel((Parallel((A, B)), C), interleave=True)
 
 
-def test_parallel_is_looser_than_external_choice():
+def test_parallel_is_looser_than_internal_choice():
+    assert proc("a -> Skip || b -> Skip <> c -> Skip") == Parallel((A, Choice((B, C), internal=True)))
     assert proc("a -> Skip || b -> Skip [] c -> Skip") == Parallel((A, Choice((B, C))))
 
 
-def test_external_choice_is_looser_than_internal_choice():
-    assert proc("a -> Skip [] b -> Skip <> c -> Skip") == Choice((A, Choice((B, C), internal=True)))
-    assert proc("a -> Skip <> b -> Skip [] c -> Skip") == Choice((Choice((A, B), internal=True), C))
+def test_internal_choice_is_looser_than_external_choice():
+    assert proc("a -> Skip [] b -> Skip <> c -> Skip") == Choice((Choice((A, B)), C), internal=True)
+    assert proc("a -> Skip <> b -> Skip [] c -> Skip") == Choice((A, Choice((B, C))), internal=True)
 
 
-def test_internal_choice_is_looser_than_interrupt():
-    assert proc("a -> Skip <> b -> Skip interrupt c -> Skip") == Choice((A, Interrupt(B, C)), internal=True)
+def test_external_choice_is_looser_than_interrupt():
+    assert proc("a -> Skip [] b -> Skip interrupt c -> Skip") == Choice((A, Interrupt(B, C)))
 
 
 def test_interrupt_is_looser_than_hiding():
