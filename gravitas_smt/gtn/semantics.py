@@ -65,6 +65,18 @@ def resolve(gtn: GTN) -> GTN:
     return replace(g, tasks=tasks, goal=substitute(g.goal, g.goals), goals=goals)
 
 
+def _prefixed(tr: Trace, call, *args):
+    """``call(*args)``, with ``tr`` put in front of the trace of a ModelError it raises.
+
+    Summaries are computed per (task, entry state), so a fault deep inside
+    knows only the trace from its task's start; each level adds its prefix.
+    """
+    try:
+        return call(*args)
+    except ModelError as exc:
+        raise type(exc)(exc.message, exc.span, (*tr, *exc.trace)) from None
+
+
 class _Steps:
     """A task's own transition on value tuples, over a resolved GTN."""
 
@@ -128,8 +140,8 @@ def executions(gtn: GTN, max_len: int, complete: bool = True) -> frozenset[Trace
                 for tr, u in stage:
                     if partial is not None:
                         partial.add(tr)
-                        partial |= {tr + p for p in attempts(s, u, budget - len(tr))}
-                    nxt |= {(tr + r, w) for r, w in runs(s, u, budget - len(tr))}
+                        partial |= {tr + p for p in _prefixed(tr, attempts, s, u, budget - len(tr))}
+                    nxt |= {(tr + r, w) for r, w in _prefixed(tr, runs, s, u, budget - len(tr))}
                 stage = nxt
             return stage
         seen = {((), v)}
@@ -138,8 +150,8 @@ def executions(gtn: GTN, max_len: int, complete: bool = True) -> frozenset[Trace
             tr, u = queue.popleft()
             for s in t.subtasks:
                 if partial is not None:
-                    partial |= {tr + p for p in attempts(s, u, budget - len(tr))}
-                for r, w in runs(s, u, budget - len(tr)):
+                    partial |= {tr + p for p in _prefixed(tr, attempts, s, u, budget - len(tr))}
+                for r, w in _prefixed(tr, runs, s, u, budget - len(tr)):
                     item = (tr + r, w)
                     if item not in seen:
                         seen.add(item)
@@ -193,7 +205,7 @@ def reachable(gtn: GTN, max_states: int | None = None) -> dict[Values, Trace]:
             for s in t.subtasks:
                 nxt: dict[Values, Trace] = {}
                 for u, tr in stage.items():
-                    fin, vis = summary(s, u)
+                    fin, vis = _prefixed(tr, summary, s, u)
                     for w, r in vis.items():
                         visited.setdefault(w, tr + r)
                     for w, r in fin.items():
@@ -206,7 +218,7 @@ def reachable(gtn: GTN, max_states: int | None = None) -> dict[Values, Trace]:
                 u = queue.popleft()
                 tr = stage[u]
                 for s in t.subtasks:
-                    fin, vis = summary(s, u)
+                    fin, vis = _prefixed(tr, summary, s, u)
                     for w, r in vis.items():
                         visited.setdefault(w, tr + r)
                     for w, r in fin.items():

@@ -139,3 +139,16 @@ def test_state_limit():
     g = make_gtn([step, Task("main", subtasks=("step",))], "main", [X])
     with pytest.raises(ModelError, match="too large"):
         reachable(g, max_states=1)
+
+
+def test_range_violation_deep_inside_reports_the_whole_trace():
+    ok = inc("y", 2, name="ok")
+    bad = Task("bad", eq(Name("y"), 2), Block((Assign(Name("x"), "=", Const(7)),)))
+    mid = Task("mid", subtasks=("bad",))
+    g = make_gtn([ok, bad, mid, Task("main", subtasks=("ok", "mid"))], "main", [X, Y])
+    with pytest.raises(ModelError, match="outside its range") as info:
+        reachable(g)
+    assert info.value.trace == ("ok", "ok", "bad")
+    with pytest.raises(ModelError) as info:
+        executions(g, 4)
+    assert info.value.trace == ("ok", "ok", "bad")
