@@ -8,13 +8,14 @@
   learned (``actual / unscaled expected``, the paper's 162 % then 104 %).
 - **Evaluate**: at every lane end, on arriving at an area and every
   ``evaluate_every`` seconds of transit, the plan still to run is replayed on
-  the model of the current state with the spec's arithmetic
+  the model of the current state (the energy left as measured, the scale as
+  learned) with the spec's arithmetic
   (:func:`~gravitas_smt.mission.evaluate.evaluate_plan`, which the project's
   validator is cross-checked against on every call; the full model replay
   :func:`~gravitas_smt.mission.validate.validate` costs a model compilation and
   is used wherever a plan is enacted or kept). Mid-survey, the model is the
   state the vehicle will be in at the area's exit (the remaining lanes at the
-  scale observed so far). Re-planning is triggered when the plan no longer
+  learned scale). Re-planning is triggered when the plan no longer
   validates, at the end of each area (as in the paper), when an area is found
   fully covered before its last lane, and when a new goal appears.
 - **Plan/Goals**: :func:`gravitas_smt.planning.plan` on the re-planning mission
@@ -39,7 +40,7 @@ import json
 import math
 import time
 from collections.abc import Callable
-from dataclasses import dataclass
+from dataclasses import dataclass, replace
 from typing import Any
 
 import numpy as np
@@ -126,6 +127,7 @@ class Gravitas(App):
         self.initial: dict[str, Any] | None = None
         self.next_eval = 0.0
         self.finish_time: float | None = None
+        self.relaxed = False
 
     # ------------------------------------------------------------------ Monitor
     def on_startup(self) -> None:
@@ -194,9 +196,10 @@ class Gravitas(App):
     def model_now(self, commit: bool = True) -> tuple[Mission, PlanStep | None]:
         """The re-planning mission of the current state, and the step committed to (mid-survey).
 
-        Mid-survey with ``commit`` (and energy enough to finish at the scale
-        observed so far), the model starts at the area's exit corner; otherwise
-        it starts here, with the half-surveyed area among those left to survey.
+        Mid-survey with ``commit`` (and energy enough to finish the remaining
+        lanes at the learned scale), the model starts at the area's exit corner
+        with that energy spent; otherwise it starts here, with the half-surveyed
+        area among those left to survey.
         """
         leg = self.leg if commit else None
         remaining = tuple(self.areas[n] for n in self.pending)
@@ -207,11 +210,7 @@ class Gravitas(App):
             f = leg.follower
             assert f is not None and leg.arc is not None
             left_m = float(leg.arc[-1] - leg.arc[f.index])
-            done_m = self.nav.get("ODOMETRY_DIST", 0.0) - leg.start_odometry
-            scale = self.scale
-            if done_m > 100.0:
-                scale = max(scale, learn_scale(self.energy_used - leg.start_energy, done_m * self.base.energy_per_meter))
-            projected = math.ceil(left_m * self.base.energy_per_meter * scale / 100.0)
+            projected = math.ceil(left_m * self.base.energy_per_meter * self.scale / 100.0)
             if self.energy_left - projected >= 0:
                 area = self.areas[leg.lanes.area]
                 exit_corner = g.corners(area)[leg.lanes.exit]
@@ -235,16 +234,39 @@ class Gravitas(App):
 
     # ------------------------------------------------------------------ Plan/Goals
     def _replan(self, reason: str, invalid: bool = False) -> None:
-        if self._plan_from(reason, invalid, commit=True):
-            return
-        leg = self.leg
-        if leg is not None and leg.kind == "area" and leg.lane >= 0:
-            # finishing this area leaves no valid plan: plan from here, leaving it half-surveyed
-            if self._plan_from(reason + "; no valid plan after finishing the current area", True, commit=False):
+        for attempt in range(2):
+            if self._plan_from(reason, invalid, commit=True):
                 return
+            leg = self.leg
+            if leg is not None and leg.kind == "area" and leg.lane >= 0:
+                # finishing this area leaves no valid plan: plan from here, leaving it half-surveyed
+                if self._plan_from(reason + "; no valid plan after finishing the current area", True, commit=False):
+                    return
+            if attempt == 0 and not self._relax_goals():
+                break
+            reason, invalid = reason + "; goals relaxed", True
         self.plan = ()
         self.leg = None
         self.outcome = "aborted: no valid plan"
+
+    def _relax_goals(self) -> bool:
+        """The Goals step when the goal is unreachable: drop the obligations, keep the rewards.
+
+        A required rendezvous becomes optional and critical areas stop being
+        critical; the planner then maximises Λ over what is still reachable.
+        Returns False when there was nothing to relax.
+        """
+        critical = [n for n in self.pending if self.areas[n].critical]
+        if self.base.rendezvous != "required" and not critical:
+            return False
+        self.base = self.base.replace(rendezvous="optional")
+        for n in critical:
+            self.areas[n] = replace(self.areas[n], critical=False)
+        self.relaxed = True
+        self.log({"decision": "goals", "time": round(self.now, 3),
+                  "reason": "the goal is unreachable from the current state",
+                  "relaxed": ["rendezvous required -> optional"] + [f"{n} no longer critical" for n in critical]})
+        return True
 
     def _plan_from(self, reason: str, invalid: bool, commit: bool) -> bool:
         """Plan from the model of the current state; enact and return True, or log and return False."""
@@ -335,7 +357,7 @@ class Gravitas(App):
             if step is not None and step.kind == REPORT:
                 self.plan = self.plan[1:]
                 return
-            self._finish(self.outcome or "plan complete")
+            self._finish(self.outcome or ("plan complete, goals relaxed" if self.relaxed else "plan complete"))
             return
         if step.kind == SURVEY:
             area = self.areas[step.area]  # type: ignore[index]
@@ -401,12 +423,14 @@ class Gravitas(App):
             if leg.lane == leg.lanes.lanes:
                 self._area_done(leg, full=True)
                 return
-            if self.coverage.get(name, 0.0) >= self.world.simulation.coverage_complete:
-                self._area_done(leg, full=False)
-                return
             self._evaluate(f"{name} lane {leg.lane}")
             if self.leg is not leg:
                 return
+        name = leg.lanes.area
+        if 0 <= leg.lane < leg.lanes.lanes - 1 and (
+            self.coverage.get(name, 0.0) >= self.world.simulation.coverage_complete
+        ):
+            self._area_done(leg, full=False)
 
     def _area_done(self, leg: Leg, full: bool) -> None:
         assert leg.lanes is not None

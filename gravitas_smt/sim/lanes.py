@@ -43,7 +43,7 @@ class SurveyLanes:
     @property
     def gap(self) -> float:
         """The distance between neighbouring lanes."""
-        a, b = self.waypoints[0], self.waypoints[2]
+        a, b = self.waypoints[1], self.waypoints[2]
         return math.hypot(a[0] - b[0], a[1] - b[1])
 
     def length(self) -> float:

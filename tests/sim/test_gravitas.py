@@ -1,0 +1,161 @@
+"""The GRAVITAS loop in scripted worlds: triggers, learning, determinism, only valid plans enacted."""
+
+from __future__ import annotations
+
+import math
+
+import pytest
+
+from gravitas_smt.mission.plan import plan_from_json
+from gravitas_smt.mission.spec import mission_from_dict
+from gravitas_smt.mission.validate import validate
+from gravitas_smt.sim.log import digest, read_log, strip_wall
+from gravitas_smt.sim.run import simulate
+
+from .worlds import world
+
+CURRENT_ON_A = {"strong": {"chance": 0.0, "factor": 2.0}, "scripted": [{"start": 60, "duration": 100}]}
+RANDOM = {"strong": {"chance": 0.5, "factor": 2.0, "period": 200, "duration": [100, 400]}}
+
+
+def decisions(out):
+    return [r for r in read_log(out / "log.jsonl") if "decision" in r]
+
+
+def enacted(out):
+    return [r for r in decisions(out) if r["decision"] in ("plan", "replan") and "plan" in r]
+
+
+def test_calm_sea_follows_the_initial_plan_to_the_end(tmp_path):
+    s = simulate(world(), 0, tmp_path, pictures=False)
+    planned = [p["area"] for p in s.initial_plan]
+    assert planned == ["A", "B", "rendezvous"]
+    assert list(s.areas_surveyed) + ["rendezvous"] == planned
+    assert s.rendezvous and s.outcome == "rendezvous reached"
+    # it re-planned at the end of each area (as the paper does) and kept the plan each time
+    assert [r["reason"] for r in s.replans] == ["end of survey area A", "end of survey area B"]
+    assert all(r["outcome"] == "kept the current plan" for r in enacted(tmp_path)[1:])
+    # calm water: the learned scale stays near 100 % (smoothed corners are a little shorter)
+    assert all(90 <= k <= 101 for k in s.scales)
+    assert s.objects_found == () and s.energy_left > 0
+
+
+def test_end_of_area_learning_uses_the_rule_on_measured_energy(tmp_path):
+    simulate(world(currents=CURRENT_ON_A, energy=1150), 0, tmp_path, pictures=False)
+    learned = [r for r in decisions(tmp_path) if r["decision"] == "learn"]
+    assert learned and all(r["full_survey"] for r in learned)
+    for r in learned:
+        assert r["scale"] == math.ceil(100 * r["actual"] / r["expected_unscaled"] - 1e-9)
+    assert learned[0]["scale"] > 120  # the current doubled part of survey A
+
+
+def test_an_invalidated_plan_triggers_a_replan_that_drops_an_area(tmp_path):
+    s = simulate(world(currents=CURRENT_ON_A, energy=1150), 0, tmp_path, pictures=False)
+    reasons = [r["reason"] for r in s.replans]
+    assert any(r.startswith("plan no longer validates (A lane") for r in reasons)
+    assert s.areas_surveyed == ("A",) and s.rendezvous
+
+
+def test_area_found_covered_before_its_last_lane_triggers_a_replan(tmp_path):
+    areas = [{"name": "A", "origin": [60, 80], "width": 120, "height": 60, "reward": 9000},
+             {"name": "B", "origin": [260, 80], "width": 90, "height": 60, "reward": 7000}]
+    s = simulate(world(lane_spacing=6, energy=9000, areas=areas), 0, tmp_path, pictures=False)
+    early = [r for r in s.replans if "fully covered before its last lane" in r["reason"]]
+    assert [r["reason"].split()[0] for r in early] == ["A", "B"]
+    learned = [r for r in decisions(tmp_path) if r["decision"] == "learn"]
+    assert not any(r["full_survey"] for r in learned)
+    assert all(r["coverage"] >= 0.99 for r in learned)
+    assert s.rendezvous
+
+
+def test_a_new_goal_triggers_a_replan_and_is_pursued(tmp_path):
+    goal = {"time": 60, "area": {"name": "N", "origin": [200, -150], "width": 60, "height": 40, "reward": 800}}
+    s = simulate(world(new_goals=[goal]), 0, tmp_path, pictures=False)
+    assert s.replans[0]["reason"] == "new goal: N"
+    assert "N" in s.areas_surveyed and s.rendezvous
+
+
+def test_the_same_seed_gives_an_identical_log(tmp_path):
+    w = world(currents=RANDOM, energy=2000)
+    a = simulate(w, 4, tmp_path / "a", pictures=False)
+    b = simulate(w, 4, tmp_path / "b", pictures=False)
+    la, lb = read_log(tmp_path / "a" / "log.jsonl"), read_log(tmp_path / "b" / "log.jsonl")
+    assert [strip_wall(r) for r in la] == [strip_wall(r) for r in lb]
+    assert a.log_digest == b.log_digest == digest(tmp_path / "a" / "log.jsonl")
+    assert a.as_dict() | {"planner_seconds": None, "replans": None} == b.as_dict() | {
+        "planner_seconds": None, "replans": None}
+    c = simulate(w, 5, None, pictures=False)
+    assert c.log_digest != a.log_digest and c.strong_currents != a.strong_currents
+
+
+def check_enacted_plans_validate(out) -> int:
+    """Every plan enacted validates on the model logged with it; returns how many were checked."""
+    n = 0
+    for r in enacted(out):
+        mission = mission_from_dict(r["model"], "<logged model>")
+        plan = plan_from_json(r["plan"], mission, 2)
+        v = validate(mission, 2, plan)
+        assert v.ok, (r["time"], r["reason"], v.describe())
+        assert v.lambda_ == r["lambda_enacted"]
+        n += 1
+    return n
+
+
+@pytest.mark.parametrize("seed", range(3))
+def test_no_plan_is_enacted_that_does_not_validate(tmp_path, seed):
+    simulate(world(currents=RANDOM, energy=1400), seed, tmp_path, pictures=False)
+    assert check_enacted_plans_validate(tmp_path) >= 2
+
+
+@pytest.mark.slow
+@pytest.mark.parametrize("seed", range(3, 23))
+def test_no_plan_is_enacted_that_does_not_validate_many_seeds(tmp_path, seed):
+    simulate(world(currents=RANDOM, energy=1400), seed, tmp_path, pictures=False)
+    assert check_enacted_plans_validate(tmp_path) >= 2
+
+
+def test_reports_acoustically_when_a_friendly_vessel_is_in_range(tmp_path):
+    vessels = [{"name": "tender", "side": "friendly", "position": [400, 150]}]
+    simulate(world(vessels=vessels, reporting={"acoustic_range": 300}), 0, tmp_path, pictures=False)
+    log = read_log(tmp_path / "log.jsonl")
+    assert [r["action"] for r in log if r.get("decision") == "reporting"] == ["acoustic"]
+    assert any(r.get("var") == "ACOMMS_REPORT" and r["val"].startswith("to=tender") for r in log)
+    assert not any(r.get("var") == "SATCOM_REPORT" for r in log)
+
+
+def test_never_surfaces_within_the_hostile_radius_it_moves_away_first(tmp_path):
+    # B's exit corners are all within 120 m of the hostile: the vehicle must move away to surface
+    vessels = [{"name": "patrol", "side": "hostile", "position": [300, 120]}]
+    simulate(world(vessels=vessels, hostile_radius=120), 0, tmp_path, pictures=False)
+    log = read_log(tmp_path / "log.jsonl")
+    actions = [r["action"] for r in log if r.get("decision") == "reporting"]
+    assert actions[0] == "evade" and actions[-1] == "surface"
+    nav = {}
+    surfaced = []
+    for r in log:
+        if r.get("var") in ("NAV_X", "NAV_Y", "NAV_DEPTH"):
+            nav[r["var"]] = r["val"]
+            if nav.get("NAV_DEPTH", 5.0) < 0.5 and "NAV_X" in nav:
+                surfaced.append((nav["NAV_X"], nav["NAV_Y"]))
+    assert surfaced
+    assert all(math.hypot(x - 300, y - 120) > 120 for x, y in surfaced)
+    assert any(r.get("var") == "SATCOM_REPORT" for r in log)
+
+
+def test_energy_use_in_calm_water_matches_energy_per_meter():
+    s = simulate(world(energy_per_meter=2), 0, None, pictures=False)
+    log_free = s.energy_used
+    assert s.rendezvous
+    # the odometry is the track length through the water; calm water costs energy_per_meter a metre
+    track = sum(math.hypot(b[0] - a[0], b[1] - a[1]) for a, b in zip(s.trail, s.trail[1:], strict=False))
+    assert log_free == pytest.approx(2 * track, rel=0.03)
+
+
+def test_goals_are_relaxed_when_the_rendezvous_is_out_of_reach(tmp_path):
+    # so much current on A that the rendezvous is out of reach at the learned scale
+    cur = {"strong": {"chance": 0.0, "factor": 2.5}, "scripted": [{"start": 60, "duration": 300}]}
+    s = simulate(world(currents=cur, energy=1700), 0, tmp_path, pictures=False)
+    goals = [r for r in decisions(tmp_path) if r["decision"] == "goals"]
+    assert goals and goals[0]["relaxed"] == ["rendezvous required -> optional"]
+    assert s.outcome == "plan complete, goals relaxed" and not s.rendezvous
+    assert check_enacted_plans_validate(tmp_path) >= 2
