@@ -416,10 +416,14 @@ class Resolver:
                 continue
             ranges, ev = item
             envs: list[dict[str, Value]] = [{}]
-            for var, lo, hi in ranges:
-                a = self.int_value(lo, consts, "alphabet range")
-                z = self.int_value(hi, consts, "alphabet range")
-                envs = [{**e, var: v} for e in envs for v in range(a, z + 1)]
+            for r in ranges:
+                if len(r) == 3:
+                    a = self.int_value(r[1], consts, "alphabet range")
+                    z = self.int_value(r[2], consts, "alphabet range")
+                    values = list(range(a, z + 1))
+                else:
+                    values = [self.int_value(v, consts, "alphabet value") for v in r[1]]
+                envs = [{**e, r[0]: v} for e in envs for v in values]
             for e in envs:
                 local = {**consts, **e}
                 idx = tuple(Const(self.const_value(i, local, "alphabet index"), ev.span) for i in ev.indices)

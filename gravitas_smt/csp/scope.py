@@ -406,6 +406,58 @@ def _subst_stmt(s: Stmt, m: Mapping[str, Expr]) -> Stmt:
     return s
 
 
+def subst_proc(p: Proc, m: Mapping[str, Expr]) -> Proc:  # noqa: C901 - one case per process form
+    """``p`` with the names in ``m`` replaced in every expression (binders shadow)."""
+    if not m or isinstance(p, Stop | Skip):
+        return p
+
+    def ev(e: EventRef) -> EventRef:
+        return EventRef(e.name, tuple(subst_expr(i, m) for i in e.indices), e.span) if e.indices else e
+
+    def blk(b: Block | None, mm: Mapping[str, Expr] = m) -> Block | None:
+        return subst_block(b, mm) if b is not None else None
+
+    if isinstance(p, Prefix):
+        return Prefix(ev(p.event), subst_proc(p.body, m), blk(p.block), p.span)
+    if isinstance(p, ChanOut):
+        vals = tuple(subst_expr(v, m) for v in p.values)
+        idx = tuple(subst_expr(i, m) for i in p.index)
+        return ChanOut(p.channel, vals, subst_proc(p.body, m), blk(p.block), p.span, index=idx)
+    if isinstance(p, ChanIn):
+        bound = {x.name for x in p.params if isinstance(x, Name)}
+        inner = {k: v for k, v in m.items() if k not in bound}
+        pats = tuple(x if isinstance(x, Name) else subst_expr(x, m) for x in p.params)
+        guard = subst_expr(p.guard, inner) if p.guard is not None else None
+        idx = tuple(subst_expr(i, m) for i in p.index)
+        return ChanIn(p.channel, pats, subst_proc(p.body, inner), blk(p.block, inner), guard, p.span, index=idx)
+    if isinstance(p, Guard):
+        return Guard(subst_expr(p.cond, m), subst_proc(p.body, m), p.span)
+    if isinstance(p, IfProc):
+        orelse = subst_proc(p.orelse, m) if p.orelse is not None else None
+        return IfProc(subst_expr(p.test, m), subst_proc(p.then, m), orelse, p.kind, p.span)
+    if isinstance(p, Case):
+        branches = tuple((subst_expr(c, m), subst_proc(q, m)) for c, q in p.branches)
+        return Case(branches, subst_proc(p.default, m) if p.default is not None else None, p.span)
+    if isinstance(p, Seq):
+        return Seq(subst_proc(p.first, m), subst_proc(p.second, m), p.span)
+    if isinstance(p, Choice):
+        return Choice(tuple(subst_proc(q, m) for q in p.procs), p.internal, p.span)
+    if isinstance(p, Parallel):
+        return Parallel(tuple(subst_proc(q, m) for q in p.procs), p.interleave, p.span)
+    if isinstance(p, Indexed):
+        inner = {k: v for k, v in m.items() if k != p.var}
+        return Indexed(p.op, p.var, subst_expr(p.lo, m), subst_expr(p.hi, m), subst_proc(p.body, inner), p.span)
+    if isinstance(p, Atomic):
+        return Atomic(subst_proc(p.body, m), p.span)
+    if isinstance(p, Hide):
+        return Hide(subst_proc(p.body, m), tuple(ev(e) for e in p.events), p.span)
+    if isinstance(p, Interrupt):
+        return Interrupt(subst_proc(p.body, m), subst_proc(p.handler, m), p.span)
+    if isinstance(p, ProcCall):
+        return ProcCall(p.name, tuple(subst_expr(a, m) for a in p.args), p.span)
+    return p
+
+
 # ----------------------------------------------------------- unguarded calls
 
 

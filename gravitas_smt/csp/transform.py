@@ -8,6 +8,8 @@ one binary process operator are flattened into one n-ary node.
 
 from __future__ import annotations
 
+from functools import reduce
+
 from lark import Token, Transformer_NonRecursive, v_args
 
 from ..errors import InternalError, ParseError, Span, UnsupportedError
@@ -70,6 +72,7 @@ from .raw import (
     RawMacro,
     RawVar,
 )
+from .scope import subst_expr, subst_proc
 
 #: the character that marks the ``;`` ending a process definition (see :mod:`.parser`)
 END_MARK = "\u2063"
@@ -384,8 +387,11 @@ class ToAst(Transformer_NonRecursive):
         def method(self, meta, ch):
             ranges, body = ch
             span = self.span(meta)
-            for var, lo, hi in reversed(ranges):
-                body = Indexed(op, var, lo, hi, body, span)
+            for r in reversed(ranges):
+                if len(r) == 3:
+                    body = Indexed(op, r[0], r[1], r[2], body, span)
+                else:  # ``i:{1, 3, 5}``: one copy of the body per listed value
+                    body = _spread(op, [subst_proc(body, {r[0]: v}) for v in r[1]], span)
             return body
 
         return method
@@ -418,6 +424,9 @@ class ToAst(Transformer_NonRecursive):
 
     def range(self, meta, ch):
         return (str(ch[0]), ch[1], ch[2])
+
+    def range_set(self, meta, ch):
+        return (str(ch[0]), tuple(ch[1:]))
 
     def event(self, meta, ch):
         return EventRef(str(ch[0]), tuple(ch[1:]), self.span(meta))
@@ -522,8 +531,12 @@ class ToAst(Transformer_NonRecursive):
     def _fold(self, op, meta, ch):
         ranges, body = ch
         span = self.span(meta)
-        for var, lo, hi in reversed(ranges):
-            body = Fold(op, var, lo, hi, body, span)
+        for r in reversed(ranges):
+            if len(r) == 3:
+                body = Fold(op, r[0], r[1], r[2], body, span)
+            else:
+                parts = [subst_expr(body, {r[0]: v}) for v in r[1]]
+                body = reduce(lambda a, b: Binary(op, a, b, span), parts)
         return body
 
     def e_call(self, meta, ch):
@@ -534,6 +547,17 @@ class ToAst(Transformer_NonRecursive):
 
     def args(self, meta, ch):
         return tuple(ch)
+
+
+def _spread(op: IndexedOp, procs: list, span: Span | None):
+    """The n-ary form of an indexed operator over explicit copies of its body."""
+    if len(procs) == 1:
+        return procs[0]
+    if op is IndexedOp.SEQ:
+        return reduce(lambda a, b: Seq(a, b, span), procs)
+    if op in (IndexedOp.EXT, IndexedOp.INT):
+        return Choice(tuple(procs), op is IndexedOp.INT, span)
+    return Parallel(tuple(procs), op is IndexedOp.INTERLEAVE, span)
 
 
 def _as_block(s: Stmt) -> Block:

@@ -482,3 +482,15 @@ def test_macros_are_kept_in_the_model_for_reference():
     assert m.macros["f"].params == ("i",)
     assert m.macros["f"].body == Block((ExprStmt(Binary(Op.ADD, I, Const(1))),))
     assert m.macros["g"].body == Block((Assign(X, "=", Const(0)),))
+
+
+def test_indexed_forms_over_listed_values_are_spread_into_copies():
+    m = load_model("#define N 2; P() = [] i:{1, 3, N}@go.i -> Skip; Q() = ; i:{0, 1}@e.i -> Skip;")
+    assert m.processes["P"].body == Choice(
+        tuple(Prefix(ev("go", v), Skip()) for v in (Const(1), Const(3), Name("N")))
+    )
+    assert m.processes["Q"].body == Seq(Prefix(ev("e", 0), Skip()), Prefix(ev("e", 1), Skip()))
+    e = parse_expr("|| i:{1, 4}@(a[i] > 0)")
+    assert e == Binary(Op.OR, *(Binary(Op.GT, Index(Name("a"), Const(k)), Const(0)) for k in (1, 4)))
+    m = load_model("P() = go.1 -> P(); #alphabet P { x:{1, 3} @ go.x };")
+    assert m.alphabets["P"] == (ev("go", 1), ev("go", 3))
