@@ -31,7 +31,8 @@ turns the events of E into tau; ``P interrupt Q`` runs P until Q's first step.
 from __future__ import annotations
 
 from collections.abc import Callable, Iterable
-from dataclasses import dataclass, replace
+from dataclasses import dataclass
+from typing import NamedTuple
 
 from ..errors import SemanticError, UnsupportedError
 from ..lang.ast import (
@@ -123,8 +124,7 @@ SKIP = Skip()
 STOP = Stop()
 
 
-@dataclass(frozen=True, slots=True)
-class Step:
+class Step(NamedTuple):
     """One first step of a term: ``[guard] label {blocks} -> target``.
 
     ``sync`` marks a visible event without a data operation (the only kind that
@@ -156,9 +156,9 @@ def _wrap(step: Step, f: Callable[[Proc], Proc], **changes) -> Step:
         else:
             mk = chan[3]
             changes["chan"] = ("out", chan[1], chan[2], lambda m=mk: f(m()))
-        return replace(step, **changes)
+        return step._replace(**changes)
     if changes:
-        return replace(step, target=f(step.target), **changes)
+        return step._replace(target=f(step.target), **changes)
     s = step
     return Step(s.label, f(s.target), s.guard, s.blocks, s.sync, s.prio, s.push, s.pop, None)
 
@@ -542,7 +542,7 @@ class Semantics:
                 raise NeedsData
             started = isinstance(p, Running)  # the first step competes, the rest go first
             return [
-                replace(s, prio=started, target=s.target if isinstance(s.target, Done) else Running(s.target))
+                s._replace(prio=started, target=s.target if isinstance(s.target, Done) else Running(s.target))
                 for s in self.steps(p.body, values, bufs, depth)
             ]
         if isinstance(p, Hide):
@@ -572,7 +572,7 @@ class Semantics:
 
         for s in self.steps(p.first, values, bufs, depth):
             if s.label == TERMINATE:
-                out.append(replace(s, label=TAU, target=second, sync=False))
+                out.append(s._replace(label=TAU, target=second, sync=False))
             else:
                 out.append(_wrap(s, then))
         return out
@@ -626,11 +626,20 @@ class Semantics:
         n = len(procs)
         per = [self.steps_of(q, values, bufs, depth) for q in procs]
         intern = self.intern
+        alphas, inter = p.alphas, p.interleave
 
         def put(repl: dict[int, Proc]) -> Proc:
-            return Par(
-                tuple(intern(repl[k]) if k in repl else procs[k] for k in range(n)), p.alphas, p.interleave
-            )
+            new = list(procs)
+            for k, t in repl.items():
+                new[k] = intern(t)
+            return Par(tuple(new), alphas, inter)
+
+        def alone(i: int, s: Step) -> Step:
+            if s.chan is not None:
+                return _wrap(s, lambda t: put({i: t}))
+            new = list(procs)
+            new[i] = intern(s.target)
+            return Step(s.label, Par(tuple(new), alphas, inter), s.guard, s.blocks, s.sync, s.prio, s.push, s.pop)
 
         out: list[Step] = []
         # termination: every component together
@@ -638,28 +647,33 @@ class Semantics:
         if all(terms):
             for combo in _product(terms):
                 out.append(Step(TERMINATE, DONE, guard=_cat(s.guard for s in combo), prio=any(s.prio for s in combo)))
-        alphas = p.alphas
         for i, ss in enumerate(per):
             for s in ss:
                 if s.label == TERMINATE:
                     continue
                 if s.chan is not None:
                     out.extend(self._handshake(i, s, per, put, values))
-                    if s.chan is not None:
-                        out.append(_wrap(s, lambda t, i=i: put({i: t})))
+                    out.append(alone(i, s))
                     continue
-                if p.interleave or not s.sync:
-                    out.append(_wrap(s, lambda t, i=i: put({i: t})))
+                if inter or not s.sync:
+                    out.append(alone(i, s))
                     continue
                 lab = s.label
-                members = sorted({i, *self.members(alphas, lab)})
+                members = self.members(alphas, lab)
+                if i not in members:
+                    members = tuple(sorted((i, *members)))
                 if len(members) == 1:
-                    out.append(_wrap(s, lambda t, i=i: put({i: t})))
+                    out.append(alone(i, s))
                     continue
                 if i != members[0]:
                     continue
-                partners = [[s] if j == i else [t for t in per[j] if t.sync and t.label == lab] for j in members]
-                if not all(partners):
+                partners = []
+                for j in members:
+                    got = [s] if j == i else [t for t in per[j] if t.label == lab and t.sync]
+                    if not got:
+                        break
+                    partners.append(got)
+                if len(partners) != len(members):
                     continue
                 for combo in _product(partners):
                     repl = {j: t.target for j, t in zip(members, combo, strict=True)}
@@ -732,7 +746,7 @@ class Semantics:
         got = bind(buf[0])
         if got is None:
             return []
-        return [replace(got, label=got.label.replace(".", "?", 1), pop=(p.channel,))]
+        return [got._replace(label=got.label.replace(".", "?", 1), pop=(p.channel,))]
 
     def _capacity(self, chan: str, span) -> int:
         if chan not in self.channels:

@@ -140,6 +140,7 @@ class Search:
         self.edges: list[tuple[int, str, int]] | None = [] if edges else None
         self.started = 0.0
         self.seconds = 0.0
+        self.cpu_seconds = 0.0
         self.rss0 = _rss()
 
     def run(
@@ -152,6 +153,7 @@ class Search:
         store, succ, lim = self.store, self.succ, self.limits
         add = store.add
         self.started = t0 = time.perf_counter()
+        c0 = time.process_time()
         store.add(self.system.initial(), -1, None)
         frontier: deque[int] = deque([0])
         pop = frontier.popleft if self.order == "bfs" else frontier.pop
@@ -193,13 +195,14 @@ class Search:
             return None
         finally:
             self.seconds = time.perf_counter() - t0
+            self.cpu_seconds = time.process_time() - c0
 
     def stats(self, search: str | None = None, **extra) -> Stats:
         """Figures of the exploration so far: states, transitions, time, peak memory, bytes/state."""
         peak = resource.getrusage(resource.RUSAGE_SELF).ru_maxrss * 1024
         grown = max(_rss() - self.rss0, 0)
         n = len(self.store)
-        more = {"bytes_per_state": round(grown / n) if n else 0}
+        more = {"bytes_per_state": round(grown / n) if n else 0, "cpu_seconds": round(self.cpu_seconds, 6)}
         more.update(extra)
         return Stats(
             engine="explicit",
