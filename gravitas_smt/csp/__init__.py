@@ -43,6 +43,7 @@ def parse_model(
     """
     if base_dir is None and filename is not None:
         base_dir = Path(filename).parent
+    text = text.removeprefix("\ufeff")  # a byte-order mark is not part of the text (columns as editors count)
     r = Resolver(funcs)
     if filename is not None:
         r.stack.append(Path(filename).resolve())

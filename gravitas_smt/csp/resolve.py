@@ -34,7 +34,7 @@ Decisions (the engines rely on them):
 * ``#import "PAT.Math";`` provides :data:`~gravitas_smt.csp.libs.PAT_MATH`;
   any other ``PAT.*`` (C#) library is ``unsupported: library NAME``; another
   name is imported as a Python module (see :mod:`.libs`).
-* A LTL atom that names a condition becomes :class:`LProp` of its
+* An LTL atom that names a condition becomes :class:`LProp` of its
   expression, one that names a (boolean) variable or constant an ``LProp`` of
   the name; any other atom is an event (:class:`LEvent`).
 * ``refines`` assertions are kept (kind ``REFINES``, with ``spec`` and
@@ -67,6 +67,7 @@ from .ast import (
     ProcDef,
 )
 from .libs import library_functions
+from .parser import parse_items
 from .raw import (
     RawAlphabet,
     RawArray,
@@ -80,7 +81,6 @@ from .raw import (
     RawVar,
     SourceFile,
 )
-from .parser import parse_items
 from .scope import Bound, Names, Scope, head_calls
 
 Funcs = Mapping[str, Callable[..., Value]]

@@ -94,7 +94,6 @@ def test_undeclared_name_in_a_guard_a_block_and_an_assertion():
     assert e.message == "undeclared name z" and at(e) == (1, 24)
     e = fails("var x = 0; P() = Skip; #assert P() reaches w > 1;")
     assert e.message == "undeclared name w"
-    e = fails("var x = 0; P() = Skip; #assert P() |= [] (x > 1);", ParseError)
 
 
 def test_undeclared_variable_assigned():
@@ -141,7 +140,7 @@ def test_ranges_and_initialisers():
 def test_unknown_function_channel_and_macro_misuse():
     assert fails("var x = 0; P() = a{x = f(1);} -> Skip;").message.startswith("unknown function f")
     assert fails("P() = c!1 -> Skip;").message == "undeclared channel c"
-    assert "2 dimensions" not in fails("channel c[2] 1; P() = c!1 -> Skip;").message
+    assert fails("channel c[2] 1; P() = c!1 -> Skip;").message == "channel c has 1 dimensions, used with 0 indices"
     e = fails("var x = 0; #define inc {x++}; P() = [inc] a -> Skip;")
     assert "statement body" in e.message
     assert "recursive macro" in fails("var x = 0; #define m(i) {call(m, i)}; P() = a{call(m, 1)} -> Skip;").message
@@ -192,3 +191,16 @@ def test_garbage_gives_a_gravitas_error_never_a_traceback(text):
         assert e.message
     except RecursionError:  # pragma: no cover - would be a bug
         raise
+
+
+def test_parse_expr_and_parse_block_with_names_reject_others():
+    with pytest.raises(SemanticError, match="undeclared name z"):
+        parse_expr("x + z", names={"x"})
+    with pytest.raises(SemanticError, match="undeclared variable q"):
+        parse_block("q = 1;", names={"x"})
+    assert parse_block("x = x + 1;", names={"x"}).stmts[0].op == "="
+
+
+def test_ltl_atoms_are_names_or_events_not_inline_expressions():
+    e = fails("var x = 0; P() = Skip; #assert P() |= [] (x > 1);", ParseError)
+    assert at(e) == (1, 45) and "unexpected '>'" in e.message
