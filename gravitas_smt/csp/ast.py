@@ -8,6 +8,20 @@ Binary process operators are n-ary here (``P [] Q [] R`` is one
 ``Choice`` with three branches): the parser flattens chains of the same
 operator. Indexed forms (``[] i:{0..N-1}@P(i)``) stay as :class:`Indexed`
 until the semantics instantiates them with the range's values.
+
+What the front end (:mod:`gravitas_smt.csp`) guarantees to consumers:
+
+* no named condition, macro or ``#include`` is left: conditions are
+  substituted, macros expanded; constants stay ``Name`` nodes (values in
+  ``Model.consts``); every name is declared and every call has its arity;
+* ``|||{N}@P`` (N copies) is an :class:`Indexed` over the variable
+  ``"#copy"`` (``parser.REPLICA_VAR``) from 0 to N-1; ``i:{1, 3}`` ranges of
+  listed values are spread into n-ary nodes at parse time;
+* channel arrays ``channel c[N] 1; c[i]!x`` set :attr:`ChanOut.index` /
+  :attr:`ChanIn.index` (empty for a plain channel) and
+  ``Model.channel_shapes``: an engine must use the element ``c[i]``, not ``c``;
+* ``refines`` assertions carry :attr:`Assertion.spec` and
+  :attr:`Assertion.refinement` (checking them is unsupported).
 """
 
 from __future__ import annotations
