@@ -13,6 +13,9 @@ and minimal correction set (MCS), and the goal selection: the subset with the
 largest Λ that keeps the critical goals, and the plan to it. Negative answers
 say whether they are proven or only hold within ``--horizon`` steps.
 Exit code 0 when the goals are jointly achievable, 1 when they conflict.
+For a mission the default ``--method`` is ``minimise`` on the explicit engine:
+building the Z3 unrolling of a mission's event-level system takes seconds a
+step, so ``--method core|both`` there is for small missions.
 """
 
 from __future__ import annotations
@@ -31,7 +34,9 @@ def register(sub: argparse._SubParsersAction) -> None:
     p.add_argument("--process", help="the process to reason about (CSP#; default the first assertion's)")
     p.add_argument("--reward", action="append", default=[], metavar="GOAL=N", help="a goal's reward in Λ (CSP#)")
     p.add_argument("--critical", default="", help="comma-separated critical goals (CSP#; missions say it in the file)")
-    p.add_argument("--method", default="both", choices=("core", "minimise", "both"))
+    p.add_argument("--method", choices=("core", "minimise", "both"),
+                   help="unsat cores (smt), Algorithm 1, or both cross-checked (default: both; missions: minimise, "
+                        "as the event-level Z3 unrolling of a mission is slow to build)")
     p.add_argument("--engine", default="explicit", choices=("explicit", "smt"),
                    help="the oracle of Algorithm 1 and of goal selection (unsat cores always use smt)")
     p.add_argument("--enumerate", action="store_true", help="list every MUS, MSS and MCS (MARCO)")
@@ -78,8 +83,9 @@ def run_goals(args: argparse.Namespace) -> int:
     from ..goals.manager import minimal_conflicts, select_goals
 
     problem = _problem(args)
+    method = args.method or ("minimise" if problem.resource is not None else "both")
     report = minimal_conflicts(
-        problem, method=args.method, engine=args.engine, horizon=args.horizon, enumerate=args.enumerate
+        problem, method=method, engine=args.engine, horizon=args.horizon, enumerate=args.enumerate
     )
     selection = select_goals(problem, engine=args.engine, horizon=args.horizon)
     out = _as_dict(problem, report, selection)

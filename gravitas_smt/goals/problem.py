@@ -10,7 +10,8 @@ system and a goal set. :func:`make_checker` builds the oracle for an engine:
   or bounded by a horizon;
 * ``smt``: the Z3 unrolling to a horizon. Without a horizon one is taken
   from a completeness bound of :mod:`gravitas_smt.encode.bounds` (a ranking
-  measure, else the recurrence diameter by deepening); with one, the answer
+  measure, else the recurrence diameter, deepened from the breadth-first
+  depth of the system, a lower bound of it); with one, the answer
   is proven only when a bound argument covers it, and otherwise says
   "within k steps".
 """
@@ -20,6 +21,7 @@ from __future__ import annotations
 from dataclasses import dataclass
 
 from ..errors import OptionError, SemanticError
+from ..explicit.store import Limits
 from ..lang.ast import TRUE, Expr, Name
 from ..lang.build import eq
 from ..ts.system import System, TransitionSystem
@@ -94,21 +96,36 @@ def mission_problem(mission, level: int) -> Problem:
     )
 
 
-def completeness(ts: TransitionSystem, horizon: int | None) -> tuple[int, str] | None:
-    """A proven completeness bound covering ``horizon`` (or the smallest found when None), or None."""
+def completeness(ts: TransitionSystem, horizon: int | None, start: int = 0) -> tuple[int, str] | None:
+    """A proven completeness bound covering ``horizon`` (or the first found from ``start`` when None), or None.
+
+    A ranking measure first; else the recurrence diameter: the smallest ``k >= start``
+    (up to :data:`MAX_DIAMETER`) with no loop-free path of ``k + 1`` steps.
+    """
     from ..encode.bounds import loop_free_bound, ranking_bound
 
     ranked = ranking_bound(ts)
     if ranked is not None and (horizon is None or ranked[0] <= horizon):
         return ranked
-    if horizon is not None:
-        if loop_free_bound(ts, horizon):
-            return horizon, f"no loop-free path longer than {horizon} steps (recurrence diameter)"
-        return None
-    for k in range(MAX_DIAMETER + 1):
+    for k in [horizon] if horizon is not None else range(start, MAX_DIAMETER + 1):
         if loop_free_bound(ts, k):
             return k, f"no loop-free path longer than {k} steps (recurrence diameter)"
     return None
+
+
+def eccentricity(system: System, max_states: int = 100_000) -> int:
+    """The depth of a breadth-first search of ``system`` (0 when it exceeds ``max_states``).
+
+    Every reachable state is this close to the initial one, so the recurrence
+    diameter is at least this: a cheap place to start looking for it.
+    """
+    from ..errors import SolverError
+    from .explicit_checker import ExplicitChecker
+
+    try:
+        return max(ExplicitChecker(system, GoalSet(()), limits=Limits(max_states=max_states)).depth)
+    except SolverError:
+        return 0
 
 
 def make_checker(problem: Problem, engine: str = "explicit", horizon: int | None = None, limits=None) -> Checker:
@@ -124,7 +141,7 @@ def make_checker(problem: Problem, engine: str = "explicit", horizon: int | None
         if not isinstance(ts, TransitionSystem):
             raise OptionError("the smt engine needs a compiled transition system; this model is explored as terms")
         bound = problem.bound if problem.bound and (horizon is None or problem.bound[0] <= horizon) else None
-        bound = bound or completeness(ts, horizon)
+        bound = bound or completeness(ts, horizon, eccentricity(ts) if horizon is None else 0)
         if horizon is None:
             if bound is None:
                 raise OptionError(
@@ -137,4 +154,4 @@ def make_checker(problem: Problem, engine: str = "explicit", horizon: int | None
     raise OptionError(f"unknown engine {engine!r}; choose one of {', '.join(ENGINES)}")
 
 
-__all__ = ["ENGINES", "Problem", "completeness", "make_checker", "mission_problem", "model_problem"]
+__all__ = ["ENGINES", "Problem", "completeness", "eccentricity", "make_checker", "mission_problem", "model_problem"]
