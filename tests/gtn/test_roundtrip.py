@@ -4,6 +4,7 @@ On random small GTNs (hypothesis: 2-5 tasks, 1-2 variables of range 0..2,
 random guards, effects, rewards, ordered and unordered tasks, indexed event
 labels, a resource that pays for the rewards so that Λ stays finite):
 
+- the reachable data states of both sides are the same set;
 - the visible traces (tau and terminate removed) of the compiled CSP# system
   up to a length equal the GTN's attempts, and its terminating traces equal
   the GTN's valid executions;
@@ -30,6 +31,7 @@ from gravitas_smt.gtn import (
     gtn_system,
     make_gtn,
     optimum,
+    reachable,
 )
 from gravitas_smt.gtn.pipeline import gtn_model_and_names
 from gravitas_smt.lang.ast import TRUE, Assign, Binary, Block, Const, If, Index, Name, Op
@@ -74,6 +76,20 @@ def system_traces(system: System, max_len: int, complete: bool) -> set[tuple[str
                         nxt.setdefault((*tr, label), {})[system.key(t)] = t
         frontier = {tr: close(states) for tr, states in nxt.items()}
     return out
+
+
+def system_values(system: System) -> set[tuple]:
+    """The data part of every reachable state of ``system`` (exhaustive search)."""
+    init = system.initial()
+    seen = {system.key(init): init}
+    todo = [init]
+    while todo:
+        for _, t in system.successors(todo.pop()):
+            k = system.key(t)
+            if k not in seen:
+                seen[k] = t
+                todo.append(t)
+    return {s[1] for s in seen.values()}
 
 
 # ------------------------------------------------------------------ strategies
@@ -199,6 +215,8 @@ def check_round_trip(g: GTN, max_len: int = MAX_LEN) -> None:
         g, max_len, complete=False
     )
     assert mapped(system_traces(system, max_len, complete=True)) == executions(g, max_len)
+
+    assert system_values(system) == set(reachable(g))
 
     direct = optimum(g)
     result = check_assertion(model, model.assertions[0])
