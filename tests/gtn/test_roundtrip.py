@@ -9,8 +9,9 @@ labels, a resource that pays for the rewards so that Λ stays finite):
   up to a length equal the GTN's attempts, and its terminating traces equal
   the GTN's valid executions;
 - ``reaches goal with max(Lambda)`` answered by the explicit engine on the
-  parsed model equals the direct semantics' optimum, and both witnesses
-  replay on the system to a goal state with that value.
+  parsed model equals the direct semantics' optimum, and the direct
+  semantics' witness replays on the system to a goal state with that value
+  (the engine replays its own witness before it answers).
 """
 
 from __future__ import annotations
