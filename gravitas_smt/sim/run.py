@@ -145,8 +145,9 @@ def simulate(
             log.decision(record)
             if record.get("plan") is not None and record["decision"] in ("plan", "replan"):
                 title = "initial plan" if record["decision"] == "plan" else f"re-plan at t={record['time']:.0f} s"
-                if record["decision"] == "plan" or record.get("outcome") == "enacted the new plan":
-                    snapshots.append(_snap(record["time"], title, app, record, trail, sonar))
+                if record.get("outcome") == "kept the current plan" and record["decision"] == "replan":
+                    title += " (plan kept)"
+                snapshots.append(_snap(record["time"], title, app, record, trail, sonar))
 
         app = Gravitas(world, decision, CURVATURE_USE * params.max_curvature, engine, 1.0 / dt,
                        speed=params.cruise_speed)
