@@ -15,10 +15,10 @@ is a ``#define`` name or an inline expression) or from a mission
 from __future__ import annotations
 
 from collections.abc import Iterable, Iterator, Mapping
-from dataclasses import dataclass, fields, replace
+from dataclasses import dataclass
 
 from ..errors import SemanticError
-from ..lang.ast import Expr, Fold, Name
+from ..lang.ast import Expr, Name
 from ..lang.build import conj
 from ..lang.show import show  # noqa: F401  (used by the doctests)
 
@@ -130,18 +130,21 @@ def goals_from_model(
 
     A ``#define`` goal keeps its name; an inline condition (``hvContact == 0``)
     is named by its text as written. Inline conditions are parsed with the
-    CSP# front-end and must use the model's variables and constants only.
+    CSP# front-end and may use the model's variables, constants and named
+    conditions (replaced by their definitions) only.
     ``rewards`` and ``critical`` refer to goals by those names.
     """
     from ..csp import parse_expr
+    from ..csp.semantics import resolve_conditions
 
+    known = {v.name for v in model.variables} | set(model.consts) | set(model.conditions)
     rewards = dict(rewards or {})
     critical = frozenset(critical)
     goals = []
     for token in tokens:
         token = token.strip()
-        expr = Name(token) if token in model.conditions else parse_expr(token)
-        cond = resolve(model, expr, token)
+        expr = Name(token) if token in model.conditions else parse_expr(token, names=known, funcs=model.funcs)
+        cond = resolve_conditions(expr, model.conditions)
         goals.append(Goal(token, cond, int(rewards.pop(token, 0)), token in critical))
     names = {g.name for g in goals}
     for extra in (set(rewards) | critical) - names:
@@ -149,25 +152,4 @@ def goals_from_model(
     return GoalSet(tuple(goals))
 
 
-def resolve(model, cond: Expr, token: str, bound: frozenset[str] = frozenset()) -> Expr:
-    """``cond`` with every named condition replaced by its definition; unknown names are errors."""
-    if isinstance(cond, Name):
-        if cond.name in bound or cond.name in model.consts or any(v.name == cond.name for v in model.variables):
-            return cond
-        if cond.name in model.conditions:
-            return resolve(model, model.conditions[cond.name], token, bound)
-        raise SemanticError(f"goal {token!r}: undeclared name {cond.name}", cond.span)
-    if not isinstance(cond, Expr):
-        return cond
-    inner = bound | {cond.var} if isinstance(cond, Fold) else bound
-    changes = {}
-    for f in fields(cond):
-        v = getattr(cond, f.name)
-        if isinstance(v, Expr):
-            changes[f.name] = resolve(model, v, token, inner)
-        elif isinstance(v, tuple) and v and isinstance(v[0], Expr):
-            changes[f.name] = tuple(resolve(model, x, token, inner) for x in v)
-    return replace(cond, **changes)
-
-
-__all__ = ["Goal", "GoalSet", "goals_from_model", "resolve", "split_goals"]
+__all__ = ["Goal", "GoalSet", "goals_from_model", "split_goals"]
