@@ -19,6 +19,7 @@ through their includer.
 from __future__ import annotations
 
 import time
+from functools import cache
 from pathlib import Path
 
 import pytest
@@ -68,8 +69,9 @@ FRAGMENTS = {
 FILES = sorted(str(p.relative_to(CORPUS)) for p in CORPUS.rglob("*.csp")) if CORPUS.is_dir() else []
 
 
+@cache
 def outcome(rel: str) -> str:
-    """'ok', or the kind of failure, of loading one corpus file."""
+    """'ok', or the kind of failure, of loading one corpus file (cached: the summary test reuses it)."""
     try:
         load_model(CORPUS / rel)
     except UnsupportedError as e:
@@ -108,9 +110,9 @@ def test_fragments_are_loaded_through_their_includer():
 
 
 def test_most_of_the_corpus_loads(corpus_dir):
-    results = {rel: outcome(rel) for rel in FILES if "mazes" not in rel}  # the mazes are covered above
+    results = {rel: outcome(rel) for rel in FILES}
     loaded = sum(r == "ok" for r in results.values())
-    assert loaded >= 51, results  # 111 of 142 with the 60 mazes
+    assert loaded >= 111, results
     assert sum(r == "not CSP#" for r in results.values()) == len(NOT_CSP_SHARP)
 
 
