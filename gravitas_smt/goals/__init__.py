@@ -1,1 +1,13 @@
-"""goals stage."""
+"""The Goals Manager: goal consistency, minimal conflicts, enumeration and goal selection.
+
+The Python API is :mod:`.manager` (``consistent``, ``minimal_conflicts``,
+``select_goals``, ``enumerate_goals``); the algorithms take any
+:class:`~.oracle.Checker` as a black box: :mod:`.minimise` (the paper's
+Algorithm 1), :mod:`.cores` (Z3 unsat cores), :mod:`.enumerate` (MARCO),
+:mod:`.select` (max Λ subject to the critical goals).
+"""
+
+from .goal import Goal, GoalSet
+from .manager import consistent, enumerate_goals, minimal_conflicts, select_goals
+
+__all__ = ["Goal", "GoalSet", "consistent", "enumerate_goals", "minimal_conflicts", "select_goals"]

@@ -3,6 +3,7 @@ enumeration finds every MUS brute force finds, and the explicit and SMT oracles 
 
 from __future__ import annotations
 
+import pytest
 from goals_testlib import brute_force
 from hypothesis import given, settings
 from hypothesis import strategies as st
@@ -41,6 +42,7 @@ def models(draw):
     return "var x:{0..3} = 0;\nvar y:{0..3} = 0;\n" + "\n".join(procs) + "\n#assert P0() deadlockfree;\n"
 
 
+@pytest.mark.slow
 @settings(max_examples=25, deadline=None)
 @given(models(), st.lists(conditions, min_size=2, max_size=4, unique=True))
 def test_random_csp_models(text, goals):

@@ -62,3 +62,13 @@ def test_selection_with_rewards_and_a_critical_goal(model):
                      "goalCompleteSurvey": 3}, critical=["goalCompleteSurvey"], engine="smt")
     assert s.chosen == tuple(CONFLICT) and s.value == 13 and s.status.value == "optimal"
     assert s.plan.index("moveAway") < s.plan.index("surface")
+
+
+def test_the_model_s_own_assertions_agree_with_the_goals_manager(model):
+    from gravitas_smt.api import check
+    from gravitas_smt.result import Verdict
+
+    first, second = (check(model, a) for a in model.assertions)
+    assert first.verdict is Verdict.NOT_VALID and second.verdict is Verdict.VALID
+    c = consistent(model, ["successfulSurvey"], process="auvReportAvoiding")
+    assert c.witness == second.witness == ("moveAway", "surface", "satCom")
