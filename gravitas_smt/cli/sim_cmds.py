@@ -18,12 +18,21 @@ import sys
 
 def register(sub) -> None:
     s = sub.add_parser("simulate", help="simulate a survey mission with GRAVITAS re-planning")
-    s.add_argument("world", help="a world file: a gravitas-survey/1 mission plus the sea (see gravitas_smt.sim.world)")
+    s.add_argument(
+        "world",
+        help="a world file: a gravitas-survey/1 mission plus the sea (see gravitas_smt.sim.world)",
+    )
     s.add_argument("--seed", type=int, default=0, help="seed of the random currents (default 0)")
-    s.add_argument("--out", required=True, help="folder for log.jsonl, summary.json and mission.png")
-    s.add_argument("--engine", default=None, help="planning engine (default: the world's, else explicit)")
+    s.add_argument(
+        "--out", required=True, help="folder for log.jsonl, summary.json and mission.png"
+    )
+    s.add_argument(
+        "--engine", default=None, help="planning engine (default: the world's, else explicit)"
+    )
     s.add_argument("--quiet", action="store_true", help="no progress bar, no summary on stdout")
-    s.add_argument("--format", choices=("text", "json"), default="text", help="how the summary is printed")
+    s.add_argument(
+        "--format", choices=("text", "json"), default="text", help="how the summary is printed"
+    )
     s.add_argument("--no-pictures", action="store_true", help="skip mission.png")
     s.set_defaults(func=cmd_simulate)
 
@@ -35,11 +44,15 @@ def _text(d: dict) -> str:
         f"  areas surveyed: {', '.join(d['areas_surveyed']) or 'none'}; objects found: "
         f"{', '.join(d['objects_found']) or 'none'}",
         f"  lambda achieved {d['lambda_achieved']} (initial plan expected {d['lambda_expected']}); "
-        f"energy used {d['energy_used']:.0f}, left {d['energy_left']:.0f}; learned scales {d['scales']}",
-        f"  planner calls: {len(times)}, seconds: {', '.join(f'{t:.3f}' for t in times)} ({d['engine']})",
+        f"energy used {d['energy_used']:.0f}, left {d['energy_left']:.0f}; "
+        f"learned scales {d['scales']}",
+        f"  planner calls: {len(times)}, seconds: "
+        f"{', '.join(f'{t:.3f}' for t in times)} ({d['engine']})",
     ]
     for r in d["replans"]:
-        lines.append(f"  re-plan at t={r['time']:.0f} s ({r['seconds']:.3f} s, {r['status']}): {r['reason']}")
+        lines.append(
+            f"  re-plan at t={r['time']:.0f} s ({r['seconds']:.3f} s, {r['status']}): {r['reason']}"
+        )
     return "\n".join(lines)
 
 
@@ -53,10 +66,14 @@ def cmd_simulate(args: argparse.Namespace) -> int:
 
     world = load_world(args.world)
     if args.engine is not None and args.engine not in engine_names():
-        raise OptionError(f"unknown engine {args.engine!r}; choose one of {', '.join(engine_names())}")
+        raise OptionError(
+            f"unknown engine {args.engine!r}; choose one of {', '.join(engine_names())}"
+        )
     engine = args.engine or world.simulation.engine
     if engine not in engine_names():
-        raise OptionError(f"{args.world}: simulation.engine {engine!r} is not one of {', '.join(engine_names())}")
+        raise OptionError(
+            f"{args.world}: simulation.engine {engine!r} is not one of {', '.join(engine_names())}"
+        )
     world = replace(world, simulation=replace(world.simulation, engine=engine))
     bar = None
     progress = None
@@ -65,20 +82,30 @@ def cmd_simulate(args: argparse.Namespace) -> int:
 
         m = world.mission
         estimate = min(world.simulation.max_time, m.energy / max(m.energy_per_meter, 1) / 1.5)
-        bar = tqdm(total=round(estimate), unit=" sim s", file=sys.stderr, leave=False, dynamic_ncols=True)
+        bar = tqdm(
+            total=round(estimate), unit=" sim s", file=sys.stderr, leave=False, dynamic_ncols=True
+        )
 
         def progress(t: float, _end: float) -> None:
             bar.n = min(round(t), bar.total)
             bar.refresh()
 
     try:
-        summary = simulate(world, args.seed, args.out, engine=engine, progress=progress,
-                           pictures=not args.no_pictures)
+        summary = simulate(
+            world,
+            args.seed,
+            args.out,
+            engine=engine,
+            progress=progress,
+            pictures=not args.no_pictures,
+        )
     finally:
         if bar is not None:
             bar.close()
     d = summary.as_dict()
     if not args.quiet:
         print(json.dumps(d, indent=2) if args.format == "json" else _text(d))
-    ok = summary.rendezvous or (summary.outcome == "plan complete" and world.mission.rendezvous != "required")
+    ok = summary.rendezvous or (
+        summary.outcome == "plan complete" and world.mission.rendezvous != "required"
+    )
     return 0 if ok else 1

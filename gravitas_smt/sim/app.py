@@ -50,7 +50,7 @@ class App:
         self.outbox.append((name, value))
 
     def notify_changed(self, name: str, value: Value, digits: int = 3) -> None:
-        """Post ``value`` (doubles rounded to ``digits`` decimals) unless it equals the last one posted.
+        """Post ``value`` (doubles rounded to ``digits`` decimals) unless it was posted last.
 
         MOOS applications commonly post on change; it keeps the database and
         the log small on long straight legs.

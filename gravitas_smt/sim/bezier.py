@@ -55,7 +55,9 @@ def curvature(d1: np.ndarray, d2: np.ndarray) -> np.ndarray:
     return cross / np.maximum(speed, 1e-12) ** 3
 
 
-def corner_controls(w: np.ndarray, u1: np.ndarray, u2: np.ndarray, d: float) -> tuple[np.ndarray, np.ndarray]:
+def corner_controls(
+    w: np.ndarray, u1: np.ndarray, u2: np.ndarray, d: float
+) -> tuple[np.ndarray, np.ndarray]:
     """The control points of the two cubics smoothing corner ``w`` at distance ``d``."""
     g, h = C2 * C3 * d, C3 * d
     b0 = w - d * u1
@@ -139,8 +141,14 @@ def smooth(waypoints, kappa: float, step: float = 2.0) -> Path:
     got = list(want)
     ok = True
     for i in range(1, n - 1):
-        room_in = lengths[i - 1] if i == 1 else lengths[i - 1] * want[i] / max(want[i] + want[i - 1], 1e-12)
-        room_out = lengths[i] if i == n - 2 else lengths[i] * want[i] / max(want[i] + want[i + 1], 1e-12)
+        room_in = (
+            lengths[i - 1]
+            if i == 1
+            else lengths[i - 1] * want[i] / max(want[i] + want[i - 1], 1e-12)
+        )
+        room_out = (
+            lengths[i] if i == n - 2 else lengths[i] * want[i] / max(want[i] + want[i + 1], 1e-12)
+        )
         room = min(room_in, room_out)
         if want[i] > room + 1e-9:
             got[i] = room
@@ -188,5 +196,10 @@ def smooth(waypoints, kappa: float, step: float = 2.0) -> Path:
     marks_kept[n - 1] = count
     points = np.vstack(pieces)
     return Path(
-        points, np.concatenate(kappas), tuple(marks_kept[o] for o in owner), ok, kappa, tuple(curves)
+        points,
+        np.concatenate(kappas),
+        tuple(marks_kept[o] for o in owner),
+        ok,
+        kappa,
+        tuple(curves),
     )

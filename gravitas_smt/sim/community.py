@@ -119,8 +119,12 @@ class Community:
             if not math.isfinite(value):
                 raise InternalError(f"non-finite value posted to {name} by {source}")
         previous = self.vars.get(name)
-        if previous is not None and previous.kind != ("string" if isinstance(value, str) else "double"):
-            raise InternalError(f"{source} posted a {type(value).__name__} to the {previous.kind} {name}")
+        if previous is not None and previous.kind != (
+            "string" if isinstance(value, str) else "double"
+        ):
+            raise InternalError(
+                f"{source} posted a {type(value).__name__} to the {previous.kind} {name}"
+            )
         var = Variable(name, value, source, self.time if time is None else time)
         self.vars[name] = var
         for observer in self._observers:

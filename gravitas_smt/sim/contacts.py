@@ -35,7 +35,9 @@ def parse_report(text: str) -> tuple[str, str, tuple[float, float]]:
 class Contacts(App):
     """Posts the vessels' node reports."""
 
-    def __init__(self, vessels: tuple[Vessel, ...], app_tick: float = 0.1, name: str = "uSimContacts"):
+    def __init__(
+        self, vessels: tuple[Vessel, ...], app_tick: float = 0.1, name: str = "uSimContacts"
+    ):
         super().__init__(name, app_tick)
         self.vessels = vessels
 

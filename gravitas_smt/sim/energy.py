@@ -26,8 +26,9 @@ def leg_energy(metres: float, energy_per_meter: int, factor: float = 1.0) -> flo
 class Battery(App):
     """The energy simulator application."""
 
-    def __init__(self, energy: float, energy_per_meter: int, app_tick: float = 1.0,
-                 name: str = "uSimBattery") -> None:
+    def __init__(
+        self, energy: float, energy_per_meter: int, app_tick: float = 1.0, name: str = "uSimBattery"
+    ) -> None:
         super().__init__(name, app_tick)
         self.capacity = float(energy)
         self.energy_per_meter = energy_per_meter

@@ -51,8 +51,13 @@ def active(schedule: tuple[Interval, ...], t: float) -> bool:
 class Currents(App):
     """The environment application (``uSimCurrents``)."""
 
-    def __init__(self, spec: CurrentsSpec, schedule: tuple[Interval, ...], app_tick: float = 1.0,
-                 name: str = "uSimCurrents") -> None:
+    def __init__(
+        self,
+        spec: CurrentsSpec,
+        schedule: tuple[Interval, ...],
+        app_tick: float = 1.0,
+        name: str = "uSimCurrents",
+    ) -> None:
         super().__init__(name, app_tick)
         self.spec = spec
         self.schedule = schedule

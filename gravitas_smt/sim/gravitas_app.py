@@ -49,8 +49,8 @@ from .. import planning
 from ..mission import geometry as g
 from ..mission.evaluate import evaluate_plan
 from ..mission.plan import (
-    REPORT,
     RENDEZVOUS,
+    REPORT,
     SURVEY,
     PlanStep,
     plan_to_json,
@@ -88,9 +88,17 @@ class Leg:
 class Gravitas(App):
     """The GRAVITAS application (``pGravitas``)."""
 
-    def __init__(self, world: World, decide_log: Callable[[dict[str, Any]], None], kappa: float,
-                 engine: str | None = None, app_tick: float = 1.0, evaluate_every: float = 60.0,
-                 speed: float = 1.5, name: str = "pGravitas") -> None:
+    def __init__(
+        self,
+        world: World,
+        decide_log: Callable[[dict[str, Any]], None],
+        kappa: float,
+        engine: str | None = None,
+        app_tick: float = 1.0,
+        evaluate_every: float = 60.0,
+        speed: float = 1.5,
+        name: str = "pGravitas",
+    ) -> None:
         super().__init__(name, app_tick)
         self.world = world
         self.base: Mission = world.mission
@@ -131,9 +139,21 @@ class Gravitas(App):
 
     # ------------------------------------------------------------------ Monitor
     def on_startup(self) -> None:
-        self.register("NAV_X", "NAV_Y", "NAV_HEADING", "NAV_DEPTH", "NAV_SPEED", "ODOMETRY_DIST",
-                      "ENERGY_LEFT", "ENERGY_USED", "ENERGY_DEPLETED", "SONAR_COVERAGE",
-                      "SONAR_CONTACT", "NODE_REPORT", "GRAVITAS_NEW_GOAL")
+        self.register(
+            "NAV_X",
+            "NAV_Y",
+            "NAV_HEADING",
+            "NAV_DEPTH",
+            "NAV_SPEED",
+            "ODOMETRY_DIST",
+            "ENERGY_LEFT",
+            "ENERGY_USED",
+            "ENERGY_DEPLETED",
+            "SONAR_COVERAGE",
+            "SONAR_CONTACT",
+            "NODE_REPORT",
+            "GRAVITAS_NEW_GOAL",
+        )
 
     def on_new_mail(self, mail: list[Variable]) -> None:
         for m in mail:
@@ -160,8 +180,14 @@ class Gravitas(App):
                 self._new_goal(json.loads(str(m.value)))
 
     def _new_goal(self, data: dict[str, Any]) -> None:
-        area = Area(data["name"], tuple(data["origin"]), data["width"], data["height"], data["reward"],
-                    bool(data.get("critical", False)))
+        area = Area(
+            data["name"],
+            tuple(data["origin"]),
+            data["width"],
+            data["height"],
+            data["reward"],
+            bool(data.get("critical", False)),
+        )
         if area.name in self.areas:
             return
         self.areas[area.name] = area
@@ -215,10 +241,18 @@ class Gravitas(App):
                 area = self.areas[leg.lanes.area]
                 exit_corner = g.corners(area)[leg.lanes.exit]
                 rest = tuple(a for a in remaining if a.name != area.name)
-                m = replanning_mission(self.base, exit_corner, self.energy_left - projected, self.scale,
-                                       rest, placeholder or area)
+                m = replanning_mission(
+                    self.base,
+                    exit_corner,
+                    self.energy_left - projected,
+                    self.scale,
+                    rest,
+                    placeholder or area,
+                )
                 return m, leg.step
-        return replanning_mission(self.base, here, self.energy_left, self.scale, remaining, placeholder), None
+        return replanning_mission(
+            self.base, here, self.energy_left, self.scale, remaining, placeholder
+        ), None
 
     def _tail(self, committed: PlanStep | None) -> Plan:
         assert self.plan is not None
@@ -238,10 +272,11 @@ class Gravitas(App):
             if self._plan_from(reason, invalid, commit=True):
                 return
             leg = self.leg
-            if leg is not None and leg.kind == "area" and leg.lane >= 0:
-                # finishing this area leaves no valid plan: plan from here, leaving it half-surveyed
-                if self._plan_from(reason + "; no valid plan after finishing the current area", True, commit=False):
-                    return
+            mid_survey = leg is not None and leg.kind == "area" and leg.lane >= 0
+            # finishing this area leaves no valid plan: plan from here, leaving it half-surveyed
+            why = reason + "; no valid plan after finishing the current area"
+            if mid_survey and self._plan_from(why, True, commit=False):
+                return
             if attempt == 0 and not self._relax_goals():
                 break
             reason, invalid = reason + "; goals relaxed", True
@@ -263,13 +298,19 @@ class Gravitas(App):
         for n in critical:
             self.areas[n] = replace(self.areas[n], critical=False)
         self.relaxed = True
-        self.log({"decision": "goals", "time": round(self.now, 3),
-                  "reason": "the goal is unreachable from the current state",
-                  "relaxed": ["rendezvous required -> optional"] + [f"{n} no longer critical" for n in critical]})
+        self.log(
+            {
+                "decision": "goals",
+                "time": round(self.now, 3),
+                "reason": "the goal is unreachable from the current state",
+                "relaxed": ["rendezvous required -> optional"]
+                + [f"{n} no longer critical" for n in critical],
+            }
+        )
         return True
 
     def _plan_from(self, reason: str, invalid: bool, commit: bool) -> bool:
-        """Plan from the model of the current state; enact and return True, or log and return False."""
+        """Plan from the model of the current state: enact and return True, or log, return False."""
         mission, committed = self.model_now(commit)
         tail = self._tail(committed) if self.plan is not None else None
         t0 = time.perf_counter()
@@ -302,12 +343,21 @@ class Gravitas(App):
         elif result.plan is not None:
             chosen, record["outcome"], lam = result.plan, "enacted the new plan", result.lambda_
         if self.plan is not None:
-            self.replans.append({"time": record["time"], "reason": reason, "seconds": round(seconds, 6),
-                                 "status": record["status"]})
+            self.replans.append(
+                {
+                    "time": record["time"],
+                    "reason": reason,
+                    "seconds": round(seconds, 6),
+                    "status": record["status"],
+                }
+            )
         if chosen is None:
             fallback = committed is not None
-            record["outcome"] = ("no valid plan from the area's exit" if fallback
-                                 else "no valid plan: abort, surface and report")
+            record["outcome"] = (
+                "no valid plan from the area's exit"
+                if fallback
+                else "no valid plan: abort, surface and report"
+            )
             self.log(record)
             return False
         record["plan"] = plan_to_json(chosen)
@@ -328,7 +378,9 @@ class Gravitas(App):
             return
         same = bool(old) and bool(self.plan) and old[0] == self.plan[0]
         if leg.kind == "area" and leg.lane >= 0:
-            same = False  # the model restarts a half-surveyed area from a corner: so does the vehicle
+            same = (
+                False  # the model restarts a half-surveyed area from a corner: so does the vehicle
+            )
         if not same or leg.kind in ("evade", "surface"):
             if leg.kind in ("area", "rendezvous", "evade"):
                 self.move_energies.append(self.energy_used - leg.start_energy)
@@ -340,7 +392,9 @@ class Gravitas(App):
         self.notify_changed("DESIRED_HEADING", heading % 360.0)
         self.notify_changed("DESIRED_DEPTH", depth)
 
-    def _path(self, points: list[tuple[float, float]]) -> tuple[Follower, tuple[int, ...], np.ndarray]:
+    def _path(
+        self, points: list[tuple[float, float]]
+    ) -> tuple[Follower, tuple[int, ...], np.ndarray]:
         path = smooth(points, self.kappa)
         steps = np.hypot(*np.diff(path.points, axis=0).T) if len(path.points) > 1 else np.zeros(0)
         arc = np.concatenate([[0.0], np.cumsum(steps)])
@@ -357,20 +411,38 @@ class Gravitas(App):
             if step is not None and step.kind == REPORT:
                 self.plan = self.plan[1:]
                 return
-            self._finish(self.outcome or ("plan complete, goals relaxed" if self.relaxed else "plan complete"))
+            self._finish(
+                self.outcome
+                or ("plan complete, goals relaxed" if self.relaxed else "plan complete")
+            )
             return
         if step.kind == SURVEY:
             area = self.areas[step.area]  # type: ignore[index]
             lanes = survey_lanes(area, step.entry, step.orientation, self.base.lane_spacing)  # type: ignore[arg-type]
             follower, marks, arc = self._path([here, *lanes.waypoints])
             lane_marks = (marks[1],) + tuple(marks[2 + 2 * k] for k in range(lanes.lanes))
-            self.leg = Leg("area", step, follower, lanes, lane_marks, -1, self.energy_used,
-                           self.nav.get("ODOMETRY_DIST", 0.0), arc)
+            self.leg = Leg(
+                "area",
+                step,
+                follower,
+                lanes,
+                lane_marks,
+                -1,
+                self.energy_used,
+                self.nav.get("ODOMETRY_DIST", 0.0),
+                arc,
+            )
         else:
             follower, marks, arc = self._path([here, self.base.final])
             self.leg = Leg("rendezvous", step, follower, start_energy=self.energy_used, arc=arc)
-        self.log({"decision": "leg", "time": round(self.now, 3), "step": step.as_dict(),
-                  "from": [round(here[0], 2), round(here[1], 2)]})
+        self.log(
+            {
+                "decision": "leg",
+                "time": round(self.now, 3),
+                "step": step.as_dict(),
+                "from": [round(here[0], 2), round(here[1], 2)],
+            }
+        )
 
     def _control(self, now: float) -> None:
         leg = self.leg
@@ -379,8 +451,14 @@ class Gravitas(App):
             self._command(0.0, self.nav.get("NAV_HEADING", 0.0), 0.0)
             if self.nav.get("NAV_DEPTH", 1.0) < 0.5:
                 self.notify("SATCOM_REPORT", self._report_text())
-                self.log({"decision": "report", "time": round(now, 3), "channel": "satellite",
-                          "position": [round(v, 2) for v in self.position]})
+                self.log(
+                    {
+                        "decision": "report",
+                        "time": round(now, 3),
+                        "channel": "satellite",
+                        "position": [round(v, 2) for v in self.position],
+                    }
+                )
                 self.reported = True
                 self.leg = None
             return
@@ -440,15 +518,26 @@ class Gravitas(App):
         if full:
             expected = unscaled_expected(self.base, leg.lanes.internal)
         else:
-            expected = unscaled_expected(self.base, max(1, round(self.nav.get("ODOMETRY_DIST", 0.0) - leg.start_odometry)))
+            expected = unscaled_expected(
+                self.base, max(1, round(self.nav.get("ODOMETRY_DIST", 0.0) - leg.start_odometry))
+            )
         self.scale = learn_scale(actual, expected)
         self.scales.append(self.scale)
         self.done.append(name)
         self.pending.remove(name)
         self.rewards += self.areas[name].reward
-        self.log({"decision": "learn", "time": round(self.now, 3), "area": name, "actual": round(actual, 3),
-                  "expected_unscaled": expected, "scale": self.scale, "full_survey": full,
-                  "coverage": self.coverage.get(name, 0.0)})
+        self.log(
+            {
+                "decision": "learn",
+                "time": round(self.now, 3),
+                "area": name,
+                "actual": round(actual, 3),
+                "expected_unscaled": expected,
+                "scale": self.scale,
+                "full_survey": full,
+                "coverage": self.coverage.get(name, 0.0),
+            }
+        )
         self.notify("CONSUMPTION_SCALE", float(self.scale))
         self.notify("AREA_DONE", name)
         self.plan = self.plan[1:] if self.plan else ()
@@ -456,18 +545,35 @@ class Gravitas(App):
         if full:
             self._replan(f"end of survey area {name}")
         else:
-            self._replan(f"{name} fully covered before its last lane ({leg.lane} of {leg.lanes.lanes})")
+            self._replan(
+                f"{name} fully covered before its last lane ({leg.lane} of {leg.lanes.lanes})"
+            )
 
     # ------------------------------------------------------------------ Reporting
     def _report_text(self) -> str:
         return f"areas={';'.join(self.done)},objects={';'.join(self.found)}"
 
     def _report(self) -> None:
-        hostiles = list(self.hostile_vessels.values()) + [tuple(map(float, h)) for h in self.base.hostiles]
-        d = decide(self.position, self.friendlies, hostiles, self.world.reporting.acoustic_range,
-                   self.base.hostile_radius, self.world.reporting.surface_margin)
-        self.log({"decision": "reporting", "time": round(self.now, 3), "action": d.action,
-                  "friendly": d.friendly, "target": list(d.target) if d.target else None})
+        hostiles = list(self.hostile_vessels.values()) + [
+            tuple(map(float, h)) for h in self.base.hostiles
+        ]
+        d = decide(
+            self.position,
+            self.friendlies,
+            hostiles,
+            self.world.reporting.acoustic_range,
+            self.base.hostile_radius,
+            self.world.reporting.surface_margin,
+        )
+        self.log(
+            {
+                "decision": "reporting",
+                "time": round(self.now, 3),
+                "action": d.action,
+                "friendly": d.friendly,
+                "target": list(d.target) if d.target else None,
+            }
+        )
         if d.action == "acoustic":
             self.notify("ACOMMS_REPORT", f"to={d.friendly}," + self._report_text())
             self.reported = True

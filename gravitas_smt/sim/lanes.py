@@ -48,7 +48,9 @@ class SurveyLanes:
 
     def length(self) -> float:
         w = self.waypoints
-        return sum(math.hypot(w[i + 1][0] - w[i][0], w[i + 1][1] - w[i][1]) for i in range(len(w) - 1))
+        return sum(
+            math.hypot(w[i + 1][0] - w[i][0], w[i + 1][1] - w[i][1]) for i in range(len(w) - 1)
+        )
 
 
 def survey_lanes(area: Area, entry: int, orientation: str, lane_spacing: int) -> SurveyLanes:
@@ -77,7 +79,11 @@ def survey_lanes(area: Area, entry: int, orientation: str, lane_spacing: int) ->
     lanes = SurveyLanes(area.name, entry, orientation, n, exit_corner, internal, tuple(pts))
     last = pts[-1]
     if (round(last[0]), round(last[1])) != corner[exit_corner]:
-        raise InternalError(f"{area.name}: lanes end at {last}, the spec's exit corner is {corner[exit_corner]}")
+        raise InternalError(
+            f"{area.name}: lanes end at {last}, the spec's exit corner is {corner[exit_corner]}"
+        )
     if abs(lanes.length() - internal) > 1e-6 * max(1, internal):
-        raise InternalError(f"{area.name}: lanes are {lanes.length()} long, the spec says {internal}")
+        raise InternalError(
+            f"{area.name}: lanes are {lanes.length()} long, the spec says {internal}"
+        )
     return lanes

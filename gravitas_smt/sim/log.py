@@ -85,7 +85,7 @@ class RunLog:
         return self._hash.hexdigest()
 
     def close(self, keep: bool = True) -> None:
-        """Finish the file: it appears under its name only now, whole (a rename, as atomic_write does)."""
+        """Finish the file: only now does it appear under its name, whole (renamed into place)."""
         if self._fh is not None:
             self._fh.flush()
             os.fsync(self._fh.fileno())

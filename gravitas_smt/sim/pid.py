@@ -40,7 +40,9 @@ class Pid:
     previous: float | None = None
 
     def update(self, error: float, dt: float) -> float:
-        self.integral = max(-self.integral_limit, min(self.integral_limit, self.integral + error * dt))
+        self.integral = max(
+            -self.integral_limit, min(self.integral_limit, self.integral + error * dt)
+        )
         derivative = 0.0 if self.previous is None or dt <= 0 else (error - self.previous) / dt
         self.previous = error
         out = self.kp * error + self.ki * self.integral + self.kd * derivative
@@ -50,7 +52,9 @@ class Pid:
 class MarinePID(App):
     """The controller application (``pMarinePID``)."""
 
-    def __init__(self, app_tick: float = 1.0, thrust_factor: float = 20.0, name: str = "pMarinePID"):
+    def __init__(
+        self, app_tick: float = 1.0, thrust_factor: float = 20.0, name: str = "pMarinePID"
+    ):
         super().__init__(name, app_tick)
         self.thrust_factor = thrust_factor
         self.heading = Pid(kp=2.0, ki=0.0, kd=0.0, limit=100.0)
@@ -61,8 +65,12 @@ class MarinePID(App):
 
     def on_startup(self) -> None:
         self.register(
-            "NAV_HEADING", "NAV_SPEED", "NAV_DEPTH",
-            "DESIRED_HEADING", "DESIRED_SPEED", "DESIRED_DEPTH",
+            "NAV_HEADING",
+            "NAV_SPEED",
+            "NAV_DEPTH",
+            "DESIRED_HEADING",
+            "DESIRED_SPEED",
+            "DESIRED_DEPTH",
         )
 
     def on_new_mail(self, mail: list[Variable]) -> None:
@@ -75,7 +83,9 @@ class MarinePID(App):
             return
         dt = 1.0 / self.app_tick
         want_speed = self.desired["SPEED"]
-        elevator = self.depth.update(self.desired.get("DEPTH", 0.0) - self.nav.get("DEPTH", 0.0), dt)
+        elevator = self.depth.update(
+            self.desired.get("DEPTH", 0.0) - self.nav.get("DEPTH", 0.0), dt
+        )
         self.notify_changed("DESIRED_ELEVATOR", elevator)
         if want_speed <= 0.0:  # all stop: hold the rudder, keep the depth loop
             self.notify_changed("DESIRED_RUDDER", 0.0)

@@ -3,8 +3,9 @@
 Each panel draws the survey areas (done ones shaded), the plan's order
 numbers on the areas it will survey, the smoothed path the plan asks for from
 the vehicle's position, the track so far, the sonar coverage, the objects of
-interest (found ones as filled dots, the others as crosses), obstacles, the vessels (friendly in green, hostile in red
-with the hostile radius) and the start and rendezvous points.
+interest (found ones as filled dots, the others as crosses), obstacles, the
+vessels (friendly in green with the acoustic range, hostile in red with the
+hostile radius) and the start and rendezvous points.
 """
 
 from __future__ import annotations
@@ -38,7 +39,11 @@ def planned_path(world: World, snap: Snapshot) -> np.ndarray:
         if name == "rendezvous":
             pts.append(tuple(map(float, world.mission.final)))
         elif name in areas and "entry" in step:
-            pts += list(survey_lanes(areas[name], step["entry"], step["orientation"], world.mission.lane_spacing).waypoints)
+            pts += list(
+                survey_lanes(
+                    areas[name], step["entry"], step["orientation"], world.mission.lane_spacing
+                ).waypoints
+            )
         elif name in areas:
             a = areas[name]
             pts.append((a.origin[0] + a.width / 2, a.origin[1] + a.height / 2))
@@ -52,18 +57,48 @@ def _panel(ax, world: World, summary: Summary, snap: Snapshot, done: set[str]) -
     m = world.mission
     from .sonar import Coverage
 
-    cov = Coverage(list(m.areas) + [ng.area for ng in world.new_goals], world.simulation.coverage_cell)
+    cov = Coverage(
+        list(m.areas) + [ng.area for ng in world.new_goals], world.simulation.coverage_cell
+    )
     grid = snap.coverage
     if grid is not None and grid.any():
         extent = (cov.x0, cov.x0 + cov.nx * cov.cell, cov.y0, cov.y0 + cov.ny * cov.cell)
-        ax.imshow(np.where(grid, 1.0, np.nan), origin="lower", extent=extent, cmap="Blues", vmin=0, vmax=1.6,
-                  alpha=0.6, interpolation="nearest")
-    order = {s.get("area"): k + 1 for k, s in enumerate(a for a in snap.plan if a.get("area") != "rendezvous")}
+        ax.imshow(
+            np.where(grid, 1.0, np.nan),
+            origin="lower",
+            extent=extent,
+            cmap="Blues",
+            vmin=0,
+            vmax=1.6,
+            alpha=0.6,
+            interpolation="nearest",
+        )
+    order = {
+        s.get("area"): k + 1
+        for k, s in enumerate(a for a in snap.plan if a.get("area") != "rendezvous")
+    }
     for a in list(m.areas) + [ng.area for ng in world.new_goals]:
-        ax.add_patch(Rectangle(a.origin, a.width, a.height, fill=a.name in done, alpha=0.25 if a.name in done else 1,
-                               edgecolor="black", facecolor="grey", linewidth=1))
+        ax.add_patch(
+            Rectangle(
+                a.origin,
+                a.width,
+                a.height,
+                fill=a.name in done,
+                alpha=0.25 if a.name in done else 1,
+                edgecolor="black",
+                facecolor="grey",
+                linewidth=1,
+            )
+        )
         label = a.name + (f"  #{order[a.name]}" if a.name in order else "")
-        ax.text(a.origin[0] + a.width / 2, a.origin[1] + a.height / 2, label, ha="center", va="center", fontsize=8)
+        ax.text(
+            a.origin[0] + a.width / 2,
+            a.origin[1] + a.height / 2,
+            label,
+            ha="center",
+            va="center",
+            fontsize=8,
+        )
     path = planned_path(world, snap)
     if len(path) > 1:
         ax.plot(path[:, 0], path[:, 1], color="tab:orange", linewidth=0.8, label="plan (smoothed)")
@@ -75,8 +110,13 @@ def _panel(ax, world: World, summary: Summary, snap: Snapshot, done: set[str]) -
     ax.plot(*m.final, marker="*", color="black", markersize=9, label="rendezvous")
     found = set(snap.found)
     for o in world.objects:
-        ax.plot(*o.position, marker="o" if o.name in found else "x", color="purple", markersize=5,
-                fillstyle="full" if o.name in found else "none")
+        ax.plot(
+            *o.position,
+            marker="o" if o.name in found else "x",
+            color="purple",
+            markersize=5,
+            fillstyle="full" if o.name in found else "none",
+        )
     for ob in m.obstacles:
         ax.plot(*ob, marker="^", color="black", markersize=6)
         if m.obstacle_clearance:
@@ -88,7 +128,11 @@ def _panel(ax, world: World, summary: Summary, snap: Snapshot, done: set[str]) -
         if v.side == "hostile":
             ax.add_patch(Circle((x, y), m.hostile_radius, fill=False, color=colour, linestyle="--"))
         else:
-            ax.add_patch(Circle((x, y), world.reporting.acoustic_range, fill=False, color=colour, linestyle=":"))
+            ax.add_patch(
+                Circle(
+                    (x, y), world.reporting.acoustic_range, fill=False, color=colour, linestyle=":"
+                )
+            )
     for h in m.hostiles:
         ax.add_patch(Circle(h, m.hostile_radius, fill=False, color="tab:red", linestyle="--"))
     xs = [m.start[0], m.final[0], snap.position[0]] + [v.at(snap.time)[0] for v in world.vessels]
@@ -122,8 +166,11 @@ def draw_panels(world: World, summary: Summary, path: str | os.PathLike) -> None
     for ax in axes.ravel()[n:]:
         ax.axis("off")
     axes.ravel()[0].legend(fontsize=7, loc="best")
-    fig.suptitle(f"{summary.world}, seed {summary.seed}: {summary.outcome}, "
-                 f"areas {', '.join(summary.areas_surveyed) or 'none'}, Λ {summary.lambda_achieved}", fontsize=10)
+    fig.suptitle(
+        f"{summary.world}, seed {summary.seed}: {summary.outcome}, "
+        f"areas {', '.join(summary.areas_surveyed) or 'none'}, Λ {summary.lambda_achieved}",
+        fontsize=10,
+    )
     fig.tight_layout()
     import io
 

@@ -35,7 +35,9 @@ def _pymoos() -> Any:
     try:
         return importlib.import_module("pymoos")
     except ModuleNotFoundError:
-        raise UnsupportedError("the MOOS bridge needs pymoos: pip install 'gravitas_smt[moos]'") from None
+        raise UnsupportedError(
+            "the MOOS bridge needs pymoos: pip install 'gravitas_smt[moos]'"
+        ) from None
 
 
 class _Registry:
@@ -62,7 +64,9 @@ class _Registry:
 class MoosBridge:
     """Connects ``app`` to the MOOSDB at ``host:port`` under the app's name (or ``name``)."""
 
-    def __init__(self, app: App, host: str = "localhost", port: int = 9000, name: str | None = None) -> None:
+    def __init__(
+        self, app: App, host: str = "localhost", port: int = 9000, name: str | None = None
+    ) -> None:
         pymoos = _pymoos()
         self.app = app
         self.comms = pymoos.comms()

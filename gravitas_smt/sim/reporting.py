@@ -41,10 +41,20 @@ def too_close(p: XY, hostiles: Sequence[XY], radius: float) -> bool:
     return any(_d(p, h) <= radius for h in hostiles)
 
 
-def decide(position: XY, friendlies: Mapping[str, XY], hostiles: Sequence[XY], acoustic_range: float,
-           hostile_radius: float, margin: float) -> Decision:
+def decide(
+    position: XY,
+    friendlies: Mapping[str, XY],
+    hostiles: Sequence[XY],
+    acoustic_range: float,
+    hostile_radius: float,
+    margin: float,
+) -> Decision:
     """What to do now to deliver the report (see the module docstring)."""
-    in_range = sorted((_d(position, p), name) for name, p in friendlies.items() if _d(position, p) <= acoustic_range)
+    in_range = sorted(
+        (_d(position, p), name)
+        for name, p in friendlies.items()
+        if _d(position, p) <= acoustic_range
+    )
     if in_range:
         return Decision("acoustic", friendly=in_range[0][1])
     if not too_close(position, hostiles, hostile_radius):

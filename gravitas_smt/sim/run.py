@@ -144,20 +144,35 @@ def simulate(
         def decision(record: dict[str, Any]) -> None:
             log.decision(record)
             if record.get("plan") is not None and record["decision"] in ("plan", "replan"):
-                title = "initial plan" if record["decision"] == "plan" else f"re-plan at t={record['time']:.0f} s"
-                if record.get("outcome") == "kept the current plan" and record["decision"] == "replan":
+                title = (
+                    "initial plan"
+                    if record["decision"] == "plan"
+                    else f"re-plan at t={record['time']:.0f} s"
+                )
+                if (
+                    record.get("outcome") == "kept the current plan"
+                    and record["decision"] == "replan"
+                ):
                     title += " (plan kept)"
                 snapshots.append(_snap(record["time"], title, app, record, trail, sonar))
 
-        app = Gravitas(world, decision, CURVATURE_USE * params.max_curvature, engine, 1.0 / dt,
-                       speed=params.cruise_speed)
+        app = Gravitas(
+            world,
+            decision,
+            CURVATURE_USE * params.max_curvature,
+            engine,
+            1.0 / dt,
+            speed=params.cruise_speed,
+        )
         nav: dict[str, float] = {}
 
         def track(var: Variable) -> None:
             if var.name in ("NAV_X", "NAV_Y"):
                 nav[var.name] = float(var.value)
-                if var.name == "NAV_Y" and (not trail or math.hypot(nav["NAV_X"] - trail[-1][0],
-                                                                    nav["NAV_Y"] - trail[-1][1]) >= 5.0):
+                if var.name == "NAV_Y" and (
+                    not trail
+                    or math.hypot(nav["NAV_X"] - trail[-1][0], nav["NAV_Y"] - trail[-1][1]) >= 5.0
+                ):
                     trail.append((nav["NAV_X"], nav["NAV_Y"]))
 
         db.observe(track)
@@ -182,7 +197,9 @@ def simulate(
         db.run_until(db.time + 2 * dt)  # deliver the last posts
         end_title = f"mission end at t={app.finish_time:.0f} s: {app.outcome}"
         snapshots.append(_snap(db.time, end_title, app, {"plan": []}, trail, sonar))
-        lam = app.rewards - sum(g.cost(mission, math.ceil(max(0.0, e) - 1e-9)) for e in app.move_energies)
+        lam = app.rewards - sum(
+            g.cost(mission, math.ceil(max(0.0, e) - 1e-9)) for e in app.move_energies
+        )
         planner = tuple(r["wall"]["planner_seconds"] for r in log.decisions if "wall" in r)
         summary = Summary(
             world=mission.name or str(world.source),
@@ -219,14 +236,26 @@ def simulate(
     return summary
 
 
-def _snap(t: float, title: str, app: Gravitas, record: dict[str, Any], trail: list, sonar: SideScanner) -> Snapshot:
+def _snap(
+    t: float, title: str, app: Gravitas, record: dict[str, Any], trail: list, sonar: SideScanner
+) -> Snapshot:
     pos = app.position if "NAV_X" in app.nav else tuple(map(float, app.base.start))
     areas = tuple(a["name"] for a in record.get("model", {}).get("areas", []))
-    return Snapshot(t, title, pos, tuple(record.get("plan") or ()), areas, len(trail), sonar.coverage.grid.copy(),
-                    tuple(sonar.found))
+    return Snapshot(
+        t,
+        title,
+        pos,
+        tuple(record.get("plan") or ()),
+        areas,
+        len(trail),
+        sonar.coverage.grid.copy(),
+        tuple(sonar.found),
+    )
 
 
-def run_summary(world: World | str | os.PathLike, seed: int, engine: str | None = None) -> dict[str, Any]:
+def run_summary(
+    world: World | str | os.PathLike, seed: int, engine: str | None = None
+) -> dict[str, Any]:
     """``simulate(world, seed).as_dict()``: a pure function of (world, seed) for campaigns.
 
     Nothing is written; the summary holds the log's digest.

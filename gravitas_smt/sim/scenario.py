@@ -19,8 +19,16 @@ from .world import NewGoal
 
 
 def area_json(area: Area) -> str:
-    return json.dumps({"name": area.name, "origin": list(area.origin), "width": area.width,
-                       "height": area.height, "reward": area.reward, "critical": area.critical})
+    return json.dumps(
+        {
+            "name": area.name,
+            "origin": list(area.origin),
+            "width": area.width,
+            "height": area.height,
+            "reward": area.reward,
+            "critical": area.critical,
+        }
+    )
 
 
 class NewGoals(App):

@@ -35,7 +35,9 @@ from .world import WorldObject
 class Coverage:
     """A boolean grid over the survey areas (plus a margin) and each area's cells."""
 
-    def __init__(self, areas: list[Area] | tuple[Area, ...], cell: float = 5.0, margin: float = 30.0):
+    def __init__(
+        self, areas: list[Area] | tuple[Area, ...], cell: float = 5.0, margin: float = 30.0
+    ):
         self.cell = cell
         self.areas: dict[str, Area] = {}
         xs = [a.origin[0] for a in areas] + [a.origin[0] + a.width for a in areas]
@@ -58,12 +60,36 @@ class Coverage:
         iy = np.nonzero((cy >= area.origin[1]) & (cy <= area.origin[1] + area.height))[0]
         if len(ix) == 0 or len(iy) == 0:
             # an area thinner than a cell: take the cell holding its centre line
-            ix = ix if len(ix) else np.array([min(self.nx - 1, max(0, int((area.origin[0] + area.width / 2 - self.x0) // self.cell)))])
-            iy = iy if len(iy) else np.array([min(self.ny - 1, max(0, int((area.origin[1] + area.height / 2 - self.y0) // self.cell)))])
+            ix = (
+                ix
+                if len(ix)
+                else np.array(
+                    [
+                        min(
+                            self.nx - 1,
+                            max(0, int((area.origin[0] + area.width / 2 - self.x0) // self.cell)),
+                        )
+                    ]
+                )
+            )
+            iy = (
+                iy
+                if len(iy)
+                else np.array(
+                    [
+                        min(
+                            self.ny - 1,
+                            max(0, int((area.origin[1] + area.height / 2 - self.y0) // self.cell)),
+                        )
+                    ]
+                )
+            )
         self._masks[area.name] = (slice(iy[0], iy[-1] + 1), slice(ix[0], ix[-1] + 1), np.array(0))
 
-    def sweep(self, p0, p1, h0: float, rng: float, h1: float | None = None) -> tuple[float, float, float, float]:
-        """Mark the cells swept from pose ``(p0, h0)`` to ``(p1, h1)``; return the bounding box swept.
+    def sweep(
+        self, p0, p1, h0: float, rng: float, h1: float | None = None
+    ) -> tuple[float, float, float, float]:
+        """Mark the cells swept from pose ``(p0, h0)`` to ``(p1, h1)``; return the box swept.
 
         The swath is sampled every half cell across and along the track (poses
         interpolated in between), so a sweep leaves no gap whatever the step.
@@ -91,8 +117,12 @@ class Coverage:
     def touches(self, name: str, box: tuple[float, float, float, float]) -> bool:
         """Whether a swept bounding box meets area ``name``."""
         a = self.areas[name]
-        return not (box[2] < a.origin[0] or box[0] > a.origin[0] + a.width
-                    or box[3] < a.origin[1] or box[1] > a.origin[1] + a.height)
+        return not (
+            box[2] < a.origin[0]
+            or box[0] > a.origin[0] + a.width
+            or box[3] < a.origin[1]
+            or box[1] > a.origin[1] + a.height
+        )
 
     def fraction(self, name: str) -> float:
         """The covered fraction of area ``name``'s cells."""
@@ -104,8 +134,16 @@ class Coverage:
 class SideScanner(App):
     """The side-scan sonar application."""
 
-    def __init__(self, areas, objects: tuple[WorldObject, ...], rng: float = 15.0, cell: float = 5.0,
-                 app_tick: float = 1.0, min_depth: float = 1.0, name: str = "pSideScanner") -> None:
+    def __init__(
+        self,
+        areas,
+        objects: tuple[WorldObject, ...],
+        rng: float = 15.0,
+        cell: float = 5.0,
+        app_tick: float = 1.0,
+        min_depth: float = 1.0,
+        name: str = "pSideScanner",
+    ) -> None:
         super().__init__(name, app_tick)
         self.range = rng
         self.min_depth = min_depth
@@ -141,17 +179,26 @@ class SideScanner(App):
                 if _swept(o.position, prev, pose, self.range):
                     self.objects.remove(o)
                     self.found.append(o.name)
-                    self.notify("SONAR_CONTACT", f"name={o.name},x={o.position[0]:g},y={o.position[1]:g}")
+                    self.notify(
+                        "SONAR_CONTACT", f"name={o.name},x={o.position[0]:g},y={o.position[1]:g}"
+                    )
         changed = False
         for n in self.coverage.areas:
             if self.coverage.touches(n, box):
                 f = self.coverage.fraction(n)
-                if abs(f - self.posted.get(n, 0.0)) >= 0.001 or (f == 1.0 and self.posted.get(n) != 1.0):
+                if abs(f - self.posted.get(n, 0.0)) >= 0.001 or (
+                    f == 1.0 and self.posted.get(n) != 1.0
+                ):
                     self.posted[n] = f
                     changed = True
         if changed:
-            self.notify("SONAR_COVERAGE", ",".join(
-                f"{n}={self.posted.get(n, 0.0):.4f}".rstrip("0").rstrip(".") for n in self.coverage.areas))
+            self.notify(
+                "SONAR_COVERAGE",
+                ",".join(
+                    f"{n}={self.posted.get(n, 0.0):.4f}".rstrip("0").rstrip(".")
+                    for n in self.coverage.areas
+                ),
+            )
 
 
 def _swept(p, prev, pose, rng: float) -> bool:

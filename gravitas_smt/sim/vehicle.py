@@ -71,14 +71,18 @@ def step(
     >>> round(s.x, 6), round(s.y, 6), s.odometry
     (3.0, 0.0, 3.0)
     """
-    rate = max(-params.max_turn_rate, min(params.max_turn_rate, rudder / 100.0 * params.max_turn_rate))
+    rate = max(
+        -params.max_turn_rate, min(params.max_turn_rate, rudder / 100.0 * params.max_turn_rate)
+    )
     target = max(0.0, min(params.max_speed, thrust / params.thrust_factor))
     speed = state.speed + (target - state.speed) * min(1.0, dt / params.speed_lag)
     mid = math.radians(state.heading + rate * dt / 2.0)
     mean_speed = (state.speed + speed) / 2.0
     x = state.x + (mean_speed * math.sin(mid) + drift[0]) * dt
     y = state.y + (mean_speed * math.cos(mid) + drift[1]) * dt
-    dz = max(-params.max_depth_rate, min(params.max_depth_rate, elevator / 100.0 * params.max_depth_rate))
+    dz = max(
+        -params.max_depth_rate, min(params.max_depth_rate, elevator / 100.0 * params.max_depth_rate)
+    )
     depth = max(0.0, min(params.max_depth, state.depth + dz * dt))
     heading = (state.heading + rate * dt) % 360.0
     return VehicleState(x, y, heading, speed, depth, state.odometry + mean_speed * dt)
@@ -120,7 +124,12 @@ class SimMarine(App):
 
     def iterate(self, now: float) -> None:
         self.state = step(
-            self.state, self.params, self.rudder, self.thrust, self.elevator, self.drift,
+            self.state,
+            self.params,
+            self.rudder,
+            self.thrust,
+            self.elevator,
+            self.drift,
             1.0 / self.app_tick,
         )
         self._post()

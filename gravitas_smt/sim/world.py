@@ -22,7 +22,8 @@ reported with :class:`~gravitas_smt.errors.MissionError` naming the field:
   with an area object as in ``areas``.
 
 >>> w = world_from_dict({"format": "gravitas-survey/1", "start": [0, 0], "final": [0, 0],
-...     "energy": 10, "areas": [{"name": "A", "origin": [0, 0], "width": 5, "height": 5, "reward": 1}],
+...     "energy": 10,
+...     "areas": [{"name": "A", "origin": [0, 0], "width": 5, "height": 5, "reward": 1}],
 ...     "currents": {"strong": {"chance": 0.5}}})
 >>> w.currents.chance, w.currents.factor, w.simulation.time_step
 (0.5, 2.0, 1.0)
@@ -119,7 +120,9 @@ def load_world(path: str | Path) -> World:
     except OSError as exc:
         raise MissionError(p, "<file>", f"cannot read: {exc.strerror or exc}") from None
     except json.JSONDecodeError as exc:
-        raise MissionError(p, "<file>", f"not JSON: {exc.msg} at line {exc.lineno} column {exc.colno}") from None
+        raise MissionError(
+            p, "<file>", f"not JSON: {exc.msg} at line {exc.lineno} column {exc.colno}"
+        ) from None
     return world_from_dict(data, p)
 
 
@@ -140,8 +143,15 @@ class _Check:
             raise self.fail(where, "expected a list")
         return v
 
-    def num(self, obj: Mapping, key: str, where: str, default: float, lo: float | None = None,
-            hi: float | None = None) -> float:
+    def num(
+        self,
+        obj: Mapping,
+        key: str,
+        where: str,
+        default: float,
+        lo: float | None = None,
+        hi: float | None = None,
+    ) -> float:
         if key not in obj:
             return default
         v = obj[key]
@@ -157,8 +167,13 @@ class _Check:
                 raise self.fail(f"{where}.{key}", "required field is missing")
             return default
         v = obj[key]
-        ok = isinstance(v, list) and len(v) == 2 and all(
-            isinstance(c, int | float) and not isinstance(c, bool) and math.isfinite(c) for c in v
+        ok = (
+            isinstance(v, list)
+            and len(v) == 2
+            and all(
+                isinstance(c, int | float) and not isinstance(c, bool) and math.isfinite(c)
+                for c in v
+            )
         )
         if not ok:
             raise self.fail(f"{where}.{key}", "expected a pair of numbers [x, y]")
@@ -183,7 +198,9 @@ def world_from_dict(data: Any, source: str = "<world>") -> World:
     objects: list[WorldObject] = []
     for i, o in enumerate(c.lst(data.get("objects", []), "objects")):
         o = c.obj(o, f"objects[{i}]")
-        objects.append(WorldObject(c.name(o, f"objects[{i}]"), c.pair(o, "position", f"objects[{i}]")))
+        objects.append(
+            WorldObject(c.name(o, f"objects[{i}]"), c.pair(o, "position", f"objects[{i}]"))
+        )
     vessels: list[Vessel] = []
     for i, v in enumerate(c.lst(data.get("vessels", []), "vessels")):
         where = f"vessels[{i}]"
@@ -191,8 +208,14 @@ def world_from_dict(data: Any, source: str = "<world>") -> World:
         side = v.get("side")
         if side not in ("friendly", "hostile"):
             raise c.fail(f"{where}.side", f"expected 'friendly' or 'hostile', got {side!r}")
-        vessels.append(Vessel(c.name(v, where), side, c.pair(v, "position", where),
-                              c.pair(v, "velocity", where, (0.0, 0.0))))
+        vessels.append(
+            Vessel(
+                c.name(v, where),
+                side,
+                c.pair(v, "position", where),
+                c.pair(v, "velocity", where, (0.0, 0.0)),
+            )
+        )
     for what, items in (("objects", objects), ("vessels", vessels)):
         names = [x.name for x in items]
         if len(set(names)) != len(names):
@@ -227,8 +250,10 @@ def world_from_dict(data: Any, source: str = "<world>") -> World:
     rep = c.obj(data.get("reporting", {}), "reporting")
     c.keys(rep, {"acoustic_range", "surface_margin"}, "reporting")
     r = Reporting()
-    reporting = Reporting(c.num(rep, "acoustic_range", "reporting", r.acoustic_range, 0.0),
-                          c.num(rep, "surface_margin", "reporting", r.surface_margin, 0.0))
+    reporting = Reporting(
+        c.num(rep, "acoustic_range", "reporting", r.acoustic_range, 0.0),
+        c.num(rep, "surface_margin", "reporting", r.surface_margin, 0.0),
+    )
 
     sim = c.obj(data.get("simulation", {}), "simulation")
     s0 = Simulation()
@@ -249,7 +274,9 @@ def world_from_dict(data: Any, source: str = "<world>") -> World:
         heading=c.num(sim, "heading", "simulation", s0.heading, 0.0, 360.0),
         sonar_range=c.num(sim, "sonar_range", "simulation", s0.sonar_range, 1.0),
         coverage_cell=c.num(sim, "coverage_cell", "simulation", s0.coverage_cell, 0.5),
-        coverage_complete=c.num(sim, "coverage_complete", "simulation", s0.coverage_complete, 0.5, 1.0),
+        coverage_complete=c.num(
+            sim, "coverage_complete", "simulation", s0.coverage_complete, 0.5, 1.0
+        ),
     )
 
     goals: list[NewGoal] = []
@@ -270,5 +297,13 @@ def world_from_dict(data: Any, source: str = "<world>") -> World:
             raise c.fail(f"{where}.area.name", f"duplicate area name {area.name!r}")
         names.add(area.name)
         goals.append(NewGoal(t, area))
-    return World(mission, tuple(objects), tuple(vessels), currents, reporting, simulation,
-                 tuple(goals), source)
+    return World(
+        mission,
+        tuple(objects),
+        tuple(vessels),
+        currents,
+        reporting,
+        simulation,
+        tuple(goals),
+        source,
+    )

@@ -1,4 +1,4 @@
-"""Piecewise Bézier smoothing: never over the curvature bound, tangent-continuous, marks in order."""
+"""Piecewise Bézier smoothing: within the curvature bound, tangent-continuous, marks in order."""
 
 from __future__ import annotations
 

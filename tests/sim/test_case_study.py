@@ -1,4 +1,4 @@
-"""The paper's case study: a strong current on the first survey, a re-plan to fewer areas, the rendezvous."""
+"""The case study: a current on the first survey, a re-plan to fewer areas, the rendezvous."""
 
 from __future__ import annotations
 

@@ -12,7 +12,17 @@ from .worlds import small
 
 def test_simulate_writes_log_summary_and_panels(tmp_path, capsys):
     out = tmp_path / "run"
-    rc = main(["simulate", str(EXAMPLES / "worlds" / "tiny.json"), "--seed", "2", "--out", str(out), "--quiet"])
+    rc = main(
+        [
+            "simulate",
+            str(EXAMPLES / "worlds" / "tiny.json"),
+            "--seed",
+            "2",
+            "--out",
+            str(out),
+            "--quiet",
+        ]
+    )
     assert rc == 0
     assert capsys.readouterr().out == ""
     summary = json.loads((out / "summary.json").read_text())
@@ -26,7 +36,9 @@ def test_simulate_writes_log_summary_and_panels(tmp_path, capsys):
 def test_simulate_prints_a_summary_and_json(tmp_path, capsys):
     w = tmp_path / "w.json"
     w.write_text(json.dumps(small()))
-    rc = main(["simulate", str(w), "--out", str(tmp_path / "o"), "--format", "json", "--no-pictures"])
+    rc = main(
+        ["simulate", str(w), "--out", str(tmp_path / "o"), "--format", "json", "--no-pictures"]
+    )
     captured = capsys.readouterr()
     assert rc == 0
     assert json.loads(captured.out)["outcome"] == "rendezvous reached"
@@ -38,8 +50,13 @@ def test_bad_world_is_exit_2_naming_the_field(tmp_path, capsys):
     w.write_text(json.dumps(small(vessels=[{"name": "v", "side": "pirate", "position": [0, 0]}])))
     assert main(["simulate", str(w), "--out", str(tmp_path / "o"), "--quiet"]) == 2
     assert "vessels[0].side" in capsys.readouterr().err
-    assert main(["simulate", str(tmp_path / "missing.json"), "--out", str(tmp_path / "o"), "--quiet"]) == 2
-    assert main(["simulate", str(w), "--out", str(tmp_path / "o"), "--engine", "nope", "--quiet"]) == 2
+    assert (
+        main(["simulate", str(tmp_path / "missing.json"), "--out", str(tmp_path / "o"), "--quiet"])
+        == 2
+    )
+    assert (
+        main(["simulate", str(w), "--out", str(tmp_path / "o"), "--engine", "nope", "--quiet"]) == 2
+    )
 
 
 def test_unreached_rendezvous_is_exit_1(tmp_path):

@@ -41,13 +41,23 @@ def test_each_application_iterates_at_its_own_app_tick():
 
 def test_a_post_reaches_the_database_at_the_posters_comms_event_and_subscribers_at_theirs():
     db = Community()
-    poster = db.add(Recorder("poster", app_tick=1.0, comms_tick=0.5, posts=lambda now: [("X", now)]))
+    poster = db.add(
+        Recorder("poster", app_tick=1.0, comms_tick=0.5, posts=lambda now: [("X", now)])
+    )
     reader = db.add(Recorder("reader", subscribe=("X",), app_tick=1.0))
     db.run_until(4.0)
     # posted at t=0 (iterate after the comms event at 0), sent at the comms event at 2, read there
-    assert [(t, v) for t, _, v, _, _ in reader.mail] == [(2.0, 0.0), (2.0, 1.0), (4.0, 2.0), (4.0, 3.0)]
+    assert [(t, v) for t, _, v, _, _ in reader.mail] == [
+        (2.0, 0.0),
+        (2.0, 1.0),
+        (4.0, 2.0),
+        (4.0, 3.0),
+    ]
     # the database stamps the source and the time it accepted the value
-    assert {(src, stamp) for _, _, _, src, stamp in reader.mail} == {("poster", 2.0), ("poster", 4.0)}
+    assert {(src, stamp) for _, _, _, src, stamp in reader.mail} == {
+        ("poster", 2.0),
+        ("poster", 4.0),
+    }
     assert db.get("X").value == 3.0 and db.get("X").source == "poster"
     assert poster.mail == []
 

@@ -1,4 +1,4 @@
-"""The GRAVITAS loop in scripted worlds: triggers, learning, determinism, only valid plans enacted."""
+"""The GRAVITAS loop in scripted worlds: triggers, learning, determinism, valid plans only."""
 
 from __future__ import annotations
 
@@ -14,7 +14,10 @@ from gravitas_smt.sim.run import simulate
 
 from .worlds import world
 
-CURRENT_ON_A = {"strong": {"chance": 0.0, "factor": 2.0}, "scripted": [{"start": 60, "duration": 100}]}
+CURRENT_ON_A = {
+    "strong": {"chance": 0.0, "factor": 2.0},
+    "scripted": [{"start": 60, "duration": 100}],
+}
 RANDOM = {"strong": {"chance": 0.5, "factor": 2.0, "period": 200, "duration": [100, 400]}}
 
 
@@ -57,8 +60,10 @@ def test_an_invalidated_plan_triggers_a_replan_that_drops_an_area(tmp_path):
 
 
 def test_area_found_covered_before_its_last_lane_triggers_a_replan(tmp_path):
-    areas = [{"name": "A", "origin": [60, 80], "width": 120, "height": 60, "reward": 9000},
-             {"name": "B", "origin": [260, 80], "width": 90, "height": 60, "reward": 7000}]
+    areas = [
+        {"name": "A", "origin": [60, 80], "width": 120, "height": 60, "reward": 9000},
+        {"name": "B", "origin": [260, 80], "width": 90, "height": 60, "reward": 7000},
+    ]
     s = simulate(world(lane_spacing=6, energy=9000, areas=areas), 0, tmp_path, pictures=False)
     early = [r for r in s.replans if "fully covered before its last lane" in r["reason"]]
     assert [r["reason"].split()[0] for r in early] == ["A", "B"]
@@ -69,7 +74,10 @@ def test_area_found_covered_before_its_last_lane_triggers_a_replan(tmp_path):
 
 
 def test_a_new_goal_triggers_a_replan_and_is_pursued(tmp_path):
-    goal = {"time": 60, "area": {"name": "N", "origin": [200, -150], "width": 60, "height": 40, "reward": 800}}
+    goal = {
+        "time": 60,
+        "area": {"name": "N", "origin": [200, -150], "width": 60, "height": 40, "reward": 800},
+    }
     s = simulate(world(new_goals=[goal]), 0, tmp_path, pictures=False)
     assert s.replans[0]["reason"] == "new goal: N"
     assert "N" in s.areas_surveyed and s.rendezvous
@@ -83,7 +91,9 @@ def test_the_same_seed_gives_an_identical_log(tmp_path):
     assert [strip_wall(r) for r in la] == [strip_wall(r) for r in lb]
     assert a.log_digest == b.log_digest == digest(tmp_path / "a" / "log.jsonl")
     assert a.as_dict() | {"planner_seconds": None, "replans": None} == b.as_dict() | {
-        "planner_seconds": None, "replans": None}
+        "planner_seconds": None,
+        "replans": None,
+    }
     c = simulate(w, 5, None, pictures=False)
     assert c.log_digest != a.log_digest and c.strong_currents != a.strong_currents
 
@@ -147,7 +157,9 @@ def test_energy_use_in_calm_water_matches_energy_per_meter():
     log_free = s.energy_used
     assert s.rendezvous
     # the odometry is the track length through the water; calm water costs energy_per_meter a metre
-    track = sum(math.hypot(b[0] - a[0], b[1] - a[1]) for a, b in zip(s.trail, s.trail[1:], strict=False))
+    track = sum(
+        math.hypot(b[0] - a[0], b[1] - a[1]) for a, b in zip(s.trail, s.trail[1:], strict=False)
+    )
     assert log_free == pytest.approx(2 * track, rel=0.03)
 
 

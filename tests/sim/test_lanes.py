@@ -12,7 +12,10 @@ from gravitas_smt.sim.sonar import Coverage
 
 areas = st.builds(
     lambda x, y, w, h: Area("A", (x, y), w, h, 1),
-    st.integers(-500, 500), st.integers(-500, 500), st.integers(1, 400), st.integers(1, 400),
+    st.integers(-500, 500),
+    st.integers(-500, 500),
+    st.integers(1, 400),
+    st.integers(1, 400),
 )
 
 
@@ -25,7 +28,9 @@ def test_lanes_follow_the_spec_pattern(area, entry, orientation, spacing):
     assert lanes.lanes == n and len(lanes.waypoints) == 2 * n
     assert lanes.waypoints[0] == tuple(map(float, g.corners(area)[entry]))
     assert lanes.waypoints[-1] == tuple(map(float, g.corners(area)[g.pattern_exit(o, entry, n)]))
-    assert abs(lanes.length() - g.internal_distance(area, o, spacing)) < 1e-6 * max(1, lanes.internal)
+    assert abs(lanes.length() - g.internal_distance(area, o, spacing)) < 1e-6 * max(
+        1, lanes.internal
+    )
     assert lanes.gap <= spacing + 1e-9
     for k in range(n):  # each lane spans the rectangle along its orientation
         a, b = lanes.waypoints[2 * k], lanes.waypoints[2 * k + 1]

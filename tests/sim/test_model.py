@@ -19,10 +19,17 @@ def test_learning_rule_on_the_papers_numbers():
 
 def test_replanning_mission_starts_from_the_current_state():
     a, b = Area("A", (0, 0), 10, 10, 5), Area("B", (20, 0), 10, 10, 7, critical=True)
-    m = Mission((0, 0), (50, 0), 1000, (a, b), energy_per_meter=2, hostile_radius=9, rendezvous="required")
+    m = Mission(
+        (0, 0), (50, 0), 1000, (a, b), energy_per_meter=2, hostile_radius=9, rendezvous="required"
+    )
     r = replanning_mission(m, (3, 4), 512.7, 162, (b,))
     assert (r.start, r.energy, r.consumption_scale_percent, r.areas) == ((3, 4), 512, 162, (b,))
-    assert (r.final, r.energy_per_meter, r.hostile_radius, r.rendezvous) == ((50, 0), 2, 9, "required")
+    assert (r.final, r.energy_per_meter, r.hostile_radius, r.rendezvous) == (
+        (50, 0),
+        2,
+        9,
+        "required",
+    )
     assert unscaled_expected(r, 101) == 202
     # no area left: a surveyed area stands in with no reward and no obligation
     none_left = replanning_mission(m, (3, 4), 10, 100, (), placeholder=b)

@@ -40,7 +40,15 @@ def test_lawnmower_lanes_are_tracked_closely():
 
 def test_kinematics_clamp_turn_rate_speed_and_depth():
     p = VehicleParams()
-    s = step(VehicleState(0, 0, 0.0, 1.5, 99.9), p, rudder=500, thrust=1000, elevator=100, drift=(0, 0), dt=1.0)
+    s = step(
+        VehicleState(0, 0, 0.0, 1.5, 99.9),
+        p,
+        rudder=500,
+        thrust=1000,
+        elevator=100,
+        drift=(0, 0),
+        dt=1.0,
+    )
     assert s.heading == pytest.approx(p.max_turn_rate)
     assert s.speed <= p.max_speed and s.depth == p.max_depth
     up = step(VehicleState(0, 0, 0.0, 0.0, 0.2), p, 0, 0, -100, (0, 0), 1.0)

@@ -42,10 +42,40 @@ def test_case_study_world_agrees_with_the_case_study_mission():
         ({"simulation": {"level": 3}}, "simulation.level"),
         ({"simulation": {"speed": 3}}, "simulation.speed"),
         ({"simulation": {"time_step": 0}}, "simulation.time_step"),
-        ({"new_goals": [{"time": 5, "area": {"name": "N", "origin": [0, 0], "width": 0, "height": 5,
-                                             "reward": 1}}]}, "new_goals[0].area.width"),
-        ({"new_goals": [{"time": 5, "area": {"name": "A", "origin": [0, 0], "width": 5, "height": 5,
-                                             "reward": 1}}]}, "new_goals[0].area.name"),
+        (
+            {
+                "new_goals": [
+                    {
+                        "time": 5,
+                        "area": {
+                            "name": "N",
+                            "origin": [0, 0],
+                            "width": 0,
+                            "height": 5,
+                            "reward": 1,
+                        },
+                    }
+                ]
+            },
+            "new_goals[0].area.width",
+        ),
+        (
+            {
+                "new_goals": [
+                    {
+                        "time": 5,
+                        "area": {
+                            "name": "A",
+                            "origin": [0, 0],
+                            "width": 5,
+                            "height": 5,
+                            "reward": 1,
+                        },
+                    }
+                ]
+            },
+            "new_goals[0].area.name",
+        ),
         ({"energy": -1}, "energy"),
     ],
 )
