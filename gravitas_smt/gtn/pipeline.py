@@ -10,12 +10,18 @@ Two things the text cannot carry are put back here: the constant tables,
 emitted as never-written ``var`` arrays, become ``Model.consts`` again (out of
 the state, visible to the encoders as constants), and the GTN's user functions
 (including the ``lambda_<r>`` fallback conversions) are registered in
-``Model.funcs``.
+``Model.funcs``. The parser reads :attr:`Emitted.lean`, the same text with the
+tables declared by size only (their values come from the GTN, so thousands of
+distance-table numbers never go through the parser; the lines, and so every
+span, are those of the full text, which becomes ``Model.text``). Parsed models
+are cached by text, so ``gtn_model`` and ``gtn_system`` of one GTN parse once.
 """
 
 from __future__ import annotations
 
+from collections.abc import Callable
 from dataclasses import replace
+from functools import lru_cache
 
 from ..csp.ast import Model, ProcCall
 from ..errors import InternalError
@@ -41,23 +47,41 @@ def gtn_model_and_names(gtn: GTN) -> tuple[Model, CspNames]:
     return _model(gtn)
 
 
-def _model(gtn: GTN) -> tuple[Model, CspNames]:
+@lru_cache(maxsize=16)
+def _parse(lean: str, funcs: tuple[tuple[str, Callable], ...]) -> Model:
     from ..csp import parse_model
 
+    return parse_model(lean, funcs=dict(funcs))
+
+
+def _model(gtn: GTN) -> tuple[Model, CspNames]:
     out = emit(gtn)
     g = resolve(gtn)
-    model = parse_model(out.text, funcs=dict(g.funcs))
+    funcs = tuple(sorted(g.funcs.items(), key=lambda kv: kv[0]))
+    try:
+        model = _parse(out.lean, funcs)
+    except TypeError:  # an unhashable user function: no caching
+        model = _parse.__wrapped__(out.lean, funcs)
     tables = {n: g.consts[n] for n in out.names.tables}
-    missing = set(tables) - {d.name for d in model.variables}
-    if missing:
-        raise InternalError(f"constant tables {sorted(missing)} are not in the parsed model")
+    declared = {d.name: d for d in model.variables}
+    for n, v in tables.items():
+        d = declared.get(n)
+        if d is None or d.size != len(_flat(v)):
+            raise InternalError(
+                f"constant table {n} is not declared with its size in the parsed model"
+            )
     model = replace(
         model,
         variables=tuple(d for d in model.variables if d.name not in tables),
         consts={**model.consts, **tables},
         funcs={**model.funcs, **g.funcs},
+        text=out.text,
     )
     return model, out.names
+
+
+def _flat(v: tuple) -> list:
+    return [y for x in v for y in (_flat(x) if isinstance(x, tuple) else [x])]
 
 
 def gtn_system(gtn: GTN):

@@ -168,10 +168,18 @@ class CspNames:
 
 @dataclass(frozen=True)
 class Emitted:
-    """CSP# text and the names that lead back to the GTN."""
+    """CSP# text and the names that lead back to the GTN.
+
+    ``lean`` is ``text`` with every constant table declared by its size only
+    (``var T[3][3];``), line for line the same otherwise: the table values
+    never need the parser (:func:`~gravitas_smt.gtn.pipeline.gtn_model` puts
+    them back from the GTN), and on large distance tables most of the text is
+    table values.
+    """
 
     text: str
     names: CspNames
+    lean: str = ""
 
 
 def to_csp(gtn: GTN) -> str:
@@ -227,9 +235,12 @@ def emit(gtn: GTN) -> Emitted:
     for k, v in g.consts.items():
         if not isinstance(v, tuple):
             lines.append(f"#define {k} {_value(v)};")
+    first_table = len(lines)
+    lean_tables = []
     for k, v in g.consts.items():
         if isinstance(v, tuple):
             lines.append(f"var {_table(k, v)}; // constant table")
+            lean_tables.append(f"var {_table(k, v, values=False)}; // constant table")
     lines += [_var(d) for d in g.variables]
     lines += [f"#define {k} {show(e)};" for k, e in g.goals.items()]
     lines.append(f"#define {goal_name} {show(g.goal)};")
@@ -248,7 +259,8 @@ def emit(gtn: GTN) -> Emitted:
             lines.append(f"{sub[n]}() = {choice}; ({sub[n]}() <> Skip);")
             lines.append(f"{process[n]}() = ({sub[n]}() <> Skip); {trans[n]}();")
     lines.append(f"#assert {process[g.root]}() reaches {goal_name} with max({g.objective});")
-    return Emitted("\n".join(lines) + "\n", names)
+    lean = [*lines[:first_table], *lean_tables, *lines[first_table + len(lean_tables) :]]
+    return Emitted("\n".join(lines) + "\n", names, "\n".join(lean) + "\n")
 
 
 def _event_label(label: str, taken: set[str]) -> str:
@@ -288,9 +300,11 @@ def _flatten(v: tuple) -> tuple[list[Value], tuple[int, ...]]:
     return list(v), (len(v),)
 
 
-def _table(name: str, v: tuple) -> str:
+def _table(name: str, v: tuple, values: bool = True) -> str:
     flat, shape = _flatten(v)
     dims = "".join(f"[{n}]" for n in shape)
+    if not values:
+        return f"{name}{dims}"
     return f"{name}{dims} = [{', '.join(_value(x) for x in flat)}]"
 
 

@@ -79,3 +79,22 @@ def test_fallback_conversion_is_registered_as_a_user_function():
     assert result.value == -13 == optimum(g).value
     r = replay(gtn_system(g), result.witness)
     assert r.ok
+
+
+def test_the_full_text_carries_the_tables_and_the_lean_text_only_their_sizes():
+    from gravitas_smt.csp import parse_model
+    from gravitas_smt.gtn import emit
+
+    consts = {"T": ((0, 1, 2), (3, 4, -5)), "V": (7, 8)}
+    g = make_gtn([Task("main", guard=ge(Index(Name("V"), Const(1)), 0))], "main", consts=consts)
+    e = emit(g)
+    assert len(e.text.splitlines()) == len(e.lean.splitlines())
+    assert "var T[2][3]; // constant table" in e.lean.splitlines()
+    full = parse_model(e.text)  # what PAT or `gravitas check` read: never-written arrays
+    arrays = {d.name: d.init for d in full.variables}
+    assert arrays["T"] == (0, 1, 2, 3, 4, -5) and arrays["V"] == (7, 8)
+    m = gtn_model(g)
+    assert m.text == e.text and m.consts["T"] == consts["T"]
+    assert (
+        check_assertion(full, full.assertions[0]).value == check_assertion(m, m.assertions[0]).value
+    )
