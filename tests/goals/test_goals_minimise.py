@@ -122,3 +122,16 @@ def test_random_monotone_oracles(family, order):
     muses, _ = brute_force(c, "abcdef")
     assert core in muses
     assert is_minimal_conflict(c, core)
+
+
+def test_methods_disagreeing_on_a_single_mus_is_a_bug():
+    from gravitas_smt.errors import InternalError
+    from gravitas_smt.goals.manager import _cross_check
+
+    one = MusChecker("abc", [{"a", "b"}])
+    with pytest.raises(InternalError, match="one minimal conflict"):
+        _cross_check({"core": one, "minimise": one}, {"core": frozenset("ab"), "minimise": frozenset("a")}, {})
+    two = MusChecker("abc", [{"a", "b"}, {"c"}])
+    _cross_check({"core": two, "minimise": two}, {"core": frozenset("ab"), "minimise": frozenset("c")}, {})
+    with pytest.raises(InternalError, match="disagree"):
+        _cross_check({"core": two, "minimise": two}, {"core": None, "minimise": frozenset("c")}, {})
