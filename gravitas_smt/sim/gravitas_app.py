@@ -85,6 +85,23 @@ class Leg:
     arc: np.ndarray | None = None
 
 
+def level1_pattern(area: Area, lane_spacing: int, here: tuple[float, float]) -> tuple[int, str]:
+    """For a Level 1 plan: the pattern with the Level 1 internal distance whose entry is nearest.
+
+    >>> level1_pattern(Area("A", (0, 0), 100, 30, 1), 30, (200.0, 40.0))
+    (2, 'EW')
+    """
+    shortest = g.level1_internal(area, lane_spacing)
+    corner = g.corners(area)
+    best = min(
+        (math.hypot(corner[p.entry][0] - here[0], corner[p.entry][1] - here[1]), p.index)
+        for p in g.patterns(area, lane_spacing)
+        if p.internal == shortest
+    )
+    p = g.patterns(area, lane_spacing)[best[1]]
+    return p.entry, p.label
+
+
 class Gravitas(App):
     """The GRAVITAS application (``pGravitas``)."""
 
@@ -418,7 +435,10 @@ class Gravitas(App):
             return
         if step.kind == SURVEY:
             area = self.areas[step.area]  # type: ignore[index]
-            lanes = survey_lanes(area, step.entry, step.orientation, self.base.lane_spacing)  # type: ignore[arg-type]
+            entry, orientation = step.entry, step.orientation
+            if entry is None:  # Level 1 abstracts the pattern away: take a shortest one, nearest entry
+                entry, orientation = level1_pattern(area, self.base.lane_spacing, here)
+            lanes = survey_lanes(area, entry, orientation, self.base.lane_spacing)  # type: ignore[arg-type]
             follower, marks, arc = self._path([here, *lanes.waypoints])
             lane_marks = (marks[1],) + tuple(marks[2 + 2 * k] for k in range(lanes.lanes))
             self.leg = Leg(

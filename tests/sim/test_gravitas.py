@@ -98,13 +98,13 @@ def test_the_same_seed_gives_an_identical_log(tmp_path):
     assert c.log_digest != a.log_digest and c.strong_currents != a.strong_currents
 
 
-def check_enacted_plans_validate(out) -> int:
+def check_enacted_plans_validate(out, level: int = 2) -> int:
     """Every plan enacted validates on the model logged with it; returns how many were checked."""
     n = 0
     for r in enacted(out):
         mission = mission_from_dict(r["model"], "<logged model>")
-        plan = plan_from_json(r["plan"], mission, 2)
-        v = validate(mission, 2, plan)
+        plan = plan_from_json(r["plan"], mission, level)
+        v = validate(mission, level, plan)
         assert v.ok, (r["time"], r["reason"], v.describe())
         assert v.lambda_ == r["lambda_enacted"]
         n += 1
@@ -171,3 +171,21 @@ def test_goals_are_relaxed_when_the_rendezvous_is_out_of_reach(tmp_path):
     assert goals and goals[0]["relaxed"] == ["rendezvous required -> optional"]
     assert s.outcome == "plan complete, goals relaxed" and not s.rendezvous
     assert check_enacted_plans_validate(tmp_path) >= 2
+
+
+def test_level_1_plans_are_flown_with_a_shortest_pattern(tmp_path):
+    s = simulate(world(simulation={"level": 1}), 0, tmp_path, pictures=False)
+    assert s.initial_plan[0] == {"area": "A"}
+    assert s.rendezvous and s.areas_surveyed == ("A", "B")
+    assert check_enacted_plans_validate(tmp_path, level=1) >= 1
+
+
+def test_worlds_and_summaries_pickle_for_distributed_campaigns():
+    import pickle
+
+    w = world(currents=RANDOM)
+    assert pickle.loads(pickle.dumps(w)) == w
+    from gravitas_smt.sim.run import run_summary
+
+    d = run_summary(pickle.loads(pickle.dumps(w)), 1)
+    assert d["seed"] == 1 and pickle.loads(pickle.dumps(d)) == d
