@@ -6,8 +6,9 @@ bit mask) and keeps, per distinct mask, the first state reached with it (so
 in breadth-first order a nearest one). A set ``S`` of goals is jointly
 achievable exactly when some recorded mask contains ``S``; the witness is the
 store's trace to that state. With ``horizon=k`` only states at most ``k``
-steps deep count, and a negative answer says "not within k steps"; without a
-horizon the search is exhaustive and a negative answer is proven.
+steps deep count, and a negative answer says "not within k steps" (unless
+``k`` reaches the depth of the whole search); without a horizon the search
+is exhaustive and a negative answer is proven.
 
 A search limit (``max_states``, ``timeout``) leaves the checker undecided,
 which is an error (:class:`~gravitas_smt.errors.SolverError`), never a "no".
@@ -61,6 +62,8 @@ class ExplicitChecker(Checker):
             if horizon is None or depth[i] <= horizon:
                 first.setdefault(m, i)
         self.first = first
+        # a horizon at least as deep as the search went cuts nothing off
+        self.complete = horizon is None or horizon >= max(depth)
 
     def state_of(self, names: frozenset[str]) -> int | None:
         """The id of a nearest state where all of ``names`` hold, or None."""

@@ -166,7 +166,7 @@ def _cross_check(checkers: dict[str, Checker], conflicts: dict, enumerations: di
     if len(conflicts) < 2:
         return
     a, b = checkers["core"], checkers["minimise"]
-    same_question = (a.complete and b.complete) or (a.horizon == b.horizon and a.complete == b.complete)
+    same_question = (a.complete and b.complete) or (a.horizon is not None and a.horizon == b.horizon)
     if not same_question:
         return
     if (conflicts["core"] is None) != (conflicts["minimise"] is None):

@@ -23,7 +23,7 @@ def test_explicit_equals_bounded_truth(system, goals, horizon):
     for k in (None, horizon):
         ex = ExplicitChecker(system, goals, horizon=k)
         truth = DepthChecker(system, goals, k)
-        assert ex.complete == (k is None)
+        assert ex.complete == (k is None or k >= max(reachable_by_depth(system).values()))
         assert brute_force(ex, goals.names) == brute_force(truth, goals.names)
 
 
