@@ -13,7 +13,8 @@ The chosen subset is the set of goals that hold in the optimal state; the
 plan is the trace that reaches it (replayed by the checker). ``optimal``
 only when the checker's search is complete; a bounded one reports
 ``feasible`` with "optimal within k steps". Without a state where the
-critical goals hold the answer is ``infeasible`` (proven, or within k steps).
+critical goals hold the answer is ``infeasible`` when that is proven, and
+``unknown`` (with the bound) when it only holds within k steps.
 """
 
 from __future__ import annotations
@@ -102,10 +103,11 @@ def select(checker: Checker, objective: Expr | None = None, condition: Expr = TR
     checker.calls += 1
     best = checker.optimise(required, weighted)
     bounded = None if checker.complete else f"within {checker.horizon} steps"
-    if best is None:
-        reason = "no state satisfies the critical goals" + (f" {bounded}" if bounded else "")
-        return Selection(Status.INFEASIBLE, reason=reason)
-    env = getattr(checker, "system").env
+    if best is None:  # infeasible only when proven; a bounded "none" decides nothing
+        if bounded:
+            return Selection(Status.UNKNOWN, reason=f"no state satisfies the critical goals {bounded}")
+        return Selection(Status.INFEASIBLE, reason="no state satisfies the critical goals")
+    env = checker.system.env  # type: ignore[attr-defined]  (the engine checkers have one)
     chosen = tuple(g.name for g in checker.goals if evaluate(g.condition, env, best.values))
     dropped = tuple(n for n in checker.goals.names if n not in chosen)
     value = int(evaluate(base, env, best.values))

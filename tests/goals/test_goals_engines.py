@@ -61,7 +61,7 @@ def test_bounded_selection_says_so():
     sys_ = small_system([(0, 0, ge(2, "x"), "x", "+=", 1)])
     goals = GoalSet((Goal("three", eq("x", 3), reward=4, critical=True),))
     s = select(ExplicitChecker(sys_, goals, horizon=2))
-    assert s.status is Status.INFEASIBLE and "within 2 steps" in s.reason
+    assert s.status is Status.UNKNOWN and "within 2 steps" in s.reason
     s = select(SmtChecker(sys_, goals, 3))
     assert s.status is Status.FEASIBLE and s.value == 4 and "within 3 steps" in s.reason
     assert s.plan == ("e0", "e0", "e0")
