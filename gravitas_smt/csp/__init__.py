@@ -43,7 +43,9 @@ def parse_model(
     """
     if base_dir is None and filename is not None:
         base_dir = Path(filename).parent
-    text = text.removeprefix("\ufeff")  # a byte-order mark is not part of the text (columns as editors count)
+    text = text.removeprefix(
+        "\ufeff"
+    )  # a byte-order mark is not part of the text (columns as editors count)
     r = Resolver(funcs)
     if filename is not None:
         r.stack.append(Path(filename).resolve())
@@ -52,7 +54,9 @@ def parse_model(
             r.add_file(text, filename, Path(base_dir) if base_dir is not None else None)
             return r.build(text)
         except RecursionError:
-            raise UnsupportedError(f"nesting deeper than about {DEEPEST} levels (processes or expressions)") from None
+            raise UnsupportedError(
+                f"nesting deeper than about {DEEPEST} levels (processes or expressions)"
+            ) from None
 
 
 #: Python recursion limit while a model is resolved (long prefix chains and sums nest deeply)
@@ -84,7 +88,7 @@ def load_model(source: str | Path, *, funcs: Funcs | None = None) -> Model:
 
 
 def _looks_like_path(s: str) -> bool:
-    """A one-line string naming an existing file, or ending in ``.csp`` without any CSP# punctuation."""
+    """A one-line string naming an existing file, or ending in ``.csp`` with no CSP# punctuation."""
     if "\n" in s or len(s) > 4096:
         return False
     try:
@@ -119,14 +123,20 @@ def _scope(
     return Scope(n, {}, fail), Bound(free)  # type: ignore[return-value]
 
 
-def parse_expr(text: str, *, names: Iterable[str] | Mapping[str, object] | None = None, funcs: Funcs | None = None) -> Expr:
+def parse_expr(
+    text: str,
+    *,
+    names: Iterable[str] | Mapping[str, object] | None = None,
+    funcs: Funcs | None = None,
+) -> Expr:
     """An expression from text; with ``names``, every name used must be one of them.
 
     ``names`` may be a set of allowed names (variables, parameters) or a mapping
     of constants; without it names are not checked.
 
-    >>> parse_expr("a[i] + 1 > 3 && !done", names={"a", "i", "done"})
-    Binary(op=<Op.AND: '&&'>, left=Binary(op=<Op.GT: '>'>, left=Binary(op=<Op.ADD: '+'>, left=Index(base=Name(name='a'), index=Name(name='i')), right=Const(value=1)), right=Const(value=3)), right=Unary(op=<Op.NOT: '!'>, operand=Name(name='done')))
+    >>> from ..lang.show import show
+    >>> show(parse_expr("a[i] + 1 > 3 && !done", names={"a", "i", "done"}))
+    '(((a[i] + 1) > 3) && !done)'
     """
     e = parse_expr_raw(text)
     sc = _scope(names, funcs)
@@ -136,7 +146,9 @@ def parse_expr(text: str, *, names: Iterable[str] | Mapping[str, object] | None 
     return scope.expr(e, bound)
 
 
-def parse_block(text: str, *, names: Iterable[str] | None = None, funcs: Funcs | None = None) -> Block:
+def parse_block(
+    text: str, *, names: Iterable[str] | None = None, funcs: Funcs | None = None
+) -> Block:
     """A statement list as written inside ``{ }`` (e.g. a GTN effect).
 
     >>> from ..lang.show import show_stmt
@@ -153,7 +165,7 @@ def parse_block(text: str, *, names: Iterable[str] | None = None, funcs: Funcs |
 
 
 def parse_ltl(text: str) -> LTL:
-    """An LTL formula; its atoms are events (:class:`~gravitas_smt.csp.ast.LEvent`) until a model resolves them.
+    """An LTL formula; its atoms stay events (:class:`~gravitas_smt.csp.ast.LEvent`) until resolved.
 
     >>> parse_ltl("[] (a -> <> b)").op
     '[]'

@@ -4,7 +4,8 @@ This module is the syntax half of the front end: :func:`parse_items` turns
 one file's text into a list of declarations (:class:`RawVar`,
 :class:`RawDefine`, ... of :mod:`.raw`) whose processes, expressions and statements are
 already the AST nodes of :mod:`gravitas_smt.csp.ast` and
-:mod:`gravitas_smt.lang.ast`, with source spans (the transformer is :mod:`.transform`). Name resolution (constants,
+:mod:`gravitas_smt.lang.ast`, with source spans (the transformer is
+:mod:`.transform`). Name resolution (constants,
 conditions, macros, includes, scope checks) is :mod:`.resolve`'s job.
 
 Two lexical points need help beyond LALR(1):
@@ -27,7 +28,13 @@ from functools import cache
 from pathlib import Path
 
 from lark import Lark, Transformer
-from lark.exceptions import UnexpectedCharacters, UnexpectedEOF, UnexpectedInput, UnexpectedToken, VisitError
+from lark.exceptions import (
+    UnexpectedCharacters,
+    UnexpectedEOF,
+    UnexpectedInput,
+    UnexpectedToken,
+    VisitError,
+)
 
 from ..errors import GravitasError, ParseError, Span, source_context
 from ..lang.ast import Block, Expr
@@ -171,7 +178,19 @@ def _readable(term: str) -> str:
     return term.lower()
 
 
-_EXPR_START = {"'!'", "'-'", "'+'", "'('", "a name", "a number", "'true'", "'false'", "'call'", "'&&'", "'||'"}
+_EXPR_START = {
+    "'!'",
+    "'-'",
+    "'+'",
+    "'('",
+    "a name",
+    "a number",
+    "'true'",
+    "'false'",
+    "'call'",
+    "'&&'",
+    "'||'",
+}
 _PROC_START = {
     "'Skip'", "'Stop'", "'('", "'['", "'[]'", "'<>'", "'||'", "'|||'", "';'", "'{'", "a name",
     "'atomic'", "'if'", "'ifa'", "'ifb'", "'case'",
@@ -194,7 +213,9 @@ def _expected_words(expected: set[str] | frozenset[str]) -> str:
 
 def _syntax_error(exc: UnexpectedInput, text: str, filename: str | None) -> ParseError:
     line, column = exc.line, exc.column
-    at_end = isinstance(exc, UnexpectedEOF) or (isinstance(exc, UnexpectedToken) and exc.token.type == "$END")
+    at_end = isinstance(exc, UnexpectedEOF) or (
+        isinstance(exc, UnexpectedToken) and exc.token.type == "$END"
+    )
     if at_end or line is None or line < 1:
         lines = text.rstrip().splitlines() or [""]
         line, column = len(lines), len(lines[-1]) + 1
@@ -207,7 +228,7 @@ def _syntax_error(exc: UnexpectedInput, text: str, filename: str | None) -> Pars
         tok = exc.token
         found = "end of input" if tok.type == "$END" else repr(str(tok).replace(END_MARK, ";"))
         if tok.type == "$END" and "END" in exc.expected:
-            msg = "unexpected end of input: a ';' ending the definition (or a closing bracket) is missing"
+            msg = "unexpected end of input: a ';' ending the definition (or a bracket) is missing"
         else:
             msg = f"unexpected {found}; expected {_expected_words(exc.expected)}"
     else:
@@ -220,7 +241,11 @@ def _syntax_error(exc: UnexpectedInput, text: str, filename: str | None) -> Pars
 
 def run_parser(text: str, start: str, filename: str | None, transformer: Transformer):
     """Parse ``text`` from rule ``start`` and transform it; errors become ParseError."""
-    ready = prepare(text) if start == "start" else (" " + text[1:] if text.startswith("\ufeff") else text)
+    ready = (
+        prepare(text)
+        if start == "start"
+        else (" " + text[1:] if text.startswith("\ufeff") else text)
+    )
     try:
         tree = _lark().parse(ready, start=start)
     except UnexpectedInput as exc:
@@ -238,7 +263,7 @@ def run_parser(text: str, start: str, filename: str | None, transformer: Transfo
 
 
 def grammar_rule_names() -> set[str]:
-    """Every rule or alias of the grammar that reaches the transformer (a test checks each has a method).
+    """Every rule or alias of the grammar that reaches the transformer (each needs a method).
 
     Rules named ``_x`` are inlined by lark, and so is a ``?rule`` alternative
     that keeps a single child.

@@ -31,7 +31,12 @@ class RawVar:
 
 @dataclass(frozen=True, slots=True)
 class RawArray:
-    """An array literal: items are ``("one", e)``, ``("repeat", e, n)``, ``("range", a, b)``, ``("nested", RawArray)``."""
+    """An array literal, as its items.
+
+    Items are ``("one", e)``, ``("repeat", e, n)``, ``("range", a, b)`` and
+    ``("nested", RawArray)``: ``[0(3)]`` repeats, ``3..6`` ranges (also
+    decreasing), ``[[1, 2], [3, 4]]`` nests.
+    """
 
     items: tuple[tuple, ...]
     span: Span | None = None
@@ -100,7 +105,18 @@ class RawAssert:
     refinement: str | None = None
 
 
-Raw = RawVar | RawDefine | RawMacro | RawEnum | RawChannel | RawImport | RawInclude | RawAlphabet | RawAssert | ProcDef
+Raw = (
+    RawVar
+    | RawDefine
+    | RawMacro
+    | RawEnum
+    | RawChannel
+    | RawImport
+    | RawInclude
+    | RawAlphabet
+    | RawAssert
+    | ProcDef
+)
 
 
 @dataclass(frozen=True, slots=True)
@@ -110,5 +126,3 @@ class SourceFile:
     filename: str | None
     text: str
     items: tuple[Raw, ...] = field(default=())
-
-

@@ -49,8 +49,28 @@ import re
 from collections.abc import Callable, Mapping
 from pathlib import Path, PureWindowsPath
 
-from ..errors import GravitasError, ParseError, SemanticError, Span, UnsupportedError, source_context
-from ..lang.ast import Binary, Block, Call, Cond, Const, Expr, ExprStmt, Fold, Index, Name, Unary, Value
+from ..errors import (
+    GravitasError,
+    ParseError,
+    SemanticError,
+    Span,
+    UnsupportedError,
+    source_context,
+)
+from ..lang.ast import (
+    Binary,
+    Block,
+    Call,
+    Cond,
+    Const,
+    Expr,
+    ExprStmt,
+    Fold,
+    Index,
+    Name,
+    Unary,
+    Value,
+)
 from ..lang.decl import Layout, VarDecl
 from ..lang.interp import Env, evaluate
 from .ast import (
@@ -92,7 +112,9 @@ def read_source(path: Path) -> str:
         data = path.read_bytes()
     except OSError as exc:
         raise SemanticError(f"cannot read {path}: {exc.strerror or exc}") from None
-    return data.decode("utf-8-sig" if data.startswith(b"\xef\xbb\xbf") else "utf-8", errors="replace")
+    return data.decode(
+        "utf-8-sig" if data.startswith(b"\xef\xbb\xbf") else "utf-8", errors="replace"
+    )
 
 
 class Resolver:
@@ -127,17 +149,23 @@ class Resolver:
             else:
                 self.items.append(item)
 
-    def explain_parse_error(self, exc: ParseError, text: str, base_dir: Path | None) -> GravitasError:
-        """A syntax error in a file that is not CSP#, or that uses an unsupported library, says so."""
+    def explain_parse_error(
+        self, exc: ParseError, text: str, base_dir: Path | None
+    ) -> GravitasError:
+        """A syntax error in a file not in CSP#, or using an unsupported library, says so."""
         dialect = foreign_dialect(text)
         if dialect is not None:
             return UnsupportedError(dialect, exc.span, exc.context)
-        for lib, span in imported_libraries(text, base_dir, exc.span.file if exc.span else None, set()):
+        for lib, span in imported_libraries(
+            text, base_dir, exc.span.file if exc.span else None, set()
+        ):
             try:
                 library_functions(lib)
             except UnsupportedError:
                 return UnsupportedError(
-                    f"library {lib} (its values make this file unreadable: {exc.message})", span, exc.context
+                    f"library {lib} (its values make this file unreadable: {exc.message})",
+                    span,
+                    exc.context,
                 )
         return exc
 
@@ -173,7 +201,13 @@ class Resolver:
         for it in self.items:
             if isinstance(it, RawImport):
                 try:
-                    self.funcs.update({k: v for k, v in library_functions(it.library, it.span).items() if k not in self.funcs})
+                    self.funcs.update(
+                        {
+                            k: v
+                            for k, v in library_functions(it.library, it.span).items()
+                            if k not in self.funcs
+                        }
+                    )
                 except UnsupportedError as exc:
                     exc.context = self.context(it.span)
                     exc.args = (exc.render(),)
@@ -212,19 +246,28 @@ class Resolver:
         for it in self.items:
             if isinstance(it, RawChannel):
                 declare(it.name, it.span, "channel")
-                shapes[it.name] = tuple(self.size(d, consts, f"size of channel {it.name}") for d in it.dims)
+                shapes[it.name] = tuple(
+                    self.size(d, consts, f"size of channel {it.name}") for d in it.dims
+                )
                 cap = self.const_value(it.capacity, consts, what=f"capacity of channel {it.name}")
                 if not isinstance(cap, int) or isinstance(cap, bool) or cap < 0:
-                    raise self.fail(f"channel {it.name}: capacity must be a number >= 0, got {cap}", it.span)
+                    raise self.fail(
+                        f"channel {it.name}: capacity must be a number >= 0, got {cap}", it.span
+                    )
                 channels[it.name] = cap
 
         procdefs: list[ProcDef] = [it for it in self.items if isinstance(it, ProcDef)]
         arity: dict[str, int] = {}
         for pd in procdefs:
             if pd.name in arity:
-                raise self.fail(f"process {pd.name} is defined twice (first at {seen.get(pd.name)})", pd.span)
+                raise self.fail(
+                    f"process {pd.name} is defined twice (first at {seen.get(pd.name)})", pd.span
+                )
             if pd.name in seen:
-                raise self.fail(f"process {pd.name} has the name of another declaration ({seen[pd.name]})", pd.span)
+                raise self.fail(
+                    f"process {pd.name} has the name of another declaration ({seen[pd.name]})",
+                    pd.span,
+                )
             if len(set(pd.params)) != len(pd.params):
                 raise self.fail(f"process {pd.name} repeats a parameter name", pd.span)
             seen[pd.name] = pd.span
@@ -243,12 +286,16 @@ class Resolver:
             scope.condition(name, raw_defines[name].span)
 
         processes = {
-            pd.name: ProcDef(pd.name, pd.params, scope.proc(pd.body, Bound().plus(*pd.params)), pd.span)
+            pd.name: ProcDef(
+                pd.name, pd.params, scope.proc(pd.body, Bound().plus(*pd.params)), pd.span
+            )
             for pd in procdefs
         }
         self.check_progress(processes)
 
-        assertions = tuple(self.assertion(it, scope) for it in self.items if isinstance(it, RawAssert))
+        assertions = tuple(
+            self.assertion(it, scope) for it in self.items if isinstance(it, RawAssert)
+        )
         alphabets = {}
         for it in self.items:
             if isinstance(it, RawAlphabet):
@@ -264,8 +311,7 @@ class Resolver:
             assertions=assertions,
             channels=channels,
             macros={
-                m.name: Macro(m.name, m.params, _as_block(m.body), m.span)
-                for m in macros.values()
+                m.name: Macro(m.name, m.params, _as_block(m.body), m.span) for m in macros.values()
             },
             funcs=dict(self.funcs),
             alphabets=alphabets,
@@ -297,8 +343,16 @@ class Resolver:
     # ------------------------------------------------------- variables
     def var_decl(self, it: RawVar, consts: Mapping) -> VarDecl:
         shape = tuple(self.size(d, consts, f"size of {it.name}") for d in it.dims)
-        lo = self.int_value(it.lo, consts, f"lower bound of {it.name}") if it.lo is not None else None
-        hi = self.int_value(it.hi, consts, f"upper bound of {it.name}") if it.hi is not None else None
+        lo = (
+            self.int_value(it.lo, consts, f"lower bound of {it.name}")
+            if it.lo is not None
+            else None
+        )
+        hi = (
+            self.int_value(it.hi, consts, f"upper bound of {it.name}")
+            if it.hi is not None
+            else None
+        )
         if lo is not None and hi is not None and lo > hi:
             raise self.fail(f"variable {it.name}: empty range {{{lo}..{hi}}}", it.span)
         if isinstance(it.init, RawArray):
@@ -308,14 +362,18 @@ class Resolver:
             size = _prod(shape)
             if len(values) != size:
                 raise self.fail(
-                    f"variable {it.name}: {len(values)} initial values for an array of size {size}", it.init.span
+                    f"variable {it.name}: {len(values)} initial values for an array of size {size}",
+                    it.init.span,
                 )
         elif it.init is not None:
             v = self.const_value(it.init, consts, f"initial value of {it.name}")
             if isinstance(v, tuple):
                 raise self.fail(f"variable {it.name}: initial value is an array", it.span)
             if shape:
-                raise self.fail(f"array {it.name} needs an array initialiser such as [0({_prod(shape)})]", it.span)
+                raise self.fail(
+                    f"array {it.name} needs an array initialiser such as [0({_prod(shape)})]",
+                    it.span,
+                )
             values = [v]
         else:
             zero_ok = (lo is None or lo <= 0) and (hi is None or hi >= 0)
@@ -327,7 +385,8 @@ class Resolver:
             if not decl.in_range(v):
                 where = f"[{k}]" if shape else ""
                 raise self.fail(
-                    f"initial value {v} of {it.name}{where} is outside its range {{{lo}..{hi}}}", it.span
+                    f"initial value {v} of {it.name}{where} is outside its range {{{lo}..{hi}}}",
+                    it.span,
                 )
         return decl
 
@@ -335,7 +394,12 @@ class Resolver:
         out: list[Value] = []
         for item in arr.items:
             kind = item[0]
-            if kind == "one" and isinstance(item[1], Call) and len(item[1].args) == 1 and item[1].func in consts:
+            if (
+                kind == "one"
+                and isinstance(item[1], Call)
+                and len(item[1].args) == 1
+                and item[1].func in consts
+            ):
                 # ``[emptySock(numSubs)]``: the parser read ``c(n)`` of a constant c as a call
                 item = ("repeat", Name(item[1].func, item[1].span), item[1].args[0])
                 kind = "repeat"
@@ -391,7 +455,18 @@ class Resolver:
         obj = scope.expr(a.objective, Bound()) if a.objective is not None else None
         ltl = self.ltl(a.ltl, scope) if a.ltl is not None else None
         spec = scope.proc_call(ra.refines, Bound()) if ra.refines is not None else None
-        return Assertion(proc, a.kind, a.text, cond, obj, a.sense, ltl, a.span, spec=spec, refinement=ra.refinement)
+        return Assertion(
+            proc,
+            a.kind,
+            a.text,
+            cond,
+            obj,
+            a.sense,
+            ltl,
+            a.span,
+            spec=spec,
+            refinement=ra.refinement,
+        )
 
     def ltl(self, f: LTL, scope: Scope) -> LTL:
         if isinstance(f, LUnary):
@@ -403,7 +478,9 @@ class Resolver:
         if isinstance(f, LEvent):
             ev = f.event
             n = ev.name
-            if not ev.indices and (n in scope.raw_conditions or n in scope.n.variables or n in scope.n.consts):
+            if not ev.indices and (
+                n in scope.raw_conditions or n in scope.n.variables or n in scope.n.consts
+            ):
                 return LProp(scope.expr(Name(n, ev.span), Bound()), f.span)
             return LEvent(scope.event(ev, Bound()), f.span)
         raise self.fail(f"unexpected LTL node {type(f).__name__}", getattr(f, "span", None))
@@ -426,7 +503,9 @@ class Resolver:
                 envs = [{**e, r[0]: v} for e in envs for v in values]
             for e in envs:
                 local = {**consts, **e}
-                idx = tuple(Const(self.const_value(i, local, "alphabet index"), ev.span) for i in ev.indices)
+                idx = tuple(
+                    Const(self.const_value(i, local, "alphabet index"), ev.span) for i in ev.indices
+                )
                 out.append(EventRef(ev.name, idx, ev.span))  # type: ignore[arg-type]
         return tuple(out)
 
@@ -458,7 +537,7 @@ _INCLUDE = re.compile(r'^\s*#\s*include\s+"([^"]+)"', re.M)
 
 
 def imported_libraries(text: str, base_dir: Path | None, filename: str | None, seen: set) -> list:
-    """``(library, span)`` of every ``#import`` in ``text`` and the files it includes (by text scan)."""
+    """``(library, span)`` of every ``#import`` in ``text`` and in the files it includes."""
     out = []
     for m in _IMPORT.finditer(text):
         line = text.count("\n", 0, m.start()) + 1
@@ -478,7 +557,10 @@ def imported_libraries(text: str, base_dir: Path | None, filename: str | None, s
 
 #: text markers of languages that are not CSP# (checked only after a syntax error)
 _DIALECTS = (
-    ("FDR CSPm syntax (not CSP#)", re.compile(r"^\s*(--|datatype\b|channel\s+\w+(\s*,\s*\w+)*\s*:|assert\s+\w)", re.M)),
+    (
+        "FDR CSPm syntax (not CSP#)",
+        re.compile(r"^\s*(--|datatype\b|channel\s+\w+(\s*,\s*\w+)*\s*:|assert\s+\w)", re.M),
+    ),
     ("Hoare's CSP notation (not CSP#)", re.compile(r"::|:=|\*\[")),
 )
 
@@ -493,7 +575,9 @@ def foreign_dialect(text: str) -> str | None:
 
 def _as_block(body: Block | Expr) -> Block:
     """A macro's body as a block (an expression body is one expression statement)."""
-    return body if isinstance(body, Block) else Block((ExprStmt(body, getattr(body, "span", None)),))
+    return (
+        body if isinstance(body, Block) else Block((ExprStmt(body, getattr(body, "span", None)),))
+    )
 
 
 def _prod(shape: tuple[int, ...]) -> int:

@@ -160,7 +160,9 @@ class Scope:
             if not params and value is not None:
                 return self.expand_expr(n, value, {}, b, e.span)
             if params:
-                raise self.fail(f"macro {n} takes {len(params)} argument(s); call it as call({n}, ...)", e.span)
+                raise self.fail(
+                    f"macro {n} takes {len(params)} argument(s); call it as call({n}, ...)", e.span
+                )
             raise self.fail(f"macro {n} has a statement body and cannot be used as a value", e.span)
         if n in self.n.processes:
             raise self.fail(f"process {n} used as a value", e.span)
@@ -172,16 +174,23 @@ class Scope:
             params, body = self.n.macros[f]
             body = body if isinstance(body, Expr) else block_value(body)  # type: ignore[assignment]
             if body is None:
-                raise self.fail(f"macro {f} has a statement body and cannot be used in an expression", e.span)
+                raise self.fail(
+                    f"macro {f} has a statement body and cannot be used in an expression", e.span
+                )
             self.check_arity("macro", f, len(params), len(e.args), e.span)
             return self.expand_expr(f, body, dict(zip(params, e.args, strict=True)), b, e.span)
         if f in self.n.funcs:
             return Call(f, tuple(self.expr(a, b) for a in e.args), e.span)
         if f in self.n.processes:
             raise self.fail(f"process {f} called inside an expression", e.span)
-        raise self.fail(f"unknown function {f} (not a macro, and no #import or registered function provides it)", e.span)
+        raise self.fail(
+            f"unknown function {f} (not a macro; no #import or registered function provides it)",
+            e.span,
+        )
 
-    def expand_expr(self, name: str, body: Expr, args: dict[str, Expr], b: Bound, span: Span | None) -> Expr:
+    def expand_expr(
+        self, name: str, body: Expr, args: dict[str, Expr], b: Bound, span: Span | None
+    ) -> Expr:
         self._enter(name, span)
         try:
             return self.expr(subst_expr(body, args), b)
@@ -233,7 +242,9 @@ class Scope:
         if isinstance(e, Name) and e.name in self.n.macros:
             e = Call(e.name, (), e.span)
         if not isinstance(e, Call):
-            raise self.fail("this statement has no effect (an expression that is not a call)", s.span)
+            raise self.fail(
+                "this statement has no effect (an expression that is not a call)", s.span
+            )
         if e.func in self.n.macros:
             params, body = self.n.macros[e.func]
             self.check_arity("macro", e.func, len(params), len(e.args), e.span)
@@ -273,28 +284,41 @@ class Scope:
     def opt_block(self, blk: Block | None, b: Bound) -> Block | None:
         return self.block(blk, b) if blk is not None else None
 
-    def channel(self, name: str, index: tuple[Expr, ...], b: Bound, span: Span | None) -> tuple[Expr, ...]:
+    def channel(
+        self, name: str, index: tuple[Expr, ...], b: Bound, span: Span | None
+    ) -> tuple[Expr, ...]:
         if name not in self.n.channels:
             raise self.fail(f"undeclared channel {name}", span)
         shape = self.n.channels[name]
         if len(index) != len(shape):
-            raise self.fail(f"channel {name} has {len(shape)} dimensions, used with {len(index)} indices", span)
+            raise self.fail(
+                f"channel {name} has {len(shape)} dimensions, used with {len(index)} indices", span
+            )
         return tuple(self.expr(i, b) for i in index)
 
     def proc(self, p: Proc, b: Bound) -> Proc:  # noqa: C901 - one case per process form
         if isinstance(p, Stop | Skip):
             return p
         if isinstance(p, Prefix):
-            return Prefix(self.event(p.event, b), self.proc(p.body, b), self.opt_block(p.block, b), p.span)
+            return Prefix(
+                self.event(p.event, b), self.proc(p.body, b), self.opt_block(p.block, b), p.span
+            )
         if isinstance(p, ChanOut):
             idx = self.channel(p.channel, p.index, b, p.span)
             vals = tuple(self.expr(v, b) for v in p.values)
-            return ChanOut(p.channel, vals, self.proc(p.body, b), self.opt_block(p.block, b), p.span, index=idx)
+            return ChanOut(
+                p.channel, vals, self.proc(p.body, b), self.opt_block(p.block, b), p.span, index=idx
+            )
         if isinstance(p, ChanIn):
             idx = self.channel(p.channel, p.index, b, p.span)
-            binders = [x.name for x in p.params if isinstance(x, Name) and x.name not in self.n.consts]
+            binders = [
+                x.name for x in p.params if isinstance(x, Name) and x.name not in self.n.consts
+            ]
             inner = b.plus(*binders)
-            pats = tuple(x if isinstance(x, Name) and x.name in binders else self.expr(x, b) for x in p.params)
+            pats = tuple(
+                x if isinstance(x, Name) and x.name in binders else self.expr(x, b)
+                for x in p.params
+            )
             guard = self.expr(p.guard, inner) if p.guard is not None else None
             body, blk = self.proc(p.body, inner), self.opt_block(p.block, inner)
             return ChanIn(p.channel, pats, body, blk, guard, p.span, index=idx)
@@ -379,7 +403,9 @@ def subst_expr(e: Expr, m: Mapping[str, Expr]) -> Expr:
         return Call(e.func, tuple(subst_expr(a, m) for a in e.args), e.span)
     if isinstance(e, Fold):
         inner = {k: v for k, v in m.items() if k != e.var}
-        return Fold(e.op, e.var, subst_expr(e.lo, m), subst_expr(e.hi, m), subst_expr(e.body, inner), e.span)
+        return Fold(
+            e.op, e.var, subst_expr(e.lo, m), subst_expr(e.hi, m), subst_expr(e.body, inner), e.span
+        )
     return e
 
 
@@ -412,7 +438,9 @@ def subst_proc(p: Proc, m: Mapping[str, Expr]) -> Proc:  # noqa: C901 - one case
         return p
 
     def ev(e: EventRef) -> EventRef:
-        return EventRef(e.name, tuple(subst_expr(i, m) for i in e.indices), e.span) if e.indices else e
+        return (
+            EventRef(e.name, tuple(subst_expr(i, m) for i in e.indices), e.span) if e.indices else e
+        )
 
     def blk(b: Block | None, mm: Mapping[str, Expr] = m) -> Block | None:
         return subst_block(b, mm) if b is not None else None
@@ -429,7 +457,15 @@ def subst_proc(p: Proc, m: Mapping[str, Expr]) -> Proc:  # noqa: C901 - one case
         pats = tuple(x if isinstance(x, Name) else subst_expr(x, m) for x in p.params)
         guard = subst_expr(p.guard, inner) if p.guard is not None else None
         idx = tuple(subst_expr(i, m) for i in p.index)
-        return ChanIn(p.channel, pats, subst_proc(p.body, inner), blk(p.block, inner), guard, p.span, index=idx)
+        return ChanIn(
+            p.channel,
+            pats,
+            subst_proc(p.body, inner),
+            blk(p.block, inner),
+            guard,
+            p.span,
+            index=idx,
+        )
     if isinstance(p, Guard):
         return Guard(subst_expr(p.cond, m), subst_proc(p.body, m), p.span)
     if isinstance(p, IfProc):
@@ -446,7 +482,9 @@ def subst_proc(p: Proc, m: Mapping[str, Expr]) -> Proc:  # noqa: C901 - one case
         return Parallel(tuple(subst_proc(q, m) for q in p.procs), p.interleave, p.span)
     if isinstance(p, Indexed):
         inner = {k: v for k, v in m.items() if k != p.var}
-        return Indexed(p.op, p.var, subst_expr(p.lo, m), subst_expr(p.hi, m), subst_proc(p.body, inner), p.span)
+        return Indexed(
+            p.op, p.var, subst_expr(p.lo, m), subst_expr(p.hi, m), subst_proc(p.body, inner), p.span
+        )
     if isinstance(p, Atomic):
         return Atomic(subst_proc(p.body, m), p.span)
     if isinstance(p, Hide):

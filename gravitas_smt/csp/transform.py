@@ -417,7 +417,9 @@ class ToAst(Transformer_NonRecursive):
     p_rep_int = _replicated(IndexedOp.INT)
 
     def p_rep_unbounded(self, meta, ch):
-        raise UnsupportedError("unbounded replication {..}@P (an infinite number of processes)", self.span(meta))
+        raise UnsupportedError(
+            "unbounded replication {..}@P (an infinite number of processes)", self.span(meta)
+        )
 
     def ranges(self, meta, ch):
         return tuple(ch)
@@ -443,7 +445,12 @@ class ToAst(Transformer_NonRecursive):
 
     def s_if(self, meta, ch):
         test, then, orelse = ch
-        return If(test, _as_block(then), _as_block(orelse) if orelse is not None else None, self.span(meta))
+        return If(
+            test,
+            _as_block(then),
+            _as_block(orelse) if orelse is not None else None,
+            self.span(meta),
+        )
 
     def s_while(self, meta, ch):
         return While(ch[0], _as_block(ch[1]), self.span(meta))
@@ -462,11 +469,15 @@ class ToAst(Transformer_NonRecursive):
 
     def s_incdec(self, meta, ch):
         target, op = ch
-        return Assign(self._target(target, meta), "+=" if str(op) == "++" else "-=", Const(1), self.span(meta))
+        return Assign(
+            self._target(target, meta), "+=" if str(op) == "++" else "-=", Const(1), self.span(meta)
+        )
 
     def s_preincdec(self, meta, ch):
         op, target = ch
-        return Assign(self._target(target, meta), "+=" if str(op) == "++" else "-=", Const(1), self.span(meta))
+        return Assign(
+            self._target(target, meta), "+=" if str(op) == "++" else "-=", Const(1), self.span(meta)
+        )
 
     def s_local(self, meta, ch):
         _kw, name, dims, init = ch
@@ -478,7 +489,6 @@ class ToAst(Transformer_NonRecursive):
 
     def s_expr(self, meta, ch):
         return ExprStmt(ch[0], self.span(meta))
-
 
     # --------------------------------------------------------- expressions
     def e_cond(self, meta, ch):
@@ -562,5 +572,3 @@ def _spread(op: IndexedOp, procs: list, span: Span | None):
 
 def _as_block(s: Stmt) -> Block:
     return s if isinstance(s, Block) else Block((s,), getattr(s, "span", None))
-
-

@@ -30,27 +30,46 @@ from gravitas_smt.errors import ParseError, SemanticError, UnsupportedError
 
 #: construct prefixes of the UnsupportedError a corpus file may raise, and why
 UNSUPPORTED = {
-    "library PAT.Lib.": "C# libraries of PAT other than PAT.Math (Crypt, RandomNumber, Curve, Example, SCrypt)",
+    "library PAT.Lib.": "PAT's C# libraries but PAT.Math (Crypt, RandomNumber, Curve, Example)",
     "library ValidityCheck": "a user's own C# library (franklingu's chess move checker)",
     "FDR CSPm syntax (not CSP#)": "FDR's machine-readable CSP, another language (arvinsingh)",
     "Hoare's CSP notation (not CSP#)": "Hoare's 1978 CSP (Zanovadry's buffer)",
 }
 
+GAMER, BINH, PSYCO = (
+    "GamerNato+2022-3806ICT-Group-Assignment",
+    "binhnguyennus+cs4211-nus",
+    "creativepsyco+cs4211",
+)
+
 #: files that are not valid CSP#: (error class, message fragment, reason)
 NOT_CSP_SHARP = {
-    "GamerNato+2022-3806ICT-Group-Assignment/Code/mazeSolverModular.csp": (
-        SemanticError, "included file not found: mazes\\maze.csp", "the generated maze.csp is not in the repository"),
-    "binhnguyennus+cs4211-nus/group.csp": (ParseError, "unexpected ')'", "an event with a block but no '->' (line 31)"),
-    "binhnguyennus+cs4211-nus/visitorsCheckers.csp": (SemanticError, "unknown process visit", "visit() is never defined"),
-    "creativepsyco+cs4211/main.csp": (ParseError, "syntax error", "a draft: #define without ';', {0.N} ranges"),
-    "creativepsyco+cs4211/main2.csp": (ParseError, "syntax error", "a draft: x:{..}@ without an operator"),
-    "creativepsyco+cs4211/p3.csp": (ParseError, "syntax error", "a draft: 'Exchange() =' with no body"),
+    f"{GAMER}/Code/mazeSolverModular.csp": (
+        SemanticError,
+        "included file not found: mazes\\maze.csp",
+        "the generated maze.csp is not in the repository",
+    ),
+    f"{BINH}/group.csp": (ParseError, "unexpected ')'", "an event with a block but no '->'"),
+    f"{BINH}/visitorsCheckers.csp": (
+        SemanticError,
+        "unknown process visit",
+        "visit() is undefined",
+    ),
+    f"{PSYCO}/main.csp": (ParseError, "syntax error", "a draft: #define without ';'"),
+    f"{PSYCO}/main2.csp": (ParseError, "syntax error", "a draft: x:{..}@ without an operator"),
+    f"{PSYCO}/p3.csp": (ParseError, "syntax error", "a draft: 'Exchange() =' with no body"),
     "dukesun99+DPoSFormalVarification/model.csp": (
-        SemanticError, "undeclared name i", "uses the fold variable i outside its fold (the file says it does not run)"),
-    "franklingu+CS4211-project/board13.csp": (ParseError, "unexpected '0'", "a missing comma in the board array"),
+        SemanticError,
+        "undeclared name i",
+        "uses a fold variable outside its fold (the file says it does not run)",
+    ),
+    "franklingu+CS4211-project/board13.csp": (ParseError, "unexpected '0'", "a missing comma"),
     "thiago-amaral+3806ict-assignment/pat/validation.csp": (
-        SemanticError, "unknown process skip", "lowercase 'skip' (PAT's is 'Skip')"),
-}  # fmt: skip
+        SemanticError,
+        "unknown process skip",
+        "lowercase 'skip' (PAT's is 'Skip')",
+    ),
+}
 
 #: included-only files -> (the name they lack alone, the file that includes them)
 FRAGMENTS = {
@@ -71,18 +90,22 @@ FILES = sorted(str(p.relative_to(CORPUS)) for p in CORPUS.rglob("*.csp")) if COR
 
 @cache
 def outcome(rel: str) -> str:
-    """'ok', or the kind of failure, of loading one corpus file (cached: the summary test reuses it)."""
+    """'ok', or the kind of failure, of loading one corpus file (cached for the summary test)."""
     try:
         load_model(CORPUS / rel)
     except UnsupportedError as e:
         if not any(e.construct.startswith(p) for p in UNSUPPORTED):
-            raise AssertionError(f"{rel}: unsupported construct not in the written-down list: {e}") from e
+            raise AssertionError(
+                f"{rel}: unsupported construct not in the written-down list: {e}"
+            ) from e
         return "unsupported"
     except (ParseError, SemanticError) as e:
         if rel in NOT_CSP_SHARP:
             cls, fragment, _ = NOT_CSP_SHARP[rel]
             assert isinstance(e, cls) and fragment in e.message, f"{rel}: {e}"
-            assert e.span is not None and e.context, "the error must name a position and show the line"
+            assert e.span is not None and e.context, (
+                "the error must name a position and show the line"
+            )
             return "not CSP#"
         if rel in FRAGMENTS:
             assert e.message == f"undeclared name {FRAGMENTS[rel][0]}", str(e)

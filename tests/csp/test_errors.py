@@ -103,7 +103,9 @@ def test_undeclared_variable_assigned():
 
 def test_assignment_to_a_constant_a_parameter_and_a_condition():
     assert fails("#define N 3; P() = a{N = 2;} -> Skip;").message == "cannot assign to constant N"
-    assert fails("enum {red}; P() = a{red = 2;} -> Skip;").message == "cannot assign to constant red"
+    assert (
+        fails("enum {red}; P() = a{red = 2;} -> Skip;").message == "cannot assign to constant red"
+    )
     assert fails("P(i) = a{i++;} -> Skip;").message == "cannot assign to parameter i"
     e = fails("var x = 0; #define g x > 1; P() = a{g = 2;} -> Skip;")
     assert e.message == "cannot assign to named condition g"
@@ -124,14 +126,19 @@ def test_recursion_that_cannot_be_finite():
     e = fails("P() = Q() [] a -> Skip; Q() = P() ||| b -> Skip;")
     assert "P() -> Q() -> P()" in e.message
     # guarded, prefixed, conditional and sequential recursion is fine
-    load_model("var x = 0; P() = [x > 0] P() [] a -> P(); Q() = if (x > 0) { Q() } else { Skip }; R() = a -> Skip; R();")
+    load_model(
+        "var x = 0; P() = [x > 0] P() [] a -> P();"
+        "Q() = if (x > 0) { Q() } else { Skip }; R() = a -> Skip; R();"
+    )
 
 
 def test_ranges_and_initialisers():
     e = fails("var x:{0..3} = 5;")
     assert e.message == "initial value 5 of x is outside its range {0..3}"
     assert "initial value 9 of a[1]" in fails("var a[2]:{0..3} = [1, 9];").message
-    assert fails("var a[3] = [1, 2];").message == "variable a: 2 initial values for an array of size 3"
+    assert (
+        fails("var a[3] = [1, 2];").message == "variable a: 2 initial values for an array of size 3"
+    )
     assert "empty range" in fails("var x:{3..1} = 2;").message
     assert "not a constant expression" in fails("var y = 0; var x = y + 1;").message
     assert "array initialiser" in fails("var a[2] = 0;").message
@@ -140,16 +147,27 @@ def test_ranges_and_initialisers():
 def test_unknown_function_channel_and_macro_misuse():
     assert fails("var x = 0; P() = a{x = f(1);} -> Skip;").message.startswith("unknown function f")
     assert fails("P() = c!1 -> Skip;").message == "undeclared channel c"
-    assert fails("channel c[2] 1; P() = c!1 -> Skip;").message == "channel c has 1 dimensions, used with 0 indices"
+    assert (
+        fails("channel c[2] 1; P() = c!1 -> Skip;").message
+        == "channel c has 1 dimensions, used with 0 indices"
+    )
     e = fails("var x = 0; #define inc {x++}; P() = [inc] a -> Skip;")
     assert "statement body" in e.message
-    assert "recursive macro" in fails("var x = 0; #define m(i) {call(m, i)}; P() = a{call(m, 1)} -> Skip;").message
-    assert "macro m takes 1 argument" in fails("var x = 0; #define m(i) {x = i}; P() = a{call(m)} -> Skip;").message
+    assert (
+        "recursive macro"
+        in fails("var x = 0; #define m(i) {call(m, i)}; P() = a{call(m, 1)} -> Skip;").message
+    )
+    assert (
+        "macro m takes 1 argument"
+        in fails("var x = 0; #define m(i) {x = i}; P() = a{call(m)} -> Skip;").message
+    )
 
 
 def test_statement_without_effect_and_bad_assignment_target():
     assert "no effect" in fails("var x = 0; P() = a{x + 1;} -> Skip;").message
-    assert "only a variable" in fails("var x = 0; P() = a{(x + 1) = 2;} -> Skip;", ParseError).message
+    assert (
+        "only a variable" in fails("var x = 0; P() = a{(x + 1) = 2;} -> Skip;", ParseError).message
+    )
 
 
 def test_named_conditions_in_a_cycle():
@@ -162,13 +180,22 @@ def test_named_conditions_in_a_cycle():
 
 def test_unsupported_libraries_and_constructs():
     e = fails('#import "PAT.Lib.Queue";', UnsupportedError)
-    assert e.construct == "library PAT.Lib.Queue" and str(e).startswith("<input>:1:1: unsupported: library")
-    assert fails('#import "no_such_module_here";', UnsupportedError).construct == "library no_such_module_here"
-    assert fails("P() = |||{..}@Skip;", UnsupportedError).construct.startswith("unbounded replication")
+    assert e.construct == "library PAT.Lib.Queue" and str(e).startswith(
+        "<input>:1:1: unsupported: library"
+    )
+    assert (
+        fails('#import "no_such_module_here";', UnsupportedError).construct
+        == "library no_such_module_here"
+    )
+    assert fails("P() = |||{..}@Skip;", UnsupportedError).construct.startswith(
+        "unbounded replication"
+    )
 
 
 def test_other_csp_dialects_are_named():
-    cspm = "-- FDR script\ndatatype T = a | b\nchannel eat : T\nP = eat.a -> STOP\nassert P :[deadlock free]\n"
+    cspm = (
+        "-- FDR\ndatatype T = a | b\nchannel eat : T\nP = eat.a -> STOP\nassert P :[deadlock free]"
+    )
     assert fails(cspm, UnsupportedError).construct == "FDR CSPm syntax (not CSP#)"
     hoare = "[ P :: *[ true -> x := 1 ] || Q :: y := 2 ]"
     assert fails(hoare, UnsupportedError).construct == "Hoare's CSP notation (not CSP#)"
@@ -177,8 +204,22 @@ def test_other_csp_dialects_are_named():
 # ------------------------------------------------------------ never a traceback
 
 ALPHABET = st.sampled_from(
-    list("abxyPQ01 ;:,.()[]{}=<>!?+-*/%&|#@\\\n\"")
-    + ["->", "[]", "||", "|||", "Skip", "Stop", "var ", "#define ", "#assert ", "if", "case", "..", "call("]
+    list('abxyPQ01 ;:,.()[]{}=<>!?+-*/%&|#@\\\n"')
+    + [
+        "->",
+        "[]",
+        "||",
+        "|||",
+        "Skip",
+        "Stop",
+        "var ",
+        "#define ",
+        "#assert ",
+        "if",
+        "case",
+        "..",
+        "call(",
+    ]
 )
 
 

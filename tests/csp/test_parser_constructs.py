@@ -61,14 +61,19 @@ def body(text: str, prelude: str = PRELUDE, extra: str = "") -> object:
 
 
 def ev(name: str, *idx) -> EventRef:
-    return EventRef(name, tuple(Const(i) if isinstance(i, int) else Name(i) if isinstance(i, str) else i for i in idx))
+    return EventRef(
+        name,
+        tuple(
+            Const(i) if isinstance(i, int) else Name(i) if isinstance(i, str) else i for i in idx
+        ),
+    )
 
 
 def pre(name: str, then, block=None) -> Prefix:
     return Prefix(ev(name), then, block)
 
 
-X, Y, I = Name("x"), Name("y"), Name("i")
+X, Y, IV = Name("x"), Name("y"), Name("i")
 
 
 def test_every_grammar_rule_has_a_transformer_method():
@@ -87,11 +92,15 @@ def test_a_rule_without_a_method_fails_loudly():
 
 
 def test_scalar_variables_with_ranges_and_defaults():
-    m = load_model("var x = 0; var y:{0..5} = 2; var z:{3..9}; var w:{-4..-1}; var b = true; hvar h = 1;")
+    m = load_model(
+        "var x = 0; var y:{0..5} = 2; var z:{3..9}; var w:{-4..-1}; var b = true; hvar h = 1;"
+    )
     v = {d.name: d for d in m.variables}
     assert (v["x"].init, v["x"].lo, v["x"].hi) == ((0,), None, None)
     assert (v["y"].init, v["y"].lo, v["y"].hi) == ((2,), 0, 5)
-    assert v["z"].init == (3,), "a scalar without initialiser starts at its lower bound when 0 is out of range"
+    assert v["z"].init == (3,), (
+        "a scalar without initialiser starts at its lower bound when 0 is out of range"
+    )
     assert v["w"].init == (-4,)
     assert v["b"].is_bool and v["b"].init == (True,)
     assert v["h"].hidden and not v["x"].hidden
@@ -133,7 +142,10 @@ def test_large_number_lists_are_read_quickly_and_exactly():
 
 
 def test_constants_negative_expressions_and_enums():
-    m = load_model("#define N 5; #define M -2; #define L (2*N + M); #define T true; enum {red, green}; enum {blue};")
+    m = load_model(
+        "#define N 5; #define M -2; #define L (2*N + M); #define T true;"
+        "enum {red, green}; enum {blue};"
+    )
     assert dict(m.consts) == {"N": 5, "M": -2, "L": 8, "T": True, "red": 0, "green": 1, "blue": 0}
 
 
@@ -170,7 +182,10 @@ def test_block_macro_expanded_with_call_and_direct_call():
     extra = "#define inc(v, k) { v = v + k; };"
     p = body("e{call(inc, x, 2); inc(y, 1)} -> Skip", extra=extra)
     assert p.block == Block(
-        (Block((Assign(X, "=", Binary(Op.ADD, X, Const(2))),)), Block((Assign(Y, "=", Binary(Op.ADD, Y, Const(1))),)))
+        (
+            Block((Assign(X, "=", Binary(Op.ADD, X, Const(2))),)),
+            Block((Assign(Y, "=", Binary(Op.ADD, Y, Const(1))),)),
+        )
     )
 
 
@@ -186,7 +201,9 @@ def test_expression_macro_in_a_guard():
 
 def test_one_parameter_macro_with_parenthesised_body():
     m = load_model("var t = 0; #define turn(i) (t % 3 == i); P() = [call(turn, 1)] a -> P();")
-    assert m.processes["P"].body.cond == Binary(Op.EQ, Binary(Op.MOD, Name("t"), Const(3)), Const(1))
+    assert m.processes["P"].body.cond == Binary(
+        Op.EQ, Binary(Op.MOD, Name("t"), Const(3)), Const(1)
+    )
 
 
 def test_value_macro_with_if_else_becomes_a_conditional_expression():
@@ -195,7 +212,9 @@ def test_value_macro_with_if_else_becomes_a_conditional_expression():
         "P() = a{p++} -> P(); #assert P() reaches p == 5 with min(dist);"
     )
     p, q = Name("p"), Name("q")
-    assert m.assertions[0].objective == Cond(Binary(Op.GT, p, q), Binary(Op.SUB, p, q), Binary(Op.SUB, q, p))
+    assert m.assertions[0].objective == Cond(
+        Binary(Op.GT, p, q), Binary(Op.SUB, p, q), Binary(Op.SUB, q, p)
+    )
 
 
 # ------------------------------------------------------------------ processes
@@ -211,18 +230,20 @@ def test_process_definitions_with_and_without_parameters():
 
 def test_event_prefix_with_indices_and_data_operation():
     assert body("go.i.2 -> Skip") == Prefix(ev("go", "i", 2), Skip())
-    assert body("go.(i+1) -> Skip") == Prefix(ev("go", Binary(Op.ADD, I, Const(1))), Skip())
-    assert body("tick.i+1 -> Skip") == Prefix(ev("tick", Binary(Op.ADD, I, Const(1))), Skip())
+    assert body("go.(i+1) -> Skip") == Prefix(ev("go", Binary(Op.ADD, IV, Const(1))), Skip())
+    assert body("tick.i+1 -> Skip") == Prefix(ev("tick", Binary(Op.ADD, IV, Const(1))), Skip())
     p = body("inc.i{x = x + i; a[i] = 1;} -> Stop")
     assert p == Prefix(
         ev("inc", "i"),
         Stop(),
-        Block((Assign(X, "=", Binary(Op.ADD, X, I)), Assign(Index(Name("a"), I), "=", Const(1)))),
+        Block((Assign(X, "=", Binary(Op.ADD, X, IV)), Assign(Index(Name("a"), IV), "=", Const(1)))),
     )
 
 
 def test_tau_and_unlabeled_blocks_are_tau_events():
-    assert body("tau{x = 1;} -> Skip") == Prefix(ev("tau"), Skip(), Block((Assign(X, "=", Const(1)),)))
+    assert body("tau{x = 1;} -> Skip") == Prefix(
+        ev("tau"), Skip(), Block((Assign(X, "=", Const(1)),))
+    )
     assert body("{x = 2} -> Skip") == Prefix(ev("tau"), Skip(), Block((Assign(X, "=", Const(2)),)))
 
 
@@ -236,19 +257,26 @@ def test_guards_nest_and_bind_tighter_than_choice():
 
 
 def test_if_else_ifa_ifb_and_else_if():
-    assert body("if (x == 1) { a -> Skip } else { Stop }") == IfProc(Binary(Op.EQ, X, Const(1)), pre("a", Skip()), Stop())
+    assert body("if (x == 1) { a -> Skip } else { Stop }") == IfProc(
+        Binary(Op.EQ, X, Const(1)), pre("a", Skip()), Stop()
+    )
     assert body("ifa (x == 1) { a -> Skip }").kind is IfKind.IFA
-    assert body("ifb (x == 1) { a -> Skip }") == IfProc(Binary(Op.EQ, X, Const(1)), pre("a", Skip()), None, IfKind.IFB)
+    assert body("ifb (x == 1) { a -> Skip }") == IfProc(
+        Binary(Op.EQ, X, Const(1)), pre("a", Skip()), None, IfKind.IFB
+    )
     p = body("if (x == 1) { Skip } else if (x == 2) { Stop } else { Q() }")
     assert p == IfProc(
-        Binary(Op.EQ, X, Const(1)), Skip(), IfProc(Binary(Op.EQ, X, Const(2)), Stop(), ProcCall("Q"))
+        Binary(Op.EQ, X, Const(1)),
+        Skip(),
+        IfProc(Binary(Op.EQ, X, Const(2)), Stop(), ProcCall("Q")),
     )
 
 
 def test_case_with_default():
     p = body("case { x == 0: a -> Skip  x == 1: Stop  default: Q() }")
     assert p == Case(
-        ((Binary(Op.EQ, X, Const(0)), pre("a", Skip())), (Binary(Op.EQ, X, Const(1)), Stop())), ProcCall("Q")
+        ((Binary(Op.EQ, X, Const(0)), pre("a", Skip())), (Binary(Op.EQ, X, Const(1)), Stop())),
+        ProcCall("Q"),
     )
     assert body("case { x == 0: Skip }") == Case(((Binary(Op.EQ, X, Const(0)), Skip()),), None)
 
@@ -264,14 +292,26 @@ def test_binary_operators_are_flattened_into_n_ary_nodes():
 
 def test_indexed_forms_with_one_and_two_ranges():
     p = body("[] j:{0..N-1}@go.j -> Skip", extra="#define N 3;")
-    assert p == Indexed(IndexedOp.EXT, "j", Const(0), Binary(Op.SUB, Name("N"), Const(1)), Prefix(ev("go", "j"), Skip()))
+    assert p == Indexed(
+        IndexedOp.EXT,
+        "j",
+        Const(0),
+        Binary(Op.SUB, Name("N"), Const(1)),
+        Prefix(ev("go", "j"), Skip()),
+    )
     p = body("||| j:{0..1}; k:{0..2}@R(j + k)")
     assert p == Indexed(
         IndexedOp.INTERLEAVE,
         "j",
         Const(0),
         Const(1),
-        Indexed(IndexedOp.INTERLEAVE, "k", Const(0), Const(2), ProcCall("R", (Binary(Op.ADD, Name("j"), Name("k")),))),
+        Indexed(
+            IndexedOp.INTERLEAVE,
+            "k",
+            Const(0),
+            Const(2),
+            ProcCall("R", (Binary(Op.ADD, Name("j"), Name("k")),)),
+        ),
     )
     assert body("|| j:{0..1}@R(j)").op is IndexedOp.PAR
     assert body("<> j:{0..1}@R(j)").op is IndexedOp.INT
@@ -285,7 +325,13 @@ def test_indexed_body_extends_as_far_as_possible_like_pats_grammar():
 
 def test_replication_of_n_copies():
     p = body("|||{3}@Q()")
-    assert p == Indexed(IndexedOp.INTERLEAVE, REPLICA_VAR, Const(0), Binary(Op.SUB, Const(3), Const(1)), ProcCall("Q"))
+    assert p == Indexed(
+        IndexedOp.INTERLEAVE,
+        REPLICA_VAR,
+        Const(0),
+        Binary(Op.SUB, Const(3), Const(1)),
+        ProcCall("Q"),
+    )
 
 
 def test_atomic_hiding_interrupt():
@@ -298,15 +344,29 @@ def test_channels_output_input_guarded_input_and_arrays():
     assert body("c!x.1 -> Skip") == ChanOut("c", (X, Const(1)), Skip())
     assert body("c?v -> e.v -> Skip") == ChanIn("c", (Name("v"),), Prefix(ev("e", "v"), Skip()))
     p = body("c?[v > 0]v{x = v} -> Skip")
-    assert p == ChanIn("c", (Name("v"),), Skip(), Block((Assign(X, "=", Name("v")),)), Binary(Op.GT, Name("v"), Const(0)))
-    assert body("d[i]!1 -> Skip") == ChanOut("d", (Const(1),), Skip(), index=(I,))
+    assert p == ChanIn(
+        "c",
+        (Name("v"),),
+        Skip(),
+        Block((Assign(X, "=", Name("v")),)),
+        Binary(Op.GT, Name("v"), Const(0)),
+    )
+    assert body("d[i]!1 -> Skip") == ChanOut("d", (Const(1),), Skip(), index=(IV,))
     m = load_model("channel c 2; channel d[3] 0; P() = c!1 -> Skip;")
     assert dict(m.channels) == {"c": 2, "d": 0} and dict(m.channel_shapes) == {"c": (), "d": (3,)}
 
 
 def test_alphabet_declarations_are_expanded():
-    m = load_model("#define N 1; P() = e.0.1 -> P(); #alphabet P { x:{0..N}; y:{0..1} @ e.x.y, tick };")
-    assert m.alphabets["P"] == (ev("e", 0, 0), ev("e", 0, 1), ev("e", 1, 0), ev("e", 1, 1), ev("tick"))
+    m = load_model(
+        "#define N 1; P() = e.0.1 -> P(); #alphabet P { x:{0..N}; y:{0..1} @ e.x.y, tick };"
+    )
+    assert m.alphabets["P"] == (
+        ev("e", 0, 0),
+        ev("e", 0, 1),
+        ev("e", 1, 0),
+        ev("e", 1, 1),
+        ev("tick"),
+    )
 
 
 # ----------------------------------------------------------------- statements
@@ -329,7 +389,11 @@ def test_statements_in_blocks():
         Assign(X, "+=", Const(1)),
         Assign(Y, "-=", Const(1)),
         Assign(X, "+=", Const(1)),
-        If(Binary(Op.GT, X, Const(1)), Block((Assign(Y, "=", Const(1)),)), Block((Assign(Y, "=", Const(2)),))),
+        If(
+            Binary(Op.GT, X, Const(1)),
+            Block((Assign(Y, "=", Const(1)),)),
+            Block((Assign(Y, "=", Const(2)),)),
+        ),
         While(Binary(Op.LT, t, Const(3)), Block((Assign(t, "=", Binary(Op.ADD, t, Const(1))),))),
         Assign(Index(Index(Name("m"), Const(0)), Const(1)), "=", t),
         ExprStmt(Call("f", (X,))),
@@ -338,7 +402,9 @@ def test_statements_in_blocks():
 
 def test_if_without_braces_and_empty_statements():
     blk = parse_block("if (x) y = 1; else y = 2;;")
-    assert blk.stmts == (If(X, Block((Assign(Y, "=", Const(1)),)), Block((Assign(Y, "=", Const(2)),))),)
+    assert blk.stmts == (
+        If(X, Block((Assign(Y, "=", Const(1)),)), Block((Assign(Y, "=", Const(2)),))),
+    )
 
 
 def test_block_names_are_checked_against_locals_and_globals():
@@ -350,19 +416,27 @@ def test_block_names_are_checked_against_locals_and_globals():
 
 
 def test_expression_precedence_follows_csharp():
-    assert parse_expr("a || b && c") == Binary(Op.OR, Name("a"), Binary(Op.AND, Name("b"), Name("c")))
-    assert parse_expr("1 + 2 * 3 == 7") == Binary(Op.EQ, Binary(Op.ADD, Const(1), Binary(Op.MUL, Const(2), Const(3))), Const(7))
+    assert parse_expr("a || b && c") == Binary(
+        Op.OR, Name("a"), Binary(Op.AND, Name("b"), Name("c"))
+    )
+    assert parse_expr("1 + 2 * 3 == 7") == Binary(
+        Op.EQ, Binary(Op.ADD, Const(1), Binary(Op.MUL, Const(2), Const(3))), Const(7)
+    )
     assert parse_expr("x < 3 == true") == Binary(Op.EQ, Binary(Op.LT, X, Const(3)), Const(True))
     assert parse_expr("-x % 2") == Binary(Op.MOD, Unary(Op.NEG, X), Const(2))
     assert parse_expr("!a && b") == Binary(Op.AND, Unary(Op.NOT, Name("a")), Name("b"))
-    assert parse_expr("a ? 1 : b ? 2 : 3") == Cond(Name("a"), Const(1), Cond(Name("b"), Const(2), Const(3)))
-    assert parse_expr("a ^ b && c") == Binary(Op.AND, Binary(Op.XOR, Name("a"), Name("b")), Name("c"))
+    assert parse_expr("a ? 1 : b ? 2 : 3") == Cond(
+        Name("a"), Const(1), Cond(Name("b"), Const(2), Const(3))
+    )
+    assert parse_expr("a ^ b && c") == Binary(
+        Op.AND, Binary(Op.XOR, Name("a"), Name("b")), Name("c")
+    )
     assert parse_expr("10 - 3 - 2") == Binary(Op.SUB, Binary(Op.SUB, Const(10), Const(3)), Const(2))
 
 
 def test_indexed_folds_in_expressions():
     e = parse_expr("&& i:{0..2}@(a[i] == 0) || y")
-    fold = Fold(Op.AND, "i", Const(0), Const(2), Binary(Op.EQ, Index(Name("a"), I), Const(0)))
+    fold = Fold(Op.AND, "i", Const(0), Const(2), Binary(Op.EQ, Index(Name("a"), IV), Const(0)))
     assert e == Binary(Op.OR, fold, Y)
     e = parse_expr("|| i:{0..1}; j:{0..1}@(m[i][j] > 0)")
     assert isinstance(e, Fold) and e.op is Op.OR and isinstance(e.body, Fold) and e.body.var == "j"
@@ -371,17 +445,24 @@ def test_indexed_folds_in_expressions():
 def test_calls_and_imported_pat_math():
     m = load_model('#import "PAT.Math"; var x = 0; P() = e{x = call(Pow, 2, 3) + Abs(-1);} -> P();')
     blk = m.processes["P"].body.block
-    assert blk.stmts[0].value == Binary(Op.ADD, Call("Pow", (Const(2), Const(3))), Call("Abs", (Unary(Op.NEG, Const(1)),)))
+    assert blk.stmts[0].value == Binary(
+        Op.ADD, Call("Pow", (Const(2), Const(3))), Call("Abs", (Unary(Op.NEG, Const(1)),))
+    )
     assert m.funcs["Pow"](2, 10) == 1024
 
 
 def test_python_module_import_and_registered_functions():
-    m = load_model('#import "math"; var x = 0; P() = e{x = call(gcd, 12, 18) + twice(x);} -> P();', funcs={"twice": lambda v: 2 * v})
+    m = load_model(
+        '#import "math"; var x = 0; P() = e{x = call(gcd, 12, 18) + twice(x);} -> P();',
+        funcs={"twice": lambda v: 2 * v},
+    )
     assert m.funcs["gcd"](12, 18) == 6 and m.funcs["twice"](4) == 8
 
 
 def test_parse_expr_checks_names_when_asked():
-    assert parse_expr("a[i] + 1", names={"a", "i"}) == Binary(Op.ADD, Index(Name("a"), I), Const(1))
+    assert parse_expr("a[i] + 1", names={"a", "i"}) == Binary(
+        Op.ADD, Index(Name("a"), IV), Const(1)
+    )
     assert parse_expr("k > N", names={"k": 0, "N": 3}) == Binary(Op.GT, Name("k"), Name("N"))
 
 
@@ -392,7 +473,8 @@ def test_all_assertion_kinds_and_their_text():
     m = load_model(
         "var x = 0; #define goal x == 2; P() = inc{x++} -> P(); Q = P();"
         "#assert P() deadlockfree; #assert P() divergencefree; #assert P() deterministic;"
-        "#assert P() nonterminating; #assert P() reaches goal; #assert P() reaches goal with max(x);"
+        "#assert P() nonterminating; #assert P() reaches goal;"
+        "#assert P() reaches goal with max(x);"
         "#assert P() reaches goal with min(x * 2); #assert P() |= []<> goal;"
         "#assert P() refines Q; #assert Q refines <FD> P();"
     )
@@ -410,9 +492,17 @@ def test_all_assertion_kinds_and_their_text():
         AssertKind.REFINES,
     ]
     texts = [a.text for a in m.assertions]
-    assert texts[4:8] == ["P() reaches goal", "P() reaches goal with max(x)", "P() reaches goal with min(x * 2)", "P() |= []<> goal"]
+    assert texts[4:8] == [
+        "P() reaches goal",
+        "P() reaches goal with max(x)",
+        "P() reaches goal with min(x * 2)",
+        "P() |= []<> goal",
+    ]
     assert (m.assertions[5].sense, m.assertions[5].objective) == ("max", X)
-    assert (m.assertions[6].sense, m.assertions[6].objective) == ("min", Binary(Op.MUL, X, Const(2)))
+    assert (m.assertions[6].sense, m.assertions[6].objective) == (
+        "min",
+        Binary(Op.MUL, X, Const(2)),
+    )
     assert (m.assertions[8].spec, m.assertions[8].refinement) == (ProcCall("Q"), "T")
     assert m.assertions[9].refinement == "FD"
     assert m.assertions[1].process == ProcCall("P")
@@ -442,7 +532,9 @@ def test_parse_ltl_keeps_atoms_as_events():
 
 
 def test_comments_and_byte_order_mark():
-    m = load_model("\ufeff// line comment\n/* block\ncomment */ var x = 1; /* inline */ P() = a -> Skip; // end")
+    m = load_model(
+        "\ufeff// line comment\n/* block\ncomment */ var x = 1; /* in */ P() = a -> Skip; // end"
+    )
     assert m.variables[0].init == (1,)
     assert m.variables[0].span.line == 3 and m.variables[0].span.column == 12
 
@@ -468,7 +560,13 @@ def test_skip_and_stop_with_optional_parentheses(source):
 
 def test_long_chains_do_not_hit_the_recursion_limit():
     n = 2000
-    m = load_model("P() = " + " -> ".join(f"e{i}" for i in range(n)) + " -> Skip; Q() = " + "; ".join(["Skip"] * n) + ";")
+    m = load_model(
+        "P() = "
+        + " -> ".join(f"e{i}" for i in range(n))
+        + " -> Skip; Q() = "
+        + "; ".join(["Skip"] * n)
+        + ";"
+    )
     p = m.processes["P"].body
     for _ in range(n):
         p = p.body
@@ -480,7 +578,7 @@ def test_long_chains_do_not_hit_the_recursion_limit():
 def test_macros_are_kept_in_the_model_for_reference():
     m = load_model("var x = 0; #define f(i) (i + 1); #define g {x = 0};")
     assert m.macros["f"].params == ("i",)
-    assert m.macros["f"].body == Block((ExprStmt(Binary(Op.ADD, I, Const(1))),))
+    assert m.macros["f"].body == Block((ExprStmt(Binary(Op.ADD, IV, Const(1))),))
     assert m.macros["g"].body == Block((Assign(X, "=", Const(0)),))
 
 
@@ -491,6 +589,8 @@ def test_indexed_forms_over_listed_values_are_spread_into_copies():
     )
     assert m.processes["Q"].body == Seq(Prefix(ev("e", 0), Skip()), Prefix(ev("e", 1), Skip()))
     e = parse_expr("|| i:{1, 4}@(a[i] > 0)")
-    assert e == Binary(Op.OR, *(Binary(Op.GT, Index(Name("a"), Const(k)), Const(0)) for k in (1, 4)))
+    assert e == Binary(
+        Op.OR, *(Binary(Op.GT, Index(Name("a"), Const(k)), Const(0)) for k in (1, 4))
+    )
     m = load_model("P() = go.1 -> P(); #alphabet P { x:{1, 3} @ go.x };")
     assert m.alphabets["P"] == (ev("go", 1), ev("go", 3))

@@ -1,4 +1,4 @@
-"""``#include`` (relative paths, Windows separators, include once, cycles), files and the byte-order mark."""
+"""``#include`` (relative paths, Windows separators, once, cycles), files and the BOM."""
 
 from __future__ import annotations
 
@@ -17,9 +17,13 @@ def write(path: Path, text: str, bom: bool = False) -> Path:
 
 
 def test_include_relative_to_the_including_file_with_backslashes(tmp_path):
-    write(tmp_path / "lib" / "world.csp", '#define N 3;\nvar pos = 0;\n#include "sub\\\\more.csp";\n')
+    write(
+        tmp_path / "lib" / "world.csp", '#define N 3;\nvar pos = 0;\n#include "sub\\\\more.csp";\n'
+    )
     write(tmp_path / "lib" / "sub" / "more.csp", "var extra[N];\n")
-    main = write(tmp_path / "main.csp", '#include "lib\\world.csp";\nP() = [pos < N] step{pos++} -> P();\n')
+    main = write(
+        tmp_path / "main.csp", '#include "lib\\world.csp";\nP() = [pos < N] step{pos++} -> P();\n'
+    )
     m = load_model(main)
     assert [v.name for v in m.variables] == ["pos", "extra"]
     assert m.consts["N"] == 3
@@ -30,7 +34,9 @@ def test_include_relative_to_the_including_file_with_backslashes(tmp_path):
 
 def test_include_with_forward_slashes_from_a_subfolder(tmp_path):
     write(tmp_path / "a" / "defs.csp", "var x = 1;")
-    main = write(tmp_path / "a" / "b" / "main.csp", '#include "../defs.csp"; P() = e{x = 2;} -> Skip;')
+    main = write(
+        tmp_path / "a" / "b" / "main.csp", '#include "../defs.csp"; P() = e{x = 2;} -> Skip;'
+    )
     assert load_model(str(main)).variables[0].name == "x"
 
 

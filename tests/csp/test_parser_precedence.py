@@ -1,6 +1,6 @@
 """Process operator precedence, one test per rule, loosest first, as PAT's documented grammar:
 
-``|||``  <  ``||``  <  ``<>``  <  ``[]``  <  ``interrupt``  <  ``\\`` (hiding)  <  ``;``  <  ``[guard]``  <  ``e -> P``
+``|||`` < ``||`` < ``<>`` < ``[]`` < ``interrupt`` < ``\\`` (hiding) < ``;`` < guard < prefix
 
 (PAT 3.5 help, Grammar Rules: ``parallelExpr : internalChoiceExpr ('||'
 internalChoiceExpr)*``, ``internalChoiceExpr : externalChoiceExpr ('<>'
@@ -12,7 +12,17 @@ sequentialExpr ('\\' ...)?``, ``sequentialExpr : guardExpr (';' guardExpr)*``.)
 from __future__ import annotations
 
 from gravitas_smt.csp import parse_model
-from gravitas_smt.csp.ast import Choice, EventRef, Guard, Hide, Interrupt, Parallel, Prefix, Seq, Skip
+from gravitas_smt.csp.ast import (
+    Choice,
+    EventRef,
+    Guard,
+    Hide,
+    Interrupt,
+    Parallel,
+    Prefix,
+    Seq,
+    Skip,
+)
 from gravitas_smt.lang.ast import Name
 
 
@@ -25,12 +35,18 @@ G = Name("g")
 
 
 def test_interleave_is_looser_than_parallel():
-    assert proc("a -> Skip ||| b -> Skip || c -> Skip") == Parallel((A, Parallel((B, C))), interleave=True)
-    assert proc("a -> Skip || b -> Skip ||| c -> Skip") == Parallel((Parallel((A, B)), C), interleave=True)
+    assert proc("a -> Skip ||| b -> Skip || c -> Skip") == Parallel(
+        (A, Parallel((B, C))), interleave=True
+    )
+    assert proc("a -> Skip || b -> Skip ||| c -> Skip") == Parallel(
+        (Parallel((A, B)), C), interleave=True
+    )
 
 
 def test_parallel_is_looser_than_internal_choice():
-    assert proc("a -> Skip || b -> Skip <> c -> Skip") == Parallel((A, Choice((B, C), internal=True)))
+    assert proc("a -> Skip || b -> Skip <> c -> Skip") == Parallel(
+        (A, Choice((B, C), internal=True))
+    )
     assert proc("a -> Skip || b -> Skip [] c -> Skip") == Parallel((A, Choice((B, C))))
 
 
@@ -74,6 +90,8 @@ def test_a_guard_may_follow_a_prefix_arrow():
 
 
 def test_parentheses_override_precedence():
-    assert proc("(a -> Skip ||| b -> Skip) || c -> Skip") == Parallel((Parallel((A, B), interleave=True), C))
+    assert proc("(a -> Skip ||| b -> Skip) || c -> Skip") == Parallel(
+        (Parallel((A, B), interleave=True), C)
+    )
     assert proc("a -> (b -> Skip [] c -> Skip)") == Prefix(EventRef("a"), Choice((B, C)))
     assert proc("[g] (a -> Skip; b -> Skip)") == Guard(G, Seq(A, B))

@@ -1,4 +1,4 @@
-"""The parse-print round trip: ``parse_expr(show(e)) == e`` for random expression trees (and blocks).
+"""The parse-print round trip: ``parse_expr(show(e)) == e`` for random expressions (and blocks).
 
 ``show`` prints fully parenthesised CSP#. The parser never produces a negative
 literal (``-5`` is ``Unary(NEG, Const(5))``) nor ``Op.IMPLIES`` (CSP# has no
@@ -41,7 +41,9 @@ leaves = st.one_of(
 
 
 def _indexable(children):
-    return st.recursive(NAMES.map(Name), lambda base: st.builds(Index, base, children), max_leaves=3)
+    return st.recursive(
+        NAMES.map(Name), lambda base: st.builds(Index, base, children), max_leaves=3
+    )
 
 
 def _extend(children):
@@ -50,8 +52,17 @@ def _extend(children):
         st.builds(Binary, BINOPS, children, children),
         st.builds(Cond, children, children, children),
         st.builds(Index, _indexable(children), children),
-        st.builds(Call, st.sampled_from(["f", "Pow", "g2"]), st.lists(children, max_size=3).map(tuple)),
-        st.builds(Fold, st.sampled_from([Op.AND, Op.OR]), st.sampled_from(["i", "j"]), children, children, children),
+        st.builds(
+            Call, st.sampled_from(["f", "Pow", "g2"]), st.lists(children, max_size=3).map(tuple)
+        ),
+        st.builds(
+            Fold,
+            st.sampled_from([Op.AND, Op.OR]),
+            st.sampled_from(["i", "j"]),
+            children,
+            children,
+            children,
+        ),
     )
 
 
@@ -70,7 +81,11 @@ def _stmts(depth: int):
         st.builds(Assign, targets, st.sampled_from(["=", "+=", "-=", "*=", "/=", "%="]), exprs),
         st.builds(Local, NAMES, exprs),
         st.builds(lambda n, s: Local(n, None, (s,)), NAMES, exprs),
-        st.builds(lambda f, args: ExprStmt(Call(f, tuple(args))), st.sampled_from(["f", "g"]), st.lists(exprs, max_size=2)),
+        st.builds(
+            lambda f, args: ExprStmt(Call(f, tuple(args))),
+            st.sampled_from(["f", "g"]),
+            st.lists(exprs, max_size=2),
+        ),
     )
     if depth == 0:
         return simple
