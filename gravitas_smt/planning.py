@@ -8,10 +8,13 @@ one path, no search, cross-checked against the spec's arithmetic) and raises
 :class:`~gravitas_smt.errors.InternalError` when the plan does not replay, its
 Λ differs, or its trace does not decode to the plan. No engine can skip this.
 
-Engines register themselves by module import: this module imports
-:data:`ENGINE_MODULES` lazily the first time the registry is consulted (a
-module not yet in the checkout is skipped), so ``ENGINES`` never needs an
-import cycle. A module registers with ``ENGINES["name"] = function``.
+``"explicit"`` (:func:`explicit_engine`) is defined here; other engines
+register themselves by module import: this module imports
+:data:`ENGINE_MODULES` lazily the first time the registry is consulted, so
+``ENGINES`` never needs an import cycle. A module registers with
+``ENGINES["name"] = function``; one that fails to import is recorded in
+:data:`BROKEN` (the other engines keep working, and asking for its engine
+names the failure).
 
 >>> from gravitas_smt.mission import load_mission
 >>> import pathlib
