@@ -1,6 +1,7 @@
 """The paper's AUV survey as a Goal Task Network, built from CSP# strings, planned two ways.
 
-Run it with ``python examples/gtn/auv_survey.py`` (``--csp`` prints the CSP# model).
+Run it with ``python examples/gtn/auv_survey.py`` (``--csp`` prints the CSP# model, which is
+bundled as ``examples/gtn/auv_survey.csp``: ``gravitas check examples/gtn/auv_survey.csp``).
 
 Tasks, as in the paper's Section 4: ``goto(i)`` moves the vehicle to position
 ``i`` (paying energy by a distance table), ``survey(i)`` is ``goto(i)`` followed

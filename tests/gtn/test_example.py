@@ -65,3 +65,15 @@ def test_against_the_oracle(energy, r, e):
 def test_main_prints_and_agrees(capsys):
     assert EX.main([]) == 0
     assert "Lambda = 141" in capsys.readouterr().out
+
+
+def test_bundled_csp_is_the_emitted_text_and_checks_on_its_own():
+    from gravitas_smt.csp import load_model
+    from gravitas_smt.explicit.check import check_assertion
+    from gravitas_smt.gtn import to_csp
+
+    path = EXAMPLES / "gtn" / "auv_survey.csp"
+    hint = "regenerate: python examples/gtn/auv_survey.py --csp > examples/gtn/auv_survey.csp"
+    assert path.read_text() == to_csp(EX.auv_gtn()), hint
+    model = load_model(path)  # the plain CSP# route: tables are never-written arrays here
+    assert check_assertion(model, model.assertions[0]).value == 141
