@@ -30,7 +30,10 @@ see them as constants, while PAT or ``gravitas check`` read the same text as
 ordinary never-written arrays (same answers). Named goals become ``#define``
 conditions, the goal ``#define goal …;``, and the query
 ``#assert root() reaches goal with max(Lambda);``. Named goals are inlined
-wherever they are used, so no condition depends on another.
+wherever they are used, so no condition depends on another. User functions
+(``GTN.funcs``, including a ``lambda_<r>`` conversion that could not be
+tabulated) appear as ``call(f, ...)``: the text alone does not define them,
+so such a model is checked through :func:`gtn_model`, which registers them.
 
 Names are sanitised into CSP# identifiers; an event label whose dotted parts
 after the first are integers keeps them as PAT indices (``go.2.0``); any
