@@ -22,6 +22,7 @@ from __future__ import annotations
 
 from collections.abc import Callable, Mapping
 from dataclasses import dataclass, field
+from difflib import get_close_matches
 
 from ..errors import SemanticError, Span
 from ..lang.ast import (
@@ -166,7 +167,8 @@ class Scope:
             raise self.fail(f"macro {n} has a statement body and cannot be used as a value", e.span)
         if n in self.n.processes:
             raise self.fail(f"process {n} used as a value", e.span)
-        raise self.fail(f"undeclared name {n}", e.span)
+        known = [*b.fixed, *b.local, *self.n.variables, *self.n.consts, *self.raw_conditions]
+        raise self.fail(f"undeclared name {n}{did_you_mean(n, known)}", e.span)
 
     def call(self, e: Call, b: Bound) -> Expr:
         f = e.func
@@ -184,7 +186,8 @@ class Scope:
         if f in self.n.processes:
             raise self.fail(f"process {f} called inside an expression", e.span)
         raise self.fail(
-            f"unknown function {f} (not a macro; no #import or registered function provides it)",
+            f"unknown function {f} (not a macro; no #import or registered function provides it)"
+            + did_you_mean(f, [*self.n.funcs, *self.n.macros]),
             e.span,
         )
 
@@ -272,7 +275,8 @@ class Scope:
         elif n in self.raw_conditions:
             raise self.fail(f"cannot assign to named condition {n}", base.span)
         elif n not in self.n.variables:
-            raise self.fail(f"undeclared variable {n}", base.span)
+            known = [*b.local, *self.n.variables]
+            raise self.fail(f"undeclared variable {n}{did_you_mean(n, known)}", base.span)
         return self.expr(t, b)
 
     # ---------------------------------------------------------- processes
@@ -288,7 +292,7 @@ class Scope:
         self, name: str, index: tuple[Expr, ...], b: Bound, span: Span | None
     ) -> tuple[Expr, ...]:
         if name not in self.n.channels:
-            raise self.fail(f"undeclared channel {name}", span)
+            raise self.fail(f"undeclared channel {name}{did_you_mean(name, self.n.channels)}", span)
         shape = self.n.channels[name]
         if len(index) != len(shape):
             raise self.fail(
@@ -354,9 +358,23 @@ class Scope:
         if p.name not in self.n.processes:
             if p.name in self.n.variables or p.name in self.n.consts or p.name in b:
                 raise self.fail(f"{p.name} is not a process", p.span)
-            raise self.fail(f"unknown process {p.name}", p.span)
+            known = [*self.n.processes, "Skip", "Stop"]
+            raise self.fail(f"unknown process {p.name}{did_you_mean(p.name, known)}", p.span)
         self.check_arity("process", p.name, self.n.processes[p.name], len(p.args), p.span)
         return ProcCall(p.name, tuple(self.expr(a, b) for a in p.args), p.span)
+
+
+def did_you_mean(name: str, known) -> str:
+    """`` (did you mean X?)`` when a declared name is close to ``name``, else nothing.
+
+    >>> did_you_mean("skip", ["Skip", "Stop"])
+    ' (did you mean Skip?)'
+    """
+    by_case = {k.lower(): k for k in known}
+    if name.lower() in by_case:
+        return f" (did you mean {by_case[name.lower()]}?)"
+    close = get_close_matches(name, list(known), n=1, cutoff=0.8)
+    return f" (did you mean {close[0]}?)" if close else ""
 
 
 # -------------------------------------------------------------- substitution

@@ -245,3 +245,9 @@ def test_parse_expr_and_parse_block_with_names_reject_others():
 def test_ltl_atoms_are_names_or_events_not_inline_expressions():
     e = fails("var x = 0; P() = Skip; #assert P() |= [] (x > 1);", ParseError)
     assert at(e) == (1, 45) and "unexpected '>'" in e.message
+
+
+def test_near_misses_are_suggested():
+    assert fails("P() = a -> skip;").message == "unknown process skip (did you mean Skip?)"
+    e = fails("var count = 0; P() = [cuont > 0] a -> Skip;")
+    assert e.message == "undeclared name cuont (did you mean count?)"
