@@ -43,8 +43,13 @@ class Replay:
     """The verified model's answer to one plan.
 
     ``failed_step`` is the index (into the plan) of the first step whose
-    guard fails; ``reason`` says which guard. ``value`` and ``energy_used``
-    are the model's own Λ and energy for a plan that replays.
+    guard fails; ``reason`` says which guard. ``scope`` says how far the
+    failure generalises, as the model shows it: ``"prefix"`` (it may depend on
+    everything before: only the failing prefix is disabled), ``"position"``
+    (the failing guard reads only the vehicle's position: the step is disabled
+    after the same previous survey) or ``"anywhere"`` (it reads no state: the
+    step is disabled everywhere). ``value`` and ``energy_used`` are the
+    model's own Λ and energy for a plan that replays.
     """
 
     ok: bool
@@ -52,6 +57,7 @@ class Replay:
     reason: str = ""
     value: int | None = None
     energy_used: int | None = None
+    scope: str = "prefix"
 
     def __post_init__(self) -> None:
         if not self.ok and self.failed_step is None:
@@ -65,6 +71,7 @@ class Rejection:
     plan: Plan
     prefix: Plan
     reason: str
+    scope: str = "prefix"
 
 
 @dataclass(frozen=True)
@@ -115,7 +122,14 @@ def run(
             raise InternalError(f"replay named step {k} of a {len(plan)}-step plan")
         prefix = plan[: k + 1]  # type: ignore[operator]
         disabled.add(prefix)
-        rejections.append(Rejection(plan, prefix, outcome.reason))
+        if outcome.scope == "anywhere":
+            disabled.forbid_step(plan[k])  # type: ignore[index]
+        elif outcome.scope == "position":
+            previous = next((v for v in reversed(prefix[:-1]) if v.is_survey), None)
+            disabled.forbid_after(previous, plan[k])  # type: ignore[index]
+        elif outcome.scope != "prefix":
+            raise InternalError(f"unknown failure scope {outcome.scope!r}")
+        rejections.append(Rejection(plan, prefix, outcome.reason, outcome.scope))
     return _done(None, None, rejections, max_rounds, t0, f"round limit {max_rounds}", disabled)
 
 

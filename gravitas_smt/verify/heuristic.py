@@ -159,26 +159,50 @@ def estimate(problem: Problem, plan: Iterable[Visit]) -> Estimate:
 
 @dataclass
 class DisabledSet:
-    """Plan prefixes the verified model rejected; no plan extending one is admissible.
+    """What the verified model rejected; no plan through any of it is admissible.
+
+    ``prefixes``: failing plan prefixes (a plan extending one is blocked).
+    The loop may also generalise a failure when the model shows that it did not
+    depend on the whole prefix: ``anywhere`` holds steps that fail in every
+    state (e.g. an area whose rectangle is not clear), ``after`` holds
+    ``(previous survey or None for the start, step)`` pairs for steps whose
+    failure depends only on the vehicle's position (a blocked transit leg, a
+    hostile at the reporting position).
 
     >>> d = DisabledSet(); d.add((Visit(1), Visit(0)))
     >>> d.blocks((Visit(1), Visit(0), RENDEZVOUS)), d.blocks((Visit(0), Visit(1)))
     (True, False)
+    >>> d.forbid_after(Visit(0), REPORT); d.blocks((Visit(2), Visit(0), REPORT))
+    True
     """
 
     prefixes: set[Plan] = field(default_factory=set)
+    anywhere: set[Visit] = field(default_factory=set)
+    after: set[tuple[Visit | None, Visit]] = field(default_factory=set)
 
     def add(self, prefix: Plan) -> None:
         if not prefix:
             raise ValueError("the empty prefix would disable every plan")
         self.prefixes.add(tuple(prefix))
 
+    def forbid_step(self, step: Visit) -> None:
+        self.anywhere.add(step)
+
+    def forbid_after(self, previous: Visit | None, step: Visit) -> None:
+        self.after.add((previous, step))
+
     def blocks(self, plan: Plan) -> bool:
-        """True when some prefix of ``plan`` (the plan itself included) is disabled."""
-        return any(plan[:i] in self.prefixes for i in range(1, len(plan) + 1))
+        """True when ``plan`` goes through anything disabled (a prefix, a step, a step from a position)."""
+        prev: Visit | None = None
+        for i, v in enumerate(plan):
+            if v in self.anywhere or (prev, v) in self.after or plan[: i + 1] in self.prefixes:
+                return True
+            if v.is_survey:
+                prev = v
+        return False
 
     def __len__(self) -> int:
-        return len(self.prefixes)
+        return len(self.prefixes) + len(self.anywhere) + len(self.after)
 
 
 def split(plan: Plan) -> tuple[list[Visit], Plan]:

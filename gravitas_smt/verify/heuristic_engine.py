@@ -114,9 +114,39 @@ def model_replay(mission: Mission, level: int, check: Callable[..., Any] = _vali
             k = len(plan) - 1
         if k is None or k < 0:
             raise InternalError(f"the model rejects the plan {plan} without naming a step: {v.reason}")
-        return Replay(False, k, f"{v.guard}: {v.reason}" if getattr(v, "guard", None) else str(v.reason))
+        scope = failure_scope(mission, level, plan, v) if check is _validate else "prefix"
+        return Replay(False, k, f"{v.guard}: {v.reason}" if getattr(v, "guard", None) else str(v.reason),
+                      scope=scope)
 
     return replay
+
+
+def failure_scope(mission: Mission, level: int, plan: Plan, v: Any) -> str:
+    """How far a model rejection generalises, from the state variables its failing guard reads.
+
+    The failing event is the first of the plan's events the model did not
+    fire; its guard conjunct named ``v.guard`` was false in the state reached.
+    If that conjunct reads no state variable it is false in every state
+    (``"anywhere"``); if it reads only ``pos`` it is false wherever the
+    vehicle is at the same position, which the previous survey step (or the
+    start) determines (``"position"``); otherwise only the failing prefix is
+    known to fail (``"prefix"``).
+    """
+    from ..gtn.scope import names_read
+    from ..mission.validate import model_system
+
+    model, system, _ = model_system(mission, level)
+    events = trace_from_plan(mission, level, to_plan_steps(mission, level, plan))
+    if v.guard in (None, "goal", "mode", "order") or len(v.trace) >= len(events):
+        return "prefix"
+    event = events[len(v.trace)]
+    conjunct = dict(model.guards.get(event, ())).get(v.guard)
+    if conjunct is None:
+        return "prefix"
+    reads = names_read(conjunct) & set(system.layout.slots)
+    if not reads:
+        return "anywhere"
+    return "position" if reads == {"pos"} else "prefix"
 
 
 def heuristic_engine(

@@ -72,3 +72,24 @@ def test_bundled_case_study_cli_json():
     from gravitas_smt.mission.plan import plan_from_json
 
     assert validate(m, 2, plan_from_json(out, m, 2)).lambda_ == out["lambda"]
+
+
+from hypothesis import given, settings  # noqa: E402
+from hypothesis import strategies as st  # noqa: E402
+
+
+@settings(max_examples=12, deadline=None)
+@given(st.integers(1, 3), st.integers(0, 10_000), st.sampled_from([1, 2]),
+       st.sampled_from(["optional", "required"]), st.floats(0.3, 1.2), st.integers(0, 2), st.integers(0, 2),
+       st.sampled_from(["none", "optional", "required"]))
+def test_accepted_plans_always_validate_and_never_beat_the_optimum(n, seed, level, rdv, frac, obst, host, report):
+    from gravitas_smt.mission import generate_mission
+
+    m = generate_mission(n, seed, energy_fraction=frac, rendezvous=rdv, obstacles=obst, hostiles=host)
+    m = m.replace(report=report, obstacle_clearance=150 if obst else 0, hostile_radius=300)
+    r = plan(m, level, engine="heuristic", reference="explicit", max_rounds=300)
+    assert r.status in (Status.FEASIBLE, Status.UNKNOWN)
+    if r.status is Status.FEASIBLE:
+        assert validate(m, level, r.plan).ok  # (plan() has replayed it too)
+        if "optimum" in r.extra:
+            assert r.lambda_ <= r.extra["optimum"]
