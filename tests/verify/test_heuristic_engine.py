@@ -93,3 +93,43 @@ def test_accepted_plans_always_validate_and_never_beat_the_optimum(n, seed, leve
         assert validate(m, level, r.plan).ok  # (plan() has replayed it too)
         if "optimum" in r.extra:
             assert r.lambda_ <= r.extra["optimum"]
+
+
+def _visit_plans(m, level):
+    """Every structurally possible plan, as heuristic plans (for exhaustive soundness checks)."""
+    from itertools import permutations, product
+
+    from gravitas_smt.verify.heuristic import Visit, split, tails
+
+    p = problem_of(m, level)
+    for k in range(len(m.areas) + 1):
+        for order in permutations(range(len(m.areas)), k):
+            for opts in product(*(p.options[i] for i in order)):
+                body = tuple(Visit(o.area, o.pattern) for o in opts)
+                for t in tails(p):
+                    assert split(body + t)[1] == t
+                    yield body + t
+
+
+@pytest.mark.parametrize("make,level", [(energy_trap, 1), (obstacle_trap, 1), (hostile_trap, 1), (hostile_trap, 2),
+                                        (obstacle_trap, 2)], ids=["energy-1", "clearance-1", "hostile-1",
+                                                                  "hostile-2", "clearance-2"])
+def test_generalised_rejections_are_sound(make, level):
+    """Everything the final disabled set blocks really fails on the model (no good plan is lost)."""
+    m = make()
+    loop = loop_of(m, level)
+    assert loop.accepted is not None
+    scopes = {r.scope for r in loop.rejections}
+    if make is not energy_trap:
+        assert scopes & {"position", "anywhere"}  # clearance and hostile failures generalise
+    else:
+        assert scopes == {"prefix"}  # an energy failure depends on the whole prefix
+    blocked = 0
+    plans = list(_visit_plans(m, level))
+    if level == 2 and len(m.areas) == 3:
+        plans = plans[:: 7]  # a deterministic sample of the 8^3 pattern combinations
+    for plan in plans:
+        if loop.disabled.blocks(plan):
+            blocked += 1
+            assert not validate(m, level, to_plan_steps(m, level, plan)).ok, plan
+    assert blocked >= 1
