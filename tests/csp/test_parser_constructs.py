@@ -528,6 +528,13 @@ def test_parse_ltl_keeps_atoms_as_events():
     assert parse_ltl("a U b") == LBinary("U", LEvent(ev("a")), LEvent(ev("b")))
 
 
+def test_ltl_alternative_spellings_of_and_or():
+    a, b, c = (LEvent(ev(n)) for n in "abc")
+    assert parse_ltl("a /\\ b \\/ c") == LBinary("||", LBinary("&&", a, b), c)
+    assert parse_ltl("!a -> b <-> c") == LBinary("<->", LBinary("->", LUnary("!", a), b), c)
+    assert parse_ltl("a -> b -> c") == LBinary("->", a, LBinary("->", b, c))
+
+
 # ------------------------------------------------------------- source details
 
 
