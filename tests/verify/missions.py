@@ -55,3 +55,17 @@ def brute_optimum(m: Mission, level: int, check=evaluate_plan) -> int | None:
         if e.ok and (best is None or e.lambda_ > best):
             best = e.lambda_
     return best
+
+
+_ONE = (Area("A", (100, 0), 30, 30, 5000),)
+
+
+def single_area_mutants() -> dict[str, Mission]:
+    """One-area missions where each guard bites: small enough for k-induction at level 2."""
+    return {
+        "energy": Mission((0, 0), (0, 0), 250, _ONE, rendezvous="required", consumption_scale_percent=162),
+        "clearance": Mission((0, 0), (0, 100), 5000, _ONE, rendezvous="required", obstacles=((50, 8),),
+                             obstacle_clearance=10),
+        "hostile": Mission((0, 0), (0, 0), 5000, _ONE, rendezvous="required", report="required",
+                           hostiles=((100, 30), (130, 30), (115, 15)), hostile_radius=5),
+    }

@@ -13,7 +13,7 @@ from gravitas_smt.verify.lemmas import LEMMAS, lemma, model_mission
 from gravitas_smt.verify.verifier import verify
 
 from conftest import EXAMPLES
-from .missions import energy_trap, hostile_trap, obstacle_trap
+from .missions import energy_trap, hostile_trap, obstacle_trap, single_area_mutants
 
 BUNDLED = sorted(p.stem for p in (EXAMPLES / "missions").glob("*.json"))
 #: level 2 of the larger bundled missions: tens of seconds of k-induction (and 10^5 explicit states)
@@ -40,8 +40,19 @@ def test_bundled_missions_are_proven_safe_by_both_methods(name, level):
 MUTANTS = [("energy", energy_trap), ("clearance", obstacle_trap), ("hostile", hostile_trap)]
 
 
-@pytest.mark.parametrize("guard,make", MUTANTS, ids=[g for g, _ in MUTANTS])
-@pytest.mark.parametrize("level", [1, pytest.param(2, marks=pytest.mark.slow)])  # level 2: ~15 s each
+ONE = single_area_mutants()
+MUTANTS += [(f"{g}-one-area", lambda g=g: ONE[g]) for g in sorted(ONE)]
+
+
+def _mutant_cases():
+    for guard, make in MUTANTS:
+        for level in (1, 2):
+            slow = level == 2 and "one-area" not in guard  # three areas at level 2: ~15 s each
+            yield pytest.param(guard.split("-")[0], make, level, id=f"{guard}-L{level}",
+                               marks=[pytest.mark.slow] if slow else [])
+
+
+@pytest.mark.parametrize("guard,make,level", list(_mutant_cases()))
 def test_dropping_a_guard_is_caught_by_both_methods_with_a_replaying_trace(guard, make, level):
     m = make()
     lem = next(x for x in LEMMAS if x.guard == guard)
