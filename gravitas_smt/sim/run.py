@@ -176,14 +176,14 @@ def simulate(
                     trail.append((nav["NAV_X"], nav["NAV_Y"]))
 
         db.observe(track)
-        battery = Battery(mission.energy, mission.energy_per_meter, 1.0 / dt)
+        battery = Battery(mission.energy, mission.energy_per_meter, 0.5 / dt)
         for member in (
-            Currents(world.currents, schedule, 1.0 / dt),
+            Currents(world.currents, schedule, 0.5 / dt),
             SimMarine(mission.start, sim.heading, params, 1.0 / dt),
             battery,
             sonar,
             Contacts(world.vessels, 0.1),
-            NewGoals(world.new_goals, 1.0 / dt),
+            NewGoals(world.new_goals, 0.5 / dt),
             app,
             MarinePID(1.0 / dt, params.thrust_factor),
         ):
