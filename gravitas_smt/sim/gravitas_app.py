@@ -436,7 +436,7 @@ class Gravitas(App):
         if step.kind == SURVEY:
             area = self.areas[step.area]  # type: ignore[index]
             entry, orientation = step.entry, step.orientation
-            if entry is None:  # Level 1 abstracts the pattern away: take a shortest one, nearest entry
+            if entry is None:  # Level 1: a shortest pattern, nearest entry
                 entry, orientation = level1_pattern(area, self.base.lane_spacing, here)
             lanes = survey_lanes(area, entry, orientation, self.base.lane_spacing)  # type: ignore[arg-type]
             follower, marks, arc = self._path([here, *lanes.waypoints])

@@ -189,3 +189,52 @@ def test_worlds_and_summaries_pickle_for_distributed_campaigns():
 
     d = run_summary(pickle.loads(pickle.dumps(w)), 1)
     assert d["seed"] == 1 and pickle.loads(pickle.dumps(d)) == d
+
+
+def _deadline_engine(answer):
+    """An engine whose deadline passed: the explicit plan as ``feasible``, or no plan."""
+    from dataclasses import replace
+
+    from gravitas_smt import planning
+    from gravitas_smt.result import Status
+
+    def engine(mission, level, *, timeout=None, **options):
+        best = planning.ENGINES["explicit"](mission, level, timeout=None)
+        if answer == "feasible":
+            return replace(
+                best, status=Status.FEASIBLE, engine="deadline", reason="deadline passed"
+            )
+        return replace(
+            best,
+            status=Status.UNKNOWN,
+            engine="deadline",
+            plan=None,
+            lambda_=None,
+            trace=(),
+            reason="deadline passed before any plan",
+        )
+
+    return engine
+
+
+def test_a_passed_deadline_enacts_the_best_proven_valid_plan_and_says_so(tmp_path, monkeypatch):
+    from gravitas_smt import planning
+
+    planning.engine_names()
+    monkeypatch.setitem(planning.ENGINES, "deadline", _deadline_engine("feasible"))
+    s = simulate(world(), 0, tmp_path, engine="deadline", pictures=False)
+    plans = enacted(tmp_path)
+    assert plans and all(r["status"] == "feasible" for r in plans)
+    assert all("best proven-valid plan so far" in r["note"] for r in plans)
+    assert s.rendezvous
+    assert check_enacted_plans_validate(tmp_path) == len(plans)
+
+
+def test_no_answer_before_the_deadline_and_no_plan_to_keep_aborts(tmp_path, monkeypatch):
+    from gravitas_smt import planning
+
+    planning.engine_names()
+    monkeypatch.setitem(planning.ENGINES, "deadline", _deadline_engine("unknown"))
+    s = simulate(world(), 0, tmp_path, engine="deadline", pictures=False)
+    assert s.outcome == "aborted: no valid plan" and s.areas_surveyed == () and not s.rendezvous
+    assert enacted(tmp_path) == []
