@@ -48,6 +48,8 @@ _PY_OP = {
     Op.ADD: "+", Op.SUB: "-", Op.MUL: "*",
     Op.EQ: "==", Op.NE: "!=", Op.LT: "<", Op.LE: "<=", Op.GT: ">", Op.GE: ">=",
 }  # fmt: skip
+#: folds over constant ranges up to this length are unrolled
+UNROLL = 64
 _COMPOUND = {"+=": Op.ADD, "-=": Op.SUB, "*=": Op.MUL, "/=": Op.DIV, "%=": Op.MOD}
 
 
@@ -188,9 +190,14 @@ class _Gen:
         pos = str(slot.offset)
         stride = 1
         for i, n in reversed(list(zip(idx, shape, strict=True))):
-            pos = f"{pos} + {stride} * _bound({i}, {n}, {name!r}, {sp})"
+            pos = f"{pos} + {stride} * {self.checked(i, str(n), name, sp)}"
             stride *= n
         return pos
+
+    def checked(self, i: str, n: str, name: str, sp: str) -> str:
+        """``i`` checked against ``0..n-1`` inline (the walrus keeps it evaluated once)."""
+        t = self.tmp("i")
+        return f"({t} if 0 <= ({t} := {i}) < {n} else _bound({t}, {n}, {name!r}, {sp}))"
 
     def index(self, e: Index, v: str) -> str:
         name, idx = self.path(e, v)
@@ -210,6 +217,9 @@ class _Gen:
         raise SemanticError(f"undeclared array {name}", e.span)
 
     def fold(self, e: Fold, v: str) -> str:
+        lo, hi = self.expr(e.lo, v), self.expr(e.hi, v)
+        if _is_int(lo) and _is_int(hi) and int(hi) - int(lo) < UNROLL and e.op in (Op.AND, Op.OR, Op.ADD):
+            return self.unrolled(e, v, int(lo), int(hi))
         py = self.tmp("f")
         saved = self.locals.get(e.var)
         self.locals[e.var] = (py, False)
@@ -228,6 +238,26 @@ class _Gen:
         if e.op is Op.ADD:
             return f"sum({body} for {py} in {rng})"
         raise SemanticError(f"cannot fold with {e.op.value}", e.span)
+
+    def unrolled(self, e: Fold, v: str, lo: int, hi: int) -> str:
+        """A fold over a constant range as one expression per index (constant array positions)."""
+        saved = self.locals.get(e.var)
+        parts = []
+        try:
+            for k in range(lo, hi + 1):
+                self.locals[e.var] = (repr(k), False)
+                parts.append(self.expr(e.body, v))
+        finally:
+            if saved is None:
+                del self.locals[e.var]
+            else:
+                self.locals[e.var] = saved
+        if e.op is Op.ADD:
+            return "(0 + " + " + ".join(parts) + ")" if parts else "0"
+        if not parts:
+            return repr(e.op is Op.AND)
+        joiner = " and " if e.op is Op.AND else " or "
+        return "(" + joiner.join(f"bool({x})" for x in parts) + ")"
 
     # ------------------------------------------------------------- statements
     def stmt(self, s: Stmt, out: list[str], ind: str) -> None:
