@@ -23,7 +23,7 @@
   proven-valid plan found so far, and the decision log says so. The current
   plan is kept when it still validates and the planner finds nothing strictly
   better, so a calm sea follows the initial plan to the end.
-- **Control**: the plan's next step becomes waypoints (a transit leg to the
+- **Control** (:mod:`.control`): the plan's next step becomes waypoints (a transit leg to the
   entry corner, then the pattern's lanes, :mod:`.lanes`), smoothed under the
   curvature bound (:mod:`.bezier`) and followed by pure pursuit
   (:mod:`.follow`), published as ``DESIRED_HEADING``/``SPEED``/``DEPTH``.
@@ -40,10 +40,8 @@ import json
 import math
 import time
 from collections.abc import Callable
-from dataclasses import dataclass, replace
+from dataclasses import replace
 from typing import Any
-
-import numpy as np
 
 from .. import planning
 from ..mission import geometry as g
@@ -58,48 +56,14 @@ from ..mission.plan import (
 from ..mission.spec import Area, Mission
 from ..mission.validate import validate
 from .app import App
-from .bezier import smooth
 from .community import Variable
 from .contacts import parse_report
-from .follow import Follower
-from .lanes import SurveyLanes, survey_lanes
+from .control import Leg, area_leg, path_leg
 from .model import grid_point, learn_scale, replanning_mission, unscaled_expected
 from .reporting import decide
 from .world import World
 
 Plan = tuple[PlanStep, ...]
-
-
-@dataclass
-class Leg:
-    """What the vehicle is doing now: one plan step (or a reporting manoeuvre)."""
-
-    kind: str  # "area", "rendezvous", "evade", "surface"
-    step: PlanStep | None = None
-    follower: Follower | None = None
-    lanes: SurveyLanes | None = None
-    marks: tuple[int, ...] = ()  # path indices: entry, then each lane's end
-    lane: int = -1  # lanes finished (-1: still in transit)
-    start_energy: float = 0.0
-    start_odometry: float = 0.0
-    arc: np.ndarray | None = None
-
-
-def level1_pattern(area: Area, lane_spacing: int, here: tuple[float, float]) -> tuple[int, str]:
-    """For a Level 1 plan: the pattern with the Level 1 internal distance whose entry is nearest.
-
-    >>> level1_pattern(Area("A", (0, 0), 100, 30, 1), 30, (200.0, 40.0))
-    (2, 'EW')
-    """
-    shortest = g.level1_internal(area, lane_spacing)
-    corner = g.corners(area)
-    best = min(
-        (math.hypot(corner[p.entry][0] - here[0], corner[p.entry][1] - here[1]), p.index)
-        for p in g.patterns(area, lane_spacing)
-        if p.internal == shortest
-    )
-    p = g.patterns(area, lane_spacing)[best[1]]
-    return p.entry, p.label
 
 
 class Gravitas(App):
@@ -409,14 +373,6 @@ class Gravitas(App):
         self.notify_changed("DESIRED_HEADING", heading % 360.0)
         self.notify_changed("DESIRED_DEPTH", depth)
 
-    def _path(
-        self, points: list[tuple[float, float]]
-    ) -> tuple[Follower, tuple[int, ...], np.ndarray]:
-        path = smooth(points, self.kappa)
-        steps = np.hypot(*np.diff(path.points, axis=0).T) if len(path.points) > 1 else np.zeros(0)
-        arc = np.concatenate([[0.0], np.cumsum(steps)])
-        return Follower(path), path.marks, arc
-
     def _start_next(self) -> None:
         assert self.plan is not None
         here = self.position
@@ -435,26 +391,19 @@ class Gravitas(App):
             return
         if step.kind == SURVEY:
             area = self.areas[step.area]  # type: ignore[index]
-            entry, orientation = step.entry, step.orientation
-            if entry is None:  # Level 1: a shortest pattern, nearest entry
-                entry, orientation = level1_pattern(area, self.base.lane_spacing, here)
-            lanes = survey_lanes(area, entry, orientation, self.base.lane_spacing)  # type: ignore[arg-type]
-            follower, marks, arc = self._path([here, *lanes.waypoints])
-            lane_marks = (marks[1],) + tuple(marks[2 + 2 * k] for k in range(lanes.lanes))
-            self.leg = Leg(
-                "area",
+            self.leg = area_leg(
                 step,
-                follower,
-                lanes,
-                lane_marks,
-                -1,
+                area,
+                here,
+                self.base.lane_spacing,
+                self.kappa,
                 self.energy_used,
                 self.nav.get("ODOMETRY_DIST", 0.0),
-                arc,
             )
         else:
-            follower, marks, arc = self._path([here, self.base.final])
-            self.leg = Leg("rendezvous", step, follower, start_energy=self.energy_used, arc=arc)
+            self.leg = path_leg(
+                "rendezvous", [here, self.base.final], self.kappa, self.energy_used, step
+            )
         self.log(
             {
                 "decision": "leg",
@@ -601,8 +550,7 @@ class Gravitas(App):
             self.leg = Leg("surface")
         else:
             assert d.target is not None
-            follower, _, arc = self._path([self.position, d.target])
-            self.leg = Leg("evade", follower=follower, start_energy=self.energy_used, arc=arc)
+            self.leg = path_leg("evade", [self.position, d.target], self.kappa, self.energy_used)
 
     def _finish(self, outcome: str) -> None:
         if self.finished:
