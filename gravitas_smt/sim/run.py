@@ -253,6 +253,22 @@ def _snap(
     )
 
 
+def without_wall_clock(summary: dict[str, Any]) -> dict[str, Any]:
+    """A summary dict without its wall-clock measurements (planner seconds).
+
+    What remains is a pure function of (world, seed, engine): two runs, on any
+    executor, give equal dicts. Compare campaign results this way.
+
+    >>> d = {"seed": 1, "planner_seconds": [0.2], "replans": [{"time": 5, "seconds": 0.1}]}
+    >>> without_wall_clock(d)
+    {'seed': 1, 'replans': [{'time': 5}]}
+    """
+    out = {k: v for k, v in summary.items() if k != "planner_seconds"}
+    if "replans" in out:
+        out["replans"] = [{k: v for k, v in r.items() if k != "seconds"} for r in out["replans"]]
+    return out
+
+
 def run_summary(
     world: World | str | os.PathLike, seed: int, engine: str | None = None
 ) -> dict[str, Any]:

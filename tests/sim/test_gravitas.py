@@ -10,7 +10,7 @@ from gravitas_smt.mission.plan import plan_from_json
 from gravitas_smt.mission.spec import mission_from_dict
 from gravitas_smt.mission.validate import validate
 from gravitas_smt.sim.log import digest, read_log, strip_wall
-from gravitas_smt.sim.run import simulate
+from gravitas_smt.sim.run import simulate, without_wall_clock
 
 from .worlds import world
 
@@ -90,10 +90,8 @@ def test_the_same_seed_gives_an_identical_log(tmp_path):
     la, lb = read_log(tmp_path / "a" / "log.jsonl"), read_log(tmp_path / "b" / "log.jsonl")
     assert [strip_wall(r) for r in la] == [strip_wall(r) for r in lb]
     assert a.log_digest == b.log_digest == digest(tmp_path / "a" / "log.jsonl")
-    assert a.as_dict() | {"planner_seconds": None, "replans": None} == b.as_dict() | {
-        "planner_seconds": None,
-        "replans": None,
-    }
+    assert without_wall_clock(a.as_dict()) == without_wall_clock(b.as_dict())
+
     c = simulate(w, 5, None, pictures=False)
     assert c.log_digest != a.log_digest and c.strong_currents != a.strong_currents
 
