@@ -20,7 +20,7 @@ from pathlib import Path
 
 from ..errors import SemanticError, UnsupportedError
 from ..lang.ast import Block, Expr, Value
-from ..lang.decl import Layout, VarDecl
+from ..lang.decl import VarDecl
 from .ast import LTL, Model
 from .parser import parse_block_raw, parse_expr_raw, parse_ltl_raw
 from .resolve import Resolver, read_source
@@ -173,4 +173,4 @@ def parse_ltl(text: str) -> LTL:
     return parse_ltl_raw(text)
 
 
-__all__ = ["load_model", "parse_model", "parse_expr", "parse_block", "parse_ltl", "Model", "Layout"]
+__all__ = ["load_model", "parse_model", "parse_expr", "parse_block", "parse_ltl", "Model"]
