@@ -236,3 +236,30 @@ def test_no_answer_before_the_deadline_and_no_plan_to_keep_aborts(tmp_path, monk
     s = simulate(world(), 0, tmp_path, engine="deadline", pictures=False)
     assert s.outcome == "aborted: no valid plan" and s.areas_surveyed == () and not s.rendezvous
     assert enacted(tmp_path) == []
+
+
+def test_runs_agree_across_processes_with_different_hash_seeds():
+    import os
+    import subprocess
+    import sys
+
+    from tests.conftest import EXAMPLES, REPO
+
+    code = (
+        "from gravitas_smt.sim.run import simulate; import sys; "
+        "print(simulate(sys.argv[1], 3, None, pictures=False).log_digest)"
+    )
+    digests = set()
+    for h in ("1", "2"):
+        env = {**os.environ, "PYTHONHASHSEED": h}
+        out = subprocess.run(
+            [sys.executable, "-c", code, str(EXAMPLES / "worlds" / "tiny.json")],
+            cwd=REPO,
+            env=env,
+            capture_output=True,
+            text=True,
+            check=True,
+            timeout=300,
+        )
+        digests.add(out.stdout.strip())
+    assert len(digests) == 1 and len(digests.pop()) == 64
