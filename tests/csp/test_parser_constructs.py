@@ -601,3 +601,18 @@ def test_indexed_forms_over_listed_values_are_spread_into_copies():
     )
     m = load_model("P() = go.1 -> P(); #alphabet P { x:{1, 3} @ go.x };")
     assert m.alphabets["P"] == (ev("go", 1), ev("go", 3))
+
+
+def test_replication_with_every_operator_and_literals():
+    three = Binary(Op.SUB, Const(3), Const(1))
+    for op, kind in [("||", IndexedOp.PAR), ("[]", IndexedOp.EXT), ("<>", IndexedOp.INT)]:
+        assert body(f"{op}{{3}}@Q()") == Indexed(kind, REPLICA_VAR, Const(0), three, ProcCall("Q"))
+    assert parse_expr("true && !false") == Binary(Op.AND, Const(True), Unary(Op.NOT, Const(False)))
+    assert parse_ltl("[] true -> <> false") == LBinary(
+        "->", LUnary("[]", LProp(Const(True))), LUnary("<>", LProp(Const(False)))
+    )
+
+
+def test_macro_with_empty_parameter_list():
+    p = body("e{call(clear)} -> Skip", extra="#define clear() {x = 0};")
+    assert p.block == Block((Block((Assign(X, "=", Const(0)),)),))
