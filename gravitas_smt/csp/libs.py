@@ -42,17 +42,34 @@ def _ident(x: int) -> int:
     return int(x)
 
 
+def _abs(x: int) -> int:
+    return abs(int(x))
+
+
+def _max(*xs: int) -> int:
+    return max(int(x) for x in xs)
+
+
+def _min(*xs: int) -> int:
+    return min(int(x) for x in xs)
+
+
+def _sum(*xs: int) -> int:
+    return sum(int(x) for x in xs)
+
+
+#: module-level functions (not lambdas), so that a model's ``funcs`` pickle for worker processes
 PAT_MATH: dict[str, Callable[..., int]] = {
-    "Abs": lambda x: abs(int(x)),
-    "Max": lambda *xs: max(int(x) for x in xs),
-    "Min": lambda *xs: min(int(x) for x in xs),
+    "Abs": _abs,
+    "Max": _max,
+    "Min": _min,
     "Pow": _pow,
     "Sqrt": _isqrt,
     "Sign": _sign,
     "Floor": _ident,
     "Ceiling": _ident,
     "Round": _ident,
-    "Sum": lambda *xs: sum(int(x) for x in xs),
+    "Sum": _sum,
 }
 
 LIBRARIES: dict[str, dict[str, Callable[..., int]]] = {"PAT.Math": PAT_MATH}

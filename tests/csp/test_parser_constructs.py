@@ -616,3 +616,11 @@ def test_replication_with_every_operator_and_literals():
 def test_macro_with_empty_parameter_list():
     p = body("e{call(clear)} -> Skip", extra="#define clear() {x = 0};")
     assert p.block == Block((Block((Assign(X, "=", Const(0)),)),))
+
+
+def test_models_with_pat_math_pickle_for_worker_processes():
+    import pickle
+
+    m = load_model('#import "PAT.Math"; var x = 0; P() = a{x = Max(x, 2) + Sqrt(17)} -> P();')
+    back = pickle.loads(pickle.dumps(m))
+    assert back == m and back.funcs["Max"](1, 5) == 5 and back.funcs["Sqrt"](17) == 4
