@@ -155,12 +155,7 @@ def draw_panels(world: World, summary: Summary, path: str | os.PathLike) -> None
     cols = min(n, 2) or 1
     rows = max(1, -(-n // cols))
     fig, axes = plt.subplots(rows, cols, figsize=(6 * cols, 5.5 * rows), squeeze=False)
-    done_at: list[set[str]] = []
-    decided = [d for d in summary.areas_surveyed]
-    for snap in snaps:
-        # areas surveyed by the time of the snapshot: those outside its model (and not new goals)
-        model = set(snap.model_areas)
-        done_at.append({a for a in decided if a not in model} if snap.model_areas else set(decided))
+    done_at = [set(snap.done) for snap in snaps]
     for ax, snap, done in zip(axes.ravel(), snaps, done_at, strict=False):
         _panel(ax, world, summary, snap, done)
     for ax in axes.ravel()[n:]:
@@ -171,7 +166,7 @@ def draw_panels(world: World, summary: Summary, path: str | os.PathLike) -> None
         f"areas {', '.join(summary.areas_surveyed) or 'none'}, Λ {summary.lambda_achieved}",
         fontsize=10,
     )
-    fig.tight_layout()
+    fig.tight_layout(rect=(0, 0, 1, 0.97))
     import io
 
     buf = io.BytesIO()

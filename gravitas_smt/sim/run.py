@@ -53,6 +53,7 @@ class Snapshot:
     trail_length: int
     coverage: Any  # a copy of the sonar grid
     found: tuple[str, ...] = ()
+    done: tuple[str, ...] = ()
 
 
 @dataclass(frozen=True, slots=True)
@@ -250,6 +251,7 @@ def _snap(
         len(trail),
         sonar.coverage.grid.copy(),
         tuple(sonar.found),
+        tuple(app.done),
     )
 
 
