@@ -105,6 +105,15 @@ from .scope import Bound, Names, Scope, head_calls
 
 Funcs = Mapping[str, Callable[..., Value]]
 
+#: Everything the front end rejects as ``UnsupportedError``: construct prefix -> why.
+UNSUPPORTED_CONSTRUCTS = {
+    "library ": "C# libraries other than PAT.Math (PAT.Lib.*, a model's own DLL); see .libs",
+    "FDR CSPm syntax (not CSP#)": "FDR's machine-readable CSP is another language",
+    "Hoare's CSP notation (not CSP#)": "Hoare's 1978 CSP is another language",
+    "unbounded replication": "|||{..}@P is an unbounded number of processes",
+    "nesting deeper than": "processes or expressions nested past the recursion limit",
+}
+
 
 def read_source(path: Path) -> str:
     """A model file's text (UTF-8, a BOM allowed; other bytes replaced, never a crash)."""

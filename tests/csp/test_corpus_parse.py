@@ -26,11 +26,12 @@ import pytest
 from conftest import CORPUS
 
 from gravitas_smt.csp import load_model
+from gravitas_smt.csp.resolve import UNSUPPORTED_CONSTRUCTS
 from gravitas_smt.errors import ParseError, SemanticError, UnsupportedError
 
-#: construct prefixes of the UnsupportedError a corpus file may raise, and why
+#: the corpus's UnsupportedErrors, by construct prefix (all in resolve.UNSUPPORTED_CONSTRUCTS)
 UNSUPPORTED = {
-    "library PAT.Lib.": "PAT's C# libraries but PAT.Math (Crypt, RandomNumber, Curve, Example)",
+    "library PAT.Lib.": "PAT's C# libraries but PAT.Math (RandomNumber, Curve, Example)",
     "library ValidityCheck": "a user's own C# library (franklingu's chess move checker)",
     "FDR CSPm syntax (not CSP#)": "FDR's machine-readable CSP, another language (arvinsingh)",
     "Hoare's CSP notation (not CSP#)": "Hoare's 1978 CSP (Zanovadry's buffer)",
@@ -117,6 +118,10 @@ def outcome(rel: str) -> str:
 
 def test_corpus_is_there(corpus_dir):
     assert len(FILES) == 142
+
+
+def test_the_corpus_unsupported_list_is_part_of_the_front_ends_list():
+    assert all(any(k.startswith(p) for p in UNSUPPORTED_CONSTRUCTS) for k in UNSUPPORTED)
 
 
 @pytest.mark.parametrize("rel", FILES)

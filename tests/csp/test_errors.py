@@ -7,6 +7,7 @@ from hypothesis import given, settings
 from hypothesis import strategies as st
 
 from gravitas_smt.csp import load_model, parse_block, parse_expr, parse_ltl
+from gravitas_smt.csp.resolve import UNSUPPORTED_CONSTRUCTS
 from gravitas_smt.errors import GravitasError, ParseError, SemanticError, UnsupportedError
 
 
@@ -178,6 +179,10 @@ def test_named_conditions_in_a_cycle():
 # ---------------------------------------------------------------- unsupported
 
 
+def listed(e: UnsupportedError) -> bool:
+    return any(e.construct.startswith(p) for p in UNSUPPORTED_CONSTRUCTS)
+
+
 def test_unsupported_libraries_and_constructs():
     e = fails('#import "PAT.Lib.Queue";', UnsupportedError)
     assert e.construct == "library PAT.Lib.Queue" and str(e).startswith(
@@ -187,9 +192,9 @@ def test_unsupported_libraries_and_constructs():
         fails('#import "no_such_module_here";', UnsupportedError).construct
         == "library no_such_module_here"
     )
-    assert fails("P() = |||{..}@Skip;", UnsupportedError).construct.startswith(
-        "unbounded replication"
-    )
+    e = fails("P() = |||{..}@Skip;", UnsupportedError)
+    assert e.construct.startswith("unbounded replication") and listed(e)
+    assert listed(fails('#import "PAT.Lib.Queue";', UnsupportedError))
 
 
 def test_other_csp_dialects_are_named():
@@ -199,6 +204,7 @@ def test_other_csp_dialects_are_named():
     assert fails(cspm, UnsupportedError).construct == "FDR CSPm syntax (not CSP#)"
     hoare = "[ P :: *[ true -> x := 1 ] || Q :: y := 2 ]"
     assert fails(hoare, UnsupportedError).construct == "Hoare's CSP notation (not CSP#)"
+    assert listed(fails(cspm, UnsupportedError)) and listed(fails(hoare, UnsupportedError))
 
 
 # ------------------------------------------------------------ never a traceback
