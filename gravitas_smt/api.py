@@ -27,9 +27,9 @@ except ImportError:  # pragma: no cover - only while the parser is being built
 
 def _explicit(model: Model, assertion: Assertion, **options) -> CheckResult:
     from .explicit.check import check_assertion
-    from .explicit.store import Limits
+    from .explicit.store import DEFAULT_MAX_STATES, Limits
 
-    limits = Limits(options.pop("max_states", None), options.pop("timeout", None))
+    limits = Limits(options.pop("max_states", DEFAULT_MAX_STATES), options.pop("timeout", None))
     return check_assertion(model, assertion, limits=limits, **options)
 
 
@@ -40,8 +40,9 @@ ENGINES: dict[str, Callable[..., CheckResult]] = {"explicit": _explicit}
 def check(model: Model, assertion: Assertion | int, engine: str = "explicit", **options) -> CheckResult:
     """Answer one assertion of ``model`` (an :class:`Assertion` or its index in ``model.assertions``).
 
-    ``options`` go to the engine; the explicit engine takes ``max_states``,
-    ``timeout`` (seconds), ``search`` (``"bfs"`` or ``"dfs"``) and ``compiled``.
+    ``options`` go to the engine; the explicit engine takes ``max_states``
+    (default 5,000,000; None for no limit), ``timeout`` (seconds; default none),
+    ``search`` (``"bfs"`` or ``"dfs"``) and ``compiled``.
     """
     if isinstance(assertion, int):
         if not 0 <= assertion < len(model.assertions):

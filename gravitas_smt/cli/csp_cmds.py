@@ -16,6 +16,7 @@ import sys
 
 from ..csp.ast import AssertKind, Assertion
 from ..errors import OptionError
+from ..explicit.store import DEFAULT_MAX_STATES
 from ..result import CheckResult, Verdict
 
 _SEARCH_NAMES = {
@@ -39,7 +40,13 @@ def register(sub: argparse._SubParsersAction) -> None:
     c.add_argument("--engine", default="explicit", choices=sorted(ENGINES))
     c.add_argument("--search", default="bfs", choices=("bfs", "dfs"))
     c.add_argument("--format", default="text", choices=("text", "json"))
-    c.add_argument("--max-states", type=int, metavar="N", help="stop (inconclusive) after N states")
+    c.add_argument(
+        "--max-states",
+        type=int,
+        metavar="N",
+        default=DEFAULT_MAX_STATES,
+        help=f"stop (inconclusive) after N states (default {DEFAULT_MAX_STATES:,}; 0: no limit)",
+    )
     c.add_argument("--timeout", type=float, metavar="S", help="stop (inconclusive) after S seconds per assertion")
     c.set_defaults(func=run_check)
 
@@ -70,7 +77,7 @@ def run_check(args: argparse.Namespace) -> int:
         assertions = [assertions[args.index - 1]]
     if not assertions:
         raise OptionError(f"{args.model} has no #assert to check")
-    options = {"max_states": args.max_states, "timeout": args.timeout}
+    options = {"max_states": args.max_states or None, "timeout": args.timeout}
     if args.engine == "explicit":
         options["search"] = args.search
     results = []

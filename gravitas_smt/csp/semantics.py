@@ -608,6 +608,14 @@ class Semantics:
         hidden = {self.label(e, values) for e in p.events}
         bare = {e.name for e in p.events if not e.indices}
         out = []
+
+        def hide(t: Proc) -> Proc:
+            # (P \ E) \ E is P \ E: a recursion under hiding must not nest hidings
+            inner = self.unfold(t, values) if isinstance(t, ProcCall) else t
+            if isinstance(inner, Hide) and inner.events == p.events:
+                return t
+            return Hide(t, p.events, p.span)
+
         for s in self.steps(p.body, values, bufs, depth):
             lab = s.label
             hit = lab in hidden or lab.split(".", 1)[0] in bare
@@ -616,9 +624,9 @@ class Semantics:
             if lab == TERMINATE:
                 out.append(s)
             elif hit:
-                out.append(_wrap(s, lambda t: Hide(t, p.events, p.span), label=TAU, sync=False))
+                out.append(_wrap(s, hide, label=TAU, sync=False))
             else:
-                out.append(_wrap(s, lambda t: Hide(t, p.events, p.span)))
+                out.append(_wrap(s, hide))
         return out
 
     def _par(self, p: Par, values, bufs, depth) -> list[Step]:

@@ -63,11 +63,18 @@ def kernel(system: System) -> Callable[[State], list[tuple[str, State]]]:
     return succ
 
 
+#: the default state budget (about 4 GB at the ~800 bytes/state of a 64-cell grid world)
+DEFAULT_MAX_STATES = 5_000_000
+
+
 @dataclass(frozen=True, slots=True)
 class Limits:
-    """Search limits; a search that hits one ends INCONCLUSIVE, never with a guess."""
+    """Search limits; a search that hits one ends INCONCLUSIVE, never with a guess.
 
-    max_states: int | None = None
+    ``None`` means no limit.
+    """
+
+    max_states: int | None = DEFAULT_MAX_STATES
     timeout: float | None = None
 
 
