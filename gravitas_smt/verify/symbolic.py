@@ -133,8 +133,11 @@ class SystemUnrolling:
         return z3.And(self.u.trans(k))
 
     def prop(self, p, k: int) -> z3.BoolRef:
+        """A lang expression at step ``k``; a callable ``(self, k) -> BoolRef`` is applied as is."""
         from ..encode.z3expr import as_bool
 
+        if callable(p):
+            return p(self, k)
         return as_bool(self.u.prop(p, k))
 
     def bounds(self, k: int) -> z3.BoolRef:

@@ -112,8 +112,14 @@ def check_lemma(
     max_k: int = 80,
     timeout: float | None = None,
     max_states: int | None = None,
+    strengthened: bool = True,
+    _cache: dict | None = None,
 ) -> LemmaResult:
-    """One lemma on the model of ``mission`` at ``level`` (with ``drop_guards`` removed)."""
+    """One lemma on the model of ``mission`` at ``level`` (with ``drop_guards`` removed).
+
+    With ``strengthened`` the inductive step assumes the flags' location
+    invariant (:mod:`.strengthen`) once k-induction has proven it on the same model.
+    """
     if method not in METHODS:
         raise OptionError(f"unknown method {method!r}; choose one of {', '.join(METHODS)}")
     t0 = time.perf_counter()
@@ -140,11 +146,17 @@ def check_lemma(
     if method in ("induction", "both"):
         from .symbolic import SystemUnrolling
 
-        ind: InductionResult = k_induction(SystemUnrolling(system), lem.prop, max_k=max_k, timeout=timeout)
+        cache = {} if _cache is None else _cache  # one unrolling (and aux proof) per model, across lemmas
+        if id(system) not in cache:
+            su = SystemUnrolling(system)
+            cache[id(system)] = (system, su, _proven_flag_invariant(su, system, timeout))
+        _, su, aux = cache[id(system)]
+        strengthen, flags = aux if strengthened else ([], ())
+        ind: InductionResult = k_induction(su, lem.prop, max_k=max_k, timeout=timeout, strengthen=strengthen)
         verdicts["induction"] = ind.verdict
         k = ind.k
         details["induction"] = {"verdict": ind.verdict.value, "k": ind.k, "seconds": round(ind.seconds, 6),
-                                "reason": ind.reason,
+                                "reason": ind.reason, "strengthened_by": list(flags),
                                 "counterexample": list(ind.trace) if ind.trace is not None else None}
         if ind.verdict is Verdict.NOT_VALID:
             _check_counterexample(system, lem, ind.trace, "induction")  # type: ignore[arg-type]
@@ -154,6 +166,18 @@ def check_lemma(
     return LemmaResult(lem.name, lem.ltl, verdict, method, level, tuple(sorted(drop)),
                        trace if verdict is Verdict.NOT_VALID else None, k, states,
                        time.perf_counter() - t0, "; ".join(notes), details)
+
+
+def _proven_flag_invariant(su, system, timeout: float | None) -> tuple[list, tuple[str, ...]]:
+    """The flags' location invariant, if k-induction proves it (then it may strengthen any lemma)."""
+    from .strengthen import flag_invariant
+
+    aux = flag_invariant(system)
+    if aux is None:
+        return [], ()
+    prop, flags = aux
+    proof = k_induction(su, prop, max_k=2, timeout=timeout)
+    return ([prop], flags) if proof.verdict is Verdict.VALID else ([], ())
 
 
 def _combine(lem: Lemma, verdicts: dict[str, Verdict]) -> Verdict:
@@ -181,4 +205,5 @@ def verify(
         raise OptionError(f"level must be 1 or 2, got {level!r}")
     lemma_name = options.pop("lemma", lemma_name)
     chosen = LEMMAS if lemma_name is None else (lemma(lemma_name),)
-    return [check_lemma(mission, level, lem, method, **options) for lem in chosen]
+    cache: dict = {}
+    return [check_lemma(mission, level, lem, method, _cache=cache, **options) for lem in chosen]

@@ -16,15 +16,12 @@ from conftest import EXAMPLES
 from .missions import energy_trap, hostile_trap, obstacle_trap, single_area_mutants
 
 BUNDLED = sorted(p.stem for p in (EXAMPLES / "missions").glob("*.json"))
-#: level 2 of the larger bundled missions: tens of seconds of k-induction (and 10^5 explicit states)
-HEAVY = {("case-study", 2), ("hazards", 2)}
 
 
 def _cases():
     for name in BUNDLED:
         for level in (1, 2):
-            marks = [pytest.mark.slow] if (name, level) in HEAVY else []
-            yield pytest.param(name, level, id=f"{name}-L{level}", marks=marks)
+            yield pytest.param(name, level, id=f"{name}-L{level}")
 
 
 @pytest.mark.parametrize("name,level", list(_cases()))
