@@ -81,3 +81,25 @@ def test_lemma_aliases_and_csp_text():
         "#define noSurfaceNearHostile !((surfaced == 1) && (near[pos] == 1));\n"
         "#assert main() |= [] noSurfaceNearHostile;"
     )
+
+
+from hypothesis import given, settings  # noqa: E402
+from hypothesis import strategies as st  # noqa: E402
+
+
+@pytest.mark.slow
+@settings(max_examples=10, deadline=None)
+@given(st.integers(1, 2), st.integers(0, 10_000), st.floats(0.2, 1.0), st.integers(0, 2), st.integers(0, 2),
+       st.sets(st.sampled_from(["energy", "clearance", "hostile"]), max_size=2))
+def test_methods_agree_on_random_missions_and_mutants(n, seed, frac, obst, host, drop):
+    """verify() raises if the explicit and the inductive verdicts differ; both must decide."""
+    from gravitas_smt.mission import generate_mission
+
+    m = generate_mission(n, seed, energy_fraction=frac, obstacles=obst, hostiles=host)
+    m = m.replace(report="optional", obstacle_clearance=200 if obst else 0, hostile_radius=400)
+    level = 1 if n == 2 else 2
+    for r in verify(m, level, drop_guards=drop):
+        assert r.verdict is not Verdict.INCONCLUSIVE
+        lem = lemma(r.lemma)
+        if lem.guard not in drop:
+            assert r.verdict is Verdict.VALID  # an intact guard keeps its lemma, whatever else is dropped
