@@ -149,8 +149,9 @@ class _Gen:
         raise SemanticError(f"undeclared name {n}", e.span)
 
     def binary(self, e: Binary, v: str) -> str:
-        a, b = self.expr(e.left, v), self.expr(e.right, v)
-        op = e.op
+        return self.binop(e.op, self.expr(e.left, v), self.expr(e.right, v), e.span)
+
+    def binop(self, op: Op, a: str, b: str, span) -> str:
         if op is Op.AND:
             return f"(bool({a}) and bool({b}))"
         if op is Op.OR:
@@ -160,9 +161,9 @@ class _Gen:
         if op is Op.XOR:
             return f"(bool({a}) != bool({b}))"
         if op is Op.DIV:
-            return f"_div({a}, {b}, {self.const(e.span)})"
+            return f"_div({a}, {b}, {self.const(span)})"
         if op is Op.MOD:
-            return f"_mod({a}, {b}, {self.const(e.span)})"
+            return f"_mod({a}, {b}, {self.const(span)})"
         return f"({a} {_PY_OP[op]} {b})"
 
     def path(self, e: Expr, v: str) -> tuple[str, list[str]]:
@@ -298,18 +299,24 @@ class _Gen:
             raise SemanticError(f"cannot compile {type(s).__name__}", getattr(s, "span", None))
 
     def assign(self, s: Assign, out: list[str], ind: str) -> None:
+        # the interpreter's order: index expressions, the value, bounds, the operation, the range
         name, idx = self.path(s.target, "w")
-        new = self.expr(s.value, "w")
-        if s.op != "=":
-            op = _COMPOUND[s.op]
-            new = self.binary(Binary(op, s.target, s.value, s.span), "w")
+        held = []
+        for i in idx:
+            if _is_int(i):
+                held.append(i)
+            else:
+                t = self.tmp("j")
+                out.append(f"{ind}{t} = {i}")
+                held.append(t)
+        new = self.tmp("r")
+        out.append(f"{ind}{new} = {self.expr(s.value, 'w')}")
+        op = _COMPOUND.get(s.op)
         sp = self.const(s.span)
         if name in self.locals:
             py, is_array = self.locals[name]
-            if idx:
-                out.append(f"{ind}{py}[_bound({idx[0]}, len({py}), {name!r}, {sp})] = {new}")
-            else:
-                out.append(f"{ind}{py} = {new}")
+            ref = f"{py}[_bound({held[0]}, len({py}), {name!r}, {sp})]" if held else py
+            out.append(f"{ind}{ref} = {self.binop(op, ref, new, s.span) if op else new}")
             return
         slots = self.env.layout.slots
         if name not in slots:
@@ -317,9 +324,13 @@ class _Gen:
                 raise SemanticError(f"cannot assign to constant or parameter {name}", s.span)
             raise SemanticError(f"undeclared variable {name}", s.span)
         decl = slots[name].decl
-        pos = self.flat(name, idx, s.span) if (idx or decl.shape) else str(slots[name].offset)
+        pos = self.flat(name, held, s.span) if (held or decl.shape) else str(slots[name].offset)
+        if not _is_int(pos):
+            p = self.tmp("p")
+            out.append(f"{ind}{p} = {pos}")
+            pos = p
         x = self.tmp("x")
-        out.append(f"{ind}{x} = {new}")
+        out.append(f"{ind}{x} = {self.binop(op, f'w[{pos}]', new, s.span) if op else new}")
         if not decl.is_bool and (decl.lo is not None or decl.hi is not None):
             test = " or ".join(
                 ([f"{x} < {decl.lo}"] if decl.lo is not None else [])

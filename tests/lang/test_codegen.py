@@ -101,6 +101,7 @@ targets = st.one_of(
     st.just(Name("y")),
     st.builds(lambda i: Index(Name("a"), Const(i)), st.integers(-1, 3)),
     st.builds(lambda i: Index(Index(Name("m"), Const(i)), Const(1)), st.integers(0, 2)),
+    st.builds(lambda e: Index(Name("a"), e), exprs),
 )
 assigns = st.builds(Assign, targets, st.sampled_from(["=", "+=", "-=", "*=", "/=", "%="]), exprs)
 
