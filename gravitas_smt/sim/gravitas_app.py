@@ -44,6 +44,8 @@ from dataclasses import replace
 from typing import Any
 
 from .. import planning
+from ..errors import GravitasError
+from ..goals.manager import minimal_conflicts
 from ..mission import geometry as g
 from ..mission.evaluate import evaluate_plan
 from ..mission.plan import (
@@ -268,13 +270,30 @@ class Gravitas(App):
     def _relax_goals(self) -> bool:
         """The Goals step when the goal is unreachable: drop the obligations, keep the rewards.
 
-        A required rendezvous becomes optional and critical areas stop being
-        critical; the planner then maximises Λ over what is still reachable.
-        Returns False when there was nothing to relax.
+        The Goals Manager (:func:`gravitas_smt.goals.manager.minimal_conflicts`,
+        Algorithm 1 on the explicit checker) names a minimal set of the
+        obligations (a required rendezvous, critical areas) that cannot be met
+        together from the current state, and the log records it; then the
+        rendezvous becomes optional and critical areas stop being critical, and
+        the planner maximises Λ over what is still reachable. Returns False
+        when there was nothing to relax.
         """
         critical = [n for n in self.pending if self.areas[n].critical]
-        if self.base.rendezvous != "required" and not critical:
+        required = self.base.rendezvous == "required"
+        if not required and not critical:
             return False
+        obligations = (["rendezvous"] if required else []) + critical
+        mission, _ = self.model_now(commit=False)
+        t0 = time.perf_counter()
+        try:
+            report = minimal_conflicts(
+                mission, obligations, method="minimise", engine="explicit", level=self.level
+            )
+            found = report.conflicts.get("minimise")
+            conflict = sorted(found) if found is not None else None
+            qualifier = report.qualifier
+        except GravitasError as exc:  # the explanation failed: say so, still relax
+            conflict, qualifier = None, f"the Goals Manager could not answer: {exc}"
         self.base = self.base.replace(rendezvous="optional")
         for n in critical:
             self.areas[n] = replace(self.areas[n], critical=False)
@@ -284,8 +303,12 @@ class Gravitas(App):
                 "decision": "goals",
                 "time": round(self.now, 3),
                 "reason": "the goal is unreachable from the current state",
-                "relaxed": ["rendezvous required -> optional"]
+                "obligations": obligations,
+                "minimal_conflict": conflict,
+                "qualifier": qualifier,
+                "relaxed": (["rendezvous required -> optional"] if required else [])
                 + [f"{n} no longer critical" for n in critical],
+                "wall": {"goals_seconds": round(time.perf_counter() - t0, 6)},
             }
         )
         return True

@@ -201,7 +201,11 @@ def simulate(
         lam = app.rewards - sum(
             g.cost(mission, math.ceil(max(0.0, e) - 1e-9)) for e in app.move_energies
         )
-        planner = tuple(r["wall"]["planner_seconds"] for r in log.decisions if "wall" in r)
+        planner = tuple(
+            r["wall"]["planner_seconds"]
+            for r in log.decisions
+            if "planner_seconds" in r.get("wall", {})
+        )
         summary = Summary(
             world=mission.name or str(world.source),
             seed=seed,

@@ -167,6 +167,8 @@ def test_goals_are_relaxed_when_the_rendezvous_is_out_of_reach(tmp_path):
     s = simulate(world(currents=cur, energy=1700), 0, tmp_path, pictures=False)
     goals = [r for r in decisions(tmp_path) if r["decision"] == "goals"]
     assert goals and goals[0]["relaxed"] == ["rendezvous required -> optional"]
+    # the Goals Manager names the obligation that cannot be met from there
+    assert goals[0]["minimal_conflict"] == ["rendezvous"] and goals[0]["qualifier"] == "proven"
     assert s.outcome == "plan complete, goals relaxed" and not s.rendezvous
     assert check_enacted_plans_validate(tmp_path) >= 2
 
@@ -263,3 +265,19 @@ def test_runs_agree_across_processes_with_different_hash_seeds():
         )
         digests.add(out.stdout.strip())
     assert len(digests) == 1 and len(digests.pop()) == 64
+
+
+def test_goals_manager_names_the_conflict_between_a_critical_area_and_the_rendezvous(tmp_path):
+    areas = [
+        {"name": "A", "origin": [60, 80], "width": 120, "height": 60, "reward": 900},
+        {"name": "B", "origin": [260, 80], "width": 90, "height": 60, "reward": 700, "critical": True},
+    ]
+    s = simulate(world(areas=areas, energy=700), 0, tmp_path, pictures=False)
+    goals = [r for r in decisions(tmp_path) if r["decision"] == "goals"]
+    assert goals[0]["time"] == 0.0 and goals[0]["obligations"] == ["rendezvous", "B"]
+    assert goals[0]["minimal_conflict"] == ["B", "rendezvous"]
+    assert goals[0]["relaxed"] == ["rendezvous required -> optional", "B no longer critical"]
+    # relaxed, the best Λ still reachable is area A alone
+    assert [p["area"] for p in s.initial_plan] == ["A"]
+    assert s.outcome == "plan complete, goals relaxed" and s.areas_surveyed == ("A",)
+    assert check_enacted_plans_validate(tmp_path) >= 1
