@@ -270,7 +270,14 @@ def test_runs_agree_across_processes_with_different_hash_seeds():
 def test_goals_manager_names_the_conflict_between_a_critical_area_and_the_rendezvous(tmp_path):
     areas = [
         {"name": "A", "origin": [60, 80], "width": 120, "height": 60, "reward": 900},
-        {"name": "B", "origin": [260, 80], "width": 90, "height": 60, "reward": 700, "critical": True},
+        {
+            "name": "B",
+            "origin": [260, 80],
+            "width": 90,
+            "height": 60,
+            "reward": 700,
+            "critical": True,
+        },
     ]
     s = simulate(world(areas=areas, energy=700), 0, tmp_path, pictures=False)
     goals = [r for r in decisions(tmp_path) if r["decision"] == "goals"]
