@@ -24,12 +24,25 @@ def register(sub) -> None:
     v = sub.add_parser("verify", help="prove the safety lemmas of a mission's planning model")
     v.add_argument("mission")
     v.add_argument("--level", type=int, choices=(1, 2), required=True)
-    v.add_argument("--lemma", choices=sorted([*BY_NAME, *ALIASES]), default=None,
-                   help="one lemma (default: all three)")
-    v.add_argument("--method", choices=METHODS, default="both",
-                   help="explicit (BFS), induction (k-induction with Z3) or both, which must agree (default)")
-    v.add_argument("--drop-guard", action="append", default=[], metavar="GUARD",
-                   help="check the model with this guard removed (energy, clearance, hostile, visited)")
+    v.add_argument(
+        "--lemma",
+        choices=sorted([*BY_NAME, *ALIASES]),
+        default=None,
+        help="one lemma (default: all three)",
+    )
+    v.add_argument(
+        "--method",
+        choices=METHODS,
+        default="both",
+        help="explicit (BFS), induction (k-induction with Z3) or both, which must agree (default)",
+    )
+    v.add_argument(
+        "--drop-guard",
+        action="append",
+        default=[],
+        metavar="GUARD",
+        help="check the model with this guard removed (energy, clearance, hostile, visited)",
+    )
     v.add_argument("--max-k", type=int, default=80, help="deepest k-induction step (default 80)")
     v.add_argument("--timeout", type=float, default=None, help="seconds per lemma and method")
     v.add_argument("--format", choices=("text", "json"), default="text")
@@ -46,10 +59,21 @@ def cmd_verify(args: argparse.Namespace) -> int:
     if args.timeout is not None and args.timeout <= 0:
         raise OptionError("--timeout must be positive")
     mission = load_mission(args.mission)
-    results = verify(mission, args.level, args.lemma, args.method, drop_guards=args.drop_guard,
-                     max_k=args.max_k, timeout=args.timeout)
+    results = verify(
+        mission,
+        args.level,
+        args.lemma,
+        args.method,
+        drop_guards=args.drop_guard,
+        max_k=args.max_k,
+        timeout=args.timeout,
+    )
     if args.format == "json":
-        out = {"mission": mission.name, "level": args.level, "results": [r.as_dict() for r in results]}
+        out = {
+            "mission": mission.name,
+            "level": args.level,
+            "results": [r.as_dict() for r in results],
+        }
         sys.stdout.write(json.dumps(out, indent=2) + "\n")
     else:
         for r in results:
@@ -58,16 +82,23 @@ def cmd_verify(args: argparse.Namespace) -> int:
 
 
 def _text(r) -> str:
-    lines = [f"{r.ltl}: {r.verdict.value}  (method {r.method}, level {r.level}"
-             + (f", guards dropped: {', '.join(r.drop_guards)}" if r.drop_guards else "") + ")"]
+    lines = [
+        f"{r.ltl}: {r.verdict.value}  (method {r.method}, level {r.level}"
+        + (f", guards dropped: {', '.join(r.drop_guards)}" if r.drop_guards else "")
+        + ")"
+    ]
     for name in ("explicit", "induction"):
         d = r.details.get(name)
         if d:
             what = f"{d['states']} states" if name == "explicit" else f"k = {d['k']}"
-            lines.append(f"    {name}: {d['verdict']}, {what}, {d['seconds']:.3f} s" +
-                         (f" -- {d['reason']}" if d.get("reason") else ""))
+            lines.append(
+                f"    {name}: {d['verdict']}, {what}, {d['seconds']:.3f} s"
+                + (f" -- {d['reason']}" if d.get("reason") else "")
+            )
     if r.trace is not None:
         lines.append(f"    counterexample ({len(r.trace)} steps): <init -> {' -> '.join(r.trace)}>")
     if "added" in r.reason:
-        lines.append("    note: checked with an optional reporting task added (the mission has none)")
+        lines.append(
+            "    note: checked with an optional reporting task added (the mission has none)"
+        )
     return "\n".join(lines) + "\n"

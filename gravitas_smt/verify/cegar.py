@@ -110,7 +110,15 @@ def run(
             return _done(None, None, rejections, round_, t0, f"time limit {timeout}s", disabled)
         plan = propose(problem, disabled, seed=seed + round_, restarts=restarts)
         if plan is None:
-            return _done(None, None, rejections, round_, t0, "the heuristic has no admissible plan left", disabled)
+            return _done(
+                None,
+                None,
+                rejections,
+                round_,
+                t0,
+                "the heuristic has no admissible plan left",
+                disabled,
+            )
         if plan in proposed or disabled.blocks(plan):
             raise InternalError(f"the heuristic repeated a disabled plan: {plan}")
         proposed.add(plan)
@@ -134,7 +142,9 @@ def run(
 
 
 def _done(plan, outcome, rejections, rounds, t0, why, disabled) -> LoopResult:
-    return LoopResult(plan, outcome, tuple(rejections), rounds, time.perf_counter() - t0, why, disabled)
+    return LoopResult(
+        plan, outcome, tuple(rejections), rounds, time.perf_counter() - t0, why, disabled
+    )
 
 
 __all__ = ["Replay", "Rejection", "LoopResult", "run"]

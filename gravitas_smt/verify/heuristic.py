@@ -104,7 +104,9 @@ class Problem:
     energy_per_meter: float = 1.0
     r_energy: float = 1.0
     e_energy: float = 1.0
-    report: str = "none"  # "none" | "optional" | "required": the reporting step before the rendezvous
+    report: str = (
+        "none"  # "none" | "optional" | "required": the reporting step before the rendezvous
+    )
     names: tuple[str, ...] = ()
 
     def energy(self, length: float) -> float:
@@ -135,7 +137,8 @@ def _dist(p: Point, q: Point) -> float:
 def estimate(problem: Problem, plan: Iterable[Visit]) -> Estimate:
     """Estimated Λ and energy of ``plan`` under the heuristic's nominal cost model.
 
-    >>> p = Problem((0.0, 0.0), (0.0, 0.0), 1e9, ((Option(0, (), (3.0, 4.0), (3.0, 4.0), 2.0),),), (100,))
+    >>> o = Option(0, (), (3.0, 4.0), (3.0, 4.0), 2.0)
+    >>> p = Problem((0.0, 0.0), (0.0, 0.0), 1e9, ((o,),), (100,))
     >>> estimate(p, (Visit(0), RENDEZVOUS))
     Estimate(value=88.0, energy=12.0)
     """
@@ -192,7 +195,7 @@ class DisabledSet:
         self.after.add((previous, step))
 
     def blocks(self, plan: Plan) -> bool:
-        """True when ``plan`` goes through anything disabled (a prefix, a step, a step from a position)."""
+        """True when ``plan`` meets anything disabled (prefix, step, step after a position)."""
         prev: Visit | None = None
         for i, v in enumerate(plan):
             if v in self.anywhere or (prev, v) in self.after or plan[: i + 1] in self.prefixes:
@@ -234,7 +237,9 @@ def is_admissible(problem: Problem, plan: Plan, disabled: DisabledSet) -> bool:
 class _Builder:
     """Greedy depth-first construction with backtracking, bounded by ``max_nodes``."""
 
-    def __init__(self, problem: Problem, disabled: DisabledSet, rng: random.Random | None, max_nodes: int):
+    def __init__(
+        self, problem: Problem, disabled: DisabledSet, rng: random.Random | None, max_nodes: int
+    ):
         self.p = problem
         self.disabled = disabled
         self.rng = rng
@@ -348,7 +353,9 @@ def _neighbours(problem: Problem, plan: Plan, rng: random.Random) -> Iterable[Pl
             yield tuple(body) + other
 
 
-def improve(problem: Problem, plan: Plan, disabled: DisabledSet, rng: random.Random, rounds: int = 200) -> Plan:
+def improve(
+    problem: Problem, plan: Plan, disabled: DisabledSet, rng: random.Random, rounds: int = 200
+) -> Plan:
     """First-improvement local search (2-opt, or-opt, insert, remove, patterns) on estimated Λ."""
     best, value = plan, estimate(problem, plan).value
     for _ in range(rounds):
@@ -364,7 +371,12 @@ def improve(problem: Problem, plan: Plan, disabled: DisabledSet, rng: random.Ran
 
 
 def propose(
-    problem: Problem, disabled: DisabledSet, *, seed: int = 0, restarts: int = 4, max_nodes: int = 20_000
+    problem: Problem,
+    disabled: DisabledSet,
+    *,
+    seed: int = 0,
+    restarts: int = 4,
+    max_nodes: int = 20_000,
 ) -> Plan | None:
     """The heuristic's best admissible plan, or ``None`` when it finds none.
 
@@ -395,7 +407,10 @@ def heuristic_engine(mission, level: int, **options):
 
 
 def _register() -> None:
-    """Enter the loop as ``"heuristic"`` in :data:`gravitas_smt.planning.ENGINES` (which imports this module)."""
+    """Enter the loop as ``"heuristic"`` in :data:`gravitas_smt.planning.ENGINES`.
+
+    (:mod:`gravitas_smt.planning` imports this module to fill its registry.)
+    """
     from ..planning import ENGINES
 
     ENGINES.setdefault("heuristic", heuristic_engine)

@@ -25,7 +25,14 @@ from typing import Any
 
 from ..errors import InternalError, OptionError
 from ..mission import geometry as g
-from ..mission.plan import RENDEZVOUS_STEP, REPORT_STEP, PlanResult, PlanStep, survey, trace_from_plan
+from ..mission.plan import (
+    RENDEZVOUS_STEP,
+    REPORT_STEP,
+    PlanResult,
+    PlanStep,
+    survey,
+    trace_from_plan,
+)
 from ..mission.spec import Mission
 from ..result import Stats, Status
 from .cegar import LoopResult, Replay, run
@@ -36,7 +43,8 @@ def problem_of(mission: Mission, level: int) -> Problem:
     """The heuristic's nominal view of ``mission`` at ``level``.
 
     >>> from gravitas_smt.mission.spec import Area
-    >>> m = Mission((0, 0), (0, 0), 900, (Area("A", (10, 0), 30, 30, 50),), consumption_scale_percent=162)
+    >>> a = Area("A", (10, 0), 30, 30, 50)
+    >>> m = Mission((0, 0), (0, 0), 900, (a,), consumption_scale_percent=162)
     >>> p = problem_of(m, 2); len(p.options[0]), p.energy_per_meter, p.options[0][0].entry
     (8, 1.0, (10.0, 0.0))
     """
@@ -46,13 +54,23 @@ def problem_of(mission: Mission, level: int) -> Problem:
     for i, a in enumerate(mission.areas):
         if level == 1:
             c = _pt(g.centre(a))
-            options.append((Option(i, (), c, c, float(g.level1_internal(a, mission.lane_spacing))),))
+            options.append(
+                (Option(i, (), c, c, float(g.level1_internal(a, mission.lane_spacing))),)
+            )
             continue
         cs = g.corners(a)
-        options.append(tuple(
-            Option(i, (p.entry, p.orientation), _pt(cs[p.entry]), _pt(cs[p.exit]), float(p.internal))
-            for p in g.patterns(a, mission.lane_spacing)
-        ))
+        options.append(
+            tuple(
+                Option(
+                    i,
+                    (p.entry, p.orientation),
+                    _pt(cs[p.entry]),
+                    _pt(cs[p.exit]),
+                    float(p.internal),
+                )
+                for p in g.patterns(a, mission.lane_spacing)
+            )
+        )
     return Problem(
         start=_pt(mission.start),
         final=_pt(mission.final),
@@ -96,7 +114,9 @@ def _validate(mission: Mission, level: int, steps: Sequence[PlanStep]):
     return validate(mission, level, steps)
 
 
-def model_replay(mission: Mission, level: int, check: Callable[..., Any] = _validate) -> Callable[[Plan], Replay]:
+def model_replay(
+    mission: Mission, level: int, check: Callable[..., Any] = _validate
+) -> Callable[[Plan], Replay]:
     """Replay on the verified model: ``plan -> Replay`` for :func:`.cegar.run`.
 
     ``check(mission, level, steps)`` answers with ``ok``, ``failed_step``,
@@ -113,10 +133,16 @@ def model_replay(mission: Mission, level: int, check: Callable[..., Any] = _vali
         if k is not None and k >= len(plan):  # every step taken, but the goal fails: the whole plan
             k = len(plan) - 1
         if k is None or k < 0:
-            raise InternalError(f"the model rejects the plan {plan} without naming a step: {v.reason}")
+            raise InternalError(
+                f"the model rejects the plan {plan} without naming a step: {v.reason}"
+            )
         scope = failure_scope(mission, level, plan, v) if check is _validate else "prefix"
-        return Replay(False, k, f"{v.guard}: {v.reason}" if getattr(v, "guard", None) else str(v.reason),
-                      scope=scope)
+        return Replay(
+            False,
+            k,
+            f"{v.guard}: {v.reason}" if getattr(v, "guard", None) else str(v.reason),
+            scope=scope,
+        )
 
     return replay
 
@@ -168,14 +194,35 @@ def heuristic_engine(
     gives the optimality gap ``optimum - Λ`` in ``extra["gap"]``.
     """
     t0 = time.perf_counter()
-    loop = run(problem_of(mission, level), model_replay(mission, level, check),
-               seed=seed, max_rounds=max_rounds, timeout=timeout, restarts=restarts)
-    extra: dict[str, Any] = {"rejected": loop.rejected, "rounds": loop.rounds, "stop": loop.stop_reason}
-    stats = Stats("heuristic", seconds=time.perf_counter() - t0, search="greedy+2opt/oropt, CEGAR replay",
-                  extra=dict(extra))
+    loop = run(
+        problem_of(mission, level),
+        model_replay(mission, level, check),
+        seed=seed,
+        max_rounds=max_rounds,
+        timeout=timeout,
+        restarts=restarts,
+    )
+    extra: dict[str, Any] = {
+        "rejected": loop.rejected,
+        "rounds": loop.rounds,
+        "stop": loop.stop_reason,
+    }
+    stats = Stats(
+        "heuristic",
+        seconds=time.perf_counter() - t0,
+        search="greedy+2opt/oropt, CEGAR replay",
+        extra=dict(extra),
+    )
     if loop.accepted is None:
-        return PlanResult(Status.UNKNOWN, "heuristic", level, seconds=stats.seconds, stats=stats,
-                          reason=f"no plan accepted: {loop.stop_reason} after {loop.rejected} rejected", extra=extra)
+        return PlanResult(
+            Status.UNKNOWN,
+            "heuristic",
+            level,
+            seconds=stats.seconds,
+            stats=stats,
+            reason=f"no plan accepted: {loop.stop_reason} after {loop.rejected} rejected",
+            extra=extra,
+        )
     steps = to_plan_steps(mission, level, loop.accepted)
     value = loop.replay.value  # type: ignore[union-attr]
     if reference is not None and optimum is None:
@@ -185,14 +232,23 @@ def heuristic_engine(
         extra["gap"] = optimum - value
         extra["gap_percent"] = round(100 * (optimum - value) / abs(optimum), 3) if optimum else 0.0
     return PlanResult(
-        Status.FEASIBLE, "heuristic", level, plan=steps, lambda_=value,
+        Status.FEASIBLE,
+        "heuristic",
+        level,
+        plan=steps,
+        lambda_=value,
         energy_used=loop.replay.energy_used,  # type: ignore[union-attr]
-        trace=trace_from_plan(mission, level, steps), seconds=time.perf_counter() - t0, stats=stats,
-        reason="heuristic plan replayed on the verified model; optimality not proven", extra=extra,
+        trace=trace_from_plan(mission, level, steps),
+        seconds=time.perf_counter() - t0,
+        stats=stats,
+        reason="heuristic plan replayed on the verified model; optimality not proven",
+        extra=extra,
     )
 
 
-def _proven_optimum(mission: Mission, level: int, reference: str, timeout: float | None) -> int | None:
+def _proven_optimum(
+    mission: Mission, level: int, reference: str, timeout: float | None
+) -> int | None:
     from ..planning import plan
 
     r = plan(mission, level, engine=reference, timeout=timeout)

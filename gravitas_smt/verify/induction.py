@@ -53,7 +53,7 @@ class Unrolling(Protocol):
         ...
 
     def trans(self, k: int) -> z3.BoolRef:
-        """The transition relation from step ``k`` to step ``k + 1`` (range constraints included)."""
+        """The transition relation from step ``k`` to step ``k + 1`` (with range constraints)."""
         ...
 
     def prop(self, p: Any, k: int) -> z3.BoolRef:
@@ -124,18 +124,24 @@ def k_induction(
         return time.perf_counter() - t0
 
     def unknown(what: str, k: int, s: z3.Solver) -> InductionResult:
-        return InductionResult(Verdict.INCONCLUSIVE, k, f"{what} at k={k}: z3 {s.reason_unknown()}", elapsed())
+        return InductionResult(
+            Verdict.INCONCLUSIVE, k, f"{what} at k={k}: z3 {s.reason_unknown()}", elapsed()
+        )
 
     for k in range(max_k + 1):
         if timeout is not None and elapsed() > timeout:
-            return InductionResult(Verdict.INCONCLUSIVE, k, f"time limit {timeout}s before k={k}", elapsed())
+            return InductionResult(
+                Verdict.INCONCLUSIVE, k, f"time limit {timeout}s before k={k}", elapsed()
+            )
         # base case: a violation exactly k steps from an initial state
         base.push()
         base.add(z3.Not(u.prop(p, k)))
         answer = base.check()
         if answer == z3.sat:
             states, trace = u.decode(base.model(), k)
-            return InductionResult(Verdict.NOT_VALID, k, f"violated after {k} steps", elapsed(), states, trace)
+            return InductionResult(
+                Verdict.NOT_VALID, k, f"violated after {k} steps", elapsed(), states, trace
+            )
         if answer == z3.unknown:
             return unknown("base case", k, base)
         base.pop()
@@ -145,7 +151,10 @@ def k_induction(
         answer = path.check()
         if answer == z3.unsat:
             return InductionResult(
-                Verdict.VALID, k, f"every reachable state lies within {k} steps (no simple path longer)", elapsed()
+                Verdict.VALID,
+                k,
+                f"every reachable state lies within {k} steps (no simple path longer)",
+                elapsed(),
             )
         if answer == z3.unknown:
             return unknown("path check", k, path)
@@ -158,8 +167,12 @@ def k_induction(
         step.add(z3.Not(u.prop(p, k + 1)), *[u.prop(q, k + 1) for q in strengthen])
         answer = step.check()
         if answer == z3.unsat:
-            return InductionResult(Verdict.VALID, k, f"the property is {k + 1}-inductive (simple paths)", elapsed())
+            return InductionResult(
+                Verdict.VALID, k, f"the property is {k + 1}-inductive (simple paths)", elapsed()
+            )
         if answer == z3.unknown:
             return unknown("inductive step", k, step)
         step.pop()
-    return InductionResult(Verdict.INCONCLUSIVE, max_k, f"neither proven nor refuted up to k={max_k}", elapsed())
+    return InductionResult(
+        Verdict.INCONCLUSIVE, max_k, f"neither proven nor refuted up to k={max_k}", elapsed()
+    )

@@ -77,16 +77,30 @@ def _ix(base: str, *idx: str) -> Expr:
 
 
 LEMMAS: tuple[Lemma, ...] = (
-    Lemma("dontRunIntoObstacle", eq(_ix("clear", "prev", "pos"), 1), "clearance",
-          "no visited position, transit segment or surveyed area within obstacle_clearance of an obstacle"),
+    Lemma(
+        "dontRunIntoObstacle",
+        eq(_ix("clear", "prev", "pos"), 1),
+        "clearance",
+        "no visited position, transit segment or surveyed area within obstacle_clearance"
+        " of an obstacle",
+    ),
     Lemma("energyNonNegative", ge("energy", 0), "energy", "never out of battery"),
-    Lemma("noSurfaceNearHostile", neg(conj(eq("surfaced", 1), eq(_ix("near", "pos"), 1))), "hostile",
-          "never surfaced within hostile_radius of a hostile", needs_report=True),
+    Lemma(
+        "noSurfaceNearHostile",
+        neg(conj(eq("surfaced", 1), eq(_ix("near", "pos"), 1))),
+        "hostile",
+        "never surfaced within hostile_radius of a hostile",
+        needs_report=True,
+    ),
 )
 
 BY_NAME = {lem.name: lem for lem in LEMMAS}
 #: short aliases accepted on the command line
-ALIASES = {"obstacle": "dontRunIntoObstacle", "energy": "energyNonNegative", "hostile": "noSurfaceNearHostile"}
+ALIASES = {
+    "obstacle": "dontRunIntoObstacle",
+    "energy": "energyNonNegative",
+    "hostile": "noSurfaceNearHostile",
+}
 
 
 def lemma(name: str) -> Lemma:

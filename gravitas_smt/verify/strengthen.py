@@ -51,7 +51,12 @@ def _constant_writes(stmt: Stmt) -> tuple[dict[str, Value], set[str]]:
         s = todo.pop(0)
         if isinstance(s, Block):
             todo[:0] = list(s.stmts)
-        elif isinstance(s, Assign) and s.op == "=" and isinstance(s.target, Name) and isinstance(s.value, Const):
+        elif (
+            isinstance(s, Assign)
+            and s.op == "="
+            and isinstance(s.target, Name)
+            and isinstance(s.value, Const)
+        ):
             consts[s.target.name] = s.value.value
         else:
             written_names(s, other)
@@ -78,7 +83,7 @@ def flag_values(ts: TransitionSystem) -> dict[str, dict[int, frozenset[Value]]]:
     writes = [_constant_writes(e.update) for e in ts.edges]
     scalars = {d.name for d in ts.layout.decls if not d.shape}
     flags = {n for c, _ in writes for n in c} & scalars
-    for c, other in writes:
+    for _, other in writes:
         flags -= other  # written in some other way somewhere: not a flag
     loc0, values0 = ts.initial()
     at: dict[int, dict[str, set]] = {loc0: {f: {values0[ts.layout[f].offset]} for f in flags}}  # type: ignore[index]
@@ -105,7 +110,7 @@ def flag_values(ts: TransitionSystem) -> dict[str, dict[int, frozenset[Value]]]:
 
 
 def flag_invariant(ts: TransitionSystem) -> tuple[Callable, tuple[str, ...]] | None:
-    """The flags' location invariant as a property for :class:`~.symbolic.SystemUnrolling` (or None).
+    """The flags' location invariant as a property of :class:`~.symbolic.SystemUnrolling`, or None.
 
     The property is a callable ``(unrolling, k) -> z3.BoolRef``; locations the
     control graph never reaches get ``False`` (no reachable state is there).
@@ -125,8 +130,12 @@ def flag_invariant(ts: TransitionSystem) -> tuple[Callable, tuple[str, ...]] | N
                     options = None
                     break
                 var = u.u.var(f, k)
-                options.append(z3.Or([var == (z3.BoolVal(v) if isinstance(v, bool) else v) for v in vals]))
-            parts.append(z3.Implies(loc == loc_i, z3.BoolVal(False) if options is None else z3.And(options)))
+                options.append(
+                    z3.Or([var == (z3.BoolVal(v) if isinstance(v, bool) else v) for v in vals])
+                )
+            parts.append(
+                z3.Implies(loc == loc_i, z3.BoolVal(False) if options is None else z3.And(options))
+            )
         return z3.And(parts)
 
     return prop, tuple(table)

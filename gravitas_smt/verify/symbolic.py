@@ -63,14 +63,23 @@ class PureUnrolling:
     def bounds(self, k: int) -> z3.BoolRef:
         return z3.BoolVal(True)  # unbounded integers: nothing is known of an arbitrary state
 
-    def decode(self, model: z3.ModelRef, k: int) -> tuple[tuple[tuple[int, ...], ...], tuple[str, ...]]:
+    def decode(
+        self, model: z3.ModelRef, k: int
+    ) -> tuple[tuple[tuple[int, ...], ...], tuple[str, ...]]:
         states = tuple(
-            tuple(model.eval(x, model_completion=True).as_long() for x in self.state(i)) for i in range(k + 1)
+            tuple(model.eval(x, model_completion=True).as_long() for x in self.state(i))
+            for i in range(k + 1)
         )
         labels = []
         for i in range(k):
             v, w = self.vars(i), self.vars(i + 1)
-            labels.append(next(lab for lab, rel in self.steps.items() if z3.is_true(model.eval(rel(v, w), True))))
+            labels.append(
+                next(
+                    lab
+                    for lab, rel in self.steps.items()
+                    if z3.is_true(model.eval(rel(v, w), True))
+                )
+            )
         return states, tuple(labels)
 
 
@@ -111,7 +120,8 @@ class SystemUnrolling:
     >>> from gravitas_smt.verify.induction import k_induction
     >>> lay = Layout([VarDecl("x", (0,), lo=0, hi=9)])
     >>> inc = Block((Assign(Name("x"), "+=", Const(1)),))
-    >>> ts = TransitionSystem(lay, Env(lay), (Location("P"),), (Edge(0, 0, "inc", guard=le("x", 2), update=inc),))
+    >>> edge = Edge(0, 0, "inc", guard=le("x", 2), update=inc)
+    >>> ts = TransitionSystem(lay, Env(lay), (Location("P"),), (edge,))
     >>> r = k_induction(SystemUnrolling(ts), le("x", 2)); r.verdict.value, r.trace
     ('NOT VALID', ('inc', 'inc', 'inc'))
     """

@@ -67,10 +67,17 @@ class LemmaResult:
 
     def as_dict(self) -> dict[str, Any]:
         return {
-            "lemma": self.lemma, "ltl": self.ltl, "verdict": self.verdict.value, "method": self.method,
-            "level": self.level, "drop_guards": list(self.drop_guards),
+            "lemma": self.lemma,
+            "ltl": self.ltl,
+            "verdict": self.verdict.value,
+            "method": self.method,
+            "level": self.level,
+            "drop_guards": list(self.drop_guards),
             "counterexample": list(self.trace) if self.trace is not None else None,
-            "k": self.k, "states": self.states, "seconds": round(self.seconds, 6), "reason": self.reason,
+            "k": self.k,
+            "states": self.states,
+            "seconds": round(self.seconds, 6),
+            "reason": self.reason,
             **self.details,
         }
 
@@ -89,7 +96,9 @@ def _check_counterexample(system, lem: Lemma, trace: tuple[str, ...], method: st
     if not r.ok:
         raise InternalError(f"{method} counterexample of {lem.name} does not replay: {r.reason}")
     if all(evaluate(lem.prop, system.env, s[1]) for s in r.states):
-        raise InternalError(f"{method} counterexample of {lem.name} replays but ends where the lemma holds")
+        raise InternalError(
+            f"{method} counterexample of {lem.name} replays but ends where the lemma holds"
+        )
 
 
 def _explicit(system, lem: Lemma, timeout: float | None, max_states: int | None):
@@ -97,8 +106,12 @@ def _explicit(system, lem: Lemma, timeout: float | None, max_states: int | None)
     from ..explicit.store import Limits
 
     env = system.env
-    res = invariant(system, lambda values: evaluate(lem.prop, env, values), lem.ltl,
-                    Limits(max_states=max_states, timeout=timeout))
+    res = invariant(
+        system,
+        lambda values: evaluate(lem.prop, env, values),
+        lem.ltl,
+        Limits(max_states=max_states, timeout=timeout),
+    )
     return res
 
 
@@ -137,39 +150,66 @@ def check_lemma(
         ex = _explicit(system, lem, timeout, max_states)
         verdicts["explicit"] = ex.verdict
         states = ex.stats.states
-        details["explicit"] = {"verdict": ex.verdict.value, "states": states, "seconds": round(ex.stats.seconds, 6),
-                               "reason": ex.reason}
+        details["explicit"] = {
+            "verdict": ex.verdict.value,
+            "states": states,
+            "seconds": round(ex.stats.seconds, 6),
+            "reason": ex.reason,
+        }
         if ex.verdict is Verdict.NOT_VALID:
             _check_counterexample(system, lem, ex.witness, "explicit")  # type: ignore[arg-type]
             trace = ex.witness
-        notes.append(f"explicit: {ex.verdict.value} over {states} states" + (f" ({ex.reason})" if ex.reason else ""))
+        notes.append(
+            f"explicit: {ex.verdict.value} over {states} states"
+            + (f" ({ex.reason})" if ex.reason else "")
+        )
     if method in ("induction", "both"):
         from .symbolic import SystemUnrolling
 
-        cache = {} if _cache is None else _cache  # one unrolling (and aux proof) per model, across lemmas
+        cache = (
+            {} if _cache is None else _cache
+        )  # one unrolling (and aux proof) per model, across lemmas
         if id(system) not in cache:
             su = SystemUnrolling(system)
             cache[id(system)] = (system, su, _proven_flag_invariant(su, system, timeout))
         _, su, aux = cache[id(system)]
         strengthen, flags = aux if strengthened else ([], ())
-        ind: InductionResult = k_induction(su, lem.prop, max_k=max_k, timeout=timeout, strengthen=strengthen)
+        ind: InductionResult = k_induction(
+            su, lem.prop, max_k=max_k, timeout=timeout, strengthen=strengthen
+        )
         verdicts["induction"] = ind.verdict
         k = ind.k
-        details["induction"] = {"verdict": ind.verdict.value, "k": ind.k, "seconds": round(ind.seconds, 6),
-                                "reason": ind.reason, "strengthened_by": list(flags),
-                                "counterexample": list(ind.trace) if ind.trace is not None else None}
+        details["induction"] = {
+            "verdict": ind.verdict.value,
+            "k": ind.k,
+            "seconds": round(ind.seconds, 6),
+            "reason": ind.reason,
+            "strengthened_by": list(flags),
+            "counterexample": list(ind.trace) if ind.trace is not None else None,
+        }
         if ind.verdict is Verdict.NOT_VALID:
             _check_counterexample(system, lem, ind.trace, "induction")  # type: ignore[arg-type]
             trace = trace if trace is not None else ind.trace
         notes.append(f"induction: {ind.verdict.value}, {ind.reason}")
     verdict = _combine(lem, verdicts)
-    return LemmaResult(lem.name, lem.ltl, verdict, method, level, tuple(sorted(drop)),
-                       trace if verdict is Verdict.NOT_VALID else None, k, states,
-                       time.perf_counter() - t0, "; ".join(notes), details)
+    return LemmaResult(
+        lem.name,
+        lem.ltl,
+        verdict,
+        method,
+        level,
+        tuple(sorted(drop)),
+        trace if verdict is Verdict.NOT_VALID else None,
+        k,
+        states,
+        time.perf_counter() - t0,
+        "; ".join(notes),
+        details,
+    )
 
 
 def _proven_flag_invariant(su, system, timeout: float | None) -> tuple[list, tuple[str, ...]]:
-    """The flags' location invariant, if k-induction proves it (then it may strengthen any lemma)."""
+    """The flags' location invariant, if k-induction proves it (then it may strengthen a lemma)."""
     from .strengthen import flag_invariant
 
     aux = flag_invariant(system)

@@ -1,4 +1,4 @@
-"""The un-trusted component loop: rejected proposals, disabled prefixes, accepted plans that validate."""
+"""The un-trusted component loop: rejections, disabled prefixes, accepted plans that validate."""
 
 from __future__ import annotations
 
@@ -20,7 +20,9 @@ def test_first_plan_breaks_the_guard_and_the_loop_recovers(guard, level):
     m = TRAPS[guard]()
     first = propose(problem_of(m, level), DisabledSet(), seed=0)
     e = evaluate_plan(m, level, to_plan_steps(m, level, first))
-    assert not e.ok and e.guard == guard  # the trap works: the heuristic's first plan breaks this guard
+    assert (
+        not e.ok and e.guard == guard
+    )  # the trap works: the heuristic's first plan breaks this guard
     loop = loop_of(m, level, check=evaluate_plan)
     assert loop.accepted is not None and loop.rejected >= 1
     assert loop.rejections[0].plan == first and loop.rejections[0].reason.startswith(guard)
@@ -52,6 +54,6 @@ def test_exhausted_heuristic_stops_by_itself():
     m = energy_trap()
     never = lambda plan: Replay(False, 0, "nothing replays")  # noqa: E731
     out = run(problem_of(m, 1), never, max_rounds=10_000)
-    # each rejection disables a first step: three areas and the rendezvous alone, then nothing is left
+    # each rejection disables a first step: three areas and the rendezvous alone, then nothing
     assert out.accepted is None and out.rejected == 4 and "no admissible plan" in out.stop_reason
     assert {r.prefix for r in out.rejections} == {(v,) for v in {r.plan[0] for r in out.rejections}}

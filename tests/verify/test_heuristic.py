@@ -32,10 +32,18 @@ def _problem(n: int, seed: int, level2: bool = True, **kw) -> Problem:
     for i in range(n):
         x, y = rng.randrange(0, 500), rng.randrange(0, 500)
         pats = [(c, o) for c in range(4) for o in range(2)] if level2 else [()]
-        opts.append(tuple(
-            Option(i, p, (x + 10.0 * (p[0] % 2 if p else 0), float(y)), (float(x), y + 20.0), 40.0 + 5 * k)
-            for k, p in enumerate(pats)
-        ))
+        opts.append(
+            tuple(
+                Option(
+                    i,
+                    p,
+                    (x + 10.0 * (p[0] % 2 if p else 0), float(y)),
+                    (float(x), y + 20.0),
+                    40.0 + 5 * k,
+                )
+                for k, p in enumerate(pats)
+            )
+        )
     rewards = tuple(rng.randrange(100, 2000) for _ in range(n))
     return Problem((0.0, 0.0), (250.0, 0.0), kw.pop("budget", 1500.0), tuple(opts), rewards, **kw)
 
@@ -54,7 +62,9 @@ def test_split_separates_surveys_from_the_ending():
 def test_greedy_prefers_reward_per_energy_and_respects_the_budget():
     near = Option(0, (), (10.0, 0.0), (10.0, 0.0), 5.0)
     far = Option(1, (), (0.0, 400.0), (0.0, 400.0), 5.0)
-    p = Problem((0.0, 0.0), (0.0, 0.0), 100.0, ((near,), (far,)), (50, 5000), rendezvous_required=True)
+    p = Problem(
+        (0.0, 0.0), (0.0, 0.0), 100.0, ((near,), (far,)), (50, 5000), rendezvous_required=True
+    )
     plan = propose(p, DisabledSet())
     assert plan == (Visit(0), RENDEZVOUS)  # the rich far area does not fit the budget
     assert estimate(p, plan).energy <= p.budget
@@ -69,7 +79,9 @@ def test_critical_areas_are_always_in_the_plan():
 @settings(max_examples=40, deadline=None)
 @given(st.integers(0, 10_000), st.integers(1, 5), st.data())
 def test_propose_never_returns_a_disabled_or_inadmissible_plan(seed, n, data):
-    p = _problem(n, seed, level2=data.draw(st.booleans()), rendezvous_required=data.draw(st.booleans()))
+    p = _problem(
+        n, seed, level2=data.draw(st.booleans()), rendezvous_required=data.draw(st.booleans())
+    )
     disabled = DisabledSet()
     for _ in range(data.draw(st.integers(0, 6))):
         plan = propose(p, disabled, seed=seed, restarts=2)
@@ -92,7 +104,9 @@ def test_local_search_never_worsens_the_estimate():
     start = (Visit(3, (0, 0)), Visit(1, (2, 1)), RENDEZVOUS)
     assert is_admissible(p, start, DisabledSet())
     better = improve(p, start, DisabledSet(), random.Random(0))
-    assert estimate(p, better).value >= estimate(p, start).value and is_admissible(p, better, DisabledSet())
+    assert estimate(p, better).value >= estimate(p, start).value and is_admissible(
+        p, better, DisabledSet()
+    )
 
 
 def test_the_heuristic_sees_nominal_geometry_only():

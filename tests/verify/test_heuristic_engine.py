@@ -5,6 +5,7 @@ from __future__ import annotations
 import json
 
 import pytest
+from conftest import EXAMPLES
 
 from gravitas_smt.cli import main
 from gravitas_smt.mission import load_mission
@@ -15,7 +16,6 @@ from gravitas_smt.result import Status
 from gravitas_smt.verify.heuristic import DisabledSet, propose
 from gravitas_smt.verify.heuristic_engine import loop_of, problem_of, to_plan_steps
 
-from conftest import EXAMPLES
 from .missions import brute_optimum, energy_trap, hostile_trap, obstacle_trap
 
 TRAPS = {"energy": energy_trap, "clearance": obstacle_trap, "hostile": hostile_trap}
@@ -43,17 +43,28 @@ def test_model_rejects_the_first_plan_and_accepts_one_that_validates(guard, leve
 @pytest.mark.parametrize("guard", sorted(TRAPS))
 def test_front_door_feasible_never_optimal_with_gap(guard):
     m = TRAPS[guard]()
-    r = plan(m, 1, engine="heuristic", reference="explicit")  # plan() replays and cross-checks the answer
+    r = plan(
+        m, 1, engine="heuristic", reference="explicit"
+    )  # plan() replays and cross-checks the answer
     assert r.status is Status.FEASIBLE and r.extra["rejected"] >= 1
-    assert r.extra["optimum"] == brute_optimum(m, 1) and r.extra["gap"] == r.extra["optimum"] - r.lambda_ >= 0
+    assert (
+        r.extra["optimum"] == brute_optimum(m, 1)
+        and r.extra["gap"] == r.extra["optimum"] - r.lambda_ >= 0
+    )
     if guard == "hostile":
         assert REPORT_STEP in r.plan
 
 
 def test_unknown_when_no_plan_can_be_accepted():
-    m = energy_trap().replace(energy=300)  # far too little for any required rendezvous after a survey
-    m = m.replace(areas=tuple(a.__class__(a.name, a.origin, a.width, a.height, a.reward, critical=True)
-                              for a in m.areas))
+    m = energy_trap().replace(
+        energy=300
+    )  # far too little for any required rendezvous after a survey
+    m = m.replace(
+        areas=tuple(
+            a.__class__(a.name, a.origin, a.width, a.height, a.reward, critical=True)
+            for a in m.areas
+        )
+    )
     r = plan(m, 1, engine="heuristic", max_rounds=50)
     assert r.status is Status.UNKNOWN and r.plan is None and "no plan accepted" in r.reason
 
@@ -64,8 +75,18 @@ def test_bundled_case_study_cli_json():
 
     buf = io.StringIO()
     with contextlib.redirect_stdout(buf):
-        rc = main(["plan", str(EXAMPLES / "missions" / "case-study.json"), "--level", "2",
-                   "--engine", "heuristic", "--format", "json"])
+        rc = main(
+            [
+                "plan",
+                str(EXAMPLES / "missions" / "case-study.json"),
+                "--level",
+                "2",
+                "--engine",
+                "heuristic",
+                "--format",
+                "json",
+            ]
+        )
     out = json.loads(buf.getvalue())
     assert rc == 0 and out["status"] == "feasible" and out["engine"] == "heuristic"
     m = load_mission(EXAMPLES / "missions" / "case-study.json")
@@ -79,13 +100,24 @@ from hypothesis import strategies as st  # noqa: E402
 
 
 @settings(max_examples=12, deadline=None)
-@given(st.integers(1, 3), st.integers(0, 10_000), st.sampled_from([1, 2]),
-       st.sampled_from(["optional", "required"]), st.floats(0.3, 1.2), st.integers(0, 2), st.integers(0, 2),
-       st.sampled_from(["none", "optional", "required"]))
-def test_accepted_plans_always_validate_and_never_beat_the_optimum(n, seed, level, rdv, frac, obst, host, report):
+@given(
+    st.integers(1, 3),
+    st.integers(0, 10_000),
+    st.sampled_from([1, 2]),
+    st.sampled_from(["optional", "required"]),
+    st.floats(0.3, 1.2),
+    st.integers(0, 2),
+    st.integers(0, 2),
+    st.sampled_from(["none", "optional", "required"]),
+)
+def test_accepted_plans_always_validate_and_never_beat_the_optimum(
+    n, seed, level, rdv, frac, obst, host, report
+):
     from gravitas_smt.mission import generate_mission
 
-    m = generate_mission(n, seed, energy_fraction=frac, rendezvous=rdv, obstacles=obst, hostiles=host)
+    m = generate_mission(
+        n, seed, energy_fraction=frac, rendezvous=rdv, obstacles=obst, hostiles=host
+    )
     m = m.replace(report=report, obstacle_clearance=150 if obst else 0, hostile_radius=300)
     r = plan(m, level, engine="heuristic", reference="explicit", max_rounds=300)
     assert r.status in (Status.FEASIBLE, Status.UNKNOWN)
@@ -111,9 +143,17 @@ def _visit_plans(m, level):
                     yield body + t
 
 
-@pytest.mark.parametrize("make,level", [(energy_trap, 1), (obstacle_trap, 1), (hostile_trap, 1), (hostile_trap, 2),
-                                        (obstacle_trap, 2)], ids=["energy-1", "clearance-1", "hostile-1",
-                                                                  "hostile-2", "clearance-2"])
+@pytest.mark.parametrize(
+    "make,level",
+    [
+        (energy_trap, 1),
+        (obstacle_trap, 1),
+        (hostile_trap, 1),
+        (hostile_trap, 2),
+        (obstacle_trap, 2),
+    ],
+    ids=["energy-1", "clearance-1", "hostile-1", "hostile-2", "clearance-2"],
+)
 def test_generalised_rejections_are_sound(make, level):
     """Everything the final disabled set blocks really fails on the model (no good plan is lost)."""
     m = make()
@@ -127,9 +167,9 @@ def test_generalised_rejections_are_sound(make, level):
     blocked = 0
     plans = list(_visit_plans(m, level))
     if level == 2 and len(m.areas) == 3:
-        plans = plans[:: 7]  # a deterministic sample of the 8^3 pattern combinations
-    for plan in plans:
-        if loop.disabled.blocks(plan):
+        plans = plans[::7]  # a deterministic sample of the 8^3 pattern combinations
+    for candidate in plans:
+        if loop.disabled.blocks(candidate):
             blocked += 1
-            assert not validate(m, level, to_plan_steps(m, level, plan)).ok, plan
+            assert not validate(m, level, to_plan_steps(m, level, candidate)).ok, candidate
     assert blocked >= 1

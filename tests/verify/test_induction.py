@@ -22,7 +22,7 @@ def test_violation_gives_shortest_counterexample_that_replays():
 
 
 def _cycle_with_unreachable_tail(tail: int) -> PureUnrolling:
-    """x cycles 0 -> 1 -> 2 -> 0; unreachable states 3+tail -> ... -> 4 -> 3 lead into the bad state 3."""
+    """x cycles 0 -> 1 -> 2 -> 0; unreachable 3+tail -> ... -> 4 -> 3 lead into the bad state 3."""
     return PureUnrolling(
         ("x",),
         lambda v: v["x"] == 0,
@@ -35,7 +35,7 @@ def _cycle_with_unreachable_tail(tail: int) -> PureUnrolling:
 
 
 def test_true_but_not_one_inductive_needs_deeper_k():
-    # x != 3 holds (3 is unreachable), but 4 -> 3 refutes 1-induction; 5 -> 4 -> 3 refutes 2-induction
+    # x != 3 holds (3 is unreachable); 4 -> 3 refutes 1-induction, 5 -> 4 -> 3 2-induction
     r = k_induction(_cycle_with_unreachable_tail(2), lambda v: v["x"] != 3)
     assert r.verdict is Verdict.VALID and r.k >= 2
 
@@ -49,7 +49,7 @@ def test_strengthening_by_a_proven_invariant_makes_it_inductive():
 
 
 def test_depth_limit_is_inconclusive_and_says_so():
-    # exhaustion closes this one first: the reachable cycle 0 -> 1 -> 2 has no simple path of 3 steps
+    # exhaustion closes this one first: the cycle 0 -> 1 -> 2 has no simple path of 3 steps
     r = k_induction(_cycle_with_unreachable_tail(30), lambda v: v["x"] != 3, max_k=2)
     assert r.verdict is Verdict.VALID and "within 2 steps" in r.reason
     # so cut the reachable part open: an infinite chain upwards
@@ -61,7 +61,9 @@ def test_depth_limit_is_inconclusive_and_says_so():
             "down": lambda v, w: z3.And(v["x"] <= -2, w["x"] == v["x"] + 1),
         },
     )
-    r = k_induction(u, lambda v: v["x"] != -1, max_k=3)  # true, but -5 -> ... -> -1 breaks every k-step case
+    r = k_induction(
+        u, lambda v: v["x"] != -1, max_k=3
+    )  # true, but -5 -> ... -> -1 breaks every k-step case
     assert r.verdict is Verdict.INCONCLUSIVE and "k=3" in r.reason
 
 

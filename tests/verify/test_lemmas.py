@@ -1,8 +1,9 @@
-"""The three lemmas: proven by both methods on the bundled missions, broken by each guard's removal."""
+"""The three lemmas: proven two ways on the bundled missions, broken by removing their guard."""
 
 from __future__ import annotations
 
 import pytest
+from conftest import EXAMPLES
 
 from gravitas_smt.lang.interp import evaluate
 from gravitas_smt.mission import load_mission
@@ -12,7 +13,6 @@ from gravitas_smt.ts.replay import replay
 from gravitas_smt.verify.lemmas import LEMMAS, lemma, model_mission
 from gravitas_smt.verify.verifier import verify
 
-from conftest import EXAMPLES
 from .missions import energy_trap, hostile_trap, obstacle_trap, single_area_mutants
 
 BUNDLED = sorted(p.stem for p in (EXAMPLES / "missions").glob("*.json"))
@@ -45,8 +45,13 @@ def _mutant_cases():
     for guard, make in MUTANTS:
         for level in (1, 2):
             slow = level == 2 and "one-area" not in guard  # three areas at level 2: ~15 s each
-            yield pytest.param(guard.split("-")[0], make, level, id=f"{guard}-L{level}",
-                               marks=[pytest.mark.slow] if slow else [])
+            yield pytest.param(
+                guard.split("-")[0],
+                make,
+                level,
+                id=f"{guard}-L{level}",
+                marks=[pytest.mark.slow] if slow else [],
+            )
 
 
 @pytest.mark.parametrize("guard,make,level", list(_mutant_cases()))
@@ -89,8 +94,14 @@ from hypothesis import strategies as st  # noqa: E402
 
 @pytest.mark.slow
 @settings(max_examples=10, deadline=None)
-@given(st.integers(1, 2), st.integers(0, 10_000), st.floats(0.2, 1.0), st.integers(0, 2), st.integers(0, 2),
-       st.sets(st.sampled_from(["energy", "clearance", "hostile"]), max_size=2))
+@given(
+    st.integers(1, 2),
+    st.integers(0, 10_000),
+    st.floats(0.2, 1.0),
+    st.integers(0, 2),
+    st.integers(0, 2),
+    st.sets(st.sampled_from(["energy", "clearance", "hostile"]), max_size=2),
+)
 def test_methods_agree_on_random_missions_and_mutants(n, seed, frac, obst, host, drop):
     """verify() raises if the explicit and the inductive verdicts differ; both must decide."""
     from gravitas_smt.mission import generate_mission
@@ -102,4 +113,6 @@ def test_methods_agree_on_random_missions_and_mutants(n, seed, frac, obst, host,
         assert r.verdict is not Verdict.INCONCLUSIVE
         lem = lemma(r.lemma)
         if lem.guard not in drop:
-            assert r.verdict is Verdict.VALID  # an intact guard keeps its lemma, whatever else is dropped
+            assert (
+                r.verdict is Verdict.VALID
+            )  # an intact guard keeps its lemma, whatever else is dropped

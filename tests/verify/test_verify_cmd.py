@@ -6,9 +6,9 @@ import contextlib
 import io
 import json
 
-from gravitas_smt.cli import main
-
 from conftest import EXAMPLES
+
+from gravitas_smt.cli import main
 
 TINY = str(EXAMPLES / "missions" / "tiny.json")
 TIGHT = str(EXAMPLES / "missions" / "two-areas-tight.json")
@@ -30,13 +30,25 @@ def test_all_lemmas_proven_exit_0():
 
 
 def test_mutation_prints_counterexample_exit_1():
-    rc, out, _ = _run("verify", TIGHT, "--level", "1", "--lemma", "energy", "--drop-guard", "energy")
+    rc, out, _ = _run(
+        "verify", TIGHT, "--level", "1", "--lemma", "energy", "--drop-guard", "energy"
+    )
     assert rc == 1 and "NOT VALID" in out and "counterexample" in out and "go_final" in out
 
 
 def test_json_format_and_single_method():
-    rc, out, _ = _run("verify", TIGHT, "--level", "1", "--lemma", "obstacle", "--method", "induction",
-                      "--format", "json")
+    rc, out, _ = _run(
+        "verify",
+        TIGHT,
+        "--level",
+        "1",
+        "--lemma",
+        "obstacle",
+        "--method",
+        "induction",
+        "--format",
+        "json",
+    )
     data = json.loads(out)
     (r,) = data["results"]
     assert rc == 0 and r["lemma"] == "dontRunIntoObstacle" and r["method"] == "induction"
