@@ -43,13 +43,37 @@ def run(n: int, free: bool, compiled: bool | None) -> None:
     total, cpu = time.perf_counter() - t0, time.process_time() - c0
     s = r.stats
     d = s.as_dict()
+    search = d["search_seconds"]
     kind = "compiled TS" if compiled is None else "process terms"
     print(
         f"N={n} {'deadlock-free' if free else 'classic':13} {kind:13} {r.verdict.value:9} "
-        f"states={s.states:>8} transitions={s.transitions:>8} search={s.seconds:7.3f}s total={total:7.3f}s "
-        f"cpu={cpu:7.3f}s states/s: search {d.get('states_per_second', 0):>7} "
+        f"states={s.states:>8} transitions={s.transitions:>8} search={search:7.3f}s total={total:7.3f}s "
+        f"cpu={cpu:7.3f}s states/s: search {s.states / search if search else 0:>7.0f} "
         f"whole check (cpu) {s.states / cpu if cpu else 0:>7.0f}  bytes/state={d.get('bytes_per_state')} "
         f"peak={s.peak_memory_bytes / 2**20:.0f}MiB"
+    )
+
+
+def grid() -> None:
+    """The corpus's 8x8 grid-planning model (thiago-amaral return_home.csp), where guards and
+    updates over a 64-cell array dominate: the compiled closures' hot loop."""
+    from pathlib import Path
+
+    from gravitas_smt.csp import load_model
+
+    path = Path(__file__).resolve().parents[2] / "shared/corpus/pat/thiago-amaral+3806ict-assignment/pat/return_home.csp"
+    if not path.exists():
+        return
+    model = load_model(path)
+    c0 = time.process_time()
+    r = check_assertion(model, model.assertions[0])
+    cpu = time.process_time() - c0
+    s = r.stats
+    search = s.extra["search_seconds"]
+    print(
+        f"grid return_home.csp {r.verdict.value} states={s.states} transitions={s.transitions} "
+        f"search={search:.3f}s states/s: search {s.states / search:.0f} whole check (cpu) {s.states / cpu:.0f} "
+        f"bytes/state={s.extra['bytes_per_state']} (PAT: 20201 states, 39345 transitions, 1.378 s)"
     )
 
 
@@ -58,6 +82,7 @@ def main(argv: list[str]) -> None:
         for free in (True, False):
             for compiled in (None, False):
                 run(n, free, compiled)
+    grid()
 
 
 if __name__ == "__main__":

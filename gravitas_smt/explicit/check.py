@@ -8,6 +8,9 @@ deadlock, the invariant fails) before it is reported; one that does not is an
 
 from __future__ import annotations
 
+import time
+from dataclasses import replace
+
 from ..csp.ast import LTL, Assertion, AssertKind, LBinary, LEvent, LProp, LUnary, Model
 from ..csp.compile import build_system
 from ..csp.semantics import NeedsData, Semantics, resolve_conditions
@@ -17,7 +20,7 @@ from ..lang.build import conj, disj, neg
 from ..lang.codegen import compile_expr
 from ..result import CheckResult, Verdict
 from ..ts.replay import replay
-from ..ts.system import System
+from ..ts.system import System, TransitionSystem
 from .deadlock import deadlock_free
 from .determinism import deterministic
 from .divergence import divergence_free
@@ -42,16 +45,27 @@ def check_assertion(
     """The explicit engine's answer to ``assertion`` of ``model``.
 
     ``compiled`` chooses the exploration: None compiles to a transition
-    system where possible, False explores process terms.
+    system where possible, False explores process terms. The reported seconds
+    include building the system (``build_seconds`` and ``search_seconds`` in
+    the stats' extra say how they split).
     """
     if search not in SEARCHES:
         raise OptionError(f"unknown search {search!r}: choose one of {', '.join(SEARCHES)}")
     if assertion.kind is AssertKind.REFINES:
         raise UnsupportedError("refinement checking (#assert ... refines ...)", assertion.span)
+    started = time.perf_counter()
     system = build_system(model, assertion.process, compiled=compiled)
     if system is None:
         raise OptionError("this process cannot be compiled to a finite transition system")
-    limits = limits or Limits()
+    built = time.perf_counter() - started
+    result = _dispatch(model, assertion, system, search, limits or Limits())
+    s = result.stats
+    extra = {**s.extra, "search_seconds": round(s.seconds, 6), "build_seconds": round(built, 6)}
+    extra["system"] = "compiled" if isinstance(system, TransitionSystem) else "terms"
+    return replace(result, stats=replace(s, seconds=s.seconds + built, extra=extra))
+
+
+def _dispatch(model: Model, assertion: Assertion, system: System, search: str, limits: Limits) -> CheckResult:
     text = assertion.text
     kind = assertion.kind
 
