@@ -100,7 +100,12 @@ def _dispatch(model: Model, assertion: Assertion, system: System, search: str, l
     if kind is AssertKind.DIVERGENCEFREE:
         return _loop_confirmed(system, divergence_free(system, text, limits))
     if kind is AssertKind.DETERMINISTIC:
-        return deterministic(system, text, limits)
+        result = deterministic(system, text, limits)
+        if result.verdict is Verdict.NOT_VALID:
+            # the visible trace replays (tau steps implicit) and its last event is possible there
+            if not replay(system, result.witness or (), implicit_tau=True).ok:
+                raise InternalError(f"witness of {text} does not replay")
+        return result
     if kind is AssertKind.LTL:
         if assertion.ltl is None:
             raise SemanticError("an LTL assertion needs a formula", assertion.span)

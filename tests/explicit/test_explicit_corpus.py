@@ -131,3 +131,12 @@ def test_grid_planning_models_answered_within_default_limits(corpus_dir, path, i
     r = check(model, index)
     assert r.verdict is verdict
     assert len(r.witness) == length
+
+
+@pytest.mark.slow
+def test_omar_collect_survivors_is_answered_within_the_default_budget(corpus_dir):
+    """About 1.2 million states: no plan reaches the goal (PAT's output for it is not saved)."""
+    model = load_model(corpus_dir / "omar-thompson+3806ICT_Final_Assignment/pat/collect_survivors.csp")
+    r = check(model, 0)
+    print(f"\ncollect_survivors: {r.verdict.value}, {r.stats.states} states, {r.stats.seconds:.1f} s")
+    assert r.verdict is Verdict.NOT_VALID and r.stats.states > 1_000_000
