@@ -27,17 +27,6 @@ def one_run(world_path: str, seed: int, engine: str) -> dict[str, Any]:
     return run_summary(world_path, seed, engine)
 
 
-#: fields of a run's summary that are measurements of this machine, not outcomes of the seed
-TIMING_FIELDS = ("planner_seconds",)
-
-
-def outcome(summary: dict[str, Any]) -> dict[str, Any]:
-    """A summary without its timings: what a seed determines, identical on every executor."""
-    out = {k: v for k, v in summary.items() if k not in TIMING_FIELDS}
-    out["replans"] = [{k: v for k, v in r.items() if k != "seconds"} for r in summary["replans"]]
-    return out
-
-
 def run_campaign(
     world_path: str,
     runs: int,

@@ -24,8 +24,8 @@ COMMANDS: tuple[str, ...] = (
     "gravitas_smt.cli.mission_cmds",  # mission generate|to-csp, plan, validate
     "gravitas_smt.cli.goals_cmd",  # goals
     "gravitas_smt.cli.verify_cmd",  # verify
-    "gravitas_smt.cli.sim_cmds",  # simulate, campaign
-    "gravitas_smt.cli.bench_cmd",  # bench
+    "gravitas_smt.cli.sim_cmds",  # simulate
+    "gravitas_smt.cli.bench_cmd",  # bench table1, campaign
 )
 
 

@@ -6,10 +6,11 @@ import json
 
 import pytest
 
-from gravitas_smt.bench.campaign import outcome, run_campaign, statistics_of, write_campaign
+from gravitas_smt.bench.campaign import run_campaign, statistics_of, write_campaign
 from gravitas_smt.bench.executors import run_all
 from gravitas_smt.cli import main
 from gravitas_smt.errors import OptionError
+from gravitas_smt.sim.run import without_wall_clock
 
 from conftest import EXAMPLES
 
@@ -26,7 +27,7 @@ def test_local_dask_cluster_on_loopback_equals_serial():
     assert [r["seed"] for r in serial["runs"]] == [11, 12, 13]
     # every outcome field, the digest of the whole published-variable log included;
     # only the planner's wall-clock seconds are measurements that may differ
-    assert [outcome(r) for r in dask["runs"]] == [outcome(r) for r in serial["runs"]]
+    assert [without_wall_clock(r) for r in dask["runs"]] == [without_wall_clock(r) for r in serial["runs"]]
     assert all(len(a["planner_seconds"]) == len(b["planner_seconds"])
                for a, b in zip(dask["runs"], serial["runs"], strict=True))
 
