@@ -41,16 +41,15 @@ class _UsageError(Exception):
 
 
 def make_parser() -> argparse.ArgumentParser:
-    parser = _Parser(prog="gravitas", description=__doc__.splitlines()[0])
+    parser = _Parser(
+        prog="gravitas",
+        description="Planning and goal reasoning for autonomous vehicles from checked models: "
+        "CSP# and Goal Task Networks, explicit-state and Z3/PySAT engines.",
+        epilog="exit codes: 0 holds / done, 1 violated / infeasible, 2 bad input, 3 internal error",
+    )
     sub = parser.add_subparsers(dest="command", required=True, parser_class=_Parser)
     for name in COMMANDS:
-        try:
-            module = importlib.import_module(name)
-        except ModuleNotFoundError as exc:
-            if exc.name != name:
-                raise
-            continue  # a command group still being built in this checkout
-        module.register(sub)
+        importlib.import_module(name).register(sub)
     return parser
 
 
