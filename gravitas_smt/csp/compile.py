@@ -96,6 +96,12 @@ class TermSystem:
     A state is ``(location, values)``; the location is the interned id of the
     process term, paired with the channel buffers when the model has buffered
     channels.
+
+    >>> from gravitas_smt.csp import parse_model
+    >>> from gravitas_smt.csp.ast import ProcCall
+    >>> ts = TermSystem(Semantics(parse_model("channel c 1; P() = c!7 -> c?x -> P();")), ProcCall("P"))
+    >>> [label for label, _ in ts.successors(ts.initial())]
+    ['c!7']
     """
 
     def __init__(self, sem: Semantics, proc: Proc, name: str = "") -> None:
@@ -215,6 +221,12 @@ def build_system(model: Model, proc: Proc, *, compiled: bool | None = None, name
 
     ``compiled=True`` insists on a :class:`TransitionSystem` (None if impossible);
     ``compiled=False`` always gives the term-level :class:`TermSystem`.
+
+    >>> from gravitas_smt.csp import parse_model
+    >>> m = parse_model("channel c 1; P() = c!1 -> c?x -> P(); Q() = a -> Q();")
+    >>> from gravitas_smt.csp.ast import ProcCall
+    >>> type(build_system(m, ProcCall("Q"))).__name__, type(build_system(m, ProcCall("P"))).__name__
+    ('TransitionSystem', 'TermSystem')
     """
     sem = Semantics(model)
     if compiled is False:

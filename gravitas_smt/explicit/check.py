@@ -42,12 +42,18 @@ def check_assertion(
     limits: Limits | None = None,
     compiled: bool | None = None,
 ) -> CheckResult:
-    """The explicit engine's answer to ``assertion`` of ``model``.
+    r"""The explicit engine's answer to ``assertion`` of ``model``.
 
     ``compiled`` chooses the exploration: None compiles to a transition
     system where possible, False explores process terms. The reported seconds
     include building the system (``build_seconds`` and ``search_seconds`` in
     the stats' extra say how they split).
+
+    >>> from gravitas_smt.csp import parse_model
+    >>> m = parse_model("var x = 0; P() = inc{x = x + 1;} -> P();\n#define two x == 2;\n#assert P() reaches two;")
+    >>> r = check_assertion(m, m.assertions[0])
+    >>> r.verdict.value, r.witness
+    ('VALID', ('inc', 'inc'))
     """
     if search not in SEARCHES:
         raise OptionError(f"unknown search {search!r}: choose one of {', '.join(SEARCHES)}")

@@ -135,6 +135,15 @@ class Search:
     returns True to stop. ``edges`` (when asked
     for) records every transition as ``(src, label, dst)``. Model errors raised
     by a step carry the trace to the state whose step failed.
+
+    >>> from gravitas_smt.ts.system import Edge, Location, TransitionSystem
+    >>> from gravitas_smt.lang.decl import Layout
+    >>> from gravitas_smt.lang.interp import Env
+    >>> lay = Layout([])
+    >>> ts = TransitionSystem(lay, Env(lay), (Location("A"), Location("B")), (Edge(0, 1, "a"), Edge(1, 0, "b")))
+    >>> s = Search(ts, edges=True)
+    >>> s.run(lambda i, state, nxt: False), len(s.store), s.edges
+    (None, 2, [(0, 'a', 1), (1, 'b', 0)])
     """
 
     def __init__(self, system: System, limits: Limits | None = None, order: str = "bfs", edges: bool = False):
