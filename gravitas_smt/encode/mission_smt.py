@@ -170,8 +170,18 @@ class MissionSMT:
             for p, bs in nxt.items():
                 A.append(prev[p] == z3.Or(bs))
         # each area at most once over all steps; critical areas exactly once
+        surveyed, best_gain, min_energy = [], [], []
         for i in range(len(m.areas)):
             lits = [self.x[j][n] for j in range(H) for n, o in enumerate(opts) if o.area == i]
+            mine = [(o, min(prob.leg_cons[p][o.entry] for p in range(len(prob.near)) if prob.leg_ok(p, o.entry)))
+                    for o in opts if o.area == i]
+            if lits:
+                si = z3.Bool(f"surveyed{i}")
+                A.append(si == z3.Or(lits))
+                surveyed.append(si)
+                best_gain.append(max(o.gain - min(prob.leg_cost[p][o.entry] for p in range(len(prob.near))
+                                                  if prob.leg_ok(p, o.entry)) for o, _ in mine))
+                min_energy.append(min(o.cons + e for o, e in mine))
             if i in m.critical:
                 A.append(z3.Or(lits) if lits else z3.BoolVal(False))
             if len(lits) > 1:
@@ -197,6 +207,15 @@ class MissionSMT:
         energy.append(re)
         A.append(self.lam == z3.Sum(gains))
         A.append(z3.Sum(energy) <= m.energy)
+        # implied knapsack relaxation over the set of surveyed areas (measured: this is what
+        # lets the search discard area subsets early; without it 4 areas at Level 2 took > 17 s)
+        fin = [prob.leg_cons[p][FINAL] for p in range(len(prob.near)) if prob.leg_ok(p, FINAL)]
+        fcost = [prob.leg_cost[p][FINAL] for p in range(len(prob.near)) if prob.leg_ok(p, FINAL)]
+        if surveyed:
+            A.append(z3.Sum([z3.If(b, e, 0) for b, e in zip(surveyed, min_energy, strict=True)])
+                     + z3.If(self.rend, min(fin, default=0), 0) <= m.energy)
+            A.append(self.lam <= z3.Sum([z3.If(b, g, 0) for b, g in zip(surveyed, best_gain, strict=True)])
+                     + z3.If(self.rend, m.reward_rendezvous - min(fcost, default=0), 0))
         # a sound upper bound on Λ from the relaxation: every affordable area's best gain, plus the rendezvous
         best_gain = {}
         for o in opts:
