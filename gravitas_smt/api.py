@@ -33,8 +33,14 @@ def _explicit(model: Model, assertion: Assertion, **options) -> CheckResult:
     return check_assertion(model, assertion, limits=limits, **options)
 
 
+def _smt(model: Model, assertion: Assertion, **options) -> CheckResult:
+    from .encode.bmc import check_model
+
+    return check_model(model, assertion, **options)
+
+
 #: engine name -> ``f(model, assertion, **options) -> CheckResult``; other engines add themselves here
-ENGINES: dict[str, Callable[..., CheckResult]] = {"explicit": _explicit}
+ENGINES: dict[str, Callable[..., CheckResult]] = {"explicit": _explicit, "smt": _smt}
 
 
 def check(model: Model, assertion: Assertion | int, engine: str = "explicit", **options) -> CheckResult:

@@ -1,0 +1,226 @@
+"""``reaches C`` and ``reaches C with max/min(e)`` by bounded model checking with Z3.
+
+One incremental solver holds the unrolling (:mod:`.unroll`) and grows it a
+step at a time; the goal at step ``k`` is an assumption literal (pyPMT's
+trick), so no constraint is ever retracted and learnt clauses carry over
+between horizons. Because of the stutter step, "goal at step k" means "goal
+within k steps".
+
+Completeness — when does a horizon ``k`` cover every plan?
+
+- a static bound from :func:`.bounds.ranking_bound` (a measure that strictly
+  moves inside every cycle of the location graph), computed once;
+- otherwise the recurrence diameter, checked as we deepen
+  (:func:`.bounds.loop_free_bound`): no loop-free path of length ``k + 1``
+  means every reachable state is reachable within ``k`` steps.
+
+Until one holds, an unreachable goal is INCONCLUSIVE ("no witness within k
+steps") and an optimum is reported as "optimal up to k steps"; only with a
+complete horizon is NOT_VALID (proven) or the optimum final. An ``unknown``
+from Z3 is INCONCLUSIVE, never "no plan". Every witness is replayed on the
+transition system (:func:`gravitas_smt.ts.replay.replay`) and its end state
+checked against the goal before it is reported.
+
+A step the interpreter would reject (division by zero, a write outside a
+range) is excluded from plans; whether one is reachable within the horizon is
+checked too, and raised as :class:`~gravitas_smt.errors.ModelError` with its
+trace, as the explicit engine would.
+"""
+
+from __future__ import annotations
+
+import time
+
+import z3
+
+from ..errors import InternalError, ModelError, OptionError, SemanticError
+from ..lang.ast import Expr
+from ..lang.interp import evaluate
+from ..result import CheckResult, Stats, Verdict
+from ..ts.replay import replay
+from ..ts.system import TransitionSystem
+from .bounds import loop_free_bound, ranking_bound
+from .mission_smt import _peak_rss
+from .unroll import Unrolling
+from .z3expr import as_bool, as_int
+
+#: horizon at which deepening stops without a completeness argument
+DEFAULT_MAX_HORIZON = 200
+
+
+def bmc_reaches(
+    ts: TransitionSystem,
+    goal: Expr,
+    objective: Expr | None = None,
+    sense: str | None = None,
+    text: str = "reaches",
+    *,
+    timeout: float | None = None,
+    max_horizon: int = DEFAULT_MAX_HORIZON,
+) -> CheckResult:
+    """Answer ``reaches goal [with sense(objective)]`` on ``ts`` by incremental BMC.
+
+    >>> from gravitas_smt.lang.ast import Assign, Binary, Block, Const, Name, Op
+    >>> from gravitas_smt.lang.decl import Layout, VarDecl
+    >>> from gravitas_smt.lang.interp import Env
+    >>> from gravitas_smt.ts.system import Edge, Location
+    >>> lay = Layout([VarDecl("x", (0,), lo=0, hi=4)])
+    >>> inc = Block((Assign(Name("x"), "+=", Const(1)),))
+    >>> ts = TransitionSystem(lay, Env(lay), (Location("P"),),
+    ...     (Edge(0, 0, "inc", guard=Binary(Op.LT, Name("x"), Const(4)), update=inc),))
+    >>> odd = Binary(Op.EQ, Binary(Op.MOD, Name("x"), Const(2)), Const(1))
+    >>> r = bmc_reaches(ts, odd, Name("x"), "max")
+    >>> r.verdict.value, r.value, r.witness
+    ('VALID', 3, ('inc', 'inc', 'inc'))
+    """
+    if sense not in (None, "max", "min"):
+        raise OptionError(f"sense must be max or min, not {sense!r}")
+    t_start = time.process_time()
+    deadline = None if timeout is None else time.monotonic() + timeout
+    u = Unrolling(ts)
+    static = ranking_bound(ts)
+    bound, bound_reason = static if static else (None, None)
+    s = z3.Solver()
+    s.add(u.init())
+    fault_check = z3.Solver()
+    fault_check.add(u.init())
+    goal_at = []
+    obj_at = []
+    best = None  # (value, Decoded)
+    k = 0
+    complete = False
+    checks = 0
+
+    def left_ms() -> int | None:
+        if deadline is None:
+            return None
+        return max(1, int((deadline - time.monotonic()) * 1000))
+
+    def stats(horizon: int) -> Stats:
+        el = time.process_time() - t_start
+        return Stats(engine="smt", seconds=el, horizon=horizon, bound=bound, bound_reason=bound_reason,
+                     variables=len(u.pool), clauses=len(s.assertions()), solve_seconds=el,
+                     peak_memory_bytes=_peak_rss(), search="z3 incremental bmc", extra={"checks": checks})
+
+    def timed_out() -> bool:
+        return deadline is not None and time.monotonic() >= deadline
+
+    while True:
+        g = z3.Bool(f"goal@{k}")
+        s.add(g == as_bool(u.prop(goal, k)))
+        goal_at.append(g)
+        if objective is not None:
+            obj_at.append(as_int(u.prop(objective, k)))
+        _check_faults(u, fault_check, k)
+        if bound is not None and k >= bound:
+            complete = True
+        elif k > 0 and bound is None:
+            lf = loop_free_bound(ts, k - 1, timeout_ms=left_ms())
+            if lf:
+                complete, bound = True, k - 1
+                bound_reason = f"recurrence diameter: no loop-free path of length {k}"
+        if timeout is not None:
+            s.set("timeout", left_ms())
+        checks += 1
+        r = s.check(g)
+        if r == z3.unknown:
+            return CheckResult(text, Verdict.INCONCLUSIVE, stats(k), reason=f"z3 gave up at horizon {k}: {s.reason_unknown()}")
+        if r == z3.sat:
+            if objective is None:
+                d = u.decode(s.model(), k)
+                return _confirmed(ts, text, d, goal, None, stats(k), None)
+            best = _optimise(s, g, obj_at[k], sense, u, k, best, left_ms)
+            checks += 1
+        if complete:
+            if best is None:
+                return CheckResult(text, Verdict.NOT_VALID, stats(k))
+            return _confirmed(ts, text, best[1], goal, objective, stats(k), None, best[0])
+        if timed_out() or k >= max_horizon:
+            why = f"no completeness argument within {k} steps"
+            if best is None:
+                return CheckResult(text, Verdict.INCONCLUSIVE, stats(k), reason=f"no witness within {k} steps; {why}")
+            return _confirmed(ts, text, best[1], goal, objective, stats(k),
+                              f"{sense} optimal up to {k} steps only ({why})", best[0])
+        s.add(*u.trans(k))
+        k += 1
+
+
+def _optimise(s: z3.Solver, g, obj, sense, u: Unrolling, k: int, best, left_ms):
+    """Tighten ``obj`` at step ``k`` with a solver loop (``obj > best``) under the goal literal."""
+    s.push()
+    if best is not None:  # the optimum never gets worse with the horizon (stutter)
+        s.add(obj > best[0] if sense == "max" else obj < best[0])
+    while True:
+        ms = left_ms()
+        if ms is not None:
+            s.set("timeout", ms)
+        r = s.check(g)
+        if r != z3.sat:
+            break
+        m = s.model()
+        v = m.eval(obj, model_completion=True).as_long()
+        best = (v, u.decode(m, k))
+        s.add(obj > v if sense == "max" else obj < v)
+    s.pop()
+    if r == z3.unknown:
+        raise_unknown = best is None
+        if raise_unknown:
+            from ..errors import SolverError
+
+            raise SolverError(f"z3 returned unknown while optimising at horizon {k}: {s.reason_unknown()}")
+    return best
+
+
+def _check_faults(u: Unrolling, fs: z3.Solver, k: int) -> None:
+    """Raise ModelError when a step that the interpreter rejects is reachable at step ``k``."""
+    f = u.fault(k)
+    if not z3.is_false(f):
+        fs.push()
+        fs.add(*u.trans(k, exclude_faults=False), f)
+        if fs.check() == z3.sat:
+            d = u.decode(fs.model(), k)
+            raise ModelError(f"a step of the model goes wrong after {len(d.edges)} steps", trace=d.trace)
+        fs.pop()
+    fs.add(*u.trans(k))
+
+
+def _confirmed(ts, text, d, goal, objective, stats, reason, value=None) -> CheckResult:
+    """Replay the decoded path on the system and check its end before reporting it."""
+    labels = [ts.edges[e].label for e in d.edges]
+    rep = replay(ts, labels)
+    if not rep.ok:
+        raise InternalError(f"smt witness of {text} does not replay: {rep.reason}")
+    end = d.states[-1]
+    if end not in rep.states:
+        raise InternalError(f"smt witness of {text} ends in {end}, the replay in {rep.states}")
+    env = ts.env
+    if not evaluate(goal, env, end[1]):
+        raise InternalError(f"smt witness of {text} does not reach the goal")
+    if objective is not None and int(evaluate(objective, env, end[1])) != value:
+        raise InternalError(f"smt witness of {text}: objective {evaluate(objective, env, end[1])} != {value}")
+    return CheckResult(text, Verdict.VALID, stats, witness=tuple(labels), value=value, reason=reason)
+
+
+def check_model(model, assertion, *, timeout: float | None = None, max_horizon: int = DEFAULT_MAX_HORIZON,
+                **_: object) -> CheckResult:
+    """The ``smt`` engine of :func:`gravitas_smt.api.check`: ``reaches`` assertions only."""
+    from ..csp.ast import AssertKind
+    from ..csp.compile import build_system
+    from ..csp.semantics import resolve_conditions
+
+    if assertion.kind is not AssertKind.REACHES:
+        raise OptionError(f"the smt engine answers reaches assertions, not {assertion.kind.value}")
+    if assertion.condition is None:
+        raise SemanticError("reaches needs a condition", assertion.span)
+    ts = build_system(model, assertion.process, compiled=True)
+    if ts is None:
+        raise OptionError("the smt engine needs a process that compiles to a finite transition system")
+    goal = resolve_conditions(assertion.condition, model.conditions)
+    obj = resolve_conditions(assertion.objective, model.conditions) if assertion.objective is not None else None
+    try:
+        return bmc_reaches(ts, goal, obj, assertion.sense or ("max" if obj is not None else None),
+                           assertion.text, timeout=timeout, max_horizon=max_horizon)
+    except z3.Z3Exception as exc:
+        from ..errors import SolverError
+
+        raise SolverError(f"z3 failed: {exc}") from None
