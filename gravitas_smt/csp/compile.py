@@ -113,7 +113,7 @@ class TermSystem:
         self._cache: dict[int, list[_CStep] | None] = {}
         self._guards: dict[tuple, object] = {}
         self._updates: dict[tuple, object] = {}
-        self.buffered = tuple(sorted(c for c, k in sem.channels.items() if int(k) > 0))
+        self.buffered = tuple(sem.channel_elements())
         self._start = self.intern(sem.normal(proc))
 
     def intern(self, p: Proc) -> int:

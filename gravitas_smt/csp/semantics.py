@@ -280,14 +280,16 @@ def subst_proc(p: Proc, m: dict[str, Value]) -> Proc:
         return Indexed(p.op, p.var, E(p.lo, m), E(p.hi, m), S(p.body, inner), p.span)
     if isinstance(p, ChanOut):
         blk = subst_stmt(p.block, m) if p.block is not None else None
-        return ChanOut(p.channel, tuple(E(v, m) for v in p.values), S(p.body, m), blk, p.span)  # type: ignore[arg-type]
+        idx = tuple(E(i, m) for i in p.index)
+        return ChanOut(p.channel, tuple(E(v, m) for v in p.values), S(p.body, m), blk, p.span, index=idx)  # type: ignore[arg-type]
     if isinstance(p, ChanIn):
         bound = {x.name for x in p.params if isinstance(x, Name)}
         inner = {k: v for k, v in m.items() if k not in bound}
         params = tuple(x if isinstance(x, Name) else E(x, m) for x in p.params)
         blk = subst_stmt(p.block, inner) if p.block is not None else None
         g = E(p.guard, inner) if p.guard is not None else None
-        return ChanIn(p.channel, params, S(p.body, inner), blk, g, p.span)  # type: ignore[arg-type]
+        idx = tuple(E(i, m) for i in p.index)
+        return ChanIn(p.channel, params, S(p.body, inner), blk, g, p.span, index=idx)  # type: ignore[arg-type]
     if isinstance(p, Atomic):
         return Atomic(S(p.body, m), p.span)
     if isinstance(p, Hide):
@@ -619,7 +621,7 @@ class Semantics:
         for s in self.steps(p.body, values, bufs, depth):
             lab = s.label
             hit = lab in hidden or lab.split(".", 1)[0] in bare
-            if s.chan is not None and s.chan[1] in bare:
+            if s.chan is not None and s.chan[1].split("[", 1)[0] in bare:
                 raise UnsupportedError("hiding a synchronous channel", p.span)
             if lab == TERMINATE:
                 out.append(s)
@@ -717,20 +719,22 @@ class Semantics:
         if values is None:
             raise NeedsData
         cap = self._capacity(p.channel, p.span)
+        key = self.chan_key(p.channel, p.index, values)
         vals = tuple(evaluate(v, self.env, values) for v in p.values)
         blocks = (p.block,) if p.block is not None and p.block.stmts else ()
         body = self.normal(p.body)
         if cap == 0:
-            return [Step(f"{p.channel}!", STOP, blocks=blocks, chan=("out", p.channel, vals, lambda: body))]
-        if len(bufs[p.channel]) >= cap:
+            return [Step(f"{key}!", STOP, blocks=blocks, chan=("out", key, vals, lambda: body))]
+        if len(bufs[key]) >= cap:
             return []
-        lab = ".".join([p.channel, *map(_fmt, vals)]).replace(".", "!", 1)
-        return [Step(lab, body, blocks=blocks, push=(p.channel, vals))]
+        lab = "!".join([key, ".".join(map(_fmt, vals))])
+        return [Step(lab, body, blocks=blocks, push=(key, vals))]
 
     def _chan_in(self, p: ChanIn, values, bufs) -> list[Step]:
         if values is None:
             raise NeedsData
         cap = self._capacity(p.channel, p.span)
+        key = self.chan_key(p.channel, p.index, values)
 
         def bind(vals: tuple) -> Step | None:
             if len(vals) != len(p.params):
@@ -743,18 +747,40 @@ class Semantics:
                     return None
             blocks = (subst_stmt(p.block, m),) if p.block is not None and p.block.stmts else ()
             guard = (subst_expr(p.guard, m),) if p.guard is not None else ()
-            lab = ".".join([p.channel, *map(_fmt, vals)])
+            lab = ".".join([key, *map(_fmt, vals)])
             return Step(lab, self.normal(subst_proc(p.body, m)), guard=guard, blocks=blocks)  # type: ignore[arg-type]
 
         if cap == 0:
-            return [Step(f"{p.channel}?", STOP, chan=("in", p.channel, bind))]
-        buf = bufs[p.channel]
+            return [Step(f"{key}?", STOP, chan=("in", key, bind))]
+        buf = bufs[key]
         if not buf:
             return []
         got = bind(buf[0])
         if got is None:
             return []
-        return [got._replace(label=got.label.replace(".", "?", 1), pop=(p.channel,))]
+        return [got._replace(label="?".join([key, ".".join(map(_fmt, buf[0]))]), pop=(key,))]
+
+    def chan_key(self, chan: str, index: tuple[Expr, ...], values) -> str:
+        """The channel (array element) an end uses: ``c``, or ``c[i]`` for a channel array."""
+        if not index:
+            return chan
+        return chan + "".join(f"[{_fmt(self.value(i, values))}]" for i in index)
+
+    def channel_elements(self) -> list[str]:
+        """Every buffered channel, channel arrays spelled out element by element."""
+        shapes = getattr(self.model, "channel_shapes", {}) or {}
+        out = []
+        for c, k in sorted(self.channels.items()):
+            if int(k) <= 0:
+                continue
+            shape = shapes.get(c, ())
+            if not shape:
+                out.append(c)
+                continue
+            from itertools import product
+
+            out += [c + "".join(f"[{i}]" for i in ix) for ix in product(*(range(n) for n in shape))]
+        return out
 
     def _capacity(self, chan: str, span) -> int:
         if chan not in self.channels:

@@ -155,6 +155,19 @@ def test_buffered_channel_is_a_fifo_in_the_state():
     assert traces("channel c 1; P() = c!1 -> c!2 -> Stop;") == {(), ("c!1",)}
 
 
+def test_channel_arrays_use_their_elements():
+    text = "channel c[2] 0; var got = 0;\nP() = (c[1]!3 -> Stop) ||| (c[0]?x{got = 10;} -> Stop) ||| (c[1]?x{got = x;} -> Stop);"
+    assert first(text) == [("c[1].3", {"got": 3})]
+    text = "channel b[2] 1;\nP() = b[0]!1 -> b[1]!2 -> b[0]?x -> b[0]!5 -> Stop;"
+    assert traces(text) == {(), ("b[0]!1",), ("b[0]!1", "b[1]!2"), ("b[0]!1", "b[1]!2", "b[0]?1"),
+                            ("b[0]!1", "b[1]!2", "b[0]?1", "b[0]!5")}
+
+
+def test_a_message_of_another_shape_does_not_match():
+    text = "channel c 0;\nP() = (c!1.2 -> Stop) ||| (c?x -> Stop) ||| (c?x.y -> Stop);"
+    assert [lab for lab, _ in first(text)] == ["c.1.2"]
+
+
 def test_atomic_runs_before_the_others():
     text = "P() = atomic{a -> b -> Skip} ||| c -> Stop;"
     got = traces(text, depth=3)
