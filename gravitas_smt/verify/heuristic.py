@@ -20,8 +20,9 @@ Search, all seeded:
 2. **Improvement** by first-improvement local search over: 2-opt (reverse a
    segment of the visiting order), or-opt (move a segment of one to three
    areas elsewhere), insertion of an unvisited area, removal of a
-   non-critical one, and, at level 2, re-choosing every area's pattern by
-   dynamic programming for the fixed order.
+   non-critical one, exchange of a visited area for an unvisited one, and,
+   at level 2, re-choosing every area's pattern by dynamic programming for
+   the fixed order.
 3. **Random restarts**: later restarts perturb the greedy scores with seeded
    noise; the best estimated plan over all restarts is returned.
 
@@ -338,9 +339,12 @@ def _neighbours(problem: Problem, plan: Plan, rng: random.Random) -> Iterable[Pl
             for o in opts:
                 for k in range(n + 1):
                     moves.append(body[:k] + [Visit(area, o.pattern)] + body[k:])
-    for i, v in enumerate(body):  # removal
+    for i, v in enumerate(body):  # removal, and exchange with an unvisited area
         if v.area not in problem.critical:
             moves.append(body[:i] + body[i + 1 :])
+            for area, opts in enumerate(problem.options):
+                if area not in used:
+                    moves += [body[:i] + [Visit(area, o.pattern)] + body[i + 1 :] for o in opts]
     rng.shuffle(moves)
     if max((len(o) for o in problem.options), default=0) > 1:  # level 2: re-choose every pattern
         repatterned = _best_patterns(problem, [v.area for v in body], tail)
