@@ -166,9 +166,8 @@ def check_lemma(
     if method in ("induction", "both"):
         from .symbolic import SystemUnrolling
 
-        cache = (
-            {} if _cache is None else _cache
-        )  # one unrolling (and aux proof) per model, across lemmas
+        # one unrolling (and one proof of the flags' invariant) per model, shared across lemmas
+        cache = {} if _cache is None else _cache
         if id(system) not in cache:
             su = SystemUnrolling(system)
             cache[id(system)] = (system, su, _proven_flag_invariant(su, system, timeout))
