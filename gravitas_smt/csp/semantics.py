@@ -36,23 +36,17 @@ from typing import NamedTuple
 
 from ..errors import SemanticError, UnsupportedError
 from ..lang.ast import (
-    Assign,
     Binary,
     Block,
     Call,
     Cond,
     Const,
     Expr,
-    ExprStmt,
     Fold,
-    If,
     Index,
-    Local,
     Name,
-    Stmt,
     Unary,
     Value,
-    While,
 )
 from ..lang.build import conj, neg
 from ..lang.decl import Layout
@@ -82,6 +76,9 @@ from .ast import (
     Skip,
     Stop,
 )
+from .scope import subst_block
+from .scope import subst_expr as _scope_subst_expr
+from .scope import subst_proc as _scope_subst_proc
 
 #: how deep unguarded process calls may nest before the recursion is reported as infinite
 MAX_UNFOLD = 200
@@ -183,122 +180,21 @@ def _guard_opt(step: Step | None, cond: Expr) -> Step | None:
 # --------------------------------------------------------------- substitution
 
 
+def _consts(m: dict[str, Value]) -> dict[str, Expr]:
+    return {k: Const(v) for k, v in m.items()}
+
+
+def subst_proc(p: Proc, m: dict[str, Value]) -> Proc:
+    """``p`` with the names of ``m`` bound to constants (the front end's substitution; binders shadow)."""
+    return _scope_subst_proc(p, _consts(m)) if m else p
+
+
 def subst_expr(e: Expr, m: dict[str, Value]) -> Expr:
-    """``e`` with the names of ``m`` replaced by constants (fold variables shadow)."""
-    if not m:
-        return e
-    if isinstance(e, Name):
-        return Const(m[e.name], e.span) if e.name in m else e
-    if isinstance(e, Const):
-        return e
-    if isinstance(e, Binary):
-        return _fold(Binary(e.op, subst_expr(e.left, m), subst_expr(e.right, m), e.span))
-    if isinstance(e, Unary):
-        return _fold(Unary(e.op, subst_expr(e.operand, m), e.span))
-    if isinstance(e, Index):
-        return Index(subst_expr(e.base, m), subst_expr(e.index, m), e.span)
-    if isinstance(e, Cond):
-        return Cond(subst_expr(e.test, m), subst_expr(e.then, m), subst_expr(e.orelse, m), e.span)
-    if isinstance(e, Call):
-        return Call(e.func, tuple(subst_expr(a, m) for a in e.args), e.span)
-    if isinstance(e, Fold):
-        inner = {k: v for k, v in m.items() if k != e.var}
-        return Fold(e.op, e.var, subst_expr(e.lo, m), subst_expr(e.hi, m), subst_expr(e.body, inner), e.span)
-    raise SemanticError(f"cannot substitute into {type(e).__name__}", getattr(e, "span", None))
-
-
-_NO_ENV = Env(Layout([]))
-
-
-def _fold(e: Binary | Unary) -> Expr:
-    """``e`` as a constant when its operands are constants (division by zero stays for run time)."""
-    parts = (e.left, e.right) if isinstance(e, Binary) else (e.operand,)
-    if all(isinstance(x, Const) for x in parts):
-        try:
-            return Const(evaluate(e, _NO_ENV, ()), e.span)
-        except Exception:  # an error the step itself must report
-            return e
-    return e
-
-
-def subst_stmt(s: Stmt, m: dict[str, Value]) -> Stmt:
-    """``s`` with the names of ``m`` replaced; a block-local ``var`` shadows from its declaration on."""
-    if not m:
-        return s
-    if isinstance(s, Block):
-        out, mm = [], m
-        for t in s.stmts:
-            out.append(subst_stmt(t, mm))
-            if isinstance(t, Local) and t.name in mm:
-                mm = {k: v for k, v in mm.items() if k != t.name}
-        return Block(tuple(out), s.span)
-    if isinstance(s, Assign):
-        return Assign(subst_expr(s.target, m), s.op, subst_expr(s.value, m), s.span)
-    if isinstance(s, Local):
-        init = subst_expr(s.init, m) if s.init is not None else None
-        return Local(s.name, init, tuple(subst_expr(x, m) for x in s.size), s.span)
-    if isinstance(s, If):
-        orelse = subst_stmt(s.orelse, m) if s.orelse is not None else None
-        return If(subst_expr(s.test, m), subst_stmt(s.then, m), orelse, s.span)  # type: ignore[arg-type]
-    if isinstance(s, While):
-        return While(subst_expr(s.test, m), subst_stmt(s.body, m), s.span)  # type: ignore[arg-type]
-    if isinstance(s, ExprStmt):
-        return ExprStmt(subst_expr(s.expr, m), s.span)
-    raise SemanticError(f"cannot substitute into {type(s).__name__}", getattr(s, "span", None))
+    return _scope_subst_expr(e, _consts(m)) if m else e
 
 
 def _ev(ev: EventRef, m: dict) -> EventRef:
     return EventRef(ev.name, tuple(subst_expr(i, m) for i in ev.indices), ev.span) if ev.indices else ev
-
-
-def subst_proc(p: Proc, m: dict[str, Value]) -> Proc:
-    """``p`` with the names of ``m`` replaced by constants (bound names shadow)."""
-    if not m or isinstance(p, (Stop, Skip, Done)):
-        return p
-    S, E = subst_proc, subst_expr
-    if isinstance(p, Prefix):
-        blk = subst_stmt(p.block, m) if p.block is not None else None
-        return Prefix(_ev(p.event, m), S(p.body, m), blk, p.span)  # type: ignore[arg-type]
-    if isinstance(p, ProcCall):
-        return ProcCall(p.name, tuple(E(a, m) for a in p.args), p.span)
-    if isinstance(p, Guard):
-        return Guard(E(p.cond, m), S(p.body, m), p.span)
-    if isinstance(p, Seq):
-        return Seq(S(p.first, m), S(p.second, m), p.span)
-    if isinstance(p, Choice):
-        return Choice(tuple(S(q, m) for q in p.procs), p.internal, p.span)
-    if isinstance(p, Parallel):
-        return Parallel(tuple(S(q, m) for q in p.procs), p.interleave, p.span)
-    if isinstance(p, IfProc):
-        orelse = S(p.orelse, m) if p.orelse is not None else None
-        return IfProc(E(p.test, m), S(p.then, m), orelse, p.kind, p.span)
-    if isinstance(p, Case):
-        default = S(p.default, m) if p.default is not None else None
-        return Case(tuple((E(c, m), S(q, m)) for c, q in p.branches), default, p.span)
-    if isinstance(p, Indexed):
-        inner = {k: v for k, v in m.items() if k != p.var}
-        return Indexed(p.op, p.var, E(p.lo, m), E(p.hi, m), S(p.body, inner), p.span)
-    if isinstance(p, ChanOut):
-        blk = subst_stmt(p.block, m) if p.block is not None else None
-        idx = tuple(E(i, m) for i in p.index)
-        return ChanOut(p.channel, tuple(E(v, m) for v in p.values), S(p.body, m), blk, p.span, index=idx)  # type: ignore[arg-type]
-    if isinstance(p, ChanIn):
-        bound = {x.name for x in p.params if isinstance(x, Name)}
-        inner = {k: v for k, v in m.items() if k not in bound}
-        params = tuple(x if isinstance(x, Name) else E(x, m) for x in p.params)
-        blk = subst_stmt(p.block, inner) if p.block is not None else None
-        g = E(p.guard, inner) if p.guard is not None else None
-        idx = tuple(E(i, m) for i in p.index)
-        return ChanIn(p.channel, params, S(p.body, inner), blk, g, p.span, index=idx)  # type: ignore[arg-type]
-    if isinstance(p, Atomic):
-        return Atomic(S(p.body, m), p.span)
-    if isinstance(p, Hide):
-        return Hide(S(p.body, m), tuple(_ev(e, m) for e in p.events), p.span)
-    if isinstance(p, Interrupt):
-        return Interrupt(S(p.body, m), S(p.handler, m), p.span)
-    if isinstance(p, Running):
-        return Running(S(p.body, m))
-    raise SemanticError(f"cannot substitute into process {type(p).__name__}", getattr(p, "span", None))
 
 
 def resolve_conditions(e: Expr, conditions) -> Expr:
@@ -745,7 +641,7 @@ class Semantics:
                     m[x.name] = v
                 elif evaluate(x, self.env, values) != v:
                     return None
-            blocks = (subst_stmt(p.block, m),) if p.block is not None and p.block.stmts else ()
+            blocks = (subst_block(p.block, _consts(m)),) if p.block is not None and p.block.stmts else ()
             guard = (subst_expr(p.guard, m),) if p.guard is not None else ()
             lab = ".".join([key, *map(_fmt, vals)])
             return Step(lab, self.normal(subst_proc(p.body, m)), guard=guard, blocks=blocks)  # type: ignore[arg-type]
