@@ -1,0 +1,84 @@
+"""The SMT engine's reaches [with max/min] agrees with the explicit engine (corpus and random systems)."""
+
+from __future__ import annotations
+
+import pytest
+from hypothesis import given, settings
+from hypothesis import strategies as st
+
+from conftest import EXAMPLES
+from gravitas_smt.api import check, load_model
+from gravitas_smt.encode.bmc import bmc_reaches
+from gravitas_smt.errors import GravitasError, OptionError
+from gravitas_smt.explicit.optimise import reaches_optimum
+from gravitas_smt.explicit.reach import reaches
+from gravitas_smt.lang.ast import Binary, Const, Name, Op
+from gravitas_smt.lang.interp import evaluate
+from gravitas_smt.result import Verdict
+from gravitas_smt.ts.system import Location, TransitionSystem
+
+from .test_unroll import ENV, LAYOUT, edges
+
+CORPUS = sorted((EXAMPLES / "csp").glob("*.csp"))
+
+
+def _reaches_assertions():
+    for path in CORPUS:
+        model = load_model(path)
+        for i, a in enumerate(model.assertions):
+            if a.kind.value == "reaches":
+                yield pytest.param(path, i, id=f"{path.stem}-{i}")
+
+
+@pytest.mark.parametrize(("path", "index"), list(_reaches_assertions()))
+def test_corpus_reaches_agree(path, index):
+    model = load_model(path)
+    want = check(model, index, engine="explicit")
+    got = check(model, index, engine="smt", timeout=60)
+    assert got.verdict is want.verdict
+    assert got.value == want.value
+    if got.verdict is Verdict.NOT_VALID:
+        assert got.stats.bound_reason  # proven by a completeness argument
+    if got.value is not None:
+        assert got.reason is None  # optimal over all plans, not only up to a horizon
+
+
+def test_other_assertion_kinds_are_option_errors():
+    model = load_model(EXAMPLES / "csp" / "dining.csp")
+    deadlock = next(i for i, a in enumerate(model.assertions) if a.kind.value == "deadlockfree")
+    with pytest.raises(OptionError, match="deadlockfree"):
+        check(model, deadlock, engine="smt")
+
+
+goals = st.builds(lambda o, n, c: Binary(o, Name(n), Const(c)), st.sampled_from([Op.EQ, Op.GE, Op.LE]),
+                  st.sampled_from(["x", "y"]), st.integers(-2, 4))
+
+
+@settings(max_examples=40, deadline=None)
+@given(st.lists(edges, min_size=1, max_size=4), goals, st.sampled_from([None, "max", "min"]))
+def test_random_systems_agree(es, goal, sense):
+    ts = TransitionSystem(LAYOUT, ENV, (Location("A"), Location("B"), Location("C")), tuple(es))
+    g = lambda v: evaluate(goal, ENV, v)  # noqa: E731
+    obj = Binary(Op.ADD, Name("x"), Name("y"))
+    try:
+        if sense is None:
+            want = reaches(ts, g)
+        else:
+            want = reaches_optimum(ts, g, lambda v: evaluate(obj, ENV, v), sense)
+    except GravitasError:
+        with pytest.raises(GravitasError):
+            bmc_reaches(ts, goal, obj if sense else None, sense)
+        return
+    got = bmc_reaches(ts, goal, obj if sense else None, sense)
+    assert got.verdict is want.verdict
+    assert got.value == want.value
+    assert got.reason is None
+
+
+def test_unreachable_goal_is_not_valid_by_the_bound():
+    model = load_model(EXAMPLES / "csp" / "coins.csp")
+    from gravitas_smt.csp.compile import build_system
+
+    ts = build_system(model, model.assertions[0].process, compiled=True)
+    r = bmc_reaches(ts, Binary(Op.EQ, Name("paid"), Const(8)))  # outside paid's range 0..7
+    assert r.verdict is Verdict.NOT_VALID and "ranking" in r.stats.bound_reason
