@@ -11,6 +11,8 @@ as a visible event. Divergence is left to ``divergencefree``.
 
 from __future__ import annotations
 
+import time
+
 from collections import deque
 
 from ..result import CheckResult, Verdict
@@ -32,11 +34,12 @@ def deterministic(system: System, text: str = "deterministic", limits: Limits | 
     >>> r.verdict.value, r.witness
     ('NOT VALID', ('a', 'c'))
     """
+    t0 = time.perf_counter()
     search = Search(system, limits, "bfs", edges=True)
     try:
         search.run(lambda i, s, nxt: False)
     except LimitHit as exc:
-        return CheckResult(text, Verdict.INCONCLUSIVE, search.stats(), reason=exc.reason)
+        return CheckResult(text, Verdict.INCONCLUSIVE, search.stats(since=t0), reason=exc.reason)
     n = len(search.store)
     out: list[list[tuple[str, int]]] = [[] for _ in range(n)]
     for i, label, j in search.edges or ():
@@ -75,11 +78,11 @@ def deterministic(system: System, text: str = "deterministic", limits: Limits | 
                     if ev is not None:
                         trace.append(ev)
                     cur = prev
-                stats = search.stats(search="subsets", subsets=len(parent))
+                stats = search.stats(since=t0, search="subsets", subsets=len(parent))
                 return CheckResult(text, Verdict.NOT_VALID, stats, witness=tuple(reversed(trace)))
         for label in sorted(moves):
             t = closure(moves[label])
             if t not in parent:
                 parent[t] = (s, label)
                 queue.append(t)
-    return CheckResult(text, Verdict.VALID, search.stats(search="subsets", subsets=len(parent)))
+    return CheckResult(text, Verdict.VALID, search.stats(since=t0, search="subsets", subsets=len(parent)))

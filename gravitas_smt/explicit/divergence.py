@@ -2,6 +2,8 @@
 
 from __future__ import annotations
 
+import time
+
 from ..result import CheckResult, Verdict
 from ..ts.system import TAU, System
 from .store import LimitHit, Limits, Search
@@ -22,11 +24,12 @@ def divergence_free(system: System, text: str = "divergencefree", limits: Limits
     """
     import networkx as nx  # imported here: it is slow to load and only this check needs it
 
+    t0 = time.perf_counter()
     search = Search(system, limits, "bfs", edges=True)
     try:
         search.run(lambda i, s, nxt: False)
     except LimitHit as exc:
-        return CheckResult(text, Verdict.INCONCLUSIVE, search.stats(), reason=exc.reason)
+        return CheckResult(text, Verdict.INCONCLUSIVE, search.stats(since=t0), reason=exc.reason)
     taus = nx.DiGraph()
     taus.add_edges_from((i, j) for i, label, j in search.edges or () if label == TAU)
     entry = None
@@ -35,10 +38,10 @@ def divergence_free(system: System, text: str = "divergencefree", limits: Limits
         if (len(comp) > 1 or taus.has_edge(n, n)) and (entry is None or n < entry[0]):
             entry = (n, comp)
     if entry is None:
-        return CheckResult(text, Verdict.VALID, search.stats())
+        return CheckResult(text, Verdict.VALID, search.stats(since=t0))
     n, comp = entry
     sub = taus.subgraph(comp)
     cycle = min((nx.shortest_path(sub, s, n) for s in sub.successors(n)), key=len)
     return CheckResult(
-        text, Verdict.NOT_VALID, search.stats(), witness=search.store.trace(n), loop=tuple(TAU for _ in cycle)
+        text, Verdict.NOT_VALID, search.stats(since=t0), witness=search.store.trace(n), loop=tuple(TAU for _ in cycle)
     )

@@ -181,11 +181,12 @@ def check_ltl(
     event_names = [event_atom(a[1]) if a[0] == "event" else None for a in atoms]
     watched = {e for e in event_names if e is not None}
 
+    t0 = time.perf_counter()
     search = Search(system, limits, "bfs", edges=True)
     try:
         search.run(lambda i, s, nxt: False)
     except LimitHit as exc:
-        return CheckResult(text, Verdict.INCONCLUSIVE, search.stats(), reason=exc.reason)
+        return CheckResult(text, Verdict.INCONCLUSIVE, search.stats(since=t0), reason=exc.reason)
     states = search.store.states
     out: list[list[tuple[str, int]]] = [[] for _ in states]
     for i, label, j in search.edges or ():
@@ -240,10 +241,10 @@ def check_ltl(
     deadline = time.perf_counter() + lim.timeout - search.seconds if lim.timeout is not None else None
     while queue:
         if deadline is not None and time.perf_counter() > deadline:
-            return CheckResult(text, Verdict.INCONCLUSIVE, search.stats(search="product-scc"),
+            return CheckResult(text, Verdict.INCONCLUSIVE, search.stats(since=t0, search="product-scc"),
                                reason=f"timeout of {lim.timeout} s reached (building the Büchi product)")
         if lim.max_states is not None and len(parent) > lim.max_states:
-            return CheckResult(text, Verdict.INCONCLUSIVE, search.stats(search="product-scc"),
+            return CheckResult(text, Verdict.INCONCLUSIVE, search.stats(since=t0, search="product-scc"),
                                reason=f"state limit {lim.max_states} reached (product states)")
         c, q = queue.popleft()
         src = pid[(c, q)]
@@ -262,7 +263,7 @@ def check_ltl(
                 edge_label.setdefault((src, dst), lab)
     nodes = {v: k for k, v in pid.items()}
     acc_sets = [frozenset(n for n, (c, q) in nodes.items() if q in acc) for acc in buchi.accepting]
-    stats = search.stats(search="product-scc", product_states=len(parent))
+    stats = search.stats(since=t0, search="product-scc", product_states=len(parent))
 
     best = None
     for comp in nx.strongly_connected_components(graph):

@@ -213,8 +213,12 @@ class Search:
             self.seconds = time.perf_counter() - t0
             self.cpu_seconds = time.process_time() - c0
 
-    def stats(self, search: str | None = None, **extra) -> Stats:
-        """Figures of the exploration so far: states, transitions, time, peak memory, bytes/state."""
+    def stats(self, search: str | None = None, since: float | None = None, **extra) -> Stats:
+        """Figures of the exploration so far: states, transitions, time, peak memory, bytes/state.
+
+        ``since`` (a ``time.perf_counter()`` reading) counts the seconds from
+        then, for checks that do more work after the exploration.
+        """
         peak = resource.getrusage(resource.RUSAGE_SELF).ru_maxrss * 1024
         grown = max(_rss() - self.rss0, 0)
         n = len(self.store)
@@ -222,7 +226,7 @@ class Search:
         more.update(extra)
         return Stats(
             engine="explicit",
-            seconds=self.seconds,
+            seconds=self.seconds if since is None else time.perf_counter() - since,
             states=n,
             transitions=self.transitions,
             peak_memory_bytes=peak,
