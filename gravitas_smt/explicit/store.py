@@ -236,10 +236,8 @@ class Search:
 
 
 def _rss() -> int:
-    try:
-        import psutil
+    """The resident set now (psutil); ``ru_maxrss`` only gives the peak, which never goes down."""
+    import psutil
 
-        return psutil.Process().memory_info().rss
-    except Exception:  # psutil missing: fall back on the peak
-        return resource.getrusage(resource.RUSAGE_SELF).ru_maxrss * 1024
+    return psutil.Process().memory_info().rss
 
