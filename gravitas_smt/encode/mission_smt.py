@@ -28,7 +28,10 @@ Level 2, seeded generator, 2 cores):
   option), which tighten the relaxation of Λ;
 - the objective: a ``Solver`` loop that asserts ``Λ > best`` after each model
   (incremental, keeps learnt clauses), ``z3.Optimize``, or binary search on Λ
-  (``method=``); see the benchmark for the figures per class.
+  (``method=``). Measured on the case study and seeded missions, the loop is
+  the fastest at both levels (Optimize about as fast at Level 1, up to 2x
+  slower at Level 2; binary search 5x slower, its unsat probes are hard), so
+  it is the default.
 """
 
 from __future__ import annotations
@@ -257,7 +260,9 @@ class MissionSMT:
                 proven = True
             n_assert = len(opt.assertions())
         else:
-            s = z3.Solver()
+            # measured: the QF_LIA tactic solver is 2.7x faster than the default on this encoding
+            # (Level 2, 4 areas: 3.5 s against 9.5 s for the same proof)
+            s = z3.SolverFor("QF_LIA")
             s.add(self.assertions)
             n_assert = len(s.assertions())
             hi = self.upper
