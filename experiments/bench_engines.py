@@ -34,20 +34,27 @@ def main(argv: list[str] | None = None) -> int:
     ap.add_argument("--limit", type=float, default=60.0, help="per-run time limit (seconds)")
     ap.add_argument("--engines", default="explicit,smt,maxsat")
     ap.add_argument("--levels", default="1,2")
-    ap.add_argument("--sizes", default=None, help="comma-separated numbers of areas (default 2..12)")
+    ap.add_argument(
+        "--sizes", default=None, help="comma-separated numbers of areas (default 2..12)"
+    )
     ap.add_argument("--seed", type=int, default=1)
     ap.add_argument("--json", type=Path, default=None, help="also write the rows here")
     args = ap.parse_args(argv)
     runs = 1 if args.quick else args.runs
-    sizes = [int(s) for s in args.sizes.split(",")] if args.sizes else (
-        list(range(2, 6)) if args.quick else list(range(2, 13)))
+    sizes = (
+        [int(s) for s in args.sizes.split(",")]
+        if args.sizes
+        else (list(range(2, 6)) if args.quick else list(range(2, 13)))
+    )
     engines = args.engines.split(",")
     rows = []
     with tempfile.TemporaryDirectory() as tmp:
         for level in (int(x) for x in args.levels.split(",")):
             given_up: set[str] = set()
             print(f"\nLevel {level}  (median of {runs}, limit {args.limit:g} s per run)")
-            print(f"{'areas':>5} {'engine':>8} {'status':>10} {'lambda':>9} {'cpu s':>9} {'rss MB':>7} {'x explicit':>10}")
+            print(
+                f"{'areas':>5} {'engine':>8} {'status':>10} {'lambda':>9} {'cpu s':>9} {'rss MB':>7} {'x explicit':>10}"
+            )
             for n in sizes:
                 mission = generate_mission(n, args.seed + n)
                 path = Path(tmp) / f"m{n}.json"
@@ -67,11 +74,27 @@ def main(argv: list[str] | None = None) -> int:
                         given_up.add(engine)
                     if engine == "explicit" and finished:
                         base = cpu
-                    ratio = f"{cpu / base:10.3f}" if base and engine != "explicit" and finished else f"{'':>10}"
-                    print(f"{n:>5} {engine:>8} {status:>10} {str(value):>9} {cpu:9.3f} {rss:7.1f} {ratio}",
-                          flush=True)
-                    rows.append({"level": level, "areas": n, "engine": engine, "status": status, "lambda": value,
-                                 "cpu_seconds": cpu, "peak_rss_mb": rss, "runs": runs})
+                    ratio = (
+                        f"{cpu / base:10.3f}"
+                        if base and engine != "explicit" and finished
+                        else f"{'':>10}"
+                    )
+                    print(
+                        f"{n:>5} {engine:>8} {status:>10} {str(value):>9} {cpu:9.3f} {rss:7.1f} {ratio}",
+                        flush=True,
+                    )
+                    rows.append(
+                        {
+                            "level": level,
+                            "areas": n,
+                            "engine": engine,
+                            "status": status,
+                            "lambda": value,
+                            "cpu_seconds": cpu,
+                            "peak_rss_mb": rss,
+                            "runs": runs,
+                        }
+                    )
     if args.json:
         args.json.write_text(json.dumps(rows, indent=1))
     return 0

@@ -98,9 +98,19 @@ def bmc_reaches(
 
     def stats(horizon: int) -> Stats:
         el = time.process_time() - t_start
-        return Stats(engine="smt", seconds=el, horizon=horizon, bound=bound, bound_reason=bound_reason,
-                     variables=len(u.pool), clauses=len(s.assertions()), solve_seconds=el,
-                     peak_memory_bytes=_peak_rss(), search="z3 incremental bmc", extra={"checks": checks})
+        return Stats(
+            engine="smt",
+            seconds=el,
+            horizon=horizon,
+            bound=bound,
+            bound_reason=bound_reason,
+            variables=len(u.pool),
+            clauses=len(s.assertions()),
+            solve_seconds=el,
+            peak_memory_bytes=_peak_rss(),
+            search="z3 incremental bmc",
+            extra={"checks": checks},
+        )
 
     def timed_out() -> bool:
         return deadline is not None and time.monotonic() >= deadline
@@ -124,7 +134,12 @@ def bmc_reaches(
         checks += 1
         r = s.check(g)
         if r == z3.unknown:
-            return CheckResult(text, Verdict.INCONCLUSIVE, stats(k), reason=f"z3 gave up at horizon {k}: {s.reason_unknown()}")
+            return CheckResult(
+                text,
+                Verdict.INCONCLUSIVE,
+                stats(k),
+                reason=f"z3 gave up at horizon {k}: {s.reason_unknown()}",
+            )
         if r == z3.sat:
             if objective is None:
                 d = u.decode(s.model(), k)
@@ -138,9 +153,22 @@ def bmc_reaches(
         if timed_out() or k >= max_horizon:
             why = f"no completeness argument within {k} steps"
             if best is None:
-                return CheckResult(text, Verdict.INCONCLUSIVE, stats(k), reason=f"no witness within {k} steps; {why}")
-            return _confirmed(ts, text, best[1], goal, objective, stats(k),
-                              f"{sense} optimal up to {k} steps only ({why})", best[0])
+                return CheckResult(
+                    text,
+                    Verdict.INCONCLUSIVE,
+                    stats(k),
+                    reason=f"no witness within {k} steps; {why}",
+                )
+            return _confirmed(
+                ts,
+                text,
+                best[1],
+                goal,
+                objective,
+                stats(k),
+                f"{sense} optimal up to {k} steps only ({why})",
+                best[0],
+            )
         s.add(*u.trans(k))
         k += 1
 
@@ -167,7 +195,9 @@ def _optimise(s: z3.Solver, g, obj, sense, u: Unrolling, k: int, best, left_ms):
         if raise_unknown:
             from ..errors import SolverError
 
-            raise SolverError(f"z3 returned unknown while optimising at horizon {k}: {s.reason_unknown()}")
+            raise SolverError(
+                f"z3 returned unknown while optimising at horizon {k}: {s.reason_unknown()}"
+            )
     return best
 
 
@@ -179,7 +209,9 @@ def _check_faults(u: Unrolling, fs: z3.Solver, k: int) -> None:
         fs.add(*u.trans(k, exclude_faults=False), f)
         if fs.check() == z3.sat:
             d = u.decode(fs.model(), k)
-            raise ModelError(f"a step of the model goes wrong after {len(d.edges)} steps", trace=d.trace)
+            raise ModelError(
+                f"a step of the model goes wrong after {len(d.edges)} steps", trace=d.trace
+            )
         fs.pop()
     fs.add(*u.trans(k))
 
@@ -197,12 +229,22 @@ def _confirmed(ts, text, d, goal, objective, stats, reason, value=None) -> Check
     if not evaluate(goal, env, end[1]):
         raise InternalError(f"smt witness of {text} does not reach the goal")
     if objective is not None and int(evaluate(objective, env, end[1])) != value:
-        raise InternalError(f"smt witness of {text}: objective {evaluate(objective, env, end[1])} != {value}")
-    return CheckResult(text, Verdict.VALID, stats, witness=tuple(labels), value=value, reason=reason)
+        raise InternalError(
+            f"smt witness of {text}: objective {evaluate(objective, env, end[1])} != {value}"
+        )
+    return CheckResult(
+        text, Verdict.VALID, stats, witness=tuple(labels), value=value, reason=reason
+    )
 
 
-def check_model(model, assertion, *, timeout: float | None = None, max_horizon: int = DEFAULT_MAX_HORIZON,
-                **_: object) -> CheckResult:
+def check_model(
+    model,
+    assertion,
+    *,
+    timeout: float | None = None,
+    max_horizon: int = DEFAULT_MAX_HORIZON,
+    **_: object,
+) -> CheckResult:
     """The ``smt`` engine of :func:`gravitas_smt.api.check`: ``reaches`` assertions only."""
     from ..csp.ast import AssertKind
     from ..csp.compile import build_system
@@ -214,12 +256,25 @@ def check_model(model, assertion, *, timeout: float | None = None, max_horizon: 
         raise SemanticError("reaches needs a condition", assertion.span)
     ts = build_system(model, assertion.process, compiled=True)
     if ts is None:
-        raise OptionError("the smt engine needs a process that compiles to a finite transition system")
+        raise OptionError(
+            "the smt engine needs a process that compiles to a finite transition system"
+        )
     goal = resolve_conditions(assertion.condition, model.conditions)
-    obj = resolve_conditions(assertion.objective, model.conditions) if assertion.objective is not None else None
+    obj = (
+        resolve_conditions(assertion.objective, model.conditions)
+        if assertion.objective is not None
+        else None
+    )
     try:
-        return bmc_reaches(ts, goal, obj, assertion.sense or ("max" if obj is not None else None),
-                           assertion.text, timeout=timeout, max_horizon=max_horizon)
+        return bmc_reaches(
+            ts,
+            goal,
+            obj,
+            assertion.sense or ("max" if obj is not None else None),
+            assertion.text,
+            timeout=timeout,
+            max_horizon=max_horizon,
+        )
     except z3.Z3Exception as exc:
         from ..errors import SolverError
 

@@ -42,9 +42,13 @@ def _pb_atmost(lits: list[int], weights: list[int], bound: int, pool: IDPool) ->
     try:
         from pysat.pb import EncType, PBEnc
 
-        return PBEnc.atmost(lits=lits, weights=weights, bound=bound, top_id=pool.top, encoding=EncType.adder).clauses
+        return PBEnc.atmost(
+            lits=lits, weights=weights, bound=bound, top_id=pool.top, encoding=EncType.adder
+        ).clauses
     except (ImportError, AssertionError) as exc:  # pysat asserts when its pb back end is missing
-        raise UnsupportedError(f"the maxsat engine's energy constraint needs python-sat[pb] ({exc})") from None
+        raise UnsupportedError(
+            f"the maxsat engine's energy constraint needs python-sat[pb] ({exc})"
+        ) from None
 
 
 class MissionMaxSAT:
@@ -72,7 +76,9 @@ class MissionMaxSAT:
 
         def card(lits: list[int], k: int) -> None:
             if len(lits) > k:
-                enc = CardEnc.atmost(lits=lits, bound=k, top_id=pool.top, encoding=EncType.seqcounter)
+                enc = CardEnc.atmost(
+                    lits=lits, bound=k, top_id=pool.top, encoding=EncType.seqcounter
+                )
                 for c in enc.clauses:
                     w.append(c)
                 pool.top = max(pool.top, enc.nv)
@@ -138,7 +144,9 @@ class MissionMaxSAT:
             w.append([self.rend])
         energy = [(lit, c) for lit, c in energy if c > 0]
         if sum(c for _, c in energy) > m.energy:
-            for cl in _pb_atmost([lit for lit, _ in energy], [c for _, c in energy], m.energy, pool):
+            for cl in _pb_atmost(
+                [lit for lit, _ in energy], [c for _, c in energy], m.energy, pool
+            ):
                 w.append(cl)
                 top = max(abs(v) for v in cl)
                 pool.top = max(pool.top, top)
@@ -162,10 +170,17 @@ class MissionMaxSAT:
                 best = (plan, self.positive - rc2.cost)
         solve_s = time.process_time() - t0
         stats = Stats(
-            engine="maxsat", seconds=self.encode_seconds + solve_s, horizon=prob.horizon,
-            bound=prob.horizon, bound_reason=prob.bound_reason, variables=self.pool.top,
-            clauses=len(self.wcnf.hard) + len(self.wcnf.soft), encode_seconds=self.encode_seconds,
-            solve_seconds=solve_s, peak_memory_bytes=_peak_rss(), search="pysat rc2",
+            engine="maxsat",
+            seconds=self.encode_seconds + solve_s,
+            horizon=prob.horizon,
+            bound=prob.horizon,
+            bound_reason=prob.bound_reason,
+            variables=self.pool.top,
+            clauses=len(self.wcnf.hard) + len(self.wcnf.soft),
+            encode_seconds=self.encode_seconds,
+            solve_seconds=solve_s,
+            peak_memory_bytes=_peak_rss(),
+            search="pysat rc2",
             extra={"soft_clauses": len(self.wcnf.soft)},
         )
         # RC2 is exact: a model is an optimum, no model is a proof of infeasibility

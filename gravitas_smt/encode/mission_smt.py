@@ -92,13 +92,17 @@ def decision_problem(mission: Mission, level: int) -> DecisionProblem:
             continue
         for k in range(len(t.survey_cons[i])):
             entry = t.survey_entry[i][k]
-            cheapest = min((t.leg_cons[p][entry] for p in range(t.size) if t.clear[p][entry]), default=None)
+            cheapest = min(
+                (t.leg_cons[p][entry] for p in range(t.size) if t.clear[p][entry]), default=None
+            )
             c = t.survey_cons[i][k]
             if cheapest is None or cheapest + c > mission.energy:
                 continue  # no plan can afford this option: sound pruning
             opts.append(Option(i, k, entry, t.survey_exit[i][k], c, a.reward - t.survey_cost[i][k]))
     horizon, reason = mission_bound(mission, {o.area for o in opts})
-    return DecisionProblem(mission, level, tuple(opts), t.leg_cons, t.leg_cost, t.clear, t.near, horizon, reason)
+    return DecisionProblem(
+        mission, level, tuple(opts), t.leg_cons, t.leg_cost, t.clear, t.near, horizon, reason
+    )
 
 
 def plan_of(prob: DecisionProblem, chosen: list[Option], report: bool, rendezvous: bool):
@@ -150,9 +154,15 @@ class MissionSMT:
                 if bad:
                     A.append(z3.Implies(xs[n], z3.Not(z3.Or(bad))))
                 for p in ok_from:
-                    A.append(z3.Implies(z3.And(prev[p], xs[n]),
-                                        z3.And(leg_cost == prob.leg_cost[p][o.entry],
-                                               leg_cons == prob.leg_cons[p][o.entry])))
+                    A.append(
+                        z3.Implies(
+                            z3.And(prev[p], xs[n]),
+                            z3.And(
+                                leg_cost == prob.leg_cost[p][o.entry],
+                                leg_cons == prob.leg_cons[p][o.entry],
+                            ),
+                        )
+                    )
                 if ok_from:
                     lo_cost.append((xs[n], min(prob.leg_cost[p][o.entry] for p in ok_from)))
                     lo_cons.append((xs[n], min(prob.leg_cons[p][o.entry] for p in ok_from)))
@@ -176,14 +186,33 @@ class MissionSMT:
         surveyed, best_gain, min_energy = [], [], []
         for i in range(len(m.areas)):
             lits = [self.x[j][n] for j in range(H) for n, o in enumerate(opts) if o.area == i]
-            mine = [(o, min(prob.leg_cons[p][o.entry] for p in range(len(prob.near)) if prob.leg_ok(p, o.entry)))
-                    for o in opts if o.area == i]
+            mine = [
+                (
+                    o,
+                    min(
+                        prob.leg_cons[p][o.entry]
+                        for p in range(len(prob.near))
+                        if prob.leg_ok(p, o.entry)
+                    ),
+                )
+                for o in opts
+                if o.area == i
+            ]
             if lits:
                 si = z3.Bool(f"surveyed{i}")
                 A.append(si == z3.Or(lits))
                 surveyed.append(si)
-                best_gain.append(max(o.gain - min(prob.leg_cost[p][o.entry] for p in range(len(prob.near))
-                                                  if prob.leg_ok(p, o.entry)) for o, _ in mine))
+                best_gain.append(
+                    max(
+                        o.gain
+                        - min(
+                            prob.leg_cost[p][o.entry]
+                            for p in range(len(prob.near))
+                            if prob.leg_ok(p, o.entry)
+                        )
+                        for o, _ in mine
+                    )
+                )
                 min_energy.append(min(o.cons + e for o, e in mine))
             if i in m.critical:
                 A.append(z3.Or(lits) if lits else z3.BoolVal(False))
@@ -195,12 +224,24 @@ class MissionSMT:
         else:
             if m.report == "required":
                 A.append(self.rep)
-            A.append(z3.Implies(self.rep, z3.Not(z3.Or([b for p, b in prev.items() if prob.near[p]] or [z3.BoolVal(False)]))))
+            A.append(
+                z3.Implies(
+                    self.rep,
+                    z3.Not(
+                        z3.Or([b for p, b in prev.items() if prob.near[p]] or [z3.BoolVal(False)])
+                    ),
+                )
+            )
         # rendezvous: transit from the last position to final
         rc, re = z3.Int("rendcost"), z3.Int("rendcons")
         for p, b in prev.items():
             if prob.leg_ok(p, FINAL):
-                A.append(z3.Implies(z3.And(b, self.rend), z3.And(rc == prob.leg_cost[p][FINAL], re == prob.leg_cons[p][FINAL])))
+                A.append(
+                    z3.Implies(
+                        z3.And(b, self.rend),
+                        z3.And(rc == prob.leg_cost[p][FINAL], re == prob.leg_cons[p][FINAL]),
+                    )
+                )
             else:
                 A.append(z3.Implies(b, z3.Not(self.rend)))
         A.append(z3.Implies(z3.Not(self.rend), z3.And(rc == 0, re == 0)))
@@ -215,10 +256,16 @@ class MissionSMT:
         fin = [prob.leg_cons[p][FINAL] for p in range(len(prob.near)) if prob.leg_ok(p, FINAL)]
         fcost = [prob.leg_cost[p][FINAL] for p in range(len(prob.near)) if prob.leg_ok(p, FINAL)]
         if surveyed:
-            A.append(z3.Sum([z3.If(b, e, 0) for b, e in zip(surveyed, min_energy, strict=True)])
-                     + z3.If(self.rend, min(fin, default=0), 0) <= m.energy)
-            A.append(self.lam <= z3.Sum([z3.If(b, g, 0) for b, g in zip(surveyed, best_gain, strict=True)])
-                     + z3.If(self.rend, m.reward_rendezvous - min(fcost, default=0), 0))
+            A.append(
+                z3.Sum([z3.If(b, e, 0) for b, e in zip(surveyed, min_energy, strict=True)])
+                + z3.If(self.rend, min(fin, default=0), 0)
+                <= m.energy
+            )
+            A.append(
+                self.lam
+                <= z3.Sum([z3.If(b, g, 0) for b, g in zip(surveyed, best_gain, strict=True)])
+                + z3.If(self.rend, m.reward_rendezvous - min(fcost, default=0), 0)
+            )
         # a sound upper bound on Λ from the relaxation: every affordable area's best gain, plus the rendezvous
         best_gain = {}
         for o in opts:
@@ -232,7 +279,11 @@ class MissionSMT:
         prob = self.prob
         chosen = []
         for j in range(prob.horizon):
-            hit = [n for n, b in enumerate(self.x[j]) if z3.is_true(model.eval(b, model_completion=True))]
+            hit = [
+                n
+                for n, b in enumerate(self.x[j])
+                if z3.is_true(model.eval(b, model_completion=True))
+            ]
             if not hit:
                 break
             chosen.append(prob.options[hit[0]])
@@ -276,7 +327,9 @@ class MissionSMT:
                     if best[1] >= hi:
                         proven = True
                         break
-                    mid = (best[1] + 1 + hi + 1) // 2  # some plan better than best with lambda >= mid?
+                    mid = (
+                        best[1] + 1 + hi + 1
+                    ) // 2  # some plan better than best with lambda >= mid?
                     s.push()
                     s.add(self.lam >= mid)
                     r = s.check()
@@ -303,10 +356,16 @@ class MissionSMT:
                     s.add(self.lam > best[1])
         solve_s = time.process_time() - t0
         stats = Stats(
-            engine="smt", seconds=self.encode_seconds + solve_s, horizon=self.prob.horizon,
-            bound=self.prob.horizon, bound_reason=self.prob.bound_reason,
-            variables=len(self.prob.options) * self.prob.horizon + 3, clauses=n_assert,
-            encode_seconds=self.encode_seconds, solve_seconds=solve_s, peak_memory_bytes=_peak_rss(),
+            engine="smt",
+            seconds=self.encode_seconds + solve_s,
+            horizon=self.prob.horizon,
+            bound=self.prob.horizon,
+            bound_reason=self.prob.bound_reason,
+            variables=len(self.prob.options) * self.prob.horizon + 3,
+            clauses=n_assert,
+            encode_seconds=self.encode_seconds,
+            solve_seconds=solve_s,
+            peak_memory_bytes=_peak_rss(),
             search=f"z3 {method}",
         )
         return _result(self.prob, best, proven, stats, "smt")
@@ -322,21 +381,39 @@ def _result(prob: DecisionProblem, best, proven: bool, stats: Stats, engine: str
     m, level = prob.mission, prob.level
     if best is None:
         if proven:
-            return PlanResult(Status.INFEASIBLE, engine, level, stats=stats,
-                              reason=f"no plan within the complete bound: {prob.bound_reason}")
-        return PlanResult(Status.UNKNOWN, engine, level, stats=stats, reason="time limit before any plan")
+            return PlanResult(
+                Status.INFEASIBLE,
+                engine,
+                level,
+                stats=stats,
+                reason=f"no plan within the complete bound: {prob.bound_reason}",
+            )
+        return PlanResult(
+            Status.UNKNOWN, engine, level, stats=stats, reason="time limit before any plan"
+        )
     plan, lam = best
     ev = evaluate_plan(m, level, plan)
     if not ev.ok or ev.lambda_ != lam:
-        raise InternalError(f"{engine}: decoded plan {plan} gives {ev}, the solver said lambda {lam}")
+        raise InternalError(
+            f"{engine}: decoded plan {plan} gives {ev}, the solver said lambda {lam}"
+        )
     status = Status.OPTIMAL if proven else Status.FEASIBLE
-    return PlanResult(status, engine, level, plan=plan, lambda_=lam, energy_used=ev.energy_used,
-                      trace=trace_from_plan(m, level, plan), stats=stats,
-                      reason=None if proven else "time limit: best plan found, optimality not proven")
+    return PlanResult(
+        status,
+        engine,
+        level,
+        plan=plan,
+        lambda_=lam,
+        energy_used=ev.energy_used,
+        trace=trace_from_plan(m, level, plan),
+        stats=stats,
+        reason=None if proven else "time limit: best plan found, optimality not proven",
+    )
 
 
-def plan_smt(mission: Mission, level: int, *, timeout: float | None = None, method: str = "loop",
-             **_: object) -> PlanResult:
+def plan_smt(
+    mission: Mission, level: int, *, timeout: float | None = None, method: str = "loop", **_: object
+) -> PlanResult:
     """Plan ``mission`` with the large-block Z3 encoding.
 
     >>> from gravitas_smt.mission.spec import Area, Mission

@@ -142,7 +142,9 @@ class Unrolling:
                 slot = self.layout[d.name]
                 if d.name in self.written:
                     if d.shape:
-                        vals[d.name] = [self.term(f"{d.name}[{i}]", k, d.is_bool) for i in range(d.size)]
+                        vals[d.name] = [
+                            self.term(f"{d.name}[{i}]", k, d.is_bool) for i in range(d.size)
+                        ]
                     else:
                         vals[d.name] = [self.term(d.name, k, d.is_bool)]
                 else:
@@ -191,13 +193,18 @@ class Unrolling:
         sys = self.system
         choose = self.edge(k)
         nxt = self.loc(k + 1)
-        cons: list[z3.BoolRef] = [choose >= (STUTTER if self.stutter else 0), choose < len(sys.edges)]
+        cons: list[z3.BoolRef] = [
+            choose >= (STUTTER if self.stutter else 0),
+            choose < len(sys.edges),
+        ]
         faults: list[z3.BoolRef] = []
         for i, e in enumerate(sys.edges):
             g_state = pre.copy()
             guard = as_bool(self.enc.expr(e.guard, g_state))
             after = self.enc.block(e.update, pre)
-            frame = [post.vals[n][j] == t for n in self.written for j, t in enumerate(after.vals[n])]
+            frame = [
+                post.vals[n][j] == t for n in self.written for j, t in enumerate(after.vals[n])
+            ]
             fire = choose == i
             cons.append(z3.Implies(fire, z3.And(self.loc(k) == e.src, guard, nxt == e.dst, *frame)))
             bad = []

@@ -139,8 +139,10 @@ def _ite_select(items: Sequence, idx: Term, span: Span | None, st: SymState, pat
         return items[v]
     st.faults.append((z3.And(path, z3.Or(idx < 0, idx >= n)), f"index out of bounds of {what}"))
     if isinstance(items[0], list | tuple):
-        return [_ite_select([it[j] for it in items], idx, span, st, z3.BoolVal(False), what)
-                for j in range(len(items[0]))]
+        return [
+            _ite_select([it[j] for it in items], idx, span, st, z3.BoolVal(False), what)
+            for j in range(len(items[0]))
+        ]
     out = items[n - 1]
     for i in range(n - 2, -1, -1):
         out = z3.If(idx == i, items[i], out)
@@ -200,7 +202,9 @@ class Z3Encoder:
             return self._call(e, st, path)
         if isinstance(e, Fold):
             return self._fold(e, st, path)
-        raise EncodingError(f"cannot encode expression {type(e).__name__}", getattr(e, "span", None))
+        raise EncodingError(
+            f"cannot encode expression {type(e).__name__}", getattr(e, "span", None)
+        )
 
     def _name(self, e: Name, st: SymState) -> Term:
         n = e.name
@@ -271,7 +275,9 @@ class Z3Encoder:
         if n in st.vals:
             shape = self.layout[n].decl.shape
             if len(idx) != len(shape):
-                raise EncodingError(f"{n} has {len(shape)} dimensions, got {len(idx)} indices", e.span)
+                raise EncodingError(
+                    f"{n} has {len(shape)} dimensions, got {len(idx)} indices", e.span
+                )
             items = _nest(st.vals[n], shape)
         elif n in self.env.consts:
             if n not in self._tables:
@@ -309,7 +315,8 @@ class Z3Encoder:
             size *= hi - lo + 1
         if size > TABLE_LIMIT:
             raise EncodingError(
-                f"function {e.func}: {size} argument tuples exceed the table limit {TABLE_LIMIT}", e.span
+                f"function {e.func}: {size} argument tuples exceed the table limit {TABLE_LIMIT}",
+                e.span,
             )
         out: Term | None = None
         bad = []
@@ -327,7 +334,9 @@ class Z3Encoder:
                     out, r = as_int(out), as_int(r)
                 out = z3.If(hit, r, out)
         if bad:
-            st.faults.append((z3.And(path, z3.Or(bad)), f"function {e.func} fails on some arguments"))
+            st.faults.append(
+                (z3.And(path, z3.Or(bad)), f"function {e.func} fails on some arguments")
+            )
         return out if out is not None else z3.IntVal(0)
 
     def _fold(self, e: Fold, st: SymState, path) -> Term:
@@ -372,8 +381,10 @@ class Z3Encoder:
         if isinstance(e, Index):
             while isinstance(e, Index):
                 e = e.base
-            return self.interval(e) if isinstance(e, Name) and e.name in self.layout else (
-                _table_range(self.env.consts.get(e.name)) if isinstance(e, Name) else None
+            return (
+                self.interval(e)
+                if isinstance(e, Name) and e.name in self.layout
+                else (_table_range(self.env.consts.get(e.name)) if isinstance(e, Name) else None)
             )
         if isinstance(e, Unary):
             r = self.interval(e.operand)
@@ -432,7 +443,9 @@ class Z3Encoder:
         elif isinstance(s, ExprStmt):
             self._e(s.expr, st, path)
         else:
-            raise EncodingError(f"cannot encode statement {type(s).__name__}", getattr(s, "span", None))
+            raise EncodingError(
+                f"cannot encode statement {type(s).__name__}", getattr(s, "span", None)
+            )
 
     def _if(self, s: If, st: SymState, path) -> None:
         t = as_bool(self._e(s.test, st, path))
@@ -452,7 +465,9 @@ class Z3Encoder:
         st.faults.extend(a.faults[n0:])
         st.faults.extend(b.faults[n0:])
         for k in st.vals:
-            st.vals[k] = [x if x.eq(y) else _merge(t, x, y) for x, y in zip(a.vals[k], b.vals[k], strict=True)]
+            st.vals[k] = [
+                x if x.eq(y) else _merge(t, x, y) for x, y in zip(a.vals[k], b.vals[k], strict=True)
+            ]
         for k in set(a.local) | set(b.local):
             x, y = a.local.get(k, b.local.get(k)), b.local.get(k, a.local.get(k))
             if isinstance(x, list):
@@ -487,7 +502,9 @@ class Z3Encoder:
             raise EncodingError(f"undeclared variable {n}", s.span)
         d = self.layout[n].decl
         if len(idx) != len(d.shape):
-            raise EncodingError(f"{n} has {len(d.shape)} dimensions, got {len(idx)} indices", s.span)
+            raise EncodingError(
+                f"{n} has {len(d.shape)} dimensions, got {len(idx)} indices", s.span
+            )
         if d.is_bool:
             new = as_bool(new)
         else:
@@ -498,17 +515,23 @@ class Z3Encoder:
             if d.hi is not None:
                 out.append(new > d.hi)
             if out:
-                st.faults.append((z3.And(path, z3.Or(out)), f"{n} written outside its range {{{d.lo}..{d.hi}}}"))
+                st.faults.append(
+                    (z3.And(path, z3.Or(out)), f"{n} written outside its range {{{d.lo}..{d.hi}}}")
+                )
         if not d.shape:
             st.vals[n][0] = new
             return
         flat: Term = z3.IntVal(0)
         for i, (ix, size) in enumerate(zip(idx, d.shape, strict=True)):
-            st.faults.append((z3.And(path, z3.Or(ix < 0, ix >= size)), f"index {i} out of bounds of {n}"))
+            st.faults.append(
+                (z3.And(path, z3.Or(ix < 0, ix >= size)), f"index {i} out of bounds of {n}")
+            )
             flat = flat * size + ix
         self._write(st.vals[n], flat, new, st, path, n, check=False)
 
-    def _write(self, arr: list, idx: Term, new: Term, st: SymState, path, what: str, check=True) -> None:
+    def _write(
+        self, arr: list, idx: Term, new: Term, st: SymState, path, what: str, check=True
+    ) -> None:
         v = concrete(idx)
         if v is not None:
             if 0 <= v < len(arr):
@@ -519,7 +542,9 @@ class Z3Encoder:
                 st.faults.append((path, f"index {v} out of bounds of {what}"))
             return
         if check:
-            st.faults.append((z3.And(path, z3.Or(idx < 0, idx >= len(arr))), f"index out of bounds of {what}"))
+            st.faults.append(
+                (z3.And(path, z3.Or(idx < 0, idx >= len(arr))), f"index out of bounds of {what}")
+            )
         for p in range(len(arr)):
             arr[p] = z3.If(idx == p, new, arr[p])
 

@@ -3,10 +3,10 @@
 from __future__ import annotations
 
 import pytest
+from conftest import EXAMPLES
 from hypothesis import given, settings
 from hypothesis import strategies as st
 
-from conftest import EXAMPLES
 from gravitas_smt.api import check, load_model
 from gravitas_smt.encode.bmc import bmc_reaches
 from gravitas_smt.errors import GravitasError, OptionError
@@ -50,8 +50,12 @@ def test_other_assertion_kinds_are_option_errors():
         check(model, deadlock, engine="smt")
 
 
-goals = st.builds(lambda o, n, c: Binary(o, Name(n), Const(c)), st.sampled_from([Op.EQ, Op.GE, Op.LE]),
-                  st.sampled_from(["x", "y"]), st.integers(-2, 4))
+goals = st.builds(
+    lambda o, n, c: Binary(o, Name(n), Const(c)),
+    st.sampled_from([Op.EQ, Op.GE, Op.LE]),
+    st.sampled_from(["x", "y"]),
+    st.integers(-2, 4),
+)
 
 
 @settings(max_examples=40, deadline=None)

@@ -3,8 +3,10 @@
 from __future__ import annotations
 
 import pytest
-
 from conftest import EXAMPLES
+from mission.random_missions import random_mission
+from oracle import oracle
+
 from gravitas_smt import planning
 from gravitas_smt.encode.mission_smt import METHODS, plan_smt
 from gravitas_smt.errors import OptionError
@@ -12,8 +14,6 @@ from gravitas_smt.mission import load_mission
 from gravitas_smt.mission.spec import Area, Mission
 from gravitas_smt.mission.validate import validate
 from gravitas_smt.result import Status
-from mission.random_missions import random_mission
-from oracle import oracle
 
 
 def _agree(m: Mission, level: int, engines: tuple[str, ...]) -> None:

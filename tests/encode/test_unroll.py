@@ -24,20 +24,39 @@ LAYOUT = Layout(
 ENV = Env(LAYOUT)
 
 atoms = st.one_of(st.integers(-1, 2).map(Const), st.sampled_from(["x", "y", "c"]).map(Name))
-ints = st.one_of(atoms, st.builds(lambda o, a, b: Binary(o, a, b), st.sampled_from([Op.ADD, Op.SUB, Op.MOD]), atoms, atoms))
+ints = st.one_of(
+    atoms,
+    st.builds(
+        lambda o, a, b: Binary(o, a, b), st.sampled_from([Op.ADD, Op.SUB, Op.MOD]), atoms, atoms
+    ),
+)
 guards = st.one_of(
     st.just(TRUE),
     st.builds(lambda o, a, b: Binary(o, a, b), st.sampled_from([Op.LT, Op.LE, Op.NE]), ints, ints),
     st.builds(lambda i: Index(Name("d"), i), st.integers(0, 1).map(Const)),
 )
 updates = st.one_of(
-    st.builds(Assign, st.sampled_from(["x", "y"]).map(Name), st.sampled_from(["=", "+=", "-="]), ints),
-    st.builds(lambda i, v: Assign(Index(Name("d"), i), "=", v), st.one_of(st.integers(0, 1).map(Const), st.just(Name("x"))), st.booleans().map(Const)),
-    st.builds(lambda t, a: If(t, Block((a,))), guards, st.builds(Assign, st.just(Name("x")), st.just("+="), st.just(Const(1)))),
+    st.builds(
+        Assign, st.sampled_from(["x", "y"]).map(Name), st.sampled_from(["=", "+=", "-="]), ints
+    ),
+    st.builds(
+        lambda i, v: Assign(Index(Name("d"), i), "=", v),
+        st.one_of(st.integers(0, 1).map(Const), st.just(Name("x"))),
+        st.booleans().map(Const),
+    ),
+    st.builds(
+        lambda t, a: If(t, Block((a,))),
+        guards,
+        st.builds(Assign, st.just(Name("x")), st.just("+="), st.just(Const(1))),
+    ),
 )
 edges = st.builds(
     lambda s, d, g, us, n: Edge(s, d, f"e{n}", guard=g, update=Block(tuple(us))),
-    st.integers(0, 2), st.integers(0, 2), guards, st.lists(updates, max_size=2), st.integers(0, 99),
+    st.integers(0, 2),
+    st.integers(0, 2),
+    guards,
+    st.lists(updates, max_size=2),
+    st.integers(0, 99),
 )
 
 
@@ -95,7 +114,10 @@ def test_unrolling_matches_successors(es, k):
 
 def test_fault_is_visible():
     ts = TransitionSystem(
-        LAYOUT, ENV, (Location("A"),), (Edge(0, 0, "up", update=Block((Assign(Name("x"), "+=", Const(3)),))),)
+        LAYOUT,
+        ENV,
+        (Location("A"),),
+        (Edge(0, 0, "up", update=Block((Assign(Name("x"), "+=", Const(3)),))),),
     )
     u = Unrolling(ts)
     s = z3.Solver()

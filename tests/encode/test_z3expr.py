@@ -7,6 +7,7 @@ import z3
 from hypothesis import given, settings
 from hypothesis import strategies as st
 
+from gravitas_smt.encode.z3expr import SymState, Z3Encoder
 from gravitas_smt.errors import EncodingError, GravitasError
 from gravitas_smt.lang.ast import (
     Assign,
@@ -27,7 +28,6 @@ from gravitas_smt.lang.ast import (
 )
 from gravitas_smt.lang.decl import Layout, VarDecl
 from gravitas_smt.lang.interp import Env, evaluate, execute
-from gravitas_smt.encode.z3expr import SymState, Z3Encoder
 
 LAYOUT = Layout(
     [
@@ -45,7 +45,12 @@ ints = st.deferred(
         st.sampled_from(["x", "y", "K"]).map(Name),
         st.builds(lambda i: Index(Name("a"), i), ints),
         st.builds(lambda i: Index(Name("T"), i), ints),
-        st.builds(lambda o, l, r: Binary(o, l, r), st.sampled_from([Op.ADD, Op.SUB, Op.MUL, Op.DIV, Op.MOD]), ints, ints),
+        st.builds(
+            lambda o, a, b: Binary(o, a, b),
+            st.sampled_from([Op.ADD, Op.SUB, Op.MUL, Op.DIV, Op.MOD]),
+            ints,
+            ints,
+        ),
         st.builds(lambda v: Unary(Op.NEG, v), ints),
         st.builds(Cond, bools, ints, ints),
         st.builds(lambda v: Call("sq", (v,)), st.sampled_from(["x", "y"]).map(Name)),
@@ -55,16 +60,36 @@ bools = st.deferred(
     lambda: st.one_of(
         st.booleans().map(Const),
         st.just(Name("b")),
-        st.builds(lambda o, l, r: Binary(o, l, r), st.sampled_from([Op.LT, Op.LE, Op.EQ, Op.NE, Op.GT, Op.GE]), ints, ints),
-        st.builds(lambda o, l, r: Binary(o, l, r), st.sampled_from([Op.AND, Op.OR, Op.XOR, Op.IMPLIES]), bools, bools),
+        st.builds(
+            lambda o, a, b: Binary(o, a, b),
+            st.sampled_from([Op.LT, Op.LE, Op.EQ, Op.NE, Op.GT, Op.GE]),
+            ints,
+            ints,
+        ),
+        st.builds(
+            lambda o, a, b: Binary(o, a, b),
+            st.sampled_from([Op.AND, Op.OR, Op.XOR, Op.IMPLIES]),
+            bools,
+            bools,
+        ),
         st.builds(lambda v: Unary(Op.NOT, v), bools),
     )
 )
-values = st.tuples(st.integers(-9, 9), st.integers(-9, 9), st.booleans(), st.lists(st.integers(-9, 9), min_size=3, max_size=3))
+values = st.tuples(
+    st.integers(-9, 9),
+    st.integers(-9, 9),
+    st.booleans(),
+    st.lists(st.integers(-9, 9), min_size=3, max_size=3),
+)
 
 
 def _symbolic():
-    vals = {"x": [z3.Int("x")], "y": [z3.Int("y")], "b": [z3.Bool("b")], "a": [z3.Int(f"a{i}") for i in range(3)]}
+    vals = {
+        "x": [z3.Int("x")],
+        "y": [z3.Int("y")],
+        "b": [z3.Bool("b")],
+        "a": [z3.Int(f"a{i}") for i in range(3)],
+    }
     return SymState(vals)
 
 
@@ -110,13 +135,19 @@ def test_bool_expressions_agree_with_interp(e, v):
     _check_expr(e, v)
 
 
-targets = st.one_of(st.sampled_from(["x", "y"]).map(Name), st.builds(lambda i: Index(Name("a"), i), ints))
+targets = st.one_of(
+    st.sampled_from(["x", "y"]).map(Name), st.builds(lambda i: Index(Name("a"), i), ints)
+)
 stmts = st.deferred(
     lambda: st.one_of(
         st.builds(Assign, targets, st.sampled_from(["=", "+=", "-=", "*=", "/=", "%="]), ints),
         st.builds(Assign, st.just(Name("b")), st.just("="), bools),
-        st.builds(lambda t, a, b: If(t, Block(tuple(a)), Block(tuple(b)) if b else None), bools,
-                  st.lists(stmts, max_size=2), st.lists(stmts, max_size=2)),
+        st.builds(
+            lambda t, a, b: If(t, Block(tuple(a)), Block(tuple(b)) if b else None),
+            bools,
+            st.lists(stmts, max_size=2),
+            st.lists(stmts, max_size=2),
+        ),
         st.builds(ExprStmt, ints),
     )
 )
@@ -163,9 +194,24 @@ def test_local_fold_and_static_while():
         (
             Local("i", Const(0)),
             Local("s", Const(0)),
-            While(Binary(Op.LT, Name("i"), Const(3)),
-                  Block((Assign(Name("s"), "+=", Index(Name("a"), Name("i"))), Assign(Name("i"), "+=", Const(1))))),
-            Assign(Name("x"), "=", Binary(Op.ADD, Name("s"), Fold(Op.ADD, "j", Const(0), Const(2), Index(Name("T"), Name("j"))))),
+            While(
+                Binary(Op.LT, Name("i"), Const(3)),
+                Block(
+                    (
+                        Assign(Name("s"), "+=", Index(Name("a"), Name("i"))),
+                        Assign(Name("i"), "+=", Const(1)),
+                    )
+                ),
+            ),
+            Assign(
+                Name("x"),
+                "=",
+                Binary(
+                    Op.ADD,
+                    Name("s"),
+                    Fold(Op.ADD, "j", Const(0), Const(2), Index(Name("T"), Name("j"))),
+                ),
+            ),
         )
     )
     v = (0, 0, False, [1, 2, 3])
