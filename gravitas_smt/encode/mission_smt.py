@@ -78,9 +78,20 @@ class DecisionProblem:
     near: tuple[int, ...]
     horizon: int
     bound_reason: str
+    owner: tuple[int | None, ...]
 
     def leg_ok(self, p: int, q: int) -> bool:
         return bool(self.clear[p][q]) and self.leg_cons[p][q] <= self.mission.energy
+
+    def sources(self, o: Option) -> list[int]:
+        """Points a plan can be at just before it takes ``o``: not final, not in ``o``'s own area.
+
+        (An area is surveyed once, so its own corners are never the previous
+        position; measured: excluding them makes the leg lower bounds, and so
+        the relaxation of Λ, much tighter.)
+        """
+        return [p for p in range(len(self.owner)) if p != FINAL and self.owner[p] != o.area
+                and self.leg_ok(p, o.entry)]
 
 
 def decision_problem(mission: Mission, level: int) -> DecisionProblem:
@@ -100,8 +111,9 @@ def decision_problem(mission: Mission, level: int) -> DecisionProblem:
                 continue  # no plan can afford this option: sound pruning
             opts.append(Option(i, k, entry, t.survey_exit[i][k], c, a.reward - t.survey_cost[i][k]))
     horizon, reason = mission_bound(mission, {o.area for o in opts})
+    owner = tuple(None if p < 2 else (p - 2 if level == 1 else (p - 2) // 4) for p in range(t.size))
     return DecisionProblem(
-        mission, level, tuple(opts), t.leg_cons, t.leg_cost, t.clear, t.near, horizon, reason
+        mission, level, tuple(opts), t.leg_cons, t.leg_cost, t.clear, t.near, horizon, reason, owner
     )
 
 
@@ -149,8 +161,9 @@ class MissionSMT:
             leg_cons = z3.Int(f"legcons{j}")
             lo_cost, lo_cons = [], []
             for n, o in enumerate(opts):
-                ok_from = [p for p in prev if prob.leg_ok(p, o.entry)]
-                bad = [prev[p] for p in prev if not prob.leg_ok(p, o.entry)]
+                src = set(prob.sources(o))
+                ok_from = [p for p in prev if p in src]
+                bad = [prev[p] for p in prev if p not in src]
                 if bad:
                     A.append(z3.Implies(xs[n], z3.Not(z3.Or(bad))))
                 for p in ok_from:
@@ -186,34 +199,16 @@ class MissionSMT:
         surveyed, best_gain, min_energy = [], [], []
         for i in range(len(m.areas)):
             lits = [self.x[j][n] for j in range(H) for n, o in enumerate(opts) if o.area == i]
-            mine = [
-                (
-                    o,
-                    min(
-                        prob.leg_cons[p][o.entry]
-                        for p in range(len(prob.near))
-                        if prob.leg_ok(p, o.entry)
-                    ),
-                )
-                for o in opts
-                if o.area == i
-            ]
-            if lits:
+            # the cheapest way into each option (from any point that can precede it)
+            mine = [(o, min(prob.leg_cons[p][o.entry] for p in prob.sources(o)),
+                     min(prob.leg_cost[p][o.entry] for p in prob.sources(o)))
+                    for o in opts if o.area == i and prob.sources(o)]
+            if lits and mine:
                 si = z3.Bool(f"surveyed{i}")
                 A.append(si == z3.Or(lits))
                 surveyed.append(si)
-                best_gain.append(
-                    max(
-                        o.gain
-                        - min(
-                            prob.leg_cost[p][o.entry]
-                            for p in range(len(prob.near))
-                            if prob.leg_ok(p, o.entry)
-                        )
-                        for o, _ in mine
-                    )
-                )
-                min_energy.append(min(o.cons + e for o, e in mine))
+                best_gain.append(max(o.gain - c for o, _, c in mine))
+                min_energy.append(min(o.cons + e for o, e, _ in mine))
             if i in m.critical:
                 A.append(z3.Or(lits) if lits else z3.BoolVal(False))
             if len(lits) > 1:
