@@ -25,8 +25,6 @@ EXPECTED = {
         # choose goto(0), go, choose sub again, choose goto(1), ... choose Skip, survey, rendezvous
         (V, (T, "goto.0", T, T, "goto.1", T, T, "goto.2", T, "survey", "rendezvous"), None, None),
         (V, None, None, None),
-        # choosing Skip after one area leaves survey's guard false for ever
-        (NV, (T, "goto.0", T), None, None),
     ],
     "auv_energy.csp": [
         (V, (T, "goto.0", T, T, "goto.2", T, "survey", "rendezvous"), None, 11),
@@ -107,6 +105,17 @@ def test_energy_optimum_by_enumeration():
     )
     model = load_model(CSP / "auv_energy.csp")
     assert check(model, 0).value == best == 11
+
+
+def test_the_gtn_template_can_block():
+    """Choosing Skip in sub_survey() after one area leaves survey's guard false for ever:
+    the mission model is not deadlock-free (planning only asks for reachability)."""
+    text = (CSP / "auv_mission.csp").read_text() + "\n#assert main() deadlockfree;\n"
+    from gravitas_smt.csp import parse_model
+
+    model = parse_model(text)
+    r = check(model, len(model.assertions) - 1)
+    assert (r.verdict, r.witness) == (NV, (T, "goto.0", T))
 
 
 def test_dfs_finds_a_witness_bfs_finds_a_shortest_one():
