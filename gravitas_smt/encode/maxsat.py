@@ -51,6 +51,16 @@ def _pb_atmost(lits: list[int], weights: list[int], bound: int, pool: IDPool) ->
         ) from None
 
 
+def _most_energy(prob: DecisionProblem) -> int:
+    """A sound upper bound on any plan's energy: per area its dearest option and way in, plus the way home."""
+    worst: dict[int, int] = {}
+    for o in prob.options:
+        into = max(prob.leg_cons[p][o.entry] for p in range(len(prob.near)))
+        worst[o.area] = max(worst.get(o.area, 0), o.cons + into)
+    home = max(prob.leg_cons[p][FINAL] for p in range(len(prob.near)))
+    return sum(worst.values()) + home
+
+
 class MissionMaxSAT:
     """The weighted CNF of one decision problem; build once, then :meth:`solve`."""
 
@@ -143,7 +153,7 @@ class MissionMaxSAT:
         if m.rendezvous == "required":
             w.append([self.rend])
         energy = [(lit, c) for lit, c in energy if c > 0]
-        if sum(c for _, c in energy) > m.energy:
+        if _most_energy(prob) > m.energy:  # else no plan can exceed the budget: no PB constraint
             for cl in _pb_atmost(
                 [lit for lit, _ in energy], [c for _, c in energy], m.energy, pool
             ):

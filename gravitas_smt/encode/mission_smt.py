@@ -90,8 +90,11 @@ class DecisionProblem:
         position; measured: excluding them makes the leg lower bounds, and so
         the relaxation of Λ, much tighter.)
         """
-        return [p for p in range(len(self.owner)) if p != FINAL and self.owner[p] != o.area
-                and self.leg_ok(p, o.entry)]
+        return [
+            p
+            for p in range(len(self.owner))
+            if p != FINAL and self.owner[p] != o.area and self.leg_ok(p, o.entry)
+        ]
 
 
 def decision_problem(mission: Mission, level: int) -> DecisionProblem:
@@ -200,9 +203,15 @@ class MissionSMT:
         for i in range(len(m.areas)):
             lits = [self.x[j][n] for j in range(H) for n, o in enumerate(opts) if o.area == i]
             # the cheapest way into each option (from any point that can precede it)
-            mine = [(o, min(prob.leg_cons[p][o.entry] for p in prob.sources(o)),
-                     min(prob.leg_cost[p][o.entry] for p in prob.sources(o)))
-                    for o in opts if o.area == i and prob.sources(o)]
+            mine = [
+                (
+                    o,
+                    min(prob.leg_cons[p][o.entry] for p in prob.sources(o)),
+                    min(prob.leg_cost[p][o.entry] for p in prob.sources(o)),
+                )
+                for o in opts
+                if o.area == i and prob.sources(o)
+            ]
             if lits and mine:
                 si = z3.Bool(f"surveyed{i}")
                 A.append(si == z3.Or(lits))
