@@ -24,7 +24,7 @@ from dataclasses import dataclass
 from ..errors import ModelError
 from ..lang.ast import Block, Stmt
 from ..lang.build import conj
-from ..lang.codegen import compile_block, compile_guard
+from ..lang.codegen import Closures
 from ..lang.interp import Env, evaluate, execute
 from ..ts.system import TAU, Edge, Location, State, TransitionSystem
 from .ast import Model, Proc
@@ -111,8 +111,7 @@ class TermSystem:
         self.name = name
         self.terms = sem.terms
         self._cache: dict[int, list[_CStep] | None] = {}
-        self._guards: dict[tuple, object] = {}
-        self._updates: dict[tuple, object] = {}
+        self._closures = Closures(self.env)
         self.buffered = tuple(sem.channel_elements())
         self._start = self.intern(sem.normal(proc))
 
@@ -140,18 +139,6 @@ class TermSystem:
         tail = f"  channels {dict(zip(self.buffered, loc[1], strict=True))}" if self.buffered else ""  # type: ignore[index]
         return f"{show_proc(self.term(state), self.sem)}  {self.layout.describe(values)}{tail}"
 
-    def _guard(self, guard: tuple):
-        f = self._guards.get(guard, 0)
-        if f == 0:
-            f = self._guards[guard] = compile_guard(guard, self.env)
-        return f
-
-    def _update(self, blocks: tuple):
-        f = self._updates.get(blocks, 0)
-        if f == 0:
-            f = self._updates[blocks] = compile_block(blocks, self.env)
-        return f
-
     def _cached(self, tid: int) -> list[_CStep] | None:
         try:
             return self._cache[tid]
@@ -163,9 +150,10 @@ class TermSystem:
             self._cache[tid] = None
             return None
         out = None
+        c = self._closures
         if not any(s.chan is not None or s.push or s.pop for s in raw):
             out = [
-                _CStep(s.label, self._guard(s.guard), self._update(s.blocks), self.intern(s.target), s.prio)
+                _CStep(s.label, c.guard(s.guard), c.update(s.blocks), self.intern(s.target), s.prio)
                 for s in raw
             ]
         self._cache[tid] = out

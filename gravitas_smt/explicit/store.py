@@ -24,7 +24,7 @@ from dataclasses import dataclass
 
 from ..errors import ModelError
 from ..lang.ast import TRUE as _TRUE
-from ..lang.codegen import compile_block, compile_guard
+from ..lang.codegen import Closures
 from ..result import Stats
 from ..ts.system import State, System, TransitionSystem
 
@@ -33,22 +33,15 @@ def kernel(system: System) -> Callable[[State], list[tuple[str, State]]]:
     """The successor function of ``system``, compiled where the system is a TransitionSystem."""
     if not isinstance(system, TransitionSystem):
         return system.successors  # type: ignore[return-value]
-    env = system.env
-    guards: dict = {}
-    updates: dict = {}
+    closures = Closures(system.env)
     table: list = [None] * len(system.locations)
 
     def row(loc: int) -> tuple:
         """The compiled edges of ``loc``, built on its first visit (equal guards share one closure)."""
         out = []
         for e in system.outgoing(loc):
-            g = guards.get(e.guard, 0)
-            if g == 0:
-                g = guards[e.guard] = compile_guard([e.guard] if e.guard != _TRUE else [], env)
-            u = updates.get(e.update, 0)
-            if u == 0:
-                u = updates[e.update] = compile_block(e.update, env)
-            out.append((e.label, g, u, e.dst))
+            g = closures.guard((e.guard,) if e.guard != _TRUE else ())
+            out.append((e.label, g, closures.update(e.update), e.dst))
         table[loc] = r = tuple(out)
         return r
 

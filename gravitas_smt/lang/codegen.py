@@ -377,3 +377,36 @@ def compile_block(block: Stmt | Sequence[Stmt], env: Env) -> Callable[[tuple], t
     lines.append(" return tuple(w)")
     exec("\n".join(lines), g.ns)  # noqa: S102
     return g.ns["_run"]  # type: ignore[return-value]
+
+
+class Closures:
+    """Compiled guards and updates of one environment, each compiled once per distinct text.
+
+    >>> from .decl import Layout, VarDecl
+    >>> from .ast import Binary, Const, Name, Op
+    >>> c = Closures(Env(Layout([VarDecl("x", (1,))])))
+    >>> g = (Binary(Op.GT, Name("x"), Const(0)),)
+    >>> c.guard(g) is c.guard(g), c.guard(())
+    (True, None)
+    """
+
+    __slots__ = ("env", "guards", "updates")
+
+    def __init__(self, env: Env) -> None:
+        self.env = env
+        self.guards: dict[tuple, object] = {}
+        self.updates: dict[object, object] = {}
+
+    def guard(self, guards: tuple[Expr, ...]):
+        """:func:`compile_guard` of the conjunction ``guards`` (None when always true)."""
+        f = self.guards.get(guards, 0)
+        if f == 0:
+            f = self.guards[guards] = compile_guard(guards, self.env)
+        return f
+
+    def update(self, blocks: Stmt | tuple[Stmt, ...]):
+        """:func:`compile_block` of ``blocks`` (None when there is nothing to run)."""
+        f = self.updates.get(blocks, 0)
+        if f == 0:
+            f = self.updates[blocks] = compile_block(blocks, self.env)
+        return f
