@@ -71,3 +71,10 @@ def test_bad_assertion_index_and_model_error(capsys, tmp_path):
     model.write_text("var x:{0..1} = 0;\nP() = inc{x = x + 1;} -> P();\n#assert P() deadlockfree;\n")
     code, _, err = run(capsys, "check", str(model))
     assert code == 2 and "outside its range" in err and "<init -> inc>" in err
+
+
+def test_unsupported_assertion_is_reported_and_the_rest_checked(capsys, tmp_path):
+    model = tmp_path / "ref.csp"
+    model.write_text("P() = a -> P();\n#assert P() refines P();\n#assert P() deadlockfree;\n")
+    code, out, err = run(capsys, "check", str(model))
+    assert code == 2 and "unsupported: refinement" in err and "(P() deadlockfree) is VALID." in out

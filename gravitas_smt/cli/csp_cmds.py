@@ -5,7 +5,9 @@ the N-th, 1-based, with ``--assert N``) and prints each answer in PAT's
 layout, or as JSON (``--format json``: one object per answer, an array when
 several assertions were checked). Exit code 0 when every checked assertion
 is VALID, 1 when one is NOT VALID or a limit left it INCONCLUSIVE, 2 on bad
-input or a model error (e.g. a write outside a declared range).
+input or a model error (e.g. a write outside a declared range). An assertion
+of an unsupported kind (``refines``) is reported on stderr and the others are
+still checked; the exit code is then 2.
 """
 
 from __future__ import annotations
@@ -15,7 +17,7 @@ import json
 import sys
 
 from ..csp.ast import AssertKind, Assertion
-from ..errors import OptionError
+from ..errors import OptionError, UnsupportedError
 from ..explicit.store import DEFAULT_MAX_STATES
 from ..result import CheckResult, Verdict
 
@@ -81,15 +83,23 @@ def run_check(args: argparse.Namespace) -> int:
     if args.engine == "explicit":
         options["search"] = args.search
     results = []
+    unsupported = 0
     for a in assertions:
-        r = check(model, a, engine=args.engine, **options)
+        try:
+            r = check(model, a, engine=args.engine, **options)
+        except UnsupportedError as exc:  # one assertion we do not check; the others still are
+            print(f"error: {a.text}: {exc}", file=sys.stderr)
+            unsupported += 1
+            continue
         results.append(r)
         if args.format == "text":
             print(render(r, a.kind))
             sys.stdout.flush()
-    if args.format == "json":
+    if args.format == "json" and results:
         data = [r.as_dict() for r in results]
-        print(json.dumps(data[0] if len(data) == 1 else data, indent=2))
+        print(json.dumps(data[0] if len(assertions) == 1 else data, indent=2))
+    if unsupported:
+        return 2
     return 0 if all(r.verdict is Verdict.VALID for r in results) else 1
 
 
