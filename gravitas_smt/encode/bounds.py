@@ -127,5 +127,6 @@ def loop_free_bound(ts: TransitionSystem, k: int, timeout_ms: int | None = None)
 
 
 def _key(u, j: int) -> list:
-    vis = [n for n in u.written if not u.layout[n].decl.hidden]
-    return [u.loc(j)] + [t for n in vis for t in u.state(j).vals[n]]
+    # hvars included: a path that differs only in hidden values is still loop-free in the real
+    # semantics, so leaving them out could end the deepening too early
+    return [u.loc(j)] + [t for n in u.written for t in u.state(j).vals[n]]

@@ -15,23 +15,33 @@ at most once (``done[i]``), so a plan has at most N survey decisions; a
 horizon of N (less the areas that can never be surveyed) covers every plan,
 and ``optimal`` is optimal over all plans.
 
-Techniques and what they bought (measured with ``experiments/bench_engines.py``,
-Level 2, seeded generator, 2 cores):
+Techniques and what they bought (measured on seeded generator missions on the
+shared 2-core machine, CPU seconds; ``experiments/bench_engines.py``):
 
-- one-hot Boolean option variables ``x[j][m]`` with ``AtMost``/``AtLeast``
-  cardinalities instead of an Int choice with ``If`` lookups: the costs become
-  linear sums, so the simplex relaxation bounds Λ; the Int version timed out
-  at 6 areas where this one proves 8 areas;
+- one-hot Boolean option variables ``x[j][m]`` with cardinality constraints,
+  per-step position Booleans, and leg costs as table implications keyed on
+  (previous point, option);
 - symmetry breaking (an unused step stays unused; each area at most once
   across all steps) and pruning options that no energy budget can afford;
-- per-step lower bounds on each leg's cost (the cheapest way into the chosen
-  option), which tighten the relaxation of Λ;
-- the objective: a ``Solver`` loop that asserts ``Λ > best`` after each model
-  (incremental, keeps learnt clauses), ``z3.Optimize``, or binary search on Λ
-  (``method=``). Measured on the case study and seeded missions, the loop is
-  the fastest at both levels (Optimize about as fast at Level 1, up to 2x
-  slower at Level 2; binary search 5x slower, its unsat probes are hard), so
-  it is the default.
+- an implied knapsack relaxation over the set of surveyed areas (energy and
+  Λ bounds from each area's cheapest way in): Level 2 with 4 areas went from
+  no proof within 17 s to proven;
+- leg lower bounds only from points that can precede an option (not its own
+  area's corners, not ``final``): 5.2 s -> 4.1 s on Level 2, 4 areas;
+- ``z3.SolverFor("QF_LIA")`` rather than the default solver: 9.5 s -> 3.5 s;
+- the objective: a ``Solver`` loop asserting ``Λ > best`` (default), or
+  ``z3.Optimize``, or binary search on Λ (``method=``). The loop was the
+  fastest everywhere we measured (case study Level 2: loop 1.9 s, Optimize
+  2.2 s, binary search 10.1 s; Level 2 with 4 areas: loop 23 s, Optimize 25 s
+  before the QF_LIA change);
+- tried and dropped: a flow formulation (leg Booleans as the primary
+  variables, the energy as a native pseudo-Boolean constraint, Λ as weighted
+  soft constraints of ``z3.Optimize``): no answer within 100 s at 3 areas.
+
+Where the time goes: on Level 2 with 5 areas the loop finds the optimum after
+3.3 s and then spends about 29 s (1e5 conflicts) proving that nothing is
+better; the relaxation's bound (43503 there, against an optimum of 24321) is
+too weak. A tighter relaxation is the open problem of this engine.
 """
 
 from __future__ import annotations

@@ -8,10 +8,10 @@ chosen edges, the event trace and the states.
 
 Per step ``k`` there are: ``loc@k`` (the control location, an Int), ``edge@k``
 (the edge taken from step ``k`` to ``k+1``: an Int in ``-1..E-1``, a small
-domain rather than one-hot: measured on the CSP# corpus, the Int choice is
-what Z3's arithmetic solver propagates best and keeps the encoding linear in
-E), and one term per element of every variable some edge writes. Variables no
-edge writes are the constants of their initial values, not variables.
+domain rather than one-hot, chosen because it keeps the encoding linear in
+E; it has not been measured against a one-hot choice), and one term per
+element of every variable some edge writes. Variables no edge writes are the
+constants of their initial values, not variables.
 
 ``edge@k == -1`` is the *stutter* ("done") step: nothing changes, and every
 later step stutters too (symmetry breaking: an unused step stays unused), so

@@ -9,8 +9,8 @@ approximation; what cannot be expressed exactly is an
 
 - arrays are flattened to one term per element; a symbolic index reads
   through an ``If`` chain over the elements and writes every element under
-  ``index == position`` (measured: for the small arrays of our models the
-  chain is as fast as Z3's array theory and keeps the problem in QF_LIA);
+  ``index == position`` (this keeps the problem in QF_LIA; Z3's array theory
+  was not measured against it);
 - constant tables (``Env.consts`` tuples) become lookup chains, so they cost
   nothing when their index is known;
 - user functions are tabulated over the finite range of their arguments
