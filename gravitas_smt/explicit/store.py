@@ -93,9 +93,6 @@ class Store:
         lay = system.layout
         self.hidden = len(lay.visible) != lay.width
 
-    def key(self, state: State) -> Hashable:
-        return self.system.key(state) if self.hidden else state
-
     def add(self, state: State, parent: int, event: str | None) -> tuple[int, bool]:
         """The id of ``state`` and whether it is new."""
         k = self.system.key(state) if self.hidden else state
@@ -147,7 +144,6 @@ class Search:
         self.succ = kernel(system)
         self.transitions = 0
         self.edges: list[tuple[int, str, int]] | None = [] if edges else None
-        self.started = 0.0
         self.seconds = 0.0
         self.cpu_seconds = 0.0
         self.rss0 = _rss()
@@ -161,7 +157,7 @@ class Search:
         """
         store, succ, lim = self.store, self.succ, self.limits
         add = store.add
-        self.started = t0 = time.perf_counter()
+        t0 = time.perf_counter()
         c0 = time.process_time()
         store.add(self.system.initial(), -1, None)
         frontier: deque[int] = deque([0])
