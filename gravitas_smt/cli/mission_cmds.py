@@ -41,6 +41,8 @@ def register(sub) -> None:
     p.add_argument("--level", type=int, choices=(1, 2), required=True)
     p.add_argument("--engine", default="explicit", help="explicit (default), smt, maxsat, heuristic, ...")
     p.add_argument("--timeout", type=float, default=None, help="seconds")
+    p.add_argument("--reference", metavar="ENGINE", default=None,
+                   help="with --engine heuristic: the engine whose proven optimum gives the optimality gap")
     p.add_argument("--format", choices=("text", "json"), default="text")
     p.add_argument("--out", help="also write the JSON report here")
     p.set_defaults(func=cmd_plan)
@@ -93,8 +95,13 @@ def cmd_to_csp(args: argparse.Namespace) -> int:
 def cmd_plan(args: argparse.Namespace) -> int:
     from ..planning import plan
 
+    options = {}
+    if args.reference is not None:
+        if args.engine != "heuristic":
+            raise OptionError("--reference gives the heuristic's optimality gap: use it with --engine heuristic")
+        options["reference"] = args.reference
     mission = _load(args.mission)
-    result = plan(mission, args.level, engine=args.engine, timeout=args.timeout)
+    result = plan(mission, args.level, engine=args.engine, timeout=args.timeout, **options)
     report = json.dumps(result.as_dict(), indent=2) + "\n"
     if args.out:
         atomic_write(args.out, report)
@@ -116,6 +123,11 @@ def format_result(mission, result) -> str:
         lines.append(f"lambda: {result.lambda_}")
         lines.append(f"energy used: {result.energy_used} of {mission.energy}")
         lines.append(f"trace: <init -> {' -> '.join(result.trace)}>" if result.trace else "trace: <init>")
+    if "gap" in result.extra:
+        lines.append(f"optimality gap: {result.extra['gap']} ({result.extra['gap_percent']} %) "
+                     f"below the proven optimum {result.extra['optimum']}")
+    if "rejected" in result.extra:
+        lines.append(f"rejected plans: {result.extra['rejected']}")
     if result.stats is not None and result.stats.states is not None:
         lines.append(f"states: {result.stats.states}")
     lines.append(f"time: {result.seconds:.3f} s")

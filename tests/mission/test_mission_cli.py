@@ -7,6 +7,7 @@ import json
 from conftest import EXAMPLES
 from gravitas_smt.cli import main
 from gravitas_smt.mission import load_mission, mission_from_dict
+from gravitas_smt.planning import plan
 
 CS = str(EXAMPLES / "missions" / "case-study.json")
 SPEC_FIELDS = ("status", "lambda", "energy_used", "plan", "trace", "engine", "seconds")
@@ -124,3 +125,20 @@ def test_to_csp_then_gravitas_check_gives_the_planner_optimum(capsys, tmp_path):
         rc2, out2, _ = run(capsys, "plan", CS, "--level", str(level), "--format", "json")
         assert rc == 0 and rc2 == 0
         assert answer["verdict"] == "VALID" and answer["value"] == json.loads(out2)["lambda"]
+
+
+def test_heuristic_reports_its_gap_against_a_reference_engine(capsys):
+    rc, out, _ = run(capsys, "plan", CS, "--level", "1", "--engine", "heuristic", "--reference", "explicit",
+                     "--format", "json")
+    report = json.loads(out)
+    assert rc == 0 and report["status"] == "feasible"  # the heuristic never claims optimality
+    optimum = plan(load_mission(CS), 1, engine="explicit").lambda_
+    assert report["optimum"] == optimum
+    assert report["gap"] == optimum - report["lambda"] >= 0
+    rc, out, _ = run(capsys, "plan", CS, "--level", "1", "--engine", "heuristic", "--reference", "explicit")
+    assert f"optimality gap: {report['gap']} " in out and f"proven optimum {optimum}" in out
+
+
+def test_reference_without_the_heuristic_is_an_option_error(capsys):
+    rc, _, err = run(capsys, "plan", CS, "--level", "1", "--engine", "smt", "--reference", "explicit")
+    assert rc == 2 and "--reference" in err
