@@ -12,9 +12,8 @@ one path, no search, cross-checked against the spec's arithmetic) and raises
 register themselves by module import: this module imports
 :data:`ENGINE_MODULES` lazily the first time the registry is consulted, so
 ``ENGINES`` never needs an import cycle. A module registers with
-``ENGINES["name"] = function``; one that fails to import is recorded in
-:data:`BROKEN` (the other engines keep working, and asking for its engine
-names the failure).
+``ENGINES["name"] = function``; one that fails to import is a bug and its
+error propagates.
 
 >>> from gravitas_smt.mission import load_mission
 >>> import pathlib
@@ -41,29 +40,22 @@ Engine = Callable[..., PlanResult]
 #: engine name -> planning function; see the module docstring for the signature
 ENGINES: dict[str, Engine] = {}
 
-#: modules that register engines when imported (missing ones are skipped)
+#: modules that register engines when imported
 ENGINE_MODULES: tuple[str, ...] = (
-    "gravitas_smt.encode.planner",  # "smt", "maxsat" (H4)
-    "gravitas_smt.verify.heuristic",  # "heuristic" (H6)
+    "gravitas_smt.encode.planner",  # "smt", "maxsat"
+    "gravitas_smt.verify.heuristic",  # "heuristic"
 )
 
 _loaded = False
-#: engine modules that failed to import: module -> why (reported when their engine is asked for)
-BROKEN: dict[str, str] = {}
 
 
 def _load_engines() -> None:
     global _loaded
     if _loaded:
         return
-    _loaded = True
     for name in ENGINE_MODULES:
-        try:
-            importlib.import_module(name)
-        except ImportError as exc:
-            # a module missing from this checkout, or one that cannot load: the other
-            # engines still work, and asking for one of its engines names the failure
-            BROKEN[name] = f"{type(exc).__name__}: {exc}"
+        importlib.import_module(name)
+    _loaded = True
 
 
 def engine_names() -> tuple[str, ...]:
@@ -83,8 +75,7 @@ def plan(mission: Mission, level: int, engine: str = "explicit", timeout: float 
     try:
         fn = ENGINES[engine]
     except KeyError:
-        broken = "".join(f"; {m} did not load ({why})" for m, why in BROKEN.items())
-        raise OptionError(f"unknown engine {engine!r}; choose one of {', '.join(ENGINES) or 'none'}{broken}") from None
+        raise OptionError(f"unknown engine {engine!r}; choose one of {', '.join(ENGINES)}") from None
     if timeout is not None and timeout <= 0:
         raise OptionError(f"timeout must be positive, got {timeout}")
     t0 = time.perf_counter()
@@ -111,7 +102,7 @@ def explicit_engine(mission: Mission, level: int, *, timeout: float | None = Non
                     max_states: int | None = None) -> PlanResult:
     """``reaches goal with max(Lambda)`` on the mission model, by exhaustive explicit search.
 
-    The breadth-first exploration of H2's explicit engine (:class:`~.explicit.store.Search`),
+    The breadth-first exploration of the explicit engine (:class:`~.explicit.store.Search`),
     as :func:`~.explicit.optimise.reaches_optimum` runs it, keeping the best goal
     state seen: ``optimal`` when the search finishes (every reachable state
     was seen), ``infeasible`` when no reachable state satisfies the goal. When
