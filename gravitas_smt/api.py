@@ -19,10 +19,7 @@ from .csp.ast import Assertion, Model
 from .errors import OptionError
 from .result import CheckResult
 
-try:  # the front-end (another stage) provides the loader
-    from .csp import load_model, parse_model  # noqa: F401
-except ImportError:  # pragma: no cover - only while the parser is being built
-    pass
+from .csp import load_model, parse_model  # noqa: F401  (re-exported: the API's front door)
 
 
 def _explicit(model: Model, assertion: Assertion, **options) -> CheckResult:
