@@ -34,6 +34,9 @@ shared 2-core machine, CPU seconds; ``experiments/bench_engines.py``):
   fastest everywhere we measured (case study Level 2: loop 1.9 s, Optimize
   2.2 s, binary search 10.1 s; Level 2 with 4 areas: loop 23 s, Optimize 25 s
   before the QF_LIA change);
+- tried, kept off (``nearest=True``): conditional nearest-predecessor lower
+  bounds on every leg (:meth:`MissionSMT._nearest_bounds`): no measurable gain
+  (Level 2, 4 areas 2.8 s vs 2.7 s; Level 1, 8 areas 4.1 s vs 4.0 s);
 - tried and dropped: a flow formulation (leg Booleans as the primary
   variables, the energy as a native pseudo-Boolean constraint, Λ as weighted
   soft constraints of ``z3.Optimize``): no answer within 100 s at 3 areas.
@@ -149,7 +152,7 @@ def plan_of(prob: DecisionProblem, chosen: list[Option], report: bool, rendezvou
 class MissionSMT:
     """The Z3 encoding of one decision problem; build once, then :meth:`solve`."""
 
-    def __init__(self, prob: DecisionProblem) -> None:
+    def __init__(self, prob: DecisionProblem, nearest: bool = False) -> None:
         t0 = time.process_time()
         self.prob = prob
         m = prob.mission
@@ -160,6 +163,8 @@ class MissionSMT:
         self.rend = z3.Bool("rendezvous")
         self.lam = z3.Int("Lambda")
         A: list[z3.BoolRef] = []
+        self.legs: list[tuple[z3.ArithRef, z3.ArithRef]] = []
+        self.surveyed: dict[int, z3.BoolRef] = {}
         gains, energy = [], []
         # exit point after step j: a point index, as one-hot Booleans over its possible values
         prev: dict[int, z3.BoolRef] = {START: z3.BoolVal(True)}
@@ -172,6 +177,7 @@ class MissionSMT:
                 A.append(z3.Implies(self.used[j], self.used[j - 1]))  # an unused step stays unused
             leg_cost = z3.Int(f"legcost{j}")
             leg_cons = z3.Int(f"legcons{j}")
+            self.legs.append((leg_cost, leg_cons))
             lo_cost, lo_cons = [], []
             for n, o in enumerate(opts):
                 src = set(prob.sources(o))
@@ -226,6 +232,7 @@ class MissionSMT:
                 si = z3.Bool(f"surveyed{i}")
                 A.append(si == z3.Or(lits))
                 surveyed.append(si)
+                self.surveyed[i] = si
                 best_gain.append(max(o.gain - c for o, _, c in mine))
                 min_energy.append(min(o.cons + e for o, e, _ in mine))
             if i in m.critical:
@@ -286,8 +293,51 @@ class MissionSMT:
             best_gain[o.area] = max(best_gain.get(o.area, 0), o.gain)
         self.upper = sum(g for g in best_gain.values() if g > 0) + max(m.reward_rendezvous, 0)
         A.append(self.lam <= self.upper)
+        if nearest:
+            A.extend(self._nearest_bounds())
         self.assertions = A
         self.encode_seconds = time.process_time() - t0
+
+    def _nearest_bounds(self) -> list[z3.BoolRef]:
+        """Implied: the leg into area ``i`` costs at least the cheapest leg from a *surveyed* area or start.
+
+        For each area the possible predecessors (other areas, and start, which
+        is always there) are sorted by their cheapest leg into it; if the
+        ``r - 1`` closest are not surveyed, the leg costs at least the ``r``-th
+        (sound: the real predecessor is a surveyed area or start).
+        """
+        prob = self.prob
+        out: list[z3.BoolRef] = []
+        for i, si in self.surveyed.items():
+            mine = [o for o in prob.options if o.area == i]
+            for table, which in ((prob.leg_cost, 0), (prob.leg_cons, 1)):
+
+                def cheapest(points: list[int]) -> int | None:
+                    vals = [
+                        table[p][o.entry] for o in mine for p in points if prob.leg_ok(p, o.entry)
+                    ]
+                    return min(vals) if vals else None
+
+                cands: list[tuple[int, int | None]] = []
+                for k in self.surveyed:
+                    if k != i:
+                        c = cheapest([o.exit for o in prob.options if o.area == k])
+                        if c is not None:
+                            cands.append((c, k))
+                c0 = cheapest([START])
+                if c0 is not None:
+                    cands.append((c0, None))
+                cands.sort(key=lambda t: t[0])
+                for j, (cost, con) in enumerate(self.legs):
+                    at_i = z3.Or([self.x[j][n] for n, o in enumerate(prob.options) if o.area == i])
+                    leg = (cost, con)[which]
+                    absent: list[z3.BoolRef] = []
+                    for d, k in cands:
+                        out.append(z3.Implies(z3.And(at_i, *[z3.Not(b) for b in absent]), leg >= d))
+                        if k is None:
+                            break  # start is always a possible predecessor
+                        absent.append(self.surveyed[k])
+        return out
 
     def decode(self, model: z3.ModelRef):
         prob = self.prob

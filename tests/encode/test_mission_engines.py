@@ -77,3 +77,13 @@ def test_unknown_method_is_an_option_error():
 @pytest.mark.parametrize("seed", range(400, 410))
 def test_level2_three_areas_slow(seed):
     _agree(random_mission(seed, 3), 2, ("smt", "explicit"))
+
+
+@pytest.mark.parametrize("seed", range(500, 506))
+def test_nearest_predecessor_bounds_keep_the_optimum(seed):
+    from gravitas_smt.encode.mission_smt import MissionSMT, decision_problem
+
+    m = random_mission(seed, 3)
+    for level in (1, 2):
+        r = MissionSMT(decision_problem(m, level), nearest=True).solve()
+        assert (r.status.value, r.lambda_) == oracle(m, level)[:2]
