@@ -126,11 +126,30 @@ def decision_problem(mission: Mission, level: int) -> DecisionProblem:
             if cheapest is None or cheapest + c > mission.energy:
                 continue  # no plan can afford this option: sound pruning
             opts.append(Option(i, k, entry, t.survey_exit[i][k], c, a.reward - t.survey_cost[i][k]))
+    opts = _undominated(opts)
     horizon, reason = mission_bound(mission, {o.area for o in opts})
     owner = tuple(None if p < 2 else (p - 2 if level == 1 else (p - 2) // 4) for p in range(t.size))
     return DecisionProblem(
         mission, level, tuple(opts), t.leg_cons, t.leg_cost, t.clear, t.near, horizon, reason, owner
     )
+
+
+def _undominated(opts: list[Option]) -> list[Option]:
+    """Drop an option when another of its area has the same entry and exit and costs no more.
+
+    Both then lead to the same legs, so the cheaper survey is at least as good
+    in energy and in Λ (both costs grow with the energy consumed): sound. At
+    Level 2 this halves the options of every area whose two lane counts are
+    odd (both orientations from one corner exit at the opposite corner).
+    """
+    best: dict[tuple[int, int, int], Option] = {}
+    for o in opts:
+        key = (o.area, o.entry, o.exit)
+        cur = best.get(key)
+        if cur is None or (o.cons, -o.gain) < (cur.cons, -cur.gain):
+            best[key] = o
+    keep = set(map(id, best.values()))
+    return [o for o in opts if id(o) in keep]
 
 
 def plan_of(prob: DecisionProblem, chosen: list[Option], report: bool, rendezvous: bool):
