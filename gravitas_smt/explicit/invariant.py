@@ -6,7 +6,8 @@ from collections.abc import Callable
 
 from ..result import CheckResult, Verdict
 from ..ts.system import System
-from .store import LimitHit, Limits, Search
+from .reach import find_state
+from .store import Limits
 
 
 def invariant(
@@ -28,11 +29,4 @@ def invariant(
     >>> invariant(ts, lambda v: v[0] < 2).witness
     ('inc', 'inc')
     """
-    search = Search(system, limits, order)
-    try:
-        hit = search.run(lambda i, s, nxt: False, before=lambda i, s: not prop(s[1]))
-    except LimitHit as exc:
-        return CheckResult(text, Verdict.INCONCLUSIVE, search.stats(), reason=exc.reason)
-    if hit is None:
-        return CheckResult(text, Verdict.VALID, search.stats())
-    return CheckResult(text, Verdict.NOT_VALID, search.stats(), witness=search.store.trace(hit))
+    return find_state(system, lambda v: not prop(v), text, limits, order, found=Verdict.NOT_VALID)

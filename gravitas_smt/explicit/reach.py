@@ -34,11 +34,30 @@ def reaches(
     >>> r.verdict.value, r.witness
     ('VALID', ('inc', 'inc', 'inc'))
     """
+    return find_state(system, goal, text, limits, order, found=Verdict.VALID)
+
+
+def find_state(
+    system: System,
+    test: Callable[[tuple], object],
+    text: str,
+    limits: Limits | None,
+    order: str,
+    found: Verdict,
+) -> CheckResult:
+    """Search for the first state (the nearest one under BFS) whose values satisfy ``test``.
+
+    The answer is ``found`` with the trace to that state, the other verdict when
+    the search ends without one, INCONCLUSIVE when a limit stops it:
+    ``reaches g`` is ``find_state(g, found=VALID)``, ``[] p`` is
+    ``find_state(not p, found=NOT_VALID)``.
+    """
     search = Search(system, limits, order)
     try:
-        hit = search.run(lambda i, s, nxt: False, before=lambda i, s: bool(goal(s[1])))
+        hit = search.run(lambda i, s, nxt: False, before=lambda i, s: bool(test(s[1])))
     except LimitHit as exc:
         return CheckResult(text, Verdict.INCONCLUSIVE, search.stats(), reason=exc.reason)
     if hit is None:
-        return CheckResult(text, Verdict.NOT_VALID, search.stats())
-    return CheckResult(text, Verdict.VALID, search.stats(), witness=search.store.trace(hit))
+        other = Verdict.NOT_VALID if found is Verdict.VALID else Verdict.VALID
+        return CheckResult(text, other, search.stats())
+    return CheckResult(text, found, search.stats(), witness=search.store.trace(hit))
