@@ -29,18 +29,34 @@ from ..mission.spec import Mission
 from ..ts.system import TransitionSystem
 
 
-def mission_bound(mission: Mission, surveyable: Iterable[int]) -> tuple[int, str]:
+def mission_bound(
+    mission: Mission, surveyable: Iterable[int], cheapest: dict[int, int] | None = None
+) -> tuple[int, str]:
     """At most one survey decision per surveyable area; the report and rendezvous follow them.
+
+    ``cheapest`` (area -> the least energy any plan spends to reach and survey
+    it) tightens the bound: if the ``k + 1`` cheapest areas together exceed the
+    energy, no plan surveys more than ``k`` areas.
 
     >>> from gravitas_smt.mission.spec import Area, Mission
     >>> m = Mission((0, 0), (9, 0), 99, (Area("A", (1, 1), 2, 2, 3), Area("B", (5, 1), 2, 2, 3)))
-    >>> mission_bound(m, {0, 1})
-    (2, 'each area is surveyed at most once (done[]): at most 2 survey decisions, then report and rendezvous')
+    >>> mission_bound(m, {0, 1})[0], mission_bound(m, {0, 1}, {0: 60, 1: 50})
+    (2, (1, 'energy: the 2 cheapest areas already need 110 > 99, so at most 1 survey decisions'))
     """
-    n = len(set(surveyable))
-    return n, (
-        f"each area is surveyed at most once (done[]): at most {n} survey decisions, then report and rendezvous"
-    )
+    areas = set(surveyable)
+    n = len(areas)
+    reason = f"each area is surveyed at most once (done[]): at most {n} survey decisions, then report and rendezvous"
+    if cheapest:
+        costs = sorted(cheapest[i] for i in areas if i in cheapest)
+        total = 0
+        for k, c in enumerate(costs):
+            total += c
+            if total > mission.energy:
+                return k, (
+                    f"energy: the {k + 1} cheapest areas already need {total} > {mission.energy}, "
+                    f"so at most {k} survey decisions"
+                )
+    return n, reason
 
 
 def ranking_bound(ts: TransitionSystem, timeout_ms: int = 2000) -> tuple[int, str] | None:

@@ -129,7 +129,16 @@ def decision_problem(mission: Mission, level: int) -> DecisionProblem:
     opts = _undominated(opts)
     owner = tuple(None if p < 2 else (p - 2 if level == 1 else (p - 2) // 4) for p in range(t.size))
     opts = _undominated_by_entry(opts, t, owner, mission.energy)
-    horizon, reason = mission_bound(mission, {o.area for o in opts})
+    cheapest: dict[int, int] = {}
+    for o in opts:
+        into = [
+            t.leg_cons[p][o.entry]
+            for p in range(t.size)
+            if p != FINAL and owner[p] != o.area and t.clear[p][o.entry]
+        ]
+        if into:
+            cheapest[o.area] = min(cheapest.get(o.area, o.cons + min(into)), o.cons + min(into))
+    horizon, reason = mission_bound(mission, {o.area for o in opts}, cheapest)
     return DecisionProblem(
         mission, level, tuple(opts), t.leg_cons, t.leg_cost, t.clear, t.near, horizon, reason, owner
     )
