@@ -139,10 +139,19 @@ def render(r: CheckResult, kind: AssertKind) -> str:
         "System Abstraction: False",
         "",
         "********Verification Statistics********",
-        f"Visited States:{s.states if s.states is not None else 0}",
-        f"Total Transitions:{s.transitions if s.transitions is not None else 0}",
-        f"Time Used:{s.seconds:.7f}s",
     ]
+    if s.states is not None or s.horizon is None:  # an explicit search; the SMT engine visits no states
+        lines += [
+            f"Visited States:{s.states if s.states is not None else 0}",
+            f"Total Transitions:{s.transitions if s.transitions is not None else 0}",
+        ]
+    if s.horizon is not None:
+        lines.append(f"Horizon:{s.horizon}")
+        if s.bound is not None:
+            lines.append(f"Complete Bound:{s.bound} ({s.bound_reason})")
+        if s.variables is not None:
+            lines.append(f"Solver Variables:{s.variables}  Assertions:{s.clauses}")
+    lines.append(f"Time Used:{s.seconds:.7f}s")
     if s.peak_memory_bytes is not None:
         lines.append(f"Estimated Memory Used:{s.peak_memory_bytes / 1000:.3f}KB")
     if s.states and s.seconds:
