@@ -7,12 +7,15 @@ and ``if``/``else`` merges the two versions with ``If``. Nothing here is an
 approximation; what cannot be expressed exactly is an
 :class:`~gravitas_smt.errors.EncodingError` naming the construct:
 
-- arrays are flattened to one term per element; a symbolic index reads
-  through an ``If`` chain over the elements and writes every element under
-  ``index == position`` (this keeps the problem in QF_LIA; Z3's array theory
-  was not measured against it);
-- constant tables (``Env.consts`` tuples) become lookup chains, so they cost
-  nothing when their index is known;
+- arrays are flattened to one term per element; constant indices are
+  resolved first (``T[i][3]`` picks column 3 before anything is built), a
+  symbolic index reads through an ``If`` chain over the positions it can
+  reach (nested row-then-column chains for several symbolic indices) and
+  writes only those positions, each under its ``index == position``
+  conditions (this keeps the problem in QF_LIA; Z3's array theory was not
+  measured against it);
+- constant tables (``Env.consts`` tuples) become lookup chains the same way,
+  so they cost nothing when their index is known;
 - user functions are tabulated over the finite range of their arguments
   (from declared variable ranges, at most :data:`TABLE_LIMIT` argument
   tuples), otherwise EncodingError naming the function;
@@ -41,7 +44,7 @@ from collections.abc import Sequence
 
 import z3
 
-from ..errors import EncodingError, Span
+from ..errors import EncodingError
 from ..lang.ast import (
     Assign,
     Binary,
@@ -128,25 +131,63 @@ def c_div_term(a: z3.ArithRef, b: z3.ArithRef) -> z3.ArithRef:
     return z3.If((a >= 0) == (b >= 0), q, -q)
 
 
-def _ite_select(items: Sequence, idx: Term, span: Span | None, st: SymState, path, what: str):
-    """``items[idx]`` for a Python sequence of terms (or nested sequences) and a Z3 index."""
-    v = concrete(idx)
-    n = len(items)
-    if v is not None:
-        if not 0 <= v < n:
+def _select(items: list, idx: Sequence[Term], st: SymState, path, what: str):
+    """``items[i0][i1]...`` for nested Python lists of terms and Z3 indices.
+
+    Constant indices are resolved first and pick their sub-table directly;
+    only the symbolic ones branch, as nested ``If`` chains (row, then
+    column), so ``T[i][3]`` costs one chain over the rows and ``T[2][j]``
+    one over the columns. A chain skips an element equal to the one after
+    it. Every index out of range adds a fault (under ``path``) and then
+    reads position 0 (a constant index) or the last position (a symbolic
+    one); the value read under a fault is irrelevant. Tables are taken as
+    rectangular (the sizes of the first element at every depth).
+
+    >>> t = [[value_term(10 * r + c) for c in range(3)] for r in range(2)]
+    >>> st = SymState({})
+    >>> _select(t, [z3.Int("i"), z3.IntVal(2)], st, z3.BoolVal(True), "T")
+    If(i == 0, 2, 12)
+    >>> len(st.faults)
+    1
+    """
+    picks: list = []
+    node = items
+    for ix in idx:
+        n = len(node)
+        v = concrete(ix)
+        if v is None:
+            st.faults.append(
+                (z3.And(path, z3.Or(ix < 0, ix >= n)), f"index out of bounds of {what}")
+            )
+            picks.append(ix)
+        elif not 0 <= v < n:
             st.faults.append((path, f"index {v} out of bounds 0..{n - 1} of {what}"))
-            return items[0]
-        return items[v]
-    st.faults.append((z3.And(path, z3.Or(idx < 0, idx >= n)), f"index out of bounds of {what}"))
-    if isinstance(items[0], list | tuple):
-        return [
-            _ite_select([it[j] for it in items], idx, span, st, z3.BoolVal(False), what)
-            for j in range(len(items[0]))
-        ]
-    out = items[n - 1]
-    for i in range(n - 2, -1, -1):
-        out = z3.If(idx == i, items[i], out)
-    return out
+            picks.append(0)
+        else:
+            picks.append(v)
+        node = node[0]
+
+    def pick(node, k: int):
+        if k == len(picks):
+            return node
+        p = picks[k]
+        if isinstance(p, int):
+            return pick(node[p], k + 1)
+        out = pick(node[-1], k + 1)
+        for i in range(len(node) - 2, -1, -1):
+            x = pick(node[i], k + 1)
+            if not x.eq(out):
+                out = z3.If(p == i, x, out)
+        return out
+
+    return pick(items, 0)
+
+
+def _depth(items) -> int:
+    d = 0
+    while isinstance(items, list):
+        d, items = d + 1, items[0]
+    return d
 
 
 def _nest(flat: list, shape: tuple[int, ...]) -> list:
@@ -271,7 +312,7 @@ class Z3Encoder:
             arr = st.local[n]
             if not isinstance(arr, list) or len(idx) != 1:
                 raise EncodingError(f"{n} is not a one-dimensional local array", e.span)
-            return _ite_select(arr, idx[0], e.span, st, path, f"local array {n}")
+            return _select(arr, idx, st, path, f"local array {n}")
         if n in st.vals:
             shape = self.layout[n].decl.shape
             if len(idx) != len(shape):
@@ -285,13 +326,12 @@ class Z3Encoder:
             items = self._tables[n]
         else:
             raise EncodingError(f"undeclared array {n}", e.span)
-        for i in idx:
-            if not isinstance(items, list):
-                raise EncodingError(f"too many indices for {n}", e.span)
-            items = _ite_select(items, i, e.span, st, path, n)
-        if isinstance(items, list):
+        depth = _depth(items)
+        if len(idx) > depth:
+            raise EncodingError(f"too many indices for {n}", e.span)
+        if len(idx) < depth:
             raise EncodingError(f"array {n} used as a value (too few indices)", e.span)
-        return items
+        return _select(items, idx, st, path, n)
 
     def _call(self, e: Call, st: SymState, path) -> Term:
         f = self.env.funcs.get(e.func)
@@ -492,7 +532,7 @@ class Z3Encoder:
         if n in st.local:
             cur = st.local[n]
             if idx:
-                self._write(cur, idx[0], new, st, path, f"local array {n}")
+                _write(cur, idx, (len(cur),), new, st, path, f"local array {n}")
             else:
                 st.local[n] = new
             return
@@ -521,32 +561,44 @@ class Z3Encoder:
         if not d.shape:
             st.vals[n][0] = new
             return
-        flat: Term = z3.IntVal(0)
-        for i, (ix, size) in enumerate(zip(idx, d.shape, strict=True)):
-            st.faults.append(
-                (z3.And(path, z3.Or(ix < 0, ix >= size)), f"index {i} out of bounds of {n}")
-            )
-            flat = flat * size + ix
-        self._write(st.vals[n], flat, new, st, path, n, check=False)
+        _write(st.vals[n], idx, d.shape, new, st, path, n)
 
-    def _write(
-        self, arr: list, idx: Term, new: Term, st: SymState, path, what: str, check=True
-    ) -> None:
-        v = concrete(idx)
-        if v is not None:
-            if 0 <= v < len(arr):
-                arr[v] = new
-            elif check:
-                st.faults.append((path, f"index {v} out of bounds of {what}"))
-            else:
-                st.faults.append((path, f"index {v} out of bounds of {what}"))
-            return
-        if check:
+
+def _write(
+    arr: list, idx: Sequence[Term], shape: Sequence[int], new: Term, st: SymState, path, what: str
+) -> None:
+    """Store ``new`` at ``arr[i0][i1]...`` (``arr`` flat, row-major over ``shape``).
+
+    Constant indices fix their coordinate; only the elements the symbolic
+    ones can reach are rewritten, each under the conjunction of its symbolic
+    coordinates. An index out of range is a fault, and a constant one out of
+    range writes nothing.
+
+    >>> arr = [z3.IntVal(0)] * 6
+    >>> st = SymState({})
+    >>> _write(arr, [z3.IntVal(1), z3.Int("j")], (2, 3), z3.IntVal(7), st, z3.BoolVal(True), "a")
+    >>> arr[:4]
+    [0, 0, 0, If(j == 0, 7, 0)]
+    """
+    axes: list = []
+    for i, (ix, size) in enumerate(zip(idx, shape, strict=True)):
+        v = concrete(ix)
+        if v is None:
             st.faults.append(
-                (z3.And(path, z3.Or(idx < 0, idx >= len(arr))), f"index out of bounds of {what}")
+                (z3.And(path, z3.Or(ix < 0, ix >= size)), f"index {i} out of bounds of {what}")
             )
-        for p in range(len(arr)):
-            arr[p] = z3.If(idx == p, new, arr[p])
+            axes.append([(ix == c, c) for c in range(size)])
+        elif not 0 <= v < size:
+            st.faults.append((path, f"index {v} out of bounds 0..{size - 1} of {what}"))
+            return
+        else:
+            axes.append([(None, v)])
+    for combo in itertools.product(*axes):
+        p = 0
+        for (_, c), size in zip(combo, shape, strict=True):
+            p = p * size + c
+        conds = [h for h, _ in combo if h is not None]
+        arr[p] = z3.If(z3.And(conds) if len(conds) > 1 else conds[0], new, arr[p]) if conds else new
 
 
 def _merge(t, x: Term, y: Term) -> Term:

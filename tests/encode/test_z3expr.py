@@ -235,3 +235,116 @@ def test_untabulable_function_is_named():
     env = Env(Layout([VarDecl("z", (0,))]), funcs={"mystery": lambda v: v + 1})
     with pytest.raises(EncodingError, match="mystery"):
         Z3Encoder(env).expr(Call("mystery", (Name("z"),)), SymState({"z": [z3.Int("z")]}))
+
+
+# ---------------------------------------------------------------- 2-D tables and arrays
+GRID = Layout(
+    [
+        VarDecl("i", (0,), lo=-9, hi=9),
+        VarDecl("j", (0,), lo=-9, hi=9),
+        VarDecl("g", tuple(range(6)), shape=(2, 3), lo=-9, hi=99),
+    ]
+)
+D = ((1, 2, 3), (4, 5, 6))
+GENV = Env(GRID, consts={"D": D, "E": ((0, 0, 0, 7), (0, 0, 0, 7), (0, 0, 0, 7))})
+INDICES = [Name("i"), Name("j"), *map(Const, (-1, 0, 1, 2, 3))]
+
+
+def _grid_state():
+    return SymState(
+        {"i": [z3.Int("i")], "j": [z3.Int("j")], "g": [z3.Int(f"g{p}") for p in range(6)]}
+    )
+
+
+def _at(st0: SymState, term, vals):
+    """``term`` with the variables of ``st0`` replaced by the flat ``vals``, simplified."""
+    keys = [t for n in ("i", "j", "g") for t in st0.vals[n]]
+    r = z3.simplify(
+        z3.substitute(term, *[(k, z3.IntVal(v)) for k, v in zip(keys, vals, strict=True)])
+    )
+    return z3.is_true(r) if z3.is_bool(r) else r.as_long()
+
+
+def _ifs(t) -> int:
+    """Distinct ``If`` nodes of a term (its DAG size in lookup chains)."""
+    return sum(1 for x in _all(t) if z3.is_app_of(x, z3.Z3_OP_ITE))
+
+
+def _all(t):
+    """Distinct sub-terms of ``t``."""
+    seen, todo, out = set(), [t], []
+    while todo:
+        x = todo.pop()
+        if x.get_id() not in seen:
+            seen.add(x.get_id())
+            out.append(x)
+            todo.extend(x.children())
+    return out
+
+
+@pytest.mark.parametrize("table", ["D", "g"])
+@pytest.mark.parametrize("row", INDICES)
+@pytest.mark.parametrize("col", INDICES)
+def test_two_dimensional_reads_agree_with_interp(table, row, col):
+    e = Index(Index(Name(table), row), col)
+    s0 = _grid_state()
+    term = Z3Encoder(GENV).expr(e, s0)
+    for iv in range(-1, 4):
+        for jv in range(-1, 4):
+            vals = [iv, jv, *range(10, 16)]
+            try:
+                want, ok = evaluate(e, GENV, vals), True
+            except GravitasError:
+                ok = False
+            assert _at(s0, s0.fault(), vals) == (not ok), (e, iv, jv)
+            if ok:
+                assert _at(s0, term, vals) == want, (e, iv, jv)
+
+
+@pytest.mark.parametrize("row", INDICES)
+@pytest.mark.parametrize("col", INDICES)
+def test_two_dimensional_writes_agree_with_interp(row, col):
+    block = Block((Assign(Index(Index(Name("g"), row), col), "+=", Const(50)),))
+    s0 = _grid_state()
+    out = Z3Encoder(GENV).block(block, s0)
+    for iv in range(-1, 4):
+        for jv in range(-1, 4):
+            start = [iv, jv, *range(10, 16)]
+            vals = list(start)
+            try:
+                execute(block, GENV, vals)
+                ok = True
+            except GravitasError:
+                ok = False
+            assert _at(s0, out.fault(), start) == (not ok), (block, iv, jv)
+            if ok:
+                got = [_at(s0, t, start) for n in ("i", "j", "g") for t in out.vals[n]]
+                assert got == vals, (block, iv, jv)
+
+
+def test_constant_index_picks_the_sub_table_first(monkeypatch):
+    enc, s0 = Z3Encoder(GENV), _grid_state()
+    built = []
+    real_if = z3.If
+    monkeypatch.setattr(z3, "If", lambda *a: built.append(a) or real_if(*a))
+    wide = Env(GRID, consts={"W": tuple(tuple(10 * r + c for c in range(5)) for r in range(4))})
+    Z3Encoder(wide).expr(Index(Index(Name("W"), Name("i")), Const(3)), _grid_state())
+    assert len(built) == 3  # one chain over the 4 rows, none over the columns
+    built.clear()
+    Z3Encoder(wide).expr(Index(Index(Name("W"), Const(2)), Name("j")), _grid_state())
+    assert len(built) == 4
+    # one chain over the rows, not a chain per column
+    assert _ifs(enc.expr(Index(Index(Name("D"), Name("i")), Const(2)), s0)) == 1
+    assert _ifs(enc.expr(Index(Index(Name("D"), Const(1)), Name("j")), s0)) == 2
+    # equal neighbours share a branch: a constant column is no chain at all
+    assert _ifs(enc.expr(Index(Index(Name("E"), Name("i")), Const(3)), s0)) == 0
+    # fully symbolic: nested chains, rows then columns (2 * 2 + 1)
+    assert _ifs(enc.expr(Index(Index(Name("D"), Name("i")), Name("j")), s0)) == 5
+
+
+def test_write_with_a_constant_row_touches_only_that_row():
+    s0 = _grid_state()
+    block = Block((Assign(Index(Index(Name("g"), Const(1)), Name("j")), "=", Const(0)),))
+    out = Z3Encoder(GENV).block(block, s0)
+    assert all(a.eq(b) for a, b in zip(out.vals["g"][:3], s0.vals["g"][:3], strict=True))
+    assert not any(a.eq(b) for a, b in zip(out.vals["g"][3:], s0.vals["g"][3:], strict=True))
