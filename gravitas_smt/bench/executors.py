@@ -28,6 +28,8 @@ def dask_client(scheduler: str, workers: int = 2):
     The local cluster listens on loopback only, with one thread per worker
     process (the jobs hold the GIL), and is closed on exit.
     """
+    import logging
+
     from dask.distributed import Client, LocalCluster
 
     if scheduler == "local":
@@ -37,6 +39,7 @@ def dask_client(scheduler: str, workers: int = 2):
             processes=True,
             host="127.0.0.1",
             dashboard_address=None,
+            silence_logs=logging.ERROR,  # not the nanny's shutdown chatter on the user's terminal
         )
         try:
             with Client(cluster) as client:
