@@ -34,6 +34,25 @@ shared 2-core machine, CPU seconds; ``experiments/bench_engines.py``):
   fastest everywhere we measured (case study Level 2: loop 1.9 s, Optimize
   2.2 s, binary search 10.1 s; Level 2 with 4 areas: loop 23 s, Optimize 25 s
   before the QF_LIA change);
+- dominance between consecutive decisions (:func:`dominated_pairs`, on by
+  default, ``pairs=False`` to compare): from a point ``p``, a decision (or a
+  pair of decisions over two areas, in either order) is forbidden when
+  another one over the same areas costs no more energy and no more Λ even
+  after paying for the worst difference its other exit point makes to any
+  later leg: Level 2, 5 areas 3.7 s -> 1.1 s; Level 2, 6 areas from no
+  proof in 30 s to 6.7 s; Level 1, 10 areas from no proof in 30 s to 12.5 s;
+- prefix branch-and-bound cuts (:meth:`MissionSMT._prefix_cuts`, ``cuts=``):
+  the exact Λ and energy of the first ``k`` steps plus the relaxation of the
+  areas still to come; kept, a small gain (Level 2, 6 areas 8.6 s -> 6.7 s
+  with the pair dominance; on 5 areas within noise, 1.1 s vs 1.3 s);
+- tried and dropped: Lagrangian (energy-priced) prefix cuts at the
+  fractional knapsack's critical ratio (Level 2, 5 areas 3.4 s -> 3.6-4.0 s),
+  and prefix cuts that count only areas whose cheapest way in still fits the
+  remaining energy (3.6 s -> 4.7 s); a minimum-spanning-tree bound on the
+  legs of each area set was computed offline and is barely tighter than the
+  knapsack relaxation (Level 2, 5 areas: 32058 against 32492, optimum 24321),
+  so it was not encoded; solver options (``relevancy=0``, ``case_split``,
+  ``phase_selection=0``, ``arith.solver=2``) gave nothing or were slower;
 - tried, kept off (``nearest=True``): conditional nearest-predecessor lower
   bounds on every leg (:meth:`MissionSMT._nearest_bounds`): no measurable gain
   (Level 2, 4 areas 2.8 s vs 2.7 s; Level 1, 8 areas 4.1 s vs 4.0 s);
@@ -41,10 +60,11 @@ shared 2-core machine, CPU seconds; ``experiments/bench_engines.py``):
   variables, the energy as a native pseudo-Boolean constraint, Λ as weighted
   soft constraints of ``z3.Optimize``): no answer within 100 s at 3 areas.
 
-Where the time goes: on Level 2 with 5 areas the loop finds the optimum after
-3.3 s and then spends about 29 s (1e5 conflicts) proving that nothing is
-better; the relaxation's bound (43503 there, against an optimum of 24321) is
-too weak. A tighter relaxation is the open problem of this engine.
+Where the time goes: the loop finds the optimum early (Level 2, 5 areas:
+after 0.8 s before the dominance rules) and then proves that nothing is
+better; the relaxation's bound (about 32000 there against an optimum of
+24321) stays weak because it cannot see the order of the areas, and the
+dominance rules are what cut the orders the proof has to refute.
 """
 
 from __future__ import annotations
@@ -199,6 +219,121 @@ def _undominated_by_entry(opts: list[Option], t, owner, energy: int) -> list[Opt
     return keep
 
 
+def dominated_pairs(prob: DecisionProblem) -> dict[int, list[tuple[int, int]]]:
+    """Pairs of consecutive options that no optimal plan needs, by the point before them.
+
+    From point ``p`` the pair ``o1, o2`` (areas ``a`` then ``b``) costs energy
+    ``E`` and adds ``L`` to Λ, ending at ``q = o2.exit``. Another pair over
+    the same two areas (either order), from ``p`` to ``q'`` with ``E'``,
+    ``L'``, leaves the rest of any plan valid when every leg allowed from
+    ``q`` is allowed from ``q'`` and ``q'`` is no nearer a hostile (report);
+    the rest then changes by at most ``Dcons(q', q) = max(0, max_r
+    leg_cons[q'][r] - leg_cons[q][r])`` in energy and ``Dcost`` in Λ (``r``
+    over every later target and final, ``0`` when nothing follows). So the
+    pair is *dominated* when ``E' + Dcons <= E``, ``L' - Dcost >= L`` and
+    ``(E' + Dcons, -(L' - Dcost), o1', o2')`` is lexicographically smaller
+    than ``(E, -L, o1, o2)``.
+
+    Soundness: from an optimal plan, replace a dominated pair by its
+    dominator; the plan stays valid and optimal, and the total energy drops
+    or (on a tie) the plan's tuple of option indices drops lexicographically
+    (a strictly larger Λ would contradict optimality). This measure is
+    well-founded, so some optimal plan has no dominated pair anywhere, and
+    forbidding them all keeps the optimum.
+    """
+    opts = prob.options
+    owner = prob.owner
+    by_area: dict[int, list[int]] = {}
+    for n, o in enumerate(opts):
+        by_area.setdefault(o.area, []).append(n)
+    exits = sorted({o.exit for o in opts})
+    near = prob.near
+
+    def targets(q: int, a: int, b: int) -> list[int]:
+        rs = {o.entry for o in opts if o.area not in (a, b)}
+        rs.add(FINAL)
+        return [r for r in rs if owner[r] != owner[q] or owner[r] is None]
+
+    diff: dict[tuple[int, int, int, int], tuple[int, int] | None] = {}
+
+    def delta(q2: int, q: int, a: int, b: int) -> tuple[int, int] | None:
+        key = (q2, q, a, b)
+        if key not in diff:
+            dc = dl = 0
+            res: tuple[int, int] | None = (0, 0)
+            for r in targets(q, a, b):
+                if not prob.leg_ok(q, r):
+                    continue
+                if not prob.leg_ok(q2, r):
+                    res = None
+                    break
+                dc = max(dc, prob.leg_cons[q2][r] - prob.leg_cons[q][r])
+                dl = max(dl, prob.leg_cost[q2][r] - prob.leg_cost[q][r])
+            if res is not None and near[q2] > near[q]:
+                res = None
+            diff[key] = None if res is None else (dc, dl)
+        return diff[key]
+
+    del exits
+    out: dict[int, list[tuple[int, int]]] = {}
+    points = [p for p in range(len(owner)) if p != FINAL]
+    areas = sorted(by_area)
+    for p in points:
+        for a in areas:  # single decisions: the same argument with one area (b = a)
+            if owner[p] == a:
+                continue
+            singles = []
+            for n1 in by_area[a]:
+                o1 = opts[n1]
+                if prob.leg_ok(p, o1.entry):
+                    lam = o1.gain - prob.leg_cost[p][o1.entry]
+                    singles.append((prob.leg_cons[p][o1.entry] + o1.cons, -lam, n1, o1.exit))
+            singles.sort()
+            for k, (e, nl, n1, q) in enumerate(singles):
+                for e2, nl2, m1, q2 in singles[:k]:
+                    if e2 > e:
+                        break
+                    d = delta(q2, q, a, a)
+                    if d is None:
+                        continue
+                    if e2 + d[0] <= e and nl2 + d[1] <= nl and (e2 + d[0], nl2 + d[1], m1) < (e, nl, n1):
+                        out.setdefault(p, []).append((n1, -1))
+                        break
+        for ia, a in enumerate(areas):
+            for b in areas[ia + 1 :]:
+                if owner[p] in (a, b):
+                    continue
+                combos = []  # (energy, -lambda, n1, n2, exit)
+                for x, y in ((a, b), (b, a)):
+                    for n1 in by_area[x]:
+                        o1 = opts[n1]
+                        if not prob.leg_ok(p, o1.entry):
+                            continue
+                        for n2 in by_area[y]:
+                            o2 = opts[n2]
+                            if not prob.leg_ok(o1.exit, o2.entry):
+                                continue
+                            e = prob.leg_cons[p][o1.entry] + o1.cons
+                            e += prob.leg_cons[o1.exit][o2.entry] + o2.cons
+                            lam = o1.gain - prob.leg_cost[p][o1.entry]
+                            lam += o2.gain - prob.leg_cost[o1.exit][o2.entry]
+                            combos.append((e, -lam, n1, n2, o2.exit))
+                combos.sort()
+                for k, (e, nl, n1, n2, q) in enumerate(combos):
+                    for e2, nl2, m1, m2, q2 in combos[:k]:
+                        if e2 > e:
+                            break
+                        d = delta(q2, q, a, b)
+                        if d is None:
+                            continue
+                        if e2 + d[0] <= e and nl2 + d[1] <= nl and (
+                            (e2 + d[0], nl2 + d[1], m1, m2) < (e, nl, n1, n2)
+                        ):
+                            out.setdefault(p, []).append((n1, n2))
+                            break
+    return out
+
+
 def plan_of(prob: DecisionProblem, chosen: list[Option], report: bool, rendezvous: bool):
     m = prob.mission
     steps = []
@@ -218,7 +353,13 @@ def plan_of(prob: DecisionProblem, chosen: list[Option], report: bool, rendezvou
 class MissionSMT:
     """The Z3 encoding of one decision problem; build once, then :meth:`solve`."""
 
-    def __init__(self, prob: DecisionProblem, nearest: bool = False) -> None:
+    def __init__(
+        self,
+        prob: DecisionProblem,
+        nearest: bool = False,
+        cuts: bool = True,
+        pairs: bool = True,
+    ) -> None:
         t0 = time.process_time()
         self.prob = prob
         m = prob.mission
@@ -234,7 +375,9 @@ class MissionSMT:
         gains, energy = [], []
         # exit point after step j: a point index, as one-hot Booleans over its possible values
         prev: dict[int, z3.BoolRef] = {START: z3.BoolVal(True)}
+        self.before: list[dict[int, z3.BoolRef]] = []  # position just before step j
         for j in range(H):
+            self.before.append(prev)
             xs = self.x[j]
             A.append(self.used[j] == z3.Or(xs) if xs else z3.Not(self.used[j]))
             if xs:
@@ -282,6 +425,8 @@ class MissionSMT:
                 A.append(prev[p] == z3.Or(bs))
         # each area at most once over all steps; critical areas exactly once
         surveyed, best_gain, min_energy = [], [], []
+        best_gain_of: dict[int, int] = {}
+        min_energy_of: dict[int, int] = {}
         for i in range(len(m.areas)):
             lits = [self.x[j][n] for j in range(H) for n, o in enumerate(opts) if o.area == i]
             # the cheapest way into each option (from any point that can precede it)
@@ -301,6 +446,7 @@ class MissionSMT:
                 self.surveyed[i] = si
                 best_gain.append(max(o.gain - c for o, _, c in mine))
                 min_energy.append(min(o.cons + e for o, e, _ in mine))
+                best_gain_of[i], min_energy_of[i] = best_gain[-1], min_energy[-1]
             if i in m.critical:
                 A.append(z3.Or(lits) if lits else z3.BoolVal(False))
             if len(lits) > 1:
@@ -359,10 +505,95 @@ class MissionSMT:
             best_gain[o.area] = max(best_gain.get(o.area, 0), o.gain)
         self.upper = sum(g for g in best_gain.values() if g > 0) + max(m.reward_rendezvous, 0)
         A.append(self.lam <= self.upper)
+        if cuts and surveyed:
+            A.extend(self._prefix_cuts(gains[:H], energy[:H], best_gain_of, min_energy_of, fin, fcost))
+        if pairs:
+            A.extend(self._pair_dominance())
         if nearest:
             A.extend(self._nearest_bounds())
         self.assertions = A
         self.encode_seconds = time.process_time() - t0
+
+    def _prefix_cuts(self, gains, energy, best_gain_of, min_energy_of, fin, fcost) -> list[z3.BoolRef]:
+        """Implied branch-and-bound cuts: the exact prefix plus a relaxation of the rest.
+
+        For every step ``k`` let ``Λ_k``/``E_k`` be the Λ and energy of steps
+        ``0..k-1`` (exact: real legs and surveys) and ``d_k(a)`` whether area
+        ``a`` was surveyed among them. Every area surveyed after step ``k``
+        is entered by some leg from a point that can precede one of its
+        options, so it adds at most ``best_gain_a = max_o (gain_o - min leg
+        cost into o)`` to Λ and at least ``min_energy_a = min_o (cons_o + min
+        leg energy into o)`` to the energy; the rendezvous adds at most
+        ``reward - min cost of a leg to final`` and uses at least the least
+        energy of a leg to final. Hence, for every plan,
+
+            Λ <= Λ_k + Σ_{a surveyed, not d_k(a)} best_gain_a + [rend] (R - min fcost)
+            E_k + Σ_{a surveyed, not d_k(a)} min_energy_a + [rend] min fin <= energy
+
+        (sound: each is the plan's exact sum with every later term replaced by
+        a bound on it). ``k = 0`` is the knapsack relaxation above; for ``k >
+        0`` the prefix is exact, so once the solver has fixed the first steps
+        it can refute their extension without choosing the later ones.
+        """
+        prob, m = self.prob, self.prob.mission
+        out: list[z3.BoolRef] = []
+        lam_k, en_k = z3.IntVal(0), z3.IntVal(0)
+        done = {i: z3.BoolVal(False) for i in self.surveyed}
+        rend_gain = z3.If(self.rend, m.reward_rendezvous - min(fcost, default=0), 0)
+        rend_en = z3.If(self.rend, min(fin, default=0), 0)
+        for k in range(1, prob.horizon):
+            lk, ek = z3.Int(f"lamprefix{k}"), z3.Int(f"enprefix{k}")
+            out.append(lk == lam_k + gains[k - 1])
+            out.append(ek == en_k + energy[k - 1])
+            lam_k, en_k = lk, ek
+            for i in done:
+                here = [self.x[k - 1][n] for n, o in enumerate(prob.options) if o.area == i]
+                if here:
+                    dk = z3.Bool(f"done{k}_{i}")
+                    out.append(dk == z3.Or(done[i], *here))
+                    done[i] = dk
+            rest = [z3.And(self.surveyed[i], z3.Not(done[i])) for i in done]
+            out.append(
+                self.lam
+                <= lk + z3.Sum([z3.If(r, best_gain_of[i], 0) for r, i in zip(rest, done)]) + rend_gain
+            )
+            out.append(
+                ek + z3.Sum([z3.If(r, min_energy_of[i], 0) for r, i in zip(rest, done)]) + rend_en
+                <= m.energy
+            )
+        return out
+
+    def _pair_dominance(self) -> list[z3.BoolRef]:
+        """Forbid two consecutive decisions that another pair of the same two areas beats.
+
+        See :func:`dominated_pairs`; each dominated ``(p, o1, o2)`` becomes, at
+        every pair of steps ``j, j+1``, the clause "not (at ``p`` before step
+        ``j`` and ``o1`` at ``j`` and ``o2`` at ``j+1``)".
+        """
+        out: list[z3.BoolRef] = []
+        bad = dominated_pairs(self.prob)
+        grouped: dict[int, dict[int, list[int]]] = {}
+        cache: dict[tuple[int, tuple[int, ...]], z3.BoolRef] = {}
+        for p, pairs in bad.items():
+            for n1, n2 in pairs:
+                grouped.setdefault(p, {}).setdefault(n1, []).append(n2)
+        for j in range(self.prob.horizon):
+            for p, b in self.before[j].items():
+                for n1, n2s in grouped.get(p, {}).items():
+                    if -1 in n2s:  # a dominated single decision
+                        out.append(z3.Not(z3.And(b, self.x[j][n1])))
+                    elif j + 1 < self.prob.horizon:
+                        key = (j, tuple(n2s))
+                        if key not in cache:  # the shorter of "none of n2s" and "one of the rest"
+                            xs = self.x[j + 1]
+                            bad_set = set(n2s)
+                            rest = [xs[n] for n in range(len(xs)) if n not in bad_set]
+                            if len(rest) + 1 < len(n2s):
+                                cache[key] = z3.Or(z3.Not(self.used[j + 1]), *rest)
+                            else:
+                                cache[key] = z3.Not(z3.Or([xs[n] for n in n2s]))
+                        out.append(z3.Implies(z3.And(b, self.x[j][n1]), cache[key]))
+        return out
 
     def _nearest_bounds(self) -> list[z3.BoolRef]:
         """Implied: the leg into area ``i`` costs at least the cheapest leg from a *surveyed* area or start.
