@@ -2,6 +2,8 @@
 
 from __future__ import annotations
 
+import math
+
 import pytest
 from conftest import EXAMPLES
 
@@ -88,7 +90,7 @@ def test_lemma_aliases_and_csp_text():
     )
 
 
-from hypothesis import given, settings  # noqa: E402
+from hypothesis import example, given, settings  # noqa: E402
 from hypothesis import strategies as st  # noqa: E402
 
 
@@ -102,6 +104,7 @@ from hypothesis import strategies as st  # noqa: E402
     st.integers(0, 2),
     st.sets(st.sampled_from(["energy", "clearance", "hostile"]), max_size=2),
 )
+@example(2, 438, 0.2, 2, 0, set())  # the start lies within the clearance of an obstacle
 def test_methods_agree_on_random_missions_and_mutants(n, seed, frac, obst, host, drop):
     """verify() raises if the explicit and the inductive verdicts differ; both must decide."""
     from gravitas_smt.mission import generate_mission
@@ -109,10 +112,17 @@ def test_methods_agree_on_random_missions_and_mutants(n, seed, frac, obst, host,
     m = generate_mission(n, seed, energy_fraction=frac, obstacles=obst, hostiles=host)
     m = m.replace(report="optional", obstacle_clearance=200 if obst else 0, hostile_radius=400)
     level = 1 if n == 2 else 2
+    # the vehicle is launched where it is: a start within the clearance of an obstacle breaks
+    # dontRunIntoObstacle in the initial state, and no guard can prevent that (regression:
+    # n=2, seed=438, two obstacles, the start 183 m from one with a 200 m clearance)
+    start_blocked = any(math.hypot(o[0] - m.start[0], o[1] - m.start[1]) < m.obstacle_clearance
+                        for o in m.obstacles)
     for r in verify(m, level, drop_guards=drop):
         assert r.verdict is not Verdict.INCONCLUSIVE
         lem = lemma(r.lemma)
-        if lem.guard not in drop:
-            assert (
-                r.verdict is Verdict.VALID
-            )  # an intact guard keeps its lemma, whatever else is dropped
+        if lem.guard in drop:
+            continue
+        if r.lemma == "dontRunIntoObstacle" and start_blocked:
+            assert r.verdict is Verdict.NOT_VALID and r.trace == ()  # violated before any step
+        else:
+            assert r.verdict is Verdict.VALID  # an intact guard keeps its lemma, whatever else is dropped
