@@ -86,7 +86,10 @@ FRAGMENTS = {
     ]
 }
 
-FILES = sorted(str(p.relative_to(CORPUS)) for p in CORPUS.rglob("*.csp")) if CORPUS.is_dir() else []
+# a missing corpus must fail the run, not leave this parametrisation empty (a silent skip)
+FILES = sorted(str(p.relative_to(CORPUS)) for p in CORPUS.rglob("*.csp")) if CORPUS.is_dir() else [
+    "<the corpus is missing: ../shared/corpus/pat>"
+]
 
 
 @cache
