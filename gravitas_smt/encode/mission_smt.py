@@ -41,10 +41,18 @@ shared 2-core machine, CPU seconds; ``experiments/bench_engines.py``):
   after paying for the worst difference its other exit point makes to any
   later leg: Level 2, 5 areas 3.7 s -> 1.1 s; Level 2, 6 areas from no
   proof in 30 s to 6.7 s; Level 1, 10 areas from no proof in 30 s to 12.5 s;
+- tried and dropped: the same dominance over three consecutive decisions
+  at Level 1 (one option per area): 7089 dominated triples on 12 areas,
+  3.1 s to encode, 12 areas still not proven in 30 s and 10 areas no faster;
 - prefix branch-and-bound cuts (:meth:`MissionSMT._prefix_cuts`, ``cuts=``):
   the exact Λ and energy of the first ``k`` steps plus the relaxation of the
-  areas still to come; kept, a small gain (Level 2, 6 areas 8.6 s -> 6.7 s
-  with the pair dominance; on 5 areas within noise, 1.1 s vs 1.3 s);
+  areas still to come; together with the dominance rules: Level 1, 10
+  areas from no proof in 30 s to 4.5 s; Level 2, 6 areas 3.8 s -> 2.3 s (on
+  5 areas within noise, 1.1 s vs 1.3 s). Resulting figures
+  (``bench_engines.py --levels 2,1 --sizes 4,5,6,8,10,12 --runs 1 --limit
+  30 --engines smt``): Level 2 with 4/5/6/8 areas optimal in 0.42/0.83/2.6/
+  19.8 s (before: 0.71/5.1/no proof/not run); Level 1 with 8/10 areas in
+  0.69/4.6 s, 12 areas not proven in 30 s;
 - tried and dropped: Lagrangian (energy-priced) prefix cuts at the
   fractional knapsack's critical ratio (Level 2, 5 areas 3.4 s -> 3.6-4.0 s),
   and prefix cuts that count only areas whose cheapest way in still fits the
