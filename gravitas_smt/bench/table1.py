@@ -251,9 +251,11 @@ def _plot(rows: list[dict[str, Any]]) -> bytes:
     for r in rows:
         if r["median_s"] is not None:
             series.setdefault((r["engine"], r["level"]), []).append((r["areas"], max(r["median_s"], 1e-3)))
+    colours = {e: f"C{i}" for i, e in enumerate(sorted({e for e, _ in series}))}
     for (engine, level), pts in sorted(series.items()):
         xs, ys = zip(*sorted(pts), strict=True)
-        ax.plot(xs, ys, marker="o", linestyle="-" if level == 2 else "--", label=f"{engine}, level {level}")
+        ax.plot(xs, ys, marker="o" if level == 2 else "^", linestyle="-" if level == 2 else "--",
+                color=colours[engine], label=f"{engine}, level {level}")
     ax.plot(list(PAT_LEVEL2_SECONDS), list(PAT_LEVEL2_SECONDS.values()), marker="s", color="black",
             label="PAT level 2 (paper, Jetson TX2)")
     ax.set_yscale("log")
