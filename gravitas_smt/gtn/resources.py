@@ -67,7 +67,7 @@ from ..lang.ast import (
 from ..lang.build import conj, ge
 from .currency import Conversion
 from .model import GTN, Task
-from .scope import names_read
+from .scope import fresh_name, names_read
 
 
 def lower(gtn: GTN) -> GTN:
@@ -85,14 +85,6 @@ def lower(gtn: GTN) -> GTN:
     return replace(gtn, tasks=tasks, consts=consts, funcs=funcs)
 
 
-def _fresh(base: str, taken: set[str]) -> str:
-    name, k = base, 1
-    while name in taken:
-        name, k = f"{base}_{k}", k + 1
-    taken.add(name)
-    return name
-
-
 def _lower_task(
     gtn: GTN, t: Task, consts: dict, funcs: dict, taken: set[str], tables: dict
 ) -> Task:
@@ -107,7 +99,7 @@ def _lower_task(
         """``e`` itself, or a local copy when it reads a variable the bookkeeping writes."""
         if isinstance(e, Const) or not (names_read(e) & written):
             return e
-        n = _fresh(f"gtn_{hint}", local_names)
+        n = fresh_name(f"gtn_{hint}", local_names)
         pre.append(Local(n, e))
         return Name(n)
 
@@ -148,7 +140,7 @@ def cost_expr(
         return scaled if b == 0 else Binary(Op.ADD, scaled, Const(b))
     key = (r, "")  # the fallback function of resource r
     if key not in tables:
-        tables[key] = _fresh(f"lambda_{r}", taken)
+        tables[key] = fresh_name(f"lambda_{r}", taken)
         funcs[tables[key]] = conv.cost
     return Call(tables[key], (amount,))
 
@@ -198,7 +190,7 @@ def _tabulate(
                 mapped = _map_table(consts[base.name], conv)
             except (ModelError, TypeError):
                 return None
-            name = _fresh(f"lambda_{r}_{base.name}", taken)
+            name = fresh_name(f"lambda_{r}_{base.name}", taken)
             consts[name] = mapped
             tables[key] = name
         out: Expr = Name(tables[key])

@@ -37,6 +37,20 @@ from ..lang.ast import (
 )
 
 
+def fresh_name(base: str, taken: set[str]) -> str:
+    """``base``, or ``base_1``, ``base_2``, ... : the first not in ``taken``, which it joins.
+
+    >>> taken = {"goal"}
+    >>> fresh_name("goal", taken), fresh_name("goal", taken), fresh_name("x", taken)
+    ('goal_1', 'goal_2', 'x')
+    """
+    name, k = base, 1
+    while name in taken:
+        name, k = f"{base}_{k}", k + 1
+    taken.add(name)
+    return name
+
+
 def subexprs(e: Expr) -> Iterator[Expr]:
     """``e`` and every expression below it, pre-order."""
     yield e

@@ -66,6 +66,7 @@ from ..lang.decl import VarDecl
 from ..lang.show import show, show_stmt
 from ..ts.system import TAU, TERMINATE
 from .model import GTN
+from .scope import fresh_name
 from .semantics import resolve
 
 #: words CSP# (PAT) reserves; a sanitised name never equals one of them
@@ -130,14 +131,6 @@ def sanitise(name: str) -> str:
     if not s or not (s[0].isalpha() or s[0] == "_"):
         s = "_" + s
     return s + "_" if s in KEYWORDS else s
-
-
-def _fresh(base: str, taken: set[str]) -> str:
-    name, k = base, 1
-    while name in taken:
-        name, k = f"{base}_{k}", k + 1
-    taken.add(name)
-    return name
 
 
 @dataclass(frozen=True)
@@ -213,12 +206,12 @@ def emit(gtn: GTN) -> Emitted:
     for n in order:
         t = g.tasks[n]
         base = sanitise(n)
-        process[n] = _fresh(base, taken)
-        trans[n] = _fresh(f"trans_{base}", taken)
+        process[n] = fresh_name(base, taken)
+        trans[n] = fresh_name(f"trans_{base}", taken)
         if t.subtasks and not t.ordered:
-            sub[n] = _fresh(f"sub_{base}", taken)
+            sub[n] = fresh_name(f"sub_{base}", taken)
         event[n] = _event_label(t.label, events_taken)
-    goal_name = "goal" if "goal" not in taken else _fresh("goal", taken)
+    goal_name = "goal" if "goal" not in taken else fresh_name("goal", taken)
     names = CspNames(
         process,
         trans,
@@ -277,7 +270,7 @@ def _event_label(label: str, taken: set[str]) -> str:
         base, idx = sanitise(parts[0]), [str(int(p)) for p in parts[1:]]
     full = ".".join([base, *idx])
     if full in taken or (not idx and base in taken):
-        base = _fresh(base, taken)
+        base = fresh_name(base, taken)
         full = ".".join([base, *idx])
     taken.add(full)
     return full
