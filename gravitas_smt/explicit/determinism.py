@@ -17,7 +17,7 @@ from collections import deque
 
 from ..result import CheckResult, Verdict
 from ..ts.system import TAU, System
-from .store import LimitHit, Limits, Search
+from .store import Limits, state_graph
 
 
 def deterministic(system: System, text: str = "deterministic", limits: Limits | None = None):
@@ -35,11 +35,9 @@ def deterministic(system: System, text: str = "deterministic", limits: Limits | 
     ('NOT VALID', ('a', 'c'))
     """
     t0 = time.perf_counter()
-    search = Search(system, limits, "bfs", edges=True)
-    try:
-        search.run(lambda i, s, nxt: False)
-    except LimitHit as exc:
-        return CheckResult(text, Verdict.INCONCLUSIVE, search.stats(since=t0), reason=exc.reason)
+    search, stopped = state_graph(system, limits, text, t0)
+    if stopped is not None:
+        return stopped
     n = len(search.store)
     out: list[list[tuple[str, int]]] = [[] for _ in range(n)]
     for i, label, j in search.edges or ():

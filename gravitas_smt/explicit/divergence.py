@@ -6,7 +6,7 @@ import time
 
 from ..result import CheckResult, Verdict
 from ..ts.system import TAU, System
-from .store import LimitHit, Limits, Search
+from .store import Limits, state_graph
 
 
 def divergence_free(system: System, text: str = "divergencefree", limits: Limits | None = None):
@@ -25,11 +25,9 @@ def divergence_free(system: System, text: str = "divergencefree", limits: Limits
     import networkx as nx  # imported here: it is slow to load and only this check needs it
 
     t0 = time.perf_counter()
-    search = Search(system, limits, "bfs", edges=True)
-    try:
-        search.run(lambda i, s, nxt: False)
-    except LimitHit as exc:
-        return CheckResult(text, Verdict.INCONCLUSIVE, search.stats(since=t0), reason=exc.reason)
+    search, stopped = state_graph(system, limits, text, t0)
+    if stopped is not None:
+        return stopped
     taus = nx.DiGraph()
     taus.add_edges_from((i, j) for i, label, j in search.edges or () if label == TAU)
     entry = None

@@ -29,7 +29,7 @@ from ..errors import SemanticError
 from ..lang.ast import Expr
 from ..result import CheckResult, Verdict
 from ..ts.system import System
-from .store import LimitHit, Limits, Search
+from .store import Limits, state_graph
 
 # formulas in negation normal form: ("true",) ("false",) ("ap", i, positive) ("and", a, b)
 # ("or", a, b) ("X", a) ("U", a, b) ("R", a, b); atom i indexes the atom table
@@ -182,11 +182,9 @@ def check_ltl(
     watched = {e for e in event_names if e is not None}
 
     t0 = time.perf_counter()
-    search = Search(system, limits, "bfs", edges=True)
-    try:
-        search.run(lambda i, s, nxt: False)
-    except LimitHit as exc:
-        return CheckResult(text, Verdict.INCONCLUSIVE, search.stats(since=t0), reason=exc.reason)
+    search, stopped = state_graph(system, limits, text, t0)
+    if stopped is not None:
+        return stopped
     states = search.store.states
     out: list[list[tuple[str, int]]] = [[] for _ in states]
     for i, label, j in search.edges or ():

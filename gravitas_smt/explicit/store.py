@@ -224,6 +224,23 @@ class Search:
         )
 
 
+def state_graph(system: System, limits: Limits | None, text: str, since: float):
+    """The whole reachable state graph (edges kept), for the checks that analyse it afterwards.
+
+    Returns ``(search, None)``, or ``(search, result)`` with an INCONCLUSIVE
+    ``result`` for ``text`` when a limit stopped the exploration (its figures
+    counted from ``since``, a ``time.perf_counter()`` reading).
+    """
+    from ..result import CheckResult, Verdict
+
+    search = Search(system, limits, "bfs", edges=True)
+    try:
+        search.run(lambda i, s, nxt: False)
+    except LimitHit as exc:
+        return search, CheckResult(text, Verdict.INCONCLUSIVE, search.stats(since=since), reason=exc.reason)
+    return search, None
+
+
 def _rss() -> int:
     """The resident set now (psutil); ``ru_maxrss`` only gives the peak, which never goes down."""
     import psutil
