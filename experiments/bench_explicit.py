@@ -22,8 +22,8 @@ from gravitas_smt.explicit.check import check_assertion
 
 def dining(n: int, free: bool) -> str:
     last = (
-        f"LastPhil(i) = get.i.(i+1)%N -> get.i.i -> eat.i -> put.i.i -> put.i.(i+1)%N -> LastPhil(i);\n"
-        f"College() = (|| x:{{0..N-2}}@(Phil(x) || Fork(x))) || LastPhil(N-1) || Fork(N-1);\n"
+        "LastPhil(i) = get.i.(i+1)%N -> get.i.i -> eat.i -> put.i.i -> put.i.(i+1)%N -> LastPhil(i);\n"
+        "College() = (|| x:{0..N-2}@(Phil(x) || Fork(x))) || LastPhil(N-1) || Fork(N-1);\n"
         if free
         else "College() = || x:{0..N-1}@(Phil(x) || Fork(x));\n"
     )

@@ -15,11 +15,10 @@ from __future__ import annotations
 
 from collections.abc import Callable
 
+from .csp import load_model, parse_model  # noqa: F401  (re-exported: the API's front door)
 from .csp.ast import Assertion, Model
 from .errors import OptionError
 from .result import CheckResult
-
-from .csp import load_model, parse_model  # noqa: F401  (re-exported: the API's front door)
 
 
 def _explicit(model: Model, assertion: Assertion, **options) -> CheckResult:

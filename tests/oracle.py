@@ -23,7 +23,7 @@ from __future__ import annotations
 import math
 from fractions import Fraction
 
-from gravitas_smt.mission.plan import REPORT_STEP, RENDEZVOUS_STEP, PlanStep, survey
+from gravitas_smt.mission.plan import RENDEZVOUS_STEP, REPORT_STEP, PlanStep, survey
 
 _ORIENT = ("EW", "NS")
 

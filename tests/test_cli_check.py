@@ -5,6 +5,7 @@ from __future__ import annotations
 import json
 
 from conftest import EXAMPLES
+
 from gravitas_smt.cli import main
 
 CSP = EXAMPLES / "csp"

@@ -5,8 +5,8 @@ from __future__ import annotations
 from dataclasses import replace
 
 import pytest
-
 from conftest import EXAMPLES
+
 from gravitas_smt import planning
 from gravitas_smt.errors import InternalError, OptionError
 from gravitas_smt.mission import RENDEZVOUS_STEP, PlanResult, load_mission, survey

@@ -16,7 +16,7 @@ import argparse
 import json
 import sys
 
-from ..csp.ast import AssertKind, Assertion
+from ..csp.ast import Assertion, AssertKind
 from ..errors import OptionError, UnsupportedError
 from ..explicit.store import DEFAULT_MAX_STATES
 from ..result import CheckResult, Verdict

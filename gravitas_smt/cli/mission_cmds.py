@@ -74,7 +74,7 @@ def cmd_generate(args: argparse.Namespace) -> int:
 
     if args.areas < 1:
         raise OptionError("--areas must be at least 1")
-    if not 0 < args.energy_fraction:
+    if not args.energy_fraction > 0:
         raise OptionError("--energy-fraction must be positive")
     m = generate_mission(args.areas, args.seed, energy_fraction=args.energy_fraction,
                          rendezvous=args.rendezvous, critical=args.critical,

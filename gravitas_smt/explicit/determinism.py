@@ -12,7 +12,6 @@ as a visible event. Divergence is left to ``divergencefree``.
 from __future__ import annotations
 
 import time
-
 from collections import deque
 
 from ..result import CheckResult, Verdict

@@ -11,8 +11,8 @@ from .build import GUARDS, MissionModel, mission_gtn, mission_model
 from .evaluate import Evaluation, evaluate_plan
 from .generate import generate_mission
 from .plan import (
-    REPORT_STEP,
     RENDEZVOUS_STEP,
+    REPORT_STEP,
     Plan,
     PlanResult,
     PlanStep,

@@ -5,14 +5,13 @@ from __future__ import annotations
 import json
 
 import pytest
+from conftest import EXAMPLES
 
 from gravitas_smt.bench.campaign import run_campaign, statistics_of, write_campaign
 from gravitas_smt.bench.executors import run_all
 from gravitas_smt.cli import main
 from gravitas_smt.errors import OptionError
 from gravitas_smt.sim.run import without_wall_clock
-
-from conftest import EXAMPLES
 
 TINY = str(EXAMPLES / "worlds" / "tiny.json")
 

@@ -5,14 +5,19 @@ from __future__ import annotations
 import json
 
 import pytest
+from conftest import EXAMPLES
 
 from gravitas_smt.bench import table1
 from gravitas_smt.bench.measure import Measurement, measure_plan
-from gravitas_smt.bench.table1 import Table1Config, check_agreement, markdown, run_table1, write_outputs
+from gravitas_smt.bench.table1 import (
+    Table1Config,
+    check_agreement,
+    markdown,
+    run_table1,
+    write_outputs,
+)
 from gravitas_smt.cli import main
 from gravitas_smt.errors import InternalError
-
-from conftest import EXAMPLES
 
 
 def test_a_fresh_process_cell_measures_a_validated_plan():

@@ -15,7 +15,6 @@ import re
 
 import pytest
 
-from conftest import CORPUS
 from gravitas_smt.api import check
 from gravitas_smt.csp import load_model
 from gravitas_smt.errors import ModelError

@@ -8,12 +8,11 @@ and the terminations of ``P; Q`` that are not a step ending in Skip.
 from __future__ import annotations
 
 import pytest
+from conftest import EXAMPLES
 
 from gravitas_smt.api import check
 from gravitas_smt.csp import load_model
 from gravitas_smt.result import Verdict
-
-from conftest import EXAMPLES
 
 CSP = EXAMPLES / "csp"
 V, NV = Verdict.VALID, Verdict.NOT_VALID

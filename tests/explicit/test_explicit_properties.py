@@ -9,10 +9,10 @@ from __future__ import annotations
 
 import networkx as nx
 import pytest
+from conftest import EXAMPLES
 from hypothesis import given, settings
 from hypothesis import strategies as st
 
-from conftest import EXAMPLES
 from gravitas_smt.api import check
 from gravitas_smt.csp import load_model, parse_model
 from gravitas_smt.csp.compile import TermSystem, compile_system
@@ -40,7 +40,7 @@ def encode(n: int, edges, target: int, style: str) -> str:
     # control style: one process per node, no variables but a visit counter
     lines = [f"N{a}() = " + (" [] ".join(f"go.{a}.{b} -> N{b}()" for x, b in edges if x == a) or "Stop") + ";" for a in range(n)]
     lines.append("var at = 0;")
-    lines.append(f"P() = N0();\n#assert P() reaches goal;\n#define goal (at == 1);")
+    lines.append("P() = N0();\n#assert P() reaches goal;\n#define goal (at == 1);")
     return "\n".join(lines)
 
 

@@ -3,7 +3,14 @@
 from __future__ import annotations
 
 import pytest
-from goals_testlib import DepthChecker, brute_force, goal_sets, reachable_by_depth, small_system, systems
+from goals_testlib import (
+    DepthChecker,
+    brute_force,
+    goal_sets,
+    reachable_by_depth,
+    small_system,
+    systems,
+)
 from hypothesis import given, settings
 from hypothesis import strategies as st
 

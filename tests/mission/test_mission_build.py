@@ -3,8 +3,8 @@
 from __future__ import annotations
 
 import pytest
-
 from conftest import EXAMPLES
+
 from gravitas_smt.errors import OptionError
 from gravitas_smt.gtn import optimum, to_csp
 from gravitas_smt.lang.show import show

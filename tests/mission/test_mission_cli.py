@@ -5,6 +5,7 @@ from __future__ import annotations
 import json
 
 from conftest import EXAMPLES
+
 from gravitas_smt.cli import main
 from gravitas_smt.mission import load_mission, mission_from_dict
 from gravitas_smt.planning import plan

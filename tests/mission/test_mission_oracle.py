@@ -3,12 +3,12 @@
 from __future__ import annotations
 
 import pytest
+from conftest import EXAMPLES
+from oracle import oracle, oracle_dp, oracle_enumerate
 
 from gravitas_smt.mission import evaluate_plan, load_mission, validate
 from gravitas_smt.planning import plan
-from oracle import oracle, oracle_dp, oracle_enumerate
 
-from conftest import EXAMPLES
 from .random_missions import random_mission
 
 CASES_L1 = [(seed, n) for seed in range(40) for n in (1, 2, 3, 4) if (seed + n) % 2 == 0]

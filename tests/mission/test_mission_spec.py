@@ -6,8 +6,8 @@ import copy
 import json
 
 import pytest
-
 from conftest import EXAMPLES
+
 from gravitas_smt.cli import main
 from gravitas_smt.errors import MissionError
 from gravitas_smt.mission import Mission, load_mission, mission_from_dict

@@ -4,12 +4,11 @@ from __future__ import annotations
 
 import itertools
 
-import pytest
-
 from conftest import EXAMPLES
+
 from gravitas_smt.mission import (
-    REPORT_STEP,
     RENDEZVOUS_STEP,
+    REPORT_STEP,
     Area,
     Mission,
     evaluate_plan,
