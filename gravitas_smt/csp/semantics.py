@@ -529,7 +529,6 @@ class Semantics:
 
     def _par(self, p: Par, values, bufs, depth) -> list[Step]:
         procs = p.procs
-        n = len(procs)
         per = [self.steps_of(q, values, bufs, depth) for q in procs]
         intern = self.intern
         alphas, inter = p.alphas, p.interleave

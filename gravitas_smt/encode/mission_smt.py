@@ -563,10 +563,10 @@ class MissionSMT:
             rest = [z3.And(self.surveyed[i], z3.Not(done[i])) for i in done]
             out.append(
                 self.lam
-                <= lk + z3.Sum([z3.If(r, best_gain_of[i], 0) for r, i in zip(rest, done)]) + rend_gain
+                <= lk + z3.Sum([z3.If(r, best_gain_of[i], 0) for r, i in zip(rest, done, strict=True)]) + rend_gain
             )
             out.append(
-                ek + z3.Sum([z3.If(r, min_energy_of[i], 0) for r, i in zip(rest, done)]) + rend_en
+                ek + z3.Sum([z3.If(r, min_energy_of[i], 0) for r, i in zip(rest, done, strict=True)]) + rend_en
                 <= m.energy
             )
         return out
@@ -613,7 +613,7 @@ class MissionSMT:
         """
         prob = self.prob
         out: list[z3.BoolRef] = []
-        for i, si in self.surveyed.items():
+        for i in self.surveyed:
             mine = [o for o in prob.options if o.area == i]
             for table, which in ((prob.leg_cost, 0), (prob.leg_cons, 1)):
 

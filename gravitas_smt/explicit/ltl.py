@@ -107,7 +107,7 @@ def to_buchi(f: F) -> Buchi:
     while todo:
         node = todo.pop()
         if not node.new:
-            for i, nd in enumerate(done):
+            for nd in done:
                 if nd.old == node.old and nd.next == node.next:
                     nd.incoming |= node.incoming
                     break
