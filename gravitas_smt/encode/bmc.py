@@ -121,7 +121,6 @@ def bmc_reaches(
         goal_at.append(g)
         if objective is not None:
             obj_at.append(as_int(u.prop(objective, k)))
-        _check_faults(u, fault_check, k)
         if bound is not None and k >= bound:
             complete = True
         elif k > 0 and bound is None:
@@ -147,6 +146,10 @@ def bmc_reaches(
             best = _optimise(s, g, obj_at[k], sense, u, k, best, left_ms)
             checks += 1
         if complete:
+            # an exhaustive answer expands every state within the bound, as the explicit engine
+            # does, so a faulty step from one of them is the model's error (a plain reaches that
+            # found its goal returned above: a breadth-first search stops there too)
+            _check_faults(u, fault_check, k)
             if best is None:
                 return CheckResult(text, Verdict.NOT_VALID, stats(k))
             return _confirmed(ts, text, best[1], goal, objective, stats(k), None, best[0])
@@ -169,6 +172,7 @@ def bmc_reaches(
                 f"{sense} optimal up to {k} steps only ({why})",
                 best[0],
             )
+        _check_faults(u, fault_check, k)
         s.add(*u.trans(k))
         k += 1
 

@@ -207,13 +207,12 @@ class Unrolling:
             ]
             fire = choose == i
             cons.append(z3.Implies(fire, z3.And(self.loc(k) == e.src, guard, nxt == e.dst, *frame)))
-            bad = []
             if g_state.faults:
-                bad.append(g_state.fault())
+                # every guard of the current location is evaluated, as the explicit engine does
+                # when it expands the state, whichever edge is then taken
+                faults.append(z3.And(self.loc(k) == e.src, g_state.fault()))
             if after.faults:
-                bad.append(z3.And(guard, after.fault()))
-            if bad:
-                faults.append(z3.And(fire, z3.Or(bad)))
+                faults.append(z3.And(fire, guard, after.fault()))
         if self.stutter:
             same = [post.vals[n][j] == t for n in self.written for j, t in enumerate(pre.vals[n])]
             cons.append(z3.Implies(choose == STUTTER, z3.And(nxt == self.loc(k), *same)))

@@ -4,7 +4,7 @@ from __future__ import annotations
 
 import pytest
 from conftest import EXAMPLES
-from hypothesis import given, settings
+from hypothesis import example, given, settings
 from hypothesis import strategies as st
 
 from gravitas_smt.api import check, load_model
@@ -12,10 +12,10 @@ from gravitas_smt.encode.bmc import bmc_reaches
 from gravitas_smt.errors import GravitasError, OptionError
 from gravitas_smt.explicit.optimise import reaches_optimum
 from gravitas_smt.explicit.reach import reaches
-from gravitas_smt.lang.ast import Binary, Const, Name, Op
+from gravitas_smt.lang.ast import Assign, Binary, Block, Const, Name, Op
 from gravitas_smt.lang.interp import evaluate
 from gravitas_smt.result import Verdict
-from gravitas_smt.ts.system import Location, TransitionSystem
+from gravitas_smt.ts.system import Edge, Location, TransitionSystem
 
 from .test_unroll import ENV, LAYOUT, edges
 
@@ -58,8 +58,16 @@ goals = st.builds(
 )
 
 
+_X_IS_0 = Binary(Op.EQ, Name("x"), Const(0))
+
+
 @settings(max_examples=40, deadline=None)
 @given(st.lists(edges, min_size=1, max_size=4), goals, st.sampled_from([None, "max", "min"]))
+# regression: the goal holds at once; a breadth-first search stops there, before the faulty step
+@example([Edge(0, 0, "e0"), Edge(0, 0, "e0", update=Block((Assign(Name("x"), "-=", Const(1)),)))], _X_IS_0, None)
+# regression: a guard that divides by zero is the model's error in every engine
+@example([Edge(0, 0, "e0"), Edge(0, 0, "e0", guard=Binary(Op.LT, Const(0), Binary(Op.MOD, Const(0), Const(0))))],
+         _X_IS_0, "max")
 def test_random_systems_agree(es, goal, sense):
     ts = TransitionSystem(LAYOUT, ENV, (Location("A"), Location("B"), Location("C")), tuple(es))
     g = lambda v: evaluate(goal, ENV, v)  # noqa: E731
