@@ -149,7 +149,7 @@ def load_mission(path: str | Path) -> Mission:
 
 def mission_from_dict(data: Any, source: str = "<mission>") -> Mission:
     """Check a decoded JSON object and build the :class:`Mission` it describes."""
-    r = _Reader(source)
+    r = FieldReader(source)
     if not isinstance(data, Mapping):
         raise MissionError(source, "<file>", f"expected a JSON object, got {_kind(data)}")
     fmt = r.required(data, "format", str)
@@ -231,8 +231,13 @@ def _kind(v: Any) -> str:
 _MISSING = object()
 
 
-class _Reader:
-    """Field access that raises :class:`MissionError` with the full field path."""
+class FieldReader:
+    """Field access that raises :class:`MissionError` with the full field path.
+
+    The one checker of JSON fields for mission files and the world files that extend them
+    (:mod:`gravitas_smt.sim.world`): integer points and counts for the spec's fields, finite
+    reals and real pairs for the simulation's.
+    """
 
     def __init__(self, source: str) -> None:
         self.source = source
@@ -277,18 +282,59 @@ class _Reader:
             raise self.fail(field, f"must be >= {lo}, got {v}")
         return v
 
-    def real(self, obj: Mapping, key: str, default: float, lo: float | None = None) -> float:
+    def real(self, obj: Mapping, key: str, default: float, lo: float | None = None,
+             hi: float | None = None, where: str = "") -> float:
+        field = self.path(where, key)
         if key not in obj:
             return default
         v = obj[key]
         if isinstance(v, bool) or not isinstance(v, int | float):
-            raise self.fail(key, f"expected a number, got {_kind(v)}")
+            raise self.fail(field, f"expected a number, got {_kind(v)}")
         v = float(v)
         if not math.isfinite(v):
-            raise self.fail(key, f"must be finite, got {v}")
+            raise self.fail(field, f"must be finite, got {v}")
         if lo is not None and v < lo:
-            raise self.fail(key, f"must be >= {lo}, got {v}")
+            raise self.fail(field, f"must be >= {lo}, got {v}")
+        if hi is not None and v > hi:
+            raise self.fail(field, f"must be <= {hi}, got {v}")
         return v
+
+    def obj(self, v: Any, where: str) -> Mapping:
+        if not isinstance(v, Mapping):
+            raise self.fail(where, f"expected an object, got {_kind(v)}")
+        return v
+
+    def lst(self, v: Any, where: str) -> list:
+        if not isinstance(v, list):
+            raise self.fail(where, f"expected a list, got {_kind(v)}")
+        return v
+
+    def pair(self, obj: Mapping, key: str, where: str, default: tuple[float, float] | None = None
+             ) -> tuple[float, float]:
+        """A point with real coordinates (positions in a world, unlike the spec's integer points)."""
+        field = self.path(where, key)
+        if key not in obj:
+            if default is None:
+                raise self.fail(field, "required field is missing")
+            return default
+        v = obj[key]
+        ok = isinstance(v, list) and len(v) == 2 and all(
+            isinstance(c, int | float) and not isinstance(c, bool) and math.isfinite(c) for c in v
+        )
+        if not ok:
+            raise self.fail(field, f"expected a pair of numbers [x, y], got {_kind(v)}")
+        return (float(v[0]), float(v[1]))
+
+    def name(self, obj: Mapping, where: str) -> str:
+        v = obj.get("name")
+        if not isinstance(v, str) or not v:
+            raise self.fail(self.path(where, "name"), "expected a non-empty string")
+        return v
+
+    def keys(self, obj: Mapping, allowed: set[str], where: str) -> None:
+        for k in obj:
+            if k not in allowed:
+                raise self.fail(self.path(where, k), f"unknown field; expected one of {sorted(allowed)}")
 
     def point(self, obj: Mapping, key: str, where: str = "") -> Point:
         field = self.path(where, key)

@@ -32,14 +32,12 @@ reported with :class:`~gravitas_smt.errors.MissionError` naming the field:
 from __future__ import annotations
 
 import json
-import math
-from collections.abc import Mapping
 from dataclasses import dataclass, field
 from pathlib import Path
 from typing import Any
 
 from ..errors import MissionError
-from ..mission.spec import Area, Mission, mission_from_dict
+from ..mission.spec import Area, FieldReader, Mission, mission_from_dict
 
 XY = tuple[float, float]
 
@@ -126,75 +124,10 @@ def load_world(path: str | Path) -> World:
     return world_from_dict(data, p)
 
 
-class _Check:
-    def __init__(self, source: str) -> None:
-        self.source = source
-
-    def fail(self, where: str, problem: str) -> MissionError:
-        return MissionError(self.source, where, problem)
-
-    def obj(self, v: Any, where: str) -> Mapping:
-        if not isinstance(v, Mapping):
-            raise self.fail(where, "expected an object")
-        return v
-
-    def lst(self, v: Any, where: str) -> list:
-        if not isinstance(v, list):
-            raise self.fail(where, "expected a list")
-        return v
-
-    def num(
-        self,
-        obj: Mapping,
-        key: str,
-        where: str,
-        default: float,
-        lo: float | None = None,
-        hi: float | None = None,
-    ) -> float:
-        if key not in obj:
-            return default
-        v = obj[key]
-        if isinstance(v, bool) or not isinstance(v, int | float) or not math.isfinite(v):
-            raise self.fail(f"{where}.{key}", "expected a finite number")
-        if (lo is not None and v < lo) or (hi is not None and v > hi):
-            raise self.fail(f"{where}.{key}", f"must be within [{lo}, {hi}], got {v}")
-        return float(v)
-
-    def pair(self, obj: Mapping, key: str, where: str, default: XY | None = None) -> XY:
-        if key not in obj:
-            if default is None:
-                raise self.fail(f"{where}.{key}", "required field is missing")
-            return default
-        v = obj[key]
-        ok = (
-            isinstance(v, list)
-            and len(v) == 2
-            and all(
-                isinstance(c, int | float) and not isinstance(c, bool) and math.isfinite(c)
-                for c in v
-            )
-        )
-        if not ok:
-            raise self.fail(f"{where}.{key}", "expected a pair of numbers [x, y]")
-        return (float(v[0]), float(v[1]))
-
-    def name(self, obj: Mapping, where: str) -> str:
-        v = obj.get("name")
-        if not isinstance(v, str) or not v:
-            raise self.fail(f"{where}.name", "expected a non-empty string")
-        return v
-
-    def keys(self, obj: Mapping, allowed: set[str], where: str) -> None:
-        for k in obj:
-            if k not in allowed:
-                raise self.fail(f"{where}.{k}", f"unknown field; expected one of {sorted(allowed)}")
-
-
 def world_from_dict(data: Any, source: str = "<world>") -> World:
     """Check a decoded world object; the mission part is checked by the mission loader."""
     mission = mission_from_dict(data, source)
-    c = _Check(source)
+    c = FieldReader(source)
     objects: list[WorldObject] = []
     for i, o in enumerate(c.lst(data.get("objects", []), "objects")):
         o = c.obj(o, f"objects[{i}]")
@@ -232,16 +165,16 @@ def world_from_dict(data: Any, source: str = "<world>") -> World:
     scripted = []
     for i, s in enumerate(c.lst(cur.get("scripted", []), "currents.scripted")):
         s = c.obj(s, f"currents.scripted[{i}]")
-        start = c.num(s, "start", f"currents.scripted[{i}]", -1.0, lo=0.0)
-        length = c.num(s, "duration", f"currents.scripted[{i}]", -1.0, lo=0.0)
+        start = c.real(s, "start", -1.0, lo=0.0, where=f"currents.scripted[{i}]")
+        length = c.real(s, "duration", -1.0, lo=0.0, where=f"currents.scripted[{i}]")
         if start < 0 or length <= 0:
             raise c.fail(f"currents.scripted[{i}]", "needs a start >= 0 and a duration > 0")
         scripted.append((start, length))
     currents = Currents(
         ambient=c.pair(cur, "ambient", "currents", d.ambient),
-        chance=c.num(strong, "chance", "currents.strong", d.chance, 0.0, 1.0),
-        factor=c.num(strong, "factor", "currents.strong", d.factor, 1.0),
-        period=c.num(strong, "period", "currents.strong", d.period, 1.0),
+        chance=c.real(strong, "chance", d.chance, 0.0, 1.0, where="currents.strong"),
+        factor=c.real(strong, "factor", d.factor, 1.0, where="currents.strong"),
+        period=c.real(strong, "period", d.period, 1.0, where="currents.strong"),
         duration=lo_hi,
         drift=c.pair(strong, "drift", "currents.strong", d.drift),
         scripted=tuple(scripted),
@@ -251,8 +184,8 @@ def world_from_dict(data: Any, source: str = "<world>") -> World:
     c.keys(rep, {"acoustic_range", "surface_margin"}, "reporting")
     r = Reporting()
     reporting = Reporting(
-        c.num(rep, "acoustic_range", "reporting", r.acoustic_range, 0.0),
-        c.num(rep, "surface_margin", "reporting", r.surface_margin, 0.0),
+        c.real(rep, "acoustic_range", r.acoustic_range, 0.0, where="reporting"),
+        c.real(rep, "surface_margin", r.surface_margin, 0.0, where="reporting"),
     )
 
     sim = c.obj(data.get("simulation", {}), "simulation")
@@ -265,18 +198,16 @@ def world_from_dict(data: Any, source: str = "<world>") -> World:
     if not isinstance(engine, str):
         raise c.fail("simulation.engine", "expected an engine name")
     simulation = Simulation(
-        time_step=c.num(sim, "time_step", "simulation", s0.time_step, 0.05, 10.0),
-        max_time=c.num(sim, "max_time", "simulation", s0.max_time, 1.0),
+        time_step=c.real(sim, "time_step", s0.time_step, 0.05, 10.0, where="simulation"),
+        max_time=c.real(sim, "max_time", s0.max_time, 1.0, where="simulation"),
         level=level,
         engine=engine,
-        planner_timeout=c.num(sim, "planner_timeout", "simulation", s0.planner_timeout, 0.001),
-        depth=c.num(sim, "depth", "simulation", s0.depth, 0.0, 100.0),
-        heading=c.num(sim, "heading", "simulation", s0.heading, 0.0, 360.0),
-        sonar_range=c.num(sim, "sonar_range", "simulation", s0.sonar_range, 1.0),
-        coverage_cell=c.num(sim, "coverage_cell", "simulation", s0.coverage_cell, 0.5),
-        coverage_complete=c.num(
-            sim, "coverage_complete", "simulation", s0.coverage_complete, 0.5, 1.0
-        ),
+        planner_timeout=c.real(sim, "planner_timeout", s0.planner_timeout, 0.001, where="simulation"),
+        depth=c.real(sim, "depth", s0.depth, 0.0, 100.0, where="simulation"),
+        heading=c.real(sim, "heading", s0.heading, 0.0, 360.0, where="simulation"),
+        sonar_range=c.real(sim, "sonar_range", s0.sonar_range, 1.0, where="simulation"),
+        coverage_cell=c.real(sim, "coverage_cell", s0.coverage_cell, 0.5, where="simulation"),
+        coverage_complete=c.real(sim, "coverage_complete", s0.coverage_complete, 0.5, 1.0, where="simulation"),
     )
 
     goals: list[NewGoal] = []
@@ -284,7 +215,7 @@ def world_from_dict(data: Any, source: str = "<world>") -> World:
     for i, gdata in enumerate(c.lst(data.get("new_goals", []), "new_goals")):
         where = f"new_goals[{i}]"
         gdata = c.obj(gdata, where)
-        t = c.num(gdata, "time", where, -1.0, lo=0.0)
+        t = c.real(gdata, "time", -1.0, lo=0.0, where=where)
         if t < 0:
             raise c.fail(f"{where}.time", "required field is missing")
         probe = dict(data)
