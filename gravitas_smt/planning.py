@@ -43,7 +43,7 @@ ENGINES: dict[str, Engine] = {}
 #: modules that register engines when imported
 ENGINE_MODULES: tuple[str, ...] = (
     "gravitas_smt.encode.planner",  # "smt", "maxsat"
-    "gravitas_smt.verify.heuristic",  # "heuristic"
+    "gravitas_smt.verify.heuristic_engine",  # "heuristic"
 )
 
 _loaded = False

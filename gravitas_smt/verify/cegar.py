@@ -1,10 +1,10 @@
 """The un-trusted component loop: heuristic proposals checked by replay on the verified model.
 
 The paper's CEGAR-inspired scheme. The heuristic of
-:mod:`gravitas_smt.verify.heuristic` proposes a plan; the plan is *replayed* on
+:mod:`gravitas_smt.heuristic.search` proposes a plan; the plan is *replayed* on
 the verified model (one path, no search); a plan that replays is accepted,
 and a plan that does not is a counterexample: the prefix up to and including
-its first failing step is added to the :class:`~.heuristic.DisabledSet`, so
+its first failing step is added to the :class:`~gravitas_smt.heuristic.search.DisabledSet`, so
 the heuristic never proposes that plan, nor any other plan through the same
 failing prefix, again. The loop repeats until a plan replays or the budget
 (rounds, seconds) runs out.
@@ -17,7 +17,7 @@ The replay is a callable ``Plan -> Replay`` so that the loop itself is
 independent of how the verified model is built; :func:`replay_on_model`
 (in :mod:`gravitas_smt.verify.mission_link`) supplies the real one.
 
->>> from .heuristic import Option, Problem, RENDEZVOUS
+>>> from gravitas_smt.heuristic.search import Option, Problem, RENDEZVOUS
 >>> p = Problem((0.0, 0.0), (0.0, 0.0), 1e6,
 ...             tuple((Option(i, (), (10.0 * i, 5.0), (10.0 * i, 5.0), 1.0),) for i in range(3)),
 ...             (100, 100, 100))
@@ -35,7 +35,7 @@ from collections.abc import Callable
 from dataclasses import dataclass, field
 
 from ..errors import InternalError
-from .heuristic import DisabledSet, Plan, Problem, propose
+from ..heuristic.search import DisabledSet, Plan, Problem, propose
 
 
 @dataclass(frozen=True, slots=True)

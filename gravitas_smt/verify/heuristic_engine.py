@@ -1,12 +1,8 @@
 """``gravitas plan --engine heuristic``: the un-trusted planner behind the verified model.
 
-This module links the mission-agnostic pieces to survey missions:
+This module links the un-trusted planner (:mod:`gravitas_smt.heuristic`, which
+plans on the mission's nominal view) to the verified mission model:
 
-* :func:`problem_of` builds the heuristic's :class:`~.heuristic.Problem` from a
-  mission: nominal geometry only (float Euclidean legs between the spec's
-  entry and exit points, internal lengths of the spec's patterns, energy per
-  metre *without* the learned consumption scale and without integer
-  rounding). Obstacles, clearances and hostiles are not given to it.
 * :func:`model_replay` replays a heuristic plan on the verified mission model
   (:func:`gravitas_smt.mission.validate.validate`: one path, no search) and
   reports the first failing step, which the loop disables as a prefix.
@@ -23,89 +19,17 @@ import time
 from collections.abc import Callable, Sequence
 from typing import Any
 
-from ..errors import InternalError, OptionError
-from ..mission import geometry as g
+from ..errors import InternalError
+from ..heuristic.nominal import problem_of, to_plan_steps
+from ..heuristic.search import Plan
 from ..mission.plan import (
-    RENDEZVOUS_STEP,
-    REPORT_STEP,
     PlanResult,
     PlanStep,
-    survey,
     trace_from_plan,
 )
 from ..mission.spec import Mission
 from ..result import Stats, Status
 from .cegar import LoopResult, Replay, run
-from .heuristic import REPORT_AREA, Option, Plan, Problem
-
-
-def problem_of(mission: Mission, level: int) -> Problem:
-    """The heuristic's nominal view of ``mission`` at ``level``.
-
-    >>> from gravitas_smt.mission.spec import Area
-    >>> a = Area("A", (10, 0), 30, 30, 50)
-    >>> m = Mission((0, 0), (0, 0), 900, (a,), consumption_scale_percent=162)
-    >>> p = problem_of(m, 2); len(p.options[0]), p.energy_per_meter, p.options[0][0].entry
-    (8, 1.0, (10.0, 0.0))
-    """
-    if level not in (1, 2):
-        raise OptionError(f"level must be 1 or 2, got {level!r}")
-    options = []
-    for i, a in enumerate(mission.areas):
-        if level == 1:
-            c = _pt(g.centre(a))
-            options.append(
-                (Option(i, (), c, c, float(g.level1_internal(a, mission.lane_spacing))),)
-            )
-            continue
-        cs = g.corners(a)
-        options.append(
-            tuple(
-                Option(
-                    i,
-                    (p.entry, p.orientation),
-                    _pt(cs[p.entry]),
-                    _pt(cs[p.exit]),
-                    float(p.internal),
-                )
-                for p in g.patterns(a, mission.lane_spacing)
-            )
-        )
-    return Problem(
-        start=_pt(mission.start),
-        final=_pt(mission.final),
-        budget=float(mission.energy),
-        options=tuple(options),
-        rewards=tuple(a.reward for a in mission.areas),
-        critical=frozenset(mission.critical),
-        reward_rendezvous=mission.reward_rendezvous,
-        rendezvous_required=mission.rendezvous == "required",
-        energy_per_meter=float(mission.energy_per_meter),
-        r_energy=mission.r_energy,
-        e_energy=mission.e_energy,
-        report=mission.report,
-        names=tuple(a.name for a in mission.areas),
-    )
-
-
-def _pt(p: tuple[int, int]) -> tuple[float, float]:
-    return (float(p[0]), float(p[1]))
-
-
-def to_plan_steps(mission: Mission, level: int, plan: Plan) -> tuple[PlanStep, ...]:
-    """The spec's structured plan of a heuristic plan (step ``k`` is step ``k``)."""
-    out = []
-    for v in plan:
-        if v.is_rendezvous:
-            out.append(RENDEZVOUS_STEP)
-        elif v.area == REPORT_AREA:
-            out.append(REPORT_STEP)
-        elif level == 1:
-            out.append(survey(mission.areas[v.area].name))
-        else:
-            entry, o = v.pattern
-            out.append(survey(mission.areas[v.area].name, entry, g.ORIENTATIONS[o]))
-    return tuple(out)
 
 
 def _validate(mission: Mission, level: int, steps: Sequence[PlanStep]):
@@ -262,3 +186,16 @@ def loop_of(mission: Mission, level: int, **options: Any) -> LoopResult:
 
 
 __all__ = ["problem_of", "to_plan_steps", "model_replay", "heuristic_engine", "loop_of"]
+
+
+def _register() -> None:
+    """Enter the loop as ``"heuristic"`` in :data:`gravitas_smt.planning.ENGINES`.
+
+    (:mod:`gravitas_smt.planning` imports this module to fill its registry.)
+    """
+    from ..planning import ENGINES
+
+    ENGINES.setdefault("heuristic", heuristic_engine)
+
+
+_register()

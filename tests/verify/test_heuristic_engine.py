@@ -8,13 +8,14 @@ import pytest
 from conftest import EXAMPLES
 
 from gravitas_smt.cli import main
+from gravitas_smt.heuristic.nominal import problem_of, to_plan_steps
+from gravitas_smt.heuristic.search import DisabledSet, propose
 from gravitas_smt.mission import load_mission
 from gravitas_smt.mission.plan import REPORT_STEP
 from gravitas_smt.mission.validate import validate
 from gravitas_smt.planning import engine_names, plan
 from gravitas_smt.result import Status
-from gravitas_smt.verify.heuristic import DisabledSet, propose
-from gravitas_smt.verify.heuristic_engine import loop_of, problem_of, to_plan_steps
+from gravitas_smt.verify.heuristic_engine import loop_of
 
 from .missions import brute_optimum, energy_trap, hostile_trap, obstacle_trap
 
@@ -131,7 +132,7 @@ def _visit_plans(m, level):
     """Every structurally possible plan, as heuristic plans (for exhaustive soundness checks)."""
     from itertools import permutations, product
 
-    from gravitas_smt.verify.heuristic import Visit, split, tails
+    from gravitas_smt.heuristic.search import Visit, split, tails
 
     p = problem_of(m, level)
     for k in range(len(m.areas) + 1):

@@ -7,7 +7,8 @@ import random
 from hypothesis import given, settings
 from hypothesis import strategies as st
 
-from gravitas_smt.verify.heuristic import (
+from gravitas_smt.heuristic.nominal import problem_of
+from gravitas_smt.heuristic.search import (
     RENDEZVOUS,
     REPORT,
     DisabledSet,
@@ -21,9 +22,7 @@ from gravitas_smt.verify.heuristic import (
     split,
     tails,
 )
-from gravitas_smt.verify.heuristic_engine import problem_of
-
-from .missions import energy_trap, hostile_trap
+from gravitas_smt.mission.spec import Area, Mission
 
 
 def _problem(n: int, seed: int, level2: bool = True, **kw) -> Problem:
@@ -110,9 +109,10 @@ def test_local_search_never_worsens_the_estimate():
 
 
 def test_the_heuristic_sees_nominal_geometry_only():
-    m = energy_trap()
+    three = tuple(Area(n, (100 * k, 50), 30, 30, 1000) for k, n in enumerate("ABC"))
+    m = Mission((0, 0), (0, 0), 1200, three, rendezvous="required", consumption_scale_percent=162)
     p = problem_of(m, 1)
     assert p.energy_per_meter == m.energy_per_meter and m.consumption_scale_percent == 162
-    h = hostile_trap()
+    h = Mission((0, 0), (0, 0), 5000, three, report="required", hostiles=((100, 50),), hostile_radius=20)
     assert problem_of(h, 2).report == "required"
     assert not hasattr(problem_of(h, 2), "hostiles")

@@ -401,23 +401,3 @@ def propose(
             best, best_value = plan, v
     assert best is None or is_admissible(problem, best, disabled)
     return best
-
-
-def heuristic_engine(mission, level: int, **options):
-    """The ``"heuristic"`` planning engine: see :func:`.heuristic_engine.heuristic_engine`."""
-    from .heuristic_engine import heuristic_engine as engine
-
-    return engine(mission, level, **options)
-
-
-def _register() -> None:
-    """Enter the loop as ``"heuristic"`` in :data:`gravitas_smt.planning.ENGINES`.
-
-    (:mod:`gravitas_smt.planning` imports this module to fill its registry.)
-    """
-    from ..planning import ENGINES
-
-    ENGINES.setdefault("heuristic", heuristic_engine)
-
-
-_register()
