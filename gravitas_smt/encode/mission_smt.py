@@ -78,7 +78,7 @@ dominance rules are what cut the orders the proof has to refute.
 from __future__ import annotations
 
 import time
-from dataclasses import dataclass
+from dataclasses import dataclass, replace
 
 import z3
 
@@ -660,30 +660,47 @@ class MissionSMT:
         rend = z3.is_true(model.eval(self.rend, model_completion=True))
         return plan_of(prob, chosen, rep, rend), model.eval(self.lam).as_long()
 
-    def solve(self, method: str = "loop", timeout: float | None = None) -> PlanResult:
-        """Maximise Λ; ``optimal`` only when the search proved no better plan exists."""
+    def solve(
+        self,
+        method: str = "loop",
+        timeout: float | None = None,
+        incumbent: tuple[tuple, int] | None = None,
+    ) -> PlanResult:
+        """Maximise Λ; ``optimal`` only when the search proved no better plan exists.
+
+        ``incumbent``: a valid plan and its exact Λ (checked again by the spec's
+        arithmetic before anything is reported). The search then asks only
+        for plans with a larger Λ, and "none" proves the incumbent optimal:
+        the encoding keeps at least one optimal plan (every pruning rule is
+        proven to), so no plan of the encoding beating it means no plan at all
+        does.
+        """
         t0 = time.process_time()
         deadline = None if timeout is None else time.monotonic() + timeout
-        best = None  # (plan, lambda)
+        best = incumbent  # (plan, lambda)
         proven = False
         if method == "optimize":
             opt = z3.Optimize()
             if timeout is not None:
                 opt.set("timeout", max(1, int(timeout * 1000)))
             opt.add(self.assertions)
+            if incumbent is not None:
+                opt.add(self.lam > incumbent[1])
             opt.maximize(self.lam)
             r = opt.check()
             if r == z3.sat:
                 best = self.decode(opt.model())
                 proven = True  # Optimize returns sat only with the optimum
             elif r == z3.unsat:
-                proven = True
+                proven = True  # no plan at all, or none better than the incumbent
             n_assert = len(opt.assertions())
         else:
             # measured: the QF_LIA tactic solver is 2.7x faster than the default on this encoding
             # (Level 2, 4 areas: 3.5 s against 9.5 s for the same proof)
             s = z3.SolverFor("QF_LIA")
             s.add(self.assertions)
+            if incumbent is not None:
+                s.add(self.lam > incumbent[1] if method == "loop" else self.lam >= incumbent[1])
             n_assert = len(s.assertions())
             hi = self.upper
             while True:
@@ -781,9 +798,24 @@ def _result(prob: DecisionProblem, best, proven: bool, stats: Stats, engine: str
 
 
 def plan_smt(
-    mission: Mission, level: int, *, timeout: float | None = None, method: str = "loop", **_: object
+    mission: Mission,
+    level: int,
+    *,
+    timeout: float | None = None,
+    method: str = "loop",
+    warm_start: bool = True,
+    **_: object,
 ) -> PlanResult:
     """Plan ``mission`` with the large-block Z3 encoding.
+
+    ``warm_start``: first ask the un-trusted heuristic
+    (:func:`gravitas_smt.heuristic.nominal.incumbent`) for a plan, score it
+    with the spec's arithmetic, and make Z3 beat it (see
+    :meth:`MissionSMT.solve`). Measured (``experiments/bench_engines.py
+    --engines smt,smt-cold``): the loop's slow part on Level 1 is *finding*
+    the optimum, which the heuristic usually proposes at once, not proving
+    it: Level 1 with 12 areas, no proof in 30 s cold against 6.6 s warm.
+    The time limit covers the heuristic too.
 
     >>> from gravitas_smt.mission.spec import Area, Mission
     >>> m = Mission((0, 0), (100, 0), 1000, (Area("A", (10, 0), 30, 30, 500),), reward_rendezvous=7)
@@ -795,7 +827,30 @@ def plan_smt(
         from ..errors import OptionError
 
         raise OptionError(f"unknown smt method {method!r}; choose one of {', '.join(METHODS)}")
+    t0 = time.process_time()
+    start = time.monotonic()
+    found = None
+    if warm_start:
+        from ..heuristic.nominal import incumbent
+
+        found = incumbent(mission, level)
+    warm_seconds = time.process_time() - t0
+    if timeout is not None:
+        timeout = max(0.001, timeout - (time.monotonic() - start))
     try:
-        return MissionSMT(decision_problem(mission, level)).solve(method, timeout)
+        result = MissionSMT(decision_problem(mission, level)).solve(method, timeout, found)
     except z3.Z3Exception as exc:
         raise SolverError(f"z3 failed: {exc}") from None
+    if not warm_start or result.stats is None:
+        return result
+    extra = dict(result.stats.extra)
+    extra["incumbent"] = None if found is None else found[1]
+    extra["incumbent_seconds"] = round(warm_seconds, 4)
+    stats = replace(
+        result.stats,
+        seconds=result.stats.seconds + warm_seconds,
+        search=result.stats.search
+        + (", the heuristic proposed no valid plan" if found is None else f", from the heuristic's plan (Λ {found[1]}, {warm_seconds:.3f} s)"),
+        extra=extra,
+    )
+    return replace(result, stats=stats)

@@ -16,10 +16,15 @@ from gravitas_smt.mission.validate import validate
 from gravitas_smt.result import Status
 
 
-def _agree(m: Mission, level: int, engines: tuple[str, ...]) -> None:
+#: the SMT engine without the heuristic's incumbent: the search finds the optimum itself
+COLD = ("smt", {"warm_start": False})
+
+
+def _agree(m: Mission, level: int, engines: tuple) -> None:
     status, value, _ = oracle(m, level)
-    for e in engines:
-        r = planning.plan(m, level, engine=e)  # replays the plan on the model (or raises)
+    for spec in engines:
+        e, options = (spec, {}) if isinstance(spec, str) else spec
+        r = planning.plan(m, level, engine=e, **options)  # replays the plan on the model (or raises)
         assert r.status.value == status, (e, m.name, level)
         assert r.lambda_ == value, (e, m.name, level)
         if r.plan is not None:
@@ -30,12 +35,12 @@ def _agree(m: Mission, level: int, engines: tuple[str, ...]) -> None:
 
 @pytest.mark.parametrize("seed", range(14))
 def test_level1_smt_maxsat_explicit_oracle_agree(seed):
-    _agree(random_mission(seed, 1 + seed % 4), 1, ("smt", "maxsat", "explicit"))
+    _agree(random_mission(seed, 1 + seed % 4), 1, ("smt", COLD, "maxsat", "explicit"))
 
 
 @pytest.mark.parametrize("seed", range(100, 110))
 def test_level2_smt_explicit_oracle_agree(seed):
-    _agree(random_mission(seed, 1 + seed % 3), 2, ("smt", "explicit"))
+    _agree(random_mission(seed, 1 + seed % 3), 2, ("smt", COLD, "explicit"))
 
 
 @pytest.mark.parametrize("seed", range(200, 205))
@@ -46,11 +51,12 @@ def test_level2_maxsat_agrees_on_two_areas(seed):
 @pytest.mark.parametrize("method", METHODS)
 def test_every_objective_method_proves_the_same_optimum(method):
     m = load_mission(EXAMPLES / "missions" / "case-study.json")
-    r = plan_smt(m, 1, method=method)
-    assert r.status is Status.OPTIMAL and r.lambda_ == oracle(m, 1)[1]
     m2 = random_mission(104, 2)
-    r2 = plan_smt(m2, 2, method=method)
-    assert r2.status.value == oracle(m2, 2)[0] and r2.lambda_ == oracle(m2, 2)[1]
+    for warm in (True, False):
+        r = plan_smt(m, 1, method=method, warm_start=warm)
+        assert r.status is Status.OPTIMAL and r.lambda_ == oracle(m, 1)[1]
+        r2 = plan_smt(m2, 2, method=method, warm_start=warm)
+        assert r2.status.value == oracle(m2, 2)[0] and r2.lambda_ == oracle(m2, 2)[1]
 
 
 def test_unreachable_goal_is_infeasible_by_the_bound():
@@ -65,7 +71,7 @@ def test_unreachable_goal_is_infeasible_by_the_bound():
 def test_tight_energy_required_rendezvous():
     for seed in range(300, 306):
         m = random_mission(seed, 3, tight=True).replace(rendezvous="required")
-        _agree(m, 1, ("smt", "maxsat"))
+        _agree(m, 1, ("smt", COLD, "maxsat"))
 
 
 def test_unknown_method_is_an_option_error():
@@ -76,7 +82,7 @@ def test_unknown_method_is_an_option_error():
 @pytest.mark.slow
 @pytest.mark.parametrize("seed", range(400, 410))
 def test_level2_three_areas_slow(seed):
-    _agree(random_mission(seed, 3), 2, ("smt", "explicit"))
+    _agree(random_mission(seed, 3), 2, ("smt", COLD, "explicit"))
 
 
 @pytest.mark.parametrize("seed", range(500, 506))

@@ -1,0 +1,59 @@
+"""The SMT engine's warm start: any valid incumbent leads to the proven optimum, a false one is caught."""
+
+from __future__ import annotations
+
+import pytest
+from oracle import oracle
+
+from gravitas_smt.encode.mission_smt import METHODS, MissionSMT, decision_problem, plan_smt
+from gravitas_smt.errors import InternalError
+from gravitas_smt.heuristic.nominal import incumbent
+from gravitas_smt.mission.evaluate import evaluate_plan
+from gravitas_smt.mission.generate import generate_mission
+from gravitas_smt.mission.plan import RENDEZVOUS_STEP, REPORT_STEP, survey
+from gravitas_smt.result import Status
+
+
+def _poor_plan(m, level):
+    """A valid plan that is usually far from optimal: nothing or one area, then the report and home."""
+    steps = [survey(a.name) for a in m.areas] if level == 1 else [
+        survey(a.name, e, o) for a in m.areas for e in range(4) for o in ("EW", "NS")
+    ]
+    tails = [(), (REPORT_STEP,), (RENDEZVOUS_STEP,), (REPORT_STEP, RENDEZVOUS_STEP)]
+    for plan in (head + tail for head in [(), *((st,) for st in steps)] for tail in tails):
+        ev = evaluate_plan(m, level, plan)
+        if ev.ok:
+            return plan, ev.lambda_
+    return None
+
+
+@pytest.mark.parametrize("seed", range(8))
+@pytest.mark.parametrize("method", METHODS)
+def test_a_poor_incumbent_still_ends_at_the_optimum(seed, method):
+    level = 1 + seed % 2
+    m = generate_mission(2 + seed % 3, 40 + seed)
+    start = _poor_plan(m, level)
+    assert start is not None, "every mission of these seeds has a valid plan of at most one area"
+    status, value, _ = oracle(m, level)
+    r = MissionSMT(decision_problem(m, level)).solve(method, incumbent=start)
+    assert r.status is Status.OPTIMAL and status == "optimal" and r.lambda_ == value
+    assert start[1] < value or seed == 6  # the search had to improve on it (seed 6: it is optimal)
+    assert evaluate_plan(m, level, r.plan).lambda_ == value
+
+
+def test_an_incumbent_that_lies_about_its_lambda_is_an_internal_error():
+    m = generate_mission(3, 41)
+    plan, lam = _poor_plan(m, 1)
+    value = oracle(m, 1)[1]
+    with pytest.raises(InternalError, match="solver said lambda"):
+        MissionSMT(decision_problem(m, 1)).solve("loop", incumbent=(plan, value + 1000))
+
+
+def test_the_statistics_name_the_incumbent():
+    m = generate_mission(4, 7)
+    warm = plan_smt(m, 1)
+    cold = plan_smt(m, 1, warm_start=False)
+    assert warm.lambda_ == cold.lambda_ and warm.status is cold.status is Status.OPTIMAL
+    found = incumbent(m, 1)
+    assert warm.stats.extra["incumbent"] == (None if found is None else found[1])
+    assert "heuristic" in warm.stats.search and "incumbent" not in cold.stats.extra
