@@ -43,6 +43,8 @@ def register(sub) -> None:
     p.add_argument("--timeout", type=float, default=None, help="seconds")
     p.add_argument("--reference", metavar="ENGINE", default=None,
                    help="with --engine heuristic: the engine whose proven optimum gives the optimality gap")
+    p.add_argument("--no-warm-start", action="store_true",
+                   help="with --engine smt: search from scratch, not from the heuristic's plan")
     p.add_argument("--format", choices=("text", "json"), default="text")
     p.add_argument("--out", help="also write the JSON report here")
     p.set_defaults(func=cmd_plan)
@@ -100,6 +102,10 @@ def cmd_plan(args: argparse.Namespace) -> int:
         if args.engine != "heuristic":
             raise OptionError("--reference gives the heuristic's optimality gap: use it with --engine heuristic")
         options["reference"] = args.reference
+    if args.no_warm_start:
+        if args.engine != "smt":
+            raise OptionError("--no-warm-start is an option of the smt engine: use it with --engine smt")
+        options["warm_start"] = False
     mission = _load(args.mission)
     result = plan(mission, args.level, engine=args.engine, timeout=args.timeout, **options)
     report = json.dumps(result.as_dict(), indent=2) + "\n"
@@ -128,8 +134,17 @@ def format_result(mission, result) -> str:
                      f"below the proven optimum {result.extra['optimum']}")
     if "rejected" in result.extra:
         lines.append(f"rejected plans: {result.extra['rejected']}")
-    if result.stats is not None and result.stats.states is not None:
-        lines.append(f"states: {result.stats.states}")
+    st = result.stats
+    if st is not None and st.states is not None:
+        lines.append(f"states: {st.states}")
+    if st is not None and st.horizon is not None:
+        lines.append(f"horizon: {st.horizon} decisions (complete bound: {st.bound_reason})")
+        lines.append(f"encoding: {st.variables} decision variables, {st.clauses} assertions, "
+                     f"encode {st.encode_seconds:.3f} s, solve {st.solve_seconds:.3f} s")
+    if st is not None and st.search:
+        lines.append(f"search: {st.search}")
+    if st is not None and st.peak_memory_bytes:
+        lines.append(f"peak memory: {st.peak_memory_bytes / 2**20:.0f} MB")
     lines.append(f"time: {result.seconds:.3f} s")
     return "\n".join(lines) + "\n"
 

@@ -143,3 +143,18 @@ def test_heuristic_reports_its_gap_against_a_reference_engine(capsys):
 def test_reference_without_the_heuristic_is_an_option_error(capsys):
     rc, _, err = run(capsys, "plan", CS, "--level", "1", "--engine", "smt", "--reference", "explicit")
     assert rc == 2 and "--reference" in err
+
+
+def test_smt_text_shows_its_bound_encoding_and_warm_start(capsys):
+    rc, out, _ = run(capsys, "plan", CS, "--level", "2", "--engine", "smt")
+    assert rc == 0 and "engine smt: optimal" in out and "lambda: 70650" in out
+    assert "horizon: 3 decisions (complete bound: each area is surveyed at most once" in out
+    assert "decision variables" in out and "assertions" in out and "peak memory:" in out
+    assert "search: z3 loop, from the heuristic's plan (Λ " in out
+    rc, cold, _ = run(capsys, "plan", CS, "--level", "2", "--engine", "smt", "--no-warm-start")
+    assert rc == 0 and "lambda: 70650" in cold and "search: z3 loop\n" in cold
+
+
+def test_no_warm_start_is_an_option_of_the_smt_engine_only(capsys):
+    rc, _, err = run(capsys, "plan", CS, "--level", "1", "--engine", "explicit", "--no-warm-start")
+    assert rc == 2 and "--no-warm-start" in err
