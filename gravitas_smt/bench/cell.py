@@ -1,7 +1,7 @@
 """The child side of a fresh-process measurement (see :mod:`gravitas_smt.bench.measure`).
 
 ``python -m gravitas_smt.bench.cell '{"mission": PATH, "level": L, "engine": E, "timeout": S}'``
-plans once and prints one JSON line: the answer (already validated by replay
+plans once (``E`` an engine, ``oracle``, or a name in :data:`VARIANTS`) and prints one JSON line: the answer (already validated by replay
 inside :func:`gravitas_smt.planning.plan`), the CPU seconds of the planning
 call, the CPU seconds of the whole process and its peak resident set.
 """
@@ -12,6 +12,12 @@ import json
 import resource
 import sys
 import time
+
+
+#: benchmark names for an engine run with options: the variants the measurements compare
+VARIANTS: dict[str, tuple[str, dict]] = {
+    "smt-cold": ("smt", {"warm_start": False}),  # without the heuristic's incumbent
+}
 
 
 def _oracle(mission, level: int):
@@ -45,7 +51,8 @@ def run(job: dict) -> dict:
     if job["engine"] == "oracle":
         status, value, steps = _oracle(mission, level)
     else:
-        result = plan(mission, level, engine=job["engine"], timeout=job.get("timeout"))
+        engine, options = VARIANTS.get(job["engine"], (job["engine"], {}))
+        result = plan(mission, level, engine=engine, timeout=job.get("timeout"), **options)
         status, value, steps = result.status.value, result.lambda_, result.plan
     cpu = time.process_time() - t0
     usage = resource.getrusage(resource.RUSAGE_SELF)

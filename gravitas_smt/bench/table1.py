@@ -38,7 +38,8 @@ from .measure import measure_plan
 PAT_LEVEL2_SECONDS = {2: 0.14, 3: 3.20, 4: 40.26, 5: 290.70}
 PAT_LEVEL2_MB = {2: 11.2, 5: 796.3}
 
-ENGINES = ("smt", "maxsat", "explicit", "heuristic", "oracle")
+#: "smt-cold" is the smt engine without the heuristic's incumbent (:data:`.cell.VARIANTS`)
+ENGINES = ("smt", "smt-cold", "maxsat", "explicit", "heuristic", "oracle")
 
 
 @dataclass(frozen=True)
