@@ -12,7 +12,11 @@ Completeness — when does a horizon ``k`` cover every plan?
   moves inside every cycle of the location graph), computed once;
 - otherwise the recurrence diameter, checked as we deepen
   (:func:`.bounds.loop_free_bound`): no loop-free path of length ``k + 1``
-  means every reachable state is reachable within ``k`` steps.
+  means every reachable state is reachable within ``k`` steps;
+- at any horizon, a relaxed suffix (:mod:`.relaxed`, after OMTPlan): when
+  not even a run with its guards dropped can go on from a state reachable
+  within ``k`` steps to the goal (with a better objective value than the best
+  found), no longer run can either (``relaxed=False`` turns it off).
 
 Until one holds, an unreachable goal is INCONCLUSIVE ("no witness within k
 steps") and an optimum is reported as "optimal up to k steps"; only with a
@@ -41,6 +45,7 @@ from ..ts.replay import replay
 from ..ts.system import TransitionSystem
 from .bounds import loop_free_bound, ranking_bound
 from .mission_smt import _peak_rss
+from .relaxed import RelaxedSuffix
 from .unroll import Unrolling
 from .z3expr import as_bool, as_int
 
@@ -57,6 +62,7 @@ def bmc_reaches(
     *,
     timeout: float | None = None,
     max_horizon: int = DEFAULT_MAX_HORIZON,
+    relaxed: bool = True,
 ) -> CheckResult:
     """Answer ``reaches goal [with sense(objective)]`` on ``ts`` by incremental BMC.
 
@@ -80,6 +86,7 @@ def bmc_reaches(
     u = Unrolling(ts)
     static = ranking_bound(ts)
     bound, bound_reason = static if static else (None, None)
+    relax = RelaxedSuffix(ts, u.written) if relaxed else None
     s = z3.Solver()
     s.add(u.init())
     fault_check = z3.Solver()
@@ -145,6 +152,15 @@ def bmc_reaches(
                 return _confirmed(ts, text, d, goal, None, stats(k), None)
             best = _optimise(s, g, obj_at[k], sense, u, k, best, left_ms)
             checks += 1
+        if not complete and relax is not None and (r == z3.unsat or objective is not None):
+            checks += 1
+            if _relaxed_closed(s, u, relax, k, goal, objective, sense, best):
+                complete, bound = True, k
+                better = "" if best is None else f" with a {sense}imum beyond {best[0]}"
+                bound_reason = (
+                    f"relaxed suffix: no run from a state within {k} steps reaches the goal{better}, "
+                    "even with every guard dropped"
+                )
         if complete:
             # an exhaustive answer expands every state within the bound, as the explicit engine
             # does, so a faulty step from one of them is the model's error (a plain reaches that
@@ -203,6 +219,19 @@ def _optimise(s: z3.Solver, g, obj, sense, u: Unrolling, k: int, best, left_ms):
                 f"z3 returned unknown while optimising at horizon {k}: {s.reason_unknown()}"
             )
     return best
+
+
+def _relaxed_closed(s: z3.Solver, u: Unrolling, relax: RelaxedSuffix, k: int, goal, objective, sense, best) -> bool:
+    """No relaxed run from step ``k`` reaches the goal (beating ``best``): see :mod:`.relaxed`."""
+    cons, end = relax.state(u, k)
+    target = as_bool(u.enc.expr(goal, end.copy()))
+    if objective is not None and best is not None:
+        obj = as_int(u.enc.expr(objective, end.copy()))
+        target = z3.And(target, obj > best[0] if sense == "max" else obj < best[0])
+    # a later faulty step would be the model's error (as breadth-first search meets it): none may be possible
+    lit = z3.Bool(f"relaxed@{k}")
+    s.add(z3.Implies(lit, z3.And(*cons, z3.Or(target, relax.fault(u, end)))))
+    return s.check(lit) == z3.unsat
 
 
 def _check_faults(u: Unrolling, fs: z3.Solver, k: int) -> None:

@@ -61,6 +61,7 @@ goals = st.builds(
 _X_IS_0 = Binary(Op.EQ, Name("x"), Const(0))
 
 
+@pytest.mark.parametrize("relaxed", [True, False])
 @settings(max_examples=40, deadline=None)
 @given(st.lists(edges, min_size=1, max_size=4), goals, st.sampled_from([None, "max", "min"]))
 # regression: the goal holds at once; a breadth-first search stops there, before the faulty step
@@ -68,7 +69,7 @@ _X_IS_0 = Binary(Op.EQ, Name("x"), Const(0))
 # regression: a guard that divides by zero is the model's error in every engine
 @example([Edge(0, 0, "e0"), Edge(0, 0, "e0", guard=Binary(Op.LT, Const(0), Binary(Op.MOD, Const(0), Const(0))))],
          _X_IS_0, "max")
-def test_random_systems_agree(es, goal, sense):
+def test_random_systems_agree(relaxed, es, goal, sense):
     ts = TransitionSystem(LAYOUT, ENV, (Location("A"), Location("B"), Location("C")), tuple(es))
     g = lambda v: evaluate(goal, ENV, v)  # noqa: E731
     obj = Binary(Op.ADD, Name("x"), Name("y"))
@@ -79,9 +80,9 @@ def test_random_systems_agree(es, goal, sense):
             want = reaches_optimum(ts, g, lambda v: evaluate(obj, ENV, v), sense)
     except GravitasError:
         with pytest.raises(GravitasError):
-            bmc_reaches(ts, goal, obj if sense else None, sense)
+            bmc_reaches(ts, goal, obj if sense else None, sense, relaxed=relaxed)
         return
-    got = bmc_reaches(ts, goal, obj if sense else None, sense)
+    got = bmc_reaches(ts, goal, obj if sense else None, sense, relaxed=relaxed)
     assert got.verdict is want.verdict
     assert got.value == want.value
     assert got.reason is None
@@ -92,5 +93,7 @@ def test_unreachable_goal_is_not_valid_by_the_bound():
     from gravitas_smt.csp.compile import build_system
 
     ts = build_system(model, model.assertions[0].process, compiled=True)
-    r = bmc_reaches(ts, Binary(Op.EQ, Name("paid"), Const(8)))  # outside paid's range 0..7
+    r = bmc_reaches(ts, Binary(Op.EQ, Name("paid"), Const(8)), relaxed=False)  # outside paid's range 0..7
     assert r.verdict is Verdict.NOT_VALID and "ranking" in r.stats.bound_reason
+    r = bmc_reaches(ts, Binary(Op.EQ, Name("paid"), Const(8)))
+    assert r.verdict is Verdict.NOT_VALID and r.stats.bound_reason.startswith("relaxed suffix")

@@ -1,0 +1,210 @@
+"""A relaxed suffix after step ``k``: a certificate that no longer plan exists (after OMTPlan).
+
+OMTPlan appends a *relaxed* suffix after the last step of its unrolling and
+accepts "no plan" only when even the relaxed problem has none. Here the
+relaxation is of the transition system's runs from a state reachable at step
+``k`` (within ``k`` steps, because of the stutter step):
+
+- guards are dropped, so the control location may move to any location
+  reachable from ``loc@k`` in the location graph (the graph of the edges,
+  whatever their guards say);
+- every variable that no edge reachable from there writes keeps its value;
+  every other one is summarised by how those edges write it, from the
+  statements alone (:func:`effects`): only ``+= c`` / ``x = x + c`` with
+  ``c >= 0`` ("up": it never decreases), only ``-= c`` ("down"), only
+  constants ("set": the current value or one of them), else "any" (a value
+  in its declared range).
+
+The certificate also needs the model not to go wrong later, because the
+explicit engine would report a faulty step (division by zero, a write
+outside a range) that it meets while exhausting the state space: so it is
+accepted only when no edge can fault from a relaxed state either (its guard
+evaluated there, and its update when the guard holds: :meth:`RelaxedSuffix.fault`).
+Well-guarded models (``x < 7`` before ``x++`` on ``{0..7}``) pass.
+
+Soundness: along any real run from the step-``k`` state, the location stays
+in the reachable part of the graph, and each variable changes only by the
+writes of edges there, so its final value satisfies its summary; values stay
+in their declared ranges because a write outside one is a fault, which runs
+exclude. So the relaxed end states include every state reachable from step
+``k`` on; if none of them satisfies the goal (or beats the best objective
+value found), no run of any length does. Every run longer than ``k`` passes
+through a state at step ``k``, and every shorter one has been searched, so
+the answer is complete at horizon ``k`` (:func:`gravitas_smt.encode.bmc.bmc_reaches`
+reports the reason).
+
+>>> from gravitas_smt.lang.ast import Assign, Block, Const, Name
+>>> e = effects(Block((Assign(Name("x"), "+=", Const(2)), Assign(Name("y"), "=", Const(0)))), {"x", "y"})
+>>> sorted(e.items())
+[('x', 'up'), ('y', ('set', frozenset({0})))]
+"""
+
+from __future__ import annotations
+
+import networkx as nx
+import z3
+
+from ..lang.ast import Assign, Binary, Block, Const, Expr, If, Index, Name, Op, Stmt, While
+from ..ts.system import TransitionSystem
+from .z3expr import SymState, as_bool
+
+#: a variable's summary: "up", "down", ("set", values) or "any"; absent means unchanged
+Effect = object
+#: more constants than this in a "set" summary and it becomes "any"
+MAX_SET = 16
+
+
+def join(a: Effect | None, b: Effect | None) -> Effect | None:
+    """The least summary covering both (``None``: unchanged)."""
+    if a is None or a == b:
+        return b
+    if b is None:
+        return a
+    if isinstance(a, tuple) and isinstance(b, tuple):
+        values = a[1] | b[1]
+        return ("set", values) if len(values) <= MAX_SET else "any"
+    return "any"
+
+
+def _target(e: Expr) -> str | None:
+    while isinstance(e, Index):
+        e = e.base
+    return e.name if isinstance(e, Name) else None
+
+
+def _assign_effect(s: Assign, name: str) -> Effect | None:
+    """One assignment's effect on ``name`` (``None``: it cannot change it)."""
+    v = s.value
+    step = None
+    if s.op in ("+=", "-=") and _int(v):
+        step = v.value if s.op == "+=" else -v.value
+    elif (
+        s.op == "="
+        and isinstance(v, Binary)
+        and v.op in (Op.ADD, Op.SUB)
+        and isinstance(s.target, Name)
+        and isinstance(v.left, Name)
+        and v.left.name == name
+        and _int(v.right)
+    ):
+        step = v.right.value if v.op is Op.ADD else -v.right.value
+    if step is not None:
+        return None if step == 0 else ("up" if step > 0 else "down")
+    if s.op == "=" and isinstance(v, Const):
+        return ("set", frozenset({v.value}))  # an element of an array: it or the others keep theirs
+    return "any"
+
+
+def _int(e: Expr) -> bool:
+    return isinstance(e, Const) and isinstance(e.value, int) and not isinstance(e.value, bool)
+
+
+def effects(stmt: Stmt, names: set[str], out: dict[str, Effect] | None = None) -> dict[str, Effect]:
+    """How ``stmt`` may change each of ``names`` (a name it never changes is absent).
+
+    Conservative by construction: anything not recognised is "any", a local
+    that shadows a variable counts as the variable, and a loop body counts as
+    its statements (repeating "up" is still "up").
+    """
+    out = {} if out is None else out
+    if isinstance(stmt, Assign):
+        name = _target(stmt.target)
+        if name in names:
+            eff = _assign_effect(stmt, name)
+            if eff is not None:
+                out[name] = join(out.get(name), eff)
+    elif isinstance(stmt, Block):
+        for s in stmt.stmts:
+            effects(s, names, out)
+    elif isinstance(stmt, If):
+        effects(stmt.then, names, out)
+        if stmt.orelse is not None:
+            effects(stmt.orelse, names, out)
+    elif isinstance(stmt, While):
+        effects(stmt.body, names, out)
+    return out
+
+
+class RelaxedSuffix:
+    """Per control location, the summary of every write reachable from it (see the module docstring)."""
+
+    def __init__(self, system: TransitionSystem, written: tuple[str, ...]) -> None:
+        self.system = system
+        names = set(written)
+        g = nx.DiGraph()
+        g.add_nodes_from(range(len(system.locations)))
+        own: dict[int, dict[str, Effect]] = {}
+        for e in system.edges:
+            g.add_edge(e.src, e.dst)
+            effects(e.update, names, own.setdefault(e.src, {}))
+        cond = nx.condensation(g)
+        summary: dict[int, dict[str, Effect]] = {}
+        for c in reversed(list(nx.topological_sort(cond))):
+            acc: dict[str, Effect] = {}
+            for loc in cond.nodes[c]["members"]:
+                for n, eff in own.get(loc, {}).items():
+                    acc[n] = join(acc.get(n), eff)
+            for succ in cond.successors(c):
+                for n, eff in summary[succ].items():
+                    acc[n] = join(acc.get(n), eff)
+            summary[c] = acc
+        groups: dict[tuple, list[int]] = {}
+        for loc, c in cond.graph["mapping"].items():
+            key = tuple(sorted(summary[c].items(), key=lambda kv: kv[0]))
+            groups.setdefault(key, []).append(loc)
+        #: (summary as sorted (name, effect) pairs, the locations that have it)
+        self.groups = tuple((dict(key), tuple(sorted(locs))) for key, locs in groups.items())
+
+    def state(self, u, k: int) -> tuple[list[z3.BoolRef], SymState]:
+        """Constraints tying the relaxed end state to step ``k`` of ``u``, and that state."""
+        pre = u.state(k)
+        vals: dict[str, list] = {}
+        cons: list[z3.BoolRef] = []
+        for name, terms in pre.vals.items():
+            if name not in u.written:
+                vals[name] = list(terms)
+                continue
+            d = u.layout[name].decl
+            rel = [u.term(f"{name}~{i}", k, d.is_bool) for i in range(len(terms))]
+            vals[name] = rel
+            if not d.is_bool:
+                for t in rel:
+                    if d.lo is not None:
+                        cons.append(t >= d.lo)
+                    if d.hi is not None:
+                        cons.append(t <= d.hi)
+        for summary, locs in self.groups:
+            here = z3.Or([u.loc(k) == loc for loc in locs])
+            parts = []
+            for name in u.written:
+                eff = summary.get(name)
+                for t0, t in zip(pre.vals[name], vals[name], strict=True):
+                    if eff is None:
+                        parts.append(t == t0)
+                    elif eff == "up":
+                        parts.append(t >= t0)
+                    elif eff == "down":
+                        parts.append(t <= t0)
+                    elif isinstance(eff, tuple):
+                        parts.append(z3.Or([t == t0, *[t == _const(c, t) for c in sorted(eff[1], key=repr)]]))
+            if parts:
+                cons.append(z3.Implies(here, z3.And(parts)))
+        return cons, SymState(vals)
+
+
+    def fault(self, u, end: SymState) -> z3.BoolRef:
+        """Some edge goes wrong from the relaxed state ``end`` (any edge: a sound over-approximation)."""
+        out = []
+        for e in self.system.edges:
+            g_state = end.copy()
+            guard = as_bool(u.enc.expr(e.guard, g_state))
+            if g_state.faults:
+                out.append(g_state.fault())
+            after = u.enc.block(e.update, end.copy())
+            if after.faults:
+                out.append(z3.And(guard, after.fault()))
+        return z3.Or(out) if out else z3.BoolVal(False)
+
+
+def _const(c, like: z3.ExprRef) -> z3.ExprRef:
+    return z3.BoolVal(bool(c)) if z3.is_bool(like) else z3.IntVal(int(c))
