@@ -6,12 +6,30 @@ lang expression at step ``k``. Every per-step term comes from one pool keyed
 by ``(name, step)`` and :meth:`Unrolling.decode` turns a model back into the
 chosen edges, the event trace and the states.
 
-Per step ``k`` there are: ``loc@k`` (the control location, an Int), ``edge@k``
-(the edge taken from step ``k`` to ``k+1``: an Int in ``-1..E-1``, a small
-domain rather than one-hot, chosen because it keeps the encoding linear in
-E; it has not been measured against a one-hot choice), and one term per
+Per step ``k`` there are: ``loc@k`` (the control location, an Int), the
+choice of the edge taken from step ``k`` to ``k+1``, and one term per
 element of every variable some edge writes. Variables no edge writes are the
-constants of their initial values, not variables.
+constants of their initial values, not variables (and arrays among them are
+read like constant tables).
+
+Encoding choices (constructor options, or :func:`encoding` for unrollings
+that other modules build), measured by ``experiments/bench_unroll.py``:
+
+- ``choice``: ``int`` (the default) gives ``edge@k`` an Int in ``-1..E-1``;
+  ``onehot`` one Bool per edge and one for the stutter step, exactly one of
+  them true (``Or`` plus ``AtMost``). :meth:`edge`, :meth:`takes`,
+  :meth:`fired` and :meth:`decode` work the same way under both.
+- ``tables``: how a read with a symbolic index is encoded, see
+  :class:`~.z3expr.Z3Encoder` (``ite`` chains, the default; ``tree``;
+  ``array``; ``lambda``).
+- ``build``: ``encode`` runs the symbolic execution of every edge again for
+  every step; ``substitute`` (the default) runs it once, for the step
+  ``0 -> 1`` of a template unrolling shared by every unrolling of the same
+  system and options, and renames that step's constants to step ``k``'s
+  (``Z3_substitute``, in C++). The formulas are identical term for term
+  (tested), so only the time to build them changes.
+
+MEASURED
 
 ``edge@k == -1`` is the *stutter* ("done") step: nothing changes, and every
 later step stutters too (symmetry breaking: an unused step stays unused), so
@@ -44,17 +62,74 @@ True
 
 from __future__ import annotations
 
+from collections.abc import Iterator
+from contextlib import contextmanager
+from contextvars import ContextVar
 from dataclasses import dataclass
 
 import z3
 
+from ..errors import OptionError
 from ..lang.ast import Assign, Block, Expr, If, Index, Name, Stmt, While
 from ..lang.ast import Value as LangValue
 from ..ts.system import State, TransitionSystem
-from .z3expr import SymState, Z3Encoder, as_bool, value_term
+from .z3expr import TABLE_MODES, SymState, Z3Encoder, as_bool, value_term
 
 #: the value of ``edge@k`` for a stutter ("done") step
 STUTTER = -1
+#: how the edge of a step is chosen (see the module docstring)
+CHOICES = ("int", "onehot")
+
+
+#: how the steps are built (see the module docstring)
+BUILDS = ("encode", "substitute")
+
+
+@dataclass(frozen=True, slots=True)
+class Encoding:
+    """The encoding choices an :class:`Unrolling` takes when its constructor is not told."""
+
+    choice: str = "int"
+    tables: str = "ite"
+    build: str = "substitute"
+
+
+#: template unrollings by (id(system), stutter, choice, tables); the system is kept to check the id
+_TEMPLATES: dict[tuple, tuple[TransitionSystem, Unrolling]] = {}
+_TEMPLATE_CACHE = 8
+
+
+_ENCODING: ContextVar[Encoding] = ContextVar("gravitas_unroll_encoding", default=Encoding())  # noqa: B039 (frozen)
+
+
+@contextmanager
+def encoding(choice: str | None = None, tables: str | None = None, build: str | None = None) -> Iterator[Encoding]:
+    """Within the block, every :class:`Unrolling` built without options uses these choices.
+
+    For benchmarks and tests that reach the unrolling through other modules
+    (bmc, the goals checker, k-induction, the completeness bounds).
+
+    >>> with encoding(choice="onehot") as e:
+    ...     e.choice, e.tables, e.build
+    ('onehot', 'ite', 'substitute')
+    """
+    cur = _ENCODING.get()
+    new = Encoding(
+        cur.choice if choice is None else choice,
+        cur.tables if tables is None else tables,
+        cur.build if build is None else build,
+    )
+    if new.choice not in CHOICES:
+        raise OptionError(f"choice must be one of {', '.join(CHOICES)}, not {new.choice!r}")
+    if new.tables not in TABLE_MODES:
+        raise OptionError(f"tables must be one of {', '.join(TABLE_MODES)}, not {new.tables!r}")
+    if new.build not in BUILDS:
+        raise OptionError(f"build must be one of {', '.join(BUILDS)}, not {new.build!r}")
+    token = _ENCODING.set(new)
+    try:
+        yield new
+    finally:
+        _ENCODING.reset(token)
 
 
 @dataclass(frozen=True, slots=True)
@@ -94,10 +169,23 @@ class Unrolling:
     k-induction and loop-free-path checks use.
     """
 
-    def __init__(self, system: TransitionSystem, *, stutter: bool = True, prefix: str = "") -> None:
+    def __init__(
+        self,
+        system: TransitionSystem,
+        *,
+        stutter: bool = True,
+        prefix: str = "",
+        choice: str | None = None,
+        tables: str | None = None,
+        build: str | None = None,
+    ) -> None:
+        default = _ENCODING.get()
+        choice = default.choice if choice is None else choice
+        if choice not in CHOICES:
+            raise OptionError(f"choice must be one of {', '.join(CHOICES)}, not {choice!r}")
         self.system = system
         self.layout = system.layout
-        self.enc = Z3Encoder(system.env)
+        self.choice = choice
         self.stutter = stutter
         self.prefix = prefix
         written: set[str] = set()
@@ -106,9 +194,23 @@ class Unrolling:
         #: names of the variables that some edge writes (the rest are constants)
         self.written = tuple(d.name for d in self.layout.decls if d.name in written)
         self._init_values = system.initial()[1]
+        frozen = {
+            d.name: self._init_values[self.layout[d.name].offset : self.layout[d.name].offset + d.size]
+            for d in self.layout.decls
+            if d.shape and d.name not in written
+        }
+        self.tables = default.tables if tables is None else tables
+        self.build = default.build if build is None else build
+        if self.build not in BUILDS:
+            raise OptionError(f"build must be one of {', '.join(BUILDS)}, not {self.build!r}")
+        self.enc = Z3Encoder(system.env, self.tables, frozen)
         self.pool: dict[tuple[str, int], z3.ExprRef] = {}
+        self._edge_terms: dict[int, z3.ExprRef] = {}
         self._states: dict[int, SymState] = {}
         self._steps: dict[int, tuple[list, z3.BoolRef]] = {}
+        self._template: Unrolling | None = None
+        self._props: dict[Expr, z3.ExprRef] = {}
+        self._renamings: dict[int, _Renaming] = {}
 
     # ------------------------------------------------------------ the pool
     def term(self, name: str, step: int, is_bool: bool = False) -> z3.ExprRef:
@@ -126,12 +228,42 @@ class Unrolling:
         return self.term("@loc", k)  # type: ignore[return-value]
 
     def edge(self, k: int) -> z3.ArithRef:
-        """The edge taken from step ``k`` to ``k+1`` (``STUTTER`` for none)."""
-        return self.term("@edge", k)  # type: ignore[return-value]
+        """The edge taken from step ``k`` to ``k+1`` (``STUTTER`` for none), as an Int term.
+
+        With ``choice="onehot"`` this is a term over the step's Booleans
+        (``If(@e0@k, 0, If(@e1@k, 1, ... -1))``), so ``edge(k) == i`` still
+        means "edge ``i`` is taken"; :meth:`takes` gives that Boolean directly.
+        """
+        if self.choice == "int":
+            return self.term("@edge", k)  # type: ignore[return-value]
+        t = self._edge_terms.get(k)
+        if t is None:
+            bits = self._bits(k)
+            t = z3.IntVal(STUTTER) if self.stutter else z3.IntVal(len(bits) - 1)
+            for i in range(len(bits) - 2, -1, -1):
+                t = z3.If(bits[i], i, t)
+            self._edge_terms[k] = t
+        return t  # type: ignore[return-value]
+
+    def takes(self, k: int, i: int) -> z3.BoolRef:
+        """Step ``k`` takes edge ``i`` (``i == STUTTER``: the step stutters)."""
+        if self.choice == "int":
+            return self.edge(k) == i
+        return self._bits(k)[i]
+
+    def _bits(self, k: int) -> list[z3.BoolRef]:
+        """One-hot choice of step ``k``: one Bool per edge, then the stutter Bool (if any)."""
+        n = len(self.system.edges)
+        bits = [self.term(f"@e{i}", k, True) for i in range(n)]
+        if self.stutter:
+            bits.append(self.term("@stutter", k, True))
+        return bits  # type: ignore[return-value]
 
     def fired(self, k: int) -> z3.BoolRef:
         """True when step ``k`` takes a real edge."""
-        return self.edge(k) != STUTTER
+        if self.choice == "int":
+            return self.edge(k) != STUTTER
+        return z3.Not(self._bits(k)[-1]) if self.stutter else z3.BoolVal(True)
 
     def state(self, k: int) -> SymState:
         """The variables at step ``k`` (constants for never-written ones)."""
@@ -189,14 +321,29 @@ class Unrolling:
         cached = self._steps.get(k)
         if cached is not None:
             return cached
+        if self.build == "substitute":
+            tpl = self._template_unrolling()
+            cons0, fault0 = tpl._step(0)
+            rename = self._renaming(tpl, k)
+            cons = [rename(c) for c in cons0]
+            fault = fault0 if z3.is_false(fault0) else rename(fault0)
+            if self.stutter and k > 0:
+                cons.append(z3.Implies(self.takes(k - 1, STUTTER), self.takes(k, STUTTER)))
+            self._steps[k] = (cons, fault)
+            return cons, fault
         pre, post = self.state(k), self.state(k + 1)
         sys = self.system
-        choose = self.edge(k)
         nxt = self.loc(k + 1)
-        cons: list[z3.BoolRef] = [
-            choose >= (STUTTER if self.stutter else 0),
-            choose < len(sys.edges),
-        ]
+        if self.choice == "int":
+            choose = self.edge(k)
+            cons: list[z3.BoolRef] = [
+                choose >= (STUTTER if self.stutter else 0),
+                choose < len(sys.edges),
+            ]
+        else:
+            bits = self._bits(k)
+            # exactly one: at least one, and Z3's cardinality constraint for at most one
+            cons = [z3.Or(bits)] + ([z3.AtMost(*bits, 1)] if len(bits) > 1 else [])
         faults: list[z3.BoolRef] = []
         for i, e in enumerate(sys.edges):
             g_state = pre.copy()
@@ -205,7 +352,7 @@ class Unrolling:
             frame = [
                 post.vals[n][j] == t for n in self.written for j, t in enumerate(after.vals[n])
             ]
-            fire = choose == i
+            fire = self.takes(k, i)
             cons.append(z3.Implies(fire, z3.And(self.loc(k) == e.src, guard, nxt == e.dst, *frame)))
             if g_state.faults:
                 # every guard of the current location is evaluated, as the explicit engine does
@@ -215,9 +362,9 @@ class Unrolling:
                 faults.append(z3.And(fire, guard, after.fault()))
         if self.stutter:
             same = [post.vals[n][j] == t for n in self.written for j, t in enumerate(pre.vals[n])]
-            cons.append(z3.Implies(choose == STUTTER, z3.And(nxt == self.loc(k), *same)))
+            cons.append(z3.Implies(self.takes(k, STUTTER), z3.And(nxt == self.loc(k), *same)))
             if k > 0:
-                cons.append(z3.Implies(self.edge(k - 1) == STUTTER, choose == STUTTER))
+                cons.append(z3.Implies(self.takes(k - 1, STUTTER), self.takes(k, STUTTER)))
         fault = z3.Or(faults) if faults else z3.BoolVal(False)
         self._steps[k] = (cons, fault)
         return cons, fault
@@ -243,7 +390,39 @@ class Unrolling:
 
     def prop(self, expr: Expr, k: int) -> z3.ExprRef:
         """``expr`` at step ``k``, as a Z3 Bool or Int term."""
+        if self.build == "substitute":
+            tpl = self._template_unrolling()
+            t0 = tpl._props.get(expr)
+            if t0 is None:
+                t0 = tpl._props[expr] = tpl.enc.expr(expr, tpl.state(0).copy())
+            return self._renaming(tpl, k)(t0)
         return self.enc.expr(expr, self.state(k).copy())
+
+    # ------------------------------------------------------------ build="substitute"
+    def _template_unrolling(self) -> Unrolling:
+        """The unrolling whose step 0 -> 1 every step of this one renames (shared per system and options)."""
+        if self._template is None:
+            key = (id(self.system), self.stutter, self.choice, self.tables)
+            hit = _TEMPLATES.get(key)
+            if hit is None or hit[0] is not self.system:
+                tpl = Unrolling(
+                    self.system, stutter=self.stutter, prefix="@tpl:", choice=self.choice,
+                    tables=self.tables, build="encode",
+                )
+                hit = (self.system, tpl)
+                _TEMPLATES[key] = hit
+                while len(_TEMPLATES) > _TEMPLATE_CACHE:
+                    _TEMPLATES.pop(next(iter(_TEMPLATES)))
+            self._template = hit[1]
+        return self._template
+
+    def _renaming(self, tpl: Unrolling, k: int) -> _Renaming:
+        """The template's constants of steps 0 and 1 renamed to this unrolling's of ``k`` and ``k + 1``."""
+        r = self._renamings.get(k)
+        if r is None or r.n != len(tpl.pool):  # the template's pool grows only while its step 0 is built
+            pairs = [(t, self.term(name, k + j, z3.is_bool(t))) for (name, j), t in tpl.pool.items()]
+            r = self._renamings[k] = _Renaming(pairs)
+        return r
 
     def at(self, location: int, k: int) -> z3.BoolRef:
         """The control location at step ``k`` is ``location``."""
@@ -273,3 +452,19 @@ class Unrolling:
                 v = model.eval(t, model_completion=True)
                 values[off + i] = z3.is_true(v) if z3.is_bool(v) else v.as_long()
         return (model.eval(self.loc(k), model_completion=True).as_long(), tuple(values))
+
+
+class _Renaming:
+    """``z3.substitute`` with its pairs converted once (the Python wrapper checks every pair per call)."""
+
+    __slots__ = ("n", "frm", "to", "keep")
+
+    def __init__(self, pairs: list[tuple[z3.ExprRef, z3.ExprRef]]) -> None:
+        self.n = len(pairs)
+        self.frm = (z3.Ast * self.n)(*(a.as_ast() for a, _ in pairs))
+        self.to = (z3.Ast * self.n)(*(b.as_ast() for _, b in pairs))
+        self.keep = pairs  # the Python objects own the references the arrays point to
+
+    def __call__(self, e: z3.ExprRef) -> z3.ExprRef:
+        ctx = e.ctx
+        return z3.z3._to_expr_ref(z3.Z3_substitute(ctx.ref(), e.as_ast(), self.n, self.frm, self.to), ctx)

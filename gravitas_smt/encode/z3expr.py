@@ -40,11 +40,11 @@ the unrolling excludes or reports.
 from __future__ import annotations
 
 import itertools
-from collections.abc import Sequence
+from collections.abc import Mapping, Sequence
 
 import z3
 
-from ..errors import EncodingError
+from ..errors import EncodingError, OptionError
 from ..lang.ast import (
     Assign,
     Binary,
@@ -70,6 +70,8 @@ from ..lang.interp import Env
 TABLE_LIMIT = 4096
 #: most iterations a statically bounded ``while`` is unrolled
 LOOP_LIMIT = 10_000
+#: how an array read with a symbolic index is encoded (see :class:`Z3Encoder`)
+TABLE_MODES = ("ite", "tree", "array", "lambda")
 
 Term = z3.ExprRef
 
@@ -112,7 +114,7 @@ def value_term(v) -> Term:
 
 def concrete(t: Term):
     """The Python value of ``t`` when Z3 simplifies it to a constant, else None."""
-    s = z3.simplify(t)
+    s = t if z3.is_int_value(t) or z3.is_true(t) or z3.is_false(t) else z3.simplify(t)
     if z3.is_int_value(s):
         return s.as_long()
     if z3.is_true(s):
@@ -131,17 +133,20 @@ def c_div_term(a: z3.ArithRef, b: z3.ArithRef) -> z3.ArithRef:
     return z3.If((a >= 0) == (b >= 0), q, -q)
 
 
-def _select(items: list, idx: Sequence[Term], st: SymState, path, what: str):
+def _select(items: list, idx: Sequence[Term], st: SymState, path, what: str, mode: str = "ite"):
     """``items[i0][i1]...`` for nested Python lists of terms and Z3 indices.
 
     Constant indices are resolved first and pick their sub-table directly;
-    only the symbolic ones branch, as nested ``If`` chains (row, then
-    column), so ``T[i][3]`` costs one chain over the rows and ``T[2][j]``
-    one over the columns. A chain skips an element equal to the one after
-    it. Every index out of range adds a fault (under ``path``) and then
-    reads position 0 (a constant index) or the last position (a symbolic
-    one); the value read under a fault is irrelevant. Tables are taken as
-    rectangular (the sizes of the first element at every depth).
+    only the symbolic ones branch: as nested ``If`` chains (``mode="ite"``:
+    row, then column, so ``T[i][3]`` costs one chain over the rows and
+    ``T[2][j]`` one over the columns; a chain skips an element equal to the
+    one after it), as balanced ``If`` trees on ``index < middle``
+    (``mode="tree"``), or as a ``Select`` from a ``Store`` chain over the
+    positions the symbolic indices reach, flattened row-major
+    (``mode="array"``). Every index out of range adds a fault (under
+    ``path``) and then reads position 0 (a constant index) or some position
+    (a symbolic one); the value read under a fault is irrelevant. Tables are
+    taken as rectangular (the sizes of the first element at every depth).
 
     >>> t = [[value_term(10 * r + c) for c in range(3)] for r in range(2)]
     >>> st = SymState({})
@@ -149,7 +154,38 @@ def _select(items: list, idx: Sequence[Term], st: SymState, path, what: str):
     If(i == 0, 2, 12)
     >>> len(st.faults)
     1
+    >>> _select(t, [z3.IntVal(1), z3.Int("j")], st, z3.BoolVal(True), "T", "tree")
+    If(j < 1, 10, If(j < 2, 11, 12))
+    >>> _select(t, [z3.IntVal(1), z3.Int("j")], st, z3.BoolVal(True), "T", "array")
+    Store(Store(K(Int, 10), 1, 11), 2, 12)[j]
     """
+    picks = _picks(items, idx, st, path, what)
+    if mode == "array":
+        sub, flat = _flatten(items, picks)
+        if flat is None:
+            return sub[0]
+        return z3.Select(_store_chain(sub), flat)
+
+    def pick(node, k: int):
+        if k == len(picks):
+            return node
+        p = picks[k]
+        if isinstance(p, int):
+            return pick(node[p], k + 1)
+        if mode == "tree":
+            return _tree(p, [pick(x, k + 1) for x in node])
+        out = pick(node[-1], k + 1)
+        for i in range(len(node) - 2, -1, -1):
+            x = pick(node[i], k + 1)
+            if not x.eq(out):
+                out = _merge(p == i, x, out)
+        return out
+
+    return pick(items, 0)
+
+
+def _picks(items: list, idx: Sequence[Term], st: SymState, path, what: str) -> list:
+    """Each index as a Python int (resolved, 0 when out of range) or its Z3 term; range faults recorded."""
     picks: list = []
     node = items
     for ix in idx:
@@ -166,21 +202,62 @@ def _select(items: list, idx: Sequence[Term], st: SymState, path, what: str):
         else:
             picks.append(v)
         node = node[0]
+    return picks
 
-    def pick(node, k: int):
+
+def _flatten(items: list, picks: list) -> tuple[list, z3.ArithRef | None]:
+    """The elements the symbolic picks reach, row-major, and their flat index (None: no symbolic pick)."""
+    out: list = []
+    flat = None
+
+    def walk(node, k: int):
         if k == len(picks):
-            return node
-        p = picks[k]
-        if isinstance(p, int):
-            return pick(node[p], k + 1)
-        out = pick(node[-1], k + 1)
-        for i in range(len(node) - 2, -1, -1):
-            x = pick(node[i], k + 1)
-            if not x.eq(out):
-                out = z3.If(p == i, x, out)
-        return out
+            out.append(node)
+        elif isinstance(picks[k], int):
+            walk(node[picks[k]], k + 1)
+        else:
+            for x in node:
+                walk(x, k + 1)
 
-    return pick(items, 0)
+    walk(items, 0)
+    node = items
+    for p in picks:
+        n = len(node)
+        if not isinstance(p, int):
+            flat = p if flat is None else flat * n + p
+        node = node[0]
+    return out, flat
+
+
+def _uniform(values: list) -> list:
+    """Terms of one sort: all Bool, or all Int (Bools lifted to 0/1)."""
+    if all(z3.is_bool(v) for v in values):
+        return values
+    return [as_int(v) for v in values]
+
+
+def _store_chain(values: list) -> z3.ArrayRef:
+    """``Store(...Store(K(sort, d), i, v_i)...)`` with ``d`` the most frequent value of ``values``."""
+    values = _uniform(values)
+    counts: dict = {}
+    for v in values:
+        counts[v.get_id()] = counts.get(v.get_id(), 0) + 1
+    default = max(values, key=lambda v: counts[v.get_id()])
+    arr = z3.K(z3.IntSort(), default)
+    for i, v in enumerate(values):
+        if not v.eq(default):
+            arr = z3.Store(arr, i, v)
+    return arr
+
+
+def _tree(p: Term, leaves: list, lo: int = 0, hi: int | None = None) -> Term:
+    """A balanced ``If`` tree on ``p < middle`` over ``leaves[lo:hi]`` (equal halves share one node)."""
+    hi = len(leaves) if hi is None else hi
+    if hi - lo == 1:
+        return leaves[lo]
+    mid = (lo + hi) // 2
+    a, b = _tree(p, leaves, lo, mid), _tree(p, leaves, mid, hi)
+    return a if a.eq(b) else _merge(p < mid, a, b)
 
 
 def _depth(items) -> int:
@@ -206,14 +283,26 @@ def _lift_table(v):
 class Z3Encoder:
     """Translate lang expressions and blocks over one layout and environment.
 
-    Instances cache lifted constant tables and tabulated functions, so build
-    one per model and reuse it for every step.
+    ``tables`` chooses how an array read with a symbolic index is encoded
+    (:data:`TABLE_MODES`): ``ite`` (an ``If`` chain over the positions),
+    ``tree`` (a balanced ``If`` tree), ``array`` (``Select`` from a
+    ``Store`` chain; constant tables built once), ``lambda`` (constant
+    tables as a ``Lambda`` built once, variable arrays as ``ite``). Writes
+    with a symbolic index always rewrite the reachable positions. Instances
+    cache lifted constant tables and their arrays, so build one per model
+    and reuse it for every step.
     """
 
-    def __init__(self, env: Env) -> None:
+    def __init__(self, env: Env, tables: str = "ite", frozen: Mapping[str, Sequence] | None = None) -> None:
+        if tables not in TABLE_MODES:
+            raise OptionError(f"tables must be one of {', '.join(TABLE_MODES)}, not {tables!r}")
         self.env = env
         self.layout = env.layout
+        self.tables = tables
+        #: array variables no step writes, with their (flat) values: read like constant tables
+        self.frozen = dict(frozen or {})
         self._tables: dict[str, list] = {}
+        self._arrays: dict[tuple, z3.ArrayRef] = {}
 
     # ------------------------------------------------------------ expressions
     def expr(self, e: Expr, st: SymState, path: z3.BoolRef | None = None) -> Term:
@@ -313,25 +402,62 @@ class Z3Encoder:
             if not isinstance(arr, list) or len(idx) != 1:
                 raise EncodingError(f"{n} is not a one-dimensional local array", e.span)
             return _select(arr, idx, st, path, f"local array {n}")
-        if n in st.vals:
+        if n in st.vals and n not in self.frozen:
             shape = self.layout[n].decl.shape
             if len(idx) != len(shape):
                 raise EncodingError(
                     f"{n} has {len(shape)} dimensions, got {len(idx)} indices", e.span
                 )
             items = _nest(st.vals[n], shape)
-        elif n in self.env.consts:
+        elif n in self.env.consts or n in self.frozen:
             if n not in self._tables:
-                self._tables[n] = _lift_table(self.env.consts[n])
+                if n in self.frozen:
+                    shape = self.layout[n].decl.shape
+                    if len(idx) != len(shape):
+                        raise EncodingError(f"{n} has {len(shape)} dimensions, got {len(idx)} indices", e.span)
+                    self._tables[n] = _nest([value_term(v) for v in self.frozen[n]], shape)
+                else:
+                    self._tables[n] = _lift_table(self.env.consts[n])
             items = self._tables[n]
+            self._check_depth(n, items, idx, e)
+            if self.tables in ("array", "lambda"):
+                return self._const_read(n, items, idx, st, path)
+            return _select(items, idx, st, path, n, self.tables)
         else:
             raise EncodingError(f"undeclared array {n}", e.span)
+        self._check_depth(n, items, idx, e)
+        return _select(items, idx, st, path, n, "ite" if self.tables == "lambda" else self.tables)
+
+    @staticmethod
+    def _check_depth(n: str, items: list, idx: list, e: Index) -> None:
         depth = _depth(items)
         if len(idx) > depth:
             raise EncodingError(f"too many indices for {n}", e.span)
         if len(idx) < depth:
             raise EncodingError(f"array {n} used as a value (too few indices)", e.span)
-        return _select(items, idx, st, path, n)
+
+    def _const_read(self, n: str, items: list, idx: list, st: SymState, path) -> Term:
+        """A constant table read as one ``Select`` from a Z3 array built once per table and constant picks.
+
+        ``tables="array"``: the array is a ``Store`` chain over ``K`` (the
+        most frequent value); ``tables="lambda"``: a ``Lambda`` over the
+        ``If`` chain, which Z3 beta-reduces inside the solver. Either way the
+        Python side builds the table once, not once per read.
+        """
+        picks = _picks(items, idx, st, path, n)
+        key = (n, tuple(p if isinstance(p, int) else None for p in picks))
+        arr = self._arrays.get(key)
+        sub, flat = _flatten(items, picks)
+        if flat is None:
+            return sub[0]
+        if arr is None:
+            if self.tables == "array":
+                arr = _store_chain(sub)
+            else:
+                x = z3.Int(f"@{n}!index")
+                arr = z3.Lambda([x], _select(sub, [x], SymState({}), z3.BoolVal(True), n))
+            self._arrays[key] = arr
+        return z3.Select(arr, flat)
 
     def _call(self, e: Call, st: SymState, path) -> Term:
         f = self.env.funcs.get(e.func)
