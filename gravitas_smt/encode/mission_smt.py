@@ -68,6 +68,17 @@ shared 2-core machine, CPU seconds; ``experiments/bench_engines.py``):
   variables, the energy as a native pseudo-Boolean constraint, Λ as weighted
   soft constraints of ``z3.Optimize``): no answer within 100 s at 3 areas.
 
+- a warm start (:func:`plan_smt`, ``warm_start=``): the heuristic's plan,
+  scored exactly, as the incumbent the loop must beat. At Level 1 the cold
+  loop's time goes into *finding* the optimum (12 areas, seed 13: 17
+  improving models, the last after 35 s on 11 areas), while the proof from
+  the optimum takes 3.7 s (11 areas) and 6.3 s (12 areas); the heuristic
+  proposes the optimum in 0.06 s. Level 1 with 12 areas: no proof in 30 s
+  -> 7.5 s (median of 3, ``bench_engines.py --engines smt --levels 1
+  --sizes 12 --runs 3``). On four other seeds at 12 areas the proof alone
+  took 19-22 s, so the engine that meets that size robustly is the SAT
+  search of :mod:`.lsu`, 0.7-2.1 s there;
+
 Where the time goes: the loop finds the optimum early (Level 2, 5 areas:
 after 0.8 s before the dominance rules) and then proves that nothing is
 better; the relaxation's bound (about 32000 there against an optimum of
