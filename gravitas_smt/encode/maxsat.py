@@ -6,31 +6,88 @@ CNF:
 
 - ``x[j][m]``: step ``j`` takes option ``m`` (at most one per step; an unused
   step stays unused; each area at most once over all steps; critical areas at
-  least once);
+  least once); ``c[m]``: option ``m`` is taken at some step; ``s[i]``: area
+  ``i`` is surveyed;
 - ``at[j][p]``: the vehicle may be at point ``p`` after step ``j``. Only the
   forcing direction is encoded (a step's option puts the vehicle at its exit;
   an unused step keeps it where it was): every other clause uses ``at``
   negatively, so a spurious ``at`` can only forbid or cost more, never help;
-- ``y[j][p][m]``: the leg from ``p`` into option ``m`` at step ``j``
-  (``at[j-1][p] & x[j][m] -> y``), and a leg the clearance or energy forbids is
-  a clause ``-at | -x``;
+- ``z[p][m]``: the leg from point ``p`` into option ``m``, one literal for
+  all steps (``at[j-1][p] & x[j][m] -> z``; an option is taken once, so each
+  leg is made at most once); a leg the clearance or energy forbids, or one
+  from ``m``'s own area, is a clause ``-at | -x``;
 - Λ is a sum of per-decision terms, so it is the objective directly: a term
   ``+w·l`` is the soft clause ``[l]`` of weight ``w``, a term ``-w·l`` the soft
   clause ``[-l]``; RC2 minimises the falsified weight ``cost``, and
-  ``Λ = (sum of the positive terms) - cost``;
+  ``Λ = positive - cost`` (``positive``: the sum of the positive terms, less
+  the constants of the reformulation below);
 - the energy budget is one pseudo-Boolean constraint ``Σ consumed·lit <= E``,
   encoded exactly by :mod:`pysat.pb` (it needs the ``pindakaas`` package:
   ``pip install 'python-sat[pb]'``); no scaling, no approximation.
 
 The time limit: every SAT call RC2 makes goes through
 :meth:`_Deadline._call_oracle` as an interruptible ``solve_limited`` call, and
-a watchdog thread interrupts the oracle at the deadline. RC2 is core-guided:
-its ``cost`` only ever rises, by the weight of a proven unsatisfiable core, so
-at any moment ``cost`` is a lower bound on the optimum cost and
-``positive - cost`` a sound upper bound on Λ, reported as
-``Stats.extra["lambda_upper_bound"]`` with status ``unknown`` (RC2 has no
-plan before its last SAT call succeeds; nothing is reported that was not
-found).
+a watchdog thread interrupts the oracle at the deadline (the encoding before
+it is not interruptible: about 0.8 s at Level 2 with 9 areas, 2.3 s with 12).
+RC2 is core-guided: its ``cost`` only ever rises, by the weight of a proven
+unsatisfiable core, so at any moment ``cost`` is a lower bound on the
+optimum cost and ``positive - cost`` a sound upper bound on Λ, reported as
+``Stats.extra["lambda_upper_bound"]``. The answer is ``unknown`` (no plan),
+or, when a stratification level of :class:`~pysat.examples.rc2.RC2Stratified`
+finished first, ``feasible`` with that level's model: a real plan, replayed
+like any other (``optimal`` if its Λ meets the bound). Nothing is reported
+that was not found.
+
+Techniques and what they bought (seeded generator missions, CPU seconds of
+one in-process run including the encoding, on the shared 2-core machine, so
+differences under about 30 % are noise; "L2/5" is Level 2 with 5 areas,
+``generate_mission(5, 6)`` as ``experiments/bench_engines.py`` makes it).
+Before (one literal per leg *and step*, per-option gains, adder PB, plain
+RC2): L1/6 5.0 s, L1/7 41 s, L2/3 no answer in 30 s. Kept, all exact:
+
+- one leg literal per (point, option) instead of per step, with the implied
+  *degree* clauses (a taken option has a leg in, at most one leg in and out
+  of every point; ``degree=``): L1/6 5.0 s -> 0.55 s (1.3 s without the degree
+  clauses); on the final encoding, without degree clauses L2/7 goes from
+  15.3 s to no answer in 30 s (L1/9 is faster without: 0.7 s vs 1.5 s);
+- :class:`~pysat.examples.rc2.RC2Stratified` rather than ``RC2``
+  (``stratified=``): L1/6 5.0 s -> 1.2 s on the old encoding; on the final one
+  L2/6 4.0 s -> 2.2 s, L1/10 0.94 s -> 0.38 s;
+- reduced costs (:class:`_Potentials`): the cheapest leg into each option is
+  paid by the option, and, when the rendezvous is required (``out_shift=``),
+  the cheapest way out of each point by the option that exits there:
+  L2/7 15.3 s -> 8.9 s, L2/8 from no answer in 30 s to 9.9 s, L1/9 1.5 s ->
+  0.75 s; the in-shift alone on the old encoding was within noise (L1/6 5.0 s
+  vs 4.8 s), legs only from points that can precede an option too;
+- per-area gains: ``s[i]`` carries the area's best option gain and least
+  energy, each option only its difference, so RC2 needs no cores to learn
+  that an area pays once: L2/4 3.7 s -> 0.96 s, L2/5 from no answer in 20 s
+  to 12.3 s (adder PB);
+- the energy budget as pindakaas' ``binmerge`` encoding (``pb=``): L2/5
+  12.3 s -> 1.5 s, L2/4 1.1 s -> 0.37 s against ``adder``; ``watchdog`` 3.0 s
+  and ``mixedradix`` 7.3 s on L2/5; ``best`` (totalizer), ``totalizer``,
+  ``seqcounter``, ``sortnetwrk`` and ``bdd`` did not finish *encoding* L2/5 in
+  40 s (weights in the thousands);
+- the dominance rules of :func:`.mission_smt.dominated_pairs` (``pairs=``):
+  a dominated single decision is a leg never made, a dominated pair one
+  binary clause over two leg literals: without them L2/5 1.7 s -> 13.8 s and
+  L2/6 2.2 s -> 6.4 s. As clauses per step (``-at | -x | -x``) they had made
+  2.8 M clauses on L2/12 (12.5 s to encode); as leg clauses 280 k.
+
+Tried, no gain (left at RC2's and PySAT's defaults): the SAT oracle (L2/4:
+``g4`` 4.1 s, ``g42`` 4.3 s, ``m22`` 4.8 s, ``g3`` 3.8 s, ``mcb`` 11.6 s;
+CaDiCaL and Lingeling cannot be interrupted, so they are refused with a time
+limit); ``exhaust=False`` (L2/4 4.1 s -> 2.5 s but L2/5 still no answer in
+20 s), ``minz=False`` (L1/8 0.62 s -> 0.13 s but L2/4 4.1 s -> 7.3 s),
+``adapt=False`` (within noise), ``trim=5`` (within noise on L1/8); the
+at-most-one encodings (L2/6: ``seqcounter`` 2.0 s, ``pairwise`` 1.9 s,
+``ladder`` 1.9 s, ``totalizer`` 2.1 s, ``sortnetwrk`` 2.3 s).
+
+Resulting figures (``python experiments/bench_engines.py --engines maxsat
+--levels 1,2 --sizes 2,3,4,5,6,7 --runs 1 --limit 30``): Level 1 with 2-7
+areas optimal in 0.13-0.19 s (before: 0.13/0.13/0.53/2.2/4.7/41 s); Level 2
+with 2/3/4/5/6/7 areas in 0.17/0.22/0.32/1.6/1.3/6.3 s (before: 0.17 s, then
+no answer in 30 s from 3 areas on).
 """
 
 from __future__ import annotations

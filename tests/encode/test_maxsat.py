@@ -144,3 +144,15 @@ def test_uninterruptible_oracle_without_timeout_still_solves():
     m = random_mission(5, 2)
     r = MissionMaxSAT(decision_problem(m, 1)).solve(solver="cadical153")
     assert (r.status.value, r.lambda_) == oracle(m, 1)[:2]
+
+
+@pytest.mark.slow
+@pytest.mark.parametrize("seed", range(800, 860))
+def test_default_encoding_agrees_with_the_oracle_slow(seed):
+    m = random_mission(seed, 1 + seed % 4, tight=seed % 3 == 0)
+    if seed % 2:
+        m = m.replace(rendezvous="required")
+    for level in (1, 2):
+        want = oracle(m, level)[:2]
+        r = plan_maxsat(m, level)
+        assert (r.status.value, r.lambda_) == want, (seed, level)

@@ -48,6 +48,14 @@ def test_level2_maxsat_agrees_on_two_areas(seed):
     _agree(random_mission(seed, 1 + seed % 2), 2, ("maxsat", "smt"))
 
 
+@pytest.mark.parametrize("seed", range(700, 708))
+def test_level2_maxsat_agrees_on_three_areas(seed):
+    m = random_mission(seed, 3, tight=seed % 2 == 0)
+    if seed % 4 < 2:
+        m = m.replace(rendezvous="required")  # the maxsat out-shift applies only then
+    _agree(m, 2, ("maxsat",))
+
+
 @pytest.mark.parametrize("method", METHODS)
 def test_every_objective_method_proves_the_same_optimum(method):
     m = load_mission(EXAMPLES / "missions" / "case-study.json")
