@@ -52,7 +52,13 @@ RC2): L1/6 5.0 s, L1/7 41 s, L2/3 no answer in 30 s. Kept, all exact:
   15.3 s to no answer in 30 s (L1/9 is faster without: 0.7 s vs 1.5 s);
 - :class:`~pysat.examples.rc2.RC2Stratified` rather than ``RC2``
   (``stratified=``): L1/6 5.0 s -> 1.2 s on the old encoding; on the final one
-  L2/6 4.0 s -> 2.2 s, L1/10 0.94 s -> 0.38 s;
+  L2/6 4.0 s -> 2.2 s, L1/10 0.94 s -> 0.38 s (with ``blo="div"``);
+- its stratification strategy ``blo="full"`` (or ``"cluster"``, the same
+  within noise) rather than the default ``"div"``: L2/5 1.26 s -> 0.35 s,
+  L2/8 6.5 s -> 2.2 s, L1/12 1.13 s -> 0.29 s (``"basic"`` as ``"div"``). Its
+  levels also end more often with a model, which is what a timed-out run
+  reports as ``feasible``: L2/9 with a 5 s limit, Λ = 19014 under a proven
+  bound of 23716; with 20 s, 20329 under 21608;
 - reduced costs (:class:`_Potentials`): the cheapest leg into each option is
   paid by the option, and, when the rendezvous is required (``out_shift=``),
   the cheapest way out of each point by the option that exits there:
@@ -84,10 +90,14 @@ at-most-one encodings (L2/6: ``seqcounter`` 2.0 s, ``pairwise`` 1.9 s,
 ``ladder`` 1.9 s, ``totalizer`` 2.1 s, ``sortnetwrk`` 2.3 s).
 
 Resulting figures (``python experiments/bench_engines.py --engines maxsat
---levels 1,2 --sizes 2,3,4,5,6,7 --runs 1 --limit 30``): Level 1 with 2-7
-areas optimal in 0.13-0.19 s (before: 0.13/0.13/0.53/2.2/4.7/41 s); Level 2
-with 2/3/4/5/6/7 areas in 0.17/0.22/0.32/1.6/1.3/6.3 s (before: 0.17 s, then
-no answer in 30 s from 3 areas on).
+--levels 1,2 --sizes 2,3,4,5,6,7 --runs 1 --limit 30``, then ``--sizes
+8,9,10,11,12``; one run each): Level 1 with 2-7 areas optimal in 0.12-0.17 s
+(before: 0.13/0.13/0.53/2.2/4.7/41 s), with 8/9/10/11/12 areas in
+0.17/0.37/0.35/0.36/0.49 s; Level 2 with 2/3/4/5/6/7/8 areas in
+0.17/0.21/0.31/0.61/0.71/3.0/2.7 s (before: 0.17 s, then no answer in 30 s
+from 3 areas on), 9 areas ``feasible`` at the 30 s limit (Λ = 20329 under a
+proven bound of 21608 in the 20 s run above), peak resident set 204 MB at
+8 areas, 270 MB at 9.
 """
 
 from __future__ import annotations
@@ -109,8 +119,22 @@ from ..mission.tables import FINAL, START
 from ..result import Stats, Status
 from .mission_smt import DecisionProblem, _peak_rss, _result, decision_problem, dominated_pairs, plan_of
 
-#: SAT oracles that RC2 can interrupt (``solve_limited``); CaDiCaL and Lingeling cannot
-INTERRUPTIBLE = ("g3", "g4", "g42", "mc", "gc3", "gc4", "mcb", "mgh", "m22", "mpl", "mcm", "mergesat3")
+#: the SAT oracle families (:class:`pysat.solvers.SolverNames`) that RC2 can interrupt; CaDiCaL,
+#: Kissat and Lingeling cannot (checked on python-sat 1.9)
+INTERRUPTIBLE = (
+    "ergo", "gluecard3", "gluecard4", "glucose3", "glucose4", "glucose42", "maplechrono", "maplecm",
+    "maplesat", "mergesat3", "minicard", "minisat22", "minisatgh", "minisatep",
+)
+
+
+def _family(solver: str) -> str:
+    """The :class:`pysat.solvers.SolverNames` family of ``solver`` (any of its names)."""
+    from pysat.solvers import SolverNames
+
+    for family, names in vars(SolverNames).items():
+        if not family.startswith("_") and isinstance(names, tuple) and solver in names:
+            return family
+    raise OptionError(f"unknown SAT oracle {solver!r} for RC2")
 
 
 class _Timeout(Exception):
@@ -448,20 +472,17 @@ class MissionMaxSAT:
         return plan_of(prob, chosen, self.rep in true, self.rend in true)
 
     def solve(self, timeout: float | None = None, *, solver: str = "g4", stratified: bool = True,
-              adapt: bool = True, exhaust: bool = True, minz: bool = True, trim: int = 0,
-              started: float | None = None) -> PlanResult:
+              blo: str = "full", adapt: bool = True, exhaust: bool = True, minz: bool = True,
+              trim: int = 0, started: float | None = None) -> PlanResult:
         """Minimise RC2's cost; stop ``timeout`` wall-clock seconds after ``started`` with a bound on Λ.
 
         ``started`` is a :func:`time.monotonic` instant (default: now), so a
         caller can count the encoding against the limit; ``stratified``
-        chooses :class:`~pysat.examples.rc2.RC2Stratified`, the other flags
-        are RC2's own; ``solver`` names the SAT oracle.
+        chooses :class:`~pysat.examples.rc2.RC2Stratified` and ``blo`` its
+        stratification strategy (``basic``, ``div``, ``cluster``, ``full``),
+        the other flags are RC2's own; ``solver`` names the SAT oracle.
         """
-        from pysat.solvers import SolverNames
-
-        if not any(solver in names for k, names in vars(SolverNames).items() if not k.startswith("_")):
-            raise OptionError(f"unknown SAT oracle {solver!r} for RC2")
-        if timeout is not None and solver not in INTERRUPTIBLE:
+        if _family(solver) not in INTERRUPTIBLE and timeout is not None:
             raise OptionError(
                 f"the SAT oracle {solver!r} cannot be interrupted: choose one of {', '.join(INTERRUPTIBLE)}"
             )
@@ -477,8 +498,11 @@ class MissionMaxSAT:
             if ev.ok and (not incumbent or ev.lambda_ > incumbent[1]):
                 incumbent[:] = [plan, ev.lambda_]
 
+        if stratified and blo not in ("basic", "div", "cluster", "full"):
+            raise OptionError(f"unknown stratification strategy {blo!r}; choose basic, div, cluster or full")
+        options = {"blo": blo} if stratified else {}
         cls = _RC2Stratified if stratified else _RC2
-        with cls(self.wcnf, solver=solver, adapt=adapt, exhaust=exhaust, minz=minz, trim=trim) as rc2:
+        with cls(self.wcnf, solver=solver, adapt=adapt, exhaust=exhaust, minz=minz, trim=trim, **options) as rc2:
             rc2.timed = timeout is not None
             rc2.on_model = on_model if timeout is not None else None
             done = threading.Event()
@@ -509,7 +533,7 @@ class MissionMaxSAT:
             encode_seconds=self.encode_seconds,
             solve_seconds=solve_s,
             peak_memory_bytes=_peak_rss(),
-            search=f"pysat {'rc2 stratified' if stratified else 'rc2'} ({solver})",
+            search=f"pysat {f'rc2 stratified ({blo})' if stratified else 'rc2'}, oracle {solver}",
             extra=extra,
         )
         if lower is not None:
