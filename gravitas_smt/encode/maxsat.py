@@ -59,6 +59,10 @@ RC2): L1/6 5.0 s, L1/7 41 s, L2/3 no answer in 30 s. Kept, all exact:
   levels also end more often with a model, which is what a timed-out run
   reports as ``feasible``: L2/9 with a 5 s limit, Λ = 19014 under a proven
   bound of 23716; with 20 s, 20329 under 21608;
+- no heuristic core minimisation (``minz=False``; it pays at first, on the
+  old encoding, where L2/4 took 4.1 s without and 7.3 s with it): L2/7
+  2.7 s -> 1.2 s, L2/8 2.2 s -> 1.4 s, L2/5 0.39 s -> 0.29 s, L1/12 0.38 s
+  -> 0.21 s;
 - reduced costs (:class:`_Potentials`): the cheapest leg into each option is
   paid by the option, and, when the rendezvous is required (``out_shift=``),
   the cheapest way out of each point by the option that exits there:
@@ -81,11 +85,14 @@ RC2): L1/6 5.0 s, L1/7 41 s, L2/3 no answer in 30 s. Kept, all exact:
   2.8 M clauses on L2/12 (12.5 s to encode); as leg clauses 280 k.
 
 Tried, no gain (left at RC2's and PySAT's defaults): the SAT oracle (L2/4:
-``g4`` 4.1 s, ``g42`` 4.3 s, ``m22`` 4.8 s, ``g3`` 3.8 s, ``mcb`` 11.6 s;
-CaDiCaL and Lingeling cannot be interrupted, so they are refused with a time
-limit); ``exhaust=False`` (L2/4 4.1 s -> 2.5 s but L2/5 still no answer in
-20 s), ``minz=False`` (L1/8 0.62 s -> 0.13 s but L2/4 4.1 s -> 7.3 s),
-``adapt=False`` (within noise), ``trim=5`` (within noise on L1/8); the
+``g4`` 4.1 s, ``g42`` 4.3 s, ``m22`` 4.8 s, ``g3`` 3.8 s, ``mcb`` 11.6 s; on
+the final encoding L2/8: ``g4`` 2.2 s, ``g3`` 1.9 s, ``m22`` 2.3 s, ``mcb`` no
+proof in 30 s; CaDiCaL, Kissat and Lingeling cannot be interrupted, so they
+are refused with a time limit); ``exhaust=False`` (L2/4 4.1 s -> 2.5 s but L2/5 still no answer in
+20 s; on the final encoding L2/8 2.2 s -> 1.8 s, and with ``minz=False``
+within noise), ``adapt=False`` (within noise), ``trim=5`` (within noise on
+L1/8); an implied knapsack over the areas' least energies (never binding:
+pindakaas encodes it to nothing on L2/6 and L2/7); the
 at-most-one encodings (L2/6: ``seqcounter`` 2.0 s, ``pairwise`` 1.9 s,
 ``ladder`` 1.9 s, ``totalizer`` 2.1 s, ``sortnetwrk`` 2.3 s).
 
@@ -472,7 +479,7 @@ class MissionMaxSAT:
         return plan_of(prob, chosen, self.rep in true, self.rend in true)
 
     def solve(self, timeout: float | None = None, *, solver: str = "g4", stratified: bool = True,
-              blo: str = "full", adapt: bool = True, exhaust: bool = True, minz: bool = True,
+              blo: str = "full", adapt: bool = True, exhaust: bool = True, minz: bool = False,
               trim: int = 0, started: float | None = None) -> PlanResult:
         """Minimise RC2's cost; stop ``timeout`` wall-clock seconds after ``started`` with a bound on Λ.
 

@@ -27,7 +27,9 @@ CONFIGS = [
     ({"out_shift": False}, {}),
     ({"pb": "adder", "card": "pairwise"}, {}),
     ({"pairs": False, "degree": False, "out_shift": False}, {"stratified": False}),
-    ({}, {"stratified": False, "exhaust": False, "minz": False, "adapt": False}),
+    ({}, {"stratified": False, "exhaust": False, "minz": True, "adapt": False}),
+    ({}, {"blo": "div", "minz": True}),
+    ({}, {"blo": "cluster", "solver": "minisat22"}),
 ]
 
 
@@ -128,7 +130,7 @@ def test_cli_plan_with_timeout_stops_and_says_unknown(tmp_path, capsys):
 @pytest.mark.parametrize(
     "kwargs, where",
     [({"card": "psychic"}, "init"), ({"pb": "nope"}, "init"), ({"solver": "nosuch"}, "solve"),
-     ({"solver": "cadical153", "timeout": 1.0}, "solve")],
+     ({"solver": "cadical153", "timeout": 1.0}, "solve"), ({"blo": "lexicographic"}, "solve")],
 )
 def test_bad_options_are_option_errors(kwargs, where):
     prob = decision_problem(random_mission(1, 2), 1)
