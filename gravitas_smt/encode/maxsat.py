@@ -98,13 +98,13 @@ at-most-one encodings (L2/6: ``seqcounter`` 2.0 s, ``pairwise`` 1.9 s,
 
 Resulting figures (``python experiments/bench_engines.py --engines maxsat
 --levels 1,2 --sizes 2,3,4,5,6,7 --runs 1 --limit 30``, then ``--sizes
-8,9,10,11,12``; one run each): Level 1 with 2-7 areas optimal in 0.12-0.17 s
-(before: 0.13/0.13/0.53/2.2/4.7/41 s), with 8/9/10/11/12 areas in
-0.17/0.37/0.35/0.36/0.49 s; Level 2 with 2/3/4/5/6/7/8 areas in
-0.17/0.21/0.31/0.61/0.71/3.0/2.7 s (before: 0.17 s, then no answer in 30 s
-from 3 areas on), 9 areas ``feasible`` at the 30 s limit (Λ = 20329 under a
-proven bound of 21608 in the 20 s run above), peak resident set 204 MB at
-8 areas, 270 MB at 9.
+8,9,10,11,12``; one run each, fresh processes): Level 1 with 2-7 areas
+optimal in 0.12-0.19 s (before: 0.13/0.13/0.53/2.2/4.7/41 s), with
+8/9/10/11/12 areas in 0.18/0.30/0.24/0.32/0.41 s; Level 2 with
+2/3/4/5/6/7/8 areas in 0.17/0.23/0.32/0.53/0.77/1.4/1.7 s (before: 0.17 s,
+then no answer in 30 s from 3 areas on); 9 areas ``feasible`` at the 30 s
+limit with Λ = 20388 (the oracle's optimum is 20426). Peak resident set
+200 MB at Level 2 with 8 areas, 271 MB with 9.
 """
 
 from __future__ import annotations
@@ -249,9 +249,10 @@ class _Potentials:
     The legs: from every point that can precede an option (not its own
     area's corners, whose area is surveyed once), allowed by the clearance
     and the energy, and not in ``never`` (dominated single decisions, see
-    :func:`.mission_smt.dominated_pairs`). A chosen option is entered by exactly one leg, so the cheapest leg into
-    it (``in``) can be paid by the option itself and each leg only its excess
-    over that; the same for the rendezvous leg into final. When the
+    :func:`.mission_smt.dominated_pairs`). A chosen option is entered by
+    exactly one leg, so the cheapest leg into it (``in``) can be paid by the
+    option itself and each leg only its excess over that; the same for the
+    rendezvous leg into final. When the
     rendezvous is required, every visited point (the start, and the exit of
     every chosen option) is also left by exactly one leg, so the cheapest
     excess out of it (``out``) is paid by the option whose exit it is (for
