@@ -92,7 +92,8 @@ are refused with a time limit); ``exhaust=False`` (L2/4 4.1 s -> 2.5 s but L2/5 
 20 s; on the final encoding L2/8 2.2 s -> 1.8 s, and with ``minz=False``
 within noise), ``adapt=False`` (within noise), ``trim=5`` (within noise on
 L1/8); an implied knapsack over the areas' least energies (never binding:
-pindakaas encodes it to nothing on L2/6 and L2/7); the
+pindakaas encodes it to nothing on L2/6 and L2/7); an implied at-most-one
+position per step (L2/7 1.2 s vs 1.0 s, L2/8 1.5 s vs 1.3 s: noise); the
 at-most-one encodings (L2/6: ``seqcounter`` 2.0 s, ``pairwise`` 1.9 s,
 ``ladder`` 1.9 s, ``totalizer`` 2.1 s, ``sortnetwrk`` 2.3 s).
 
