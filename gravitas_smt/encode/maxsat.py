@@ -95,7 +95,14 @@ L1/8); an implied knapsack over the areas' least energies (never binding:
 pindakaas encodes it to nothing on L2/6 and L2/7); an implied at-most-one
 position per step (L2/7 1.2 s vs 1.0 s, L2/8 1.5 s vs 1.3 s: noise); the
 at-most-one encodings (L2/6: ``seqcounter`` 2.0 s, ``pairwise`` 1.9 s,
-``ladder`` 1.9 s, ``totalizer`` 2.1 s, ``sortnetwrk`` 2.3 s).
+``ladder`` 1.9 s, ``totalizer`` 2.1 s, ``sortnetwrk`` 2.3 s); instead of RC2,
+a linear SAT-UNSAT search on the same CNF from the heuristic's plan (one
+incremental Glucose 4 solver, ``Λ >= best + 1`` as an adder-encoded
+pseudo-Boolean constraint, tightened after each model): on the final
+encoding L1/12 on seeds 112/212/312/412 1.99/7.94/2.19/2.74 s against RC2's
+0.71/1.02/1.73/1.33 s, L2/8 on seeds 108/208 7.6/17.1 s against 3.6/6.4 s,
+so it was dropped (against Z3's loop on the same proofs it had paid: L1/12
+seed 112 1.9 s against 18.7 s).
 
 Resulting figures (``python experiments/bench_engines.py --engines maxsat
 --levels 1,2 --sizes 2,3,4,5,6,7 --runs 1 --limit 30``, then ``--sizes

@@ -76,8 +76,8 @@ shared 2-core machine, CPU seconds; ``experiments/bench_engines.py``):
   proposes the optimum in 0.06 s. Level 1 with 12 areas: no proof in 30 s
   -> 7.5 s (median of 3, ``bench_engines.py --engines smt --levels 1
   --sizes 12 --runs 3``). On four other seeds at 12 areas the proof alone
-  took 19-22 s, so the engine that meets that size robustly is the SAT
-  search of :mod:`.lsu`, 0.7-2.1 s there;
+  took 19-22 s (the ``maxsat`` engine of :mod:`.maxsat` proves those four in
+  0.7-1.7 s);
 
 Where the time goes: the loop finds the optimum early (Level 2, 5 areas:
 after 0.8 s before the dominance rules) and then proves that nothing is
