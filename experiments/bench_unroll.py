@@ -62,9 +62,56 @@ def workloads() -> dict[str, tuple]:
     return out
 
 
-def run_one(name: str, variant: str) -> dict:
-    """Run one workload under one variant in this process; the answer and its CPU seconds."""
+def _timed_build() -> list[float]:
+    """Count the CPU seconds spent building steps and properties of every unrolling (a one-cell list)."""
+    from gravitas_smt.encode.unroll import Unrolling
+
+    spent = [0.0]
+
+    def timed(f):
+        def g(*a, **k):
+            t = time.process_time()
+            try:
+                return f(*a, **k)
+            finally:
+                spent[0] += time.process_time() - t
+
+        return g
+
+    # the outermost call only: _step calls itself on the template, prop the encoder
+    depth = [0]
+
+    def outer(f):
+        inner = timed(f)
+
+        def g(*a, **k):
+            depth[0] += 1
+            try:
+                return inner(*a, **k) if depth[0] == 1 else f(*a, **k)
+            finally:
+                depth[0] -= 1
+
+        return g
+
+    Unrolling._step = outer(Unrolling._step)
+    Unrolling.prop = outer(Unrolling.prop)
+    return spent
+
+
+def run_one(name: str, variant: str, seed: int = 0) -> dict:
+    """Run one workload under one variant in this process; the answer, its CPU seconds and the build's share.
+
+    ``seed`` is Z3's random seed: identical formulas built in another order
+    already take the solver down another path, so runs vary the seed and
+    the median is over the solver's luck as well as the machine's noise.
+    """
+    import z3
+
     from gravitas_smt.encode.unroll import encoding
+
+    z3.set_param("smt.random_seed", seed)
+    z3.set_param("sat.random_seed", seed)
+    build_cpu = _timed_build()
 
     kind, a, b = workloads()[name]
     choice, tables, build = (variant.split("-") + ["encode"])[:3]
@@ -88,7 +135,7 @@ def run_one(name: str, variant: str) -> dict:
             r = consistent(mission, engine="smt", level=b)
         cpu = time.process_time() - t0
         answer = [r.achievable, r.qualifier]
-    return {"cpu": cpu, "answer": answer}
+    return {"cpu": cpu, "build": build_cpu[0], "answer": answer}
 
 
 def main(argv: list[str] | None = None) -> int:
@@ -98,24 +145,28 @@ def main(argv: list[str] | None = None) -> int:
     ap.add_argument("--runs", type=int, default=3)
     ap.add_argument("--limit", type=float, default=300.0, help="wall seconds per run before it counts as timed out")
     ap.add_argument("--json", type=Path, default=None, help="also write the rows here")
-    ap.add_argument("--one", nargs=2, metavar=("WORKLOAD", "VARIANT"), help=argparse.SUPPRESS)
+    ap.add_argument("--one", nargs=3, metavar=("WORKLOAD", "VARIANT", "SEED"), help=argparse.SUPPRESS)
     args = ap.parse_args(argv)
     if args.one:
-        print(json.dumps(run_one(*args.one)))
+        name, variant, seed = args.one
+        print(json.dumps(run_one(name, variant, int(seed))))
         return 0
     variants = args.variants.split(",")
     keys = [k for k in workloads() if not args.workloads or any(w in k for w in args.workloads.split(","))]
     rows = []
-    print(f"median CPU seconds of {args.runs} runs (fresh process each); x = ratio to {variants[0]}")
+    print(
+        f"median CPU seconds of {args.runs} runs (fresh process each, Z3 seeds 0..{args.runs - 1}), "
+        f"(of which building steps and properties); x = ratio to {variants[0]}"
+    )
     print(f"{'workload':<24}" + "".join(f"{v:>26}" for v in variants) + "  answer")
     for name in keys:
         cells, answers = [], {}
         for v in variants:
-            times = []
-            for _ in range(args.runs):
+            times, builds = [], []
+            for seed in range(args.runs):
                 try:
                     p = subprocess.run(
-                        [sys.executable, __file__, "--one", name, v],
+                        [sys.executable, __file__, "--one", name, v, str(seed)],
                         capture_output=True, text=True, timeout=args.limit, check=False,
                     )
                 except subprocess.TimeoutExpired:
@@ -127,19 +178,21 @@ def main(argv: list[str] | None = None) -> int:
                     break
                 res = json.loads(p.stdout.strip().splitlines()[-1])
                 times.append(res["cpu"])
+                builds.append(res["build"])
                 answers[v] = res["answer"]
             med = statistics.median(times) if times else None
-            cells.append(med)
-            rows.append({"workload": name, "variant": v, "cpu": times, "median": med, "answer": answers.get(v)})
-        base = cells[0]
+            cells.append((med, statistics.median(builds) if times else None))
+            rows.append(
+                {"workload": name, "variant": v, "cpu": times, "build": builds, "median": med, "answer": answers.get(v)}
+            )
+        base = cells[0][0]
         shown = []
-        for med in cells:
+        for med, build in cells:
             if med is None:
                 shown.append(f"{'timeout/fail':>26}")
-            elif base:
-                shown.append(f"{med:19.2f} x{med / base:5.2f}")
             else:
-                shown.append(f"{med:26.2f}")
+                ratio = f" x{med / base:4.2f}" if base else ""
+                shown.append(f"{f'{med:.2f} ({build:.2f}){ratio}':>26}")
         distinct = {json.dumps(a) for a in answers.values()}
         agree = "same" if len(distinct) <= 1 else "DISAGREE " + " / ".join(sorted(distinct))
         print(f"{name:<24}" + "".join(shown) + f"  {agree}: {next(iter(distinct), '')}", flush=True)

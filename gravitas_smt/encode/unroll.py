@@ -29,7 +29,41 @@ that other modules build), measured by ``experiments/bench_unroll.py``:
   (``Z3_substitute``, in C++). The formulas are identical term for term
   (tested), so only the time to build them changes.
 
-MEASURED
+Measured (``python experiments/bench_unroll.py --runs 3``: median CPU
+seconds of 3 fresh processes with Z3 seeds 0..2, on the shared 2-core
+machine, as ``total/building`` (building = steps and properties) and the
+ratio of the total to ``int-ite-encode``, the encoding before these
+options; the other columns are ``build="substitute"`` with the named
+choice and tables)::
+
+    workload             int-ite-encode  int-ite         onehot-ite      int-tree        int-lambda      int-array
+    example:auv_energy    2.14/0.84       1.56/0.10 .73   1.41/0.12 .66   1.39/0.09 .65   1.29/0.09 .60   1.36/0.09 .64
+    corpus:Part2#0        9.87/4.95       5.08/0.21 .51   5.08/0.20 .51   4.53/0.15 .46  10.11/0.14 1.02  > 90 s
+    corpus:maze50x50_0    2.43/1.39       2.04/0.81 .84   2.75/0.85 1.13  1.99/0.60 .82   2.65/0.29 1.09  4.55/0.18 1.87
+    mission:L1-4areas     3.25/0.75       1.91/0.06 .59   1.75/0.07 .54   1.71/0.06 .53   2.07/0.07 .64   3.21/0.07 .99
+    mission:L2-2areas     3.07/1.60       1.52/0.22 .50   1.62/0.21 .53   1.61/0.22 .52   1.97/0.21 .64   1.93/0.20 .63
+    mission:L2-3areas    15.72/3.94       5.74/0.28 .36   6.59/0.33 .42   7.23/0.28 .46   5.37/0.27 .34   7.03/0.26 .45
+
+(corpus: GamerNato's 3806ICT robot models; missions: ``generate_mission(n,
+1 + n)`` under the goals manager's ``consistent(mission, engine="smt")``.)
+What each bought:
+
+- ``build="substitute"`` pays everywhere: building falls 5-25x (Part2
+  4.95 -> 0.21 s, Level 2 with 3 areas 3.94 -> 0.28 s) and the total to
+  0.36-0.84 of before; kept as the default. It pays twice over because the
+  completeness bounds build a fresh unrolling per horizon, and they all
+  share one template.
+- ``choice="onehot"`` did not pay: within the noise of ``int`` on most
+  workloads (0.51-0.66 against 0.50-0.73), worse on the maze (1.13 against
+  0.84); ``int`` stays.
+- ``tables="tree"`` is within the noise of ``ite`` (better on Part2 and
+  Level 1, worse on Level 2 with 3 areas); ``ite`` stays, it is the
+  simpler term. ``lambda`` builds a table once but Z3 then solves slower
+  (Part2 twice as slow); ``array`` (``Select``/``Store``, array theory)
+  is the slowest: more than 9x on Part2, 1.9x on the maze. Neither stays.
+- Identical formulas built in a different order (``encode`` against
+  ``substitute``) already take Z3 down other paths: Level 2 with 3 areas
+  took 8.2 s and 13.4 s with Z3's default seed, hence the seeds.
 
 ``edge@k == -1`` is the *stutter* ("done") step: nothing changes, and every
 later step stutters too (symmetry breaking: an unused step stays unused), so

@@ -10,12 +10,13 @@ approximation; what cannot be expressed exactly is an
 - arrays are flattened to one term per element; constant indices are
   resolved first (``T[i][3]`` picks column 3 before anything is built), a
   symbolic index reads through an ``If`` chain over the positions it can
-  reach (nested row-then-column chains for several symbolic indices) and
-  writes only those positions, each under its ``index == position``
-  conditions (this keeps the problem in QF_LIA; Z3's array theory was not
-  measured against it);
-- constant tables (``Env.consts`` tuples) become lookup chains the same way,
-  so they cost nothing when their index is known;
+  reach (nested row-then-column chains for several symbolic indices; other
+  read encodings are options of :class:`Z3Encoder`, measured in
+  :mod:`.unroll`) and writes only those positions, each under its
+  ``index == position`` conditions (this keeps the problem in QF_LIA);
+- constant tables (``Env.consts`` tuples, and array variables no step
+  writes) are read the same way, so they cost nothing when their index is
+  known;
 - user functions are tabulated over the finite range of their arguments
   (from declared variable ranges, at most :data:`TABLE_LIMIT` argument
   tuples), otherwise EncodingError naming the function;

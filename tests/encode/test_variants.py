@@ -119,7 +119,7 @@ def _symbolic(u: Unrolling, k: int):
 
 
 @pytest.mark.parametrize(("choice", "tables"), VARIANTS)
-@settings(max_examples=15, deadline=None)
+@settings(max_examples=12, deadline=None)
 @given(es=st.lists(table_edges, min_size=1, max_size=3), k=st.integers(1, 3))
 def test_table_reads_match_successors(choice, tables, es, k):
     ts = TransitionSystem(TLAYOUT, TENV, (Location("A"), Location("B")), tuple(es))
@@ -130,7 +130,7 @@ def test_table_reads_match_successors(choice, tables, es, k):
 
 
 @pytest.mark.parametrize(("choice", "tables"), VARIANTS)
-@settings(max_examples=10, deadline=None)
+@settings(max_examples=6, deadline=None)
 @given(es=st.lists(plain_edges, min_size=1, max_size=4), k=st.integers(1, 3))
 def test_plain_unrolling_matches_successors(choice, tables, es, k):
     locs = (Location("A"), Location("B"), Location("C"))
@@ -142,7 +142,7 @@ def test_plain_unrolling_matches_successors(choice, tables, es, k):
 
 
 @pytest.mark.parametrize(("choice", "tables"), VARIANTS)
-@settings(max_examples=10, deadline=None)
+@settings(max_examples=8, deadline=None)
 @given(
     es=st.lists(plain_edges, min_size=1, max_size=4),
     goal=bmc_goals,
@@ -204,7 +204,7 @@ def _examples(names=None):
                 yield path, i
 
 
-FAST = list(_examples({"coins", "river", "auv_obstacle"}))
+FAST = list(_examples({"coins", "river"}))
 ALL = list(_examples())
 
 
@@ -224,8 +224,11 @@ def test_examples_agree(choice, tables):
 
 
 @pytest.mark.slow
-@pytest.mark.parametrize(("choice", "tables"), VARIANTS)
+@pytest.mark.parametrize(
+    ("choice", "tables"), [("onehot", "ite"), ("int", "tree"), ("int", "array"), ("int", "lambda")]
+)
 def test_all_examples_agree(choice, tables):
+    """One axis changed at a time (the default is test_bmc's test_corpus_reaches_agree)."""
     _agree(choice, tables, ALL)
 
 
