@@ -61,6 +61,10 @@ What each bought:
   simpler term. ``lambda`` builds a table once but Z3 then solves slower
   (Part2 twice as slow); ``array`` (``Select``/``Store``, array theory)
   is the slowest: more than 9x on Part2, 1.9x on the maze. Neither stays.
+- Level 2 with 4 areas took more than 90 s under every variant: what is
+  left is Z3's own time (on Level 2 with 3 areas 7.4 of 9.4 s: the
+  recurrence-diameter checks and the final unsatisfiable joint query), not
+  the building.
 - Identical formulas built in a different order (``encode`` against
   ``substitute``) already take Z3 down other paths: Level 2 with 3 areas
   took 8.2 s and 13.4 s with Z3's default seed, hence the seeds.

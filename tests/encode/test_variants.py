@@ -224,11 +224,8 @@ def test_examples_agree(choice, tables):
 
 
 @pytest.mark.slow
-@pytest.mark.parametrize(
-    ("choice", "tables"), [("onehot", "ite"), ("int", "tree"), ("int", "array"), ("int", "lambda")]
-)
+@pytest.mark.parametrize(("choice", "tables"), VARIANTS)
 def test_all_examples_agree(choice, tables):
-    """One axis changed at a time (the default is test_bmc's test_corpus_reaches_agree)."""
     _agree(choice, tables, ALL)
 
 
