@@ -52,10 +52,13 @@ What each bought:
   4.95 -> 0.21 s, Level 2 with 3 areas 3.94 -> 0.28 s) and the total to
   0.36-0.84 of before; kept as the default. It pays twice over because the
   completeness bounds build a fresh unrolling per horizon, and they all
-  share one template.
+  share one template. On the other bundled examples (``--workloads
+  example``) it gave 0.57-1.03 of before (auv_goals 1.39 -> 1.06 s, river
+  0.57 -> 0.34 s; dining builds nothing to speak of).
 - ``choice="onehot"`` did not pay: within the noise of ``int`` on most
   workloads (0.51-0.66 against 0.50-0.73), worse on the maze (1.13 against
-  0.84); ``int`` stays.
+  0.84) and on the small examples coins and dining (1.24, 1.36 against
+  0.89, 1.03); ``int`` stays.
 - ``tables="tree"`` is within the noise of ``ite`` (better on Part2 and
   Level 1, worse on Level 2 with 3 areas); ``ite`` stays, it is the
   simpler term. ``lambda`` builds a table once but Z3 then solves slower
