@@ -14,8 +14,10 @@ been allowed to avoid before (the loop checks this and treats a repeat as an
 internal error), and there are finitely many prefixes.
 
 The replay is a callable ``Plan -> Replay`` so that the loop itself is
-independent of how the verified model is built; :func:`replay_on_model`
-(in :mod:`gravitas_smt.verify.mission_link`) supplies the real one.
+independent of how the verified model is built;
+:func:`gravitas_smt.heuristic.nominal.model_replay` supplies the one for
+missions: the verified model's (:mod:`gravitas_smt.verify.heuristic_engine`) or
+the spec's arithmetic (the SMT engine's incumbent).
 
 >>> from gravitas_smt.heuristic.search import Option, Problem, RENDEZVOUS
 >>> p = Problem((0.0, 0.0), (0.0, 0.0), 1e6,
@@ -35,7 +37,7 @@ from collections.abc import Callable
 from dataclasses import dataclass, field
 
 from ..errors import InternalError
-from ..heuristic.search import DisabledSet, Plan, Problem, propose
+from .search import DisabledSet, Plan, Problem, propose
 
 
 @dataclass(frozen=True, slots=True)

@@ -6,21 +6,27 @@
   metre *without* the learned consumption scale and without integer
   rounding). Obstacles, clearances and hostiles are not given to it.
 * :func:`to_plan_steps` turns a heuristic plan into the spec's plan steps.
-* :func:`incumbent` proposes one plan and scores it with the spec's exact
-  arithmetic (:func:`~gravitas_smt.mission.evaluate.evaluate_plan`): a valid
-  plan and its exact Λ, or ``None``. The SMT engine starts its search from
-  it (a lower bound on the optimum; the proof that nothing is better is
-  still the solver's).
+* :func:`model_replay` adapts a plan checker (the spec's exact arithmetic,
+  :func:`~gravitas_smt.mission.evaluate.evaluate_plan`, or the verified
+  model's validator) to the loop of :mod:`.cegar`.
+* :func:`incumbent` runs that loop on the spec's arithmetic: a valid plan and
+  its exact Λ, or ``None``. The SMT engine starts its search from it (a
+  lower bound on the optimum; the proof that nothing is better is still the
+  solver's).
 """
 
 from __future__ import annotations
 
-from ..errors import OptionError
+from collections.abc import Callable
+from typing import Any
+
+from ..errors import InternalError, OptionError
 from ..mission import geometry as g
 from ..mission.evaluate import evaluate_plan
 from ..mission.plan import RENDEZVOUS_STEP, REPORT_STEP, PlanStep, survey
 from ..mission.spec import Mission
-from .search import REPORT_AREA, DisabledSet, Option, Plan, Problem, propose
+from .cegar import Replay, run
+from .search import REPORT_AREA, Option, Plan, Problem
 
 
 def problem_of(mission: Mission, level: int) -> Problem:
@@ -92,14 +98,56 @@ def to_plan_steps(mission: Mission, level: int, plan: Plan) -> tuple[PlanStep, .
     return tuple(out)
 
 
+def model_replay(
+    mission: Mission,
+    level: int,
+    check: Callable[..., Any] = evaluate_plan,
+    scope: Callable[..., str] | None = None,
+) -> Callable[[Plan], Replay]:
+    """A replay for :func:`.cegar.run`: ``plan -> Replay`` by ``check(mission, level, steps)``.
+
+    ``check`` answers with ``ok``, ``failed_step``, ``guard``, ``reason``,
+    ``lambda_`` and ``energy_used`` (the spec's arithmetic,
+    :func:`~gravitas_smt.mission.evaluate.evaluate_plan`, by default; the
+    verified model's validator has the same shape). ``scope(mission, level,
+    plan, answer)`` says how far a failure generalises; without it only the
+    failing prefix is disabled.
+    """
+
+    def replay(plan: Plan) -> Replay:
+        v = check(mission, level, to_plan_steps(mission, level, plan))
+        if v.ok:
+            return Replay(True, value=v.lambda_, energy_used=v.energy_used)
+        k = v.failed_step
+        if k is not None and k >= len(plan):  # every step taken, but the goal fails: the whole plan
+            k = len(plan) - 1
+        if k is None or k < 0:
+            raise InternalError(f"the plan {plan} is rejected without naming a step: {v.reason}")
+        return Replay(
+            False,
+            k,
+            f"{v.guard}: {v.reason}" if getattr(v, "guard", None) else str(v.reason),
+            scope=scope(mission, level, plan, v) if scope is not None else "prefix",
+        )
+
+    return replay
+
+
 def incumbent(
-    mission: Mission, level: int, *, seed: int = 0, restarts: int = 4
+    mission: Mission,
+    level: int,
+    *,
+    seed: int = 0,
+    restarts: int = 4,
+    max_rounds: int = 50,
+    timeout: float | None = None,
 ) -> tuple[tuple[PlanStep, ...], int] | None:
-    """One heuristic plan that the spec's arithmetic accepts, with its exact Λ; ``None`` otherwise.
+    """The first heuristic plan that the spec's arithmetic accepts, with its exact Λ; ``None`` if none.
 
     The heuristic plans on nominal geometry, so its plan may break a rule it
-    does not see (the learned consumption scale, a clearance, a hostile):
-    such a plan is not an incumbent. No search beyond the one proposal.
+    does not see (the learned consumption scale, a clearance, a hostile);
+    the loop of :func:`.cegar.run` then disables the failing prefix and asks
+    again, for at most ``max_rounds`` proposals or ``timeout`` seconds.
 
     >>> from gravitas_smt.mission.spec import Area
     >>> m = Mission((0, 0), (100, 0), 1000, (Area("A", (10, 0), 30, 30, 500),), reward_rendezvous=7)
@@ -107,11 +155,14 @@ def incumbent(
     >>> [str(s) for s in steps], lam
     (['A'], 381)
     """
-    proposal = propose(problem_of(mission, level), DisabledSet(), seed=seed, restarts=restarts)
-    if proposal is None:
+    loop = run(
+        problem_of(mission, level),
+        model_replay(mission, level),
+        seed=seed,
+        restarts=restarts,
+        max_rounds=max_rounds,
+        timeout=timeout,
+    )
+    if loop.accepted is None or loop.replay is None or loop.replay.value is None:
         return None
-    steps = to_plan_steps(mission, level, proposal)
-    ev = evaluate_plan(mission, level, steps)
-    if not ev.ok or ev.lambda_ is None:
-        return None
-    return steps, ev.lambda_
+    return to_plan_steps(mission, level, loop.accepted), loop.replay.value

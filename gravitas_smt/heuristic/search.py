@@ -5,7 +5,7 @@ This planner is deliberately *outside* the trust boundary. It sees only a
 rewards, the launch energy and the nominal consumption per metre -- and
 nothing of the verified model: not its integer rounding, not the learned
 consumption scale, not the obstacle clearance or the hostile guards. Its plans
-are therefore only *proposals*; :mod:`gravitas_smt.verify.cegar` replays each on
+are therefore only *proposals*; :mod:`.cegar` replays each on
 the verified model and feeds failures back as a :class:`DisabledSet` of plan
 prefixes, which the planner never proposes again (every extension of a
 disabled prefix is pruned while the plan is built and while it is improved).

@@ -3,9 +3,10 @@
 This module links the un-trusted planner (:mod:`gravitas_smt.heuristic`, which
 plans on the mission's nominal view) to the verified mission model:
 
-* :func:`model_replay` replays a heuristic plan on the verified mission model
+* :func:`verified_replay` replays a heuristic plan on the verified mission model
   (:func:`gravitas_smt.mission.validate.validate`: one path, no search) and
-  reports the first failing step, which the loop disables as a prefix.
+  reports the first failing step, which the loop disables, with how far the
+  failure generalises (:func:`failure_scope`).
 * :func:`heuristic_engine` runs the loop (:func:`.cegar.run`) and answers a
   :class:`~gravitas_smt.mission.plan.PlanResult` with status ``feasible``
   (never ``optimal``: nothing here proves optimality), the number of rejected
@@ -19,8 +20,8 @@ import time
 from collections.abc import Callable, Sequence
 from typing import Any
 
-from ..errors import InternalError
-from ..heuristic.nominal import problem_of, to_plan_steps
+from ..heuristic.cegar import LoopResult, run
+from ..heuristic.nominal import model_replay, problem_of, to_plan_steps
 from ..heuristic.search import Plan
 from ..mission.plan import (
     PlanResult,
@@ -29,7 +30,6 @@ from ..mission.plan import (
 )
 from ..mission.spec import Mission
 from ..result import Stats, Status
-from .cegar import LoopResult, Replay, run
 
 
 def _validate(mission: Mission, level: int, steps: Sequence[PlanStep]):
@@ -38,37 +38,14 @@ def _validate(mission: Mission, level: int, steps: Sequence[PlanStep]):
     return validate(mission, level, steps)
 
 
-def model_replay(
-    mission: Mission, level: int, check: Callable[..., Any] = _validate
-) -> Callable[[Plan], Replay]:
-    """Replay on the verified model: ``plan -> Replay`` for :func:`.cegar.run`.
+def verified_replay(mission: Mission, level: int, check: Callable[..., Any] = _validate):
+    """Replay on the verified model (``check``; by default :func:`~gravitas_smt.mission.validate.validate`).
 
-    ``check(mission, level, steps)`` answers with ``ok``, ``failed_step``,
-    ``guard``, ``reason``, ``lambda_`` and ``energy_used`` (the model's
-    validator; :func:`gravitas_smt.mission.evaluate.evaluate_plan` has the same
-    shape and serves as a model-free stand-in in tests).
+    With the model's validator a failure's scope comes from the guard that
+    failed (:func:`failure_scope`); with a stand-in such as
+    :func:`~gravitas_smt.mission.evaluate.evaluate_plan` only the prefix is disabled.
     """
-
-    def replay(plan: Plan) -> Replay:
-        v = check(mission, level, to_plan_steps(mission, level, plan))
-        if v.ok:
-            return Replay(True, value=v.lambda_, energy_used=v.energy_used)
-        k = v.failed_step
-        if k is not None and k >= len(plan):  # every step taken, but the goal fails: the whole plan
-            k = len(plan) - 1
-        if k is None or k < 0:
-            raise InternalError(
-                f"the model rejects the plan {plan} without naming a step: {v.reason}"
-            )
-        scope = failure_scope(mission, level, plan, v) if check is _validate else "prefix"
-        return Replay(
-            False,
-            k,
-            f"{v.guard}: {v.reason}" if getattr(v, "guard", None) else str(v.reason),
-            scope=scope,
-        )
-
-    return replay
+    return model_replay(mission, level, check, failure_scope if check is _validate else None)
 
 
 def failure_scope(mission: Mission, level: int, plan: Plan, v: Any) -> str:
@@ -120,7 +97,7 @@ def heuristic_engine(
     t0 = time.perf_counter()
     loop = run(
         problem_of(mission, level),
-        model_replay(mission, level, check),
+        verified_replay(mission, level, check),
         seed=seed,
         max_rounds=max_rounds,
         timeout=timeout,
@@ -182,10 +159,10 @@ def _proven_optimum(
 def loop_of(mission: Mission, level: int, **options: Any) -> LoopResult:
     """The raw loop on a mission (for tests and experiments: rejections, disabled set)."""
     check = options.pop("check", _validate)
-    return run(problem_of(mission, level), model_replay(mission, level, check), **options)
+    return run(problem_of(mission, level), verified_replay(mission, level, check), **options)
 
 
-__all__ = ["problem_of", "to_plan_steps", "model_replay", "heuristic_engine", "loop_of"]
+__all__ = ["verified_replay", "failure_scope", "heuristic_engine", "loop_of"]
 
 
 def _register() -> None:

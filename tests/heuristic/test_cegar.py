@@ -3,14 +3,13 @@
 from __future__ import annotations
 
 import pytest
+from verify.missions import brute_optimum, energy_trap, hostile_trap, obstacle_trap
 
+from gravitas_smt.heuristic.cegar import Replay, run
 from gravitas_smt.heuristic.nominal import problem_of, to_plan_steps
 from gravitas_smt.heuristic.search import DisabledSet, propose
 from gravitas_smt.mission.evaluate import evaluate_plan
-from gravitas_smt.verify.cegar import Replay, run
 from gravitas_smt.verify.heuristic_engine import loop_of
-
-from .missions import brute_optimum, energy_trap, hostile_trap, obstacle_trap
 
 TRAPS = {"energy": energy_trap, "clearance": obstacle_trap, "hostile": hostile_trap}
 
