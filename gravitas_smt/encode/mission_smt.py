@@ -825,8 +825,8 @@ def plan_smt(
     :meth:`MissionSMT.solve`). Measured (``experiments/bench_engines.py
     --engines smt,smt-cold``): the loop's slow part on Level 1 is *finding*
     the optimum, which the heuristic usually proposes at once, not proving
-    it: Level 1 with 12 areas, no proof in 30 s cold against 6.6 s warm.
-    The time limit covers the heuristic too.
+    it: Level 1 with 12 areas, no proof in 30 s cold against 6.9 s warm.
+    The time limit covers the heuristic too (it may take half of it).
 
     >>> from gravitas_smt.mission.spec import Area, Mission
     >>> m = Mission((0, 0), (100, 0), 1000, (Area("A", (10, 0), 30, 30, 500),), reward_rendezvous=7)
@@ -844,7 +844,7 @@ def plan_smt(
     if warm_start:
         from ..heuristic.nominal import incumbent
 
-        found = incumbent(mission, level)
+        found = incumbent(mission, level, timeout=None if timeout is None else timeout / 2)
     warm_seconds = time.process_time() - t0
     if timeout is not None:
         timeout = max(0.001, timeout - (time.monotonic() - start))
