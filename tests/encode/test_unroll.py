@@ -77,8 +77,9 @@ def _explicit(ts: TransitionSystem, k: int):
     return seen
 
 
-def _symbolic(ts: TransitionSystem, k: int):
-    u = Unrolling(ts)
+def _symbolic(u: Unrolling, k: int):
+    """Every state the unrolling reaches at step k (stutter: within k), each path replayed."""
+    ts = u.system
     s = z3.Solver()
     s.add(u.init())
     for j in range(k):
@@ -90,7 +91,7 @@ def _symbolic(ts: TransitionSystem, k: int):
         found.add(last)
         block = [u.loc(k) != last[0]]
         for name in u.written:
-            off = LAYOUT[name].offset
+            off = ts.layout[name].offset
             for i, t in enumerate(u.state(k).vals[name]):
                 block.append(t != last[1][off + i])
         s.add(z3.Or(block))
@@ -109,7 +110,7 @@ def test_unrolling_matches_successors(es, k):
     want = _explicit(ts, k)
     if want is None:  # a faulty step is excluded symbolically; the explicit run raises
         return
-    assert _symbolic(ts, k) == want
+    assert _symbolic(Unrolling(ts), k) == want
 
 
 def test_fault_is_visible():

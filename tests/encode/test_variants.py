@@ -23,6 +23,7 @@ from gravitas_smt.ts.system import Edge, Location, TransitionSystem
 from .test_bmc import goals as bmc_goals
 from .test_unroll import ENV as PLAIN_ENV
 from .test_unroll import LAYOUT as PLAIN_LAYOUT
+from .test_unroll import _explicit, _symbolic
 from .test_unroll import edges as plain_edges
 
 VARIANTS = [pytest.param(c, t, id=f"{c}-{t}") for c in CHOICES for t in TABLE_MODES]
@@ -74,48 +75,6 @@ table_edges = st.builds(
     st.lists(_tupdates, max_size=2),
     st.integers(0, 99),
 )
-
-
-def _explicit(ts: TransitionSystem, k: int):
-    """States reachable in at most k steps; None when a step raises."""
-    frontier = {ts.initial()}
-    seen = set(frontier)
-    for _ in range(k):
-        nxt = set()
-        for s in frontier:
-            try:
-                succ = list(ts.successors(s))
-            except GravitasError:
-                return None
-            nxt.update(t for _, t in succ)
-        frontier = nxt - seen
-        seen |= nxt
-    return seen
-
-
-def _symbolic(u: Unrolling, k: int):
-    """Every state the unrolling reaches at step k (stutter: within k), each path replayed."""
-    ts = u.system
-    s = z3.Solver()
-    s.add(u.init())
-    for j in range(k):
-        s.add(*u.trans(j))
-    found = set()
-    while s.check() == z3.sat:
-        d = u.decode(s.model(), k)
-        last = d.states[-1]
-        found.add(last)
-        block = [u.loc(k) != last[0]]
-        for name in u.written:
-            off = ts.layout[name].offset
-            for i, t in enumerate(u.state(k).vals[name]):
-                block.append(t != last[1][off + i])
-        s.add(z3.Or(block))
-        state = ts.initial()
-        for e, nxt in zip(d.edges, d.states[1:], strict=True):
-            assert (ts.edges[e].label, nxt) in list(ts.successors(state))
-            state = nxt
-    return found
 
 
 @pytest.mark.parametrize(("choice", "tables"), VARIANTS)
