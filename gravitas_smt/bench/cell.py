@@ -1,9 +1,10 @@
 """The child side of a fresh-process measurement (see :mod:`gravitas_smt.bench.measure`).
 
 ``python -m gravitas_smt.bench.cell '{"mission": PATH, "level": L, "engine": E, "timeout": S}'``
-plans once (``E`` an engine, ``oracle``, or a name in :data:`VARIANTS`) and prints one JSON line: the answer (already validated by replay
-inside :func:`gravitas_smt.planning.plan`), the CPU seconds of the planning
-call, the CPU seconds of the whole process and its peak resident set.
+plans once (``E`` an engine, ``oracle``, or a name in :data:`VARIANTS`) and
+prints one JSON line: the answer (already validated by replay inside
+:func:`gravitas_smt.planning.plan`), the CPU seconds of the planning call, the
+CPU seconds of the whole process and its peak resident set.
 """
 
 from __future__ import annotations
@@ -12,7 +13,6 @@ import json
 import resource
 import sys
 import time
-
 
 #: benchmark names for an engine run with options: the variants the measurements compare
 VARIANTS: dict[str, tuple[str, dict]] = {

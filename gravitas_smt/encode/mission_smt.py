@@ -857,11 +857,15 @@ def plan_smt(
     extra = dict(result.stats.extra)
     extra["incumbent"] = None if found is None else found[1]
     extra["incumbent_seconds"] = round(warm_seconds, 4)
+    start_from = (
+        "the heuristic proposed no valid plan"
+        if found is None
+        else f"from the heuristic's plan (Λ {found[1]}, {warm_seconds:.3f} s)"
+    )
     stats = replace(
         result.stats,
         seconds=result.stats.seconds + warm_seconds,
-        search=result.stats.search
-        + (", the heuristic proposed no valid plan" if found is None else f", from the heuristic's plan (Λ {found[1]}, {warm_seconds:.3f} s)"),
+        search=f"{result.stats.search}, {start_from}",
         extra=extra,
     )
     return replace(result, stats=stats)

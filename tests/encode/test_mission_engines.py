@@ -15,7 +15,6 @@ from gravitas_smt.mission.spec import Area, Mission
 from gravitas_smt.mission.validate import validate
 from gravitas_smt.result import Status
 
-
 #: the SMT engine without the heuristic's incumbent: the search finds the optimum itself
 COLD = ("smt", {"warm_start": False})
 
