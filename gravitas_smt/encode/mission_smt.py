@@ -79,6 +79,16 @@ shared 2-core machine, CPU seconds; ``experiments/bench_engines.py``):
   took 19-22 s (the ``maxsat`` engine of :mod:`.maxsat` proves those four in
   0.7-1.7 s);
 
+- tried and dropped with the warm start, on the proof from the optimum
+  (Level 1, 11 areas, 3.3-3.7 s): prefix cuts whose per-area bounds use
+  only the predecessors still available (the areas still to come and the
+  current position) 4.7 s; leg Booleans per (point, option) with degree
+  constraints and the legs' sums as implied equalities, as the MaxSAT
+  encoding has them, 4.4-5.1 s; the tactic pipelines ``simplify,
+  propagate-values, solve-eqs[, elim-term-ite], smt`` 16.6-22.1 s and the
+  default solver 18.6 s; cube-and-conquer over the first one or two
+  decisions (Level 1, 12 areas, seed 112: 18.7 s -> 42 s / 192 s);
+
 Where the time goes: the loop finds the optimum early (Level 2, 5 areas:
 after 0.8 s before the dominance rules) and then proves that nothing is
 better; the relaxation's bound (about 32000 there against an optimum of
