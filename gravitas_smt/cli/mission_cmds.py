@@ -135,16 +135,17 @@ def format_result(mission, result) -> str:
     if "rejected" in result.extra:
         lines.append(f"rejected plans: {result.extra['rejected']}")
     st = result.stats
-    if st is not None and st.states is not None:
-        lines.append(f"states: {st.states}")
-    if st is not None and st.horizon is not None:
-        lines.append(f"horizon: {st.horizon} decisions (complete bound: {st.bound_reason})")
-        lines.append(f"encoding: {st.variables} decision variables, {st.clauses} assertions, "
-                     f"encode {st.encode_seconds:.3f} s, solve {st.solve_seconds:.3f} s")
-    if st is not None and st.search:
-        lines.append(f"search: {st.search}")
-    if st is not None and st.peak_memory_bytes:
-        lines.append(f"peak memory: {st.peak_memory_bytes / 2**20:.0f} MB")
+    if st is not None:
+        if st.states is not None:
+            lines.append(f"states: {st.states}")
+        if st.horizon is not None:
+            lines.append(f"horizon: {st.horizon} decisions (complete bound: {st.bound_reason})")
+            lines.append(f"encoding: {st.variables} decision variables, {st.clauses} assertions, "
+                         f"encode {st.encode_seconds:.3f} s, solve {st.solve_seconds:.3f} s")
+        if st.search:
+            lines.append(f"search: {st.search}")
+        if st.peak_memory_bytes:
+            lines.append(f"peak memory: {st.peak_memory_bytes / 2**20:.0f} MB")
     lines.append(f"time: {result.seconds:.3f} s")
     return "\n".join(lines) + "\n"
 

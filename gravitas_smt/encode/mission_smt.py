@@ -862,7 +862,7 @@ def plan_smt(
         result = MissionSMT(decision_problem(mission, level)).solve(method, timeout, found)
     except z3.Z3Exception as exc:
         raise SolverError(f"z3 failed: {exc}") from None
-    if not warm_start or result.stats is None:
+    if not warm_start:
         return result
     extra = dict(result.stats.extra)
     extra["incumbent"] = None if found is None else found[1]
