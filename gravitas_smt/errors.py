@@ -33,7 +33,16 @@ def source_context(text: str, line: int, column: int) -> str:
     if not 1 <= line <= len(lines):
         return ""
     src = lines[line - 1].expandtabs(1)
-    return f"    {src}\n    {' ' * max(column - 1, 0)}^"
+    col = max(column - 1, 0)
+    if len(src) > _WIDE:  # a very long line (a generated one): the part around the caret
+        start = max(0, min(col - _WIDE // 2, len(src) - _WIDE))
+        head = "..." if start else ""
+        tail = "..." if start + _WIDE < len(src) else ""
+        src, col = head + src[start : start + _WIDE] + tail, col - start + len(head)
+    return f"    {src}\n    {' ' * col}^"
+
+
+_WIDE = 160  # the widest source line an error shows whole
 
 
 class GravitasError(Exception):

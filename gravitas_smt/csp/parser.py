@@ -65,37 +65,143 @@ def _lark() -> Lark:
 
 # ------------------------------------------------------------------ pre-scan
 
-_SCAN = re.compile(r'//[^\n]*|/\*.*?\*/|"[^"\n]*"|[A-Za-z_$][\w$]*|\d+|\s+|.', re.S)
+#: the most tokens one text may have (a literal list of plain numbers is one token, as the
+#: grammar's INT_LIST); checked before lark runs, which takes ~0.1 ms a token here
+MAX_TOKENS = 100_000
+#: the deepest nesting one text may have (see :func:`mark_definition_ends`); checked before
+#: lark runs: the corpus nests 11 deep at most, the deep-model tests 2,000
+MAX_NESTING = 3_000
+
+_SCAN = re.compile(
+    r'//[^\n]*|/\*.*?\*/|"[^"\n]*"'
+    r"|\[\s*-?\d+(?:\s*,\s*-?\d+)+\s*\]"  # a literal list of numbers, one token as INT_LIST
+    r"|[A-Za-z_$][\w$]*|\d+|\s+"
+    r"|->|\|\|\|?|&&|\[\]|<>|[=!<>]=|\+\+|--|[-+*/%]=|\.\.|.",
+    re.S,
+)
 _ITEM_KEYWORDS = frozenset({"var", "hvar", "channel", "enum"})
+_OPEN, _CLOSE = frozenset("([{"), frozenset(")]}")
+_LINKS = frozenset({"->", "@"})
+#: tokens after which a prefix chain at the same bracket level starts afresh
+_CHAIN_BREAKS = frozenset({",", "[]", "<>", "||", "|||", "interrupt", "\\"})
 
 
-def mark_definition_ends(text: str) -> str:
-    """Replace the ``;`` ending each process definition by :data:`END_MARK`.
+def _limit_error(text: str, pos: int, filename: str | None, message: str) -> ParseError:
+    line = text.count("\n", 0, pos) + 1
+    column = pos - (text.rfind("\n", 0, pos) + 1) + 1
+    return ParseError(message, Span(filename, line, column), source_context(text, line, column))
+
+
+def _tokens(text: str) -> tuple[list[tuple[str, int]], int | None]:
+    """Up to :data:`MAX_TOKENS` tokens with their offsets, and the offset of the next one if any."""
+    toks: list[tuple[str, int]] = []
+    for m in _SCAN.finditer(text):
+        tok = m.group()
+        if tok.isspace() or tok.startswith(("//", "/*")):
+            continue
+        if len(toks) == MAX_TOKENS:
+            return toks, m.start()
+        toks.append((tok, m.start()))
+    return toks, None
+
+
+def _too_large(text: str, pos: int, filename: str | None) -> ParseError:
+    return _limit_error(
+        text, pos, filename,
+        f"model too large: more than {MAX_TOKENS:,} tokens (a list of plain numbers counts as one); "
+        "the rest is not read",
+    )  # fmt: skip
+
+
+def scan(text: str, filename: str | None = None) -> list[tuple[str, int]]:
+    """The text's tokens (comments and blanks left out) with their offsets.
+
+    Raises :class:`ParseError` at the first token past :data:`MAX_TOKENS`; the
+    scan stops there, so a huge text is refused in the time of reading that many.
+
+    >>> [t for t, _ in scan("P() = a -> [x >= 1] Skip; // done")]
+    ['P', '(', ')', '=', 'a', '->', '[', 'x', '>=', '1', ']', 'Skip', ';']
+    """
+    toks, past = _tokens(text)
+    if past is not None:
+        raise _too_large(text, past, filename)
+    return toks
+
+
+def mark_definition_ends(
+    text: str, toks: list[tuple[str, int]] | None = None, filename: str | None = None,
+    whole_file: bool = True,
+) -> str:  # fmt: skip
+    """Replace the ``;`` ending each process definition by :data:`END_MARK`; check the nesting.
+
+    ``toks`` is :func:`scan`'s list for ``text`` (scanned here when not given).
+    Raises :class:`ParseError` at the first token that nests past
+    :data:`MAX_NESTING`, before any parsing (lark would take seconds on 20,000
+    levels). A level is an open bracket, or a link of a chain at one bracket
+    level: ``->`` (a prefix nests the rest), ``@`` (a replication), and, in a
+    process outside braces, the ``;`` of a sequence (nested to the right in the
+    AST). ``whole_file`` false (an expression or a block) marks nothing.
 
     >>> mark_definition_ends("P = a -> Skip; b -> Skip; Q = P;").count(END_MARK)
     2
+    >>> try:
+    ...     mark_definition_ends("var x = " + "(" * 5000 + "1" + ")" * 5000 + ";", None, "deep.csp")
+    ... except ParseError as exc:
+    ...     print(str(exc).splitlines()[0][:46])
+    deep.csp:1:3009: nested more than 3,000 levels
     """
-    toks = [(m.group(), m.start()) for m in _SCAN.finditer(text)]
-    toks = [t for t in toks if not (t[0].isspace() or t[0].startswith(("//", "/*")))]
+    if toks is None:
+        toks = scan(text, filename)
     marks: list[int] = []
     depth = 0
-    at_start = True
+    at_start = whole_file
     in_proc = False
     n = len(toks)
+    opened: list[str] = []  # the open brackets
+    saved: list[tuple[int, int]] = []  # the chains of each enclosing bracket level
+    chain = seq = 0  # at the current level: the links of a prefix chain, of a sequence
+    nesting = 0  # open brackets plus every open level's chains
     for k, (tok, pos) in enumerate(toks):
         if at_start:
             in_proc = _is_name(tok) and tok not in _ITEM_KEYWORDS
             at_start = False
-        if tok in "([{":
+        if tok in _OPEN:
             depth += 1
-        elif tok in ")]}":
+            opened.append(tok)
+            saved.append((chain, seq))
+            chain = seq = 0
+            nesting += 1
+        elif tok in _CLOSE:
             depth = max(depth - 1, 0)
-        elif tok == ";" and depth == 0:
-            if not in_proc:
+            nesting -= chain + seq
+            chain = seq = 0
+            if opened:
+                opened.pop()
+                nesting -= 1
+                chain, seq = saved.pop()
+        elif tok in _LINKS:
+            chain += 1
+            nesting += 1
+        elif tok == ";":
+            nesting -= chain
+            chain = 0
+            if whole_file and depth == 0 and (not in_proc or _starts_item(toks, k + 1, n)):
+                if in_proc:
+                    marks.append(pos)
                 at_start = True
-            elif _starts_item(toks, k + 1, n):
-                marks.append(pos)
-                at_start = True
+                nesting = seq = 0  # a declaration ends: nothing is open at depth 0
+            elif in_proc and (not opened or opened[-1] != "{"):
+                seq += 1  # sequencing (P; Q nests Q)
+                nesting += 1
+        elif tok in _CHAIN_BREAKS:  # looser than ';' and '->': both chains end
+            nesting -= chain + seq
+            chain = seq = 0
+        if nesting > MAX_NESTING:
+            raise _limit_error(
+                text, pos, filename,
+                f"nested more than {MAX_NESTING:,} levels deep (an open bracket, and each "
+                "'->' prefix, '@' replication or ';' of a sequence in a chain count one)",
+            )  # fmt: skip
     if not marks:
         return text
     chars = list(text)
@@ -127,11 +233,17 @@ def _starts_item(toks: list[tuple[str, int]], k: int, n: int) -> bool:
     return k < n and toks[k][0] == "=" and not (k + 1 < n and toks[k + 1][0] == "=")
 
 
-def prepare(text: str) -> str:
-    """Text ready for the grammar: BOM blanked, definition ends marked (positions kept)."""
+def prepare(text: str, filename: str | None = None, start: str = "start") -> str:
+    """Text ready for the grammar from rule ``start``: BOM blanked, within the limits of
+    :func:`scan`, and (for a whole file) definition ends marked; positions kept."""
     if text.startswith("\ufeff"):
         text = " " + text[1:]
-    return mark_definition_ends(text)
+    toks, past = _tokens(text)
+    # the nesting first: past the token limit, a text often breaks it earlier (50,000 brackets)
+    ready = mark_definition_ends(text, toks, filename, whole_file=start == "start")
+    if past is not None:
+        raise _too_large(text, past, filename)
+    return ready
 
 
 # ------------------------------------------------------------------- errors
@@ -245,13 +357,15 @@ def _syntax_error(exc: UnexpectedInput, text: str, filename: str | None) -> Pars
     return ParseError(f"syntax error: {msg}", span, source_context(text, line, column))
 
 
-def run_parser(text: str, start: str, filename: str | None, transformer: Transformer):
-    """Parse ``text`` from rule ``start`` and transform it; errors become ParseError."""
-    ready = (
-        prepare(text)
-        if start == "start"
-        else (" " + text[1:] if text.startswith("\ufeff") else text)
-    )
+def run_parser(
+    text: str, start: str, filename: str | None, transformer: Transformer, ready: str | None = None
+):
+    """Parse ``text`` from rule ``start`` and transform it; errors become ParseError.
+
+    ``ready`` is ``prepare(text, filename, start)`` when the caller has it already.
+    """
+    if ready is None:
+        ready = prepare(text, filename, start)
     try:
         tree = _lark().parse(ready, start=start)
     except UnexpectedInput as exc:
@@ -308,7 +422,8 @@ def parse_items(text: str, filename: str | None = None) -> SourceFile:
     >>> [type(i).__name__ for i in f.items]
     ['RawVar', 'ProcDef']
     """
-    items = run_parser(text, "start", filename, ToAst(filename, prepare(text)))
+    ready = prepare(text, filename)
+    items = run_parser(text, "start", filename, ToAst(filename, ready), ready)
     return SourceFile(filename, text, tuple(items))
 
 
