@@ -18,9 +18,16 @@ Two lexical points need help beyond LALR(1):
 * A leading byte-order mark is replaced by a space (again keeping positions).
 
 Nesting depth costs no Python frames here: lark's LALR parser keeps its own
-stack, ``;`` chains are a flat repetition in the grammar, and the transformer is
-lark's ``Transformer_NonRecursive``; the input limit is memory (20,000 nested
-prefixes, sequenced steps or ``if``s are tested, tests/csp/test_deep_models.py).
+stack, ``;``, ``[]``, ``<>``, ``||`` and ``|||`` chains are flat repetitions in the
+grammar (one node for n operands), and the transformer is lark's
+``Transformer_NonRecursive``. Time is what bounds the input: lark takes about
+0.1 ms a token on this project's machine, so before it runs a pre-scan (one
+regular-expression pass, :func:`scan` and :func:`mark_definition_ends`) refuses
+a text of more than :data:`MAX_TOKENS` tokens or nested more than
+:data:`MAX_NESTING` levels, at the token past the limit. A literal list of plain
+numbers is one token (``INT_LIST``), and so is a run of them inside a longer or
+broken list (``INT_RUN``): a typo in a 10,000-cell table is reported as fast as
+the intact table parses.
 
 Syntax errors become :class:`~gravitas_smt.errors.ParseError` with a span,
 the offending line with a caret, and the expected tokens in plain words.
@@ -267,6 +274,7 @@ _READABLE = {
     "HASH": "'#'",
     "NAME": "a name",
     "INT": "a number",
+    "INT_RUN": "a number",
     "STRING": "a quoted string",
     "ASSIGN_OP": "an assignment ('=', '+=', ...)",
     "INCDEC": "'++' or '--'",

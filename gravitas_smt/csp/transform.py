@@ -141,7 +141,19 @@ class ToAst(Transformer_NonRecursive):
         return ch[0]
 
     def array_lit(self, meta, ch):
-        return RawArray(tuple(c for c in ch if c is not None), self.span(meta))
+        items: list = []
+        for c in ch:
+            if c is None:
+                continue
+            if c[0] == "run":
+                items.extend(("one", v) for v in c[1])
+            else:
+                items.append(c)
+        return RawArray(tuple(items), self.span(meta))
+
+    def item_run(self, meta, ch):
+        span = self.tspan(ch[0])
+        return ("run", tuple(Const(int(v), span) for v in ch[0].split(",")))
 
     def int_list(self, meta, ch):
         tok = ch[0]
@@ -300,7 +312,7 @@ class ToAst(Transformer_NonRecursive):
     def _flat(cls, attr, **kw):  # noqa: N805
         def method(self, meta, ch):
             procs = []
-            for c in (ch[0], ch[-1]):
+            for c in ch:
                 if isinstance(c, cls) and all(getattr(c, k) == v for k, v in kw.items()):
                     procs.extend(getattr(c, attr))
                 else:

@@ -5,7 +5,7 @@ finite and deadlock-free. The process terms are hashed, compared, stepped and
 printed with explicit stacks (csp/ast.py, csp/semantics.py), ``;`` chains are
 nested to the right (csp/transform.py ``seq_chain``) so exploring one is linear,
 and the parse itself (LALR, lark's ``Transformer_NonRecursive``) keeps no Python
-frame per level.
+frame per level. As text, the parser's nesting limit (3,000) bounds the depth.
 """
 
 from __future__ import annotations
@@ -107,19 +107,28 @@ def test_deep_model_at_20000_levels_is_deadlock_free(kind):
         assert r.stats.states == STATES[kind](20_000)
 
 
+# the deepest text the parser's nesting limit admits (csp.parser.MAX_NESTING, 3,000: an if
+# level of if_text counts one, and its innermost else branch one more); 20,000 levels as text
+# are refused before parsing (tests/csp/test_parse_limits.py), as an AST they are fine (above)
+DEEPEST_TEXT = 2_999
+
+
 @pytest.mark.slow
 @pytest.mark.parametrize("kind", sorted(TEXTS))
-def test_deep_model_text_at_20000_levels_parses(kind):
-    """The syntax half (LALR parse and transformer) at 20,000 levels."""
-    items = parse_items(TEXTS[kind](20_000))
+def test_deep_model_text_at_the_nesting_limit_parses(kind):
+    """The syntax half (LALR parse and transformer) at the deepest nesting the parser admits."""
+    items = parse_items(TEXTS[kind](DEEPEST_TEXT))
     assert items is not None
 
 
 @pytest.mark.slow
 @pytest.mark.parametrize("kind", sorted(TEXTS))
-def test_deep_model_text_at_20000_levels_resolves_and_is_deadlock_free(kind):
-    """The whole front end and the search at 20,000 levels, under Python's default recursion limit."""
-    assert deadlockfree(parse_model(TEXTS[kind](20_000))).verdict is Verdict.VALID
+def test_deep_model_text_at_the_nesting_limit_resolves_and_is_deadlock_free(kind):
+    """The whole front end and the search at the nesting limit, under Python's default recursion limit."""
+    r = deadlockfree(parse_model(TEXTS[kind](DEEPEST_TEXT)))
+    assert r.verdict is Verdict.VALID
+    if kind in STATES:
+        assert r.stats.states == STATES[kind](DEEPEST_TEXT)
 
 
 # a ;-chain nested to the right explores as PAT's left-nested reading, Skips between elements included
