@@ -43,6 +43,8 @@ HOSTILE_TOKENS = [
     '#include "/dev/zero";', '#import "os";', '#import "PAT.Lib.Set";', "call(system, 1)",
     "(" * 200, "1" + "0" * 5000, "#define N 99999999999999999999;", "var a[N];", "\x00", "\ufeff",
     "Skip", "Stop", "tau", "while (true) {}", "#assert P() deadlockfree;", "x:{0..99999999}@",
+    # past the parser's limits (csp.parser.MAX_NESTING, MAX_TOKENS) and a broken number list
+    "(" * 4_000, "a -> " * 4_000, "a -> Skip; " * 4_000, " + 1" * 60_000, ",,",
 ]
 
 HOSTILE_VALUES = [

@@ -206,8 +206,8 @@ def mark_definition_ends(
         if nesting > MAX_NESTING:
             raise _limit_error(
                 text, pos, filename,
-                f"nested more than {MAX_NESTING:,} levels deep (an open bracket, and each "
-                "'->' prefix, '@' replication or ';' of a sequence in a chain count one)",
+                f"nested more than {MAX_NESTING:,} levels deep (each open bracket is a level, and "
+                "so is each '->' prefix, '@' replication or ';' of a sequence in a chain)",
             )  # fmt: skip
     if not marks:
         return text
