@@ -35,6 +35,7 @@ HOSTILE = [
     '#include "' + "a" * 300 + '.csp";', '#include "/dev/zero";', '#import "os";',
     "call(system, 1)", "(" * 100, "1" + "0" * 5000, "#define N 99999999999999999999;",
     "var a[N];", "\x00", "\ufeff", "Skip", "Stop",
+    "(" * 4_000, "a -> " * 4_000, ",,",  # past the parser's nesting limit; a broken number list
 ]
 
 
