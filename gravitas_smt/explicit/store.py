@@ -15,7 +15,9 @@ updates of every edge are compiled to closures once
 
 from __future__ import annotations
 
+import marshal
 import resource
+import struct
 import time
 from array import array
 from collections import deque
@@ -79,38 +81,358 @@ class LimitHit(Exception):
         super().__init__(reason)
 
 
-class Store:
-    """States interned to ids, with parent ids and reaching events."""
+#: the codes the values of a state are packed with, narrowest first (``o``: marshal, any int)
+_MODES = ("b", "h", "i", "q", "o")
+#: bounds of the fixed-width modes
+_BOUNDS = {"b": 1 << 7, "h": 1 << 15, "i": 1 << 31, "q": 1 << 63}
+_EMPTY = -1
+_GONE = -2  # a retired state's slot in the index: looked past, never matched
 
-    __slots__ = ("system", "ids", "states", "parent", "event", "hidden")
+
+def _mode_for(layout) -> str:
+    """The narrowest packing that holds every declared range (and initial value) of ``layout``."""
+    need = 1
+    for d in layout.decls:
+        for v in (d.lo, d.hi, *d.init):
+            if v is not None:
+                need = max(need, -int(v) if v < 0 else int(v) + 1)
+    return next(m for m in _MODES[:-1] if need <= _BOUNDS[m]) if need <= _BOUNDS["q"] else "o"
+
+
+class _Codec:
+    """Values to bytes and back in one packing mode; raises ``_Overflow`` when a value does not fit."""
+
+    __slots__ = ("mode", "pack", "unpack", "size")
+
+    def __init__(self, mode: str, n: int) -> None:
+        self.mode = mode
+        if mode == "o":
+            self.size = None
+            self.pack = lambda vals: _marshal_pack(vals)
+            self.unpack = lambda b: marshal.loads(b[4:])
+        else:
+            st = struct.Struct(f"<{n}{mode}")
+            self.size = st.size
+            self.pack = lambda vals, p=st.pack: p(*vals)
+            self.unpack = st.unpack
+
+
+def _marshal_pack(vals) -> bytes:
+    b = marshal.dumps(tuple(int(v) for v in vals))
+    return len(b).to_bytes(4, "little") + b
+
+
+class _Overflow(Exception):
+    """A value does not fit the store's packing mode."""
+
+
+class _States:
+    """The stored states by id, decoded on access (a retired state reads as None)."""
+
+    __slots__ = ("store",)
+
+    def __init__(self, store: Store) -> None:
+        self.store = store
+
+    def __len__(self) -> int:
+        return len(self.store)
+
+    def __getitem__(self, i: int) -> State | None:
+        if i < 0:
+            i += len(self.store)
+        if not 0 <= i < len(self.store):
+            raise IndexError(i)
+        return self.store.state(i)
+
+    def __iter__(self):
+        get = self.store.state
+        return (get(i) for i in range(len(self.store)))
+
+
+class _Events:
+    """The event that reached each state (None for the initial state), by id."""
+
+    __slots__ = ("store",)
+
+    def __init__(self, store: Store) -> None:
+        self.store = store
+
+    def __len__(self) -> int:
+        return len(self.store)
+
+    def __getitem__(self, i: int):
+        return self.store._labels[self.store._event[i]]
+
+
+class Store:
+    """States interned to ids, packed into bytes rows, with parent ids and reaching events.
+
+    A state's key is one ``bytes`` row: its visible values packed at a fixed
+    width (the narrowest ``struct`` code the declared ranges allow, widened and
+    every row re-packed when a value does not fit, marshal past 64 bits) and
+    then its location (an ``int``, a tuple of small ints such as the component
+    ids of a parallel composition, or else an id in a location table). The rows
+    live in one ``bytearray``; an open-addressing table of ``array('i')`` maps
+    them to ids; parents and events are arrays (events interned). hvar
+    values are packed in a row of their own beside the key. ``states[i]``
+    decodes a state; bool variables come back as bools.
+
+    >>> from gravitas_smt.lang.decl import Layout, VarDecl
+    >>> from gravitas_smt.lang.interp import Env
+    >>> from gravitas_smt.ts.system import TransitionSystem, Location
+    >>> lay = Layout([VarDecl("x", (0,), lo=0, hi=3), VarDecl("b", (False,), is_bool=True)])
+    >>> st = Store(TransitionSystem(lay, Env(lay), (Location("A"),), ()))
+    >>> st.add((0, (2, True)), -1, None), st.add((0, (2, True)), 0, "a"), st.add((0, (300, True)), 0, "b")
+    ((0, True), (0, False), (1, True))
+    >>> st.states[1], st.mode, st.trace(1)
+    ((0, (300, True)), 'h', ('b',))
+    """
+
+    __slots__ = (
+        "system", "parent", "hidden", "mode", "_vis", "_hid", "_bools", "_codec", "_hcodec", "_blob", "_width",
+        "_off", "_hblob", "_hoff", "_hash", "_table", "_mask", "_used", "_event", "_labels", "_label_ids",
+        "_locs", "_loc_ids", "_locb", "_dead", "_n",
+    )
 
     def __init__(self, system: System) -> None:
         self.system = system
-        self.ids: dict[Hashable, int] = {}
-        self.states: list[State] = []
-        self.parent = array("l")
-        self.event: list[str | None] = []
         lay = system.layout
         self.hidden = len(lay.visible) != lay.width
+        self._vis = tuple(lay.visible)
+        self._hid = tuple(i for i in range(lay.width) if i not in set(lay.visible))
+        self._bools = tuple(i for s in lay.slots.values() if s.decl.is_bool
+                            for i in range(s.offset, s.offset + s.decl.size))
+        self.parent = array("i")
+        self._event = array("I")
+        self._labels: list = [None]
+        self._label_ids: dict = {None: 0}
+        self._locs: list = []  # the location table: locations that are neither ints nor tuples of small ints
+        self._loc_ids: dict = {}
+        self._locb: dict[int, bytes] = {}  # int location -> its bytes (a cache)
+        self._dead: bytearray | None = None
+        self._n = 0
+        self._setup(_mode_for(lay))
 
+    def _setup(self, mode: str) -> None:
+        self.mode = mode
+        self._codec = _Codec(mode, len(self._vis))
+        self._hcodec = _Codec(mode, len(self._hid))
+        self._blob = bytearray()
+        self._width: int | None = 0  # every row this long (0: no row yet); None: rows vary, see _off
+        self._off = array("Q", [0])
+        self._hblob = bytearray()
+        self._hoff = array("Q", [0])
+        self._hash = array("I")
+        self._table = array("i", [_EMPTY]) * 1024
+        self._mask = 1023
+        self._used = 0
+
+    # ------------------------------------------------------------ packing
+    def _loc_bytes(self, loc) -> bytes:
+        if type(loc) is int:
+            b = self._locb.get(loc)
+            if b is None:
+                b = self._locb[loc] = (b"\x00" + loc.to_bytes(4, "little")) if 0 <= loc < 1 << 32 else self._interned(loc)
+            return b
+        if type(loc) is tuple:
+            try:
+                return b"\x01" + bytes(loc)  # small ints: a byte each
+            except (ValueError, TypeError):
+                pass
+            try:
+                return b"\x02" + struct.pack(f"<{len(loc)}I", *loc)
+            except struct.error:
+                pass
+        return self._interned(loc)
+
+    def _interned(self, loc) -> bytes:
+        i = self._loc_ids.get(loc)
+        if i is None:
+            i = self._loc_ids[loc] = len(self._locs)
+            self._locs.append(loc)
+        return b"\x03" + i.to_bytes(4, "little")
+
+    def _loc_of(self, b: bytes):
+        tag = b[0]
+        if tag == 0:
+            return int.from_bytes(b[1:], "little")
+        if tag == 1:
+            return tuple(b[1:])
+        if tag == 2:
+            return struct.unpack(f"<{(len(b) - 1) // 4}I", b[1:])
+        return self._locs[int.from_bytes(b[1:], "little")]
+
+    def key(self, state: State) -> bytes:
+        """The packed identity of ``state``: visible values, then the location."""
+        loc, values = state
+        if self.hidden:
+            values = [values[i] for i in self._vis]
+        try:
+            vb = self._codec.pack(values) if values else b""
+        except (struct.error, OverflowError, TypeError):
+            raise _Overflow from None
+        return vb + self._loc_bytes(loc)
+
+    def _split(self, row) -> tuple[bytes, bytes]:
+        size = self._codec.size
+        if size is None:
+            size = 4 + int.from_bytes(row[:4], "little") if self._vis else 0
+        return bytes(row[:size]), bytes(row[size:])
+
+    def _row(self, i: int):
+        w = self._width
+        return self._blob[i * w:(i + 1) * w] if w is not None else self._blob[self._off[i]:self._off[i + 1]]
+
+    def state(self, i: int) -> State | None:
+        """State ``i`` decoded (None once retired)."""
+        dead = self._dead
+        if dead is not None and i < len(dead) and dead[i]:
+            return None
+        vb, lb = self._split(self._row(i))
+        vals = self._codec.unpack(vb) if self._vis else ()
+        if self.hidden:
+            full = [0] * (len(self._vis) + len(self._hid))
+            for p, v in zip(self._vis, vals, strict=True):
+                full[p] = v
+            hb = self._hblob[self._hoff[i]:self._hoff[i + 1]]
+            for p, v in zip(self._hid, self._hcodec.unpack(bytes(hb)) if self._hid else (), strict=True):
+                full[p] = v
+            vals = full
+        if self._bools:
+            vals = list(vals)
+            for p in self._bools:
+                vals[p] = bool(vals[p])
+        return (self._loc_of(lb), tuple(vals))
+
+    # --------------------------------------------------------------- index
     def add(self, state: State, parent: int, event: str | None) -> tuple[int, bool]:
         """The id of ``state`` and whether it is new."""
-        k = self.system.key(state) if self.hidden else state
-        i = self.ids.get(k)
-        if i is not None:
-            return i, False
-        i = self.ids[k] = len(self.states)
-        self.states.append(state)
+        try:
+            key = self.key(state)
+        except _Overflow:
+            self._widen(state)
+            key = self.key(state)
+        h = hash(key) & 0xFFFFFFFF
+        table, mask, hashes = self._table, self._mask, self._hash
+        k = h & mask
+        w = self._width
+        blob = self._blob
+        while True:
+            j = table[k]
+            if j == _EMPTY:
+                break
+            if j >= 0 and hashes[j] == h:
+                row = blob[j * w:(j + 1) * w] if w is not None else blob[self._off[j]:self._off[j + 1]]
+                if row == key:
+                    return j, False
+            k = (k + 1) & mask
+        i = self._n
+        table[k] = i
+        hashes.append(h)
+        self._put(key, state)
         self.parent.append(parent)
-        self.event.append(event)
+        e = self._label_ids.get(event)
+        if e is None:
+            e = self._label_ids[event] = len(self._labels)
+            self._labels.append(event)
+        self._event.append(e)
+        self._n = i + 1
+        self._used += 1
+        if self._used * 2 > mask:
+            self._rehash(2 * (mask + 1))
         return i, True
+
+    def _put(self, key: bytes, state: State) -> None:
+        w = self._width
+        if w is not None and w != len(key):
+            if w == 0:
+                self._width = len(key)
+            else:  # rows of another length: from now on by offsets
+                self._off = array("Q", range(0, (self._n + 1) * w, w))
+                self._width = None
+        self._blob += key
+        if self._width is None:
+            self._off.append(len(self._blob))
+        if self.hidden:
+            try:
+                self._hblob += self._hcodec.pack([state[1][p] for p in self._hid]) if self._hid else b""
+            except (struct.error, OverflowError, TypeError):
+                raise _Overflow from None
+            self._hoff.append(len(self._hblob))
+
+    def _rehash(self, size: int) -> None:
+        table = array("i", [_EMPTY]) * size
+        mask = size - 1
+        hashes, dead = self._hash, self._dead
+        for j in range(self._n):
+            if dead is not None and j < len(dead) and dead[j]:
+                continue
+            k = hashes[j] & mask
+            while table[k] != _EMPTY:
+                k = (k + 1) & mask
+            table[k] = j
+        self._table, self._mask = table, mask
+        self._used = self._n - (dead.count(1) if dead is not None else 0)
+
+    def _widen(self, state: State) -> None:
+        """Re-pack every row in the next packing mode wide enough for ``state`` (rare: O(states))."""
+        dead, self._dead = self._dead, None  # a retired state's row is kept and re-packed too
+        old = [self.state(j) for j in range(self._n)]
+        mode = self.mode
+        while True:
+            mode = _MODES[_MODES.index(mode) + 1]
+            self._setup(mode)
+            try:
+                self.key(state)
+                self._put(b"", state)  # the hvar row fits too (a trial: reset below)
+                break
+            except _Overflow:
+                continue
+        self._setup(mode)
+        self._n = 0
+        for st in old:
+            key = self.key(st)
+            self._hash.append(hash(key) & 0xFFFFFFFF)
+            self._put(key, st)
+            self._n += 1
+        self._dead = dead
+        size = len(self._table)
+        while self._n * 2 > size - 1:
+            size *= 2
+        self._rehash(size)
+
+    def retire(self, i: int) -> None:
+        """Drop state ``i`` from the index (its parent and event stay, for traces); it reads as None."""
+        dead = self._dead
+        if dead is None:
+            dead = self._dead = bytearray()
+        if len(dead) < self._n:
+            dead.extend(bytes(self._n - len(dead)))
+        if dead[i]:
+            return
+        mask, table = self._mask, self._table
+        k = self._hash[i] & mask
+        while table[k] != i:
+            k = (k + 1) & mask
+        table[k] = _GONE
+        dead[i] = 1
+
+    # ------------------------------------------------------------- views
+    @property
+    def states(self) -> _States:
+        """The states by id (decoded on access)."""
+        return _States(self)
+
+    @property
+    def event(self) -> _Events:
+        return _Events(self)
 
     def trace(self, i: int) -> tuple[str, ...]:
         """The events from the initial state to state ``i``."""
         out: list = []
-        parent, event = self.parent, self.event
+        parent, event, labels = self.parent, self._event, self._labels
         while parent[i] >= 0:
-            e = event[i]
+            e = labels[event[i]]
             if isinstance(e, tuple):  # a chain of steps that leave the values alone (dominance's compression)
                 out.extend(reversed(e))
             else:
@@ -118,8 +440,20 @@ class Store:
             i = parent[i]
         return tuple(reversed(out))
 
+    def nbytes(self) -> int:
+        """The bytes the store holds: rows, index, parents, events and the location and label tables."""
+        import sys
+
+        size = sys.getsizeof
+        n = sum(size(x) for x in (self._blob, self._off, self._hblob, self._hoff, self._hash, self._table,
+                                   self.parent, self._event, self._labels, self._label_ids, self._locs,
+                                   self._loc_ids, self._locb))
+        n += sum(size(b) for b in self._locb.values()) + sum(size(x) for x in self._locs)
+        n += sum(size(x) for x in self._labels if isinstance(x, tuple))
+        return n + (size(self._dead) if self._dead is not None else 0)
+
     def __len__(self) -> int:
-        return len(self.states)
+        return self._n
 
 
 class Search:
@@ -178,29 +512,20 @@ class Search:
         frontier: deque[int] = deque([0])
         pop = frontier.popleft if self.order == "bfs" else frontier.pop
         edges = self.edges
-        states = store.states
+        state_of = store.state
         budget = lim.max_states
         deadline = t0 + lim.timeout if lim.timeout is not None else None
         n = 0
         unexpanded = ""
         dom = self.dominance
         if dom is not None:
-            ids, key = store.ids, (self.system.key if store.hidden else None)
-
-            def retire(j: int) -> None:
-                """A retired state is never expanded: its values go (parent and event stay, for traces)."""
-                st = states[j]
-                if st is not None:
-                    del ids[st if key is None else key(st)]
-                    states[j] = None
-
-            dom.retire = retire
-            s0 = states[0]
+            dom.retire = store.retire  # a retired state is never expanded (parent and event stay, for traces)
+            s0 = state_of(0)
             dom.keep(dom.place(s0), dom.vector(s0), 0)
         try:
             while frontier:
                 i = pop()
-                state = states[i]
+                state = state_of(i)
                 if state is None:
                     continue
                 if before is not None and before(i, state):
@@ -241,7 +566,7 @@ class Search:
                 if visit(i, state, nxt):
                     return i
                 n += 1
-                if budget is not None and len(states) > budget:
+                if budget is not None and len(store) > budget:
                     raise LimitHit(f"state limit {budget} reached")
                 if deadline is not None and time.perf_counter() > deadline:
                     raise LimitHit(f"timeout of {lim.timeout} s reached")
