@@ -28,6 +28,7 @@ from __future__ import annotations
 
 import sys
 import time
+from pathlib import Path
 
 from gravitas_smt.csp import parse_model
 from gravitas_smt.explicit.check import check_assertion
@@ -49,45 +50,79 @@ def dining(n: int, free: bool) -> str:
     )
 
 
-def run(n: int, free: bool, compiled: bool | None) -> None:
-    model = parse_model(dining(n, free))
-    t0, c0 = time.perf_counter(), time.process_time()
-    r = check_assertion(model, model.assertions[0], compiled=compiled)
-    total, cpu = time.perf_counter() - t0, time.process_time() - c0
-    s = r.stats
-    d = s.as_dict()
-    search = d["search_seconds"]
-    kind = "compiled TS" if compiled is None else "process terms"
-    print(
-        f"N={n} {'deadlock-free' if free else 'classic':13} {kind:13} {r.verdict.value:9} "
-        f"states={s.states:>8} transitions={s.transitions:>8} search={search:7.3f}s total={total:7.3f}s "
-        f"cpu={cpu:7.3f}s states/s: search {s.states / search if search else 0:>7.0f} "
-        f"whole check (cpu) {s.states / cpu if cpu else 0:>7.0f}  bytes/state={d.get('bytes_per_state')} "
-        f"peak={s.peak_memory_bytes / 2**20:.0f}MiB"
-    )
-
-
-def grid() -> None:
-    """The corpus's 8x8 grid-planning model (thiago-amaral return_home.csp), where guards and
-    updates over a 64-cell array dominate: the compiled closures' hot loop."""
-    from pathlib import Path
+def _measure(kind: str, arg: str, compiled: bool | None) -> dict:
+    """One check in this (fresh) interpreter: its figures and the memory it grew by."""
+    import psutil
 
     from gravitas_smt.csp import load_model
 
-    path = Path(__file__).resolve().parents[2] / "shared/corpus/pat/thiago-amaral+3806ict-assignment/pat/return_home.csp"
-    if not path.exists():
-        return
-    model = load_model(path)
-    c0 = time.process_time()
-    r = check_assertion(model, model.assertions[0])
-    cpu = time.process_time() - c0
+    proc = psutil.Process()
+    rss0 = proc.memory_info().rss
+    if kind == "dining":
+        n, free = int(arg[:-1]), arg[-1] == "f"
+        model = parse_model(dining(n, free))
+    else:
+        model = load_model(GRIDS[arg])
+    t0, c0 = time.perf_counter(), time.process_time()
+    r = check_assertion(model, model.assertions[0], compiled=compiled)
+    total, cpu = time.perf_counter() - t0, time.process_time() - c0
+    grown = r.stats.extra.get("rss_bytes", rss0) - rss0  # the whole process, measured at the end of the search
     s = r.stats
-    search = s.extra["search_seconds"]
-    print(
-        f"grid return_home.csp {r.verdict.value} states={s.states} transitions={s.transitions} "
-        f"search={search:.3f}s states/s: search {s.states / search:.0f} whole check (cpu) {s.states / cpu:.0f} "
-        f"bytes/state={s.extra['bytes_per_state']} (PAT: 20201 states, 39345 transitions, 1.378 s)"
+    x = s.extra
+    return {
+        "verdict": r.verdict.value, "states": s.states, "transitions": s.transitions, "system": x.get("system"),
+        "search": x["search_seconds"], "total": total, "cpu": cpu, "search_cpu": x.get("cpu_seconds"),
+        "bytes_per_state": x.get("bytes_per_state"), "store_bytes_per_state": x.get("store_bytes_per_state"),
+        "process_bytes_per_state": round(grown / s.states) if s.states else 0,
+        "peak_mib": round(s.peak_memory_bytes / 2**20),
+    }
+
+
+def _fresh(kind: str, arg: str, compiled: bool | None) -> dict:
+    """:func:`_measure` in a new interpreter, so that no earlier run's freed memory hides this one's."""
+    import json
+    import subprocess
+
+    mode = {None: "auto", False: "terms", True: "compiled"}[compiled]
+    out = subprocess.run([sys.executable, __file__, "_one", kind, arg, mode], capture_output=True, text=True,
+                         check=True).stdout
+    return json.loads(out.strip().splitlines()[-1])
+
+
+def _row(title: str, d: dict) -> str:
+    spc = d["states"] / d["search_cpu"] if d.get("search_cpu") else 0
+    return (
+        f"{title} {d['verdict']:9} states={d['states']:>8} transitions={d['transitions']:>8} "
+        f"search={d['search']:7.3f}s cpu={d['cpu']:7.3f}s states/s: search (cpu) {spc:>7.0f} "
+        f"whole check (cpu) {d['states'] / d['cpu'] if d['cpu'] else 0:>7.0f}  bytes/state: "
+        f"store {d['store_bytes_per_state']} search RSS {d['bytes_per_state']} "
+        f"process RSS {d['process_bytes_per_state']}  peak={d['peak_mib']}MiB"
     )
+
+
+def run(n: int, free: bool, compiled: bool | None) -> None:
+    d = _fresh("dining", f"{n}{'f' if free else 'c'}", compiled)
+    kind = "compiled TS" if compiled is None else "process terms"
+    print(_row(f"N={n} {'deadlock-free' if free else 'classic':13} {kind:13} ({d['system']:8})", d), flush=True)
+
+
+_CORPUS = Path(__file__).resolve().parents[2] / "shared/corpus/pat"
+#: the corpus's grid-world models (first assertion of each): 8x8 worlds, guards and updates over a 64-cell array
+GRIDS = {
+    "return_home": _CORPUS / "thiago-amaral+3806ict-assignment/pat/return_home.csp",
+    "jfernando02 explore": _CORPUS / "jfernando02+3806ict_assignment_3/pat/explore.csp",
+    "GamerNato Part2": _CORPUS / "GamerNato+2022-3806ICT-Group-Assignment/Code/Part2.csp",
+}
+
+
+def grid() -> None:
+    """The corpus's grid-world models, return_home.csp beside PAT's throughput on it."""
+    for name, path in GRIDS.items():
+        if not path.exists():
+            continue
+        d = _fresh("grid", name, None)
+        pat = " (PAT: 20201 states, 39345 transitions, 1.378 s: 14660 states/s)" if name == "return_home" else ""
+        print(_row(f"grid {name:18}", d) + pat, flush=True)
 
 
 def _cpu(fn):
@@ -157,6 +192,11 @@ def pipeline_family(segments: int = 10) -> None:
 
 
 def main(argv: list[str]) -> None:
+    if argv[:1] == ["_one"]:  # _one KIND ARG auto|terms|compiled: one measurement, as JSON (see _fresh)
+        import json
+
+        print(json.dumps(_measure(argv[1], argv[2], {"auto": None, "terms": False, "compiled": True}[argv[3]])))
+        return
     if argv[:1] == ["plan"]:  # plan [SEEDS [LEVEL:AREAS ...]]
         chosen = [tuple(int(x) for x in c.split(":")) for c in argv[2:]]
         cells = [c for c in CELLS if not chosen or c[:2] in chosen]

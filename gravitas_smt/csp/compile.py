@@ -13,7 +13,11 @@ Where it does not, :class:`TermSystem` explores the same semantics on process
 terms directly, through the :class:`~gravitas_smt.ts.system.System` protocol:
 terms are interned to integer ids, and a term's symbolic steps are computed
 once and cached (with compiled guards and updates) unless they depend on the
-data. :func:`build_system` picks one or the other.
+data. A running parallel composition is a state's location as a tuple of
+small ints (a frame: the flattened composition's alphabets, and each
+component's term numbered per position), never interned as a whole term, and
+its steps are not cached: a search expands each state once, so per-state
+caches would only cost memory. :func:`build_system` picks one or the other.
 """
 
 from __future__ import annotations
@@ -29,7 +33,7 @@ from ..lang.interp import Env, evaluate, execute
 from ..ts.system import TAU, Edge, Location, NotExpanded, State, TransitionSystem
 from .ast import Model, Proc
 from .semantics import NeedsData, Semantics
-from .terms import Done, show_proc
+from .terms import Done, Par, show_proc
 
 #: a static compilation with more control locations than this falls back to term-level exploration
 MAX_LOCATIONS = 20_000
@@ -101,7 +105,12 @@ class TermSystem:
 
     A state is ``(location, values)``; the location is the interned id of the
     process term, paired with the channel buffers when the model has buffered
-    channels.
+    channels. Without buffered channels a running parallel composition is a
+    tuple ``(frame, i1, ..., ik)`` instead (see :meth:`locate`): nested
+    compositions of the same kind are flattened into one (``(P || Q) || R`` is
+    ``P || Q || R`` when the outer alphabet of ``P || Q`` is the union of
+    theirs, as it is unless ``#alphabet`` says otherwise), and ``ij`` numbers
+    component j's term among the terms met at position j.
 
     >>> from gravitas_smt.csp import parse_model
     >>> from gravitas_smt.csp.ast import ProcCall
@@ -120,13 +129,69 @@ class TermSystem:
         self._closures = Closures(self.env)
         self.buffered = tuple(sem.channel_elements())
         self._start = self.intern(sem.start(proc))
+        #: frames of running parallel compositions: (alphabets, interleave, per position: (term ids, id -> index))
+        self._frames: list[tuple] = []
+        self._frame_ids: dict[tuple, int] = {}
+        self._splice: dict[tuple, bool] = {}
 
     def intern(self, p: Proc) -> int:
         return self.sem.intern(p)
 
     def term(self, state: State) -> Proc:
         loc = state[0]
-        return self.terms[loc[0] if self.buffered else loc]  # type: ignore[index]
+        if self.buffered:
+            return self.terms[loc[0]]  # type: ignore[index]
+        return self._par_of(loc) if type(loc) is tuple else self.terms[loc]  # type: ignore[index]
+
+    def locate(self, p: Proc) -> Hashable:
+        """The location of term ``p`` (without buffered channels): a term id, or a frame tuple for a ``Par``."""
+        if type(p) is not Par:
+            return self.intern(p)
+        procs, alphas = self._flatten(p)
+        key = (alphas, p.interleave, len(procs))
+        f = self._frame_ids.get(key)
+        if f is None:
+            f = self._frame_ids[key] = len(self._frames)
+            self._frames.append((alphas, p.interleave, tuple(([], {}) for _ in procs)))
+            self.sem.base_size = max(self.sem.base_size, 1 + 2 * len(procs))  # as wide as the model makes it
+        out = [f]
+        for (ids, index), c in zip(self._frames[f][2], procs, strict=True):
+            k = index.get(c)
+            if k is None:
+                k = index[c] = len(ids)
+                ids.append(c)
+            out.append(k)
+        return tuple(out)
+
+    def _flatten(self, p: Par) -> tuple[tuple[int, ...], tuple]:
+        """The components and alphabets of ``p`` with nested compositions of its kind spliced in."""
+        terms, inter = self.terms, p.interleave
+        if not any(type(terms[c]) is Par for c in p.procs):
+            return p.procs, p.alphas
+        procs: list[int] = []
+        alphas: list = []
+        stack = [(c, p.alphas[i] if not inter else None) for i, c in enumerate(p.procs)][::-1]
+        while stack:
+            c, alpha = stack.pop()
+            q = terms[c]
+            if type(q) is Par and self._spliceable(c, q, inter, alpha):
+                stack.extend([(d, q.alphas[j] if not inter else None) for j, d in enumerate(q.procs)][::-1])
+                continue
+            procs.append(c)
+            if not inter:
+                alphas.append(alpha)
+        return tuple(procs), tuple(alphas)
+
+    def _spliceable(self, c: int, q: Par, inter: bool, alpha) -> bool:
+        key = (c, inter, alpha)
+        got = self._splice.get(key)
+        if got is None:
+            got = self._splice[key] = q.interleave == inter and (inter or alpha == frozenset().union(*q.alphas))
+        return got
+
+    def _par_of(self, loc: tuple) -> Par:
+        alphas, inter, tables = self._frames[loc[0]]
+        return Par(tuple(t[0][k] for t, k in zip(tables, loc[1:], strict=True)), alphas, inter)
 
     def initial(self) -> State:
         loc: Hashable = (self._start, tuple(() for _ in self.buffered)) if self.buffered else self._start
@@ -155,29 +220,45 @@ class TermSystem:
         except NeedsData:
             self._cache[tid] = None
             return None
-        out = None
-        c = self._closures
-        if not any(s.chan is not None or s.push or s.pop for s in raw):
-            lim = self.sem.term_limit
-            out = [
-                _CStep(
-                    s.label, c.guard(s.guard), c.update(s.blocks), self.intern(s.target), s.prio, s.target.size > lim
-                )
-                for s in raw
-            ]
+        out = self._compiled(raw)
         self._cache[tid] = out
         return out
+
+    def _compiled(self, raw) -> list[_CStep] | None:
+        """Symbolic steps with their guards and updates compiled (None when one needs a channel)."""
+        if any(s.chan is not None or s.push or s.pop for s in raw):
+            return None
+        c = self._closures
+        lim = self.sem.term_limit
+        where = self.intern if self.buffered else self.locate
+        return [
+            _CStep(s.label, c.guard(s.guard), c.update(s.blocks), where(s.target), s.prio, s.target.size > lim)
+            for s in raw
+        ]
+
+    def _fresh(self, par: Par) -> list[_CStep] | None:
+        """The compiled steps of a running composition, computed anew (a state is expanded once)."""
+        try:
+            return self._compiled(self.sem.steps(par))
+        except NeedsData:
+            return None
 
     def _too_large(self) -> str:
         return f"process term past the term-size limit of {self.sem.term_limit} nodes (the term grows without bound)"
 
     def successors(self, state: State) -> list[tuple[str, State]]:
         loc, values = state
+        par = None
         if self.buffered:
             tid, bufs = loc  # type: ignore[misc]
+            cached = self._cached(tid)  # type: ignore[arg-type]
+        elif type(loc) is tuple:
+            tid, bufs = -1, None
+            par = self._par_of(loc)  # type: ignore[arg-type]
+            cached = self._fresh(par)
         else:
             tid, bufs = loc, None
-        cached = self._cached(tid)  # type: ignore[arg-type]
+            cached = self._cached(tid)  # type: ignore[arg-type]
         out: list[tuple[str, State]] = []
         prio = False
         if cached is not None:
@@ -194,7 +275,8 @@ class TermSystem:
             return out
         bufmap = dict(zip(self.buffered, bufs, strict=True)) if self.buffered else {}
         lim = self.sem.term_limit
-        for s in self.sem.steps_of(tid, values, bufmap):  # type: ignore[arg-type]
+        raw = self.sem.steps_of(tid, values, bufmap) if par is None else self.sem.steps(par, values, bufmap)
+        for s in raw:  # type: ignore[arg-type]
             if s.chan is not None:
                 continue  # a synchronous channel end nobody meets
             if not all(evaluate(g, self.env, values) for g in s.guard):
@@ -216,7 +298,7 @@ class TermSystem:
                     nb[s.push[0]] = nb[s.push[0]] + (s.push[1],)
                 loc2: Hashable = (self.intern(s.target), tuple(nb[c] for c in self.buffered))
             else:
-                loc2 = self.intern(s.target)
+                loc2 = self.locate(s.target)
             out.append((s.label, (loc2, tuple(new))))
         return out
 

@@ -86,6 +86,8 @@ _MODES = ("b", "h", "i", "q", "o")
 #: bounds of the fixed-width modes
 _BOUNDS = {"b": 1 << 7, "h": 1 << 15, "i": 1 << 31, "q": 1 << 63}
 _EMPTY = -1
+#: the bytes of the locations 0..255 (tag 4: a location below 2**16 in two bytes)
+_SHORT = tuple(b"\x04" + i.to_bytes(2, "little") for i in range(256))
 _GONE = -2  # a retired state's slot in the index: looked past, never matched
 
 
@@ -191,7 +193,7 @@ class Store:
     __slots__ = (
         "system", "parent", "hidden", "mode", "_vis", "_hid", "_bools", "_codec", "_hcodec", "_blob", "_width",
         "_off", "_hblob", "_hoff", "_hash", "_table", "_mask", "_used", "_event", "_labels", "_label_ids",
-        "_locs", "_loc_ids", "_locb", "_dead", "_n",
+        "_locs", "_loc_ids", "_dead", "_n",
     )
 
     def __init__(self, system: System) -> None:
@@ -208,7 +210,6 @@ class Store:
         self._label_ids: dict = {None: 0}
         self._locs: list = []  # the location table: locations that are neither ints nor tuples of small ints
         self._loc_ids: dict = {}
-        self._locb: dict[int, bytes] = {}  # int location -> its bytes (a cache)
         self._dead: bytearray | None = None
         self._n = 0
         self._setup(_mode_for(lay))
@@ -230,10 +231,9 @@ class Store:
     # ------------------------------------------------------------ packing
     def _loc_bytes(self, loc) -> bytes:
         if type(loc) is int:
-            b = self._locb.get(loc)
-            if b is None:
-                b = self._locb[loc] = (b"\x00" + loc.to_bytes(4, "little")) if 0 <= loc < 1 << 32 else self._interned(loc)
-            return b
+            if 0 <= loc < 1 << 16:
+                return _SHORT[loc] if loc < 256 else b"\x04" + loc.to_bytes(2, "little")
+            return b"\x00" + loc.to_bytes(4, "little") if 0 <= loc < 1 << 32 else self._interned(loc)
         if type(loc) is tuple:
             try:
                 return b"\x01" + bytes(loc)  # small ints: a byte each
@@ -254,7 +254,7 @@ class Store:
 
     def _loc_of(self, b: bytes):
         tag = b[0]
-        if tag == 0:
+        if tag == 0 or tag == 4:
             return int.from_bytes(b[1:], "little")
         if tag == 1:
             return tuple(b[1:])
@@ -338,7 +338,7 @@ class Store:
         self._event.append(e)
         self._n = i + 1
         self._used += 1
-        if self._used * 2 > mask:
+        if self._used * 3 > 2 * mask:
             self._rehash(2 * (mask + 1))
         return i, True
 
@@ -397,7 +397,7 @@ class Store:
             self._n += 1
         self._dead = dead
         size = len(self._table)
-        while self._n * 2 > size - 1:
+        while self._n * 3 > 2 * (size - 1):
             size *= 2
         self._rehash(size)
 
@@ -447,8 +447,8 @@ class Store:
         size = sys.getsizeof
         n = sum(size(x) for x in (self._blob, self._off, self._hblob, self._hoff, self._hash, self._table,
                                    self.parent, self._event, self._labels, self._label_ids, self._locs,
-                                   self._loc_ids, self._locb))
-        n += sum(size(b) for b in self._locb.values()) + sum(size(x) for x in self._locs)
+                                   self._loc_ids))
+        n += sum(size(x) for x in self._locs)
         n += sum(size(x) for x in self._labels if isinstance(x, tuple))
         return n + (size(self._dead) if self._dead is not None else 0)
 
@@ -586,7 +586,8 @@ class Search:
         peak = resource.getrusage(resource.RUSAGE_SELF).ru_maxrss * 1024
         grown = max(_rss() - self.rss0, 0)
         n = len(self.store)
-        more = {"bytes_per_state": round(grown / n) if n else 0, "cpu_seconds": round(self.cpu_seconds, 6)}
+        more = {"bytes_per_state": round(grown / n) if n else 0, "cpu_seconds": round(self.cpu_seconds, 6),
+                "store_bytes_per_state": round(self.store.nbytes() / n) if n else 0, "rss_bytes": _rss()}
         if self.dominance is not None:
             more.update(self.dominance.stats())
         more.update(extra)
