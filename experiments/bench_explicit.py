@@ -66,14 +66,14 @@ def _measure(kind: str, arg: str, compiled: bool | None) -> dict:
     t0, c0 = time.perf_counter(), time.process_time()
     r = check_assertion(model, model.assertions[0], compiled=compiled)
     total, cpu = time.perf_counter() - t0, time.process_time() - c0
-    grown = r.stats.extra.get("rss_bytes", rss0) - rss0  # the whole process, measured at the end of the search
+    end = r.stats.extra.get("rss_bytes")  # the whole process, measured at the end of the search
     s = r.stats
     x = s.extra
     return {
         "verdict": r.verdict.value, "states": s.states, "transitions": s.transitions, "system": x.get("system"),
         "search": x["search_seconds"], "total": total, "cpu": cpu, "search_cpu": x.get("cpu_seconds"),
         "bytes_per_state": x.get("bytes_per_state"), "store_bytes_per_state": x.get("store_bytes_per_state"),
-        "process_bytes_per_state": round(grown / s.states) if s.states else 0,
+        "process_bytes_per_state": round((end - rss0) / s.states) if s.states and end else None,
         "peak_mib": round(s.peak_memory_bytes / 2**20),
     }
 

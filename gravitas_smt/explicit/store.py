@@ -15,7 +15,6 @@ updates of every edge are compiled to closures once
 
 from __future__ import annotations
 
-import marshal
 import resource
 import struct
 import time
@@ -81,7 +80,7 @@ class LimitHit(Exception):
         super().__init__(reason)
 
 
-#: the codes the values of a state are packed with, narrowest first (``o``: marshal, any int)
+#: the codes the values of a state are packed with, narrowest first (``o``: any int, see _big_pack)
 _MODES = ("b", "h", "i", "q", "o")
 #: bounds of the fixed-width modes
 _BOUNDS = {"b": 1 << 7, "h": 1 << 15, "i": 1 << 31, "q": 1 << 63}
@@ -110,8 +109,8 @@ class _Codec:
         self.mode = mode
         if mode == "o":
             self.size = None
-            self.pack = lambda vals: _marshal_pack(vals)
-            self.unpack = lambda b: marshal.loads(b[4:])
+            self.pack = _big_pack
+            self.unpack = _big_unpack
         else:
             st = struct.Struct(f"<{n}{mode}")
             self.size = st.size
@@ -119,9 +118,24 @@ class _Codec:
             self.unpack = st.unpack
 
 
-def _marshal_pack(vals) -> bytes:
-    b = marshal.dumps(tuple(int(v) for v in vals))
-    return len(b).to_bytes(4, "little") + b
+def _big_pack(vals) -> bytes:
+    """Any ints: each as its length and its two's-complement bytes, the whole prefixed by its length."""
+    parts = []
+    for v in vals:
+        v = int(v)
+        n = (v.bit_length() + 8) // 8
+        parts.append(n.to_bytes(4, "little") + v.to_bytes(n, "little", signed=True))
+    body = b"".join(parts)
+    return len(body).to_bytes(4, "little") + body
+
+
+def _big_unpack(b: bytes) -> tuple[int, ...]:
+    out, i = [], 4
+    while i < len(b):
+        n = int.from_bytes(b[i:i + 4], "little")
+        out.append(int.from_bytes(b[i + 4:i + 4 + n], "little", signed=True))
+        i += 4 + n
+    return tuple(out)
 
 
 class _Overflow(Exception):
@@ -171,7 +185,7 @@ class Store:
 
     A state's key is one ``bytes`` row: its visible values packed at a fixed
     width (the narrowest ``struct`` code the declared ranges allow, widened and
-    every row re-packed when a value does not fit, marshal past 64 bits) and
+    every row re-packed when a value does not fit; past 64 bits, length-prefixed) and
     then its location (an ``int``, a tuple of small ints such as the component
     ids of a parallel composition, or else an id in a location table). The rows
     live in one ``bytearray``; an open-addressing table of ``array('i')`` maps
@@ -308,10 +322,10 @@ class Store:
     def add(self, state: State, parent: int, event: str | None) -> tuple[int, bool]:
         """The id of ``state`` and whether it is new."""
         try:
-            key = self.key(state)
+            key, hrow = self._rows(state)
         except _Overflow:
             self._widen(state)
-            key = self.key(state)
+            key, hrow = self._rows(state)
         h = hash(key) & 0xFFFFFFFF
         table, mask, hashes = self._table, self._mask, self._hash
         k = h & mask
@@ -329,7 +343,7 @@ class Store:
         i = self._n
         table[k] = i
         hashes.append(h)
-        self._put(key, state)
+        self._put(key, hrow)
         self.parent.append(parent)
         e = self._label_ids.get(event)
         if e is None:
@@ -342,7 +356,19 @@ class Store:
             self._rehash(2 * (mask + 1))
         return i, True
 
-    def _put(self, key: bytes, state: State) -> None:
+    def _rows(self, state: State) -> tuple[bytes, bytes | None]:
+        """The key of ``state`` and the row of its hvar values (None without hvars)."""
+        key = self.key(state)
+        if not self.hidden:
+            return key, None
+        if not self._hid:
+            return key, b""
+        try:
+            return key, self._hcodec.pack([state[1][p] for p in self._hid])
+        except (struct.error, OverflowError, TypeError):
+            raise _Overflow from None
+
+    def _put(self, key: bytes, hrow: bytes | None) -> None:
         w = self._width
         if w is not None and w != len(key):
             if w == 0:
@@ -353,11 +379,8 @@ class Store:
         self._blob += key
         if self._width is None:
             self._off.append(len(self._blob))
-        if self.hidden:
-            try:
-                self._hblob += self._hcodec.pack([state[1][p] for p in self._hid]) if self._hid else b""
-            except (struct.error, OverflowError, TypeError):
-                raise _Overflow from None
+        if hrow is not None:
+            self._hblob += hrow
             self._hoff.append(len(self._hblob))
 
     def _rehash(self, size: int) -> None:
@@ -383,17 +406,15 @@ class Store:
             mode = _MODES[_MODES.index(mode) + 1]
             self._setup(mode)
             try:
-                self.key(state)
-                self._put(b"", state)  # the hvar row fits too (a trial: reset below)
+                self._rows(state)
                 break
             except _Overflow:
                 continue
-        self._setup(mode)
         self._n = 0
         for st in old:
-            key = self.key(st)
+            key, hrow = self._rows(st)
             self._hash.append(hash(key) & 0xFFFFFFFF)
-            self._put(key, st)
+            self._put(key, hrow)
             self._n += 1
         self._dead = dead
         size = len(self._table)
