@@ -129,9 +129,10 @@ class TermSystem:
         self._closures = Closures(self.env)
         self.buffered = tuple(sem.channel_elements())
         self._start = self.intern(sem.start(proc))
-        #: frames of running parallel compositions: (alphabets, interleave, per position: (term ids, id -> index))
+        #: frames of running parallel compositions: (alphabets, interleave, per position: term ids, id -> index)
         self._frames: list[tuple] = []
         self._frame_ids: dict[tuple, int] = {}
+        self._known: dict[tuple, int] = {}  # (id of a frame's alphabets, interleave, width) -> frame
         self._splice: dict[tuple, bool] = {}
 
     def intern(self, p: Proc) -> int:
@@ -147,15 +148,22 @@ class TermSystem:
         """The location of term ``p`` (without buffered channels): a term id, or a frame tuple for a ``Par``."""
         if type(p) is not Par:
             return self.intern(p)
+        f = self._known.get((id(p.alphas), p.interleave, len(p.procs)))
+        if f is not None:  # a step of a frame's composition: the same alphabets, components numbered already
+            try:
+                return (f, *[index[c] for index, c in zip(self._frames[f][3], p.procs)])
+            except KeyError:
+                pass  # a term new at its position (perhaps a composition to splice in)
         procs, alphas = self._flatten(p)
         key = (alphas, p.interleave, len(procs))
         f = self._frame_ids.get(key)
         if f is None:
             f = self._frame_ids[key] = len(self._frames)
-            self._frames.append((alphas, p.interleave, tuple(([], {}) for _ in procs)))
+            self._frames.append((alphas, p.interleave, tuple([] for _ in procs), tuple({} for _ in procs)))
+            self._known[(id(alphas), p.interleave, len(procs))] = f  # the frame keeps ``alphas`` alive
             self.sem.base_size = max(self.sem.base_size, 1 + 2 * len(procs))  # as wide as the model makes it
         out = [f]
-        for (ids, index), c in zip(self._frames[f][2], procs, strict=True):
+        for ids, index, c in zip(self._frames[f][2], self._frames[f][3], procs, strict=True):
             k = index.get(c)
             if k is None:
                 k = index[c] = len(ids)
@@ -183,15 +191,22 @@ class TermSystem:
         return tuple(procs), tuple(alphas)
 
     def _spliceable(self, c: int, q: Par, inter: bool, alpha) -> bool:
+        """Whether composition ``q`` (term ``c``) is spliced into its parent: of the same kind, the same
+        alphabet, and wider than two processes or holding a composition (a pair of processes stays one
+        component: its few terms and their cached steps are cheaper than a wider flat product)."""
         key = (c, inter, alpha)
         got = self._splice.get(key)
         if got is None:
-            got = self._splice[key] = q.interleave == inter and (inter or alpha == frozenset().union(*q.alphas))
+            got = self._splice[key] = (
+                q.interleave == inter
+                and (inter or alpha == frozenset().union(*q.alphas))
+                and (len(q.procs) > 2 or any(type(self.terms[d]) is Par for d in q.procs))
+            )
         return got
 
     def _par_of(self, loc: tuple) -> Par:
-        alphas, inter, tables = self._frames[loc[0]]
-        return Par(tuple(t[0][k] for t, k in zip(tables, loc[1:], strict=True)), alphas, inter)
+        alphas, inter, ids, _ = self._frames[loc[0]]
+        return Par(tuple([t[k] for t, k in zip(ids, loc[1:])]), alphas, inter)
 
     def initial(self) -> State:
         loc: Hashable = (self._start, tuple(() for _ in self.buffered)) if self.buffered else self._start
@@ -321,5 +336,5 @@ def build_system(model: Model, proc: Proc, *, compiled: bool | None = None, name
     ts = compile_system(sem, proc, name)
     if ts is not None or compiled:
         return ts
-    return TermSystem(sem, proc, name)
+    return TermSystem(Semantics(model), proc, name)  # afresh: the terms the compilation interned are garbage
 

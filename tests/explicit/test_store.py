@@ -193,9 +193,9 @@ def test_a_frame_location_is_a_tuple_of_small_ints_and_decodes_to_its_term():
     locs = [s[0] for s in search.store.states]
     frames = [loc for loc in locs if type(loc) is tuple]
     assert len(frames) == len(locs) - 1  # all but the start term College()
-    # the widest frame: 4 philosophers and 4 forks, flattened (before a pair's first step, the pair is one term)
-    assert max(len(f) for f in frames) == 1 + 8
-    assert all(0 <= k < 8 for f in frames for k in f)
+    # the widest frame: 3 pairs (Phil(x) || Fork(x)) spliced in, LastPhil and its fork (a pair stays one component)
+    assert max(len(f) for f in frames) == 1 + 5
+    assert all(0 <= k < 16 for f in frames for k in f)
     assert "Phil(" in ts.describe(search.store.states[1]) and "LastPhil(" in ts.describe(search.store.states[1])
     assert search.stats().extra["store_bytes_per_state"] > 0
 
@@ -208,3 +208,33 @@ def test_a_witness_through_frames_replays():
     system = build_system(model, model.assertions[0].process, compiled=False)
     rep = replay(system, r.witness)
     assert rep.ok and not system.successors(rep.states[-1])
+
+
+#: corpus models run on process terms (parallel compositions as frames): verdict, states, transitions and
+#: witness length as the previous store (a dict of (term id, values) keys, commit cdfe439) gave them
+CORPUS_TERMS = [
+    ("afterdusk+cs3211-contract-signing/ContractSigningWithAttacker.csp", 0, "VALID", 994, 1583, 0),
+    ("lunarmoon26+CS5232-IoT/test.csp", 0, "VALID", 506, 1088, 0),
+    ("lunarmoon26+CS5232-IoT/test.csp", 1, "VALID", 49, 63, 7),
+    ("binhnguyennus+cs4211-nus/eventDeadlock.csp", 0, "VALID", 6, 5, 5),
+]
+
+
+@pytest.mark.parametrize("path,index,verdict,states,transitions,length", CORPUS_TERMS,
+                         ids=[f"{c[0].split('/')[-1]}#{c[1] + 1}" for c in CORPUS_TERMS])
+def test_corpus_models_on_terms_explore_as_before(corpus_dir, path, index, verdict, states, transitions, length):
+    from gravitas_smt.csp import load_model
+
+    model = load_model(corpus_dir / path)
+    r = check_assertion(model, model.assertions[index], compiled=False)
+    assert (r.verdict.value, r.stats.states, r.stats.transitions) == (verdict, states, transitions)
+    assert len(r.witness or ()) == length  # check_assertion replayed it before answering
+
+
+@pytest.mark.slow
+def test_dining_8_explores_as_before_and_packs_small():
+    """N = 8 deadlock-free: 58,550 states, 344,300 transitions, as the previous store gave them."""
+    model = parse_model(DINING.format(n=8, college=FREE))
+    r = check_assertion(model, model.assertions[0], compiled=False)
+    assert (r.verdict.value, r.stats.states, r.stats.transitions) == ("VALID", 58550, 344300)
+    assert r.stats.extra["store_bytes_per_state"] <= 100
