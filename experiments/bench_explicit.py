@@ -1,7 +1,7 @@
 """Benchmark of the explicit engine: throughput, memory, and optimisation under dominance pruning.
 
-Run: ``python experiments/bench_explicit.py [N ...]`` (default N = 6) for the dining
-philosophers and the corpus grid model; ``python experiments/bench_explicit.py plan
+Run: ``python experiments/bench_explicit.py [N ...] [--repeat K]`` (default N = 6, K = 1)
+for the dining philosophers and the corpus grid models; ``python experiments/bench_explicit.py plan
 [SEEDS]`` for the planning targets; ``python experiments/bench_explicit.py pipeline
 [SEGMENTS]`` for the pipeline-inspection GTN family.
 
@@ -11,8 +11,13 @@ philosophers and the corpus grid model; ``python experiments/bench_explicit.py p
   transitions, seconds (wall clock of the search, of the whole check, and CPU time of
   the whole check: on a shared machine the CPU figure is the stable one), states/second,
   bytes/state and peak memory. It also checks the classic variant, whose deadlock a
-  breadth-first search finds after a part of the space; then the corpus's grid model,
-  beside PAT's throughput on it.
+  breadth-first search finds after a part of the space; then the corpus's grid models,
+  return_home.csp beside PAT's throughput on it. Each check runs in a fresh interpreter
+  (K times: median and worst), so no earlier run's freed memory hides its own; bytes/state
+  is given three ways: ``store`` (the store's own arrays and tables, exactly), ``search
+  RSS`` (the process's resident set grown during the search: the store and every cache the
+  system fills while exploring) and ``process RSS`` (grown from before parsing the model
+  to the end of the search: all of it).
 - plan: ``gravitas plan --engine explicit`` (``planning.plan``, dominance on) on Level 2
   with 10 and 12 areas and Level 1 with 16 areas, seeded instances of ``gravitas mission
   generate``, side by side with the exact DP oracle of the tests (``tests/oracle.py``) in
@@ -89,21 +94,34 @@ def _fresh(kind: str, arg: str, compiled: bool | None) -> dict:
     return json.loads(out.strip().splitlines()[-1])
 
 
-def _row(title: str, d: dict) -> str:
-    spc = d["states"] / d["search_cpu"] if d.get("search_cpu") else 0
+def _row(title: str, ds: list[dict]) -> str:
+    """One line of figures over repeated runs: median and worst (lowest states/s, most bytes/state)."""
+    import statistics
+
+    d = ds[0]
+
+    def fig(f, worst) -> str:
+        xs = [f(x) for x in ds]
+        xs = [x for x in xs if x is not None]
+        if not xs:
+            return "n/a"
+        med = statistics.median(xs)
+        return f"{med:.0f}" if len(xs) == 1 else f"{med:.0f} (worst {worst(xs):.0f})"
+
     return (
         f"{title} {d['verdict']:9} states={d['states']:>8} transitions={d['transitions']:>8} "
-        f"search={d['search']:7.3f}s cpu={d['cpu']:7.3f}s states/s: search (cpu) {spc:>7.0f} "
-        f"whole check (cpu) {d['states'] / d['cpu'] if d['cpu'] else 0:>7.0f}  bytes/state: "
-        f"store {d['store_bytes_per_state']} search RSS {d['bytes_per_state']} "
-        f"process RSS {d['process_bytes_per_state']}  peak={d['peak_mib']}MiB"
+        f"runs={len(ds)} states/s (search cpu) {fig(lambda x: x['states'] / x['search_cpu'], min)} "
+        f"(whole check cpu) {fig(lambda x: x['states'] / x['cpu'], min)}  bytes/state: "
+        f"store {fig(lambda x: x['store_bytes_per_state'], max)} search RSS {fig(lambda x: x['bytes_per_state'], max)} "
+        f"process RSS {fig(lambda x: x['process_bytes_per_state'], max)}  peak "
+        f"{fig(lambda x: x['peak_mib'], max)} MiB"
     )
 
 
-def run(n: int, free: bool, compiled: bool | None) -> None:
-    d = _fresh("dining", f"{n}{'f' if free else 'c'}", compiled)
+def run(n: int, free: bool, compiled: bool | None, repeat: int = 1) -> None:
+    ds = [_fresh("dining", f"{n}{'f' if free else 'c'}", compiled) for _ in range(repeat)]
     kind = "compiled TS" if compiled is None else "process terms"
-    print(_row(f"N={n} {'deadlock-free' if free else 'classic':13} {kind:13} ({d['system']:8})", d), flush=True)
+    print(_row(f"N={n} {'deadlock-free' if free else 'classic':13} {kind:13} ({ds[0]['system']:8})", ds), flush=True)
 
 
 _CORPUS = Path(__file__).resolve().parents[2] / "shared/corpus/pat"
@@ -115,14 +133,14 @@ GRIDS = {
 }
 
 
-def grid() -> None:
+def grid(repeat: int = 1) -> None:
     """The corpus's grid-world models, return_home.csp beside PAT's throughput on it."""
     for name, path in GRIDS.items():
         if not path.exists():
             continue
-        d = _fresh("grid", name, None)
+        ds = [_fresh("grid", name, None) for _ in range(repeat)]
         pat = " (PAT: 20201 states, 39345 transitions, 1.378 s: 14660 states/s)" if name == "return_home" else ""
-        print(_row(f"grid {name:18}", d) + pat, flush=True)
+        print(_row(f"grid {name:18}", ds) + pat, flush=True)
 
 
 def _cpu(fn):
@@ -205,11 +223,16 @@ def main(argv: list[str]) -> None:
     if argv[:1] == ["pipeline"]:
         pipeline_family(int(argv[1]) if len(argv) > 1 else 10)
         return
+    repeat = 1
+    if "--repeat" in argv:  # --repeat K: K fresh runs of each, median and worst
+        k = argv.index("--repeat")
+        repeat = int(argv[k + 1])
+        argv = argv[:k] + argv[k + 2:]
     for n in [int(a) for a in argv] or [6]:
         for free in (True, False):
             for compiled in (None, False):
-                run(n, free, compiled)
-    grid()
+                run(n, free, compiled, repeat)
+    grid(repeat)
 
 
 if __name__ == "__main__":

@@ -1,10 +1,13 @@
 """The state store and the one search loop every explicit check runs on.
 
 States are interned to integer ids; for each id the store keeps the full
-state (hvars included), the id of the state it was first reached from and the
-event that reached it, so a witness is rebuilt by walking parents, never
-stored per state. Keys are the states themselves (a location and a flat value
-tuple) unless the model has ``hvar``s, whose values are left out of the key.
+state (hvars included) packed into one bytes row, the id of the state it was
+first reached from and the event that reached it, so a witness is rebuilt by
+walking parents, never stored per state. A state's identity is its location
+and its visible values (``hvar`` values are kept beside it, left out of the
+key). Rows, index, parents and events live in flat arrays, not in Python
+objects per state: about 50 bytes a state on the dining philosophers, under
+100 on a 64-cell grid world (figures: docs/decisions/2026-12-16-compact-states.md).
 
 :func:`kernel` gives the fastest successor function of a system: for a
 compiled :class:`~gravitas_smt.ts.system.TransitionSystem` the guards and
@@ -57,7 +60,7 @@ def kernel(system: System) -> Callable[[State], list[tuple[str, State]]]:
     return succ
 
 
-#: the default state budget (about 4 GB at the ~800 bytes/state of a 64-cell grid world)
+#: the default state budget (about 0.5 GB at the ~100 bytes/state of a 64-cell grid world)
 DEFAULT_MAX_STATES = 5_000_000
 
 
