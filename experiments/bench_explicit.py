@@ -1,7 +1,7 @@
 """Benchmark of the explicit engine: throughput, memory, and optimisation under dominance pruning.
 
-Run: ``python experiments/bench_explicit.py [N ...]`` (default N = 6) for the dining
-philosophers and the corpus grid model; ``python experiments/bench_explicit.py plan
+Run: ``python experiments/bench_explicit.py [N ...] [--repeat K]`` (default N = 6, K = 1)
+for the dining philosophers and the corpus grid models; ``python experiments/bench_explicit.py plan
 [SEEDS]`` for the planning targets; ``python experiments/bench_explicit.py pipeline
 [SEGMENTS]`` for the pipeline-inspection GTN family.
 
@@ -11,8 +11,13 @@ philosophers and the corpus grid model; ``python experiments/bench_explicit.py p
   transitions, seconds (wall clock of the search, of the whole check, and CPU time of
   the whole check: on a shared machine the CPU figure is the stable one), states/second,
   bytes/state and peak memory. It also checks the classic variant, whose deadlock a
-  breadth-first search finds after a part of the space; then the corpus's grid model,
-  beside PAT's throughput on it.
+  breadth-first search finds after a part of the space; then the corpus's grid models,
+  return_home.csp beside PAT's throughput on it. Each check runs in a fresh interpreter
+  (K times: median and worst), so no earlier run's freed memory hides its own; bytes/state
+  is given three ways: ``store`` (the store's own arrays and tables, exactly), ``search
+  RSS`` (the process's resident set grown during the search: the store and every cache the
+  system fills while exploring) and ``process RSS`` (grown from before parsing the model
+  to the end of the search: all of it).
 - plan: ``gravitas plan --engine explicit`` (``planning.plan``, dominance on) on Level 2
   with 10 and 12 areas and Level 1 with 16 areas, seeded instances of ``gravitas mission
   generate``, side by side with the exact DP oracle of the tests (``tests/oracle.py``) in
@@ -28,6 +33,7 @@ from __future__ import annotations
 
 import sys
 import time
+from pathlib import Path
 
 from gravitas_smt.csp import parse_model
 from gravitas_smt.explicit.check import check_assertion
@@ -49,45 +55,92 @@ def dining(n: int, free: bool) -> str:
     )
 
 
-def run(n: int, free: bool, compiled: bool | None) -> None:
-    model = parse_model(dining(n, free))
-    t0, c0 = time.perf_counter(), time.process_time()
-    r = check_assertion(model, model.assertions[0], compiled=compiled)
-    total, cpu = time.perf_counter() - t0, time.process_time() - c0
-    s = r.stats
-    d = s.as_dict()
-    search = d["search_seconds"]
-    kind = "compiled TS" if compiled is None else "process terms"
-    print(
-        f"N={n} {'deadlock-free' if free else 'classic':13} {kind:13} {r.verdict.value:9} "
-        f"states={s.states:>8} transitions={s.transitions:>8} search={search:7.3f}s total={total:7.3f}s "
-        f"cpu={cpu:7.3f}s states/s: search {s.states / search if search else 0:>7.0f} "
-        f"whole check (cpu) {s.states / cpu if cpu else 0:>7.0f}  bytes/state={d.get('bytes_per_state')} "
-        f"peak={s.peak_memory_bytes / 2**20:.0f}MiB"
-    )
-
-
-def grid() -> None:
-    """The corpus's 8x8 grid-planning model (thiago-amaral return_home.csp), where guards and
-    updates over a 64-cell array dominate: the compiled closures' hot loop."""
-    from pathlib import Path
+def _measure(kind: str, arg: str, compiled: bool | None) -> dict:
+    """One check in this (fresh) interpreter: its figures and the memory it grew by."""
+    import psutil
 
     from gravitas_smt.csp import load_model
 
-    path = Path(__file__).resolve().parents[2] / "shared/corpus/pat/thiago-amaral+3806ict-assignment/pat/return_home.csp"
-    if not path.exists():
-        return
-    model = load_model(path)
-    c0 = time.process_time()
-    r = check_assertion(model, model.assertions[0])
-    cpu = time.process_time() - c0
+    proc = psutil.Process()
+    rss0 = proc.memory_info().rss
+    if kind == "dining":
+        n, free = int(arg[:-1]), arg[-1] == "f"
+        model = parse_model(dining(n, free))
+    else:
+        model = load_model(GRIDS[arg])
+    t0, c0 = time.perf_counter(), time.process_time()
+    r = check_assertion(model, model.assertions[0], compiled=compiled)
+    total, cpu = time.perf_counter() - t0, time.process_time() - c0
+    end = r.stats.extra.get("rss_bytes")  # the whole process, measured at the end of the search
     s = r.stats
-    search = s.extra["search_seconds"]
-    print(
-        f"grid return_home.csp {r.verdict.value} states={s.states} transitions={s.transitions} "
-        f"search={search:.3f}s states/s: search {s.states / search:.0f} whole check (cpu) {s.states / cpu:.0f} "
-        f"bytes/state={s.extra['bytes_per_state']} (PAT: 20201 states, 39345 transitions, 1.378 s)"
+    x = s.extra
+    return {
+        "verdict": r.verdict.value, "states": s.states, "transitions": s.transitions, "system": x.get("system"),
+        "search": x["search_seconds"], "total": total, "cpu": cpu, "search_cpu": x.get("cpu_seconds"),
+        "bytes_per_state": x.get("bytes_per_state"), "store_bytes_per_state": x.get("store_bytes_per_state"),
+        "process_bytes_per_state": round((end - rss0) / s.states) if s.states and end else None,
+        "peak_mib": round(s.peak_memory_bytes / 2**20),
+    }
+
+
+def _fresh(kind: str, arg: str, compiled: bool | None) -> dict:
+    """:func:`_measure` in a new interpreter, so that no earlier run's freed memory hides this one's."""
+    import json
+    import subprocess
+
+    mode = {None: "auto", False: "terms", True: "compiled"}[compiled]
+    out = subprocess.run([sys.executable, __file__, "_one", kind, arg, mode], capture_output=True, text=True,
+                         check=True).stdout
+    return json.loads(out.strip().splitlines()[-1])
+
+
+def _row(title: str, ds: list[dict]) -> str:
+    """One line of figures over repeated runs: median and worst (lowest states/s, most bytes/state)."""
+    import statistics
+
+    d = ds[0]
+
+    def fig(f, worst) -> str:
+        xs = [f(x) for x in ds]
+        xs = [x for x in xs if x is not None]
+        if not xs:
+            return "n/a"
+        med = statistics.median(xs)
+        return f"{med:.0f}" if len(xs) == 1 else f"{med:.0f} (worst {worst(xs):.0f})"
+
+    return (
+        f"{title} {d['verdict']:9} states={d['states']:>8} transitions={d['transitions']:>8} "
+        f"runs={len(ds)} states/s (search cpu) {fig(lambda x: x['states'] / x['search_cpu'], min)} "
+        f"(whole check cpu) {fig(lambda x: x['states'] / x['cpu'], min)}  bytes/state: "
+        f"store {fig(lambda x: x['store_bytes_per_state'], max)} search RSS {fig(lambda x: x['bytes_per_state'], max)} "
+        f"process RSS {fig(lambda x: x['process_bytes_per_state'], max)}  peak "
+        f"{fig(lambda x: x['peak_mib'], max)} MiB"
     )
+
+
+def run(n: int, free: bool, compiled: bool | None, repeat: int = 1) -> None:
+    ds = [_fresh("dining", f"{n}{'f' if free else 'c'}", compiled) for _ in range(repeat)]
+    kind = "compiled TS" if compiled is None else "process terms"
+    print(_row(f"N={n} {'deadlock-free' if free else 'classic':13} {kind:13} ({ds[0]['system']:8})", ds), flush=True)
+
+
+_CORPUS = Path(__file__).resolve().parents[2] / "shared/corpus/pat"
+#: the corpus's grid-world models (first assertion of each): 8x8 worlds, guards and updates over a 64-cell array
+GRIDS = {
+    "return_home": _CORPUS / "thiago-amaral+3806ict-assignment/pat/return_home.csp",
+    "jfernando02 explore": _CORPUS / "jfernando02+3806ict_assignment_3/pat/explore.csp",
+    "GamerNato Part2": _CORPUS / "GamerNato+2022-3806ICT-Group-Assignment/Code/Part2.csp",
+}
+
+
+def grid(repeat: int = 1) -> None:
+    """The corpus's grid-world models, return_home.csp beside PAT's throughput on it."""
+    for name, path in GRIDS.items():
+        if not path.exists():
+            continue
+        ds = [_fresh("grid", name, None) for _ in range(repeat)]
+        pat = " (PAT: 20201 states, 39345 transitions, 1.378 s: 14660 states/s)" if name == "return_home" else ""
+        print(_row(f"grid {name:18}", ds) + pat, flush=True)
 
 
 def _cpu(fn):
@@ -157,6 +210,11 @@ def pipeline_family(segments: int = 10) -> None:
 
 
 def main(argv: list[str]) -> None:
+    if argv[:1] == ["_one"]:  # _one KIND ARG auto|terms|compiled: one measurement, as JSON (see _fresh)
+        import json
+
+        print(json.dumps(_measure(argv[1], argv[2], {"auto": None, "terms": False, "compiled": True}[argv[3]])))
+        return
     if argv[:1] == ["plan"]:  # plan [SEEDS [LEVEL:AREAS ...]]
         chosen = [tuple(int(x) for x in c.split(":")) for c in argv[2:]]
         cells = [c for c in CELLS if not chosen or c[:2] in chosen]
@@ -165,11 +223,16 @@ def main(argv: list[str]) -> None:
     if argv[:1] == ["pipeline"]:
         pipeline_family(int(argv[1]) if len(argv) > 1 else 10)
         return
+    repeat = 1
+    if "--repeat" in argv:  # --repeat K: K fresh runs of each, median and worst
+        k = argv.index("--repeat")
+        repeat = int(argv[k + 1])
+        argv = argv[:k] + argv[k + 2:]
     for n in [int(a) for a in argv] or [6]:
         for free in (True, False):
             for compiled in (None, False):
-                run(n, free, compiled)
-    grid()
+                run(n, free, compiled, repeat)
+    grid(repeat)
 
 
 if __name__ == "__main__":
