@@ -11,6 +11,10 @@ An engine that misses the per-run limit on some instance of a size is not run on
 
     python experiments/bench_gtn.py --quick                  # 4 and 6 segments, 2 seeds
     python experiments/bench_gtn.py                          # 4..12 segments, 5 seeds, 60 s limit
+    python experiments/bench_gtn.py --sizes 6,8 --engines smt,smt-nowindow,oracle   # window dominance off/on
+
+``smt-nowindow`` is the smt engine with ``window=False`` (no window dominance,
+:mod:`gravitas_smt.encode.window_dominance`), for the side-by-side ratio.
 
 Targets (issue 12): smt proven optimal at 6 segments <= 5 s, 8 <= 10 s, 12 <= 60 s; maxsat no
 slower; peak memory <= 500 MB.
@@ -27,9 +31,13 @@ from pathlib import Path
 
 REPO = Path(__file__).resolve().parents[1]
 
+#: engine variants measured beside the engines: name -> (engine, plan_gtn options)
+VARIANTS = {"smt-nowindow": ("smt", {"window": False})}
+
 CHILD = r"""
 import json, resource, sys, time
 sys.path.insert(0, {repo!r})
+VARIANTS = {variants!r}
 engine, n, seed, limit = sys.argv[1], int(sys.argv[2]), int(sys.argv[3]), float(sys.argv[4])
 from tests.gtn.pipeline_oracle import family, optimum
 t0 = time.process_time()
@@ -37,7 +45,8 @@ if engine == "oracle":
     lam, status = optimum(family.instance(n, seed))[0], "optimal"
 else:
     from gravitas_smt.gtn_plan import plan_gtn
-    r = plan_gtn(family.pipeline(n, seed), engine, timeout=limit)
+    name, opts = VARIANTS.get(engine, (engine, {{}}))
+    r = plan_gtn(family.pipeline(n, seed), name, timeout=limit, **opts)
     lam, status = r.lambda_, r.status.value
 ch = resource.getrusage(resource.RUSAGE_CHILDREN)  # maxsat's RC2 runs in a child process
 cpu = time.process_time() - t0 + ch.ru_utime + ch.ru_stime
@@ -47,7 +56,7 @@ print(json.dumps({{"cpu": cpu, "rss": rss, "lambda": lam, "status": status}}))
 
 
 def run_one(engine: str, n: int, seed: int, limit: float) -> dict:
-    code = CHILD.format(repo=str(REPO))
+    code = CHILD.format(repo=str(REPO), variants=VARIANTS)
     try:
         p = subprocess.run([sys.executable, "-c", code, engine, str(n), str(seed), str(limit)],
                            capture_output=True, text=True, timeout=limit * 1.5 + 30, cwd=REPO)
@@ -71,7 +80,8 @@ def main(argv: list[str] | None = None) -> int:
     ap.add_argument("--quick", action="store_true", help="4 and 6 segments, 2 seeds, 30 s limit")
     ap.add_argument("--sizes", default="4,6,8,10,12")
     ap.add_argument("--seeds", type=int, default=5)
-    ap.add_argument("--engines", default="smt,maxsat,explicit,oracle")
+    ap.add_argument("--engines", default="smt,maxsat,explicit,oracle",
+                    help=f"comma-separated; engines of plan_gtn, 'oracle', or a variant: {', '.join(VARIANTS)}")
     ap.add_argument("--limit", type=float, default=60.0, help="per-run limit (seconds)")
     args = ap.parse_args(argv)
     sizes = [4, 6] if args.quick else [int(s) for s in args.sizes.split(",")]

@@ -30,6 +30,7 @@ from typing import Any
 
 from .errors import InternalError, OptionError
 from .gtn.model import GTN, default_label
+from .options import check_options
 from .result import Stats, Status, check_plan_agrees
 
 
@@ -166,8 +167,12 @@ def explicit_engine(gtn: GTN, *, timeout: float | None = None, max_states: int |
 
 
 def smt_engine(gtn: GTN, *, timeout: float | None = None, horizon: int | None = None,
-               method: str = "loop", warm_start: bool = True, **_: Any) -> GtnPlanResult:
-    """The task-level Z3 encoding; ``optimal`` only under the proven bound."""
+               method: str = "loop", warm_start: bool = True, window: bool = True) -> GtnPlanResult:
+    """The task-level Z3 encoding; ``optimal`` only under the proven bound.
+
+    ``window``: exclude consecutive task executions that another order does at least as well
+    (:mod:`gravitas_smt.encode.window_dominance`; only where its monotonicity proof holds).
+    """
     from .encode.task_level import task_problem
     from .encode.task_smt import METHODS, TaskSMT
 
@@ -181,7 +186,7 @@ def smt_engine(gtn: GTN, *, timeout: float | None = None, horizon: int | None = 
         found = greedy_plan(gtn)
         if found is not None:
             inc = found
-    enc = TaskSMT(prob)
+    enc = TaskSMT(prob, window=window)
     left = None if timeout is None else max(0.001, timeout - (time.monotonic() - start))
     enc.check_faults(left)
     left = None if timeout is None else max(0.001, timeout - (time.monotonic() - start))
@@ -191,7 +196,8 @@ def smt_engine(gtn: GTN, *, timeout: float | None = None, horizon: int | None = 
                   variables=st["variables"], clauses=st["clauses"], encode_seconds=st["encode_seconds"],
                   solve_seconds=st["solve_seconds"], peak_memory_bytes=_peak_rss(),
                   search=f"z3 {method}" + (f", from the greedy plan (Λ {inc[1]})" if inc else ""),
-                  extra={"models": st["models"]})
+                  extra={"models": st["models"], **({"window_dominance": st["window_dominance"]}
+                                                    if "window_dominance" in st else {})})
     within = "" if prob.complete else f" within {prob.horizon} task executions"
     if best is None:
         if proven:
@@ -309,6 +315,7 @@ def plan_gtn(gtn: GTN, engine: str = "smt", timeout: float | None = None, **opti
         raise OptionError(f"unknown engine {engine!r} for a GTN; choose one of {', '.join(GTN_ENGINES)}") from None
     if timeout is not None and timeout <= 0:
         raise OptionError(f"timeout must be positive, got {timeout}")
+    check_options(f"engine {engine!r}", fn, options)
     t0 = time.perf_counter()
     result = fn(gtn, timeout=timeout, **options)
     if result.plan is None:

@@ -23,8 +23,6 @@ def cmd_plan_gtn(args: argparse.Namespace) -> int:
         raise OptionError("--reference is an option for survey missions, not for a GTN")
     if args.problem is not None:
         raise OptionError(f"{args.problem}: a second file is for PDDL (DOMAIN.pddl PROBLEM.pddl), not for a GTN")
-    if args.no_dominance:
-        raise OptionError("--no-dominance is an option for survey missions and CSP# models, not for a GTN")
     if args.engine not in GTN_ENGINES:
         raise OptionError(f"unknown engine {args.engine!r} for a GTN; choose one of {', '.join(GTN_ENGINES)}")
     options = {}
@@ -34,6 +32,9 @@ def cmd_plan_gtn(args: argparse.Namespace) -> int:
     if args.no_warm_start:
         only_with(args, "smt", "--no-warm-start is an option of the smt engine")
         options["warm_start"] = False
+    if args.no_dominance:
+        only_with(args, "smt", "--no-dominance turns off the smt engine's window dominance for a GTN")
+        options["window"] = False
     gtn = load_gtn(args.mission)
     result = plan_gtn(gtn, engine=args.engine, timeout=args.timeout, **options)
     return emit_report(args, result, lambda: format_gtn_result(gtn, result))

@@ -48,7 +48,8 @@ def register(sub) -> None:
     p.add_argument("--no-warm-start", action="store_true",
                    help="with --engine smt: search from scratch, not from the heuristic's plan")
     p.add_argument("--no-dominance", action="store_true",
-                   help="with --engine explicit: explore every state, no pruning by resource dominance")
+                   help="with --engine explicit: explore every state, no pruning by resource dominance; "
+                        "for a GTN with --engine smt: no window dominance")
     p.add_argument("--horizon", type=int, default=None,
                    help="GTNs, --engine smt: plan within this many task executions (best within k)")
     p.add_argument("--format", choices=("text", "json"), default="text")

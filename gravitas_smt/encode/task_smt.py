@@ -47,9 +47,12 @@ class TaskSMT:
     """The Z3 encoding of one :class:`TaskProblem` over ``horizon`` steps (default: the problem's)."""
 
     def __init__(self, prob: TaskProblem, horizon: int | None = None, counts: bool = True,
-                 cuts: bool = False, objective: bool = True) -> None:
+                 cuts: bool = False, objective: bool = True, window: bool = True) -> None:
         t0 = time.process_time()
         self.prob = prob
+        self.window = window
+        self._windows: list[z3.BoolRef] | None = None
+        self.dominance = None
         g: GTN = prob.gtn
         self.gtn = g
         H = prob.horizon if horizon is None else horizon
@@ -194,6 +197,26 @@ class TaskSMT:
                     out.append(z3.Sum(terms) <= self.S[j][r][0])
         return out
 
+    def windows(self) -> list[z3.BoolRef]:
+        """The window-dominance exclusions (:mod:`.window_dominance`) over this unrolling.
+
+        Implied for the optimum only (the first best plan survives them), so they go into the
+        search for a best plan, never into :meth:`check_faults` or :meth:`verify_bound`. Empty
+        when ``window`` is off or the analysis finds the GTN not monotone in its resources.
+        """
+        if self._windows is None:
+            from .window_dominance import forbidden_literals, task_dominance
+
+            self._windows = []
+            if self.window:
+                self.dominance = task_dominance(self.prob)
+                for edges, cells in forbidden_literals(self.dominance, self.H):
+                    lits = [self.x[j][k] for j, k in edges]
+                    lits += [self.S[j][n][k] == (z3.BoolVal(v) if isinstance(v, bool) else z3.IntVal(v))
+                             for j, (n, k), v in cells]
+                    self._windows.append(z3.Not(z3.And(lits)))
+        return self._windows
+
     # ---------------------------------------------------------------- queries
     def decode(self, model: z3.ModelRef) -> tuple[str, ...]:
         aut = self.prob.automaton
@@ -227,7 +250,7 @@ class TaskSMT:
 
     def verify_bound(self, timeout: float | None = None) -> bool | None:
         """True when no attempt has ``H + 1`` executions (so ``H`` bounds every plan); None: undecided."""
-        longer = TaskSMT(self.prob, self.H + 1, counts=False)
+        longer = TaskSMT(self.prob, self.H + 1, counts=False, window=False)
         s = z3.Solver()
         if timeout is not None:
             s.set("timeout", max(1, int(timeout * 1000)))
@@ -253,7 +276,7 @@ class TaskSMT:
             opt = z3.Optimize()
             if timeout is not None:
                 opt.set("timeout", max(1, int(timeout * 1000)))
-            opt.add(self.base + self.no_fault + [self.goal])
+            opt.add(self.base + self.no_fault + [self.goal] + self.windows())
             if incumbent is not None:
                 opt.add(self.lam > incumbent[1])
             opt.maximize(self.lam)
@@ -266,7 +289,7 @@ class TaskSMT:
         else:
             # measured faster here than SolverFor("QF_LIA"): docs/decisions/2026-12-16-task-level-smt.md
             s = z3.Solver()
-            s.add(self.base + self.no_fault + [self.goal])
+            s.add(self.base + self.no_fault + [self.goal] + self.windows())
             if incumbent is not None:
                 s.add(self.lam > incumbent[1])
             while True:
@@ -288,6 +311,11 @@ class TaskSMT:
             "models": models,
             "variables": self.H * (len(self.prob.automaton.edges) + sum(len(v) for k, v in self.S[0].items()
                                                                        if k in self.written)),
-            "clauses": len(self.base) + len(self.no_fault),
+            "clauses": len(self.base) + len(self.no_fault) + len(self.windows()),
         }
+        if self.dominance is not None:
+            stats["window_dominance"] = {"sound": self.dominance.sound, "reason": self.dominance.reason,
+                                         "forbidden": len(self.dominance.forbidden),
+                                         "exclusions": len(self._windows),
+                                         "seconds": round(self.dominance.stats.get("seconds", 0.0), 3)}
         return best, proven, stats
