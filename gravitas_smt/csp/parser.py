@@ -20,9 +20,10 @@ Two lexical points need help beyond LALR(1):
 Nesting depth costs no Python frames here: lark's LALR parser keeps its own
 stack, ``;``, ``[]``, ``<>``, ``||`` and ``|||`` chains are flat repetitions in the
 grammar (one node for n operands), and the transformer is lark's
-``Transformer_NonRecursive``. Time is what bounds the input: lark takes about
-0.1 ms a token on this project's machine, so before it runs a pre-scan (one
-regular-expression pass, :func:`scan` and :func:`mark_definition_ends`) refuses
+``Transformer_NonRecursive``. Time is what bounds the input (lark reads a token
+at a steady but slow pace, docs/decisions/2026-12-16-parse-limits.md), so before
+it runs a pre-scan (one regular-expression pass, :func:`scan` and
+:func:`mark_definition_ends`) refuses
 a text of more than :data:`MAX_TOKENS` tokens or nested more than
 :data:`MAX_NESTING` levels, at the token past the limit. A literal list of plain
 numbers is one token (``INT_LIST``), and so is a run of them inside a longer or
@@ -73,7 +74,7 @@ def _lark() -> Lark:
 # ------------------------------------------------------------------ pre-scan
 
 #: the most tokens one text may have (a literal list of plain numbers is one token, as the
-#: grammar's INT_LIST); checked before lark runs, which takes ~0.1 ms a token here
+#: grammar's INT_LIST); checked before lark runs: 15 times the largest corpus model
 MAX_TOKENS = 100_000
 #: the deepest nesting one text may have (see :func:`mark_definition_ends`); checked before
 #: lark runs: the corpus nests 11 deep at most, the deep-model tests 2,000
