@@ -1,6 +1,6 @@
 """Benchmark of the CSP# front end: the largest corpus models, and the bad inputs of issue 15.
 
-Run: ``python experiments/bench_parse.py [--runs 5] [--only corpus|bad|limits] [--baseline DIR]``.
+Run: ``python experiments/bench_parse.py [--runs 5] [--only corpus|bad|limits|sweep] [--baseline DIR]``.
 
 * corpus: each run is a fresh Python process that loads the model twice
   (``gravitas_smt.csp.load_model``: parse, includes, scope checks); the first load
@@ -13,6 +13,9 @@ Run: ``python experiments/bench_parse.py [--runs 5] [--only corpus|bad|limits] [
   10,000-cell table, and the table's closing ``]``), 50,000 nested parentheses,
   a 100,000-term sum and 20,000 nested levels of four kinds. The seconds until
   ``parse_model`` answers (a ParseError for all of them), and its message.
+* sweep (only with ``--only sweep``): the maze with one token deleted, for every
+  token outside its table and every ``--step``-th inside, in one process: how
+  many, the median and worst seconds, and any answer that is not a GravitasError.
 * limits: the worst texts the limits still admit (``csp.parser.MAX_TOKENS``,
   ``MAX_NESTING``), which parse: how long an accepted input can take.
 
@@ -177,13 +180,49 @@ def cases(group: str, table: dict, runs: int) -> None:
               f"{max(cpu):5.2f}s  {answer}", flush=True)
 
 
+def sweep(step: int) -> None:
+    sys.path.insert(0, str(REPO))
+    from gravitas_smt.csp import parse_model
+    from gravitas_smt.errors import GravitasError
+
+    text = MAZE.read_text()
+    toks = re.findall(r"\w+|\s+|.", text, re.S)
+    first, last = text.index("= [") + 3, text.index("];")
+    chosen, pos = [], 0
+    for i, tok in enumerate(toks):
+        if not tok.isspace() and (not first <= pos < last or i % step == 0):
+            chosen.append(i)
+        pos += len(tok)
+    parse_model("P() = a -> P();")
+    times, worst, crashes, parsed = [], (0.0, ""), [], 0
+    for i in chosen:
+        mutated = "".join(toks[:i] + toks[i + 1 :])
+        t = time.perf_counter()
+        try:
+            parse_model(mutated, str(MAZE))
+            parsed += 1
+        except GravitasError:
+            pass
+        except Exception as exc:  # noqa: BLE001 - what the sweep looks for
+            crashes.append(f"token {i} {toks[i]!r}: {type(exc).__name__}: {exc}")
+        dt = time.perf_counter() - t
+        times.append(dt)
+        worst = max(worst, (dt, f"token {i} {toks[i]!r}"))
+    print(f"\nsweep: {MAZE.name} with one token deleted, {len(chosen)} cases (every token outside the table, "
+          f"one in {step} inside): median {statistics.median(times):.2f}s, worst {worst[0]:.2f}s ({worst[1]}), "
+          f"{parsed} still parse, {len(crashes)} crashed")
+    for c in crashes:
+        print("  " + c)
+
+
 def main() -> int:
     if len(sys.argv) == 4 and sys.argv[1] == "--child":
         child(sys.argv[2], sys.argv[3])
         return 0
     ap = argparse.ArgumentParser(description=__doc__.splitlines()[0])
     ap.add_argument("--runs", type=int, default=5, help="fresh processes per model or case (default 5)")
-    ap.add_argument("--only", choices=["corpus", "bad", "limits"], help="one part only")
+    ap.add_argument("--only", choices=["corpus", "bad", "limits", "sweep"], help="one part only")
+    ap.add_argument("--step", type=int, default=41, help="sweep: every STEP-th token of the table (default 41)")
     ap.add_argument("--baseline", type=Path, help="another checkout whose corpus loads run beside this one's")
     args = ap.parse_args()
     if args.only in (None, "corpus"):
@@ -192,6 +231,8 @@ def main() -> int:
         cases("bad", BAD, args.runs)
     if args.only in (None, "limits"):
         cases("limits", LIMITS, args.runs)
+    if args.only == "sweep":
+        sweep(args.step)
     return 0
 
 
