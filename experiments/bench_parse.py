@@ -127,19 +127,33 @@ def child(group: str, name: str) -> None:
 
 
 def one_run(path: Path, repo: Path = REPO) -> list[tuple[float, float]]:
-    done = subprocess.run([sys.executable, "-c", CHILD, str(path)], cwd=repo, capture_output=True, text=True,
-                          check=True, timeout=600, env={**os.environ, "PYTHONPATH": str(repo)})
+    done = subprocess.run(
+        [sys.executable, "-c", CHILD, str(path)],
+        cwd=repo,
+        capture_output=True,
+        text=True,
+        check=True,
+        timeout=600,
+        env={**os.environ, "PYTHONPATH": str(repo)},
+    )
     return json.loads(done.stdout)
 
 
 def one_case(group: str, name: str) -> tuple[float, float, str]:
-    done = subprocess.run([sys.executable, __file__, "--child", group, name], cwd=REPO, capture_output=True,
-                          text=True, check=True, timeout=900)
+    done = subprocess.run(
+        [sys.executable, __file__, "--child", group, name],
+        cwd=REPO,
+        capture_output=True,
+        text=True,
+        check=True,
+        timeout=900,
+    )
     return tuple(json.loads(done.stdout))  # type: ignore[return-value]
 
 
 def corpus(runs: int, baseline: Path | None) -> None:
-    print(f"{'model':16} {'load':5} {'code':9} {'wall median':>11} {'worst':>7} {'cpu median':>10} {'worst':>7}", end="")
+    head = f"{'model':16} {'load':5} {'code':9} {'wall median':>11} {'worst':>7} {'cpu median':>10} {'worst':>7}"
+    print(head, end="")
     print(f"  ({runs} runs" + (", alternating with the baseline)" if baseline else ")"))
     for name, path in MODELS.items():
         if not path.is_file():
@@ -158,8 +172,10 @@ def corpus(runs: int, baseline: Path | None) -> None:
                 wall = [r[i][0] for r in rs]
                 cpu = [r[i][1] for r in rs]
                 med[code] = statistics.median(cpu)
-                print(f"{name:16} {label:5} {code:9} {statistics.median(wall):10.2f}s {max(wall):6.2f}s "
-                      f"{statistics.median(cpu):9.2f}s {max(cpu):6.2f}s")
+                print(
+                    f"{name:16} {label:5} {code:9} {statistics.median(wall):10.2f}s {max(wall):6.2f}s "
+                    f"{statistics.median(cpu):9.2f}s {max(cpu):6.2f}s"
+                )
             if baseline:
                 print(f"{'':16} {label:5} {'ratio':9} this / baseline cpu median: {med['this'] / med['baseline']:.2f}")
 
@@ -176,8 +192,11 @@ def cases(group: str, table: dict, runs: int) -> None:
         answer = res[0][2]
         if len(answer) > 70:
             answer = answer[:67] + "..."
-        print(f"{name:26} {statistics.median(wall):10.2f}s {max(wall):5.2f}s {statistics.median(cpu):9.2f}s "
-              f"{max(cpu):5.2f}s  {answer}", flush=True)
+        print(
+            f"{name:26} {statistics.median(wall):10.2f}s {max(wall):5.2f}s {statistics.median(cpu):9.2f}s "
+            f"{max(cpu):5.2f}s  {answer}",
+            flush=True,
+        )
 
 
 def sweep(step: int) -> None:
@@ -208,9 +227,11 @@ def sweep(step: int) -> None:
         dt = time.perf_counter() - t
         times.append(dt)
         worst = max(worst, (dt, f"token {i} {toks[i]!r}"))
-    print(f"\nsweep: {MAZE.name} with one token deleted, {len(chosen)} cases (every token outside the table, "
-          f"one in {step} inside): median {statistics.median(times):.2f}s, worst {worst[0]:.2f}s ({worst[1]}), "
-          f"{parsed} still parse, {len(crashes)} crashed")
+    print(
+        f"\nsweep: {MAZE.name} with one token deleted, {len(chosen)} cases (every token outside the table, "
+        f"one in {step} inside): median {statistics.median(times):.2f}s, worst {worst[0]:.2f}s ({worst[1]}), "
+        f"{parsed} still parse, {len(crashes)} crashed"
+    )
     for c in crashes:
         print("  " + c)
 

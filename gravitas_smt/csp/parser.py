@@ -366,9 +366,7 @@ def _syntax_error(exc: UnexpectedInput, text: str, filename: str | None) -> Pars
     return ParseError(f"syntax error: {msg}", span, source_context(text, line, column))
 
 
-def run_parser(
-    text: str, start: str, filename: str | None, transformer: Transformer, ready: str | None = None
-):
+def run_parser(text: str, start: str, filename: str | None, transformer: Transformer, ready: str | None = None):
     """Parse ``text`` from rule ``start`` and transform it; errors become ParseError.
 
     ``ready`` is ``prepare(text, filename, start)`` when the caller has it already.
