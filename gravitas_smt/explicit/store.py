@@ -241,8 +241,8 @@ class Store:
         self._hblob = bytearray()
         self._hoff = array("Q", [0])
         self._hash = array("I")
-        self._table = array("i", [_EMPTY]) * 1024
-        self._mask = 1023
+        self._table = array("i", [_EMPTY]) * 64
+        self._mask = 63
         self._used = 0
 
     # ------------------------------------------------------------ packing
