@@ -151,7 +151,7 @@ class TermSystem:
         f = self._known.get((id(p.alphas), p.interleave, len(p.procs)))
         if f is not None:  # a step of a frame's composition: the same alphabets, components numbered already
             try:
-                return (f, *[index[c] for index, c in zip(self._frames[f][3], p.procs)])
+                return (f, *[index[c] for index, c in zip(self._frames[f][3], p.procs, strict=True)])
             except KeyError:
                 pass  # a term new at its position (perhaps a composition to splice in)
         procs, alphas = self._flatten(p)
@@ -206,7 +206,7 @@ class TermSystem:
 
     def _par_of(self, loc: tuple) -> Par:
         alphas, inter, ids, _ = self._frames[loc[0]]
-        return Par(tuple([t[k] for t, k in zip(ids, loc[1:])]), alphas, inter)
+        return Par(tuple([t[k] for t, k in zip(ids, loc[1:], strict=True)]), alphas, inter)
 
     def initial(self) -> State:
         loc: Hashable = (self._start, tuple(() for _ in self.buffered)) if self.buffered else self._start

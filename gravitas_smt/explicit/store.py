@@ -23,7 +23,7 @@ import struct
 import time
 from array import array
 from collections import deque
-from collections.abc import Callable, Hashable
+from collections.abc import Callable
 from dataclasses import dataclass
 
 from ..errors import ModelError
@@ -106,16 +106,17 @@ def _mode_for(layout) -> str:
 class _Codec:
     """Values to bytes and back in one packing mode; raises ``_Overflow`` when a value does not fit."""
 
-    __slots__ = ("mode", "pack", "unpack", "size")
+    __slots__ = ("mode", "pack", "unpack", "size", "struct")
 
     def __init__(self, mode: str, n: int) -> None:
         self.mode = mode
+        self.struct = None
         if mode == "o":
             self.size = None
             self.pack = _big_pack
             self.unpack = _big_unpack
         else:
-            st = struct.Struct(f"<{n}{mode}")
+            st = self.struct = struct.Struct(f"<{n}{mode}")
             self.size = st.size
             self.pack = lambda vals, p=st.pack: p(*vals)
             self.unpack = st.unpack
@@ -210,7 +211,7 @@ class Store:
     __slots__ = (
         "system", "parent", "hidden", "mode", "_vis", "_hid", "_bools", "_codec", "_hcodec", "_blob", "_width",
         "_off", "_hblob", "_hoff", "_hash", "_table", "_mask", "_used", "_event", "_labels", "_label_ids",
-        "_locs", "_loc_ids", "_dead", "_n",
+        "_locs", "_loc_ids", "_dead", "_n", "_fast",
     )
 
     def __init__(self, system: System) -> None:
@@ -235,6 +236,8 @@ class Store:
         self.mode = mode
         self._codec = _Codec(mode, len(self._vis))
         self._hcodec = _Codec(mode, len(self._hid))
+        #: the common case's packing, inlined in add and state: no hvars, a fixed-width code
+        self._fast = self._codec.struct if not self.hidden else None
         self._blob = bytearray()
         self._width: int | None = 0  # every row this long (0: no row yet); None: rows vary, see _off
         self._off = array("Q", [0])
@@ -305,6 +308,13 @@ class Store:
         dead = self._dead
         if dead is not None and i < len(dead) and dead[i]:
             return None
+        fast, w = self._fast, self._width
+        if fast is not None and w is not None and not self._bools:
+            at = i * w
+            size = fast.size
+            tag = self._blob[at + size]
+            if tag == 4 or tag == 0:
+                return (int.from_bytes(self._blob[at + size + 1:at + w], "little"), fast.unpack_from(self._blob, at))
         vb, lb = self._split(self._row(i))
         vals = self._codec.unpack(vb) if self._vis else ()
         if self.hidden:
@@ -324,11 +334,22 @@ class Store:
     # --------------------------------------------------------------- index
     def add(self, state: State, parent: int, event: str | None) -> tuple[int, bool]:
         """The id of ``state`` and whether it is new."""
-        try:
-            key, hrow = self._rows(state)
-        except _Overflow:
-            self._widen(state)
-            key, hrow = self._rows(state)
+        fast = self._fast
+        key = None
+        if fast is not None:
+            loc, values = state
+            try:
+                lb = _SHORT[loc] if type(loc) is int and 0 <= loc < 256 else self._loc_bytes(loc)
+                key = fast.pack(*values) + lb
+                hrow = None
+            except (struct.error, OverflowError, TypeError):
+                key = None
+        if key is None:
+            try:
+                key, hrow = self._rows(state)
+            except _Overflow:
+                self._widen(state)
+                key, hrow = self._rows(state)
         h = hash(key) & 0xFFFFFFFF
         table, mask, hashes = self._table, self._mask, self._hash
         k = h & mask
@@ -346,7 +367,10 @@ class Store:
         i = self._n
         table[k] = i
         hashes.append(h)
-        self._put(key, hrow)
+        if w is not None and w == len(key) and hrow is None:
+            blob += key  # the common case of _put, inline
+        else:
+            self._put(key, hrow)
         self.parent.append(parent)
         e = self._label_ids.get(event)
         if e is None:
