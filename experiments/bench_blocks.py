@@ -1,4 +1,4 @@
-"""What the large-block system buys ``check --engine smt``: sizes, plan steps and time, side by side.
+"""What the large-block system and the complete horizon buy ``check --engine smt``: side by side.
 
 For every ``reaches`` assertion of the bundled models (``examples/csp``,
 ``examples/gtn/auv_survey.csp``, ``examples/goals/report.csp``), a survey
@@ -6,11 +6,15 @@ mission at Level 1 and 2 through its CSP# text (``gravitas mission to-csp``)
 and the pipeline-inspection family (``examples/gtn/pipeline.py``) at the
 given sizes and seeds, it prints locations/edges of the transition system
 and of its large-block system, the witness's steps (the model's events, and
-block steps), the verdict and the CPU seconds of ``bmc_reaches`` with large
-blocks off and on, and the ratio. Each check runs in a fresh process (no
+block steps), the verdict and the CPU seconds of ``bmc_reaches`` in two
+variants (``--compare A,B``) and the ratio B/A. The variants: ``off`` (no
+large blocks, deepening), ``deep`` (large blocks, deepening horizon by
+horizon), ``once`` (large blocks, a complete static horizon encoded at once:
+the default of ``bmc_reaches``). Each check runs in a fresh process (no
 shared Z3 state or template cache), under ``--timeout`` seconds.
 
     python experiments/bench_blocks.py [--timeout 60] [--pipeline 4,6,8] [--seeds 0,1,2] [--only NAME]
+                                       [--compare deep,once]
 
 Pipeline rows are summarised per size over the seeds: median and worst.
 """
@@ -28,7 +32,12 @@ from pathlib import Path
 ROOT = Path(__file__).resolve().parents[1]
 
 
-def _one(path: str, index: int, blocks: bool, timeout: float) -> dict:
+#: variant -> bmc_reaches options
+VARIANTS = {"off": {"blocks": False, "at_once": False}, "deep": {"blocks": True, "at_once": False},
+            "once": {"blocks": True, "at_once": True}}
+
+
+def _one(path: str, index: int, variant: str, timeout: float) -> dict:
     """Run one check in this process (the child side)."""
     import time
 
@@ -46,7 +55,7 @@ def _one(path: str, index: int, blocks: bool, timeout: float) -> dict:
     bs = derive(ts, [goal, obj], blocks=True)
     t0 = time.process_time()
     r = bmc_reaches(ts, goal, obj, a.sense or ("max" if obj is not None else None), a.text,
-                    timeout=timeout, blocks=blocks)
+                    timeout=timeout, **VARIANTS[variant])
     seconds = time.process_time() - t0
     steps = len(r.witness) if r.witness is not None else None
     return {
@@ -82,8 +91,8 @@ def _block_steps(bs, trace) -> int:
     return -1
 
 
-def _fresh(path: str, index: int, blocks: bool, timeout: float) -> dict:
-    cmd = [sys.executable, __file__, "--child", path, str(index), "1" if blocks else "0", str(timeout)]
+def _fresh(path: str, index: int, variant: str, timeout: float) -> dict:
+    cmd = [sys.executable, __file__, "--child", path, str(index), variant, str(timeout)]
     try:
         out = subprocess.run(cmd, capture_output=True, text=True, timeout=timeout * 3 + 60, cwd=ROOT,
                              env={"PYTHONPATH": str(ROOT), "PATH": "/usr/bin:/bin"})
@@ -128,16 +137,20 @@ def main(argv=None) -> int:
     p.add_argument("--pipeline", default="4,6,8", help="pipeline sizes (segments)")
     p.add_argument("--seeds", default="0,1,2", help="pipeline instance seeds")
     p.add_argument("--only", help="only the models whose name contains this")
+    p.add_argument("--compare", default="deep,once", help="two variants A,B of " + ", ".join(VARIANTS))
     p.add_argument("--child", nargs=4, help=argparse.SUPPRESS)
     args = p.parse_args(argv)
     if args.child:
-        path, index, blocks, timeout = args.child
-        print(json.dumps(_one(path, int(index), blocks == "1", float(timeout))))
+        path, index, variant, timeout = args.child
+        print(json.dumps(_one(path, int(index), variant, float(timeout))))
         return 0
+    va, vb = args.compare.split(",")
+    if va not in VARIANTS or vb not in VARIANTS:
+        p.error(f"--compare takes two of {', '.join(VARIANTS)}")
     sizes = [int(x) for x in args.pipeline.split(",") if x]
     seeds = [int(x) for x in args.seeds.split(",") if x]
     head = (f"{'model':24} {'loc':>9} {'edges':>9} {'steps':>9} {'block steps':>11} "
-            f"{'off: verdict  s':>22} {'on: verdict  s':>22} {'ratio':>6}")
+            f"{va + ': verdict  s':>22} {vb + ': verdict  s':>22} {'ratio':>6}")
     print(head)
     print("-" * len(head))
     per_size: dict[str, list[tuple[float, float]]] = {}
@@ -145,8 +158,8 @@ def main(argv=None) -> int:
         for name, seed, path, index in _models(Path(d), sizes, seeds):
             if args.only and args.only not in name:
                 continue
-            off = _fresh(path, index, False, args.timeout)
-            on = _fresh(path, index, True, args.timeout)
+            off = _fresh(path, index, va, args.timeout)
+            on = _fresh(path, index, vb, args.timeout)
             label = name if seed is None else f"{name} s{seed}"
 
             def cell(r):
@@ -160,17 +173,20 @@ def main(argv=None) -> int:
                   f"{str(off.get('steps')):>4}>{str(on.get('steps')):<4} {str(on.get('block_steps')):>11} "
                   f"{cell(off):>22} {cell(on):>22} {ratio:6.2f}", flush=True)
             if seed is not None:
-                per_size.setdefault(name, []).append((off["seconds"], on["seconds"], on.get("proven", False)))
+                per_size.setdefault(name, []).append(
+                    (off["seconds"], on["seconds"], on.get("proven", False), off.get("proven", False)))
     if per_size:
         print("\npipeline, over seeds (CPU s; `~` = not proven within the timeout, counted at its time):")
         for name, rows in per_size.items():
             offs = [r[0] for r in rows]
             ons = [r[1] for r in rows]
             proven = sum(1 for r in rows if r[2])
-            print(f"  {name:12} off median {statistics.median(offs):7.2f} worst {max(offs):7.2f}   "
-                  f"on median {statistics.median(ons):7.2f} worst {max(ons):7.2f}   proven on: {proven}/{len(rows)}")
-    print("\nloc/edges: transition system > large-block system; steps: witness events off > on "
-          "(the model's events); block steps: the on witness in block steps; `~`: bounded answer only")
+            proven_a = sum(1 for r in rows if r[3])
+            print(f"  {name:12} {va} median {statistics.median(offs):7.2f} worst {max(offs):7.2f}   "
+                  f"{vb} median {statistics.median(ons):7.2f} worst {max(ons):7.2f}   "
+                  f"proven {va}: {proven_a}/{len(rows)} {vb}: {proven}/{len(rows)}")
+    print(f"\nloc/edges: transition system > large-block system; steps: witness events {va} > {vb} "
+          f"(the model's events); block steps: the {vb} witness in block steps; `~`: bounded answer only")
     return 0
 
 

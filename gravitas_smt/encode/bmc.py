@@ -18,6 +18,14 @@ Completeness — when does a horizon ``k`` cover every plan?
   within ``k`` steps to the goal (with a better objective value than the best
   found), no longer run can either (``relaxed=False`` turns it off).
 
+With an objective and a static bound ``K`` (at most :data:`AT_ONCE_MAX`),
+the ``K`` steps are encoded at once instead (``at_once=False`` deepens as
+above): one solver, the goal at step ``K``, a ``Λ > best`` loop until
+``unsat`` proves the last plan optimal. The intermediate horizons' proofs are
+skipped, which is what the deepening spends its time on
+(``docs/decisions/2026-12-16-bmc-complete-horizon.md``). A time limit met
+there gives the best plan found, reported as not proven.
+
 Until one holds, an unreachable goal is INCONCLUSIVE ("no witness within k
 steps") and an optimum is reported as "optimal up to k steps"; only with a
 complete horizon is NOT_VALID (proven) or the optimum final. An ``unknown``
@@ -34,9 +42,12 @@ trace, as the explicit engine would.
 from __future__ import annotations
 
 import time
+from collections.abc import Iterable, Sequence
+from typing import Protocol
 
 import z3
 
+from ..deadline import solver_time_left
 from ..errors import InternalError, ModelError, OptionError, SemanticError
 from ..lang.ast import Expr
 from ..lang.interp import evaluate
@@ -52,6 +63,35 @@ from .z3expr import as_bool, as_int
 
 #: horizon at which deepening stops without a completeness argument
 DEFAULT_MAX_HORIZON = 200
+#: the largest static bound that is encoded at once (beyond it, deepening: a relaxed suffix may close earlier)
+AT_ONCE_MAX = 64
+
+
+class StepConstraints(Protocol):
+    """Extra constraints on the steps of an unrolling: the extension point of :func:`bmc_reaches`.
+
+    Called as ``hook(u, j)`` once for every step ``j`` whose transition
+    ``j -> j + 1`` is in the solver (``j = 0, 1, ...`` in order), with ``u``
+    the :class:`~.unroll.Unrolling` of the system searched (``u.system``: the
+    large-block system when blocks are on). It returns Z3 constraints over
+    steps ``0..j + 1`` only: the edge literals ``u.takes(i, e)`` (``e ==
+    STUTTER``: step ``i`` stutters, and every later one then does too),
+    ``u.loc(i)``, ``u.state(i)`` / ``u.var(name, i)`` for ``i <= j + 1``; so a
+    window of ``w`` consecutive edges ends at step ``j``
+    (``u.takes(j - w + 1, a), ..., u.takes(j, c)``). A hook may keep what it
+    derives from ``u.system`` across calls.
+
+    Soundness is the hook's: it may exclude a run of ``j + 1`` steps only when
+    some run that it keeps, of at most ``j + 1`` steps (the stutter pads it),
+    ends in a state from which every continuation of the excluded run is
+    possible, ends with the goal holding whenever the excluded one's does, and
+    with an objective no worse (dominance; faults are checked on a separate
+    solver that sees no hook). Then every horizon keeps an optimal plan and
+    every completeness argument stays valid. Witnesses are replayed whatever
+    a hook says.
+    """
+
+    def __call__(self, u: Unrolling, j: int) -> Iterable[z3.BoolRef]: ...
 
 
 def bmc_reaches(
@@ -66,6 +106,8 @@ def bmc_reaches(
     relaxed: bool = True,
     blocks: bool | None = None,
     prune: bool = True,
+    at_once: bool = True,
+    step_constraints: Sequence[StepConstraints] = (),
 ) -> CheckResult:
     """Answer ``reaches goal [with sense(objective)]`` on ``ts`` by incremental BMC.
 
@@ -76,7 +118,10 @@ def bmc_reaches(
     error met on the block system is answered again on ``ts``, so that the
     error (or the witness found before it) is the one of the original.
     ``prune`` bounds what the objective can still gain on the way of a better
-    plan (:mod:`.potential`), inside the optimisation and the relaxed suffix.
+    plan (:mod:`.potential`), inside the optimisation and the relaxed suffix
+    of the deepening. ``at_once`` encodes a complete static horizon at once
+    (module docstring). ``step_constraints`` are added on every step of the
+    search (:class:`StepConstraints`: the contract a hook must keep).
 
     >>> from gravitas_smt.lang.ast import Assign, Binary, Block, Const, Name, Op
     >>> from gravitas_smt.lang.decl import Layout, VarDecl
@@ -94,23 +139,28 @@ def bmc_reaches(
     if sense not in (None, "max", "min"):
         raise OptionError(f"sense must be max or min, not {sense!r}")
     system = derive(ts, [goal, objective], blocks=blocks)
+    opts = (max_horizon, relaxed, prune, at_once, tuple(step_constraints))
     if system is ts:
-        return _bmc(ts, ts, goal, objective, sense, text, timeout, max_horizon, relaxed, prune)
+        return _bmc(ts, ts, goal, objective, sense, text, timeout, *opts)
     t0 = time.monotonic()
     try:
-        return _bmc(ts, system, goal, objective, sense, text, timeout, max_horizon, relaxed, prune)
+        return _bmc(ts, system, goal, objective, sense, text, timeout, *opts)
     except ModelError:
         left = None if timeout is None else max(0.001, timeout - (time.monotonic() - t0))
-        return _bmc(ts, ts, goal, objective, sense, text, left, max_horizon, relaxed, prune)
+        return _bmc(ts, ts, goal, objective, sense, text, left, *opts)
 
 
-def _bmc(ts, system, goal, objective, sense, text, timeout, max_horizon, relaxed, prune) -> CheckResult:
+def _bmc(ts, system, goal, objective, sense, text, timeout, max_horizon, relaxed, prune, at_once,
+         hooks) -> CheckResult:
     """:func:`bmc_reaches` on ``system`` (``ts`` or its large-block system), witnesses replayed on ``ts``."""
     t_start = time.process_time()
     deadline = None if timeout is None else time.monotonic() + timeout
     u = Unrolling(system)
     static = ranking_bound(system)
     bound, bound_reason = static if static else (None, None)
+    if at_once and objective is not None and bound is not None and bound <= AT_ONCE_MAX:
+        return _at_once(ts, system, u, goal, objective, sense, text, deadline, bound, bound_reason, hooks,
+                        t_start)
     relax = RelaxedSuffix(system, u.written) if relaxed else None
     pot = potential(system, u, objective, sense) if prune else None
     extra = {"locations": len(ts.locations), "edges": len(ts.edges)}
@@ -219,7 +269,63 @@ def _bmc(ts, system, goal, objective, sense, text, timeout, max_horizon, relaxed
             )
         _check_faults(u, fault_check, k)
         s.add(*u.trans(k))
+        for hook in hooks:
+            s.add(*hook(u, k))
         k += 1
+
+
+def _at_once(ts, system, u: Unrolling, goal, objective, sense, text, deadline, bound: int, bound_reason: str,
+             hooks, t_start: float) -> CheckResult:
+    """The optimum over the complete horizon ``bound``, encoded at once: a ``Λ > best`` loop on one solver.
+
+    Every state within the bound is checked for a faulty step first (as the
+    deepening does on its way), on a solver without hooks.
+    """
+    fault_check = z3.Solver()
+    fault_check.add(u.init())
+    for k in range(bound + 1):
+        _check_faults(u, fault_check, k)
+    s = z3.Solver()
+    s.add(u.init())
+    for k in range(bound):
+        s.add(*u.trans(k))
+        for hook in hooks:
+            s.add(*hook(u, k))
+    s.add(as_bool(u.prop(goal, bound)))
+    obj = as_int(u.prop(objective, bound))
+    best = None  # (value, Decoded)
+    checks = 0
+    r = z3.unknown
+    while solver_time_left(s, deadline):
+        checks += 1
+        r = s.check()
+        if r != z3.sat:
+            break
+        m = s.model()
+        v = m.eval(obj, model_completion=True).as_long()
+        best = (v, u.decode(m, bound))
+        s.add(obj > v if sense == "max" else obj < v)
+    el = time.process_time() - t_start
+    extra = {"checks": checks, "locations": len(ts.locations), "edges": len(ts.edges), "at_once": True}
+    if system is not ts:
+        extra |= {"block_edges": len(system.edges), "eliminated_locations": len(system.eliminated)}
+    stats = Stats(
+        engine="smt", seconds=el, horizon=bound, bound=bound, bound_reason=bound_reason,
+        variables=len(u.pool), clauses=len(s.assertions()), solve_seconds=el,
+        peak_memory_bytes=peak_rss_bytes(), search="z3 complete horizon at once", extra=extra,
+    )
+    if r == z3.unsat:
+        if best is None:
+            return CheckResult(text, Verdict.NOT_VALID, stats)
+        return _confirmed(ts, text, best[1], goal, objective, stats, None, best[0])
+    unknown = s.reason_unknown() if r == z3.unknown and checks else "timeout"
+    why = "the time limit" if r == z3.sat or unknown in ("timeout", "canceled") else f"z3 giving up ({unknown})"
+    if best is None:
+        return CheckResult(text, Verdict.INCONCLUSIVE, stats,
+                           reason=f"no witness found within {why} (the complete horizon is {bound} steps)")
+    return _confirmed(ts, text, best[1], goal, objective, stats,
+                      f"best {sense} found within {why}, not proven optimal (the complete horizon is {bound} steps)",
+                      best[0])
 
 
 def _optimise(s: z3.Solver, g, obj_at, sense, u: Unrolling, k: int, best, left_ms, pot=None):
@@ -322,12 +428,15 @@ def check_model(
     timeout: float | None = None,
     max_horizon: int = DEFAULT_MAX_HORIZON,
     blocks: bool | None = None,
+    at_once: bool = True,
+    step_constraints: Sequence[StepConstraints] = (),
     **_: object,
 ) -> CheckResult:
     """The ``smt`` engine of :func:`gravitas_smt.api.check`: ``reaches`` assertions only.
 
     ``blocks=False`` unrolls the model's own transition system instead of its
-    large-block system (for comparison).
+    large-block system (for comparison); ``at_once`` and ``step_constraints``
+    as in :func:`bmc_reaches`.
     """
     from ..csp.ast import AssertKind
     from ..csp.compile import build_system
@@ -358,6 +467,8 @@ def check_model(
             timeout=timeout,
             max_horizon=max_horizon,
             blocks=blocks,
+            at_once=at_once,
+            step_constraints=step_constraints,
         )
     except z3.Z3Exception as exc:
         from ..errors import SolverError

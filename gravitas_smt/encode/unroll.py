@@ -81,6 +81,8 @@ CHOICES = ("int", "onehot")
 
 #: how the steps are built (see the module docstring)
 BUILDS = ("encode", "substitute")
+#: how a step's next state is tied to the chosen edge (see the module docstring)
+FRAMES = ("implies", "ite")
 
 
 @dataclass(frozen=True, slots=True)
@@ -90,6 +92,7 @@ class Encoding:
     choice: str = "int"
     tables: str = "ite"
     build: str = "substitute"
+    frame: str = "implies"
 
 
 #: template unrollings by (id(system), stutter, choice, tables); the system is kept to check the id
@@ -101,7 +104,8 @@ _ENCODING: ContextVar[Encoding] = ContextVar("gravitas_unroll_encoding", default
 
 
 @contextmanager
-def encoding(choice: str | None = None, tables: str | None = None, build: str | None = None) -> Iterator[Encoding]:
+def encoding(choice: str | None = None, tables: str | None = None, build: str | None = None,
+             frame: str | None = None) -> Iterator[Encoding]:
     """Within the block, every :class:`Unrolling` built without options uses these choices.
 
     For benchmarks and tests that reach the unrolling through other modules
@@ -116,6 +120,7 @@ def encoding(choice: str | None = None, tables: str | None = None, build: str | 
         cur.choice if choice is None else choice,
         cur.tables if tables is None else tables,
         cur.build if build is None else build,
+        cur.frame if frame is None else frame,
     )
     if new.choice not in CHOICES:
         raise OptionError(f"choice must be one of {', '.join(CHOICES)}, not {new.choice!r}")
@@ -123,6 +128,8 @@ def encoding(choice: str | None = None, tables: str | None = None, build: str | 
         raise OptionError(f"tables must be one of {', '.join(TABLE_MODES)}, not {new.tables!r}")
     if new.build not in BUILDS:
         raise OptionError(f"build must be one of {', '.join(BUILDS)}, not {new.build!r}")
+    if new.frame not in FRAMES:
+        raise OptionError(f"frame must be one of {', '.join(FRAMES)}, not {new.frame!r}")
     token = _ENCODING.set(new)
     try:
         yield new
@@ -162,6 +169,7 @@ class Unrolling:
         choice: str | None = None,
         tables: str | None = None,
         build: str | None = None,
+        frame: str | None = None,
     ) -> None:
         default = _ENCODING.get()
         choice = default.choice if choice is None else choice
@@ -187,6 +195,9 @@ class Unrolling:
         self.build = default.build if build is None else build
         if self.build not in BUILDS:
             raise OptionError(f"build must be one of {', '.join(BUILDS)}, not {self.build!r}")
+        self.frame = default.frame if frame is None else frame
+        if self.frame not in FRAMES:
+            raise OptionError(f"frame must be one of {', '.join(FRAMES)}, not {self.frame!r}")
         self.enc = Z3Encoder(system.env, self.tables, frozen)
         self.pool: dict[tuple[str, int], z3.ExprRef] = {}
         self._edge_terms: dict[int, z3.ExprRef] = {}
@@ -340,21 +351,28 @@ class Unrolling:
             self._block_exclusions = []
             self._steps[k] = (self._stutter_cons(k, cons, pre, post), exclude, detect)
             return self._steps[k]
+        moves: list = []
         for i, e in enumerate(sys.edges):
             g_state = pre.copy()
             guard = as_bool(self.enc.expr(e.guard, g_state))
             after = self.enc.block(e.update, pre)
-            frame = [
-                post.vals[n][j] == t for n in self.written for j, t in enumerate(after.vals[n])
-            ]
             fire = self.takes(k, i)
-            cons.append(z3.Implies(fire, z3.And(self.loc(k) == e.src, guard, nxt == e.dst, *frame)))
+            if self.frame == "ite":
+                cons.append(z3.Implies(fire, z3.And(self.loc(k) == e.src, guard)))
+                moves.append((fire, e.dst, after))
+            else:
+                frame = [
+                    post.vals[n][j] == t for n in self.written for j, t in enumerate(after.vals[n])
+                ]
+                cons.append(z3.Implies(fire, z3.And(self.loc(k) == e.src, guard, nxt == e.dst, *frame)))
             if g_state.faults:
                 # every guard of the current location is evaluated, as the explicit engine does
                 # when it expands the state, whichever edge is then taken
                 faults.append(z3.And(self.loc(k) == e.src, g_state.fault()))
             if after.faults:
                 faults.append(z3.And(fire, guard, after.fault()))
+        if moves:
+            cons += self._ite_frame(k, pre, post, moves)
         cons = self._stutter_cons(k, cons, pre, post)
         fault = z3.Or(faults) if faults else z3.BoolVal(False)
         self._steps[k] = (cons, fault, fault)
@@ -427,14 +445,41 @@ class Unrolling:
 
         cons: list = []
         self._block_exclusions = state_level
+        moves: list = []
         for i, b in enumerate(sys.edges):
             st, cond, own = run(b.parts, b.src)
-            frame = [post.vals[n][j] == t for n in self.written for j, t in enumerate(st.vals[n])]
             fire = self.takes(k, i)
-            cons.append(z3.Implies(fire, z3.And(*cond, nxt == b.dst, *frame)))
+            if self.frame == "ite":
+                cons.append(z3.Implies(fire, z3.And(*cond)))
+                moves.append((fire, b.dst, st))
+            else:
+                frame = [post.vals[n][j] == t for n in self.written for j, t in enumerate(st.vals[n])]
+                cons.append(z3.Implies(fire, z3.And(*cond, nxt == b.dst, *frame)))
             if own:
                 self._block_exclusions.append(z3.And(fire, z3.Or(own)))
+        if moves:
+            cons += self._ite_frame(k, pre, post, moves)
         return cons
+
+    def _ite_frame(self, k: int, pre: SymState, post: SymState, moves: list) -> list:
+        """``frame="ite"``: each next-step term as one ``If`` chain over the edges that change it.
+
+        ``moves`` holds ``(fire, dst, state after the edge)`` per edge; a term no
+        firing edge changes (the stutter step among them) keeps its value.
+        """
+        nxt_loc: z3.ExprRef = self.loc(k)
+        for fire, dst, _ in reversed(moves):
+            nxt_loc = z3.If(fire, dst, nxt_loc)
+        out = [self.loc(k + 1) == nxt_loc]
+        for n in self.written:
+            for j, old in enumerate(pre.vals[n]):
+                term = old
+                for fire, _, st in reversed(moves):
+                    new = st.vals[n][j]
+                    if not new.eq(old):
+                        term = z3.If(fire, new, term)
+                out.append(post.vals[n][j] == term)
+        return out
 
     def trans(self, k: int, *, exclude_faults: bool = True) -> list[z3.BoolRef]:
         """Constraints of the step ``k -> k+1``.
@@ -473,12 +518,12 @@ class Unrolling:
     def _template_unrolling(self) -> Unrolling:
         """The unrolling whose step 0 -> 1 every step of this one renames (shared per system and options)."""
         if self._template is None:
-            key = (id(self.system), self.stutter, self.choice, self.tables)
+            key = (id(self.system), self.stutter, self.choice, self.tables, self.frame)
             hit = _TEMPLATES.get(key)
             if hit is None or hit[0] is not self.system:
                 tpl = Unrolling(
                     self.system, stutter=self.stutter, prefix="@tpl:", choice=self.choice,
-                    tables=self.tables, build="encode",
+                    tables=self.tables, build="encode", frame=self.frame,
                 )
                 hit = (self.system, tpl)
                 _TEMPLATES[key] = hit

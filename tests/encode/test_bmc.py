@@ -3,6 +3,7 @@
 from __future__ import annotations
 
 import pytest
+import z3
 from conftest import EXAMPLES
 from hypothesis import example, given, settings
 from hypothesis import strategies as st
@@ -62,7 +63,8 @@ goals = st.builds(
 _X_IS_0 = Binary(Op.EQ, Name("x"), Const(0))
 
 
-@pytest.mark.parametrize("relaxed", [True, False])
+@pytest.mark.parametrize(("relaxed", "at_once"), [(True, True), pytest.param(True, False, marks=pytest.mark.slow),
+                                                 (False, False)])
 @settings(max_examples=40, deadline=None)
 @given(st.lists(edges, min_size=1, max_size=4), goals, st.sampled_from([None, "max", "min"]))
 # regression: the goal holds at once; a breadth-first search stops there, before the faulty step
@@ -70,9 +72,10 @@ _X_IS_0 = Binary(Op.EQ, Name("x"), Const(0))
 # regression: a guard that divides by zero is the model's error in every engine
 @example([Edge(0, 0, "e0"), Edge(0, 0, "e0", guard=Binary(Op.LT, Const(0), Binary(Op.MOD, Const(0), Const(0))))],
          _X_IS_0, "max")
-def test_random_systems_agree(relaxed, es, goal, sense):
+def test_random_systems_agree(relaxed, at_once, es, goal, sense):
     ts = TransitionSystem(LAYOUT, ENV, (Location("A"), Location("B"), Location("C")), tuple(es))
-    assert_agrees_with_explicit(ts, goal, Binary(Op.ADD, Name("x"), Name("y")), sense, relaxed=relaxed)
+    assert_agrees_with_explicit(ts, goal, Binary(Op.ADD, Name("x"), Name("y")), sense, relaxed=relaxed,
+                                at_once=at_once)
 
 
 def assert_agrees_with_explicit(ts, goal, obj, sense, **options):
@@ -104,3 +107,83 @@ def test_unreachable_goal_is_not_valid_by_the_bound():
     assert r.verdict is Verdict.NOT_VALID and "ranking" in r.stats.bound_reason
     r = bmc_reaches(ts, Binary(Op.EQ, Name("paid"), Const(8)))
     assert r.verdict is Verdict.NOT_VALID and r.stats.bound_reason.startswith("relaxed suffix")
+
+
+# ---------------------------------------------------------------- complete horizon at once, step hooks
+
+_INC = Block((Assign(Name("x"), "+=", Const(1)),))
+_DEC = Block((Assign(Name("y"), "-=", Const(1)),))
+#: x climbs to 4 (each step +1), y may fall; max x + y: 4 + 1 = 5, by four incs and nothing else
+_CLIMB = TransitionSystem(LAYOUT, ENV, (Location("A"),), (
+    Edge(0, 0, "inc", guard=Binary(Op.LT, Name("x"), Const(4)), update=_INC),
+    Edge(0, 0, "dec", guard=Binary(Op.GT, Name("y"), Const(-2)), update=_DEC),
+))
+_TRUE_GOAL = Binary(Op.GE, Name("x"), Const(0))
+_SUM = Binary(Op.ADD, Name("x"), Name("y"))
+
+
+def _objective_assertions():
+    """``reaches ... with max/min`` of the bundled examples and of the PAT corpus that the smt engine answers."""
+    from conftest import CORPUS as PAT
+
+    planner = PAT / "mellic03+3806ICT-a3planner" / "pat"
+    small = [*CORPUS, EXAMPLES / "gtn" / "auv_survey.csp", planner / "search.csp"]
+    for path in small:
+        model = load_model(path)
+        for i, a in enumerate(model.assertions):
+            if a.kind.value == "reaches" and a.objective is not None:
+                slow = path.stem not in ("coins", "auv_goals")  # a second or more each
+                yield pytest.param(path, i, id=f"{path.stem}-{i}", marks=[pytest.mark.slow] if slow else [])
+
+
+@pytest.mark.parametrize(("path", "index"), list(_objective_assertions()))
+def test_complete_horizon_at_once_and_deepening_agree(path, index):
+    from gravitas_smt.encode.bmc import check_model
+
+    model = load_model(path)
+    a = model.assertions[index]
+    once = check_model(model, a, timeout=60)
+    deep = check_model(model, a, timeout=60, at_once=False)
+    assert once.verdict is deep.verdict
+    assert once.value == deep.value
+    assert once.reason is None and deep.reason is None  # both proven
+    if once.stats.extra.get("at_once"):
+        assert once.stats.bound_reason.startswith("ranking")
+
+
+def test_at_once_is_taken_with_a_static_bound_and_replays():
+    r = bmc_reaches(_CLIMB, _TRUE_GOAL, _SUM, "max")
+    assert r.stats.extra.get("at_once") and r.value == 5 and r.reason is None
+    assert replay(_CLIMB, r.witness).ok and r.witness == ("inc",) * 4
+    r = bmc_reaches(_CLIMB, _TRUE_GOAL, _SUM, "max", at_once=False)
+    assert not r.stats.extra.get("at_once") and r.value == 5
+
+
+def test_at_once_out_of_time_is_not_optimal():
+    r = bmc_reaches(_CLIMB, _TRUE_GOAL, _SUM, "max", timeout=1e-9)
+    assert r.reason is not None  # a bounded answer, never "optimal"
+    assert r.verdict in (Verdict.INCONCLUSIVE, Verdict.VALID)
+
+
+class _Recorder:
+    """A step hook that forbids ``edge`` at step ``at`` and records the steps it was called for."""
+
+    def __init__(self, edge: int, at: int) -> None:
+        self.edge, self.at, self.calls = edge, at, []
+
+    def __call__(self, u, j):
+        self.calls.append(j)
+        return [z3.Not(u.takes(j, self.edge))] if j == self.at else []
+
+
+@pytest.mark.parametrize("at_once", [True, False])
+def test_step_constraints_are_added_on_every_step(at_once):
+    # forbidding inc at step 0 costs a step: dec first would lower y, so the best within the
+    # bound is another plan; the hook is unsound here on purpose, to see that it is applied
+    hook = _Recorder(0, 0)
+    r = bmc_reaches(_CLIMB, _TRUE_GOAL, _SUM, "max", at_once=at_once, step_constraints=[hook])
+    assert r.witness[0] != "inc"
+    assert hook.calls == list(range(len(hook.calls))) and hook.calls
+    assert replay(_CLIMB, r.witness).ok
+    free = bmc_reaches(_CLIMB, _TRUE_GOAL, _SUM, "max", at_once=at_once, step_constraints=[lambda u, j: []])
+    assert free.value == 5 and free.reason is None
