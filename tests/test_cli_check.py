@@ -87,3 +87,18 @@ def test_unsupported_assertion_is_reported_and_the_rest_checked(capsys, tmp_path
     model.write_text("P() = a -> P();\n#assert P() refines P();\n#assert P() deadlockfree;\n")
     code, out, err = run(capsys, "check", str(model))
     assert code == 2 and "unsupported: refinement" in err and "(P() deadlockfree) is VALID." in out
+
+
+def test_a_bounded_optimum_is_not_printed_as_optimal():
+    from gravitas_smt.cli.csp_cmds import render
+    from gravitas_smt.csp.ast import AssertKind
+    from gravitas_smt.result import CheckResult, Stats, Verdict
+
+    stats = Stats(engine="smt", horizon=18, bound=18, bound_reason="ranking")
+    bounded = CheckResult("P() reaches g with max(v)", Verdict.VALID, stats, witness=("a",), value=250,
+                          reason="best max found within the time limit, not proven optimal")
+    text = render(bounded, AssertKind.REACHES)
+    assert "optimal value" not in text and "with the value 250" in text
+    assert "Reason: best max found within the time limit" in text
+    proven = CheckResult("P() reaches g with max(v)", Verdict.VALID, stats, witness=("a",), value=250)
+    assert "with the optimal value 250" in render(proven, AssertKind.REACHES)

@@ -182,6 +182,8 @@ def render(r: CheckResult, kind: AssertKind) -> str:
     lines = ["=" * 55, f"Assertion: {r.assertion}", "********Verification Result********"]
     if r.verdict is Verdict.VALID:
         lines.append(f"The Assertion ({r.assertion}) is VALID.")
+        if r.reason:  # a bounded answer (an optimum not proven): say why
+            lines.append(f"Reason: {r.reason}")
     elif r.verdict is Verdict.NOT_VALID:
         lines.append(f"The Assertion ({r.assertion}) is NOT valid.")
     else:
@@ -225,6 +227,8 @@ def render(r: CheckResult, kind: AssertKind) -> str:
 
 def _trace_intro(r: CheckResult, kind: AssertKind) -> str:
     if kind is AssertKind.REACHES:
+        if r.value is not None and r.reason:
+            return f"The following trace leads to a state where the condition is satisfied with the value {r.value}."
         if r.value is not None:
             return f"The following trace leads to a state where the condition is satisfied with the optimal value {r.value}."
         return "The following trace leads to a state where the condition is satisfied."

@@ -145,3 +145,11 @@ def test_fault_is_visible():
     s2 = z3.Solver()
     s2.add(u.init(), *u.trans(0), *u.trans(1), u.fired(1))
     assert s2.check() == z3.unsat
+
+
+@settings(max_examples=10, deadline=None)
+@given(st.lists(edges, min_size=1, max_size=4), st.integers(1, 3), st.sampled_from(["int", "onehot"]))
+def test_ite_frame_matches_successors(es, k, choice):
+    """``frame="ite"`` (each next-step term one If chain over the edges that change it) reaches the same states."""
+    ts = TransitionSystem(LAYOUT, ENV, (Location("A"), Location("B"), Location("C")), tuple(es))
+    _matches_successors(Unrolling(ts, frame="ite", choice=choice), k)

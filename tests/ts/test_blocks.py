@@ -113,6 +113,7 @@ def test_unrolling_of_blocks_matches_their_successors(ts, goal, k):
     bdepth = _reach(bs)
     assert depth  # the original is fault free, so is every chain of it
     assert _symbolic(Unrolling(bs), k) == {s for s, d in bdepth.items() if d <= k}
+    assert _symbolic(Unrolling(bs, frame="ite"), k) == {s for s, d in bdepth.items() if d <= k}
 
 
 @settings(max_examples=30, deadline=None)
