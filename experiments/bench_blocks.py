@@ -14,7 +14,7 @@ the default of ``bmc_reaches``). Each check runs in a fresh process (no
 shared Z3 state or template cache), under ``--timeout`` seconds.
 
     python experiments/bench_blocks.py [--timeout 60] [--pipeline 4,6,8] [--seeds 0,1,2] [--only NAME]
-                                       [--compare deep,once]
+                                       [--compare deep,once]   (one variant: ``--compare once``)
 
 Pipeline rows are summarised per size over the seeds: median and worst.
 """
@@ -137,16 +137,17 @@ def main(argv=None) -> int:
     p.add_argument("--pipeline", default="4,6,8", help="pipeline sizes (segments)")
     p.add_argument("--seeds", default="0,1,2", help="pipeline instance seeds")
     p.add_argument("--only", help="only the models whose name contains this")
-    p.add_argument("--compare", default="deep,once", help="two variants A,B of " + ", ".join(VARIANTS))
+    p.add_argument("--compare", default="deep,once", help="variants A,B (or one) of " + ", ".join(VARIANTS))
     p.add_argument("--child", nargs=4, help=argparse.SUPPRESS)
     args = p.parse_args(argv)
     if args.child:
         path, index, variant, timeout = args.child
         print(json.dumps(_one(path, int(index), variant, float(timeout))))
         return 0
-    va, vb = args.compare.split(",")
-    if va not in VARIANTS or vb not in VARIANTS:
-        p.error(f"--compare takes two of {', '.join(VARIANTS)}")
+    names = args.compare.split(",")
+    if not 1 <= len(names) <= 2 or any(n not in VARIANTS for n in names):
+        p.error(f"--compare takes one or two of {', '.join(VARIANTS)}")
+    va, vb = names[0], names[-1]  # one variant: run once, shown in both columns
     sizes = [int(x) for x in args.pipeline.split(",") if x]
     seeds = [int(x) for x in args.seeds.split(",") if x]
     head = (f"{'model':24} {'loc':>9} {'edges':>9} {'steps':>9} {'block steps':>11} "
@@ -159,7 +160,7 @@ def main(argv=None) -> int:
             if args.only and args.only not in name:
                 continue
             off = _fresh(path, index, va, args.timeout)
-            on = _fresh(path, index, vb, args.timeout)
+            on = _fresh(path, index, vb, args.timeout) if vb != va else off
             label = name if seed is None else f"{name} s{seed}"
 
             def cell(r):

@@ -187,3 +187,21 @@ def test_step_constraints_are_added_on_every_step(at_once):
     assert replay(_CLIMB, r.witness).ok
     free = bmc_reaches(_CLIMB, _TRUE_GOAL, _SUM, "max", at_once=at_once, step_constraints=[lambda u, j: []])
     assert free.value == 5 and free.reason is None
+
+
+@pytest.mark.slow
+@pytest.mark.parametrize(("n", "seed"), [(2, 0)])
+def test_pipeline_csp_at_once_and_deepening_agree_with_the_oracle(n, seed):
+    """The GTN template's CSP# text of the pipeline family: both paths prove the oracle's optimum."""
+    from gravitas_smt.csp import parse_model
+    from gravitas_smt.encode.bmc import check_model
+    from gravitas_smt.gtn import to_csp
+    from tests.gtn.pipeline_oracle import family
+    from tests.gtn.pipeline_oracle import optimum as oracle
+
+    model = parse_model(to_csp(family.pipeline(n, seed)))
+    want = oracle(family.instance(n, seed))[0]
+    for at_once in (True, False):
+        got = check_model(model, model.assertions[0], timeout=120, at_once=at_once)
+        assert (got.verdict, got.value, got.reason) == (Verdict.VALID, want, None), at_once
+        assert bool(got.stats.extra.get("at_once")) is at_once
