@@ -205,16 +205,22 @@ class TaskSMT:
         when ``window`` is off or the analysis finds the GTN not monotone in its resources.
         """
         if self._windows is None:
-            from .window_dominance import forbidden_literals, task_dominance
+            from .window_dominance import grouped, task_dominance
+
+            def val(v):
+                return z3.BoolVal(v) if isinstance(v, bool) else z3.IntVal(v)
 
             self._windows = []
             if self.window:
                 self.dominance = task_dominance(self.prob)
-                for edges, cells in forbidden_literals(self.dominance, self.H):
-                    lits = [self.x[j][k] for j, k in edges]
-                    lits += [self.S[j][n][k] == (z3.BoolVal(v) if isinstance(v, bool) else z3.IntVal(v))
-                             for j, (n, k), v in cells]
-                    self._windows.append(z3.Not(z3.And(lits)))
+                for chain, fixed, cell, values in grouped(self.dominance):
+                    for j in range(self.H - len(chain) + 1):
+                        lits = [self.x[j + i][k] for i, k in enumerate(chain)]
+                        lits += [self.S[j][n][k] == val(v) for (n, k), v in fixed]
+                        if cell is not None:
+                            t = self.S[j][cell[0]][cell[1]]
+                            lits.append(z3.Or([t == val(v) for v in values]))
+                        self._windows.append(z3.Not(z3.And(lits)))
         return self._windows
 
     # ---------------------------------------------------------------- queries

@@ -68,6 +68,8 @@ from .z3expr import SymState, Z3Encoder, as_bool, as_int, concrete
 
 #: most discrete valuations examined per window (more: the window is skipped)
 CUBE_LIMIT = 4096
+#: most windows examined (any subset of the forbidden windows is sound: the rest are kept)
+WINDOW_LIMIT = 2000
 #: Z3 time per monotonicity query (ms); undecided means no pruning
 MONOTONE_MS = 5000
 NEG = float("-inf")
@@ -446,11 +448,12 @@ def _minimise(forbid: list[dict], allow: list[dict]) -> list[dict]:
 
 def window_dominance(steps: Sequence[Step], variables: Sequence[VarDecl], consts, funcs, goal: Expr,
                      objective: str | None, resources: Iterable[str], *, sizes: Sequence[int] = (2, 3),
-                     cap: int = CUBE_LIMIT) -> Dominance:
+                     cap: int = CUBE_LIMIT, max_windows: int = WINDOW_LIMIT) -> Dominance:
     """The forbidden windows of ``steps`` (see the module docstring); ``sound=False``: none.
 
     ``resources`` are the cells where more is better besides the ``objective``; ``sizes`` the
-    window lengths.
+    window lengths; ``max_windows`` stops the enumeration (what was found stands: each forbidden
+    window is justified on its own).
     """
     t0 = time.process_time()
     try:
@@ -491,6 +494,9 @@ def window_dominance(steps: Sequence[Step], variables: Sequence[VarDecl], consts
         return out
 
     def window(chain: tuple[int, ...], items: list, unknown: list) -> None:
+        if stats["windows"] >= max_windows:
+            stats["stopped"] = True
+            return
         stats["windows"] += 1
         actions = tuple(steps[i].action for i in chain)
         alts = []
@@ -533,6 +539,9 @@ def window_dominance(steps: Sequence[Step], variables: Sequence[VarDecl], consts
         stats["cubes"] += len(cubes)
 
     def extend(chain: tuple[int, ...], items: list, unknown: list) -> None:
+        if stats["windows"] >= max_windows:
+            stats["stopped"] = True
+            return
         if len(chain) in sizes:
             window(chain, items, unknown)
         if len(chain) == top:
@@ -608,6 +617,35 @@ def forbidden_literals(dom: Dominance, horizon: int) -> Iterator[Literals]:
             yield [(j + i, e) for i, e in enumerate(f.steps)], [(j, c, v) for c, v in f.cube]
 
 
+def grouped(dom: Dominance) -> list[tuple[tuple[int, ...], tuple[tuple[Cell, object], ...], Cell | None, tuple]]:
+    """The forbidden cubes of each window merged on one cell: ``(steps, fixed, cell, values)``.
+
+    "steps while ``fixed`` holds and ``cell`` takes one of ``values``" (``cell`` None: ``fixed``
+    alone), the same exclusions in fewer constraints; the merged cell is the one most cubes of
+    the window name (the position, typically).
+    """
+    by_chain: dict[tuple[int, ...], list[dict]] = {}
+    for f in dom.forbidden:
+        by_chain.setdefault(f.steps, []).append(dict(f.cube))
+    out = []
+    for chain, cubes in by_chain.items():
+        counts: dict[Cell, int] = {}
+        for c in cubes:
+            for cell in c:
+                counts[cell] = counts.get(cell, 0) + 1
+        pick = max(sorted(counts), key=lambda x: counts[x]) if counts else None
+        groups: dict[tuple, list] = {}
+        for c in cubes:
+            if pick is not None and pick in c:
+                fixed = tuple(sorted((x, v) for x, v in c.items() if x != pick))
+                groups.setdefault(fixed, []).append(c[pick])
+            else:
+                out.append((chain, tuple(sorted(c.items())), None, ()))
+        for fixed, vals in groups.items():
+            out.append((chain, fixed, pick, tuple(sorted(set(vals), key=repr))))
+    return out
+
+
 # ---------------------------------------------------------------- the task-level adapter
 def task_steps(prob) -> list[Step]:
     """The edges of a :class:`~.task_level.TaskProblem`'s automaton as steps (index = edge index)."""
@@ -616,8 +654,9 @@ def task_steps(prob) -> list[Step]:
             for e in prob.automaton.edges]
 
 
-def task_dominance(prob, *, sizes: Sequence[int] = (2, 3), cap: int = CUBE_LIMIT) -> Dominance:
+def task_dominance(prob, *, sizes: Sequence[int] = (2, 3), cap: int = CUBE_LIMIT,
+                   max_windows: int = WINDOW_LIMIT) -> Dominance:
     """:func:`window_dominance` of a task problem's edges, its resources and Λ."""
     g = prob.gtn
     return window_dominance(task_steps(prob), g.variables, g.consts, g.funcs, g.goal, g.objective,
-                            [r.name for r in g.resources], sizes=sizes, cap=cap)
+                            [r.name for r in g.resources], sizes=sizes, cap=cap, max_windows=max_windows)

@@ -85,6 +85,23 @@ def test_no_pruning_when_the_goal_is_not_monotone():
     assert not d.sound and "goal" in d.reason
 
 
+def test_a_window_budget_keeps_a_subset():
+    prob = task_problem(family.pipeline(3, 0))
+    full, part = task_dominance(prob), task_dominance(prob, max_windows=20)
+    assert part.stats["windows"] == 20 and part.stats.get("stopped")
+    assert set(part.forbidden) <= set(full.forbidden) and len(part.forbidden) < len(full.forbidden)
+
+
+def test_grouping_keeps_every_cube():
+    prob = task_problem(family.pipeline(3, 0))
+    d = task_dominance(prob)
+    back = set()
+    for chain, fixed, cell, values in wd.grouped(d):
+        for v in values if cell is not None else [None]:
+            back.add((chain, tuple(sorted((*fixed, *([(cell, v)] if cell is not None else []))))))
+    assert back == {(f.steps, f.cube) for f in d.forbidden}
+
+
 def test_forbidden_literals_slide_over_the_horizon():
     f = wd.Forbidden((3, 4), ((("pos", 0), 2),), (4, 3))
     lits = list(forbidden_literals(wd.Dominance(True, "", (f,)), 4))
