@@ -16,7 +16,12 @@ Generic for any GTN (nothing here knows a mission family). Over a horizon of ``H
   error with its trace otherwise; plans then exclude faulty steps;
 - implied, from the bound's argument: each task executes at most its bound's times
   (``counts``); optional prefix relaxations (``cuts``, off: slower where measured);
-- the goal holds in the last state, and Λ is the objective's value there.
+- the goal holds in the last state, and Λ is the objective's value there;
+- for the search of a best plan only (``window``, on): the window-dominance exclusions of
+  :mod:`.window_dominance` (consecutive executions that another order of the same tasks does
+  at least as well), where its monotonicity proof holds; the first best plan survives them,
+  so the optimum is unchanged, but they are never part of :meth:`TaskSMT.check_faults` or
+  :meth:`TaskSMT.verify_bound`.
 
 ``optimal`` only when the horizon is the proven bound; otherwise the answer is the best plan
 within ``k`` executions. :meth:`TaskSMT.verify_bound` checks a bound independently: no

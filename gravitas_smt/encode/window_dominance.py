@@ -223,8 +223,9 @@ class _Analysis:
         if self.lam is not None:
             gap = as_int(better[self.lam]) - as_int(worse[self.lam])
         for k, (guard, effect, _, _) in enumerate(self.info):
-            gb, gw = as_bool(self.enc.expr(guard, ub.copy())), as_bool(self.enc.expr(guard, uw.copy()))
-            ab, aw = self.enc.block(effect, ub.copy()), self.enc.block(effect, uw.copy())
+            sb, sw = ub.copy(), uw.copy()  # the guard's own faults go into the effect's
+            gb, gw = as_bool(self.enc.expr(guard, sb)), as_bool(self.enc.expr(guard, sw))
+            ab, aw = self.enc.block(effect, sb), self.enc.block(effect, sw)
             hyp = [*pre, gw, z3.Not(aw.fault())]
             concl = [gb, z3.Not(ab.fault())]
             for c in self.written:
@@ -262,7 +263,7 @@ class _Analysis:
         st = self._state(terms)
         out: _Transfer | None | str
         try:
-            g = z3.simplify(as_bool(self.enc.expr(guard, st.copy())))
+            g = z3.simplify(as_bool(self.enc.expr(guard, st)))  # its faults flow into the block
             if z3.is_false(g):
                 out = None
             else:

@@ -77,6 +77,15 @@ def test_no_pruning_when_a_guard_is_not_monotone_in_a_resource():
     assert not d.sound and d.forbidden == () and "not monotone" in d.reason
 
 
+def test_a_guard_that_faults_gives_no_summary():
+    from gravitas_smt.lang.ast import Index
+
+    steps = [Step(0, 0, ge(Index(Name("tbl"), Name("last")), Const(0)), spend(1, 2), "a")]
+    an = wd._Analysis(steps, VARS, {"tbl": (1, 2, 3)}, {}, Const(True), "Lambda", ["e"])
+    assert an.transfer(0, {("last", 0): 5}) == "?"  # tbl[5] is out of bounds
+    assert an.transfer(0, {("last", 0): 1}).r_after[("e", 0)] == (1, -1)
+
+
 def test_no_pruning_when_the_goal_is_not_monotone():
     from gravitas_smt.lang.build import lt
 
