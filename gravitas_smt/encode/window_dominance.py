@@ -431,8 +431,7 @@ def _minimise(forbid: list[dict], allow: list[dict]) -> list[dict]:
 
     out: list[dict] = []
     for p in forbid:
-        if any(all(q.get(c, v) == v for c, v in q.items() if c in p) and set(q) <= set(p) and
-               all(p[c] == q[c] for c in q) for q in out):
+        if any(q.items() <= p.items() for q in out):
             continue  # already covered by a smaller cube
         cube = dict(p)
         for c in list(cube):
