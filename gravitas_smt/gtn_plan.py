@@ -195,7 +195,8 @@ def smt_engine(gtn: GTN, *, timeout: float | None = None, horizon: int | None = 
                   bound=prob.horizon if prob.complete else None, bound_reason=prob.bound_reason,
                   variables=st["variables"], clauses=st["clauses"], encode_seconds=st["encode_seconds"],
                   solve_seconds=st["solve_seconds"], peak_memory_bytes=_peak_rss(),
-                  search=f"z3 {method}" + (f", from the greedy plan (Λ {inc[1]})" if inc else ""),
+                  search=f"z3 {method}" + (f", from the greedy plan (Λ {inc[1]})" if inc else "")
+                  + _window_note(st.get("window_dominance")),
                   extra={"models": st["models"], **({"window_dominance": st["window_dominance"]}
                                                     if "window_dominance" in st else {})})
     within = "" if prob.complete else f" within {prob.horizon} task executions"
@@ -211,6 +212,14 @@ def smt_engine(gtn: GTN, *, timeout: float | None = None, horizon: int | None = 
                              reason=f"proven over every plan: {prob.bound_reason}")
     why = f"best{within}" if proven else "time limit: best plan found, optimality not proven"
     return GtnPlanResult(Status.FEASIBLE, "smt", best[0], best[1], stats=stats, reason=why)
+
+
+def _window_note(w: dict | None) -> str:
+    if w is None:
+        return ""
+    if not w["sound"]:
+        return f", no window dominance ({w['reason']})"
+    return f", {w['exclusions']} window-dominance exclusions"
 
 
 def maxsat_engine(gtn: GTN, *, timeout: float | None = None, horizon: int | None = None,
