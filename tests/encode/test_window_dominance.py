@@ -199,3 +199,17 @@ def test_pruned_and_unpruned_agree_on_random_tours(g):
 def test_pruned_and_unpruned_agree_on_many_random_tours(g):
     prob = task_problem(g)
     assert optimum(prob, True) == optimum(prob, False)
+
+
+# ------------------------------------------------------------------ the option
+def test_plan_gtn_takes_window_as_a_checked_option():
+    from gravitas_smt.errors import UnknownOptionError
+    from gravitas_smt.gtn_plan import plan_gtn
+
+    g = family.pipeline(2, 0)
+    with pytest.raises(UnknownOptionError):
+        plan_gtn(g, "smt", windw=False)
+    on, off = plan_gtn(g, "smt"), plan_gtn(g, "smt", window=False)
+    assert on.lambda_ == off.lambda_ == oracle(family.instance(2, 0))[0]
+    assert "window-dominance exclusions" in on.stats.search
+    assert "window" not in off.stats.search
