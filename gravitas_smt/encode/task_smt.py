@@ -16,7 +16,12 @@ Generic for any GTN (nothing here knows a mission family). Over a horizon of ``H
   error with its trace otherwise; plans then exclude faulty steps;
 - implied, from the bound's argument: each task executes at most its bound's times
   (``counts``); optional prefix relaxations (``cuts``, off: slower where measured);
-- the goal holds in the last state, and Λ is the objective's value there.
+- the goal holds in the last state, and Λ is the objective's value there;
+- for the search of a best plan only (``window``, on): the window-dominance exclusions of
+  :mod:`.window_dominance` (consecutive executions that another order of the same tasks does
+  at least as well), where its monotonicity proof holds; the first best plan survives them,
+  so the optimum is unchanged, but they are never part of :meth:`TaskSMT.check_faults` or
+  :meth:`TaskSMT.verify_bound`.
 
 ``optimal`` only when the horizon is the proven bound; otherwise the answer is the best plan
 within ``k`` executions. :meth:`TaskSMT.verify_bound` checks a bound independently: no
@@ -205,16 +210,22 @@ class TaskSMT:
         when ``window`` is off or the analysis finds the GTN not monotone in its resources.
         """
         if self._windows is None:
-            from .window_dominance import forbidden_literals, task_dominance
+            from .window_dominance import grouped, task_dominance
+
+            def val(v):
+                return z3.BoolVal(v) if isinstance(v, bool) else z3.IntVal(v)
 
             self._windows = []
             if self.window:
                 self.dominance = task_dominance(self.prob)
-                for edges, cells in forbidden_literals(self.dominance, self.H):
-                    lits = [self.x[j][k] for j, k in edges]
-                    lits += [self.S[j][n][k] == (z3.BoolVal(v) if isinstance(v, bool) else z3.IntVal(v))
-                             for j, (n, k), v in cells]
-                    self._windows.append(z3.Not(z3.And(lits)))
+                for chain, fixed, cell, values in grouped(self.dominance):
+                    for j in range(self.H - len(chain) + 1):
+                        lits = [self.x[j + i][k] for i, k in enumerate(chain)]
+                        lits += [self.S[j][n][k] == val(v) for (n, k), v in fixed]
+                        if cell is not None:
+                            t = self.S[j][cell[0]][cell[1]]
+                            lits.append(z3.Or([t == val(v) for v in values]))
+                        self._windows.append(z3.Not(z3.And(lits)))
         return self._windows
 
     # ---------------------------------------------------------------- queries

@@ -77,12 +77,38 @@ def test_no_pruning_when_a_guard_is_not_monotone_in_a_resource():
     assert not d.sound and d.forbidden == () and "not monotone" in d.reason
 
 
+def test_a_guard_that_faults_gives_no_summary():
+    from gravitas_smt.lang.ast import Index
+
+    steps = [Step(0, 0, ge(Index(Name("tbl"), Name("last")), Const(0)), spend(1, 2), "a")]
+    an = wd._Analysis(steps, VARS, {"tbl": (1, 2, 3)}, {}, Const(True), "Lambda", ["e"])
+    assert an.transfer(0, {("last", 0): 5}) == "?"  # tbl[5] is out of bounds
+    assert an.transfer(0, {("last", 0): 1}).r_after[("e", 0)] == (1, -1)
+
+
 def test_no_pruning_when_the_goal_is_not_monotone():
     from gravitas_smt.lang.build import lt
 
     steps = [Step(0, 0, Const(True), spend(1), "a")]
     d = window_dominance(steps, VARS, {}, {}, lt(Name("e"), Const(3)), "Lambda", ["e"])
     assert not d.sound and "goal" in d.reason
+
+
+def test_a_window_budget_keeps_a_subset():
+    prob = task_problem(family.pipeline(3, 0))
+    full, part = task_dominance(prob), task_dominance(prob, max_windows=20)
+    assert part.stats["windows"] == 20 and part.stats.get("stopped")
+    assert set(part.forbidden) <= set(full.forbidden) and len(part.forbidden) < len(full.forbidden)
+
+
+def test_grouping_keeps_every_cube():
+    prob = task_problem(family.pipeline(3, 0))
+    d = task_dominance(prob)
+    back = set()
+    for chain, fixed, cell, values in wd.grouped(d):
+        for v in values if cell is not None else [None]:
+            back.add((chain, tuple(sorted((*fixed, *([(cell, v)] if cell is not None else []))))))
+    assert back == {(f.steps, f.cube) for f in d.forbidden}
 
 
 def test_forbidden_literals_slide_over_the_horizon():
@@ -173,3 +199,17 @@ def test_pruned_and_unpruned_agree_on_random_tours(g):
 def test_pruned_and_unpruned_agree_on_many_random_tours(g):
     prob = task_problem(g)
     assert optimum(prob, True) == optimum(prob, False)
+
+
+# ------------------------------------------------------------------ the option
+def test_plan_gtn_takes_window_as_a_checked_option():
+    from gravitas_smt.errors import UnknownOptionError
+    from gravitas_smt.gtn_plan import plan_gtn
+
+    g = family.pipeline(2, 0)
+    with pytest.raises(UnknownOptionError):
+        plan_gtn(g, "smt", windw=False)
+    on, off = plan_gtn(g, "smt"), plan_gtn(g, "smt", window=False)
+    assert on.lambda_ == off.lambda_ == oracle(family.instance(2, 0))[0]
+    assert "window-dominance exclusions" in on.stats.search
+    assert "window" not in off.stats.search
