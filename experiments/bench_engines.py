@@ -11,8 +11,15 @@ engines must agree on Λ on every instance; a disagreement is printed and makes
 the script exit 1. Once an engine fails to prove some instance of a size it is
 not run on larger sizes of that level.
 
+``gtn-smt`` and ``gtn-maxsat`` are the task-level path (the mission's GTN through
+:func:`gravitas_smt.gtn_plan.plan_gtn`, the survey's analysis as providers:
+:mod:`gravitas_smt.survey.task_level`); ``gtn-smt-bare``/``gtn-maxsat-bare`` the same without
+the providers (the generic analysis alone). A row's ``x smt``/``x maxsat`` columns are the
+median and worst per-instance ratio to the survey's own encoding of that kind.
+
     python experiments/bench_engines.py --quick                    # small sizes, two seeds
     python experiments/bench_engines.py --levels 2 --sizes 5,8     # five seeds each
+    python experiments/bench_engines.py --levels 2 --sizes 5 --engines smt,maxsat,gtn-smt,gtn-maxsat
 """
 
 from __future__ import annotations
@@ -47,6 +54,13 @@ def _cell(paths: dict[int, Path], level: int, engine: str, runs: int, limit: flo
     return out
 
 
+def _own_engine(engine: str) -> str | None:
+    """The survey's own encoding a task-level row is compared with (``gtn-smt*`` -> ``smt``)."""
+    if engine.startswith("gtn-"):
+        return engine[4:].split("-")[0]
+    return None
+
+
 def main(argv: list[str] | None = None) -> int:
     ap = argparse.ArgumentParser(description=__doc__.splitlines()[0])
     ap.add_argument("--quick", action="store_true", help="sizes 2..5, two seeds")
@@ -73,8 +87,8 @@ def main(argv: list[str] | None = None) -> int:
             given_up: set[str] = set()
             print(f"\nLevel {level}  ({len(seeds)} seeds, {args.runs} run(s) each, limit {args.limit:g} s per run)")
             print(
-                f"{'areas':>5} {'engine':>8} {'proven':>7} {'median s':>9} {'worst s':>9} {'rss MB':>7}"
-                f" {'x cpsat':>8} {'worst x':>8} {'cp-sat solver s':>16}"
+                f"{'areas':>5} {'engine':>15} {'proven':>7} {'median s':>9} {'worst s':>9} {'rss MB':>7}"
+                f" {'x cpsat':>8} {'worst x':>8} {'cp-sat solver s':>16} {'x own':>7} {'worst x':>8}"
             )
             for n in sizes:
                 paths = {}
@@ -85,7 +99,7 @@ def main(argv: list[str] | None = None) -> int:
                 cells: dict[str, dict[int, dict]] = {}
                 for engine in engines:
                     if engine in given_up:
-                        print(f"{n:>5} {engine:>8} {'skipped':>7}")
+                        print(f"{n:>5} {engine:>15} {'skipped':>7}")
                         continue
                     cell = cells[engine] = _cell(paths, level, engine, args.runs, args.limit)
                     cpu = [c["cpu_seconds"] for c in cell.values()]
@@ -98,11 +112,18 @@ def main(argv: list[str] | None = None) -> int:
                         if "cpsat" in cells and engine != "cpsat" and cells["cpsat"][s]["cpu_seconds"] > 0
                     ]
                     solver = [c["solver_seconds"] for c in cell.values() if c["solver_seconds"] is not None]
+                    own = _own_engine(engine)
+                    own_ratios = [
+                        c["cpu_seconds"] / cells[own][s]["cpu_seconds"]
+                        for s, c in cell.items()
+                        if own in cells and cells[own][s]["cpu_seconds"] > 0
+                    ]
                     print(
-                        f"{n:>5} {engine:>8} {proven:>3}/{len(seeds):<3} {statistics.median(cpu):9.3f} {max(cpu):9.3f}"
+                        f"{n:>5} {engine:>15} {proven:>3}/{len(seeds):<3} {statistics.median(cpu):9.3f} {max(cpu):9.3f}"
                         f" {max(c['peak_rss_mb'] for c in cell.values()):7.1f}"
                         + (f" {statistics.median(ratios):8.2f} {max(ratios):8.2f}" if ratios else f" {'':>8} {'':>8}")
-                        + (f" {statistics.median(solver):7.3f} / {max(solver):6.3f}" if solver else ""),
+                        + (f" {statistics.median(solver):7.3f} / {max(solver):6.3f}" if solver else f" {'':>16}")
+                        + (f" {statistics.median(own_ratios):7.2f} {max(own_ratios):8.2f}" if own_ratios else ""),
                         flush=True,
                     )
                     rows += [

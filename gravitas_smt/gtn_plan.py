@@ -12,6 +12,17 @@ CSP# model (:func:`gravitas_smt.ts.replay.replay`, which also checks the hierarc
 :class:`~gravitas_smt.errors.InternalError` unless both replay, reach the goal and give the
 engine's Λ.
 
+Extension point for a front end that knows more about its family than the generic analysis
+(the survey's, :mod:`gravitas_smt.survey.task_level`): two plain keyword arguments of
+:func:`plan_gtn`, both optional, both only ever *removing* plans that some optimal plan
+replaces, so an answer stays proven. ``pruning`` (``smt`` and ``maxsat``) is a callable
+``TaskProblem -> TaskProblem`` applied to the task problem before it is encoded: a tighter
+proven horizon with its argument in ``bound_reason``, say. ``constraints`` (``smt``) is a
+callable ``TaskSMT -> list of z3 Booleans`` over the encoding's own terms (``fire[j][task]``,
+``S[j][variable]``, ``lam``) added to the search for a best plan, never to the fault check:
+dominance between consecutive tasks as forbidden windows, an upper bound on Λ. Whatever they
+prune, the plan is replayed as every other.
+
 >>> import importlib.util, pathlib, sys
 >>> p = pathlib.Path(__file__).parents[1] / "examples/gtn/auv_survey.py"
 >>> spec = importlib.util.spec_from_file_location("auv_survey_doc", p)
@@ -166,8 +177,12 @@ def explicit_engine(gtn: GTN, *, timeout: float | None = None, max_states: int |
 
 
 def smt_engine(gtn: GTN, *, timeout: float | None = None, horizon: int | None = None,
-               method: str = "loop", warm_start: bool = True, **_: Any) -> GtnPlanResult:
-    """The task-level Z3 encoding; ``optimal`` only under the proven bound."""
+               method: str = "loop", warm_start: bool = True, pruning: Callable | None = None,
+               constraints: Callable | None = None, **_: Any) -> GtnPlanResult:
+    """The task-level Z3 encoding; ``optimal`` only under the proven bound.
+
+    ``pruning``, ``constraints``: a front end's providers (the module docstring).
+    """
     from .encode.task_level import task_problem
     from .encode.task_smt import METHODS, TaskSMT
 
@@ -176,6 +191,8 @@ def smt_engine(gtn: GTN, *, timeout: float | None = None, horizon: int | None = 
     t0 = time.process_time()
     start = time.monotonic()
     prob = task_problem(gtn, horizon)
+    if pruning is not None:
+        prob = pruning(prob)
     inc = None
     if warm_start:
         found = greedy_plan(gtn)
@@ -184,6 +201,8 @@ def smt_engine(gtn: GTN, *, timeout: float | None = None, horizon: int | None = 
     enc = TaskSMT(prob)
     left = None if timeout is None else max(0.001, timeout - (time.monotonic() - start))
     enc.check_faults(left)
+    if constraints is not None:  # into the search only (the fault check covers every attempt)
+        enc.base = [*enc.base, *constraints(enc)]
     left = None if timeout is None else max(0.001, timeout - (time.monotonic() - start))
     best, proven, st = enc.solve(method, left, inc)
     stats = Stats(engine="smt", seconds=time.process_time() - t0, horizon=prob.horizon,
@@ -208,14 +227,19 @@ def smt_engine(gtn: GTN, *, timeout: float | None = None, horizon: int | None = 
 
 
 def maxsat_engine(gtn: GTN, *, timeout: float | None = None, horizon: int | None = None,
-                  **_: Any) -> GtnPlanResult:
-    """The task-level encoding as weighted MaxSAT (RC2); ``optimal`` only under the proven bound."""
+                  pruning: Callable | None = None, **_: Any) -> GtnPlanResult:
+    """The task-level encoding as weighted MaxSAT (RC2); ``optimal`` only under the proven bound.
+
+    ``pruning``: a front end's provider (the module docstring).
+    """
     from .encode.task_level import task_problem
     from .encode.task_maxsat import TaskMaxSAT
 
     t0 = time.process_time()
     start = time.monotonic()
     prob = task_problem(gtn, horizon)
+    if pruning is not None:
+        prob = pruning(prob)
     enc = TaskMaxSAT(prob)
     enc.enc.check_faults(None if timeout is None else max(0.001, timeout - (time.monotonic() - start)))
     left = None if timeout is None else max(0.001, timeout - (time.monotonic() - start))

@@ -10,8 +10,11 @@ one path, no search, cross-checked against the spec's arithmetic) and raises
 
 The registry is one dict literal at the end of this module, as pyperplan's
 ``SEARCHES``: ``"explicit"`` (:func:`explicit_engine`, defined here),
-``"smt"`` and ``"maxsat"`` (the symbolic encodings), ``"heuristic"`` (the
-un-trusted planner behind the verified model). This module sits above the
+``"smt"`` and ``"maxsat"`` (the survey's own decision encodings, :mod:`.survey`),
+``"heuristic"`` (the un-trusted planner behind the verified model), and
+``"gtn-smt"``/``"gtn-maxsat"`` (the mission's GTN through the generic task-level
+encodings, the survey's analysis as providers: :mod:`.survey.task_level`; not yet the
+default, see ``docs/decisions/2026-12-16-survey-task-level.md``). This module sits above the
 stages and imports them; no stage imports it to register itself. An option
 an engine does not declare is an :class:`~gravitas_smt.errors.UnknownOptionError`
 (:func:`~gravitas_smt.options.check_options`), never silently dropped.
@@ -153,10 +156,32 @@ def explicit_engine(mission: Mission, level: int, *, timeout: float | None = Non
                       trace=trace, seconds=seconds, stats=stats, reason=reason)
 
 
+def gtn_smt_engine(mission: Mission, level: int, *, timeout: float | None = None,
+                   providers: bool = True) -> PlanResult:
+    """The mission's GTN through the generic task-level Z3 encoding, the survey's analysis as providers.
+
+    (:func:`gravitas_smt.survey.task_level.plan_task_level`; ``providers=False``: the
+    generic analysis alone.)
+    """
+    from .survey.task_level import plan_task_level
+
+    return plan_task_level(mission, level, "smt", timeout=timeout, providers=providers)
+
+
+def gtn_maxsat_engine(mission: Mission, level: int, *, timeout: float | None = None,
+                      providers: bool = True) -> PlanResult:
+    """The mission's GTN through the generic task-level MaxSAT encoding (the survey's horizon)."""
+    from .survey.task_level import plan_task_level
+
+    return plan_task_level(mission, level, "maxsat", timeout=timeout, providers=providers)
+
+
 #: engine name -> ``engine(mission, level, *, timeout=None, **options) -> PlanResult``
 ENGINES: dict[str, Engine] = {
     "explicit": explicit_engine,
     "smt": plan_smt,
     "maxsat": plan_maxsat,
     "heuristic": heuristic_engine,
+    "gtn-smt": gtn_smt_engine,
+    "gtn-maxsat": gtn_maxsat_engine,
 }

@@ -18,6 +18,9 @@ import time
 #: benchmark names for an engine run with options: the variants the measurements compare
 VARIANTS: dict[str, tuple[str, dict]] = {
     "smt-cold": ("smt", {"warm_start": False}),  # without the heuristic's incumbent
+    # the mission's GTN through the task-level encodings with the generic analysis alone
+    "gtn-smt-bare": ("gtn-smt", {"providers": False}),
+    "gtn-maxsat-bare": ("gtn-maxsat", {"providers": False}),
 }
 
 

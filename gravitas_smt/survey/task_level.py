@@ -1,0 +1,209 @@
+"""What the survey knows, given to the generic task-level encoding of its GTN as providers.
+
+The survey mission is planned here as any GTN is: ``mission_gtn(mission, level)``
+(:mod:`gravitas_smt.mission.build`) through :func:`gravitas_smt.gtn_plan.plan_gtn`, whose
+task-level encodings (:mod:`gravitas_smt.encode.task_smt`, :mod:`~gravitas_smt.encode.task_maxsat`)
+know nothing of missions. The survey's own analysis (:mod:`.decisions`, :mod:`.dominance`)
+comes in through plan_gtn's two documented keyword arguments:
+
+``pruning`` (:func:`survey_pruning`)
+    the plan-length bound from the decision problem: a task-level plan is a run of survey
+    decisions, each a transit task then its survey task, then the report's three tasks and
+    the final transit and rendezvous; a dead-end transit may end an attempt. So every
+    attempt has at most ``2 k + 2 (+ 3 with a report)`` executions, ``k`` the bound on survey
+    decisions of :func:`.decisions.mission_bound` (each area once, and the energy of the
+    ``k + 1`` cheapest areas). It replaces the generic bound (a sum over the 8 patterns of
+    every area at Level 2) with that argument as ``bound_reason``.
+``constraints`` (:func:`survey_constraints`, smt only)
+    over the encoding's own terms, all keeping some optimal plan (the arguments are those of
+    :mod:`.decisions` and :mod:`.dominance`, which the survey's own encodings use together):
+    the survey tasks of pruned options never fire; a dominated single decision or pair of
+    consecutive decisions (:func:`.dominance.dominated_pairs`) is a forbidden window of
+    consecutive tasks from the position before it; the knapsack relaxation bounds Λ and the
+    energy by the surveyed areas' best gains and least energies, at the end and, as prefix
+    cuts, at every decision boundary (``busy == 0``).
+
+:func:`plan_task_level` is the planning engine behind ``gravitas plan --engine gtn-smt`` and
+``gtn-maxsat``; its plan is replayed on the GTN (by plan_gtn) and on the mission model (by
+:func:`gravitas_smt.planning.plan`). Measured against the survey's own encodings:
+``docs/decisions/2026-12-16-survey-task-level.md``.
+"""
+
+from __future__ import annotations
+
+from collections.abc import Callable
+from dataclasses import replace
+
+import z3
+
+from ..errors import ModelError
+from ..mission.plan import plan_from_trace
+from ..mission.spec import Mission
+from ..mission.tables import FINAL
+from ..result import PlanResult, Status
+from .decisions import Decision, DecisionProblem, decision_problem
+from .dominance import dominated_pairs
+
+#: the report's tasks in the GTN: ``surface``, ``dive`` and ``report``'s own transition
+REPORT_TASKS = 3
+
+
+def task_names(level: int, o: Decision) -> tuple[str, str]:
+    """The GTN tasks of one decision: its transit and its survey (:func:`~gravitas_smt.mission.build.mission_gtn`).
+
+    >>> task_names(2, Decision(3, 5, 0, 0, 0, 0)), task_names(1, Decision(3, 0, 0, 0, 0, 0))
+    (('goto_3_2', 'survey_3_2_1'), ('goto_3', 'survey_3'))
+    """
+    if level == 1:
+        return f"goto_{o.area}", f"survey_{o.area}"
+    c, orient = divmod(o.pattern, 2)
+    return f"goto_{o.area}_{c}", f"survey_{o.area}_{c}_{orient}"
+
+
+def survey_horizon(prob: DecisionProblem) -> tuple[int, str]:
+    """The most task executions of any attempt of the mission GTN's root, with the argument."""
+    report = REPORT_TASKS if prob.mission.report != "none" else 0
+    h = 2 * prob.horizon + 2 + report
+    why = (f"survey decisions: {prob.bound_reason}; each is a transit then its survey (2 tasks), "
+           f"then {'the report (3 tasks), ' if report else ''}the final transit and the rendezvous, "
+           f"or one dead-end transit: at most {h} task executions")
+    return h, why
+
+
+def survey_pruning(prob: DecisionProblem) -> Callable:
+    """plan_gtn's ``pruning``: the task problem with the survey's horizon (when it is tighter)."""
+    h, why = survey_horizon(prob)
+
+    def prune(tp):
+        if not tp.complete or tp.horizon <= h:
+            return tp  # a given horizon below the bound, or a generic bound as tight
+        return replace(tp, horizon=h, bound_reason=why)
+
+    return prune
+
+
+def survey_constraints(prob: DecisionProblem, pairs: bool = True, cuts: bool = True) -> Callable:
+    """plan_gtn's ``constraints``: pruned options, dominance windows and the knapsack bounds."""
+
+    def build(enc) -> list[z3.BoolRef]:
+        return _constraints(prob, enc, pairs, cuts)
+
+    return build
+
+
+def _int(t) -> z3.ArithRef:
+    return z3.If(t, z3.IntVal(1), z3.IntVal(0)) if z3.is_bool(t) else t
+
+
+def _constraints(prob: DecisionProblem, enc, pairs: bool, cuts: bool) -> list[z3.BoolRef]:
+    m, level, opts, H = prob.mission, prob.level, prob.options, enc.H
+    S, fire = enc.S, enc.fire
+    out: list[z3.BoolRef] = []
+
+    def fires(j: int, task: str) -> z3.BoolRef:
+        return fire[j][task] if 0 <= j < H and task in fire[j] else z3.BoolVal(False)
+
+    # 1. the survey tasks of options no optimal plan needs (unaffordable or dominated) never fire
+    kept = {task_names(level, o)[1] for o in opts}
+    for t in enc.tasks:
+        if t.startswith("survey_") and t not in kept:
+            out += [z3.Not(fire[j][t]) for j in range(H)]
+    # 2. dominance between consecutive decisions: a decision starts at an even step (only
+    #    decisions come before the report and the rendezvous, two tasks each)
+    if pairs:
+        grouped: dict[int, dict[int, list[int]]] = {}
+        for p, ps in dominated_pairs(prob).items():
+            for n1, n2 in ps:
+                grouped.setdefault(p, {}).setdefault(n1, []).append(n2)
+        for j in range(0, H - 1, 2):
+            pos = _int(S[j]["pos"][0])
+            for p, by_first in grouped.items():
+                for n1, n2s in by_first.items():
+                    go1, sv1 = task_names(level, opts[n1])
+                    first = z3.And(pos == p, fires(j, go1), fires(j + 1, sv1))
+                    if -1 in n2s:
+                        out.append(z3.Not(first))
+                    elif j + 3 < H:
+                        then = z3.Or([fires(j + 3, task_names(level, opts[n])[1]) for n in n2s])
+                        out.append(z3.Implies(first, z3.Not(then)))
+    # 3. the knapsack relaxation: what the surveyed areas can add to Λ at most, spend at least
+    best_gain: dict[int, int] = {}
+    least_energy: dict[int, int] = {}
+    for o in opts:
+        src = prob.sources(o)
+        if not src:
+            continue
+        g = o.gain - min(prob.leg_cost[p][o.entry] for p in src)
+        e = o.cons + min(prob.leg_cons[p][o.entry] for p in src)
+        best_gain[o.area] = max(best_gain.get(o.area, g), g)
+        least_energy[o.area] = min(least_energy.get(o.area, e), e)
+    n = len(prob.near)
+    fin = [prob.leg_cons[p][FINAL] for p in range(n) if prob.leg_ok(p, FINAL)]
+    fcost = [prob.leg_cost[p][FINAL] for p in range(n) if prob.leg_ok(p, FINAL)]
+    rend_gain, rend_energy = m.reward_rendezvous - min(fcost, default=0), min(fin, default=0)
+    done_H = {i: _int(S[H]["done"][i]) == 1 for i in best_gain}
+    rdv_H = _int(S[H]["rdv"][0]) == 1
+    lam_H = _int(S[H]["Lambda"][0])
+
+    def rest(j: int | None):
+        """Λ the areas surveyed after step ``j`` (all, for None) add at most, and energy they spend."""
+        def later(i):
+            return done_H[i] if j is None else z3.And(done_H[i], _int(S[j]["done"][i]) == 0)
+
+        rend = rdv_H if j is None else z3.And(rdv_H, _int(S[j]["rdv"][0]) == 0)
+        gain = z3.Sum([z3.If(later(i), best_gain[i], 0) for i in best_gain] + [z3.If(rend, rend_gain, 0)])
+        spend = z3.Sum([z3.If(later(i), least_energy[i], 0) for i in best_gain] + [z3.If(rend, rend_energy, 0)])
+        return gain, spend
+
+    gain, spend = rest(None)
+    out.append(lam_H <= gain)
+    out.append(spend <= m.energy)
+    if cuts:
+        for j in range(2, H, 2):
+            gain, spend = rest(j)
+            boundary = _int(S[j]["busy"][0]) == 0
+            out.append(z3.Implies(boundary, lam_H <= _int(S[j]["Lambda"][0]) + gain))
+            out.append(z3.Implies(boundary, spend <= _int(S[j]["energy"][0])))
+    return out
+
+
+#: how the task-level encoding's fault check says that it ran out of time
+UNDECIDED = "could not decide within the time limit"
+
+#: planning engine name -> the GTN engine it runs
+GTN_ENGINE_OF = {"gtn-smt": "smt", "gtn-maxsat": "maxsat"}
+
+
+def plan_task_level(mission: Mission, level: int, engine: str = "smt", *, timeout: float | None = None,
+                    providers: bool = True, name: str | None = None) -> PlanResult:
+    """Plan ``mission`` through its GTN and the task-level ``engine`` (``smt`` or ``maxsat``).
+
+    ``providers``: give the survey's pruning (and, for smt, its constraints) to plan_gtn;
+    without them the generic analysis alone. The answer is the survey report's
+    :class:`~gravitas_smt.result.PlanResult`, its plan decoded from the replayed trace.
+    """
+    from ..gtn_plan import plan_gtn
+    from ..mission.build import mission_gtn
+
+    options: dict = {}
+    if providers:
+        prob = decision_problem(mission, level)
+        options["pruning"] = survey_pruning(prob)
+        if engine == "smt":
+            options["constraints"] = survey_constraints(prob)
+    label = name or f"gtn-{engine}"
+    try:
+        g = plan_gtn(mission_gtn(mission, level), engine=engine, timeout=timeout, **options)
+    except ModelError as exc:
+        # the generic fault check (every attempt within the horizon) ran out of time: no
+        # claim either way, so no plan; a fault it found (with its trace) is a real model error
+        if exc.trace or not str(exc).startswith(UNDECIDED):
+            raise
+        limit = "z3 gave up" if timeout is None else f"time limit of {timeout:g} s"
+        return PlanResult(Status.UNKNOWN, label, level, reason=f"{limit}: {exc} (the generic fault check)")
+    stats = replace(g.stats, engine=label) if g.stats is not None else None
+    if g.plan is None:
+        return PlanResult(g.status, label, level, stats=stats, reason=g.reason, seconds=g.seconds)
+    reason = None if g.status is Status.OPTIMAL else g.reason
+    return PlanResult(g.status, label, level, plan_from_trace(mission, level, g.trace), g.lambda_,
+                      trace=g.trace, seconds=g.seconds, stats=stats, reason=reason)
