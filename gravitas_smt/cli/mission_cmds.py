@@ -176,7 +176,8 @@ def format_result(mission, result) -> str:
         if st.states is not None:
             lines.append(f"states: {st.states}")
         if st.horizon is not None:
-            lines.append(f"horizon: {st.horizon} decisions (complete bound: {st.bound_reason})")
+            unit = "task executions" if result.engine.startswith("gtn-") else "decisions"
+            lines.append(f"horizon: {st.horizon} {unit} (complete bound: {st.bound_reason})")
             lines.append(f"encoding: {st.variables} decision variables, {st.clauses} assertions, "
                          f"encode {st.encode_seconds:.3f} s, solve {st.solve_seconds:.3f} s")
         if st.search:

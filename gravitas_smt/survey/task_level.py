@@ -20,8 +20,8 @@ comes in through plan_gtn's two documented keyword arguments:
     the survey tasks of pruned options never fire; a dominated single decision or pair of
     consecutive decisions (:func:`.dominance.dominated_pairs`) is a forbidden window of
     consecutive tasks from the position before it; the knapsack relaxation bounds Λ and the
-    energy by the surveyed areas' best gains and least energies, at the end and, as prefix
-    cuts, at every decision boundary (``busy == 0``).
+    energy by the surveyed areas' best gains and least energies, at the end and (optional
+    prefix cuts) at every decision boundary (``busy == 0``).
 
 :func:`plan_task_level` is the planning engine behind ``gravitas plan --engine gtn-smt`` and
 ``gtn-maxsat``; its plan is replayed on the GTN (by plan_gtn) and on the mission model (by
@@ -71,19 +71,31 @@ def survey_horizon(prob: DecisionProblem) -> tuple[int, str]:
 
 
 def survey_pruning(prob: DecisionProblem) -> Callable:
-    """plan_gtn's ``pruning``: the task problem with the survey's horizon (when it is tighter)."""
+    """plan_gtn's ``pruning``: the task problem under the survey's bound, or the generic one if tighter.
+
+    The generic analysis may find no bound at all (the report's ``surface``/``dive`` pair),
+    so plan_gtn is given ``horizon=`` the survey's bound (:func:`plan_task_level` does) and
+    this makes the problem complete with the survey's argument. A horizon below the bound
+    is left as given: an answer is then the best within it.
+    """
     h, why = survey_horizon(prob)
 
     def prune(tp):
-        if not tp.complete or tp.horizon <= h:
-            return tp  # a given horizon below the bound, or a generic bound as tight
-        return replace(tp, horizon=h, bound_reason=why)
+        if tp.horizon < h:
+            return tp
+        generic = tp.bound.horizon
+        if generic is not None and generic <= h:
+            return replace(tp, horizon=generic, complete=True, bound_reason=tp.bound.reason)
+        return replace(tp, horizon=h, complete=True, bound_reason=why)
 
     return prune
 
 
-def survey_constraints(prob: DecisionProblem, pairs: bool = True, cuts: bool = True) -> Callable:
-    """plan_gtn's ``constraints``: pruned options, dominance windows and the knapsack bounds."""
+def survey_constraints(prob: DecisionProblem, pairs: bool = True, cuts: bool = False) -> Callable:
+    """plan_gtn's ``constraints``: pruned options, dominance windows and the knapsack bounds.
+
+    ``cuts``: the prefix cuts too (off: slower where measured, the decision record).
+    """
 
     def build(enc) -> list[z3.BoolRef]:
         return _constraints(prob, enc, pairs, cuts)
@@ -189,6 +201,7 @@ def plan_task_level(mission: Mission, level: int, engine: str = "smt", *, timeou
     if providers:
         prob = decision_problem(mission, level)
         options["pruning"] = survey_pruning(prob)
+        options["horizon"] = survey_horizon(prob)[0]
         if engine == "smt":
             options["constraints"] = survey_constraints(prob)
     label = name or f"gtn-{engine}"

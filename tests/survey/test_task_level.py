@@ -1,0 +1,99 @@
+"""The survey through the task-level path (mission GTN -> plan_gtn, the survey's providers) agrees
+with the survey's own encodings and the exact oracle; the providers' horizon is a real bound."""
+
+from __future__ import annotations
+
+import dataclasses
+
+import pytest
+from hypothesis import given, settings
+from hypothesis import strategies as st
+from mission.random_missions import random_mission
+from oracle import oracle
+
+from gravitas_smt import planning
+from gravitas_smt.encode.task_level import task_problem
+from gravitas_smt.encode.task_smt import TaskSMT
+from gravitas_smt.errors import UnknownOptionError
+from gravitas_smt.mission.build import mission_gtn
+from gravitas_smt.mission.spec import Area, Mission
+from gravitas_smt.mission.validate import validate
+from gravitas_smt.result import Status
+from gravitas_smt.survey.decisions import decision_problem
+from gravitas_smt.survey.task_level import survey_horizon, survey_pruning
+
+TINY = Mission((0, 0), (100, 0), 1000, (Area("A", (10, 0), 30, 30, 500),), reward_rendezvous=7)
+
+
+def _agree(m: Mission, level: int, engines: tuple) -> None:
+    status, value, _ = oracle(m, level)
+    own = planning.plan(m, level, engine="smt")
+    assert (own.status.value, own.lambda_) == (status, value)
+    for spec in engines:
+        e, options = (spec, {}) if isinstance(spec, str) else spec
+        r = planning.plan(m, level, engine=e, **options)  # replayed on the mission model (or raises)
+        assert r.status.value == status, (e, options, m.name, level, r.reason)
+        assert r.lambda_ == value, (e, options, m.name, level)
+        if r.plan is not None:
+            assert validate(m, level, r.plan).ok
+            assert r.stats.bound == r.stats.horizon and r.stats.bound_reason
+
+
+@settings(max_examples=4, deadline=None)
+@given(st.integers(0, 10_000), st.integers(1, 2))
+def test_level1_task_level_smt_agrees_with_the_oracle(seed, n):
+    _agree(random_mission(seed, n), 1, ("gtn-smt",))
+
+
+@settings(max_examples=2, deadline=None)
+@given(st.integers(0, 10_000))
+def test_level2_task_level_smt_agrees_with_the_oracle(seed):
+    _agree(random_mission(seed, 1), 2, ("gtn-smt",))
+
+
+@pytest.mark.slow
+@pytest.mark.parametrize("seed", range(300, 312))
+def test_task_level_smt_with_and_without_providers_agrees(seed):
+    level = 1 + seed % 2
+    _agree(random_mission(seed, 3 - level + seed % 2), level, ("gtn-smt", ("gtn-smt", {"providers": False})))
+
+
+@pytest.mark.slow
+@pytest.mark.parametrize("seed", range(320, 324))
+def test_task_level_maxsat_agrees(seed):
+    _agree(random_mission(seed, 1 + seed % 2), 1, ("gtn-maxsat",))
+
+
+@settings(max_examples=3, deadline=None)
+@given(st.integers(0, 10_000), st.integers(1, 2), st.sampled_from((1, 2)))
+def test_the_survey_horizon_bounds_every_attempt(seed, n, level):
+    m = random_mission(seed, min(n, 3 - level))
+    d = decision_problem(m, level)
+    prob = survey_pruning(d)(task_problem(mission_gtn(m, level), survey_horizon(d)[0]))
+    assert prob.complete
+    assert TaskSMT(prob).verify_bound() is True, prob.bound_reason
+
+
+def test_a_survey_horizon_too_small_is_caught():
+    # both areas affordable together: the longest attempt is 2 tasks per area, then 2
+    m = Mission((0, 0), (100, 0), 5000, (Area("A", (10, 10), 30, 30, 500), Area("B", (60, 10), 30, 30, 500)))
+    prob = decision_problem(m, 1)
+    h, _ = survey_horizon(prob)
+    assert h == 2 * 2 + 2
+    tp = survey_pruning(prob)(task_problem(mission_gtn(m, 1), h))
+    assert tp.horizon == h and TaskSMT(tp).verify_bound() is True
+    assert TaskSMT(dataclasses.replace(tp, horizon=h - 1)).verify_bound() is False
+
+
+def test_the_task_level_plan_has_the_survey_report_shape():
+    own = planning.plan(TINY, 1, engine="smt")
+    r = planning.plan(TINY, 1, engine="gtn-smt")
+    assert r.status is Status.OPTIMAL and r.lambda_ == own.lambda_ == 381
+    a, b = own.as_dict(), r.as_dict()
+    assert set(a) == set(b) and a["plan"] == b["plan"] and a["trace"] == b["trace"]
+    assert b["engine"] == "gtn-smt" and b["stats"]["horizon"] == 4
+
+
+def test_the_task_level_engines_refuse_an_unknown_option():
+    with pytest.raises(UnknownOptionError):
+        planning.plan(TINY, 1, engine="gtn-smt", method="optimize")
