@@ -14,13 +14,13 @@ from oracle import oracle
 from gravitas_smt import planning
 from gravitas_smt.encode.task_level import task_problem
 from gravitas_smt.encode.task_smt import TaskSMT
-from gravitas_smt.errors import UnknownOptionError
+from gravitas_smt.errors import OptionError, UnknownOptionError
 from gravitas_smt.mission.build import mission_gtn
 from gravitas_smt.mission.spec import Area, Mission
 from gravitas_smt.mission.validate import validate
 from gravitas_smt.result import Status
 from gravitas_smt.survey.decisions import decision_problem
-from gravitas_smt.survey.task_level import survey_horizon, survey_pruning
+from gravitas_smt.survey.task_level import survey_horizon, survey_pruning, task_names
 
 TINY = Mission((0, 0), (100, 0), 1000, (Area("A", (10, 0), 30, 30, 500),), reward_rendezvous=7)
 
@@ -52,10 +52,23 @@ def test_level2_task_level_smt_agrees_with_the_oracle(seed):
 
 
 @pytest.mark.slow
-@pytest.mark.parametrize("seed", range(300, 312))
-def test_task_level_smt_with_and_without_providers_agrees(seed):
-    level = 1 + seed % 2
-    _agree(random_mission(seed, 3 - level + seed % 2), level, ("gtn-smt", ("gtn-smt", {"providers": False})))
+@pytest.mark.parametrize("seed", range(300, 308))
+def test_level1_task_level_smt_with_and_without_providers_agrees(seed):
+    m = random_mission(seed, 2 + seed % 2)
+    if m.report == "none":
+        _agree(m, 1, ("gtn-smt", ("gtn-smt", {"providers": False})))
+        return
+    # the generic bound finds nothing that bounds surface/dive: only the survey's horizon proves
+    _agree(m, 1, ("gtn-smt",))
+    with pytest.raises(OptionError, match="no complete bound"):
+        planning.plan(m, 1, engine="gtn-smt", providers=False)
+
+
+@pytest.mark.slow
+@pytest.mark.parametrize("seed", range(310, 314))
+def test_level2_task_level_smt_agrees_on_two_areas(seed):
+    # (without the providers the generic horizon makes this minutes per mission)
+    _agree(random_mission(seed, 2), 2, ("gtn-smt",))
 
 
 @pytest.mark.slow
@@ -97,3 +110,15 @@ def test_the_task_level_plan_has_the_survey_report_shape():
 def test_the_task_level_engines_refuse_an_unknown_option():
     with pytest.raises(UnknownOptionError):
         planning.plan(TINY, 1, engine="gtn-smt", method="optimize")
+
+
+@pytest.mark.parametrize("level", (1, 2))
+def test_every_decision_names_its_transit_and_survey_tasks_in_the_mission_gtn(level):
+    m = random_mission(11, 3, tight=False)
+    g = mission_gtn(m, level)
+    prob = decision_problem(m, level)
+    assert prob.options
+    for o in prob.options:
+        go, sv = task_names(level, o)
+        assert g.task(sv).subtasks == (go,) and g.task(sv).ordered
+        assert not g.task(go).subtasks
