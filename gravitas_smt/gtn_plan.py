@@ -20,8 +20,9 @@ replaces, so an answer stays proven. ``pruning`` (``smt`` and ``maxsat``) is a c
 proven horizon with its argument in ``bound_reason``, say. ``constraints`` (``smt``) is a
 callable ``TaskSMT -> list of z3 Booleans`` over the encoding's own terms (``fire[j][task]``,
 ``S[j][variable]``, ``lam``) added to the search for a best plan, never to the fault check:
-dominance between consecutive tasks as forbidden windows, an upper bound on Λ. Whatever they
-prune, the plan is replayed as every other.
+dominance between consecutive tasks as forbidden windows, an upper bound on Λ (the greedy
+incumbent is not subject to them: a replayed plan to beat). Whatever they prune, the plan is
+replayed as every other.
 
 >>> import importlib.util, pathlib, sys
 >>> p = pathlib.Path(__file__).parents[1] / "examples/gtn/auv_survey.py"

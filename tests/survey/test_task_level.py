@@ -6,6 +6,7 @@ from __future__ import annotations
 import dataclasses
 
 import pytest
+import z3
 from hypothesis import given, settings
 from hypothesis import strategies as st
 from mission.random_missions import random_mission
@@ -122,3 +123,23 @@ def test_every_decision_names_its_transit_and_survey_tasks_in_the_mission_gtn(le
         go, sv = task_names(level, o)
         assert g.task(sv).subtasks == (go,) and g.task(sv).ordered
         assert not g.task(go).subtasks
+
+
+def test_plan_gtn_applies_the_providers_it_is_given():
+    # plan_gtn's extension point: a constraint reaches the search, a pruning the problem
+    from gravitas_smt.gtn_plan import plan_gtn
+
+    g = mission_gtn(TINY, 1)
+    assert plan_gtn(g, engine="smt").lambda_ == 381
+    seen = []
+
+    def prune(tp):
+        seen.append(tp.horizon)
+        return tp
+
+    def no_survey(enc):
+        return [z3.Not(enc.fire[j]["survey_0"]) for j in range(enc.H)]
+
+    # (without the greedy incumbent, which is a replayed plan whatever the constraints say)
+    r = plan_gtn(g, engine="smt", pruning=prune, constraints=no_survey, warm_start=False)
+    assert seen and "survey_0" not in r.plan and r.lambda_ < 381  # replayed, as every plan
