@@ -217,7 +217,7 @@ def maxsat_engine(gtn: GTN, *, timeout: float | None = None, horizon: int | None
     start = time.monotonic()
     prob = task_problem(gtn, horizon)
     enc = TaskMaxSAT(prob)
-    enc.enc.check_faults(None if timeout is None else max(0.001, timeout - (time.monotonic() - start)))
+    enc.check_faults(None if timeout is None else max(0.001, timeout - (time.monotonic() - start)))
     left = None if timeout is None else max(0.001, timeout - (time.monotonic() - start))
     best, proven, st = enc.solve(left)
     stats = Stats(engine="maxsat", seconds=time.process_time() - t0, horizon=prob.horizon,

@@ -1,115 +1,251 @@
-"""The task-level encoding of a GTN as weighted MaxSAT, solved by PySAT's RC2.
+"""The task-level encoding of a GTN as weighted MaxSAT, propositional from the start, solved by RC2.
 
-Applies where Λ is a sum of per-execution terms: every task changes the objective only by
-``+=``/``-=`` of amounts that do not read it, and no guard or goal reads it. Then the hard part
-is the task-level Z3 encoding of :mod:`.task_smt` without the objective (the same steps,
-guards, effects, hierarchy and bound), and Λ is the sum over steps of one indicator per
-(step, task, value of its Λ change): the change's possible values are enumerated over the
-finite ranges of the cells it reads (a cost-table lookup indexed by the position, say), and
-``d <-> fired ∧ (cells take a value giving v)``. A soft clause ``d`` of weight ``v`` (or ``¬d``
-of weight ``-v``) makes the MaxSAT cost ``Σ_{v>0} v - Λ``, so the minimum cost is the maximum Λ.
+Applies where Λ is a sum of per-execution terms and every other cell either has a small finite
+range or is a *counted resource*; otherwise :class:`NotApplicable` says why (exit 2 in the CLI),
+never a silent fallback. Generic over GTNs: nothing here knows a mission family.
 
-The hard part goes to CNF through Z3's own tactics (``card2bv``, ``nla2bv``: bounded integers
-as bit-vectors, ``bit-blast``, ``tseitin-cnf``), which needs a finite range for every integer
-cell: declared ``{lo..hi}``, or inferred for variables that are only decreased by guarded
-non-negative amounts or set to constants (resources). The RC2 call runs in a child process so
-that the time limit can stop it. Its plan is decoded from the edge variables and replayed by
-:func:`gravitas_smt.gtn_plan.plan_gtn` like every other engine's.
+- **Steps** as :mod:`.task_smt`: per step one edge literal of the hierarchy automaton
+  (:mod:`.task_level`), at most one, the configuration one-hot, unused steps only at the end;
+  the horizon is the proven plan-length bound (:mod:`.task_bound`; then ``optimal``) or a given k.
+- **Discrete cells** (booleans, ``{lo..hi}`` ranges up to :data:`DOMAIN_LIMIT` values) are one-hot
+  per step. Each task's guard and effect are *evaluated concretely* by the reference interpreter
+  on a probe that branches on every discrete cell the evaluation reads (a decision tree, at most
+  :data:`CUBE_LIMIT` leaves per task): each leaf is a cube "these cells have these values" with a
+  concrete outcome (guard false, a fault, or new values, resource amounts and the change of Λ).
+  A literal ``y`` per (step, task, leaf) implies its cube and outcome; a firing implies one leaf.
+- **Λ** is a soft clause per leaf literal, weighted by the leaf's change of Λ (so the MaxSAT cost
+  is ``Σ_{v>0} v - Λ``): the ⌊t^1.2⌋ conversions, table lookups and rewards are plain numbers here.
+- **Counted resources**: a scalar integer whose every use is monotone: read only by guard or goal
+  conjuncts ``r >= amount`` and by its own top-level ``r -= a`` / ``r += a`` / ``r = v`` (amounts
+  free of resources and Λ), every consumption covered by the guard's requirement ("every
+  consumption needs the amount to be left"). Its value per step is order-encoded (``r_j >= x``,
+  a sequential weight counter that also takes resets ``energy = E0`` and productions); it is a
+  lower bound of the true value, which is exact for the question asked: the guards and the goal
+  only ever want more of it.
+
+Faults (a write outside a range) are leaves too: :meth:`TaskMaxSAT.check_faults` asks a SAT solver
+whether one is reachable within the horizon (a ModelError with its trace, as smt does); plans
+exclude them. RC2 runs in a child process so that the time limit can stop it. Its plan is decoded
+from the edge literals and replayed by :func:`gravitas_smt.gtn_plan.plan_gtn` like every other
+engine's. Figures: docs/decisions/2026-12-16-task-maxsat-direct.md.
 """
 
 from __future__ import annotations
 
-import itertools
 import time
+from dataclasses import dataclass
 
-import z3
+from pysat.card import CardEnc, EncType
+from pysat.formula import IDPool
 
-from ..errors import InternalError, OptionError
+from ..errors import InternalError, ModelError, OptionError
 from ..gtn.model import conjuncts
 from ..gtn.scope import names_read
-from ..lang.ast import If, Local, While
-from ..lang.subst import statements
-from .task_bound import _constant, _interval, _locals, _writes, objective_gain
+from ..lang.ast import TRUE, Assign, Binary, Block, Name, Op
+from ..lang.build import conj
+from ..lang.decl import Layout, VarDecl
+from ..lang.interp import Env, evaluate, execute
+from ..lang.show import show
+from ..lang.subst import free_names
 from .task_level import TaskProblem
-from .task_smt import TaskSMT
 
-#: most value combinations of the cells one Λ change reads
-VALUE_LIMIT = 4096
+#: most values of one discrete cell (one-hot per step)
+DOMAIN_LIMIT = 256
+#: most leaves of one task's decision tree (value combinations of the cells it reads)
+CUBE_LIMIT = 4096
+#: most order-encoded values of one counted resource
+RESOURCE_LIMIT = 20_000
 
 
-def _check_applicable(prob: TaskProblem) -> None:
-    g = prob.gtn
+class NotApplicable(OptionError):
+    """The GTN is outside what the MaxSAT encoding expresses exactly; the message says why."""
+
+    def __init__(self, why: str) -> None:
+        super().__init__(f"maxsat does not apply: {why}")
+
+
+# ------------------------------------------------------------------ analysis of the GTN
+def _bound_of(c):
+    """``(r, amount, plus)`` for ``r >= amount`` (``r > amount``: plus 1), either side; else None."""
+    if not isinstance(c, Binary):
+        return None
+    if c.op in (Op.GE, Op.GT) and isinstance(c.left, Name):
+        return c.left.name, c.right, int(c.op is Op.GT)
+    if c.op in (Op.LE, Op.LT) and isinstance(c.right, Name):
+        return c.right.name, c.left, int(c.op is Op.LT)
+    return None
+
+
+def _is_update_of(s, name: str) -> bool:
+    return type(s) is Assign and type(s.target) is Name and s.target.name == name
+
+
+def _monotone_violation(g, tasks, r: str, special: set[str]) -> str | None:
+    """Why ``r`` is not a counted resource (None when it is one), see the module docstring."""
+    d = g.decl(r)
+    if not isinstance(d.init[0], int) or d.init[0] < 0:
+        return f"{r} starts negative"
+    for n in tasks:
+        t = g.tasks[n]
+        for c in conjuncts(t.guard):
+            if r in names_read(c):
+                b = _bound_of(c)
+                if b is None or b[0] != r or names_read(b[1]) & special:
+                    return f"the guard of {n} reads {r} in {show(c)}"
+        for s in t.effect.stmts:
+            if _is_update_of(s, r):
+                if s.op not in ("=", "+=", "-="):
+                    return f"{n} updates {r} by {s.op}"
+                if names_read(s.value) & special:
+                    return f"the amount {show(s.value)} of {r} in {n} reads a resource or {g.objective}"
+            elif r in free_names(s):
+                return f"{n} reads or writes {r} other than by a top-level update of its own"
+    for c in conjuncts(g.goal):
+        if r in names_read(c):
+            b = _bound_of(c)
+            if b is None or b[0] != r or names_read(b[1]) & special:
+                return f"the goal reads {r} in {show(c)}"
+    return None
+
+
+def _check_objective(g, tasks) -> None:
     obj = g.objective
-    for n in {e.task for e in prob.automaton.edges}:
+    d = g.decl(obj)
+    if d.lo is not None or d.hi is not None:
+        raise NotApplicable(f"{obj} has a declared range (Λ is not a sum of per-execution terms then)")
+    for n in tasks:
         t = g.tasks[n]
         if obj in names_read(t.guard):
-            raise OptionError(f"maxsat: the guard of {n} reads {obj}: Λ is not a sum of per-execution terms")
-        if objective_gain(g, n) is None:
-            raise OptionError(f"maxsat: {n} changes {obj} other than by += / -= of a known amount")
-        reads = [w.value for w in _writes(g, t.effect) if w.value is not None] + _tests(t.effect)
-        reads += [x.init for x in t.effect.stmts if isinstance(x, Local) and x.init is not None]
-        if any(obj in names_read(e) for e in reads):
-            raise OptionError(f"maxsat: the effect of {n} reads {obj}: Λ is not a sum of per-execution terms")
+            raise NotApplicable(f"the guard of {n} reads {obj}: Λ is not a sum of per-execution terms")
+        for s in t.effect.stmts:
+            if _is_update_of(s, obj):
+                if s.op not in ("+=", "-=") or obj in names_read(s.value):
+                    raise NotApplicable(f"{n} changes {obj} other than by += / -= of an amount "
+                                        "that does not read it: Λ is not a sum of per-execution terms")
+            elif obj in free_names(s):
+                raise NotApplicable(f"the effect of {n} reads {obj}: Λ is not a sum of per-execution terms")
     if obj in names_read(g.goal):
-        raise OptionError(f"maxsat: the goal reads {obj}: Λ is not a sum of per-execution terms")
+        raise NotApplicable(f"the goal reads {obj}: Λ is not a sum of per-execution terms")
 
 
-def _tests(s) -> list:
-    """The conditions of every ``if`` and ``while`` in ``s``, in source order."""
-    return [t.test for t in statements(s) if type(t) in (If, While)]
+@dataclass(frozen=True, slots=True)
+class _Ok:
+    """A leaf whose task fires: discrete writes, resource outcomes, requirements, change of Λ."""
+
+    writes: tuple[tuple[int, object], ...]
+    res: tuple[tuple[str, str, int], ...]  # (resource, "d" delta | "s" set, value)
+    req: tuple[tuple[str, int], ...]  # (resource, least amount needed)
+    lam: int
 
 
-def _ranges(prob: TaskProblem) -> dict[str, tuple[int, int]]:
-    """A finite range for every integer variable a task writes (declared or inferred)."""
-    g = prob.gtn
-    tasks = {e.task for e in prob.automaton.edges}
-    out: dict[str, tuple[int, int]] = {}
-    for d in g.variables:
-        if d.is_bool or d.name == g.objective:
-            continue
-        if d.lo is not None and d.hi is not None:
-            out[d.name] = (d.lo, d.hi)
-            continue
-        if d.shape:
-            raise OptionError(f"maxsat needs a declared range {{lo..hi}} for array {d.name}")
-        vals = [int(d.init[0])]
-        ok = True
-        for n in tasks:
-            t = g.tasks[n]
-            local = _locals(t.effect)
-            guards = conjuncts(t.guard)
-            for w in _writes(g, t.effect):
-                if w.base != d.name:
-                    continue
-                if w.op == "=" and _constant(g, w.value) is not None:
-                    vals.append(_constant(g, w.value))
-                    continue
-                amount = w.value
-                if w.op == "-=" and amount is not None:
-                    from ..lang.ast import Binary, Name, Op
-
-                    a = local.get(amount.name, amount) if isinstance(amount, Name) else amount
-                    iv = _interval(g, a, local)
-                    if iv is not None and iv[0] >= 0 and Binary(Op.GE, Name(d.name), a) in guards:
-                        continue
-                ok = False
-        if not ok:
-            raise OptionError(f"maxsat needs a finite range for {d.name}: declare it as var {d.name}:{{lo..hi}}")
-        out[d.name] = (min(0, *vals), max(vals))
-    return out
+@dataclass(frozen=True, slots=True)
+class _Fault:
+    message: str
+    in_guard: bool
+    req: tuple[tuple[str, int], ...] = ()
 
 
-def _consts(t: z3.ExprRef) -> set[z3.ExprRef]:
-    out, todo, seen = set(), [t], set()
+class _Need(BaseException):  # noqa: N818 - control flow of the probe, never seen outside
+    def __init__(self, offset: int) -> None:
+        self.offset = offset
+
+
+class _Probe:
+    """The values an evaluation sees: fixed discrete cells, constants, and its own writes."""
+
+    __slots__ = ("fixed", "written", "owner")
+
+    def __init__(self, owner: _Cells, fixed: dict[int, object]) -> None:
+        self.owner = owner
+        self.fixed = fixed
+        self.written: dict[int, object] = {}
+
+    def __getitem__(self, i: int):
+        if i in self.written:
+            return self.written[i]
+        if i in self.fixed:
+            return self.fixed[i]
+        if i in self.owner.domain:
+            raise _Need(i)
+        if i in self.owner.const:
+            return self.owner.const[i]
+        raise InternalError(f"maxsat: an evaluation read cell {i}, which the analysis said nothing reads")
+
+    def __setitem__(self, i: int, v) -> None:
+        self.written[i] = v
+
+
+class _Cells:
+    """Which cell is what: discrete (with its values), constant, resource, the objective."""
+
+    def __init__(self, layout: Layout, domain: dict[int, tuple], const: dict[int, object]) -> None:
+        self.layout = layout
+        self.domain = domain
+        self.const = const
+
+
+def _leaves(cells: _Cells, run) -> list[tuple[dict[int, object], object]]:
+    """Every leaf of ``run``'s decision tree over the discrete cells it reads: (cube, outcome)."""
+    out: list[tuple[dict[int, object], object]] = []
+    todo: list[dict[int, object]] = [{}]
     while todo:
-        x = todo.pop()
-        if x.get_id() in seen:
+        fixed = todo.pop()
+        try:
+            res = run(_Probe(cells, fixed))
+        except _Need as need:
+            todo.extend({**fixed, need.offset: v} for v in reversed(cells.domain[need.offset]))
+            if len(out) + len(todo) > CUBE_LIMIT:
+                return None  # type: ignore[return-value]
             continue
-        seen.add(x.get_id())
-        if z3.is_const(x) and x.decl().kind() == z3.Z3_OP_UNINTERPRETED:
-            out.add(x)
-        todo.extend(x.children())
+        out.append((fixed, res))
     return out
+
+
+# ------------------------------------------------------------------ the CNF
+class _Clauses:
+    """Hard clauses over an IDPool; ``True``/``False`` in a clause are folded away."""
+
+    def __init__(self) -> None:
+        self.pool = IDPool()
+        self.true = self.pool.id("__true__")
+        self.hard: list[list[int]] = [[self.true]]
+        self.unsat = False
+
+    def var(self, key) -> int:
+        return self.pool.id(key)
+
+    def add(self, clause) -> None:
+        out = []
+        for x in clause:
+            if x is True:
+                return
+            if x is False:
+                continue
+            out.append(x)
+        if not out:
+            self.unsat = True
+            out = [-self.true]
+        self.hard.append(out)
+
+    def lit(self, x) -> int:
+        """A literal for ``x`` (constants become the true literal or its negation)."""
+        if x is True:
+            return self.true
+        if x is False:
+            return -self.true
+        return x
+
+    def card(self, lits: list, bound: int, exactly: bool = False) -> None:
+        lits = [self.lit(x) for x in lits if x is not False]
+        if len(lits) <= bound and not exactly:
+            return
+        enc = CardEnc.equals if exactly else CardEnc.atmost
+        for c in enc(lits=lits, bound=bound, vpool=self.pool, encoding=EncType.seqcounter).clauses:
+            self.hard.append(list(c))
+
+
+def neg(x):
+    return (not x) if isinstance(x, bool) else -x
 
 
 class TaskMaxSAT:
@@ -117,94 +253,439 @@ class TaskMaxSAT:
 
     def __init__(self, prob: TaskProblem) -> None:
         t0 = time.process_time()
-        _check_applicable(prob)
         self.prob = prob
-        ranges = _ranges(prob)
-        enc = TaskSMT(prob, objective=False)
-        self.enc = enc
-        hard = list(enc.base) + list(enc.no_fault) + [enc.goal]
-        dom: dict[str, tuple[int, int]] = {}
-        for S in enc.S:
-            for name, terms in S.items():
-                if name in enc.written and name in ranges:
-                    for v in terms:
-                        lo, hi = ranges[name]
-                        hard += [v >= lo, v <= hi]
-                        dom[str(v)] = (lo, hi)
-        softs: list[tuple[z3.BoolRef, int]] = []
-        for j in range(enc.H):
-            for t, delta in enc.deltas[j].items():
-                f = enc.fire[j][t]
-                if z3.is_int_value(delta):
-                    v = delta.as_long()
-                    if v:
-                        d = z3.Bool(f"d{j}_{t}")
-                        hard.append(d == f)
-                        softs.append((d, v))
+        g = prob.gtn
+        self.gtn = g
+        aut = prob.automaton
+        tasks = sorted({e.task for e in aut.edges})
+        self.tasks = tasks
+        _check_objective(g, tasks)
+        written = {n for t in tasks for n in _written(g.tasks[t].effect)}
+        obj = g.objective
+        why: dict[str, str] = {}
+        res = {d.name for d in g.variables if d.name in written and not d.shape and not d.is_bool
+               and d.name != obj}
+        first = True  # first each alone, then together (an amount may not read another resource)
+        while True:
+            bad = {}
+            for r in res:
+                v = _monotone_violation(g, tasks, r, ({r} if first else res) | {obj})
+                if v is not None:
+                    bad[r] = v
+            if not bad and not first:
+                break
+            first = False
+            why.update(bad)
+            res -= set(bad)
+        self.resources = sorted(res)
+        special = res | {obj}
+        # --- cells
+        pseudo: list[VarDecl] = []
+        plans: dict[str, tuple] = {}
+        for n in tasks:
+            t = g.tasks[n]
+            logic, reqs = [], []
+            for c in conjuncts(t.guard):
+                if names_read(c) & res:
+                    r, amount, plus = _bound_of(c)
+                    reqs.append((r, amount, plus))
+                elif c != TRUE:
+                    logic.append(c)
+            stmts, ops = [], []
+            for s in t.effect.stmts:
+                if type(s) is Assign and type(s.target) is Name and s.target.name in special:
+                    p = f"__maxsat_amount_{len(pseudo)}"
+                    pseudo.append(VarDecl(p, (0,)))
+                    ops.append((s.target.name, s.op, p))
+                    stmts.append(Assign(Name(p), "=", s.value, s.span))
+                else:
+                    stmts.append(s)
+            plans[n] = (conj(*logic) if logic else TRUE, reqs, Block(tuple(stmts), t.effect.span), ops)
+        layout = Layout(list(g.variables) + pseudo)
+        self.layout = layout
+        env = Env(layout, g.consts, g.funcs)
+        domain: dict[int, tuple] = {}
+        const: dict[int, object] = {}
+        self.cell_name: dict[int, str] = {}
+        for d in g.variables:
+            s = layout[d.name]
+            for k in range(d.size):
+                o = s.offset + k
+                self.cell_name[o] = d.name if not d.shape else f"{d.name}[{k}]"
+                if d.name in special:
                     continue
-                free = sorted(_consts(delta), key=str)
-                for x in free:
-                    if str(x) not in dom:
-                        raise OptionError(f"maxsat: the change of Λ by {t} reads {x}, which has no finite range")
-                spaces = [range(dom[str(x)][0], dom[str(x)][1] + 1) for x in free]
-                if _size(spaces) > VALUE_LIMIT:
-                    raise OptionError(f"maxsat: the change of Λ by {t} takes too many values to enumerate")
-                by_value: dict[int, list] = {}
-                for combo in itertools.product(*spaces):
-                    sub = [(x, z3.IntVal(c)) for x, c in zip(free, combo, strict=True)]
-                    val = z3.simplify(z3.substitute(delta, *sub))
-                    if not z3.is_int_value(val):
-                        raise InternalError(f"maxsat: Λ change of {t} not constant under {combo}")
-                    by_value.setdefault(val.as_long(), []).append(z3.And([x == c for x, c in sub]))
-                for k, (v, conds) in enumerate(sorted(by_value.items())):
-                    if v == 0:
-                        continue
-                    d = z3.Bool(f"d{j}_{t}_{k}")
-                    hard.append(d == z3.And(f, z3.Or(conds)))
-                    softs.append((d, v))
-        goal = z3.Goal()
-        goal.add(hard)
-        tac = z3.Then("simplify", "card2bv", "nla2bv", "simplify", "bit-blast", "tseitin-cnf")
-        res = tac(goal)
-        if len(res) != 1:
-            raise InternalError(f"maxsat: the CNF tactic gave {len(res)} sub-goals")
-        self.ids: dict[str, int] = {}
-        self.hard: list[list[int]] = []
-        for f in res[0]:
-            lits = f.children() if z3.is_or(f) else [f]
-            self.hard.append([self._lit(x) for x in lits])
-        self.softs: list[tuple[list[int], int]] = []
-        self.offset = 0
-        for d, v in softs:
-            lit = self._lit(d)
-            if v > 0:
-                self.softs.append(([lit], v))
-                self.offset += v
-            else:
-                self.softs.append(([-lit], -v))
+                if d.name not in written:
+                    const[o] = d.init[k]
+                elif d.is_bool:
+                    domain[o] = (False, True)
+                elif d.lo is not None and d.hi is not None:
+                    if d.hi - d.lo + 1 > DOMAIN_LIMIT:
+                        raise NotApplicable(f"{d.name} has {d.hi - d.lo + 1} values, more than the "
+                                            f"{DOMAIN_LIMIT} the encoding takes one-hot per step")
+                    domain[o] = tuple(range(d.lo, d.hi + 1))
+                else:
+                    extra = f" ({why[d.name]}, so it is not a counted resource)" if d.name in why else ""
+                    raise NotApplicable(f"{d.name} is written and has no declared range{extra}; "
+                                        f"declare it as var {d.name}:{{lo..hi}}")
+        cells = _Cells(layout, domain, const)
+        self.cells = cells
+        self.init = {o: v for d in g.variables for o, v in
+                     zip(range(layout[d.name].offset, layout[d.name].offset + d.size), d.init, strict=True)}
+        offs = {n: layout[n].offset for n in special | {p.name for p in pseudo}}
+
+        # --- per task: the leaves of its guard and effect
+        self.leaves: dict[str, list] = {}
+        for n in tasks:
+            logic, reqs, effect, ops = plans[n]
+
+            def run(probe, logic=logic, reqs=reqs, effect=effect, ops=ops, n=n):
+                try:
+                    if not evaluate(logic, env, probe):
+                        return False
+                    need: dict[str, int] = {}
+                    for r, amount, plus in reqs:
+                        need[r] = max(need.get(r, 0), int(evaluate(amount, env, probe)) + plus)
+                except ModelError as exc:
+                    return _Fault(exc.message, True)
+                req = tuple(sorted(need.items()))
+                try:
+                    execute(effect, env, probe)
+                except ModelError as exc:
+                    return _Fault(exc.message, False, req)
+                return self._outcome(n, probe, ops, offs, need, req)
+
+            lv = _leaves(cells, run)
+            if lv is None:
+                raise NotApplicable(f"the guard and effect of {n} read more than {CUBE_LIMIT} "
+                                    "value combinations of discrete cells")
+            self.leaves[n] = lv
+        goal_logic, goal_reqs = [], []
+        for c in conjuncts(g.goal):
+            if names_read(c) & res:
+                r, amount, plus = _bound_of(c)
+                goal_reqs.append((r, amount, plus))
+            elif c != TRUE:
+                goal_logic.append(c)
+        goal_logic = conj(*goal_logic) if goal_logic else TRUE
+
+        def run_goal(probe):
+            try:
+                if not evaluate(goal_logic, env, probe):
+                    return False
+                return tuple((r, int(evaluate(a, env, probe)) + plus) for r, a, plus in goal_reqs)
+            except ModelError:
+                return False  # a goal that cannot be evaluated does not hold
+
+        goal_leaves = _leaves(cells, run_goal)
+        if goal_leaves is None:
+            raise NotApplicable(f"the goal reads more than {CUBE_LIMIT} value combinations of discrete cells")
+        self._resource_tops()
+        self._encode(goal_leaves)
         self.encode_seconds = time.process_time() - t0
 
-    def _lit(self, x: z3.ExprRef) -> int:
-        if z3.is_not(x):
-            return -self._lit(x.children()[0])
-        if z3.is_true(x) or z3.is_false(x):
-            name = "__true__"
-            if name not in self.ids:
-                self.ids[name] = len(self.ids) + 1
-                self.hard.append([self.ids[name]])
-            return self.ids[name] if z3.is_true(x) else -self.ids[name]
-        if not z3.is_const(x):
-            raise InternalError(f"maxsat: a non-literal in the CNF: {x}")
-        name = str(x)
-        if name not in self.ids:
-            self.ids[name] = len(self.ids) + 1
-        return self.ids[name]
+    # ---------------------------------------------------------------- leaves
+    def _outcome(self, n, probe, ops, offs, need, req):
+        g = self.gtn
+        writes = tuple(sorted((o, v) for o, v in probe.written.items() if o in self.cells.domain))
+        lam = 0
+        out = []
+        for r in self.resources:
+            mine = [(op, probe.written[offs[p]]) for name, op, p in ops if name == r]
+            if not mine:
+                continue
+            d = g.decl(r)
+            floor = max(0, d.lo) if d.lo is not None else 0
+            cur, absolute, low = 0, False, 0
+            for op, a in mine:
+                a = int(a)
+                if op == "=":
+                    absolute, cur = True, a
+                else:
+                    cur = cur - a if op == "-=" else cur + a
+                    if not absolute and op == "+=" and d.hi is not None:
+                        raise NotApplicable(f"{n} produces {r}, which has a declared upper bound "
+                                            "(a fault the counting encoding cannot see)")
+                if absolute:
+                    if cur < floor or (d.hi is not None and cur > d.hi):
+                        return _Fault(f"{r} = {cur} is outside its range", False, req)
+                else:
+                    low = min(low, cur)
+            if low < 0 and need.get(r, 0) + low < floor:
+                raise NotApplicable(f"{n} may spend {-low} of {r} where its guard requires only "
+                                    f"{need.get(r, 0)} (every consumption must need the amount to be left)")
+            out.append((r, "s" if absolute else "d", cur))
+        for name, op, p in ops:
+            if name == g.objective:
+                a = int(probe.written[offs[p]])
+                lam += a if op == "+=" else -a
+        return _Ok(writes, tuple(out), req, lam)
+
+    def _resource_tops(self) -> None:
+        """The largest value each counted resource can take (the top of its order encoding)."""
+        g = self.gtn
+        self.top: dict[str, int] = {}
+        for r in self.resources:
+            top = int(g.decl(r).init[0])
+            grow = 0
+            for n in self.tasks:
+                most = 0
+                for _, out in self.leaves[n]:
+                    if isinstance(out, _Ok):
+                        for name, kind, v in out.res:
+                            if name == r and kind == "s":
+                                top = max(top, v)
+                            elif name == r and v > 0:
+                                most = max(most, v)
+                if most:
+                    ub = self.prob.bound.executions.get(n) if self.prob.complete else None
+                    ub = self.prob.horizon if ub is None else min(ub, self.prob.horizon)
+                    grow += ub * most
+            top += grow
+            if top > RESOURCE_LIMIT:
+                raise NotApplicable(f"{r} can reach {top}, more than the {RESOURCE_LIMIT} values "
+                                    "the order encoding takes")
+            self.top[r] = top
+
+    # ---------------------------------------------------------------- encoding
+    def cell(self, o: int, j: int, v):
+        """The literal "cell ``o`` has value ``v`` before step ``j``" (a constant at step 0)."""
+        if j == 0:
+            return self.init[o] == v
+        dom = self.cells.domain[o]
+        if len(dom) == 1:
+            return True
+        if len(dom) == 2:
+            x = self.cnf.var(("c", o, j))
+            return x if v == dom[1] else -x
+        return self.cnf.var(("c", o, j, v))
+
+    def at_least(self, r: str, j: int, x: int):
+        """The literal "resource ``r`` is at least ``x`` before step ``j``" (order encoding)."""
+        if x <= 0:
+            return True
+        if x > self.top[r]:
+            return False
+        if j == 0:
+            return int(self.gtn.decl(r).init[0]) >= x
+        return self.cnf.var(("r", r, j, x))
+
+    def _cube(self, cube: dict, j: int) -> list:
+        return [self.cell(o, j, v) for o, v in cube.items()]
+
+    def _encode(self, goal_leaves) -> None:
+        cnf = _Clauses()
+        self.cnf = cnf
+        prob, aut = self.prob, self.prob.automaton
+        H = prob.horizon
+        self.H = H
+        dom = self.cells.domain
+        # one-hot cells and order-encoded resources, steps 1..H
+        for j in range(1, H + 1):
+            for o, vals in dom.items():
+                if len(vals) > 2:
+                    lits = [self.cell(o, j, v) for v in vals]
+                    cnf.add(lits)
+                    cnf.card(lits, 1)
+            for r in self.resources:
+                for x in range(1, self.top[r]):
+                    cnf.add([neg(self.at_least(r, j, x + 1)), self.at_least(r, j, x)])
+        nq = len(aut.configs)
+        conf = [[q == aut.initial for q in range(nq)]]
+        self.x: list[list[int]] = []
+        self.softs: list[tuple[list[int], int]] = []
+        self.offset = 0
+        self.faults: list[tuple[int, str, int, str]] = []
+        used_prev = True
+        gains: dict[str, list[tuple[int, int, int]]] = {}  # task -> (step, leaf literal, change of Λ)
+        for j in range(H):
+            xs = [cnf.var(("x", k, j)) for k in range(len(aut.edges))]
+            self.x.append(xs)
+            used = cnf.var(("used", j))
+            cnf.add([-used, *xs])
+            for x in xs:
+                cnf.add([-x, used])
+            cnf.card(xs, 1)
+            cnf.add([-used, used_prev])
+            used_prev = used
+            nxt = [cnf.var(("q", q, j + 1)) for q in range(nq)]
+            into: dict[int, list[int]] = {q: [] for q in range(nq)}
+            for k, e in enumerate(aut.edges):
+                cnf.add([-xs[k], conf[j][e.src]])
+                cnf.add([-xs[k], nxt[e.dst]])
+                into[e.dst].append(xs[k])
+            for q in range(nq):
+                cnf.add([neg(conf[j][q]), used, nxt[q]])
+                cnf.add([-nxt[q], *into[q], conf[j][q]])
+                cnf.add([-nxt[q], *into[q], -used])
+            conf.append(nxt)
+            writers: dict[int, list[int]] = {}
+            res_step: dict[str, dict] = {r: {"d": {}, "jump": []} for r in self.resources}
+            for t in self.tasks:
+                fire = cnf.var(("fire", t, j))
+                ks = [xs[k] for k, e in enumerate(aut.edges) if e.task == t]
+                cnf.add([-fire, *ks])
+                for x in ks:
+                    cnf.add([-x, fire])
+                alts = []
+                for i, (cube, out) in enumerate(self.leaves[t]):
+                    if out is False:
+                        continue
+                    y = cnf.var(("y", t, j, i))
+                    alts.append(y)
+                    cnf.add([-y, fire])
+                    for lit in self._cube(cube, j):
+                        cnf.add([-y, lit])
+                    for r, amount in out.req:
+                        cnf.add([-y, self.at_least(r, j, amount)])
+                    if isinstance(out, _Fault):
+                        self.faults.append((j, t, y, out.message))
+                        continue
+                    for o, v in out.writes:
+                        cnf.add([-y, self.cell(o, j + 1, v)])
+                        writers.setdefault(o, []).append(y)
+                    for r, kind, v in out.res:
+                        if kind == "s":
+                            cnf.add([-y, neg(self.at_least(r, j + 1, v + 1))])
+                            res_step[r]["jump"].append(y)
+                        elif v != 0:
+                            res_step[r]["d"].setdefault(-v, []).append(y)
+                            if v > 0:
+                                res_step[r]["jump"].append(y)
+                    gains.setdefault(t, []).append((j, y, out.lam))
+                cnf.add([-fire, *alts])
+            # frame: a cell no leaf of this step writes keeps its value
+            for o, vals in dom.items():
+                ws = writers.get(o, [])
+                w = False
+                if ws:
+                    w = cnf.var(("w", o, j))
+                    cnf.add([-w, *ws])
+                    for y in ws:
+                        cnf.add([-y, w])
+                for v in vals:
+                    cnf.add([neg(self.cell(o, j, v)), w, self.cell(o, j + 1, v)])
+            # resources: r_{j+1} >= x needs r_j >= x + c for the amount c this step spends
+            for r in self.resources:
+                top = self.top[r]
+                jump = res_step[r]["jump"]
+                pj = False
+                if jump:
+                    pj = cnf.var(("jump", r, j))
+                    cnf.add([-pj, *jump])
+                    for y in jump:
+                        cnf.add([-y, pj])
+                for x in range(1, top + 1):
+                    cnf.add([neg(self.at_least(r, j + 1, x)), pj, self.at_least(r, j, x)])
+                for c, ys in sorted(res_step[r]["d"].items()):
+                    dc = cnf.var(("spend", r, j, c))
+                    for y in ys:
+                        cnf.add([-y, dc])
+                    for x in range(1, top + 1):
+                        cnf.add([-dc, neg(self.at_least(r, j + 1, x)), self.at_least(r, j, x + c)])
+        # implied: each task executes at most its bound's times
+        if prob.complete:
+            for t in self.tasks:
+                ub = prob.bound.executions.get(t)
+                if ub is not None and ub < H:
+                    cnf.card([cnf.var(("fire", t, j)) for j in range(H)], ub)
+        self._objective(gains)
+        self.base = list(cnf.hard)
+        goal = []
+        for i, (cube, out) in enumerate(goal_leaves):
+            if out is False:
+                continue
+            gl = cnf.var(("goal", i))
+            goal.append(gl)
+            for lit in self._cube(cube, H):
+                cnf.add([-gl, lit])
+            for r, amount in out:
+                cnf.add([-gl, self.at_least(r, H, amount)])
+        cnf.add(goal)
+        for _, _, y, _ in self.faults:
+            cnf.add([-y])
+        self.hard = cnf.hard
+        self.lambda0 = int(self.gtn.decl(self.gtn.objective).init[0])
+
+    def _objective(self, gains: dict[str, list[tuple[int, int, int]]]) -> None:
+        """Soft clauses whose cost is ``offset - Λ``: few rewards, many costs.
+
+        A task's best change of Λ over its leaves, ``b``, is a soft "the task runs" of weight
+        ``b`` (one per task that runs at most once by the bound, else one per step), and each
+        leaf pays ``b - v`` when it is the one that runs: RC2 then meets few positive weights,
+        and every leaf's own term is a cost that not running it avoids.
+        """
+        cnf, prob = self.cnf, self.prob
+        for t, items in gains.items():
+            best = max(v for _, _, v in items)
+            if best > 0:
+                once = prob.complete and (prob.bound.executions.get(t) or 2) <= 1
+                if once:
+                    ran = cnf.var(("ran", t))
+                    fires = [cnf.var(("fire", t, j)) for j in range(self.H)]
+                    cnf.add([-ran, *fires])
+                    for f in fires:
+                        cnf.add([-f, ran])
+                    self.softs.append(([ran], best))
+                    self.offset += best
+                else:
+                    for j in sorted({j for j, _, _ in items}):
+                        self.softs.append(([cnf.var(("fire", t, j))], best))
+                        self.offset += best
+            else:
+                best = 0
+            for _, y, v in items:
+                if v < best:
+                    self.softs.append(([-y], best - v))
+
+    # ---------------------------------------------------------------- queries
+    def decode(self, true: set[int]) -> tuple[str, ...]:
+        aut = self.prob.automaton
+        plan: list[str] = []
+        for xs in self.x:
+            hit = [k for k, x in enumerate(xs) if x in true]
+            if not hit:
+                break
+            plan.extend(aut.edges[hit[0]].tasks)
+        return tuple(plan)
+
+    def check_faults(self, timeout: float | None = None) -> None:
+        """Raise ModelError (with the trace) when some reachable step within the horizon faults."""
+        if not self.faults:
+            return
+        import threading
+
+        from pysat.solvers import Solver
+
+        with Solver(name="g4", bootstrap_with=self.base) as s:
+            s.add_clause([y for _, _, y, _ in self.faults])
+            timer = threading.Timer(timeout, s.interrupt) if timeout is not None else None
+            if timer is not None:
+                timer.start()
+            try:
+                r = s.solve_limited(expect_interrupt=True)
+            finally:
+                if timer is not None:
+                    timer.cancel()
+            if r is None:
+                raise ModelError("could not decide within the time limit whether a task can fault")
+            if r:
+                true = {v for v in s.get_model() if v > 0}
+                for j, t, y, msg in self.faults:
+                    if y in true:
+                        trace = self.decode(true)
+                        raise ModelError(f"task {t}: {msg}", None, tuple(trace))
+                raise InternalError("a fault model that no fault literal explains")
 
     def solve(self, timeout: float | None = None):
         """``(best (tasks, Λ) or None, proven, statistics)``; RC2 in a child process (the time limit)."""
         import multiprocessing as mp
 
         t0 = time.process_time()
+        stats = {"encode_seconds": self.encode_seconds, "variables": self.cnf.pool.top,
+                 "clauses": len(self.hard), "softs": len(self.softs)}
+        if self.cnf.unsat:
+            stats["solve_seconds"] = 0.0
+            return None, True, stats
         ctx = mp.get_context("fork")
         recv, send = ctx.Pipe(duplex=False)
         proc = ctx.Process(target=_rc2, args=(self.hard, self.softs, send), daemon=True)
@@ -215,29 +696,20 @@ class TaskMaxSAT:
         if proc.is_alive():
             proc.terminate()
         proc.join()
-        stats = {"solve_seconds": time.process_time() - t0, "encode_seconds": self.encode_seconds,
-                 "variables": len(self.ids), "clauses": len(self.hard), "softs": len(self.softs)}
+        stats["solve_seconds"] = time.process_time() - t0
         if answer is None:
             return None, False, stats
         model, cost = answer
         if model is None:
             return None, True, stats
-        true = {n for n, i in self.ids.items() if i - 1 < len(model) and model[i - 1] > 0}
-        aut = self.prob.automaton
-        plan: list[str] = []
-        for j in range(self.enc.H):
-            hit = [k for k in range(len(aut.edges)) if f"x{k}@{j}" in true]
-            if not hit:
-                break
-            plan.extend(aut.edges[hit[0]].tasks)
-        return (tuple(plan), self.offset - cost), True, stats
+        true = {v for v in model if v > 0}
+        return (self.decode(true), self.lambda0 + self.offset - cost), True, stats
 
 
-def _size(spaces) -> int:
-    n = 1
-    for s in spaces:
-        n *= len(s)
-    return n
+def _written(s) -> set[str]:
+    from ..lang.subst import written_names
+
+    return written_names(s)
 
 
 def _rc2(hard, softs, conn) -> None:
