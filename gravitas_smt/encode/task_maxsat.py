@@ -633,6 +633,19 @@ class TaskMaxSAT:
                         self.offset += best
             else:
                 best = 0
+                once = prob.complete and (prob.bound.executions.get(t) or 2) <= 1
+            if once:  # one soft per leaf, over the steps: at most one of its literals is true
+                by_leaf: dict[int, list[int]] = {}
+                for _, y, v in items:
+                    if v < best:
+                        by_leaf.setdefault(best - v, []).append(y)
+                for k, (w, ys) in enumerate(sorted(by_leaf.items())):
+                    z = cnf.var(("pays", t, k))
+                    for y in ys:
+                        cnf.add([-y, z])
+                    cnf.add([-z, *ys])
+                    self.softs.append(([-z], w))
+                continue
             for _, y, v in items:
                 if v < best:
                     self.softs.append(([-y], best - v))

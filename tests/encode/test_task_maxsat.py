@@ -1,0 +1,176 @@
+"""The direct MaxSAT encoding of a GTN agrees with the oracle, the direct semantics and smt, or says why not."""
+
+from __future__ import annotations
+
+import pytest
+from hypothesis import HealthCheck, assume, given, settings
+from hypothesis import strategies as st
+
+from gravitas_smt.encode.task_level import task_problem
+from gravitas_smt.encode.task_maxsat import NotApplicable, TaskMaxSAT
+from gravitas_smt.encode.task_smt import TaskSMT
+from gravitas_smt.errors import EncodingError, ModelError, OptionError
+from gravitas_smt.gtn import Conversion, Resource, make_gtn, make_task, optimum
+from gravitas_smt.gtn_plan import plan_gtn
+from gravitas_smt.lang.decl import VarDecl
+from gravitas_smt.result import Status
+from tests.gtn.pipeline_oracle import family
+from tests.gtn.pipeline_oracle import optimum as oracle
+from tests.gtn.test_roundtrip import gtns
+
+
+def _pipeline_agrees(n: int, seed: int) -> None:
+    r = plan_gtn(family.pipeline(n, seed), "maxsat")  # replayed by plan_gtn
+    assert r.status is Status.OPTIMAL
+    assert r.lambda_ == oracle(family.instance(n, seed))[0]
+
+
+@settings(max_examples=4, deadline=None, suppress_health_check=[HealthCheck.too_slow])
+@given(st.integers(1, 2), st.integers(0, 1000))
+def test_maxsat_agrees_with_the_pipeline_oracle_quick(n, seed):
+    _pipeline_agrees(n, seed)
+
+
+@pytest.mark.slow
+@settings(max_examples=8, deadline=None, suppress_health_check=[HealthCheck.too_slow])
+@given(st.integers(3, 4), st.integers(0, 1000))
+def test_maxsat_agrees_with_the_pipeline_oracle(n, seed):
+    _pipeline_agrees(n, seed)
+
+
+def _smt_value(prob):
+    """smt's best Λ within the problem's horizon (None: no plan), or raise its ModelError/EncodingError."""
+    enc = TaskSMT(prob)
+    enc.check_faults()
+    best, proven, _ = enc.solve()
+    assert proven
+    return None if best is None else best[1]
+
+
+def _check_random(g) -> None:
+    try:
+        prob = task_problem(g)
+    except OptionError:  # no complete bound: compare within a horizon
+        prob = task_problem(g, 4)
+    try:
+        enc = TaskMaxSAT(prob)
+    except NotApplicable:
+        assume(False)
+    try:
+        want = _smt_value(prob) if prob.automaton.edges else EncodingError  # TaskSMT needs an edge (z3.AtMost)
+    except EncodingError:  # a conversion smt cannot tabulate: the direct semantics decides
+        want = EncodingError
+    except ModelError:
+        with pytest.raises(ModelError):
+            enc.check_faults()
+        return
+    enc.check_faults()
+    best, proven, _ = enc.solve()
+    assert proven
+    got = None if best is None else best[1]
+    if prob.complete:
+        direct = optimum(g)
+        assert got == (direct.value if direct else None)
+    if want is not EncodingError:
+        assert got == want
+    if best is not None and prob.complete:
+        r = plan_gtn(g, "maxsat")  # the plan replays, on the GTN and on its transition system
+        assert r.lambda_ == got and r.status is Status.OPTIMAL
+
+
+@settings(max_examples=10, deadline=None, suppress_health_check=[HealthCheck.too_slow, HealthCheck.filter_too_much])
+@given(gtns())
+def test_maxsat_agrees_with_smt_and_the_semantics_quick(g):
+    _check_random(g)
+
+
+@pytest.mark.slow
+@settings(max_examples=80, deadline=None, suppress_health_check=[HealthCheck.too_slow, HealthCheck.filter_too_much])
+@given(gtns())
+def test_maxsat_agrees_with_smt_and_the_semantics(g):
+    _check_random(g)
+
+
+# ---------------------------------------------------------------- resets, productions, faults
+def _recharge_gtn(produce: bool):
+    """Two jobs and a recharge (a reset ``energy = 6`` or a production ``+= 3``) with ⌊t^1.2⌋ time costs."""
+    recharge = (make_task("recharge", "charged == 0", "charged = 1;", produces={"energy": 3}) if produce
+                else make_task("recharge", "charged == 0", "charged = 1; energy = 6;", consumes={"time": 2}))
+    tasks = [
+        make_task("job(1)", "done1 == 0", "done1 = 1;", consumes={"energy": 4, "time": 3}, reward=20),
+        make_task("job(2)", "done2 == 0", "done2 = 1;", consumes={"energy": 5, "time": "1 + 2 * done1"},
+                  reward=25),
+        recharge,
+        make_task("work", subtasks=["job(1)", "job(2)", "recharge"]),
+    ]
+    variables = [VarDecl(v, (0,), lo=0, hi=1) for v in ("done1", "done2", "charged")]
+    return make_gtn(tasks, "work", variables,
+                    resources=[Resource("energy", 6, Conversion("linear", (1.0,))),
+                               Resource("time", 9, Conversion.paper(1.0, 1.2))])
+
+
+@pytest.mark.parametrize("produce", [False, True])
+def test_resets_and_productions_of_a_resource_agree_with_the_semantics(produce):
+    g = _recharge_gtn(produce)
+    enc = TaskMaxSAT(task_problem(g))
+    assert enc.resources == ["energy", "time"]  # counted, not one-hot
+    r = plan_gtn(g, "maxsat")
+    assert r.status is Status.OPTIMAL and r.lambda_ == optimum(g).value
+    assert plan_gtn(g, "smt").lambda_ == r.lambda_
+
+
+def test_a_reachable_fault_is_reported_with_its_trace():
+    g = make_gtn([make_task("inc", "x < 3", "x += 2;"), make_task("main", subtasks=["inc"])], "main",
+                 [VarDecl("x", (0,), lo=0, hi=3)])
+    with pytest.raises(ModelError, match="task inc: x = 4 is outside its range") as exc:
+        plan_gtn(g, "maxsat")
+    assert exc.value.trace == ("inc", "inc")
+
+
+# ---------------------------------------------------------------- refusals
+def test_a_consumption_that_reads_a_resource_is_refused():
+    g = make_gtn([make_task("go", "sent == 0", "sent = 1;", consumes={"energy": "energy / 2 + 1"}, reward=5),
+                  make_task("main", subtasks=["go"])], "main", [VarDecl("sent", (0,), lo=0, hi=1)],
+                 resources=[Resource("energy", 10, Conversion("linear", (1.0,)))])
+    with pytest.raises(NotApplicable, match=r"maxsat does not apply: energy is written and has no declared "
+                                            r"range \(the guard of go reads energy in \(energy >= \(\(energy / 2\) \+ 1\)\)"):
+        plan_gtn(g, "maxsat")
+    assert plan_gtn(g, "smt").lambda_ == optimum(g).value  # smt still answers it
+
+
+def test_a_written_cell_without_a_finite_range_is_refused():
+    g = make_gtn([make_task("inc", "n < 3", "n += 1;", reward=1), make_task("main", subtasks=["inc"])],
+                 "main", [VarDecl("n", (0,))])
+    with pytest.raises(NotApplicable, match=r"n is written and has no declared range.*var n:\{lo..hi\}"):
+        plan_gtn(g, "maxsat")
+
+
+def test_a_huge_range_is_refused():
+    g = make_gtn([make_task("inc", "n < 3", "n += 1;", reward=1), make_task("main", subtasks=["inc"])],
+                 "main", [VarDecl("n", (0,), lo=0, hi=100_000)])
+    with pytest.raises(NotApplicable, match="n has 100001 values"):
+        plan_gtn(g, "maxsat")
+
+
+def test_an_objective_read_by_an_effect_is_refused():
+    g = make_gtn([make_task("a", "x == 0", "x = 1; y = Lambda > 3 ? 1 : 0;", reward=2),
+                  make_task("main", subtasks=["a"])], "main",
+                 [VarDecl("x", (0,), lo=0, hi=1), VarDecl("y", (0,), lo=0, hi=1)])
+    with pytest.raises(NotApplicable, match="the effect of a reads Lambda: Λ is not a sum"):
+        plan_gtn(g, "maxsat")
+
+
+def test_the_refusal_is_bad_input_in_the_cli(tmp_path, capsys):
+    from gravitas_smt.cli import main
+
+    src = tmp_path / "m.py"
+    src.write_text(
+        "from gravitas_smt.gtn import make_gtn, make_task\n"
+        "from gravitas_smt.lang.decl import VarDecl\n"
+        "mission = make_gtn([make_task('inc', 'n < 3', 'n += 1;', reward=1),"
+        " make_task('main', subtasks=['inc'])], 'main', [VarDecl('n', (0,))])\n"
+    )
+    assert main(["plan", f"{src}:mission", "--engine", "maxsat"]) == 2
+    err = capsys.readouterr().err
+    assert "maxsat does not apply: n is written and has no declared range" in err
+    assert "Traceback" not in err
