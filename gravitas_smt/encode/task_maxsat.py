@@ -725,8 +725,13 @@ def _written(s) -> set[str]:
     return written_names(s)
 
 
+#: RC2's configuration: stratified by weight, adaptive AtMost1 detection, core exhaustion, CaDiCaL
+#: (measured: docs/decisions/2026-12-16-task-maxsat-direct.md)
+RC2_OPTIONS = {"solver": "cd15", "adapt": True, "exhaust": True}
+
+
 def _rc2(hard, softs, conn) -> None:
-    from pysat.examples.rc2 import RC2
+    from pysat.examples.rc2 import RC2Stratified
     from pysat.formula import WCNF
 
     w = WCNF()
@@ -734,7 +739,7 @@ def _rc2(hard, softs, conn) -> None:
         w.append(c)
     for c, wt in softs:
         w.append(c, weight=wt)
-    with RC2(w) as rc2:
+    with RC2Stratified(w, **RC2_OPTIONS) as rc2:
         m = rc2.compute()
         conn.send((m, rc2.cost if m is not None else None))
     conn.close()
