@@ -705,7 +705,11 @@ class TaskMaxSAT:
         proc.start()
         send.close()
         got = recv.poll(timeout) if timeout is not None else recv.poll(None)
-        answer = recv.recv() if got else None
+        try:
+            answer = recv.recv() if got else None
+        except EOFError:  # the child ended without an answer: RC2 itself failed
+            proc.join()
+            raise InternalError(f"maxsat: the RC2 process ended without an answer (exit code {proc.exitcode})") from None
         if proc.is_alive():
             proc.terminate()
         proc.join()
@@ -731,7 +735,7 @@ RC2_OPTIONS = {"solver": "cd15", "adapt": True, "exhaust": True}
 
 
 def _rc2(hard, softs, conn) -> None:
-    from pysat.examples.rc2 import RC2Stratified
+    from pysat.examples.rc2 import RC2, RC2Stratified
     from pysat.formula import WCNF
 
     w = WCNF()
@@ -739,7 +743,7 @@ def _rc2(hard, softs, conn) -> None:
         w.append(c)
     for c, wt in softs:
         w.append(c, weight=wt)
-    with RC2Stratified(w, **RC2_OPTIONS) as rc2:
+    with (RC2Stratified if softs else RC2)(w, **RC2_OPTIONS) as rc2:  # stratification needs a weight
         m = rc2.compute()
         conn.send((m, rc2.cost if m is not None else None))
     conn.close()
