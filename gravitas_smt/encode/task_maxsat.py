@@ -46,7 +46,7 @@ from ..lang.build import conj
 from ..lang.decl import Layout, VarDecl
 from ..lang.interp import Env, evaluate, execute
 from ..lang.show import show
-from ..lang.subst import free_names
+from ..lang.subst import free_names, written_names
 from .task_level import TaskProblem
 
 #: most values of one discrete cell (one-hot per step)
@@ -178,8 +178,7 @@ class _Probe:
 class _Cells:
     """Which cell is what: discrete (with its values), constant, resource, the objective."""
 
-    def __init__(self, layout: Layout, domain: dict[int, tuple], const: dict[int, object]) -> None:
-        self.layout = layout
+    def __init__(self, domain: dict[int, tuple], const: dict[int, object]) -> None:
         self.domain = domain
         self.const = const
 
@@ -244,7 +243,8 @@ class _Clauses:
             self.hard.append(list(c))
 
 
-def neg(x):
+def _neg(x):
+    """The negation of a literal or of a constant."""
     return (not x) if isinstance(x, bool) else -x
 
 
@@ -260,7 +260,7 @@ class TaskMaxSAT:
         tasks = sorted({e.task for e in aut.edges})
         self.tasks = tasks
         _check_objective(g, tasks)
-        written = {n for t in tasks for n in _written(g.tasks[t].effect)}
+        written = {n for t in tasks for n in written_names(g.tasks[t].effect)}
         obj = g.objective
         why: dict[str, str] = {}
         res = {d.name for d in g.variables if d.name in written and not d.shape and not d.is_bool
@@ -327,7 +327,7 @@ class TaskMaxSAT:
                     extra = f" ({why[d.name]}, so it is not a counted resource)" if d.name in why else ""
                     raise NotApplicable(f"{d.name} is written and has no declared range{extra}; "
                                         f"declare it as var {d.name}:{{lo..hi}}")
-        cells = _Cells(layout, domain, const)
+        cells = _Cells(domain, const)
         self.cells = cells
         self.init = {o: v for d in g.variables for o, v in
                      zip(range(layout[d.name].offset, layout[d.name].offset + d.size), d.init, strict=True)}
@@ -488,7 +488,7 @@ class TaskMaxSAT:
                     cnf.card(lits, 1)
             for r in self.resources:
                 for x in range(1, self.top[r]):
-                    cnf.add([neg(self.at_least(r, j, x + 1)), self.at_least(r, j, x)])
+                    cnf.add([_neg(self.at_least(r, j, x + 1)), self.at_least(r, j, x)])
         nq = len(aut.configs)
         conf = [[q == aut.initial for q in range(nq)]]
         self.x: list[list[int]] = []
@@ -514,7 +514,7 @@ class TaskMaxSAT:
                 cnf.add([-xs[k], nxt[e.dst]])
                 into[e.dst].append(xs[k])
             for q in range(nq):
-                cnf.add([neg(conf[j][q]), used, nxt[q]])
+                cnf.add([_neg(conf[j][q]), used, nxt[q]])
                 cnf.add([-nxt[q], *into[q], conf[j][q]])
                 cnf.add([-nxt[q], *into[q], -used])
             conf.append(nxt)
@@ -545,7 +545,7 @@ class TaskMaxSAT:
                         writers.setdefault(o, []).append(y)
                     for r, kind, v in out.res:
                         if kind == "s":
-                            cnf.add([-y, neg(self.at_least(r, j + 1, v + 1))])
+                            cnf.add([-y, _neg(self.at_least(r, j + 1, v + 1))])
                             res_step[r]["jump"].append(y)
                         elif v != 0:
                             res_step[r]["d"].setdefault(-v, []).append(y)
@@ -563,7 +563,7 @@ class TaskMaxSAT:
                     for y in ws:
                         cnf.add([-y, w])
                 for v in vals:
-                    cnf.add([neg(self.cell(o, j, v)), w, self.cell(o, j + 1, v)])
+                    cnf.add([_neg(self.cell(o, j, v)), w, self.cell(o, j + 1, v)])
             # resources: r_{j+1} >= x needs r_j >= x + c for the amount c this step spends
             for r in self.resources:
                 top = self.top[r]
@@ -575,13 +575,13 @@ class TaskMaxSAT:
                     for y in jump:
                         cnf.add([-y, pj])
                 for x in range(1, top + 1):
-                    cnf.add([neg(self.at_least(r, j + 1, x)), pj, self.at_least(r, j, x)])
+                    cnf.add([_neg(self.at_least(r, j + 1, x)), pj, self.at_least(r, j, x)])
                 for c, ys in sorted(res_step[r]["d"].items()):
                     dc = cnf.var(("spend", r, j, c))
                     for y in ys:
                         cnf.add([-y, dc])
                     for x in range(1, top + 1):
-                        cnf.add([-dc, neg(self.at_least(r, j + 1, x)), self.at_least(r, j, x + c)])
+                        cnf.add([-dc, _neg(self.at_least(r, j + 1, x)), self.at_least(r, j, x + c)])
         # implied: each task executes at most its bound's times
         if prob.complete:
             for t in self.tasks:
@@ -683,7 +683,7 @@ class TaskMaxSAT:
                 raise ModelError("could not decide within the time limit whether a task can fault")
             if r:
                 true = {v for v in s.get_model() if v > 0}
-                for j, t, y, msg in self.faults:
+                for _, t, y, msg in self.faults:
                     if y in true:
                         trace = self.decode(true)
                         raise ModelError(f"task {t}: {msg}", None, tuple(trace))
@@ -709,7 +709,7 @@ class TaskMaxSAT:
             answer = recv.recv() if got else None
         except EOFError:  # the child ended without an answer: RC2 itself failed
             proc.join()
-            raise InternalError(f"maxsat: the RC2 process ended without an answer (exit code {proc.exitcode})") from None
+            raise InternalError(f"maxsat: the RC2 process ended without an answer (exit {proc.exitcode})") from None
         if proc.is_alive():
             proc.terminate()
         proc.join()
@@ -721,12 +721,6 @@ class TaskMaxSAT:
             return None, True, stats
         true = {v for v in model if v > 0}
         return (self.decode(true), self.lambda0 + self.offset - cost), True, stats
-
-
-def _written(s) -> set[str]:
-    from ..lang.subst import written_names
-
-    return written_names(s)
 
 
 #: RC2's configuration: stratified by weight, adaptive AtMost1 detection, core exhaustion, CaDiCaL

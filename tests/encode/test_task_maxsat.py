@@ -132,8 +132,9 @@ def test_a_consumption_that_reads_a_resource_is_refused():
     g = make_gtn([make_task("go", "sent == 0", "sent = 1;", consumes={"energy": "energy / 2 + 1"}, reward=5),
                   make_task("main", subtasks=["go"])], "main", [VarDecl("sent", (0,), lo=0, hi=1)],
                  resources=[Resource("energy", 10, Conversion("linear", (1.0,)))])
+    why = r"the guard of go reads energy in \(energy >= \(\(energy / 2\) \+ 1\)\)"
     with pytest.raises(NotApplicable, match=r"maxsat does not apply: energy is written and has no declared "
-                                            r"range \(the guard of go reads energy in \(energy >= \(\(energy / 2\) \+ 1\)\)"):
+                                            r"range \(" + why):
         plan_gtn(g, "maxsat")
     assert plan_gtn(g, "smt").lambda_ == optimum(g).value  # smt still answers it
 
