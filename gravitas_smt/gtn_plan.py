@@ -157,8 +157,7 @@ def _peak_rss() -> int:
     return resource.getrusage(resource.RUSAGE_SELF).ru_maxrss * 1024
 
 
-def explicit_engine(gtn: GTN, *, timeout: float | None = None, max_states: int | None = 5_000_000,
-                    **_: Any) -> GtnPlanResult:
+def explicit_engine(gtn: GTN, *, timeout: float | None = None, max_states: int | None = 5_000_000) -> GtnPlanResult:
     """``reaches goal with max(Lambda)`` by the explicit engine on the GTN's CSP# model."""
     from .explicit.check import check_assertion
     from .explicit.store import Limits
@@ -180,8 +179,7 @@ def explicit_engine(gtn: GTN, *, timeout: float | None = None, max_states: int |
 
 def smt_engine(gtn: GTN, *, timeout: float | None = None, horizon: int | None = None,
                method: str = "loop", warm_start: bool = True, window: bool = True,
-               pruning: Callable | None = None, constraints: Callable | None = None,
-               **_: Any) -> GtnPlanResult:
+               pruning: Callable | None = None, constraints: Callable | None = None) -> GtnPlanResult:
     """The task-level Z3 encoding; ``optimal`` only under the proven bound.
 
     ``window``: exclude consecutive task executions that another order does at least as well
@@ -242,7 +240,7 @@ def _window_note(w: dict | None) -> str:
 
 
 def maxsat_engine(gtn: GTN, *, timeout: float | None = None, horizon: int | None = None,
-                  pruning: Callable | None = None, **_: Any) -> GtnPlanResult:
+                  pruning: Callable | None = None) -> GtnPlanResult:
     """The task-level encoding as weighted MaxSAT (RC2); ``optimal`` only under the proven bound.
 
     ``pruning``: a front end's provider (the module docstring).
@@ -319,7 +317,7 @@ def greedy_plan(gtn: GTN) -> tuple[tuple[str, ...], int] | None:
     return best
 
 
-def heuristic_engine(gtn: GTN, *, timeout: float | None = None, **_: Any) -> GtnPlanResult:
+def heuristic_engine(gtn: GTN, *, timeout: float | None = None) -> GtnPlanResult:
     """:func:`greedy_plan` as an engine: ``feasible`` (never ``optimal``), or ``unknown``."""
     t0 = time.process_time()
     found = greedy_plan(gtn)
