@@ -95,7 +95,8 @@ def plan(mission: Mission, level: int, engine: str = "explicit", timeout: float 
 
 
 def explicit_engine(mission: Mission, level: int, *, timeout: float | None = None,
-                    max_states: int | None = None, dominance: bool = True) -> PlanResult:
+                    max_states: int | None = None, dominance: bool = True,
+                    branch_and_bound: bool | None = None) -> PlanResult:
     """``reaches goal with max(Lambda)`` on the mission model, by exhaustive explicit search.
 
     The breadth-first exploration of the explicit engine (:class:`~.explicit.store.Search`),
@@ -107,6 +108,8 @@ def explicit_engine(mission: Mission, level: int, *, timeout: float | None = Non
     when none was found; the reason names the limit. Unless ``dominance`` is
     False, states dominated in energy and Λ are pruned
     (:mod:`~.explicit.dominance`, proven sound by the resource analysis).
+    ``branch_and_bound`` (None: the default of :mod:`~.explicit.bound`) prunes by an
+    admissible bound too (:func:`~.explicit.optimise.branch_and_bound`).
     """
     from .explicit.dominance import antichains_for
     from .explicit.store import LimitHit, Limits, Search
@@ -123,6 +126,13 @@ def explicit_engine(mission: Mission, level: int, *, timeout: float | None = Non
     chains, extra = antichains_for(system, goal, Name("Lambda"), "max", enabled=dominance)
     if chains is not None:
         chains.stop = reached
+    from .explicit.bound import bound_for
+
+    gains, more = bound_for(system, goal, Name("Lambda"), "max", enabled=branch_and_bound)
+    extra = {**extra, **more}
+    if gains is not None:
+        return _explicit_bnb(mission, level, system, reached, lam, chains, gains, extra, t0,
+                             Limits(max_states=max_states, timeout=timeout))
     search = Search(system, Limits(max_states=max_states, timeout=timeout), dominance=chains)
     best: list = [None, None]  # value, state id
 
@@ -150,6 +160,28 @@ def explicit_engine(mission: Mission, level: int, *, timeout: float | None = Non
     if limit:
         status, reason = Status.FEASIBLE, f"{limit}: the best plan found so far, optimality not proven"
     return PlanResult(status, "explicit", level, plan_from_trace(mission, level, trace), int(best[0]),
+                      trace=trace, seconds=seconds, stats=stats, reason=reason)
+
+
+def _explicit_bnb(mission, level, system, reached, lam, chains, gains, extra, t0, limits) -> PlanResult:
+    """:func:`explicit_engine` by branch and bound: the same statuses, from its outcome."""
+    from .explicit.optimise import branch_and_bound
+    from .result import Status
+
+    out = branch_and_bound(system, reached, lambda v: v[lam], "max", limits, "bfs", chains, gains)
+    seconds = time.perf_counter() - t0
+    stats = out.search.stats(**extra, **out.counts)
+    if out.value is None:
+        if out.limit:
+            return PlanResult(Status.UNKNOWN, "explicit", level, seconds=seconds, stats=stats,
+                              reason=f"{out.limit} before any goal state was found")
+        return PlanResult(Status.INFEASIBLE, "explicit", level, seconds=seconds, stats=stats,
+                          reason="exhaustive search: no reachable state satisfies the goal")
+    trace = tuple(e for e in out.trace if e not in ("tau", "terminate"))
+    status, reason = Status.OPTIMAL, "explicit-state branch and bound (every state not cut by the bound explored)"
+    if out.limit:
+        status, reason = Status.FEASIBLE, f"{out.limit}: the best plan found so far, optimality not proven"
+    return PlanResult(status, "explicit", level, plan_from_trace(mission, level, trace), int(out.value),
                       trace=trace, seconds=seconds, stats=stats, reason=reason)
 
 

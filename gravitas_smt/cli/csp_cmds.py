@@ -52,6 +52,9 @@ def register(sub: argparse._SubParsersAction) -> None:
     c.add_argument("--timeout", type=float, metavar="S", help="stop (inconclusive) after S seconds per assertion")
     c.add_argument("--no-dominance", action="store_true",
                    help="explicit engine: explore every state, no pruning by resource dominance")
+    c.add_argument("--branch-and-bound", action=argparse.BooleanOptionalAction, default=None,
+                   help="explicit engine, reaches ... with max/min: prune by an admissible bound where the "
+                        "analysis allows it (default: off)")
     c.add_argument("--resource", action="append", default=[], metavar="NAME",
                    help="explicit engine: NAME must be proven a resource (repeatable; refused when it is not)")
     add_allow_import(c)
@@ -112,6 +115,8 @@ def run_check(args: argparse.Namespace) -> int:
         options["search"] = args.search
     if args.no_dominance:
         options["dominance"] = False
+    if args.branch_and_bound is not None:
+        options["branch_and_bound"] = args.branch_and_bound
     if args.resource:
         options["resources"] = tuple(args.resource)
     from .progress import Progress, wanted
@@ -158,11 +163,18 @@ def _not_loaded(args: argparse.Namespace, reason: str) -> int:
 
 def _dominance_lines(s) -> list[str]:
     """The explicit engine's resource-dominance pruning, when it was used (PAT has no such line)."""
-    if s.extra.get("dominance") is not True:
-        return []
-    dropped = s.extra.get("dominated_states", 0) + s.extra.get("retired_states", 0)
-    return [f"Dominance Pruning: on, resources {', '.join(s.extra.get('resources', []))} "
-            f"({dropped} states pruned; --no-dominance explores every state)"]
+    out = []
+    if s.extra.get("dominance") is True:
+        dropped = s.extra.get("dominated_states", 0) + s.extra.get("retired_states", 0)
+        out.append(f"Dominance Pruning: on, resources {', '.join(s.extra.get('resources', []))} "
+                   f"({dropped} states pruned; --no-dominance explores every state)")
+    if s.extra.get("branch_and_bound") is True:
+        cut = s.extra.get("bound_pruned_states", 0) + s.extra.get("bound_pruned_frontier", 0)
+        out.append(f"Branch and Bound: on, {s.extra.get('bound_flags', 0)} once-flags, budgets "
+                   f"{', '.join(s.extra.get('bound_budgets', [])) or 'none'} ({cut} states cut by the bound, "
+                   f"{s.extra.get('bound_dead_states', 0)} that reach no goal; first incumbent "
+                   f"{s.extra.get('dive_value')})")
+    return out
 
 
 def trace_text(events, loop=None) -> str:

@@ -49,6 +49,8 @@ def register(sub) -> None:
                    help="with --engine smt: search from scratch, not from the heuristic's plan")
     p.add_argument("--no-dominance", action="store_true",
                    help="with --engine explicit: explore every state, no pruning by resource dominance")
+    p.add_argument("--branch-and-bound", action=argparse.BooleanOptionalAction, default=None,
+                   help="with --engine explicit: prune by an admissible bound (default: off)")
     p.add_argument("--horizon", type=int, default=None,
                    help="GTNs, --engine smt: plan within this many task executions (best within k)")
     p.add_argument("--format", choices=("text", "json"), default="text")
@@ -134,6 +136,9 @@ def cmd_plan(args: argparse.Namespace) -> int:
     if args.no_dominance:
         only_with(args, "explicit", "--no-dominance is an option of the explicit engine")
         options["dominance"] = False
+    if args.branch_and_bound is not None:
+        only_with(args, "explicit", "--branch-and-bound is an option of the explicit engine")
+        options["branch_and_bound"] = args.branch_and_bound
     from .progress import Progress, wanted
 
     mission = _load(args.mission)

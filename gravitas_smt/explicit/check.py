@@ -46,6 +46,7 @@ def check_assertion(
     compiled: bool | None = None,
     dominance: bool = True,
     resources: tuple[str, ...] = (),
+    branch_and_bound: bool | None = None,
 ) -> CheckResult:
     r"""The explicit engine's answer to ``assertion`` of ``model``.
 
@@ -57,7 +58,9 @@ def check_assertion(
     pragmas in the model text) name variables that must be proven resources,
     else :class:`~gravitas_smt.ts.resources.ResourceError`. The reported seconds
     include building the system (``build_seconds`` and ``search_seconds`` in
-    the stats' extra say how they split).
+    the stats' extra say how they split). ``branch_and_bound`` (None: the
+    default of :mod:`.bound`) answers ``with max/min`` by branch and bound
+    where the bound's analysis allows it (:func:`.optimise.branch_and_bound`).
 
     >>> from gravitas_smt.csp import parse_model
     >>> m = parse_model("var x = 0; P() = inc{x = x + 1;} -> P();\n#define two x == 2;\n#assert P() reaches two;")
@@ -81,7 +84,7 @@ def check_assertion(
             if limits.timeout is not None:  # the search gets what building left of the time
                 limits = replace(limits, timeout=max(limits.timeout - built, 0.0))
             declared = tuple(dict.fromkeys((*resources, *declared_in(model.text))))
-            result = _dispatch(model, assertion, system, search, limits, dominance, declared)
+            result = _dispatch(model, assertion, system, search, limits, dominance, declared, branch_and_bound)
         except budget.LimitReached as exc:
             seconds = time.perf_counter() - started
             extra = {"system": "compiled" if isinstance(system, TransitionSystem) else "terms"} if system else {}
@@ -101,6 +104,7 @@ def _dispatch(
     limits: Limits,
     dominance: bool = True,
     declared: tuple[str, ...] = (),
+    branch_and_bound: bool | None = None,
 ) -> CheckResult:
     text = assertion.text
     kind = assertion.kind
@@ -121,8 +125,12 @@ def _dispatch(
             system, goal_e, obj_e, sense if obj_e is not None else None, enabled=dominance, declared=declared
         )
         if assertion.objective is not None:
+            from .bound import bound_for
+
+            gains, more = bound_for(system, goal_e, obj_e, sense, enabled=branch_and_bound)
             result = reaches_optimum(
-                system, goal, pred(assertion.objective), sense, text, limits, search, chains, extra
+                system, goal, pred(assertion.objective), sense, text, limits, search, chains, {**extra, **more},
+                bound=gains,
             )
         else:
             result = reaches(system, goal, text, limits, search, chains, extra)

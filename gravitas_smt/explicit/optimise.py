@@ -6,16 +6,37 @@ order, that attains the optimum, so among optimal states a nearest one.
 With dominance pruning (:mod:`.dominance`) only the states a kept one does
 not dominate are explored; the optimum is the same, and the witness an
 optimal run, not always a nearest one.
+
+Branch and bound (``bound``, a :class:`~gravitas_smt.ts.gains.Gains` from
+:func:`.bound.bound_for`): a first incumbent comes from a greedy dive (depth
+first, the successor of best bound first, :data:`DIVE` expansions); then the
+same search runs, but a successor whose bound cannot beat the incumbent is
+dropped before it is stored, and a stored one whose bound no longer can when
+it is taken up is not expanded. Why the optimum is unchanged: the bound of a
+state is no less than the objective of every goal state reachable from it
+(:mod:`gravitas_smt.ts.gains`), and no step can fault (:func:`.bound.fault_free`),
+so a dropped state only leads to goal states no better than the incumbent,
+which is the value of a goal state already met; along an optimal run, the
+first state dropped proves that the incumbent is optimal already, and if none
+is, the search meets the run's goal state. Goal states are tested as they are
+generated, so the incumbent is always a state met, and its witness is the
+trace to it (through the store, or the dive's own path), replayed by the caller.
 """
 
 from __future__ import annotations
 
+import time
 from collections.abc import Callable
+from dataclasses import dataclass
 
 from ..errors import ChoiceError
 from ..result import CheckResult, Verdict
 from ..ts.system import System
 from .store import LimitHit, Limits, Search
+
+#: expansions of the greedy dive that gives branch and bound its first incumbent: at least DIVE, at most
+#: DIVE_MAX, and it stops once it has gone on DIVE_PATIENCE times as long as it took to find its best
+DIVE, DIVE_MAX, DIVE_PATIENCE = 2_000, 60_000, 3
 
 
 def reaches_optimum(
@@ -28,6 +49,7 @@ def reaches_optimum(
     order: str = "bfs",
     dominance=None,
     extra: dict | None = None,
+    bound=None,
 ) -> CheckResult:
     """The maximum (``sense="max"``) or minimum of ``objective`` over reachable goal states.
 
@@ -47,8 +69,19 @@ def reaches_optimum(
         raise ChoiceError("sense", sense, ("max", "min"))
     if dominance is not None:
         dominance.stop = goal
-    search = Search(system, limits, order, dominance=dominance)
     extra = extra or {}
+    if bound is not None:
+        out = branch_and_bound(system, goal, objective, sense, limits, order, dominance, bound)
+        stats = out.search.stats(**extra, **out.counts)
+        if out.limit is not None:
+            reason = out.limit
+            if out.value is not None:
+                reason += f"; best value found so far {out.value} (not proven {sense}imal)"
+            return CheckResult(text, Verdict.INCONCLUSIVE, stats, reason=reason)
+        if out.value is None:
+            return CheckResult(text, Verdict.NOT_VALID, stats)
+        return CheckResult(text, Verdict.VALID, stats, witness=out.trace, value=out.value)
+    search = Search(system, limits, order, dominance=dominance)
     best: list = [None, None]  # value, state id
     better = (lambda a, b: a > b) if sense == "max" else (lambda a, b: a < b)
 
@@ -71,3 +104,120 @@ def reaches_optimum(
         return CheckResult(text, Verdict.NOT_VALID, search.stats(**extra))
     value = int(best[0]) if not isinstance(best[0], bool) else int(best[0])
     return CheckResult(text, Verdict.VALID, search.stats(**extra), witness=search.store.trace(best[1]), value=value)
+
+
+@dataclass
+class Outcome:
+    """What :func:`branch_and_bound` found: the best value and the trace to it (None: no goal state met)."""
+
+    search: Search
+    value: int | None
+    trace: tuple[str, ...] | None
+    counts: dict
+    limit: str | None = None
+
+
+def _flat(labels) -> list[str]:
+    out: list[str] = []
+    for x in labels:
+        if isinstance(x, tuple):
+            out.extend(x)
+        else:
+            out.append(x)
+    return out
+
+
+def branch_and_bound(system: System, goal, objective, sense: str, limits: Limits | None, order: str,
+                     dominance, bound) -> Outcome:
+    """The optimum by branch and bound over :class:`~.store.Search` (module docstring)."""
+    sign = 1 if sense == "max" else -1
+    search = Search(system, limits, order, dominance=dominance)
+    succ = search.succ
+    est = bound.bound
+    counts = {"bound_pruned_states": 0, "bound_pruned_frontier": 0, "bound_dead_states": 0}
+    best: list = [None, None]  # sign * value, ("path", labels) or ("store", parent id, label)
+    s0 = system.initial()
+    if goal(s0[1]):
+        best[0], best[1] = sign * objective(s0[1]), ("path", ())
+    started = time.process_time()
+    # the greedy dive: depth first, best bound first, seen states skipped
+    stack: list = [(s0, ())]
+    seen = {s0}
+    n = last = 0
+    while stack and n < DIVE_MAX and (n < DIVE or n < DIVE_PATIENCE * last):
+        state, path = stack.pop()
+        n += 1
+        kids = []
+        for label, s in succ(state):
+            vals = s[1]
+            if goal(vals):
+                v = sign * objective(vals)
+                if best[0] is None or v > best[0]:
+                    best[0], best[1] = v, ("path", (*path, label))
+                    last = n
+            if s in seen:
+                continue
+            seen.add(s)
+            b = est(s)
+            if b is None or (best[0] is not None and b <= best[0]):
+                continue
+            kids.append((b, label, s))
+        kids.sort(key=lambda k: k[0])
+        stack.extend((s, (*path, label)) for _, label, s in kids)
+    del stack, seen
+    counts["dive_value"] = None if best[0] is None else sign * best[0]
+    counts["dive_expansions"] = n
+    counts["dive_cpu_seconds"] = round(time.process_time() - started, 6)
+    cur = [0]
+
+    def pruned(state) -> list:
+        out = []
+        top = best[0]
+        for label, s in succ(state):
+            vals = s[1]
+            if goal(vals):
+                v = sign * objective(vals)
+                if top is None or v > top:
+                    best[0] = top = v
+                    best[1] = ("store", cur[0], label)
+            b = est(s)
+            if b is None:
+                counts["bound_dead_states"] += 1
+                continue
+            if top is not None and b <= top:
+                counts["bound_pruned_states"] += 1
+                continue
+            out.append((label, s))
+        return out
+
+    search.succ = pruned
+    states = search.store.states
+
+    def before(i: int, s) -> bool:
+        cur[0] = i
+        return False
+
+    def expand(i: int) -> bool:
+        top = best[0]
+        if top is None:
+            return True
+        b = est(states[i])
+        if b is None or b <= top:
+            counts["bound_pruned_frontier"] += 1
+            return False
+        return True
+
+    limit = None
+    try:
+        search.run(lambda i, s, nxt: False, before=before, expand=expand)
+    except LimitHit as exc:
+        limit = exc.reason
+    counts["bound_curves"] = getattr(bound, "computed", None)
+    if best[0] is None:
+        return Outcome(search, None, None, counts, limit)
+    found = best[1]
+    if found[0] == "path":
+        trace = tuple(_flat(found[1]))
+    else:
+        trace = search.store.trace(found[1]) + tuple(_flat((found[2],)))
+    return Outcome(search, sign * best[0], trace, counts, limit)

@@ -1,0 +1,861 @@
+"""How much an objective can still gain from a concrete state: the analysis behind an admissible bound.
+
+For ``reaches goal with max(v)`` (``min``: the same for ``-v``) over a scalar
+integer ``v``, :func:`analyse_gains` finds, once per query, what every run from a
+state ``s`` to a goal state can add to ``v`` at most; :meth:`Gains.bound` then
+gives, for a concrete ``s``, a value no goal state reachable from ``s`` exceeds.
+It is the concrete counterpart of :mod:`gravitas_smt.encode.potential`'s
+symbolic potential (once-flags, crossings of the component DAG, budgets as a
+knapsack), without Z3, a stage before both engines so that either can use it.
+
+The pieces, each an over-approximation (when in doubt: no bound):
+
+- *projections*: for a few cells (flat positions of small-domain variables) the
+  values they take together at each location, by abstract reachability over
+  the location graph, every other variable unknown (guard conjuncts over other
+  cells assumed to hold, writes from them giving every value). Every largest
+  gain and least cost below is taken over these values, with the edge's own
+  guard conjuncts over them, so a survey's leg to area ``i`` never counts the
+  free "leg" from ``i``'s own corner, where ``i`` is already done.
+- each edge's largest gain ``hi`` of ``v`` (its writes must be ``v += e``, ``v -= e``
+  with ``e`` over projected cells and constants);
+- *crossings*: an edge between two components of the location graph fires at
+  most once on a run, which crosses the component DAG along one path ending in
+  a component where the goal may hold (its conjuncts over one cell checked on
+  the projection); ``ahead(loc)`` is the heaviest such path (negative crossings
+  included: they must be paid), ``least_r(loc)`` the cheapest in a budget ``r``;
+  no such path: no goal state is reachable (the bound is None);
+- *once-flags*: an edge with ``hi > 0`` inside a component must close a flag,
+  a cell ``f`` with ``f == a`` whenever it fires (a guard conjunct, or the
+  projection of ``f`` at its source) that it sets to a constant ``b != a``,
+  while no edge ever writes ``a`` into ``f``: it fires at most once, and never
+  once ``f != a``. Closing ``f`` from a location outside ``f``'s *region* (where
+  the projection says ``f == a``) needs an entry edge into the region first,
+  whose gain (negative: a leg) and cost must be paid too;
+- *budgets*: scalar integers with a finite lower bound that no edge raises;
+  a run spends at most ``r - lo`` of one, at least ``least_r`` of it on
+  crossings and, for each flag it closes, the least cost of its closing (and
+  entry) edges. Each edge's cost counts in one role only (a crossing, or the
+  closing or entry edge of one flag); one with several roles counts as free
+  (and its gain as no less than 0) in all but its crossing role.
+
+Then ``bound(s) = v + ahead(loc) + K`` where ``K`` is, for every budget, the
+fractional knapsack of the open flags (values their net gains, weights their
+least costs, capacity what is left after the crossings), the least over the
+budgets: every run closes a set of flags that fits every budget, and gains at
+most the sum of their net gains. Soundness needs runs without range faults,
+which the caller (:mod:`gravitas_smt.explicit.bound`) checks.
+"""
+
+from __future__ import annotations
+
+import itertools
+from bisect import bisect_right
+from dataclasses import dataclass, fields
+from operator import itemgetter
+
+import networkx as nx
+
+from ..lang.ast import TRUE, Assign, Block, Const, Expr, Index, Name
+from ..lang.build import conjuncts
+from ..lang.codegen import compile_expr
+from ..lang.interp import c_div, c_mod
+from ..lang.subst import written_names
+from .system import TransitionSystem
+
+#: a cell whose declared range is wider than this is not projected
+MAX_DOMAIN = 512
+#: at most this many value tuples per location in one projection
+MAX_TUPLES = 20_000
+_TOP = object()
+
+
+class NoBound(Exception):
+    """The analysis cannot bound what the objective may still gain; ``reason`` says why."""
+
+    def __init__(self, reason: str) -> None:
+        self.reason = reason
+        super().__init__(reason)
+
+
+@dataclass(frozen=True, slots=True)
+class Flag:
+    """A once-flag: ``cell == open`` until one of its closing edges fires (their sources: ``region``).
+
+    ``entry_gain`` and ``entry_cost`` (per budget) bound an entry edge into the
+    region from anywhere; where the entry edges read one projected cell
+    ``x``, ``tables`` give them per value of ``x`` (``{p: (gain, costs)}``,
+    only values possible there) and ``groups`` the values later edges may
+    write into ``x`` before the entry, keyed by the flags those edges need open.
+    """
+
+    cell: int
+    open: object
+    name: str
+    region: frozenset[int]
+    gain: int  # largest gain of a closing edge
+    cost: tuple[int, ...]  # per budget: least cost of a closing edge
+    entry_gain: int  # largest gain of an entry edge
+    entry_cost: tuple[int, ...]  # per budget: least cost of an entry edge
+    x: int | None = None
+    tables: dict | None = None
+    groups: tuple = ()
+
+
+@dataclass(frozen=True, slots=True)
+class Budget:
+    name: str
+    cell: int
+    lo: int
+
+
+class Gains:
+    """The analysis of one query: :meth:`bound` on a concrete state."""
+
+    def __init__(self, cell: int, sign: int, flags: tuple[Flag, ...], budgets: tuple[Budget, ...],
+                 ahead: list[int | None], least: list[tuple[int, ...]]) -> None:
+        self.cell, self.sign, self.flags, self.budgets = cell, sign, flags, budgets
+        self.ahead, self.least = ahead, least
+        self._curves: dict = {}
+        xs = sorted({f.x for f in flags if f.x is not None})
+        self._xpos = {c: i for i, c in enumerate(xs)}
+        keys = [f.cell for f in flags] + xs
+        self._key = (lambda v: ()) if not keys else itemgetter(*keys) if len(keys) > 1 else (lambda v, k=keys[0]: (v[k],))
+        self.computed = 0
+        self._prep = self._prepare()
+
+    def _prepare(self) -> list:
+        """Per flag with tables: the entry's best gain and least costs over the values each group writes,
+        the single-flag groups sorted (best first) so that the first open one answers."""
+        nb = len(self.budgets)
+        out = []
+        for f in self.flags:
+            if f.x is None:
+                out.append(None)
+                continue
+            tab = f.tables
+            const_g, const_c = None, None
+            single_g, single_c, multi = [], [[] for _ in range(nb)], []
+            for need, vals in f.groups:
+                hits = [tab[p] for p in vals if p in tab]  # type: ignore[index, operator]
+                if not hits:
+                    continue
+                gv = max(h[0] for h in hits)
+                cv = tuple(min(h[1][j] for h in hits) for j in range(nb))
+                if not need:
+                    const_g = gv if const_g is None else max(const_g, gv)
+                    const_c = cv if const_c is None else tuple(map(min, const_c, cv))
+                elif len(need) == 1:
+                    (g,) = need
+                    single_g.append((gv, g))
+                    for j in range(nb):
+                        single_c[j].append((cv[j], g))
+                else:
+                    multi.append((need, gv, cv))
+            single_g.sort(key=lambda t: -t[0])
+            for row in single_c:
+                row.sort()
+            out.append((const_g, const_c, single_g, single_c, multi))
+        return out
+
+    def _items(self, loc: int, key: tuple) -> list[tuple[int, tuple[int, ...]]]:
+        """The open flags as knapsack items ``(net gain, least costs)`` at ``loc`` with these flag and x values."""
+        flags = self.flags
+        n = len(flags)
+        nb = len(self.budgets)
+        is_open = [key[k] == flags[k].open for k in range(n)]
+        prep = self._prep
+        rows = []
+        for k in range(n):
+            if not is_open[k]:
+                continue
+            f = flags[k]
+            if loc in f.region:
+                value, cost = f.gain, f.cost
+            elif f.x is None:
+                value = f.gain + f.entry_gain
+                cost = tuple(a + b for a, b in zip(f.cost, f.entry_cost, strict=True))
+            else:
+                const_g, const_c, single_g, single_c, multi = prep[k]
+                now = f.tables.get(key[n + self._xpos[f.x]])  # type: ignore[union-attr]
+                eg = now[0] if now is not None else None
+                ec = list(now[1]) if now is not None else [None] * nb
+                if const_g is not None:
+                    eg = const_g if eg is None else max(eg, const_g)
+                    ec = [c if e is None else min(e, c) for e, c in zip(ec, const_c, strict=True)]
+                for gv, g in single_g:
+                    if is_open[g]:
+                        eg = gv if eg is None else max(eg, gv)
+                        break
+                for j in range(nb):
+                    for cv, g in single_c[j]:
+                        if is_open[g]:
+                            ec[j] = cv if ec[j] is None else min(ec[j], cv)
+                            break
+                for need, gv, cv in multi:
+                    if all(is_open[g] for g in need):
+                        eg = gv if eg is None else max(eg, gv)
+                        ec = [c if e is None else min(e, c) for e, c in zip(ec, cv, strict=True)]
+                if eg is None:
+                    continue  # no entry into the region is possible any more
+                value = f.gain + eg
+                cost = tuple(a + b for a, b in zip(f.cost, ec, strict=True))
+            if value > 0:
+                rows.append((value, cost))
+        return rows
+
+    def _curve(self, loc: int, key: tuple):
+        """Per budget: (prefix weights, prefix values, next ratios) of the greedy fractional knapsack."""
+        self.computed += 1
+        rows = self._items(loc, key)
+        if not self.budgets:
+            return sum(v for v, _ in rows)
+        out = []
+        for j in range(len(self.budgets)):
+            order = sorted(rows, key=lambda r, j=j: -(r[0] / r[1][j]) if r[1][j] > 0 else float("-inf"))
+            ws, vs, ratio = [0], [0], []
+            for v, c in order:
+                w = c[j]
+                ratio.append(v / w if w > 0 else float("inf"))
+                ws.append(ws[-1] + w)
+                vs.append(vs[-1] + v)
+            ratio.append(0.0)
+            ratio.append(0.0)
+            out.append((ws, vs, ratio))
+        return out
+
+    def bound(self, state) -> int | None:
+        """An upper bound on ``sign * v`` over the goal states reachable from ``state``; None: none is."""
+        loc, values = state
+        ahead = self.ahead[loc]
+        if ahead is None:
+            return None
+        key = self._key(values)
+        ck = (loc, key)
+        curve = self._curves.get(ck)
+        if curve is None:
+            curve = self._curves[ck] = self._curve(loc, key)
+        base = self.sign * values[self.cell] + ahead
+        if not self.budgets:
+            return base + curve
+        best = None
+        least = self.least[loc]
+        for j, b in enumerate(self.budgets):
+            cap = values[b.cell] - b.lo - least[j]
+            if cap < 0:
+                return None
+            ws, vs, ratio = curve[j]
+            i = bisect_right(ws, cap) - 1  # items 0..i-1 fit; item i (if any) is the critical one
+            left = cap - ws[i]
+            if i + 1 >= len(ws):
+                got = vs[i]
+            else:
+                # Martello and Toth's bound: without the critical item (a fraction of the next one), or
+                # with it (taking back a fraction of the one before); both at least the 0/1 optimum
+                without = vs[i] + left * ratio[i + 1]
+                w = ws[i + 1] - ws[i]
+                with_ = vs[i + 1] - (w - left) * ratio[i - 1] if i > 0 else float("-inf")
+                got = max(without, with_)
+            if best is None or got < best:
+                best = got
+        return base + int(best)  # type: ignore[arg-type]
+
+
+# ------------------------------------------------------------------ cells and projections
+
+
+class _Cells:
+    """Flat cells of a system's variables: what an expression reads, what a statement writes."""
+
+    def __init__(self, ts: TransitionSystem) -> None:
+        self.ts = ts
+        lay = ts.layout
+        self.written = {n for e in ts.edges for n in written_names(e.update)}
+        self.decl: dict[int, tuple] = {}
+        for d in lay.decls:
+            off = lay[d.name].offset
+            for k in range(d.size):
+                self.decl[off + k] = (d.name, k, d)
+
+    def of_name(self, n: str) -> set[int]:
+        slot = self.ts.layout[n]
+        return set(range(slot.offset, slot.offset + slot.decl.size))
+
+    def element(self, e: Expr) -> int | None:
+        """The one cell a target or element expression denotes, when it is a scalar or ``a[k]`` of a 1-D array."""
+        lay = self.ts.layout
+        if type(e) is Name and e.name in lay and not lay[e.name].decl.shape:
+            return lay[e.name].offset
+        if type(e) is Index and type(e.base) is Name and type(e.index) is Const and e.base.name in lay:
+            d = lay[e.base.name].decl
+            k = e.index.value
+            if len(d.shape) == 1 and isinstance(k, int) and 0 <= k < d.size:
+                return lay[e.base.name].offset + k
+        return None
+
+    def reads(self, e: Expr) -> set[int]:
+        """The written cells ``e`` reads (every cell of an array it indexes by a non-constant)."""
+        out: set[int] = set()
+        lay = self.ts.layout
+
+        def walk(x) -> None:
+            if type(x) is Name:
+                if x.name in lay and x.name in self.written:
+                    out.update(self.of_name(x.name))
+                return
+            if type(x) is Index:
+                c = self.element(x)
+                if c is not None:
+                    if self.decl[c][0] in self.written:
+                        out.add(c)
+                    return
+            for f in fields(x):
+                v = getattr(x, f.name)
+                if isinstance(v, Expr):
+                    walk(v)
+                elif isinstance(v, tuple):
+                    for y in v:
+                        if isinstance(y, Expr):
+                            walk(y)
+
+        walk(e)
+        return out
+
+    def domain(self, c: int) -> tuple | None:
+        _, _, d = self.decl[c]
+        if d.is_bool:
+            return (False, True)
+        if d.lo is None or d.hi is None or d.hi - d.lo > MAX_DOMAIN:
+            return None
+        return tuple(range(d.lo, d.hi + 1))
+
+
+def _stmts(update) -> tuple:
+    return update.stmts if isinstance(update, Block) else (update,)
+
+
+_OPS = {"+=": lambda a, b: a + b, "-=": lambda a, b: a - b, "*=": lambda a, b: a * b, "/=": c_div, "%=": c_mod}
+
+
+class _Projections:
+    """The values a few cells take together at each location (module docstring), cached per cell tuple."""
+
+    def __init__(self, ts: TransitionSystem, cells: _Cells) -> None:
+        self.ts, self.cells = ts, cells
+        self.env = ts.env
+        self.base = list(ts.initial()[1])
+        self._cache: dict[tuple, list[set] | None] = {}
+        self._compiled: dict[int, object] = {}
+
+    def fn(self, e: Expr):
+        f = self._compiled.get(id(e))
+        if f is None:
+            f = self._compiled[id(e)] = compile_expr(e, self.env)
+        return f
+
+    def transfer(self, edge, track: tuple[int, ...]):
+        """``tuple -> list of tuples`` (empty: the edge cannot fire) over ``track``; None when it is the identity."""
+        pos = {c: i for i, c in enumerate(track)}
+        tracked = set(track)
+        tests = []
+        if edge.guard != TRUE:
+            for part in conjuncts(edge.guard):
+                r = self.cells.reads(part)
+                if r and r <= tracked:
+                    tests.append(self.fn(part))
+        steps: list = []
+        top: set[int] = set()
+        for s in _stmts(edge.update):
+            if isinstance(s, Assign):
+                c = self.cells.element(s.target)
+                if c is None:
+                    hit = set()
+                    t = s.target
+                    while type(t) is Index:
+                        t = t.base
+                    if type(t) is Name and t.name in self.ts.layout:
+                        hit = self.cells.of_name(t.name) & tracked
+                    top |= hit
+                    continue
+                if c not in tracked:
+                    continue
+                r = self.cells.reads(s.value)
+                if r - tracked or r & top:
+                    top.add(c)
+                    continue
+                top.discard(c)
+                steps.append((pos[c], s.op, self.fn(s.value)))
+            else:
+                for n in written_names(s):
+                    top |= self.cells.of_name(n) & tracked
+        if not tests and not steps and not top:
+            return None
+        base = self.base
+        domains = [self.cells.domain(c) if c in top else None for c in track]
+        if any(c in top and domains[i] is None for i, c in enumerate(track)):
+            raise NoBound(f"{self.cells.decl[next(c for c in top if self.cells.domain(c) is None)][0]}: "
+                          "written from unknown values over a wide range")
+
+        def go(tup: tuple) -> list[tuple]:
+            vals = base[:]
+            for c, v in zip(track, tup, strict=True):
+                vals[c] = v
+            try:
+                for t in tests:
+                    if not t(vals):
+                        return []
+                cur = list(tup)
+                for i, op, f in steps:
+                    v = f(vals)
+                    cur[i] = v if op == "=" else _OPS[op](cur[i], v)
+                    vals[track[i]] = cur[i]
+            except Exception:  # noqa: BLE001 - a step that faults here is no step of a run that goes on
+                return []
+            if not top:
+                return [tuple(cur)]
+            choices = [domains[i] if c in top else (cur[i],) for i, c in enumerate(track)]
+            return list(itertools.product(*choices))
+
+        return go
+
+    def at(self, track: tuple[int, ...]) -> list[set]:
+        """Per location, the set of value tuples of ``track`` (reachable over-approximation)."""
+        hit = self._cache.get(track)
+        if hit is not None:
+            return hit
+        ts = self.ts
+        init_loc, init_vals = ts.initial()
+        sets: list[set] = [set() for _ in ts.locations]
+        t0 = tuple(init_vals[c] for c in track)
+        sets[init_loc].add(t0)
+        todo = [(init_loc, t0)]
+        fns: dict[int, object] = {}
+        memo: dict = {}
+        while todo:
+            loc, tup = todo.pop()
+            for i in ts.out[loc]:
+                e = ts.edges[i]
+                if i not in fns:
+                    fns[i] = self.transfer(e, track)
+                f = fns[i]
+                if f is None:
+                    outs: list = [tup]
+                else:
+                    key = (i, tup)
+                    outs = memo.get(key)
+                    if outs is None:
+                        outs = memo[key] = f(tup)
+                dst = sets[e.dst]
+                for o in outs:
+                    if o not in dst:
+                        dst.add(o)
+                        if len(dst) > MAX_TUPLES:
+                            raise NoBound("a projection has too many values")
+                        todo.append((e.dst, o))
+        self._cache[track] = sets
+        return sets
+
+
+# ------------------------------------------------------------------ deltas
+
+
+def _writes(s, cells: _Cells) -> set[int]:
+    """The cells statement ``s`` may write."""
+    if isinstance(s, Assign):
+        c = cells.element(s.target)
+        if c is not None:
+            return {c}
+        t = s.target
+        while type(t) is Index:
+            t = t.base
+        return cells.of_name(t.name) if type(t) is Name and t.name in cells.ts.layout else set()
+    out: set[int] = set()
+    for n in written_names(s):
+        out |= cells.of_name(n)
+    return out
+
+
+def _delta(edge, cell: int, cells: _Cells):
+    """``[(sign, expr)]`` with ``cell' = cell + sum(sign * expr)`` over the edge; None when it is no such update."""
+    from .resource_faults import _increment
+
+    out = []
+    written: set[int] = set()
+    for s in _stmts(edge.update):
+        if isinstance(s, Assign) and cells.element(s.target) == cell:
+            inc = _increment(s)
+            if inc is None or inc[0] == 0:
+                return None
+            r = cells.reads(inc[1])
+            if cell in r or r & written:
+                return None
+            out.append(inc)
+            continue
+        w = _writes(s, cells)
+        if cell in w:
+            return None
+        written |= w
+    return out
+
+
+class _Range:
+    """Largest and least values of an edge's delta of a cell, over the projections at its source."""
+
+    def __init__(self, ts: TransitionSystem, cells: _Cells, proj: _Projections) -> None:
+        self.ts, self.cells, self.proj = ts, cells, proj
+
+    def extremes(self, i: int, cell: int, flag: tuple[int, object] | None = None) -> tuple[int, int] | None:
+        """(least, largest) delta of ``cell`` when edge ``i`` fires (with ``flag`` = (cell, value) holding);
+        None when unknown, (0, 0) when the edge never fires or never writes it."""
+        by = self.by_value(i, cell, flag)
+        if by is None:
+            return None
+        if not by:
+            return 0, 0
+        return min(r[0] for r in by.values()), max(r[1] for r in by.values())
+
+    def by_value(self, i: int, cell: int, flag=None, x: int | None = None) -> dict | None:
+        """``{value of x: (least, largest) delta of cell}`` (one key None without ``x``); None when unknown.
+
+        Only values of ``x`` with which the edge can fire (projection at its
+        source, its guard's conjuncts over the tracked cells, ``flag`` open).
+        """
+        e = self.ts.edges[i]
+        d = _delta(e, cell, self.cells)
+        if d is None:
+            return None
+        if not d and x is None:
+            return {None: (0, 0)}
+        reads: set[int] = set()
+        for _, y in d:
+            reads |= self.cells.reads(y)
+        extra = ({flag[0]} if flag else set()) | ({x} if x is not None else set())
+        track = tuple(sorted(reads | extra))
+        guard_parts = []
+        if e.guard != TRUE:
+            for part in conjuncts(e.guard):
+                r = self.cells.reads(part)
+                if r and r <= set(track):
+                    guard_parts.append(part)
+        fns = [(sg, self.proj.fn(y)) for sg, y in d]
+        tests = [self.proj.fn(q) for q in guard_parts]
+        if not track:
+            try:
+                v = sum(sg * f(self.proj.base) for sg, f in fns)
+            except Exception:  # noqa: BLE001
+                return None
+            return {None: (v, v)}
+        if any(self.cells.domain(c) is None for c in track):
+            return None
+        tuples = self.proj.at(track)[e.src]
+        out: dict = {}
+        vals = self.proj.base[:]
+        fi = track.index(flag[0]) if flag else None
+        xi = track.index(x) if x is not None else None
+        for tup in tuples:
+            if fi is not None and tup[fi] != flag[1]:
+                continue
+            for c, v in zip(track, tup, strict=True):
+                vals[c] = v
+            try:
+                if not all(t(vals) for t in tests):
+                    continue
+                v = sum(sg * f(vals) for sg, f in fns)
+            except Exception:  # noqa: BLE001 - faults here: no run goes on through them
+                continue
+            k = tup[xi] if xi is not None else None
+            lo, hi = out.get(k, (v, v))
+            out[k] = (min(lo, v), max(hi, v))
+        return out
+
+
+# ------------------------------------------------------------------ the analysis
+
+
+def analyse_gains(ts: TransitionSystem, goal: Expr | None, objective: Expr | None, sense: str | None) -> Gains:
+    """The gains analysis of the query (module docstring); raises :class:`NoBound` with the reason."""
+    if sense not in ("max", "min") or type(objective) is not Name:
+        raise NoBound("the objective is not a variable")
+    lay = ts.layout
+    if objective.name not in lay or lay[objective.name].decl.shape or lay[objective.name].decl.is_bool:
+        raise NoBound(f"{objective.name} is not a scalar integer variable")
+    sign = 1 if sense == "max" else -1
+    cells = _Cells(ts)
+    proj = _Projections(ts, cells)
+    rng = _Range(ts, cells, proj)
+    vcell = lay[objective.name].offset
+    n_edges = len(ts.edges)
+
+    def gain(i: int, flag=None) -> tuple[int, int] | None:
+        r = rng.extremes(i, vcell, flag)
+        if r is None:
+            return None
+        lo, hi = r
+        return (lo, hi) if sign > 0 else (-hi, -lo)
+
+    # components of the location graph
+    g = nx.MultiDiGraph()
+    g.add_nodes_from(range(len(ts.locations)))
+    for i, e in enumerate(ts.edges):
+        g.add_edge(e.src, e.dst, key=i)
+    sccs = list(nx.strongly_connected_components(g))
+    comp = {v: c for c, scc in enumerate(sccs) for v in scc}
+    crossing = [comp[e.src] != comp[e.dst] for e in ts.edges]
+
+    his: list[int] = []
+    for i in range(n_edges):
+        r = gain(i)
+        if r is None:
+            raise NoBound(f"edge {ts.edges[i].label}: {objective.name} is not moved by v += e / v -= e "
+                          "over small-range variables")
+        his.append(r[1])
+
+    # budgets: scalar integers with a lower bound that no edge raises
+    budgets: list[Budget] = []
+    spends: list[list[int]] = []  # per budget, per edge: least cost
+    for d in lay.decls:
+        if d.name == objective.name or d.shape or d.is_bool or d.lo is None or d.name not in cells.written:
+            continue
+        c = lay[d.name].offset
+        least = []
+        for i in range(n_edges):
+            r = rng.extremes(i, c)
+            if r is None or r[1] > 0:
+                least = None
+                break
+            least.append(-r[1])
+        if least is not None and any(least):
+            budgets.append(Budget(d.name, c, d.lo))
+            spends.append(least)
+
+    # flags: cells only ever written constants; the open value one no edge writes
+    const_writes: dict[int, set] = {}
+    unflaggable: set[int] = set()
+    for e in ts.edges:
+        for s in _stmts(e.update):
+            if isinstance(s, Assign):
+                c = cells.element(s.target)
+                if c is not None and type(s.value) is Const and s.op == "=":
+                    const_writes.setdefault(c, set()).add(s.value.value)
+                    continue
+                if c is not None:
+                    unflaggable.add(c)
+                    continue
+                t = s.target
+                while type(t) is Index:
+                    t = t.base
+                if type(t) is Name and t.name in lay:
+                    unflaggable |= cells.of_name(t.name)
+            else:
+                for n in written_names(s):
+                    unflaggable |= cells.of_name(n)
+
+    def closes(i: int) -> list[tuple[int, object]]:
+        """The flags (cell, open value) edge ``i`` closes."""
+        e = ts.edges[i]
+        out = []
+        for s in _stmts(e.update):
+            if not (isinstance(s, Assign) and s.op == "=" and type(s.value) is Const):
+                continue
+            c = cells.element(s.target)
+            if c is None or c in unflaggable or cells.domain(c) is None:
+                continue
+            b = s.value.value
+            here = {t[0] for t in proj.at((c,))[e.src]}
+            # the values f may have when the edge fires: the projection, filtered by the guard's tests on f
+            tests = [proj.fn(p) for p in (conjuncts(e.guard) if e.guard != TRUE else ()) if cells.reads(p) == {c}]
+            vals = proj.base[:]
+            firing = set()
+            for a in here:
+                vals[c] = a
+                try:
+                    if all(t(vals) for t in tests):
+                        firing.add(a)
+                except Exception:  # noqa: BLE001
+                    continue
+            if len(firing) == 1:
+                (a,) = firing
+                if a != b and a not in const_writes.get(c, ()):
+                    out.append((c, a))
+        return out
+
+    assigned: dict[tuple[int, object], list[int]] = {}
+    for i, e in enumerate(ts.edges):
+        if his[i] <= 0 or crossing[i]:
+            continue
+        fl = closes(i)
+        if not fl:
+            raise NoBound(f"edge {e.label}: a gain of {his[i]} inside a cycle, and no once-flag it closes")
+        assigned.setdefault(fl[0], []).append(i)
+
+    # regions and entry edges of each flag; roles of edges
+    regions: dict[tuple, frozenset[int]] = {}
+    entries: dict[tuple, list[int]] = {}
+    roles = [0] * n_edges
+    for i in range(n_edges):
+        if crossing[i]:
+            roles[i] += 1
+    for fl, closing in assigned.items():
+        region = frozenset(ts.edges[i].src for i in closing)
+        regions[fl] = region
+        ent = [i for i, e in enumerate(ts.edges) if e.src not in region and e.dst in region]
+        entries[fl] = ent
+        for i in closing:
+            roles[i] += 1
+        for i in ent:
+            roles[i] += 1
+
+    def exclusive(i: int) -> bool:
+        return roles[i] == 1 and not crossing[i]
+
+    # which flags an edge needs open to fire (its guard, or the projection at its source)
+    flag_list = list(assigned)
+
+    def needs(i: int) -> frozenset[int]:
+        e = ts.edges[i]
+        out = set()
+        for k, (c, a) in enumerate(flag_list):
+            here = {t[0] for t in proj.at((c,))[e.src]}
+            tests = [proj.fn(q) for q in (conjuncts(e.guard) if e.guard != TRUE else ()) if cells.reads(q) == {c}]
+            vals = proj.base[:]
+            firing = set()
+            for v in here:
+                vals[c] = v
+                try:
+                    if all(t(vals) for t in tests):
+                        firing.add(v)
+                except Exception:  # noqa: BLE001
+                    continue
+            if firing <= {a}:
+                out.add(k)
+        return frozenset(out)
+
+    loc_reach: dict[int, set[int]] = {}
+
+    def reaches(src: int) -> set[int]:
+        hit = loc_reach.get(src)
+        if hit is None:
+            hit = loc_reach[src] = nx.descendants(g, src) | {src}
+        return hit
+
+    def entry_data(fl, ent: list[int]):
+        """(x, tables, groups) for the entry edges ``ent`` of flag ``fl`` when they read one projected cell."""
+        deltas = [_delta(ts.edges[i], vcell, cells) for i in ent]
+        deltas += [_delta(ts.edges[i], b.cell, cells) for i in ent for b in budgets]
+        if any(d is None for d in deltas):
+            return None, None, ()
+        r: set[int] = set()
+        for d in deltas:
+            for _, y in d:  # type: ignore[union-attr]
+                r |= cells.reads(y)
+        if len(r) != 1 or cells.domain(next(iter(r))) is None:
+            return None, None, ()
+        (x,) = r
+        tables: dict = {}
+        for i in ent:
+            ex = exclusive(i)
+            gv = rng.by_value(i, vcell, fl, x)
+            cv = [rng.by_value(i, b.cell, fl, x) for b in budgets]
+            if gv is None or any(c is None for c in cv):
+                return None, None, ()
+            for p, (lo, hi) in gv.items():
+                gp = (hi if sign > 0 else -lo)
+                gp = gp if ex else max(gp, 0)
+                costs = tuple(max(0, -cv[j][p][1]) if ex and p in cv[j] else 0 for j in range(len(budgets)))
+                old = tables.get(p)
+                tables[p] = (gp, costs) if old is None else (max(old[0], gp), tuple(map(min, old[1], costs)))
+        srcs = {ts.edges[i].src for i in ent}
+        groups: dict[frozenset, set] = {}
+        for i, e in enumerate(ts.edges):
+            w = None
+            for st in _stmts(e.update):
+                if isinstance(st, Assign) and cells.element(st.target) == x:
+                    w = {st.value.value} if type(st.value) is Const and st.op == "=" else set(cells.domain(x))
+                elif x in _writes(st, cells):
+                    w = set(cells.domain(x))
+            if w is None or not (reaches(e.dst) & srcs):
+                continue
+            groups.setdefault(needs(i), set()).update(w)
+        return x, tables, tuple((k, frozenset(v)) for k, v in groups.items())
+
+    flags: list[Flag] = []
+    for fl, closing in assigned.items():
+        c, a = fl
+        gains_ = [gain(i, fl) for i in closing]
+        top = max(r[1] for r in gains_ if r is not None) if all(r is not None for r in gains_) else None
+        if top is None:
+            raise NoBound("a closing edge's gain is unknown")
+        cost = tuple(min(_cost(rng, i, b.cell, fl) if exclusive(i) else 0 for i in closing) for b in budgets)
+        ent = entries[fl]
+        x, tables, groups = None, None, ()
+        if ent:
+            eg = []
+            for i in ent:
+                r = gain(i, fl)
+                eg.append(max(r[1], 0) if r is None or not exclusive(i) else r[1])  # type: ignore[index]
+            entry_gain = max(eg)
+            entry_cost = tuple(min(_cost(rng, i, b.cell, fl) if exclusive(i) else 0 for i in ent) for b in budgets)
+            x, tables, groups = entry_data(fl, ent)
+        else:
+            entry_gain, entry_cost = 0, tuple(0 for _ in budgets)
+        name, k, d = cells.decl[c]
+        flags.append(Flag(c, a, f"{name}[{k}]" if d.shape else name, regions[fl], top, cost, entry_gain, entry_cost,
+                          x, tables, groups))
+
+    # where the goal may hold, and the crossings ahead
+    goal_ok = [True] * len(ts.locations)
+    if goal is not None and goal != TRUE:
+        for part in conjuncts(goal):
+            r = cells.reads(part)
+            if len(r) != 1 or any(cells.domain(x) is None for x in r):
+                continue
+            f = proj.fn(part)
+            at = proj.at(tuple(r))
+            (x,) = r
+            vals = proj.base[:]
+            for loc, s in enumerate(at):
+                ok = False
+                for t in s:
+                    vals[x] = t[0]
+                    try:
+                        if f(vals):
+                            ok = True
+                            break
+                    except Exception:  # noqa: BLE001
+                        continue
+                if not ok:
+                    goal_ok[loc] = False
+    cross_cost = []
+    for i in range(n_edges):
+        if crossing[i]:
+            cross_cost.append(tuple(spends[k][i] for k in range(len(budgets))))
+        else:
+            cross_cost.append(None)
+    cond = nx.condensation(nx.DiGraph(g), sccs)
+    out_edges: dict[int, list[int]] = {}
+    for i, e in enumerate(ts.edges):
+        if crossing[i]:
+            out_edges.setdefault(comp[e.src], []).append(i)
+    goal_comp = {comp[loc] for loc in range(len(ts.locations)) if goal_ok[loc]}
+    best: dict[int, int | None] = {}
+    cheap: dict[int, tuple[int, ...] | None] = {}
+    nb = len(budgets)
+    for cc in reversed(list(nx.topological_sort(cond))):
+        b = 0 if cc in goal_comp else None
+        ch = tuple(0 for _ in range(nb)) if cc in goal_comp else None
+        for i in out_edges.get(cc, ()):
+            d = comp[ts.edges[i].dst]
+            if best[d] is not None:
+                v = his[i] + best[d]
+                b = v if b is None or v > b else b
+                w = tuple(x + y for x, y in zip(cross_cost[i], cheap[d], strict=True))  # type: ignore[arg-type]
+                ch = w if ch is None else tuple(min(x, y) for x, y in zip(ch, w, strict=True))
+        best[cc], cheap[cc] = b, ch
+    ahead = [best[comp[loc]] for loc in range(len(ts.locations))]
+    least = [cheap[comp[loc]] or tuple(0 for _ in range(nb)) for loc in range(len(ts.locations))]
+    return Gains(vcell, sign, tuple(flags), tuple(budgets), ahead, least)
+
+
+def _cost(rng: _Range, i: int, cell: int, flag) -> int:
+    r = rng.extremes(i, cell, flag)
+    return 0 if r is None else max(0, -r[1])
