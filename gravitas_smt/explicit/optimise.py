@@ -36,7 +36,7 @@ from .store import LimitHit, Limits, Search
 
 #: expansions of the greedy dive that gives branch and bound its first incumbent: at least DIVE, at most
 #: DIVE_MAX, and it stops once it has gone on DIVE_PATIENCE times as long as it took to find its best
-DIVE, DIVE_MAX, DIVE_PATIENCE = 2_000, 60_000, 3
+DIVE, DIVE_MAX, DIVE_PATIENCE = 20_000, 60_000, 3
 
 
 def reaches_optimum(

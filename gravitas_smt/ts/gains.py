@@ -396,6 +396,12 @@ class _Projections:
             raise NoBound(f"{self.cells.decl[next(c for c in top if self.cells.domain(c) is None)][0]}: "
                           "written from unknown values over a wide range")
 
+        bounds = []
+        for i, c in enumerate(track):
+            d = self.cells.decl[c][2]
+            if not d.is_bool and (d.lo is not None or d.hi is not None):
+                bounds.append((i, (d.lo, d.hi)))
+
         def go(tup: tuple) -> list[tuple]:
             vals = base[:]
             for c, v in zip(track, tup, strict=True):
@@ -411,6 +417,9 @@ class _Projections:
                     vals[track[i]] = cur[i]
             except Exception:  # noqa: BLE001 - a step that faults here is no step of a run that goes on
                 return []
+            for i, (lo, hi) in bounds:
+                if (lo is not None and cur[i] < lo) or (hi is not None and cur[i] > hi):
+                    return []  # a range fault: the search stops there, no run goes on
             if not top:
                 return [tuple(cur)]
             choices = [domains[i] if c in top else (cur[i],) for i, c in enumerate(track)]

@@ -1,0 +1,174 @@
+"""Branch and bound for ``reaches … with max/min`` against breadth-first search with and without dominance.
+
+- on random CSP# models with once-flagged tasks, budgets and legs read through
+  a position (where the bound applies) and on the dominance tests' models
+  (where it mostly does not): the same verdict and optimum, or both a model error;
+- on small surveys: the oracle's optimum, the plan replayed by ``plan``;
+- a deliberately inadmissible bound is caught by the same agreement check;
+- a model whose steps can fault gets no bound; ``check --format json`` says what pruned how many.
+"""
+
+from __future__ import annotations
+
+import json
+
+import pytest
+from hypothesis import given, settings
+from hypothesis import strategies as st
+
+from gravitas_smt.api import check
+from gravitas_smt.cli import main
+from gravitas_smt.csp import parse_model
+from gravitas_smt.csp.compile import build_system
+from gravitas_smt.csp.semantics import resolve_conditions
+from gravitas_smt.errors import ModelError
+from gravitas_smt.explicit.bound import bound_for
+from gravitas_smt.mission import generate_mission
+from gravitas_smt.planning import plan
+from gravitas_smt.result import Verdict
+from gravitas_smt.ts.gains import Gains
+from tests.explicit.test_explicit_dominance import resource_models
+from tests.oracle import oracle
+
+
+@st.composite
+def task_models(draw):
+    """Tasks done once (a flag), reached by a leg whose cost depends on where the last task left off."""
+    n = draw(st.integers(1, 4))
+    energy = draw(st.integers(3, 14))
+    legs = [[draw(st.integers(0, 4)) for _ in range(n + 1)] for _ in range(n)]
+    tables = "".join(f"var leg{i}[{n + 1}] = [{', '.join(map(str, row))}];\n" for i, row in enumerate(legs))
+    branches = []
+    tasks = []
+    for i in range(n):
+        c, r = draw(st.integers(0, 4)), draw(st.integers(-2, 9))
+        branches.append(f"[done[{i}] == 0 && e >= leg{i}[pos]] go.{i}{{e -= leg{i}[pos]; L -= leg{i}[pos]; "
+                        f"pos = {i + 1};}} -> T{i}()")
+        body = f"[e >= {c}] work.{i}{{done[{i}] = 1; e -= {c}; L += {r};}} -> P()"
+        if draw(st.booleans()):
+            body += f" [] skip.{i} -> P()"
+        tasks.append(f"T{i}() = {body};")
+    fin = draw(st.sampled_from(["end{fin = 1;} -> Skip", "[e >= 1] end{fin = 1; e -= 1; L += 2;} -> Skip"]))
+    goal = "fin == 1" + draw(st.sampled_from(["", " && done[0] == 1", " && pos != 1"]))
+    sense = draw(st.sampled_from(["max", "max", "min"]))
+    return (
+        f"var e:{{0..{energy}}} = {energy};\nvar L:{{-60..60}} = 0;\nvar pos:{{0..{n}}} = 0;\n"
+        f"var done[{n}]:{{0..1}};\nvar fin:{{0..1}} = 0;\n" + tables
+        + f"P() = {' [] '.join(branches)} [] {fin};\n" + "\n".join(tasks)
+        + f"\n#define goal ({goal});\n#assert P() reaches goal with {sense}(L);\n"
+    )
+
+
+def outcome(model, **options):
+    try:
+        r = check(model, 0, max_states=200_000, **options)
+    except ModelError:
+        return ("model error",), None
+    return (r.verdict, r.value), r
+
+
+def agree(text: str) -> tuple[tuple, tuple, tuple, object]:
+    model = parse_model(text)
+    full, _ = outcome(model, dominance=False, branch_and_bound=False)
+    bfs, _ = outcome(model, branch_and_bound=False)
+    bnb, r = outcome(model, branch_and_bound=True)
+    return full, bfs, bnb, r
+
+
+@settings(max_examples=25, deadline=None)
+@given(task_models())
+def test_branch_and_bound_agrees_with_both_searches(text):
+    full, bfs, bnb, _ = agree(text)
+    assert full == bfs == bnb
+    assert full[0] is not Verdict.INCONCLUSIVE
+
+
+@settings(max_examples=15, deadline=None)
+@given(resource_models())
+def test_branch_and_bound_agrees_on_the_dominance_models(text):
+    if "with" not in text:
+        text = text.replace("reaches goal;", "reaches goal with max(L);")
+    full, bfs, bnb, _ = agree(text)
+    assert full == bfs == bnb
+
+
+FIXED = (
+    "var e:{0..9} = 9;\nvar L:{-60..60} = 0;\nvar pos:{0..2} = 0;\nvar done[2]:{0..1};\nvar fin:{0..1} = 0;\n"
+    "var leg0[3] = [2, 0, 3];\nvar leg1[3] = [1, 3, 0];\n"
+    "P() = [done[0] == 0 && e >= leg0[pos]] go.0{e -= leg0[pos]; L -= leg0[pos]; pos = 1;} -> T0()"
+    " [] [done[1] == 0 && e >= leg1[pos]] go.1{e -= leg1[pos]; L -= leg1[pos]; pos = 2;} -> T1()"
+    " [] end{fin = 1;} -> Skip;\n"
+    "T0() = [e >= 3] work.0{done[0] = 1; e -= 3; L += 7;} -> P();\n"
+    "T1() = [e >= 4] work.1{done[1] = 1; e -= 4; L += 6;} -> P();\n"
+    "#define goal (fin == 1);\n#assert P() reaches goal with max(L);\n"
+)
+
+
+def test_the_bound_is_used_where_the_analysis_allows_it():
+    full, bfs, bnb, r = agree(FIXED)
+    assert full == bfs == bnb == (Verdict.VALID, 5)  # one task only: leg 2, work 0 (+7), or leg 1, work 1 (+6)
+    x = r.stats.extra
+    assert x["branch_and_bound"] is True and x["bound_flags"] == 2 and x["bound_budgets"] == ["e"]
+
+
+def test_an_inadmissible_bound_is_caught_by_the_agreement_check(monkeypatch):
+    """A bound that forgets what is still to gain (the value so far) prunes the optimum away."""
+    from gravitas_smt.explicit import optimise
+
+    monkeypatch.setattr(optimise, "DIVE_MAX", 0)  # no dive: the search itself must meet the optimum
+    full, bfs, bnb, _ = agree(FIXED)
+    assert full == bfs == bnb
+    monkeypatch.setattr(Gains, "bound", lambda self, s: self.sign * s[1][self.cell] - 10)
+    full, bfs, bnb, _ = agree(FIXED)
+    assert full == bfs
+    assert bnb != full
+
+
+def test_a_model_whose_steps_can_fault_gets_no_bound():
+    text = FIXED.replace("pos = 2;", "pos = pos + 2;")  # pos:{0..2} can overflow: the bound would hide that
+    model = parse_model(text)
+    a = model.assertions[0]
+    ts = build_system(model, a.process)
+    goal = resolve_conditions(a.condition, model.conditions)
+    gains, why = bound_for(ts, goal, a.objective, "max", enabled=True)
+    assert gains is None and "pos" in why["bound_reason"]
+    assert outcome(model, branch_and_bound=True)[0] == outcome(model, branch_and_bound=False)[0]
+
+
+@pytest.mark.parametrize(("level", "areas", "seed"), [(1, 4, 0), (1, 5, 3), (2, 3, 1), (2, 4, 2)])
+def test_survey_branch_and_bound_matches_the_oracle(level, areas, seed):
+    m = generate_mission(areas, seed)
+    r = plan(m, level, "explicit", branch_and_bound=True)  # plan() replays the plan on the model
+    assert r.status.value == "optimal" and r.lambda_ == oracle(m, level, "dp")[1]
+    assert r.stats.extra["branch_and_bound"] is True
+    assert r.stats.extra["bound_pruned_states"] + r.stats.extra["bound_pruned_frontier"] > 0
+
+
+@pytest.mark.slow
+@pytest.mark.parametrize(("level", "areas", "seed"), [(1, 9, 4), (2, 6, 0), (2, 7, 3)])
+def test_survey_branch_and_bound_matches_the_oracle_larger(level, areas, seed):
+    m = generate_mission(areas, seed)
+    r = plan(m, level, "explicit", branch_and_bound=True)
+    assert r.status.value == "optimal" and r.lambda_ == oracle(m, level, "dp")[1]
+
+
+@pytest.mark.slow
+@settings(max_examples=200, deadline=None)
+@given(task_models())
+def test_branch_and_bound_agrees_with_both_searches_many(text):
+    full, bfs, bnb, _ = agree(text)
+    assert full == bfs == bnb
+
+
+def test_check_json_says_what_pruned_how_many(tmp_path, capsys):
+    f = tmp_path / "m.csp"
+    f.write_text(FIXED)
+    assert main(["check", str(f), "--format", "json", "--branch-and-bound"]) == 0
+    out = json.loads(capsys.readouterr().out)
+    stats = out["stats"]
+    assert stats["branch_and_bound"] is True
+    assert {"bound_pruned_states", "bound_pruned_frontier", "bound_dead_states", "dominated_states"} <= set(stats)
+    assert main(["check", str(f), "--format", "json", "--no-branch-and-bound"]) == 0
+    out = json.loads(capsys.readouterr().out)
+    stats = out["stats"]
+    assert stats["branch_and_bound"] is False and "off" in stats["bound_reason"]
