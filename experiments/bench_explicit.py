@@ -13,11 +13,13 @@ philosophers and the corpus grid model; ``python experiments/bench_explicit.py p
   bytes/state and peak memory. It also checks the classic variant, whose deadlock a
   breadth-first search finds after a part of the space; then the corpus's grid model,
   beside PAT's throughput on it.
-- plan: ``gravitas plan --engine explicit`` (``planning.plan``, dominance on) on Level 2
+- plan: ``gravitas plan --engine explicit`` (``planning.plan``, dominance on), breadth
+  first (``bfs``) and by branch and bound (``bnb``, ``--branch-and-bound``), on Level 2
   with 10 and 12 areas and Level 1 with 16 areas, seeded instances of ``gravitas mission
   generate``, side by side with the exact DP oracle of the tests (``tests/oracle.py``) in
   the same process: CPU seconds of each, their ratio, median and worst over the seeds;
-  both answers must agree on Λ. A cell is skipped after one run exceeds its limit.
+  every answer must agree with the oracle on Λ. An order is dropped from a cell after one
+  run exceeds the limit. ``plan SEEDS [L:N ...] [--only bfs|bnb]``.
 - pipeline: ``gravitas check`` of the family's CSP# (``examples/gtn/pipeline.py``) with
   and without dominance, CPU seconds, states and peak memory.
 
@@ -99,8 +101,9 @@ def _cpu(fn):
 CELLS = ((2, 10, 5.0), (2, 12, 30.0), (1, 16, 5.0))
 
 
-def plan_targets(seeds: int = 5, cells=CELLS, limit: float = 120.0) -> None:
-    """The planning targets: explicit engine beside the DP oracle, median and worst over seeds."""
+def plan_targets(seeds: int = 5, cells=CELLS, limit: float = 120.0, orders=("bfs", "bnb")) -> None:
+    """The planning targets: the explicit engine (breadth first with dominance, and branch and bound)
+    beside the DP oracle, median and worst over seeds; an order is dropped from a cell after a run over ``limit``."""
     import statistics
     from pathlib import Path
 
@@ -111,27 +114,39 @@ def plan_targets(seeds: int = 5, cells=CELLS, limit: float = 120.0) -> None:
     from oracle import oracle
 
     for level, areas, target in cells:
-        ours, theirs, ratios = [], [], []
+        ours: dict[str, list[float]] = {o: [] for o in orders}
+        ratios: dict[str, list[float]] = {o: [] for o in orders}
+        theirs: list[float] = []
+        live = list(orders)
         for seed in range(seeds):
             m = generate_mission(areas, seed)
-            r, c = _cpu(lambda m=m, lv=level: plan(m, lv, "explicit"))
             o, oc = _cpu(lambda m=m, lv=level: oracle(m, lv, "dp"))
-            if r.status.value != "optimal" or r.lambda_ != o[1]:
-                raise SystemExit(f"L{level}/{areas} seed {seed}: explicit {r.status.value} {r.lambda_}, oracle {o}")
-            x = r.stats.extra
-            print(f"L{level} areas={areas} seed={seed} explicit {c:7.2f}s states={r.stats.states:>8} "
-                  f"dropped={x.get('dominated_states')} retired={x.get('retired_states')} "
-                  f"oracle {oc:7.2f}s ratio {c / oc if oc else 0:5.2f} lambda={r.lambda_}", flush=True)
-            ours.append(c)
             theirs.append(oc)
-            ratios.append(c / oc if oc else float("inf"))
-            if c > limit:
-                print(f"  (stopping this cell: {c:.0f} s > {limit:.0f} s)")
-                break
-        print(f"L{level} areas={areas}: explicit median {statistics.median(ours):.2f}s worst {max(ours):.2f}s "
-              f"(target {target:.0f} s: {'met' if max(ours) <= target else 'NOT met'}); oracle median "
-              f"{statistics.median(theirs):.2f}s worst {max(theirs):.2f}s; ratio median "
-              f"{statistics.median(ratios):.2f} worst {max(ratios):.2f} (target 5)", flush=True)
+            for order in list(live):
+                r, c = _cpu(lambda m=m, lv=level, b=(order == "bnb"): plan(m, lv, "explicit", branch_and_bound=b))
+                if r.status.value != "optimal" or r.lambda_ != o[1]:
+                    raise SystemExit(f"L{level}/{areas} seed {seed} {order}: explicit {r.status.value} {r.lambda_}, "
+                                     f"oracle {o[1]}")
+                x = r.stats.extra
+                cut = (x.get("bound_pruned_states") or 0) + (x.get("bound_pruned_frontier") or 0)
+                print(f"L{level} areas={areas} seed={seed} {order:3} {c:7.2f}s states={r.stats.states:>8} "
+                      f"dominated={x.get('dominated_states')} retired={x.get('retired_states')} bound-cut={cut} "
+                      f"dive={x.get('dive_value')} oracle {oc:7.2f}s ratio {c / oc if oc else 0:5.2f} "
+                      f"lambda={r.lambda_}", flush=True)
+                ours[order].append(c)
+                ratios[order].append(c / oc if oc else float("inf"))
+                if c > limit:
+                    print(f"  (dropping {order} from this cell: {c:.0f} s > {limit:.0f} s)")
+                    live.remove(order)
+        for order in orders:
+            t = ours[order]
+            if not t:
+                continue
+            print(f"L{level} areas={areas} {order}: explicit median {statistics.median(t):.2f}s worst {max(t):.2f}s "
+                  f"over {len(t)} seeds (target {target:.0f} s: "
+                  f"{'met' if max(t) <= target and len(t) >= 5 else 'NOT met'});"
+                  f" oracle median {statistics.median(theirs):.2f}s worst {max(theirs):.2f}s; ratio median "
+                  f"{statistics.median(ratios[order]):.2f} worst {max(ratios[order]):.2f} (target 5)", flush=True)
 
 
 def pipeline_family(segments: int = 10) -> None:
@@ -157,10 +172,15 @@ def pipeline_family(segments: int = 10) -> None:
 
 
 def main(argv: list[str]) -> None:
-    if argv[:1] == ["plan"]:  # plan [SEEDS [LEVEL:AREAS ...]]
+    if argv[:1] == ["plan"]:  # plan [SEEDS [LEVEL:AREAS ...]] [--only bfs|bnb]
+        orders: tuple[str, ...] = ("bfs", "bnb")
+        if "--only" in argv:
+            k = argv.index("--only")
+            orders = (argv[k + 1],)
+            argv = argv[:k] + argv[k + 2:]
         chosen = [tuple(int(x) for x in c.split(":")) for c in argv[2:]]
         cells = [c for c in CELLS if not chosen or c[:2] in chosen]
-        plan_targets(int(argv[1]) if len(argv) > 1 else 5, cells)
+        plan_targets(int(argv[1]) if len(argv) > 1 else 5, cells, orders=orders)
         return
     if argv[:1] == ["pipeline"]:
         pipeline_family(int(argv[1]) if len(argv) > 1 else 10)

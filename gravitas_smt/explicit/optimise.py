@@ -216,8 +216,6 @@ def branch_and_bound(system: System, goal, objective, sense: str, limits: Limits
     if best[0] is None:
         return Outcome(search, None, None, counts, limit)
     found = best[1]
-    if found[0] == "path":
-        trace = tuple(_flat(found[1]))
-    else:
-        trace = search.store.trace(found[1]) + tuple(_flat((found[2],)))
+    path = found[1] if found[0] == "path" else (*search.store.trace(found[1]), found[2])
+    trace = tuple(_flat(path))
     return Outcome(search, sign * best[0], trace, counts, limit)

@@ -29,9 +29,14 @@ The pieces, each an over-approximation (when in doubt: no bound):
   a cell ``f`` with ``f == a`` whenever it fires (a guard conjunct, or the
   projection of ``f`` at its source) that it sets to a constant ``b != a``,
   while no edge ever writes ``a`` into ``f``: it fires at most once, and never
-  once ``f != a``. Closing ``f`` from a location outside ``f``'s *region* (where
-  the projection says ``f == a``) needs an entry edge into the region first,
-  whose gain (negative: a leg) and cost must be paid too;
+  once ``f != a``. Closing ``f`` from a location that is not the source of one
+  of its closing edges (its *region*) needs an entry edge into the region
+  first, fired while ``f`` is still open, whose gain (negative: a leg) and cost
+  must be paid too. Where the entry edges read one projected cell ``x`` (the
+  position), they are tabled per value of ``x``, and a state limits ``x`` at
+  the entry to its own value or one that an edge still able to fire writes
+  (an edge that needs a flag open cannot fire once it is closed): the legs
+  still possible, not every leg of the mission;
 - *budgets*: scalar integers with a finite lower bound that no edge raises;
   a run spends at most ``r - lo`` of one, at least ``least_r`` of it on
   crossings and, for each flag it closes, the least cost of its closing (and
@@ -39,11 +44,12 @@ The pieces, each an over-approximation (when in doubt: no bound):
   closing or entry edge of one flag); one with several roles counts as free
   (and its gain as no less than 0) in all but its crossing role.
 
-Then ``bound(s) = v + ahead(loc) + K`` where ``K`` is, for every budget, the
-fractional knapsack of the open flags (values their net gains, weights their
-least costs, capacity what is left after the crossings), the least over the
-budgets: every run closes a set of flags that fits every budget, and gains at
-most the sum of their net gains. Soundness needs runs without range faults,
+Then ``bound(s) = v + ahead(loc) + K`` where ``K`` is, for every budget,
+Martello and Toth's bound of the 0/1 knapsack of the open flags (values their
+net gains, weights their least costs, capacity what is left after the
+crossings), the least over the budgets: every run closes a set of flags that
+fits every budget, and gains at most the sum of their net gains. The knapsack
+curve is cached per location and values of the flags and ``x``. Soundness needs runs without range faults,
 which the caller (:mod:`gravitas_smt.explicit.bound`) checks.
 """
 
@@ -120,7 +126,10 @@ class Gains:
         xs = sorted({f.x for f in flags if f.x is not None})
         self._xpos = {c: i for i, c in enumerate(xs)}
         keys = [f.cell for f in flags] + xs
-        self._key = (lambda v: ()) if not keys else itemgetter(*keys) if len(keys) > 1 else (lambda v, k=keys[0]: (v[k],))
+        if len(keys) > 1:
+            self._key = itemgetter(*keys)
+        else:
+            self._key = (lambda v, k=keys[0]: (v[k],)) if keys else (lambda v: ())
         self.computed = 0
         self._prep = self._prepare()
 
