@@ -219,7 +219,8 @@ class Store:
         lay = system.layout
         self.hidden = len(lay.visible) != lay.width
         self._vis = tuple(lay.visible)
-        self._hid = tuple(i for i in range(lay.width) if i not in set(lay.visible))
+        visible = set(lay.visible)
+        self._hid = tuple(i for i in range(lay.width) if i not in visible)
         self._bools = tuple(i for s in lay.slots.values() if s.decl.is_bool
                             for i in range(s.offset, s.offset + s.decl.size))
         self.parent = array("i")

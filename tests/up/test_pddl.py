@@ -31,7 +31,9 @@ def plan_json(capsys, *argv) -> tuple[int, dict]:
 def test_rover_min_cost(capsys, engine):
     code, r = plan_json(capsys, ROVER, str(PDDL / "rover-cost.pddl"), "--engine", engine)
     assert code == 0 and r["status"] == "optimal" and r["metric"] == "cost"
-    assert r["plan"] == ["(move a b)", "(move b c)", "(look c)"] and r["value"] == 7
+    # any optimal plan: the smt engine's complete-horizon search may add a free `look`
+    moves = [a for a in r["plan"] if a.startswith("(move")]
+    assert moves == ["(move a b)", "(move b c)"] and r["plan"][-1] == "(look c)" and r["value"] == 7
     assert r["validated"].endswith("VALID") and r["replayed"]
 
 
