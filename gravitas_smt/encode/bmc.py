@@ -54,6 +54,7 @@ from ..lang.interp import evaluate
 from ..result import CheckResult, Stats, Verdict, peak_rss_bytes
 from ..ts.replay import replay
 from ..ts.system import TransitionSystem
+from .block_dominance import WindowHook
 from .blocks import derive
 from .bounds import loop_free_bound, ranking_bound
 from .potential import potential
@@ -108,6 +109,7 @@ def bmc_reaches(
     prune: bool = True,
     at_once: bool = True,
     step_constraints: Sequence[StepConstraints] = (),
+    dominance: bool = True,
 ) -> CheckResult:
     """Answer ``reaches goal [with sense(objective)]`` on ``ts`` by incremental BMC.
 
@@ -121,7 +123,10 @@ def bmc_reaches(
     plan (:mod:`.potential`), inside the optimisation and the relaxed suffix
     of the deepening. ``at_once`` encodes a complete static horizon at once
     (module docstring). ``step_constraints`` are added on every step of the
-    search (:class:`StepConstraints`: the contract a hook must keep).
+    search (:class:`StepConstraints`: the contract a hook must keep). With an
+    objective, ``dominance`` adds the window-dominance hook
+    (:mod:`.block_dominance`; it adds nothing where it is not proven sound);
+    the statistics say whether it forbade windows and how many.
 
     >>> from gravitas_smt.lang.ast import Assign, Binary, Block, Const, Name, Op
     >>> from gravitas_smt.lang.decl import Layout, VarDecl
@@ -139,15 +144,20 @@ def bmc_reaches(
     if sense not in (None, "max", "min"):
         raise OptionError(f"sense must be max or min, not {sense!r}")
     system = derive(ts, [goal, objective], blocks=blocks)
-    opts = (max_horizon, relaxed, prune, at_once, tuple(step_constraints))
-    if system is ts:
-        return _bmc(ts, ts, goal, objective, sense, text, timeout, *opts)
+    window = WindowHook(goal, objective, sense) if dominance and objective is not None else None
+    hooks = tuple(step_constraints) + ((window,) if window is not None else ())
+    opts = (max_horizon, relaxed, prune, at_once, hooks)
     t0 = time.monotonic()
     try:
-        return _bmc(ts, system, goal, objective, sense, text, timeout, *opts)
+        r = _bmc(ts, system, goal, objective, sense, text, timeout, *opts)
     except ModelError:
+        if system is ts:
+            raise
         left = None if timeout is None else max(0.001, timeout - (time.monotonic() - t0))
-        return _bmc(ts, ts, goal, objective, sense, text, left, *opts)
+        r = _bmc(ts, ts, goal, objective, sense, text, left, *opts)
+    if window is not None:
+        r.stats.extra.update(window.stats())
+    return r
 
 
 def _bmc(ts, system, goal, objective, sense, text, timeout, max_horizon, relaxed, prune, at_once,
@@ -430,13 +440,14 @@ def check_model(
     blocks: bool | None = None,
     at_once: bool = True,
     step_constraints: Sequence[StepConstraints] = (),
+    dominance: bool = True,
     **_: object,
 ) -> CheckResult:
     """The ``smt`` engine of :func:`gravitas_smt.api.check`: ``reaches`` assertions only.
 
     ``blocks=False`` unrolls the model's own transition system instead of its
-    large-block system (for comparison); ``at_once`` and ``step_constraints``
-    as in :func:`bmc_reaches`.
+    large-block system (for comparison); ``at_once``, ``step_constraints`` and
+    ``dominance`` as in :func:`bmc_reaches`.
     """
     from ..csp.ast import AssertKind
     from ..csp.compile import build_system
@@ -469,6 +480,7 @@ def check_model(
             blocks=blocks,
             at_once=at_once,
             step_constraints=step_constraints,
+            dominance=dominance,
         )
     except z3.Z3Exception as exc:
         from ..errors import SolverError
