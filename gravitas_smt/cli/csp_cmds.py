@@ -51,7 +51,8 @@ def register(sub: argparse._SubParsersAction) -> None:
     )
     c.add_argument("--timeout", type=float, metavar="S", help="stop (inconclusive) after S seconds per assertion")
     c.add_argument("--no-dominance", action="store_true",
-                   help="explicit engine: explore every state, no pruning by resource dominance")
+                   help="explicit engine: explore every state, no pruning by resource dominance; "
+                        "smt engine: no window dominance")
     c.add_argument("--resource", action="append", default=[], metavar="NAME",
                    help="explicit engine: NAME must be proven a resource (repeatable; refused when it is not)")
     add_allow_import(c)

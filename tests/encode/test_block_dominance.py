@@ -90,3 +90,12 @@ def test_min_objective_and_no_resources_get_no_constraints():
         assert not hook.used and hook.constraints == 0
     assert not dominance_of(ts, goal, Binary(Op.ADD, Name("y"), Const(0)), "max").sound
 
+
+
+def test_api_passes_the_switch_to_the_smt_engine():
+    from gravitas_smt.api import check
+
+    model = load_model(EXAMPLES / "csp" / "auv_energy.csp")
+    on, off = check(model, 0, engine="smt"), check(model, 0, engine="smt", dominance=False)
+    assert on.value == off.value
+    assert "window_dominance" in on.stats.extra and "window_dominance" not in off.stats.extra
