@@ -47,6 +47,16 @@ def _cell(paths: dict[int, Path], level: int, engine: str, runs: int, limit: flo
     return out
 
 
+def instance_paths(folder: Path, n: int, seeds: list[int]) -> dict[int, Path]:
+    """The seeded missions with ``n`` areas (one per seed, the same for every level), written into ``folder``."""
+    paths = {}
+    for seed in seeds:
+        path = Path(folder) / f"m{n}-{seed}.json"
+        path.write_text(json.dumps(generate_mission(n, seed * 1000 + n).to_dict()))
+        paths[seed] = path
+    return paths
+
+
 def main(argv: list[str] | None = None) -> int:
     ap = argparse.ArgumentParser(description=__doc__.splitlines()[0])
     ap.add_argument("--quick", action="store_true", help="sizes 2..5, two seeds")
@@ -77,11 +87,7 @@ def main(argv: list[str] | None = None) -> int:
                 f" {'x cpsat':>8} {'worst x':>8} {'cp-sat solver s':>16}"
             )
             for n in sizes:
-                paths = {}
-                for seed in seeds:
-                    path = Path(tmp) / f"m{n}-{seed}.json"
-                    path.write_text(json.dumps(generate_mission(n, seed * 1000 + n).to_dict()))
-                    paths[seed] = path
+                paths = instance_paths(Path(tmp), n, seeds)
                 cells: dict[str, dict[int, dict]] = {}
                 for engine in engines:
                     if engine in given_up:

@@ -80,15 +80,17 @@ def run(job: dict) -> dict:
         engine, options = VARIANTS.get(job["engine"], (job["engine"], {}))
         result = plan(mission, level, engine=engine, timeout=job.get("timeout"), **options)
         status, value, steps = result.status.value, result.lambda_, result.plan
-    cpu = time.process_time() - t0
+    # an engine may solve in a child process (RC2 under a time limit): its CPU and memory count too
+    children = resource.getrusage(resource.RUSAGE_CHILDREN)
+    cpu = time.process_time() - t0 + children.ru_utime + children.ru_stime
     usage = resource.getrusage(resource.RUSAGE_SELF)
     return {
         "status": status,
         "lambda": value,
         "plan": plan_to_json(steps) if steps is not None else [],
         "cpu_seconds": round(cpu, 4),
-        "process_cpu_seconds": round(usage.ru_utime + usage.ru_stime, 4),
-        "peak_rss_mb": round(usage.ru_maxrss / 1024, 1),  # Linux reports KiB
+        "process_cpu_seconds": round(usage.ru_utime + usage.ru_stime + children.ru_utime + children.ru_stime, 4),
+        "peak_rss_mb": round(max(usage.ru_maxrss, children.ru_maxrss) / 1024, 1),  # Linux reports KiB
         **extra,
     }
 
