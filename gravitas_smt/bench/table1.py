@@ -39,8 +39,16 @@ from .measure import measure_plan
 PAT_LEVEL2_SECONDS = {2: 0.14, 3: 3.20, 4: 40.26, 5: 290.70}
 PAT_LEVEL2_MB = {2: 11.2, 5: 796.3}
 
-#: "smt-cold" is the smt engine without the heuristic's incumbent (:data:`.cell.VARIANTS`)
-ENGINES = ("smt", "smt-cold", "maxsat", "explicit", "heuristic", "oracle")
+#: "smt-cold" is the smt engine without the heuristic's incumbent (:data:`.cell.VARIANTS`); "cpsat" the
+#: benchmarks' CP-SAT peer (``experiments/peers/cpsat_survey.py``, ortools: the optional ``bench`` extra)
+ENGINES = ("smt", "smt-cold", "maxsat", "explicit", "heuristic", "oracle", "cpsat")
+
+
+def default_engines() -> tuple[str, ...]:
+    """:data:`ENGINES`, without the CP-SAT peer where ortools is not installed."""
+    import importlib.util
+
+    return tuple(e for e in ENGINES if e != "cpsat" or importlib.util.find_spec("ortools") is not None)
 
 
 @dataclass(frozen=True)
@@ -48,7 +56,7 @@ class Table1Config:
     out_dir: Path
     levels: tuple[int, ...] = (1, 2)
     areas: tuple[int, ...] = tuple(range(2, 13))
-    engines: tuple[str, ...] = ENGINES
+    engines: tuple[str, ...] = field(default_factory=default_engines)
     runs: int = 5
     seed: int = 1
     cell_limit: float = 60.0  # seconds a single run may take before the engine is dropped for larger n
@@ -175,6 +183,7 @@ def summarise(data: dict[str, Any]) -> list[dict[str, Any]]:
                 timed_out = len(done) < len(runs)
                 secs = [r["cpu_seconds"] for r in done]
                 mem = [r["peak_rss_mb"] for r in done]
+                solver = [r["solver_seconds"] for r in done if r.get("solver_seconds") is not None]
                 lam = done[0]["lambda"] if done else None
                 rows.append({
                     "level": level, "areas": n, "engine": engine, "runs": len(done),
@@ -182,6 +191,7 @@ def summarise(data: dict[str, Any]) -> list[dict[str, Any]]:
                     "mean_s": statistics.fmean(secs) if secs else None,
                     "median_s": statistics.median(secs) if secs else None,
                     "peak_mb": max(mem) if mem else None,
+                    "solver_s": statistics.median(solver) if solver else None,  # the CP-SAT peer's own
                     "status": done[0]["status"] if done else "timeout",
                     "lambda": lam,
                     "gap": (best - lam) if engine == "heuristic" and best is not None and lam is not None
@@ -196,6 +206,8 @@ def _fmt(row: dict[str, Any] | None, limit: float) -> str:
     if row["timed_out"] and row["median_s"] is None:
         return f">{limit:g} s"
     s = f"{row['median_s']:.2f} s / {row['peak_mb']:.0f} MB"
+    if row.get("solver_s") is not None:
+        s += f" (solver {row['solver_s']:.2f} s)"
     if row["gap"]:
         s += f" (gap {row['gap']})"
     return s

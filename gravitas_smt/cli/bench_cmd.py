@@ -40,7 +40,7 @@ QUICK_RESULTS = "experiments/results/quick"
 
 
 def add_table1_arguments(p: argparse.ArgumentParser) -> None:
-    from ..bench.table1 import ENGINES
+    from ..bench.table1 import default_engines
 
     p.add_argument("--quick", action="store_true",
                    help="2 to 5 areas, one run per cell, short limits: a few minutes")
@@ -51,7 +51,8 @@ def add_table1_arguments(p: argparse.ArgumentParser) -> None:
     p.add_argument("--min-areas", type=int, default=2)
     p.add_argument("--max-areas", type=int, default=12)
     p.add_argument("--runs", type=int, default=5, help="fresh-process runs per cell (default 5)")
-    p.add_argument("--engines", default=",".join(ENGINES), help=f"comma-separated (default {','.join(ENGINES)})")
+    p.add_argument("--engines", default=",".join(default_engines()),
+                   help=f"comma-separated (default {','.join(default_engines())})")
     p.add_argument("--seed", type=int, default=1)
     p.add_argument("--cell-limit", type=float, default=60.0, help="seconds per run before an engine is dropped")
     p.add_argument("--explicit-limit", type=float, default=20.0,

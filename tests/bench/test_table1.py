@@ -70,6 +70,17 @@ def test_markdown_shows_the_paper_next_to_ours():
     assert row.startswith("| 2 | 5 | 0.10 s / 50 MB") and "290.70 s / 796.3 MB" in row
 
 
+def test_the_cpsat_peer_is_a_column_with_its_solver_time(monkeypatch):
+    cpsat = Measurement("optimal", 3, [], 0.6, 1.0, 130.0, solver_seconds=0.02).as_dict() | {"timed_out": False}
+    data = {"config": {"levels": [1], "areas": [4], "engines": ["smt", "cpsat"], "cell_limit": 60,
+                       "explicit_limit": 20},
+            "cells": {"L1/n4/smt": [_run("optimal", 3) | {"timed_out": False}], "L1/n4/cpsat": [cpsat]}}
+    assert "| 0.60 s / 130 MB (solver 0.02 s) |" in markdown(data).splitlines()[-1]
+    assert "cpsat" in table1.default_engines()  # ortools comes with the test extra
+    monkeypatch.setattr("importlib.util.find_spec", lambda name: None)
+    assert "cpsat" not in table1.default_engines() and "explicit" in table1.default_engines()
+
+
 def test_cli_rejects_impossible_options(capsys):
     assert main(["bench", "table1", "--levels", "3"]) == 2
     assert main(["bench", "table1", "--engines", "pat"]) == 2
