@@ -27,6 +27,7 @@ from __future__ import annotations
 
 import argparse
 import datetime
+import importlib.util
 import statistics
 import sys
 import tempfile
@@ -231,7 +232,7 @@ def markdown(rows: list[list[str]], preamble: str) -> str:
 def replace_between_markers(text: str, table: str) -> str:
     """``text`` with what lies between :data:`BEGIN` and :data:`END` replaced by ``table``."""
     if text.count(BEGIN) != 1 or text.count(END) != 1 or text.index(BEGIN) > text.index(END):
-        raise SystemExit(f"perf_table: --readme needs exactly one {BEGIN} … {END} pair in the file")
+        raise ValueError(f"--readme needs exactly one {BEGIN} … {END} pair in the file")
     head, rest = text.split(BEGIN)
     _, tail = rest.split(END)
     return f"{head}{BEGIN}\n{table}{END}{tail}"
@@ -283,11 +284,11 @@ def _sizes(specs: list[str] | None, default: dict[str, tuple[int, ...]]) -> dict
     for spec in specs or []:
         fam, _, nums = spec.partition("=")
         if fam not in FAMILIES or not nums:
-            raise SystemExit(f"perf_table: --sizes takes FAMILY=N,N,... with FAMILY one of {FAMILIES}, got {spec!r}")
+            raise ValueError(f"--sizes takes FAMILY=N,N,... with FAMILY one of {FAMILIES}, got {spec!r}")
         try:
             sizes[fam] = tuple(int(x) for x in nums.split(","))
         except ValueError:
-            raise SystemExit(f"perf_table: --sizes {spec!r}: sizes must be integers") from None
+            raise ValueError(f"--sizes {spec!r}: sizes must be integers") from None
     return sizes
 
 
@@ -308,17 +309,23 @@ def main(argv: list[str] | None = None) -> int:
     args = ap.parse_args(argv)
     families = [f for x in args.families.split(",") for f in (("L1", "L2") if x == "survey" else (x,))]
     if not families or any(f not in FAMILIES for f in families):
-        raise SystemExit(f"perf_table: --families takes {', '.join(FAMILIES)} or survey, got {args.families!r}")
-    seeds = [int(s) for s in args.seeds.split(",")]
+        ap.error(f"--families takes {', '.join(FAMILIES)} or survey, got {args.families!r}")
+    try:
+        sizes = _sizes(args.sizes, QUICK_SIZES if args.quick else SIZES)
+        seeds = [int(s) for s in args.seeds.split(",")]
+        if args.readme is not None:
+            replace_between_markers(args.readme.read_text(), "")  # refused now, not after an hour
+    except (ValueError, OSError) as e:
+        ap.error(str(e))
     limit = args.limit
     if args.quick:
         seeds, limit = seeds[:2], min(limit, 30.0)
-    sizes = _sizes(args.sizes, QUICK_SIZES if args.quick else SIZES)
     wanted = set(args.engines.split(",")) if args.engines else None
     if wanted is not None and not wanted <= {e for es in ENGINES.values() for e in es}:
-        raise SystemExit(f"perf_table: unknown engine(s) {sorted(wanted - set(ENGINES['L1']))}")
-    if args.readme is not None and not args.readme.exists():
-        raise SystemExit(f"perf_table: --readme {args.readme}: no such file")
+        ap.error(f"unknown engine(s) {sorted(wanted - set(ENGINES['L1']))}")
+    if (wanted is None or "cpsat" in wanted) and set(families) & {"L1", "L2"} \
+            and importlib.util.find_spec("ortools") is None:
+        ap.error("the CP-SAT peer needs ortools (pip install -e '.[bench]'), or leave it out with --engines")
 
     def log(msg: str) -> None:
         if not args.quiet:

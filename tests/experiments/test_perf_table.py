@@ -78,9 +78,16 @@ def test_a_real_cell_is_measured_and_the_readme_is_rewritten_between_its_markers
     assert "| pipeline | 4 | oracle | 1/0/0 |" in text and out.read_text() in text
 
 
-def test_readme_without_markers_is_refused(tmp_path):
-    with pytest.raises(SystemExit, match="perf_table:begin"):
-        pt.replace_between_markers("no markers here", "| table |\n")
+def test_bad_options_and_a_readme_without_markers_are_refused_before_anything_runs(tmp_path, capsys):
+    (tmp_path / "R.md").write_text("no markers here")
+    for argv in (["--readme", str(tmp_path / "R.md")], ["--readme", str(tmp_path / "none.md")],
+                 ["--sizes", "L3=4"], ["--sizes", "L1=x"], ["--families", "pdd"], ["--engines", "pat"],
+                 ["--seeds", "a"]):
+        with pytest.raises(SystemExit) as e:
+            pt.main(argv)
+        assert e.value.code == 2, argv
+    err = capsys.readouterr().err
+    assert "perf_table:begin" in err and "none.md" in err and "L3=4" in err and "pat" in err
 
 
 @pytest.mark.slow  # about two minutes of fresh processes: the smoke test of the whole script
