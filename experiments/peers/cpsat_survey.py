@@ -45,7 +45,7 @@ class CpsatAnswer:
     status: str
     lambda_: int | None
     plan: tuple[PlanStep, ...] | None
-    solver_seconds: float  # CP-SAT's own wall time of the search
+    solver_seconds: float  # CPU seconds of CP-SAT's search (its own wall_time grows with the machine's load)
     build_seconds: float  # building the tables and the model
 
 
@@ -155,14 +155,16 @@ def solve_cpsat(mission: Mission, level: int, *, timeout: float | None = None, w
     if timeout is not None:
         solver.parameters.max_time_in_seconds = timeout
     build = time.perf_counter() - t0
+    cpu0 = time.process_time()
     code = solver.solve(model)
+    search = time.process_time() - cpu0
     status = {
         cp_model.OPTIMAL: "optimal",
         cp_model.FEASIBLE: "feasible",
         cp_model.INFEASIBLE: "infeasible",
     }.get(code, "unknown")
     if status not in ("optimal", "feasible"):
-        return CpsatAnswer(status, None, None, solver.wall_time, build)
+        return CpsatAnswer(status, None, None, search, build)
     succ = {a: (b, lit) for a, b, lit in arcs if a != b and solver.boolean_value(lit)}
     step_of = {(sv.entry, sv.exit): sv.step for sv in surveys}
     plan, k = [], 0
@@ -173,4 +175,4 @@ def solve_cpsat(mission: Mission, level: int, *, timeout: float | None = None, w
         elif b == r:
             plan.append(RENDEZVOUS_STEP)
         k = b
-    return CpsatAnswer(status, round(solver.objective_value), tuple(plan), solver.wall_time, build)
+    return CpsatAnswer(status, round(solver.objective_value), tuple(plan), search, build)
