@@ -75,7 +75,7 @@ class Run:
 
     @property
     def out_of_time(self) -> bool:
-        return self.status in ("feasible", "unknown", "killed")
+        return self.status in ("feasible", "unknown", "killed", "error")
 
 
 # ---------------------------------------------------------------- measuring
@@ -86,7 +86,8 @@ def survey_run(path: Path, level: int, engine: str, limit: float) -> Run:
         r = bench_engines._cell({0: path}, level, engine, 1, limit)[0]
     except GravitasError as e:  # the child failed: its stderr is in the message
         return Run("error", error=str(e)[-600:])
-    return Run(r["status"], r["lambda"], r["cpu_seconds"], r["peak_rss_mb"], r["solver_seconds"])
+    mb = r["peak_rss_mb"] if r["status"] != "killed" else None  # a killed child reported nothing
+    return Run(r["status"], r["lambda"], r["cpu_seconds"], mb, r["solver_seconds"])
 
 
 def pipeline_run(n: int, seed: int, engine: str, limit: float) -> Run:
@@ -152,7 +153,7 @@ def targets(fam: str, n: int, engine: str, cells: dict[str, dict[int, Run]]) -> 
 
     def memory(mb: float) -> None:
         peak = max((r.mb for r in runs.values() if r.mb is not None), default=None)
-        out.append(f"≤ {mb:g} MB: " + ("met" if peak is not None and peak <= mb else "NOT met"))
+        out.append(f"≤ {mb:g} MB: " + ("not measured" if peak is None else "met" if peak <= mb else "NOT met"))
 
     if fam in ("L1", "L2"):
         level = int(fam[1])
