@@ -27,6 +27,7 @@ from collections.abc import Iterable
 
 import z3
 
+from ..deadline import NEVER, Deadline
 from ..lang.ast import Block, Expr, Name
 from ..lang.build import conj
 from ..lang.subst import names, written_names
@@ -59,7 +60,8 @@ def system_steps(system) -> list[Step] | None:
 
 
 def dominance_of(system, goal: Expr, objective: Expr | None, sense: str | None, *,
-                 sizes=(2, 3), cap: int = CUBE_LIMIT, max_windows: int = WINDOW_LIMIT) -> Dominance:
+                 sizes=(2, 3), cap: int = CUBE_LIMIT, max_windows: int = WINDOW_LIMIT,
+                 deadline: Deadline = NEVER) -> Dominance:
     """The window dominance of ``system`` for ``reaches goal with sense(objective)`` (not sound: none)."""
     if sense != "max" or not isinstance(objective, Name):
         return Dominance(False, "the objective is not max of a variable")
@@ -85,7 +87,7 @@ def dominance_of(system, goal: Expr, objective: Expr | None, sense: str | None, 
             consts[d.name] = _nest(tuple(d.init), d.shape) if d.shape else d.init[0]
     variables = [d for d in lay.decls if d.name in written]
     return window_dominance(steps, variables, consts, base.env.funcs, goal, objective.name, res,
-                            sizes=sizes, cap=cap, max_windows=max_windows)
+                            sizes=sizes, cap=cap, max_windows=max_windows, deadline=deadline)
 
 
 class WindowHook:

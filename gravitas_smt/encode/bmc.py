@@ -47,7 +47,7 @@ from typing import Protocol
 
 import z3
 
-from ..deadline import solver_time_left
+from ..deadline import Deadline, solver_time_left
 from ..errors import InternalError, ModelError, OptionError, SemanticError
 from ..lang.ast import Expr
 from ..lang.interp import evaluate
@@ -144,7 +144,8 @@ def bmc_reaches(
     if sense not in (None, "max", "min"):
         raise OptionError(f"sense must be max or min, not {sense!r}")
     system = derive(ts, [goal, objective], blocks=blocks)
-    window = WindowHook(goal, objective, sense) if dominance and objective is not None else None
+    window = (WindowHook(goal, objective, sense, deadline=Deadline(timeout))
+              if dominance and objective is not None else None)
     hooks = tuple(step_constraints) + ((window,) if window is not None else ())
     opts = (max_horizon, relaxed, prune, at_once, hooks)
     t0 = time.monotonic()

@@ -36,7 +36,7 @@ import time
 
 import z3
 
-from ..deadline import solver_time_left
+from ..deadline import NEVER, Deadline, solver_time_left
 from ..errors import InternalError, ModelError
 from ..gtn.model import GTN
 from ..lang.decl import Layout
@@ -202,12 +202,13 @@ class TaskSMT:
                     out.append(z3.Sum(terms) <= self.S[j][r][0])
         return out
 
-    def windows(self) -> list[z3.BoolRef]:
+    def windows(self, deadline: Deadline = NEVER) -> list[z3.BoolRef]:
         """The window-dominance exclusions (:mod:`.window_dominance`) over this unrolling.
 
         Implied for the optimum only (the first best plan survives them), so they go into the
         search for a best plan, never into :meth:`check_faults` or :meth:`verify_bound`. Empty
         when ``window`` is off or the analysis finds the GTN not monotone in its resources.
+        ``deadline`` stops the analysis and the constraints early (any subset is sound).
         """
         if self._windows is None:
             from .window_dominance import grouped, task_dominance
@@ -217,8 +218,10 @@ class TaskSMT:
 
             self._windows = []
             if self.window:
-                self.dominance = task_dominance(self.prob)
+                self.dominance = task_dominance(self.prob, deadline=deadline)
                 for chain, fixed, cell, values in grouped(self.dominance):
+                    if deadline.expired():
+                        break
                     for j in range(self.H - len(chain) + 1):
                         lits = [self.x[j + i][k] for i, k in enumerate(chain)]
                         lits += [self.S[j][n][k] == val(v) for (n, k), v in fixed]
@@ -280,6 +283,7 @@ class TaskSMT:
         """
         t0 = time.process_time()
         deadline = None if timeout is None else time.monotonic() + timeout
+        window = self.windows(Deadline(timeout))
         best = incumbent
         proven = False
         models = 0
@@ -287,7 +291,7 @@ class TaskSMT:
             opt = z3.Optimize()
             if timeout is not None:
                 opt.set("timeout", max(1, int(timeout * 1000)))
-            opt.add(self.base + self.no_fault + [self.goal] + self.windows())
+            opt.add(self.base + self.no_fault + [self.goal] + window)
             if incumbent is not None:
                 opt.add(self.lam > incumbent[1])
             opt.maximize(self.lam)
@@ -300,7 +304,7 @@ class TaskSMT:
         else:
             # measured faster here than SolverFor("QF_LIA"): docs/decisions/2026-12-16-task-level-smt.md
             s = z3.Solver()
-            s.add(self.base + self.no_fault + [self.goal] + self.windows())
+            s.add(self.base + self.no_fault + [self.goal] + window)
             if incumbent is not None:
                 s.add(self.lam > incumbent[1])
             while True:

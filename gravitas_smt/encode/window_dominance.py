@@ -60,6 +60,7 @@ from dataclasses import dataclass, field
 
 import z3
 
+from ..deadline import NEVER, Deadline
 from ..errors import GravitasError
 from ..lang.ast import Expr, Stmt
 from ..lang.decl import Layout, VarDecl
@@ -448,12 +449,13 @@ def _minimise(forbid: list[dict], allow: list[dict]) -> list[dict]:
 
 def window_dominance(steps: Sequence[Step], variables: Sequence[VarDecl], consts, funcs, goal: Expr,
                      objective: str | None, resources: Iterable[str], *, sizes: Sequence[int] = (2, 3),
-                     cap: int = CUBE_LIMIT, max_windows: int = WINDOW_LIMIT) -> Dominance:
+                     cap: int = CUBE_LIMIT, max_windows: int = WINDOW_LIMIT,
+                     deadline: Deadline = NEVER) -> Dominance:
     """The forbidden windows of ``steps`` (see the module docstring); ``sound=False``: none.
 
     ``resources`` are the cells where more is better besides the ``objective``; ``sizes`` the
-    window lengths; ``max_windows`` stops the enumeration (what was found stands: each forbidden
-    window is justified on its own).
+    window lengths; ``max_windows`` and ``deadline`` stop the enumeration (what was found
+    stands: each forbidden window is justified on its own).
     """
     t0 = time.process_time()
     try:
@@ -494,7 +496,7 @@ def window_dominance(steps: Sequence[Step], variables: Sequence[VarDecl], consts
         return out
 
     def window(chain: tuple[int, ...], items: list, unknown: list) -> None:
-        if stats["windows"] >= max_windows:
+        if stats["windows"] >= max_windows or deadline.expired():
             stats["stopped"] = True
             return
         stats["windows"] += 1
@@ -539,7 +541,7 @@ def window_dominance(steps: Sequence[Step], variables: Sequence[VarDecl], consts
         stats["cubes"] += len(cubes)
 
     def extend(chain: tuple[int, ...], items: list, unknown: list) -> None:
-        if stats["windows"] >= max_windows:
+        if stats["windows"] >= max_windows or deadline.expired():
             stats["stopped"] = True
             return
         if len(chain) in sizes:
@@ -655,8 +657,8 @@ def task_steps(prob) -> list[Step]:
 
 
 def task_dominance(prob, *, sizes: Sequence[int] = (2, 3), cap: int = CUBE_LIMIT,
-                   max_windows: int = WINDOW_LIMIT) -> Dominance:
+                   max_windows: int = WINDOW_LIMIT, deadline: Deadline = NEVER) -> Dominance:
     """:func:`window_dominance` of a task problem's edges, its resources and Λ."""
     g = prob.gtn
     return window_dominance(task_steps(prob), g.variables, g.consts, g.funcs, g.goal, g.objective,
-                            [r.name for r in g.resources], sizes=sizes, cap=cap, max_windows=max_windows)
+                            [r.name for r in g.resources], sizes=sizes, cap=cap, max_windows=max_windows, deadline=deadline)

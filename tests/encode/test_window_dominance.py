@@ -213,3 +213,17 @@ def test_plan_gtn_takes_window_as_a_checked_option():
     assert on.lambda_ == off.lambda_ == oracle(family.instance(2, 0))[0]
     assert "window-dominance exclusions" in on.stats.search
     assert "window" not in off.stats.search
+
+
+def test_an_expired_deadline_stops_the_enumeration_and_keeps_the_optimum():
+    """Time up before the first window: nothing is forbidden, the stop is said, and the plan stands."""
+    from examples.gtn.pipeline import pipeline
+    from gravitas_smt.deadline import Deadline
+    from gravitas_smt.encode.task_level import task_problem
+    from gravitas_smt.encode.window_dominance import task_dominance
+
+    prob = task_problem(pipeline(2, 0))
+    full = task_dominance(prob)
+    cut = task_dominance(prob, deadline=Deadline(0.0))
+    assert full.sound and full.forbidden and cut.sound
+    assert cut.forbidden == () and cut.stats["stopped"]
