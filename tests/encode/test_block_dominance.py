@@ -36,7 +36,7 @@ def _both(model, a):
     return off, on
 
 
-@pytest.mark.parametrize("n,seed", [(2, 0), (2, 1), pytest.param(3, 0, marks=pytest.mark.slow)])
+@pytest.mark.parametrize("n,seed", [(2, 0), pytest.param(2, 1, marks=pytest.mark.slow), pytest.param(3, 0, marks=pytest.mark.slow)])
 def test_pipeline_same_optimum_as_the_oracle_with_and_without(n, seed):
     inst = family.instance(n, seed)
     model = parse_model(to_csp(family.pipeline_gtn(inst)))
