@@ -21,19 +21,9 @@ from __future__ import annotations
 import networkx as nx
 import z3
 
-from ..ts.system import TransitionSystem
+from ..ts.system import TransitionSystem, location_components
 
 
-def location_components(ts) -> tuple[nx.MultiDiGraph, list[set[int]], dict[int, int]]:
-    """The location graph of ``ts`` (an edge per transition, keyed by its index), its strongly
-    connected components, and the component of each location."""
-    g = nx.MultiDiGraph()
-    g.add_nodes_from(range(len(ts.locations)))
-    for i, e in enumerate(ts.edges):
-        g.add_edge(e.src, e.dst, key=i)
-    sccs = list(nx.strongly_connected_components(g))
-    comp = {v: c for c, scc in enumerate(sccs) for v in scc}
-    return g, sccs, comp
 
 
 def ranking_bound(ts: TransitionSystem, timeout_ms: int = 2000) -> tuple[int, str] | None:

@@ -22,12 +22,11 @@ that no step of the model can fault:
 from __future__ import annotations
 
 import itertools
-from dataclasses import fields
 
 from ..lang.ast import TRUE, Assign, Binary, Call, Const, Expr, Index, Name, Op
 from ..lang.build import conjuncts
 from ..lang.subst import written_names
-from ..lang.walk import STMT_NODES  # noqa: F401 - the statement kinds the check knows are Assign and Block
+from ..lang.walk import STMT_NODES, children  # noqa: F401 - STMT_NODES: the statement kinds the check knows are Assign and Block
 from ..ts.gains import Gains, NoBound, _Cells, _Projections, _stmts, analyse_gains
 from ..ts.resources import analyse
 from ..ts.system import System, TransitionSystem
@@ -112,10 +111,7 @@ def _exprs_of(update) -> list[Expr]:
         if isinstance(s, Assign):
             out += [s.value, s.target]
         else:
-            for f in fields(s):
-                v = getattr(s, f.name)
-                if isinstance(v, Expr):
-                    out.append(v)
+            out += [v for v in children(s) if isinstance(v, Expr)]
     return out
 
 
@@ -171,7 +167,9 @@ def _check_expr(e: Expr, ts: TransitionSystem, cells: _Cells, src: int, proj: _P
     """No division by a non-constant, no call, every non-constant index inside its array."""
     lay = ts.layout
 
-    def walk(x) -> None:
+    todo = [e]
+    while todo:  # an explicit stack: expressions may nest deeper than Python's frames
+        x = todo.pop()
         if type(x) is Call:
             raise NoBound(f"a function call ({x.name if hasattr(x, 'name') else 'call'}) may fault")
         if type(x) is Binary and x.op in (Op.DIV, Op.MOD) and type(x.right) is not Const:
@@ -188,19 +186,9 @@ def _check_expr(e: Expr, ts: TransitionSystem, cells: _Cells, src: int, proj: _P
                 for k, idx in enumerate(chain):
                     if k < len(shape):
                         _index_in(idx, shape[k], cells)
-            for idx in chain:
-                walk(idx)
-            return
-        for f in fields(x):
-            v = getattr(x, f.name)
-            if isinstance(v, Expr):
-                walk(v)
-            elif isinstance(v, tuple):
-                for y in v:
-                    if isinstance(y, Expr):
-                        walk(y)
-
-    walk(e)
+            todo.extend(chain)
+            continue
+        todo.extend(children(x))
 
 
 def _index_in(idx: Expr, size: int, cells: _Cells) -> None:

@@ -57,7 +57,7 @@ from __future__ import annotations
 
 import itertools
 from bisect import bisect_right
-from dataclasses import dataclass, fields
+from dataclasses import dataclass
 from operator import itemgetter
 
 import networkx as nx
@@ -67,7 +67,8 @@ from ..lang.build import conjuncts
 from ..lang.codegen import compile_expr
 from ..lang.interp import c_div, c_mod
 from ..lang.subst import written_names
-from .system import TransitionSystem
+from ..lang.walk import children
+from .system import TransitionSystem, location_components
 
 #: a cell whose declared range is wider than this is not projected
 MAX_DOMAIN = 512
@@ -307,27 +308,20 @@ class _Cells:
         out: set[int] = set()
         lay = self.ts.layout
 
-        def walk(x) -> None:
+        todo = [e]
+        while todo:  # an explicit stack: expressions may nest deeper than Python's frames
+            x = todo.pop()
             if type(x) is Name:
                 if x.name in lay and x.name in self.written:
                     out.update(self.of_name(x.name))
-                return
+                continue
             if type(x) is Index:
                 c = self.element(x)
                 if c is not None:
                     if self.decl[c][0] in self.written:
                         out.add(c)
-                    return
-            for f in fields(x):
-                v = getattr(x, f.name)
-                if isinstance(v, Expr):
-                    walk(v)
-                elif isinstance(v, tuple):
-                    for y in v:
-                        if isinstance(y, Expr):
-                            walk(y)
-
-        walk(e)
+                    continue
+            todo.extend(children(x))
         return out
 
     def domain(self, c: int) -> tuple | None:
@@ -612,12 +606,7 @@ def analyse_gains(ts: TransitionSystem, goal: Expr | None, objective: Expr | Non
         return (lo, hi) if sign > 0 else (-hi, -lo)
 
     # components of the location graph
-    g = nx.MultiDiGraph()
-    g.add_nodes_from(range(len(ts.locations)))
-    for i, e in enumerate(ts.edges):
-        g.add_edge(e.src, e.dst, key=i)
-    sccs = list(nx.strongly_connected_components(g))
-    comp = {v: c for c, scc in enumerate(sccs) for v in scc}
+    g, sccs, comp = location_components(ts)
     crossing = [comp[e.src] != comp[e.dst] for e in ts.edges]
 
     his: list[int] = []

@@ -161,3 +161,17 @@ class TransitionSystem:
                 new = list(values)
                 execute(e.update, self.env, new)
                 yield e.label, (e.dst, tuple(new))
+
+
+def location_components(ts) -> tuple:
+    """The location graph of ``ts`` (an edge per transition, keyed by its index), its strongly
+    connected components, and the component of each location."""
+    import networkx as nx  # on first use: most checks never build the graph
+
+    g = nx.MultiDiGraph()
+    g.add_nodes_from(range(len(ts.locations)))
+    for i, e in enumerate(ts.edges):
+        g.add_edge(e.src, e.dst, key=i)
+    sccs = list(nx.strongly_connected_components(g))
+    comp = {v: c for c, scc in enumerate(sccs) for v in scc}
+    return g, sccs, comp
