@@ -657,6 +657,22 @@ def analyse_gains(ts: TransitionSystem, goal: Expr | None, objective: Expr | Non
                 for n in written_names(s):
                     unflaggable |= cells.of_name(n)
 
+    def firing_values(e, c: int) -> set:
+        """The values cell ``c`` may have when edge ``e`` fires: the projection at its source,
+        filtered by the guard's conjuncts that read ``c`` alone."""
+        here = {t[0] for t in proj.at((c,))[e.src]}
+        tests = [proj.fn(q) for q in (conjuncts(e.guard) if e.guard != TRUE else ()) if cells.reads(q) == {c}]
+        vals = proj.base[:]
+        out = set()
+        for v in here:
+            vals[c] = v
+            try:
+                if all(t(vals) for t in tests):
+                    out.add(v)
+            except Exception:  # noqa: BLE001 - a test that faults on this value: not a firing value
+                continue
+        return out
+
     def closes(i: int) -> list[tuple[int, object]]:
         """The flags (cell, open value) edge ``i`` closes."""
         e = ts.edges[i]
@@ -668,18 +684,7 @@ def analyse_gains(ts: TransitionSystem, goal: Expr | None, objective: Expr | Non
             if c is None or c in unflaggable or cells.domain(c) is None:
                 continue
             b = s.value.value
-            here = {t[0] for t in proj.at((c,))[e.src]}
-            # the values f may have when the edge fires: the projection, filtered by the guard's tests on f
-            tests = [proj.fn(p) for p in (conjuncts(e.guard) if e.guard != TRUE else ()) if cells.reads(p) == {c}]
-            vals = proj.base[:]
-            firing = set()
-            for a in here:
-                vals[c] = a
-                try:
-                    if all(t(vals) for t in tests):
-                        firing.add(a)
-                except Exception:  # noqa: BLE001
-                    continue
+            firing = firing_values(e, c)
             if len(firing) == 1:
                 (a,) = firing
                 if a != b and a not in const_writes.get(c, ()):
@@ -722,18 +727,7 @@ def analyse_gains(ts: TransitionSystem, goal: Expr | None, objective: Expr | Non
         e = ts.edges[i]
         out = set()
         for k, (c, a) in enumerate(flag_list):
-            here = {t[0] for t in proj.at((c,))[e.src]}
-            tests = [proj.fn(q) for q in (conjuncts(e.guard) if e.guard != TRUE else ()) if cells.reads(q) == {c}]
-            vals = proj.base[:]
-            firing = set()
-            for v in here:
-                vals[c] = v
-                try:
-                    if all(t(vals) for t in tests):
-                        firing.add(v)
-                except Exception:  # noqa: BLE001
-                    continue
-            if firing <= {a}:
+            if firing_values(e, c) <= {a}:
                 out.add(k)
         return frozenset(out)
 
