@@ -183,7 +183,8 @@ def targets(fam: str, n: int, engine: str, cells: dict[str, dict[int, Run]]) -> 
             time(10)  # issue 14
         if engine == "maxsat" and "smt" in cells:  # issue 12: maxsat no slower than smt
             smt = [r.cpu for r in cells["smt"].values() if r.cpu is not None]
-            if _all_proven(runs) and _all_proven(cells["smt"]) and smt:
+            # smt's runs cut by the limit count at their cut time: a lower bound on its time to prove
+            if _all_proven(runs) and smt:
                 ok = statistics.median(cpu) <= statistics.median(smt)
                 out.append("no slower than smt: " + ("met" if ok else "NOT met"))
             else:
