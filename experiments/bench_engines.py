@@ -11,15 +11,15 @@ engines must agree on Λ on every instance; a disagreement is printed and makes
 the script exit 1. Once an engine fails to prove some instance of a size it is
 not run on larger sizes of that level.
 
-``gtn-smt`` and ``gtn-maxsat`` are the task-level path (the mission's GTN through
+``gtn-smt`` is the task-level path (the mission's GTN through
 :func:`gravitas_smt.gtn_plan.plan_gtn`, the survey's analysis as providers:
-:mod:`gravitas_smt.survey.task_level`); ``gtn-smt-bare``/``gtn-maxsat-bare`` the same without
+:mod:`gravitas_smt.survey.task_level`); ``gtn-smt-bare`` the same without
 the providers (the generic analysis alone). A row's ``x smt``/``x maxsat`` columns are the
 median and worst per-instance ratio to the survey's own encoding of that kind.
 
     python experiments/bench_engines.py --quick                    # small sizes, two seeds
     python experiments/bench_engines.py --levels 2 --sizes 5,8     # five seeds each
-    python experiments/bench_engines.py --levels 2 --sizes 5 --engines smt,maxsat,gtn-smt,gtn-maxsat
+    python experiments/bench_engines.py --levels 2 --sizes 5 --engines smt,maxsat,gtn-smt
 """
 
 from __future__ import annotations

@@ -12,8 +12,9 @@ The registry is one dict literal at the end of this module, as pyperplan's
 ``SEARCHES``: ``"explicit"`` (:func:`explicit_engine`, defined here),
 ``"smt"`` and ``"maxsat"`` (the survey's own decision encodings, :mod:`.survey`),
 ``"heuristic"`` (the un-trusted planner behind the verified model), and
-``"gtn-smt"``/``"gtn-maxsat"`` (the mission's GTN through the generic task-level
-encodings, the survey's analysis as providers: :mod:`.survey.task_level`; not yet the
+``"gtn-smt"`` (the mission's GTN through the generic task-level
+encoding, the survey's analysis as providers; the task-level maxsat does not apply to the
+mission GTN, whose Λ has a declared range: :mod:`.survey.task_level`; not yet the
 default, see ``docs/decisions/2026-12-16-survey-task-level.md``). This module sits above the
 stages and imports them; no stage imports it to register itself. An option
 an engine does not declare is an :class:`~gravitas_smt.errors.UnknownOptionError`
@@ -178,14 +179,6 @@ def gtn_smt_engine(mission: Mission, level: int, *, timeout: float | None = None
     return plan_task_level(mission, level, "smt", timeout=timeout, providers=providers)
 
 
-def gtn_maxsat_engine(mission: Mission, level: int, *, timeout: float | None = None,
-                      providers: bool = True) -> PlanResult:
-    """The mission's GTN through the generic task-level MaxSAT encoding (the survey's horizon)."""
-    from .survey.task_level import plan_task_level
-
-    return plan_task_level(mission, level, "maxsat", timeout=timeout, providers=providers)
-
-
 def _explicit_bnb(mission, level, system, reached, lam, chains, gains, extra, t0, limits) -> PlanResult:
     """:func:`explicit_engine` by branch and bound: the same statuses, from its outcome."""
     from .explicit.optimise import branch_and_bound
@@ -215,5 +208,4 @@ ENGINES: dict[str, Engine] = {
     "maxsat": plan_maxsat,
     "heuristic": heuristic_engine,
     "gtn-smt": gtn_smt_engine,
-    "gtn-maxsat": gtn_maxsat_engine,
 }

@@ -96,8 +96,7 @@ def test_registry_is_the_literal_of_the_planning_module():
     from gravitas_smt.verify.heuristic_engine import heuristic_engine
 
     literal = {"explicit": planning.explicit_engine, "smt": plan_smt, "maxsat": plan_maxsat,
-               "heuristic": heuristic_engine, "gtn-smt": planning.gtn_smt_engine,
-               "gtn-maxsat": planning.gtn_maxsat_engine}
+               "heuristic": heuristic_engine, "gtn-smt": planning.gtn_smt_engine}
     assert literal == planning.ENGINES
 
 

@@ -8,5 +8,5 @@ tables rather than over the events of its model; the generic encodings of
 planners as the ``smt`` and ``maxsat`` engines, and replays every plan they
 report on the mission model. :mod:`.task_level` gives the same analysis to the
 generic task-level path instead (the mission's GTN through
-:func:`gravitas_smt.gtn_plan.plan_gtn`: engines ``gtn-smt`` and ``gtn-maxsat``).
+:func:`gravitas_smt.gtn_plan.plan_gtn`: engine ``gtn-smt``).
 """

@@ -23,8 +23,8 @@ comes in through plan_gtn's two documented keyword arguments:
     energy by the surveyed areas' best gains and least energies, at the end and (optional
     prefix cuts) at every decision boundary (``busy == 0``).
 
-:func:`plan_task_level` is the planning engine behind ``gravitas plan --engine gtn-smt`` and
-``gtn-maxsat``; its plan is replayed on the GTN (by plan_gtn) and on the mission model (by
+:func:`plan_task_level` is the planning engine behind ``gravitas plan --engine gtn-smt``
+(the task-level maxsat refuses the mission GTN: its Λ has a declared range); its plan is replayed on the GTN (by plan_gtn) and on the mission model (by
 :func:`gravitas_smt.planning.plan`). Measured against the survey's own encodings:
 ``docs/decisions/2026-12-16-survey-task-level.md``.
 """
@@ -183,7 +183,7 @@ def _constraints(prob: DecisionProblem, enc, pairs: bool, cuts: bool) -> list[z3
 UNDECIDED = "could not decide within the time limit"
 
 #: planning engine name -> the GTN engine it runs
-GTN_ENGINE_OF = {"gtn-smt": "smt", "gtn-maxsat": "maxsat"}
+GTN_ENGINE_OF = {"gtn-smt": "smt"}
 
 
 def plan_task_level(mission: Mission, level: int, engine: str = "smt", *, timeout: float | None = None,

@@ -138,15 +138,24 @@ def _objective_assertions():
 
 @pytest.mark.parametrize(("path", "index"), list(_objective_assertions()))
 def test_complete_horizon_at_once_and_deepening_agree(path, index):
+    from gravitas_smt.api import check
     from gravitas_smt.encode.bmc import check_model
 
     model = load_model(path)
     a = model.assertions[index]
-    once = check_model(model, a, timeout=60)
-    deep = check_model(model, a, timeout=60, at_once=False)
+    if path.stem == "search":
+        # about 25 s CPU at once and 60 s deepening here: a wall limit of 60 s is flaky on a
+        # loaded machine, so more time at once, and the explicit engine's exhaustive answer (a
+        # fraction of a second) as the reference instead of deepening
+        once = check_model(model, a, timeout=600)
+        deep = check(model, index)
+    else:
+        once = check_model(model, a, timeout=60)
+        deep = check_model(model, a, timeout=60, at_once=False)
+        assert deep.reason is None  # proven
     assert once.verdict is deep.verdict
     assert once.value == deep.value
-    assert once.reason is None and deep.reason is None  # both proven
+    assert once.reason is None  # proven
     if once.stats.extra.get("at_once"):
         assert once.stats.bound_reason.startswith("ranking")
 

@@ -72,10 +72,14 @@ def test_level2_task_level_smt_agrees_on_two_areas(seed):
     _agree(random_mission(seed, 2), 2, ("gtn-smt",))
 
 
-@pytest.mark.slow
-@pytest.mark.parametrize("seed", range(320, 324))
-def test_task_level_maxsat_agrees(seed):
-    _agree(random_mission(seed, 1 + seed % 2), 1, ("gtn-maxsat",))
+def test_task_level_maxsat_refuses_the_mission_gtn():
+    """The mission GTN declares Λ's range, so the task-level maxsat says it does not apply."""
+    from gravitas_smt.encode.task_maxsat import NotApplicable
+    from gravitas_smt.gtn_plan import plan_gtn
+    from gravitas_smt.mission.build import mission_gtn
+
+    with pytest.raises(NotApplicable, match="Lambda has a declared range"):
+        plan_gtn(mission_gtn(random_mission(320, 1), 1), engine="maxsat")
 
 
 @settings(max_examples=3, deadline=None)
