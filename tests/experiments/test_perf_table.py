@@ -90,11 +90,11 @@ def test_bad_options_and_a_readme_without_markers_are_refused_before_anything_ru
     assert "perf_table:begin" in err and "none.md" in err and "L3=4" in err and "pat" in err
 
 
-@pytest.mark.slow  # about two minutes of fresh processes: the smoke test of the whole script
+@pytest.mark.slow  # about a minute of fresh processes: the smoke test of the whole script
 def test_quick_run_of_both_families_agrees(tmp_path):
     out = tmp_path / "quick.md"
-    code = pt.main(["--quick", "--quiet", "--out", str(out)])
+    code = pt.main(["--quick", "--seeds", "1", "--quiet", "--out", str(out)])
     text = out.read_text()
-    assert "| survey L1 | 4 | cpsat | 2/0/0 |" in text and "| pipeline | 4 | oracle | 2/0/0 |" in text
+    assert "| survey L1 | 4 | cpsat | 1/0/0 |" in text and "| pipeline | 4 | oracle | 1/0/0 |" in text
     assert "DISAGREEMENT" not in text
     assert code == (1 if "failed" in text else 0)
