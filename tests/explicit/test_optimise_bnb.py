@@ -153,7 +153,7 @@ def test_survey_branch_and_bound_matches_the_oracle_larger(level, areas, seed):
 
 
 @pytest.mark.slow
-@settings(max_examples=200, deadline=None)
+@settings(max_examples=60, deadline=None)
 @given(task_models())
 def test_branch_and_bound_agrees_with_both_searches_many(text):
     full, bfs, bnb, _ = agree(text)

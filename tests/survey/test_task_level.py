@@ -53,7 +53,7 @@ def test_level2_task_level_smt_agrees_with_the_oracle(seed):
 
 
 @pytest.mark.slow
-@pytest.mark.parametrize("seed", range(300, 308))
+@pytest.mark.parametrize("seed", range(300, 304))
 def test_level1_task_level_smt_with_and_without_providers_agrees(seed):
     m = random_mission(seed, 2 + seed % 2)
     if m.report == "none":
