@@ -76,6 +76,17 @@ class TaskAutomaton:
     def successors(self, config: int) -> list[TaskEdge]:
         return [e for e in self.edges if e.src == config]
 
+    def plan(self, chosen) -> tuple[str, ...]:
+        """The task names of a plan from its steps' chosen edge flags (one sequence of flags per
+        step): the first chosen edge of each step, up to the first step that chooses none."""
+        out: list[str] = []
+        for flags in chosen:
+            k = next((k for k, on in enumerate(flags) if on), None)
+            if k is None:
+                break
+            out.extend(self.edges[k].tasks)
+        return tuple(out)
+
 
 
 def _trivial(t) -> bool:

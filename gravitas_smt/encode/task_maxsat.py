@@ -652,14 +652,7 @@ class TaskMaxSAT:
 
     # ---------------------------------------------------------------- queries
     def decode(self, true: set[int]) -> tuple[str, ...]:
-        aut = self.prob.automaton
-        plan: list[str] = []
-        for xs in self.x:
-            hit = [k for k, x in enumerate(xs) if x in true]
-            if not hit:
-                break
-            plan.extend(aut.edges[hit[0]].tasks)
-        return tuple(plan)
+        return self.prob.automaton.plan((x in true for x in xs) for xs in self.x)
 
     def check_faults(self, timeout: float | None = None) -> None:
         """Raise ModelError (with the trace) when some reachable step within the horizon faults."""

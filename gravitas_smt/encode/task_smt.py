@@ -233,14 +233,8 @@ class TaskSMT:
 
     # ---------------------------------------------------------------- queries
     def decode(self, model: z3.ModelRef) -> tuple[str, ...]:
-        aut = self.prob.automaton
-        out = []
-        for xs in self.x:
-            hit = [k for k, b in enumerate(xs) if z3.is_true(model.eval(b, model_completion=True))]
-            if not hit:
-                break
-            out.extend(aut.edges[hit[0]].tasks)
-        return tuple(out)
+        return self.prob.automaton.plan(
+            (z3.is_true(model.eval(b, model_completion=True)) for b in xs) for xs in self.x)
 
     def check_faults(self, timeout: float | None = None) -> None:
         """Raise ModelError (with the trace) when some reachable step within the horizon faults."""
