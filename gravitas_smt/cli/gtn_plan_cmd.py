@@ -23,7 +23,7 @@ def cmd_plan_gtn(args: argparse.Namespace) -> int:
         raise OptionError("--reference is an option for survey missions, not for a GTN")
     if args.problem is not None:
         raise OptionError(f"{args.problem}: a second file is for PDDL (DOMAIN.pddl PROBLEM.pddl), not for a GTN")
-    if getattr(args, "branch_and_bound", None) is not None:
+    if args.branch_and_bound is not None:
         raise OptionError("--branch-and-bound is an option for survey missions and CSP# models, not for a GTN")
     if args.engine not in GTN_ENGINES:
         raise OptionError(f"unknown engine {args.engine!r} for a GTN; choose one of {', '.join(GTN_ENGINES)}")
