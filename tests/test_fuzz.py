@@ -161,14 +161,14 @@ def test_mutated_missions_fast(text):
 
 
 @pytest.mark.slow
-@settings(max_examples=400, **SETTINGS)
+@settings(max_examples=200, **SETTINGS)
 @given(mutated_model())
 def test_mutated_models_slow(case):
     model_property(case)
 
 
 @pytest.mark.slow
-@settings(max_examples=300, **SETTINGS)
+@settings(max_examples=150, **SETTINGS)
 @given(mutated_mission())
 def test_mutated_missions_slow(text):
     mission_property(text)

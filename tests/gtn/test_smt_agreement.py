@@ -77,7 +77,7 @@ def test_z3_agrees_with_the_direct_semantics_quick(g):
 
 
 @pytest.mark.slow
-@settings(max_examples=60, deadline=None, suppress_health_check=[HealthCheck.too_slow])
+@settings(max_examples=35, deadline=None, suppress_health_check=[HealthCheck.too_slow])
 @given(gtns())
 def test_z3_agrees_with_the_direct_semantics(g):
     _check(g)

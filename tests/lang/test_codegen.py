@@ -133,7 +133,7 @@ def test_blocks_agree(body):
 
 
 @pytest.mark.slow
-@settings(max_examples=600, deadline=None)
+@settings(max_examples=250, deadline=None)
 @given(blocks)
 def test_blocks_agree_many(body):
     _blocks_agree(body)

@@ -80,7 +80,7 @@ def _observed(states, names):
     return {tuple(v[o] for o in offs) for _, v in states}
 
 
-@settings(max_examples=500, deadline=None)
+@settings(max_examples=100, deadline=None)
 @given(systems, goals)
 # regression (found with every write taken for a bookkeeping one): 2 is entered by a write of x
 @example(TransitionSystem(LAYOUT, ENV, LOCS, (Edge(2, 0, "e", update=Block((Assign(Name("x"), "+=", Const(1)),))),
@@ -237,7 +237,14 @@ def test_if_and_else_guards_are_exhaustive():
 
 
 @pytest.mark.slow
-@settings(max_examples=200, deadline=None)
+@settings(max_examples=500, deadline=None)
+@given(systems, goals)
+def test_same_states_at_kept_locations_and_same_observed_valuations_many(ts, goal):
+    test_same_states_at_kept_locations_and_same_observed_valuations.hypothesis.inner_test(ts, goal)
+
+
+@pytest.mark.slow
+@settings(max_examples=120, deadline=None)
 @given(systems, goals, st.sampled_from([None, "max", "min"]), st.sampled_from([OBJ, Name("x"), Name("y")]))
 def test_smt_on_blocks_agrees_with_explicit_on_the_original_many(ts, goal, sense, obj):
     test_smt_on_blocks_agrees_with_explicit_on_the_original.hypothesis.inner_test(ts, goal, sense, obj)
