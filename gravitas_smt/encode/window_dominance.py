@@ -549,41 +549,36 @@ def window_dominance(steps: Sequence[Step], variables: Sequence[VarDecl], consts
         if len(chain) == top:
             return
         for i in by_src.get(steps[chain[-1]].dst, []):
-            kind = an.kind_of[i]
-            need = sorted(an.reads(kind))
-            nxt, unk = [], list(unknown)
-            for sg, sim in items:
-                todo = branch([(sg, sim)], [c for c in need if c not in sim.d])
-                if todo is None:
-                    nxt = None
-                    break
-                for sg2, sim2 in todo:
-                    r = an.run(sim2, kind)
-                    if r == "?":
-                        unk.append(sg2)
-                    elif r is not None:
-                        nxt.append((sg2, r))
-            if nxt is None:
+            moved = advance(items, an.kind_of[i], unknown)
+            if moved is None:
                 stats["skipped"] += 1
-                continue
-            if nxt:
-                extend((*chain, i), nxt, unk)
+            elif moved[0]:
+                extend((*chain, i), *moved)
+
+    def advance(items: list, kind: int, unknown: list) -> tuple[list, list] | None:
+        """``items`` through one step of ``kind``, branching on the cells it reads that they do
+        not fix yet: (the enabled ones after it, ``unknown`` and the valuations it cannot read
+        exactly); None when branching passes ``cap``."""
+        need = sorted(an.reads(kind))
+        nxt, unk = [], list(unknown)
+        for sg, sim in items:
+            todo = branch([(sg, sim)], [c for c in need if c not in sim.d])
+            if todo is None:
+                return None
+            for sg2, sim2 in todo:
+                r = an.run(sim2, kind)
+                if r == "?":
+                    unk.append(sg2)
+                elif r is not None:
+                    nxt.append((sg2, r))
+        return nxt, unk
 
     for i in range(len(steps)):
-        kind = an.kind_of[i]
-        items = branch([({}, _Sim({}, {}, {}, []))], sorted(an.reads(kind)))
-        if items is None:
+        moved = advance([({}, _Sim({}, {}, {}, []))], an.kind_of[i], [])
+        if moved is None:
             stats["skipped"] += 1
-            continue
-        first, unk = [], []
-        for sg, sim in items:
-            r = an.run(sim, kind)
-            if r == "?":
-                unk.append(sg)
-            elif r is not None:
-                first.append((sg, r))
-        if first:
-            extend((i,), first, unk)
+        elif moved[0]:
+            extend((i,), *moved)
     stats["seconds"] = time.process_time() - t0
     return Dominance(True, "every step and the goal are monotone in " + ", ".join(
         f"{n}" if k == 0 else f"{n}[{k}]" for n, k in an.R), tuple(found), stats)
