@@ -23,6 +23,12 @@ Generic for any GTN (nothing here knows a mission family). Over a horizon of ``H
   so the optimum is unchanged, but they are never part of :meth:`TaskSMT.check_faults` or
   :meth:`TaskSMT.verify_bound`.
 
+- optional, off by default (measured slower on the pipeline family:
+  docs/decisions/2026-12-17-gtn-relaxation.md): the execution-count relaxation of
+  :mod:`.step_relax` as implied cuts at every step (``relax``), and the ``cubes`` method, a
+  branch and bound over the once-only tasks that drops the cubes whose relaxation bound does not
+  beat the best plan and hands the rest to Z3 under assumptions.
+
 ``optimal`` only when the horizon is the proven bound; otherwise the answer is the best plan
 within ``k`` executions. :meth:`TaskSMT.verify_bound` checks a bound independently: no
 attempt of the root has ``H + 1`` executions (one unrolling one step longer, asked to use

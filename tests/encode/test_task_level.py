@@ -77,3 +77,40 @@ def test_a_reachable_fault_is_reported_with_its_trace():
     with pytest.raises(ModelError, match="outside its range") as exc:
         enc.check_faults()
     assert exc.value.trace[-1] == "bump"
+
+
+# ------------------------------------------------------------------ the relaxation's options (2026-12-17)
+@pytest.mark.parametrize("opts", [{"method": "cubes"}, {"relax": True}, {"relax": "lp"}], ids=str)
+def test_cubes_and_relaxation_cuts_keep_the_optimum(opts):
+    from tests.gtn.pipeline_oracle import optimum as oracle
+
+    prob = task_problem(family.pipeline(1, 3))
+    enc = TaskSMT(prob, relax=opts.get("relax", False), window=False)
+    best, proven, st = enc.solve(opts.get("method", "loop"))
+    assert proven and best[1] == oracle(family.instance(1, 3))[0]
+    if "method" in opts:
+        assert st["cubes"]["nodes"] >= 1 and st["cubes"]["root_bound"] >= best[1]
+
+
+@pytest.mark.slow
+@pytest.mark.parametrize("seed", [0, 1, 2])
+@pytest.mark.parametrize("opts", [{"method": "cubes"}, {"relax": True}, {"relax": "lp"}], ids=str)
+def test_cubes_and_relaxation_cuts_agree_with_the_oracle(seed, opts):
+    from gravitas_smt.gtn_plan import plan_gtn
+    from tests.gtn.pipeline_oracle import optimum as oracle
+
+    r = plan_gtn(family.pipeline(3, seed), "smt", **opts)
+    assert r.status.value == "optimal" and r.lambda_ == oracle(family.instance(3, seed))[0]
+
+
+def test_cubes_stop_at_the_time_limit_unproven():
+    prob = task_problem(family.pipeline(1, 3))
+    best, proven, _ = TaskSMT(prob, window=False).solve("cubes", timeout=0.0)
+    assert not proven
+
+
+def test_an_unknown_relax_option_is_refused():
+    from gravitas_smt.gtn_plan import plan_gtn
+
+    with pytest.raises(OptionError):
+        plan_gtn(family.pipeline(1, 0), "smt", relax="maybe")
