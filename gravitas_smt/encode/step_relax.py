@@ -6,7 +6,11 @@ effects and the declared ranges alone. The question it answers: given a box of e
 counts, ``lo[a] <= n[a] <= hi[a]`` per action, how large can the final Λ be? The answer
 (:meth:`StepRelaxation.bound`) is an upper bound over every fault-free run whose counts lie in
 the box, so a caller may drop a box whose bound does not beat a plan it holds
-(:meth:`~.task_smt.TaskSMT.solve`'s ``cubes`` method does, between Z3 calls).
+(:meth:`~.task_smt.TaskSMT.solve`'s ``cubes`` method does, between Z3 calls), or add the
+implied cuts of :meth:`StepRelaxation.cut` and :meth:`StepRelaxation.coefficients` to an
+unrolling (``TaskSMT(relax=...)``). Why it exists: the proof that no better plan exists is
+where the task-level engine spends its time, and a relaxation lets a proof skip what cannot
+win; what it bought is measured in docs/decisions/2026-12-17-gtn-relaxation.md (off by default).
 
 **Per execution, its cheapest way in.** An action's effect on the resources and Λ, for each
 valuation ``σ`` of the discrete cells it reads, is read off exactly as the window analysis

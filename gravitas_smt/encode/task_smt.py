@@ -340,9 +340,11 @@ class TaskSMT:
         if self.prob.horizon == self.H:  # no more executions than the unrolling has steps
             hi0 = {a: self.H if h is None else min(h, self.H) for a, h in hi0.items()}
         root = rel.bound({}, hi0)
+        resets = set(rel.resets())
+        # the resets first (their way in is where the bound is loosest), then by their bound
         once = sorted((a for a, h in hi0.items() if h == 1 and a in self.fire[0]) if self.H else (),
-                      key=lambda a: (-rel.bound({a: 1}, hi0), a))
-        resets = set(rel.resets()) & set(once)
+                      key=lambda a: (a not in resets, -rel.bound({a: 1}, hi0), a))
+        resets &= set(once)
         s = z3.Solver()
         s.add(self.base + self.no_fault + [self.goal] + window)
         ran = {a: z3.Bool(f"ran_{a}") for a in once}
