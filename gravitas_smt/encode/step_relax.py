@@ -47,8 +47,8 @@ from __future__ import annotations
 
 import itertools
 import math
-from fractions import Fraction
 from collections.abc import Iterable, Mapping, Sequence
+from fractions import Fraction
 
 from ..errors import GravitasError
 from ..lang.decl import VarDecl

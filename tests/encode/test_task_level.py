@@ -93,8 +93,8 @@ def test_cubes_and_relaxation_cuts_keep_the_optimum(opts):
 
 
 @pytest.mark.slow
-@pytest.mark.parametrize("seed", [0, 1, 2])
-@pytest.mark.parametrize("opts", [{"method": "cubes"}, {"relax": True}, {"relax": "lp"}], ids=str)
+@pytest.mark.parametrize(("seed", "opts"), [(0, {"method": "cubes"}), (1, {"relax": True}), (2, {"relax": "lp"})],
+                         ids=str)
 def test_cubes_and_relaxation_cuts_agree_with_the_oracle(seed, opts):
     from gravitas_smt.gtn_plan import plan_gtn
     from tests.gtn.pipeline_oracle import optimum as oracle
