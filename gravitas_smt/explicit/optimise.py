@@ -37,6 +37,8 @@ from .store import LimitHit, Limits, Search
 #: expansions of the greedy dive that gives branch and bound its first incumbent: at least DIVE, at most
 #: DIVE_MAX, and it stops once it has gone on DIVE_PATIENCE times as long as it took to find its best
 DIVE, DIVE_MAX, DIVE_PATIENCE = 20_000, 60_000, 3
+#: branch and bound expands the stored state of highest bound first (no dive), rather than breadth first after a dive
+BEST_FIRST = True
 
 
 def reaches_optimum(
@@ -140,11 +142,12 @@ def branch_and_bound(system: System, goal, objective, sense: str, limits: Limits
     if goal(s0[1]):
         best[0], best[1] = sign * objective(s0[1]), ("path", ())
     started = time.process_time()
+    first = BEST_FIRST and order == "bfs"
     # the greedy dive: depth first, best bound first, seen states skipped
     stack: list = [(s0, ())]
     seen = {s0}
     n = last = 0
-    while stack and n < DIVE_MAX and (n < DIVE or n < DIVE_PATIENCE * last):
+    while not first and stack and n < DIVE_MAX and (n < DIVE or n < DIVE_PATIENCE * last):
         state, path = stack.pop()
         n += 1
         kids = []
@@ -187,19 +190,29 @@ def branch_and_bound(system: System, goal, objective, sense: str, limits: Limits
             if top is not None and b <= top:
                 counts["bound_pruned_states"] += 1
                 continue
-            out.append((label, s))
+            out.append((label, s, -b) if first else (label, s))
         return out
 
+    if first:
+        search = Search(system, limits, "best", dominance=dominance)
+        b0 = est(s0)
+        if b0 is None:  # no goal state is reachable at all
+            return Outcome(search, None, None, counts)
+        search.key0 = -b0
     search.succ = pruned
     states = search.store.states
 
     def before(i: int, s) -> bool:
         cur[0] = i
+        if first and best[0] is not None and -search.popped <= best[0]:
+            # best first: no state left has a bound above the incumbent, so none is expanded
+            counts["bound_pruned_frontier"] += len(search.heap) + 1
+            return True
         return False
 
     def expand(i: int) -> bool:
         top = best[0]
-        if top is None:
+        if top is None or first:
             return True
         b = est(states[i])
         if b is None or b <= top:

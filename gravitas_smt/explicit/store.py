@@ -23,6 +23,7 @@ import struct
 import time
 from array import array
 from collections import deque
+from heapq import heappop, heappush
 from collections.abc import Callable
 from dataclasses import dataclass
 
@@ -541,6 +542,10 @@ class Search:
         self.rss0 = _rss()
         #: states left unexpanded because the system could not expand them (``NotExpanded``)
         self.unexpanded = 0
+        #: ``order="best"``: the key of the initial state, and of the state being expanded (read by the hooks)
+        self.key0 = None
+        self.popped = None
+        self.heap: list = []
 
     def run(
         self,
@@ -558,8 +563,19 @@ class Search:
         t0 = time.perf_counter()
         c0 = time.process_time()
         store.add(self.system.initial(), -1, None)
+        best = self.order == "best"
+        heap: list = [(self.key0, 0, 0)]
+        self.heap = heap
         frontier: deque[int] = deque([0])
-        pop = frontier.popleft if self.order == "bfs" else frontier.pop
+        if best:
+            tick = 0
+
+            def pop() -> int:
+                k, _, j = heappop(heap)
+                self.popped = k
+                return j
+        else:
+            pop = frontier.popleft if self.order == "bfs" else frontier.pop
         edges = self.edges
         state_of = store.state
         budget = lim.max_states
@@ -572,7 +588,7 @@ class Search:
             s0 = state_of(0)
             dom.keep(dom.place(s0), dom.vector(s0), 0)
         try:
-            while frontier:
+            while heap if best else frontier:
                 i = pop()
                 state = state_of(i)
                 if state is None:
@@ -596,13 +612,25 @@ class Search:
                         store.trace(i),
                     ) from None
                 self.transitions += len(nxt)
-                if dom is None:
+                if dom is None and not best:
                     for label, s in nxt:
                         j, new = add(s, i, label)
                         if new:
                             frontier.append(j)
                         if edges is not None:
                             edges.append((i, label, j))
+                elif best:  # successors come as (label, state, key): smallest key first, the latest on ties
+                    for label, s, k in nxt:
+                        if dom is not None:
+                            drop, place, x = dom.dominated(s)
+                            if drop:
+                                continue
+                        j, new = add(s, i, label)
+                        if new:
+                            if dom is not None:
+                                dom.keep(place, x, j)
+                            tick -= 1
+                            heappush(heap, (k, tick, j))
                 else:
                     for label, s in nxt:
                         drop, place, x = dom.dominated(s)
