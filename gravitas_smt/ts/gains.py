@@ -44,6 +44,14 @@ The pieces, each an over-approximation (when in doubt: no bound):
   closing or entry edge of one flag); one with several roles counts as free
   (and its gain as no less than 0) in all but its crossing role.
 
+- *tabled crossings*: a crossing whose gain and costs read one projected cell
+  ``x`` (a last leg home from wherever the run left off) is tabled per value of
+  ``x``; from a state it fires with ``x`` at the state's own value or one that
+  an edge still able to fire writes before it (as for entries), so ``ahead``
+  and ``least`` are redone per state over the component DAG with the best gain
+  and least costs over those values (a crossing no such value lets fire is not
+  crossed).
+
 Then ``bound(s) = v + ahead(loc) + K`` where ``K`` is, for every budget,
 Martello and Toth's bound of the 0/1 knapsack of the open flags (values their
 net gains, weights their least costs, capacity what is left after the
@@ -120,11 +128,15 @@ class Gains:
     """The analysis of one query: :meth:`bound` on a concrete state."""
 
     def __init__(self, cell: int, sign: int, flags: tuple[Flag, ...], budgets: tuple[Budget, ...],
-                 ahead: list[int | None], least: list[tuple[int, ...]]) -> None:
+                 ahead: list[int | None], least: list[tuple[int, ...]], dag=None) -> None:
         self.cell, self.sign, self.flags, self.budgets = cell, sign, flags, budgets
         self.ahead, self.least = ahead, least
+        #: (component of each location, components in reverse topological order, goal components,
+        #: per component its crossings (target component, gain, costs, (x, table, groups) or None))
+        self.dag = dag
         self._curves: dict = {}
-        xs = sorted({f.x for f in flags if f.x is not None})
+        xs = sorted({f.x for f in flags if f.x is not None}
+                    | ({t[3][0] for row in dag[3].values() for t in row if t[3]} if dag else set()))
         self._xpos = {c: i for i, c in enumerate(xs)}
         keys = [f.cell for f in flags] + xs
         if len(keys) > 1:
@@ -167,6 +179,41 @@ class Gains:
                 row.sort()
             out.append((const_g, const_c, single_g, single_c, multi))
         return out
+
+    def _crossings(self, loc: int, key: tuple) -> tuple[int | None, tuple[int, ...]]:
+        """``ahead`` and ``least`` at ``loc`` for these flag and x values: a tabled crossing takes its best gain
+        and least costs over the values its x may still have when it fires (its own, or one that an edge still
+        able to fire writes before it); one that no such value lets fire is not crossed."""
+        comp, order, goal_comp, out = self.dag
+        flags = self.flags
+        n, nb = len(flags), len(self.budgets)
+        is_open = [key[k] == flags[k].open for k in range(n)]
+        best: dict = {}
+        cheap: dict = {}
+        for cc in order:
+            b = 0 if cc in goal_comp else None
+            ch = (0,) * nb if cc in goal_comp else None
+            for d, g, c, tab in out[cc]:
+                if best[d] is None:
+                    continue
+                if tab is not None:
+                    x, table, groups = tab
+                    vals = {key[n + self._xpos[x]]}
+                    for need, ws in groups:
+                        if all(is_open[k] for k in need):
+                            vals |= ws
+                    hits = [table[p] for p in vals if p in table]
+                    if not hits:
+                        continue
+                    g = max(h[0] for h in hits)
+                    c = tuple(min(h[1][j] for h in hits) for j in range(nb))
+                v = g + best[d]
+                b = v if b is None or v > b else b
+                w = tuple(p + q for p, q in zip(c, cheap[d], strict=True))
+                ch = w if ch is None else tuple(min(p, q) for p, q in zip(ch, w, strict=True))
+            best[cc], cheap[cc] = b, ch
+        at = comp[loc]
+        return best[at], cheap[at] or (0,) * nb
 
     def _items(self, loc: int, key: tuple) -> list[tuple[int, tuple[int, ...]]]:
         """The open flags as knapsack items ``(net gain, least costs)`` at ``loc`` with these flag and x values."""
@@ -237,19 +284,21 @@ class Gains:
     def bound(self, state) -> int | None:
         """An upper bound on ``sign * v`` over the goal states reachable from ``state``; None: none is."""
         loc, values = state
-        ahead = self.ahead[loc]
-        if ahead is None:
+        if self.ahead[loc] is None:
             return None
         key = self._key(values)
         ck = (loc, key)
-        curve = self._curves.get(ck)
-        if curve is None:
-            curve = self._curves[ck] = self._curve(loc, key)
+        hit = self._curves.get(ck)
+        if hit is None:
+            ahead, least = self._crossings(loc, key) if self.dag is not None else (self.ahead[loc], self.least[loc])
+            hit = self._curves[ck] = (None if ahead is None else self._curve(loc, key), ahead, least)
+        curve, ahead, least = hit
+        if ahead is None:
+            return None
         base = self.sign * values[self.cell] + ahead
         if not self.budgets:
             return base + curve
         best = None
-        least = self.least[loc]
         for j, b in enumerate(self.budgets):
             cap = values[b.cell] - b.lo - least[j]
             if cap < 0:
@@ -765,7 +814,11 @@ def analyse_gains(ts: TransitionSystem, goal: Expr | None, objective: Expr | Non
                 costs = tuple(max(0, -cv[j][p][1]) if ex and p in cv[j] else 0 for j in range(len(budgets)))
                 old = tables.get(p)
                 tables[p] = (gp, costs) if old is None else (max(old[0], gp), tuple(map(min, old[1], costs)))
-        srcs = {ts.edges[i].src for i in ent}
+        return x, tables, write_groups(x, {ts.edges[i].src for i in ent})
+
+    def write_groups(x: int, srcs: set[int]) -> tuple:
+        """``((flags needed open, values), ...)``: what the edges that may fire before one from ``srcs``
+        write into ``x``, grouped by the flags each needs open."""
         groups: dict[frozenset, set] = {}
         for i, e in enumerate(ts.edges):
             w = None
@@ -777,7 +830,7 @@ def analyse_gains(ts: TransitionSystem, goal: Expr | None, objective: Expr | Non
             if w is None or not (reaches(e.dst) & srcs):
                 continue
             groups.setdefault(needs(i), set()).update(w)
-        return x, tables, tuple((k, frozenset(v)) for k, v in groups.items())
+        return tuple((k, frozenset(v)) for k, v in groups.items())
 
     flags: list[Flag] = []
     for fl, closing in assigned.items():
@@ -854,7 +907,35 @@ def analyse_gains(ts: TransitionSystem, goal: Expr | None, objective: Expr | Non
         best[cc], cheap[cc] = b, ch
     ahead = [best[comp[loc]] for loc in range(len(ts.locations))]
     least = [cheap[comp[loc]] or tuple(0 for _ in range(nb)) for loc in range(len(ts.locations))]
-    return Gains(vcell, sign, tuple(flags), tuple(budgets), ahead, least)
+    # crossings whose gain and costs read one projected cell, tabled by its value, and the DAG to redo per state
+    dag = None
+    tabled: dict[int, tuple] = {}
+    for i in range(n_edges):
+        if not crossing[i]:
+            continue
+        e = ts.edges[i]
+        deltas = [_delta(e, vcell, cells)] + [_delta(e, b.cell, cells) for b in budgets]
+        if any(d is None for d in deltas):
+            continue
+        r = set()
+        for d in deltas:
+            for _, y in d:  # type: ignore[union-attr]
+                r |= cells.reads(y)
+        if len(r) != 1 or cells.domain(next(iter(r))) is None:
+            continue
+        (x,) = r
+        gv = rng.by_value(i, vcell, None, x)
+        cv = [rng.by_value(i, b.cell, None, x) for b in budgets]
+        if gv is None or any(c is None for c in cv):
+            continue
+        table = {p: (hi if sign > 0 else -lo, tuple(max(0, -cv[j].get(p, (0, 0))[1]) for j in range(nb)))
+                 for p, (lo, hi) in gv.items()}
+        tabled[i] = (x, table, write_groups(x, {e.src}))
+    if tabled:
+        order = list(reversed(list(nx.topological_sort(cond))))
+        dag = (comp, order, goal_comp, {cc: [(comp[ts.edges[i].dst], his[i], cross_cost[i], tabled.get(i))
+                                             for i in out_edges.get(cc, ())] for cc in order})
+    return Gains(vcell, sign, tuple(flags), tuple(budgets), ahead, least, dag)
 
 
 def _cost(rng: _Range, i: int, cell: int, flag) -> int:

@@ -48,7 +48,12 @@ def task_models(draw):
         if draw(st.booleans()):
             body += f" [] skip.{i} -> P()"
         tasks.append(f"T{i}() = {body};")
-    fin = draw(st.sampled_from(["end{fin = 1;} -> Skip", "[e >= 1] end{fin = 1; e -= 1; L += 2;} -> Skip"]))
+    home = [draw(st.integers(0, 4)) for _ in range(n + 1)]  # a last leg home, from where the last task left off
+    tables += f"var home[{n + 1}] = [{', '.join(map(str, home))}];\n"
+    fin = draw(st.sampled_from(["end{fin = 1;} -> Skip", "[e >= 1] end{fin = 1; e -= 1; L += 2;} -> Skip",
+                                "[e >= home[pos]] end{fin = 1; e -= home[pos]; L -= home[pos];} -> Skip",
+                                "[e >= home[pos]] end{e -= home[pos]; L -= home[pos];} -> "
+                                "([e >= 1] back{fin = 1; e -= 1; L += 3;} -> Skip [] stay{fin = 1;} -> Skip)"]))
     goal = "fin == 1" + draw(st.sampled_from(["", " && done[0] == 1", " && pos != 1"]))
     sense = draw(st.sampled_from(["max", "max", "min"]))
     return (
@@ -57,6 +62,78 @@ def task_models(draw):
         + f"P() = {' [] '.join(branches)} [] {fin};\n" + "\n".join(tasks)
         + f"\n#define goal ({goal});\n#assert P() reaches goal with {sense}(L);\n"
     )
+
+
+def admissible(text: str) -> int:
+    """Check the bound on every reachable state against the best goal value reachable from it; the states checked."""
+    from gravitas_smt.explicit.store import Limits, Search
+
+    model = parse_model(text)
+    a = model.assertions[0]
+    ts = build_system(model, a.process)
+    goal = resolve_conditions(a.condition, model.conditions)
+    gains, _ = bound_for(ts, goal, a.objective, a.sense, enabled=True)
+    if gains is None:
+        return 0
+    from gravitas_smt.lang.codegen import compile_expr
+
+    reached, value = compile_expr(goal, ts.env), compile_expr(a.objective, ts.env)
+    search = Search(ts, Limits(max_states=50_000), edges=True)
+    try:
+        search.run(lambda i, s, nxt: False)
+    except ModelError:
+        return 0
+    states = [search.store.states[i] for i in range(len(search.store))]
+    sign = gains.sign
+    best = [sign * value(s[1]) if reached(s[1]) else None for s in states]
+    changed = True
+    while changed:  # the best goal value reachable from each state, to a fixpoint (the graph may have cycles)
+        changed = False
+        for i, _, j in search.edges:
+            if best[j] is not None and (best[i] is None or best[j] > best[i]):
+                best[i], changed = best[j], True
+    for s, b in zip(states, best, strict=True):
+        est = gains.bound(s)
+        assert (est is None) == (b is None) or (est is not None and b is None), (s, est, b)
+        if b is not None:
+            assert est >= b, (s, est, b)
+    return len(states)
+
+
+@settings(max_examples=10, deadline=None)
+@given(task_models())
+def test_the_bound_is_admissible_on_every_reachable_state(text):
+    admissible(text)
+
+
+@pytest.mark.slow
+@settings(max_examples=150, deadline=None)
+@given(task_models())
+def test_the_bound_is_admissible_on_every_reachable_state_many(text):
+    admissible(text)
+
+
+def test_a_last_leg_read_through_the_position_is_tabled():
+    """The leg home is paid from where the last task left off: never looser than the cheapest leg from
+    anywhere, tighter on some state, and still admissible."""
+    from gravitas_smt.explicit.store import Search
+
+    text = FIXED.replace("var leg1[3] = [1, 3, 0];", "var leg1[3] = [1, 3, 0];\nvar home[3] = [0, 1, 3];").replace(
+        "end{fin = 1;}", "[e >= home[pos]] end{fin = 1; e -= home[pos]; L -= home[pos];}")
+    model = parse_model(text)
+    a = model.assertions[0]
+    ts = build_system(model, a.process)
+    gains, _ = bound_for(ts, resolve_conditions(a.condition, model.conditions), a.objective, "max", enabled=True)
+    assert gains.dag is not None
+    static = Gains(gains.cell, gains.sign, gains.flags, gains.budgets, gains.ahead, gains.least)
+    search = Search(ts)
+    search.run(lambda i, s, nxt: False)
+    pairs = [(gains.bound(s), static.bound(s)) for s in search.store.states]
+    assert all(t is None or (b is not None and t <= b) for t, b in pairs)
+    assert any(t is not None and t < b for t, b in pairs)
+    assert admissible(text) > 0
+    full, bfs, bnb, _ = agree(text)
+    assert full == bfs == bnb == (Verdict.VALID, 4)  # leg 2, work 0 (+7), home from pos 1 (1); both do not fit
 
 
 def outcome(model, **options):
