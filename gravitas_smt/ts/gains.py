@@ -131,8 +131,9 @@ class Gains:
                  ahead: list[int | None], least: list[tuple[int, ...]], dag=None) -> None:
         self.cell, self.sign, self.flags, self.budgets = cell, sign, flags, budgets
         self.ahead, self.least = ahead, least
-        #: (component of each location, components in reverse topological order, goal components,
-        #: per component its crossings (target component, gain, costs, (x, table, groups) or None))
+        #: (component of each location, per component from which a tabled crossing is reachable the components
+        #: to redo in reverse topological order, goal components, per component its crossings (target component,
+        #: gain, costs, (x, table, const, single, multi) or None), the static best gains and least costs)
         self.dag = dag
         self._curves: dict = {}
         xs = sorted({f.x for f in flags if f.x is not None}
@@ -184,12 +185,16 @@ class Gains:
         """``ahead`` and ``least`` at ``loc`` for these flag and x values: a tabled crossing takes its best gain
         and least costs over the values its x may still have when it fires (its own, or one that an edge still
         able to fire writes before it); one that no such value lets fire is not crossed."""
-        comp, order, goal_comp, out = self.dag
+        comp, below, goal_comp, out, static_best, static_cheap = self.dag
+        at = comp[loc]
+        order = below.get(at)
+        if order is None:
+            return static_best[at], static_cheap[at] or (0,) * len(self.budgets)
         flags = self.flags
         n, nb = len(flags), len(self.budgets)
         is_open = [key[k] == flags[k].open for k in range(n)]
-        best: dict = {}
-        cheap: dict = {}
+        best: dict = dict(static_best)
+        cheap: dict = dict(static_cheap)
         for cc in order:
             b = 0 if cc in goal_comp else None
             ch = (0,) * nb if cc in goal_comp else None
@@ -197,12 +202,12 @@ class Gains:
                 if best[d] is None:
                     continue
                 if tab is not None:
-                    x, table, groups = tab
-                    vals = {key[n + self._xpos[x]]}
-                    for need, ws in groups:
-                        if all(is_open[k] for k in need):
-                            vals |= ws
-                    hits = [table[p] for p in vals if p in table]
+                    x, table, const, single, multi = tab
+                    hits = [*const, *(row[1:] for row in single if is_open[row[0]]),
+                            *(row[1:] for row in multi if all(is_open[k] for k in row[0]))]
+                    own = table.get(key[n + self._xpos[x]])
+                    if own is not None:
+                        hits.append(own)
                     if not hits:
                         continue
                     g = max(h[0] for h in hits)
@@ -212,7 +217,6 @@ class Gains:
                 w = tuple(p + q for p, q in zip(c, cheap[d], strict=True))
                 ch = w if ch is None else tuple(min(p, q) for p, q in zip(ch, w, strict=True))
             best[cc], cheap[cc] = b, ch
-        at = comp[loc]
         return best[at], cheap[at] or (0,) * nb
 
     def _items(self, loc: int, key: tuple) -> list[tuple[int, tuple[int, ...]]]:
@@ -930,11 +934,30 @@ def analyse_gains(ts: TransitionSystem, goal: Expr | None, objective: Expr | Non
             continue
         table = {p: (hi if sign > 0 else -lo, tuple(max(0, -cv[j].get(p, (0, 0))[1]) for j in range(nb)))
                  for p, (lo, hi) in gv.items()}
-        tabled[i] = (x, table, write_groups(x, {e.src}))
+        # the values each group writes, folded into the best gain and least costs they allow (as for entries)
+        const, single, multi = [], [], []
+        for need, ws in write_groups(x, {e.src}):
+            hits = [table[p] for p in ws if p in table]
+            if not hits:
+                continue
+            row = (max(h[0] for h in hits), tuple(min(h[1][j] for h in hits) for j in range(nb)))
+            if not need:
+                const.append(row)
+            elif len(need) == 1:
+                single.append((next(iter(need)), *row))
+            else:
+                multi.append((tuple(need), *row))
+        tabled[i] = (x, table, tuple(const), tuple(single), tuple(multi))
     if tabled:
         order = list(reversed(list(nx.topological_sort(cond))))
-        dag = (comp, order, goal_comp, {cc: [(comp[ts.edges[i].dst], his[i], cross_cost[i], tabled.get(i))
-                                             for i in out_edges.get(cc, ())] for cc in order})
+        out = {cc: [(comp[ts.edges[i].dst], his[i], cross_cost[i], tabled.get(i)) for i in out_edges.get(cc, ())]
+               for cc in order}
+        dyn: set = set()  # the components from which a tabled crossing may be crossed
+        for cc in order:
+            if any(t[3] is not None or t[0] in dyn for t in out[cc]):
+                dyn.add(cc)
+        below = {cc: [d for d in order if d in dyn and (d == cc or nx.has_path(cond, cc, d))] for cc in dyn}
+        dag = (comp, below, goal_comp, out, best, cheap)
     return Gains(vcell, sign, tuple(flags), tuple(budgets), ahead, least, dag)
 
 
