@@ -19,7 +19,8 @@ for the dining philosophers and the corpus grid models; ``python experiments/ben
   system fills while exploring) and ``process RSS`` (grown from before parsing the model
   to the end of the search: all of it).
 - plan: ``gravitas plan --engine explicit`` (``planning.plan``, dominance on), breadth
-  first (``bfs``) and by branch and bound (``bnb``, ``--branch-and-bound``), on Level 2
+  first (``bfs``, ``--no-branch-and-bound``) and by branch and bound, best first by the bound
+  (``bnb``, the default where the bound applies, as on every survey), on Level 2
   with 10 and 12 areas and Level 1 with 16 areas, seeded instances of ``gravitas mission
   generate``, side by side with the exact DP oracle of the tests (``tests/oracle.py``) in
   the same process: CPU seconds of each, their ratio, median and worst over the seeds;
@@ -182,7 +183,7 @@ def plan_targets(seeds: int = 5, cells=CELLS, limit: float = 120.0, orders=("bfs
                                      f"oracle {o[1]}")
                 x = r.stats.extra
                 cut = (x.get("bound_pruned_states") or 0) + (x.get("bound_pruned_frontier") or 0)
-                print(f"L{level} areas={areas} seed={seed} {order:3} {c:7.2f}s states={r.stats.states:>8} "
+                print(f"L{level} areas={areas} seed={seed} {order:3}{'*' if order == 'bnb' else ' '} {c:7.2f}s states={r.stats.states:>8} "
                       f"dominated={x.get('dominated_states')} retired={x.get('retired_states')} bound-cut={cut} "
                       f"dive={x.get('dive_value')} oracle {oc:7.2f}s ratio {c / oc if oc else 0:5.2f} "
                       f"lambda={r.lambda_}", flush=True)
@@ -195,7 +196,7 @@ def plan_targets(seeds: int = 5, cells=CELLS, limit: float = 120.0, orders=("bfs
             t = ours[order]
             if not t:
                 continue
-            print(f"L{level} areas={areas} {order}: explicit median {statistics.median(t):.2f}s worst {max(t):.2f}s "
+            print(f"L{level} areas={areas} {order}{' (the default)' if order == 'bnb' else ''}: explicit median {statistics.median(t):.2f}s worst {max(t):.2f}s "
                   f"over {len(t)} seeds (target {target:.0f} s: "
                   f"{'met' if max(t) <= target and len(t) >= 5 else 'NOT met'});"
                   f" oracle median {statistics.median(theirs):.2f}s worst {max(theirs):.2f}s; ratio median "

@@ -107,7 +107,7 @@ def test_state_limit_gives_unknown_honestly():
 
 def test_state_limit_after_a_goal_state_gives_feasible_with_a_valid_plan():
     m = CS.replace(rendezvous="optional")  # the empty plan already reaches the goal
-    r = planning.plan(m, 2, max_states=3000, dominance=False)
+    r = planning.plan(m, 2, max_states=3000, dominance=False, branch_and_bound=False)  # breadth first
     assert r.status is Status.FEASIBLE and "state limit" in r.reason
     full = planning.plan(m, 2)
     assert full.status is Status.OPTIMAL and r.lambda_ <= full.lambda_

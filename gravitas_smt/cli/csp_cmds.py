@@ -24,6 +24,7 @@ from ..result import CheckResult, Verdict
 _SEARCH_NAMES = {
     "bfs": "Shortest Witness Trace using Breadth First Search",
     "dfs": "First Witness Trace using Depth First Search",
+    "best": "Optimal Witness Trace using Best First Search by an Admissible Bound",
     "product-scc": "Strongly Connected Component Based Search (Büchi product)",
     "subsets": "Subset Construction over the Explored State Graph",
 }
@@ -55,7 +56,7 @@ def register(sub: argparse._SubParsersAction) -> None:
                         "smt engine: no window dominance")
     c.add_argument("--branch-and-bound", action=argparse.BooleanOptionalAction, default=None,
                    help="explicit engine, reaches ... with max/min: prune by an admissible bound where the "
-                        "analysis allows it (default: off)")
+                        "analysis allows it (default: on there)")
     c.add_argument("--resource", action="append", default=[], metavar="NAME",
                    help="explicit engine: NAME must be proven a resource (repeatable; refused when it is not)")
     add_allow_import(c)
@@ -173,8 +174,9 @@ def _dominance_lines(s) -> list[str]:
         cut = s.extra.get("bound_pruned_states", 0) + s.extra.get("bound_pruned_frontier", 0)
         out.append(f"Branch and Bound: on, {s.extra.get('bound_flags', 0)} once-flags, budgets "
                    f"{', '.join(s.extra.get('bound_budgets', [])) or 'none'} ({cut} states cut by the bound, "
-                   f"{s.extra.get('bound_dead_states', 0)} that reach no goal; first incumbent "
-                   f"{s.extra.get('dive_value')})")
+                   f"{s.extra.get('bound_dead_states', 0)} that reach no goal"
+                   + (f"; first incumbent {s.extra['dive_value']}" if s.extra.get("dive_value") is not None else "")
+                   + ")")
     return out
 
 

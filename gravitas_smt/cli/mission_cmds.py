@@ -51,7 +51,8 @@ def register(sub) -> None:
                    help="with --engine explicit: explore every state, no pruning by resource dominance; "
                         "for a GTN with --engine smt: no window dominance")
     p.add_argument("--branch-and-bound", action=argparse.BooleanOptionalAction, default=None,
-                   help="with --engine explicit: prune by an admissible bound (default: off)")
+                   help="with --engine explicit: prune by an admissible bound (default: on where "
+                        "the analysis allows it)")
     p.add_argument("--horizon", type=int, default=None,
                    help="GTNs, --engine smt: plan within this many task executions (best within k)")
     p.add_argument("--format", choices=("text", "json"), default="text")

@@ -32,8 +32,8 @@ from ..ts.resources import analyse
 from ..ts.system import System, TransitionSystem
 
 #: whether ``branch_and_bound=None`` (the default) uses the bound where it is allowed; see
-#: docs/decisions/2026-12-16-explicit-branch-and-bound.md for the measurements behind it
-ON_BY_DEFAULT = False
+#: docs/decisions/2026-12-17-explicit-best-first.md for the measurements behind it
+ON_BY_DEFAULT = True
 #: at most this many index valuations are enumerated per array access
 MAX_INDEX_VALUATIONS = 4096
 
@@ -64,8 +64,11 @@ def bound_for(system: System, goal: Expr | None, objective: Expr | None, sense: 
 def fault_free(ts: TransitionSystem, goal: Expr | None, objective: Expr | None, sense: str | None,
                gains: Gains) -> None:
     """Raise :class:`~gravitas_smt.ts.gains.NoBound` unless no step of ``ts`` can fault (module docstring)."""
-    cells = _Cells(ts)
-    proj = _Projections(ts, cells)
+    if gains.proj is not None and gains.proj.ts is ts:  # the projections analyse_gains computed already
+        cells, proj = gains.cells, gains.proj
+    else:
+        cells = _Cells(ts)
+        proj = _Projections(ts, cells)
     lay = ts.layout
     an = analyse(ts, goal, objective, sense, exhaustive=True)
     resources = {r.name: r.polarity for r in an.resources}
@@ -76,7 +79,7 @@ def fault_free(ts: TransitionSystem, goal: Expr | None, objective: Expr | None, 
             _check_expr(x, ts, cells, e.src, proj)
         for s in _stmts(e.update):
             if not isinstance(s, Assign):
-                if any(_ranged(lay[n].decl) for n in written_names(s)):
+                if any(n in lay and _ranged(lay[n].decl) for n in written_names(s)):
                     raise NoBound(f"edge {e.label}: a {type(s).__name__} statement writes a ranged variable")
                 continue
             c = cells.element(s.target)

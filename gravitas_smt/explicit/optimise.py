@@ -8,17 +8,27 @@ not dominate are explored; the optimum is the same, and the witness an
 optimal run, not always a nearest one.
 
 Branch and bound (``bound``, a :class:`~gravitas_smt.ts.gains.Gains` from
-:func:`.bound.bound_for`): a first incumbent comes from a greedy dive (depth
-first, the successor of best bound first, :data:`DIVE` expansions); then the
-same search runs, but a successor whose bound cannot beat the incumbent is
-dropped before it is stored, and a stored one whose bound no longer can when
-it is taken up is not expanded. Why the optimum is unchanged: the bound of a
+:func:`.bound.bound_for`), for the default breadth-first order best first: the
+stored state of highest bound is expanded first (ties: the earliest stored, so
+a small model's witness is the breadth-first one), a successor whose bound
+cannot beat the incumbent is dropped before it is stored, and the search ends
+once the highest bound left is no better than the incumbent: every state it
+expands has a bound above the optimum, which any branch and bound with this
+bound must expand too (short of dominance). Why not a dive first: on the
+survey the dive cost more than the states its incumbent saved (figures:
+docs/decisions/2026-12-17-explicit-best-first.md). With ``order="dfs"`` a first
+incumbent comes from a greedy dive (depth first, the successor of best bound
+first, :data:`DIVE` expansions); then the same depth-first search runs, but a
+successor whose bound cannot beat the incumbent is dropped before it is
+stored, and a stored one whose bound no longer can when it is taken up is not
+expanded. Why the optimum is unchanged: the bound of a
 state is no less than the objective of every goal state reachable from it
 (:mod:`gravitas_smt.ts.gains`), and no step can fault (:func:`.bound.fault_free`),
 so a dropped state only leads to goal states no better than the incumbent,
 which is the value of a goal state already met; along an optimal run, the
 first state dropped proves that the incumbent is optimal already, and if none
-is, the search meets the run's goal state. Goal states are tested as they are
+is, the search meets the run's goal state (best first: a state left when the
+search ends is one dropped, since its bound is no better than the incumbent). Goal states are tested as they are
 generated, so the incumbent is always a state met, and its witness is the
 trace to it (through the store, or the dive's own path), replayed by the caller.
 """
@@ -37,7 +47,7 @@ from .store import LimitHit, Limits, Search
 #: expansions of the greedy dive that gives branch and bound its first incumbent: at least DIVE, at most
 #: DIVE_MAX, and it stops once it has gone on DIVE_PATIENCE times as long as it took to find its best
 DIVE, DIVE_MAX, DIVE_PATIENCE = 20_000, 60_000, 3
-#: branch and bound expands the stored state of highest bound first (no dive), rather than breadth first after a dive
+#: for the breadth-first order, branch and bound expands the stored state of highest bound first (no dive)
 BEST_FIRST = True
 
 

@@ -510,7 +510,10 @@ class Search:
     """Breadth- or depth-first exploration calling ``visit`` on every expanded state.
 
     ``visit(id, state, successors)`` (successors as ``(label, state)`` pairs)
-    returns True to stop. ``edges`` (when asked
+    returns True to stop. ``order="best"`` (branch and bound): the successor
+    function gives ``(label, state, key)`` triples, the stored state of least key
+    is expanded first (the earliest stored on ties), ``key0`` is the initial
+    state's and ``popped`` the key of the state being expanded. ``edges`` (when asked
     for) records every transition as ``(src, label, dst)``. Model errors raised
     by a step carry the trace to the state whose step failed.
 
@@ -619,7 +622,7 @@ class Search:
                             frontier.append(j)
                         if edges is not None:
                             edges.append((i, label, j))
-                elif best:  # successors come as (label, state, key): smallest key first, the latest on ties
+                elif best:  # successors come as (label, state, key): smallest key first, the earliest on ties
                     for label, s, k in nxt:
                         if dom is not None:
                             drop, place, x = dom.dominated(s)
@@ -629,7 +632,7 @@ class Search:
                         if new:
                             if dom is not None:
                                 dom.keep(place, x, j)
-                            tick -= 1
+                            tick += 1
                             heappush(heap, (k, tick, j))
                 else:
                     for label, s in nxt:

@@ -146,6 +146,9 @@ class Gains:
             self._key = (lambda v, k=keys[0]: (v[k],)) if keys else (lambda v: ())
         self.computed = 0
         self._prep = self._prepare()
+        self._parts: dict[tuple, tuple] = {}
+        self.cells: _Cells | None = None
+        self.proj: _Projections | None = None
 
     def _prepare(self) -> list:
         """Per flag with tables: the entry's best gain and least costs over the values each group writes,
@@ -219,13 +222,45 @@ class Gains:
             best[cc], cheap[cc] = b, ch
         return best[at], cheap[at] or (0,) * nb
 
+    def _open_part(self, fkey: tuple) -> tuple[list[bool], list]:
+        """For these flag values: which flags are open, and per tabled flag the best entry gain and least
+        costs over the values that edges still able to fire write into its x (None: none), cached."""
+        hit = self._parts.get(fkey)
+        if hit is not None:
+            return hit
+        flags, prep = self.flags, self._prep
+        n = len(flags)
+        is_open = [fkey[k] == flags[k].open for k in range(n)]
+        part: list = [None] * n
+        for k in range(n):
+            if not is_open[k] or prep[k] is None:
+                continue
+            const_g, const_c, single_g, single_c, multi = prep[k]
+            eg, ec = const_g, list(const_c) if const_c is not None else [None] * len(single_c)
+            for gv, g in single_g:
+                if is_open[g]:
+                    eg = gv if eg is None else max(eg, gv)
+                    break
+            for j, row in enumerate(single_c):
+                for cv, g in row:
+                    if is_open[g]:
+                        ec[j] = cv if ec[j] is None else min(ec[j], cv)
+                        break
+            for need, gv, cv in multi:
+                if all(is_open[g] for g in need):
+                    eg = gv if eg is None else max(eg, gv)
+                    ec = [c if e is None else min(e, c) for e, c in zip(ec, cv, strict=True)]
+            if eg is not None:
+                part[k] = (eg, tuple(ec))
+        hit = self._parts[fkey] = (is_open, part)
+        return hit
+
     def _items(self, loc: int, key: tuple) -> list[tuple[int, tuple[int, ...]]]:
         """The open flags as knapsack items ``(net gain, least costs)`` at ``loc`` with these flag and x values."""
         flags = self.flags
         n = len(flags)
-        nb = len(self.budgets)
-        is_open = [key[k] == flags[k].open for k in range(n)]
-        prep = self._prep
+        is_open, part = self._open_part(key[:n])
+        xpos = self._xpos
         rows = []
         for k in range(n):
             if not is_open[k]:
@@ -237,28 +272,17 @@ class Gains:
                 value = f.gain + f.entry_gain
                 cost = tuple(a + b for a, b in zip(f.cost, f.entry_cost, strict=True))
             else:
-                const_g, const_c, single_g, single_c, multi = prep[k]
-                now = f.tables.get(key[n + self._xpos[f.x]])  # type: ignore[union-attr]
-                eg = now[0] if now is not None else None
-                ec = list(now[1]) if now is not None else [None] * nb
-                if const_g is not None:
-                    eg = const_g if eg is None else max(eg, const_g)
-                    ec = [c if e is None else min(e, c) for e, c in zip(ec, const_c, strict=True)]
-                for gv, g in single_g:
-                    if is_open[g]:
-                        eg = gv if eg is None else max(eg, gv)
-                        break
-                for j in range(nb):
-                    for cv, g in single_c[j]:
-                        if is_open[g]:
-                            ec[j] = cv if ec[j] is None else min(ec[j], cv)
-                            break
-                for need, gv, cv in multi:
-                    if all(is_open[g] for g in need):
-                        eg = gv if eg is None else max(eg, gv)
-                        ec = [c if e is None else min(e, c) for e, c in zip(ec, cv, strict=True)]
-                if eg is None:
-                    continue  # no entry into the region is possible any more
+                now = f.tables.get(key[n + xpos[f.x]])  # type: ignore[union-attr]
+                p = part[k]
+                if now is None:
+                    if p is None:
+                        continue  # no entry into the region is possible any more
+                    eg, ec = p
+                elif p is None:
+                    eg, ec = now
+                else:
+                    eg = now[0] if now[0] > p[0] else p[0]
+                    ec = tuple(map(min, now[1], p[1]))
                 value = f.gain + eg
                 cost = tuple(a + b for a, b in zip(f.cost, ec, strict=True))
             if value > 0:
@@ -334,6 +358,7 @@ class _Cells:
         self.ts = ts
         lay = ts.layout
         self.written = {n for e in ts.edges for n in written_names(e.update)}
+        self._reads: dict[int, tuple] = {}
         self.decl: dict[int, tuple] = {}
         for d in lay.decls:
             off = lay[d.name].offset
@@ -341,6 +366,9 @@ class _Cells:
                 self.decl[off + k] = (d.name, k, d)
 
     def of_name(self, n: str) -> set[int]:
+        """The cells of variable ``n``; none for a name that is no state variable (a block's local)."""
+        if n not in self.ts.layout:
+            return set()
         slot = self.ts.layout[n]
         return set(range(slot.offset, slot.offset + slot.decl.size))
 
@@ -358,6 +386,14 @@ class _Cells:
 
     def reads(self, e: Expr) -> set[int]:
         """The written cells ``e`` reads (every cell of an array it indexes by a non-constant)."""
+        hit = self._reads.get(id(e))
+        if hit is not None and hit[0] is e:  # the entry keeps e alive, so its id is not reused
+            return set(hit[1])
+        out = self._reads_of(e)
+        self._reads[id(e)] = (e, frozenset(out))
+        return out
+
+    def _reads_of(self, e: Expr) -> set[int]:
         out: set[int] = set()
         lay = self.ts.layout
 
@@ -776,13 +812,14 @@ def analyse_gains(ts: TransitionSystem, goal: Expr | None, objective: Expr | Non
     # which flags an edge needs open to fire (its guard, or the projection at its source)
     flag_list = list(assigned)
 
+    needed: dict[int, frozenset[int]] = {}
+
     def needs(i: int) -> frozenset[int]:
-        e = ts.edges[i]
-        out = set()
-        for k, (c, a) in enumerate(flag_list):
-            if firing_values(e, c) <= {a}:
-                out.add(k)
-        return frozenset(out)
+        hit = needed.get(i)
+        if hit is None:
+            e = ts.edges[i]
+            hit = needed[i] = frozenset(k for k, (c, a) in enumerate(flag_list) if firing_values(e, c) <= {a})
+        return hit
 
     loc_reach: dict[int, set[int]] = {}
 
@@ -958,7 +995,9 @@ def analyse_gains(ts: TransitionSystem, goal: Expr | None, objective: Expr | Non
                 dyn.add(cc)
         below = {cc: [d for d in order if d in dyn and (d == cc or nx.has_path(cond, cc, d))] for cc in dyn}
         dag = (comp, below, goal_comp, out, best, cheap)
-    return Gains(vcell, sign, tuple(flags), tuple(budgets), ahead, least, dag)
+    out = Gains(vcell, sign, tuple(flags), tuple(budgets), ahead, least, dag)
+    out.cells, out.proj = cells, proj  # for the fault check of the same system (explicit/bound.py)
+    return out
 
 
 def _cost(rng: _Range, i: int, cell: int, flag) -> int:

@@ -145,10 +145,14 @@ def outcome(model, **options):
 
 
 def agree(text: str) -> tuple[tuple, tuple, tuple, object]:
+    """Full search, breadth first with dominance, branch and bound best first (the default) and by a dive
+    then depth first (``search="dfs"``): the last two must agree, the first three are returned."""
     model = parse_model(text)
     full, _ = outcome(model, dominance=False, branch_and_bound=False)
     bfs, _ = outcome(model, branch_and_bound=False)
-    bnb, r = outcome(model, branch_and_bound=True)
+    bnb, r = outcome(model)
+    dive, _ = outcome(model, branch_and_bound=True, search="dfs")
+    assert dive == bnb
     return full, bfs, bnb, r
 
 
@@ -192,13 +196,15 @@ def test_an_inadmissible_bound_is_caught_by_the_agreement_check(monkeypatch):
     """A bound that forgets what is still to gain (the value so far) prunes the optimum away."""
     from gravitas_smt.explicit import optimise
 
-    monkeypatch.setattr(optimise, "DIVE_MAX", 0)  # no dive: the search itself must meet the optimum
+    monkeypatch.setattr(optimise, "DIVE_MAX", 0)  # no dive: the depth-first search itself must meet the optimum
     full, bfs, bnb, _ = agree(FIXED)
     assert full == bfs == bnb
     monkeypatch.setattr(Gains, "bound", lambda self, s: self.sign * s[1][self.cell] - 10)
-    full, bfs, bnb, _ = agree(FIXED)
-    assert full == bfs
-    assert bnb != full
+    model = parse_model(FIXED)
+    full = outcome(model, dominance=False, branch_and_bound=False)[0]
+    assert outcome(model, branch_and_bound=False)[0] == full
+    assert outcome(model)[0] != full
+    assert outcome(model, branch_and_bound=True, search="dfs")[0] != full
 
 
 def test_a_model_whose_steps_can_fault_gets_no_bound():
@@ -245,6 +251,9 @@ def test_check_json_says_what_pruned_how_many(tmp_path, capsys):
     stats = out["stats"]
     assert stats["branch_and_bound"] is True
     assert {"bound_pruned_states", "bound_pruned_frontier", "bound_dead_states", "dominated_states"} <= set(stats)
+    assert main(["check", str(f), "--format", "json"]) == 0  # on by default where the analysis allows it
+    out = json.loads(capsys.readouterr().out)
+    assert out["stats"]["branch_and_bound"] is True and out["value"] == 5
     assert main(["check", str(f), "--format", "json", "--no-branch-and-bound"]) == 0
     out = json.loads(capsys.readouterr().out)
     stats = out["stats"]
