@@ -66,7 +66,7 @@ from __future__ import annotations
 import itertools
 from bisect import bisect_right
 from dataclasses import dataclass
-from operator import itemgetter
+from operator import add, itemgetter
 
 import networkx as nx
 
@@ -147,6 +147,15 @@ class Gains:
         self.computed = 0
         self._prep = self._prepare()
         self._parts: dict[tuple, tuple] = {}
+        self._xparts: dict[tuple, dict] = {}
+        self._tabs = [t[3] for row in dag[3].values() for t in row if t[3] is not None] if dag else []
+        n = len(flags)
+        #: per flag: (index, region, gain, cost, (value, cost) of an entry from anywhere, position of x in the key)
+        self._rowdata = [
+            (k, f.region, f.gain, f.cost, (f.gain + f.entry_gain, tuple(map(add, f.cost, f.entry_cost))),
+             None if f.x is None else n + self._xpos[f.x], f.tables)
+            for k, f in enumerate(flags)
+        ]
         self.cells: _Cells | None = None
         self.proj: _Projections | None = None
 
@@ -193,9 +202,17 @@ class Gains:
         order = below.get(at)
         if order is None:
             return static_best[at], static_cheap[at] or (0,) * len(self.budgets)
-        flags = self.flags
-        n, nb = len(flags), len(self.budgets)
-        is_open = [key[k] == flags[k].open for k in range(n)]
+        n, nb = len(self.flags), len(self.budgets)
+        is_open, _ = self._open_part(key[:n])
+        xpart = self._xparts.get(key[:n])
+        if xpart is None:  # per tabled crossing: the best gain and least costs over what open edges write
+            xpart = self._xparts[key[:n]] = {}
+            for tab in self._tabs:
+                _, _, const, single, multi = tab
+                hits = [*const, *(row[1:] for row in single if is_open[row[0]]),
+                        *(row[1:] for row in multi if all(is_open[k] for k in row[0]))]
+                xpart[id(tab)] = (max(h[0] for h in hits), tuple(min(h[1][j] for h in hits) for j in range(nb))) \
+                    if hits else None
         best: dict = dict(static_best)
         cheap: dict = dict(static_cheap)
         for cc in order:
@@ -205,16 +222,17 @@ class Gains:
                 if best[d] is None:
                     continue
                 if tab is not None:
-                    x, table, const, single, multi = tab
-                    hits = [*const, *(row[1:] for row in single if is_open[row[0]]),
-                            *(row[1:] for row in multi if all(is_open[k] for k in row[0]))]
-                    own = table.get(key[n + self._xpos[x]])
-                    if own is not None:
-                        hits.append(own)
-                    if not hits:
-                        continue
-                    g = max(h[0] for h in hits)
-                    c = tuple(min(h[1][j] for h in hits) for j in range(nb))
+                    own = tab[1].get(key[n + self._xpos[tab[0]]])
+                    p = xpart[id(tab)]
+                    if own is None:
+                        if p is None:
+                            continue
+                        g, c = p
+                    elif p is None:
+                        g, c = own
+                    else:
+                        g = own[0] if own[0] > p[0] else p[0]
+                        c = tuple(map(min, own[1], p[1]))
                 v = g + best[d]
                 b = v if b is None or v > b else b
                 w = tuple(p + q for p, q in zip(c, cheap[d], strict=True))
@@ -257,22 +275,18 @@ class Gains:
 
     def _items(self, loc: int, key: tuple) -> list[tuple[int, tuple[int, ...]]]:
         """The open flags as knapsack items ``(net gain, least costs)`` at ``loc`` with these flag and x values."""
-        flags = self.flags
-        n = len(flags)
+        n = len(self.flags)
         is_open, part = self._open_part(key[:n])
-        xpos = self._xpos
         rows = []
-        for k in range(n):
+        for k, region, gain, cost, fixed, xk, tables in self._rowdata:
             if not is_open[k]:
                 continue
-            f = flags[k]
-            if loc in f.region:
-                value, cost = f.gain, f.cost
-            elif f.x is None:
-                value = f.gain + f.entry_gain
-                cost = tuple(a + b for a, b in zip(f.cost, f.entry_cost, strict=True))
+            if loc in region:
+                value = gain
+            elif xk is None:
+                value, cost = fixed
             else:
-                now = f.tables.get(key[n + xpos[f.x]])  # type: ignore[union-attr]
+                now = tables.get(key[xk])
                 p = part[k]
                 if now is None:
                     if p is None:
@@ -283,8 +297,8 @@ class Gains:
                 else:
                     eg = now[0] if now[0] > p[0] else p[0]
                     ec = tuple(map(min, now[1], p[1]))
-                value = f.gain + eg
-                cost = tuple(a + b for a, b in zip(f.cost, ec, strict=True))
+                value = gain + eg
+                cost = tuple(map(add, cost, ec))
             if value > 0:
                 rows.append((value, cost))
         return rows
