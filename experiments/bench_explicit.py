@@ -183,7 +183,8 @@ def plan_targets(seeds: int = 5, cells=CELLS, limit: float = 120.0, orders=("bfs
                                      f"oracle {o[1]}")
                 x = r.stats.extra
                 cut = (x.get("bound_pruned_states") or 0) + (x.get("bound_pruned_frontier") or 0)
-                print(f"L{level} areas={areas} seed={seed} {order:3}{'*' if order == 'bnb' else ' '} {c:7.2f}s states={r.stats.states:>8} "
+                mark = "*" if order == "bnb" else " "  # the default
+                print(f"L{level} areas={areas} seed={seed} {order:3}{mark} {c:7.2f}s states={r.stats.states:>8} "
                       f"dominated={x.get('dominated_states')} retired={x.get('retired_states')} bound-cut={cut} "
                       f"dive={x.get('dive_value')} oracle {oc:7.2f}s ratio {c / oc if oc else 0:5.2f} "
                       f"lambda={r.lambda_}", flush=True)
@@ -196,7 +197,8 @@ def plan_targets(seeds: int = 5, cells=CELLS, limit: float = 120.0, orders=("bfs
             t = ours[order]
             if not t:
                 continue
-            print(f"L{level} areas={areas} {order}{' (the default)' if order == 'bnb' else ''}: explicit median {statistics.median(t):.2f}s worst {max(t):.2f}s "
+            name = f"{order} (the default)" if order == "bnb" else order
+            print(f"L{level} areas={areas} {name}: explicit median {statistics.median(t):.2f}s worst {max(t):.2f}s "
                   f"over {len(t)} seeds (target {target:.0f} s: "
                   f"{'met' if max(t) <= target and len(t) >= 5 else 'NOT met'});"
                   f" oracle median {statistics.median(theirs):.2f}s worst {max(theirs):.2f}s; ratio median "

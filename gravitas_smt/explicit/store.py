@@ -23,9 +23,9 @@ import struct
 import time
 from array import array
 from collections import deque
-from heapq import heappop, heappush
 from collections.abc import Callable
 from dataclasses import dataclass
+from heapq import heappop, heappush
 
 from ..errors import ModelError
 from ..lang.ast import TRUE as _TRUE
