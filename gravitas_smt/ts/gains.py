@@ -44,6 +44,14 @@ The pieces, each an over-approximation (when in doubt: no bound):
   closing or entry edge of one flag); one with several roles counts as free
   (and its gain as no less than 0) in all but its crossing role.
 
+- *tabled crossings*: a crossing whose gain and costs read one projected cell
+  ``x`` (a last leg home from wherever the run left off) is tabled per value of
+  ``x``; from a state it fires with ``x`` at the state's own value or one that
+  an edge still able to fire writes before it (as for entries), so ``ahead``
+  and ``least`` are redone per state over the component DAG with the best gain
+  and least costs over those values (a crossing no such value lets fire is not
+  crossed).
+
 Then ``bound(s) = v + ahead(loc) + K`` where ``K`` is, for every budget,
 Martello and Toth's bound of the 0/1 knapsack of the open flags (values their
 net gains, weights their least costs, capacity what is left after the
@@ -58,7 +66,7 @@ from __future__ import annotations
 import itertools
 from bisect import bisect_right
 from dataclasses import dataclass
-from operator import itemgetter
+from operator import add, itemgetter
 
 import networkx as nx
 
@@ -120,11 +128,16 @@ class Gains:
     """The analysis of one query: :meth:`bound` on a concrete state."""
 
     def __init__(self, cell: int, sign: int, flags: tuple[Flag, ...], budgets: tuple[Budget, ...],
-                 ahead: list[int | None], least: list[tuple[int, ...]]) -> None:
+                 ahead: list[int | None], least: list[tuple[int, ...]], dag=None) -> None:
         self.cell, self.sign, self.flags, self.budgets = cell, sign, flags, budgets
         self.ahead, self.least = ahead, least
+        #: (component of each location, per component from which a tabled crossing is reachable the components
+        #: to redo in reverse topological order, goal components, per component its crossings (target component,
+        #: gain, costs, (x, table, const, single, multi) or None), the static best gains and least costs)
+        self.dag = dag
         self._curves: dict = {}
-        xs = sorted({f.x for f in flags if f.x is not None})
+        xs = sorted({f.x for f in flags if f.x is not None}
+                    | ({t[3][0] for row in dag[3].values() for t in row if t[3]} if dag else set()))
         self._xpos = {c: i for i, c in enumerate(xs)}
         keys = [f.cell for f in flags] + xs
         if len(keys) > 1:
@@ -133,6 +146,18 @@ class Gains:
             self._key = (lambda v, k=keys[0]: (v[k],)) if keys else (lambda v: ())
         self.computed = 0
         self._prep = self._prepare()
+        self._parts: dict[tuple, tuple] = {}
+        self._xparts: dict[tuple, dict] = {}
+        self._tabs = [t[3] for row in dag[3].values() for t in row if t[3] is not None] if dag else []
+        n = len(flags)
+        #: per flag: (index, region, gain, cost, (value, cost) of an entry from anywhere, position of x in the key)
+        self._rowdata = [
+            (k, f.region, f.gain, f.cost, (f.gain + f.entry_gain, tuple(map(add, f.cost, f.entry_cost))),
+             None if f.x is None else n + self._xpos[f.x], f.tables)
+            for k, f in enumerate(flags)
+        ]
+        self.cells: _Cells | None = None
+        self.proj: _Projections | None = None
 
     def _prepare(self) -> list:
         """Per flag with tables: the entry's best gain and least costs over the values each group writes,
@@ -168,48 +193,112 @@ class Gains:
             out.append((const_g, const_c, single_g, single_c, multi))
         return out
 
+    def _crossings(self, loc: int, key: tuple) -> tuple[int | None, tuple[int, ...]]:
+        """``ahead`` and ``least`` at ``loc`` for these flag and x values: a tabled crossing takes its best gain
+        and least costs over the values its x may still have when it fires (its own, or one that an edge still
+        able to fire writes before it); one that no such value lets fire is not crossed."""
+        comp, below, goal_comp, out, static_best, static_cheap = self.dag
+        at = comp[loc]
+        order = below.get(at)
+        if order is None:
+            return static_best[at], static_cheap[at] or (0,) * len(self.budgets)
+        n, nb = len(self.flags), len(self.budgets)
+        is_open, _ = self._open_part(key[:n])
+        xpart = self._xparts.get(key[:n])
+        if xpart is None:  # per tabled crossing: the best gain and least costs over what open edges write
+            xpart = self._xparts[key[:n]] = {}
+            for tab in self._tabs:
+                _, _, const, single, multi = tab
+                hits = [*const, *(row[1:] for row in single if is_open[row[0]]),
+                        *(row[1:] for row in multi if all(is_open[k] for k in row[0]))]
+                xpart[id(tab)] = (max(h[0] for h in hits), tuple(min(h[1][j] for h in hits) for j in range(nb))) \
+                    if hits else None
+        best: dict = dict(static_best)
+        cheap: dict = dict(static_cheap)
+        for cc in order:
+            b = 0 if cc in goal_comp else None
+            ch = (0,) * nb if cc in goal_comp else None
+            for d, g, c, tab in out[cc]:
+                if best[d] is None:
+                    continue
+                if tab is not None:
+                    own = tab[1].get(key[n + self._xpos[tab[0]]])
+                    p = xpart[id(tab)]
+                    if own is None:
+                        if p is None:
+                            continue
+                        g, c = p
+                    elif p is None:
+                        g, c = own
+                    else:
+                        g = own[0] if own[0] > p[0] else p[0]
+                        c = tuple(map(min, own[1], p[1]))
+                v = g + best[d]
+                b = v if b is None or v > b else b
+                w = tuple(p + q for p, q in zip(c, cheap[d], strict=True))
+                ch = w if ch is None else tuple(min(p, q) for p, q in zip(ch, w, strict=True))
+            best[cc], cheap[cc] = b, ch
+        return best[at], cheap[at] or (0,) * nb
+
+    def _open_part(self, fkey: tuple) -> tuple[list[bool], list]:
+        """For these flag values: which flags are open, and per tabled flag the best entry gain and least
+        costs over the values that edges still able to fire write into its x (None: none), cached."""
+        hit = self._parts.get(fkey)
+        if hit is not None:
+            return hit
+        flags, prep = self.flags, self._prep
+        n = len(flags)
+        is_open = [fkey[k] == flags[k].open for k in range(n)]
+        part: list = [None] * n
+        for k in range(n):
+            if not is_open[k] or prep[k] is None:
+                continue
+            const_g, const_c, single_g, single_c, multi = prep[k]
+            eg, ec = const_g, list(const_c) if const_c is not None else [None] * len(single_c)
+            for gv, g in single_g:
+                if is_open[g]:
+                    eg = gv if eg is None else max(eg, gv)
+                    break
+            for j, row in enumerate(single_c):
+                for cv, g in row:
+                    if is_open[g]:
+                        ec[j] = cv if ec[j] is None else min(ec[j], cv)
+                        break
+            for need, gv, cv in multi:
+                if all(is_open[g] for g in need):
+                    eg = gv if eg is None else max(eg, gv)
+                    ec = [c if e is None else min(e, c) for e, c in zip(ec, cv, strict=True)]
+            if eg is not None:
+                part[k] = (eg, tuple(ec))
+        hit = self._parts[fkey] = (is_open, part)
+        return hit
+
     def _items(self, loc: int, key: tuple) -> list[tuple[int, tuple[int, ...]]]:
         """The open flags as knapsack items ``(net gain, least costs)`` at ``loc`` with these flag and x values."""
-        flags = self.flags
-        n = len(flags)
-        nb = len(self.budgets)
-        is_open = [key[k] == flags[k].open for k in range(n)]
-        prep = self._prep
+        n = len(self.flags)
+        is_open, part = self._open_part(key[:n])
         rows = []
-        for k in range(n):
+        for k, region, gain, cost, fixed, xk, tables in self._rowdata:
             if not is_open[k]:
                 continue
-            f = flags[k]
-            if loc in f.region:
-                value, cost = f.gain, f.cost
-            elif f.x is None:
-                value = f.gain + f.entry_gain
-                cost = tuple(a + b for a, b in zip(f.cost, f.entry_cost, strict=True))
+            if loc in region:
+                value = gain
+            elif xk is None:
+                value, cost = fixed
             else:
-                const_g, const_c, single_g, single_c, multi = prep[k]
-                now = f.tables.get(key[n + self._xpos[f.x]])  # type: ignore[union-attr]
-                eg = now[0] if now is not None else None
-                ec = list(now[1]) if now is not None else [None] * nb
-                if const_g is not None:
-                    eg = const_g if eg is None else max(eg, const_g)
-                    ec = [c if e is None else min(e, c) for e, c in zip(ec, const_c, strict=True)]
-                for gv, g in single_g:
-                    if is_open[g]:
-                        eg = gv if eg is None else max(eg, gv)
-                        break
-                for j in range(nb):
-                    for cv, g in single_c[j]:
-                        if is_open[g]:
-                            ec[j] = cv if ec[j] is None else min(ec[j], cv)
-                            break
-                for need, gv, cv in multi:
-                    if all(is_open[g] for g in need):
-                        eg = gv if eg is None else max(eg, gv)
-                        ec = [c if e is None else min(e, c) for e, c in zip(ec, cv, strict=True)]
-                if eg is None:
-                    continue  # no entry into the region is possible any more
-                value = f.gain + eg
-                cost = tuple(a + b for a, b in zip(f.cost, ec, strict=True))
+                now = tables.get(key[xk])
+                p = part[k]
+                if now is None:
+                    if p is None:
+                        continue  # no entry into the region is possible any more
+                    eg, ec = p
+                elif p is None:
+                    eg, ec = now
+                else:
+                    eg = now[0] if now[0] > p[0] else p[0]
+                    ec = tuple(map(min, now[1], p[1]))
+                value = gain + eg
+                cost = tuple(map(add, cost, ec))
             if value > 0:
                 rows.append((value, cost))
         return rows
@@ -237,19 +326,21 @@ class Gains:
     def bound(self, state) -> int | None:
         """An upper bound on ``sign * v`` over the goal states reachable from ``state``; None: none is."""
         loc, values = state
-        ahead = self.ahead[loc]
-        if ahead is None:
+        if self.ahead[loc] is None:
             return None
         key = self._key(values)
         ck = (loc, key)
-        curve = self._curves.get(ck)
-        if curve is None:
-            curve = self._curves[ck] = self._curve(loc, key)
+        hit = self._curves.get(ck)
+        if hit is None:
+            ahead, least = self._crossings(loc, key) if self.dag is not None else (self.ahead[loc], self.least[loc])
+            hit = self._curves[ck] = (None if ahead is None else self._curve(loc, key), ahead, least)
+        curve, ahead, least = hit
+        if ahead is None:
+            return None
         base = self.sign * values[self.cell] + ahead
         if not self.budgets:
             return base + curve
         best = None
-        least = self.least[loc]
         for j, b in enumerate(self.budgets):
             cap = values[b.cell] - b.lo - least[j]
             if cap < 0:
@@ -281,6 +372,7 @@ class _Cells:
         self.ts = ts
         lay = ts.layout
         self.written = {n for e in ts.edges for n in written_names(e.update)}
+        self._reads: dict[int, tuple] = {}
         self.decl: dict[int, tuple] = {}
         for d in lay.decls:
             off = lay[d.name].offset
@@ -288,6 +380,9 @@ class _Cells:
                 self.decl[off + k] = (d.name, k, d)
 
     def of_name(self, n: str) -> set[int]:
+        """The cells of variable ``n``; none for a name that is no state variable (a block's local)."""
+        if n not in self.ts.layout:
+            return set()
         slot = self.ts.layout[n]
         return set(range(slot.offset, slot.offset + slot.decl.size))
 
@@ -305,6 +400,14 @@ class _Cells:
 
     def reads(self, e: Expr) -> set[int]:
         """The written cells ``e`` reads (every cell of an array it indexes by a non-constant)."""
+        hit = self._reads.get(id(e))
+        if hit is not None and hit[0] is e:  # the entry keeps e alive, so its id is not reused
+            return set(hit[1])
+        out = self._reads_of(e)
+        self._reads[id(e)] = (e, frozenset(out))
+        return out
+
+    def _reads_of(self, e: Expr) -> set[int]:
         out: set[int] = set()
         lay = self.ts.layout
 
@@ -723,13 +826,14 @@ def analyse_gains(ts: TransitionSystem, goal: Expr | None, objective: Expr | Non
     # which flags an edge needs open to fire (its guard, or the projection at its source)
     flag_list = list(assigned)
 
+    needed: dict[int, frozenset[int]] = {}
+
     def needs(i: int) -> frozenset[int]:
-        e = ts.edges[i]
-        out = set()
-        for k, (c, a) in enumerate(flag_list):
-            if firing_values(e, c) <= {a}:
-                out.add(k)
-        return frozenset(out)
+        hit = needed.get(i)
+        if hit is None:
+            e = ts.edges[i]
+            hit = needed[i] = frozenset(k for k, (c, a) in enumerate(flag_list) if firing_values(e, c) <= {a})
+        return hit
 
     loc_reach: dict[int, set[int]] = {}
 
@@ -765,7 +869,11 @@ def analyse_gains(ts: TransitionSystem, goal: Expr | None, objective: Expr | Non
                 costs = tuple(max(0, -cv[j][p][1]) if ex and p in cv[j] else 0 for j in range(len(budgets)))
                 old = tables.get(p)
                 tables[p] = (gp, costs) if old is None else (max(old[0], gp), tuple(map(min, old[1], costs)))
-        srcs = {ts.edges[i].src for i in ent}
+        return x, tables, write_groups(x, {ts.edges[i].src for i in ent})
+
+    def write_groups(x: int, srcs: set[int]) -> tuple:
+        """``((flags needed open, values), ...)``: what the edges that may fire before one from ``srcs``
+        write into ``x``, grouped by the flags each needs open."""
         groups: dict[frozenset, set] = {}
         for i, e in enumerate(ts.edges):
             w = None
@@ -777,7 +885,7 @@ def analyse_gains(ts: TransitionSystem, goal: Expr | None, objective: Expr | Non
             if w is None or not (reaches(e.dst) & srcs):
                 continue
             groups.setdefault(needs(i), set()).update(w)
-        return x, tables, tuple((k, frozenset(v)) for k, v in groups.items())
+        return tuple((k, frozenset(v)) for k, v in groups.items())
 
     flags: list[Flag] = []
     for fl, closing in assigned.items():
@@ -854,7 +962,56 @@ def analyse_gains(ts: TransitionSystem, goal: Expr | None, objective: Expr | Non
         best[cc], cheap[cc] = b, ch
     ahead = [best[comp[loc]] for loc in range(len(ts.locations))]
     least = [cheap[comp[loc]] or tuple(0 for _ in range(nb)) for loc in range(len(ts.locations))]
-    return Gains(vcell, sign, tuple(flags), tuple(budgets), ahead, least)
+    # crossings whose gain and costs read one projected cell, tabled by its value, and the DAG to redo per state
+    dag = None
+    tabled: dict[int, tuple] = {}
+    for i in range(n_edges):
+        if not crossing[i]:
+            continue
+        e = ts.edges[i]
+        deltas = [_delta(e, vcell, cells)] + [_delta(e, b.cell, cells) for b in budgets]
+        if any(d is None for d in deltas):
+            continue
+        r = set()
+        for d in deltas:
+            for _, y in d:  # type: ignore[union-attr]
+                r |= cells.reads(y)
+        if len(r) != 1 or cells.domain(next(iter(r))) is None:
+            continue
+        (x,) = r
+        gv = rng.by_value(i, vcell, None, x)
+        cv = [rng.by_value(i, b.cell, None, x) for b in budgets]
+        if gv is None or any(c is None for c in cv):
+            continue
+        table = {p: (hi if sign > 0 else -lo, tuple(max(0, -cv[j].get(p, (0, 0))[1]) for j in range(nb)))
+                 for p, (lo, hi) in gv.items()}
+        # the values each group writes, folded into the best gain and least costs they allow (as for entries)
+        const, single, multi = [], [], []
+        for need, ws in write_groups(x, {e.src}):
+            hits = [table[p] for p in ws if p in table]
+            if not hits:
+                continue
+            row = (max(h[0] for h in hits), tuple(min(h[1][j] for h in hits) for j in range(nb)))
+            if not need:
+                const.append(row)
+            elif len(need) == 1:
+                single.append((next(iter(need)), *row))
+            else:
+                multi.append((tuple(need), *row))
+        tabled[i] = (x, table, tuple(const), tuple(single), tuple(multi))
+    if tabled:
+        order = list(reversed(list(nx.topological_sort(cond))))
+        out = {cc: [(comp[ts.edges[i].dst], his[i], cross_cost[i], tabled.get(i)) for i in out_edges.get(cc, ())]
+               for cc in order}
+        dyn: set = set()  # the components from which a tabled crossing may be crossed
+        for cc in order:
+            if any(t[3] is not None or t[0] in dyn for t in out[cc]):
+                dyn.add(cc)
+        below = {cc: [d for d in order if d in dyn and (d == cc or nx.has_path(cond, cc, d))] for cc in dyn}
+        dag = (comp, below, goal_comp, out, best, cheap)
+    out = Gains(vcell, sign, tuple(flags), tuple(budgets), ahead, least, dag)
+    out.cells, out.proj = cells, proj  # for the fault check of the same system (explicit/bound.py)
+    return out
 
 
 def _cost(rng: _Range, i: int, cell: int, flag) -> int:
