@@ -11,7 +11,8 @@ one path, no search, cross-checked against the spec's arithmetic) and raises
 The registry is one dict literal at the end of this module, as pyperplan's
 ``SEARCHES``: ``"explicit"`` (:func:`explicit_engine`, defined here),
 ``"smt"`` and ``"maxsat"`` (the survey's own decision encodings, :mod:`.survey`),
-``"heuristic"`` (the un-trusted planner behind the verified model), and
+``"heuristic"`` (the un-trusted planner behind the verified model), ``"labels"``
+(the survey's exact label-setting search, :mod:`.survey.labels`), and
 ``"gtn-smt"`` (the mission's GTN through the generic task-level
 encoding, the survey's analysis as providers; the task-level maxsat does not apply to the
 mission GTN, whose Λ has a declared range: :mod:`.survey.task_level`; not yet the
@@ -40,6 +41,7 @@ from .mission.plan import plan_from_trace, trace_from_plan
 from .mission.spec import Mission
 from .options import check_options
 from .result import PlanResult
+from .survey.labels import plan_labels
 from .survey.maxsat import plan_maxsat
 from .survey.smt import plan_smt
 from .verify.heuristic_engine import heuristic_engine
@@ -75,9 +77,14 @@ def plan(mission: Mission, level: int, engine: str = "explicit", timeout: float 
 
         model_system(mission, level)
         timeout = max(0.001, timeout - (time.perf_counter() - t0))
+    cpu0 = _cpu()
     result = fn(mission, level, timeout=timeout, **options)
     if not isinstance(result, PlanResult):
         raise InternalError(f"engine {engine} returned {type(result).__name__}, not a PlanResult")
+    if result.stats is not None:
+        # the engine's own CPU (tables, encoding, search; not the replay below), for the benchmarks
+        result = replace(result, stats=replace(
+            result.stats, extra={**result.stats.extra, "engine_cpu_seconds": round(_cpu() - cpu0, 6)}))
     if asked is not None and result.reason and f"time limit of {timeout:g} s" in result.reason:
         # the engine's share of the limit; the user gave the whole of it
         result = replace(result, reason=result.reason.replace(f"time limit of {timeout:g} s",
@@ -96,6 +103,14 @@ def plan(mission: Mission, level: int, engine: str = "explicit", timeout: float 
     if result.energy_used is not None and result.energy_used != v.energy_used:
         raise InternalError(f"engine {engine} reported energy {result.energy_used}, the model gives {v.energy_used}")
     return replace(result, trace=tuple(trace), energy_used=v.energy_used, seconds=time.perf_counter() - t0)
+
+
+def _cpu() -> float:
+    """CPU seconds of this process and of its finished children (an engine may solve in one)."""
+    import resource
+
+    children = resource.getrusage(resource.RUSAGE_CHILDREN)
+    return time.process_time() + children.ru_utime + children.ru_stime
 
 
 def explicit_engine(mission: Mission, level: int, *, timeout: float | None = None,
@@ -208,4 +223,5 @@ ENGINES: dict[str, Engine] = {
     "maxsat": plan_maxsat,
     "heuristic": heuristic_engine,
     "gtn-smt": gtn_smt_engine,
+    "labels": plan_labels,
 }

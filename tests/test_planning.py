@@ -91,12 +91,13 @@ def test_an_option_the_engine_does_not_declare_is_an_option_error(engine):
 
 
 def test_registry_is_the_literal_of_the_planning_module():
+    from gravitas_smt.survey.labels import plan_labels
     from gravitas_smt.survey.maxsat import plan_maxsat
     from gravitas_smt.survey.smt import plan_smt
     from gravitas_smt.verify.heuristic_engine import heuristic_engine
 
     literal = {"explicit": planning.explicit_engine, "smt": plan_smt, "maxsat": plan_maxsat,
-               "heuristic": heuristic_engine, "gtn-smt": planning.gtn_smt_engine}
+               "heuristic": heuristic_engine, "gtn-smt": planning.gtn_smt_engine, "labels": plan_labels}
     assert literal == planning.ENGINES
 
 

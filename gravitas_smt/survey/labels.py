@@ -1,0 +1,295 @@
+"""The survey as label setting: depth-first branch and bound over (surveyed set, position, energy, Λ).
+
+Contract: :func:`plan_labels` returns ``optimal`` only when the search has
+finished, ``infeasible`` only when it finished without a plan, and otherwise
+(``timeout`` reached) ``feasible`` with the best plan found or ``unknown``.
+Every plan is scored again by the spec's arithmetic here and replayed on the
+model by :func:`gravitas_smt.planning.plan` like any engine's.
+
+Why: a survey plan is a sequence of distinct decisions of :mod:`.decisions`
+(area, at Level 2 its pattern) and Λ is a sum of per-decision constants, so
+what a plan can still do depends only on the set of areas surveyed, the
+position and the energy used. A *label* is that state with its Λ. The search
+extends labels depth first (every label is also a finished plan when its
+surveyed set holds the critical areas and an ending is allowed from it) and
+drops a label when
+
+* another label with the same set and position used no more energy and has
+  no less Λ (*dominance*: every continuation of the dropped label is open to
+  the other, with the same gains and costs), or
+* its upper bound is no better than the incumbent. The bound
+  (:meth:`LabelSearch.upper`) is a fractional knapsack over the areas not
+  yet surveyed: area ``a`` adds at most ``g_a`` (its best gain less the
+  cheapest leg into it from any point the vehicle can be at) and uses at
+  least ``w_a`` energy (its cheapest survey plus the cheapest leg in), the
+  critical ones are forced in, the rendezvous is an item of its own; every
+  area of a plan has exactly one leg in, so this relaxes every
+  continuation: admissible.
+
+Both rules keep some optimal plan, so a finished search is a proof. The
+numbers behind the choice of this engine, and what was tried:
+``docs/decisions/2026-12-17-survey-label-setting.md``.
+"""
+
+from __future__ import annotations
+
+import time
+from dataclasses import dataclass, replace
+
+from ..deadline import Deadline, TimeUp
+from ..mission.spec import Mission
+from ..mission.tables import FINAL, START
+from ..result import PlanResult, Stats, Status, peak_rss_bytes
+from .decisions import DecisionProblem, decision_problem, plan_of, result_of
+
+NO = -(1 << 62)  # "no plan": below every Λ
+
+
+@dataclass(frozen=True, slots=True)
+class Outcome:
+    """The search's answer: the best option sequence and ending, its Λ, whether it is proven."""
+
+    options: tuple[int, ...] | None  # indices into the problem's options
+    rendezvous: bool
+    lambda_: int | None
+    proven: bool
+    labels: int  # labels expanded
+    pruned_bound: int
+    pruned_dominance: int
+    root_bound: int | None
+
+
+class LabelSearch:
+    """The tables of one decision problem laid out for the search; :meth:`run` searches."""
+
+    def __init__(self, prob: DecisionProblem) -> None:
+        self.prob = prob
+        m = prob.mission
+        opts = prob.options
+        self.energy = m.energy
+        areas = sorted({o.area for o in opts})
+        self.bit = {a: 1 << k for k, a in enumerate(areas)}
+        self.areas = areas
+        crit = 0
+        self.impossible = False  # a critical area no option can survey
+        for i in m.critical:
+            if i in self.bit:
+                crit |= self.bit[i]
+            else:
+                self.impossible = True
+        self.critical = crit
+        # the points a plan can be at: the start and the exit of every option
+        points = sorted({START} | {o.exit for o in opts})
+        owner = prob.owner
+        # moves[p]: (area bit, option, exit, energy of leg + survey, Λ of leg + survey)
+        self.moves: dict[int, list[tuple[int, int, int, int, int]]] = {}
+        for p in points:
+            row = []
+            for n, o in enumerate(opts):
+                if owner[p] == o.area or not prob.leg_ok(p, o.entry):
+                    continue
+                de = prob.leg_cons[p][o.entry] + o.cons
+                if de <= self.energy:
+                    row.append((self.bit[o.area], n, o.exit, de, o.gain - prob.leg_cost[p][o.entry]))
+            self.moves[p] = row
+        # endings from each point: stop there (report or not) and/or the rendezvous
+        report, rend = m.report, m.rendezvous
+        self.stop: dict[int, bool] = {}
+        self.rend: dict[int, tuple[int, int] | None] = {}
+        for p in points:
+            surfaced_ok = not prob.near[p]
+            self.stop[p] = rend == "optional" and (report != "required" or surfaced_ok)
+            can = prob.leg_ok(p, FINAL) and (report != "required" or surfaced_ok)
+            self.rend[p] = (
+                (prob.leg_cons[p][FINAL], m.reward_rendezvous - prob.leg_cost[p][FINAL]) if can else None
+            )
+        ends = [r for r in self.rend.values() if r is not None]
+        if rend == "required":
+            self.reserve = min((c for c, _ in ends), default=0)
+            self.end_gain = max((g for _, g in ends), default=NO)
+        else:
+            self.reserve = 0
+            self.end_gain = max([0, *(g for _, g in ends)])
+        if not any(self.stop.values()) and not ends:
+            self.impossible = True
+        # knapsack items: per area the best gain and least energy over its options and ways in
+        gain: dict[int, int] = {}
+        weight: dict[int, int] = {}
+        for p in points:
+            for bit_, n, _, de, dl in self.moves[p]:
+                a = opts[n].area
+                gain[a] = max(gain.get(a, NO), dl)
+                weight[a] = min(weight.get(a, de), de)
+        self.item_gain, self.item_weight = gain, weight
+        reachable = 0
+        for a in gain:
+            reachable |= self.bit[a]
+        if crit & ~reachable:
+            self.impossible = True
+        self.forced = [(self.bit[a], gain[a], weight[a]) for a in areas if self.bit[a] & crit and a in gain]
+        free = [(gain[a], weight[a], self.bit[a]) for a in areas if not self.bit[a] & crit and gain.get(a, NO) > 0]
+        # by gain per energy, best first (an item of no energy first of all)
+        free.sort(key=lambda t: (-(t[0] / t[1]) if t[1] else float("-inf")))
+        self.free = [(b, g, w) for g, w, b in free]
+
+    def upper(self, done: int, q: int, used: int, lam: int) -> int:
+        """An upper bound on the Λ of every plan that extends the label (``NO`` when none can exist).
+
+        ``done``: bit set of the areas surveyed, ``used``: energy used, ``lam``: Λ so far.
+        """
+        cap = self.energy - used - self.reserve
+        val = lam + self.end_gain
+        for b, g, w in self.forced:
+            if not done & b:
+                cap -= w
+                val += g
+        if cap < 0:
+            return NO
+        for b, g, w in self.free:
+            if done & b:
+                continue
+            if w <= cap:
+                cap -= w
+                val += g
+            else:
+                return val + g * cap // w
+        return val
+
+    def ending(self, p: int, used: int) -> tuple[int, bool] | None:
+        """The best way to finish at ``p`` having used ``used``: (Λ it adds, with the rendezvous)."""
+        best = (0, False) if self.stop[p] else None
+        r = self.rend[p]
+        if r is not None and used + r[0] <= self.energy and (best is None or r[1] > best[0]):
+            best = (r[1], True)
+        return best
+
+    def run(self, deadline: Deadline, incumbent: int = NO, use_bound: bool = True,
+            use_dominance: bool = True, bound_fn=None) -> Outcome:
+        """Search every label not pruned; ``proven`` unless the deadline stopped it (see the module docstring).
+
+        ``incumbent``: a Λ some valid plan reaches; only better plans are looked for.
+        """
+        best = [incumbent, None, False]  # Λ, options, rendezvous
+        counts = [0, 0, 0]  # expanded, pruned by the bound, by dominance
+        if self.impossible:
+            return Outcome(None, False, None, True, 0, 0, 0, None)
+        root = self.upper(0, START, 0, 0)
+        fronts: dict[tuple[int, int], list[list[int]]] = {}
+        path: list[int] = []
+        moves, critical, energy = self.moves, self.critical, self.energy
+        upper, ending = bound_fn or self.upper, self.ending
+
+        def expand(done: int, p: int, used: int, lam: int) -> None:
+            counts[0] += 1
+            if counts[0] & 1023 == 0:
+                deadline.check()
+            if done & critical == critical:
+                end = ending(p, used)
+                if end is not None and lam + end[0] > best[0]:
+                    best[0], best[1], best[2] = lam + end[0], tuple(path), end[1]
+            children = []
+            for b, n, q, de, dl in moves[p]:
+                if done & b:
+                    continue
+                u = used + de
+                if u > energy:
+                    continue
+                d2, l2 = done | b, lam + dl
+                ub = upper(d2, q, u, l2) if use_bound else -NO
+                if ub <= best[0]:
+                    counts[1] += 1
+                    continue
+                if use_dominance:
+                    key = (d2, q)
+                    front = fronts.get(key)
+                    label = [u, l2, 1]
+                    if front is None:
+                        fronts[key] = [label]
+                    else:
+                        if any(f[0] <= u and f[1] >= l2 for f in front):
+                            counts[2] += 1
+                            continue
+                        for f in front:
+                            if f[0] >= u and f[1] <= l2:
+                                f[2] = 0  # dominated by the new label: not expanded any more
+                        front[:] = [f for f in front if f[2]]
+                        front.append(label)
+                else:
+                    label = [u, l2, 1]
+                children.append((ub, n, d2, q, u, l2, label))
+            children.sort(key=lambda c: -c[0])
+            for ub, n, d2, q, u, l2, label in children:
+                if not label[2]:
+                    counts[2] += 1
+                    continue
+                if ub <= best[0]:
+                    counts[1] += 1
+                    continue
+                path.append(n)
+                expand(d2, q, u, l2)
+                path.pop()
+
+        proven = True
+        try:
+            expand(0, START, 0, 0)
+        except TimeUp:
+            proven = False
+        found = best[1] is not None
+        return Outcome(
+            best[1] if found else None, best[2], best[0] if found else None, proven,
+            counts[0], counts[1], counts[2], None if root == NO else root,
+        )
+
+
+def plan_labels(mission: Mission, level: int, *, timeout: float | None = None, bound: bool = True,
+                dominance: bool = True) -> PlanResult:
+    """Plan ``mission`` at ``level`` by label setting (see the module docstring).
+
+    ``bound``/``dominance``: the two pruning rules (both sound; off only to measure them).
+
+    >>> from gravitas_smt.mission.spec import Area, Mission
+    >>> m = Mission((0, 0), (100, 0), 1000, (Area("A", (10, 0), 30, 30, 500),), reward_rendezvous=7)
+    >>> r = plan_labels(m, 1)
+    >>> r.status.value, r.lambda_, [str(s) for s in r.plan]
+    ('optimal', 381, ['A'])
+    """
+    t0 = time.process_time()
+    deadline = Deadline(timeout)
+    prob = decision_problem(mission, level)
+    t1 = time.process_time()
+    search = LabelSearch(prob)
+    t2 = time.process_time()
+    out = search.run(deadline, use_bound=bound, use_dominance=dominance)
+    t3 = time.process_time()
+    stats = Stats(
+        engine="labels",
+        seconds=t3 - t0,
+        states=out.labels,
+        encode_seconds=t2 - t0,
+        solve_seconds=t3 - t2,
+        peak_memory_bytes=peak_rss_bytes(),
+        search="depth-first label setting" + (", knapsack bound" if bound else "")
+        + (", dominance" if dominance else ""),
+        extra={
+            "tables_seconds": round(t1 - t0, 6),
+            "pruned_by_bound": out.pruned_bound,
+            "pruned_by_dominance": out.pruned_dominance,
+            "lambda_upper_bound": out.root_bound if not out.proven else out.lambda_,
+        },
+    )
+    best = None
+    if out.options is not None:
+        chosen = [prob.options[n] for n in out.options]
+        report = mission.report == "required"
+        best = (plan_of(prob, chosen, report, out.rendezvous), out.lambda_)
+    if best is None and out.proven:
+        return PlanResult(Status.INFEASIBLE, "labels", level, stats=stats,
+                          reason="exhaustive label search: no plan reaches the goal")
+    result = result_of(prob, best, out.proven, stats, "labels")
+    if not out.proven:
+        why = f"time limit of {timeout:g} s"
+        reason = (f"{why}: the best plan found, optimality not proven" if best is not None
+                  else f"{why} before any plan")
+        result = replace(result, reason=reason)
+    return result
+
