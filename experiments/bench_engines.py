@@ -11,6 +11,13 @@ engines must agree on Λ on every instance; a disagreement is printed and makes
 the script exit 1. Once an engine fails to prove some instance of a size it is
 not run on larger sizes of that level.
 
+Two more columns compare like with like, as issue 12's target is stated:
+``engine s`` is a project engine's own CPU (the planning call less the
+replay of its plan on the model, which every answer gets and the peer's
+too: ``engine_cpu_seconds`` of :func:`gravitas_smt.planning.plan`), and
+``x solver`` its median and worst per-instance ratio to CP-SAT's solver
+CPU (its search, one worker).
+
 ``gtn-smt`` is the task-level path (the mission's GTN through
 :func:`gravitas_smt.gtn_plan.plan_gtn`, the survey's analysis as providers:
 :mod:`gravitas_smt.survey.task_level`); ``gtn-smt-bare`` the same without
@@ -20,6 +27,7 @@ median and worst per-instance ratio to the survey's own encoding of that kind.
     python experiments/bench_engines.py --quick                    # small sizes, two seeds
     python experiments/bench_engines.py --levels 2 --sizes 5,8     # five seeds each
     python experiments/bench_engines.py --levels 2 --sizes 5 --engines smt,maxsat,gtn-smt
+    python experiments/bench_engines.py --levels 1,2 --sizes 8,12 --engines cpsat,labels,maxsat
 """
 
 from __future__ import annotations
@@ -50,6 +58,8 @@ def _cell(paths: dict[int, Path], level: int, engine: str, runs: int, limit: flo
             "cpu_seconds": statistics.median(m.cpu_seconds for m in ms),
             "peak_rss_mb": max(m.peak_rss_mb for m in ms),
             "solver_seconds": statistics.median(solver) if solver else None,
+            "engine_seconds": statistics.median(eng) if (eng := [m.engine_seconds for m in ms
+                                                                 if m.engine_seconds is not None]) else None,
         }
     return out
 
@@ -98,7 +108,8 @@ def main(argv: list[str] | None = None) -> int:
             print(f"\nLevel {level}  ({len(seeds)} seeds, {args.runs} run(s) each, limit {args.limit:g} s per run)")
             print(
                 f"{'areas':>5} {'engine':>15} {'proven':>7} {'median s':>9} {'worst s':>9} {'rss MB':>7}"
-                f" {'x cpsat':>8} {'worst x':>8} {'cp-sat solver s':>16} {'x own':>7} {'worst x':>8}"
+                f" {'x cpsat':>8} {'worst x':>8} {'cp-sat solver s':>16} {'engine s':>17} {'x solver':>8}"
+                f" {'worst x':>8} {'x own':>7} {'worst x':>8}"
             )
             for n in sizes:
                 paths = instance_paths(Path(tmp), n, seeds)
@@ -118,6 +129,13 @@ def main(argv: list[str] | None = None) -> int:
                         if "cpsat" in cells and engine != "cpsat" and cells["cpsat"][s]["cpu_seconds"] > 0
                     ]
                     solver = [c["solver_seconds"] for c in cell.values() if c["solver_seconds"] is not None]
+                    mine = [c["engine_seconds"] for c in cell.values() if c["engine_seconds"] is not None]
+                    to_solver = [
+                        c["engine_seconds"] / max(cells["cpsat"][s]["solver_seconds"], 1e-4)
+                        for s, c in cell.items()
+                        if "cpsat" in cells and engine != "cpsat" and c["engine_seconds"] is not None
+                        and cells["cpsat"][s]["solver_seconds"] is not None
+                    ]
                     own = _own_engine(engine)
                     own_ratios = [
                         c["cpu_seconds"] / cells[own][s]["cpu_seconds"]
@@ -129,6 +147,9 @@ def main(argv: list[str] | None = None) -> int:
                         f" {max(c['peak_rss_mb'] for c in cell.values()):7.1f}"
                         + (f" {statistics.median(ratios):8.2f} {max(ratios):8.2f}" if ratios else f" {'':>8} {'':>8}")
                         + (f" {statistics.median(solver):7.3f} / {max(solver):6.3f}" if solver else f" {'':>16}")
+                        + (f" {statistics.median(mine):8.4f} / {max(mine):6.3f}" if mine else f" {'':>17}")
+                        + (f" {statistics.median(to_solver):8.2f} {max(to_solver):8.2f}" if to_solver
+                           else f" {'':>8} {'':>8}")
                         + (f" {statistics.median(own_ratios):7.2f} {max(own_ratios):8.2f}" if own_ratios else ""),
                         flush=True,
                     )

@@ -82,6 +82,8 @@ def run(job: dict) -> dict:
         engine, options = VARIANTS.get(job["engine"], (job["engine"], {}))
         result = plan(mission, level, engine=engine, timeout=job.get("timeout"), **options)
         status, value, steps = result.status.value, result.lambda_, result.plan
+        if result.stats is not None and "engine_cpu_seconds" in result.stats.extra:
+            extra["engine_seconds"] = result.stats.extra["engine_cpu_seconds"]  # without the replay
     # an engine may solve in a child process (RC2 under a time limit): its CPU and memory count too
     children = resource.getrusage(resource.RUSAGE_CHILDREN)
     cpu = time.process_time() - t0 + children.ru_utime + children.ru_stime

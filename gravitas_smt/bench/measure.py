@@ -32,6 +32,7 @@ class Measurement:
     peak_rss_mb: float
     timed_out: bool = False
     solver_seconds: float | None = None  # a peer's own solver time, where it reports one
+    engine_seconds: float | None = None  # a project engine's own CPU: the planning call less the replay
 
     def as_dict(self) -> dict[str, Any]:
         return {
@@ -43,6 +44,7 @@ class Measurement:
             "peak_rss_mb": self.peak_rss_mb,
             "timed_out": self.timed_out,
             "solver_seconds": self.solver_seconds,
+            "engine_seconds": self.engine_seconds,
         }
 
 
@@ -76,4 +78,5 @@ def measure_plan(mission_path: str, level: int, engine: str, timeout: float) -> 
         process_cpu_seconds=out["process_cpu_seconds"],
         peak_rss_mb=out["peak_rss_mb"],
         solver_seconds=out.get("solver_seconds"),
+        engine_seconds=out.get("engine_seconds"),
     )

@@ -33,6 +33,7 @@ numbers behind the choice of this engine, and what was tried:
 
 from __future__ import annotations
 
+import math
 import time
 from dataclasses import dataclass, replace
 
@@ -41,6 +42,7 @@ from ..mission.spec import Mission
 from ..mission.tables import FINAL, START
 from ..result import PlanResult, Stats, Status, peak_rss_bytes
 from .decisions import DecisionProblem, decision_problem, plan_of, result_of
+from .walk_bound import WalkBound
 
 NO = -(1 << 62)  # "no plan": below every Λ
 
@@ -116,7 +118,7 @@ class LabelSearch:
         gain: dict[int, int] = {}
         weight: dict[int, int] = {}
         for p in points:
-            for bit_, n, _, de, dl in self.moves[p]:
+            for _b, n, _, de, dl in self.moves[p]:
                 a = opts[n].area
                 gain[a] = max(gain.get(a, NO), dl)
                 weight[a] = min(weight.get(a, de), de)
@@ -163,13 +165,18 @@ class LabelSearch:
             best = (r[1], True)
         return best
 
-    def run(self, deadline: Deadline, incumbent: int = NO, use_bound: bool = True,
-            use_dominance: bool = True, bound_fn=None) -> Outcome:
-        """Search every label not pruned; ``proven`` unless the deadline stopped it (see the module docstring).
+    def run(self, deadline: Deadline, incumbent: Outcome | None = None, use_bound: bool = True,
+            use_dominance: bool = True, bound_fn=None, walk: WalkBound | None = None,
+            limit: int | None = None) -> Outcome:
+        """Search every label not pruned; ``proven`` unless a limit stopped it (see the module docstring).
 
-        ``incumbent``: a Λ some valid plan reaches; only better plans are looked for.
+        ``incumbent``: an earlier outcome whose plan is valid; only better plans are looked for.
+        ``bound_fn`` replaces the knapsack bound (tests); ``walk`` adds its bound to it;
+        ``limit``: stop (unproven) after that many labels.
         """
-        best = [incumbent, None, False]  # Λ, options, rendezvous
+        best = [NO, None, False]  # Λ, options, rendezvous
+        if incumbent is not None and incumbent.options is not None:
+            best = [incumbent.lambda_, incumbent.options, incumbent.rendezvous]
         counts = [0, 0, 0]  # expanded, pruned by the bound, by dominance
         if self.impossible:
             return Outcome(None, False, None, True, 0, 0, 0, None)
@@ -178,11 +185,17 @@ class LabelSearch:
         path: list[int] = []
         moves, critical, energy = self.moves, self.critical, self.energy
         upper, ending = bound_fn or self.upper, self.ending
+        if walk is not None:
+            wtab, wrow, wstep, wtotal, wpi = walk.table, walk.row, walk.step, walk.total + 1e-6, walk.pi_bit
+            root = min(root, walk.upper(0.0, START, 0, 0))
+        stop_at = limit if limit is not None else -1
 
-        def expand(done: int, p: int, used: int, lam: int) -> None:
+        def expand(done: int, p: int, used: int, lam: int, pi_done: float) -> None:
             counts[0] += 1
             if counts[0] & 1023 == 0:
                 deadline.check()
+            if counts[0] == stop_at:
+                raise _Limit
             if done & critical == critical:
                 end = ending(p, used)
                 if end is not None and lam + end[0] > best[0]:
@@ -195,8 +208,18 @@ class LabelSearch:
                 if u > energy:
                     continue
                 d2, l2 = done | b, lam + dl
+                if walk is not None:
+                    pi2 = pi_done + wpi[b]
+                    wub = l2 + wtab[(energy - u) // wstep][wrow[q]] + wtotal - pi2
+                    if wub < best[0] + 1:
+                        counts[1] += 1
+                        continue
+                else:
+                    pi2 = wub = -NO
                 ub = upper(d2, q, u, l2) if use_bound else -NO
-                if ub <= best[0]:
+                if wub < ub:
+                    ub = wub
+                if ub < best[0] + 1:
                     counts[1] += 1
                     continue
                 if use_dominance:
@@ -216,36 +239,48 @@ class LabelSearch:
                         front.append(label)
                 else:
                     label = [u, l2, 1]
-                children.append((ub, n, d2, q, u, l2, label))
+                children.append((ub, n, d2, q, u, l2, pi2, label))
             children.sort(key=lambda c: -c[0])
-            for ub, n, d2, q, u, l2, label in children:
+            for ub, n, d2, q, u, l2, pi2, label in children:
                 if not label[2]:
                     counts[2] += 1
                     continue
-                if ub <= best[0]:
+                if ub < best[0] + 1:
                     counts[1] += 1
                     continue
                 path.append(n)
-                expand(d2, q, u, l2)
+                expand(d2, q, u, l2, pi2)
                 path.pop()
 
         proven = True
         try:
-            expand(0, START, 0, 0)
-        except TimeUp:
+            expand(0, START, 0, 0, 0.0)
+        except (TimeUp, _Limit):
             proven = False
         found = best[1] is not None
         return Outcome(
             best[1] if found else None, best[2], best[0] if found else None, proven,
-            counts[0], counts[1], counts[2], None if root == NO else root,
+            counts[0], counts[1], counts[2], None if root == NO else int(root),
         )
 
 
+class _Limit(Exception):
+    """The label limit of :meth:`LabelSearch.run` was reached."""
+
+
+#: labels searched with the knapsack bound alone before the walk bound is built (small missions end here)
+FIRST_LABELS = 2000
+
+
 def plan_labels(mission: Mission, level: int, *, timeout: float | None = None, bound: bool = True,
-                dominance: bool = True) -> PlanResult:
+                dominance: bool = True, walk: bool = True) -> PlanResult:
     """Plan ``mission`` at ``level`` by label setting (see the module docstring).
 
-    ``bound``/``dominance``: the two pruning rules (both sound; off only to measure them).
+    ``bound``/``dominance``/``walk``: the pruning rules (all sound; off only to measure them).
+    A first search of :data:`FIRST_LABELS` labels with the knapsack bound gives the
+    incumbent; when it has not finished, the walk bound
+    (:mod:`.walk_bound`) is optimised against that incumbent and the search runs again
+    with both bounds.
 
     >>> from gravitas_smt.mission.spec import Area, Mission
     >>> m = Mission((0, 0), (100, 0), 1000, (Area("A", (10, 0), 30, 30, 500),), reward_rendezvous=7)
@@ -259,7 +294,24 @@ def plan_labels(mission: Mission, level: int, *, timeout: float | None = None, b
     t1 = time.process_time()
     search = LabelSearch(prob)
     t2 = time.process_time()
-    out = search.run(deadline, use_bound=bound, use_dominance=dominance)
+    first = search.run(deadline, use_bound=bound, use_dominance=dominance,
+                       limit=FIRST_LABELS if walk and bound else None)
+    out, walk_root, t_walk = first, None, 0.0
+    if not first.proven and not deadline.expired():
+        tw = time.process_time()
+        wb = WalkBound(search)
+        try:
+            start = first
+            if wb.ok:
+                walk_root = wb.optimise(first.lambda_, deadline=deadline)
+                if wb.found is not None and (first.lambda_ is None or wb.found[0] > first.lambda_):
+                    start = replace(first, lambda_=wb.found[0], options=wb.found[1], rendezvous=wb.found[2])
+            out = search.run(deadline, start, use_dominance=dominance, walk=wb if wb.ok else None)
+        except TimeUp:
+            pass
+        t_walk = time.process_time() - tw
+        out = replace(out, labels=out.labels + first.labels, pruned_bound=out.pruned_bound + first.pruned_bound,
+                      pruned_dominance=out.pruned_dominance + first.pruned_dominance)
     t3 = time.process_time()
     stats = Stats(
         engine="labels",
@@ -269,12 +321,14 @@ def plan_labels(mission: Mission, level: int, *, timeout: float | None = None, b
         solve_seconds=t3 - t2,
         peak_memory_bytes=peak_rss_bytes(),
         search="depth-first label setting" + (", knapsack bound" if bound else "")
-        + (", dominance" if dominance else ""),
+        + (", walk bound" if walk_root is not None else "") + (", dominance" if dominance else ""),
         extra={
             "tables_seconds": round(t1 - t0, 6),
+            "walk_seconds": round(t_walk, 6),
+            "walk_root_bound": None if walk_root is None or walk_root == -math.inf else math.floor(walk_root + 1e-6),
             "pruned_by_bound": out.pruned_bound,
             "pruned_by_dominance": out.pruned_dominance,
-            "lambda_upper_bound": out.root_bound if not out.proven else out.lambda_,
+            "lambda_upper_bound": out.lambda_ if out.proven else out.root_bound,
         },
     )
     best = None

@@ -16,8 +16,10 @@ from gravitas_smt.deadline import Deadline
 from gravitas_smt.mission import generate_mission, load_mission
 from gravitas_smt.mission.tables import START
 from gravitas_smt.result import Status
+from gravitas_smt.survey import labels
 from gravitas_smt.survey.decisions import decision_problem
 from gravitas_smt.survey.labels import NO, LabelSearch, plan_labels
+from gravitas_smt.survey.walk_bound import WalkBound
 
 TINY = EXAMPLES / "missions" / "tiny.json"
 
@@ -182,6 +184,84 @@ def test_a_wrong_bound_is_caught():
             wrong_optimum += out.lambda_ != oracle(m, level)[1]
     assert caught["way in"] and caught["rendezvous"], caught
     assert wrong_optimum
+
+
+def _walk_searches():
+    """The searches of :func:`_searches` that have a move (without one there is no walk table)."""
+    for m, level, s in _searches():
+        if any(s.moves.values()):
+            yield m, level, s
+
+
+def _walk(s: LabelSearch, lower: int | None) -> WalkBound:
+    wb = WalkBound(s, buckets=40)
+    assert wb.ok
+    wb.optimise(lower)
+    return wb
+
+
+def _walk_upper(wb: WalkBound):
+    def upper(done, q, used, lam):
+        pi_done = sum(pi for b, pi in wb.pi_bit.items() if done & b)
+        return wb.upper(pi_done, q, used, lam)
+
+    return upper
+
+
+def test_the_walk_bound_is_never_below_the_best_completion():
+    n = 0
+    for m, level, s in _walk_searches():
+        for lower in (None, oracle(m, level)[1]):  # the penalties with and without subgradient steps
+            wb = _walk(s, lower)
+            assert not _violations(s, _walk_upper(wb))
+            n += 1
+    assert n >= 40
+
+
+def test_a_wrong_walk_bound_is_caught():
+    # moves rounded up to whole buckets instead of down: a continuation may then not fit
+    caught = 0
+    for m, level, s in _walk_searches():
+        wb = WalkBound(s, buckets=40)
+        wb.cost = -(-wb.energies // wb.step)
+        wb.cmin = int(wb.cost.min())
+        wb.optimise(oracle(m, level)[1])
+        caught += bool(_violations(s, _walk_upper(wb)))
+    assert caught
+
+
+def _always_walk(monkeypatch):
+    monkeypatch.setattr(labels, "FIRST_LABELS", 1)  # the walk stage runs on every mission
+
+
+@pytest.mark.parametrize("level", [1, 2])
+def test_with_the_walk_stage_equals_the_oracle(monkeypatch, level):
+    _always_walk(monkeypatch)
+    for seed in range(400, 406):
+        m = random_mission(seed, 2 + seed % 2)
+        r = plan_labels(m, level)
+        assert "walk bound" in r.stats.search or r.stats.extra["walk_root_bound"] is None
+        assert (r.status.value, r.lambda_) == oracle(m, level)[:2], (seed, level)
+
+
+@pytest.mark.slow
+@pytest.mark.parametrize("level,n", [(1, 5), (1, 6), (2, 3), (2, 4)])
+def test_with_the_walk_stage_many_missions_equal_the_oracle(monkeypatch, level, n):
+    _always_walk(monkeypatch)
+    for seed in range(2000, 2030):
+        m = random_mission(seed, n)
+        r = planning.plan(m, level, engine="labels")
+        assert (r.status.value, r.lambda_) == oracle(m, level)[:2], (seed, level)
+
+
+@pytest.mark.slow
+def test_with_the_walk_stage_generated_missions_agree_with_maxsat(monkeypatch):
+    _always_walk(monkeypatch)
+    for seed in range(3):
+        m = generate_mission(7, 90 + seed)
+        for level in (1, 2):
+            want = planning.plan(m, level, engine="maxsat" if level == 1 else "explicit")
+            assert planning.plan(m, level, engine="labels").lambda_ == want.lambda_, (seed, level)
 
 
 # ---------------------------------------------------------------- limits, infeasibility, the CLI

@@ -1,0 +1,209 @@
+"""A Lagrangian walk bound for the label search: what a plan can still gain, by a table lookup.
+
+Contract: after :meth:`WalkBound.optimise`, :meth:`WalkBound.upper` is an
+upper bound on the Λ of every plan that extends a label (surveyed set,
+position, energy used, Λ so far), for any multipliers: admissible whatever
+the optimisation did.
+
+Why: the knapsack bound of :mod:`.labels` weighs every area with its cheapest
+way in, ignoring the route; on generated missions that leaves gaps of 8-16 %
+and the search grows fast. Here the route is exact and "each area at most
+once" is relaxed instead. A *walk* is any sequence of decisions (areas may
+repeat) from a point with an ending; ``h(p, b)`` is the best Λ of a walk
+from point ``p`` using at most ``b`` energy buckets, where each visit of
+area ``a`` pays a penalty ``π_a >= 0``. For a label with set ``S`` at ``q``
+with energy ``e`` used, every real continuation is such a walk visiting each
+area outside ``S`` at most once and none inside it, so
+
+    Λ <= Λ_so_far + h(q, ⌊(E - e) / Δ⌋) + Σ_{a ∉ S} π_a
+
+(weak duality: the penalties cost at most what the credit gives back). Energy
+is counted in buckets of ``Δ`` energy, each move costing ``⌊de / Δ⌋``: a real
+continuation spends ``Σ de <= E - e``, so ``Σ ⌊de / Δ⌋ <= ⌊(E - e) / Δ⌋``,
+a relaxation. ``Δ`` is at most the cheapest move, so every move costs at
+least one bucket and ``h`` is a finite dynamic program over buckets
+(vectorised with numpy, a block of buckets at a time). The multipliers come
+from the knapsack's LP dual, improved by a few subgradient steps on the root
+label (Polyak steps towards the incumbent).
+"""
+
+from __future__ import annotations
+
+import math
+from typing import TYPE_CHECKING
+
+import numpy as np
+
+from ..deadline import NEVER, Deadline
+from ..mission.tables import START
+
+if TYPE_CHECKING:
+    from .labels import LabelSearch
+
+NO = -(1 << 62)
+
+
+class WalkBound:
+    """The walk table of one label search (see the module docstring)."""
+
+    def __init__(self, s: LabelSearch, buckets: int = 200, max_buckets: int = 20000) -> None:
+        self.s = s
+        pts = sorted(s.moves)
+        self.row = {p: k for k, p in enumerate(pts)}
+        bits = sorted(s.bit.values())
+        self.aidx = {b: k for k, b in enumerate(bits)}
+        moves = [(self.row[p], self.row[q], de, dl, self.aidx[b], n) for p in pts for b, n, q, de, dl in s.moves[p]]
+        cmin = min((m[2] for m in moves), default=0)
+        self.ok = cmin > 0
+        self.step = max(1, min(cmin, s.energy // buckets)) if self.ok else 1
+        self.nb = s.energy // self.step
+        if self.nb > max_buckets:
+            self.ok = False
+        if not self.ok:
+            return
+        moves.sort()
+        src = np.array([m[0] for m in moves])
+        self.dst = np.array([m[1] for m in moves])
+        self.energies = np.array([m[2] for m in moves])
+        self.cost = self.energies // self.step
+        self.val = np.array([m[3] for m in moves], dtype=float)
+        self.area = np.array([m[4] for m in moves])
+        self.option = [m[5] for m in moves]
+        self.starts = np.flatnonzero(np.r_[True, src[1:] != src[:-1]])
+        self.srows = src[self.starts]
+        self.by_row: dict[int, list[int]] = {}
+        for k, m in enumerate(moves):
+            self.by_row.setdefault(m[0], []).append(k)
+        self.cmin = int(self.cost.min())
+        stop = np.array([0.0 if s.stop[p] else -np.inf for p in pts])
+        rvc = np.array([(s.rend[p][0] // self.step) if s.rend[p] else 0 for p in pts])
+        rvv = np.array([s.rend[p][1] if s.rend[p] else -np.inf for p in pts], dtype=float)
+        b = np.arange(self.nb + 1)
+        self.base = np.maximum(stop[None, :], np.where(b[:, None] >= rvc[None, :], rvv[None, :], -np.inf))
+        self.pi = np.zeros(len(bits))
+        self.table: list[list[float]] | None = None
+        self.pi_bit: dict[int, float] = {}
+        self.total = 0.0
+        self.root = math.inf
+
+    def _dp(self, pi: np.ndarray) -> np.ndarray:
+        """``h[b, row]`` for the penalties ``pi``."""
+        h = self.base.copy()
+        v = (self.val - pi[self.area])[:, None]
+        c, dst = self.cost[:, None], self.dst[:, None]
+        lo = 0
+        while lo <= self.nb:
+            hi = min(self.nb + 1, lo + self.cmin)  # buckets lo..hi-1 read only buckets below lo
+            idx = np.arange(lo, hi)[None, :] - c
+            g = np.where(idx >= 0, h[np.maximum(idx, 0), dst], -np.inf) + v
+            red = np.maximum.reduceat(g, self.starts, axis=0)
+            blk = h[lo:hi]
+            blk[:, self.srows] = np.maximum(blk[:, self.srows], red.T)
+            lo = hi
+        return h
+
+    def _walk(self, h: np.ndarray, pi: np.ndarray) -> tuple[np.ndarray, list[int]]:
+        """How often the best walk from the start (whole budget) visits each area, and its options."""
+        counts = np.zeros(len(pi))
+        walk: list[int] = []
+        b, r = self.nb, self.row[START]
+        while True:
+            cur = h[b, r]
+            nxt = None
+            for k in self.by_row.get(r, ()):
+                ck = self.cost[k]
+                if ck <= b and abs(self.val[k] - pi[self.area[k]] + h[b - ck, self.dst[k]] - cur) < 1e-6:
+                    nxt = k
+                    break
+            if nxt is None:
+                return counts, walk
+            counts[self.area[nxt]] += 1
+            walk.append(self.option[nxt])
+            b, r = b - self.cost[nxt], self.dst[nxt]
+
+    def rollout(self, h: np.ndarray, pi: np.ndarray) -> tuple[int, tuple[int, ...], bool] | None:
+        """A real plan, greedily guided by the table: from the start, the move to an area not yet
+        surveyed that maximises its Λ less its penalty plus ``h`` after it; the best valid prefix.
+
+        (Λ, options, rendezvous), or None when no prefix reaches the goal.
+        """
+        s = self.s
+        done, p, used, lam = 0, START, 0, 0
+        chosen: list[int] = []
+        best = None
+        while True:
+            if done & s.critical == s.critical:
+                end = s.ending(p, used)
+                if end is not None and (best is None or lam + end[0] > best[0]):
+                    best = (lam + end[0], tuple(chosen), end[1])
+            pick, score = None, -math.inf
+            for b, n, q, de, dl in s.moves[p]:
+                u = used + de
+                if done & b or u > s.energy:
+                    continue
+                v = dl - pi[self.aidx[b]] + h[(s.energy - u) // self.step, self.row[q]]
+                if v > score:
+                    pick, score = (b, n, q, de, dl), v
+            if pick is None or score == -math.inf:
+                return best
+            b, n, q, de, dl = pick
+            done, p, used, lam = done | b, q, used + de, lam + dl
+            chosen.append(n)
+
+    def optimise(self, lower: int | None, iters: int = 20, deadline: Deadline = NEVER) -> float:
+        """Choose the penalties (LP dual of the knapsack, then subgradient steps); return the root bound.
+
+        ``lower``: a Λ some plan reaches (the steps aim at it); the plans of
+        :meth:`rollout` raise it, the best is kept in :attr:`found`.
+        """
+        s = self.s
+        cap = s.energy - s.reserve - sum(w for _, _, w in s.forced)
+        ratio = 0.0
+        for _, g, w in s.free:
+            if w > cap:
+                ratio = g / w
+                break
+            cap -= w
+        pi = np.zeros(len(self.aidx))
+        for a, g in s.item_gain.items():
+            pi[self.aidx[s.bit[a]]] = max(0.0, g - ratio * s.item_weight[a])
+        best_h, best_pi, best = None, pi, math.inf
+        theta, stall = 1.0, 0
+        target = lower if lower is not None and lower > NO else None
+        r0 = self.row[START]
+        self.found = None
+        for _ in range(iters):
+            deadline.check()
+            h = self._dp(pi)
+            root = h[self.nb, r0] + pi.sum()
+            counts, _ = self._walk(h, pi)
+            plan = self.rollout(h, pi)
+            if plan is not None and (target is None or plan[0] > target):
+                target, self.found = plan[0], plan
+            if root < best:
+                best_h, best_pi, best, stall = h, pi, root, 0
+            else:
+                stall += 1
+                if stall >= 2:
+                    theta, stall = theta / 2, 0
+            if target is None or root - target < 1:
+                break
+            g = counts - 1
+            g[(pi <= 0) & (g < 0)] = 0
+            norm = float((g * g).sum())
+            if norm == 0:
+                break
+            pi = np.maximum(0.0, pi + theta * (root - target) / norm * g)
+        self.pi = best_pi
+        self.table = best_h.tolist()
+        self.pi_bit = {b: float(best_pi[k]) for b, k in self.aidx.items()}
+        self.total = float(best_pi.sum())
+        self.root = best
+        return best
+
+    def upper(self, pi_done: float, q: int, used: int, lam: int) -> int:
+        """The bound of a label at ``q`` with ``used`` energy and Λ ``lam``; ``pi_done``: Σ π over its set."""
+        x = self.table[(self.s.energy - used) // self.step][self.row[q]]
+        if x == -math.inf:
+            return NO
+        return math.floor(lam + x + self.total - pi_done + 1e-6)
