@@ -187,6 +187,7 @@ class LabelSearch:
         upper, ending = bound_fn or self.upper, self.ending
         if walk is not None:
             wtab, wrow, wstep, wtotal, wpi = walk.table, walk.row, walk.step, walk.total + 1e-6, walk.pi_bit
+            wparea = {p: walk.parea[r] for p, r in wrow.items()}
             root = min(root, walk.upper(0.0, START, 0, 0))
         stop_at = limit if limit is not None else -1
 
@@ -201,6 +202,8 @@ class LabelSearch:
                 if end is not None and lam + end[0] > best[0]:
                     best[0], best[1], best[2] = lam + end[0], tuple(path), end[1]
             children = []
+            if walk is not None:
+                wprev = wparea[p]
             for b, n, q, de, dl in moves[p]:
                 if done & b:
                     continue
@@ -210,7 +213,7 @@ class LabelSearch:
                 d2, l2 = done | b, lam + dl
                 if walk is not None:
                     pi2 = pi_done + wpi[b]
-                    wub = l2 + wtab[(energy - u) // wstep][wrow[q]] + wtotal - pi2
+                    wub = l2 + wtab[(energy - u) // wstep][wrow[q]][wprev] + wtotal - pi2
                     if wub < best[0] + 1:
                         counts[1] += 1
                         continue
@@ -301,12 +304,9 @@ def plan_labels(mission: Mission, level: int, *, timeout: float | None = None, b
         tw = time.process_time()
         wb = WalkBound(search)
         try:
-            start = first
             if wb.ok:
                 walk_root = wb.optimise(first.lambda_, deadline=deadline)
-                if wb.found is not None and (first.lambda_ is None or wb.found[0] > first.lambda_):
-                    start = replace(first, lambda_=wb.found[0], options=wb.found[1], rendezvous=wb.found[2])
-            out = search.run(deadline, start, use_dominance=dominance, walk=wb if wb.ok else None)
+            out = search.run(deadline, first, use_dominance=dominance, walk=wb if wb.ok else None)
         except TimeUp:
             pass
         t_walk = time.process_time() - tw

@@ -8,21 +8,25 @@ the optimisation did.
 Why: the knapsack bound of :mod:`.labels` weighs every area with its cheapest
 way in, ignoring the route; on generated missions that leaves gaps of 8-16 %
 and the search grows fast. Here the route is exact and "each area at most
-once" is relaxed instead. A *walk* is any sequence of decisions (areas may
-repeat) from a point with an ending; ``h(p, b)`` is the best Λ of a walk
-from point ``p`` using at most ``b`` energy buckets, where each visit of
-area ``a`` pays a penalty ``π_a >= 0``. For a label with set ``S`` at ``q``
-with energy ``e`` used, every real continuation is such a walk visiting each
-area outside ``S`` at most once and none inside it, so
+once" is relaxed instead. A *walk* is any sequence of decisions from a point
+with an ending in which areas may repeat, but not two steps apart (no
+``a -> b -> a``: 2-cycle elimination, the relaxation's commonest defect);
+``h(p, x, b)`` is the best Λ of a walk from point ``p`` whose first area is
+not ``x`` (the area before ``p``'s), using at most ``b`` energy buckets, where
+each visit of area ``a`` pays a penalty ``π_a >= 0``. For a label with set
+``S`` at ``q``, reached from a point of area ``x`` (``x`` in ``S``), with
+energy ``e`` used, every real continuation is such a walk visiting each area
+outside ``S`` at most once and none inside it, so
 
-    Λ <= Λ_so_far + h(q, ⌊(E - e) / Δ⌋) + Σ_{a ∉ S} π_a
+    Λ <= Λ_so_far + h(q, x, ⌊(E - e) / Δ⌋) + Σ_{a ∉ S} π_a
 
 (weak duality: the penalties cost at most what the credit gives back). Energy
 is counted in buckets of ``Δ`` energy, each move costing ``⌊de / Δ⌋``: a real
 continuation spends ``Σ de <= E - e``, so ``Σ ⌊de / Δ⌋ <= ⌊(E - e) / Δ⌋``,
 a relaxation. ``Δ`` is at most the cheapest move, so every move costs at
 least one bucket and ``h`` is a finite dynamic program over buckets
-(vectorised with numpy, a block of buckets at a time). The multipliers come
+(vectorised with numpy, a block of buckets at a time; "first area not ``x``"
+takes the best and the second-best area of each point's moves). The multipliers come
 from the knapsack's LP dual, improved by a few subgradient steps on the root
 label (Polyak steps towards the incumbent).
 """
@@ -61,7 +65,7 @@ class WalkBound:
             self.ok = False
         if not self.ok:
             return
-        moves.sort()
+        moves.sort(key=lambda m: (m[0], m[4], m[1]))  # by source point, then area
         src = np.array([m[0] for m in moves])
         self.dst = np.array([m[1] for m in moves])
         self.energies = np.array([m[2] for m in moves])
@@ -69,8 +73,21 @@ class WalkBound:
         self.val = np.array([m[3] for m in moves], dtype=float)
         self.area = np.array([m[4] for m in moves])
         self.option = [m[5] for m in moves]
-        self.starts = np.flatnonzero(np.r_[True, src[1:] != src[:-1]])
-        self.srows = src[self.starts]
+        na = len(bits)
+        self.none = na  # the "previous area" of the start
+        self.parea = [na] * len(pts)  # the area of each point
+        for o in s.prob.options:
+            self.parea[self.row[o.exit]] = self.aidx[s.bit[o.area]]
+        parea = np.array(self.parea)
+        self.src_area = parea[src]
+        key = src * (na + 1) + self.area
+        self.gstarts = np.flatnonzero(np.r_[True, key[1:] != key[:-1]])  # groups: (source, area)
+        gsrc = src[self.gstarts]
+        self.garea = self.area[self.gstarts]
+        self.sstarts = np.flatnonzero(np.r_[True, gsrc[1:] != gsrc[:-1]])  # groups of groups: source
+        self.srows = gsrc[self.sstarts]
+        self.gsrc_idx = np.cumsum(np.r_[0, (gsrc[1:] != gsrc[:-1]).astype(int)])
+        self.xs = np.arange(na + 1)
         self.by_row: dict[int, list[int]] = {}
         for k, m in enumerate(moves):
             self.by_row.setdefault(m[0], []).append(k)
@@ -79,7 +96,8 @@ class WalkBound:
         rvc = np.array([(s.rend[p][0] // self.step) if s.rend[p] else 0 for p in pts])
         rvv = np.array([s.rend[p][1] if s.rend[p] else -np.inf for p in pts], dtype=float)
         b = np.arange(self.nb + 1)
-        self.base = np.maximum(stop[None, :], np.where(b[:, None] >= rvc[None, :], rvv[None, :], -np.inf))
+        base = np.maximum(stop[None, :], np.where(b[:, None] >= rvc[None, :], rvv[None, :], -np.inf))
+        self.base = np.repeat(base[:, :, None], na + 1, axis=2)
         self.pi = np.zeros(len(bits))
         self.table: list[list[float]] | None = None
         self.pi_bit: dict[int, float] = {}
@@ -87,74 +105,51 @@ class WalkBound:
         self.root = math.inf
 
     def _dp(self, pi: np.ndarray) -> np.ndarray:
-        """``h[b, row]`` for the penalties ``pi``."""
+        """``h[b, row, x]`` for the penalties ``pi``: walks from ``row`` whose next area is not ``x``."""
         h = self.base.copy()
         v = (self.val - pi[self.area])[:, None]
-        c, dst = self.cost[:, None], self.dst[:, None]
+        c, dst, sa = self.cost[:, None], self.dst[:, None], self.src_area[:, None]
+        gi, ga = self.gsrc_idx[:, None], self.garea[:, None]
         lo = 0
         while lo <= self.nb:
             hi = min(self.nb + 1, lo + self.cmin)  # buckets lo..hi-1 read only buckets below lo
             idx = np.arange(lo, hi)[None, :] - c
-            g = np.where(idx >= 0, h[np.maximum(idx, 0), dst], -np.inf) + v
-            red = np.maximum.reduceat(g, self.starts, axis=0)
+            g = np.where(idx >= 0, h[np.maximum(idx, 0), dst, sa], -np.inf) + v
+            best = np.maximum.reduceat(g, self.gstarts, axis=0)  # per (source, area)
+            top1 = np.maximum.reduceat(best, self.sstarts, axis=0)  # per source: the best area ...
+            is_top = best == top1[gi[:, 0]]
+            ties = np.add.reduceat(is_top.astype(np.int64), self.sstarts, axis=0)
+            top2 = np.maximum.reduceat(np.where(is_top, -np.inf, best), self.sstarts, axis=0)  # ... the next one
+            top2 = np.where(ties >= 2, top1, top2)
+            atop = np.maximum.reduceat(np.where(is_top, ga, -1), self.sstarts, axis=0)
+            res = np.where(atop[:, :, None] == self.xs[None, None, :], top2[:, :, None], top1[:, :, None])
             blk = h[lo:hi]
-            blk[:, self.srows] = np.maximum(blk[:, self.srows], red.T)
+            blk[:, self.srows, :] = np.maximum(blk[:, self.srows, :], res.transpose(1, 0, 2))
             lo = hi
         return h
 
-    def _walk(self, h: np.ndarray, pi: np.ndarray) -> tuple[np.ndarray, list[int]]:
-        """How often the best walk from the start (whole budget) visits each area, and its options."""
+    def _walk(self, h: np.ndarray, pi: np.ndarray) -> np.ndarray:
+        """How often the best walk from the start (whole budget) visits each area."""
         counts = np.zeros(len(pi))
-        walk: list[int] = []
-        b, r = self.nb, self.row[START]
+        b, r, x = self.nb, self.row[START], self.none
         while True:
-            cur = h[b, r]
+            cur = h[b, r, x]
             nxt = None
             for k in self.by_row.get(r, ()):
                 ck = self.cost[k]
-                if ck <= b and abs(self.val[k] - pi[self.area[k]] + h[b - ck, self.dst[k]] - cur) < 1e-6:
+                if (ck <= b and self.area[k] != x
+                        and abs(self.val[k] - pi[self.area[k]] + h[b - ck, self.dst[k], self.parea[r]] - cur) < 1e-6):
                     nxt = k
                     break
             if nxt is None:
-                return counts, walk
+                return counts
             counts[self.area[nxt]] += 1
-            walk.append(self.option[nxt])
-            b, r = b - self.cost[nxt], self.dst[nxt]
-
-    def rollout(self, h: np.ndarray, pi: np.ndarray) -> tuple[int, tuple[int, ...], bool] | None:
-        """A real plan, greedily guided by the table: from the start, the move to an area not yet
-        surveyed that maximises its Λ less its penalty plus ``h`` after it; the best valid prefix.
-
-        (Λ, options, rendezvous), or None when no prefix reaches the goal.
-        """
-        s = self.s
-        done, p, used, lam = 0, START, 0, 0
-        chosen: list[int] = []
-        best = None
-        while True:
-            if done & s.critical == s.critical:
-                end = s.ending(p, used)
-                if end is not None and (best is None or lam + end[0] > best[0]):
-                    best = (lam + end[0], tuple(chosen), end[1])
-            pick, score = None, -math.inf
-            for b, n, q, de, dl in s.moves[p]:
-                u = used + de
-                if done & b or u > s.energy:
-                    continue
-                v = dl - pi[self.aidx[b]] + h[(s.energy - u) // self.step, self.row[q]]
-                if v > score:
-                    pick, score = (b, n, q, de, dl), v
-            if pick is None or score == -math.inf:
-                return best
-            b, n, q, de, dl = pick
-            done, p, used, lam = done | b, q, used + de, lam + dl
-            chosen.append(n)
+            b, r, x = b - self.cost[nxt], self.dst[nxt], self.parea[r]
 
     def optimise(self, lower: int | None, iters: int = 20, deadline: Deadline = NEVER) -> float:
         """Choose the penalties (LP dual of the knapsack, then subgradient steps); return the root bound.
 
-        ``lower``: a Λ some plan reaches (the steps aim at it); the plans of
-        :meth:`rollout` raise it, the best is kept in :attr:`found`.
+        ``lower``: a Λ some plan reaches (the steps aim at it).
         """
         s = self.s
         cap = s.energy - s.reserve - sum(w for _, _, w in s.forced)
@@ -171,15 +166,11 @@ class WalkBound:
         theta, stall = 1.0, 0
         target = lower if lower is not None and lower > NO else None
         r0 = self.row[START]
-        self.found = None
         for _ in range(iters):
             deadline.check()
             h = self._dp(pi)
-            root = h[self.nb, r0] + pi.sum()
-            counts, _ = self._walk(h, pi)
-            plan = self.rollout(h, pi)
-            if plan is not None and (target is None or plan[0] > target):
-                target, self.found = plan[0], plan
+            root = h[self.nb, r0, self.none] + pi.sum()
+            counts = self._walk(h, pi)
             if root < best:
                 best_h, best_pi, best, stall = h, pi, root, 0
             else:
@@ -201,9 +192,11 @@ class WalkBound:
         self.root = best
         return best
 
-    def upper(self, pi_done: float, q: int, used: int, lam: int) -> int:
-        """The bound of a label at ``q`` with ``used`` energy and Λ ``lam``; ``pi_done``: Σ π over its set."""
-        x = self.table[(self.s.energy - used) // self.step][self.row[q]]
+    def upper(self, pi_done: float, q: int, used: int, lam: int, before: int | None = None) -> int:
+        """The bound of a label at ``q`` with ``used`` energy and Λ ``lam``; ``pi_done``: Σ π over its set;
+        ``before``: the point before ``q`` (None: the start or unknown)."""
+        x = self.table[(self.s.energy - used) // self.step][self.row[q]][
+            self.none if before is None else self.parea[self.row[before]]]
         if x == -math.inf:
             return NO
         return math.floor(lam + x + self.total - pi_done + 1e-6)

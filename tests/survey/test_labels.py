@@ -104,10 +104,11 @@ def test_pruning_rules_off_give_the_same_optimum():
 
 
 def _labels(s: LabelSearch):
-    """Every label of the search without pruning: (surveyed bits, position, energy, Λ, best Λ of a completion)."""
+    """Every label of the search without pruning: (surveyed bits, position, energy, Λ, the point before
+    the position (None at the start), best Λ of a completion)."""
     out = []
 
-    def go(done, p, used, lam):
+    def go(done, p, used, lam, before):
         best = NO
         if done & s.critical == s.critical:
             end = s.ending(p, used)
@@ -115,17 +116,21 @@ def _labels(s: LabelSearch):
                 best = lam + end[0]
         for b, _n, q, de, dl in s.moves[p]:
             if not done & b and used + de <= s.energy:
-                best = max(best, go(done | b, q, used + de, lam + dl))
-        out.append((done, p, used, lam, best))
+                best = max(best, go(done | b, q, used + de, lam + dl, p))
+        out.append((done, p, used, lam, before, best))
         return best
 
-    go(0, START, 0, 0)
+    go(0, START, 0, 0, None)
     return out
 
 
 def _violations(s: LabelSearch, upper) -> list:
-    """The labels whose bound is below the best plan that extends them."""
-    return [lab for lab in _labels(s) if lab[4] != NO and upper(*lab[:4]) < lab[4]]
+    """The labels whose bound (``upper(done, q, used, lam, before)``) is below the best plan that extends them."""
+    return [lab for lab in _labels(s) if lab[5] != NO and upper(*lab[:5]) < lab[5]]
+
+
+def _knapsack(upper):
+    return lambda done, q, used, lam, before: upper(done, q, used, lam)
 
 
 def _searches():
@@ -142,7 +147,7 @@ def _searches():
 def test_the_bound_is_never_below_the_best_completion():
     n = 0
     for _, _, s in _searches():
-        assert not _violations(s, s.upper)
+        assert not _violations(s, _knapsack(s.upper))
         n += 1
     assert n >= 25
 
@@ -175,9 +180,9 @@ def test_a_wrong_bound_is_caught():
     caught = {"way in": 0, "rendezvous": 0}
     wrong_optimum = 0
     for m, level, s in _searches():
-        caught["way in"] += bool(_violations(s, _dearest_way_in(s)))
+        caught["way in"] += bool(_violations(s, _knapsack(_dearest_way_in(s))))
         bad = _ignores_the_rendezvous(s)
-        if _violations(s, bad):
+        if _violations(s, _knapsack(bad)):
             caught["rendezvous"] += 1
             # ... and the search with it may then prove a wrong optimum, which the oracle refutes
             out = s.run(Deadline(None), bound_fn=bad)
@@ -201,9 +206,9 @@ def _walk(s: LabelSearch, lower: int | None) -> WalkBound:
 
 
 def _walk_upper(wb: WalkBound):
-    def upper(done, q, used, lam):
+    def upper(done, q, used, lam, before):
         pi_done = sum(pi for b, pi in wb.pi_bit.items() if done & b)
-        return wb.upper(pi_done, q, used, lam)
+        return wb.upper(pi_done, q, used, lam, before)
 
     return upper
 
@@ -227,6 +232,22 @@ def test_a_wrong_walk_bound_is_caught():
         wb.cmin = int(wb.cost.min())
         wb.optimise(oracle(m, level)[1])
         caught += bool(_violations(s, _walk_upper(wb)))
+    assert caught
+
+
+def test_a_wrong_two_cycle_rule_is_caught():
+    # the walk forbidden to start with an area not yet surveyed (not the one before the position)
+    caught = 0
+    for m, level, s in _walk_searches():
+        wb = _walk(s, oracle(m, level)[1])
+        point_of = {s.bit[o.area]: o.exit for o in s.prob.options}
+        right = _walk_upper(wb)
+
+        def wrong(done, q, used, lam, before, point_of=point_of, right=right):
+            others = [p for b, p in sorted(point_of.items()) if not done & b and p != q]
+            return right(done, q, used, lam, others[0] if others else before)
+
+        caught += bool(_violations(s, wrong))
     assert caught
 
 
