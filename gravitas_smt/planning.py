@@ -12,7 +12,10 @@ The registry is one dict literal at the end of this module, as pyperplan's
 ``SEARCHES``: ``"explicit"`` (:func:`explicit_engine`, defined here),
 ``"smt"`` and ``"maxsat"`` (the survey's own decision encodings, :mod:`.survey`),
 ``"heuristic"`` (the un-trusted planner behind the verified model), ``"labels"``
-(the survey's exact label-setting search, :mod:`.survey.labels`), and
+(the survey's exact label-setting search, :mod:`.survey.labels`: the fastest survey engine
+measured, on every cell of ``experiments/bench_engines.py``, and the one to use for surveys;
+``plan``'s and the CLI's default stays ``"explicit"``, whose options other callers pass:
+``docs/decisions/2026-12-17-survey-label-setting.md``), and
 ``"gtn-smt"`` (the mission's GTN through the generic task-level
 encoding, the survey's analysis as providers; the task-level maxsat does not apply to the
 mission GTN, whose Λ has a declared range: :mod:`.survey.task_level`; not yet the

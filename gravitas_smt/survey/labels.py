@@ -24,7 +24,9 @@ drops a label when
   least ``w_a`` energy (its cheapest survey plus the cheapest leg in), the
   critical ones are forced in, the rendezvous is an item of its own; every
   area of a plan has exactly one leg in, so this relaxes every
-  continuation: admissible.
+  continuation: admissible. When a first search of :data:`FIRST_LABELS`
+  labels has not finished, the Lagrangian walk bound of :mod:`.walk_bound`
+  (exact routes, "each area once" relaxed) is added: one table lookup a label.
 
 Both rules keep some optimal plan, so a finished search is a proof. The
 numbers behind the choice of this engine, and what was tried:
