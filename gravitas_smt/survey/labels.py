@@ -195,7 +195,7 @@ class LabelSearch:
 
         def expand(done: int, p: int, used: int, lam: int, pi_done: float) -> None:
             counts[0] += 1
-            if counts[0] & 1023 == 0:
+            if counts[0] & 255 == 0:
                 deadline.check()
             if counts[0] == stop_at:
                 raise _Limit
