@@ -428,22 +428,24 @@ class MissionMaxSAT:
             raise OptionError(f"unknown stratification strategy {blo!r}; choose basic, div, cluster or full")
         options = {"blo": blo} if stratified else {}
         cls = _RC2Stratified if stratified else _RC2
-        with cls(self.wcnf, solver=solver, adapt=adapt, exhaust=exhaust, minz=minz, trim=trim, **options) as rc2:
-            rc2.timed = timeout is not None
-            rc2.on_model = on_model if timeout is not None else None
-            done = threading.Event()
-            left = None if timeout is None else timeout - (time.monotonic() - (started or time.monotonic()))
-            dog = None if left is None else _watchdog(rc2, max(left, 0.0), done)
-            try:
-                model = rc2.compute(expect_interrupt=timeout is not None)
-            except _Timeout:
-                model, lower = None, rc2.cost
-            finally:
-                done.set()
-                if dog is not None:
-                    dog.join()
-            if model is not None:
-                best = (self._decode(model), self.positive - rc2.cost)
+        # an empty hard clause means no plan at all: RC2 fails on one when there is no soft clause
+        if all(self.wcnf.hard):
+            with cls(self.wcnf, solver=solver, adapt=adapt, exhaust=exhaust, minz=minz, trim=trim, **options) as rc2:
+                rc2.timed = timeout is not None
+                rc2.on_model = on_model if timeout is not None else None
+                done = threading.Event()
+                left = None if timeout is None else timeout - (time.monotonic() - (started or time.monotonic()))
+                dog = None if left is None else _watchdog(rc2, max(left, 0.0), done)
+                try:
+                    model = rc2.compute(expect_interrupt=timeout is not None)
+                except _Timeout:
+                    model, lower = None, rc2.cost
+                finally:
+                    done.set()
+                    if dog is not None:
+                        dog.join()
+                if model is not None:
+                    best = (self._decode(model), self.positive - rc2.cost)
         solve_s = time.process_time() - t0
         extra: dict[str, object] = {"soft_clauses": len(self.wcnf.soft)}
         if lower is not None:

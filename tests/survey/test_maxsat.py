@@ -166,3 +166,14 @@ def test_default_encoding_agrees_with_the_oracle_slow(seed):
         want = oracle(m, level)[:2]
         r = plan_maxsat(m, level)
         assert (r.status.value, r.lambda_) == want, (seed, level)
+
+
+def test_an_empty_hard_clause_is_infeasible_not_a_crash():
+    # regression: a critical area no plan can reach and no soft clause made RC2 raise a TypeError
+    from mission.random_missions import random_mission
+
+    from gravitas_smt import planning
+
+    m = random_mission(602, 3)
+    r = planning.plan(m, 1, engine="maxsat")
+    assert r.status.value == "infeasible" and r.plan is None
