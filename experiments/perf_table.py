@@ -2,14 +2,16 @@
 
 Cells: the survey family (``gravitas-survey/1``, seeded by ``bench_engines.instance_paths``) at
 Level 1 with 8, 12, 16, 20 areas and Level 2 with 5, 8, 10, 12, 14 areas, planned by explicit, smt,
-maxsat, the CP-SAT peer (``experiments/peers/cpsat_survey.py``, one worker) and the test suite's exact
+maxsat, labels (the survey's label-setting engine), the CP-SAT peer (``experiments/peers/cpsat_survey.py``,
+one worker) and the test suite's exact
 DP (``tests/oracle.py``); the pipeline-inspection GTN family (``examples/gtn/pipeline.py``) with 4 to
 12 segments, planned by explicit, smt, maxsat and its exact oracle (``tests/gtn/pipeline_oracle.py``).
 Every run is one seeded instance in a fresh Python process (the survey through
 ``gravitas_smt.bench.measure``, the pipeline through ``bench_gtn.run_one``); every plan was replayed
 on the model in that process. Per cell the table gives the status counts, the median and worst CPU
 seconds of the planning call (its child processes included), the peak resident set, the median and
-worst per-instance ratio to CP-SAT's own solver time (survey) and to the oracle's CPU, and whether the
+worst per-instance ratio to CP-SAT's own solver time (survey: against the engine's own CPU, the
+planning call less the replay, as CP-SAT's solver time leaves out its model) and to the oracle's CPU, and whether the
 cell meets its target in issues 12 and 14 ("met": every seed proven optimal and the worst within the
 target; "median only": the median is within it, the worst is not). The time limit is wall clock per
 run: on a shared machine a run may be stopped with less CPU than the limit. Exact engines must agree
@@ -50,10 +52,10 @@ LABEL = {"L1": "survey L1", "L2": "survey L2", "pipeline": "pipeline"}
 SIZES = {"L1": (8, 12, 16, 20), "L2": (5, 8, 10, 12, 14), "pipeline": (4, 6, 8, 10, 12)}
 QUICK_SIZES = {"L1": (4,), "L2": (3,), "pipeline": (4,)}
 #: references first, so that every row after them has its ratios
-ENGINES = {"L1": ("cpsat", "oracle", "explicit", "smt", "maxsat"),
-           "L2": ("cpsat", "oracle", "explicit", "smt", "maxsat"),
+ENGINES = {"L1": ("cpsat", "oracle", "explicit", "smt", "maxsat", "labels"),
+           "L2": ("cpsat", "oracle", "explicit", "smt", "maxsat", "labels"),
            "pipeline": ("oracle", "explicit", "smt", "maxsat")}
-PROJECT = ("explicit", "smt", "maxsat")
+PROJECT = ("explicit", "smt", "maxsat", "labels")
 PROVEN = ("optimal", "infeasible")
 BEGIN, END = "<!-- perf_table:begin -->", "<!-- perf_table:end -->"
 
@@ -67,6 +69,7 @@ class Run:
     cpu: float | None = None
     mb: float | None = None
     solver: float | None = None  # CP-SAT's own solver time
+    engine: float | None = None  # a project engine's own CPU: the planning call less the replay
     error: str = ""
 
     @property
@@ -87,7 +90,7 @@ def survey_run(path: Path, level: int, engine: str, limit: float) -> Run:
     except GravitasError as e:  # the child failed: its stderr is in the message
         return Run("error", error=str(e)[-600:])
     mb = r["peak_rss_mb"] if r["status"] != "killed" else None  # a killed child reported nothing
-    return Run(r["status"], r["lambda"], r["cpu_seconds"], mb, r["solver_seconds"])
+    return Run(r["status"], r["lambda"], r["cpu_seconds"], mb, r["solver_seconds"], r.get("engine_seconds"))
 
 
 def pipeline_run(n: int, seed: int, engine: str, limit: float) -> Run:
@@ -109,8 +112,9 @@ def _ratios(runs: dict[int, Run], ref: dict[int, Run] | None, solver: bool) -> l
         if q is None or not (r.proven and q.proven) or r.cpu is None:
             continue
         base = q.solver if solver and q.solver is not None else q.cpu
+        mine = r.engine if solver and q.solver is not None and r.engine is not None else r.cpu
         if base:
-            out.append(r.cpu / base)
+            out.append(mine / base)
     return out
 
 
@@ -160,15 +164,15 @@ def targets(fam: str, n: int, engine: str, cells: dict[str, dict[int, Run]]) -> 
         if engine == "explicit" and (level, n) in {(2, 10): 5, (2, 12): 30, (1, 16): 5}:
             time({(2, 10): 5, (2, 12): 30, (1, 16): 5}[level, n])  # issue 14
             ratio("oracle", 5, solver=False)
-        if engine in ("smt", "maxsat") and (level, n) in {(2, 5), (2, 8), (1, 12)}:
+        if engine in ("smt", "maxsat", "labels") and (level, n) in {(2, 5), (2, 8), (1, 12)}:
             time({(2, 5): 1, (2, 8): 30, (1, 12): 10}[level, n])  # issue 12, last round's targets
         if engine == "smt":
             ratio("cpsat", 3, solver=True)
         if engine == "cpsat":  # issue 12: the best project engine at or below CP-SAT's solver time
             best = []
             for seed, q in runs.items():
-                mine = [cells[e][seed].cpu for e in PROJECT if e in cells and seed in cells[e]
-                        and cells[e][seed].proven]
+                mine = [c.engine if c.engine is not None else c.cpu
+                        for e in PROJECT if e in cells and (c := cells[e].get(seed)) is not None and c.proven]
                 if q.proven and q.solver is not None and mine:
                     best.append(min(mine) / max(q.solver, 1e-9))
             if len(best) < len(runs):
