@@ -17,7 +17,10 @@ shared Z3 state or template cache), under ``--timeout`` seconds.
     python experiments/bench_blocks.py [--timeout 60] [--pipeline 4,6,8] [--seeds 0,1,2] [--only NAME]
                                        [--compare deep,once]   (one variant: ``--compare once``)
 
-Pipeline rows are summarised per size over the seeds: median and worst.
+Pipeline rows are summarised per size over the seeds: median and worst, and where the second
+variant's CPU goes when it encodes the complete horizon at once (encoding, the window hooks in
+it, the loop until its last better plan, the last check: the proof of optimality when proven).
+``--timeout`` is wall clock (the engine's limit); on a loaded machine a run gets less CPU than that.
 """
 
 from __future__ import annotations
@@ -66,6 +69,10 @@ def _one(path: str, index: int, variant: str, timeout: float) -> dict:
         "verdict": r.verdict.value, "value": r.value, "proven": r.reason is None and r.verdict.value != "INCONCLUSIVE",
         "steps": steps, "block_steps": _block_steps(bs, r.witness) if r.witness is not None else None,
         "horizon": r.stats.horizon, "seconds": seconds,
+        # the at-once loop's profile (None when deepening): encoding, when the last better plan came, final check
+        "encode": r.stats.encode_seconds, "hooks": r.stats.extra.get("hook_seconds"),
+        "to_best": (r.stats.extra.get("improvements") or [(None, None)])[-1][1],
+        "last_check": r.stats.extra.get("last_check_seconds"),
     }
 
 
@@ -91,6 +98,12 @@ def _block_steps(bs, trace) -> int:
         frontier = nxt
         steps += 1
     return -1
+
+
+def _mw(rows: list[dict], key: str) -> str:
+    """``median/worst`` of ``key`` over the rows that have it."""
+    xs = [r[key] for r in rows if r.get(key) is not None]
+    return f"{statistics.median(xs):.2f}/{max(xs):.2f}" if xs else "-"
 
 
 def _fresh(path: str, index: int, variant: str, timeout: float) -> dict:
@@ -157,6 +170,7 @@ def main(argv=None) -> int:
     print(head)
     print("-" * len(head))
     per_size: dict[str, list[tuple[float, float]]] = {}
+    phases: dict[str, list[dict]] = {}
     with tempfile.TemporaryDirectory() as d:
         for name, seed, path, index in _models(Path(d), sizes, seeds):
             if args.only and args.only not in name:
@@ -178,6 +192,7 @@ def main(argv=None) -> int:
             if seed is not None:
                 per_size.setdefault(name, []).append(
                     (off["seconds"], on["seconds"], on.get("proven", False), off.get("proven", False)))
+                phases.setdefault(name, []).append(on)
     if per_size:
         print("\npipeline, over seeds (CPU s; `~` = not proven within the timeout, counted at its time):")
         for name, rows in per_size.items():
@@ -188,6 +203,11 @@ def main(argv=None) -> int:
             print(f"  {name:12} {va} median {statistics.median(offs):7.2f} worst {max(offs):7.2f}   "
                   f"{vb} median {statistics.median(ons):7.2f} worst {max(ons):7.2f}   "
                   f"proven {va}: {proven_a}/{len(rows)} {vb}: {proven}/{len(rows)}")
+        print(f"\nwhere {vb}'s CPU goes (median / worst over seeds; at-once runs only): encoding (of it: hooks), "
+              "the loop until the last better plan, the last check (the proof when proven)")
+        for name, rows in phases.items():
+            print(f"  {name:12} " + "   ".join(f"{key} {_mw(rows, key)}" for key in ("encode", "hooks", "to_best",
+                                                                                     "last_check")))
     print(f"\nloc/edges: transition system > large-block system; steps: witness events {va} > {vb} "
           f"(the model's events); block steps: the {vb} witness in block steps; `~`: bounded answer only")
     return 0

@@ -290,40 +290,58 @@ def _at_once(ts, system, u: Unrolling, goal, objective, sense, text, deadline, b
     """The optimum over the complete horizon ``bound``, encoded at once: a ``Λ > best`` loop on one solver.
 
     Every state within the bound is checked for a faulty step first (as the
-    deepening does on its way), on a solver without hooks.
+    deepening does on its way), on a solver without hooks. The statistics
+    split the CPU time: ``encode_seconds`` (ranking bound, fault check,
+    unrolling, hooks; ``hook_seconds`` of it in the hooks), ``solve_seconds``
+    (the loop), ``improvements`` (each better value and when, in CPU seconds
+    of the loop) and ``last_check_seconds`` (the final check: the proof of
+    optimality when it is ``unsat``), because the last one is where the time
+    goes (``docs/decisions/2026-12-17-bmc-profile.md``).
     """
+    cpu = time.process_time
     fault_check = z3.Solver()
     fault_check.add(u.init())
     for k in range(bound + 1):
         _check_faults(u, fault_check, k)
     s = z3.Solver()
     s.add(u.init())
+    hook_seconds = 0.0
     for k in range(bound):
         s.add(*u.trans(k))
+        t_hook = cpu()
         for hook in hooks:
             s.add(*hook(u, k))
+        hook_seconds += cpu() - t_hook
     s.add(as_bool(u.prop(goal, bound)))
     obj = as_int(u.prop(objective, bound))
     best = None  # (value, Decoded)
     checks = 0
     r = z3.unknown
+    t_solve = t_check = cpu()
+    improvements = []  # (value, CPU seconds since the loop began): the profile of the loop
     while solver_time_left(s, deadline):
         checks += 1
+        t_check = cpu()
         r = s.check()
         if r != z3.sat:
             break
         m = s.model()
         v = m.eval(obj, model_completion=True).as_long()
         best = (v, u.decode(m, bound))
+        improvements.append((v, round(cpu() - t_solve, 3)))
         s.add(obj > v if sense == "max" else obj < v)
-    el = time.process_time() - t_start
-    extra = {"checks": checks, "locations": len(ts.locations), "edges": len(ts.edges), "at_once": True}
+    t_end = cpu()
+    el = t_end - t_start
+    extra = {"checks": checks, "locations": len(ts.locations), "edges": len(ts.edges), "at_once": True,
+             "hook_seconds": round(hook_seconds, 3), "improvements": improvements,
+             "last_check_seconds": round(t_end - t_check, 3)}
     if system is not ts:
         extra |= {"block_edges": len(system.edges), "eliminated_locations": len(system.eliminated)}
     stats = Stats(
         engine="smt", seconds=el, horizon=bound, bound=bound, bound_reason=bound_reason,
-        variables=len(u.pool), clauses=len(s.assertions()), solve_seconds=el,
-        peak_memory_bytes=peak_rss_bytes(), search="z3 complete horizon at once", extra=extra,
+        variables=len(u.pool), clauses=len(s.assertions()), encode_seconds=t_solve - t_start,
+        solve_seconds=t_end - t_solve, peak_memory_bytes=peak_rss_bytes(), search="z3 complete horizon at once",
+        extra=extra,
     )
     if r == z3.unsat:
         if best is None:

@@ -168,6 +168,18 @@ def test_at_once_is_taken_with_a_static_bound_and_replays():
     assert not r.stats.extra.get("at_once") and r.value == 5
 
 
+def test_at_once_stats_split_encoding_and_the_loop():
+    hooked = _Recorder(0, 99)  # never forbids anything: only its time is counted
+    r = bmc_reaches(_CLIMB, _TRUE_GOAL, _SUM, "max", step_constraints=[hooked])
+    st, ex = r.stats, r.stats.extra
+    assert ex["at_once"] and r.value == 5 and r.reason is None
+    assert 0 <= ex["hook_seconds"] <= st.encode_seconds and 0 <= ex["last_check_seconds"] <= st.solve_seconds
+    assert st.encode_seconds + st.solve_seconds <= st.seconds + 1e-6
+    values = [v for v, _ in ex["improvements"]]
+    assert values and values[-1] == 5 and values == sorted(set(values))  # each model strictly better
+    assert ex["checks"] == len(values) + 1  # the last check is the proof (unsat)
+
+
 def test_at_once_out_of_time_is_not_optimal():
     r = bmc_reaches(_CLIMB, _TRUE_GOAL, _SUM, "max", timeout=1e-9)
     assert r.reason is not None  # a bounded answer, never "optimal"
