@@ -36,7 +36,9 @@ checked against the goal before it is reported.
 A step the interpreter would reject (division by zero, a write outside a
 range) is excluded from plans; whether one is reachable within the horizon is
 checked too, and raised as :class:`~gravitas_smt.errors.ModelError` with its
-trace, as the explicit engine would.
+trace, as the explicit engine would. That check runs under the time limit as
+well: when it does not finish, no exhaustive answer is given (INCONCLUSIVE, or
+an optimum "up to k steps only"), since an unchecked fault could be the answer.
 """
 
 from __future__ import annotations
@@ -251,16 +253,22 @@ def _bmc(ts, system, goal, objective, sense, text, timeout, max_horizon, relaxed
                     f"relaxed suffix: no run from a state within {k} steps reaches the goal{better}, "
                     "even with every guard dropped"
                 )
-        if complete:
-            # an exhaustive answer expands every state within the bound, as the explicit engine
-            # does, so a faulty step from one of them is the model's error (a plain reaches that
-            # found its goal returned above: a breadth-first search stops there too)
-            _check_faults(u, fault_check, k)
-            if best is None:
-                return CheckResult(text, Verdict.NOT_VALID, stats(k))
-            return _confirmed(ts, text, best[1], goal, objective, stats(k), None, best[0])
-        if timed_out() or k >= max_horizon:
-            why = f"no completeness argument within {k} steps"
+        why = f"no completeness argument within {k} steps"
+        stop = timed_out() or k >= max_horizon
+        try:
+            if complete:
+                # an exhaustive answer expands every state within the bound, as the explicit engine
+                # does, so a faulty step from one of them is the model's error (a plain reaches that
+                # found its goal returned above: a breadth-first search stops there too)
+                _check_faults(u, fault_check, k, deadline)
+                if best is None:
+                    return CheckResult(text, Verdict.NOT_VALID, stats(k))
+                return _confirmed(ts, text, best[1], goal, objective, stats(k), None, best[0])
+            if not stop:
+                _check_faults(u, fault_check, k, deadline)
+        except _FaultsUnknown:
+            why, stop = f"the check of step {k} for faults did not finish", True
+        if stop:
             if best is None:
                 return CheckResult(
                     text,
@@ -278,7 +286,6 @@ def _bmc(ts, system, goal, objective, sense, text, timeout, max_horizon, relaxed
                 f"{sense} optimal up to {k} steps only ({why})",
                 best[0],
             )
-        _check_faults(u, fault_check, k)
         s.add(*u.trans(k))
         for hook in hooks:
             s.add(*hook(u, k))
@@ -301,8 +308,17 @@ def _at_once(ts, system, u: Unrolling, goal, objective, sense, text, deadline, b
     cpu = time.process_time
     fault_check = z3.Solver()
     fault_check.add(u.init())
-    for k in range(bound + 1):
-        _check_faults(u, fault_check, k)
+    try:
+        for k in range(bound + 1):
+            _check_faults(u, fault_check, k, deadline)
+    except _FaultsUnknown as exc:
+        el = cpu() - t_start
+        stats = Stats(engine="smt", seconds=el, horizon=bound, bound=bound, bound_reason=bound_reason,
+                      variables=len(u.pool), clauses=0, encode_seconds=el, peak_memory_bytes=peak_rss_bytes(),
+                      search="z3 complete horizon at once", extra={"checks": 0, "at_once": True})
+        return CheckResult(text, Verdict.INCONCLUSIVE, stats,
+                           reason=f"the check of step {exc.args[0]} for faults did not finish within the time "
+                                  f"limit, so no answer is given (the complete horizon is {bound} steps)")
     s = z3.Solver()
     s.add(u.init())
     hook_seconds = 0.0
@@ -414,18 +430,31 @@ def _relaxed_closed(s: z3.Solver, u: Unrolling, relax: RelaxedSuffix, k: int, go
     return s.check(lit) == z3.unsat
 
 
-def _check_faults(u: Unrolling, fs: z3.Solver, k: int) -> None:
-    """Raise ModelError when a step that the interpreter rejects is reachable at step ``k``."""
+class _FaultsUnknown(Exception):
+    """The fault check of a step did not finish (time limit, or Z3 gave up): no exhaustive answer."""
+
+
+def _check_faults(u: Unrolling, fs: z3.Solver, k: int, deadline: float | None = None) -> None:
+    """Raise ModelError when a step that the interpreter rejects is reachable at step ``k``.
+
+    The check gets what is left until ``deadline`` (a ``time.monotonic()``
+    reading); when it does not finish, :class:`_FaultsUnknown`, never "no fault".
+    """
     f = u.fault(k)
     if not z3.is_false(f):
+        if not solver_time_left(fs, deadline):
+            raise _FaultsUnknown(k)
         fs.push()
         fs.add(*u.trans(k, exclude_faults=False), f)
-        if fs.check() == z3.sat:
+        r = fs.check()
+        if r == z3.sat:
             d = u.decode(fs.model(), k)
             raise ModelError(
                 f"a step of the model goes wrong after {len(d.trace)} steps", trace=d.trace
             )
         fs.pop()
+        if r != z3.unsat:
+            raise _FaultsUnknown(k)
     fs.add(*u.trans(k))
 
 

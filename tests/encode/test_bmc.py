@@ -10,7 +10,7 @@ from hypothesis import strategies as st
 
 from gravitas_smt.api import check, load_model
 from gravitas_smt.encode.bmc import bmc_reaches
-from gravitas_smt.errors import GravitasError, OptionError
+from gravitas_smt.errors import GravitasError, ModelError, OptionError
 from gravitas_smt.explicit.optimise import reaches_optimum
 from gravitas_smt.explicit.reach import reaches
 from gravitas_smt.lang.ast import Assign, Binary, Block, Const, Name, Op
@@ -184,6 +184,23 @@ def test_at_once_out_of_time_is_not_optimal():
     r = bmc_reaches(_CLIMB, _TRUE_GOAL, _SUM, "max", timeout=1e-9)
     assert r.reason is not None  # a bounded answer, never "optimal"
     assert r.verdict in (Verdict.INCONCLUSIVE, Verdict.VALID)
+
+
+#: x climbs past its range 0..4: the fifth inc is a fault of the model
+_OVER = TransitionSystem(LAYOUT, ENV, (Location("A"),), (
+    Edge(0, 0, "inc", guard=Binary(Op.LT, Name("x"), Const(5)), update=_INC),
+))
+
+
+@pytest.mark.parametrize("objective", [Name("x"), None])
+def test_the_fault_check_keeps_the_time_limit(objective):
+    goal = Binary(Op.EQ, Name("x"), Const(9))  # never: every horizon is searched up to the bound
+    with pytest.raises(ModelError, match="goes wrong"):
+        bmc_reaches(_OVER, goal, objective, "max" if objective is not None else None)
+    r = bmc_reaches(_OVER, goal, objective, "max" if objective is not None else None, timeout=1e-9)
+    assert r.verdict is Verdict.INCONCLUSIVE and r.reason  # neither the fault nor NOT_VALID, unproven
+    if objective is not None:
+        assert "faults did not finish" in r.reason and r.stats.extra["at_once"]
 
 
 class _Recorder:
