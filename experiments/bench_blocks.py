@@ -11,7 +11,8 @@ variants (``--compare A,B``) and the ratio B/A. The variants: ``off`` (no
 large blocks, deepening), ``deep`` (large blocks, deepening horizon by
 horizon), ``once`` (large blocks, a complete static horizon encoded at once:
 the default of ``bmc_reaches``, window dominance included), ``nodom`` (``once``
-without the window-dominance hook, :mod:`gravitas_smt.encode.block_dominance`). Each check runs in a fresh process (no
+without the window-dominance hook, :mod:`gravitas_smt.encode.block_dominance`), ``nobound``
+(``once`` without the gains bound on every step, :class:`gravitas_smt.encode.potential.GainsBound`). Each check runs in a fresh process (no
 shared Z3 state or template cache), under ``--timeout`` seconds.
 
     python experiments/bench_blocks.py [--timeout 60] [--pipeline 4,6,8] [--seeds 0,1,2] [--only NAME]
@@ -39,7 +40,8 @@ ROOT = Path(__file__).resolve().parents[1]
 #: variant -> bmc_reaches options
 VARIANTS = {"off": {"blocks": False, "at_once": False}, "deep": {"blocks": True, "at_once": False},
             "once": {"blocks": True, "at_once": True},
-            "nodom": {"blocks": True, "at_once": True, "dominance": False}}
+            "nodom": {"blocks": True, "at_once": True, "dominance": False},
+            "nobound": {"blocks": True, "at_once": True, "prune": False}}
 
 
 def _one(path: str, index: int, variant: str, timeout: float) -> dict:

@@ -59,7 +59,7 @@ from ..ts.system import TransitionSystem
 from .block_dominance import WindowHook
 from .blocks import derive
 from .bounds import loop_free_bound, ranking_bound
-from .potential import potential
+from .potential import gains_bound, potential
 from .relaxed import RelaxedSuffix
 from .unroll import Unrolling
 from .z3expr import as_bool, as_int
@@ -173,7 +173,7 @@ def _bmc(ts, system, goal, objective, sense, text, timeout, max_horizon, relaxed
     bound, bound_reason = static if static else (None, None)
     if at_once and objective is not None and bound is not None and bound <= AT_ONCE_MAX:
         return _at_once(ts, system, u, goal, objective, sense, text, deadline, bound, bound_reason, hooks,
-                        t_start)
+                        t_start, prune)
     relax = RelaxedSuffix(system, u.written) if relaxed else None
     pot = potential(system, u, objective, sense) if prune else None
     extra = {"locations": len(ts.locations), "edges": len(ts.edges)}
@@ -293,11 +293,15 @@ def _bmc(ts, system, goal, objective, sense, text, timeout, max_horizon, relaxed
 
 
 def _at_once(ts, system, u: Unrolling, goal, objective, sense, text, deadline, bound: int, bound_reason: str,
-             hooks, t_start: float) -> CheckResult:
+             hooks, t_start: float, prune: bool = True) -> CheckResult:
     """The optimum over the complete horizon ``bound``, encoded at once: a ``Λ > best`` loop on one solver.
 
     Every state within the bound is checked for a faulty step first (as the
-    deepening does on its way), on a solver without hooks. The statistics
+    deepening does on its way), on a solver without hooks. With ``prune``,
+    every step also bounds what the objective can still gain from its state
+    (:class:`.potential.GainsBound`, independent of the best value, added once):
+    on the 8-segment pipeline it cut the proof about fourfold, where the
+    potential against each new best (the deepening's) measured slower. The statistics
     split the CPU time: ``encode_seconds`` (ranking bound, fault check,
     unrolling, hooks; ``hook_seconds`` of it in the hooks), ``solve_seconds``
     (the loop), ``improvements`` (each better value and when, in CPU seconds
@@ -330,6 +334,13 @@ def _at_once(ts, system, u: Unrolling, goal, objective, sense, text, deadline, b
         hook_seconds += cpu() - t_hook
     s.add(as_bool(u.prop(goal, bound)))
     obj = as_int(u.prop(objective, bound))
+    gb = gains_bound(ts, objective, goal, sense) if prune else "turned off"
+    if isinstance(gb, str):
+        gains_stats = {"gains_bound": False, "gains_bound_reason": gb}
+    else:
+        for j in range(bound):
+            s.add(*gb.at(u, j, as_int(u.prop(objective, j)), obj))
+        gains_stats = {"gains_bound": True, "gains_bound_root": gb.root}
     best = None  # (value, Decoded)
     checks = 0
     r = z3.unknown
@@ -350,7 +361,7 @@ def _at_once(ts, system, u: Unrolling, goal, objective, sense, text, deadline, b
     el = t_end - t_start
     extra = {"checks": checks, "locations": len(ts.locations), "edges": len(ts.edges), "at_once": True,
              "hook_seconds": round(hook_seconds, 3), "improvements": improvements,
-             "last_check_seconds": round(t_end - t_check, 3)}
+             "last_check_seconds": round(t_end - t_check, 3), **gains_stats}
     if system is not ts:
         extra |= {"block_edges": len(system.edges), "eliminated_locations": len(system.eliminated)}
     stats = Stats(

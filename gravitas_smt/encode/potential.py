@@ -250,3 +250,85 @@ def _made(system, one, x0, x1, a) -> bool:
         if s.check() != z3.unsat:
             return True
     return False
+
+
+class GainsBound:
+    """``Λ_K`` no better than ``Λ_j`` plus what the state at step ``j`` can still gain: :mod:`gravitas_smt.ts.gains`.
+
+    The symbolic form of :meth:`~gravitas_smt.ts.gains.Gains.bound` without its
+    knapsack (which never exceeds the sum it is taken over): for ``max``
+    (``min``: the same for ``-v``), at every step ``j`` of an unrolling whose
+    goal holds at step ``K``,
+    ``v_K <= v_j + ahead(loc_j) + Σ_f [f open at j] · value_f(loc_j)``, where
+    ``ahead`` is the heaviest crossing of the component DAG to a goal location
+    and ``value_f`` an open once-flag's largest net gain from there (closing
+    edge and entry edge, the gains taken over the values the projections allow,
+    so that an entry from a position where ``f`` is already closed does not
+    count); a location from which no goal location can be reached is excluded.
+    ``v_K`` is reached from the state at ``j``, so every run satisfies it
+    (runs are fault free: :mod:`.bmc` reports a reachable fault before any
+    answer); unlike :class:`Potential` it does not depend on the best value
+    found, so it is added once, and Z3 prunes with it whenever ``v_K > best``
+    is asserted. ``root`` is the bound at the initial state (for the statistics).
+    """
+
+    def __init__(self, ts, gains, sign: int) -> None:
+        self.gains, self.sign = gains, sign
+        lay = ts.layout
+        self._cell = {lay[d.name].offset + i: (d.name, i) for d in lay.decls for i in range(d.size)}
+        self.root = gains.bound(ts.initial())
+
+    @staticmethod
+    def _value(f, loc: int) -> int:
+        if loc in f.region:
+            return f.gain
+        entry = f.entry_gain
+        if f.tables:
+            entry = max([entry] + [t[0] for t in f.tables.values()])
+        return f.gain + entry
+
+    def at(self, u, j: int, obj_j: z3.ArithRef, obj_k: z3.ArithRef) -> list[z3.BoolRef]:
+        """The constraints of step ``j`` (``obj_j``, ``obj_k``: the objective at ``j`` and at the goal step)."""
+        g = self.gains
+        locs = [loc for loc in range(len(u.system.locations)) if loc not in getattr(u.system, "eliminated", ())]
+        loc = u.loc(j)
+        out: list[z3.BoolRef] = [loc != x for x in locs if g.ahead[x] is None]
+        terms = [_by_location(loc, {x: g.ahead[x] for x in locs if g.ahead[x] is not None})]
+        for f in g.flags:
+            vals = {x: max(0, self._value(f, x)) for x in locs}
+            if not any(vals.values()):
+                continue
+            name, idx = self._cell[f.cell]
+            t = u.var(name, j, idx)
+            is_open = t == (z3.BoolVal(bool(f.open)) if z3.is_bool(t) else z3.IntVal(int(f.open)))
+            terms.append(z3.If(is_open, _by_location(loc, vals), 0))
+        if self.sign > 0:
+            out.append(obj_k <= obj_j + z3.Sum(terms))
+        else:
+            out.append(obj_k >= obj_j - z3.Sum(terms))
+        return out
+
+
+def _by_location(loc: z3.ArithRef, values: dict[int, int]) -> z3.ArithRef:
+    """``values[loc]`` as an ``If`` chain (the largest value for any other location)."""
+    if not values:
+        return z3.IntVal(0)
+    top = max(values.values())
+    t: z3.ArithRef = z3.IntVal(top)
+    for x, v in sorted(values.items()):
+        if v != top:
+            t = z3.If(loc == x, v, t)
+    return t
+
+
+def gains_bound(ts, objective: Expr | None, goal: Expr | None, sense: str | None) -> GainsBound | str:
+    """The :class:`GainsBound` of ``reaches goal with sense(objective)`` on ``ts`` (the original system), or why none."""
+    from ..ts.gains import NoBound, analyse_gains
+
+    if sense not in ("max", "min") or not isinstance(objective, Name):
+        return "the objective is not max or min of a variable"
+    try:
+        gains = analyse_gains(ts, goal, objective, sense)
+    except NoBound as exc:
+        return exc.reason
+    return GainsBound(ts, gains, 1 if sense == "max" else -1)

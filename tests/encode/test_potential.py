@@ -2,10 +2,12 @@
 
 from __future__ import annotations
 
+import z3
 from encode.test_unroll import ENV, LAYOUT
 from gravitas_smt.encode.bmc import bmc_reaches
-from gravitas_smt.encode.potential import potential
+from gravitas_smt.encode.potential import gains_bound, potential
 from gravitas_smt.encode.unroll import Unrolling
+from gravitas_smt.encode.z3expr import as_int
 from gravitas_smt.explicit.optimise import reaches_optimum
 from gravitas_smt.lang.ast import TRUE, Assign, Binary, Block, Const, Index, Name, Op
 from gravitas_smt.lang.build import conj, eq, ge
@@ -45,3 +47,41 @@ def test_pruning_keeps_the_optimum():
     for prune in (True, False):
         got = bmc_reaches(ts, goal, Name("x"), "max", prune=prune)
         assert got.value == want.value == 2 and got.reason is None  # y == 1 pays for one task: the better one
+
+
+# ---------------------------------------------------------------- the gains bound of the at-once loop
+
+
+def _optimum(ts, sense):
+    return reaches_optimum(ts, lambda v: True, lambda v: evaluate(Name("x"), ENV, v), sense).value
+
+
+def test_gains_bound_keeps_the_optimum_and_bounds_it():
+    ts = TransitionSystem(LAYOUT, ENV, (Location("A"), Location("B")), TASKS)
+    gb = gains_bound(ts, Name("x"), TRUE, "max")
+    assert not isinstance(gb, str)
+    for sense in ("max", "min"):
+        want = _optimum(ts, sense)
+        on = bmc_reaches(ts, TRUE, Name("x"), sense)
+        off = bmc_reaches(ts, TRUE, Name("x"), sense, prune=False)
+        assert on.value == off.value == want and on.reason is None, sense
+        assert on.stats.extra["at_once"] and on.stats.extra["gains_bound"] is True
+        assert off.stats.extra["gains_bound"] is False
+        root = on.stats.extra["gains_bound_root"]
+        assert (root >= want) if sense == "max" else (root <= want)
+    # the constraints themselves: the optimal plan satisfies them at every step, a better value breaks them
+    u = Unrolling(ts)
+    best = _optimum(ts, "max")
+    for value, expected in ((best, z3.sat), (gb.root + 1, z3.unsat)):
+        s = z3.Solver()
+        s.add(u.init(), *[c for k in range(3) for c in u.trans(k)], as_int(u.prop(Name("x"), 3)) == value)
+        s.add(*[c for j in range(3) for c in gb.at(u, j, as_int(u.prop(Name("x"), j)), as_int(u.prop(Name("x"), 3)))])
+        assert s.check() == expected, value
+
+
+def test_gains_bound_says_why_not():
+    assert "not max or min of a variable" in gains_bound(None, Binary(Op.ADD, Name("x"), Name("y")), TRUE, "max")
+    loop = TransitionSystem(LAYOUT, ENV, (Location("A"),), (  # x grows in a cycle with no once-flag
+        Edge(0, 0, "inc", guard=Binary(Op.LT, Name("x"), Const(4)), update=Block((Assign(Name("x"), "+=", Const(1)),))),))
+    assert isinstance(gains_bound(loop, Name("x"), TRUE, "max"), str)
+    assert bmc_reaches(loop, TRUE, Name("x"), "max").stats.extra["gains_bound"] is False
