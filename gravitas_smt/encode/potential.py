@@ -29,6 +29,15 @@ constraint :func:`gravitas_smt.encode.bmc.bmc_reaches` adds while it
 optimises (branch and bound inside the solver), and adds to its relaxed
 suffix, which may then prove a horizon complete. It is sound for any
 transition system, also large-block ones.
+
+:class:`GainsBound` is the other form, used where the complete horizon is
+encoded at once: the bound of :mod:`gravitas_smt.ts.gains` (the explicit
+engine's branch and bound) stated at every step, ``v_K <= v_j + what the state
+at j can still gain``, independent of the best value, so it is added once. Its
+gains are taken over the values the projections allow (an entry into a flag's
+task from where that flag is already closed does not count), which the
+declared ranges above cannot see; that is why it prunes where :class:`Potential`
+did not (``docs/decisions/2026-12-17-bmc-profile.md``).
 """
 
 from __future__ import annotations
