@@ -45,6 +45,7 @@ from __future__ import annotations
 import networkx as nx
 import z3
 
+from ..errors import GravitasError
 from ..lang.ast import Expr, Name
 from .bounds import location_components
 
@@ -340,4 +341,6 @@ def gains_bound(ts, objective: Expr | None, goal: Expr | None, sense: str | None
         gains = analyse_gains(ts, goal, objective, sense)
     except NoBound as exc:
         return exc.reason
+    except GravitasError as exc:  # a construct the concrete analysis cannot evaluate: no bound, not an error
+        return f"the gains analysis does not apply: {exc}"
     return GainsBound(ts, gains, 1 if sense == "max" else -1)
