@@ -36,7 +36,9 @@ checked against the goal before it is reported.
 A step the interpreter would reject (division by zero, a write outside a
 range) is excluded from plans; whether one is reachable within the horizon is
 checked too, and raised as :class:`~gravitas_smt.errors.ModelError` with its
-trace, as the explicit engine would.
+trace, as the explicit engine would. That check runs under the time limit as
+well: when it does not finish, no exhaustive answer is given (INCONCLUSIVE, or
+an optimum "up to k steps only"), since an unchecked fault could be the answer.
 """
 
 from __future__ import annotations
@@ -57,7 +59,7 @@ from ..ts.system import TransitionSystem
 from .block_dominance import WindowHook
 from .blocks import derive
 from .bounds import loop_free_bound, ranking_bound
-from .potential import potential
+from .potential import gains_bound, potential
 from .relaxed import RelaxedSuffix
 from .unroll import Unrolling
 from .z3expr import as_bool, as_int
@@ -171,7 +173,7 @@ def _bmc(ts, system, goal, objective, sense, text, timeout, max_horizon, relaxed
     bound, bound_reason = static if static else (None, None)
     if at_once and objective is not None and bound is not None and bound <= AT_ONCE_MAX:
         return _at_once(ts, system, u, goal, objective, sense, text, deadline, bound, bound_reason, hooks,
-                        t_start)
+                        t_start, prune)
     relax = RelaxedSuffix(system, u.written) if relaxed else None
     pot = potential(system, u, objective, sense) if prune else None
     extra = {"locations": len(ts.locations), "edges": len(ts.edges)}
@@ -251,16 +253,22 @@ def _bmc(ts, system, goal, objective, sense, text, timeout, max_horizon, relaxed
                     f"relaxed suffix: no run from a state within {k} steps reaches the goal{better}, "
                     "even with every guard dropped"
                 )
-        if complete:
-            # an exhaustive answer expands every state within the bound, as the explicit engine
-            # does, so a faulty step from one of them is the model's error (a plain reaches that
-            # found its goal returned above: a breadth-first search stops there too)
-            _check_faults(u, fault_check, k)
-            if best is None:
-                return CheckResult(text, Verdict.NOT_VALID, stats(k))
-            return _confirmed(ts, text, best[1], goal, objective, stats(k), None, best[0])
-        if timed_out() or k >= max_horizon:
-            why = f"no completeness argument within {k} steps"
+        why = f"no completeness argument within {k} steps"
+        stop = timed_out() or k >= max_horizon
+        try:
+            if complete:
+                # an exhaustive answer expands every state within the bound, as the explicit engine
+                # does, so a faulty step from one of them is the model's error (a plain reaches that
+                # found its goal returned above: a breadth-first search stops there too)
+                _check_faults(u, fault_check, k, deadline)
+                if best is None:
+                    return CheckResult(text, Verdict.NOT_VALID, stats(k))
+                return _confirmed(ts, text, best[1], goal, objective, stats(k), None, best[0])
+            if not stop:
+                _check_faults(u, fault_check, k, deadline)
+        except _FaultsUnknown:
+            why, stop = f"the check of step {k} for faults did not finish", True
+        if stop:
             if best is None:
                 return CheckResult(
                     text,
@@ -278,7 +286,6 @@ def _bmc(ts, system, goal, objective, sense, text, timeout, max_horizon, relaxed
                 f"{sense} optimal up to {k} steps only ({why})",
                 best[0],
             )
-        _check_faults(u, fault_check, k)
         s.add(*u.trans(k))
         for hook in hooks:
             s.add(*hook(u, k))
@@ -286,44 +293,82 @@ def _bmc(ts, system, goal, objective, sense, text, timeout, max_horizon, relaxed
 
 
 def _at_once(ts, system, u: Unrolling, goal, objective, sense, text, deadline, bound: int, bound_reason: str,
-             hooks, t_start: float) -> CheckResult:
+             hooks, t_start: float, prune: bool = True) -> CheckResult:
     """The optimum over the complete horizon ``bound``, encoded at once: a ``Λ > best`` loop on one solver.
 
     Every state within the bound is checked for a faulty step first (as the
-    deepening does on its way), on a solver without hooks.
+    deepening does on its way), on a solver without hooks. With ``prune``,
+    every step also bounds what the objective can still gain from its state
+    (:class:`.potential.GainsBound`, independent of the best value, added once):
+    on the 8-segment pipeline it cut the proof about fourfold, where the
+    potential against each new best (the deepening's) measured slower. The statistics
+    split the CPU time: ``encode_seconds`` (ranking bound, fault check,
+    unrolling, hooks; ``hook_seconds`` of it in the hooks), ``solve_seconds``
+    (the loop), ``improvements`` (each better value and when, in CPU seconds
+    of the loop) and ``last_check_seconds`` (the final check: the proof of
+    optimality when it is ``unsat``), because the last one is where the time
+    goes (``docs/decisions/2026-12-17-bmc-profile.md``).
     """
+    cpu = time.process_time
     fault_check = z3.Solver()
     fault_check.add(u.init())
-    for k in range(bound + 1):
-        _check_faults(u, fault_check, k)
+    try:
+        for k in range(bound + 1):
+            _check_faults(u, fault_check, k, deadline)
+    except _FaultsUnknown as exc:
+        el = cpu() - t_start
+        stats = Stats(engine="smt", seconds=el, horizon=bound, bound=bound, bound_reason=bound_reason,
+                      variables=len(u.pool), clauses=0, encode_seconds=el, peak_memory_bytes=peak_rss_bytes(),
+                      search="z3 complete horizon at once", extra={"checks": 0, "at_once": True})
+        return CheckResult(text, Verdict.INCONCLUSIVE, stats,
+                           reason=f"the check of step {exc.args[0]} for faults did not finish within the time "
+                                  f"limit, so no answer is given (the complete horizon is {bound} steps)")
     s = z3.Solver()
     s.add(u.init())
+    hook_seconds = 0.0
     for k in range(bound):
         s.add(*u.trans(k))
+        t_hook = cpu()
         for hook in hooks:
             s.add(*hook(u, k))
+        hook_seconds += cpu() - t_hook
     s.add(as_bool(u.prop(goal, bound)))
     obj = as_int(u.prop(objective, bound))
+    gb = gains_bound(ts, objective, goal, sense) if prune else "turned off"
+    if isinstance(gb, str):
+        gains_stats = {"gains_bound": False, "gains_bound_reason": gb}
+    else:
+        for j in range(bound):
+            s.add(*gb.at(u, j, as_int(u.prop(objective, j)), obj))
+        gains_stats = {"gains_bound": True, "gains_bound_root": gb.root}
     best = None  # (value, Decoded)
     checks = 0
     r = z3.unknown
+    t_solve = t_check = cpu()
+    improvements = []  # (value, CPU seconds since the loop began): the profile of the loop
     while solver_time_left(s, deadline):
         checks += 1
+        t_check = cpu()
         r = s.check()
         if r != z3.sat:
             break
         m = s.model()
         v = m.eval(obj, model_completion=True).as_long()
         best = (v, u.decode(m, bound))
+        improvements.append((v, round(cpu() - t_solve, 3)))
         s.add(obj > v if sense == "max" else obj < v)
-    el = time.process_time() - t_start
-    extra = {"checks": checks, "locations": len(ts.locations), "edges": len(ts.edges), "at_once": True}
+    t_end = cpu()
+    el = t_end - t_start
+    extra = {"checks": checks, "locations": len(ts.locations), "edges": len(ts.edges), "at_once": True,
+             "hook_seconds": round(hook_seconds, 3), "improvements": improvements,
+             "last_check_seconds": round(t_end - t_check, 3), **gains_stats}
     if system is not ts:
         extra |= {"block_edges": len(system.edges), "eliminated_locations": len(system.eliminated)}
     stats = Stats(
         engine="smt", seconds=el, horizon=bound, bound=bound, bound_reason=bound_reason,
-        variables=len(u.pool), clauses=len(s.assertions()), solve_seconds=el,
-        peak_memory_bytes=peak_rss_bytes(), search="z3 complete horizon at once", extra=extra,
+        variables=len(u.pool), clauses=len(s.assertions()), encode_seconds=t_solve - t_start,
+        solve_seconds=t_end - t_solve, peak_memory_bytes=peak_rss_bytes(), search="z3 complete horizon at once",
+        extra=extra,
     )
     if r == z3.unsat:
         if best is None:
@@ -396,18 +441,31 @@ def _relaxed_closed(s: z3.Solver, u: Unrolling, relax: RelaxedSuffix, k: int, go
     return s.check(lit) == z3.unsat
 
 
-def _check_faults(u: Unrolling, fs: z3.Solver, k: int) -> None:
-    """Raise ModelError when a step that the interpreter rejects is reachable at step ``k``."""
+class _FaultsUnknown(Exception):
+    """The fault check of a step did not finish (time limit, or Z3 gave up): no exhaustive answer."""
+
+
+def _check_faults(u: Unrolling, fs: z3.Solver, k: int, deadline: float | None = None) -> None:
+    """Raise ModelError when a step that the interpreter rejects is reachable at step ``k``.
+
+    The check gets what is left until ``deadline`` (a ``time.monotonic()``
+    reading); when it does not finish, :class:`_FaultsUnknown`, never "no fault".
+    """
     f = u.fault(k)
     if not z3.is_false(f):
+        if not solver_time_left(fs, deadline):
+            raise _FaultsUnknown(k)
         fs.push()
         fs.add(*u.trans(k, exclude_faults=False), f)
-        if fs.check() == z3.sat:
+        r = fs.check()
+        if r == z3.sat:
             d = u.decode(fs.model(), k)
             raise ModelError(
                 f"a step of the model goes wrong after {len(d.trace)} steps", trace=d.trace
             )
         fs.pop()
+        if r != z3.unsat:
+            raise _FaultsUnknown(k)
     fs.add(*u.trans(k))
 
 
