@@ -11,6 +11,7 @@ from gravitas_smt.encode.task_maxsat import NotApplicable, TaskMaxSAT
 from gravitas_smt.encode.task_smt import TaskSMT
 from gravitas_smt.errors import EncodingError, ModelError, OptionError
 from gravitas_smt.gtn import Conversion, Resource, make_gtn, make_task, optimum
+from gravitas_smt.gtn.semantics import reachable
 from gravitas_smt.gtn_plan import plan_gtn
 from gravitas_smt.lang.decl import VarDecl
 from gravitas_smt.result import Status
@@ -64,6 +65,7 @@ def _check_random(g) -> None:
         with pytest.raises(ModelError):
             enc.check_faults()
         return
+    _invariants_hold(g, enc)
     enc.check_faults()
     best, proven, _ = enc.solve()
     assert proven
@@ -76,6 +78,17 @@ def _check_random(g) -> None:
     if best is not None and prob.complete:
         r = plan_gtn(g, "maxsat")  # the plan replays, on the GTN and on its transition system
         assert r.lambda_ == got and r.status is Status.OPTIMAL
+
+
+def _invariants_hold(g, enc) -> None:
+    """Every invariant the encoding found holds in every state the direct semantics reaches."""
+    try:
+        states = reachable(g, max_states=2000)
+    except ModelError:
+        return
+    for v in states:
+        for clause in enc.invariants:
+            assert any((v[o] == val) == pos for o, val, pos in clause), (clause, v)
 
 
 @settings(max_examples=10, deadline=None, suppress_health_check=[HealthCheck.too_slow, HealthCheck.filter_too_much])
@@ -125,6 +138,27 @@ def test_a_reachable_fault_is_reported_with_its_trace():
     with pytest.raises(ModelError, match="task inc: x = 4 is outside its range") as exc:
         plan_gtn(g, "maxsat")
     assert exc.value.trace == ("inc", "inc")
+
+
+# ---------------------------------------------------------------- invariants
+def test_position_invariants_drop_the_leaves_no_state_reaches():
+    enc = TaskMaxSAT(task_problem(family.pipeline(3, 0)))
+    names = {(enc.cell_name[a[0]], a[1], a[2], enc.cell_name[b[0]], b[1], b[2]) for a, b in enc.invariants}
+    for k in (1, 2, 3):  # only inspect(k) moves to k, and it marks k inspected
+        assert ("pos", k, False, f"inspected[{k}]", 1, True) in names
+    assert enc.unreachable == 3  # inspect(k) from pos k with k not inspected
+    _invariants_hold(family.pipeline(3, 0), enc)
+
+
+def test_a_candidate_that_a_task_breaks_is_no_invariant():
+    # x = 1 -> y = 1 holds after a, but b then clears y
+    g = make_gtn([make_task("a", "x == 0", "x = 1; y = 1;", reward=1), make_task("b", "y == 1", "y = 0;"),
+                  make_task("main", subtasks=["a", "b"])], "main",
+                 [VarDecl("x", (0,), lo=0, hi=1), VarDecl("y", (0,), lo=0, hi=1)])
+    enc = TaskMaxSAT(task_problem(g, 3))
+    x, y = enc.layout["x"].offset, enc.layout["y"].offset
+    assert ((x, 1, False), (y, 1, True)) not in enc.invariants
+    _invariants_hold(g, enc)
 
 
 # ---------------------------------------------------------------- refusals
