@@ -37,9 +37,7 @@ from dataclasses import dataclass
 
 from pysat.card import CardEnc, EncType
 from pysat.formula import IDPool
-from pysat.pb import PBEnc
 
-from ..deadline import NEVER, Deadline
 from ..errors import InternalError, ModelError, OptionError
 from ..gtn.model import conjuncts
 from ..gtn.scope import names_read
@@ -253,16 +251,12 @@ def _neg(x):
 class TaskMaxSAT:
     """The weighted CNF of one :class:`TaskProblem`; :meth:`solve` runs RC2."""
 
-    def __init__(self, prob: TaskProblem, *, sums: bool = False, window: bool = False,
-                 invariants: bool = True, deadline: Deadline = NEVER) -> None:
+    def __init__(self, prob: TaskProblem, *, invariants: bool = True) -> None:
         t0 = time.process_time()
         self.prob = prob
-        self.sums = sums
-        self.use_invariants = invariants
-        self.invariants: list[tuple[tuple, tuple]] = []
-        self.window = window
-        self.deadline = deadline
-        self.dominance = None
+        #: the invariant clauses found (:meth:`_find_invariants`), literals ``(cell, value, equal)``
+        self.invariants: list[tuple[tuple, ...]] = []
+        self.unreachable = 0
         g = prob.gtn
         self.gtn = g
         aut = prob.automaton
@@ -396,9 +390,9 @@ class TaskMaxSAT:
 
     # ---------------------------------------------------------------- invariants
     def _find_invariants(self) -> None:
-        """Two-literal invariants over the discrete cells; leaves whose cube breaks one go.
+        """One- and two-literal invariants over the discrete cells; leaves whose cube breaks one go.
 
-        A candidate ``a ∨ b`` (literals "cell = value" or "cell != value" of two cells) that
+        A candidate ``a`` or ``a ∨ b`` (literals "cell = value" or "cell != value" of two cells) that
         holds initially and that every leaf of every task keeps, on its own (the leaf's cube and
         the clause before, its concrete writes after), holds in every state any sequence of
         task executions reaches, whatever the hierarchy and the resources allow: an
@@ -435,15 +429,20 @@ class TaskMaxSAT:
             return (cube[lit[0]] == lit[1]) == lit[2] if lit[0] in cube else None
 
         found = []
+        for a in lits:  # units: a literal every leaf that writes its cell keeps
+            if holds0(a) and all(post(a, *oks[i]) is True or pre(a, oks[i][0]) is False
+                                 for i in by_cell.get(a[0], ())):
+                found.append((a,))
+        units = {a[0] for (a,) in found}
         for x in range(len(lits)):
             a = lits[x]
             for b in lits[x + 1:]:
-                if b[0] == a[0] or not (holds0(a) or holds0(b)):
+                if b[0] == a[0] or a[0] in units or b[0] in units or not (holds0(a) or holds0(b)):
                     continue
                 ok = True
                 for i in sorted(set(by_cell.get(a[0], ())) | set(by_cell.get(b[0], ()))):
                     cube, w = oks[i]
-                    if any(pre(l, cube) is False for l in (a, b)) and all(pre(l, cube) is False for l in (a, b)):
+                    if pre(a, cube) is False and pre(b, cube) is False:
                         continue  # the cube itself breaks the clause: never fires where it holds
                     pa, pb = post(a, cube, w), post(b, cube, w)
                     if pa is True or pb is True or (pa is None and pb is None):
@@ -461,7 +460,7 @@ class TaskMaxSAT:
         self.invariants = found
         # leaves whose cube breaks an invariant are unreachable
         def breaks(cube) -> bool:
-            return any(pre(a, cube) is False and pre(b, cube) is False for a, b in found)
+            return any(all(pre(a, cube) is False for a in clause) for clause in found)
 
         self.unreachable = 0
         for n in self.tasks:
@@ -582,9 +581,9 @@ class TaskMaxSAT:
             for r in self.resources:
                 for x in range(1, self.top[r]):
                     cnf.add([_neg(self.at_least(r, j, x + 1)), self.at_least(r, j, x)])
-        for a, b in self.invariants:
+        for clause in self.invariants:
             for j in range(1, H + 1):
-                cnf.add([self._lit(a, j), self._lit(b, j)])
+                cnf.add([self._lit(a, j) for a in clause])
         nq = len(aut.configs)
         conf = [[q == aut.initial for q in range(nq)]]
         self.x: list[list[int]] = []
@@ -593,7 +592,6 @@ class TaskMaxSAT:
         self.faults: list[tuple[int, str, int, str]] = []
         used_prev = True
         gains: dict[str, list[tuple[int, int, int]]] = {}  # task -> (step, leaf literal, change of Λ)
-        uses: dict[str, list] = {}  # resource -> (task, leaf, leaf literal, outcome) of the leaves that change it
         for j in range(H):
             xs = [cnf.var(("x", k, j)) for k in range(len(aut.edges))]
             self.x.append(xs)
@@ -649,8 +647,6 @@ class TaskMaxSAT:
                             if v > 0:
                                 res_step[r]["jump"].append(y)
                     gains.setdefault(t, []).append((j, y, out.lam))
-                    for r, _, _ in out.res:
-                        uses.setdefault(r, []).append((t, i, y, out))
                 cnf.add([-fire, *alts])
             # frame: a cell no leaf of this step writes keeps its value
             for o, vals in dom.items():
@@ -688,10 +684,7 @@ class TaskMaxSAT:
                 if ub is not None and ub < H:
                     cnf.card([cnf.var(("fire", t, j)) for j in range(H)], ub)
         self._objective(gains)
-        if self.sums:
-            self._resource_sums(uses, goal_leaves)
         self.base = list(cnf.hard)
-        self._windows()
         goal = []
         for i, (cube, out) in enumerate(goal_leaves):
             if out is False:
@@ -707,88 +700,6 @@ class TaskMaxSAT:
             cnf.add([-y])
         self.hard = cnf.hard
         self.lambda0 = int(self.gtn.decl(self.gtn.objective).init[0])
-
-    def _windows(self) -> None:
-        """The window-dominance exclusions (:mod:`.window_dominance`) as hard clauses.
-
-        Implied for the optimum only (the first best plan in its order survives them all), so
-        they go after :attr:`base`, the clauses :meth:`check_faults` asks. A forbidden window
-        whose cube names a cell this encoding does not hold exactly (a counted resource) is
-        left out: any subset of the exclusions is sound.
-        """
-        self.window_clauses = 0
-        if not self.window or not self.prob.automaton.edges:
-            return
-        from .window_dominance import forbidden_literals, task_dominance
-
-        self.dominance = task_dominance(self.prob, deadline=self.deadline)
-        if not self.dominance.sound:
-            return
-        cnf, layout = self.cnf, self.layout
-        for steps, cube in forbidden_literals(self.dominance, self.H):
-            clause = [-self.x[j][e] for j, e in steps]
-            for j, (name, k), v in cube:
-                o = layout[name].offset + k
-                if o in self.cells.domain:
-                    clause.append(_neg(self.cell(o, j, v)))
-                elif o in self.cells.const:
-                    clause.append(self.cells.const[o] != v)
-                else:
-                    break
-            else:
-                cnf.add(clause)
-                self.window_clauses += 1
-
-    def _resource_sums(self, uses: dict[str, list], goal_leaves) -> None:
-        """Implied: each counted resource's balance over the whole plan, as one PB constraint.
-
-        With ``L_j`` the resource before step ``j``: a change ``d`` gives ``L_{j+1} = L_j + d``, a
-        reset ``r = v`` with requirement ``q`` gives ``L_{j+1} = v <= L_j + v - q``; summed, the
-        final value ``>= g`` (the goal's least requirement) gives ``Σ spent - Σ produced +
-        Σ_resets (q - v) <= L_0 - g``, whatever the order of the steps. The order encoding says
-        the same step by step; as one sum over "this leaf ran" literals (one per leaf over all
-        steps when the bound lets the task run once) the cores need no reasoning about orders.
-        """
-        cnf, prob = self.cnf, self.prob
-        for r, items in uses.items():
-            goal_need = [dict(out).get(r, 0) for _, out in goal_leaves if out is not False]
-            rhs = int(self.gtn.decl(r).init[0]) - (min(goal_need) if goal_need else 0)
-            by_leaf: dict[tuple[str, int], list[int]] = {}
-            weight: dict[tuple[str, int], int] = {}
-            terms: list[tuple[int, int]] = []
-            for t, i, y, out in items:
-                kind, v = next((k, v) for name, k, v in out.res if name == r)
-                w = (dict(out.req).get(r, 0) - v) if kind == "s" else -v
-                if w == 0:
-                    continue
-                if prob.complete and (prob.bound.executions.get(t) or 2) <= 1:
-                    by_leaf.setdefault((t, i), []).append(y)
-                    weight[(t, i)] = w
-                else:
-                    terms.append((y, w))
-            for key, ys in by_leaf.items():
-                ran = cnf.var(("leafran", r, *key))
-                for y in ys:
-                    cnf.add([-y, ran])
-                cnf.add([-ran, *ys])
-                terms.append((ran, weight[key]))
-            lits, ws = [], []
-            for y, w in terms:  # w y = w + |w| (not y) for w < 0
-                if w < 0:
-                    rhs -= w
-                    lits.append(-y)
-                    ws.append(-w)
-                else:
-                    lits.append(y)
-                    ws.append(w)
-            if sum(ws) <= rhs:
-                continue
-            if rhs < 0:
-                cnf.add([])
-                continue
-            enc = PBEnc.leq(lits=lits, weights=ws, bound=rhs, vpool=cnf.pool)
-            for c in enc.clauses:
-                cnf.hard.append(list(c))
 
     def _objective(self, gains: dict[str, list[tuple[int, int, int]]]) -> None:
         """Soft clauses whose cost is ``offset - Λ``: few rewards, many costs.

@@ -143,9 +143,10 @@ def test_a_reachable_fault_is_reported_with_its_trace():
 # ---------------------------------------------------------------- invariants
 def test_position_invariants_drop_the_leaves_no_state_reaches():
     enc = TaskMaxSAT(task_problem(family.pipeline(3, 0)))
-    names = {(enc.cell_name[a[0]], a[1], a[2], enc.cell_name[b[0]], b[1], b[2]) for a, b in enc.invariants}
+    names = {tuple((enc.cell_name[o], v, pos) for o, v, pos in c) for c in enc.invariants}
     for k in (1, 2, 3):  # only inspect(k) moves to k, and it marks k inspected
-        assert ("pos", k, False, f"inspected[{k}]", 1, True) in names
+        assert (("pos", k, False), (f"inspected[{k}]", 1, True)) in names
+    assert (("inspected[0]", 1, False),) in names  # no task writes it
     assert enc.unreachable == 3  # inspect(k) from pos k with k not inspected
     _invariants_hold(family.pipeline(3, 0), enc)
 
