@@ -13,6 +13,11 @@ never a silent fallback. Generic over GTNs: nothing here knows a mission family.
   :data:`CUBE_LIMIT` leaves per task): each leaf is a cube "these cells have these values" with a
   concrete outcome (guard false, a fault, or new values, resource amounts and the change of Λ).
   A literal ``y`` per (step, task, leaf) implies its cube and outcome; a firing implies one leaf.
+- **Invariants**: one- and two-literal clauses over the discrete cells that hold initially and
+  that every leaf keeps (checked on the leaves' concrete writes, an over-approximation of every
+  reachable state) are hard clauses at every step, and a leaf whose cube breaks one is dropped:
+  the best change of Λ a task can have is then one a reachable state gives (``inspect(k)`` "from
+  position ``k``" needs ``k`` inspected), a bound the cores would otherwise have to discover.
 - **Λ** is a soft clause per leaf literal, weighted by the leaf's change of Λ (so the MaxSAT cost
   is ``Σ_{v>0} v - Λ``): the ⌊t^1.2⌋ conversions, table lookups and rewards are plain numbers here.
 - **Counted resources**: a scalar integer whose every use is monotone: read only by guard or goal
@@ -27,7 +32,8 @@ Faults (a write outside a range) are leaves too: :meth:`TaskMaxSAT.check_faults`
 whether one is reachable within the horizon (a ModelError with its trace, as smt does); plans
 exclude them. RC2 runs in a child process so that the time limit can stop it. Its plan is decoded
 from the edge literals and replayed by :func:`gravitas_smt.gtn_plan.plan_gtn` like every other
-engine's. Figures: docs/decisions/2026-12-16-task-maxsat-direct.md.
+engine's. Figures: docs/decisions/2026-12-16-task-maxsat-direct.md and
+docs/decisions/2026-12-17-maxsat-invariants.md (what else was tried and did not help).
 """
 
 from __future__ import annotations
