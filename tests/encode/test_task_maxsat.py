@@ -151,6 +151,14 @@ def test_position_invariants_drop_the_leaves_no_state_reaches():
     _invariants_hold(family.pipeline(3, 0), enc)
 
 
+def test_the_invariants_change_no_optimum():
+    prob = task_problem(family.pipeline(2, 1))
+    without = TaskMaxSAT(prob, invariants=False)
+    assert without.invariants == [] and without.unreachable == 0
+    values = {TaskMaxSAT(prob, invariants=on).solve()[0][1] for on in (True, False)}
+    assert values == {oracle(family.instance(2, 1))[0]}
+
+
 def test_a_candidate_that_a_task_breaks_is_no_invariant():
     # x = 1 -> y = 1 holds after a, but b then clears y
     g = make_gtn([make_task("a", "x == 0", "x = 1; y = 1;", reward=1), make_task("b", "y == 1", "y = 0;"),
