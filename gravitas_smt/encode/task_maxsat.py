@@ -13,6 +13,11 @@ never a silent fallback. Generic over GTNs: nothing here knows a mission family.
   :data:`CUBE_LIMIT` leaves per task): each leaf is a cube "these cells have these values" with a
   concrete outcome (guard false, a fault, or new values, resource amounts and the change of Λ).
   A literal ``y`` per (step, task, leaf) implies its cube and outcome; a firing implies one leaf.
+- **Invariants**: one- and two-literal clauses over the discrete cells that hold initially and
+  that every leaf keeps (checked on the leaves' concrete writes, an over-approximation of every
+  reachable state) are hard clauses at every step, and a leaf whose cube breaks one is dropped:
+  the best change of Λ a task can have is then one a reachable state gives (``inspect(k)`` "from
+  position ``k``" needs ``k`` inspected), a bound the cores would otherwise have to discover.
 - **Λ** is a soft clause per leaf literal, weighted by the leaf's change of Λ (so the MaxSAT cost
   is ``Σ_{v>0} v - Λ``): the ⌊t^1.2⌋ conversions, table lookups and rewards are plain numbers here.
 - **Counted resources**: a scalar integer whose every use is monotone: read only by guard or goal
@@ -27,7 +32,8 @@ Faults (a write outside a range) are leaves too: :meth:`TaskMaxSAT.check_faults`
 whether one is reachable within the horizon (a ModelError with its trace, as smt does); plans
 exclude them. RC2 runs in a child process so that the time limit can stop it. Its plan is decoded
 from the edge literals and replayed by :func:`gravitas_smt.gtn_plan.plan_gtn` like every other
-engine's. Figures: docs/decisions/2026-12-16-task-maxsat-direct.md.
+engine's. Figures: docs/decisions/2026-12-16-task-maxsat-direct.md and
+docs/decisions/2026-12-17-maxsat-invariants.md (what else was tried and did not help).
 """
 
 from __future__ import annotations
@@ -251,9 +257,12 @@ def _neg(x):
 class TaskMaxSAT:
     """The weighted CNF of one :class:`TaskProblem`; :meth:`solve` runs RC2."""
 
-    def __init__(self, prob: TaskProblem) -> None:
+    def __init__(self, prob: TaskProblem, *, invariants: bool = True) -> None:
         t0 = time.process_time()
         self.prob = prob
+        #: the invariant clauses found (:meth:`_find_invariants`), literals ``(cell, value, equal)``
+        self.invariants: list[tuple[tuple, ...]] = []
+        self.unreachable = 0
         g = prob.gtn
         self.gtn = g
         aut = prob.automaton
@@ -379,9 +388,93 @@ class TaskMaxSAT:
         goal_leaves = _leaves(cells, run_goal)
         if goal_leaves is None:
             raise NotApplicable(f"the goal reads more than {CUBE_LIMIT} value combinations of discrete cells")
+        if invariants:
+            self._find_invariants()
         self._resource_tops()
         self._encode(goal_leaves)
         self.encode_seconds = time.process_time() - t0
+
+    # ---------------------------------------------------------------- invariants
+    def _find_invariants(self) -> None:
+        """One- and two-literal invariants over the discrete cells; leaves whose cube breaks one go.
+
+        A candidate ``a`` or ``a ∨ b`` (literals "cell = value" or "cell != value" of two cells) that
+        holds initially and that every leaf of every task keeps, on its own (the leaf's cube and
+        the clause before, its concrete writes after), holds in every state any sequence of
+        task executions reaches, whatever the hierarchy and the resources allow: an
+        over-approximation, so each such clause is a true invariant. A leaf whose cube falsifies
+        one can never fire; dropping it makes a task's best change of Λ (:meth:`_objective`)
+        the best over leaves that can happen, which the cores then need not discover.
+        """
+        dom = self.cells.domain
+        lits = []
+        for o, vals in sorted(dom.items()):
+            for v in (vals[1:] if len(vals) == 2 else vals):
+                lits += [(o, v, True), (o, v, False)]
+        init = self.init
+
+        def holds0(lit):
+            return (init[lit[0]] == lit[1]) == lit[2]
+
+        oks = [(cube, dict(out.writes)) for n in self.tasks for cube, out in self.leaves[n]
+               if isinstance(out, _Ok)]
+        by_cell: dict[int, list[int]] = {}
+        for i, (_, w) in enumerate(oks):
+            for o in w:
+                by_cell.setdefault(o, []).append(i)
+
+        def post(lit, cube, w):
+            o, v, pos = lit
+            if o in w:
+                return (w[o] == v) == pos
+            if o in cube:
+                return (cube[o] == v) == pos
+            return None
+
+        def pre(lit, cube):
+            return (cube[lit[0]] == lit[1]) == lit[2] if lit[0] in cube else None
+
+        found = []
+        for a in lits:  # units: a literal every leaf that writes its cell keeps
+            if holds0(a) and all(post(a, *oks[i]) is True or pre(a, oks[i][0]) is False
+                                 for i in by_cell.get(a[0], ())):
+                found.append((a,))
+        units = {a[0] for (a,) in found}
+        for x in range(len(lits)):
+            a = lits[x]
+            for b in lits[x + 1:]:
+                if b[0] == a[0] or a[0] in units or b[0] in units or not (holds0(a) or holds0(b)):
+                    continue
+                ok = True
+                for i in sorted(set(by_cell.get(a[0], ())) | set(by_cell.get(b[0], ()))):
+                    cube, w = oks[i]
+                    if pre(a, cube) is False and pre(b, cube) is False:
+                        continue  # the cube itself breaks the clause: never fires where it holds
+                    pa, pb = post(a, cube, w), post(b, cube, w)
+                    if pa is True or pb is True or (pa is None and pb is None):
+                        continue
+                    if pa is False and pb is False:
+                        ok = False
+                    elif pa is False:
+                        ok = pre(a, cube) is False
+                    else:
+                        ok = pre(b, cube) is False
+                    if not ok:
+                        break
+                if ok:
+                    found.append((a, b))
+        self.invariants = found
+        # leaves whose cube breaks an invariant are unreachable
+        def breaks(cube) -> bool:
+            return any(all(pre(a, cube) is False for a in clause) for clause in found)
+
+        self.unreachable = 0
+        for n in self.tasks:
+            lv = self.leaves[n]
+            for i, (cube, out) in enumerate(lv):
+                if out is not False and breaks(cube):
+                    lv[i] = (cube, False)
+                    self.unreachable += 1
 
     # ---------------------------------------------------------------- leaves
     def _outcome(self, n, probe, ops, offs, need, req):
@@ -469,6 +562,11 @@ class TaskMaxSAT:
             return int(self.gtn.decl(r).init[0]) >= x
         return self.cnf.var(("r", r, j, x))
 
+    def _lit(self, lit, j: int):
+        o, v, pos = lit
+        x = self.cell(o, j, v)
+        return x if pos else _neg(x)
+
     def _cube(self, cube: dict, j: int) -> list:
         return [self.cell(o, j, v) for o, v in cube.items()]
 
@@ -489,6 +587,9 @@ class TaskMaxSAT:
             for r in self.resources:
                 for x in range(1, self.top[r]):
                     cnf.add([_neg(self.at_least(r, j, x + 1)), self.at_least(r, j, x)])
+        for clause in self.invariants:
+            for j in range(1, H + 1):
+                cnf.add([self._lit(a, j) for a in clause])
         nq = len(aut.configs)
         conf = [[q == aut.initial for q in range(nq)]]
         self.x: list[list[int]] = []
