@@ -222,17 +222,10 @@ class Gains:
                 if best[d] is None:
                     continue
                 if tab is not None:
-                    own = tab[1].get(key[n + self._xpos[tab[0]]])
-                    p = xpart[id(tab)]
-                    if own is None:
-                        if p is None:
-                            continue
-                        g, c = p
-                    elif p is None:
-                        g, c = own
-                    else:
-                        g = own[0] if own[0] > p[0] else p[0]
-                        c = tuple(map(min, own[1], p[1]))
+                    e = _join(tab[1].get(key[n + self._xpos[tab[0]]]), xpart[id(tab)])
+                    if e is None:
+                        continue
+                    g, c = e
                 v = g + best[d]
                 b = v if b is None or v > b else b
                 w = tuple(p + q for p, q in zip(c, cheap[d], strict=True))
@@ -286,17 +279,10 @@ class Gains:
             elif xk is None:
                 value, cost = fixed
             else:
-                now = tables.get(key[xk])
-                p = part[k]
-                if now is None:
-                    if p is None:
-                        continue  # no entry into the region is possible any more
-                    eg, ec = p
-                elif p is None:
-                    eg, ec = now
-                else:
-                    eg = now[0] if now[0] > p[0] else p[0]
-                    ec = tuple(map(min, now[1], p[1]))
+                e = _join(tables.get(key[xk]), part[k])
+                if e is None:
+                    continue  # no entry into the region is possible any more
+                eg, ec = e
                 value = gain + eg
                 cost = tuple(map(add, cost, ec))
             if value > 0:
@@ -434,6 +420,15 @@ class _Cells:
         if d.lo is None or d.hi is None or d.hi - d.lo > MAX_DOMAIN:
             return None
         return tuple(range(d.lo, d.hi + 1))
+
+
+def _join(a: tuple | None, b: tuple | None) -> tuple | None:
+    """Two optional ``(gain, costs)`` entries as one: the larger gain and the least of each cost."""
+    if a is None:
+        return b
+    if b is None:
+        return a
+    return (a[0] if a[0] > b[0] else b[0], tuple(map(min, a[1], b[1])))
 
 
 def _stmts(update) -> tuple:
