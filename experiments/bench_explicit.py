@@ -259,4 +259,11 @@ def main(argv: list[str]) -> None:
 
 
 if __name__ == "__main__":
-    main(sys.argv[1:])
+    if {"-h", "--help"} & set(sys.argv[1:]):
+        print(__doc__)
+        sys.exit(0)
+    try:
+        main(sys.argv[1:])
+    except (ValueError, IndexError, KeyError) as e:  # a malformed argument list: say so, not a traceback
+        print(f"bench_explicit.py: bad arguments {sys.argv[1:]} ({e!r}); see --help", file=sys.stderr)
+        sys.exit(2)
