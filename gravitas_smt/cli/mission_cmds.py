@@ -15,6 +15,10 @@ from collections.abc import Callable
 from ..errors import OptionError
 from ..io import atomic_write
 
+#: the explicit engine's search orders, as the plan report names them (``check`` says them PAT's way)
+_SEARCH = {"bfs": "breadth first", "dfs": "depth first",
+           "best": "best first by an admissible bound (branch and bound)"}
+
 
 def register(sub) -> None:
     m = sub.add_parser("mission", help="survey missions: generate instances, write the CSP# model")
@@ -188,7 +192,7 @@ def format_result(mission, result) -> str:
             lines.append(f"encoding: {st.variables} decision variables, {st.clauses} assertions, "
                          f"encode {st.encode_seconds:.3f} s, solve {st.solve_seconds:.3f} s")
         if st.search:
-            lines.append(f"search: {st.search}")
+            lines.append(f"search: {_SEARCH.get(st.search, st.search)}")
         if st.peak_memory_bytes:
             lines.append(f"peak memory: {st.peak_memory_bytes / 2**20:.0f} MB")
     lines.append(f"time: {result.seconds:.3f} s")

@@ -157,3 +157,11 @@ def test_smt_text_shows_its_bound_encoding_and_warm_start(capsys):
 def test_no_warm_start_is_an_option_of_the_smt_engine_only(capsys):
     rc, _, err = run(capsys, "plan", CS, "--level", "1", "--engine", "explicit", "--no-warm-start")
     assert rc == 2 and "--no-warm-start" in err
+
+
+def test_explicit_text_names_its_search_order(capsys):
+    rc, out, _ = run(capsys, "plan", CS, "--level", "2")
+    assert rc == 0 and "engine explicit: optimal" in out
+    assert "search: best first by an admissible bound (branch and bound)\n" in out
+    rc, out, _ = run(capsys, "plan", CS, "--level", "2", "--no-branch-and-bound")
+    assert rc == 0 and "search: breadth first\n" in out
