@@ -213,6 +213,7 @@ class Gains:
                         *(row[1:] for row in multi if all(is_open[k] for k in row[0]))]
                 xpart[id(tab)] = (max(h[0] for h in hits), tuple(min(h[1][j] for h in hits) for j in range(nb))) \
                     if hits else None
+        xpos = self._xpos
         best: dict = dict(static_best)
         cheap: dict = dict(static_cheap)
         for cc in order:
@@ -222,14 +223,14 @@ class Gains:
                 if best[d] is None:
                     continue
                 if tab is not None:
-                    e = _join(tab[1].get(key[n + self._xpos[tab[0]]]), xpart[id(tab)])
+                    e = _join(tab[1].get(key[n + xpos[tab[0]]]), xpart[id(tab)])
                     if e is None:
                         continue
                     g, c = e
                 v = g + best[d]
                 b = v if b is None or v > b else b
-                w = tuple(p + q for p, q in zip(c, cheap[d], strict=True))
-                ch = w if ch is None else tuple(min(p, q) for p, q in zip(ch, w, strict=True))
+                w = tuple(map(add, c, cheap[d]))
+                ch = w if ch is None else tuple(map(min, ch, w))
             best[cc], cheap[cc] = b, ch
         return best[at], cheap[at] or (0,) * nb
 
@@ -278,11 +279,17 @@ class Gains:
                 value = gain
             elif xk is None:
                 value, cost = fixed
-            else:
-                e = _join(tables.get(key[xk]), part[k])
-                if e is None:
-                    continue  # no entry into the region is possible any more
-                eg, ec = e
+            else:  # the join of the table's entry and the part (as _join), inlined: the hottest line
+                a, b = tables.get(key[xk]), part[k]
+                if a is None:
+                    if b is None:
+                        continue  # no entry into the region is possible any more
+                    eg, ec = b
+                elif b is None:
+                    eg, ec = a
+                else:
+                    eg = a[0] if a[0] > b[0] else b[0]
+                    ec = map(min, a[1], b[1])
                 value = gain + eg
                 cost = tuple(map(add, cost, ec))
             if value > 0:
@@ -296,14 +303,18 @@ class Gains:
         if not self.budgets:
             return sum(v for v, _ in rows)
         out = []
+        inf = float("inf")
         for j in range(len(self.budgets)):
-            order = sorted(rows, key=lambda r, j=j: -(r[0] / r[1][j]) if r[1][j] > 0 else float("-inf"))
-            ws, vs, ratio = [0], [0], []
-            for v, c in order:
-                w = c[j]
-                ratio.append(v / w if w > 0 else float("inf"))
-                ws.append(ws[-1] + w)
-                vs.append(vs[-1] + v)
+            # best ratio first, ties in the rows' order (the index); the ratio is the negated key
+            order = sorted([(-(v / c[j]) if c[j] > 0 else -inf, i, v, c[j]) for i, (v, c) in enumerate(rows)])
+            ratio = [-k for k, _, _, _ in order]
+            ws, vs = [0], [0]
+            w_, v_ = 0, 0
+            for _, _, v, w in order:
+                w_ += w
+                v_ += v
+                ws.append(w_)
+                vs.append(v_)
             ratio.append(0.0)
             ratio.append(0.0)
             out.append((ws, vs, ratio))
