@@ -18,6 +18,7 @@ updates of every edge are compiled to closures once
 
 from __future__ import annotations
 
+import gc
 import resource
 import struct
 import time
@@ -63,6 +64,9 @@ def kernel(system: System) -> Callable[[State], list[tuple[str, State]]]:
 
 #: the default state budget (about 0.5 GB at the ~100 bytes/state of a 64-cell grid world)
 DEFAULT_MAX_STATES = 5_000_000
+#: the cycle collector's thresholds while a search runs (generation 0 allocations, then passes of the younger
+#: generation per pass of the next): a full pass over a store of many states is rare
+GC_YOUNG, GC_MIDDLE, GC_OLD = 100_000, 50, 1000
 
 
 @dataclass(frozen=True, slots=True)
@@ -590,6 +594,10 @@ class Search:
             dom.retire = store.retire  # a retired state is never expanded (parent and event stay, for traces)
             s0 = state_of(0)
             dom.keep(dom.place(s0), dom.vector(s0), 0)
+        # the store and the caches only grow while exploring: the cycle collector's passes over them find
+        # nothing to free, so they run far less often until the search ends (decision record 2026-12-17)
+        gc_was = gc.get_threshold()
+        gc.set_threshold(max(gc_was[0], GC_YOUNG), max(gc_was[1], GC_MIDDLE), max(gc_was[2], GC_OLD))
         try:
             while heap if best else frontier:
                 i = pop()
@@ -654,6 +662,7 @@ class Search:
                 raise LimitHit(f"{unexpanded} ({self.unexpanded} states left unexpanded)")
             return None
         finally:
+            gc.set_threshold(*gc_was)
             self.seconds = time.perf_counter() - t0
             self.cpu_seconds = time.process_time() - c0
 
