@@ -71,6 +71,18 @@ class NotApplicable(OptionError):
 
 
 # ------------------------------------------------------------------ analysis of the GTN
+def _split(cond, res) -> tuple:
+    """``cond`` as (the conjunction of its conjuncts that read no resource, the ``_bound_of`` of the others)."""
+    logic, reqs = [], []
+    for c in conjuncts(cond):
+        if names_read(c) & res:
+            r, amount, plus = _bound_of(c)  # _monotone_violation allows no other form
+            reqs.append((r, amount, plus))
+        elif c != TRUE:
+            logic.append(c)
+    return (conj(*logic) if logic else TRUE), reqs
+
+
 def _bound_of(c):
     """``(r, amount, plus)`` for ``r >= amount`` (``r > amount``: plus 1), either side; else None."""
     if not isinstance(c, Binary):
@@ -293,13 +305,7 @@ class TaskMaxSAT:
         plans: dict[str, tuple] = {}
         for n in tasks:
             t = g.tasks[n]
-            logic, reqs = [], []
-            for c in conjuncts(t.guard):
-                if names_read(c) & res:
-                    r, amount, plus = _bound_of(c)
-                    reqs.append((r, amount, plus))
-                elif c != TRUE:
-                    logic.append(c)
+            logic, reqs = _split(t.guard, res)
             stmts, ops = [], []
             for s in t.effect.stmts:
                 if type(s) is Assign and type(s.target) is Name and s.target.name in special:
@@ -309,7 +315,7 @@ class TaskMaxSAT:
                     stmts.append(Assign(Name(p), "=", s.value, s.span))
                 else:
                     stmts.append(s)
-            plans[n] = (conj(*logic) if logic else TRUE, reqs, Block(tuple(stmts), t.effect.span), ops)
+            plans[n] = (logic, reqs, Block(tuple(stmts), t.effect.span), ops)
         layout = Layout(list(g.variables) + pseudo)
         self.layout = layout
         env = Env(layout, g.consts, g.funcs)
@@ -368,14 +374,7 @@ class TaskMaxSAT:
                 raise NotApplicable(f"the guard and effect of {n} read more than {CUBE_LIMIT} "
                                     "value combinations of discrete cells")
             self.leaves[n] = lv
-        goal_logic, goal_reqs = [], []
-        for c in conjuncts(g.goal):
-            if names_read(c) & res:
-                r, amount, plus = _bound_of(c)
-                goal_reqs.append((r, amount, plus))
-            elif c != TRUE:
-                goal_logic.append(c)
-        goal_logic = conj(*goal_logic) if goal_logic else TRUE
+        goal_logic, goal_reqs = _split(g.goal, res)
 
         def run_goal(probe):
             try:
