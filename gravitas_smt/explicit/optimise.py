@@ -193,7 +193,7 @@ def branch_and_bound(system: System, goal, objective, sense: str, limits: Limits
                 if top is None or v > top:
                     best[0] = top = v
                     best[1] = ("store", cur[0], label)
-            b = est(s)
+            b = est(s, top)  # a bound no better than top is cut whatever it is: no tighter one is asked for
             if b is None:
                 counts["bound_dead_states"] += 1
                 continue

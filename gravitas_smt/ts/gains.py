@@ -65,6 +65,7 @@ from __future__ import annotations
 
 import itertools
 from bisect import bisect_right
+from math import floor as floor_
 from dataclasses import dataclass
 from operator import add, itemgetter
 
@@ -82,6 +83,8 @@ from .system import TransitionSystem, location_components
 MAX_DOMAIN = 512
 #: at most this many value tuples per location in one projection
 MAX_TUPLES = 20_000
+#: whether the assignment relaxation over a position cell (:mod:`.route`) tightens the bound where it applies
+ROUTE = True
 _TOP = object()
 
 
@@ -158,6 +161,9 @@ class Gains:
         ]
         self.cells: _Cells | None = None
         self.proj: _Projections | None = None
+        #: the assignment relaxation over the position cell (:mod:`.route`), where it applies
+        self.route = None
+        self._routes: dict = {}
 
     def _prepare(self) -> list:
         """Per flag with tables: the entry's best gain and least costs over the values each group writes,
@@ -320,8 +326,12 @@ class Gains:
             out.append((ws, vs, ratio))
         return out
 
-    def bound(self, state) -> int | None:
-        """An upper bound on ``sign * v`` over the goal states reachable from ``state``; None: none is."""
+    def bound(self, state, floor: int | None = None) -> int | None:
+        """An upper bound on ``sign * v`` over the goal states reachable from ``state``; None: none is.
+
+        With a route relaxation (:mod:`.route`) the least of both, the route one solved only when the
+        knapsack's bound is above ``floor`` (a caller that cuts at ``floor`` needs no tighter one there).
+        """
         loc, values = state
         if self.ahead[loc] is None:
             return None
@@ -336,8 +346,12 @@ class Gains:
             return None
         base = self.sign * values[self.cell] + ahead
         if not self.budgets:
-            return base + curve
+            out = base + curve
+            if self.route is None or (floor is not None and out <= floor):
+                return out
+            return self._route(loc, values, out, None, 0.0)
         best = None
+        arg, mu = None, 0.0
         for j, b in enumerate(self.budgets):
             cap = values[b.cell] - b.lo - least[j]
             if cap < 0:
@@ -347,6 +361,7 @@ class Gains:
             left = cap - ws[i]
             if i + 1 >= len(ws):
                 got = vs[i]
+                crit = 0.0  # every item fits: the budget does not bind
             else:
                 # Martello and Toth's bound: without the critical item (a fraction of the next one), or
                 # with it (taking back a fraction of the one before); both at least the 0/1 optimum
@@ -354,9 +369,31 @@ class Gains:
                 w = ws[i + 1] - ws[i]
                 with_ = vs[i + 1] - (w - left) * ratio[i - 1] if i > 0 else float("-inf")
                 got = max(without, with_)
+                crit = ratio[i]
             if best is None or got < best:
-                best = got
-        return base + int(best)  # type: ignore[arg-type]
+                best, arg, mu = got, j, crit
+        out = base + int(best)  # type: ignore[arg-type]
+        if self.route is None or (floor is not None and out <= floor):
+            return out
+        return self._route(loc, values, out, arg, mu)
+
+    def _route(self, loc: int, values, out: int, j: int | None, mu: float) -> int:
+        """The least of ``out`` and the route relaxation's bound with multiplier ``mu`` on budget ``j``."""
+        from .route import MU_DECIMALS
+
+        mu = round(mu, MU_DECIMALS) if j is not None and mu != float("inf") else 0.0
+        rk = (loc, self._key(values), j, mu)  # what the relaxation reads: location, flags, x and the multiplier
+        got = self._routes.get(rk, False)
+        if got is False:
+            got = self._routes[rk] = self.route.gain(loc, values, j, mu)  # type: ignore[union-attr]
+        if got is None:
+            return out
+        if j is not None:
+            b = self.budgets[j]
+            got += mu * (values[b.cell] - b.lo)
+        tight = self.sign * values[self.cell] + got
+        tight = int(floor_(tight + 1e-6 * (1.0 + abs(tight))))  # float sums: round the relaxation up
+        return tight if tight < out else out
 
 
 # ------------------------------------------------------------------ cells and projections
@@ -1017,6 +1054,12 @@ def analyse_gains(ts: TransitionSystem, goal: Expr | None, objective: Expr | Non
         dag = (comp, below, goal_comp, out, best, cheap)
     out = Gains(vcell, sign, tuple(flags), tuple(budgets), ahead, least, dag)
     out.cells, out.proj = cells, proj  # for the fault check of the same system (explicit/bound.py)
+    if ROUTE:
+        from .route import route_for
+
+        out.route = route_for(ts, cells, out.flags, list(assigned.values()), [entries[fl] for fl in assigned],
+                              crossing, tabled, comp, cond, goal_comp, his, cross_cost, nb, _stmts,
+                              lambda st: _writes(st, cells))
     return out
 
 

@@ -199,7 +199,7 @@ def test_an_inadmissible_bound_is_caught_by_the_agreement_check(monkeypatch):
     monkeypatch.setattr(optimise, "DIVE_MAX", 0)  # no dive: the depth-first search itself must meet the optimum
     full, bfs, bnb, _ = agree(FIXED)
     assert full == bfs == bnb
-    monkeypatch.setattr(Gains, "bound", lambda self, s: self.sign * s[1][self.cell] - 10)
+    monkeypatch.setattr(Gains, "bound", lambda self, s, floor=None: self.sign * s[1][self.cell] - 10)
     model = parse_model(FIXED)
     full = outcome(model, dominance=False, branch_and_bound=False)[0]
     assert outcome(model, branch_and_bound=False)[0] == full
