@@ -25,7 +25,9 @@ for the dining philosophers and the corpus grid models; ``python experiments/ben
   generate``, side by side with the exact DP oracle of the tests (``tests/oracle.py``) in
   the same process: CPU seconds of each, their ratio, median and worst over the seeds;
   every answer must agree with the oracle on Λ. An order is dropped from a cell after one
-  run exceeds the limit. ``plan SEEDS [L:N ...] [--only bfs|bnb]``.
+  run exceeds the limit. ``plan SEEDS [L:N ...] [--only bfs|knap|bnb[,...]]``; ``knap`` is branch
+  and bound with the knapsack's bound alone (``ts.gains.ROUTE`` off: no route relaxation), for
+  the before/after of docs/decisions/2026-12-17-explicit-route-bound.md.
 - pipeline: ``gravitas check`` of the family's CSP# (``examples/gtn/pipeline.py``) with
   and without dominance, CPU seconds, states and peak memory.
 
@@ -163,6 +165,7 @@ def plan_targets(seeds: int = 5, cells=CELLS, limit: float = 120.0, orders=("bfs
 
     from gravitas_smt.mission import generate_mission
     from gravitas_smt.planning import plan
+    from gravitas_smt.ts import gains as gains_module
 
     sys.path.insert(0, str(Path(__file__).resolve().parents[1] / "tests"))
     from oracle import oracle
@@ -177,14 +180,18 @@ def plan_targets(seeds: int = 5, cells=CELLS, limit: float = 120.0, orders=("bfs
             o, oc = _cpu(lambda m=m, lv=level: oracle(m, lv, "dp"))
             theirs.append(oc)
             for order in list(live):
-                r, c = _cpu(lambda m=m, lv=level, b=(order == "bnb"): plan(m, lv, "explicit", branch_and_bound=b))
+                gains_module.ROUTE = order != "knap"  # knap: branch and bound without the route relaxation
+                try:
+                    r, c = _cpu(lambda m=m, lv=level, b=(order != "bfs"): plan(m, lv, "explicit", branch_and_bound=b))
+                finally:
+                    gains_module.ROUTE = True
                 if r.status.value != "optimal" or r.lambda_ != o[1]:
                     raise SystemExit(f"L{level}/{areas} seed {seed} {order}: explicit {r.status.value} {r.lambda_}, "
                                      f"oracle {o[1]}")
                 x = r.stats.extra
                 cut = (x.get("bound_pruned_states") or 0) + (x.get("bound_pruned_frontier") or 0)
                 mark = "*" if order == "bnb" else " "  # the default
-                print(f"L{level} areas={areas} seed={seed} {order:3}{mark} {c:7.2f}s states={r.stats.states:>8} "
+                print(f"L{level} areas={areas} seed={seed} {order:4}{mark} {c:7.2f}s states={r.stats.states:>8} "
                       f"dominated={x.get('dominated_states')} retired={x.get('retired_states')} bound-cut={cut} "
                       f"dive={x.get('dive_value')} oracle {oc:7.2f}s ratio {c / oc if oc else 0:5.2f} "
                       f"lambda={r.lambda_}", flush=True)
@@ -233,11 +240,13 @@ def main(argv: list[str]) -> None:
 
         print(json.dumps(_measure(argv[1], argv[2], {"auto": None, "terms": False, "compiled": True}[argv[3]])))
         return
-    if argv[:1] == ["plan"]:  # plan [SEEDS [LEVEL:AREAS ...]] [--only bfs|bnb]
+    if argv[:1] == ["plan"]:  # plan [SEEDS [LEVEL:AREAS ...]] [--only bfs|knap|bnb[,...]]
         orders: tuple[str, ...] = ("bfs", "bnb")
         if "--only" in argv:
             k = argv.index("--only")
-            orders = (argv[k + 1],)
+            orders = tuple(argv[k + 1].split(","))
+            if set(orders) - {"bfs", "knap", "bnb"}:
+                raise ValueError(f"unknown order in {argv[k + 1]}")
             argv = argv[:k] + argv[k + 2:]
         chosen = [tuple(int(x) for x in c.split(":")) for c in argv[2:]]
         cells = [c for c in CELLS if not chosen or c[:2] in chosen]

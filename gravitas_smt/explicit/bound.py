@@ -58,6 +58,7 @@ def bound_for(system: System, goal: Expr | None, objective: Expr | None, sense: 
         "branch_and_bound": True,
         "bound_flags": len(gains.flags),
         "bound_budgets": [b.name for b in gains.budgets],
+        "bound_route": True if gains.route is not None else gains.route_reason,
     }
 
 

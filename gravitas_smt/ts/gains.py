@@ -57,7 +57,10 @@ Martello and Toth's bound of the 0/1 knapsack of the open flags (values their
 net gains, weights their least costs, capacity what is left after the
 crossings), the least over the budgets: every run closes a set of flags that
 fits every budget, and gains at most the sum of their net gains. The knapsack
-curve is cached per location and values of the flags and ``x``. Soundness needs runs without range faults,
+curve is cached per location and values of the flags and ``x``. Where the flags are entered through one
+position cell, :mod:`.route` tightens it by an assignment relaxation of the entries (each value of the
+position read by one charged step only), solved only when the knapsack's bound is above the caller's
+``floor``; :meth:`Gains.bound` is the least of both. Soundness needs runs without range faults,
 which the caller (:mod:`gravitas_smt.explicit.bound`) checks.
 """
 
@@ -163,6 +166,8 @@ class Gains:
         self.proj: _Projections | None = None
         #: the assignment relaxation over the position cell (:mod:`.route`), where it applies
         self.route = None
+        #: why there is no route relaxation (None: there is one)
+        self.route_reason: str | None = None
         self._routes: dict = {}
 
     def _prepare(self) -> list:
@@ -1057,9 +1062,15 @@ def analyse_gains(ts: TransitionSystem, goal: Expr | None, objective: Expr | Non
     if ROUTE:
         from .route import route_for
 
-        out.route = route_for(ts, cells, out.flags, list(assigned.values()), [entries[fl] for fl in assigned],
-                              crossing, tabled, comp, cond, goal_comp, his, cross_cost, nb, _stmts,
-                              lambda st: _writes(st, cells))
+        route = route_for(ts, cells, out.flags, list(assigned.values()), [entries[fl] for fl in assigned],
+                          crossing, tabled, comp, cond, goal_comp, his, cross_cost, nb, _stmts,
+                          lambda st: _writes(st, cells))
+        if isinstance(route, str):
+            out.route_reason = route
+        else:
+            out.route = route
+    else:
+        out.route_reason = "turned off (ts.gains.ROUTE)"
     return out
 
 

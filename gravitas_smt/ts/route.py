@@ -143,18 +143,18 @@ class Route:
 
 def route_for(ts, cells, flags, closing: list[list[int]], entries: list[list[int]], crossing: list[bool],
               tabled: dict, comp: dict, cond, goal_comp: set, his: list[int], cross_cost: list, nb: int,
-              stmts, writes) -> Route | None:
-    """The route relaxation of a query (module docstring), or None where it does not apply. ``flags`` are the
+              stmts, writes) -> Route | str:
+    """The route relaxation of a query (module docstring), or why it does not apply. ``flags`` are the
     gains analysis's flags, ``closing``/``entries`` their edges (same order), ``tabled`` its tabled crossings
     (edge -> (x, table, ...)), ``stmts(update)`` an update's statements, ``writes(stmt)`` the cells one writes."""
     from ..lang.ast import Assign, Const
 
     xs = {f.x for f in flags if f.x is not None}
     if len(xs) != 1:
-        return None
+        return "no once-flag is entered through one position cell"
     (x,) = xs
     if cells.domain(x) is None or any(t[0] != x for t in tabled.values()):
-        return None
+        return "a tabled crossing reads another cell than the entries"
     edges = ts.edges
     writes_x = [any(x in writes(st) for st in stmts(e.update)) for e in edges]
     route_k, free_k = [], []
@@ -164,10 +164,10 @@ def route_for(ts, cells, flags, closing: list[list[int]], entries: list[list[int
             if f.x is None:
                 free_k.append(k)
                 continue
-            return None
+            return f"{f.name}: its entries read the position but neither they nor its closing write it"
         route_k.append(k)
     if not route_k:
-        return None
+        return "no flag's entry reads the position"
     entry_of: dict[int, int] = {}
     closing_of: dict[int, int] = {}
     slots: dict[int, set] = {}
@@ -175,11 +175,11 @@ def route_for(ts, cells, flags, closing: list[list[int]], entries: list[list[int
         f = flags[k]
         for i in entries[k]:
             if not writes_x[i] or i in entry_of:
-                return None
+                return f"{f.name}: an entry edge ({edges[i].label}) does not write the position, or enters two regions"
             entry_of[i] = k
         for i in closing[k]:
             if i in closing_of:
-                return None
+                return f"an edge ({edges[i].label}) closes two flags"
             closing_of[i] = k
             last = None
             for st in stmts(edges[i].update):
@@ -187,17 +187,19 @@ def route_for(ts, cells, flags, closing: list[list[int]], entries: list[list[int
                     last = st
             if not (isinstance(last, Assign) and last.op == "=" and type(last.value) is Const
                     and cells.element(last.target) == x):
-                return None
+                return f"{f.name}: a closing edge ({edges[i].label}) does not leave the position at a constant"
+            if last.value.value not in cells.domain(x):
+                return f"{f.name}: a closing edge ({edges[i].label}) leaves the position outside its range"
             slots.setdefault(k, set()).add(last.value.value)
         for loc in f.region:  # every edge leaving the region closes its flag
             if any(i not in closing[k] for i in ts.out[loc]):
-                return None
+                return f"{f.name}: a way out of its region does not close it"
     if set(entry_of) & set(closing_of):
-        return None
+        return "an edge both closes a flag and enters another's region"
     seen: set[int] = set()
     for k in route_k:
         if seen & flags[k].region:
-            return None
+            return "two flags share a region"
         seen |= flags[k].region
     charged = set(entry_of) | set(closing_of) | set(tabled)
     g = nx.MultiDiGraph()
@@ -212,9 +214,9 @@ def route_for(ts, cells, flags, closing: list[list[int]], entries: list[list[int
     for i in range(len(edges)):
         if writes_x[i] and i not in entry_of and i not in closing_of:
             if not crossing[i] or not nothing_charged_after(i):
-                return None
+                return f"an edge ({edges[i].label}) writes the position and is no entry, closing or last crossing"
     if any(not nothing_charged_after(i) for i in tabled):
-        return None
+        return "an entry or closing may follow a tabled crossing"
     rows = []
     for k in route_k:
         f = flags[k]
