@@ -68,8 +68,8 @@ from __future__ import annotations
 
 import itertools
 from bisect import bisect_right
-from math import floor as floor_
 from dataclasses import dataclass
+from math import floor as floor_
 from operator import add, itemgetter
 
 import networkx as nx
@@ -384,13 +384,12 @@ class Gains:
 
     def _route(self, loc: int, values, out: int, j: int | None, mu: float) -> int:
         """The least of ``out`` and the route relaxation's bound with multiplier ``mu`` on budget ``j``."""
-        from .route import MU_DECIMALS
-
-        mu = round(mu, MU_DECIMALS) if j is not None and mu != float("inf") else 0.0
+        route = self.route
+        mu = round(mu, route.decimals) if j is not None and mu != float("inf") else 0.0  # type: ignore[union-attr]
         rk = (loc, self._key(values), j, mu)  # what the relaxation reads: location, flags, x and the multiplier
         got = self._routes.get(rk, False)
         if got is False:
-            got = self._routes[rk] = self.route.gain(loc, values, j, mu)  # type: ignore[union-attr]
+            got = self._routes[rk] = route.gain(loc, values, j, mu)  # type: ignore[union-attr]
         if got is None:
             return out
         if j is not None:
@@ -1060,8 +1059,11 @@ def analyse_gains(ts: TransitionSystem, goal: Expr | None, objective: Expr | Non
     out = Gains(vcell, sign, tuple(flags), tuple(budgets), ahead, least, dag)
     out.cells, out.proj = cells, proj  # for the fault check of the same system (explicit/bound.py)
     if ROUTE:
-        from .route import route_for
-
+        try:
+            from .route import route_for
+        except ImportError as exc:  # SciPy missing: the knapsack's bound alone
+            out.route_reason = f"the route relaxation needs SciPy ({exc})"
+            return out
         route = route_for(ts, cells, out.flags, list(assigned.values()), [entries[fl] for fl in assigned],
                           crossing, tabled, comp, cond, goal_comp, his, cross_cost, nb, _stmts,
                           lambda st: _writes(st, cells))

@@ -33,8 +33,8 @@ docs/decisions/2026-12-17-explicit-route-bound.md.
 
 from __future__ import annotations
 
-import numpy as np
 import networkx as nx
+import numpy as np
 from scipy.optimize import linear_sum_assignment
 
 #: the weight of a pair that cannot be matched (a finite stand-in for minus infinity)
@@ -75,6 +75,7 @@ class Route:
         self.nb = nb
         self._tables: dict = {}
         self.solved = 0
+        self.decimals = MU_DECIMALS
 
     def _at(self, j: int | None, mu: float) -> tuple:
         """The weights for budget ``j`` and multiplier ``mu``: per value of x the entry columns, per route
@@ -204,26 +205,23 @@ def route_for(ts, cells, flags, closing: list[list[int]], entries: list[list[int
     charged = set(entry_of) | set(closing_of) | set(tabled)
     g = nx.MultiDiGraph()
     g.add_nodes_from(range(len(ts.locations)))
-    for i, e in enumerate(edges):
-        g.add_edge(e.src, e.dst)
+    g.add_edges_from((e.src, e.dst) for e in edges)
     charged_src = {edges[i].src for i in charged}
 
     def nothing_charged_after(i: int) -> bool:
         return not ((nx.descendants(g, edges[i].dst) | {edges[i].dst}) & charged_src)
 
     for i in range(len(edges)):
-        if writes_x[i] and i not in entry_of and i not in closing_of:
-            if not crossing[i] or not nothing_charged_after(i):
-                return f"an edge ({edges[i].label}) writes the position and is no entry, closing or last crossing"
+        if writes_x[i] and i not in entry_of and i not in closing_of and not (
+                crossing[i] and nothing_charged_after(i)):
+            return f"an edge ({edges[i].label}) writes the position and is no entry, closing or last crossing"
     if any(not nothing_charged_after(i) for i in tabled):
         return "an entry or closing may follow a tabled crossing"
     rows = []
     for k in route_k:
         f = flags[k]
-        if f.x == x:
-            table = dict(f.tables)
-        else:  # an entry from anywhere: the same from every value
-            table = {p: (f.entry_gain, f.entry_cost) for p in cells.domain(x)}
+        # an untabled entry: the same from every value
+        table = dict(f.tables) if f.x == x else {p: (f.entry_gain, f.entry_cost) for p in cells.domain(x)}
         rows.append((f.cell, f.open, f.region, f.gain, f.cost, tuple(sorted(slots[k])), table))
     free = [(flags[k].cell, flags[k].open, flags[k].region, flags[k].gain + flags[k].entry_gain,
              tuple(a + b for a, b in zip(flags[k].cost, flags[k].entry_cost, strict=True)), flags[k].gain,

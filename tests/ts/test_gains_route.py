@@ -15,9 +15,9 @@ from gravitas_smt.csp.compile import build_system
 from gravitas_smt.csp.semantics import resolve_conditions
 from gravitas_smt.explicit.bound import bound_for
 from gravitas_smt.explicit.store import Search
+from gravitas_smt.lang.ast import Name
 from gravitas_smt.mission import generate_mission
 from gravitas_smt.mission.validate import model_system
-from gravitas_smt.lang.ast import Name
 from gravitas_smt.result import Verdict
 from gravitas_smt.ts import gains as gains_module
 from gravitas_smt.ts.route import Route
@@ -116,7 +116,8 @@ def route_models(draw):
     for i in range(n):
         le = [draw(st.integers(0, 4)) for _ in range(n + 1)]
         ll = [max(0, x - draw(st.integers(0, 1))) for x in le]  # no dearer in L than in energy: L stays in range
-        tables += f"var le{i}[{n + 1}] = [{', '.join(map(str, le))}];\nvar ll{i}[{n + 1}] = [{', '.join(map(str, ll))}];\n"
+        tables += (f"var le{i}[{n + 1}] = [{', '.join(map(str, le))}];\n"
+                   f"var ll{i}[{n + 1}] = [{', '.join(map(str, ll))}];\n")
         branches.append(f"[done[{i}] == 0 && e >= le{i}[pos]] go.{i}{{e -= le{i}[pos]; L -= ll{i}[pos]; "
                         f"pos = {i + 1};}} -> T{i}()")
         c, out = draw(st.integers(0, 4)), draw(st.integers(0, n))
