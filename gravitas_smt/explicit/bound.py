@@ -2,9 +2,10 @@
 
 :func:`bound_for` gives the :class:`~gravitas_smt.ts.gains.Gains` of a query
 (what the objective can still gain from a concrete state, an upper bound for
-``max``, a lower one for ``min``) or says why none. Pruning a state by its bound
-leaves its future unexplored, so a range fault, an index out of bounds or a
-division by zero there would go unreported where the exhaustive search
+``max``, a lower one for ``min``) or says why none; its stats say too whether the
+route relaxation (:mod:`gravitas_smt.ts.route`) tightens it (``bound_route``: True, or why
+not). Pruning a state by its bound leaves its future unexplored, so a range fault, an index
+out of bounds or a division by zero there would go unreported where the exhaustive search
 reports it; the bound is therefore used only where :func:`fault_free` proves
 that no step of the model can fault:
 

@@ -14,7 +14,9 @@ a small model's witness is the breadth-first one), a successor whose bound
 cannot beat the incumbent is dropped before it is stored, and the search ends
 once the highest bound left is no better than the incumbent: every state it
 expands has a bound above the optimum, which any branch and bound with this
-bound must expand too (short of dominance). Why not a dive first: on the
+bound must expand too (short of dominance). A successor's bound is asked for with the
+incumbent as its ``floor``: the bound's costlier part (:mod:`gravitas_smt.ts.route`) is
+solved only where the cheaper one cannot cut. Why not a dive first: on the
 survey the dive cost more than the states its incumbent saved (figures:
 docs/decisions/2026-12-17-explicit-best-first.md). With ``order="dfs"`` a first
 incumbent comes from a greedy dive (depth first, the successor of best bound
@@ -236,6 +238,8 @@ def branch_and_bound(system: System, goal, objective, sense: str, limits: Limits
     except LimitHit as exc:
         limit = exc.reason
     counts["bound_curves"] = getattr(bound, "computed", None)
+    route = getattr(bound, "route", None)
+    counts["bound_route_solves"] = None if route is None else route.solved
     if best[0] is None:
         return Outcome(search, None, None, counts, limit)
     found = best[1]
