@@ -1059,11 +1059,7 @@ def analyse_gains(ts: TransitionSystem, goal: Expr | None, objective: Expr | Non
     out = Gains(vcell, sign, tuple(flags), tuple(budgets), ahead, least, dag)
     out.cells, out.proj = cells, proj  # for the fault check of the same system (explicit/bound.py)
     if ROUTE:
-        try:
-            from .route import route_for
-        except ImportError as exc:  # SciPy missing: the knapsack's bound alone
-            out.route_reason = f"the route relaxation needs SciPy ({exc})"
-            return out
+        from .route import route_for  # here, not at the top: importing SciPy's optimiser costs a CLI start
         route = route_for(ts, cells, out.flags, list(assigned.values()), [entries[fl] for fl in assigned],
                           crossing, tabled, comp, cond, goal_comp, his, cross_cost, nb, _stmts,
                           lambda st: _writes(st, cells))
