@@ -25,8 +25,10 @@ drops a label when
   critical ones are forced in, the rendezvous is an item of its own; every
   area of a plan has exactly one leg in, so this relaxes every
   continuation: admissible. When a first search of :data:`FIRST_LABELS`
-  labels has not finished, the Lagrangian walk bound of :mod:`.walk_bound`
-  (exact routes, "each area once" relaxed) is added: one table lookup a label.
+  labels has not finished, its plan is improved by local search
+  (:mod:`.local_search`) and the Lagrangian walk bound of :mod:`.walk_bound`
+  (exact routes, "each area once" relaxed) is added: one lookup a label, in a
+  column of walk values kept with each move.
 
 Both rules keep some optimal plan, so a finished search is a proof. The
 numbers behind the choice of this engine, and what was tried:
@@ -44,6 +46,7 @@ from ..mission.spec import Mission
 from ..mission.tables import FINAL, START
 from ..result import PlanResult, Stats, Status, peak_rss_bytes
 from .decisions import DecisionProblem, decision_problem, plan_of, result_of
+from .local_search import local_search
 from .walk_bound import WalkBound
 
 NO = -(1 << 62)  # "no plan": below every Λ
@@ -185,15 +188,23 @@ class LabelSearch:
         root = self.upper(0, START, 0, 0)
         fronts: dict[tuple[int, int], list[list[int]]] = {}
         path: list[int] = []
-        moves, critical, energy = self.moves, self.critical, self.energy
+        critical, energy = self.critical, self.energy
         upper, ending = bound_fn or self.upper, self.ending
         if walk is not None:
-            wtab, wrow, wstep, wtotal, wpi = walk.table, walk.row, walk.step, walk.total + 1e-6, walk.pi_bit
-            wparea = {p: walk.parea[r] for p, r in wrow.items()}
+            # per move: Λ less its area's penalty, and the walk values of its end point by the
+            # buckets left (the penalties' total in), so that a child's walk bound is one lookup
+            cols, wstep = walk.columns(), walk.step
+            wrow, wpi = walk.row, walk.pi_bit
+            moves = {p: [(b, n, q, de, dl, dl - wpi[b], cols[wrow[q]][walk.parea[wrow[p]]])
+                         for b, n, q, de, dl in row] for p, row in self.moves.items()}
             root = min(root, walk.upper(0.0, START, 0, 0))
+        else:
+            wstep, never = energy + 1, [-NO]  # every walk bound +inf: the knapsack's alone
+            moves = {p: [(b, n, q, de, dl, 0, never) for b, n, q, de, dl in row] for p, row in self.moves.items()}
         stop_at = limit if limit is not None else -1
 
-        def expand(done: int, p: int, used: int, lam: int, pi_done: float) -> None:
+        def expand(done: int, p: int, used: int, lam: int, z: float) -> None:
+            """Expand the label; ``z``: its Λ less the penalties of its set (the walk bound's part)."""
             counts[0] += 1
             if counts[0] & 255 == 0:
                 deadline.check()
@@ -204,33 +215,26 @@ class LabelSearch:
                 if end is not None and lam + end[0] > best[0]:
                     best[0], best[1], best[2] = lam + end[0], tuple(path), end[1]
             children = []
-            if walk is not None:
-                wprev = wparea[p]
-            for b, n, q, de, dl in moves[p]:
-                if done & b:
+            rem, thr = energy - used, best[0] + 1
+            for b, n, q, de, dl, dz, col in moves[p]:
+                if done & b or de > rem:
                     continue
-                u = used + de
-                if u > energy:
+                z2 = z + dz
+                wub = z2 + col[(rem - de) // wstep]
+                if wub < thr:
+                    counts[1] += 1
                     continue
-                d2, l2 = done | b, lam + dl
-                if walk is not None:
-                    pi2 = pi_done + wpi[b]
-                    wub = l2 + wtab[(energy - u) // wstep][wrow[q]][wprev] + wtotal - pi2
-                    if wub < best[0] + 1:
-                        counts[1] += 1
-                        continue
-                else:
-                    pi2 = wub = -NO
+                d2, u, l2 = done | b, used + de, lam + dl
                 ub = upper(d2, q, u, l2) if use_bound else -NO
                 if wub < ub:
                     ub = wub
-                if ub < best[0] + 1:
+                if ub < thr:
                     counts[1] += 1
                     continue
+                label = [u, l2, 1]
                 if use_dominance:
                     key = (d2, q)
                     front = fronts.get(key)
-                    label = [u, l2, 1]
                     if front is None:
                         fronts[key] = [label]
                     else:
@@ -242,11 +246,9 @@ class LabelSearch:
                                 f[2] = 0  # dominated by the new label: not expanded any more
                         front[:] = [f for f in front if f[2]]
                         front.append(label)
-                else:
-                    label = [u, l2, 1]
-                children.append((ub, n, d2, q, u, l2, pi2, label))
-            children.sort(key=lambda c: -c[0])
-            for ub, n, d2, q, u, l2, pi2, label in children:
+                children.append((ub, n, d2, q, u, l2, z2, label))
+            children.sort(key=_first, reverse=True)
+            for ub, n, d2, q, u, l2, z2, label in children:
                 if not label[2]:
                     counts[2] += 1
                     continue
@@ -254,7 +256,7 @@ class LabelSearch:
                     counts[1] += 1
                     continue
                 path.append(n)
-                expand(d2, q, u, l2, pi2)
+                expand(d2, q, u, l2, z2)
                 path.pop()
 
         proven = True
@@ -269,12 +271,32 @@ class LabelSearch:
         )
 
 
+def _improved(search: LabelSearch, first: Outcome) -> Outcome:
+    """``first`` with the best plan local search finds from its plan or from scratch, if that is better."""
+    best = first
+    for start in (first.options, None):
+        found = local_search(search, start)
+        if found is not None and (best.lambda_ is None or found[2] > best.lambda_):
+            best = replace(best, options=found[0], rendezvous=found[1], lambda_=found[2])
+    return best
+
+
+def _first(child: tuple) -> float:
+    return child[0]
+
+
 class _Limit(Exception):
     """The label limit of :meth:`LabelSearch.run` was reached."""
 
 
 #: labels searched with the knapsack bound alone before the walk bound is built (small missions end here)
-FIRST_LABELS = 2000
+FIRST_LABELS = 300
+#: subgradient steps on the walk bound's penalties
+WALK_STEPS = 20
+#: the first subgradient step's factor (Polyak's rule: 0 < theta <= 2)
+WALK_THETA = 2.0
+#: improve the first search's plan by local search (:mod:`.local_search`) before the walk stage
+LOCAL_SEARCH = True
 
 
 def plan_labels(mission: Mission, level: int, *, timeout: float | None = None, bound: bool = True,
@@ -283,8 +305,8 @@ def plan_labels(mission: Mission, level: int, *, timeout: float | None = None, b
 
     ``bound``/``dominance``/``walk``: the pruning rules (all sound; off only to measure them).
     A first search of :data:`FIRST_LABELS` labels with the knapsack bound gives the
-    incumbent; when it has not finished, the walk bound
-    (:mod:`.walk_bound`) is optimised against that incumbent and the search runs again
+    incumbent; when it has not finished, local search improves that plan, the walk bound
+    (:mod:`.walk_bound`) is optimised against it and the search runs again
     with both bounds.
 
     >>> from gravitas_smt.mission.spec import Area, Mission
@@ -304,10 +326,12 @@ def plan_labels(mission: Mission, level: int, *, timeout: float | None = None, b
     out, walk_root, t_walk = first, None, 0.0
     if not first.proven and not deadline.expired():
         tw = time.process_time()
+        if LOCAL_SEARCH:
+            first = _improved(search, first)
         wb = WalkBound(search)
         try:
             if wb.ok:
-                walk_root = wb.optimise(first.lambda_, deadline=deadline)
+                walk_root = wb.optimise(first.lambda_, iters=WALK_STEPS, deadline=deadline, theta=WALK_THETA)
             out = search.run(deadline, first, use_dominance=dominance, walk=wb if wb.ok else None)
         except TimeUp:
             pass

@@ -26,7 +26,9 @@ continuation spends ``Σ de <= E - e``, so ``Σ ⌊de / Δ⌋ <= ⌊(E - e) / Δ
 a relaxation. ``Δ`` is at most the cheapest move, so every move costs at
 least one bucket and ``h`` is a finite dynamic program over buckets
 (vectorised with numpy, a block of buckets at a time; "first area not ``x``"
-takes the best and the second-best area of each point's moves). The multipliers come
+needs only the best walk, its first area and the best walk with another first
+area, per bucket and point; a move another from the same point into the same
+area and exit beats in buckets and gain is left out). The multipliers come
 from the knapsack's LP dual, improved by a few subgradient steps on the root
 label (Polyak steps towards the incumbent).
 """
@@ -65,6 +67,7 @@ class WalkBound:
             self.ok = False
         if not self.ok:
             return
+        moves = self._undominated(moves)
         moves.sort(key=lambda m: (m[0], m[4], m[1]))  # by source point, then area
         src = np.array([m[0] for m in moves])
         self.dst = np.array([m[1] for m in moves])
@@ -97,48 +100,81 @@ class WalkBound:
         rvv = np.array([s.rend[p][1] if s.rend[p] else -np.inf for p in pts], dtype=float)
         b = np.arange(self.nb + 1)
         base = np.maximum(stop[None, :], np.where(b[:, None] >= rvc[None, :], rvv[None, :], -np.inf))
-        self.base = np.repeat(base[:, :, None], na + 1, axis=2)
+        self.base = base
         self.pi = np.zeros(len(bits))
-        self.table: list[list[float]] | None = None
+        self.table: np.ndarray | None = None  # [bucket, row, x], after optimise
         self.pi_bit: dict[int, float] = {}
         self.total = 0.0
         self.root = math.inf
 
-    def _dp(self, pi: np.ndarray) -> np.ndarray:
-        """``h[b, row, x]`` for the penalties ``pi``: walks from ``row`` whose next area is not ``x``."""
-        h = self.base.copy()
+    def _undominated(self, moves: list[tuple]) -> list[tuple]:
+        """Drop a move when another from the same point into the same area and exit costs no more buckets and
+        gains no less: the walks are the same with either, the penalty is the area's (at Level 2 about half go)."""
+        best: dict[tuple[int, int, int], list[tuple]] = {}
+        for m in sorted(moves, key=lambda m: (m[2] // self.step, -m[3])):
+            front = best.setdefault((m[0], m[4], m[1]), [])
+            if not any(f[2] // self.step <= m[2] // self.step and f[3] >= m[3] for f in front):
+                front.append(m)
+        return [m for front in best.values() for m in front]
+
+    def _dp(self, pi: np.ndarray) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
+        """The walk values for the penalties ``pi`` as ``(t1, a1, t2)``, each ``[bucket, row]``.
+
+        ``t1``: the best walk from the row; ``a1``: its first area (-1: it ends at once);
+        ``t2``: the best walk whose first area is not ``a1``. So the best walk from ``row``
+        whose first area is not ``x`` is ``t2`` where ``a1 == x``, else ``t1`` (:meth:`_full`).
+        """
+        t1 = self.base.copy()
+        a1 = np.full(t1.shape, -1, dtype=np.int64)
+        t2 = self.base.copy()
         v = (self.val - pi[self.area])[:, None]
         c, dst, sa = self.cost[:, None], self.dst[:, None], self.src_area[:, None]
-        gi, ga = self.gsrc_idx[:, None], self.garea[:, None]
+        gi, ga = self.gsrc_idx, self.garea[:, None]
+        single = len(self.gstarts) == len(self.cost)  # one move per (source, area): Level 1
+        srows = self.srows
+        nr = t1.shape[1]
+        f1, fa, f2 = t1.reshape(-1), a1.reshape(-1), t2.reshape(-1)  # views: flat index bucket * rows + row
         lo = 0
         while lo <= self.nb:
             hi = min(self.nb + 1, lo + self.cmin)  # buckets lo..hi-1 read only buckets below lo
             idx = np.arange(lo, hi)[None, :] - c
-            g = np.where(idx >= 0, h[np.maximum(idx, 0), dst, sa], -np.inf) + v
-            best = np.maximum.reduceat(g, self.gstarts, axis=0)  # per (source, area)
+            flat = np.maximum(idx, 0) * nr + dst
+            hv = np.where(fa.take(flat) == sa, f2.take(flat), f1.take(flat))
+            g = np.where(idx >= 0, hv, -np.inf) + v
+            best = g if single else np.maximum.reduceat(g, self.gstarts, axis=0)  # per (source, area)
             top1 = np.maximum.reduceat(best, self.sstarts, axis=0)  # per source: the best area ...
-            is_top = best == top1[gi[:, 0]]
-            ties = np.add.reduceat(is_top.astype(np.int64), self.sstarts, axis=0)
-            top2 = np.maximum.reduceat(np.where(is_top, -np.inf, best), self.sstarts, axis=0)  # ... the next one
-            top2 = np.where(ties >= 2, top1, top2)
-            atop = np.maximum.reduceat(np.where(is_top, ga, -1), self.sstarts, axis=0)
-            res = np.where(atop[:, :, None] == self.xs[None, None, :], top2[:, :, None], top1[:, :, None])
-            blk = h[lo:hi]
-            blk[:, self.srows, :] = np.maximum(blk[:, self.srows, :], res.transpose(1, 0, 2))
+            atop = np.maximum.reduceat(np.where(best == top1[gi], ga, -1), self.sstarts, axis=0)
+            top2 = np.maximum.reduceat(np.where(ga == atop[gi], -np.inf, best), self.sstarts, axis=0)  # ... the next
+            bv = self.base[lo:hi, srows].T
+            ends = bv >= top1  # ending at once is best: no first area
+            t1[lo:hi, srows] = np.where(ends, bv, top1).T
+            a1[lo:hi, srows] = np.where(ends, -1, atop).T
+            t2[lo:hi, srows] = np.where(ends, bv, np.maximum(top2, bv)).T
             lo = hi
-        return h
+        return t1, a1, t2
 
-    def _walk(self, h: np.ndarray, pi: np.ndarray) -> np.ndarray:
+    def _full(self, h: tuple[np.ndarray, np.ndarray, np.ndarray]) -> np.ndarray:
+        """``[bucket, row, x]``: the best walk from ``row`` whose first area is not ``x``."""
+        t1, a1, t2 = h
+        return np.where(a1[:, :, None] == self.xs[None, None, :], t2[:, :, None], t1[:, :, None])
+
+    def _walk(self, h: tuple[np.ndarray, np.ndarray, np.ndarray], pi: np.ndarray) -> np.ndarray:
         """How often the best walk from the start (whole budget) visits each area."""
+        t1, a1, t2 = h
+
+        def value(b, r, x):
+            return t2[b, r] if a1[b, r] == x else t1[b, r]
+
         counts = np.zeros(len(pi))
         b, r, x = self.nb, self.row[START], self.none
         while True:
-            cur = h[b, r, x]
+            cur = value(b, r, x)
             nxt = None
             for k in self.by_row.get(r, ()):
                 ck = self.cost[k]
                 if (ck <= b and self.area[k] != x
-                        and abs(self.val[k] - pi[self.area[k]] + h[b - ck, self.dst[k], self.parea[r]] - cur) < 1e-6):
+                        and abs(self.val[k] - pi[self.area[k]] + value(b - ck, self.dst[k], self.parea[r]) - cur)
+                        < 1e-6):
                     nxt = k
                     break
             if nxt is None:
@@ -146,7 +182,7 @@ class WalkBound:
             counts[self.area[nxt]] += 1
             b, r, x = b - self.cost[nxt], self.dst[nxt], self.parea[r]
 
-    def optimise(self, lower: int | None, iters: int = 20, deadline: Deadline = NEVER) -> float:
+    def optimise(self, lower: int | None, iters: int = 20, deadline: Deadline = NEVER, theta: float = 1.0) -> float:
         """Choose the penalties (LP dual of the knapsack, then subgradient steps); return the root bound.
 
         ``lower``: a Λ some plan reaches (the steps aim at it).
@@ -163,13 +199,13 @@ class WalkBound:
         for a, g in s.item_gain.items():
             pi[self.aidx[s.bit[a]]] = max(0.0, g - ratio * s.item_weight[a])
         best_h, best_pi, best = None, pi, math.inf
-        theta, stall = 1.0, 0
+        stall = 0
         target = lower if lower is not None and lower > NO else None
         r0 = self.row[START]
         for _ in range(iters):
             deadline.check()
             h = self._dp(pi)
-            root = h[self.nb, r0, self.none] + pi.sum()
+            root = (h[2][self.nb, r0] if h[1][self.nb, r0] == self.none else h[0][self.nb, r0]) + pi.sum()
             counts = self._walk(h, pi)
             if root < best:
                 best_h, best_pi, best, stall = h, pi, root, 0
@@ -186,17 +222,21 @@ class WalkBound:
                 break
             pi = np.maximum(0.0, pi + theta * (root - target) / norm * g)
         self.pi = best_pi
-        self.table = best_h.tolist()
+        self.table = self._full(best_h)
         self.pi_bit = {b: float(best_pi[k]) for b, k in self.aidx.items()}
         self.total = float(best_pi.sum())
         self.root = best
         return best
 
+    def columns(self) -> list[list[list[float]]]:
+        """``[row][x][bucket]``: :attr:`table` plus the penalties' total (and a margin for rounding)."""
+        return (self.table.transpose(1, 2, 0) + (self.total + 1e-6)).tolist()
+
     def upper(self, pi_done: float, q: int, used: int, lam: int, before: int | None = None) -> int:
         """The bound of a label at ``q`` with ``used`` energy and Λ ``lam``; ``pi_done``: Σ π over its set;
         ``before``: the point before ``q`` (None: the start or unknown)."""
-        x = self.table[(self.s.energy - used) // self.step][self.row[q]][
-            self.none if before is None else self.parea[self.row[before]]]
+        x = float(self.table[(self.s.energy - used) // self.step, self.row[q],
+                             self.none if before is None else self.parea[self.row[before]]])
         if x == -math.inf:
             return NO
         return math.floor(lam + x + self.total - pi_done + 1e-6)

@@ -1,0 +1,199 @@
+"""A first incumbent for the label search: best-improvement local search on the decision tables.
+
+Contract: :func:`local_search` returns a plan (option indices into the
+problem's options, with its ending) that is valid by the label search's own
+tables (every leg a move of :attr:`LabelSearch.moves`, the energy within the
+budget, the critical areas in, an ending allowed) and its Λ by the same
+arithmetic, or ``None`` when it found none. It proves nothing: the search uses
+its Λ only to prune below it, and the plan a search returns is scored again and
+replayed like every engine's.
+
+Why: the bound prunes against the incumbent, and the walk bound's penalties are
+stepped towards it. The label search's own first plans were measured 1-15 %
+below the optimum at Level 1 with 16 and 20 areas; a few passes of insertion,
+removal, replacement and relocation (each move's change of energy and Λ in
+O(1) from the tables) come within a fraction of a percent in a few ms
+(``docs/decisions/2026-12-17-labels-bound.md``).
+"""
+
+from __future__ import annotations
+
+from typing import TYPE_CHECKING
+
+from ..mission.tables import START
+
+if TYPE_CHECKING:
+    from .labels import LabelSearch
+
+
+class Moves:
+    """The plans of one label search as option sequences, and the plans one move away."""
+
+    def __init__(self, s: LabelSearch) -> None:
+        self.s = s
+        opts = s.prob.options
+        self.leg: dict[int, dict[int, tuple[int, int]]] = {
+            p: {n: (de, dl) for _b, n, _q, de, dl in row} for p, row in s.moves.items()}
+        self.exit_of = [o.exit for o in opts]
+        self.area_of = [s.bit[o.area] for o in opts]
+        self.by_area: dict[int, list[int]] = {}
+        for n, b in enumerate(self.area_of):
+            self.by_area.setdefault(b, []).append(n)
+        # the pattern of the same area from its exit to its entry (Level 1: the area itself)
+        corners = {(self.area_of[n], o.entry, o.exit): n for n, o in enumerate(opts)}
+        self.flip = {n: corners.get((self.area_of[n], o.exit, o.entry)) for n, o in enumerate(opts)}
+
+    def score(self, seq: list[int]) -> tuple[int, int, bool] | None:
+        """(Λ, energy used, rendezvous) of ``seq`` with its best ending, ``None`` when it is no plan."""
+        s, leg, exit_of, area_of = self.s, self.leg, self.exit_of, self.area_of
+        p, used, lam, done = START, 0, 0, 0
+        for n in seq:
+            m = leg[p].get(n)
+            if m is None:
+                return None
+            used += m[0]
+            lam += m[1]
+            done |= area_of[n]
+            p = exit_of[n]
+        if used > s.energy or done & s.critical != s.critical:
+            return None
+        end = s.ending(p, used)
+        if end is None:
+            return None
+        return lam + end[0], used, end[1]
+
+    def changed(self, seq: list[int]):
+        """Every plan one insertion, removal or replacement (another area or pattern) away from the plan
+        ``seq``, with its :meth:`score` from the legs around the change alone."""
+        s, leg, exit_of, area_of = self.s, self.leg, self.exit_of, self.area_of
+        energy, critical = s.energy, s.critical
+        k = len(seq)
+        pts = [START] + [exit_of[n] for n in seq]
+        legs = [leg[pts[i]][seq[i]] for i in range(k)]
+        e0 = sum(m[0] for m in legs)
+        l0 = sum(m[1] for m in legs)
+        last = pts[k]
+        inside = 0
+        for n in seq:
+            inside |= area_of[n]
+
+        def value(de: int, dl: int, end_at: int):
+            e = e0 + de
+            if e > energy:
+                return None
+            end = s.ending(end_at, e)
+            return None if end is None else (l0 + dl + end[0], e, end[1])
+
+        def put(i: int, n: int, drop: int):
+            """``n`` put at ``i`` (``drop``: in place of ``seq[i]``): its value, or ``None``."""
+            m1 = leg[pts[i]].get(n)
+            if m1 is None:
+                return None
+            de, dl = m1
+            if drop:
+                de, dl = de - legs[i][0], dl - legs[i][1]
+            if i + drop < k:
+                m2 = leg[exit_of[n]].get(seq[i + drop])
+                if m2 is None:
+                    return None
+                de, dl = de + m2[0] - legs[i + drop][0], dl + m2[1] - legs[i + drop][1]
+                return value(de, dl, last)
+            return value(de, dl, exit_of[n])
+
+        for b, ns in self.by_area.items():
+            if inside & b:
+                continue
+            for n in ns:
+                for i in range(k + 1):
+                    v = put(i, n, 0)
+                    if v is not None:
+                        yield seq[:i] + [n] + seq[i:], v
+        for i in range(k):
+            here = area_of[seq[i]]
+            if not here & critical:
+                if i + 1 < k:
+                    m = leg[pts[i]].get(seq[i + 1])
+                    v = None if m is None else value(m[0] - legs[i][0] - legs[i + 1][0],
+                                                     m[1] - legs[i][1] - legs[i + 1][1], last)
+                else:
+                    v = value(-legs[i][0], -legs[i][1], pts[i])
+                if v is not None:
+                    yield seq[:i] + seq[i + 1:], v
+            for b, ns in self.by_area.items():
+                if b != here and (inside & b or here & critical):
+                    continue
+                for n in ns:
+                    if n != seq[i]:
+                        v = put(i, n, 1)
+                        if v is not None:
+                            yield seq[:i] + [n] + seq[i + 1:], v
+
+    def rearranged(self, seq: list[int]):
+        """Every sequence of the same areas one relocation or one reversed segment (2-opt) away."""
+        k = len(seq)
+        for i in range(k):
+            rest = seq[:i] + seq[i + 1:]
+            for j in range(k):
+                if j != i:
+                    yield rest[:j] + [seq[i]] + rest[j:]
+        for i in range(k - 1):  # a segment reversed, each area by its reversed pattern
+            for j in range(i + 2, k + 1):
+                rev = [self.flip.get(n) for n in reversed(seq[i:j])]
+                if None not in rev:
+                    yield seq[:i] + rev + seq[j:]
+
+    def critical_first(self) -> list[int] | None:
+        """The critical areas, each put where it adds the least energy (``None``: one fits nowhere)."""
+        seq: list[int] = []
+        for b in sorted(self.by_area):
+            if not b & self.s.critical:
+                continue
+            cands = []
+            for n in self.by_area[b]:
+                for i in range(len(seq) + 1):
+                    t = seq[:i] + [n] + seq[i:]
+                    p, used = START, 0
+                    for x in t:
+                        m = self.leg[p].get(x)
+                        if m is None:
+                            break
+                        used += m[0]
+                        p = self.exit_of[x]
+                    else:
+                        cands.append((used, t))
+            if not cands:
+                return None
+            seq = min(cands)[1]
+        return seq
+
+
+def _better(v, cur) -> bool:
+    """More Λ, or the same Λ for less energy (room for the next insertion)."""
+    return v is not None and (cur is None or v[0] > cur[0] or (v[0] == cur[0] and v[1] < cur[1]))
+
+
+def local_search(s: LabelSearch, start: tuple[int, ...] | None = None,
+                 max_passes: int = 200) -> tuple[tuple[int, ...], bool, int] | None:
+    """The best plan found (options, rendezvous, Λ) from ``start`` (a plan) or from the critical areas
+    alone, or ``None``; see the module docstring."""
+    mv = Moves(s)
+    seq = list(start) if start is not None and mv.score(list(start)) is not None else mv.critical_first()
+    if seq is None:
+        return None
+    cur = mv.score(seq)
+    for _ in range(max_passes):
+        step = None
+        for t, v in mv.changed(seq):  # the moves valued in O(1) first ...
+            if _better(v, cur):
+                step, cur = t, v
+        if step is None:  # ... the others only where none of those helps
+            for t in mv.rearranged(seq):
+                v = mv.score(t)
+                if _better(v, cur):
+                    step, cur = t, v
+        if step is None:
+            break
+        seq = step
+    if cur is None:
+        return None
+    return tuple(seq), cur[2], cur[0]

@@ -1,0 +1,86 @@
+"""The local search behind the label search's first incumbent: its O(1) move values, its plans are plans."""
+
+from __future__ import annotations
+
+import dataclasses
+
+from mission.random_missions import random_mission
+from oracle import oracle
+
+from gravitas_smt.mission.evaluate import evaluate_plan
+from gravitas_smt.survey.decisions import decision_problem, plan_of
+from gravitas_smt.survey.labels import LabelSearch
+from gravitas_smt.survey.local_search import Moves, local_search
+
+
+def _searches(n: int = 4):
+    for seed in range(700, 730):
+        m = random_mission(seed, n)
+        if seed % 3 == 0:  # a critical area
+            m = m.replace(areas=tuple(dataclasses.replace(a, critical=k == 0) for k, a in enumerate(m.areas)))
+        for level in (1, 2):
+            s = LabelSearch(decision_problem(m, level))
+            if not s.impossible:
+                yield m, level, s
+
+
+def _mismatches(mv: Moves, seq: list[int]) -> list:
+    """The moves whose value from the legs around the change differs from the whole sequence's score."""
+    return [(t, v, mv.score(t)) for t, v in mv.changed(seq) if v != mv.score(t)]
+
+
+def _plans(mv: Moves):
+    """A few plans of each search to move from: the local search's, the critical areas alone, each prefix."""
+    found = local_search(mv.s)
+    seqs = [mv.critical_first() or []]
+    if found is not None:
+        seqs += [list(found[0][:k]) for k in range(len(found[0]) + 1)]
+    return [q for q in seqs if mv.score(q) is not None]
+
+
+def test_move_values_equal_the_whole_score():
+    n = 0
+    for _, _, s in _searches():
+        mv = Moves(s)
+        for seq in _plans(mv):
+            assert not _mismatches(mv, seq)
+            n += 1
+    assert n >= 60
+
+
+class _ForgetsTheLegOut(Moves):
+    """A wrong valuation: an area inserted before another has its leg on to that one left out."""
+
+    def changed(self, seq):
+        for t, v in super().changed(seq):
+            if v is not None and len(t) == len(seq) + 1 and t[-1] == (seq[-1] if seq else None):
+                i = next(k for k in range(len(seq)) if t[k] != seq[k])  # where it went in
+                de, dl = self.leg[self.exit_of[t[i]]][t[i + 1]]
+                v = (v[0] - dl, v[1] - de, v[2])
+            yield t, v
+
+
+def test_a_wrong_move_value_is_caught():
+    caught = 0
+    for _, _, s in _searches():
+        mv = _ForgetsTheLegOut(s)
+        caught += any(_mismatches(mv, seq) for seq in _plans(mv))
+    assert caught
+
+
+def test_its_plan_is_a_plan_and_never_above_the_optimum():
+    found = 0
+    for m, level, s in _searches(3):
+        status, best, _ = oracle(m, level)
+        got = local_search(s)
+        if status == "infeasible":
+            assert got is None
+            continue
+        if got is None:
+            continue
+        options, rendezvous, lam = got
+        plan = plan_of(s.prob, [s.prob.options[n] for n in options], m.report == "required", rendezvous)
+        ev = evaluate_plan(m, level, plan)
+        assert ev.ok and ev.lambda_ == lam <= best, (m.name, level)
+        found += lam == best
+    assert found >= 20  # it is meant to be good, too
