@@ -16,7 +16,10 @@ Two more columns compare like with like, as issue 12's target is stated:
 replay of its plan on the model, which every answer gets and the peer's
 too: ``engine_cpu_seconds`` of :func:`gravitas_smt.planning.plan`), and
 ``x solver`` its median and worst per-instance ratio to CP-SAT's solver
-CPU (its search, one worker).
+CPU (its search, one worker), over the instances both proved. A ``best engine``
+line per size gives the target's own figure: per instance the fastest project
+engine that proved it, over CP-SAT's solver CPU
+(:func:`gravitas_smt.bench.ratio.best_to_solver`, which the README's table uses too).
 
 ``gtn-smt`` is the task-level path (the mission's GTN through
 :func:`gravitas_smt.gtn_plan.plan_gtn`, the survey's analysis as providers:
@@ -40,6 +43,7 @@ import tempfile
 from pathlib import Path
 
 from gravitas_smt.bench.measure import measure_plan
+from gravitas_smt.bench.ratio import best_to_solver, median_worst
 from gravitas_smt.mission.generate import generate_mission
 
 PROVEN = ("optimal", "infeasible")
@@ -62,6 +66,16 @@ def _cell(paths: dict[int, Path], level: int, engine: str, runs: int, limit: flo
                                                                  if m.engine_seconds is not None]) else None,
         }
     return out
+
+
+def _engine_seconds(cell: dict[int, dict]) -> dict[int, float | None]:
+    """Per seed: the engine's own CPU where it proved its answer (``None`` elsewhere)."""
+    return {s: c["engine_seconds"] if c["status"] in PROVEN else None for s, c in cell.items()}
+
+
+def _solver_seconds(cells: dict[str, dict[int, dict]]) -> dict[int, float | None]:
+    """Per seed: CP-SAT's solver CPU where it proved its answer (``None`` elsewhere; ``{}``: not run)."""
+    return {s: c["solver_seconds"] if c["status"] in PROVEN else None for s, c in cells.get("cpsat", {}).items()}
 
 
 def _own_engine(engine: str) -> str | None:
@@ -130,12 +144,8 @@ def main(argv: list[str] | None = None) -> int:
                     ]
                     solver = [c["solver_seconds"] for c in cell.values() if c["solver_seconds"] is not None]
                     mine = [c["engine_seconds"] for c in cell.values() if c["engine_seconds"] is not None]
-                    to_solver = [
-                        c["engine_seconds"] / max(cells["cpsat"][s]["solver_seconds"], 1e-4)
-                        for s, c in cell.items()
-                        if "cpsat" in cells and engine != "cpsat" and c["engine_seconds"] is not None
-                        and cells["cpsat"][s]["solver_seconds"] is not None
-                    ]
+                    to_solver = list(best_to_solver({engine: _engine_seconds(cell)}, _solver_seconds(cells)).values()
+                                     ) if engine != "cpsat" else []
                     own = _own_engine(engine)
                     own_ratios = [
                         c["cpu_seconds"] / cells[own][s]["cpu_seconds"]
@@ -156,6 +166,13 @@ def main(argv: list[str] | None = None) -> int:
                     rows += [
                         {"level": level, "areas": n, "engine": engine, "seed": s, **c} for s, c in cell.items()
                     ]
+                project = {e: _engine_seconds(c) for e, c in cells.items() if e != "cpsat"}
+                if "cpsat" in cells and project:  # issue 12: the best project engine at or below CP-SAT's solver time
+                    best = best_to_solver(project, _solver_seconds(cells))
+                    mw = median_worst(best.values())
+                    print(f"{n:>5} {'best engine':>15} x solver (CP-SAT's solver time) "
+                          + (f"{mw[0]:.2f} median, {mw[1]:.2f} worst over {len(best)}/{len(seeds)} seeds" if mw
+                             else "none proven by both"), flush=True)
                 for seed in seeds:
                     values = {e: c[seed]["lambda"] for e, c in cells.items() if c[seed]["status"] in PROVEN}
                     if len(set(values.values())) > 1:

@@ -43,6 +43,7 @@ sys.path[:0] = [str(HERE), str(HERE.parent)]  # bench_engines and bench_gtn besi
 import bench_engines  # noqa: E402
 import bench_gtn  # noqa: E402
 
+from gravitas_smt.bench.ratio import best_to_solver  # noqa: E402
 from gravitas_smt.bench.table1 import machine  # noqa: E402
 from gravitas_smt.errors import GravitasError  # noqa: E402
 from gravitas_smt.io import atomic_write  # noqa: E402
@@ -169,12 +170,9 @@ def targets(fam: str, n: int, engine: str, cells: dict[str, dict[int, Run]]) -> 
         if engine == "smt":
             ratio("cpsat", 3, solver=True)
         if engine == "cpsat":  # issue 12: the best project engine at or below CP-SAT's solver time
-            best = []
-            for seed, q in runs.items():
-                mine = [c.engine if c.engine is not None else c.cpu
-                        for e in PROJECT if e in cells and (c := cells[e].get(seed)) is not None and c.proven]
-                if q.proven and q.solver is not None and mine:
-                    best.append(min(mine) / max(q.solver, 1e-9))
+            mine = {e: {s: (c.engine if c.engine is not None else c.cpu) if c.proven else None
+                        for s, c in cells[e].items()} for e in PROJECT if e in cells}
+            best = list(best_to_solver(mine, {s: q.solver if q.proven else None for s, q in runs.items()}).values())
             if len(best) < len(runs):
                 out.append("best engine ≤ 1× solver: NOT met")
             else:
