@@ -89,6 +89,9 @@ class WalkBound:
         self.garea = self.area[self.gstarts]
         self.sstarts = np.flatnonzero(np.r_[True, gsrc[1:] != gsrc[:-1]])  # groups of groups: source
         self.srows = gsrc[self.sstarts]
+        # [source, area] -> its group, or the row of -inf after the groups (a last column always is)
+        self.dense = np.full((len(self.srows), na + 1), len(self.gstarts))
+        self.dense[np.cumsum(np.r_[0, (gsrc[1:] != gsrc[:-1]).astype(int)]), self.garea] = np.arange(len(self.gstarts))
         self.gsrc_idx = np.cumsum(np.r_[0, (gsrc[1:] != gsrc[:-1]).astype(int)])
         self.xs = np.arange(na + 1)
         self.by_row: dict[int, list[int]] = {}
@@ -106,6 +109,8 @@ class WalkBound:
         self.pi_bit: dict[int, float] = {}
         self.total = 0.0
         self.root = math.inf
+        self._block_key: tuple | None = None
+        self._block_list: list[tuple] = []
 
     def _undominated(self, moves: list[tuple]) -> list[tuple]:
         """Drop a move when another from the same point into the same area and exit costs no more buckets and
@@ -129,29 +134,41 @@ class WalkBound:
         t2 = self.base.copy()
         v = (self.val - pi[self.area])[:, None]
         c, dst, sa = self.cost[:, None], self.dst[:, None], self.src_area[:, None]
-        gi, ga = self.gsrc_idx, self.garea[:, None]
         single = len(self.gstarts) == len(self.cost)  # one move per (source, area): Level 1
+        na = len(self.aidx)
         srows = self.srows
-        nr = t1.shape[1]
         f1, fa, f2 = t1.reshape(-1), a1.reshape(-1), t2.reshape(-1)  # views: flat index bucket * rows + row
-        lo = 0
-        while lo <= self.nb:
-            hi = min(self.nb + 1, lo + self.cmin)  # buckets lo..hi-1 read only buckets below lo
-            idx = np.arange(lo, hi)[None, :] - c
-            flat = np.maximum(idx, 0) * nr + dst
+        for lo, hi, flat, out, bv in self._blocks():
             hv = np.where(fa.take(flat) == sa, f2.take(flat), f1.take(flat))
-            g = np.where(idx >= 0, hv, -np.inf) + v
+            g = hv + out + v
             best = g if single else np.maximum.reduceat(g, self.gstarts, axis=0)  # per (source, area)
-            top1 = np.maximum.reduceat(best, self.sstarts, axis=0)  # per source: the best area ...
-            atop = np.maximum.reduceat(np.where(best == top1[gi], ga, -1), self.sstarts, axis=0)
-            top2 = np.maximum.reduceat(np.where(ga == atop[gi], -np.inf, best), self.sstarts, axis=0)  # ... the next
-            bv = self.base[lo:hi, srows].T
+            # per source and area (-inf where no move), then per source the best and the next value
+            dense = np.concatenate((best.T, np.full((hi - lo, 1), -np.inf)), axis=1)[:, self.dense]
+            part = np.partition(dense, na - 1, axis=2)
+            top1, top2 = part[:, :, na], part[:, :, na - 1]
+            atop = dense.argmax(axis=2)
             ends = bv >= top1  # ending at once is best: no first area
-            t1[lo:hi, srows] = np.where(ends, bv, top1).T
-            a1[lo:hi, srows] = np.where(ends, -1, atop).T
-            t2[lo:hi, srows] = np.where(ends, bv, np.maximum(top2, bv)).T
-            lo = hi
+            t1[lo:hi, srows] = np.where(ends, bv, top1)
+            a1[lo:hi, srows] = np.where(ends, -1, atop)
+            t2[lo:hi, srows] = np.where(ends, bv, np.maximum(top2, bv))
         return t1, a1, t2
+
+    def _blocks(self) -> list[tuple]:
+        """The DP's blocks of buckets ``lo..hi-1`` (each reads only buckets below ``lo``), with what does
+        not depend on the penalties: each move's flat index into ``[bucket, row]`` per bucket, ``-inf``
+        where the move does not fit, and the endings' values; built again if the costs changed."""
+        key = (self.cost, self.cmin)
+        if self._block_key is None or self._block_key[0] is not key[0] or self._block_key[1] != key[1]:
+            c, dst, nr = self.cost[:, None], self.dst[:, None], len(self.row)
+            blocks, lo = [], 0
+            while lo <= self.nb:
+                hi = min(self.nb + 1, lo + self.cmin)
+                idx = np.arange(lo, hi)[None, :] - c
+                blocks.append((lo, hi, np.maximum(idx, 0) * nr + dst, np.where(idx >= 0, 0.0, -np.inf),
+                               self.base[lo:hi, self.srows]))
+                lo = hi
+            self._block_key, self._block_list = key, blocks
+        return self._block_list
 
     def _full(self, h: tuple[np.ndarray, np.ndarray, np.ndarray]) -> np.ndarray:
         """``[bucket, row, x]``: the best walk from ``row`` whose first area is not ``x``."""
@@ -163,24 +180,24 @@ class WalkBound:
         t1, a1, t2 = h
 
         def value(b, r, x):
-            return t2[b, r] if a1[b, r] == x else t1[b, r]
+            return float(t2[b, r] if a1[b, r] == x else t1[b, r])
 
+        cost, val, area, dst = self.cost.tolist(), self.val.tolist(), self.area.tolist(), self.dst.tolist()
+        pis = pi.tolist()
         counts = np.zeros(len(pi))
         b, r, x = self.nb, self.row[START], self.none
         while True:
             cur = value(b, r, x)
             nxt = None
             for k in self.by_row.get(r, ()):
-                ck = self.cost[k]
-                if (ck <= b and self.area[k] != x
-                        and abs(self.val[k] - pi[self.area[k]] + value(b - ck, self.dst[k], self.parea[r]) - cur)
-                        < 1e-6):
+                ck, ak = cost[k], area[k]
+                if ck <= b and ak != x and abs(val[k] - pis[ak] + value(b - ck, dst[k], self.parea[r]) - cur) < 1e-6:
                     nxt = k
                     break
             if nxt is None:
                 return counts
-            counts[self.area[nxt]] += 1
-            b, r, x = b - self.cost[nxt], self.dst[nxt], self.parea[r]
+            counts[area[nxt]] += 1
+            b, r, x = b - cost[nxt], dst[nxt], self.parea[r]
 
     def optimise(self, lower: int | None, iters: int = 20, deadline: Deadline = NEVER, theta: float = 1.0) -> float:
         """Choose the penalties (LP dual of the knapsack, then subgradient steps); return the root bound.
