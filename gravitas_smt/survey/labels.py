@@ -37,6 +37,7 @@ numbers behind the choice of this engine, and what was tried:
 
 from __future__ import annotations
 
+import gc
 import math
 import time
 from dataclasses import dataclass, replace
@@ -260,10 +261,15 @@ class LabelSearch:
                 path.pop()
 
         proven = True
+        collecting = gc.isenabled()
+        gc.disable()  # labels hold no cycles; the collector's passes over them cost ~20 % of a long search
         try:
             expand(0, START, 0, 0, 0.0)
         except (TimeUp, _Limit):
             proven = False
+        finally:
+            if collecting:
+                gc.enable()
         found = best[1] is not None
         return Outcome(
             best[1] if found else None, best[2], best[0] if found else None, proven,
