@@ -287,6 +287,29 @@ def _improved(search: LabelSearch, first: Outcome) -> Outcome:
     return best
 
 
+def _added(out: Outcome, before: Outcome) -> Outcome:
+    """``out`` with the labels counted in ``before`` (an earlier search) added."""
+    return replace(out, labels=out.labels + before.labels, pruned_bound=out.pruned_bound + before.pruned_bound,
+                   pruned_dominance=out.pruned_dominance + before.pruned_dominance)
+
+
+def _walk_stage(search: LabelSearch, wb: WalkBound, inc: Outcome, deadline: Deadline, dominance: bool) -> Outcome:
+    """Search with the walk bound in rounds of :data:`WALK_ROUNDS`: a few subgradient steps, a search of
+    a few labels (it ends there when the bound is already tight), more steps, a longer search, ...
+    the last round unlimited. Each round starts from the best plan found so far."""
+    for k, (steps, limit) in enumerate(WALK_ROUNDS):
+        if k == 0:
+            wb.optimise(inc.lambda_, iters=steps, deadline=deadline, theta=WALK_THETA)
+        else:
+            wb.more(inc.lambda_, steps - wb.steps, deadline)
+        last = k == len(WALK_ROUNDS) - 1 or wb.settled
+        out = _added(search.run(deadline, inc, use_dominance=dominance, walk=wb, limit=None if last else limit), inc)
+        if out.proven or last:
+            return out
+        inc = out
+    raise AssertionError("the last round is unlimited")
+
+
 def _first(child: tuple) -> float:
     return child[0]
 
@@ -297,8 +320,8 @@ class _Limit(Exception):
 
 #: labels searched with the knapsack bound alone before the walk bound is built (small missions end here)
 FIRST_LABELS = 300
-#: subgradient steps on the walk bound's penalties
-WALK_STEPS = 20
+#: the walk stage's rounds: subgradient steps on the penalties by then, labels that round's search may take
+WALK_ROUNDS: tuple[tuple[int, int | None], ...] = ((6, 500), (13, 2000), (20, None))
 #: the first subgradient step's factor (Polyak's rule: 0 < theta <= 2)
 WALK_THETA = 2.0
 #: improve the first search's plan by local search (:mod:`.local_search`) before the walk stage
@@ -335,15 +358,16 @@ def plan_labels(mission: Mission, level: int, *, timeout: float | None = None, b
         if LOCAL_SEARCH:
             first = _improved(search, first)
         wb = WalkBound(search)
+        out = first
         try:
             if wb.ok:
-                walk_root = wb.optimise(first.lambda_, iters=WALK_STEPS, deadline=deadline, theta=WALK_THETA)
-            out = search.run(deadline, first, use_dominance=dominance, walk=wb if wb.ok else None)
+                out = _walk_stage(search, wb, first, deadline, dominance)
+                walk_root = wb.root
+            else:
+                out = _added(search.run(deadline, first, use_dominance=dominance), first)
         except TimeUp:
             pass
         t_walk = time.process_time() - tw
-        out = replace(out, labels=out.labels + first.labels, pruned_bound=out.pruned_bound + first.pruned_bound,
-                      pruned_dominance=out.pruned_dominance + first.pruned_dominance)
     t3 = time.process_time()
     stats = Stats(
         engine="labels",

@@ -92,7 +92,6 @@ class WalkBound:
         # [source, area] -> its group, or the row of -inf after the groups (a last column always is)
         self.dense = np.full((len(self.srows), na + 1), len(self.gstarts))
         self.dense[np.cumsum(np.r_[0, (gsrc[1:] != gsrc[:-1]).astype(int)]), self.garea] = np.arange(len(self.gstarts))
-        self.gsrc_idx = np.cumsum(np.r_[0, (gsrc[1:] != gsrc[:-1]).astype(int)])
         self.xs = np.arange(na + 1)
         self.by_row: dict[int, list[int]] = {}
         for k, m in enumerate(moves):
@@ -133,7 +132,7 @@ class WalkBound:
         a1 = np.full(t1.shape, -1, dtype=np.int64)
         t2 = self.base.copy()
         v = (self.val - pi[self.area])[:, None]
-        c, dst, sa = self.cost[:, None], self.dst[:, None], self.src_area[:, None]
+        sa = self.src_area[:, None]
         single = len(self.gstarts) == len(self.cost)  # one move per (source, area): Level 1
         na = len(self.aidx)
         srows = self.srows
@@ -202,7 +201,7 @@ class WalkBound:
     def optimise(self, lower: int | None, iters: int = 20, deadline: Deadline = NEVER, theta: float = 1.0) -> float:
         """Choose the penalties (LP dual of the knapsack, then subgradient steps); return the root bound.
 
-        ``lower``: a Λ some plan reaches (the steps aim at it).
+        ``lower``: a Λ some plan reaches (the steps aim at it). :meth:`more` takes further steps.
         """
         s = self.s
         cap = s.energy - s.reserve - sum(w for _, _, w in s.forced)
@@ -215,31 +214,43 @@ class WalkBound:
         pi = np.zeros(len(self.aidx))
         for a, g in s.item_gain.items():
             pi[self.aidx[s.bit[a]]] = max(0.0, g - ratio * s.item_weight[a])
-        best_h, best_pi, best = None, pi, math.inf
-        stall = 0
+        self._next, self._theta, self._stall, self._best_h, self.settled = pi, theta, 0, None, False
+        self.pi, self.root, self.steps = pi, math.inf, 0
+        return self.more(lower, iters, deadline)
+
+    def more(self, lower: int | None, iters: int, deadline: Deadline = NEVER) -> float:
+        """``iters`` more subgradient steps (fewer once :attr:`settled`: at the target, or no direction left)
+        from where :meth:`optimise` or the last call stopped; the table then holds the best penalties seen."""
+        pi, theta, stall, best = self._next, self._theta, self._stall, self.root
         target = lower if lower is not None and lower > NO else None
         r0 = self.row[START]
         for _ in range(iters):
+            if self.settled:
+                break
             deadline.check()
             h = self._dp(pi)
+            self.steps += 1
             root = (h[2][self.nb, r0] if h[1][self.nb, r0] == self.none else h[0][self.nb, r0]) + pi.sum()
             counts = self._walk(h, pi)
             if root < best:
-                best_h, best_pi, best, stall = h, pi, root, 0
+                self._best_h, self.pi, best, stall = h, pi, root, 0
             else:
                 stall += 1
                 if stall >= 2:
                     theta, stall = theta / 2, 0
             if target is None or root - target < 1:
+                self.settled = True
                 break
             g = counts - 1
             g[(pi <= 0) & (g < 0)] = 0
             norm = float((g * g).sum())
             if norm == 0:
+                self.settled = True
                 break
             pi = np.maximum(0.0, pi + theta * (root - target) / norm * g)
-        self.pi = best_pi
-        self.table = self._full(best_h)
+        self._next, self._theta, self._stall = pi, theta, stall
+        best_pi = self.pi
+        self.table = self._full(self._best_h)
         self.pi_bit = {b: float(best_pi[k]) for b, k in self.aidx.items()}
         self.total = float(best_pi.sum())
         self.root = best
