@@ -246,10 +246,11 @@ def _window_note(w: dict | None) -> str:
 
 
 def maxsat_engine(gtn: GTN, *, timeout: float | None = None, horizon: int | None = None,
-                  pruning: Callable | None = None) -> GtnPlanResult:
+                  pruning: Callable | None = None, encoding: dict | None = None) -> GtnPlanResult:
     """The task-level encoding as weighted MaxSAT (RC2); ``optimal`` only under the proven bound.
 
-    ``pruning``: a front end's provider (the module docstring).
+    ``pruning``: a front end's provider (the module docstring); ``encoding``: options of
+    :class:`~.encode.task_maxsat.TaskMaxSAT` (the benchmark's variants).
     """
     from .encode.task_level import task_problem
     from .encode.task_maxsat import TaskMaxSAT
@@ -259,7 +260,7 @@ def maxsat_engine(gtn: GTN, *, timeout: float | None = None, horizon: int | None
     prob = task_problem(gtn, horizon)
     if pruning is not None:
         prob = pruning(prob)
-    enc = TaskMaxSAT(prob)
+    enc = TaskMaxSAT(prob, **(encoding or {}))
     enc.check_faults(None if timeout is None else max(0.001, timeout - (time.monotonic() - start)))
     left = None if timeout is None else max(0.001, timeout - (time.monotonic() - start))
     best, proven, st = enc.solve(left)

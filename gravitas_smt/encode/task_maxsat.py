@@ -270,9 +270,11 @@ class TaskMaxSAT:
     """The weighted CNF of one :class:`TaskProblem`; :meth:`solve` runs RC2."""
 
     def __init__(self, prob: TaskProblem, *, invariants: bool = True, potential=False, ladder: bool = False,
-                 arcs: bool = False, counts: bool = False) -> None:
+                 arcs: bool = False, counts: bool = False, rc2: dict | None = None) -> None:
         t0 = time.process_time()
         self.ladder, self.arcs, self.counts = ladder, arcs, counts
+        #: RC2's options for this encoding (:data:`RC2_OPTIONS`, updated by ``rc2``)
+        self.rc2_options = {**RC2_OPTIONS, **(rc2 or {})}
         self.prob = prob
         #: the invariant clauses found (:meth:`_find_invariants`), literals ``(cell, value, equal)``
         self.invariants: list[tuple[tuple, ...]] = []
@@ -1027,7 +1029,7 @@ class TaskMaxSAT:
             return None, True, stats
         ctx = mp.get_context("fork")
         recv, send = ctx.Pipe(duplex=False)
-        proc = ctx.Process(target=_rc2, args=(self.hard, self.softs, send), daemon=True)
+        proc = ctx.Process(target=_rc2, args=(self.hard, self.softs, send, self.rc2_options), daemon=True)
         proc.start()
         send.close()
         got = recv.poll(timeout) if timeout is not None else recv.poll(None)
@@ -1054,7 +1056,7 @@ class TaskMaxSAT:
 RC2_OPTIONS = {"solver": "cd15", "adapt": True, "exhaust": True}
 
 
-def _rc2(hard, softs, conn) -> None:
+def _rc2(hard, softs, conn, options=RC2_OPTIONS) -> None:
     from pysat.examples.rc2 import RC2, RC2Stratified
     from pysat.formula import WCNF
 
@@ -1063,7 +1065,7 @@ def _rc2(hard, softs, conn) -> None:
         w.append(c)
     for c, wt in softs:
         w.append(c, weight=wt)
-    with (RC2Stratified if softs else RC2)(w, **RC2_OPTIONS) as rc2:  # stratification needs a weight
+    with (RC2Stratified if softs else RC2)(w, **options) as rc2:  # stratification needs a weight
         m = rc2.compute()
         conn.send((m, rc2.cost if m is not None else None))
     conn.close()
