@@ -396,9 +396,13 @@ class TaskMaxSAT:
         #: the potential of each reweighted cell: offset -> {value: integer} (:meth:`_potentials`)
         self.potential: dict[int, dict] = {}
         self.lam: dict[tuple[str, int], int] = {}
-        if potential and prob.horizon > 0:
-            self._potentials(None if potential is True else potential)
-        self.arc_cells = [o for o in self._position_cells() if self._split_writers(o)] if arcs else []
+        given = None if potential is True or not potential else potential
+        pcells = [] if not potential or prob.horizon == 0 else (
+            self._position_cells() if given is None else sorted(o for o in given if o in self.cells.domain))
+        acells = self._position_cells() if arcs else []
+        split = {o for o in sorted(set(pcells) | set(acells)) if self._split_writers(o)}  # before any λ'
+        self.arc_cells = [o for o in acells if o in split]
+        self._potentials([o for o in pcells if o in split], given)
         self._resource_tops()
         self._encode(goal_leaves)
         self.encode_seconds = time.process_time() - t0
@@ -487,7 +491,7 @@ class TaskMaxSAT:
         return any(all(o in cube and (cube[o] == v) != pos for o, v, pos in clause) for clause in self.invariants)
 
     # ---------------------------------------------------------------- potentials
-    def _potentials(self, given: dict | None) -> None:
+    def _potentials(self, cells: list[int], given: dict | None) -> None:
         """Reweight Λ by a potential over each position-like cell (exact; the argument below).
 
         For a cell ``o`` and any integers ``φ(v)``, every leaf's change of Λ becomes
@@ -500,10 +504,7 @@ class TaskMaxSAT:
         (docs/decisions/2026-12-17-maxsat-arcs.md). ``given`` (tests): the potentials to use instead.
         """
         dom = self.cells.domain
-        cells = sorted(o for o in given if o in dom) if given is not None else self._position_cells()
         for o in cells:
-            if not self._split_writers(o):
-                continue
             phi = {v: int(given[o].get(v, 0)) for v in dom[o]} if given is not None else self._lp(o)
             if not any(phi.values()):
                 continue
