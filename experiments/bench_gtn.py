@@ -40,7 +40,8 @@ VARIANTS = {"smt-nowindow": ("smt", {"window": False}), "smt-cubes": ("smt", {"m
 #: maxsat variants (TaskMaxSAT options, docs/decisions/2026-12-17-maxsat-arcs.md)
 VARIANTS.update({f"maxsat-{k}": ("maxsat", {"encoding": v}) for k, v in {
     "pot": {"potential": True}, "ladder": {"ladder": True}, "arcs": {"arcs": True}, "counts": {"counts": True},
-    "g4": {"rc2": {"solver": "g4"}}, "mcb": {"rc2": {"solver": "mcb"}},
+    "g4": {"rc2": {"solver": "g4"}}, "mcb": {"rc2": {"solver": "mcb"}}, "false": {"phases": "false"},
+    "false-g4": {"phases": "false", "rc2": {"solver": "g4"}},
 }.items()})
 
 CHILD = r"""

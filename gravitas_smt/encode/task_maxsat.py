@@ -270,9 +270,12 @@ class TaskMaxSAT:
     """The weighted CNF of one :class:`TaskProblem`; :meth:`solve` runs RC2."""
 
     def __init__(self, prob: TaskProblem, *, invariants: bool = True, potential=False, ladder: bool = False,
-                 arcs: bool = False, counts: bool = False, rc2: dict | None = None) -> None:
+                 arcs: bool = False, counts: bool = False, rc2: dict | None = None, phases=None) -> None:
         t0 = time.process_time()
         self.ladder, self.arcs, self.counts = ladder, arcs, counts
+        #: RC2's first polarity of each variable (a hint, never a constraint): None (the solver's
+        #: own), "false" (every variable false first), or a plan (task names) whose model is taken
+        self.phases = phases
         #: RC2's options for this encoding (:data:`RC2_OPTIONS`, updated by ``rc2``)
         self.rc2_options = {**RC2_OPTIONS, **(rc2 or {})}
         self.prob = prob
@@ -1018,6 +1021,29 @@ class TaskMaxSAT:
                         raise ModelError(f"task {t}: {msg}", None, tuple(trace))
                 raise InternalError("a fault model that no fault literal explains")
 
+    def _phase_literals(self) -> list[int] | None:
+        """The literals of :attr:`phases` (the hint's model when it is a plan the encoding has)."""
+        if self.phases is None:
+            return None
+        none = [-v for v in range(1, self.cnf.pool.top + 1)]
+        if self.phases == "false":
+            return none
+        from pysat.solvers import Solver
+
+        aut, plan, assume, q = self.prob.automaton, tuple(self.phases), [], self.prob.automaton.initial
+        while plan and len(assume) < self.H:
+            k = next((k for k, e in enumerate(aut.edges) if e.src == q and plan[:len(e.tasks)] == e.tasks), None)
+            if k is None:
+                return none
+            assume.append(self.x[len(assume)][k])
+            q, plan = aut.edges[k].dst, plan[len(aut.edges[k].tasks):]
+        if plan:
+            return none
+        if len(assume) < self.H:
+            assume.append(-self.cnf.var(("used", len(assume))))
+        with Solver(name="g4", bootstrap_with=self.hard) as s:
+            return s.get_model() if s.solve(assumptions=assume) else none
+
     def solve(self, timeout: float | None = None):
         """``(best (tasks, Λ) or None, proven, statistics)``; RC2 in a child process (the time limit)."""
         import multiprocessing as mp
@@ -1030,7 +1056,7 @@ class TaskMaxSAT:
             return None, True, stats
         ctx = mp.get_context("fork")
         recv, send = ctx.Pipe(duplex=False)
-        proc = ctx.Process(target=_rc2, args=(self.hard, self.softs, send, self.rc2_options), daemon=True)
+        proc = ctx.Process(target=_rc2, args=(self.hard, self.softs, send, self.rc2_options, self._phase_literals()), daemon=True)
         proc.start()
         send.close()
         got = recv.poll(timeout) if timeout is not None else recv.poll(None)
@@ -1057,7 +1083,7 @@ class TaskMaxSAT:
 RC2_OPTIONS = {"solver": "cd15", "adapt": True, "exhaust": True}
 
 
-def _rc2(hard, softs, conn, options=RC2_OPTIONS) -> None:
+def _rc2(hard, softs, conn, options=RC2_OPTIONS, phases=None) -> None:
     from pysat.examples.rc2 import RC2, RC2Stratified
     from pysat.formula import WCNF
 
@@ -1067,6 +1093,8 @@ def _rc2(hard, softs, conn, options=RC2_OPTIONS) -> None:
     for c, wt in softs:
         w.append(c, weight=wt)
     with (RC2Stratified if softs else RC2)(w, **options) as rc2:  # stratification needs a weight
+        if phases:
+            rc2.oracle.set_phases(phases)
         m = rc2.compute()
         conn.send((m, rc2.cost if m is not None else None))
     conn.close()

@@ -279,3 +279,16 @@ def test_the_lp_potential_lowers_the_starting_bound():
     plain, pot = TaskMaxSAT(prob, potential=False), TaskMaxSAT(prob, potential=True)
     assert list(pot.potential) == [pot.layout["pos"].offset]  # the one cell whose value costs depend on
     assert pot.offset <= plain.offset  # RC2 starts from a bound at least as tight
+
+
+def test_phase_hints_keep_the_optimum_and_follow_a_plan():
+    prob = task_problem(family.pipeline(3, 1))
+    want = oracle(family.instance(3, 1))[0]
+    plan = plan_gtn(family.pipeline(3, 1), "maxsat").plan
+    enc = TaskMaxSAT(prob, phases=plan)
+    lits = set(enc._phase_literals())
+    assert enc.decode({x for x in lits if x > 0}) == plan  # the hint's model is the plan's
+    for hint in (plan, "false", ("transmit", "transmit")):  # the last is no plan: every variable false first
+        assert TaskMaxSAT(prob, phases=hint).solve()[0][1] == want
+    assert set(TaskMaxSAT(prob, phases=("transmit", "transmit"))._phase_literals()) == {
+        -v for v in range(1, enc.cnf.pool.top + 1)}
