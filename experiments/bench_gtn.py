@@ -37,10 +37,10 @@ REPO = Path(__file__).resolve().parents[1]
 #: engine variants measured beside the engines: name -> (engine, plan_gtn options)
 VARIANTS = {"smt-nowindow": ("smt", {"window": False}), "smt-cubes": ("smt", {"method": "cubes"}),
             "smt-relax": ("smt", {"relax": True}), "smt-lp": ("smt", {"relax": "lp"})}
-#: maxsat variants (TaskMaxSAT options, docs/decisions/2026-12-17-maxsat-arcs.md)
+#: maxsat variants (TaskMaxSAT options; the reweightings measured beside them were removed:
+#: docs/decisions/2026-12-17-maxsat-arcs.md)
 VARIANTS.update({f"maxsat-{k}": ("maxsat", {"encoding": v}) for k, v in {
-    "pot": {"potential": True}, "ladder": {"ladder": True}, "arcs": {"arcs": True}, "counts": {"counts": True},
-    "g4": {"rc2": {"solver": "g4"}}, "mcb": {"rc2": {"solver": "mcb"}}, "false": {"phases": "false"},
+    "g4": {"rc2": {"solver": "g4"}}, "false": {"phases": "false"}, "solver": {"phases": None},
     "false-g4": {"phases": "false", "rc2": {"solver": "g4"}},
 }.items()})
 

@@ -61,6 +61,8 @@ DOMAIN_LIMIT = 256
 CUBE_LIMIT = 4096
 #: most order-encoded values of one counted resource
 RESOURCE_LIMIT = 20_000
+#: the default first polarity of RC2's solver (:class:`TaskMaxSAT`'s ``phases``)
+PHASES = None
 
 
 class NotApplicable(OptionError):
@@ -269,15 +271,14 @@ def _neg(x):
 class TaskMaxSAT:
     """The weighted CNF of one :class:`TaskProblem`; :meth:`solve` runs RC2."""
 
-    def __init__(self, prob: TaskProblem, *, invariants: bool = True, potential=False, ladder: bool = False,
-                 arcs: bool = False, counts: bool = False, rc2: dict | None = None, phases=None) -> None:
+    def __init__(self, prob: TaskProblem, *, invariants: bool = True, rc2: dict | None = None,
+                 phases=PHASES) -> None:
         t0 = time.process_time()
-        self.ladder, self.arcs, self.counts = ladder, arcs, counts
-        #: RC2's first polarity of each variable (a hint, never a constraint): None (the solver's
-        #: own), "false" (every variable false first), or a plan (task names) whose model is taken
-        self.phases = phases
         #: RC2's options for this encoding (:data:`RC2_OPTIONS`, updated by ``rc2``)
         self.rc2_options = {**RC2_OPTIONS, **(rc2 or {})}
+        #: the first polarity of each variable in RC2's solver, a hint and never a clause: None (the
+        #: solver's own), "false" (every variable false first) or a plan (task names) whose model is taken
+        self.phases = phases
         self.prob = prob
         #: the invariant clauses found (:meth:`_find_invariants`), literals ``(cell, value, equal)``
         self.invariants: list[tuple[tuple, ...]] = []
@@ -396,16 +397,6 @@ class TaskMaxSAT:
             raise NotApplicable(f"the goal reads more than {CUBE_LIMIT} value combinations of discrete cells")
         if invariants:
             self._find_invariants()
-        #: the potential of each reweighted cell: offset -> {value: integer} (:meth:`_potentials`)
-        self.potential: dict[int, dict] = {}
-        self.lam: dict[tuple[str, int], int] = {}
-        given = None if potential is True or not potential else potential
-        pcells = [] if not potential or prob.horizon == 0 else (
-            self._position_cells() if given is None else sorted(o for o in given if o in self.cells.domain))
-        acells = self._position_cells() if arcs else []
-        split = {o for o in sorted(set(pcells) | set(acells)) if self._split_writers(o)}  # before any λ'
-        self.arc_cells = [o for o in acells if o in split]
-        self._potentials([o for o in pcells if o in split], given)
         self._resource_tops()
         self._encode(goal_leaves)
         self.encode_seconds = time.process_time() - t0
@@ -481,115 +472,16 @@ class TaskMaxSAT:
                     found.append((a, b))
         self.invariants = found
         # leaves whose cube breaks an invariant are unreachable
+        def breaks(cube) -> bool:
+            return any(all(pre(a, cube) is False for a in clause) for clause in found)
+
         self.unreachable = 0
         for n in self.tasks:
             lv = self.leaves[n]
             for i, (cube, out) in enumerate(lv):
-                if out is not False and self._breaks(cube):
+                if out is not False and breaks(cube):
                     lv[i] = (cube, False)
                     self.unreachable += 1
-
-    def _breaks(self, cube) -> bool:
-        """Whether ``cube`` falsifies a found invariant (then no reachable state has it)."""
-        return any(all(o in cube and (cube[o] == v) != pos for o, v, pos in clause) for clause in self.invariants)
-
-    # ---------------------------------------------------------------- potentials
-    def _potentials(self, cells: list[int], given: dict | None) -> None:
-        """Reweight Λ by a potential over each position-like cell (exact; the argument below).
-
-        For a cell ``o`` and any integers ``φ(v)``, every leaf's change of Λ becomes
-        ``λ' = λ + φ(pre) - φ(post)`` (``pre`` the value its cube fixes, ``post`` the value it writes,
-        or ``pre``); over any run the added terms telescope, so ``Λ = Λ0 + Σ λ' - φ(init) + φ(final)``,
-        and ``φ(final)`` is paid by soft clauses on the cell at the last step. A leaf that writes ``o``
-        without reading it is first split by the value of ``o`` (its outcome does not depend on it).
-        ``φ`` minimises the bound RC2 starts from (every task at its best leaf, the best final value):
-        a small LP whose dual is the assignment relaxation "each entry into ``v`` is left at most once"
-        (docs/decisions/2026-12-17-maxsat-arcs.md). ``given`` (tests): the potentials to use instead.
-        """
-        dom = self.cells.domain
-        for o in cells:
-            phi = {v: int(given[o].get(v, 0)) for v in dom[o]} if given is not None else self._lp(o)
-            if not any(phi.values()):
-                continue
-            self.potential[o] = phi
-            for n in self.tasks:
-                for i, (cube, out) in enumerate(self.leaves[n]):
-                    if isinstance(out, _Ok) and o in cube:
-                        post = dict(out.writes).get(o, cube[o])
-                        self.lam[n, i] = self.lam.get((n, i), out.lam) + phi[cube[o]] - phi[post]
-
-    def _position_cells(self) -> list[int]:
-        """Cells with more than two values on whose value some task's change of Λ depends."""
-        return [o for o, vals in sorted(self.cells.domain.items()) if len(vals) > 2 and any(
-            len({out.lam for cube, out in self.leaves[n] if isinstance(out, _Ok) and o in cube}) > 1
-            for n in self.tasks)]
-
-    def _split_writers(self, o: int) -> bool:
-        """Give every leaf that writes ``o`` a value of ``o`` in its cube (False: too many leaves)."""
-        vals = self.cells.domain[o]
-        new = {}
-        for n in self.tasks:
-            lv = self.leaves[n]
-            if not any(isinstance(out, _Ok) and o not in cube and o in dict(out.writes) for cube, out in lv):
-                continue
-            out_lv = []
-            for cube, out in lv:
-                if isinstance(out, _Ok) and o not in cube and o in dict(out.writes):
-                    for v in vals:
-                        c = {**cube, o: v}
-                        out_lv.append((c, False if self._breaks(c) else out))
-                else:
-                    out_lv.append((cube, out))
-            if len(out_lv) > CUBE_LIMIT:
-                return False
-            new[n] = out_lv
-        self.leaves.update(new)
-        return True
-
-    def _lp(self, o: int) -> dict:
-        """The integer potential of cell ``o`` that minimises RC2's starting bound (an LP, HiGHS)."""
-        import numpy as np
-        from scipy.optimize import linprog
-
-        vals = list(self.cells.domain[o])
-        ix = {v: k for k, v in enumerate(vals)}
-        prob = self.prob
-        tasks = [n for n in self.tasks if any(isinstance(out, _Ok) and o in cube for cube, out in self.leaves[n])]
-        nv, nt = len(vals), len(tasks)
-        rows, rhs = [], []
-        weight = []
-        for a, n in enumerate(tasks):
-            ub = prob.bound.executions.get(n) if prob.complete else None
-            weight.append(1 if ub is not None and ub <= 1 else prob.horizon)
-            for i, (cube, out) in enumerate(self.leaves[n]):
-                if not isinstance(out, _Ok):
-                    continue
-                lam = self.lam.get((n, i), out.lam)
-                row = np.zeros(nv + nt + 1)
-                row[nv + a] = -1.0  # α_t >= λ + φ(pre) - φ(post)
-                if o in cube:
-                    row[ix[cube[o]]] += 1.0
-                    row[ix[dict(out.writes).get(o, cube[o])]] -= 1.0
-                rows.append(row)
-                rhs.append(-lam)
-        for k in range(nv):  # φ(v) - M <= 0
-            row = np.zeros(nv + nt + 1)
-            row[k], row[-1] = 1.0, -1.0
-            rows.append(row)
-            rhs.append(0.0)
-        big = float(sum(abs(self.lam.get((n, i), out.lam)) for n in tasks
-                        for i, (_, out) in enumerate(self.leaves[n]) if isinstance(out, _Ok)) + 1)
-        c = np.zeros(nv + nt + 1)
-        c[nv:nv + nt] = weight
-        c[-1] = 1.0
-        init = ix[self.init[o]]
-        c[init] -= 1.0
-        bounds = [(-big, big)] * nv + [(0, None)] * nt + [(None, None)]
-        bounds[init] = (0, 0)
-        res = linprog(c, A_ub=np.array(rows), b_ub=np.array(rhs), bounds=bounds, method="highs")
-        if res.status != 0:
-            return {v: 0 for v in vals}
-        return {v: int(round(res.x[ix[v]])) for v in vals}
 
     # ---------------------------------------------------------------- leaves
     def _outcome(self, n, probe, ops, offs, need, req):
@@ -713,7 +605,6 @@ class TaskMaxSAT:
         self.faults: list[tuple[int, str, int, str]] = []
         used_prev = True
         gains: dict[str, list[tuple[int, int, int]]] = {}  # task -> (step, leaf literal, change of Λ)
-        ylits: dict[tuple[str, int], list[int]] = {}  # (task, leaf) -> its literals over the steps
         for j in range(H):
             xs = [cnf.var(("x", k, j)) for k in range(len(aut.edges))]
             self.x.append(xs)
@@ -768,8 +659,7 @@ class TaskMaxSAT:
                             res_step[r]["d"].setdefault(-v, []).append(y)
                             if v > 0:
                                 res_step[r]["jump"].append(y)
-                    gains.setdefault(t, []).append((j, y, self.lam.get((t, i), out.lam)))
-                    ylits.setdefault((t, i), []).append(y)
+                    gains.setdefault(t, []).append((j, y, out.lam))
                 cnf.add([-fire, *alts])
             # frame: a cell no leaf of this step writes keeps its value
             for o, vals in dom.items():
@@ -806,15 +696,7 @@ class TaskMaxSAT:
                 ub = prob.bound.executions.get(t)
                 if ub is not None and ub < H:
                     cnf.card([cnf.var(("fire", t, j)) for j in range(H)], ub)
-        for o in self.arc_cells:
-            self._arc_clauses(o, ylits)
         self._objective(gains)
-        for o, phi in self.potential.items():  # Λ gets φ(final) - φ(init): cost top - φ(final)
-            top = max(phi.values())
-            for v, p in phi.items():
-                if top > p:
-                    self.softs.append(([_neg(self.cell(o, H, v))], top - p))
-            self.offset += top - phi[self.init[o]]
         self.base = list(cnf.hard)
         goal = []
         for i, (cube, out) in enumerate(goal_leaves):
@@ -832,57 +714,6 @@ class TaskMaxSAT:
         self.hard = cnf.hard
         self.lambda0 = int(self.gtn.decl(self.gtn.objective).init[0])
 
-    def _arc_clauses(self, o: int, ylits) -> None:
-        """Implied clauses over the moves of cell ``o``: each entry into a value is left at most once.
-
-        A move is a leaf that changes ``o`` from its cube's value ``u`` to a written ``v``. When every
-        task that moves ``o`` runs at most once (the bound), "``t`` moved ``o`` away from ``u``" is
-        one literal over the steps, and the moves away from ``u`` are at most the entries into ``u``
-        (the initial value, plus the moves into it); two values entered at most once each, neither
-        the initial one, cannot move into each other both (the second entry of the first).
-        """
-        prob, cnf = self.prob, self.cnf
-        moves: dict[str, list[tuple[int, int, int]]] = {}  # task -> (leaf, from, to)
-        for n in self.tasks:
-            for i, (cube, out) in enumerate(self.leaves[n]):
-                if isinstance(out, _Ok) and o in cube:
-                    post = dict(out.writes).get(o, cube[o])
-                    if post != cube[o] and ylits.get((n, i)):
-                        moves.setdefault(n, []).append((i, cube[o], post))
-        if not prob.complete or any((prob.bound.executions.get(n) or 2) > 1 for n in moves):
-            return
-        away: dict[int, list[int]] = {}
-        into: dict[int, list[int]] = {}
-        arc: dict[tuple[str, int, int], int] = {}
-        for n, ms in moves.items():
-            for key, side, book in (("from", 1, away), ("to", 2, into)):
-                by: dict[int, list[int]] = {}
-                for m in ms:
-                    by.setdefault(m[side], []).extend(ylits[n, m[0]])
-                for v, ys in by.items():
-                    a = cnf.var(("move", key, o, n, v))
-                    for y in ys:
-                        cnf.add([-y, a])
-                    cnf.add([-a, *ys])
-                    book.setdefault(v, []).append(a)
-            for i, u, v in ms:
-                a = cnf.var(("arc", o, n, u, v))
-                for y in ylits[n, i]:
-                    cnf.add([-y, a])
-                arc[n, u, v] = a
-        init = self.init[o]
-        for v, ls in away.items():
-            ns = into.get(v, [])
-            cap = int(init == v) + len(ns)
-            if len(ls) > cap:
-                cnf.card([*ls, *(-x for x in ns)], cap)
-        once = {v for v in self.cells.domain[o] if v != init and len(into.get(v, [])) <= 1}
-        for (n, u, v), a in arc.items():
-            if u in once and v in once:
-                for (m, u2, v2), b in arc.items():
-                    if (u2, v2) == (v, u) and (n, u) < (m, v):
-                        cnf.add([-a, -b])
-
     def _objective(self, gains: dict[str, list[tuple[int, int, int]]]) -> None:
         """Soft clauses whose cost is ``offset - Λ``: few rewards, many costs.
 
@@ -894,13 +725,6 @@ class TaskMaxSAT:
         cnf, prob = self.cnf, self.prob
         for t, items in gains.items():
             best = max(v for _, _, v in items)
-            if self.ladder and prob.complete and (prob.bound.executions.get(t) or 2) <= 1:
-                self._ladder(t, items)
-                continue
-            if self.counts and len({v for _, _, v in items}) == 1 and not (
-                    prob.complete and (prob.bound.executions.get(t) or 2) <= 1):
-                self._counted(t, items)
-                continue
             if best > 0:
                 once = prob.complete and (prob.bound.executions.get(t) or 2) <= 1
                 if once:
@@ -933,61 +757,6 @@ class TaskMaxSAT:
             for _, y, v in items:
                 if v < best:
                     self.softs.append(([-y], best - v))
-
-    def _counted(self, t: str, items) -> None:
-        """A task run many times whose every execution changes Λ by the same ``v``: ``v`` per
-        execution as one soft per count ("it ran at least ``k`` times", a sequential counter over
-        its firings), so that one core says "it must run once" instead of one per step."""
-        cnf, prob = self.cnf, self.prob
-        v = items[0][2]
-        fires = [cnf.var(("fire", t, j)) for j in sorted({j for j, _, _ in items})]
-        ub = prob.bound.executions.get(t) if prob.complete else None
-        ub = len(fires) if ub is None else min(ub, len(fires))
-        prev = [True] + [False] * ub  # prev[k]: at least k of the firings so far
-        for j, f in enumerate(fires):
-            cur = [True]
-            for k in range(1, ub + 1):
-                c = cnf.var(("count", t, j, k))
-                cnf.add([_neg(prev[k]), c])
-                cnf.add([_neg(prev[k - 1]), -f, c])
-                cnf.add([-c, prev[k], prev[k - 1]])
-                cnf.add([-c, prev[k], f])
-                cur.append(c)
-            prev = cur
-        for k in range(1, ub + 1):
-            if v > 0:
-                self.softs.append(([prev[k]], v))
-                self.offset += v
-            elif v < 0:
-                self.softs.append(([_neg(prev[k])], -v))
-
-    def _ladder(self, t: str, items) -> None:
-        """A once-only task's change of Λ as thresholds: "it ran with a value >= v" for each positive v,
-        "<= v" for each negative one, each soft weighted by the gap to the next threshold."""
-        cnf = self.cnf
-        by: dict[int, list[int]] = {}
-        for _, y, v in items:
-            by.setdefault(v, []).append(y)
-        pos = sorted((v for v in by if v > 0), reverse=True)
-        neg = sorted(v for v in by if v < 0)
-        for side, vals in (("ge", pos), ("le", neg)):
-            prev = None
-            for k, v in enumerate(vals):
-                g = cnf.var((side, t, k))
-                for y in by[v]:
-                    cnf.add([-y, g])
-                if prev is None:
-                    cnf.add([-g, *by[v]])
-                else:
-                    cnf.add([-prev, g])
-                    cnf.add([-g, prev, *by[v]])
-                prev = g
-                nxt = vals[k + 1] if k + 1 < len(vals) else 0
-                if side == "ge":
-                    self.softs.append(([g], v - nxt))
-                    self.offset += v - nxt
-                else:
-                    self.softs.append(([-g], nxt - v))
 
     # ---------------------------------------------------------------- queries
     def decode(self, true: set[int]) -> tuple[str, ...]:
@@ -1022,7 +791,7 @@ class TaskMaxSAT:
                 raise InternalError("a fault model that no fault literal explains")
 
     def _phase_literals(self) -> list[int] | None:
-        """The literals of :attr:`phases` (the hint's model when it is a plan the encoding has)."""
+        """The literals of :attr:`phases` (a plan's: the model of its edges, when the encoding has it)."""
         if self.phases is None:
             return None
         none = [-v for v in range(1, self.cnf.pool.top + 1)]

@@ -220,67 +220,7 @@ def test_the_refusal_is_bad_input_in_the_cli(tmp_path, capsys):
     assert "Traceback" not in err
 
 
-# ---------------------------------------------------------------- potentials, ladders, moves (exact reweightings)
-def _value(prob, **opts):
-    enc = TaskMaxSAT(prob, **opts)
-    best, proven, _ = enc.solve()
-    assert proven
-    return None if best is None else best[1]
-
-
-def _random_potential(prob, rnd) -> dict:
-    cells = TaskMaxSAT(prob, potential=False).cells.domain
-    return {o: {v: rnd.randint(-9, 9) for v in vals} for o, vals in cells.items()}
-
-
-def _check_reweighted(g, rnd) -> None:
-    try:
-        prob = task_problem(g)
-    except OptionError:
-        prob = task_problem(g, 4)
-    try:
-        plain = TaskMaxSAT(prob, potential=False)
-        plain.check_faults()
-    except (NotApplicable, ModelError):
-        assume(False)
-    best, proven, _ = plain.solve()
-    want = None if best is None else best[1]
-    phi = _random_potential(prob, rnd)
-    assert _value(prob, potential=phi) == want  # any potential: the offset must be exact
-    assert _value(prob, potential=True, ladder=True, arcs=True, counts=True) == want
-
-
-@settings(max_examples=10, deadline=None, suppress_health_check=[HealthCheck.too_slow, HealthCheck.filter_too_much])
-@given(gtns(), st.randoms(use_true_random=False))
-def test_reweightings_keep_the_optimum_quick(g, rnd):
-    _check_reweighted(g, rnd)
-
-
-@pytest.mark.slow
-@settings(max_examples=60, deadline=None, suppress_health_check=[HealthCheck.too_slow, HealthCheck.filter_too_much])
-@given(gtns(), st.randoms(use_true_random=False))
-def test_reweightings_keep_the_optimum(g, rnd):
-    _check_reweighted(g, rnd)
-
-
-def test_a_potential_on_the_position_keeps_the_pipeline_optimum():
-    prob = task_problem(family.pipeline(3, 2))
-    pos = TaskMaxSAT(prob, potential=False).layout["pos"].offset
-    want = oracle(family.instance(3, 2))[0]
-    for phi in ({0: 0, 1: 7, 2: -5, 3: 11}, {0: -3, 1: 0, 2: 0, 3: 0}):
-        enc = TaskMaxSAT(prob, potential={pos: phi})
-        assert enc.potential == {pos: phi}
-        assert enc.solve()[0][1] == want
-    assert _value(prob, ladder=True, arcs=True) == want
-
-
-def test_the_lp_potential_lowers_the_starting_bound():
-    prob = task_problem(family.pipeline(4, 0))
-    plain, pot = TaskMaxSAT(prob, potential=False), TaskMaxSAT(prob, potential=True)
-    assert list(pot.potential) == [pot.layout["pos"].offset]  # the one cell whose value costs depend on
-    assert pot.offset <= plain.offset  # RC2 starts from a bound at least as tight
-
-
+# ---------------------------------------------------------------- phase hints
 def test_phase_hints_keep_the_optimum_and_follow_a_plan():
     prob = task_problem(family.pipeline(3, 1))
     want = oracle(family.instance(3, 1))[0]
@@ -290,5 +230,6 @@ def test_phase_hints_keep_the_optimum_and_follow_a_plan():
     assert enc.decode({x for x in lits if x > 0}) == plan  # the hint's model is the plan's
     for hint in (plan, "false", ("transmit", "transmit")):  # the last is no plan: every variable false first
         assert TaskMaxSAT(prob, phases=hint).solve()[0][1] == want
+    assert TaskMaxSAT(prob, rc2={"solver": "g4"}, phases=None).solve()[0][1] == want
     assert set(TaskMaxSAT(prob, phases=("transmit", "transmit"))._phase_literals()) == {
         -v for v in range(1, enc.cnf.pool.top + 1)}
