@@ -30,10 +30,12 @@ never a silent fallback. Generic over GTNs: nothing here knows a mission family.
 
 Faults (a write outside a range) are leaves too: :meth:`TaskMaxSAT.check_faults` asks a SAT solver
 whether one is reachable within the horizon (a ModelError with its trace, as smt does); plans
-exclude them. RC2 runs in a child process so that the time limit can stop it. Its plan is decoded
+exclude them. RC2 runs in a child process so that the time limit can stop it; ``phases`` gives its
+solver a first polarity per variable (a hint, never a clause or a bound). Its plan is decoded
 from the edge literals and replayed by :func:`gravitas_smt.gtn_plan.plan_gtn` like every other
-engine's. Figures: docs/decisions/2026-12-16-task-maxsat-direct.md and
-docs/decisions/2026-12-17-maxsat-invariants.md (what else was tried and did not help).
+engine's. Figures: docs/decisions/2026-12-16-task-maxsat-direct.md,
+docs/decisions/2026-12-17-maxsat-invariants.md and docs/decisions/2026-12-17-maxsat-arcs.md
+(what else was tried and did not help: potentials over the position, move clauses, ladders).
 """
 
 from __future__ import annotations
