@@ -40,7 +40,7 @@ VARIANTS = {"smt-nowindow": ("smt", {"window": False}), "smt-cubes": ("smt", {"m
 #: maxsat variants (TaskMaxSAT options; the reweightings measured beside them were removed:
 #: docs/decisions/2026-12-17-maxsat-arcs.md)
 VARIANTS.update({f"maxsat-{k}": ("maxsat", {"encoding": v}) for k, v in {
-    "g4": {"rc2": {"solver": "g4"}}, "false": {"phases": "false"}, "solver": {"phases": None},
+    "g4": {"rc2": {"solver": "g4"}}, "false": {"phases": "false"},
     "false-g4": {"phases": "false", "rc2": {"solver": "g4"}},
 }.items()})
 
