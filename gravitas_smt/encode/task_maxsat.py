@@ -827,7 +827,8 @@ class TaskMaxSAT:
             return None, True, stats
         ctx = mp.get_context("fork")
         recv, send = ctx.Pipe(duplex=False)
-        proc = ctx.Process(target=_rc2, args=(self.hard, self.softs, send, self.rc2_options, self._phase_literals()), daemon=True)
+        proc = ctx.Process(target=_rc2, args=(self.hard, self.softs, send, self.rc2_options, self._phase_literals()),
+                           daemon=True)
         proc.start()
         send.close()
         got = recv.poll(timeout) if timeout is not None else recv.poll(None)
