@@ -30,10 +30,12 @@ never a silent fallback. Generic over GTNs: nothing here knows a mission family.
 
 Faults (a write outside a range) are leaves too: :meth:`TaskMaxSAT.check_faults` asks a SAT solver
 whether one is reachable within the horizon (a ModelError with its trace, as smt does); plans
-exclude them. RC2 runs in a child process so that the time limit can stop it. Its plan is decoded
+exclude them. RC2 runs in a child process so that the time limit can stop it; ``phases`` gives its
+solver a first polarity per variable (a hint, never a clause or a bound). Its plan is decoded
 from the edge literals and replayed by :func:`gravitas_smt.gtn_plan.plan_gtn` like every other
-engine's. Figures: docs/decisions/2026-12-16-task-maxsat-direct.md and
-docs/decisions/2026-12-17-maxsat-invariants.md (what else was tried and did not help).
+engine's. Figures: docs/decisions/2026-12-16-task-maxsat-direct.md,
+docs/decisions/2026-12-17-maxsat-invariants.md and docs/decisions/2026-12-17-maxsat-arcs.md
+(what else was tried and did not help: potentials over the position, move clauses, ladders).
 """
 
 from __future__ import annotations
@@ -61,6 +63,8 @@ DOMAIN_LIMIT = 256
 CUBE_LIMIT = 4096
 #: most order-encoded values of one counted resource
 RESOURCE_LIMIT = 20_000
+#: the default first polarity of RC2's solver (:class:`TaskMaxSAT`'s ``phases``)
+PHASES = None
 
 
 class NotApplicable(OptionError):
@@ -269,8 +273,14 @@ def _neg(x):
 class TaskMaxSAT:
     """The weighted CNF of one :class:`TaskProblem`; :meth:`solve` runs RC2."""
 
-    def __init__(self, prob: TaskProblem, *, invariants: bool = True) -> None:
+    def __init__(self, prob: TaskProblem, *, invariants: bool = True, rc2: dict | None = None,
+                 phases=PHASES) -> None:
         t0 = time.process_time()
+        #: RC2's options for this encoding (:data:`RC2_OPTIONS`, updated by ``rc2``)
+        self.rc2_options = {**RC2_OPTIONS, **(rc2 or {})}
+        #: the first polarity of each variable in RC2's solver, a hint and never a clause: None (the
+        #: solver's own), "false" (every variable false first) or a plan (task names) whose model is taken
+        self.phases = phases
         self.prob = prob
         #: the invariant clauses found (:meth:`_find_invariants`), literals ``(cell, value, equal)``
         self.invariants: list[tuple[tuple, ...]] = []
@@ -782,6 +792,29 @@ class TaskMaxSAT:
                         raise ModelError(f"task {t}: {msg}", None, tuple(trace))
                 raise InternalError("a fault model that no fault literal explains")
 
+    def _phase_literals(self) -> list[int] | None:
+        """The literals of :attr:`phases` (a plan's: the model of its edges, when the encoding has it)."""
+        if self.phases is None:
+            return None
+        none = [-v for v in range(1, self.cnf.pool.top + 1)]
+        if self.phases == "false":
+            return none
+        from pysat.solvers import Solver
+
+        aut, plan, assume, q = self.prob.automaton, tuple(self.phases), [], self.prob.automaton.initial
+        while plan and len(assume) < self.H:
+            k = next((k for k, e in enumerate(aut.edges) if e.src == q and plan[:len(e.tasks)] == e.tasks), None)
+            if k is None:
+                return none
+            assume.append(self.x[len(assume)][k])
+            q, plan = aut.edges[k].dst, plan[len(aut.edges[k].tasks):]
+        if plan:
+            return none
+        if len(assume) < self.H:
+            assume.append(-self.cnf.var(("used", len(assume))))
+        with Solver(name="g4", bootstrap_with=self.hard) as s:
+            return s.get_model() if s.solve(assumptions=assume) else none
+
     def solve(self, timeout: float | None = None):
         """``(best (tasks, Λ) or None, proven, statistics)``; RC2 in a child process (the time limit)."""
         import multiprocessing as mp
@@ -794,7 +827,8 @@ class TaskMaxSAT:
             return None, True, stats
         ctx = mp.get_context("fork")
         recv, send = ctx.Pipe(duplex=False)
-        proc = ctx.Process(target=_rc2, args=(self.hard, self.softs, send), daemon=True)
+        proc = ctx.Process(target=_rc2, args=(self.hard, self.softs, send, self.rc2_options, self._phase_literals()),
+                           daemon=True)
         proc.start()
         send.close()
         got = recv.poll(timeout) if timeout is not None else recv.poll(None)
@@ -821,7 +855,7 @@ class TaskMaxSAT:
 RC2_OPTIONS = {"solver": "cd15", "adapt": True, "exhaust": True}
 
 
-def _rc2(hard, softs, conn) -> None:
+def _rc2(hard, softs, conn, options=RC2_OPTIONS, phases=None) -> None:
     from pysat.examples.rc2 import RC2, RC2Stratified
     from pysat.formula import WCNF
 
@@ -830,7 +864,9 @@ def _rc2(hard, softs, conn) -> None:
         w.append(c)
     for c, wt in softs:
         w.append(c, weight=wt)
-    with (RC2Stratified if softs else RC2)(w, **RC2_OPTIONS) as rc2:  # stratification needs a weight
+    with (RC2Stratified if softs else RC2)(w, **options) as rc2:  # stratification needs a weight
+        if phases:
+            rc2.oracle.set_phases(phases)
         m = rc2.compute()
         conn.send((m, rc2.cost if m is not None else None))
     conn.close()

@@ -218,3 +218,18 @@ def test_the_refusal_is_bad_input_in_the_cli(tmp_path, capsys):
     err = capsys.readouterr().err
     assert "maxsat does not apply: n is written and has no declared range" in err
     assert "Traceback" not in err
+
+
+# ---------------------------------------------------------------- phase hints
+def test_phase_hints_keep_the_optimum_and_follow_a_plan():
+    prob = task_problem(family.pipeline(3, 1))
+    want = oracle(family.instance(3, 1))[0]
+    plan = plan_gtn(family.pipeline(3, 1), "maxsat").plan
+    enc = TaskMaxSAT(prob, phases=plan)
+    lits = set(enc._phase_literals())
+    assert enc.decode({x for x in lits if x > 0}) == plan  # the hint's model is the plan's
+    for hint in (plan, "false", ("transmit", "transmit")):  # the last is no plan: every variable false first
+        assert TaskMaxSAT(prob, phases=hint).solve()[0][1] == want
+    assert TaskMaxSAT(prob, rc2={"solver": "g4"}, phases=None).solve()[0][1] == want
+    assert set(TaskMaxSAT(prob, phases=("transmit", "transmit"))._phase_literals()) == {
+        -v for v in range(1, enc.cnf.pool.top + 1)}
