@@ -172,12 +172,18 @@ def targets(fam: str, n: int, engine: str, cells: dict[str, dict[int, Run]]) -> 
         if engine == "cpsat":  # issue 12: the best project engine at or below CP-SAT's solver time
             mine = {e: {s: (c.engine if c.engine is not None else c.cpu) if c.proven else None
                         for s, c in cells[e].items()} for e in PROJECT if e in cells}
-            best = list(best_to_solver(mine, {s: q.solver if q.proven else None for s, q in runs.items()}).values())
+            # an instance CP-SAT did not prove counts at the solver time it spent: an upper bound of the ratio
+            spent = {s: q.solver for s, q in runs.items() if not q.proven and q.solver is not None}
+            best = list(best_to_solver(mine, {s: q.solver if q.proven else None for s, q in runs.items()},
+                                       spent).values())
             if len(best) < len(runs):
                 out.append("best engine ≤ 1× solver: NOT met")
             else:
                 out.append(f"best engine ≤ 1× solver: {_verdict(statistics.median(best), max(best), 1)}"
-                           f" ({_mw(best, 1, '×')})")
+                           f" ({_mw(best, 1, '×')}"
+                           + (f"; {len(spent)} not proven by CP-SAT, there at the time it spent: an upper bound"
+                              if spent else "")
+                           + ")")
     else:
         if engine == "smt" and n in (6, 8, 12):
             time({6: 5, 8: 10, 12: 60}[n])  # issue 12

@@ -19,17 +19,25 @@ SOLVER_FLOOR = 1e-4
 
 
 def best_to_solver(engines: Mapping[str, Mapping[Hashable, float | None]],
-                   solver: Mapping[Hashable, float | None]) -> dict[Hashable, float]:
+                   solver: Mapping[Hashable, float | None],
+                   spent: Mapping[Hashable, float] | None = None) -> dict[Hashable, float]:
     """Per instance: ``min`` over ``engines`` of their seconds over CP-SAT's ``solver`` seconds.
 
     ``engines``: engine -> instance -> seconds (``None``: not proven); ``solver``: instance ->
     CP-SAT's solver seconds (``None``: not proven). One engine gives that engine's ratios.
+    ``spent``: instance -> the solver seconds CP-SAT used on an instance it did *not* prove
+    before its limit; its time to prove is more than that, so the ratio given for such an
+    instance is an upper bound of the true one (callers say so).
 
     >>> best_to_solver({"labels": {1: 0.2, 2: None}, "maxsat": {1: 0.5, 2: 3.0}}, {1: 0.1, 2: 1.5, 3: 0.2})
     {1: 2.0, 2: 2.0}
+    >>> best_to_solver({"labels": {1: 0.2, 2: 1.0}}, {1: 0.1, 2: None}, spent={2: 20.0})
+    {1: 2.0, 2: 0.05}
     """
     out = {}
     for seed, ref in solver.items():
+        if ref is None:
+            ref = (spent or {}).get(seed)
         if ref is None:
             continue
         mine = [t for runs in engines.values() if (t := runs.get(seed)) is not None]

@@ -39,6 +39,18 @@ def test_survey_ratio_targets_are_against_cpsat_solver_time_and_the_oracle():
     assert row[3] == "2/0/0" and row[6] == "3.0× / 3.5×" and row[7] == "1.5× / 1.7×"
 
 
+def test_an_instance_cpsat_did_not_prove_counts_at_the_solver_time_it_spent():
+    cells = {"cpsat": {0: Run("optimal", 7, 0.6, 50.0, 0.1), 1: Run("feasible", 7, 20.5, 50.0, 20.0)},
+             "labels": _runs(0.05, 1.0)}
+    # 0.5x on seed 0; seed 1 at most 1.0 / 20.0 = 0.05x, since CP-SAT had not proven it after 20 s
+    assert pt.targets("L2", 14, "cpsat", cells) == (
+        "best engine ≤ 1× solver: met (0.3× / 0.5×; 1 not proven by CP-SAT, there at the time it spent:"
+        " an upper bound)")
+    # no solver time for the unproven run (killed): no verdict but NOT met
+    cells["cpsat"][1] = Run("killed", None, 30.0, None, None)
+    assert pt.targets("L2", 14, "cpsat", cells) == "best engine ≤ 1× solver: NOT met"
+
+
 def _fake(results):
     """A pipeline_run that answers from ``results[(engine, n)]`` (one Run or a list per seed) and logs its calls."""
     calls = []
