@@ -41,7 +41,8 @@ ROOT = Path(__file__).resolve().parents[1]
 VARIANTS = {"off": {"blocks": False, "at_once": False}, "deep": {"blocks": True, "at_once": False},
             "once": {"blocks": True, "at_once": True},
             "nodom": {"blocks": True, "at_once": True, "dominance": False},
-            "nobound": {"blocks": True, "at_once": True, "prune": False}}
+            "nobound": {"blocks": True, "at_once": True, "prune": False},
+            "arcs": {"blocks": True, "at_once": True, "arcs": True}}
 
 
 def _one(path: str, index: int, variant: str, timeout: float) -> dict:

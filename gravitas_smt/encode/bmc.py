@@ -54,10 +54,12 @@ from ..errors import InternalError, ModelError, OptionError, SemanticError
 from ..lang.ast import Expr
 from ..lang.interp import evaluate
 from ..result import CheckResult, Stats, Verdict, peak_rss_bytes
+from ..ts.gains import NoBound
 from ..ts.replay import replay
 from ..ts.system import TransitionSystem
 from .block_dominance import WindowHook
 from .blocks import derive
+from .arcs import analyse_arcs
 from .bounds import loop_free_bound, ranking_bound
 from .potential import gains_bound, potential
 from .relaxed import RelaxedSuffix
@@ -112,6 +114,7 @@ def bmc_reaches(
     at_once: bool = True,
     step_constraints: Sequence[StepConstraints] = (),
     dominance: bool = True,
+    arcs: bool = False,
 ) -> CheckResult:
     """Answer ``reaches goal [with sense(objective)]`` on ``ts`` by incremental BMC.
 
@@ -149,7 +152,7 @@ def bmc_reaches(
     window = (WindowHook(goal, objective, sense, deadline=Deadline(timeout))
               if dominance and objective is not None else None)
     hooks = tuple(step_constraints) + ((window,) if window is not None else ())
-    opts = (max_horizon, relaxed, prune, at_once, hooks)
+    opts = (max_horizon, relaxed, prune, at_once, hooks, arcs)
     t0 = time.monotonic()
     try:
         r = _bmc(ts, system, goal, objective, sense, text, timeout, *opts)
@@ -164,7 +167,7 @@ def bmc_reaches(
 
 
 def _bmc(ts, system, goal, objective, sense, text, timeout, max_horizon, relaxed, prune, at_once,
-         hooks) -> CheckResult:
+         hooks, arcs=False) -> CheckResult:
     """:func:`bmc_reaches` on ``system`` (``ts`` or its large-block system), witnesses replayed on ``ts``."""
     t_start = time.process_time()
     deadline = None if timeout is None else time.monotonic() + timeout
@@ -173,7 +176,7 @@ def _bmc(ts, system, goal, objective, sense, text, timeout, max_horizon, relaxed
     bound, bound_reason = static if static else (None, None)
     if at_once and objective is not None and bound is not None and bound <= AT_ONCE_MAX:
         return _at_once(ts, system, u, goal, objective, sense, text, deadline, bound, bound_reason, hooks,
-                        t_start, prune)
+                        t_start, prune, arcs)
     relax = RelaxedSuffix(system, u.written) if relaxed else None
     pot = potential(system, u, objective, sense) if prune else None
     extra = {"locations": len(ts.locations), "edges": len(ts.edges)}
@@ -293,7 +296,7 @@ def _bmc(ts, system, goal, objective, sense, text, timeout, max_horizon, relaxed
 
 
 def _at_once(ts, system, u: Unrolling, goal, objective, sense, text, deadline, bound: int, bound_reason: str,
-             hooks, t_start: float, prune: bool = True) -> CheckResult:
+             hooks, t_start: float, prune: bool = True, arcs: bool = False) -> CheckResult:
     """The optimum over the complete horizon ``bound``, encoded at once: a ``Λ > best`` loop on one solver.
 
     Every state within the bound is checked for a faulty step first (as the
@@ -341,6 +344,15 @@ def _at_once(ts, system, u: Unrolling, goal, objective, sense, text, deadline, b
         for j in range(bound):
             s.add(*gb.at(u, j, as_int(u.prop(objective, j)), obj))
         gains_stats = {"gains_bound": True, "gains_bound_root": gb.root}
+    if arcs:
+        try:
+            ab = analyse_arcs(system, goal, objective, sense)
+        except NoBound as exc:
+            gains_stats["arcs"] = f"none: {exc.reason}"
+        else:
+            cons = ab.constraints(u, bound, as_int(u.prop(objective, 0)), obj)
+            s.add(*cons)
+            gains_stats["arcs"] = f"{ab.pos[0]}: {len(cons)} constraints"
     best = None  # (value, Decoded)
     checks = 0
     r = z3.unknown
