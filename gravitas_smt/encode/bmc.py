@@ -61,6 +61,7 @@ from .block_dominance import WindowHook
 from .blocks import derive
 from .arcs import analyse_arcs
 from .bounds import loop_free_bound, ranking_bound
+from .certificate import Certificate, certify
 from .potential import gains_bound, potential
 from .relaxed import RelaxedSuffix
 from .unroll import Unrolling
@@ -296,7 +297,8 @@ def _bmc(ts, system, goal, objective, sense, text, timeout, max_horizon, relaxed
 
 
 def _at_once(ts, system, u: Unrolling, goal, objective, sense, text, deadline, bound: int, bound_reason: str,
-             hooks, t_start: float, prune: bool = True, arcs: bool = False) -> CheckResult:
+             hooks, t_start: float, prune: bool = True, arcs: bool = False,
+             certificate: bool = True) -> CheckResult:
     """The optimum over the complete horizon ``bound``, encoded at once: a ``Λ > best`` loop on one solver.
 
     Every state within the bound is checked for a faulty step first (as the
@@ -326,6 +328,24 @@ def _at_once(ts, system, u: Unrolling, goal, objective, sense, text, deadline, b
         return CheckResult(text, Verdict.INCONCLUSIVE, stats,
                            reason=f"the check of step {exc.args[0]} for faults did not finish within the time "
                                   f"limit, so no answer is given (the complete horizon is {bound} steps)")
+    gb = gains_bound(ts, objective, goal, sense) if prune else "turned off"
+    cert_stats: dict = {}
+    if certificate and not isinstance(gb, str):
+        t_cert = cpu()
+        c = certify(system, gb, goal, objective, deadline)
+        cert_stats = {"certificate_seconds": round(cpu() - t_cert, 3)}
+        if isinstance(c, Certificate):
+            el = cpu() - t_start
+            extra = {"checks": 3, "locations": len(ts.locations), "edges": len(ts.edges), "at_once": True,
+                     "certificate": c.stats, **cert_stats, "gains_bound": True, "gains_bound_root": gb.root}
+            if system is not ts:
+                extra |= {"block_edges": len(system.edges), "eliminated_locations": len(system.eliminated)}
+            stats = Stats(engine="smt", seconds=el, horizon=bound, bound=bound, bound_reason=bound_reason,
+                          variables=len(u.pool), clauses=3, encode_seconds=t_cert - t_start,
+                          solve_seconds=cpu() - t_cert, peak_memory_bytes=peak_rss_bytes(),
+                          search="z3 one-step proof of an inductive invariant (best-first states)", extra=extra)
+            return _confirmed_trace(ts, text, c.trace, goal, objective, stats, c.value)
+        cert_stats["certificate"] = c
     s = z3.Solver()
     s.add(u.init())
     hook_seconds = 0.0
@@ -337,13 +357,12 @@ def _at_once(ts, system, u: Unrolling, goal, objective, sense, text, deadline, b
         hook_seconds += cpu() - t_hook
     s.add(as_bool(u.prop(goal, bound)))
     obj = as_int(u.prop(objective, bound))
-    gb = gains_bound(ts, objective, goal, sense) if prune else "turned off"
     if isinstance(gb, str):
-        gains_stats = {"gains_bound": False, "gains_bound_reason": gb}
+        gains_stats = {"gains_bound": False, "gains_bound_reason": gb, **cert_stats}
     else:
         for j in range(bound):
             s.add(*gb.at(u, j, as_int(u.prop(objective, j)), obj))
-        gains_stats = {"gains_bound": True, "gains_bound_root": gb.root}
+        gains_stats = {"gains_bound": True, "gains_bound_root": gb.root, **cert_stats}
     if arcs:
         try:
             ab = analyse_arcs(system, goal, objective, sense)
@@ -500,6 +519,18 @@ def _confirmed(ts, text, d, goal, objective, stats, reason, value=None) -> Check
     return CheckResult(
         text, Verdict.VALID, stats, witness=tuple(labels), value=value, reason=reason
     )
+
+
+def _confirmed_trace(ts, text, labels, goal, objective, stats, value) -> CheckResult:
+    """Replay a run given by its events on the (original) system before reporting it: one end state of the
+    replay (it may end in several) reaches the goal with ``value``."""
+    rep = replay(ts, labels)
+    if not rep.ok:
+        raise InternalError(f"smt witness of {text} does not replay: {rep.reason}")
+    env = ts.env
+    if not any(evaluate(goal, env, st[1]) and int(evaluate(objective, env, st[1])) == value for st in rep.states):
+        raise InternalError(f"smt witness of {text} does not end in a goal state of value {value}")
+    return CheckResult(text, Verdict.VALID, stats, witness=tuple(labels), value=value)
 
 
 def check_model(

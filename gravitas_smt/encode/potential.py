@@ -287,6 +287,7 @@ class GainsBound:
         lay = ts.layout
         self._cell = {lay[d.name].offset + i: (d.name, i) for d in lay.decls for i in range(d.size)}
         self.root = gains.bound(ts.initial())
+        self._rows: list | None = None
 
     @staticmethod
     def _value(f, loc: int) -> int:
@@ -297,10 +298,14 @@ class GainsBound:
             entry = max([entry] + [t[0] for t in f.tables.values()])
         return f.gain + entry
 
-    def at(self, u, j: int, obj_j: z3.ArithRef, obj_k: z3.ArithRef) -> list[z3.BoolRef]:
-        """The constraints of step ``j`` (``obj_j``, ``obj_k``: the objective at ``j`` and at the goal step)."""
+    def _locations(self, system) -> list[int]:
+        return [loc for loc in range(len(system.locations)) if loc not in getattr(system, "eliminated", ())]
+
+    def ahead(self, u, j: int) -> tuple[list[z3.BoolRef], z3.ArithRef]:
+        """``(locations excluded, gain)`` at step ``j``: no goal location is reachable from an excluded one, and
+        from any other ``sign * v`` can still gain at most ``gain``."""
         g = self.gains
-        locs = [loc for loc in range(len(u.system.locations)) if loc not in getattr(u.system, "eliminated", ())]
+        locs = self._locations(u.system)
         loc = u.loc(j)
         out: list[z3.BoolRef] = [loc != x for x in locs if g.ahead[x] is None]
         terms = [_by_location(loc, {x: g.ahead[x] for x in locs if g.ahead[x] is not None})]
@@ -312,10 +317,37 @@ class GainsBound:
             t = u.var(name, j, idx)
             is_open = t == (z3.BoolVal(bool(f.open)) if z3.is_bool(t) else z3.IntVal(int(f.open)))
             terms.append(z3.If(is_open, _by_location(loc, vals), 0))
+        return out, z3.Sum(terms)
+
+    def concrete(self, system, state) -> int | None:
+        """:meth:`ahead` on a concrete state of ``system`` at a location it keeps, plus ``sign * v``: the bound
+        (None at an excluded location)."""
+        loc, values = state
+        g = self.gains
+        if g.ahead[loc] is None:
+            return None
+        if self._rows is None:
+            locs = self._locations(system)
+            top = max((g.ahead[x] for x in locs if g.ahead[x] is not None), default=0)
+            self._rows = []
+            for f in g.flags:
+                vals = {x: max(0, self._value(f, x)) for x in locs}
+                if any(vals.values()):
+                    self._rows.append((f.cell, f.open, vals))
+            self._top = top
+        out = self.sign * values[g.cell] + g.ahead[loc]
+        for cell, is_open, vals in self._rows:
+            if values[cell] == is_open:
+                out += vals[loc]
+        return out
+
+    def at(self, u, j: int, obj_j: z3.ArithRef, obj_k: z3.ArithRef) -> list[z3.BoolRef]:
+        """The constraints of step ``j`` (``obj_j``, ``obj_k``: the objective at ``j`` and at the goal step)."""
+        out, gain = self.ahead(u, j)
         if self.sign > 0:
-            out.append(obj_k <= obj_j + z3.Sum(terms))
+            out.append(obj_k <= obj_j + gain)
         else:
-            out.append(obj_k >= obj_j - z3.Sum(terms))
+            out.append(obj_k >= obj_j - gain)
         return out
 
 

@@ -1,0 +1,213 @@
+"""The optimum of ``reaches goal with max/min(v)`` proven by an inductive invariant that Z3 checks in one step.
+
+:func:`certify` runs a best-first branch and bound over the concrete states
+of the system searched (the large-block system): a state is expanded while
+its bound, :meth:`.potential.GainsBound.concrete` (``sign * v`` plus what the
+state can still gain, the same numbers as the per-step bound of
+:mod:`.bmc`), beats the best goal value met. That gives a candidate optimum
+``opt``, the run to it (replayed by the caller before it is reported), and the
+set ``R`` of the states it expanded with a bound above ``opt``. It then asks
+Z3 to prove, over the one-step transition relation of :mod:`.unroll` (the
+encoding every other answer of ``--engine smt`` rests on), that
+
+    Inv(s) = ranges(s) ∧ P(s) ∧ (s ∈ R  ∨  excluded(loc)  ∨  sign·v + ahead(s) <= sign·opt)
+
+(``P``: the projections of :mod:`gravitas_smt.ts.gains`, the values a few
+cells take together at each location, as a disjunction; ``excluded``: a
+location from which no goal location is reachable) holds initially, is
+preserved by every step that does not fault, and admits no goal state with
+``sign·v > sign·opt``. Then every reachable state satisfies ``Inv`` and no
+reachable goal state beats ``opt``: the optimum is proven, whatever the search
+or the analysis got wrong (a wrong bound makes a check fail, never a wrong
+answer), given no reachable faulty step, which :mod:`.bmc` checks before.
+Each check is ``unsat`` of the negation; ``sat`` or ``unknown`` gives no
+certificate (the caller goes on with its ``Λ > best`` loop).
+
+Why: the step-indexed encoding proves the optimum of the pipeline family with
+tens of thousands of conflicts, relearning the same facts at every step
+index (``docs/decisions/2026-12-17-bmc-profile.md``); an invariant over states
+is checked once, for one step (``docs/decisions/2026-12-17-bmc-arcs.md``).
+"""
+
+from __future__ import annotations
+
+import heapq
+import time
+from dataclasses import dataclass
+
+import z3
+
+from ..errors import GravitasError
+from ..lang.interp import evaluate
+from .unroll import Unrolling
+from .z3expr import as_bool, as_int
+
+#: at most this many states are expanded before the search gives up (no certificate)
+MAX_STATES = 200_000
+
+
+@dataclass
+class Certificate:
+    """A proven optimum: the value, the original events of a run to it, and what it took."""
+
+    value: int
+    trace: tuple[str, ...]
+    stats: dict
+
+
+def _moves(system, state):
+    """``(events, successor)`` for every edge of ``system`` that runs from ``state``."""
+    expand = getattr(system, "expand", None)
+    if expand is None:
+        for label, t in system.successors(state):
+            yield (label,), t
+        return
+    for i in system.out[state[0]]:
+        steps = expand(state, i)
+        if steps:
+            yield tuple(label for label, _ in steps), steps[-1][1]
+
+
+def search(system, gb, goal, objective, deadline: float | None) -> tuple | str:
+    """Best-first branch and bound on ``system``: ``(opt, trace, R, expanded)`` or why none."""
+    ts = getattr(system, "original", system)
+    env = ts.env
+    sign = gb.sign
+    s0 = system.initial()
+    b0 = gb.concrete(system, s0)
+    if b0 is None:
+        return "no goal location is reachable from the initial state"
+    parent: dict = {s0: None}
+    best: list = [None, None]  # sign * value, (state, events) of the goal reached
+    if evaluate(goal, env, s0[1]):
+        best = [sign * int(evaluate(objective, env, s0[1])), (s0, None)]
+    heap = [(-b0, 0, s0)]
+    n = 0
+    expanded: list = []
+    while heap:
+        nb, _, s = heapq.heappop(heap)
+        if best[0] is not None and -nb <= best[0]:
+            break
+        expanded.append((s, -nb))
+        if len(expanded) > MAX_STATES or (deadline is not None and len(expanded) % 256 == 0
+                                          and time.monotonic() >= deadline):
+            return f"the search stopped after {len(expanded)} states"
+        for events, t in _moves(system, s):
+            if evaluate(goal, env, t[1]):
+                v = sign * int(evaluate(objective, env, t[1]))
+                if best[0] is None or v > best[0]:
+                    best = [v, (s, events)]
+            if t in parent:
+                continue
+            parent[t] = (s, events)
+            b = gb.concrete(system, t)
+            if b is None or (best[0] is not None and b <= best[0]):
+                continue
+            n += 1
+            heapq.heappush(heap, (-b, n, t))
+    if best[0] is None:
+        return "no goal state was met"
+    end, last = best[1]
+    trace: list[tuple[str, ...]] = [] if last is None else [last]
+    cur = end
+    while parent[cur] is not None:
+        cur, events = parent[cur]
+        trace.append(events)
+    labels = tuple(x for events in reversed(trace) for x in events)
+    opt = best[0]
+    return opt, labels, [s for s, b in expanded if b > opt], len(expanded)
+
+
+def prove(system, gb, goal, objective, opt: int, inside: list, deadline: float | None) -> tuple[bool, dict]:
+    """Z3's checks of the module docstring for ``opt`` (``sign * value``) and the states ``inside`` (R)."""
+    u = Unrolling(system, stutter=False, prefix="@cert:")
+    sign = gb.sign
+    lay = system.layout
+    cells = [(d.name, i) for d in lay.decls if d.name in u.written for i in range(d.size)]
+    offsets = [lay[name].offset + i for name, i in cells]
+
+    def val(t):
+        return z3.BoolVal(bool(t)) if isinstance(t, bool) else z3.IntVal(int(t))
+
+    def member(j: int, states: list) -> z3.BoolRef:
+        """The state at step ``j`` is one of ``states``: grouped by location and the first cell."""
+        by: dict = {}
+        for loc, values in states:
+            by.setdefault(loc, []).append(values)
+        terms = [u.var(name, j, i) for name, i in cells]
+        out = []
+        for loc, rows in by.items():
+            alts = [z3.And([t == val(r[o]) for t, o in zip(terms, offsets, strict=True)]) for r in rows]
+            out.append(z3.And(u.loc(j) == loc, z3.Or(alts)))
+        return z3.Or(out) if out else z3.BoolVal(False)
+
+    proj = gb.gains.proj
+    cache = getattr(proj, "_cache", {}) if proj is not None else {}
+    decl = gb.gains.cells.decl if gb.gains.cells is not None else {}
+    kept = [x for x in range(len(system.locations)) if x not in getattr(system, "eliminated", ())]
+
+    def projected(j: int) -> list[z3.BoolRef]:
+        out = [z3.Or([u.loc(j) == x for x in kept])]
+        for track, sets in cache.items():
+            if sets is None:
+                continue
+            terms = []
+            for c in track:
+                name, k, _ = decl[c]
+                terms.append(u.var(name, j, k))
+            alts = []
+            for x in kept:
+                rows = [z3.And([t == val(v) for t, v in zip(terms, tup, strict=True)]) for tup in sets[x]]
+                alts.append(z3.And(u.loc(j) == x, z3.Or(rows) if rows else z3.BoolVal(False)))
+            out.append(z3.Or(alts))
+        return out
+
+    def pruned(j: int) -> z3.BoolRef:
+        excl, gain = gb.ahead(u, j)
+        v = as_int(u.prop(objective, j))
+        return z3.Or(z3.Not(z3.And(excl)) if excl else z3.BoolVal(False), sign * v + gain <= opt)
+
+    def inv(j: int) -> z3.BoolRef:
+        return z3.And(*u.ranges(j), *projected(j), z3.Or(member(j, inside), pruned(j)))
+
+    stats: dict = {"states": len(inside)}
+    t0 = time.process_time()
+    checks = {
+        "initial": [u.init(), z3.Not(inv(0))],
+        "goal": [inv(0), as_bool(u.prop(goal, 0)), sign * as_int(u.prop(objective, 0)) > opt],
+        "step": [inv(0), *u.trans(0), z3.Not(inv(1))],
+    }
+    for name, cons in checks.items():
+        s = z3.Solver()
+        if deadline is not None:
+            left = deadline - time.monotonic()
+            if left <= 0:
+                stats["failed"] = f"{name}: the time limit"
+                return False, stats
+            s.set("timeout", max(1, int(left * 1000)))
+        s.add(*cons)
+        r = s.check()
+        stats[f"{name}_seconds"] = round(time.process_time() - t0, 3)
+        if r != z3.unsat:
+            stats["failed"] = f"{name}: {r}" + (f" ({s.reason_unknown()})" if r == z3.unknown else "")
+            return False, stats
+    return True, stats
+
+
+def certify(system, gb, goal, objective, deadline: float | None = None) -> Certificate | str:
+    """The optimum proven by an inductive invariant (module docstring), or why there is none."""
+    t0 = time.process_time()
+    try:
+        found = search(system, gb, goal, objective, deadline)
+    except GravitasError as exc:  # a step the interpreter rejects: the caller's fault check reports it
+        return f"the search met an error: {exc}"
+    if isinstance(found, str):
+        return found
+    opt, trace, inside, expanded = found
+    t1 = time.process_time()
+    ok, stats = prove(system, gb, goal, objective, opt, inside, deadline)
+    stats |= {"expanded": expanded, "search_seconds": round(t1 - t0, 3),
+              "proof_seconds": round(time.process_time() - t1, 3)}
+    if not ok:
+        return f"the invariant was not proven ({stats['failed']})"
+    return Certificate(gb.sign * opt, trace, stats)
