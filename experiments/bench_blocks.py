@@ -42,7 +42,8 @@ VARIANTS = {"off": {"blocks": False, "at_once": False}, "deep": {"blocks": True,
             "once": {"blocks": True, "at_once": True},
             "nodom": {"blocks": True, "at_once": True, "dominance": False},
             "nobound": {"blocks": True, "at_once": True, "prune": False},
-            "arcs": {"blocks": True, "at_once": True, "arcs": True}}
+            "arcs": {"blocks": True, "at_once": True, "arcs": True, "certificate": False},
+            "loop": {"blocks": True, "at_once": True, "certificate": False}}
 
 
 def _one(path: str, index: int, variant: str, timeout: float) -> dict:

@@ -116,6 +116,7 @@ def bmc_reaches(
     step_constraints: Sequence[StepConstraints] = (),
     dominance: bool = True,
     arcs: bool = False,
+    certificate: bool = True,
 ) -> CheckResult:
     """Answer ``reaches goal [with sense(objective)]`` on ``ts`` by incremental BMC.
 
@@ -153,7 +154,7 @@ def bmc_reaches(
     window = (WindowHook(goal, objective, sense, deadline=Deadline(timeout))
               if dominance and objective is not None else None)
     hooks = tuple(step_constraints) + ((window,) if window is not None else ())
-    opts = (max_horizon, relaxed, prune, at_once, hooks, arcs)
+    opts = (max_horizon, relaxed, prune, at_once, hooks, arcs, certificate)
     t0 = time.monotonic()
     try:
         r = _bmc(ts, system, goal, objective, sense, text, timeout, *opts)
@@ -168,7 +169,7 @@ def bmc_reaches(
 
 
 def _bmc(ts, system, goal, objective, sense, text, timeout, max_horizon, relaxed, prune, at_once,
-         hooks, arcs=False) -> CheckResult:
+         hooks, arcs=False, certificate=True) -> CheckResult:
     """:func:`bmc_reaches` on ``system`` (``ts`` or its large-block system), witnesses replayed on ``ts``."""
     t_start = time.process_time()
     deadline = None if timeout is None else time.monotonic() + timeout
@@ -177,7 +178,7 @@ def _bmc(ts, system, goal, objective, sense, text, timeout, max_horizon, relaxed
     bound, bound_reason = static if static else (None, None)
     if at_once and objective is not None and bound is not None and bound <= AT_ONCE_MAX:
         return _at_once(ts, system, u, goal, objective, sense, text, deadline, bound, bound_reason, hooks,
-                        t_start, prune, arcs)
+                        t_start, prune, arcs, certificate)
     relax = RelaxedSuffix(system, u.written) if relaxed else None
     pot = potential(system, u, objective, sense) if prune else None
     extra = {"locations": len(ts.locations), "edges": len(ts.edges)}

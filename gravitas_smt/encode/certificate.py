@@ -39,6 +39,7 @@ import z3
 
 from ..errors import GravitasError
 from ..lang.interp import evaluate
+from ..ts.resources import analyse
 from .unroll import Unrolling
 from .z3expr import as_bool, as_int
 
@@ -118,7 +119,7 @@ def search(system, gb, goal, objective, deadline: float | None) -> tuple | str:
     return opt, labels, [s for s, b in expanded if b > opt], len(expanded)
 
 
-def prove(system, gb, goal, objective, opt: int, inside: list, deadline: float | None) -> tuple[bool, dict]:
+def prove(system, gb, goal, objective, opt: int, inside: list, resources, deadline: float | None) -> tuple[bool, dict]:
     """Z3's checks of the module docstring for ``opt`` (``sign * value``) and the states ``inside`` (R)."""
     u = Unrolling(system, stutter=False, prefix="@cert:")
     sign = gb.sign
@@ -129,16 +130,34 @@ def prove(system, gb, goal, objective, opt: int, inside: list, deadline: float |
     def val(t):
         return z3.BoolVal(bool(t)) if isinstance(t, bool) else z3.IntVal(int(t))
 
-    def member(j: int, states: list) -> z3.BoolRef:
-        """The state at step ``j`` is one of ``states``: grouped by location and the first cell."""
+    # R as antichains: per location and values of the other cells, the resource values no other state of R
+    # dominates (a state that one of them dominates is in the invariant too; the checks say whether that holds)
+    pol = {lay[r.name].offset: r.polarity for r in resources if r.name in u.written and not lay[r.name].decl.shape}
+    disc = [(t, o) for t, o in zip(cells, offsets, strict=True) if o not in pol]
+    res = [(t, o) for t, o in zip(cells, offsets, strict=True) if o in pol]
+    groups: dict = {}
+    for loc, values in inside:
+        key = (loc, tuple(values[o] for _, o in disc))
+        groups.setdefault(key, []).append(tuple(pol[o] * values[o] for _, o in res))
+    for key, rows in groups.items():
+        rows.sort(reverse=True)
+        top: list = []
+        for r in rows:
+            if not any(all(a >= b for a, b in zip(t, r, strict=True)) for t in top):
+                top.append(r)
+        groups[key] = top
+    stats_groups = (len(groups), sum(len(v) for v in groups.values()))
+
+    def member(j: int) -> z3.BoolRef:
+        """The state at step ``j`` is one of R's or dominated by one: by location, then the other cells."""
+        dterms = [u.var(name, j, i) for (name, i), _ in disc]
+        rterms = [pol[o] * u.var(name, j, i) for (name, i), o in res]
         by: dict = {}
-        for loc, values in states:
-            by.setdefault(loc, []).append(values)
-        terms = [u.var(name, j, i) for name, i in cells]
-        out = []
-        for loc, rows in by.items():
-            alts = [z3.And([t == val(r[o]) for t, o in zip(terms, offsets, strict=True)]) for r in rows]
-            out.append(z3.And(u.loc(j) == loc, z3.Or(alts)))
+        for (loc, dv), rows in groups.items():
+            eq = z3.And([t == val(v) for t, v in zip(dterms, dv, strict=True)])
+            under = z3.Or([z3.And([t <= v for t, v in zip(rterms, r, strict=True)]) for r in rows]) if res else True
+            by.setdefault(loc, []).append(z3.And(eq, under))
+        out = [z3.And(u.loc(j) == loc, z3.Or(alts)) for loc, alts in by.items()]
         return z3.Or(out) if out else z3.BoolVal(False)
 
     proj = gb.gains.proj
@@ -168,15 +187,19 @@ def prove(system, gb, goal, objective, opt: int, inside: list, deadline: float |
         return z3.Or(z3.Not(z3.And(excl)) if excl else z3.BoolVal(False), sign * v + gain <= opt)
 
     def inv(j: int) -> z3.BoolRef:
-        return z3.And(*u.ranges(j), *projected(j), z3.Or(member(j, inside), pruned(j)))
+        return z3.And(*u.ranges(j), *projected(j), z3.Or(member(j), pruned(j)))
 
-    stats: dict = {"states": len(inside)}
+    stats: dict = {"states": len(inside), "groups": stats_groups[0], "antichain": stats_groups[1]}
     t0 = time.process_time()
+    inv0 = inv(0)
+    stats["inv0_build"] = round(time.process_time() - t0, 3)
+    inv1 = inv(1)
     checks = {
-        "initial": [u.init(), z3.Not(inv(0))],
-        "goal": [inv(0), as_bool(u.prop(goal, 0)), sign * as_int(u.prop(objective, 0)) > opt],
-        "step": [inv(0), *u.trans(0), z3.Not(inv(1))],
+        "initial": [u.init(), z3.Not(inv0)],
+        "goal": [inv0, as_bool(u.prop(goal, 0)), sign * as_int(u.prop(objective, 0)) > opt],
+        "step": [inv0, *u.trans(0), z3.Not(inv1)],
     }
+    stats["build_seconds"] = round(time.process_time() - t0, 3)
     for name, cons in checks.items():
         s = z3.Solver()
         if deadline is not None:
@@ -205,7 +228,8 @@ def certify(system, gb, goal, objective, deadline: float | None = None) -> Certi
         return found
     opt, trace, inside, expanded = found
     t1 = time.process_time()
-    ok, stats = prove(system, gb, goal, objective, opt, inside, deadline)
+    resources = analyse(getattr(system, 'original', system), goal, objective, 'max' if gb.sign > 0 else 'min').resources
+    ok, stats = prove(system, gb, goal, objective, opt, inside, resources, deadline)
     stats |= {"expanded": expanded, "search_seconds": round(t1 - t0, 3),
               "proof_seconds": round(time.process_time() - t1, 3)}
     if not ok:
