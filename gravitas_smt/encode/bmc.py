@@ -174,14 +174,29 @@ def _bmc(ts, system, goal, objective, sense, text, timeout, max_horizon, relaxed
     t_start = time.process_time()
     deadline = None if timeout is None else time.monotonic() + timeout
     u = Unrolling(system)
+    cert_stats: dict = {}
+    found = None  # the certificate's search: its best run, when Z3 did not prove it optimal
+    if certificate and prune and objective is not None:
+        c = _certified(ts, system, goal, objective, sense, text, deadline, t_start)
+        if isinstance(c, CheckResult):
+            return c
+        if isinstance(c, Certificate):
+            found, c = c, f"not proven: {c.stats['failed']}"
+        cert_stats = {"certificate": c}
     static = ranking_bound(system)
     bound, bound_reason = static if static else (None, None)
     if at_once and objective is not None and bound is not None and bound <= AT_ONCE_MAX:
-        return _at_once(ts, system, u, goal, objective, sense, text, deadline, bound, bound_reason, hooks,
-                        t_start, prune, arcs, certificate)
+        r = _at_once(ts, system, u, goal, objective, sense, text, deadline, bound, bound_reason, hooks,
+                     t_start, prune, arcs, cert_stats)
+        if found is not None and r.verdict is Verdict.INCONCLUSIVE and r.witness is None:
+            # the loop met no plan in the time left: the search's run, replayed, as a bounded answer
+            r = _confirmed_trace(ts, text, found.trace, goal, objective, r.stats, found.value,
+                                 reason=f"best {sense} found by the certificate's search, not proven optimal "
+                                        f"({r.reason})")
+        return r
     relax = RelaxedSuffix(system, u.written) if relaxed else None
     pot = potential(system, u, objective, sense) if prune else None
-    extra = {"locations": len(ts.locations), "edges": len(ts.edges)}
+    extra = {"locations": len(ts.locations), "edges": len(ts.edges), **cert_stats}
     if system is not ts:
         extra |= {"block_edges": len(system.edges), "eliminated_locations": len(system.eliminated)}
     s = z3.Solver()
@@ -297,9 +312,35 @@ def _bmc(ts, system, goal, objective, sense, text, timeout, max_horizon, relaxed
         k += 1
 
 
+def _certified(ts, system, goal, objective, sense, text, deadline, t_start: float) -> CheckResult | Certificate | str:
+    """The optimum proven by an inductive invariant (:mod:`.certificate`), else the unproven certificate (its
+    search's best run) or why there is none: the search goes on."""
+    gb = gains_bound(ts, objective, goal, sense)
+    if isinstance(gb, str):
+        return f"no gains bound: {gb}"
+    # the proof gets at most half of the time left, so that the loop still has time when it fails
+    half = None if deadline is None else time.monotonic() + (deadline - time.monotonic()) / 2
+    c = certify(system, gb, goal, objective, half)
+    if not isinstance(c, Certificate) or not c.proven:
+        return c
+    el = time.process_time() - t_start
+    extra = {"checks": len(c.stats["checks"]), "locations": len(ts.locations), "edges": len(ts.edges),
+             "certificate": c.stats, "gains_bound": True, "gains_bound_root": gb.root}
+    if system is not ts:
+        extra |= {"block_edges": len(system.edges), "eliminated_locations": len(system.eliminated)}
+    reason = (f"an inductive invariant, proven by z3 over one step: {c.stats['states']} states of a best-first "
+              "search, every other state bounded by the gains bound")
+    stats = Stats(engine="smt", seconds=el, horizon=1, bound=None, bound_reason=reason, states=c.stats["expanded"],
+                  variables=c.stats["variables"], clauses=len(c.stats["checks"]),
+                  encode_seconds=c.stats["search_seconds"], solve_seconds=c.stats["proof_seconds"],
+                  peak_memory_bytes=peak_rss_bytes(), search="z3 proof of an inductive invariant (certificate)",
+                  extra=extra)
+    return _confirmed_trace(ts, text, c.trace, goal, objective, stats, c.value)
+
+
 def _at_once(ts, system, u: Unrolling, goal, objective, sense, text, deadline, bound: int, bound_reason: str,
              hooks, t_start: float, prune: bool = True, arcs: bool = False,
-             certificate: bool = True) -> CheckResult:
+             cert_stats: dict | None = None) -> CheckResult:
     """The optimum over the complete horizon ``bound``, encoded at once: a ``Λ > best`` loop on one solver.
 
     Every state within the bound is checked for a faulty step first (as the
@@ -330,23 +371,7 @@ def _at_once(ts, system, u: Unrolling, goal, objective, sense, text, deadline, b
                            reason=f"the check of step {exc.args[0]} for faults did not finish within the time "
                                   f"limit, so no answer is given (the complete horizon is {bound} steps)")
     gb = gains_bound(ts, objective, goal, sense) if prune else "turned off"
-    cert_stats: dict = {}
-    if certificate and not isinstance(gb, str):
-        t_cert = cpu()
-        c = certify(system, gb, goal, objective, deadline)
-        cert_stats = {"certificate_seconds": round(cpu() - t_cert, 3)}
-        if isinstance(c, Certificate):
-            el = cpu() - t_start
-            extra = {"checks": 3, "locations": len(ts.locations), "edges": len(ts.edges), "at_once": True,
-                     "certificate": c.stats, **cert_stats, "gains_bound": True, "gains_bound_root": gb.root}
-            if system is not ts:
-                extra |= {"block_edges": len(system.edges), "eliminated_locations": len(system.eliminated)}
-            stats = Stats(engine="smt", seconds=el, horizon=bound, bound=bound, bound_reason=bound_reason,
-                          variables=len(u.pool), clauses=3, encode_seconds=t_cert - t_start,
-                          solve_seconds=cpu() - t_cert, peak_memory_bytes=peak_rss_bytes(),
-                          search="z3 one-step proof of an inductive invariant (best-first states)", extra=extra)
-            return _confirmed_trace(ts, text, c.trace, goal, objective, stats, c.value)
-        cert_stats["certificate"] = c
+    cert_stats = cert_stats or {}
     s = z3.Solver()
     s.add(u.init())
     hook_seconds = 0.0
@@ -522,7 +547,7 @@ def _confirmed(ts, text, d, goal, objective, stats, reason, value=None) -> Check
     )
 
 
-def _confirmed_trace(ts, text, labels, goal, objective, stats, value) -> CheckResult:
+def _confirmed_trace(ts, text, labels, goal, objective, stats, value, reason=None) -> CheckResult:
     """Replay a run given by its events on the (original) system before reporting it: one end state of the
     replay (it may end in several) reaches the goal with ``value``."""
     rep = replay(ts, labels)
@@ -531,7 +556,7 @@ def _confirmed_trace(ts, text, labels, goal, objective, stats, value) -> CheckRe
     env = ts.env
     if not any(evaluate(goal, env, st[1]) and int(evaluate(objective, env, st[1])) == value for st in rep.states):
         raise InternalError(f"smt witness of {text} does not end in a goal state of value {value}")
-    return CheckResult(text, Verdict.VALID, stats, witness=tuple(labels), value=value)
+    return CheckResult(text, Verdict.VALID, stats, witness=tuple(labels), value=value, reason=reason)
 
 
 def check_model(
@@ -544,6 +569,7 @@ def check_model(
     at_once: bool = True,
     step_constraints: Sequence[StepConstraints] = (),
     dominance: bool = True,
+    certificate: bool = True,
     **_: object,
 ) -> CheckResult:
     """The ``smt`` engine of :func:`gravitas_smt.api.check`: ``reaches`` assertions only.
@@ -584,6 +610,7 @@ def check_model(
             at_once=at_once,
             step_constraints=step_constraints,
             dominance=dominance,
+            certificate=certificate,
         )
     except z3.Z3Exception as exc:
         from ..errors import SolverError

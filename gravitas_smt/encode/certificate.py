@@ -45,15 +45,19 @@ from .z3expr import as_bool, as_int
 
 #: at most this many states are expanded before the search gives up (no certificate)
 MAX_STATES = 200_000
+#: no proof is tried for an invariant with more states than this (the one-step check grows faster than them)
+MAX_PROOF_STATES = 20_000
 
 
 @dataclass
 class Certificate:
-    """A proven optimum: the value, the original events of a run to it, and what it took."""
+    """The search's best value and the original events of a run to it, whether Z3 proved it optimal (``proven``;
+    why not: ``stats["failed"]``), and what it took."""
 
     value: int
     trace: tuple[str, ...]
     stats: dict
+    proven: bool = True
 
 
 def _moves(system, state):
@@ -148,16 +152,37 @@ def prove(system, gb, goal, objective, opt: int, inside: list, resources, deadli
         groups[key] = top
     stats_groups = (len(groups), sum(len(v) for v in groups.values()))
 
+    # the discrete cells in the order of a trie: fewest distinct values over R first, so that prefixes are shared
+    distinct = [len({k[1][n] for k in groups}) for n in range(len(disc))]
+    order = sorted(range(len(disc)), key=lambda n: (distinct[n], n))
+
     def member(j: int) -> z3.BoolRef:
-        """The state at step ``j`` is one of R's or dominated by one: by location, then the other cells."""
+        """The state at step ``j`` is one of R's or dominated by one, as a trie over the location and the other
+        cells: with the cells known, Z3 follows one path of it instead of visiting every state of R."""
         dterms = [u.var(name, j, i) for (name, i), _ in disc]
         rterms = [pol[o] * u.var(name, j, i) for (name, i), o in res]
-        by: dict = {}
+
+        def leaf(rows) -> z3.BoolRef:
+            if not res:
+                return z3.BoolVal(True)
+            return z3.Or([z3.And([t <= v for t, v in zip(rterms, r, strict=True)]) for r in rows])
+
+        def node(items: list, depth: int) -> z3.BoolRef:
+            if depth == len(order):
+                return leaf(items[0][1])
+            n = order[depth]
+            by: dict = {}
+            for dv, rows in items:
+                by.setdefault(dv[n], []).append((dv, rows))
+            if len(by) == 1:
+                ((v, sub),) = by.items()
+                return z3.And(dterms[n] == val(v), node(sub, depth + 1))
+            return z3.Or([z3.And(dterms[n] == val(v), node(sub, depth + 1)) for v, sub in sorted(by.items())])
+
+        by_loc: dict = {}
         for (loc, dv), rows in groups.items():
-            eq = z3.And([t == val(v) for t, v in zip(dterms, dv, strict=True)])
-            under = z3.Or([z3.And([t <= v for t, v in zip(rterms, r, strict=True)]) for r in rows]) if res else True
-            by.setdefault(loc, []).append(z3.And(eq, under))
-        out = [z3.And(u.loc(j) == loc, z3.Or(alts)) for loc, alts in by.items()]
+            by_loc.setdefault(loc, []).append((dv, rows))
+        out = [z3.And(u.loc(j) == loc, node(items, 0)) for loc, items in sorted(by_loc.items())]
         return z3.Or(out) if out else z3.BoolVal(False)
 
     proj = gb.gains.proj
@@ -190,18 +215,27 @@ def prove(system, gb, goal, objective, opt: int, inside: list, resources, deadli
         return z3.And(*u.ranges(j), *projected(j), z3.Or(member(j), pruned(j)))
 
     stats: dict = {"states": len(inside), "groups": stats_groups[0], "antichain": stats_groups[1]}
+    if stats_groups[1] > MAX_PROOF_STATES:
+        stats["failed"] = f"{stats_groups[1]} states in the invariant, more than {MAX_PROOF_STATES}"
+        return False, stats
     t0 = time.process_time()
     inv0 = inv(0)
     stats["inv0_build"] = round(time.process_time() - t0, 3)
-    inv1 = inv(1)
+    pairs = [(u.loc(0), u.loc(1))] + [(u.var(name, 0, i), u.var(name, 1, i)) for name, i in cells]
+    inv1 = z3.substitute(inv0, *pairs)  # the same invariant one step on (building it again costs more)
     checks = {
+        "faults": [inv0, u.fault(0)],
         "initial": [u.init(), z3.Not(inv0)],
         "goal": [inv0, as_bool(u.prop(goal, 0)), sign * as_int(u.prop(objective, 0)) > opt],
         "step": [inv0, *u.trans(0), z3.Not(inv1)],
     }
     stats["build_seconds"] = round(time.process_time() - t0, 3)
+    stats["checks"] = list(checks)
+    stats["variables"] = len(u.pool)
     for name, cons in checks.items():
-        s = z3.Solver()
+        if z3.is_false(cons[-1]):
+            continue
+        s = z3.SolverFor("QF_LIA")
         if deadline is not None:
             left = deadline - time.monotonic()
             if left <= 0:
@@ -218,7 +252,8 @@ def prove(system, gb, goal, objective, opt: int, inside: list, resources, deadli
 
 
 def certify(system, gb, goal, objective, deadline: float | None = None) -> Certificate | str:
-    """The optimum proven by an inductive invariant (module docstring), or why there is none."""
+    """The optimum proven by an inductive invariant (module docstring), the best run found when the proof fails
+    (``proven`` false), or why there is neither."""
     t0 = time.process_time()
     try:
         found = search(system, gb, goal, objective, deadline)
@@ -228,10 +263,8 @@ def certify(system, gb, goal, objective, deadline: float | None = None) -> Certi
         return found
     opt, trace, inside, expanded = found
     t1 = time.process_time()
-    resources = analyse(getattr(system, 'original', system), goal, objective, 'max' if gb.sign > 0 else 'min').resources
-    ok, stats = prove(system, gb, goal, objective, opt, inside, resources, deadline)
+    resources = analyse(getattr(system, "original", system), goal, objective, "max" if gb.sign > 0 else "min")
+    ok, stats = prove(system, gb, goal, objective, opt, inside, resources.resources, deadline)
     stats |= {"expanded": expanded, "search_seconds": round(t1 - t0, 3),
               "proof_seconds": round(time.process_time() - t1, 3)}
-    if not ok:
-        return f"the invariant was not proven ({stats['failed']})"
-    return Certificate(gb.sign * opt, trace, stats)
+    return Certificate(gb.sign * opt, trace, stats, ok)

@@ -98,8 +98,8 @@ def test_a_too_tight_bound_gives_no_certificate(n, seed):
     _, bs, goal, obj, gb = _parts(n, seed)
     got = certify(bs, _TooTight(gb), goal, obj)
     want = oracle(family.instance(n, seed))[0]
-    assert not isinstance(got, Certificate) or got.value == want
-    assert isinstance(got, str) and "not proven" in got
+    assert isinstance(got, Certificate) and got.value <= want  # a real run, not proven optimal
+    assert not got.proven and got.stats["failed"].startswith(("goal", "step"))
 
 
 @settings(max_examples=40, deadline=None)

@@ -62,9 +62,10 @@ def test_gains_bound_keeps_the_optimum_and_bounds_it():
     assert not isinstance(gb, str)
     for sense in ("max", "min"):
         want = _optimum(ts, sense)
-        on = bmc_reaches(ts, TRUE, Name("x"), sense)
+        on = bmc_reaches(ts, TRUE, Name("x"), sense, certificate=False)
         off = bmc_reaches(ts, TRUE, Name("x"), sense, prune=False)
-        assert on.value == off.value == want and on.reason is None, sense
+        cert = bmc_reaches(ts, TRUE, Name("x"), sense)
+        assert on.value == off.value == cert.value == want and on.reason is None, sense
         assert on.stats.extra["at_once"] and on.stats.extra["gains_bound"] is True
         assert off.stats.extra["gains_bound"] is False
         root = on.stats.extra["gains_bound_root"]
