@@ -330,7 +330,8 @@ def _certified(ts, system, goal, objective, sense, text, deadline, t_start: floa
         extra |= {"block_edges": len(system.edges), "eliminated_locations": len(system.eliminated)}
     reason = (f"an inductive invariant, proven by z3 over one step: {c.stats['states']} states of a best-first "
               "search, every other state bounded by the gains bound")
-    stats = Stats(engine="smt", seconds=el, horizon=1, bound=None, bound_reason=reason, states=c.stats["expanded"],
+    stats = Stats(engine="smt", seconds=el, horizon=1, bound=1, bound_reason=reason, states=c.stats["expanded"],
+                  transitions=c.stats["transitions"],
                   variables=c.stats["variables"], clauses=len(c.stats["checks"]),
                   encode_seconds=c.stats["search_seconds"], solve_seconds=c.stats["proof_seconds"],
                   peak_memory_bytes=peak_rss_bytes(), search="z3 proof of an inductive invariant (certificate)",

@@ -74,7 +74,7 @@ def _moves(system, state):
 
 
 def search(system, gb, goal, objective, deadline: float | None) -> tuple | str:
-    """Best-first branch and bound on ``system``: ``(opt, trace, R, expanded)`` or why none."""
+    """Best-first branch and bound on ``system``: ``(opt, trace, R, expanded, transitions)`` or why none."""
     ts = getattr(system, "original", system)
     env = ts.env
     sign = gb.sign
@@ -87,7 +87,7 @@ def search(system, gb, goal, objective, deadline: float | None) -> tuple | str:
     if evaluate(goal, env, s0[1]):
         best = [sign * int(evaluate(objective, env, s0[1])), (s0, None)]
     heap = [(-b0, 0, s0)]
-    n = 0
+    n = moves = 0
     expanded: list = []
     while heap:
         nb, _, s = heapq.heappop(heap)
@@ -98,6 +98,7 @@ def search(system, gb, goal, objective, deadline: float | None) -> tuple | str:
                                           and time.monotonic() >= deadline):
             return f"the search stopped after {len(expanded)} states"
         for events, t in _moves(system, s):
+            moves += 1
             if evaluate(goal, env, t[1]):
                 v = sign * int(evaluate(objective, env, t[1]))
                 if best[0] is None or v > best[0]:
@@ -120,7 +121,7 @@ def search(system, gb, goal, objective, deadline: float | None) -> tuple | str:
         trace.append(events)
     labels = tuple(x for events in reversed(trace) for x in events)
     opt = best[0]
-    return opt, labels, [s for s, b in expanded if b > opt], len(expanded)
+    return opt, labels, [s for s, b in expanded if b > opt], len(expanded), moves
 
 
 def prove(system, gb, goal, objective, opt: int, inside: list, resources, deadline: float | None) -> tuple[bool, dict]:
@@ -261,10 +262,10 @@ def certify(system, gb, goal, objective, deadline: float | None = None) -> Certi
         return f"the search met an error: {exc}"
     if isinstance(found, str):
         return found
-    opt, trace, inside, expanded = found
+    opt, trace, inside, expanded, moves = found
     t1 = time.process_time()
     resources = analyse(getattr(system, "original", system), goal, objective, "max" if gb.sign > 0 else "min")
     ok, stats = prove(system, gb, goal, objective, opt, inside, resources.resources, deadline)
-    stats |= {"expanded": expanded, "search_seconds": round(t1 - t0, 3),
+    stats |= {"expanded": expanded, "transitions": moves, "search_seconds": round(t1 - t0, 3),
               "proof_seconds": round(time.process_time() - t1, 3)}
     return Certificate(gb.sign * opt, trace, stats, ok)

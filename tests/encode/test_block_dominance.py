@@ -31,8 +31,8 @@ def _query(model, index=None):
 
 
 def _both(model, a):
-    off = check_model(model, a, dominance=False)
-    on = check_model(model, a)
+    off = check_model(model, a, dominance=False, certificate=False)  # the hook is on the loop's unrolling
+    on = check_model(model, a, certificate=False)
     return off, on
 
 

@@ -240,6 +240,8 @@ def test_pipeline_csp_at_once_and_deepening_agree_with_the_oracle(n, seed):
     model = parse_model(to_csp(family.pipeline(n, seed)))
     want = oracle(family.instance(n, seed))[0]
     for at_once in (True, False):
-        got = check_model(model, model.assertions[0], timeout=120, at_once=at_once)
+        got = check_model(model, model.assertions[0], timeout=120, at_once=at_once, certificate=False)
         assert (got.verdict, got.value, got.reason) == (Verdict.VALID, want, None), at_once
         assert bool(got.stats.extra.get("at_once")) is at_once
+    got = check_model(model, model.assertions[0], timeout=120)  # the default: the certificate
+    assert (got.verdict, got.value, got.reason) == (Verdict.VALID, want, None)

@@ -63,7 +63,7 @@ def _parts(n: int, seed: int):
 
 def test_a_claimed_optimum_below_the_true_one_is_not_proven():
     ts, bs, goal, obj, gb = _parts(3, 0)
-    opt, _, inside, _ = search(bs, gb, goal, obj, None)
+    opt, _, inside, _, _ = search(bs, gb, goal, obj, None)
     res = analyse(ts, goal, obj, "max").resources
     assert prove(bs, gb, goal, obj, opt, inside, res, None)[0]
     ok, stats = prove(bs, gb, goal, obj, opt - 1, inside, res, None)
@@ -72,7 +72,7 @@ def test_a_claimed_optimum_below_the_true_one_is_not_proven():
 
 def test_dropping_a_state_of_the_invariant_is_caught():
     ts, bs, goal, obj, gb = _parts(3, 0)
-    opt, _, inside, _ = search(bs, gb, goal, obj, None)
+    opt, _, inside, _, _ = search(bs, gb, goal, obj, None)
     res = analyse(ts, goal, obj, "max").resources
     ok, stats = prove(bs, gb, goal, obj, opt, inside[1:], res, None)  # the initial state is the first expanded
     assert not ok and stats["failed"].startswith(("initial", "step"))
