@@ -12,7 +12,10 @@ large blocks, deepening), ``deep`` (large blocks, deepening horizon by
 horizon), ``once`` (large blocks, a complete static horizon encoded at once:
 the default of ``bmc_reaches``, window dominance included), ``nodom`` (``once``
 without the window-dominance hook, :mod:`gravitas_smt.encode.block_dominance`), ``nobound``
-(``once`` without the gains bound on every step, :class:`gravitas_smt.encode.potential.GainsBound`). Each check runs in a fresh process (no
+(``once`` without the gains bound on every step, :class:`gravitas_smt.encode.potential.GainsBound`),
+``loop`` (``once`` without the certificate of :mod:`gravitas_smt.encode.certificate`: the ``Λ > best``
+loop over the unrolling, the default before it), ``arcs`` (``loop`` with the arc relaxation of
+:mod:`gravitas_smt.encode.arcs`). Each check runs in a fresh process (no
 shared Z3 state or template cache), under ``--timeout`` seconds.
 
     python experiments/bench_blocks.py [--timeout 60] [--pipeline 4,6,8] [--seeds 0,1,2] [--only NAME]

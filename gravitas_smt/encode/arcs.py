@@ -305,7 +305,7 @@ def _budgets(ts, cells, vcell: int, pc: int) -> list[_Budget]:
     out = []
     init = ts.initial()[1]
     for c, (name, k, d) in sorted(cells.decl.items()):
-        if c == vcell or c == pc or d.shape or d.is_bool or name not in cells.written or init[c] < 0:
+        if c in (vcell, pc) or d.shape or d.is_bool or name not in cells.written or init[c] < 0:
             continue
         steps: dict[int, list] = {}
         ok = True

@@ -26,6 +26,15 @@ skipped, which is what the deepening spends its time on
 (``docs/decisions/2026-12-16-bmc-complete-horizon.md``). A time limit met
 there gives the best plan found, reported as not proven.
 
+With an objective, before any unrolling, :mod:`.certificate` is tried: a
+best-first search over the concrete states gives a candidate optimum and a
+set of states, and Z3 proves over one step that they and the gains bound form
+an inductive invariant that no better goal state satisfies (it gets at most
+half of the time left; when it fails, the search goes on as above, and its
+run is the answer if the loop meets none in the time left, reported as not
+proven). The arc relaxation (:mod:`.arcs`, ``arcs=True``) is off: it measured
+slower (``docs/decisions/2026-12-17-bmc-arcs.md``).
+
 Until one holds, an unreachable goal is INCONCLUSIVE ("no witness within k
 steps") and an optimum is reported as "optimal up to k steps"; only with a
 complete horizon is NOT_VALID (proven) or the optimum final. An ``unknown``
@@ -57,9 +66,9 @@ from ..result import CheckResult, Stats, Verdict, peak_rss_bytes
 from ..ts.gains import NoBound
 from ..ts.replay import replay
 from ..ts.system import TransitionSystem
+from .arcs import analyse_arcs
 from .block_dominance import WindowHook
 from .blocks import derive
-from .arcs import analyse_arcs
 from .bounds import loop_free_bound, ranking_bound
 from .certificate import Certificate, certify
 from .potential import gains_bound, potential

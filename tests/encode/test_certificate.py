@@ -16,11 +16,10 @@ from gravitas_smt.encode.potential import GainsBound, gains_bound
 from gravitas_smt.gtn import to_csp
 from gravitas_smt.lang.ast import Assign, Binary, Block, Const, Index, Name, Op
 from gravitas_smt.lang.build import conj, eq
-from gravitas_smt.ts.system import Edge
 from gravitas_smt.result import Verdict
 from gravitas_smt.ts.replay import replay
 from gravitas_smt.ts.resources import analyse
-from gravitas_smt.ts.system import Location, TransitionSystem
+from gravitas_smt.ts.system import Edge, Location, TransitionSystem
 from tests.gtn.pipeline_oracle import family
 from tests.gtn.pipeline_oracle import optimum as oracle
 
