@@ -4,29 +4,35 @@
 of the system searched (the large-block system): a state is expanded while
 its bound, :meth:`.potential.GainsBound.concrete` (``sign * v`` plus what the
 state can still gain, the same numbers as the per-step bound of
-:mod:`.bmc`), beats the best goal value met. That gives a candidate optimum
-``opt``, the run to it (replayed by the caller before it is reported), and the
-set ``R`` of the states it expanded with a bound above ``opt``. It then asks
-Z3 to prove, over the one-step transition relation of :mod:`.unroll` (the
-encoding every other answer of ``--engine smt`` rests on), that
+:mod:`.bmc`), beats the best goal value met; a state that a stored one
+dominates (:mod:`gravitas_smt.ts.resources`: the same location and other
+cells, every resource no better) is not stored. That gives a candidate
+optimum ``opt``, the run to it (replayed by the caller before it is
+reported), and the set ``R`` of the states it expanded with a bound above
+``opt``. It then asks Z3 to prove, over the one-step transition relation of
+:mod:`.unroll` (the encoding every other answer of ``--engine smt`` rests on),
+that
 
-    Inv(s) = ranges(s) ∧ P(s) ∧ (s ∈ R  ∨  excluded(loc)  ∨  sign·v + ahead(s) <= sign·opt)
+    Inv(s) = ranges(s) ∧ P(s) ∧ (s ⪯ some state of R  ∨  excluded(loc)  ∨  sign·v + ahead(s) <= sign·opt)
 
-(``P``: the projections of :mod:`gravitas_smt.ts.gains`, the values a few
-cells take together at each location, as a disjunction; ``excluded``: a
-location from which no goal location is reachable) holds initially, is
-preserved by every step that does not fault, and admits no goal state with
-``sign·v > sign·opt``. Then every reachable state satisfies ``Inv`` and no
-reachable goal state beats ``opt``: the optimum is proven, whatever the search
-or the analysis got wrong (a wrong bound makes a check fail, never a wrong
-answer), given no reachable faulty step, which :mod:`.bmc` checks before.
-Each check is ``unsat`` of the negation; ``sat`` or ``unknown`` gives no
-certificate (the caller goes on with its ``Λ > best`` loop).
+(``⪯``: dominated, as above, R kept as its antichains in a trie over the
+cells; ``P``: the projections of :mod:`gravitas_smt.ts.gains`, the values a
+few cells take together at each location; ``excluded``: a location from which
+no goal location is reachable) holds initially, is preserved by every step
+that does not fault, admits no faulty step and no goal state with
+``sign·v > sign·opt``. Then every reachable state satisfies ``Inv``, no step
+of the model goes wrong, and no reachable goal state beats ``opt``: the
+optimum is proven, whatever the search, the dominance or the analysis got
+wrong (a wrong bound makes a check fail, never a wrong answer). Each check is
+``unsat`` of the negation; ``sat`` or ``unknown`` gives no proof (the caller
+goes on with its ``Λ > best`` loop; the search's run stays a bounded answer).
 
 Why: the step-indexed encoding proves the optimum of the pipeline family with
 tens of thousands of conflicts, relearning the same facts at every step
 index (``docs/decisions/2026-12-17-bmc-profile.md``); an invariant over states
-is checked once, for one step (``docs/decisions/2026-12-17-bmc-arcs.md``).
+is checked once, for one step. The one-step check grows with ``R``
+(``docs/decisions/2026-12-17-bmc-arcs.md``): above :data:`MAX_PROOF_STATES`
+antichain states it is not tried.
 """
 
 from __future__ import annotations
@@ -73,8 +79,12 @@ def _moves(system, state):
             yield tuple(label for label, _ in steps), steps[-1][1]
 
 
-def search(system, gb, goal, objective, deadline: float | None) -> tuple | str:
-    """Best-first branch and bound on ``system``: ``(opt, trace, R, expanded, transitions)`` or why none."""
+def search(system, gb, goal, objective, deadline: float | None, resources=()) -> tuple | str:
+    """Best-first branch and bound on ``system``: ``(opt, trace, R, expanded, transitions)`` or why none.
+
+    With ``resources`` (:func:`gravitas_smt.ts.resources.analyse`), a state that a state already stored
+    dominates (the same location and other cells, each resource no better) is not stored.
+    """
     ts = getattr(system, "original", system)
     env = ts.env
     sign = gb.sign
@@ -89,6 +99,21 @@ def search(system, gb, goal, objective, deadline: float | None) -> tuple | str:
     heap = [(-b0, 0, s0)]
     n = moves = 0
     expanded: list = []
+    lay = system.layout
+    pol = {lay[r.name].offset: r.polarity for r in resources if not lay[r.name].decl.shape}
+    kept: dict = {}
+
+    def dominated(t) -> bool:
+        key = (t[0], tuple(x for i, x in enumerate(t[1]) if i not in pol))
+        mine = tuple(p * t[1][i] for i, p in pol.items())
+        rows = kept.setdefault(key, [])
+        if any(all(a >= b for a, b in zip(r, mine, strict=True)) for r in rows):
+            return True
+        rows.append(mine)
+        return False
+
+    if pol:
+        dominated(s0)
     while heap:
         nb, _, s = heapq.heappop(heap)
         if best[0] is not None and -nb <= best[0]:
@@ -107,7 +132,7 @@ def search(system, gb, goal, objective, deadline: float | None) -> tuple | str:
                 continue
             parent[t] = (s, events)
             b = gb.concrete(system, t)
-            if b is None or (best[0] is not None and b <= best[0]):
+            if b is None or (best[0] is not None and b <= best[0]) or (pol and dominated(t)):
                 continue
             n += 1
             heapq.heappush(heap, (-b, n, t))
@@ -256,15 +281,15 @@ def certify(system, gb, goal, objective, deadline: float | None = None) -> Certi
     """The optimum proven by an inductive invariant (module docstring), the best run found when the proof fails
     (``proven`` false), or why there is neither."""
     t0 = time.process_time()
+    resources = analyse(getattr(system, "original", system), goal, objective, "max" if gb.sign > 0 else "min")
     try:
-        found = search(system, gb, goal, objective, deadline)
+        found = search(system, gb, goal, objective, deadline, resources.resources)
     except GravitasError as exc:  # a step the interpreter rejects: the caller's fault check reports it
         return f"the search met an error: {exc}"
     if isinstance(found, str):
         return found
     opt, trace, inside, expanded, moves = found
     t1 = time.process_time()
-    resources = analyse(getattr(system, "original", system), goal, objective, "max" if gb.sign > 0 else "min")
     ok, stats = prove(system, gb, goal, objective, opt, inside, resources.resources, deadline)
     stats |= {"expanded": expanded, "transitions": moves, "search_seconds": round(t1 - t0, 3),
               "proof_seconds": round(time.process_time() - t1, 3)}
