@@ -65,6 +65,7 @@ class Arcs:
     once: frozenset[int]  # edges that fire at most once
     sign: int
     budgets: tuple[tuple[str, int, int], ...] = ()  # (variable, flat index, initial value), each at least 0
+    flags: tuple[tuple[int, object, tuple[int, ...]], ...] = ()  # (cell, open value, the edges that close it)
 
     def constraints(self, u, horizon: int, obj_0: z3.ArithRef, obj_k: z3.ArithRef) -> list[z3.BoolRef]:
         """The constraints of the module docstring over steps ``0..horizon - 1`` of the unrolling ``u``."""
@@ -276,7 +277,8 @@ def analyse_arcs(system, goal: Expr | None, objective: Expr | None, sense: str |
         once |= set(edges)
     name, k, _ = cells.decl[pc]
     res = tuple((b.name, b.index, init[b.cell]) for b in budgets)
-    return Arcs((name, k), init[pc], tabled, fixed, writes, tuple(groups), frozenset(once), sign, res)
+    flags = tuple((c, a, tuple(edges)) for (c, a), edges in flag_of.items())
+    return Arcs((name, k), init[pc], tabled, fixed, writes, tuple(groups), frozenset(once), sign, res, flags)
 
 
 @dataclass

@@ -13,10 +13,12 @@ reported), and the set ``R`` of the states it expanded with a bound above
 :mod:`.unroll` (the encoding every other answer of ``--engine smt`` rests on),
 that
 
-    Inv(s) = ranges(s) ∧ P(s) ∧ (s ⪯ some state of R  ∨  excluded(loc)  ∨  sign·v + ahead(s) <= sign·opt)
+    Inv(s) = ranges(s) ∧ r >= 0 ∧ P(s) ∧ (s ⪯ some state of R  ∨  excluded(loc)  ∨  B(s) <= sign·opt)
 
-(``⪯``: dominated, as above, R kept as its antichains in a trie over the
-cells; ``P``: the projections of :mod:`gravitas_smt.ts.gains`, the values a
+(``B``: the least of ``sign·v + ahead(s)`` and, where a budget ``r`` is
+found (:mod:`.arcs`), the Lagrangian knapsack bounds of :class:`Knapsack`,
+which the search uses too; ``⪯``: dominated, as above, R kept as its
+antichains in a trie over the cells; ``P``: the projections of :mod:`gravitas_smt.ts.gains`, the values a
 few cells take together at each location; ``excluded``: a location from which
 no goal location is reachable) holds initially, is preserved by every step
 that does not fault, admits no faulty step and no goal state with
@@ -40,12 +42,15 @@ from __future__ import annotations
 import heapq
 import time
 from dataclasses import dataclass
+from fractions import Fraction
 
 import z3
 
 from ..errors import GravitasError
 from ..lang.interp import evaluate
+from ..ts.gains import NoBound
 from ..ts.resources import analyse
+from .arcs import analyse_arcs
 from .unroll import Unrolling
 from .z3expr import as_bool, as_int
 
@@ -53,6 +58,8 @@ from .z3expr import as_bool, as_int
 MAX_STATES = 200_000
 #: no proof is tried for an invariant with more states than this (the one-step check grows faster than them)
 MAX_PROOF_STATES = 20_000
+#: at most this many multipliers of the budget in :class:`Knapsack`
+MAX_LAMBDAS = 3
 
 
 @dataclass
@@ -79,17 +86,24 @@ def _moves(system, state):
             yield tuple(label for label, _ in steps), steps[-1][1]
 
 
-def search(system, gb, goal, objective, deadline: float | None, resources=()) -> tuple | str:
+def search(system, gb, goal, objective, deadline: float | None, resources=(), knap=None) -> tuple | str:
     """Best-first branch and bound on ``system``: ``(opt, trace, R, expanded, transitions)`` or why none.
 
     With ``resources`` (:func:`gravitas_smt.ts.resources.analyse`), a state that a state already stored
-    dominates (the same location and other cells, each resource no better) is not stored.
+    dominates (the same location and other cells, each resource no better) is not stored. With ``knap``
+    (:class:`Knapsack`), a state's bound is the least of the two.
     """
     ts = getattr(system, "original", system)
     env = ts.env
     sign = gb.sign
     s0 = system.initial()
-    b0 = gb.concrete(system, s0)
+    def bound(t):
+        b = gb.concrete(system, t)
+        if b is None or knap is None:
+            return b
+        return min(Fraction(b), knap.concrete(t))
+
+    b0 = bound(s0)
     if b0 is None:
         return "no goal location is reachable from the initial state"
     parent: dict = {s0: None}
@@ -131,7 +145,7 @@ def search(system, gb, goal, objective, deadline: float | None, resources=()) ->
             if t in parent:
                 continue
             parent[t] = (s, events)
-            b = gb.concrete(system, t)
+            b = bound(t)
             if b is None or (best[0] is not None and b <= best[0]) or (pol and dominated(t)):
                 continue
             n += 1
@@ -149,7 +163,8 @@ def search(system, gb, goal, objective, deadline: float | None, resources=()) ->
     return opt, labels, [s for s, b in expanded if b > opt], len(expanded), moves
 
 
-def prove(system, gb, goal, objective, opt: int, inside: list, resources, deadline: float | None) -> tuple[bool, dict]:
+def prove(system, gb, goal, objective, opt: int, inside: list, resources, deadline: float | None,
+          knap=None) -> tuple[bool, dict]:
     """Z3's checks of the module docstring for ``opt`` (``sign * value``) and the states ``inside`` (R)."""
     u = Unrolling(system, stutter=False, prefix="@cert:")
     sign = gb.sign
@@ -235,10 +250,14 @@ def prove(system, gb, goal, objective, opt: int, inside: list, resources, deadli
     def pruned(j: int) -> z3.BoolRef:
         excl, gain = gb.ahead(u, j)
         v = as_int(u.prop(objective, j))
-        return z3.Or(z3.Not(z3.And(excl)) if excl else z3.BoolVal(False), sign * v + gain <= opt)
+        out = [z3.Not(z3.And(excl)) if excl else z3.BoolVal(False), sign * v + gain <= opt]
+        if knap is not None:
+            out += [t <= q * opt for t, q in knap.terms(u, j, sign * v)]
+        return z3.Or(out)
 
     def inv(j: int) -> z3.BoolRef:
-        return z3.And(*u.ranges(j), *projected(j), z3.Or(member(j), pruned(j)))
+        floor = [] if knap is None else [knap.floor(u, j)]  # the budget stays at least 0 (checked as the rest)
+        return z3.And(*u.ranges(j), *floor, *projected(j), z3.Or(member(j), pruned(j)))
 
     stats: dict = {"states": len(inside), "groups": stats_groups[0], "antichain": stats_groups[1]}
     if stats_groups[1] > MAX_PROOF_STATES:
@@ -283,14 +302,149 @@ def certify(system, gb, goal, objective, deadline: float | None = None) -> Certi
     t0 = time.process_time()
     resources = analyse(getattr(system, "original", system), goal, objective, "max" if gb.sign > 0 else "min")
     try:
-        found = search(system, gb, goal, objective, deadline, resources.resources)
+        knap = _knapsack(system, gb, goal, objective)
+        found = search(system, gb, goal, objective, deadline, resources.resources, knap)
     except GravitasError as exc:  # a step the interpreter rejects: the caller's fault check reports it
         return f"the search met an error: {exc}"
     if isinstance(found, str):
         return found
     opt, trace, inside, expanded, moves = found
     t1 = time.process_time()
-    ok, stats = prove(system, gb, goal, objective, opt, inside, resources.resources, deadline)
+    ok, stats = prove(system, gb, goal, objective, opt, inside, resources.resources, deadline, knap)
+    stats["knapsack"] = None if knap is None else knap.budget
     stats |= {"expanded": expanded, "transitions": moves, "search_seconds": round(t1 - t0, 3),
               "proof_seconds": round(time.process_time() - t1, 3)}
     return Certificate(gb.sign * opt, trace, stats, ok)
+
+
+class Knapsack:
+    """``sign·v + ahead(loc)`` plus a Lagrangian bound of the knapsack of the open once-flags in one budget.
+
+    A budget (:mod:`.arcs`: a variable that stays at least 0, every decrement
+    guarded) that only edges closing once-flags refill: what a run can still
+    spend is at most ``cap = r + Σ refills still open``. Each open flag of
+    :mod:`gravitas_smt.ts.gains` is an item worth its value there
+    (:meth:`.potential.GainsBound.concrete`'s) that costs at least the least
+    amount of ``r`` an edge that writes its cell spends. For every ``λ >= 0``,
+    ``Σ_open max(0, value - λ·cost) + λ·cap`` bounds what the items still
+    closed can gain (weak duality of the knapsack's LP), and it never grows
+    along a step (closing a flag gains at most its value and spends at least
+    its cost; other steps gain nothing and spend); a few fixed ``λ`` (the
+    items' ratios) are tried, the least counts. Z3 checks all that anyway.
+    Linear, so it costs the solver about what the gains bound does.
+    """
+
+    def __init__(self, gb, budget: str, cell: int, refills: list, items: list, lambdas: list) -> None:
+        self.gb, self.budget, self.cell, self.refills, self.items = gb, budget, cell, refills, items
+        self.lambdas = lambdas  # Fractions
+
+    def concrete(self, state) -> Fraction:
+        loc, values = state
+        g = self.gb.gains
+        cap = values[self.cell] + sum(up for c, a, up in self.refills if values[c] == a)
+        base = self.gb.sign * values[g.cell] + g.ahead[loc]
+        best = None
+        for lam in self.lambdas:
+            t = Fraction(base) + lam * cap
+            for c, a, vals, cost in self.items:
+                if values[c] == a:
+                    t += max(Fraction(0), vals[loc] - lam * cost)
+            best = t if best is None or t < best else best
+        return best
+
+    def floor(self, u, j: int) -> z3.BoolRef:
+        """The budget is at least 0 at step ``j``."""
+        name, idx, _ = self.gb.gains.cells.decl[self.cell]
+        return u.var(name, j, idx) >= 0
+
+    def terms(self, u, j: int, signed_v) -> list[tuple[z3.ArithRef, int]]:
+        """Per ``λ = p / q``: ``q`` times the bound at step ``j`` (``signed_v``: ``sign * v`` there), and ``q``."""
+        g = self.gb.gains
+        loc = u.loc(j)
+        locs = sorted({x for _, _, vals, _ in self.items for x in vals})
+
+        def is_open(c, a):
+            name, idx, _ = g.cells.decl[c]
+            t = u.var(name, j, idx)
+            return t == (z3.BoolVal(bool(a)) if z3.is_bool(t) else z3.IntVal(int(a)))
+
+        def by_loc(vals: dict) -> z3.ArithRef:
+            top = max(vals.values())
+            t: z3.ArithRef = z3.IntVal(top)
+            for x, v in sorted(vals.items()):
+                if v != top:
+                    t = z3.If(loc == x, v, t)
+            return t
+
+        name, idx, _ = g.cells.decl[self.cell]
+        cap = z3.Sum([u.var(name, j, idx)] + [z3.If(is_open(c, a), up, 0) for c, a, up in self.refills])
+        ahead = by_loc({x: g.ahead[x] for x in locs})
+        out = []
+        for lam in self.lambdas:
+            p, q = lam.numerator, lam.denominator
+            parts = [q * (signed_v + ahead), p * cap]
+            for c, a, vals, cost in self.items:
+                scaled = {x: max(0, q * vals[x] - p * cost) for x in locs}
+                if any(scaled.values()):
+                    parts.append(z3.If(is_open(c, a), by_loc(scaled), 0))
+            out.append((z3.Sum(parts), q))
+        return out
+
+
+def _knapsack(system, gb, goal, objective) -> Knapsack | None:
+    """The :class:`Knapsack` of the first budget that only once-flagged edges refill, or None."""
+    try:
+        arcs = analyse_arcs(system, goal, objective, "max" if gb.sign > 0 else "min")
+    except NoBound:
+        return None
+    lay = system.layout
+    g = gb.gains
+    rows_of = {**{e: list(t.values()) for e, t in arcs.tabled.items()}, **{e: [r] for e, r in arcs.fixed.items()}}
+    flag_of = {e: (c, a) for c, a, edges in arcs.flags for e in edges}
+    locs = [x for x in range(len(system.locations)) if x not in getattr(system, "eliminated", ())
+            and g.ahead[x] is not None]
+    for r, (name, idx, _) in enumerate(arcs.budgets):
+        refills, ok = {}, True
+        for e, rows in rows_of.items():
+            up = max((row[2][r] for row in rows), default=0)
+            if up > 0:
+                if e not in flag_of:
+                    ok = False
+                    break
+                refills[flag_of[e]] = max(refills.get(flag_of[e], 0), up)
+        if not ok:
+            continue
+        costs = []
+        for f in g.flags:
+            spent = [row[1][r] for e in range(len(system.edges)) if _writes_cell(system, e, f.cell)
+                     for row in rows_of.get(e, ())]
+            costs.append(min(spent) if spent else 0)
+        if not any(costs):
+            continue
+        items, ratios = [], set()
+        for f, cost in zip(g.flags, costs, strict=True):
+            vals = {x: max(0, gb._value(f, x)) for x in locs}
+            if any(vals.values()):
+                items.append((f.cell, f.open, vals, cost))
+                if cost > 0:
+                    ratios |= {Fraction(v, cost).limit_denominator(4) for v in vals.values() if v > 0}
+        lambdas = sorted(ratios)
+        if len(lambdas) > MAX_LAMBDAS:  # evenly spread over the ratios
+            lambdas = [lambdas[round(k * (len(lambdas) - 1) / (MAX_LAMBDAS - 1))] for k in range(MAX_LAMBDAS)]
+        cell = lay[name].offset + idx
+        return Knapsack(gb, name, cell, [(c, a, up) for (c, a), up in refills.items()], items, lambdas)
+    return None
+
+
+def _writes_cell(system, e: int, cell: int) -> bool:
+    from ..lang.ast import Assign
+    from ..ts.gains import _Cells, _stmts
+
+    cells = _CELLS.get(id(system))
+    if cells is None:
+        cells = _CELLS[id(system)] = _Cells(getattr(system, "original", system))
+    chain = system.chain(e) if hasattr(system, "chain") else (system.edges[e],)
+    return any(isinstance(s, Assign) and cells.element(s.target) == cell for p in chain for s in _stmts(p.update))
+
+
+_CELLS: dict = {}

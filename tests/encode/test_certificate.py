@@ -43,6 +43,7 @@ def test_pipeline_optimum_is_proven_by_the_certificate(n, seed):
     want = oracle(family.instance(n, seed))[0]
     assert (got.verdict, got.value, got.reason) == (Verdict.VALID, want, None)
     assert "inductive invariant" in got.stats.search, got.stats.extra.get("certificate")
+    assert got.stats.extra["certificate"]["knapsack"] == "energy"
     assert replay(ts, got.witness).ok
 
 
@@ -128,3 +129,24 @@ def test_random_task_systems_agree_with_the_certificate(es, goal, sense):
     """Once-flagged steps with gains and a budget: the kind of system the certificate is tried on."""
     ts = TransitionSystem(LAYOUT, ENV, (Location("A"), Location("B"), Location("C")), tuple(es))
     assert_agrees_with_explicit(ts, goal, Name("x"), sense, certificate=True)
+
+
+def test_a_knapsack_with_costs_too_high_is_caught():
+    """Every item's cost tripled: the bound drops below what runs gain, and the proof fails."""
+    import gravitas_smt.encode.certificate as cert
+
+    _, bs, goal, obj, gb = _parts(4, 1)
+    real = cert._knapsack
+
+    def tight(*args):
+        k = real(*args)
+        k.items = [(c, a, vals, 3 * cost) for c, a, vals, cost in k.items]
+        return k
+
+    cert._knapsack = tight
+    try:
+        got = certify(bs, gb, goal, obj)
+    finally:
+        cert._knapsack = real
+    assert isinstance(got, Certificate) and not got.proven
+    assert got.value <= oracle(family.instance(4, 1))[0]
