@@ -337,8 +337,10 @@ def _certified(ts, system, goal, objective, sense, text, deadline, t_start: floa
              "certificate": c.stats, "gains_bound": True, "gains_bound_root": gb.root}
     if system is not ts:
         extra |= {"block_edges": len(system.edges), "eliminated_locations": len(system.eliminated)}
+    knap = c.stats.get("knapsack")
     reason = (f"an inductive invariant, proven by z3 over one step: {c.stats['states']} states of a best-first "
-              "search, every other state bounded by the gains bound")
+              "search, every other state bounded by the gains bound"
+              + (f" or a knapsack over {knap}" if knap else ""))
     stats = Stats(engine="smt", seconds=el, horizon=1, bound=1, bound_reason=reason, states=c.stats["expanded"],
                   transitions=c.stats["transitions"],
                   variables=c.stats["variables"], clauses=len(c.stats["checks"]),
