@@ -26,6 +26,15 @@ skipped, which is what the deepening spends its time on
 (``docs/decisions/2026-12-16-bmc-complete-horizon.md``). A time limit met
 there gives the best plan found, reported as not proven.
 
+With an objective, before any unrolling, :mod:`.certificate` is tried: a
+best-first search over the concrete states gives a candidate optimum and a
+set of states, and Z3 proves over one step that they and the gains bound form
+an inductive invariant that no better goal state satisfies (it gets at most
+half of the time left; when it fails, the search goes on as above, and its
+run is the answer if the loop meets none in the time left, reported as not
+proven). The arc relaxation (:mod:`.arcs`, ``arcs=True``) is off: it measured
+slower (``docs/decisions/2026-12-17-bmc-arcs.md``).
+
 Until one holds, an unreachable goal is INCONCLUSIVE ("no witness within k
 steps") and an optimum is reported as "optimal up to k steps"; only with a
 complete horizon is NOT_VALID (proven) or the optimum final. An ``unknown``
@@ -54,11 +63,14 @@ from ..errors import InternalError, ModelError, OptionError, SemanticError
 from ..lang.ast import Expr
 from ..lang.interp import evaluate
 from ..result import CheckResult, Stats, Verdict, peak_rss_bytes
+from ..ts.gains import NoBound
 from ..ts.replay import replay
 from ..ts.system import TransitionSystem
+from .arcs import analyse_arcs
 from .block_dominance import WindowHook
 from .blocks import derive
 from .bounds import loop_free_bound, ranking_bound
+from .certificate import Certificate, certify
 from .potential import gains_bound, potential
 from .relaxed import RelaxedSuffix
 from .unroll import Unrolling
@@ -112,6 +124,8 @@ def bmc_reaches(
     at_once: bool = True,
     step_constraints: Sequence[StepConstraints] = (),
     dominance: bool = True,
+    arcs: bool = False,
+    certificate: bool = True,
 ) -> CheckResult:
     """Answer ``reaches goal [with sense(objective)]`` on ``ts`` by incremental BMC.
 
@@ -149,7 +163,7 @@ def bmc_reaches(
     window = (WindowHook(goal, objective, sense, deadline=Deadline(timeout))
               if dominance and objective is not None else None)
     hooks = tuple(step_constraints) + ((window,) if window is not None else ())
-    opts = (max_horizon, relaxed, prune, at_once, hooks)
+    opts = (max_horizon, relaxed, prune, at_once, hooks, arcs, certificate)
     t0 = time.monotonic()
     try:
         r = _bmc(ts, system, goal, objective, sense, text, timeout, *opts)
@@ -164,19 +178,34 @@ def bmc_reaches(
 
 
 def _bmc(ts, system, goal, objective, sense, text, timeout, max_horizon, relaxed, prune, at_once,
-         hooks) -> CheckResult:
+         hooks, arcs=False, certificate=True) -> CheckResult:
     """:func:`bmc_reaches` on ``system`` (``ts`` or its large-block system), witnesses replayed on ``ts``."""
     t_start = time.process_time()
     deadline = None if timeout is None else time.monotonic() + timeout
     u = Unrolling(system)
+    cert_stats: dict = {}
+    found = None  # the certificate's search: its best run, when Z3 did not prove it optimal
+    if certificate and prune and objective is not None:
+        c = _certified(ts, system, goal, objective, sense, text, deadline, t_start)
+        if isinstance(c, CheckResult):
+            return c
+        if isinstance(c, Certificate):
+            found, c = c, f"not proven: {c.stats['failed']}"
+        cert_stats = {"certificate": c}
     static = ranking_bound(system)
     bound, bound_reason = static if static else (None, None)
     if at_once and objective is not None and bound is not None and bound <= AT_ONCE_MAX:
-        return _at_once(ts, system, u, goal, objective, sense, text, deadline, bound, bound_reason, hooks,
-                        t_start, prune)
+        r = _at_once(ts, system, u, goal, objective, sense, text, deadline, bound, bound_reason, hooks,
+                     t_start, prune, arcs, cert_stats)
+        if found is not None and r.verdict is Verdict.INCONCLUSIVE and r.witness is None:
+            # the loop met no plan in the time left: the search's run, replayed, as a bounded answer
+            r = _confirmed_trace(ts, text, found.trace, goal, objective, r.stats, found.value,
+                                 reason=f"best {sense} found by the certificate's search, not proven optimal "
+                                        f"({r.reason})")
+        return r
     relax = RelaxedSuffix(system, u.written) if relaxed else None
     pot = potential(system, u, objective, sense) if prune else None
-    extra = {"locations": len(ts.locations), "edges": len(ts.edges)}
+    extra = {"locations": len(ts.locations), "edges": len(ts.edges), **cert_stats}
     if system is not ts:
         extra |= {"block_edges": len(system.edges), "eliminated_locations": len(system.eliminated)}
     s = z3.Solver()
@@ -292,8 +321,38 @@ def _bmc(ts, system, goal, objective, sense, text, timeout, max_horizon, relaxed
         k += 1
 
 
+def _certified(ts, system, goal, objective, sense, text, deadline, t_start: float) -> CheckResult | Certificate | str:
+    """The optimum proven by an inductive invariant (:mod:`.certificate`), else the unproven certificate (its
+    search's best run) or why there is none: the search goes on."""
+    gb = gains_bound(ts, objective, goal, sense)
+    if isinstance(gb, str):
+        return f"no gains bound: {gb}"
+    # the proof gets at most half of the time left, so that the loop still has time when it fails
+    half = None if deadline is None else time.monotonic() + (deadline - time.monotonic()) / 2
+    c = certify(system, gb, goal, objective, half)
+    if not isinstance(c, Certificate) or not c.proven:
+        return c
+    el = time.process_time() - t_start
+    extra = {"checks": len(c.stats["checks"]), "locations": len(ts.locations), "edges": len(ts.edges),
+             "certificate": c.stats, "gains_bound": True, "gains_bound_root": gb.root}
+    if system is not ts:
+        extra |= {"block_edges": len(system.edges), "eliminated_locations": len(system.eliminated)}
+    knap = c.stats.get("knapsack")
+    reason = (f"an inductive invariant, proven by z3 over one step: {c.stats['states']} states of a best-first "
+              "search, every other state bounded by the gains bound"
+              + (f" or a knapsack over {knap}" if knap else ""))
+    stats = Stats(engine="smt", seconds=el, horizon=1, bound=1, bound_reason=reason, states=c.stats["expanded"],
+                  transitions=c.stats["transitions"],
+                  variables=c.stats["variables"], clauses=len(c.stats["checks"]),
+                  encode_seconds=c.stats["search_seconds"], solve_seconds=c.stats["proof_seconds"],
+                  peak_memory_bytes=peak_rss_bytes(), search="z3 proof of an inductive invariant (certificate)",
+                  extra=extra)
+    return _confirmed_trace(ts, text, c.trace, goal, objective, stats, c.value)
+
+
 def _at_once(ts, system, u: Unrolling, goal, objective, sense, text, deadline, bound: int, bound_reason: str,
-             hooks, t_start: float, prune: bool = True) -> CheckResult:
+             hooks, t_start: float, prune: bool = True, arcs: bool = False,
+             cert_stats: dict | None = None) -> CheckResult:
     """The optimum over the complete horizon ``bound``, encoded at once: a ``Λ > best`` loop on one solver.
 
     Every state within the bound is checked for a faulty step first (as the
@@ -323,6 +382,8 @@ def _at_once(ts, system, u: Unrolling, goal, objective, sense, text, deadline, b
         return CheckResult(text, Verdict.INCONCLUSIVE, stats,
                            reason=f"the check of step {exc.args[0]} for faults did not finish within the time "
                                   f"limit, so no answer is given (the complete horizon is {bound} steps)")
+    gb = gains_bound(ts, objective, goal, sense) if prune else "turned off"
+    cert_stats = cert_stats or {}
     s = z3.Solver()
     s.add(u.init())
     hook_seconds = 0.0
@@ -334,13 +395,21 @@ def _at_once(ts, system, u: Unrolling, goal, objective, sense, text, deadline, b
         hook_seconds += cpu() - t_hook
     s.add(as_bool(u.prop(goal, bound)))
     obj = as_int(u.prop(objective, bound))
-    gb = gains_bound(ts, objective, goal, sense) if prune else "turned off"
     if isinstance(gb, str):
-        gains_stats = {"gains_bound": False, "gains_bound_reason": gb}
+        gains_stats = {"gains_bound": False, "gains_bound_reason": gb, **cert_stats}
     else:
         for j in range(bound):
             s.add(*gb.at(u, j, as_int(u.prop(objective, j)), obj))
-        gains_stats = {"gains_bound": True, "gains_bound_root": gb.root}
+        gains_stats = {"gains_bound": True, "gains_bound_root": gb.root, **cert_stats}
+    if arcs:
+        try:
+            ab = analyse_arcs(system, goal, objective, sense)
+        except NoBound as exc:
+            gains_stats["arcs"] = f"none: {exc.reason}"
+        else:
+            cons = ab.constraints(u, bound, as_int(u.prop(objective, 0)), obj)
+            s.add(*cons)
+            gains_stats["arcs"] = f"{ab.pos[0]}: {len(cons)} constraints"
     best = None  # (value, Decoded)
     checks = 0
     r = z3.unknown
@@ -490,6 +559,18 @@ def _confirmed(ts, text, d, goal, objective, stats, reason, value=None) -> Check
     )
 
 
+def _confirmed_trace(ts, text, labels, goal, objective, stats, value, reason=None) -> CheckResult:
+    """Replay a run given by its events on the (original) system before reporting it: one end state of the
+    replay (it may end in several) reaches the goal with ``value``."""
+    rep = replay(ts, labels)
+    if not rep.ok:
+        raise InternalError(f"smt witness of {text} does not replay: {rep.reason}")
+    env = ts.env
+    if not any(evaluate(goal, env, st[1]) and int(evaluate(objective, env, st[1])) == value for st in rep.states):
+        raise InternalError(f"smt witness of {text} does not end in a goal state of value {value}")
+    return CheckResult(text, Verdict.VALID, stats, witness=tuple(labels), value=value, reason=reason)
+
+
 def check_model(
     model,
     assertion,
@@ -500,6 +581,7 @@ def check_model(
     at_once: bool = True,
     step_constraints: Sequence[StepConstraints] = (),
     dominance: bool = True,
+    certificate: bool = True,
     **_: object,
 ) -> CheckResult:
     """The ``smt`` engine of :func:`gravitas_smt.api.check`: ``reaches`` assertions only.
@@ -540,6 +622,7 @@ def check_model(
             at_once=at_once,
             step_constraints=step_constraints,
             dominance=dominance,
+            certificate=certificate,
         )
     except z3.Z3Exception as exc:
         from ..errors import SolverError

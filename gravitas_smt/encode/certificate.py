@@ -1,0 +1,450 @@
+"""The optimum of ``reaches goal with max/min(v)`` proven by an inductive invariant that Z3 checks in one step.
+
+:func:`certify` runs a best-first branch and bound over the concrete states
+of the system searched (the large-block system): a state is expanded while
+its bound, :meth:`.potential.GainsBound.concrete` (``sign * v`` plus what the
+state can still gain, the same numbers as the per-step bound of
+:mod:`.bmc`), beats the best goal value met; a state that a stored one
+dominates (:mod:`gravitas_smt.ts.resources`: the same location and other
+cells, every resource no better) is not stored. That gives a candidate
+optimum ``opt``, the run to it (replayed by the caller before it is
+reported), and the set ``R`` of the states it expanded with a bound above
+``opt``. It then asks Z3 to prove, over the one-step transition relation of
+:mod:`.unroll` (the encoding every other answer of ``--engine smt`` rests on),
+that
+
+    Inv(s) = ranges(s) ∧ r >= 0 ∧ P(s) ∧ (s ⪯ some state of R  ∨  excluded(loc)  ∨  B(s) <= sign·opt)
+
+(``B``: the least of ``sign·v + ahead(s)`` and, where a budget ``r`` is
+found (:mod:`.arcs`), the Lagrangian knapsack bounds of :class:`Knapsack`,
+which the search uses too; ``⪯``: dominated, as above, R kept as its
+antichains in a trie over the cells; ``P``: the projections of :mod:`gravitas_smt.ts.gains`, the values a
+few cells take together at each location; ``excluded``: a location from which
+no goal location is reachable) holds initially, is preserved by every step
+that does not fault, admits no faulty step and no goal state with
+``sign·v > sign·opt``. Then every reachable state satisfies ``Inv``, no step
+of the model goes wrong, and no reachable goal state beats ``opt``: the
+optimum is proven, whatever the search, the dominance or the analysis got
+wrong (a wrong bound makes a check fail, never a wrong answer). Each check is
+``unsat`` of the negation; ``sat`` or ``unknown`` gives no proof (the caller
+goes on with its ``Λ > best`` loop; the search's run stays a bounded answer).
+
+Why: the step-indexed encoding proves the optimum of the pipeline family with
+tens of thousands of conflicts, relearning the same facts at every step
+index (``docs/decisions/2026-12-17-bmc-profile.md``); an invariant over states
+is checked once, for one step. The one-step check grows with ``R``
+(``docs/decisions/2026-12-17-bmc-arcs.md``): above :data:`MAX_PROOF_STATES`
+antichain states it is not tried.
+"""
+
+from __future__ import annotations
+
+import heapq
+import time
+from dataclasses import dataclass
+from fractions import Fraction
+
+import z3
+
+from ..errors import GravitasError
+from ..lang.interp import evaluate
+from ..ts.gains import NoBound
+from ..ts.resources import analyse
+from .arcs import analyse_arcs
+from .unroll import Unrolling
+from .z3expr import as_bool, as_int
+
+#: at most this many states are expanded before the search gives up (no certificate)
+MAX_STATES = 200_000
+#: no proof is tried for an invariant with more states than this (the one-step check grows faster than them)
+MAX_PROOF_STATES = 20_000
+#: at most this many multipliers of the budget in :class:`Knapsack`
+MAX_LAMBDAS = 3
+
+
+@dataclass
+class Certificate:
+    """The search's best value and the original events of a run to it, whether Z3 proved it optimal (``proven``;
+    why not: ``stats["failed"]``), and what it took."""
+
+    value: int
+    trace: tuple[str, ...]
+    stats: dict
+    proven: bool = True
+
+
+def _moves(system, state):
+    """``(events, successor)`` for every edge of ``system`` that runs from ``state``."""
+    expand = getattr(system, "expand", None)
+    if expand is None:
+        for label, t in system.successors(state):
+            yield (label,), t
+        return
+    for i in system.out[state[0]]:
+        steps = expand(state, i)
+        if steps:
+            yield tuple(label for label, _ in steps), steps[-1][1]
+
+
+def search(system, gb, goal, objective, deadline: float | None, resources=(), knap=None) -> tuple | str:
+    """Best-first branch and bound on ``system``: ``(opt, trace, R, expanded, transitions)`` or why none.
+
+    With ``resources`` (:func:`gravitas_smt.ts.resources.analyse`), a state that a state already stored
+    dominates (the same location and other cells, each resource no better) is not stored. With ``knap``
+    (:class:`Knapsack`), a state's bound is the least of the two.
+    """
+    ts = getattr(system, "original", system)
+    env = ts.env
+    sign = gb.sign
+    s0 = system.initial()
+    def bound(t):
+        b = gb.concrete(system, t)
+        if b is None or knap is None:
+            return b
+        return min(Fraction(b), knap.concrete(t))
+
+    b0 = bound(s0)
+    if b0 is None:
+        return "no goal location is reachable from the initial state"
+    parent: dict = {s0: None}
+    best: list = [None, None]  # sign * value, (state, events) of the goal reached
+    if evaluate(goal, env, s0[1]):
+        best = [sign * int(evaluate(objective, env, s0[1])), (s0, None)]
+    heap = [(-b0, 0, s0)]
+    n = moves = 0
+    expanded: list = []
+    lay = system.layout
+    pol = {lay[r.name].offset: r.polarity for r in resources if not lay[r.name].decl.shape}
+    kept: dict = {}
+
+    def dominated(t) -> bool:
+        key = (t[0], tuple(x for i, x in enumerate(t[1]) if i not in pol))
+        mine = tuple(p * t[1][i] for i, p in pol.items())
+        rows = kept.setdefault(key, [])
+        if any(all(a >= b for a, b in zip(r, mine, strict=True)) for r in rows):
+            return True
+        rows.append(mine)
+        return False
+
+    if pol:
+        dominated(s0)
+    while heap:
+        nb, _, s = heapq.heappop(heap)
+        if best[0] is not None and -nb <= best[0]:
+            break
+        expanded.append((s, -nb))
+        if len(expanded) > MAX_STATES or (deadline is not None and len(expanded) % 256 == 0
+                                          and time.monotonic() >= deadline):
+            return f"the search stopped after {len(expanded)} states"
+        for events, t in _moves(system, s):
+            moves += 1
+            if evaluate(goal, env, t[1]):
+                v = sign * int(evaluate(objective, env, t[1]))
+                if best[0] is None or v > best[0]:
+                    best = [v, (s, events)]
+            if t in parent:
+                continue
+            parent[t] = (s, events)
+            b = bound(t)
+            if b is None or (best[0] is not None and b <= best[0]) or (pol and dominated(t)):
+                continue
+            n += 1
+            heapq.heappush(heap, (-b, n, t))
+    if best[0] is None:
+        return "no goal state was met"
+    end, last = best[1]
+    trace: list[tuple[str, ...]] = [] if last is None else [last]
+    cur = end
+    while parent[cur] is not None:
+        cur, events = parent[cur]
+        trace.append(events)
+    labels = tuple(x for events in reversed(trace) for x in events)
+    opt = best[0]
+    return opt, labels, [s for s, b in expanded if b > opt], len(expanded), moves
+
+
+def prove(system, gb, goal, objective, opt: int, inside: list, resources, deadline: float | None,
+          knap=None) -> tuple[bool, dict]:
+    """Z3's checks of the module docstring for ``opt`` (``sign * value``) and the states ``inside`` (R)."""
+    u = Unrolling(system, stutter=False, prefix="@cert:")
+    sign = gb.sign
+    lay = system.layout
+    cells = [(d.name, i) for d in lay.decls if d.name in u.written for i in range(d.size)]
+    offsets = [lay[name].offset + i for name, i in cells]
+
+    def val(t):
+        return z3.BoolVal(bool(t)) if isinstance(t, bool) else z3.IntVal(int(t))
+
+    # R as antichains: per location and values of the other cells, the resource values no other state of R
+    # dominates (a state that one of them dominates is in the invariant too; the checks say whether that holds)
+    pol = {lay[r.name].offset: r.polarity for r in resources if r.name in u.written and not lay[r.name].decl.shape}
+    disc = [(t, o) for t, o in zip(cells, offsets, strict=True) if o not in pol]
+    res = [(t, o) for t, o in zip(cells, offsets, strict=True) if o in pol]
+    groups: dict = {}
+    for loc, values in inside:
+        key = (loc, tuple(values[o] for _, o in disc))
+        groups.setdefault(key, []).append(tuple(pol[o] * values[o] for _, o in res))
+    for key, rows in groups.items():
+        rows.sort(reverse=True)
+        top: list = []
+        for r in rows:
+            if not any(all(a >= b for a, b in zip(t, r, strict=True)) for t in top):
+                top.append(r)
+        groups[key] = top
+    stats_groups = (len(groups), sum(len(v) for v in groups.values()))
+
+    # the discrete cells in the order of a trie: fewest distinct values over R first, so that prefixes are shared
+    distinct = [len({k[1][n] for k in groups}) for n in range(len(disc))]
+    order = sorted(range(len(disc)), key=lambda n: (distinct[n], n))
+
+    def member(j: int) -> z3.BoolRef:
+        """The state at step ``j`` is one of R's or dominated by one, as a trie over the location and the other
+        cells: with the cells known, Z3 follows one path of it instead of visiting every state of R."""
+        dterms = [u.var(name, j, i) for (name, i), _ in disc]
+        rterms = [pol[o] * u.var(name, j, i) for (name, i), o in res]
+
+        def leaf(rows) -> z3.BoolRef:
+            if not res:
+                return z3.BoolVal(True)
+            return z3.Or([z3.And([t <= v for t, v in zip(rterms, r, strict=True)]) for r in rows])
+
+        def node(items: list, depth: int) -> z3.BoolRef:
+            if depth == len(order):
+                return leaf(items[0][1])
+            n = order[depth]
+            by: dict = {}
+            for dv, rows in items:
+                by.setdefault(dv[n], []).append((dv, rows))
+            if len(by) == 1:
+                ((v, sub),) = by.items()
+                return z3.And(dterms[n] == val(v), node(sub, depth + 1))
+            return z3.Or([z3.And(dterms[n] == val(v), node(sub, depth + 1)) for v, sub in sorted(by.items())])
+
+        by_loc: dict = {}
+        for (loc, dv), rows in groups.items():
+            by_loc.setdefault(loc, []).append((dv, rows))
+        out = [z3.And(u.loc(j) == loc, node(items, 0)) for loc, items in sorted(by_loc.items())]
+        return z3.Or(out) if out else z3.BoolVal(False)
+
+    proj = gb.gains.proj
+    cache = getattr(proj, "_cache", {}) if proj is not None else {}
+    decl = gb.gains.cells.decl if gb.gains.cells is not None else {}
+    kept = [x for x in range(len(system.locations)) if x not in getattr(system, "eliminated", ())]
+
+    def projected(j: int) -> list[z3.BoolRef]:
+        out = [z3.Or([u.loc(j) == x for x in kept])]
+        for track, sets in cache.items():
+            if sets is None:
+                continue
+            terms = []
+            for c in track:
+                name, k, _ = decl[c]
+                terms.append(u.var(name, j, k))
+            alts = []
+            for x in kept:
+                rows = [z3.And([t == val(v) for t, v in zip(terms, tup, strict=True)]) for tup in sets[x]]
+                alts.append(z3.And(u.loc(j) == x, z3.Or(rows) if rows else z3.BoolVal(False)))
+            out.append(z3.Or(alts))
+        return out
+
+    def pruned(j: int) -> z3.BoolRef:
+        excl, gain = gb.ahead(u, j)
+        v = as_int(u.prop(objective, j))
+        out = [z3.Not(z3.And(excl)) if excl else z3.BoolVal(False), sign * v + gain <= opt]
+        if knap is not None:
+            out += [t <= q * opt for t, q in knap.terms(u, j, sign * v)]
+        return z3.Or(out)
+
+    def inv(j: int) -> z3.BoolRef:
+        floor = [] if knap is None else [knap.floor(u, j)]  # the budget stays at least 0 (checked as the rest)
+        return z3.And(*u.ranges(j), *floor, *projected(j), z3.Or(member(j), pruned(j)))
+
+    stats: dict = {"states": len(inside), "groups": stats_groups[0], "antichain": stats_groups[1]}
+    if stats_groups[1] > MAX_PROOF_STATES:
+        stats["failed"] = f"{stats_groups[1]} states in the invariant, more than {MAX_PROOF_STATES}"
+        return False, stats
+    t0 = time.process_time()
+    inv0 = inv(0)
+    stats["inv0_build"] = round(time.process_time() - t0, 3)
+    pairs = [(u.loc(0), u.loc(1))] + [(u.var(name, 0, i), u.var(name, 1, i)) for name, i in cells]
+    inv1 = z3.substitute(inv0, *pairs)  # the same invariant one step on (building it again costs more)
+    checks = {
+        "faults": [inv0, u.fault(0)],
+        "initial": [u.init(), z3.Not(inv0)],
+        "goal": [inv0, as_bool(u.prop(goal, 0)), sign * as_int(u.prop(objective, 0)) > opt],
+        "step": [inv0, *u.trans(0), z3.Not(inv1)],
+    }
+    stats["build_seconds"] = round(time.process_time() - t0, 3)
+    stats["checks"] = list(checks)
+    stats["variables"] = len(u.pool)
+    for name, cons in checks.items():
+        if z3.is_false(cons[-1]):
+            continue
+        s = z3.SolverFor("QF_LIA")
+        if deadline is not None:
+            left = deadline - time.monotonic()
+            if left <= 0:
+                stats["failed"] = f"{name}: the time limit"
+                return False, stats
+            s.set("timeout", max(1, int(left * 1000)))
+        s.add(*cons)
+        r = s.check()
+        stats[f"{name}_seconds"] = round(time.process_time() - t0, 3)
+        if r != z3.unsat:
+            stats["failed"] = f"{name}: {r}" + (f" ({s.reason_unknown()})" if r == z3.unknown else "")
+            return False, stats
+    return True, stats
+
+
+def certify(system, gb, goal, objective, deadline: float | None = None) -> Certificate | str:
+    """The optimum proven by an inductive invariant (module docstring), the best run found when the proof fails
+    (``proven`` false), or why there is neither."""
+    t0 = time.process_time()
+    resources = analyse(getattr(system, "original", system), goal, objective, "max" if gb.sign > 0 else "min")
+    try:
+        knap = _knapsack(system, gb, goal, objective)
+        found = search(system, gb, goal, objective, deadline, resources.resources, knap)
+    except GravitasError as exc:  # a step the interpreter rejects: the caller's fault check reports it
+        return f"the search met an error: {exc}"
+    if isinstance(found, str):
+        return found
+    opt, trace, inside, expanded, moves = found
+    t1 = time.process_time()
+    ok, stats = prove(system, gb, goal, objective, opt, inside, resources.resources, deadline, knap)
+    stats["knapsack"] = None if knap is None else knap.budget
+    stats |= {"expanded": expanded, "transitions": moves, "search_seconds": round(t1 - t0, 3),
+              "proof_seconds": round(time.process_time() - t1, 3)}
+    return Certificate(gb.sign * opt, trace, stats, ok)
+
+
+class Knapsack:
+    """``sign·v + ahead(loc)`` plus a Lagrangian bound of the knapsack of the open once-flags in one budget.
+
+    A budget (:mod:`.arcs`: a variable that stays at least 0, every decrement
+    guarded) that only edges closing once-flags refill: what a run can still
+    spend is at most ``cap = r + Σ refills still open``. Each open flag of
+    :mod:`gravitas_smt.ts.gains` is an item worth its value there
+    (:meth:`.potential.GainsBound.concrete`'s) that costs at least the least
+    amount of ``r`` an edge that writes its cell spends. For every ``λ >= 0``,
+    ``Σ_open max(0, value - λ·cost) + λ·cap`` bounds what the items still
+    closed can gain (weak duality of the knapsack's LP), and it never grows
+    along a step (closing a flag gains at most its value and spends at least
+    its cost; other steps gain nothing and spend); a few fixed ``λ`` (the
+    items' ratios) are tried, the least counts. Z3 checks all that anyway.
+    Linear, so it costs the solver about what the gains bound does.
+    """
+
+    def __init__(self, gb, budget: str, cell: int, refills: list, items: list, lambdas: list) -> None:
+        self.gb, self.budget, self.cell, self.refills, self.items = gb, budget, cell, refills, items
+        self.lambdas = lambdas  # Fractions
+
+    def concrete(self, state) -> Fraction:
+        loc, values = state
+        g = self.gb.gains
+        cap = values[self.cell] + sum(up for c, a, up in self.refills if values[c] == a)
+        base = self.gb.sign * values[g.cell] + g.ahead[loc]
+        best = None
+        for lam in self.lambdas:
+            t = Fraction(base) + lam * cap
+            for c, a, vals, cost in self.items:
+                if values[c] == a:
+                    t += max(Fraction(0), vals[loc] - lam * cost)
+            best = t if best is None or t < best else best
+        return best
+
+    def floor(self, u, j: int) -> z3.BoolRef:
+        """The budget is at least 0 at step ``j``."""
+        name, idx, _ = self.gb.gains.cells.decl[self.cell]
+        return u.var(name, j, idx) >= 0
+
+    def terms(self, u, j: int, signed_v) -> list[tuple[z3.ArithRef, int]]:
+        """Per ``λ = p / q``: ``q`` times the bound at step ``j`` (``signed_v``: ``sign * v`` there), and ``q``."""
+        g = self.gb.gains
+        loc = u.loc(j)
+        locs = sorted({x for _, _, vals, _ in self.items for x in vals})
+
+        def is_open(c, a):
+            name, idx, _ = g.cells.decl[c]
+            t = u.var(name, j, idx)
+            return t == (z3.BoolVal(bool(a)) if z3.is_bool(t) else z3.IntVal(int(a)))
+
+        def by_loc(vals: dict) -> z3.ArithRef:
+            top = max(vals.values())
+            t: z3.ArithRef = z3.IntVal(top)
+            for x, v in sorted(vals.items()):
+                if v != top:
+                    t = z3.If(loc == x, v, t)
+            return t
+
+        name, idx, _ = g.cells.decl[self.cell]
+        cap = z3.Sum([u.var(name, j, idx)] + [z3.If(is_open(c, a), up, 0) for c, a, up in self.refills])
+        ahead = by_loc({x: g.ahead[x] for x in locs})
+        out = []
+        for lam in self.lambdas:
+            p, q = lam.numerator, lam.denominator
+            parts = [q * (signed_v + ahead), p * cap]
+            for c, a, vals, cost in self.items:
+                scaled = {x: max(0, q * vals[x] - p * cost) for x in locs}
+                if any(scaled.values()):
+                    parts.append(z3.If(is_open(c, a), by_loc(scaled), 0))
+            out.append((z3.Sum(parts), q))
+        return out
+
+
+def _knapsack(system, gb, goal, objective) -> Knapsack | None:
+    """The :class:`Knapsack` of the first budget that only once-flagged edges refill, or None."""
+    try:
+        arcs = analyse_arcs(system, goal, objective, "max" if gb.sign > 0 else "min")
+    except NoBound:
+        return None
+    lay = system.layout
+    g = gb.gains
+    rows_of = {**{e: list(t.values()) for e, t in arcs.tabled.items()}, **{e: [r] for e, r in arcs.fixed.items()}}
+    flag_of = {e: (c, a) for c, a, edges in arcs.flags for e in edges}
+    locs = [x for x in range(len(system.locations)) if x not in getattr(system, "eliminated", ())
+            and g.ahead[x] is not None]
+    for r, (name, idx, _) in enumerate(arcs.budgets):
+        refills, ok = {}, True
+        for e, rows in rows_of.items():
+            up = max((row[2][r] for row in rows), default=0)
+            if up > 0:
+                if e not in flag_of:
+                    ok = False
+                    break
+                refills[flag_of[e]] = max(refills.get(flag_of[e], 0), up)
+        if not ok:
+            continue
+        costs = []
+        for f in g.flags:
+            spent = [row[1][r] for e in range(len(system.edges)) if _writes_cell(system, e, f.cell)
+                     for row in rows_of.get(e, ())]
+            costs.append(min(spent) if spent else 0)
+        if not any(costs):
+            continue
+        items, ratios = [], set()
+        for f, cost in zip(g.flags, costs, strict=True):
+            vals = {x: max(0, gb._value(f, x)) for x in locs}
+            if any(vals.values()):
+                items.append((f.cell, f.open, vals, cost))
+                if cost > 0:
+                    ratios |= {Fraction(v, cost).limit_denominator(4) for v in vals.values() if v > 0}
+        lambdas = sorted(ratios)
+        if len(lambdas) > MAX_LAMBDAS:  # evenly spread over the ratios
+            lambdas = [lambdas[round(k * (len(lambdas) - 1) / (MAX_LAMBDAS - 1))] for k in range(MAX_LAMBDAS)]
+        cell = lay[name].offset + idx
+        return Knapsack(gb, name, cell, [(c, a, up) for (c, a), up in refills.items()], items, lambdas)
+    return None
+
+
+def _writes_cell(system, e: int, cell: int) -> bool:
+    from ..lang.ast import Assign
+    from ..ts.gains import _Cells, _stmts
+
+    cells = _CELLS.get(id(system))
+    if cells is None:
+        cells = _CELLS[id(system)] = _Cells(getattr(system, "original", system))
+    chain = system.chain(e) if hasattr(system, "chain") else (system.edges[e],)
+    return any(isinstance(s, Assign) and cells.element(s.target) == cell for p in chain for s in _stmts(p.update))
+
+
+_CELLS: dict = {}
