@@ -48,7 +48,7 @@ import z3
 
 from ..lang.ast import TRUE, Assign, Binary, Const, Expr, Name, Op
 from ..lang.build import conjuncts
-from ..ts.gains import NoBound, _Cells, _delta, _Projections, _stmts, _writes
+from ..ts.gains import Cells, NoBound, Projections, delta, stmts, writes
 
 
 @dataclass(frozen=True)
@@ -146,8 +146,8 @@ def analyse_arcs(system, goal: Expr | None, objective: Expr | None, sense: str |
     if objective.name not in lay or lay[objective.name].decl.shape or lay[objective.name].decl.is_bool:
         raise NoBound(f"{objective.name} is not a scalar integer variable")
     sign = 1 if sense == "max" else -1
-    cells = _Cells(ts)
-    proj = _Projections(ts, cells)
+    cells = Cells(ts)
+    proj = Projections(ts, cells)
     vcell = lay[objective.name].offset
     n_edges = len(system.edges)
     chains = [_chain(system, i) for i in range(n_edges)]
@@ -156,15 +156,15 @@ def analyse_arcs(system, goal: Expr | None, objective: Expr | None, sense: str |
     const_writes: dict[int, set] = {}
     other: set[int] = set()
     for e in ts.edges:
-        for s in _stmts(e.update):
+        for s in stmts(e.update):
             if isinstance(s, Assign) and s.op == "=" and type(s.value) is Const and cells.element(s.target) is not None:
                 const_writes.setdefault(cells.element(s.target), set()).add(s.value.value)
             else:
-                other |= _writes(s, cells)
+                other |= writes(s, cells)
     deltas = {}
     read_by_gain: dict[int, int] = {}
     for k, e in enumerate(ts.edges):
-        d = _delta(e, vcell, cells)
+        d = delta(e, vcell, cells)
         if d is None:
             raise NoBound(f"edge {e.label}: {objective.name} is not moved by v += e / v -= e")
         deltas[k] = d
@@ -217,18 +217,18 @@ def analyse_arcs(system, goal: Expr | None, objective: Expr | None, sense: str |
     budgets = _budgets(ts, cells, vcell, pc)
     tabled: dict[int, dict[int, tuple]] = {}
     fixed: dict[int, tuple] = {}
-    writes: dict[int, int] = {}
+    leaves: dict[int, int] = {}
     for i in range(n_edges):
         reads_p = False
         last = None
         for e in chains[i]:
             incs = [d for _, d in deltas[index[id(e)]]] + [y for b in budgets for _, y in b.steps.get(index[id(e)], ())]
             reads_p = reads_p or any(pc in cells.reads(y) for y in incs)
-            for s in _stmts(e.update):
+            for s in stmts(e.update):
                 if isinstance(s, Assign) and cells.element(s.target) == pc:
                     last = s.value.value
         if last is not None:
-            writes[i] = last
+            leaves[i] = last
         starts = sorted(start_values(i)) if reads_p or last is not None else [None]
         table = {}
         for q in starts:
@@ -250,7 +250,7 @@ def analyse_arcs(system, goal: Expr | None, objective: Expr | None, sense: str |
                 continue
             last = None
             for e in chains[i]:
-                for s in _stmts(e.update):
+                for s in stmts(e.update):
                     if isinstance(s, Assign) and cells.element(s.target) == c:
                         last = s.value.value
             if last is None:
@@ -278,7 +278,7 @@ def analyse_arcs(system, goal: Expr | None, objective: Expr | None, sense: str |
     name, k, _ = cells.decl[pc]
     res = tuple((b.name, b.index, init[b.cell]) for b in budgets)
     flags = tuple((c, a, tuple(edges)) for (c, a), edges in flag_of.items())
-    return Arcs((name, k), init[pc], tabled, fixed, writes, tuple(groups), frozenset(once), sign, res, flags)
+    return Arcs((name, k), init[pc], tabled, fixed, leaves, tuple(groups), frozenset(once), sign, res, flags)
 
 
 @dataclass
@@ -315,8 +315,8 @@ def _budgets(ts, cells, vcell: int, pc: int) -> list[_Budget]:
             parts = set(conjuncts(e.guard)) if e.guard != TRUE else set()
             written: set[int] = set()
             seq = []
-            for s in _stmts(e.update):
-                w = _writes(s, cells)
+            for s in stmts(e.update):
+                w = writes(s, cells)
                 if c in w:
                     if not (isinstance(s, Assign) and cells.element(s.target) == c):
                         ok = False
@@ -365,7 +365,7 @@ def _simulate(chain, index, deltas, budgets, pc: int, q, base, proj, cells):
                         spent[j] += v
                     else:
                         refill[j] += v
-            for s in _stmts(e.update):
+            for s in stmts(e.update):
                 if isinstance(s, Assign) and cells.element(s.target) == pc:
                     cur = s.value.value
     except Exception:  # noqa: BLE001 - a chain that faults here is no step of an answered run

@@ -438,13 +438,13 @@ def _knapsack(system, gb, goal, objective) -> Knapsack | None:
 
 def _writes_cell(system, e: int, cell: int) -> bool:
     from ..lang.ast import Assign
-    from ..ts.gains import _Cells, _stmts
+    from ..ts.gains import Cells, stmts
 
     cells = _CELLS.get(id(system))
     if cells is None:
-        cells = _CELLS[id(system)] = _Cells(getattr(system, "original", system))
+        cells = _CELLS[id(system)] = Cells(getattr(system, "original", system))
     chain = system.chain(e) if hasattr(system, "chain") else (system.edges[e],)
-    return any(isinstance(s, Assign) and cells.element(s.target) == cell for p in chain for s in _stmts(p.update))
+    return any(isinstance(s, Assign) and cells.element(s.target) == cell for p in chain for s in stmts(p.update))
 
 
 _CELLS: dict = {}

@@ -28,7 +28,7 @@ from ..lang.ast import TRUE, Assign, Binary, Call, Const, Expr, Index, Name, Op
 from ..lang.build import conjuncts
 from ..lang.subst import written_names
 from ..lang.walk import STMT_NODES, children  # noqa: F401 - STMT_NODES: the statement kinds the check knows are Assign and Block
-from ..ts.gains import Gains, NoBound, _Cells, _Projections, _stmts, analyse_gains
+from ..ts.gains import Cells, Gains, NoBound, Projections, analyse_gains, stmts
 from ..ts.resources import analyse
 from ..ts.system import System, TransitionSystem
 
@@ -69,8 +69,8 @@ def fault_free(ts: TransitionSystem, goal: Expr | None, objective: Expr | None, 
     if gains.proj is not None and gains.proj.ts is ts:  # the projections analyse_gains computed already
         cells, proj = gains.cells, gains.proj
     else:
-        cells = _Cells(ts)
-        proj = _Projections(ts, cells)
+        cells = Cells(ts)
+        proj = Projections(ts, cells)
     lay = ts.layout
     an = analyse(ts, goal, objective, sense, exhaustive=True)
     resources = {r.name: r.polarity for r in an.resources}
@@ -79,7 +79,7 @@ def fault_free(ts: TransitionSystem, goal: Expr | None, objective: Expr | None, 
     for e in ts.edges:
         for x in (e.guard, *_exprs_of(e.update)):
             _check_expr(x, ts, cells, e.src, proj)
-        for s in _stmts(e.update):
+        for s in stmts(e.update):
             if not isinstance(s, Assign):
                 if any(n in lay and _ranged(lay[n].decl) for n in written_names(s)):
                     raise NoBound(f"edge {e.label}: a {type(s).__name__} statement writes a ranged variable")
@@ -112,7 +112,7 @@ def _ranged(d) -> bool:
 
 def _exprs_of(update) -> list[Expr]:
     out = []
-    for s in _stmts(update):
+    for s in stmts(update):
         if isinstance(s, Assign):
             out += [s.value, s.target]
         else:
@@ -130,18 +130,18 @@ def _objective_stays(gains: Gains, init: tuple, d) -> bool:
     return d.lo is None or v0 - total >= d.lo
 
 
-def _written_in_range(e, s: Assign, c: int, cells: _Cells, proj: _Projections) -> bool:
+def _written_in_range(e, s: Assign, c: int, cells: Cells, proj: Projections) -> bool:
     """Every value the assignment can write (the projection at the source, under the guard) lies in range."""
     _, _, d = cells.decl[c]
     reads = cells.reads(s.value) | ({c} if s.op != "=" else set())
     # statements before it must not write what it reads
     before: set[int] = set()
-    for t in _stmts(e.update):
+    for t in stmts(e.update):
         if t is s:
             break
-        from ..ts.gains import _writes
+        from ..ts.gains import writes
 
-        before |= _writes(t, cells)
+        before |= writes(t, cells)
     if reads & before or any(cells.domain(x) is None for x in reads):
         return False
     track = tuple(sorted(reads))
@@ -168,7 +168,7 @@ def _written_in_range(e, s: Assign, c: int, cells: _Cells, proj: _Projections) -
     return True
 
 
-def _check_expr(e: Expr, ts: TransitionSystem, cells: _Cells, src: int, proj: _Projections) -> None:
+def _check_expr(e: Expr, ts: TransitionSystem, cells: Cells, src: int, proj: Projections) -> None:
     """No division by a non-constant, no call, every non-constant index inside its array."""
     lay = ts.layout
 
@@ -196,7 +196,7 @@ def _check_expr(e: Expr, ts: TransitionSystem, cells: _Cells, src: int, proj: _P
         todo.extend(children(x))
 
 
-def _index_in(idx: Expr, size: int, cells: _Cells) -> None:
+def _index_in(idx: Expr, size: int, cells: Cells) -> None:
     if type(idx) is Const:
         if not (isinstance(idx.value, int) and 0 <= idx.value < size):
             raise NoBound(f"an index {idx.value} outside an array of {size}")

@@ -162,8 +162,8 @@ class Gains:
              None if f.x is None else n + self._xpos[f.x], f.tables)
             for k, f in enumerate(flags)
         ]
-        self.cells: _Cells | None = None
-        self.proj: _Projections | None = None
+        self.cells: Cells | None = None
+        self.proj: Projections | None = None
         #: the assignment relaxation over the position cell (:mod:`.route`), where it applies
         self.route = None
         #: why there is no route relaxation (None: there is one)
@@ -403,7 +403,7 @@ class Gains:
 # ------------------------------------------------------------------ cells and projections
 
 
-class _Cells:
+class Cells:
     """Flat cells of a system's variables: what an expression reads, what a statement writes."""
 
     def __init__(self, ts: TransitionSystem) -> None:
@@ -483,17 +483,17 @@ def _join(a: tuple | None, b: tuple | None) -> tuple | None:
     return (a[0] if a[0] > b[0] else b[0], tuple(map(min, a[1], b[1])))
 
 
-def _stmts(update) -> tuple:
+def stmts(update) -> tuple:
     return update.stmts if isinstance(update, Block) else (update,)
 
 
 _OPS = {"+=": lambda a, b: a + b, "-=": lambda a, b: a - b, "*=": lambda a, b: a * b, "/=": c_div, "%=": c_mod}
 
 
-class _Projections:
+class Projections:
     """The values a few cells take together at each location (module docstring), cached per cell tuple."""
 
-    def __init__(self, ts: TransitionSystem, cells: _Cells) -> None:
+    def __init__(self, ts: TransitionSystem, cells: Cells) -> None:
         self.ts, self.cells = ts, cells
         self.env = ts.env
         self.base = list(ts.initial()[1])
@@ -518,7 +518,7 @@ class _Projections:
                     tests.append(self.fn(part))
         steps: list = []
         top: set[int] = set()
-        for s in _stmts(edge.update):
+        for s in stmts(edge.update):
             if isinstance(s, Assign):
                 c = self.cells.element(s.target)
                 if c is None:
@@ -621,7 +621,7 @@ class _Projections:
 # ------------------------------------------------------------------ deltas
 
 
-def _writes(s, cells: _Cells) -> set[int]:
+def writes(s, cells: Cells) -> set[int]:
     """The cells statement ``s`` may write."""
     if isinstance(s, Assign):
         c = cells.element(s.target)
@@ -637,13 +637,13 @@ def _writes(s, cells: _Cells) -> set[int]:
     return out
 
 
-def _delta(edge, cell: int, cells: _Cells):
+def delta(edge, cell: int, cells: Cells):
     """``[(sign, expr)]`` with ``cell' = cell + sum(sign * expr)`` over the edge; None when it is no such update."""
     from .resource_faults import _increment
 
     out = []
     written: set[int] = set()
-    for s in _stmts(edge.update):
+    for s in stmts(edge.update):
         if isinstance(s, Assign) and cells.element(s.target) == cell:
             inc = _increment(s)
             if inc is None or inc[0] == 0:
@@ -653,7 +653,7 @@ def _delta(edge, cell: int, cells: _Cells):
                 return None
             out.append(inc)
             continue
-        w = _writes(s, cells)
+        w = writes(s, cells)
         if cell in w:
             return None
         written |= w
@@ -663,7 +663,7 @@ def _delta(edge, cell: int, cells: _Cells):
 class _Range:
     """Largest and least values of an edge's delta of a cell, over the projections at its source."""
 
-    def __init__(self, ts: TransitionSystem, cells: _Cells, proj: _Projections) -> None:
+    def __init__(self, ts: TransitionSystem, cells: Cells, proj: Projections) -> None:
         self.ts, self.cells, self.proj = ts, cells, proj
 
     def extremes(self, i: int, cell: int, flag: tuple[int, object] | None = None) -> tuple[int, int] | None:
@@ -683,7 +683,7 @@ class _Range:
         source, its guard's conjuncts over the tracked cells, ``flag`` open).
         """
         e = self.ts.edges[i]
-        d = _delta(e, cell, self.cells)
+        d = delta(e, cell, self.cells)
         if d is None:
             return None
         if not d and x is None:
@@ -742,8 +742,8 @@ def analyse_gains(ts: TransitionSystem, goal: Expr | None, objective: Expr | Non
     if objective.name not in lay or lay[objective.name].decl.shape or lay[objective.name].decl.is_bool:
         raise NoBound(f"{objective.name} is not a scalar integer variable")
     sign = 1 if sense == "max" else -1
-    cells = _Cells(ts)
-    proj = _Projections(ts, cells)
+    cells = Cells(ts)
+    proj = Projections(ts, cells)
     rng = _Range(ts, cells, proj)
     vcell = lay[objective.name].offset
     n_edges = len(ts.edges)
@@ -789,7 +789,7 @@ def analyse_gains(ts: TransitionSystem, goal: Expr | None, objective: Expr | Non
     const_writes: dict[int, set] = {}
     unflaggable: set[int] = set()
     for e in ts.edges:
-        for s in _stmts(e.update):
+        for s in stmts(e.update):
             if isinstance(s, Assign):
                 c = cells.element(s.target)
                 if c is not None and type(s.value) is Const and s.op == "=":
@@ -827,7 +827,7 @@ def analyse_gains(ts: TransitionSystem, goal: Expr | None, objective: Expr | Non
         """The flags (cell, open value) edge ``i`` closes."""
         e = ts.edges[i]
         out = []
-        for s in _stmts(e.update):
+        for s in stmts(e.update):
             if not (isinstance(s, Assign) and s.op == "=" and type(s.value) is Const):
                 continue
             c = cells.element(s.target)
@@ -892,8 +892,8 @@ def analyse_gains(ts: TransitionSystem, goal: Expr | None, objective: Expr | Non
 
     def entry_data(fl, ent: list[int]):
         """(x, tables, groups) for the entry edges ``ent`` of flag ``fl`` when they read one projected cell."""
-        deltas = [_delta(ts.edges[i], vcell, cells) for i in ent]
-        deltas += [_delta(ts.edges[i], b.cell, cells) for i in ent for b in budgets]
+        deltas = [delta(ts.edges[i], vcell, cells) for i in ent]
+        deltas += [delta(ts.edges[i], b.cell, cells) for i in ent for b in budgets]
         if any(d is None for d in deltas):
             return None, None, ()
         r: set[int] = set()
@@ -924,10 +924,10 @@ def analyse_gains(ts: TransitionSystem, goal: Expr | None, objective: Expr | Non
         groups: dict[frozenset, set] = {}
         for i, e in enumerate(ts.edges):
             w = None
-            for st in _stmts(e.update):
+            for st in stmts(e.update):
                 if isinstance(st, Assign) and cells.element(st.target) == x:
                     w = {st.value.value} if type(st.value) is Const and st.op == "=" else set(cells.domain(x))
-                elif x in _writes(st, cells):
+                elif x in writes(st, cells):
                     w = set(cells.domain(x))
             if w is None or not (reaches(e.dst) & srcs):
                 continue
@@ -1016,7 +1016,7 @@ def analyse_gains(ts: TransitionSystem, goal: Expr | None, objective: Expr | Non
         if not crossing[i]:
             continue
         e = ts.edges[i]
-        deltas = [_delta(e, vcell, cells)] + [_delta(e, b.cell, cells) for b in budgets]
+        deltas = [delta(e, vcell, cells)] + [delta(e, b.cell, cells) for b in budgets]
         if any(d is None for d in deltas):
             continue
         r = set()
@@ -1061,8 +1061,8 @@ def analyse_gains(ts: TransitionSystem, goal: Expr | None, objective: Expr | Non
     if ROUTE:
         from .route import route_for  # here, not at the top: importing SciPy's optimiser costs a CLI start
         route = route_for(ts, cells, out.flags, list(assigned.values()), [entries[fl] for fl in assigned],
-                          crossing, tabled, comp, cond, goal_comp, his, cross_cost, nb, _stmts,
-                          lambda st: _writes(st, cells))
+                          crossing, tabled, comp, cond, goal_comp, his, cross_cost, nb, stmts,
+                          lambda st: writes(st, cells))
         if isinstance(route, str):
             out.route_reason = route
         else:
