@@ -36,7 +36,9 @@ REPO = Path(__file__).resolve().parents[1]
 
 #: engine variants measured beside the engines: name -> (engine, plan_gtn options)
 VARIANTS = {"smt-nowindow": ("smt", {"window": False}), "smt-cubes": ("smt", {"method": "cubes"}),
-            "smt-relax": ("smt", {"relax": True}), "smt-lp": ("smt", {"relax": "lp"})}
+            "smt-relax": ("smt", {"relax": True}), "smt-lp": ("smt", {"relax": "lp"}),
+            "smt-lia": ("smt", {"solver": "lia"}), "smt-arcs": ("smt", {"arcs": True}),
+            "smt-lia-arcs": ("smt", {"solver": "lia", "arcs": True})}
 
 CHILD = r"""
 import json, resource, sys, time

@@ -179,6 +179,7 @@ def explicit_engine(gtn: GTN, *, timeout: float | None = None, max_states: int |
 
 def smt_engine(gtn: GTN, *, timeout: float | None = None, horizon: int | None = None,
                method: str = "loop", warm_start: bool = True, window: bool = True, relax: bool | str = False,
+               arcs: bool = False, solver: str = "fd",
                pruning: Callable | None = None, constraints: Callable | None = None) -> GtnPlanResult:
     """The task-level Z3 encoding; ``optimal`` only under the proven bound.
 
@@ -207,7 +208,7 @@ def smt_engine(gtn: GTN, *, timeout: float | None = None, horizon: int | None = 
             inc = found
     if relax not in (False, True, "lp"):
         raise OptionError(f"relax must be False, True or 'lp', got {relax!r}")
-    enc = TaskSMT(prob, window=window, relax=relax)
+    enc = TaskSMT(prob, window=window, relax=relax, arcs=arcs, solver=solver)
     left = None if timeout is None else max(0.001, timeout - (time.monotonic() - start))
     enc.check_faults(left)
     if constraints is not None:  # into the search only (the fault check covers every attempt)
@@ -218,7 +219,8 @@ def smt_engine(gtn: GTN, *, timeout: float | None = None, horizon: int | None = 
                   bound=prob.horizon if prob.complete else None, bound_reason=prob.bound_reason,
                   variables=st["variables"], clauses=st["clauses"], encode_seconds=st["encode_seconds"],
                   solve_seconds=st["solve_seconds"], peak_memory_bytes=_peak_rss(),
-                  search=f"z3 {method}" + (f", from the greedy plan (Λ {inc[1]})" if inc else "")
+                  search=f"z3 {method}" + (f" ({st['solver']})" if method == "loop" else "")
+                  + (f", from the greedy plan (Λ {inc[1]})" if inc else "")
                   + _window_note(st.get("window_dominance")),
                   extra={"models": st["models"], **({"window_dominance": st["window_dominance"]}
                                                     if "window_dominance" in st else {})})

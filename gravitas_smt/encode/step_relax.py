@@ -159,6 +159,32 @@ class StepRelaxation:
                     return lo
         return max(f, lo)
 
+    def step_range(self, r: Cell) -> tuple[int, int, int, int] | None:
+        """``(lo, dlo, hi, dhi)``: after ``j`` steps of any fault-free run, ``lo + j·dlo <= r <= hi + j·dhi``.
+
+        For a resource or the objective: every execution adds an offset ``o`` to ``r`` or sets
+        it to a constant ``k`` (anything else: None), so by induction over the steps ``r`` stays
+        within ``[min(r0, k..) + j·min(0, o..), max(r0, k..) + j·max(0, o..)]``, further held
+        below by the floor (:meth:`_floor`). An unused step keeps ``r``.
+        """
+        if not self.ok:
+            return None
+        r0 = int(self.an.decls[r[0]].init[r[1]])
+        lo = hi = r0
+        dlo = dhi = 0
+        for entries in self.entries.values():
+            for _, tr in entries:
+                if tr == "?":
+                    return None
+                s, o = tr.r_after.get(r, (1, 0))
+                if s == 1:
+                    dlo, dhi = min(dlo, o), max(dhi, o)
+                elif s == 0:
+                    lo, hi = min(lo, o), max(hi, o)
+                else:
+                    return None
+        return lo, dlo, hi, dhi
+
     # ---------------------------------------------------------------- per box
     def _coeffs(self, a: str, possible: Mapping[Cell, frozenset | None]) -> tuple | None:
         """``(g, {r: Δ})`` of ``a`` over the valuations ``possible`` allows; None: it cannot run."""

@@ -43,7 +43,7 @@ import time
 import z3
 
 from ..deadline import NEVER, Deadline, solver_time_left
-from ..errors import InternalError, ModelError
+from ..errors import InternalError, ModelError, OptionError
 from ..gtn.model import GTN
 from ..lang.decl import Layout
 from ..lang.interp import Env
@@ -52,6 +52,8 @@ from .task_level import TaskProblem
 from .z3expr import SymState, Z3Encoder, as_bool, as_int
 
 METHODS = ("loop", "optimize", "cubes")
+#: the loop's solver: ``fd`` Z3's finite-domain (SAT) solver where every integer is bounded, ``lia`` the default
+SOLVERS = ("fd", "lia")
 #: the ``cubes`` method hands a cube to Z3 once at most this many once-only tasks are still open
 CUBE_FREE = 0
 
@@ -60,8 +62,13 @@ class TaskSMT:
     """The Z3 encoding of one :class:`TaskProblem` over ``horizon`` steps (default: the problem's)."""
 
     def __init__(self, prob: TaskProblem, horizon: int | None = None, counts: bool = True,
-                 cuts: bool = False, objective: bool = True, window: bool = True, relax: bool | str = False) -> None:
+                 cuts: bool = False, objective: bool = True, window: bool = True, relax: bool | str = False,
+                 arcs: bool = False, solver: str = "fd") -> None:
         t0 = time.process_time()
+        if solver not in SOLVERS:
+            raise OptionError(f"unknown smt solver {solver!r}; choose one of {', '.join(SOLVERS)}")
+        self.solver = solver
+        self.solver_note = solver
         self.prob = prob
         self.window = window
         self._windows: list[z3.BoolRef] | None = None
@@ -181,6 +188,9 @@ class TaskSMT:
         elif relax and objective:
             self.relax_cuts = self._relax_cuts()
         A += self.relax_cuts
+        self.arcs = None
+        self.arc_cuts: list[z3.BoolRef] = self._arc_cuts() if arcs and objective else []
+        A += self.arc_cuts
         self.core = A  # without the declared ranges, which hold only while nothing faults
         self.base = A + ranges
         self.encode_seconds = time.process_time() - t0
@@ -256,6 +266,54 @@ class TaskSMT:
                 terms = [int(co[t][1][r]) * v for t, v in later if co[t][1][r]]
                 if terms:
                     out.append(z3.Sum(terms) <= as_int(self.S[j][r[0]][r[1]]) - int(rel.floor[r]))
+        return out
+
+    def _arc_cuts(self) -> list[z3.BoolRef]:
+        """The rows of :mod:`.step_arcs` over this unrolling, linked to the steps by 0/1 integers.
+
+        ``z[j, a, σ] = [a fires at j with the arc cell at σ]`` (bounded ``0..1``, so Z3's simplex
+        sees the box before the Booleans are decided), ``x[a, σ] = Σ_j z``, ``n[a] = Σ_j [a fires
+        at j]``, ``end[σ] = [the cell is σ after the last step]``, ``lam = Λ_H - Λ_0``. Every row
+        holds on every fault-free run (the module's argument), so they remove no plan.
+        """
+        from .step_arcs import task_arcs
+
+        import os
+        env = os.environ.get("ARCS", "")
+        arcs = task_arcs(self.prob, phases="nophase" not in env, subsets=int(env[-1]) if env[-1:].isdigit() else 0)
+        self.arcs = arcs
+        if not arcs.ok:
+            return []
+        g, H = self.gtn, self.H
+        hi = {a: self.prob.bound.executions.get(a) for a in arcs.actions}
+        hi = {a: H if h is None else min(h, H) for a, h in hi.items()}
+        out: list[z3.BoolRef] = []
+
+        def val(v):
+            return z3.BoolVal(v) if isinstance(v, bool) else z3.IntVal(int(v))
+
+        def at(j: int, cells, sigma) -> list[z3.BoolRef]:
+            return [self.S[j][c[0]][c[1]] == val(v) for c, v in zip(cells, sigma, strict=True) if v is not None]
+
+        def zero_one(name: str, cond) -> z3.ArithRef:
+            z = z3.Int(name)
+            out.extend([z >= 0, z <= 1, z == z3.If(cond, 1, 0)])
+            return z
+
+        term: dict = {("lam",): as_int(self.lam) - as_int(self.S[0][g.objective][0])}
+        for a in arcs.actions:
+            term[("n", a)] = z3.Sum([zero_one(f"n_{a}@{j}", self.fire[j][a]) for j in range(H)]) if H else z3.IntVal(0)
+        for ac in arcs.cells:
+            tag = ac.name()
+            for a, sigma in ac.arcs():
+                zs = [zero_one(f"arc_{tag}_{a}_{sigma}@{j}", z3.And(self.fire[j][a], *at(j, ac.cells, sigma)))
+                      for j in range(H)]
+                term[("x", ac.cells, a, sigma)] = z3.Sum(zs) if zs else z3.IntVal(0)
+            for sigma in ac.values:
+                term[("end", ac.cells, sigma)] = zero_one(f"end_{tag}_{sigma}", z3.And(at(H, ac.cells, sigma)))
+        for r in arcs.rows(hi):
+            lhs = z3.Sum([c * term[k] for k, c in r.coef]) if r.coef else z3.IntVal(0)
+            out.append(lhs <= r.rhs if r.sense == "<=" else lhs == r.rhs)
         return out
 
     def _relax_cuts(self) -> list[z3.BoolRef]:
@@ -401,6 +459,50 @@ class TaskSMT:
                     break
         return best, True, st["models"], st
 
+    def _solver(self, search: list, bounds: list | None, best) -> z3.Solver:
+        """The solver of the ``Λ > best`` loop: Z3's finite-domain (SAT) solver when ``bounds``
+        bound every integer term, else the default one (faster than ``QF_LIA`` here:
+        docs/decisions/2026-12-16-task-level-smt.md)."""
+        s = z3.SolverFor("QF_FD") if bounds is not None else z3.Solver()
+        s.add(search + (bounds or []))
+        if best is not None:
+            s.add(self.lam > best[1])
+        return s
+
+    def finite_bounds(self) -> tuple[list[z3.BoolRef] | None, str]:
+        """Bounds on every written integer cell at every step, or None with the reason.
+
+        Declared ranges are in :attr:`base` already; a resource or the objective without one is
+        bounded by :meth:`~.step_relax.StepRelaxation.step_range` (and its floor) at step ``j``:
+        invariants of every fault-free run, so they remove no plan. With them every integer of
+        the search is bounded and Z3's finite-domain solver (bit-blasting to SAT) applies.
+        """
+        from .step_relax import INF, task_relaxation
+
+        rel = task_relaxation(self.prob)
+        out: list[z3.BoolRef] = []
+        for d in self.gtn.variables:
+            if d.name not in self.written or d.is_bool or (d.lo is not None and d.hi is not None):
+                continue
+            for k in range(d.size):
+                c = (d.name, k)
+                rng = rel.step_range(c) if rel.ok and c in rel.an.R else None
+                if rng is None:
+                    return None, f"lia ({d.name} has no bound)"
+                lo, dlo, hi, dhi = rng
+                floor = rel.floor.get(c, -INF)
+                for j in range(self.H + 1):
+                    low, high = lo + j * dlo, hi + j * dhi
+                    if d.lo is not None:
+                        low = max(low, d.lo)
+                    if floor != -INF:
+                        low = max(low, int(floor))
+                    if d.hi is not None:
+                        high = min(high, d.hi)
+                    v = as_int(self.S[j][d.name][k])
+                    out += [v >= low, v <= high]
+        return out, "finite domain (sat)"
+
     # ---------------------------------------------------------------- queries
     def decode(self, model: z3.ModelRef) -> tuple[str, ...]:
         return self.prob.automaton.plan(
@@ -468,15 +570,18 @@ class TaskSMT:
         elif method == "cubes":
             best, proven, models, cstats = self._solve_cubes(window, deadline, incumbent)
         else:
-            # measured faster here than SolverFor("QF_LIA"): docs/decisions/2026-12-16-task-level-smt.md
-            s = z3.Solver()
-            s.add(self.base + self.no_fault + [self.goal] + window)
-            if incumbent is not None:
-                s.add(self.lam > incumbent[1])
+            search = self.base + self.no_fault + [self.goal] + window
+            bounds, self.solver_note = self.finite_bounds() if self.solver == "fd" else (None, "lia")
+            s = self._solver(search, bounds, best)
             while True:
                 if not solver_time_left(s, deadline):
                     break
                 r = s.check()
+                if r == z3.unknown and bounds is not None and not _ran_out(s):
+                    # the finite-domain solver met an unbounded term (a caller's constraint): lia
+                    bounds, self.solver_note = None, f"lia (the finite-domain solver gave up: {s.reason_unknown()})"
+                    s = self._solver(search, None, best)
+                    continue
                 if r == z3.unsat:
                     proven = True
                     break
@@ -493,6 +598,7 @@ class TaskSMT:
             "variables": self.H * (len(self.prob.automaton.edges) + sum(len(v) for k, v in self.S[0].items()
                                                                        if k in self.written)),
             "clauses": len(self.base) + len(self.no_fault) + len(self.windows()),
+            "solver": self.solver_note,
         }
         if method == "cubes":
             stats["cubes"] = cstats
@@ -502,3 +608,9 @@ class TaskSMT:
                                          "exclusions": len(self._windows),
                                          "seconds": round(self.dominance.stats.get("seconds", 0.0), 3)}
         return best, proven, stats
+
+
+def _ran_out(s: z3.Solver) -> bool:
+    """Whether an ``unknown`` from ``s`` is the time limit (or an interruption), not a give-up."""
+    why = s.reason_unknown()
+    return any(w in why for w in ("timeout", "canceled", "resource", "interrupted"))
