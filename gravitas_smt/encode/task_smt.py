@@ -278,9 +278,7 @@ class TaskSMT:
         """
         from .step_arcs import task_arcs
 
-        import os
-        env = os.environ.get("ARCS", "")
-        arcs = task_arcs(self.prob, phases="nophase" not in env, subsets=int(env[-1]) if env[-1:].isdigit() else 0)
+        arcs = task_arcs(self.prob)
         self.arcs = arcs
         if not arcs.ok:
             return []
