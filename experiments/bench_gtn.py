@@ -14,10 +14,11 @@ An engine that misses the per-run limit on some instance of a size is not run on
     python experiments/bench_gtn.py --sizes 6,8 --engines smt,smt-nowindow,oracle   # window dominance off/on
 
 ``smt-nowindow`` is the smt engine with ``window=False`` (no window dominance,
-:mod:`gravitas_smt.encode.window_dominance`), for the side-by-side ratio; ``smt-cubes``
-(``method="cubes"``: branch and bound over the once-only tasks by the execution-count
-relaxation, :mod:`gravitas_smt.encode.step_relax`, Z3 per cube), ``smt-relax`` and ``smt-lp``
-(that relaxation's implied cuts, Lagrangian or linear 0/1) are the variants of 2026-12-17.
+:mod:`gravitas_smt.encode.window_dominance`), for the side-by-side ratio; ``smt-lia`` the smt
+engine on Z3's default (simplex) solver instead of the finite-domain one (``solver="lia"``);
+``smt-arcs`` and ``smt-lia-arcs`` add the arc relaxation's rows (``arcs=True``,
+:mod:`gravitas_smt.encode.step_arcs`). The variants of 2026-12-17 (``smt-cubes``, ``smt-relax``,
+``smt-lp``) were removed with the options they measured (docs/decisions/2026-12-17-task-arcs.md).
 
 Targets (issue 12): smt proven optimal at 6 segments <= 5 s, 8 <= 10 s, 12 <= 60 s; maxsat no
 slower; peak memory <= 500 MB.
@@ -35,8 +36,7 @@ from pathlib import Path
 REPO = Path(__file__).resolve().parents[1]
 
 #: engine variants measured beside the engines: name -> (engine, plan_gtn options)
-VARIANTS = {"smt-nowindow": ("smt", {"window": False}), "smt-cubes": ("smt", {"method": "cubes"}),
-            "smt-relax": ("smt", {"relax": True}), "smt-lp": ("smt", {"relax": "lp"}),
+VARIANTS = {"smt-nowindow": ("smt", {"window": False}),
             "smt-lia": ("smt", {"solver": "lia"}), "smt-arcs": ("smt", {"arcs": True}),
             "smt-lia-arcs": ("smt", {"solver": "lia", "arcs": True})}
 

@@ -178,17 +178,17 @@ def explicit_engine(gtn: GTN, *, timeout: float | None = None, max_states: int |
 
 
 def smt_engine(gtn: GTN, *, timeout: float | None = None, horizon: int | None = None,
-               method: str = "loop", warm_start: bool = True, window: bool = True, relax: bool | str = False,
+               method: str = "loop", warm_start: bool = True, window: bool = True,
                arcs: bool = False, solver: str = "fd",
                pruning: Callable | None = None, constraints: Callable | None = None) -> GtnPlanResult:
     """The task-level Z3 encoding; ``optimal`` only under the proven bound.
 
     ``window``: exclude consecutive task executions that another order does at least as well
     (:mod:`gravitas_smt.encode.window_dominance`; only where its monotonicity proof holds).
-    ``method``: ``loop`` (``Λ > best``), ``optimize`` or ``cubes`` (branch and bound over the
-    once-only tasks by :mod:`gravitas_smt.encode.step_relax`'s bound, Z3 per cube); ``relax``:
-    add that relaxation's implied cuts (``True``: Lagrangian suffix cuts, ``"lp"``: linear 0/1
-    form); both off by default (slower where measured: docs/decisions/2026-12-17-gtn-relaxation.md).
+    ``method``: ``loop`` (``Λ > best``) or ``optimize``; ``solver``: the loop's solver, ``fd``
+    (Z3's finite-domain solver where every integer is bounded, else the default one) or ``lia``;
+    ``arcs``: add the arc relaxation's rows (:mod:`gravitas_smt.encode.step_arcs`; off: slower
+    where measured, docs/decisions/2026-12-17-task-arcs.md).
     ``pruning``, ``constraints``: a front end's providers (the module docstring).
     """
     from .encode.task_level import task_problem
@@ -206,9 +206,7 @@ def smt_engine(gtn: GTN, *, timeout: float | None = None, horizon: int | None = 
         found = greedy_plan(gtn)
         if found is not None:
             inc = found
-    if relax not in (False, True, "lp"):
-        raise OptionError(f"relax must be False, True or 'lp', got {relax!r}")
-    enc = TaskSMT(prob, window=window, relax=relax, arcs=arcs, solver=solver)
+    enc = TaskSMT(prob, window=window, arcs=arcs, solver=solver)
     left = None if timeout is None else max(0.001, timeout - (time.monotonic() - start))
     enc.check_faults(left)
     if constraints is not None:  # into the search only (the fault check covers every attempt)

@@ -37,7 +37,7 @@ Each action has at most one *primary* arc cell; ``gain(a, σ)`` is the most one 
 Λ over the valuations matching ``σ`` (over the action's enabled valuations), ``use(a, σ, r)``
 the least it takes of ``r`` (``-Δ`` of an update ``r + Δ``). Then ``Λ_end - Λ_0 <= Σ gain ·
 x`` (``gain(a) · n[a]`` without a primary cell), and per resource ``r`` with a floor ``f``
-(:meth:`~.step_relax.StepRelaxation._floor`: no reachable state has less), the uses between
+(:meth:`~.step_relax.StepSummary._floor`: no reachable state has less), the uses between
 the start and a reset, or a reset and the next, or to the end, add up to at most what ``r`` held
 at the piece's start minus what it holds at its end (at least ``max(need, f)`` before a reset
 that needs ``r >= need``, ``f`` at the end): with a phase cell, one row per phase
@@ -75,7 +75,7 @@ from collections.abc import Iterable, Mapping, Sequence
 from dataclasses import dataclass
 
 from ..lang.decl import VarDecl
-from .step_relax import INF, StepRelaxation
+from .step_relax import INF, StepSummary
 from .window_dominance import CUBE_LIMIT, Cell, Step
 
 #: most tuples an arc cell may take (more: the cell is left out; the rows grow with it)
@@ -129,14 +129,14 @@ class StepArcs:
     ``ok`` False (with ``reason``): nothing to add (no arc cell, or Λ not read exactly).
     ``cells`` the arc cells; ``primary[a]`` the arc cell of ``a``'s gain and uses (None: none);
     ``gain[a]`` per key ``{σ: gain}`` (``{None: gain}`` without a primary cell); :meth:`rows`
-    the linear rows for given execution bounds, over the keys of :meth:`keys`.
+    the linear rows for given execution bounds, over the keys of :meth:`variables`.
     """
 
     def __init__(self, steps: Sequence[Step], variables: Sequence[VarDecl], consts, funcs,
                  objective: str, resources: Iterable[str], *, cap: int = CUBE_LIMIT,
                  phases: bool = True, subsets: int = 0) -> None:
         self.subsets = subsets
-        rel = StepRelaxation(steps, variables, consts, funcs, objective, resources, cap=cap)
+        rel = StepSummary(steps, variables, consts, funcs, objective, resources, cap=cap)
         self.rel = rel
         self.actions = rel.actions
         self.cells: list[ArcCell] = []
@@ -402,7 +402,7 @@ class StepArcs:
             return [(("n", a), int(per_key[None]))] if None in per_key else []
         return [(("x", ac.cells, a, k), int(x)) for k, x in per_key.items()]
 
-    def keys(self) -> list[Key]:
+    def variables(self) -> list[Key]:
         """Every key the rows may name (for an encoder to define)."""
         out: list[Key] = [("lam",), *(("n", a) for a in self.actions)]
         for ac in self.cells:

@@ -23,11 +23,13 @@ Generic for any GTN (nothing here knows a mission family). Over a horizon of ``H
   so the optimum is unchanged, but they are never part of :meth:`TaskSMT.check_faults` or
   :meth:`TaskSMT.verify_bound`.
 
-- optional, off by default (measured slower on the pipeline family:
-  docs/decisions/2026-12-17-gtn-relaxation.md): the execution-count relaxation of
-  :mod:`.step_relax` as implied cuts at every step (``relax``), and the ``cubes`` method, a
-  branch and bound over the once-only tasks that drops the cubes whose relaxation bound does not
-  beat the best plan and hands the rest to Z3 under assumptions.
+- the solver of the ``Λ > best`` loop (``solver``): ``fd``, the default, is Z3's finite-domain
+  solver (bounded integers bit-blasted to SAT), used where :meth:`TaskSMT.finite_bounds` bounds
+  every integer of the search (declared ranges, and per-step invariant ranges of the resources
+  and Λ); ``lia`` the default Z3 solver (simplex), used otherwise and when the finite-domain
+  solver gives up on a caller's constraint. Measured: docs/decisions/2026-12-17-task-arcs.md;
+- optional, off (measured slower on the pipeline family, the same record): the arc relaxation of
+  :mod:`.step_arcs` as implied linear rows over 0/1 integers linked to the steps (``arcs``).
 
 ``optimal`` only when the horizon is the proven bound; otherwise the answer is the best plan
 within ``k`` executions. :meth:`TaskSMT.verify_bound` checks a bound independently: no
@@ -51,18 +53,16 @@ from .task_bound import _writes
 from .task_level import TaskProblem
 from .z3expr import SymState, Z3Encoder, as_bool, as_int
 
-METHODS = ("loop", "optimize", "cubes")
+METHODS = ("loop", "optimize")
 #: the loop's solver: ``fd`` Z3's finite-domain (SAT) solver where every integer is bounded, ``lia`` the default
 SOLVERS = ("fd", "lia")
-#: the ``cubes`` method hands a cube to Z3 once at most this many once-only tasks are still open
-CUBE_FREE = 0
 
 
 class TaskSMT:
     """The Z3 encoding of one :class:`TaskProblem` over ``horizon`` steps (default: the problem's)."""
 
     def __init__(self, prob: TaskProblem, horizon: int | None = None, counts: bool = True,
-                 cuts: bool = False, objective: bool = True, window: bool = True, relax: bool | str = False,
+                 cuts: bool = False, objective: bool = True, window: bool = True,
                  arcs: bool = False, solver: str = "fd") -> None:
         t0 = time.process_time()
         if solver not in SOLVERS:
@@ -182,12 +182,6 @@ class TaskSMT:
         self.lam = as_int(S[H][g.objective][0])
         if cuts and objective:
             A += self._prefix_cuts()
-        self.relax_cuts: list[z3.BoolRef] = []
-        if relax == "lp" and objective:
-            self.relax_cuts = self._lp_cuts()
-        elif relax and objective:
-            self.relax_cuts = self._relax_cuts()
-        A += self.relax_cuts
         self.arcs = None
         self.arc_cuts: list[z3.BoolRef] = self._arc_cuts() if arcs and objective else []
         A += self.arc_cuts
@@ -224,48 +218,6 @@ class TaskSMT:
                 terms = [m * later[t] for t, m in amounts.items() if m > 0 and t in later]
                 if terms and r in self.written:
                     out.append(z3.Sum(terms) <= self.S[j][r][0])
-        return out
-
-    def _lp_cuts(self) -> list[z3.BoolRef]:
-        """The relaxation as linear constraints over 0/1 integers ``y[j][t]`` (``t`` fires at ``j``).
-
-        For every step ``j``: ``Λ_H - Λ_j <= Σ_{i >= j, t} g_t·y[i][t]`` and, per resource
-        ``r`` of the relaxation, ``Σ_{i >= j, t} use_{t,r}·y[i][t] <= r_j - floor_r``, with
-        ``Σ_t y[j][t] <= 1``: Z3's simplex sees them as one linear program (Booleans alone it
-        does not), so ``Λ > best`` can be refuted from the budgets left at ``j``.
-        """
-        from .step_relax import task_relaxation
-
-        rel = task_relaxation(self.prob)
-        hi = {a: self.prob.bound.executions.get(a) for a in rel.actions}
-        hi = {a: self.H if h is None else min(h, self.H) for a, h in hi.items()}
-        co = rel.coefficients(hi)
-        inf = float("inf")
-        if not co or any(abs(g) == inf for g, _ in co.values()):
-            return []
-        g = self.gtn
-        out: list[z3.BoolRef] = []
-        y = []
-        for j in range(self.H):
-            row = {}
-            for t in self.tasks:
-                if t not in co:
-                    continue
-                v = z3.Int(f"y_{t}@{j}")
-                out += [v == z3.If(self.fire[j][t], 1, 0)]
-                row[t] = v
-            out.append(z3.Sum([*row.values(), z3.IntVal(0)]) <= 1)
-            y.append(row)
-        res = [r for r in rel.res if abs(rel.floor[r]) != inf
-               and all(abs(u[r]) != inf for _, u in co.values()) and r[0] in self.written]
-        for j in range(self.H - 1, -1, -1):
-            later = [(t, v) for i in range(j, self.H) for t, v in y[i].items()]
-            out.append(self.lam - as_int(self.S[j][g.objective][0])
-                       <= z3.Sum([int(co[t][0]) * v for t, v in later if co[t][0]] or [z3.IntVal(0)]))
-            for r in res:
-                terms = [int(co[t][1][r]) * v for t, v in later if co[t][1][r]]
-                if terms:
-                    out.append(z3.Sum(terms) <= as_int(self.S[j][r[0]][r[1]]) - int(rel.floor[r]))
         return out
 
     def _arc_cuts(self) -> list[z3.BoolRef]:
@@ -314,38 +266,6 @@ class TaskSMT:
             out.append(lhs <= r.rhs if r.sense == "<=" else lhs == r.rhs)
         return out
 
-    def _relax_cuts(self) -> list[z3.BoolRef]:
-        """Suffix cuts of :meth:`~.step_relax.StepRelaxation.cut` at every step ``j``.
-
-        ``D·Λ_H <= D·Λ_j + Σ_r m_r·(r_j - floor_r) + Σ_t max(0, coef_t)·(executions of t from
-        j on)``: what the plan's own remaining steps can still add, priced against the budgets
-        left at ``j``. Implied by every plan (the relaxation's soundness), so they remove none.
-        """
-        from .step_relax import task_relaxation
-
-        rel = task_relaxation(self.prob)
-        hi = {a: self.prob.bound.executions.get(a) for a in rel.actions}
-        hi = {a: self.H if h is None else min(h, self.H) for a, h in hi.items()}
-        cut = rel.cut(hi)
-        if cut is None:
-            return []
-        den, m, coef = cut
-        g = self.gtn
-        out: list[z3.BoolRef] = []
-        later: dict[str, z3.ArithRef] = {t: z3.IntVal(0) for t in self.tasks if coef.get(t, 0) > 0}
-        for j in range(self.H - 1, -1, -1):
-            for t in later:
-                c = z3.Int(f"rest_{t}@{j}")
-                out.append(c == later[t] + z3.If(self.fire[j][t], 1, 0))
-                later[t] = c
-            rhs = [den * as_int(self.S[j][g.objective][0])]
-            for (name, k), mr in m.items():
-                if mr:
-                    rhs.append(mr * (as_int(self.S[j][name][k]) - int(rel.floor[(name, k)])))
-            rhs += [coef[t] * later[t] for t in later]
-            out.append(den * self.lam <= z3.Sum(rhs))
-        return out
-
     def windows(self, deadline: Deadline = NEVER) -> list[z3.BoolRef]:
         """The window-dominance exclusions (:mod:`.window_dominance`) over this unrolling.
 
@@ -375,88 +295,6 @@ class TaskSMT:
                         self._windows.append(z3.Not(z3.And(lits)))
         return self._windows
 
-    def _solve_cubes(self, window, deadline, incumbent, free: int | None = None):
-        """Branch and bound over the once-only tasks, Z3 on the cubes the relaxation keeps.
-
-        A cube fixes, for some tasks that run at most once, whether they run, and for a task
-        that resets a resource, the values of the cells it reads when it runs (its way in,
-        which decides what the reset costs and gives); its bound is
-        :class:`~.step_relax.StepRelaxation`'s over what the cube leaves open. A cube whose
-        bound does not beat the best plan is dropped without Z3; one with at most ``free``
-        (:data:`CUBE_FREE`) open tasks is solved by one incremental solver under assumptions
-        (``ran[t]``, its negation, ``way[t, σ]``), ``Λ > best`` added as the best improves.
-        The cubes partition the plans (a task runs or not; once, then with one valuation), so
-        when every cube is dropped or unsat no plan beats the answer.
-        """
-        from .step_relax import task_relaxation
-
-        free = CUBE_FREE if free is None else free
-        rel = task_relaxation(self.prob)
-        hi0 = {a: self.prob.bound.executions.get(a) for a in rel.actions}
-        if self.prob.horizon == self.H:  # no more executions than the unrolling has steps
-            hi0 = {a: self.H if h is None else min(h, self.H) for a, h in hi0.items()}
-        root = rel.bound({}, hi0)
-        resets = set(rel.resets())
-        # the resets first (their way in is where the bound is loosest), then by their bound
-        once = sorted((a for a, h in hi0.items() if h == 1 and a in self.fire[0]) if self.H else (),
-                      key=lambda a: (a not in resets, -rel.bound({a: 1}, hi0), a))
-        resets &= set(once)
-        s = z3.Solver()
-        s.add(self.base + self.no_fault + [self.goal] + window)
-        ran = {a: z3.Bool(f"ran_{a}") for a in once}
-        for a, b in ran.items():
-            s.add(b == z3.Or([self.fire[j][a] for j in range(self.H)]))
-        way_lit: dict[tuple, z3.BoolRef] = {}
-
-        def way(a: str, sigma: dict) -> z3.BoolRef:
-            key = (a, tuple(sorted(sigma.items())))
-            if key not in way_lit:
-                b = z3.Bool(f"way_{a}_{len(way_lit)}")
-                s.add(b == z3.Or([z3.And(self.fire[j][a], *(self.S[j][n][k] == v for (n, k), v in sigma.items()))
-                                  for j in range(self.H)]))
-                way_lit[key] = b
-            return way_lit[key]
-
-        best = incumbent
-        if best is not None:
-            s.add(self.lam > best[1])
-        st = {"relaxation": rel.reason, "root_bound": root, "nodes": 0, "pruned": 0, "z3_calls": 0, "models": 0}
-        stack: list[tuple[dict[str, int], dict[str, dict]]] = [({}, {})]
-        while stack:
-            if deadline is not None and time.monotonic() >= deadline:
-                return best, False, st["models"], st
-            fx, wy = stack.pop()
-            st["nodes"] += 1
-            ub = rel.bound(fx, {**hi0, **fx}, wy)
-            if ub == float("-inf") or (best is not None and ub <= best[1]):
-                st["pruned"] += 1
-                continue
-            open_ = [a for a in once if a not in fx]
-            if len(open_) > free:
-                a = open_[0]
-                stack.append(({**fx, a: 0}, wy))
-                for sigma in (rel.ways(a) if a in resets else [{}])[::-1]:
-                    stack.append(({**fx, a: 1}, {**wy, a: sigma} if sigma else wy))
-                continue
-            assume = [ran[a] if v else z3.Not(ran[a]) for a, v in fx.items()]
-            assume += [way(a, sg) for a, sg in wy.items()]
-            while True:
-                if not solver_time_left(s, deadline):
-                    return best, False, st["models"], st
-                st["z3_calls"] += 1
-                r = s.check(*assume)
-                if r == z3.unsat:
-                    break
-                if r != z3.sat:
-                    return best, False, st["models"], st
-                m = s.model()
-                st["models"] += 1
-                best = (self.decode(m), m.eval(self.lam).as_long())
-                s.add(self.lam > best[1])
-                if ub <= best[1]:
-                    break
-        return best, True, st["models"], st
-
     def _solver(self, search: list, bounds: list | None, best) -> z3.Solver:
         """The solver of the ``Λ > best`` loop: Z3's finite-domain (SAT) solver when ``bounds``
         bound every integer term, else the default one (faster than ``QF_LIA`` here:
@@ -471,13 +309,13 @@ class TaskSMT:
         """Bounds on every written integer cell at every step, or None with the reason.
 
         Declared ranges are in :attr:`base` already; a resource or the objective without one is
-        bounded by :meth:`~.step_relax.StepRelaxation.step_range` (and its floor) at step ``j``:
+        bounded by :meth:`~.step_relax.StepSummary.step_range` (and its floor) at step ``j``:
         invariants of every fault-free run, so they remove no plan. With them every integer of
         the search is bounded and Z3's finite-domain solver (bit-blasting to SAT) applies.
         """
-        from .step_relax import INF, task_relaxation
+        from .step_relax import INF, task_summary
 
-        rel = task_relaxation(self.prob)
+        rel = task_summary(self.prob)
         out: list[z3.BoolRef] = []
         for d in self.gtn.variables:
             if d.name not in self.written or d.is_bool or (d.lo is not None and d.hi is not None):
@@ -565,8 +403,6 @@ class TaskSMT:
                 best, proven, models = (self.decode(m), m.eval(self.lam).as_long()), True, 1
             elif r == z3.unsat:
                 proven = True
-        elif method == "cubes":
-            best, proven, models, cstats = self._solve_cubes(window, deadline, incumbent)
         else:
             search = self.base + self.no_fault + [self.goal] + window
             bounds, self.solver_note = self.finite_bounds() if self.solver == "fd" else (None, "lia")
@@ -598,8 +434,6 @@ class TaskSMT:
             "clauses": len(self.base) + len(self.no_fault) + len(self.windows()),
             "solver": self.solver_note,
         }
-        if method == "cubes":
-            stats["cubes"] = cstats
         if self.dominance is not None:
             stats["window_dominance"] = {"sound": self.dominance.sound, "reason": self.dominance.reason,
                                          "forbidden": len(self.dominance.forbidden),

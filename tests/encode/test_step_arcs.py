@@ -75,7 +75,7 @@ def violations(prob, max_len: int) -> list:
     bad = []
     for done, end in all_runs:
         val = key_values(arcs, steps, lam0, done, end)
-        assert set(val) <= set(arcs.keys())  # the run names only keys the rows know
+        assert set(val) <= set(arcs.variables())  # the run names only keys the rows know
         bad += [(r, [a for a, _ in done]) for r in rows if not r.holds(val)]
     return bad
 
@@ -100,7 +100,7 @@ def test_the_arc_bound_is_at_least_the_optimum():
     inst, prob = family.instance(3, 0), task_problem(family.pipeline(3, 0))
     arcs = task_arcs(prob)
     hi = {a: min(prob.bound.executions[a], prob.horizon) for a in arcs.actions}
-    var = {k: z3.Real(str(k)) for k in arcs.keys()}
+    var = {k: z3.Real(str(k)) for k in arcs.variables()}
     opt = z3.Optimize()
     opt.add([v >= 0 for k, v in var.items() if k != ("lam",)])
     for r in arcs.rows(hi):

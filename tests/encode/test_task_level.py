@@ -79,38 +79,44 @@ def test_a_reachable_fault_is_reported_with_its_trace():
     assert exc.value.trace[-1] == "bump"
 
 
-# ------------------------------------------------------------------ the relaxation's options (2026-12-17)
-@pytest.mark.parametrize("opts", [{"method": "cubes"}, {"relax": True}, {"relax": "lp"}], ids=str)
-def test_cubes_and_relaxation_cuts_keep_the_optimum(opts):
+# ------------------------------------------------------------------ the loop's solver (2026-12-17)
+def test_the_finite_domain_and_default_solvers_agree_with_the_oracle():
     from tests.gtn.pipeline_oracle import optimum as oracle
 
-    prob = task_problem(family.pipeline(1, 3))
-    enc = TaskSMT(prob, relax=opts.get("relax", False), window=False)
-    best, proven, st = enc.solve(opts.get("method", "loop"))
-    assert proven and best[1] == oracle(family.instance(1, 3))[0]
-    if "method" in opts:
-        assert st["cubes"]["nodes"] >= 1 and st["cubes"]["root_bound"] >= best[1]
+    prob = task_problem(family.pipeline(2, 3))
+    want = oracle(family.instance(2, 3))[0]
+    for solver in ("fd", "lia"):
+        enc = TaskSMT(prob, solver=solver)
+        best, proven, st = enc.solve()
+        assert proven and best[1] == want
+        assert st["solver"] == ("finite domain (sat)" if solver == "fd" else "lia")
 
 
-@pytest.mark.slow
-@pytest.mark.parametrize(("seed", "opts"), [(0, {"method": "cubes"}), (1, {"relax": True}), (2, {"relax": "lp"})],
-                         ids=str)
-def test_cubes_and_relaxation_cuts_agree_with_the_oracle(seed, opts):
-    from gravitas_smt.gtn_plan import plan_gtn
-    from tests.gtn.pipeline_oracle import optimum as oracle
+def test_the_finite_domain_bounds_cover_every_integer_and_hold_at_the_start():
+    import z3
 
-    r = plan_gtn(family.pipeline(3, seed), "smt", **opts)
-    assert r.status.value == "optimal" and r.lambda_ == oracle(family.instance(3, seed))[0]
-
-
-def test_cubes_stop_at_the_time_limit_unproven():
-    prob = task_problem(family.pipeline(1, 3))
-    best, proven, _ = TaskSMT(prob, window=False).solve("cubes", timeout=0.0)
-    assert not proven
+    enc = TaskSMT(task_problem(family.pipeline(2, 0)))
+    bounds, why = enc.finite_bounds()
+    assert bounds is not None, why
+    s = z3.Solver()
+    s.add(enc.core + bounds)
+    assert s.check() == z3.sat  # the initial state and some run satisfy them
 
 
-def test_an_unknown_relax_option_is_refused():
+def test_an_unbounded_constraint_falls_back_to_the_default_solver():
+    import z3
+
+    enc = TaskSMT(task_problem(family.pipeline(1, 3)))
+    free = z3.Int("free")  # a caller's constraint over an integer no bound covers
+    enc.base = [*enc.base, free >= enc.lam]
+    best, proven, st = enc.solve()
+    assert proven and st["solver"].startswith("lia (the finite-domain solver gave up")
+
+
+def test_an_unknown_solver_is_refused():
     from gravitas_smt.gtn_plan import plan_gtn
 
     with pytest.raises(OptionError):
-        plan_gtn(family.pipeline(1, 0), "smt", relax="maybe")
+        plan_gtn(family.pipeline(1, 0), "smt", solver="maybe")
+    with pytest.raises(OptionError):
+        plan_gtn(family.pipeline(1, 0), "smt", relax=True)  # removed on 2026-12-17: an unknown option
