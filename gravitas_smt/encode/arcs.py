@@ -48,7 +48,7 @@ import z3
 
 from ..lang.ast import TRUE, Assign, Binary, Const, Expr, Name, Op
 from ..lang.build import conjuncts
-from ..ts.gains import Cells, NoBound, Projections, delta, stmts, writes
+from ..ts.gains import Cells, NoBound, Projections, delta, objective_cell, stmts, writes
 
 
 @dataclass(frozen=True)
@@ -139,16 +139,10 @@ def _original(system):
 
 def analyse_arcs(system, goal: Expr | None, objective: Expr | None, sense: str | None) -> Arcs:
     """The arc analysis of the query on ``system`` (module docstring); raises :class:`NoBound` with the reason."""
-    if sense not in ("max", "min") or type(objective) is not Name:
-        raise NoBound("the objective is not max or min of a variable")
     ts = _original(system)
-    lay = ts.layout
-    if objective.name not in lay or lay[objective.name].decl.shape or lay[objective.name].decl.is_bool:
-        raise NoBound(f"{objective.name} is not a scalar integer variable")
-    sign = 1 if sense == "max" else -1
+    sign, vcell = objective_cell(ts, objective, sense)
     cells = Cells(ts)
     proj = Projections(ts, cells)
-    vcell = lay[objective.name].offset
     n_edges = len(system.edges)
     chains = [_chain(system, i) for i in range(n_edges)]
 

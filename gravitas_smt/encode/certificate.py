@@ -51,6 +51,7 @@ from ..lang.interp import evaluate
 from ..ts.gains import NoBound
 from ..ts.resources import analyse
 from .arcs import analyse_arcs
+from .potential import by_location
 from .unroll import Unrolling
 from .z3expr import as_bool, as_int
 
@@ -368,17 +369,9 @@ class Knapsack:
             t = u.var(name, j, idx)
             return t == (z3.BoolVal(bool(a)) if z3.is_bool(t) else z3.IntVal(int(a)))
 
-        def by_loc(vals: dict) -> z3.ArithRef:
-            top = max(vals.values())
-            t: z3.ArithRef = z3.IntVal(top)
-            for x, v in sorted(vals.items()):
-                if v != top:
-                    t = z3.If(loc == x, v, t)
-            return t
-
         name, idx, _ = g.cells.decl[self.cell]
         cap = z3.Sum([u.var(name, j, idx)] + [z3.If(is_open(c, a), up, 0) for c, a, up in self.refills])
-        ahead = by_loc({x: g.ahead[x] for x in locs})
+        ahead = by_location(loc, {x: g.ahead[x] for x in locs})
         out = []
         for lam in self.lambdas:
             p, q = lam.numerator, lam.denominator
@@ -386,7 +379,7 @@ class Knapsack:
             for c, a, vals, cost in self.items:
                 scaled = {x: max(0, q * vals[x] - p * cost) for x in locs}
                 if any(scaled.values()):
-                    parts.append(z3.If(is_open(c, a), by_loc(scaled), 0))
+                    parts.append(z3.If(is_open(c, a), by_location(loc, scaled), 0))
             out.append((z3.Sum(parts), q))
         return out
 

@@ -308,7 +308,7 @@ class GainsBound:
         locs = self._locations(u.system)
         loc = u.loc(j)
         out: list[z3.BoolRef] = [loc != x for x in locs if g.ahead[x] is None]
-        terms = [_by_location(loc, {x: g.ahead[x] for x in locs if g.ahead[x] is not None})]
+        terms = [by_location(loc, {x: g.ahead[x] for x in locs if g.ahead[x] is not None})]
         for f in g.flags:
             vals = {x: max(0, self._value(f, x)) for x in locs}
             if not any(vals.values()):
@@ -316,7 +316,7 @@ class GainsBound:
             name, idx = self._cell[f.cell]
             t = u.var(name, j, idx)
             is_open = t == (z3.BoolVal(bool(f.open)) if z3.is_bool(t) else z3.IntVal(int(f.open)))
-            terms.append(z3.If(is_open, _by_location(loc, vals), 0))
+            terms.append(z3.If(is_open, by_location(loc, vals), 0))
         return out, z3.Sum(terms)
 
     def concrete(self, system, state) -> int | None:
@@ -351,7 +351,7 @@ class GainsBound:
         return out
 
 
-def _by_location(loc: z3.ArithRef, values: dict[int, int]) -> z3.ArithRef:
+def by_location(loc: z3.ArithRef, values: dict[int, int]) -> z3.ArithRef:
     """``values[loc]`` as an ``If`` chain (the largest value for any other location)."""
     if not values:
         return z3.IntVal(0)

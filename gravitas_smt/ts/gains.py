@@ -734,18 +734,24 @@ class _Range:
 # ------------------------------------------------------------------ the analysis
 
 
-def analyse_gains(ts: TransitionSystem, goal: Expr | None, objective: Expr | None, sense: str | None) -> Gains:
-    """The gains analysis of the query (module docstring); raises :class:`NoBound` with the reason."""
+def objective_cell(ts: TransitionSystem, objective: Expr | None, sense: str | None) -> tuple[int, int]:
+    """``(sign, cell)`` of ``max``/``min`` of ``objective`` (sign 1 for max); :class:`NoBound` unless it is of a
+    scalar integer variable."""
     if sense not in ("max", "min") or type(objective) is not Name:
-        raise NoBound("the objective is not a variable")
+        raise NoBound("the objective is not max or min of a variable")
     lay = ts.layout
     if objective.name not in lay or lay[objective.name].decl.shape or lay[objective.name].decl.is_bool:
         raise NoBound(f"{objective.name} is not a scalar integer variable")
-    sign = 1 if sense == "max" else -1
+    return (1 if sense == "max" else -1), lay[objective.name].offset
+
+
+def analyse_gains(ts: TransitionSystem, goal: Expr | None, objective: Expr | None, sense: str | None) -> Gains:
+    """The gains analysis of the query (module docstring); raises :class:`NoBound` with the reason."""
+    sign, vcell = objective_cell(ts, objective, sense)
+    lay = ts.layout
     cells = Cells(ts)
     proj = Projections(ts, cells)
     rng = _Range(ts, cells, proj)
-    vcell = lay[objective.name].offset
     n_edges = len(ts.edges)
 
     def gain(i: int, flag=None) -> tuple[int, int] | None:
