@@ -128,7 +128,8 @@ class TaskSMT:
             used = z3.Bool(f"used@{j}")
             self.used.append(used)
             A.append(used == z3.Or(xs))
-            A.append(z3.AtMost(*xs, 1))
+            if xs:  # no edge at all (every task folded away): nothing to choose
+                A.append(z3.AtMost(*xs, 1))
             if j > 0:
                 A.append(z3.Implies(used, self.used[j - 1]))
             fire = {t: z3.Or([xs[k] for k, e in enumerate(aut.edges) if e.task == t]) for t in tasks}

@@ -120,3 +120,13 @@ def test_an_unknown_solver_is_refused():
         plan_gtn(family.pipeline(1, 0), "smt", solver="maybe")
     with pytest.raises(OptionError):
         plan_gtn(family.pipeline(1, 0), "smt", relax=True)  # removed on 2026-12-17: an unknown option
+
+
+def test_a_gtn_whose_every_task_is_folded_away_has_no_edge_to_choose():
+    # found by the slow arc-rows property (2026-12-17): TaskSMT built AtMost over no edge literal at all
+    g = make_gtn([make_task("t0"), make_task("t1", subtasks=["t0"])], "t1",
+                 [VarDecl("v0", (0,), lo=0, hi=2)])
+    prob = task_problem(g, 3)
+    assert not task_automaton(g).edges
+    best, proven = TaskSMT(prob, window=False, solver="lia").solve()[:2]
+    assert proven and best is not None and best[1] == 0
