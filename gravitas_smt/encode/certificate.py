@@ -228,15 +228,13 @@ def prove(system, gb, goal, objective, opt: int, inside: list, resources, deadli
         return z3.Or(out) if out else z3.BoolVal(False)
 
     proj = gb.gains.proj
-    cache = getattr(proj, "_cache", {}) if proj is not None else {}
+    computed = proj.computed if proj is not None else list  # read when used: the search may add more
     decl = gb.gains.cells.decl if gb.gains.cells is not None else {}
     kept = [x for x in range(len(system.locations)) if x not in getattr(system, "eliminated", ())]
 
     def projected(j: int) -> list[z3.BoolRef]:
         out = [z3.Or([u.loc(j) == x for x in kept])]
-        for track, sets in cache.items():
-            if sets is None:
-                continue
+        for track, sets in computed():
             terms = []
             for c in track:
                 name, k, _ = decl[c]

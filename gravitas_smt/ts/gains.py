@@ -580,6 +580,10 @@ class Projections:
 
         return go
 
+    def computed(self) -> list[tuple[tuple[int, ...], list[set]]]:
+        """The projections :meth:`at` has computed so far, ``(track, per-location value tuples)``."""
+        return [(track, sets) for track, sets in self._cache.items() if sets is not None]
+
     def at(self, track: tuple[int, ...]) -> list[set]:
         """Per location, the set of value tuples of ``track`` (reachable over-approximation)."""
         hit = self._cache.get(track)
