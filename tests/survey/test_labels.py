@@ -133,9 +133,11 @@ def _knapsack(upper):
     return lambda done, q, used, lam, before: upper(done, q, used, lam)
 
 
-def _searches():
-    for seed in range(300, 320):
-        m = random_mission(seed, 3)
+def searches(seeds=range(300, 320), n: int = 3):
+    """``(mission, level, search)`` of random missions with ``n`` areas (every third with a critical area), at both
+    levels, where the label search is not impossible from the start."""
+    for seed in seeds:
+        m = random_mission(seed, n)
         if seed % 3 == 0:  # a critical area
             m = m.replace(areas=tuple(dataclasses.replace(a, critical=k == 0) for k, a in enumerate(m.areas)))
         for level in (1, 2):
@@ -146,7 +148,7 @@ def _searches():
 
 def test_the_bound_is_never_below_the_best_completion():
     n = 0
-    for _, _, s in _searches():
+    for _, _, s in searches():
         assert not _violations(s, _knapsack(s.upper))
         n += 1
     assert n >= 25
@@ -179,7 +181,7 @@ def test_a_wrong_bound_is_caught():
     # the admissibility check above finds a label each wrong bound cuts below its best completion ...
     caught = {"way in": 0, "rendezvous": 0}
     wrong_optimum = 0
-    for m, level, s in _searches():
+    for m, level, s in searches():
         caught["way in"] += bool(_violations(s, _knapsack(_dearest_way_in(s))))
         bad = _ignores_the_rendezvous(s)
         if _violations(s, _knapsack(bad)):
@@ -192,8 +194,8 @@ def test_a_wrong_bound_is_caught():
 
 
 def _walk_searches():
-    """The searches of :func:`_searches` that have a move (without one there is no walk table)."""
-    for m, level, s in _searches():
+    """The searches of :func:`searches` that have a move (without one there is no walk table)."""
+    for m, level, s in searches():
         if any(s.moves.values()):
             yield m, level, s
 

@@ -2,26 +2,16 @@
 
 from __future__ import annotations
 
-import dataclasses
-
-from mission.random_missions import random_mission
 from oracle import oracle
 
 from gravitas_smt.mission.evaluate import evaluate_plan
-from gravitas_smt.survey.decisions import decision_problem, plan_of
-from gravitas_smt.survey.labels import LabelSearch
+from gravitas_smt.survey.decisions import plan_of
 from gravitas_smt.survey.local_search import Moves, local_search
+from survey.test_labels import searches
 
 
 def _searches(n: int = 4):
-    for seed in range(700, 730):
-        m = random_mission(seed, n)
-        if seed % 3 == 0:  # a critical area
-            m = m.replace(areas=tuple(dataclasses.replace(a, critical=k == 0) for k, a in enumerate(m.areas)))
-        for level in (1, 2):
-            s = LabelSearch(decision_problem(m, level))
-            if not s.impossible:
-                yield m, level, s
+    return searches(range(700, 730), n)
 
 
 def _mismatches(mv: Moves, seq: list[int]) -> list:
