@@ -141,12 +141,19 @@ def test_the_optimum_with_arc_rows_is_the_oracle():
             assert proven and best[1] == oracle(family.instance(n, seed))[0]
 
 
-def _same_optimum(g) -> None:
+def small_problem(g):
+    """The task problem of a random GTN (its proven bound, else horizon 3), kept to horizons small enough to
+    enumerate every run."""
     try:
         prob = task_problem(g, None)
     except GravitasError:
         prob = task_problem(g, 3)
     assume(prob.horizon <= 5)
+    return prob
+
+
+def _same_optimum(g) -> None:
+    prob = small_problem(g)
     assert violations(prob, prob.horizon) == []
     base = TaskSMT(prob, window=False, solver="lia").solve()
     with_arcs = TaskSMT(prob, window=False, arcs=True).solve()

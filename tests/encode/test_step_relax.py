@@ -4,13 +4,12 @@ ranges (exhaustive runs), and a too-tight range is caught."""
 from __future__ import annotations
 
 import pytest
-from hypothesis import HealthCheck, assume, given, settings
+from hypothesis import HealthCheck, given, settings
 
 from gravitas_smt.encode import step_relax
 from gravitas_smt.encode.step_relax import task_summary
 from gravitas_smt.encode.task_level import task_problem
-from gravitas_smt.errors import GravitasError
-from tests.encode.test_step_arcs import runs
+from tests.encode.test_step_arcs import runs, small_problem
 from tests.gtn.pipeline_oracle import family
 from tests.gtn.test_roundtrip import gtns
 
@@ -57,11 +56,7 @@ def test_a_too_tight_range_is_caught(monkeypatch):
 
 
 def _check_random(g) -> None:
-    try:
-        prob = task_problem(g, None)
-    except GravitasError:
-        prob = task_problem(g, 3)
-    assume(prob.horizon <= 5)
+    prob = small_problem(g)
     assert violations(prob, prob.horizon) == []
 
 
