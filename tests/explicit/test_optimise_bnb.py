@@ -48,16 +48,28 @@ def task_models(draw):
         if draw(st.booleans()):
             body += f" [] skip.{i} -> P()"
         tasks.append(f"T{i}() = {body};")
-    home = [draw(st.integers(0, 4)) for _ in range(n + 1)]  # a last leg home, from where the last task left off
+    ends = [ENDS[0], "[e >= 1] end{fin = 1; e -= 1; L += 2;} -> Skip", *ENDS[1:]]
+    return task_model_text(draw, n, energy, 60, tables, branches, tasks, ends)
+
+
+#: ways a random task model ends: plainly, by a leg home read through the position, or that leg and a last choice
+ENDS = ("end{fin = 1;} -> Skip",
+        "[e >= home[pos]] end{fin = 1; e -= home[pos]; L -= home[pos];} -> Skip",
+        "[e >= home[pos]] end{e -= home[pos]; L -= home[pos];} -> "
+        "([e >= 1] back{fin = 1; e -= 1; L += 3;} -> Skip [] stay{fin = 1;} -> Skip)")
+
+
+def task_model_text(draw, n: int, energy: int, lam: int, tables: str, branches: list, tasks: list,
+                    ends) -> str:
+    """The CSP# text of a random task model: energy ``e``, ``L`` in ``-lam..lam``, position ``pos``, once-flags
+    ``done``; a last leg home from where the last task left off, one of ``ends``, a goal and a sense drawn."""
+    home = [draw(st.integers(0, 4)) for _ in range(n + 1)]
     tables += f"var home[{n + 1}] = [{', '.join(map(str, home))}];\n"
-    fin = draw(st.sampled_from(["end{fin = 1;} -> Skip", "[e >= 1] end{fin = 1; e -= 1; L += 2;} -> Skip",
-                                "[e >= home[pos]] end{fin = 1; e -= home[pos]; L -= home[pos];} -> Skip",
-                                "[e >= home[pos]] end{e -= home[pos]; L -= home[pos];} -> "
-                                "([e >= 1] back{fin = 1; e -= 1; L += 3;} -> Skip [] stay{fin = 1;} -> Skip)"]))
+    fin = draw(st.sampled_from(ends))
     goal = "fin == 1" + draw(st.sampled_from(["", " && done[0] == 1", " && pos != 1"]))
     sense = draw(st.sampled_from(["max", "max", "min"]))
     return (
-        f"var e:{{0..{energy}}} = {energy};\nvar L:{{-60..60}} = 0;\nvar pos:{{0..{n}}} = 0;\n"
+        f"var e:{{0..{energy}}} = {energy};\nvar L:{{-{lam}..{lam}}} = 0;\nvar pos:{{0..{n}}} = 0;\n"
         f"var done[{n}]:{{0..1}};\nvar fin:{{0..1}} = 0;\n" + tables
         + f"P() = {' [] '.join(branches)} [] {fin};\n" + "\n".join(tasks)
         + f"\n#define goal ({goal});\n#assert P() reaches goal with {sense}(L);\n"

@@ -21,7 +21,7 @@ from gravitas_smt.mission.validate import model_system
 from gravitas_smt.result import Verdict
 from gravitas_smt.ts import gains as gains_module
 from gravitas_smt.ts.route import Route
-from tests.explicit.test_optimise_bnb import admissible, agree
+from tests.explicit.test_optimise_bnb import ENDS, admissible, agree, task_model_text
 
 #: three tasks on a line, each left where it was done; the energy fits all three and the leg home just so
 ROUTE = (
@@ -126,20 +126,7 @@ def route_models(draw):
         if draw(st.integers(0, 7)) == 0:
             body += f" [] skip.{i} -> P()"
         tasks.append(f"T{i}() = {body};")
-    home = [draw(st.integers(0, 4)) for _ in range(n + 1)]
-    tables += f"var home[{n + 1}] = [{', '.join(map(str, home))}];\n"
-    fin = draw(st.sampled_from(["end{fin = 1;} -> Skip",
-                                "[e >= home[pos]] end{fin = 1; e -= home[pos]; L -= home[pos];} -> Skip",
-                                "[e >= home[pos]] end{e -= home[pos]; L -= home[pos];} -> "
-                                "([e >= 1] back{fin = 1; e -= 1; L += 3;} -> Skip [] stay{fin = 1;} -> Skip)"]))
-    goal = "fin == 1" + draw(st.sampled_from(["", " && done[0] == 1", " && pos != 1"]))
-    sense = draw(st.sampled_from(["max", "max", "min"]))
-    return (
-        f"var e:{{0..{energy}}} = {energy};\nvar L:{{-80..80}} = 0;\nvar pos:{{0..{n}}} = 0;\n"
-        f"var done[{n}]:{{0..1}};\nvar fin:{{0..1}} = 0;\n" + tables
-        + f"P() = {' [] '.join(branches)} [] {fin};\n" + "\n".join(tasks)
-        + f"\n#define goal ({goal});\n#assert P() reaches goal with {sense}(L);\n"
-    )
+    return task_model_text(draw, n, energy, 80, tables, branches, tasks, ENDS)
 
 
 @settings(max_examples=20, deadline=None)
