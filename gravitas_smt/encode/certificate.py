@@ -47,8 +47,9 @@ from fractions import Fraction
 import z3
 
 from ..errors import GravitasError
+from ..lang.ast import Assign
 from ..lang.interp import evaluate
-from ..ts.gains import NoBound
+from ..ts.gains import Cells, NoBound, stmts
 from ..ts.resources import analyse
 from .arcs import analyse_arcs
 from .potential import by_location
@@ -390,6 +391,7 @@ def _knapsack(system, gb, goal, objective) -> Knapsack | None:
         return None
     lay = system.layout
     g = gb.gains
+    cells = g.cells if g.cells is not None else Cells(getattr(system, "original", system))
     rows_of = {**{e: list(t.values()) for e, t in arcs.tabled.items()}, **{e: [r] for e, r in arcs.fixed.items()}}
     flag_of = {e: (c, a) for c, a, edges in arcs.flags for e in edges}
     locs = [x for x in range(len(system.locations)) if x not in getattr(system, "eliminated", ())
@@ -407,7 +409,7 @@ def _knapsack(system, gb, goal, objective) -> Knapsack | None:
             continue
         costs = []
         for f in g.flags:
-            spent = [row[1][r] for e in range(len(system.edges)) if _writes_cell(system, e, f.cell)
+            spent = [row[1][r] for e in range(len(system.edges)) if _writes_cell(system, cells, e, f.cell)
                      for row in rows_of.get(e, ())]
             costs.append(min(spent) if spent else 0)
         if not any(costs):
@@ -427,15 +429,7 @@ def _knapsack(system, gb, goal, objective) -> Knapsack | None:
     return None
 
 
-def _writes_cell(system, e: int, cell: int) -> bool:
-    from ..lang.ast import Assign
-    from ..ts.gains import Cells, stmts
-
-    cells = _CELLS.get(id(system))
-    if cells is None:
-        cells = _CELLS[id(system)] = Cells(getattr(system, "original", system))
+def _writes_cell(system, cells: Cells, e: int, cell: int) -> bool:
+    """Whether block edge ``e`` of ``system`` (its chain of original edges) assigns ``cell``."""
     chain = system.chain(e) if hasattr(system, "chain") else (system.edges[e],)
     return any(isinstance(s, Assign) and cells.element(s.target) == cell for p in chain for s in stmts(p.update))
-
-
-_CELLS: dict = {}
