@@ -71,7 +71,7 @@ from .block_dominance import WindowHook
 from .blocks import derive
 from .bounds import loop_free_bound, ranking_bound
 from .certificate import Certificate, certify
-from .potential import gains_bound, potential
+from .potential import GainsBound, gains_bound, potential
 from .relaxed import RelaxedSuffix
 from .unroll import Unrolling
 from .z3expr import as_bool, as_int
@@ -185,8 +185,10 @@ def _bmc(ts, system, goal, objective, sense, text, timeout, max_horizon, relaxed
     u = Unrolling(system)
     cert_stats: dict = {}
     found = None  # the certificate's search: its best run, when Z3 did not prove it optimal
+    # one gains analysis for the certificate and the at-once loop after it
+    gb = gains_bound(ts, objective, goal, sense) if prune and objective is not None else "turned off"
     if certificate and prune and objective is not None:
-        c = _certified(ts, system, goal, objective, sense, text, deadline, t_start)
+        c = _certified(ts, system, gb, goal, objective, sense, text, deadline, t_start)
         if isinstance(c, CheckResult):
             return c
         if isinstance(c, Certificate):
@@ -196,7 +198,7 @@ def _bmc(ts, system, goal, objective, sense, text, timeout, max_horizon, relaxed
     bound, bound_reason = static if static else (None, None)
     if at_once and objective is not None and bound is not None and bound <= AT_ONCE_MAX:
         r = _at_once(ts, system, u, goal, objective, sense, text, deadline, bound, bound_reason, hooks,
-                     t_start, prune, arcs, cert_stats)
+                     t_start, gb, arcs, cert_stats)
         if found is not None and r.verdict is Verdict.INCONCLUSIVE and r.witness is None:
             # the loop met no plan in the time left: the search's run, replayed, as a bounded answer
             r = _confirmed_trace(ts, text, found.trace, goal, objective, r.stats, found.value,
@@ -321,10 +323,11 @@ def _bmc(ts, system, goal, objective, sense, text, timeout, max_horizon, relaxed
         k += 1
 
 
-def _certified(ts, system, goal, objective, sense, text, deadline, t_start: float) -> CheckResult | Certificate | str:
-    """The optimum proven by an inductive invariant (:mod:`.certificate`), else the unproven certificate (its
-    search's best run) or why there is none: the search goes on."""
-    gb = gains_bound(ts, objective, goal, sense)
+def _certified(ts, system, gb: GainsBound | str, goal, objective, sense, text, deadline,
+               t_start: float) -> CheckResult | Certificate | str:
+    """The optimum proven by an inductive invariant (:mod:`.certificate`) with the gains bound ``gb`` (or why
+    there is none), else the unproven certificate (its search's best run) or why there is none: the search goes
+    on."""
     if isinstance(gb, str):
         return f"no gains bound: {gb}"
     # the proof gets at most half of the time left, so that the loop still has time when it fails
@@ -351,14 +354,14 @@ def _certified(ts, system, goal, objective, sense, text, deadline, t_start: floa
 
 
 def _at_once(ts, system, u: Unrolling, goal, objective, sense, text, deadline, bound: int, bound_reason: str,
-             hooks, t_start: float, prune: bool = True, arcs: bool = False,
+             hooks, t_start: float, gb: GainsBound | str = "turned off", arcs: bool = False,
              cert_stats: dict | None = None) -> CheckResult:
     """The optimum over the complete horizon ``bound``, encoded at once: a ``Λ > best`` loop on one solver.
 
     Every state within the bound is checked for a faulty step first (as the
-    deepening does on its way), on a solver without hooks. With ``prune``,
-    every step also bounds what the objective can still gain from its state
-    (:class:`.potential.GainsBound`, independent of the best value, added once):
+    deepening does on its way), on a solver without hooks. With a gains bound
+    ``gb`` (a string says why there is none), every step also bounds what the
+    objective can still gain from its state (independent of the best value, added once):
     on the 8-segment pipeline it cut the proof about fourfold, where the
     potential against each new best (the deepening's) measured slower. The statistics
     split the CPU time: ``encode_seconds`` (ranking bound, fault check,
@@ -382,7 +385,6 @@ def _at_once(ts, system, u: Unrolling, goal, objective, sense, text, deadline, b
         return CheckResult(text, Verdict.INCONCLUSIVE, stats,
                            reason=f"the check of step {exc.args[0]} for faults did not finish within the time "
                                   f"limit, so no answer is given (the complete horizon is {bound} steps)")
-    gb = gains_bound(ts, objective, goal, sense) if prune else "turned off"
     cert_stats = cert_stats or {}
     s = z3.Solver()
     s.add(u.init())
@@ -538,12 +540,18 @@ def _check_faults(u: Unrolling, fs: z3.Solver, k: int, deadline: float | None = 
     fs.add(*u.trans(k))
 
 
-def _confirmed(ts, text, d, goal, objective, stats, reason, value=None) -> CheckResult:
-    """Replay the decoded path's events on the (original) system and check its end before reporting it."""
-    labels = d.trace
+def _replayed(ts, text, labels):
+    """The replay of a witness's events on the (original) system; an InternalError if it does not replay."""
     rep = replay(ts, labels)
     if not rep.ok:
         raise InternalError(f"smt witness of {text} does not replay: {rep.reason}")
+    return rep
+
+
+def _confirmed(ts, text, d, goal, objective, stats, reason, value=None) -> CheckResult:
+    """Replay the decoded path's events on the (original) system and check its end before reporting it."""
+    labels = d.trace
+    rep = _replayed(ts, text, labels)
     end = d.states[-1]
     if end not in rep.states:
         raise InternalError(f"smt witness of {text} ends in {end}, the replay in {rep.states}")
@@ -562,9 +570,7 @@ def _confirmed(ts, text, d, goal, objective, stats, reason, value=None) -> Check
 def _confirmed_trace(ts, text, labels, goal, objective, stats, value, reason=None) -> CheckResult:
     """Replay a run given by its events on the (original) system before reporting it: one end state of the
     replay (it may end in several) reaches the goal with ``value``."""
-    rep = replay(ts, labels)
-    if not rep.ok:
-        raise InternalError(f"smt witness of {text} does not replay: {rep.reason}")
+    rep = _replayed(ts, text, labels)
     env = ts.env
     if not any(evaluate(goal, env, st[1]) and int(evaluate(objective, env, st[1])) == value for st in rep.states):
         raise InternalError(f"smt witness of {text} does not end in a goal state of value {value}")
