@@ -2,8 +2,10 @@
 
 :data:`GTN_ENGINES` is a plain registry (engine name -> ``f(gtn, *, timeout, **options) ->
 GtnPlanResult``): ``explicit`` (the explicit engine on the GTN's CSP# model: exhaustive, so
-``optimal`` when it finishes), ``smt`` (the task-level Z3 encoding,
-:mod:`gravitas_smt.encode.task_smt`, ``optimal`` only under the proven plan-length bound),
+``optimal`` when it finishes), ``smt`` (first the certificate ``check --engine smt`` proves on the
+GTN's CSP# model, :mod:`gravitas_smt.encode.certificate`, then, when Z3 does not prove it, the
+task-level Z3 encoding, :mod:`gravitas_smt.encode.task_smt`, ``optimal`` only under the proven
+plan-length bound),
 ``maxsat`` (the same encoding as weighted MaxSAT for PySAT's RC2,
 :mod:`gravitas_smt.encode.task_maxsat`, where Λ is a sum of per-execution terms) and ``heuristic`` (an un-trusted greedy planner, always ``feasible``). An engine's answer is a
 sequence of task names; :func:`plan_gtn` replays it twice, on the GTN's own semantics (each
@@ -40,7 +42,7 @@ from collections.abc import Callable
 from dataclasses import dataclass, field, replace
 from typing import Any
 
-from .errors import InternalError, OptionError
+from .errors import InternalError, ModelError, OptionError
 from .gtn.model import GTN, default_label
 from .options import check_options
 from .result import Stats, Status, check_plan_agrees
@@ -177,11 +179,88 @@ def explicit_engine(gtn: GTN, *, timeout: float | None = None, max_states: int |
     return GtnPlanResult(Status.UNKNOWN, "explicit", stats=stats, reason=r.reason)
 
 
+#: the share of ``timeout`` the certificate may take before the task-level loop gets the rest
+CERTIFICATE_SHARE = 0.5
+#: how the task-level fault check says that it ran out of time (:meth:`~.encode.task_smt.TaskSMT.check_faults`)
+FAULTS_UNDECIDED = "could not decide within the time limit"
+
+
+@dataclass(frozen=True)
+class GtnCertificate:
+    """The certificate over a GTN's compiled system (:func:`certify_gtn`): the plan as task names (replayed),
+    its Λ, whether Z3 proved it optimal, the certificate's statistics."""
+
+    plan: tuple[str, ...]
+    lambda_: int
+    proven: bool
+    stats: dict
+
+
+def certify_gtn(gtn: GTN, deadline: float | None = None) -> GtnCertificate | str:
+    """:func:`gravitas_smt.encode.certificate.certify` on the GTN's compiled model, as ``check --engine smt`` runs it.
+
+    The same objects as ``check``: the transition system of the model's assertion
+    (``reaches goal with max(Lambda)``), its large-block system for the goal and Λ, the gains bound
+    of the original. ``deadline`` is a :func:`time.monotonic` instant. The run found is mapped to task
+    names (:meth:`~gravitas_smt.gtn.to_csp.CspNames.tasks_of`), cut after the last task that changes the
+    answer, and replayed (:func:`replay_gtn`; a run that does not replay is an
+    :class:`~gravitas_smt.errors.InternalError`). A string says why there is no certificate.
+    """
+    from .csp.compile import build_system
+    from .csp.semantics import resolve_conditions
+    from .encode.blocks import derive
+    from .encode.certificate import certify
+    from .encode.potential import gains_bound
+    from .gtn.pipeline import gtn_model_and_names
+
+    model, names = gtn_model_and_names(gtn)
+    a = model.assertions[0]
+    ts = build_system(model, a.process, compiled=True)
+    if ts is None:
+        return "the model does not compile to a finite transition system"
+    goal = resolve_conditions(a.condition, model.conditions)
+    objective = resolve_conditions(a.objective, model.conditions)
+    system = derive(ts, [goal, objective])
+    gb = gains_bound(ts, objective, goal, a.sense or "max")
+    if isinstance(gb, str):
+        return f"no gains bound: {gb}"
+    c = certify(system, gb, goal, objective, deadline)
+    if isinstance(c, str):
+        return c
+    plan = names.tasks_of(c.trace)
+    while plan:  # the run may go on past its goal (the root's own transition, say): the shortest end of it
+        rp = replay_gtn(gtn, plan[:-1])
+        if not (rp.ok and rp.lambda_ == c.value):
+            break
+        plan = plan[:-1]
+    rp = replay_gtn(gtn, plan)
+    if not rp.ok or rp.lambda_ != c.value:
+        raise InternalError(f"the certificate's run does not replay with Λ {c.value}: "
+                            f"{rp.reason or f'Λ {rp.lambda_}'} (step {rp.failed_at})")
+    stats = {k: v for k, v in c.stats.items() if k != "checks"}
+    if system is not ts:
+        stats |= {"block_edges": len(system.edges), "eliminated_locations": len(system.eliminated)}
+    return GtnCertificate(plan, c.value, c.proven, stats)
+
+
 def smt_engine(gtn: GTN, *, timeout: float | None = None, horizon: int | None = None,
                method: str = "loop", warm_start: bool = True, window: bool = True,
-               arcs: bool = False, solver: str = "fd",
+               arcs: bool = False, solver: str = "fd", certificate: bool = True,
                pruning: Callable | None = None, constraints: Callable | None = None) -> GtnPlanResult:
-    """The task-level Z3 encoding; ``optimal`` only under the proven bound.
+    """The certificate, then the task-level Z3 encoding; ``optimal`` only when proven.
+
+    ``certificate`` (first, at most :data:`CERTIFICATE_SHARE` of ``timeout``): :func:`certify_gtn`, the
+    inductive invariant ``check --engine smt`` proves on the GTN's CSP# model; when Z3 proves it, that
+    is the answer (``stats.search`` says so, ``stats.extra["certificate"]`` has its statistics). It
+    answers the question without a plan-length bound, so it is not tried when ``horizon`` cuts the
+    plans below the complete bound (the question is then the best within ``horizon``). Otherwise the
+    task-level loop runs in the time left, from the certificate's replayed run when it beats the
+    greedy plan (``warm_start``: start from the greedy plan at all). ``certificate=False``: the
+    task-level loop alone. A time limit met before the task-level search (the fault check
+    unfinished) gives the best replayed plan in hand as ``feasible``, or ``unknown``.
+    The providers ``pruning`` and ``constraints`` constrain the task-level encoding only; the
+    certificate works on the model itself and is tried with them too (sound either way: it proves
+    over every run of the model, a superset of what they keep).
 
     ``window``: exclude consecutive task executions that another order does at least as well
     (:mod:`gravitas_smt.encode.window_dominance`; only where its monotonicity proof holds).
@@ -201,27 +280,62 @@ def smt_engine(gtn: GTN, *, timeout: float | None = None, horizon: int | None = 
     prob = task_problem(gtn, horizon)
     if pruning is not None:
         prob = pruning(prob)
-    inc = None
-    if warm_start:
-        found = greedy_plan(gtn)
-        if found is not None:
-            inc = found
+    cert: GtnCertificate | str | None = None
+    if certificate and (horizon is None or prob.complete):
+        cert = certify_gtn(gtn, None if timeout is None else start + CERTIFICATE_SHARE * timeout)
+        if isinstance(cert, GtnCertificate) and cert.proven:
+            return _certified(cert, t0)
+    elif certificate:
+        cert = f"not tried: the horizon {prob.horizon} is below the complete bound, the question is the best within it"
+    inc = greedy_plan(gtn) if warm_start else None
+    from_cert = isinstance(cert, GtnCertificate) and (inc is None or cert.lambda_ > inc[1])
+    if from_cert:
+        inc = (cert.plan, cert.lambda_)
+    note = None if cert is None else (
+        cert if isinstance(cert, str) else f"not proven: {cert.stats.get('failed', 'no proof')}")
+    unproven = "" if note is None else f"; the certificate: {note}"
+    start_note = "" if inc is None else (", from the certificate's run" if from_cert else ", from the greedy plan") + \
+        f" (Λ {inc[1]})"
+    extra: dict[str, Any] = {}
+    if cert is not None:
+        extra["certificate"] = cert if isinstance(cert, str) else {**cert.stats, "lambda": cert.lambda_}
+
+    def left() -> float | None:
+        return None if timeout is None else timeout - (time.monotonic() - start)
+
+    def unfinished(why: str) -> GtnPlanResult:
+        # the task-level part did not get as far as its fault check: the best replayed run in hand, no claim
+        stats = Stats(engine="smt", seconds=time.process_time() - t0, horizon=prob.horizon, bound=None,
+                      bound_reason=prob.bound_reason, peak_memory_bytes=_peak_rss(),
+                      search=f"z3 {method}, stopped before its search{start_note}"
+                      + (f"; the certificate first: {note}" if note else ""), extra=extra)
+        if inc is None:
+            return GtnPlanResult(Status.UNKNOWN, "smt", stats=stats, reason=f"time limit before any plan: {why}{unproven}")
+        return GtnPlanResult(Status.FEASIBLE, "smt", inc[0], inc[1], stats=stats,
+                             reason=f"time limit: {why}; the best replayed plan, optimality not proven{unproven}")
+
+    if timeout is not None and left() <= 0:
+        return unfinished("no time left for the task-level encoding")
     enc = TaskSMT(prob, window=window, arcs=arcs, solver=solver)
-    left = None if timeout is None else max(0.001, timeout - (time.monotonic() - start))
-    enc.check_faults(left)
+    try:
+        enc.check_faults(None if timeout is None else max(0.001, left()))
+    except ModelError as exc:
+        if exc.trace or not str(exc).startswith(FAULTS_UNDECIDED):  # a fault found is the model's error
+            raise
+        return unfinished("the task-level check for faults did not finish")
     if constraints is not None:  # into the search only (the fault check covers every attempt)
         enc.base = [*enc.base, *constraints(enc)]
-    left = None if timeout is None else max(0.001, timeout - (time.monotonic() - start))
-    best, proven, st = enc.solve(method, left, inc)
+    best, proven, st = enc.solve(method, None if timeout is None else max(0.001, left()), inc)
+    extra |= {"models": st["models"], **({"window_dominance": st["window_dominance"]}
+                                         if "window_dominance" in st else {})}
     stats = Stats(engine="smt", seconds=time.process_time() - t0, horizon=prob.horizon,
                   bound=prob.horizon if prob.complete else None, bound_reason=prob.bound_reason,
                   variables=st["variables"], clauses=st["clauses"], encode_seconds=st["encode_seconds"],
                   solve_seconds=st["solve_seconds"], peak_memory_bytes=_peak_rss(),
-                  search=f"z3 {method}" + (f" ({st['solver']})" if method == "loop" else "")
-                  + (f", from the greedy plan (Λ {inc[1]})" if inc else "")
-                  + _window_note(st.get("window_dominance")),
-                  extra={"models": st["models"], **({"window_dominance": st["window_dominance"]}
-                                                    if "window_dominance" in st else {})})
+                  search=f"z3 {method}" + (f" ({st['solver']})" if method == "loop" else "") + start_note
+                  + _window_note(st.get("window_dominance"))
+                  + (f"; the certificate first: {note}" if note else ""),
+                  extra=extra)
     within = "" if prob.complete else f" within {prob.horizon} task executions"
     if best is None:
         if proven:
@@ -229,12 +343,27 @@ def smt_engine(gtn: GTN, *, timeout: float | None = None, horizon: int | None = 
             why = (f"no plan within the complete bound: {prob.bound_reason}" if prob.complete
                    else f"no plan{within} ({prob.bound_reason})")
             return GtnPlanResult(status, "smt", stats=stats, reason=why)
-        return GtnPlanResult(Status.UNKNOWN, "smt", stats=stats, reason="time limit before any plan")
+        return GtnPlanResult(Status.UNKNOWN, "smt", stats=stats, reason="time limit before any plan" + unproven)
     if proven and prob.complete:
         return GtnPlanResult(Status.OPTIMAL, "smt", best[0], best[1], stats=stats,
                              reason=f"proven over every plan: {prob.bound_reason}")
-    why = f"best{within}" if proven else "time limit: best plan found, optimality not proven"
+    why = (f"best{within}" if proven else "time limit: best plan found, optimality not proven") + unproven
     return GtnPlanResult(Status.FEASIBLE, "smt", best[0], best[1], stats=stats, reason=why)
+
+
+def _certified(cert: GtnCertificate, t0: float) -> GtnPlanResult:
+    """The answer of a proven certificate (:func:`certify_gtn`)."""
+    st = cert.stats
+    knap = st.get("knapsack")
+    why = (f"proven over every plan: an inductive invariant, proven by z3 over one step of the model: "
+           f"{st.get('states')} states of a best-first search, every other state bounded by the gains bound"
+           + (f" or a knapsack over {knap}" if knap else ""))
+    stats = Stats(engine="smt", seconds=time.process_time() - t0, states=st.get("expanded"),
+                  transitions=st.get("transitions"), variables=st.get("variables"),
+                  encode_seconds=st.get("search_seconds"), solve_seconds=st.get("proof_seconds"),
+                  peak_memory_bytes=_peak_rss(), search="z3 proof of an inductive invariant (certificate)",
+                  extra={"certificate": st})
+    return GtnPlanResult(Status.OPTIMAL, "smt", cert.plan, cert.lambda_, stats=stats, reason=why)
 
 
 def _window_note(w: dict | None) -> str:

@@ -31,7 +31,25 @@ def test_plan_toml_as_text(capsys):
     code, out, _ = run(capsys, "plan", str(EXAMPLES / "gtn" / "two_tasks.toml"), "--engine", "smt")
     assert code == 0
     assert "engine smt: optimal" in out and "1. a(0)" in out and "lambda: 5" in out
-    assert "energy left: 6 of 10" in out and "complete bound" in out
+    assert "energy left: 6 of 10" in out and "inductive invariant" in out
+    assert "search: z3 proof of an inductive invariant (certificate)" in out
+
+
+def test_plan_smt_as_json_says_which_part_answered(capsys):
+    code, out, _ = run(capsys, "plan", PIPE + ":mission", "--engine", "smt", "--format", "json")
+    d = json.loads(out)
+    assert code == 0 and d["status"] == "optimal" and d["lambda"] == oracle(family.instance(4, 0))[0]
+    assert d["stats"]["search"] == "z3 proof of an inductive invariant (certificate)"
+    assert d["stats"]["certificate"]["expanded"] == d["stats"]["states"]
+    assert d["plan"][-1] == {"task": "recover", "args": [], "name": "recover"}
+
+
+def test_plan_smt_with_a_short_time_limit_is_honest(capsys):
+    code, out, _ = run(capsys, "plan", PIPE + ":mission", "--engine", "smt", "--timeout", "0.01",
+                       "--format", "json")
+    d = json.loads(out)
+    assert d["status"] in ("feasible", "unknown") and "time limit" in d["reason"]
+    assert code == (0 if d["status"] == "feasible" else 1)
 
 
 def test_bad_targets_exit_2(capsys, tmp_path):

@@ -13,26 +13,108 @@ from tests.gtn.test_example import EX
 from tests.gtn.test_example import oracle as survey_oracle
 
 CASES = [(2, 0), (2, 4), (3, 1), (3, 2)]
+CERTIFIED = "z3 proof of an inductive invariant (certificate)"
 
 
 @pytest.mark.parametrize(("n", "seed"), CASES)
 def test_engines_agree_with_the_oracle_on_pipelines(n, seed):
     g = family.pipeline(n, seed)
     best = oracle(family.instance(n, seed))[0]
-    for engine in ("explicit", "smt"):
-        r = plan_gtn(g, engine)
-        assert r.status is Status.OPTIMAL, engine
-        assert r.lambda_ == best, engine
+    for engine, opts in (("explicit", {}), ("smt", {}), ("smt", {"certificate": False})):
+        r = plan_gtn(g, engine, **opts)
+        assert r.status is Status.OPTIMAL, (engine, opts)
+        assert r.lambda_ == best, (engine, opts)
         assert r.plan[-1] == "recover"
+        if engine == "smt":  # which part answered: the certificate, or the task-level loop alone
+            assert (r.stats.search == CERTIFIED) is opts.get("certificate", True), r.stats.search
     h = plan_gtn(g, "heuristic")
     assert h.status is Status.FEASIBLE and h.lambda_ <= best
 
 
+@pytest.mark.parametrize("seed", [5, 6, 7])
+def test_certified_smt_agrees_with_explicit_on_random_pipelines(seed):
+    n = 2 + seed % 3
+    g = family.pipeline(n, seed)
+    r, e = plan_gtn(g, "smt"), plan_gtn(g, "explicit")
+    assert r.status is e.status is Status.OPTIMAL and r.lambda_ == e.lambda_ == oracle(family.instance(n, seed))[0]
+    assert r.stats.search == CERTIFIED and r.stats.extra["certificate"]["expanded"] == r.stats.states
+
+
+@pytest.mark.slow
+@pytest.mark.parametrize(("n", "seed"), [(4, 0), (4, 1), (4, 2), (5, 3), (5, 4), (6, 5)])
+def test_smt_agrees_with_the_oracle_on_larger_pipelines(n, seed):
+    best = oracle(family.instance(n, seed))[0]
+    r = plan_gtn(family.pipeline(n, seed), "smt")
+    assert r.status is Status.OPTIMAL and r.lambda_ == best and r.plan[-1] == "recover"
+    if n <= 5:
+        e = plan_gtn(family.pipeline(n, seed), "explicit")
+        assert e.status is Status.OPTIMAL and e.lambda_ == best
+
+
 @pytest.mark.slow
 @pytest.mark.parametrize("seed", [0, 1, 2])
-def test_smt_agrees_with_the_oracle_on_four_segments(seed):
-    r = plan_gtn(family.pipeline(4, seed), "smt")
+def test_task_level_smt_agrees_with_the_oracle_on_four_segments(seed):
+    r = plan_gtn(family.pipeline(4, seed), "smt", certificate=False)
     assert r.status is Status.OPTIMAL and r.lambda_ == oracle(family.instance(4, seed))[0]
+    assert "certificate" not in r.stats.extra
+
+
+def _unproven_certify(monkeypatch, value_shift=0):
+    """Make the certificate's proof fail (its run and value kept, or the value shifted: a lie)."""
+    import gravitas_smt.encode.certificate as certificate
+
+    real = certificate.certify
+    seen = {}
+
+    def certify(system, gb, goal, objective, deadline=None):
+        seen["deadline"] = deadline
+        c = real(system, gb, goal, objective, deadline)
+        if isinstance(c, str):
+            return c
+        c.stats["failed"] = "step: sat (made to fail by the test)"
+        return certificate.Certificate(c.value + value_shift, c.trace, c.stats, False)
+
+    monkeypatch.setattr(certificate, "certify", certify)
+    return seen
+
+
+def test_an_unproven_certificate_hands_its_run_to_the_task_level_loop(monkeypatch):
+    _unproven_certify(monkeypatch)
+    g = family.pipeline(3, 1)  # the greedy plan is worse than the optimum here
+    r = plan_gtn(g, "smt")
+    assert r.status is Status.OPTIMAL and r.lambda_ == oracle(family.instance(3, 1))[0]
+    assert "from the certificate's run" in r.stats.search and "made to fail by the test" in r.stats.search
+    assert r.stats.extra["certificate"]["failed"].startswith("step: sat")
+    assert r.stats.extra["certificate"]["lambda"] == r.lambda_  # the run was already the optimum
+
+
+def test_a_certificate_run_with_a_wrong_value_is_refused(monkeypatch):
+    _unproven_certify(monkeypatch, value_shift=1)
+    with pytest.raises(InternalError, match="certificate's run does not replay"):
+        plan_gtn(family.pipeline(2, 0), "smt")
+
+
+def test_the_certificate_gets_its_share_of_the_time_limit(monkeypatch):
+    import time
+
+    from gravitas_smt import gtn_plan
+
+    seen = _unproven_certify(monkeypatch)
+    before = time.monotonic()
+    r = plan_gtn(family.pipeline(2, 0), "smt", timeout=30.0)
+    after = time.monotonic()
+    share = gtn_plan.CERTIFICATE_SHARE * 30.0
+    assert before + share <= seen["deadline"] <= after + share
+    assert r.status in (Status.OPTIMAL, Status.FEASIBLE)  # the task-level loop had the rest
+
+
+@pytest.mark.parametrize("certificate", [True, False])
+def test_a_time_limit_too_short_is_never_optimal(certificate):
+    r = plan_gtn(family.pipeline(6, 1), "smt", timeout=0.01, certificate=certificate)
+    assert r.status in (Status.FEASIBLE, Status.UNKNOWN)
+    assert "time limit" in r.reason
+    if r.plan is not None:  # replayed by plan_gtn, as every plan
+        assert r.lambda_ <= oracle(family.instance(6, 1))[0] and r.trace
 
 
 @pytest.mark.parametrize(("energy", "r", "e"), [(50, 1.0, 1.0), (35, 1.0, 1.0), (60, 0.5, 1.5)])
@@ -68,6 +150,8 @@ def test_best_within_a_small_horizon_is_not_optimal():
     r = plan_gtn(family.pipeline(3, 1), "smt", horizon=2)
     assert r.status is not Status.OPTIMAL
     assert r.plan is None or len([t for t in r.plan if t != "inspection"]) <= 2
+    # the certificate answers over every plan, not within the horizon: not tried
+    assert r.stats.extra["certificate"].startswith("not tried")
 
 
 def test_unknown_engine_is_an_option_error():
