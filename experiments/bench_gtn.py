@@ -12,8 +12,11 @@ An engine that misses the per-run limit on some instance of a size is not run on
     python experiments/bench_gtn.py --quick                  # 4 and 6 segments, 2 seeds
     python experiments/bench_gtn.py                          # 4..12 segments, 5 seeds, 60 s limit
     python experiments/bench_gtn.py --sizes 6,8 --engines smt,smt-nowindow,oracle   # window dominance off/on
+    python experiments/bench_gtn.py --sizes 6,8 --engines smt,smt-nocert,oracle --limit 120   # certificate on/off
 
-``smt-nowindow`` is the smt engine with ``window=False`` (no window dominance,
+``smt-nocert`` is the smt engine without the certificate (``certificate=False``: the task-level
+loop alone, the path before 2026-12-17, docs/decisions/2026-12-17-gtn-smt-certificate.md); the
+column "by the certificate" counts the runs the certificate answered. ``smt-nowindow`` is the smt engine with ``window=False`` (no window dominance,
 :mod:`gravitas_smt.encode.window_dominance`), for the side-by-side ratio; ``smt-lia`` the smt
 engine on Z3's default (simplex) solver instead of the finite-domain one (``solver="lia"``);
 ``smt-arcs`` and ``smt-lia-arcs`` add the arc relaxation's rows (``arcs=True``,
@@ -36,7 +39,7 @@ from pathlib import Path
 REPO = Path(__file__).resolve().parents[1]
 
 #: engine variants measured beside the engines: name -> (engine, plan_gtn options)
-VARIANTS = {"smt-nowindow": ("smt", {"window": False}),
+VARIANTS = {"smt-nocert": ("smt", {"certificate": False}), "smt-nowindow": ("smt", {"window": False}),
             "smt-lia": ("smt", {"solver": "lia"}), "smt-arcs": ("smt", {"arcs": True}),
             "smt-lia-arcs": ("smt", {"solver": "lia", "arcs": True})}
 #: maxsat variants (TaskMaxSAT options; the reweightings measured beside them were removed:
@@ -53,6 +56,7 @@ VARIANTS = {variants!r}
 engine, n, seed, limit = sys.argv[1], int(sys.argv[2]), int(sys.argv[3]), float(sys.argv[4])
 from tests.gtn.pipeline_oracle import family, optimum
 t0 = time.process_time()
+cert = False
 if engine == "oracle":
     lam, status = optimum(family.instance(n, seed))[0], "optimal"
 else:
@@ -60,10 +64,11 @@ else:
     name, opts = VARIANTS.get(engine, (engine, {{}}))
     r = plan_gtn(family.pipeline(n, seed), name, timeout=limit, **opts)
     lam, status = r.lambda_, r.status.value
+    cert = r.stats is not None and r.stats.search == "z3 proof of an inductive invariant (certificate)"
 ch = resource.getrusage(resource.RUSAGE_CHILDREN)  # maxsat's RC2 runs in a child process
 cpu = time.process_time() - t0 + ch.ru_utime + ch.ru_stime
 rss = max(resource.getrusage(resource.RUSAGE_SELF).ru_maxrss, ch.ru_maxrss) * 1024
-print(json.dumps({{"cpu": cpu, "rss": rss, "lambda": lam, "status": status}}))
+print(json.dumps({{"cpu": cpu, "rss": rss, "lambda": lam, "status": status, "certificate": cert}}))
 """
 
 
@@ -128,8 +133,10 @@ def main(argv: list[str] | None = None) -> int:
                 {st: sum(1 for r in runs if r["status"] == st) for st in {r["status"] for r in runs}}.items()))
             ratio_o = f"{med[e] / med['oracle']:.1f}x" if e in med and "oracle" in med and med["oracle"] else "-"
             ratio_s = f"{med[e] / med['smt']:.2f}x" if e in med and "smt" in med and med["smt"] else "-"
-            rows.append((n, e, fmt(cpu, "s"), fmt(rss, "MB"), statuses, ratio_o, ratio_s))
-    head = ("segments", "engine", "CPU median/worst", "peak RSS median/worst", "statuses", "vs oracle", "vs smt")
+            certified = sum(1 for r in runs if r.get("certificate"))
+            rows.append((n, e, fmt(cpu, "s"), fmt(rss, "MB"), statuses, certified, ratio_o, ratio_s))
+    head = ("segments", "engine", "CPU median/worst", "peak RSS median/worst", "statuses", "by the certificate",
+            "vs oracle", "vs smt")
     print(f"seeds {seeds}, per-run limit {limit:.0f} s, each run in a fresh process")
     print("| " + " | ".join(head) + " |")
     print("|" + "---|" * len(head))

@@ -187,11 +187,12 @@ GTN_ENGINE_OF = {"gtn-smt": "smt"}
 
 
 def plan_task_level(mission: Mission, level: int, engine: str = "smt", *, timeout: float | None = None,
-                    providers: bool = True, name: str | None = None) -> PlanResult:
+                    providers: bool = True, name: str | None = None, certificate: bool = True) -> PlanResult:
     """Plan ``mission`` through its GTN and the task-level ``engine`` (``smt`` or ``maxsat``).
 
     ``providers``: give the survey's pruning (and, for smt, its constraints) to plan_gtn;
-    without them the generic analysis alone. The answer is the survey report's
+    without them the generic analysis alone. ``certificate`` (smt): plan_gtn's certificate over
+    the mission GTN's model before the task-level loop (``False``: the loop alone). The answer is the survey report's
     :class:`~gravitas_smt.result.PlanResult`, its plan decoded from the replayed trace.
     """
     from ..gtn_plan import plan_gtn
@@ -204,6 +205,8 @@ def plan_task_level(mission: Mission, level: int, engine: str = "smt", *, timeou
         options["horizon"] = survey_horizon(prob)[0]
         if engine == "smt":
             options["constraints"] = survey_constraints(prob)
+    if engine == "smt" and not certificate:
+        options["certificate"] = False
     label = name or f"gtn-{engine}"
     try:
         g = plan_gtn(mission_gtn(mission, level), engine=engine, timeout=timeout, **options)
