@@ -16,7 +16,8 @@ An engine that misses the per-run limit on some instance of a size is not run on
 
 ``smt-nocert`` is the smt engine without the certificate (``certificate=False``: the task-level
 loop alone, the path before 2026-12-17, docs/decisions/2026-12-17-gtn-smt-certificate.md); the
-column "by the certificate" counts the runs the certificate answered. ``smt-nowindow`` is the smt engine with ``window=False`` (no window dominance,
+column "by the certificate" counts the runs the certificate answered. ``smt-nowindow`` is the
+smt engine with ``window=False`` (no window dominance,
 :mod:`gravitas_smt.encode.window_dominance`), for the side-by-side ratio; ``smt-lia`` the smt
 engine on Z3's default (simplex) solver instead of the finite-domain one (``solver="lia"``);
 ``smt-arcs`` and ``smt-lia-arcs`` add the arc relaxation's rows (``arcs=True``,

@@ -202,9 +202,10 @@ def certify_gtn(gtn: GTN, deadline: float | None = None) -> GtnCertificate | str
     The same objects as ``check``: the transition system of the model's assertion
     (``reaches goal with max(Lambda)``), its large-block system for the goal and Λ, the gains bound
     of the original. ``deadline`` is a :func:`time.monotonic` instant. The run found is mapped to task
-    names (:meth:`~gravitas_smt.gtn.to_csp.CspNames.tasks_of`), cut after the last task that changes the
-    answer, and replayed (:func:`replay_gtn`; a run that does not replay is an
-    :class:`~gravitas_smt.errors.InternalError`). A string says why there is no certificate.
+    names (:meth:`~gravitas_smt.gtn.to_csp.CspNames.tasks_of`), without the tasks at its end that
+    change neither the goal nor Λ (the root's own transition, say), and replayed (:func:`replay_gtn`;
+    a run that does not replay is an :class:`~gravitas_smt.errors.InternalError`). A string says why
+    there is no certificate.
     """
     from .csp.compile import build_system
     from .csp.semantics import resolve_conditions
@@ -228,7 +229,7 @@ def certify_gtn(gtn: GTN, deadline: float | None = None) -> GtnCertificate | str
     if isinstance(c, str):
         return c
     plan = names.tasks_of(c.trace)
-    while plan:  # the run may go on past its goal (the root's own transition, say): the shortest end of it
+    while plan:  # the run may go on past its goal: its shortest prefix that replays to the same answer
         rp = replay_gtn(gtn, plan[:-1])
         if not (rp.ok and rp.lambda_ == c.value):
             break
@@ -286,7 +287,7 @@ def smt_engine(gtn: GTN, *, timeout: float | None = None, horizon: int | None = 
         if isinstance(cert, GtnCertificate) and cert.proven:
             return _certified(cert, t0)
     elif certificate:
-        cert = f"not tried: the horizon {prob.horizon} is below the complete bound, the question is the best within it"
+        cert = f"not tried: the horizon {horizon} is not a complete bound, the question is the best within it"
     inc = greedy_plan(gtn) if warm_start else None
     from_cert = isinstance(cert, GtnCertificate) and (inc is None or cert.lambda_ > inc[1])
     if from_cert:
@@ -310,7 +311,8 @@ def smt_engine(gtn: GTN, *, timeout: float | None = None, horizon: int | None = 
                       search=f"z3 {method}, stopped before its search{start_note}"
                       + (f"; the certificate first: {note}" if note else ""), extra=extra)
         if inc is None:
-            return GtnPlanResult(Status.UNKNOWN, "smt", stats=stats, reason=f"time limit before any plan: {why}{unproven}")
+            return GtnPlanResult(Status.UNKNOWN, "smt", stats=stats,
+                                 reason=f"time limit before any plan: {why}{unproven}")
         return GtnPlanResult(Status.FEASIBLE, "smt", inc[0], inc[1], stats=stats,
                              reason=f"time limit: {why}; the best replayed plan, optimality not proven{unproven}")
 
