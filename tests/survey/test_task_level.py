@@ -144,6 +144,7 @@ def test_plan_gtn_applies_the_providers_it_is_given():
     def no_survey(enc):
         return [z3.Not(enc.fire[j]["survey_0"]) for j in range(enc.H)]
 
-    # (without the greedy incumbent, which is a replayed plan whatever the constraints say)
-    r = plan_gtn(g, engine="smt", pruning=prune, constraints=no_survey, warm_start=False)
+    # (without the greedy incumbent, which is a replayed plan whatever the constraints say, nor the
+    # certificate, which proves the optimum of the model itself: providers reach the task-level loop only)
+    r = plan_gtn(g, engine="smt", pruning=prune, constraints=no_survey, warm_start=False, certificate=False)
     assert seen and "survey_0" not in r.plan and r.lambda_ < 381  # replayed, as every plan
