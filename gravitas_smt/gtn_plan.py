@@ -306,8 +306,7 @@ def smt_engine(gtn: GTN, *, timeout: float | None = None, horizon: int | None = 
 
     def unfinished(why: str) -> GtnPlanResult:
         # the task-level part did not get as far as its fault check: the best replayed run in hand, no claim
-        stats = Stats(engine="smt", seconds=time.process_time() - t0, horizon=prob.horizon, bound=None,
-                      bound_reason=prob.bound_reason, peak_memory_bytes=_peak_rss(),
+        stats = Stats(engine="smt", seconds=time.process_time() - t0, peak_memory_bytes=_peak_rss(),
                       search=f"z3 {method}, stopped before its search{start_note}"
                       + (f"; the certificate first: {note}" if note else ""), extra=extra)
         if inc is None:
