@@ -92,6 +92,7 @@ class WalkBound:
         # [source, area] -> its group, or the row of -inf after the groups (a last column always is)
         self.dense = np.full((len(self.srows), na + 1), len(self.gstarts))
         self.dense[np.cumsum(np.r_[0, (gsrc[1:] != gsrc[:-1]).astype(int)]), self.garea] = np.arange(len(self.gstarts))
+        self.single = len(self.gstarts) == len(moves)  # one move per (source, area) (Level 1): group = move
         self.xs = np.arange(na + 1)
         self.by_row: dict[int, list[int]] = {}
         for k, m in enumerate(moves):
@@ -121,65 +122,62 @@ class WalkBound:
                 front.append(m)
         return [m for front in best.values() for m in front]
 
-    def _dp(self, pi: np.ndarray) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
-        """The walk values for the penalties ``pi`` as ``(t1, a1, t2)``, each ``[bucket, row]``.
+    def _dp(self, pi: np.ndarray) -> np.ndarray:
+        """``[bucket, row, x]``: the best walk from ``row`` within ``bucket`` buckets whose first area is
+        not ``x``, for the penalties ``pi``.
 
-        ``t1``: the best walk from the row; ``a1``: its first area (-1: it ends at once);
-        ``t2``: the best walk whose first area is not ``a1``. So the best walk from ``row``
-        whose first area is not ``x`` is ``t2`` where ``a1 == x``, else ``t1`` (:meth:`_full`).
+        Per block of buckets, every move's value is one lookup (its end point, its source's area as the
+        ``x`` there, the buckets left: :meth:`_blocks`), the best per ``[bucket, source, area]``; per
+        source the best and the next area's value (one partition) and the best's area give every ``x``.
         """
-        t1 = self.base.copy()
-        a1 = np.full(t1.shape, -1, dtype=np.int64)
-        t2 = self.base.copy()
-        v = (self.val - pi[self.area])[:, None]
-        sa = self.src_area[:, None]
-        single = len(self.gstarts) == len(self.cost)  # one move per (source, area): Level 1
-        na = len(self.aidx)
-        srows = self.srows
-        f1, fa, f2 = t1.reshape(-1), a1.reshape(-1), t2.reshape(-1)  # views: flat index bucket * rows + row
-        for lo, hi, flat, out, bv in self._blocks():
-            hv = np.where(fa.take(flat) == sa, f2.take(flat), f1.take(flat))
-            g = hv + out + v
-            best = g if single else np.maximum.reduceat(g, self.gstarts, axis=0)  # per (source, area)
-            # per source and area (-inf where no move), then per source the best and the next value
-            dense = np.concatenate((best.T, np.full((hi - lo, 1), -np.inf)), axis=1)[:, self.dense]
-            part = np.partition(dense, na - 1, axis=2)
-            top1, top2 = part[:, :, na], part[:, :, na - 1]
-            atop = dense.argmax(axis=2)
-            ends = bv >= top1  # ending at once is best: no first area
-            t1[lo:hi, srows] = np.where(ends, bv, top1)
-            a1[lo:hi, srows] = np.where(ends, -1, atop)
-            t2[lo:hi, srows] = np.where(ends, bv, np.maximum(top2, bv))
-        return t1, a1, t2
+        nr, na = len(self.row), len(self.aidx)
+        flat = np.empty((self.nb + 1) * nr * (na + 1) + 1)  # and a last cell of -inf: a move that does not fit
+        flat[-1] = -np.inf
+        h = flat[:-1].reshape(self.nb + 1, nr, na + 1)
+        h[...] = self.base[:, :, None]
+        v = np.append(self.val - pi[self.area], -np.inf)  # and a last "move" of -inf: none
+        single, gstarts, dense = self.single, np.append(self.gstarts, len(self.cost)), self.dense
+        v = v[dense] if single else v[:, None]
+        srows, xs = self.srows, self.xs
+        for lo, hi, cells, bv in self._blocks():
+            if single:  # cells and v laid out [bucket, source, area] already
+                d = flat.take(cells) + v
+            else:  # [move, bucket], the best per (source, area), then laid out
+                d = np.maximum.reduceat(flat.take(cells) + v, gstarts, axis=0).T[:, dense]
+            part = np.partition(d, na - 1, axis=2)
+            top1, top2 = np.maximum(part[:, :, na], bv), np.maximum(part[:, :, na - 1], bv)
+            first = d.argmax(axis=2)
+            h[lo:hi, srows] = np.where(first[:, :, None] == xs, top2[:, :, None], top1[:, :, None])
+        return h
 
     def _blocks(self) -> list[tuple]:
         """The DP's blocks of buckets ``lo..hi-1`` (each reads only buckets below ``lo``), with what does
-        not depend on the penalties: each move's flat index into ``[bucket, row]`` per bucket, ``-inf``
-        where the move does not fit, and the endings' values; built again if the costs changed."""
+        not depend on the penalties: per bucket each move's flat index into ``[bucket, row, x]`` (its end
+        point, its source's area, the buckets left; the last cell, -inf, where it does not fit or there is
+        no move), at Level 1 laid out ``[bucket, source, area]``, and the endings' values; built again if
+        the costs changed."""
         key = (self.cost, self.cmin)
         if self._block_key is None or self._block_key[0] is not key[0] or self._block_key[1] != key[1]:
-            c, dst, nr = self.cost[:, None], self.dst[:, None], len(self.row)
+            c, dst, nr, nx = self.cost[:, None], self.dst[:, None], len(self.row), len(self.aidx) + 1
+            sa = self.src_area[:, None]
+            never = (self.nb + 1) * nr * nx
             blocks, lo = [], 0
             while lo <= self.nb:
                 hi = min(self.nb + 1, lo + self.cmin)
                 idx = np.arange(lo, hi)[None, :] - c
-                blocks.append((lo, hi, np.maximum(idx, 0) * nr + dst, np.where(idx >= 0, 0.0, -np.inf),
+                cells = np.where(idx >= 0, (idx * nr + dst) * nx + sa, never)
+                cells = np.concatenate((cells, np.full((1, hi - lo), never)))  # [move, bucket]
+                blocks.append((lo, hi, np.moveaxis(cells[self.dense], -1, 0) if self.single else cells,
                                self.base[lo:hi, self.srows]))
                 lo = hi
             self._block_key, self._block_list = key, blocks
         return self._block_list
 
-    def _full(self, h: tuple[np.ndarray, np.ndarray, np.ndarray]) -> np.ndarray:
-        """``[bucket, row, x]``: the best walk from ``row`` whose first area is not ``x``."""
-        t1, a1, t2 = h
-        return np.where(a1[:, :, None] == self.xs[None, None, :], t2[:, :, None], t1[:, :, None])
-
-    def _walk(self, h: tuple[np.ndarray, np.ndarray, np.ndarray], pi: np.ndarray) -> np.ndarray:
+    def _walk(self, h: np.ndarray, pi: np.ndarray) -> np.ndarray:
         """How often the best walk from the start (whole budget) visits each area."""
-        t1, a1, t2 = h
 
         def value(b, r, x):
-            return float(t2[b, r] if a1[b, r] == x else t1[b, r])
+            return float(h[b, r, x])
 
         cost, val, area, dst = self.cost.tolist(), self.val.tolist(), self.area.tolist(), self.dst.tolist()
         pis = pi.tolist()
@@ -230,7 +228,7 @@ class WalkBound:
             deadline.check()
             h = self._dp(pi)
             self.steps += 1
-            root = (h[2][self.nb, r0] if h[1][self.nb, r0] == self.none else h[0][self.nb, r0]) + pi.sum()
+            root = h[self.nb, r0, self.none] + pi.sum()
             counts = self._walk(h, pi)
             if root < best:
                 self._best_h, self.pi, best, stall = h, pi, root, 0
@@ -250,7 +248,7 @@ class WalkBound:
             pi = np.maximum(0.0, pi + theta * (root - target) / norm * g)
         self._next, self._theta, self._stall = pi, theta, stall
         best_pi = self.pi
-        self.table = self._full(self._best_h)
+        self.table = self._best_h
         self.pi_bit = {b: float(best_pi[k]) for b, k in self.aidx.items()}
         self.total = float(best_pi.sum())
         self.root = best

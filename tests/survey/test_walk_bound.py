@@ -49,17 +49,17 @@ def _walk_bounds():
 def test_the_table_is_the_best_walk():
     n = 0
     for wb, pi in _walk_bounds():
-        assert np.array_equal(wb._full(wb._dp(pi)), _definition(wb, pi))
+        assert np.array_equal(wb._dp(pi), _definition(wb, pi))
         n += 1
     assert n >= 15
 
 
 def test_a_table_without_the_two_cycle_rule_is_caught():
-    # the best walk alone for every x (t1): a walk may then turn back into the area it came from
+    # the best walk alone for every x (the start's x, no area): a walk may then turn back into the area it came from
     caught = 0
     for wb, pi in _walk_bounds():
-        t1, _a1, _t2 = wb._dp(pi)
-        wrong = np.repeat(t1[:, :, None], len(wb.aidx) + 1, axis=2)
+        h = wb._dp(pi)
+        wrong = np.repeat(h[:, :, wb.none:wb.none + 1], len(wb.aidx) + 1, axis=2)
         caught += not np.array_equal(wrong, _definition(wb, pi))
     assert caught
 
