@@ -28,7 +28,11 @@ drops a label when
   labels has not finished, its plan is improved by local search
   (:mod:`.local_search`) and the Lagrangian walk bound of :mod:`.walk_bound`
   (exact routes, "each area once" relaxed) is added: one lookup a label, in a
-  column of walk values kept with each move.
+  column of walk values kept with each move. In a search that has grown past
+  :data:`SHARED_AFTER` labels a third bound is added
+  (:meth:`LabelSearch.child_upper`): the same knapsack with each area's way in
+  only from the label's position or an area not yet surveyed, tighter deep in
+  the tree where an area's near neighbours are surveyed.
 
 Both rules keep some optimal plan, so a finished search is a proof. The
 numbers behind the choice of this engine, and what was tried:
@@ -38,6 +42,7 @@ numbers behind the choice of this engine, and what was tried:
 from __future__ import annotations
 
 import gc
+from bisect import bisect_right
 import math
 import time
 from dataclasses import dataclass, replace
@@ -65,6 +70,20 @@ class Outcome:
     pruned_bound: int
     pruned_dominance: int
     root_bound: int | None
+
+
+@dataclass(frozen=True, slots=True)
+class Items:
+    """The knapsack of the children of one label (:meth:`LabelSearch.shared`)."""
+
+    fw: int  # energy of the critical areas not surveyed
+    fg: int  # their gain
+    lost: int  # critical areas with no way in left
+    forced: dict[int, tuple[int, int]]  # critical area bit -> (energy, gain)
+    weights: list[int]  # prefix sums of the other items' energy, best gain per energy first
+    gains: list[int]  # prefix sums of their gains
+    items: list[tuple[int, int]]  # (gain, energy) in that order
+    at: dict[int, int]  # area bit -> its item's index
 
 
 class LabelSearch:
@@ -134,6 +153,16 @@ class LabelSearch:
             reachable |= self.bit[a]
         if crit & ~reachable:
             self.impossible = True
+        # per area the moves into it from another area's exit, as (energy, that area's bit) and (Λ, bit), best
+        # first: the items of :meth:`shared`
+        into: dict[int, list[tuple[int, int, int]]] = {b: [] for b in self.bit.values()}
+        for p in points:
+            if owner[p] is not None:
+                for b, _n, _q, de, dl in self.moves[p]:
+                    into.setdefault(b, []).append((de, dl, self.bit[owner[p]]))
+        self.into = [(b, b & crit, sorted((de, ob) for de, _dl, ob in ms), sorted(((dl, ob) for _de, dl, ob in ms),
+                                                                                  reverse=True))
+                     for b, ms in sorted(into.items())]
         self.forced = [(self.bit[a], gain[a], weight[a]) for a in areas if self.bit[a] & crit and a in gain]
         free = [(gain[a], weight[a], self.bit[a]) for a in areas if not self.bit[a] & crit and gain.get(a, NO) > 0]
         # by gain per energy, best first (an item of no energy first of all)
@@ -162,6 +191,72 @@ class LabelSearch:
             else:
                 return val + g * cap // w
         return val
+
+    def shared(self, done: int) -> Items:
+        """The knapsack items of every child of a label with set ``done``, each area's way in only from
+        the exit of an area outside ``done`` (:meth:`child_upper` bounds a child with them).
+
+        Every leg of a continuation of a child (set ``done`` plus the area ``b`` it surveyed, at an exit
+        ``q`` of ``b``) into an area ``a`` starts at ``q`` or at the exit of the area before ``a``, which
+        is not in ``done``: so ``a``'s gain and energy are bounded by the best over those sources alone,
+        a subset of :meth:`upper`'s (the start is never a source again). Deep in the search most of
+        an area's near neighbours are surveyed, and its cheapest way in with them.
+        """
+        fw = fg = 0
+        lost = 0  # critical areas with no way in left: only the child that surveys one can be feasible
+        forced: dict[int, tuple[int, int]] = {}
+        items = []
+        for b, crit, by_energy, by_gain in self.into:
+            if done & b:
+                continue
+            for de, ob in by_energy:
+                if not done & ob:
+                    break
+            else:
+                lost |= crit
+                continue
+            for dl, ob in by_gain:
+                if not done & ob:
+                    break
+            if crit:
+                fw, fg = fw + de, fg + dl
+                forced[b] = (de, dl)
+            elif dl > 0:
+                items.append((-dl / de if de else -math.inf, dl, de, b))
+        items.sort()
+        weights, gains, at = [0], [0], {}
+        for k, (_r, g, w, b) in enumerate(items):
+            weights.append(weights[-1] + w)
+            gains.append(gains[-1] + g)
+            at[b] = k
+        return Items(fw, fg, lost, forced, weights, gains, [(g, w) for _r, g, w, _b in items], at)
+
+    def child_upper(self, it: Items, b: int, used: int, lam: int) -> int:
+        """The bound of the child that surveyed ``b`` (energy ``used``, Λ ``lam``) with the items ``it`` of its
+        parent (:meth:`shared`): the fractional knapsack over them without ``b``'s own item."""
+        if it.lost & ~b:
+            return NO
+        cap = self.energy - used - self.reserve - it.fw
+        val = lam + self.end_gain + it.fg
+        f = it.forced.get(b)
+        if f is not None:
+            cap, val = cap + f[0], val - f[1]
+        if cap < 0:
+            return NO
+        weights, gains, items = it.weights, it.gains, it.items
+        k = it.at.get(b, -1)
+        if k < 0 or cap < weights[k]:  # the greedy stops before b's item (or b has none)
+            j = bisect_right(weights, cap) - 1
+            if j == len(items):
+                return val + gains[j]
+            g, w = items[j]
+            return val + gains[j] + g * (cap - weights[j]) // w
+        gk, wk = items[k]
+        j = bisect_right(weights, cap + wk) - 1  # >= k + 1: b's item taken out of the whole ones
+        if j == len(items):
+            return val + gains[j] - gk
+        g, w = items[j]
+        return val + gains[j] - gk + g * (cap + wk - weights[j]) // w
 
     def ending(self, p: int, used: int) -> tuple[int, bool] | None:
         """The best way to finish at ``p`` having used ``used``: (Λ it adds, with the rendezvous)."""
@@ -203,6 +298,8 @@ class LabelSearch:
             wstep, never = energy + 1, [-NO]  # every walk bound +inf: the knapsack's alone
             moves = {p: [(b, n, q, de, dl, 0, never) for b, n, q, de, dl in row] for p, row in self.moves.items()}
         stop_at = limit if limit is not None else -1
+        shared, child_upper = self.shared, self.child_upper
+        shared_after = SHARED_AFTER if use_bound and bound_fn is None else -NO  # -NO: never
 
         def expand(done: int, p: int, used: int, lam: int, z: float) -> None:
             """Expand the label; ``z``: its Λ less the penalties of its set (the walk bound's part)."""
@@ -215,7 +312,7 @@ class LabelSearch:
                 end = ending(p, used)
                 if end is not None and lam + end[0] > best[0]:
                     best[0], best[1], best[2] = lam + end[0], tuple(path), end[1]
-            children = []
+            children, items = [], None
             rem, thr = energy - used, best[0] + 1
             for b, n, q, de, dl, dz, col in moves[p]:
                 if done & b or de > rem:
@@ -229,6 +326,12 @@ class LabelSearch:
                 ub = upper(d2, q, u, l2) if use_bound else -NO
                 if wub < ub:
                     ub = wub
+                if ub >= thr and counts[0] > shared_after:
+                    if items is None:
+                        items = shared(done)
+                    ub2 = child_upper(items, b, u, l2)
+                    if ub2 < ub:
+                        ub = ub2
                 if ub < thr:
                     counts[1] += 1
                     continue
@@ -324,6 +427,9 @@ FIRST_LABELS = 300
 WALK_ROUNDS: tuple[tuple[int, int | None], ...] = ((6, 500), (13, 2000), (20, None))
 #: the first subgradient step's factor (Polyak's rule: 0 < theta <= 2)
 WALK_THETA = 2.0
+#: labels a search expands before it adds :meth:`LabelSearch.child_upper` (ways in only from areas not
+#: surveyed) to a child's bounds: ~20 µs a label, it pays only in large searches (the decision record)
+SHARED_AFTER = 100_000
 #: improve the first search's plan by local search (:mod:`.local_search`) before the walk stage
 LOCAL_SEARCH = True
 

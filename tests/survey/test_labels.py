@@ -193,6 +193,60 @@ def test_a_wrong_bound_is_caught():
     assert wrong_optimum
 
 
+def _child_upper(s: LabelSearch, items_of=None):
+    """A label's bound by :meth:`LabelSearch.child_upper`, with the items of its parent's set (its set less the
+    area it surveyed last; ``items_of(parent set, own set)``: other items, to test a wrong one)."""
+    def upper(done, q, used, lam, before):
+        if before is None:  # the start: no parent
+            return -NO
+        b = s.bit[s.prob.owner[q]]
+        parent = done & ~b
+        items = s.shared(parent) if items_of is None else items_of(parent, done)
+        return s.child_upper(items, b, used, lam)
+
+    return upper
+
+
+def test_the_child_bound_is_never_below_the_best_completion_nor_above_the_knapsack():
+    n = 0
+    for _, _, s in searches():
+        child = _child_upper(s)
+        assert not _violations(s, child)
+        assert all(child(*lab[:5]) <= s.upper(*lab[:4]) for lab in _labels(s) if lab[4] is not None)
+        n += 1
+    assert n >= 25
+
+
+def test_the_child_bound_with_the_own_set_as_sources_is_caught():
+    # the items of the label's own set: a way in from its own position (the area surveyed last) left out
+    caught = 0
+    for m, level, s in searches():
+        caught += bool(_violations(s, _child_upper(s, lambda parent, done, s=s: s.shared(done))))
+    assert caught
+
+
+@pytest.mark.parametrize("level", [1, 2])
+def test_with_the_child_bound_from_the_start_equals_the_oracle(monkeypatch, level):
+    _always_walk(monkeypatch)
+    monkeypatch.setattr(labels, "SHARED_AFTER", 0)
+    for seed in range(420, 428):
+        m = random_mission(seed, 2 + seed % 3)
+        if seed % 2:
+            m = m.replace(areas=tuple(dataclasses.replace(a, critical=k == 0) for k, a in enumerate(m.areas)))
+        r = plan_labels(m, level)
+        assert (r.status.value, r.lambda_) == oracle(m, level)[:2], (seed, level)
+
+
+@pytest.mark.slow
+@pytest.mark.parametrize("level,n", [(1, 5), (1, 6), (2, 3), (2, 4)])
+def test_with_the_child_bound_many_missions_equal_the_oracle(monkeypatch, level, n):
+    monkeypatch.setattr(labels, "SHARED_AFTER", 0)
+    for seed in range(2100, 2125):
+        m = random_mission(seed, n)
+        r = planning.plan(m, level, engine="labels")
+        assert (r.status.value, r.lambda_) == oracle(m, level)[:2], (seed, level)
+
+
 def _walk_searches():
     """The searches of :func:`searches` that have a move (without one there is no walk table)."""
     for m, level, s in searches():
