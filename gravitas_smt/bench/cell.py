@@ -20,6 +20,7 @@ VARIANTS: dict[str, tuple[str, dict]] = {
     "smt-cold": ("smt", {"warm_start": False}),  # without the heuristic's incumbent
     # the mission's GTN through the task-level encodings with the generic analysis alone
     "gtn-smt-bare": ("gtn-smt", {"providers": False}),
+    "labels-nochild": ("labels", {"child": False}),  # without the child bound of large searches
 }
 
 

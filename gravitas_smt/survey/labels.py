@@ -91,6 +91,7 @@ class LabelSearch:
 
     def __init__(self, prob: DecisionProblem) -> None:
         self.prob = prob
+        self.child = True  # add :meth:`child_upper` past :data:`SHARED_AFTER` labels
         m = prob.mission
         opts = prob.options
         self.energy = m.energy
@@ -299,7 +300,7 @@ class LabelSearch:
             moves = {p: [(b, n, q, de, dl, 0, never) for b, n, q, de, dl in row] for p, row in self.moves.items()}
         stop_at = limit if limit is not None else -1
         shared, child_upper = self.shared, self.child_upper
-        shared_after = SHARED_AFTER if use_bound and bound_fn is None else -NO  # -NO: never
+        shared_after = (SHARED_AFTER if self.child else -NO) if use_bound and bound_fn is None else -NO  # -NO: never
 
         def expand(done: int, p: int, used: int, lam: int, z: float) -> None:
             """Expand the label; ``z``: its Λ less the penalties of its set (the walk bound's part)."""
@@ -435,10 +436,10 @@ LOCAL_SEARCH = True
 
 
 def plan_labels(mission: Mission, level: int, *, timeout: float | None = None, bound: bool = True,
-                dominance: bool = True, walk: bool = True) -> PlanResult:
+                dominance: bool = True, walk: bool = True, child: bool = True) -> PlanResult:
     """Plan ``mission`` at ``level`` by label setting (see the module docstring).
 
-    ``bound``/``dominance``/``walk``: the pruning rules (all sound; off only to measure them).
+    ``bound``/``dominance``/``walk``/``child``: the pruning rules (all sound; off only to measure them).
     A first search of :data:`FIRST_LABELS` labels with the knapsack bound gives the
     incumbent; when it has not finished, local search improves that plan, the walk bound
     (:mod:`.walk_bound`) is optimised against it and the search runs again
@@ -455,6 +456,7 @@ def plan_labels(mission: Mission, level: int, *, timeout: float | None = None, b
     prob = decision_problem(mission, level)
     t1 = time.process_time()
     search = LabelSearch(prob)
+    search.child = child
     t2 = time.process_time()
     first = search.run(deadline, use_bound=bound, use_dominance=dominance,
                        limit=FIRST_LABELS if walk and bound else None)
@@ -483,7 +485,8 @@ def plan_labels(mission: Mission, level: int, *, timeout: float | None = None, b
         solve_seconds=t3 - t2,
         peak_memory_bytes=peak_rss_bytes(),
         search="depth-first label setting" + (", knapsack bound" if bound else "")
-        + (", walk bound" if walk_root is not None else "") + (", dominance" if dominance else ""),
+        + (", walk bound" if walk_root is not None else "") + (", dominance" if dominance else "")
+        + (f", child bound past {SHARED_AFTER} labels" if child and bound else ""),
         extra={
             "tables_seconds": round(t1 - t0, 6),
             "walk_seconds": round(t_walk, 6),
