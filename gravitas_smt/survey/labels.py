@@ -42,7 +42,9 @@ numbers behind the choice of this engine, and what was tried:
 from __future__ import annotations
 
 import gc
-from bisect import bisect_right
+from bisect import bisect_right, insort
+from itertools import accumulate
+from typing import NamedTuple
 import math
 import time
 from dataclasses import dataclass, replace
@@ -72,17 +74,16 @@ class Outcome:
     root_bound: int | None
 
 
-@dataclass(frozen=True, slots=True)
-class Items:
+class Items(NamedTuple):
     """The knapsack of the children of one label (:meth:`LabelSearch.shared`)."""
 
     fw: int  # energy of the critical areas not surveyed
     fg: int  # their gain
     lost: int  # critical areas with no way in left
-    forced: dict[int, tuple[int, int]]  # critical area bit -> (energy, gain)
+    forced: dict[int, tuple[int, int, int, int]]  # critical area bit -> (energy, gain, their sources' bits)
     weights: list[int]  # prefix sums of the other items' energy, best gain per energy first
     gains: list[int]  # prefix sums of their gains
-    items: list[tuple[int, int]]  # (gain, energy) in that order
+    rows: list[tuple]  # (-gain / energy, gain, energy, area bit, its sources' bits) in that order
     at: dict[int, int]  # area bit -> its item's index
 
 
@@ -161,9 +162,10 @@ class LabelSearch:
             if owner[p] is not None:
                 for b, _n, _q, de, dl in self.moves[p]:
                     into.setdefault(b, []).append((de, dl, self.bit[owner[p]]))
-        self.into = [(b, b & crit, sorted((de, ob) for de, _dl, ob in ms), sorted(((dl, ob) for _de, dl, ob in ms),
-                                                                                  reverse=True))
+        self.into = [(b, b & crit, _first_per_source(sorted((de, ob) for de, _dl, ob in ms)),
+                      _first_per_source(sorted(((dl, ob) for _de, dl, ob in ms), reverse=True)))
                      for b, ms in sorted(into.items())]
+        self.into_of = {b: rest for b, *rest in self.into}
         self.forced = [(self.bit[a], gain[a], weight[a]) for a in areas if self.bit[a] & crit and a in gain]
         free = [(gain[a], weight[a], self.bit[a]) for a in areas if not self.bit[a] & crit and gain.get(a, NO) > 0]
         # by gain per energy, best first (an item of no energy first of all)
@@ -203,34 +205,68 @@ class LabelSearch:
         a subset of :meth:`upper`'s (the start is never a source again). Deep in the search most of
         an area's near neighbours are surveyed, and its cheapest way in with them.
         """
-        fw = fg = 0
         lost = 0  # critical areas with no way in left: only the child that surveys one can be feasible
-        forced: dict[int, tuple[int, int]] = {}
-        items = []
+        forced: dict[int, tuple[int, int, int, int]] = {}
+        rows = []
         for b, crit, by_energy, by_gain in self.into:
-            if done & b:
-                continue
-            for de, ob in by_energy:
-                if not done & ob:
-                    break
+            if not done & b:
+                lost = self._item(b, crit, by_energy, by_gain, done, forced, rows, lost)
+        rows.sort()
+        return self._items(lost, forced, rows)
+
+    def derived(self, it: Items, b: int, done: int) -> Items:
+        """:meth:`shared` of ``done``, from ``it``, the items of ``done`` less the area ``b``: only the areas whose
+        best way in was from ``b`` are looked at again (the others keep theirs)."""
+        forced: dict[int, tuple[int, int, int, int]] = {}
+        rows, redo = [], []
+        for r in it.rows:
+            if r[3] != b:
+                if r[4] == b or r[5] == b:
+                    redo.append(r[3])
+                else:
+                    rows.append(r)
+        for c, f in it.forced.items():
+            if c != b:
+                if f[2] == b or f[3] == b:
+                    redo.append(c)
+                else:
+                    forced[c] = f
+        lost = it.lost & ~b
+        into = self.into_of
+        for c in redo:
+            crit, by_energy, by_gain = into[c]
+            lost = self._item(c, crit, by_energy, by_gain, done, forced, rows, lost, insort)
+        return self._items(lost, forced, rows)
+
+    @staticmethod
+    def _item(b, crit, by_energy, by_gain, done, forced, rows, lost, put=None) -> int:
+        """Area ``b``'s item over the ways in from areas outside ``done``, into ``forced`` or ``rows`` (with
+        ``put(rows, row)``, else appended); returns ``lost`` with ``b`` in it when no way in is left."""
+        for de, oe in by_energy:
+            if not done & oe:
+                break
+        else:
+            return lost | crit
+        for dl, og in by_gain:
+            if not done & og:
+                break
+        if crit:
+            forced[b] = (de, dl, oe, og)
+        elif dl > 0:
+            row = (-dl / de if de else -math.inf, dl, de, b, oe, og)
+            if put is None:
+                rows.append(row)
             else:
-                lost |= crit
-                continue
-            for dl, ob in by_gain:
-                if not done & ob:
-                    break
-            if crit:
-                fw, fg = fw + de, fg + dl
-                forced[b] = (de, dl)
-            elif dl > 0:
-                items.append((-dl / de if de else -math.inf, dl, de, b))
-        items.sort()
-        weights, gains, at = [0], [0], {}
-        for k, (_r, g, w, b) in enumerate(items):
-            weights.append(weights[-1] + w)
-            gains.append(gains[-1] + g)
-            at[b] = k
-        return Items(fw, fg, lost, forced, weights, gains, [(g, w) for _r, g, w, _b in items], at)
+                put(rows, row)
+        return lost
+
+    @staticmethod
+    def _items(lost: int, forced: dict, rows: list) -> Items:
+        fw = fg = 0
+        for f in forced.values():
+            fw, fg = fw + f[0], fg + f[1]
+        return Items(fw, fg, lost, forced, [0, *accumulate([r[2] for r in rows])],
+                     [0, *accumulate([r[1] for r in rows])], rows, {r[3]: k for k, r in enumerate(rows)})
 
     def child_upper(self, it: Items, b: int, used: int, lam: int) -> int:
         """The bound of the child that surveyed ``b`` (energy ``used``, Λ ``lam``) with the items ``it`` of its
@@ -244,20 +280,20 @@ class LabelSearch:
             cap, val = cap + f[0], val - f[1]
         if cap < 0:
             return NO
-        weights, gains, items = it.weights, it.gains, it.items
+        weights, gains, rows = it.weights, it.gains, it.rows
         k = it.at.get(b, -1)
         if k < 0 or cap < weights[k]:  # the greedy stops before b's item (or b has none)
             j = bisect_right(weights, cap) - 1
-            if j == len(items):
+            if j == len(rows):
                 return val + gains[j]
-            g, w = items[j]
-            return val + gains[j] + g * (cap - weights[j]) // w
-        gk, wk = items[k]
+            r = rows[j]
+            return val + gains[j] + r[1] * (cap - weights[j]) // r[2]
+        gk, wk = rows[k][1], rows[k][2]
         j = bisect_right(weights, cap + wk) - 1  # >= k + 1: b's item taken out of the whole ones
-        if j == len(items):
+        if j == len(rows):
             return val + gains[j] - gk
-        g, w = items[j]
-        return val + gains[j] - gk + g * (cap + wk - weights[j]) // w
+        r = rows[j]
+        return val + gains[j] - gk + r[1] * (cap + wk - weights[j]) // r[2]
 
     def ending(self, p: int, used: int) -> tuple[int, bool] | None:
         """The best way to finish at ``p`` having used ``used``: (Λ it adds, with the rendezvous)."""
@@ -299,11 +335,12 @@ class LabelSearch:
             wstep, never = energy + 1, [-NO]  # every walk bound +inf: the knapsack's alone
             moves = {p: [(b, n, q, de, dl, 0, never) for b, n, q, de, dl in row] for p, row in self.moves.items()}
         stop_at = limit if limit is not None else -1
-        shared, child_upper = self.shared, self.child_upper
+        shared, derived, child_upper = self.shared, self.derived, self.child_upper
         shared_after = (SHARED_AFTER if self.child else -NO) if use_bound and bound_fn is None else -NO  # -NO: never
 
-        def expand(done: int, p: int, used: int, lam: int, z: float) -> None:
-            """Expand the label; ``z``: its Λ less the penalties of its set (the walk bound's part)."""
+        def expand(done: int, p: int, used: int, lam: int, z: float, up: Items | None = None, last: int = 0) -> None:
+            """Expand the label; ``z``: its Λ less the penalties of its set (the walk bound's part);
+            ``up``: the parent's items for :meth:`child_upper` if it built them, ``last``: the area surveyed last."""
             counts[0] += 1
             if counts[0] & 255 == 0:
                 deadline.check()
@@ -329,7 +366,7 @@ class LabelSearch:
                     ub = wub
                 if ub >= thr and counts[0] > shared_after:
                     if items is None:
-                        items = shared(done)
+                        items = shared(done) if up is None else derived(up, last, done)
                     ub2 = child_upper(items, b, u, l2)
                     if ub2 < ub:
                         ub = ub2
@@ -361,7 +398,7 @@ class LabelSearch:
                     counts[1] += 1
                     continue
                 path.append(n)
-                expand(d2, q, u, l2, z2)
+                expand(d2, q, u, l2, z2, items, d2 & ~done)
                 path.pop()
 
         proven = True
@@ -412,6 +449,16 @@ def _walk_stage(search: LabelSearch, wb: WalkBound, inc: Outcome, deadline: Dead
             return out
         inc = out
     raise AssertionError("the last round is unlimited")
+
+
+def _first_per_source(ways: list[tuple[int, int]]) -> list[tuple[int, int]]:
+    """The first (best) way in of each source area: whether a way is open depends on its source alone."""
+    seen, out = 0, []
+    for way in ways:
+        if not seen & way[1]:
+            seen |= way[1]
+            out.append(way)
+    return out
 
 
 def _first(child: tuple) -> float:

@@ -225,6 +225,19 @@ def test_the_child_bound_with_the_own_set_as_sources_is_caught():
     assert caught
 
 
+def test_derived_items_equal_the_items_built_afresh():
+    n = 0
+    for _, _, s in searches(range(300, 312), 4):
+        bits = sorted(s.bit.values())
+        for k in range(1 << len(bits)):
+            done = sum(b for i, b in enumerate(bits) if k >> i & 1)
+            for b in bits:
+                if not done & b:
+                    assert s.derived(s.shared(done), b, done | b) == s.shared(done | b)
+                    n += 1
+    assert n >= 300
+
+
 @pytest.mark.parametrize("level", [1, 2])
 def test_with_the_child_bound_from_the_start_equals_the_oracle(monkeypatch, level):
     _always_walk(monkeypatch)
