@@ -72,6 +72,7 @@ class Outcome:
     pruned_bound: int
     pruned_dominance: int
     root_bound: int | None
+    child_bound: bool = False  # the search grew past :data:`SHARED_AFTER` labels and added the child bound
 
 
 class Items(NamedTuple):
@@ -414,7 +415,7 @@ class LabelSearch:
         found = best[1] is not None
         return Outcome(
             best[1] if found else None, best[2], best[0] if found else None, proven,
-            counts[0], counts[1], counts[2], None if root == NO else int(root),
+            counts[0], counts[1], counts[2], None if root == NO else int(root), counts[0] > shared_after,
         )
 
 
@@ -533,7 +534,7 @@ def plan_labels(mission: Mission, level: int, *, timeout: float | None = None, b
         peak_memory_bytes=peak_rss_bytes(),
         search="depth-first label setting" + (", knapsack bound" if bound else "")
         + (", walk bound" if walk_root is not None else "") + (", dominance" if dominance else "")
-        + (f", child bound past {SHARED_AFTER} labels" if child and bound else ""),
+        + (f", child bound (past {SHARED_AFTER} labels)" if out.child_bound else ""),
         extra={
             "tables_seconds": round(t1 - t0, 6),
             "walk_seconds": round(t_walk, 6),

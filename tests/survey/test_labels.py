@@ -242,12 +242,15 @@ def test_derived_items_equal_the_items_built_afresh():
 def test_with_the_child_bound_from_the_start_equals_the_oracle(monkeypatch, level):
     _always_walk(monkeypatch)
     monkeypatch.setattr(labels, "SHARED_AFTER", 0)
+    used = 0
     for seed in range(420, 428):
         m = random_mission(seed, 2 + seed % 3)
         if seed % 2:
             m = m.replace(areas=tuple(dataclasses.replace(a, critical=k == 0) for k, a in enumerate(m.areas)))
         r = plan_labels(m, level)
         assert (r.status.value, r.lambda_) == oracle(m, level)[:2], (seed, level)
+        used += "child bound" in r.stats.search
+    assert used
 
 
 @pytest.mark.slow
