@@ -42,12 +42,12 @@ numbers behind the choice of this engine, and what was tried:
 from __future__ import annotations
 
 import gc
-from bisect import bisect_right, insort
-from itertools import accumulate
-from typing import NamedTuple
 import math
 import time
+from bisect import bisect_right, insort
 from dataclasses import dataclass, replace
+from itertools import accumulate
+from typing import NamedTuple
 
 from ..deadline import Deadline, TimeUp
 from ..mission.spec import Mission
@@ -243,12 +243,12 @@ class LabelSearch:
     def _item(b, crit, by_energy, by_gain, done, forced, rows, lost, put=None) -> int:
         """Area ``b``'s item over the ways in from areas outside ``done``, into ``forced`` or ``rows`` (with
         ``put(rows, row)``, else appended); returns ``lost`` with ``b`` in it when no way in is left."""
-        for de, oe in by_energy:
+        for de, oe in by_energy:  # noqa: B007 (the first open way in is used after the loop)
             if not done & oe:
                 break
         else:
             return lost | crit
-        for dl, og in by_gain:
+        for dl, og in by_gain:  # noqa: B007 (a way in by energy is one by gain too: this one breaks)
             if not done & og:
                 break
         if crit:

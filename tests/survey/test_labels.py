@@ -220,7 +220,7 @@ def test_the_child_bound_is_never_below_the_best_completion_nor_above_the_knapsa
 def test_the_child_bound_with_the_own_set_as_sources_is_caught():
     # the items of the label's own set: a way in from its own position (the area surveyed last) left out
     caught = 0
-    for m, level, s in searches():
+    for _, _, s in searches():
         caught += bool(_violations(s, _child_upper(s, lambda parent, done, s=s: s.shared(done))))
     assert caught
 
