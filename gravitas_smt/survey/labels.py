@@ -28,7 +28,11 @@ drops a label when
   labels has not finished, its plan is improved by local search
   (:mod:`.local_search`) and the Lagrangian walk bound of :mod:`.walk_bound`
   (exact routes, "each area once" relaxed) is added: one lookup a label, in a
-  column of walk values kept with each move.
+  column of walk values kept with each move. In a search that has grown past
+  :data:`SHARED_AFTER` labels a third bound is added
+  (:meth:`LabelSearch.child_upper`): the same knapsack with each area's way in
+  only from the label's position or an area not yet surveyed, tighter deep in
+  the tree where an area's near neighbours are surveyed.
 
 Both rules keep some optimal plan, so a finished search is a proof. The
 numbers behind the choice of this engine, and what was tried:
@@ -40,7 +44,10 @@ from __future__ import annotations
 import gc
 import math
 import time
+from bisect import bisect_right, insort
 from dataclasses import dataclass, replace
+from itertools import accumulate
+from typing import NamedTuple
 
 from ..deadline import Deadline, TimeUp
 from ..mission.spec import Mission
@@ -65,6 +72,20 @@ class Outcome:
     pruned_bound: int
     pruned_dominance: int
     root_bound: int | None
+    child_bound: bool = False  # the search grew past :data:`SHARED_AFTER` labels and added the child bound
+
+
+class Items(NamedTuple):
+    """The knapsack of the children of one label (:meth:`LabelSearch.shared`)."""
+
+    fw: int  # energy of the critical areas not surveyed
+    fg: int  # their gain
+    lost: int  # critical areas with no way in left
+    forced: dict[int, tuple[int, int, int, int]]  # critical area bit -> (energy, gain, their sources' bits)
+    weights: list[int]  # prefix sums of the other items' energy, best gain per energy first
+    gains: list[int]  # prefix sums of their gains
+    rows: list[tuple]  # (-gain / energy, gain, energy, area bit, its sources' bits) in that order
+    at: dict[int, int]  # area bit -> its item's index
 
 
 class LabelSearch:
@@ -72,6 +93,7 @@ class LabelSearch:
 
     def __init__(self, prob: DecisionProblem) -> None:
         self.prob = prob
+        self.child = True  # add :meth:`child_upper` past :data:`SHARED_AFTER` labels
         m = prob.mission
         opts = prob.options
         self.energy = m.energy
@@ -134,6 +156,17 @@ class LabelSearch:
             reachable |= self.bit[a]
         if crit & ~reachable:
             self.impossible = True
+        # per area the moves into it from another area's exit, as (energy, that area's bit) and (Λ, bit), best
+        # first: the items of :meth:`shared`
+        into: dict[int, list[tuple[int, int, int]]] = {b: [] for b in self.bit.values()}
+        for p in points:
+            if owner[p] is not None:
+                for b, _n, _q, de, dl in self.moves[p]:
+                    into.setdefault(b, []).append((de, dl, self.bit[owner[p]]))
+        self.into = [(b, b & crit, _first_per_source(sorted((de, ob) for de, _dl, ob in ms)),
+                      _first_per_source(sorted(((dl, ob) for _de, dl, ob in ms), reverse=True)))
+                     for b, ms in sorted(into.items())]
+        self.into_of = {b: rest for b, *rest in self.into}
         self.forced = [(self.bit[a], gain[a], weight[a]) for a in areas if self.bit[a] & crit and a in gain]
         free = [(gain[a], weight[a], self.bit[a]) for a in areas if not self.bit[a] & crit and gain.get(a, NO) > 0]
         # by gain per energy, best first (an item of no energy first of all)
@@ -162,6 +195,106 @@ class LabelSearch:
             else:
                 return val + g * cap // w
         return val
+
+    def shared(self, done: int) -> Items:
+        """The knapsack items of every child of a label with set ``done``, each area's way in only from
+        the exit of an area outside ``done`` (:meth:`child_upper` bounds a child with them).
+
+        Every leg of a continuation of a child (set ``done`` plus the area ``b`` it surveyed, at an exit
+        ``q`` of ``b``) into an area ``a`` starts at ``q`` or at the exit of the area before ``a``, which
+        is not in ``done``: so ``a``'s gain and energy are bounded by the best over those sources alone,
+        a subset of :meth:`upper`'s (the start is never a source again). Deep in the search most of
+        an area's near neighbours are surveyed, and its cheapest way in with them.
+        """
+        lost = 0  # critical areas with no way in left: only the child that surveys one can be feasible
+        forced: dict[int, tuple[int, int, int, int]] = {}
+        rows = []
+        for b, crit, by_energy, by_gain in self.into:
+            if not done & b:
+                lost = self._item(b, crit, by_energy, by_gain, done, forced, rows, lost)
+        rows.sort()
+        return self._items(lost, forced, rows)
+
+    def derived(self, it: Items, b: int, done: int) -> Items:
+        """:meth:`shared` of ``done``, from ``it``, the items of ``done`` less the area ``b``: only the areas whose
+        best way in was from ``b`` are looked at again (the others keep theirs)."""
+        forced: dict[int, tuple[int, int, int, int]] = {}
+        rows, redo = [], []
+        for r in it.rows:
+            if r[3] != b:
+                if r[4] == b or r[5] == b:
+                    redo.append(r[3])
+                else:
+                    rows.append(r)
+        for c, f in it.forced.items():
+            if c != b:
+                if f[2] == b or f[3] == b:
+                    redo.append(c)
+                else:
+                    forced[c] = f
+        lost = it.lost & ~b
+        into = self.into_of
+        for c in redo:
+            crit, by_energy, by_gain = into[c]
+            lost = self._item(c, crit, by_energy, by_gain, done, forced, rows, lost, insort)
+        return self._items(lost, forced, rows)
+
+    @staticmethod
+    def _item(b, crit, by_energy, by_gain, done, forced, rows, lost, put=None) -> int:
+        """Area ``b``'s item over the ways in from areas outside ``done``, into ``forced`` or ``rows`` (with
+        ``put(rows, row)``, else appended); returns ``lost`` with ``b`` in it when no way in is left."""
+        for de, oe in by_energy:  # noqa: B007 (the first open way in is used after the loop)
+            if not done & oe:
+                break
+        else:
+            return lost | crit
+        for dl, og in by_gain:  # noqa: B007 (a way in by energy is one by gain too: this one breaks)
+            if not done & og:
+                break
+        if crit:
+            forced[b] = (de, dl, oe, og)
+        elif dl > 0:
+            row = (-dl / de if de else -math.inf, dl, de, b, oe, og)
+            if put is None:
+                rows.append(row)
+            else:
+                put(rows, row)
+        return lost
+
+    @staticmethod
+    def _items(lost: int, forced: dict, rows: list) -> Items:
+        fw = fg = 0
+        for f in forced.values():
+            fw, fg = fw + f[0], fg + f[1]
+        return Items(fw, fg, lost, forced, [0, *accumulate([r[2] for r in rows])],
+                     [0, *accumulate([r[1] for r in rows])], rows, {r[3]: k for k, r in enumerate(rows)})
+
+    def child_upper(self, it: Items, b: int, used: int, lam: int) -> int:
+        """The bound of the child that surveyed ``b`` (energy ``used``, Λ ``lam``) with the items ``it`` of its
+        parent (:meth:`shared`): the fractional knapsack over them without ``b``'s own item."""
+        if it.lost & ~b:
+            return NO
+        cap = self.energy - used - self.reserve - it.fw
+        val = lam + self.end_gain + it.fg
+        f = it.forced.get(b)
+        if f is not None:
+            cap, val = cap + f[0], val - f[1]
+        if cap < 0:
+            return NO
+        weights, gains, rows = it.weights, it.gains, it.rows
+        k = it.at.get(b, -1)
+        if k < 0 or cap < weights[k]:  # the greedy stops before b's item (or b has none)
+            j = bisect_right(weights, cap) - 1
+            if j == len(rows):
+                return val + gains[j]
+            r = rows[j]
+            return val + gains[j] + r[1] * (cap - weights[j]) // r[2]
+        gk, wk = rows[k][1], rows[k][2]
+        j = bisect_right(weights, cap + wk) - 1  # >= k + 1: b's item taken out of the whole ones
+        if j == len(rows):
+            return val + gains[j] - gk
+        r = rows[j]
+        return val + gains[j] - gk + r[1] * (cap + wk - weights[j]) // r[2]
 
     def ending(self, p: int, used: int) -> tuple[int, bool] | None:
         """The best way to finish at ``p`` having used ``used``: (Λ it adds, with the rendezvous)."""
@@ -203,9 +336,12 @@ class LabelSearch:
             wstep, never = energy + 1, [-NO]  # every walk bound +inf: the knapsack's alone
             moves = {p: [(b, n, q, de, dl, 0, never) for b, n, q, de, dl in row] for p, row in self.moves.items()}
         stop_at = limit if limit is not None else -1
+        shared, derived, child_upper = self.shared, self.derived, self.child_upper
+        shared_after = (SHARED_AFTER if self.child else -NO) if use_bound and bound_fn is None else -NO  # -NO: never
 
-        def expand(done: int, p: int, used: int, lam: int, z: float) -> None:
-            """Expand the label; ``z``: its Λ less the penalties of its set (the walk bound's part)."""
+        def expand(done: int, p: int, used: int, lam: int, z: float, up: Items | None = None, last: int = 0) -> None:
+            """Expand the label; ``z``: its Λ less the penalties of its set (the walk bound's part);
+            ``up``: the parent's items for :meth:`child_upper` if it built them, ``last``: the area surveyed last."""
             counts[0] += 1
             if counts[0] & 255 == 0:
                 deadline.check()
@@ -215,7 +351,7 @@ class LabelSearch:
                 end = ending(p, used)
                 if end is not None and lam + end[0] > best[0]:
                     best[0], best[1], best[2] = lam + end[0], tuple(path), end[1]
-            children = []
+            children, items = [], None
             rem, thr = energy - used, best[0] + 1
             for b, n, q, de, dl, dz, col in moves[p]:
                 if done & b or de > rem:
@@ -229,6 +365,12 @@ class LabelSearch:
                 ub = upper(d2, q, u, l2) if use_bound else -NO
                 if wub < ub:
                     ub = wub
+                if ub >= thr and counts[0] > shared_after:
+                    if items is None:
+                        items = shared(done) if up is None else derived(up, last, done)
+                    ub2 = child_upper(items, b, u, l2)
+                    if ub2 < ub:
+                        ub = ub2
                 if ub < thr:
                     counts[1] += 1
                     continue
@@ -257,7 +399,7 @@ class LabelSearch:
                     counts[1] += 1
                     continue
                 path.append(n)
-                expand(d2, q, u, l2, z2)
+                expand(d2, q, u, l2, z2, items, d2 & ~done)
                 path.pop()
 
         proven = True
@@ -273,7 +415,7 @@ class LabelSearch:
         found = best[1] is not None
         return Outcome(
             best[1] if found else None, best[2], best[0] if found else None, proven,
-            counts[0], counts[1], counts[2], None if root == NO else int(root),
+            counts[0], counts[1], counts[2], None if root == NO else int(root), counts[0] > shared_after,
         )
 
 
@@ -310,6 +452,16 @@ def _walk_stage(search: LabelSearch, wb: WalkBound, inc: Outcome, deadline: Dead
     raise AssertionError("the last round is unlimited")
 
 
+def _first_per_source(ways: list[tuple[int, int]]) -> list[tuple[int, int]]:
+    """The first (best) way in of each source area: whether a way is open depends on its source alone."""
+    seen, out = 0, []
+    for way in ways:
+        if not seen & way[1]:
+            seen |= way[1]
+            out.append(way)
+    return out
+
+
 def _first(child: tuple) -> float:
     return child[0]
 
@@ -324,15 +476,18 @@ FIRST_LABELS = 300
 WALK_ROUNDS: tuple[tuple[int, int | None], ...] = ((6, 500), (13, 2000), (20, None))
 #: the first subgradient step's factor (Polyak's rule: 0 < theta <= 2)
 WALK_THETA = 2.0
+#: labels a search expands before it adds :meth:`LabelSearch.child_upper` (ways in only from areas not
+#: surveyed) to a child's bounds: ~20 µs a label, it pays only in large searches (the decision record)
+SHARED_AFTER = 100_000
 #: improve the first search's plan by local search (:mod:`.local_search`) before the walk stage
 LOCAL_SEARCH = True
 
 
 def plan_labels(mission: Mission, level: int, *, timeout: float | None = None, bound: bool = True,
-                dominance: bool = True, walk: bool = True) -> PlanResult:
+                dominance: bool = True, walk: bool = True, child: bool = True) -> PlanResult:
     """Plan ``mission`` at ``level`` by label setting (see the module docstring).
 
-    ``bound``/``dominance``/``walk``: the pruning rules (all sound; off only to measure them).
+    ``bound``/``dominance``/``walk``/``child``: the pruning rules (all sound; off only to measure them).
     A first search of :data:`FIRST_LABELS` labels with the knapsack bound gives the
     incumbent; when it has not finished, local search improves that plan, the walk bound
     (:mod:`.walk_bound`) is optimised against it and the search runs again
@@ -349,6 +504,7 @@ def plan_labels(mission: Mission, level: int, *, timeout: float | None = None, b
     prob = decision_problem(mission, level)
     t1 = time.process_time()
     search = LabelSearch(prob)
+    search.child = child
     t2 = time.process_time()
     first = search.run(deadline, use_bound=bound, use_dominance=dominance,
                        limit=FIRST_LABELS if walk and bound else None)
@@ -377,7 +533,8 @@ def plan_labels(mission: Mission, level: int, *, timeout: float | None = None, b
         solve_seconds=t3 - t2,
         peak_memory_bytes=peak_rss_bytes(),
         search="depth-first label setting" + (", knapsack bound" if bound else "")
-        + (", walk bound" if walk_root is not None else "") + (", dominance" if dominance else ""),
+        + (", walk bound" if walk_root is not None else "") + (", dominance" if dominance else "")
+        + (f", child bound (past {SHARED_AFTER} labels)" if out.child_bound else ""),
         extra={
             "tables_seconds": round(t1 - t0, 6),
             "walk_seconds": round(t_walk, 6),
