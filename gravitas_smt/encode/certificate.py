@@ -29,12 +29,42 @@ wrong (a wrong bound makes a check fail, never a wrong answer). Each check is
 ``unsat`` of the negation; ``sat`` or ``unknown`` gives no proof (the caller
 goes on with its ``Λ > best`` loop; the search's run stays a bounded answer).
 
+How the checks are split (:func:`prove`; each piece is ``unsat`` of its
+negation, and each is at least as strong as the part of the obligation it
+stands for). Write ``Inv = Base ∧ (M ∨ P)``: ``Base`` the ranges, the floor
+and the projections, ``P`` the bound part, ``M = ⋁_g M_g`` one disjunct per
+group ``g`` of R (a location and the values of the other cells, with its
+antichain of resource rows), built by the same code at steps 0 and 1.
+
+- initial: ``init ⇒ Base ∧ (M_g0 ∨ P)`` for the initial state's own group
+  ``g0`` (else with all of ``M``);
+- faults: ``Base ∧ fault`` alone (else with ``M ∨ P``);
+- goal: the two cases ``Base ∧ P`` and ``Base ∧ M``;
+- step: (1) ``Base ∧ T ⇒ Base'``; then, with ``Base'`` a hypothesis and
+  ``¬Inv' = ¬M' ∧ ¬P'``, (2) the case ``P`` once per edge ``i`` taken
+  (the unrolling's step keeps the edge in ``0..E-1``, so the cases cover it):
+  ``Base ∧ P ∧ T ∧ edge = i ∧ Base' ∧ ¬P'`` (else with ``¬M'`` too), and (3)
+  per group ``g``: ``Base ∧ M_g ∧ T ∧ Base' ∧ ¬P' ∧ ⋀_{h ∈ H(g)} ¬M'_h``
+  where ``H(g)`` is a subset of the groups (those the search met as successors
+  of ``g``'s states: a guess that makes the check stronger, never weaker; a
+  miss gives ``sat`` and the case is tried again with all of ``¬M'``); all
+  the groups of one location at once first, when no step leaves it. The
+  cases are the disjuncts of ``Inv`` (``P``, and ``M``'s own ``M_g``), so they
+  cover ``Inv ∧ T`` by construction. When (1) fails, the step is one query
+  (as with :data:`SPLIT_STEP` false, the form measured before).
+
+With the discrete cells of a group known, Z3 only follows the edges of one
+location with known tables; one incremental solver holds ``Base ∧ T ∧ Base' ∧
+¬P'`` and takes one group per frame. That made the step check 3-4x cheaper
+than the one query over the whole of ``Inv`` and ``¬Inv'``
+(``docs/decisions/2026-12-17-certificate-split.md``).
+
 Why: the step-indexed encoding proves the optimum of the pipeline family with
 tens of thousands of conflicts, relearning the same facts at every step
 index (``docs/decisions/2026-12-17-bmc-profile.md``); an invariant over states
 is checked once, for one step. The one-step check grows with ``R``
-(``docs/decisions/2026-12-17-bmc-arcs.md``): above :data:`MAX_PROOF_STATES`
-antichain states it is not tried.
+(``docs/decisions/2026-12-17-bmc-arcs.md``), split as above about linearly: above
+:data:`MAX_PROOF_STATES` antichain states it is not tried.
 """
 
 from __future__ import annotations
@@ -59,9 +89,11 @@ from .z3expr import as_bool, as_int
 #: at most this many states are expanded before the search gives up (no certificate)
 MAX_STATES = 200_000
 #: no proof is tried for an invariant with more states than this (the one-step check grows faster than them)
-MAX_PROOF_STATES = 20_000
+MAX_PROOF_STATES = 100_000
 #: at most this many multipliers of the budget in :class:`Knapsack`
 MAX_LAMBDAS = 3
+#: the step check as the case split of the module docstring (False: one query, as before; for comparison)
+SPLIT_STEP = True
 
 
 @dataclass
@@ -88,12 +120,14 @@ def _moves(system, state):
             yield tuple(label for label, _ in steps), steps[-1][1]
 
 
-def search(system, gb, goal, objective, deadline: float | None, resources=(), knap=None) -> tuple | str:
+def search(system, gb, goal, objective, deadline: float | None, resources=(), knap=None,
+           successors: dict | None = None) -> tuple | str:
     """Best-first branch and bound on ``system``: ``(opt, trace, R, expanded, transitions)`` or why none.
 
     With ``resources`` (:func:`gravitas_smt.ts.resources.analyse`), a state that a state already stored
     dominates (the same location and other cells, each resource no better) is not stored. With ``knap``
-    (:class:`Knapsack`), a state's bound is the least of the two.
+    (:class:`Knapsack`), a state's bound is the least of the two. With ``successors``, every expanded state
+    is mapped there to the list of its successors (:func:`prove` reads them, to pick its cases' targets).
     """
     ts = getattr(system, "original", system)
     env = ts.env
@@ -138,8 +172,11 @@ def search(system, gb, goal, objective, deadline: float | None, resources=(), kn
         if len(expanded) > MAX_STATES or (deadline is not None and len(expanded) % 256 == 0
                                           and time.monotonic() >= deadline):
             return f"the search stopped after {len(expanded)} states"
+        succ = None if successors is None else successors.setdefault(s, [])
         for events, t in _moves(system, s):
             moves += 1
+            if succ is not None:
+                succ.append(t)
             if evaluate(goal, env, t[1]):
                 v = sign * int(evaluate(objective, env, t[1]))
                 if best[0] is None or v > best[0]:
@@ -166,8 +203,12 @@ def search(system, gb, goal, objective, deadline: float | None, resources=(), kn
 
 
 def prove(system, gb, goal, objective, opt: int, inside: list, resources, deadline: float | None,
-          knap=None) -> tuple[bool, dict]:
-    """Z3's checks of the module docstring for ``opt`` (``sign * value``) and the states ``inside`` (R)."""
+          knap=None, successors: dict | None = None) -> tuple[bool, dict]:
+    """Z3's checks of the module docstring for ``opt`` (``sign * value``) and the states ``inside`` (R).
+
+    ``successors`` (:func:`search`'s; the states of R not in it are expanded again) give the targets of the
+    step check's cases; with :data:`SPLIT_STEP` false the step check is the one query of before.
+    """
     u = Unrolling(system, stutter=False, prefix="@cert:")
     sign = gb.sign
     lay = system.layout
@@ -183,9 +224,12 @@ def prove(system, gb, goal, objective, opt: int, inside: list, resources, deadli
     disc = [(t, o) for t, o in zip(cells, offsets, strict=True) if o not in pol]
     res = [(t, o) for t, o in zip(cells, offsets, strict=True) if o in pol]
     groups: dict = {}
+    state_of: dict = {}  # (group, row) -> a state of R with them
     for loc, values in inside:
         key = (loc, tuple(values[o] for _, o in disc))
-        groups.setdefault(key, []).append(tuple(pol[o] * values[o] for _, o in res))
+        row = tuple(pol[o] * values[o] for _, o in res)
+        groups.setdefault(key, []).append(row)
+        state_of.setdefault((key, row), (loc, values))
     for key, rows in groups.items():
         rows.sort(reverse=True)
         top: list = []
@@ -255,14 +299,30 @@ def prove(system, gb, goal, objective, opt: int, inside: list, resources, deadli
             out += [t <= q * opt for t, q in knap.terms(u, j, sign * v)]
         return z3.Or(out)
 
-    def inv(j: int) -> z3.BoolRef:
+    def base(j: int) -> list[z3.BoolRef]:
+        """``ranges(s) ∧ r >= 0 ∧ P(s)`` at step ``j``: the part of the invariant that does not name R."""
         floor = [] if knap is None else [knap.floor(u, j)]  # the budget stays at least 0 (checked as the rest)
-        return z3.And(*u.ranges(j), *floor, *projected(j), z3.Or(member(j), pruned(j)))
+        return [*u.ranges(j), *floor, *projected(j)]
+
+    def inv(j: int) -> z3.BoolRef:
+        return z3.And(*base(j), z3.Or(member(j), pruned(j)))
 
     stats: dict = {"states": len(inside), "groups": stats_groups[0], "antichain": stats_groups[1]}
     if stats_groups[1] > MAX_PROOF_STATES:
         stats["failed"] = f"{stats_groups[1]} states in the invariant, more than {MAX_PROOF_STATES}"
         return False, stats
+    stats["checks"] = ["faults", "initial", "goal", "step"]
+    if SPLIT_STEP:
+        mem = _Members(u, disc, res, pol, groups, state_of, system, successors)
+        s0 = system.initial()
+        start = (s0[0], tuple(s0[1][o] for _, o in disc))
+
+        def flat(j: int) -> z3.BoolRef:  # inv(j) with M as the disjunction of the groups, not a trie
+            return _and([*base(j), _or([mem.any(j), pruned(j)])])
+
+        ok = _by_cases(u, mem, base, pruned, flat, goal, objective, sign, opt, start, deadline, stats)
+        stats["variables"] = len(u.pool)
+        return ok, stats
     t0 = time.process_time()
     inv0 = inv(0)
     stats["inv0_build"] = round(time.process_time() - t0, 3)
@@ -275,25 +335,216 @@ def prove(system, gb, goal, objective, opt: int, inside: list, resources, deadli
         "step": [inv0, *u.trans(0), z3.Not(inv1)],
     }
     stats["build_seconds"] = round(time.process_time() - t0, 3)
-    stats["checks"] = list(checks)
     stats["variables"] = len(u.pool)
     for name, cons in checks.items():
         if z3.is_false(cons[-1]):
             continue
-        s = z3.SolverFor("QF_LIA")
-        if deadline is not None:
-            left = deadline - time.monotonic()
-            if left <= 0:
-                stats["failed"] = f"{name}: the time limit"
-                return False, stats
-            s.set("timeout", max(1, int(left * 1000)))
+        s = _solver(deadline)
+        if s is None:
+            stats["failed"] = f"{name}: the time limit"
+            return False, stats
         s.add(*cons)
         r = s.check()
         stats[f"{name}_seconds"] = round(time.process_time() - t0, 3)
         if r != z3.unsat:
-            stats["failed"] = f"{name}: {r}" + (f" ({s.reason_unknown()})" if r == z3.unknown else "")
+            stats["failed"] = f"{name}: {_why(s, r)}"
             return False, stats
     return True, stats
+
+
+def _solver(deadline: float | None) -> z3.Solver | None:
+    """A QF_LIA solver limited to the time left, None when none is."""
+    s = z3.SolverFor("QF_LIA")
+    if deadline is not None:
+        left = deadline - time.monotonic()
+        if left <= 0:
+            return None
+        s.set("timeout", max(1, int(left * 1000)))
+    return s
+
+
+def _why(s: z3.Solver, r) -> str:
+    return f"{r}" + (f" ({s.reason_unknown()})" if r == z3.unknown else "")
+
+
+def _and(args: list) -> z3.BoolRef:
+    """``z3.And(args)`` without the Python wrapper's checks of every argument (thousands are built here)."""
+    if len(args) == 1:
+        return args[0]
+    ctx = z3.main_ctx() if not args else args[0].ctx
+    arr = (z3.Ast * len(args))(*(a.as_ast() for a in args))
+    return z3.BoolRef(z3.Z3_mk_and(ctx.ref(), len(args), arr), ctx)
+
+
+def _or(args: list) -> z3.BoolRef:
+    """``z3.Or(args)``, as :func:`_and`."""
+    if len(args) == 1:
+        return args[0]
+    ctx = z3.main_ctx() if not args else args[0].ctx
+    arr = (z3.Ast * len(args))(*(a.as_ast() for a in args))
+    return z3.BoolRef(z3.Z3_mk_or(ctx.ref(), len(args), arr), ctx)
+
+
+class _Members:
+    """R's groups as flat formulas: :meth:`at` ``(key, j)``: the state at step ``j`` is in group ``key`` (its
+    location and other cells, resources no better than one of its rows); ``M(j)`` is their disjunction.
+
+    Built from shared atoms (``pos@0 == 3``, ``energy@0 <= 41``), at steps 0 and 1 by the same code, so that
+    the invariant is the same predicate at both ends of the step. :meth:`targets` of a group: the groups its
+    states' successors fall in (a guess, never trusted: a case whose target is missed fails its check)."""
+
+    def __init__(self, u, disc, res, pol, groups: dict, state_of: dict, system, successors: dict | None) -> None:
+        self.u, self.groups, self.state_of, self.system = u, groups, state_of, system
+        self.successors = {} if successors is None else successors
+        self.disc_offsets = [o for _, o in disc]
+        self._d = [[u.var(name, j, i) for (name, i), _ in disc] for j in (0, 1)]
+        self._r = [[pol[o] * u.var(name, j, i) for (name, i), o in res] for j in (0, 1)]
+        self._atoms: dict = {}
+        self._at: list[dict] = [{}, {}]
+
+    def _atom(self, j: int, kind: int, n: int, v) -> z3.BoolRef:
+        key = (j, kind, n, v)
+        a = self._atoms.get(key)
+        if a is None:
+            if kind == 0:
+                a = self.u.loc(j) == v
+            elif kind == 1:
+                t = self._d[j][n]
+                a = t == (z3.BoolVal(bool(v)) if z3.is_bool(t) else z3.IntVal(int(v)))
+            else:
+                a = self._r[j][n] <= v
+            self._atoms[key] = a
+        return a
+
+    def at(self, key, j: int) -> z3.BoolRef:
+        f = self._at[j].get(key)
+        if f is None:
+            loc, dv = key
+            parts = [self._atom(j, 0, 0, loc)] + [self._atom(j, 1, n, v) for n, v in enumerate(dv)]
+            if self._r[j]:
+                rows = self.groups[key]
+                parts.append(_or([_and([self._atom(j, 2, n, v) for n, v in enumerate(r)]) for r in rows]))
+            f = self._at[j][key] = _and(parts)
+        return f
+
+    def any(self, j: int, keys=None) -> z3.BoolRef:
+        """Some group of ``keys`` (all: ``M(j)``) holds at step ``j``."""
+        alts = [self.at(k, j) for k in (self.groups if keys is None else keys)]
+        return _or(alts) if alts else z3.BoolVal(False)
+
+    def targets(self, key) -> list:
+        out: dict = {}
+        for r in self.groups[key]:
+            st = self.state_of[(key, r)]
+            nxt = self.successors.get(st)
+            if nxt is None:
+                nxt = [t for _, t in _moves(self.system, st)]
+            for t in nxt:
+                k = (t[0], tuple(t[1][o] for o in self.disc_offsets))
+                if k in self.groups:
+                    out[k] = None
+        return list(out)
+
+
+def _by_cases(u, mem: _Members, base, pruned, inv, goal, objective, sign: int, opt: int, start, deadline,
+              stats: dict) -> bool:
+    """The checks of the module docstring as the sound case splits described there; ``stats`` gets their
+    times, their number of queries and of cases that needed their fallback, or why one failed."""
+    t0 = time.process_time()
+    queries = [0, 0]  # queries, fallbacks
+
+    def fail(why: str) -> bool:
+        stats["failed"] = why
+        stats["queries"], stats["fallbacks"] = queries
+        return False
+
+    def holds(s, cons) -> str | None:
+        """None when ``cons`` is unsat on ``s`` (in a frame of its own), else why not."""
+        queries[0] += 1
+        s.push()
+        s.add(*cons)
+        r = s.check()
+        s.pop()
+        return None if r == z3.unsat else _why(s, r)
+
+    def closed(common: list, *alternatives: list) -> str | None:
+        """``common ∧ alternatives[k]`` unsat for some k, tried in turn (each at least as strong an obligation
+        as the one it stands for), each on a fresh solver (Z3 preprocesses a query it is given at once, not
+        one in a pushed frame): None, else why not."""
+        why = "no alternative"
+        for k, cons in enumerate(alternatives):
+            s = _solver(deadline)
+            if s is None:
+                return "the time limit"
+            queries[0] += 1
+            queries[1] += k > 0
+            s.add(*common, *cons)
+            r = s.check()
+            if r == z3.unsat:
+                return None
+            why = _why(s, r)
+        return why
+
+    b0, b1 = base(0), base(1)
+    p0, p1 = pruned(0), pruned(1)
+    # initial: init => base, and the initial state's own group or the bound (then M or the bound)
+    own = [mem.at(start, 0)] if start in mem.groups else []
+    why = closed([u.init()], [z3.Not(_and([*b0, _or([*own, p0])]))], [z3.Not(inv(0))])
+    stats["initial_seconds"] = round(time.process_time() - t0, 3)
+    if why is not None:
+        return fail(f"initial: {why}")
+    # faults: none from the base alone, or else none from the invariant
+    fault = u.fault(0)
+    if not z3.is_false(fault):
+        why = closed([*b0, fault], [], [_or([mem.any(0), p0])])
+        if why is not None:
+            return fail(f"faults: {why}")
+    stats["faults_seconds"] = round(time.process_time() - t0, 3)
+    # goal: two cases, the bound and M
+    better = [*b0, as_bool(u.prop(goal, 0)), sign * as_int(u.prop(objective, 0)) > opt]
+    for case in (p0, mem.any(0)):
+        why = closed(better, [case])
+        if why is not None:
+            return fail(f"goal: {why}")
+    stats["goal_seconds"] = round(time.process_time() - t0, 3)
+    # step, the base: inductive on its own
+    trans = u.trans(0)
+    why = closed([*b0, *trans], [z3.Not(_and(b1))])
+    stats["step_base_seconds"] = round(time.process_time() - t0, 3)
+    if why is not None:  # the base needs the rest: the step as one query
+        why = closed([inv(0), *trans], [z3.Not(inv(1))])
+        return fail(f"step: {why}") if why is not None else True
+    # step, the bound: per edge taken (trans keeps the edge in 0..E-1), P' (else M')
+    after = [*b0, *trans, *b1, z3.Not(p1)]
+    for i in range(len(u.system.edges)):
+        why = closed([*after, p0, u.takes(0, i)], [], [z3.Not(mem.any(1))])
+        if why is not None:
+            return fail(f"step (the bound, edge {i}): {why}")
+    stats["step_bound_seconds"] = round(time.process_time() - t0, 3)
+    # step, M: per location, then per group of R there, its targets (else all of M')
+    s = _solver(deadline)
+    if s is None:
+        return fail("step: the time limit")
+    s.add(*after)
+    by_loc: dict = {}
+    for key in mem.groups:
+        by_loc.setdefault(key[0], []).append(key)
+    for loc, keys in by_loc.items():
+        if holds(s, [u.loc(0) == loc]) is None:
+            continue
+        for key in keys:
+            if deadline is not None and time.monotonic() >= deadline:
+                return fail("step: the time limit")
+            hit = mem.targets(key)
+            why = holds(s, [mem.at(key, 0), *(z3.Not(mem.at(h, 1)) for h in hit)])
+            if why is not None:
+                queries[1] += 1
+                why = holds(s, [mem.at(key, 0), z3.Not(mem.any(1))])
+            if why is not None:
+                return fail(f"step (a group at location {loc}): {why}")
+    stats["step_seconds"] = round(time.process_time() - t0, 3)
+    stats["queries"], stats["fallbacks"] = queries
+    return True
 
 
 def certify(system, gb, goal, objective, deadline: float | None = None) -> Certificate | str:
@@ -303,14 +554,15 @@ def certify(system, gb, goal, objective, deadline: float | None = None) -> Certi
     resources = analyse(getattr(system, "original", system), goal, objective, "max" if gb.sign > 0 else "min")
     try:
         knap = _knapsack(system, gb, goal, objective)
-        found = search(system, gb, goal, objective, deadline, resources.resources, knap)
+        successors: dict = {}
+        found = search(system, gb, goal, objective, deadline, resources.resources, knap, successors)
     except GravitasError as exc:  # a step the interpreter rejects: the caller's fault check reports it
         return f"the search met an error: {exc}"
     if isinstance(found, str):
         return found
     opt, trace, inside, expanded, moves = found
     t1 = time.process_time()
-    ok, stats = prove(system, gb, goal, objective, opt, inside, resources.resources, deadline, knap)
+    ok, stats = prove(system, gb, goal, objective, opt, inside, resources.resources, deadline, knap, successors)
     stats["knapsack"] = None if knap is None else knap.budget
     stats |= {"expanded": expanded, "transitions": moves, "search_seconds": round(t1 - t0, 3),
               "proof_seconds": round(time.process_time() - t1, 3)}
