@@ -152,10 +152,13 @@ def search(system, gb, goal, objective, deadline: float | None, resources=(), kn
     lay = system.layout
     pol = {lay[r.name].offset: r.polarity for r in resources if not lay[r.name].decl.shape}
     kept: dict = {}
+    others = [i for i in range(len(s0[1])) if i not in pol]
+    signed = list(pol.items())
 
     def dominated(t) -> bool:
-        key = (t[0], tuple(x for i, x in enumerate(t[1]) if i not in pol))
-        mine = tuple(p * t[1][i] for i, p in pol.items())
+        values = t[1]
+        key = (t[0], tuple([values[i] for i in others]))
+        mine = tuple([p * values[i] for i, p in signed])
         rows = kept.setdefault(key, [])
         if any(all(a >= b for a, b in zip(r, mine, strict=True)) for r in rows):
             return True
@@ -521,17 +524,19 @@ def _by_cases(u, mem: _Members, base, pruned, inv, goal, objective, sign: int, o
         if why is not None:
             return fail(f"step (the bound, edge {i}): {why}")
     stats["step_bound_seconds"] = round(time.process_time() - t0, 3)
-    # step, M: per location, then per group of R there, its targets (else all of M')
-    s = _solver(deadline)
-    if s is None:
-        return fail("step: the time limit")
-    s.add(*after)
+    # step, M: per location (one solver each, the location known from the start), then per group of R there,
+    # its targets (else all of M')
     by_loc: dict = {}
     for key in mem.groups:
         by_loc.setdefault(key[0], []).append(key)
     for loc, keys in by_loc.items():
-        if holds(s, [u.loc(0) == loc]) is None:
+        at = [*after, u.loc(0) == loc]
+        if closed(at, []) is None:
             continue
+        s = _solver(deadline)
+        if s is None:
+            return fail("step: the time limit")
+        s.add(*at)
         for key in keys:
             if deadline is not None and time.monotonic() >= deadline:
                 return fail("step: the time limit")
@@ -589,20 +594,33 @@ class Knapsack:
     def __init__(self, gb, budget: str, cell: int, refills: list, items: list, lambdas: list) -> None:
         self.gb, self.budget, self.cell, self.refills, self.items = gb, budget, cell, refills, items
         self.lambdas = lambdas  # Fractions
+        self._at: dict = {}  # location -> _scaled(location)
 
     def concrete(self, state) -> Fraction:
         loc, values = state
         g = self.gb.gains
         cap = values[self.cell] + sum(up for c, a, up in self.refills if values[c] == a)
         base = self.gb.sign * values[g.cell] + g.ahead[loc]
-        best = None
-        for lam in self.lambdas:
-            t = Fraction(base) + lam * cap
-            for c, a, vals, cost in self.items:
+        best = None  # (q * bound, q) of the least bound so far, in integers (Fractions cost the search 2x)
+        for p, q, items in self._scaled(loc):
+            t = q * base + p * cap
+            for c, a, w in items:
                 if values[c] == a:
-                    t += max(Fraction(0), vals[loc] - lam * cost)
-            best = t if best is None or t < best else best
-        return best
+                    t += w
+            if best is None or t * best[1] < best[0] * q:
+                best = (t, q)
+        return Fraction(*best)
+
+    def _scaled(self, loc: int) -> list:
+        """Per ``λ = p / q``: ``(p, q, [(cell, open value, max(0, q·value - p·cost))...])`` at ``loc``."""
+        hit = self._at.get(loc)
+        if hit is None:
+            hit = self._at[loc] = []
+            for lam in self.lambdas:
+                p, q = lam.numerator, lam.denominator
+                items = [(c, a, q * vals[loc] - p * cost) for c, a, vals, cost in self.items]
+                hit.append((p, q, [(c, a, w) for c, a, w in items if w > 0]))
+        return hit
 
     def floor(self, u, j: int) -> z3.BoolRef:
         """The budget is at least 0 at step ``j``."""
@@ -674,6 +692,8 @@ def _knapsack(system, gb, goal, objective) -> Knapsack | None:
                 if cost > 0:
                     ratios |= {Fraction(v, cost).limit_denominator(4) for v in vals.values() if v > 0}
         lambdas = sorted(ratios)
+        if not lambdas:
+            continue
         if len(lambdas) > MAX_LAMBDAS:  # evenly spread over the ratios
             lambdas = [lambdas[round(k * (len(lambdas) - 1) / (MAX_LAMBDAS - 1))] for k in range(MAX_LAMBDAS)]
         cell = lay[name].offset + idx
