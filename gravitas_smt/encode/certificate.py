@@ -206,11 +206,11 @@ def search(system, gb, goal, objective, deadline: float | None, resources=(), kn
 
 
 def prove(system, gb, goal, objective, opt: int, inside: list, resources, deadline: float | None,
-          knap=None, successors: dict | None = None) -> tuple[bool, dict]:
+          knap=None, successors: dict | None = None, split: bool | None = None) -> tuple[bool, dict]:
     """Z3's checks of the module docstring for ``opt`` (``sign * value``) and the states ``inside`` (R).
 
     ``successors`` (:func:`search`'s; the states of R not in it are expanded again) give the targets of the
-    step check's cases; with :data:`SPLIT_STEP` false the step check is the one query of before.
+    step check's cases; with ``split`` false (None: :data:`SPLIT_STEP`) every check is one query, as before.
     """
     u = Unrolling(system, stutter=False, prefix="@cert:")
     sign = gb.sign
@@ -315,7 +315,7 @@ def prove(system, gb, goal, objective, opt: int, inside: list, resources, deadli
         stats["failed"] = f"{stats_groups[1]} states in the invariant, more than {MAX_PROOF_STATES}"
         return False, stats
     stats["checks"] = ["faults", "initial", "goal", "step"]
-    if SPLIT_STEP:
+    if SPLIT_STEP if split is None else split:
         mem = _Members(u, disc, res, pol, groups, state_of, system, successors)
         s0 = system.initial()
         start = (s0[0], tuple(s0[1][o] for _, o in disc))

@@ -2,8 +2,10 @@
 
 from __future__ import annotations
 
+from fractions import Fraction
+
 import pytest
-from hypothesis import given, settings
+from hypothesis import assume, given, settings
 from hypothesis import strategies as st
 
 from gravitas_smt.csp import parse_model
@@ -11,11 +13,14 @@ from gravitas_smt.csp.compile import build_system
 from gravitas_smt.csp.semantics import resolve_conditions
 from gravitas_smt.encode.blocks import derive
 from gravitas_smt.encode.bmc import bmc_reaches, check_model
-from gravitas_smt.encode.certificate import Certificate, certify, prove, search
+from gravitas_smt.encode.certificate import Certificate, _knapsack, certify, prove, search
 from gravitas_smt.encode.potential import GainsBound, gains_bound
+from gravitas_smt.errors import GravitasError
+from gravitas_smt.explicit.optimise import reaches_optimum
 from gravitas_smt.gtn import to_csp
 from gravitas_smt.lang.ast import Assign, Binary, Block, Const, Index, Name, Op
 from gravitas_smt.lang.build import conj, eq
+from gravitas_smt.lang.interp import evaluate
 from gravitas_smt.result import Verdict
 from gravitas_smt.ts.replay import replay
 from gravitas_smt.ts.resources import analyse
@@ -150,3 +155,145 @@ def test_a_knapsack_with_costs_too_high_is_caught():
         cert._knapsack = real
     assert isinstance(got, Certificate) and not got.proven
     assert got.value <= oracle(family.instance(4, 1))[0]
+
+
+# ---------------------------------------------------------------- the split checks (module docstring)
+
+
+def _proposal(n: int, seed: int):
+    """The pipeline's parts, the search's proposal (with its knapsack and successors) and the resources."""
+    ts, bs, goal, obj, gb = _parts(n, seed)
+    res = analyse(ts, goal, obj, "max").resources
+    knap = _knapsack(bs, gb, goal, obj)
+    succ: dict = {}
+    opt, _, inside, _, _ = search(bs, gb, goal, obj, None, res, knap, succ)
+    return bs, goal, obj, gb, res, knap, succ, opt, inside
+
+
+def _antichain(bs, res, inside) -> list:
+    """The states of ``inside`` that no other one dominates (same location and other cells, resources no
+    better): dropping one of them leaves a reachable state outside the invariant."""
+    pol = {bs.layout[r.name].offset: r.polarity for r in res if not bs.layout[r.name].decl.shape}
+
+    def key(s):
+        return s[0], tuple(x for i, x in enumerate(s[1]) if i not in pol)
+
+    def below(a, b):  # a dominated by b
+        return a != b and key(a) == key(b) and all(p * a[1][i] <= p * b[1][i] for i, p in pol.items())
+
+    return [s for s in inside if not any(below(s, t) for t in inside)]
+
+
+@pytest.mark.parametrize("split", [True, False])
+def test_the_split_and_the_one_query_prove_the_same_and_reject_opt_minus_one(split):
+    bs, goal, obj, gb, res, knap, succ, opt, inside = _proposal(3, 1)
+    ok, stats = prove(bs, gb, goal, obj, opt, inside, res, None, knap, succ, split=split)
+    assert ok, stats.get("failed")
+    assert ("queries" in stats) is split
+    ok, stats = prove(bs, gb, goal, obj, opt - 1, inside, res, None, knap, succ, split=split)
+    assert not ok and stats["failed"].startswith("goal")
+
+
+@pytest.mark.parametrize("which", [1, 2, -1])
+def test_dropping_a_state_the_others_do_not_cover_fails_the_step(which):
+    """A state of R's antichain other than the initial one (the second, third, last): the step check (its group
+    case, or the bound's with all of M) fails."""
+    bs, goal, obj, gb, res, knap, succ, opt, inside = _proposal(3, 1)
+    top = _antichain(bs, res, inside)
+    gone = top[which]
+    assert gone != bs.initial()
+    ok, stats = prove(bs, gb, goal, obj, opt, [s for s in inside if s != gone], res, None, knap, succ)
+    assert not ok and stats["failed"].startswith("step"), stats.get("failed")
+
+
+def test_wrong_targets_cost_fallbacks_never_a_proof():
+    """Successors that name nothing (every group's guess misses): each case is closed by its fallback, all of
+    M'; with a state of the antichain dropped as well, the check still fails."""
+    bs, goal, obj, gb, res, knap, succ, opt, inside = _proposal(3, 1)
+    lying = {s: [] for s in succ}
+    ok, stats = prove(bs, gb, goal, obj, opt, inside, res, None, knap, lying)
+    assert ok and stats["fallbacks"] > 0, stats
+    good = prove(bs, gb, goal, obj, opt, inside, res, None, knap, succ)[1]
+    assert good["fallbacks"] == 0
+    gone = _antichain(bs, res, inside)[-1]
+    ok, stats = prove(bs, gb, goal, obj, opt, [s for s in inside if s != gone], res, None, knap, lying)
+    assert not ok and stats["failed"].startswith("step")
+
+
+def test_the_knapsack_bound_in_integers_is_its_fraction_formula():
+    """``Knapsack.concrete`` (integers per multiplier) against its definition, on the search's states."""
+    bs, goal, obj, gb, res, knap, succ, opt, inside = _proposal(4, 2)
+    g = gb.gains
+    seen = [t for ts in succ.values() for t in ts if g.ahead[t[0]] is not None][:400]
+    assert len(seen) > 50
+    for loc, values in seen:
+        cap = values[knap.cell] + sum(up for c, a, up in knap.refills if values[c] == a)
+        base = gb.sign * values[g.cell] + g.ahead[loc]
+        want = min(Fraction(base) + lam * cap + sum((max(Fraction(0), vals[loc] - lam * cost)
+                                                      for c, a, vals, cost in knap.items if values[c] == a),
+                                                     Fraction(0))
+                   for lam in knap.lambdas)
+        assert knap.concrete((loc, values)) == want
+
+
+def _split_agrees(es, goal, sense, shift, drop):
+    """On a random task system: the split checks and the one query give the same verdict for the search's
+    proposal with ``opt + shift`` and some states of R dropped; a proven value is never beaten by the explicit
+    engine's optimum."""
+    ts = TransitionSystem(LAYOUT, ENV, (Location("A"), Location("B"), Location("C")), tuple(es))
+    gb = gains_bound(ts, Name("x"), goal, sense)
+    assume(isinstance(gb, GainsBound))
+    res = analyse(ts, goal, Name("x"), sense).resources
+    knap = _knapsack(ts, gb, goal, Name("x"))
+    succ: dict = {}
+    try:
+        found = search(ts, gb, goal, Name("x"), None, res, knap, succ)
+    except GravitasError:  # a step the interpreter rejects: certify gives up there (tested with bmc)
+        return
+    assume(not isinstance(found, str))
+    opt, _, inside, _, _ = found
+    inside = [s for k, s in enumerate(inside) if k not in drop]
+    split = prove(ts, gb, goal, Name("x"), opt + shift, inside, res, None, knap, succ, split=True)
+    whole = prove(ts, gb, goal, Name("x"), opt + shift, inside, res, None, knap, succ, split=False)
+    assert split[0] == whole[0], (split[1].get("failed"), whole[1].get("failed"))
+    if split[0]:
+        want = reaches_optimum(ts, lambda v: evaluate(goal, ENV, v), lambda v: evaluate(Name("x"), ENV, v), sense)
+        assert want.value is not None and gb.sign * want.value <= opt + shift
+
+
+_drops = st.sets(st.integers(0, 6), max_size=2)
+
+
+@settings(max_examples=30, deadline=None)
+@given(st.lists(tasks, min_size=1, max_size=5), goals, st.sampled_from(["max", "min"]), st.integers(-1, 1), _drops)
+def test_random_proposals_split_and_whole_agree(es, goal, sense, shift, drop):
+    _split_agrees(es, goal, sense, shift, drop)
+
+
+@pytest.mark.slow
+@settings(max_examples=300, deadline=None)
+@given(st.lists(tasks, min_size=1, max_size=6), goals, st.sampled_from(["max", "min"]), st.integers(-2, 1), _drops)
+def test_random_proposals_split_and_whole_agree_slow(es, goal, sense, shift, drop):
+    _split_agrees(es, goal, sense, shift, drop)
+
+
+@pytest.mark.slow
+@settings(max_examples=200, deadline=None)
+@given(st.lists(edges, min_size=1, max_size=5), goals, st.sampled_from(["max", "min"]))
+def test_random_systems_agree_with_the_certificate_slow(es, goal, sense):
+    ts = TransitionSystem(LAYOUT, ENV, (Location("A"), Location("B"), Location("C")), tuple(es))
+    assert_agrees_with_explicit(ts, goal, Name("x"), sense, certificate=True)
+
+
+@pytest.mark.slow
+@settings(max_examples=200, deadline=None)
+@given(st.lists(tasks, min_size=1, max_size=6), goals, st.sampled_from(["max", "min"]))
+def test_random_task_systems_agree_with_the_certificate_slow(es, goal, sense):
+    ts = TransitionSystem(LAYOUT, ENV, (Location("A"), Location("B"), Location("C")), tuple(es))
+    assert_agrees_with_explicit(ts, goal, Name("x"), sense, certificate=True)
+
+
+@pytest.mark.slow
+@pytest.mark.parametrize(("n", "seed"), [(5, 0), (6, 3)])
+def test_pipeline_optimum_is_proven_by_the_certificate_slow(n, seed):
+    test_pipeline_optimum_is_proven_by_the_certificate(n, seed)
