@@ -78,7 +78,7 @@ import z3
 
 from ..errors import GravitasError
 from ..lang.ast import Assign
-from ..lang.interp import evaluate
+from ..lang.interp import evaluate, execute
 from ..ts.gains import Cells, NoBound, stmts
 from ..ts.resources import analyse
 from .arcs import analyse_arcs
@@ -108,16 +108,39 @@ class Certificate:
 
 
 def _moves(system, state):
-    """``(events, successor)`` for every edge of ``system`` that runs from ``state``."""
-    expand = getattr(system, "expand", None)
-    if expand is None:
+    """``(events, successor)`` for every edge of ``system`` that runs from ``state``.
+
+    On a large-block system, :meth:`~gravitas_smt.ts.blocks.BlockSystem.expand` of each block, with the
+    state after each prefix of original edges kept for the blocks that share it (a task's edge and then its
+    two ways on: half the interpreter's work in the search; the same steps, tested).
+    """
+    if getattr(system, "expand", None) is None:
         for label, t in system.successors(state):
             yield (label,), t
         return
+    base = system.original
+    env = base.env
+    runs: dict = {(): (state[1], ())}  # prefix of original edges -> (values after it, its events), None: stuck
     for i in system.out[state[0]]:
-        steps = expand(state, i)
-        if steps:
-            yield tuple(label for label, _ in steps), steps[-1][1]
+        parts = system.edges[i].parts
+        hit = runs.get(parts, False)
+        if hit is False:
+            k = len(parts) - 1
+            while parts[:k] not in runs:
+                k -= 1
+            hit = runs[parts[:k]]
+            for m in range(k, len(parts)):
+                if hit is not None:
+                    e = base.edges[parts[m]]
+                    if evaluate(e.guard, env, hit[0]):
+                        new = list(hit[0])
+                        execute(e.update, env, new)
+                        hit = (tuple(new), (*hit[1], e.label))
+                    else:
+                        hit = None
+                runs[parts[: m + 1]] = hit
+        if hit is not None:
+            yield hit[1], (base.edges[parts[-1]].dst, hit[0])
 
 
 def search(system, gb, goal, objective, deadline: float | None, resources=(), knap=None,
@@ -547,6 +570,7 @@ def _by_cases(u, mem: _Members, base, pruned, inv, goal, objective, sign: int, o
                 why = holds(s, [mem.at(key, 0), z3.Not(mem.any(1))])
             if why is not None:
                 return fail(f"step (a group at location {loc}): {why}")
+        stats.setdefault("groups_seconds", {})[loc] = (len(keys), round(time.process_time() - t0, 3))
     stats["step_seconds"] = round(time.process_time() - t0, 3)
     stats["queries"], stats["fallbacks"] = queries
     return True

@@ -13,7 +13,7 @@ from gravitas_smt.csp.compile import build_system
 from gravitas_smt.csp.semantics import resolve_conditions
 from gravitas_smt.encode.blocks import derive
 from gravitas_smt.encode.bmc import bmc_reaches, check_model
-from gravitas_smt.encode.certificate import Certificate, _knapsack, certify, prove, search
+from gravitas_smt.encode.certificate import Certificate, _knapsack, _moves, certify, prove, search
 from gravitas_smt.encode.potential import GainsBound, gains_bound
 from gravitas_smt.errors import GravitasError
 from gravitas_smt.explicit.optimise import reaches_optimum
@@ -297,3 +297,16 @@ def test_random_task_systems_agree_with_the_certificate_slow(es, goal, sense):
 @pytest.mark.parametrize(("n", "seed"), [(5, 0), (6, 3)])
 def test_pipeline_optimum_is_proven_by_the_certificate_slow(n, seed):
     test_pipeline_optimum_is_proven_by_the_certificate(n, seed)
+
+
+def test_moves_with_shared_prefixes_are_the_blocks_expansions():
+    """``_moves`` keeps the state after each prefix of original edges; the steps are ``expand``'s, block by block."""
+    bs, goal, obj, gb, res, knap, succ, opt, inside = _proposal(3, 2)
+    states = list(succ)[:300] + [t for ts in list(succ.values())[:100] for t in ts]
+    for s in states:
+        want = []
+        for i in bs.out[s[0]]:
+            steps = bs.expand(s, i)
+            if steps:
+                want.append((tuple(label for label, _ in steps), steps[-1][1]))
+        assert list(_moves(bs, s)) == want
