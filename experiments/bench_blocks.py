@@ -15,7 +15,8 @@ without the window-dominance hook, :mod:`gravitas_smt.encode.block_dominance`), 
 (``once`` without the gains bound on every step, :class:`gravitas_smt.encode.potential.GainsBound`),
 ``loop`` (``once`` without the certificate of :mod:`gravitas_smt.encode.certificate`: the ``Λ > best``
 loop over the unrolling, the default before it), ``arcs`` (``loop`` with the arc relaxation of
-:mod:`gravitas_smt.encode.arcs`). Each check runs in a fresh process (no
+:mod:`gravitas_smt.encode.arcs`), ``mono`` (``once`` with the certificate's checks as one query each, as
+before their case split: ``certificate.SPLIT_STEP`` false). Each check runs in a fresh process (no
 shared Z3 state or template cache), under ``--timeout`` seconds.
 
     python experiments/bench_blocks.py [--timeout 60] [--pipeline 4,6,8] [--seeds 0,1,2] [--only NAME]
@@ -46,7 +47,10 @@ VARIANTS = {"off": {"blocks": False, "at_once": False}, "deep": {"blocks": True,
             "nodom": {"blocks": True, "at_once": True, "dominance": False},
             "nobound": {"blocks": True, "at_once": True, "prune": False},
             "arcs": {"blocks": True, "at_once": True, "arcs": True, "certificate": False},
-            "loop": {"blocks": True, "at_once": True, "certificate": False}}
+            "loop": {"blocks": True, "at_once": True, "certificate": False},
+            "mono": {"blocks": True, "at_once": True}}
+#: variant -> module options of encode/certificate set in the child
+CERT_OPTIONS = {"mono": {"SPLIT_STEP": False}}
 
 
 def _one(path: str, index: int, variant: str, timeout: float) -> dict:
@@ -56,9 +60,12 @@ def _one(path: str, index: int, variant: str, timeout: float) -> dict:
     from gravitas_smt.csp import load_model
     from gravitas_smt.csp.compile import build_system
     from gravitas_smt.csp.semantics import resolve_conditions
+    from gravitas_smt.encode import certificate
     from gravitas_smt.encode.blocks import derive
     from gravitas_smt.encode.bmc import bmc_reaches
 
+    for name, value in CERT_OPTIONS.get(variant, {}).items():
+        setattr(certificate, name, value)
     model = load_model(path)
     a = model.assertions[index]
     ts = build_system(model, a.process, compiled=True)
@@ -70,6 +77,8 @@ def _one(path: str, index: int, variant: str, timeout: float) -> dict:
                     timeout=timeout, **VARIANTS[variant])
     seconds = time.process_time() - t0
     steps = len(r.witness) if r.witness is not None else None
+    cert = r.stats.extra.get("certificate")
+    cert = cert if isinstance(cert, dict) else {}
     return {
         "locations": len(ts.locations), "edges": len(ts.edges),
         "block_locations": len(ts.locations) - len(getattr(bs, "eliminated", ())), "block_edges": len(bs.edges),
@@ -80,6 +89,9 @@ def _one(path: str, index: int, variant: str, timeout: float) -> dict:
         "encode": r.stats.encode_seconds, "hooks": r.stats.extra.get("hook_seconds"),
         "to_best": (r.stats.extra.get("improvements") or [(None, None)])[-1][1],
         "last_check": r.stats.extra.get("last_check_seconds"),
+        # the certificate's profile when it proved the optimum: its search, its proof, the groups of R
+        "cert_search": cert.get("search_seconds"), "cert_proof": cert.get("proof_seconds"),
+        "cert_groups": cert.get("groups"),
     }
 
 
@@ -178,6 +190,7 @@ def main(argv=None) -> int:
     print("-" * len(head))
     per_size: dict[str, list[tuple[float, float]]] = {}
     phases: dict[str, list[dict]] = {}
+    phases_a: dict[str, list[dict]] = {}  # the same rows of the first variant
     with tempfile.TemporaryDirectory() as d:
         for name, seed, path, index in _models(Path(d), sizes, seeds):
             if args.only and args.only not in name:
@@ -200,6 +213,7 @@ def main(argv=None) -> int:
                 per_size.setdefault(name, []).append(
                     (off["seconds"], on["seconds"], on.get("proven", False), off.get("proven", False)))
                 phases.setdefault(name, []).append(on)
+                phases_a.setdefault(name, []).append(off)
     if per_size:
         print("\npipeline, over seeds (CPU s; `~` = not proven within the timeout, counted at its time):")
         for name, rows in per_size.items():
@@ -215,6 +229,12 @@ def main(argv=None) -> int:
         for name, rows in phases.items():
             print(f"  {name:12} " + "   ".join(f"{key} {_mw(rows, key)}" for key in ("encode", "hooks", "to_best",
                                                                                      "last_check")))
+        print("\nwhere the CPU goes when the certificate proved the optimum (median / worst over the seeds it "
+              "proved): its search, its proof (the Z3 checks), the groups of R")
+        for v, table in ((va, phases_a), (vb, phases)) if va != vb else ((vb, phases),):
+            for name, rows in table.items():
+                print(f"  {name:12} {v:6} " + "   ".join(f"{key} {_mw(rows, key)}"
+                                                        for key in ("cert_search", "cert_proof", "cert_groups")))
     print(f"\nloc/edges: transition system > large-block system; steps: witness events {va} > {vb} "
           f"(the model's events); block steps: the {vb} witness in block steps; `~`: bounded answer only")
     return 0
