@@ -30,7 +30,7 @@ With an objective, before any unrolling, :mod:`.certificate` is tried: a
 best-first search over the concrete states gives a candidate optimum and a
 set of states, and Z3 proves over one step that they and the gains bound form
 an inductive invariant that no better goal state satisfies (it gets at most
-half of the time left; when it fails, the search goes on as above, and its
+:data:`CERTIFICATE_SHARE` of the time left; when it fails, the search goes on as above, and its
 run is the answer if the loop meets none in the time left, reported as not
 proven). The arc relaxation (:mod:`.arcs`, ``arcs=True``) is off: it measured
 slower (``docs/decisions/2026-12-17-bmc-arcs.md``).
@@ -80,6 +80,10 @@ from .z3expr import as_bool, as_int
 DEFAULT_MAX_HORIZON = 200
 #: the largest static bound that is encoded at once (beyond it, deepening: a relaxed suffix may close earlier)
 AT_ONCE_MAX = 64
+#: the share of the time left that the certificate gets (a certificate that fails for a wrong proposal fails fast;
+#: one that runs out of time is on a model where the loop does not finish either:
+#: ``docs/decisions/2026-12-17-certificate-split.md``)
+CERTIFICATE_SHARE = 0.75
 
 
 class StepConstraints(Protocol):
@@ -330,9 +334,9 @@ def _certified(ts, system, gb: GainsBound | str, goal, objective, sense, text, d
     on."""
     if isinstance(gb, str):
         return f"no gains bound: {gb}"
-    # the proof gets at most half of the time left, so that the loop still has time when it fails
-    half = None if deadline is None else time.monotonic() + (deadline - time.monotonic()) / 2
-    c = certify(system, gb, goal, objective, half)
+    # the proof gets a share of the time left, so that the loop still has time when it fails
+    until = None if deadline is None else time.monotonic() + (deadline - time.monotonic()) * CERTIFICATE_SHARE
+    c = certify(system, gb, goal, objective, until)
     if not isinstance(c, Certificate) or not c.proven:
         return c
     el = time.process_time() - t_start

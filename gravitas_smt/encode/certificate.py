@@ -493,10 +493,10 @@ def _by_cases(u, mem: _Members, base, pruned, inv, goal, objective, sign: int, o
         s.pop()
         return None if r == z3.unsat else _why(s, r)
 
-    def closed(common: list, *alternatives: list) -> str | None:
+    def closed(common: list, *alternatives) -> str | None:
         """``common ∧ alternatives[k]`` unsat for some k, tried in turn (each at least as strong an obligation
-        as the one it stands for), each on a fresh solver (Z3 preprocesses a query it is given at once, not
-        one in a pushed frame): None, else why not."""
+        as the one it stands for; a list, or a function that builds it when it is tried), each on a fresh
+        solver (Z3 preprocesses a query it is given at once, not one in a pushed frame): None, else why not."""
         why = "no alternative"
         for k, cons in enumerate(alternatives):
             s = _solver(deadline)
@@ -504,7 +504,7 @@ def _by_cases(u, mem: _Members, base, pruned, inv, goal, objective, sign: int, o
                 return "the time limit"
             queries[0] += 1
             queries[1] += k > 0
-            s.add(*common, *cons)
+            s.add(*common, *(cons if isinstance(cons, list) else cons()))
             r = s.check()
             if r == z3.unsat:
                 return None
@@ -515,14 +515,14 @@ def _by_cases(u, mem: _Members, base, pruned, inv, goal, objective, sign: int, o
     p0, p1 = pruned(0), pruned(1)
     # initial: init => base, and the initial state's own group or the bound (then M or the bound)
     own = [mem.at(start, 0)] if start in mem.groups else []
-    why = closed([u.init()], [z3.Not(_and([*b0, _or([*own, p0])]))], [z3.Not(inv(0))])
+    why = closed([u.init()], [z3.Not(_and([*b0, _or([*own, p0])]))], lambda: [z3.Not(inv(0))])
     stats["initial_seconds"] = round(time.process_time() - t0, 3)
     if why is not None:
         return fail(f"initial: {why}")
     # faults: none from the base alone, or else none from the invariant
     fault = u.fault(0)
     if not z3.is_false(fault):
-        why = closed([*b0, fault], [], [_or([mem.any(0), p0])])
+        why = closed([*b0, fault], [], lambda: [_or([mem.any(0), p0])])
         if why is not None:
             return fail(f"faults: {why}")
     stats["faults_seconds"] = round(time.process_time() - t0, 3)
@@ -543,7 +543,7 @@ def _by_cases(u, mem: _Members, base, pruned, inv, goal, objective, sign: int, o
     # step, the bound: per edge taken (trans keeps the edge in 0..E-1), P' (else M')
     after = [*b0, *trans, *b1, z3.Not(p1)]
     for i in range(len(u.system.edges)):
-        why = closed([*after, p0, u.takes(0, i)], [], [z3.Not(mem.any(1))])
+        why = closed([*after, p0, u.takes(0, i)], [], lambda: [z3.Not(mem.any(1))])
         if why is not None:
             return fail(f"step (the bound, edge {i}): {why}")
     stats["step_bound_seconds"] = round(time.process_time() - t0, 3)
