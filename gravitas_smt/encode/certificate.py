@@ -18,7 +18,7 @@ that
 (``B``: the least of ``sign·v + ahead(s)`` and, where a budget ``r`` is
 found (:mod:`.arcs`), the Lagrangian knapsack bounds of :class:`Knapsack`,
 which the search uses too; ``⪯``: dominated, as above, R kept as its
-antichains in a trie over the cells; ``P``: the projections of :mod:`gravitas_smt.ts.gains`, the values a
+antichains per group (below); ``P``: the projections of :mod:`gravitas_smt.ts.gains`, the values a
 few cells take together at each location; ``excluded``: a location from which
 no goal location is reachable) holds initially, is preserved by every step
 that does not fault, admits no faulty step and no goal state with
@@ -51,15 +51,17 @@ antichain of resource rows), built by the same code at steps 0 and 1.
   the groups of one location at once first, when no step leaves it. The
   cases are the disjuncts of ``Inv`` (``P``, and ``M``'s own ``M_g``), so they
   cover ``Inv ∧ T`` by construction. When (1) fails, the step is one query
-  (as with :data:`SPLIT_STEP` false, the form measured before).
+  (as with :data:`SPLIT_STEP` false, the form measured before, where ``M``
+  is a trie over the cells).
 
-With the discrete cells of a group known, Z3 only follows the edges of one
-location with known tables; one incremental solver holds ``Base ∧ T ∧ Base' ∧
-¬P'`` and takes one group per frame. That made the step check 3-4x cheaper
-than the one query over the whole of ``Inv`` and ``¬Inv'``
-(``docs/decisions/2026-12-17-certificate-split.md``).
+Why: with the discrete cells of a group known, Z3 only follows the edges of
+one location with known tables and the few groups they lead to, where the one
+query searched all of ``Inv`` against all of ``¬Inv'``; one incremental
+solver per location holds ``Base ∧ T ∧ Base' ∧ ¬P' ∧ loc = l`` and takes one
+group per frame (fresh solvers per case, or groups batched in one
+disjunction, measured slower: ``docs/decisions/2026-12-17-certificate-split.md``).
 
-Why: the step-indexed encoding proves the optimum of the pipeline family with
+Why a certificate at all: the step-indexed encoding proves the optimum of the pipeline family with
 tens of thousands of conflicts, relearning the same facts at every step
 index (``docs/decisions/2026-12-17-bmc-profile.md``); an invariant over states
 is checked once, for one step. The one-step check grows with ``R``
