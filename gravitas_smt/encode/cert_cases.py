@@ -1,0 +1,214 @@
+"""The checks of :mod:`.certificate` as sound case splits (its module docstring says which and why).
+
+:class:`Members` builds R's groups as flat formulas at steps 0 and 1 from
+shared atoms; :func:`by_cases` runs the checks, each case on a fresh solver or
+in a frame of an incremental one, and says which failed.
+"""
+
+from __future__ import annotations
+
+import time
+
+import z3
+
+from .z3expr import as_bool, as_int
+
+
+def solver_until(deadline: float | None) -> z3.Solver | None:
+    """A QF_LIA solver limited to the time left, None when none is."""
+    s = z3.SolverFor("QF_LIA")
+    if deadline is not None:
+        left = deadline - time.monotonic()
+        if left <= 0:
+            return None
+        s.set("timeout", max(1, int(left * 1000)))
+    return s
+
+
+def why_not(s: z3.Solver, r) -> str:
+    """The result of a check that did not close it, with Z3's reason when it is ``unknown``."""
+    return f"{r}" + (f" ({s.reason_unknown()})" if r == z3.unknown else "")
+
+
+def and_all(args: list) -> z3.BoolRef:
+    """``z3.And(args)`` without the Python wrapper's checks of every argument (thousands are built here)."""
+    if len(args) == 1:
+        return args[0]
+    ctx = z3.main_ctx() if not args else args[0].ctx
+    arr = (z3.Ast * len(args))(*(a.as_ast() for a in args))
+    return z3.BoolRef(z3.Z3_mk_and(ctx.ref(), len(args), arr), ctx)
+
+
+def or_any(args: list) -> z3.BoolRef:
+    """``z3.Or(args)``, as :func:`and_all`."""
+    if len(args) == 1:
+        return args[0]
+    ctx = z3.main_ctx() if not args else args[0].ctx
+    arr = (z3.Ast * len(args))(*(a.as_ast() for a in args))
+    return z3.BoolRef(z3.Z3_mk_or(ctx.ref(), len(args), arr), ctx)
+
+
+class Members:
+    """R's groups as flat formulas: :meth:`at` ``(key, j)``: the state at step ``j`` is in group ``key`` (its
+    location and other cells, resources no better than one of its rows); ``M(j)`` is their disjunction.
+    ``moves(state)`` gives a state's ``(events, successor)`` pairs where ``successors`` has none.
+
+    Built from shared atoms (``pos@0 == 3``, ``energy@0 <= 41``), at steps 0 and 1 by the same code, so that
+    the invariant is the same predicate at both ends of the step. :meth:`targets` of a group: the groups its
+    states' successors fall in (a guess, never trusted: a case whose target is missed fails its check)."""
+
+    def __init__(self, u, disc, res, pol, groups: dict, state_of: dict, moves, successors: dict | None) -> None:
+        self.u, self.groups, self.state_of, self.moves = u, groups, state_of, moves
+        self.successors = {} if successors is None else successors
+        self.disc_offsets = [o for _, o in disc]
+        self._d = [[u.var(name, j, i) for (name, i), _ in disc] for j in (0, 1)]
+        self._r = [[pol[o] * u.var(name, j, i) for (name, i), o in res] for j in (0, 1)]
+        self._atoms: dict = {}
+        self._at: list[dict] = [{}, {}]
+
+    def _atom(self, j: int, kind: int, n: int, v) -> z3.BoolRef:
+        key = (j, kind, n, v)
+        a = self._atoms.get(key)
+        if a is None:
+            if kind == 0:
+                a = self.u.loc(j) == v
+            elif kind == 1:
+                t = self._d[j][n]
+                a = t == (z3.BoolVal(bool(v)) if z3.is_bool(t) else z3.IntVal(int(v)))
+            else:
+                a = self._r[j][n] <= v
+            self._atoms[key] = a
+        return a
+
+    def at(self, key, j: int) -> z3.BoolRef:
+        f = self._at[j].get(key)
+        if f is None:
+            loc, dv = key
+            parts = [self._atom(j, 0, 0, loc)] + [self._atom(j, 1, n, v) for n, v in enumerate(dv)]
+            if self._r[j]:
+                rows = self.groups[key]
+                parts.append(or_any([and_all([self._atom(j, 2, n, v) for n, v in enumerate(r)]) for r in rows]))
+            f = self._at[j][key] = and_all(parts)
+        return f
+
+    def any(self, j: int, keys=None) -> z3.BoolRef:
+        """Some group of ``keys`` (all: ``M(j)``) holds at step ``j``."""
+        alts = [self.at(k, j) for k in (self.groups if keys is None else keys)]
+        return or_any(alts) if alts else z3.BoolVal(False)
+
+    def targets(self, key) -> list:
+        out: dict = {}
+        for r in self.groups[key]:
+            st = self.state_of[(key, r)]
+            nxt = self.successors.get(st)
+            if nxt is None:
+                nxt = [t for _, t in self.moves(st)]
+            for t in nxt:
+                k = (t[0], tuple(t[1][o] for o in self.disc_offsets))
+                if k in self.groups:
+                    out[k] = None
+        return list(out)
+
+
+def by_cases(u, mem: Members, base, pruned, inv, goal, objective, sign: int, opt: int, start, deadline,
+              stats: dict) -> bool:
+    """The checks of the module docstring as the sound case splits described there; ``stats`` gets their
+    times, their number of queries and of cases that needed their fallback, or why one failed."""
+    t0 = time.process_time()
+    queries = [0, 0]  # queries, fallbacks
+
+    def fail(why: str) -> bool:
+        stats["failed"] = why
+        stats["queries"], stats["fallbacks"] = queries
+        return False
+
+    def holds(s, cons) -> str | None:
+        """None when ``cons`` is unsat on ``s`` (in a frame of its own), else why not."""
+        queries[0] += 1
+        s.push()
+        s.add(*cons)
+        r = s.check()
+        s.pop()
+        return None if r == z3.unsat else why_not(s, r)
+
+    def closed(common: list, *alternatives) -> str | None:
+        """``common ∧ alternatives[k]`` unsat for some k, tried in turn (each at least as strong an obligation
+        as the one it stands for; a list, or a function that builds it when it is tried), each on a fresh
+        solver (Z3 preprocesses a query it is given at once, not one in a pushed frame): None, else why not."""
+        why = "no alternative"
+        for k, cons in enumerate(alternatives):
+            s = solver_until(deadline)
+            if s is None:
+                return "the time limit"
+            queries[0] += 1
+            queries[1] += k > 0
+            s.add(*common, *(cons if isinstance(cons, list) else cons()))
+            r = s.check()
+            if r == z3.unsat:
+                return None
+            why = why_not(s, r)
+        return why
+
+    b0, b1 = base(0), base(1)
+    p0, p1 = pruned(0), pruned(1)
+    # initial: init => base, and the initial state's own group or the bound (then M or the bound)
+    own = [mem.at(start, 0)] if start in mem.groups else []
+    why = closed([u.init()], [z3.Not(and_all([*b0, or_any([*own, p0])]))], lambda: [z3.Not(inv(0))])
+    stats["initial_seconds"] = round(time.process_time() - t0, 3)
+    if why is not None:
+        return fail(f"initial: {why}")
+    # faults: none from the base alone, or else none from the invariant
+    fault = u.fault(0)
+    if not z3.is_false(fault):
+        why = closed([*b0, fault], [], lambda: [or_any([mem.any(0), p0])])
+        if why is not None:
+            return fail(f"faults: {why}")
+    stats["faults_seconds"] = round(time.process_time() - t0, 3)
+    # goal: two cases, the bound and M
+    better = [*b0, as_bool(u.prop(goal, 0)), sign * as_int(u.prop(objective, 0)) > opt]
+    for case in (p0, mem.any(0)):
+        why = closed(better, [case])
+        if why is not None:
+            return fail(f"goal: {why}")
+    stats["goal_seconds"] = round(time.process_time() - t0, 3)
+    # step, the base: inductive on its own
+    trans = u.trans(0)
+    why = closed([*b0, *trans], [z3.Not(and_all(b1))])
+    stats["step_base_seconds"] = round(time.process_time() - t0, 3)
+    if why is not None:  # the base needs the rest: the step as one query
+        why = closed([inv(0), *trans], [z3.Not(inv(1))])
+        return fail(f"step: {why}") if why is not None else True
+    # step, the bound: per edge taken (trans keeps the edge in 0..E-1), P' (else M')
+    after = [*b0, *trans, *b1, z3.Not(p1)]
+    for i in range(len(u.system.edges)):
+        why = closed([*after, p0, u.takes(0, i)], [], lambda: [z3.Not(mem.any(1))])
+        if why is not None:
+            return fail(f"step (the bound, edge {i}): {why}")
+    stats["step_bound_seconds"] = round(time.process_time() - t0, 3)
+    # step, M: per location (one solver each, the location known from the start), then per group of R there,
+    # its targets (else all of M')
+    by_loc: dict = {}
+    for key in mem.groups:
+        by_loc.setdefault(key[0], []).append(key)
+    for loc, keys in by_loc.items():
+        at = [*after, u.loc(0) == loc]
+        if closed(at, []) is None:
+            continue
+        s = solver_until(deadline)
+        if s is None:
+            return fail("step: the time limit")
+        s.add(*at)
+        for key in keys:
+            if deadline is not None and time.monotonic() >= deadline:
+                return fail("step: the time limit")
+            hit = mem.targets(key)
+            why = holds(s, [mem.at(key, 0), *(z3.Not(mem.at(h, 1)) for h in hit)])
+            if why is not None:
+                queries[1] += 1
+                why = holds(s, [mem.at(key, 0), z3.Not(mem.any(1))])
+            if why is not None:
+                return fail(f"step (a group at location {loc}): {why}")
+        stats.setdefault("groups_seconds", {})[loc] = (len(keys), round(time.process_time() - t0, 3))
+    stats["step_seconds"] = round(time.process_time() - t0, 3)
+    stats["queries"], stats["fallbacks"] = queries
+    return True
