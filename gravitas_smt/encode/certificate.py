@@ -18,7 +18,7 @@ that
 (``B``: the least of ``sign·v + ahead(s)`` and, where a budget ``r`` is
 found (:mod:`.arcs`), the Lagrangian knapsack bounds of :class:`Knapsack`,
 which the search uses too; ``⪯``: dominated, as above, R kept as its
-antichains in a trie over the cells; ``P``: the projections of :mod:`gravitas_smt.ts.gains`, the values a
+antichains per group (below); ``P``: the projections of :mod:`gravitas_smt.ts.gains`, the values a
 few cells take together at each location; ``excluded``: a location from which
 no goal location is reachable) holds initially, is preserved by every step
 that does not fault, admits no faulty step and no goal state with
@@ -29,12 +29,44 @@ wrong (a wrong bound makes a check fail, never a wrong answer). Each check is
 ``unsat`` of the negation; ``sat`` or ``unknown`` gives no proof (the caller
 goes on with its ``Λ > best`` loop; the search's run stays a bounded answer).
 
-Why: the step-indexed encoding proves the optimum of the pipeline family with
+How the checks are split (:func:`prove`; each piece is ``unsat`` of its
+negation, and each is at least as strong as the part of the obligation it
+stands for). Write ``Inv = Base ∧ (M ∨ P)``: ``Base`` the ranges, the floor
+and the projections, ``P`` the bound part, ``M = ⋁_g M_g`` one disjunct per
+group ``g`` of R (a location and the values of the other cells, with its
+antichain of resource rows), built by the same code at steps 0 and 1.
+
+- initial: ``init ⇒ Base ∧ (M_g0 ∨ P)`` for the initial state's own group
+  ``g0`` (else with all of ``M``);
+- faults: ``Base ∧ fault`` alone (else with ``M ∨ P``);
+- goal: the two cases ``Base ∧ P`` and ``Base ∧ M``;
+- step: (1) ``Base ∧ T ⇒ Base'``; then, with ``Base'`` a hypothesis and
+  ``¬Inv' = ¬M' ∧ ¬P'``, (2) the case ``P`` once per edge ``i`` taken
+  (the unrolling's step keeps the edge in ``0..E-1``, so the cases cover it):
+  ``Base ∧ P ∧ T ∧ edge = i ∧ Base' ∧ ¬P'`` (else with ``¬M'`` too), and (3)
+  per group ``g``: ``Base ∧ M_g ∧ T ∧ Base' ∧ ¬P' ∧ ⋀_{h ∈ H(g)} ¬M'_h``
+  where ``H(g)`` is a subset of the groups (those the search met as successors
+  of ``g``'s states: a guess that makes the check stronger, never weaker; a
+  miss gives ``sat`` and the case is tried again with all of ``¬M'``); all
+  the groups of one location at once first, when no step leaves it. The
+  cases are the disjuncts of ``Inv`` (``P``, and ``M``'s own ``M_g``), so they
+  cover ``Inv ∧ T`` by construction. When (1) fails, the step is one query
+  (as with :data:`SPLIT_STEP` false, the form measured before, where ``M``
+  is a trie over the cells).
+
+Why: with the discrete cells of a group known, Z3 only follows the edges of
+one location with known tables and the few groups they lead to, where the one
+query searched all of ``Inv`` against all of ``¬Inv'``; one incremental
+solver per location holds ``Base ∧ T ∧ Base' ∧ ¬P' ∧ loc = l`` and takes one
+group per frame (fresh solvers per case, or groups batched in one
+disjunction, measured slower: ``docs/decisions/2026-12-17-certificate-split.md``).
+
+Why a certificate at all: the step-indexed encoding proves the optimum of the pipeline family with
 tens of thousands of conflicts, relearning the same facts at every step
 index (``docs/decisions/2026-12-17-bmc-profile.md``); an invariant over states
 is checked once, for one step. The one-step check grows with ``R``
-(``docs/decisions/2026-12-17-bmc-arcs.md``): above :data:`MAX_PROOF_STATES`
-antichain states it is not tried.
+(``docs/decisions/2026-12-17-bmc-arcs.md``), split as above about linearly: above
+:data:`MAX_PROOF_STATES` antichain states it is not tried.
 """
 
 from __future__ import annotations
@@ -48,10 +80,11 @@ import z3
 
 from ..errors import GravitasError
 from ..lang.ast import Assign
-from ..lang.interp import evaluate
+from ..lang.interp import evaluate, execute
 from ..ts.gains import Cells, NoBound, stmts
 from ..ts.resources import analyse
 from .arcs import analyse_arcs
+from .cert_cases import Members, and_all, by_cases, or_any, solver_until, why_not
 from .potential import by_location
 from .unroll import Unrolling
 from .z3expr import as_bool, as_int
@@ -59,9 +92,11 @@ from .z3expr import as_bool, as_int
 #: at most this many states are expanded before the search gives up (no certificate)
 MAX_STATES = 200_000
 #: no proof is tried for an invariant with more states than this (the one-step check grows faster than them)
-MAX_PROOF_STATES = 20_000
+MAX_PROOF_STATES = 100_000
 #: at most this many multipliers of the budget in :class:`Knapsack`
 MAX_LAMBDAS = 3
+#: the step check as the case split of the module docstring (False: one query, as before; for comparison)
+SPLIT_STEP = True
 
 
 @dataclass
@@ -76,24 +111,49 @@ class Certificate:
 
 
 def _moves(system, state):
-    """``(events, successor)`` for every edge of ``system`` that runs from ``state``."""
-    expand = getattr(system, "expand", None)
-    if expand is None:
+    """``(events, successor)`` for every edge of ``system`` that runs from ``state``.
+
+    On a large-block system, :meth:`~gravitas_smt.ts.blocks.BlockSystem.expand` of each block, with the
+    state after each prefix of original edges kept for the blocks that share it (a task's edge and then its
+    two ways on: half the interpreter's work in the search; the same steps, tested).
+    """
+    if getattr(system, "expand", None) is None:
         for label, t in system.successors(state):
             yield (label,), t
         return
+    base = system.original
+    env = base.env
+    runs: dict = {(): (state[1], ())}  # prefix of original edges -> (values after it, its events), None: stuck
     for i in system.out[state[0]]:
-        steps = expand(state, i)
-        if steps:
-            yield tuple(label for label, _ in steps), steps[-1][1]
+        parts = system.edges[i].parts
+        hit = runs.get(parts, False)
+        if hit is False:
+            k = len(parts) - 1
+            while parts[:k] not in runs:
+                k -= 1
+            hit = runs[parts[:k]]
+            for m in range(k, len(parts)):
+                if hit is not None:
+                    e = base.edges[parts[m]]
+                    if evaluate(e.guard, env, hit[0]):
+                        new = list(hit[0])
+                        execute(e.update, env, new)
+                        hit = (tuple(new), (*hit[1], e.label))
+                    else:
+                        hit = None
+                runs[parts[: m + 1]] = hit
+        if hit is not None:
+            yield hit[1], (base.edges[parts[-1]].dst, hit[0])
 
 
-def search(system, gb, goal, objective, deadline: float | None, resources=(), knap=None) -> tuple | str:
+def search(system, gb, goal, objective, deadline: float | None, resources=(), knap=None,
+           successors: dict | None = None) -> tuple | str:
     """Best-first branch and bound on ``system``: ``(opt, trace, R, expanded, transitions)`` or why none.
 
     With ``resources`` (:func:`gravitas_smt.ts.resources.analyse`), a state that a state already stored
     dominates (the same location and other cells, each resource no better) is not stored. With ``knap``
-    (:class:`Knapsack`), a state's bound is the least of the two.
+    (:class:`Knapsack`), a state's bound is the least of the two. With ``successors``, every expanded state
+    is mapped there to the list of its successors (:func:`prove` reads them, to pick its cases' targets).
     """
     ts = getattr(system, "original", system)
     env = ts.env
@@ -118,10 +178,13 @@ def search(system, gb, goal, objective, deadline: float | None, resources=(), kn
     lay = system.layout
     pol = {lay[r.name].offset: r.polarity for r in resources if not lay[r.name].decl.shape}
     kept: dict = {}
+    others = [i for i in range(len(s0[1])) if i not in pol]
+    signed = list(pol.items())
 
     def dominated(t) -> bool:
-        key = (t[0], tuple(x for i, x in enumerate(t[1]) if i not in pol))
-        mine = tuple(p * t[1][i] for i, p in pol.items())
+        values = t[1]
+        key = (t[0], tuple([values[i] for i in others]))
+        mine = tuple([p * values[i] for i, p in signed])
         rows = kept.setdefault(key, [])
         if any(all(a >= b for a, b in zip(r, mine, strict=True)) for r in rows):
             return True
@@ -138,8 +201,11 @@ def search(system, gb, goal, objective, deadline: float | None, resources=(), kn
         if len(expanded) > MAX_STATES or (deadline is not None and len(expanded) % 256 == 0
                                           and time.monotonic() >= deadline):
             return f"the search stopped after {len(expanded)} states"
+        succ = None if successors is None else successors.setdefault(s, [])
         for events, t in _moves(system, s):
             moves += 1
+            if succ is not None:
+                succ.append(t)
             if evaluate(goal, env, t[1]):
                 v = sign * int(evaluate(objective, env, t[1]))
                 if best[0] is None or v > best[0]:
@@ -166,8 +232,12 @@ def search(system, gb, goal, objective, deadline: float | None, resources=(), kn
 
 
 def prove(system, gb, goal, objective, opt: int, inside: list, resources, deadline: float | None,
-          knap=None) -> tuple[bool, dict]:
-    """Z3's checks of the module docstring for ``opt`` (``sign * value``) and the states ``inside`` (R)."""
+          knap=None, successors: dict | None = None, split: bool | None = None) -> tuple[bool, dict]:
+    """Z3's checks of the module docstring for ``opt`` (``sign * value``) and the states ``inside`` (R).
+
+    ``successors`` (:func:`search`'s; the states of R not in it are expanded again) give the targets of the
+    step check's cases; with ``split`` false (None: :data:`SPLIT_STEP`) every check is one query, as before.
+    """
     u = Unrolling(system, stutter=False, prefix="@cert:")
     sign = gb.sign
     lay = system.layout
@@ -183,9 +253,12 @@ def prove(system, gb, goal, objective, opt: int, inside: list, resources, deadli
     disc = [(t, o) for t, o in zip(cells, offsets, strict=True) if o not in pol]
     res = [(t, o) for t, o in zip(cells, offsets, strict=True) if o in pol]
     groups: dict = {}
+    state_of: dict = {}  # (group, row) -> a state of R with them
     for loc, values in inside:
         key = (loc, tuple(values[o] for _, o in disc))
-        groups.setdefault(key, []).append(tuple(pol[o] * values[o] for _, o in res))
+        row = tuple(pol[o] * values[o] for _, o in res)
+        groups.setdefault(key, []).append(row)
+        state_of.setdefault((key, row), (loc, values))
     for key, rows in groups.items():
         rows.sort(reverse=True)
         top: list = []
@@ -255,14 +328,30 @@ def prove(system, gb, goal, objective, opt: int, inside: list, resources, deadli
             out += [t <= q * opt for t, q in knap.terms(u, j, sign * v)]
         return z3.Or(out)
 
-    def inv(j: int) -> z3.BoolRef:
+    def base(j: int) -> list[z3.BoolRef]:
+        """``ranges(s) ∧ r >= 0 ∧ P(s)`` at step ``j``: the part of the invariant that does not name R."""
         floor = [] if knap is None else [knap.floor(u, j)]  # the budget stays at least 0 (checked as the rest)
-        return z3.And(*u.ranges(j), *floor, *projected(j), z3.Or(member(j), pruned(j)))
+        return [*u.ranges(j), *floor, *projected(j)]
+
+    def inv(j: int) -> z3.BoolRef:
+        return z3.And(*base(j), z3.Or(member(j), pruned(j)))
 
     stats: dict = {"states": len(inside), "groups": stats_groups[0], "antichain": stats_groups[1]}
     if stats_groups[1] > MAX_PROOF_STATES:
         stats["failed"] = f"{stats_groups[1]} states in the invariant, more than {MAX_PROOF_STATES}"
         return False, stats
+    stats["checks"] = ["faults", "initial", "goal", "step"]
+    if SPLIT_STEP if split is None else split:
+        mem = Members(u, disc, res, pol, groups, state_of, lambda st: _moves(system, st), successors)
+        s0 = system.initial()
+        start = (s0[0], tuple(s0[1][o] for _, o in disc))
+
+        def flat(j: int) -> z3.BoolRef:  # inv(j) with M as the disjunction of the groups, not a trie
+            return and_all([*base(j), or_any([mem.any(j), pruned(j)])])
+
+        ok = by_cases(u, mem, base, pruned, flat, goal, objective, sign, opt, start, deadline, stats)
+        stats["variables"] = len(u.pool)
+        return ok, stats
     t0 = time.process_time()
     inv0 = inv(0)
     stats["inv0_build"] = round(time.process_time() - t0, 3)
@@ -275,23 +364,19 @@ def prove(system, gb, goal, objective, opt: int, inside: list, resources, deadli
         "step": [inv0, *u.trans(0), z3.Not(inv1)],
     }
     stats["build_seconds"] = round(time.process_time() - t0, 3)
-    stats["checks"] = list(checks)
     stats["variables"] = len(u.pool)
     for name, cons in checks.items():
         if z3.is_false(cons[-1]):
             continue
-        s = z3.SolverFor("QF_LIA")
-        if deadline is not None:
-            left = deadline - time.monotonic()
-            if left <= 0:
-                stats["failed"] = f"{name}: the time limit"
-                return False, stats
-            s.set("timeout", max(1, int(left * 1000)))
+        s = solver_until(deadline)
+        if s is None:
+            stats["failed"] = f"{name}: the time limit"
+            return False, stats
         s.add(*cons)
         r = s.check()
         stats[f"{name}_seconds"] = round(time.process_time() - t0, 3)
         if r != z3.unsat:
-            stats["failed"] = f"{name}: {r}" + (f" ({s.reason_unknown()})" if r == z3.unknown else "")
+            stats["failed"] = f"{name}: {why_not(s, r)}"
             return False, stats
     return True, stats
 
@@ -303,14 +388,15 @@ def certify(system, gb, goal, objective, deadline: float | None = None) -> Certi
     resources = analyse(getattr(system, "original", system), goal, objective, "max" if gb.sign > 0 else "min")
     try:
         knap = _knapsack(system, gb, goal, objective)
-        found = search(system, gb, goal, objective, deadline, resources.resources, knap)
+        successors: dict = {}
+        found = search(system, gb, goal, objective, deadline, resources.resources, knap, successors)
     except GravitasError as exc:  # a step the interpreter rejects: the caller's fault check reports it
         return f"the search met an error: {exc}"
     if isinstance(found, str):
         return found
     opt, trace, inside, expanded, moves = found
     t1 = time.process_time()
-    ok, stats = prove(system, gb, goal, objective, opt, inside, resources.resources, deadline, knap)
+    ok, stats = prove(system, gb, goal, objective, opt, inside, resources.resources, deadline, knap, successors)
     stats["knapsack"] = None if knap is None else knap.budget
     stats |= {"expanded": expanded, "transitions": moves, "search_seconds": round(t1 - t0, 3),
               "proof_seconds": round(time.process_time() - t1, 3)}
@@ -337,20 +423,33 @@ class Knapsack:
     def __init__(self, gb, budget: str, cell: int, refills: list, items: list, lambdas: list) -> None:
         self.gb, self.budget, self.cell, self.refills, self.items = gb, budget, cell, refills, items
         self.lambdas = lambdas  # Fractions
+        self._at: dict = {}  # location -> _scaled(location)
 
     def concrete(self, state) -> Fraction:
         loc, values = state
         g = self.gb.gains
         cap = values[self.cell] + sum(up for c, a, up in self.refills if values[c] == a)
         base = self.gb.sign * values[g.cell] + g.ahead[loc]
-        best = None
-        for lam in self.lambdas:
-            t = Fraction(base) + lam * cap
-            for c, a, vals, cost in self.items:
+        best = None  # (q * bound, q) of the least bound so far, in integers (Fractions cost the search 2x)
+        for p, q, items in self._scaled(loc):
+            t = q * base + p * cap
+            for c, a, w in items:
                 if values[c] == a:
-                    t += max(Fraction(0), vals[loc] - lam * cost)
-            best = t if best is None or t < best else best
-        return best
+                    t += w
+            if best is None or t * best[1] < best[0] * q:
+                best = (t, q)
+        return Fraction(*best)
+
+    def _scaled(self, loc: int) -> list:
+        """Per ``λ = p / q``: ``(p, q, [(cell, open value, max(0, q·value - p·cost))...])`` at ``loc``."""
+        hit = self._at.get(loc)
+        if hit is None:
+            hit = self._at[loc] = []
+            for lam in self.lambdas:
+                p, q = lam.numerator, lam.denominator
+                items = [(c, a, q * vals[loc] - p * cost) for c, a, vals, cost in self.items]
+                hit.append((p, q, [(c, a, w) for c, a, w in items if w > 0]))
+        return hit
 
     def floor(self, u, j: int) -> z3.BoolRef:
         """The budget is at least 0 at step ``j``."""
@@ -422,6 +521,8 @@ def _knapsack(system, gb, goal, objective) -> Knapsack | None:
                 if cost > 0:
                     ratios |= {Fraction(v, cost).limit_denominator(4) for v in vals.values() if v > 0}
         lambdas = sorted(ratios)
+        if not lambdas:
+            continue
         if len(lambdas) > MAX_LAMBDAS:  # evenly spread over the ratios
             lambdas = [lambdas[round(k * (len(lambdas) - 1) / (MAX_LAMBDAS - 1))] for k in range(MAX_LAMBDAS)]
         cell = lay[name].offset + idx
