@@ -42,8 +42,12 @@ VARIANTS = {"smt-nowindow": ("smt", {"window": False}),
 #: maxsat variants (TaskMaxSAT options; the reweightings measured beside them were removed:
 #: docs/decisions/2026-12-17-maxsat-arcs.md)
 VARIANTS.update({f"maxsat-{k}": ("maxsat", {"encoding": v}) for k, v in {
-    "g4": {"rc2": {"solver": "g4"}}, "false": {"phases": "false"},
-    "false-g4": {"phases": "false", "rc2": {"solver": "g4"}},
+    "g4": {"method": "rc2", "rc2": {"solver": "g4"}}, "false": {"method": "rc2", "phases": "false"},
+    "false-g4": {"method": "rc2", "phases": "false", "rc2": {"solver": "g4"}},
+    # RC2 (the default until the linear search, docs/decisions/2026-12-17-maxsat-lsu.md) and the
+    # linear search's solver and PB encoding
+    "rc2": {"method": "rc2"}, "lsu-cd15": {"lsu": {"solver": "cd15"}},
+    "lsu-totalizer": {"lsu": {"pb": "totalizer"}}, "lsu-adder": {"lsu": {"pb": "adder"}},
 }.items()})
 
 CHILD = r"""

@@ -247,7 +247,7 @@ def _window_note(w: dict | None) -> str:
 
 def maxsat_engine(gtn: GTN, *, timeout: float | None = None, horizon: int | None = None,
                   pruning: Callable | None = None, encoding: dict | None = None) -> GtnPlanResult:
-    """The task-level encoding as weighted MaxSAT (RC2); ``optimal`` only under the proven bound.
+    """The task-level encoding as weighted MaxSAT (linear search or RC2); ``optimal`` only under the proven bound.
 
     ``pruning``: a front end's provider (the module docstring); ``encoding``: options of
     :class:`~.encode.task_maxsat.TaskMaxSAT` (the benchmark's variants).
@@ -267,14 +267,17 @@ def maxsat_engine(gtn: GTN, *, timeout: float | None = None, horizon: int | None
     stats = Stats(engine="maxsat", seconds=time.process_time() - t0, horizon=prob.horizon,
                   bound=prob.horizon if prob.complete else None, bound_reason=prob.bound_reason,
                   variables=st["variables"], clauses=st["clauses"], encode_seconds=st["encode_seconds"],
-                  solve_seconds=st["solve_seconds"], peak_memory_bytes=_peak_rss(), search="pysat rc2",
-                  extra={"soft_clauses": st["softs"]})
+                  solve_seconds=st["solve_seconds"], peak_memory_bytes=_peak_rss(), search=st["search"],
+                  extra={"soft_clauses": st["softs"], "models": st["models"]})
     within = "" if prob.complete else f" within {prob.horizon} task executions"
     if best is None:
         if proven:
             return GtnPlanResult(Status.INFEASIBLE if prob.complete else Status.UNKNOWN, "maxsat", stats=stats,
                                  reason=f"no plan{within}: {prob.bound_reason}")
-        return GtnPlanResult(Status.UNKNOWN, "maxsat", stats=stats, reason="time limit before RC2 answered")
+        return GtnPlanResult(Status.UNKNOWN, "maxsat", stats=stats, reason="time limit before any plan")
+    if not proven:
+        return GtnPlanResult(Status.FEASIBLE, "maxsat", best[0], best[1], stats=stats,
+                             reason="time limit: best plan found, optimality not proven")
     if prob.complete:
         return GtnPlanResult(Status.OPTIMAL, "maxsat", best[0], best[1], stats=stats,
                              reason=f"proven over every plan: {prob.bound_reason}")

@@ -1,4 +1,4 @@
-"""The task-level encoding of a GTN as weighted MaxSAT, propositional from the start, solved by RC2.
+"""The task-level encoding of a GTN as weighted MaxSAT, propositional from the start, solved by a linear search or RC2.
 
 Applies where Λ is a sum of per-execution terms and every other cell either has a small finite
 range or is a *counted resource*; otherwise :class:`NotApplicable` says why (exit 2 in the CLI),
@@ -30,12 +30,20 @@ never a silent fallback. Generic over GTNs: nothing here knows a mission family.
 
 Faults (a write outside a range) are leaves too: :meth:`TaskMaxSAT.check_faults` asks a SAT solver
 whether one is reachable within the horizon (a ModelError with its trace, as smt does); plans
-exclude them. RC2 runs in a child process so that the time limit can stop it; ``phases`` gives its
-solver a first polarity per variable (a hint, never a clause or a bound). Its plan is decoded
-from the edge literals and replayed by :func:`gravitas_smt.gtn_plan.plan_gtn` like every other
-engine's. Figures: docs/decisions/2026-12-16-task-maxsat-direct.md,
-docs/decisions/2026-12-17-maxsat-invariants.md and docs/decisions/2026-12-17-maxsat-arcs.md
-(what else was tried and did not help: potentials over the position, move clauses, ladders).
+exclude them.
+
+**Solving** (``method``): ``lsu`` (the default), a linear search SAT-UNSAT (:func:`_lsu`): each
+model's cost ``c`` is followed by the hard PB constraint "the falsified softs weigh at most
+``c - 1``" (``pysat.pb``, binary merge), so the last model is optimal when the solver says UNSAT;
+a time limit leaves the best model so far (``feasible``). ``rc2``: PySAT's core-guided RC2
+(stratified), whose only model is the optimum. The search on this encoding is cheap where the
+cores are not (each core's exhaustion steps are hard UNSAT calls of their own). Either runs in a
+child process so that the time limit can stop it; ``phases`` gives its solver a first polarity
+per variable (a hint, never a clause or a bound). The plan is decoded from the edge literals and
+replayed by :func:`gravitas_smt.gtn_plan.plan_gtn` like every other engine's. Figures:
+docs/decisions/2026-12-16-task-maxsat-direct.md, docs/decisions/2026-12-17-maxsat-invariants.md,
+docs/decisions/2026-12-17-maxsat-arcs.md (what did not help RC2: potentials over the position,
+move clauses, ladders) and docs/decisions/2026-12-17-maxsat-lsu.md (the linear search).
 """
 
 from __future__ import annotations
@@ -63,6 +71,16 @@ DOMAIN_LIMIT = 256
 CUBE_LIMIT = 4096
 #: most order-encoded values of one counted resource
 RESOURCE_LIMIT = 20_000
+#: how :class:`TaskMaxSAT` solves by default (measured: docs/decisions/2026-12-17-maxsat-lsu.md)
+METHOD = "lsu"
+METHODS = ("lsu", "rc2")
+#: the linear search's SAT solver (a :class:`pysat.solvers.SolverNames` name) and PB encoding of
+#: "cost < the last model's" (a :class:`pysat.pb.EncType` name)
+LSU_OPTIONS = {"solver": "g4", "pb": "binmerge"}
+PB_ENCODINGS = ("binmerge", "totalizer", "adder", "bdd", "seqcounter", "sortnetwrk", "mixedradix", "best")
+#: by how much each model's cost must be beaten: 1, so that the last UNSAT call proves the last model
+#: optimal (a test checks that a larger step is caught)
+LSU_STEP = 1
 #: the default first polarity of RC2's solver (:class:`TaskMaxSAT`'s ``phases``)
 PHASES = None
 
@@ -271,13 +289,22 @@ def _neg(x):
 
 
 class TaskMaxSAT:
-    """The weighted CNF of one :class:`TaskProblem`; :meth:`solve` runs RC2."""
+    """The weighted CNF of one :class:`TaskProblem`; :meth:`solve` runs the linear search or RC2."""
 
-    def __init__(self, prob: TaskProblem, *, invariants: bool = True, rc2: dict | None = None,
-                 phases=PHASES) -> None:
+    def __init__(self, prob: TaskProblem, *, invariants: bool = True, method: str = METHOD,
+                 rc2: dict | None = None, lsu: dict | None = None, phases=PHASES) -> None:
         t0 = time.process_time()
+        if method not in METHODS:
+            raise OptionError(f"unknown maxsat method {method!r}; choose one of {', '.join(METHODS)}")
+        #: how :meth:`solve` answers: "lsu" (:func:`_lsu`) or "rc2" (:func:`_rc2`)
+        self.method = method
         #: RC2's options for this encoding (:data:`RC2_OPTIONS`, updated by ``rc2``)
         self.rc2_options = {**RC2_OPTIONS, **(rc2 or {})}
+        #: the linear search's options (:data:`LSU_OPTIONS`, updated by ``lsu``)
+        self.lsu_options = {**LSU_OPTIONS, **(lsu or {})}
+        if self.lsu_options["pb"] not in PB_ENCODINGS:
+            raise OptionError(f"unknown PB encoding {self.lsu_options['pb']!r}; choose one of "
+                              f"{', '.join(PB_ENCODINGS)}")
         #: the first polarity of each variable in RC2's solver, a hint and never a clause: None (the
         #: solver's own), "false" (every variable false first) or a plan (task names) whose model is taken
         self.phases = phases
@@ -816,38 +843,100 @@ class TaskMaxSAT:
             return s.get_model() if s.solve(assumptions=assume) else none
 
     def solve(self, timeout: float | None = None):
-        """``(best (tasks, Λ) or None, proven, statistics)``; RC2 in a child process (the time limit)."""
+        """``(best (tasks, Λ) or None, proven, statistics)``; the solver runs in a child process.
+
+        ``proven`` says that nothing beats ``best`` within the horizon (with ``best`` None: no plan
+        at all). Stopped by the time limit, the answer is the best model the linear search sent
+        so far (RC2 sends none before its proof), with ``proven`` False.
+        """
         import multiprocessing as mp
 
         t0 = time.process_time()
+        start = time.monotonic()
         stats = {"encode_seconds": self.encode_seconds, "variables": self.cnf.pool.top,
-                 "clauses": len(self.hard), "softs": len(self.softs)}
+                 "clauses": len(self.hard), "softs": len(self.softs), "models": 0,
+                 "search": (f"pysat linear search ({self.lsu_options['solver']}, "
+                            f"PB {self.lsu_options['pb']})" if self.method == "lsu" else "pysat rc2")}
         if self.cnf.unsat:
             stats["solve_seconds"] = 0.0
             return None, True, stats
         ctx = mp.get_context("fork")
         recv, send = ctx.Pipe(duplex=False)
-        proc = ctx.Process(target=_rc2, args=(self.hard, self.softs, send, self.rc2_options, self._phase_literals()),
+        target, options = (_lsu, self.lsu_options) if self.method == "lsu" else (_rc2, self.rc2_options)
+        proc = ctx.Process(target=target, args=(self.hard, self.softs, send, options, self._phase_literals()),
                            daemon=True)
         proc.start()
         send.close()
-        got = recv.poll(timeout) if timeout is not None else recv.poll(None)
+        best, proven = None, False
         try:
-            answer = recv.recv() if got else None
-        except EOFError:  # the child ended without an answer: RC2 itself failed
+            while True:
+                left = None if timeout is None else max(0.0, timeout - (time.monotonic() - start))
+                if not recv.poll(left):
+                    break  # the time limit
+                kind, *msg = recv.recv()
+                if kind == "end":
+                    proven = True
+                    break
+                best = msg
+                stats["models"] += 1
+        except EOFError:  # the child ended without its end message: the solver itself failed
             proc.join()
-            raise InternalError(f"maxsat: the RC2 process ended without an answer (exit {proc.exitcode})") from None
+            raise InternalError(f"maxsat: the {self.method} process ended without an answer "
+                                f"(exit {proc.exitcode})") from None
         if proc.is_alive():
             proc.terminate()
         proc.join()
         stats["solve_seconds"] = time.process_time() - t0
-        if answer is None:
-            return None, False, stats
-        model, cost = answer
-        if model is None:
-            return None, True, stats
+        if best is None:
+            return None, proven, stats
+        model, cost = best
         true = {v for v in model if v > 0}
-        return (self.decode(true), self.lambda0 + self.offset - cost), True, stats
+        return (self.decode(true), self.lambda0 + self.offset - cost), proven, stats
+
+
+def _lsu(hard, softs, conn, options=LSU_OPTIONS, phases=None) -> None:
+    """Linear search SAT-UNSAT: each model, then "cost <= its cost - 1" as a hard PB constraint.
+
+    Sends ``("best", model, cost)`` for each model, each cheaper than the one before, and
+    ``("end",)`` when the formula is unsatisfiable (no plan, or nothing beats the last model:
+    its cost is the optimum). The cost of a model is the weight of the soft clauses it
+    falsifies; a soft clause of more than one literal gets a fresh literal that it implies
+    when violated. The PB constraints only tighten, so they stay in the solver as hard clauses
+    and the solver keeps what it learnt.
+    """
+    from pysat.pb import EncType, PBEnc
+    from pysat.solvers import Solver
+
+    top = max((abs(x) for c in hard for x in c), default=0)
+    top = max(top, max((abs(x) for c, _ in softs for x in c), default=0))
+    viol, weights, extra = [], [], []
+    for c, w in softs:
+        if len(c) == 1:
+            viol.append(-c[0])
+        else:
+            top += 1
+            extra.append([*c, top])
+            viol.append(top)
+        weights.append(w)
+    pb = getattr(EncType, options["pb"])
+    with Solver(name=options["solver"], bootstrap_with=hard) as s:
+        for c in extra:
+            s.add_clause(c)
+        if phases:
+            s.set_phases(phases)
+        while s.solve():
+            model = s.get_model()
+            holds = set(model)
+            cost = sum(w for x, w in zip(viol, weights, strict=True) if x in holds)
+            conn.send(("best", model, cost))
+            if cost < LSU_STEP:
+                break
+            enc = PBEnc.leq(lits=viol, weights=weights, bound=cost - LSU_STEP, top_id=top, encoding=pb)
+            top = max(top, enc.nv)
+            for c in enc.clauses:
+                s.add_clause(c)
+    conn.send(("end",))
+    conn.close()
 
 
 #: RC2's configuration: stratified by weight, adaptive AtMost1 detection, core exhaustion, CaDiCaL
@@ -868,5 +957,7 @@ def _rc2(hard, softs, conn, options=RC2_OPTIONS, phases=None) -> None:
         if phases:
             rc2.oracle.set_phases(phases)
         m = rc2.compute()
-        conn.send((m, rc2.cost if m is not None else None))
+        if m is not None:
+            conn.send(("best", m, rc2.cost))
+        conn.send(("end",))
     conn.close()

@@ -6,8 +6,9 @@ import pytest
 from hypothesis import HealthCheck, assume, given, settings
 from hypothesis import strategies as st
 
+from gravitas_smt.encode import task_maxsat
 from gravitas_smt.encode.task_level import task_problem
-from gravitas_smt.encode.task_maxsat import NotApplicable, TaskMaxSAT
+from gravitas_smt.encode.task_maxsat import METHODS, NotApplicable, TaskMaxSAT
 from gravitas_smt.encode.task_smt import TaskSMT
 from gravitas_smt.errors import EncodingError, ModelError, OptionError
 from gravitas_smt.gtn import Conversion, Resource, make_gtn, make_task, optimum
@@ -20,23 +21,31 @@ from tests.gtn.pipeline_oracle import optimum as oracle
 from tests.gtn.test_roundtrip import gtns
 
 
-def _pipeline_agrees(n: int, seed: int) -> None:
-    r = plan_gtn(family.pipeline(n, seed), "maxsat")  # replayed by plan_gtn
+def _pipeline_agrees(n: int, seed: int, method: str) -> None:
+    r = plan_gtn(family.pipeline(n, seed), "maxsat", encoding={"method": method})  # replayed by plan_gtn
     assert r.status is Status.OPTIMAL
     assert r.lambda_ == oracle(family.instance(n, seed))[0]
 
 
+@pytest.mark.parametrize("method", METHODS)
 @settings(max_examples=4, deadline=None, suppress_health_check=[HealthCheck.too_slow])
-@given(st.integers(1, 2), st.integers(0, 1000))
-def test_maxsat_agrees_with_the_pipeline_oracle_quick(n, seed):
-    _pipeline_agrees(n, seed)
+@given(n=st.integers(1, 2), seed=st.integers(0, 1000))
+def test_maxsat_agrees_with_the_pipeline_oracle_quick(n, seed, method):
+    _pipeline_agrees(n, seed, method)
 
 
 @pytest.mark.slow
+@pytest.mark.parametrize("method", METHODS)
 @settings(max_examples=8, deadline=None, suppress_health_check=[HealthCheck.too_slow])
-@given(st.integers(3, 4), st.integers(0, 1000))
-def test_maxsat_agrees_with_the_pipeline_oracle(n, seed):
-    _pipeline_agrees(n, seed)
+@given(n=st.integers(3, 4), seed=st.integers(0, 1000))
+def test_maxsat_agrees_with_the_pipeline_oracle(n, seed, method):
+    _pipeline_agrees(n, seed, method)
+
+
+def test_the_default_linear_search_proves_six_segments():
+    r = plan_gtn(family.pipeline(6, 2), "maxsat")
+    assert r.status is Status.OPTIMAL and r.lambda_ == oracle(family.instance(6, 2))[0]
+    assert r.stats.search.startswith("pysat linear search") and r.stats.extra["models"] >= 1
 
 
 def _smt_value(prob):
@@ -70,6 +79,8 @@ def _check_random(g) -> None:
     best, proven, _ = enc.solve()
     assert proven
     got = None if best is None else best[1]
+    rc2, proven, _ = TaskMaxSAT(prob, method="rc2").solve()  # the linear search (default) and RC2 agree
+    assert proven and (None if rc2 is None else rc2[1]) == got
     if prob.complete:
         direct = optimum(g)
         assert got == (direct.value if direct else None)
@@ -230,6 +241,71 @@ def test_phase_hints_keep_the_optimum_and_follow_a_plan():
     assert enc.decode({x for x in lits if x > 0}) == plan  # the hint's model is the plan's
     for hint in (plan, "false", ("transmit", "transmit")):  # the last is no plan: every variable false first
         assert TaskMaxSAT(prob, phases=hint).solve()[0][1] == want
-    assert TaskMaxSAT(prob, rc2={"solver": "g4"}, phases=None).solve()[0][1] == want
+    assert TaskMaxSAT(prob, method="rc2", rc2={"solver": "g4"}, phases=None).solve()[0][1] == want
+    assert TaskMaxSAT(prob, method="rc2", phases=plan).solve()[0][1] == want
     assert set(TaskMaxSAT(prob, phases=("transmit", "transmit"))._phase_literals()) == {
         -v for v in range(1, enc.cnf.pool.top + 1)}
+
+
+# ---------------------------------------------------------------- the linear search
+def _jobs(k: int):
+    """``k`` optional once-only jobs worth 1, 2, 4, ...: every Λ in 0 .. 2^k - 1 is some plan's."""
+    tasks = [make_task(f"job({i})", f"done[{i}] == 0", f"done[{i}] = 1;", reward=2**i) for i in range(k)]
+    tasks.append(make_task("work", subtasks=[f"job({i})" for i in range(k)]))
+    return make_gtn(tasks, "work", [VarDecl("done", (0,) * k, shape=(k,), lo=0, hi=1)])
+
+
+@pytest.mark.parametrize("solver", ["g4", "cd15"])
+@pytest.mark.parametrize("k", [2, 3, 4])
+def test_the_linear_search_needs_every_cheaper_cost(monkeypatch, k, solver):
+    """From a first model one below the optimum, "cost <= c - 1" finds it; a step of 2 claims the wrong one."""
+    prob = task_problem(_jobs(k))
+    hint = tuple(f"job({i})" for i in range(1, k))  # Λ = 2^k - 2: the first model the hint gives
+    best, proven, st = TaskMaxSAT(prob, phases=hint, lsu={"solver": solver}).solve()
+    assert proven and best[1] == 2**k - 1 and st["models"] == 2
+    monkeypatch.setattr(task_maxsat, "LSU_STEP", 2)  # too strong: skips a cost of one less
+    best, proven, _ = TaskMaxSAT(prob, phases=hint, lsu={"solver": solver}).solve()
+    assert proven and best[1] == 2**k - 2  # the mutant's wrong "optimum", which the test above rules out
+
+
+@pytest.mark.parametrize("pb", ["binmerge", "totalizer", "adder", "bdd"])
+def test_every_pb_encoding_keeps_the_optimum(pb):
+    want = oracle(family.instance(3, 2))[0]
+    best, proven, _ = TaskMaxSAT(task_problem(family.pipeline(3, 2)), lsu={"pb": pb}).solve()
+    assert proven and best[1] == want
+
+
+class _Stalls:
+    """A pipe end that stops the linear search after its first model (as a time limit would find it)."""
+
+    def __init__(self, conn) -> None:
+        self.conn = conn
+
+    def send(self, msg) -> None:
+        self.conn.send(msg)
+        if msg[0] == "best":
+            import time
+
+            time.sleep(120)
+
+    def close(self) -> None:
+        self.conn.close()
+
+
+def test_a_time_limit_answers_the_best_model_so_far_as_feasible(monkeypatch):
+    real = task_maxsat._lsu
+    monkeypatch.setattr(task_maxsat, "_lsu", lambda hard, softs, conn, *a: real(hard, softs, _Stalls(conn), *a))
+    g = family.pipeline(3, 0)
+    best, proven, st = TaskMaxSAT(task_problem(g)).solve(timeout=3)
+    assert best is not None and not proven and st["models"] == 1
+    r = plan_gtn(g, "maxsat", timeout=3)  # replayed by plan_gtn
+    assert r.status is Status.FEASIBLE and "not proven" in r.reason
+    assert r.lambda_ <= oracle(family.instance(3, 0))[0]
+
+
+def test_an_unknown_method_or_pb_encoding_is_refused():
+    prob = task_problem(family.pipeline(1, 0))
+    with pytest.raises(OptionError, match="unknown maxsat method 'fast'; choose one of lsu, rc2"):
+        TaskMaxSAT(prob, method="fast")
+    with pytest.raises(OptionError, match="unknown PB encoding 'nope'"):
+        plan_gtn(family.pipeline(1, 0), "maxsat", encoding={"lsu": {"pb": "nope"}})
