@@ -46,7 +46,7 @@ VARIANTS.update({f"maxsat-{k}": ("maxsat", {"encoding": v}) for k, v in {
     "false-g4": {"method": "rc2", "phases": "false", "rc2": {"solver": "g4"}},
     # RC2 (the default until the linear search, docs/decisions/2026-12-17-maxsat-lsu.md) and the
     # linear search's solver and PB encoding
-    "rc2": {"method": "rc2"}, "lsu-cd15": {"lsu": {"solver": "cd15"}}, "lsu-g42": {"lsu": {"solver": "g42"}},
+    "rc2": {"method": "rc2"}, "lsu-cd15": {"lsu": {"solver": "cd15"}}, "lsu-g4": {"lsu": {"solver": "g4"}},
     "lsu-totalizer": {"lsu": {"pb": "totalizer"}}, "lsu-adder": {"lsu": {"pb": "adder"}},
 }.items()})
 

@@ -76,7 +76,7 @@ METHOD = "lsu"
 METHODS = ("lsu", "rc2")
 #: the linear search's SAT solver (a :class:`pysat.solvers.SolverNames` name) and PB encoding of
 #: "cost < the last model's" (a :class:`pysat.pb.EncType` name)
-LSU_OPTIONS = {"solver": "g4", "pb": "binmerge"}
+LSU_OPTIONS = {"solver": "g42", "pb": "binmerge"}
 PB_ENCODINGS = ("binmerge", "totalizer", "adder", "bdd", "seqcounter", "sortnetwrk", "mixedradix", "best")
 #: by how much each model's cost must be beaten: 1, so that the last UNSAT call proves the last model
 #: optimal (a test checks that a larger step is caught)

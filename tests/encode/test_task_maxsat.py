@@ -255,7 +255,7 @@ def _jobs(k: int):
     return make_gtn(tasks, "work", [VarDecl("done", (0,) * k, shape=(k,), lo=0, hi=1)])
 
 
-@pytest.mark.parametrize("solver", ["g4", "cd15"])
+@pytest.mark.parametrize("solver", ["g42", "g4", "cd15"])
 @pytest.mark.parametrize("k", [2, 3, 4])
 def test_the_linear_search_needs_every_cheaper_cost(monkeypatch, k, solver):
     """From a first model one below the optimum, "cost <= c - 1" finds it; a step of 2 claims the wrong one."""
