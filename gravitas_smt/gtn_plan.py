@@ -180,8 +180,6 @@ def explicit_engine(gtn: GTN, *, timeout: float | None = None, max_states: int |
     return GtnPlanResult(Status.UNKNOWN, "explicit", stats=stats, reason=r.reason)
 
 
-#: the share of ``timeout`` the certificate may take before the task-level loop gets the rest
-CERTIFICATE_SHARE = 0.5
 #: how the task-level fault check says that it ran out of time (:meth:`~.encode.task_smt.TaskSMT.check_faults`)
 FAULTS_UNDECIDED = "could not decide within the time limit"
 
@@ -251,7 +249,7 @@ def smt_engine(gtn: GTN, *, timeout: float | None = None, horizon: int | None = 
                pruning: Callable | None = None, constraints: Callable | None = None) -> GtnPlanResult:
     """The certificate, then the task-level Z3 encoding; ``optimal`` only when proven.
 
-    ``certificate`` (first, at most :data:`CERTIFICATE_SHARE` of ``timeout``): :func:`certify_gtn`, the
+    ``certificate`` (first, at most :data:`~.encode.certificate.CERTIFICATE_SHARE` of ``timeout``): :func:`certify_gtn`, the
     inductive invariant ``check --engine smt`` proves on the GTN's CSP# model; when Z3 proves it, that
     is the answer (``stats.search`` says so, ``stats.extra["certificate"]`` has its statistics). It
     answers the question without a plan-length bound, so it is not tried when ``horizon`` cuts the
@@ -272,6 +270,7 @@ def smt_engine(gtn: GTN, *, timeout: float | None = None, horizon: int | None = 
     where measured, docs/decisions/2026-12-17-task-arcs.md).
     ``pruning``, ``constraints``: a front end's providers (the module docstring).
     """
+    from .encode.certificate import CERTIFICATE_SHARE
     from .encode.task_level import task_problem
     from .encode.task_smt import METHODS, TaskSMT
 

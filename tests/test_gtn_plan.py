@@ -97,13 +97,13 @@ def test_a_certificate_run_with_a_wrong_value_is_refused(monkeypatch):
 def test_the_certificate_gets_its_share_of_the_time_limit(monkeypatch):
     import time
 
-    from gravitas_smt import gtn_plan
+    from gravitas_smt.encode import certificate
 
     seen = _unproven_certify(monkeypatch)
     before = time.monotonic()
     r = plan_gtn(family.pipeline(2, 0), "smt", timeout=30.0)
     after = time.monotonic()
-    share = gtn_plan.CERTIFICATE_SHARE * 30.0
+    share = certificate.CERTIFICATE_SHARE * 30.0
     assert before + share <= seen["deadline"] <= after + share
     assert r.status in (Status.OPTIMAL, Status.FEASIBLE)  # the task-level loop had the rest
 

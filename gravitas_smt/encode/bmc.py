@@ -70,7 +70,7 @@ from .arcs import analyse_arcs
 from .block_dominance import WindowHook
 from .blocks import derive
 from .bounds import loop_free_bound, ranking_bound
-from .certificate import Certificate, certify
+from .certificate import CERTIFICATE_SHARE, Certificate, certify
 from .potential import GainsBound, gains_bound, potential
 from .relaxed import RelaxedSuffix
 from .unroll import Unrolling
@@ -80,10 +80,6 @@ from .z3expr import as_bool, as_int
 DEFAULT_MAX_HORIZON = 200
 #: the largest static bound that is encoded at once (beyond it, deepening: a relaxed suffix may close earlier)
 AT_ONCE_MAX = 64
-#: the share of the time left that the certificate gets (a certificate that fails for a wrong proposal fails fast;
-#: one that runs out of time is on a model where the loop does not finish either:
-#: ``docs/decisions/2026-12-17-certificate-split.md``)
-CERTIFICATE_SHARE = 0.75
 
 
 class StepConstraints(Protocol):

@@ -95,6 +95,10 @@ MAX_STATES = 200_000
 MAX_PROOF_STATES = 100_000
 #: at most this many multipliers of the budget in :class:`Knapsack`
 MAX_LAMBDAS = 3
+#: the share of the time left that a caller gives the certificate before its own search (``check``'s
+#: ``Λ > best`` loop, ``plan_gtn``'s task-level loop): a wrong proposal fails fast; one that runs out of
+#: time is on a model where those loops do not finish either (``docs/decisions/2026-12-17-certificate-split.md``)
+CERTIFICATE_SHARE = 0.75
 #: the step check as the case split of the module docstring (False: one query, as before; for comparison)
 SPLIT_STEP = True
 
