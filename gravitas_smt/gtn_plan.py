@@ -272,10 +272,12 @@ def smt_engine(gtn: GTN, *, timeout: float | None = None, horizon: int | None = 
     """
     from .encode.certificate import CERTIFICATE_SHARE
     from .encode.task_level import task_problem
-    from .encode.task_smt import METHODS, TaskSMT
+    from .encode.task_smt import METHODS, SOLVERS, TaskSMT
 
-    if method not in METHODS:
+    if method not in METHODS:  # before the certificate, which might answer without the loop
         raise OptionError(f"unknown smt method {method!r}; choose one of {', '.join(METHODS)}")
+    if solver not in SOLVERS:
+        raise OptionError(f"unknown smt solver {solver!r}; choose one of {', '.join(SOLVERS)}")
     t0 = time.process_time()
     start = time.monotonic()
     prob = task_problem(gtn, horizon)

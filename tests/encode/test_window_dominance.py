@@ -209,7 +209,8 @@ def test_plan_gtn_takes_window_as_a_checked_option():
     g = family.pipeline(2, 0)
     with pytest.raises(UnknownOptionError):
         plan_gtn(g, "smt", windw=False)
-    on, off = plan_gtn(g, "smt"), plan_gtn(g, "smt", window=False)
+    # the task-level loop's option: the certificate (tried first) would answer without it
+    on, off = plan_gtn(g, "smt", certificate=False), plan_gtn(g, "smt", window=False, certificate=False)
     assert on.lambda_ == off.lambda_ == oracle(family.instance(2, 0))[0]
     assert "window-dominance exclusions" in on.stats.search
     assert "window" not in off.stats.search
