@@ -47,13 +47,14 @@ def _explicit(
 
 def _smt(
     model: Model, assertion: Assertion, *, timeout: float | None = None, max_horizon: int | None = None,
-    dominance: bool = True,
+    dominance: bool = True, certificate: bool = True,
 ) -> CheckResult:
     from .encode.bmc import check_model
 
     if max_horizon is None:
-        return check_model(model, assertion, timeout=timeout, dominance=dominance)
-    return check_model(model, assertion, timeout=timeout, max_horizon=max_horizon, dominance=dominance)
+        return check_model(model, assertion, timeout=timeout, dominance=dominance, certificate=certificate)
+    return check_model(model, assertion, timeout=timeout, max_horizon=max_horizon, dominance=dominance,
+                       certificate=certificate)
 
 
 #: the check engines, one literal (the CLI's ``--engine`` choices):
@@ -69,8 +70,10 @@ def check(model: Model, assertion: Assertion | int, engine: str = "explicit", **
     ``search`` (``"bfs"`` or ``"dfs"``), ``compiled``, ``dominance`` (default
     True: resource-dominance pruning where it is proven sound) and
     ``resources`` (names that must be proven resources); the smt engine
-    ``timeout``, ``max_horizon`` and ``dominance`` (default True: window
-    dominance, :mod:`~gravitas_smt.encode.block_dominance`, where proven sound). Any other option is an
+    ``timeout``, ``max_horizon``, ``dominance`` (default True: window
+    dominance, :mod:`~gravitas_smt.encode.block_dominance`, where proven sound) and ``certificate``
+    (default True: the inductive invariant of :mod:`~gravitas_smt.encode.certificate` first, for
+    ``reaches ... with max/min``). Any other option is an
     :class:`~gravitas_smt.errors.UnknownOptionError` (also a ``ValueError``).
     """
     if isinstance(assertion, int):

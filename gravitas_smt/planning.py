@@ -186,15 +186,15 @@ def explicit_engine(mission: Mission, level: int, *, timeout: float | None = Non
 
 
 def gtn_smt_engine(mission: Mission, level: int, *, timeout: float | None = None,
-                   providers: bool = True) -> PlanResult:
+                   providers: bool = True, certificate: bool = True) -> PlanResult:
     """The mission's GTN through the generic task-level Z3 encoding, the survey's analysis as providers.
 
     (:func:`gravitas_smt.survey.task_level.plan_task_level`; ``providers=False``: the
-    generic analysis alone.)
+    generic analysis alone; ``certificate=False``: without the certificate tried first.)
     """
     from .survey.task_level import plan_task_level
 
-    return plan_task_level(mission, level, "smt", timeout=timeout, providers=providers)
+    return plan_task_level(mission, level, "smt", timeout=timeout, providers=providers, certificate=certificate)
 
 
 def _explicit_bnb(mission, level, system, reached, lam, chains, gains, extra, t0, limits) -> PlanResult:

@@ -73,6 +73,18 @@ def test_an_option_the_engine_does_not_take_is_exit_2(capsys):
         assert f"{extra[0]}: not an option of --engine smt" in err and "max_horizon" in err
 
 
+def test_no_certificate_checks_by_the_loop_and_is_the_smt_engines_flag(capsys):
+    args = ("check", str(EXAMPLES / "gtn" / "auv_survey.csp"), "--engine", "smt")
+    code, on, _ = run(capsys, *args)
+    assert code == 0 and "(certificate)" in on
+    code, off, _ = run(capsys, *args, "--no-certificate")
+    assert code == 0 and "(certificate)" not in off and "Search Engine: z3" in off
+    value = [ln for ln in on.splitlines() if "satisfied with the" in ln]
+    assert value and value == [ln for ln in off.splitlines() if "satisfied with the" in ln]
+    code, out, err = run(capsys, "check", str(CSP / "dining.csp"), "--no-certificate")
+    assert code == 2 and out == "" and "--no-certificate: not an option of --engine explicit" in err
+
+
 def test_bad_assertion_index_and_model_error(capsys, tmp_path):
     code, _, err = run(capsys, "check", str(CSP / "coins.csp"), "--assert", "9")
     assert code == 2 and "3 assertions" in err

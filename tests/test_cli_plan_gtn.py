@@ -44,6 +44,16 @@ def test_plan_smt_as_json_says_which_part_answered(capsys):
     assert d["plan"][-1] == {"task": "recover", "args": [], "name": "recover"}
 
 
+def test_no_certificate_runs_the_task_level_loop_alone(capsys):
+    code, out, _ = run(capsys, "plan", str(EXAMPLES / "gtn" / "two_tasks.toml"), "--engine", "smt",
+                       "--no-certificate")
+    assert code == 0 and "engine smt: optimal" in out and "lambda: 5" in out
+    assert "search: z3 loop" in out and "certificate" not in out
+    code, out, err = run(capsys, "plan", str(EXAMPLES / "gtn" / "two_tasks.toml"), "--engine", "explicit",
+                         "--no-certificate")
+    assert code == 2 and out == "" and "--no-certificate is an option of the smt engine" in err
+
+
 def test_plan_smt_with_a_short_time_limit_is_honest(capsys):
     code, out, _ = run(capsys, "plan", PIPE + ":mission", "--engine", "smt", "--timeout", "0.01",
                        "--format", "json")

@@ -30,6 +30,10 @@ _SEARCH_NAMES = {
 }
 
 
+#: an engine option -> the flag that sets it, where the two are not spelled alike
+FLAGS = {"dominance": "--no-dominance", "certificate": "--no-certificate", "resources": "--resource"}
+
+
 def register(sub: argparse._SubParsersAction) -> None:
     p = sub.add_parser("parse", help="parse and resolve a CSP# model (exit 0 when it is well formed)")
     p.add_argument("model", help="a .csp file")
@@ -54,6 +58,9 @@ def register(sub: argparse._SubParsersAction) -> None:
     c.add_argument("--no-dominance", action="store_true",
                    help="explicit engine: explore every state, no pruning by resource dominance; "
                         "smt engine: no window dominance")
+    c.add_argument("--no-certificate", action="store_true",
+                   help="smt engine, reaches ... with max/min: no inductive-invariant certificate first, "
+                        "the Λ > best loop over the unrolling alone")
     c.add_argument("--branch-and-bound", action=argparse.BooleanOptionalAction, default=None,
                    help="explicit engine, reaches ... with max/min: prune by an admissible bound where the "
                         "analysis allows it (default: on there)")
@@ -117,6 +124,8 @@ def run_check(args: argparse.Namespace) -> int:
         options["search"] = args.search
     if args.no_dominance:
         options["dominance"] = False
+    if args.no_certificate:
+        options["certificate"] = False
     if args.branch_and_bound is not None:
         options["branch_and_bound"] = args.branch_and_bound
     if args.resource:
@@ -136,7 +145,7 @@ def run_check(args: argparse.Namespace) -> int:
             unsupported += 1
             continue
         except UnknownOptionError as exc:  # name the flags the user typed
-            flags = ", ".join("--" + k.replace("_", "-") for k in exc.unknown)
+            flags = ", ".join(FLAGS.get(k, "--" + k.replace("_", "-")) for k in exc.unknown)
             raise OptionError(f"{flags}: not an option of --engine {args.engine} ({exc})") from None
         results.append(r)
         if args.format == "text":

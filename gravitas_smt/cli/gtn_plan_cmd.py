@@ -37,6 +37,9 @@ def cmd_plan_gtn(args: argparse.Namespace) -> int:
     if args.no_dominance:
         only_with(args, "smt", "--no-dominance turns off the smt engine's window dominance for a GTN")
         options["window"] = False
+    if args.no_certificate:
+        only_with(args, "smt", "--no-certificate is an option of the smt engine")
+        options["certificate"] = False
     gtn = load_gtn(args.mission)
     result = plan_gtn(gtn, engine=args.engine, timeout=args.timeout, **options)
     return emit_report(args, result, lambda: format_gtn_result(gtn, result))

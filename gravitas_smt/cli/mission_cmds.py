@@ -54,6 +54,9 @@ def register(sub) -> None:
     p.add_argument("--no-dominance", action="store_true",
                    help="with --engine explicit: explore every state, no pruning by resource dominance; "
                         "for a GTN with --engine smt: no window dominance")
+    p.add_argument("--no-certificate", action="store_true",
+                   help="for a GTN with --engine smt (a survey: --engine gtn-smt): the task-level loop alone, "
+                        "no inductive-invariant certificate first")
     p.add_argument("--branch-and-bound", action=argparse.BooleanOptionalAction, default=None,
                    help="with --engine explicit: prune by an admissible bound (default: on where "
                         "the analysis allows it)")
@@ -142,6 +145,9 @@ def cmd_plan(args: argparse.Namespace) -> int:
     if args.no_dominance:
         only_with(args, "explicit", "--no-dominance is an option of the explicit engine")
         options["dominance"] = False
+    if args.no_certificate:
+        only_with(args, "gtn-smt", "--no-certificate is an option of the task-level engine of a survey")
+        options["certificate"] = False
     if args.branch_and_bound is not None:
         only_with(args, "explicit", "--branch-and-bound is an option of the explicit engine")
         options["branch_and_bound"] = args.branch_and_bound
