@@ -65,11 +65,12 @@ cert = False
 if engine == "oracle":
     lam, status = optimum(family.instance(n, seed))[0], "optimal"
 else:
+    from gravitas_smt.encode.certificate import SEARCH
     from gravitas_smt.gtn_plan import plan_gtn
     name, opts = VARIANTS.get(engine, (engine, {{}}))
     r = plan_gtn(family.pipeline(n, seed), name, timeout=limit, **opts)
     lam, status = r.lambda_, r.status.value
-    cert = r.stats is not None and r.stats.search == "z3 proof of an inductive invariant (certificate)"
+    cert = r.stats is not None and r.stats.search == SEARCH
 ch = resource.getrusage(resource.RUSAGE_CHILDREN)  # maxsat's RC2 runs in a child process
 cpu = time.process_time() - t0 + ch.ru_utime + ch.ru_stime
 rss = max(resource.getrusage(resource.RUSAGE_SELF).ru_maxrss, ch.ru_maxrss) * 1024

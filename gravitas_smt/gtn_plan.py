@@ -249,9 +249,10 @@ def smt_engine(gtn: GTN, *, timeout: float | None = None, horizon: int | None = 
                pruning: Callable | None = None, constraints: Callable | None = None) -> GtnPlanResult:
     """The certificate, then the task-level Z3 encoding; ``optimal`` only when proven.
 
-    ``certificate`` (first, at most :data:`~.encode.certificate.CERTIFICATE_SHARE` of ``timeout``): :func:`certify_gtn`, the
-    inductive invariant ``check --engine smt`` proves on the GTN's CSP# model; when Z3 proves it, that
-    is the answer (``stats.search`` says so, ``stats.extra["certificate"]`` has its statistics). It
+    ``certificate`` (first, at most :data:`~.encode.certificate.CERTIFICATE_SHARE` of ``timeout``):
+    :func:`certify_gtn`, the inductive invariant ``check --engine smt`` proves on the GTN's CSP# model;
+    when Z3 proves it, that is the answer (``stats.search`` says so, ``stats.extra["certificate"]`` has
+    its statistics). It
     answers the question without a plan-length bound, so it is not tried when ``horizon`` cuts the
     plans below the complete bound (the question is then the best within ``horizon``). Otherwise the
     task-level loop runs in the time left, from the certificate's replayed run when it beats the
@@ -356,15 +357,14 @@ def smt_engine(gtn: GTN, *, timeout: float | None = None, horizon: int | None = 
 
 def _certified(cert: GtnCertificate, t0: float) -> GtnPlanResult:
     """The answer of a proven certificate (:func:`certify_gtn`)."""
+    from .encode.certificate import SEARCH, proof_reason
+
     st = cert.stats
-    knap = st.get("knapsack")
-    why = (f"proven over every plan: an inductive invariant, proven by z3 over one step of the model: "
-           f"{st.get('states')} states of a best-first search, every other state bounded by the gains bound"
-           + (f" or a knapsack over {knap}" if knap else ""))
+    why = "proven over every plan: " + proof_reason(st, " of the model")
     stats = Stats(engine="smt", seconds=time.process_time() - t0, states=st.get("expanded"),
                   transitions=st.get("transitions"), variables=st.get("variables"),
                   encode_seconds=st.get("search_seconds"), solve_seconds=st.get("proof_seconds"),
-                  peak_memory_bytes=_peak_rss(), search="z3 proof of an inductive invariant (certificate)",
+                  peak_memory_bytes=_peak_rss(), search=SEARCH,
                   extra={"certificate": st})
     return GtnPlanResult(Status.OPTIMAL, "smt", cert.plan, cert.lambda_, stats=stats, reason=why)
 

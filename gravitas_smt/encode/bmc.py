@@ -70,7 +70,8 @@ from .arcs import analyse_arcs
 from .block_dominance import WindowHook
 from .blocks import derive
 from .bounds import loop_free_bound, ranking_bound
-from .certificate import CERTIFICATE_SHARE, Certificate, certify
+from .certificate import CERTIFICATE_SHARE, Certificate, certify, proof_reason
+from .certificate import SEARCH as CERTIFICATE_SEARCH
 from .potential import GainsBound, gains_bound, potential
 from .relaxed import RelaxedSuffix
 from .unroll import Unrolling
@@ -340,15 +341,12 @@ def _certified(ts, system, gb: GainsBound | str, goal, objective, sense, text, d
              "certificate": c.stats, "gains_bound": True, "gains_bound_root": gb.root}
     if system is not ts:
         extra |= {"block_edges": len(system.edges), "eliminated_locations": len(system.eliminated)}
-    knap = c.stats.get("knapsack")
-    reason = (f"an inductive invariant, proven by z3 over one step: {c.stats['states']} states of a best-first "
-              "search, every other state bounded by the gains bound"
-              + (f" or a knapsack over {knap}" if knap else ""))
+    reason = proof_reason(c.stats)
     stats = Stats(engine="smt", seconds=el, horizon=1, bound=1, bound_reason=reason, states=c.stats["expanded"],
                   transitions=c.stats["transitions"],
                   variables=c.stats["variables"], clauses=len(c.stats["checks"]),
                   encode_seconds=c.stats["search_seconds"], solve_seconds=c.stats["proof_seconds"],
-                  peak_memory_bytes=peak_rss_bytes(), search="z3 proof of an inductive invariant (certificate)",
+                  peak_memory_bytes=peak_rss_bytes(), search=CERTIFICATE_SEARCH,
                   extra=extra)
     return _confirmed_trace(ts, text, c.trace, goal, objective, stats, c.value)
 

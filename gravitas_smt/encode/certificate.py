@@ -99,6 +99,15 @@ MAX_LAMBDAS = 3
 #: ``Λ > best`` loop, ``plan_gtn``'s task-level loop): a wrong proposal fails fast; one that runs out of
 #: time is on a model where those loops do not finish either (``docs/decisions/2026-12-17-certificate-split.md``)
 CERTIFICATE_SHARE = 0.75
+#: the ``search`` of an answer that a proven certificate gave (``check`` and ``plan`` print it)
+SEARCH = "z3 proof of an inductive invariant (certificate)"
+
+
+def proof_reason(stats: dict, where: str = "") -> str:
+    """Why a proven certificate's value is optimal, from its ``stats``; ``where`` names the step's system."""
+    knap = stats.get("knapsack")
+    return (f"an inductive invariant, proven by z3 over one step{where}: {stats['states']} states of a best-first "
+            "search, every other state bounded by the gains bound" + (f" or a knapsack over {knap}" if knap else ""))
 #: the step check as the case split of the module docstring (False: one query, as before; for comparison)
 SPLIT_STEP = True
 
