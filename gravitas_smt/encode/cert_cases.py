@@ -30,22 +30,24 @@ def why_not(s: z3.Solver, r) -> str:
     return f"{r}" + (f" ({s.reason_unknown()})" if r == z3.unknown else "")
 
 
-def and_all(args: list) -> z3.BoolRef:
-    """``z3.And(args)`` without the Python wrapper's checks of every argument (thousands are built here)."""
+def _flat(mk, args: list) -> z3.BoolRef:
+    """``mk`` (``Z3_mk_and`` or ``Z3_mk_or``) of ``args``, without the Python wrapper's checks of every argument
+    (thousands are built here)."""
     if len(args) == 1:
         return args[0]
     ctx = z3.main_ctx() if not args else args[0].ctx
     arr = (z3.Ast * len(args))(*(a.as_ast() for a in args))
-    return z3.BoolRef(z3.Z3_mk_and(ctx.ref(), len(args), arr), ctx)
+    return z3.BoolRef(mk(ctx.ref(), len(args), arr), ctx)
+
+
+def and_all(args: list) -> z3.BoolRef:
+    """``z3.And(args)``, built as :func:`_flat` does."""
+    return _flat(z3.Z3_mk_and, args)
 
 
 def or_any(args: list) -> z3.BoolRef:
-    """``z3.Or(args)``, as :func:`and_all`."""
-    if len(args) == 1:
-        return args[0]
-    ctx = z3.main_ctx() if not args else args[0].ctx
-    arr = (z3.Ast * len(args))(*(a.as_ast() for a in args))
-    return z3.BoolRef(z3.Z3_mk_or(ctx.ref(), len(args), arr), ctx)
+    """``z3.Or(args)``, built as :func:`_flat` does."""
+    return _flat(z3.Z3_mk_or, args)
 
 
 class Members:
