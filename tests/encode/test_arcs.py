@@ -41,7 +41,7 @@ def test_no_position_is_no_bound():
         analyse_arcs(ts, None, Name("x"), "max")
 
 
-@pytest.mark.parametrize(("n", "seed"), [(2, 0), (3, 1)])
+@pytest.mark.parametrize(("n", "seed"), [(2, 0), pytest.param(3, 1, marks=pytest.mark.slow)])
 def test_arcs_keep_the_pipeline_optimum(n, seed):
     _, ts, _, goal, obj = _pipeline(n, seed)
     got = bmc_reaches(ts, goal, obj, "max", arcs=True, certificate=False, timeout=120)

@@ -133,12 +133,12 @@ def test_a_too_tight_relaxation_is_caught(monkeypatch, slip):
     assert violations(prob, prob.horizon)
 
 
-def test_the_optimum_with_arc_rows_is_the_oracle():
-    for n, seed in ((2, 0), (3, 1)):
-        prob = task_problem(family.pipeline(n, seed))
-        for solver in ("fd", "lia"):
-            best, proven, _ = TaskSMT(prob, arcs=True, solver=solver).solve()
-            assert proven and best[1] == oracle(family.instance(n, seed))[0]
+@pytest.mark.parametrize(("n", "seed"), [(2, 0), pytest.param(3, 1, marks=pytest.mark.slow)])
+def test_the_optimum_with_arc_rows_is_the_oracle(n, seed):
+    prob = task_problem(family.pipeline(n, seed))
+    for solver in ("fd", "lia"):
+        best, proven, _ = TaskSMT(prob, arcs=True, solver=solver).solve()
+        assert proven and best[1] == oracle(family.instance(n, seed))[0]
 
 
 def small_problem(g):
