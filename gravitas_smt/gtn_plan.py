@@ -360,8 +360,11 @@ def _certified(cert: GtnCertificate, t0: float) -> GtnPlanResult:
     from .encode.certificate import SEARCH, proof_reason
 
     st = cert.stats
-    why = "proven over every plan: " + proof_reason(st, " of the model")
-    stats = Stats(engine="smt", seconds=time.process_time() - t0, states=st.get("expanded"),
+    proof = proof_reason(st, " of the model")
+    why = "proven over every plan: " + proof
+    # as check --engine smt states it: the bound is the invariant's one step, and the proof is its reason
+    stats = Stats(engine="smt", seconds=time.process_time() - t0, horizon=1, bound=1, bound_reason=proof,
+                  states=st.get("expanded"),
                   transitions=st.get("transitions"), variables=st.get("variables"),
                   encode_seconds=st.get("search_seconds"), solve_seconds=st.get("proof_seconds"),
                   peak_memory_bytes=_peak_rss(), search=SEARCH,
