@@ -6,15 +6,22 @@ previous exit point, so the horizon is the number of decisions, not of model
 events, and the complete bound of :func:`.decisions.mission_bound` makes
 ``optimal`` optimal over all plans. Implied constraints, all sound, carry the
 proof: a knapsack relaxation over the surveyed areas, the dominance rules of
-:func:`.dominance.dominated_pairs` and prefix branch-and-bound cuts. A warm
-start from the un-trusted heuristic's plan, scored exactly, gives the loop an
-incumbent to beat. What each technique bought, and what was tried and
-dropped: ``docs/decisions/2026-12-13-survey-smt-encoding.md`` and
-``docs/decisions/2026-12-13-survey-smt-warm-start.md``.
+:func:`.dominance.dominated_pairs`, prefix branch-and-bound cuts and, given a
+:class:`~.walk_bound.WalkBound`, its Lagrangian walk bound at the root.
+The incumbent the loop must beat is the best of the un-trusted heuristic's
+plan and a short label search's with local search (:mod:`.labels`), each
+scored exactly: it is only a start, never part of the proof. The assertions
+are written as SMT-LIB text and parsed by Z3 in one call (building them
+term by term through the Python API cost more than solving at Level 2).
+What each technique bought, and what was tried and dropped:
+``docs/decisions/2026-12-13-survey-smt-encoding.md``,
+``docs/decisions/2026-12-13-survey-smt-warm-start.md`` and
+``docs/decisions/2026-12-17-survey-smt-targets.md``.
 """
 
 from __future__ import annotations
 
+import math
 import time
 from dataclasses import replace
 
@@ -22,17 +29,57 @@ import z3
 
 from ..deadline import NEVER, Deadline, TimeUp, solver_time_left
 from ..errors import SolverError
+from ..mission.evaluate import evaluate_plan
 from ..mission.spec import Mission
 from ..mission.tables import FINAL, START
 from ..result import PlanResult, Stats, peak_rss_bytes
 from .decisions import DecisionProblem, decision_problem, plan_of, result_of
 from .dominance import dominated_pairs
+from .walk_bound import NO, WalkBound
 
 METHODS = ("loop", "optimize", "binary")
 
 
+# SMT-LIB terms as strings: Z3 parses the whole encoding at once
+def _n(v: int) -> str:
+    return str(v) if v >= 0 else f"(- {-v})"
+
+
+def _and(xs: list[str]) -> str:
+    return "true" if not xs else xs[0] if len(xs) == 1 else f"(and {' '.join(xs)})"
+
+
+def _or(xs: list[str]) -> str:
+    return "false" if not xs else xs[0] if len(xs) == 1 else f"(or {' '.join(xs)})"
+
+
+def _not(x: str) -> str:
+    return f"(not {x})"
+
+
+def _imp(a: str, b: str) -> str:
+    return f"(=> {a} {b})"
+
+
+def _sum(xs: list[str]) -> str:
+    return "0" if not xs else xs[0] if len(xs) == 1 else f"(+ {' '.join(xs)})"
+
+
+def _ite(b: str, v: int) -> str:
+    return f"(ite {b} {_n(v)} 0)"
+
+
+def _at_most_one(xs: list[str]) -> str | None:
+    return f"((_ at-most 1) {' '.join(xs)})" if len(xs) > 1 else None
+
+
 class MissionSMT:
-    """The Z3 encoding of one decision problem; build once, then :meth:`solve`."""
+    """The Z3 encoding of one decision problem; build once, then :meth:`solve`.
+
+    ``walk``: a :class:`WalkBound` optimised on the same problem; its root bound
+    is asserted as ``Λ <= ⌊bound⌋`` (sound for any penalties, see
+    :mod:`.walk_bound`).
+    """
 
     def __init__(
         self,
@@ -41,34 +88,37 @@ class MissionSMT:
         cuts: bool = True,
         pairs: bool = True,
         deadline: Deadline = NEVER,
+        walk: WalkBound | None = None,
+        walk_depth: int = 1000,
+        lower: int | None = None,
+        walk_cuts: int | None = None,
     ) -> None:
         t0 = time.process_time()
         self.deadline = deadline  # checked while encoding: TimeUp past it
         self.prob = prob
         m = prob.mission
         H, opts = prob.horizon, prob.options
-        self.x = [[z3.Bool(f"x{j}_{n}") for n in range(len(opts))] for j in range(H)]
-        self.used = [z3.Bool(f"used{j}") for j in range(H)]
-        self.rep = z3.Bool("report")
-        self.rend = z3.Bool("rendezvous")
-        self.lam = z3.Int("Lambda")
-        A: list[z3.BoolRef] = []
-        self.legs: list[tuple[z3.ArithRef, z3.ArithRef]] = []
-        self.surveyed: dict[int, z3.BoolRef] = {}
+        self._decls: list[str] = []
+        self.x = [[self._bool(f"x{j}_{n}") for n in range(len(opts))] for j in range(H)]
+        self.used = [self._bool(f"used{j}") for j in range(H)]
+        rep, rend, lam = self._bool("report"), self._bool("rendezvous"), self._int("Lambda")
+        self.rep, self.rend, self.lam = z3.Bool(rep), z3.Bool(rend), z3.Int(lam)
+        A: list[str] = []
+        self.legs: list[tuple[str, str]] = []
+        self.surveyed: dict[int, str] = {}
         gains, energy = [], []
         # exit point after step j: a point index, as one-hot Booleans over its possible values
-        prev: dict[int, z3.BoolRef] = {START: z3.BoolVal(True)}
-        self.before: list[dict[int, z3.BoolRef]] = []  # position just before step j
+        prev: dict[int, str] = {START: "true"}
+        self.before: list[dict[int, str]] = []  # position just before step j
         for j in range(H):
             self.before.append(prev)
             xs = self.x[j]
-            A.append(self.used[j] == z3.Or(xs) if xs else z3.Not(self.used[j]))
-            if xs:
-                A.append(z3.AtMost(*xs, 1))
+            A.append(f"(= {self.used[j]} {_or(xs)})" if xs else _not(self.used[j]))
+            if (c := _at_most_one(xs)) is not None:
+                A.append(c)
             if j > 0:
-                A.append(z3.Implies(self.used[j], self.used[j - 1]))  # an unused step stays unused
-            leg_cost = z3.Int(f"legcost{j}")
-            leg_cons = z3.Int(f"legcons{j}")
+                A.append(_imp(self.used[j], self.used[j - 1]))  # an unused step stays unused
+            leg_cost, leg_cons = self._int(f"legcost{j}"), self._int(f"legcons{j}")
             self.legs.append((leg_cost, leg_cons))
             lo_cost, lo_cons = [], []
             for n, o in enumerate(opts):
@@ -77,36 +127,34 @@ class MissionSMT:
                 ok_from = [p for p in prev if p in src]
                 bad = [prev[p] for p in prev if p not in src]
                 if bad:
-                    A.append(z3.Implies(xs[n], z3.Not(z3.Or(bad))))
+                    A.append(_imp(xs[n], _not(_or(bad))))
                 for p in ok_from:
                     A.append(
-                        z3.Implies(
-                            z3.And(prev[p], xs[n]),
-                            z3.And(
-                                leg_cost == prob.leg_cost[p][o.entry],
-                                leg_cons == prob.leg_cons[p][o.entry],
-                            ),
+                        _imp(
+                            _and([prev[p], xs[n]]),
+                            f"(and (= {leg_cost} {_n(prob.leg_cost[p][o.entry])})"
+                            f" (= {leg_cons} {_n(prob.leg_cons[p][o.entry])}))",
                         )
                     )
                 if ok_from:
                     lo_cost.append((xs[n], min(prob.leg_cost[p][o.entry] for p in ok_from)))
                     lo_cons.append((xs[n], min(prob.leg_cons[p][o.entry] for p in ok_from)))
                 else:
-                    A.append(z3.Not(xs[n]))
-            A.append(z3.Implies(z3.Not(self.used[j]), z3.And(leg_cost == 0, leg_cons == 0)))
+                    A.append(_not(xs[n]))
+            A.append(_imp(_not(self.used[j]), f"(and (= {leg_cost} 0) (= {leg_cons} 0))"))
             if lo_cost:  # relaxation: a leg costs at least the cheapest way into its option
-                A.append(leg_cost >= z3.Sum([z3.If(b, c, 0) for b, c in lo_cost]))
-                A.append(leg_cons >= z3.Sum([z3.If(b, c, 0) for b, c in lo_cons]))
-            gains.append(z3.Sum([z3.If(xs[n], o.gain, 0) for n, o in enumerate(opts)]) - leg_cost)
-            energy.append(z3.Sum([z3.If(xs[n], o.cons, 0) for n, o in enumerate(opts)]) + leg_cons)
-            nxt: dict[int, list] = {}
+                A.append(f"(>= {leg_cost} {_sum([_ite(b, c) for b, c in lo_cost])})")
+                A.append(f"(>= {leg_cons} {_sum([_ite(b, c) for b, c in lo_cons])})")
+            gains.append(f"(- {_sum([_ite(xs[n], o.gain) for n, o in enumerate(opts)])} {leg_cost})")
+            energy.append(f"(+ {_sum([_ite(xs[n], o.cons) for n, o in enumerate(opts)])} {leg_cons})")
+            nxt: dict[int, list[str]] = {}
             for p, b in prev.items():
-                nxt.setdefault(p, []).append(z3.And(b, z3.Not(self.used[j])))
+                nxt.setdefault(p, []).append(_and([b, _not(self.used[j])]))
             for n, o in enumerate(opts):
                 nxt.setdefault(o.exit, []).append(xs[n])
-            prev = {p: z3.Bool(f"at{j}_{p}") for p in nxt}
+            prev = {p: self._bool(f"at{j}_{p}") for p in nxt}
             for p, bs in nxt.items():
-                A.append(prev[p] == z3.Or(bs))
+                A.append(f"(= {prev[p]} {_or(bs)})")
         # each area at most once over all steps; critical areas exactly once
         surveyed, best_gain, min_energy = [], [], []
         best_gain_of: dict[int, int] = {}
@@ -125,81 +173,133 @@ class MissionSMT:
                 if o.area == i and prob.sources(o)
             ]
             if lits and mine:
-                si = z3.Bool(f"surveyed{i}")
-                A.append(si == z3.Or(lits))
+                si = self._bool(f"surveyed{i}")
+                A.append(f"(= {si} {_or(lits)})")
                 surveyed.append(si)
                 self.surveyed[i] = si
                 best_gain.append(max(o.gain - c for o, _, c in mine))
                 min_energy.append(min(o.cons + e for o, e, _ in mine))
                 best_gain_of[i], min_energy_of[i] = best_gain[-1], min_energy[-1]
             if i in m.critical:
-                A.append(z3.Or(lits) if lits else z3.BoolVal(False))
-            if len(lits) > 1:
-                A.append(z3.AtMost(*lits, 1))
+                A.append(_or(lits))
+            if (c := _at_most_one(lits)) is not None:
+                A.append(c)
         # report: at the position after the surveys, no hostile near
         if m.report == "none":
-            A.append(z3.Not(self.rep))
+            A.append(_not(rep))
         else:
             if m.report == "required":
-                A.append(self.rep)
-            A.append(
-                z3.Implies(
-                    self.rep,
-                    z3.Not(
-                        z3.Or([b for p, b in prev.items() if prob.near[p]] or [z3.BoolVal(False)])
-                    ),
-                )
-            )
+                A.append(rep)
+            A.append(_imp(rep, _not(_or([b for p, b in prev.items() if prob.near[p]]))))
         # rendezvous: transit from the last position to final
-        rc, re = z3.Int("rendcost"), z3.Int("rendcons")
+        rc, re = self._int("rendcost"), self._int("rendcons")
         for p, b in prev.items():
             if prob.leg_ok(p, FINAL):
                 A.append(
-                    z3.Implies(
-                        z3.And(b, self.rend),
-                        z3.And(rc == prob.leg_cost[p][FINAL], re == prob.leg_cons[p][FINAL]),
+                    _imp(
+                        _and([b, rend]),
+                        f"(and (= {rc} {_n(prob.leg_cost[p][FINAL])}) (= {re} {_n(prob.leg_cons[p][FINAL])}))",
                     )
                 )
             else:
-                A.append(z3.Implies(b, z3.Not(self.rend)))
-        A.append(z3.Implies(z3.Not(self.rend), z3.And(rc == 0, re == 0)))
+                A.append(_imp(b, _not(rend)))
+        A.append(_imp(_not(rend), f"(and (= {rc} 0) (= {re} 0))"))
         if m.rendezvous == "required":
-            A.append(self.rend)
-        gains.append(z3.If(self.rend, m.reward_rendezvous, 0) - rc)
+            A.append(rend)
+        gains.append(f"(- {_ite(rend, m.reward_rendezvous)} {rc})")
         energy.append(re)
-        A.append(self.lam == z3.Sum(gains))
-        A.append(z3.Sum(energy) <= m.energy)
+        A.append(f"(= {lam} {_sum(gains)})")
+        A.append(f"(<= {_sum(energy)} {_n(m.energy)})")
         # implied knapsack relaxation over the set of surveyed areas: it lets the search discard
         # area subsets early (docs/decisions/2026-12-13-survey-smt-encoding.md)
         fin = [prob.leg_cons[p][FINAL] for p in range(len(prob.near)) if prob.leg_ok(p, FINAL)]
         fcost = [prob.leg_cost[p][FINAL] for p in range(len(prob.near)) if prob.leg_ok(p, FINAL)]
         if surveyed:
-            A.append(
-                z3.Sum([z3.If(b, e, 0) for b, e in zip(surveyed, min_energy, strict=True)])
-                + z3.If(self.rend, min(fin, default=0), 0)
-                <= m.energy
-            )
-            A.append(
-                self.lam
-                <= z3.Sum([z3.If(b, g, 0) for b, g in zip(surveyed, best_gain, strict=True)])
-                + z3.If(self.rend, m.reward_rendezvous - min(fcost, default=0), 0)
-            )
+            terms = [_ite(b, e) for b, e in zip(surveyed, min_energy, strict=True)]
+            A.append(f"(<= {_sum([*terms, _ite(rend, min(fin, default=0))])} {_n(m.energy)})")
+            terms = [_ite(b, g) for b, g in zip(surveyed, best_gain, strict=True)]
+            rend_gain = _ite(rend, m.reward_rendezvous - min(fcost, default=0))
+            A.append(f"(<= {lam} {_sum([*terms, rend_gain])})")
         # a sound upper bound on Λ: every affordable area's best gain, plus the rendezvous
         best_gain = {}
         for o in opts:
             best_gain[o.area] = max(best_gain.get(o.area, 0), o.gain)
         self.upper = sum(g for g in best_gain.values() if g > 0) + max(m.reward_rendezvous, 0)
-        A.append(self.lam <= self.upper)
+        A.append(f"(<= {lam} {_n(self.upper)})")
+        self.walk_root: int | None = None
+        if walk is not None and walk.ok and walk.table is not None and math.isfinite(walk.root):
+            # the walk bound at the root (the start, nothing surveyed): sound for any penalties
+            self.walk_root = math.floor(walk.root + 1e-6)
+            A.append(f"(<= {lam} {_n(self.walk_root)})")
+            if walk_depth > 0:
+                A.extend(self._walk_prefix_cuts(walk, walk_depth, NO if lower is None else lower, walk_cuts))
         if cuts and surveyed:
             A.extend(self._prefix_cuts(gains[:H], energy[:H], best_gain_of, min_energy_of, fin, fcost))
         if pairs:
             A.extend(self._pair_dominance())
         if nearest:
             A.extend(self._nearest_bounds())
-        self.assertions = A
+        deadline.check()
+        #: the encoding as SMT-LIB text: a solver reads it in one call (:meth:`load`)
+        self.text = "\n".join(self._decls) + "\n" + "\n".join(f"(assert {a})" for a in A)
         self.encode_seconds = time.process_time() - t0
 
-    def _prefix_cuts(self, gains, energy, best_gain_of, min_energy_of, fin, fcost) -> list[z3.BoolRef]:
+    @property
+    def assertions(self) -> z3.AstVector:
+        """The encoding's assertions as Z3 terms (parsed from :attr:`text`)."""
+        return z3.parse_smt2_string(self.text)
+
+    def load(self, solver) -> int:
+        """Assert the encoding into ``solver`` (a ``Solver`` or ``Optimize``); the number of assertions."""
+        solver.from_string(self.text)
+        return len(solver.assertions())
+
+    def _walk_prefix_cuts(self, wb: WalkBound, depth: int, lower: int, budget: int | None = None) -> list[str]:
+        """Implied: for first decisions of the plan, ``prefix -> Λ <= bound``.
+
+        Every prefix of one decision, and below each prefix whose bound exceeds
+        ``lower`` (the incumbent's Λ) its extensions by one more decision, up
+        to ``depth`` decisions and ``budget`` (:data:`WALK_CUTS`) prefixes in all.
+
+        The prefix is exact (its options fix the position, the energy used and
+        the Λ so far), so the bound of every plan that starts with it is the
+        label bound of :mod:`.labels` at that label: the smaller of the
+        knapsack bound (:meth:`~.labels.LabelSearch.upper`) and the walk
+        bound (:meth:`WalkBound.upper`), each admissible; a prefix neither
+        admits (``NO``) is forbidden.
+        """
+        s, out, x = wb.s, [], self.x
+        budget = WALK_CUTS if budget is None else budget
+        # breadth first, so that the budget is shared by all the prefixes of one length
+        level = [([], 0, 0.0, START, 0, 0)]  # (literals, set, Σ π over it, position, energy, Λ)
+        while level and budget > 0:
+            nxt = []
+            for lits, done, pi, q, used, lam in level:
+                for bit, n, q2, de, dl in s.moves[q]:
+                    if bit & done or used + de > s.energy:
+                        continue
+                    if budget <= 0:
+                        return out
+                    self.deadline.check()
+                    budget -= 1
+                    here = [*lits, x[len(lits)][n]]
+                    d2, pi2, u2, l2 = done | bit, pi + wb.pi_bit[bit], used + de, lam + dl
+                    b = min(s.upper(d2, q2, u2, l2), wb.upper(pi2, q2, u2, l2, q))
+                    out.append(_not(_and(here)) if b <= NO else _imp(_and(here), f"(<= Lambda {_n(b)})"))
+                    if b > lower and len(here) < min(depth, self.prob.horizon):
+                        nxt.append((here, d2, pi2, q2, u2, l2))
+            level = nxt
+        return out
+
+    def _bool(self, name: str) -> str:
+        self._decls.append(f"(declare-const {name} Bool)")
+        return name
+
+    def _int(self, name: str) -> str:
+        self._decls.append(f"(declare-const {name} Int)")
+        return name
+
+    def _prefix_cuts(self, gains, energy, best_gain_of, min_energy_of, fin, fcost) -> list[str]:
         """Implied branch-and-bound cuts: the exact prefix plus a relaxation of the rest.
 
         For every step ``k`` let ``Λ_k``/``E_k`` be the Λ and energy of steps
@@ -221,45 +321,41 @@ class MissionSMT:
         it can refute their extension without choosing the later ones.
         """
         prob, m = self.prob, self.prob.mission
-        out: list[z3.BoolRef] = []
-        lam_k, en_k = z3.IntVal(0), z3.IntVal(0)
-        done = {i: z3.BoolVal(False) for i in self.surveyed}
-        rend_gain = z3.If(self.rend, m.reward_rendezvous - min(fcost, default=0), 0)
-        rend_en = z3.If(self.rend, min(fin, default=0), 0)
+        out: list[str] = []
+        lam_k, en_k = "0", "0"
+        done = {i: "false" for i in self.surveyed}
+        rend_gain = _ite("rendezvous", m.reward_rendezvous - min(fcost, default=0))
+        rend_en = _ite("rendezvous", min(fin, default=0))
         for k in range(1, prob.horizon):
             self.deadline.check()
-            lk, ek = z3.Int(f"lamprefix{k}"), z3.Int(f"enprefix{k}")
-            out.append(lk == lam_k + gains[k - 1])
-            out.append(ek == en_k + energy[k - 1])
+            lk, ek = self._int(f"lamprefix{k}"), self._int(f"enprefix{k}")
+            out.append(f"(= {lk} (+ {lam_k} {gains[k - 1]}))")
+            out.append(f"(= {ek} (+ {en_k} {energy[k - 1]}))")
             lam_k, en_k = lk, ek
             for i in done:
                 here = [self.x[k - 1][n] for n, o in enumerate(prob.options) if o.area == i]
                 if here:
-                    dk = z3.Bool(f"done{k}_{i}")
-                    out.append(dk == z3.Or(done[i], *here))
+                    dk = self._bool(f"done{k}_{i}")
+                    out.append(f"(= {dk} {_or([done[i], *here])})")
                     done[i] = dk
-            rest = [z3.And(self.surveyed[i], z3.Not(done[i])) for i in done]
-            out.append(
-                self.lam
-                <= lk + z3.Sum([z3.If(r, best_gain_of[i], 0) for r, i in zip(rest, done, strict=True)]) + rend_gain
-            )
-            out.append(
-                ek + z3.Sum([z3.If(r, min_energy_of[i], 0) for r, i in zip(rest, done, strict=True)]) + rend_en
-                <= m.energy
-            )
+            rest = [f"(and {self.surveyed[i]} {_not(done[i])})" for i in done]
+            gain = _sum([lk, *[_ite(r, best_gain_of[i]) for r, i in zip(rest, done, strict=True)], rend_gain])
+            out.append(f"(<= Lambda {gain})")
+            used = _sum([ek, *[_ite(r, min_energy_of[i]) for r, i in zip(rest, done, strict=True)], rend_en])
+            out.append(f"(<= {used} {_n(m.energy)})")
         return out
 
-    def _pair_dominance(self) -> list[z3.BoolRef]:
+    def _pair_dominance(self) -> list[str]:
         """Forbid two consecutive decisions that another pair of the same two areas beats.
 
         See :func:`dominated_pairs`; each dominated ``(p, o1, o2)`` becomes, at
         every pair of steps ``j, j+1``, the clause "not (at ``p`` before step
         ``j`` and ``o1`` at ``j`` and ``o2`` at ``j+1``)".
         """
-        out: list[z3.BoolRef] = []
+        out: list[str] = []
         bad = dominated_pairs(self.prob, self.deadline)
         grouped: dict[int, dict[int, list[int]]] = {}
-        cache: dict[tuple[int, tuple[int, ...]], z3.BoolRef] = {}
+        cache: dict[tuple[int, tuple[int, ...]], str] = {}
         for p, pairs in bad.items():
             for n1, n2 in pairs:
                 grouped.setdefault(p, {}).setdefault(n1, []).append(n2)
@@ -268,7 +364,7 @@ class MissionSMT:
                 self.deadline.check()
                 for n1, n2s in grouped.get(p, {}).items():
                     if -1 in n2s:  # a dominated single decision
-                        out.append(z3.Not(z3.And(b, self.x[j][n1])))
+                        out.append(_not(_and([b, self.x[j][n1]])))
                     elif j + 1 < self.prob.horizon:
                         key = (j, tuple(n2s))
                         if key not in cache:  # the shorter of "none of n2s" and "one of the rest"
@@ -276,13 +372,13 @@ class MissionSMT:
                             bad_set = set(n2s)
                             rest = [xs[n] for n in range(len(xs)) if n not in bad_set]
                             if len(rest) + 1 < len(n2s):
-                                cache[key] = z3.Or(z3.Not(self.used[j + 1]), *rest)
+                                cache[key] = _or([_not(self.used[j + 1]), *rest])
                             else:
-                                cache[key] = z3.Not(z3.Or([xs[n] for n in n2s]))
-                        out.append(z3.Implies(z3.And(b, self.x[j][n1]), cache[key]))
+                                cache[key] = _not(_or([xs[n] for n in n2s]))
+                        out.append(_imp(_and([b, self.x[j][n1]]), cache[key]))
         return out
 
-    def _nearest_bounds(self) -> list[z3.BoolRef]:
+    def _nearest_bounds(self) -> list[str]:
         """Implied: the leg into area ``i`` costs at least the cheapest leg from a *surveyed* area or start.
 
         For each area the possible predecessors (other areas, and start, which
@@ -291,7 +387,7 @@ class MissionSMT:
         (sound: the real predecessor is a surveyed area or start).
         """
         prob = self.prob
-        out: list[z3.BoolRef] = []
+        out: list[str] = []
         for i in self.surveyed:
             self.deadline.check()
             mine = [o for o in prob.options if o.area == i]
@@ -314,11 +410,11 @@ class MissionSMT:
                     cands.append((c0, None))
                 cands.sort(key=lambda t: t[0])
                 for j, (cost, con) in enumerate(self.legs):
-                    at_i = z3.Or([self.x[j][n] for n, o in enumerate(prob.options) if o.area == i])
+                    at_i = _or([self.x[j][n] for n, o in enumerate(prob.options) if o.area == i])
                     leg = (cost, con)[which]
-                    absent: list[z3.BoolRef] = []
+                    absent: list[str] = []
                     for d, k in cands:
-                        out.append(z3.Implies(z3.And(at_i, *[z3.Not(b) for b in absent]), leg >= d))
+                        out.append(_imp(_and([at_i, *[_not(b) for b in absent]]), f"(>= {leg} {_n(d)})"))
                         if k is None:
                             break  # start is always a possible predecessor
                         absent.append(self.surveyed[k])
@@ -326,18 +422,14 @@ class MissionSMT:
 
     def decode(self, model: z3.ModelRef):
         prob = self.prob
+        true = {d.name() for d in model.decls() if d.arity() == 0 and z3.is_true(model[d])}
         chosen = []
         for j in range(prob.horizon):
-            hit = [
-                n
-                for n, b in enumerate(self.x[j])
-                if z3.is_true(model.eval(b, model_completion=True))
-            ]
+            hit = [n for n, b in enumerate(self.x[j]) if b in true]
             if not hit:
                 break
             chosen.append(prob.options[hit[0]])
-        rep = z3.is_true(model.eval(self.rep, model_completion=True))
-        rend = z3.is_true(model.eval(self.rend, model_completion=True))
+        rep, rend = "report" in true, "rendezvous" in true
         return plan_of(prob, chosen, rep, rend), model.eval(self.lam).as_long()
 
     def solve(
@@ -363,7 +455,7 @@ class MissionSMT:
             opt = z3.Optimize()
             if timeout is not None:
                 opt.set("timeout", max(1, int(timeout * 1000)))
-            opt.add(self.assertions)
+            n_assert = self.load(opt)
             if incumbent is not None:
                 opt.add(self.lam > incumbent[1])
             opt.maximize(self.lam)
@@ -373,15 +465,13 @@ class MissionSMT:
                 proven = True  # Optimize returns sat only with the optimum
             elif r == z3.unsat:
                 proven = True  # no plan at all, or none better than the incumbent
-            n_assert = len(opt.assertions())
         else:
             # the QF_LIA tactic solver, faster than the default one on this encoding
             # (docs/decisions/2026-12-13-survey-smt-encoding.md)
             s = z3.SolverFor("QF_LIA")
-            s.add(self.assertions)
+            n_assert = self.load(s)
             if incumbent is not None:
                 s.add(self.lam > incumbent[1] if method == "loop" else self.lam >= incumbent[1])
-            n_assert = len(s.assertions())
             hi = self.upper
             while True:
                 if not solver_time_left(s, deadline):
@@ -434,6 +524,62 @@ class MissionSMT:
         return result_of(self.prob, best, proven, stats, "smt")
 
 
+#: at most this many prefix cuts of the walk bound (:meth:`MissionSMT._walk_prefix_cuts`)
+WALK_CUTS = 150000
+#: labels of the second, walk-bounded label search that looks for the incumbent (:func:`_label_start`)
+LABEL_START = 2000
+#: subgradient steps on the walk bound's penalties (:meth:`WalkBound.optimise`) before the encoding
+WALK_STEPS = 40
+
+
+def _label_start(prob: DecisionProblem, deadline: Deadline, incumbent, walk: bool, labels: int):
+    """The incumbent and the walk bound: ``(best plan with its Λ or None, WalkBound or None, where from)``.
+
+    A short label search (:data:`~.labels.FIRST_LABELS` labels) and local search from its plan and
+    from scratch; then (``walk``) the walk bound optimised against the best of them and of
+    ``incumbent`` (the heuristic's), and a second label search of at most ``labels`` labels with
+    it. Every plan is scored by the spec's arithmetic; only the best is kept, as an incumbent:
+    nothing here is trusted for the proof (what the encoding asserts of the walk bound holds for
+    any penalties).
+    """
+    from .labels import FIRST_LABELS, LabelSearch
+    from .local_search import local_search
+
+    m = prob.mission
+    best, where = incumbent, "the heuristic's"
+
+    def scored(options, rendezvous) -> None:
+        nonlocal best, where
+        steps = plan_of(prob, [prob.options[n] for n in options], m.report == "required", rendezvous)
+        ev = evaluate_plan(m, prob.level, steps)
+        if ev.ok and (best is None or ev.lambda_ > best[1]):
+            best, where = (steps, ev.lambda_), "the label search's"
+
+    search = LabelSearch(prob)
+    if search.impossible:
+        return best, None, where
+    first = search.run(deadline, limit=FIRST_LABELS)
+    if first.options is not None:
+        scored(first.options, first.rendezvous)
+    for start in (first.options, None):
+        found = local_search(search, start)
+        if found is not None:
+            scored(found[0], found[1])
+            if first.lambda_ is None or found[2] > first.lambda_:
+                first = replace(first, options=found[0], rendezvous=found[1], lambda_=found[2])
+    if not walk:
+        return best, None, where
+    wb = WalkBound(search)
+    if not wb.ok:
+        return best, None, where
+    wb.optimise(None if best is None else best[1], iters=WALK_STEPS, deadline=deadline)
+    if labels > 0 and not first.proven:
+        more = search.run(deadline, first if first.options is not None else None, walk=wb, limit=labels)
+        if more.options is not None:
+            scored(more.options, more.rendezvous)
+    return best, wb, where
+
+
 def _out_of_time(prob: DecisionProblem, found, timeout: float | None, seconds: float) -> PlanResult:
     """The answer when the time limit fell during the encoding: the incumbent, or unknown."""
     stats = Stats(
@@ -447,7 +593,7 @@ def _out_of_time(prob: DecisionProblem, found, timeout: float | None, seconds: f
     why = f"time limit of {timeout:g} s reached while encoding"
     if found is None:
         return replace(r, reason=f"{why}, before any plan")
-    return replace(r, reason=f"{why}: the heuristic's plan (replayed), optimality not proven")
+    return replace(r, reason=f"{why}: the best start plan (replayed), optimality not proven")
 
 
 def plan_smt(
@@ -457,20 +603,26 @@ def plan_smt(
     timeout: float | None = None,
     method: str = "loop",
     warm_start: bool = True,
+    labels_start: bool = True,
+    walk: bool = True,
+    walk_depth: int = 1000,
+    walk_cuts: int | None = None,
 ) -> PlanResult:
     """Plan ``mission`` with the large-block Z3 encoding.
 
     ``warm_start``: first ask the un-trusted heuristic
     (:func:`gravitas_smt.heuristic.nominal.incumbent`) for a plan, score it
     with the spec's arithmetic, and make Z3 beat it (see
-    :meth:`MissionSMT.solve`): the loop's slow part on Level 1 is *finding*
-    the optimum, which the heuristic usually proposes at once, not proving it
-    (``docs/decisions/2026-12-13-survey-smt-warm-start.md``). The time limit
-    covers the whole run: the heuristic (it may take half of it), the
-    tables, the encoding (its loops check a :class:`~gravitas_smt.deadline.Deadline`)
-    and the search; when it runs out before the search has a plan, the
-    answer is the heuristic's plan, scored and replayed, as ``feasible``, or
-    ``unknown`` without one.
+    :meth:`MissionSMT.solve`): the loop's slow part is often *finding* the
+    optimum, not proving it. ``labels_start`` (with ``warm_start``): also a
+    short label search with local search (:func:`_label_start`), the better
+    of the two plans is the incumbent. ``walk``: optimise the walk bound of
+    :mod:`.walk_bound` against the incumbent and assert its root value. The
+    time limit covers the whole run: the starts (the heuristic may take half
+    of it), the tables, the encoding (its loops check a
+    :class:`~gravitas_smt.deadline.Deadline`) and the search; when it runs
+    out before the search has a plan, the answer is the best start plan,
+    scored and replayed, as ``feasible``, or ``unknown`` without one.
 
     >>> from gravitas_smt.mission.spec import Area, Mission
     >>> m = Mission((0, 0), (100, 0), 1000, (Area("A", (10, 0), 30, 30, 500),), reward_rendezvous=7)
@@ -491,24 +643,41 @@ def plan_smt(
         found = incumbent(mission, level, timeout=None if timeout is None else timeout / 2)
     warm_seconds = time.process_time() - t0
     prob = decision_problem(mission, level)
+    wb, where = None, "the heuristic's"
     try:
         deadline.check()
-        encoding = MissionSMT(prob, deadline=deadline)
+        if warm_start and labels_start:
+            found, wb, where = _label_start(prob, deadline, found, walk, LABEL_START)
+        elif walk:
+            from .labels import LabelSearch
+
+            search = LabelSearch(prob)
+            wb = None if search.impossible else WalkBound(search)
+            if wb is not None and wb.ok:
+                wb.optimise(None if found is None else found[1], iters=WALK_STEPS, deadline=deadline)
+            else:
+                wb = None
+        warm_seconds = time.process_time() - t0
+        encoding = MissionSMT(prob, deadline=deadline, walk=wb, walk_depth=walk_depth,
+                              lower=None if found is None else found[1], walk_cuts=walk_cuts)
         left = deadline.left()
         result = encoding.solve(method, None if left is None else max(0.001, left), found)
     except z3.Z3Exception as exc:
         raise SolverError(f"z3 failed: {exc}") from None
     except TimeUp:
         result = _out_of_time(prob, found, timeout, time.process_time() - t0 - warm_seconds)
-    if not warm_start:
-        return result
+        encoding = None
     extra = dict(result.stats.extra)
+    if encoding is not None and encoding.walk_root is not None:
+        extra["walk_root_bound"] = encoding.walk_root
+    if not warm_start:
+        return replace(result, stats=replace(result.stats, extra=extra)) if extra else result
     extra["incumbent"] = None if found is None else found[1]
     extra["incumbent_seconds"] = round(warm_seconds, 4)
     start_from = (
-        "the heuristic proposed no valid plan"
+        "no start plan was found"
         if found is None
-        else f"from the heuristic's plan (Λ {found[1]}, {warm_seconds:.3f} s)"
+        else f"from {where} plan (Λ {found[1]}, {warm_seconds:.3f} s with the walk bound)"
     )
     stats = replace(
         result.stats,
