@@ -21,6 +21,10 @@ VARIANTS: dict[str, tuple[str, dict]] = {
     # the mission's GTN through the task-level encodings with the generic analysis alone
     "gtn-smt-bare": ("gtn-smt", {"providers": False}),
     "labels-nochild": ("labels", {"child": False}),  # without the child bound of large searches
+    # the survey smt's levers (docs/decisions/2026-12-17-survey-smt-targets.md): the heuristic's start
+    # alone and no walk bound (the search of 2026-12-13 on the text encoding); the walk bound's root alone
+    "smt-heur": ("smt", {"labels_start": False, "walk": False}),
+    "smt-root": ("smt", {"walk_depth": 0}),
 }
 
 
