@@ -7,7 +7,9 @@ events, and the complete bound of :func:`.decisions.mission_bound` makes
 ``optimal`` optimal over all plans. Implied constraints, all sound, carry the
 proof: a knapsack relaxation over the surveyed areas, the dominance rules of
 :func:`.dominance.dominated_pairs`, prefix branch-and-bound cuts and, given a
-:class:`~.walk_bound.WalkBound`, its Lagrangian walk bound at the root.
+:class:`~.walk_bound.WalkBound`, its Lagrangian walk bound at the root and as
+``prefix -> Λ <= bound`` for the plan's first decisions (breadth first, within
+a budget, below the prefixes whose bound still exceeds the incumbent).
 The incumbent the loop must beat is the best of the un-trusted heuristic's
 plan and a short label search's with local search (:mod:`.labels`), each
 scored exactly: it is only a start, never part of the proof. The assertions
@@ -38,6 +40,8 @@ from .dominance import dominated_pairs
 from .walk_bound import NO, WalkBound
 
 METHODS = ("loop", "optimize", "binary")
+#: wall seconds of the ``loop`` on z3's plain solver before the QF_LIA solver (:meth:`MissionSMT.solve`)
+QUICK_SECONDS = 0.5
 
 
 # SMT-LIB terms as strings: Z3 parses the whole encoding at once
@@ -78,7 +82,9 @@ class MissionSMT:
 
     ``walk``: a :class:`WalkBound` optimised on the same problem; its root bound
     is asserted as ``Λ <= ⌊bound⌋`` (sound for any penalties, see
-    :mod:`.walk_bound`).
+    :mod:`.walk_bound`) and, up to ``walk_depth`` decisions, the exact prefix
+    cuts of :meth:`_walk_prefix_cuts` (below prefixes whose bound exceeds
+    ``lower``, at most ``walk_cuts`` of them).
     """
 
     def __init__(
@@ -437,6 +443,7 @@ class MissionSMT:
         method: str = "loop",
         timeout: float | None = None,
         incumbent: tuple[tuple, int] | None = None,
+        quick: float = QUICK_SECONDS,
     ) -> PlanResult:
         """Maximise Λ; ``optimal`` only when the search proved no better plan exists.
 
@@ -445,7 +452,8 @@ class MissionSMT:
         for plans with a larger Λ, and "none" proves the incumbent optimal:
         the encoding keeps at least one optimal plan (every pruning rule is
         proven to), so no plan of the encoding beating it means no plan at all
-        does.
+        does. ``quick``: seconds of the loop on Z3's plain solver before the
+        QF_LIA one (``loop`` only; 0: none).
         """
         t0 = time.process_time()
         deadline = None if timeout is None else time.monotonic() + timeout
@@ -466,14 +474,33 @@ class MissionSMT:
             elif r == z3.unsat:
                 proven = True  # no plan at all, or none better than the incumbent
         else:
+            n_assert = 0
+            if method == "loop" and quick > 0:
+                # first Z3's plain solver for a moment: it does a short final unsat in half the time of
+                # QF_LIA, which is faster on the long ones (docs/decisions/2026-12-17-survey-smt-targets.md)
+                q = z3.SimpleSolver()
+                n_assert = self.load(q)
+                if best is not None:
+                    q.add(self.lam > best[1])
+                stop = time.monotonic() + quick if deadline is None else min(deadline, time.monotonic() + quick)
+                while solver_time_left(q, stop):
+                    r = q.check()
+                    if r == z3.unsat:
+                        proven = True
+                        break
+                    if r != z3.sat:
+                        break
+                    best = self.decode(q.model())
+                    q.add(self.lam > best[1])
             # the QF_LIA tactic solver, faster than the default one on this encoding
             # (docs/decisions/2026-12-13-survey-smt-encoding.md)
             s = z3.SolverFor("QF_LIA")
-            n_assert = self.load(s)
-            if incumbent is not None:
-                s.add(self.lam > incumbent[1] if method == "loop" else self.lam >= incumbent[1])
+            if not proven:
+                n_assert = self.load(s)
+                if best is not None:
+                    s.add(self.lam > best[1] if method == "loop" else self.lam >= best[1])
             hi = self.upper
-            while True:
+            while not proven:
                 if not solver_time_left(s, deadline):
                     break
                 if method == "binary" and best is not None:
