@@ -704,7 +704,8 @@ def plan_smt(
     start_from = (
         "no start plan was found"
         if found is None
-        else f"from {where} plan (Λ {found[1]}, {warm_seconds:.3f} s with the walk bound)"
+        else f"from {where} plan (Λ {found[1]}; start{' and walk bound' if wb is not None else ''} "
+        f"{warm_seconds:.3f} s)"
     )
     stats = replace(
         result.stats,
