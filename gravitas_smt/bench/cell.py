@@ -25,6 +25,7 @@ VARIANTS: dict[str, tuple[str, dict]] = {
     # alone and no walk bound (the search of 2026-12-13 on the text encoding); the walk bound's root alone
     "smt-heur": ("smt", {"labels_start": False, "walk": False}),
     "smt-root": ("smt", {"walk_depth": 0}),
+    "smt-noquick": ("smt", {"quick": 0.0}),  # QF_LIA from the start, no plain-solver stage
 }
 
 

@@ -634,6 +634,7 @@ def plan_smt(
     walk: bool = True,
     walk_depth: int = 1000,
     walk_cuts: int | None = None,
+    quick: float = QUICK_SECONDS,
 ) -> PlanResult:
     """Plan ``mission`` with the large-block Z3 encoding.
 
@@ -688,7 +689,7 @@ def plan_smt(
         encoding = MissionSMT(prob, deadline=deadline, walk=wb, walk_depth=walk_depth,
                               lower=None if found is None else found[1], walk_cuts=walk_cuts)
         left = deadline.left()
-        result = encoding.solve(method, None if left is None else max(0.001, left), found)
+        result = encoding.solve(method, None if left is None else max(0.001, left), found, quick=quick)
     except z3.Z3Exception as exc:
         raise SolverError(f"z3 failed: {exc}") from None
     except TimeUp:

@@ -126,3 +126,14 @@ def test_the_text_encoding_parses_to_the_assertions():
     assert enc.load(s) == len(enc.assertions) > 0
     r = enc.solve()
     assert r.status is Status.OPTIMAL and r.lambda_ == oracle(generate_mission(3, 4), 2)[1]
+
+
+@pytest.mark.parametrize("variant", ["smt-heur", "smt-root", "smt-noquick"])
+def test_the_benchmark_variants_are_options_of_the_engine_and_prove_the_optimum(variant):
+    from gravitas_smt.bench.cell import VARIANTS
+    from gravitas_smt.planning import plan
+
+    engine, options = VARIANTS[variant]
+    m = generate_mission(4, 9)
+    r = plan(m, 2, engine=engine, **options)
+    assert (r.status.value, r.lambda_) == oracle(m, 2)[:2]
