@@ -12,7 +12,7 @@ from tests.gtn.pipeline_oracle import optimum as oracle
 from tests.gtn.test_example import EX
 from tests.gtn.test_example import oracle as survey_oracle
 
-CASES = [(2, 0), (2, 4), (3, 1), (3, 2)]
+CASES = [(2, 0), (2, 4), pytest.param(3, 1, marks=pytest.mark.slow), pytest.param(3, 2, marks=pytest.mark.slow)]
 CERTIFIED = "z3 proof of an inductive invariant (certificate)"
 
 
@@ -31,7 +31,7 @@ def test_engines_agree_with_the_oracle_on_pipelines(n, seed):
     assert h.status is Status.FEASIBLE and h.lambda_ <= best
 
 
-@pytest.mark.parametrize("seed", [5, 6, 7])
+@pytest.mark.parametrize("seed", [pytest.param(5, marks=pytest.mark.slow), 6, 7])  # 5: four segments
 def test_certified_smt_agrees_with_explicit_on_random_pipelines(seed):
     n = 2 + seed % 3
     g = family.pipeline(n, seed)
@@ -117,7 +117,9 @@ def test_a_time_limit_too_short_is_never_optimal(certificate):
         assert r.lambda_ <= oracle(family.instance(6, 1))[0] and r.trace
 
 
-@pytest.mark.parametrize(("energy", "r", "e"), [(50, 1.0, 1.0), (35, 1.0, 1.0), (60, 0.5, 1.5)])
+@pytest.mark.parametrize(
+    ("energy", "r", "e"), [pytest.param(50, 1.0, 1.0, marks=pytest.mark.slow), (35, 1.0, 1.0), (60, 0.5, 1.5)]
+)
 def test_engines_agree_on_the_survey_gtn(energy, r, e):
     g = EX.auv_gtn(energy, r, e)
     want = survey_oracle(energy, r, e)

@@ -7,6 +7,7 @@ such operator), so the generated trees use neither.
 
 from __future__ import annotations
 
+import pytest
 from hypothesis import given, settings
 from hypothesis import strategies as st
 
@@ -97,10 +98,17 @@ def _stmts(depth: int):
     )
 
 
-@settings(max_examples=100, deadline=None)
+@settings(max_examples=40, deadline=None)
 @given(st.lists(_stmts(2), max_size=4).map(lambda ss: Block(tuple(ss))))
 def test_parse_of_show_is_the_identity_on_blocks(blk):
     assert parse_block(show_stmt(blk)) == blk
+
+
+@pytest.mark.slow
+@settings(max_examples=100, deadline=None)
+@given(st.lists(_stmts(2), max_size=4).map(lambda ss: Block(tuple(ss))))
+def test_parse_of_show_is_the_identity_on_blocks_many(blk):
+    test_parse_of_show_is_the_identity_on_blocks.hypothesis.inner_test(blk)
 
 
 def test_show_examples_read_back():

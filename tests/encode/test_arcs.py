@@ -66,8 +66,15 @@ def test_a_too_tight_arc_gain_is_caught():
     assert got.value is None or got.value < oracle(family.instance(2, 0))[0]
 
 
-@settings(max_examples=30, deadline=None)
+@settings(max_examples=12, deadline=None)
 @given(st.lists(st.one_of(edges, tasks), min_size=1, max_size=4), goals, st.sampled_from(["max", "min"]))
 def test_random_systems_agree_with_arcs(es, goal, sense):
     ts = TransitionSystem(LAYOUT, ENV, (Location("A"), Location("B"), Location("C")), tuple(es))
     assert_agrees_with_explicit(ts, goal, Name("x"), sense, arcs=True, certificate=False)
+
+
+@pytest.mark.slow
+@settings(max_examples=30, deadline=None)
+@given(st.lists(st.one_of(edges, tasks), min_size=1, max_size=4), goals, st.sampled_from(["max", "min"]))
+def test_random_systems_agree_with_arcs_many(es, goal, sense):
+    test_random_systems_agree_with_arcs.hypothesis.inner_test(es, goal, sense)

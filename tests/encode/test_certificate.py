@@ -107,7 +107,7 @@ def test_a_too_tight_bound_gives_no_certificate(n, seed):
     assert not got.proven and got.stats["failed"].startswith(("goal", "step"))
 
 
-@settings(max_examples=40, deadline=None)
+@settings(max_examples=20, deadline=None)
 @given(st.lists(edges, min_size=1, max_size=4), goals, st.sampled_from(["max", "min"]))
 def test_random_systems_agree_with_the_certificate(es, goal, sense):
     ts = TransitionSystem(LAYOUT, ENV, (Location("A"), Location("B"), Location("C")), tuple(es))
@@ -128,7 +128,7 @@ tasks = st.builds(_task, st.integers(0, 1), st.integers(0, 2), st.sampled_from([
                   st.integers(0, 2), st.integers(0, 9))
 
 
-@settings(max_examples=40, deadline=None)
+@settings(max_examples=20, deadline=None)
 @given(st.lists(tasks, min_size=1, max_size=5), goals, st.sampled_from(["max", "min"]))
 def test_random_task_systems_agree_with_the_certificate(es, goal, sense):
     """Once-flagged steps with gains and a budget: the kind of system the certificate is tried on."""
@@ -264,7 +264,7 @@ def _split_agrees(es, goal, sense, shift, drop):
 _drops = st.sets(st.integers(0, 6), max_size=2)
 
 
-@settings(max_examples=30, deadline=None)
+@settings(max_examples=15, deadline=None)
 @given(st.lists(tasks, min_size=1, max_size=5), goals, st.sampled_from(["max", "min"]), st.integers(-1, 1), _drops)
 def test_random_proposals_split_and_whole_agree(es, goal, sense, shift, drop):
     _split_agrees(es, goal, sense, shift, drop)

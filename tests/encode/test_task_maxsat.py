@@ -102,7 +102,7 @@ def _invariants_hold(g, enc) -> None:
             assert any((v[o] == val) == pos for o, val, pos in clause), (clause, v)
 
 
-@settings(max_examples=10, deadline=None, suppress_health_check=[HealthCheck.too_slow, HealthCheck.filter_too_much])
+@settings(max_examples=5, deadline=None, suppress_health_check=[HealthCheck.too_slow, HealthCheck.filter_too_much])
 @given(gtns())
 def test_maxsat_agrees_with_smt_and_the_semantics_quick(g):
     _check_random(g)

@@ -2,6 +2,7 @@
 
 from __future__ import annotations
 
+import pytest
 import z3
 from hypothesis import given, settings
 from hypothesis import strategies as st
@@ -124,11 +125,18 @@ def _symbolic(u: Unrolling, k: int):
     return found
 
 
-@settings(max_examples=60, deadline=None)
+@settings(max_examples=25, deadline=None)
 @given(st.lists(edges, min_size=1, max_size=4), st.integers(1, 3))
 def test_unrolling_matches_successors(es, k):
     ts = TransitionSystem(LAYOUT, ENV, (Location("A"), Location("B"), Location("C")), tuple(es))
     _matches_successors(Unrolling(ts), k)
+
+
+@pytest.mark.slow
+@settings(max_examples=60, deadline=None)
+@given(st.lists(edges, min_size=1, max_size=4), st.integers(1, 3))
+def test_unrolling_matches_successors_many(es, k):
+    test_unrolling_matches_successors.hypothesis.inner_test(es, k)
 
 
 def test_fault_is_visible():

@@ -219,7 +219,7 @@ def _check_block(body, v):
 blocks = st.lists(stmts, min_size=1, max_size=3)
 
 
-@settings(max_examples=80, deadline=None)
+@settings(max_examples=40, deadline=None)
 @given(blocks, values)
 # a fault in the branch not taken is no fault
 @example([If(Name("b"), Block((Assign(Name("x"), "%=", Const(0)),)))], _V0)

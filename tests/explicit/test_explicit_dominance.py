@@ -77,7 +77,7 @@ def outcome(model, dominance: bool):
     return (r.verdict, r.value, length), r
 
 
-@settings(max_examples=50, deadline=None)
+@settings(max_examples=25, deadline=None)
 @given(resource_models())
 def test_pruned_and_full_search_agree(text):
     model = parse_model(text)

@@ -7,6 +7,7 @@ answer must survive every lasso up to a length bound.
 
 from __future__ import annotations
 
+import pytest
 from hypothesis import given, settings
 from hypothesis import strategies as st
 
@@ -115,7 +116,7 @@ def lassos(n, succ, bound):
             todo += [[*path, b] for b in succ[last]]
 
 
-@settings(max_examples=150, deadline=None)
+@settings(max_examples=60, deadline=None)
 @given(systems(), formulas())
 def test_ltl_answers_agree_with_lasso_semantics(sys_, formula):
     n, succ, label = sys_
@@ -141,6 +142,13 @@ def test_ltl_answers_agree_with_lasso_semantics(sys_, formula):
         assert r.verdict is Verdict.VALID
         for path, j in lassos(n, succ, 7):
             assert holds(formula, [label[x] for x in path], j), f"lasso {path} back to {j} violates it"
+
+
+@pytest.mark.slow
+@settings(max_examples=150, deadline=None)
+@given(systems(), formulas())
+def test_ltl_answers_agree_with_lasso_semantics_many(sys_, formula):
+    test_ltl_answers_agree_with_lasso_semantics.hypothesis.inner_test(sys_, formula)
 
 
 def test_buchi_of_always_eventually():

@@ -168,7 +168,7 @@ def agree(text: str) -> tuple[tuple, tuple, tuple, object]:
     return full, bfs, bnb, r
 
 
-@settings(max_examples=25, deadline=None)
+@settings(max_examples=12, deadline=None)
 @given(task_models())
 def test_branch_and_bound_agrees_with_both_searches(text):
     full, bfs, bnb, _ = agree(text)

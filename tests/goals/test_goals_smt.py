@@ -2,6 +2,7 @@
 
 from __future__ import annotations
 
+import pytest
 from goals_testlib import DepthChecker, brute_force, goal_sets, reachable_by_depth, systems
 from hypothesis import given, settings
 
@@ -23,7 +24,7 @@ def test_smt_answers_equal_bounded_bfs(system, goals):
         assert smt.achievable(s) == truth.achievable(s)
 
 
-@settings(max_examples=40, deadline=None)
+@settings(max_examples=15, deadline=None)
 @given(systems, goal_sets)
 def test_both_methods_give_verified_minimal_cores(system, goals):
     smt = SmtChecker(system, goals, HORIZON)
@@ -38,6 +39,13 @@ def test_both_methods_give_verified_minimal_cores(system, goals):
     assert by_core in muses and by_minimise in muses
     if len(muses) == 1:
         assert by_core == by_minimise
+
+
+@pytest.mark.slow
+@settings(max_examples=40, deadline=None)
+@given(systems, goal_sets)
+def test_both_methods_give_verified_minimal_cores_many(system, goals):
+    test_both_methods_give_verified_minimal_cores.hypothesis.inner_test(system, goals)
 
 
 @settings(max_examples=30, deadline=None)

@@ -37,7 +37,9 @@ def test_level1_smt_maxsat_explicit_oracle_agree(seed):
     _agree(random_mission(seed, 1 + seed % 4), 1, ("smt", COLD, "maxsat", "explicit"))
 
 
-@pytest.mark.parametrize("seed", range(100, 110))
+@pytest.mark.parametrize(
+    "seed", [pytest.param(s, marks=pytest.mark.slow) if s in (100, 104, 109) else s for s in range(100, 110)]
+)
 def test_level2_smt_explicit_oracle_agree(seed):
     _agree(random_mission(seed, 1 + seed % 3), 2, ("smt", COLD, "explicit"))
 
@@ -47,7 +49,7 @@ def test_level2_maxsat_agrees_on_two_areas(seed):
     _agree(random_mission(seed, 1 + seed % 2), 2, ("maxsat", "smt"))
 
 
-@pytest.mark.parametrize("seed", range(700, 708))
+@pytest.mark.parametrize("seed", [pytest.param(s, marks=pytest.mark.slow) if s == 703 else s for s in range(700, 708)])
 def test_level2_maxsat_agrees_on_three_areas(seed):
     m = random_mission(seed, 3, tight=seed % 2 == 0)
     if seed % 4 < 2:
@@ -92,7 +94,9 @@ def test_level2_three_areas_slow(seed):
     _agree(random_mission(seed, 3), 2, ("smt", COLD, "explicit"))
 
 
-@pytest.mark.parametrize("seed", range(500, 506))
+@pytest.mark.parametrize(
+    "seed", [pytest.param(s, marks=pytest.mark.slow) if s in (501, 503) else s for s in range(500, 506)]
+)
 def test_nearest_predecessor_bounds_keep_the_optimum(seed):
     from gravitas_smt.survey.decisions import decision_problem
     from gravitas_smt.survey.smt import MissionSMT

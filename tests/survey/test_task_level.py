@@ -40,16 +40,30 @@ def _agree(m: Mission, level: int, engines: tuple) -> None:
             assert r.stats.bound == r.stats.horizon and r.stats.bound_reason
 
 
-@settings(max_examples=4, deadline=None)
+@settings(max_examples=2, deadline=None)
 @given(st.integers(0, 10_000), st.integers(1, 2))
 def test_level1_task_level_smt_agrees_with_the_oracle(seed, n):
     _agree(random_mission(seed, n), 1, ("gtn-smt",))
 
 
-@settings(max_examples=2, deadline=None)
+@pytest.mark.slow
+@settings(max_examples=8, deadline=None)
+@given(st.integers(0, 10_000), st.integers(1, 2))
+def test_level1_task_level_smt_agrees_with_the_oracle_many(seed, n):
+    test_level1_task_level_smt_agrees_with_the_oracle.hypothesis.inner_test(seed, n)
+
+
+@settings(max_examples=1, deadline=None)
 @given(st.integers(0, 10_000))
 def test_level2_task_level_smt_agrees_with_the_oracle(seed):
     _agree(random_mission(seed, 1), 2, ("gtn-smt",))
+
+
+@pytest.mark.slow
+@settings(max_examples=4, deadline=None)
+@given(st.integers(0, 10_000))
+def test_level2_task_level_smt_agrees_with_the_oracle_many(seed):
+    test_level2_task_level_smt_agrees_with_the_oracle.hypothesis.inner_test(seed)
 
 
 @pytest.mark.slow

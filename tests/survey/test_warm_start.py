@@ -28,7 +28,7 @@ def _poor_plan(m, level):
     return None
 
 
-@pytest.mark.parametrize("seed", range(8))
+@pytest.mark.parametrize("seed", [pytest.param(s, marks=pytest.mark.slow) if s == 5 else s for s in range(8)])
 @pytest.mark.parametrize("method", METHODS)
 def test_a_poor_incumbent_still_ends_at_the_optimum(seed, method):
     level = 1 + seed % 2

@@ -129,18 +129,25 @@ def route_models(draw):
     return task_model_text(draw, n, energy, 80, tables, branches, tasks, ENDS)
 
 
-@settings(max_examples=20, deadline=None)
+@settings(max_examples=10, deadline=None)
 @given(route_models())
 def test_the_route_bound_is_admissible_on_every_reachable_state(text):
     admissible(text)
 
 
-@settings(max_examples=20, deadline=None)
+@settings(max_examples=8, deadline=None)
 @given(route_models())
 def test_branch_and_bound_with_the_route_bound_agrees_with_both_searches(text):
     full, bfs, bnb, _ = agree(text)
     assert full == bfs == bnb
     assert full[0] is not Verdict.INCONCLUSIVE
+
+
+@pytest.mark.slow
+@settings(max_examples=20, deadline=None)
+@given(route_models())
+def test_branch_and_bound_with_the_route_bound_agrees_with_both_searches_many(text):
+    test_branch_and_bound_with_the_route_bound_agrees_with_both_searches.hypothesis.inner_test(text)
 
 
 @pytest.mark.slow

@@ -31,7 +31,8 @@ _spec.loader.exec_module(bench)
 get_environment().credits_stream = None
 register()
 
-CASES = [(n, seed, variant) for n, seed in ((1, 3), (2, 8), (3, 1), (4, 21))
+CASES = [pytest.param(n, seed, variant, marks=[pytest.mark.slow] if n > 2 else [])
+         for n, seed in ((1, 3), (2, 8), (3, 1), (4, 21))
          for variant in ("plain", "optional", "critical", "tight")]
 
 

@@ -20,8 +20,8 @@ from .missions import energy_trap, hostile_trap, obstacle_trap, single_area_muta
 BUNDLED = sorted(p.stem for p in (EXAMPLES / "missions").glob("*.json"))
 
 
-#: Level 2 of the two largest bundled missions takes 1-3 s each; the other Level 2 cases stay fast
-SLOW_BUNDLED = {("hazards", 2), ("case-study", 2)}
+#: Level 2 of the three largest bundled missions takes 1-3 s each; tiny's Level 2 stays fast
+SLOW_BUNDLED = {("hazards", 2), ("case-study", 2), ("two-areas-tight", 2)}
 
 
 def _cases():
@@ -51,8 +51,8 @@ MUTANTS += [(f"{g}-one-area", lambda g=g: ONE[g]) for g in sorted(ONE)]
 def _mutant_cases():
     for guard, make in MUTANTS:
         for level in (1, 2):
-            # three areas at level 2: ~15 s each; the hostile one-area mutant at level 2 takes ~2 s
-            slow = level == 2 and ("one-area" not in guard or guard.startswith("hostile"))
+            # three areas at level 2: ~15 s each, one area 1-2 s: the clearance one stays fast for Level 2
+            slow = level == 2 and guard != "clearance-one-area"
             yield pytest.param(
                 guard.split("-")[0],
                 make,
