@@ -41,7 +41,10 @@ def _pipeline(n: int, seed: int):
     return model, ts, derive(ts, [goal, obj], blocks=True), goal, obj
 
 
-@pytest.mark.parametrize(("n", "seed"), [(2, 0), (3, 1), (3, 4), (4, 2)])
+@pytest.mark.parametrize(
+    ("n", "seed"),
+    [(2, 0), (3, 1), pytest.param(3, 4, marks=pytest.mark.slow), pytest.param(4, 2, marks=pytest.mark.slow)],
+)
 def test_pipeline_optimum_is_proven_by_the_certificate(n, seed):
     model, ts, _, _, _ = _pipeline(n, seed)
     got = check_model(model, model.assertions[0], timeout=120)

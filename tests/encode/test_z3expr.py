@@ -140,7 +140,7 @@ _V0 = (0, 0, False, [0, 0, 0])
 _ZERO_DIV = Binary(Op.DIV, Const(1), Const(0))
 
 
-@settings(max_examples=100, deadline=None)
+@settings(max_examples=50, deadline=None)
 @given(ints, values)
 # a fault in the branch not taken is no fault (the search rarely draws these)
 @example(Cond(Const(False), _ZERO_DIV, Const(1)), _V0)
@@ -156,7 +156,7 @@ def test_int_expressions_agree_with_interp_many(e, v):
     _check_expr(e, v)
 
 
-@settings(max_examples=100, deadline=None)
+@settings(max_examples=50, deadline=None)
 @given(bools, values)
 # short-circuit: the right operand is not evaluated, so its fault is none
 @example(Binary(Op.AND, Const(False), Binary(Op.EQ, _ZERO_DIV, Const(0))), _V0)

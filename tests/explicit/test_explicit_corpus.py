@@ -126,8 +126,9 @@ GRID_MODELS = [
 
 @pytest.mark.parametrize(
     "path,index,verdict,length",
-    [  # return_home is the largest (20,201 states, 10 s here): the slow tier checks it
-        pytest.param(*m, marks=[pytest.mark.slow] if "return_home" in m[0] else [], id=f"{m[0]}#{m[1] + 1}")
+    [  # return_home is the largest (20,201 states, 10 s here), then explore: the slow tier checks them
+        pytest.param(*m, marks=[pytest.mark.slow] if "return_home" in m[0] or "explore" in m[0] else [],
+                     id=f"{m[0]}#{m[1] + 1}")
         for m in GRID_MODELS
     ],
 )

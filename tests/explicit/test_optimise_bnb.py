@@ -230,7 +230,9 @@ def test_a_model_whose_steps_can_fault_gets_no_bound():
     assert outcome(model, branch_and_bound=True)[0] == outcome(model, branch_and_bound=False)[0]
 
 
-@pytest.mark.parametrize(("level", "areas", "seed"), [(1, 4, 0), (1, 5, 3), (2, 3, 1), (2, 4, 2)])
+@pytest.mark.parametrize(
+    ("level", "areas", "seed"), [(1, 4, 0), (1, 5, 3), (2, 3, 1), pytest.param(2, 4, 2, marks=pytest.mark.slow)]
+)
 def test_survey_branch_and_bound_matches_the_oracle(level, areas, seed):
     m = generate_mission(areas, seed)
     r = plan(m, level, "explicit", branch_and_bound=True)  # plan() replays the plan on the model

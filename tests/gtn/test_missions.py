@@ -12,7 +12,9 @@ from gravitas_smt.result import Verdict
 from gravitas_smt.ts.replay import replay
 from tests.conftest import EXAMPLES
 
-CASES = [(name, level) for name in ("tiny", "two-areas-tight", "case-study") for level in (1, 2)]
+#: Level 2 of tiny and case-study (1-2 s each) run in the slow tier; two-areas-tight keeps Level 2 fast
+CASES = [pytest.param(name, level, marks=[pytest.mark.slow] if level == 2 and name != "two-areas-tight" else [])
+         for name in ("tiny", "two-areas-tight", "case-study") for level in (1, 2)]
 
 
 def _agree(name: str, level: int) -> None:

@@ -61,7 +61,8 @@ def test_drop_guards_one_at_a_time():
         mission_gtn(m, 1, drop_guards={"speed"})
 
 
-@pytest.mark.parametrize("name,level", [("tiny", 1), ("tiny", 2), ("case-study", 1), ("case-study", 2),
+@pytest.mark.parametrize("name,level", [("tiny", 1), ("tiny", 2), ("case-study", 1),
+                                        pytest.param("case-study", 2, marks=pytest.mark.slow),
                                         ("hazards", 1), ("two-areas-tight", 2)])
 def test_csp_text_answers_alone_with_the_planner_optimum(name, level):
     from gravitas_smt.api import check

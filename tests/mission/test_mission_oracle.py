@@ -69,7 +69,7 @@ def test_bundled_missions_explicit_equals_oracle(name, level):
     agree(load_mission(EXAMPLES / "missions" / f"{name}.json"), level)
 
 
-@pytest.mark.parametrize("seed", range(12))
+@pytest.mark.parametrize("seed", [pytest.param(s, marks=pytest.mark.slow) if s == 1 else s for s in range(12)])
 def test_oracle_methods_agree(seed):
     m = random_mission(seed, 3 + seed % 2)
     for level in (1, 2):
@@ -85,7 +85,9 @@ def test_tight_energy_infeasible_with_a_critical_area():
     assert plan(crit, 1).status.value == "infeasible"
 
 
-@pytest.mark.parametrize("seed", range(200, 210))
+@pytest.mark.parametrize(
+    "seed", [pytest.param(s, marks=pytest.mark.slow) if s in (201, 209) else s for s in range(200, 210)]
+)
 def test_explicit_equals_oracle_level1_larger(seed):
     agree(random_mission(seed, 5 + seed % 2), 1)
 

@@ -109,7 +109,7 @@ def check_enacted_plans_validate(out, level: int = 2) -> int:
     return n
 
 
-@pytest.mark.parametrize("seed", range(3))
+@pytest.mark.parametrize("seed", [pytest.param(0, marks=pytest.mark.slow), pytest.param(1, marks=pytest.mark.slow), 2])
 def test_no_plan_is_enacted_that_does_not_validate(tmp_path, seed):
     simulate(world(currents=RANDOM, energy=1400), seed, tmp_path, pictures=False)
     assert check_enacted_plans_validate(tmp_path) >= 2

@@ -47,7 +47,7 @@ def test_level2_equals_the_oracle(seed, n):
     _agree(random_mission(seed, n), 2)
 
 
-@pytest.mark.parametrize("seed", range(2))
+@pytest.mark.parametrize("seed", [0, pytest.param(1, marks=pytest.mark.slow)])
 def test_agrees_with_smt_maxsat_and_explicit(seed):
     m = random_mission(500 + seed, 1 + seed % 2)
     _agree(m, 1, ("smt", "maxsat", "explicit"))

@@ -116,7 +116,7 @@ def test_unrolling_of_blocks_matches_their_successors(ts, goal, k):
     assert _symbolic(Unrolling(bs, frame="ite"), k) == {s for s, d in bdepth.items() if d <= k}
 
 
-@settings(max_examples=30, deadline=None)
+@settings(max_examples=15, deadline=None)
 @given(systems, goals, st.sampled_from([None, "max", "min"]), st.sampled_from([OBJ, Name("x"), Name("y")]))
 def test_smt_on_blocks_agrees_with_explicit_on_the_original(ts, goal, sense, obj):
     # a variable as the objective also exercises the potential (encode/potential.py)

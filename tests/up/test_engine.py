@@ -179,6 +179,11 @@ def test_the_framework_picks_it_by_kind():
         env.factory.preference_list = saved
 
 
+#: (see test_framework_examples)
+SLOW_EXAMPLES = {"robot_locations_connected_without_battery", "travel_with_consumptions", "counter_to_50",
+                 "robot_loader_adv"}
+
+
 def _supported_examples():
     return [(n, e) for n, e in get_example_problems().items() if GravitasEngine.supports(e.problem.kind)]
 
@@ -189,8 +194,10 @@ def test_many_framework_examples_are_in_the_kind():
 
 @pytest.mark.parametrize(
     "name,example",
-    [  # the hierarchical blocks worlds take about 2 s each: the slow tier runs them
-        pytest.param(n, e, marks=[pytest.mark.slow] if n.startswith("hierarchical_blocks_world") else [], id=n)
+    [  # the hierarchical blocks worlds take about 2 s each, and the four dearest others (each has a cheaper
+        # sibling of its kind here: robot_loader, travel, basic_numeric, a locations_connected): the slow tier runs them
+        pytest.param(n, e, marks=[pytest.mark.slow] if n.startswith("hierarchical_blocks_world") or n in SLOW_EXAMPLES
+                     else [], id=n)
         for n, e in _supported_examples()
     ],
 )

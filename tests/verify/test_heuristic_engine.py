@@ -26,8 +26,11 @@ def test_registered_as_an_engine():
     assert "heuristic" in engine_names()
 
 
-@pytest.mark.parametrize("guard", sorted(TRAPS))
-@pytest.mark.parametrize("level", [1, 2])
+@pytest.mark.parametrize(
+    ("guard", "level"),
+    [pytest.param(g, lv, id=f"{lv}-{g}", marks=[pytest.mark.slow] if (g, lv) == ("energy", 2) else [])
+     for lv in (1, 2) for g in sorted(TRAPS)],
+)
 def test_model_rejects_the_first_plan_and_accepts_one_that_validates(guard, level):
     m = TRAPS[guard]()
     first = to_plan_steps(m, level, propose(problem_of(m, level), DisabledSet()))
@@ -151,7 +154,7 @@ def _visit_plans(m, level):
         (obstacle_trap, 1),
         (hostile_trap, 1),
         (hostile_trap, 2),
-        (obstacle_trap, 2),
+        pytest.param(obstacle_trap, 2, marks=pytest.mark.slow),
     ],
     ids=["energy-1", "clearance-1", "hostile-1", "hostile-2", "clearance-2"],
 )
