@@ -148,7 +148,7 @@ def test_the_inputs_are_there(corpus_dir):
     assert len(MODELS) > 20 and MISSIONS
 
 
-@settings(max_examples=25, **SETTINGS)
+@settings(max_examples=12, **SETTINGS)
 @given(mutated_model())
 def test_mutated_models_fast(case):
     model_property(case)

@@ -70,10 +70,17 @@ def _extend(children):
 exprs = st.recursive(leaves, _extend, max_leaves=25)
 
 
-@settings(max_examples=300, deadline=None)
+@settings(max_examples=150, deadline=None)
 @given(exprs)
 def test_parse_of_show_is_the_identity_on_expressions(e):
     assert parse_expr(show(e)) == e
+
+
+@pytest.mark.slow
+@settings(max_examples=300, deadline=None)
+@given(exprs)
+def test_parse_of_show_is_the_identity_on_expressions_many(e):
+    test_parse_of_show_is_the_identity_on_expressions.hypothesis.inner_test(e)
 
 
 def _stmts(depth: int):

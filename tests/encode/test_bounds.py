@@ -2,6 +2,7 @@
 
 from __future__ import annotations
 
+import pytest
 from hypothesis import given, settings
 from hypothesis import strategies as st
 
@@ -41,7 +42,7 @@ def _longest_run(ts, limit: int = 60) -> int | None:
     return None
 
 
-@settings(max_examples=60, deadline=None)
+@settings(max_examples=30, deadline=None)
 @given(st.lists(edges, min_size=1, max_size=4))
 def test_no_run_is_longer_than_the_ranking_bound(es):
     ts = TransitionSystem(LAYOUT, ENV, (Location("A"), Location("B"), Location("C")), tuple(es))
@@ -49,6 +50,13 @@ def test_no_run_is_longer_than_the_ranking_bound(es):
     longest = _longest_run(ts)
     if bound is not None and longest is not None:
         assert longest <= bound[0], bound[1]
+
+
+@pytest.mark.slow
+@settings(max_examples=60, deadline=None)
+@given(st.lists(edges, min_size=1, max_size=4))
+def test_no_run_is_longer_than_the_ranking_bound_many(es):
+    test_no_run_is_longer_than_the_ranking_bound.hypothesis.inner_test(es)
 
 
 def test_once_flags_and_a_counter_rank_the_tasks_of_a_loop():

@@ -89,15 +89,23 @@ table_edges = st.builds(
 
 
 @pytest.mark.parametrize(("choice", "tables"), VARIANTS)
-@settings(max_examples=12, deadline=None)
+@settings(max_examples=6, deadline=None)
 @given(es=st.lists(table_edges, min_size=1, max_size=3), k=st.integers(1, 3))
 def test_table_reads_match_successors(choice, tables, es, k):
     ts = TransitionSystem(TLAYOUT, TENV, (Location("A"), Location("B")), tuple(es))
     _matches_successors(Unrolling(ts, choice=choice, tables=tables), k)
 
 
+@pytest.mark.slow
 @pytest.mark.parametrize(("choice", "tables"), VARIANTS)
-@settings(max_examples=6, deadline=None)
+@settings(max_examples=12, deadline=None)
+@given(es=st.lists(table_edges, min_size=1, max_size=3), k=st.integers(1, 3))
+def test_table_reads_match_successors_many(choice, tables, es, k):
+    test_table_reads_match_successors.hypothesis.inner_test(choice, tables, es, k)
+
+
+@pytest.mark.parametrize(("choice", "tables"), VARIANTS)
+@settings(max_examples=3, deadline=None)
 @given(es=st.lists(plain_edges, min_size=1, max_size=4), k=st.integers(1, 3))
 def test_plain_unrolling_matches_successors(choice, tables, es, k):
     locs = (Location("A"), Location("B"), Location("C"))
@@ -105,8 +113,16 @@ def test_plain_unrolling_matches_successors(choice, tables, es, k):
     _matches_successors(Unrolling(ts, choice=choice, tables=tables), k)
 
 
+@pytest.mark.slow
 @pytest.mark.parametrize(("choice", "tables"), VARIANTS)
-@settings(max_examples=8, deadline=None)
+@settings(max_examples=6, deadline=None)
+@given(es=st.lists(plain_edges, min_size=1, max_size=4), k=st.integers(1, 3))
+def test_plain_unrolling_matches_successors_many(choice, tables, es, k):
+    test_plain_unrolling_matches_successors.hypothesis.inner_test(choice, tables, es, k)
+
+
+@pytest.mark.parametrize(("choice", "tables"), VARIANTS)
+@settings(max_examples=4, deadline=None)
 @given(
     es=st.lists(plain_edges, min_size=1, max_size=4),
     goal=bmc_goals,
@@ -130,8 +146,20 @@ def test_random_systems_agree(choice, tables, es, goal, sense):
     assert got.value == want.value
 
 
+@pytest.mark.slow
 @pytest.mark.parametrize(("choice", "tables"), VARIANTS)
 @settings(max_examples=8, deadline=None)
+@given(
+    es=st.lists(plain_edges, min_size=1, max_size=4),
+    goal=bmc_goals,
+    sense=st.sampled_from([None, "max", "min"]),
+)
+def test_random_systems_agree_many(choice, tables, es, goal, sense):
+    test_random_systems_agree.hypothesis.inner_test(choice, tables, es, goal, sense)
+
+
+@pytest.mark.parametrize(("choice", "tables"), VARIANTS)
+@settings(max_examples=4, deadline=None)
 @given(
     plain=st.lists(plain_edges, min_size=1, max_size=4),
     tabled=st.lists(table_edges, min_size=1, max_size=3),
@@ -156,6 +184,19 @@ def test_substitute_builds_the_same_formulas(choice, tables, plain, tabled, goal
             except GravitasError:
                 continue
             assert p.eq(b.prop(prop, 2))
+
+
+@pytest.mark.slow
+@pytest.mark.parametrize(("choice", "tables"), VARIANTS)
+@settings(max_examples=8, deadline=None)
+@given(
+    plain=st.lists(plain_edges, min_size=1, max_size=4),
+    tabled=st.lists(table_edges, min_size=1, max_size=3),
+    goal=bmc_goals,
+    tguard=_tguards,
+)
+def test_substitute_builds_the_same_formulas_many(choice, tables, plain, tabled, goal, tguard):
+    test_substitute_builds_the_same_formulas.hypothesis.inner_test(choice, tables, plain, tabled, goal, tguard)
 
 
 def _examples(names=None):

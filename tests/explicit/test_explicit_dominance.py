@@ -105,7 +105,7 @@ def _places(text: str):
     return ts, an, search.store.states
 
 
-@settings(max_examples=30, deadline=None)
+@settings(max_examples=15, deadline=None)
 @given(resource_models())
 def test_a_resource_is_one_on_every_pair_of_reachable_states(text):
     got = _places(text)

@@ -44,7 +44,7 @@ def encode(n: int, edges, target: int, style: str) -> str:
     return "\n".join(lines)
 
 
-@settings(max_examples=60, deadline=None)
+@settings(max_examples=30, deadline=None)
 @given(graphs(), st.sampled_from(["bfs", "dfs"]))
 def test_bfs_witness_is_a_shortest_path_and_replays(g, order):
     n, edges, target = g
@@ -68,6 +68,13 @@ def test_bfs_witness_is_a_shortest_path_and_replays(g, order):
     # the witness is a path of the graph
     walk = [0] + [int(ev.split(".")[2]) for ev in result.witness]
     assert all(graph.has_edge(x, y) for x, y in zip(walk, walk[1:], strict=False)) and walk[-1] == target
+
+
+@pytest.mark.slow
+@settings(max_examples=60, deadline=None)
+@given(graphs(), st.sampled_from(["bfs", "dfs"]))
+def test_bfs_witness_is_a_shortest_path_and_replays_many(g, order):
+    test_bfs_witness_is_a_shortest_path_and_replays.hypothesis.inner_test(g, order)
 
 
 @settings(max_examples=40, deadline=None)

@@ -176,13 +176,20 @@ def test_branch_and_bound_agrees_with_both_searches(text):
     assert full[0] is not Verdict.INCONCLUSIVE
 
 
-@settings(max_examples=15, deadline=None)
+@settings(max_examples=8, deadline=None)
 @given(resource_models())
 def test_branch_and_bound_agrees_on_the_dominance_models(text):
     if "with" not in text:
         text = text.replace("reaches goal;", "reaches goal with max(L);")
     full, bfs, bnb, _ = agree(text)
     assert full == bfs == bnb
+
+
+@pytest.mark.slow
+@settings(max_examples=15, deadline=None)
+@given(resource_models())
+def test_branch_and_bound_agrees_on_the_dominance_models_many(text):
+    test_branch_and_bound_agrees_on_the_dominance_models.hypothesis.inner_test(text)
 
 
 FIXED = (

@@ -77,7 +77,7 @@ def identity(lay: Layout, state):
     return (loc, tuple(values[i] for i in lay.visible))
 
 
-@settings(max_examples=60, deadline=None)
+@settings(max_examples=30, deadline=None)
 @given(runs(), st.data())
 def test_store_agrees_with_a_dict_of_states(run, data):
     decls, states = run
@@ -108,6 +108,13 @@ def test_store_agrees_with_a_dict_of_states(run, data):
     # every state re-added is found again, after all the widening the later ones caused
     for s in states:
         assert store.add(s, -1, None) == (ids[identity(lay, s)], False)
+
+
+@pytest.mark.slow
+@settings(max_examples=60, deadline=None)
+@given(runs(), st.data())
+def test_store_agrees_with_a_dict_of_states_many(run, data):
+    test_store_agrees_with_a_dict_of_states.hypothesis.inner_test(run, data)
 
 
 def test_hvar_values_are_kept_from_the_first_visit_and_left_out_of_identity():

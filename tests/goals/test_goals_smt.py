@@ -15,13 +15,20 @@ from gravitas_smt.goals.smt_checker import SmtChecker
 HORIZON = 4
 
 
-@settings(max_examples=40, deadline=None)
+@settings(max_examples=20, deadline=None)
 @given(systems, goal_sets)
 def test_smt_answers_equal_bounded_bfs(system, goals):
     smt = SmtChecker(system, goals, HORIZON)
     truth = DepthChecker(system, goals, HORIZON)
     for s in [frozenset(), *(frozenset({n}) for n in goals.names), frozenset(goals.names)]:
         assert smt.achievable(s) == truth.achievable(s)
+
+
+@pytest.mark.slow
+@settings(max_examples=40, deadline=None)
+@given(systems, goal_sets)
+def test_smt_answers_equal_bounded_bfs_many(system, goals):
+    test_smt_answers_equal_bounded_bfs.hypothesis.inner_test(system, goals)
 
 
 @settings(max_examples=15, deadline=None)
@@ -48,7 +55,7 @@ def test_both_methods_give_verified_minimal_cores_many(system, goals):
     test_both_methods_give_verified_minimal_cores.hypothesis.inner_test(system, goals)
 
 
-@settings(max_examples=30, deadline=None)
+@settings(max_examples=15, deadline=None)
 @given(systems, goal_sets)
 def test_enumeration_finds_every_mus_brute_force_finds(system, goals):
     bound = max(reachable_by_depth(system).values())
@@ -59,3 +66,10 @@ def test_enumeration_finds_every_mus_brute_force_finds(system, goals):
     for shrink in (None, shrink_core):
         e = enumerate_all(smt, shrink=shrink) if shrink else enumerate_all(smt)
         assert set(e.muses) == muses and set(e.msses) == msses
+
+
+@pytest.mark.slow
+@settings(max_examples=30, deadline=None)
+@given(systems, goal_sets)
+def test_enumeration_finds_every_mus_brute_force_finds_many(system, goals):
+    test_enumeration_finds_every_mus_brute_force_finds.hypothesis.inner_test(system, goals)

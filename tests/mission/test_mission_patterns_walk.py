@@ -2,6 +2,7 @@
 
 from __future__ import annotations
 
+import pytest
 from hypothesis import given, settings
 from hypothesis import strategies as st
 
@@ -34,7 +35,7 @@ def walk(area: Area, entry: int, orientation: int, s: int):
     return pts
 
 
-@settings(max_examples=300, deadline=None)
+@settings(max_examples=150, deadline=None)
 @given(
     st.integers(1, 400), st.integers(1, 400), st.integers(1, 120),
     st.integers(0, 3), st.sampled_from((g.EW, g.NS)),
@@ -48,3 +49,13 @@ def test_pattern_matches_the_walk(w, h, s, entry, orientation):
     assert len(pts) // 2 == pat.lanes
     assert length == pat.internal
     assert pts[-1] == g.corners(area)[pat.exit]
+
+
+@pytest.mark.slow
+@settings(max_examples=300, deadline=None)
+@given(
+    st.integers(1, 400), st.integers(1, 400), st.integers(1, 120),
+    st.integers(0, 3), st.sampled_from((g.EW, g.NS)),
+)
+def test_pattern_matches_the_walk_many(w, h, s, entry, orientation):
+    test_pattern_matches_the_walk.hypothesis.inner_test(w, h, s, entry, orientation)

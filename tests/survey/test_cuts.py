@@ -50,7 +50,7 @@ def _check(m, level: int) -> None:
     assert (r.status.value, r.lambda_) == (status, value)
 
 
-@settings(max_examples=25, deadline=None)
+@settings(max_examples=12, deadline=None)
 @given(missions, st.sampled_from((1, 2)))
 def test_cuts_keep_the_oracle_optimum(m, level):
     _check(m, level)

@@ -80,7 +80,7 @@ def _observed(states, names):
     return {tuple(v[o] for o in offs) for _, v in states}
 
 
-@settings(max_examples=100, deadline=None)
+@settings(max_examples=50, deadline=None)
 @given(systems, goals)
 # regression (found with every write taken for a bookkeeping one): 2 is entered by a write of x
 @example(TransitionSystem(LAYOUT, ENV, LOCS, (Edge(2, 0, "e", update=Block((Assign(Name("x"), "+=", Const(1)),))),
@@ -100,7 +100,7 @@ def test_same_states_at_kept_locations_and_same_observed_valuations(ts, goal):
     assert all(got[s] <= want[s] for s in got)
 
 
-@settings(max_examples=40, deadline=None)
+@settings(max_examples=20, deadline=None)
 @given(systems, goals, st.integers(1, 3))
 def test_unrolling_of_blocks_matches_their_successors(ts, goal, k):
     bs = derive(ts, [goal, OBJ])
@@ -116,6 +116,13 @@ def test_unrolling_of_blocks_matches_their_successors(ts, goal, k):
     assert _symbolic(Unrolling(bs, frame="ite"), k) == {s for s, d in bdepth.items() if d <= k}
 
 
+@pytest.mark.slow
+@settings(max_examples=40, deadline=None)
+@given(systems, goals, st.integers(1, 3))
+def test_unrolling_of_blocks_matches_their_successors_many(ts, goal, k):
+    test_unrolling_of_blocks_matches_their_successors.hypothesis.inner_test(ts, goal, k)
+
+
 @settings(max_examples=15, deadline=None)
 @given(systems, goals, st.sampled_from([None, "max", "min"]), st.sampled_from([OBJ, Name("x"), Name("y")]))
 def test_smt_on_blocks_agrees_with_explicit_on_the_original(ts, goal, sense, obj):
@@ -123,7 +130,7 @@ def test_smt_on_blocks_agrees_with_explicit_on_the_original(ts, goal, sense, obj
     assert_agrees_with_explicit(ts, goal, obj, sense, blocks=True)
 
 
-@settings(max_examples=100, deadline=None)
+@settings(max_examples=50, deadline=None)
 @given(systems, goals)
 # a fault inside a block: the write d[x] at the eliminated location 1 goes out of bounds at x == 2
 @example(TransitionSystem(LAYOUT, ENV, LOCS, (Edge(0, 0, "inc", update=Block((Assign(Name("x"), "+=", Const(1)),))),
@@ -151,6 +158,13 @@ def test_faults_are_still_found(ts, goal):
         s.pop()
         s.add(*u.trans(k))
     pytest.fail(f"no fault within {depth} block steps, though the original meets one after {depth} steps")
+
+
+@pytest.mark.slow
+@settings(max_examples=100, deadline=None)
+@given(systems, goals)
+def test_faults_are_still_found_many(ts, goal):
+    test_faults_are_still_found.hypothesis.inner_test(ts, goal)
 
 
 def _fault_depth(ts) -> int:

@@ -103,7 +103,7 @@ from hypothesis import given, settings  # noqa: E402
 from hypothesis import strategies as st  # noqa: E402
 
 
-@settings(max_examples=12, deadline=None)
+@settings(max_examples=6, deadline=None)
 @given(
     st.integers(1, 3),
     st.integers(0, 10_000),
@@ -129,6 +129,26 @@ def test_accepted_plans_always_validate_and_never_beat_the_optimum(
         assert validate(m, level, r.plan).ok  # (plan() has replayed it too)
         if "optimum" in r.extra:
             assert r.lambda_ <= r.extra["optimum"]
+
+
+@pytest.mark.slow
+@settings(max_examples=12, deadline=None)
+@given(
+    st.integers(1, 3),
+    st.integers(0, 10_000),
+    st.sampled_from([1, 2]),
+    st.sampled_from(["optional", "required"]),
+    st.floats(0.3, 1.2),
+    st.integers(0, 2),
+    st.integers(0, 2),
+    st.sampled_from(["none", "optional", "required"]),
+)
+def test_accepted_plans_always_validate_and_never_beat_the_optimum_many(
+    n, seed, level, rdv, frac, obst, host, report
+):
+    test_accepted_plans_always_validate_and_never_beat_the_optimum.hypothesis.inner_test(
+        n, seed, level, rdv, frac, obst, host, report
+    )
 
 
 def _visit_plans(m, level):
