@@ -29,7 +29,8 @@ def _reaches_assertions():
         model = load_model(path)
         for i, a in enumerate(model.assertions):
             if a.kind.value == "reaches":
-                yield pytest.param(path, i, id=f"{path.stem}-{i}")
+                slow = f"{path.stem}-{i}" in ("dining-2", "river-0")  # the two dearest: the slow tier checks them
+                yield pytest.param(path, i, id=f"{path.stem}-{i}", marks=[pytest.mark.slow] if slow else [])
 
 
 @pytest.mark.parametrize(("path", "index"), list(_reaches_assertions()))
