@@ -43,7 +43,8 @@ def test_level1_equals_the_oracle(seed, n):
 
 
 @pytest.mark.parametrize(
-    "seed,n", [pytest.param(*c, marks=pytest.mark.slow) if c == (104, 3) else c for c in _cases(2, range(100, 118), (1, 2, 3))]
+    "seed,n",
+    [pytest.param(*c, marks=pytest.mark.slow) if c == (104, 3) else c for c in _cases(2, range(100, 118), (1, 2, 3))],
 )
 def test_level2_equals_the_oracle(seed, n):
     _agree(random_mission(seed, n), 2)
