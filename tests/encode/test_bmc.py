@@ -66,7 +66,7 @@ _X_IS_0 = Binary(Op.EQ, Name("x"), Const(0))
 
 @pytest.mark.parametrize(("relaxed", "at_once"), [(True, True), pytest.param(True, False, marks=pytest.mark.slow),
                                                  (False, False)])
-@settings(max_examples=40, deadline=None)
+@settings(max_examples=20, deadline=None)
 @given(st.lists(edges, min_size=1, max_size=4), goals, st.sampled_from([None, "max", "min"]))
 # regression: the goal holds at once; a breadth-first search stops there, before the faulty step
 @example([Edge(0, 0, "e0"), Edge(0, 0, "e0", update=Block((Assign(Name("x"), "-=", Const(1)),)))], _X_IS_0, None)
@@ -77,6 +77,15 @@ def test_random_systems_agree(relaxed, at_once, es, goal, sense):
     ts = TransitionSystem(LAYOUT, ENV, (Location("A"), Location("B"), Location("C")), tuple(es))
     assert_agrees_with_explicit(ts, goal, Binary(Op.ADD, Name("x"), Name("y")), sense, relaxed=relaxed,
                                 at_once=at_once)
+
+
+@pytest.mark.slow
+@pytest.mark.parametrize(("relaxed", "at_once"), [(True, True), pytest.param(True, False, marks=pytest.mark.slow),
+                                                 (False, False)])
+@settings(max_examples=40, deadline=None)
+@given(st.lists(edges, min_size=1, max_size=4), goals, st.sampled_from([None, "max", "min"]))
+def test_random_systems_agree_many(relaxed, at_once, es, goal, sense):
+    test_random_systems_agree.hypothesis.inner_test(relaxed, at_once, es, goal, sense)
 
 
 def assert_agrees_with_explicit(ts, goal, obj, sense, **options):

@@ -169,7 +169,7 @@ def test_check_json_says_whether_pruning_was_used(tmp_path, capsys):
     assert "x is not provably a resource" in capsys.readouterr().err
 
 
-@pytest.mark.parametrize("level,areas,seed", [(1, 4, 1), (2, 3, 2), (2, 4, 5)])
+@pytest.mark.parametrize("level,areas,seed", [(1, 4, 1), (2, 3, 2), pytest.param(2, 4, 5, marks=pytest.mark.slow)])
 def test_survey_plans_agree_with_and_without_pruning(level, areas, seed):
     m = generate_mission(areas, seed)
     on, off = plan(m, level, "explicit"), plan(m, level, "explicit", dominance=False)

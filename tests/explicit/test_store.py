@@ -175,7 +175,7 @@ FREE = (
 @pytest.mark.parametrize("n,college,verdict,states,transitions", [
     (4, CLASSIC, "NOT VALID", 60, 108),
     (4, FREE, "VALID", 189, 531),
-    (5, FREE, "VALID", 792, 2832),
+    pytest.param(5, FREE, "VALID", 792, 2832, marks=pytest.mark.slow),  # five philosophers: the slow tier
 ])
 def test_dining_on_terms_and_compiled_agree_state_for_state(n, college, verdict, states, transitions):
     """The counts are the previous store's; process terms (frames of flattened compositions) and the

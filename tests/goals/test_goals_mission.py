@@ -24,7 +24,7 @@ def tight(seed, n, level, rendezvous, critical):
 
 
 CASES = [
-    (seed, n, level, rdv, crit)
+    pytest.param(seed, n, level, rdv, crit, marks=[pytest.mark.slow] if seed == 5 else [])  # 5: the dearest
     for seed, n, level, rdv, crit in [
         (1, 2, 1, "optional", 0), (2, 3, 1, "required", 0), (3, 3, 1, "optional", 1), (4, 2, 2, "required", 1),
         (5, 3, 2, "optional", 0), (6, 2, 2, "optional", 1), (7, 3, 1, "required", 1), (8, 2, 1, "required", 0),

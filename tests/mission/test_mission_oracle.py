@@ -63,8 +63,11 @@ def test_the_random_instances_cover_every_feature():
     assert statuses == {"optimal", "infeasible"}
 
 
-@pytest.mark.parametrize("name", ["case-study", "tiny", "two-areas-tight", "hazards"])
-@pytest.mark.parametrize("level", [1, 2])
+@pytest.mark.parametrize(
+    ("name", "level"),
+    [pytest.param(n, lv, id=f"{lv}-{n}", marks=[pytest.mark.slow] if (n, lv) == ("hazards", 2) else [])
+     for lv in (1, 2) for n in ("case-study", "tiny", "two-areas-tight", "hazards")],
+)
 def test_bundled_missions_explicit_equals_oracle(name, level):
     agree(load_mission(EXAMPLES / "missions" / f"{name}.json"), level)
 

@@ -32,7 +32,7 @@ def _agree(m: Mission, level: int, engines: tuple) -> None:
                 assert r.stats.bound == r.stats.horizon and r.stats.bound_reason
 
 
-@pytest.mark.parametrize("seed", range(14))
+@pytest.mark.parametrize("seed", [pytest.param(s, marks=pytest.mark.slow) if s in (2, 3, 7) else s for s in range(14)])
 def test_level1_smt_maxsat_explicit_oracle_agree(seed):
     _agree(random_mission(seed, 1 + seed % 4), 1, ("smt", COLD, "maxsat", "explicit"))
 

@@ -96,7 +96,7 @@ def test_a_too_tight_route_bound_is_caught(monkeypatch):
         admissible(ROUTE)
 
 
-@pytest.mark.parametrize("level", [1, 2])
+@pytest.mark.parametrize("level", [1, pytest.param(2, marks=pytest.mark.slow)])
 def test_the_route_bound_applies_to_the_survey(level):
     m = generate_mission(4, 1)
     _, ts, goal = model_system(m, level)
