@@ -7,6 +7,7 @@ such operator), so the generated trees use neither.
 
 from __future__ import annotations
 
+import pytest
 from hypothesis import given, settings
 from hypothesis import strategies as st
 
@@ -69,10 +70,17 @@ def _extend(children):
 exprs = st.recursive(leaves, _extend, max_leaves=25)
 
 
-@settings(max_examples=300, deadline=None)
+@settings(max_examples=150, deadline=None)
 @given(exprs)
 def test_parse_of_show_is_the_identity_on_expressions(e):
     assert parse_expr(show(e)) == e
+
+
+@pytest.mark.slow
+@settings(max_examples=300, deadline=None)
+@given(exprs)
+def test_parse_of_show_is_the_identity_on_expressions_many(e):
+    test_parse_of_show_is_the_identity_on_expressions.hypothesis.inner_test(e)
 
 
 def _stmts(depth: int):
@@ -97,10 +105,17 @@ def _stmts(depth: int):
     )
 
 
-@settings(max_examples=100, deadline=None)
+@settings(max_examples=40, deadline=None)
 @given(st.lists(_stmts(2), max_size=4).map(lambda ss: Block(tuple(ss))))
 def test_parse_of_show_is_the_identity_on_blocks(blk):
     assert parse_block(show_stmt(blk)) == blk
+
+
+@pytest.mark.slow
+@settings(max_examples=100, deadline=None)
+@given(st.lists(_stmts(2), max_size=4).map(lambda ss: Block(tuple(ss))))
+def test_parse_of_show_is_the_identity_on_blocks_many(blk):
+    test_parse_of_show_is_the_identity_on_blocks.hypothesis.inner_test(blk)
 
 
 def test_show_examples_read_back():

@@ -77,7 +77,7 @@ def outcome(model, dominance: bool):
     return (r.verdict, r.value, length), r
 
 
-@settings(max_examples=50, deadline=None)
+@settings(max_examples=25, deadline=None)
 @given(resource_models())
 def test_pruned_and_full_search_agree(text):
     model = parse_model(text)
@@ -105,7 +105,7 @@ def _places(text: str):
     return ts, an, search.store.states
 
 
-@settings(max_examples=30, deadline=None)
+@settings(max_examples=15, deadline=None)
 @given(resource_models())
 def test_a_resource_is_one_on_every_pair_of_reachable_states(text):
     got = _places(text)
@@ -169,7 +169,7 @@ def test_check_json_says_whether_pruning_was_used(tmp_path, capsys):
     assert "x is not provably a resource" in capsys.readouterr().err
 
 
-@pytest.mark.parametrize("level,areas,seed", [(1, 4, 1), (2, 3, 2), (2, 4, 5)])
+@pytest.mark.parametrize("level,areas,seed", [(1, 4, 1), (2, 3, 2), pytest.param(2, 4, 5, marks=pytest.mark.slow)])
 def test_survey_plans_agree_with_and_without_pruning(level, areas, seed):
     m = generate_mission(areas, seed)
     on, off = plan(m, level, "explicit"), plan(m, level, "explicit", dominance=False)

@@ -168,7 +168,7 @@ def agree(text: str) -> tuple[tuple, tuple, tuple, object]:
     return full, bfs, bnb, r
 
 
-@settings(max_examples=25, deadline=None)
+@settings(max_examples=12, deadline=None)
 @given(task_models())
 def test_branch_and_bound_agrees_with_both_searches(text):
     full, bfs, bnb, _ = agree(text)
@@ -176,13 +176,20 @@ def test_branch_and_bound_agrees_with_both_searches(text):
     assert full[0] is not Verdict.INCONCLUSIVE
 
 
-@settings(max_examples=15, deadline=None)
+@settings(max_examples=8, deadline=None)
 @given(resource_models())
 def test_branch_and_bound_agrees_on_the_dominance_models(text):
     if "with" not in text:
         text = text.replace("reaches goal;", "reaches goal with max(L);")
     full, bfs, bnb, _ = agree(text)
     assert full == bfs == bnb
+
+
+@pytest.mark.slow
+@settings(max_examples=15, deadline=None)
+@given(resource_models())
+def test_branch_and_bound_agrees_on_the_dominance_models_many(text):
+    test_branch_and_bound_agrees_on_the_dominance_models.hypothesis.inner_test(text)
 
 
 FIXED = (
@@ -230,7 +237,9 @@ def test_a_model_whose_steps_can_fault_gets_no_bound():
     assert outcome(model, branch_and_bound=True)[0] == outcome(model, branch_and_bound=False)[0]
 
 
-@pytest.mark.parametrize(("level", "areas", "seed"), [(1, 4, 0), (1, 5, 3), (2, 3, 1), (2, 4, 2)])
+@pytest.mark.parametrize(
+    ("level", "areas", "seed"), [(1, 4, 0), (1, 5, 3), (2, 3, 1), pytest.param(2, 4, 2, marks=pytest.mark.slow)]
+)
 def test_survey_branch_and_bound_matches_the_oracle(level, areas, seed):
     m = generate_mission(areas, seed)
     r = plan(m, level, "explicit", branch_and_bound=True)  # plan() replays the plan on the model

@@ -77,7 +77,7 @@ def identity(lay: Layout, state):
     return (loc, tuple(values[i] for i in lay.visible))
 
 
-@settings(max_examples=60, deadline=None)
+@settings(max_examples=30, deadline=None)
 @given(runs(), st.data())
 def test_store_agrees_with_a_dict_of_states(run, data):
     decls, states = run
@@ -108,6 +108,13 @@ def test_store_agrees_with_a_dict_of_states(run, data):
     # every state re-added is found again, after all the widening the later ones caused
     for s in states:
         assert store.add(s, -1, None) == (ids[identity(lay, s)], False)
+
+
+@pytest.mark.slow
+@settings(max_examples=60, deadline=None)
+@given(runs(), st.data())
+def test_store_agrees_with_a_dict_of_states_many(run, data):
+    test_store_agrees_with_a_dict_of_states.hypothesis.inner_test(run, data)
 
 
 def test_hvar_values_are_kept_from_the_first_visit_and_left_out_of_identity():
@@ -168,7 +175,7 @@ FREE = (
 @pytest.mark.parametrize("n,college,verdict,states,transitions", [
     (4, CLASSIC, "NOT VALID", 60, 108),
     (4, FREE, "VALID", 189, 531),
-    (5, FREE, "VALID", 792, 2832),
+    pytest.param(5, FREE, "VALID", 792, 2832, marks=pytest.mark.slow),  # five philosophers: the slow tier
 ])
 def test_dining_on_terms_and_compiled_agree_state_for_state(n, college, verdict, states, transitions):
     """The counts are the previous store's; process terms (frames of flattened compositions) and the

@@ -63,13 +63,16 @@ def test_the_random_instances_cover_every_feature():
     assert statuses == {"optimal", "infeasible"}
 
 
-@pytest.mark.parametrize("name", ["case-study", "tiny", "two-areas-tight", "hazards"])
-@pytest.mark.parametrize("level", [1, 2])
+@pytest.mark.parametrize(
+    ("name", "level"),
+    [pytest.param(n, lv, id=f"{lv}-{n}", marks=[pytest.mark.slow] if (n, lv) == ("hazards", 2) else [])
+     for lv in (1, 2) for n in ("case-study", "tiny", "two-areas-tight", "hazards")],
+)
 def test_bundled_missions_explicit_equals_oracle(name, level):
     agree(load_mission(EXAMPLES / "missions" / f"{name}.json"), level)
 
 
-@pytest.mark.parametrize("seed", range(12))
+@pytest.mark.parametrize("seed", [pytest.param(s, marks=pytest.mark.slow) if s == 1 else s for s in range(12)])
 def test_oracle_methods_agree(seed):
     m = random_mission(seed, 3 + seed % 2)
     for level in (1, 2):
@@ -85,7 +88,9 @@ def test_tight_energy_infeasible_with_a_critical_area():
     assert plan(crit, 1).status.value == "infeasible"
 
 
-@pytest.mark.parametrize("seed", range(200, 210))
+@pytest.mark.parametrize(
+    "seed", [pytest.param(s, marks=pytest.mark.slow) if s in (201, 209) else s for s in range(200, 210)]
+)
 def test_explicit_equals_oracle_level1_larger(seed):
     agree(random_mission(seed, 5 + seed % 2), 1)
 

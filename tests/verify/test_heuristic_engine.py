@@ -26,8 +26,11 @@ def test_registered_as_an_engine():
     assert "heuristic" in engine_names()
 
 
-@pytest.mark.parametrize("guard", sorted(TRAPS))
-@pytest.mark.parametrize("level", [1, 2])
+@pytest.mark.parametrize(
+    ("guard", "level"),
+    [pytest.param(g, lv, id=f"{lv}-{g}", marks=[pytest.mark.slow] if (g, lv) == ("energy", 2) else [])
+     for lv in (1, 2) for g in sorted(TRAPS)],
+)
 def test_model_rejects_the_first_plan_and_accepts_one_that_validates(guard, level):
     m = TRAPS[guard]()
     first = to_plan_steps(m, level, propose(problem_of(m, level), DisabledSet()))
@@ -100,7 +103,7 @@ from hypothesis import given, settings  # noqa: E402
 from hypothesis import strategies as st  # noqa: E402
 
 
-@settings(max_examples=12, deadline=None)
+@settings(max_examples=6, deadline=None)
 @given(
     st.integers(1, 3),
     st.integers(0, 10_000),
@@ -128,6 +131,26 @@ def test_accepted_plans_always_validate_and_never_beat_the_optimum(
             assert r.lambda_ <= r.extra["optimum"]
 
 
+@pytest.mark.slow
+@settings(max_examples=12, deadline=None)
+@given(
+    st.integers(1, 3),
+    st.integers(0, 10_000),
+    st.sampled_from([1, 2]),
+    st.sampled_from(["optional", "required"]),
+    st.floats(0.3, 1.2),
+    st.integers(0, 2),
+    st.integers(0, 2),
+    st.sampled_from(["none", "optional", "required"]),
+)
+def test_accepted_plans_always_validate_and_never_beat_the_optimum_many(
+    n, seed, level, rdv, frac, obst, host, report
+):
+    test_accepted_plans_always_validate_and_never_beat_the_optimum.hypothesis.inner_test(
+        n, seed, level, rdv, frac, obst, host, report
+    )
+
+
 def _visit_plans(m, level):
     """Every structurally possible plan, as heuristic plans (for exhaustive soundness checks)."""
     from itertools import permutations, product
@@ -151,7 +174,7 @@ def _visit_plans(m, level):
         (obstacle_trap, 1),
         (hostile_trap, 1),
         (hostile_trap, 2),
-        (obstacle_trap, 2),
+        pytest.param(obstacle_trap, 2, marks=pytest.mark.slow),
     ],
     ids=["energy-1", "clearance-1", "hostile-1", "hostile-2", "clearance-2"],
 )
