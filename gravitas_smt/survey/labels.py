@@ -55,6 +55,7 @@ from ..mission.tables import FINAL, START
 from ..result import PlanResult, Stats, Status, peak_rss_bytes
 from .decisions import DecisionProblem, decision_problem, plan_of, result_of
 from .local_search import local_search
+from .lp_bound import LPBound
 from .walk_bound import WalkBound
 
 NO = -(1 << 62)  # "no plan": below every Λ
@@ -73,6 +74,7 @@ class Outcome:
     pruned_dominance: int
     root_bound: int | None
     child_bound: bool = False  # the search grew past :data:`SHARED_AFTER` labels and added the child bound
+    lp_bound: int | None = None  # the LP's bound (:mod:`.lp_bound`) when the search used it
 
 
 class Items(NamedTuple):
@@ -91,7 +93,9 @@ class Items(NamedTuple):
 class LabelSearch:
     """The tables of one decision problem laid out for the search; :meth:`run` searches."""
 
-    def __init__(self, prob: DecisionProblem) -> None:
+    def __init__(self, prob: DecisionProblem, keep=None) -> None:
+        """``keep(point, option)``: the moves to keep (all when ``None``): :meth:`LPBound.fixed` drops those no
+        plan better than the incumbent takes."""
         self.prob = prob
         self.child = True  # add :meth:`child_upper` past :data:`SHARED_AFTER` labels
         m = prob.mission
@@ -116,7 +120,7 @@ class LabelSearch:
         for p in points:
             row = []
             for n, o in enumerate(opts):
-                if owner[p] == o.area or not prob.leg_ok(p, o.entry):
+                if owner[p] == o.area or not prob.leg_ok(p, o.entry) or (keep is not None and not keep(p, n)):
                     continue
                 de = prob.leg_cons[p][o.entry] + o.cons
                 if de <= self.energy:
@@ -172,6 +176,12 @@ class LabelSearch:
         # by gain per energy, best first (an item of no energy first of all)
         free.sort(key=lambda t: (-(t[0] / t[1]) if t[1] else float("-inf")))
         self.free = [(b, g, w) for g, w, b in free]
+
+    def restricted(self, keep) -> LabelSearch:
+        """The same search with only the moves ``keep(point, option)`` allows."""
+        out = LabelSearch(self.prob, keep)
+        out.child = self.child
+        return out
 
     def upper(self, done: int, q: int, used: int, lam: int) -> int:
         """An upper bound on the Λ of every plan that extends the label (``NO`` when none can exist).
@@ -306,19 +316,20 @@ class LabelSearch:
 
     def run(self, deadline: Deadline, incumbent: Outcome | None = None, use_bound: bool = True,
             use_dominance: bool = True, bound_fn=None, walk: WalkBound | None = None,
-            limit: int | None = None) -> Outcome:
+            limit: int | None = None, lp: LPBound | None = None) -> Outcome:
         """Search every label not pruned; ``proven`` unless a limit stopped it (see the module docstring).
 
         ``incumbent``: an earlier outcome whose plan is valid; only better plans are looked for.
         ``bound_fn`` replaces the knapsack bound (tests); ``walk`` adds its bound to it;
-        ``limit``: stop (unproven) after that many labels.
+        ``limit``: stop (unproven) after that many labels; ``lp`` adds its reduced-cost bound.
         """
         best = [NO, None, False]  # Λ, options, rendezvous
         if incumbent is not None and incumbent.options is not None:
             best = [incumbent.lambda_, incumbent.options, incumbent.rendezvous]
         counts = [0, 0, 0]  # expanded, pruned by the bound, by dominance
-        if self.impossible:
-            return Outcome(None, False, None, True, 0, 0, 0, None)
+        if self.impossible:  # no plan (better than the incumbent: with ``keep``) exists
+            found = best[1] is not None
+            return Outcome(best[1], best[2], best[0] if found else None, True, 0, 0, 0, None)
         root = self.upper(0, START, 0, 0)
         fronts: dict[tuple[int, int], list[list[int]]] = {}
         path: list[int] = []
@@ -335,12 +346,26 @@ class LabelSearch:
         else:
             wstep, never = energy + 1, [-NO]  # every walk bound +inf: the knapsack's alone
             moves = {p: [(b, n, q, de, dl, 0, never) for b, n, q, de, dl in row] for p, row in self.moves.items()}
+        if lp is not None and lp.ok:
+            # per move: its penalty, and its penalty with the least penalty from its end to an ending
+            pen, col, tail = lp.pen.tolist(), lp.col, lp.tail
+            moves = {p: [(*m, pen[col[(p, m[1])]], pen[col[(p, m[1])]] + tail[m[2]]) for m in row]
+                     for p, row in moves.items()}
+            lz0 = lp.value + LP_MARGIN  # the bounds below are lz less penalties: the margin is in all of them
+            root = min(root, math.floor(lz0 - tail[START]))
+            left = lp.left_of(self)
+        else:
+            moves = {p: [(*m, 0.0, 0.0) for m in row] for p, row in moves.items()}
+            lz0, left = math.inf, None
         stop_at = limit if limit is not None else -1
+        use_lpc = left is not None and LP_CHILD
         shared, derived, child_upper = self.shared, self.derived, self.child_upper
         shared_after = (SHARED_AFTER if self.child else -NO) if use_bound and bound_fn is None else -NO  # -NO: never
 
-        def expand(done: int, p: int, used: int, lam: int, z: float, up: Items | None = None, last: int = 0) -> None:
+        def expand(done: int, p: int, used: int, lam: int, z: float, lz: float, up: Items | None = None,
+                   last: int = 0) -> None:
             """Expand the label; ``z``: its Λ less the penalties of its set (the walk bound's part);
+            ``lz``: the LP's ``Z`` less the penalties of its path;
             ``up``: the parent's items for :meth:`child_upper` if it built them, ``last``: the area surveyed last."""
             counts[0] += 1
             if counts[0] & 255 == 0:
@@ -351,11 +376,20 @@ class LabelSearch:
                 end = ending(p, used)
                 if end is not None and lam + end[0] > best[0]:
                     best[0], best[1], best[2] = lam + end[0], tuple(path), end[1]
-            children, items = [], None
+            children, items, mb = [], None, None
             rem, thr = energy - used, best[0] + 1
-            for b, n, q, de, dl, dz, col in moves[p]:
+            for b, n, q, de, dl, dz, col, lpen, lpt in moves[p]:
                 if done & b or de > rem:
                     continue
+                if lz - lpt < thr:
+                    counts[1] += 1
+                    continue
+                if use_lpc:
+                    if mb is None:
+                        tot, mb = left(done)
+                    if lz - lpen - (tot - mb[b]) < thr:
+                        counts[1] += 1
+                        continue
                 z2 = z + dz
                 wub = z2 + col[(rem - de) // wstep]
                 if wub < thr:
@@ -389,9 +423,9 @@ class LabelSearch:
                                 f[2] = 0  # dominated by the new label: not expanded any more
                         front[:] = [f for f in front if f[2]]
                         front.append(label)
-                children.append((ub, n, d2, q, u, l2, z2, label))
+                children.append((ub, n, d2, q, u, l2, z2, lz - lpen, label))
             children.sort(key=_first, reverse=True)
-            for ub, n, d2, q, u, l2, z2, label in children:
+            for ub, n, d2, q, u, l2, z2, lz2, label in children:
                 if not label[2]:
                     counts[2] += 1
                     continue
@@ -399,14 +433,14 @@ class LabelSearch:
                     counts[1] += 1
                     continue
                 path.append(n)
-                expand(d2, q, u, l2, z2, items, d2 & ~done)
+                expand(d2, q, u, l2, z2, lz2, items, d2 & ~done)
                 path.pop()
 
         proven = True
         collecting = gc.isenabled()
         gc.disable()  # labels hold no cycles; the collector's passes over them cost ~20 % of a long search
         try:
-            expand(0, START, 0, 0, 0.0)
+            expand(0, START, 0, 0, 0.0, lz0)
         except (TimeUp, _Limit):
             proven = False
         finally:
@@ -435,17 +469,30 @@ def _added(out: Outcome, before: Outcome) -> Outcome:
                    pruned_dominance=out.pruned_dominance + before.pruned_dominance)
 
 
-def _walk_stage(search: LabelSearch, wb: WalkBound, inc: Outcome, deadline: Deadline, dominance: bool) -> Outcome:
+def _walk_stage(search: LabelSearch, wb: WalkBound, inc: Outcome, deadline: Deadline, dominance: bool,
+                use_lp: bool = False) -> Outcome:
     """Search with the walk bound in rounds of :data:`WALK_ROUNDS`: a few subgradient steps, a search of
     a few labels (it ends there when the bound is already tight), more steps, a longer search, ...
-    the last round unlimited. Each round starts from the best plan found so far."""
+    the last round unlimited, with ``use_lp`` the LP bound (:mod:`.lp_bound`) added to it and the moves
+    no better plan than the incumbent takes dropped. Each round starts from the best plan found so far."""
     for k, (steps, limit) in enumerate(WALK_ROUNDS):
         if k == 0:
             wb.optimise(inc.lambda_, iters=steps, deadline=deadline, theta=WALK_THETA)
         else:
             wb.more(inc.lambda_, steps - wb.steps, deadline)
         last = k == len(WALK_ROUNDS) - 1 or wb.settled
-        out = _added(search.run(deadline, inc, use_dominance=dominance, walk=wb, limit=None if last else limit), inc)
+        lp = None
+        if use_lp and (last or k >= LP_ROUND):
+            lp = LPBound(search)
+            lp.solve(deadline=deadline)
+            if not lp.ok:
+                lp = None
+            elif inc.lambda_ is not None:
+                search = search.restricted(lp.fixed(inc.lambda_, LP_MARGIN))
+        out = _added(search.run(deadline, inc, use_dominance=dominance, walk=wb, limit=None if last else limit,
+                                lp=lp), inc)
+        if lp is not None:
+            out = replace(out, lp_bound=math.floor(lp.value + LP_MARGIN))
         if out.proven or last:
             return out
         inc = out
@@ -479,12 +526,19 @@ WALK_THETA = 2.0
 #: labels a search expands before it adds :meth:`LabelSearch.child_upper` (ways in only from areas not
 #: surveyed) to a child's bounds: ~20 µs a label, it pays only in large searches (the decision record)
 SHARED_AFTER = 100_000
+#: the LP bound (:mod:`.lp_bound`) in the walk stage; its margin for the rounding of its floats
+LP_BOUND = True
+#: the first round of :data:`WALK_ROUNDS` that adds it (and always the last): its LP costs 10-70 ms at Level 1
+#: with 20 areas, more than the searches the first rounds end
+LP_ROUND = 2
+LP_MARGIN = 1e-3
+LP_CHILD = True
 #: improve the first search's plan by local search (:mod:`.local_search`) before the walk stage
 LOCAL_SEARCH = True
 
 
 def plan_labels(mission: Mission, level: int, *, timeout: float | None = None, bound: bool = True,
-                dominance: bool = True, walk: bool = True, child: bool = True) -> PlanResult:
+                dominance: bool = True, walk: bool = True, child: bool = True, lp: bool = True) -> PlanResult:
     """Plan ``mission`` at ``level`` by label setting (see the module docstring).
 
     ``bound``/``dominance``/``walk``/``child``: the pruning rules (all sound; off only to measure them).
@@ -517,7 +571,7 @@ def plan_labels(mission: Mission, level: int, *, timeout: float | None = None, b
         out = first
         try:
             if wb.ok:
-                out = _walk_stage(search, wb, first, deadline, dominance)
+                out = _walk_stage(search, wb, first, deadline, dominance, lp and LP_BOUND)
                 walk_root = wb.root
             else:
                 out = _added(search.run(deadline, first, use_dominance=dominance), first)
@@ -534,11 +588,13 @@ def plan_labels(mission: Mission, level: int, *, timeout: float | None = None, b
         peak_memory_bytes=peak_rss_bytes(),
         search="depth-first label setting" + (", knapsack bound" if bound else "")
         + (", walk bound" if walk_root is not None else "") + (", dominance" if dominance else "")
-        + (f", child bound (past {SHARED_AFTER} labels)" if out.child_bound else ""),
+        + (f", child bound (past {SHARED_AFTER} labels)" if out.child_bound else "")
+        + (", LP bound" if out.lp_bound is not None else ""),
         extra={
             "tables_seconds": round(t1 - t0, 6),
             "walk_seconds": round(t_walk, 6),
             "walk_root_bound": None if walk_root is None or walk_root == -math.inf else math.floor(walk_root + 1e-6),
+            "lp_bound": out.lp_bound,
             "pruned_by_bound": out.pruned_bound,
             "pruned_by_dominance": out.pruned_dominance,
             "lambda_upper_bound": out.lambda_ if out.proven else out.root_bound,
