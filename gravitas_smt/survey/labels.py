@@ -93,9 +93,9 @@ class Items(NamedTuple):
 class LabelSearch:
     """The tables of one decision problem laid out for the search; :meth:`run` searches."""
 
-    def __init__(self, prob: DecisionProblem, keep=None) -> None:
+    def __init__(self, prob: DecisionProblem, keep=None, must: int = 0) -> None:
         """``keep(point, option)``: the moves to keep (all when ``None``): :meth:`LPBound.fixed` drops those no
-        plan better than the incumbent takes."""
+        plan better than the incumbent takes; ``must``: areas taken as critical (every such plan surveys them)."""
         self.prob = prob
         self.child = True  # add :meth:`child_upper` past :data:`SHARED_AFTER` labels
         m = prob.mission
@@ -111,6 +111,7 @@ class LabelSearch:
                 crit |= self.bit[i]
             else:
                 self.impossible = True
+        crit |= must  # areas every plan the search looks for surveys (a better one than an incumbent)
         self.critical = crit
         # the points a plan can be at: the start and the exit of every option
         points = sorted({START} | {o.exit for o in opts})
@@ -177,9 +178,9 @@ class LabelSearch:
         free.sort(key=lambda t: (-(t[0] / t[1]) if t[1] else float("-inf")))
         self.free = [(b, g, w) for g, w, b in free]
 
-    def restricted(self, keep) -> LabelSearch:
-        """The same search with only the moves ``keep(point, option)`` allows."""
-        out = LabelSearch(self.prob, keep)
+    def restricted(self, keep, must: int = 0) -> LabelSearch:
+        """The same search with only the moves ``keep(point, option)`` allows and the areas of ``must`` critical."""
+        out = LabelSearch(self.prob, keep, must | self.critical)
         out.child = self.child
         return out
 
@@ -353,17 +354,18 @@ class LabelSearch:
                      for p, row in moves.items()}
             lz0 = lp.value + LP_MARGIN  # the bounds below are lz less penalties: the margin is in all of them
             root = min(root, math.floor(lz0 - tail[START]))
-            left = lp.left_of(self)
+            left, derive = lp.left_of(self)
         else:
             moves = {p: [(*m, 0.0, 0.0) for m in row] for p, row in moves.items()}
-            lz0, left = math.inf, None
+            lz0, left, derive = math.inf, None, None
         stop_at = limit if limit is not None else -1
         use_lpc = left is not None and LP_CHILD
+        knap = use_bound and (left is None or WITH_LP_KNAPSACK)
         shared, derived, child_upper = self.shared, self.derived, self.child_upper
         shared_after = (SHARED_AFTER if self.child else -NO) if use_bound and bound_fn is None else -NO  # -NO: never
 
         def expand(done: int, p: int, used: int, lam: int, z: float, lz: float, up: Items | None = None,
-                   last: int = 0) -> None:
+                   last: int = 0, pls: tuple | None = None) -> None:
             """Expand the label; ``z``: its Λ less the penalties of its set (the walk bound's part);
             ``lz``: the LP's ``Z`` less the penalties of its path;
             ``up``: the parent's items for :meth:`child_upper` if it built them, ``last``: the area surveyed last."""
@@ -376,7 +378,7 @@ class LabelSearch:
                 end = ending(p, used)
                 if end is not None and lam + end[0] > best[0]:
                     best[0], best[1], best[2] = lam + end[0], tuple(path), end[1]
-            children, items, mb = [], None, None
+            children, items, ls = [], None, None
             rem, thr = energy - used, best[0] + 1
             for b, n, q, de, dl, dz, col, lpen, lpt in moves[p]:
                 if done & b or de > rem:
@@ -385,9 +387,10 @@ class LabelSearch:
                     counts[1] += 1
                     continue
                 if use_lpc:
-                    if mb is None:
-                        tot, mb = left(done)
-                    if lz - lpen - (tot - mb[b]) < thr:
+                    if ls is None:
+                        ls = left(done) if pls is None else derive(pls, last, done)
+                        tot, mb = ls[0], ls[1]
+                    if lz - lpen - (tot - mb[b][0]) < thr:
                         counts[1] += 1
                         continue
                 z2 = z + dz
@@ -396,7 +399,7 @@ class LabelSearch:
                     counts[1] += 1
                     continue
                 d2, u, l2 = done | b, used + de, lam + dl
-                ub = upper(d2, q, u, l2) if use_bound else -NO
+                ub = upper(d2, q, u, l2) if knap else -NO
                 if wub < ub:
                     ub = wub
                 if ub >= thr and counts[0] > shared_after:
@@ -433,7 +436,7 @@ class LabelSearch:
                     counts[1] += 1
                     continue
                 path.append(n)
-                expand(d2, q, u, l2, z2, lz2, items, d2 & ~done)
+                expand(d2, q, u, l2, z2, lz2, items, d2 & ~done, ls)
                 path.pop()
 
         proven = True
@@ -488,7 +491,8 @@ def _walk_stage(search: LabelSearch, wb: WalkBound, inc: Outcome, deadline: Dead
             if not lp.ok:
                 lp = None
             elif inc.lambda_ is not None:
-                search = search.restricted(lp.fixed(inc.lambda_, LP_MARGIN))
+                lp, must = _probed(lp, inc.lambda_, deadline)
+                search = search.restricted(lp.fixed(inc.lambda_, LP_MARGIN), must)
         out = _added(search.run(deadline, inc, use_dominance=dominance, walk=wb, limit=None if last else limit,
                                 lp=lp), inc)
         if lp is not None:
@@ -497,6 +501,23 @@ def _walk_stage(search: LabelSearch, wb: WalkBound, inc: Outcome, deadline: Dead
             return out
         inc = out
     raise AssertionError("the last round is unlimited")
+
+
+def _probed(lp: LPBound, incumbent: int, deadline: Deadline) -> tuple[LPBound, int]:
+    """Probing: an area whose LP with it left out bounds below ``incumbent + 1`` is in every better plan. Tried on
+    the :data:`PROBES` areas the LP surveys least but not at all; returns the LP with those areas in (solved) and
+    their bits."""
+    must = 0
+    order = sorted((y, b) for b, y in lp.y.items() if 0.01 < y < 0.99)
+    for _y, b in order[:PROBES]:
+        out = lp.fixing(b, 0)
+        out.solve(rounds=PROBE_ROUNDS, deadline=deadline)  # any round's Z bounds: a few suffice for a probe
+        if out.ok and math.floor(out.value + LP_MARGIN) < incumbent + 1:
+            nxt = lp.fixing(b, 1)
+            nxt.solve(deadline=deadline)
+            if nxt.ok:
+                lp, must = nxt, must | b
+    return lp, must
 
 
 def _first_per_source(ways: list[tuple[int, int]]) -> list[tuple[int, int]]:
@@ -533,6 +554,9 @@ LP_BOUND = True
 LP_ROUND = 2
 LP_MARGIN = 1e-3
 LP_CHILD = True
+PROBES = 4
+PROBE_ROUNDS = 3
+WITH_LP_KNAPSACK = True
 #: improve the first search's plan by local search (:mod:`.local_search`) before the walk stage
 LOCAL_SEARCH = True
 

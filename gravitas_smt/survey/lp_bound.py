@@ -23,6 +23,7 @@ on the support graph over areas.
 
 from __future__ import annotations
 
+import copy
 import math
 from typing import TYPE_CHECKING
 
@@ -177,18 +178,18 @@ class LPBound:
         :attr:`tail` from the last solution's duals and return ``Z`` (``inf`` when the solver failed)."""
         res = None
         self.rounds = 0
-        for _ in range(rounds):
+        for k in range(rounds):
             deadline.check()
             self.rounds += 1
             a_ub, b_ub = self._ub()
             res = linprog(-self.c, A_ub=a_ub, b_ub=b_ub, A_eq=self.a_eq, b_eq=self.b_eq,
                           bounds=(0, None), method="highs-ds", options={"presolve": False})
-            if res.status != 0 or self._separate(res.x) == 0:
+            if res.status != 0 or k == rounds - 1 or self._separate(res.x) == 0:
                 break
+            res = None  # cuts were added: this solution is not the last LP's
         if res is None or res.status != 0:
             self.ok = False
             return self.value
-        a_ub, b_ub = self._ub()
         u_ub = np.maximum(0.0, -res.ineqlin.marginals)
         u_eq = -res.eqlin.marginals
         r = self.c - a_ub.T @ u_ub - self.a_eq.T @ u_eq
@@ -196,9 +197,23 @@ class LPBound:
         self.pen = np.maximum(0.0, -r)
         nf, npts = len(self.free_bits), len(self.pts)
         self.pi = {b: float(v) for b, v in zip(self.free_bits, u_ub[1:1 + nf], strict=True)}
+        y = np.zeros(len(self.anode) + 1)
+        np.add.at(y, self.dst_node[:self.nmoves], res.x[:self.nmoves])
+        self.y = {b: float(y[k]) for b, k in self.anode.items()}  # how often the LP's solution surveys each area
         self._tails()
         self.ok = True
         return self.value
+
+    def fixing(self, b: int, value: int) -> LPBound:
+        """This LP (its cuts so far too) with area ``b`` surveyed exactly ``value`` (0 or 1) times, not solved: its
+        ``Z`` bounds the plans that survey ``b`` (``value`` 1) or leave it out (0)."""
+        out = copy.copy(self)
+        row = np.r_[(self.dst_node[:self.nmoves] == self.anode[b]).astype(float), np.zeros(self.nv - self.nmoves)]
+        out.a_eq = vstack([self.a_eq, csr_array(row[None, :])]).tocsr()
+        out.b_eq = np.r_[self.b_eq, float(value)]
+        out.cut_rows = list(self.cut_rows)
+        out.ok, out.value = False, float("inf")
+        return out
 
     def _tails(self) -> None:
         """Per point the least penalty of any way to an ending (moves and the ending), sets and energy ignored."""
@@ -219,17 +234,19 @@ class LPBound:
         self.tail = {p: float(tail[k]) for k, p in enumerate(self.pts)}
 
     def left_of(self, s: LabelSearch):
-        """``left(done)`` for the child bound of the labels of ``s`` (a search on this LP's tables, or on a
-        subset of their moves) with set ``done``: ``(total, per)``, where ``per[b]`` is for each area ``b``
-        outside ``done`` the least a plan pays for it, its least penalty of a move in from an area outside
-        ``done`` or its row's dual (what leaving it out costs; a critical area must be in), and ``total``
-        their sum with the least penalty of an ending from a point of an area outside ``done``.
+        """``(left, derive)`` for the child bound of the labels of ``s`` (a search on this LP's tables, or on a
+        subset of their moves). ``left(done)`` is ``(total, per, ...)``, where ``per[b]`` is for each area
+        ``b`` outside ``done`` ``(m, source)``: ``m`` the least a plan pays for ``b``, its least penalty of a
+        move in from an area outside ``done`` (``source``) or its row's dual (what leaving it out costs; a
+        critical area must be in; ``source`` 0), and ``total`` their sum with the least penalty of an
+        ending from a point of an area outside ``done``; ``derive(it, c, done)`` is the same from ``it``, the
+        answer for ``done`` less the area ``c`` (only the areas whose way in was from ``c`` are looked at).
 
         A child of such a label that surveyed ``b`` (at an exit of ``b``, outside ``done``) goes on with
         moves from areas outside ``done``: every area ``a`` it surveys later has one move in, from such an
         area, and every other area outside ``done`` it leaves out (paying ``a``'s dual in the identity of the
-        module docstring); its ending is one column more. So its plans pay at least ``total - per[b]`` more
-        than its path: bound ``Z - P - (total - per[b])``.
+        module docstring); its ending is one column more. So its plans pay at least ``total - per[b][0]``
+        more than its path: bound ``Z - P - (total - per[b][0])``.
         """
         owner, bitof, pen = s.prob.owner, s.bit, self.pen.tolist()
         ways: dict[int, list[tuple[float, int]]] = {b: [] for b in bitof.values()}
@@ -243,30 +260,36 @@ class LPBound:
             for cols in (self.stop_col, self.rend_col):
                 if p in cols:
                     ends[sb] = min(ends.get(sb, math.inf), pen[cols[p]])
-        areas = [(b, math.inf if b & s.critical else self.pi.get(b, 0.0), _first_per_source(sorted(w)))
-                 for b, w in sorted(ways.items())]
+        out = {b: math.inf if b & s.critical else self.pi.get(b, 0.0) for b in ways}
+        # per area its ways in that beat leaving it out, the least per source area, least first
+        into = {b: [w for w in _first_per_source(sorted(ws)) if w[0] < out[b]] for b, ws in ways.items()}
         endings = sorted((v, b) for b, v in ends.items())
 
-        def left(done: int) -> tuple[float, dict[int, float]]:
-            per, total = {}, 0.0
-            for b, out, ws in areas:
-                if done & b:
-                    continue
-                m = out
-                for pe, sb in ws:
-                    if pe >= m:
-                        break
-                    if not done & sb:
-                        m = pe
-                        break
-                per[b] = m
-                total += m
-            for pe, sb in endings:
-                if not done & sb:
-                    return total + pe, per
-            return math.inf, per
+        def first(b: int, done: int) -> tuple[float, int]:
+            for way in into[b]:
+                if not done & way[1]:
+                    return way
+            return out[b], 0
 
-        return left
+        def ending(done: int) -> tuple[float, int]:
+            for way in endings:
+                if not done & way[1]:
+                    return way
+            return math.inf, 0
+
+        def left(done: int) -> tuple[float, dict[int, tuple[float, int]], float, int]:
+            per = {b: first(b, done) for b in into if not done & b}
+            end = ending(done)
+            return sum(m for m, _ in per.values()) + end[0], per, *end
+
+        def derive(it: tuple, c: int, done: int) -> tuple[float, dict[int, tuple[float, int]], float, int]:
+            _total, per, end, esrc = it
+            per = {b: first(b, done) if way[1] == c else way for b, way in per.items() if b != c}
+            if esrc == c:
+                end, esrc = ending(done)
+            return sum(m for m, _ in per.values()) + end, per, end, esrc
+
+        return left, derive
 
     def fixed(self, incumbent: int, margin: float):
         """``keep(point, option)``: whether a plan with Λ above ``incumbent`` may take that move: the least
@@ -333,3 +356,4 @@ def _first_per_source(ways: list[tuple[float, int]]) -> list[tuple[float, int]]:
             seen |= way[1]
             out.append(way)
     return out
+

@@ -1,0 +1,191 @@
+"""The LP bound of the label search: admissible on every path, under fixings, and wrong variants are caught."""
+
+from __future__ import annotations
+
+import math
+
+import numpy as np
+import pytest
+from mission.random_missions import random_mission
+from oracle import oracle
+from survey.test_labels import searches
+
+from gravitas_smt import planning
+from gravitas_smt.mission.tables import START
+from gravitas_smt.survey import labels
+from gravitas_smt.survey.labels import NO, LabelSearch
+from gravitas_smt.survey.lp_bound import LPBound
+
+
+def _paths(s: LabelSearch):
+    """Every label of the search as a path, without pruning: (moves as (point, option), surveyed bits, position,
+    best Λ of a plan that extends it (``NO``: none))."""
+    out = []
+
+    def go(path, done, p, used, lam):
+        best = NO
+        if done & s.critical == s.critical:
+            end = s.ending(p, used)
+            if end is not None:
+                best = lam + end[0]
+        for b, n, q, de, dl in s.moves[p]:
+            if not done & b and used + de <= s.energy:
+                best = max(best, go([*path, (p, n, b)], done | b, q, used + de, lam + dl))
+        out.append((path, done, p, best))
+        return best
+
+    go([], 0, START, 0, 0)
+    return out
+
+
+def _solved(s: LabelSearch) -> LPBound | None:
+    """The solved LP of ``s``; ``None`` when it fails, which it may only where no plan exists."""
+    lp = LPBound(s)
+    lp.solve()
+    if not lp.ok:
+        assert _best_of(s, lambda done: True) == NO
+        return None
+    return lp
+
+
+def _violations(s: LabelSearch, lp: LPBound, child: bool = True) -> list:
+    """The paths whose LP bounds (the path bound, and the child bound from the parent's set) are below the best plan
+    that extends them."""
+    left, derive = lp.left_of(s)
+    bad = []
+    for path, done, q, best in _paths(s):
+        if best == NO:
+            continue
+        paid = sum(lp.pen[lp.col[(p, n)]] for p, n, _ in path)
+        bounds = [lp.value - paid - lp.tail[q]]
+        if child and path:
+            parent = done & ~path[-1][2]
+            total, per = left(parent)[:2]
+            bounds.append(lp.value - paid - (total - per[path[-1][2]][0]))
+        if min(bounds) + labels.LP_MARGIN < best:
+            bad.append((path, best, bounds))
+    return bad
+
+
+def test_the_lp_bounds_are_never_below_the_best_completion():
+    n = 0
+    for m, level, s in searches():
+        lp = _solved(s)
+        if lp is not None:
+            assert not _violations(s, lp), (m.name, level)
+            n += 1
+    assert n >= 25
+
+
+def test_derived_child_items_equal_the_items_built_afresh():
+    for _, _, s in searches(range(300, 310)):
+        lp = _solved(s)
+        if lp is None:
+            continue
+        left, derive = lp.left_of(s)
+        for path, done, _q, _best in _paths(s):
+            if path:
+                c = path[-1][2]
+                got, want = derive(left(done & ~c), c, done), left(done)
+                assert got[1] == want[1] and got[2:] == want[2:] and math.isclose(got[0], want[0], abs_tol=1e-9)
+
+
+def _wrong_cut(self, inside: np.ndarray, k: int) -> None:
+    """A wrong subtour cut: ``in(S) >= 2 y_k`` (a plan enters ``S`` once)."""
+    nm = self.nmoves
+    dst, src = self.dst_node[:nm], self.src_node[:nm]
+    row = 2.0 * (dst == k) - (inside[dst] & ~inside[src])
+    self.cut_rows.append(np.r_[row, np.zeros(self.nv - nm)])
+    self.cuts += 1
+
+
+def test_wrong_lp_bounds_are_caught(monkeypatch):
+    caught_cut = caught_dearest = 0
+    for _, _, s in searches():
+        # the child bound with each area's dearest way in instead of its least
+        lp = _solved(s)
+        if lp is None:
+            continue
+        left, derive = lp.left_of(s)
+
+        def dearest(done, left=left):
+            total, per, *rest = left(done)
+            return total + sum(m for m, _ in per.values() if m != math.inf), per, *rest
+
+        lp.left_of = lambda s, dearest=dearest, derive=derive: (dearest, derive)
+        caught_dearest += bool(_violations(s, lp))
+    monkeypatch.setattr(LPBound, "_cut", _wrong_cut)
+    for _, _, s in searches():
+        lp = LPBound(s)
+        lp.solve()
+        caught_cut += lp.ok and bool(_violations(s, lp, child=False))
+    assert caught_cut and caught_dearest
+
+
+def _best_of(s: LabelSearch, want) -> int:
+    best = NO
+
+    def go(done, p, used, lam):
+        nonlocal best
+        if done & s.critical == s.critical and want(done):
+            end = s.ending(p, used)
+            if end is not None:
+                best = max(best, lam + end[0])
+        for b, _n, q, de, dl in s.moves[p]:
+            if not done & b and used + de <= s.energy:
+                go(done | b, q, used + de, lam + dl)
+
+    go(0, START, 0, 0)
+    return best
+
+
+def test_the_lp_with_an_area_fixed_bounds_the_plans_with_it_fixed():
+    n = 0
+    for _, _, s in searches(range(300, 312), n=4):
+        lp = _solved(s)
+        if lp is None:
+            continue
+        for b in s.bit.values():
+            for value in (0, 1):
+                fixed = lp.fixing(b, value)
+                fixed.solve()
+                best = _best_of(s, lambda done, b=b, value=value: bool(done & b) == bool(value))
+                if fixed.ok and best != NO:
+                    assert fixed.value + labels.LP_MARGIN >= best
+                    n += 1
+    assert n >= 40
+
+
+def test_fixed_moves_keep_every_better_plan():
+    for m, level, s in searches(range(300, 312), n=4):
+        lp = _solved(s)
+        opt = oracle(m, level)[1]
+        if lp is None or opt is None:
+            continue
+        keep = lp.fixed(opt - 1, labels.LP_MARGIN)  # a plan better than opt - 1: the optimum itself
+        kept = s.restricted(keep)
+        assert _best_of(kept, lambda done: True) == opt, (m.name, level)
+
+
+@pytest.mark.parametrize("level", [1, 2])
+def test_with_the_lp_from_the_first_round_equals_the_oracle(monkeypatch, level):
+    monkeypatch.setattr(labels, "FIRST_LABELS", 1)
+    monkeypatch.setattr(labels, "LP_ROUND", 0)
+    used = 0
+    for seed in range(500, 530):
+        m = random_mission(seed, 2 + seed % (4 if level == 1 else 3))
+        r = planning.plan(m, level, engine="labels")  # replayed on the model, or it raises
+        assert (r.status.value, r.lambda_) == oracle(m, level)[:2], (seed, level)
+        used += "LP bound" in r.stats.search
+    assert used >= 10
+
+
+@pytest.mark.slow
+@pytest.mark.parametrize("level,n", [(1, 5), (1, 6), (2, 3), (2, 4)])
+def test_with_the_lp_many_missions_equal_the_oracle(monkeypatch, level, n):
+    monkeypatch.setattr(labels, "FIRST_LABELS", 1)
+    monkeypatch.setattr(labels, "LP_ROUND", 0)
+    for seed in range(2200, 2230):
+        m = random_mission(seed, n)
+        r = planning.plan(m, level, engine="labels")
+        assert (r.status.value, r.lambda_) == oracle(m, level)[:2], (seed, level)
