@@ -21,6 +21,7 @@ VARIANTS: dict[str, tuple[str, dict]] = {
     # the mission's GTN through the task-level encodings with the generic analysis alone
     "gtn-smt-bare": ("gtn-smt", {"providers": False}),
     "labels-nochild": ("labels", {"child": False}),  # without the child bound of large searches
+    "labels-nolp": ("labels", {"lp": False}),  # without the LP bound of the walk stage's last round
 }
 
 

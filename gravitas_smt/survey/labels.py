@@ -32,7 +32,13 @@ drops a label when
   :data:`SHARED_AFTER` labels a third bound is added
   (:meth:`LabelSearch.child_upper`): the same knapsack with each area's way in
   only from the label's position or an area not yet surveyed, tighter deep in
-  the tree where an area's near neighbours are surveyed.
+  the tree where an area's near neighbours are surveyed. The walk stage's
+  last round adds the LP bound of :mod:`.lp_bound` (the route's linear
+  relaxation with subtour cuts, as reduced costs: a path bound, a child bound
+  over the areas left, both two subtractions a child); before it, the moves and
+  areas the LP shows no plan better than the incumbent can use are dropped or
+  made critical (reduced-cost fixing, probing), so that round looks only for
+  plans better than the incumbent, which it keeps otherwise.
 
 Both rules keep some optimal plan, so a finished search is a proof. The
 numbers behind the choice of this engine, and what was tried:
@@ -360,7 +366,6 @@ class LabelSearch:
             lz0, left, derive = math.inf, None, None
         stop_at = limit if limit is not None else -1
         use_lpc = left is not None and LP_CHILD
-        knap = use_bound and (left is None or WITH_LP_KNAPSACK)
         shared, derived, child_upper = self.shared, self.derived, self.child_upper
         shared_after = (SHARED_AFTER if self.child else -NO) if use_bound and bound_fn is None else -NO  # -NO: never
 
@@ -399,7 +404,7 @@ class LabelSearch:
                     counts[1] += 1
                     continue
                 d2, u, l2 = done | b, used + de, lam + dl
-                ub = upper(d2, q, u, l2) if knap else -NO
+                ub = upper(d2, q, u, l2) if use_bound else -NO
                 if wub < ub:
                     ub = wub
                 if ub >= thr and counts[0] > shared_after:
@@ -505,7 +510,7 @@ def _walk_stage(search: LabelSearch, wb: WalkBound, inc: Outcome, deadline: Dead
 
 def _probed(lp: LPBound, incumbent: int, deadline: Deadline) -> tuple[LPBound, int]:
     """Probing: an area whose LP with it left out bounds below ``incumbent + 1`` is in every better plan. Tried on
-    the :data:`PROBES` areas the LP surveys least but not at all; returns the LP with those areas in (solved) and
+    the :data:`PROBES` areas the LP surveys least, but more than never; returns the LP with those areas in (solved) and
     their bits."""
     must = 0
     order = sorted((y, b) for b, y in lp.y.items() if 0.01 < y < 0.99)
@@ -541,22 +546,24 @@ class _Limit(Exception):
 #: labels searched with the knapsack bound alone before the walk bound is built (small missions end here)
 FIRST_LABELS = 300
 #: the walk stage's rounds: subgradient steps on the penalties by then, labels that round's search may take
-WALK_ROUNDS: tuple[tuple[int, int | None], ...] = ((6, 500), (13, 2000), (20, None))
+WALK_ROUNDS: tuple[tuple[int, int | None], ...] = ((6, 500), (13, 2000), (20, 8000), (20, None))
 #: the first subgradient step's factor (Polyak's rule: 0 < theta <= 2)
 WALK_THETA = 2.0
 #: labels a search expands before it adds :meth:`LabelSearch.child_upper` (ways in only from areas not
 #: surveyed) to a child's bounds: ~20 µs a label, it pays only in large searches (the decision record)
 SHARED_AFTER = 100_000
-#: the LP bound (:mod:`.lp_bound`) in the walk stage; its margin for the rounding of its floats
+#: the LP bound (:mod:`.lp_bound`) in the walk stage
 LP_BOUND = True
-#: the first round of :data:`WALK_ROUNDS` that adds it (and always the last): its LP costs 10-70 ms at Level 1
-#: with 20 areas, more than the searches the first rounds end
-LP_ROUND = 2
+#: the first round of :data:`WALK_ROUNDS` that adds it (the last always does): its LP costs 10-70 ms at Level 1
+#: with 20 areas and more at Level 2, more than searches of up to ~10 000 labels, which the rounds before end
+LP_ROUND = 3
+#: added to the LP's Z: its bounds are sums of floats (penalties of ~1e3, Z of ~1e5)
 LP_MARGIN = 1e-3
+#: the LP's child bound (:meth:`.lp_bound.LPBound.left_of`) on top of its path bound
 LP_CHILD = True
+#: probing: the LP's fractional areas tried (each one LP of at most PROBE_ROUNDS rounds of cuts)
 PROBES = 4
 PROBE_ROUNDS = 3
-WITH_LP_KNAPSACK = True
 #: improve the first search's plan by local search (:mod:`.local_search`) before the walk stage
 LOCAL_SEARCH = True
 
