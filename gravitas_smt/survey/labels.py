@@ -488,9 +488,11 @@ def _walk_stage(search: LabelSearch, wb: WalkBound, inc: Outcome, deadline: Dead
             wb.optimise(inc.lambda_, iters=steps, deadline=deadline, theta=WALK_THETA)
         else:
             wb.more(inc.lambda_, steps - wb.steps, deadline)
-        last = k == len(WALK_ROUNDS) - 1 or wb.settled
+        # settled (the steps reached the incumbent or found no direction): no more steps, but the searches keep
+        # their limits, so that a search that grows large still gets the LP round
+        last = k == len(WALK_ROUNDS) - 1 or (wb.settled and not use_lp)
         lp = None
-        if use_lp and (last or k >= LP_ROUND):
+        if use_lp and k >= LP_ROUND:
             lp = LPBound(search)
             lp.solve(deadline=deadline)
             if not lp.ok:
