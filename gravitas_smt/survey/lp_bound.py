@@ -101,7 +101,6 @@ class LPBound:
         crit = np.array([bool(b & s.critical) for b in bits], dtype=bool)
         self.a_eq = vstack([self.a_eq, area_rows[crit]]).tocsr()
         self.b_eq = np.r_[self.b_eq, np.ones(int(crit.sum()))]
-        self.crit_bits = [b for b, c in zip(bits, crit, strict=True) if c]
         self.free_bits = [b for b, c in zip(bits, crit, strict=True) if not c]
         self.base_ub = vstack([csr_array(np.array([energy], dtype=float)), area_rows[~crit]]).tocsr()
         self.base_b = np.r_[float(s.energy), np.ones(int((~crit).sum()))]
@@ -195,7 +194,7 @@ class LPBound:
         r = self.c - a_ub.T @ u_ub - self.a_eq.T @ u_eq
         self.value = float(u_ub @ b_ub + u_eq @ self.b_eq + np.maximum(r, 0.0).sum())
         self.pen = np.maximum(0.0, -r)
-        nf, npts = len(self.free_bits), len(self.pts)
+        nf = len(self.free_bits)
         self.pi = {b: float(v) for b, v in zip(self.free_bits, u_ub[1:1 + nf], strict=True)}
         y = np.zeros(len(self.anode) + 1)
         np.add.at(y, self.dst_node[:self.nmoves], res.x[:self.nmoves])

@@ -8,13 +8,13 @@ import numpy as np
 import pytest
 from mission.random_missions import random_mission
 from oracle import oracle
-from survey.test_labels import searches
 
 from gravitas_smt import planning
 from gravitas_smt.mission.tables import START
 from gravitas_smt.survey import labels
 from gravitas_smt.survey.labels import NO, LabelSearch
 from gravitas_smt.survey.lp_bound import LPBound
+from survey.test_labels import searches
 
 
 def _paths(s: LabelSearch):
