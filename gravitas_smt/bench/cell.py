@@ -26,6 +26,7 @@ VARIANTS: dict[str, tuple[str, dict]] = {
     "smt-heur": ("smt", {"labels_start": False, "walk": False}),
     "smt-root": ("smt", {"walk_depth": 0}),
     "smt-noquick": ("smt", {"quick": 0.0}),  # QF_LIA from the start, no plain-solver stage
+    "labels-nolp": ("labels", {"lp": False}),  # without the LP bound of the walk stage's last round
 }
 
 
