@@ -52,6 +52,8 @@ VARIANTS.update({f"maxsat-{k}": ("maxsat", {"encoding": v}) for k, v in {
     # linear search's solver and PB encoding
     "rc2": {"method": "rc2"}, "lsu-cd15": {"lsu": {"solver": "cd15"}}, "lsu-g4": {"lsu": {"solver": "g4"}},
     "lsu-totalizer": {"lsu": {"pb": "totalizer"}}, "lsu-adder": {"lsu": {"pb": "adder"}},
+    # without the leaf-level window dominance (docs/decisions/2026-12-17-maxsat-vs-smt.md)
+    "nodom": {"dominance": False}, "lsu-cd195": {"lsu": {"solver": "cd195"}},
 }.items()})
 
 CHILD = r"""

@@ -83,6 +83,15 @@ PB_ENCODINGS = ("binmerge", "totalizer", "adder", "bdd", "seqcounter", "sortnetw
 LSU_STEP = 1
 #: the default first polarity of RC2's solver (:class:`TaskMaxSAT`'s ``phases``)
 PHASES = None
+#: window dominance over the leaves (:meth:`TaskMaxSAT._find_dominance`) on by default, and the
+#: window lengths it examines
+DOMINANCE = True
+WINDOW_SIZES = (2, 3)
+#: most windows of leaves examined (any subset of the dominated windows is sound to forbid)
+DOMINANCE_WINDOW_LIMIT = 200_000
+
+
+_UNSET = object()  # a cell the start of a window leaves open
 
 
 class NotApplicable(OptionError):
@@ -292,7 +301,8 @@ class TaskMaxSAT:
     """The weighted CNF of one :class:`TaskProblem`; :meth:`solve` runs the linear search or RC2."""
 
     def __init__(self, prob: TaskProblem, *, invariants: bool = True, method: str = METHOD,
-                 rc2: dict | None = None, lsu: dict | None = None, phases=PHASES) -> None:
+                 rc2: dict | None = None, lsu: dict | None = None, phases=PHASES,
+                 dominance=DOMINANCE) -> None:
         t0 = time.process_time()
         if method not in METHODS:
             raise OptionError(f"unknown maxsat method {method!r}; choose one of {', '.join(METHODS)}")
@@ -427,6 +437,13 @@ class TaskMaxSAT:
         if invariants:
             self._find_invariants()
         self._resource_tops()
+        #: forbidden windows (:meth:`_find_dominance`): (edge indices, leaf indices) per window
+        self.forbidden: list[tuple[tuple[int, ...], tuple[int, ...]]] = []
+        self.dominance_seconds = 0.0
+        if dominance:
+            t1 = time.process_time()
+            self._find_dominance(tuple(dominance) if not isinstance(dominance, bool) else WINDOW_SIZES)
+            self.dominance_seconds = time.process_time() - t1
         self._encode(goal_leaves)
         self.encode_seconds = time.process_time() - t0
 
@@ -511,6 +528,191 @@ class TaskMaxSAT:
                 if out is not False and breaks(cube):
                     lv[i] = (cube, False)
                     self.unreachable += 1
+
+    # ---------------------------------------------------------------- window dominance
+    def _find_dominance(self, sizes: tuple[int, ...]) -> None:
+        """Windows of consecutive leaf executions that another order of the same tasks does at least as well.
+
+        A window ``W`` is ``m`` consecutive steps: automaton edges ``e_1..e_m`` from configuration
+        ``q`` to ``q'`` and, for each, the leaf of its task that fires (so the discrete cells its
+        cubes read are fixed, ``σ``, and every outcome is a number). An alternative ``A`` (edges
+        ``e'_1..e'_m`` from ``q`` to ``q'`` whose tasks are a permutation of ``W``'s) *dominates*
+        ``W`` when, from every state where ``W`` runs: the leaf of each of ``A``'s tasks is fixed
+        by ``σ`` and ``A``'s writes and fires (no fault); ``A`` ends in the same discrete values;
+        for each counted resource, ``A``'s prefix needs are no larger and it ends with no less;
+        and ``Λ_A > Λ_W``, or ``Λ_A = Λ_W`` and ``A``'s edge sequence is lexicographically
+        smaller (:func:`_beats`). Counted resources are monotone (guards only ``r >= a``, amounts
+        free of resources), so the rest of a plan runs the same leaves after ``A`` from no less
+        of every resource and reaches the goal with no less Λ. Among the best plans take the
+        lexicographically first: replacing a dominated window would give a plan of the same
+        length that is better or earlier, so that plan contains no dominated window, and all
+        of them may be excluded together (as clauses over the step's edge and leaf literals).
+        Whatever the check cannot fix (a cube reading a cell ``σ`` leaves open) dominates nothing.
+        """
+        aut = self.prob.automaton
+        edges = aut.edges
+        out_of: dict[int, list[int]] = {}
+        for k, e in enumerate(edges):
+            out_of.setdefault(e.src, []).append(k)
+        leaves = self.leaves
+        live = {t: [i for i, (_, o) in enumerate(leaves[t]) if isinstance(o, _Ok)] for t in self.tasks}
+        live_set = {t: set(v) for t, v in live.items()}
+        resources = self.resources
+        found: list[tuple[tuple[int, ...], tuple[int, ...]]] = []
+        budget = [DOMINANCE_WINDOW_LIMIT]
+
+        def fire(state: dict, sigma: dict | None, t: str, i: int):
+            """The state after leaf ``i`` of ``t`` (``sigma`` collects what the start must fix), or None."""
+            cube, out = leaves[t][i]
+            for o, v in cube.items():
+                if o in state:
+                    if state[o] != v:
+                        return None
+                elif sigma is None:
+                    return None
+            st = dict(state)
+            for o, v in cube.items():
+                if o not in st:
+                    sigma[o] = v
+                    st[o] = v
+            for o, v in out.writes:
+                st[o] = v
+            return st
+
+        reads = {t: sorted({o for cube, _ in leaves[t] for o in cube}) for t in self.tasks}
+        memo: dict[tuple, int | None] = {}
+
+        def which(state: dict, t: str):
+            """The leaf of ``t`` that fires in ``state`` (its cube fixed by ``state``), or None."""
+            key = (t, *(state.get(o, _UNSET) for o in reads[t]))
+            if key in memo:
+                return memo[key]
+            found = None
+            for i, (cube, _) in enumerate(leaves[t]):
+                ok = True
+                for o, v in cube.items():
+                    if o not in state:
+                        memo[key] = None
+                        return None  # the start does not fix what this leaf reads
+                    if state[o] != v:
+                        ok = False
+                        break
+                if ok:
+                    found = i if isinstance(leaves[t][i][1], _Ok) else None
+                    break
+            memo[key] = found
+            return found
+
+        def summary(seq: list[tuple[str, int]]):
+            """Per resource ``(need, kind, value)``: the start needs ``r >= need``; the end is
+            ``r + value`` ("a") or ``value`` ("c"); None when it can never run."""
+            res = {}
+            for r in resources:
+                need, off, const = None, 0, None
+                for t, i in seq:
+                    out = leaves[t][i][1]
+                    req = dict(out.req).get(r, 0)
+                    if const is None:
+                        if req > 0 or need is not None:
+                            need = req - off if need is None else max(need, req - off)
+                    elif const < req:
+                        return None
+                    for name, kind, v in out.res:
+                        if name != r:
+                            continue
+                        if kind == "s":
+                            const = v
+                        elif const is None:
+                            off += v
+                        else:
+                            const += v
+                res[r] = (need, "a", off) if const is None else (need, "c", const)
+            return res
+
+        alt_memo: dict[tuple[int, ...], list[tuple[int, ...]]] = {}
+
+        def alts(q: int, left: list[str], acc: tuple[int, ...], last: int):
+            """Edge chains from ``q`` to ``last`` whose tasks are ``left`` in some order."""
+            if not left:
+                if q == last:
+                    yield acc
+                return
+            for k in out_of.get(q, ()):
+                t = edges[k].task
+                if t in left:
+                    rest = list(left)
+                    rest.remove(t)
+                    yield from alts(edges[k].dst, rest, (*acc, k), last)
+
+        def check(chain: tuple[int, ...], picks: tuple[int, ...], sigma: dict, end: dict) -> None:
+            wseq = [(edges[k].task, i) for k, i in zip(chain, picks, strict=True)]
+            wsum = summary(wseq)
+            if wsum is None:
+                return
+            wlam = sum(leaves[t][i][1].lam for t, i in wseq)
+            tasks = sorted(edges[k].task for k in chain)
+            written = set()
+            for t, i in wseq:
+                written.update(o for o, _ in leaves[t][i][1].writes)
+
+            if chain not in alt_memo:
+                alt_memo[chain] = list(alts(edges[chain[0]].src, tasks, (), edges[chain[-1]].dst))
+            for alt in alt_memo[chain]:
+                if alt == chain:
+                    continue
+                lex = alt < chain
+                st, seq, aw = dict(sigma), [], set()
+                for k in alt:
+                    t = edges[k].task
+                    i = which(st, t)
+                    if i is None:
+                        break
+                    seq.append((t, i))
+                    aw.update(o for o, _ in leaves[t][i][1].writes)
+                    st = fire(st, None, t, i)
+                    if st is None:
+                        break
+                else:
+                    if any(st.get(o, sigma.get(o)) != end.get(o, sigma.get(o)) or
+                           (o not in sigma and (o not in written or o not in aw)) for o in written | aw):
+                        continue
+                    alam = sum(leaves[t][i][1].lam for t, i in seq)
+                    if not _beats(alam, wlam, lex):
+                        continue
+                    asum = summary(seq)
+                    if asum is not None and _no_worse(asum, wsum):
+                        found.append((chain, picks))
+                        return
+
+        def extend(m: int, chain: tuple[int, ...], picks: tuple[int, ...], sigma: dict, state: dict) -> None:
+            if len(chain) == m:
+                budget[0] -= 1
+                if budget[0] >= 0 and not any((chain[a:b], picks[a:b]) in done
+                                              for a in range(m) for b in range(a + 2, m + 1) if b - a < m):
+                    check(chain, picks, sigma, state)
+                return
+            if len(chain) >= 2 and (chain, picks) in done:
+                return  # a window that holds a forbidden one is excluded already
+            q = edges[chain[-1]].dst if chain else aut.initial
+            starts = out_of.get(q, ()) if chain else range(len(edges))
+            for k in starts:
+                t = edges[k].task
+                if all(o in state for o in reads[t]):  # the state fixes the leaf
+                    i = which(state, t)
+                    if i is not None and i in live_set[t]:
+                        extend(m, (*chain, k), (*picks, i), sigma, fire(state, None, t, i))
+                    continue
+                for i in live[t]:
+                    sg = dict(sigma)
+                    st = fire(state, sg, t, i)
+                    if st is not None:
+                        extend(m, (*chain, k), (*picks, i), sg, st)
+
+        done: set = set()
+        for m in sorted(sizes):
+            extend(m, (), (), {}, {})
+            done = set(found)
+        self.forbidden = found
 
     # ---------------------------------------------------------------- leaves
     def _outcome(self, n, probe, ops, offs, need, req):
@@ -634,6 +836,8 @@ class TaskMaxSAT:
         self.faults: list[tuple[int, str, int, str]] = []
         used_prev = True
         gains: dict[str, list[tuple[int, int, int]]] = {}  # task -> (step, leaf literal, change of Λ)
+        #: every leaf literal with its own change of Λ (a plan's exact Λ from its model)
+        self.y_lambda: list[tuple[int, int]] = []
         for j in range(H):
             xs = [cnf.var(("x", k, j)) for k in range(len(aut.edges))]
             self.x.append(xs)
@@ -689,6 +893,7 @@ class TaskMaxSAT:
                             if v > 0:
                                 res_step[r]["jump"].append(y)
                     gains.setdefault(t, []).append((j, y, out.lam))
+                    self.y_lambda.append((y, out.lam))
                 cnf.add([-fire, *alts])
             # frame: a cell no leaf of this step writes keeps its value
             for o, vals in dom.items():
@@ -719,6 +924,13 @@ class TaskMaxSAT:
                         cnf.add([-y, dc])
                     for x in range(1, top + 1):
                         cnf.add([-dc, _neg(self.at_least(r, j + 1, x)), self.at_least(r, j, x + c)])
+        # window dominance: no dominated window of leaves at any step
+        for chain, picks in self.forbidden:
+            for j in range(H - len(chain) + 1):
+                clause = []
+                for d, (k, i) in enumerate(zip(chain, picks, strict=True)):
+                    clause += [-self.x[j + d][k], -cnf.var(("y", aut.edges[k].task, j + d, i))]
+                cnf.add(clause)
         # implied: each task executes at most its bound's times
         if prob.complete:
             for t in self.tasks:
@@ -863,7 +1075,8 @@ class TaskMaxSAT:
         ctx = mp.get_context("fork")
         recv, send = ctx.Pipe(duplex=False)
         target, options = (_lsu, self.lsu_options) if self.method == "lsu" else (_rc2, self.rc2_options)
-        proc = ctx.Process(target=target, args=(self.hard, self.softs, send, options, self._phase_literals()),
+        exact = (self.offset, self.y_lambda)
+        proc = ctx.Process(target=target, args=(self.hard, self.softs, send, options, self._phase_literals(), exact),
                            daemon=True)
         proc.start()
         send.close()
@@ -877,6 +1090,8 @@ class TaskMaxSAT:
                 if kind == "end":
                     proven = True
                     break
+                if kind == "error":
+                    raise InternalError(f"maxsat: {msg[0]}")
                 best = msg
                 stats["models"] += 1
         except EOFError:  # the child ended without its end message: the solver itself failed
@@ -894,7 +1109,52 @@ class TaskMaxSAT:
         return (self.decode(true), self.lambda0 + self.offset - cost), proven, stats
 
 
-def _lsu(hard, softs, conn, options=LSU_OPTIONS, phases=None) -> None:
+def _no_worse(alt: dict, window: dict) -> bool:
+    """Whether an alternative's resource summary is no worse than a window's, for every start.
+
+    Each summary maps a resource to ``(need, kind, value)``: the steps run from a start value
+    ``r0`` iff ``r0 >= need`` (None: always), and end at ``r0 + value`` (kind "a") or ``value``
+    ("c"). The alternative must need no more and end with no less wherever the window runs
+    (a test checks that ignoring the needs is caught).
+    """
+    for r, (na, ka, va) in alt.items():
+        nw, kw, vw = window[r]
+        if na is not None and (nw is None or na > nw):
+            return False
+        if ka == kw:
+            ok = va >= vw
+        elif ka == "a":  # the alternative adds to the start, the window ends at a constant
+            ok = nw is not None and nw + va >= vw
+        else:  # the alternative ends at a constant, the window grows with the start
+            ok = False
+        if not ok:
+            return False
+    return True
+
+
+def _beats(alt_lambda: int, window_lambda: int, lex_smaller: bool) -> bool:
+    """Whether an alternative with Λ change ``alt_lambda`` may replace a window with ``window_lambda``:
+    strictly better, or as good and lexicographically earlier (the tie-break that keeps one of two
+    equal orders; a test checks that dropping it is caught)."""
+    return alt_lambda > window_lambda or (alt_lambda == window_lambda and lex_smaller)
+
+
+def _exact_cost(holds: set[int], claimed: int, exact) -> int | str:
+    """A model's cost checked against its leaf literals (``exact``: the offset and each leaf's change of Λ).
+
+    The soft clauses' cost must be the plan's own (``offset - Σ λ`` over the leaves that fire);
+    a model whose soft clauses say otherwise is an error of the encoding, said as a string.
+    """
+    if exact is None:
+        return claimed
+    offset, pairs = exact
+    cost = offset - sum(lam for y, lam in pairs if y in holds)
+    if claimed != cost:
+        return f"a model's soft clauses cost {claimed}, its plan's leaves {cost}"
+    return cost
+
+
+def _lsu(hard, softs, conn, options=LSU_OPTIONS, phases=None, exact=None) -> None:
     """Linear search SAT-UNSAT: each model, then "cost <= its cost - 1" as a hard PB constraint.
 
     Sends ``("best", model, cost)`` for each model, each cheaper than the one before, and
@@ -927,7 +1187,11 @@ def _lsu(hard, softs, conn, options=LSU_OPTIONS, phases=None) -> None:
         while s.solve():
             model = s.get_model()
             holds = set(model)
-            cost = sum(w for x, w in zip(viol, weights, strict=True) if x in holds)
+            cost = _exact_cost(holds, sum(w for x, w in zip(viol, weights, strict=True) if x in holds), exact)
+            if isinstance(cost, str):
+                conn.send(("error", cost))
+                conn.close()
+                return
             conn.send(("best", model, cost))
             if cost < LSU_STEP:
                 break
@@ -944,7 +1208,7 @@ def _lsu(hard, softs, conn, options=LSU_OPTIONS, phases=None) -> None:
 RC2_OPTIONS = {"solver": "cd15", "adapt": True, "exhaust": True}
 
 
-def _rc2(hard, softs, conn, options=RC2_OPTIONS, phases=None) -> None:
+def _rc2(hard, softs, conn, options=RC2_OPTIONS, phases=None, exact=None) -> None:
     from pysat.examples.rc2 import RC2, RC2Stratified
     from pysat.formula import WCNF
 
@@ -958,6 +1222,11 @@ def _rc2(hard, softs, conn, options=RC2_OPTIONS, phases=None) -> None:
             rc2.oracle.set_phases(phases)
         m = rc2.compute()
         if m is not None:
-            conn.send(("best", m, rc2.cost))
+            cost = _exact_cost(set(m), rc2.cost, exact)
+            if isinstance(cost, str):
+                conn.send(("error", cost))
+                conn.close()
+                return
+            conn.send(("best", m, cost))
         conn.send(("end",))
     conn.close()

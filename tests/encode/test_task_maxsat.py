@@ -10,7 +10,7 @@ from gravitas_smt.encode import task_maxsat
 from gravitas_smt.encode.task_level import task_problem
 from gravitas_smt.encode.task_maxsat import METHODS, NotApplicable, TaskMaxSAT
 from gravitas_smt.encode.task_smt import TaskSMT
-from gravitas_smt.errors import EncodingError, ModelError, OptionError
+from gravitas_smt.errors import EncodingError, InternalError, ModelError, OptionError
 from gravitas_smt.gtn import Conversion, Resource, make_gtn, make_task, optimum
 from gravitas_smt.gtn.semantics import reachable
 from gravitas_smt.gtn_plan import plan_gtn
@@ -309,3 +309,74 @@ def test_an_unknown_method_or_pb_encoding_is_refused():
         TaskMaxSAT(prob, method="fast")
     with pytest.raises(OptionError, match="unknown PB encoding 'nope'"):
         plan_gtn(family.pipeline(1, 0), "maxsat", encoding={"lsu": {"pb": "nope"}})
+
+
+# ---------------------------------------------------------------- window dominance over the leaves
+def _two_jobs():
+    """Two once-only jobs that commute exactly: either order ends in the same state with the same Λ."""
+    tasks = [make_task("a(0)", "done[0] == 0", "done[0] = 1;", consumes={"energy": 4}, reward=9),
+             make_task("a(1)", "done[1] == 0", "done[1] = 1;", consumes={"energy": 7}, reward=12),
+             make_task("main", subtasks=["a(0)", "a(1)"])]
+    return make_gtn(tasks, "main", [VarDecl("done", (0, 0), shape=(2,), lo=0, hi=1)],
+                    resources=[Resource("energy", 20, Conversion("linear", (1.0,)))])
+
+
+def _charge_then_spend():
+    """``big`` needs 8 of the 3 units on launch: only ``charge`` (energy = 10) first makes it possible.
+
+    The other order ends with more energy and the same Λ, and comes first lexicographically, but
+    needs 8 at the start: it must not dominate.
+    """
+    tasks = [make_task("big", "b == 0", "b = 1;", consumes={"energy": 8}, reward=20),
+             make_task("charge", "c == 0", "c = 1; energy = 10;", consumes={"energy": 1}),
+             make_task("main", subtasks=["big", "charge"])]
+    return make_gtn(tasks, "main", [VarDecl("b", (0,), lo=0, hi=1), VarDecl("c", (0,), lo=0, hi=1)],
+                    resources=[Resource("energy", 3, Conversion("linear", (1.0,)))])
+
+
+def _value(g, **opts):
+    best, proven, _ = TaskMaxSAT(task_problem(g), **opts).solve()
+    assert proven
+    return None if best is None else best[1]
+
+
+@pytest.mark.parametrize("make", [_two_jobs, _charge_then_spend])
+def test_window_dominance_keeps_the_optimum(make):
+    g = make()
+    assert _value(g) == _value(g, dominance=False) == optimum(g).value
+
+
+def test_of_two_equal_orders_exactly_one_is_forbidden(monkeypatch):
+    g = _two_jobs()
+    enc = TaskMaxSAT(task_problem(g))
+    assert len(enc.forbidden) == 1  # a(1) then a(0): a(0) then a(1) is as good and comes first
+    assert optimum(g).value == 10 == _value(g)
+    monkeypatch.setattr(task_maxsat, "_beats", lambda alt, win, lex: alt >= win)  # no tie-break
+    assert _value(g) == 5  # both orders forbidden: the mutant loses the optimum, which the line above rules out
+
+
+def test_an_alternative_that_needs_more_at_the_start_dominates_nothing(monkeypatch):
+    g = _charge_then_spend()
+    assert TaskMaxSAT(task_problem(g)).forbidden == []
+    assert optimum(g).value == 11 == _value(g)
+    real = task_maxsat._no_worse
+    monkeypatch.setattr(task_maxsat, "_no_worse",  # ignores what the alternative needs at the start
+                        lambda a, w: real({r: (None, *rest) for r, (_, *rest) in a.items()}, w))
+    assert TaskMaxSAT(task_problem(g)).forbidden != []
+    assert _value(g) < 11  # the mutant forbids the only plan that runs both
+
+
+def test_window_dominance_changes_no_pipeline_optimum():
+    for n, seed in ((3, 0), (4, 2)):
+        prob = task_problem(family.pipeline(n, seed))
+        enc = TaskMaxSAT(prob)
+        assert enc.forbidden  # the family has orders that others beat
+        assert {enc.solve()[0][1], TaskMaxSAT(prob, dominance=False).solve()[0][1]} == {
+            oracle(family.instance(n, seed))[0]}
+
+
+def test_a_model_whose_soft_clauses_disagree_with_its_leaves_is_an_internal_error():
+    enc = TaskMaxSAT(task_problem(_two_jobs()))
+    enc.y_lambda = [(y, lam + 1) for y, lam in enc.y_lambda]  # a wrong objective
+    with pytest.raises(InternalError, match="soft clauses cost"):
+        enc.solve()
