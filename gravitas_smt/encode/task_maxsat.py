@@ -18,6 +18,11 @@ never a silent fallback. Generic over GTNs: nothing here knows a mission family.
   reachable state) are hard clauses at every step, and a leaf whose cube breaks one is dropped:
   the best change of Λ a task can have is then one a reachable state gives (``inspect(k)`` "from
   position ``k``" needs ``k`` inspected), a bound the cores would otherwise have to discover.
+- **Window dominance** (``dominance``, on): two or three consecutive leaf executions that another
+  order of the same tasks does at least as well from every state where they run (same discrete
+  values after, no larger resource needs, no less of any resource and of Λ, ties broken by the
+  order of the edges) are excluded by a clause per start step (:meth:`TaskMaxSAT._find_dominance`:
+  the check is on the leaves' numbers, no solver; the argument that the optimum survives is there).
 - **Λ** is a soft clause per leaf literal, weighted by the leaf's change of Λ (so the MaxSAT cost
   is ``Σ_{v>0} v - Λ``): the ⌊t^1.2⌋ conversions, table lookups and rewards are plain numbers here.
 - **Counted resources**: a scalar integer whose every use is monotone: read only by guard or goal
@@ -43,7 +48,8 @@ per variable (a hint, never a clause or a bound). The plan is decoded from the e
 replayed by :func:`gravitas_smt.gtn_plan.plan_gtn` like every other engine's. Figures:
 docs/decisions/2026-12-16-task-maxsat-direct.md, docs/decisions/2026-12-17-maxsat-invariants.md,
 docs/decisions/2026-12-17-maxsat-arcs.md (what did not help RC2: potentials over the position,
-move clauses, ladders) and docs/decisions/2026-12-17-maxsat-lsu.md (the linear search).
+move clauses, ladders), docs/decisions/2026-12-17-maxsat-lsu.md (the linear search) and
+docs/decisions/2026-12-17-maxsat-vs-smt.md (window dominance over the leaves; what did not pay).
 """
 
 from __future__ import annotations
@@ -603,9 +609,18 @@ class TaskMaxSAT:
             memo[key] = found
             return found
 
-        def summary(seq: list[tuple[str, int]]):
+        sums: dict[tuple, dict | None] = {}
+        wrote = {(t, i): frozenset(o for o, _ in out.writes) for t in self.tasks
+                 for i, (_, out) in enumerate(leaves[t]) if isinstance(out, _Ok)}
+
+        def summary(seq: tuple[tuple[str, int], ...]):
             """Per resource ``(need, kind, value)``: the start needs ``r >= need``; the end is
             ``r + value`` ("a") or ``value`` ("c"); None when it can never run."""
+            if seq not in sums:
+                sums[seq] = _summary(seq)
+            return sums[seq]
+
+        def _summary(seq):
             res = {}
             for r in resources:
                 need, off, const = None, 0, None
@@ -645,15 +660,13 @@ class TaskMaxSAT:
                     yield from alts(edges[k].dst, rest, (*acc, k), last)
 
         def check(chain: tuple[int, ...], picks: tuple[int, ...], sigma: dict, end: dict) -> None:
-            wseq = [(edges[k].task, i) for k, i in zip(chain, picks, strict=True)]
+            wseq = tuple((edges[k].task, i) for k, i in zip(chain, picks, strict=True))
             wsum = summary(wseq)
             if wsum is None:
                 return
             wlam = sum(leaves[t][i][1].lam for t, i in wseq)
             tasks = sorted(edges[k].task for k in chain)
-            written = set()
-            for t, i in wseq:
-                written.update(o for o, _ in leaves[t][i][1].writes)
+            written = frozenset().union(*(wrote[x] for x in wseq))
 
             if chain not in alt_memo:
                 alt_memo[chain] = list(alts(edges[chain[0]].src, tasks, (), edges[chain[-1]].dst))
@@ -668,7 +681,7 @@ class TaskMaxSAT:
                     if i is None:
                         break
                     seq.append((t, i))
-                    aw.update(o for o, _ in leaves[t][i][1].writes)
+                    aw |= wrote[t, i]
                     st = fire(st, None, t, i)
                     if st is None:
                         break
@@ -679,7 +692,7 @@ class TaskMaxSAT:
                     alam = sum(leaves[t][i][1].lam for t, i in seq)
                     if not _beats(alam, wlam, lex):
                         continue
-                    asum = summary(seq)
+                    asum = summary(tuple(seq))
                     if asum is not None and _no_worse(asum, wsum):
                         found.append((chain, picks))
                         return
