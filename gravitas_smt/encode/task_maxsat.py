@@ -937,12 +937,19 @@ class TaskMaxSAT:
                         cnf.add([-y, dc])
                     for x in range(1, top + 1):
                         cnf.add([-dc, _neg(self.at_least(r, j + 1, x)), self.at_least(r, j, x + c)])
-        # window dominance: no dominated window of leaves at any step
+        # window dominance: no dominated window of leaves at any step (a leaf literal implies its
+        # task's edge when the task has one: the clause is then over the leaves alone, and shorter)
+        single = {}
+        for e in aut.edges:
+            single[e.task] = e.task not in single
         for chain, picks in self.forbidden:
             for j in range(H - len(chain) + 1):
                 clause = []
                 for d, (k, i) in enumerate(zip(chain, picks, strict=True)):
-                    clause += [-self.x[j + d][k], -cnf.var(("y", aut.edges[k].task, j + d, i))]
+                    t = aut.edges[k].task
+                    clause.append(-cnf.var(("y", t, j + d, i)))
+                    if not single[t]:
+                        clause.append(-self.x[j + d][k])
                 cnf.add(clause)
         # implied: each task executes at most its bound's times
         if prob.complete:
