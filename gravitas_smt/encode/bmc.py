@@ -30,9 +30,10 @@ With an objective, before any unrolling, :mod:`.certificate` is tried: a
 best-first search over the concrete states gives a candidate optimum and a
 set of states, and Z3 proves over one step that they and the gains bound form
 an inductive invariant that no better goal state satisfies (it gets at most
-:data:`CERTIFICATE_SHARE` of the time left; when it fails, the search goes on as above, and its
-run is the answer if the loop meets none in the time left, reported as not
-proven). The arc relaxation (:mod:`.arcs`, ``arcs=True``) is off: it measured
+:data:`CERTIFICATE_SHARE` of the time left; when it fails, the search goes on as above with the
+search's run, replayed, as the incumbent every plan must beat: the answer is
+never worse than that run, and it is optimal only when the loop proves that
+nothing beats it). The arc relaxation (:mod:`.arcs`, ``arcs=True``) is off: it measured
 slower (``docs/decisions/2026-12-17-bmc-arcs.md``).
 
 Until one holds, an unreachable goal is INCONCLUSIVE ("no witness within k
@@ -198,14 +199,8 @@ def _bmc(ts, system, goal, objective, sense, text, timeout, max_horizon, relaxed
     static = ranking_bound(system)
     bound, bound_reason = static if static else (None, None)
     if at_once and objective is not None and bound is not None and bound <= AT_ONCE_MAX:
-        r = _at_once(ts, system, u, goal, objective, sense, text, deadline, bound, bound_reason, hooks,
-                     t_start, gb, arcs, cert_stats)
-        if found is not None and r.verdict is Verdict.INCONCLUSIVE and r.witness is None:
-            # the loop met no plan in the time left: the search's run, replayed, as a bounded answer
-            r = _confirmed_trace(ts, text, found.trace, goal, objective, r.stats, found.value,
-                                 reason=f"best {sense} found by the certificate's search, not proven optimal "
-                                        f"({r.reason})")
-        return r
+        return _at_once(ts, system, u, goal, objective, sense, text, deadline, bound, bound_reason, hooks,
+                        t_start, gb, arcs, cert_stats, found)
     relax = RelaxedSuffix(system, u.written) if relaxed else None
     pot = potential(system, u, objective, sense) if prune else None
     extra = {"locations": len(ts.locations), "edges": len(ts.edges), **cert_stats}
@@ -217,7 +212,10 @@ def _bmc(ts, system, goal, objective, sense, text, timeout, max_horizon, relaxed
     fault_check.add(u.init())
     goal_at = []
     obj_at = []
-    best = None  # (value, Decoded)
+    # (value, Decoded), or (value, None): the certificate's replayed run, the incumbent every plan must beat
+    best = None if found is None else (found.value, None)
+    if found is not None:
+        extra["incumbent"] = f"the certificate's run ({found.value})"
     k = 0
     complete = False
     checks = 0
@@ -295,7 +293,7 @@ def _bmc(ts, system, goal, objective, sense, text, timeout, max_horizon, relaxed
                 _check_faults(u, fault_check, k, deadline)
                 if best is None:
                     return CheckResult(text, Verdict.NOT_VALID, stats(k))
-                return _confirmed(ts, text, best[1], goal, objective, stats(k), None, best[0])
+                return _answer(ts, text, best, found, goal, objective, stats(k), None)
             if not stop:
                 _check_faults(u, fault_check, k, deadline)
         except _FaultsUnknown:
@@ -308,16 +306,10 @@ def _bmc(ts, system, goal, objective, sense, text, timeout, max_horizon, relaxed
                     stats(k),
                     reason=f"no witness within {k} steps; {why}",
                 )
-            return _confirmed(
-                ts,
-                text,
-                best[1],
-                goal,
-                objective,
-                stats(k),
-                f"{sense} optimal up to {k} steps only ({why})",
-                best[0],
-            )
+            within = (f"{sense} optimal up to {k} steps only ({why})" if best[1] is not None else
+                      f"best {sense} found by the certificate's search, not proven optimal: no better plan within "
+                      f"{k} steps ({why})")
+            return _answer(ts, text, best, found, goal, objective, stats(k), within)
         s.add(*u.trans(k))
         for hook in hooks:
             s.add(*hook(u, k))
@@ -353,8 +345,11 @@ def _certified(ts, system, gb: GainsBound | str, goal, objective, sense, text, d
 
 def _at_once(ts, system, u: Unrolling, goal, objective, sense, text, deadline, bound: int, bound_reason: str,
              hooks, t_start: float, gb: GainsBound | str = "turned off", arcs: bool = False,
-             cert_stats: dict | None = None) -> CheckResult:
+             cert_stats: dict | None = None, found: Certificate | None = None) -> CheckResult:
     """The optimum over the complete horizon ``bound``, encoded at once: a ``Λ > best`` loop on one solver.
+
+    With ``found`` (an unproven certificate: its search's run, replayed when reported), the loop starts
+    above its value: ``unsat`` then proves that run optimal, and a time limit gives it as the bounded answer.
 
     Every state within the bound is checked for a faulty step first (as the
     deepening does on its way), on a solver without hooks. With a gains bound
@@ -410,7 +405,10 @@ def _at_once(ts, system, u: Unrolling, goal, objective, sense, text, deadline, b
             cons = ab.constraints(u, bound, as_int(u.prop(objective, 0)), obj)
             s.add(*cons)
             gains_stats["arcs"] = f"{ab.pos[0]}: {len(cons)} constraints"
-    best = None  # (value, Decoded)
+    best = None if found is None else (found.value, None)  # (value, Decoded), or the certificate's run
+    if found is not None:
+        s.add(obj > found.value if sense == "max" else obj < found.value)
+        gains_stats["incumbent"] = f"the certificate's run ({found.value})"
     checks = 0
     r = z3.unknown
     t_solve = t_check = cpu()
@@ -442,15 +440,15 @@ def _at_once(ts, system, u: Unrolling, goal, objective, sense, text, deadline, b
     if r == z3.unsat:
         if best is None:
             return CheckResult(text, Verdict.NOT_VALID, stats)
-        return _confirmed(ts, text, best[1], goal, objective, stats, None, best[0])
+        return _answer(ts, text, best, found, goal, objective, stats, None)
     unknown = s.reason_unknown() if r == z3.unknown and checks else "timeout"
     why = "the time limit" if r == z3.sat or unknown in ("timeout", "canceled") else f"z3 giving up ({unknown})"
     if best is None:
         return CheckResult(text, Verdict.INCONCLUSIVE, stats,
                            reason=f"no witness found within {why} (the complete horizon is {bound} steps)")
-    return _confirmed(ts, text, best[1], goal, objective, stats,
-                      f"best {sense} found within {why}, not proven optimal (the complete horizon is {bound} steps)",
-                      best[0])
+    by = "" if best[1] is not None else " by the certificate's search"
+    return _answer(ts, text, best, found, goal, objective, stats,
+                   f"best {sense} found{by} within {why}, not proven optimal (the complete horizon is {bound} steps)")
 
 
 def _optimise(s: z3.Solver, g, obj_at, sense, u: Unrolling, k: int, best, left_ms, pot=None):
@@ -536,6 +534,14 @@ def _check_faults(u: Unrolling, fs: z3.Solver, k: int, deadline: float | None = 
         if r != z3.unsat:
             raise _FaultsUnknown(k)
     fs.add(*u.trans(k))
+
+
+def _answer(ts, text, best, found: Certificate | None, goal, objective, stats, reason) -> CheckResult:
+    """The incumbent ``best`` replayed and reported: ``(value, Decoded)`` of the loop, or ``(value, None)``, the
+    run of the unproven certificate ``found``."""
+    if best[1] is None:
+        return _confirmed_trace(ts, text, found.trace, goal, objective, stats, best[0], reason=reason)
+    return _confirmed(ts, text, best[1], goal, objective, stats, reason, best[0])
 
 
 def _replayed(ts, text, labels):

@@ -85,6 +85,7 @@ from ..ts.gains import Cells, NoBound, stmts
 from ..ts.resources import analyse
 from .arcs import analyse_arcs
 from .cert_cases import Members, and_all, by_cases, or_any, solver_until, why_not
+from .cert_floor import floor as objective_floor
 from .potential import by_location
 from .unroll import Unrolling
 from .z3expr import as_bool, as_int
@@ -160,11 +161,13 @@ def _moves(system, state):
 
 
 def search(system, gb, goal, objective, deadline: float | None, resources=(), knap=None,
-           successors: dict | None = None) -> tuple | str:
+           successors: dict | None = None, unread=()) -> tuple | str:
     """Best-first branch and bound on ``system``: ``(opt, trace, R, expanded, transitions)`` or why none.
 
     With ``resources`` (:func:`gravitas_smt.ts.resources.analyse`), a state that a state already stored
-    dominates (the same location and other cells, each resource no better) is not stored. With ``knap``
+    dominates (the same location and other cells, each resource no better) is not stored; the cells of
+    ``unread`` (variables nothing reads: :attr:`gravitas_smt.ts.resources.Analysis.unread`) are not compared,
+    since no step, goal or objective depends on them. With ``knap``
     (:class:`Knapsack`), a state's bound is the least of the two. With ``successors``, every expanded state
     is mapped there to the list of its successors (:func:`prove` reads them, to pick its cases' targets).
     """
@@ -191,7 +194,8 @@ def search(system, gb, goal, objective, deadline: float | None, resources=(), kn
     lay = system.layout
     pol = {lay[r.name].offset: r.polarity for r in resources if not lay[r.name].decl.shape}
     kept: dict = {}
-    others = [i for i in range(len(s0[1])) if i not in pol]
+    dead = {lay[n].offset + i for n in unread for i in range(lay[n].decl.size)}
+    others = [i for i in range(len(s0[1])) if i not in pol and i not in dead]
     signed = list(pol.items())
 
     def dominated(t) -> bool:
@@ -204,7 +208,7 @@ def search(system, gb, goal, objective, deadline: float | None, resources=(), kn
         rows.append(mine)
         return False
 
-    if pol:
+    if pol or dead:
         dominated(s0)
     while heap:
         nb, _, s = heapq.heappop(heap)
@@ -227,7 +231,7 @@ def search(system, gb, goal, objective, deadline: float | None, resources=(), kn
                 continue
             parent[t] = (s, events)
             b = bound(t)
-            if b is None or (best[0] is not None and b <= best[0]) or (pol and dominated(t)):
+            if b is None or (best[0] is not None and b <= best[0]) or ((pol or dead) and dominated(t)):
                 continue
             n += 1
             heapq.heappush(heap, (-b, n, t))
@@ -245,11 +249,12 @@ def search(system, gb, goal, objective, deadline: float | None, resources=(), kn
 
 
 def prove(system, gb, goal, objective, opt: int, inside: list, resources, deadline: float | None,
-          knap=None, successors: dict | None = None, split: bool | None = None) -> tuple[bool, dict]:
+          knap=None, successors: dict | None = None, split: bool | None = None, unread=()) -> tuple[bool, dict]:
     """Z3's checks of the module docstring for ``opt`` (``sign * value``) and the states ``inside`` (R).
 
     ``successors`` (:func:`search`'s; the states of R not in it are expanded again) give the targets of the
     step check's cases; with ``split`` false (None: :data:`SPLIT_STEP`) every check is one query, as before.
+    R's groups leave the variables of ``unread`` (:func:`search`'s) free.
     """
     u = Unrolling(system, stutter=False, prefix="@cert:")
     sign = gb.sign
@@ -263,7 +268,7 @@ def prove(system, gb, goal, objective, opt: int, inside: list, resources, deadli
     # R as antichains: per location and values of the other cells, the resource values no other state of R
     # dominates (a state that one of them dominates is in the invariant too; the checks say whether that holds)
     pol = {lay[r.name].offset: r.polarity for r in resources if r.name in u.written and not lay[r.name].decl.shape}
-    disc = [(t, o) for t, o in zip(cells, offsets, strict=True) if o not in pol]
+    disc = [(t, o) for t, o in zip(cells, offsets, strict=True) if o not in pol and t[0] not in unread]
     res = [(t, o) for t, o in zip(cells, offsets, strict=True) if o in pol]
     groups: dict = {}
     state_of: dict = {}  # (group, row) -> a state of R with them
@@ -341,10 +346,12 @@ def prove(system, gb, goal, objective, opt: int, inside: list, resources, deadli
             out += [t <= q * opt for t, q in knap.terms(u, j, sign * v)]
         return z3.Or(out)
 
+    lifted: list = []  # the objective's floor (:mod:`.cert_floor`), when the base alone admits a fault
+
     def base(j: int) -> list[z3.BoolRef]:
-        """``ranges(s) ∧ r >= 0 ∧ P(s)`` at step ``j``: the part of the invariant that does not name R."""
+        """``ranges(s) ∧ r >= 0 ∧ P(s) ∧ F(s)`` at step ``j``: the part of the invariant that does not name R."""
         floor = [] if knap is None else [knap.floor(u, j)]  # the budget stays at least 0 (checked as the rest)
-        return [*u.ranges(j), *floor, *projected(j)]
+        return [*u.ranges(j), *floor, *projected(j), *(f.at(u, objective, sign, j) for f in lifted)]
 
     def inv(j: int) -> z3.BoolRef:
         return z3.And(*base(j), z3.Or(member(j), pruned(j)))
@@ -354,6 +361,16 @@ def prove(system, gb, goal, objective, opt: int, inside: list, resources, deadli
         stats["failed"] = f"{stats_groups[1]} states in the invariant, more than {MAX_PROOF_STATES}"
         return False, stats
     stats["checks"] = ["faults", "initial", "goal", "step"]
+    fault = u.fault(0)
+    if not z3.is_false(fault):  # a faulty step from the base: conjoin a floor of the objective, if one is found
+        s = solver_until(deadline)
+        if s is not None:
+            s.add(*base(0), fault)
+            if s.check() == z3.sat:
+                f = objective_floor(system, u, base, objective, sign, resources, successors or {}, deadline)
+                if f is not None:
+                    lifted.append(f)
+                    stats["floor"] = f"{f.q}·{'' if sign > 0 else '-'}objective - {f.p}·{f.name} >= {f.k}"
     if SPLIT_STEP if split is None else split:
         mem = Members(u, disc, res, pol, groups, state_of, lambda st: _moves(system, st), successors)
         s0 = system.initial()
@@ -402,14 +419,16 @@ def certify(system, gb, goal, objective, deadline: float | None = None) -> Certi
     try:
         knap = _knapsack(system, gb, goal, objective)
         successors: dict = {}
-        found = search(system, gb, goal, objective, deadline, resources.resources, knap, successors)
+        found = search(system, gb, goal, objective, deadline, resources.resources, knap, successors,
+                       resources.unread)
     except GravitasError as exc:  # a step the interpreter rejects: the caller's fault check reports it
         return f"the search met an error: {exc}"
     if isinstance(found, str):
         return found
     opt, trace, inside, expanded, moves = found
     t1 = time.process_time()
-    ok, stats = prove(system, gb, goal, objective, opt, inside, resources.resources, deadline, knap, successors)
+    ok, stats = prove(system, gb, goal, objective, opt, inside, resources.resources, deadline, knap, successors,
+                      unread=resources.unread)
     stats["knapsack"] = None if knap is None else knap.budget
     stats |= {"expanded": expanded, "transitions": moves, "search_seconds": round(t1 - t0, 3),
               "proof_seconds": round(time.process_time() - t1, 3)}
