@@ -21,6 +21,12 @@ shared Z3 state or template cache), under ``--timeout`` seconds.
 
     python experiments/bench_blocks.py [--timeout 60] [--pipeline 4,6,8] [--seeds 0,1,2] [--only NAME]
                                        [--compare deep,once]   (one variant: ``--compare once``)
+                                       [--survey 2/5,2/8,1/8,1/12 [--survey-seeds 1,2,3,4,5] [--gtn]]
+
+``--survey L/N,...``: random survey missions of N areas at Level L (``generate_mission(N, seed * 1000 + N)``,
+as ``experiments/bench_engines.py`` builds them) through ``gravitas mission to-csp``, summarised per cell
+like the pipeline; with ``--gtn``, also ``gravitas plan MISSION --level L --engine gtn-smt`` on each (the
+engine's CPU seconds, as ``plan`` reports them), beside ``check``.
 
 Pipeline rows are summarised per size over the seeds: median and worst, and where the second
 variant's CPU goes when it encodes the complete horizon at once (encoding, the window hooks in
@@ -95,6 +101,19 @@ def _one(path: str, index: int, variant: str, timeout: float) -> dict:
     }
 
 
+def _plan(path: str, level: int, timeout: float) -> dict:
+    """``plan MISSION --level L --engine gtn-smt`` in this process (the child side): status, Λ, CPU seconds."""
+    import time
+
+    from gravitas_smt.mission.spec import load_mission
+    from gravitas_smt.planning import plan
+
+    t0 = time.process_time()
+    r = plan(load_mission(path), level, engine="gtn-smt", timeout=timeout)
+    return {"verdict": r.status.value, "value": r.lambda_, "proven": r.status.value == "optimal",
+            "seconds": time.process_time() - t0, "search": r.stats.search}
+
+
 def _block_steps(bs, trace) -> int:
     """The fewest block steps whose events are ``trace`` (breadth first over (state, position))."""
     from gravitas_smt.ts.blocks import BlockSystem
@@ -126,6 +145,8 @@ def _mw(rows: list[dict], key: str) -> str:
 
 
 def _fresh(path: str, index: int, variant: str, timeout: float) -> dict:
+    """One check (``variant``: a key of VARIANTS) or, ``variant == "plan"``, one gtn-smt plan of the mission
+    ``path`` at Level ``index``, in a fresh process."""
     cmd = [sys.executable, __file__, "--child", path, str(index), variant, str(timeout)]
     try:
         out = subprocess.run(cmd, capture_output=True, text=True, timeout=timeout * 3 + 60, cwd=ROOT,
@@ -135,6 +156,22 @@ def _fresh(path: str, index: int, variant: str, timeout: float) -> dict:
     if out.returncode != 0:
         return {"verdict": "ERROR " + out.stderr.strip().splitlines()[-1][:60], "seconds": float("nan")}
     return json.loads(out.stdout)
+
+
+def _surveys(tmp: Path, cells: list[tuple[int, int]], seeds: list[int]):
+    """``(name, seed, CSP# path, mission path, level)`` of the survey cells (module docstring)."""
+    from gravitas_smt.gtn import to_csp
+    from gravitas_smt.mission import mission_gtn
+    from gravitas_smt.mission.generate import generate_mission
+
+    for level, n in cells:
+        for seed in seeds:
+            m = generate_mission(n, seed * 1000 + n)
+            mpath = tmp / f"survey_{n}_s{seed}.json"
+            mpath.write_text(json.dumps(m.to_dict(), indent=2) + "\n")
+            out = tmp / f"survey_{n}_s{seed}_L{level}.csp"
+            out.write_text(to_csp(mission_gtn(m, level)))
+            yield f"surveyL{level}/{n}", seed, str(out), str(mpath), level
 
 
 def _models(tmp: Path, sizes: list[int], seeds: list[int]):
@@ -172,11 +209,16 @@ def main(argv=None) -> int:
     p.add_argument("--seeds", default="0,1,2", help="pipeline instance seeds")
     p.add_argument("--only", help="only the models whose name contains this")
     p.add_argument("--compare", default="deep,once", help="variants A,B (or one) of " + ", ".join(VARIANTS))
+    p.add_argument("--survey", default="", help="survey cells LEVEL/AREAS, e.g. 2/5,1/12 (module docstring)")
+    p.add_argument("--survey-seeds", default="1,2,3,4,5", help="survey instance seeds")
+    p.add_argument("--gtn", action="store_true", help="also plan each survey mission with --engine gtn-smt")
     p.add_argument("--child", nargs=4, help=argparse.SUPPRESS)
     args = p.parse_args(argv)
     if args.child:
         path, index, variant, timeout = args.child
-        print(json.dumps(_one(path, int(index), variant, float(timeout))))
+        run = _plan if variant == "plan" else _one
+        print(json.dumps(run(path, int(index), variant, float(timeout)) if run is _one
+                         else _plan(path, int(index), float(timeout))))
         return 0
     names = args.compare.split(",")
     if not 1 <= len(names) <= 2 or any(n not in VARIANTS for n in names):
@@ -184,6 +226,8 @@ def main(argv=None) -> int:
     va, vb = names[0], names[-1]  # one variant: run once, shown in both columns
     sizes = [int(x) for x in args.pipeline.split(",") if x]
     seeds = [int(x) for x in args.seeds.split(",") if x]
+    cells = [tuple(int(v) for v in c.split("/")) for c in args.survey.split(",") if c]
+    survey_seeds = [int(x) for x in args.survey_seeds.split(",") if x]
     head = (f"{'model':24} {'loc':>9} {'edges':>9} {'steps':>9} {'block steps':>11} "
             f"{va + ': verdict  s':>22} {vb + ': verdict  s':>22} {'ratio':>6}")
     print(head)
@@ -191,8 +235,11 @@ def main(argv=None) -> int:
     per_size: dict[str, list[tuple[float, float]]] = {}
     phases: dict[str, list[dict]] = {}
     phases_a: dict[str, list[dict]] = {}  # the same rows of the first variant
+    plans: dict[str, list[dict]] = {}
     with tempfile.TemporaryDirectory() as d:
-        for name, seed, path, index in _models(Path(d), sizes, seeds):
+        surveys = list(_surveys(Path(d), cells, survey_seeds))
+        models = [(name, seed, path, 0) for name, seed, path, _, _ in surveys] + list(_models(Path(d), sizes, seeds))
+        for name, seed, path, index in models:
             if args.only and args.only not in name:
                 continue
             off = _fresh(path, index, va, args.timeout)
@@ -214,8 +261,16 @@ def main(argv=None) -> int:
                     (off["seconds"], on["seconds"], on.get("proven", False), off.get("proven", False)))
                 phases.setdefault(name, []).append(on)
                 phases_a.setdefault(name, []).append(off)
+        surveys = [x for x in surveys if not args.only or args.only in x[0]]
+        if args.gtn:
+            print(f"\n{'survey mission':24} {'plan --engine gtn-smt: status':>32} {'Λ':>8} {'CPU s':>8}   search")
+            for name, seed, _, mpath, level in surveys:
+                r = _fresh(mpath, level, "plan", args.timeout)
+                plans.setdefault(name, []).append(r)
+                print(f"{name + f' s{seed}':24} {r['verdict'][:32]:>32} {str(r.get('value')):>8} "
+                      f"{r['seconds']:8.2f}   {str(r.get('search'))[:70]}", flush=True)
     if per_size:
-        print("\npipeline, over seeds (CPU s; `~` = not proven within the timeout, counted at its time):")
+        print("\nover seeds (CPU s; `~` = not proven within the timeout, counted at its time):")
         for name, rows in per_size.items():
             offs = [r[0] for r in rows]
             ons = [r[1] for r in rows]
@@ -235,6 +290,10 @@ def main(argv=None) -> int:
             for name, rows in table.items():
                 print(f"  {name:12} {v:6} " + "   ".join(f"{key} {_mw(rows, key)}"
                                                         for key in ("cert_search", "cert_proof", "cert_groups")))
+    for name, rows in plans.items():
+        xs = [r["seconds"] for r in rows]
+        print(f"  {name:12} plan gtn-smt median {statistics.median(xs):7.2f} worst {max(xs):7.2f}   "
+              f"optimal {sum(1 for r in rows if r.get('proven'))}/{len(rows)}")
     print(f"\nloc/edges: transition system > large-block system; steps: witness events {va} > {vb} "
           f"(the model's events); block steps: the {vb} witness in block steps; `~`: bounded answer only")
     return 0

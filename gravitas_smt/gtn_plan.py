@@ -198,33 +198,23 @@ class GtnCertificate:
 def certify_gtn(gtn: GTN, deadline: float | None = None) -> GtnCertificate | str:
     """:func:`gravitas_smt.encode.certificate.certify` on the GTN's compiled model, as ``check --engine smt`` runs it.
 
-    The same objects as ``check``: the transition system of the model's assertion
-    (``reaches goal with max(Lambda)``), its large-block system for the goal and Λ, the gains bound
-    of the original. ``deadline`` is a :func:`time.monotonic` instant. The run found is mapped to task
+    :func:`gravitas_smt.encode.query.certify_model`, the set-up ``check`` shares: the transition system of the
+    model's assertion (``reaches goal with max(Lambda)``), its large-block system for the goal and Λ, the gains
+    bound of the original. ``deadline`` is a :func:`time.monotonic` instant. The run found is mapped to task
     names (:meth:`~gravitas_smt.gtn.to_csp.CspNames.tasks_of`), without the tasks at its end that
     change neither the goal nor Λ (the root's own transition, say), and replayed (:func:`replay_gtn`;
     a run that does not replay is an :class:`~gravitas_smt.errors.InternalError`). A string says why
     there is no certificate.
     """
-    from .csp.compile import build_system
-    from .csp.semantics import resolve_conditions
-    from .encode.blocks import derive
-    from .encode.certificate import certify
-    from .encode.potential import gains_bound
+    from .encode.query import certify_model
     from .gtn.pipeline import gtn_model_and_names
 
     model, names = gtn_model_and_names(gtn)
-    a = model.assertions[0]
-    ts = build_system(model, a.process, compiled=True)
-    if ts is None:
-        return "the model does not compile to a finite transition system"
-    goal = resolve_conditions(a.condition, model.conditions)
-    objective = resolve_conditions(a.objective, model.conditions)
-    system = derive(ts, [goal, objective])
-    gb = gains_bound(ts, objective, goal, a.sense or "max")
-    if isinstance(gb, str):
-        return f"no gains bound: {gb}"
-    c = certify(system, gb, goal, objective, deadline)
+    try:
+        mc = certify_model(model, model.assertions[0], deadline)
+    except OptionError as exc:
+        return str(exc)
+    c, system, ts = mc.certificate, mc.system, mc.query.ts
     if isinstance(c, str):
         return c
     plan = names.tasks_of(c.trace)

@@ -60,7 +60,7 @@ from typing import Protocol
 import z3
 
 from ..deadline import Deadline, solver_time_left
-from ..errors import InternalError, ModelError, OptionError, SemanticError
+from ..errors import InternalError, ModelError, OptionError
 from ..lang.ast import Expr
 from ..lang.interp import evaluate
 from ..result import CheckResult, Stats, Verdict, peak_rss_bytes
@@ -74,6 +74,7 @@ from .bounds import loop_free_bound, ranking_bound
 from .certificate import CERTIFICATE_SHARE, Certificate, certify, proof_reason
 from .certificate import SEARCH as CERTIFICATE_SEARCH
 from .potential import GainsBound, gains_bound, potential
+from .query import compile_query
 from .relaxed import RelaxedSuffix
 from .unroll import Unrolling
 from .z3expr import as_bool, as_int
@@ -600,32 +601,14 @@ def check_model(
     large-block system (for comparison); ``at_once``, ``step_constraints`` and
     ``dominance`` as in :func:`bmc_reaches`.
     """
-    from ..csp.ast import AssertKind
-    from ..csp.compile import build_system
-    from ..csp.semantics import resolve_conditions
-
-    if assertion.kind is not AssertKind.REACHES:
-        raise OptionError(f"the smt engine answers reaches assertions, not {assertion.kind.value}")
-    if assertion.condition is None:
-        raise SemanticError("reaches needs a condition", assertion.span)
-    ts = build_system(model, assertion.process, compiled=True)
-    if ts is None:
-        raise OptionError(
-            "the smt engine needs a process that compiles to a finite transition system"
-        )
-    goal = resolve_conditions(assertion.condition, model.conditions)
-    obj = (
-        resolve_conditions(assertion.objective, model.conditions)
-        if assertion.objective is not None
-        else None
-    )
+    q = compile_query(model, assertion)
     try:
         return bmc_reaches(
-            ts,
-            goal,
-            obj,
-            assertion.sense or ("max" if obj is not None else None),
-            assertion.text,
+            q.ts,
+            q.goal,
+            q.objective,
+            q.sense,
+            q.text,
             timeout=timeout,
             max_horizon=max_horizon,
             blocks=blocks,

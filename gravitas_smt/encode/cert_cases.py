@@ -13,6 +13,12 @@ import z3
 
 from .z3expr import as_bool, as_int
 
+#: the step's cases as frames of one incremental solver that holds ``Base ∧ T ∧ Base' ∧ ¬P'`` (False: a fresh
+#: solver per edge and per location, as before; for comparison): Z3 preprocesses the transition relation once
+#: instead of once per case (on the survey models 2-5 ms a case against 30-50 ms,
+#: ``docs/decisions/2026-12-17-certificate-survey.md``)
+SHARED = True
+
 
 def solver_until(deadline: float | None) -> z3.Solver | None:
     """A QF_LIA solver limited to the time left, None when none is."""
@@ -182,24 +188,43 @@ def by_cases(u, mem: Members, base, pruned, inv, goal, objective, sign: int, opt
         return fail(f"step: {why}") if why is not None else True
     # step, the bound: per edge taken (trans keeps the edge in 0..E-1), P' (else M')
     after = [*b0, *trans, *b1, z3.Not(p1)]
+    shared = None
+    if SHARED:
+        shared = solver_until(deadline)
+        if shared is None:
+            return fail("step: the time limit")
+        shared.add(*after)
     for i in range(len(u.system.edges)):
+        if shared is not None:
+            queries[0] += 1
+            if shared.check(p0, u.takes(0, i)) == z3.unsat:
+                continue
         why = closed([*after, p0, u.takes(0, i)], [], lambda: [z3.Not(mem.any(1))])
         if why is not None:
             return fail(f"step (the bound, edge {i}): {why}")
     stats["step_bound_seconds"] = round(time.process_time() - t0, 3)
-    # step, M: per location (one solver each, the location known from the start), then per group of R there,
-    # its targets (else all of M')
+    # step, M: per location (one solver each, the location known from the start; with SHARED a frame of the
+    # shared solver), then per group of R there, its targets (else all of M')
     by_loc: dict = {}
     for key in mem.groups:
         by_loc.setdefault(key[0], []).append(key)
     for loc, keys in by_loc.items():
         at = [*after, u.loc(0) == loc]
-        if closed(at, []) is None:
-            continue
-        s = solver_until(deadline)
-        if s is None:
-            return fail("step: the time limit")
-        s.add(*at)
+        if shared is not None:
+            queries[0] += 1
+            shared.push()
+            shared.add(u.loc(0) == loc)
+            if shared.check() == z3.unsat:
+                shared.pop()
+                continue
+            s = shared
+        else:
+            if closed(at, []) is None:
+                continue
+            s = solver_until(deadline)
+            if s is None:
+                return fail("step: the time limit")
+            s.add(*at)
         for key in keys:
             if deadline is not None and time.monotonic() >= deadline:
                 return fail("step: the time limit")
@@ -210,6 +235,8 @@ def by_cases(u, mem: Members, base, pruned, inv, goal, objective, sign: int, opt
                 why = holds(s, [mem.at(key, 0), z3.Not(mem.any(1))])
             if why is not None:
                 return fail(f"step (a group at location {loc}): {why}")
+        if s is shared:
+            shared.pop()
         stats.setdefault("groups_seconds", {})[loc] = (len(keys), round(time.process_time() - t0, 3))
     stats["step_seconds"] = round(time.process_time() - t0, 3)
     stats["queries"], stats["fallbacks"] = queries

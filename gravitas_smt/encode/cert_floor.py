@@ -95,7 +95,7 @@ def floor(system, u, base, objective, sign: int, resources, successors: dict, de
             cands.append((r, o, low, a))
     # the highest floor of w first: w >= w0 - a·(π·r0 - low)
     cands.sort(key=lambda c: -(w(s0[1]) - c[3] * (c[0].polarity * s0[1][c[1]] - c[2])))
-    b0, b1 = base(0), base(1)
+    b0 = base(0)
     trans = u.trans(0)
     for r, o, _, a in cands:
         for _ in range(ROUNDS):

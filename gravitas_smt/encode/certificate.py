@@ -325,17 +325,27 @@ def prove(system, gb, goal, objective, opt: int, inside: list, resources, deadli
     kept = [x for x in range(len(system.locations)) if x not in getattr(system, "eliminated", ())]
 
     def projected(j: int) -> list[z3.BoolRef]:
-        out = [z3.Or([u.loc(j) == x for x in kept])]
+        at = {x: u.loc(j) == x for x in kept}
+        out = [or_any(list(at.values()))]
         for track, sets in computed():
             terms = []
             for c in track:
                 name, k, _ = decl[c]
                 terms.append(u.var(name, j, k))
+            eqs: dict = {}  # (cell, value) -> the atom, shared by the rows
             alts = []
             for x in kept:
-                rows = [z3.And([t == val(v) for t, v in zip(terms, tup, strict=True)]) for tup in sets[x]]
-                alts.append(z3.And(u.loc(j) == x, z3.Or(rows) if rows else z3.BoolVal(False)))
-            out.append(z3.Or(alts))
+                rows = []
+                for tup in sets[x]:
+                    row = []
+                    for n, v in enumerate(tup):
+                        a = eqs.get((n, v))
+                        if a is None:
+                            a = eqs[(n, v)] = terms[n] == val(v)
+                        row.append(a)
+                    rows.append(and_all(row))
+                alts.append(and_all([at[x], or_any(rows) if rows else z3.BoolVal(False)]))
+            out.append(or_any(alts))
         return out
 
     def pruned(j: int) -> z3.BoolRef:
@@ -348,10 +358,16 @@ def prove(system, gb, goal, objective, opt: int, inside: list, resources, deadli
 
     lifted: list = []  # the objective's floor (:mod:`.cert_floor`), when the base alone admits a fault
 
+    built: dict = {}  # (j, number of floors) -> base(j)
+
     def base(j: int) -> list[z3.BoolRef]:
         """``ranges(s) ∧ r >= 0 ∧ P(s) ∧ F(s)`` at step ``j``: the part of the invariant that does not name R."""
-        floor = [] if knap is None else [knap.floor(u, j)]  # the budget stays at least 0 (checked as the rest)
-        return [*u.ranges(j), *floor, *projected(j), *(f.at(u, objective, sign, j) for f in lifted)]
+        key = (j, len(lifted), len(computed()))
+        hit = built.get(key)
+        if hit is None:
+            floor = [] if knap is None else [knap.floor(u, j)]  # the budget stays at least 0 (checked as the rest)
+            hit = built[key] = [*u.ranges(j), *floor, *projected(j), *(f.at(u, objective, sign, j) for f in lifted)]
+        return list(hit)
 
     def inv(j: int) -> z3.BoolRef:
         return z3.And(*base(j), z3.Or(member(j), pruned(j)))

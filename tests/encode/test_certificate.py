@@ -310,3 +310,136 @@ def test_moves_with_shared_prefixes_are_the_blocks_expansions():
             if steps:
                 want.append((tuple(label for label, _ in steps), steps[-1][1]))
         assert list(_moves(bs, s)) == want
+
+
+# ---------------------------------------------------------------- survey-like models: the objective's floor
+
+#: a survey-like model: a survey pays, a detour of two legs only costs; ``LO`` is Λ's lower bound
+_DRIFT = """
+var energy:{0..10} = 10;
+var Lambda:{LO..30} = 0;
+var done:{0..1} = 0;
+var rdv:{0..1} = 0;
+Main() = Survey() [] Detour();
+Survey() = [energy >= 2] survey{done = 1; energy -= 2; Lambda += 10;} -> Home();
+Detour() = [energy >= 3] drift{energy -= 3; Lambda -= 3;} -> [energy >= 3] drift2{energy -= 3; Lambda -= 3;} -> Home();
+Home() = [energy >= 1] rend{energy -= 1; Lambda -= 1; rdv = 1;} -> Skip;
+#define goal (rdv == 1);
+#assert Main() reaches goal with max(Lambda);
+"""
+
+
+def _drift(lo: int):
+    return parse_model(_DRIFT.replace("LO", str(lo)))
+
+
+def _certificate(model) -> Certificate | str:
+    from gravitas_smt.encode.query import certify_model
+
+    return certify_model(model, model.assertions[0]).certificate
+
+
+def test_the_objectives_floor_proves_a_survey_like_model():
+    """Λ in {-10..30}: the bound part admits Λ = -10 before a leg (a step out of range); Λ - energy >= -10, paid
+    by the energy every loss of Λ spends, rules it out, and the certificate proves the explicit optimum."""
+    from gravitas_smt.api import check
+
+    model = _drift(-10)
+    c = _certificate(model)
+    assert isinstance(c, Certificate) and c.proven, c
+    assert c.stats["floor"] == "1·objective - 1·energy >= -10"
+    assert c.value == check(model, 0, engine="explicit").value == 9
+
+
+def test_without_the_floor_the_fault_check_fails():
+    import gravitas_smt.encode.certificate as cert
+
+    real = cert.objective_floor
+    cert.objective_floor = lambda *args: None
+    try:
+        c = _certificate(_drift(-10))
+    finally:
+        cert.objective_floor = real
+    assert isinstance(c, Certificate) and not c.proven and c.stats["failed"].startswith("faults")
+
+
+def test_a_survey_like_model_with_a_reachable_fault_is_not_certified():
+    """Λ in {-5..30}: the detour writes Λ = -6, a fault the search never meets (it prunes the detour); no floor
+    rules it out, so no proof, and check reports the model's error as the explicit engine does."""
+    from gravitas_smt.api import check
+    from gravitas_smt.errors import ModelError
+
+    model = _drift(-5)
+    c = _certificate(model)
+    assert isinstance(c, Certificate) and not c.proven and c.stats["failed"].startswith("faults"), c
+    for engine in ("explicit", "smt"):
+        with pytest.raises(ModelError):
+            check(model, 0, engine=engine)
+
+
+@pytest.mark.parametrize("wrong", ["above the initial state", "a loss it does not pay"])
+def test_a_wrong_floor_is_caught(wrong):
+    """The floor is proven with the base, never trusted: one above the initial state fails the initial check,
+    one that a step lowers (Λ >= 0, which rend breaks) fails the step."""
+    from dataclasses import replace
+
+    import gravitas_smt.encode.certificate as cert
+
+    real = cert.objective_floor
+
+    def bad(*args):
+        f = real(*args)
+        return replace(f, k=f.k + 1) if wrong.startswith("above") else replace(f, p=0, k=0)
+
+    cert.objective_floor = bad
+    try:
+        c = _certificate(_drift(-10))
+    finally:
+        cert.objective_floor = real
+    assert isinstance(c, Certificate) and not c.proven
+    assert c.stats["failed"].startswith("initial" if wrong.startswith("above") else "step"), c.stats["failed"]
+
+
+def _survey(n: int, seed: int, level: int):
+    from gravitas_smt.mission import mission_gtn
+    from gravitas_smt.mission.generate import generate_mission
+
+    return parse_model(to_csp(mission_gtn(generate_mission(n, seed), level)))
+
+
+@pytest.mark.parametrize(("n", "seed", "level"), [(3, 2, 1), (4, 3, 1)])
+def test_survey_missions_are_proven_by_the_certificate(n, seed, level):
+    from gravitas_smt.api import check
+
+    model = _survey(n, seed, level)
+    got = check_model(model, model.assertions[0], timeout=120)
+    assert "inductive invariant" in got.stats.search, got.stats.extra.get("certificate")
+    assert (got.verdict, got.value, got.reason) == (Verdict.VALID, check(model, 0, engine="explicit").value, None)
+    assert "floor" in got.stats.extra["certificate"]
+
+
+@pytest.mark.slow
+@pytest.mark.parametrize(("n", "seed", "level"), [(3, 1, 2), (5, 1005, 2)])
+def test_survey_missions_are_proven_by_the_certificate_slow(n, seed, level):
+    test_survey_missions_are_proven_by_the_certificate(n, seed, level)
+
+
+@pytest.mark.parametrize("max_horizon", [0, 2])
+def test_an_unproven_certificates_run_is_the_incumbent_of_check(max_horizon):
+    """Every proof refused: check's loop must beat the search's run; stopped early, the answer is that run (the
+    optimum here), its bound said, never a worse plan of the loop's few steps."""
+    from gravitas_smt.api import check
+
+    import gravitas_smt.encode.certificate as cert
+
+    model = _survey(3, 2, 1)
+    real = cert.MAX_PROOF_STATES
+    cert.MAX_PROOF_STATES = -1
+    try:
+        got = check_model(model, model.assertions[0], max_horizon=max_horizon)
+    finally:
+        cert.MAX_PROOF_STATES = real
+    assert got.verdict is Verdict.VALID and got.value == check(model, 0, engine="explicit").value
+    assert got.stats.extra["incumbent"].startswith("the certificate's run")
+    assert "certificate's search, not proven optimal" in got.reason
+    assert replay(build_system(model, model.assertions[0].process, compiled=True), got.witness).ok
