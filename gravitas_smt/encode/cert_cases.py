@@ -18,6 +18,12 @@ from .z3expr import as_bool, as_int
 #: instead of once per case (on the survey models 2-5 ms a case against 30-50 ms,
 #: ``docs/decisions/2026-12-17-certificate-survey.md``)
 SHARED = True
+#: with SHARED, the bound's first edges are checked both ways, and the rest the way that took less CPU (the
+#: pipeline's few hard cases go faster on fresh solvers, which preprocess each with its edge known)
+RACE = 3
+#: with SHARED, a location with at least this many groups still gets a solver of its own (its preprocessing
+#: pays off over many groups: the pipeline's locations hold hundreds)
+OWN_SOLVER = 48
 
 
 def solver_until(deadline: float | None) -> z3.Solver | None:
@@ -194,12 +200,18 @@ def by_cases(u, mem: Members, base, pruned, inv, goal, objective, sign: int, opt
         if shared is None:
             return fail("step: the time limit")
         shared.add(*after)
+    race = [0.0, 0.0]  # CPU seconds of the first RACE edges on the shared solver and on fresh ones
     for i in range(len(u.system.edges)):
-        if shared is not None:
+        if shared is not None and (i < RACE or race[0] <= race[1]):
             queries[0] += 1
-            if shared.check(p0, u.takes(0, i)) == z3.unsat:
+            t = time.process_time()
+            r = shared.check(p0, u.takes(0, i))
+            race[0] += time.process_time() - t
+            if r == z3.unsat and i >= RACE:
                 continue
+        t = time.process_time()
         why = closed([*after, p0, u.takes(0, i)], [], lambda: [z3.Not(mem.any(1))])
+        race[1] += time.process_time() - t
         if why is not None:
             return fail(f"step (the bound, edge {i}): {why}")
     stats["step_bound_seconds"] = round(time.process_time() - t0, 3)
@@ -210,7 +222,7 @@ def by_cases(u, mem: Members, base, pruned, inv, goal, objective, sign: int, opt
         by_loc.setdefault(key[0], []).append(key)
     for loc, keys in by_loc.items():
         at = [*after, u.loc(0) == loc]
-        if shared is not None:
+        if shared is not None and len(keys) < OWN_SOLVER:
             queries[0] += 1
             shared.push()
             shared.add(u.loc(0) == loc)

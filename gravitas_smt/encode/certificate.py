@@ -79,7 +79,8 @@ from fractions import Fraction
 import z3
 
 from ..errors import GravitasError
-from ..lang.ast import Assign
+from ..lang.ast import TRUE, Assign
+from ..lang.codegen import Closures, compile_expr
 from ..lang.interp import evaluate, execute
 from ..ts.gains import Cells, NoBound, stmts
 from ..ts.resources import analyse
@@ -124,8 +125,12 @@ class Certificate:
     proven: bool = True
 
 
-def _moves(system, state):
+def _moves(system, state, closures: Closures | None = None):
     """``(events, successor)`` for every edge of ``system`` that runs from ``state``.
+
+    ``closures`` (:class:`gravitas_smt.lang.codegen.Closures` of the system's environment): the guards and
+    updates compiled to Python, the interpreter's semantics (a property test of ``lang`` checks that they
+    agree) at a fraction of its cost; None: interpreted.
 
     On a large-block system, :meth:`~gravitas_smt.ts.blocks.BlockSystem.expand` of each block, with the
     state after each prefix of original edges kept for the blocks that share it (a task's edge and then its
@@ -149,7 +154,14 @@ def _moves(system, state):
             for m in range(k, len(parts)):
                 if hit is not None:
                     e = base.edges[parts[m]]
-                    if evaluate(e.guard, env, hit[0]):
+                    if closures is not None:
+                        g = closures.guard((e.guard,) if e.guard != TRUE else ())
+                        if g is None or g(hit[0]):
+                            f = closures.update(e.update)
+                            hit = (hit[0] if f is None else f(hit[0]), (*hit[1], e.label))
+                        else:
+                            hit = None
+                    elif evaluate(e.guard, env, hit[0]):
                         new = list(hit[0])
                         execute(e.update, env, new)
                         hit = (tuple(new), (*hit[1], e.label))
@@ -186,8 +198,10 @@ def search(system, gb, goal, objective, deadline: float | None, resources=(), kn
         return "no goal location is reachable from the initial state"
     parent: dict = {s0: None}
     best: list = [None, None]  # sign * value, (state, events) of the goal reached
-    if evaluate(goal, env, s0[1]):
-        best = [sign * int(evaluate(objective, env, s0[1])), (s0, None)]
+    closures = Closures(env)
+    is_goal, value = compile_expr(goal, env), compile_expr(objective, env)
+    if is_goal(s0[1]):
+        best = [sign * int(value(s0[1])), (s0, None)]
     heap = [(-b0, 0, s0)]
     n = moves = 0
     expanded: list = []
@@ -219,12 +233,12 @@ def search(system, gb, goal, objective, deadline: float | None, resources=(), kn
                                           and time.monotonic() >= deadline):
             return f"the search stopped after {len(expanded)} states"
         succ = None if successors is None else successors.setdefault(s, [])
-        for events, t in _moves(system, s):
+        for events, t in _moves(system, s, closures):
             moves += 1
             if succ is not None:
                 succ.append(t)
-            if evaluate(goal, env, t[1]):
-                v = sign * int(evaluate(objective, env, t[1]))
+            if is_goal(t[1]):
+                v = sign * int(value(t[1]))
                 if best[0] is None or v > best[0]:
                     best = [v, (s, events)]
             if t in parent:
@@ -388,7 +402,8 @@ def prove(system, gb, goal, objective, opt: int, inside: list, resources, deadli
                     lifted.append(f)
                     stats["floor"] = f"{f.q}·{'' if sign > 0 else '-'}objective - {f.p}·{f.name} >= {f.k}"
     if SPLIT_STEP if split is None else split:
-        mem = Members(u, disc, res, pol, groups, state_of, lambda st: _moves(system, st), successors)
+        closures = Closures(getattr(system, "original", system).env)
+        mem = Members(u, disc, res, pol, groups, state_of, lambda st: _moves(system, st, closures), successors)
         s0 = system.initial()
         start = (s0[0], tuple(s0[1][o] for _, o in disc))
 

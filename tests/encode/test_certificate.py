@@ -20,6 +20,7 @@ from gravitas_smt.explicit.optimise import reaches_optimum
 from gravitas_smt.gtn import to_csp
 from gravitas_smt.lang.ast import Assign, Binary, Block, Const, Index, Name, Op
 from gravitas_smt.lang.build import conj, eq
+from gravitas_smt.lang.codegen import Closures
 from gravitas_smt.lang.interp import evaluate
 from gravitas_smt.result import Verdict
 from gravitas_smt.ts.replay import replay
@@ -302,6 +303,7 @@ def test_pipeline_optimum_is_proven_by_the_certificate_slow(n, seed):
 def test_moves_with_shared_prefixes_are_the_blocks_expansions():
     """``_moves`` keeps the state after each prefix of original edges; the steps are ``expand``'s, block by block."""
     bs, goal, obj, gb, res, knap, succ, opt, inside = _proposal(3, 2)
+    closures = Closures(bs.original.env)  # compiled guards and updates: the same steps
     states = list(succ)[:300] + [t for ts in list(succ.values())[:100] for t in ts]
     for s in states:
         want = []
@@ -309,7 +311,7 @@ def test_moves_with_shared_prefixes_are_the_blocks_expansions():
             steps = bs.expand(s, i)
             if steps:
                 want.append((tuple(label for label, _ in steps), steps[-1][1]))
-        assert list(_moves(bs, s)) == want
+        assert list(_moves(bs, s)) == want == list(_moves(bs, s, closures))
 
 
 # ---------------------------------------------------------------- survey-like models: the objective's floor
@@ -428,9 +430,8 @@ def test_survey_missions_are_proven_by_the_certificate_slow(n, seed, level):
 def test_an_unproven_certificates_run_is_the_incumbent_of_check(max_horizon):
     """Every proof refused: check's loop must beat the search's run; stopped early, the answer is that run (the
     optimum here), its bound said, never a worse plan of the loop's few steps."""
-    from gravitas_smt.api import check
-
     import gravitas_smt.encode.certificate as cert
+    from gravitas_smt.api import check
 
     model = _survey(3, 2, 1)
     real = cert.MAX_PROOF_STATES
