@@ -217,13 +217,12 @@ def certify_gtn(gtn: GTN, deadline: float | None = None) -> GtnCertificate | str
     c, system, ts = mc.certificate, mc.system, mc.query.ts
     if isinstance(c, str):
         return c
-    plan = names.tasks_of(c.trace)
-    while plan:  # the run may go on past its goal: its shortest prefix that replays to the same answer
-        rp = replay_gtn(gtn, plan[:-1])
-        if not (rp.ok and rp.lambda_ == c.value):
-            break
-        plan = plan[:-1]
+    full = names.tasks_of(c.trace)
+    plan = _trimmed(gtn, full, c.value)
     rp = replay_gtn(gtn, plan)
+    if plan != full and not (rp.ok and rp.lambda_ == c.value):  # the hierarchy does not stop there: as found
+        plan = full
+        rp = replay_gtn(gtn, plan)
     if not rp.ok or rp.lambda_ != c.value:
         raise InternalError(f"the certificate's run does not replay with Λ {c.value}: "
                             f"{rp.reason or f'Λ {rp.lambda_}'} (step {rp.failed_at})")
@@ -231,6 +230,28 @@ def certify_gtn(gtn: GTN, deadline: float | None = None) -> GtnCertificate | str
     if system is not ts:
         stats |= {"block_edges": len(system.edges), "eliminated_locations": len(system.eliminated)}
     return GtnCertificate(plan, c.value, c.proven, stats)
+
+
+def _trimmed(gtn: GTN, tasks: tuple[str, ...], value: int) -> tuple[str, ...]:
+    """The run may go on past its goal: its shortest prefix that ends, on the GTN semantics, with the goal
+    holding and Λ ``value`` after every longer prefix too (one pass; :func:`replay_gtn` then checks it whole)."""
+    from .gtn.semantics import _Steps, resolve
+
+    g = resolve(gtn)
+    steps = _Steps(g)
+    v = steps.layout.initial()
+    ends = []  # per prefix length: the goal holds with Λ value
+    ends.append(steps.holds(g.goal, v) and int(steps.value(g.objective, v)) == value)
+    for k, name in enumerate(tasks):
+        w = steps.fire(g.tasks[name], v, tuple(tasks[:k])) if name in g.tasks else None
+        if w is None:
+            return tasks
+        v = w
+        ends.append(steps.holds(g.goal, v) and int(steps.value(g.objective, v)) == value)
+    k = len(tasks)
+    while k > 0 and ends[k - 1]:
+        k -= 1
+    return tasks[:k]
 
 
 def smt_engine(gtn: GTN, *, timeout: float | None = None, horizon: int | None = None,
