@@ -18,9 +18,10 @@ from .z3expr import as_bool, as_int
 #: instead of once per case (on the survey models 2-5 ms a case against 30-50 ms,
 #: ``docs/decisions/2026-12-17-certificate-survey.md``)
 SHARED = True
-#: with SHARED, the bound's first edges are checked both ways, and the rest the way that took less CPU (the
-#: pipeline's few hard cases go faster on fresh solvers, which preprocess each with its edge known)
-RACE = 3
+#: with SHARED, the bound's cases are frames of the shared solver only on a system of at least this many edges
+#: (the survey's Level 2: 124-196); with fewer (the pipeline's 27, Level 1's 28-40) fresh solvers, which
+#: preprocess each case with its edge known, measured as fast or faster
+SHARED_EDGES = 64
 #: with SHARED, a location with at least this many groups still gets a solver of its own (its preprocessing
 #: pays off over many groups: the pipeline's locations hold hundreds)
 OWN_SOLVER = 48
@@ -195,23 +196,25 @@ def by_cases(u, mem: Members, base, pruned, inv, goal, objective, sign: int, opt
     # step, the bound: per edge taken (trans keeps the edge in 0..E-1), P' (else M')
     after = [*b0, *trans, *b1, z3.Not(p1)]
     shared = None
-    if SHARED:
-        shared = solver_until(deadline)
+
+    def the_shared() -> z3.Solver | None:
+        nonlocal shared
         if shared is None:
-            return fail("step: the time limit")
-        shared.add(*after)
-    race = [0.0, 0.0]  # CPU seconds of the first RACE edges on the shared solver and on fresh ones
-    for i in range(len(u.system.edges)):
-        if shared is not None and (i < RACE or race[0] <= race[1]):
+            shared = solver_until(deadline)
+            if shared is not None:
+                shared.add(*after)
+        return shared
+
+    edges = len(u.system.edges)
+    for i in range(edges):
+        if SHARED and edges >= SHARED_EDGES:
+            s = the_shared()
+            if s is None:
+                return fail("step: the time limit")
             queries[0] += 1
-            t = time.process_time()
-            r = shared.check(p0, u.takes(0, i))
-            race[0] += time.process_time() - t
-            if r == z3.unsat and i >= RACE:
+            if s.check(p0, u.takes(0, i)) == z3.unsat:
                 continue
-        t = time.process_time()
         why = closed([*after, p0, u.takes(0, i)], [], lambda: [z3.Not(mem.any(1))])
-        race[1] += time.process_time() - t
         if why is not None:
             return fail(f"step (the bound, edge {i}): {why}")
     stats["step_bound_seconds"] = round(time.process_time() - t0, 3)
@@ -222,7 +225,9 @@ def by_cases(u, mem: Members, base, pruned, inv, goal, objective, sign: int, opt
         by_loc.setdefault(key[0], []).append(key)
     for loc, keys in by_loc.items():
         at = [*after, u.loc(0) == loc]
-        if shared is not None and len(keys) < OWN_SOLVER:
+        if SHARED and len(keys) < OWN_SOLVER:
+            if the_shared() is None:
+                return fail("step: the time limit")
             queries[0] += 1
             shared.push()
             shared.add(u.loc(0) == loc)
@@ -247,7 +252,7 @@ def by_cases(u, mem: Members, base, pruned, inv, goal, objective, sign: int, opt
                 why = holds(s, [mem.at(key, 0), z3.Not(mem.any(1))])
             if why is not None:
                 return fail(f"step (a group at location {loc}): {why}")
-        if s is shared:
+        if s is shared and shared is not None:
             shared.pop()
         stats.setdefault("groups_seconds", {})[loc] = (len(keys), round(time.process_time() - t0, 3))
     stats["step_seconds"] = round(time.process_time() - t0, 3)

@@ -173,8 +173,9 @@ def _moves(system, state, closures: Closures | None = None):
 
 
 def search(system, gb, goal, objective, deadline: float | None, resources=(), knap=None,
-           successors: dict | None = None, unread=()) -> tuple | str:
-    """Best-first branch and bound on ``system``: ``(opt, trace, R, expanded, transitions)`` or why none.
+           successors: dict | None = None, unread=()) -> tuple | Stopped | str:
+    """Best-first branch and bound on ``system``: ``(opt, trace, R, expanded, transitions)``, or where it
+    stopped early (time, :data:`MAX_STATES`) the best run met (:class:`Stopped`), or why none.
 
     With ``resources`` (:func:`gravitas_smt.ts.resources.analyse`), a state that a state already stored
     dominates (the same location and other cells, each resource no better) is not stored; the cells of
@@ -231,7 +232,8 @@ def search(system, gb, goal, objective, deadline: float | None, resources=(), kn
         expanded.append((s, -nb))
         if len(expanded) > MAX_STATES or (deadline is not None and len(expanded) % 256 == 0
                                           and time.monotonic() >= deadline):
-            return f"the search stopped after {len(expanded)} states"
+            why = f"the search stopped after {len(expanded)} states"
+            return why if best[0] is None else Stopped(why, best[0], _run_to(parent, best[1]))
         succ = None if successors is None else successors.setdefault(s, [])
         for events, t in _moves(system, s, closures):
             moves += 1
@@ -251,15 +253,30 @@ def search(system, gb, goal, objective, deadline: float | None, resources=(), kn
             heapq.heappush(heap, (-b, n, t))
     if best[0] is None:
         return "no goal state was met"
-    end, last = best[1]
+    opt = best[0]
+    return opt, _run_to(parent, best[1]), [s for s, b in expanded if b > opt], len(expanded), moves
+
+
+@dataclass(frozen=True)
+class Stopped:
+    """:func:`search` stopped (``why``) after it met a goal state: the best value met (``sign * value``) and the
+    events of the run to it."""
+
+    why: str
+    opt: int
+    trace: tuple[str, ...]
+
+
+def _run_to(parent: dict, best: tuple) -> tuple[str, ...]:
+    """The original events of the run to the goal reached by ``best`` (a state and the events of its last step,
+    None for the state itself), through the search's ``parent`` links."""
+    end, last = best
     trace: list[tuple[str, ...]] = [] if last is None else [last]
     cur = end
     while parent[cur] is not None:
         cur, events = parent[cur]
         trace.append(events)
-    labels = tuple(x for events in reversed(trace) for x in events)
-    opt = best[0]
-    return opt, labels, [s for s, b in expanded if b > opt], len(expanded), moves
+    return tuple(x for events in reversed(trace) for x in events)
 
 
 def prove(system, gb, goal, objective, opt: int, inside: list, resources, deadline: float | None,
@@ -443,8 +460,8 @@ def prove(system, gb, goal, objective, opt: int, inside: list, resources, deadli
 
 
 def certify(system, gb, goal, objective, deadline: float | None = None) -> Certificate | str:
-    """The optimum proven by an inductive invariant (module docstring), the best run found when the proof fails
-    (``proven`` false), or why there is neither."""
+    """The optimum proven by an inductive invariant (module docstring), the best run found when the proof fails or
+    the search stops early (``proven`` false, ``stats["failed"]`` says why), or why there is neither."""
     t0 = time.process_time()
     resources = analyse(getattr(system, "original", system), goal, objective, "max" if gb.sign > 0 else "min")
     try:
@@ -456,6 +473,9 @@ def certify(system, gb, goal, objective, deadline: float | None = None) -> Certi
         return f"the search met an error: {exc}"
     if isinstance(found, str):
         return found
+    if isinstance(found, Stopped):  # no proof, but a run: the caller's incumbent (replayed before it is shown)
+        return Certificate(gb.sign * found.opt, found.trace, {"failed": found.why, "knapsack": None if knap is None
+                                                                else knap.budget}, False)
     opt, trace, inside, expanded, moves = found
     t1 = time.process_time()
     ok, stats = prove(system, gb, goal, objective, opt, inside, resources.resources, deadline, knap, successors,

@@ -444,3 +444,21 @@ def test_an_unproven_certificates_run_is_the_incumbent_of_check(max_horizon):
     assert got.stats.extra["incumbent"].startswith("the certificate's run")
     assert "certificate's search, not proven optimal" in got.reason
     assert replay(build_system(model, model.assertions[0].process, compiled=True), got.witness).ok
+
+
+def test_a_search_stopped_early_still_hands_its_best_run_to_check():
+    """The search stopped (here by MAX_STATES) after it met a goal: an unproven certificate with that run, which
+    check replays and must beat, never an answer without it."""
+    import gravitas_smt.encode.certificate as cert
+
+    model = _survey(3, 2, 1)
+    real = cert.MAX_STATES
+    cert.MAX_STATES = 10
+    try:
+        c = _certificate(model)
+        got = check_model(model, model.assertions[0], max_horizon=0)
+    finally:
+        cert.MAX_STATES = real
+    assert isinstance(c, Certificate) and not c.proven and c.stats["failed"].startswith("the search stopped")
+    assert got.verdict is Verdict.VALID and got.value == c.value and "certificate's search" in got.reason
+    assert replay(build_system(model, model.assertions[0].process, compiled=True), got.witness).ok
