@@ -39,7 +39,8 @@ slower (``docs/decisions/2026-12-17-bmc-arcs.md``).
 Until one holds, an unreachable goal is INCONCLUSIVE ("no witness within k
 steps") and an optimum is reported as "optimal up to k steps"; only with a
 complete horizon is NOT_VALID (proven) or the optimum final. An ``unknown``
-from Z3 is INCONCLUSIVE, never "no plan". Every witness is replayed on the
+from Z3 is INCONCLUSIVE (with an incumbent in hand, that plan, replayed, as a bounded answer),
+never "no plan". Every witness is replayed on the
 transition system (:func:`gravitas_smt.ts.replay.replay`) and its end state
 checked against the goal before it is reported.
 
@@ -263,12 +264,12 @@ def _bmc(ts, system, goal, objective, sense, text, timeout, max_horizon, relaxed
         checks += 1
         r = s.check(g)
         if r == z3.unknown:
-            return CheckResult(
-                text,
-                Verdict.INCONCLUSIVE,
-                stats(k),
-                reason=f"z3 gave up at horizon {k}: {s.reason_unknown()}",
-            )
+            why = f"z3 gave up at horizon {k}: {s.reason_unknown()}"
+            if best is not None:  # an incumbent in hand (a plan of the loop's, or the certificate's run)
+                by = "" if best[1] is not None else " by the certificate's search"
+                return _answer(ts, text, best, found, goal, objective, stats(k),
+                               f"best {sense} found{by}, not proven optimal ({why})")
+            return CheckResult(text, Verdict.INCONCLUSIVE, stats(k), reason=why)
         if r == z3.sat:
             if objective is None:
                 d = u.decode(s.model(), k)
@@ -376,9 +377,13 @@ def _at_once(ts, system, u: Unrolling, goal, objective, sense, text, deadline, b
         stats = Stats(engine="smt", seconds=el, horizon=bound, bound=bound, bound_reason=bound_reason,
                       variables=len(u.pool), clauses=0, encode_seconds=el, peak_memory_bytes=peak_rss_bytes(),
                       search="z3 complete horizon at once", extra={"checks": 0, "at_once": True})
+        why = f"the check of step {exc.args[0]} for faults did not finish within the time limit"
+        if found is not None:  # the certificate's run, replayed: a plan, with no claim beyond it
+            return _answer(ts, text, (found.value, None), found, goal, objective, stats,
+                           f"best {sense} found by the certificate's search, not proven optimal ({why}; the "
+                           f"complete horizon is {bound} steps)")
         return CheckResult(text, Verdict.INCONCLUSIVE, stats,
-                           reason=f"the check of step {exc.args[0]} for faults did not finish within the time "
-                                  f"limit, so no answer is given (the complete horizon is {bound} steps)")
+                           reason=f"{why}, so no answer is given (the complete horizon is {bound} steps)")
     cert_stats = cert_stats or {}
     s = z3.Solver()
     s.add(u.init())
