@@ -198,42 +198,31 @@ class GtnCertificate:
 def certify_gtn(gtn: GTN, deadline: float | None = None) -> GtnCertificate | str:
     """:func:`gravitas_smt.encode.certificate.certify` on the GTN's compiled model, as ``check --engine smt`` runs it.
 
-    The same objects as ``check``: the transition system of the model's assertion
-    (``reaches goal with max(Lambda)``), its large-block system for the goal and Λ, the gains bound
-    of the original. ``deadline`` is a :func:`time.monotonic` instant. The run found is mapped to task
+    :func:`gravitas_smt.encode.query.certify_model`, the set-up ``check`` shares: the transition system of the
+    model's assertion (``reaches goal with max(Lambda)``), its large-block system for the goal and Λ, the gains
+    bound of the original. ``deadline`` is a :func:`time.monotonic` instant. The run found is mapped to task
     names (:meth:`~gravitas_smt.gtn.to_csp.CspNames.tasks_of`), without the tasks at its end that
     change neither the goal nor Λ (the root's own transition, say), and replayed (:func:`replay_gtn`;
     a run that does not replay is an :class:`~gravitas_smt.errors.InternalError`). A string says why
     there is no certificate.
     """
-    from .csp.compile import build_system
-    from .csp.semantics import resolve_conditions
-    from .encode.blocks import derive
-    from .encode.certificate import certify
-    from .encode.potential import gains_bound
+    from .encode.query import certify_model
     from .gtn.pipeline import gtn_model_and_names
 
     model, names = gtn_model_and_names(gtn)
-    a = model.assertions[0]
-    ts = build_system(model, a.process, compiled=True)
-    if ts is None:
-        return "the model does not compile to a finite transition system"
-    goal = resolve_conditions(a.condition, model.conditions)
-    objective = resolve_conditions(a.objective, model.conditions)
-    system = derive(ts, [goal, objective])
-    gb = gains_bound(ts, objective, goal, a.sense or "max")
-    if isinstance(gb, str):
-        return f"no gains bound: {gb}"
-    c = certify(system, gb, goal, objective, deadline)
+    try:
+        mc = certify_model(model, model.assertions[0], deadline)
+    except OptionError as exc:
+        return str(exc)
+    c, system, ts = mc.certificate, mc.system, mc.query.ts
     if isinstance(c, str):
         return c
-    plan = names.tasks_of(c.trace)
-    while plan:  # the run may go on past its goal: its shortest prefix that replays to the same answer
-        rp = replay_gtn(gtn, plan[:-1])
-        if not (rp.ok and rp.lambda_ == c.value):
-            break
-        plan = plan[:-1]
+    full = names.tasks_of(c.trace)
+    plan = _trimmed(gtn, full, c.value)
     rp = replay_gtn(gtn, plan)
+    if plan != full and not (rp.ok and rp.lambda_ == c.value):  # the hierarchy does not stop there: as found
+        plan = full
+        rp = replay_gtn(gtn, plan)
     if not rp.ok or rp.lambda_ != c.value:
         raise InternalError(f"the certificate's run does not replay with Λ {c.value}: "
                             f"{rp.reason or f'Λ {rp.lambda_}'} (step {rp.failed_at})")
@@ -241,6 +230,28 @@ def certify_gtn(gtn: GTN, deadline: float | None = None) -> GtnCertificate | str
     if system is not ts:
         stats |= {"block_edges": len(system.edges), "eliminated_locations": len(system.eliminated)}
     return GtnCertificate(plan, c.value, c.proven, stats)
+
+
+def _trimmed(gtn: GTN, tasks: tuple[str, ...], value: int) -> tuple[str, ...]:
+    """The run may go on past its goal: its shortest prefix that ends, on the GTN semantics, with the goal
+    holding and Λ ``value`` after every longer prefix too (one pass; :func:`replay_gtn` then checks it whole)."""
+    from .gtn.semantics import _Steps, resolve
+
+    g = resolve(gtn)
+    steps = _Steps(g)
+    v = steps.layout.initial()
+    ends = []  # per prefix length: the goal holds with Λ value
+    ends.append(steps.holds(g.goal, v) and int(steps.value(g.objective, v)) == value)
+    for k, name in enumerate(tasks):
+        w = steps.fire(g.tasks[name], v, tuple(tasks[:k])) if name in g.tasks else None
+        if w is None:
+            return tasks
+        v = w
+        ends.append(steps.holds(g.goal, v) and int(steps.value(g.objective, v)) == value)
+    k = len(tasks)
+    while k > 0 and ends[k - 1]:
+        k -= 1
+    return tasks[:k]
 
 
 def smt_engine(gtn: GTN, *, timeout: float | None = None, horizon: int | None = None,

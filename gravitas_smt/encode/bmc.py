@@ -30,15 +30,17 @@ With an objective, before any unrolling, :mod:`.certificate` is tried: a
 best-first search over the concrete states gives a candidate optimum and a
 set of states, and Z3 proves over one step that they and the gains bound form
 an inductive invariant that no better goal state satisfies (it gets at most
-:data:`CERTIFICATE_SHARE` of the time left; when it fails, the search goes on as above, and its
-run is the answer if the loop meets none in the time left, reported as not
-proven). The arc relaxation (:mod:`.arcs`, ``arcs=True``) is off: it measured
+:data:`CERTIFICATE_SHARE` of the time left; when it fails, the search goes on as above with the
+search's run, replayed, as the incumbent every plan must beat: the answer is
+never worse than that run, and it is optimal only when the loop proves that
+nothing beats it). The arc relaxation (:mod:`.arcs`, ``arcs=True``) is off: it measured
 slower (``docs/decisions/2026-12-17-bmc-arcs.md``).
 
 Until one holds, an unreachable goal is INCONCLUSIVE ("no witness within k
 steps") and an optimum is reported as "optimal up to k steps"; only with a
 complete horizon is NOT_VALID (proven) or the optimum final. An ``unknown``
-from Z3 is INCONCLUSIVE, never "no plan". Every witness is replayed on the
+from Z3 is INCONCLUSIVE (with an incumbent in hand, that plan, replayed, as a bounded answer),
+never "no plan". Every witness is replayed on the
 transition system (:func:`gravitas_smt.ts.replay.replay`) and its end state
 checked against the goal before it is reported.
 
@@ -59,7 +61,7 @@ from typing import Protocol
 import z3
 
 from ..deadline import Deadline, solver_time_left
-from ..errors import InternalError, ModelError, OptionError, SemanticError
+from ..errors import InternalError, ModelError, OptionError
 from ..lang.ast import Expr
 from ..lang.interp import evaluate
 from ..result import CheckResult, Stats, Verdict, peak_rss_bytes
@@ -73,6 +75,7 @@ from .bounds import loop_free_bound, ranking_bound
 from .certificate import CERTIFICATE_SHARE, Certificate, certify, proof_reason
 from .certificate import SEARCH as CERTIFICATE_SEARCH
 from .potential import GainsBound, gains_bound, potential
+from .query import compile_query
 from .relaxed import RelaxedSuffix
 from .unroll import Unrolling
 from .z3expr import as_bool, as_int
@@ -198,14 +201,8 @@ def _bmc(ts, system, goal, objective, sense, text, timeout, max_horizon, relaxed
     static = ranking_bound(system)
     bound, bound_reason = static if static else (None, None)
     if at_once and objective is not None and bound is not None and bound <= AT_ONCE_MAX:
-        r = _at_once(ts, system, u, goal, objective, sense, text, deadline, bound, bound_reason, hooks,
-                     t_start, gb, arcs, cert_stats)
-        if found is not None and r.verdict is Verdict.INCONCLUSIVE and r.witness is None:
-            # the loop met no plan in the time left: the search's run, replayed, as a bounded answer
-            r = _confirmed_trace(ts, text, found.trace, goal, objective, r.stats, found.value,
-                                 reason=f"best {sense} found by the certificate's search, not proven optimal "
-                                        f"({r.reason})")
-        return r
+        return _at_once(ts, system, u, goal, objective, sense, text, deadline, bound, bound_reason, hooks,
+                        t_start, gb, arcs, cert_stats, found)
     relax = RelaxedSuffix(system, u.written) if relaxed else None
     pot = potential(system, u, objective, sense) if prune else None
     extra = {"locations": len(ts.locations), "edges": len(ts.edges), **cert_stats}
@@ -217,7 +214,10 @@ def _bmc(ts, system, goal, objective, sense, text, timeout, max_horizon, relaxed
     fault_check.add(u.init())
     goal_at = []
     obj_at = []
-    best = None  # (value, Decoded)
+    # (value, Decoded), or (value, None): the certificate's replayed run, the incumbent every plan must beat
+    best = None if found is None else (found.value, None)
+    if found is not None:
+        extra["incumbent"] = f"the certificate's run ({found.value})"
     k = 0
     complete = False
     checks = 0
@@ -264,12 +264,12 @@ def _bmc(ts, system, goal, objective, sense, text, timeout, max_horizon, relaxed
         checks += 1
         r = s.check(g)
         if r == z3.unknown:
-            return CheckResult(
-                text,
-                Verdict.INCONCLUSIVE,
-                stats(k),
-                reason=f"z3 gave up at horizon {k}: {s.reason_unknown()}",
-            )
+            why = f"z3 gave up at horizon {k}: {s.reason_unknown()}"
+            if best is not None:  # an incumbent in hand (a plan of the loop's, or the certificate's run)
+                by = "" if best[1] is not None else " by the certificate's search"
+                return _answer(ts, text, best, found, goal, objective, stats(k),
+                               f"best {sense} found{by}, not proven optimal ({why})")
+            return CheckResult(text, Verdict.INCONCLUSIVE, stats(k), reason=why)
         if r == z3.sat:
             if objective is None:
                 d = u.decode(s.model(), k)
@@ -295,7 +295,7 @@ def _bmc(ts, system, goal, objective, sense, text, timeout, max_horizon, relaxed
                 _check_faults(u, fault_check, k, deadline)
                 if best is None:
                     return CheckResult(text, Verdict.NOT_VALID, stats(k))
-                return _confirmed(ts, text, best[1], goal, objective, stats(k), None, best[0])
+                return _answer(ts, text, best, found, goal, objective, stats(k), None)
             if not stop:
                 _check_faults(u, fault_check, k, deadline)
         except _FaultsUnknown:
@@ -308,16 +308,10 @@ def _bmc(ts, system, goal, objective, sense, text, timeout, max_horizon, relaxed
                     stats(k),
                     reason=f"no witness within {k} steps; {why}",
                 )
-            return _confirmed(
-                ts,
-                text,
-                best[1],
-                goal,
-                objective,
-                stats(k),
-                f"{sense} optimal up to {k} steps only ({why})",
-                best[0],
-            )
+            within = (f"{sense} optimal up to {k} steps only ({why})" if best[1] is not None else
+                      f"best {sense} found by the certificate's search, not proven optimal: no better plan within "
+                      f"{k} steps ({why})")
+            return _answer(ts, text, best, found, goal, objective, stats(k), within)
         s.add(*u.trans(k))
         for hook in hooks:
             s.add(*hook(u, k))
@@ -353,8 +347,11 @@ def _certified(ts, system, gb: GainsBound | str, goal, objective, sense, text, d
 
 def _at_once(ts, system, u: Unrolling, goal, objective, sense, text, deadline, bound: int, bound_reason: str,
              hooks, t_start: float, gb: GainsBound | str = "turned off", arcs: bool = False,
-             cert_stats: dict | None = None) -> CheckResult:
+             cert_stats: dict | None = None, found: Certificate | None = None) -> CheckResult:
     """The optimum over the complete horizon ``bound``, encoded at once: a ``Λ > best`` loop on one solver.
+
+    With ``found`` (an unproven certificate: its search's run, replayed when reported), the loop starts
+    above its value: ``unsat`` then proves that run optimal, and a time limit gives it as the bounded answer.
 
     Every state within the bound is checked for a faulty step first (as the
     deepening does on its way), on a solver without hooks. With a gains bound
@@ -380,9 +377,13 @@ def _at_once(ts, system, u: Unrolling, goal, objective, sense, text, deadline, b
         stats = Stats(engine="smt", seconds=el, horizon=bound, bound=bound, bound_reason=bound_reason,
                       variables=len(u.pool), clauses=0, encode_seconds=el, peak_memory_bytes=peak_rss_bytes(),
                       search="z3 complete horizon at once", extra={"checks": 0, "at_once": True})
+        why = f"the check of step {exc.args[0]} for faults did not finish within the time limit"
+        if found is not None:  # the certificate's run, replayed: a plan, with no claim beyond it
+            return _answer(ts, text, (found.value, None), found, goal, objective, stats,
+                           f"best {sense} found by the certificate's search, not proven optimal ({why}; the "
+                           f"complete horizon is {bound} steps)")
         return CheckResult(text, Verdict.INCONCLUSIVE, stats,
-                           reason=f"the check of step {exc.args[0]} for faults did not finish within the time "
-                                  f"limit, so no answer is given (the complete horizon is {bound} steps)")
+                           reason=f"{why}, so no answer is given (the complete horizon is {bound} steps)")
     cert_stats = cert_stats or {}
     s = z3.Solver()
     s.add(u.init())
@@ -410,7 +411,10 @@ def _at_once(ts, system, u: Unrolling, goal, objective, sense, text, deadline, b
             cons = ab.constraints(u, bound, as_int(u.prop(objective, 0)), obj)
             s.add(*cons)
             gains_stats["arcs"] = f"{ab.pos[0]}: {len(cons)} constraints"
-    best = None  # (value, Decoded)
+    best = None if found is None else (found.value, None)  # (value, Decoded), or the certificate's run
+    if found is not None:
+        s.add(obj > found.value if sense == "max" else obj < found.value)
+        gains_stats["incumbent"] = f"the certificate's run ({found.value})"
     checks = 0
     r = z3.unknown
     t_solve = t_check = cpu()
@@ -442,15 +446,15 @@ def _at_once(ts, system, u: Unrolling, goal, objective, sense, text, deadline, b
     if r == z3.unsat:
         if best is None:
             return CheckResult(text, Verdict.NOT_VALID, stats)
-        return _confirmed(ts, text, best[1], goal, objective, stats, None, best[0])
+        return _answer(ts, text, best, found, goal, objective, stats, None)
     unknown = s.reason_unknown() if r == z3.unknown and checks else "timeout"
     why = "the time limit" if r == z3.sat or unknown in ("timeout", "canceled") else f"z3 giving up ({unknown})"
     if best is None:
         return CheckResult(text, Verdict.INCONCLUSIVE, stats,
                            reason=f"no witness found within {why} (the complete horizon is {bound} steps)")
-    return _confirmed(ts, text, best[1], goal, objective, stats,
-                      f"best {sense} found within {why}, not proven optimal (the complete horizon is {bound} steps)",
-                      best[0])
+    by = "" if best[1] is not None else " by the certificate's search"
+    return _answer(ts, text, best, found, goal, objective, stats,
+                   f"best {sense} found{by} within {why}, not proven optimal (the complete horizon is {bound} steps)")
 
 
 def _optimise(s: z3.Solver, g, obj_at, sense, u: Unrolling, k: int, best, left_ms, pot=None):
@@ -538,6 +542,14 @@ def _check_faults(u: Unrolling, fs: z3.Solver, k: int, deadline: float | None = 
     fs.add(*u.trans(k))
 
 
+def _answer(ts, text, best, found: Certificate | None, goal, objective, stats, reason) -> CheckResult:
+    """The incumbent ``best`` replayed and reported: ``(value, Decoded)`` of the loop, or ``(value, None)``, the
+    run of the unproven certificate ``found``."""
+    if best[1] is None:
+        return _confirmed_trace(ts, text, found.trace, goal, objective, stats, best[0], reason=reason)
+    return _confirmed(ts, text, best[1], goal, objective, stats, reason, best[0])
+
+
 def _replayed(ts, text, labels):
     """The replay of a witness's events on the (original) system; an InternalError if it does not replay."""
     rep = replay(ts, labels)
@@ -594,32 +606,14 @@ def check_model(
     large-block system (for comparison); ``at_once``, ``step_constraints`` and
     ``dominance`` as in :func:`bmc_reaches`.
     """
-    from ..csp.ast import AssertKind
-    from ..csp.compile import build_system
-    from ..csp.semantics import resolve_conditions
-
-    if assertion.kind is not AssertKind.REACHES:
-        raise OptionError(f"the smt engine answers reaches assertions, not {assertion.kind.value}")
-    if assertion.condition is None:
-        raise SemanticError("reaches needs a condition", assertion.span)
-    ts = build_system(model, assertion.process, compiled=True)
-    if ts is None:
-        raise OptionError(
-            "the smt engine needs a process that compiles to a finite transition system"
-        )
-    goal = resolve_conditions(assertion.condition, model.conditions)
-    obj = (
-        resolve_conditions(assertion.objective, model.conditions)
-        if assertion.objective is not None
-        else None
-    )
+    q = compile_query(model, assertion)
     try:
         return bmc_reaches(
-            ts,
-            goal,
-            obj,
-            assertion.sense or ("max" if obj is not None else None),
-            assertion.text,
+            q.ts,
+            q.goal,
+            q.objective,
+            q.sense,
+            q.text,
             timeout=timeout,
             max_horizon=max_horizon,
             blocks=blocks,

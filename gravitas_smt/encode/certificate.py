@@ -79,12 +79,14 @@ from fractions import Fraction
 import z3
 
 from ..errors import GravitasError
-from ..lang.ast import Assign
+from ..lang.ast import TRUE, Assign
+from ..lang.codegen import Closures, compile_expr
 from ..lang.interp import evaluate, execute
 from ..ts.gains import Cells, NoBound, stmts
 from ..ts.resources import analyse
 from .arcs import analyse_arcs
 from .cert_cases import Members, and_all, by_cases, or_any, solver_until, why_not
+from .cert_floor import floor as objective_floor
 from .potential import by_location
 from .unroll import Unrolling
 from .z3expr import as_bool, as_int
@@ -123,8 +125,12 @@ class Certificate:
     proven: bool = True
 
 
-def _moves(system, state):
+def _moves(system, state, closures: Closures | None = None):
     """``(events, successor)`` for every edge of ``system`` that runs from ``state``.
+
+    ``closures`` (:class:`gravitas_smt.lang.codegen.Closures` of the system's environment): the guards and
+    updates compiled to Python, the interpreter's semantics (a property test of ``lang`` checks that they
+    agree) at a fraction of its cost; None: interpreted.
 
     On a large-block system, :meth:`~gravitas_smt.ts.blocks.BlockSystem.expand` of each block, with the
     state after each prefix of original edges kept for the blocks that share it (a task's edge and then its
@@ -148,7 +154,14 @@ def _moves(system, state):
             for m in range(k, len(parts)):
                 if hit is not None:
                     e = base.edges[parts[m]]
-                    if evaluate(e.guard, env, hit[0]):
+                    if closures is not None:
+                        g = closures.guard((e.guard,) if e.guard != TRUE else ())
+                        if g is None or g(hit[0]):
+                            f = closures.update(e.update)
+                            hit = (hit[0] if f is None else f(hit[0]), (*hit[1], e.label))
+                        else:
+                            hit = None
+                    elif evaluate(e.guard, env, hit[0]):
                         new = list(hit[0])
                         execute(e.update, env, new)
                         hit = (tuple(new), (*hit[1], e.label))
@@ -160,11 +173,14 @@ def _moves(system, state):
 
 
 def search(system, gb, goal, objective, deadline: float | None, resources=(), knap=None,
-           successors: dict | None = None) -> tuple | str:
-    """Best-first branch and bound on ``system``: ``(opt, trace, R, expanded, transitions)`` or why none.
+           successors: dict | None = None, unread=()) -> tuple | Stopped | str:
+    """Best-first branch and bound on ``system``: ``(opt, trace, R, expanded, transitions)``, or where it
+    stopped early (time, :data:`MAX_STATES`) the best run met (:class:`Stopped`), or why none.
 
     With ``resources`` (:func:`gravitas_smt.ts.resources.analyse`), a state that a state already stored
-    dominates (the same location and other cells, each resource no better) is not stored. With ``knap``
+    dominates (the same location and other cells, each resource no better) is not stored; the cells of
+    ``unread`` (variables nothing reads: :attr:`gravitas_smt.ts.resources.Analysis.unread`) are not compared,
+    since no step, goal or objective depends on them. With ``knap``
     (:class:`Knapsack`), a state's bound is the least of the two. With ``successors``, every expanded state
     is mapped there to the list of its successors (:func:`prove` reads them, to pick its cases' targets).
     """
@@ -183,15 +199,18 @@ def search(system, gb, goal, objective, deadline: float | None, resources=(), kn
         return "no goal location is reachable from the initial state"
     parent: dict = {s0: None}
     best: list = [None, None]  # sign * value, (state, events) of the goal reached
-    if evaluate(goal, env, s0[1]):
-        best = [sign * int(evaluate(objective, env, s0[1])), (s0, None)]
+    closures = Closures(env)
+    is_goal, value = compile_expr(goal, env), compile_expr(objective, env)
+    if is_goal(s0[1]):
+        best = [sign * int(value(s0[1])), (s0, None)]
     heap = [(-b0, 0, s0)]
     n = moves = 0
     expanded: list = []
     lay = system.layout
     pol = {lay[r.name].offset: r.polarity for r in resources if not lay[r.name].decl.shape}
     kept: dict = {}
-    others = [i for i in range(len(s0[1])) if i not in pol]
+    dead = {lay[n].offset + i for n in unread for i in range(lay[n].decl.size)}
+    others = [i for i in range(len(s0[1])) if i not in pol and i not in dead]
     signed = list(pol.items())
 
     def dominated(t) -> bool:
@@ -204,7 +223,7 @@ def search(system, gb, goal, objective, deadline: float | None, resources=(), kn
         rows.append(mine)
         return False
 
-    if pol:
+    if pol or dead:
         dominated(s0)
     while heap:
         nb, _, s = heapq.heappop(heap)
@@ -213,43 +232,60 @@ def search(system, gb, goal, objective, deadline: float | None, resources=(), kn
         expanded.append((s, -nb))
         if len(expanded) > MAX_STATES or (deadline is not None and len(expanded) % 256 == 0
                                           and time.monotonic() >= deadline):
-            return f"the search stopped after {len(expanded)} states"
+            why = f"the search stopped after {len(expanded)} states"
+            return why if best[0] is None else Stopped(why, best[0], _run_to(parent, best[1]))
         succ = None if successors is None else successors.setdefault(s, [])
-        for events, t in _moves(system, s):
+        for events, t in _moves(system, s, closures):
             moves += 1
             if succ is not None:
                 succ.append(t)
-            if evaluate(goal, env, t[1]):
-                v = sign * int(evaluate(objective, env, t[1]))
+            if is_goal(t[1]):
+                v = sign * int(value(t[1]))
                 if best[0] is None or v > best[0]:
                     best = [v, (s, events)]
             if t in parent:
                 continue
             parent[t] = (s, events)
             b = bound(t)
-            if b is None or (best[0] is not None and b <= best[0]) or (pol and dominated(t)):
+            if b is None or (best[0] is not None and b <= best[0]) or ((pol or dead) and dominated(t)):
                 continue
             n += 1
             heapq.heappush(heap, (-b, n, t))
     if best[0] is None:
         return "no goal state was met"
-    end, last = best[1]
+    opt = best[0]
+    return opt, _run_to(parent, best[1]), [s for s, b in expanded if b > opt], len(expanded), moves
+
+
+@dataclass(frozen=True)
+class Stopped:
+    """:func:`search` stopped (``why``) after it met a goal state: the best value met (``sign * value``) and the
+    events of the run to it."""
+
+    why: str
+    opt: int
+    trace: tuple[str, ...]
+
+
+def _run_to(parent: dict, best: tuple) -> tuple[str, ...]:
+    """The original events of the run to the goal reached by ``best`` (a state and the events of its last step,
+    None for the state itself), through the search's ``parent`` links."""
+    end, last = best
     trace: list[tuple[str, ...]] = [] if last is None else [last]
     cur = end
     while parent[cur] is not None:
         cur, events = parent[cur]
         trace.append(events)
-    labels = tuple(x for events in reversed(trace) for x in events)
-    opt = best[0]
-    return opt, labels, [s for s, b in expanded if b > opt], len(expanded), moves
+    return tuple(x for events in reversed(trace) for x in events)
 
 
 def prove(system, gb, goal, objective, opt: int, inside: list, resources, deadline: float | None,
-          knap=None, successors: dict | None = None, split: bool | None = None) -> tuple[bool, dict]:
+          knap=None, successors: dict | None = None, split: bool | None = None, unread=()) -> tuple[bool, dict]:
     """Z3's checks of the module docstring for ``opt`` (``sign * value``) and the states ``inside`` (R).
 
     ``successors`` (:func:`search`'s; the states of R not in it are expanded again) give the targets of the
     step check's cases; with ``split`` false (None: :data:`SPLIT_STEP`) every check is one query, as before.
+    R's groups leave the variables of ``unread`` (:func:`search`'s) free.
     """
     u = Unrolling(system, stutter=False, prefix="@cert:")
     sign = gb.sign
@@ -263,7 +299,7 @@ def prove(system, gb, goal, objective, opt: int, inside: list, resources, deadli
     # R as antichains: per location and values of the other cells, the resource values no other state of R
     # dominates (a state that one of them dominates is in the invariant too; the checks say whether that holds)
     pol = {lay[r.name].offset: r.polarity for r in resources if r.name in u.written and not lay[r.name].decl.shape}
-    disc = [(t, o) for t, o in zip(cells, offsets, strict=True) if o not in pol]
+    disc = [(t, o) for t, o in zip(cells, offsets, strict=True) if o not in pol and t[0] not in unread]
     res = [(t, o) for t, o in zip(cells, offsets, strict=True) if o in pol]
     groups: dict = {}
     state_of: dict = {}  # (group, row) -> a state of R with them
@@ -320,17 +356,27 @@ def prove(system, gb, goal, objective, opt: int, inside: list, resources, deadli
     kept = [x for x in range(len(system.locations)) if x not in getattr(system, "eliminated", ())]
 
     def projected(j: int) -> list[z3.BoolRef]:
-        out = [z3.Or([u.loc(j) == x for x in kept])]
+        at = {x: u.loc(j) == x for x in kept}
+        out = [or_any(list(at.values()))]
         for track, sets in computed():
             terms = []
             for c in track:
                 name, k, _ = decl[c]
                 terms.append(u.var(name, j, k))
+            eqs: dict = {}  # (cell, value) -> the atom, shared by the rows
             alts = []
             for x in kept:
-                rows = [z3.And([t == val(v) for t, v in zip(terms, tup, strict=True)]) for tup in sets[x]]
-                alts.append(z3.And(u.loc(j) == x, z3.Or(rows) if rows else z3.BoolVal(False)))
-            out.append(z3.Or(alts))
+                rows = []
+                for tup in sets[x]:
+                    row = []
+                    for n, v in enumerate(tup):
+                        a = eqs.get((n, v))
+                        if a is None:
+                            a = eqs[(n, v)] = terms[n] == val(v)
+                        row.append(a)
+                    rows.append(and_all(row))
+                alts.append(and_all([at[x], or_any(rows) if rows else z3.BoolVal(False)]))
+            out.append(or_any(alts))
         return out
 
     def pruned(j: int) -> z3.BoolRef:
@@ -341,10 +387,18 @@ def prove(system, gb, goal, objective, opt: int, inside: list, resources, deadli
             out += [t <= q * opt for t, q in knap.terms(u, j, sign * v)]
         return z3.Or(out)
 
+    lifted: list = []  # the objective's floor (:mod:`.cert_floor`), when the base alone admits a fault
+
+    built: dict = {}  # (j, number of floors) -> base(j)
+
     def base(j: int) -> list[z3.BoolRef]:
-        """``ranges(s) ∧ r >= 0 ∧ P(s)`` at step ``j``: the part of the invariant that does not name R."""
-        floor = [] if knap is None else [knap.floor(u, j)]  # the budget stays at least 0 (checked as the rest)
-        return [*u.ranges(j), *floor, *projected(j)]
+        """``ranges(s) ∧ r >= 0 ∧ P(s) ∧ F(s)`` at step ``j``: the part of the invariant that does not name R."""
+        key = (j, len(lifted), len(computed()))
+        hit = built.get(key)
+        if hit is None:
+            floor = [] if knap is None else [knap.floor(u, j)]  # the budget stays at least 0 (checked as the rest)
+            hit = built[key] = [*u.ranges(j), *floor, *projected(j), *(f.at(u, objective, sign, j) for f in lifted)]
+        return list(hit)
 
     def inv(j: int) -> z3.BoolRef:
         return z3.And(*base(j), z3.Or(member(j), pruned(j)))
@@ -354,8 +408,19 @@ def prove(system, gb, goal, objective, opt: int, inside: list, resources, deadli
         stats["failed"] = f"{stats_groups[1]} states in the invariant, more than {MAX_PROOF_STATES}"
         return False, stats
     stats["checks"] = ["faults", "initial", "goal", "step"]
+    fault = u.fault(0)
+    if not z3.is_false(fault):  # a faulty step from the base: conjoin a floor of the objective, if one is found
+        s = solver_until(deadline)
+        if s is not None:
+            s.add(*base(0), fault)
+            if s.check() == z3.sat:
+                f = objective_floor(system, u, base, objective, sign, resources, successors or {}, deadline)
+                if f is not None:
+                    lifted.append(f)
+                    stats["floor"] = f"{f.q}·{'' if sign > 0 else '-'}objective - {f.p}·{f.name} >= {f.k}"
     if SPLIT_STEP if split is None else split:
-        mem = Members(u, disc, res, pol, groups, state_of, lambda st: _moves(system, st), successors)
+        closures = Closures(getattr(system, "original", system).env)
+        mem = Members(u, disc, res, pol, groups, state_of, lambda st: _moves(system, st, closures), successors)
         s0 = system.initial()
         start = (s0[0], tuple(s0[1][o] for _, o in disc))
 
@@ -395,21 +460,26 @@ def prove(system, gb, goal, objective, opt: int, inside: list, resources, deadli
 
 
 def certify(system, gb, goal, objective, deadline: float | None = None) -> Certificate | str:
-    """The optimum proven by an inductive invariant (module docstring), the best run found when the proof fails
-    (``proven`` false), or why there is neither."""
+    """The optimum proven by an inductive invariant (module docstring), the best run found when the proof fails or
+    the search stops early (``proven`` false, ``stats["failed"]`` says why), or why there is neither."""
     t0 = time.process_time()
     resources = analyse(getattr(system, "original", system), goal, objective, "max" if gb.sign > 0 else "min")
     try:
         knap = _knapsack(system, gb, goal, objective)
         successors: dict = {}
-        found = search(system, gb, goal, objective, deadline, resources.resources, knap, successors)
+        found = search(system, gb, goal, objective, deadline, resources.resources, knap, successors,
+                       resources.unread)
     except GravitasError as exc:  # a step the interpreter rejects: the caller's fault check reports it
         return f"the search met an error: {exc}"
     if isinstance(found, str):
         return found
+    if isinstance(found, Stopped):  # no proof, but a run: the caller's incumbent (replayed before it is shown)
+        return Certificate(gb.sign * found.opt, found.trace, {"failed": found.why, "knapsack": None if knap is None
+                                                                else knap.budget}, False)
     opt, trace, inside, expanded, moves = found
     t1 = time.process_time()
-    ok, stats = prove(system, gb, goal, objective, opt, inside, resources.resources, deadline, knap, successors)
+    ok, stats = prove(system, gb, goal, objective, opt, inside, resources.resources, deadline, knap, successors,
+                      unread=resources.unread)
     stats["knapsack"] = None if knap is None else knap.budget
     stats |= {"expanded": expanded, "transitions": moves, "search_seconds": round(t1 - t0, 3),
               "proof_seconds": round(time.process_time() - t1, 3)}
