@@ -61,7 +61,7 @@ from ..mission.tables import FINAL, START
 from ..result import PlanResult, Stats, Status, peak_rss_bytes
 from .decisions import DecisionProblem, decision_problem, plan_of, result_of
 from .local_search import local_search
-from .lp_bound import LPBound
+from .lp_bound import LPBound, first_per_source
 from .walk_bound import WalkBound
 
 NO = -(1 << 62)  # "no plan": below every Λ
@@ -174,8 +174,8 @@ class LabelSearch:
             if owner[p] is not None:
                 for b, _n, _q, de, dl in self.moves[p]:
                     into.setdefault(b, []).append((de, dl, self.bit[owner[p]]))
-        self.into = [(b, b & crit, _first_per_source(sorted((de, ob) for de, _dl, ob in ms)),
-                      _first_per_source(sorted(((dl, ob) for _de, dl, ob in ms), reverse=True)))
+        self.into = [(b, b & crit, first_per_source(sorted((de, ob) for de, _dl, ob in ms)),
+                      first_per_source(sorted(((dl, ob) for _de, dl, ob in ms), reverse=True)))
                      for b, ms in sorted(into.items())]
         self.into_of = {b: rest for b, *rest in self.into}
         self.forced = [(self.bit[a], gain[a], weight[a]) for a in areas if self.bit[a] & crit and a in gain]
@@ -525,16 +525,6 @@ def _probed(lp: LPBound, incumbent: int, deadline: Deadline) -> tuple[LPBound, i
             if nxt.ok:
                 lp, must = nxt, must | b
     return lp, must
-
-
-def _first_per_source(ways: list[tuple[int, int]]) -> list[tuple[int, int]]:
-    """The first (best) way in of each source area: whether a way is open depends on its source alone."""
-    seen, out = 0, []
-    for way in ways:
-        if not seen & way[1]:
-            seen |= way[1]
-            out.append(way)
-    return out
 
 
 def _first(child: tuple) -> float:

@@ -261,7 +261,7 @@ class LPBound:
                     ends[sb] = min(ends.get(sb, math.inf), pen[cols[p]])
         out = {b: math.inf if b & s.critical else self.pi.get(b, 0.0) for b in ways}
         # per area its ways in that beat leaving it out, the least per source area, least first
-        into = {b: [w for w in _first_per_source(sorted(ws)) if w[0] < out[b]] for b, ws in ways.items()}
+        into = {b: [w for w in first_per_source(sorted(ws)) if w[0] < out[b]] for b, ws in ways.items()}
         endings = sorted((v, b) for b, v in ends.items())
 
         def first(b: int, done: int) -> tuple[float, int]:
@@ -348,7 +348,9 @@ def _max_flow(cap: list[list[float]], s: int, t: int, enough: float) -> tuple[fl
             return flow, set()
 
 
-def _first_per_source(ways: list[tuple[float, int]]) -> list[tuple[float, int]]:
+def first_per_source(ways: list[tuple[float, int]]) -> list[tuple[float, int]]:
+    """The first (best) way in of each source area of ``ways`` (sorted best first; a way is (value, its
+    source's bit)): whether a way is open depends on its source alone."""
     seen, out = 0, []
     for way in ways:
         if not seen & way[1]:

@@ -2,6 +2,7 @@
 
 from __future__ import annotations
 
+import dataclasses
 import random
 
 from gravitas_smt.mission.spec import Area, Mission
@@ -41,4 +42,27 @@ def random_mission(seed: int, n: int, *, tight: bool | None = None) -> Mission:
         obstacle_clearance=rng.choice((0, 20, 60)) if obstacles else 0,
         hostile_radius=rng.choice((3, 150)),
         report=rng.choice(("none", "optional", "required")) if hostiles else "none",
+    )
+
+
+def variant(m: Mission, rend: str, crit: int) -> Mission:
+    """``m`` with the given rendezvous mode and (``crit >= 0``) area ``crit`` made critical."""
+    if 0 <= crit < len(m.areas):
+        areas = tuple(dataclasses.replace(a, critical=(k == crit)) for k, a in enumerate(m.areas))
+        m = m.replace(areas=areas)
+    return m.replace(rendezvous=rend)
+
+
+def varied_missions(max_areas: int):
+    """A hypothesis strategy: random missions of 1..``max_areas`` areas, tight or loose, either rendezvous
+    mode, at most one chosen critical area."""
+    from hypothesis import strategies as st
+
+    return st.builds(
+        lambda seed, n, tight, rend, crit: variant(random_mission(seed, n, tight=tight), rend, crit),
+        st.integers(0, 10**6),
+        st.integers(1, max_areas),
+        st.booleans(),
+        st.sampled_from(("optional", "required")),
+        st.integers(-1, 2),
     )

@@ -2,34 +2,17 @@
 
 from __future__ import annotations
 
-import dataclasses
-
 import pytest
 import z3
 from hypothesis import given, settings
 from hypothesis import strategies as st
-from mission.random_missions import random_mission
+from mission.random_missions import varied_missions
 from oracle import oracle
 
 from gravitas_smt.survey.decisions import decision_problem
 from gravitas_smt.survey.smt import MissionSMT
 
-missions = st.builds(
-    lambda seed, n, tight, rend, crit: _variant(random_mission(seed, n, tight=tight), rend, crit),
-    st.integers(0, 10**6),
-    st.integers(1, 3),
-    st.booleans(),
-    st.sampled_from(("optional", "required")),
-    st.integers(-1, 2),
-)
-
-
-def _variant(m, rend, crit):
-    """``m`` with the given rendezvous mode and (``crit >= 0``) area ``crit`` made critical."""
-    if 0 <= crit < len(m.areas):
-        areas = tuple(dataclasses.replace(a, critical=(k == crit)) for k, a in enumerate(m.areas))
-        m = m.replace(areas=areas)
-    return m.replace(rendezvous=rend)
+missions = varied_missions(3)
 
 
 def _check(m, level: int) -> None:
