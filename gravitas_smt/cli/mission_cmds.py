@@ -192,7 +192,11 @@ def format_result(mission, result) -> str:
     if st is not None:
         if st.states is not None:
             lines.append(f"states: {st.states}")
-        if st.horizon is not None:
+        from ..encode.certificate import SEARCH
+
+        if st.search == SEARCH:  # gtn-smt's certificate: its bound is the invariant's one step, as for GTNs
+            lines.append(f"proof: {st.bound_reason}")
+        elif st.horizon is not None:
             unit = "task executions" if result.engine.startswith("gtn-") else "decisions"
             lines.append(f"horizon: {st.horizon} {unit} (complete bound: {st.bound_reason})")
             lines.append(f"encoding: {st.variables} decision variables, {st.clauses} assertions, "

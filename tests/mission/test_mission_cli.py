@@ -165,3 +165,13 @@ def test_explicit_text_names_its_search_order(capsys):
     assert "search: best first by an admissible bound (branch and bound)\n" in out
     rc, out, _ = run(capsys, "plan", CS, "--level", "2", "--no-branch-and-bound")
     assert rc == 0 and "search: breadth first\n" in out
+
+
+def test_gtn_smt_text_states_the_certificate_as_its_proof(capsys):
+    # a certificate's bound is the invariant's one step: printed as its proof, like a GTN's, with no
+    # horizon of "1 task executions" and no encoding line of numbers it does not have
+    rc, out, _ = run(capsys, "plan", CS, "--level", "1", "--engine", "gtn-smt")
+    assert rc == 0 and "engine gtn-smt: optimal" in out
+    assert "search: z3 proof of an inductive invariant (certificate)" in out
+    assert "proof: an inductive invariant, proven by z3 over one step" in out
+    assert "horizon:" not in out and "None" not in out
