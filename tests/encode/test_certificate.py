@@ -465,3 +465,20 @@ def test_a_search_stopped_early_still_hands_its_best_run_to_check():
     assert isinstance(c, Certificate) and not c.proven and c.stats["failed"].startswith("the search stopped")
     assert got.verdict is Verdict.VALID and got.value == c.value and "certificate's search" in got.reason
     assert replay(build_system(model, model.assertions[0].process, compiled=True), got.witness).ok
+
+
+def test_when_z3_gives_up_check_answers_the_certificates_run_with_why(monkeypatch):
+    """Every Z3 check unknown (the proof's and the loop's): the answer is the search's run, replayed, saying
+    that Z3 gave up, never INCONCLUSIVE with that run in hand nor a claim of optimality."""
+    import z3
+
+    from gravitas_smt.api import check
+
+    model = _survey(3, 2, 1)
+    expected = check(model, 0, engine="explicit").value
+    monkeypatch.setattr(z3.Solver, "check", lambda self, *a: z3.unknown)
+    got = check_model(model, model.assertions[0])
+    monkeypatch.undo()
+    assert got.verdict is Verdict.VALID and got.value == expected
+    assert "certificate's search, not proven optimal (z3 gave up" in got.reason
+    assert replay(build_system(model, model.assertions[0].process, compiled=True), got.witness).ok
