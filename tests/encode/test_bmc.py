@@ -70,6 +70,11 @@ _X_IS_0 = Binary(Op.EQ, Name("x"), Const(0))
 @given(st.lists(edges, min_size=1, max_size=4), goals, st.sampled_from([None, "max", "min"]))
 # regression: the goal holds at once; a breadth-first search stops there, before the faulty step
 @example([Edge(0, 0, "e0"), Edge(0, 0, "e0", update=Block((Assign(Name("x"), "-=", Const(1)),)))], _X_IS_0, None)
+# regression (found by the slow twin): the goal at depth 1, and a faulty step from another state of depth 1
+# that the breadth-first search expands before it visits the goal state
+@example([Edge(0, 0, "e0", update=Block((Assign(Name("y"), "+=", Const(2)),))),
+          Edge(0, 0, "e0", update=Block((Assign(Name("x"), "=", Const(2)),)))],
+         Binary(Op.EQ, Name("x"), Const(2)), None)
 # regression: a guard that divides by zero is the model's error in every engine
 @example([Edge(0, 0, "e0"), Edge(0, 0, "e0", guard=Binary(Op.LT, Const(0), Binary(Op.MOD, Const(0), Const(0))))],
          _X_IS_0, "max")
@@ -96,6 +101,22 @@ def assert_agrees_with_explicit(ts, goal, obj, sense, **options):
             want = reaches(ts, g)
         else:
             want = reaches_optimum(ts, g, lambda v: evaluate(obj, ENV, v), sense)
+    except ModelError as exc:
+        if sense is None:
+            # a plain reaches stops at its goal at depth d, having checked every step from the states at
+            # depths < d; a breadth-first search may also expand a state at depth d before it visits the goal
+            # state of that depth: a faulty step from there (its trace d events long) is the one case where
+            # the two may differ, and then the smt witness must be exactly d steps long and replay
+            try:
+                got = bmc_reaches(ts, goal, None, None, **options)
+            except GravitasError:
+                return
+            assert got.verdict is Verdict.VALID and len(got.witness) == len(exc.trace), (got, exc.trace)
+            assert replay(ts, got.witness).ok
+            return
+        with pytest.raises(GravitasError):
+            bmc_reaches(ts, goal, obj if sense else None, sense, **options)
+        return
     except GravitasError:
         with pytest.raises(GravitasError):
             bmc_reaches(ts, goal, obj if sense else None, sense, **options)
