@@ -102,9 +102,8 @@ def test_bundled_case_study_cli_json():
 from hypothesis import given, settings  # noqa: E402
 from hypothesis import strategies as st  # noqa: E402
 
-
-@settings(max_examples=6, deadline=None)
-@given(
+#: missions of 1-3 areas: (areas, seed, level, rendezvous, energy fraction, obstacles, hostiles, report)
+_MISSIONS = (
     st.integers(1, 3),
     st.integers(0, 10_000),
     st.sampled_from([1, 2]),
@@ -114,6 +113,10 @@ from hypothesis import strategies as st  # noqa: E402
     st.integers(0, 2),
     st.sampled_from(["none", "optional", "required"]),
 )
+
+
+@settings(max_examples=6, deadline=None)
+@given(*_MISSIONS)
 def test_accepted_plans_always_validate_and_never_beat_the_optimum(
     n, seed, level, rdv, frac, obst, host, report
 ):
@@ -133,16 +136,7 @@ def test_accepted_plans_always_validate_and_never_beat_the_optimum(
 
 @pytest.mark.slow
 @settings(max_examples=12, deadline=None)
-@given(
-    st.integers(1, 3),
-    st.integers(0, 10_000),
-    st.sampled_from([1, 2]),
-    st.sampled_from(["optional", "required"]),
-    st.floats(0.3, 1.2),
-    st.integers(0, 2),
-    st.integers(0, 2),
-    st.sampled_from(["none", "optional", "required"]),
-)
+@given(*_MISSIONS)
 def test_accepted_plans_always_validate_and_never_beat_the_optimum_many(
     n, seed, level, rdv, frac, obst, host, report
 ):
