@@ -475,6 +475,20 @@ class MissionSMT:
                 proven = True  # no plan at all, or none better than the incumbent
         else:
             n_assert = 0
+
+            def step(q, beat: bool) -> bool:
+                """One check of ``q``: False when it is done (``proven`` set on unsat), else ``best`` improved
+                (and with ``beat``, ``q`` told to beat it)."""
+                nonlocal best, proven
+                r = q.check()
+                if r != z3.sat:
+                    proven = r == z3.unsat
+                    return False
+                best = self.decode(q.model())
+                if beat:
+                    q.add(self.lam > best[1])
+                return True
+
             if method == "loop" and quick > 0:
                 # first Z3's plain solver for a moment: it does a short final unsat in half the time of
                 # QF_LIA, which is faster on the long ones (docs/decisions/2026-12-17-survey-smt-targets.md)
@@ -483,15 +497,8 @@ class MissionSMT:
                 if best is not None:
                     q.add(self.lam > best[1])
                 stop = time.monotonic() + quick if deadline is None else min(deadline, time.monotonic() + quick)
-                while solver_time_left(q, stop):
-                    r = q.check()
-                    if r == z3.unsat:
-                        proven = True
-                        break
-                    if r != z3.sat:
-                        break
-                    best = self.decode(q.model())
-                    q.add(self.lam > best[1])
+                while solver_time_left(q, stop) and step(q, beat=True):
+                    pass
             # the QF_LIA tactic solver, faster than the default one on this encoding
             # (docs/decisions/2026-12-13-survey-smt-encoding.md)
             s = z3.SolverFor("QF_LIA")
@@ -525,15 +532,8 @@ class MissionSMT:
                         s.pop()
                         break
                     continue
-                r = s.check()
-                if r == z3.unsat:
-                    proven = True
+                if not step(s, beat=method == "loop"):
                     break
-                if r != z3.sat:
-                    break
-                best = self.decode(s.model())
-                if method == "loop":
-                    s.add(self.lam > best[1])
         solve_s = time.process_time() - t0
         stats = Stats(
             engine="smt",
