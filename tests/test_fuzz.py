@@ -17,7 +17,6 @@ import re
 import tempfile
 from pathlib import Path
 
-import pytest
 from conftest import CORPUS, EXAMPLES
 from hypothesis import HealthCheck, given, settings
 from hypothesis import strategies as st
@@ -26,6 +25,7 @@ from gravitas_smt.cli import main
 from gravitas_smt.csp import parse_model
 from gravitas_smt.errors import GravitasError
 from gravitas_smt.mission import load_mission
+from tests._twins import slow_twin
 
 MODELS = sorted(CORPUS.rglob("*.csp"))[::7] + sorted(EXAMPLES.rglob("*.csp"))
 MISSIONS = sorted((EXAMPLES / "missions").glob("*.json"))
@@ -160,18 +160,10 @@ def test_mutated_missions_fast(text):
     mission_property(text)
 
 
-@pytest.mark.slow
-@settings(max_examples=200, **SETTINGS)
-@given(mutated_model())
-def test_mutated_models_slow(case):
-    model_property(case)
+test_mutated_models_slow = slow_twin(test_mutated_models_fast, max_examples=200, name="test_mutated_models_slow")
 
 
-@pytest.mark.slow
-@settings(max_examples=150, **SETTINGS)
-@given(mutated_mission())
-def test_mutated_missions_slow(text):
-    mission_property(text)
+test_mutated_missions_slow = slow_twin(test_mutated_missions_fast, max_examples=150, name="test_mutated_missions_slow")
 
 
 def test_a_plan_of_a_mutated_mission_under_a_small_timeout_exits_cleanly(tmp_path):

@@ -7,7 +7,6 @@ such operator), so the generated trees use neither.
 
 from __future__ import annotations
 
-import pytest
 from hypothesis import given, settings
 from hypothesis import strategies as st
 
@@ -30,6 +29,7 @@ from gravitas_smt.lang.ast import (
     While,
 )
 from gravitas_smt.lang.show import show, show_stmt
+from tests._twins import slow_twin
 
 NAMES = st.sampled_from(["x", "y", "a", "b", "pos", "n_1"])
 BINOPS = st.sampled_from([op for op in Op if op not in (Op.IMPLIES, Op.NEG, Op.NOT)])
@@ -76,11 +76,9 @@ def test_parse_of_show_is_the_identity_on_expressions(e):
     assert parse_expr(show(e)) == e
 
 
-@pytest.mark.slow
-@settings(max_examples=300, deadline=None)
-@given(exprs)
-def test_parse_of_show_is_the_identity_on_expressions_many(e):
-    test_parse_of_show_is_the_identity_on_expressions.hypothesis.inner_test(e)
+test_parse_of_show_is_the_identity_on_expressions_many = slow_twin(
+    test_parse_of_show_is_the_identity_on_expressions, max_examples=300
+)
 
 
 def _stmts(depth: int):
@@ -111,11 +109,9 @@ def test_parse_of_show_is_the_identity_on_blocks(blk):
     assert parse_block(show_stmt(blk)) == blk
 
 
-@pytest.mark.slow
-@settings(max_examples=100, deadline=None)
-@given(st.lists(_stmts(2), max_size=4).map(lambda ss: Block(tuple(ss))))
-def test_parse_of_show_is_the_identity_on_blocks_many(blk):
-    test_parse_of_show_is_the_identity_on_blocks.hypothesis.inner_test(blk)
+test_parse_of_show_is_the_identity_on_blocks_many = slow_twin(
+    test_parse_of_show_is_the_identity_on_blocks, max_examples=100
+)
 
 
 def test_show_examples_read_back():

@@ -14,6 +14,7 @@ from gravitas_smt.lang.ast import Name
 from gravitas_smt.result import Verdict
 from gravitas_smt.ts.gains import NoBound
 from gravitas_smt.ts.system import Location, TransitionSystem
+from tests._twins import slow_twin
 from tests.gtn.pipeline_oracle import family
 from tests.gtn.pipeline_oracle import optimum as oracle
 
@@ -73,8 +74,4 @@ def test_random_systems_agree_with_arcs(es, goal, sense):
     assert_agrees_with_explicit(ts, goal, Name("x"), sense, arcs=True, certificate=False)
 
 
-@pytest.mark.slow
-@settings(max_examples=30, deadline=None)
-@given(st.lists(st.one_of(edges, tasks), min_size=1, max_size=4), goals, st.sampled_from(["max", "min"]))
-def test_random_systems_agree_with_arcs_many(es, goal, sense):
-    test_random_systems_agree_with_arcs.hypothesis.inner_test(es, goal, sense)
+test_random_systems_agree_with_arcs_many = slow_twin(test_random_systems_agree_with_arcs, max_examples=30)

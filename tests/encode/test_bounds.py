@@ -2,7 +2,6 @@
 
 from __future__ import annotations
 
-import pytest
 from hypothesis import given, settings
 from hypothesis import strategies as st
 
@@ -12,6 +11,7 @@ from gravitas_smt.errors import GravitasError
 from gravitas_smt.lang.ast import Assign, Binary, Block, Const, Index, Name, Op
 from gravitas_smt.lang.build import eq
 from gravitas_smt.ts.system import Edge, Location, TransitionSystem
+from tests._twins import slow_twin
 
 
 def _in_range(values) -> bool:
@@ -52,11 +52,9 @@ def test_no_run_is_longer_than_the_ranking_bound(es):
         assert longest <= bound[0], bound[1]
 
 
-@pytest.mark.slow
-@settings(max_examples=60, deadline=None)
-@given(st.lists(edges, min_size=1, max_size=4))
-def test_no_run_is_longer_than_the_ranking_bound_many(es):
-    test_no_run_is_longer_than_the_ranking_bound.hypothesis.inner_test(es)
+test_no_run_is_longer_than_the_ranking_bound_many = slow_twin(
+    test_no_run_is_longer_than_the_ranking_bound, max_examples=60
+)
 
 
 def test_once_flags_and_a_counter_rank_the_tasks_of_a_loop():

@@ -12,6 +12,7 @@ from gravitas_smt.encode.task_level import task_problem
 from gravitas_smt.encode.task_smt import TaskSMT
 from gravitas_smt.errors import GravitasError
 from gravitas_smt.gtn.semantics import _Steps
+from tests._twins import slow_twin
 from tests.gtn.pipeline_oracle import family
 from tests.gtn.pipeline_oracle import optimum as oracle
 from tests.gtn.test_roundtrip import gtns
@@ -167,8 +168,8 @@ def test_random_gtns_keep_their_optimum_with_arc_rows_quick(g):
     _same_optimum(g)
 
 
-@pytest.mark.slow
-@settings(max_examples=60, deadline=None, suppress_health_check=[HealthCheck.too_slow])
-@given(gtns())
-def test_random_gtns_keep_their_optimum_with_arc_rows(g):
-    _same_optimum(g)
+test_random_gtns_keep_their_optimum_with_arc_rows = slow_twin(
+    test_random_gtns_keep_their_optimum_with_arc_rows_quick,
+    max_examples=60,
+    name="test_random_gtns_keep_their_optimum_with_arc_rows",
+)

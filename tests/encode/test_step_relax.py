@@ -3,12 +3,12 @@ ranges (exhaustive runs), and a too-tight range is caught."""
 
 from __future__ import annotations
 
-import pytest
 from hypothesis import HealthCheck, given, settings
 
 from gravitas_smt.encode import step_relax
 from gravitas_smt.encode.step_relax import task_summary
 from gravitas_smt.encode.task_level import task_problem
+from tests._twins import slow_twin
 from tests.encode.test_step_arcs import runs, small_problem
 from tests.gtn.pipeline_oracle import family
 from tests.gtn.test_roundtrip import gtns
@@ -66,8 +66,6 @@ def test_the_invariants_hold_on_random_gtns_quick(g):
     _check_random(g)
 
 
-@pytest.mark.slow
-@settings(max_examples=60, deadline=None, suppress_health_check=[HealthCheck.too_slow])
-@given(gtns())
-def test_the_invariants_hold_on_random_gtns(g):
-    _check_random(g)
+test_the_invariants_hold_on_random_gtns = slow_twin(
+    test_the_invariants_hold_on_random_gtns_quick, max_examples=60, name="test_the_invariants_hold_on_random_gtns"
+)

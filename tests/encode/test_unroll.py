@@ -2,7 +2,6 @@
 
 from __future__ import annotations
 
-import pytest
 import z3
 from hypothesis import given, settings
 from hypothesis import strategies as st
@@ -13,6 +12,7 @@ from gravitas_smt.lang.ast import TRUE, Assign, Binary, Block, Const, If, Index,
 from gravitas_smt.lang.decl import Layout, VarDecl
 from gravitas_smt.lang.interp import Env
 from gravitas_smt.ts.system import Edge, Location, TransitionSystem
+from tests._twins import slow_twin
 
 LAYOUT = Layout(
     [
@@ -132,11 +132,7 @@ def test_unrolling_matches_successors(es, k):
     _matches_successors(Unrolling(ts), k)
 
 
-@pytest.mark.slow
-@settings(max_examples=60, deadline=None)
-@given(st.lists(edges, min_size=1, max_size=4), st.integers(1, 3))
-def test_unrolling_matches_successors_many(es, k):
-    test_unrolling_matches_successors.hypothesis.inner_test(es, k)
+test_unrolling_matches_successors_many = slow_twin(test_unrolling_matches_successors, max_examples=60)
 
 
 def test_fault_is_visible():

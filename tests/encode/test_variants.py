@@ -21,6 +21,7 @@ from gravitas_smt.lang.ast import TRUE, Assign, Binary, Block, Const, Index, Nam
 from gravitas_smt.lang.decl import Layout, VarDecl
 from gravitas_smt.lang.interp import Env, evaluate
 from gravitas_smt.ts.system import Edge, Location, TransitionSystem
+from tests._twins import slow_twin
 
 from .test_bmc import goals as bmc_goals
 from .test_unroll import ENV as PLAIN_ENV
@@ -96,12 +97,7 @@ def test_table_reads_match_successors(choice, tables, es, k):
     _matches_successors(Unrolling(ts, choice=choice, tables=tables), k)
 
 
-@pytest.mark.slow
-@pytest.mark.parametrize(("choice", "tables"), VARIANTS)
-@settings(max_examples=12, deadline=None)
-@given(es=st.lists(table_edges, min_size=1, max_size=3), k=st.integers(1, 3))
-def test_table_reads_match_successors_many(choice, tables, es, k):
-    test_table_reads_match_successors.hypothesis.inner_test(choice, tables, es, k)
+test_table_reads_match_successors_many = slow_twin(test_table_reads_match_successors, max_examples=12)
 
 
 @pytest.mark.parametrize(("choice", "tables"), VARIANTS)
@@ -113,12 +109,7 @@ def test_plain_unrolling_matches_successors(choice, tables, es, k):
     _matches_successors(Unrolling(ts, choice=choice, tables=tables), k)
 
 
-@pytest.mark.slow
-@pytest.mark.parametrize(("choice", "tables"), VARIANTS)
-@settings(max_examples=6, deadline=None)
-@given(es=st.lists(plain_edges, min_size=1, max_size=4), k=st.integers(1, 3))
-def test_plain_unrolling_matches_successors_many(choice, tables, es, k):
-    test_plain_unrolling_matches_successors.hypothesis.inner_test(choice, tables, es, k)
+test_plain_unrolling_matches_successors_many = slow_twin(test_plain_unrolling_matches_successors, max_examples=6)
 
 
 @pytest.mark.parametrize(("choice", "tables"), VARIANTS)
@@ -146,16 +137,7 @@ def test_random_systems_agree(choice, tables, es, goal, sense):
     assert got.value == want.value
 
 
-@pytest.mark.slow
-@pytest.mark.parametrize(("choice", "tables"), VARIANTS)
-@settings(max_examples=8, deadline=None)
-@given(
-    es=st.lists(plain_edges, min_size=1, max_size=4),
-    goal=bmc_goals,
-    sense=st.sampled_from([None, "max", "min"]),
-)
-def test_random_systems_agree_many(choice, tables, es, goal, sense):
-    test_random_systems_agree.hypothesis.inner_test(choice, tables, es, goal, sense)
+test_random_systems_agree_many = slow_twin(test_random_systems_agree, max_examples=8)
 
 
 @pytest.mark.parametrize(("choice", "tables"), VARIANTS)
@@ -186,17 +168,7 @@ def test_substitute_builds_the_same_formulas(choice, tables, plain, tabled, goal
             assert p.eq(b.prop(prop, 2))
 
 
-@pytest.mark.slow
-@pytest.mark.parametrize(("choice", "tables"), VARIANTS)
-@settings(max_examples=8, deadline=None)
-@given(
-    plain=st.lists(plain_edges, min_size=1, max_size=4),
-    tabled=st.lists(table_edges, min_size=1, max_size=3),
-    goal=bmc_goals,
-    tguard=_tguards,
-)
-def test_substitute_builds_the_same_formulas_many(choice, tables, plain, tabled, goal, tguard):
-    test_substitute_builds_the_same_formulas.hypothesis.inner_test(choice, tables, plain, tabled, goal, tguard)
+test_substitute_builds_the_same_formulas_many = slow_twin(test_substitute_builds_the_same_formulas, max_examples=8)
 
 
 def _examples(names=None):

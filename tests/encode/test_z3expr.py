@@ -28,6 +28,7 @@ from gravitas_smt.lang.ast import (
 )
 from gravitas_smt.lang.decl import Layout, VarDecl
 from gravitas_smt.lang.interp import Env, evaluate, execute
+from tests._twins import slow_twin
 
 LAYOUT = Layout(
     [
@@ -149,11 +150,7 @@ def test_int_expressions_agree_with_interp(e, v):
     _check_expr(e, v)
 
 
-@pytest.mark.slow
-@settings(max_examples=1000, deadline=None)
-@given(ints, values)
-def test_int_expressions_agree_with_interp_many(e, v):
-    _check_expr(e, v)
+test_int_expressions_agree_with_interp_many = slow_twin(test_int_expressions_agree_with_interp, max_examples=1000)
 
 
 @settings(max_examples=50, deadline=None)
@@ -165,11 +162,7 @@ def test_bool_expressions_agree_with_interp(e, v):
     _check_expr(e, v)
 
 
-@pytest.mark.slow
-@settings(max_examples=600, deadline=None)
-@given(bools, values)
-def test_bool_expressions_agree_with_interp_many(e, v):
-    _check_expr(e, v)
+test_bool_expressions_agree_with_interp_many = slow_twin(test_bool_expressions_agree_with_interp, max_examples=600)
 
 
 targets = st.one_of(
@@ -231,11 +224,7 @@ def test_blocks_agree_with_interp(body, v):
     _check_block(body, v)
 
 
-@pytest.mark.slow
-@settings(max_examples=600, deadline=None)
-@given(blocks, values)
-def test_blocks_agree_with_interp_many(body, v):
-    _check_block(body, v)
+test_blocks_agree_with_interp_many = slow_twin(test_blocks_agree_with_interp, max_examples=600)
 
 
 def test_c_sharp_division_and_modulo():

@@ -30,6 +30,7 @@ from gravitas_smt.mission import generate_mission
 from gravitas_smt.planning import plan
 from gravitas_smt.result import Verdict
 from gravitas_smt.ts.resources import analyse
+from tests._twins import slow_twin
 
 conds = st.sampled_from(["x == 0", "x != 1", "y < 2", "y == 1", "x < y", "true"])
 moves = st.sampled_from(["x = (x + 1) % 3;", "y = (y + 2) % 3;", "x = y;", "", "h = x;"])
@@ -208,15 +209,9 @@ def test_a_fault_inside_a_chain_of_unstored_steps_reports_the_whole_trace():
     assert traces[0] == traces[1] == ("a",)
 
 
-@pytest.mark.slow
-@settings(max_examples=400, deadline=None)
-@given(resource_models())
-def test_pruned_and_full_search_agree_many(text):
-    test_pruned_and_full_search_agree.hypothesis.inner_test(text)
+test_pruned_and_full_search_agree_many = slow_twin(test_pruned_and_full_search_agree, max_examples=400)
 
 
-@pytest.mark.slow
-@settings(max_examples=300, deadline=None)
-@given(resource_models())
-def test_a_resource_is_one_on_every_pair_of_reachable_states_many(text):
-    test_a_resource_is_one_on_every_pair_of_reachable_states.hypothesis.inner_test(text)
+test_a_resource_is_one_on_every_pair_of_reachable_states_many = slow_twin(
+    test_a_resource_is_one_on_every_pair_of_reachable_states, max_examples=300
+)

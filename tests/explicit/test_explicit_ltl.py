@@ -7,7 +7,6 @@ answer must survive every lasso up to a length bound.
 
 from __future__ import annotations
 
-import pytest
 from hypothesis import given, settings
 from hypothesis import strategies as st
 
@@ -18,6 +17,7 @@ from gravitas_smt.explicit.ltl import TRUE_F, nnf, to_buchi
 from gravitas_smt.lang.ast import Name
 from gravitas_smt.result import Verdict
 from gravitas_smt.ts.replay import replay
+from tests._twins import slow_twin
 
 PROPS = ("p", "q")
 
@@ -144,11 +144,9 @@ def test_ltl_answers_agree_with_lasso_semantics(sys_, formula):
             assert holds(formula, [label[x] for x in path], j), f"lasso {path} back to {j} violates it"
 
 
-@pytest.mark.slow
-@settings(max_examples=150, deadline=None)
-@given(systems(), formulas())
-def test_ltl_answers_agree_with_lasso_semantics_many(sys_, formula):
-    test_ltl_answers_agree_with_lasso_semantics.hypothesis.inner_test(sys_, formula)
+test_ltl_answers_agree_with_lasso_semantics_many = slow_twin(
+    test_ltl_answers_agree_with_lasso_semantics, max_examples=150
+)
 
 
 def test_buchi_of_always_eventually():

@@ -21,6 +21,7 @@ from gravitas_smt.explicit.store import Search
 from gravitas_smt.lang.codegen import compile_expr
 from gravitas_smt.result import Verdict
 from gravitas_smt.ts.replay import replay
+from tests._twins import slow_twin
 
 
 @st.composite
@@ -70,11 +71,9 @@ def test_bfs_witness_is_a_shortest_path_and_replays(g, order):
     assert all(graph.has_edge(x, y) for x, y in zip(walk, walk[1:], strict=False)) and walk[-1] == target
 
 
-@pytest.mark.slow
-@settings(max_examples=60, deadline=None)
-@given(graphs(), st.sampled_from(["bfs", "dfs"]))
-def test_bfs_witness_is_a_shortest_path_and_replays_many(g, order):
-    test_bfs_witness_is_a_shortest_path_and_replays.hypothesis.inner_test(g, order)
+test_bfs_witness_is_a_shortest_path_and_replays_many = slow_twin(
+    test_bfs_witness_is_a_shortest_path_and_replays, max_examples=60
+)
 
 
 @settings(max_examples=40, deadline=None)

@@ -27,6 +27,7 @@ from gravitas_smt.mission import generate_mission
 from gravitas_smt.planning import plan
 from gravitas_smt.result import Verdict
 from gravitas_smt.ts.gains import Gains
+from tests._twins import slow_twin
 from tests.explicit.test_explicit_dominance import resource_models
 from tests.oracle import oracle
 
@@ -118,11 +119,9 @@ def test_the_bound_is_admissible_on_every_reachable_state(text):
     admissible(text)
 
 
-@pytest.mark.slow
-@settings(max_examples=150, deadline=None)
-@given(task_models())
-def test_the_bound_is_admissible_on_every_reachable_state_many(text):
-    admissible(text)
+test_the_bound_is_admissible_on_every_reachable_state_many = slow_twin(
+    test_the_bound_is_admissible_on_every_reachable_state, max_examples=150
+)
 
 
 def test_a_last_leg_read_through_the_position_is_tabled():
@@ -185,11 +184,9 @@ def test_branch_and_bound_agrees_on_the_dominance_models(text):
     assert full == bfs == bnb
 
 
-@pytest.mark.slow
-@settings(max_examples=15, deadline=None)
-@given(resource_models())
-def test_branch_and_bound_agrees_on_the_dominance_models_many(text):
-    test_branch_and_bound_agrees_on_the_dominance_models.hypothesis.inner_test(text)
+test_branch_and_bound_agrees_on_the_dominance_models_many = slow_twin(
+    test_branch_and_bound_agrees_on_the_dominance_models, max_examples=15
+)
 
 
 FIXED = (

@@ -19,6 +19,7 @@ from gravitas_smt.lang.decl import Layout, VarDecl
 from gravitas_smt.lang.interp import Env
 from gravitas_smt.ts.replay import replay
 from gravitas_smt.ts.system import Location, TransitionSystem
+from tests._twins import slow_twin
 
 
 def system_of(decls) -> TransitionSystem:
@@ -110,11 +111,7 @@ def test_store_agrees_with_a_dict_of_states(run, data):
         assert store.add(s, -1, None) == (ids[identity(lay, s)], False)
 
 
-@pytest.mark.slow
-@settings(max_examples=60, deadline=None)
-@given(runs(), st.data())
-def test_store_agrees_with_a_dict_of_states_many(run, data):
-    test_store_agrees_with_a_dict_of_states.hypothesis.inner_test(run, data)
+test_store_agrees_with_a_dict_of_states_many = slow_twin(test_store_agrees_with_a_dict_of_states, max_examples=60)
 
 
 def test_hvar_values_are_kept_from_the_first_visit_and_left_out_of_identity():

@@ -2,7 +2,6 @@
 
 from __future__ import annotations
 
-import pytest
 from goals_testlib import DepthChecker, brute_force, goal_sets, reachable_by_depth, systems
 from hypothesis import given, settings
 
@@ -11,6 +10,7 @@ from gravitas_smt.goals.cores import core_conflict, shrink_core
 from gravitas_smt.goals.enumerate import enumerate_all
 from gravitas_smt.goals.minimise import minimal_conflict
 from gravitas_smt.goals.smt_checker import SmtChecker
+from tests._twins import slow_twin
 
 HORIZON = 4
 
@@ -24,11 +24,7 @@ def test_smt_answers_equal_bounded_bfs(system, goals):
         assert smt.achievable(s) == truth.achievable(s)
 
 
-@pytest.mark.slow
-@settings(max_examples=40, deadline=None)
-@given(systems, goal_sets)
-def test_smt_answers_equal_bounded_bfs_many(system, goals):
-    test_smt_answers_equal_bounded_bfs.hypothesis.inner_test(system, goals)
+test_smt_answers_equal_bounded_bfs_many = slow_twin(test_smt_answers_equal_bounded_bfs, max_examples=40)
 
 
 @settings(max_examples=15, deadline=None)
@@ -48,11 +44,9 @@ def test_both_methods_give_verified_minimal_cores(system, goals):
         assert by_core == by_minimise
 
 
-@pytest.mark.slow
-@settings(max_examples=40, deadline=None)
-@given(systems, goal_sets)
-def test_both_methods_give_verified_minimal_cores_many(system, goals):
-    test_both_methods_give_verified_minimal_cores.hypothesis.inner_test(system, goals)
+test_both_methods_give_verified_minimal_cores_many = slow_twin(
+    test_both_methods_give_verified_minimal_cores, max_examples=40
+)
 
 
 @settings(max_examples=15, deadline=None)
@@ -68,8 +62,6 @@ def test_enumeration_finds_every_mus_brute_force_finds(system, goals):
         assert set(e.muses) == muses and set(e.msses) == msses
 
 
-@pytest.mark.slow
-@settings(max_examples=30, deadline=None)
-@given(systems, goal_sets)
-def test_enumeration_finds_every_mus_brute_force_finds_many(system, goals):
-    test_enumeration_finds_every_mus_brute_force_finds.hypothesis.inner_test(system, goals)
+test_enumeration_finds_every_mus_brute_force_finds_many = slow_twin(
+    test_enumeration_finds_every_mus_brute_force_finds, max_examples=30
+)

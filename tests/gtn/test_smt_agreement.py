@@ -10,7 +10,6 @@ cover shorter plans). The Z3 witness is decoded and replayed on the system.
 
 from __future__ import annotations
 
-import pytest
 import z3
 from hypothesis import HealthCheck, assume, given, settings
 
@@ -20,6 +19,7 @@ from gravitas_smt.lang.ast import Name
 from gravitas_smt.lang.interp import evaluate
 from gravitas_smt.ts.replay import replay
 from gravitas_smt.ts.system import System
+from tests._twins import slow_twin
 from tests.gtn.test_roundtrip import gtns
 
 
@@ -76,8 +76,6 @@ def test_z3_agrees_with_the_direct_semantics_quick(g):
     _check(g)
 
 
-@pytest.mark.slow
-@settings(max_examples=35, deadline=None, suppress_health_check=[HealthCheck.too_slow])
-@given(gtns())
-def test_z3_agrees_with_the_direct_semantics(g):
-    _check(g)
+test_z3_agrees_with_the_direct_semantics = slow_twin(
+    test_z3_agrees_with_the_direct_semantics_quick, max_examples=35, name="test_z3_agrees_with_the_direct_semantics"
+)

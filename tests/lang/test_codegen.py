@@ -25,6 +25,7 @@ from gravitas_smt.lang.ast import (
 from gravitas_smt.lang.codegen import compile_block, compile_expr, compile_guard
 from gravitas_smt.lang.decl import Layout, VarDecl
 from gravitas_smt.lang.interp import Env, RangeViolation, evaluate, execute
+from tests._twins import slow_twin
 
 LAYOUT = Layout(
     [
@@ -132,11 +133,7 @@ def test_blocks_agree(body):
     _blocks_agree(body)
 
 
-@pytest.mark.slow
-@settings(max_examples=250, deadline=None)
-@given(blocks)
-def test_blocks_agree_many(body):
-    _blocks_agree(body)
+test_blocks_agree_many = slow_twin(test_blocks_agree, max_examples=250)
 
 
 def _blocks_agree(body):

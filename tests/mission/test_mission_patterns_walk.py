@@ -2,12 +2,12 @@
 
 from __future__ import annotations
 
-import pytest
 from hypothesis import given, settings
 from hypothesis import strategies as st
 
 from gravitas_smt.mission import geometry as g
 from gravitas_smt.mission.spec import Area
+from tests._twins import slow_twin
 
 
 def walk(area: Area, entry: int, orientation: int, s: int):
@@ -51,11 +51,4 @@ def test_pattern_matches_the_walk(w, h, s, entry, orientation):
     assert pts[-1] == g.corners(area)[pat.exit]
 
 
-@pytest.mark.slow
-@settings(max_examples=300, deadline=None)
-@given(
-    st.integers(1, 400), st.integers(1, 400), st.integers(1, 120),
-    st.integers(0, 3), st.sampled_from((g.EW, g.NS)),
-)
-def test_pattern_matches_the_walk_many(w, h, s, entry, orientation):
-    test_pattern_matches_the_walk.hypothesis.inner_test(w, h, s, entry, orientation)
+test_pattern_matches_the_walk_many = slow_twin(test_pattern_matches_the_walk, max_examples=300)

@@ -2,7 +2,6 @@
 
 from __future__ import annotations
 
-import pytest
 import z3
 from hypothesis import given, settings
 from hypothesis import strategies as st
@@ -11,6 +10,7 @@ from oracle import oracle
 
 from gravitas_smt.survey.decisions import decision_problem
 from gravitas_smt.survey.smt import MissionSMT
+from tests._twins import slow_twin
 
 missions = varied_missions(3)
 
@@ -39,8 +39,4 @@ def test_cuts_keep_the_oracle_optimum(m, level):
     _check(m, level)
 
 
-@pytest.mark.slow
-@settings(max_examples=200, deadline=None)
-@given(missions, st.sampled_from((1, 2)))
-def test_cuts_keep_the_oracle_optimum_many(m, level):
-    _check(m, level)
+test_cuts_keep_the_oracle_optimum_many = slow_twin(test_cuts_keep_the_oracle_optimum, max_examples=200)

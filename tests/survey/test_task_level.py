@@ -22,6 +22,7 @@ from gravitas_smt.mission.validate import validate
 from gravitas_smt.result import Status
 from gravitas_smt.survey.decisions import decision_problem
 from gravitas_smt.survey.task_level import survey_horizon, survey_pruning, task_names
+from tests._twins import slow_twin
 
 TINY = Mission((0, 0), (100, 0), 1000, (Area("A", (10, 0), 30, 30, 500),), reward_rendezvous=7)
 
@@ -46,11 +47,9 @@ def test_level1_task_level_smt_agrees_with_the_oracle(seed, n):
     _agree(random_mission(seed, n), 1, ("gtn-smt",))
 
 
-@pytest.mark.slow
-@settings(max_examples=8, deadline=None)
-@given(st.integers(0, 10_000), st.integers(1, 2))
-def test_level1_task_level_smt_agrees_with_the_oracle_many(seed, n):
-    test_level1_task_level_smt_agrees_with_the_oracle.hypothesis.inner_test(seed, n)
+test_level1_task_level_smt_agrees_with_the_oracle_many = slow_twin(
+    test_level1_task_level_smt_agrees_with_the_oracle, max_examples=8
+)
 
 
 @settings(max_examples=1, deadline=None)
@@ -59,11 +58,9 @@ def test_level2_task_level_smt_agrees_with_the_oracle(seed):
     _agree(random_mission(seed, 1), 2, ("gtn-smt",))
 
 
-@pytest.mark.slow
-@settings(max_examples=4, deadline=None)
-@given(st.integers(0, 10_000))
-def test_level2_task_level_smt_agrees_with_the_oracle_many(seed):
-    test_level2_task_level_smt_agrees_with_the_oracle.hypothesis.inner_test(seed)
+test_level2_task_level_smt_agrees_with_the_oracle_many = slow_twin(
+    test_level2_task_level_smt_agrees_with_the_oracle, max_examples=4
+)
 
 
 @pytest.mark.slow

@@ -29,6 +29,7 @@ from gravitas_smt.lang.build import neg
 from gravitas_smt.ts.blocks import BlockSystem, large_blocks, large_blocks_enabled, read_names
 from gravitas_smt.ts.replay import replay
 from gravitas_smt.ts.system import Edge, Location, TransitionSystem
+from tests._twins import slow_twin
 
 N = 4
 LOCS = tuple(Location(f"L{i}") for i in range(N))
@@ -116,11 +117,9 @@ def test_unrolling_of_blocks_matches_their_successors(ts, goal, k):
     assert _symbolic(Unrolling(bs, frame="ite"), k) == {s for s, d in bdepth.items() if d <= k}
 
 
-@pytest.mark.slow
-@settings(max_examples=40, deadline=None)
-@given(systems, goals, st.integers(1, 3))
-def test_unrolling_of_blocks_matches_their_successors_many(ts, goal, k):
-    test_unrolling_of_blocks_matches_their_successors.hypothesis.inner_test(ts, goal, k)
+test_unrolling_of_blocks_matches_their_successors_many = slow_twin(
+    test_unrolling_of_blocks_matches_their_successors, max_examples=40
+)
 
 
 @settings(max_examples=15, deadline=None)
@@ -160,11 +159,7 @@ def test_faults_are_still_found(ts, goal):
     pytest.fail(f"no fault within {depth} block steps, though the original meets one after {depth} steps")
 
 
-@pytest.mark.slow
-@settings(max_examples=100, deadline=None)
-@given(systems, goals)
-def test_faults_are_still_found_many(ts, goal):
-    test_faults_are_still_found.hypothesis.inner_test(ts, goal)
+test_faults_are_still_found_many = slow_twin(test_faults_are_still_found, max_examples=100)
 
 
 def _fault_depth(ts) -> int:
@@ -250,15 +245,11 @@ def test_if_and_else_guards_are_exhaustive():
     assert exhaustive(ts, [test, ge]) and not exhaustive(ts, [test])
 
 
-@pytest.mark.slow
-@settings(max_examples=500, deadline=None)
-@given(systems, goals)
-def test_same_states_at_kept_locations_and_same_observed_valuations_many(ts, goal):
-    test_same_states_at_kept_locations_and_same_observed_valuations.hypothesis.inner_test(ts, goal)
+test_same_states_at_kept_locations_and_same_observed_valuations_many = slow_twin(
+    test_same_states_at_kept_locations_and_same_observed_valuations, max_examples=500
+)
 
 
-@pytest.mark.slow
-@settings(max_examples=120, deadline=None)
-@given(systems, goals, st.sampled_from([None, "max", "min"]), st.sampled_from([OBJ, Name("x"), Name("y")]))
-def test_smt_on_blocks_agrees_with_explicit_on_the_original_many(ts, goal, sense, obj):
-    test_smt_on_blocks_agrees_with_explicit_on_the_original.hypothesis.inner_test(ts, goal, sense, obj)
+test_smt_on_blocks_agrees_with_explicit_on_the_original_many = slow_twin(
+    test_smt_on_blocks_agrees_with_explicit_on_the_original, max_examples=120
+)

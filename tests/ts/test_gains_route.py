@@ -21,6 +21,7 @@ from gravitas_smt.mission.validate import model_system
 from gravitas_smt.result import Verdict
 from gravitas_smt.ts import gains as gains_module
 from gravitas_smt.ts.route import Route
+from tests._twins import slow_twin
 from tests.explicit.test_optimise_bnb import ENDS, admissible, agree, task_model_text
 
 #: three tasks on a line, each left where it was done; the energy fits all three and the leg home just so
@@ -143,11 +144,9 @@ def test_branch_and_bound_with_the_route_bound_agrees_with_both_searches(text):
     assert full[0] is not Verdict.INCONCLUSIVE
 
 
-@pytest.mark.slow
-@settings(max_examples=20, deadline=None)
-@given(route_models())
-def test_branch_and_bound_with_the_route_bound_agrees_with_both_searches_many(text):
-    test_branch_and_bound_with_the_route_bound_agrees_with_both_searches.hypothesis.inner_test(text)
+test_branch_and_bound_with_the_route_bound_agrees_with_both_searches_many = slow_twin(
+    test_branch_and_bound_with_the_route_bound_agrees_with_both_searches, max_examples=20
+)
 
 
 @pytest.mark.slow

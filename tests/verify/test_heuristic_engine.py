@@ -16,6 +16,7 @@ from gravitas_smt.mission.validate import validate
 from gravitas_smt.planning import engine_names, plan
 from gravitas_smt.result import Status
 from gravitas_smt.verify.heuristic_engine import loop_of
+from tests._twins import slow_twin
 
 from .missions import brute_optimum, energy_trap, hostile_trap, obstacle_trap
 
@@ -134,15 +135,9 @@ def test_accepted_plans_always_validate_and_never_beat_the_optimum(
             assert r.lambda_ <= r.extra["optimum"]
 
 
-@pytest.mark.slow
-@settings(max_examples=12, deadline=None)
-@given(*_MISSIONS)
-def test_accepted_plans_always_validate_and_never_beat_the_optimum_many(
-    n, seed, level, rdv, frac, obst, host, report
-):
-    test_accepted_plans_always_validate_and_never_beat_the_optimum.hypothesis.inner_test(
-        n, seed, level, rdv, frac, obst, host, report
-    )
+test_accepted_plans_always_validate_and_never_beat_the_optimum_many = slow_twin(
+    test_accepted_plans_always_validate_and_never_beat_the_optimum, max_examples=12
+)
 
 
 def _visit_plans(m, level):
