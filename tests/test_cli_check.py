@@ -74,7 +74,8 @@ def test_an_option_the_engine_does_not_take_is_exit_2(capsys):
 
 
 def test_no_certificate_checks_by_the_loop_and_is_the_smt_engines_flag(capsys):
-    args = ("check", str(EXAMPLES / "gtn" / "auv_survey.csp"), "--engine", "smt")
+    # coins' min(coins): the certificate proves it, the loop answers it too, in a fraction of a GTN's time
+    args = ("check", str(CSP / "coins.csp"), "--assert", "1", "--engine", "smt")
     code, on, _ = run(capsys, *args)
     assert code == 0 and "(certificate)" in on
     code, off, _ = run(capsys, *args, "--no-certificate")

@@ -154,7 +154,7 @@ def test_mutated_models_fast(case):
     model_property(case)
 
 
-@settings(max_examples=12, **SETTINGS)
+@settings(max_examples=5, **SETTINGS)
 @given(mutated_mission())
 def test_mutated_missions_fast(text):
     mission_property(text)

@@ -80,9 +80,9 @@ def _unproven_certify(monkeypatch, value_shift=0):
 
 def test_an_unproven_certificate_hands_its_run_to_the_task_level_loop(monkeypatch):
     _unproven_certify(monkeypatch)
-    g = family.pipeline(3, 1)  # the greedy plan is worse than the optimum here
+    g = family.pipeline(2, 1)  # the greedy plan is worse than the optimum here (133 against 180)
     r = plan_gtn(g, "smt")
-    assert r.status is Status.OPTIMAL and r.lambda_ == oracle(family.instance(3, 1))[0]
+    assert r.status is Status.OPTIMAL and r.lambda_ == oracle(family.instance(2, 1))[0]
     assert "from the certificate's run" in r.stats.search and "made to fail by the test" in r.stats.search
     assert r.stats.extra["certificate"]["failed"].startswith("step: sat")
     assert r.stats.extra["certificate"]["lambda"] == r.lambda_  # the run was already the optimum

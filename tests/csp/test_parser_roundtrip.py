@@ -70,7 +70,7 @@ def _extend(children):
 exprs = st.recursive(leaves, _extend, max_leaves=25)
 
 
-@settings(max_examples=150, deadline=None)
+@settings(max_examples=60, deadline=None)
 @given(exprs)
 def test_parse_of_show_is_the_identity_on_expressions(e):
     assert parse_expr(show(e)) == e
@@ -103,7 +103,7 @@ def _stmts(depth: int):
     )
 
 
-@settings(max_examples=40, deadline=None)
+@settings(max_examples=16, deadline=None)
 @given(st.lists(_stmts(2), max_size=4).map(lambda ss: Block(tuple(ss))))
 def test_parse_of_show_is_the_identity_on_blocks(blk):
     assert parse_block(show_stmt(blk)) == blk

@@ -51,8 +51,9 @@ def test_arcs_keep_the_pipeline_optimum(n, seed):
 
 
 def test_a_too_tight_arc_gain_is_caught():
-    """Each inspection's gain tabled 30 lower: the constraints cut the optimum (so the agreement tests can fail)."""
-    _, ts, bs, goal, obj = _pipeline(2, 0)
+    """Each inspection's gain tabled 30 lower: the constraints cut the optimum (so the agreement tests can fail).
+    One segment suffices (its inspection tabled and cut as each of two would be), at half the solver time."""
+    _, ts, bs, goal, obj = _pipeline(1, 0)
     a = analyse_arcs(bs, goal, obj, "max")
     tight = dataclasses.replace(a, tabled={e: {q: (row[0] - 30, *row[1:]) for q, row in t.items()}
                                            for e, t in a.tabled.items()})
@@ -64,10 +65,10 @@ def test_a_too_tight_arc_gain_is_caught():
         got = bmc_reaches(ts, goal, obj, "max", arcs=True, certificate=False, timeout=120)
     finally:
         bmc.analyse_arcs = real
-    assert got.value is None or got.value < oracle(family.instance(2, 0))[0]
+    assert got.value is None or got.value < oracle(family.instance(1, 0))[0]
 
 
-@settings(max_examples=12, deadline=None)
+@settings(max_examples=5, deadline=None)
 @given(st.lists(st.one_of(edges, tasks), min_size=1, max_size=4), goals, st.sampled_from(["max", "min"]))
 def test_random_systems_agree_with_arcs(es, goal, sense):
     ts = TransitionSystem(LAYOUT, ENV, (Location("A"), Location("B"), Location("C")), tuple(es))

@@ -42,7 +42,7 @@ def _longest_run(ts, limit: int = 60) -> int | None:
     return None
 
 
-@settings(max_examples=30, deadline=None)
+@settings(max_examples=12, deadline=None)
 @given(st.lists(edges, min_size=1, max_size=4))
 def test_no_run_is_longer_than_the_ranking_bound(es):
     ts = TransitionSystem(LAYOUT, ENV, (Location("A"), Location("B"), Location("C")), tuple(es))

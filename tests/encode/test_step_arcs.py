@@ -162,7 +162,7 @@ def _same_optimum(g) -> None:
     assert (base[0] and base[0][1]) == (with_arcs[0] and with_arcs[0][1])
 
 
-@settings(max_examples=6, deadline=None, suppress_health_check=[HealthCheck.too_slow])
+@settings(max_examples=3, deadline=None, suppress_health_check=[HealthCheck.too_slow])
 @given(gtns())
 def test_random_gtns_keep_their_optimum_with_arc_rows_quick(g):
     _same_optimum(g)

@@ -125,7 +125,7 @@ def _symbolic(u: Unrolling, k: int):
     return found
 
 
-@settings(max_examples=25, deadline=None)
+@settings(max_examples=10, deadline=None)
 @given(st.lists(edges, min_size=1, max_size=4), st.integers(1, 3))
 def test_unrolling_matches_successors(es, k):
     ts = TransitionSystem(LAYOUT, ENV, (Location("A"), Location("B"), Location("C")), tuple(es))
@@ -151,9 +151,12 @@ def test_fault_is_visible():
     assert s2.check() == z3.unsat
 
 
-@settings(max_examples=10, deadline=None)
+@settings(max_examples=4, deadline=None)
 @given(st.lists(edges, min_size=1, max_size=4), st.integers(1, 3), st.sampled_from(["int", "onehot"]))
 def test_ite_frame_matches_successors(es, k, choice):
     """``frame="ite"`` (each next-step term one If chain over the edges that change it) reaches the same states."""
     ts = TransitionSystem(LAYOUT, ENV, (Location("A"), Location("B"), Location("C")), tuple(es))
     _matches_successors(Unrolling(ts, frame="ite", choice=choice), k)
+
+
+test_ite_frame_matches_successors_many = slow_twin(test_ite_frame_matches_successors, max_examples=10)

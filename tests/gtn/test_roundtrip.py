@@ -239,7 +239,7 @@ def test_round_trip_random_gtns(g):
     check_round_trip(g)
 
 
-@settings(max_examples=12, deadline=None, suppress_health_check=[HealthCheck.too_slow])
+@settings(max_examples=6, deadline=None, suppress_health_check=[HealthCheck.too_slow])
 @given(gtns())
 def test_round_trip_random_gtns_quick(g):
     check_round_trip(g, max_len=4)

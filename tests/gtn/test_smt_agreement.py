@@ -70,7 +70,7 @@ def _check(g: GTN) -> None:
     assert smt_optimum(g) == (direct.value if direct else None)
 
 
-@settings(max_examples=10, deadline=None, suppress_health_check=[HealthCheck.too_slow])
+@settings(max_examples=4, deadline=None, suppress_health_check=[HealthCheck.too_slow])
 @given(gtns())
 def test_z3_agrees_with_the_direct_semantics_quick(g):
     _check(g)

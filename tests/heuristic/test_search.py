@@ -23,6 +23,7 @@ from gravitas_smt.heuristic.search import (
     tails,
 )
 from gravitas_smt.mission.spec import Area, Mission
+from tests._twins import slow_twin
 
 
 def _problem(n: int, seed: int, level2: bool = True, **kw) -> Problem:
@@ -75,7 +76,7 @@ def test_critical_areas_are_always_in_the_plan():
     assert plan is not None and 4 in {v.area for v in plan}
 
 
-@settings(max_examples=40, deadline=None)
+@settings(max_examples=16, deadline=None)
 @given(st.integers(0, 10_000), st.integers(1, 5), st.data())
 def test_propose_never_returns_a_disabled_or_inadmissible_plan(seed, n, data):
     p = _problem(
@@ -91,6 +92,11 @@ def test_propose_never_returns_a_disabled_or_inadmissible_plan(seed, n, data):
         if plan:
             disabled.add(plan[:cut])
             assert disabled.blocks(plan)
+
+
+test_propose_never_returns_a_disabled_or_inadmissible_plan_many = slow_twin(
+    test_propose_never_returns_a_disabled_or_inadmissible_plan, max_examples=40
+)
 
 
 def test_seeded_and_deterministic():

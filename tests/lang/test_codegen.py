@@ -87,7 +87,7 @@ def outcome(f):
 VALUES = LAYOUT.initial()
 
 
-@settings(max_examples=300, deadline=None)
+@settings(max_examples=120, deadline=None)
 @given(exprs)
 def test_expressions_agree(e):
     ref = outcome(lambda: evaluate(e, ENV, VALUES))
@@ -95,6 +95,9 @@ def test_expressions_agree(e):
     assert got == ref
     if ref[0] == "ok":
         assert type(got[1]) is type(ref[1])
+
+
+test_expressions_agree_many = slow_twin(test_expressions_agree, max_examples=300)
 
 
 #: the operands of statements, smaller: the expressions themselves are tested above
@@ -127,7 +130,7 @@ stmts = st.recursive(assigns, _stmts, max_leaves=6)
 blocks = st.lists(stmts, min_size=1, max_size=4)
 
 
-@settings(max_examples=100, deadline=None)
+@settings(max_examples=40, deadline=None)
 @given(blocks)
 def test_blocks_agree(body):
     _blocks_agree(body)

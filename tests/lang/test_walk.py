@@ -52,6 +52,7 @@ from gravitas_smt.lang.intervals import interval
 from gravitas_smt.lang.show import show, show_stmt
 from gravitas_smt.lang.subst import assignments, free_names, names, substitute, substitute_stmt, written_names
 from gravitas_smt.lang.walk import EXPR_NODES, STMT_NODES, UnknownNode, Walker, depth, nodes
+from tests._twins import slow_twin
 from tests.csp.test_parser_roundtrip import exprs
 
 DEEP = 20_000  # the slow tier's depth; the fast tier's 5,000 is already far past Python's recursion limit
@@ -379,7 +380,7 @@ def _old_subst_children(e, f):
 MAPS = st.dictionaries(st.sampled_from(["x", "y", "a", "i"]), exprs, max_size=3)
 
 
-@settings(max_examples=150, deadline=None)
+@settings(max_examples=60, deadline=None)
 @given(exprs, MAPS)
 def test_substitution_free_names_and_printing_agree_with_the_old_passes(e, m):
     assert substitute(e, m) == _old_subst(e, m)
@@ -388,7 +389,12 @@ def test_substitution_free_names_and_printing_agree_with_the_old_passes(e, m):
     assert show(substitute(e, m)) == _old_show(_old_subst(e, m))
 
 
-@settings(max_examples=100, deadline=None)
+test_substitution_free_names_and_printing_agree_with_the_old_passes_many = slow_twin(
+    test_substitution_free_names_and_printing_agree_with_the_old_passes, max_examples=150
+)
+
+
+@settings(max_examples=40, deadline=None)
 @given(exprs, st.sampled_from(["x", "y"]), exprs)
 def test_recursive_inlining_agrees_with_the_old_gtn_substitute(e, name, d):
     defs = {name: d} if name not in free_names(d) else {}  # definitions must be acyclic
@@ -397,6 +403,11 @@ def test_recursive_inlining_agrees_with_the_old_gtn_substitute(e, name, d):
     if "g" in free_names(e) or "g" in free_names(d):
         return
     assert substitute(goal, defs, recursive=True) == _old_inline(goal, defs)
+
+
+test_recursive_inlining_agrees_with_the_old_gtn_substitute_many = slow_twin(
+    test_recursive_inlining_agrees_with_the_old_gtn_substitute, max_examples=100
+)
 
 
 def test_statements_print_and_substitute_as_before():

@@ -4,6 +4,7 @@ from __future__ import annotations
 
 import itertools
 
+import pytest
 from conftest import EXAMPLES
 
 from gravitas_smt.mission import (
@@ -78,11 +79,11 @@ def all_plans(m, level, max_len=2):
                     yield body + tail
 
 
-def test_validate_agrees_with_the_spec_on_every_short_plan():
+def _agrees_on_every_short_plan(seeds):
     # validate cross-checks itself against evaluate_plan (InternalError on any disagreement);
     # here every plan of up to 2 steps, valid or not, repeats included, goes through it
     outcomes = set()
-    for seed in range(8):
+    for seed in seeds:
         m = random_mission(seed, 2)
         for level in (1, 2):
             for p in all_plans(m, level, 2 if level == 1 else 1):
@@ -91,6 +92,15 @@ def test_validate_agrees_with_the_spec_on_every_short_plan():
                 assert v.ok == e.ok and (v.lambda_ == e.lambda_ if v.ok else v.failed_step == e.failed_step)
                 outcomes.add(v.guard)
     assert {None, "order", "visited", "mode", "goal", "energy"} <= outcomes
+
+
+def test_validate_agrees_with_the_spec_on_every_short_plan():
+    _agrees_on_every_short_plan(range(4))  # these four seeds already meet every outcome
+
+
+@pytest.mark.slow
+def test_validate_agrees_with_the_spec_on_every_short_plan_of_eight_missions():
+    _agrees_on_every_short_plan(range(8))
 
 
 def test_trace_round_trip():

@@ -9,6 +9,7 @@ from hypothesis import given, settings
 from hypothesis import strategies as st
 
 from gravitas_smt.sim.bezier import _cubic, corner_distance, curvature, smooth
+from tests._twins import slow_twin
 
 KAPPA = 0.13
 
@@ -34,7 +35,7 @@ def feasible_polyline(draw_turns, draw_lengths):
     return [tuple(p) for p in pts]
 
 
-@settings(max_examples=60, deadline=None)
+@settings(max_examples=25, deadline=None)
 @given(
     st.lists(st.floats(-2.7, 2.7).filter(lambda a: abs(a) > 0.01), min_size=1, max_size=6),
     st.lists(st.floats(1.0, 200.0), min_size=8, max_size=8),
@@ -54,6 +55,11 @@ def test_smoothed_path_never_exceeds_the_curvature_bound(turns, lengths):
     # marks are in order along the path, first and last at the ends
     assert list(path.marks) == sorted(path.marks)
     assert path.marks[0] == 0 and path.marks[-1] == len(path.points) - 1
+
+
+test_smoothed_path_never_exceeds_the_curvature_bound_many = slow_twin(
+    test_smoothed_path_never_exceeds_the_curvature_bound, max_examples=60
+)
 
 
 def test_corner_curvature_is_continuous_and_zero_where_the_curve_leaves_the_lines():

@@ -21,13 +21,23 @@ from gravitas_smt.verify.verifier import check_lemma
 HAZARDS = EXAMPLES / "missions" / "hazards.json"
 
 
-def test_the_drop_happens_but_adds_no_state():
+def _drop_adds_no_state(level: int) -> None:
     m = load_mission(HAZARDS)
-    assert mission_model(m, 2).guards != mission_model(m, 2, {"energy"}).guards
-    r = check_lemma(m, 2, lemma("energy"), "both", drop_guards=["energy"])
+    assert mission_model(m, level).guards != mission_model(m, level, {"energy"}).guards
+    r = check_lemma(m, level, lemma("energy"), "both", drop_guards=["energy"])
     assert r.verdict is Verdict.VALID and r.method == "explicit"
     assert "induction" not in r.details and r.details["explicit"]["drop_changes_nothing"]
     assert "adds no reachable state" in r.reason
+
+
+@pytest.mark.slow  # the regression as reported: Level 2, 144,208 states searched twice
+def test_the_drop_happens_but_adds_no_state():
+    _drop_adds_no_state(2)
+
+
+def test_the_drop_happens_but_adds_no_state_at_level_1():
+    """The same path (the drop, the same states, no k-induction) on the Level 1 model, in a fraction of the time."""
+    _drop_adds_no_state(1)
 
 
 def test_a_drop_that_matters_is_still_caught_by_both_methods():
