@@ -852,91 +852,8 @@ class TaskMaxSAT:
         #: every leaf literal with its own change of Λ (a plan's exact Λ from its model)
         self.y_lambda: list[tuple[int, int]] = []
         for j in range(H):
-            xs = [cnf.var(("x", k, j)) for k in range(len(aut.edges))]
-            self.x.append(xs)
-            used = cnf.var(("used", j))
-            cnf.add([-used, *xs])
-            for x in xs:
-                cnf.add([-x, used])
-            cnf.card(xs, 1)
-            cnf.add([-used, used_prev])
-            used_prev = used
-            nxt = [cnf.var(("q", q, j + 1)) for q in range(nq)]
-            into: dict[int, list[int]] = {q: [] for q in range(nq)}
-            for k, e in enumerate(aut.edges):
-                cnf.add([-xs[k], conf[j][e.src]])
-                cnf.add([-xs[k], nxt[e.dst]])
-                into[e.dst].append(xs[k])
-            for q in range(nq):
-                cnf.add([_neg(conf[j][q]), used, nxt[q]])
-                cnf.add([-nxt[q], *into[q], conf[j][q]])
-                cnf.add([-nxt[q], *into[q], -used])
+            nxt, used_prev = self._step(j, conf[j], used_prev, gains)
             conf.append(nxt)
-            writers: dict[int, list[int]] = {}
-            res_step: dict[str, dict] = {r: {"d": {}, "jump": []} for r in self.resources}
-            for t in self.tasks:
-                fire = cnf.var(("fire", t, j))
-                ks = [xs[k] for k, e in enumerate(aut.edges) if e.task == t]
-                cnf.add([-fire, *ks])
-                for x in ks:
-                    cnf.add([-x, fire])
-                alts = []
-                for i, (cube, out) in enumerate(self.leaves[t]):
-                    if out is False:
-                        continue
-                    y = cnf.var(("y", t, j, i))
-                    alts.append(y)
-                    cnf.add([-y, fire])
-                    for lit in self._cube(cube, j):
-                        cnf.add([-y, lit])
-                    for r, amount in out.req:
-                        cnf.add([-y, self.at_least(r, j, amount)])
-                    if isinstance(out, _Fault):
-                        self.faults.append((j, t, y, out.message))
-                        continue
-                    for o, v in out.writes:
-                        cnf.add([-y, self.cell(o, j + 1, v)])
-                        writers.setdefault(o, []).append(y)
-                    for r, kind, v in out.res:
-                        if kind == "s":
-                            cnf.add([-y, _neg(self.at_least(r, j + 1, v + 1))])
-                            res_step[r]["jump"].append(y)
-                        elif v != 0:
-                            res_step[r]["d"].setdefault(-v, []).append(y)
-                            if v > 0:
-                                res_step[r]["jump"].append(y)
-                    gains.setdefault(t, []).append((j, y, out.lam))
-                    self.y_lambda.append((y, out.lam))
-                cnf.add([-fire, *alts])
-            # frame: a cell no leaf of this step writes keeps its value
-            for o, vals in dom.items():
-                ws = writers.get(o, [])
-                w = False
-                if ws:
-                    w = cnf.var(("w", o, j))
-                    cnf.add([-w, *ws])
-                    for y in ws:
-                        cnf.add([-y, w])
-                for v in vals:
-                    cnf.add([_neg(self.cell(o, j, v)), w, self.cell(o, j + 1, v)])
-            # resources: r_{j+1} >= x needs r_j >= x + c for the amount c this step spends
-            for r in self.resources:
-                top = self.top[r]
-                jump = res_step[r]["jump"]
-                pj = False
-                if jump:
-                    pj = cnf.var(("jump", r, j))
-                    cnf.add([-pj, *jump])
-                    for y in jump:
-                        cnf.add([-y, pj])
-                for x in range(1, top + 1):
-                    cnf.add([_neg(self.at_least(r, j + 1, x)), pj, self.at_least(r, j, x)])
-                for c, ys in sorted(res_step[r]["d"].items()):
-                    dc = cnf.var(("spend", r, j, c))
-                    for y in ys:
-                        cnf.add([-y, dc])
-                    for x in range(1, top + 1):
-                        cnf.add([-dc, _neg(self.at_least(r, j + 1, x)), self.at_least(r, j, x + c)])
         # window dominance: no dominated window of leaves at any step (a leaf literal implies its
         # task's edge when the task has one: the clause is then over the leaves alone, and shorter)
         single = {}
@@ -974,6 +891,101 @@ class TaskMaxSAT:
             cnf.add([-y])
         self.hard = cnf.hard
         self.lambda0 = int(self.gtn.decl(self.gtn.objective).init[0])
+
+    def _step(self, j: int, conf_j: list, used_prev, gains: dict) -> tuple[list[int], int]:
+        """The clauses of step ``j`` from the configuration literals ``conf_j``: its edge, leaf, cell and
+        resource literals (the state before it is step ``j``'s, after it step ``j + 1``'s); returns the
+        configuration literals after it and the step's "used" literal. Shared by :meth:`_encode` and
+        :meth:`one_step` (the one-step form of the SAT certificate, :mod:`.maxsat_cert`)."""
+        cnf, aut = self.cnf, self.prob.automaton
+        dom = self.cells.domain
+        nq = len(aut.configs)
+        conf = {j: conf_j}
+        xs = [cnf.var(("x", k, j)) for k in range(len(aut.edges))]
+        self.x.append(xs)
+        used = cnf.var(("used", j))
+        cnf.add([-used, *xs])
+        for x in xs:
+            cnf.add([-x, used])
+        cnf.card(xs, 1)
+        cnf.add([-used, used_prev])
+        used_prev = used
+        nxt = [cnf.var(("q", q, j + 1)) for q in range(nq)]
+        into: dict[int, list[int]] = {q: [] for q in range(nq)}
+        for k, e in enumerate(aut.edges):
+            cnf.add([-xs[k], conf[j][e.src]])
+            cnf.add([-xs[k], nxt[e.dst]])
+            into[e.dst].append(xs[k])
+        for q in range(nq):
+            cnf.add([_neg(conf[j][q]), used, nxt[q]])
+            cnf.add([-nxt[q], *into[q], conf[j][q]])
+            cnf.add([-nxt[q], *into[q], -used])
+        writers: dict[int, list[int]] = {}
+        res_step: dict[str, dict] = {r: {"d": {}, "jump": []} for r in self.resources}
+        for t in self.tasks:
+            fire = cnf.var(("fire", t, j))
+            ks = [xs[k] for k, e in enumerate(aut.edges) if e.task == t]
+            cnf.add([-fire, *ks])
+            for x in ks:
+                cnf.add([-x, fire])
+            alts = []
+            for i, (cube, out) in enumerate(self.leaves[t]):
+                if out is False:
+                    continue
+                y = cnf.var(("y", t, j, i))
+                alts.append(y)
+                cnf.add([-y, fire])
+                for lit in self._cube(cube, j):
+                    cnf.add([-y, lit])
+                for r, amount in out.req:
+                    cnf.add([-y, self.at_least(r, j, amount)])
+                if isinstance(out, _Fault):
+                    self.faults.append((j, t, y, out.message))
+                    continue
+                for o, v in out.writes:
+                    cnf.add([-y, self.cell(o, j + 1, v)])
+                    writers.setdefault(o, []).append(y)
+                for r, kind, v in out.res:
+                    if kind == "s":
+                        cnf.add([-y, _neg(self.at_least(r, j + 1, v + 1))])
+                        res_step[r]["jump"].append(y)
+                    elif v != 0:
+                        res_step[r]["d"].setdefault(-v, []).append(y)
+                        if v > 0:
+                            res_step[r]["jump"].append(y)
+                gains.setdefault(t, []).append((j, y, out.lam))
+                self.y_lambda.append((y, out.lam))
+            cnf.add([-fire, *alts])
+        # frame: a cell no leaf of this step writes keeps its value
+        for o, vals in dom.items():
+            ws = writers.get(o, [])
+            w = False
+            if ws:
+                w = cnf.var(("w", o, j))
+                cnf.add([-w, *ws])
+                for y in ws:
+                    cnf.add([-y, w])
+            for v in vals:
+                cnf.add([_neg(self.cell(o, j, v)), w, self.cell(o, j + 1, v)])
+        # resources: r_{j+1} >= x needs r_j >= x + c for the amount c this step spends
+        for r in self.resources:
+            top = self.top[r]
+            jump = res_step[r]["jump"]
+            pj = False
+            if jump:
+                pj = cnf.var(("jump", r, j))
+                cnf.add([-pj, *jump])
+                for y in jump:
+                    cnf.add([-y, pj])
+            for x in range(1, top + 1):
+                cnf.add([_neg(self.at_least(r, j + 1, x)), pj, self.at_least(r, j, x)])
+            for c, ys in sorted(res_step[r]["d"].items()):
+                dc = cnf.var(("spend", r, j, c))
+                for y in ys:
+                    cnf.add([-y, dc])
+                for x in range(1, top + 1):
+                    cnf.add([-dc, _neg(self.at_least(r, j + 1, x)), self.at_least(r, j, x + c)])
+        return nxt, used
 
     def _objective(self, gains: dict[str, list[tuple[int, int, int]]]) -> None:
         """Soft clauses whose cost is ``offset - Λ``: few rewards, many costs.
