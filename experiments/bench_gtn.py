@@ -56,6 +56,11 @@ VARIANTS.update({f"maxsat-{k}": ("maxsat", {"encoding": v}) for k, v in {
     "nodom": {"dominance": False}, "lsu-cd195": {"lsu": {"solver": "cd195"}},
 }.items()})
 
+#: the maxsat engine's first stage (docs/decisions/2026-12-17-maxsat-certificate.md): ``maxsat-lsu`` without the
+#: certificate's search (the linear search from its own models, the default before), ``maxsat-satcert`` with the
+#: SAT certificate (the search's invariant checked by PySAT over one task step) before the linear search
+VARIANTS.update({"maxsat-lsu": ("maxsat", {"search": False}), "maxsat-satcert": ("maxsat", {"certificate": True})})
+
 CHILD = r"""
 import json, resource, sys, time
 sys.path.insert(0, {repo!r})
@@ -68,11 +73,12 @@ if engine == "oracle":
     lam, status = optimum(family.instance(n, seed))[0], "optimal"
 else:
     from gravitas_smt.encode.certificate import SEARCH
+    from gravitas_smt.encode.maxsat_cert import SEARCH as SAT_SEARCH
     from gravitas_smt.gtn_plan import plan_gtn
     name, opts = VARIANTS.get(engine, (engine, {{}}))
     r = plan_gtn(family.pipeline(n, seed), name, timeout=limit, **opts)
     lam, status = r.lambda_, r.status.value
-    cert = r.stats is not None and r.stats.search == SEARCH
+    cert = r.stats is not None and r.stats.search in (SEARCH, SAT_SEARCH)
 ch = resource.getrusage(resource.RUSAGE_CHILDREN)  # maxsat's RC2 runs in a child process
 cpu = time.process_time() - t0 + ch.ru_utime + ch.ru_stime
 rss = max(resource.getrusage(resource.RUSAGE_SELF).ru_maxrss, ch.ru_maxrss) * 1024

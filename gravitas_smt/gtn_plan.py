@@ -391,11 +391,25 @@ def _window_note(w: dict | None) -> str:
     return f", {w['exclusions']} window-dominance exclusions"
 
 
-def maxsat_engine(gtn: GTN, *, timeout: float | None = None, horizon: int | None = None,
-                  pruning: Callable | None = None, encoding: dict | None = None) -> GtnPlanResult:
-    """The task-level encoding as weighted MaxSAT (linear search or RC2); ``optimal`` only under the proven bound.
+#: the maxsat engine first runs the certificate's search for a replayed plan, whose Λ the linear search then
+#: only has to prove (one unsat call where the search found the optimum: docs/decisions/2026-12-17-maxsat-certificate.md)
+MAXSAT_SEARCH = True
+#: the share of ``timeout`` the maxsat engine gives that search (and the SAT certificate, when asked for)
+MAXSAT_SEARCH_SHARE = 0.5
 
-    ``pruning``: a front end's provider (the module docstring); ``encoding``: options of
+
+def maxsat_engine(gtn: GTN, *, timeout: float | None = None, horizon: int | None = None,
+                  pruning: Callable | None = None, encoding: dict | None = None,
+                  search: bool = MAXSAT_SEARCH, certificate: bool = False) -> GtnPlanResult:
+    """The task-level encoding as weighted MaxSAT (linear search or RC2); ``optimal`` only when PySAT proves it.
+
+    ``search`` (only where the horizon is the complete bound): first the best-first search of the certificate
+    (:func:`gravitas_smt.encode.maxsat_cert.propose` on the GTN's CSP# model); its run, mapped to task names and
+    replayed, is the linear search's incumbent: the search starts at "Λ > the incumbent's", so where the
+    incumbent is optimal the one unsat call over the horizon is the proof. ``certificate``: before that, the
+    SAT certificate (:func:`gravitas_smt.encode.maxsat_cert.prove`: the search's invariant checked by PySAT
+    over one task step); when it holds, that is the answer (``stats.search`` says so, the proof is the
+    invariant's). ``pruning``: a front end's provider (the module docstring); ``encoding``: options of
     :class:`~.encode.task_maxsat.TaskMaxSAT` (the benchmark's variants).
     """
     from .encode.task_level import task_problem
@@ -406,15 +420,47 @@ def maxsat_engine(gtn: GTN, *, timeout: float | None = None, horizon: int | None
     prob = task_problem(gtn, horizon)
     if pruning is not None:
         prob = pruning(prob)
-    enc = TaskMaxSAT(prob, **(encoding or {}))
+    enc = TaskMaxSAT(prob, **{**(encoding or {}), "unroll": False})
+    inc, note, extra = None, "", {}
+    if (search or certificate) and prob.complete and enc.method == "lsu":
+        deadline = None if timeout is None else start + MAXSAT_SEARCH_SHARE * timeout
+        found = _maxsat_proposal(gtn, deadline)
+        if isinstance(found, str):
+            note = f"; the certificate's search: {found}"
+        else:
+            prop, names, plan = found
+            inc = (plan, prop.opt)
+            extra["search"] = prop.stats
+            if certificate:
+                from .encode import maxsat_cert
+
+                ok, cst = maxsat_cert.prove(enc, prop, names.tasks_of, deadline)
+                extra["certificate"] = cst
+                if ok:
+                    proof = maxsat_cert.proof_reason({**prop.stats, **cst})
+                    stats = Stats(engine="maxsat", seconds=time.process_time() - t0, horizon=1, bound=1,
+                                  bound_reason=proof, states=prop.stats["expanded"],
+                                  transitions=prop.stats["transitions"], variables=cst.get("variables"),
+                                  clauses=cst.get("clauses"), encode_seconds=prop.stats["search_seconds"],
+                                  solve_seconds=cst.get("proof_seconds"), peak_memory_bytes=_peak_rss(),
+                                  search=maxsat_cert.SEARCH, extra=extra)
+                    return GtnPlanResult(Status.OPTIMAL, "maxsat", plan, prop.opt, stats=stats,
+                                         reason="proven over every plan: " + proof)
+                note = f"; the SAT certificate: {cst.get('failed', 'not proven')}"
     enc.check_faults(None if timeout is None else max(0.001, timeout - (time.monotonic() - start)))
     left = None if timeout is None else max(0.001, timeout - (time.monotonic() - start))
-    best, proven, st = enc.solve(left)
+    best, proven, st = enc.solve(left, incumbent=None if inc is None else inc[1])
+    if inc is not None:
+        extra["incumbent"] = st.get("incumbent")
+        if best is None:
+            best = inc
+        st["search"] += " (the certificate's search's plan)" + (
+            ": no plan within the horizon beats it (the first call unsat)" if st.get("incumbent") == "optimal" else "")
     stats = Stats(engine="maxsat", seconds=time.process_time() - t0, horizon=prob.horizon,
                   bound=prob.horizon if prob.complete else None, bound_reason=prob.bound_reason,
                   variables=st["variables"], clauses=st["clauses"], encode_seconds=st["encode_seconds"],
-                  solve_seconds=st["solve_seconds"], peak_memory_bytes=_peak_rss(), search=st["search"],
-                  extra={"soft_clauses": st["softs"], "models": st["models"]})
+                  solve_seconds=st["solve_seconds"], peak_memory_bytes=_peak_rss(), search=st["search"] + note,
+                  extra={"soft_clauses": st["softs"], "models": st["models"], **extra})
     within = "" if prob.complete else f" within {prob.horizon} task executions"
     if best is None:
         if proven:
@@ -428,6 +474,33 @@ def maxsat_engine(gtn: GTN, *, timeout: float | None = None, horizon: int | None
         return GtnPlanResult(Status.OPTIMAL, "maxsat", best[0], best[1], stats=stats,
                              reason=f"proven over every plan: {prob.bound_reason}")
     return GtnPlanResult(Status.FEASIBLE, "maxsat", best[0], best[1], stats=stats, reason=f"best{within}")
+
+
+def _maxsat_proposal(gtn: GTN, deadline: float | None):
+    """The certificate's search on ``gtn``'s CSP# model (:func:`~.encode.maxsat_cert.propose`) with its run as task
+    names, replayed: ``(proposal, names, plan)``, or why there is none (a run that does not replay is none)."""
+    from .encode.maxsat_cert import propose
+    from .encode.query import compile_query
+    from .gtn.pipeline import gtn_model_and_names
+
+    model, names = gtn_model_and_names(gtn)
+    try:
+        prop = propose(compile_query(model, model.assertions[0]), deadline)
+    except OptionError as exc:
+        return str(exc)
+    if isinstance(prop, str):
+        return prop
+    try:
+        full = names.tasks_of(prop.trace)
+    except KeyError as exc:
+        return f"the search's run has an event of no task: {exc}"
+    plan = _trimmed(gtn, full, prop.opt)
+    rp = replay_gtn(gtn, plan)
+    if plan != full and not (rp.ok and rp.lambda_ == prop.opt):
+        plan, rp = full, replay_gtn(gtn, full)
+    if not rp.ok or rp.lambda_ != prop.opt:
+        return f"the search's run does not replay with Λ {prop.opt}: {rp.reason or f'Λ {rp.lambda_}'}"
+    return prop, names, plan
 
 
 def greedy_plan(gtn: GTN) -> tuple[tuple[str, ...], int] | None:

@@ -308,7 +308,7 @@ class TaskMaxSAT:
 
     def __init__(self, prob: TaskProblem, *, invariants: bool = True, method: str = METHOD,
                  rc2: dict | None = None, lsu: dict | None = None, phases=PHASES,
-                 dominance=DOMINANCE) -> None:
+                 dominance=DOMINANCE, unroll: bool = True) -> None:
         t0 = time.process_time()
         if method not in METHODS:
             raise OptionError(f"unknown maxsat method {method!r}; choose one of {', '.join(METHODS)}")
@@ -446,12 +446,28 @@ class TaskMaxSAT:
         #: forbidden windows (:meth:`_find_dominance`): (edge indices, leaf indices) per window
         self.forbidden: list[tuple[tuple[int, ...], tuple[int, ...]]] = []
         self.dominance_seconds = 0.0
-        if dominance:
-            t1 = time.process_time()
-            self._find_dominance(tuple(dominance) if not isinstance(dominance, bool) else WINDOW_SIZES)
-            self.dominance_seconds = time.process_time() - t1
-        self._encode(goal_leaves)
+        #: the goal's leaves (cube, resource requirements or False)
+        self.goal_leaves = goal_leaves
+        self.lambda0 = int(g.decl(g.objective).init[0])
+        self._dominance = dominance
         self.encode_seconds = time.process_time() - t0
+        self.unrolled = False
+        if unroll:
+            self.unroll()
+
+    def unroll(self) -> None:
+        """The window dominance and the CNF over the horizon (``unroll=False`` in the constructor defers them:
+        a caller that may not need them, the SAT certificate of :mod:`.maxsat_cert`, builds them on demand)."""
+        if self.unrolled:
+            return
+        t0 = time.process_time()
+        dominance = self._dominance
+        if dominance:
+            self._find_dominance(tuple(dominance) if not isinstance(dominance, bool) else WINDOW_SIZES)
+            self.dominance_seconds = time.process_time() - t0
+        self._encode(self.goal_leaves)
+        self.unrolled = True
+        self.encode_seconds += time.process_time() - t0
 
     # ---------------------------------------------------------------- invariants
     def _find_invariants(self) -> None:
@@ -791,9 +807,12 @@ class TaskMaxSAT:
             self.top[r] = top
 
     # ---------------------------------------------------------------- encoding
+    #: step 0 is the initial state (False: a free state, in :meth:`one_step`'s copy)
+    fixed_start = True
+
     def cell(self, o: int, j: int, v):
         """The literal "cell ``o`` has value ``v`` before step ``j``" (a constant at step 0)."""
-        if j == 0:
+        if j == 0 and self.fixed_start:
             return self.init[o] == v
         dom = self.cells.domain[o]
         if len(dom) == 1:
@@ -809,9 +828,44 @@ class TaskMaxSAT:
             return True
         if x > self.top[r]:
             return False
-        if j == 0:
+        if j == 0 and self.fixed_start:
             return int(self.gtn.decl(r).init[0]) >= x
         return self.cnf.var(("r", r, j, x))
+
+    def one_step(self) -> TaskMaxSAT:
+        """A copy whose CNF is one step (a task fires, or none: :attr:`used0`) from a *free* state: any configuration, any value of
+        every discrete cell and counted resource at step 0 (one-hot, order-encoded), step 1 after it.
+
+        The same clauses as every step of the unrolling (:meth:`_step`); the free start makes it the
+        transition relation ``T`` of the task-level system, which :mod:`.maxsat_cert` checks an inductive
+        invariant against. Fault leaves are in :attr:`faults` (not excluded here); no invariant clause,
+        window or execution bound is added (the caller states what it assumes).
+        """
+        import copy
+
+        one = copy.copy(self)
+        one.fixed_start = False
+        cnf = one.cnf = _Clauses()
+        one.x, one.faults, one.y_lambda = [], [], []
+        nq = len(self.prob.automaton.configs)
+        conf0 = [cnf.var(("q", q, 0)) for q in range(nq)]
+        cnf.add(conf0)
+        cnf.card(conf0, 1)
+        for j in (0, 1):
+            for o, vals in self.cells.domain.items():
+                if len(vals) > 2:
+                    lits = [one.cell(o, j, v) for v in vals]
+                    cnf.add(lits)
+                    cnf.card(lits, 1)
+            for r in self.resources:
+                for x in range(1, self.top[r]):
+                    cnf.add([_neg(one.at_least(r, j, x + 1)), one.at_least(r, j, x)])
+        nxt, used = one._step(0, conf0, True, {})
+        #: "a task fires" (false: the state stays, which a check of a single state assumes)
+        one.used0 = used
+        one.conf = [conf0, nxt]
+        one.H = 1
+        return one
 
     def _lit(self, lit, j: int):
         o, v, pos = lit
@@ -1037,6 +1091,7 @@ class TaskMaxSAT:
 
     def check_faults(self, timeout: float | None = None) -> None:
         """Raise ModelError (with the trace) when some reachable step within the horizon faults."""
+        self.unroll()
         if not self.faults:
             return
         import threading
@@ -1086,13 +1141,20 @@ class TaskMaxSAT:
         with Solver(name="g4", bootstrap_with=self.hard) as s:
             return s.get_model() if s.solve(assumptions=assume) else none
 
-    def solve(self, timeout: float | None = None):
+    def solve(self, timeout: float | None = None, incumbent: int | None = None):
         """``(best (tasks, Λ) or None, proven, statistics)``; the solver runs in a child process.
 
         ``proven`` says that nothing beats ``best`` within the horizon (with ``best`` None: no plan
         at all). Stopped by the time limit, the answer is the best model the linear search sent
         so far (RC2 sends none before its proof), with ``proven`` False.
+
+        ``incumbent`` (the linear search only): the Λ of a plan the caller holds (replayed); the
+        search starts from "cost < its cost", so its first UNSAT proves that nothing within the
+        horizon beats it. ``best`` is then None with ``proven`` True, and ``stats["incumbent"]``
+        says so ("optimal": nothing beats it; "beaten": the models beat it).
         """
+        if self.unrolled is False:
+            self.unroll()
         import multiprocessing as mp
 
         t0 = time.process_time()
@@ -1108,8 +1170,16 @@ class TaskMaxSAT:
         recv, send = ctx.Pipe(duplex=False)
         target, options = (_lsu, self.lsu_options) if self.method == "lsu" else (_rc2, self.rc2_options)
         exact = (self.offset, self.y_lambda)
-        proc = ctx.Process(target=target, args=(self.hard, self.softs, send, options, self._phase_literals(), exact),
-                           daemon=True)
+        args = (self.hard, self.softs, send, options, self._phase_literals(), exact)
+        if incumbent is not None and self.method == "lsu":
+            first = self.offset - (incumbent - self.lambda0)  # the incumbent's cost
+            stats["search"] += f", from a plan of Λ {incumbent}"
+            if first < LSU_STEP:  # nothing has a smaller cost
+                stats["solve_seconds"] = 0.0
+                stats["incumbent"] = "optimal"
+                return None, True, stats
+            args = (*args, first)
+        proc = ctx.Process(target=target, args=args, daemon=True)
         proc.start()
         send.close()
         best, proven = None, False
@@ -1134,6 +1204,8 @@ class TaskMaxSAT:
             proc.terminate()
         proc.join()
         stats["solve_seconds"] = time.process_time() - t0
+        if len(args) > 6:
+            stats["incumbent"] = "beaten" if best is not None else "optimal" if proven else "open"
         if best is None:
             return None, proven, stats
         model, cost = best
@@ -1186,8 +1258,10 @@ def _exact_cost(holds: set[int], claimed: int, exact) -> int | str:
     return cost
 
 
-def _lsu(hard, softs, conn, options=LSU_OPTIONS, phases=None, exact=None) -> None:
+def _lsu(hard, softs, conn, options=LSU_OPTIONS, phases=None, exact=None, first=None) -> None:
     """Linear search SAT-UNSAT: each model, then "cost <= its cost - 1" as a hard PB constraint.
+
+    ``first``: the cost of a plan the caller holds; the search starts with "cost <= first - 1".
 
     Sends ``("best", model, cost)`` for each model, each cheaper than the one before, and
     ``("end",)`` when the formula is unsatisfiable (no plan, or nothing beats the last model:
@@ -1216,6 +1290,11 @@ def _lsu(hard, softs, conn, options=LSU_OPTIONS, phases=None, exact=None) -> Non
             s.add_clause(c)
         if phases:
             s.set_phases(phases)
+        if first is not None:
+            enc = PBEnc.leq(lits=viol, weights=weights, bound=first - LSU_STEP, top_id=top, encoding=pb)
+            top = max(top, enc.nv)
+            for c in enc.clauses:
+                s.add_clause(c)
         while s.solve():
             model = s.get_model()
             holds = set(model)

@@ -43,7 +43,7 @@ def test_maxsat_agrees_with_the_pipeline_oracle(n, seed, method):
 
 
 def test_the_default_linear_search_proves_six_segments():
-    r = plan_gtn(family.pipeline(6, 2), "maxsat")
+    r = plan_gtn(family.pipeline(6, 2), "maxsat", search=False)  # the linear search alone, from its own models
     assert r.status is Status.OPTIMAL and r.lambda_ == oracle(family.instance(6, 2))[0]
     assert r.stats.search.startswith("pysat linear search") and r.stats.extra["models"] >= 1
 
