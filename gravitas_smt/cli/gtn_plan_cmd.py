@@ -47,6 +47,7 @@ def cmd_plan_gtn(args: argparse.Namespace) -> int:
 
 def format_gtn_result(gtn, result) -> str:
     from ..encode.certificate import SEARCH
+    from ..encode.maxsat_cert import SEARCH as SAT_SEARCH
 
     """The text form: status and engine, the plan by task name, Λ, each resource left, the bound."""
     lines = [f"GTN {gtn.name or gtn.root}, engine {result.engine}: {result.status.value}"]
@@ -63,7 +64,7 @@ def format_gtn_result(gtn, result) -> str:
             lines.append(f"{r.name} left: {result.resources.get(r.name)} of {r.initial}")
         lines.append(f"trace: <init -> {' -> '.join(result.trace)}>" if result.trace else "trace: <init>")
     if st is not None:
-        if st.search == SEARCH:  # its bound is the invariant's one step, not a number of task executions
+        if st.search in (SEARCH, SAT_SEARCH):  # its bound is the invariant's one step, not a number of task executions
             lines.append(f"proof: {st.bound_reason}")
         elif st.horizon is not None:
             kind = "complete bound" if st.bound is not None else "not a complete bound"

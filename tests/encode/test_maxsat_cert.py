@@ -60,29 +60,51 @@ def test_an_incumbent_below_the_optimum_is_beaten_and_one_at_it_is_proven():
     assert proven and best is None
 
 
+# the proposals of the fast tests come from the search without the knapsack (more states, a bound with unit
+# weights on Λ: seconds here, where the knapsack's weighted PB constraints take 15-45 s at 2-3 segments)
 @pytest.mark.parametrize("n,seed", [(2, 0), (3, 1)])
 def test_the_sat_certificate_proves_the_optimum(n, seed):
-    g, names, prop = _proposal(n, seed)
+    g, names, prop = _proposal(n, seed, knapsack=False)
     assert prop.opt == oracle(family.instance(n, seed))[0]
     ok, stats = maxsat_cert.prove(TaskMaxSAT(task_problem(g), unroll=False), prop, names.tasks_of)
     assert ok, stats.get("failed")
 
 
-def test_the_sat_certificate_rejects_a_wrong_optimum():
+@pytest.mark.slow
+def test_the_sat_certificate_proves_the_optimum_with_the_knapsack():
     g, names, prop = _proposal(3, 1)
+    assert prop.knap is not None and prop.opt == oracle(family.instance(3, 1))[0]
+    ok, stats = maxsat_cert.prove(TaskMaxSAT(task_problem(g), unroll=False), prop, names.tasks_of)
+    assert ok, stats.get("failed")
+
+
+def test_the_sat_certificate_rejects_a_wrong_optimum():
+    g, names, prop = _proposal(3, 1, knapsack=False)
     prop.opt -= 1  # a value below the optimum: the optimal plan's goal state is inside Inv with Λ > opt
     ok, stats = maxsat_cert.prove(TaskMaxSAT(task_problem(g), unroll=False), prop, names.tasks_of)
     assert not ok and stats["failed"].startswith(("goal", "step", "initial"))
 
 
 def test_the_sat_certificate_rejects_a_wrong_invariant():
-    g, names, prop = _proposal(3, 1)
-    # R without the states of the best run's middle: their successors are no longer covered
+    g, names, prop = _proposal(3, 1, knapsack=False)
+    # R without every other state: some state's successors are no longer covered
     prop.inside = [s for k, s in enumerate(prop.inside) if k % 2 == 0]
     ok, stats = maxsat_cert.prove(TaskMaxSAT(task_problem(g), unroll=False), prop, names.tasks_of)
     assert not ok and stats["failed"].startswith(("step", "initial"))
 
 
+def test_the_sat_certificate_rejects_a_bound_that_is_too_low():
+    g, names, prop = _proposal(3, 1, knapsack=False)
+    # the gains bound claimed smaller than it is (every open flag worth 20 less): the pruned states are no longer
+    # bounded by the optimum, and some step leaves the invariant
+    real = prop.gb.concrete
+    prop.gb.concrete = lambda system, state: real(system, state) - 20 * sum(
+        1 for f in prop.gb.gains.flags if state[1][f.cell] == f.open)
+    ok, stats = maxsat_cert.prove(TaskMaxSAT(task_problem(g), unroll=False), prop, names.tasks_of)
+    assert not ok and stats["failed"].startswith(("step", "initial", "goal"))
+
+
+@pytest.mark.slow
 def test_the_engine_answers_by_the_sat_certificate_and_says_so():
     r = plan_gtn(family.pipeline(2, 3), "maxsat", certificate=True)
     assert r.status is Status.OPTIMAL and r.lambda_ == oracle(family.instance(2, 3))[0]
