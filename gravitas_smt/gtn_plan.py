@@ -43,7 +43,7 @@ from collections.abc import Callable
 from dataclasses import dataclass, field, replace
 from typing import Any
 
-from .errors import InternalError, ModelError, OptionError
+from .errors import GravitasError, InternalError, ModelError, OptionError
 from .gtn.model import GTN, default_label
 from .options import check_options
 from .result import Stats, Status, check_plan_agrees
@@ -391,8 +391,9 @@ def _window_note(w: dict | None) -> str:
     return f", {w['exclusions']} window-dominance exclusions"
 
 
-#: the maxsat engine first runs the certificate's search for a replayed plan, whose Λ the linear search then
-#: only has to prove (one unsat call where the search found the optimum: docs/decisions/2026-12-17-maxsat-certificate.md)
+#: the maxsat engine first runs the certificate's search for a replayed plan, whose Λ the linear search
+#: then only has to prove (one unsat call where the search found the optimum:
+#: docs/decisions/2026-12-17-maxsat-certificate.md)
 MAXSAT_SEARCH = True
 #: the share of ``timeout`` the maxsat engine gives that search (and the SAT certificate, when asked for)
 MAXSAT_SEARCH_SHARE = 0.5
@@ -486,7 +487,7 @@ def _maxsat_proposal(gtn: GTN, deadline: float | None):
     model, names = gtn_model_and_names(gtn)
     try:
         prop = propose(compile_query(model, model.assertions[0]), deadline)
-    except OptionError as exc:
+    except GravitasError as exc:  # a model the search cannot take: the linear search alone answers
         return str(exc)
     if isinstance(prop, str):
         return prop

@@ -174,6 +174,8 @@ class _Checks:
         dead = {lay[n].offset + i for n in prop.unread for i in range(lay[n].decl.size)}
         width = len(system.initial()[1])
         self.disc = [i for i in range(width) if i not in pol and i not in dead]
+        if any(i not in self.tmx for i in (*self.disc, *pol)):
+            raise _Skip("the CSP# model has cells the GTN does not declare")
         # Λ's window
         lams = [v for _, v in one.y_lambda]
         rows_lam = [s[1][lay[self.obj].offset] for s in prop.inside]
@@ -373,10 +375,19 @@ def prove(enc: TaskMaxSAT, prop: Proposal, tasks_of, deadline: float | None = No
         """``guard -> Σ w·l <= k`` (``geq``: ``>= k``), over the pool's fresh variables."""
         lits2, ws2 = [], []
         for x, w in zip(lits, weights, strict=True):
-            x = cnf.lit(x)
-            if w:
-                lits2.append(x)
-                ws2.append(w)
+            if x is False or not w:
+                continue
+            if x is True:
+                k -= w
+                continue
+            lits2.append(x)
+            ws2.append(w)
+        total = sum(ws2)
+        if (k <= 0) if geq else (k >= total):
+            return  # holds whatever the literals
+        if (k > total) if geq else (k < 0):
+            cnf.add([-guard])  # holds for no value of the literals
+            return
         enc_ = (PBEnc.geq if geq else PBEnc.leq)(lits=lits2, weights=ws2, bound=k, vpool=cnf.pool,
                                                    encoding=getattr(EncType, PB))
         for c in enc_.clauses:

@@ -40,7 +40,9 @@ exclude them.
 **Solving** (``method``): ``lsu`` (the default), a linear search SAT-UNSAT (:func:`_lsu`): each
 model's cost ``c`` is followed by the hard PB constraint "the falsified softs weigh at most
 ``c - 1``" (``pysat.pb``, binary merge), so the last model is optimal when the solver says UNSAT;
-a time limit leaves the best model so far (``feasible``). ``rc2``: PySAT's core-guided RC2
+a time limit leaves the best model so far (``feasible``); given an ``incumbent`` (the Λ of a plan the
+caller replayed, :meth:`TaskMaxSAT.solve`) it starts at "cost < the incumbent's", so that where the
+incumbent is optimal one UNSAT call is the whole proof. ``rc2``: PySAT's core-guided RC2
 (stratified), whose only model is the optimum. The search on this encoding is cheap where the
 cores are not (each core's exhaustion steps are hard UNSAT calls of their own). Either runs in a
 child process so that the time limit can stop it; ``phases`` gives its solver a first polarity
@@ -49,7 +51,9 @@ replayed by :func:`gravitas_smt.gtn_plan.plan_gtn` like every other engine's. Fi
 docs/decisions/2026-12-16-task-maxsat-direct.md, docs/decisions/2026-12-17-maxsat-invariants.md,
 docs/decisions/2026-12-17-maxsat-arcs.md (what did not help RC2: potentials over the position,
 move clauses, ladders), docs/decisions/2026-12-17-maxsat-lsu.md (the linear search) and
-docs/decisions/2026-12-17-maxsat-vs-smt.md (window dominance over the leaves; what did not pay).
+docs/decisions/2026-12-17-maxsat-vs-smt.md (window dominance over the leaves; what did not pay),
+docs/decisions/2026-12-17-maxsat-certificate.md (the incumbent; :meth:`TaskMaxSAT.one_step` and the
+SAT certificate of :mod:`.maxsat_cert`).
 """
 
 from __future__ import annotations
@@ -833,8 +837,9 @@ class TaskMaxSAT:
         return self.cnf.var(("r", r, j, x))
 
     def one_step(self) -> TaskMaxSAT:
-        """A copy whose CNF is one step (a task fires, or none: :attr:`used0`) from a *free* state: any configuration, any value of
-        every discrete cell and counted resource at step 0 (one-hot, order-encoded), step 1 after it.
+        """A copy whose CNF is one step (a task fires, or none: :attr:`used0`) from a *free* state: any
+        configuration, any value of every discrete cell and counted resource at step 0 (one-hot,
+        order-encoded), step 1 after it.
 
         The same clauses as every step of the unrolling (:meth:`_step`); the free start makes it the
         transition relation ``T`` of the task-level system, which :mod:`.maxsat_cert` checks an inductive
