@@ -40,7 +40,9 @@ exclude them.
 **Solving** (``method``): ``lsu`` (the default), a linear search SAT-UNSAT (:func:`_lsu`): each
 model's cost ``c`` is followed by the hard PB constraint "the falsified softs weigh at most
 ``c - 1``" (``pysat.pb``, binary merge), so the last model is optimal when the solver says UNSAT;
-a time limit leaves the best model so far (``feasible``). ``rc2``: PySAT's core-guided RC2
+a time limit leaves the best model so far (``feasible``); given an ``incumbent`` (the Λ of a plan the
+caller replayed, :meth:`TaskMaxSAT.solve`) it starts at "cost < the incumbent's", so that where the
+incumbent is optimal one UNSAT call is the whole proof. ``rc2``: PySAT's core-guided RC2
 (stratified), whose only model is the optimum. The search on this encoding is cheap where the
 cores are not (each core's exhaustion steps are hard UNSAT calls of their own). Either runs in a
 child process so that the time limit can stop it; ``phases`` gives its solver a first polarity
@@ -49,7 +51,9 @@ replayed by :func:`gravitas_smt.gtn_plan.plan_gtn` like every other engine's. Fi
 docs/decisions/2026-12-16-task-maxsat-direct.md, docs/decisions/2026-12-17-maxsat-invariants.md,
 docs/decisions/2026-12-17-maxsat-arcs.md (what did not help RC2: potentials over the position,
 move clauses, ladders), docs/decisions/2026-12-17-maxsat-lsu.md (the linear search) and
-docs/decisions/2026-12-17-maxsat-vs-smt.md (window dominance over the leaves; what did not pay).
+docs/decisions/2026-12-17-maxsat-vs-smt.md (window dominance over the leaves; what did not pay),
+docs/decisions/2026-12-17-maxsat-certificate.md (the incumbent; :meth:`TaskMaxSAT.one_step` and the
+SAT certificate of :mod:`.maxsat_cert`).
 """
 
 from __future__ import annotations
@@ -308,7 +312,7 @@ class TaskMaxSAT:
 
     def __init__(self, prob: TaskProblem, *, invariants: bool = True, method: str = METHOD,
                  rc2: dict | None = None, lsu: dict | None = None, phases=PHASES,
-                 dominance=DOMINANCE) -> None:
+                 dominance=DOMINANCE, unroll: bool = True) -> None:
         t0 = time.process_time()
         if method not in METHODS:
             raise OptionError(f"unknown maxsat method {method!r}; choose one of {', '.join(METHODS)}")
@@ -446,12 +450,28 @@ class TaskMaxSAT:
         #: forbidden windows (:meth:`_find_dominance`): (edge indices, leaf indices) per window
         self.forbidden: list[tuple[tuple[int, ...], tuple[int, ...]]] = []
         self.dominance_seconds = 0.0
-        if dominance:
-            t1 = time.process_time()
-            self._find_dominance(tuple(dominance) if not isinstance(dominance, bool) else WINDOW_SIZES)
-            self.dominance_seconds = time.process_time() - t1
-        self._encode(goal_leaves)
+        #: the goal's leaves (cube, resource requirements or False)
+        self.goal_leaves = goal_leaves
+        self.lambda0 = int(g.decl(g.objective).init[0])
+        self._dominance = dominance
         self.encode_seconds = time.process_time() - t0
+        self.unrolled = False
+        if unroll:
+            self.unroll()
+
+    def unroll(self) -> None:
+        """The window dominance and the CNF over the horizon (``unroll=False`` in the constructor defers them:
+        a caller that may not need them, the SAT certificate of :mod:`.maxsat_cert`, builds them on demand)."""
+        if self.unrolled:
+            return
+        t0 = time.process_time()
+        dominance = self._dominance
+        if dominance:
+            self._find_dominance(tuple(dominance) if not isinstance(dominance, bool) else WINDOW_SIZES)
+            self.dominance_seconds = time.process_time() - t0
+        self._encode(self.goal_leaves)
+        self.unrolled = True
+        self.encode_seconds += time.process_time() - t0
 
     # ---------------------------------------------------------------- invariants
     def _find_invariants(self) -> None:
@@ -791,9 +811,12 @@ class TaskMaxSAT:
             self.top[r] = top
 
     # ---------------------------------------------------------------- encoding
+    #: step 0 is the initial state (False: a free state, in :meth:`one_step`'s copy)
+    fixed_start = True
+
     def cell(self, o: int, j: int, v):
         """The literal "cell ``o`` has value ``v`` before step ``j``" (a constant at step 0)."""
-        if j == 0:
+        if j == 0 and self.fixed_start:
             return self.init[o] == v
         dom = self.cells.domain[o]
         if len(dom) == 1:
@@ -809,9 +832,45 @@ class TaskMaxSAT:
             return True
         if x > self.top[r]:
             return False
-        if j == 0:
+        if j == 0 and self.fixed_start:
             return int(self.gtn.decl(r).init[0]) >= x
         return self.cnf.var(("r", r, j, x))
+
+    def one_step(self) -> TaskMaxSAT:
+        """A copy whose CNF is one step (a task fires, or none: :attr:`used0`) from a *free* state: any
+        configuration, any value of every discrete cell and counted resource at step 0 (one-hot,
+        order-encoded), step 1 after it.
+
+        The same clauses as every step of the unrolling (:meth:`_step`); the free start makes it the
+        transition relation ``T`` of the task-level system, which :mod:`.maxsat_cert` checks an inductive
+        invariant against. Fault leaves are in :attr:`faults` (not excluded here); no invariant clause,
+        window or execution bound is added (the caller states what it assumes).
+        """
+        import copy
+
+        one = copy.copy(self)
+        one.fixed_start = False
+        cnf = one.cnf = _Clauses()
+        one.x, one.faults, one.y_lambda = [], [], []
+        nq = len(self.prob.automaton.configs)
+        conf0 = [cnf.var(("q", q, 0)) for q in range(nq)]
+        cnf.add(conf0)
+        cnf.card(conf0, 1)
+        for j in (0, 1):
+            for o, vals in self.cells.domain.items():
+                if len(vals) > 2:
+                    lits = [one.cell(o, j, v) for v in vals]
+                    cnf.add(lits)
+                    cnf.card(lits, 1)
+            for r in self.resources:
+                for x in range(1, self.top[r]):
+                    cnf.add([_neg(one.at_least(r, j, x + 1)), one.at_least(r, j, x)])
+        nxt, used = one._step(0, conf0, True, {})
+        #: "a task fires" (false: the state stays, which a check of a single state assumes)
+        one.used0 = used
+        one.conf = [conf0, nxt]
+        one.H = 1
+        return one
 
     def _lit(self, lit, j: int):
         o, v, pos = lit
@@ -852,91 +911,8 @@ class TaskMaxSAT:
         #: every leaf literal with its own change of Λ (a plan's exact Λ from its model)
         self.y_lambda: list[tuple[int, int]] = []
         for j in range(H):
-            xs = [cnf.var(("x", k, j)) for k in range(len(aut.edges))]
-            self.x.append(xs)
-            used = cnf.var(("used", j))
-            cnf.add([-used, *xs])
-            for x in xs:
-                cnf.add([-x, used])
-            cnf.card(xs, 1)
-            cnf.add([-used, used_prev])
-            used_prev = used
-            nxt = [cnf.var(("q", q, j + 1)) for q in range(nq)]
-            into: dict[int, list[int]] = {q: [] for q in range(nq)}
-            for k, e in enumerate(aut.edges):
-                cnf.add([-xs[k], conf[j][e.src]])
-                cnf.add([-xs[k], nxt[e.dst]])
-                into[e.dst].append(xs[k])
-            for q in range(nq):
-                cnf.add([_neg(conf[j][q]), used, nxt[q]])
-                cnf.add([-nxt[q], *into[q], conf[j][q]])
-                cnf.add([-nxt[q], *into[q], -used])
+            nxt, used_prev = self._step(j, conf[j], used_prev, gains)
             conf.append(nxt)
-            writers: dict[int, list[int]] = {}
-            res_step: dict[str, dict] = {r: {"d": {}, "jump": []} for r in self.resources}
-            for t in self.tasks:
-                fire = cnf.var(("fire", t, j))
-                ks = [xs[k] for k, e in enumerate(aut.edges) if e.task == t]
-                cnf.add([-fire, *ks])
-                for x in ks:
-                    cnf.add([-x, fire])
-                alts = []
-                for i, (cube, out) in enumerate(self.leaves[t]):
-                    if out is False:
-                        continue
-                    y = cnf.var(("y", t, j, i))
-                    alts.append(y)
-                    cnf.add([-y, fire])
-                    for lit in self._cube(cube, j):
-                        cnf.add([-y, lit])
-                    for r, amount in out.req:
-                        cnf.add([-y, self.at_least(r, j, amount)])
-                    if isinstance(out, _Fault):
-                        self.faults.append((j, t, y, out.message))
-                        continue
-                    for o, v in out.writes:
-                        cnf.add([-y, self.cell(o, j + 1, v)])
-                        writers.setdefault(o, []).append(y)
-                    for r, kind, v in out.res:
-                        if kind == "s":
-                            cnf.add([-y, _neg(self.at_least(r, j + 1, v + 1))])
-                            res_step[r]["jump"].append(y)
-                        elif v != 0:
-                            res_step[r]["d"].setdefault(-v, []).append(y)
-                            if v > 0:
-                                res_step[r]["jump"].append(y)
-                    gains.setdefault(t, []).append((j, y, out.lam))
-                    self.y_lambda.append((y, out.lam))
-                cnf.add([-fire, *alts])
-            # frame: a cell no leaf of this step writes keeps its value
-            for o, vals in dom.items():
-                ws = writers.get(o, [])
-                w = False
-                if ws:
-                    w = cnf.var(("w", o, j))
-                    cnf.add([-w, *ws])
-                    for y in ws:
-                        cnf.add([-y, w])
-                for v in vals:
-                    cnf.add([_neg(self.cell(o, j, v)), w, self.cell(o, j + 1, v)])
-            # resources: r_{j+1} >= x needs r_j >= x + c for the amount c this step spends
-            for r in self.resources:
-                top = self.top[r]
-                jump = res_step[r]["jump"]
-                pj = False
-                if jump:
-                    pj = cnf.var(("jump", r, j))
-                    cnf.add([-pj, *jump])
-                    for y in jump:
-                        cnf.add([-y, pj])
-                for x in range(1, top + 1):
-                    cnf.add([_neg(self.at_least(r, j + 1, x)), pj, self.at_least(r, j, x)])
-                for c, ys in sorted(res_step[r]["d"].items()):
-                    dc = cnf.var(("spend", r, j, c))
-                    for y in ys:
-                        cnf.add([-y, dc])
-                    for x in range(1, top + 1):
-                        cnf.add([-dc, _neg(self.at_least(r, j + 1, x)), self.at_least(r, j, x + c)])
         # window dominance: no dominated window of leaves at any step (a leaf literal implies its
         # task's edge when the task has one: the clause is then over the leaves alone, and shorter)
         single = {}
@@ -974,6 +950,101 @@ class TaskMaxSAT:
             cnf.add([-y])
         self.hard = cnf.hard
         self.lambda0 = int(self.gtn.decl(self.gtn.objective).init[0])
+
+    def _step(self, j: int, conf_j: list, used_prev, gains: dict) -> tuple[list[int], int]:
+        """The clauses of step ``j`` from the configuration literals ``conf_j``: its edge, leaf, cell and
+        resource literals (the state before it is step ``j``'s, after it step ``j + 1``'s); returns the
+        configuration literals after it and the step's "used" literal. Shared by :meth:`_encode` and
+        :meth:`one_step` (the one-step form of the SAT certificate, :mod:`.maxsat_cert`)."""
+        cnf, aut = self.cnf, self.prob.automaton
+        dom = self.cells.domain
+        nq = len(aut.configs)
+        conf = {j: conf_j}
+        xs = [cnf.var(("x", k, j)) for k in range(len(aut.edges))]
+        self.x.append(xs)
+        used = cnf.var(("used", j))
+        cnf.add([-used, *xs])
+        for x in xs:
+            cnf.add([-x, used])
+        cnf.card(xs, 1)
+        cnf.add([-used, used_prev])
+        used_prev = used
+        nxt = [cnf.var(("q", q, j + 1)) for q in range(nq)]
+        into: dict[int, list[int]] = {q: [] for q in range(nq)}
+        for k, e in enumerate(aut.edges):
+            cnf.add([-xs[k], conf[j][e.src]])
+            cnf.add([-xs[k], nxt[e.dst]])
+            into[e.dst].append(xs[k])
+        for q in range(nq):
+            cnf.add([_neg(conf[j][q]), used, nxt[q]])
+            cnf.add([-nxt[q], *into[q], conf[j][q]])
+            cnf.add([-nxt[q], *into[q], -used])
+        writers: dict[int, list[int]] = {}
+        res_step: dict[str, dict] = {r: {"d": {}, "jump": []} for r in self.resources}
+        for t in self.tasks:
+            fire = cnf.var(("fire", t, j))
+            ks = [xs[k] for k, e in enumerate(aut.edges) if e.task == t]
+            cnf.add([-fire, *ks])
+            for x in ks:
+                cnf.add([-x, fire])
+            alts = []
+            for i, (cube, out) in enumerate(self.leaves[t]):
+                if out is False:
+                    continue
+                y = cnf.var(("y", t, j, i))
+                alts.append(y)
+                cnf.add([-y, fire])
+                for lit in self._cube(cube, j):
+                    cnf.add([-y, lit])
+                for r, amount in out.req:
+                    cnf.add([-y, self.at_least(r, j, amount)])
+                if isinstance(out, _Fault):
+                    self.faults.append((j, t, y, out.message))
+                    continue
+                for o, v in out.writes:
+                    cnf.add([-y, self.cell(o, j + 1, v)])
+                    writers.setdefault(o, []).append(y)
+                for r, kind, v in out.res:
+                    if kind == "s":
+                        cnf.add([-y, _neg(self.at_least(r, j + 1, v + 1))])
+                        res_step[r]["jump"].append(y)
+                    elif v != 0:
+                        res_step[r]["d"].setdefault(-v, []).append(y)
+                        if v > 0:
+                            res_step[r]["jump"].append(y)
+                gains.setdefault(t, []).append((j, y, out.lam))
+                self.y_lambda.append((y, out.lam))
+            cnf.add([-fire, *alts])
+        # frame: a cell no leaf of this step writes keeps its value
+        for o, vals in dom.items():
+            ws = writers.get(o, [])
+            w = False
+            if ws:
+                w = cnf.var(("w", o, j))
+                cnf.add([-w, *ws])
+                for y in ws:
+                    cnf.add([-y, w])
+            for v in vals:
+                cnf.add([_neg(self.cell(o, j, v)), w, self.cell(o, j + 1, v)])
+        # resources: r_{j+1} >= x needs r_j >= x + c for the amount c this step spends
+        for r in self.resources:
+            top = self.top[r]
+            jump = res_step[r]["jump"]
+            pj = False
+            if jump:
+                pj = cnf.var(("jump", r, j))
+                cnf.add([-pj, *jump])
+                for y in jump:
+                    cnf.add([-y, pj])
+            for x in range(1, top + 1):
+                cnf.add([_neg(self.at_least(r, j + 1, x)), pj, self.at_least(r, j, x)])
+            for c, ys in sorted(res_step[r]["d"].items()):
+                dc = cnf.var(("spend", r, j, c))
+                for y in ys:
+                    cnf.add([-y, dc])
+                for x in range(1, top + 1):
+                    cnf.add([-dc, _neg(self.at_least(r, j + 1, x)), self.at_least(r, j, x + c)])
+        return nxt, used
 
     def _objective(self, gains: dict[str, list[tuple[int, int, int]]]) -> None:
         """Soft clauses whose cost is ``offset - Λ``: few rewards, many costs.
@@ -1025,6 +1096,7 @@ class TaskMaxSAT:
 
     def check_faults(self, timeout: float | None = None) -> None:
         """Raise ModelError (with the trace) when some reachable step within the horizon faults."""
+        self.unroll()
         if not self.faults:
             return
         import threading
@@ -1074,13 +1146,20 @@ class TaskMaxSAT:
         with Solver(name="g4", bootstrap_with=self.hard) as s:
             return s.get_model() if s.solve(assumptions=assume) else none
 
-    def solve(self, timeout: float | None = None):
+    def solve(self, timeout: float | None = None, incumbent: int | None = None):
         """``(best (tasks, Λ) or None, proven, statistics)``; the solver runs in a child process.
 
         ``proven`` says that nothing beats ``best`` within the horizon (with ``best`` None: no plan
         at all). Stopped by the time limit, the answer is the best model the linear search sent
         so far (RC2 sends none before its proof), with ``proven`` False.
+
+        ``incumbent`` (the linear search only): the Λ of a plan the caller holds (replayed); the
+        search starts from "cost < its cost", so its first UNSAT proves that nothing within the
+        horizon beats it. ``best`` is then None with ``proven`` True, and ``stats["incumbent"]``
+        says so ("optimal": nothing beats it; "beaten": the models beat it).
         """
+        if self.unrolled is False:
+            self.unroll()
         import multiprocessing as mp
 
         t0 = time.process_time()
@@ -1096,8 +1175,16 @@ class TaskMaxSAT:
         recv, send = ctx.Pipe(duplex=False)
         target, options = (_lsu, self.lsu_options) if self.method == "lsu" else (_rc2, self.rc2_options)
         exact = (self.offset, self.y_lambda)
-        proc = ctx.Process(target=target, args=(self.hard, self.softs, send, options, self._phase_literals(), exact),
-                           daemon=True)
+        args = (self.hard, self.softs, send, options, self._phase_literals(), exact)
+        if incumbent is not None and self.method == "lsu":
+            first = self.offset - (incumbent - self.lambda0)  # the incumbent's cost
+            stats["search"] += f", from a plan of Λ {incumbent}"
+            if first < LSU_STEP:  # nothing has a smaller cost
+                stats["solve_seconds"] = 0.0
+                stats["incumbent"] = "optimal"
+                return None, True, stats
+            args = (*args, first)
+        proc = ctx.Process(target=target, args=args, daemon=True)
         proc.start()
         send.close()
         best, proven = None, False
@@ -1122,6 +1209,8 @@ class TaskMaxSAT:
             proc.terminate()
         proc.join()
         stats["solve_seconds"] = time.process_time() - t0
+        if len(args) > 6:
+            stats["incumbent"] = "beaten" if best is not None else "optimal" if proven else "open"
         if best is None:
             return None, proven, stats
         model, cost = best
@@ -1174,8 +1263,10 @@ def _exact_cost(holds: set[int], claimed: int, exact) -> int | str:
     return cost
 
 
-def _lsu(hard, softs, conn, options=LSU_OPTIONS, phases=None, exact=None) -> None:
+def _lsu(hard, softs, conn, options=LSU_OPTIONS, phases=None, exact=None, first=None) -> None:
     """Linear search SAT-UNSAT: each model, then "cost <= its cost - 1" as a hard PB constraint.
+
+    ``first``: the cost of a plan the caller holds; the search starts with "cost <= first - 1".
 
     Sends ``("best", model, cost)`` for each model, each cheaper than the one before, and
     ``("end",)`` when the formula is unsatisfiable (no plan, or nothing beats the last model:
@@ -1204,6 +1295,11 @@ def _lsu(hard, softs, conn, options=LSU_OPTIONS, phases=None, exact=None) -> Non
             s.add_clause(c)
         if phases:
             s.set_phases(phases)
+        if first is not None:
+            enc = PBEnc.leq(lits=viol, weights=weights, bound=first - LSU_STEP, top_id=top, encoding=pb)
+            top = max(top, enc.nv)
+            for c in enc.clauses:
+                s.add_clause(c)
         while s.solve():
             model = s.get_model()
             holds = set(model)
