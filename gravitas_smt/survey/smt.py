@@ -623,6 +623,77 @@ def _out_of_time(prob: DecisionProblem, found, timeout: float | None, seconds: f
     return replace(r, reason=f"{why}: the best start plan (replayed), optimality not proven")
 
 
+#: labels the split path's label search may take for its incumbent (:func:`_label_start`)
+LABEL_SPLIT = 200000
+
+
+def _split_solve(prob: DecisionProblem, found, wb: WalkBound | None, deadline: Deadline, budget: int):
+    """``split``: the walk bound's prefix tree checked by Z3, then Z3 below each prefix it left open.
+
+    Returns ``(PlanResult or None, extra)``: ``None`` when the tree's check is not ``unsat`` (the
+    caller then runs the whole search). The proof is Z3's: ``unsat`` of the tree's clauses with the
+    step structure (:func:`~.walk_tree.skeleton_text`: every plan better than the incumbent starts
+    with a frontier prefix), and ``unsat`` of the whole encoding with ``Λ > best`` under each
+    frontier prefix as assumptions (without the pair dominance, whose choice of a kept pair could
+    leave the prefix: the encoding below a prefix is then exact).
+    """
+    from .labels import LabelSearch
+    from .walk_tree import prefix_tree, skeleton_text
+
+    t0 = time.process_time()
+    search = wb.s if wb is not None else LabelSearch(prob)
+    tree = prefix_tree(search, wb, found[1], prob.horizon, budget, deadline=deadline)
+    text = skeleton_text(prob.horizon, len(prob.options), tree)
+    sk = z3.Tactic("sat").solver()
+    left = deadline.left()
+    if left is not None:
+        sk.set("timeout", max(1, int(left * 1000)))
+    sk.from_string(text)
+    r = sk.check()
+    extra = {"tree_prefixes": tree.nodes, "tree_frontier": len(tree.frontier),
+             "tree_check": str(r), "tree_seconds": round(time.process_time() - t0, 4)}
+    if r != z3.unsat:
+        return None, extra
+    del sk, text
+    best, proven, n_assert, encode_s = found, True, 0, 0.0
+    if tree.frontier:
+        encoding = MissionSMT(prob, pairs=False, deadline=deadline, walk=wb, lower=found[1])
+        encode_s = encoding.encode_seconds
+        q = z3.SolverFor("QF_LIA")
+        n_assert = encoding.load(q)
+        q.add(encoding.lam > best[1])
+        stop = None if deadline.left() is None else time.monotonic() + deadline.left()
+        for f in tree.frontier:
+            lits = [z3.Bool(f"x{j}_{n}") for j, n in enumerate(f)]
+            while True:
+                if not solver_time_left(q, stop):
+                    r = z3.unknown
+                    break
+                r = q.check(*lits)
+                if r != z3.sat:
+                    break
+                best = encoding.decode(q.model())
+                q.add(encoding.lam > best[1])
+            if r != z3.unsat:
+                proven = False
+                break
+    solve_s = time.process_time() - t0
+    stats = Stats(
+        engine="smt",
+        seconds=solve_s,
+        horizon=prob.horizon,
+        bound=prob.horizon,
+        bound_reason=prob.bound_reason,
+        variables=len(prob.options) * prob.horizon + 3,
+        clauses=len(tree.clauses) + n_assert,
+        encode_seconds=encode_s,
+        solve_seconds=solve_s - encode_s,
+        peak_memory_bytes=peak_rss_bytes(),
+        search=f"z3 prefix tree ({tree.nodes} prefixes, {len(tree.frontier)} open: z3 below each)",
+    )
+    return result_of(prob, best, proven, stats, "smt"), extra
+
+
 def plan_smt(
     mission: Mission,
     level: int,
@@ -635,6 +706,7 @@ def plan_smt(
     walk_depth: int = 1000,
     walk_cuts: int | None = None,
     quick: float = QUICK_SECONDS,
+    split: bool = False,
 ) -> PlanResult:
     """Plan ``mission`` with the large-block Z3 encoding.
 
@@ -665,7 +737,7 @@ def plan_smt(
     t0 = time.process_time()
     deadline = Deadline(timeout)
     found = None
-    if warm_start:
+    if warm_start and not (split and labels_start):  # the split path's label search replaces it
         from ..heuristic.nominal import incumbent
 
         found = incumbent(mission, level, timeout=None if timeout is None else timeout / 2)
@@ -675,7 +747,7 @@ def plan_smt(
     try:
         deadline.check()
         if warm_start and labels_start:
-            found, wb, where = _label_start(prob, deadline, found, walk, LABEL_START)
+            found, wb, where = _label_start(prob, deadline, found, walk, LABEL_SPLIT if split else LABEL_START)
         elif walk:
             from .labels import LabelSearch
 
@@ -686,10 +758,16 @@ def plan_smt(
             else:
                 wb = None
         warm_seconds = time.process_time() - t0
-        encoding = MissionSMT(prob, deadline=deadline, walk=wb, walk_depth=walk_depth,
-                              lower=None if found is None else found[1], walk_cuts=walk_cuts)
-        left = deadline.left()
-        result = encoding.solve(method, None if left is None else max(0.001, left), found, quick=quick)
+        result, encoding = None, None
+        if split and found is not None and method == "loop":
+            result, tree_extra = _split_solve(prob, found, wb, deadline, WALK_CUTS if walk_cuts is None else walk_cuts)
+        if result is None:
+            encoding = MissionSMT(prob, deadline=deadline, walk=wb, walk_depth=walk_depth,
+                                  lower=None if found is None else found[1], walk_cuts=walk_cuts)
+            left = deadline.left()
+            result = encoding.solve(method, None if left is None else max(0.001, left), found, quick=quick)
+        if split and found is not None and method == "loop":
+            result = replace(result, stats=replace(result.stats, extra={**result.stats.extra, **tree_extra}))
     except z3.Z3Exception as exc:
         raise SolverError(f"z3 failed: {exc}") from None
     except TimeUp:

@@ -1,0 +1,146 @@
+"""The walk bound's prefix tree as clauses: a branch-and-bound tree that Z3 checks for the survey smt.
+
+Contract: every clause of :func:`prefix_tree` holds in every plan whose Λ
+exceeds ``lower`` (the incumbent's Λ), so it may be asserted beside
+``Λ > lower`` (or any stronger ``Λ > best``) without losing a better plan,
+and each frontier prefix is one the tree left open. If Z3 finds the clauses,
+the step structure of :func:`skeleton_text` and ``not f`` for every frontier
+prefix ``f`` unsatisfiable, every plan better than ``lower`` starts with a
+frontier prefix; with no frontier, none exists.
+
+Why: on the hard seeds Z3 spent its time below the walk cuts
+(``prefix -> Λ <= bound``) in the arithmetic of the decision encoding (1-3 ms
+a conflict), though the prefix tree the cuts came from was already closed.
+Here the tree is written as propositional clauses over the encoding's
+decision literals (``x{j}_{n}``: option ``n`` at step ``j``; ``used{j}``),
+one node at a time, breadth first, for the label ``(set, position, energy,
+Λ)`` each prefix fixes exactly:
+
+* a child whose bound (the smaller of the knapsack bound and the walk bound,
+  both admissible for any penalties) is at most ``lower``: ``not prefix``;
+* a child another prefix of the same level dominates (same surveyed set and
+  position, no more energy, no less Λ: every continuation of it is open to
+  the other with the same gains; the first of equals kept): ``not prefix``
+  (a better plan through it gives one no worse through the kept prefix, so
+  some better plan, if any, survives: the label search's rule);
+* an open node: it continues with one of its affordable children
+  (``prefix ∧ used{k} -> x{k}_{n1} ∨ …``), and, where stopping there (the
+  best ending, the critical areas surveyed) is no better than ``lower``, it
+  continues (``prefix -> used{k}``); a node whose stop beats ``lower`` is left
+  to the frontier.
+
+The search for a better plan below a frontier prefix is Z3's, on the whole
+encoding, under the prefix as assumptions (:func:`~.smt.plan_smt`'s ``split``).
+"""
+
+from __future__ import annotations
+
+from dataclasses import dataclass, field
+from typing import TYPE_CHECKING
+
+from ..deadline import NEVER, Deadline
+from ..mission.tables import START
+from .walk_bound import NO, WalkBound
+
+if TYPE_CHECKING:
+    from .labels import LabelSearch
+
+
+@dataclass
+class PrefixTree:
+    """The clauses of one tree and what it left open (prefixes as option indices, one per step)."""
+
+    clauses: list[str] = field(default_factory=list)
+    decls: list[str] = field(default_factory=list)  # the node literals' declarations
+    frontier: list[tuple[int, ...]] = field(default_factory=list)
+    nodes: int = 0  # prefixes looked at
+    by_bound: int = 0  # closed by the bound
+    by_dominance: int = 0  # closed by dominance
+
+
+def _lit(j: int, n: int) -> str:
+    return f"x{j}_{n}"
+
+
+def _or(xs: list[str]) -> str:
+    return "false" if not xs else xs[0] if len(xs) == 1 else f"(or {' '.join(xs)})"
+
+
+def prefix_tree(s: LabelSearch, wb: WalkBound | None, lower: int, horizon: int, budget: int,
+                dominance: bool = True, deadline: Deadline = NEVER) -> PrefixTree:
+    """The tree below the start, breadth first, at most ``budget`` prefixes (see the module docstring).
+
+    A prefix is named by a node literal ``t{i}`` (``t0``, the empty prefix, is ``true``) with
+    ``t{parent} ∧ x{k}_{n} -> t{i}``: a conservative extension (``t{i}`` may be read as the
+    prefix itself), so every clause over it is implied as the module docstring says. ``wb``
+    ``None``: the knapsack bound alone.
+    """
+    out = PrefixTree()
+    cl, decls = out.clauses, out.decls
+    level = [("true", (), 0, 0.0, START, 0, 0)]  # (node literal, prefix, set, Σ π, position, energy, Λ)
+    while level:
+        nxt = []
+        fronts: dict[tuple[int, int], list[tuple[int, int]]] = {}
+        for t, p, done, pi, q, used, lam in level:
+            deadline.check()
+            k = len(p)
+            end = s.ending(q, used)
+            if (done & s.critical) == s.critical and end is not None and lam + end[0] > lower:
+                out.frontier.append(p)  # a plan better than ``lower`` stops here: Z3's to find
+                cl.append(f"(not {t})")
+                continue
+            if k >= horizon:
+                cl.append(f"(not {t})")
+                continue
+            cl.append(f"(=> {t} used{k})")  # stopping here is no better: it goes on
+            kids = []
+            for bit, n, q2, de, dl in s.moves[q]:
+                if bit & done or used + de > s.energy:
+                    continue
+                x = _lit(k, n)
+                out.nodes += 1
+                d2, u2, l2 = done | bit, used + de, lam + dl
+                b = s.upper(d2, q2, u2, l2)
+                pi2 = 0.0
+                if wb is not None and b > lower:
+                    pi2 = pi + wb.pi_bit[bit]
+                    b = min(b, wb.upper(pi2, q2, u2, l2, q))
+                if b <= lower or b <= NO:
+                    out.by_bound += 1
+                    continue
+                if dominance:
+                    front = fronts.setdefault((d2, q2), [])
+                    if any(e <= u2 and g >= l2 for e, g in front):
+                        out.by_dominance += 1
+                        continue
+                    front.append((u2, l2))
+                kids.append(x)
+                c = f"t{out.nodes}"
+                decls.append(f"(declare-const {c} Bool)")
+                cl.append(f"(= {c} (and {t} {x}))" if t != "true" else f"(= {c} {x})")
+                if out.nodes >= budget:
+                    out.frontier.append((*p, n))
+                    cl.append(f"(not {c})")
+                else:
+                    nxt.append((c, (*p, n), d2, pi2, q2, u2, l2))
+            cl.append(f"(=> (and {t} used{k}) {_or(kids)})" if t != "true" else f"(=> used{k} {_or(kids)})")
+        level = nxt
+    return out
+
+
+def skeleton_text(horizon: int, options: int, tree: PrefixTree) -> str:
+    """SMT-LIB: the decision literals with the encoding's step structure (at most one option a step, a
+    step used iff it has an option, no used step after an unused one), the tree's clauses, and ``not f``
+    for every frontier prefix ``f``: unsatisfiable iff the tree leaves no plan better than its ``lower``
+    outside the frontier."""
+    decls, A = [], []
+    for j in range(horizon):
+        xs = [_lit(j, n) for n in range(options)]
+        decls += [f"(declare-const {v} Bool)" for v in xs] + [f"(declare-const used{j} Bool)"]
+        A.append(f"(= used{j} {'(or ' + ' '.join(xs) + ')' if len(xs) > 1 else xs[0] if xs else 'false'})")
+        if len(xs) > 1:
+            A.append(f"((_ at-most 1) {' '.join(xs)})")
+        if j > 0:
+            A.append(f"(=> used{j} used{j - 1})")
+    A += tree.clauses
+    return "\n".join(decls + tree.decls) + "\n" + "\n".join(f"(assert {a})" for a in A)
