@@ -26,9 +26,9 @@ VARIANTS: dict[str, tuple[str, dict]] = {
     "smt-heur": ("smt", {"labels_start": False, "walk": False}),
     "smt-root": ("smt", {"walk_depth": 0}),
     "smt-noquick": ("smt", {"quick": 0.0}),  # QF_LIA from the start, no plain-solver stage
-    # the walk bound's prefix tree checked by Z3, Z3 below the prefixes it leaves open
+    # the default's walk-bound prefix tree checked by Z3 off: the search of 2026-12-17 09:44
     # (docs/decisions/2026-12-17-survey-smt-3x.md)
-    "smt-split": ("smt", {"split": True}),
+    "smt-nosplit": ("smt", {"split": False}),
     "labels-nolp": ("labels", {"lp": False}),  # without the LP bound of the walk stage's last round
 }
 

@@ -12,13 +12,18 @@ proof: a knapsack relaxation over the surveyed areas, the dominance rules of
 a budget, below the prefixes whose bound still exceeds the incumbent).
 The incumbent the loop must beat is the best of the un-trusted heuristic's
 plan and a short label search's with local search (:mod:`.labels`), each
-scored exactly: it is only a start, never part of the proof. The assertions
+scored exactly: it is only a start, never part of the proof. With ``split``, the
+same bounds and the label search's dominance build a breadth-first prefix tree
+(:mod:`.walk_tree`) whose clauses Z3 refutes as a propositional problem, and
+Z3 runs on the whole encoding only below the prefixes the tree leaves open.
+The assertions
 are written as SMT-LIB text and parsed by Z3 in one call (building them
 term by term through the Python API cost more than solving at Level 2).
 What each technique bought, and what was tried and dropped:
 ``docs/decisions/2026-12-13-survey-smt-encoding.md``,
-``docs/decisions/2026-12-13-survey-smt-warm-start.md`` and
-``docs/decisions/2026-12-17-survey-smt-targets.md``.
+``docs/decisions/2026-12-13-survey-smt-warm-start.md``,
+``docs/decisions/2026-12-17-survey-smt-targets.md`` and
+``docs/decisions/2026-12-17-survey-smt-3x.md``.
 """
 
 from __future__ import annotations
@@ -559,7 +564,8 @@ LABEL_START = 2000
 WALK_STEPS = 40
 
 
-def _label_start(prob: DecisionProblem, deadline: Deadline, incumbent, walk: bool, labels: int):
+def _label_start(prob: DecisionProblem, deadline: Deadline, incumbent, walk: bool, labels: int,
+                 steps: int | None = None):
     """The incumbent and the walk bound: ``(best plan with its Λ or None, WalkBound or None, where from)``.
 
     A short label search (:data:`~.labels.FIRST_LABELS` labels) and local search from its plan and
@@ -599,11 +605,16 @@ def _label_start(prob: DecisionProblem, deadline: Deadline, incumbent, walk: boo
     wb = WalkBound(search)
     if not wb.ok:
         return best, None, where
-    wb.optimise(None if best is None else best[1], iters=WALK_STEPS, deadline=deadline)
-    if labels > 0 and not first.proven:
-        more = search.run(deadline, first if first.options is not None else None, walk=wb, limit=labels)
-        if more.options is not None:
-            scored(more.options, more.rendezvous)
+    try:
+        wb.optimise(None if best is None else best[1], iters=WALK_STEPS if steps is None else steps,
+                    deadline=deadline)
+        if labels > 0 and not first.proven:
+            more = search.run(deadline, first if first.options is not None else None, walk=wb, limit=labels)
+            if more.options is not None:
+                scored(more.options, more.rendezvous)
+    except TimeUp:  # the plans found so far stay the start (the caller's next stage stops in time)
+        if wb.table is None:
+            return best, None, where
     return best, wb, where
 
 
@@ -625,6 +636,9 @@ def _out_of_time(prob: DecisionProblem, found, timeout: float | None, seconds: f
 
 #: labels the split path's label search may take for its incumbent (:func:`_label_start`)
 LABEL_SPLIT = 200000
+#: subgradient steps on the walk bound's penalties on the split path (fewer: the tree has the optimum to
+#: prune against, and 40 steps cost more than they saved at Level 1 with 12 and 16 areas)
+SPLIT_WALK_STEPS = 20
 
 
 def _split_solve(prob: DecisionProblem, found, wb: WalkBound | None, deadline: Deadline, budget: int):
@@ -644,7 +658,7 @@ def _split_solve(prob: DecisionProblem, found, wb: WalkBound | None, deadline: D
     search = wb.s if wb is not None else LabelSearch(prob)
     tree = prefix_tree(search, wb, found[1], prob.horizon, budget, deadline=deadline)
     text = skeleton_text(prob.horizon, len(prob.options), tree)
-    sk = z3.Tactic("sat").solver()
+    sk = z3.Then("simplify", "sat").solver()  # propositional: Z3's SAT solver (docs/decisions/2026-12-17-survey-smt-3x.md)
     left = deadline.left()
     if left is not None:
         sk.set("timeout", max(1, int(left * 1000)))
@@ -706,7 +720,7 @@ def plan_smt(
     walk_depth: int = 1000,
     walk_cuts: int | None = None,
     quick: float = QUICK_SECONDS,
-    split: bool = False,
+    split: bool = True,
 ) -> PlanResult:
     """Plan ``mission`` with the large-block Z3 encoding.
 
@@ -723,6 +737,13 @@ def plan_smt(
     :class:`~gravitas_smt.deadline.Deadline`) and the search; when it runs
     out before the search has a plan, the answer is the best start plan,
     scored and replayed, as ``feasible``, or ``unknown`` without one.
+
+    ``split`` (with ``labels_start``): the label search of the start runs
+    longer (:data:`LABEL_SPLIT` labels, in place of the heuristic), then the
+    walk bound's prefix tree below its plan is checked by Z3 as clauses
+    (:func:`_split_solve`, :mod:`.walk_tree`) and Z3 searches the whole
+    encoding below each prefix the tree leaves open; when the tree's check is
+    not ``unsat`` the search above runs as without it.
 
     >>> from gravitas_smt.mission.spec import Area, Mission
     >>> m = Mission((0, 0), (100, 0), 1000, (Area("A", (10, 0), 30, 30, 500),), reward_rendezvous=7)
@@ -747,7 +768,8 @@ def plan_smt(
     try:
         deadline.check()
         if warm_start and labels_start:
-            found, wb, where = _label_start(prob, deadline, found, walk, LABEL_SPLIT if split else LABEL_START)
+            found, wb, where = (_label_start(prob, deadline, found, walk, LABEL_SPLIT, SPLIT_WALK_STEPS) if split
+                                else _label_start(prob, deadline, found, walk, LABEL_START))
         elif walk:
             from .labels import LabelSearch
 

@@ -1,12 +1,15 @@
 """The walk bound's prefix tree as clauses: a branch-and-bound tree that Z3 checks for the survey smt.
 
-Contract: every clause of :func:`prefix_tree` holds in every plan whose Λ
-exceeds ``lower`` (the incumbent's Λ), so it may be asserted beside
-``Λ > lower`` (or any stronger ``Λ > best``) without losing a better plan,
-and each frontier prefix is one the tree left open. If Z3 finds the clauses,
-the step structure of :func:`skeleton_text` and ``not f`` for every frontier
-prefix ``f`` unsatisfiable, every plan better than ``lower`` starts with a
-frontier prefix; with no frontier, none exists.
+Contract: if some plan has a Λ above ``lower`` (the incumbent's), then one
+with no smaller Λ either satisfies every clause of :func:`prefix_tree` (its
+node literals read as the prefixes they name) or starts with one of its
+frontier prefixes. So if Z3 finds the clauses with the step structure of
+:func:`skeleton_text` unsatisfiable, every plan better than ``lower`` is
+matched by one below a frontier prefix, and with no frontier none exists.
+The bound clauses are implied by ``Λ > lower``; the dominance clauses only
+keep one of two prefixes, as the label search does, so the clauses are not
+asserted beside the pair dominance of the encoding (the two rules could
+choose differently).
 
 Why: on the hard seeds Z3 spent its time below the walk cuts
 (``prefix -> Λ <= bound``) in the arithmetic of the decision encoding (1-3 ms
@@ -16,18 +19,18 @@ decision literals (``x{j}_{n}``: option ``n`` at step ``j``; ``used{j}``),
 one node at a time, breadth first, for the label ``(set, position, energy,
 Λ)`` each prefix fixes exactly:
 
-* a child whose bound (the smaller of the knapsack bound and the walk bound,
-  both admissible for any penalties) is at most ``lower``: ``not prefix``;
-* a child another prefix of the same level dominates (same surveyed set and
-  position, no more energy, no less Λ: every continuation of it is open to
-  the other with the same gains; the first of equals kept): ``not prefix``
-  (a better plan through it gives one no worse through the kept prefix, so
-  some better plan, if any, survives: the label search's rule);
-* an open node: it continues with one of its affordable children
-  (``prefix ∧ used{k} -> x{k}_{n1} ∨ …``), and, where stopping there (the
-  best ending, the critical areas surveyed) is no better than ``lower``, it
-  continues (``prefix -> used{k}``); a node whose stop beats ``lower`` is left
-  to the frontier.
+* an open node continues with one of its open children
+  (``t ∧ used{k} -> x{k}_{n1} ∨ …``; with the encoding's one option a step
+  this rules out every other child), and, where stopping there (the best
+  ending, the critical areas surveyed) is no better than ``lower``, it
+  continues (``t -> used{k}``); a node whose stop beats ``lower`` is left to
+  the frontier (``not t``), as is every child past the ``budget``;
+* a child is closed, left out of its parent's clause, when its bound (the
+  smaller of the knapsack bound and the walk bound, both admissible for any
+  penalties) is at most ``lower``, or when another prefix of the same level
+  dominates it (same surveyed set and position, no more energy, no less Λ:
+  every continuation of it is open to the other with the same gains; the
+  first of equals kept: the label search's rule).
 
 The search for a better plan below a frontier prefix is Z3's, on the whole
 encoding, under the prefix as assumptions (:func:`~.smt.plan_smt`'s ``split``).
@@ -70,9 +73,8 @@ def prefix_tree(s: LabelSearch, wb: WalkBound | None, lower: int, horizon: int, 
                 dominance: bool = True, deadline: Deadline = NEVER) -> PrefixTree:
     """The tree below the start, breadth first, at most ``budget`` prefixes (see the module docstring).
 
-    A prefix is named by a node literal ``t{i}`` (``t0``, the empty prefix, is ``true``) with
-    ``t{parent} ∧ x{k}_{n} -> t{i}``: a conservative extension (``t{i}`` may be read as the
-    prefix itself), so every clause over it is implied as the module docstring says. ``wb``
+    A prefix is named by a node literal ``t{i}`` (the empty prefix: ``true``) defined as
+    ``t{i} = t{parent} ∧ x{k}_{n}``: a definition, so ``t{i}`` is the prefix itself. ``wb``
     ``None``: the knapsack bound alone.
     """
     out = PrefixTree()

@@ -149,7 +149,7 @@ def test_smt_text_shows_its_bound_encoding_and_warm_start(capsys):
     assert rc == 0 and "engine smt: optimal" in out and "lambda: 70650" in out
     assert "horizon: 3 decisions (complete bound: each area is surveyed at most once" in out
     assert "decision variables" in out and "assertions" in out and "peak memory:" in out
-    assert "search: z3 loop, from the heuristic's plan (Λ " in out
+    assert "search: z3 prefix tree (" in out and "from the label search's plan (Λ " in out
     rc, cold, _ = run(capsys, "plan", CS, "--level", "2", "--engine", "smt", "--no-warm-start")
     assert rc == 0 and "lambda: 70650" in cold and "search: z3 loop\n" in cold
 

@@ -61,7 +61,7 @@ def test_the_walk_cuts_keep_the_optimum(m, level):
 @given(missions, st.sampled_from((1, 2)))
 def test_the_engine_proves_the_oracles_optimum(m, level):
     status, value, _ = oracle(m, level)
-    r = plan_smt(m, level)
+    r = plan_smt(m, level, split=False)  # the walk cuts' search (the default's tree: test_smt_split.py)
     assert (r.status.value, r.lambda_) == (status, value)
 
 

@@ -52,7 +52,7 @@ def test_an_incumbent_that_lies_about_its_lambda_is_an_internal_error():
 
 def test_the_statistics_name_the_incumbent():
     m = generate_mission(4, 7)
-    warm = plan_smt(m, 1)
+    warm = plan_smt(m, 1, split=False)  # the heuristic's start (the default's longer label search replaces it)
     cold = plan_smt(m, 1, warm_start=False)
     assert warm.lambda_ == cold.lambda_ and warm.status is cold.status is Status.OPTIMAL
     found = incumbent(m, 1)
