@@ -606,8 +606,8 @@ def _label_start(prob: DecisionProblem, deadline: Deadline, incumbent, walk: boo
     if not wb.ok:
         return best, None, where
     try:
-        wb.optimise(None if best is None else best[1], iters=WALK_STEPS if steps is None else steps,
-                    deadline=deadline)
+        iters = WALK_STEPS if steps is None else SMALL_WALK_STEPS if first.proven else steps
+        wb.optimise(None if best is None else best[1], iters=iters, deadline=deadline)
         if labels > 0 and not first.proven:
             more = search.run(deadline, first if first.options is not None else None, walk=wb, limit=labels)
             if more.options is not None:
@@ -639,6 +639,8 @@ LABEL_SPLIT = 200000
 #: subgradient steps on the walk bound's penalties on the split path (fewer: the tree has the optimum to
 #: prune against, and 40 steps cost more than they saved at Level 1 with 12 and 16 areas)
 SPLIT_WALK_STEPS = 20
+#: the same when the first label search has finished (its plan is optimal, the tree small): fewer still
+SMALL_WALK_STEPS = 5
 
 
 def _split_solve(prob: DecisionProblem, found, wb: WalkBound | None, deadline: Deadline, budget: int):
@@ -668,6 +670,7 @@ def _split_solve(prob: DecisionProblem, found, wb: WalkBound | None, deadline: D
              "tree_check": str(r), "tree_seconds": round(time.process_time() - t0, 4)}
     if r != z3.unsat:
         return None, extra
+    n_tree = text.count("(assert ")
     del sk, text
     best, proven, n_assert, encode_s = found, True, 0, 0.0
     if tree.frontier:
@@ -699,11 +702,12 @@ def _split_solve(prob: DecisionProblem, found, wb: WalkBound | None, deadline: D
         bound=prob.horizon,
         bound_reason=prob.bound_reason,
         variables=len(prob.options) * prob.horizon + 3,
-        clauses=len(tree.clauses) + n_assert,
+        clauses=n_tree + n_assert,
         encode_seconds=encode_s,
         solve_seconds=solve_s - encode_s,
         peak_memory_bytes=peak_rss_bytes(),
-        search=f"z3 prefix tree ({tree.nodes} prefixes, {len(tree.frontier)} open: z3 below each)",
+        search=f"z3 prefix tree ({tree.nodes} prefixes; {len(tree.frontier)} left open, searched by z3 on the "
+        "whole encoding)",
     )
     return result_of(prob, best, proven, stats, "smt"), extra
 
