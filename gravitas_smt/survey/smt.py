@@ -658,7 +658,9 @@ def _split_solve(prob: DecisionProblem, found, wb: WalkBound | None, deadline: D
 
     t0 = time.process_time()
     search = wb.s if wb is not None else LabelSearch(prob)
-    tree = prefix_tree(search, wb, found[1], prob.horizon, budget, deadline=deadline)
+    # the label search's child bound as well at Level 1: 15-25 % fewer prefixes and less time with 16
+    # areas, none at Level 2 (docs/decisions/2026-12-17-survey-smt-3x.md)
+    tree = prefix_tree(search, wb, found[1], prob.horizon, budget, deadline=deadline, child=prob.level == 1)
     text = skeleton_text(prob.horizon, len(prob.options), tree)
     sk = z3.Then("simplify", "sat").solver()  # propositional: Z3's SAT solver (docs/decisions/2026-12-17-survey-smt-3x.md)
     left = deadline.left()

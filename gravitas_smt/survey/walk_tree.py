@@ -26,8 +26,8 @@ one node at a time, breadth first, for the label ``(set, position, energy,
   continues (``t -> used{k}``); a node whose stop beats ``lower`` is left to
   the frontier (``not t``), as is every child past the ``budget``;
 * a child is closed, left out of its parent's clause, when its bound (the
-  smaller of the knapsack bound and the walk bound, both admissible for any
-  penalties) is at most ``lower``, or when another prefix of the same level
+  smallest of the knapsack bound, the walk bound, admissible for any
+  penalties, and optionally the label search's child bound) is at most ``lower``, or when another prefix of the same level
   dominates it (same surveyed set and position, no more energy, no less Λ:
   every continuation of it is open to the other with the same gains; the
   first of equals kept: the label search's rule).
@@ -70,12 +70,13 @@ def _or(xs: list[str]) -> str:
 
 
 def prefix_tree(s: LabelSearch, wb: WalkBound | None, lower: int, horizon: int, budget: int,
-                dominance: bool = True, deadline: Deadline = NEVER) -> PrefixTree:
+                dominance: bool = True, deadline: Deadline = NEVER, child: bool = False) -> PrefixTree:
     """The tree below the start, breadth first, at most ``budget`` prefixes (see the module docstring).
 
     A prefix is named by a node literal ``t{i}`` (the empty prefix: ``true``) defined as
     ``t{i} = t{parent} ∧ x{k}_{n}``: a definition, so ``t{i}`` is the prefix itself. ``wb``
-    ``None``: the knapsack bound alone.
+    ``None``: the knapsack bound alone; ``child``: the label search's child bound
+    (:meth:`~.labels.LabelSearch.child_upper`, admissible too) as well.
     """
     out = PrefixTree()
     cl, decls = out.clauses, out.decls
@@ -96,6 +97,7 @@ def prefix_tree(s: LabelSearch, wb: WalkBound | None, lower: int, horizon: int, 
                 continue
             cl.append(f"(=> {t} used{k})")  # stopping here is no better: it goes on
             kids = []
+            items = s.shared(done) if child else None
             for bit, n, q2, de, dl in s.moves[q]:
                 if bit & done or used + de > s.energy:
                     continue
@@ -107,6 +109,8 @@ def prefix_tree(s: LabelSearch, wb: WalkBound | None, lower: int, horizon: int, 
                 if wb is not None and b > lower:
                     pi2 = pi + wb.pi_bit[bit]
                     b = min(b, wb.upper(pi2, q2, u2, l2, q))
+                if items is not None and b > lower:
+                    b = min(b, s.child_upper(items, bit, u2, l2))
                 if b <= lower or b <= NO:
                     out.by_bound += 1
                     continue

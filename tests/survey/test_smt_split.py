@@ -34,14 +34,14 @@ def _walk(s, lower, cls=WalkBound):
     return wb
 
 
-def _a_better_plan_survives(m, level: int, cls=WalkBound, dominance: bool = True) -> bool:
+def _a_better_plan_survives(m, level: int, cls=WalkBound, dominance: bool = True, child: bool = False) -> bool:
     """With ``lower`` one below the optimum: the tree's check is sat, or a frontier prefix is left open."""
     status, value, _ = oracle(m, level)
     if status == "infeasible":
         return True
     prob = decision_problem(m, level)
     s = LabelSearch(prob)
-    tree = prefix_tree(s, _walk(s, value, cls), value - 1, prob.horizon, 10**6, dominance=dominance)
+    tree = prefix_tree(s, _walk(s, value, cls), value - 1, prob.horizon, 10**6, dominance=dominance, child=child)
     solver = z3.Solver()
     solver.from_string(skeleton_text(prob.horizon, len(prob.options), tree))
     return bool(tree.frontier) or solver.check() == z3.sat
@@ -61,9 +61,9 @@ def _closed_at_optimum(m, level: int) -> bool:
 
 
 @settings(max_examples=30, deadline=None)
-@given(missions, st.sampled_from((1, 2)), st.booleans())
-def test_the_tree_keeps_a_better_plan(m, level, dominance):
-    assert _a_better_plan_survives(m, level, dominance=dominance), (m.name, level)
+@given(missions, st.sampled_from((1, 2)), st.booleans(), st.booleans())
+def test_the_tree_keeps_a_better_plan(m, level, dominance, child):
+    assert _a_better_plan_survives(m, level, dominance=dominance, child=child), (m.name, level)
 
 
 @settings(max_examples=20, deadline=None)
