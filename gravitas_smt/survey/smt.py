@@ -636,6 +636,10 @@ def _out_of_time(prob: DecisionProblem, found, timeout: float | None, seconds: f
 
 #: labels the split path's label search may take for its incumbent (:func:`_label_start`)
 LABEL_SPLIT = 200000
+#: at most this many frontier prefixes are searched one by one (:func:`_split_solve`); past it the whole
+#: search runs instead: at Level 2 / 8 with a budget of 3000 prefixes, 157 and 186 frontier queries were not
+#: done in 60 s of wall time, where the whole search takes 1-20 s
+FRONTIER_MAX = 16
 #: subgradient steps on the walk bound's penalties on the split path (fewer: the tree has the optimum to
 #: prune against, and 40 steps cost more than they saved at Level 1 with 12 and 16 areas)
 SPLIT_WALK_STEPS = 20
@@ -646,8 +650,8 @@ SMALL_WALK_STEPS = 5
 def _split_solve(prob: DecisionProblem, found, wb: WalkBound | None, deadline: Deadline, budget: int):
     """``split``: the walk bound's prefix tree checked by Z3, then Z3 below each prefix it left open.
 
-    Returns ``(PlanResult or None, extra)``: ``None`` when the tree's check is not ``unsat`` (the
-    caller then runs the whole search). The proof is Z3's: ``unsat`` of the tree's clauses with the
+    Returns ``(PlanResult or None, extra)``: ``None`` when the tree's check is not ``unsat`` or it
+    left more than :data:`FRONTIER_MAX` prefixes open (the caller then runs the whole search). The proof is Z3's: ``unsat`` of the tree's clauses with the
     step structure (:func:`~.walk_tree.skeleton_text`: every plan better than the incumbent starts
     with a frontier prefix), and ``unsat`` of the whole encoding with ``Λ > best`` under each
     frontier prefix as assumptions (without the pair dominance, whose choice of a kept pair could
@@ -670,7 +674,7 @@ def _split_solve(prob: DecisionProblem, found, wb: WalkBound | None, deadline: D
     r = sk.check()
     extra = {"tree_prefixes": tree.nodes, "tree_frontier": len(tree.frontier),
              "tree_check": str(r), "tree_seconds": round(time.process_time() - t0, 4)}
-    if r != z3.unsat:
+    if r != z3.unsat or len(tree.frontier) > FRONTIER_MAX:
         return None, extra
     n_tree = text.count("(assert ")
     del sk, text
