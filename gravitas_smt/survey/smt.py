@@ -637,11 +637,10 @@ def _out_of_time(prob: DecisionProblem, found, timeout: float | None, seconds: f
 #: labels the split path's label search may take for its incumbent (:func:`_label_start`)
 LABEL_SPLIT = 200000
 #: at most this many frontier prefixes are searched one by one (:func:`_split_solve`); past it the whole
-#: search runs instead: at Level 2 / 8 with a budget of 3000 prefixes, 157 and 186 frontier queries were not
-#: done in 60 s of wall time, where the whole search takes 1-20 s
+#: search runs instead (a query per prefix is slow by the hundred: the decision record)
 FRONTIER_MAX = 16
-#: subgradient steps on the walk bound's penalties on the split path (fewer: the tree has the optimum to
-#: prune against, and 40 steps cost more than they saved at Level 1 with 12 and 16 areas)
+#: subgradient steps on the walk bound's penalties on the split path (fewer than :data:`WALK_STEPS`: the
+#: tree has the optimum to prune against)
 SPLIT_WALK_STEPS = 20
 #: the same when the first label search has finished (its plan is optimal, the tree small): fewer still
 SMALL_WALK_STEPS = 5
@@ -651,9 +650,10 @@ def _split_solve(prob: DecisionProblem, found, wb: WalkBound | None, deadline: D
     """``split``: the walk bound's prefix tree checked by Z3, then Z3 below each prefix it left open.
 
     Returns ``(PlanResult or None, extra)``: ``None`` when the tree's check is not ``unsat`` or it
-    left more than :data:`FRONTIER_MAX` prefixes open (the caller then runs the whole search). The proof is Z3's: ``unsat`` of the tree's clauses with the
-    step structure (:func:`~.walk_tree.skeleton_text`: every plan better than the incumbent starts
-    with a frontier prefix), and ``unsat`` of the whole encoding with ``Λ > best`` under each
+    left more than :data:`FRONTIER_MAX` prefixes open (the caller then runs the whole search).
+    The proof is Z3's: ``unsat`` of the tree's clauses with the step structure
+    (:func:`~.walk_tree.skeleton_text`: every plan better than the incumbent is matched by one
+    below a frontier prefix), and ``unsat`` of the whole encoding with ``Λ > best`` under each
     frontier prefix as assumptions (without the pair dominance, whose choice of a kept pair could
     leave the prefix: the encoding below a prefix is then exact).
     """
@@ -666,7 +666,8 @@ def _split_solve(prob: DecisionProblem, found, wb: WalkBound | None, deadline: D
     # areas, none at Level 2 (docs/decisions/2026-12-17-survey-smt-3x.md)
     tree = prefix_tree(search, wb, found[1], prob.horizon, budget, deadline=deadline, child=prob.level == 1)
     text = skeleton_text(prob.horizon, len(prob.options), tree)
-    sk = z3.Then("simplify", "sat").solver()  # propositional: Z3's SAT solver (docs/decisions/2026-12-17-survey-smt-3x.md)
+    # propositional: Z3's SAT solver (docs/decisions/2026-12-17-survey-smt-3x.md)
+    sk = z3.Then("simplify", "sat").solver()
     left = deadline.left()
     if left is not None:
         sk.set("timeout", max(1, int(left * 1000)))

@@ -27,10 +27,11 @@ one node at a time, breadth first, for the label ``(set, position, energy,
   the frontier (``not t``), as is every child past the ``budget``;
 * a child is closed, left out of its parent's clause, when its bound (the
   smallest of the knapsack bound, the walk bound, admissible for any
-  penalties, and optionally the label search's child bound) is at most ``lower``, or when another prefix of the same level
-  dominates it (same surveyed set and position, no more energy, no less Λ:
-  every continuation of it is open to the other with the same gains; the
-  first of equals kept: the label search's rule).
+  penalties, and optionally the label search's child bound) is at most
+  ``lower``, or when another prefix of the same level dominates it (same
+  surveyed set and position, no more energy, no less Λ: every continuation
+  of it is open to the other with the same gains; the first of equals kept:
+  the label search's rule).
 
 The search for a better plan below a frontier prefix is Z3's, on the whole
 encoding, under the prefix as assumptions (:func:`~.smt.plan_smt`'s ``split``).
