@@ -636,6 +636,9 @@ def _out_of_time(prob: DecisionProblem, found, timeout: float | None, seconds: f
 
 #: labels the split path's label search may take for its incumbent (:func:`_label_start`)
 LABEL_SPLIT = 200000
+#: prefixes of the split path's tree (:func:`~.walk_tree.prefix_tree`): its clauses are propositional and
+#: few a prefix, so it may grow far past :data:`WALK_CUTS` (Level 2 / 12 seed 1 closes at 152 480)
+TREE_PREFIXES = 1_000_000
 #: at most this many frontier prefixes are searched one by one (:func:`_split_solve`); past it the whole
 #: search runs instead (a query per prefix is slow by the hundred: the decision record)
 FRONTIER_MAX = 16
@@ -793,7 +796,8 @@ def plan_smt(
         warm_seconds = time.process_time() - t0
         result, encoding = None, None
         if split and found is not None and method == "loop":
-            result, tree_extra = _split_solve(prob, found, wb, deadline, WALK_CUTS if walk_cuts is None else walk_cuts)
+            result, tree_extra = _split_solve(prob, found, wb, deadline,
+                                              TREE_PREFIXES if walk_cuts is None else walk_cuts)
         if result is None:
             encoding = MissionSMT(prob, deadline=deadline, walk=wb, walk_depth=walk_depth,
                                   lower=None if found is None else found[1], walk_cuts=walk_cuts)
