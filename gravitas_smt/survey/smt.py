@@ -12,13 +12,18 @@ proof: a knapsack relaxation over the surveyed areas, the dominance rules of
 a budget, below the prefixes whose bound still exceeds the incumbent).
 The incumbent the loop must beat is the best of the un-trusted heuristic's
 plan and a short label search's with local search (:mod:`.labels`), each
-scored exactly: it is only a start, never part of the proof. The assertions
+scored exactly: it is only a start, never part of the proof. With ``split``, the
+same bounds and the label search's dominance build a breadth-first prefix tree
+(:mod:`.walk_tree`) whose clauses Z3 refutes as a propositional problem, and
+Z3 runs on the whole encoding only below the prefixes the tree leaves open.
+The assertions
 are written as SMT-LIB text and parsed by Z3 in one call (building them
 term by term through the Python API cost more than solving at Level 2).
 What each technique bought, and what was tried and dropped:
 ``docs/decisions/2026-12-13-survey-smt-encoding.md``,
-``docs/decisions/2026-12-13-survey-smt-warm-start.md`` and
-``docs/decisions/2026-12-17-survey-smt-targets.md``.
+``docs/decisions/2026-12-13-survey-smt-warm-start.md``,
+``docs/decisions/2026-12-17-survey-smt-targets.md`` and
+``docs/decisions/2026-12-17-survey-smt-3x.md``.
 """
 
 from __future__ import annotations
@@ -559,7 +564,8 @@ LABEL_START = 2000
 WALK_STEPS = 40
 
 
-def _label_start(prob: DecisionProblem, deadline: Deadline, incumbent, walk: bool, labels: int):
+def _label_start(prob: DecisionProblem, deadline: Deadline, incumbent, walk: bool, labels: int,
+                 steps: int | None = None):
     """The incumbent and the walk bound: ``(best plan with its Λ or None, WalkBound or None, where from)``.
 
     A short label search (:data:`~.labels.FIRST_LABELS` labels) and local search from its plan and
@@ -599,11 +605,16 @@ def _label_start(prob: DecisionProblem, deadline: Deadline, incumbent, walk: boo
     wb = WalkBound(search)
     if not wb.ok:
         return best, None, where
-    wb.optimise(None if best is None else best[1], iters=WALK_STEPS, deadline=deadline)
-    if labels > 0 and not first.proven:
-        more = search.run(deadline, first if first.options is not None else None, walk=wb, limit=labels)
-        if more.options is not None:
-            scored(more.options, more.rendezvous)
+    try:
+        iters = WALK_STEPS if steps is None else SMALL_WALK_STEPS if first.proven else steps
+        wb.optimise(None if best is None else best[1], iters=iters, deadline=deadline)
+        if labels > 0 and not first.proven:
+            more = search.run(deadline, first if first.options is not None else None, walk=wb, limit=labels)
+            if more.options is not None:
+                scored(more.options, more.rendezvous)
+    except TimeUp:  # the plans found so far stay the start (the caller's next stage stops in time)
+        if wb.table is None:
+            return best, None, where
     return best, wb, where
 
 
@@ -623,6 +634,94 @@ def _out_of_time(prob: DecisionProblem, found, timeout: float | None, seconds: f
     return replace(r, reason=f"{why}: the best start plan (replayed), optimality not proven")
 
 
+#: labels the split path's label search may take for its incumbent (:func:`_label_start`)
+LABEL_SPLIT = 200000
+#: prefixes of the split path's tree (:func:`~.walk_tree.prefix_tree`): its clauses are propositional and
+#: few a prefix, so it may grow far past :data:`WALK_CUTS` (Level 2 / 12 seed 1 closes at 152 480)
+TREE_PREFIXES = 1_000_000
+#: at most this many frontier prefixes are searched one by one (:func:`_split_solve`); past it the whole
+#: search runs instead (a query per prefix is slow by the hundred: the decision record)
+FRONTIER_MAX = 16
+#: subgradient steps on the walk bound's penalties on the split path (fewer than :data:`WALK_STEPS`: the
+#: tree has the optimum to prune against)
+SPLIT_WALK_STEPS = 20
+#: the same when the first label search has finished (its plan is optimal, the tree small): fewer still
+SMALL_WALK_STEPS = 5
+
+
+def _split_solve(prob: DecisionProblem, found, wb: WalkBound | None, deadline: Deadline, budget: int):
+    """``split``: the walk bound's prefix tree checked by Z3, then Z3 below each prefix it left open.
+
+    Returns ``(PlanResult or None, extra)``: ``None`` when the tree's check is not ``unsat`` or it
+    left more than :data:`FRONTIER_MAX` prefixes open (the caller then runs the whole search).
+    The proof is Z3's: ``unsat`` of the tree's clauses with the step structure
+    (:func:`~.walk_tree.skeleton_text`: every plan better than the incumbent is matched by one
+    below a frontier prefix), and ``unsat`` of the whole encoding with ``Λ > best`` under each
+    frontier prefix as assumptions (without the pair dominance, whose choice of a kept pair could
+    leave the prefix: the encoding below a prefix is then exact).
+    """
+    from .labels import LabelSearch
+    from .walk_tree import prefix_tree, skeleton_text
+
+    t0 = time.process_time()
+    search = wb.s if wb is not None else LabelSearch(prob)
+    # the label search's child bound as well at Level 1: 15-25 % fewer prefixes and less time with 16
+    # areas, none at Level 2 (docs/decisions/2026-12-17-survey-smt-3x.md)
+    tree = prefix_tree(search, wb, found[1], prob.horizon, budget, deadline=deadline, child=prob.level == 1)
+    text = skeleton_text(prob.horizon, len(prob.options), tree)
+    # propositional: Z3's SAT solver (docs/decisions/2026-12-17-survey-smt-3x.md)
+    sk = z3.Then("simplify", "sat").solver()
+    left = deadline.left()
+    if left is not None:
+        sk.set("timeout", max(1, int(left * 1000)))
+    sk.from_string(text)
+    r = sk.check()
+    extra = {"tree_prefixes": tree.nodes, "tree_frontier": len(tree.frontier),
+             "tree_check": str(r), "tree_seconds": round(time.process_time() - t0, 4)}
+    if r != z3.unsat or len(tree.frontier) > FRONTIER_MAX:
+        return None, extra
+    n_tree = text.count("(assert ")
+    del sk, text
+    best, proven, n_assert, encode_s = found, True, 0, 0.0
+    if tree.frontier:
+        encoding = MissionSMT(prob, pairs=False, deadline=deadline, walk=wb, lower=found[1])
+        encode_s = encoding.encode_seconds
+        q = z3.SolverFor("QF_LIA")
+        n_assert = encoding.load(q)
+        q.add(encoding.lam > best[1])
+        stop = None if deadline.left() is None else time.monotonic() + deadline.left()
+        for f in tree.frontier:
+            lits = [z3.Bool(f"x{j}_{n}") for j, n in enumerate(f)]
+            while True:
+                if not solver_time_left(q, stop):
+                    r = z3.unknown
+                    break
+                r = q.check(*lits)
+                if r != z3.sat:
+                    break
+                best = encoding.decode(q.model())
+                q.add(encoding.lam > best[1])
+            if r != z3.unsat:
+                proven = False
+                break
+    solve_s = time.process_time() - t0
+    stats = Stats(
+        engine="smt",
+        seconds=solve_s,
+        horizon=prob.horizon,
+        bound=prob.horizon,
+        bound_reason=prob.bound_reason,
+        variables=len(prob.options) * prob.horizon + 3,
+        clauses=n_tree + n_assert,
+        encode_seconds=encode_s,
+        solve_seconds=solve_s - encode_s,
+        peak_memory_bytes=peak_rss_bytes(),
+        search=f"z3 prefix tree ({tree.nodes} prefixes; {len(tree.frontier)} left open, searched by z3 on the "
+        "whole encoding)",
+    )
+    return result_of(prob, best, proven, stats, "smt"), extra
+
+
 def plan_smt(
     mission: Mission,
     level: int,
@@ -635,6 +734,7 @@ def plan_smt(
     walk_depth: int = 1000,
     walk_cuts: int | None = None,
     quick: float = QUICK_SECONDS,
+    split: bool = True,
 ) -> PlanResult:
     """Plan ``mission`` with the large-block Z3 encoding.
 
@@ -652,6 +752,13 @@ def plan_smt(
     out before the search has a plan, the answer is the best start plan,
     scored and replayed, as ``feasible``, or ``unknown`` without one.
 
+    ``split`` (with ``labels_start``): the label search of the start runs
+    longer (:data:`LABEL_SPLIT` labels, in place of the heuristic), then the
+    walk bound's prefix tree below its plan is checked by Z3 as clauses
+    (:func:`_split_solve`, :mod:`.walk_tree`) and Z3 searches the whole
+    encoding below each prefix the tree leaves open; when the tree's check is
+    not ``unsat`` the search above runs as without it.
+
     >>> from gravitas_smt.mission.spec import Area, Mission
     >>> m = Mission((0, 0), (100, 0), 1000, (Area("A", (10, 0), 30, 30, 500),), reward_rendezvous=7)
     >>> r = plan_smt(m, 1)
@@ -665,7 +772,7 @@ def plan_smt(
     t0 = time.process_time()
     deadline = Deadline(timeout)
     found = None
-    if warm_start:
+    if warm_start and not (split and labels_start):  # the split path's label search replaces it
         from ..heuristic.nominal import incumbent
 
         found = incumbent(mission, level, timeout=None if timeout is None else timeout / 2)
@@ -675,7 +782,8 @@ def plan_smt(
     try:
         deadline.check()
         if warm_start and labels_start:
-            found, wb, where = _label_start(prob, deadline, found, walk, LABEL_START)
+            found, wb, where = (_label_start(prob, deadline, found, walk, LABEL_SPLIT, SPLIT_WALK_STEPS) if split
+                                else _label_start(prob, deadline, found, walk, LABEL_START))
         elif walk:
             from .labels import LabelSearch
 
@@ -686,10 +794,17 @@ def plan_smt(
             else:
                 wb = None
         warm_seconds = time.process_time() - t0
-        encoding = MissionSMT(prob, deadline=deadline, walk=wb, walk_depth=walk_depth,
-                              lower=None if found is None else found[1], walk_cuts=walk_cuts)
-        left = deadline.left()
-        result = encoding.solve(method, None if left is None else max(0.001, left), found, quick=quick)
+        result, encoding = None, None
+        if split and found is not None and method == "loop":
+            result, tree_extra = _split_solve(prob, found, wb, deadline,
+                                              TREE_PREFIXES if walk_cuts is None else walk_cuts)
+        if result is None:
+            encoding = MissionSMT(prob, deadline=deadline, walk=wb, walk_depth=walk_depth,
+                                  lower=None if found is None else found[1], walk_cuts=walk_cuts)
+            left = deadline.left()
+            result = encoding.solve(method, None if left is None else max(0.001, left), found, quick=quick)
+        if split and found is not None and method == "loop":
+            result = replace(result, stats=replace(result.stats, extra={**result.stats.extra, **tree_extra}))
     except z3.Z3Exception as exc:
         raise SolverError(f"z3 failed: {exc}") from None
     except TimeUp:
