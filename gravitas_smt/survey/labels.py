@@ -323,12 +323,16 @@ class LabelSearch:
 
     def run(self, deadline: Deadline, incumbent: Outcome | None = None, use_bound: bool = True,
             use_dominance: bool = True, bound_fn=None, walk: WalkBound | None = None,
-            limit: int | None = None, lp: LPBound | None = None) -> Outcome:
+            limit: int | None = None, lp: LPBound | None = None, node_depth: int = 0,
+            node_energy: float | None = None) -> Outcome:
         """Search every label not pruned; ``proven`` unless a limit stopped it (see the module docstring).
 
         ``incumbent``: an earlier outcome whose plan is valid; only better plans are looked for.
         ``bound_fn`` replaces the knapsack bound (tests); ``walk`` adds its bound to it;
-        ``limit``: stop (unproven) after that many labels; ``lp`` adds its reduced-cost bound.
+        ``limit``: stop (unproven) after that many labels; ``lp`` adds its reduced-cost bound;
+        ``node_depth``: the LP is solved again (:meth:`.lp_bound.LPBound.node`) for every label of at most
+        that many moves about to be expanded, with its path fixed, and its subtree uses that LP's bounds,
+        when it has at least ``node_energy`` (:data:`NODE_ENERGY` unless given) of the budget left.
         """
         best = [NO, None, False]  # Λ, options, rendezvous
         if incumbent is not None and incumbent.options is not None:
@@ -353,6 +357,7 @@ class LabelSearch:
         else:
             wstep, never = energy + 1, [-NO]  # every walk bound +inf: the knapsack's alone
             moves = {p: [(b, n, q, de, dl, 0, never) for b, n, q, de, dl in row] for p, row in self.moves.items()}
+        wmoves = moves
         if lp is not None and lp.ok:
             # per move: its penalty, and its penalty with the least penalty from its end to an ending
             pen, col, tail = lp.pen.tolist(), lp.col, lp.tail
@@ -360,20 +365,42 @@ class LabelSearch:
                      for p, row in moves.items()}
             lz0 = lp.value + LP_MARGIN  # the bounds below are lz less penalties: the margin is in all of them
             root = min(root, math.floor(lz0 - tail[START]))
-            left, derive = lp.left_of(self)
+            lf0 = lp.left_of(self)
         else:
             moves = {p: [(*m, 0.0, 0.0) for m in row] for p, row in moves.items()}
-            lz0, left, derive = math.inf, None, None
+            lz0, lf0, node_depth = math.inf, None, 0
+        owner = self.prob.owner
+        bitof = self.bit
+
+        def node_table(nlp: LPBound, done: int, q: int, need: float) -> dict:
+            """The moves of the labels below a node LP's label (set ``done``, at ``q``) with that LP's penalties,
+            those no plan of Λ >= ``need`` takes dropped (:meth:`.lp_bound.LPBound.open_moves`)."""
+            ok = nlp.open_moves(q, done, need - LP_MARGIN).tolist()
+            pen, col, tail = nlp.pen.tolist(), nlp.col, nlp.tail
+            out = {}
+            for p, row in wmoves.items():
+                if p != q and (owner[p] is None or done & bitof[owner[p]]):
+                    continue
+                out[p] = [(*m, pen[j], pen[j] + tail[m[2]]) for m in row
+                          if not done & m[0] and ok[j := col[(p, m[1])]]]
+            return out
+
         stop_at = limit if limit is not None else -1
-        use_lpc = left is not None and LP_CHILD
+        use_lpc = lf0 is not None and LP_CHILD
+        steps: list[int] = []  # the points of the path's moves (with node LPs)
+        track = node_depth > 0
+        node_left = (NODE_ENERGY if node_energy is None else node_energy) * energy  # node LPs only for labels with at least this much energy left
         shared, derived, child_upper = self.shared, self.derived, self.child_upper
         shared_after = (SHARED_AFTER if self.child else -NO) if use_bound and bound_fn is None else -NO  # -NO: never
 
         def expand(done: int, p: int, used: int, lam: int, z: float, lz: float, up: Items | None = None,
-                   last: int = 0, pls: tuple | None = None) -> None:
+                   last: int = 0, pls: tuple | None = None, mv: dict = moves, lf: tuple | None = lf0,
+                   depth: int = 0) -> None:
             """Expand the label; ``z``: its Λ less the penalties of its set (the walk bound's part);
             ``lz``: the LP's ``Z`` less the penalties of its path;
-            ``up``: the parent's items for :meth:`child_upper` if it built them, ``last``: the area surveyed last."""
+            ``up``: the parent's items for :meth:`child_upper` if it built them, ``last``: the area surveyed last;
+            ``mv``, ``lf``: the moves with the penalties of the LP that bounds this subtree and its child bound
+            (``pls`` its answer for the parent); ``depth``: the moves on the path."""
             counts[0] += 1
             if counts[0] & 255 == 0:
                 deadline.check()
@@ -385,7 +412,7 @@ class LabelSearch:
                     best[0], best[1], best[2] = lam + end[0], tuple(path), end[1]
             children, items, ls = [], None, None
             rem, thr = energy - used, best[0] + 1
-            for b, n, q, de, dl, dz, col, lpen, lpt in moves[p]:
+            for b, n, q, de, dl, dz, col, lpen, lpt in mv[p]:
                 if done & b or de > rem:
                     continue
                 if lz - lpt < thr:
@@ -393,7 +420,7 @@ class LabelSearch:
                     continue
                 if use_lpc:
                     if ls is None:
-                        ls = left(done) if pls is None else derive(pls, last, done)
+                        ls = lf[0](done) if pls is None else lf[1](pls, last, done)
                         tot, mb = ls[0], ls[1]
                     if lz - lpen - (tot - mb[b][0]) < thr:
                         counts[1] += 1
@@ -441,7 +468,21 @@ class LabelSearch:
                     counts[1] += 1
                     continue
                 path.append(n)
-                expand(d2, q, u, l2, z2, lz2, items, d2 & ~done, ls)
+                if track:
+                    steps.append(p)
+                if depth < node_depth and energy - u >= node_left:
+                    nlp = lp.node([lp.col[pn] for pn in zip(steps, path, strict=True)], d2, NODE_ROUNDS)
+                    if nlp is None:  # no optimal LP: the subtree keeps this LP's bounds
+                        expand(d2, q, u, l2, z2, lz2, items, d2 & ~done, ls, mv, lf, depth + 1)
+                    elif nlp.value + LP_MARGIN - nlp.tail[q] < best[0] + 1:
+                        counts[1] += 1
+                    else:
+                        expand(d2, q, u, l2, z2, nlp.value + LP_MARGIN, items, d2 & ~done, None,
+                               node_table(nlp, d2, q, best[0] + 1), nlp.left_of(self, d2), depth + 1)
+                else:
+                    expand(d2, q, u, l2, z2, lz2, items, d2 & ~done, ls, mv, lf, depth + 1)
+                if track:
+                    steps.pop()
                 path.pop()
 
         proven = True
@@ -478,21 +519,24 @@ def _added(out: Outcome, before: Outcome) -> Outcome:
 
 
 def _walk_stage(search: LabelSearch, wb: WalkBound, inc: Outcome, deadline: Deadline, dominance: bool,
-                use_lp: bool = False) -> Outcome:
+                use_lp: bool = False, node_depth: int = 0, node_energy: float | None = None) -> Outcome:
     """Search with the walk bound in rounds of :data:`WALK_ROUNDS`: a few subgradient steps, a search of
     a few labels (it ends there when the bound is already tight), more steps, a longer search, ...
     the last round unlimited, with ``use_lp`` the LP bound (:mod:`.lp_bound`) added to it and the moves
-    no better plan than the incumbent takes dropped. Each round starts from the best plan found so far."""
+    no better plan than the incumbent takes dropped. Each round starts from the best plan found so far.
+    With ``node_depth`` (node LPs, :meth:`LabelSearch.run`) the LP comes in round :data:`NODE_LP_ROUND`
+    already, and that round is the last (no more subgradient steps: the node LPs bound better)."""
+    lp_round = NODE_LP_ROUND if use_lp and node_depth else LP_ROUND
     for k, (steps, limit) in enumerate(WALK_ROUNDS):
         if k == 0:
             wb.optimise(inc.lambda_, iters=steps, deadline=deadline, theta=WALK_THETA)
-        else:
+        elif not (node_depth and k >= lp_round):
             wb.more(inc.lambda_, steps - wb.steps, deadline)
         # settled (the steps reached the incumbent or found no direction): no more steps, but the searches keep
         # their limits, so that a search that grows large still gets the LP round
-        last = k == len(WALK_ROUNDS) - 1 or (wb.settled and not use_lp)
+        last = k == len(WALK_ROUNDS) - 1 or (wb.settled and not use_lp) or (node_depth > 0 and k >= lp_round)
         lp = None
-        if use_lp and k >= LP_ROUND:
+        if use_lp and k >= lp_round:
             lp = LPBound(search)
             lp.solve(deadline=deadline)
             if not lp.ok:
@@ -501,7 +545,7 @@ def _walk_stage(search: LabelSearch, wb: WalkBound, inc: Outcome, deadline: Dead
                 lp, must = _probed(lp, inc.lambda_, deadline)
                 search = search.restricted(lp.fixed(inc.lambda_, LP_MARGIN), must)
         out = _added(search.run(deadline, inc, use_dominance=dominance, walk=wb, limit=None if last else limit,
-                                lp=lp), inc)
+                                lp=lp, node_depth=node_depth if lp is not None else 0, node_energy=node_energy), inc)
         if lp is not None:
             out = replace(out, lp_bound=math.floor(lp.value + LP_MARGIN))
         if out.proven or last:
@@ -553,6 +597,15 @@ LP_ROUND = 3
 LP_MARGIN = 1e-3
 #: the LP's child bound (:meth:`.lp_bound.LPBound.left_of`) on top of its path bound
 LP_CHILD = True
+#: node LPs (:meth:`.lp_bound.LPBound.node`): the LP re-solved, its label's path fixed, for the labels of at most
+#: this many moves in the searches that use the LP
+NODE_DEPTH = 12
+#: a node LP's solves: its violated cuts added, solved again
+NODE_ROUNDS = 1
+#: ... and with at least this fraction of the budget left (a label's subtree shrinks with its energy)
+NODE_ENERGY = 0.5
+#: the round of :data:`WALK_ROUNDS` that adds the LP, with node LPs, and is the last
+NODE_LP_ROUND = 1
 #: probing: the LP's fractional areas tried (each one LP of at most PROBE_ROUNDS rounds of cuts)
 PROBES = 4
 PROBE_ROUNDS = 3
@@ -561,10 +614,13 @@ LOCAL_SEARCH = True
 
 
 def plan_labels(mission: Mission, level: int, *, timeout: float | None = None, bound: bool = True,
-                dominance: bool = True, walk: bool = True, child: bool = True, lp: bool = True) -> PlanResult:
+                dominance: bool = True, walk: bool = True, child: bool = True, lp: bool = True,
+                node_depth: int | None = None, node_energy: float | None = None) -> PlanResult:
     """Plan ``mission`` at ``level`` by label setting (see the module docstring).
 
-    ``bound``/``dominance``/``walk``/``child``: the pruning rules (all sound; off only to measure them).
+    ``bound``/``dominance``/``walk``/``child``: the pruning rules (all sound; off only to measure them);
+    ``node_depth``, ``node_energy``: the node LPs of :meth:`LabelSearch.run` (:data:`NODE_DEPTH` where an area
+    has one option, else none; 0: the LP of the root alone).
     A first search of :data:`FIRST_LABELS` labels with the knapsack bound gives the
     incumbent; when it has not finished, local search improves that plan, the walk bound
     (:mod:`.walk_bound`) is optimised against it and the search runs again
@@ -592,9 +648,13 @@ def plan_labels(mission: Mission, level: int, *, timeout: float | None = None, b
             first = _improved(search, first)
         wb = WalkBound(search)
         out = first
+        # node LPs where an area has one option (Level 1): the LP is the route's arcs and a node LP costs ~1 ms;
+        # at Level 2 (~6 patterns an area) they cost more than the labels they save (the decision record)
+        if node_depth is None:
+            node_depth = NODE_DEPTH if len(prob.options) == len(search.areas) else 0
         try:
             if wb.ok:
-                out = _walk_stage(search, wb, first, deadline, dominance, lp and LP_BOUND)
+                out = _walk_stage(search, wb, first, deadline, dominance, lp and LP_BOUND, node_depth, node_energy)
                 walk_root = wb.root
             else:
                 out = _added(search.run(deadline, first, use_dominance=dominance), first)

@@ -17,7 +17,9 @@ the arc LP (flow through the points, each area at most once, the energy
 budget as one row) with the subtour cuts ``in(S) >= y_k`` (any plan that
 surveys ``k`` in ``S`` enters ``S`` from outside) halves them
 (``docs/decisions/2026-12-17-labels-l1-20.md``). The LP is HiGHS through
-``scipy.optimize.linprog``; cuts are separated by maximum flow
+``highspy``, which keeps its basis between solves: a cut round and a node's re-solve
+(:meth:`LPBound.node`, a label's path fixed) start from the last basis, ~1-2 ms at Level 1 with
+20 areas (``docs/decisions/2026-12-17-labels-warm-lp.md``). Cuts are separated by maximum flow
 on the support graph over areas.
 """
 
@@ -27,8 +29,8 @@ import copy
 import math
 from typing import TYPE_CHECKING
 
+import highspy
 import numpy as np
-from scipy.optimize import linprog
 from scipy.sparse import csr_array, vstack
 
 from ..deadline import NEVER, Deadline
@@ -87,6 +89,11 @@ class LPBound:
         self.nv = nv
         self.src_node, self.dst_node = np.array(src_node), np.array(dst_node)
         self.src_row, self.dst_row = np.array(src_row), np.array(dst_row)
+        self.area_bits = np.array(bits, dtype=np.int64)
+        self.dst_bit = self.area_bits[self.dst_node[:nm] - 1]  # per move the bit of its area
+        self._ways_cache: dict = {}
+        self._pairs_at = None
+        self._g, self._g_done = None, -1  # the graph of :meth:`_graph` the last :meth:`_tails` used, its set
         self.c = np.array(gain, dtype=float)
         j = np.arange(nv)
         # flow: out of a point (moves and endings) less into it (moves) = 1 at the start, else 0
@@ -112,6 +119,10 @@ class LPBound:
         self.tail: dict[int, float] = {}
         self.pi: dict[int, float] = {}  # area bit -> its row's dual (clipped to >= 0)
         self.ok = False
+        self._h: highspy.Highs | None = None  # the solver holding this LP (:meth:`_model`)
+        self._sent = 0  # cut rows passed to it
+        self._rows_at = -1  # the number of cuts :attr:`_at` / :attr:`_rhs` were built with
+        self.nodes = 0  # node LPs solved (:meth:`node`)
 
     def _pairs(self, energy: np.ndarray) -> None:
         """The subtour cuts of every area and each of its :data:`PAIRS` nearest (by the least energy of a move
@@ -172,36 +183,118 @@ class LPBound:
                 added += 1
         return added
 
+    def _model(self) -> highspy.Highs:
+        """The HiGHS instance of this LP (built on first use: the flow and critical rows as equalities, the
+        budget, area and cut rows as ``<=``, every column in [0, 1]), with the cuts added since passed on."""
+        if self._h is None:
+            a = vstack([self.a_eq, self.base_ub]).tocsc()
+            lp = highspy.HighsLp()
+            lp.num_col_, lp.num_row_ = self.nv, a.shape[0]
+            lp.col_cost_ = -self.c  # HiGHS minimises
+            lp.col_lower_, lp.col_upper_ = np.zeros(self.nv), np.ones(self.nv)
+            lp.row_lower_ = np.r_[self.b_eq, np.full(self.base_ub.shape[0], -np.inf)]
+            lp.row_upper_ = np.r_[self.b_eq, self.base_b]
+            lp.a_matrix_.format_ = highspy.MatrixFormat.kColwise
+            lp.a_matrix_.start_, lp.a_matrix_.index_, lp.a_matrix_.value_ = a.indptr, a.indices, a.data
+            h = highspy.Highs()
+            h.setOptionValue("output_flag", False)
+            h.setOptionValue("presolve", "off")  # re-solves are warm: presolve would drop the basis
+            # one thread, no scaling: a warm re-solve of ~10 iterations costs half (the decision record)
+            h.setOptionValue("threads", 1)
+            h.setOptionValue("simplex_scale_strategy", 0)
+            h.passModel(lp)
+            self._h, self._sent = h, 0
+        new = self.cut_rows[self._sent:]
+        if new:
+            rows = csr_array(np.array(new))
+            self._h.addRows(len(new), np.full(len(new), -np.inf), np.zeros(len(new)), rows.nnz,
+                            rows.indptr[:-1].astype(np.int32), rows.indices.astype(np.int32), rows.data)
+            self._sent = len(self.cut_rows)
+        return self._h
+
+    def _rows(self):
+        """All rows in the solver's order (the equalities, then the ``<=`` rows), transposed, and the right-hand
+        sides; rebuilt when cuts were added."""
+        if self._rows_at != len(self.cut_rows):
+            a_ub, b_ub = self._ub()
+            self._at = vstack([self.a_eq, a_ub]).T.tocsr()
+            self._rhs = np.r_[self.b_eq, b_ub]
+            self._rows_at = len(self.cut_rows)
+        return self._at, self._rhs
+
+    def _run(self) -> highspy.HighsSolution | None:
+        """Solve the LP as it stands (warm from the solver's last basis); its solution, ``None`` unless optimal."""
+        h = self._model()
+        h.run()
+        if h.getModelStatus() != highspy.HighsModelStatus.kOptimal:
+            return None
+        return h.getSolution()
+
+    def _duals(self, row_dual, fixed=()) -> tuple[float, np.ndarray, np.ndarray]:
+        """``(Z, pen, u)`` from the solver's row duals by weak duality, the columns ``fixed`` at 1 (see the
+        module docstring): valid whatever the duals are."""
+        at, rhs = self._rows()
+        neq = self.a_eq.shape[0]
+        u = -np.asarray(row_dual)  # HiGHS minimised -c
+        u[neq:] = np.maximum(0.0, u[neq:])
+        r = self.c - at @ u
+        gain = np.maximum(r, 0.0)
+        if len(fixed):
+            gain[fixed] = r[fixed]
+        return float(u @ rhs + gain.sum()), np.maximum(0.0, -r), u
+
     def solve(self, rounds: int = 30, deadline: Deadline = NEVER) -> float:
         """Solve the LP, adding violated cuts for up to ``rounds`` rounds; set :attr:`value`, :attr:`pen`,
         :attr:`tail` from the last solution's duals and return ``Z`` (``inf`` when the solver failed)."""
-        res = None
+        sol = None
         self.rounds = 0
         for k in range(rounds):
             deadline.check()
             self.rounds += 1
-            a_ub, b_ub = self._ub()
-            res = linprog(-self.c, A_ub=a_ub, b_ub=b_ub, A_eq=self.a_eq, b_eq=self.b_eq,
-                          bounds=(0, None), method="highs-ds", options={"presolve": False})
-            if res.status != 0 or k == rounds - 1 or self._separate(res.x) == 0:
+            sol = self._run()
+            if sol is None or k == rounds - 1 or self._separate(np.asarray(sol.col_value)) == 0:
                 break
-            res = None  # cuts were added: this solution is not the last LP's
-        if res is None or res.status != 0:
+            sol = None  # cuts were added: this solution is not the last LP's
+        if sol is None:
             self.ok = False
             return self.value
-        u_ub = np.maximum(0.0, -res.ineqlin.marginals)
-        u_eq = -res.eqlin.marginals
-        r = self.c - a_ub.T @ u_ub - self.a_eq.T @ u_eq
-        self.value = float(u_ub @ b_ub + u_eq @ self.b_eq + np.maximum(r, 0.0).sum())
-        self.pen = np.maximum(0.0, -r)
-        nf = len(self.free_bits)
-        self.pi = {b: float(v) for b, v in zip(self.free_bits, u_ub[1:1 + nf], strict=True)}
+        self.value, self.pen, u = self._duals(sol.row_dual)
+        neq, nf = self.a_eq.shape[0], len(self.free_bits)
+        self.pi = {b: float(v) for b, v in zip(self.free_bits, u[neq + 1:neq + 1 + nf], strict=True)}
+        x = np.asarray(sol.col_value)
         y = np.zeros(len(self.anode) + 1)
-        np.add.at(y, self.dst_node[:self.nmoves], res.x[:self.nmoves])
+        np.add.at(y, self.dst_node[:self.nmoves], x[:self.nmoves])
         self.y = {b: float(y[k]) for b, k in self.anode.items()}  # how often the LP's solution surveys each area
         self._tails()
         self.ok = True
         return self.value
+
+    def node(self, fixed: list[int], done: int, rounds: int = 1) -> LPBound | None:
+        """The LP with the columns ``fixed`` (a label's path, surveying the areas ``done``) at 1, re-solved warm
+        from the last basis: a view of this LP whose :attr:`value`, :attr:`pen`, :attr:`tail` and :attr:`pi`
+        bound the plans that extend the path (its columns' ``r`` in ``Z``: ``Z - Σ pen`` over the further
+        columns, the identity of the module docstring with the path's ``x_j = 1``); ``None`` when the solver
+        gave no optimal solution. The tails avoid moves into ``done`` (no such plan takes one). Up to ``rounds``
+        solves: the cuts a node's solution violates are added (for every plan: they stay) and it is solved again."""
+        h = self._model()
+        idx = np.asarray(fixed, dtype=np.int32)
+        h.changeColsBounds(len(idx), idx, np.ones(len(idx)), np.ones(len(idx)))
+        try:
+            for k in range(rounds):
+                sol = self._run()
+                if sol is None or k == rounds - 1 or self._separate(np.asarray(sol.col_value)) == 0:
+                    break
+        finally:
+            h.changeColsBounds(len(idx), idx, np.zeros(len(idx)), np.ones(len(idx)))
+        self.nodes += 1
+        if sol is None:
+            return None
+        out = copy.copy(self)
+        out.value, out.pen, u = self._duals(sol.row_dual, idx)
+        neq, nf = self.a_eq.shape[0], len(self.free_bits)
+        out.pi = {b: float(v) for b, v in zip(self.free_bits, u[neq + 1:neq + 1 + nf], strict=True)}
+        out._tails(done)
+        return out
 
     def fixing(self, b: int, value: int) -> LPBound:
         """This LP (its cuts so far too) with area ``b`` surveyed exactly ``value`` (0 or 1) times, not solved: its
@@ -212,27 +305,70 @@ class LPBound:
         out.b_eq = np.r_[self.b_eq, float(value)]
         out.cut_rows = list(self.cut_rows)
         out.ok, out.value = False, float("inf")
+        out._h, out._rows_at = None, -1  # a solver of its own
         return out
 
-    def _tails(self) -> None:
-        """Per point the least penalty of any way to an ending (moves and the ending), sets and energy ignored."""
+    def _graph(self, done: int) -> np.ndarray:
+        """``[point, point]``: the least penalty of a move between them that enters no area of ``done``."""
+        n, nm = len(self.pts), self.nmoves
+        if self._pairs_at is None:  # the moves grouped by (point, point), for one reduceat a graph
+            key = self.src_row[:nm] * n + self.dst_row[:nm]
+            order = np.argsort(key, kind="stable")
+            first = np.flatnonzero(np.r_[True, key[order][1:] != key[order][:-1]]) if nm else np.zeros(0, int)
+            self._pairs_at = (order, first, key[order][first])
+        order, first, cells = self._pairs_at
+        pen = self.pen[:nm]
+        if done:
+            pen = np.where(self.dst_bit & done, np.inf, pen)
+        g = np.full(n * n, np.inf)
+        if len(order):
+            g[cells] = np.minimum.reduceat(pen[order], first)
+        return g.reshape(n, n)
+
+    def _tails(self, done: int = 0) -> None:
+        """Per point the least penalty of any way to an ending (moves and the ending) that enters no area of
+        ``done``, sets and energy ignored otherwise."""
         n = len(self.pts)
         tail = np.full(n, np.inf)
         for cols in (self.stop_col, self.rend_col):
             for p, j in cols.items():
                 tail[self.prow[p]] = min(tail[self.prow[p]], self.pen[j])
-        nm = self.nmoves
-        src, dst, pen = self.src_row[:nm], self.dst_row[:nm], self.pen[:nm]
-        for _ in range(n):
-            via = np.full(n, np.inf)
-            np.minimum.at(via, src, pen + tail[dst])
-            new = np.minimum(tail, via)
+        g = self._g = self._graph(done)
+        self._g_done = done
+        for _ in range(n):  # Bellman-Ford over the dense graph of points (penalties are >= 0)
+            new = np.minimum(tail, (g + tail[None, :]).min(axis=1))
             if np.array_equal(new, tail):
                 break
             tail = new
-        self.tail = {p: float(tail[k]) for k, p in enumerate(self.pts)}
+        self.tails = tail
+        self.tail = dict(zip(self.pts, tail.tolist(), strict=True))
 
-    def left_of(self, s: LabelSearch):
+    def _ways(self, s: LabelSearch) -> tuple[np.ndarray, ...]:
+        """The moves of ``s`` out of an area's exit as columns with their source and target area indices, and its
+        endings out of an area's exit as columns with their source area indices (cached per search)."""
+        got = self._ways_cache.get(id(s))
+        if got is not None and got[0] is s:
+            return got[1]
+        index = {b: k for k, b in enumerate(self.area_bits.tolist())}
+        owner, bitof = s.prob.owner, s.bit
+        cols, src, dst, ecols, esrc = [], [], [], [], []
+        for p, row in s.moves.items():
+            if owner[p] is None:
+                continue
+            sb = index[bitof[owner[p]]]
+            for b, n, _q, _de, _dl in row:
+                cols.append(self.col[(p, n)])
+                src.append(sb)
+                dst.append(index[b])
+            for ends in (self.stop_col, self.rend_col):
+                if p in ends:
+                    ecols.append(ends[p])
+                    esrc.append(sb)
+        out = tuple(np.array(v, dtype=np.int64) for v in (cols, src, dst, ecols, esrc))
+        self._ways_cache[id(s)] = (s, out)
+        return out
+
+    def left_of(self, s: LabelSearch, done: int = 0):
         """``(left, derive)`` for the child bound of the labels of ``s`` (a search on this LP's tables, or on a
         subset of their moves). ``left(done)`` is ``(total, per, ...)``, where ``per[b]`` is for each area
         ``b`` outside ``done`` ``(m, source)``: ``m`` the least a plan pays for ``b``, its least penalty of a
@@ -245,23 +381,39 @@ class LPBound:
         moves from areas outside ``done``: every area ``a`` it surveys later has one move in, from such an
         area, and every other area outside ``done`` it leaves out (paying ``a``'s dual in the identity of the
         module docstring); its ending is one column more. So its plans pay at least ``total - per[b][0]``
-        more than its path: bound ``Z - P - (total - per[b][0])``.
+        more than its path: bound ``Z - P - (total - per[b][0])``. With ``done`` (a node LP's set): only for the
+        labels whose set holds ``done``, whose plans enter no area of it and leave none.
         """
-        owner, bitof, pen = s.prob.owner, s.bit, self.pen.tolist()
-        ways: dict[int, list[tuple[float, int]]] = {b: [] for b in bitof.values()}
-        ends: dict[int, float] = {}
-        for p, row in s.moves.items():
-            if owner[p] is None:
+        cols, src, dst, ecols, esrc = self._ways(s)
+        bits = self.area_bits
+        nb = len(bits)
+        pen = self.pen
+        if done:
+            off = (bits & done) != 0
+            on = ~(off[src] | off[dst])
+            cols, src, dst = cols[on], src[on], dst[on]
+            eon = ~off[esrc]
+            ecols, esrc = ecols[eon], esrc[eon]
+        way = np.full((nb, nb), np.inf)  # [area, source area]: its least penalty of a move in from there
+        np.minimum.at(way, (dst, src), pen[cols])
+        end = np.full(nb, np.inf)
+        np.minimum.at(end, esrc, pen[ecols])
+        order = np.argsort(way, axis=1, kind="stable")
+        values = np.take_along_axis(way, order, axis=1).tolist()
+        order = order.tolist()
+        blist = bits.tolist()
+        out, into = {}, {}
+        for k, b in enumerate(blist):
+            if done & b:
                 continue
-            sb = bitof[owner[p]]
-            for b, n, _q, _de, _dl in row:
-                ways[b].append((pen[self.col[(p, n)]], sb))
-            for cols in (self.stop_col, self.rend_col):
-                if p in cols:
-                    ends[sb] = min(ends.get(sb, math.inf), pen[cols[p]])
-        out = {b: math.inf if b & s.critical else self.pi.get(b, 0.0) for b in ways}
-        # per area its ways in that beat leaving it out, the least per source area, least first
-        into = {b: [w for w in first_per_source(sorted(ws)) if w[0] < out[b]] for b, ws in ways.items()}
+            ob = out[b] = math.inf if b & s.critical else self.pi.get(b, 0.0)
+            row, vs, os_ = [], values[k], order[k]
+            for i in range(nb):
+                if not vs[i] < ob:  # sorted: no later way beats leaving b out
+                    break
+                row.append((vs[i], blist[os_[i]]))
+            into[b] = row
+        ends = {blist[k]: v for k, v in enumerate(end.tolist()) if v < math.inf}
         endings = sorted((v, b) for b, v in ends.items())
 
         def first(b: int, done: int) -> tuple[float, int]:
@@ -294,22 +446,29 @@ class LPBound:
         """``keep(point, option)``: whether a plan with Λ above ``incumbent`` may take that move: the least
         penalty from the start to ``point``, the move's and its end's :attr:`tail` leave ``Z`` above it
         (reduced-cost fixing; the penalties of a plan's columns add up, so dropping the others is exact)."""
-        n, nm = len(self.pts), self.nmoves
-        src, dst, pen = self.src_row[:nm], self.dst_row[:nm], self.pen[:nm]
-        head = np.full(n, np.inf)
-        head[self.prow[START]] = 0.0
-        for _ in range(n):
-            via = np.full(n, np.inf)
-            np.minimum.at(via, dst, head[src] + pen)
-            new = np.minimum(head, via)
-            if np.array_equal(new, head):
-                break
-            head = new
-        tail = np.array([self.tail[p] for p in self.pts])
-        ok = self.value - (head[src] + pen + tail[dst]) + margin >= incumbent + 1
+        ok = self.open_moves(START, 0, incumbent + 1 - margin)
         keep = {pn for pn, j in self.col.items() if ok[j]}
         self.kept = len(keep)
         return lambda p, n: (p, n) in keep
+
+    def open_moves(self, at: int, done: int, need: float) -> np.ndarray:
+        """Per move column: whether a plan that is at point ``at`` having surveyed ``done`` (the path this LP
+        fixed, or none from the start) may take it and reach ``Λ >= need``: the least penalty from ``at`` to
+        the move's point (entering no area of ``done``), the move's and its end's :attr:`tail` leave ``Z`` at
+        least ``need``."""
+        n, nm = len(self.pts), self.nmoves
+        g = self._g if done == self._g_done else self._graph(done)
+        head = np.full(n, np.inf)
+        head[self.prow[at]] = 0.0
+        for _ in range(n):
+            new = np.minimum(head, (head[:, None] + g).min(axis=0))
+            if np.array_equal(new, head):
+                break
+            head = new
+        pen = self.pen[:nm]
+        if done:
+            pen = np.where(self.dst_bit & done, np.inf, pen)
+        return self.value - (head[self.src_row[:nm]] + pen + self.tails[self.dst_row[:nm]]) >= need
 
 
 def _max_flow(cap: list[list[float]], s: int, t: int, enough: float) -> tuple[float, set[int]]:

@@ -171,6 +171,7 @@ def test_fixed_moves_keep_every_better_plan():
 def test_with_the_lp_from_the_first_round_equals_the_oracle(monkeypatch, level):
     monkeypatch.setattr(labels, "FIRST_LABELS", 1)
     monkeypatch.setattr(labels, "LP_ROUND", 0)
+    monkeypatch.setattr(labels, "NODE_LP_ROUND", 0)  # Level 1: node LPs from the first round too
     used = 0
     for seed in range(500, 530):
         m = random_mission(seed, 2 + seed % (4 if level == 1 else 3))
@@ -185,6 +186,7 @@ def test_with_the_lp_from_the_first_round_equals_the_oracle(monkeypatch, level):
 def test_with_the_lp_many_missions_equal_the_oracle(monkeypatch, level, n):
     monkeypatch.setattr(labels, "FIRST_LABELS", 1)
     monkeypatch.setattr(labels, "LP_ROUND", 0)
+    monkeypatch.setattr(labels, "NODE_LP_ROUND", 0)
     for seed in range(2200, 2230):
         m = random_mission(seed, n)
         r = planning.plan(m, level, engine="labels")
