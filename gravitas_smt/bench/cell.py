@@ -28,10 +28,10 @@ VARIANTS: dict[str, tuple[str, dict]] = {
     "smt-noquick": ("smt", {"quick": 0.0}),  # QF_LIA from the start, no plain-solver stage
     "labels-nolp": ("labels", {"lp": False}),  # without the LP bound of the walk stage's last round
     # docs/decisions/2026-12-17-labels-warm-lp.md: the LP of the root alone in the walk stage's last round (the
-    # search of 2026-12-17 10:00 on HiGHS through highspy), and node LPs to depth 6 at any energy left
+    # search of 2026-12-17 10:00 on HiGHS through highspy); node LPs to depth 6, and to 8 with half the budget left
     "labels-rootlp": ("labels", {"node_depth": 0}),
     "labels-d6": ("labels", {"node_depth": 6, "node_energy": 0.0}),
-    "labels-d4": ("labels", {"node_depth": 4, "node_energy": 0.0}),
+    "labels-d8e5": ("labels", {"node_depth": 8, "node_energy": 0.5}),
 }
 
 

@@ -543,7 +543,7 @@ def _walk_stage(search: LabelSearch, wb: WalkBound, inc: Outcome, deadline: Dead
                 lp = None
             elif inc.lambda_ is not None:
                 lp, must = _probed(lp, inc.lambda_, deadline)
-                search = search.restricted(lp.fixed(inc.lambda_, LP_MARGIN), must)
+                search = search.restricted(None if lp is None else lp.fixed(inc.lambda_, LP_MARGIN), must)
         out = _added(search.run(deadline, inc, use_dominance=dominance, walk=wb, limit=None if last else limit,
                                 lp=lp, node_depth=node_depth if lp is not None else 0, node_energy=node_energy), inc)
         if lp is not None:
@@ -554,21 +554,20 @@ def _walk_stage(search: LabelSearch, wb: WalkBound, inc: Outcome, deadline: Dead
     raise AssertionError("the last round is unlimited")
 
 
-def _probed(lp: LPBound, incumbent: int, deadline: Deadline) -> tuple[LPBound, int]:
+def _probed(lp: LPBound, incumbent: int, deadline: Deadline) -> tuple[LPBound | None, int]:
     """Probing: an area whose LP with it left out bounds below ``incumbent + 1`` is in every better plan. Tried on
-    the :data:`PROBES` areas the LP surveys least, but more than never; returns the LP with those areas in (solved) and
-    their bits."""
+    the :data:`PROBES` areas the LP surveys least, but more than never, in place and warm (:meth:`LPBound.fix_area`);
+    returns the LP with those areas in (solved; ``None`` if that solve failed) and their bits."""
     must = 0
-    order = sorted((y, b) for b, y in lp.y.items() if 0.01 < y < 0.99)
+    order = sorted((y, b) for b, y in lp.y.items() if 0.01 < y < 0.99 and lp.area_row(b) is not None)
     for _y, b in order[:PROBES]:
-        out = lp.fixing(b, 0)
-        out.solve(rounds=PROBE_ROUNDS, deadline=deadline)  # any round's Z bounds: a few suffice for a probe
-        if out.ok and math.floor(out.value + LP_MARGIN) < incumbent + 1:
-            nxt = lp.fixing(b, 1)
-            nxt.solve(deadline=deadline)
-            if nxt.ok:
-                lp, must = nxt, must | b
-    return lp, must
+        lp.fix_area(b, 0)
+        lp.solve(rounds=PROBE_ROUNDS, deadline=deadline)  # any round's Z bounds: a few suffice for a probe
+        out = lp.ok and math.floor(lp.value + LP_MARGIN) < incumbent + 1
+        lp.fix_area(b, 1 if out else None)
+        must |= b if out else 0
+    lp.solve(deadline=deadline)
+    return (lp if lp.ok else None), must
 
 
 def _first(child: tuple) -> float:
@@ -599,11 +598,11 @@ LP_MARGIN = 1e-3
 LP_CHILD = True
 #: node LPs (:meth:`.lp_bound.LPBound.node`): the LP re-solved, its label's path fixed, for the labels of at most
 #: this many moves in the searches that use the LP
-NODE_DEPTH = 12
+NODE_DEPTH = 4
 #: a node LP's solves: its violated cuts added, solved again
 NODE_ROUNDS = 1
 #: ... and with at least this fraction of the budget left (a label's subtree shrinks with its energy)
-NODE_ENERGY = 0.5
+NODE_ENERGY = 0.0
 #: the round of :data:`WALK_ROUNDS` that adds the LP, with node LPs, and is the last
 NODE_LP_ROUND = 1
 #: probing: the LP's fractional areas tried (each one LP of at most PROBE_ROUNDS rounds of cuts)

@@ -109,6 +109,8 @@ class LPBound:
         self.a_eq = vstack([self.a_eq, area_rows[crit]]).tocsr()
         self.b_eq = np.r_[self.b_eq, np.ones(int(crit.sum()))]
         self.free_bits = [b for b, c in zip(bits, crit, strict=True) if not c]
+        self.free_index = {b: k for k, b in enumerate(self.free_bits)}
+        self.area_fix: dict[int, float] = {}  # solver row -> its value, for the area rows :meth:`fix_area` fixed
         self.base_ub = vstack([csr_array(np.array([energy], dtype=float)), area_rows[~crit]]).tocsr()
         self.base_b = np.r_[float(s.energy), np.ones(int((~crit).sum()))]
         self.cut_rows: list[np.ndarray] = []  # dense over the columns: y_k - in(S) <= 0
@@ -236,7 +238,13 @@ class LPBound:
         at, rhs = self._rows()
         neq = self.a_eq.shape[0]
         u = -np.asarray(row_dual)  # HiGHS minimised -c
-        u[neq:] = np.maximum(0.0, u[neq:])
+        free = np.ones(len(u), dtype=bool)  # the rows whose dual may have either sign: the equalities
+        free[neq:] = False
+        if self.area_fix:  # area rows made equalities (:meth:`fix_area`): their right-hand side and sign
+            rhs = rhs.copy()
+            for row, value in self.area_fix.items():
+                rhs[row], free[row] = value, value == 1.0
+        u[~free] = np.maximum(0.0, u[~free])
         r = self.c - at @ u
         gain = np.maximum(r, 0.0)
         if len(fixed):
@@ -296,6 +304,25 @@ class LPBound:
         out._tails(done)
         return out
 
+    def area_row(self, b: int) -> int | None:
+        """The solver's row of area ``b``'s "at most once" (``None`` for a critical area: its row is an equality)."""
+        k = self.free_index.get(b)
+        return None if k is None else self.a_eq.shape[0] + 1 + k
+
+    def fix_area(self, b: int, value: int | None) -> None:
+        """Area ``b`` (not critical) surveyed exactly ``value`` (0 or 1) times in this LP, in place and warm (its row's
+        bounds; ``None``: at most once again). Not solved: :meth:`solve` next; the bounds then hold for the plans
+        that survey ``b`` (1) or leave it out (0)."""
+        row = self.area_row(b)
+        h = self._model()
+        if value is None:
+            self.area_fix.pop(row, None)
+            h.changeRowBounds(row, -np.inf, 1.0)
+        else:
+            self.area_fix = {**self.area_fix, row: float(value)}
+            h.changeRowBounds(row, float(value) if value else -np.inf, float(value))
+        self.ok = False
+
     def fixing(self, b: int, value: int) -> LPBound:
         """This LP (its cuts so far too) with area ``b`` surveyed exactly ``value`` (0 or 1) times, not solved: its
         ``Z`` bounds the plans that survey ``b`` (``value`` 1) or leave it out (0)."""
@@ -306,6 +333,8 @@ class LPBound:
         out.cut_rows = list(self.cut_rows)
         out.ok, out.value = False, float("inf")
         out._h, out._rows_at = None, -1  # a solver of its own
+        if self.area_fix:
+            raise ValueError("fixing() copies an LP without fix_area() rows only")
         return out
 
     def _graph(self, done: int) -> np.ndarray:

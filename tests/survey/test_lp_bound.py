@@ -191,3 +191,176 @@ def test_with_the_lp_many_missions_equal_the_oracle(monkeypatch, level, n):
         m = random_mission(seed, n)
         r = planning.plan(m, level, engine="labels")
         assert (r.status.value, r.lambda_) == oracle(m, level)[:2], (seed, level)
+
+
+def _node_violations(s: LabelSearch, lp: LPBound, depth: int = 2) -> tuple[int, list]:
+    """For every path of at most ``depth`` moves, the node LP with it fixed (:meth:`LPBound.node`): the paths that
+    extend it (it too) whose node bounds (path, child from the parent's set, the moves :meth:`LPBound.open_moves`
+    keeps) are below the best plan extending them; and how many node LPs were checked."""
+    paths = _paths(s)
+    bad, checked = [], 0
+    for prefix, pdone, pq, pbest in paths:
+        if not prefix or len(prefix) > depth or pbest == NO:
+            continue
+        nlp = lp.node([lp.col[(p, n)] for p, n, _ in prefix], pdone)
+        if nlp is None:
+            continue
+        checked += 1
+        left, _derive = nlp.left_of(s, pdone)
+        ok = nlp.open_moves(pq, pdone, pbest - labels.LP_MARGIN)
+        k = len(prefix)
+        for path, done, q, best in paths:
+            if best == NO or len(path) < k or path[:k] != prefix:
+                continue
+            rest = path[k:]
+            paid = sum(nlp.pen[nlp.col[(p, n)]] for p, n, _ in rest)
+            bounds = [nlp.value - paid - nlp.tail[q]]
+            if rest:
+                parent = done & ~rest[-1][2]
+                total, per = left(parent)[:2]
+                bounds.append(nlp.value - paid - (total - per[rest[-1][2]][0]))
+            if min(bounds) + labels.LP_MARGIN < best:
+                bad.append((prefix, path, best, bounds))
+        # the best plan through the prefix takes only kept moves after it
+        if not _best_through(s, prefix, pdone, pq, lambda p, n: ok[nlp.col[(p, n)]]) == pbest:
+            bad.append((prefix, "open_moves dropped the best plan", pbest))
+    return checked, bad
+
+
+def _best_through(s: LabelSearch, prefix, done0: int, q0: int, keep) -> int:
+    """The best Λ of a plan that extends ``prefix`` (at ``q0``, set ``done0``) with moves ``keep`` allows."""
+    lam0 = used0 = 0
+    for p, n, _ in prefix:
+        m = next(m for m in s.moves[p] if m[1] == n)
+        used0, lam0 = used0 + m[3], lam0 + m[4]
+    best = NO
+
+    def go(done, p, used, lam):
+        nonlocal best
+        if done & s.critical == s.critical:
+            end = s.ending(p, used)
+            if end is not None:
+                best = max(best, lam + end[0])
+        for b, n, q, de, dl in s.moves[p]:
+            if not done & b and used + de <= s.energy and keep(p, n):
+                go(done | b, q, used + de, lam + dl)
+
+    go(done0, q0, used0, lam0)
+    return best
+
+
+def test_node_lps_bound_every_plan_through_their_path():
+    checked = 0
+    for _, _, s in searches(range(300, 306), n=4):
+        lp = _solved(s)
+        if lp is not None:
+            n, bad = _node_violations(s, lp)
+            assert not bad, bad[:3]
+            checked += n
+    assert checked >= 50
+
+
+def test_a_node_bound_without_the_paths_reduced_costs_is_caught(monkeypatch):
+    """A node's Z that leaves out the fixed columns' ``r`` (as if the path were free and paid nothing) must fail."""
+    real = LPBound._duals
+
+    def wrong(self, row_dual, fixed=()):
+        z, pen, u = real(self, row_dual, fixed)
+        if len(fixed):
+            at, _ = self._rows()
+            r = self.c - at @ np.where(np.arange(len(u)) >= self.a_eq.shape[0], np.maximum(0.0, -np.asarray(row_dual)),
+                                       -np.asarray(row_dual))
+            z -= float(r[np.asarray(fixed)].sum())
+        return z, pen, u
+
+    monkeypatch.setattr(LPBound, "_duals", wrong)
+    caught = 0
+    for _, _, s in searches(range(300, 306), n=4):
+        lp = _solved(s)
+        if lp is not None:
+            caught += bool(_node_violations(s, lp, depth=1)[1])
+    assert caught
+
+
+@pytest.mark.parametrize("level", [1, 2])
+def test_with_node_lps_from_the_first_round_equals_the_oracle(monkeypatch, level):
+    monkeypatch.setattr(labels, "FIRST_LABELS", 1)
+    monkeypatch.setattr(labels, "LP_ROUND", 0)
+    monkeypatch.setattr(labels, "NODE_LP_ROUND", 0)
+    used = 0
+    for seed in range(700, 730 if level == 1 else 715):
+        m = random_mission(seed, 3 + seed % (3 if level == 1 else 2))
+        r = planning.plan(m, level, engine="labels", node_depth=8, node_energy=0.0)  # Level 2 too; replayed
+        assert (r.status.value, r.lambda_) == oracle(m, level)[:2], (seed, level)
+        used += "LP bound" in r.stats.search
+    assert used >= 5
+
+
+@pytest.mark.slow
+@pytest.mark.parametrize("level,n", [(1, 6), (1, 7), (2, 4)])
+def test_with_node_lps_many_missions_equal_the_oracle(monkeypatch, level, n):
+    monkeypatch.setattr(labels, "FIRST_LABELS", 1)
+    monkeypatch.setattr(labels, "LP_ROUND", 0)
+    monkeypatch.setattr(labels, "NODE_LP_ROUND", 0)
+    for seed in range(2400, 2430):
+        m = random_mission(seed, n)
+        r = planning.plan(m, level, engine="labels", node_depth=8, node_energy=0.0)
+        assert (r.status.value, r.lambda_) == oracle(m, level)[:2], (seed, level)
+
+
+@pytest.mark.slow
+def test_node_lps_bound_every_plan_through_their_path_many():
+    for _, _, s in searches(range(1300, 1330), n=5):
+        lp = _solved(s)
+        if lp is not None:
+            assert not _node_violations(s, lp, depth=3)[1]
+
+
+def test_an_area_fixed_in_place_bounds_the_plans_with_it_fixed_and_unfixing_restores_the_lp():
+    n = 0
+    for _, _, s in searches(range(300, 310), n=4):
+        lp = _solved(s)
+        if lp is None:
+            continue
+        z0 = lp.value
+        for b in s.bit.values():
+            if lp.area_row(b) is None:  # critical: its row is an equality already
+                continue
+            for value in (0, 1):
+                lp.fix_area(b, value)
+                lp.solve(rounds=2)
+                best = _best_of(s, lambda done, b=b, value=value: bool(done & b) == bool(value))
+                if lp.ok and best != NO:
+                    assert lp.value + labels.LP_MARGIN >= best
+                    n += 1
+                lp.fix_area(b, None)
+        lp.solve()
+        assert lp.ok and lp.value <= z0 + 1e-6  # the same LP, with the probes' cuts: no weaker
+    assert n >= 40
+
+
+def test_an_area_fixed_in_place_with_a_wrong_sign_is_caught(monkeypatch):
+    """An area fixed in (its row ``= 1`` in the solver) whose bound is computed as if the row read ``<= 0`` (right-hand
+    side 0, the dual clipped) must fail somewhere."""
+    real = LPBound.fix_area
+
+    def wrong(self, b, value):
+        real(self, b, value)
+        if value == 1:
+            self.area_fix = {**self.area_fix, self.area_row(b): 0.0}
+
+    monkeypatch.setattr(LPBound, "fix_area", wrong)
+    caught = 0
+    for _, _, s in searches(range(300, 310), n=4):
+        lp = _solved(s)
+        if lp is None:
+            continue
+        for b in s.bit.values():
+            if lp.area_row(b) is None:
+                continue
+            lp.fix_area(b, 1)
+            lp.solve(rounds=2)
+            best = _best_of(s, lambda done, b=b: bool(done & b))
+            caught += lp.ok and best != NO and lp.value + labels.LP_MARGIN < best
+            lp.fix_area(b, None)
+    assert caught
