@@ -38,7 +38,13 @@ drops a label when
   over the areas left, both two subtractions a child); before it, the moves and
   areas the LP shows no plan better than the incumbent can use are dropped or
   made critical (reduced-cost fixing, probing), so that round looks only for
-  plans better than the incumbent, which it keeps otherwise.
+  plans better than the incumbent, which it keeps otherwise. Where an area has
+  one option (Level 1) the LP comes in the second round, and that round
+  solves it again (warm, :meth:`.lp_bound.LPBound.node`) for each label of at
+  most :data:`NODE_DEPTH` moves about to be expanded, with the label's path
+  fixed: a label whose node LP is below the incumbent is dropped with its
+  subtree, the others' subtrees use that LP's penalties (node LPs; at Level 2
+  their LPs cost more than the labels they save).
 
 Both rules keep some optimal plan, so a finished search is a proof. The
 numbers behind the choice of this engine, and what was tried:

@@ -316,7 +316,7 @@ class LPBound:
         row = self.area_row(b)
         h = self._model()
         if value is None:
-            self.area_fix.pop(row, None)
+            self.area_fix = {r: v for r, v in self.area_fix.items() if r != row}  # views made before keep theirs
             h.changeRowBounds(row, -np.inf, 1.0)
         else:
             self.area_fix = {**self.area_fix, row: float(value)}
