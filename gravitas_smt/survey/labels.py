@@ -87,6 +87,7 @@ class Outcome:
     root_bound: int | None
     child_bound: bool = False  # the search grew past :data:`SHARED_AFTER` labels and added the child bound
     lp_bound: int | None = None  # the LP's bound (:mod:`.lp_bound`) when the search used it
+    node_lps: int = 0  # node LPs solved (:meth:`.lp_bound.LPBound.node`)
 
 
 class Items(NamedTuple):
@@ -553,7 +554,7 @@ def _walk_stage(search: LabelSearch, wb: WalkBound, inc: Outcome, deadline: Dead
         out = _added(search.run(deadline, inc, use_dominance=dominance, walk=wb, limit=None if last else limit,
                                 lp=lp, node_depth=node_depth if lp is not None else 0, node_energy=node_energy), inc)
         if lp is not None:
-            out = replace(out, lp_bound=math.floor(lp.value + LP_MARGIN))
+            out = replace(out, lp_bound=math.floor(lp.value + LP_MARGIN), node_lps=lp.nodes)
         if out.proven or last:
             return out
         inc = out
@@ -677,12 +678,14 @@ def plan_labels(mission: Mission, level: int, *, timeout: float | None = None, b
         search="depth-first label setting" + (", knapsack bound" if bound else "")
         + (", walk bound" if walk_root is not None else "") + (", dominance" if dominance else "")
         + (f", child bound (past {SHARED_AFTER} labels)" if out.child_bound else "")
-        + (", LP bound" if out.lp_bound is not None else ""),
+        + (", LP bound" if out.lp_bound is not None else "")
+        + (f", {out.node_lps} node LPs" if out.node_lps else ""),
         extra={
             "tables_seconds": round(t1 - t0, 6),
             "walk_seconds": round(t_walk, 6),
             "walk_root_bound": None if walk_root is None or walk_root == -math.inf else math.floor(walk_root + 1e-6),
             "lp_bound": out.lp_bound,
+            "node_lps": out.node_lps,
             "pruned_by_bound": out.pruned_bound,
             "pruned_by_dominance": out.pruned_dominance,
             "lambda_upper_bound": out.lambda_ if out.proven else out.root_bound,

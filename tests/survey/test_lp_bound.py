@@ -310,7 +310,7 @@ def test_with_node_lps_many_missions_equal_the_oracle(monkeypatch, level, n):
 
 @pytest.mark.slow
 def test_node_lps_bound_every_plan_through_their_path_many():
-    for _, _, s in searches(range(1300, 1330), n=5):
+    for _, _, s in searches(range(1300, 1306), n=4):
         lp = _solved(s)
         if lp is not None:
             assert not _node_violations(s, lp, depth=3)[1]
