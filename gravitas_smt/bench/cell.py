@@ -30,6 +30,11 @@ VARIANTS: dict[str, tuple[str, dict]] = {
     # (docs/decisions/2026-12-17-survey-smt-3x.md)
     "smt-nosplit": ("smt", {"split": False}),
     "labels-nolp": ("labels", {"lp": False}),  # without the LP bound of the walk stage's last round
+    # docs/decisions/2026-12-17-labels-warm-lp.md: the LP of the root alone in the walk stage's last round (the
+    # search of 2026-12-17 10:00 on HiGHS through highspy); node LPs to depth 6, and to 8 with half the budget left
+    "labels-rootlp": ("labels", {"node_depth": 0}),
+    "labels-d6": ("labels", {"node_depth": 6, "node_energy": 0.0}),
+    "labels-d8e5": ("labels", {"node_depth": 8, "node_energy": 0.5}),
 }
 
 
