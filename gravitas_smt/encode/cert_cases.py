@@ -25,6 +25,12 @@ SHARED_EDGES = 64
 #: with SHARED, a location with at least this many groups still gets a solver of its own (its preprocessing
 #: pays off over many groups: the pipeline's locations hold hundreds)
 OWN_SOLVER = 48
+#: the bound's cases per edge specialised to that edge and its two locations (:class:`.cert_edges.EdgeSteps`),
+#: each on a fresh solver of :data:`.cert_edges.TACTIC` (False: as before, SHARED decides; for comparison)
+EDGE_CASES = True
+#: R's group cases closed by the simulation of :mod:`.cert_edges` where it holds, the rest by their queries
+#: (False: every group by its query, as before; for comparison)
+SIMULATION = True
 
 
 def solver_until(deadline: float | None) -> z3.Solver | None:
@@ -126,9 +132,14 @@ class Members:
 
 
 def by_cases(u, mem: Members, base, pruned, inv, goal, objective, sign: int, opt: int, start, deadline,
-              stats: dict) -> bool:
+              stats: dict, sim_parts: tuple | None = None) -> bool:
     """The checks of the module docstring as the sound case splits described there; ``stats`` gets their
-    times, their number of queries and of cases that needed their fallback, or why one failed."""
+    times, their number of queries and of cases that needed their fallback, or why one failed.
+
+    ``sim_parts`` (``(disc, res, pol, unread)`` of :func:`.certificate.prove`): with :data:`SIMULATION`, R's
+    groups are first closed by :class:`.cert_edges.Simulation`."""
+    from .cert_edges import EdgeSteps, case_solver
+
     t0 = time.process_time()
     queries = [0, 0]  # queries, fallbacks
 
@@ -146,13 +157,13 @@ def by_cases(u, mem: Members, base, pruned, inv, goal, objective, sign: int, opt
         s.pop()
         return None if r == z3.unsat else why_not(s, r)
 
-    def closed(common: list, *alternatives) -> str | None:
+    def closed(common: list, *alternatives, solver=solver_until) -> str | None:
         """``common ∧ alternatives[k]`` unsat for some k, tried in turn (each at least as strong an obligation
         as the one it stands for; a list, or a function that builds it when it is tried), each on a fresh
         solver (Z3 preprocesses a query it is given at once, not one in a pushed frame): None, else why not."""
         why = "no alternative"
         for k, cons in enumerate(alternatives):
-            s = solver_until(deadline)
+            s = solver(deadline)
             if s is None:
                 return "the time limit"
             queries[0] += 1
@@ -206,7 +217,13 @@ def by_cases(u, mem: Members, base, pruned, inv, goal, objective, sign: int, opt
         return shared
 
     edges = len(u.system.edges)
+    split = EdgeSteps(u, trans) if EDGE_CASES or SIMULATION else None
     for i in range(edges):
+        if EDGE_CASES:
+            why = closed(split.case(i, b0, p0, b1, p1), [], lambda: [z3.Not(mem.any(1))], solver=case_solver)
+            if why is not None:
+                return fail(f"step (the bound, edge {i}): {why}")
+            continue
         if SHARED and edges >= SHARED_EDGES:
             s = the_shared()
             if s is None:
@@ -221,8 +238,13 @@ def by_cases(u, mem: Members, base, pruned, inv, goal, objective, sign: int, opt
     # step, M: per location (one solver each, the location known from the start; with SHARED a frame of the
     # shared solver), then per group of R there, its targets (else all of M')
     by_loc: dict = {}
+    done = set()
+    if SIMULATION and sim_parts is not None and mem.groups:
+        done = _simulated(u, mem, split, sim_parts, b1, p1, deadline, stats)
+        stats["simulated_seconds"] = round(time.process_time() - t0, 3)
     for key in mem.groups:
-        by_loc.setdefault(key[0], []).append(key)
+        if key not in done:
+            by_loc.setdefault(key[0], []).append(key)
     for loc, keys in by_loc.items():
         at = [*after, u.loc(0) == loc]
         if SHARED and len(keys) < OWN_SOLVER:
@@ -258,3 +280,24 @@ def by_cases(u, mem: Members, base, pruned, inv, goal, objective, sign: int, opt
     stats["step_seconds"] = round(time.process_time() - t0, 3)
     stats["queries"], stats["fallbacks"] = queries
     return True
+
+
+def _simulated(u, mem: Members, split, sim_parts: tuple, b1: list, p1, deadline, stats: dict) -> set:
+    """The groups of ``mem`` that :class:`.cert_edges.Simulation` closes (its lemmas proven, its concrete check
+    passed); ``stats["simulation"]`` says how many and what it took."""
+    from .cert_edges import Simulation
+
+    disc, res, pol, unread = sim_parts
+    sim = Simulation(u, mem, split, disc, res, pol, unread, p1, mem.moves, deadline)
+    system = u.system
+    locs = {key[0] for key in mem.groups}
+    out: set = set()
+    if all(split.ends(i) == (e.src, e.dst) for i, e in enumerate(system.edges)):
+        bad = {e.src for i, e in enumerate(system.edges) if e.src in locs and not sim.edge_holds(i)}
+        bound_ok = sim.bound_closed(b1)
+        for key in mem.groups:
+            if key[0] not in bad and sim.closes(key, bound_ok):
+                out.add(key)
+        sim.stats["bound_closed"] = bound_ok
+    stats["simulation"] = {**sim.stats, "closed": len(out), "groups": len(mem.groups)}
+    return out

@@ -427,7 +427,8 @@ def prove(system, gb, goal, objective, opt: int, inside: list, resources, deadli
         def flat(j: int) -> z3.BoolRef:  # inv(j) with M as the disjunction of the groups, not a trie
             return and_all([*base(j), or_any([mem.any(j), pruned(j)])])
 
-        ok = by_cases(u, mem, base, pruned, flat, goal, objective, sign, opt, start, deadline, stats)
+        ok = by_cases(u, mem, base, pruned, flat, goal, objective, sign, opt, start, deadline, stats,
+                      (disc, res, pol, unread))
         stats["variables"] = len(u.pool)
         return ok, stats
     t0 = time.process_time()

@@ -11,6 +11,7 @@ from hypothesis import strategies as st
 from gravitas_smt.csp import parse_model
 from gravitas_smt.csp.compile import build_system
 from gravitas_smt.csp.semantics import resolve_conditions
+from gravitas_smt.encode import cert_cases
 from gravitas_smt.encode.blocks import derive
 from gravitas_smt.encode.bmc import bmc_reaches, check_model
 from gravitas_smt.encode.certificate import Certificate, _knapsack, _moves, certify, prove, search
@@ -210,13 +211,18 @@ def test_dropping_a_state_the_others_do_not_cover_fails_the_step(which):
     assert not ok and stats["failed"].startswith("step"), stats.get("failed")
 
 
-def test_wrong_targets_cost_fallbacks_never_a_proof():
+@pytest.mark.parametrize("simulation", [False, True])
+def test_wrong_targets_cost_fallbacks_never_a_proof(simulation, monkeypatch):
     """Successors that name nothing (every group's guess misses): each case is closed by its fallback, all of
-    M'; with a state of the antichain dropped as well, the check still fails."""
+    M' (with the simulation of encode/cert_edges.py, which computes the successors itself, no group needs a
+    query); with a state of the antichain dropped as well, the check still fails."""
+    monkeypatch.setattr(cert_cases, "SIMULATION", simulation)
     bs, goal, obj, gb, res, knap, succ, opt, inside = _proposal(3, 1)
     lying = {s: [] for s in succ}
     ok, stats = prove(bs, gb, goal, obj, opt, inside, res, None, knap, lying)
-    assert ok and stats["fallbacks"] > 0, stats
+    assert ok and (stats["fallbacks"] > 0) is not simulation, stats
+    if simulation:
+        assert stats["simulation"]["closed"] == stats["groups"] > 0
     good = prove(bs, gb, goal, obj, opt, inside, res, None, knap, succ)[1]
     assert good["fallbacks"] == 0
     gone = _antichain(bs, res, inside)[-1]

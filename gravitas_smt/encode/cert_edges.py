@@ -1,0 +1,353 @@
+"""The certificate's step cases per edge, specialised, and R's group cases closed by a simulation.
+
+:class:`EdgeSteps` gives ``T ∧ edge = i`` of an :class:`.unroll.Unrolling`'s
+step 0 -> 1 as the conjuncts that still say something once the edge is known
+(the other edges' implications and exclusions drop out; the rest is the same
+formula with the edge substituted), and the invariant's location-dependent parts
+with the step's two locations substituted when the edge's own conjuncts fix
+them (checked on the formula, never assumed). Z3 then preprocesses one edge of
+one location instead of the whole relation: on the survey's Level 2 models
+7 ms a case against 40 (``docs/decisions/2026-12-17-certificate-faster.md``).
+
+:class:`Simulation` closes the step case of R's groups (``Base ∧ M_g ∧ T ∧
+Base' ∧ ¬P' ∧ ¬M'``) without a query per group. With ``σ ⪰ s`` (same location
+and other cells, no less of every resource; unread cells free) Z3 proves once
+per edge ``i`` that when ``s`` takes ``i`` to ``t``, ``σ`` takes ``i`` too,
+to a ``t_σ ⪰ t`` (:meth:`Simulation.edge_holds`), and once that the bound
+part ``P`` is closed downwards in ``⪰`` (:meth:`Simulation.bound_closed`).
+Then a group is closed when every successor ``t_σ`` of every state ``σ`` of
+its antichain, computed by the concrete evaluator (the interpreter's
+semantics, :mod:`gravitas_smt.lang.codegen`), is in ``M`` (a group of R holds
+it) or satisfies ``P`` (the very formula, evaluated at its values): any ``s``
+of the group is ``⪯`` some such ``σ``, its successor ``t ⪯ t_σ``, and ``M``
+and ``P`` are closed downwards, so ``t`` is in ``M ∨ P``. A group whose
+check fails (or whose location has an edge the lemma does not hold for) is
+left to its query, so the verdict is the same either way.
+"""
+
+from __future__ import annotations
+
+import time
+
+import z3
+
+from ..ts.blocks import chain
+from .cert_cases import and_all
+from .z3expr import SymState, as_bool
+
+#: the tactic each specialised case runs: the edge's frame equations substituted away before the search
+#: (``SolverFor("QF_LIA")`` on the same cases: 1.5-2x slower, ``docs/decisions/2026-12-17-certificate-faster.md``)
+TACTIC = ("simplify", "propagate-values", "solve-eqs", "smt")
+
+
+def case_solver(deadline: float | None) -> z3.Solver | None:
+    """A solver for one specialised case (:data:`TACTIC`), limited to the time left; None when none is."""
+    s = z3.Then(*TACTIC).solver()
+    if deadline is not None:
+        left = deadline - time.monotonic()
+        if left <= 0:
+            return None
+        s.set("timeout", max(1, int(left * 1000)))
+    return s
+
+
+class EdgeSteps:
+    """``T ∧ takes(0, i)`` per edge ``i`` of ``u``'s step 0 -> 1 (``trans``: ``u.trans(0)``), specialised."""
+
+    def __init__(self, u, trans: list) -> None:
+        self.u = u
+        n = len(u.system.edges)
+        takes = [u.takes(0, i) for i in range(n)]
+        index = {t.get_id(): i for i, t in enumerate(takes)}
+        self.n = n
+        self._bodies: dict[int, z3.BoolRef] = {}
+        self._guarded: dict[int, list] = {}
+        self._rest: list = []
+
+        def edge_of(a) -> int | None:
+            return index.get(a.get_id())
+
+        def fault_part(d) -> None:  # one disjunct of an excluded fault: ``takes(j) ∧ X`` is only edge j's
+            if z3.is_and(d) and d.num_args() >= 2 and edge_of(d.arg(0)) is not None:
+                rest = [d.arg(k) for k in range(1, d.num_args())]
+                self._guarded.setdefault(edge_of(d.arg(0)), []).append(z3.Not(and_all(rest)))
+            else:
+                self._rest.append(z3.Not(d))
+
+        for c in trans:
+            if z3.is_implies(c) and edge_of(c.arg(0)) is not None and edge_of(c.arg(0)) not in self._bodies:
+                self._bodies[edge_of(c.arg(0))] = c.arg(1)
+            elif z3.is_not(c) and z3.is_or(c.arg(0)):
+                for d in c.arg(0).children():
+                    fault_part(d)
+            elif z3.is_not(c):
+                fault_part(c.arg(0))
+            else:
+                self._rest.append(c)
+        if u.choice == "int":
+            self._fix = lambda i: [(u.edge(0), z3.IntVal(i))]
+        else:
+            self._fix = lambda i: [(t, z3.BoolVal(j == i)) for j, t in enumerate(takes)]
+        self._memo: dict = {}
+
+    def step(self, i: int) -> list:
+        """Conjuncts equivalent to ``T ∧ takes(0, i)``: edge ``i``'s implication's body, its own excluded faults,
+        and every other conjunct with the edge substituted (the other edges' implications hold vacuously, their
+        exclusions are false)."""
+        hit = self._memo.get(("step", i))
+        if hit is None:
+            fix = self._fix(i)
+            own = [self._bodies[i]] if i in self._bodies else []
+            hit = [*own, *self._guarded.get(i, ()), *(z3.substitute(c, *fix) for c in self._rest)]
+            if i not in self._bodies:  # not of the form the unrolling builds: the edge's choice stays a conjunct
+                hit.append(self.u.takes(0, i))
+            self._memo[("step", i)] = hit
+        return hit
+
+    def ends(self, i: int) -> tuple[int | None, int | None]:
+        """``(loc@0, loc@1)`` as edge ``i``'s own conjuncts fix them (an ``And`` with ``loc@0 == src`` and
+        ``loc@1 == dst`` among its arguments), None where they do not."""
+        hit = self._memo.get(("ends", i))
+        if hit is None:
+            found = [None, None]
+            body = self._bodies.get(i)
+            if body is not None and z3.is_and(body):
+                locs = [self.u.loc(0), self.u.loc(1)]
+                for c in body.children():
+                    if z3.is_eq(c) and z3.is_int_value(c.arg(1)):
+                        for j in (0, 1):
+                            if c.arg(0).eq(locs[j]) and found[j] is None:
+                                found[j] = c.arg(1).as_long()
+            hit = self._memo[("ends", i)] = tuple(found)
+        return hit
+
+    def at(self, name: str, f: z3.BoolRef, j: int, loc: int | None) -> z3.BoolRef:
+        """``f`` (over step ``j``; ``name`` keys the memo) with ``loc@j`` replaced by ``loc`` and simplified (``f``
+        itself when ``loc`` is None): sound wherever ``loc@j == loc`` holds."""
+        if loc is None:
+            return f
+        key = (name, j, loc)
+        hit = self._memo.get(key)
+        if hit is None:
+            hit = self._memo[key] = z3.simplify(z3.substitute(f, (self.u.loc(j), z3.IntVal(loc))))
+        return hit
+
+    def case(self, i: int, b0: list, p0, b1: list, p1) -> list:
+        """``Base ∧ P ∧ T ∧ edge = i ∧ Base' ∧ ¬P'`` specialised to edge ``i``."""
+        src, dst = self.ends(i)
+        return [self.at("base", and_all(b0), 0, src), self.at("P", p0, 0, src), *self.step(i),
+                self.at("base", and_all(b1), 1, dst), z3.Not(self.at("P", p1, 1, dst))]
+
+
+class Simulation:
+    """The lemmas and the concrete check of the module docstring, for the groups of ``mem``
+    (:class:`.cert_cases.Members`) over the unrolling ``u``; ``moves(state)`` the concrete successors."""
+
+    def __init__(self, u, mem, edges: EdgeSteps, disc, res, pol, unread, p1, moves, deadline) -> None:
+        self.u, self.mem, self.edges, self.moves, self.deadline = u, mem, edges, moves, deadline
+        self.system = u.system
+        self.disc, self.res, self.pol = disc, res, pol
+        lay = u.system.layout
+        written = set(u.written)
+        self.fresh_cells = [(name, i) for (name, i), _ in res] + [
+            (d.name, i) for d in lay.decls if d.name in unread and d.name in written for i in range(d.size)]
+        self.p1 = p1
+        self._p_eval: dict = {}
+        self.stats = {"lemma_queries": 0, "lemma_failed": 0, "concrete_states": 0}
+
+    def _fresh(self, tag: str, j: int) -> dict:
+        """``(name, index) -> term``: fresh constants for the resources and unread cells at step ``j``."""
+        lay = self.system.layout
+        out = {}
+        for name, i in self.fresh_cells:
+            d = lay[name].decl
+            full = f"@sim{tag}:{name}[{i}]@{j}"
+            out[(name, i)] = z3.Bool(full) if d.is_bool else z3.Int(full)
+        return out
+
+    def _ranges(self, terms: dict) -> list:
+        lay = self.system.layout
+        out = []
+        for (name, _), t in terms.items():
+            d = lay[name].decl
+            if d.is_bool:
+                continue
+            if d.lo is not None:
+                out.append(t >= d.lo)
+            if d.hi is not None:
+                out.append(t <= d.hi)
+        return out
+
+    def _solve(self, cons: list) -> bool:
+        s = case_solver(self.deadline)
+        if s is None:
+            return False
+        self.stats["lemma_queries"] += 1
+        s.add(*cons)
+        ok = s.check() == z3.unsat
+        self.stats["lemma_failed"] += not ok
+        return ok
+
+    def edge_holds(self, i: int) -> bool:
+        """Z3: from ``s`` taking edge ``i`` to ``t`` and ``σ ⪰ s``, ``σ`` takes edge ``i`` (its chain's guards, in
+        the same encoding as the unrolling's) to a state ``⪰ t`` at ``t``'s location."""
+        u, edges = self.u, self.edges
+        src, dst = self.system.edges[i].src, self.system.edges[i].dst
+        if edges.ends(i) != (src, dst):  # the step's own conjuncts must say where it runs (``hyp`` assumes it)
+            return False
+        fresh = self._fresh("s", 0)
+        vals = {name: list(ts) for name, ts in u.state(0).vals.items()}
+        for (name, k), t in fresh.items():
+            vals[name][k] = t
+        st = SymState(vals)
+        cond = []
+        for e in chain(self.system, i):
+            g = SymState(st.vals)
+            cond.append(as_bool(u.enc.expr(e.guard, g)))
+            st = SymState(u.enc.block(e.update, SymState(st.vals)).vals)
+        hyp = [*edges.step(i), u.loc(0) == src, *self._ranges(fresh)]
+        hyp += [self.pol[o] * fresh[c] >= self.pol[o] * u.var(c[0], 0, c[1]) for c, o in self.res]
+        after = [u.loc(1) == dst] + [st.vals[name][k] == u.var(name, 1, k) for (name, k), _ in self.disc]
+        after += [self.pol[o] * st.vals[name][k] >= self.pol[o] * u.var(name, 1, k) for (name, k), o in self.res]
+        return self._solve([*hyp, z3.Not(and_all([*cond, *after]))])
+
+    def bound_closed(self, b1: list) -> bool:
+        """Z3: ``P`` at step 1 is closed downwards in ``⪯`` (under ``Base'`` of the lower state)."""
+        u = self.u
+        fresh = self._fresh("y", 1)
+        pairs = [(u.var(name, 1, k), t) for (name, k), t in fresh.items()]
+        py = z3.substitute(self.p1, *pairs) if pairs else self.p1
+        cons = [*b1, z3.Not(self.p1), py, *self._ranges(fresh)]
+        cons += [self.pol[o] * fresh[c] >= self.pol[o] * u.var(c[0], 1, c[1]) for c, o in self.res]
+        return self._solve(cons)
+
+    def bound_at(self, state) -> bool:
+        """``P`` (step 1's formula, specialised to the state's location) evaluated at the concrete ``state``, as
+        a compiled Python function of it (:func:`compiled`), or where that does not translate, by Z3's
+        simplifier (True only when it gives true)."""
+        loc, values = state
+        fn = self._p_eval.get(loc)
+        if fn is None:
+            f = self.edges.at("P", self.p1, 1, loc)
+            u = self.u
+            lay = self.system.layout
+            slots = {u.loc(1).get_id(): "loc"}
+            for name in u.written:
+                off = lay[name].offset
+                for k, t in enumerate(u.state(1).vals[name]):
+                    slots[t.get_id()] = f"v[{off + k}]"
+            try:
+                fn = compiled(f, slots)
+            except Unsupported:
+                fn = self._simplified(f)
+            self._p_eval[loc] = fn
+        return fn(loc, values) is True
+
+    def _simplified(self, f):
+        """``f`` at a concrete state by substitution and Z3's simplifier."""
+        u = self.u
+        lay = self.system.layout
+
+        def fn(loc, values):
+            pairs = [(u.loc(1), z3.IntVal(loc))]
+            for name in u.written:
+                off = lay[name].offset
+                for k, t in enumerate(u.state(1).vals[name]):
+                    v = values[off + k]
+                    pairs.append((t, z3.BoolVal(bool(v)) if z3.is_bool(t) else z3.IntVal(int(v))))
+            return z3.is_true(z3.simplify(z3.substitute(f, *pairs)))
+
+        return fn
+
+    def in_range(self, state) -> bool:
+        """The concrete ``state``'s resources and unread cells are within their declared ranges."""
+        lay = self.system.layout
+        for name, k in self.fresh_cells:
+            d = lay[name].decl
+            v = state[1][lay[name].offset + k]
+            if not d.is_bool and ((d.lo is not None and v < d.lo) or (d.hi is not None and v > d.hi)):
+                return False
+        return True
+
+    def member(self, state) -> bool:
+        """The concrete ``state`` is in ``M``: its group's rows hold one no worse in every resource."""
+        key = (state[0], tuple(state[1][o] for _, o in self.disc))
+        rows = self.mem.groups.get(key)
+        if rows is None:
+            return False
+        mine = [self.pol[o] * state[1][o] for _, o in self.res]
+        return any(all(a >= b for a, b in zip(r, mine, strict=True)) for r in rows)
+
+    def closes(self, key, bound_ok: bool) -> bool:
+        """Every successor of every state of group ``key``'s antichain is in ``M``, or in ``P`` (``bound_ok``:
+        :meth:`bound_closed` held), by the concrete evaluator; each state within its ranges."""
+        for r in self.mem.groups[key]:
+            st = self.mem.state_of[(key, r)]
+            if not self.in_range(st):
+                return False
+            for _, t in self.moves(st):
+                self.stats["concrete_states"] += 1
+                if not self.member(t) and not (bound_ok and self.in_range(t) and self.bound_at(t)):
+                    return False
+        return True
+
+
+class Unsupported(Exception):
+    """A Z3 term :func:`compiled` does not translate (the caller then evaluates it with Z3, or not at all)."""
+
+
+_BINARY = {z3.Z3_OP_LE: "<=", z3.Z3_OP_GE: ">=", z3.Z3_OP_LT: "<", z3.Z3_OP_GT: ">", z3.Z3_OP_EQ: "=="}
+_NARY = {z3.Z3_OP_ADD: " + ", z3.Z3_OP_MUL: " * ", z3.Z3_OP_SUB: " - ", z3.Z3_OP_AND: " and ", z3.Z3_OP_OR: " or "}
+
+
+def compiled(f: z3.ExprRef, slots: dict):
+    """``f`` (Booleans and integers: ``and or not => ite = distinct <= < >= > + - * unary-`` and numerals over
+    the constants of ``slots``, a map from a constant's id to the Python expression of its value, e.g.
+    ``"v[3]"``) as a Python function of ``(loc, v)`` with Z3's value; :class:`Unsupported` for anything else."""
+    lines: list[str] = []
+    names: dict[int, str] = {}
+
+    def go(e) -> str:
+        k = e.get_id()
+        hit = names.get(k)
+        if hit is not None:
+            return hit
+        op = e.decl().kind()
+        if z3.is_int_value(e):
+            out = str(e.as_long())
+        elif z3.is_true(e) or z3.is_false(e):
+            out = str(z3.is_true(e))
+        elif op == z3.Z3_OP_UNINTERPRETED and e.num_args() == 0:
+            if k not in slots:
+                raise Unsupported(f"free constant {e}")
+            out = slots[k]
+        else:
+            args = [go(c) for c in e.children()]
+            if op in _BINARY and len(args) == 2:
+                out = f"({args[0]} {_BINARY[op]} {args[1]})"
+            elif op in _NARY and args:
+                out = "(" + _NARY[op].join(args) + ")"
+            elif op == z3.Z3_OP_NOT:
+                out = f"(not {args[0]})"
+            elif op == z3.Z3_OP_UMINUS:
+                out = f"(-{args[0]})"
+            elif op == z3.Z3_OP_ITE:
+                out = f"({args[1]} if {args[0]} else {args[2]})"
+            elif op == z3.Z3_OP_IMPLIES:
+                out = f"((not {args[0]}) or {args[1]})"
+            elif op == z3.Z3_OP_DISTINCT:
+                out = "(len({" + ", ".join(args) + "}) == " + str(len(args)) + ")"
+            else:
+                raise Unsupported(f"operator {e.decl().name()}")
+        if len(out) > 24:  # shared subterms once, as locals
+            name = f"t{len(lines)}"
+            lines.append(f"    {name} = {out}")
+            out = name
+        names[k] = out
+        return out
+
+    result = go(f)
+    src = "def f(loc, v):\n" + "\n".join(lines) + f"\n    return {result}\n"
+    scope: dict = {}
+    exec(compile(src, "<cert_edges.compiled>", "exec"), scope)  # noqa: S102 - our own straight-line code
+    return scope["f"]
