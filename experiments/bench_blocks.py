@@ -16,7 +16,9 @@ without the window-dominance hook, :mod:`gravitas_smt.encode.block_dominance`), 
 ``loop`` (``once`` without the certificate of :mod:`gravitas_smt.encode.certificate`: the ``Λ > best``
 loop over the unrolling, the default before it), ``arcs`` (``loop`` with the arc relaxation of
 :mod:`gravitas_smt.encode.arcs`), ``mono`` (``once`` with the certificate's checks as one query each, as
-before their case split: ``certificate.SPLIT_STEP`` false). Each check runs in a fresh process (no
+before their case split: ``certificate.SPLIT_STEP`` false), ``percase`` (``once`` with the bound's cases on the
+unspecialised relation and every group of R by its own query, as before :mod:`gravitas_smt.encode.cert_edges`:
+``cert_cases.EDGE_CASES`` and ``SIMULATION`` false). Each check runs in a fresh process (no
 shared Z3 state or template cache), under ``--timeout`` seconds.
 
     python experiments/bench_blocks.py [--timeout 60] [--pipeline 4,6,8] [--seeds 0,1,2] [--only NAME]
@@ -54,9 +56,11 @@ VARIANTS = {"off": {"blocks": False, "at_once": False}, "deep": {"blocks": True,
             "nobound": {"blocks": True, "at_once": True, "prune": False},
             "arcs": {"blocks": True, "at_once": True, "arcs": True, "certificate": False},
             "loop": {"blocks": True, "at_once": True, "certificate": False},
-            "mono": {"blocks": True, "at_once": True}}
-#: variant -> module options of encode/certificate set in the child
-CERT_OPTIONS = {"mono": {"SPLIT_STEP": False}}
+            "mono": {"blocks": True, "at_once": True},
+            "percase": {"blocks": True, "at_once": True}}
+#: variant -> module options of encode/certificate (``"cert_cases.NAME"``: of encode/cert_cases) set in the child
+CERT_OPTIONS = {"mono": {"SPLIT_STEP": False},
+                "percase": {"cert_cases.EDGE_CASES": False, "cert_cases.SIMULATION": False}}
 
 
 def _one(path: str, index: int, variant: str, timeout: float) -> dict:
@@ -66,12 +70,13 @@ def _one(path: str, index: int, variant: str, timeout: float) -> dict:
     from gravitas_smt.csp import load_model
     from gravitas_smt.csp.compile import build_system
     from gravitas_smt.csp.semantics import resolve_conditions
-    from gravitas_smt.encode import certificate
+    from gravitas_smt.encode import cert_cases, certificate
     from gravitas_smt.encode.blocks import derive
     from gravitas_smt.encode.bmc import bmc_reaches
 
     for name, value in CERT_OPTIONS.get(variant, {}).items():
-        setattr(certificate, name, value)
+        module, _, attr = name.rpartition(".")
+        setattr(cert_cases if module == "cert_cases" else certificate, attr, value)
     model = load_model(path)
     a = model.assertions[index]
     ts = build_system(model, a.process, compiled=True)
