@@ -217,7 +217,7 @@ def by_cases(u, mem: Members, base, pruned, inv, goal, objective, sign: int, opt
         return shared
 
     edges = len(u.system.edges)
-    split = EdgeSteps(u, trans) if EDGE_CASES or SIMULATION else None
+    split = EdgeSteps.of(u) if EDGE_CASES or SIMULATION else None
     for i in range(edges):
         if EDGE_CASES:
             why = closed(split.case(i, b0, p0, b1, p1), [], lambda: [z3.Not(mem.any(1))], solver=case_solver)

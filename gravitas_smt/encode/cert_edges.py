@@ -28,16 +28,17 @@ left to its query, so the verdict is the same either way.
 from __future__ import annotations
 
 import time
+import weakref
 
 import z3
 
-from ..ts.blocks import chain
 from .cert_cases import and_all
-from .z3expr import SymState, as_bool
 
 #: the tactic each specialised case runs: the edge's frame equations substituted away before the search
 #: (``SolverFor("QF_LIA")`` on the same cases: 1.5-2x slower, ``docs/decisions/2026-12-17-certificate-faster.md``)
 TACTIC = ("simplify", "propagate-values", "solve-eqs", "smt")
+#: :meth:`EdgeSteps.of`'s, per unrolling
+_OF: weakref.WeakKeyDictionary = weakref.WeakKeyDictionary()
 
 
 def case_solver(deadline: float | None) -> z3.Solver | None:
@@ -52,7 +53,15 @@ def case_solver(deadline: float | None) -> z3.Solver | None:
 
 
 class EdgeSteps:
-    """``T ∧ takes(0, i)`` per edge ``i`` of ``u``'s step 0 -> 1 (``trans``: ``u.trans(0)``), specialised."""
+    """``T ∧ takes(0, i)`` per edge ``i`` of ``u``'s step 0 -> 1 (``trans``: ``u.trans(0)``), specialised;
+    :meth:`of` the one of an unrolling."""
+
+    @classmethod
+    def of(cls, u) -> EdgeSteps:
+        hit = _OF.get(u)
+        if hit is None:
+            hit = _OF[u] = cls(u, u.trans(0))
+        return hit
 
     def __init__(self, u, trans: list) -> None:
         self.u = u
@@ -104,6 +113,13 @@ class EdgeSteps:
             self._memo[("step", i)] = hit
         return hit
 
+    def own(self, i: int) -> list | None:
+        """Edge ``i``'s implication's body and its own excluded faults (implied by :meth:`step`), None when the
+        step is not of that form."""
+        if i not in self._bodies:
+            return None
+        return [self._bodies[i], *self._guarded.get(i, ())]
+
     def ends(self, i: int) -> tuple[int | None, int | None]:
         """``(loc@0, loc@1)`` as edge ``i``'s own conjuncts fix them (an ``And`` with ``loc@0 == src`` and
         ``loc@1 == dst`` among its arguments), None where they do not."""
@@ -121,22 +137,22 @@ class EdgeSteps:
             hit = self._memo[("ends", i)] = tuple(found)
         return hit
 
-    def at(self, name: str, f: z3.BoolRef, j: int, loc: int | None) -> z3.BoolRef:
-        """``f`` (over step ``j``; ``name`` keys the memo) with ``loc@j`` replaced by ``loc`` and simplified (``f``
-        itself when ``loc`` is None): sound wherever ``loc@j == loc`` holds."""
+    def at(self, f: z3.BoolRef, j: int, loc: int | None) -> z3.BoolRef:
+        """``f`` (over step ``j``) with ``loc@j`` replaced by ``loc`` and simplified (``f`` itself when ``loc`` is
+        None): sound wherever ``loc@j == loc`` holds."""
         if loc is None:
             return f
-        key = (name, j, loc)
+        key = (f.get_id(), j, loc)
         hit = self._memo.get(key)
-        if hit is None:
-            hit = self._memo[key] = z3.simplify(z3.substitute(f, (self.u.loc(j), z3.IntVal(loc))))
-        return hit
+        if hit is None:  # the formula is kept with its specialisation, so that its id is not reused
+            hit = self._memo[key] = (f, z3.simplify(z3.substitute(f, (self.u.loc(j), z3.IntVal(loc)))))
+        return hit[1]
 
     def case(self, i: int, b0: list, p0, b1: list, p1) -> list:
         """``Base ∧ P ∧ T ∧ edge = i ∧ Base' ∧ ¬P'`` specialised to edge ``i``."""
         src, dst = self.ends(i)
-        return [self.at("base", and_all(b0), 0, src), self.at("P", p0, 0, src), *self.step(i),
-                self.at("base", and_all(b1), 1, dst), z3.Not(self.at("P", p1, 1, dst))]
+        return [self.at(and_all(b0), 0, src), self.at(p0, 0, src), *self.step(i),
+                self.at(and_all(b1), 1, dst), z3.Not(self.at(p1, 1, dst))]
 
 
 class Simulation:
@@ -153,6 +169,9 @@ class Simulation:
             (d.name, i) for d in lay.decls if d.name in unread and d.name in written for i in range(d.size)]
         self.p1 = p1
         self._p_eval: dict = {}
+        self._after = None
+        self._sigma = self._fresh("s", 0)  # σ's resources and unread cells; the rest are s's own terms
+        self._as_sigma = _Renaming([(u.var(name, 0, k), t) for (name, k), t in self._sigma.items()])
         self.stats = {"lemma_queries": 0, "lemma_failed": 0, "concrete_states": 0}
 
     def _fresh(self, tag: str, j: int) -> dict:
@@ -189,27 +208,47 @@ class Simulation:
         return ok
 
     def edge_holds(self, i: int) -> bool:
-        """Z3: from ``s`` taking edge ``i`` to ``t`` and ``σ ⪰ s``, ``σ`` takes edge ``i`` (its chain's guards, in
-        the same encoding as the unrolling's) to a state ``⪰ t`` at ``t``'s location."""
+        """Z3: from ``s`` taking edge ``i`` to ``t`` and ``σ ⪰ s``, ``σ`` takes edge ``i`` to a state ``⪰ t`` at
+        ``t``'s location. ``σ``'s step is the unrolling's own: edge ``i``'s guards and next-state terms (its
+        implication's ``post == term`` conjuncts) with ``s``'s resources and unread cells renamed to ``σ``'s;
+        an edge whose step is not of that form is not simulated (its groups keep their queries)."""
         u, edges = self.u, self.edges
         src, dst = self.system.edges[i].src, self.system.edges[i].dst
-        if edges.ends(i) != (src, dst):  # the step's own conjuncts must say where it runs (``hyp`` assumes it)
+        own = edges.own(i)
+        if own is None or edges.ends(i) != (src, dst):  # the step's own conjuncts say where it runs (``hyp``)
             return False
-        fresh = self._fresh("s", 0)
-        vals = {name: list(ts) for name, ts in u.state(0).vals.items()}
-        for (name, k), t in fresh.items():
-            vals[name][k] = t
-        st = SymState(vals)
+        post_of = {u.var(name, 1, k).get_id(): (name, k) for name in u.written
+                   for k in range(len(u.state(1).vals[name]))}
+        if self._after is None:  # a term that mentions step 1 changes under this renaming
+            terms = [u.loc(1)] + [t for name in u.written for t in u.state(1).vals[name]]
+            self._after = _Renaming([(t, z3.FreshConst(t.sort(), "@sim")) for t in terms])
+
+        def mentions(t) -> bool:
+            return not self._after(t).eq(t)
+
+        post: dict = {}
         cond = []
-        for e in chain(self.system, i):
-            g = SymState(st.vals)
-            cond.append(as_bool(u.enc.expr(e.guard, g)))
-            st = SymState(u.enc.block(e.update, SymState(st.vals)).vals)
-        hyp = [*edges.step(i), u.loc(0) == src, *self._ranges(fresh)]
+        for c in own[0].children() if z3.is_and(own[0]) else [own[0]]:
+            if z3.is_eq(c) and (c.arg(0).eq(u.loc(1)) or c.arg(1).eq(u.loc(1))):
+                continue  # ``loc@1 == dst``: the lemma asks for it again
+            if z3.is_eq(c):
+                k = next((k for k in (0, 1) if c.arg(k).get_id() in post_of), None)
+                if k is not None and post_of[c.arg(k).get_id()] not in post:
+                    post[post_of[c.arg(k).get_id()]] = c.arg(1 - k)
+                    continue
+            cond.append(c)
+        # the guards and the next-state terms must be about the state the step starts from
+        if len(post) != len(post_of) or mentions(and_all([*cond, *(t == t for t in post.values())])):
+            return False
+        fresh = self._sigma
+        as_sigma = self._as_sigma
+
+        hyp = [*own, u.loc(0) == src, *self._ranges(fresh)]
         hyp += [self.pol[o] * fresh[c] >= self.pol[o] * u.var(c[0], 0, c[1]) for c, o in self.res]
-        after = [u.loc(1) == dst] + [st.vals[name][k] == u.var(name, 1, k) for (name, k), _ in self.disc]
-        after += [self.pol[o] * st.vals[name][k] >= self.pol[o] * u.var(name, 1, k) for (name, k), o in self.res]
-        return self._solve([*hyp, z3.Not(and_all([*cond, *after]))])
+        after = [as_sigma(c) for c in cond] + [u.loc(1) == dst]
+        after += [as_sigma(post[c]) == u.var(c[0], 1, c[1]) for c, _ in self.disc]
+        after += [self.pol[o] * as_sigma(post[c]) >= self.pol[o] * u.var(c[0], 1, c[1]) for c, o in self.res]
+        return self._solve([*hyp, z3.Not(and_all(after))])
 
     def bound_closed(self, b1: list) -> bool:
         """Z3: ``P`` at step 1 is closed downwards in ``⪯`` (under ``Base'`` of the lower state)."""
@@ -228,7 +267,7 @@ class Simulation:
         loc, values = state
         fn = self._p_eval.get(loc)
         if fn is None:
-            f = self.edges.at("P", self.p1, 1, loc)
+            f = self.edges.at(self.p1, 1, loc)
             u = self.u
             lay = self.system.layout
             slots = {u.loc(1).get_id(): "loc"}
@@ -290,6 +329,22 @@ class Simulation:
                 if not self.member(t) and not (bound_ok and self.in_range(t) and self.bound_at(t)):
                     return False
         return True
+
+
+class _Renaming:
+    """``z3.substitute`` with fixed pairs converted once (the Python wrapper checks every pair per call)."""
+
+    def __init__(self, pairs: list) -> None:
+        self.n = len(pairs)
+        self.frm = (z3.Ast * self.n)(*(a.as_ast() for a, _ in pairs))
+        self.to = (z3.Ast * self.n)(*(b.as_ast() for _, b in pairs))
+        self.keep = pairs  # the Python objects own the references the arrays point to
+
+    def __call__(self, e):
+        if not self.n:
+            return e
+        ctx = e.ctx
+        return z3.z3._to_expr_ref(z3.Z3_substitute(ctx.ref(), e.as_ast(), self.n, self.frm, self.to), ctx)
 
 
 class Unsupported(Exception):

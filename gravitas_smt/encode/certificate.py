@@ -408,6 +408,7 @@ def prove(system, gb, goal, objective, opt: int, inside: list, resources, deadli
         stats["failed"] = f"{stats_groups[1]} states in the invariant, more than {MAX_PROOF_STATES}"
         return False, stats
     stats["checks"] = ["faults", "initial", "goal", "step"]
+    t_floor = time.process_time()
     fault = u.fault(0)
     if not z3.is_false(fault):  # a faulty step from the base: conjoin a floor of the objective, if one is found
         s = solver_until(deadline)
@@ -418,6 +419,7 @@ def prove(system, gb, goal, objective, opt: int, inside: list, resources, deadli
                 if f is not None:
                     lifted.append(f)
                     stats["floor"] = f"{f.q}·{'' if sign > 0 else '-'}objective - {f.p}·{f.name} >= {f.k}"
+    stats["floor_seconds"] = round(time.process_time() - t_floor, 3)
     if SPLIT_STEP if split is None else split:
         closures = Closures(getattr(system, "original", system).env)
         mem = Members(u, disc, res, pol, groups, state_of, lambda st: _moves(system, st, closures), successors)
