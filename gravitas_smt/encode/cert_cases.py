@@ -2,7 +2,9 @@
 
 :class:`Members` builds R's groups as flat formulas at steps 0 and 1 from
 shared atoms; :func:`by_cases` runs the checks, each case on a fresh solver or
-in a frame of an incremental one, and says which failed.
+in a frame of an incremental one, and says which failed; the bound's cases per
+edge and R's groups go through :mod:`.cert_edges` first (:data:`EDGE_CASES`,
+:data:`SIMULATION`).
 """
 
 from __future__ import annotations

@@ -60,6 +60,12 @@ query searched all of ``Inv`` against all of ``¬Inv'``; one incremental
 solver per location holds ``Base ∧ T ∧ Base' ∧ ¬P' ∧ loc = l`` and takes one
 group per frame (fresh solvers per case, or groups batched in one
 disjunction, measured slower: ``docs/decisions/2026-12-17-certificate-split.md``).
+Faster still (:mod:`.cert_edges`, ``docs/decisions/2026-12-17-certificate-faster.md``):
+the bound's case (2) per edge on the relation specialised to that edge and its
+two locations; and the groups' cases (3) without a query each, by a
+simulation Z3 proves once per edge (a state that dominates another takes the
+same edge to a state that dominates its successor) and a check of the
+antichain's concrete successors; a group it does not close keeps its query.
 
 Why a certificate at all: the step-indexed encoding proves the optimum of the pipeline family with
 tens of thousands of conflicts, relearning the same facts at every step
