@@ -60,6 +60,12 @@ query searched all of ``Inv`` against all of ``¬Inv'``; one incremental
 solver per location holds ``Base ∧ T ∧ Base' ∧ ¬P' ∧ loc = l`` and takes one
 group per frame (fresh solvers per case, or groups batched in one
 disjunction, measured slower: ``docs/decisions/2026-12-17-certificate-split.md``).
+Faster still (:mod:`.cert_edges`, ``docs/decisions/2026-12-17-certificate-faster.md``):
+the bound's case (2) per edge on the relation specialised to that edge and its
+two locations; and the groups' cases (3) without a query each, by a
+simulation Z3 proves once per edge (a state that dominates another takes the
+same edge to a state that dominates its successor) and a check of the
+antichain's concrete successors; a group it does not close keeps its query.
 
 Why a certificate at all: the step-indexed encoding proves the optimum of the pipeline family with
 tens of thousands of conflicts, relearning the same facts at every step
@@ -408,6 +414,7 @@ def prove(system, gb, goal, objective, opt: int, inside: list, resources, deadli
         stats["failed"] = f"{stats_groups[1]} states in the invariant, more than {MAX_PROOF_STATES}"
         return False, stats
     stats["checks"] = ["faults", "initial", "goal", "step"]
+    t_floor = time.process_time()
     fault = u.fault(0)
     if not z3.is_false(fault):  # a faulty step from the base: conjoin a floor of the objective, if one is found
         s = solver_until(deadline)
@@ -418,6 +425,7 @@ def prove(system, gb, goal, objective, opt: int, inside: list, resources, deadli
                 if f is not None:
                     lifted.append(f)
                     stats["floor"] = f"{f.q}·{'' if sign > 0 else '-'}objective - {f.p}·{f.name} >= {f.k}"
+    stats["floor_seconds"] = round(time.process_time() - t_floor, 3)
     if SPLIT_STEP if split is None else split:
         closures = Closures(getattr(system, "original", system).env)
         mem = Members(u, disc, res, pol, groups, state_of, lambda st: _moves(system, st, closures), successors)
@@ -427,7 +435,8 @@ def prove(system, gb, goal, objective, opt: int, inside: list, resources, deadli
         def flat(j: int) -> z3.BoolRef:  # inv(j) with M as the disjunction of the groups, not a trie
             return and_all([*base(j), or_any([mem.any(j), pruned(j)])])
 
-        ok = by_cases(u, mem, base, pruned, flat, goal, objective, sign, opt, start, deadline, stats)
+        ok = by_cases(u, mem, base, pruned, flat, goal, objective, sign, opt, start, deadline, stats,
+                      (disc, res, pol, unread))
         stats["variables"] = len(u.pool)
         return ok, stats
     t0 = time.process_time()
