@@ -18,6 +18,7 @@ from gravitas_smt.lang.interp import evaluate
 from gravitas_smt.result import Verdict
 from gravitas_smt.ts.replay import replay
 from gravitas_smt.ts.system import Edge, Location, TransitionSystem
+from tests._twins import slow_twin
 
 from .test_unroll import ENV, LAYOUT, edges
 
@@ -84,13 +85,7 @@ def test_random_systems_agree(relaxed, at_once, es, goal, sense):
                                 at_once=at_once)
 
 
-@pytest.mark.slow
-@pytest.mark.parametrize(("relaxed", "at_once"), [(True, True), pytest.param(True, False, marks=pytest.mark.slow),
-                                                 (False, False)])
-@settings(max_examples=40, deadline=None)
-@given(st.lists(edges, min_size=1, max_size=4), goals, st.sampled_from([None, "max", "min"]))
-def test_random_systems_agree_many(relaxed, at_once, es, goal, sense):
-    test_random_systems_agree.hypothesis.inner_test(relaxed, at_once, es, goal, sense)
+test_random_systems_agree_many = slow_twin(test_random_systems_agree, max_examples=40)
 
 
 def assert_agrees_with_explicit(ts, goal, obj, sense, **options):

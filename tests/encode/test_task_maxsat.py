@@ -16,6 +16,7 @@ from gravitas_smt.gtn.semantics import reachable
 from gravitas_smt.gtn_plan import plan_gtn
 from gravitas_smt.lang.decl import VarDecl
 from gravitas_smt.result import Status
+from tests._twins import slow_twin
 from tests.gtn.pipeline_oracle import family
 from tests.gtn.pipeline_oracle import optimum as oracle
 from tests.gtn.test_roundtrip import gtns
@@ -108,11 +109,9 @@ def test_maxsat_agrees_with_smt_and_the_semantics_quick(g):
     _check_random(g)
 
 
-@pytest.mark.slow
-@settings(max_examples=80, deadline=None, suppress_health_check=[HealthCheck.too_slow, HealthCheck.filter_too_much])
-@given(gtns())
-def test_maxsat_agrees_with_smt_and_the_semantics(g):
-    _check_random(g)
+test_maxsat_agrees_with_smt_and_the_semantics = slow_twin(
+    test_maxsat_agrees_with_smt_and_the_semantics_quick, max_examples=80,
+    name="test_maxsat_agrees_with_smt_and_the_semantics")
 
 
 # ---------------------------------------------------------------- resets, productions, faults
