@@ -35,15 +35,19 @@ EDGE_CASES = True
 SIMULATION = True
 
 
-def solver_until(deadline: float | None) -> z3.Solver | None:
-    """A QF_LIA solver limited to the time left, None when none is."""
-    s = z3.SolverFor("QF_LIA")
+def limited(s: z3.Solver, deadline: float | None) -> z3.Solver | None:
+    """``s`` limited to the time left before ``deadline``, None when none is."""
     if deadline is not None:
         left = deadline - time.monotonic()
         if left <= 0:
             return None
         s.set("timeout", max(1, int(left * 1000)))
     return s
+
+
+def solver_until(deadline: float | None) -> z3.Solver | None:
+    """A QF_LIA solver limited to the time left, None when none is."""
+    return limited(z3.SolverFor("QF_LIA"), deadline)
 
 
 def why_not(s: z3.Solver, r) -> str:

@@ -27,12 +27,11 @@ left to its query, so the verdict is the same either way.
 
 from __future__ import annotations
 
-import time
 import weakref
 
 import z3
 
-from .cert_cases import and_all
+from .cert_cases import and_all, limited
 
 #: the tactic each specialised case runs: the edge's frame equations substituted away before the search
 #: (``SolverFor("QF_LIA")`` on the same cases: 1.5-2x slower, ``docs/decisions/2026-12-17-certificate-faster.md``)
@@ -43,13 +42,7 @@ _OF: weakref.WeakKeyDictionary = weakref.WeakKeyDictionary()
 
 def case_solver(deadline: float | None) -> z3.Solver | None:
     """A solver for one specialised case (:data:`TACTIC`), limited to the time left; None when none is."""
-    s = z3.Then(*TACTIC).solver()
-    if deadline is not None:
-        left = deadline - time.monotonic()
-        if left <= 0:
-            return None
-        s.set("timeout", max(1, int(left * 1000)))
-    return s
+    return limited(z3.Then(*TACTIC).solver(), deadline)
 
 
 class EdgeSteps:

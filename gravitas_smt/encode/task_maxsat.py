@@ -857,14 +857,7 @@ class TaskMaxSAT:
         cnf.add(conf0)
         cnf.card(conf0, 1)
         for j in (0, 1):
-            for o, vals in self.cells.domain.items():
-                if len(vals) > 2:
-                    lits = [one.cell(o, j, v) for v in vals]
-                    cnf.add(lits)
-                    cnf.card(lits, 1)
-            for r in self.resources:
-                for x in range(1, self.top[r]):
-                    cnf.add([_neg(one.at_least(r, j, x + 1)), one.at_least(r, j, x)])
+            one._state_clauses(j)
         nxt, used = one._step(0, conf0, True, {})
         #: "a task fires" (false: the state stays, which a check of a single state assumes)
         one.used0 = used
@@ -880,23 +873,26 @@ class TaskMaxSAT:
     def _cube(self, cube: dict, j: int) -> list:
         return [self.cell(o, j, v) for o, v in cube.items()]
 
+    def _state_clauses(self, j: int) -> None:
+        """Step ``j``'s cells one-hot (those of more than two values) and its resources order-encoded."""
+        for o, vals in self.cells.domain.items():
+            if len(vals) > 2:
+                lits = [self.cell(o, j, v) for v in vals]
+                self.cnf.add(lits)
+                self.cnf.card(lits, 1)
+        for r in self.resources:
+            for x in range(1, self.top[r]):
+                self.cnf.add([_neg(self.at_least(r, j, x + 1)), self.at_least(r, j, x)])
+
     def _encode(self, goal_leaves) -> None:
         cnf = _Clauses()
         self.cnf = cnf
         prob, aut = self.prob, self.prob.automaton
         H = prob.horizon
         self.H = H
-        dom = self.cells.domain
         # one-hot cells and order-encoded resources, steps 1..H
         for j in range(1, H + 1):
-            for o, vals in dom.items():
-                if len(vals) > 2:
-                    lits = [self.cell(o, j, v) for v in vals]
-                    cnf.add(lits)
-                    cnf.card(lits, 1)
-            for r in self.resources:
-                for x in range(1, self.top[r]):
-                    cnf.add([_neg(self.at_least(r, j, x + 1)), self.at_least(r, j, x)])
+            self._state_clauses(j)
         for clause in self.invariants:
             for j in range(1, H + 1):
                 cnf.add([self._lit(a, j) for a in clause])

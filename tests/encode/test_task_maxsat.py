@@ -297,7 +297,8 @@ def test_a_time_limit_answers_the_best_model_so_far_as_feasible(monkeypatch):
     g = family.pipeline(3, 0)
     best, proven, st = TaskMaxSAT(task_problem(g)).solve(timeout=3)
     assert best is not None and not proven and st["models"] == 1
-    r = plan_gtn(g, "maxsat", timeout=3)  # replayed by plan_gtn
+    # the linear search alone: the certificate's search would hand it the optimum, which one unsat call proves
+    r = plan_gtn(g, "maxsat", timeout=3, search=False)  # replayed by plan_gtn
     assert r.status is Status.FEASIBLE and "not proven" in r.reason
     assert r.lambda_ <= oracle(family.instance(3, 0))[0]
 
