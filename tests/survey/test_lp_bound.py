@@ -181,16 +181,21 @@ def test_with_the_lp_from_the_first_round_equals_the_oracle(monkeypatch, level):
     assert used >= 10
 
 
-@pytest.mark.slow
-@pytest.mark.parametrize("level,n", [(1, 5), (1, 6), (2, 3), (2, 4)])
-def test_with_the_lp_many_missions_equal_the_oracle(monkeypatch, level, n):
+def _lp_from_the_first_round_equals_the_oracle(monkeypatch, level, n, seeds, **options):
+    """The labels engine with the LP (and node LPs) from its first round, against the oracle on random missions."""
     monkeypatch.setattr(labels, "FIRST_LABELS", 1)
     monkeypatch.setattr(labels, "LP_ROUND", 0)
     monkeypatch.setattr(labels, "NODE_LP_ROUND", 0)
-    for seed in range(2200, 2230):
+    for seed in seeds:
         m = random_mission(seed, n)
-        r = planning.plan(m, level, engine="labels")
+        r = planning.plan(m, level, engine="labels", **options)
         assert (r.status.value, r.lambda_) == oracle(m, level)[:2], (seed, level)
+
+
+@pytest.mark.slow
+@pytest.mark.parametrize("level,n", [(1, 5), (1, 6), (2, 3), (2, 4)])
+def test_with_the_lp_many_missions_equal_the_oracle(monkeypatch, level, n):
+    _lp_from_the_first_round_equals_the_oracle(monkeypatch, level, n, range(2200, 2230))
 
 
 def _node_violations(s: LabelSearch, lp: LPBound, depth: int = 2) -> tuple[int, list]:
@@ -222,7 +227,7 @@ def _node_violations(s: LabelSearch, lp: LPBound, depth: int = 2) -> tuple[int, 
             if min(bounds) + labels.LP_MARGIN < best:
                 bad.append((prefix, path, best, bounds))
         # the best plan through the prefix takes only kept moves after it
-        if not _best_through(s, prefix, pdone, pq, lambda p, n: ok[nlp.col[(p, n)]]) == pbest:
+        if _best_through(s, prefix, pdone, pq, lambda p, n: ok[nlp.col[(p, n)]]) != pbest:
             bad.append((prefix, "open_moves dropped the best plan", pbest))
     return checked, bad
 
@@ -299,13 +304,7 @@ def test_with_node_lps_from_the_first_round_equals_the_oracle(monkeypatch, level
 @pytest.mark.slow
 @pytest.mark.parametrize("level,n", [(1, 6), (1, 7), (2, 4)])
 def test_with_node_lps_many_missions_equal_the_oracle(monkeypatch, level, n):
-    monkeypatch.setattr(labels, "FIRST_LABELS", 1)
-    monkeypatch.setattr(labels, "LP_ROUND", 0)
-    monkeypatch.setattr(labels, "NODE_LP_ROUND", 0)
-    for seed in range(2400, 2430):
-        m = random_mission(seed, n)
-        r = planning.plan(m, level, engine="labels", node_depth=8, node_energy=0.0)
-        assert (r.status.value, r.lambda_) == oracle(m, level)[:2], (seed, level)
+    _lp_from_the_first_round_equals_the_oracle(monkeypatch, level, n, range(2400, 2430), node_depth=8, node_energy=0.0)
 
 
 @pytest.mark.slow
