@@ -217,12 +217,7 @@ def certify_gtn(gtn: GTN, deadline: float | None = None) -> GtnCertificate | str
     c, system, ts = mc.certificate, mc.system, mc.query.ts
     if isinstance(c, str):
         return c
-    full = names.tasks_of(c.trace)
-    plan = _trimmed(gtn, full, c.value)
-    rp = replay_gtn(gtn, plan)
-    if plan != full and not (rp.ok and rp.lambda_ == c.value):  # the hierarchy does not stop there: as found
-        plan = full
-        rp = replay_gtn(gtn, plan)
+    plan, rp = _replayed_run(gtn, names.tasks_of(c.trace), c.value)
     if not rp.ok or rp.lambda_ != c.value:
         raise InternalError(f"the certificate's run does not replay with Λ {c.value}: "
                             f"{rp.reason or f'Λ {rp.lambda_}'} (step {rp.failed_at})")
@@ -230,6 +225,16 @@ def certify_gtn(gtn: GTN, deadline: float | None = None) -> GtnCertificate | str
     if system is not ts:
         stats |= {"block_edges": len(system.edges), "eliminated_locations": len(system.eliminated)}
     return GtnCertificate(plan, c.value, c.proven, stats)
+
+
+def _replayed_run(gtn: GTN, full: tuple[str, ...], value: int):
+    """A search's run ``full`` (task names) cut after its goal (:func:`_trimmed`) where the cut run still replays
+    with Λ ``value``, else whole (the hierarchy does not stop there), and its replay: ``(plan, replay)``."""
+    plan = _trimmed(gtn, full, value)
+    rp = replay_gtn(gtn, plan)
+    if plan != full and not (rp.ok and rp.lambda_ == value):
+        plan, rp = full, replay_gtn(gtn, full)
+    return plan, rp
 
 
 def _trimmed(gtn: GTN, tasks: tuple[str, ...], value: int) -> tuple[str, ...]:
@@ -495,10 +500,7 @@ def _maxsat_proposal(gtn: GTN, deadline: float | None):
         full = names.tasks_of(prop.trace)
     except KeyError as exc:
         return f"the search's run has an event of no task: {exc}"
-    plan = _trimmed(gtn, full, prop.opt)
-    rp = replay_gtn(gtn, plan)
-    if plan != full and not (rp.ok and rp.lambda_ == prop.opt):
-        plan, rp = full, replay_gtn(gtn, full)
+    plan, rp = _replayed_run(gtn, full, prop.opt)
     if not rp.ok or rp.lambda_ != prop.opt:
         return f"the search's run does not replay with Λ {prop.opt}: {rp.reason or f'Λ {rp.lambda_}'}"
     return prop, names, plan
