@@ -44,6 +44,7 @@ from typing import TYPE_CHECKING
 
 from ..deadline import NEVER, Deadline
 from ..mission.tables import START
+from .smt import _or  # the encoding's own SMT-LIB term helper (smt imports this module only when it runs)
 from .walk_bound import NO, WalkBound
 
 if TYPE_CHECKING:
@@ -64,10 +65,6 @@ class PrefixTree:
 
 def _lit(j: int, n: int) -> str:
     return f"x{j}_{n}"
-
-
-def _or(xs: list[str]) -> str:
-    return "false" if not xs else xs[0] if len(xs) == 1 else f"(or {' '.join(xs)})"
 
 
 def prefix_tree(s: LabelSearch, wb: WalkBound | None, lower: int, horizon: int, budget: int,
@@ -144,7 +141,7 @@ def skeleton_text(horizon: int, options: int, tree: PrefixTree) -> str:
     for j in range(horizon):
         xs = [_lit(j, n) for n in range(options)]
         decls += [f"(declare-const {v} Bool)" for v in xs] + [f"(declare-const used{j} Bool)"]
-        A.append(f"(= used{j} {'(or ' + ' '.join(xs) + ')' if len(xs) > 1 else xs[0] if xs else 'false'})")
+        A.append(f"(= used{j} {_or(xs)})")
         if len(xs) > 1:
             A.append(f"((_ at-most 1) {' '.join(xs)})")
         if j > 0:
