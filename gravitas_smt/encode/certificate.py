@@ -468,18 +468,30 @@ def prove(system, gb, goal, objective, opt: int, inside: list, resources, deadli
     return True, stats
 
 
+def best_first(system, gb, goal, objective, deadline: float | None, *, knapsack: bool = True,
+               successors: dict | None = None):
+    """:func:`search` set up as :func:`certify` runs it (the resources of :func:`~gravitas_smt.ts.resources.analyse`,
+    the :class:`Knapsack` unless ``knapsack`` is false): ``(found, knapsack, resources)``, or why not (a step the
+    interpreter rejects: the caller's fault check reports it)."""
+    resources = analyse(getattr(system, "original", system), goal, objective, "max" if gb.sign > 0 else "min")
+    try:
+        knap = _knapsack(system, gb, goal, objective) if knapsack else None
+        found = search(system, gb, goal, objective, deadline, resources.resources, knap, successors,
+                       resources.unread)
+    except GravitasError as exc:
+        return f"the search met an error: {exc}"
+    return found, knap, resources
+
+
 def certify(system, gb, goal, objective, deadline: float | None = None) -> Certificate | str:
     """The optimum proven by an inductive invariant (module docstring), the best run found when the proof fails or
     the search stops early (``proven`` false, ``stats["failed"]`` says why), or why there is neither."""
     t0 = time.process_time()
-    resources = analyse(getattr(system, "original", system), goal, objective, "max" if gb.sign > 0 else "min")
-    try:
-        knap = _knapsack(system, gb, goal, objective)
-        successors: dict = {}
-        found = search(system, gb, goal, objective, deadline, resources.resources, knap, successors,
-                       resources.unread)
-    except GravitasError as exc:  # a step the interpreter rejects: the caller's fault check reports it
-        return f"the search met an error: {exc}"
+    successors: dict = {}
+    ran = best_first(system, gb, goal, objective, deadline, successors=successors)
+    if isinstance(ran, str):
+        return ran
+    found, knap, resources = ran
     if isinstance(found, str):
         return found
     if isinstance(found, Stopped):  # no proof, but a run: the caller's incumbent (replayed before it is shown)

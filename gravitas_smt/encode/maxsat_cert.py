@@ -49,7 +49,6 @@ import threading
 import time
 from dataclasses import dataclass, field
 
-from ..errors import GravitasError
 from .task_maxsat import TaskMaxSAT, _neg
 
 #: the SAT solver of the checks (a :class:`pysat.solvers.SolverNames` name)
@@ -79,7 +78,6 @@ class Proposal:
 def propose(query, deadline: float | None = None, knapsack: bool = True) -> Proposal | str:
     """The certificate's search (:func:`.certificate.search`) on ``query`` (:func:`.query.compile_query`'s), set up
     as :func:`.certificate.certify` does; a string says why there is no proposal (no bound, no goal met, stopped)."""
-    from ..ts.resources import analyse
     from . import certificate as cert
     from .blocks import derive
     from .potential import gains_bound
@@ -91,13 +89,10 @@ def propose(query, deadline: float | None = None, knapsack: bool = True) -> Prop
     gb = gains_bound(query.ts, query.objective, query.goal, query.sense)
     if isinstance(gb, str):
         return f"no gains bound: {gb}"
-    res = analyse(getattr(system, "original", system), query.goal, query.objective, query.sense)
-    try:
-        knap = cert._knapsack(system, gb, query.goal, query.objective) if knapsack else None
-        found = cert.search(system, gb, query.goal, query.objective, deadline, res.resources, knap, None,
-                            res.unread)
-    except GravitasError as exc:
-        return f"the search met an error: {exc}"
+    ran = cert.best_first(system, gb, query.goal, query.objective, deadline, knapsack=knapsack)
+    if isinstance(ran, str):
+        return ran
+    found, knap, res = ran
     if isinstance(found, str):
         return found
     if isinstance(found, cert.Stopped):
