@@ -29,6 +29,9 @@ VARIANTS: dict[str, tuple[str, dict]] = {
     # the default's walk-bound prefix tree checked by Z3 off: the search of 2026-12-17 09:44
     # (docs/decisions/2026-12-17-survey-smt-3x.md)
     "smt-nosplit": ("smt", {"split": False}),
+    # the split path before the LP in its tree (a 200 000-label start, one breadth-first tree that keeps the
+    # start's plan): the default of 2026-12-17 13:19 (docs/decisions/2026-12-17-survey-smt-lp-tree.md)
+    "smt-nolp": ("smt", {"tree_lp": False}),
     "labels-nolp": ("labels", {"lp": False}),  # without the LP bound of the walk stage's last round
     # docs/decisions/2026-12-17-labels-warm-lp.md: the LP of the root alone in the walk stage's last round (the
     # search of 2026-12-17 10:00 on HiGHS through highspy); node LPs to depth 6, and to 8 with half the budget left

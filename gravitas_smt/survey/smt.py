@@ -35,7 +35,7 @@ from dataclasses import replace
 import z3
 
 from ..deadline import NEVER, Deadline, TimeUp, solver_time_left
-from ..errors import SolverError
+from ..errors import InternalError, SolverError
 from ..mission.evaluate import evaluate_plan
 from ..mission.spec import Mission
 from ..mission.tables import FINAL, START
@@ -443,6 +443,18 @@ class MissionSMT:
         rep, rend = "report" in true, "rendezvous" in true
         return plan_of(prob, chosen, rep, rend), model.eval(self.lam).as_long()
 
+    def beat(self, q, best, stop: float | None, *assumptions):
+        """The ``Λ > best`` loop: check ``q`` (told to beat ``best`` already, if any) under ``assumptions``
+        until it is not ``sat`` or ``stop`` (a ``time.monotonic()`` reading, None: no limit) has passed,
+        each model decoded and ``q`` told to beat it; ``(best, the last answer)`` (``unknown`` at ``stop``)."""
+        while solver_time_left(q, stop):
+            r = q.check(*assumptions)
+            if r != z3.sat:
+                return best, r
+            best = self.decode(q.model())
+            q.add(self.lam > best[1])
+        return best, z3.unknown
+
     def solve(
         self,
         method: str = "loop",
@@ -480,20 +492,6 @@ class MissionSMT:
                 proven = True  # no plan at all, or none better than the incumbent
         else:
             n_assert = 0
-
-            def step(q, beat: bool) -> bool:
-                """One check of ``q``: False when it is done (``proven`` set on unsat), else ``best`` improved
-                (and with ``beat``, ``q`` told to beat it)."""
-                nonlocal best, proven
-                r = q.check()
-                if r != z3.sat:
-                    proven = r == z3.unsat
-                    return False
-                best = self.decode(q.model())
-                if beat:
-                    q.add(self.lam > best[1])
-                return True
-
             if method == "loop" and quick > 0:
                 # first Z3's plain solver for a moment: it does a short final unsat in half the time of
                 # QF_LIA, which is faster on the long ones (docs/decisions/2026-12-17-survey-smt-targets.md)
@@ -502,8 +500,8 @@ class MissionSMT:
                 if best is not None:
                     q.add(self.lam > best[1])
                 stop = time.monotonic() + quick if deadline is None else min(deadline, time.monotonic() + quick)
-                while solver_time_left(q, stop) and step(q, beat=True):
-                    pass
+                best, r = self.beat(q, best, stop)
+                proven = r == z3.unsat
             # the QF_LIA tactic solver, faster than the default one on this encoding
             # (docs/decisions/2026-12-13-survey-smt-encoding.md)
             s = z3.SolverFor("QF_LIA")
@@ -537,8 +535,15 @@ class MissionSMT:
                         s.pop()
                         break
                     continue
-                if not step(s, beat=method == "loop"):
+                if method == "loop":
+                    best, r = self.beat(s, best, deadline)
+                    proven = r == z3.unsat
                     break
+                r = s.check()  # ``binary`` without a plan yet: its first
+                if r != z3.sat:
+                    proven = r == z3.unsat
+                    break
+                best = self.decode(s.model())
         solve_s = time.process_time() - t0
         stats = Stats(
             engine="smt",
@@ -647,27 +652,63 @@ FRONTIER_MAX = 16
 SPLIT_WALK_STEPS = 20
 #: the same when the first label search has finished (its plan is optimal, the tree small): fewer still
 SMALL_WALK_STEPS = 5
+#: with the LP (``tree_lp``): subgradient steps before the first tree, the prefixes it may look at, the steps
+#: in all before the second tree (with the LP), and that tree's node LPs by level (docs/decisions/2026-12-17-survey-smt-lp-tree.md)
+FIRST_WALK_STEPS = 6
+FIRST_TREE = 3000
+TREE_WALK_STEPS = 20
+TREE_NODE_DEPTH = {1: 8, 2: 3}
 
 
-def _split_solve(prob: DecisionProblem, found, wb: WalkBound | None, deadline: Deadline, budget: int):
+def _split_solve(prob: DecisionProblem, found, wb: WalkBound | None, deadline: Deadline, budget: int,
+                 lp: bool = False):
     """``split``: the walk bound's prefix tree checked by Z3, then Z3 below each prefix it left open.
 
-    Returns ``(PlanResult or None, extra)``: ``None`` when the tree's check is not ``unsat`` or it
+    Returns ``(PlanResult or None, extra, the best plan so far)``: ``None`` when the tree's check is not ``unsat`` or it
     left more than :data:`FRONTIER_MAX` prefixes open (the caller then runs the whole search).
     The proof is Z3's: ``unsat`` of the tree's clauses with the step structure
-    (:func:`~.walk_tree.skeleton_text`: every plan better than the incumbent is matched by one
-    below a frontier prefix), and ``unsat`` of the whole encoding with ``Λ > best`` under each
+    (:func:`~.walk_tree.skeleton_text`: every plan better than the tree's ``lower`` is matched by
+    one below a frontier prefix), and ``unsat`` of the whole encoding with ``Λ > best`` under each
     frontier prefix as assumptions (without the pair dominance, whose choice of a kept pair could
     leave the prefix: the encoding below a prefix is then exact).
+
+    ``lp``: the tree raises ``found`` to the best plan it meets (``improve``), first within
+    :data:`FIRST_TREE` prefixes with the bounds as they are; when that leaves prefixes open, the
+    walk bound takes :data:`TREE_WALK_STEPS` steps in all, the LP bound of :mod:`.lp_bound` is
+    solved and the tree is built again with it, node LPs to :data:`TREE_NODE_DEPTH` decisions.
     """
     from .labels import LabelSearch
+    from .lp_bound import LPBound
     from .walk_tree import prefix_tree, skeleton_text
 
     t0 = time.process_time()
     search = wb.s if wb is not None else LabelSearch(prob)
+    m = prob.mission
     # the label search's child bound as well at Level 1: 15-25 % fewer prefixes and less time with 16
     # areas, none at Level 2 (docs/decisions/2026-12-17-survey-smt-3x.md)
-    tree = prefix_tree(search, wb, found[1], prob.horizon, budget, deadline=deadline, child=prob.level == 1)
+    child = prob.level == 1
+    if not lp:
+        tree = prefix_tree(search, wb, found[1], prob.horizon, budget, deadline=deadline, child=child)
+    else:
+        tree = prefix_tree(search, wb, found[1], prob.horizon, min(budget, FIRST_TREE), deadline=deadline,
+                           child=child, improve=True)
+        first = tree
+        if tree.frontier and budget > FIRST_TREE:
+            if wb is not None and wb.steps < TREE_WALK_STEPS:
+                wb.more(tree.lower, TREE_WALK_STEPS - wb.steps, deadline)
+            bound = LPBound(search)
+            bound.solve(deadline=deadline)
+            tree = prefix_tree(search, wb, tree.lower, prob.horizon, budget, deadline=deadline, child=child,
+                               lp=bound if bound.ok else None, node_depth=TREE_NODE_DEPTH[prob.level], improve=True)
+            tree.best = tree.best or first.best
+        if tree.best is not None:  # the tree's own plan, scored by the spec's arithmetic
+            options, rendezvous, value = tree.best
+            steps = plan_of(prob, [prob.options[n] for n in options], m.report == "required", rendezvous)
+            ev = evaluate_plan(m, prob.level, steps)
+            if not ev.ok or ev.lambda_ != value:
+                raise InternalError(f"the prefix tree's plan {[str(x) for x in steps]} scores "
+                                    f"{ev.lambda_ if ev.ok else 'invalid'}, not its Λ {value}")
+            found = (steps, value)
     text = skeleton_text(prob.horizon, len(prob.options), tree)
     # propositional: Z3's SAT solver (docs/decisions/2026-12-17-survey-smt-3x.md)
     sk = z3.Then("simplify", "sat").solver()
@@ -676,10 +717,10 @@ def _split_solve(prob: DecisionProblem, found, wb: WalkBound | None, deadline: D
         sk.set("timeout", max(1, int(left * 1000)))
     sk.from_string(text)
     r = sk.check()
-    extra = {"tree_prefixes": tree.nodes, "tree_frontier": len(tree.frontier),
+    extra = {"tree_prefixes": tree.nodes, "tree_frontier": len(tree.frontier), "tree_node_lps": tree.node_lps,
              "tree_check": str(r), "tree_seconds": round(time.process_time() - t0, 4)}
     if r != z3.unsat or len(tree.frontier) > FRONTIER_MAX:
-        return None, extra
+        return None, extra, found
     n_tree = text.count("(assert ")
     del sk, text
     best, proven, n_assert, encode_s = found, True, 0, 0.0
@@ -691,16 +732,7 @@ def _split_solve(prob: DecisionProblem, found, wb: WalkBound | None, deadline: D
         q.add(encoding.lam > best[1])
         stop = None if deadline.left() is None else time.monotonic() + deadline.left()
         for f in tree.frontier:
-            lits = [z3.Bool(f"x{j}_{n}") for j, n in enumerate(f)]
-            while True:
-                if not solver_time_left(q, stop):
-                    r = z3.unknown
-                    break
-                r = q.check(*lits)
-                if r != z3.sat:
-                    break
-                best = encoding.decode(q.model())
-                q.add(encoding.lam > best[1])
+            best, r = encoding.beat(q, best, stop, *(z3.Bool(f"x{j}_{n}") for j, n in enumerate(f)))
             if r != z3.unsat:
                 proven = False
                 break
@@ -716,10 +748,10 @@ def _split_solve(prob: DecisionProblem, found, wb: WalkBound | None, deadline: D
         encode_seconds=encode_s,
         solve_seconds=solve_s - encode_s,
         peak_memory_bytes=peak_rss_bytes(),
-        search=f"z3 prefix tree ({tree.nodes} prefixes; {len(tree.frontier)} left open, searched by z3 on the "
-        "whole encoding)",
+        search=f"z3 prefix tree ({tree.nodes} prefixes{f', {tree.node_lps} node LPs' if tree.node_lps else ''}; "
+        f"{len(tree.frontier)} left open, searched by z3 on the whole encoding)",
     )
-    return result_of(prob, best, proven, stats, "smt"), extra
+    return result_of(prob, best, proven, stats, "smt"), extra, best
 
 
 def plan_smt(
@@ -735,6 +767,7 @@ def plan_smt(
     walk_cuts: int | None = None,
     quick: float = QUICK_SECONDS,
     split: bool = True,
+    tree_lp: bool = True,
 ) -> PlanResult:
     """Plan ``mission`` with the large-block Z3 encoding.
 
@@ -752,9 +785,12 @@ def plan_smt(
     out before the search has a plan, the answer is the best start plan,
     scored and replayed, as ``feasible``, or ``unknown`` without one.
 
-    ``split`` (with ``labels_start``): the label search of the start runs
-    longer (:data:`LABEL_SPLIT` labels, in place of the heuristic), then the
-    walk bound's prefix tree below its plan is checked by Z3 as clauses
+    ``split`` (with ``labels_start``): in place of the heuristic, the short
+    label search and local search of the start, then the walk bound's prefix
+    tree, depth first, which raises the start plan to the best it meets and
+    adds the LP bound when a first tree does not close (``tree_lp``; without
+    it the label search of the start runs longer, :data:`LABEL_SPLIT` labels,
+    and the tree, without the LP, keeps its plan), is checked by Z3 as clauses
     (:func:`_split_solve`, :mod:`.walk_tree`) and Z3 searches the whole
     encoding below each prefix the tree leaves open; when the tree's check is
     not ``unsat`` the search above runs as without it.
@@ -782,7 +818,8 @@ def plan_smt(
     try:
         deadline.check()
         if warm_start and labels_start:
-            found, wb, where = (_label_start(prob, deadline, found, walk, LABEL_SPLIT, SPLIT_WALK_STEPS) if split
+            found, wb, where = (_label_start(prob, deadline, found, walk, 0, FIRST_WALK_STEPS) if split and tree_lp
+                                else _label_start(prob, deadline, found, walk, LABEL_SPLIT, SPLIT_WALK_STEPS) if split
                                 else _label_start(prob, deadline, found, walk, LABEL_START))
         elif walk:
             from .labels import LabelSearch
@@ -796,8 +833,8 @@ def plan_smt(
         warm_seconds = time.process_time() - t0
         result, encoding = None, None
         if split and found is not None and method == "loop":
-            result, tree_extra = _split_solve(prob, found, wb, deadline,
-                                              TREE_PREFIXES if walk_cuts is None else walk_cuts)
+            result, tree_extra, found = _split_solve(prob, found, wb, deadline,
+                                              TREE_PREFIXES if walk_cuts is None else walk_cuts, tree_lp)
         if result is None:
             encoding = MissionSMT(prob, deadline=deadline, walk=wb, walk_depth=walk_depth,
                                   lower=None if found is None else found[1], walk_cuts=walk_cuts)

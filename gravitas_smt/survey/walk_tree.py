@@ -47,8 +47,11 @@ from ..mission.tables import START
 from .smt import _or  # the encoding's own SMT-LIB term helper (smt imports this module only when it runs)
 from .walk_bound import NO, WalkBound
 
+from .labels import LP_MARGIN, NODE_ROUNDS  # the LP's margin on its sums of floats, a node LP's solves
+
 if TYPE_CHECKING:
     from .labels import LabelSearch
+    from .lp_bound import LPBound
 
 
 @dataclass
@@ -61,6 +64,9 @@ class PrefixTree:
     nodes: int = 0  # prefixes looked at
     by_bound: int = 0  # closed by the bound
     by_dominance: int = 0  # closed by dominance
+    node_lps: int = 0  # node LPs solved
+    lower: int = NO  # the ``lower`` its clauses hold for (with ``improve``: its best plan's Λ, if that is higher)
+    best: tuple[tuple[int, ...], bool, int] | None = None  # with ``improve``: its best plan (options, rendezvous, Λ)
 
 
 def _lit(j: int, n: int) -> str:
@@ -68,68 +74,130 @@ def _lit(j: int, n: int) -> str:
 
 
 def prefix_tree(s: LabelSearch, wb: WalkBound | None, lower: int, horizon: int, budget: int,
-                dominance: bool = True, deadline: Deadline = NEVER, child: bool = False) -> PrefixTree:
-    """The tree below the start, breadth first, at most ``budget`` prefixes (see the module docstring).
+                dominance: bool = True, deadline: Deadline = NEVER, child: bool = False,
+                lp: LPBound | None = None, node_depth: int = 0, improve: bool = False) -> PrefixTree:
+    """The tree below the start, depth first (children by bound, best first), at most ``budget`` prefixes
+    (see the module docstring).
 
     A prefix is named by a node literal ``t{i}`` (the empty prefix: ``true``) defined as
     ``t{i} = t{parent} ∧ x{k}_{n}``: a definition, so ``t{i}`` is the prefix itself. ``wb``
     ``None``: the knapsack bound alone; ``child``: the label search's child bound
-    (:meth:`~.labels.LabelSearch.child_upper`, admissible too) as well.
+    (:meth:`~.labels.LabelSearch.child_upper`, admissible too) as well; ``lp``: an LP of
+    :mod:`.lp_bound`, solved, whose path bound and child bound close children too, re-solved with
+    the path fixed at each node of at most ``node_depth`` decisions (a node LP: that node and its
+    subtree then use its bounds). ``improve``: a node whose stop beats ``lower`` raises it (the
+    tree's :attr:`~PrefixTree.best`) instead of going to the frontier: every closing rule holds
+    for a higher ``lower`` too, so the clauses hold for the last, :attr:`~PrefixTree.lower`.
     """
-    out = PrefixTree()
+    out = PrefixTree(lower=lower)
     cl, decls = out.clauses, out.decls
-    level = [("true", (), 0, 0.0, START, 0, 0)]  # (node literal, prefix, set, Σ π, position, energy, Λ)
-    while level:
-        nxt = []
-        fronts: dict[tuple[int, int], list[tuple[int, int]]] = {}
-        for t, p, done, pi, q, used, lam in level:
-            deadline.check()
-            k = len(p)
-            end = s.ending(q, used)
-            if (done & s.critical) == s.critical and end is not None and lam + end[0] > lower:
+    cut = [lower + 1]  # the least Λ a plan must have to stay open (``lower`` + 1, rising with ``improve``)
+    fronts: dict[tuple[int, int], list[list[int]]] = {}  # (set, position) -> [energy, Λ, not dominated]
+    opts, critical, energy = s.prob.options, s.critical, s.energy
+    ctx0 = _lp_context(s, lp, 0) if lp is not None and lp.ok else None
+
+    def expand(t: str, p: tuple[int, ...], at: tuple[int, ...], done: int, pi: float, q: int, used: int,
+               lam: int, lz: float, ctx: tuple | None, pls: tuple | None, last: int) -> None:
+        """The node ``t`` (prefix ``p`` through the points ``at``; set, Σ π, position, energy, Λ; the LP's
+        ``Z`` less the path's penalties, the LP of the subtree, its child bound's answer for the parent
+        and the area surveyed last)."""
+        deadline.check()
+        k = len(p)
+        end = s.ending(q, used)
+        if (done & critical) == critical and end is not None and lam + end[0] >= cut[0]:
+            if not improve:
                 out.frontier.append(p)  # a plan better than ``lower`` stops here: Z3's to find
                 cl.append(f"(not {t})")
-                continue
-            if k >= horizon:
-                cl.append(f"(not {t})")
-                continue
-            cl.append(f"(=> {t} used{k})")  # stopping here is no better: it goes on
-            kids = []
-            items = s.shared(done) if child else None
-            for bit, n, q2, de, dl in s.moves[q]:
-                if bit & done or used + de > s.energy:
-                    continue
-                x = _lit(k, n)
-                out.nodes += 1
-                d2, u2, l2 = done | bit, used + de, lam + dl
-                b = s.upper(d2, q2, u2, l2)
-                pi2 = 0.0
-                if wb is not None and b > lower:
-                    pi2 = pi + wb.pi_bit[bit]
-                    b = min(b, wb.upper(pi2, q2, u2, l2, q))
-                if items is not None and b > lower:
-                    b = min(b, s.child_upper(items, bit, u2, l2))
-                if b <= lower or b <= NO:
+                return
+            # the tree's own plan: ``lower`` rises to it (what was closed below the old one stays closed)
+            out.lower, out.best = lam + end[0], (p, end[1], lam + end[0])
+            cut[0] = out.lower + 1
+        if k >= horizon:
+            cl.append(f"(not {t})")
+            return
+        if ctx is not None and 0 < k <= node_depth:  # the node's own LP, its path fixed
+            nlp = lp.node([lp.col[an] for an in zip(at, p, strict=True)], done, NODE_ROUNDS)
+            out.node_lps += 1
+            if nlp is not None:
+                if nlp.value + LP_MARGIN - nlp.tail[q] < cut[0]:
                     out.by_bound += 1
-                    continue
-                if dominance:
-                    front = fronts.setdefault((d2, q2), [])
-                    if any(e <= u2 and g >= l2 for e, g in front):
-                        out.by_dominance += 1
-                        continue
-                    front.append((u2, l2))
-                kids.append(x)
-                c = f"t{out.nodes}"
-                decls.append(f"(declare-const {c} Bool)")
-                cl.append(f"(= {c} (and {t} {x}))" if t != "true" else f"(= {c} {x})")
-                if out.nodes >= budget:
-                    out.frontier.append((*p, n))
-                    cl.append(f"(not {c})")
+                    cl.append(f"(not {t})")
+                    return
+                ctx, pls = _lp_context(s, nlp, done), None
+                lz = ctx[0]
+        cl.append(f"(=> {t} used{k})")  # stopping here is no better: it goes on
+        items = s.shared(done) if child else None
+        ls, kids, thr = None, [], cut[0]
+        for bit, n, q2, de, dl in s.moves[q]:
+            if bit & done or used + de > energy:
+                continue
+            out.nodes += 1
+            d2, u2, l2 = done | bit, used + de, lam + dl
+            b = s.upper(d2, q2, u2, l2)
+            lz2 = pi2 = 0.0
+            if ctx is not None and b >= thr:
+                lz2 = lz - ctx[1][ctx[2][(q, n)]]
+                if lz2 - ctx[3][q2] < thr:
+                    b = NO
                 else:
-                    nxt.append((c, (*p, n), d2, pi2, q2, u2, l2))
-            cl.append(f"(=> (and {t} used{k}) {_or(kids)})" if t != "true" else f"(=> used{k} {_or(kids)})")
-        level = nxt
+                    if ls is None:
+                        ls = ctx[4](done) if pls is None else ctx[5](pls, last, done)
+                    if lz2 - (ls[0] - ls[1][bit][0]) < thr:
+                        b = NO
+            if wb is not None and b >= thr:
+                pi2 = pi + wb.pi_bit[bit]
+                b = min(b, wb.upper(pi2, q2, u2, l2, q))
+            if items is not None and b >= thr:
+                b = min(b, s.child_upper(items, bit, u2, l2))
+            if b < thr or b <= NO:
+                out.by_bound += 1
+                continue
+            label = [u2, l2, 1]
+            if dominance:
+                front = fronts.setdefault((d2, q2), [])
+                if any(f[0] <= u2 and f[1] >= l2 for f in front):
+                    out.by_dominance += 1
+                    continue
+                for f in front:
+                    if f[0] >= u2 and f[1] <= l2:
+                        f[2] = 0  # dominated by this one: not expanded any more (if it has not been)
+                front[:] = [f for f in front if f[2]]
+                front.append(label)
+            kids.append((b, n, d2, pi2, q2, u2, l2, lz2, label, bit))
+        kids.sort(key=_first, reverse=True)
+        lits = []
+        for b, n, d2, pi2, q2, u2, l2, lz2, label, bit in kids:
+            if not label[2]:
+                out.by_dominance += 1
+                continue
+            if b < cut[0]:
+                out.by_bound += 1
+                continue
+            x = _lit(k, n)
+            lits.append(x)
+            c = f"t{len(decls)}"
+            decls.append(f"(declare-const {c} Bool)")
+            cl.append(f"(= {c} (and {t} {x}))" if t != "true" else f"(= {c} {x})")
+            if out.nodes >= budget:
+                out.frontier.append((*p, n))
+                cl.append(f"(not {c})")
+            else:
+                expand(c, (*p, n), (*at, q), d2, pi2, q2, u2, l2, lz2, ctx, ls, bit)
+        cl.append(f"(=> (and {t} used{k}) {_or(lits)})" if t != "true" else f"(=> used{k} {_or(lits)})")
+
+    expand("true", (), (), 0, 0.0, START, 0, 0, 0.0 if ctx0 is None else ctx0[0], ctx0, None, 0)
     return out
+
+
+def _first(kid: tuple) -> int:
+    return kid[0]
+
+
+def _lp_context(s: LabelSearch, lp: LPBound, done: int) -> tuple:
+    """What the tree reads of an LP (the root's, or a node's with its path fixed and the set ``done``): its
+    ``Z`` with :data:`~.labels.LP_MARGIN`, the penalties by column, the columns, the tails, and its child
+    bound's ``left``/``derive`` (:meth:`~.lp_bound.LPBound.left_of`)."""
+    return (lp.value + LP_MARGIN, lp.pen.tolist(), lp.col, lp.tail, *lp.left_of(s, done))
 
 
 def skeleton_text(horizon: int, options: int, tree: PrefixTree) -> str:
