@@ -115,9 +115,9 @@ def test_the_lp_tree_engine_proves_the_oracles_optimum(m, level, budget):
 
 
 def test_the_lp_tree_is_used_and_says_so():
-    m = generate_mission(16, 3016)  # its first tree leaves prefixes open at 200
+    m = generate_mission(12, 4012)  # a first tree of ~2000 prefixes: cut at 50
     status, value, _ = oracle(m, 1)
-    with mock.patch.object(smt, "FIRST_TREE", 200):
+    with mock.patch.object(smt, "FIRST_TREE", 50):
         r = smt.plan_smt(m, 1)
     assert (r.status.value, r.lambda_) == (status, value)
     assert r.stats.extra["tree_node_lps"] > 0 and "node LPs" in r.stats.search
