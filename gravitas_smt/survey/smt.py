@@ -13,8 +13,9 @@ a budget, below the prefixes whose bound still exceeds the incumbent).
 The incumbent the loop must beat is the best of the un-trusted heuristic's
 plan and a short label search's with local search (:mod:`.labels`), each
 scored exactly: it is only a start, never part of the proof. With ``split``, the
-same bounds and the label search's dominance build a breadth-first prefix tree
-(:mod:`.walk_tree`) whose clauses Z3 refutes as a propositional problem, and
+same bounds, the LP bound of :mod:`.lp_bound` and the label search's dominance
+build a depth-first prefix tree (:mod:`.walk_tree`) that raises the start plan
+to the best it meets and whose clauses Z3 refutes as a propositional problem;
 Z3 runs on the whole encoding only below the prefixes the tree leaves open.
 The assertions
 are written as SMT-LIB text and parsed by Z3 in one call (building them
@@ -22,8 +23,9 @@ term by term through the Python API cost more than solving at Level 2).
 What each technique bought, and what was tried and dropped:
 ``docs/decisions/2026-12-13-survey-smt-encoding.md``,
 ``docs/decisions/2026-12-13-survey-smt-warm-start.md``,
-``docs/decisions/2026-12-17-survey-smt-targets.md`` and
-``docs/decisions/2026-12-17-survey-smt-3x.md``.
+``docs/decisions/2026-12-17-survey-smt-targets.md``,
+``docs/decisions/2026-12-17-survey-smt-3x.md`` and
+``docs/decisions/2026-12-17-survey-smt-lp-tree.md``.
 """
 
 from __future__ import annotations
@@ -655,9 +657,12 @@ SMALL_WALK_STEPS = 5
 #: with the LP (``tree_lp``): subgradient steps before the first tree, the prefixes it may look at, the steps
 #: in all before the second tree (with the LP), and that tree's node LPs by level (docs/decisions/2026-12-17-survey-smt-lp-tree.md)
 FIRST_WALK_STEPS = 6
-FIRST_TREE = 3000
+FIRST_TREE = {1: 3000, 2: 20000}
 TREE_WALK_STEPS = 20
-TREE_NODE_DEPTH = {1: 8, 2: 3}
+TREE_NODE_DEPTH = {1: 8, 2: 0}
+#: the label search's child bound in the tree, by level: 15-25 % fewer prefixes and less time at Level 1 with
+#: 16 areas, none at Level 2 (docs/decisions/2026-12-17-survey-smt-3x.md)
+TREE_CHILD = {1: True, 2: False}
 
 
 def _split_solve(prob: DecisionProblem, found, wb: WalkBound | None, deadline: Deadline, budget: int,
@@ -673,7 +678,7 @@ def _split_solve(prob: DecisionProblem, found, wb: WalkBound | None, deadline: D
     leave the prefix: the encoding below a prefix is then exact).
 
     ``lp``: the tree raises ``found`` to the best plan it meets (``improve``), first within
-    :data:`FIRST_TREE` prefixes with the bounds as they are; when that leaves prefixes open, the
+    :data:`FIRST_TREE` prefixes (by level) with the bounds as they are; when that leaves prefixes open, the
     walk bound takes :data:`TREE_WALK_STEPS` steps in all, the LP bound of :mod:`.lp_bound` is
     solved and the tree is built again with it, node LPs to :data:`TREE_NODE_DEPTH` decisions.
     """
@@ -684,16 +689,15 @@ def _split_solve(prob: DecisionProblem, found, wb: WalkBound | None, deadline: D
     t0 = time.process_time()
     search = wb.s if wb is not None else LabelSearch(prob)
     m = prob.mission
-    # the label search's child bound as well at Level 1: 15-25 % fewer prefixes and less time with 16
-    # areas, none at Level 2 (docs/decisions/2026-12-17-survey-smt-3x.md)
-    child = prob.level == 1
+    child = TREE_CHILD[prob.level]
     if not lp:
         tree = prefix_tree(search, wb, found[1], prob.horizon, budget, deadline=deadline, child=child)
     else:
-        tree = prefix_tree(search, wb, found[1], prob.horizon, min(budget, FIRST_TREE), deadline=deadline,
+        first_budget = FIRST_TREE[prob.level]
+        tree = prefix_tree(search, wb, found[1], prob.horizon, min(budget, first_budget), deadline=deadline,
                            child=child, improve=True)
         first = tree
-        if tree.frontier and budget > FIRST_TREE:
+        if tree.frontier and budget > first_budget:
             if wb is not None and wb.steps < TREE_WALK_STEPS:
                 wb.more(tree.lower, TREE_WALK_STEPS - wb.steps, deadline)
             bound = LPBound(search)

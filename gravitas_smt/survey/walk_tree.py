@@ -16,22 +16,30 @@ Why: on the hard seeds Z3 spent its time below the walk cuts
 a conflict), though the prefix tree the cuts came from was already closed.
 Here the tree is written as propositional clauses over the encoding's
 decision literals (``x{j}_{n}``: option ``n`` at step ``j``; ``used{j}``),
-one node at a time, breadth first, for the label ``(set, position, energy,
-Λ)`` each prefix fixes exactly:
+one node at a time, depth first (children by bound, best first), for the
+label ``(set, position, energy, Λ)`` each prefix fixes exactly:
 
 * an open node continues with one of its open children
   (``t ∧ used{k} -> x{k}_{n1} ∨ …``; with the encoding's one option a step
   this rules out every other child), and, where stopping there (the best
   ending, the critical areas surveyed) is no better than ``lower``, it
   continues (``t -> used{k}``); a node whose stop beats ``lower`` is left to
-  the frontier (``not t``), as is every child past the ``budget``;
+  the frontier (``not t``), or, with ``improve``, raises ``lower`` to that
+  plan (every rule below that closed a child for the old ``lower`` closes it
+  for a higher one, so the clauses hold for the last ``lower``); every child
+  past the ``budget`` is a frontier prefix;
 * a child is closed, left out of its parent's clause, when its bound (the
   smallest of the knapsack bound, the walk bound, admissible for any
-  penalties, and optionally the label search's child bound) is at most
-  ``lower``, or when another prefix of the same level dominates it (same
-  surveyed set and position, no more energy, no less Λ: every continuation
-  of it is open to the other with the same gains; the first of equals kept:
-  the label search's rule).
+  penalties, optionally the label search's child bound, and with an LP of
+  :mod:`.lp_bound` its path bound ``Z - Σ pen - tail`` and child bound, by
+  weak duality whatever the LP solver returned, from the root's LP or from a
+  node LP re-solved with the prefix fixed) is at most ``lower``, or when
+  another prefix with the same surveyed set and position (so of the same
+  length) dominates it (no more energy, no less Λ: every continuation of it
+  is open to the other with the same gains; the first of equals kept, a
+  prefix not yet expanded dropped when a later one dominates it: the label
+  search's rule); a node whose node LP bounds it at most ``lower`` is
+  closed (``not t``).
 
 The search for a better plan below a frontier prefix is Z3's, on the whole
 encoding, under the prefix as assumptions (:func:`~.smt.plan_smt`'s ``split``).

@@ -109,7 +109,7 @@ def test_a_wrong_lp_bound_is_caught():
 def test_the_lp_tree_engine_proves_the_oracles_optimum(m, level, budget):
     """The first tree cut after 2 prefixes: the LP tree does the proof (``budget`` 40: with a frontier)."""
     status, value, _ = oracle(m, level)
-    with mock.patch.object(smt, "FIRST_TREE", 2):
+    with mock.patch.object(smt, "FIRST_TREE", {1: 2, 2: 2}):
         r = smt.plan_smt(m, level, walk_cuts=budget)
     assert (r.status.value, r.lambda_) == (status, value), (m.name, level)
 
@@ -117,7 +117,7 @@ def test_the_lp_tree_engine_proves_the_oracles_optimum(m, level, budget):
 def test_the_lp_tree_is_used_and_says_so():
     m = generate_mission(12, 4012)  # a first tree of ~2000 prefixes: cut at 50
     status, value, _ = oracle(m, 1)
-    with mock.patch.object(smt, "FIRST_TREE", 50):
+    with mock.patch.object(smt, "FIRST_TREE", {1: 50, 2: 50}):
         r = smt.plan_smt(m, 1)
     assert (r.status.value, r.lambda_) == (status, value)
     assert r.stats.extra["tree_node_lps"] > 0 and "node LPs" in r.stats.search
