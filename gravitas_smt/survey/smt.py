@@ -818,7 +818,7 @@ def plan_smt(
         found = incumbent(mission, level, timeout=None if timeout is None else timeout / 2)
     warm_seconds = time.process_time() - t0
     prob = decision_problem(mission, level)
-    wb, where = None, "the heuristic's"
+    wb, where, start = None, "the heuristic's", found
     try:
         deadline.check()
         if warm_start and labels_start:
@@ -835,7 +835,7 @@ def plan_smt(
             else:
                 wb = None
         warm_seconds = time.process_time() - t0
-        result, encoding = None, None
+        result, encoding, start = None, None, found
         if split and found is not None and method == "loop":
             result, tree_extra, found = _split_solve(prob, found, wb, deadline,
                                               TREE_PREFIXES if walk_cuts is None else walk_cuts, tree_lp)
@@ -856,14 +856,16 @@ def plan_smt(
         extra["walk_root_bound"] = encoding.walk_root
     if not warm_start:
         return replace(result, stats=replace(result.stats, extra=extra)) if extra else result
-    extra["incumbent"] = None if found is None else found[1]
+    extra["incumbent"] = None if start is None else start[1]
     extra["incumbent_seconds"] = round(warm_seconds, 4)
     start_from = (
         "no start plan was found"
-        if found is None
-        else f"from {where} plan (Λ {found[1]}; start{' and walk bound' if wb is not None else ''} "
+        if start is None
+        else f"from {where} plan (Λ {start[1]}; start{' and walk bound' if wb is not None else ''} "
         f"{warm_seconds:.3f} s)"
     )
+    if start is not None and found is not None and found[1] != start[1]:
+        start_from += f", raised to Λ {found[1]} by the prefix tree"
     stats = replace(
         result.stats,
         seconds=result.stats.seconds + warm_seconds,
