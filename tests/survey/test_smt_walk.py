@@ -111,7 +111,7 @@ def test_the_text_encoding_parses_to_the_assertions():
     assert r.status is Status.OPTIMAL and r.lambda_ == oracle(generate_mission(3, 4), 2)[1]
 
 
-@pytest.mark.parametrize("variant", ["smt-heur", "smt-root", "smt-noquick"])
+@pytest.mark.parametrize("variant", ["smt-heur", "smt-root", "smt-noquick", "smt-nosplit", "smt-nolp"])
 def test_the_benchmark_variants_are_options_of_the_engine_and_prove_the_optimum(variant):
     from gravitas_smt.bench.cell import VARIANTS
     from gravitas_smt.planning import plan
