@@ -654,8 +654,9 @@ FRONTIER_MAX = 16
 SPLIT_WALK_STEPS = 20
 #: the same when the first label search has finished (its plan is optimal, the tree small): fewer still
 SMALL_WALK_STEPS = 5
-#: with the LP (``tree_lp``): subgradient steps before the first tree, the prefixes it may look at, the steps
-#: in all before the second tree (with the LP), and that tree's node LPs by level (docs/decisions/2026-12-17-survey-smt-lp-tree.md)
+#: with the LP (``tree_lp``): subgradient steps before the first tree, the prefixes it may look at (by level),
+#: the steps in all before the second tree (with the LP), and that tree's node LPs (by level; the measurements:
+#: docs/decisions/2026-12-17-survey-smt-lp-tree.md)
 FIRST_WALK_STEPS = 6
 FIRST_TREE = {1: 3000, 2: 20000}
 TREE_WALK_STEPS = 20
@@ -669,8 +670,9 @@ def _split_solve(prob: DecisionProblem, found, wb: WalkBound | None, deadline: D
                  lp: bool = False):
     """``split``: the walk bound's prefix tree checked by Z3, then Z3 below each prefix it left open.
 
-    Returns ``(PlanResult or None, extra, the best plan so far)``: ``None`` when the tree's check is not ``unsat`` or it
-    left more than :data:`FRONTIER_MAX` prefixes open (the caller then runs the whole search).
+    Returns ``(PlanResult or None, extra, the best plan so far)``: ``None`` when the tree's check is
+    not ``unsat`` or it left more than :data:`FRONTIER_MAX` prefixes open (the caller then runs the
+    whole search).
     The proof is Z3's: ``unsat`` of the tree's clauses with the step structure
     (:func:`~.walk_tree.skeleton_text`: every plan better than the tree's ``lower`` is matched by
     one below a frontier prefix), and ``unsat`` of the whole encoding with ``Λ > best`` under each

@@ -52,10 +52,9 @@ from typing import TYPE_CHECKING
 
 from ..deadline import NEVER, Deadline
 from ..mission.tables import START
+from .labels import LP_MARGIN, NODE_ROUNDS  # the LP's margin on its sums of floats, a node LP's solves
 from .smt import _or  # the encoding's own SMT-LIB term helper (smt imports this module only when it runs)
 from .walk_bound import NO, WalkBound
-
-from .labels import LP_MARGIN, NODE_ROUNDS  # the LP's margin on its sums of floats, a node LP's solves
 
 if TYPE_CHECKING:
     from .labels import LabelSearch
@@ -101,7 +100,7 @@ def prefix_tree(s: LabelSearch, wb: WalkBound | None, lower: int, horizon: int, 
     cl, decls = out.clauses, out.decls
     cut = [lower + 1]  # the least Λ a plan must have to stay open (``lower`` + 1, rising with ``improve``)
     fronts: dict[tuple[int, int], list[list[int]]] = {}  # (set, position) -> [energy, Λ, not dominated]
-    opts, critical, energy = s.prob.options, s.critical, s.energy
+    critical, energy = s.critical, s.energy
     ctx0 = _lp_context(s, lp, 0) if lp is not None and lp.ok else None
 
     def expand(t: str, p: tuple[int, ...], at: tuple[int, ...], done: int, pi: float, q: int, used: int,
