@@ -110,13 +110,14 @@ def main(argv: list[str] | None = None) -> int:
     ap = argparse.ArgumentParser(description=__doc__.splitlines()[0])
     ap.add_argument("--quick", action="store_true", help="4 and 6 segments, 2 seeds, 30 s limit")
     ap.add_argument("--sizes", default="4,6,8,10,12")
-    ap.add_argument("--seeds", type=int, default=5)
+    ap.add_argument("--seeds", default="5", help="a count (seeds 0..N-1) or a comma-separated list of seeds")
     ap.add_argument("--engines", default="smt,maxsat,explicit,oracle",
                     help=f"comma-separated; engines of plan_gtn, 'oracle', or a variant: {', '.join(VARIANTS)}")
     ap.add_argument("--limit", type=float, default=60.0, help="per-run limit (seconds)")
     args = ap.parse_args(argv)
     sizes = [4, 6] if args.quick else [int(s) for s in args.sizes.split(",")]
-    seeds = list(range(2 if args.quick else args.seeds))
+    seeds = list(range(2)) if args.quick else (
+        [int(x) for x in args.seeds.split(",")] if "," in args.seeds else list(range(int(args.seeds))))
     limit = 30.0 if args.quick else args.limit
     engines = args.engines.split(",")
     stopped: set[str] = set()

@@ -400,23 +400,30 @@ def _window_note(w: dict | None) -> str:
 #: then only has to prove (one unsat call where the search found the optimum:
 #: docs/decisions/2026-12-17-maxsat-certificate.md)
 MAXSAT_SEARCH = True
-#: the share of ``timeout`` the maxsat engine gives that search (and the SAT certificate, when asked for)
+#: ... and proves that plan optimal by the SAT certificate checked case by case (:mod:`.encode.maxsat_cases`)
+#: before the linear search (docs/decisions/2026-12-17-maxsat-cases.md)
+MAXSAT_CASES = True
+#: the share of ``timeout`` the maxsat engine gives that search (and the SAT certificates)
 MAXSAT_SEARCH_SHARE = 0.5
 
 
 def maxsat_engine(gtn: GTN, *, timeout: float | None = None, horizon: int | None = None,
                   pruning: Callable | None = None, encoding: dict | None = None,
-                  search: bool = MAXSAT_SEARCH, certificate: bool = False) -> GtnPlanResult:
+                  search: bool = MAXSAT_SEARCH, cases: bool = MAXSAT_CASES,
+                  certificate: bool = False) -> GtnPlanResult:
     """The task-level encoding as weighted MaxSAT (linear search or RC2); ``optimal`` only when PySAT proves it.
 
     ``search`` (only where the horizon is the complete bound): first the best-first search of the certificate
     (:func:`gravitas_smt.encode.maxsat_cert.propose` on the GTN's CSP# model); its run, mapped to task names and
-    replayed, is the linear search's incumbent: the search starts at "Λ > the incumbent's", so where the
-    incumbent is optimal the one unsat call over the horizon is the proof. ``certificate``: before that, the
-    SAT certificate (:func:`gravitas_smt.encode.maxsat_cert.prove`: the search's invariant checked by PySAT
-    over one task step); when it holds, that is the answer (``stats.search`` says so, the proof is the
-    invariant's). ``pruning``: a front end's provider (the module docstring); ``encoding``: options of
-    :class:`~.encode.task_maxsat.TaskMaxSAT` (the benchmark's variants).
+    replayed, is the plan to prove. ``cases``: the SAT certificate case by case
+    (:func:`gravitas_smt.encode.maxsat_cases.prove`): PySAT proves, over one step of the task-level encoding, that
+    every state the search's rows dominate steps into them or under the bound, and the base, faults and goal; the
+    bound's own step is checked per leaf by exact arithmetic; when it holds, that is the answer (``stats.search``
+    says so, the ``proof:`` line says what proved what). Otherwise the plan is the linear search's incumbent: the
+    search starts at "Λ > the incumbent's", so where the incumbent is optimal the one unsat call over the horizon
+    is the proof. ``certificate``: before that, the SAT certificate as one query per obligation
+    (:func:`gravitas_smt.encode.maxsat_cert.prove`, slower). ``pruning``: a front end's provider (the module
+    docstring); ``encoding``: options of :class:`~.encode.task_maxsat.TaskMaxSAT` (the benchmark's variants).
     """
     from .encode.task_level import task_problem
     from .encode.task_maxsat import TaskMaxSAT
@@ -428,22 +435,26 @@ def maxsat_engine(gtn: GTN, *, timeout: float | None = None, horizon: int | None
         prob = pruning(prob)
     enc = TaskMaxSAT(prob, **{**(encoding or {}), "unroll": False})
     inc, note, extra = None, "", {}
-    if (search or certificate) and prob.complete and enc.method == "lsu":
+    if (search or cases or certificate) and prob.complete and enc.method == "lsu":
         deadline = None if timeout is None else start + MAXSAT_SEARCH_SHARE * timeout
         found = _maxsat_proposal(gtn, deadline)
         if isinstance(found, str):
             note = f"; the certificate's search: {found}"
         else:
+            from .encode import maxsat_cert
+
             prop, names, plan = found
             inc = (plan, prop.opt)
             extra["search"] = prop.stats
-            if certificate:
-                from .encode import maxsat_cert
+            from .encode import maxsat_cases
 
-                ok, cst = maxsat_cert.prove(enc, prop, names.tasks_of, deadline)
-                extra["certificate"] = cst
+            provers = ([("cases", maxsat_cases)] if cases else []) + ([("certificate", maxsat_cert)]
+                                                                         if certificate else [])
+            for key, prover in provers:
+                ok, cst = prover.prove(enc, prop, names.tasks_of, deadline)
+                extra[key] = cst
                 if ok:
-                    proof = maxsat_cert.proof_reason({**prop.stats, **cst})
+                    proof = prover.proof_reason({**prop.stats, **cst})
                     stats = Stats(engine="maxsat", seconds=time.process_time() - t0, horizon=1, bound=1,
                                   bound_reason=proof, states=prop.stats["expanded"],
                                   transitions=prop.stats["transitions"], variables=cst.get("variables"),
@@ -452,7 +463,8 @@ def maxsat_engine(gtn: GTN, *, timeout: float | None = None, horizon: int | None
                                   search=maxsat_cert.SEARCH, extra=extra)
                     return GtnPlanResult(Status.OPTIMAL, "maxsat", plan, prop.opt, stats=stats,
                                          reason="proven over every plan: " + proof)
-                note = f"; the SAT certificate: {cst.get('failed', 'not proven')}"
+                note += f"; the SAT certificate{' case by case' if key == 'cases' else ''}: " \
+                        f"{cst.get('failed', 'not proven')}"
     enc.check_faults(None if timeout is None else max(0.001, timeout - (time.monotonic() - start)))
     left = None if timeout is None else max(0.001, timeout - (time.monotonic() - start))
     best, proven, st = enc.solve(left, incumbent=None if inc is None else inc[1])

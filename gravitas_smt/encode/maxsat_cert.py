@@ -153,7 +153,9 @@ def location_configs(system, automaton, tasks_of) -> dict[int, set[int]]:
 class _Checks:
     """The CNF of :func:`prove` over ``one`` (:meth:`TaskMaxSAT.one_step`'s copy) and the obligations' literals."""
 
-    def __init__(self, enc: TaskMaxSAT, prop: Proposal, rel: dict[int, set[int]]) -> None:
+    def __init__(self, enc: TaskMaxSAT, prop: Proposal, rel: dict[int, set[int]], margin: bool = True) -> None:
+        """``margin`` false: Λ's window starts just below the least Λ of R, the initial state and ``opt``, not
+        the largest decrease of one task lower (:mod:`.maxsat_cases`, which states no bound over the window)."""
         self.one = one = enc.one_step()
         self.cnf = cnf = one.cnf
         self.enc, self.prop = enc, prop
@@ -176,7 +178,7 @@ class _Checks:
         rows_lam = [s[1][lay[self.obj].offset] for s in prop.inside]
         up, down = max([0, *lams]), max([0, *(-v for v in lams)])
         self.lmax = max([prop.opt, *rows_lam])
-        self.lo = min([enc.lambda0, *rows_lam, prop.opt]) - down - 1
+        self.lo = min([enc.lambda0, *rows_lam, prop.opt]) - (down if margin else 0) - 1
         self.hi = self.lmax + up + 1
         for j in (0, 1):
             for x in range(self.lo + 1, self.hi):

@@ -28,7 +28,7 @@ def _proposal(n: int, seed: int, knapsack: bool = True):
 
 
 def _incumbent_agrees(n: int, seed: int) -> None:
-    r = plan_gtn(family.pipeline(n, seed), "maxsat")
+    r = plan_gtn(family.pipeline(n, seed), "maxsat", cases=False)  # the linear search proves the search's plan
     assert r.status is Status.OPTIMAL and r.lambda_ == oracle(family.instance(n, seed))[0]
     assert r.stats.extra["incumbent"] == "optimal"  # the search found the optimum: one unsat call proved it
     assert "the certificate's search's plan" in r.stats.search
@@ -106,7 +106,7 @@ def test_the_sat_certificate_rejects_a_bound_that_is_too_low():
 
 @pytest.mark.slow
 def test_the_engine_answers_by_the_sat_certificate_and_says_so():
-    r = plan_gtn(family.pipeline(2, 3), "maxsat", certificate=True)
+    r = plan_gtn(family.pipeline(2, 3), "maxsat", cases=False, certificate=True)
     assert r.status is Status.OPTIMAL and r.lambda_ == oracle(family.instance(2, 3))[0]
     assert r.stats.search == maxsat_cert.SEARCH
     assert r.stats.bound_reason.startswith("an inductive invariant, proven by SAT over one task step")

@@ -1,0 +1,415 @@
+"""The SAT certificate of :mod:`.maxsat_cert` checked case by case: R's rows by PySAT, the bound per leaf.
+
+The invariant is :mod:`.maxsat_cert`'s without its window on Λ, over the *exact* task-level states
+(configuration, discrete cells, counted resources and Λ as integers)::
+
+    Inv(s) = Base(s) ∧ (M(s) ∨ P(s))
+
+``M``: ``s`` is dominated by a row of ``R`` (the search's states, grouped by configuration and discrete
+cells; a row bounds Λ and each counted resource from above); ``P``: one of the search's bound forms holds,
+``qq·Λ + const_q + Σ_open w_q + p·budget <= qq·opt`` (the gains bound, ``p = 0``, and the knapsack's
+multipliers, each coefficient the largest over the configuration's locations). The obligations, split so
+that none needs the arithmetic CDCL does by enumeration
+(``docs/decisions/2026-12-17-maxsat-certificate.md``: the bound's step was 20 of the 28 s at 4 segments):
+
+- **by PySAT** over :meth:`.task_maxsat.TaskMaxSAT.one_step` (the clauses of every step of the unrolling,
+  from a free state), each ``unsat`` under assumptions, one incremental Glucose:
+  ``Base ∧ T ∧ ¬Base'`` (``base``); per row of R, "a state the row dominates takes a task step
+  to a state outside ``M' ∨ P'``" (``rows``: the row's cube and upper bounds as assumptions, ``¬M' ∧ ¬P'``
+  at step 1 as clauses and PB constraints behind one literal, so the solver only follows the leaves the
+  cube enables: a few conflicts per row); ``Base ∧`` a fault leaf (``faults``); per row that allows
+  ``Λ > opt``, its states in the goal with ``Λ > opt`` (``goal``); and a model of the initial state inside
+  one row (``initial``: the search's first state), or the bound at it.
+- **by exact arithmetic per leaf** (``bound``): for every automaton edge ``q → q'`` and leaf of its task,
+  each form's value after the leaf is at most its value before, from every state the leaf fires in
+  (the leaf's Λ change and resource outcome are constants, a flag it does not write keeps its value, a
+  discrete cell it does not fix takes its worst value): so ``P(s) ⇒ P(s')``, and with every weight and
+  ``const_q`` non-negative, ``P`` at a goal gives ``Λ <= opt``. A step the arithmetic cannot show makes
+  the certificate fail (the caller's linear search goes on), never a weaker claim.
+
+Soundness as :mod:`.maxsat_cert`'s: the encoding's states are lower bounds of the exact ones (order
+encodings; Λ clamped at the window's floor), so the ``rows`` check covers the exact successor, and
+``M'``/``P'`` over the encoding imply them over the exact state. Then every reachable state satisfies
+``Inv``, no task faults, and no plan ends in the goal with Λ above ``opt``.
+"""
+
+from __future__ import annotations
+
+import threading
+import time
+
+from .maxsat_cert import SOLVER, Proposal, _Checks, _Skip, location_configs
+from .task_maxsat import TaskMaxSAT, _neg, _Ok
+
+#: the ``search`` of an answer this certificate gave (``plan`` prints it)
+import os
+SEARCH = "pysat proof of an inductive invariant over one task step (SAT certificate, case by case)"
+
+
+def proof_reason(stats: dict) -> str:
+    """Why a proven certificate's value is optimal (the stats' ``proof:`` line), naming what proved what."""
+    knap = stats.get("knapsack")
+    return (f"an inductive invariant over one task step: {stats['states']} states of a best-first search "
+            f"(the certificate's) in {stats['rows']} rows, each row's step, the base, the faults and the goal "
+            "proven by SAT (PySAT), every other state bounded by the gains bound"
+            + (f" or a knapsack over {knap}" if knap else "") + ", its step checked per leaf by exact arithmetic")
+
+
+def bound_steps(ch: _Checks, enc: TaskMaxSAT) -> str | None:
+    """The ``bound`` obligation of the module docstring over ``ch``'s forms: None when every leaf keeps every
+    form from growing (and every form's constant and weights are non-negative), else which leaf does not."""
+    forms, tmx = ch.forms, ch.tmx
+    aut = enc.prob.automaton
+    dom = enc.cells.domain
+
+    def weights(form) -> dict[int, dict]:
+        out: dict[int, dict] = {}  # encoding cell -> {open value: weight}
+        for c, a, w in form[2]:
+            d = out.setdefault(tmx[c][2], {})
+            d[a] = d.get(a, 0) + w
+        return out
+
+    budget = None
+    wf: dict[int, list] = {}
+    for q, fs in forms.items():
+        if fs is True:
+            continue
+        wf[q] = [weights(f) for f in fs]
+        for qq, const, ws, p, cells in fs:
+            if qq <= 0 or const < 0 or p < 0 or any(w < 0 for _, _, w in ws):
+                return f"a bound form at configuration {q} has a negative coefficient"
+            for c in cells:
+                budget = tmx[c][0]
+    for e in aut.edges:
+        fa, fb = forms.get(e.src), forms.get(e.dst)
+        if fa is None or fb is True:
+            continue  # no state of R's configurations there, or no goal reachable after the step
+        if fa is True or fb is None:
+            return f"{e.task}: the bound has a form at configuration {e.src} but not at {e.dst}"
+        for cube, out in enc.leaves[e.task]:
+            if not isinstance(out, _Ok):
+                continue
+            writes = dict(out.writes)
+            need = dict(out.req)
+            spent = 0
+            for r, kind, v in out.res:
+                if r == budget:
+                    spent = v if kind == "d" else v - max(0, need.get(r, 0))
+            for k, (before, after) in enumerate(zip(fa, fb, strict=True)):
+                qq, p = before[0], before[3]
+                if after[0] != qq or after[3] != p:
+                    return f"the bound forms of configurations {e.src} and {e.dst} differ in kind"
+                delta = qq * out.lam + after[1] - before[1] + p * spent
+                wa, wb = wf[e.src][k], wf[e.dst][k]
+                for o in set(wa) | set(wb):
+                    if o in cube:
+                        vals = (cube[o],)
+                    elif o in dom:
+                        vals = dom[o]
+                    elif o in enc.cells.const:
+                        vals = (enc.cells.const[o],)
+                    else:
+                        return f"a flag of the bound is not a discrete cell of the encoding ({o})"
+                    worst = None
+                    for v in vals:
+                        v2 = writes.get(o, v)
+                        t = wb.get(o, {}).get(v2, 0) - wa.get(o, {}).get(v, 0)
+                        worst = t if worst is None else max(worst, t)
+                    delta += worst or 0
+                if delta > 0:
+                    return f"{e.task}: the bound may grow by {delta} (form {k}, configuration {e.src} -> {e.dst})"
+    return None
+
+
+class _Forms:
+    """The bound's forms evaluated exactly on a task-level state (configuration, encoding cells, resources, Λ)."""
+
+    def __init__(self, ch: _Checks) -> None:
+        self.ch = ch
+        self.budget = None
+        self.at: dict[int, list | bool] = {}
+        for q, fs in ch.forms.items():
+            if fs is True:
+                self.at[q] = True
+                continue
+            out = []
+            for qq, const, ws, p, cells in fs:
+                for c in cells:
+                    self.budget = ch.tmx[c][0]
+                out.append((qq, const, [(ch.tmx[c][2], a, w) for c, a, w in ws], p))
+            self.at[q] = out
+
+    def flags(self, q: int, cells: dict, free: set):
+        """Per form at configuration ``q``: ``(qq, const + the open flags' weights, p)`` for the discrete values
+        ``cells`` (a cell in ``free`` counts its worst value: open wherever it weighs); True: no goal reachable
+        (the bound holds), None: no form (it does not)."""
+        fs = self.at.get(q)
+        if fs is None or fs is True:
+            return fs
+        out = []
+        for qq, const, ws, p in fs:
+            t = const
+            for o, a, w in ws:
+                if o in free or cells.get(o) == a:
+                    t += w
+            out.append((qq, t, p))
+        return out
+
+    def holds(self, fl, lam: int, budget: int) -> bool:
+        """Some form of ``fl`` (:meth:`flags`'s) holds at Λ ``lam`` and the budget ``budget``."""
+        if fl is None or fl is True:
+            return fl is True
+        opt = self.ch.prop.opt
+        return any(qq * lam + t + p * budget <= qq * opt for qq, t, p in fl)
+
+
+def prove(enc: TaskMaxSAT, prop: Proposal, tasks_of, deadline: float | None = None) -> tuple[bool, dict]:
+    """The obligations of the module docstring for ``prop`` over ``enc``: ``(proven, stats)``; ``stats["failed"]``
+    says which did not hold (or why none was tried)."""
+    from pysat.solvers import Solver
+
+    t0 = time.process_time()
+    stats: dict = {"states": prop.stats.get("states", len(prop.inside))}
+    for r in enc.resources:
+        for t in enc.tasks:
+            for _, out in enc.leaves[t]:
+                if hasattr(out, "res") and any(n == r and kind == "d" and v > 0 for n, kind, v in out.res):
+                    stats["failed"] = f"{t} increases {r}: its order encoding may not hold the successor"
+                    return False, stats
+    rel = location_configs(prop.system, enc.prob.automaton, tasks_of)
+    try:
+        ch = _Checks(enc, prop, rel, margin=False)
+        why = bound_steps(ch, enc)
+    except _Skip as exc:
+        why = str(exc)
+    if why is not None:
+        stats["failed"] = f"bound: {why}"
+        return False, stats
+    stats["bound_seconds"] = round(time.process_time() - t0, 3)
+    cnf, one = ch.cnf, ch.one
+    forms = _Forms(ch)
+    aut = enc.prob.automaton
+    lay = prop.system.layout
+
+    def fresh() -> int:
+        return cnf.var(("fresh", len(cnf.pool.obj2id)))
+
+    merged: dict = {}
+    for q, dv, rows in ch.groups:
+        merged.setdefault((q, dv), set()).update(rows)
+    groups = []
+    for (q, dv), rows in merged.items():
+        rows = [r for r in rows if not any(x != r and all(a >= b for a, b in zip(x, r, strict=True)) for x in rows)]
+        groups.append((q, dv, rows))
+    stats["rows"] = sum(len(rows) for _, _, rows in groups)
+    stats["groups"] = len(groups)
+    # "not in group h's rows at step 1" behind a selector per group, assumed for the groups a row's leaves lead to;
+    # the selectors and the chains of the rows (``a -> l1 ∨ k1``, ``k1 -> l2 ∨ k2`` ...) are numbered first (below):
+    # the solver watches the first two literals of a sorted clause, so a group's clauses are only visited when its
+    # selector is assumed, not at every query
+    aux: list[int] = []
+
+    def fresh_aux() -> int:
+        v = fresh()
+        aux.append(v)
+        return v
+
+    index = {(q, dv): h for h, (q, dv, _) in enumerate(groups)}
+    sel = []
+    for q, dv, rows in groups:
+        z, a = fresh_aux(), fresh_aux()
+        sel.append(z)
+        cnf.add([-z, a, *(_neg(x) for x in ch.cube(q, dv, 1))])
+        for r in rows:
+            lits = [_neg(x) for x in ch.row(r, 1)]
+            if True in lits:
+                continue
+            lits = [x for x in lits if x is not False]
+            k = a
+            for x in lits[:-1]:
+                k2 = fresh_aux()
+                cnf.add([-z, -k, k2, x])
+                k = k2
+            cnf.add([-z, -k, *lits[-1:]])
+    base = [fresh(), fresh()]  # Base at steps 0 and 1
+    broken1 = fresh()  # some clause of Base fails at step 1
+    bs = []
+    for clause in enc.invariants:
+        for j in (0, 1):
+            cnf.add([-base[j], *(one._lit(a, j) for a in clause)])
+        b = fresh()
+        bs.append(b)
+        for a in clause:
+            cnf.add([-b, _neg(one._lit(a, 1))])
+    cnf.add([-broken1, *bs])
+    fault = fresh()
+    cnf.add([-fault, *(y for _, _, y, _ in one.faults)])
+    goal = fresh()
+    gl = []
+    for cube, res in enc.goal_leaves:
+        if res is False:
+            continue
+        z = fresh()
+        gl.append(z)
+        for o, v in cube.items():
+            cnf.add([-z, one.cell(o, 0, v)])
+        for r, amount in res:
+            cnf.add([-z, one.at_least(r, 0, amount)])
+    cnf.add([-goal, *gl])
+    init = [one.conf[0][aut.initial]]
+    for o, vals in one.cells.domain.items():
+        init += [one.cell(o, 0, v) if v == enc.init[o] else _neg(one.cell(o, 0, v)) for v in vals]
+    for r in one.resources:
+        v0 = int(enc.gtn.decl(r).init[0])
+        init += [one.at_least(r, 0, v0), _neg(one.at_least(r, 0, v0 + 1))]
+    init += [ch.lam(0, enc.lambda0), _neg(ch.lam(0, enc.lambda0 + 1))]
+    if cnf.unsat:
+        stats["failed"] = "the invariant's CNF is unsatisfiable as built"
+        return False, stats
+    stats["variables"], stats["clauses"] = cnf.pool.top, len(cnf.hard)
+    stats["build_seconds"] = round(time.process_time() - t0, 3)
+    used, nofault = one.used0, ch.no_fault
+    lam_over = ch.lam(0, prop.opt + 1)
+    obj = lay[enc.gtn.objective].offset
+    res_of = {o: ch.tmx[o][0] for o in ch.res}  # block offset of a row column -> its name
+    free = {ch.tmx[o][2] for o in ch.tmx if o not in ch.pol and o not in ch.disc}  # the unread cells
+    out_of: dict[int, list] = {}
+    for e in aut.edges:
+        out_of.setdefault(e.src, []).append(e)
+    reads = {t: sorted({o for cube, _ in enc.leaves[t] for o in cube}) for t in enc.tasks}
+    enabled: dict = {}  # (task, values of the cells its leaves read) -> [(leaf index, leaf)]
+    stats["bounded"] = 0
+    budget = forms.budget
+    cols = [res_of[o] for o in ch.res]
+    if any(ch.pol[o] != 1 for o in ch.res) or enc.gtn.objective not in cols:
+        cols = None  # a row is not a vector of upper bounds on Λ and the resources: every leaf to SAT
+
+    def leaves_at(t: str, cells: dict) -> list:
+        key = (t, tuple(cells.get(o) for o in reads[t]))
+        hit = enabled.get(key)
+        if hit is None:
+            hit = enabled[key] = [(i, leaf) for i, (cube, leaf) in enumerate(enc.leaves[t]) if isinstance(leaf, _Ok)
+                                  and all(o in free or cells.get(o) == v for o, v in cube.items())]
+        return hit
+
+    def steps_of(q: int, dv: tuple) -> list:
+        """Per leaf enabled at the group's cube: its literal, requirements, resource outcomes, change of Λ and the
+        bound's flag part after it (:meth:`_Forms.flags`)."""
+        cells = {ch.tmx[o][2]: v for o, v in zip(ch.disc, dv, strict=True)} | dict(enc.cells.const)
+        out = []
+        for e in out_of.get(q, ()):
+            for i, leaf in leaves_at(e.task, cells):
+                after = {**cells, **dict(leaf.writes)}
+                fl = forms.flags(e.dst, after, free)
+                h = index.get((e.dst, tuple(after[ch.tmx[o][2]] for o in ch.disc)))
+                out.append((-cnf.var(("y", e.task, 0, i)), leaf.req, leaf.res, leaf.lam, fl, h))
+        return out
+
+    def split(steps: list, r: tuple) -> tuple[list[int], set[int]] | None:
+        """The leaves enabled at the row's top: the literals (step 0) of those whose successor from the top, and so
+        from every state the row dominates, satisfies the bound (exact arithmetic; the SAT query need not follow
+        them), and the groups the others lead to (None: one leads to no group)."""
+        skip, targets = [], set()
+        top = dict(zip(cols, r, strict=True)) if cols is not None else None
+        for neg_y, req, res, dl, fl, h in steps:
+            if top is not None:
+                if any(top.get(name, amount) < amount for name, amount in req):
+                    continue
+                b = top.get(budget, 0)
+                for name, kind, v in res:
+                    if name == budget:
+                        b = v if kind == "s" else b + v
+                if forms.holds(fl, top[enc.gtn.objective] + dl, b):
+                    skip.append(neg_y)
+                    continue
+            if h is None:
+                return None
+            targets.add(h)
+        return skip, targets
+
+    def queries():
+        yield "base", [base[0], used, nofault, broken1], False
+        yield "faults", [base[0], used, fault], False
+        lam_col = sorted(ch.pol).index(obj) if ch.pol.get(obj) == 1 else None
+        for q, dv, rows in groups:
+            cube = [*ch.cube(q, dv, 0), base[0], base[1], used, nofault]
+            steps = steps_of(q, dv)
+            for r in rows:
+                row = ch.row(r, 0)
+                found = split(steps, r)
+                if found is None:
+                    yield "rows", None, "a leaf leads out of R's groups and above the bound"
+                    return
+                skip, targets = found
+                stats["bounded"] += len(skip)
+                yield "rows", [*cube, *row, *skip, *(sel[h] for h in sorted(targets))], False
+                if lam_col is None or r[lam_col] > prop.opt:
+                    yield "goal", [*ch.cube(q, dv, 0), *row, goal, lam_over], False
+
+    top = cnf.pool.top
+    new = [0] * (top + 1)  # the selectors and chains first, then every other variable in its order
+    for i, v in enumerate(aux):
+        new[v] = i + 1
+    k = len(aux)
+    for v in range(1, top + 1):
+        if not new[v]:
+            k += 1
+            new[v] = k
+
+    def lit(x: int) -> int:
+        return new[x] if x > 0 else -new[-x]
+
+    clauses = [[lit(x) for x in c] for c in cnf.hard]
+    with Solver(name=os.environ.get("HM3_SOLVER", "m22"), bootstrap_with=clauses) as s:
+        timer = None
+        if deadline is not None:
+            left = deadline - time.monotonic()
+            if left <= 0:
+                stats["failed"] = "the time limit"
+                return False, stats
+            timer = threading.Timer(left, s.interrupt)
+            timer.start()
+        try:
+            counts: dict = {}
+            for name, assume, proves in queries():
+                if assume is None:
+                    stats["failed"] = f"{name}: {proves}"
+                    return False, stats
+                if any(x is False for x in assume):
+                    continue  # an assumption the encoding rules out: the case is empty
+                assume = [lit(x) for x in assume if x is not True]
+                _t = time.process_time()
+                r = s.solve_limited(assumptions=assume, expect_interrupt=True)
+                counts[name] = counts.get(name, 0) + 1
+                counts[name + "_s"] = counts.get(name + "_s", 0) + time.process_time() - _t
+                if r is None:
+                    stats["failed"] = f"{name}: the time limit"
+                    return False, stats
+                if r != proves:
+                    stats["failed"] = f"{name}: sat (the proposal is not an inductive invariant of the task-level system)"
+                    return False, stats
+            # the initial state: a model of it inside a row of R (from there on the cases above cover every step)
+            inside = False
+            for q, dv, rows in ch.groups:
+                if q != aut.initial:
+                    continue
+                for r in rows:
+                    assume = [*init, *ch.cube(q, dv, 0), *ch.row(r, 0)]
+                    if any(x is False for x in assume):
+                        continue
+                    if s.solve_limited(assumptions=[lit(x) for x in assume if x is not True], expect_interrupt=True):
+                        inside = True
+                        break
+                if inside:
+                    break
+            if not inside:
+                stats["failed"] = "initial: the initial state is outside the proposed rows"
+                return False, stats
+        finally:
+            if timer is not None:
+                timer.cancel()
+        st_solver = s.accum_stats()
+    stats["queries"] = counts
+    stats["solver"] = st_solver
+    stats["proof_seconds"] = round(time.process_time() - t0, 3)
+    return True, stats
