@@ -38,12 +38,12 @@ from __future__ import annotations
 import threading
 import time
 
-from .maxsat_cert import SOLVER, Proposal, _Checks, _Skip, location_configs
+from .maxsat_cert import Proposal, _Checks, _Skip, location_configs
 from .task_maxsat import TaskMaxSAT, _neg, _Ok
 
-#: the ``search`` of an answer this certificate gave (``plan`` prints it)
-import os
-SEARCH = "pysat proof of an inductive invariant over one task step (SAT certificate, case by case)"
+#: the SAT solver of the checks: MiniSat 2.2 (thousands of small queries under assumptions; it answered them in
+#: 0.83 s against Glucose 4.2's 0.99 s at 10 segments, docs/decisions/2026-12-17-maxsat-cases.md)
+SOLVER = "m22"
 
 
 def proof_reason(stats: dict) -> str:
@@ -360,7 +360,7 @@ def prove(enc: TaskMaxSAT, prop: Proposal, tasks_of, deadline: float | None = No
         return new[x] if x > 0 else -new[-x]
 
     clauses = [[lit(x) for x in c] for c in cnf.hard]
-    with Solver(name=os.environ.get("HM3_SOLVER", "m22"), bootstrap_with=clauses) as s:
+    with Solver(name=SOLVER, bootstrap_with=clauses) as s:
         timer = None
         if deadline is not None:
             left = deadline - time.monotonic()
@@ -378,10 +378,8 @@ def prove(enc: TaskMaxSAT, prop: Proposal, tasks_of, deadline: float | None = No
                 if any(x is False for x in assume):
                     continue  # an assumption the encoding rules out: the case is empty
                 assume = [lit(x) for x in assume if x is not True]
-                _t = time.process_time()
                 r = s.solve_limited(assumptions=assume, expect_interrupt=True)
                 counts[name] = counts.get(name, 0) + 1
-                counts[name + "_s"] = counts.get(name + "_s", 0) + time.process_time() - _t
                 if r is None:
                     stats["failed"] = f"{name}: the time limit"
                     return False, stats
@@ -408,8 +406,8 @@ def prove(enc: TaskMaxSAT, prop: Proposal, tasks_of, deadline: float | None = No
         finally:
             if timer is not None:
                 timer.cancel()
-        st_solver = s.accum_stats()
+        conflicts = s.accum_stats().get("conflicts")
     stats["queries"] = counts
-    stats["solver"] = st_solver
+    stats["conflicts"] = conflicts
     stats["proof_seconds"] = round(time.process_time() - t0, 3)
     return True, stats
