@@ -60,6 +60,9 @@ VARIANTS.update({f"maxsat-{k}": ("maxsat", {"encoding": v}) for k, v in {
 #: certificate's search (the linear search from its own models, the default before), ``maxsat-satcert`` with the
 #: SAT certificate (the search's invariant checked by PySAT over one task step) before the linear search
 VARIANTS.update({"maxsat-lsu": ("maxsat", {"search": False}), "maxsat-satcert": ("maxsat", {"certificate": True})})
+#: the maxsat engine without the SAT certificate case by case (docs/decisions/2026-12-17-maxsat-cases.md): the
+#: search's plan proven by the linear search's unsat call, the default before
+VARIANTS.update({"maxsat-incumbent": ("maxsat", {"cases": False})})
 
 CHILD = r"""
 import json, resource, sys, time

@@ -192,7 +192,7 @@ def prove(enc: TaskMaxSAT, prop: Proposal, tasks_of, deadline: float | None = No
     lay = prop.system.layout
 
     def fresh() -> int:
-        return cnf.var(("fresh", len(cnf.pool.obj2id)))
+        return cnf.pool.id()  # a new variable, no object
 
     merged: dict = {}
     for q, dv, rows in ch.groups:
@@ -215,11 +215,23 @@ def prove(enc: TaskMaxSAT, prop: Proposal, tasks_of, deadline: float | None = No
         return v
 
     index = {(q, dv): h for h, (q, dv, _) in enumerate(groups)}
+    atoms: dict = {}  # (position in the discrete cells, value, step) -> its literals
+
+    def cube_of(q: int, dv: tuple, j: int) -> list:
+        """``ch.cube`` with each cell's literals computed once."""
+        out = [one.conf[j][q]]
+        for n, v in enumerate(dv):
+            hit = atoms.get((n, v, j))
+            if hit is None:
+                hit = atoms[(n, v, j)] = ch.equal(ch.disc[n], v, j)
+            out += hit
+        return out
+
     sel = []
     for q, dv, rows in groups:
         z, a = fresh_aux(), fresh_aux()
         sel.append(z)
-        cnf.add([-z, a, *(_neg(x) for x in ch.cube(q, dv, 1))])
+        cnf.add([-z, a, *(_neg(x) for x in cube_of(q, dv, 1))])
         for r in rows:
             lits = [_neg(x) for x in ch.row(r, 1)]
             if True in lits:
@@ -276,33 +288,49 @@ def prove(enc: TaskMaxSAT, prop: Proposal, tasks_of, deadline: float | None = No
     out_of: dict[int, list] = {}
     for e in aut.edges:
         out_of.setdefault(e.src, []).append(e)
-    reads = {t: sorted({o for cube, _ in enc.leaves[t] for o in cube}) for t in enc.tasks}
-    enabled: dict = {}  # (task, values of the cells its leaves read) -> [(leaf index, leaf)]
     stats["bounded"] = 0
     budget = forms.budget
     cols = [res_of[o] for o in ch.res]
     if any(ch.pol[o] != 1 for o in ch.res) or enc.gtn.objective not in cols:
         cols = None  # a row is not a vector of upper bounds on Λ and the resources: every leaf to SAT
+    pos = {ch.tmx[o][2]: n for n, o in enumerate(ch.disc)}  # encoding cell -> its position in a group's values
+    const = dict(enc.cells.const)
+    flag_cells = sorted({o for fs in forms.at.values() if fs is not True for f in fs for o, _, _ in f[2]})
+    if any(o not in pos and o not in const and o not in free for o in flag_cells):
+        stats["failed"] = "a flag of the bound is neither a discrete cell nor a constant of the encoding"
+        return False, stats
+    enabled: dict = {}  # (task, values of the cells its leaves read) -> [(leaf literal, leaf, writes by position)]
+    flagged: dict = {}  # (configuration, the flag cells' values) -> forms.flags
+    fpos = [pos[o] for o in flag_cells if o in pos]
+    read_pos = {t: [pos[o] for o in sorted({o for cube, _ in enc.leaves[t] for o in cube}) if o in pos]
+                for t in enc.tasks}
 
-    def leaves_at(t: str, cells: dict) -> list:
-        key = (t, tuple(cells.get(o) for o in reads[t]))
+    def leaves_at(t: str, dv: tuple) -> list:
+        key = (t, *(dv[p] for p in read_pos[t]))
         hit = enabled.get(key)
         if hit is None:
-            hit = enabled[key] = [(i, leaf) for i, (cube, leaf) in enumerate(enc.leaves[t]) if isinstance(leaf, _Ok)
-                                  and all(o in free or cells.get(o) == v for o, v in cube.items())]
+            hit = enabled[key] = [(-cnf.var(("y", t, 0, i)), leaf, [(pos[o], v) for o, v in leaf.writes if o in pos])
+                                  for i, (cube, leaf) in enumerate(enc.leaves[t]) if isinstance(leaf, _Ok)
+                                  and all(o in free or (dv[pos[o]] if o in pos else const.get(o)) == v
+                                          for o, v in cube.items())]
         return hit
 
     def steps_of(q: int, dv: tuple) -> list:
-        """Per leaf enabled at the group's cube: its literal, requirements, resource outcomes, change of Λ and the
-        bound's flag part after it (:meth:`_Forms.flags`)."""
-        cells = {ch.tmx[o][2]: v for o, v in zip(ch.disc, dv, strict=True)} | dict(enc.cells.const)
+        """Per leaf enabled at the group's cube: its literal, requirements, resource outcomes, change of Λ, the
+        bound's flag part after it (:meth:`_Forms.flags`) and the group of its successor (None: none)."""
         out = []
         for e in out_of.get(q, ()):
-            for i, leaf in leaves_at(e.task, cells):
-                after = {**cells, **dict(leaf.writes)}
-                fl = forms.flags(e.dst, after, free)
-                h = index.get((e.dst, tuple(after[ch.tmx[o][2]] for o in ch.disc)))
-                out.append((-cnf.var(("y", e.task, 0, i)), leaf.req, leaf.res, leaf.lam, fl, h))
+            for neg_y, leaf, writes in leaves_at(e.task, dv):
+                nxt = list(dv)
+                for p, v in writes:
+                    nxt[p] = v
+                nt = tuple(nxt)
+                key = (e.dst, *(nxt[p] for p in fpos))
+                fl = flagged.get(key)
+                if fl is None:
+                    after = dict(zip((ch.tmx[o][2] for o in ch.disc), nt, strict=True)) | const
+                    fl = flagged[key] = forms.flags(e.dst, after, free)
+                out.append((neg_y, leaf.req, leaf.res, leaf.lam, fl, index.get((e.dst, nt))))
         return out
 
     def split(steps: list, r: tuple) -> tuple[list[int], set[int]] | None:
@@ -332,8 +360,10 @@ def prove(enc: TaskMaxSAT, prop: Proposal, tasks_of, deadline: float | None = No
         yield "faults", [base[0], used, fault], False
         lam_col = sorted(ch.pol).index(obj) if ch.pol.get(obj) == 1 else None
         for q, dv, rows in groups:
-            cube = [*ch.cube(q, dv, 0), base[0], base[1], used, nofault]
+            at = cube_of(q, dv, 0)
+            assume0 = [*at, base[0], base[1], used, nofault]
             steps = steps_of(q, dv)
+            complete = False  # some row's leaves are all bounded: the group's query that no other leaf fires
             for r in rows:
                 row = ch.row(r, 0)
                 found = split(steps, r)
@@ -342,24 +372,36 @@ def prove(enc: TaskMaxSAT, prop: Proposal, tasks_of, deadline: float | None = No
                     return
                 skip, targets = found
                 stats["bounded"] += len(skip)
-                yield "rows", [*cube, *row, *skip, *(sel[h] for h in sorted(targets))], False
                 if lam_col is None or r[lam_col] > prop.opt:
-                    yield "goal", [*ch.cube(q, dv, 0), *row, goal, lam_over], False
+                    yield "goal", [*at, *row, goal, lam_over], False
+                if targets or cols is None:
+                    yield "rows", [*assume0, *row, *skip, *(sel[h] for h in sorted(targets))], False
+                else:  # every leaf that can fire below the row's top is bounded there, the others need more
+                    complete = True
+            if complete:
+                yield "leaves", [*at, base[0], used, nofault, *(st[0] for st in steps)], False
 
     top = cnf.pool.top
-    new = [0] * (top + 1)  # the selectors and chains first, then every other variable in its order
-    for i, v in enumerate(aux):
-        new[v] = i + 1
-    k = len(aux)
-    for v in range(1, top + 1):
-        if not new[v]:
-            k += 1
-            new[v] = k
+    # the selectors and chains first, then every other variable but the state's (configuration, cells, resources,
+    # Λ: the literals that propagation assigns at every query), then those: a gate's clauses (a leaf's spending
+    # ``spend -> (r' >= x -> r >= x + c)``, Λ's change, a frame) are watched on the gate, not on two state
+    # literals that each query's bounds assign
+    state = {v for key, v in cnf.pool.obj2id.items() if isinstance(key, tuple) and key[0] in ("q", "c", "r", "lam")}
+    new = [0] * (top + 1)
+    k = 0
+    for v in aux:
+        k += 1
+        new[v] = k
+    for later in (False, True):
+        for v in range(1, top + 1):
+            if not new[v] and (v in state) == later:
+                k += 1
+                new[v] = k
 
     def lit(x: int) -> int:
         return new[x] if x > 0 else -new[-x]
 
-    clauses = [[lit(x) for x in c] for c in cnf.hard]
+    clauses = [[new[x] if x > 0 else -new[-x] for x in c] for c in cnf.hard]
     with Solver(name=SOLVER, bootstrap_with=clauses) as s:
         timer = None
         if deadline is not None:
@@ -371,6 +413,7 @@ def prove(enc: TaskMaxSAT, prop: Proposal, tasks_of, deadline: float | None = No
             timer.start()
         try:
             counts: dict = {}
+            t_sat = 0.0
             for name, assume, proves in queries():
                 if assume is None:
                     stats["failed"] = f"{name}: {proves}"
@@ -378,7 +421,9 @@ def prove(enc: TaskMaxSAT, prop: Proposal, tasks_of, deadline: float | None = No
                 if any(x is False for x in assume):
                     continue  # an assumption the encoding rules out: the case is empty
                 assume = [lit(x) for x in assume if x is not True]
+                t1 = time.process_time()
                 r = s.solve_limited(assumptions=assume, expect_interrupt=True)
+                t_sat += time.process_time() - t1
                 counts[name] = counts.get(name, 0) + 1
                 if r is None:
                     stats["failed"] = f"{name}: the time limit"
@@ -392,7 +437,7 @@ def prove(enc: TaskMaxSAT, prop: Proposal, tasks_of, deadline: float | None = No
                 if q != aut.initial:
                     continue
                 for r in rows:
-                    assume = [*init, *ch.cube(q, dv, 0), *ch.row(r, 0)]
+                    assume = [*init, *cube_of(q, dv, 0), *ch.row(r, 0)]
                     if any(x is False for x in assume):
                         continue
                     if s.solve_limited(assumptions=[lit(x) for x in assume if x is not True], expect_interrupt=True):
@@ -409,5 +454,6 @@ def prove(enc: TaskMaxSAT, prop: Proposal, tasks_of, deadline: float | None = No
         conflicts = s.accum_stats().get("conflicts")
     stats["queries"] = counts
     stats["conflicts"] = conflicts
+    stats["sat_seconds"] = round(t_sat, 3)
     stats["proof_seconds"] = round(time.process_time() - t0, 3)
     return True, stats
