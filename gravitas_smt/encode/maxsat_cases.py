@@ -1,36 +1,43 @@
-"""The SAT certificate of :mod:`.maxsat_cert` checked case by case: R's rows by PySAT, the bound per leaf.
+"""The SAT certificate of :mod:`.maxsat_cert` checked case by case: R's steps by PySAT, the bound by arithmetic.
 
-The invariant is :mod:`.maxsat_cert`'s without its window on Λ, over the *exact* task-level states
-(configuration, discrete cells, counted resources and Λ as integers)::
+The proposal is :func:`.maxsat_cert.propose`'s (the certificate's best-first search: ``opt``, the run to it, the
+states ``R`` it expanded above ``opt``). The invariant is :mod:`.maxsat_cert`'s without its window on Λ, over the
+*exact* task-level states (configuration, discrete cells, counted resources and Λ as integers)::
 
     Inv(s) = Base(s) ∧ (M(s) ∨ P(s))
 
-``M``: ``s`` is dominated by a row of ``R`` (the search's states, grouped by configuration and discrete
-cells; a row bounds Λ and each counted resource from above); ``P``: one of the search's bound forms holds,
-``qq·Λ + const_q + Σ_open w_q + p·budget <= qq·opt`` (the gains bound, ``p = 0``, and the knapsack's
-multipliers, each coefficient the largest over the configuration's locations). The obligations, split so
-that none needs the arithmetic CDCL does by enumeration
-(``docs/decisions/2026-12-17-maxsat-certificate.md``: the bound's step was 20 of the 28 s at 4 segments):
+``M``: ``s`` is dominated by a row of ``R`` (R's states grouped by configuration and discrete cells, the groups of
+one configuration merged; a row bounds Λ and each counted resource from above); ``P``: one of the search's bound
+forms holds, ``qq·Λ + const_q + Σ_open w_q + p·budget <= qq·opt`` (the gains bound, ``p = 0``, and the knapsack's
+multipliers, each coefficient the largest over the configuration's locations). The obligations, split so that
+none needs the arithmetic CDCL does by enumeration (the bound's step took 20 of the 28 s at 4 segments as one
+query, ``docs/decisions/2026-12-17-maxsat-certificate.md``):
 
-- **by PySAT** over :meth:`.task_maxsat.TaskMaxSAT.one_step` (the clauses of every step of the unrolling,
-  from a free state), each ``unsat`` under assumptions, one incremental Glucose:
-  ``Base ∧ T ∧ ¬Base'`` (``base``); per row of R, "a state the row dominates takes a task step
-  to a state outside ``M' ∨ P'``" (``rows``: the row's cube and upper bounds as assumptions, ``¬M' ∧ ¬P'``
-  at step 1 as clauses and PB constraints behind one literal, so the solver only follows the leaves the
-  cube enables: a few conflicts per row); ``Base ∧`` a fault leaf (``faults``); per row that allows
-  ``Λ > opt``, its states in the goal with ``Λ > opt`` (``goal``); and a model of the initial state inside
-  one row (``initial``: the search's first state), or the bound at it.
-- **by exact arithmetic per leaf** (``bound``): for every automaton edge ``q → q'`` and leaf of its task,
-  each form's value after the leaf is at most its value before, from every state the leaf fires in
-  (the leaf's Λ change and resource outcome are constants, a flag it does not write keeps its value, a
-  discrete cell it does not fix takes its worst value): so ``P(s) ⇒ P(s')``, and with every weight and
-  ``const_q`` non-negative, ``P`` at a goal gives ``Λ <= opt``. A step the arithmetic cannot show makes
-  the certificate fail (the caller's linear search goes on), never a weaker claim.
+- **by PySAT** over :meth:`.task_maxsat.TaskMaxSAT.one_step` (the clauses of every step of the unrolling, from a
+  free state), each ``unsat`` under assumptions on one incremental solver: ``Base ∧ T ∧ ¬Base'`` (``base``);
+  ``Base ∧`` a fault leaf fires (``faults``); per row of R, "a state the row dominates takes a leaf, other than
+  those the arithmetic bounds, to a state in none of the rows of the groups the row's leaves lead to" (``rows``:
+  the row's cube and upper bounds, the bounded leaves' negations and one selector per target group as
+  assumptions); per group whose rows need no such query, "no leaf but the enabled ones fires" (``leaves``); per
+  row that allows ``Λ > opt``, none of its states is a goal state with ``Λ > opt`` (``goal``); and a model of the
+  initial state in a row (``initial``).
+- **by exact arithmetic** (``bound``): for every automaton edge ``q → q'`` and leaf of its task, each form's value
+  after the leaf is at most its value before, from every state the leaf fires in (the leaf's Λ change and
+  resource outcome are constants, a flag it does not write keeps its value, a cell it does not fix takes its
+  worst value): so ``P(s) ⇒ P(s')``; every weight and ``const_q`` is non-negative, so ``P`` at a goal gives
+  ``Λ <= opt``. And per row and enabled leaf, the leaves a ``rows`` query need not follow: those whose successor
+  from the row's top satisfies ``P`` (``P`` grows with Λ and the budget, and a leaf moves them by constants, so
+  the successor of every state the row dominates does too), and those whose requirement exceeds the row's top.
+  A case the arithmetic cannot show goes to SAT or fails the certificate (the caller's linear search goes on),
+  never a weaker claim.
 
-Soundness as :mod:`.maxsat_cert`'s: the encoding's states are lower bounds of the exact ones (order
-encodings; Λ clamped at the window's floor), so the ``rows`` check covers the exact successor, and
-``M'``/``P'`` over the encoding imply them over the exact state. Then every reachable state satisfies
-``Inv``, no task faults, and no plan ends in the goal with Λ above ``opt``.
+Soundness as :mod:`.maxsat_cert`'s: the encoding's states are lower bounds of the exact ones (order encodings; Λ
+clamped at the window's floor), so each SAT check covers the exact successor. Then every reachable state
+satisfies ``Inv``, no task faults, and no plan ends in the goal with Λ above ``opt``. Why one query per row: with
+the cube and the bounds assumed, unit propagation settles each leaf (a conflict or two per query, no search over
+states), where one query over all of R searched them; MiniSat watches the first two literals of a sorted clause,
+so the selectors and gates are numbered first and a group's clauses are visited only when it is a target.
+Figures: ``docs/decisions/2026-12-17-maxsat-cases.md``.
 """
 
 from __future__ import annotations
@@ -49,10 +56,10 @@ SOLVER = "m22"
 def proof_reason(stats: dict) -> str:
     """Why a proven certificate's value is optimal (the stats' ``proof:`` line), naming what proved what."""
     knap = stats.get("knapsack")
-    return (f"an inductive invariant over one task step: {stats['states']} states of a best-first search "
-            f"(the certificate's) in {stats['rows']} rows, each row's step, the base, the faults and the goal "
-            "proven by SAT (PySAT), every other state bounded by the gains bound"
-            + (f" or a knapsack over {knap}" if knap else "") + ", its step checked per leaf by exact arithmetic")
+    return (f"an inductive invariant over one task step: {stats['states']} states of a best-first search (the "
+            f"certificate's) in {stats['rows']} rows, whose steps, base, faults and goal are proven by SAT (PySAT); "
+            "every other state bounded by the gains bound" + (f" or a knapsack over {knap}" if knap else "")
+            + ", whose step is checked per leaf by exact arithmetic")
 
 
 def bound_steps(ch: _Checks, enc: TaskMaxSAT) -> str | None:
@@ -291,8 +298,9 @@ def prove(enc: TaskMaxSAT, prop: Proposal, tasks_of, deadline: float | None = No
     stats["bounded"] = 0
     budget = forms.budget
     cols = [res_of[o] for o in ch.res]
-    if any(ch.pol[o] != 1 for o in ch.res) or enc.gtn.objective not in cols:
-        cols = None  # a row is not a vector of upper bounds on Λ and the resources: every leaf to SAT
+    if any(ch.pol[o] != 1 for o in ch.res) or enc.gtn.objective not in cols or (budget is not None
+                                                                               and budget not in cols):
+        cols = None  # a row is not a vector of upper bounds on Λ and the budget: every leaf to SAT
     pos = {ch.tmx[o][2]: n for n, o in enumerate(ch.disc)}  # encoding cell -> its position in a group's values
     const = dict(enc.cells.const)
     flag_cells = sorted({o for fs in forms.at.values() if fs is not True for f in fs for o, _, _ in f[2]})
@@ -437,7 +445,7 @@ def prove(enc: TaskMaxSAT, prop: Proposal, tasks_of, deadline: float | None = No
                 if q != aut.initial:
                     continue
                 for r in rows:
-                    assume = [*init, *cube_of(q, dv, 0), *ch.row(r, 0)]
+                    assume = [*init, base[0], *cube_of(q, dv, 0), *ch.row(r, 0)]
                     if any(x is False for x in assume):
                         continue
                     if s.solve_limited(assumptions=[lit(x) for x in assume if x is not True], expect_interrupt=True):

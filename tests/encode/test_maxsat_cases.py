@@ -1,0 +1,117 @@
+"""The SAT certificate case by case (:mod:`gravitas_smt.encode.maxsat_cases`): it proves the oracle's optimum, the
+maxsat engine answers by it and says what proved what, and a wrong proposal (optimum, invariant, bound) or a bound
+that grows along a leaf is rejected, never claimed."""
+
+from __future__ import annotations
+
+import pytest
+from hypothesis import HealthCheck, given, settings
+from hypothesis import strategies as st
+
+from gravitas_smt import gtn_plan
+from gravitas_smt.encode import maxsat_cases, maxsat_cert
+from gravitas_smt.encode.query import compile_query
+from gravitas_smt.encode.task_level import task_problem
+from gravitas_smt.encode.task_maxsat import TaskMaxSAT
+from gravitas_smt.gtn.pipeline import gtn_model_and_names
+from gravitas_smt.gtn_plan import plan_gtn
+from gravitas_smt.result import Status
+from tests.gtn.pipeline_oracle import family
+from tests.gtn.pipeline_oracle import optimum as oracle
+
+
+def _proposal(n: int, seed: int):
+    g = family.pipeline(n, seed)
+    model, names = gtn_model_and_names(g)
+    prop = maxsat_cert.propose(compile_query(model, model.assertions[0]))
+    assert not isinstance(prop, str), prop
+    return g, names, prop
+
+
+def _prove(g, names, prop):
+    return maxsat_cases.prove(TaskMaxSAT(task_problem(g), unroll=False), prop, names.tasks_of)
+
+
+@pytest.mark.parametrize("n,seed", [(1, 0), (2, 0), (3, 1), (4, 2)])
+def test_the_case_by_case_certificate_proves_the_optimum(n, seed):
+    g, names, prop = _proposal(n, seed)
+    assert prop.opt == oracle(family.instance(n, seed))[0]
+    ok, stats = _prove(g, names, prop)
+    assert ok, stats.get("failed")
+    assert stats["queries"]["rows"] > 0 and stats["queries"]["base"] == 1 and stats["queries"]["faults"] == 1
+
+
+def _engine_agrees(n: int, seed: int) -> None:
+    r = plan_gtn(family.pipeline(n, seed), "maxsat")
+    assert r.status is Status.OPTIMAL and r.lambda_ == oracle(family.instance(n, seed))[0]
+    assert r.stats.search == maxsat_cert.SEARCH, r.stats.search  # the case-by-case certificate answered
+    assert "proven by SAT (PySAT)" in r.stats.bound_reason and "exact arithmetic" in r.stats.bound_reason
+    assert r.stats.extra["cases"]["proof_seconds"] >= 0
+
+
+@settings(max_examples=5, deadline=None, suppress_health_check=[HealthCheck.too_slow])
+@given(n=st.integers(1, 4), seed=st.integers(0, 1000))
+def test_the_maxsat_engine_agrees_with_the_oracle_by_the_case_by_case_certificate_quick(n, seed):
+    _engine_agrees(n, seed)
+
+
+@pytest.mark.slow
+@settings(max_examples=8, deadline=None, suppress_health_check=[HealthCheck.too_slow])
+@given(n=st.integers(5, 8), seed=st.integers(0, 1000))
+def test_the_maxsat_engine_agrees_with_the_oracle_by_the_case_by_case_certificate(n, seed):
+    _engine_agrees(n, seed)
+
+
+def test_a_wrong_optimum_is_rejected():
+    g, names, prop = _proposal(3, 1)
+    prop.opt -= 1  # below the optimum: the optimal plan's states leave R's rows above the bound
+    ok, stats = _prove(g, names, prop)
+    assert not ok and stats["failed"]
+
+
+def test_a_wrong_invariant_is_rejected():
+    g, names, prop = _proposal(3, 1)
+    prop.inside = [s for k, s in enumerate(prop.inside) if k % 2 == 0]  # some state's successors are not covered
+    ok, stats = _prove(g, names, prop)
+    assert not ok and stats["failed"].startswith(("rows", "initial"))
+
+
+def test_a_bound_that_is_too_low_is_rejected():
+    g, names, prop = _proposal(3, 1)
+    # the gains bound claimed smaller than it is (every open flag worth 20 less), and no knapsack: the states it
+    # prunes are no longer under the optimum
+    real = prop.gb.concrete
+    prop.gb.concrete = lambda system, state: real(system, state) - 20 * sum(
+        1 for f in prop.gb.gains.flags if state[1][f.cell] == f.open)
+    prop.knap = None
+    ok, stats = _prove(g, names, prop)
+    assert not ok and stats["failed"]
+
+
+def test_a_bound_that_grows_along_a_leaf_is_caught_by_the_arithmetic():
+    g, names, prop = _proposal(3, 1)
+    enc = TaskMaxSAT(task_problem(g), unroll=False)
+    ch = maxsat_cert._Checks(enc, prop, maxsat_cert.location_configs(prop.system, enc.prob.automaton,
+                                                                     names.tasks_of), margin=False)
+    assert maxsat_cases.bound_steps(ch, enc) is None
+    e = next(e for e in enc.prob.automaton.edges if isinstance(ch.forms.get(e.dst), list)
+             and isinstance(ch.forms.get(e.src), list) and e.src != e.dst)
+    qq, const, ws, p, cells = ch.forms[e.dst][0]
+    ch.forms[e.dst] = [(qq, const + 1000, ws, p, cells), *ch.forms[e.dst][1:]]  # the gains form 1000 higher there
+    why = maxsat_cases.bound_steps(ch, enc)
+    assert why is not None and "may grow" in why
+
+
+def test_the_time_limit_gives_no_proof():
+    g, names, prop = _proposal(3, 1)
+    ok, stats = maxsat_cases.prove(TaskMaxSAT(task_problem(g), unroll=False), prop, names.tasks_of, deadline=0.0)
+    assert not ok and "time limit" in stats["failed"]
+
+
+def test_an_unproven_case_by_case_certificate_leaves_the_plan_to_the_linear_search(monkeypatch):
+    monkeypatch.setattr(maxsat_cases, "prove", lambda *a, **k: (False, {"failed": "rows: sat (a test)"}))
+    r = gtn_plan.plan_gtn(family.pipeline(3, 1), "maxsat")
+    assert r.status is Status.OPTIMAL and r.lambda_ == oracle(family.instance(3, 1))[0]
+    assert r.stats.search != maxsat_cert.SEARCH and "the SAT certificate case by case: rows: sat (a test)" in \
+        r.stats.search
+    assert r.stats.extra["incumbent"] == "optimal"  # the linear search's unsat call proved the search's plan
