@@ -234,22 +234,34 @@ def prove(enc: TaskMaxSAT, prop: Proposal, tasks_of, deadline: float | None = No
             out += hit
         return out
 
+    bounds: dict = {}  # (row column, bound, step) -> the literals of "at most the bound"
+
+    def row_of(r: tuple, j: int) -> list:
+        """``ch.row`` with each column's literals computed once."""
+        out = []
+        for o, b in zip(ch.res, r, strict=True):
+            hit = bounds.get((o, b, j))
+            if hit is None:
+                hit = bounds[(o, b, j)] = ch.at_most(o, ch.pol[o], b, j)
+            out += hit
+        return out
+
     sel = []
     for q, dv, rows in groups:
         z, a = fresh_aux(), fresh_aux()
         sel.append(z)
         cnf.add([-z, a, *(_neg(x) for x in cube_of(q, dv, 1))])
         for r in rows:
-            lits = [_neg(x) for x in ch.row(r, 1)]
+            lits = [_neg(x) for x in row_of(r, 1)]
             if True in lits:
                 continue
             lits = [x for x in lits if x is not False]
             k = a
             for x in lits[:-1]:
                 k2 = fresh_aux()
-                cnf.add([-z, -k, k2, x])
+                cnf.hard.append([-z, -k, k2, x])
                 k = k2
-            cnf.add([-z, -k, *lits[-1:]])
+            cnf.hard.append([-z, -k, *lits[-1:]])
     base = [fresh(), fresh()]  # Base at steps 0 and 1
     broken1 = fresh()  # some clause of Base fails at step 1
     bs = []
@@ -373,7 +385,7 @@ def prove(enc: TaskMaxSAT, prop: Proposal, tasks_of, deadline: float | None = No
             steps = steps_of(q, dv)
             complete = False  # some row's leaves are all bounded: the group's query that no other leaf fires
             for r in rows:
-                row = ch.row(r, 0)
+                row = row_of(r, 0)
                 found = split(steps, r)
                 if found is None:
                     yield "rows", None, "a leaf leads out of R's groups and above the bound"
@@ -445,7 +457,7 @@ def prove(enc: TaskMaxSAT, prop: Proposal, tasks_of, deadline: float | None = No
                 if q != aut.initial:
                     continue
                 for r in rows:
-                    assume = [*init, base[0], *cube_of(q, dv, 0), *ch.row(r, 0)]
+                    assume = [*init, base[0], *cube_of(q, dv, 0), *row_of(r, 0)]
                     if any(x is False for x in assume):
                         continue
                     if s.solve_limited(assumptions=[lit(x) for x in assume if x is not True], expect_interrupt=True):
