@@ -6,9 +6,11 @@ GtnPlanResult``): ``explicit`` (the explicit engine on the GTN's CSP# model: exh
 GTN's CSP# model, :mod:`gravitas_smt.encode.certificate`, then, when Z3 does not prove it, the
 task-level Z3 encoding, :mod:`gravitas_smt.encode.task_smt`, ``optimal`` only under the proven
 plan-length bound),
-``maxsat`` (the same encoding as weighted MaxSAT, solved by PySAT, a linear search from the models
-up by default, RC2 on request: :mod:`gravitas_smt.encode.task_maxsat`, where Λ is a sum of
-per-execution terms) and ``heuristic`` (an un-trusted greedy planner, always ``feasible``). An engine's answer is a
+``maxsat`` (where Λ is a sum of per-execution terms: the certificate's best-first search proposes a plan
+and an invariant, PySAT proves every step of the invariant's reached part over one task step of the
+task-level encoding and exact arithmetic the bound's step, :mod:`gravitas_smt.encode.maxsat_cases`; where
+that does not hold, the same encoding as weighted MaxSAT, a linear search from the proposed plan by
+default, RC2 on request: :mod:`gravitas_smt.encode.task_maxsat`) and ``heuristic`` (an un-trusted greedy planner, always ``feasible``). An engine's answer is a
 sequence of task names; :func:`plan_gtn` replays it twice, on the GTN's own semantics (each
 task's guard and effect, :mod:`gravitas_smt.gtn.semantics`) and on the transition system of its
 CSP# model (:func:`gravitas_smt.ts.replay.replay`, which also checks the hierarchy), and raises
