@@ -413,11 +413,12 @@ def maxsat_engine(gtn: GTN, *, timeout: float | None = None, horizon: int | None
                   pruning: Callable | None = None, encoding: dict | None = None,
                   search: bool = MAXSAT_SEARCH, cases: bool = MAXSAT_CASES,
                   certificate: bool = False) -> GtnPlanResult:
-    """The task-level encoding as weighted MaxSAT (linear search or RC2); ``optimal`` only when PySAT proves it.
+    """The certificate's search proven by PySAT, else the task-level encoding as weighted MaxSAT; ``optimal`` only
+    when proven.
 
     ``search`` (only where the horizon is the complete bound): first the best-first search of the certificate
     (:func:`gravitas_smt.encode.maxsat_cert.propose` on the GTN's CSP# model); its run, mapped to task names and
-    replayed, is the plan to prove. ``cases``: the SAT certificate case by case
+    replayed, is the plan to prove. ``cases`` (with ``search``): the SAT certificate case by case
     (:func:`gravitas_smt.encode.maxsat_cases.prove`): PySAT proves, over one step of the task-level encoding, that
     every state the search's rows dominate steps into them or under the bound, and the base, faults and goal; the
     bound's own step is checked per leaf by exact arithmetic; when it holds, that is the answer (``stats.search``
@@ -437,7 +438,7 @@ def maxsat_engine(gtn: GTN, *, timeout: float | None = None, horizon: int | None
         prob = pruning(prob)
     enc = TaskMaxSAT(prob, **{**(encoding or {}), "unroll": False})
     inc, note, extra = None, "", {}
-    if (search or cases or certificate) and prob.complete and enc.method == "lsu":
+    if (search or certificate) and prob.complete and enc.method == "lsu":
         deadline = None if timeout is None else start + MAXSAT_SEARCH_SHARE * timeout
         found = _maxsat_proposal(gtn, deadline)
         if isinstance(found, str):
@@ -450,7 +451,7 @@ def maxsat_engine(gtn: GTN, *, timeout: float | None = None, horizon: int | None
             extra["search"] = prop.stats
             from .encode import maxsat_cases
 
-            provers = ([("cases", maxsat_cases)] if cases else []) + ([("certificate", maxsat_cert)]
+            provers = ([("cases", maxsat_cases)] if cases and search else []) + ([("certificate", maxsat_cert)]
                                                                          if certificate else [])
             for key, prover in provers:
                 ok, cst = prover.prove(enc, prop, names.tasks_of, deadline)
