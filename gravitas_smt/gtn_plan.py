@@ -10,12 +10,12 @@ plan-length bound),
 and an invariant, PySAT proves every step of the invariant's reached part over one task step of the
 task-level encoding and exact arithmetic the bound's step, :mod:`gravitas_smt.encode.maxsat_cases`; where
 that does not hold, the same encoding as weighted MaxSAT, a linear search from the proposed plan by
-default, RC2 on request: :mod:`gravitas_smt.encode.task_maxsat`) and ``heuristic`` (an un-trusted greedy planner, always ``feasible``). An engine's answer is a
-sequence of task names; :func:`plan_gtn` replays it twice, on the GTN's own semantics (each
-task's guard and effect, :mod:`gravitas_smt.gtn.semantics`) and on the transition system of its
-CSP# model (:func:`gravitas_smt.ts.replay.replay`, which also checks the hierarchy), and raises
-:class:`~gravitas_smt.errors.InternalError` unless both replay, reach the goal and give the
-engine's Λ.
+default, RC2 on request: :mod:`gravitas_smt.encode.task_maxsat`) and ``heuristic`` (an un-trusted greedy
+planner, always ``feasible``). An engine's answer is a sequence of task names; :func:`plan_gtn` replays
+it twice, on the GTN's own semantics (each task's guard and effect, :mod:`gravitas_smt.gtn.semantics`)
+and on the transition system of its CSP# model (:func:`gravitas_smt.ts.replay.replay`, which also checks
+the hierarchy), and raises :class:`~gravitas_smt.errors.InternalError` unless both replay, reach the goal
+and give the engine's Λ.
 
 Extension point for a front end that knows more about its family than the generic analysis
 (the survey's, :mod:`gravitas_smt.survey.task_level`): two plain keyword arguments of

@@ -449,7 +449,8 @@ def prove(enc: TaskMaxSAT, prop: Proposal, tasks_of, deadline: float | None = No
                     stats["failed"] = f"{name}: the time limit"
                     return False, stats
                 if r != proves:
-                    stats["failed"] = f"{name}: sat (the proposal is not an inductive invariant of the task-level system)"
+                    stats["failed"] = f"{name}: sat (the proposal is not an inductive invariant of the task-level " \
+                                      "system)"
                     return False, stats
             # the initial state: a model of it inside a row of R (from there on the cases above cover every step)
             inside = False
