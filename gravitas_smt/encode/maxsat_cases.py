@@ -51,6 +51,10 @@ from .task_maxsat import TaskMaxSAT, _neg, _Ok
 #: the SAT solver of the checks: MiniSat 2.2 (thousands of small queries under assumptions; it answered them in
 #: 0.83 s against Glucose 4.2's 0.99 s at 10 segments, docs/decisions/2026-12-17-maxsat-cases.md)
 SOLVER = "m22"
+#: a fresh solver every this many queries: a query's learnt clauses name one row's cube and help no other, and
+#: MiniSat keeps them all (at 12 segments, 22k of them slowed each query; every 3,000: about 20 % off the SAT
+#: time, docs/decisions/2026-12-17-maxsat-cases.md)
+REFRESH = 3000
 
 
 def proof_reason(stats: dict) -> str:
@@ -422,57 +426,68 @@ def prove(enc: TaskMaxSAT, prop: Proposal, tasks_of, deadline: float | None = No
         return new[x] if x > 0 else -new[-x]
 
     clauses = [[new[x] if x > 0 else -new[-x] for x in c] for c in cnf.hard]
-    with Solver(name=SOLVER, bootstrap_with=clauses) as s:
-        timer = None
+    current = [Solver(name=SOLVER, bootstrap_with=clauses)]  # the solver in use (the timer interrupts it)
+    conflicts = 0
+
+    def refreshed() -> None:
+        nonlocal conflicts
+        conflicts += current[0].accum_stats().get("conflicts", 0)
+        current[0].delete()
+
+    timer = None
+    counts: dict = {}
+    t_sat = 0.0
+    try:
         if deadline is not None:
             left = deadline - time.monotonic()
             if left <= 0:
                 stats["failed"] = "the time limit"
                 return False, stats
-            timer = threading.Timer(left, s.interrupt)
+            timer = threading.Timer(left, lambda: current[0].interrupt())
             timer.start()
-        try:
-            counts: dict = {}
-            t_sat = 0.0
-            for name, assume, proves in queries():
-                if assume is None:
-                    stats["failed"] = f"{name}: {proves}"
-                    return False, stats
-                if any(x is False for x in assume):
-                    continue  # an assumption the encoding rules out: the case is empty
-                assume = [lit(x) for x in assume if x is not True]
-                t1 = time.process_time()
-                r = s.solve_limited(assumptions=assume, expect_interrupt=True)
-                t_sat += time.process_time() - t1
-                counts[name] = counts.get(name, 0) + 1
-                if r is None:
-                    stats["failed"] = f"{name}: the time limit"
-                    return False, stats
-                if r != proves:
-                    stats["failed"] = f"{name}: sat (the proposal is not an inductive invariant of the task-level " \
-                                      "system)"
-                    return False, stats
-            # the initial state: a model of it inside a row of R (from there on the cases above cover every step)
-            inside = False
-            for q, dv, rows in ch.groups:
-                if q != aut.initial:
-                    continue
-                for r in rows:
-                    assume = [*init, base[0], *cube_of(q, dv, 0), *row_of(r, 0)]
-                    if any(x is False for x in assume):
-                        continue
-                    if s.solve_limited(assumptions=[lit(x) for x in assume if x is not True], expect_interrupt=True):
-                        inside = True
-                        break
-                if inside:
-                    break
-            if not inside:
-                stats["failed"] = "initial: the initial state is outside the proposed rows"
+        for name, assume, proves in queries():
+            if assume is None:
+                stats["failed"] = f"{name}: {proves}"
                 return False, stats
-        finally:
-            if timer is not None:
-                timer.cancel()
-        conflicts = s.accum_stats().get("conflicts")
+            if any(x is False for x in assume):
+                continue  # an assumption the encoding rules out: the case is empty
+            assume = [lit(x) for x in assume if x is not True]
+            t1 = time.process_time()
+            done = sum(counts.values())
+            if done and done % REFRESH == 0:
+                refreshed()
+                current[0] = Solver(name=SOLVER, bootstrap_with=clauses)
+            r = current[0].solve_limited(assumptions=assume, expect_interrupt=True)
+            t_sat += time.process_time() - t1
+            counts[name] = counts.get(name, 0) + 1
+            if r is None:
+                stats["failed"] = f"{name}: the time limit"
+                return False, stats
+            if r != proves:
+                stats["failed"] = f"{name}: sat (the proposal is not an inductive invariant of the task-level system)"
+                return False, stats
+        # the initial state: a model of it inside a row of R (from there on the cases above cover every step)
+        inside = False
+        for q, dv, rows in ch.groups:
+            if q != aut.initial:
+                continue
+            for r in rows:
+                assume = [*init, base[0], *cube_of(q, dv, 0), *row_of(r, 0)]
+                if any(x is False for x in assume):
+                    continue
+                if current[0].solve_limited(assumptions=[lit(x) for x in assume if x is not True],
+                                            expect_interrupt=True):
+                    inside = True
+                    break
+            if inside:
+                break
+        if not inside:
+            stats["failed"] = "initial: the initial state is outside the proposed rows"
+            return False, stats
+    finally:
+        if timer is not None:
+            timer.cancel()
+        refreshed()
     stats["queries"] = counts
     stats["conflicts"] = conflicts
     stats["sat_seconds"] = round(t_sat, 3)
