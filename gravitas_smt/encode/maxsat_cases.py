@@ -14,7 +14,8 @@ none needs the arithmetic CDCL does by enumeration (the bound's step took 20 of 
 query, ``docs/decisions/2026-12-17-maxsat-certificate.md``):
 
 - **by PySAT** over :meth:`.task_maxsat.TaskMaxSAT.one_step` (the clauses of every step of the unrolling, from a
-  free state), each ``unsat`` under assumptions on one incremental solver: ``Base ∧ T ∧ ¬Base'`` (``base``);
+  free state), each ``unsat`` under assumptions on one incremental solver (renewed every :data:`REFRESH`
+  queries): ``Base ∧ T ∧ ¬Base'`` (``base``);
   ``Base ∧`` a fault leaf fires (``faults``); per row of R, "a state the row dominates takes a leaf, other than
   those the arithmetic bounds, to a state in none of the rows of the groups the row's leaves lead to" (``rows``:
   the row's cube and upper bounds, the bounded leaves' negations and one selector per target group as
