@@ -60,6 +60,9 @@ VARIANTS.update({f"maxsat-{k}": ("maxsat", {"encoding": v}) for k, v in {
 #: certificate's search (the linear search from its own models, the default before), ``maxsat-satcert`` with the
 #: SAT certificate (the search's invariant checked by PySAT over one task step) before the linear search
 VARIANTS.update({"maxsat-lsu": ("maxsat", {"search": False}), "maxsat-satcert": ("maxsat", {"certificate": True})})
+#: the maxsat engine without the SAT certificate case by case (docs/decisions/2026-12-17-maxsat-cases.md): the
+#: search's plan proven by the linear search's unsat call, the default before
+VARIANTS.update({"maxsat-incumbent": ("maxsat", {"cases": False})})
 
 CHILD = r"""
 import json, resource, sys, time
@@ -110,13 +113,14 @@ def main(argv: list[str] | None = None) -> int:
     ap = argparse.ArgumentParser(description=__doc__.splitlines()[0])
     ap.add_argument("--quick", action="store_true", help="4 and 6 segments, 2 seeds, 30 s limit")
     ap.add_argument("--sizes", default="4,6,8,10,12")
-    ap.add_argument("--seeds", type=int, default=5)
+    ap.add_argument("--seeds", default="5", help="a count (seeds 0..N-1) or a comma-separated list of seeds")
     ap.add_argument("--engines", default="smt,maxsat,explicit,oracle",
                     help=f"comma-separated; engines of plan_gtn, 'oracle', or a variant: {', '.join(VARIANTS)}")
     ap.add_argument("--limit", type=float, default=60.0, help="per-run limit (seconds)")
     args = ap.parse_args(argv)
     sizes = [4, 6] if args.quick else [int(s) for s in args.sizes.split(",")]
-    seeds = list(range(2 if args.quick else args.seeds))
+    seeds = list(range(2)) if args.quick else (
+        [int(x) for x in args.seeds.split(",")] if "," in args.seeds else list(range(int(args.seeds))))
     limit = 30.0 if args.quick else args.limit
     engines = args.engines.split(",")
     stopped: set[str] = set()

@@ -6,14 +6,16 @@ GtnPlanResult``): ``explicit`` (the explicit engine on the GTN's CSP# model: exh
 GTN's CSP# model, :mod:`gravitas_smt.encode.certificate`, then, when Z3 does not prove it, the
 task-level Z3 encoding, :mod:`gravitas_smt.encode.task_smt`, ``optimal`` only under the proven
 plan-length bound),
-``maxsat`` (the same encoding as weighted MaxSAT, solved by PySAT, a linear search from the models
-up by default, RC2 on request: :mod:`gravitas_smt.encode.task_maxsat`, where Λ is a sum of
-per-execution terms) and ``heuristic`` (an un-trusted greedy planner, always ``feasible``). An engine's answer is a
-sequence of task names; :func:`plan_gtn` replays it twice, on the GTN's own semantics (each
-task's guard and effect, :mod:`gravitas_smt.gtn.semantics`) and on the transition system of its
-CSP# model (:func:`gravitas_smt.ts.replay.replay`, which also checks the hierarchy), and raises
-:class:`~gravitas_smt.errors.InternalError` unless both replay, reach the goal and give the
-engine's Λ.
+``maxsat`` (where Λ is a sum of per-execution terms: the certificate's best-first search proposes a plan
+and an invariant, PySAT proves every step of the invariant's reached part over one task step of the
+task-level encoding and exact arithmetic the bound's step, :mod:`gravitas_smt.encode.maxsat_cases`; where
+that does not hold, the same encoding as weighted MaxSAT, a linear search from the proposed plan by
+default, RC2 on request: :mod:`gravitas_smt.encode.task_maxsat`) and ``heuristic`` (an un-trusted greedy
+planner, always ``feasible``). An engine's answer is a sequence of task names; :func:`plan_gtn` replays
+it twice, on the GTN's own semantics (each task's guard and effect, :mod:`gravitas_smt.gtn.semantics`)
+and on the transition system of its CSP# model (:func:`gravitas_smt.ts.replay.replay`, which also checks
+the hierarchy), and raises :class:`~gravitas_smt.errors.InternalError` unless both replay, reach the goal
+and give the engine's Λ.
 
 Extension point for a front end that knows more about its family than the generic analysis
 (the survey's, :mod:`gravitas_smt.survey.task_level`): two plain keyword arguments of
@@ -400,23 +402,31 @@ def _window_note(w: dict | None) -> str:
 #: then only has to prove (one unsat call where the search found the optimum:
 #: docs/decisions/2026-12-17-maxsat-certificate.md)
 MAXSAT_SEARCH = True
-#: the share of ``timeout`` the maxsat engine gives that search (and the SAT certificate, when asked for)
+#: ... and proves that plan optimal by the SAT certificate checked case by case (:mod:`.encode.maxsat_cases`)
+#: before the linear search (docs/decisions/2026-12-17-maxsat-cases.md)
+MAXSAT_CASES = True
+#: the share of ``timeout`` the maxsat engine gives that search (and the SAT certificates)
 MAXSAT_SEARCH_SHARE = 0.5
 
 
 def maxsat_engine(gtn: GTN, *, timeout: float | None = None, horizon: int | None = None,
                   pruning: Callable | None = None, encoding: dict | None = None,
-                  search: bool = MAXSAT_SEARCH, certificate: bool = False) -> GtnPlanResult:
-    """The task-level encoding as weighted MaxSAT (linear search or RC2); ``optimal`` only when PySAT proves it.
+                  search: bool = MAXSAT_SEARCH, cases: bool = MAXSAT_CASES,
+                  certificate: bool = False) -> GtnPlanResult:
+    """The certificate's search proven by PySAT, else the task-level encoding as weighted MaxSAT; ``optimal`` only
+    when proven.
 
     ``search`` (only where the horizon is the complete bound): first the best-first search of the certificate
     (:func:`gravitas_smt.encode.maxsat_cert.propose` on the GTN's CSP# model); its run, mapped to task names and
-    replayed, is the linear search's incumbent: the search starts at "Λ > the incumbent's", so where the
-    incumbent is optimal the one unsat call over the horizon is the proof. ``certificate``: before that, the
-    SAT certificate (:func:`gravitas_smt.encode.maxsat_cert.prove`: the search's invariant checked by PySAT
-    over one task step); when it holds, that is the answer (``stats.search`` says so, the proof is the
-    invariant's). ``pruning``: a front end's provider (the module docstring); ``encoding``: options of
-    :class:`~.encode.task_maxsat.TaskMaxSAT` (the benchmark's variants).
+    replayed, is the plan to prove. ``cases`` (with ``search``): the SAT certificate case by case
+    (:func:`gravitas_smt.encode.maxsat_cases.prove`): PySAT proves, over one step of the task-level encoding, that
+    every state the search's rows dominate steps into them or under the bound, and the base, faults and goal; the
+    bound's own step is checked per leaf by exact arithmetic; when it holds, that is the answer (``stats.search``
+    says so, the ``proof:`` line says what proved what). Otherwise the plan is the linear search's incumbent: the
+    search starts at "Λ > the incumbent's", so where the incumbent is optimal the one unsat call over the horizon
+    is the proof. ``certificate``: before that, the SAT certificate as one query per obligation
+    (:func:`gravitas_smt.encode.maxsat_cert.prove`, slower). ``pruning``: a front end's provider (the module
+    docstring); ``encoding``: options of :class:`~.encode.task_maxsat.TaskMaxSAT` (the benchmark's variants).
     """
     from .encode.task_level import task_problem
     from .encode.task_maxsat import TaskMaxSAT
@@ -434,16 +444,20 @@ def maxsat_engine(gtn: GTN, *, timeout: float | None = None, horizon: int | None
         if isinstance(found, str):
             note = f"; the certificate's search: {found}"
         else:
+            from .encode import maxsat_cert
+
             prop, names, plan = found
             inc = (plan, prop.opt)
             extra["search"] = prop.stats
-            if certificate:
-                from .encode import maxsat_cert
+            from .encode import maxsat_cases
 
-                ok, cst = maxsat_cert.prove(enc, prop, names.tasks_of, deadline)
-                extra["certificate"] = cst
+            provers = ([("cases", maxsat_cases)] if cases and search else []) + ([("certificate", maxsat_cert)]
+                                                                         if certificate else [])
+            for key, prover in provers:
+                ok, cst = prover.prove(enc, prop, names.tasks_of, deadline)
+                extra[key] = cst
                 if ok:
-                    proof = maxsat_cert.proof_reason({**prop.stats, **cst})
+                    proof = prover.proof_reason({**prop.stats, **cst})
                     stats = Stats(engine="maxsat", seconds=time.process_time() - t0, horizon=1, bound=1,
                                   bound_reason=proof, states=prop.stats["expanded"],
                                   transitions=prop.stats["transitions"], variables=cst.get("variables"),
@@ -452,7 +466,8 @@ def maxsat_engine(gtn: GTN, *, timeout: float | None = None, horizon: int | None
                                   search=maxsat_cert.SEARCH, extra=extra)
                     return GtnPlanResult(Status.OPTIMAL, "maxsat", plan, prop.opt, stats=stats,
                                          reason="proven over every plan: " + proof)
-                note = f"; the SAT certificate: {cst.get('failed', 'not proven')}"
+                note += f"; the SAT certificate{' case by case' if key == 'cases' else ''}: " \
+                        f"{cst.get('failed', 'not proven')}"
     enc.check_faults(None if timeout is None else max(0.001, timeout - (time.monotonic() - start)))
     left = None if timeout is None else max(0.001, timeout - (time.monotonic() - start))
     best, proven, st = enc.solve(left, incumbent=None if inc is None else inc[1])
