@@ -478,10 +478,11 @@ class LabelSearch:
                 if track:
                     steps.append(p)
                 if depth < node_depth and energy - u >= node_left:
-                    nlp = lp.node([lp.col[pn] for pn in zip(steps, path, strict=True)], d2, NODE_ROUNDS)
+                    nlp = lp.node([lp.col[pn] for pn in zip(steps, path, strict=True)], d2, NODE_ROUNDS,
+                                  best[0] + 1 - LP_MARGIN)
                     if nlp is None:  # no optimal LP: the subtree keeps this LP's bounds
                         expand(d2, q, u, l2, z2, lz2, items, d2 & ~done, ls, mv, lf, depth + 1)
-                    elif nlp.value + LP_MARGIN - nlp.tail[q] < best[0] + 1:
+                    elif nlp.tail is None or nlp.value + LP_MARGIN - nlp.tail[q] < best[0] + 1:
                         counts[1] += 1
                     else:
                         expand(d2, q, u, l2, z2, nlp.value + LP_MARGIN, items, d2 & ~done, None,
@@ -551,6 +552,8 @@ def _walk_stage(search: LabelSearch, wb: WalkBound, inc: Outcome, deadline: Dead
             elif inc.lambda_ is not None:
                 lp, must = _probed(lp, inc.lambda_, deadline)
                 search = search.restricted(None if lp is None else lp.fixed(inc.lambda_, LP_MARGIN), must)
+            if lp is not None and node_depth and DROP_SLACK_CUTS:
+                lp.drop_slack_cuts()
         out = _added(search.run(deadline, inc, use_dominance=dominance, walk=wb, limit=None if last else limit,
                                 lp=lp, node_depth=node_depth if lp is not None else 0, node_energy=node_energy), inc)
         if lp is not None:
@@ -610,6 +613,9 @@ NODE_DEPTH = 4
 NODE_ROUNDS = 1
 #: ... and with at least this fraction of the budget left (a label's subtree shrinks with its energy)
 NODE_ENERGY = 0.0
+#: before the node LPs, the cuts slack at the root LP's solution with a zero dual leave the solver (they cost
+#: about half of a node LP's time and seldom bind there)
+DROP_SLACK_CUTS = True
 #: the round of :data:`WALK_ROUNDS` that adds the LP, with node LPs, and is the last
 NODE_LP_ROUND = 1
 #: probing: the LP's fractional areas tried (each one LP of at most PROBE_ROUNDS rounds of cuts)

@@ -277,13 +277,37 @@ class LPBound:
         self.ok = True
         return self.value
 
-    def node(self, fixed: list[int], done: int, rounds: int = 1) -> LPBound | None:
+    def drop_slack_cuts(self) -> int:
+        """Take the cuts that are slack with a zero dual in the last solution out of the solver (and of
+        :attr:`cut_rows`); returns how many. Any subset of valid cuts is a relaxation still, the duals of these
+        rows are 0, so :attr:`value` and :attr:`pen` stay; the basis stays optimal. Node LPs (:meth:`node`) on the
+        fewer rows cost about half (``docs/decisions/2026-12-17-labels-node-cost.md``)."""
+        if self._h is None or not self.ok or not self.cut_rows:
+            return 0
+        h = self._model()
+        sol = h.getSolution()
+        first = self.a_eq.shape[0] + self.base_ub.shape[0]
+        dual = np.asarray(sol.row_dual)[first:]
+        value = np.asarray(sol.row_value)[first:]
+        drop = np.flatnonzero((np.abs(dual) < 1e-9) & (value < -1e-6))
+        if len(drop) == 0:
+            return 0
+        h.deleteRows(len(drop), (drop + first).astype(np.int32))
+        keep = np.ones(len(self.cut_rows), dtype=bool)
+        keep[drop] = False
+        self.cut_rows = [r for r, k in zip(self.cut_rows, keep, strict=True) if k]
+        self._sent, self._rows_at = len(self.cut_rows), -1
+        return len(drop)
+
+    def node(self, fixed: list[int], done: int, rounds: int = 1, need: float = -math.inf) -> LPBound | None:
         """The LP with the columns ``fixed`` (a label's path, surveying the areas ``done``) at 1, re-solved warm
         from the last basis: a view of this LP whose :attr:`value`, :attr:`pen`, :attr:`tail` and :attr:`pi`
         bound the plans that extend the path (its columns' ``r`` in ``Z``: ``Z - Σ pen`` over the further
         columns, the identity of the module docstring with the path's ``x_j = 1``); ``None`` when the solver
         gave no optimal solution. The tails avoid moves into ``done`` (no such plan takes one). Up to ``rounds``
-        solves: the cuts a node's solution violates are added (for every plan: they stay) and it is solved again."""
+        solves: the cuts a node's solution violates are added (for every plan: they stay) and it is solved again.
+        When the view's ``Z`` is below ``need`` (the caller drops the path), its tails and :attr:`pi` are not
+        computed (``tail`` is ``None``)."""
         h = self._model()
         idx = np.asarray(fixed, dtype=np.int32)
         h.changeColsBounds(len(idx), idx, np.ones(len(idx)), np.ones(len(idx)))
@@ -299,6 +323,9 @@ class LPBound:
             return None
         out = copy.copy(self)
         out.value, out.pen, u = self._duals(sol.row_dual, idx)
+        if out.value < need:
+            out.tail = out.tails = None
+            return out
         neq, nf = self.a_eq.shape[0], len(self.free_bits)
         out.pi = {b: float(v) for b, v in zip(self.free_bits, u[neq + 1:neq + 1 + nf], strict=True)}
         out._tails(done)

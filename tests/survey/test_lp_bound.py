@@ -363,3 +363,50 @@ def test_an_area_fixed_in_place_with_a_wrong_sign_is_caught(monkeypatch):
             caught += lp.ok and best != NO and lp.value + labels.LP_MARGIN < best
             lp.fix_area(b, None)
     assert caught
+
+
+def _dropped(s: LabelSearch) -> tuple[LPBound | None, int]:
+    """The solved LP of ``s`` with its slack cuts dropped (:meth:`LPBound.drop_slack_cuts`), and how many."""
+    lp = _solved(s)
+    if lp is None:
+        return None, 0
+    z0, pen0 = lp.value, lp.pen.copy()
+    k = lp.drop_slack_cuts()
+    assert lp._h.getNumRow() == lp.a_eq.shape[0] + lp.base_ub.shape[0] + len(lp.cut_rows)
+    sol = lp._run()  # from the basis kept: the duals of the rows left give the same Z
+    z, pen, _u = lp._duals(sol.row_dual)
+    assert math.isclose(z, z0, abs_tol=1e-6) and np.allclose(pen, pen0, atol=1e-6)
+    return lp, k
+
+
+def test_node_lps_without_the_slack_cuts_bound_every_plan_through_their_path():
+    checked = dropped = 0
+    for _, _, s in searches(range(300, 312), n=4):
+        lp, k = _dropped(s)
+        if lp is not None:
+            dropped += k
+            n, bad = _node_violations(s, lp)
+            assert not bad, bad[:3]
+            checked += n
+    assert checked >= 50 and dropped > 0
+
+
+def test_a_node_below_what_is_needed_has_no_tails_and_otherwise_the_same_bounds():
+    seen_below = seen_above = 0
+    for _, _, s in searches(range(300, 306), n=4):
+        lp = _solved(s)
+        if lp is None:
+            continue
+        for path, done, _q, _best in _paths(s):
+            if not 0 < len(path) <= 2:
+                continue
+            cols = [lp.col[(p, n)] for p, n, _ in path]
+            full = lp.node(cols, done)
+            if full is None:
+                continue
+            below = lp.node(cols, done, need=full.value + 1.0)
+            above = lp.node(cols, done, need=full.value - 1.0)
+            assert below.tail is None and math.isclose(below.value, full.value, abs_tol=1e-6)
+            assert above.tail == full.tail and math.isclose(above.value, full.value, abs_tol=1e-6)
+            seen_below, seen_above = seen_below + 1, seen_above + 1
+    assert seen_below >= 20
