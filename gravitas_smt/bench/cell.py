@@ -35,6 +35,9 @@ VARIANTS: dict[str, tuple[str, dict]] = {
     "labels-rootlp": ("labels", {"node_depth": 0}),
     "labels-d6": ("labels", {"node_depth": 6, "node_energy": 0.0}),
     "labels-d8e5": ("labels", {"node_depth": 8, "node_energy": 0.5}),
+    # docs/decisions/2026-12-17-labels-node-cost.md: node LPs to depth 4 only, no trials (the search of 2026-12-17
+    # 14:35, with this round's cheaper node LPs)
+    "labels-d4": ("labels", {"node_depth": 4}),
 }
 
 

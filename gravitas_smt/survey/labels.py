@@ -88,6 +88,7 @@ class Outcome:
     child_bound: bool = False  # the search grew past :data:`SHARED_AFTER` labels and added the child bound
     lp_bound: int | None = None  # the LP's bound (:mod:`.lp_bound`) when the search used it
     node_lps: int = 0  # node LPs solved (:meth:`.lp_bound.LPBound.node`)
+    trials: int = 0  # trials stopped for a node LP (:meth:`LabelSearch.run`)
 
 
 class Items(NamedTuple):
@@ -331,7 +332,8 @@ class LabelSearch:
     def run(self, deadline: Deadline, incumbent: Outcome | None = None, use_bound: bool = True,
             use_dominance: bool = True, bound_fn=None, walk: WalkBound | None = None,
             limit: int | None = None, lp: LPBound | None = None, node_depth: int = 0,
-            node_energy: float | None = None) -> Outcome:
+            node_energy: float | None = None, node_sure: int | None = None,
+            node_trial: int | None = None) -> Outcome:
         """Search every label not pruned; ``proven`` unless a limit stopped it (see the module docstring).
 
         ``incumbent``: an earlier outcome whose plan is valid; only better plans are looked for.
@@ -339,12 +341,20 @@ class LabelSearch:
         ``limit``: stop (unproven) after that many labels; ``lp`` adds its reduced-cost bound;
         ``node_depth``: the LP is solved again (:meth:`.lp_bound.LPBound.node`) for every label of at most
         that many moves about to be expanded, with its path fixed, and its subtree uses that LP's bounds,
-        when it has at least ``node_energy`` (:data:`NODE_ENERGY` unless given) of the budget left.
+        when it has at least ``node_energy`` (:data:`NODE_ENERGY` unless given) of the budget left; below
+        ``node_sure`` moves (:data:`NODE_SURE` unless given) always, deeper only after a *trial*: the label's
+        subtree is searched with its parent's bounds, and only when that grows past ``node_trial`` labels
+        (:data:`NODE_TRIAL`) is it stopped, its labels taken out of the dominance fronts, and searched again under
+        the label's node LP (a small subtree is not worth an LP).
+
+        Taking the trial's labels out keeps dominance exact: a label outside the trial that one of them dominated
+        stays dropped, and may, as every continuation of it is one of the dominating label's with no less Λ, which
+        the search again covers (expanded, or dropped by a bound or by another dominating label).
         """
         best = [NO, None, False]  # Λ, options, rendezvous
         if incumbent is not None and incumbent.options is not None:
             best = [incumbent.lambda_, incumbent.options, incumbent.rendezvous]
-        counts = [0, 0, 0]  # expanded, pruned by the bound, by dominance
+        counts = [0, 0, 0, 0]  # expanded, pruned by the bound, by dominance; trials stopped
         if self.impossible:  # no plan (better than the incumbent: with ``keep``) exists
             found = best[1] is not None
             return Outcome(best[1], best[2], best[0] if found else None, True, 0, 0, 0, None)
@@ -396,6 +406,10 @@ class LabelSearch:
         use_lpc = lf0 is not None and LP_CHILD
         steps: list[int] = []  # the points of the path's moves (with node LPs)
         track = node_depth > 0
+        sure = NODE_SURE if node_sure is None else node_sure
+        budget = NODE_TRIAL if node_trial is None else node_trial
+        trial = [-NO, None]  # while a trial runs: the label count that stops it, the labels it put in the fronts
+        tried = [0, 0]  # node LPs after a trial, and how many of them dropped their label
         node_left = (NODE_ENERGY if node_energy is None else node_energy) * energy  # node LPs only for labels with at least this much energy left
         shared, derived, child_upper = self.shared, self.derived, self.child_upper
         shared_after = (SHARED_AFTER if self.child else -NO) if use_bound and bound_fn is None else -NO  # -NO: never
@@ -413,6 +427,8 @@ class LabelSearch:
                 deadline.check()
             if counts[0] == stop_at:
                 raise _Limit
+            if counts[0] >= trial[0]:
+                raise _Trial
             if done & critical == critical:
                 end = ending(p, used)
                 if end is not None and lam + end[0] > best[0]:
@@ -429,7 +445,7 @@ class LabelSearch:
                     if ls is None:
                         ls = lf[0](done) if pls is None else lf[1](pls, last, done)
                         tot, mb = ls[0], ls[1]
-                    if lz - lpen - (tot - mb[b][0]) < thr:
+                    if lz - lpen - (tot - mb[b.bit_length() - 1]) < thr:
                         counts[1] += 1
                         continue
                 z2 = z + dz
@@ -454,6 +470,8 @@ class LabelSearch:
                 if use_dominance:
                     key = (d2, q)
                     front = fronts.get(key)
+                    if trial[1] is not None:
+                        trial[1].append((key, label))
                     if front is None:
                         fronts[key] = [label]
                     else:
@@ -477,21 +495,43 @@ class LabelSearch:
                 path.append(n)
                 if track:
                     steps.append(p)
-                if depth < node_depth and energy - u >= node_left:
-                    nlp = lp.node([lp.col[pn] for pn in zip(steps, path, strict=True)], d2, NODE_ROUNDS,
-                                  best[0] + 1 - LP_MARGIN)
-                    if nlp is None:  # no optimal LP: the subtree keeps this LP's bounds
-                        expand(d2, q, u, l2, z2, lz2, items, d2 & ~done, ls, mv, lf, depth + 1)
-                    elif nlp.tail is None or nlp.value + LP_MARGIN - nlp.tail[q] < best[0] + 1:
-                        counts[1] += 1
+                if depth < node_depth and energy - u >= node_left and trial[1] is None and (
+                        depth < sure or tried[0] < TRIAL_RATE_AFTER or tried[1] >= TRIAL_RATE * tried[0]):
+                    if depth >= sure and _tried(d2, q, u, l2, z2, lz2, items, d2 & ~done, ls, mv, lf, depth + 1):
+                        pass  # the subtree ended within the trial: not worth a node LP
                     else:
-                        expand(d2, q, u, l2, z2, nlp.value + LP_MARGIN, items, d2 & ~done, None,
-                               node_table(nlp, d2, q, best[0] + 1), nlp.left_of(self, d2), depth + 1)
+                        nlp = lp.node([lp.col[pn] for pn in zip(steps, path, strict=True)], d2, NODE_ROUNDS,
+                                      best[0] + 1 - LP_MARGIN)
+                        tried[0] += depth >= sure
+                        if nlp is None:  # no optimal LP: the subtree keeps this LP's bounds
+                            expand(d2, q, u, l2, z2, lz2, items, d2 & ~done, ls, mv, lf, depth + 1)
+                        elif nlp.tail is None or nlp.value + LP_MARGIN - nlp.tail[q] < best[0] + 1:
+                            counts[1] += 1
+                            tried[1] += depth >= sure
+                        else:
+                            expand(d2, q, u, l2, z2, nlp.value + LP_MARGIN, items, d2 & ~done, None,
+                                   node_table(nlp, d2, q, best[0] + 1), nlp.left_of(self, d2), depth + 1)
                 else:
                     expand(d2, q, u, l2, z2, lz2, items, d2 & ~done, ls, mv, lf, depth + 1)
                 if track:
                     steps.pop()
                 path.pop()
+
+        def _tried(*args) -> bool:
+            """Expand the label (``args`` as :func:`expand`'s) as a trial: ``True`` when its subtree ended within
+            the trial's budget, else ``False`` with the trial's labels taken out of the dominance fronts."""
+            trial[0], trial[1] = counts[0] + budget, []
+            at, at_steps = len(path), len(steps)
+            try:
+                expand(*args)
+                return True
+            except _Trial:
+                del path[at:], steps[at_steps:]  # the trial's labels left theirs on
+                _forget(fronts, trial[1])
+                counts[3] += 1
+                return False
+            finally:
+                trial[0], trial[1] = -NO, None
 
         proven = True
         collecting = gc.isenabled()
@@ -507,6 +547,7 @@ class LabelSearch:
         return Outcome(
             best[1] if found else None, best[2], best[0] if found else None, proven,
             counts[0], counts[1], counts[2], None if root == NO else int(root), counts[0] > shared_after,
+            trials=counts[3],
         )
 
 
@@ -523,7 +564,7 @@ def _improved(search: LabelSearch, first: Outcome) -> Outcome:
 def _added(out: Outcome, before: Outcome) -> Outcome:
     """``out`` with the labels counted in ``before`` (an earlier search) added."""
     return replace(out, labels=out.labels + before.labels, pruned_bound=out.pruned_bound + before.pruned_bound,
-                   pruned_dominance=out.pruned_dominance + before.pruned_dominance)
+                   pruned_dominance=out.pruned_dominance + before.pruned_dominance, trials=out.trials + before.trials)
 
 
 def _walk_stage(search: LabelSearch, wb: WalkBound, inc: Outcome, deadline: Deadline, dominance: bool,
@@ -580,12 +621,26 @@ def _probed(lp: LPBound, incumbent: int, deadline: Deadline) -> tuple[LPBound | 
     return (lp if lp.ok else None), must
 
 
+def _forget(fronts: dict, added: list) -> None:
+    """Take the labels ``added`` (``(key, label)``, a stopped trial's) out of the dominance ``fronts``."""
+    for key, label in added:
+        front = fronts[key]
+        for k, f in enumerate(front):
+            if f is label:
+                del front[k]
+                break
+
+
 def _first(child: tuple) -> float:
     return child[0]
 
 
 class _Limit(Exception):
     """The label limit of :meth:`LabelSearch.run` was reached."""
+
+
+class _Trial(Exception):
+    """A trial of :meth:`LabelSearch.run` (a subtree searched before its node LP) grew past its budget."""
 
 
 #: labels searched with the knapsack bound alone before the walk bound is built (small missions end here)
@@ -608,7 +663,15 @@ LP_MARGIN = 1e-3
 LP_CHILD = True
 #: node LPs (:meth:`.lp_bound.LPBound.node`): the LP re-solved, its label's path fixed, for the labels of at most
 #: this many moves in the searches that use the LP
-NODE_DEPTH = 4
+NODE_DEPTH = 8
+#: node LPs for the labels of fewer moves than this always, deeper ones only when a trial of their subtree with
+#: their parent's bounds grows past NODE_TRIAL labels (:meth:`LabelSearch.run`)
+NODE_SURE = 4
+NODE_TRIAL = 50
+#: no more trials once at least TRIAL_RATE_AFTER node LPs after one have dropped their label in fewer than this
+#: fraction of them (the node LPs do not pay for the trials)
+TRIAL_RATE = 0.3
+TRIAL_RATE_AFTER = 8
 #: a node LP's solves: its violated cuts added, solved again
 NODE_ROUNDS = 1
 #: ... and with at least this fraction of the budget left (a label's subtree shrinks with its energy)
@@ -692,6 +755,7 @@ def plan_labels(mission: Mission, level: int, *, timeout: float | None = None, b
             "walk_root_bound": None if walk_root is None or walk_root == -math.inf else math.floor(walk_root + 1e-6),
             "lp_bound": out.lp_bound,
             "node_lps": out.node_lps,
+            "node_trials_stopped": out.trials,
             "pruned_by_bound": out.pruned_bound,
             "pruned_by_dominance": out.pruned_dominance,
             "lambda_upper_bound": out.lambda_ if out.proven else out.root_bound,

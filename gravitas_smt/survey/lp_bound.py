@@ -34,6 +34,7 @@ import numpy as np
 from scipy.sparse import csr_array, vstack
 
 from ..deadline import NEVER, Deadline
+from ..errors import InternalError
 from ..mission.tables import START
 
 if TYPE_CHECKING:
@@ -89,6 +90,8 @@ class LPBound:
         self.nv = nv
         self.src_node, self.dst_node = np.array(src_node), np.array(dst_node)
         self.src_row, self.dst_row = np.array(src_row), np.array(dst_row)
+        if bits != [1 << k for k in range(len(bits))]:
+            raise InternalError("the label search's area bits are not 1 << k")  # left_of indexes by them
         self.area_bits = np.array(bits, dtype=np.int64)
         self.dst_bit = self.area_bits[self.dst_node[:nm] - 1]  # per move the bit of its area
         self._ways_cache: dict = {}
@@ -426,18 +429,19 @@ class LPBound:
 
     def left_of(self, s: LabelSearch, done: int = 0):
         """``(left, derive)`` for the child bound of the labels of ``s`` (a search on this LP's tables, or on a
-        subset of their moves). ``left(done)`` is ``(total, per, ...)``, where ``per[b]`` is for each area
-        ``b`` outside ``done`` ``(m, source)``: ``m`` the least a plan pays for ``b``, its least penalty of a
-        move in from an area outside ``done`` (``source``) or its row's dual (what leaving it out costs; a
-        critical area must be in; ``source`` 0), and ``total`` their sum with the least penalty of an
-        ending from a point of an area outside ``done``; ``derive(it, c, done)`` is the same from ``it``, the
-        answer for ``done`` less the area ``c`` (only the areas whose way in was from ``c`` are looked at).
+        subset of their moves). ``left(done)`` is ``(total, ms, sources, end, its source)``, where for each area
+        ``b`` outside ``done`` (area bit ``1 << k``) ``ms[k]`` is the least a plan pays for ``b``, its least
+        penalty of a move in from an area outside ``done`` (``sources[k]``, that area's bit) or its row's dual
+        (what leaving it out costs; a critical area must be in; source 0), 0 for the areas of ``done``, and
+        ``total`` their sum with the least penalty of an ending from a point of an area outside ``done``;
+        ``derive(it, c, done)`` is the same from ``it``, the answer for ``done`` less the area ``c`` (only the
+        areas whose way in was from ``c`` are looked at; lists, so that a label's copy is one C-level copy).
 
         A child of such a label that surveyed ``b`` (at an exit of ``b``, outside ``done``) goes on with
         moves from areas outside ``done``: every area ``a`` it surveys later has one move in, from such an
         area, and every other area outside ``done`` it leaves out (paying ``a``'s dual in the identity of the
-        module docstring); its ending is one column more. So its plans pay at least ``total - per[b][0]``
-        more than its path: bound ``Z - P - (total - per[b][0])``. With ``done`` (a node LP's set): only for the
+        module docstring); its ending is one column more. So its plans pay at least ``total - ms[k]`` more
+        than its path: bound ``Z - P - (total - ms[k])``. With ``done`` (a node LP's set): only for the
         labels whose set holds ``done``, whose plans enter no area of it and leave none.
         """
         cols, src, dst, ecols, esrc = self._ways(s)
@@ -458,25 +462,25 @@ class LPBound:
         values = np.take_along_axis(way, order, axis=1).tolist()
         order = order.tolist()
         blist = bits.tolist()
-        out, into = {}, {}
+        out, into = [0.0] * nb, [()] * nb
         for k, b in enumerate(blist):
             if done & b:
                 continue
-            ob = out[b] = math.inf if b & s.critical else self.pi.get(b, 0.0)
+            ob = out[k] = math.inf if b & s.critical else self.pi.get(b, 0.0)
             row, vs, os_ = [], values[k], order[k]
             for i in range(nb):
                 if not vs[i] < ob:  # sorted: no later way beats leaving b out
                     break
                 row.append((vs[i], blist[os_[i]]))
-            into[b] = row
-        ends = {blist[k]: v for k, v in enumerate(end.tolist()) if v < math.inf}
-        endings = sorted((v, b) for b, v in ends.items())
+            into[k] = row
+        endings = sorted((v, blist[k]) for k, v in enumerate(end.tolist()) if v < math.inf)
+        outside = [k for k, b in enumerate(blist) if not done & b]
 
-        def first(b: int, done: int) -> tuple[float, int]:
-            for way in into[b]:
+        def first(k: int, done: int) -> tuple[float, int]:
+            for way in into[k]:
                 if not done & way[1]:
                     return way
-            return out[b], 0
+            return out[k], 0
 
         def ending(done: int) -> tuple[float, int]:
             for way in endings:
@@ -484,17 +488,28 @@ class LPBound:
                     return way
             return math.inf, 0
 
-        def left(done: int) -> tuple[float, dict[int, tuple[float, int]], float, int]:
-            per = {b: first(b, done) for b in into if not done & b}
+        def left(done: int) -> tuple[float, list[float], list[int], float, int]:
+            ms, srcs = [0.0] * nb, [0] * nb
+            for k in outside:
+                if not done & blist[k]:
+                    ms[k], srcs[k] = first(k, done)
             end = ending(done)
-            return sum(m for m, _ in per.values()) + end[0], per, *end
+            return sum(ms) + end[0], ms, srcs, *end
 
-        def derive(it: tuple, c: int, done: int) -> tuple[float, dict[int, tuple[float, int]], float, int]:
-            _total, per, end, esrc = it
-            per = {b: first(b, done) if way[1] == c else way for b, way in per.items() if b != c}
+        def derive(it: tuple, c: int, done: int) -> tuple[float, list[float], list[int], float, int]:
+            _total, ms, srcs, end, esrc = it
+            ms, srcs = ms[:], srcs[:]
+            k = c.bit_length() - 1
+            ms[k] = srcs[k] = 0
+            redo = srcs.count(c)
+            k = 0
+            for _ in range(redo):
+                k = srcs.index(c, k)
+                ms[k], srcs[k] = first(k, done)
+                k += 1
             if esrc == c:
                 end, esrc = ending(done)
-            return sum(m for m, _ in per.values()) + end, per, end, esrc
+            return sum(ms) + end, ms, srcs, end, esrc
 
         return left, derive
 

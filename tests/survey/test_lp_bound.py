@@ -10,6 +10,7 @@ from mission.random_missions import random_mission
 from oracle import oracle
 
 from gravitas_smt import planning
+from gravitas_smt.mission.generate import generate_mission
 from gravitas_smt.mission.tables import START
 from gravitas_smt.survey import labels
 from gravitas_smt.survey.labels import NO, LabelSearch
@@ -60,8 +61,8 @@ def _violations(s: LabelSearch, lp: LPBound, child: bool = True) -> list:
         bounds = [lp.value - paid - lp.tail[q]]
         if child and path:
             parent = done & ~path[-1][2]
-            total, per = left(parent)[:2]
-            bounds.append(lp.value - paid - (total - per[path[-1][2]][0]))
+            total, ms = left(parent)[:2]
+            bounds.append(lp.value - paid - (total - ms[path[-1][2].bit_length() - 1]))
         if min(bounds) + labels.LP_MARGIN < best:
             bad.append((path, best, bounds))
     return bad
@@ -87,7 +88,7 @@ def test_derived_child_items_equal_the_items_built_afresh():
             if path:
                 c = path[-1][2]
                 got, want = derive(left(done & ~c), c, done), left(done)
-                assert got[1] == want[1] and got[2:] == want[2:] and math.isclose(got[0], want[0], abs_tol=1e-9)
+                assert got[1:] == want[1:] and math.isclose(got[0], want[0], abs_tol=1e-9)
 
 
 def _wrong_cut(self, inside: np.ndarray, k: int) -> None:
@@ -109,8 +110,8 @@ def test_wrong_lp_bounds_are_caught(monkeypatch):
         left, derive = lp.left_of(s)
 
         def dearest(done, left=left):
-            total, per, *rest = left(done)
-            return total + sum(m for m, _ in per.values() if m != math.inf), per, *rest
+            total, ms, *rest = left(done)
+            return total + sum(m for m in ms if m != math.inf), ms, *rest
 
         lp.left_of = lambda s, dearest=dearest, derive=derive: (dearest, derive)
         caught_dearest += bool(_violations(s, lp))
@@ -222,8 +223,8 @@ def _node_violations(s: LabelSearch, lp: LPBound, depth: int = 2) -> tuple[int, 
             bounds = [nlp.value - paid - nlp.tail[q]]
             if rest:
                 parent = done & ~rest[-1][2]
-                total, per = left(parent)[:2]
-                bounds.append(nlp.value - paid - (total - per[rest[-1][2]][0]))
+                total, ms = left(parent)[:2]
+                bounds.append(nlp.value - paid - (total - ms[rest[-1][2].bit_length() - 1]))
             if min(bounds) + labels.LP_MARGIN < best:
                 bad.append((prefix, path, best, bounds))
         # the best plan through the prefix takes only kept moves after it
@@ -410,3 +411,38 @@ def test_a_node_below_what_is_needed_has_no_tails_and_otherwise_the_same_bounds(
             assert above.tail == full.tail and math.isclose(above.value, full.value, abs_tol=1e-6)
             seen_below, seen_above = seen_below + 1, seen_above + 1
     assert seen_below >= 20
+
+
+def _trials_equal_the_oracle(monkeypatch, seeds, n) -> int:
+    """The engine with node LPs after trials of 3 labels from the root (most trials stopped, their labels taken out
+    of the fronts) against the oracle at Level 1; returns how many trials were stopped."""
+    monkeypatch.setattr(labels, "FIRST_LABELS", 1)
+    monkeypatch.setattr(labels, "NODE_LP_ROUND", 0)
+    monkeypatch.setattr(labels, "NODE_SURE", 0)
+    monkeypatch.setattr(labels, "NODE_TRIAL", 3)
+    monkeypatch.setattr(labels, "TRIAL_RATE_AFTER", 10**9)  # trials to the end
+    stopped = 0
+    for seed in seeds:
+        m = generate_mission(n, seed)  # the random missions' searches are too small for trials
+        r = planning.plan(m, 1, engine="labels", node_depth=8, node_energy=0.0)
+        assert (r.status.value, r.lambda_) == oracle(m, 1)[:2], seed
+        stopped += r.stats.extra["node_trials_stopped"]
+    return stopped
+
+
+def test_node_lps_after_trials_equal_the_oracle(monkeypatch):
+    assert _trials_equal_the_oracle(monkeypatch, range(740, 760), 7) >= 20
+
+
+@pytest.mark.slow
+@pytest.mark.parametrize("n", [8, 9])
+def test_node_lps_after_trials_many_missions_equal_the_oracle(monkeypatch, n):
+    assert _trials_equal_the_oracle(monkeypatch, range(2500, 2530), n) >= 20
+
+
+def test_a_stopped_trial_whose_labels_stay_in_the_fronts_is_caught(monkeypatch):
+    """A stopped trial's labels left in the dominance fronts drop their own copies when the subtree is searched
+    again: some optimum must be missed."""
+    monkeypatch.setattr(labels, "_forget", lambda fronts, added: None)
+    with pytest.raises(AssertionError):
+        _trials_equal_the_oracle(monkeypatch, range(740, 760), 7)
