@@ -56,6 +56,7 @@ from __future__ import annotations
 import gc
 import math
 import time
+import weakref
 from bisect import bisect_right, insort
 from dataclasses import dataclass, replace
 from itertools import accumulate
@@ -366,7 +367,7 @@ class LabelSearch:
         if walk is not None:
             # per move: Λ less its area's penalty, and the walk values of its end point by the
             # buckets left (the penalties' total in), so that a child's walk bound is one lookup
-            cols, wstep = walk.columns(), walk.step
+            cols, wstep = _walk_columns(walk), walk.step
             wrow, wpi = walk.row, walk.pi_bit
             moves = {p: [(b, n, q, de, dl, dl - wpi[b], cols[wrow[q]][walk.parea[wrow[p]]])
                          for b, n, q, de, dl in row] for p, row in self.moves.items()}
@@ -386,21 +387,17 @@ class LabelSearch:
         else:
             moves = {p: [(*m, 0.0, 0.0) for m in row] for p, row in moves.items()}
             lz0, lf0, node_depth = math.inf, None, 0
-        owner = self.prob.owner
-        bitof = self.bit
-
         def node_table(nlp: LPBound, done: int, q: int, need: float) -> dict:
             """The moves of the labels below a node LP's label (set ``done``, at ``q``) with that LP's penalties,
             those no plan of Λ >= ``need`` takes dropped (:meth:`.lp_bound.LPBound.open_moves`)."""
             ok = nlp.open_moves(q, done, need - LP_MARGIN).tolist()
             pen, col, tail = nlp.pen.tolist(), nlp.col, nlp.tail
-            out = {}
-            for p, row in wmoves.items():
-                if p != q and (owner[p] is None or done & bitof[owner[p]]):
-                    continue
-                out[p] = [(*m, pen[j], pen[j] + tail[m[2]]) for m in row
-                          if not done & m[0] and ok[j := col[(p, m[1])]]]
-            return out
+
+            def row(p: int) -> list:
+                return [(*m, pen[j], pen[j] + tail[m[2]]) for m in wmoves[p]
+                        if not done & m[0] and ok[j := col[(p, m[1])]]]
+
+            return _Lazy(row)  # a point's row when a label of the subtree is there (most are never)
 
         stop_at = limit if limit is not None else -1
         use_lpc = lf0 is not None and LP_CHILD
@@ -621,6 +618,18 @@ def _probed(lp: LPBound, incumbent: int, deadline: Deadline) -> tuple[LPBound | 
     return (lp if lp.ok else None), must
 
 
+_COLUMNS: weakref.WeakKeyDictionary = weakref.WeakKeyDictionary()
+
+
+def _walk_columns(walk: WalkBound) -> list:
+    """:meth:`.walk_bound.WalkBound.columns`, kept while the walk's table is the same (the walk stage's rounds
+    after the last subgradient step search with one table: a list of ~10^5 floats built once)."""
+    got = _COLUMNS.get(walk)
+    if got is None or got[0] is not walk.table or got[1] != walk.total:
+        got = _COLUMNS[walk] = (walk.table, walk.total, walk.columns())
+    return got[2]
+
+
 def _forget(fronts: dict, added: list) -> None:
     """Take the labels ``added`` (``(key, label)``, a stopped trial's) out of the dominance ``fronts``."""
     for key, label in added:
@@ -633,6 +642,18 @@ def _forget(fronts: dict, added: list) -> None:
 
 def _first(child: tuple) -> float:
     return child[0]
+
+
+class _Lazy(dict):
+    """A dict whose value for a missing key is ``make(key)``, kept."""
+
+    def __init__(self, make) -> None:
+        super().__init__()
+        self.make = make
+
+    def __missing__(self, key):
+        value = self[key] = self.make(key)
+        return value
 
 
 class _Limit(Exception):

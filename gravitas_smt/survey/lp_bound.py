@@ -459,28 +459,21 @@ class LPBound:
         end = np.full(nb, np.inf)
         np.minimum.at(end, esrc, pen[ecols])
         order = np.argsort(way, axis=1, kind="stable")
-        values = np.take_along_axis(way, order, axis=1).tolist()
-        order = order.tolist()
+        values = np.take_along_axis(way, order, axis=1).tolist()  # per area its ways in, least first
+        sources = bits[order].tolist()  # ... and their source areas' bits
         blist = bits.tolist()
-        out, into = [0.0] * nb, [()] * nb
-        for k, b in enumerate(blist):
-            if done & b:
-                continue
-            ob = out[k] = math.inf if b & s.critical else self.pi.get(b, 0.0)
-            row, vs, os_ = [], values[k], order[k]
-            for i in range(nb):
-                if not vs[i] < ob:  # sorted: no later way beats leaving b out
-                    break
-                row.append((vs[i], blist[os_[i]]))
-            into[k] = row
+        out = [math.inf if b & s.critical else self.pi.get(b, 0.0) for b in blist]
         endings = sorted((v, blist[k]) for k, v in enumerate(end.tolist()) if v < math.inf)
         outside = [k for k, b in enumerate(blist) if not done & b]
 
         def first(k: int, done: int) -> tuple[float, int]:
-            for way in into[k]:
-                if not done & way[1]:
-                    return way
-            return out[k], 0
+            ob = out[k]
+            for v, b in zip(values[k], sources[k], strict=True):
+                if not v < ob:  # sorted: no later way beats leaving the area out
+                    break
+                if not done & b:
+                    return v, b
+            return ob, 0
 
         def ending(done: int) -> tuple[float, int]:
             for way in endings:
