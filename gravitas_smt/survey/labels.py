@@ -704,7 +704,7 @@ DROP_SLACK_CUTS = True
 NODE_LP_ROUND = 1
 #: probing: the LP's fractional areas tried (each one LP of at most PROBE_ROUNDS rounds of cuts)
 PROBES = 4
-PROBE_ROUNDS = 3
+PROBE_ROUNDS = 2
 #: improve the first search's plan by local search (:mod:`.local_search`) before the walk stage
 LOCAL_SEARCH = True
 
