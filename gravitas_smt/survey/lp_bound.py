@@ -34,6 +34,7 @@ import numpy as np
 from scipy.sparse import csr_array, vstack
 
 from ..deadline import NEVER, Deadline
+from ..errors import InternalError
 from ..mission.tables import START
 
 if TYPE_CHECKING:
@@ -89,6 +90,8 @@ class LPBound:
         self.nv = nv
         self.src_node, self.dst_node = np.array(src_node), np.array(dst_node)
         self.src_row, self.dst_row = np.array(src_row), np.array(dst_row)
+        if bits != [1 << k for k in range(len(bits))]:
+            raise InternalError("the label search's area bits are not 1 << k")  # left_of indexes by them
         self.area_bits = np.array(bits, dtype=np.int64)
         self.dst_bit = self.area_bits[self.dst_node[:nm] - 1]  # per move the bit of its area
         self._ways_cache: dict = {}
@@ -277,13 +280,37 @@ class LPBound:
         self.ok = True
         return self.value
 
-    def node(self, fixed: list[int], done: int, rounds: int = 1) -> LPBound | None:
+    def drop_slack_cuts(self) -> int:
+        """Take the cuts that are slack with a zero dual in the last solution out of the solver (and of
+        :attr:`cut_rows`); returns how many. Any subset of valid cuts is a relaxation still, the duals of these
+        rows are 0, so :attr:`value` and :attr:`pen` stay; the basis stays optimal. Node LPs (:meth:`node`) on the
+        fewer rows cost about half (``docs/decisions/2026-12-17-labels-node-cost.md``)."""
+        if self._h is None or not self.ok or not self.cut_rows:
+            return 0
+        h = self._model()
+        sol = h.getSolution()
+        first = self.a_eq.shape[0] + self.base_ub.shape[0]
+        dual = np.asarray(sol.row_dual)[first:]
+        value = np.asarray(sol.row_value)[first:]
+        drop = np.flatnonzero((np.abs(dual) < 1e-9) & (value < -1e-6))
+        if len(drop) == 0:
+            return 0
+        h.deleteRows(len(drop), (drop + first).astype(np.int32))
+        keep = np.ones(len(self.cut_rows), dtype=bool)
+        keep[drop] = False
+        self.cut_rows = [r for r, k in zip(self.cut_rows, keep, strict=True) if k]
+        self._sent, self._rows_at = len(self.cut_rows), -1
+        return len(drop)
+
+    def node(self, fixed: list[int], done: int, rounds: int = 1, need: float = -math.inf) -> LPBound | None:
         """The LP with the columns ``fixed`` (a label's path, surveying the areas ``done``) at 1, re-solved warm
         from the last basis: a view of this LP whose :attr:`value`, :attr:`pen`, :attr:`tail` and :attr:`pi`
         bound the plans that extend the path (its columns' ``r`` in ``Z``: ``Z - Σ pen`` over the further
         columns, the identity of the module docstring with the path's ``x_j = 1``); ``None`` when the solver
         gave no optimal solution. The tails avoid moves into ``done`` (no such plan takes one). Up to ``rounds``
-        solves: the cuts a node's solution violates are added (for every plan: they stay) and it is solved again."""
+        solves: the cuts a node's solution violates are added (for every plan: they stay) and it is solved again.
+        When the view's ``Z`` is below ``need`` (the caller drops the path), its tails and :attr:`pi` are not
+        computed (``tail`` is ``None``)."""
         h = self._model()
         idx = np.asarray(fixed, dtype=np.int32)
         h.changeColsBounds(len(idx), idx, np.ones(len(idx)), np.ones(len(idx)))
@@ -299,6 +326,9 @@ class LPBound:
             return None
         out = copy.copy(self)
         out.value, out.pen, u = self._duals(sol.row_dual, idx)
+        if out.value < need:
+            out.tail = out.tails = None
+            return out
         neq, nf = self.a_eq.shape[0], len(self.free_bits)
         out.pi = {b: float(v) for b, v in zip(self.free_bits, u[neq + 1:neq + 1 + nf], strict=True)}
         out._tails(done)
@@ -399,18 +429,19 @@ class LPBound:
 
     def left_of(self, s: LabelSearch, done: int = 0):
         """``(left, derive)`` for the child bound of the labels of ``s`` (a search on this LP's tables, or on a
-        subset of their moves). ``left(done)`` is ``(total, per, ...)``, where ``per[b]`` is for each area
-        ``b`` outside ``done`` ``(m, source)``: ``m`` the least a plan pays for ``b``, its least penalty of a
-        move in from an area outside ``done`` (``source``) or its row's dual (what leaving it out costs; a
-        critical area must be in; ``source`` 0), and ``total`` their sum with the least penalty of an
-        ending from a point of an area outside ``done``; ``derive(it, c, done)`` is the same from ``it``, the
-        answer for ``done`` less the area ``c`` (only the areas whose way in was from ``c`` are looked at).
+        subset of their moves). ``left(done)`` is ``(total, ms, sources, end, its source)``, where for each area
+        ``b`` outside ``done`` (area bit ``1 << k``) ``ms[k]`` is the least a plan pays for ``b``, its least
+        penalty of a move in from an area outside ``done`` (``sources[k]``, that area's bit) or its row's dual
+        (what leaving it out costs; a critical area must be in; source 0), 0 for the areas of ``done``, and
+        ``total`` their sum with the least penalty of an ending from a point of an area outside ``done``;
+        ``derive(it, c, done)`` is the same from ``it``, the answer for ``done`` less the area ``c`` (only the
+        areas whose way in was from ``c`` are looked at; lists, so that a label's copy is one C-level copy).
 
         A child of such a label that surveyed ``b`` (at an exit of ``b``, outside ``done``) goes on with
         moves from areas outside ``done``: every area ``a`` it surveys later has one move in, from such an
         area, and every other area outside ``done`` it leaves out (paying ``a``'s dual in the identity of the
-        module docstring); its ending is one column more. So its plans pay at least ``total - per[b][0]``
-        more than its path: bound ``Z - P - (total - per[b][0])``. With ``done`` (a node LP's set): only for the
+        module docstring); its ending is one column more. So its plans pay at least ``total - ms[k]`` more
+        than its path: bound ``Z - P - (total - ms[k])``. With ``done`` (a node LP's set): only for the
         labels whose set holds ``done``, whose plans enter no area of it and leave none.
         """
         cols, src, dst, ecols, esrc = self._ways(s)
@@ -428,28 +459,21 @@ class LPBound:
         end = np.full(nb, np.inf)
         np.minimum.at(end, esrc, pen[ecols])
         order = np.argsort(way, axis=1, kind="stable")
-        values = np.take_along_axis(way, order, axis=1).tolist()
-        order = order.tolist()
+        values = np.take_along_axis(way, order, axis=1).tolist()  # per area its ways in, least first
+        sources = bits[order].tolist()  # ... and their source areas' bits
         blist = bits.tolist()
-        out, into = {}, {}
-        for k, b in enumerate(blist):
-            if done & b:
-                continue
-            ob = out[b] = math.inf if b & s.critical else self.pi.get(b, 0.0)
-            row, vs, os_ = [], values[k], order[k]
-            for i in range(nb):
-                if not vs[i] < ob:  # sorted: no later way beats leaving b out
-                    break
-                row.append((vs[i], blist[os_[i]]))
-            into[b] = row
-        ends = {blist[k]: v for k, v in enumerate(end.tolist()) if v < math.inf}
-        endings = sorted((v, b) for b, v in ends.items())
+        out = [math.inf if b & s.critical else self.pi.get(b, 0.0) for b in blist]
+        endings = sorted((v, blist[k]) for k, v in enumerate(end.tolist()) if v < math.inf)
+        outside = [k for k, b in enumerate(blist) if not done & b]
 
-        def first(b: int, done: int) -> tuple[float, int]:
-            for way in into[b]:
-                if not done & way[1]:
-                    return way
-            return out[b], 0
+        def first(k: int, done: int) -> tuple[float, int]:
+            ob = out[k]
+            for v, b in zip(values[k], sources[k], strict=True):
+                if not v < ob:  # sorted: no later way beats leaving the area out
+                    break
+                if not done & b:
+                    return v, b
+            return ob, 0
 
         def ending(done: int) -> tuple[float, int]:
             for way in endings:
@@ -457,17 +481,28 @@ class LPBound:
                     return way
             return math.inf, 0
 
-        def left(done: int) -> tuple[float, dict[int, tuple[float, int]], float, int]:
-            per = {b: first(b, done) for b in into if not done & b}
+        def left(done: int) -> tuple[float, list[float], list[int], float, int]:
+            ms, srcs = [0.0] * nb, [0] * nb
+            for k in outside:
+                if not done & blist[k]:
+                    ms[k], srcs[k] = first(k, done)
             end = ending(done)
-            return sum(m for m, _ in per.values()) + end[0], per, *end
+            return sum(ms) + end[0], ms, srcs, *end
 
-        def derive(it: tuple, c: int, done: int) -> tuple[float, dict[int, tuple[float, int]], float, int]:
-            _total, per, end, esrc = it
-            per = {b: first(b, done) if way[1] == c else way for b, way in per.items() if b != c}
+        def derive(it: tuple, c: int, done: int) -> tuple[float, list[float], list[int], float, int]:
+            _total, ms, srcs, end, esrc = it
+            ms, srcs = ms[:], srcs[:]
+            k = c.bit_length() - 1
+            ms[k] = srcs[k] = 0
+            redo = srcs.count(c)
+            k = 0
+            for _ in range(redo):
+                k = srcs.index(c, k)
+                ms[k], srcs[k] = first(k, done)
+                k += 1
             if esrc == c:
                 end, esrc = ending(done)
-            return sum(m for m, _ in per.values()) + end, per, end, esrc
+            return sum(ms) + end, ms, srcs, end, esrc
 
         return left, derive
 
