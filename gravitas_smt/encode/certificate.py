@@ -81,6 +81,7 @@ import heapq
 import time
 from dataclasses import dataclass
 from fractions import Fraction
+from operator import itemgetter
 
 import z3
 
@@ -94,7 +95,7 @@ from .arcs import analyse_arcs
 from .cert_cases import Members, and_all, by_cases, or_any, solver_until, why_not
 from .cert_floor import floor as objective_floor
 from .potential import by_location
-from .unroll import Unrolling
+from .unroll import Unrolling, written_names
 from .z3expr import as_bool, as_int
 
 #: at most this many states are expanded before the search gives up (no certificate)
@@ -178,8 +179,69 @@ def _moves(system, state, closures: Closures | None = None):
             yield hit[1], (base.edges[parts[-1]].dst, hit[0])
 
 
+class Mover:
+    """:func:`_moves` with every original edge's guard and update compiled once, and the prefixes a location's
+    blocks share laid out once (a list per location: the parent prefix, the edge's compiled guard and
+    update; the events of a prefix are the same for every state): the same ``(events, successor)`` pairs in
+    the same order, at a fraction of the cost per state (``docs/decisions/2026-12-17-certificate-search.md``).
+    """
+
+    def __init__(self, system) -> None:
+        self.system = system
+        self.closures = Closures(getattr(system, "original", system).env)
+        self._plans: dict = {}  # location -> (nodes, ends)
+
+    def _plan(self, loc: int) -> tuple:
+        system, c = self.system, self.closures
+        base = system.original
+        index: dict = {(): 0}
+        nodes: list = [None]  # node -> (parent node, guard or None, update or None)
+        events: list = [()]
+        ends = []
+        for i in system.out[loc]:
+            parts = system.edges[i].parts
+            for m in range(len(parts)):
+                key = parts[: m + 1]
+                if key not in index:
+                    e = base.edges[parts[m]]
+                    index[key] = len(nodes)
+                    nodes.append((index[parts[:m]], c.guard((e.guard,) if e.guard != TRUE else ()), c.update(e.update)))
+                    events.append((*events[index[parts[:m]]], e.label))
+            n = index[parts]
+            ends.append((n, events[n], base.edges[parts[-1]].dst))
+        hit = self._plans[loc] = (nodes, ends)
+        return hit
+
+    def __call__(self, state):
+        if getattr(self.system, "expand", None) is None:
+            yield from _moves(self.system, state, self.closures)
+            return
+        plan = self._plans.get(state[0])
+        nodes, ends = plan if plan is not None else self._plan(state[0])
+        vals: list = [state[1]]
+        for k in range(1, len(nodes)):
+            par, g, f = nodes[k]
+            v = vals[par]
+            if v is not None and (g is None or g(v)):
+                vals.append(v if f is None else f(v))
+            else:
+                vals.append(None)
+        for n, ev, dst in ends:
+            v = vals[n]
+            if v is not None:
+                yield ev, (dst, v)
+
+
+#: the potential bound of :mod:`.cert_lp` (one LP over the position's arcs) beside the others, where it applies
+#: (False: as before, for comparison)
+POTENTIAL = True
+#: the search with :class:`Mover`, integer bounds and dominance keys over the written cells only (False: as
+#: before, for comparison: ``experiments/bench_blocks.py --compare before,once``)
+FAST_SEARCH = True
+
+
 def search(system, gb, goal, objective, deadline: float | None, resources=(), knap=None,
-           successors: dict | None = None, unread=()) -> tuple | Stopped | str:
+           successors: dict | None = None, unread=(), integral: bool = False, extra=()) -> tuple | Stopped | str:
     """Best-first branch and bound on ``system``: ``(opt, trace, R, expanded, transitions)``, or where it
     stopped early (time, :data:`MAX_STATES`) the best run met (:class:`Stopped`), or why none.
 
@@ -189,16 +251,28 @@ def search(system, gb, goal, objective, deadline: float | None, resources=(), kn
     since no step, goal or objective depends on them. With ``knap``
     (:class:`Knapsack`), a state's bound is the least of the two. With ``successors``, every expanded state
     is mapped there to the list of its successors (:func:`prove` reads them, to pick its cases' targets).
+    ``integral``: the knapsack's bound rounded down (the objective is an integer,
+    so no reachable value lies between; :func:`prove` is then given ``integral`` too, and its bound part
+    says ``bound < opt + 1``), and the states expanded with a bound ``> opt`` in those terms. ``extra``: more
+    bounds (:class:`.cert_lp.PotentialBound`, with ``integral``), the least counts.
     """
     ts = getattr(system, "original", system)
     env = ts.env
     sign = gb.sign
     s0 = system.initial()
+    fast = FAST_SEARCH
+
     def bound(t):
         b = gb.concrete(system, t)
-        if b is None or knap is None:
+        if b is None:
             return b
-        return min(Fraction(b), knap.concrete(t))
+        for x in extra:
+            y = x.floor_at(t)
+            if y is not None and y < b:
+                b = y
+        if knap is None:
+            return b
+        return min(b, knap.floor_at(t)) if integral else min(Fraction(b), knap.concrete(t))
 
     b0 = bound(s0)
     if b0 is None:
@@ -206,6 +280,7 @@ def search(system, gb, goal, objective, deadline: float | None, resources=(), kn
     parent: dict = {s0: None}
     best: list = [None, None]  # sign * value, (state, events) of the goal reached
     closures = Closures(env)
+    moves_of = Mover(system) if fast else (lambda st: _moves(system, st, closures))
     is_goal, value = compile_expr(goal, env), compile_expr(objective, env)
     if is_goal(s0[1]):
         best = [sign * int(value(s0[1])), (s0, None)]
@@ -218,6 +293,13 @@ def search(system, gb, goal, objective, deadline: float | None, resources=(), kn
     dead = {lay[n].offset + i for n in unread for i in range(lay[n].decl.size)}
     others = [i for i in range(len(s0[1])) if i not in pol and i not in dead]
     signed = list(pol.items())
+    if fast:  # a cell no edge writes has its initial value in every state: not compared
+        names: set = set()
+        for e in ts.edges:
+            written_names(e.update, names)
+        wrote = {lay[n].offset + i for n in names if n in lay for i in range(lay[n].decl.size)}
+        others = [i for i in others if i in wrote]
+    pick = itemgetter(*others) if len(others) > 1 else (lambda v: tuple([v[i] for i in others]))
 
     def dominated(t) -> bool:
         values = t[1]
@@ -228,6 +310,29 @@ def search(system, gb, goal, objective, deadline: float | None, resources=(), kn
             return True
         rows.append(mine)
         return False
+
+    def dominated_fast(t) -> bool:  # the same answer; the rows kept an antichain (a row mine covers dropped)
+        values = t[1]
+        key = (t[0], pick(values))
+        mine = tuple([p * values[i] for i, p in signed])
+        rows = kept.get(key)
+        if rows is None:
+            kept[key] = [mine]
+            return False
+        if len(mine) == 1:
+            m = mine[0]
+            if any(r[0] >= m for r in rows):
+                return True
+            rows[:] = [r for r in rows if r[0] > m]
+        else:
+            if any(all(a >= b for a, b in zip(r, mine)) for r in rows):
+                return True
+            rows[:] = [r for r in rows if not all(b >= a for a, b in zip(r, mine))]
+        rows.append(mine)
+        return False
+
+    if fast:
+        dominated = dominated_fast  # noqa: F811
 
     if pol or dead:
         dominated(s0)
@@ -241,7 +346,7 @@ def search(system, gb, goal, objective, deadline: float | None, resources=(), kn
             why = f"the search stopped after {len(expanded)} states"
             return why if best[0] is None else Stopped(why, best[0], _run_to(parent, best[1]))
         succ = None if successors is None else successors.setdefault(s, [])
-        for events, t in _moves(system, s, closures):
+        for events, t in moves_of(s):
             moves += 1
             if succ is not None:
                 succ.append(t)
@@ -286,12 +391,15 @@ def _run_to(parent: dict, best: tuple) -> tuple[str, ...]:
 
 
 def prove(system, gb, goal, objective, opt: int, inside: list, resources, deadline: float | None,
-          knap=None, successors: dict | None = None, split: bool | None = None, unread=()) -> tuple[bool, dict]:
+          knap=None, successors: dict | None = None, split: bool | None = None, unread=(),
+          integral: bool = False, extra=()) -> tuple[bool, dict]:
     """Z3's checks of the module docstring for ``opt`` (``sign * value``) and the states ``inside`` (R).
 
     ``successors`` (:func:`search`'s; the states of R not in it are expanded again) give the targets of the
     step check's cases; with ``split`` false (None: :data:`SPLIT_STEP`) every check is one query, as before.
-    R's groups leave the variables of ``unread`` (:func:`search`'s) free.
+    R's groups leave the variables of ``unread`` (:func:`search`'s) free. ``integral``: the knapsack's part of
+    the bound says ``bound < opt + 1`` (:func:`search`'s rounded bound; sound, the objective being an integer).
+    ``extra``: :func:`search`'s (their ``B < opt + 1`` joins the bound part, their floors the base).
     """
     u = Unrolling(system, stutter=False, prefix="@cert:")
     sign = gb.sign
@@ -390,7 +498,9 @@ def prove(system, gb, goal, objective, opt: int, inside: list, resources, deadli
         v = as_int(u.prop(objective, j))
         out = [z3.Not(z3.And(excl)) if excl else z3.BoolVal(False), sign * v + gain <= opt]
         if knap is not None:
-            out += [t <= q * opt for t, q in knap.terms(u, j, sign * v)]
+            out += [t <= q * opt + (q - 1 if integral else 0) for t, q in knap.terms(u, j, sign * v)]
+        for x in extra:
+            out.append(x.terms(u, j, sign * v) <= x.q * opt + (x.q - 1 if integral else 0))
         return z3.Or(out)
 
     lifted: list = []  # the objective's floor (:mod:`.cert_floor`), when the base alone admits a fault
@@ -403,6 +513,7 @@ def prove(system, gb, goal, objective, opt: int, inside: list, resources, deadli
         hit = built.get(key)
         if hit is None:
             floor = [] if knap is None else [knap.floor(u, j)]  # the budget stays at least 0 (checked as the rest)
+            floor += [f for x in extra for f in x.floors(u, j) if all(not f.eq(y) for y in floor)]
             hit = built[key] = [*u.ranges(j), *floor, *projected(j), *(f.at(u, objective, sign, j) for f in lifted)]
         return list(hit)
 
@@ -428,7 +539,8 @@ def prove(system, gb, goal, objective, opt: int, inside: list, resources, deadli
     stats["floor_seconds"] = round(time.process_time() - t_floor, 3)
     if SPLIT_STEP if split is None else split:
         closures = Closures(getattr(system, "original", system).env)
-        mem = Members(u, disc, res, pol, groups, state_of, lambda st: _moves(system, st, closures), successors)
+        mover = Mover(system) if FAST_SEARCH else (lambda st: _moves(system, st, closures))
+        mem = Members(u, disc, res, pol, groups, state_of, mover, successors)
         s0 = system.initial()
         start = (s0[0], tuple(s0[1][o] for _, o in disc))
 
@@ -469,15 +581,15 @@ def prove(system, gb, goal, objective, opt: int, inside: list, resources, deadli
 
 
 def best_first(system, gb, goal, objective, deadline: float | None, *, knapsack: bool = True,
-               successors: dict | None = None):
+               successors: dict | None = None, integral: bool = False, extra=()):
     """:func:`search` set up as :func:`certify` runs it (the resources of :func:`~gravitas_smt.ts.resources.analyse`,
     the :class:`Knapsack` unless ``knapsack`` is false): ``(found, knapsack, resources)``, or why not (a step the
-    interpreter rejects: the caller's fault check reports it)."""
+    interpreter rejects: the caller's fault check reports it). ``integral``, ``extra``: :func:`search`'s."""
     resources = analyse(getattr(system, "original", system), goal, objective, "max" if gb.sign > 0 else "min")
     try:
         knap = _knapsack(system, gb, goal, objective) if knapsack else None
         found = search(system, gb, goal, objective, deadline, resources.resources, knap, successors,
-                       resources.unread)
+                       resources.unread, integral, extra)
     except GravitasError as exc:
         return f"the search met an error: {exc}"
     return found, knap, resources
@@ -488,7 +600,17 @@ def certify(system, gb, goal, objective, deadline: float | None = None) -> Certi
     the search stops early (``proven`` false, ``stats["failed"]`` says why), or why there is neither."""
     t0 = time.process_time()
     successors: dict = {}
-    ran = best_first(system, gb, goal, objective, deadline, successors=successors)
+    integral = FAST_SEARCH or POTENTIAL
+    extra = []
+    if POTENTIAL:
+        from .cert_lp import potential_bound
+
+        pb = potential_bound(system, gb, goal, objective)
+        if pb is not None:
+            extra.append(pb)
+    t_lp = time.process_time() - t0
+    ran = best_first(system, gb, goal, objective, deadline, successors=successors, integral=integral,
+                     extra=extra)
     if isinstance(ran, str):
         return ran
     found, knap, resources = ran
@@ -500,8 +622,9 @@ def certify(system, gb, goal, objective, deadline: float | None = None) -> Certi
     opt, trace, inside, expanded, moves = found
     t1 = time.process_time()
     ok, stats = prove(system, gb, goal, objective, opt, inside, resources.resources, deadline, knap, successors,
-                      unread=resources.unread)
+                      unread=resources.unread, integral=integral, extra=extra)
     stats["knapsack"] = None if knap is None else knap.budget
+    stats["potential"] = (f"root {extra[0].root}, {t_lp:.3f} s" if extra else None)
     stats |= {"expanded": expanded, "transitions": moves, "search_seconds": round(t1 - t0, 3),
               "proof_seconds": round(time.process_time() - t1, 3)}
     return Certificate(gb.sign * opt, trace, stats, ok)
@@ -530,6 +653,15 @@ class Knapsack:
         self._at: dict = {}  # location -> _scaled(location)
 
     def concrete(self, state) -> Fraction:
+        return Fraction(*self._least(state))
+
+    def floor_at(self, state) -> int:
+        """:meth:`concrete` rounded down (an integer objective cannot lie between)."""
+        t, q = self._least(state)
+        return t // q
+
+    def _least(self, state) -> tuple[int, int]:
+        """``(q·bound, q)`` of the least bound over the multipliers."""
         loc, values = state
         g = self.gb.gains
         cap = values[self.cell] + sum(up for c, a, up in self.refills if values[c] == a)
@@ -542,7 +674,7 @@ class Knapsack:
                     t += w
             if best is None or t * best[1] < best[0] * q:
                 best = (t, q)
-        return Fraction(*best)
+        return best
 
     def _scaled(self, loc: int) -> list:
         """Per ``λ = p / q``: ``(p, q, [(cell, open value, max(0, q·value - p·cost))...])`` at ``loc``."""
