@@ -18,7 +18,9 @@ loop over the unrolling, the default before it), ``arcs`` (``loop`` with the arc
 :mod:`gravitas_smt.encode.arcs`), ``mono`` (``once`` with the certificate's checks as one query each, as
 before their case split: ``certificate.SPLIT_STEP`` false), ``percase`` (``once`` with the bound's cases on the
 unspecialised relation and every group of R by its own query, as before :mod:`gravitas_smt.encode.cert_edges`:
-``cert_cases.EDGE_CASES`` and ``SIMULATION`` false). Each check runs in a fresh process (no
+``cert_cases.EDGE_CASES`` and ``SIMULATION`` false), ``before`` (``once`` with the certificate's search,
+its bounds and its faults' check as before ``docs/decisions/2026-12-17-certificate-search.md``: ``certificate.FAST_SEARCH``,
+``POTENTIAL``, ``cert_cases.BY_LOCATION`` false, ``potential.ROUTE`` true). Each check runs in a fresh process (no
 shared Z3 state or template cache), under ``--timeout`` seconds.
 
     python experiments/bench_blocks.py [--timeout 60] [--pipeline 4,6,8] [--seeds 0,1,2] [--only NAME]
@@ -28,7 +30,8 @@ shared Z3 state or template cache), under ``--timeout`` seconds.
 ``--survey L/N,...``: random survey missions of N areas at Level L (``generate_mission(N, seed * 1000 + N)``,
 as ``experiments/bench_engines.py`` builds them) through ``gravitas mission to-csp``, summarised per cell
 like the pipeline; with ``--gtn``, also ``gravitas plan MISSION --level L --engine gtn-smt`` on each (the
-engine's CPU seconds, as ``plan`` reports them), beside ``check``.
+engine's CPU seconds, as ``plan`` reports them), beside ``check``, with the certificate's options of each
+variant compared.
 
 Pipeline rows are summarised per size over the seeds: median and worst, and where the second
 variant's CPU goes when it encodes the complete horizon at once (encoding, the window hooks in
@@ -57,10 +60,23 @@ VARIANTS = {"off": {"blocks": False, "at_once": False}, "deep": {"blocks": True,
             "arcs": {"blocks": True, "at_once": True, "arcs": True, "certificate": False},
             "loop": {"blocks": True, "at_once": True, "certificate": False},
             "mono": {"blocks": True, "at_once": True},
-            "percase": {"blocks": True, "at_once": True}}
+            "percase": {"blocks": True, "at_once": True},
+            "before": {"blocks": True, "at_once": True}}
 #: variant -> module options of encode/certificate (``"cert_cases.NAME"``: of encode/cert_cases) set in the child
 CERT_OPTIONS = {"mono": {"SPLIT_STEP": False},
-                "percase": {"cert_cases.EDGE_CASES": False, "cert_cases.SIMULATION": False}}
+                "percase": {"cert_cases.EDGE_CASES": False, "cert_cases.SIMULATION": False},
+                "before": {"FAST_SEARCH": False, "POTENTIAL": False, "cert_cases.BY_LOCATION": False,
+                           "potential.ROUTE": True}}
+
+
+def _set_options(variant: str) -> None:
+    """Set the module options of ``variant`` (CERT_OPTIONS) in this process."""
+    from gravitas_smt.encode import cert_cases, certificate, potential
+
+    modules = {"cert_cases": cert_cases, "potential": potential, "": certificate}
+    for name, value in CERT_OPTIONS.get(variant, {}).items():
+        module, _, attr = name.rpartition(".")
+        setattr(modules[module], attr, value)
 
 
 def _one(path: str, index: int, variant: str, timeout: float) -> dict:
@@ -70,13 +86,10 @@ def _one(path: str, index: int, variant: str, timeout: float) -> dict:
     from gravitas_smt.csp import load_model
     from gravitas_smt.csp.compile import build_system
     from gravitas_smt.csp.semantics import resolve_conditions
-    from gravitas_smt.encode import cert_cases, certificate
     from gravitas_smt.encode.blocks import derive
     from gravitas_smt.encode.bmc import bmc_reaches
 
-    for name, value in CERT_OPTIONS.get(variant, {}).items():
-        module, _, attr = name.rpartition(".")
-        setattr(cert_cases if module == "cert_cases" else certificate, attr, value)
+    _set_options(variant)
     model = load_model(path)
     a = model.assertions[index]
     ts = build_system(model, a.process, compiled=True)
@@ -106,12 +119,15 @@ def _one(path: str, index: int, variant: str, timeout: float) -> dict:
     }
 
 
-def _plan(path: str, level: int, timeout: float) -> dict:
-    """``plan MISSION --level L --engine gtn-smt`` in this process (the child side): status, Λ, CPU seconds."""
+def _plan(path: str, level: int, timeout: float, variant: str = "once") -> dict:
+    """``plan MISSION --level L --engine gtn-smt`` in this process (the child side), with the certificate's
+    options of ``variant``: status, Λ, CPU seconds."""
     import time
 
     from gravitas_smt.mission.spec import load_mission
     from gravitas_smt.planning import plan
+
+    _set_options(variant)
 
     t0 = time.process_time()
     r = plan(load_mission(path), level, engine="gtn-smt", timeout=timeout)
@@ -221,9 +237,10 @@ def main(argv=None) -> int:
     args = p.parse_args(argv)
     if args.child:
         path, index, variant, timeout = args.child
-        run = _plan if variant == "plan" else _one
-        print(json.dumps(run(path, int(index), variant, float(timeout)) if run is _one
-                         else _plan(path, int(index), float(timeout))))
+        if variant.startswith("plan"):
+            print(json.dumps(_plan(path, int(index), float(timeout), variant.partition(":")[2] or "once")))
+        else:
+            print(json.dumps(_one(path, int(index), variant, float(timeout))))
         return 0
     names = args.compare.split(",")
     if not 1 <= len(names) <= 2 or any(n not in VARIANTS for n in names):
@@ -270,10 +287,11 @@ def main(argv=None) -> int:
         if args.gtn:
             print(f"\n{'survey mission':24} {'plan --engine gtn-smt: status':>32} {'Λ':>8} {'CPU s':>8}   search")
             for name, seed, _, mpath, level in surveys:
-                r = _fresh(mpath, level, "plan", args.timeout)
-                plans.setdefault(name, []).append(r)
-                print(f"{name + f' s{seed}':24} {r['verdict'][:32]:>32} {str(r.get('value')):>8} "
-                      f"{r['seconds']:8.2f}   {str(r.get('search'))[:70]}", flush=True)
+                for v in dict.fromkeys((va, vb)):
+                    r = _fresh(mpath, level, f"plan:{v}", args.timeout)
+                    plans.setdefault((name, v), []).append(r)
+                    print(f"{name + f' s{seed} {v}':24} {r['verdict'][:32]:>32} {str(r.get('value')):>8} "
+                          f"{r['seconds']:8.2f}   {str(r.get('search'))[:70]}", flush=True)
     if per_size:
         print("\nover seeds (CPU s; `~` = not proven within the timeout, counted at its time):")
         for name, rows in per_size.items():
@@ -295,9 +313,9 @@ def main(argv=None) -> int:
             for name, rows in table.items():
                 print(f"  {name:12} {v:6} " + "   ".join(f"{key} {_mw(rows, key)}"
                                                         for key in ("cert_search", "cert_proof", "cert_groups")))
-    for name, rows in plans.items():
+    for (name, v), rows in plans.items():
         xs = [r["seconds"] for r in rows]
-        print(f"  {name:12} plan gtn-smt median {statistics.median(xs):7.2f} worst {max(xs):7.2f}   "
+        print(f"  {name:12} {v:7} plan gtn-smt median {statistics.median(xs):7.2f} worst {max(xs):7.2f}   "
               f"optimal {sum(1 for r in rows if r.get('proven'))}/{len(rows)}")
     print(f"\nloc/edges: transition system > large-block system; steps: witness events {va} > {vb} "
           f"(the model's events); block steps: the {vb} witness in block steps; `~`: bounded answer only")

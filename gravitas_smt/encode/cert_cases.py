@@ -30,6 +30,12 @@ OWN_SOLVER = 48
 #: the bound's cases per edge specialised to that edge and its two locations (:class:`.cert_edges.EdgeSteps`),
 #: each on a fresh solver of :data:`.cert_edges.TACTIC` (False: as before, SHARED decides; for comparison)
 EDGE_CASES = True
+#: the faults' and the goal's checks with M as cases per location of R (the location alone, the hull of its
+#: groups, then its groups), the faults' first with the bound part alone (False: M as one disjunction, as
+#: before; for comparison): at Level 1 with 12 survey areas the one query over 53 thousand groups took 100 s
+BY_LOCATION = True
+#: with BY_LOCATION, M is still one query up to this many groups (cheaper than a case per location there)
+LOCATION_GROUPS = 4000
 #: R's group cases closed by the simulation of :mod:`.cert_edges` where it holds, the rest by their queries
 #: (False: every group by its query, as before; for comparison)
 SIMULATION = True
@@ -118,6 +124,18 @@ class Members:
             f = self._at[j][key] = and_all(parts)
         return f
 
+    def hull(self, loc, j: int) -> z3.BoolRef:
+        """A superset of the groups at ``loc`` at step ``j``: each other cell one of the values they give it, each
+        resource no better than the best of their rows."""
+        keys = [k for k in self.groups if k[0] == loc]
+        parts = [self._atom(j, 0, 0, loc)]
+        for n in range(len(self._d[j])):
+            vals = sorted({k[1][n] for k in keys})
+            parts.append(or_any([self._atom(j, 1, n, v) for v in vals]))
+        for n in range(len(self._r[j])):
+            parts.append(self._atom(j, 2, n, max(r[n] for k in keys for r in self.groups[k])))
+        return and_all(parts)
+
     def any(self, j: int, keys=None) -> z3.BoolRef:
         """Some group of ``keys`` (all: ``M(j)``) holds at step ``j``."""
         alts = [self.at(k, j) for k in (self.groups if keys is None else keys)]
@@ -189,17 +207,52 @@ def by_cases(u, mem: Members, base, pruned, inv, goal, objective, sign: int, opt
     stats["initial_seconds"] = round(time.process_time() - t0, 3)
     if why is not None:
         return fail(f"initial: {why}")
+    locs: dict = {}
+    for key in mem.groups:
+        locs.setdefault(key[0], []).append(key)
+
+    def m_closed(common: list) -> str | None:
+        """``common ∧ M`` unsat: as one query while R is small, else :func:`per_location`."""
+        if len(mem.groups) <= LOCATION_GROUPS:
+            return closed(common, [mem.any(0)])
+        return per_location(common)
+
+    def per_location(common: list) -> str | None:
+        """``common ∧ M`` unsat, as its cases per location of R (the location alone, the hull of its groups,
+        its groups): None, else why not. Its alternatives are counted in ``stats["hull_cases"]``, not as the
+        step's fallbacks."""
+        before = queries[1]
+        why = None
+        for loc, keys in locs.items():
+            at = u.loc(0) == loc
+            why = closed([*common, at], [], lambda: [mem.hull(loc, 0)], lambda: [mem.any(0, keys)])  # noqa: B023
+            if why is not None:
+                break
+        stats["hull_cases"] = stats.get("hull_cases", 0) + queries[1] - before
+        queries[1] = before
+        return why
+
     # faults: none from the base alone, or else none from the invariant
     fault = u.fault(0)
     if not z3.is_false(fault):
-        why = closed([*b0, fault], [], lambda: [or_any([mem.any(0), p0])])
+        if BY_LOCATION:
+            why = closed([*b0, fault], [])  # the base alone
+            if why is not None:
+                why = closed([*b0, fault, p0], [])  # else the bound part, and M
+                if why is None:
+                    why = m_closed([*b0, fault])
+        else:
+            why = closed([*b0, fault], [], lambda: [or_any([mem.any(0), p0])])
         if why is not None:
             return fail(f"faults: {why}")
     stats["faults_seconds"] = round(time.process_time() - t0, 3)
     # goal: two cases, the bound and M
     better = [*b0, as_bool(u.prop(goal, 0)), sign * as_int(u.prop(objective, 0)) > opt]
     for case in (p0, mem.any(0)):
-        why = closed(better, [case])
+        if BY_LOCATION and case is not p0:
+            why = m_closed(better)
+        else:
+            why = closed(better, [case])
         if why is not None:
             return fail(f"goal: {why}")
     stats["goal_seconds"] = round(time.process_time() - t0, 3)

@@ -33,12 +33,11 @@ knapsack's bound expanded 54-78 thousand states
 
 from __future__ import annotations
 
+import math
 from fractions import Fraction
 
 import z3
 
-from ..ts.gains import NoBound
-from .arcs import analyse_arcs
 from .potential import by_location
 
 #: the largest denominator of a multiplier ``λ`` (the integers of Z3's terms grow with it)
@@ -105,10 +104,10 @@ class PotentialBound:
 def potential_bound(system, gb, goal, objective) -> PotentialBound | None:
     """The :class:`PotentialBound` of the module docstring for ``system`` (the system searched), or None where
     :mod:`.arcs` finds no position or the LP or its rounding gives none."""
-    sense = "max" if gb.sign > 0 else "min"
-    try:
-        arcs = analyse_arcs(system, goal, objective, sense)
-    except NoBound:
+    from .certificate import arcs_of
+
+    arcs = arcs_of(system, goal, objective, "max" if gb.sign > 0 else "min")
+    if arcs is None:
         return None
     g = gb.gains
     if g.cells is None:
@@ -148,7 +147,10 @@ def potential_bound(system, gb, goal, objective) -> PotentialBound | None:
     lam, w = _solve(rows, nodes, nb, len(arcs.flags), arcs, s0, pcell, g, lay)
     if lam is None:
         return None
-    fr = [Fraction(x).limit_denominator(DENOMINATOR) for x in lam]
+    fr = [Fraction(math.ceil(x * DENOMINATOR - 1e-9), DENOMINATOR) for x in lam]  # up: spending costs no less
+    lam, w = _solve(rows, nodes, nb, len(arcs.flags), arcs, s0, pcell, g, lay, [float(f) for f in fr])
+    if lam is None:
+        return None
     q = 1
     for f in fr:
         q = q * f.denominator // _gcd(q, f.denominator)
@@ -193,8 +195,9 @@ def _gcd(a: int, b: int) -> int:
     return a
 
 
-def _solve(rows, nodes, nb: int, nf: int, arcs, s0, pcell: int, g, lay):
-    """The LP of the module docstring by HiGHS: ``(λ, w)`` (floats), or ``(None, None)`` when it has no optimum."""
+def _solve(rows, nodes, nb: int, nf: int, arcs, s0, pcell: int, g, lay, fixed=None):
+    """The LP of the module docstring by HiGHS: ``(λ, w)`` (floats), or ``(None, None)`` when it has no optimum;
+    with ``fixed``, the ``λ`` given (the others then chosen for them)."""
     import highspy
     import numpy as np
 
@@ -227,7 +230,10 @@ def _solve(rows, nodes, nb: int, nf: int, arcs, s0, pcell: int, g, lay):
     lp = highspy.HighsLp()
     lp.num_col_, lp.num_row_ = ncol, len(rows)
     lp.col_cost_ = cost
-    lp.col_lower_, lp.col_upper_ = np.zeros(ncol), np.full(ncol, highspy.kHighsInf)
+    lo, hi = np.zeros(ncol), np.full(ncol, highspy.kHighsInf)
+    if fixed is not None:
+        lo[:nb] = hi[:nb] = fixed
+    lp.col_lower_, lp.col_upper_ = lo, hi
     lp.row_lower_, lp.row_upper_ = np.full(len(rows), -highspy.kHighsInf), np.array(upper)
     lp.a_matrix_.format_ = highspy.MatrixFormat.kRowwise
     lp.a_matrix_.start_ = np.array(starts, dtype=np.int32)

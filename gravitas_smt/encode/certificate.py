@@ -720,9 +720,8 @@ class Knapsack:
 
 def _knapsack(system, gb, goal, objective) -> Knapsack | None:
     """The :class:`Knapsack` of the first budget that only once-flagged edges refill, or None."""
-    try:
-        arcs = analyse_arcs(system, goal, objective, "max" if gb.sign > 0 else "min")
-    except NoBound:
+    arcs = arcs_of(system, goal, objective, "max" if gb.sign > 0 else "min")
+    if arcs is None:
         return None
     lay = system.layout
     g = gb.gains
@@ -764,6 +763,23 @@ def _knapsack(system, gb, goal, objective) -> Knapsack | None:
         cell = lay[name].offset + idx
         return Knapsack(gb, name, cell, [(c, a, up) for (c, a), up in refills.items()], items, lambdas)
     return None
+
+
+_ARCS: list = [None, None]  # the last (key, answer) of arcs_of; the key holds the system, so its id stays its own
+
+
+def arcs_of(system, goal, objective, sense: str):
+    """:func:`.arcs.analyse_arcs` of the query, or None where it finds none; the last answer kept (the knapsack
+    and :mod:`.cert_lp` ask for the same one)."""
+    key = (system, id(system), goal, objective, sense)
+    if _ARCS[0] is not None and _ARCS[0][0] is system and _ARCS[0][1:] == key[1:]:
+        return _ARCS[1]
+    try:
+        out = analyse_arcs(system, goal, objective, sense)
+    except NoBound:
+        out = None
+    _ARCS[:] = [key, out]
+    return out
 
 
 def _writes_cell(system, cells: Cells, e: int, cell: int) -> bool:

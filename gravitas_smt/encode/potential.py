@@ -363,6 +363,12 @@ def by_location(loc: z3.ArithRef, values: dict[int, int]) -> z3.ArithRef:
     return t
 
 
+#: whether :func:`gains_bound` has the gains analysis build its route relaxation (:mod:`gravitas_smt.ts.route`):
+#: :class:`GainsBound` never reads it (only its ``root``, a statistic, is lower with it), and it costs a SciPy
+#: import and the route's tables, ~1 s of every ``check --engine smt`` on a survey (False: skipped)
+ROUTE = False
+
+
 def gains_bound(ts, objective: Expr | None, goal: Expr | None, sense: str | None) -> GainsBound | str:
     """The :class:`GainsBound` of ``reaches goal with sense(objective)`` on ``ts`` (the original system), or why none."""
     from ..ts.gains import NoBound, analyse_gains
@@ -370,7 +376,7 @@ def gains_bound(ts, objective: Expr | None, goal: Expr | None, sense: str | None
     if sense not in ("max", "min") or not isinstance(objective, Name):
         return "the objective is not max or min of a variable"
     try:
-        gains = analyse_gains(ts, goal, objective, sense)
+        gains = analyse_gains(ts, goal, objective, sense, route=ROUTE)
     except NoBound as exc:
         return exc.reason
     except GravitasError as exc:  # a construct the concrete analysis cannot evaluate: no bound, not an error
