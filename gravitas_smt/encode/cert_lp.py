@@ -101,9 +101,10 @@ class PotentialBound:
         return [u.var(name, j, idx) >= 0 for name, idx, _, a in self.budgets if a]
 
 
-def potential_bound(system, gb, goal, objective) -> PotentialBound | None:
+def potential_bound(system, gb, goal, objective, state=None) -> PotentialBound | None:
     """The :class:`PotentialBound` of the module docstring for ``system`` (the system searched), or None where
-    :mod:`.arcs` finds no position or the LP or its rounding gives none."""
+    :mod:`.arcs` finds no position or the LP or its rounding gives none; the LP made least at ``state`` (None:
+    the initial state)."""
     from .certificate import arcs_of
 
     arcs = arcs_of(system, goal, objective, "max" if gb.sign > 0 else "min")
@@ -142,7 +143,7 @@ def potential_bound(system, gb, goal, objective) -> PotentialBound | None:
             rows.append(((edge.src, q0), (edge.dst, q1), gain, ns, closes.get(e, [])))
     if not rows:
         return None
-    s0 = system.initial()
+    s0 = system.initial() if state is None else state
     nodes = sorted({n for r in rows for n in (r[0], r[1])} | {(s0[0], s0[1][pcell])})
     lam, w = _solve(rows, nodes, nb, len(arcs.flags), arcs, s0, pcell, g, lay)
     if lam is None:

@@ -235,13 +235,17 @@ class Mover:
 #: the potential bound of :mod:`.cert_lp` (one LP over the position's arcs) beside the others, where it applies
 #: (False: as before, for comparison)
 POTENTIAL = True
+#: with POTENTIAL, every this many states the search adds a potential made least at the state it expands next,
+#: up to MAX_REFRESH in all (1: the initial state's alone, as first measured)
+REFRESH = 256
+MAX_REFRESH = 16
 #: the search with :class:`Mover`, integer bounds and dominance keys over the written cells only (False: as
 #: before, for comparison: ``experiments/bench_blocks.py --compare before,once``)
 FAST_SEARCH = True
 
 
 def search(system, gb, goal, objective, deadline: float | None, resources=(), knap=None,
-           successors: dict | None = None, unread=(), integral: bool = False, extra=()) -> tuple | Stopped | str:
+           successors: dict | None = None, unread=(), integral: bool = False, extra=(), refresh=None) -> tuple | Stopped | str:
     """Best-first branch and bound on ``system``: ``(opt, trace, R, expanded, transitions)``, or where it
     stopped early (time, :data:`MAX_STATES`) the best run met (:class:`Stopped`), or why none.
 
@@ -254,8 +258,12 @@ def search(system, gb, goal, objective, deadline: float | None, resources=(), kn
     ``integral``: the knapsack's bound rounded down (the objective is an integer,
     so no reachable value lies between; :func:`prove` is then given ``integral`` too, and its bound part
     says ``bound < opt + 1``), and the states expanded with a bound ``> opt`` in those terms. ``extra``: more
-    bounds (:class:`.cert_lp.PotentialBound`, with ``integral``), the least counts.
+    bounds (:class:`.cert_lp.PotentialBound`, with ``integral``), the least counts; with ``refresh`` (a state ->
+    such a bound or None; ``extra`` then a list), every :data:`REFRESH` states one made least at the state
+    about to be expanded joins ``extra`` (at most :data:`MAX_REFRESH`), and a state whose bound the new ones
+    lower is put back in its new place (or cut).
     """
+    extra = extra if isinstance(extra, list) else list(extra)
     ts = getattr(system, "original", system)
     env = ts.env
     sign = gb.sign
@@ -284,7 +292,7 @@ def search(system, gb, goal, objective, deadline: float | None, resources=(), kn
     is_goal, value = compile_expr(goal, env), compile_expr(objective, env)
     if is_goal(s0[1]):
         best = [sign * int(value(s0[1])), (s0, None)]
-    heap = [(-b0, 0, s0)]
+    heap = [(-b0, 0, s0, len(extra))]  # (-bound, tie, state, how many of extra the bound saw)
     n = moves = 0
     expanded: list = []
     lay = system.layout
@@ -336,11 +344,28 @@ def search(system, gb, goal, objective, deadline: float | None, resources=(), kn
 
     if pol or dead:
         dominated(s0)
+    pops = 1
     while heap:
-        nb, _, s = heapq.heappop(heap)
+        nb, _, s, seen = heapq.heappop(heap)
         if best[0] is not None and -nb <= best[0]:
             break
-        expanded.append((s, -nb))
+        if refresh is not None and seen == len(extra) and pops % REFRESH == 0 and len(extra) < MAX_REFRESH:
+            got = refresh(s)  # a bound made least at this state: the others it covers lose their place too
+            if got is not None:
+                extra.append(got)
+        pops += 1
+        if seen < len(extra):  # bounds added since it was pushed: its place again
+            b = -nb
+            for x in extra[seen:]:
+                y = x.floor_at(s)
+                if y is not None and y < b:
+                    b = y
+            if b < -nb:
+                if best[0] is None or b > best[0]:
+                    n += 1
+                    heapq.heappush(heap, (-b, n, s, len(extra)))
+                continue
+        expanded.append((s, -nb, len(extra)))
         if len(expanded) > MAX_STATES or (deadline is not None and len(expanded) % 256 == 0
                                           and time.monotonic() >= deadline):
             why = f"the search stopped after {len(expanded)} states"
@@ -361,11 +386,19 @@ def search(system, gb, goal, objective, deadline: float | None, resources=(), kn
             if b is None or (best[0] is not None and b <= best[0]) or ((pol or dead) and dominated(t)):
                 continue
             n += 1
-            heapq.heappush(heap, (-b, n, t))
+            heapq.heappush(heap, (-b, n, t, len(extra)))
     if best[0] is None:
         return "no goal state was met"
     opt = best[0]
-    return opt, _run_to(parent, best[1]), [s for s, b in expanded if b > opt], len(expanded), moves
+
+    def above(s, b, seen) -> bool:  # the bound at expansion, and those added since, above opt
+        for x in extra[seen:]:
+            y = x.floor_at(s)
+            if y is not None and y < b:
+                b = y
+        return b > opt
+
+    return opt, _run_to(parent, best[1]), [s for s, b, seen in expanded if above(s, b, seen)], len(expanded), moves
 
 
 @dataclass(frozen=True)
@@ -581,15 +614,15 @@ def prove(system, gb, goal, objective, opt: int, inside: list, resources, deadli
 
 
 def best_first(system, gb, goal, objective, deadline: float | None, *, knapsack: bool = True,
-               successors: dict | None = None, integral: bool = False, extra=()):
+               successors: dict | None = None, integral: bool = False, extra=(), refresh=None):
     """:func:`search` set up as :func:`certify` runs it (the resources of :func:`~gravitas_smt.ts.resources.analyse`,
     the :class:`Knapsack` unless ``knapsack`` is false): ``(found, knapsack, resources)``, or why not (a step the
-    interpreter rejects: the caller's fault check reports it). ``integral``, ``extra``: :func:`search`'s."""
+    interpreter rejects: the caller's fault check reports it). ``integral``, ``extra``, ``refresh``: :func:`search`'s."""
     resources = analyse(getattr(system, "original", system), goal, objective, "max" if gb.sign > 0 else "min")
     try:
         knap = _knapsack(system, gb, goal, objective) if knapsack else None
         found = search(system, gb, goal, objective, deadline, resources.resources, knap, successors,
-                       resources.unread, integral, extra)
+                       resources.unread, integral, extra, refresh)
     except GravitasError as exc:
         return f"the search met an error: {exc}"
     return found, knap, resources
@@ -601,16 +634,20 @@ def certify(system, gb, goal, objective, deadline: float | None = None) -> Certi
     t0 = time.process_time()
     successors: dict = {}
     integral = FAST_SEARCH or POTENTIAL
-    extra = []
+    extra: list = []
+    refresh = None
     if POTENTIAL:
         from .cert_lp import potential_bound
 
         pb = potential_bound(system, gb, goal, objective)
         if pb is not None:
             extra.append(pb)
+            if MAX_REFRESH > 1:
+                def refresh(st):
+                    return potential_bound(system, gb, goal, objective, state=st)
     t_lp = time.process_time() - t0
     ran = best_first(system, gb, goal, objective, deadline, successors=successors, integral=integral,
-                     extra=extra)
+                     extra=extra, refresh=refresh)
     if isinstance(ran, str):
         return ran
     found, knap, resources = ran
@@ -624,7 +661,8 @@ def certify(system, gb, goal, objective, deadline: float | None = None) -> Certi
     ok, stats = prove(system, gb, goal, objective, opt, inside, resources.resources, deadline, knap, successors,
                       unread=resources.unread, integral=integral, extra=extra)
     stats["knapsack"] = None if knap is None else knap.budget
-    stats["potential"] = (f"root {extra[0].root}, {t_lp:.3f} s" if extra else None)
+    stats["potential"] = (f"root {extra[0].root}, {t_lp:.3f} s, {len(extra)} made least at states of the search"
+                          if extra else None)
     stats |= {"expanded": expanded, "transitions": moves, "search_seconds": round(t1 - t0, 3),
               "proof_seconds": round(time.process_time() - t1, 3)}
     return Certificate(gb.sign * opt, trace, stats, ok)

@@ -255,3 +255,33 @@ def test_the_faults_and_goal_checks_per_location_prove_and_still_catch(groups, m
     opt, _, inside, _, _ = search(bs, gb, goal, obj, None, res, None, succ)
     ok, stats = prove(bs, gb, goal, obj, opt - 1, inside, res, None, None, succ)
     assert not ok and stats["failed"].startswith("goal"), stats
+
+
+@pytest.mark.parametrize(("kind", "n", "seed", "level"), CASES[:3] + CASES[4:])
+def test_a_potential_made_least_at_any_reachable_state_is_admissible(kind, n, seed, level):
+    """The search's refreshed bounds (the LP made least at a state it meets) are as admissible as the first."""
+    import random
+
+    _, bs, goal, obj, gb = _parts(_model(kind, n, seed, level))
+    succ = _reachable(bs)
+    best = _best_ahead(bs, succ, goal, obj, gb.sign)
+    rnd = random.Random(seed)
+    for at in rnd.sample(sorted(succ), 3):
+        pb = cert_lp.potential_bound(bs, gb, goal, obj, state=at)
+        if pb is None:
+            continue
+        for s, ts in succ.items():
+            b = pb.floor_at(s)
+            if best[s] is not None and b is not None:
+                assert b >= best[s], (at, s, b, best[s])
+                assert all(pb.floor_at(t) is None or best[t] is None or pb.floor_at(t) <= b for t in ts)
+
+
+@pytest.mark.parametrize(("n", "seed", "level"), [(5, 7, 1), (4, 3, 2)])
+def test_the_search_refreshing_its_potential_at_every_state_proves_the_oracles_optimum(n, seed, level, monkeypatch):
+    monkeypatch.setattr(cert, "REFRESH", 1)
+    monkeypatch.setattr(cert, "MAX_REFRESH", 12)
+    m = _mission(n, seed)
+    c = _certify(_survey_model(m, level))
+    assert isinstance(c, Certificate) and c.proven and c.value == survey_oracle(m, level)[1], c
+    assert "12 made least" in c.stats["potential"] or c.stats["expanded"] < 12
