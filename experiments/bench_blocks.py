@@ -19,8 +19,9 @@ loop over the unrolling, the default before it), ``arcs`` (``loop`` with the arc
 before their case split: ``certificate.SPLIT_STEP`` false), ``percase`` (``once`` with the bound's cases on the
 unspecialised relation and every group of R by its own query, as before :mod:`gravitas_smt.encode.cert_edges`:
 ``cert_cases.EDGE_CASES`` and ``SIMULATION`` false), ``before`` (``once`` with the certificate's search,
-its bounds and its faults' check as before ``docs/decisions/2026-12-17-certificate-search.md``: ``certificate.FAST_SEARCH``,
-``POTENTIAL``, ``cert_cases.BY_LOCATION`` false, ``potential.ROUTE`` true). Each check runs in a fresh process (no
+its bounds and its faults' check as before ``docs/decisions/2026-12-17-certificate-search.md``:
+``certificate.FAST_SEARCH``, ``POTENTIAL``, ``cert_cases.BY_LOCATION`` false, ``potential.ROUTE`` true). Each
+check runs in a fresh process (no
 shared Z3 state or template cache), under ``--timeout`` seconds.
 
     python experiments/bench_blocks.py [--timeout 60] [--pipeline 4,6,8] [--seeds 0,1,2] [--only NAME]

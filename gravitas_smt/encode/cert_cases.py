@@ -30,11 +30,12 @@ OWN_SOLVER = 48
 #: the bound's cases per edge specialised to that edge and its two locations (:class:`.cert_edges.EdgeSteps`),
 #: each on a fresh solver of :data:`.cert_edges.TACTIC` (False: as before, SHARED decides; for comparison)
 EDGE_CASES = True
-#: the faults' and the goal's checks with M as cases per location of R (the location alone, the hull of its
-#: groups, then its groups), the faults' first with the bound part alone (False: M as one disjunction, as
-#: before; for comparison): at Level 1 with 12 survey areas the one query over 53 thousand groups took 100 s
+#: the faults' check as cases per location a disjunct of the fault runs from (the bound part specialised there,
+#: the hull of R's groups there, then those groups) and the goal's check with M per location of R beyond
+#: LOCATION_GROUPS groups (False: M ∨ P as one query, as before; for comparison): at Level 1 with 12 survey
+#: areas that one query over 53 thousand groups took 100 s (``docs/decisions/2026-12-17-certificate-search.md``)
 BY_LOCATION = True
-#: with BY_LOCATION, M is still one query up to this many groups (cheaper than a case per location there)
+#: with BY_LOCATION, the goal's M is still one query up to this many groups (cheaper than a case per location)
 LOCATION_GROUPS = 4000
 #: R's group cases closed by the simulation of :mod:`.cert_edges` where it holds, the rest by their queries
 #: (False: every group by its query, as before; for comparison)
@@ -212,15 +213,11 @@ def by_cases(u, mem: Members, base, pruned, inv, goal, objective, sign: int, opt
         locs.setdefault(key[0], []).append(key)
 
     def m_closed(common: list) -> str | None:
-        """``common ∧ M`` unsat: as one query while R is small, else :func:`per_location`."""
+        """``common ∧ M`` unsat: as one query while R is small, else as its cases per location of R (the location
+        alone, the hull of its groups, its groups). None, else why not; the alternatives are counted in
+        ``stats["hull_cases"]``, not as the step's fallbacks."""
         if len(mem.groups) <= LOCATION_GROUPS:
             return closed(common, [mem.any(0)])
-        return per_location(common)
-
-    def per_location(common: list) -> str | None:
-        """``common ∧ M`` unsat, as its cases per location of R (the location alone, the hull of its groups,
-        its groups): None, else why not. Its alternatives are counted in ``stats["hull_cases"]``, not as the
-        step's fallbacks."""
         before = queries[1]
         why = None
         for loc, keys in locs.items():
@@ -232,15 +229,36 @@ def by_cases(u, mem: Members, base, pruned, inv, goal, objective, sign: int, opt
         queries[1] = before
         return why
 
+    def faults_by_source(parts: dict) -> str | None:
+        """``Base ∧ (P ∨ M) ∧ fault`` unsat as cases per location ``l`` that a disjunct of the fault runs from
+        (``parts``: :func:`_by_source`; every other disjunct is false there): ``P`` with ``loc@0`` substituted
+        and simplified (its tables by location collapse), then, where R has groups at ``l``, their hull, else
+        the groups; each on the edge cases' solver. None, else why not."""
+        from .cert_edges import EdgeSteps, case_solver
+
+        at = EdgeSteps.of(u).at
+        before = queries[1]
+        why = None
+        for loc in sorted(parts):
+            here = [*b0, or_any(parts[loc]), u.loc(0) == loc]
+            why = closed([*here, at(p0, 0, loc)], [], solver=case_solver)
+            if why is None and loc in locs:
+                keys = locs[loc]
+                why = closed(here, [mem.hull(loc, 0)], lambda: [mem.any(0, keys)], solver=case_solver)  # noqa: B023
+            if why is not None:
+                break
+        stats["hull_cases"] = stats.get("hull_cases", 0) + queries[1] - before
+        queries[1] = before
+        return why
+
     # faults: none from the base alone, or else none from the invariant
     fault = u.fault(0)
     if not z3.is_false(fault):
-        if BY_LOCATION:
-            why = closed([*b0, fault], [])  # the base alone
+        parts = _by_source(u, fault) if BY_LOCATION else None
+        if parts is not None:
+            why = closed([*b0, fault], [])  # the base alone, else by the locations the fault runs from
             if why is not None:
-                why = closed([*b0, fault, p0], [])  # else the bound part, and M
-                if why is None:
-                    why = m_closed([*b0, fault])
+                why = faults_by_source(parts)
         else:
             why = closed([*b0, fault], [], lambda: [or_any([mem.any(0), p0])])
         if why is not None:
@@ -249,10 +267,7 @@ def by_cases(u, mem: Members, base, pruned, inv, goal, objective, sign: int, opt
     # goal: two cases, the bound and M
     better = [*b0, as_bool(u.prop(goal, 0)), sign * as_int(u.prop(objective, 0)) > opt]
     for case in (p0, mem.any(0)):
-        if BY_LOCATION and case is not p0:
-            why = m_closed(better)
-        else:
-            why = closed(better, [case])
+        why = m_closed(better) if BY_LOCATION and case is not p0 else closed(better, [case])
         if why is not None:
             return fail(f"goal: {why}")
     stats["goal_seconds"] = round(time.process_time() - t0, 3)
@@ -339,6 +354,19 @@ def by_cases(u, mem: Members, base, pruned, inv, goal, objective, sign: int, opt
     stats["step_seconds"] = round(time.process_time() - t0, 3)
     stats["queries"], stats["fallbacks"] = queries
     return True
+
+
+def _by_source(u, fault) -> dict | None:
+    """The disjuncts of ``fault`` by the location their first conjunct ``loc@0 == l`` names (each is false
+    elsewhere), None when one does not have that form."""
+    out: dict = {}
+    loc = u.loc(0)
+    for d in fault.children() if z3.is_or(fault) else [fault]:
+        first = d.arg(0) if z3.is_and(d) and d.num_args() > 0 else d
+        if not (z3.is_eq(first) and first.arg(0).eq(loc) and z3.is_int_value(first.arg(1))):
+            return None
+        out.setdefault(first.arg(1).as_long(), []).append(d)
+    return out
 
 
 def _simulated(u, mem: Members, split, sim_parts: tuple, b1: list, p1, deadline, stats: dict) -> set:

@@ -16,8 +16,11 @@ that
     Inv(s) = ranges(s) ∧ r >= 0 ∧ P(s) ∧ (s ⪯ some state of R  ∨  excluded(loc)  ∨  B(s) <= sign·opt)
 
 (``B``: the least of ``sign·v + ahead(s)`` and, where a budget ``r`` is
-found (:mod:`.arcs`), the Lagrangian knapsack bounds of :class:`Knapsack`,
-which the search uses too; ``⪯``: dominated, as above, R kept as its
+found (:mod:`.arcs`), the Lagrangian knapsack bounds of :class:`Knapsack`
+and the potentials of :mod:`.cert_lp` (one LP over the position's arcs, made
+least at the initial state and, as the search goes, at a few states it
+expands), which the search uses too, all rounded down since ``v`` is an
+integer (``B < opt + 1``); ``⪯``: dominated, as above, R kept as its
 antichains per group (below); ``P``: the projections of :mod:`gravitas_smt.ts.gains`, the values a
 few cells take together at each location; ``excluded``: a location from which
 no goal location is reachable) holds initially, is preserved by every step
@@ -245,7 +248,8 @@ FAST_SEARCH = True
 
 
 def search(system, gb, goal, objective, deadline: float | None, resources=(), knap=None,
-           successors: dict | None = None, unread=(), integral: bool = False, extra=(), refresh=None) -> tuple | Stopped | str:
+           successors: dict | None = None, unread=(), integral: bool = False, extra=(),
+           refresh=None) -> tuple | Stopped | str:
     """Best-first branch and bound on ``system``: ``(opt, trace, R, expanded, transitions)``, or where it
     stopped early (time, :data:`MAX_STATES`) the best run met (:class:`Stopped`), or why none.
 
@@ -333,9 +337,9 @@ def search(system, gb, goal, objective, deadline: float | None, resources=(), kn
                 return True
             rows[:] = [r for r in rows if r[0] > m]
         else:
-            if any(all(a >= b for a, b in zip(r, mine)) for r in rows):
+            if any(all(a >= b for a, b in zip(r, mine, strict=True)) for r in rows):
                 return True
-            rows[:] = [r for r in rows if not all(b >= a for a, b in zip(r, mine))]
+            rows[:] = [r for r in rows if not all(b >= a for a, b in zip(r, mine, strict=True))]
         rows.append(mine)
         return False
 
@@ -617,7 +621,8 @@ def best_first(system, gb, goal, objective, deadline: float | None, *, knapsack:
                successors: dict | None = None, integral: bool = False, extra=(), refresh=None):
     """:func:`search` set up as :func:`certify` runs it (the resources of :func:`~gravitas_smt.ts.resources.analyse`,
     the :class:`Knapsack` unless ``knapsack`` is false): ``(found, knapsack, resources)``, or why not (a step the
-    interpreter rejects: the caller's fault check reports it). ``integral``, ``extra``, ``refresh``: :func:`search`'s."""
+    interpreter rejects: the caller's fault check reports it). ``integral``, ``extra``, ``refresh``: as
+    :func:`search` takes them."""
     resources = analyse(getattr(system, "original", system), goal, objective, "max" if gb.sign > 0 else "min")
     try:
         knap = _knapsack(system, gb, goal, objective) if knapsack else None
