@@ -242,6 +242,8 @@ POTENTIAL = True
 #: up to MAX_REFRESH in all (1: the initial state's alone, as first measured)
 REFRESH = 256
 MAX_REFRESH = 16
+#: with POTENTIAL, a proof that fails is tried again without the potentials (their search and proof, as before)
+RETRY = True
 #: the search with :class:`Mover`, integer bounds and dominance keys over the written cells only (False: as
 #: before, for comparison: ``experiments/bench_blocks.py --compare before,once``)
 FAST_SEARCH = True
@@ -633,15 +635,19 @@ def best_first(system, gb, goal, objective, deadline: float | None, *, knapsack:
     return found, knap, resources
 
 
-def certify(system, gb, goal, objective, deadline: float | None = None) -> Certificate | str:
+def certify(system, gb, goal, objective, deadline: float | None = None, potential: bool | None = None
+            ) -> Certificate | str:
     """The optimum proven by an inductive invariant (module docstring), the best run found when the proof fails or
-    the search stops early (``proven`` false, ``stats["failed"]`` says why), or why there is neither."""
+    the search stops early (``proven`` false, ``stats["failed"]`` says why), or why there is neither.
+    ``potential`` (None: :data:`POTENTIAL`): with the bounds of :mod:`.cert_lp`; a proof that fails with them is
+    tried again without them (:data:`RETRY`)."""
     t0 = time.process_time()
     successors: dict = {}
-    integral = FAST_SEARCH or POTENTIAL
+    use = POTENTIAL if potential is None else potential
+    integral = FAST_SEARCH or use
     extra: list = []
     refresh = None
-    if POTENTIAL:
+    if use:
         from .cert_lp import potential_bound
 
         pb = potential_bound(system, gb, goal, objective)
@@ -665,6 +671,13 @@ def certify(system, gb, goal, objective, deadline: float | None = None) -> Certi
     t1 = time.process_time()
     ok, stats = prove(system, gb, goal, objective, opt, inside, resources.resources, deadline, knap, successors,
                       unread=resources.unread, integral=integral, extra=extra)
+    if not ok and extra and RETRY and (deadline is None or time.monotonic() < deadline):
+        # a potential Z3 does not find inductive (the arcs analysis ruled a value out by projections the base
+        # does not have, say): the search and the proof again without it, as before it
+        again = certify(system, gb, goal, objective, deadline, potential=False)
+        if isinstance(again, Certificate) and again.proven:
+            again.stats["potential"] = f"not inductive ({stats.get('failed')}): proven without it"
+            return again
     stats["knapsack"] = None if knap is None else knap.budget
     stats["potential"] = (f"root {extra[0].root}, {t_lp:.3f} s, {len(extra)} made least at states of the search"
                           if extra else None)

@@ -165,11 +165,16 @@ def test_a_too_tight_potential_is_caught(wrong, monkeypatch):
 
     monkeypatch.setattr(cert_lp, "potential_bound", tight)
     m = _mission(6, 1)
-    c = _certify(_survey_model(m, 1))
     want = survey_oracle(m, 1)[1]
+    monkeypatch.setattr(cert, "RETRY", False)
+    c = _certify(_survey_model(m, 1))
     assert isinstance(c, Certificate)
     assert c.value <= want
     assert not c.proven, c.stats
+    monkeypatch.setattr(cert, "RETRY", True)  # then the search and the proof again without it
+    c = _certify(_survey_model(m, 1))
+    assert isinstance(c, Certificate) and c.proven and c.value == want, c.stats
+    assert c.stats["potential"].startswith("not inductive")
 
 
 def test_a_potential_below_the_optimum_at_the_root_is_never_proven(monkeypatch):
@@ -182,6 +187,7 @@ def test_a_potential_below_the_optimum_at_the_root_is_never_proven(monkeypatch):
         return cert_lp.PotentialBound(pb.gb, pb.q, pb.vcell, pb.budgets, pb.flags, pb.pos, pb.pcell, phi, pb.root)
 
     monkeypatch.setattr(cert_lp, "potential_bound", low)
+    monkeypatch.setattr(cert, "RETRY", False)
     for model in (_survey_model(_mission(4, 3), 1), _pipeline_model(3, 1)):
         c = _certify(model)
         assert not (isinstance(c, Certificate) and c.proven), c
@@ -285,3 +291,19 @@ def test_the_search_refreshing_its_potential_at_every_state_proves_the_oracles_o
     c = _certify(_survey_model(m, level))
     assert isinstance(c, Certificate) and c.proven and c.value == survey_oracle(m, level)[1], c
     assert "12 made least" in c.stats["potential"] or c.stats["expanded"] < 12
+
+
+def test_the_case_studys_potential_is_not_inductive_and_the_retry_proves_it():
+    """examples/missions/case-study.json at Level 2: the arcs analysis rules out a position at a location by
+    projections the invariant's base does not have, so Z3 refuses the potential there; the retry without it
+    proves the optimum the explicit engine finds."""
+    from pathlib import Path
+
+    from gravitas_smt.api import check
+    from gravitas_smt.mission.spec import load_mission
+
+    root = Path(__file__).resolve().parents[2]
+    model = _survey_model(load_mission(root / "examples" / "missions" / "case-study.json"), 2)
+    c = _certify(model)
+    assert isinstance(c, Certificate) and c.proven, c
+    assert c.value == check(model, 0, engine="explicit").value
