@@ -376,7 +376,7 @@ def gains_bound(ts, objective: Expr | None, goal: Expr | None, sense: str | None
     if sense not in ("max", "min") or not isinstance(objective, Name):
         return "the objective is not max or min of a variable"
     try:
-        gains = analyse_gains(ts, goal, objective, sense, route=ROUTE)
+        gains = analyse_gains(ts, goal, objective, sense, with_route=ROUTE)
     except NoBound as exc:
         return exc.reason
     except GravitasError as exc:  # a construct the concrete analysis cannot evaluate: no bound, not an error

@@ -750,8 +750,8 @@ def objective_cell(ts: TransitionSystem, objective: Expr | None, sense: str | No
 
 
 def analyse_gains(ts: TransitionSystem, goal: Expr | None, objective: Expr | None, sense: str | None,
-                  route: bool = True) -> Gains:
-    """The gains analysis of the query (module docstring); raises :class:`NoBound` with the reason. ``route``
+                  with_route: bool = True) -> Gains:
+    """The gains analysis of the query (module docstring); raises :class:`NoBound` with the reason. ``with_route``
     false: no route relaxation (:mod:`.route`), for a caller that never asks :meth:`Gains.bound` for it."""
     sign, vcell = objective_cell(ts, objective, sense)
     lay = ts.layout
@@ -1070,7 +1070,7 @@ def analyse_gains(ts: TransitionSystem, goal: Expr | None, objective: Expr | Non
         dag = (comp, below, goal_comp, out, best, cheap)
     out = Gains(vcell, sign, tuple(flags), tuple(budgets), ahead, least, dag)
     out.cells, out.proj = cells, proj  # for the fault check of the same system (explicit/bound.py)
-    if ROUTE and route:
+    if ROUTE and with_route:
         from .route import route_for  # here, not at the top: importing SciPy's optimiser costs a CLI start
         route = route_for(ts, cells, out.flags, list(assigned.values()), [entries[fl] for fl in assigned],
                           crossing, tabled, comp, cond, goal_comp, his, cross_cost, nb, stmts,
@@ -1080,7 +1080,7 @@ def analyse_gains(ts: TransitionSystem, goal: Expr | None, objective: Expr | Non
         else:
             out.route = route
     else:
-        out.route_reason = "turned off (ts.gains.ROUTE)" if route else "not asked for"
+        out.route_reason = "turned off (ts.gains.ROUTE)" if with_route else "not asked for"
     return out
 
 
