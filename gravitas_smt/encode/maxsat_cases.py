@@ -46,7 +46,7 @@ from __future__ import annotations
 import threading
 import time
 
-from .maxsat_cert import Proposal, _Checks, _Skip, location_configs
+from .maxsat_cert import Proposal, _Checks, _Skip, increasing, location_configs
 from .task_maxsat import TaskMaxSAT, _neg, _Ok
 
 #: the SAT solver of the checks: MiniSat 2.2 (thousands of small queries under assumptions; it answered them in
@@ -182,12 +182,10 @@ def prove(enc: TaskMaxSAT, prop: Proposal, tasks_of, deadline: float | None = No
 
     t0 = time.process_time()
     stats: dict = {"states": prop.stats.get("states", len(prop.inside))}
-    for r in enc.resources:
-        for t in enc.tasks:
-            for _, out in enc.leaves[t]:
-                if hasattr(out, "res") and any(n == r and kind == "d" and v > 0 for n, kind, v in out.res):
-                    stats["failed"] = f"{t} increases {r}: its order encoding may not hold the successor"
-                    return False, stats
+    why = increasing(enc)
+    if why is not None:
+        stats["failed"] = why
+        return False, stats
     rel = location_configs(prop.system, enc.prob.automaton, tasks_of)
     try:
         ch = _Checks(enc, prop, rel, margin=False)

@@ -338,6 +338,17 @@ class _Skip(Exception):
     """The proposal cannot be stated over this encoding: no proof, said why."""
 
 
+def increasing(enc: TaskMaxSAT) -> str | None:
+    """Why no SAT certificate applies to ``enc``: a task outcome that increases a resource (its order encoding may
+    not hold the successor), or ``None``."""
+    for r in enc.resources:
+        for t in enc.tasks:
+            for _, out in enc.leaves[t]:
+                if hasattr(out, "res") and any(n == r and kind == "d" and v > 0 for n, kind, v in out.res):
+                    return f"{t} increases {r}: its order encoding may not hold the successor"
+    return None
+
+
 def prove(enc: TaskMaxSAT, prop: Proposal, tasks_of, deadline: float | None = None) -> tuple[bool, dict]:
     """The SAT checks of the module docstring for ``prop`` over ``enc``'s task-level system: ``(proven, stats)``;
     ``stats["failed"]`` says which check did not hold (or why none was tried)."""
@@ -346,12 +357,10 @@ def prove(enc: TaskMaxSAT, prop: Proposal, tasks_of, deadline: float | None = No
 
     t0 = time.process_time()
     stats: dict = {}
-    for r in enc.resources:
-        for t in enc.tasks:
-            for _, out in enc.leaves[t]:
-                if hasattr(out, "res") and any(n == r and kind == "d" and v > 0 for n, kind, v in out.res):
-                    stats["failed"] = f"{t} increases {r}: its order encoding may not hold the successor"
-                    return False, stats
+    why = increasing(enc)
+    if why is not None:
+        stats["failed"] = why
+        return False, stats
     rel = location_configs(prop.system, enc.prob.automaton, tasks_of)
     try:
         ch = _Checks(enc, prop, rel)
