@@ -149,7 +149,7 @@ def prefix_tree(s: LabelSearch, wb: WalkBound | None, lower: int, horizon: int, 
                 else:
                     if ls is None:
                         ls = ctx[4](done) if pls is None else ctx[5](pls, last, done)
-                    if lz2 - (ls[0] - ls[1][bit][0]) < thr:
+                    if lz2 - (ls[0] - ls[1][bit.bit_length() - 1]) < thr:
                         b = NO
             if wb is not None and b >= thr:
                 pi2 = pi + wb.pi_bit[bit]
