@@ -105,18 +105,28 @@ def pipeline_run(n: int, seed: int, engine: str, limit: float) -> Run:
 
 # ---------------------------------------------------------------- figures and targets
 
-def _ratios(runs: dict[int, Run], ref: dict[int, Run] | None, solver: bool) -> list[float]:
-    """Per instance proven by both: this engine's CPU over the reference's (CP-SAT: its solver time)."""
+def _ratios(runs: dict[int, Run], ref: dict[int, Run] | None) -> list[float]:
+    """Per instance proven by both: this engine's CPU over the reference's."""
     out = []
     for seed, r in runs.items():
         q = (ref or {}).get(seed)
         if q is None or not (r.proven and q.proven) or r.cpu is None:
             continue
-        base = q.solver if solver and q.solver is not None else q.cpu
-        mine = r.engine if solver and q.solver is not None and r.engine is not None else r.cpu
-        if base:
-            out.append(mine / base)
+        if q.cpu:
+            out.append(r.cpu / q.cpu)
     return out
+
+
+def _to_solver(engines: dict[str, dict[int, Run]], cpsat: dict[int, Run] | None) -> tuple[list[float], int]:
+    """Per instance, the best of ``engines``' own CPU (the planning call less the replay) over CP-SAT's solver
+    CPU (:func:`~gravitas_smt.bench.ratio.best_to_solver`), and how many instances CP-SAT did not prove: there
+    the time it spent stands in, an upper bound of the ratio."""
+    cpsat = cpsat or {}
+    mine = {e: {s: (c.engine if c.engine is not None else c.cpu) if c.proven else None for s, c in runs.items()}
+            for e, runs in engines.items()}
+    spent = {s: q.solver for s, q in cpsat.items() if not q.proven and q.solver is not None}
+    best = best_to_solver(mine, {s: q.solver if q.proven else None for s, q in cpsat.items()}, spent)
+    return list(best.values()), sum(s in spent for s in best)
 
 
 def _mw(xs: Sequence[float], digits: int = 2, unit: str = "") -> str:
@@ -149,12 +159,17 @@ def targets(fam: str, n: int, engine: str, cells: dict[str, dict[int, Run]]) -> 
         v = _verdict(med, worst, bound) if _all_proven(runs) else f"NOT met ({proven}/{len(runs)} proven)"
         out.append(f"≤ {bound:g} s: {v}")
 
-    def ratio(ref: str, factor: float, solver: bool) -> None:
-        xs = _ratios(runs, cells.get(ref), solver)
+    def ratio(ref: str, factor: float) -> None:
+        spent = 0
+        if ref == "cpsat":
+            xs, spent = _to_solver({engine: runs}, cells.get(ref))
+        else:
+            xs = _ratios(runs, cells.get(ref))
         if not _all_proven(runs) or len(xs) < len(runs):
             out.append(f"≤ {factor:g}× {ref}: NOT met")
         else:
-            out.append(f"≤ {factor:g}× {ref}: {_verdict(statistics.median(xs), max(xs), factor)}")
+            out.append(f"≤ {factor:g}× {ref}: {_verdict(statistics.median(xs), max(xs), factor)}"
+                       + (f" ({spent} not proven by CP-SAT: an upper bound)" if spent else ""))
 
     def memory(mb: float) -> None:
         peak = max((r.mb for r in runs.values() if r.mb is not None), default=None)
@@ -164,24 +179,19 @@ def targets(fam: str, n: int, engine: str, cells: dict[str, dict[int, Run]]) -> 
         level = int(fam[1])
         if engine == "explicit" and (level, n) in {(2, 10): 5, (2, 12): 30, (1, 16): 5}:
             time({(2, 10): 5, (2, 12): 30, (1, 16): 5}[level, n])  # issue 14
-            ratio("oracle", 5, solver=False)
+            ratio("oracle", 5)
         if engine in ("smt", "maxsat", "labels") and (level, n) in {(2, 5), (2, 8), (1, 12)}:
             time({(2, 5): 1, (2, 8): 30, (1, 12): 10}[level, n])  # issue 12, last round's targets
         if engine == "smt":
-            ratio("cpsat", 3, solver=True)
+            ratio("cpsat", 3)
         if engine == "cpsat":  # issue 12: the best project engine at or below CP-SAT's solver time
-            mine = {e: {s: (c.engine if c.engine is not None else c.cpu) if c.proven else None
-                        for s, c in cells[e].items()} for e in PROJECT if e in cells}
-            # an instance CP-SAT did not prove counts at the solver time it spent: an upper bound of the ratio
-            spent = {s: q.solver for s, q in runs.items() if not q.proven and q.solver is not None}
-            best = list(best_to_solver(mine, {s: q.solver if q.proven else None for s, q in runs.items()},
-                                       spent).values())
+            best, spent = _to_solver({e: cells[e] for e in PROJECT if e in cells}, runs)
             if len(best) < len(runs):
                 out.append("best engine ≤ 1× solver: NOT met")
             else:
                 out.append(f"best engine ≤ 1× solver: {_verdict(statistics.median(best), max(best), 1)}"
                            f" ({_mw(best, 1, '×')}"
-                           + (f"; {len(spent)} not proven by CP-SAT, there at the time it spent: an upper bound"
+                           + (f"; {spent} not proven by CP-SAT, there at the time it spent: an upper bound"
                               if spent else "")
                            + ")")
     else:
@@ -223,8 +233,8 @@ def row(fam: str, n: int, engine: str, cells: dict[str, dict[int, Run]], skipped
         cpu += f" (solver {_mw(solver, 3)})"
     mb = max((r.mb for r in ran.values() if r.mb is not None), default=None)
     survey = fam in ("L1", "L2")
-    x_cpsat = _mw(_ratios(ran, cells.get("cpsat"), True), 1, "×") if survey and engine != "cpsat" else "–"
-    x_oracle = _mw(_ratios(ran, cells.get("oracle"), False), 1, "×") if engine != "oracle" else "–"
+    x_cpsat = _mw(_to_solver({engine: ran}, cells.get("cpsat"))[0], 1, "×") if survey and engine != "cpsat" else "–"
+    x_oracle = _mw(_ratios(ran, cells.get("oracle")), 1, "×") if engine != "oracle" else "–"
     return [LABEL[fam], str(n), engine, status, cpu, f"{mb:.0f}" if mb is not None else "–", x_cpsat, x_oracle,
             targets(fam, n, engine, cells)]
 

@@ -46,9 +46,16 @@ def test_an_instance_cpsat_did_not_prove_counts_at_the_solver_time_it_spent():
     assert pt.targets("L2", 14, "cpsat", cells) == (
         "best engine ≤ 1× solver: met (0.3× / 0.5×; 1 not proven by CP-SAT, there at the time it spent:"
         " an upper bound)")
+    # the same for one engine's ratio target and its column: smt 0.25 / 0.1 = 2.5x, then at most 2.0 / 20.0
+    cells["smt"] = _runs(0.25, 2.0)
+    assert pt.targets("L2", 14, "smt", cells) == "≤ 3× cpsat: met (1 not proven by CP-SAT: an upper bound)"
+    assert pt.row("L2", 14, "smt", cells, skipped=False)[6] == "1.3× / 2.5×"
+    cells["smt"] = _runs(0.35, 2.0)
+    assert pt.targets("L2", 14, "smt", cells).startswith("≤ 3× cpsat: median only")  # 3.5x on seed 0
     # no solver time for the unproven run (killed): no verdict but NOT met
     cells["cpsat"][1] = Run("killed", None, 30.0, None, None)
     assert pt.targets("L2", 14, "cpsat", cells) == "best engine ≤ 1× solver: NOT met"
+    assert pt.targets("L2", 14, "smt", cells) == "≤ 3× cpsat: NOT met"
 
 
 def _fake(results):
