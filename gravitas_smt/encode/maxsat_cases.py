@@ -278,25 +278,8 @@ def prove(enc: TaskMaxSAT, prop: Proposal, tasks_of, deadline: float | None = No
     cnf.add([-broken1, *bs])
     fault = fresh()
     cnf.add([-fault, *(y for _, _, y, _ in one.faults)])
-    goal = fresh()
-    gl = []
-    for cube, res in enc.goal_leaves:
-        if res is False:
-            continue
-        z = fresh()
-        gl.append(z)
-        for o, v in cube.items():
-            cnf.add([-z, one.cell(o, 0, v)])
-        for r, amount in res:
-            cnf.add([-z, one.at_least(r, 0, amount)])
-    cnf.add([-goal, *gl])
-    init = [one.conf[0][aut.initial]]
-    for o, vals in one.cells.domain.items():
-        init += [one.cell(o, 0, v) if v == enc.init[o] else _neg(one.cell(o, 0, v)) for v in vals]
-    for r in one.resources:
-        v0 = int(enc.gtn.decl(r).init[0])
-        init += [one.at_least(r, 0, v0), _neg(one.at_least(r, 0, v0 + 1))]
-    init += [ch.lam(0, enc.lambda0), _neg(ch.lam(0, enc.lambda0 + 1))]
+    goal = ch.goal(fresh)
+    init = ch.initial()
     if cnf.unsat:
         stats["failed"] = "the invariant's CNF is unsatisfiable as built"
         return False, stats

@@ -207,6 +207,35 @@ class _Checks:
             return False
         return self.cnf.var(("lam", j, x))
 
+    def initial(self) -> list:
+        """The literals of the initial state at step 0: its configuration, every discrete cell, each counted
+        resource and Λ at their initial values."""
+        enc, one = self.enc, self.one
+        init = [one.conf[0][enc.prob.automaton.initial]]
+        for o, vals in one.cells.domain.items():
+            init += [one.cell(o, 0, v) if v == enc.init[o] else _neg(one.cell(o, 0, v)) for v in vals]
+        for r in one.resources:
+            v0 = int(enc.gtn.decl(r).init[0])
+            init += [one.at_least(r, 0, v0), _neg(one.at_least(r, 0, v0 + 1))]
+        return init + [self.lam(0, enc.lambda0), _neg(self.lam(0, enc.lambda0 + 1))]
+
+    def goal(self, fresh) -> int:
+        """A new literal (from ``fresh``) that implies some goal leaf holds at step 0: its cube and the resources
+        it needs."""
+        cnf, one = self.cnf, self.one
+        goal, gl = fresh(), []
+        for cube, out in self.enc.goal_leaves:
+            if out is False:
+                continue
+            z = fresh()
+            gl.append(z)
+            for o, v in cube.items():
+                cnf.add([-z, one.cell(o, 0, v)])
+            for r, amount in out:
+                cnf.add([-z, one.at_least(r, 0, amount)])
+        cnf.add([-goal, *gl])
+        return goal
+
     # ---- atoms, each a conjunction (a list of literals or constants)
     def equal(self, off: int, v, j: int) -> list:
         name, i, o = self.tmx[off]
@@ -460,23 +489,8 @@ def prove(enc: TaskMaxSAT, prop: Proposal, tasks_of, deadline: float | None = No
     notinv1 = fresh()
     nb1, over1 = negation(1, notinv1)
     # the initial state: step 0 fixed to it
-    init = [one.conf[0][enc.prob.automaton.initial]]
-    for o, vals in one.cells.domain.items():
-        init += [one.cell(o, 0, v) if v == enc.init[o] else _neg(one.cell(o, 0, v)) for v in vals]
-    for r in one.resources:
-        v0 = int(enc.gtn.decl(r).init[0])
-        init += [one.at_least(r, 0, v0), _neg(one.at_least(r, 0, v0 + 1))]
-    init += [ch.lam(0, enc.lambda0), _neg(ch.lam(0, enc.lambda0 + 1))]
-    goal = fresh()
-    gl = []
-    for cube, out in enc.goal_leaves:
-        if out is False:
-            continue
-        z = fresh()
-        gl.append(z)
-        implies(z, [one.cell(o, 0, v) for o, v in cube.items()])
-        implies(z, [one.at_least(r, 0, amount) for r, amount in out])
-    cnf.add([-goal, *gl])
+    init = ch.initial()
+    goal = ch.goal(fresh)
     fault = fresh()
     cnf.add([-fault, *(y for _, _, y, _ in one.faults)])
     if cnf.unsat:
