@@ -285,6 +285,14 @@ class _Clauses:
             out = [-self.true]
         self.hard.append(out)
 
+    def any_of(self, key, lits: list) -> int:
+        """The variable ``key``, made equivalent to the disjunction of ``lits``."""
+        v = self.var(key)
+        self.add([-v, *lits])
+        for x in lits:
+            self.add([-x, v])
+        return v
+
     def lit(self, x) -> int:
         """A literal for ``x`` (constants become the true literal or its negation)."""
         if x is True:
@@ -958,10 +966,7 @@ class TaskMaxSAT:
         conf = {j: conf_j}
         xs = [cnf.var(("x", k, j)) for k in range(len(aut.edges))]
         self.x.append(xs)
-        used = cnf.var(("used", j))
-        cnf.add([-used, *xs])
-        for x in xs:
-            cnf.add([-x, used])
+        used = cnf.any_of(("used", j), xs)
         cnf.card(xs, 1)
         cnf.add([-used, used_prev])
         used_prev = used
@@ -978,11 +983,7 @@ class TaskMaxSAT:
         writers: dict[int, list[int]] = {}
         res_step: dict[str, dict] = {r: {"d": {}, "jump": []} for r in self.resources}
         for t in self.tasks:
-            fire = cnf.var(("fire", t, j))
-            ks = [xs[k] for k, e in enumerate(aut.edges) if e.task == t]
-            cnf.add([-fire, *ks])
-            for x in ks:
-                cnf.add([-x, fire])
+            fire = cnf.any_of(("fire", t, j), [xs[k] for k, e in enumerate(aut.edges) if e.task == t])
             alts = []
             for i, (cube, out) in enumerate(self.leaves[t]):
                 if out is False:
@@ -1014,24 +1015,14 @@ class TaskMaxSAT:
         # frame: a cell no leaf of this step writes keeps its value
         for o, vals in dom.items():
             ws = writers.get(o, [])
-            w = False
-            if ws:
-                w = cnf.var(("w", o, j))
-                cnf.add([-w, *ws])
-                for y in ws:
-                    cnf.add([-y, w])
+            w = cnf.any_of(("w", o, j), ws) if ws else False
             for v in vals:
                 cnf.add([_neg(self.cell(o, j, v)), w, self.cell(o, j + 1, v)])
         # resources: r_{j+1} >= x needs r_j >= x + c for the amount c this step spends
         for r in self.resources:
             top = self.top[r]
             jump = res_step[r]["jump"]
-            pj = False
-            if jump:
-                pj = cnf.var(("jump", r, j))
-                cnf.add([-pj, *jump])
-                for y in jump:
-                    cnf.add([-y, pj])
+            pj = cnf.any_of(("jump", r, j), jump) if jump else False
             for x in range(1, top + 1):
                 cnf.add([_neg(self.at_least(r, j + 1, x)), pj, self.at_least(r, j, x)])
             for c, ys in sorted(res_step[r]["d"].items()):
@@ -1056,11 +1047,7 @@ class TaskMaxSAT:
             if best > 0:
                 once = prob.complete and (prob.bound.executions.get(t) or 2) <= 1
                 if once:
-                    ran = cnf.var(("ran", t))
-                    fires = [cnf.var(("fire", t, j)) for j in range(self.H)]
-                    cnf.add([-ran, *fires])
-                    for f in fires:
-                        cnf.add([-f, ran])
+                    ran = cnf.any_of(("ran", t), [cnf.var(("fire", t, j)) for j in range(self.H)])
                     self.softs.append(([ran], best))
                     self.offset += best
                 else:
@@ -1076,10 +1063,7 @@ class TaskMaxSAT:
                     if v < best:
                         by_leaf.setdefault(best - v, []).append(y)
                 for k, (w, ys) in enumerate(sorted(by_leaf.items())):
-                    z = cnf.var(("pays", t, k))
-                    for y in ys:
-                        cnf.add([-y, z])
-                    cnf.add([-z, *ys])
+                    z = cnf.any_of(("pays", t, k), ys)
                     self.softs.append(([-z], w))
                 continue
             for _, y, v in items:
