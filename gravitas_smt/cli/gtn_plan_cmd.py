@@ -46,10 +46,10 @@ def cmd_plan_gtn(args: argparse.Namespace) -> int:
 
 
 def format_gtn_result(gtn, result) -> str:
+    """The text form: status and engine, the plan by task name, Λ, each resource left, the bound."""
     from ..encode.certificate import SEARCH
     from ..encode.maxsat_cert import SEARCH as SAT_SEARCH
 
-    """The text form: status and engine, the plan by task name, Λ, each resource left, the bound."""
     lines = [f"GTN {gtn.name or gtn.root}, engine {result.engine}: {result.status.value}"]
     st = result.stats
     if result.reason and not (st is not None and st.bound_reason and st.bound_reason in result.reason):

@@ -32,7 +32,7 @@ from typing import Any
 
 from ..errors import InputError
 from ..lang.decl import VarDecl
-from .build import make_gtn, make_task
+from .build import block, expr, make_gtn, make_task
 from .currency import ARITY, Conversion
 from .model import GTN, Resource
 
@@ -43,11 +43,17 @@ _MODULE = re.compile(r"^[A-Za-z_][\w]*(\.[A-Za-z_][\w]*)*$")
 class GtnFileError(InputError):
     """A malformed GTN file or target; ``field`` names the entry at fault."""
 
-    def __init__(self, path: str, field: str, problem: str) -> None:
+    def __init__(self, path: str, field: str | None, problem: str, context: str = "") -> None:
         self.path = path
         self.field = field
         self.problem = problem
-        super().__init__(f"{path}: {field}: {problem}")
+        super().__init__(f"{path}: {field}: {problem}" if field else f"{path}: {problem}", context=context)
+
+    @classmethod
+    def of(cls, path: str, field: str | None, exc: InputError) -> GtnFileError:
+        """``exc`` (raised on the text of ``field``) as an error of the file; its line:column is the text's."""
+        at = f"{exc.span.line}:{exc.span.column}: " if exc.span else ""
+        return cls(path, field, at + exc.message, exc.context)
 
 
 def is_gtn_target(target: str) -> bool:
@@ -166,6 +172,10 @@ def gtn_from_dict(data: Any, path: str = "<gtn>") -> GTN:
         lo, hi = v.get("lo"), v.get("hi")
         _need(lo is None or _int(lo), path, f"{f}.lo", "an integer")
         _need(hi is None or _int(hi), path, f"{f}.hi", "an integer")
+        _need(lo is None or hi is None or lo <= hi, path, f"{f}.hi", f"{hi} is below lo = {lo}: an empty range")
+        for x in vals:
+            _need((lo is None or lo <= x) and (hi is None or x <= hi), path, f"{f}.init",
+                  f"{x} lies outside the range {lo if lo is not None else '-inf'}..{hi if hi is not None else 'inf'}")
         variables.append(VarDecl(v["name"], vals, shape=shape, lo=lo, hi=hi))
     consts = data.get("consts", {})
     _need(isinstance(consts, dict), path, "consts", "an object of name -> integer or nested lists")
@@ -202,20 +212,38 @@ def gtn_from_dict(data: Any, path: str = "<gtn>") -> GTN:
                   path, f"{f}.{key}", "an object of resource -> integer or CSP# expression")
         reward = t.get("reward", 0)
         _need(_int(reward) or isinstance(reward, str), path, f"{f}.reward", "an integer or a CSP# expression")
-        tasks.append(make_task(t["name"], t.get("guard") or "true", t.get("effect", ""), subs,
+        amounts = {key: {r: _csp(expr, a, path, f"{f}.{key}.{r}") for r, a in t.get(key, {}).items()}
+                   for key in ("consumes", "produces")}
+        tasks.append(make_task(t["name"], _csp(expr, t.get("guard") or "true", path, f"{f}.guard"),
+                               _csp(block, t.get("effect", ""), path, f"{f}.effect"), subs,
                                ordered=t.get("ordered", False), event=t.get("event"),
-                               consumes=t.get("consumes", {}), produces=t.get("produces", {}), reward=reward))
+                               consumes=amounts["consumes"], produces=amounts["produces"],
+                               reward=reward if _int(reward) else _csp(expr, reward, path, f"{f}.reward")))
     goals = data.get("goals", {})
     _need(isinstance(goals, dict) and all(isinstance(g, str) for g in goals.values()), path, "goals",
           "an object of name -> CSP# condition")
     critical = data.get("critical", [])
     _need(isinstance(critical, list) and all(isinstance(c, str) for c in critical), path, "critical",
           "a list of goal names")
+    goals = {k: _csp(expr, g, path, f"goals.{k}") for k, g in goals.items()}
     goal = data.get("goal", "true")
     _need(isinstance(goal, str), path, "goal", "a CSP# condition")
-    return make_gtn(tasks, data["root"], variables, consts=consts, resources=resources, goal=goal,
-                    critical=critical, goals=goals, objective=data.get("objective", "Lambda"),
-                    name=data.get("name", Path(path).stem))
+    try:  # the GTN's own checks (sub-tasks, root, resources, critical goals) name the task at fault
+        return make_gtn(tasks, data["root"], variables, consts=consts, resources=resources,
+                        goal=_csp(expr, goal, path, "goal"), critical=critical, goals=goals,
+                        objective=data.get("objective", "Lambda"), name=data.get("name", Path(path).stem))
+    except GtnFileError:
+        raise
+    except InputError as exc:
+        raise GtnFileError.of(path, None, exc) from None
+
+
+def _csp(parse, text: Any, path: str, field: str):
+    """``parse(text)`` (CSP# text -> expression or block), its error naming ``field`` of the file."""
+    try:
+        return parse(text)
+    except InputError as exc:
+        raise GtnFileError.of(path, field, exc) from None
 
 
 def _table(c: Any, path: str, field: str):

@@ -51,6 +51,16 @@ def test_python_file_target():
         ({"colour": 1}, "colour"),
         ({"variables": [{"name": "v", "init": "zero"}]}, "variables[0].init"),
         ({"resources": [{"name": "energy"}]}, "resources[0].initial"),
+        ({"variables": [{"name": "done", "init": [0, 0], "lo": 0, "hi": -1}]}, "variables[0].hi"),
+        ({"variables": [{"name": "done", "init": [0, 3], "lo": 0, "hi": 1}]}, "variables[0].init"),
+        ({"tasks": [{**DOC["tasks"][0], "guard": "done[0] =="}, *DOC["tasks"][1:]]}, "tasks[0].guard"),
+        ({"tasks": [DOC["tasks"][0], {**DOC["tasks"][1], "effect": "done[1] = ;"}, DOC["tasks"][2]]},
+         "tasks[1].effect"),
+        ({"tasks": [{**DOC["tasks"][0], "consumes": {"energy": "4 +"}}, *DOC["tasks"][1:]]},
+         "tasks[0].consumes.energy"),
+        ({"tasks": [{**DOC["tasks"][0], "reward": "9 *"}, *DOC["tasks"][1:]]}, "tasks[0].reward"),
+        ({"goals": {"some": "done[0] >"}}, "goals.some"),
+        ({"goal": "&& some"}, "goal"),
     ],
 )
 def test_bad_fields_are_named(tmp_path, change, field):
@@ -59,6 +69,33 @@ def test_bad_fields_are_named(tmp_path, change, field):
     with pytest.raises(GtnFileError) as exc:
         load_gtn(str(p))
     assert exc.value.field == field
+    assert str(exc.value).startswith(f"{p}: {field}: ")
+
+
+@pytest.mark.parametrize(
+    ("change", "problem"),
+    [
+        ({"root": "nope"}, "the root task 'nope' is not a task of the GTN"),
+        ({"critical": ["other"]}, "critical goal 'other' is not a named goal"),
+        ({"tasks": [*DOC["tasks"][:2], {"name": "main", "subtasks": ["a(0)", "a(2)"]}]},
+         "task main: unknown sub-task 'a(2)'"),
+    ],
+)
+def test_the_gtns_own_checks_name_the_file(tmp_path, change, problem):
+    p = tmp_path / "bad.json"
+    p.write_text(json.dumps({**DOC, **change}))
+    with pytest.raises(GtnFileError) as exc:
+        load_gtn(str(p))
+    assert str(exc.value) == f"{p}: {problem}"
+
+
+def test_a_syntax_error_keeps_its_column_and_caret(tmp_path):
+    p = tmp_path / "bad.json"
+    p.write_text(json.dumps({**DOC, "tasks": [{**DOC["tasks"][0], "guard": "done[0] =="}, *DOC["tasks"][1:]]}))
+    with pytest.raises(GtnFileError) as exc:
+        load_gtn(str(p))
+    assert exc.value.problem.startswith("1:11: syntax error")
+    assert exc.value.context.splitlines() == ["    done[0] ==", "              ^"]
 
 
 def test_bad_python_targets(tmp_path):
