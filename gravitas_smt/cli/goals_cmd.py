@@ -29,7 +29,8 @@ from ..errors import InputFileError, OptionError
 
 def register(sub: argparse._SubParsersAction) -> None:
     p = sub.add_parser("goals", help="goal consistency, minimal conflicts and goal selection")
-    p.add_argument("model", help="a .csp model or a gravitas-survey/1 mission .json")
+    p.add_argument("model", help="a .csp model, a gravitas-survey/1 mission .json, or a GTN "
+                                 "(FILE.py[:NAME], MODULE:NAME, a gravitas-gtn/1 .json or .toml)")
     p.add_argument("--goals", help="comma-separated goals: #define names or conditions (missions: area names, rendezvous)")
     p.add_argument("--process", help="the process to reason about (CSP#; default the first assertion's)")
     p.add_argument("--reward", action="append", default=[], metavar="GOAL=N", help="a goal's reward in Λ (CSP#)")
@@ -57,6 +58,17 @@ def register(sub: argparse._SubParsersAction) -> None:
 
 
 def _problem(args: argparse.Namespace):
+    """The problem ``args`` name, and for a GTN its CSP# names and resources (else None)."""
+    from ..gtn.load import is_gtn_target
+
+    if args.horizon is not None and args.horizon < 0:
+        raise OptionError("--horizon must be at least 0")
+    if is_gtn_target(args.model):
+        return _gtn_problem(args)
+    return _csp_or_mission_problem(args), None
+
+
+def _csp_or_mission_problem(args: argparse.Namespace):
     from ..goals.goal import split_goals
     from ..goals.manager import problem_of
 
@@ -67,8 +79,6 @@ def _problem(args: argparse.Namespace):
         raise InputFileError(args.model, f"cannot read: {exc.strerror or exc}") from None
     if not is_file:
         raise InputFileError(args.model, "no such file")
-    if args.horizon is not None and args.horizon < 0:
-        raise OptionError("--horizon must be at least 0")
     goals = split_goals(args.goals) if args.goals else None
     if path.suffix.lower() == ".json":
         from ..mission.spec import load_mission
@@ -83,6 +93,40 @@ def _problem(args: argparse.Namespace):
     critical = split_goals(args.critical) if args.critical else ()
     if goals is None and not critical:
         raise OptionError("--goals (or --critical) is required for a CSP# model")
+    return problem_of(
+        load_model(path, allow_imports=args.allow_imports), goals or [], process=args.process,
+        rewards=_rewards(args), critical=critical,
+        objective=args.objective,
+    )
+
+
+def _gtn_problem(args: argparse.Namespace):
+    """A GTN target (as ``gravitas plan`` takes it): its named goals, its critical goals, its Λ.
+
+    ``--goals`` defaults to every goal the GTN names and ``--critical`` adds to the GTN's
+    own; the objective is the GTN's (the ``max`` of its ``reaches goal`` assertion).
+    Returns the problem and what the report needs to name tasks and resources.
+    """
+    from ..goals.goal import split_goals
+    from ..goals.manager import problem_of
+    from ..gtn.load import load_gtn
+    from ..gtn.pipeline import gtn_model_and_names
+
+    if args.process:
+        raise OptionError("--process is for CSP# models; a GTN's process is its root task")
+    if args.allow_imports:
+        raise OptionError("--allow-import is for CSP# models; a GTN's functions come with it")
+    gtn = load_gtn(args.model)
+    goals = split_goals(args.goals) if args.goals else list(gtn.goals)
+    critical = list(dict.fromkeys([*gtn.critical, *(split_goals(args.critical) if args.critical else ())]))
+    if not goals and not critical:
+        raise OptionError(f"{args.model}: the GTN names no goals; give --goals (conditions or #define names)")
+    model, names = gtn_model_and_names(gtn)
+    problem = problem_of(model, goals, rewards=_rewards(args), critical=critical, objective=args.objective)
+    return problem, (names, tuple(r.name for r in gtn.resources))
+
+
+def _rewards(args: argparse.Namespace) -> dict[str, int]:
     rewards = {}
     for item in args.reward:
         name, eq, value = item.rpartition("=")
@@ -92,18 +136,14 @@ def _problem(args: argparse.Namespace):
             rewards[name.strip()] = int(value)
         except ValueError:
             raise OptionError(f"--reward {item!r}: {value!r} is not an integer") from None
-    return problem_of(
-        load_model(path, allow_imports=args.allow_imports), goals or [], process=args.process,
-        rewards=rewards, critical=critical,
-        objective=args.objective,
-    )
+    return rewards
 
 
 def run_goals(args: argparse.Namespace) -> int:
     from ..goals.manager import minimal_conflicts, select_goals
     from .progress import Progress, wanted
 
-    problem = _problem(args)
+    problem, gtn = _problem(args)
     method = args.method or ("minimise" if problem.resource is not None else "both")
     with Progress("gravitas goals", wanted(args)) as bar:
         bar.set(f"minimal conflicts ({method})")
@@ -113,6 +153,8 @@ def run_goals(args: argparse.Namespace) -> int:
         bar.set("goal selection")
         selection = select_goals(problem, engine=args.engine, horizon=args.horizon)
     out = _as_dict(problem, report, selection)
+    if gtn is not None:
+        _name_tasks(out, selection, *gtn)
     if args.format == "json":
         print(json.dumps(out, indent=2))
     else:
@@ -149,6 +191,17 @@ def _as_dict(problem, report, selection) -> dict:
     return out
 
 
+def _name_tasks(out: dict, selection, names, resources: tuple[str, ...]) -> None:
+    """A GTN's report: the witness and the plan as task names too, and each resource left."""
+    if out["witness"] is not None:
+        out["witness_tasks"] = list(names.tasks_of(tuple(out["witness"])))
+    sel = out["selection"]
+    if sel["plan"] is not None:
+        sel["tasks"] = list(names.tasks_of(tuple(sel["plan"])))
+        for r in resources:
+            sel[f"{r}_left"] = selection.values.get(r)
+
+
 def _text(out: dict) -> str:
     def show(xs) -> str:
         return "{" + ", ".join(xs) + "}"
@@ -157,6 +210,8 @@ def _text(out: dict) -> str:
     if out["achievable"]:
         lines.append("jointly achievable: yes")
         lines.append(f"  witness: <init -> {' -> '.join(out['witness'])}>" if out["witness"] else "  witness: <init>")
+        if out.get("witness_tasks") is not None:
+            lines.append(f"  witness tasks: {', '.join(out['witness_tasks']) or '(none)'}")
     else:
         lines.append(f"jointly achievable: no ({out['qualifier']})")
     if out["bound_reason"]:
@@ -180,4 +235,6 @@ def _text(out: dict) -> str:
             if key.endswith("_left"):
                 lines.append(f"  {key.replace('_', ' ')}: {value}")
         lines.append(f"  plan: <init -> {' -> '.join(s['plan'])}>" if s["plan"] else "  plan: <init>")
+        if s.get("tasks") is not None:
+            lines.append(f"  tasks: {', '.join(s['tasks']) or '(none)'}")
     return "\n".join(lines)

@@ -99,3 +99,80 @@ def test_a_growing_term_is_undecided_without_a_horizon_and_answered_within_one(c
     data = json.loads(out)
     assert code == 0 and data["achievable"] and data["witness"][-1] == "satCom"
     assert data["qualifier"] == "within 6 steps"
+
+
+# ---------------------------------------------------------------- GTN targets, as `gravitas plan` takes them
+TWO = str(EXAMPLES / "gtn" / "two_tasks.toml")
+PIPELINE = str(EXAMPLES / "gtn" / "pipeline.py") + ":mission"
+
+
+def _gtn_doc(tmp_path, **change):
+    doc = {
+        "format": "gravitas-gtn/1", "root": "main",
+        "variables": [{"name": "done", "init": [0, 0], "lo": 0, "hi": 1}],
+        "resources": [{"name": "energy", "initial": 10, "conversion": {"kind": "linear", "params": [1]}}],
+        "tasks": [
+            {"name": "a(0)", "guard": "done[0] == 0", "effect": "done[0] = 1;", "consumes": {"energy": 4},
+             "reward": 9},
+            {"name": "a(1)", "guard": "done[1] == 0", "effect": "done[1] = 1;", "consumes": {"energy": 7},
+             "reward": 14},
+            {"name": "main", "subtasks": ["a(0)", "a(1)"]},
+        ],
+        "goals": {"got0": "done[0] == 1", "got1": "done[1] == 1"},
+        **change,
+    }
+    p = tmp_path / "g.json"
+    p.write_text(json.dumps(doc))
+    return str(p)
+
+
+def test_a_gtn_target_uses_its_goals_critical_goals_and_lambda(capsys):
+    from gravitas_smt.gtn.load import load_gtn
+    from gravitas_smt.gtn_plan import plan_gtn, replay_gtn
+
+    code, out, _ = run(capsys, "goals", PIPELINE, "--format", "json")
+    data = json.loads(out)
+    assert code == 0 and data["achievable"]
+    assert [g["name"] for g in data["goals"]] == ["recovered_ok"] and data["goals"][0]["critical"]
+    gtn = load_gtn(PIPELINE)
+    sel = data["selection"]
+    assert sel["status"] == "optimal"  # the GTN's own Λ, not the goals' rewards:
+    assert sel["lambda"] == plan_gtn(gtn, "smt").lambda_ == plan_gtn(gtn, "maxsat").lambda_
+    replayed = replay_gtn(gtn, tuple(sel["tasks"]))
+    assert replayed.ok and replayed.lambda_ == sel["lambda"]
+    assert sel["energy_left"] == replayed.resources["energy"] and sel["time_left"] == replayed.resources["time"]
+    assert replay_gtn(gtn, tuple(data["witness_tasks"])).ok
+
+
+def test_a_gtn_conflict_and_its_selection(tmp_path, capsys):
+    path = _gtn_doc(tmp_path)
+    code, out, _ = run(capsys, "goals", path, "--format", "json")
+    data = json.loads(out)
+    assert code == 1 and not data["achievable"]  # 4 + 7 energy of 10: one of the two
+    assert data["conflicts"] == {"core": ["got0", "got1"], "minimise": ["got0", "got1"]}
+    sel = data["selection"]
+    assert sel["chosen"] == ["got1"] and sel["dropped"] == ["got0"] and sel["lambda"] == 7
+    assert sel["tasks"] == ["a(1)"] and sel["energy_left"] == 3
+    code, out, _ = run(capsys, "goals", path, "--critical", "got0")  # --critical alone adds to the GTN's goals
+    assert code == 1 and "pursue: {got0}   drop: {got1}" in out and "Λ = 5" in out and "tasks: a(0)" in out
+
+
+@pytest.mark.parametrize(
+    "extra, message",
+    [
+        (["--process", "main"], "--process is for CSP# models"),
+        (["--goals", "nope"], "undeclared name"),
+    ],
+)
+def test_bad_gtn_goal_options_are_exit_2(tmp_path, capsys, extra, message):
+    code, out, err = run(capsys, "goals", _gtn_doc(tmp_path), *extra)
+    assert code == 2 and message in err and "Traceback" not in err
+
+
+def test_a_gtn_without_goals_needs_them_named(tmp_path, capsys):
+    code, _, err = run(capsys, "goals", _gtn_doc(tmp_path, goals={}))
+    assert code == 2 and "the GTN names no goals" in err
+    code, out, _ = run(capsys, "goals", _gtn_doc(tmp_path, goals={}), "--goals", "done[0] == 1")
+    assert code == 0 and "tasks: a(0)" in out
+    code, _, err = run(capsys, "goals", TWO, "--allow-import", "math")
+    assert code == 2 and "--allow-import is for CSP# models" in err
