@@ -63,6 +63,9 @@ VARIANTS.update({"maxsat-lsu": ("maxsat", {"search": False}), "maxsat-satcert": 
 #: the maxsat engine without the SAT certificate case by case (docs/decisions/2026-12-17-maxsat-cases.md): the
 #: search's plan proven by the linear search's unsat call, the default before
 VARIANTS.update({"maxsat-incumbent": ("maxsat", {"cases": False})})
+#: the case-by-case certificate with one SAT query per row of R (the default before
+#: docs/decisions/2026-12-17-maxsat-pipeline-10.md, which checks the rows concretely from the task outcomes)
+VARIANTS.update({"maxsat-rowsat": ("maxsat", {"concrete": False})})
 
 CHILD = r"""
 import json, resource, sys, time

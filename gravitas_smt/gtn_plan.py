@@ -412,7 +412,7 @@ MAXSAT_SEARCH_SHARE = 0.5
 def maxsat_engine(gtn: GTN, *, timeout: float | None = None, horizon: int | None = None,
                   pruning: Callable | None = None, encoding: dict | None = None,
                   search: bool = MAXSAT_SEARCH, cases: bool = MAXSAT_CASES,
-                  certificate: bool = False) -> GtnPlanResult:
+                  certificate: bool = False, concrete: bool | None = None) -> GtnPlanResult:
     """The certificate's search proven by PySAT, else the task-level encoding as weighted MaxSAT; ``optimal`` only
     when proven.
 
@@ -424,7 +424,9 @@ def maxsat_engine(gtn: GTN, *, timeout: float | None = None, horizon: int | None
     bound's own step is checked per leaf by exact arithmetic; when it holds, that is the answer (``stats.search``
     says so, the ``proof:`` line says what proved what). Otherwise the plan is the linear search's incumbent: the
     search starts at "Λ > the incumbent's", so where the incumbent is optimal the one unsat call over the horizon
-    is the proof. ``certificate``: before that, the SAT certificate as one query per obligation
+    is the proof. ``concrete`` (None: :data:`~.encode.maxsat_cases.CONCRETE`): the certificate's rows checked
+    concretely from the task outcomes' successors (each outcome's SAT lemma), False: one SAT query per row.
+    ``certificate``: before that, the SAT certificate as one query per obligation
     (:func:`gravitas_smt.encode.maxsat_cert.prove`, slower). ``pruning``: a front end's provider (the module
     docstring); ``encoding``: options of :class:`~.encode.task_maxsat.TaskMaxSAT` (the benchmark's variants).
     """
@@ -454,7 +456,8 @@ def maxsat_engine(gtn: GTN, *, timeout: float | None = None, horizon: int | None
             provers = ([("cases", maxsat_cases)] if cases and search else []) + ([("certificate", maxsat_cert)]
                                                                          if certificate else [])
             for key, prover in provers:
-                ok, cst = prover.prove(enc, prop, names.tasks_of, deadline)
+                kw = {"concrete": concrete} if key == "cases" and concrete is not None else {}
+                ok, cst = prover.prove(enc, prop, names.tasks_of, deadline, **kw)
                 extra[key] = cst
                 if ok:
                     proof = prover.proof_reason({**prop.stats, **cst})

@@ -56,11 +56,23 @@ SOLVER = "m22"
 #: MiniSat keeps them all (at 12 segments, 22k of them slowed each query; every 3,000: about 20 % off the SAT
 #: time, docs/decisions/2026-12-17-maxsat-cases.md)
 REFRESH = 3000
+#: R's steps, goal and initial state checked concretely: per group and row, each task outcome enabled at the group's
+#: cells taken from the row's top by its own numbers (its successor then in a row of R or under the bound), and per
+#: automaton edge and outcome one SAT lemma that the encoding's step is that outcome's, bounded by its successor;
+#: False: one SAT query per row (docs/decisions/2026-12-17-maxsat-pipeline-10.md)
+CONCRETE = True
 
 
 def proof_reason(stats: dict) -> str:
     """Why a proven certificate's value is optimal (the stats' ``proof:`` line), naming what proved what."""
     knap = stats.get("knapsack")
+    if stats.get("method") == "concrete":
+        return (f"an inductive invariant over one task step: {stats['states']} states of a best-first search (the "
+                f"certificate's) in {stats['rows']} rows, whose steps are checked from each task outcome's successor "
+                "by exact arithmetic; that the encoding's step is its outcomes', the base and the faults proven by "
+                "SAT (PySAT); every other state bounded by the gains bound" + (f" or a knapsack over {knap}" if knap
+                                                                                 else "")
+                + ", whose step is checked per leaf by exact arithmetic")
     return (f"an inductive invariant over one task step: {stats['states']} states of a best-first search (the "
             f"certificate's) in {stats['rows']} rows, whose steps, base, faults and goal are proven by SAT (PySAT); "
             "every other state bounded by the gains bound" + (f" or a knapsack over {knap}" if knap else "")
@@ -175,9 +187,292 @@ class _Forms:
         return any(qq * lam + t + p * budget <= qq * opt for qq, t, p in fl)
 
 
-def prove(enc: TaskMaxSAT, prop: Proposal, tasks_of, deadline: float | None = None) -> tuple[bool, dict]:
+def _merged(ch: _Checks) -> list[tuple[int, tuple, list]]:
+    """R's groups with those of one configuration and discrete values merged, each an antichain of rows."""
+    merged: dict = {}
+    for q, dv, rows in ch.groups:
+        merged.setdefault((q, dv), set()).update(rows)
+    groups = []
+    for (q, dv), rows in merged.items():
+        rows = [r for r in rows if not any(x != r and all(a >= b for a, b in zip(x, r, strict=True)) for x in rows)]
+        groups.append((q, dv, rows))
+    return groups
+
+
+def _solve_all(queries, deadline: float | None, stats: dict) -> bool:
+    """Each ``(name, solver, assumptions, the answer that proves)`` of ``queries`` (an iterable, so that a query is
+    built only once those before it proved) answered; False (``stats["failed"]`` says why) at the first that does
+    not prove or at the time limit."""
+    current: list = [None]
+    timer = None
+    counts = stats.setdefault("queries", {})
+    try:
+        if deadline is not None:
+            left = deadline - time.monotonic()
+            if left <= 0:
+                stats["failed"] = "the time limit"
+                return False
+            timer = threading.Timer(left, lambda: current[0] is not None and current[0].interrupt())
+            timer.start()
+        for name, solver, assume, proves in queries:
+            current[0] = solver
+            r = solver.solve_limited(assumptions=assume, expect_interrupt=True)
+            counts[name] = counts.get(name, 0) + 1
+            if r is None:
+                stats["failed"] = f"{name}: the time limit"
+                return False
+            if r != proves:
+                stats["failed"] = f"{name}: sat (the proposal is not an inductive invariant of the task-level system)"
+                return False
+        return True
+    finally:
+        if timer is not None:
+            timer.cancel()
+
+
+def _prove_concrete(enc: TaskMaxSAT, prop: Proposal, rel: dict, deadline: float | None, t0: float,
+                    stats: dict) -> bool | None:
+    """The obligations of the module docstring with R's steps, goal and initial state checked concretely (see
+    :data:`CONCRETE`); None (``stats["concrete"]`` says why) where the rows are not upper bounds on Λ and the
+    counted resources over discrete cells of the encoding, so that the per-row queries of :func:`prove` apply."""
+    from pysat.solvers import Solver
+
+    try:
+        ch = _Checks(enc, prop, rel, margin=False, lam=False)
+        why = bound_steps(ch, enc)
+    except _Skip as exc:
+        why = str(exc)
+    if why is not None:
+        stats["failed"] = f"bound: {why}"
+        return False
+    stats["bound_seconds"] = round(time.process_time() - t0, 3)
+    g, aut = enc.gtn, enc.prob.automaton
+    dom, const = enc.cells.domain, enc.cells.const
+    forms = _Forms(ch)
+    budget = forms.budget
+    cols = [ch.tmx[o][0] for o in ch.res]  # a row's columns by name
+    ci = {name: k for k, name in enumerate(cols)}
+    disc = [ch.tmx[o][2] for o in ch.disc]  # encoding cell of each position of a group's values
+    if any(ch.pol[o] != 1 for o in ch.res) or g.objective not in ci or (budget is not None and budget not in ci) \
+            or any(c != g.objective and c not in enc.resources for c in cols):
+        stats["concrete"] = "a row is not a vector of upper bounds on Λ and the counted resources"
+        return None
+    if any(o not in dom and o not in const for o in disc):
+        stats["concrete"] = "a discrete cell of R's groups is not a discrete cell of the encoding"
+        return None
+    pos = {o: n for n, o in enumerate(disc)}
+    free = {ch.tmx[o][2] for o in ch.tmx if o not in ch.pol and o not in ch.disc}  # the unread cells
+    groups = _merged(ch)
+    stats["rows"] = sum(len(rows) for _, _, rows in groups)
+    stats["groups"] = len(groups)
+    at = {(q, dv): rows for q, dv, rows in groups}
+    lam_k, bud_k = ci[g.objective], ci.get(budget)
+    opt = prop.opt
+
+    def matches(cube: dict, dv: tuple) -> bool:
+        return all(o in free or (dv[pos[o]] if o in pos else const.get(o)) == v for o, v in cube.items())
+
+    def covered(rows, succ) -> bool:
+        return rows is not None and any(all(a >= b for a, b in zip(x, succ, strict=True)) for x in rows)
+
+    # per task outcome: what it needs of the rows' columns, what it does to them (as positions), its writes
+    shape = {}
+    for t in enc.tasks:
+        for i, (cube, out) in enumerate(enc.leaves[t]):
+            if isinstance(out, _Ok):
+                shape[(t, i)] = ([(ci[r], a) for r, a in out.req if r in ci],
+                                 [(ci[r], kind == "s", v) for r, kind, v in out.res if r in ci],
+                                 [(pos[o], v) for o, v in out.writes if o in pos], out.lam)
+    out_of: dict[int, list] = {}
+    for k, e in enumerate(aut.edges):
+        out_of.setdefault(e.src, []).append(e)
+    flagged: dict = {}
+    fpos = sorted({pos[o] for fs in forms.at.values() if fs is not True for f in fs for o, _, _ in f[2] if o in pos})
+    goals = [(cube, [(ci[r], a) for r, a in out if r in ci]) for cube, out in enc.goal_leaves if out is not False]
+    # the outcomes enabled at a group's cells, per task and the values of the cells its outcomes read
+    read = {t: sorted({pos[o] for cube, _ in enc.leaves[t] for o in cube if o in pos}) for t in enc.tasks}
+    enabled: dict = {}
+
+    def leaves_at(t: str, dv: tuple) -> list:
+        key = (t, *(dv[p] for p in read[t]))
+        hit = enabled.get(key)
+        if hit is None:
+            hit = enabled[key] = [shape[(t, i)] for i, (cube, out) in enumerate(enc.leaves[t])
+                                  if isinstance(out, _Ok) and matches(cube, dv)]
+        return hit
+
+    # SAT: the lemmas that the encoding's step is the outcomes' (their successors bound it), base, faults
+    cnf, one = ch.cnf, ch.one
+
+    def fresh() -> int:
+        return cnf.pool.id()
+
+    base, broken1 = fresh(), fresh()  # Base at step 0; some clause of Base fails at step 1
+    bs = []
+    for clause in enc.invariants:
+        cnf.add([-base, *(one._lit(a, 0) for a in clause)])
+        b = fresh()
+        bs.append(b)
+        for a in clause:
+            cnf.add([-b, _neg(one._lit(a, 1))])
+    cnf.add([-broken1, *bs])
+    fault = fresh()
+    cnf.add([-fault, *(y for _, _, y, _ in one.faults)])
+    moved: dict[int, int] = {}  # cell -> "it changes in the step"
+    for o in disc:
+        if o in dom and len(dom[o]) > 1:
+            alts = []
+            for v in dom[o]:
+                a = fresh()
+                alts.append(a)
+                cnf.add([-a, one.cell(o, 0, v)])
+                cnf.add([-a, _neg(one.cell(o, 1, v))])
+            moved[o] = fresh()
+            cnf.add([-moved[o], *alts])
+    # a counted resource's step after an outcome, "r' <= r - c" at every value, by the step's own clauses (a resolution
+    # of two: the outcome's ``y -> d`` and the gate's ``d -> (r' >= x -> r >= x + c)``, each looked up in the CNF),
+    # so that no SAT query enumerates the values; an untouched resource by its frame ``r' >= x -> jump ∨ r >= x``
+    # and the lemma's "no jump" (SAT)
+    have = {frozenset(c) for c in cnf.hard}
+    pool = cnf.pool.obj2id
+    families: dict = {}
+
+    def family(r: str, c: int, d) -> bool:
+        """Every ``[¬d, ¬(r' >= x), r >= x + c]`` (``d`` None: ``[¬(r' >= x), r >= x]``) is a clause of the CNF."""
+        hit = families.get((r, c, d))
+        if hit is None:
+            hit = True
+            for x in range(1, one.top[r] + 1):
+                lits = [_neg(one.at_least(r, 1, x)), one.at_least(r, 0, x + c)] + ([-d] if d is not None else [])
+                if True in lits:
+                    continue
+                if frozenset(a for a in lits if a is not False) not in have:
+                    hit = False
+                    break
+            families[(r, c, d)] = hit
+        return hit
+
+    def jump(r: str):
+        """The step's "some outcome sets or produces r" literal (False: no such outcome)."""
+        v = pool.get(("jump", r, 0))
+        return False if v is None else v
+
+    lemmas = []
+    complete = fresh()  # no (edge, outcome) pair fires
+    counted = [c for c in cols if c != g.objective]
+    for k, e in enumerate(aut.edges):
+        x = one.x[0][k]
+        for i, (cube, out) in enumerate(enc.leaves[e.task]):
+            if not isinstance(out, _Ok):
+                continue
+            y = cnf.var(("y", e.task, 0, i))
+            cnf.add([-complete, -x, -y])
+            wrong = [_neg(one.conf[0][e.src]), _neg(one.conf[1][e.dst])]
+            wrong += [_neg(one.cell(o, 0, v)) for o, v in cube.items() if o in pos]
+            wrong += [_neg(one.at_least(r, 0, a)) for r, a in out.req if r in ci]
+            writes = dict(out.writes)
+            for o in disc:
+                if o in writes:
+                    wrong.append(_neg(one.cell(o, 1, writes[o])))
+                elif o in moved:
+                    wrong.append(moved[o])
+            res = {r: (kind, v) for r, kind, v in out.res}
+            for r in counted:
+                kind, v = res.get(r, ("d", 0))
+                if kind == "s":
+                    wrong.append(one.at_least(r, 1, v + 1))
+                    continue
+                pj = jump(r)
+                if v:
+                    d = pool.get(("spend", r, 0, -v))
+                    ok = d is not None and frozenset((-y, d)) in have and family(r, -v, d)
+                else:
+                    ok = family(r, 0, None if pj is False else -pj)
+                    wrong.append(pj)
+                if not ok:
+                    stats["failed"] = (f"lemma: the encoding's step of {e.task} (outcome {i}) does not bound {r} by "
+                                       "the outcome's own change")
+                    return False
+            z = fresh()
+            cnf.add([-z, *wrong])
+            lemmas.append((x, y, z))
+    if cnf.unsat:
+        stats["failed"] = "the invariant's CNF is unsatisfiable as built"
+        return False
+    stats["variables"], stats["clauses"] = cnf.pool.top, len(cnf.hard)
+    used, nofault = one.used0, ch.no_fault
+    t1 = time.process_time()
+    with Solver(name=SOLVER, bootstrap_with=cnf.hard) as s:
+        ok = _solve_all(
+            [("base", s, [base, used, nofault, broken1], False), ("faults", s, [base, used, fault], False),
+             ("complete", s, [base, used, nofault, complete], False),
+             *(("lemma", s, [base, used, nofault, x, y, z], False) for x, y, z in lemmas)], deadline, stats)
+        stats["conflicts"] = s.accum_stats().get("conflicts", 0)
+    stats["sat_seconds"] = round(time.process_time() - t1, 3)
+    if not ok:
+        return False
+    # R's steps, the goal and the initial state, concretely
+    t1 = time.process_time()
+    goal_read = sorted({pos[o] for cube, _ in goals for o in cube if o in pos})
+    reached: dict = {}
+    checked = bounded = 0
+    for q, dv, rows in groups:
+        steps = []
+        for e in out_of.get(q, ()):
+            for req, outs, writes, dl in leaves_at(e.task, dv):
+                nxt = list(dv)
+                for p, v in writes:
+                    nxt[p] = v
+                nt = tuple(nxt)
+                key = (e.dst, *(nt[p] for p in fpos))
+                fl = flagged.get(key)
+                if fl is None:
+                    fl = flagged[key] = forms.flags(e.dst, dict(zip(disc, nt, strict=True)) | const, free)
+                steps.append((req, outs, dl, fl, at.get((e.dst, nt)), e.task))
+        gkey = tuple(dv[p] for p in goal_read)
+        reach = reached.get(gkey)
+        if reach is None:
+            reach = reached[gkey] = [gl for cube, gl in goals if matches(cube, dv)]
+        for r in rows:
+            if r[lam_k] > opt and any(all(r[k] >= a for k, a in gl) for gl in reach):
+                stats["failed"] = (f"goal: a state of R's rows at configuration {q} meets the goal with Λ "
+                                   f"{r[lam_k]} > {opt}")
+                return False
+            for req, outs, dl, fl, target, task in steps:
+                if any(r[k] < a for k, a in req):
+                    continue  # needs more than the row's top: no state the row dominates takes it
+                checked += 1
+                succ = list(r)
+                succ[lam_k] += dl
+                for k, absolute, v in outs:
+                    succ[k] = v if absolute else succ[k] + v
+                if forms.holds(fl, succ[lam_k], 0 if bud_k is None else succ[bud_k]):
+                    bounded += 1
+                    continue
+                if not covered(target, succ):
+                    stats["failed"] = (f"rows: {task} takes the top of a row at configuration {q} out of R's rows "
+                                       "and above the bound")
+                    return False
+    stats["checked"], stats["bounded"] = checked, bounded
+    # the initial state: Base and in a row of R
+    init = enc.init
+    if not all(any((init[o] == v) == p for o, v, p in clause) for clause in enc.invariants):
+        stats["failed"] = "initial: the initial state breaks an invariant of the encoding"
+        return False
+    top0 = [enc.lambda0 if c == g.objective else int(g.decl(c).init[0]) for c in cols]
+    if not covered(at.get((aut.initial, tuple(init[o] for o in disc))), top0):
+        stats["failed"] = "initial: the initial state is outside the proposed rows"
+        return False
+    stats["concrete_seconds"] = round(time.process_time() - t1, 3)
+    stats["proof_seconds"] = round(time.process_time() - t0, 3)
+    return True
+
+
+def prove(enc: TaskMaxSAT, prop: Proposal, tasks_of, deadline: float | None = None,
+          concrete: bool = CONCRETE) -> tuple[bool, dict]:
     """The obligations of the module docstring for ``prop`` over ``enc``: ``(proven, stats)``; ``stats["failed"]``
-    says which did not hold (or why none was tried)."""
+    says which did not hold (or why none was tried). ``concrete``: R's steps checked concretely from the task
+    outcomes' successors where the rows allow it (:data:`CONCRETE`), else one SAT query per row."""
     from pysat.solvers import Solver
 
     t0 = time.process_time()
@@ -187,6 +482,11 @@ def prove(enc: TaskMaxSAT, prop: Proposal, tasks_of, deadline: float | None = No
         stats["failed"] = why
         return False, stats
     rel = location_configs(prop.system, enc.prob.automaton, tasks_of)
+    if concrete:
+        done = _prove_concrete(enc, prop, rel, deadline, t0, stats)
+        if done is not None:
+            stats["method"] = "concrete"
+            return done, stats
     try:
         ch = _Checks(enc, prop, rel, margin=False)
         why = bound_steps(ch, enc)
@@ -204,13 +504,7 @@ def prove(enc: TaskMaxSAT, prop: Proposal, tasks_of, deadline: float | None = No
     def fresh() -> int:
         return cnf.pool.id()  # a new variable, no object
 
-    merged: dict = {}
-    for q, dv, rows in ch.groups:
-        merged.setdefault((q, dv), set()).update(rows)
-    groups = []
-    for (q, dv), rows in merged.items():
-        rows = [r for r in rows if not any(x != r and all(a >= b for a, b in zip(x, r, strict=True)) for x in rows)]
-        groups.append((q, dv, rows))
+    groups = _merged(ch)
     stats["rows"] = sum(len(rows) for _, _, rows in groups)
     stats["groups"] = len(groups)
     # "not in group h's rows at step 1" behind a selector per group, assumed for the groups a row's leaves lead to;

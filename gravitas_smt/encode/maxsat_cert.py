@@ -49,6 +49,7 @@ import threading
 import time
 from dataclasses import dataclass, field
 
+from ..errors import InternalError
 from .task_maxsat import TaskMaxSAT, _neg
 
 #: the SAT solver of the checks (a :class:`pysat.solvers.SolverNames` name)
@@ -153,9 +154,12 @@ def location_configs(system, automaton, tasks_of) -> dict[int, set[int]]:
 class _Checks:
     """The CNF of :func:`prove` over ``one`` (:meth:`TaskMaxSAT.one_step`'s copy) and the obligations' literals."""
 
-    def __init__(self, enc: TaskMaxSAT, prop: Proposal, rel: dict[int, set[int]], margin: bool = True) -> None:
+    def __init__(self, enc: TaskMaxSAT, prop: Proposal, rel: dict[int, set[int]], margin: bool = True,
+                 lam: bool = True) -> None:
         """``margin`` false: Λ's window starts just below the least Λ of R, the initial state and ``opt``, not
-        the largest decrease of one task lower (:mod:`.maxsat_cases`, which states no bound over the window)."""
+        the largest decrease of one task lower (:mod:`.maxsat_cases`, which states no bound over the window).
+        ``lam`` false: no order encoding of Λ at all (:mod:`.maxsat_cases`' concrete check, which computes Λ from
+        the leaves' own changes); :meth:`lam` then raises."""
         self.one = one = enc.one_step()
         self.cnf = cnf = one.cnf
         self.enc, self.prop = enc, prop
@@ -180,13 +184,14 @@ class _Checks:
         self.lmax = max([prop.opt, *rows_lam])
         self.lo = min([enc.lambda0, *rows_lam, prop.opt]) - (down if margin else 0) - 1
         self.hi = self.lmax + up + 1
-        for j in (0, 1):
+        self.has_lam = lam
+        for j in (0, 1) if lam else ():
             for x in range(self.lo + 1, self.hi):
                 cnf.add([_neg(self.lam(j, x + 1)), self.lam(j, x)])
         by_delta: dict[int, list[int]] = {}
         for y, v in one.y_lambda:
             by_delta.setdefault(v, []).append(y)
-        for v, ys in by_delta.items():
+        for v, ys in by_delta.items() if lam else ():
             d = cnf.var(("lamd", v))
             for y in ys:
                 cnf.add([-y, d])
@@ -201,6 +206,8 @@ class _Checks:
 
     def lam(self, j: int, x: int):
         """The literal "Λ >= x at step j" (True at or below the window's floor, False above its top)."""
+        if not self.has_lam:
+            raise InternalError("the SAT certificate's checks were built without Λ's order encoding")
         if x <= self.lo:
             return True
         if x > self.hi:
