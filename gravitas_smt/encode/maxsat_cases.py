@@ -45,6 +45,7 @@ from __future__ import annotations
 
 import threading
 import time
+from operator import itemgetter
 
 from .maxsat_cert import Proposal, _Checks, _Skip, increasing, location_configs
 from .task_maxsat import TaskMaxSAT, _neg, _Ok
@@ -187,6 +188,14 @@ class _Forms:
         return any(qq * lam + t + p * budget <= qq * opt for qq, t, p in fl)
 
 
+def _getter(idx: list[int]):
+    """``values -> tuple(values[i] for i in idx)``, as :func:`operator.itemgetter` (which gives no tuple for one)."""
+    if len(idx) == 1:
+        i = idx[0]
+        return lambda v: (v[i],)
+    return itemgetter(*idx) if idx else (lambda v: ())
+
+
 def _merged(ch: _Checks) -> list[tuple[int, tuple, list]]:
     """R's groups with those of one configuration and discrete values merged, each an antichain of rows."""
     merged: dict = {}
@@ -238,7 +247,7 @@ def _prove_concrete(enc: TaskMaxSAT, prop: Proposal, rel: dict, deadline: float 
     from pysat.solvers import Solver
 
     try:
-        ch = _Checks(enc, prop, rel, margin=False, lam=False)
+        ch = _Checks(enc, prop, rel, margin=False, lam=False, groups=False)
         why = bound_steps(ch, enc)
     except _Skip as exc:
         why = str(exc)
@@ -262,10 +271,19 @@ def _prove_concrete(enc: TaskMaxSAT, prop: Proposal, rel: dict, deadline: float 
         return None
     pos = {o: n for n, o in enumerate(disc)}
     free = {ch.tmx[o][2] for o in ch.tmx if o not in ch.pol and o not in ch.disc}  # the unread cells
-    groups = _merged(ch)
-    stats["rows"] = sum(len(rows) for _, _, rows in groups)
-    stats["groups"] = len(groups)
-    at = {(q, dv): rows for q, dv, rows in groups}
+    # R's groups per configuration and discrete values (R's locations mapped to configurations), antichains of rows
+    at: dict = {}
+    dget, rget = _getter(ch.disc), _getter(ch.res)
+    configs = {loc: sorted(qs) for loc, qs in rel.items()}
+    for loc, values in prop.inside:
+        dv, row = dget(values), rget(values)
+        for q in configs.get(loc, ()):
+            at.setdefault((q, dv), set()).add(row)
+    for key, rows in at.items():
+        at[key] = list(rows) if len(rows) == 1 else [
+            r for r in rows if not any(x != r and all(a >= b for a, b in zip(x, r, strict=True)) for x in rows)]
+    stats["rows"] = sum(len(rows) for rows in at.values())
+    stats["groups"] = len(at)
     lam_k, bud_k = ci[g.objective], ci.get(budget)
     opt = prop.opt
 
@@ -290,16 +308,8 @@ def _prove_concrete(enc: TaskMaxSAT, prop: Proposal, rel: dict, deadline: float 
     fpos = sorted({pos[o] for fs in forms.at.values() if fs is not True for f in fs for o, _, _ in f[2] if o in pos})
     goals = [(cube, [(ci[r], a) for r, a in out if r in ci]) for cube, out in enc.goal_leaves if out is not False]
     # the outcomes enabled at a group's cells, per task and the values of the cells its outcomes read
-    read = {t: sorted({pos[o] for cube, _ in enc.leaves[t] for o in cube if o in pos}) for t in enc.tasks}
-    enabled: dict = {}
-
-    def leaves_at(t: str, dv: tuple) -> list:
-        key = (t, *(dv[p] for p in read[t]))
-        hit = enabled.get(key)
-        if hit is None:
-            hit = enabled[key] = [shape[(t, i)] for i, (cube, out) in enumerate(enc.leaves[t])
-                                  if isinstance(out, _Ok) and matches(cube, dv)]
-        return hit
+    read = {t: _getter(sorted({pos[o] for cube, _ in enc.leaves[t] for o in cube if o in pos})) for t in enc.tasks}
+    enabled: dict = {t: {} for t in enc.tasks}
 
     # SAT: the lemmas that the encoding's step is the outcomes' (their successors bound it), base, faults
     cnf, one = ch.cnf, ch.one
@@ -337,18 +347,19 @@ def _prove_concrete(enc: TaskMaxSAT, prop: Proposal, rel: dict, deadline: float 
     pool = cnf.pool.obj2id
     families: dict = {}
 
+    levels = {r: ([one.at_least(r, 0, x) for x in range(one.top[r] + 1)],
+                  [one.at_least(r, 1, x) for x in range(one.top[r] + 1)]) for r in enc.resources}
+
     def family(r: str, c: int, d) -> bool:
-        """Every ``[¬d, ¬(r' >= x), r >= x + c]`` (``d`` None: ``[¬(r' >= x), r >= x]``) is a clause of the CNF."""
+        """Every ``[¬d, ¬(r' >= x), r >= x + c]`` (``d`` None: ``[¬(r' >= x), r >= x]``) is a clause of the CNF
+        (``r >= x + c`` above the order encoding's top is false and drops out)."""
         hit = families.get((r, c, d))
         if hit is None:
-            hit = True
-            for x in range(1, one.top[r] + 1):
-                lits = [_neg(one.at_least(r, 1, x)), one.at_least(r, 0, x + c)] + ([-d] if d is not None else [])
-                if True in lits:
-                    continue
-                if frozenset(a for a in lits if a is not False) not in have:
-                    hit = False
-                    break
+            before, after = levels[r]
+            top = len(before) - 1
+            gate = () if d is None else (-d,)
+            hit = all(frozenset((-after[x], *gate, *((before[x + c],) if x + c <= top else ()))) in have
+                      for x in range(1, top + 1))
             families[(r, c, d)] = hit
         return hit
 
@@ -413,23 +424,13 @@ def _prove_concrete(enc: TaskMaxSAT, prop: Proposal, rel: dict, deadline: float 
         return False
     # R's steps, the goal and the initial state, concretely
     t1 = time.process_time()
-    goal_read = sorted({pos[o] for cube, _ in goals for o in cube if o in pos})
+    goal_read = _getter(sorted({pos[o] for cube, _ in goals for o in cube if o in pos}))
+    fget = _getter(fpos)
     reached: dict = {}
     checked = bounded = 0
-    for q, dv, rows in groups:
-        steps = []
-        for e in out_of.get(q, ()):
-            for req, outs, writes, dl in leaves_at(e.task, dv):
-                nxt = list(dv)
-                for p, v in writes:
-                    nxt[p] = v
-                nt = tuple(nxt)
-                key = (e.dst, *(nt[p] for p in fpos))
-                fl = flagged.get(key)
-                if fl is None:
-                    fl = flagged[key] = forms.flags(e.dst, dict(zip(disc, nt, strict=True)) | const, free)
-                steps.append((req, outs, dl, fl, at.get((e.dst, nt)), e.task))
-        gkey = tuple(dv[p] for p in goal_read)
+    edges_of = {q: [(e.task, e.dst, read[e.task], enabled[e.task]) for e in es] for q, es in out_of.items()}
+    for (q, dv), rows in at.items():
+        gkey = goal_read(dv)
         reach = reached.get(gkey)
         if reach is None:
             reach = reached[gkey] = [gl for cube, gl in goals if matches(cube, dv)]
@@ -438,21 +439,45 @@ def _prove_concrete(enc: TaskMaxSAT, prop: Proposal, rel: dict, deadline: float 
                 stats["failed"] = (f"goal: a state of R's rows at configuration {q} meets the goal with Λ "
                                    f"{r[lam_k]} > {opt}")
                 return False
-            for req, outs, dl, fl, target, task in steps:
-                if any(r[k] < a for k, a in req):
-                    continue  # needs more than the row's top: no state the row dominates takes it
-                checked += 1
-                succ = list(r)
-                succ[lam_k] += dl
-                for k, absolute, v in outs:
-                    succ[k] = v if absolute else succ[k] + v
-                if forms.holds(fl, succ[lam_k], 0 if bud_k is None else succ[bud_k]):
-                    bounded += 1
-                    continue
-                if not covered(target, succ):
-                    stats["failed"] = (f"rows: {task} takes the top of a row at configuration {q} out of R's rows "
-                                       "and above the bound")
-                    return False
+        for task, dst, rd, cache in edges_of.get(q, ()):
+            key = rd(dv)
+            leaves = cache.get(key)
+            if leaves is None:
+                leaves = cache[key] = [shape[(task, i)] for i, (cube, out) in enumerate(enc.leaves[task])
+                                       if isinstance(out, _Ok) and matches(cube, dv)]
+            for req, outs, writes, dl in leaves:
+                fl = nt = None
+                for r in rows:
+                    if req and any(r[k] < a for k, a in req):
+                        continue  # needs more than the row's top: no state the row dominates takes it
+                    if nt is None:
+                        if writes:
+                            nxt = list(dv)
+                            for p, v in writes:
+                                nxt[p] = v
+                            nt = tuple(nxt)
+                        else:
+                            nt = dv
+                        fkey = (dst, fget(nt))
+                        fl = flagged.get(fkey)
+                        if fl is None:
+                            fl = flagged[fkey] = forms.flags(dst, dict(zip(disc, nt, strict=True)) | const, free)
+                    if fl is True:
+                        break  # no goal reachable after the step: the bound holds there
+                    checked += 1
+                    succ = list(r)
+                    lam = succ[lam_k] = succ[lam_k] + dl
+                    for k, absolute, v in outs:
+                        succ[k] = v if absolute else succ[k] + v
+                    b = 0 if bud_k is None else succ[bud_k]
+                    if fl and any(qq * lam + t + p * b <= qq * opt for qq, t, p in fl):
+                        bounded += 1
+                        continue
+                    target = at.get((dst, nt))
+                    if target is None or not any(all(a >= c for a, c in zip(x, succ)) for x in target):
+                        stats["failed"] = (f"rows: {task} takes the top of a row at configuration {q} out of R's "
+                                           "rows and above the bound")
+                        return False
     stats["checked"], stats["bounded"] = checked, bounded
     # the initial state: Base and in a row of R
     init = enc.init

@@ -155,11 +155,12 @@ class _Checks:
     """The CNF of :func:`prove` over ``one`` (:meth:`TaskMaxSAT.one_step`'s copy) and the obligations' literals."""
 
     def __init__(self, enc: TaskMaxSAT, prop: Proposal, rel: dict[int, set[int]], margin: bool = True,
-                 lam: bool = True) -> None:
+                 lam: bool = True, groups: bool = True) -> None:
         """``margin`` false: Λ's window starts just below the least Λ of R, the initial state and ``opt``, not
         the largest decrease of one task lower (:mod:`.maxsat_cases`, which states no bound over the window).
         ``lam`` false: no order encoding of Λ at all (:mod:`.maxsat_cases`' concrete check, which computes Λ from
-        the leaves' own changes); :meth:`lam` then raises."""
+        the leaves' own changes); :meth:`lam` then raises. ``groups`` false: no :attr:`groups` (the caller groups R
+        itself)."""
         self.one = one = enc.one_step()
         self.cnf = cnf = one.cnf
         self.enc, self.prop = enc, prop
@@ -201,7 +202,9 @@ class _Checks:
         self.no_fault = cnf.var(("no_fault",))
         for _, _, y, _ in one.faults:
             cnf.add([-self.no_fault, -y])
-        self._groups(rel)
+        self.res = sorted(self.pol)
+        if groups:
+            self._groups(rel)
         self._bounds(rel)
 
     def lam(self, j: int, x: int):
