@@ -69,8 +69,8 @@ def proof_reason(stats: dict) -> str:
     knap = stats.get("knapsack")
     if stats.get("method") == "concrete":
         return (f"an inductive invariant over one task step: {stats['states']} states of a best-first search (the "
-                f"certificate's) in {stats['rows']} rows, whose steps are checked from each task outcome's successor "
-                "by exact arithmetic; that the encoding's step is its outcomes', the base and the faults proven by "
+                f"certificate's) in {stats['rows']} rows, their steps checked from each task outcome's successor by "
+                "exact arithmetic; that each outcome bounds the encoding's step, the base and the faults proven by "
                 "SAT (PySAT); every other state bounded by the gains bound" + (f" or a knapsack over {knap}" if knap
                                                                                  else "")
                 + ", whose step is checked per leaf by exact arithmetic")
