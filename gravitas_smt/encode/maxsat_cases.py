@@ -1,4 +1,5 @@
-"""The SAT certificate of :mod:`.maxsat_cert` checked case by case: R's steps by PySAT, the bound by arithmetic.
+"""The SAT certificate of :mod:`.maxsat_cert` checked case by case: R's steps concretely or by PySAT, the bound by
+arithmetic.
 
 The proposal is :func:`.maxsat_cert.propose`'s (the certificate's best-first search: ``opt``, the run to it, the
 states ``R`` it expanded above ``opt``). The invariant is :mod:`.maxsat_cert`'s without its window on Λ, over the
@@ -13,32 +14,49 @@ multipliers, each coefficient the largest over the configuration's locations). T
 none needs the arithmetic CDCL does by enumeration (the bound's step took 20 of the 28 s at 4 segments as one
 query, ``docs/decisions/2026-12-17-maxsat-certificate.md``):
 
-- **by PySAT** over :meth:`.task_maxsat.TaskMaxSAT.one_step` (the clauses of every step of the unrolling, from a
-  free state), each ``unsat`` under assumptions on one incremental solver (renewed every :data:`REFRESH`
-  queries): ``Base ∧ T ∧ ¬Base'`` (``base``);
-  ``Base ∧`` a fault leaf fires (``faults``); per row of R, "a state the row dominates takes a leaf, other than
-  those the arithmetic bounds, to a state in none of the rows of the groups the row's leaves lead to" (``rows``:
-  the row's cube and upper bounds, the bounded leaves' negations and one selector per target group as
-  assumptions); per group whose rows need no such query, "no leaf but the enabled ones fires" (``leaves``); per
-  row that allows ``Λ > opt``, none of its states is a goal state with ``Λ > opt`` (``goal``); and a model of the
-  initial state in a row (``initial``).
-- **by exact arithmetic** (``bound``): for every automaton edge ``q → q'`` and leaf of its task, each form's value
-  after the leaf is at most its value before, from every state the leaf fires in (the leaf's Λ change and
-  resource outcome are constants, a flag it does not write keeps its value, a cell it does not fix takes its
-  worst value): so ``P(s) ⇒ P(s')``; every weight and ``const_q`` is non-negative, so ``P`` at a goal gives
-  ``Λ <= opt``. And per row and enabled leaf, the leaves a ``rows`` query need not follow: those whose successor
-  from the row's top satisfies ``P`` (``P`` grows with Λ and the budget, and a leaf moves them by constants, so
-  the successor of every state the row dominates does too), and those whose requirement exceeds the row's top.
-  A case the arithmetic cannot show goes to SAT or fails the certificate (the caller's linear search goes on),
-  never a weaker claim.
+- **the bound, by exact arithmetic** (``bound``, both ways): for every automaton edge ``q → q'`` and leaf of its
+  task, each form's value after the leaf is at most its value before, from every state the leaf fires in (the
+  leaf's Λ change and resource outcome are constants, a flag it does not write keeps its value, a cell it does not
+  fix takes its worst value): so ``P(s) ⇒ P(s')``; every weight and ``const_q`` is non-negative, so ``P`` at a
+  goal gives ``Λ <= opt``.
+- **R's steps concretely** (:data:`CONCRETE`, the default where the rows are upper bounds on Λ and the counted
+  resources and R's cells are discrete cells of the encoding): PySAT proves over
+  :meth:`.task_maxsat.TaskMaxSAT.one_step` (the clauses of every step of the unrolling, from a free state), each
+  ``unsat`` under assumptions, ``Base ∧ T ∧ ¬Base'`` (``base``), ``Base ∧`` a fault leaf fires (``faults``), that
+  every step is some automaton edge with one of its task's outcomes (leaves) (``complete``), and per edge and
+  outcome a *lemma* (``lemma``): from a Base state, the step is from the edge's configuration to its target, the
+  outcome's cube and requirements hold before it, each discrete cell after it is the outcome's write or its value
+  before, and each counted resource after it is at most the outcome's successor of its value before (a set
+  value, or ``r - c``: for the last, the two clauses ``y -> d`` and ``d -> (r' >= x -> r >= x + c)`` for every
+  ``x`` are looked up in the CNF, a resolution, so that no query enumerates the values; an untouched resource by
+  its frame clauses and the lemma's "no outcome that jumps it fired"). Λ after it is Λ plus the outcome's change
+  by the encoding's own definition (the soft clauses weigh the outcomes). Then, with no solver, per group and
+  row of R and each outcome enabled at the group's cells (a cell R does not read matches any value) whose
+  requirement the row's top meets, the outcome's successor of the top is under the bound or dominated by a row of
+  its target group; no row's top with Λ above ``opt`` meets a goal leaf; the initial state is in a row and
+  satisfies Base. Every state a row dominates fires only outcomes the top fires (same cells, less of each
+  resource), to a successor the lemma puts below the top's (the outcomes move the resources monotonically), and
+  ``M`` and ``P`` are closed downwards: so its successor is in ``M ∨ P``.
+- **R's steps by PySAT, one query per row** (``concrete=False`` or where the concrete check does not apply): on
+  one incremental solver (renewed every :data:`REFRESH` queries), ``base`` and ``faults`` as above; per row of R,
+  "a state the row dominates takes a leaf, other than those the arithmetic bounds, to a state in none of the rows
+  of the groups the row's leaves lead to" (``rows``: the row's cube and upper bounds, the bounded leaves'
+  negations and one selector per target group as assumptions); per group whose rows need no such query, "no leaf
+  but the enabled ones fires" (``leaves``); per row that allows ``Λ > opt``, none of its states is a goal state
+  with ``Λ > opt`` (``goal``); and a model of the initial state in a row (``initial``). The leaves a ``rows``
+  query need not follow are found by arithmetic: those whose successor from the row's top satisfies ``P`` (``P``
+  grows with Λ and the budget, and a leaf moves them by constants, so the successor of every state the row
+  dominates does too), and those whose requirement exceeds the row's top.
 
+A case that does not hold fails the certificate (the caller's linear search goes on), never a weaker claim.
 Soundness as :mod:`.maxsat_cert`'s: the encoding's states are lower bounds of the exact ones (order encodings; Λ
 clamped at the window's floor), so each SAT check covers the exact successor. Then every reachable state
-satisfies ``Inv``, no task faults, and no plan ends in the goal with Λ above ``opt``. Why one query per row: with
-the cube and the bounds assumed, unit propagation settles each leaf (a conflict or two per query, no search over
-states), where one query over all of R searched them; MiniSat watches the first two literals of a sorted clause,
-so the selectors and gates are numbered first and a group's clauses are visited only when it is a target.
-Figures: ``docs/decisions/2026-12-17-maxsat-cases.md``.
+satisfies ``Inv``, no task faults, and no plan ends in the goal with Λ above ``opt``. Why one query per row, on
+that path: with the cube and the bounds assumed, unit propagation settles each leaf (a conflict or two per
+query), where one query over all of R searched them; MiniSat watches the first two literals of a sorted clause,
+so the selectors and gates are numbered first and a group's clauses are visited only when it is a target. The
+concrete check replaced those queries (a few hundred lemmas instead of 5-15k queries at 10-12 segments).
+Figures: ``docs/decisions/2026-12-17-maxsat-cases.md``, ``docs/decisions/2026-12-17-maxsat-pipeline-10.md``.
 """
 
 from __future__ import annotations
@@ -296,13 +314,13 @@ def _prove_concrete(enc: TaskMaxSAT, prop: Proposal, rel: dict, deadline: float 
     # per task outcome: what it needs of the rows' columns, what it does to them (as positions), its writes
     shape = {}
     for t in enc.tasks:
-        for i, (cube, out) in enumerate(enc.leaves[t]):
+        for i, (_, out) in enumerate(enc.leaves[t]):
             if isinstance(out, _Ok):
                 shape[(t, i)] = ([(ci[r], a) for r, a in out.req if r in ci],
                                  [(ci[r], kind == "s", v) for r, kind, v in out.res if r in ci],
                                  [(pos[o], v) for o, v in out.writes if o in pos], out.lam)
     out_of: dict[int, list] = {}
-    for k, e in enumerate(aut.edges):
+    for e in aut.edges:
         out_of.setdefault(e.src, []).append(e)
     flagged: dict = {}
     fpos = sorted({pos[o] for fs in forms.at.values() if fs is not True for f in fs for o, _, _ in f[2] if o in pos})
@@ -474,7 +492,7 @@ def _prove_concrete(enc: TaskMaxSAT, prop: Proposal, rel: dict, deadline: float 
                         bounded += 1
                         continue
                     target = at.get((dst, nt))
-                    if target is None or not any(all(a >= c for a, c in zip(x, succ)) for x in target):
+                    if target is None or not any(all(a >= c for a, c in zip(x, succ, strict=True)) for x in target):
                         stats["failed"] = (f"rows: {task} takes the top of a row at configuration {q} out of R's "
                                            "rows and above the bound")
                         return False

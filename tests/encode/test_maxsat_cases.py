@@ -69,7 +69,7 @@ def _mutated_after_the_cnf(monkeypatch, mutate):
 
 def _first_spending(enc, resource):
     for t in enc.tasks:
-        for i, (cube, out) in enumerate(enc.leaves[t]):
+        for i, (_, out) in enumerate(enc.leaves[t]):
             if isinstance(out, _Ok) and any(r == resource and kind == "d" and v < 0 for r, kind, v in out.res):
                 return t, i
     raise AssertionError("no outcome spends " + resource)
