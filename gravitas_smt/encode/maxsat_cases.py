@@ -206,6 +206,18 @@ class _Forms:
         return any(qq * lam + t + p * budget <= qq * opt for qq, t, p in fl)
 
 
+def _initial_bounded(enc: TaskMaxSAT, ch: _Checks, forms: _Forms, free: set) -> bool:
+    """The initial state satisfies Base and the bound ``P`` (exact arithmetic on its values): ``Inv`` holds there
+    without a row of R (R holds the states the search expanded, which need not include a root the bound cuts)."""
+    init = enc.init
+    if not all(any((init[o] == v) == p for o, v, p in clause) for clause in enc.invariants):
+        return False
+    cells = {ch.tmx[o][2]: init[ch.tmx[o][2]] for o in ch.disc} | dict(enc.cells.const)
+    budget = forms.budget
+    return forms.holds(forms.flags(enc.prob.automaton.initial, cells, free), enc.lambda0,
+                       0 if budget is None else int(enc.gtn.decl(budget).init[0]))
+
+
 def _getter(idx: list[int]):
     """``values -> tuple(values[i] for i in idx)``, as :func:`operator.itemgetter` (which gives no tuple for one)."""
     if len(idx) == 1:
@@ -503,8 +515,9 @@ def _prove_concrete(enc: TaskMaxSAT, prop: Proposal, rel: dict, deadline: float 
         stats["failed"] = "initial: the initial state breaks an invariant of the encoding"
         return False
     top0 = [enc.lambda0 if c == g.objective else int(g.decl(c).init[0]) for c in cols]
-    if not covered(at.get((aut.initial, tuple(init[o] for o in disc))), top0):
-        stats["failed"] = "initial: the initial state is outside the proposed rows"
+    if not covered(at.get((aut.initial, tuple(init[o] for o in disc))), top0) and \
+            not _initial_bounded(enc, ch, forms, free):
+        stats["failed"] = "initial: the initial state is outside the proposed rows and above the bound"
         return False
     stats["concrete_seconds"] = round(time.process_time() - t1, 3)
     stats["proof_seconds"] = round(time.process_time() - t0, 3)
@@ -786,8 +799,8 @@ def prove(enc: TaskMaxSAT, prop: Proposal, tasks_of, deadline: float | None = No
                 stats["failed"] = f"{name}: sat (the proposal is not an inductive invariant of the task-level system)"
                 return False, stats
         # the initial state: a model of it inside a row of R (from there on the cases above cover every step)
-        inside = False
-        for q, dv, rows in ch.groups:
+        inside = _initial_bounded(enc, ch, forms, free)
+        for q, dv, rows in () if inside else ch.groups:
             if q != aut.initial:
                 continue
             for r in rows:
@@ -801,7 +814,7 @@ def prove(enc: TaskMaxSAT, prop: Proposal, tasks_of, deadline: float | None = No
             if inside:
                 break
         if not inside:
-            stats["failed"] = "initial: the initial state is outside the proposed rows"
+            stats["failed"] = "initial: the initial state is outside the proposed rows and above the bound"
             return False, stats
     finally:
         if timer is not None:

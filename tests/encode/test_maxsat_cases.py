@@ -7,7 +7,7 @@ from __future__ import annotations
 import dataclasses
 
 import pytest
-from hypothesis import HealthCheck, given, settings
+from hypothesis import HealthCheck, assume, given, settings
 from hypothesis import strategies as st
 
 from gravitas_smt import gtn_plan
@@ -15,11 +15,15 @@ from gravitas_smt.encode import maxsat_cases, maxsat_cert
 from gravitas_smt.encode.query import compile_query
 from gravitas_smt.encode.task_level import task_problem
 from gravitas_smt.encode.task_maxsat import TaskMaxSAT, _Ok
+from gravitas_smt.errors import GravitasError
+from gravitas_smt.gtn import optimum
 from gravitas_smt.gtn.pipeline import gtn_model_and_names
 from gravitas_smt.gtn_plan import plan_gtn
 from gravitas_smt.result import Status
+from tests._twins import slow_twin
 from tests.gtn.pipeline_oracle import family
 from tests.gtn.pipeline_oracle import optimum as oracle
+from tests.gtn.test_roundtrip import gtns
 
 
 def _proposal(n: int, seed: int):
@@ -201,3 +205,40 @@ def test_an_unproven_case_by_case_certificate_leaves_the_plan_to_the_linear_sear
     assert r.stats.search != maxsat_cert.SEARCH and "the SAT certificate case by case: rows: sat (a test)" in \
         r.stats.search
     assert r.stats.extra["incumbent"] == "optimal"  # the linear search's unsat call proved the search's plan
+
+
+def _random_proposal(g):
+    """The proposal for a random GTN with a complete bound where the maxsat encoding applies, or a skipped example."""
+    try:
+        prob = task_problem(g)
+        enc = TaskMaxSAT(prob, unroll=False)
+        model, names = gtn_model_and_names(g)
+        prop = maxsat_cert.propose(compile_query(model, model.assertions[0]))
+    except GravitasError:
+        assume(False)
+    assume(not isinstance(prop, str))
+    return enc, names, prop
+
+
+def _check_random(g) -> None:
+    enc, names, prop = _random_proposal(g)
+    want = optimum(g)
+    ok, stats = maxsat_cases.prove(enc, prop, names.tasks_of)
+    rows_ok, rows_stats = maxsat_cases.prove(enc, prop, names.tasks_of, concrete=False)
+    assert ok == rows_ok, (stats.get("failed"), rows_stats.get("failed"))  # the same verdict either way
+    if ok:
+        assert want is not None and prop.opt == want.value
+    prop.opt -= 1  # below the optimum: never proven
+    low, low_stats = maxsat_cases.prove(enc, prop, names.tasks_of)
+    assert not low and low_stats["failed"]
+
+
+@settings(max_examples=5, deadline=None, suppress_health_check=[HealthCheck.too_slow, HealthCheck.filter_too_much])
+@given(gtns())
+def test_the_concrete_check_agrees_with_the_row_queries_on_random_gtns_quick(g):
+    _check_random(g)
+
+
+test_the_concrete_check_agrees_with_the_row_queries_on_random_gtns = slow_twin(
+    test_the_concrete_check_agrees_with_the_row_queries_on_random_gtns_quick, max_examples=60,
+    name="test_the_concrete_check_agrees_with_the_row_queries_on_random_gtns")
