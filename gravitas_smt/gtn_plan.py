@@ -7,8 +7,9 @@ GTN's CSP# model, :mod:`gravitas_smt.encode.certificate`, then, when Z3 does not
 task-level Z3 encoding, :mod:`gravitas_smt.encode.task_smt`, ``optimal`` only under the proven
 plan-length bound),
 ``maxsat`` (where Λ is a sum of per-execution terms: the certificate's best-first search proposes a plan
-and an invariant, PySAT proves every step of the invariant's reached part over one task step of the
-task-level encoding and exact arithmetic the bound's step, :mod:`gravitas_smt.encode.maxsat_cases`; where
+and an invariant; PySAT proves over one task step of the task-level encoding that each task outcome bounds
+the encoding's step, and exact arithmetic checks the reached part's steps from the outcomes' successors and the
+bound's step, :mod:`gravitas_smt.encode.maxsat_cases`; where
 that does not hold, the same encoding as weighted MaxSAT, a linear search from the proposed plan by
 default, RC2 on request: :mod:`gravitas_smt.encode.task_maxsat`) and ``heuristic`` (an un-trusted greedy
 planner, always ``feasible``). An engine's answer is a sequence of task names; :func:`plan_gtn` replays
