@@ -7,8 +7,9 @@ GTN's CSP# model, :mod:`gravitas_smt.encode.certificate`, then, when Z3 does not
 task-level Z3 encoding, :mod:`gravitas_smt.encode.task_smt`, ``optimal`` only under the proven
 plan-length bound),
 ``maxsat`` (where Λ is a sum of per-execution terms: the certificate's best-first search proposes a plan
-and an invariant, PySAT proves every step of the invariant's reached part over one task step of the
-task-level encoding and exact arithmetic the bound's step, :mod:`gravitas_smt.encode.maxsat_cases`; where
+and an invariant; PySAT proves over one task step of the task-level encoding that each task outcome bounds
+the encoding's step, and exact arithmetic checks the reached part's steps from the outcomes' successors and the
+bound's step, :mod:`gravitas_smt.encode.maxsat_cases`; where
 that does not hold, the same encoding as weighted MaxSAT, a linear search from the proposed plan by
 default, RC2 on request: :mod:`gravitas_smt.encode.task_maxsat`) and ``heuristic`` (an un-trusted greedy
 planner, always ``feasible``). An engine's answer is a sequence of task names; :func:`plan_gtn` replays
@@ -412,7 +413,7 @@ MAXSAT_SEARCH_SHARE = 0.5
 def maxsat_engine(gtn: GTN, *, timeout: float | None = None, horizon: int | None = None,
                   pruning: Callable | None = None, encoding: dict | None = None,
                   search: bool = MAXSAT_SEARCH, cases: bool = MAXSAT_CASES,
-                  certificate: bool = False) -> GtnPlanResult:
+                  certificate: bool = False, concrete: bool | None = None) -> GtnPlanResult:
     """The certificate's search proven by PySAT, else the task-level encoding as weighted MaxSAT; ``optimal`` only
     when proven.
 
@@ -424,7 +425,9 @@ def maxsat_engine(gtn: GTN, *, timeout: float | None = None, horizon: int | None
     bound's own step is checked per leaf by exact arithmetic; when it holds, that is the answer (``stats.search``
     says so, the ``proof:`` line says what proved what). Otherwise the plan is the linear search's incumbent: the
     search starts at "Λ > the incumbent's", so where the incumbent is optimal the one unsat call over the horizon
-    is the proof. ``certificate``: before that, the SAT certificate as one query per obligation
+    is the proof. ``concrete`` (None: :data:`~.encode.maxsat_cases.CONCRETE`): the certificate's rows checked
+    concretely from the task outcomes' successors (each outcome's SAT lemma), False: one SAT query per row.
+    ``certificate``: before that, the SAT certificate as one query per obligation
     (:func:`gravitas_smt.encode.maxsat_cert.prove`, slower). ``pruning``: a front end's provider (the module
     docstring); ``encoding``: options of :class:`~.encode.task_maxsat.TaskMaxSAT` (the benchmark's variants).
     """
@@ -454,7 +457,8 @@ def maxsat_engine(gtn: GTN, *, timeout: float | None = None, horizon: int | None
             provers = ([("cases", maxsat_cases)] if cases and search else []) + ([("certificate", maxsat_cert)]
                                                                          if certificate else [])
             for key, prover in provers:
-                ok, cst = prover.prove(enc, prop, names.tasks_of, deadline)
+                kw = {"concrete": concrete} if key == "cases" and concrete is not None else {}
+                ok, cst = prover.prove(enc, prop, names.tasks_of, deadline, **kw)
                 extra[key] = cst
                 if ok:
                     proof = prover.proof_reason({**prop.stats, **cst})

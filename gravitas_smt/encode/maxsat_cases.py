@@ -1,4 +1,5 @@
-"""The SAT certificate of :mod:`.maxsat_cert` checked case by case: R's steps by PySAT, the bound by arithmetic.
+"""The SAT certificate of :mod:`.maxsat_cert` checked case by case: R's steps concretely or by PySAT, the bound by
+arithmetic.
 
 The proposal is :func:`.maxsat_cert.propose`'s (the certificate's best-first search: ``opt``, the run to it, the
 states ``R`` it expanded above ``opt``). The invariant is :mod:`.maxsat_cert`'s without its window on Λ, over the
@@ -13,38 +14,56 @@ multipliers, each coefficient the largest over the configuration's locations). T
 none needs the arithmetic CDCL does by enumeration (the bound's step took 20 of the 28 s at 4 segments as one
 query, ``docs/decisions/2026-12-17-maxsat-certificate.md``):
 
-- **by PySAT** over :meth:`.task_maxsat.TaskMaxSAT.one_step` (the clauses of every step of the unrolling, from a
-  free state), each ``unsat`` under assumptions on one incremental solver (renewed every :data:`REFRESH`
-  queries): ``Base ∧ T ∧ ¬Base'`` (``base``);
-  ``Base ∧`` a fault leaf fires (``faults``); per row of R, "a state the row dominates takes a leaf, other than
-  those the arithmetic bounds, to a state in none of the rows of the groups the row's leaves lead to" (``rows``:
-  the row's cube and upper bounds, the bounded leaves' negations and one selector per target group as
-  assumptions); per group whose rows need no such query, "no leaf but the enabled ones fires" (``leaves``); per
-  row that allows ``Λ > opt``, none of its states is a goal state with ``Λ > opt`` (``goal``); and a model of the
-  initial state in a row (``initial``).
-- **by exact arithmetic** (``bound``): for every automaton edge ``q → q'`` and leaf of its task, each form's value
-  after the leaf is at most its value before, from every state the leaf fires in (the leaf's Λ change and
-  resource outcome are constants, a flag it does not write keeps its value, a cell it does not fix takes its
-  worst value): so ``P(s) ⇒ P(s')``; every weight and ``const_q`` is non-negative, so ``P`` at a goal gives
-  ``Λ <= opt``. And per row and enabled leaf, the leaves a ``rows`` query need not follow: those whose successor
-  from the row's top satisfies ``P`` (``P`` grows with Λ and the budget, and a leaf moves them by constants, so
-  the successor of every state the row dominates does too), and those whose requirement exceeds the row's top.
-  A case the arithmetic cannot show goes to SAT or fails the certificate (the caller's linear search goes on),
-  never a weaker claim.
+- **the bound, by exact arithmetic** (``bound``, both ways): for every automaton edge ``q → q'`` and leaf of its
+  task, each form's value after the leaf is at most its value before, from every state the leaf fires in (the
+  leaf's Λ change and resource outcome are constants, a flag it does not write keeps its value, a cell it does not
+  fix takes its worst value): so ``P(s) ⇒ P(s')``; every weight and ``const_q`` is non-negative, so ``P`` at a
+  goal gives ``Λ <= opt``.
+- **R's steps concretely** (:data:`CONCRETE`, the default where the rows are upper bounds on Λ and the counted
+  resources and R's cells are discrete cells of the encoding): PySAT proves over
+  :meth:`.task_maxsat.TaskMaxSAT.one_step` (the clauses of every step of the unrolling, from a free state), each
+  ``unsat`` under assumptions, ``Base ∧ T ∧ ¬Base'`` (``base``), ``Base ∧`` a fault leaf fires (``faults``), that
+  every step is some automaton edge with one of its task's outcomes (leaves) (``complete``), and per edge and
+  outcome a *lemma* (``lemma``): from a Base state, the step is from the edge's configuration to its target, the
+  outcome's cube and requirements hold before it, each discrete cell after it is the outcome's write or its value
+  before, and each counted resource after it is at most the outcome's successor of its value before (a set
+  value, or ``r - c``: for the last, the two clauses ``y -> d`` and ``d -> (r' >= x -> r >= x + c)`` for every
+  ``x`` are looked up in the CNF, a resolution, so that no query enumerates the values; an untouched resource by
+  its frame clauses and the lemma's "no outcome that jumps it fired"). Λ after it is Λ plus the outcome's change
+  by the encoding's own definition (the soft clauses weigh the outcomes). Then, with no solver, per group and
+  row of R and each outcome enabled at the group's cells (a cell R does not read matches any value) whose
+  requirement the row's top meets, the outcome's successor of the top is under the bound or dominated by a row of
+  its target group; no row's top with Λ above ``opt`` meets a goal leaf; the initial state is in a row and
+  satisfies Base. Every state a row dominates fires only outcomes the top fires (same cells, less of each
+  resource), to a successor the lemma puts below the top's (the outcomes move the resources monotonically), and
+  ``M`` and ``P`` are closed downwards: so its successor is in ``M ∨ P``.
+- **R's steps by PySAT, one query per row** (``concrete=False`` or where the concrete check does not apply): on
+  one incremental solver (renewed every :data:`REFRESH` queries), ``base`` and ``faults`` as above; per row of R,
+  "a state the row dominates takes a leaf, other than those the arithmetic bounds, to a state in none of the rows
+  of the groups the row's leaves lead to" (``rows``: the row's cube and upper bounds, the bounded leaves'
+  negations and one selector per target group as assumptions); per group whose rows need no such query, "no leaf
+  but the enabled ones fires" (``leaves``); per row that allows ``Λ > opt``, none of its states is a goal state
+  with ``Λ > opt`` (``goal``); and a model of the initial state in a row (``initial``). The leaves a ``rows``
+  query need not follow are found by arithmetic: those whose successor from the row's top satisfies ``P`` (``P``
+  grows with Λ and the budget, and a leaf moves them by constants, so the successor of every state the row
+  dominates does too), and those whose requirement exceeds the row's top.
 
+A case that does not hold fails the certificate (the caller's linear search goes on), never a weaker claim.
 Soundness as :mod:`.maxsat_cert`'s: the encoding's states are lower bounds of the exact ones (order encodings; Λ
 clamped at the window's floor), so each SAT check covers the exact successor. Then every reachable state
-satisfies ``Inv``, no task faults, and no plan ends in the goal with Λ above ``opt``. Why one query per row: with
-the cube and the bounds assumed, unit propagation settles each leaf (a conflict or two per query, no search over
-states), where one query over all of R searched them; MiniSat watches the first two literals of a sorted clause,
-so the selectors and gates are numbered first and a group's clauses are visited only when it is a target.
-Figures: ``docs/decisions/2026-12-17-maxsat-cases.md``.
+satisfies ``Inv``, no task faults, and no plan ends in the goal with Λ above ``opt``. Why one query per row, on
+that path: with the cube and the bounds assumed, unit propagation settles each leaf (a conflict or two per
+query), where one query over all of R searched them; MiniSat watches the first two literals of a sorted clause,
+so the selectors and gates are numbered first and a group's clauses are visited only when it is a target. The
+concrete check replaced those queries (a few hundred lemmas instead of 5-15k queries at 10-12 segments).
+Figures: ``docs/decisions/2026-12-17-maxsat-cases.md``, ``docs/decisions/2026-12-17-maxsat-pipeline-10.md``.
 """
 
 from __future__ import annotations
 
 import threading
 import time
+from operator import itemgetter
 
 from .maxsat_cert import Proposal, _Checks, _Skip, increasing, location_configs
 from .task_maxsat import TaskMaxSAT, _neg, _Ok
@@ -56,11 +75,23 @@ SOLVER = "m22"
 #: MiniSat keeps them all (at 12 segments, 22k of them slowed each query; every 3,000: about 20 % off the SAT
 #: time, docs/decisions/2026-12-17-maxsat-cases.md)
 REFRESH = 3000
+#: R's steps, goal and initial state checked concretely: per group and row, each task outcome enabled at the group's
+#: cells taken from the row's top by its own numbers (its successor then in a row of R or under the bound), and per
+#: automaton edge and outcome one SAT lemma that the encoding's step is that outcome's, bounded by its successor;
+#: False: one SAT query per row (docs/decisions/2026-12-17-maxsat-pipeline-10.md)
+CONCRETE = True
 
 
 def proof_reason(stats: dict) -> str:
     """Why a proven certificate's value is optimal (the stats' ``proof:`` line), naming what proved what."""
     knap = stats.get("knapsack")
+    if stats.get("method") == "concrete":
+        return (f"an inductive invariant over one task step: {stats['states']} states of a best-first search (the "
+                f"certificate's) in {stats['rows']} rows, their steps checked from each task outcome's successor by "
+                "exact arithmetic; that each outcome bounds the encoding's step, the base and the faults proven by "
+                "SAT (PySAT); every other state bounded by the gains bound" + (f" or a knapsack over {knap}" if knap
+                                                                                 else "")
+                + ", whose step is checked per leaf by exact arithmetic")
     return (f"an inductive invariant over one task step: {stats['states']} states of a best-first search (the "
             f"certificate's) in {stats['rows']} rows, whose steps, base, faults and goal are proven by SAT (PySAT); "
             "every other state bounded by the gains bound" + (f" or a knapsack over {knap}" if knap else "")
@@ -175,9 +206,329 @@ class _Forms:
         return any(qq * lam + t + p * budget <= qq * opt for qq, t, p in fl)
 
 
-def prove(enc: TaskMaxSAT, prop: Proposal, tasks_of, deadline: float | None = None) -> tuple[bool, dict]:
+def _initial_bounded(enc: TaskMaxSAT, ch: _Checks, forms: _Forms, free: set) -> bool:
+    """The initial state satisfies Base and the bound ``P`` (exact arithmetic on its values): ``Inv`` holds there
+    without a row of R (R holds the states the search expanded, which need not include a root the bound cuts)."""
+    init = enc.init
+    if not all(any((init[o] == v) == p for o, v, p in clause) for clause in enc.invariants):
+        return False
+    cells = {ch.tmx[o][2]: init[ch.tmx[o][2]] for o in ch.disc} | dict(enc.cells.const)
+    budget = forms.budget
+    return forms.holds(forms.flags(enc.prob.automaton.initial, cells, free), enc.lambda0,
+                       0 if budget is None else int(enc.gtn.decl(budget).init[0]))
+
+
+def _getter(idx: list[int]):
+    """``values -> tuple(values[i] for i in idx)``, as :func:`operator.itemgetter` (which gives no tuple for one)."""
+    if len(idx) == 1:
+        i = idx[0]
+        return lambda v: (v[i],)
+    return itemgetter(*idx) if idx else (lambda v: ())
+
+
+def _merged(ch: _Checks) -> list[tuple[int, tuple, list]]:
+    """R's groups with those of one configuration and discrete values merged, each an antichain of rows."""
+    merged: dict = {}
+    for q, dv, rows in ch.groups:
+        merged.setdefault((q, dv), set()).update(rows)
+    groups = []
+    for (q, dv), rows in merged.items():
+        rows = [r for r in rows if not any(x != r and all(a >= b for a, b in zip(x, r, strict=True)) for x in rows)]
+        groups.append((q, dv, rows))
+    return groups
+
+
+def _solve_all(queries, deadline: float | None, stats: dict) -> bool:
+    """Each ``(name, solver, assumptions, the answer that proves)`` of ``queries`` (an iterable, so that a query is
+    built only once those before it proved) answered; False (``stats["failed"]`` says why) at the first that does
+    not prove or at the time limit."""
+    current: list = [None]
+    timer = None
+    counts = stats.setdefault("queries", {})
+    try:
+        if deadline is not None:
+            left = deadline - time.monotonic()
+            if left <= 0:
+                stats["failed"] = "the time limit"
+                return False
+            timer = threading.Timer(left, lambda: current[0] is not None and current[0].interrupt())
+            timer.start()
+        for name, solver, assume, proves in queries:
+            current[0] = solver
+            r = solver.solve_limited(assumptions=assume, expect_interrupt=True)
+            counts[name] = counts.get(name, 0) + 1
+            if r is None:
+                stats["failed"] = f"{name}: the time limit"
+                return False
+            if r != proves:
+                stats["failed"] = f"{name}: sat (the proposal is not an inductive invariant of the task-level system)"
+                return False
+        return True
+    finally:
+        if timer is not None:
+            timer.cancel()
+
+
+def _prove_concrete(enc: TaskMaxSAT, prop: Proposal, rel: dict, deadline: float | None, t0: float,
+                    stats: dict) -> bool | None:
+    """The obligations of the module docstring with R's steps, goal and initial state checked concretely (see
+    :data:`CONCRETE`); None (``stats["concrete"]`` says why) where the rows are not upper bounds on Λ and the
+    counted resources over discrete cells of the encoding, so that the per-row queries of :func:`prove` apply."""
+    from pysat.solvers import Solver
+
+    try:
+        ch = _Checks(enc, prop, rel, margin=False, lam=False, groups=False)
+        why = bound_steps(ch, enc)
+    except _Skip as exc:
+        why = str(exc)
+    if why is not None:
+        stats["failed"] = f"bound: {why}"
+        return False
+    stats["bound_seconds"] = round(time.process_time() - t0, 3)
+    g, aut = enc.gtn, enc.prob.automaton
+    dom, const = enc.cells.domain, enc.cells.const
+    forms = _Forms(ch)
+    budget = forms.budget
+    cols = [ch.tmx[o][0] for o in ch.res]  # a row's columns by name
+    ci = {name: k for k, name in enumerate(cols)}
+    disc = [ch.tmx[o][2] for o in ch.disc]  # encoding cell of each position of a group's values
+    if any(ch.pol[o] != 1 for o in ch.res) or g.objective not in ci or (budget is not None and budget not in ci) \
+            or any(c != g.objective and c not in enc.resources for c in cols):
+        stats["concrete"] = "a row is not a vector of upper bounds on Λ and the counted resources"
+        return None
+    if any(o not in dom and o not in const for o in disc):
+        stats["concrete"] = "a discrete cell of R's groups is not a discrete cell of the encoding"
+        return None
+    pos = {o: n for n, o in enumerate(disc)}
+    free = {ch.tmx[o][2] for o in ch.tmx if o not in ch.pol and o not in ch.disc}  # the unread cells
+    # R's groups per configuration and discrete values (R's locations mapped to configurations), antichains of rows
+    at: dict = {}
+    dget, rget = _getter(ch.disc), _getter(ch.res)
+    configs = {loc: sorted(qs) for loc, qs in rel.items()}
+    for loc, values in prop.inside:
+        dv, row = dget(values), rget(values)
+        for q in configs.get(loc, ()):
+            at.setdefault((q, dv), set()).add(row)
+    for key, rows in at.items():
+        at[key] = list(rows) if len(rows) == 1 else [
+            r for r in rows if not any(x != r and all(a >= b for a, b in zip(x, r, strict=True)) for x in rows)]
+    stats["rows"] = sum(len(rows) for rows in at.values())
+    stats["groups"] = len(at)
+    lam_k, bud_k = ci[g.objective], ci.get(budget)
+    opt = prop.opt
+
+    def matches(cube: dict, dv: tuple) -> bool:
+        return all(o in free or (dv[pos[o]] if o in pos else const.get(o)) == v for o, v in cube.items())
+
+    def covered(rows, succ) -> bool:
+        return rows is not None and any(all(a >= b for a, b in zip(x, succ, strict=True)) for x in rows)
+
+    # per task outcome: what it needs of the rows' columns, what it does to them (as positions), its writes
+    shape = {}
+    for t in enc.tasks:
+        for i, (_, out) in enumerate(enc.leaves[t]):
+            if isinstance(out, _Ok):
+                shape[(t, i)] = ([(ci[r], a) for r, a in out.req if r in ci],
+                                 [(ci[r], kind == "s", v) for r, kind, v in out.res if r in ci],
+                                 [(pos[o], v) for o, v in out.writes if o in pos], out.lam)
+    out_of: dict[int, list] = {}
+    for e in aut.edges:
+        out_of.setdefault(e.src, []).append(e)
+    flagged: dict = {}
+    fpos = sorted({pos[o] for fs in forms.at.values() if fs is not True for f in fs for o, _, _ in f[2] if o in pos})
+    goals = [(cube, [(ci[r], a) for r, a in out if r in ci]) for cube, out in enc.goal_leaves if out is not False]
+    # the outcomes enabled at a group's cells, per task and the values of the cells its outcomes read
+    read = {t: _getter(sorted({pos[o] for cube, _ in enc.leaves[t] for o in cube if o in pos})) for t in enc.tasks}
+    enabled: dict = {t: {} for t in enc.tasks}
+
+    # SAT: the lemmas that the encoding's step is the outcomes' (their successors bound it), base, faults
+    cnf, one = ch.cnf, ch.one
+
+    def fresh() -> int:
+        return cnf.pool.id()
+
+    base, broken1 = fresh(), fresh()  # Base at step 0; some clause of Base fails at step 1
+    bs = []
+    for clause in enc.invariants:
+        cnf.add([-base, *(one._lit(a, 0) for a in clause)])
+        b = fresh()
+        bs.append(b)
+        for a in clause:
+            cnf.add([-b, _neg(one._lit(a, 1))])
+    cnf.add([-broken1, *bs])
+    fault = fresh()
+    cnf.add([-fault, *(y for _, _, y, _ in one.faults)])
+    moved: dict[int, int] = {}  # cell -> "it changes in the step"
+    for o in disc:
+        if o in dom and len(dom[o]) > 1:
+            alts = []
+            for v in dom[o]:
+                a = fresh()
+                alts.append(a)
+                cnf.add([-a, one.cell(o, 0, v)])
+                cnf.add([-a, _neg(one.cell(o, 1, v))])
+            moved[o] = fresh()
+            cnf.add([-moved[o], *alts])
+    # a counted resource's step after an outcome, "r' <= r - c" at every value, by the step's own clauses (a resolution
+    # of two: the outcome's ``y -> d`` and the gate's ``d -> (r' >= x -> r >= x + c)``, each looked up in the CNF),
+    # so that no SAT query enumerates the values; an untouched resource by its frame ``r' >= x -> jump ∨ r >= x``
+    # and the lemma's "no jump" (SAT)
+    have = {frozenset(c) for c in cnf.hard}
+    pool = cnf.pool.obj2id
+    families: dict = {}
+
+    levels = {r: ([one.at_least(r, 0, x) for x in range(one.top[r] + 1)],
+                  [one.at_least(r, 1, x) for x in range(one.top[r] + 1)]) for r in enc.resources}
+
+    def family(r: str, c: int, d) -> bool:
+        """Every ``[¬d, ¬(r' >= x), r >= x + c]`` (``d`` None: ``[¬(r' >= x), r >= x]``) is a clause of the CNF
+        (``r >= x + c`` above the order encoding's top is false and drops out)."""
+        hit = families.get((r, c, d))
+        if hit is None:
+            before, after = levels[r]
+            top = len(before) - 1
+            gate = () if d is None else (-d,)
+            hit = all(frozenset((-after[x], *gate, *((before[x + c],) if x + c <= top else ()))) in have
+                      for x in range(1, top + 1))
+            families[(r, c, d)] = hit
+        return hit
+
+    def jump(r: str):
+        """The step's "some outcome sets or produces r" literal (False: no such outcome)."""
+        v = pool.get(("jump", r, 0))
+        return False if v is None else v
+
+    lemmas = []
+    complete = fresh()  # no (edge, outcome) pair fires
+    counted = [c for c in cols if c != g.objective]
+    for k, e in enumerate(aut.edges):
+        x = one.x[0][k]
+        for i, (cube, out) in enumerate(enc.leaves[e.task]):
+            if not isinstance(out, _Ok):
+                continue
+            y = cnf.var(("y", e.task, 0, i))
+            cnf.add([-complete, -x, -y])
+            wrong = [_neg(one.conf[0][e.src]), _neg(one.conf[1][e.dst])]
+            wrong += [_neg(one.cell(o, 0, v)) for o, v in cube.items() if o in pos]
+            wrong += [_neg(one.at_least(r, 0, a)) for r, a in out.req if r in ci]
+            writes = dict(out.writes)
+            for o in disc:
+                if o in writes:
+                    wrong.append(_neg(one.cell(o, 1, writes[o])))
+                elif o in moved:
+                    wrong.append(moved[o])
+            res = {r: (kind, v) for r, kind, v in out.res}
+            for r in counted:
+                kind, v = res.get(r, ("d", 0))
+                if kind == "s":
+                    wrong.append(one.at_least(r, 1, v + 1))
+                    continue
+                pj = jump(r)
+                if v:
+                    d = pool.get(("spend", r, 0, -v))
+                    ok = d is not None and frozenset((-y, d)) in have and family(r, -v, d)
+                else:
+                    ok = family(r, 0, None if pj is False else -pj)
+                    wrong.append(pj)
+                if not ok:
+                    stats["failed"] = (f"lemma: the encoding's step of {e.task} (outcome {i}) does not bound {r} by "
+                                       "the outcome's own change")
+                    return False
+            z = fresh()
+            cnf.add([-z, *wrong])
+            lemmas.append((x, y, z))
+    if cnf.unsat:
+        stats["failed"] = "the invariant's CNF is unsatisfiable as built"
+        return False
+    stats["variables"], stats["clauses"] = cnf.pool.top, len(cnf.hard)
+    used, nofault = one.used0, ch.no_fault
+    t1 = time.process_time()
+    with Solver(name=SOLVER, bootstrap_with=cnf.hard) as s:
+        ok = _solve_all(
+            [("base", s, [base, used, nofault, broken1], False), ("faults", s, [base, used, fault], False),
+             ("complete", s, [base, used, nofault, complete], False),
+             *(("lemma", s, [base, used, nofault, x, y, z], False) for x, y, z in lemmas)], deadline, stats)
+        stats["conflicts"] = s.accum_stats().get("conflicts", 0)
+    stats["sat_seconds"] = round(time.process_time() - t1, 3)
+    if not ok:
+        return False
+    # R's steps, the goal and the initial state, concretely
+    t1 = time.process_time()
+    goal_read = _getter(sorted({pos[o] for cube, _ in goals for o in cube if o in pos}))
+    fget = _getter(fpos)
+    reached: dict = {}
+    checked = bounded = 0
+    edges_of = {q: [(e.task, e.dst, read[e.task], enabled[e.task]) for e in es] for q, es in out_of.items()}
+    for (q, dv), rows in at.items():
+        gkey = goal_read(dv)
+        reach = reached.get(gkey)
+        if reach is None:
+            reach = reached[gkey] = [gl for cube, gl in goals if matches(cube, dv)]
+        for r in rows:
+            if r[lam_k] > opt and any(all(r[k] >= a for k, a in gl) for gl in reach):
+                stats["failed"] = (f"goal: a state of R's rows at configuration {q} meets the goal with Λ "
+                                   f"{r[lam_k]} > {opt}")
+                return False
+        for task, dst, rd, cache in edges_of.get(q, ()):
+            key = rd(dv)
+            leaves = cache.get(key)
+            if leaves is None:
+                leaves = cache[key] = [shape[(task, i)] for i, (cube, out) in enumerate(enc.leaves[task])
+                                       if isinstance(out, _Ok) and matches(cube, dv)]
+            for req, outs, writes, dl in leaves:
+                fl = nt = None
+                for r in rows:
+                    if req and any(r[k] < a for k, a in req):
+                        continue  # needs more than the row's top: no state the row dominates takes it
+                    if nt is None:
+                        if writes:
+                            nxt = list(dv)
+                            for p, v in writes:
+                                nxt[p] = v
+                            nt = tuple(nxt)
+                        else:
+                            nt = dv
+                        fkey = (dst, fget(nt))
+                        fl = flagged.get(fkey)
+                        if fl is None:
+                            fl = flagged[fkey] = forms.flags(dst, dict(zip(disc, nt, strict=True)) | const, free)
+                    if fl is True:
+                        break  # no goal reachable after the step: the bound holds there
+                    checked += 1
+                    succ = list(r)
+                    lam = succ[lam_k] = succ[lam_k] + dl
+                    for k, absolute, v in outs:
+                        succ[k] = v if absolute else succ[k] + v
+                    b = 0 if bud_k is None else succ[bud_k]
+                    if fl and any(qq * lam + t + p * b <= qq * opt for qq, t, p in fl):
+                        bounded += 1
+                        continue
+                    target = at.get((dst, nt))
+                    if target is None or not any(all(a >= c for a, c in zip(x, succ, strict=True)) for x in target):
+                        stats["failed"] = (f"rows: {task} takes the top of a row at configuration {q} out of R's "
+                                           "rows and above the bound")
+                        return False
+    stats["checked"], stats["bounded"] = checked, bounded
+    # the initial state: Base and in a row of R
+    init = enc.init
+    if not all(any((init[o] == v) == p for o, v, p in clause) for clause in enc.invariants):
+        stats["failed"] = "initial: the initial state breaks an invariant of the encoding"
+        return False
+    top0 = [enc.lambda0 if c == g.objective else int(g.decl(c).init[0]) for c in cols]
+    if not covered(at.get((aut.initial, tuple(init[o] for o in disc))), top0) and \
+            not _initial_bounded(enc, ch, forms, free):
+        stats["failed"] = "initial: the initial state is outside the proposed rows and above the bound"
+        return False
+    stats["concrete_seconds"] = round(time.process_time() - t1, 3)
+    stats["proof_seconds"] = round(time.process_time() - t0, 3)
+    return True
+
+
+def prove(enc: TaskMaxSAT, prop: Proposal, tasks_of, deadline: float | None = None,
+          concrete: bool = CONCRETE) -> tuple[bool, dict]:
     """The obligations of the module docstring for ``prop`` over ``enc``: ``(proven, stats)``; ``stats["failed"]``
-    says which did not hold (or why none was tried)."""
+    says which did not hold (or why none was tried). ``concrete``: R's steps checked concretely from the task
+    outcomes' successors where the rows allow it (:data:`CONCRETE`), else one SAT query per row."""
     from pysat.solvers import Solver
 
     t0 = time.process_time()
@@ -187,6 +538,11 @@ def prove(enc: TaskMaxSAT, prop: Proposal, tasks_of, deadline: float | None = No
         stats["failed"] = why
         return False, stats
     rel = location_configs(prop.system, enc.prob.automaton, tasks_of)
+    if concrete:
+        done = _prove_concrete(enc, prop, rel, deadline, t0, stats)
+        if done is not None:
+            stats["method"] = "concrete"
+            return done, stats
     try:
         ch = _Checks(enc, prop, rel, margin=False)
         why = bound_steps(ch, enc)
@@ -204,13 +560,7 @@ def prove(enc: TaskMaxSAT, prop: Proposal, tasks_of, deadline: float | None = No
     def fresh() -> int:
         return cnf.pool.id()  # a new variable, no object
 
-    merged: dict = {}
-    for q, dv, rows in ch.groups:
-        merged.setdefault((q, dv), set()).update(rows)
-    groups = []
-    for (q, dv), rows in merged.items():
-        rows = [r for r in rows if not any(x != r and all(a >= b for a, b in zip(x, r, strict=True)) for x in rows)]
-        groups.append((q, dv, rows))
+    groups = _merged(ch)
     stats["rows"] = sum(len(rows) for _, _, rows in groups)
     stats["groups"] = len(groups)
     # "not in group h's rows at step 1" behind a selector per group, assumed for the groups a row's leaves lead to;
@@ -449,8 +799,8 @@ def prove(enc: TaskMaxSAT, prop: Proposal, tasks_of, deadline: float | None = No
                 stats["failed"] = f"{name}: sat (the proposal is not an inductive invariant of the task-level system)"
                 return False, stats
         # the initial state: a model of it inside a row of R (from there on the cases above cover every step)
-        inside = False
-        for q, dv, rows in ch.groups:
+        inside = _initial_bounded(enc, ch, forms, free)
+        for q, dv, rows in () if inside else ch.groups:
             if q != aut.initial:
                 continue
             for r in rows:
@@ -464,7 +814,7 @@ def prove(enc: TaskMaxSAT, prop: Proposal, tasks_of, deadline: float | None = No
             if inside:
                 break
         if not inside:
-            stats["failed"] = "initial: the initial state is outside the proposed rows"
+            stats["failed"] = "initial: the initial state is outside the proposed rows and above the bound"
             return False, stats
     finally:
         if timer is not None:
