@@ -26,6 +26,9 @@ if TYPE_CHECKING:
     from .labels import LabelSearch
 
 
+_NONE = [-float("inf")]  # no bar: every move is valued
+
+
 class Moves:
     """The plans of one label search as option sequences, and the plans one move away."""
 
@@ -65,6 +68,12 @@ class Moves:
     def changed(self, seq: list[int]):
         """Every plan one insertion, removal or replacement (another area or pattern) away from the plan
         ``seq``, with its :meth:`score` from the legs around the change alone."""
+        for v, op, i, n in self._changed(seq):
+            yield _applied(seq, op, i, n), v
+
+    def _changed(self, seq: list[int], bar: list[float] = _NONE):
+        """:meth:`changed` as ``(value, op, i, n)`` (:func:`_applied` builds the plan): no list a move; those
+        whose Λ is surely below ``bar[0]`` (read as they are valued: the caller may raise it) left out."""
         s, leg, exit_of, area_of = self.s, self.leg, self.exit_of, self.area_of
         energy, critical = s.energy, s.critical
         k = len(seq)
@@ -76,12 +85,13 @@ class Moves:
         inside = 0
         for n in seq:
             inside |= area_of[n]
+        ending, most = s.ending, s.end_gain  # no ending adds more than ``most``
 
         def value(de: int, dl: int, end_at: int):
             e = e0 + de
-            if e > energy:
+            if e > energy or l0 + dl + most < bar[0]:
                 return None
-            end = s.ending(end_at, e)
+            end = ending(end_at, e)
             return None if end is None else (l0 + dl + end[0], e, end[1])
 
         def put(i: int, n: int, drop: int):
@@ -107,7 +117,7 @@ class Moves:
                 for i in range(k + 1):
                     v = put(i, n, 0)
                     if v is not None:
-                        yield seq[:i] + [n] + seq[i:], v
+                        yield v, _INSERT, i, n
         for i in range(k):
             here = area_of[seq[i]]
             if not here & critical:
@@ -118,7 +128,7 @@ class Moves:
                 else:
                     v = value(-legs[i][0], -legs[i][1], pts[i])
                 if v is not None:
-                    yield seq[:i] + seq[i + 1:], v
+                    yield v, _REMOVE, i, -1
             for b, ns in self.by_area.items():
                 if b != here and (inside & b or here & critical):
                     continue
@@ -126,7 +136,7 @@ class Moves:
                     if n != seq[i]:
                         v = put(i, n, 1)
                         if v is not None:
-                            yield seq[:i] + [n] + seq[i + 1:], v
+                            yield v, _REPLACE, i, n
 
     def rearranged(self, seq: list[int]):
         """Every sequence of the same areas one relocation or one reversed segment (2-opt) away."""
@@ -141,6 +151,77 @@ class Moves:
                 rev = [self.flip.get(n) for n in reversed(seq[i:j])]
                 if None not in rev:
                     yield seq[:i] + rev + seq[j:]
+
+    def _rearranged(self, seq: list[int], bar: list[float] = _NONE):
+        """:meth:`rearranged`, in its order, as ``(score, op, i, j)`` (:func:`_applied` builds the plan), each
+        :meth:`score` from prefix sums of the plan's legs and of its reversed legs: O(1) a sequence; ``None`` for
+        those whose Λ is surely below ``bar[0]`` (as :meth:`_changed`)."""
+        s, leg, exit_of, flip = self.s, self.leg, self.exit_of, self.flip
+        k = len(seq)
+        done = 0
+        for n in seq:
+            done |= self.area_of[n]
+        if done & s.critical != s.critical:
+            return  # the same areas: no rearrangement is a plan
+        energy, ending, most = s.energy, s.ending, s.end_gain
+        pts = [START] + [exit_of[n] for n in seq]
+        legs = [leg[pts[t]].get(seq[t]) for t in range(k)]
+        if None in legs:
+            return  # not a plan's sequence (the search starts from plans)
+        pe, pl = [0], [0]  # prefix sums of the legs into seq[0..t-1]
+        for de, dl in legs:
+            pe.append(pe[-1] + de)
+            pl.append(pl[-1] + dl)
+        fl = [flip.get(n) for n in seq]
+        # the reversed legs: from the reversed pattern of seq[t + 1] into that of seq[t] (None: no such leg)
+        re, rl, rbad = [0], [0], [0]
+        for t in range(k - 1):
+            m = None if fl[t] is None or fl[t + 1] is None else leg[exit_of[fl[t + 1]]].get(fl[t])
+            re.append(re[-1] + (m[0] if m else 0))
+            rl.append(rl[-1] + (m[1] if m else 0))
+            rbad.append(rbad[-1] + (m is None))
+        nflip = [0]
+        for f in fl:
+            nflip.append(nflip[-1] + (f is None))
+
+        def chain(pieces):
+            """The score of the pieces ``(a, b, reversed)`` of ``seq`` in turn, or ``None``."""
+            p, de, dl = START, 0, 0
+            for a, b, back in pieces:
+                if a >= b:
+                    continue
+                first = fl[b - 1] if back else seq[a]
+                m = leg[p].get(first)
+                if m is None:
+                    return None
+                if back:  # internal legs seq[b-1] -> ... -> seq[a], reversed patterns
+                    de, dl = de + m[0] + re[b - 1] - re[a], dl + m[1] + rl[b - 1] - rl[a]
+                    p = exit_of[fl[a]]
+                else:
+                    de, dl = de + m[0] + pe[b] - pe[a + 1], dl + m[1] + pl[b] - pl[a + 1]
+                    p = exit_of[seq[b - 1]]
+                if de > energy:
+                    return None
+            if dl + most < bar[0]:
+                return None
+            end = ending(p, de)
+            return None if end is None else (dl + end[0], de, end[1])
+
+        for i in range(k):
+            for j in range(k):
+                if j < i:  # seq[i] before seq[j]
+                    v = chain(((0, j, False), (i, i + 1, False), (j, i, False), (i + 1, k, False)))
+                elif j > i:  # seq[i] after seq[j] (rest[:j] is seq[:i] + seq[i + 1:j + 1])
+                    v = chain(((0, i, False), (i + 1, j + 1, False), (i, i + 1, False), (j + 1, k, False)))
+                else:
+                    continue
+                yield v, _RELOCATE, i, j
+        for i in range(k - 1):
+            for j in range(i + 2, k + 1):
+                if nflip[j] - nflip[i]:
+                    continue
+                v = None if rbad[j - 1] - rbad[i] else chain(((0, i, False), (i, j, True), (j, k, False)))
+                yield v, _REVERSE, i, j
 
     def critical_first(self) -> list[int] | None:
         """The critical areas, each put where it adds the least energy (``None``: one fits nowhere)."""
@@ -167,6 +248,24 @@ class Moves:
         return seq
 
 
+_INSERT, _REMOVE, _REPLACE, _RELOCATE, _REVERSE = range(5)
+
+
+def _applied(seq: list[int], op: int, i: int, n: int, flip: dict | None = None) -> list[int]:
+    """The plan ``op`` makes of ``seq``: option ``n`` put at ``i``, ``seq[i]`` removed or replaced by ``n``,
+    ``seq[i]`` moved to ``n`` in the rest, ``seq[i:n]`` reversed (by the patterns ``flip``)."""
+    if op == _INSERT:
+        return seq[:i] + [n] + seq[i:]
+    if op == _REMOVE:
+        return seq[:i] + seq[i + 1:]
+    if op == _REPLACE:
+        return seq[:i] + [n] + seq[i + 1:]
+    if op == _RELOCATE:
+        rest = seq[:i] + seq[i + 1:]
+        return rest[:n] + [seq[i]] + rest[n:]
+    return seq[:i] + [flip[m] for m in reversed(seq[i:n])] + seq[n:]
+
+
 def _better(v, cur) -> bool:
     """More Λ, or the same Λ for less energy (room for the next insertion)."""
     return v is not None and (cur is None or v[0] > cur[0] or (v[0] == cur[0] and v[1] < cur[1]))
@@ -181,19 +280,19 @@ def local_search(s: LabelSearch, start: tuple[int, ...] | None = None,
     if seq is None:
         return None
     cur = mv.score(seq)
+    bar = [_NONE[0] if cur is None else cur[0]]  # no move below the best Λ so far is better
     for _ in range(max_passes):
         step = None
-        for t, v in mv.changed(seq):  # the moves valued in O(1) first ...
+        for v, op, i, n in mv._changed(seq, bar):  # the moves valued in O(1) first ...
             if _better(v, cur):
-                step, cur = t, v
+                step, cur, bar[0] = (op, i, n), v, v[0]
         if step is None:  # ... the others only where none of those helps
-            for t in mv.rearranged(seq):
-                v = mv.score(t)
+            for v, op, i, j in mv._rearranged(seq, bar):
                 if _better(v, cur):
-                    step, cur = t, v
+                    step, cur, bar[0] = (op, i, j), v, v[0]
         if step is None:
             break
-        seq = step
+        seq = _applied(seq, *step, mv.flip)
     if cur is None:
         return None
     return tuple(seq), cur[2], cur[0]

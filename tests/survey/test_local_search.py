@@ -74,3 +74,38 @@ def test_its_plan_is_a_plan_and_never_above_the_optimum():
         assert ev.ok and ev.lambda_ == lam <= best, (m.name, level)
         found += lam == best
     assert found >= 20  # it is meant to be good, too
+
+
+def _rearranged_mismatches(mv: Moves, seq: list[int]) -> list:
+    """The rearrangements whose value from the prefix sums differs from the whole sequence's score."""
+    return [(t, v, mv.score(t)) for t, (v, *_) in zip(mv.rearranged(seq), mv._rearranged(seq), strict=True)
+            if v != mv.score(t)]
+
+
+def test_rearranged_values_equal_the_whole_score():
+    plans = 0
+    for _, _, s in searches(range(700, 730), 6):
+        mv = Moves(s)
+        for seq in _plans(mv):
+            assert not _rearranged_mismatches(mv, seq)
+            plans += sum(v is not None for v, *_ in mv._rearranged(seq))
+    assert plans >= 200
+
+
+class _ForgetsTheReversedLegs(Moves):
+    """A wrong valuation: a reversed segment valued with its legs in the old direction."""
+
+    def _rearranged(self, seq, bar=None):
+        for (v, op, i, j), t in zip(super()._rearranged(seq), self.rearranged(seq), strict=True):
+            if op == 4 and v is not None and j - i > 2:
+                w = self.score(seq)
+                v = None if w is None else (w[0], w[1], w[2])
+            yield v, op, i, j
+
+
+def test_a_wrong_rearranged_value_is_caught():
+    caught = 0
+    for _, _, s in searches(range(700, 730), 6):
+        mv = _ForgetsTheReversedLegs(s)
+        caught += any(_rearranged_mismatches(mv, seq) for seq in _plans(mv))
+    assert caught
