@@ -31,12 +31,16 @@ median and worst per-instance ratio to the survey's own encoding of that kind.
     python experiments/bench_engines.py --levels 2 --sizes 5,8     # five seeds each
     python experiments/bench_engines.py --levels 2 --sizes 5 --engines smt,maxsat,gtn-smt
     python experiments/bench_engines.py --levels 1,2 --sizes 8,12 --engines cpsat,labels,maxsat
+    git archive COMMIT | tar -x -C /tmp/before    # an older commit's engine beside this one's, in one run:
+    python experiments/bench_engines.py --levels 1 --sizes 16 --engines cpsat,labels,labels@base --base /tmp/before
 """
 
 from __future__ import annotations
 
 import argparse
+import contextlib
 import json
+import os
 import statistics
 import sys
 import tempfile
@@ -49,11 +53,15 @@ from gravitas_smt.mission.generate import generate_mission
 PROVEN = ("optimal", "infeasible")
 
 
-def _cell(paths: dict[int, Path], level: int, engine: str, runs: int, limit: float) -> dict[int, dict]:
-    """Per seed: median CPU over ``runs`` runs, peak RSS, status and Λ."""
+def _cell(paths: dict[int, Path], level: int, engine: str, runs: int, limit: float,
+          base: Path | None = None) -> dict[int, dict]:
+    """Per seed: median CPU over ``runs`` runs, peak RSS, status and Λ. ``ENGINE@base`` is ``ENGINE`` run from the
+    source tree ``base`` (another commit's code beside this one's in the same run)."""
     out = {}
+    name, _, tree = engine.partition("@")
     for seed, path in paths.items():
-        ms = [measure_plan(str(path), level, engine, limit) for _ in range(runs)]
+        with _source(base if tree == "base" else None):
+            ms = [measure_plan(str(path), level, name, limit) for _ in range(runs)]
         status = "killed" if any(m.timed_out for m in ms) else ms[-1].status
         solver = [m.solver_seconds for m in ms if m.solver_seconds is not None]
         out[seed] = {
@@ -66,6 +74,25 @@ def _cell(paths: dict[int, Path], level: int, engine: str, runs: int, limit: flo
                                                                  if m.engine_seconds is not None]) else None,
         }
     return out
+
+
+@contextlib.contextmanager
+def _source(tree: Path | None):
+    """The measurement processes started inside import ``gravitas_smt`` from ``tree`` (``None``: as they are)."""
+    if tree is None:
+        yield
+        return
+    if not (tree / "gravitas_smt").is_dir():
+        sys.exit(f"bench_engines: --base {tree}: no gravitas_smt package there")
+    before = os.environ.get("PYTHONPATH")
+    os.environ["PYTHONPATH"] = str(tree.resolve())
+    try:
+        yield
+    finally:
+        if before is None:
+            del os.environ["PYTHONPATH"]
+        else:
+            os.environ["PYTHONPATH"] = before
 
 
 def _engine_seconds(cell: dict[int, dict]) -> dict[int, float | None]:
@@ -105,6 +132,8 @@ def main(argv: list[str] | None = None) -> int:
     ap.add_argument("--sizes", default=None, help="comma-separated numbers of areas (default 2..12)")
     ap.add_argument("--seeds", default="1,2,3,4,5", help="one instance per seed and size")
     ap.add_argument("--json", type=Path, default=None, help="also write the rows here")
+    ap.add_argument("--base", type=Path, default=None,
+                    help="a source tree (e.g. `git archive COMMIT | tar -x -C DIR`) for the engines named ENGINE@base")
     args = ap.parse_args(argv)
     seeds = [int(s) for s in args.seeds.split(",")]
     if args.quick:
@@ -132,7 +161,7 @@ def main(argv: list[str] | None = None) -> int:
                     if engine in given_up:
                         print(f"{n:>5} {engine:>15} {'skipped':>7}")
                         continue
-                    cell = cells[engine] = _cell(paths, level, engine, args.runs, args.limit)
+                    cell = cells[engine] = _cell(paths, level, engine, args.runs, args.limit, args.base)
                     cpu = [c["cpu_seconds"] for c in cell.values()]
                     proven = sum(c["status"] in PROVEN for c in cell.values())
                     if proven < len(seeds):

@@ -142,18 +142,26 @@ class LPBound:
             for b in np.argsort(near[a, 1:])[:PAIRS] + 1:
                 if near[a, b] < np.inf:
                     pairs.add((min(a, int(b)), max(a, int(b))))
-        for a, b in sorted(pairs):
-            inside = np.zeros(nn, dtype=bool)
-            inside[[a, b]] = True
-            self._cut(inside, a)
-            self._cut(inside, b)
+        if not pairs:
+            return
+        ab = np.array(sorted(pairs))  # [pair, (a, b)]: the rows y_a - in({a, b}) and y_b - in({a, b}) in turn
+        dst, src = self.dst_node[:nm], self.src_node[:nm]
+        into = (dst[None, :] == ab[:, :1]) | (dst[None, :] == ab[:, 1:])
+        from_in = (src[None, :] == ab[:, :1]) | (src[None, :] == ab[:, 1:])
+        enter = (into & ~from_in).astype(float)
+        rows = np.zeros((2 * len(ab), self.nv))
+        rows[0::2, :nm] = (dst[None, :] == ab[:, :1]) - enter
+        rows[1::2, :nm] = (dst[None, :] == ab[:, 1:]) - enter
+        self.cut_rows.extend(rows)
+        self.cuts += len(rows)
 
     def _cut(self, inside: np.ndarray, k: int) -> None:
         """Add ``y_k - in(S) <= 0`` for the node set ``inside`` (a boolean mask over nodes, the start not in it)."""
         nm = self.nmoves
         dst, src = self.dst_node[:nm], self.src_node[:nm]
-        row = (dst == k).astype(float) - (inside[dst] & ~inside[src]).astype(float)
-        self.cut_rows.append(np.r_[row, np.zeros(self.nv - nm)])
+        row = np.zeros(self.nv)
+        row[:nm] = (dst == k).astype(float) - (inside[dst] & ~inside[src]).astype(float)
+        self.cut_rows.append(row)
         self.cuts += 1
 
     def _ub(self):
