@@ -139,7 +139,8 @@ class Moves:
                             yield v, _REPLACE, i, n
 
     def rearranged(self, seq: list[int]):
-        """Every sequence of the same areas one relocation or one reversed segment (2-opt) away."""
+        """Every sequence of the same areas one relocation or one reversed segment (2-opt) away, then (with
+        :data:`EXCHANGE`) every plan with one area out and one from outside in at another place."""
         k = len(seq)
         for i in range(k):
             rest = seq[:i] + seq[i + 1:]
@@ -151,6 +152,20 @@ class Moves:
                 rev = [self.flip.get(n) for n in reversed(seq[i:j])]
                 if None not in rev:
                     yield seq[:i] + rev + seq[j:]
+        if not EXCHANGE:
+            return
+        inside = 0
+        for n in seq:
+            inside |= self.area_of[n]
+        if inside & self.s.critical != self.s.critical:
+            return
+        outside = [n for b, ns in self.by_area.items() if not inside & b for n in ns]
+        for i in range(k):  # one area out, one from outside in at another place
+            if not self.area_of[seq[i]] & self.s.critical:
+                for n in outside:
+                    for j in range(k):
+                        if j != i and self.score(t := _applied(seq, _EXCHANGE, i, (j, n))) is not None:
+                            yield t
 
     def _rearranged(self, seq: list[int], bar: list[float] = _NONE):
         """:meth:`rearranged`, in its order, as ``(score, op, i, j)`` (:func:`_applied` builds the plan), each
@@ -185,9 +200,18 @@ class Moves:
             nflip.append(nflip[-1] + (f is None))
 
         def chain(pieces):
-            """The score of the pieces ``(a, b, reversed)`` of ``seq`` in turn, or ``None``."""
+            """The score of the pieces ``(a, b, reversed)`` of ``seq`` in turn (``(-1, n, False)``: the option
+            ``n`` alone), or ``None``."""
             p, de, dl = START, 0, 0
             for a, b, back in pieces:
+                if a < 0:  # an option from outside the plan
+                    m = leg[p].get(b)
+                    if m is None:
+                        return None
+                    de, dl, p = de + m[0], dl + m[1], exit_of[b]
+                    if de > energy:
+                        return None
+                    continue
                 if a >= b:
                     continue
                 first = fl[b - 1] if back else seq[a]
@@ -222,6 +246,45 @@ class Moves:
                     continue
                 v = None if rbad[j - 1] - rbad[i] else chain(((0, i, False), (i, j, True), (j, k, False)))
                 yield v, _REVERSE, i, j
+        if not EXCHANGE:
+            return
+        outside = [n for b, ns in self.by_area.items() if not done & b for n in ns]
+        for i in range(k):  # seq[i] out, an area from outside in at another place (in place: a replacement)
+            if self.area_of[seq[i]] & s.critical:
+                continue
+            if i + 1 < k:  # the plan without seq[i]: its legs, as an insertion of :meth:`_changed` values them
+                m = leg[pts[i]].get(seq[i + 1])
+                if m is None:
+                    continue
+                e0, l0 = pe[k] - legs[i][0] - legs[i + 1][0] + m[0], pl[k] - legs[i][1] - legs[i + 1][1] + m[1]
+                last = pts[k]
+            else:
+                e0, l0, last = pe[k] - legs[i][0], pl[k] - legs[i][1], pts[i]
+            for n in outside:
+                xn = exit_of[n]
+                for j in range(k):
+                    if j == i:
+                        continue
+                    # the rest's j-th option is seq[t], after pts[t] there too (t - 1 is not i: j == i is not here)
+                    t = j if j < i else j + 1
+                    if t < k:
+                        m1 = leg[pts[t]].get(n)
+                        m2 = None if m1 is None else leg[xn].get(seq[t])
+                        if m2 is None:
+                            continue
+                        lt = legs[t]
+                        de, dl, at = m1[0] + m2[0] - lt[0], m1[1] + m2[1] - lt[1], last
+                    else:  # at the end
+                        m1 = leg[last].get(n)
+                        if m1 is None:
+                            continue
+                        de, dl, at = m1[0], m1[1], xn
+                    e = e0 + de
+                    if e > energy or l0 + dl + most < bar[0]:
+                        continue
+                    end = ending(at, e)
+                    if end is not None:
+                        yield (l0 + dl + end[0], e, end[1]), _EXCHANGE, i, (j, n)
 
     def critical_first(self) -> list[int] | None:
         """The critical areas, each put where it adds the least energy (``None``: one fits nowhere)."""
@@ -248,7 +311,9 @@ class Moves:
         return seq
 
 
-_INSERT, _REMOVE, _REPLACE, _RELOCATE, _REVERSE = range(5)
+_INSERT, _REMOVE, _REPLACE, _RELOCATE, _REVERSE, _EXCHANGE = range(6)
+#: the last neighbourhood: one area of the plan out, one from outside in at another place
+EXCHANGE = True
 
 
 def _applied(seq: list[int], op: int, i: int, n: int, flip: dict | None = None) -> list[int]:
@@ -263,6 +328,9 @@ def _applied(seq: list[int], op: int, i: int, n: int, flip: dict | None = None) 
     if op == _RELOCATE:
         rest = seq[:i] + seq[i + 1:]
         return rest[:n] + [seq[i]] + rest[n:]
+    if op == _EXCHANGE:
+        rest = seq[:i] + seq[i + 1:]
+        return rest[:n[0]] + [n[1]] + rest[n[0]:]
     return seq[:i] + [flip[m] for m in reversed(seq[i:n])] + seq[n:]
 
 

@@ -6,7 +6,7 @@ from oracle import oracle
 
 from gravitas_smt.mission.evaluate import evaluate_plan
 from gravitas_smt.survey.decisions import plan_of
-from gravitas_smt.survey.local_search import Moves, local_search
+from gravitas_smt.survey.local_search import _EXCHANGE, Moves, _applied, local_search
 from survey.test_labels import searches
 
 
@@ -77,9 +77,15 @@ def test_its_plan_is_a_plan_and_never_above_the_optimum():
 
 
 def _rearranged_mismatches(mv: Moves, seq: list[int]) -> list:
-    """The rearrangements whose value from the prefix sums differs from the whole sequence's score."""
-    return [(t, v, mv.score(t)) for t, (v, *_) in zip(mv.rearranged(seq), mv._rearranged(seq), strict=True)
-            if v != mv.score(t)]
+    """The rearrangements (and exchanges) whose value from the prefix sums differs from the whole sequence's
+    score, and any the sequences of :meth:`Moves.rearranged` has that the valued ones do not (or the other way)."""
+    valued = [(_applied(seq, op, i, n, mv.flip), v) for v, op, i, n in mv._rearranged(seq)]
+    wrong = [(t, v, mv.score(t)) for t, v in valued if v != mv.score(t)]
+    listed = [t for t in mv.rearranged(seq)]
+    if listed != [t for (t, v), (_, op, *_) in zip(valued, mv._rearranged(seq), strict=True)
+                  if op != _EXCHANGE or v is not None]:
+        wrong.append(("sequences", listed))
+    return wrong
 
 
 def test_rearranged_values_equal_the_whole_score():
