@@ -32,7 +32,8 @@ median and worst per-instance ratio to the survey's own encoding of that kind.
     python experiments/bench_engines.py --levels 2 --sizes 5 --engines smt,maxsat,gtn-smt
     python experiments/bench_engines.py --levels 1,2 --sizes 8,12 --engines cpsat,labels,maxsat
     git archive COMMIT | tar -x -C /tmp/before    # an older commit's engine beside this one's, in one run:
-    python experiments/bench_engines.py --levels 1 --sizes 16 --engines cpsat,labels,labels@base --base /tmp/before
+    python experiments/bench_engines.py --levels 1 --sizes 16 --engines cpsat,labels,labels@base --base /tmp/before \
+        --runs 3 --interleave                       # the runs of the engines in turn, per seed
 """
 
 from __future__ import annotations
@@ -57,23 +58,41 @@ def _cell(paths: dict[int, Path], level: int, engine: str, runs: int, limit: flo
           base: Path | None = None) -> dict[int, dict]:
     """Per seed: median CPU over ``runs`` runs, peak RSS, status and Λ. ``ENGINE@base`` is ``ENGINE`` run from the
     source tree ``base`` (another commit's code beside this one's in the same run)."""
-    out = {}
+    return {seed: _summary(_runs(path, level, engine, runs, limit, base)) for seed, path in paths.items()}
+
+
+def _runs(path: Path, level: int, engine: str, runs: int, limit: float, base: Path | None) -> list:
+    """``runs`` fresh-process measurements of ``engine`` (``ENGINE@base``: from the tree ``base``) on one mission."""
     name, _, tree = engine.partition("@")
+    with _source(base if tree == "base" else None):
+        return [measure_plan(str(path), level, name, limit) for _ in range(runs)]
+
+
+def _interleaved(paths: dict[int, Path], level: int, engines: list[str], runs: int, limit: float,
+                 base: Path | None) -> dict[str, dict[int, dict]]:
+    """:func:`_cell` of every engine, the runs taken in turn (per seed: run 1 of each engine, run 2 of each, ...),
+    so that a shared machine's load drifts over all engines alike."""
+    got: dict[str, dict[int, list]] = {e: {s: [] for s in paths} for e in engines}
     for seed, path in paths.items():
-        with _source(base if tree == "base" else None):
-            ms = [measure_plan(str(path), level, name, limit) for _ in range(runs)]
-        status = "killed" if any(m.timed_out for m in ms) else ms[-1].status
-        solver = [m.solver_seconds for m in ms if m.solver_seconds is not None]
-        out[seed] = {
-            "status": status,
-            "lambda": ms[-1].value,
-            "cpu_seconds": statistics.median(m.cpu_seconds for m in ms),
-            "peak_rss_mb": max(m.peak_rss_mb for m in ms),
-            "solver_seconds": statistics.median(solver) if solver else None,
-            "engine_seconds": statistics.median(eng) if (eng := [m.engine_seconds for m in ms
-                                                                 if m.engine_seconds is not None]) else None,
-        }
-    return out
+        for _ in range(runs):
+            for engine in engines:
+                got[engine][seed] += _runs(path, level, engine, 1, limit, base)
+    return {e: {s: _summary(ms) for s, ms in by_seed.items()} for e, by_seed in got.items()}
+
+
+def _summary(ms: list) -> dict:
+    """The runs of one engine on one mission: median CPU, peak RSS, status and Λ."""
+    status = "killed" if any(m.timed_out for m in ms) else ms[-1].status
+    solver = [m.solver_seconds for m in ms if m.solver_seconds is not None]
+    return {
+        "status": status,
+        "lambda": ms[-1].value,
+        "cpu_seconds": statistics.median(m.cpu_seconds for m in ms),
+        "peak_rss_mb": max(m.peak_rss_mb for m in ms),
+        "solver_seconds": statistics.median(solver) if solver else None,
+        "engine_seconds": statistics.median(eng) if (eng := [m.engine_seconds for m in ms
+                                                             if m.engine_seconds is not None]) else None,
+    }
 
 
 @contextlib.contextmanager
@@ -132,6 +151,8 @@ def main(argv: list[str] | None = None) -> int:
     ap.add_argument("--sizes", default=None, help="comma-separated numbers of areas (default 2..12)")
     ap.add_argument("--seeds", default="1,2,3,4,5", help="one instance per seed and size")
     ap.add_argument("--json", type=Path, default=None, help="also write the rows here")
+    ap.add_argument("--interleave", action="store_true",
+                    help="take the runs of the engines in turn per seed (a shared machine's load drifts over all alike)")
     ap.add_argument("--base", type=Path, default=None,
                     help="a source tree (e.g. `git archive COMMIT | tar -x -C DIR`) for the engines named ENGINE@base")
     args = ap.parse_args(argv)
@@ -157,11 +178,14 @@ def main(argv: list[str] | None = None) -> int:
             for n in sizes:
                 paths = instance_paths(Path(tmp), n, seeds)
                 cells: dict[str, dict[int, dict]] = {}
+                measured = (_interleaved(paths, level, [e for e in engines if e not in given_up], args.runs,
+                                         args.limit, args.base) if args.interleave else {})
                 for engine in engines:
                     if engine in given_up:
                         print(f"{n:>5} {engine:>15} {'skipped':>7}")
                         continue
-                    cell = cells[engine] = _cell(paths, level, engine, args.runs, args.limit, args.base)
+                    cell = cells[engine] = (measured[engine] if args.interleave
+                                            else _cell(paths, level, engine, args.runs, args.limit, args.base))
                     cpu = [c["cpu_seconds"] for c in cell.values()]
                     proven = sum(c["status"] in PROVEN for c in cell.values())
                     if proven < len(seeds):
