@@ -439,27 +439,21 @@ class LabelSearch:
             for b, n, q, de, dl, dz, col, lpen, lpt in mv[p]:
                 if done & b or de > rem:
                     continue
-                lub = lz - lpt
-                if lub < thr:
+                if lz - lpt < thr:
                     counts[1] += 1
                     continue
                 if use_lpc:
                     if ls is None:
                         ls = lf[0](done) if pls is None else lf[1](pls, last, done)
                         tot, mb = ls[0], ls[1]
-                    lub2 = lz - lpen - (tot - mb[b.bit_length() - 1])
-                    if lub2 < thr:
+                    if lz - lpen - (tot - mb[b.bit_length() - 1]) < thr:
                         counts[1] += 1
                         continue
-                    if lub2 < lub:
-                        lub = lub2
                 z2 = z + dz
                 wub = z2 + col[(rem - de) // wstep]
                 if wub < thr:
                     counts[1] += 1
                     continue
-                if LP_ORDER and lub < wub:  # the child's order and its check after its siblings by the tighter bound
-                    wub = lub
                 d2, u, l2 = done | b, used + de, lam + dl
                 ub = upper(d2, q, u, l2) if use_bound else -NO
                 if wub < ub:
@@ -692,9 +686,6 @@ LP_ROUND = 3
 LP_MARGIN = 1e-3
 #: the LP's child bound (:meth:`.lp_bound.LPBound.left_of`) on top of its path bound
 LP_CHILD = True
-#: the LP's path and child bounds in a child's bound too (its order among its siblings, and its check again once
-#: they are searched), not only as a first test
-LP_ORDER = False
 #: node LPs (:meth:`.lp_bound.LPBound.node`): the LP re-solved, its label's path fixed, for the labels of at most
 #: this many moves in the searches that use the LP
 NODE_DEPTH = 8
