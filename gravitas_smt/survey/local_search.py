@@ -200,18 +200,9 @@ class Moves:
             nflip.append(nflip[-1] + (f is None))
 
         def chain(pieces):
-            """The score of the pieces ``(a, b, reversed)`` of ``seq`` in turn (``(-1, n, False)``: the option
-            ``n`` alone), or ``None``."""
+            """The score of the pieces ``(a, b, reversed)`` of ``seq`` in turn, or ``None``."""
             p, de, dl = START, 0, 0
             for a, b, back in pieces:
-                if a < 0:  # an option from outside the plan
-                    m = leg[p].get(b)
-                    if m is None:
-                        return None
-                    de, dl, p = de + m[0], dl + m[1], exit_of[b]
-                    if de > energy:
-                        return None
-                    continue
                 if a >= b:
                     continue
                 first = fl[b - 1] if back else seq[a]
@@ -231,14 +222,51 @@ class Moves:
             end = ending(p, de)
             return None if end is None else (dl + end[0], de, end[1])
 
-        for i in range(k):
-            for j in range(k):
-                if j < i:  # seq[i] before seq[j]
-                    v = chain(((0, j, False), (i, i + 1, False), (j, i, False), (i + 1, k, False)))
-                elif j > i:  # seq[i] after seq[j] (rest[:j] is seq[:i] + seq[i + 1:j + 1])
-                    v = chain(((0, i, False), (i + 1, j + 1, False), (i, i + 1, False), (j + 1, k, False)))
-                else:
-                    continue
+        def moved(i: int, ns: list[int], every: bool):
+            """``seq[i]`` out and each option of ``ns`` in at each other place ``j`` of the rest, ``(value, j, n)``
+            (``every``: ``None`` values too), from the legs around the two changes (as :meth:`_changed`'s)."""
+            if i + 1 < k:  # the plan without seq[i]
+                m = leg[pts[i]].get(seq[i + 1])
+                if m is None:
+                    if every:
+                        for n in ns:
+                            for j in range(k):
+                                if j != i:
+                                    yield None, j, n
+                    return
+                e0, l0 = pe[k] - legs[i][0] - legs[i + 1][0] + m[0], pl[k] - legs[i][1] - legs[i + 1][1] + m[1]
+                last = pts[k]
+            else:
+                e0, l0, last = pe[k] - legs[i][0], pl[k] - legs[i][1], pts[i]
+            for n in ns:
+                xn = exit_of[n]
+                for j in range(k):
+                    if j == i:
+                        continue
+                    # the rest's j-th option is seq[t], after pts[t] there too (t - 1 is not i: j == i is not here)
+                    t = j if j < i else j + 1
+                    v = None
+                    if t < k:
+                        m1 = leg[pts[t]].get(n)
+                        m2 = None if m1 is None else leg[xn].get(seq[t])
+                        if m2 is not None:
+                            lt = legs[t]
+                            de, dl, at = m1[0] + m2[0] - lt[0], m1[1] + m2[1] - lt[1], last
+                    else:  # at the end
+                        m2 = leg[last].get(n)
+                        if m2 is not None:
+                            de, dl, at = m2[0], m2[1], xn
+                    if m2 is not None:
+                        e = e0 + de
+                        if e <= energy and l0 + dl + most >= bar[0]:
+                            end = ending(at, e)
+                            if end is not None:
+                                v = (l0 + dl + end[0], e, end[1])
+                    if v is not None or every:
+                        yield v, j, n
+
+        for i in range(k):  # seq[i] moved to place j of the rest
+            for v, j, _n in moved(i, [seq[i]], True):
                 yield v, _RELOCATE, i, j
         for i in range(k - 1):
             for j in range(i + 2, k + 1):
@@ -250,41 +278,9 @@ class Moves:
             return
         outside = [n for b, ns in self.by_area.items() if not done & b for n in ns]
         for i in range(k):  # seq[i] out, an area from outside in at another place (in place: a replacement)
-            if self.area_of[seq[i]] & s.critical:
-                continue
-            if i + 1 < k:  # the plan without seq[i]: its legs, as an insertion of :meth:`_changed` values them
-                m = leg[pts[i]].get(seq[i + 1])
-                if m is None:
-                    continue
-                e0, l0 = pe[k] - legs[i][0] - legs[i + 1][0] + m[0], pl[k] - legs[i][1] - legs[i + 1][1] + m[1]
-                last = pts[k]
-            else:
-                e0, l0, last = pe[k] - legs[i][0], pl[k] - legs[i][1], pts[i]
-            for n in outside:
-                xn = exit_of[n]
-                for j in range(k):
-                    if j == i:
-                        continue
-                    # the rest's j-th option is seq[t], after pts[t] there too (t - 1 is not i: j == i is not here)
-                    t = j if j < i else j + 1
-                    if t < k:
-                        m1 = leg[pts[t]].get(n)
-                        m2 = None if m1 is None else leg[xn].get(seq[t])
-                        if m2 is None:
-                            continue
-                        lt = legs[t]
-                        de, dl, at = m1[0] + m2[0] - lt[0], m1[1] + m2[1] - lt[1], last
-                    else:  # at the end
-                        m1 = leg[last].get(n)
-                        if m1 is None:
-                            continue
-                        de, dl, at = m1[0], m1[1], xn
-                    e = e0 + de
-                    if e > energy or l0 + dl + most < bar[0]:
-                        continue
-                    end = ending(at, e)
-                    if end is not None:
-                        yield (l0 + dl + end[0], e, end[1]), _EXCHANGE, i, (j, n)
+            if not self.area_of[seq[i]] & s.critical:
+                for v, j, n in moved(i, outside, False):
+                    yield v, _EXCHANGE, i, (j, n)
 
     def critical_first(self) -> list[int] | None:
         """The critical areas, each put where it adds the least energy (``None``: one fits nowhere)."""
