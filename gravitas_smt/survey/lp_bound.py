@@ -95,6 +95,7 @@ class LPBound:
         self.area_bits = np.array(bits, dtype=np.int64)
         self.dst_bit = self.area_bits[self.dst_node[:nm] - 1]  # per move the bit of its area
         self._ways_cache: dict = {}
+        self._ways_unique: dict = {}  # per search of :meth:`_ways`: one move a (target, source) pair of areas
         self._pairs_at = None
         self._g, self._g_done = None, -1  # the graph of :meth:`_graph` the last :meth:`_tails` used, its set
         self.c = np.array(gain, dtype=float)
@@ -144,25 +145,23 @@ class LPBound:
                     pairs.add((min(a, int(b)), max(a, int(b))))
         if not pairs:
             return
-        ab = np.array(sorted(pairs))  # [pair, (a, b)]: the rows y_a - in({a, b}) and y_b - in({a, b}) in turn
-        dst, src = self.dst_node[:nm], self.src_node[:nm]
-        into = (dst[None, :] == ab[:, :1]) | (dst[None, :] == ab[:, 1:])
-        from_in = (src[None, :] == ab[:, :1]) | (src[None, :] == ab[:, 1:])
-        enter = (into & ~from_in).astype(float)
-        rows = np.zeros((2 * len(ab), self.nv))
-        rows[0::2, :nm] = (dst[None, :] == ab[:, :1]) - enter
-        rows[1::2, :nm] = (dst[None, :] == ab[:, 1:]) - enter
-        self.cut_rows.extend(rows)
-        self.cuts += len(rows)
+        ab = np.array(sorted(pairs)).repeat(2, axis=0)  # the rows y_a - in({a, b}) and y_b - in({a, b}) in turn
+        inside = np.zeros((len(ab), nn), dtype=bool)
+        inside[np.arange(len(ab))[:, None], ab] = True
+        self._cuts(inside, ab[np.arange(len(ab)), np.arange(len(ab)) % 2])
 
     def _cut(self, inside: np.ndarray, k: int) -> None:
         """Add ``y_k - in(S) <= 0`` for the node set ``inside`` (a boolean mask over nodes, the start not in it)."""
+        self._cuts(inside[None, :], np.array([k]))
+
+    def _cuts(self, inside: np.ndarray, ks: np.ndarray) -> None:
+        """:meth:`_cut` for each row of ``inside`` (``[cut, node]``) and its area in ``ks``, in one numpy pass."""
         nm = self.nmoves
         dst, src = self.dst_node[:nm], self.src_node[:nm]
-        row = np.zeros(self.nv)
-        row[:nm] = (dst == k).astype(float) - (inside[dst] & ~inside[src]).astype(float)
-        self.cut_rows.append(row)
-        self.cuts += 1
+        rows = np.zeros((len(ks), self.nv))
+        rows[:, :nm] = (dst[None, :] == ks[:, None]) - (inside[:, dst] & ~inside[:, src]).astype(float)
+        self.cut_rows.extend(rows)
+        self.cuts += len(ks)
 
     def _ub(self):
         """The ``<=`` rows (the budget, the areas, the cuts) and their right-hand sides."""
@@ -433,6 +432,7 @@ class LPBound:
                     esrc.append(sb)
         out = tuple(np.array(v, dtype=np.int64) for v in (cols, src, dst, ecols, esrc))
         self._ways_cache[id(s)] = (s, out)
+        self._ways_unique[id(s)] = len(set(zip(dst, src, strict=True))) == len(dst)
         return out
 
     def left_of(self, s: LabelSearch, done: int = 0):
@@ -456,16 +456,23 @@ class LPBound:
         bits = self.area_bits
         nb = len(bits)
         pen = self.pen
-        if done:
-            off = (bits & done) != 0
-            on = ~(off[src] | off[dst])
-            cols, src, dst = cols[on], src[on], dst[on]
-            eon = ~off[esrc]
-            ecols, esrc = ecols[eon], esrc[eon]
         way = np.full((nb, nb), np.inf)  # [area, source area]: its least penalty of a move in from there
-        np.minimum.at(way, (dst, src), pen[cols])
         end = np.full(nb, np.inf)
-        np.minimum.at(end, esrc, pen[ecols])
+        if self._ways_unique.get(id(s)):  # one move a pair of areas (Level 1): no reduction
+            way[dst, src] = pen[cols]
+            np.minimum.at(end, esrc, pen[ecols])
+            if done:
+                off = (bits & done) != 0
+                way[off, :] = way[:, off] = end[off] = np.inf
+        else:
+            if done:
+                off = (bits & done) != 0
+                on = ~(off[src] | off[dst])
+                cols, src, dst = cols[on], src[on], dst[on]
+                eon = ~off[esrc]
+                ecols, esrc = ecols[eon], esrc[eon]
+            np.minimum.at(way, (dst, src), pen[cols])
+            np.minimum.at(end, esrc, pen[ecols])
         order = np.argsort(way, axis=1, kind="stable")
         values = np.take_along_axis(way, order, axis=1).tolist()  # per area its ways in, least first
         sources = bits[order].tolist()  # ... and their source areas' bits

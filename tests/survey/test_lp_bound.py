@@ -91,13 +91,14 @@ def test_derived_child_items_equal_the_items_built_afresh():
                 assert got[1:] == want[1:] and math.isclose(got[0], want[0], abs_tol=1e-9)
 
 
-def _wrong_cut(self, inside: np.ndarray, k: int) -> None:
-    """A wrong subtour cut: ``in(S) >= 2 y_k`` (a plan enters ``S`` once)."""
+def _wrong_cuts(self, inside: np.ndarray, ks: np.ndarray) -> None:
+    """Wrong subtour cuts: ``in(S) >= 2 y_k`` (a plan enters ``S`` once)."""
     nm = self.nmoves
     dst, src = self.dst_node[:nm], self.src_node[:nm]
-    row = 2.0 * (dst == k) - (inside[dst] & ~inside[src])
-    self.cut_rows.append(np.r_[row, np.zeros(self.nv - nm)])
-    self.cuts += 1
+    for mask, k in zip(inside, ks, strict=True):
+        row = 2.0 * (dst == k) - (mask[dst] & ~mask[src])
+        self.cut_rows.append(np.r_[row, np.zeros(self.nv - nm)])
+        self.cuts += 1
 
 
 def test_wrong_lp_bounds_are_caught(monkeypatch):
@@ -115,7 +116,7 @@ def test_wrong_lp_bounds_are_caught(monkeypatch):
 
         lp.left_of = lambda s, dearest=dearest, derive=derive: (dearest, derive)
         caught_dearest += bool(_violations(s, lp))
-    monkeypatch.setattr(LPBound, "_cut", _wrong_cut)
+    monkeypatch.setattr(LPBound, "_cuts", _wrong_cuts)
     for _, _, s in searches():
         lp = LPBound(s)
         lp.solve()
@@ -446,3 +447,25 @@ def test_a_stopped_trial_whose_labels_stay_in_the_fronts_is_caught(monkeypatch):
     monkeypatch.setattr(labels, "_forget", lambda fronts, added: None)
     with pytest.raises(AssertionError):
         _trials_equal_the_oracle(monkeypatch, range(740, 760), 7)
+
+
+def test_child_bound_by_direct_indexing_equals_the_reduction():
+    """Where every pair of areas has one move (Level 1), the child bound's table is filled by indexing; it equals the
+    reduction over the moves (the general way) for the root LP and every node set of up to two areas."""
+    compared = 0
+    for _, level, s in searches(range(300, 312), 5):
+        lp = _solved(s)
+        if lp is None:
+            continue
+        lp._ways(s)
+        if not lp._ways_unique[id(s)]:
+            assert level == 2 or len(s.prob.options) > len(s.areas)
+            continue
+        bits = sorted(s.bit.values())
+        for done in [0, *bits, *(a | b for a in bits for b in bits if a < b)]:
+            lp._ways_unique[id(s)] = True
+            fast = lp.left_of(s, done)[0](done)
+            lp._ways_unique[id(s)] = False
+            assert fast == lp.left_of(s, done)[0](done)
+            compared += 1
+    assert compared >= 100
