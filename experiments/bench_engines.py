@@ -103,11 +103,13 @@ def _source(tree: Path | None):
         return
     if not (tree / "gravitas_smt").is_dir():
         sys.exit(f"bench_engines: --base {tree}: no gravitas_smt package there")
-    before = os.environ.get("PYTHONPATH")
+    before, cwd = os.environ.get("PYTHONPATH"), os.getcwd()
     os.environ["PYTHONPATH"] = str(tree.resolve())
+    os.chdir(tree)  # ``python -m`` puts the working directory first on the path
     try:
         yield
     finally:
+        os.chdir(cwd)
         if before is None:
             del os.environ["PYTHONPATH"]
         else:
