@@ -11,9 +11,12 @@ replayed like every engine's.
 Why: the bound prunes against the incumbent, and the walk bound's penalties are
 stepped towards it. The label search's own first plans were measured 1-15 %
 below the optimum at Level 1 with 16 and 20 areas; a few passes of insertion,
-removal, replacement and relocation (each move's change of energy and Λ in
-O(1) from the tables) come within a fraction of a percent in a few ms
-(``docs/decisions/2026-12-17-labels-bound.md``).
+removal, replacement, relocation, reversal and exchange (one area out, another
+in elsewhere; each move's change of energy and Λ in O(1) from the tables and
+prefix sums of the legs) come within a fraction of a percent in a few ms, and
+often to the optimum, which halves the search where it does
+(``docs/decisions/2026-12-17-labels-bound.md``,
+``docs/decisions/2026-12-17-labels-fixed-costs.md``).
 """
 
 from __future__ import annotations
