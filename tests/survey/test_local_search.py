@@ -6,7 +6,7 @@ from oracle import oracle
 
 from gravitas_smt.mission.evaluate import evaluate_plan
 from gravitas_smt.survey.decisions import plan_of
-from gravitas_smt.survey.local_search import Moves, local_search
+from gravitas_smt.survey.local_search import _EXCHANGE, Moves, _applied, local_search
 from survey.test_labels import searches
 
 
@@ -74,3 +74,44 @@ def test_its_plan_is_a_plan_and_never_above_the_optimum():
         assert ev.ok and ev.lambda_ == lam <= best, (m.name, level)
         found += lam == best
     assert found >= 20  # it is meant to be good, too
+
+
+def _rearranged_mismatches(mv: Moves, seq: list[int]) -> list:
+    """The rearrangements (and exchanges) whose value from the prefix sums differs from the whole sequence's
+    score, and any the sequences of :meth:`Moves.rearranged` has that the valued ones do not (or the other way)."""
+    valued = [(_applied(seq, op, i, n, mv.flip), v) for v, op, i, n in mv._rearranged(seq)]
+    wrong = [(t, v, mv.score(t)) for t, v in valued if v != mv.score(t)]
+    listed = [t for t in mv.rearranged(seq)]
+    if listed != [t for (t, v), (_, op, *_) in zip(valued, mv._rearranged(seq), strict=True)
+                  if op != _EXCHANGE or v is not None]:
+        wrong.append(("sequences", listed))
+    return wrong
+
+
+def test_rearranged_values_equal_the_whole_score():
+    plans = 0
+    for _, _, s in searches(range(700, 730), 6):
+        mv = Moves(s)
+        for seq in _plans(mv):
+            assert not _rearranged_mismatches(mv, seq)
+            plans += sum(v is not None for v, *_ in mv._rearranged(seq))
+    assert plans >= 200
+
+
+class _ForgetsTheReversedLegs(Moves):
+    """A wrong valuation: a reversed segment valued with its legs in the old direction."""
+
+    def _rearranged(self, seq, bar=None):
+        for (v, op, i, j), t in zip(super()._rearranged(seq), self.rearranged(seq), strict=True):
+            if op == 4 and v is not None and j - i > 2:
+                w = self.score(seq)
+                v = None if w is None else (w[0], w[1], w[2])
+            yield v, op, i, j
+
+
+def test_a_wrong_rearranged_value_is_caught():
+    caught = 0
+    for _, _, s in searches(range(700, 730), 6):
+        mv = _ForgetsTheReversedLegs(s)
+        caught += any(_rearranged_mismatches(mv, seq) for seq in _plans(mv))
+    assert caught
