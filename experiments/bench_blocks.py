@@ -22,7 +22,8 @@ unspecialised relation and every group of R by its own query, as before :mod:`gr
 its bounds and its faults' check as before ``docs/decisions/2026-12-17-certificate-search.md``:
 ``certificate.FAST_SEARCH``, ``POTENTIAL``, ``cert_cases.BY_LOCATION`` false, ``potential.ROUTE`` true). Each
 check runs in a fresh process (no
-shared Z3 state or template cache), under ``--timeout`` seconds.
+shared Z3 state or template cache), under ``--timeout`` seconds. ``NAME@DIR`` runs variant ``NAME`` of the code
+in the tree ``DIR`` (``git archive COMMIT | tar -x -C DIR``): the code of before exactly, beside this tree's.
 
     python experiments/bench_blocks.py [--timeout 60] [--pipeline 4,6,8] [--seeds 0,1,2] [--only NAME]
                                        [--compare deep,once]   (one variant: ``--compare once``)
@@ -169,10 +170,15 @@ def _mw(rows: list[dict], key: str) -> str:
 def _fresh(path: str, index: int, variant: str, timeout: float) -> dict:
     """One check (``variant``: a key of VARIANTS) or, ``variant == "plan"``, one gtn-smt plan of the mission
     ``path`` at Level ``index``, in a fresh process."""
-    cmd = [sys.executable, __file__, "--child", path, str(index), variant, str(timeout)]
+    root = ROOT
+    if "@" in variant:  # NAME@DIR: the variant NAME of the code in the tree DIR (a ``git worktree`` or archive)
+        variant, _, tree = variant.partition("@")
+        root = Path(tree).resolve()
+    cmd = [sys.executable, str(root / "experiments" / "bench_blocks.py"), "--child", path, str(index), variant,
+           str(timeout)]
     try:
-        out = subprocess.run(cmd, capture_output=True, text=True, timeout=timeout * 3 + 60, cwd=ROOT,
-                             env={"PYTHONPATH": str(ROOT), "PATH": "/usr/bin:/bin"})
+        out = subprocess.run(cmd, capture_output=True, text=True, timeout=timeout * 3 + 60, cwd=root,
+                             env={"PYTHONPATH": str(root), "PATH": "/usr/bin:/bin"})
     except subprocess.TimeoutExpired:
         return {"verdict": "KILLED", "seconds": float("nan")}
     if out.returncode != 0:
@@ -230,7 +236,8 @@ def main(argv=None) -> int:
     p.add_argument("--pipeline", default="4,6,8", help="pipeline sizes (segments)")
     p.add_argument("--seeds", default="0,1,2", help="pipeline instance seeds")
     p.add_argument("--only", help="only the models whose name contains this")
-    p.add_argument("--compare", default="deep,once", help="variants A,B (or one) of " + ", ".join(VARIANTS))
+    p.add_argument("--compare", default="deep,once", help="variants A,B (or one) of " + ", ".join(VARIANTS)
+                   + "; NAME@DIR runs variant NAME of the code in the tree DIR (e.g. a git archive of a commit)")
     p.add_argument("--survey", default="", help="survey cells LEVEL/AREAS, e.g. 2/5,1/12 (module docstring)")
     p.add_argument("--survey-seeds", default="1,2,3,4,5", help="survey instance seeds")
     p.add_argument("--gtn", action="store_true", help="also plan each survey mission with --engine gtn-smt")
@@ -244,7 +251,7 @@ def main(argv=None) -> int:
             print(json.dumps(_one(path, int(index), variant, float(timeout))))
         return 0
     names = args.compare.split(",")
-    if not 1 <= len(names) <= 2 or any(n not in VARIANTS for n in names):
+    if not 1 <= len(names) <= 2 or any(n.partition("@")[0] not in VARIANTS for n in names):
         p.error(f"--compare takes one or two of {', '.join(VARIANTS)}")
     va, vb = names[0], names[-1]  # one variant: run once, shown in both columns
     sizes = [int(x) for x in args.pipeline.split(",") if x]

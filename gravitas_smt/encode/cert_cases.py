@@ -37,6 +37,9 @@ EDGE_CASES = True
 BY_LOCATION = True
 #: with BY_LOCATION, the goal's M is still one query up to this many groups (cheaper than a case per location)
 LOCATION_GROUPS = 4000
+#: with BY_LOCATION, the faults' case of a location that R has groups at as one query, the bound part there or
+#: the hull of those groups (False: two queries, the bound part then the hull, as before; for comparison)
+FAULT_CASES_MERGED = True
 #: R's group cases closed by the simulation of :mod:`.cert_edges` where it holds, the rest by their queries
 #: (False: every group by its query, as before; for comparison)
 SIMULATION = True
@@ -241,10 +244,16 @@ def by_cases(u, mem: Members, base, pruned, inv, goal, objective, sign: int, opt
         why = None
         for loc in sorted(parts):
             here = [*b0, or_any(parts[loc]), u.loc(0) == loc]
-            why = closed([*here, at(p0, 0, loc)], [], solver=case_solver)
-            if why is None and loc in locs:
+            if FAULT_CASES_MERGED and loc in locs:  # P and the hull in one query, else P and the groups
                 keys = locs[loc]
-                why = closed(here, [mem.hull(loc, 0)], lambda: [mem.any(0, keys)], solver=case_solver)  # noqa: B023
+                p_at = at(p0, 0, loc)
+                why = closed(here, [or_any([p_at, mem.hull(loc, 0)])],
+                             lambda: [or_any([p_at, mem.any(0, keys)])], solver=case_solver)  # noqa: B023
+            else:
+                why = closed([*here, at(p0, 0, loc)], [], solver=case_solver)
+                if why is None and loc in locs:
+                    keys = locs[loc]
+                    why = closed(here, [mem.hull(loc, 0)], lambda: [mem.any(0, keys)], solver=case_solver)  # noqa: B023
             if why is not None:
                 break
         stats["hull_cases"] = stats.get("hull_cases", 0) + queries[1] - before

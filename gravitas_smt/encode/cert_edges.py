@@ -210,11 +210,15 @@ class Simulation:
         own = edges.own(i)
         if own is None or edges.ends(i) != (src, dst):  # the step's own conjuncts say where it runs (``hyp``)
             return False
-        post_of = {u.var(name, 1, k).get_id(): (name, k) for name in u.written
-                   for k in range(len(u.state(1).vals[name]))}
         if self._after is None:  # a term that mentions step 1 changes under this renaming
             terms = [u.loc(1)] + [t for name in u.written for t in u.state(1).vals[name]]
             self._after = _Renaming([(t, z3.FreshConst(t.sort(), "@sim")) for t in terms])
+            self._post_of = {u.var(name, 1, k).get_id(): (name, k) for name in u.written
+                             for k in range(len(u.state(1).vals[name]))}
+            self._sigma_ranges = self._ranges(self._sigma)
+            self._sigma_above = [self.pol[o] * self._sigma[c] >= self.pol[o] * u.var(c[0], 0, c[1])
+                                 for c, o in self.res]
+        post_of = self._post_of
 
         def mentions(t) -> bool:
             return not self._after(t).eq(t)
@@ -233,11 +237,9 @@ class Simulation:
         # the guards and the next-state terms must be about the state the step starts from
         if len(post) != len(post_of) or mentions(and_all([*cond, *(t == t for t in post.values())])):
             return False
-        fresh = self._sigma
         as_sigma = self._as_sigma
 
-        hyp = [*own, u.loc(0) == src, *self._ranges(fresh)]
-        hyp += [self.pol[o] * fresh[c] >= self.pol[o] * u.var(c[0], 0, c[1]) for c, o in self.res]
+        hyp = [*own, u.loc(0) == src, *self._sigma_ranges, *self._sigma_above]
         after = [as_sigma(c) for c in cond] + [u.loc(1) == dst]
         after += [as_sigma(post[c]) == u.var(c[0], 1, c[1]) for c, _ in self.disc]
         after += [self.pol[o] * as_sigma(post[c]) >= self.pol[o] * u.var(c[0], 1, c[1]) for c, o in self.res]
@@ -354,39 +356,54 @@ def compiled(f: z3.ExprRef, slots: dict):
     ``"v[3]"``) as a Python function of ``(loc, v)`` with Z3's value; :class:`Unsupported` for anything else."""
     lines: list[str] = []
     names: dict[int, str] = {}
+    ctx = f.ctx
+    c = ctx.ref()
+    # the raw API on the ASTs: the Python wrappers (an ExprRef per child, its reference counts) cost several
+    # times what the walk does (``docs/decisions/2026-12-17-certificate-fixed-costs.md``)
+    ast_id, ast_kind = z3.Z3_get_ast_id, z3.Z3_get_ast_kind
+    app_decl, decl_kind = z3.Z3_get_app_decl, z3.Z3_get_decl_kind
+    num_args, app_arg = z3.Z3_get_app_num_args, z3.Z3_get_app_arg
+    int_sort = z3.Z3_INT_SORT
 
-    def go(e) -> str:
-        k = e.get_id()
+    def go(a) -> str:
+        k = ast_id(c, a)
         hit = names.get(k)
         if hit is not None:
             return hit
-        op = e.decl().kind()
-        if z3.is_int_value(e):
-            out = str(e.as_long())
-        elif z3.is_true(e) or z3.is_false(e):
-            out = str(z3.is_true(e))
-        elif op == z3.Z3_OP_UNINTERPRETED and e.num_args() == 0:
-            if k not in slots:
-                raise Unsupported(f"free constant {e}")
-            out = slots[k]
+        kind = ast_kind(c, a)
+        if kind == z3.Z3_NUMERAL_AST:
+            if z3.Z3_get_sort_kind(c, z3.Z3_get_sort(c, a)) != int_sort:
+                raise Unsupported("a numeral that is not an integer")
+            out = z3.Z3_get_numeral_string(c, a)
+        elif kind != z3.Z3_APP_AST:
+            raise Unsupported("a quantifier or variable")
         else:
-            args = [go(c) for c in e.children()]
-            if op in _BINARY and len(args) == 2:
-                out = f"({args[0]} {_BINARY[op]} {args[1]})"
-            elif op in _NARY and args:
-                out = "(" + _NARY[op].join(args) + ")"
-            elif op == z3.Z3_OP_NOT:
-                out = f"(not {args[0]})"
-            elif op == z3.Z3_OP_UMINUS:
-                out = f"(-{args[0]})"
-            elif op == z3.Z3_OP_ITE:
-                out = f"({args[1]} if {args[0]} else {args[2]})"
-            elif op == z3.Z3_OP_IMPLIES:
-                out = f"((not {args[0]}) or {args[1]})"
-            elif op == z3.Z3_OP_DISTINCT:
-                out = "(len({" + ", ".join(args) + "}) == " + str(len(args)) + ")"
+            op = decl_kind(c, app_decl(c, a))
+            n = num_args(c, a)
+            if op == z3.Z3_OP_TRUE or op == z3.Z3_OP_FALSE:
+                out = str(op == z3.Z3_OP_TRUE)
+            elif op == z3.Z3_OP_UNINTERPRETED and n == 0:
+                if k not in slots:
+                    raise Unsupported(f"free constant {z3.Z3_ast_to_string(c, a)}")
+                out = slots[k]
             else:
-                raise Unsupported(f"operator {e.decl().name()}")
+                args = [go(app_arg(c, a, i)) for i in range(n)]
+                if op in _BINARY and len(args) == 2:
+                    out = f"({args[0]} {_BINARY[op]} {args[1]})"
+                elif op in _NARY and args:
+                    out = "(" + _NARY[op].join(args) + ")"
+                elif op == z3.Z3_OP_NOT:
+                    out = f"(not {args[0]})"
+                elif op == z3.Z3_OP_UMINUS:
+                    out = f"(-{args[0]})"
+                elif op == z3.Z3_OP_ITE:
+                    out = f"({args[1]} if {args[0]} else {args[2]})"
+                elif op == z3.Z3_OP_IMPLIES:
+                    out = f"((not {args[0]}) or {args[1]})"
+                elif op == z3.Z3_OP_DISTINCT:
+                    out = "(len({" + ", ".join(args) + "}) == " + str(len(args)) + ")"
+                else:
+                    raise Unsupported(f"operator {z3.Z3_get_symbol_string(c, z3.Z3_get_decl_name(c, app_decl(c, a)))}")
         if len(out) > 24:  # shared subterms once, as locals
             name = f"t{len(lines)}"
             lines.append(f"    {name} = {out}")
@@ -394,7 +411,7 @@ def compiled(f: z3.ExprRef, slots: dict):
         names[k] = out
         return out
 
-    result = go(f)
+    result = go(f.as_ast())
     src = "def f(loc, v):\n" + "\n".join(lines) + f"\n    return {result}\n"
     scope: dict = {}
     exec(compile(src, "<cert_edges.compiled>", "exec"), scope)  # noqa: S102 - our own straight-line code

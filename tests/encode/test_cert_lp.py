@@ -202,10 +202,10 @@ def test_mover_gives_the_moves_of_the_interpreter():
         assert list(move(s)) == list(_moves(bs, s)) == list(_moves(bs, s, closures))
 
 
-@pytest.mark.parametrize("flag", ["POTENTIAL", "FAST_SEARCH", "BY_LOCATION"])
+@pytest.mark.parametrize("flag", ["POTENTIAL", "FAST_SEARCH", "BY_LOCATION", "FAULT_CASES_MERGED"])
 def test_each_switch_off_proves_the_same_optimum(flag, monkeypatch):
     m = _mission(4, 3)
-    monkeypatch.setattr(cert_cases if flag == "BY_LOCATION" else cert, flag, False)
+    monkeypatch.setattr(cert_cases if flag in ("BY_LOCATION", "FAULT_CASES_MERGED") else cert, flag, False)
     c = _certify(_survey_model(m, 1))
     assert isinstance(c, Certificate) and c.proven and c.value == survey_oracle(m, 1)[1]
     assert (c.stats["potential"] is None) == (flag == "POTENTIAL")
@@ -240,13 +240,15 @@ def test_the_hull_of_a_location_covers_its_groups():
         assert s.check() == z3.unsat
 
 
-@pytest.mark.parametrize("groups", [0, 4000])
-def test_the_faults_and_goal_checks_per_location_prove_and_still_catch(groups, monkeypatch):
-    """M's cases per location (``LOCATION_GROUPS`` 0: always) prove what the one query proves, and a reachable
-    fault (the survey-like model of test_certificate) or an optimum claimed one too low still fails."""
+@pytest.mark.parametrize(("groups", "merged"), [(0, True), (4000, True), (0, False)])
+def test_the_faults_and_goal_checks_per_location_prove_and_still_catch(groups, merged, monkeypatch):
+    """M's cases per location (``LOCATION_GROUPS`` 0: always; the faults' bound part and hull in one query or
+    two) prove what the one query proves, and a reachable fault (the survey-like model of test_certificate) or
+    an optimum claimed one too low still fails."""
     from tests.encode.test_certificate import _certificate, _drift
 
     monkeypatch.setattr(cert_cases, "LOCATION_GROUPS", groups)
+    monkeypatch.setattr(cert_cases, "FAULT_CASES_MERGED", merged)
     m = _mission(5, 7)
     c = _certify(_survey_model(m, 1))
     assert isinstance(c, Certificate) and c.proven and c.value == survey_oracle(m, 1)[1]
