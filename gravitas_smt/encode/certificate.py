@@ -247,6 +247,9 @@ RETRY = True
 #: the search with :class:`Mover`, integer bounds and dominance keys over the written cells only (False: as
 #: before, for comparison: ``experiments/bench_blocks.py --compare before,once``)
 FAST_SEARCH = True
+#: with FAST_SEARCH, a successor's bounds are computed only until one cuts it (the same search, a few per cent
+#: less of it at Level 1 with 12 survey areas: ``docs/decisions/2026-12-17-certificate-fixed-costs.md``)
+EARLY_CUT = True
 
 
 def search(system, gb, goal, objective, deadline: float | None, resources=(), knap=None,
@@ -276,13 +279,17 @@ def search(system, gb, goal, objective, deadline: float | None, resources=(), kn
     s0 = system.initial()
     fast = FAST_SEARCH
 
-    def bound(t):
+    def bound(t, cut=None):
+        """The least of the bounds at ``t``; with ``cut`` (integral bounds), the first found at most ``cut`` instead
+        (the state is cut either way: the answer to ``bound(t) <= cut`` is the same, the rest not computed)."""
         b = gb.concrete(system, t)
-        if b is None:
+        if b is None or (cut is not None and b <= cut):
             return b
-        for x in extra:
+        for x in reversed(extra) if cut is not None else extra:  # the newest first: made least nearest to t
             y = x.floor_at(t)
             if y is not None and y < b:
+                if cut is not None and y <= cut:
+                    return y
                 b = y
         if knap is None:
             return b
@@ -388,7 +395,7 @@ def search(system, gb, goal, objective, deadline: float | None, resources=(), kn
             if t in parent:
                 continue
             parent[t] = (s, events)
-            b = bound(t)
+            b = bound(t, best[0] if fast and integral and EARLY_CUT else None)
             if b is None or (best[0] is not None and b <= best[0]) or ((pol or dead) and dominated(t)):
                 continue
             n += 1

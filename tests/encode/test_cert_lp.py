@@ -309,3 +309,28 @@ def test_the_case_studys_potential_is_not_inductive_and_the_retry_proves_it():
     c = _certify(model)
     assert isinstance(c, Certificate) and c.proven, c
     assert c.value == check(model, 0, engine="explicit").value
+
+
+@pytest.mark.parametrize(("kind", "n", "seed", "level"),
+                         [("survey", 5, 7, 1), ("survey", 4, 3, 2), ("pipeline", 3, 1, None)])
+def test_the_early_cut_gives_the_same_search(kind, n, seed, level, monkeypatch):
+    """``EARLY_CUT`` (a successor's bounds only until one cuts it) expands the same states, in the same order, to
+    the same optimum and run as the least of all its bounds does."""
+    from gravitas_smt.encode.cert_lp import potential_bound
+    from gravitas_smt.encode.certificate import best_first
+
+    _, bs, goal, obj, gb = _parts(_model(kind, n, seed, level))
+
+    def run():
+        extra = [pb] if (pb := potential_bound(bs, gb, goal, obj)) is not None else []
+        succ: dict = {}
+        found, _, _ = best_first(bs, gb, goal, obj, None, successors=succ, integral=True, extra=extra,
+                                 refresh=lambda st: potential_bound(bs, gb, goal, obj, state=st))
+        return found, succ, len(extra)
+
+    monkeypatch.setattr(cert, "REFRESH", 8)
+    on = run()
+    monkeypatch.setattr(cert, "EARLY_CUT", False)
+    off = run()
+    assert on[0][:2] == off[0][:2] and on[0][2] == off[0][2] and on[0][3:] == off[0][3:]
+    assert list(on[1]) == list(off[1]) and on[2] == off[2]
