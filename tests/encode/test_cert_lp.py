@@ -202,10 +202,10 @@ def test_mover_gives_the_moves_of_the_interpreter():
         assert list(move(s)) == list(_moves(bs, s)) == list(_moves(bs, s, closures))
 
 
-@pytest.mark.parametrize("flag", ["POTENTIAL", "FAST_SEARCH", "BY_LOCATION"])
+@pytest.mark.parametrize("flag", ["POTENTIAL", "FAST_SEARCH", "BY_LOCATION", "FAULT_CASES_MERGED"])
 def test_each_switch_off_proves_the_same_optimum(flag, monkeypatch):
     m = _mission(4, 3)
-    monkeypatch.setattr(cert_cases if flag == "BY_LOCATION" else cert, flag, False)
+    monkeypatch.setattr(cert_cases if flag in ("BY_LOCATION", "FAULT_CASES_MERGED") else cert, flag, False)
     c = _certify(_survey_model(m, 1))
     assert isinstance(c, Certificate) and c.proven and c.value == survey_oracle(m, 1)[1]
     assert (c.stats["potential"] is None) == (flag == "POTENTIAL")
@@ -240,13 +240,15 @@ def test_the_hull_of_a_location_covers_its_groups():
         assert s.check() == z3.unsat
 
 
-@pytest.mark.parametrize("groups", [0, 4000])
-def test_the_faults_and_goal_checks_per_location_prove_and_still_catch(groups, monkeypatch):
-    """M's cases per location (``LOCATION_GROUPS`` 0: always) prove what the one query proves, and a reachable
-    fault (the survey-like model of test_certificate) or an optimum claimed one too low still fails."""
+@pytest.mark.parametrize(("groups", "merged"), [(0, True), (4000, True), (0, False)])
+def test_the_faults_and_goal_checks_per_location_prove_and_still_catch(groups, merged, monkeypatch):
+    """M's cases per location (``LOCATION_GROUPS`` 0: always; the faults' bound part and hull in one query or
+    two) prove what the one query proves, and a reachable fault (the survey-like model of test_certificate) or
+    an optimum claimed one too low still fails."""
     from tests.encode.test_certificate import _certificate, _drift
 
     monkeypatch.setattr(cert_cases, "LOCATION_GROUPS", groups)
+    monkeypatch.setattr(cert_cases, "FAULT_CASES_MERGED", merged)
     m = _mission(5, 7)
     c = _certify(_survey_model(m, 1))
     assert isinstance(c, Certificate) and c.proven and c.value == survey_oracle(m, 1)[1]
@@ -307,3 +309,28 @@ def test_the_case_studys_potential_is_not_inductive_and_the_retry_proves_it():
     c = _certify(model)
     assert isinstance(c, Certificate) and c.proven, c
     assert c.value == check(model, 0, engine="explicit").value
+
+
+@pytest.mark.parametrize(("kind", "n", "seed", "level"),
+                         [("survey", 5, 7, 1), ("survey", 4, 3, 2), ("pipeline", 3, 1, None)])
+def test_the_early_cut_gives_the_same_search(kind, n, seed, level, monkeypatch):
+    """``EARLY_CUT`` (a successor's bounds only until one cuts it) expands the same states, in the same order, to
+    the same optimum and run as the least of all its bounds does."""
+    from gravitas_smt.encode.cert_lp import potential_bound
+    from gravitas_smt.encode.certificate import best_first
+
+    _, bs, goal, obj, gb = _parts(_model(kind, n, seed, level))
+
+    def run():
+        extra = [pb] if (pb := potential_bound(bs, gb, goal, obj)) is not None else []
+        succ: dict = {}
+        found, _, _ = best_first(bs, gb, goal, obj, None, successors=succ, integral=True, extra=extra,
+                                 refresh=lambda st: potential_bound(bs, gb, goal, obj, state=st))
+        return found, succ, len(extra)
+
+    monkeypatch.setattr(cert, "REFRESH", 8)
+    on = run()
+    monkeypatch.setattr(cert, "EARLY_CUT", False)
+    off = run()
+    assert on[0][:2] == off[0][:2] and on[0][2] == off[0][2] and on[0][3:] == off[0][3:]
+    assert list(on[1]) == list(off[1]) and on[2] == off[2]
