@@ -41,47 +41,19 @@ from ..errors import InternalError, SolverError
 from ..mission.evaluate import evaluate_plan
 from ..mission.spec import Mission
 from ..mission.tables import FINAL, START
-from ..result import PlanResult, Stats, peak_rss_bytes
+from ..result import PlanResult, Stats, Status, peak_rss_bytes
 from .decisions import DecisionProblem, decision_problem, plan_of, result_of
 from .dominance import dominated_pairs
+from .labels import FIRST_LABELS, LP_MARGIN, LabelSearch
+from .local_search import local_search
+from .lp_bound import LPBound
+from .smtlib import _and, _at_most_one, _imp, _ite, _n, _not, _or, _sum
 from .walk_bound import NO, WalkBound
+from .walk_tree import TreeStopped, prefix_tree, skeleton_text
 
 METHODS = ("loop", "optimize", "binary")
 #: wall seconds of the ``loop`` on z3's plain solver before the QF_LIA solver (:meth:`MissionSMT.solve`)
 QUICK_SECONDS = 0.5
-
-
-# SMT-LIB terms as strings: Z3 parses the whole encoding at once
-def _n(v: int) -> str:
-    return str(v) if v >= 0 else f"(- {-v})"
-
-
-def _and(xs: list[str]) -> str:
-    return "true" if not xs else xs[0] if len(xs) == 1 else f"(and {' '.join(xs)})"
-
-
-def _or(xs: list[str]) -> str:
-    return "false" if not xs else xs[0] if len(xs) == 1 else f"(or {' '.join(xs)})"
-
-
-def _not(x: str) -> str:
-    return f"(not {x})"
-
-
-def _imp(a: str, b: str) -> str:
-    return f"(=> {a} {b})"
-
-
-def _sum(xs: list[str]) -> str:
-    return "0" if not xs else xs[0] if len(xs) == 1 else f"(+ {' '.join(xs)})"
-
-
-def _ite(b: str, v: int) -> str:
-    return f"(ite {b} {_n(v)} 0)"
-
-
-def _at_most_one(xs: list[str]) -> str | None:
-    return f"((_ at-most 1) {' '.join(xs)})" if len(xs) > 1 else None
 
 
 class MissionSMT:
@@ -572,46 +544,44 @@ WALK_STEPS = 40
 
 
 def _label_start(prob: DecisionProblem, deadline: Deadline, incumbent, walk: bool, labels: int,
-                 steps: int | None = None):
-    """The incumbent and the walk bound: ``(best plan with its Λ or None, WalkBound or None, where from)``.
+                 steps: int | None = None, lean: bool = False):
+    """The incumbent and the walk bound: ``(best plan with its Λ or None, WalkBound or None, where from,
+    the label search's options and ending of that plan or None)``.
 
     A short label search (:data:`~.labels.FIRST_LABELS` labels) and local search from its plan and
-    from scratch; then (``walk``) the walk bound optimised against the best of them and of
-    ``incumbent`` (the heuristic's), and a second label search of at most ``labels`` labels with
-    it. Every plan is scored by the spec's arithmetic; only the best is kept, as an incumbent:
-    nothing here is trusted for the proof (what the encoding asserts of the walk bound holds for
-    any penalties).
+    from scratch (``lean``: not when the search finished: its plan is optimal); then (``walk``) the
+    walk bound optimised against the best of them and of ``incumbent`` (the heuristic's), and a
+    second label search of at most ``labels`` labels with it. Every plan is scored by the spec's
+    arithmetic; only the best is kept, as an incumbent: nothing here is trusted for the proof (what
+    the encoding asserts of the walk bound holds for any penalties).
     """
-    from .labels import FIRST_LABELS, LabelSearch
-    from .local_search import local_search
-
     m = prob.mission
-    best, where = incumbent, "the heuristic's"
+    best, where, seq = incumbent, "the heuristic's", None
 
     def scored(options, rendezvous) -> None:
-        nonlocal best, where
+        nonlocal best, where, seq
         steps = plan_of(prob, [prob.options[n] for n in options], m.report == "required", rendezvous)
         ev = evaluate_plan(m, prob.level, steps)
         if ev.ok and (best is None or ev.lambda_ > best[1]):
-            best, where = (steps, ev.lambda_), "the label search's"
+            best, where, seq = (steps, ev.lambda_), "the label search's", (tuple(options), rendezvous)
 
     search = LabelSearch(prob)
     if search.impossible:
-        return best, None, where
+        return best, None, where, seq
     first = search.run(deadline, limit=FIRST_LABELS)
     if first.options is not None:
         scored(first.options, first.rendezvous)
-    for start in (first.options, None):
+    for start in () if lean and first.proven else (first.options, None):
         found = local_search(search, start)
         if found is not None:
             scored(found[0], found[1])
             if first.lambda_ is None or found[2] > first.lambda_:
                 first = replace(first, options=found[0], rendezvous=found[1], lambda_=found[2])
     if not walk:
-        return best, None, where
+        return best, None, where, seq
     wb = WalkBound(search)
     if not wb.ok:
-        return best, None, where
+        return best, None, where, seq
     try:
         iters = WALK_STEPS if steps is None else SMALL_WALK_STEPS if first.proven else steps
         wb.optimise(None if best is None else best[1], iters=iters, deadline=deadline)
@@ -621,24 +591,67 @@ def _label_start(prob: DecisionProblem, deadline: Deadline, incumbent, walk: boo
                 scored(more.options, more.rendezvous)
     except TimeUp:  # the plans found so far stay the start (the caller's next stage stops in time)
         if wb.table is None:
-            return best, None, where
-    return best, wb, where
+            return best, None, where, seq
+    return best, wb, where, seq
 
 
-def _out_of_time(prob: DecisionProblem, found, timeout: float | None, seconds: float) -> PlanResult:
-    """The answer when the time limit fell during the encoding: the incumbent, or unknown."""
+class _Progress:
+    """What a run of :func:`plan_smt` holds when its time limit falls: the best plan scored so far, where it
+    came from, the least upper bound on Λ proved so far (``None``: none) and the stage it is in."""
+
+    def __init__(self, found, where: str) -> None:
+        self.found, self.where, self.upper, self.stage = found, where, None, "while starting"
+
+    def bound(self, value: float, what: str) -> None:
+        """An upper bound on every plan's Λ (admissible: the knapsack's, the walk bound's, the LP's)."""
+        if math.isfinite(value) and value > NO and (self.upper is None or math.floor(value) < self.upper[0]):
+            self.upper = (math.floor(value), what)
+
+    def said(self, found) -> str:
+        """The reason's tail for a plan that is not proven optimal: the bound, if any."""
+        if self.upper is None or found is None:
+            return ""
+        return f"; {self.upper[1]} proves lambda <= {self.upper[0]}"
+
+
+def _kicked(search: LabelSearch, seq: tuple[int, ...], value: int, deadline: Deadline):
+    """A better plan than ``seq`` (options, Λ ``value``) one removal and a local search away, or ``None``.
+
+    Local search (:mod:`.local_search`) climbs only: a plan that needs one area out and another in
+    elsewhere (Level 1 / 16 seed 1: 2.4 % below the optimum) stays where it is. Here each decision of the
+    plan is taken out in turn and local search runs from what is left; the best plan found (options,
+    rendezvous, Λ by the label search's tables) if it beats ``value``. An incumbent only: it is scored
+    again, and proves nothing."""
+    from .local_search import Moves
+
+    mv, best = Moves(search), None
+    for i in range(len(seq)):
+        deadline.check()
+        rest = seq[:i] + seq[i + 1:]
+        if mv.score(list(rest)) is None:
+            continue
+        found = local_search(search, rest)
+        if found is not None and found[2] > (value if best is None else best[2]):
+            best = found
+    return best
+
+
+def _stage(prob: DecisionProblem, found, seconds: float, timeout: float | None, progress: _Progress) -> PlanResult:
+    """The answer when the time limit fell before Z3 could search: the best plan so far, or unknown."""
     stats = Stats(
         engine="smt",
         seconds=seconds,
         encode_seconds=seconds,
         peak_memory_bytes=peak_rss_bytes(),
-        search="z3 (stopped while encoding)",
+        search=f"z3 (stopped {progress.stage})",
+        extra={} if progress.upper is None else {"lambda_upper_bound": progress.upper[0]},
     )
     r = result_of(prob, found, False, stats, "smt")
-    why = f"time limit of {timeout:g} s reached while encoding"
+    why = f"time limit of {timeout:g} s reached {progress.stage}"
     if found is None:
-        return replace(r, reason=f"{why}, before any plan")
-    return replace(r, reason=f"{why}: the best start plan (replayed), optimality not proven")
+        return replace(r, reason=f"{why}, before any plan{progress.said(True)}")
+    return replace(r, reason=f"{why}: the best plan found so far ({progress.where}, replayed), "
+                              f"optimality not proven{progress.said(found)}")
 
 
 #: labels the split path's label search may take for its incumbent (:func:`_label_start`)
@@ -664,10 +677,15 @@ TREE_NODE_DEPTH = {1: 8, 2: 0}
 #: the label search's child bound in the tree, by level: 15-25 % fewer prefixes and less time at Level 1 with
 #: 16 areas, none at Level 2 (docs/decisions/2026-12-17-survey-smt-3x.md)
 TREE_CHILD = {1: True, 2: False}
+#: ``lean``: the tree's check on z3's QF_FD solver when the step structure has at most this many decision
+#: literals and the tree at most this many node literals (its start costs ~2 ms against ~10 ms for the
+#: ``sat`` tactic, which scales better: docs/decisions/2026-12-17-survey-smt-margin.md)
+CHECK_FD_LITERALS = 500
+CHECK_FD_NODES = 600
 
 
 def _split_solve(prob: DecisionProblem, found, wb: WalkBound | None, deadline: Deadline, budget: int,
-                 lp: bool = False):
+                 lp: bool = False, seq=None, lean: bool = False, progress: _Progress | None = None):
     """``split``: the walk bound's prefix tree checked by Z3, then Z3 below each prefix it left open.
 
     Returns ``(PlanResult or None, extra, the best plan so far)``: ``None`` when the tree's check is
@@ -683,41 +701,74 @@ def _split_solve(prob: DecisionProblem, found, wb: WalkBound | None, deadline: D
     :data:`FIRST_TREE` prefixes (by level) with the bounds as they are; when that leaves prefixes open, the
     walk bound takes :data:`TREE_WALK_STEPS` steps in all, the LP bound of :mod:`.lp_bound` is
     solved and the tree is built again with it, node LPs to :data:`TREE_NODE_DEPTH` decisions.
+    ``lean`` (with ``lp``): before that second tree, :func:`_kicked` from the best plan (``seq``: its
+    options and ending, when known), the LP's cuts slack at its root solution dropped and node LPs that
+    close their node not finished (:meth:`~.lp_bound.LPBound.node`'s ``need``); the check on QF_FD when
+    the tree is small (:data:`CHECK_FD_LITERALS`). ``progress`` follows the best plan and the bounds, for
+    an answer when the time limit falls (the tree stops with :class:`~.walk_tree.TreeStopped`).
     """
-    from .labels import LabelSearch
-    from .lp_bound import LPBound
-    from .walk_tree import prefix_tree, skeleton_text
-
     t0 = time.process_time()
+    progress = progress or _Progress(found, "the label search's")
     search = wb.s if wb is not None else LabelSearch(prob)
     m = prob.mission
     child = TREE_CHILD[prob.level]
+    progress.bound(search.upper(0, START, 0, 0), "the knapsack bound")
+    if wb is not None:
+        progress.bound(wb.root + 1e-6, "the walk bound")
+
+    def take(options, rendezvous, value, where) -> None:
+        """A plan of the tree or of a kick, scored by the spec's arithmetic, as the best so far if it is."""
+        nonlocal found, seq
+        if value <= found[1]:
+            return
+        steps = plan_of(prob, [prob.options[n] for n in options], m.report == "required", rendezvous)
+        ev = evaluate_plan(m, prob.level, steps)
+        if not ev.ok or ev.lambda_ != value:
+            raise InternalError(f"{where}'s plan {[str(x) for x in steps]} scores "
+                                f"{ev.lambda_ if ev.ok else 'invalid'}, not its Λ {value}")
+        found, seq = (steps, value), (tuple(options), rendezvous)
+        progress.found, progress.where = found, where
+
+    def grown(*args, **kw):
+        """:func:`~.walk_tree.prefix_tree`, its best plan taken, also when the time limit stops it."""
+        progress.stage = "in the prefix tree"
+        try:
+            tree = prefix_tree(*args, deadline=deadline, **kw)
+        except TreeStopped as stop:
+            if stop.tree.best is not None:
+                take(*stop.tree.best, "the prefix tree")
+            raise
+        if tree.best is not None:
+            take(*tree.best, "the prefix tree")
+        return tree
+
     if not lp:
-        tree = prefix_tree(search, wb, found[1], prob.horizon, budget, deadline=deadline, child=child)
+        tree = grown(search, wb, found[1], prob.horizon, budget, child=child)
     else:
         first_budget = FIRST_TREE[prob.level]
-        tree = prefix_tree(search, wb, found[1], prob.horizon, min(budget, first_budget), deadline=deadline,
-                           child=child, improve=True)
-        first = tree
+        tree = grown(search, wb, found[1], prob.horizon, min(budget, first_budget), child=child, improve=True)
         if tree.frontier and budget > first_budget:
+            progress.stage = "before the LP prefix tree"
+            if lean and seq is not None:
+                kick = _kicked(search, seq[0], found[1], deadline)
+                if kick is not None:
+                    take(*kick, "local search")
             if wb is not None and wb.steps < TREE_WALK_STEPS:
-                wb.more(tree.lower, TREE_WALK_STEPS - wb.steps, deadline)
+                wb.more(found[1], TREE_WALK_STEPS - wb.steps, deadline)
+                progress.bound(wb.root + 1e-6, "the walk bound")
             bound = LPBound(search)
             bound.solve(deadline=deadline)
-            tree = prefix_tree(search, wb, tree.lower, prob.horizon, budget, deadline=deadline, child=child,
-                               lp=bound if bound.ok else None, node_depth=TREE_NODE_DEPTH[prob.level], improve=True)
-            tree.best = tree.best or first.best
-        if tree.best is not None:  # the tree's own plan, scored by the spec's arithmetic
-            options, rendezvous, value = tree.best
-            steps = plan_of(prob, [prob.options[n] for n in options], m.report == "required", rendezvous)
-            ev = evaluate_plan(m, prob.level, steps)
-            if not ev.ok or ev.lambda_ != value:
-                raise InternalError(f"the prefix tree's plan {[str(x) for x in steps]} scores "
-                                    f"{ev.lambda_ if ev.ok else 'invalid'}, not its Λ {value}")
-            found = (steps, value)
+            if bound.ok:
+                progress.bound(bound.value + LP_MARGIN - bound.tail[START], "the LP bound")
+                if lean:
+                    bound.drop_slack_cuts()
+            tree = grown(search, wb, found[1], prob.horizon, budget, child=child, lp=bound if bound.ok else None,
+                         node_depth=TREE_NODE_DEPTH[prob.level], improve=True, node_need=lean)
+    progress.stage = "while checking the prefix tree"
     text = skeleton_text(prob.horizon, len(prob.options), tree)
-    # propositional: Z3's SAT solver (docs/decisions/2026-12-17-survey-smt-3x.md)
-    sk = z3.Then("simplify", "sat").solver()
+    # propositional: Z3's SAT solver (docs/decisions/2026-12-17-survey-smt-3x.md), or for a small tree QF_FD
+    small = lean and prob.horizon * len(prob.options) <= CHECK_FD_LITERALS and len(tree.decls) <= CHECK_FD_NODES
+    sk = z3.SolverFor("QF_FD") if small else z3.Then("simplify", "sat").solver()
     left = deadline.left()
     if left is not None:
         sk.set("timeout", max(1, int(left * 1000)))
@@ -731,6 +782,7 @@ def _split_solve(prob: DecisionProblem, found, wb: WalkBound | None, deadline: D
     del sk, text
     best, proven, n_assert, encode_s = found, True, 0, 0.0
     if tree.frontier:
+        progress.stage = "while encoding"
         encoding = MissionSMT(prob, pairs=False, deadline=deadline, walk=wb, lower=found[1])
         encode_s = encoding.encode_seconds
         q = z3.SolverFor("QF_LIA")
@@ -774,6 +826,7 @@ def plan_smt(
     quick: float = QUICK_SECONDS,
     split: bool = True,
     tree_lp: bool = True,
+    lean: bool = True,
 ) -> PlanResult:
     """Plan ``mission`` with the large-block Z3 encoding.
 
@@ -788,8 +841,10 @@ def plan_smt(
     time limit covers the whole run: the starts (the heuristic may take half
     of it), the tables, the encoding (its loops check a
     :class:`~gravitas_smt.deadline.Deadline`) and the search; when it runs
-    out before the search has a plan, the answer is the best start plan,
-    scored and replayed, as ``feasible``, or ``unknown`` without one.
+    out before Z3 has answered, the answer is the best plan found so far
+    (the start's, or one the prefix tree met), scored and replayed, as
+    ``feasible`` with the least upper bound on Λ proved by then (the reason
+    and ``lambda_upper_bound``), or ``unknown`` without a plan.
 
     ``split`` (with ``labels_start``): in place of the heuristic, the short
     label search and local search of the start, then the walk bound's prefix
@@ -799,7 +854,9 @@ def plan_smt(
     and the tree, without the LP, keeps its plan), is checked by Z3 as clauses
     (:func:`_split_solve`, :mod:`.walk_tree`) and Z3 searches the whole
     encoding below each prefix the tree leaves open; when the tree's check is
-    not ``unsat`` the search above runs as without it.
+    not ``unsat`` the search above runs as without it. ``lean`` (with
+    ``tree_lp``): the fixed costs cut and a better incumbent before the LP
+    tree (:func:`_split_solve`); ``False``: the path as of 2026-12-17 15:41.
 
     >>> from gravitas_smt.mission.spec import Area, Mission
     >>> m = Mission((0, 0), (100, 0), 1000, (Area("A", (10, 0), 30, 30, 500),), reward_rendezvous=7)
@@ -820,16 +877,18 @@ def plan_smt(
         found = incumbent(mission, level, timeout=None if timeout is None else timeout / 2)
     warm_seconds = time.process_time() - t0
     prob = decision_problem(mission, level)
-    wb, where, start = None, "the heuristic's", found
+    wb, where, start, seq = None, "the heuristic's", found, None
+    lean = lean and split and tree_lp
+    progress = _Progress(found, where)
     try:
         deadline.check()
         if warm_start and labels_start:
-            found, wb, where = (_label_start(prob, deadline, found, walk, 0, FIRST_WALK_STEPS) if split and tree_lp
-                                else _label_start(prob, deadline, found, walk, LABEL_SPLIT, SPLIT_WALK_STEPS) if split
-                                else _label_start(prob, deadline, found, walk, LABEL_START))
+            found, wb, where, seq = (
+                _label_start(prob, deadline, found, walk, 0, FIRST_WALK_STEPS, lean) if split and tree_lp
+                else _label_start(prob, deadline, found, walk, LABEL_SPLIT, SPLIT_WALK_STEPS) if split
+                else _label_start(prob, deadline, found, walk, LABEL_START))
+            progress.found, progress.where = found, where
         elif walk:
-            from .labels import LabelSearch
-
             search = LabelSearch(prob)
             wb = None if search.impossible else WalkBound(search)
             if wb is not None and wb.ok:
@@ -840,8 +899,11 @@ def plan_smt(
         result, encoding, start = None, None, found
         if split and found is not None and method == "loop":
             result, tree_extra, found = _split_solve(prob, found, wb, deadline,
-                                              TREE_PREFIXES if walk_cuts is None else walk_cuts, tree_lp)
+                                                     TREE_PREFIXES if walk_cuts is None else walk_cuts, tree_lp,
+                                                     seq, lean, progress)
+            progress.found = found
         if result is None:
+            progress.stage = "while encoding"
             encoding = MissionSMT(prob, deadline=deadline, walk=wb, walk_depth=walk_depth,
                                   lower=None if found is None else found[1], walk_cuts=walk_cuts)
             left = deadline.left()
@@ -851,11 +913,17 @@ def plan_smt(
     except z3.Z3Exception as exc:
         raise SolverError(f"z3 failed: {exc}") from None
     except TimeUp:
-        result = _out_of_time(prob, found, timeout, time.process_time() - t0 - warm_seconds)
+        found = progress.found
+        result = _stage(prob, found, time.process_time() - t0 - warm_seconds, timeout, progress)
         encoding = None
     extra = dict(result.stats.extra)
     if encoding is not None and encoding.walk_root is not None:
         extra["walk_root_bound"] = encoding.walk_root
+        progress.bound(encoding.walk_root, "the walk bound")
+    if result.status is Status.FEASIBLE and progress.upper is not None and "lambda_upper_bound" not in extra:
+        # a search stopped by the time limit: the bound it proved (the start's and the tree's bounds)
+        extra["lambda_upper_bound"] = progress.upper[0]
+        result = replace(result, reason=f"{result.reason}{progress.said(result.plan)}")
     if not warm_start:
         return replace(result, stats=replace(result.stats, extra=extra)) if extra else result
     extra["incumbent"] = None if start is None else start[1]
@@ -867,7 +935,7 @@ def plan_smt(
         f"{warm_seconds:.3f} s)"
     )
     if start is not None and found is not None and found[1] != start[1]:
-        start_from += f", raised to Λ {found[1]} by the prefix tree"
+        start_from += f", raised to Λ {found[1]} by {progress.where if progress.where != where else 'the prefix tree'}"
     stats = replace(
         result.stats,
         seconds=result.stats.seconds + warm_seconds,

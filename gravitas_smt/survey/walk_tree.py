@@ -47,13 +47,14 @@ encoding, under the prefix as assumptions (:func:`~.smt.plan_smt`'s ``split``).
 
 from __future__ import annotations
 
+import math
 from dataclasses import dataclass, field
 from typing import TYPE_CHECKING
 
-from ..deadline import NEVER, Deadline
+from ..deadline import NEVER, Deadline, TimeUp
 from ..mission.tables import START
 from .labels import LP_MARGIN, NODE_ROUNDS  # the LP's margin on its sums of floats, a node LP's solves
-from .smt import _or  # the encoding's own SMT-LIB term helper (smt imports this module only when it runs)
+from .smtlib import _or
 from .walk_bound import NO, WalkBound
 
 if TYPE_CHECKING:
@@ -74,6 +75,17 @@ class PrefixTree:
     node_lps: int = 0  # node LPs solved
     lower: int = NO  # the ``lower`` its clauses hold for (with ``improve``: its best plan's Λ, if that is higher)
     best: tuple[tuple[int, ...], bool, int] | None = None  # with ``improve``: its best plan (options, rendezvous, Λ)
+    expanded: int = 0  # nodes expanded (one deadline check each)
+    raised: list[tuple[int, int]] = field(default_factory=list)  # with ``improve``: (nodes expanded, Λ) per raise
+
+
+class TreeStopped(TimeUp):
+    """The deadline fell while :func:`prefix_tree` grew its tree: :attr:`tree` is what it had (its
+    :attr:`~PrefixTree.best` a real plan, its clauses incomplete: they prove nothing)."""
+
+    def __init__(self, tree: PrefixTree, why: str) -> None:
+        super().__init__(why)
+        self.tree = tree
 
 
 def _lit(j: int, n: int) -> str:
@@ -82,7 +94,8 @@ def _lit(j: int, n: int) -> str:
 
 def prefix_tree(s: LabelSearch, wb: WalkBound | None, lower: int, horizon: int, budget: int,
                 dominance: bool = True, deadline: Deadline = NEVER, child: bool = False,
-                lp: LPBound | None = None, node_depth: int = 0, improve: bool = False) -> PrefixTree:
+                lp: LPBound | None = None, node_depth: int = 0, improve: bool = False,
+                node_need: bool = False) -> PrefixTree:
     """The tree below the start, depth first (children by bound, best first), at most ``budget`` prefixes
     (see the module docstring).
 
@@ -95,6 +108,8 @@ def prefix_tree(s: LabelSearch, wb: WalkBound | None, lower: int, horizon: int, 
     subtree then use its bounds). ``improve``: a node whose stop beats ``lower`` raises it (the
     tree's :attr:`~PrefixTree.best`) instead of going to the frontier: every closing rule holds
     for a higher ``lower`` too, so the clauses hold for the last, :attr:`~PrefixTree.lower`.
+    ``node_need``: a node LP that closes its node stops before its tails (:meth:`~.lp_bound.LPBound.node`'s
+    ``need``). The deadline, checked once a node, raises :class:`TreeStopped` with the tree so far.
     """
     out = PrefixTree(lower=lower)
     cl, decls = out.clauses, out.decls
@@ -109,6 +124,7 @@ def prefix_tree(s: LabelSearch, wb: WalkBound | None, lower: int, horizon: int, 
         ``Z`` less the path's penalties, the LP of the subtree, its child bound's answer for the parent
         and the area surveyed last)."""
         deadline.check()
+        out.expanded += 1
         k = len(p)
         end = s.ending(q, used)
         if (done & critical) == critical and end is not None and lam + end[0] >= cut[0]:
@@ -118,15 +134,17 @@ def prefix_tree(s: LabelSearch, wb: WalkBound | None, lower: int, horizon: int, 
                 return
             # the tree's own plan: ``lower`` rises to it (what was closed below the old one stays closed)
             out.lower, out.best = lam + end[0], (p, end[1], lam + end[0])
+            out.raised.append((out.expanded, out.lower))
             cut[0] = out.lower + 1
         if k >= horizon:
             cl.append(f"(not {t})")
             return
         if ctx is not None and 0 < k <= node_depth:  # the node's own LP, its path fixed
-            nlp = lp.node([lp.col[an] for an in zip(at, p, strict=True)], done, NODE_ROUNDS)
+            nlp = lp.node([lp.col[an] for an in zip(at, p, strict=True)], done, NODE_ROUNDS,
+                          cut[0] - LP_MARGIN if node_need else -math.inf)
             out.node_lps += 1
             if nlp is not None:
-                if nlp.value + LP_MARGIN - nlp.tail[q] < cut[0]:
+                if nlp.tail is None or nlp.value + LP_MARGIN - nlp.tail[q] < cut[0]:
                     out.by_bound += 1
                     cl.append(f"(not {t})")
                     return
@@ -192,7 +210,10 @@ def prefix_tree(s: LabelSearch, wb: WalkBound | None, lower: int, horizon: int, 
                 expand(c, (*p, n), (*at, q), d2, pi2, q2, u2, l2, lz2, ctx, ls, bit)
         cl.append(f"(=> (and {t} used{k}) {_or(lits)})" if t != "true" else f"(=> used{k} {_or(lits)})")
 
-    expand("true", (), (), 0, 0.0, START, 0, 0, 0.0 if ctx0 is None else ctx0[0], ctx0, None, 0)
+    try:
+        expand("true", (), (), 0, 0.0, START, 0, 0, 0.0 if ctx0 is None else ctx0[0], ctx0, None, 0)
+    except TimeUp as exc:
+        raise TreeStopped(out, str(exc)) from None
     return out
 
 

@@ -91,7 +91,7 @@ def test_a_wrong_prefix_bound_is_caught():
 def test_the_label_start_is_scored_and_only_a_start():
     m = generate_mission(5, 5)
     prob = decision_problem(m, 2)
-    best, wb, where = _label_start(prob, NEVER, None, True, 100)
+    best, wb, where, _ = _label_start(prob, NEVER, None, True, 100)
     status, value, _ = oracle(m, 2)
     assert best is not None and best[1] <= value and wb is not None and wb.root >= value - 1e-6
     assert where == "the label search's"
@@ -111,7 +111,7 @@ def test_the_text_encoding_parses_to_the_assertions():
     assert r.status is Status.OPTIMAL and r.lambda_ == oracle(generate_mission(3, 4), 2)[1]
 
 
-@pytest.mark.parametrize("variant", ["smt-heur", "smt-root", "smt-noquick", "smt-nosplit", "smt-nolp"])
+@pytest.mark.parametrize("variant", ["smt-heur", "smt-root", "smt-noquick", "smt-nosplit", "smt-nolp", "smt-lptree"])
 def test_the_benchmark_variants_are_options_of_the_engine_and_prove_the_optimum(variant):
     from gravitas_smt.bench.cell import VARIANTS
     from gravitas_smt.planning import plan
