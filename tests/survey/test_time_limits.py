@@ -41,7 +41,7 @@ def test_smt_out_of_time_while_encoding_answers_the_replayed_heuristic_plan():
     assert r.status in (Status.FEASIBLE, Status.UNKNOWN)
     if r.status is Status.FEASIBLE:  # plan() replayed it on the model
         assert r.plan and r.lambda_ is not None and "optimality not proven" in r.reason
-    assert "while encoding" in r.reason
+    assert "time limit of 0.6 s reached" in r.reason  # while starting, in the prefix tree or while encoding
 
 
 def test_without_a_limit_small_missions_are_still_optimal():
