@@ -45,7 +45,7 @@ from ..result import PlanResult, Stats, Status, peak_rss_bytes
 from .decisions import DecisionProblem, decision_problem, plan_of, result_of
 from .dominance import dominated_pairs
 from .labels import FIRST_LABELS, LP_MARGIN, LabelSearch
-from .local_search import local_search
+from .local_search import Moves, local_search
 from .lp_bound import LPBound
 from .smtlib import _and, _at_most_one, _imp, _ite, _n, _not, _or, _sum
 from .walk_bound import NO, WalkBound
@@ -615,24 +615,30 @@ class _Progress:
 
 
 def _kicked(search: LabelSearch, seq: tuple[int, ...], value: int, deadline: Deadline):
-    """A better plan than ``seq`` (options, Λ ``value``) one removal and a local search away, or ``None``.
+    """A better plan than ``seq`` (options, Λ ``value``) one removal and a climb away, or ``None``.
 
     Local search (:mod:`.local_search`) climbs only: a plan that needs one area out and another in
     elsewhere (Level 1 / 16 seed 1: 2.4 % below the optimum) stays where it is. Here each decision of the
-    plan is taken out in turn and local search runs from what is left; the best plan found (options,
-    rendezvous, Λ by the label search's tables) if it beats ``value``. An incumbent only: it is scored
-    again, and proves nothing."""
-    from .local_search import Moves
-
+    plan is taken out in turn and from what is left the best of the moves valued in O(1)
+    (:meth:`~.local_search.Moves.changed`: an insertion, removal or replacement) is taken while one
+    improves (no relocations: a quarter of the cost for the same plans at Level 1 with 12-20 areas);
+    the best plan found (options, rendezvous, Λ by the label search's tables) if it beats ``value``.
+    An incumbent only: it is scored again, and proves nothing."""
     mv, best = Moves(search), None
     for i in range(len(seq)):
         deadline.check()
-        rest = seq[:i] + seq[i + 1:]
-        if mv.score(list(rest)) is None:
-            continue
-        found = local_search(search, rest)
-        if found is not None and found[2] > (value if best is None else best[2]):
-            best = found
+        t = list(seq[:i] + seq[i + 1:])
+        cur = mv.score(t)
+        while cur is not None:
+            step = None
+            for t2, v in mv.changed(t):
+                if v is not None and (v[0] > cur[0] or (v[0] == cur[0] and v[1] < cur[1])):
+                    step, cur = t2, v
+            if step is None:
+                break
+            t = step
+        if cur is not None and cur[0] > (value if best is None else best[2]):
+            best = (tuple(t), cur[2], cur[0])
     return best
 
 
