@@ -32,8 +32,8 @@ VARIANTS: dict[str, tuple[str, dict]] = {
     # the split path before the LP in its tree (a 200 000-label start, one breadth-first tree that keeps the
     # start's plan): the default of 2026-12-17 13:19 (docs/decisions/2026-12-17-survey-smt-lp-tree.md)
     "smt-nolp": ("smt", {"tree_lp": False}),
-    # the LP tree before the fixed costs were cut and the incumbent kicked (docs/decisions/2026-12-17-survey-smt-margin.md):
-    # the default of 2026-12-17 15:41 (docs/decisions/2026-12-17-survey-smt-lp-tree.md)
+    # the LP tree before the fixed costs were cut and the incumbent kicked
+    # (docs/decisions/2026-12-17-survey-smt-margin.md): the default of 2026-12-17 15:41
     "smt-lptree": ("smt", {"lean": False}),
     "labels-nolp": ("labels", {"lp": False}),  # without the LP bound of the walk stage's last round
     # docs/decisions/2026-12-17-labels-warm-lp.md: the LP of the root alone in the walk stage's last round (the
