@@ -24,8 +24,10 @@ What each technique bought, and what was tried and dropped:
 ``docs/decisions/2026-12-13-survey-smt-encoding.md``,
 ``docs/decisions/2026-12-13-survey-smt-warm-start.md``,
 ``docs/decisions/2026-12-17-survey-smt-targets.md``,
-``docs/decisions/2026-12-17-survey-smt-3x.md`` and
-``docs/decisions/2026-12-17-survey-smt-lp-tree.md``.
+``docs/decisions/2026-12-17-survey-smt-3x.md``,
+``docs/decisions/2026-12-17-survey-smt-lp-tree.md`` and
+``docs/decisions/2026-12-17-survey-smt-margin.md`` (the kicked incumbent, cheaper node LPs, the small
+tree's check, and a time limit that answers the best plan so far with the bound proved by then).
 """
 
 from __future__ import annotations
