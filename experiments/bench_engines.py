@@ -154,7 +154,8 @@ def main(argv: list[str] | None = None) -> int:
     ap.add_argument("--seeds", default="1,2,3,4,5", help="one instance per seed and size")
     ap.add_argument("--json", type=Path, default=None, help="also write the rows here")
     ap.add_argument("--interleave", action="store_true",
-                    help="take the runs of the engines in turn per seed (a shared machine's load drifts over all alike)")
+                    help="take the runs of the engines in turn per seed "
+                         "(a shared machine's load drifts over all alike)")
     ap.add_argument("--base", type=Path, default=None,
                     help="a source tree (e.g. `git archive COMMIT | tar -x -C DIR`) for the engines named ENGINE@base")
     args = ap.parse_args(argv)

@@ -102,7 +102,7 @@ class _ForgetsTheReversedLegs(Moves):
     """A wrong valuation: a reversed segment valued with its legs in the old direction."""
 
     def _rearranged(self, seq, bar=None):
-        for (v, op, i, j), t in zip(super()._rearranged(seq), self.rearranged(seq), strict=True):
+        for (v, op, i, j), _ in zip(super()._rearranged(seq), self.rearranged(seq), strict=True):
             if op == 4 and v is not None and j - i > 2:
                 w = self.score(seq)
                 v = None if w is None else (w[0], w[1], w[2])
