@@ -238,6 +238,25 @@ def _merged(ch: _Checks) -> list[tuple[int, tuple, list]]:
     return groups
 
 
+def _base_selectors(cnf, one, invariants, fresh, steps: tuple[int, ...]):
+    """Selector literals: "Base holds at step j" for each of ``steps``, "some clause of Base fails at step 1", and
+    "some fault fires in the step" (the ``base`` and ``faults`` queries assume them)."""
+    base = [fresh() for _ in steps]
+    broken1 = fresh()
+    bs = []
+    for clause in invariants:
+        for sel, j in zip(base, steps, strict=True):
+            cnf.add([-sel, *(one._lit(a, j) for a in clause)])
+        b = fresh()
+        bs.append(b)
+        for a in clause:
+            cnf.add([-b, _neg(one._lit(a, 1))])
+    cnf.add([-broken1, *bs])
+    fault = fresh()
+    cnf.add([-fault, *(y for _, _, y, _ in one.faults)])
+    return base, broken1, fault
+
+
 def _solve_all(queries, deadline: float | None, stats: dict) -> bool:
     """Each ``(name, solver, assumptions, the answer that proves)`` of ``queries`` (an iterable, so that a query is
     built only once those before it proved) answered; False (``stats["failed"]`` says why) at the first that does
@@ -347,17 +366,7 @@ def _prove_concrete(enc: TaskMaxSAT, prop: Proposal, rel: dict, deadline: float 
     def fresh() -> int:
         return cnf.pool.id()
 
-    base, broken1 = fresh(), fresh()  # Base at step 0; some clause of Base fails at step 1
-    bs = []
-    for clause in enc.invariants:
-        cnf.add([-base, *(one._lit(a, 0) for a in clause)])
-        b = fresh()
-        bs.append(b)
-        for a in clause:
-            cnf.add([-b, _neg(one._lit(a, 1))])
-    cnf.add([-broken1, *bs])
-    fault = fresh()
-    cnf.add([-fault, *(y for _, _, y, _ in one.faults)])
+    (base,), broken1, fault = _base_selectors(cnf, one, enc.invariants, fresh, (0,))
     moved: dict[int, int] = {}  # cell -> "it changes in the step"
     for o in disc:
         if o in dom and len(dom[o]) > 1:
@@ -615,19 +624,7 @@ def prove(enc: TaskMaxSAT, prop: Proposal, tasks_of, deadline: float | None = No
                 cnf.hard.append([-z, -k, k2, x])
                 k = k2
             cnf.hard.append([-z, -k, *lits[-1:]])
-    base = [fresh(), fresh()]  # Base at steps 0 and 1
-    broken1 = fresh()  # some clause of Base fails at step 1
-    bs = []
-    for clause in enc.invariants:
-        for j in (0, 1):
-            cnf.add([-base[j], *(one._lit(a, j) for a in clause)])
-        b = fresh()
-        bs.append(b)
-        for a in clause:
-            cnf.add([-b, _neg(one._lit(a, 1))])
-    cnf.add([-broken1, *bs])
-    fault = fresh()
-    cnf.add([-fault, *(y for _, _, y, _ in one.faults)])
+    base, broken1, fault = _base_selectors(cnf, one, enc.invariants, fresh, (0, 1))
     goal = ch.goal(fresh)
     init = ch.initial()
     if cnf.unsat:
