@@ -63,9 +63,10 @@ from __future__ import annotations
 
 import threading
 import time
+from contextlib import contextmanager
 from operator import itemgetter
 
-from .maxsat_cert import Proposal, _Checks, _Skip, increasing, location_configs
+from .maxsat_cert import Proposal, _Checks, _Skip, antichain, increasing, location_configs
 from .task_maxsat import TaskMaxSAT, _neg, _Ok
 
 #: the SAT solver of the checks: MiniSat 2.2 (thousands of small queries under assumptions; it answered them in
@@ -206,12 +207,18 @@ class _Forms:
         return any(qq * lam + t + p * budget <= qq * opt for qq, t, p in fl)
 
 
+def _initial_base(enc: TaskMaxSAT) -> bool:
+    """The initial state satisfies Base (every invariant clause of the encoding)."""
+    init = enc.init
+    return all(any((init[o] == v) == p for o, v, p in clause) for clause in enc.invariants)
+
+
 def _initial_bounded(enc: TaskMaxSAT, ch: _Checks, forms: _Forms, free: set) -> bool:
     """The initial state satisfies Base and the bound ``P`` (exact arithmetic on its values): ``Inv`` holds there
     without a row of R (R holds the states the search expanded, which need not include a root the bound cuts)."""
-    init = enc.init
-    if not all(any((init[o] == v) == p for o, v, p in clause) for clause in enc.invariants):
+    if not _initial_base(enc):
         return False
+    init = enc.init
     cells = {ch.tmx[o][2]: init[ch.tmx[o][2]] for o in ch.disc} | dict(enc.cells.const)
     budget = forms.budget
     return forms.holds(forms.flags(enc.prob.automaton.initial, cells, free), enc.lambda0,
@@ -233,8 +240,7 @@ def _merged(ch: _Checks) -> list[tuple[int, tuple, list]]:
         merged.setdefault((q, dv), set()).update(rows)
     groups = []
     for (q, dv), rows in merged.items():
-        rows = [r for r in rows if not any(x != r and all(a >= b for a, b in zip(x, r, strict=True)) for x in rows)]
-        groups.append((q, dv, rows))
+        groups.append((q, dv, antichain(rows)))
     return groups
 
 
@@ -257,35 +263,52 @@ def _base_selectors(cnf, one, invariants, fresh, steps: tuple[int, ...]):
     return base, broken1, fault
 
 
+@contextmanager
+def _interrupting(deadline: float | None, current: list):
+    """While the block runs, a timer interrupts ``current[0]`` (the solver in use, or None) at ``deadline``
+    (``time.monotonic``); yields False when the deadline has already passed."""
+    if deadline is None:
+        yield True
+        return
+    left = deadline - time.monotonic()
+    if left <= 0:
+        yield False
+        return
+    timer = threading.Timer(left, lambda: current[0] is not None and current[0].interrupt())
+    timer.start()
+    try:
+        yield True
+    finally:
+        timer.cancel()
+
+
+def _proved(name: str, answer: bool | None, proves: bool, stats: dict) -> bool:
+    """Whether the solver's ``answer`` to query ``name`` (None: interrupted) is the one that proves it; if not,
+    ``stats["failed"]`` says why."""
+    if answer is None:
+        stats["failed"] = f"{name}: the time limit"
+    elif answer != proves:
+        stats["failed"] = f"{name}: sat (the proposal is not an inductive invariant of the task-level system)"
+    return answer is not None and answer == proves
+
+
 def _solve_all(queries, deadline: float | None, stats: dict) -> bool:
     """Each ``(name, solver, assumptions, the answer that proves)`` of ``queries`` (an iterable, so that a query is
     built only once those before it proved) answered; False (``stats["failed"]`` says why) at the first that does
     not prove or at the time limit."""
     current: list = [None]
-    timer = None
     counts = stats.setdefault("queries", {})
-    try:
-        if deadline is not None:
-            left = deadline - time.monotonic()
-            if left <= 0:
-                stats["failed"] = "the time limit"
-                return False
-            timer = threading.Timer(left, lambda: current[0] is not None and current[0].interrupt())
-            timer.start()
+    with _interrupting(deadline, current) as in_time:
+        if not in_time:
+            stats["failed"] = "the time limit"
+            return False
         for name, solver, assume, proves in queries:
             current[0] = solver
             r = solver.solve_limited(assumptions=assume, expect_interrupt=True)
             counts[name] = counts.get(name, 0) + 1
-            if r is None:
-                stats["failed"] = f"{name}: the time limit"
-                return False
-            if r != proves:
-                stats["failed"] = f"{name}: sat (the proposal is not an inductive invariant of the task-level system)"
+            if not _proved(name, r, proves, stats):
                 return False
         return True
-    finally:
-        if timer is not None:
-            timer.cancel()
 
 
 def _prove_concrete(enc: TaskMaxSAT, prop: Proposal, rel: dict, deadline: float | None, t0: float,
@@ -329,8 +352,7 @@ def _prove_concrete(enc: TaskMaxSAT, prop: Proposal, rel: dict, deadline: float 
         for q in configs.get(loc, ()):
             at.setdefault((q, dv), set()).add(row)
     for key, rows in at.items():
-        at[key] = list(rows) if len(rows) == 1 else [
-            r for r in rows if not any(x != r and all(a >= b for a, b in zip(x, r, strict=True)) for x in rows)]
+        at[key] = antichain(rows)
     stats["rows"] = sum(len(rows) for rows in at.values())
     stats["groups"] = len(at)
     lam_k, bud_k = ci[g.objective], ci.get(budget)
@@ -509,18 +531,17 @@ def _prove_concrete(enc: TaskMaxSAT, prop: Proposal, rel: dict, deadline: float 
                     for k, absolute, v in outs:
                         succ[k] = v if absolute else succ[k] + v
                     b = 0 if bud_k is None else succ[bud_k]
-                    if fl and any(qq * lam + t + p * b <= qq * opt for qq, t, p in fl):
+                    if forms.holds(fl, lam, b):
                         bounded += 1
                         continue
-                    target = at.get((dst, nt))
-                    if target is None or not any(all(a >= c for a, c in zip(x, succ, strict=True)) for x in target):
+                    if not covered(at.get((dst, nt)), succ):
                         stats["failed"] = (f"rows: {task} takes the top of a row at configuration {q} out of R's "
                                            "rows and above the bound")
                         return False
     stats["checked"], stats["bounded"] = checked, bounded
     # the initial state: Base and in a row of R
     init = enc.init
-    if not all(any((init[o] == v) == p for o, v, p in clause) for clause in enc.invariants):
+    if not _initial_base(enc):
         stats["failed"] = "initial: the initial state breaks an invariant of the encoding"
         return False
     top0 = [enc.lambda0 if c == g.objective else int(g.decl(c).init[0]) for c in cols]
@@ -763,59 +784,49 @@ def prove(enc: TaskMaxSAT, prop: Proposal, tasks_of, deadline: float | None = No
         conflicts += current[0].accum_stats().get("conflicts", 0)
         current[0].delete()
 
-    timer = None
     counts: dict = {}
     t_sat = 0.0
     try:
-        if deadline is not None:
-            left = deadline - time.monotonic()
-            if left <= 0:
+        with _interrupting(deadline, current) as in_time:
+            if not in_time:
                 stats["failed"] = "the time limit"
                 return False, stats
-            timer = threading.Timer(left, lambda: current[0].interrupt())
-            timer.start()
-        for name, assume, proves in queries():
-            if assume is None:
-                stats["failed"] = f"{name}: {proves}"
-                return False, stats
-            if any(x is False for x in assume):
-                continue  # an assumption the encoding rules out: the case is empty
-            assume = [lit(x) for x in assume if x is not True]
-            t1 = time.process_time()
-            done = sum(counts.values())
-            if done and done % REFRESH == 0:
-                refreshed()
-                current[0] = Solver(name=SOLVER, bootstrap_with=clauses)
-            r = current[0].solve_limited(assumptions=assume, expect_interrupt=True)
-            t_sat += time.process_time() - t1
-            counts[name] = counts.get(name, 0) + 1
-            if r is None:
-                stats["failed"] = f"{name}: the time limit"
-                return False, stats
-            if r != proves:
-                stats["failed"] = f"{name}: sat (the proposal is not an inductive invariant of the task-level system)"
-                return False, stats
-        # the initial state: a model of it inside a row of R (from there on the cases above cover every step)
-        inside = _initial_bounded(enc, ch, forms, free)
-        for q, dv, rows in () if inside else ch.groups:
-            if q != aut.initial:
-                continue
-            for r in rows:
-                assume = [*init, base[0], *cube_of(q, dv, 0), *row_of(r, 0)]
+            for name, assume, proves in queries():
+                if assume is None:
+                    stats["failed"] = f"{name}: {proves}"
+                    return False, stats
                 if any(x is False for x in assume):
+                    continue  # an assumption the encoding rules out: the case is empty
+                assume = [lit(x) for x in assume if x is not True]
+                t1 = time.process_time()
+                done = sum(counts.values())
+                if done and done % REFRESH == 0:
+                    refreshed()
+                    current[0] = Solver(name=SOLVER, bootstrap_with=clauses)
+                r = current[0].solve_limited(assumptions=assume, expect_interrupt=True)
+                t_sat += time.process_time() - t1
+                counts[name] = counts.get(name, 0) + 1
+                if not _proved(name, r, proves, stats):
+                    return False, stats
+            # the initial state: a model of it inside a row of R (from there on the cases above cover every step)
+            inside = _initial_bounded(enc, ch, forms, free)
+            for q, dv, rows in () if inside else ch.groups:
+                if q != aut.initial:
                     continue
-                if current[0].solve_limited(assumptions=[lit(x) for x in assume if x is not True],
-                                            expect_interrupt=True):
-                    inside = True
+                for r in rows:
+                    assume = [*init, base[0], *cube_of(q, dv, 0), *row_of(r, 0)]
+                    if any(x is False for x in assume):
+                        continue
+                    if current[0].solve_limited(assumptions=[lit(x) for x in assume if x is not True],
+                                                expect_interrupt=True):
+                        inside = True
+                        break
+                if inside:
                     break
-            if inside:
-                break
-        if not inside:
-            stats["failed"] = "initial: the initial state is outside the proposed rows and above the bound"
-            return False, stats
+            if not inside:
+                stats["failed"] = "initial: the initial state is outside the proposed rows and above the bound"
+                return False, stats
     finally:
-        if timer is not None:
-            timer.cancel()
         refreshed()
     stats["queries"] = counts
     stats["conflicts"] = conflicts

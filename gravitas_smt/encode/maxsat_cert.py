@@ -279,8 +279,7 @@ class _Checks:
             groups.setdefault(key, set()).add(tuple(self.pol[o] * values[o] for o in res))
         self.groups = []
         for (loc, dv), rows in groups.items():
-            rows = [r for r in rows if not any(s != r and all(a >= b for a, b in zip(s, r, strict=True))
-                                               for s in rows)]
+            rows = antichain(rows)
             for q in sorted(rel.get(loc, ())):
                 self.groups.append((q, dv, rows))
         self.res = res
@@ -376,6 +375,13 @@ class _Checks:
 class _Skip(Exception):
     """The proposal cannot be stated over this encoding: no proof, said why."""
 
+
+
+def antichain(rows) -> list[tuple]:
+    """The rows of ``rows`` (resource tuples) that no other row covers componentwise, in ``rows``' order."""
+    if len(rows) == 1:
+        return list(rows)
+    return [r for r in rows if not any(x != r and all(a >= b for a, b in zip(x, r, strict=True)) for x in rows)]
 
 def increasing(enc: TaskMaxSAT) -> str | None:
     """Why no SAT certificate applies to ``enc``: a task outcome that increases a resource (its order encoding may
