@@ -38,6 +38,8 @@ from .model import GTN, Resource
 
 FORMAT = "gravitas-gtn/1"
 _MODULE = re.compile(r"^[A-Za-z_][\w]*(\.[A-Za-z_][\w]*)*$")
+#: a JSON text that names the GTN format (any version), parseable or not
+_SAYS_GTN = re.compile(r'"format"\s*:\s*"gravitas-gtn/')
 
 
 class GtnFileError(InputError):
@@ -63,10 +65,15 @@ def is_gtn_target(target: str) -> bool:
         return True
     if path.endswith(".json") and Path(path).is_file():
         try:
-            data = json.loads(Path(path).read_text(encoding="utf-8"))
+            text = Path(path).read_text(encoding="utf-8")
         except (OSError, ValueError):
             return False
-        return isinstance(data, dict) and data.get("format") == FORMAT
+        try:
+            data = json.loads(text)
+        except ValueError:  # broken JSON that says it is a GTN: the GTN loader names the file and the error
+            return _SAYS_GTN.search(text) is not None
+        fmt = data.get("format") if isinstance(data, dict) else None
+        return isinstance(fmt, str) and fmt.startswith(FORMAT.split("/")[0] + "/")
     return False
 
 
@@ -156,6 +163,8 @@ def gtn_from_dict(data: Any, path: str = "<gtn>") -> GTN:
     extra = set(data) - _TOP
     _need(not extra, path, ", ".join(sorted(extra)), "unknown field")
     _need(isinstance(data.get("root"), str), path, "root", "required: the name of the root task")
+    _need(isinstance(data.get("name", ""), str), path, "name", "a string")
+    _need(isinstance(data.get("objective", "Lambda"), str), path, "objective", "the name of a variable")
     variables = []
     for i, v in enumerate(data.get("variables", [])):
         f = f"variables[{i}]"
@@ -184,14 +193,22 @@ def gtn_from_dict(data: Any, path: str = "<gtn>") -> GTN:
     for i, r in enumerate(data.get("resources", [])):
         f = f"resources[{i}]"
         _need(isinstance(r, dict) and isinstance(r.get("name"), str), path, f, "needs a name")
+        unknown = set(r) - {"name", "initial", "conversion"}
+        _need(not unknown, path, f"{f}.{', '.join(sorted(unknown))}", "unknown field")
         _need(_int(r.get("initial")), path, f"{f}.initial", "required: an integer launch amount")
         conv = r.get("conversion", {"kind": "power", "params": [1.0, 1.0]})
         _need(isinstance(conv, dict) and conv.get("kind") in ARITY and conv.get("kind") != "custom", path,
               f"{f}.conversion.kind", f"one of {', '.join(k for k in ARITY if k != 'custom')}")
+        unknown = set(conv) - {"kind", "params"}
+        _need(not unknown, path, f"{f}.conversion.{', '.join(sorted(unknown))}", "unknown field")
         params = conv.get("params", [])
         _need(isinstance(params, list) and all(isinstance(x, int | float) and not isinstance(x, bool)
                                                 for x in params), path, f"{f}.conversion.params", "a list of numbers")
-        resources.append(Resource(r["name"], r["initial"], Conversion(conv["kind"], tuple(float(x) for x in params))))
+        try:
+            conversion = Conversion(conv["kind"], tuple(float(x) for x in params))
+        except InputError as exc:
+            raise GtnFileError.of(path, f"{f}.conversion.params", exc) from None
+        resources.append(Resource(r["name"], r["initial"], conversion))
     tasks = []
     raw_tasks = data.get("tasks")
     _need(isinstance(raw_tasks, list) and raw_tasks, path, "tasks", "required: a non-empty list of tasks")
@@ -206,6 +223,7 @@ def gtn_from_dict(data: Any, path: str = "<gtn>") -> GTN:
         _need(isinstance(subs, list) and all(isinstance(s, str) for s in subs), path, f"{f}.subtasks",
               "a list of task names")
         _need(isinstance(t.get("ordered", False), bool), path, f"{f}.ordered", "true or false")
+        _need(isinstance(t.get("event", ""), str), path, f"{f}.event", "an event label (a string)")
         for key in ("consumes", "produces"):
             amounts = t.get(key, {})
             _need(isinstance(amounts, dict) and all(_int(a) or isinstance(a, str) for a in amounts.values()),
@@ -214,11 +232,16 @@ def gtn_from_dict(data: Any, path: str = "<gtn>") -> GTN:
         _need(_int(reward) or isinstance(reward, str), path, f"{f}.reward", "an integer or a CSP# expression")
         amounts = {key: {r: _csp(expr, a, path, f"{f}.{key}.{r}") for r, a in t.get(key, {}).items()}
                    for key in ("consumes", "produces")}
-        tasks.append(make_task(t["name"], _csp(expr, t.get("guard") or "true", path, f"{f}.guard"),
-                               _csp(block, t.get("effect", ""), path, f"{f}.effect"), subs,
-                               ordered=t.get("ordered", False), event=t.get("event"),
-                               consumes=amounts["consumes"], produces=amounts["produces"],
-                               reward=reward if _int(reward) else _csp(expr, reward, path, f"{f}.reward")))
+        guard = _csp(expr, t.get("guard") or "true", path, f"{f}.guard")
+        effect = _csp(block, t.get("effect", ""), path, f"{f}.effect")
+        reward = reward if _int(reward) else _csp(expr, reward, path, f"{f}.reward")
+        try:  # the task's own checks (its event label): the field is the task's
+            tasks.append(make_task(t["name"], guard, effect, subs, ordered=t.get("ordered", False),
+                                   event=t.get("event"), consumes=amounts["consumes"],
+                                   produces=amounts["produces"], reward=reward))
+        except InputError as exc:
+            field = f"{f}.event" if "event" in t and "event label" in exc.message else f
+            raise GtnFileError.of(path, field, exc) from None
     goals = data.get("goals", {})
     _need(isinstance(goals, dict) and all(isinstance(g, str) for g in goals.values()), path, "goals",
           "an object of name -> CSP# condition")
@@ -250,5 +273,12 @@ def _table(c: Any, path: str, field: str):
     if _int(c):
         return c
     if isinstance(c, list) and c:
-        return tuple(_table(x, path, field) for x in c)
+        rows = tuple(_table(x, path, field) for x in c)
+        if len({_shape(r) for r in rows}) > 1:
+            raise GtnFileError(path, field, "a ragged table: its rows must have the same shape")
+        return rows
     raise GtnFileError(path, field, "an integer or a non-empty (nested) list of integers")
+
+
+def _shape(t) -> tuple[int, ...]:
+    return (len(t), *_shape(t[0])) if isinstance(t, tuple) else ()

@@ -61,6 +61,16 @@ def test_python_file_target():
         ({"tasks": [{**DOC["tasks"][0], "reward": "9 *"}, *DOC["tasks"][1:]]}, "tasks[0].reward"),
         ({"goals": {"some": "done[0] >"}}, "goals.some"),
         ({"goal": "&& some"}, "goal"),
+        ({"name": 3}, "name"),
+        ({"objective": ["Lambda"]}, "objective"),
+        ({"consts": {"T": [[1, 2], [3]]}}, "consts.T"),
+        ({"resources": [{"name": "energy", "initial": 10, "conversion": {"kind": "linear", "params": [1, 2, 3]}}]},
+         "resources[0].conversion.params"),
+        ({"resources": [{"name": "energy", "initial": 10, "conversion": {"kind": "linear", "params": [1], "x": 0}}]},
+         "resources[0].conversion.x"),
+        ({"resources": [{"name": "energy", "initial": 10, "unit": "J"}]}, "resources[0].unit"),
+        ({"tasks": [{**DOC["tasks"][0], "event": "has space"}, *DOC["tasks"][1:]]}, "tasks[0].event"),
+        ({"tasks": [{**DOC["tasks"][0], "event": 7}, *DOC["tasks"][1:]]}, "tasks[0].event"),
     ],
 )
 def test_bad_fields_are_named(tmp_path, change, field):
@@ -109,3 +119,22 @@ def test_bad_python_targets(tmp_path):
         load_gtn(str(boom))
     with pytest.raises(GtnFileError, match="no such Python file"):
         load_gtn(str(tmp_path / "absent.py"))
+
+
+@pytest.mark.parametrize("text", [
+    '{"format": "gravitas-gtn/2", "root": "main", "tasks": [{"name": "main"}]}',
+    '{"format": "gravitas-gtn/1", "root": ',
+])
+def test_a_broken_gtn_json_is_a_gtn_target(tmp_path, text):
+    """A JSON file that says it is a GTN (another version, or text that does not parse) goes to the GTN loader,
+    whose error names the file, not to the survey path (which asks for --level)."""
+    p = tmp_path / "g.json"
+    p.write_text(text)
+    assert is_gtn_target(str(p))
+    with pytest.raises(GtnFileError) as exc:
+        load_gtn(str(p))
+    assert str(exc.value).startswith(f"{p}: ")
+
+
+def test_a_survey_json_is_not_a_gtn_target():
+    assert not is_gtn_target(str(EXAMPLES / "missions" / "tiny.json"))
