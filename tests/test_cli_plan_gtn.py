@@ -80,3 +80,21 @@ def test_survey_plan_still_needs_its_level(capsys):
     assert code == 2 and "--level" in err
     code, out, _ = run(capsys, "plan", str(EXAMPLES / "missions" / "tiny.json"), "--level", "1")
     assert code == 0 and "optimal" in out
+
+
+def test_a_timeout_that_is_not_a_positive_number_exits_2(capsys):
+    toml = str(EXAMPLES / "gtn" / "two_tasks.toml")
+    for t in ("nan", "-1", "0"):
+        code, out, err = run(capsys, "plan", toml, "--engine", "smt", "--timeout", t)
+        assert code == 2 and out == "" and "timeout" in err, t
+
+
+def test_a_write_outside_a_range_names_the_task(capsys, tmp_path):
+    """A fault found by the GTN semantics (the greedy warm start, the heuristic) says which task wrote what."""
+    p = tmp_path / "g.json"
+    p.write_text(json.dumps({"format": "gravitas-gtn/1", "root": "main",
+                             "variables": [{"name": "done", "init": 0, "lo": 0, "hi": 1}],
+                             "tasks": [{"name": "a", "guard": "done == 0", "effect": "done = 7;", "reward": 1},
+                                       {"name": "main", "subtasks": ["a"]}]}))
+    code, out, err = run(capsys, "plan", str(p), "--engine", "heuristic")
+    assert code == 2 and out == "" and "task a: effect 1:1: done = 7 is outside its range {0..1}" in err

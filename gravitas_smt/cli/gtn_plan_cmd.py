@@ -25,6 +25,8 @@ def cmd_plan_gtn(args: argparse.Namespace) -> int:
         raise OptionError(f"{args.problem}: a second file is for PDDL (DOMAIN.pddl PROBLEM.pddl), not for a GTN")
     if args.branch_and_bound is not None:
         raise OptionError("--branch-and-bound is an option for survey missions and CSP# models, not for a GTN")
+    if args.timeout is not None and not args.timeout > 0:  # NaN too: every comparison with it is false
+        raise OptionError(f"--timeout must be a positive number of seconds, got {args.timeout}")
     if args.engine not in GTN_ENGINES:
         raise OptionError(f"unknown engine {args.engine!r} for a GTN; choose one of {', '.join(GTN_ENGINES)}")
     options = {}

@@ -17,7 +17,7 @@ from __future__ import annotations
 from collections.abc import Iterable, Iterator, Mapping
 from dataclasses import dataclass
 
-from ..errors import SemanticError
+from ..errors import InputError, SemanticError
 from ..lang.ast import Expr, Name
 from ..lang.build import conj
 from ..lang.show import show  # noqa: F401  (used by the doctests)
@@ -146,7 +146,13 @@ def goals_from_model(
     tokens += [c for c in critical_order if c not in tokens]
     goals = []
     for token in tokens:
-        expr = Name(token) if token in model.conditions else parse_expr(token, names=known, funcs=model.funcs)
+        try:
+            expr = Name(token) if token in model.conditions else parse_expr(token, names=known, funcs=model.funcs)
+        except InputError as exc:  # name the goal: the span is within the goal's own text
+            at = f"{exc.span.line}:{exc.span.column}: " if exc.span else ""
+            kind = "critical goal" if token in critical else "goal"
+            raise SemanticError(f"{kind} {token!r}: {at}{exc.message} (a goal is a #define condition of the model "
+                                "or a condition over its variables)", None, exc.context) from None
         cond = resolve_conditions(expr, model.conditions)
         goals.append(Goal(token, cond, int(rewards.pop(token, 0)), token in critical))
     for extra in rewards:  # what no goal took

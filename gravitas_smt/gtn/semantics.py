@@ -87,13 +87,16 @@ class _Steps:
 
     def fire(self, t: Task, v: Values, trace: Trace = ()) -> Values | None:
         """The state after ``t``'s transition from ``v``, or None where its guard fails."""
+        part = "guard"
         try:
             if not evaluate(t.guard, self.env, v):
                 return None
             out = list(v)
+            part = "effect"
             execute(t.effect, self.env, out)
-        except ModelError as exc:
-            raise type(exc)(exc.message, exc.span, (*trace, t.label)) from None
+        except ModelError as exc:  # named by the task: the span is within its guard's or effect's own text
+            at = f" {exc.span.line}:{exc.span.column}" if exc.span else ""
+            raise type(exc)(f"task {t.name}: {part}{at}: {exc.message}", None, (*trace, t.label)) from None
         return tuple(out)
 
     def holds(self, cond, v: Values) -> bool:

@@ -169,6 +169,15 @@ def test_bad_gtn_goal_options_are_exit_2(tmp_path, capsys, extra, message):
     assert code == 2 and message in err and "Traceback" not in err
 
 
+def test_a_goal_that_does_not_parse_is_named(tmp_path, capsys):
+    """The error names the goal at fault (of --goals or --critical), not an anonymous <input>:1:1."""
+    code, _, err = run(capsys, "goals", REPORT, "--goals", "goalCompleteSurvey,noSuchGoal == 1")
+    assert code == 2 and "goal 'noSuchGoal == 1': 1:1: undeclared name noSuchGoal" in err and "<input>" not in err
+    code, _, err = run(capsys, "goals", _gtn_doc(tmp_path), "--critical", "ghost")
+    assert code == 2 and "critical goal 'ghost': 1:1: undeclared name ghost" in err
+    assert "(a goal is a #define condition of the model or a condition over its variables)" in err
+
+
 def test_a_gtn_without_goals_needs_them_named(tmp_path, capsys):
     code, _, err = run(capsys, "goals", _gtn_doc(tmp_path, goals={}))
     assert code == 2 and "the GTN names no goals" in err
