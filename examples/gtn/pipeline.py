@@ -2,7 +2,8 @@
 
 Run it with ``python examples/gtn/pipeline.py [N [SEED]]`` (``--csp`` prints the CSP# model);
 plan it with ``gravitas plan examples/gtn/pipeline.py:mission`` (the 4-segment instance of
-seed 0), or from Python with ``pipeline(n, seed)``, which returns the GTN.
+seed 0) or ``gravitas plan 'examples/gtn/pipeline.py:pipeline(8, 0)'`` (any size and seed), or
+from Python with ``pipeline(n, seed)``, which returns the GTN.
 
 The family, as the test oracle (``tests/gtn/pipeline_oracle.py``) reads it. A pipeline runs
 from the dock (position 0, at ``x[0] = 0``) through segment ends ``x[1] < … < x[N]``; segment

@@ -6,7 +6,9 @@ are CSP# text, parsed by the project's front end, so their errors carry line and
 
 A Python target ``path/to/file.py:name`` or ``package.module:name`` (``:name`` defaults to
 ``mission``) names a :class:`~gravitas_smt.gtn.model.GTN`, or a callable that returns one when
-called without arguments. Loading a Python file *runs it*: it is code, trusted exactly as
+called without arguments, or with the arguments of ``name(ARGS)`` (``pipeline.py:pipeline(8, 0)``:
+Python literals only, read by :func:`ast.literal_eval`, so a family's generator is usable at any
+size from the command line). Loading a Python file *runs it*: it is code, trusted exactly as
 much as any script the user runs; only an explicit file or module argument is ever loaded.
 
 >>> import json, tempfile, os
@@ -21,6 +23,7 @@ much as any script the user runs; only an explicit file or module argument is ev
 
 from __future__ import annotations
 
+import ast
 import importlib
 import importlib.util
 import json
@@ -38,6 +41,8 @@ from .model import GTN, Resource
 
 FORMAT = "gravitas-gtn/1"
 _MODULE = re.compile(r"^[A-Za-z_][\w]*(\.[A-Za-z_][\w]*)*$")
+#: ``NAME(ARGS)`` in a Python target
+_CALL = re.compile(r"^\s*([A-Za-z_]\w*)\s*\((.*)\)\s*$", re.S)
 #: a JSON text that names the GTN format (any version), parseable or not
 _SAYS_GTN = re.compile(r'"format"\s*:\s*"gravitas-gtn/')
 
@@ -111,12 +116,15 @@ def _python(path: str, attr: str, target: str) -> GTN:
             mod = importlib.import_module(path)
         except ImportError as exc:
             raise GtnFileError(path, "<module>", f"cannot import: {exc}") from None
+    attr, args = _call(path, attr)
     if not hasattr(mod, attr):
         raise GtnFileError(path, attr, "no such attribute in the module")
     obj = getattr(mod, attr)
+    if args is not None and (isinstance(obj, GTN) or not callable(obj)):
+        raise GtnFileError(path, attr, f"is a {type(obj).__name__}, not a function: it takes no arguments")
     if callable(obj) and not isinstance(obj, GTN):
         try:
-            obj = obj()
+            obj = obj(*(args or ()))
         except InputError:
             raise
         except Exception as exc:
@@ -124,6 +132,18 @@ def _python(path: str, attr: str, target: str) -> GTN:
     if not isinstance(obj, GTN):
         raise GtnFileError(path, attr, f"is a {type(obj).__name__}, not a GTN (nor a function returning one)")
     return obj
+
+
+def _call(path: str, attr: str) -> tuple[str, tuple | None]:
+    """``NAME`` or ``NAME(ARGS)`` -> (NAME, the arguments or None); ARGS are Python literals, never code."""
+    m = _CALL.match(attr)
+    if m is None:
+        return attr, None
+    try:
+        args = ast.literal_eval(f"({m.group(2)},)") if m.group(2).strip() else ()
+    except (ValueError, SyntaxError, TypeError, MemoryError, RecursionError):
+        raise GtnFileError(path, attr, "the arguments must be Python literals (numbers, strings, lists, ...)") from None
+    return m.group(1), args
 
 
 # ---------------------------------------------------------------- declarative

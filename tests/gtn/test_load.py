@@ -138,3 +138,17 @@ def test_a_broken_gtn_json_is_a_gtn_target(tmp_path, text):
 
 def test_a_survey_json_is_not_a_gtn_target():
     assert not is_gtn_target(str(EXAMPLES / "missions" / "tiny.json"))
+
+
+def test_a_python_target_may_call_a_generator_with_literal_arguments():
+    """``FILE.py:NAME(ARGS)``: the family at any size from the command line, its arguments Python literals only."""
+    pipe = str(EXAMPLES / "gtn" / "pipeline.py")
+    assert load_gtn(pipe + ":pipeline(6, 2)").name == "pipeline_6_s2"
+    assert load_gtn(pipe + ":pipeline(5)").name == "pipeline_5_s0"
+    assert is_gtn_target(pipe + ":pipeline(8, 0)")
+    with pytest.raises(GtnFileError, match="arguments must be Python literals"):
+        load_gtn(pipe + ":pipeline(__import__('os').getpid())")
+    with pytest.raises(GtnFileError, match="calling it failed: TypeError"):
+        load_gtn(pipe + ":pipeline(1, 2, 3)")
+    with pytest.raises(GtnFileError, match="is a GTN, not a function"):
+        load_gtn(pipe + ":mission(4)")
