@@ -12,7 +12,9 @@ minimal conflict by each ``--method`` with the checker calls it took, with
 and minimal correction set (MCS), and the goal selection: the subset with the
 largest Λ that keeps the critical goals, and the plan to it. Negative answers
 say whether they are proven or only hold within ``--horizon`` steps.
-Exit code 0 when the goals are jointly achievable, 1 when they conflict.
+Exit code 0 when the goals are jointly achievable, 1 when they conflict. Under ``--method both``
+the core method runs after ``minimise`` with ``--core-timeout`` seconds (default
+:data:`CORE_TIMEOUT`): past it, it is reported as not decided and ``minimise`` answers.
 For a mission the default ``--method`` is ``minimise`` on the explicit engine:
 building the Z3 unrolling of a mission's event-level system takes seconds a
 step, so ``--method core|both`` there is for small missions.
@@ -25,6 +27,10 @@ import json
 from pathlib import Path
 
 from ..errors import InputFileError, OptionError
+
+#: the core method's default time under ``--method both``: its unsat answers are bounded model checking
+#: proofs that took 70 s on 6 pipeline segments where minimise answered in 2 s (issue 12, item 5)
+CORE_TIMEOUT = 10.0
 
 
 def register(sub: argparse._SubParsersAction) -> None:
@@ -42,6 +48,9 @@ def register(sub: argparse._SubParsersAction) -> None:
     p.add_argument("--method", choices=("core", "minimise", "both"),
                    help="unsat cores (smt), Algorithm 1, or both cross-checked (default: both; missions: minimise, "
                         "as the event-level Z3 unrolling of a mission is slow to build)")
+    p.add_argument("--core-timeout", type=float, metavar="S",
+                   help="seconds for the unsat-core method (default with --method both: "
+                        f"{CORE_TIMEOUT:g}; past it the core is reported as not decided and minimise answers)")
     p.add_argument("--engine", default="explicit", choices=("explicit", "smt"),
                    help="the oracle of Algorithm 1 and of goal selection (unsat cores always use smt)")
     p.add_argument("--enumerate", action="store_true", help="list every MUS, MSS and MCS (MARCO)")
@@ -143,12 +152,19 @@ def run_goals(args: argparse.Namespace) -> int:
     from ..goals.manager import minimal_conflicts, select_goals
     from .progress import Progress, wanted
 
+    method = args.method or "both"
+    if args.core_timeout is not None and not args.core_timeout > 0:
+        raise OptionError(f"--core-timeout must be a positive number of seconds, got {args.core_timeout}")
+    if args.core_timeout is not None and method == "minimise":
+        raise OptionError("--core-timeout bounds the core method: use it with --method core or both")
     problem, gtn = _problem(args)
     method = args.method or ("minimise" if problem.resource is not None else "both")
+    core_timeout = args.core_timeout if args.core_timeout is not None or method != "both" else CORE_TIMEOUT
     with Progress("gravitas goals", wanted(args)) as bar:
         bar.set(f"minimal conflicts ({method})")
         report = minimal_conflicts(
-            problem, method=method, engine=args.engine, horizon=args.horizon, enumerate=args.enumerate
+            problem, method=method, engine=args.engine, horizon=args.horizon, enumerate=args.enumerate,
+            core_timeout=core_timeout,
         )
         bar.set("goal selection")
         selection = select_goals(problem, engine=args.engine, horizon=args.horizon)
@@ -177,6 +193,7 @@ def _as_dict(problem, report, selection) -> dict:
         "conflicts": {
             m: (sets([c])[0] if c is not None else None) for m, c in report.conflicts.items()
         },
+        "undecided": report.undecided,
         "engines": report.engines,
         "calls": report.calls,
         "selection": selection.as_dict(),
@@ -218,8 +235,9 @@ def _text(out: dict) -> str:
         lines.append(f"  smt horizon {out['horizon']}: {out['bound_reason']}")
     elif out["horizon"] is not None:
         lines.append(f"  horizon {out['horizon']} (no completeness bound: incompatible only within {out['horizon']} steps)")
-    for m, c in out["conflicts"].items():
-        what = show(c) if c is not None else "none"
+    for m in out["engines"]:
+        c = out["conflicts"].get(m)
+        what = out["undecided"][m] if m in out["undecided"] else show(c) if c is not None else "none"
         lines.append(f"minimal conflict ({m}, {out['engines'][m]}): {what}  [{out['calls'][m]} checker calls]")
     for m, e in out.get("enumeration", {}).items():
         lines.append(f"enumeration (shrink by {m}): {e['calls']} checker calls")

@@ -21,6 +21,7 @@ the goal set has one minimal conflict, is an :class:`InternalError`.
 
 from __future__ import annotations
 
+import time
 from dataclasses import dataclass, field
 
 from ..errors import InternalError, OptionError
@@ -31,6 +32,7 @@ from .goal import GoalSet
 from .minimise import minimal_conflict
 from .problem import Problem, make_checker, mission_problem, model_problem
 from .select import Selection, select
+from .smt_checker import CheckerTimeout
 
 METHODS = ("core", "minimise", "both")
 
@@ -100,6 +102,8 @@ class ConflictReport:
     horizon: int | None
     bound_reason: str | None = None
     enumerations: dict[str, Enumeration] = field(default_factory=dict)
+    #: method -> why it gave no answer (``core_timeout`` ran out); such a method is not in ``conflicts``
+    undecided: dict[str, str] = field(default_factory=dict)
 
     @property
     def agree(self) -> bool:
@@ -115,6 +119,7 @@ def minimal_conflicts(
     engine: str = "explicit",
     horizon: int | None = None,
     enumerate: bool = False,
+    core_timeout: float | None = None,
     **kw,
 ) -> ConflictReport:
     """Minimal incompatible subsets of the goals: by unsat cores (SMT), by Algorithm 1, or both.
@@ -123,7 +128,9 @@ def minimal_conflicts(
     method always runs on the SMT checker (to ``horizon``, or to a completeness
     bound). With ``both``, where the two checkers answer the same question (both
     proven, or the same horizon) and the goals have a single MUS, the two
-    conflicts must be equal.
+    conflicts must be equal. ``core_timeout`` (seconds) bounds the core method, run after
+    ``minimise``: Z3's unsat answers are bounded model checking proofs that can take far longer
+    than the explicit oracle's, and a method past its time is reported in ``undecided``.
     """
     if method not in METHODS:
         raise OptionError(f"unknown method {method!r}; choose one of {', '.join(METHODS)}")
@@ -139,33 +146,46 @@ def minimal_conflicts(
     lead = checkers.get("minimise") or checkers["core"]
     achievable = lead.achievable(names)
     witness = lead.last.witness if achievable else None
-    conflicts: dict[str, frozenset[str] | None] = {}
+    found: dict[str, frozenset[str] | None] = {}
     calls: dict[str, int] = {}
-    run = {"core": core_conflict, "minimise": minimal_conflict}
-    for m, checker in checkers.items():
-        before = checker.calls
-        conflicts[m] = run[m](checker, names)
-        calls[m] = checker.calls - before
-        if conflicts[m] is not None and not is_minimal_conflict(checker, conflicts[m]):
-            raise InternalError(f"the {m} method returned {sorted(conflicts[m])}, which is not a minimal conflict")
+    undecided: dict[str, str] = {}
     enumerations: dict[str, Enumeration] = {}
-    if enumerate:
-        shrinks = {"core": shrink_core, "minimise": shrink_minimise}
-        for m, checker in checkers.items():
-            enumerations[m] = enumerate_all(checker, names, shrink=shrinks[m])
+    run = {"core": core_conflict, "minimise": minimal_conflict}
+    shrinks = {"core": shrink_core, "minimise": shrink_minimise}
+    for m in sorted(checkers, key=("minimise", "core").index):  # the bounded core method last
+        checker = checkers[m]
+        before = checker.calls
+        if m == "core" and core_timeout is not None:
+            checker.deadline = time.monotonic() + core_timeout
+        try:
+            found[m] = run[m](checker, names)
+            calls[m] = checker.calls - before  # the method's own calls: its verification is not counted
+            if found[m] is not None and not is_minimal_conflict(checker, found[m]):
+                raise InternalError(f"the {m} method returned {sorted(found[m])}, which is not a minimal conflict")
+            if enumerate:
+                enumerations[m] = enumerate_all(checker, names, shrink=shrinks[m])
+        except CheckerTimeout:
+            calls.setdefault(m, checker.calls - before)
+            found.pop(m, None)
+            enumerations.pop(m, None)
+            undecided[m] = f"not decided within {core_timeout:g} s (Z3's unsat proofs over the unrolling)"
+        finally:
+            if m == "core":
+                checker.deadline = None
+    conflicts = {m: found[m] for m in ("core", "minimise") if m in found}
     _cross_check(checkers, conflicts, enumerations)
     qualifiers = {c.qualifier() for c in checkers.values()}
     smt = checkers.get("core") or (lead if lead.engine == "smt" else None)
     return ConflictReport(
         names, achievable, witness, conflicts, calls, {m: c.engine for m, c in checkers.items()},
         " / ".join(sorted(qualifiers)), getattr(smt, "horizon", None) if smt else horizon,
-        getattr(smt, "bound_reason", None), enumerations,
+        getattr(smt, "bound_reason", None), enumerations, undecided,
     )
 
 
 def _cross_check(checkers: dict[str, Checker], conflicts: dict, enumerations: dict) -> None:
     """The two methods on one question: a single MUS means one answer."""
-    if len(conflicts) < 2:
+    if len(conflicts) < 2:  # one method asked, or one undecided
         return
     a, b = checkers["core"], checkers["minimise"]
     same_question = (a.complete and b.complete) or (a.horizon is not None and a.horizon == b.horizon)

@@ -23,6 +23,8 @@ block system does not observe is refused (its answer could differ).
 
 from __future__ import annotations
 
+import time
+
 import z3
 
 from ..encode.unroll import Unrolling
@@ -34,6 +36,10 @@ from ..ts.replay import replay
 from ..ts.system import TransitionSystem
 from .checker import Answer, Checker, Optimum
 from .goal import GoalSet
+
+
+class CheckerTimeout(SolverError):
+    """A query ran past the checker's :attr:`SmtChecker.deadline`: not decided, neither yes nor no."""
 
 
 class SmtChecker(Checker):
@@ -74,9 +80,18 @@ class SmtChecker(Checker):
             self.solver.add(z3.Implies(lit, self.unrolling.prop(g.condition, horizon)))
         self._by_literal = {str(lit): name for name, lit in self.literal.items()}
         self.last_core: frozenset[str] | None = None
+        #: a ``time.monotonic()`` instant after which a query raises :class:`CheckerTimeout` (None: no limit)
+        self.deadline: float | None = None
 
     def query(self, names: frozenset[str]) -> Answer:
+        if self.deadline is not None:
+            left_ms = int((self.deadline - time.monotonic()) * 1000)
+            if left_ms <= 0:
+                raise CheckerTimeout(f"no time left for goals {sorted(names)}")
+            self.solver.set("timeout", left_ms if self.timeout_ms is None else min(left_ms, self.timeout_ms))
         result = self.solver.check(*(self.literal[n] for n in names))
+        if result == z3.unknown and self.deadline is not None and time.monotonic() >= self.deadline - 0.01:
+            raise CheckerTimeout(f"Z3 ran out of time for goals {sorted(names)}")
         if result == z3.unknown:
             raise SolverError(f"Z3 answered unknown ({self.solver.reason_unknown()}) for goals {sorted(names)}")
         if result == z3.unsat:
@@ -127,4 +142,4 @@ def _replays(system, decoded, goal) -> bool:
     return result.ok and last in result.states and bool(evaluate(goal, system.env, last[1]))
 
 
-__all__ = ["SmtChecker"]
+__all__ = ["CheckerTimeout", "SmtChecker"]
