@@ -65,6 +65,12 @@ def test_limits_give_inconclusive(capsys):
     assert code == 1 and "timeout" in out
 
 
+def test_a_timeout_that_is_not_a_number_is_exit_2(capsys):
+    """NaN compares false with everything: it used to run with no limit at all."""
+    code, out, err = run(capsys, "check", str(CSP / "river.csp"), "--assert", "1", "--timeout", "nan")
+    assert code == 2 and out == "" and "--timeout" in err
+
+
 def test_an_option_the_engine_does_not_take_is_exit_2(capsys):
     # --max-states and --search are the explicit engine's; the smt engine used to drop them silently
     for extra in (("--max-states", "10"), ("--search", "dfs")):

@@ -104,6 +104,8 @@ def run_check(args: argparse.Namespace) -> int:
     from .. import budget
     from ..api import check
 
+    if args.timeout is not None and args.timeout != args.timeout:  # NaN: every comparison with it is false
+        raise OptionError("--timeout must be a number of seconds, got nan")
     try:  # the limits hold while the model loads too (huge replications, arrays)
         with budget.limited(args.timeout, args.max_states or None):
             model = _load(args)
