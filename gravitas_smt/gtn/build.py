@@ -18,7 +18,7 @@ from __future__ import annotations
 
 from collections.abc import Callable, Iterable, Mapping
 
-from ..errors import SemanticError
+from ..errors import InputError, ParseError, SemanticError
 from ..lang.ast import EMPTY_BLOCK, TRUE, Block, Expr, Name, Value
 from ..lang.build import conj
 from ..lang.decl import VarDecl
@@ -67,20 +67,29 @@ def make_task(
 ) -> Task:
     """A :class:`Task` whose guard, effect, amounts and reward may be given as CSP# text."""
 
-    def pairs(x):
-        items = x.items() if isinstance(x, Mapping) else x
-        return tuple((r, expr(a)) for r, a in items)
+    def text(what: str, parse, x):
+        """``parse(x)``; CSP# text that does not parse names the task and the field (its span is the text's)."""
+        try:
+            return parse(x)
+        except InputError as exc:
+            at = f" {exc.span.line}:{exc.span.column}" if exc.span else ""
+            kind = ParseError if isinstance(exc, ParseError) else SemanticError
+            raise kind(f"task {name}: {what}{at}: {exc.message}", None, exc.context) from None
 
-    rew = reward if isinstance(reward, int) and not isinstance(reward, bool) else expr(reward)
+    def pairs(kind: str, x):
+        items = x.items() if isinstance(x, Mapping) else x
+        return tuple((r, text(f"{kind} {r}", expr, a)) for r, a in items)
+
+    rew = reward if isinstance(reward, int) and not isinstance(reward, bool) else text("reward", expr, reward)
     return Task(
         name,
-        expr(guard),
-        block(effect),
+        text("guard", expr, guard),
+        text("effect", block, effect),
         tuple(subtasks),
         ordered,
         event,
-        pairs(consumes),
-        pairs(produces),
+        pairs("consumes", consumes),
+        pairs("produces", produces),
         rew,
     )
 

@@ -199,3 +199,19 @@ def test_critical_goal_that_is_a_conjunction_stays_valid_once_inlined():
     )
     r = resolve(g)
     assert r.goal == c and r.goals["g1"] == c  # g1 is g0, already a conjunct
+
+
+def test_make_task_names_the_task_and_the_field_of_bad_csp_text():
+    """From Python, CSP# text that does not parse says which task and which of its fields (was <input>:1:5)."""
+    from gravitas_smt.errors import InputError
+    from gravitas_smt.gtn import make_task
+
+    with pytest.raises(InputError, match=r"^task a: guard 1:5: syntax error") as exc:
+        make_task("a", guard="x ==")
+    assert "^" in exc.value.context
+    with pytest.raises(InputError, match=r"^task b: effect 1:\d+: "):
+        make_task("b", effect="x = ;")
+    with pytest.raises(InputError, match=r"^task c: consumes energy 1:\d+: "):
+        make_task("c", consumes={"energy": "3 +"})
+    with pytest.raises(InputError, match=r"^task d: reward 1:\d+: "):
+        make_task("d", reward="*")
