@@ -98,3 +98,20 @@ def test_a_write_outside_a_range_names_the_task(capsys, tmp_path):
                                        {"name": "main", "subtasks": ["a"]}]}))
     code, out, err = run(capsys, "plan", str(p), "--engine", "heuristic")
     assert code == 2 and out == "" and "task a: effect 1:1: done = 7 is outside its range {0..1}" in err
+
+
+def test_horizon_is_taken_by_maxsat_too(capsys):
+    """--horizon K with maxsat: the best plan within K task executions, feasible, never optimal (was exit 2)."""
+    toml = str(EXAMPLES / "gtn" / "two_tasks.toml")
+    code, out, _ = run(capsys, "plan", toml, "--engine", "maxsat", "--horizon", "0", "--format", "json")
+    d = json.loads(out)
+    assert code == 1 and d["status"] == "unknown" and "within 0 task executions" in d["reason"]
+    code, out, _ = run(capsys, "plan", toml, "--engine", "maxsat", "--horizon", "1", "--format", "json")
+    d = json.loads(out)  # 1 is the proven bound (energy 10 pays for one task): the proof is kept
+    assert code == 0 and d["status"] == "optimal" and d["lambda"] == 5
+    code, out, _ = run(capsys, "plan", PIPE + ":mission", "--engine", "maxsat", "--horizon", "3", "--format", "json")
+    d = json.loads(out)
+    assert code == 0 and d["status"] == "feasible" and d["reason"] == "best within 3 task executions"
+    assert len([s for s in d["plan"] if s["task"] != "inspection"]) <= 3
+    code, _, err = run(capsys, "plan", toml, "--engine", "explicit", "--horizon", "1")
+    assert code == 2 and "--horizon" in err

@@ -31,7 +31,8 @@ def cmd_plan_gtn(args: argparse.Namespace) -> int:
         raise OptionError(f"unknown engine {args.engine!r} for a GTN; choose one of {', '.join(GTN_ENGINES)}")
     options = {}
     if args.horizon is not None:
-        only_with(args, "smt", "--horizon bounds the smt engine's unrolling")
+        if args.engine not in ("smt", "maxsat"):
+            raise OptionError("--horizon bounds the task-level unrolling: use it with --engine smt or maxsat")
         options["horizon"] = args.horizon
     if args.no_warm_start:
         only_with(args, "smt", "--no-warm-start is an option of the smt engine")
