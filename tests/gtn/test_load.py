@@ -152,3 +152,14 @@ def test_a_python_target_may_call_a_generator_with_literal_arguments():
         load_gtn(pipe + ":pipeline(1, 2, 3)")
     with pytest.raises(GtnFileError, match="is a GTN, not a function"):
         load_gtn(pipe + ":mission(4)")
+
+
+def test_the_bundled_harbour_gtn_plans_alike_on_every_exact_engine():
+    """examples/gtn/harbour.toml, worked by hand: rewards 50 + 70 + 15, battery 5 + 30 + 45 + 10 + 5 of 100 at
+    0.5 per unit floored per execution (2 + 15 + 22 + 5 + 2); the second sample does not fit."""
+    g = load_gtn(str(EXAMPLES / "gtn" / "harbour.toml"))
+    for engine in ("explicit", "smt", "maxsat"):
+        r = plan_gtn(g, engine)
+        assert r.status.value == "optimal" and r.lambda_ == 135 - 46 and r.resources == {"battery": 5}, engine
+        assert r.plan[0] == "dive" and r.plan[-1] == "surface" and sorted(r.plan[1:-1]) == [
+            "inspect_hull", "inspect_pier", "sample_water"], engine
