@@ -403,6 +403,9 @@ class LabelSearch:
 
             return _Lazy(row)  # a point's row when a label of the subtree is there (most are never)
 
+        # no trial (the node LP at once) for a label whose bound is this far above the incumbent: its subtree is
+        # seldom small
+        skip, skip_after = TRIAL_SKIP * max(1, root - best[0]), TRIAL_SKIP_AFTER
         stop_at = limit if limit is not None else -1
         use_lpc = lf0 is not None and LP_CHILD
         steps: list[int] = []  # the points of the path's moves (with node LPs)
@@ -417,12 +420,13 @@ class LabelSearch:
 
         def expand(done: int, p: int, used: int, lam: int, z: float, lz: float, up: Items | None = None,
                    last: int = 0, pls: tuple | None = None, mv: dict = moves, lf: tuple | None = lf0,
-                   depth: int = 0) -> None:
+                   depth: int = 0, at: LPBound | None = lp) -> None:
             """Expand the label; ``z``: its Λ less the penalties of its set (the walk bound's part);
             ``lz``: the LP's ``Z`` less the penalties of its path;
             ``up``: the parent's items for :meth:`child_upper` if it built them, ``last``: the area surveyed last;
             ``mv``, ``lf``: the moves with the penalties of the LP that bounds this subtree and its child bound
-            (``pls`` its answer for the parent); ``depth``: the moves on the path."""
+            (``pls`` its answer for the parent); ``depth``: the moves on the path; ``at``: that LP (a node LP's
+            view, or the root's)."""
             counts[0] += 1
             if counts[0] & 255 == 0:
                 deadline.check()
@@ -446,9 +450,12 @@ class LabelSearch:
                     if ls is None:
                         ls = lf[0](done) if pls is None else lf[1](pls, last, done)
                         tot, mb = ls[0], ls[1]
-                    if lz - lpen - (tot - mb[b.bit_length() - 1]) < thr:
+                    lub = lz - lpen - (tot - mb[b.bit_length() - 1])
+                    if lub < thr:
                         counts[1] += 1
                         continue
+                else:
+                    lub = lz - lpt
                 z2 = z + dz
                 wub = z2 + col[(rem - de) // wstep]
                 if wub < thr:
@@ -458,6 +465,8 @@ class LabelSearch:
                 ub = upper(d2, q, u, l2) if use_bound else -NO
                 if wub < ub:
                     ub = wub
+                if lub < ub:  # the LP's bounds too: children in the order of the least bound, checked again below
+                    ub = lub
                 if ub >= thr and counts[0] > shared_after:
                     if items is None:
                         items = shared(done) if up is None else derived(up, last, done)
@@ -498,22 +507,23 @@ class LabelSearch:
                     steps.append(p)
                 if depth < node_depth and energy - u >= node_left and trial[1] is None and (
                         depth < sure or tried[0] < TRIAL_RATE_AFTER or tried[1] >= TRIAL_RATE * tried[0]):
-                    if depth >= sure and _tried(d2, q, u, l2, z2, lz2, items, d2 & ~done, ls, mv, lf, depth + 1):
+                    trying = depth >= sure and (ub - best[0] < skip or counts[0] < skip_after)
+                    if trying and _tried(d2, q, u, l2, z2, lz2, items, d2 & ~done, ls, mv, lf, depth + 1, at):
                         pass  # the subtree ended within the trial: not worth a node LP
                     else:
                         nlp = lp.node([lp.col[pn] for pn in zip(steps, path, strict=True)], d2, NODE_ROUNDS,
-                                      best[0] + 1 - LP_MARGIN)
+                                      best[0] + 1 - LP_MARGIN, at)
                         tried[0] += depth >= sure
                         if nlp is None:  # no optimal LP: the subtree keeps this LP's bounds
-                            expand(d2, q, u, l2, z2, lz2, items, d2 & ~done, ls, mv, lf, depth + 1)
+                            expand(d2, q, u, l2, z2, lz2, items, d2 & ~done, ls, mv, lf, depth + 1, at)
                         elif nlp.tail is None or nlp.value + LP_MARGIN - nlp.tail[q] < best[0] + 1:
                             counts[1] += 1
                             tried[1] += depth >= sure
                         else:
                             expand(d2, q, u, l2, z2, nlp.value + LP_MARGIN, items, d2 & ~done, None,
-                                   node_table(nlp, d2, q, best[0] + 1), nlp.left_of(self, d2), depth + 1)
+                                   node_table(nlp, d2, q, best[0] + 1), nlp.left_of(self, d2), depth + 1, nlp)
                 else:
-                    expand(d2, q, u, l2, z2, lz2, items, d2 & ~done, ls, mv, lf, depth + 1)
+                    expand(d2, q, u, l2, z2, lz2, items, d2 & ~done, ls, mv, lf, depth + 1, at)
                 if track:
                     steps.pop()
                 path.pop()
@@ -596,6 +606,8 @@ def _walk_stage(search: LabelSearch, wb: WalkBound, inc: Outcome, deadline: Dead
                 search = search.restricted(None if lp is None else lp.fixed(inc.lambda_, LP_MARGIN), must)
             if lp is not None and node_depth and DROP_SLACK_CUTS:
                 lp.drop_slack_cuts()
+            if lp is not None and node_depth:
+                lp.keep_basis()
         out = _added(search.run(deadline, inc, use_dominance=dominance, walk=wb, limit=None if last else limit,
                                 lp=lp, node_depth=node_depth if lp is not None else 0, node_energy=node_energy), inc)
         if lp is not None:
@@ -693,6 +705,11 @@ NODE_DEPTH = 8
 #: their parent's bounds grows past NODE_TRIAL labels (:meth:`LabelSearch.run`)
 NODE_SURE = 4
 NODE_TRIAL = 50
+#: ... and no trial, the node LP at once, for a label whose bound is above the incumbent by at least this fraction
+#: of the root's gap (the search's root bound less its first incumbent): such subtrees outgrow a trial
+TRIAL_SKIP = 0.3
+#: ... once the search has expanded this many labels (in smaller searches most subtrees end within a trial)
+TRIAL_SKIP_AFTER = 2000
 #: no more trials once at least TRIAL_RATE_AFTER node LPs after one have dropped their label in fewer than this
 #: fraction of them (the node LPs do not pay for the trials)
 TRIAL_RATE = 0.3

@@ -41,6 +41,10 @@ if TYPE_CHECKING:
     from .labels import LabelSearch
 
 _EPS = 1e-4  # a cut is added when it is violated by more than this
+#: node LPs (:meth:`LPBound.node`) start from the basis of the node LP they were asked from (``start``), and stop
+#: at the objective bound the caller needs
+NODE_BASES = True
+NODE_CUTOFF = True
 PAIRS = 5  # the subtour cuts of each area with its 5 nearest are in the LP from the start
 
 
@@ -98,6 +102,7 @@ class LPBound:
         self._ways_unique: dict = {}  # per search of :meth:`_ways`: one move a (target, source) pair of areas
         self._pairs_at = None
         self._g, self._g_done = None, -1  # the graph of :meth:`_graph` the last :meth:`_tails` used, its set
+        self._ends = None  # the endings' points' rows and columns (:meth:`_tails`)
         self.c = np.array(gain, dtype=float)
         j = np.arange(nv)
         # flow: out of a point (moves and endings) less into it (moves) = 1 at the start, else 0
@@ -129,6 +134,8 @@ class LPBound:
         self._sent = 0  # cut rows passed to it
         self._rows_at = -1  # the number of cuts :attr:`_at` / :attr:`_rhs` were built with
         self.nodes = 0  # node LPs solved (:meth:`node`)
+        self.basis = None  # the solver's basis of this view (:meth:`node`), kept for its descendants' node LPs
+        self._last = None  # the basis the solver holds now, when it is one of :attr:`basis`
 
     def _pairs(self, energy: np.ndarray) -> None:
         """The subtour cuts of every area and each of its :data:`PAIRS` nearest (by the least energy of a move
@@ -234,11 +241,14 @@ class LPBound:
             self._rows_at = len(self.cut_rows)
         return self._at, self._rhs
 
-    def _run(self) -> highspy.HighsSolution | None:
-        """Solve the LP as it stands (warm from the solver's last basis); its solution, ``None`` unless optimal."""
+    def _run(self, cutoff: bool = False) -> highspy.HighsSolution | None:
+        """Solve the LP as it stands (warm from the solver's last basis); its solution, ``None`` unless optimal
+        (``cutoff``: or stopped at the objective bound, its duals dual feasible)."""
         h = self._model()
         h.run()
-        if h.getModelStatus() != highspy.HighsModelStatus.kOptimal:
+        status = h.getModelStatus()
+        if status != highspy.HighsModelStatus.kOptimal and not (
+                cutoff and status == highspy.HighsModelStatus.kObjectiveBound):
             return None
         return h.getSolution()
 
@@ -309,7 +319,13 @@ class LPBound:
         self._sent, self._rows_at = len(self.cut_rows), -1
         return len(drop)
 
-    def node(self, fixed: list[int], done: int, rounds: int = 1, need: float = -math.inf) -> LPBound | None:
+    def keep_basis(self) -> None:
+        """Keep the solver's basis (of the last solve) as this LP's: the node LPs asked from it start there."""
+        if NODE_BASES and self._h is not None:
+            self.basis = self._last = self._h.getBasis()
+
+    def node(self, fixed: list[int], done: int, rounds: int = 1, need: float = -math.inf,
+             start: LPBound | None = None) -> LPBound | None:
         """The LP with the columns ``fixed`` (a label's path, surveying the areas ``done``) at 1, re-solved warm
         from the last basis: a view of this LP whose :attr:`value`, :attr:`pen`, :attr:`tail` and :attr:`pi`
         bound the plans that extend the path (its columns' ``r`` in ``Z``: ``Z - Σ pen`` over the further
@@ -317,25 +333,41 @@ class LPBound:
         gave no optimal solution. The tails avoid moves into ``done`` (no such plan takes one). Up to ``rounds``
         solves: the cuts a node's solution violates are added (for every plan: they stay) and it is solved again.
         When the view's ``Z`` is below ``need`` (the caller drops the path), its tails and :attr:`pi` are not
-        computed (``tail`` is ``None``)."""
+        computed (``tail`` is ``None``).
+
+        ``start``: a view this method returned before (with :data:`NODE_BASES`): the solve starts from its basis
+        (an ancestor's: a few iterations from there) unless the solver's last one is it. With
+        :data:`NODE_CUTOFF` and one round the dual simplex stops once its bound is below ``need`` (its duals are
+        dual feasible; the bound is recomputed from them all the same)."""
         h = self._model()
+        if start is not None and start.basis is not None and self._last is not start.basis:
+            h.setBasis(start.basis)
         idx = np.asarray(fixed, dtype=np.int32)
         h.changeColsBounds(len(idx), idx, np.ones(len(idx)), np.ones(len(idx)))
+        cutoff = NODE_CUTOFF and rounds == 1 and need > -math.inf
+        if cutoff:
+            h.setOptionValue("objective_bound", -need)  # HiGHS minimises -c: stop once min(-cx) > -need
         try:
             for k in range(rounds):
-                sol = self._run()
+                sol = self._run(cutoff)
                 if sol is None or k == rounds - 1 or self._separate(np.asarray(sol.col_value)) == 0:
                     break
         finally:
             h.changeColsBounds(len(idx), idx, np.zeros(len(idx)), np.ones(len(idx)))
+            if cutoff:
+                h.setOptionValue("objective_bound", math.inf)
         self.nodes += 1
+        self._last = None
         if sol is None:
             return None
         out = copy.copy(self)
         out.value, out.pen, u = self._duals(sol.row_dual, idx)
+        out.basis = None
         if out.value < need:
             out.tail = out.tails = None
             return out
+        if NODE_BASES:
+            out.basis = self._last = h.getBasis()
         neq, nf = self.a_eq.shape[0], len(self.free_bits)
         out.pi = {b: float(v) for b, v in zip(self.free_bits, u[neq + 1:neq + 1 + nf], strict=True)}
         out._tails(done)
@@ -394,20 +426,17 @@ class LPBound:
     def _tails(self, done: int = 0) -> None:
         """Per point the least penalty of any way to an ending (moves and the ending) that enters no area of
         ``done``, sets and energy ignored otherwise."""
-        n = len(self.pts)
-        tail = np.full(n, np.inf)
-        for cols in (self.stop_col, self.rend_col):
-            for p, j in cols.items():
-                tail[self.prow[p]] = min(tail[self.prow[p]], self.pen[j])
+        if self._ends is None:  # the endings' columns and their points' rows
+            ends = [(self.prow[p], j) for cols in (self.stop_col, self.rend_col) for p, j in cols.items()]
+            self._ends = tuple(np.array([e[k] for e in ends], dtype=np.int64) for k in (0, 1))
+        rows, cols = self._ends
+        tail = np.full(len(self.pts), np.inf)
+        np.minimum.at(tail, rows, self.pen[cols])
         g = self._g = self._graph(done)
         self._g_done = done
-        for _ in range(n):  # Bellman-Ford over the dense graph of points (penalties are >= 0)
-            new = np.minimum(tail, (g + tail[None, :]).min(axis=1))
-            if np.array_equal(new, tail):
-                break
-            tail = new
-        self.tails = tail
-        self.tail = dict(zip(self.pts, tail.tolist(), strict=True))
+        tail = _shortest(g.tolist(), tail.tolist())
+        self.tails = np.array(tail)
+        self.tail = dict(zip(self.pts, tail, strict=True))
 
     def _ways(self, s: LabelSearch) -> tuple[np.ndarray, ...]:
         """The moves of ``s`` out of an area's exit as columns with their source and target area indices, and its
@@ -537,17 +566,33 @@ class LPBound:
         least ``need``."""
         n, nm = len(self.pts), self.nmoves
         g = self._g if done == self._g_done else self._graph(done)
-        head = np.full(n, np.inf)
+        head = [math.inf] * n
         head[self.prow[at]] = 0.0
-        for _ in range(n):
-            new = np.minimum(head, (head[:, None] + g).min(axis=0))
-            if np.array_equal(new, head):
-                break
-            head = new
+        head = np.array(_shortest(g.T.tolist(), head))
         pen = self.pen[:nm]
         if done:
             pen = np.where(self.dst_bit & done, np.inf, pen)
         return self.value - (head[self.src_row[:nm]] + pen + self.tails[self.dst_row[:nm]]) >= need
+
+
+def _shortest(g: list[list[float]], dist: list[float]) -> list[float]:
+    """``dist[i] = min(dist[i], min_k g[i][k] + dist[k])`` to its fixed point: the least of ``dist`` at the end
+    of a path from ``i`` through the dense graph ``g`` (entries >= 0, ``inf``: no edge), by Dijkstra from the
+    ends (each path's sum taken from its end, as a Bellman-Ford over ``g`` would)."""
+    n = len(dist)
+    left = list(range(n))
+    inf = math.inf
+    while left:
+        k = min(left, key=dist.__getitem__)
+        dk = dist[k]
+        if dk == inf:
+            break
+        left.remove(k)
+        for i in left:
+            v = g[i][k] + dk
+            if v < dist[i]:
+                dist[i] = v
+    return dist
 
 
 def _max_flow(cap: list[list[float]], s: int, t: int, enough: float) -> tuple[float, set[int]]:

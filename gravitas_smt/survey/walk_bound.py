@@ -93,7 +93,7 @@ class WalkBound:
         self.dense = np.full((len(self.srows), na + 1), len(self.gstarts))
         self.dense[np.cumsum(np.r_[0, (gsrc[1:] != gsrc[:-1]).astype(int)]), self.garea] = np.arange(len(self.gstarts))
         self.single = len(self.gstarts) == len(moves)  # one move per (source, area) (Level 1): group = move
-        self.xs = np.arange(na + 1)
+        self.whole = np.array_equal(self.srows, np.arange(len(pts)))  # every point has a move out
         self.by_row: dict[int, list[int]] = {}
         for k, m in enumerate(moves):
             self.by_row.setdefault(m[0], []).append(k)
@@ -138,16 +138,27 @@ class WalkBound:
         v = np.append(self.val - pi[self.area], -np.inf)  # and a last "move" of -inf: none
         single, gstarts, dense = self.single, np.append(self.gstarts, len(self.cost)), self.dense
         v = v[dense] if single else v[:, None]
-        srows, xs = self.srows, self.xs
-        for lo, hi, cells, bv in self._blocks():
+        srows, whole = self.srows, self.whole
+        for lo, hi, cells, bv, at in self._blocks():
             if single:  # cells and v laid out [bucket, source, area] already
                 d = flat.take(cells) + v
             else:  # [move, bucket], the best per (source, area), then laid out
                 d = np.maximum.reduceat(flat.take(cells) + v, gstarts, axis=0).T[:, dense]
-            part = np.partition(d, na - 1, axis=2)
-            top1, top2 = np.maximum(part[:, :, na], bv), np.maximum(part[:, :, na - 1], bv)
-            first = d.argmax(axis=2)
-            h[lo:hi, srows] = np.where(first[:, :, None] == xs, top2[:, :, None], top1[:, :, None])
+            # per (bucket, source): the best area's value, that area, and the best of the others (the value for
+            # x = that area): rows of ``d`` as ``[bucket * source, area]``
+            d = d.reshape(len(at), na + 1)
+            first = d.argmax(axis=1)
+            top1 = np.maximum(d[at, first], bv)
+            d[at, first] = -np.inf
+            top2 = np.maximum(d[at, d.argmax(axis=1)], bv)
+            if whole:  # every point is a source: the block of the table is a view
+                out = h[lo:hi].reshape(len(at), na + 1)
+                out[...] = top1[:, None]
+                out[at, first] = top2
+            else:
+                out = np.repeat(top1[:, None], na + 1, axis=1)
+                out[at, first] = top2
+                h[lo:hi, srows] = out.reshape(hi - lo, len(srows), na + 1)
         return h
 
     def _blocks(self) -> list[tuple]:
@@ -168,7 +179,7 @@ class WalkBound:
                 cells = np.where(idx >= 0, (idx * nr + dst) * nx + sa, never)
                 cells = np.concatenate((cells, np.full((1, hi - lo), never)))  # [move, bucket]
                 blocks.append((lo, hi, np.moveaxis(cells[self.dense], -1, 0) if self.single else cells,
-                               self.base[lo:hi, self.srows]))
+                               self.base[lo:hi, self.srows].ravel(), np.arange((hi - lo) * len(self.srows))))
                 lo = hi
             self._block_key, self._block_list = key, blocks
         return self._block_list
