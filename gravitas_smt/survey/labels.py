@@ -406,6 +406,8 @@ class LabelSearch:
         # no trial (the node LP at once) for a label whose bound is this far above the incumbent: its subtree is
         # seldom small
         skip, skip_after = TRIAL_SKIP * max(1, root - best[0]), TRIAL_SKIP_AFTER
+        knap_rem = KNAP_REM * energy if lp is not None and lp.ok else energy
+        most_end = max([0, *(r[1] for r in self.rend.values() if r is not None)])  # no ending adds more
         stop_at = limit if limit is not None else -1
         use_lpc = lf0 is not None and LP_CHILD
         steps: list[int] = []  # the points of the path's moves (with node LPs)
@@ -427,14 +429,14 @@ class LabelSearch:
             ``mv``, ``lf``: the moves with the penalties of the LP that bounds this subtree and its child bound
             (``pls`` its answer for the parent); ``depth``: the moves on the path; ``at``: that LP (a node LP's
             view, or the root's)."""
-            counts[0] += 1
-            if counts[0] & 255 == 0:
+            c = counts[0] = counts[0] + 1
+            if c & 255 == 0:
                 deadline.check()
-            if counts[0] == stop_at:
+            if c == stop_at:
                 raise _Limit
-            if counts[0] >= trial[0]:
+            if c >= trial[0]:
                 raise _Trial
-            if done & critical == critical:
+            if done & critical == critical and lam + most_end > best[0]:
                 end = ending(p, used)
                 if end is not None and lam + end[0] > best[0]:
                     best[0], best[1], best[2] = lam + end[0], tuple(path), end[1]
@@ -462,7 +464,7 @@ class LabelSearch:
                     counts[1] += 1
                     continue
                 d2, u, l2 = done | b, used + de, lam + dl
-                ub = upper(d2, q, u, l2) if use_bound else -NO
+                ub = upper(d2, q, u, l2) if use_bound and rem - de <= knap_rem else -NO
                 if wub < ub:
                     ub = wub
                 if lub < ub:  # the LP's bounds too: children in the order of the least bound, checked again below
@@ -485,13 +487,20 @@ class LabelSearch:
                     if front is None:
                         fronts[key] = [label]
                     else:
-                        if any(f[0] <= u and f[1] >= l2 for f in front):
+                        for f in front:
+                            if f[0] <= u and f[1] >= l2:
+                                break
+                        else:
+                            f = None
+                        if f is not None:  # dominated by a label of the front
                             counts[2] += 1
                             continue
+                        gone = False
                         for f in front:
                             if f[0] >= u and f[1] <= l2:
-                                f[2] = 0  # dominated by the new label: not expanded any more
-                        front[:] = [f for f in front if f[2]]
+                                f[2], gone = 0, True  # dominated by the new label: not expanded any more
+                        if gone:
+                            front[:] = [f for f in front if f[2]]
                         front.append(label)
                 children.append((ub, n, d2, q, u, l2, z2, lz - lpen, label))
             children.sort(key=_first, reverse=True)
@@ -714,6 +723,10 @@ TRIAL_SKIP_AFTER = 2000
 #: fraction of them (the node LPs do not pay for the trials)
 TRIAL_RATE = 0.3
 TRIAL_RATE_AFTER = 8
+#: in the searches with the LP bound, the knapsack bound only for children with at most this fraction of the
+#: budget left: above it (15-25 % of its calls at Level 1 with 20 areas) it seldom drops a child that the other
+#: bounds do not drop a move later (seeds 1-5: 10 labels more in 35k)
+KNAP_REM = 0.5
 #: a node LP's solves: its violated cuts added, solved again
 NODE_ROUNDS = 1
 #: ... and with at least this fraction of the budget left (a label's subtree shrinks with its energy)

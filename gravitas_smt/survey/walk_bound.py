@@ -178,7 +178,9 @@ class WalkBound:
                 idx = np.arange(lo, hi)[None, :] - c
                 cells = np.where(idx >= 0, (idx * nr + dst) * nx + sa, never)
                 cells = np.concatenate((cells, np.full((1, hi - lo), never)))  # [move, bucket]
-                blocks.append((lo, hi, np.moveaxis(cells[self.dense], -1, 0) if self.single else cells,
+                if self.single:  # [bucket, source, area], contiguous (a gather through a strided index copies it)
+                    cells = np.ascontiguousarray(np.moveaxis(cells[self.dense], -1, 0))
+                blocks.append((lo, hi, cells,
                                self.base[lo:hi, self.srows].ravel(), np.arange((hi - lo) * len(self.srows))))
                 lo = hi
             self._block_key, self._block_list = key, blocks

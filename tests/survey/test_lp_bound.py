@@ -12,7 +12,7 @@ from oracle import oracle
 from gravitas_smt import planning
 from gravitas_smt.mission.generate import generate_mission
 from gravitas_smt.mission.tables import START
-from gravitas_smt.survey import labels
+from gravitas_smt.survey import labels, lp_bound
 from gravitas_smt.survey.labels import NO, LabelSearch
 from gravitas_smt.survey.lp_bound import LPBound
 from survey.test_labels import searches
@@ -469,3 +469,84 @@ def test_child_bound_by_direct_indexing_equals_the_reduction():
             assert fast == lp.left_of(s, done)[0](done)
             compared += 1
     assert compared >= 100
+
+
+def _bellman_ford(g: np.ndarray, dist: np.ndarray) -> np.ndarray:
+    """``dist[i] = min(dist[i], g[i, k] + dist[k])`` to its fixed point, the plain way."""
+    for _ in range(len(dist)):
+        new = np.minimum(dist, (g + dist[None, :]).min(axis=1))
+        if np.array_equal(new, dist):
+            break
+        dist = new
+    return dist
+
+
+def test_shortest_paths_equal_bellman_ford():
+    """The tails and heads (:func:`lp_bound._shortest`, Dijkstra) equal a Bellman-Ford on dense graphs with zero
+    edges, missing edges and unreachable points."""
+    rng = np.random.default_rng(5)
+    for n in (1, 2, 5, 21):
+        for _ in range(30):
+            g = rng.choice([0.0, 0.5, 3.0, 40.0, math.inf], size=(n, n)) * rng.uniform(0.5, 1.5, size=(n, n))
+            dist = np.where(rng.random(n) < 0.3, rng.uniform(0, 100, n), math.inf)
+            assert lp_bound._shortest(g.tolist(), dist.tolist()) == _bellman_ford(g, dist).tolist()
+
+
+def test_a_shortest_path_that_stops_at_the_first_end_is_caught():
+    rng = np.random.default_rng(6)
+
+    def first_only(g, dist):
+        k = min(range(len(dist)), key=dist.__getitem__)
+        return [min(dist[i], g[i][k] + dist[k]) for i in range(len(dist))]
+
+    wrong = 0
+    for _ in range(30):
+        g = rng.uniform(0, 10, size=(6, 6))
+        dist = np.where(rng.random(6) < 0.3, rng.uniform(0, 100, 6), math.inf)
+        wrong += first_only(g.tolist(), dist.tolist()) != _bellman_ford(g, dist).tolist()
+    assert wrong
+
+
+def test_node_lps_from_an_ancestors_basis_and_cut_off_at_what_is_needed_keep_every_plan_that_reaches_it():
+    """A node LP started from its parent node's basis (``start``) and stopped at the objective bound it is asked for
+    (``need``: the best plan through the path, or that plus 1) drops the path only when no plan through it reaches
+    ``need``; where it keeps it, its bounds hold for every plan through the path (depth 2, both levels)."""
+    checked = dropped = 0
+    for _, _, s in searches(range(300, 308), n=4):
+        lp = _solved(s)
+        if lp is None:
+            continue
+        lp.keep_basis()
+        paths = _paths(s)
+        views = {}
+        for path, done, _q, best in paths:
+            if not 0 < len(path) <= 2 or best == NO:
+                continue
+            parent = views.get(tuple(path[:-1]), lp)
+            cols = [lp.col[(p, n)] for p, n, _ in path]
+            for need in (best - labels.LP_MARGIN, best + 1 - labels.LP_MARGIN):
+                nlp = lp.node(cols, done, need=need, start=parent)
+                if nlp is None:
+                    continue
+                checked += 1
+                if nlp.value + labels.LP_MARGIN < need:  # dropped: no plan through the path may reach need
+                    assert best < need, (path, best, nlp.value)
+                    dropped += 1
+                    continue
+                views.setdefault(tuple(path), nlp)
+                for path2, _done2, q2, best2 in paths:
+                    if best2 == NO or path2[:len(path)] != path:
+                        continue
+                    paid = sum(nlp.pen[nlp.col[(p, n)]] for p, n, _ in path2[len(path):])
+                    assert nlp.value - paid - nlp.tail[q2] + labels.LP_MARGIN >= best2, (path, path2)
+    assert checked >= 50 and dropped >= 10
+
+
+def test_node_lps_without_trials_far_above_the_incumbent_equal_the_oracle(monkeypatch):
+    """Every label within the node depth straight to its node LP (:data:`labels.TRIAL_SKIP` 0 from the first label), the
+    node LPs from their ancestors' bases and cut off at the objective bound: the engine equals the oracle."""
+    monkeypatch.setattr(labels, "TRIAL_SKIP", 0.0)
+    monkeypatch.setattr(labels, "TRIAL_SKIP_AFTER", 0)
+    monkeypatch.setattr(lp_bound, "NODE_BASES", True)
+    monkeypatch.setattr(lp_bound, "NODE_CUTOFF", True)
+    _trials_equal_the_oracle(monkeypatch, range(760, 775), 7)
