@@ -44,11 +44,13 @@ drops a label when
   most :data:`NODE_DEPTH` moves about to be expanded, with the label's path
   fixed: a label whose node LP is below the incumbent is dropped with its
   subtree, the others' subtrees use that LP's penalties (node LPs; at Level 2
-  their LPs cost more than the labels they save). Below :data:`NODE_SURE`
-  moves a label gets its node LP only after a *trial* of its subtree under its
+  their LPs cost more than the labels they save). From :data:`NODE_SURE`
+  moves on a label gets its node LP only after a *trial* of its subtree under its
   parent's bounds outgrew :data:`NODE_TRIAL` labels (the trial's labels are
   taken out of the dominance fronts and the subtree is searched again): a node
-  LP costs as much as ~100 labels, most deep subtrees are smaller.
+  LP costs as much as ~100 labels, most deep subtrees are smaller. In a large
+  search a label whose bound is far above the incumbent (:data:`TRIAL_SKIP`)
+  gets its node LP without a trial: such subtrees outgrow it.
 
 Both rules keep some optimal plan, so a finished search is a proof. The
 numbers behind the choice of this engine, and what was tried:

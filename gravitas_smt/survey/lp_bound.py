@@ -18,8 +18,10 @@ budget as one row) with the subtour cuts ``in(S) >= y_k`` (any plan that
 surveys ``k`` in ``S`` enters ``S`` from outside) halves them
 (``docs/decisions/2026-12-17-labels-l1-20.md``). The LP is HiGHS through
 ``highspy``, which keeps its basis between solves: a cut round and a node's re-solve
-(:meth:`LPBound.node`, a label's path fixed) start from the last basis, ~1-2 ms at Level 1 with
-20 areas (``docs/decisions/2026-12-17-labels-warm-lp.md``). Cuts are separated by maximum flow
+(:meth:`LPBound.node`, a label's path fixed) start from the last basis (a node's from the basis of the
+node LP above it), and a node's dual simplex stops once its bound is below what the caller needs (the
+bound is recomputed from its duals all the same): ~0.5-1 ms at Level 1 with 20 areas
+(``docs/decisions/2026-12-17-labels-warm-lp.md``, ``2026-12-17-labels-l1-20.md``). Cuts are separated by maximum flow
 on the support graph over areas.
 """
 
