@@ -11,7 +11,7 @@ from __future__ import annotations
 import pytest
 
 from gravitas_smt.deadline import Deadline, TimeUp
-from gravitas_smt.mission import generate_mission
+from gravitas_smt.mission import generate_mission, model_system
 from gravitas_smt.planning import plan
 from gravitas_smt.result import Status
 from gravitas_smt.survey.decisions import decision_problem
@@ -31,12 +31,14 @@ def test_an_expired_deadline_stops_each_stage(stage):
 
 
 def test_maxsat_out_of_time_while_encoding_is_unknown():
+    model_system(BIG, 2)  # the replay model built (cached): the limit falls in the engine, not in its build
     r = plan(BIG, 2, engine="maxsat", timeout=0.05)
     assert r.status is Status.UNKNOWN and r.plan is None
     assert "while encoding" in r.reason and "0.05 s" in r.reason
 
 
 def test_smt_out_of_time_while_encoding_answers_the_replayed_heuristic_plan():
+    model_system(BIG, 2)  # as above
     r = plan(BIG, 2, engine="smt", timeout=0.6)
     assert r.status in (Status.FEASIBLE, Status.UNKNOWN)
     if r.status is Status.FEASIBLE:  # plan() replayed it on the model
