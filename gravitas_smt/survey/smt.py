@@ -573,18 +573,21 @@ def _label_start(prob: DecisionProblem, deadline: Deadline, incumbent, walk: boo
     first = search.run(deadline, limit=FIRST_LABELS)
     if first.options is not None:
         scored(first.options, first.rendezvous)
-    for start in () if lean and first.proven else (first.options, None):
-        found = local_search(search, start)
-        if found is not None:
-            scored(found[0], found[1])
-            if first.lambda_ is None or found[2] > first.lambda_:
-                first = replace(first, options=found[0], rendezvous=found[1], lambda_=found[2])
-    if not walk:
-        return best, None, where, seq
-    wb = WalkBound(search)
-    if not wb.ok:
-        return best, None, where, seq
-    try:
+    wb = None
+    try:  # the deadline checked between the stages too: a short limit answers the plans found so far
+        for start in () if lean and first.proven else (first.options, None):
+            deadline.check()
+            found = local_search(search, start)
+            if found is not None:
+                scored(found[0], found[1])
+                if first.lambda_ is None or found[2] > first.lambda_:
+                    first = replace(first, options=found[0], rendezvous=found[1], lambda_=found[2])
+        if not walk:
+            return best, None, where, seq
+        deadline.check()
+        wb = WalkBound(search)
+        if not wb.ok:
+            return best, None, where, seq
         iters = WALK_STEPS if steps is None else SMALL_WALK_STEPS if first.proven else steps
         wb.optimise(None if best is None else best[1], iters=iters, deadline=deadline)
         if labels > 0 and not first.proven:
@@ -592,7 +595,7 @@ def _label_start(prob: DecisionProblem, deadline: Deadline, incumbent, walk: boo
             if more.options is not None:
                 scored(more.options, more.rendezvous)
     except TimeUp:  # the plans found so far stay the start (the caller's next stage stops in time)
-        if wb.table is None:
+        if wb is None or wb.table is None:
             return best, None, where, seq
     return best, wb, where, seq
 
@@ -896,6 +899,7 @@ def plan_smt(
                 else _label_start(prob, deadline, found, walk, LABEL_SPLIT, SPLIT_WALK_STEPS) if split
                 else _label_start(prob, deadline, found, walk, LABEL_START))
             progress.found, progress.where = found, where
+            deadline.check()  # past the limit already: the start's plan, not one more stage
         elif walk:
             search = LabelSearch(prob)
             wb = None if search.impossible else WalkBound(search)

@@ -1,10 +1,11 @@
-"""``plan(..., timeout=T)`` counts the limit from its start, the replay model's build included.
+"""``plan(..., timeout=T)`` counts the limit from its start, the replay model's build included; smt's start honours it.
 
 The replay model (the mission's CSP# transition system every printed plan is replayed on) is built
 before the engine runs, within the limit: a build that would pass it is stopped there and the answer is
 ``unknown`` at the limit, the engine not run (no plan it found could be replayed in time); otherwise the
 engine gets what is left. No wall-clock assertion: the build is replaced by one that would take 30 s
-(the code before ran it to its end and then gave the engine 1 ms), or that takes a known share of the limit.
+(the code before ran it to its end and then gave the engine 1 ms), or that takes a known share of the limit;
+the smt engine's deadline is one that falls when the test says.
 """
 
 from __future__ import annotations
@@ -15,9 +16,12 @@ import time
 import pytest
 
 from gravitas_smt import planning
-from gravitas_smt.deadline import TimeUp
+from gravitas_smt.deadline import NEVER, Deadline, TimeUp
 from gravitas_smt.mission import generate_mission
 from gravitas_smt.result import Status
+from gravitas_smt.survey import smt
+from gravitas_smt.survey.decisions import decision_problem
+from gravitas_smt.survey.labels import FIRST_LABELS, LabelSearch
 
 validate_module = importlib.import_module("gravitas_smt.mission.validate")
 M = generate_mission(4, 2)
@@ -78,3 +82,45 @@ def test_within_stops_a_pure_python_loop_and_leaves_no_alarm():
         planning._within(0.02, spin)
     assert signal.getitimer(signal.ITIMER_REAL)[0] == 0
     assert planning._within(5, lambda: 7) == 7
+
+
+class _Flagged(Deadline):
+    """A deadline that falls once the test sets ``up``, whatever the clock says."""
+
+    def __init__(self, seconds: float | None, started: float | None = None) -> None:
+        super().__init__(None)
+        self.seconds, self.up = seconds, False
+
+    def left(self) -> float:
+        return 0.0 if self.up else 600.0
+
+    def expired(self) -> bool:
+        return self.up
+
+    def check(self) -> None:
+        if self.up:
+            raise TimeUp(f"time limit of {self.seconds:g} s reached")
+
+
+@pytest.mark.parametrize(("n", "seed", "level"), [(5, 1, 2), (7, 2, 1)])
+def test_smt_past_its_limit_after_the_first_label_search_answers_that_plan_at_once(monkeypatch, n, seed, level):
+    """The start's stages check the deadline: no local search or walk bound once it has passed (the code
+    before ran both, then stopped in the prefix tree's first node)."""
+    m = generate_mission(n, seed)
+    first = LabelSearch(decision_problem(m, level)).run(NEVER, limit=FIRST_LABELS)
+    assert first.options is not None and not first.proven
+    made: list[_Flagged] = []
+    monkeypatch.setattr(smt, "Deadline", lambda seconds, started=None: made.append(_Flagged(seconds)) or made[-1])
+    real_run, after = LabelSearch.run, []
+
+    def run(self, deadline, *args, **kw):
+        out = real_run(self, deadline, *args, **kw)
+        made[0].up = True  # the limit falls as the first label search returns
+        return out
+
+    monkeypatch.setattr(LabelSearch, "run", run)
+    monkeypatch.setattr(smt, "local_search", lambda *args: after.append("local search"))
+    monkeypatch.setattr(smt, "WalkBound", lambda *args: after.append("walk bound"))
+    r = planning.plan(m, level, engine="smt", timeout=600)
+    assert after == [] and r.status is Status.FEASIBLE and r.lambda_ == first.lambda_  # replayed by plan()
+    assert "reached while starting: the best plan found so far (the label search's, replayed)" in r.reason
