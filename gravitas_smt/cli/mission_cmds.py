@@ -50,7 +50,8 @@ def register(sub) -> None:
     p.add_argument("--reference", metavar="ENGINE", default=None,
                    help="with --engine heuristic: the engine whose proven optimum gives the optimality gap")
     p.add_argument("--no-warm-start", action="store_true",
-                   help="with --engine smt: search from scratch, not from the heuristic's plan")
+                   help="with --engine smt: Z3's loop alone, from scratch: no start plan, walk bound or prefix tree "
+                        "(Table 1's smt-cold)")
     p.add_argument("--no-dominance", action="store_true",
                    help="with --engine explicit: explore every state, no pruning by resource dominance; "
                         "for a GTN with --engine smt: no window dominance")

@@ -831,10 +831,10 @@ def plan_smt(
     method: str = "loop",
     warm_start: bool = True,
     labels_start: bool = True,
-    walk: bool = True,
+    walk: bool | None = None,
     walk_depth: int = 1000,
     walk_cuts: int | None = None,
-    quick: float = QUICK_SECONDS,
+    quick: float | None = None,
     split: bool = True,
     tree_lp: bool = True,
     lean: bool = True,
@@ -848,7 +848,17 @@ def plan_smt(
     optimum, not proving it. ``labels_start`` (with ``warm_start``): also a
     short label search with local search (:func:`_label_start`), the better
     of the two plans is the incumbent. ``walk``: optimise the walk bound of
-    :mod:`.walk_bound` against the incumbent and assert its root value. The
+    :mod:`.walk_bound` against the incumbent and assert its root value and
+    prefix cuts; ``quick``: seconds of Z3's plain solver before QF_LIA
+    (:meth:`MissionSMT.solve`). Both default to the warm start's setting
+    (``None``): with it, the walk bound and :data:`QUICK_SECONDS`; without it
+    (``warm_start=False``, the smt-cold column of Table 1), neither: the
+    ``Λ > best`` loop alone on QF_LIA, as before the walk bound existed (with
+    no incumbent to prune against, the walk cuts grow breadth first to
+    :data:`WALK_CUTS` prefixes, 2-4 s of writing and parsing and 600 MB at
+    Level 1 with 10 areas, and the wall-clock quick stage makes the loop's
+    restart, and so its time, depend on the load:
+    ``docs/decisions/2026-12-17-smt-cold.md``). The
     time limit covers the whole run: the starts (the heuristic may take half
     of it), the tables, the encoding (its loops check a
     :class:`~gravitas_smt.deadline.Deadline`) and the search; when it runs
@@ -881,6 +891,8 @@ def plan_smt(
         raise OptionError(f"unknown smt method {method!r}; choose one of {', '.join(METHODS)}")
     t0 = time.process_time()
     deadline = Deadline(timeout)
+    walk = warm_start if walk is None else walk
+    quick = (QUICK_SECONDS if warm_start else 0.0) if quick is None else quick
     found = None
     if warm_start and not (split and labels_start):  # the split path's label search replaces it
         from ..heuristic.nominal import incumbent

@@ -58,3 +58,24 @@ def test_the_statistics_name_the_incumbent():
     found = incumbent(m, 1)
     assert warm.stats.extra["incumbent"] == (None if found is None else found[1])
     assert "heuristic" in warm.stats.search and "incumbent" not in cold.stats.extra
+
+
+@pytest.mark.parametrize(("n", "seed", "level"), [(6, 3, 1), (4, 8, 2)])
+def test_the_cold_path_is_the_loop_alone_on_qf_lia(monkeypatch, n, seed, level):
+    """``warm_start=False`` (Table 1's smt-cold): no walk bound, no walk cuts, no plain-solver stage; the
+    encoding's assertions are the plain ones (the code before wrote up to 150 000 walk cuts below no
+    incumbent and ran 0.5 s of wall-clock plain solver first: docs/decisions/2026-12-17-smt-cold.md)."""
+    import z3
+
+    from gravitas_smt.survey import smt
+
+    def no(*args, **kw):
+        raise AssertionError("the cold path built a walk bound or the plain-solver stage")
+
+    m = generate_mission(n, seed)
+    plain = MissionSMT(decision_problem(m, level)).text.count("(assert ")
+    monkeypatch.setattr(smt, "WalkBound", no)
+    monkeypatch.setattr(z3, "SimpleSolver", no)
+    r = plan_smt(m, level, warm_start=False)
+    assert r.status is Status.OPTIMAL and r.lambda_ == oracle(m, level)[1]
+    assert r.stats.clauses == plain and "walk_root_bound" not in r.stats.extra
