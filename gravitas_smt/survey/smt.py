@@ -27,7 +27,8 @@ What each technique bought, and what was tried and dropped:
 ``docs/decisions/2026-12-17-survey-smt-3x.md``,
 ``docs/decisions/2026-12-17-survey-smt-lp-tree.md`` and
 ``docs/decisions/2026-12-17-survey-smt-margin.md`` (the kicked incumbent, cheaper node LPs, the small
-tree's check, and a time limit that answers the best plan so far with the bound proved by then).
+tree's check, and a time limit that answers the best plan so far with the bound proved by then) and
+``docs/decisions/2026-12-17-smt-cold.md`` (without a warm start, the ``Λ > best`` loop alone).
 """
 
 from __future__ import annotations
