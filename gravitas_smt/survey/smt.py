@@ -27,7 +27,8 @@ What each technique bought, and what was tried and dropped:
 ``docs/decisions/2026-12-17-survey-smt-3x.md``,
 ``docs/decisions/2026-12-17-survey-smt-lp-tree.md`` and
 ``docs/decisions/2026-12-17-survey-smt-margin.md`` (the kicked incumbent, cheaper node LPs, the small
-tree's check, and a time limit that answers the best plan so far with the bound proved by then).
+tree's check, and a time limit that answers the best plan so far with the bound proved by then) and
+``docs/decisions/2026-12-17-smt-cold.md`` (without a warm start, the ``Λ > best`` loop alone).
 """
 
 from __future__ import annotations
@@ -573,18 +574,21 @@ def _label_start(prob: DecisionProblem, deadline: Deadline, incumbent, walk: boo
     first = search.run(deadline, limit=FIRST_LABELS)
     if first.options is not None:
         scored(first.options, first.rendezvous)
-    for start in () if lean and first.proven else (first.options, None):
-        found = local_search(search, start)
-        if found is not None:
-            scored(found[0], found[1])
-            if first.lambda_ is None or found[2] > first.lambda_:
-                first = replace(first, options=found[0], rendezvous=found[1], lambda_=found[2])
-    if not walk:
-        return best, None, where, seq
-    wb = WalkBound(search)
-    if not wb.ok:
-        return best, None, where, seq
-    try:
+    wb = None
+    try:  # the deadline checked between the stages too: a short limit answers the plans found so far
+        for start in () if lean and first.proven else (first.options, None):
+            deadline.check()
+            found = local_search(search, start)
+            if found is not None:
+                scored(found[0], found[1])
+                if first.lambda_ is None or found[2] > first.lambda_:
+                    first = replace(first, options=found[0], rendezvous=found[1], lambda_=found[2])
+        if not walk:
+            return best, None, where, seq
+        deadline.check()
+        wb = WalkBound(search)
+        if not wb.ok:
+            return best, None, where, seq
         iters = WALK_STEPS if steps is None else SMALL_WALK_STEPS if first.proven else steps
         wb.optimise(None if best is None else best[1], iters=iters, deadline=deadline)
         if labels > 0 and not first.proven:
@@ -592,7 +596,7 @@ def _label_start(prob: DecisionProblem, deadline: Deadline, incumbent, walk: boo
             if more.options is not None:
                 scored(more.options, more.rendezvous)
     except TimeUp:  # the plans found so far stay the start (the caller's next stage stops in time)
-        if wb.table is None:
+        if wb is None or wb.table is None:
             return best, None, where, seq
     return best, wb, where, seq
 
@@ -828,10 +832,10 @@ def plan_smt(
     method: str = "loop",
     warm_start: bool = True,
     labels_start: bool = True,
-    walk: bool = True,
+    walk: bool | None = None,
     walk_depth: int = 1000,
     walk_cuts: int | None = None,
-    quick: float = QUICK_SECONDS,
+    quick: float | None = None,
     split: bool = True,
     tree_lp: bool = True,
     lean: bool = True,
@@ -845,7 +849,17 @@ def plan_smt(
     optimum, not proving it. ``labels_start`` (with ``warm_start``): also a
     short label search with local search (:func:`_label_start`), the better
     of the two plans is the incumbent. ``walk``: optimise the walk bound of
-    :mod:`.walk_bound` against the incumbent and assert its root value. The
+    :mod:`.walk_bound` against the incumbent and assert its root value and
+    prefix cuts; ``quick``: seconds of Z3's plain solver before QF_LIA
+    (:meth:`MissionSMT.solve`). Both default to the warm start's setting
+    (``None``): with it, the walk bound and :data:`QUICK_SECONDS`; without it
+    (``warm_start=False``, the smt-cold column of Table 1), neither: the
+    ``Λ > best`` loop alone on QF_LIA, as before the walk bound existed (with
+    no incumbent to prune against, the walk cuts grow breadth first to
+    :data:`WALK_CUTS` prefixes, 2-4 s of writing and parsing and 600 MB at
+    Level 1 with 10 areas, and the wall-clock quick stage makes the loop's
+    restart, and so its time, depend on the load:
+    ``docs/decisions/2026-12-17-smt-cold.md``). The
     time limit covers the whole run: the starts (the heuristic may take half
     of it), the tables, the encoding (its loops check a
     :class:`~gravitas_smt.deadline.Deadline`) and the search; when it runs
@@ -878,6 +892,8 @@ def plan_smt(
         raise OptionError(f"unknown smt method {method!r}; choose one of {', '.join(METHODS)}")
     t0 = time.process_time()
     deadline = Deadline(timeout)
+    walk = warm_start if walk is None else walk
+    quick = (QUICK_SECONDS if warm_start else 0.0) if quick is None else quick
     found = None
     if warm_start and not (split and labels_start):  # the split path's label search replaces it
         from ..heuristic.nominal import incumbent
@@ -896,6 +912,7 @@ def plan_smt(
                 else _label_start(prob, deadline, found, walk, LABEL_SPLIT, SPLIT_WALK_STEPS) if split
                 else _label_start(prob, deadline, found, walk, LABEL_START))
             progress.found, progress.where = found, where
+            deadline.check()  # past the limit already: the start's plan, not one more stage
         elif walk:
             search = LabelSearch(prob)
             wb = None if search.impossible else WalkBound(search)
