@@ -15,6 +15,7 @@ from gravitas_smt.cli import main
 from gravitas_smt.deadline import Deadline
 from gravitas_smt.mission import generate_mission, load_mission
 from gravitas_smt.mission.tables import START
+from gravitas_smt.mission.validate import model_system
 from gravitas_smt.result import Status
 from gravitas_smt.survey import labels
 from gravitas_smt.survey.decisions import decision_problem
@@ -365,6 +366,7 @@ def test_with_the_walk_stage_generated_missions_agree_with_maxsat(monkeypatch):
 
 def test_the_time_limit_stops_the_search():
     m = generate_mission(18, 3)
+    model_system(m, 1)  # built (and cached) first: the limit then falls in the engine's stages, not in the build
     r = planning.plan(m, 1, engine="labels", timeout=0.05)
     assert r.status in (Status.FEASIBLE, Status.UNKNOWN)
     assert "time limit of 0.05 s" in r.reason
