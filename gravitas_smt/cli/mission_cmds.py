@@ -62,7 +62,7 @@ def register(sub) -> None:
                    help="with --engine explicit: prune by an admissible bound (default: on where "
                         "the analysis allows it)")
     p.add_argument("--horizon", type=int, default=None,
-                   help="GTNs, --engine smt: plan within this many task executions (best within k)")
+                   help="GTNs, --engine smt or maxsat: plan within this many task executions (best within k)")
     p.add_argument("--format", choices=("text", "json"), default="text")
     p.add_argument("--out", help="also write the JSON report here")
     from .progress import add_quiet
@@ -132,6 +132,7 @@ def cmd_plan(args: argparse.Namespace) -> int:
         from .gtn_plan_cmd import cmd_plan_gtn
 
         return cmd_plan_gtn(args)
+    mission = _load(args.mission)  # a file that is not a mission says so before any option of a mission's
     if args.level is None:
         raise OptionError("--level 1|2 is required for a survey mission")
     if args.horizon is not None:
@@ -154,7 +155,6 @@ def cmd_plan(args: argparse.Namespace) -> int:
         options["branch_and_bound"] = args.branch_and_bound
     from .progress import Progress, wanted
 
-    mission = _load(args.mission)
     with Progress("gravitas plan", wanted(args)) as bar:
         bar.set(f"{mission.name or args.mission}, level {args.level}, engine {args.engine}")
         result = plan(mission, args.level, engine=args.engine, timeout=args.timeout, **options)

@@ -94,6 +94,17 @@ def test_unknown_engine_and_bad_timeout(capsys):
     assert rc == 2 and "timeout" in err
 
 
+def test_a_file_that_is_not_a_mission_says_so_before_asking_for_level(capsys, tmp_path):
+    rc, _, err = run(capsys, "plan", str(tmp_path / "nosuch.json"))
+    assert rc == 2 and "nosuch.json" in err and "no such file" in err and "--level" not in err
+    broken = tmp_path / "broken.json"
+    broken.write_text('{"areas": [')
+    rc, _, err = run(capsys, "plan", str(broken))
+    assert rc == 2 and "broken.json" in err and "not JSON" in err and "--level" not in err
+    rc, _, err = run(capsys, "plan", CS)
+    assert rc == 2 and "--level 1|2 is required" in err
+
+
 def test_generate_is_seeded_and_loads(capsys, tmp_path):
     rc, a, _ = run(capsys, "mission", "generate", "--areas", "5", "--seed", "3")
     rc2, b, _ = run(capsys, "mission", "generate", "--areas", "5", "--seed", "3")
