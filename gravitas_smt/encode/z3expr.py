@@ -162,7 +162,11 @@ def _select(items: list, idx: Sequence[Term], st: SymState, path, what: str, mod
     >>> _select(t, [z3.IntVal(1), z3.Int("j")], st, z3.BoolVal(True), "T", "array")
     Store(Store(K(Int, 10), 1, 11), 2, 12)[j]
     """
-    picks = _picks(items, idx, st, path, what)
+    return _pick(items, _picks(items, idx, st, path, what), mode)
+
+
+def _pick(items: list, picks: list, mode: str):
+    """The read of :func:`_select` once its indices are resolved (``picks``: :func:`_picks`'s)."""
     if mode == "array":
         sub, flat = _flatten(items, picks)
         if flat is None:
@@ -308,6 +312,9 @@ class Z3Encoder(Walker):
         self.frozen = dict(frozen or {})
         self._tables: dict[str, list] = {}
         self._arrays: dict[tuple, z3.ArrayRef] = {}
+        #: constant table reads with ``ite``/``tree`` (name, resolved indices) -> (the indices, the term): the
+        #: one-step relation reads the same table at the same terms many times (a third of its cost on a survey)
+        self._reads: dict[tuple, tuple] = {}
 
     # ------------------------------------------------------------ expressions
     def expr(self, e: Expr, st: SymState, path: z3.BoolRef | None = None) -> Term:
@@ -427,7 +434,13 @@ class Z3Encoder(Walker):
             self._check_depth(n, items, idx, e)
             if self.tables in ("array", "lambda"):
                 return self._const_read(n, items, idx, st, path)
-            return _select(items, idx, st, path, n, self.tables)
+            picks = _picks(items, idx, st, path, n)  # the faults of this read, under its own path
+            key = (n, tuple((True, p) if isinstance(p, int) else (False, p.get_id()) for p in picks))
+            hit = self._reads.get(key)
+            if hit is None:  # the same constant table at the same indices: the same term (kept with its indices,
+                # so that their ids are not reused)
+                hit = self._reads[key] = (picks, _pick(items, picks, self.tables))
+            return hit[1]
         else:
             raise EncodingError(f"undeclared array {n}", e.span)
         self._check_depth(n, items, idx, e)
