@@ -20,7 +20,9 @@ before their case split: ``certificate.SPLIT_STEP`` false), ``percase`` (``once`
 unspecialised relation and every group of R by its own query, as before :mod:`gravitas_smt.encode.cert_edges`:
 ``cert_cases.EDGE_CASES`` and ``SIMULATION`` false), ``before`` (``once`` with the certificate's search,
 its bounds and its faults' check as before ``docs/decisions/2026-12-17-certificate-search.md``:
-``certificate.FAST_SEARCH``, ``POTENTIAL``, ``cert_cases.BY_LOCATION`` false, ``potential.ROUTE`` true). Each
+``certificate.FAST_SEARCH``, ``POTENTIAL``, ``cert_cases.BY_LOCATION`` false, ``potential.ROUTE`` true), ``norows``
+(``once`` with every bound case of an edge by its query with ``P``, as before :mod:`gravitas_smt.encode.cert_rows`:
+``certificate.EDGE_ROWS`` false). Each
 check runs in a fresh process (no
 shared Z3 state or template cache), under ``--timeout`` seconds. ``NAME@DIR`` runs variant ``NAME`` of the code
 in the tree ``DIR`` (``git archive COMMIT | tar -x -C DIR``): the code of before exactly, beside this tree's.
@@ -63,10 +65,12 @@ VARIANTS = {"off": {"blocks": False, "at_once": False}, "deep": {"blocks": True,
             "loop": {"blocks": True, "at_once": True, "certificate": False},
             "mono": {"blocks": True, "at_once": True},
             "percase": {"blocks": True, "at_once": True},
-            "before": {"blocks": True, "at_once": True}}
+            "before": {"blocks": True, "at_once": True},
+            "norows": {"blocks": True, "at_once": True}}
 #: variant -> module options of encode/certificate (``"cert_cases.NAME"``: of encode/cert_cases) set in the child
 CERT_OPTIONS = {"mono": {"SPLIT_STEP": False},
                 "percase": {"cert_cases.EDGE_CASES": False, "cert_cases.SIMULATION": False},
+                "norows": {"EDGE_ROWS": False},
                 "before": {"FAST_SEARCH": False, "POTENTIAL": False, "cert_cases.BY_LOCATION": False,
                            "potential.ROUTE": True}}
 

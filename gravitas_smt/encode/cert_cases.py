@@ -160,12 +160,13 @@ class Members:
 
 
 def by_cases(u, mem: Members, base, pruned, inv, goal, objective, sign: int, opt: int, start, deadline,
-              stats: dict, sim_parts: tuple | None = None) -> bool:
+              stats: dict, sim_parts: tuple | None = None, rows=None) -> bool:
     """The checks of the module docstring as the sound case splits described there; ``stats`` gets their
     times, their number of queries and of cases that needed their fallback, or why one failed.
 
     ``sim_parts`` (``(disc, res, pol, unread)`` of :func:`.certificate.prove`): with :data:`SIMULATION`, R's
-    groups are first closed by :class:`.cert_edges.Simulation`."""
+    groups are first closed by :class:`.cert_edges.Simulation`. ``rows`` (:class:`.cert_rows.EdgeRows`): the
+    bound's case of an edge it closes needs no query with ``P``."""
     from .cert_edges import EdgeSteps, case_solver
 
     t0 = time.process_time()
@@ -303,6 +304,8 @@ def by_cases(u, mem: Members, base, pruned, inv, goal, objective, sign: int, opt
     split = EdgeSteps.of(u) if EDGE_CASES or SIMULATION else None
     for i in range(edges):
         if EDGE_CASES:
+            if rows is not None and rows.closes(i, b0, b1, deadline):
+                continue
             why = closed(split.case(i, b0, p0, b1, p1), [], lambda: [z3.Not(mem.any(1))], solver=case_solver)
             if why is not None:
                 return fail(f"step (the bound, edge {i}): {why}")

@@ -38,7 +38,6 @@ from fractions import Fraction
 
 import z3
 
-from .potential import by_location
 
 #: the largest denominator of a multiplier ``λ`` (the integers of Z3's terms grow with it)
 DENOMINATOR = 16
@@ -76,25 +75,18 @@ class PotentialBound:
                 t += w
         return t // self.q
 
+    def form(self, limit: int = 0):
+        """``q·B`` as a :class:`.cert_rows.Form` with the limit ``limit`` (the formula of :meth:`terms`)."""
+        from .cert_rows import Form
+
+        cells = self.gb.gains.cells.decl
+        flags = [(cells[c][0], cells[c][1], c, o, w) for c, o, w in self._open]
+        return Form(self.q, limit, [(name, idx, c, a) for name, idx, c, a in self.budgets if a], flags,
+                    (self.pos[0], self.pos[1], self.pcell, self.phi), None)
+
     def terms(self, u, j: int, signed_v) -> z3.ArithRef:
         """``q·B`` at step ``j`` of ``u`` (``signed_v``: ``sign * v`` there)."""
-        cells = self.gb.gains.cells.decl
-        parts = [self.q * signed_v]
-        for name, idx, _, a in self.budgets:
-            if a:
-                parts.append(a * u.var(name, j, idx))
-        for c, o, w in self._open:
-            name, idx, _ = cells[c]
-            t = u.var(name, j, idx)
-            parts.append(z3.If(t == (z3.BoolVal(bool(o)) if z3.is_bool(t) else z3.IntVal(int(o))), w, 0))
-        p = u.var(self.pos[0], j, self.pos[1])
-        loc = u.loc(j)
-        items = sorted(self.phi.items())
-        t = by_location(p, items[-1][1]) if items else z3.IntVal(0)  # any location outside Φ reaches no goal
-        for x, row in items[:-1]:
-            t = z3.If(loc == x, by_location(p, row), t)
-        parts.append(t)
-        return z3.Sum(parts)
+        return self.form().term(u, j, signed_v)
 
     def floors(self, u, j: int) -> list[z3.BoolRef]:
         """Each budget priced in stays at least 0 at step ``j`` (checked with the rest of the base)."""

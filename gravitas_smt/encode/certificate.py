@@ -65,7 +65,10 @@ group per frame (fresh solvers per case, or groups batched in one
 disjunction, measured slower: ``docs/decisions/2026-12-17-certificate-split.md``).
 Faster still (:mod:`.cert_edges`, ``docs/decisions/2026-12-17-certificate-faster.md``):
 the bound's case (2) per edge on the relation specialised to that edge and its
-two locations; and the groups' cases (3) without a query each, by a
+two locations, or (:mod:`.cert_rows`) without ``P`` in the query at all: Z3 proves the edge's effect on the
+objective, the budgets, the flags and the position (its arcs rows), and each bound's change along the rows is
+checked ``<= 0`` in Python, from the same description its formula is built from; and the groups' cases (3)
+without a query each, by a
 simulation Z3 proves once per edge (a state that dominates another takes the
 same edge to a state that dominates its successor) and a check of the
 antichain's concrete successors; a group it does not close keeps its query.
@@ -97,7 +100,7 @@ from ..ts.resources import analyse
 from .arcs import analyse_arcs
 from .cert_cases import Members, and_all, by_cases, or_any, solver_until, why_not
 from .cert_floor import floor as objective_floor
-from .potential import by_location
+from .cert_rows import gains_form
 from .unroll import Unrolling, written_names
 from .z3expr import as_bool, as_int
 
@@ -539,15 +542,17 @@ def prove(system, gb, goal, objective, opt: int, inside: list, resources, deadli
             out.append(or_any(alts))
         return out
 
+    # the bounds of P, each a Form (:mod:`.cert_rows`): its Z3 term below and its arithmetic per edge alike
+    gform, excluded = gains_form(gb, system, opt)
+    forms = [gform, *(knap.forms(opt, integral) if knap is not None else ()),
+             *(x.form(x.q * opt + (x.q - 1 if integral else 0)) for x in extra)]
+
     def pruned(j: int) -> z3.BoolRef:
-        excl, gain = gb.ahead(u, j)
-        v = as_int(u.prop(objective, j))
-        out = [z3.Not(z3.And(excl)) if excl else z3.BoolVal(False), sign * v + gain <= opt]
-        if knap is not None:
-            out += [t <= q * opt + (q - 1 if integral else 0) for t, q in knap.terms(u, j, sign * v)]
-        for x in extra:
-            out.append(x.terms(u, j, sign * v) <= x.q * opt + (x.q - 1 if integral else 0))
-        return z3.Or(out)
+        loc = u.loc(j)
+        v = sign * as_int(u.prop(objective, j))
+        excl = [loc != x for x in kept if x in excluded]
+        out = [z3.Not(z3.And(excl)) if excl else z3.BoolVal(False)]
+        return z3.Or(out + [f.term(u, j, v) <= f.limit for f in forms])
 
     lifted: list = []  # the objective's floor (:mod:`.cert_floor`), when the base alone admits a fault
 
@@ -593,8 +598,11 @@ def prove(system, gb, goal, objective, opt: int, inside: list, resources, deadli
         def flat(j: int) -> z3.BoolRef:  # inv(j) with M as the disjunction of the groups, not a trie
             return and_all([*base(j), or_any([mem.any(j), pruned(j)])])
 
+        rows = _edge_rows(system, u, gb, goal, objective, forms, excluded) if EDGE_ROWS else None
         ok = by_cases(u, mem, base, pruned, flat, goal, objective, sign, opt, start, deadline, stats,
-                      (disc, res, pol, unread))
+                      (disc, res, pol, unread), rows)
+        if rows is not None:
+            stats["edge_rows"] = rows.stats
         stats["variables"] = len(u.pool)
         return ok, stats
     t0 = time.process_time()
@@ -624,6 +632,27 @@ def prove(system, gb, goal, objective, opt: int, inside: list, resources, deadli
             stats["failed"] = f"{name}: {why_not(s, r)}"
             return False, stats
     return True, stats
+
+
+#: the bound's step case of an edge closed by its effect lemma and the bounds' arithmetic where both hold
+#: (:mod:`.cert_rows`; False: every edge by its query with P, as before; for comparison)
+EDGE_ROWS = True
+
+
+def _edge_rows(system, u, gb, goal, objective, forms: list, excluded: set):
+    """The :class:`.cert_rows.EdgeRows` of the proof, or None where the arcs analysis finds no position."""
+    from .cert_edges import EdgeSteps, case_solver
+    from .cert_rows import EdgeRows, effects
+
+    arcs = arcs_of(system, goal, objective, "max" if gb.sign > 0 else "min")
+    g = gb.gains
+    if arcs is None or g.cells is None:
+        return None
+    flag_cells = {c for f in forms for _, _, c, _, _ in f.flags}
+    d = system.layout[arcs.pos[0]].decl
+    positions = range(d.lo, d.hi + 1) if d.lo is not None and d.hi is not None else None
+    return EdgeRows(u, EdgeSteps.of(u), forms, excluded, effects(system, arcs, flag_cells, g.cells), gb.sign,
+                    objective, positions, case_solver)
 
 
 def best_first(system, gb, goal, objective, deadline: float | None, *, knapsack: bool = True,
@@ -755,30 +784,30 @@ class Knapsack:
         name, idx, _ = self.gb.gains.cells.decl[self.cell]
         return u.var(name, j, idx) >= 0
 
-    def terms(self, u, j: int, signed_v) -> list[tuple[z3.ArithRef, int]]:
-        """Per ``λ = p / q``: ``q`` times the bound at step ``j`` (``signed_v``: ``sign * v`` there), and ``q``."""
+    def forms(self, opt: int = 0, integral: bool = False) -> list:
+        """Per ``λ = p / q``: ``q`` times the bound as a :class:`.cert_rows.Form`, its limit ``q·opt`` (``+ q - 1``
+        with ``integral``: the bound rounded down is at most ``opt``)."""
+        from .cert_rows import Form
+
         g = self.gb.gains
-        loc = u.loc(j)
+        decl = g.cells.decl
         locs = sorted({x for _, _, vals, _ in self.items for x in vals})
-
-        def is_open(c, a):
-            name, idx, _ = g.cells.decl[c]
-            t = u.var(name, j, idx)
-            return t == (z3.BoolVal(bool(a)) if z3.is_bool(t) else z3.IntVal(int(a)))
-
-        name, idx, _ = g.cells.decl[self.cell]
-        cap = z3.Sum([u.var(name, j, idx)] + [z3.If(is_open(c, a), up, 0) for c, a, up in self.refills])
-        ahead = by_location(loc, {x: g.ahead[x] for x in locs})
+        name, idx, _ = decl[self.cell]
         out = []
         for lam in self.lambdas:
             p, q = lam.numerator, lam.denominator
-            parts = [q * (signed_v + ahead), p * cap]
+            flags = [(decl[c][0], decl[c][1], c, a, p * up) for c, a, up in self.refills]
             for c, a, vals, cost in self.items:
                 scaled = {x: max(0, q * vals[x] - p * cost) for x in locs}
                 if any(scaled.values()):
-                    parts.append(z3.If(is_open(c, a), by_location(loc, scaled), 0))
-            out.append((z3.Sum(parts), q))
+                    flags.append((decl[c][0], decl[c][1], c, a, scaled))
+            out.append(Form(q, q * opt + (q - 1 if integral else 0), [(name, idx, self.cell, p)], flags, None,
+                            {x: q * g.ahead[x] for x in locs}))
         return out
+
+    def terms(self, u, j: int, signed_v) -> list[tuple[z3.ArithRef, int]]:
+        """Per ``λ = p / q``: ``q`` times the bound at step ``j`` (``signed_v``: ``sign * v`` there), and ``q``."""
+        return [(f.term(u, j, signed_v), f.v) for f in self.forms()]
 
 
 def _knapsack(system, gb, goal, objective) -> Knapsack | None:
