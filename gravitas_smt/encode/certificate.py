@@ -253,6 +253,10 @@ FAST_SEARCH = True
 #: with FAST_SEARCH, a successor's bounds are computed only until one cuts it (the same search, a few per cent
 #: less of it at Level 1 with 12 survey areas: ``docs/decisions/2026-12-17-certificate-fixed-costs.md``)
 EARLY_CUT = True
+#: with FAST_SEARCH, a successor that a stored state dominates is dropped before its bounds are computed (the same
+#: search: nothing is stored until after the bounds; at Level 2 with 8 survey areas 19 of 30 thousand successors
+#: are dominated and 5 cut by a bound: ``docs/decisions/2026-12-17-certificate-fixed-costs.md``)
+DOMINANCE_FIRST = True
 
 
 def search(system, gb, goal, objective, deadline: float | None, resources=(), knap=None,
@@ -335,24 +339,36 @@ def search(system, gb, goal, objective, deadline: float | None, resources=(), kn
         rows.append(mine)
         return False
 
-    def dominated_fast(t) -> bool:  # the same answer; the rows kept an antichain (a row mine covers dropped)
+    def dominated_fast(t, store: bool = True) -> bool:
+        """The same answer; the rows kept an antichain (a row mine covers dropped); ``store`` false: only the answer,
+        nothing stored."""
         values = t[1]
         key = (t[0], pick(values))
         mine = tuple([p * values[i] for i, p in signed])
         rows = kept.get(key)
         if rows is None:
-            kept[key] = [mine]
+            if store:
+                kept[key] = [mine]
             return False
         if len(mine) == 1:
             m = mine[0]
             if any(r[0] >= m for r in rows):
                 return True
-            rows[:] = [r for r in rows if r[0] > m]
+            if store:
+                rows[:] = [r for r in rows if r[0] > m]
+        elif len(mine) == 2:
+            m0, m1 = mine
+            if any(r[0] >= m0 and r[1] >= m1 for r in rows):
+                return True
+            if store:
+                rows[:] = [r for r in rows if not (m0 >= r[0] and m1 >= r[1])]
         else:
             if any(all(a >= b for a, b in zip(r, mine, strict=True)) for r in rows):
                 return True
-            rows[:] = [r for r in rows if not all(b >= a for a, b in zip(r, mine, strict=True))]
-        rows.append(mine)
+            if store:
+                rows[:] = [r for r in rows if not all(b >= a for a, b in zip(r, mine, strict=True))]
+        if store:
+            rows.append(mine)
         return False
 
     if fast:
@@ -360,6 +376,7 @@ def search(system, gb, goal, objective, deadline: float | None, resources=(), kn
 
     if pol or dead:
         dominated(s0)
+    first = fast and DOMINANCE_FIRST and bool(pol or dead)
     pops = 1
     while heap:
         nb, _, s, seen = heapq.heappop(heap)
@@ -398,6 +415,8 @@ def search(system, gb, goal, objective, deadline: float | None, resources=(), kn
             if t in parent:
                 continue
             parent[t] = (s, events)
+            if first and dominated(t, False):  # what the check after the bound would answer, without the bound
+                continue
             b = bound(t, best[0] if fast and integral and EARLY_CUT else None)
             if b is None or (best[0] is not None and b <= best[0]) or ((pol or dead) and dominated(t)):
                 continue
