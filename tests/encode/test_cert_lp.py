@@ -311,11 +311,13 @@ def test_the_case_studys_potential_is_not_inductive_and_the_retry_proves_it():
     assert c.value == check(model, 0, engine="explicit").value
 
 
+@pytest.mark.parametrize("switch", ["EARLY_CUT", "DOMINANCE_FIRST"])
 @pytest.mark.parametrize(("kind", "n", "seed", "level"),
                          [("survey", 5, 7, 1), ("survey", 4, 3, 2), ("pipeline", 3, 1, None)])
-def test_the_early_cut_gives_the_same_search(kind, n, seed, level, monkeypatch):
-    """``EARLY_CUT`` (a successor's bounds only until one cuts it) expands the same states, in the same order, to
-    the same optimum and run as the least of all its bounds does."""
+def test_the_early_cut_gives_the_same_search(kind, n, seed, level, switch, monkeypatch):
+    """``EARLY_CUT`` (a successor's bounds only until one cuts it) and ``DOMINANCE_FIRST`` (a dominated successor
+    dropped before its bounds) expand the same states, in the same order, to the same optimum and run as the least
+    of all its bounds, then the dominance test, does."""
     from gravitas_smt.encode.cert_lp import potential_bound
     from gravitas_smt.encode.certificate import best_first
 
@@ -330,7 +332,7 @@ def test_the_early_cut_gives_the_same_search(kind, n, seed, level, monkeypatch):
 
     monkeypatch.setattr(cert, "REFRESH", 8)
     on = run()
-    monkeypatch.setattr(cert, "EARLY_CUT", False)
+    monkeypatch.setattr(cert, switch, False)
     off = run()
     assert on[0][:2] == off[0][:2] and on[0][2] == off[0][2] and on[0][3:] == off[0][3:]
     assert list(on[1]) == list(off[1]) and on[2] == off[2]
