@@ -97,51 +97,23 @@ def potential_bound(system, gb, goal, objective, state=None) -> PotentialBound |
     """The :class:`PotentialBound` of the module docstring for ``system`` (the system searched), or None where
     :mod:`.arcs` finds no position or the LP or its rounding gives none; the LP made least at ``state`` (None:
     the initial state)."""
-    from .certificate import arcs_of
-
-    arcs = arcs_of(system, goal, objective, "max" if gb.sign > 0 else "min")
-    if arcs is None:
+    key = _ROWS[0]
+    if key is None or key[0] is not system or key[1] is not gb or key[2:] != (goal, objective):
+        _ROWS[:] = [(system, gb, goal, objective), _rows(system, gb, goal, objective)]
+    if _ROWS[1] is None:
         return None
+    arcs, rows, ends, live, pcell, cache = _ROWS[1]
     g = gb.gains
-    if g.cells is None:
-        return None
     lay = system.layout
     pname, pidx = arcs.pos
-    pcell = lay[pname].offset + pidx
-    d = lay[pname].decl
-    if d.lo is None or d.hi is None:
-        return None
-    values = range(d.lo, d.hi + 1)
-    live = {x for x in range(len(system.locations)) if x not in getattr(system, "eliminated", ())
-            and g.ahead[x] is not None}
-    closes: dict[int, list[int]] = {}
-    for k, (_, _, edges) in enumerate(arcs.flags):
-        for e in edges:
-            closes.setdefault(e, []).append(k)
     nb = len(arcs.budgets)
-    rows = []  # (src node, dst node, gain, net spent per budget, flags closed)
-    for e, edge in enumerate(system.edges):
-        if edge.src not in live or edge.dst not in live:
-            continue  # from or into a location that reaches no goal: the invariant excludes it anyway
-        if e in arcs.tabled:
-            table = arcs.tabled[e].items()
-        elif e in arcs.fixed:
-            table = [(v, arcs.fixed[e]) for v in values]
-        else:
-            return None
-        for q0, (gain, spent, refilled) in table:
-            q1 = arcs.writes.get(e, q0)
-            ns = [spent[r] - refilled[r] for r in range(nb)]
-            rows.append(((edge.src, q0), (edge.dst, q1), gain, ns, closes.get(e, [])))
-    if not rows:
-        return None
     s0 = system.initial() if state is None else state
-    nodes = sorted({n for r in rows for n in (r[0], r[1])} | {(s0[0], s0[1][pcell])})
-    lam, w = _solve(rows, nodes, nb, len(arcs.flags), arcs, s0, pcell, g, lay)
+    nodes = sorted(ends | {(s0[0], s0[1][pcell])})
+    lam, w = _solve(rows, nodes, nb, len(arcs.flags), arcs, s0, pcell, g, lay, cache=cache)
     if lam is None:
         return None
     fr = [Fraction(math.ceil(x * DENOMINATOR - 1e-9), DENOMINATOR) for x in lam]  # up: spending costs no less
-    lam, w = _solve(rows, nodes, nb, len(arcs.flags), arcs, s0, pcell, g, lay, [float(f) for f in fr])
+    lam, w = _solve(rows, nodes, nb, len(arcs.flags), arcs, s0, pcell, g, lay, [float(f) for f in fr], cache)
     if lam is None:
         return None
     q = 1
@@ -182,15 +154,64 @@ def potential_bound(system, gb, goal, objective, state=None) -> PotentialBound |
     return pb
 
 
+#: the last ((system, gains bound, goal, objective), answer) of :func:`_rows`: the search asks for a potential at up
+#: to MAX_REFRESH states of one system, and the rows and the LP's matrix do not depend on them
+_ROWS: list = [None, None]
+
+
+def _rows(system, gb, goal, objective):
+    """What :func:`potential_bound` needs that no state changes: ``(arcs, rows, their nodes, the live locations, the
+    position's cell, a cache of the LP's matrix per node list)``, or None where there is none."""
+    from .certificate import arcs_of
+
+    arcs = arcs_of(system, goal, objective, "max" if gb.sign > 0 else "min")
+    if arcs is None:
+        return None
+    g = gb.gains
+    if g.cells is None:
+        return None
+    lay = system.layout
+    pname, pidx = arcs.pos
+    pcell = lay[pname].offset + pidx
+    d = lay[pname].decl
+    if d.lo is None or d.hi is None:
+        return None
+    values = range(d.lo, d.hi + 1)
+    live = {x for x in range(len(system.locations)) if x not in getattr(system, "eliminated", ())
+            and g.ahead[x] is not None}
+    closes: dict[int, list[int]] = {}
+    for k, (_, _, edges) in enumerate(arcs.flags):
+        for e in edges:
+            closes.setdefault(e, []).append(k)
+    nb = len(arcs.budgets)
+    rows = []  # (src node, dst node, gain, net spent per budget, flags closed)
+    for e, edge in enumerate(system.edges):
+        if edge.src not in live or edge.dst not in live:
+            continue  # from or into a location that reaches no goal: the invariant excludes it anyway
+        if e in arcs.tabled:
+            table = arcs.tabled[e].items()
+        elif e in arcs.fixed:
+            table = [(v, arcs.fixed[e]) for v in values]
+        else:
+            return None
+        for q0, (gain, spent, refilled) in table:
+            q1 = arcs.writes.get(e, q0)
+            ns = [spent[r] - refilled[r] for r in range(nb)]
+            rows.append(((edge.src, q0), (edge.dst, q1), gain, ns, closes.get(e, [])))
+    if not rows:
+        return None
+    return arcs, rows, {n for r in rows for n in (r[0], r[1])}, live, pcell, {}
+
+
 def _gcd(a: int, b: int) -> int:
     while b:
         a, b = b, a % b
     return a
 
 
-def _solve(rows, nodes, nb: int, nf: int, arcs, s0, pcell: int, g, lay, fixed=None):
+def _solve(rows, nodes, nb: int, nf: int, arcs, s0, pcell: int, g, lay, fixed=None, cache=None):
     """The LP of the module docstring by HiGHS: ``(λ, w)`` (floats), or ``(None, None)`` when it has no optimum;
-    with ``fixed``, the ``λ`` given (the others then chosen for them)."""
+    with ``fixed``, the ``λ`` given (the others then chosen for them); ``cache``: the matrix per node list."""
     import highspy
     import numpy as np
 
@@ -203,6 +224,38 @@ def _solve(rows, nodes, nb: int, nf: int, arcs, s0, pcell: int, g, lay, fixed=No
         if s0[1][c] == o:
             cost[nb + k] = 1.0
     cost[nb + nf + index[(s0[0], s0[1][pcell])]] = 1.0
+    key = tuple(nodes)
+    hit = None if cache is None else cache.get(key)
+    if hit is None:
+        hit = _matrix(rows, index, nb, nf)
+        if cache is not None:
+            cache[key] = hit
+    starts, idxs, vals, upper = hit
+    lp = highspy.HighsLp()
+    lp.num_col_, lp.num_row_ = ncol, len(rows)
+    lp.col_cost_ = cost
+    lo, hi = np.zeros(ncol), np.full(ncol, highspy.kHighsInf)
+    if fixed is not None:
+        lo[:nb] = hi[:nb] = fixed
+    lp.col_lower_, lp.col_upper_ = lo, hi
+    lp.row_lower_, lp.row_upper_ = np.full(len(rows), -highspy.kHighsInf), upper
+    lp.a_matrix_.format_ = highspy.MatrixFormat.kRowwise
+    lp.a_matrix_.start_, lp.a_matrix_.index_, lp.a_matrix_.value_ = starts, idxs, vals
+    h = highspy.Highs()
+    h.setOptionValue("output_flag", False)
+    h.setOptionValue("threads", 1)
+    h.passModel(lp)
+    h.run()
+    if h.getModelStatus() != highspy.HighsModelStatus.kOptimal:
+        return None, None
+    x = list(h.getSolution().col_value)
+    return [max(0.0, v) for v in x[:nb]], [max(0.0, v) for v in x[nb:nb + nf]]
+
+
+def _matrix(rows, index: dict, nb: int, nf: int) -> tuple:
+    """The LP's rows as HiGHS takes them (row-wise starts, column indices, values, upper bounds)."""
+    import numpy as np
+
     starts, idxs, vals, upper = [0], [], [], []
     for src, dst, gain, ns, fl in rows:
         entry: dict = {}
@@ -220,24 +273,5 @@ def _solve(rows, nodes, nb: int, nf: int, arcs, s0, pcell: int, g, lay, fixed=No
                 vals.append(v)
         starts.append(len(idxs))
         upper.append(-float(gain))
-    lp = highspy.HighsLp()
-    lp.num_col_, lp.num_row_ = ncol, len(rows)
-    lp.col_cost_ = cost
-    lo, hi = np.zeros(ncol), np.full(ncol, highspy.kHighsInf)
-    if fixed is not None:
-        lo[:nb] = hi[:nb] = fixed
-    lp.col_lower_, lp.col_upper_ = lo, hi
-    lp.row_lower_, lp.row_upper_ = np.full(len(rows), -highspy.kHighsInf), np.array(upper)
-    lp.a_matrix_.format_ = highspy.MatrixFormat.kRowwise
-    lp.a_matrix_.start_ = np.array(starts, dtype=np.int32)
-    lp.a_matrix_.index_ = np.array(idxs, dtype=np.int32)
-    lp.a_matrix_.value_ = np.array(vals)
-    h = highspy.Highs()
-    h.setOptionValue("output_flag", False)
-    h.setOptionValue("threads", 1)
-    h.passModel(lp)
-    h.run()
-    if h.getModelStatus() != highspy.HighsModelStatus.kOptimal:
-        return None, None
-    x = list(h.getSolution().col_value)
-    return [max(0.0, v) for v in x[:nb]], [max(0.0, v) for v in x[nb:nb + nf]]
+    return (np.array(starts, dtype=np.int32), np.array(idxs, dtype=np.int32), np.array(vals),
+            np.array(upper))

@@ -119,18 +119,18 @@ class Form:
     def growth(self, eff: Effect, row: tuple, positions) -> int | None:
         """The most ``B`` can grow along ``eff``'s edge in ``row`` (``positions``: the position's declared values,
         for a row that does not fix it), None when the effect does not say enough (a budget without a bound)."""
+        fixed = self.edge_growth(eff)
+        part = None if fixed is None else self.row_growth(eff, row, positions)
+        return None if part is None else fixed + part
+
+    def edge_growth(self, eff: Effect) -> int | None:
+        """The part of :meth:`growth` that no row changes: the locations' constants and the flags at their worst."""
         src, dst = eff.src, eff.dst
-        q0, q1, gain, dres = row
         if self.v < 0:
             return None
-        out = self.v * gain
+        out = 0
         if self.const is not None:
             out += _by(self.const, dst) - _by(self.const, src)
-        for _, _, c, a in self.res:
-            if a:
-                if a < 0 or c not in dres:
-                    return None
-                out += a * dres[c]
         for _, _, c, o, w in self.flags:
             before, after = _by(w, src), _by(w, dst)
             pre, post = eff.flags.get(c, (None, None))
@@ -142,7 +142,19 @@ class Form:
                 up = after if now else (0 if now is False else max(0, after))
                 down = -before if was else (0 if was is False else max(0, -before))
                 out += up + down
+        return out
+
+    def row_growth(self, eff: Effect, row: tuple, positions) -> int | None:
+        """The part of :meth:`growth` that the row gives: the objective's gain, the budgets' changes, the table."""
+        q0, q1, gain, dres = row
+        out = self.v * gain
+        for _, _, c, a in self.res:
+            if a:
+                if a < 0 or c not in dres:
+                    return None
+                out += a * dres[c]
         if self.table is not None:
+            src, dst = eff.src, eff.dst
             if self.table[2] != eff.pcell:
                 return None
             if q0 is None:  # the position unchanged, any declared value
@@ -299,9 +311,12 @@ class EdgeRows:
         if eff.src in self.excluded:
             return False
         for f in self.forms:
+            fixed = f.edge_growth(eff)
+            if fixed is None:
+                return False
             for row in eff.rows:
-                g = f.growth(eff, row, self.positions)
-                if g is None or g > 0:
+                g = f.row_growth(eff, row, self.positions)
+                if g is None or fixed + g > 0:
                     return False
         return True
 
