@@ -314,15 +314,12 @@ class Simulation:
 
     def closes(self, key, bound_ok: bool) -> bool:
         """Every successor of every state of group ``key``'s antichain is in ``M``, or in ``P`` (``bound_ok``:
-        :meth:`bound_closed` held), by the concrete evaluator (the successors the search computed with it where it
-        expanded the state); each state within its ranges."""
-        known = self.mem.successors  # the search's, by the same evaluator, every move of a state it expanded
+        :meth:`bound_closed` held), by the concrete evaluator; each state within its ranges."""
         for r in self.mem.groups[key]:
             st = self.mem.state_of[(key, r)]
             if not self.in_range(st):
                 return False
-            nxt = known.get(st)
-            for t in nxt if nxt is not None else (t for _, t in self.moves(st)):
+            for _, t in self.moves(st):
                 self.stats["concrete_states"] += 1
                 if not self.member(t) and not (bound_ok and self.in_range(t) and self.bound_at(t)):
                     return False
