@@ -4,7 +4,8 @@
 shared atoms; :func:`by_cases` runs the checks, each case on a fresh solver or
 in a frame of an incremental one, and says which failed; the bound's cases per
 edge and R's groups go through :mod:`.cert_edges` first (:data:`EDGE_CASES`,
-:data:`SIMULATION`).
+:data:`SIMULATION`), the bound's cases through :mod:`.cert_rows` before that where
+the certificate gives them (``rows``).
 """
 
 from __future__ import annotations

@@ -14,6 +14,7 @@ from gravitas_smt.encode import certificate as cert
 from gravitas_smt.encode.cert_rows import Effect, Form, gains_form
 from gravitas_smt.encode.certificate import Certificate, certify
 from gravitas_smt.encode.unroll import Unrolling
+from gravitas_smt.encode.z3expr import as_int
 from tests.encode.test_cert_lp import _mission, _model, _parts, _reachable, _survey_model
 from tests.oracle import oracle as survey_oracle
 
@@ -29,8 +30,6 @@ def _z3_value(u, f: Form, state, sign: int, objective) -> int:
         for k, t in enumerate(u.state(0).vals[name]):
             v = state[1][off + k]
             pairs.append((t, z3.BoolVal(bool(v)) if z3.is_bool(t) else z3.IntVal(int(v))))
-    from gravitas_smt.encode.z3expr import as_int
-
     t = f.term(u, 0, sign * as_int(u.prop(objective, 0)))
     return z3.simplify(z3.substitute(t, *pairs)).as_long()
 
