@@ -310,10 +310,14 @@ def smt_engine(gtn: GTN, *, timeout: float | None = None, horizon: int | None = 
             return _certified(cert, t0)
     elif certificate:
         cert = f"not tried: the horizon {horizon} is not a complete bound, the question is the best within it"
-    inc = greedy_plan(gtn) if warm_start else None
+    # the greedy walk within the horizon (every incumbent is a plan of the question asked: at most K steps)
+    inc = greedy_plan(gtn, max_steps=prob.horizon, deadline=None if timeout is None else start + timeout) \
+        if warm_start else None
     from_cert = isinstance(cert, GtnCertificate) and (inc is None or cert.lambda_ > inc[1])
     if from_cert:
         inc = (cert.plan, cert.lambda_)
+    if inc is not None and _executions(prob, inc[0]) > prob.horizon:  # not a plan of the question "within K"
+        inc, from_cert = None, False
     note = None if cert is None else (
         cert if isinstance(cert, str) else f"not proven: {cert.stats.get('failed', 'no proof')}")
     unproven = "" if note is None else f"; the certificate: {note}"
@@ -372,6 +376,13 @@ def smt_engine(gtn: GTN, *, timeout: float | None = None, horizon: int | None = 
                              reason=f"proven over every plan: {prob.bound_reason}")
     why = (f"best{within}" if proven else "time limit: best plan found, optimality not proven") + unproven
     return GtnPlanResult(Status.FEASIBLE, "smt", best[0], best[1], stats=stats, reason=why)
+
+
+def _executions(prob, plan: tuple[str, ...]) -> int:
+    """The task executions of ``plan`` as the horizon counts them (trivial transitions ride on the next step)."""
+    from .encode.task_level import _trivial
+
+    return sum(1 for t in plan if not _trivial(prob.gtn.tasks[t]))
 
 
 def _certified(cert: GtnCertificate, t0: float) -> GtnPlanResult:
@@ -525,23 +536,55 @@ def _maxsat_proposal(gtn: GTN, deadline: float | None):
     return prop, names, plan
 
 
-def greedy_plan(gtn: GTN) -> tuple[tuple[str, ...], int] | None:
-    """An un-trusted greedy plan: the best goal state met while always taking the locally best task.
+#: the most task executions :func:`greedy_plan` takes when neither a step cap nor a proven plan-length bound is
+#: given (a task that may repeat for ever, say: each step is a new state, so the walk would never end)
+GREEDY_STEPS = 1_000
 
-    From the current configuration and state it executes the enabled task with the largest
-    Λ gain over it and the best next task (a two-step look-ahead; ties: name order) until
-    nothing is enabled; the best state on the way where the goal holds is the answer. No
+
+@dataclass(frozen=True)
+class GreedyRun:
+    """:func:`greedy_plan`'s walk: the best goal plan on it (None: none), its Λ, and why the walk stopped
+    (``"end"``: nothing enabled or a state met again; ``"steps"``: the step cap; ``"time"``: the deadline)."""
+
+    plan: tuple[str, ...] | None
+    lambda_: int | None
+    stopped: str
+    steps: int
+
+
+def greedy_plan(gtn: GTN, *, max_steps: int | None = None, deadline: float | None = None) -> tuple[
+        tuple[str, ...], int] | None:
+    """An un-trusted greedy plan ``(tasks, Λ)`` or None: the best goal state met while always taking the locally
+    best task (:func:`greedy_run`, whose docstring says where the walk stops)."""
+    run = greedy_run(gtn, max_steps=max_steps, deadline=deadline)
+    return None if run.plan is None else (run.plan, run.lambda_)
+
+
+def greedy_run(gtn: GTN, *, max_steps: int | None = None, deadline: float | None = None) -> GreedyRun:
+    """The greedy walk: from the current configuration and state execute the enabled task with the largest
+    Λ gain over it and the best next task (a two-step look-ahead; ties: name order) until nothing is
+    enabled, a state is met again, ``max_steps`` task executions (steps of the task automaton, trivial
+    compound transitions riding on them, as ``--horizon`` counts) are taken, or the :func:`time.monotonic`
+    instant ``deadline`` passes. Without ``max_steps`` the cap is the proven plan-length bound
+    (:func:`~.encode.task_bound.task_bound`) where there is one, else :data:`GREEDY_STEPS`. The best state
+    on the way where the goal holds is the answer; every plan it returns has at most the cap's steps. No
     claim of optimality.
     """
+    from .encode.task_bound import task_bound
     from .encode.task_level import task_automaton
     from .gtn.semantics import _Steps, resolve
 
     g = resolve(gtn)
+    if max_steps is None:
+        max_steps = task_bound(g).horizon
+        if max_steps is None:
+            max_steps = GREEDY_STEPS
     aut = task_automaton(g)
     steps = _Steps(g)
     lam = steps.layout[g.objective].offset
     q, v, seq = aut.initial, steps.layout.initial(), []
     best = (tuple(seq), int(v[lam])) if steps.holds(g.goal, v) else None
+
     def moves(q, v):
         for e in aut.successors(q):
             u = v
@@ -551,11 +594,19 @@ def greedy_plan(gtn: GTN) -> tuple[tuple[str, ...], int] | None:
                 yield e, u
 
     seen = set()
+    taken, stopped = 0, "end"
     while (q, v) not in seen:
+        if taken >= max_steps:
+            stopped = "steps"
+            break
+        if deadline is not None and time.monotonic() >= deadline:
+            stopped = "time"
+            break
         seen.add((q, v))
         cands = []
         for e, u in moves(q, v):
-            ahead = max((w[lam] - u[lam] for _, w in moves(e.dst, u)), default=0)
+            # the look-ahead only where a second step is still allowed
+            ahead = max((w[lam] - u[lam] for _, w in moves(e.dst, u)), default=0) if taken + 1 < max_steps else 0
             cands.append((not steps.holds(g.goal, u), -(u[lam] - v[lam] + max(ahead, 0)), e.tasks, e.dst, u))
         if not cands:
             break
@@ -565,19 +616,25 @@ def greedy_plan(gtn: GTN) -> tuple[tuple[str, ...], int] | None:
                 best = ((*seq, *c[2]), int(c[4][lam]))
         _, _, tasks, q, v = cands[0]
         seq.extend(tasks)
-    return best
+        taken += 1
+    return GreedyRun(None if best is None else best[0], None if best is None else best[1], stopped, taken)
 
 
 def heuristic_engine(gtn: GTN, *, timeout: float | None = None) -> GtnPlanResult:
-    """:func:`greedy_plan` as an engine: ``feasible`` (never ``optimal``), or ``unknown``."""
+    """:func:`greedy_run` as an engine: ``feasible`` (never ``optimal``), or ``unknown``; ``timeout`` is the walk's
+    deadline (its best goal plan so far is the answer when it passes)."""
     t0 = time.process_time()
-    found = greedy_plan(gtn)
+    run = greedy_run(gtn, deadline=None if timeout is None else time.monotonic() + timeout)
     stats = Stats(engine="heuristic", seconds=time.process_time() - t0, peak_memory_bytes=_peak_rss(),
                   search="greedy on the immediate gain")
-    if found is None:
-        return GtnPlanResult(Status.UNKNOWN, "heuristic", stats=stats, reason="the greedy planner found no plan")
-    return GtnPlanResult(Status.FEASIBLE, "heuristic", found[0], found[1], stats=stats,
-                         reason="un-trusted greedy planner: optimality not claimed")
+    cut = (f"; the walk stopped at the time limit ({timeout:g} s) after {run.steps} task executions"
+           if run.stopped == "time" else
+           f"; the walk stopped at its step cap ({run.steps} task executions)" if run.stopped == "steps" else "")
+    if run.plan is None:
+        return GtnPlanResult(Status.UNKNOWN, "heuristic", stats=stats,
+                             reason="the greedy planner found no plan" + cut)
+    return GtnPlanResult(Status.FEASIBLE, "heuristic", run.plan, run.lambda_, stats=stats,
+                         reason="un-trusted greedy planner: optimality not claimed" + cut)
 
 
 #: engine name -> ``f(gtn, *, timeout=None, **options) -> GtnPlanResult``

@@ -179,3 +179,49 @@ def test_maxsat_refuses_a_guard_that_reads_lambda():
     g = make_gtn([make_task("a", "Lambda < 5", reward=2), make_task("main", subtasks=["a"])], "main")
     with pytest.raises(OptionError, match="not a sum of per-execution terms"):
         plan_gtn(g, "maxsat", horizon=3)
+
+
+#: a task that may repeat for ever: every step is a new state (n grows), no plan-length bound
+PING = {"format": "gravitas-gtn/1", "root": "main", "variables": [{"name": "n", "init": 0}],
+        "tasks": [{"name": "ping", "effect": "n = n + 1;", "reward": 1}, {"name": "main", "subtasks": ["ping"]}]}
+
+
+def _ping():
+    from gravitas_smt.gtn.load import gtn_from_dict
+
+    return gtn_from_dict(PING)
+
+
+def test_the_greedy_walk_stops_at_its_step_cap_and_its_deadline():
+    """A task that repeats for ever: the walk ends at the cap (the horizon given, else GREEDY_STEPS) or the deadline
+    (it ran for ever before)."""
+    import time
+
+    from gravitas_smt.gtn_plan import GREEDY_STEPS, greedy_plan, greedy_run
+
+    g = _ping()
+    assert greedy_plan(g, max_steps=10) == (("ping",) * 10, 10)
+    run = greedy_run(g)
+    assert run.stopped == "steps" and run.steps == GREEDY_STEPS and run.lambda_ == GREEDY_STEPS
+    run = greedy_run(g, deadline=time.monotonic())  # an instant already past: not one step
+    assert run.stopped == "time" and run.steps == 0 and run.plan == () and run.lambda_ == 0
+
+
+def test_the_heuristic_answers_at_its_limit_and_smt_within_a_horizon():
+    g = _ping()
+    h = plan_gtn(g, "heuristic", timeout=20)
+    assert h.status is Status.FEASIBLE and "stopped at" in h.reason and h.lambda_ == len(h.plan)
+    r = plan_gtn(g, "smt", horizon=10)  # the warm start is the greedy walk within the horizon
+    assert r.status is Status.FEASIBLE and r.lambda_ == 10 and r.reason.startswith("best within 10")
+
+
+def test_best_within_k_is_a_plan_of_at_most_k_executions():
+    """harbour's greedy plan has 5 tasks (Λ 89): within 2 executions the best is dive, surface (Λ -4), as maxsat
+    says; smt printed the 5-task warm start as "best within 2"."""
+    from gravitas_smt.gtn.load import load_gtn
+    from tests.conftest import EXAMPLES
+
+    g = load_gtn(str(EXAMPLES / "gtn" / "harbour.toml"))
+    for engine in ("smt", "maxsat"):
+        r = plan_gtn(g, engine, horizon=2)
+        assert r.status is Status.FEASIBLE and r.plan == ("dive", "surface") and r.lambda_ == -4, engine
