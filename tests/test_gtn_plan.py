@@ -225,3 +225,16 @@ def test_best_within_k_is_a_plan_of_at_most_k_executions():
     for engine in ("smt", "maxsat"):
         r = plan_gtn(g, engine, horizon=2)
         assert r.status is Status.FEASIBLE and r.plan == ("dive", "surface") and r.lambda_ == -4, engine
+
+
+def test_a_horizon_above_the_proven_bound_answers_optimal():
+    from gravitas_smt.gtn.load import load_gtn
+    from tests.conftest import EXAMPLES
+
+    g = load_gtn(str(EXAMPLES / "gtn" / "harbour.toml"))
+    best = plan_gtn(g, "explicit").lambda_
+    for engine in ("smt", "maxsat"):
+        r = plan_gtn(g, engine, horizon=100_000, timeout=60)
+        assert r.status is Status.OPTIMAL and r.lambda_ == best, engine
+        # the task-level search says that the bound capped the horizon (a certificate proves without one)
+        assert "capped at the proven bound 20" in r.reason or r.stats.horizon == 1, (engine, r.reason)

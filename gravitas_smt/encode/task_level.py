@@ -211,7 +211,8 @@ def task_problem(gtn: GTN, horizon: int | None = None) -> TaskProblem:
     """``gtn`` resolved, its automaton and bound; ``horizon`` overrides (or replaces) the bound.
 
     A given ``horizon`` below the proven bound is honoured but the problem is then not
-    complete; one at or above it keeps the proof.
+    complete; one at or above it is capped at the bound (no plan is longer) and keeps the proof,
+    so an answer within it may be ``optimal`` (``bound_reason`` says it was capped).
     """
     from ..errors import OptionError
     from ..gtn.semantics import resolve
@@ -226,6 +227,10 @@ def task_problem(gtn: GTN, horizon: int | None = None) -> TaskProblem:
         if horizon is None:
             raise OptionError(f"{b.reason}; give a horizon to plan within k task executions")
         return TaskProblem(g, aut, b, horizon, False, f"given horizon {horizon} ({b.reason})")
-    if horizon is None or horizon >= b.horizon:
-        return TaskProblem(g, aut, b, b.horizon if horizon is None else horizon, True, b.reason)
+    if horizon is None:
+        return TaskProblem(g, aut, b, b.horizon, True, b.reason)
+    if horizon >= b.horizon:  # no plan is longer than the bound: unrolling further only costs time
+        why = b.reason if horizon == b.horizon else \
+            f"given horizon {horizon} capped at the proven bound {b.horizon}: {b.reason}"
+        return TaskProblem(g, aut, b, b.horizon, True, why)
     return TaskProblem(g, aut, b, horizon, False, f"given horizon {horizon} below the proven bound {b.horizon}")

@@ -130,3 +130,16 @@ def test_a_gtn_whose_every_task_is_folded_away_has_no_edge_to_choose():
     assert not task_automaton(g).edges
     best, proven = TaskSMT(prob, window=False, solver="lia").solve()[:2]
     assert proven and best is not None and best[1] == 0
+
+
+def test_a_horizon_above_the_proven_bound_is_capped_at_it():
+    """No plan is longer than the proven bound: unrolling 100000 steps (it ran for minutes) only costs time."""
+    from gravitas_smt.gtn.load import load_gtn
+    from tests.conftest import EXAMPLES
+
+    g = load_gtn(str(EXAMPLES / "gtn" / "harbour.toml"))
+    bound = task_problem(g).horizon
+    for h in (bound, bound + 1, 100_000):
+        p = task_problem(g, h)
+        assert p.complete and p.horizon == bound, h
+        assert ("capped at the proven bound" in p.bound_reason) is (h > bound)
