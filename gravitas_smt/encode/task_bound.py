@@ -18,7 +18,9 @@ each other's bounds):
   satisfying ``C``;
 - *counter*: the first event needs ``x < c`` (``x <= c``), ``t`` adds a constant ``d > 0`` to
   ``x`` and every other write of ``x`` adds a non-negative constant: ``starts(t) <=
-  ⌈(c - x0) / d⌉``;
+  ⌈(c - x0) / d⌉``; down alike (``x > c``, every write subtracts). ``x = x + d``, ``x = d + x`` and
+  ``x = x - d`` are read as ``x += d`` and ``x -= d`` (on the parsed tree: the target and the operand
+  equal);
 - *a resource every execution strictly spends*: a variable that every task only decreases by
   a non-negative amount ``a``, each time guarded by ``r >= a``, stays non-negative, so the
   tasks that spend at least ``m_t > 0`` of it satisfy ``Σ m_t exec(t) <= r0``; per task
@@ -147,8 +149,29 @@ def _writes(gtn: GTN, s: Stmt) -> list[_Write]:
     for a in assignments(s):
         b = target_name(a.target)
         if b is not None:
-            out.append(_Write(b, _cell(gtn, a.target), a.op if id(a) in plain else "?", a.value))
+            op, value = _increment(a) or (a.op, a.value)
+            out.append(_Write(b, _cell(gtn, a.target), op if id(a) in plain else "?", value))
     return out
+
+
+def _increment(a: Assign) -> tuple[str, Expr] | None:
+    """``x = x + e`` and ``x = e + x`` as ``("+=", e)``, ``x = x - e`` as ``("-=", e)``: the same target read and
+    written (equal trees), so the two forms mean the same; None for any other assignment.
+
+    >>> from gravitas_smt.gtn.build import block
+    >>> [_increment(block(t).stmts[0]) for t in ("n = n + 1;", "n = 2 + n;", "n = n - 3;", "n = 1 - n;")]
+    [('+=', Const(value=1)), ('+=', Const(value=2)), ('-=', Const(value=3)), None]
+    """
+    v = a.value
+    if a.op != "=" or not isinstance(v, Binary):
+        return None
+    if v.op is Op.ADD and v.left == a.target:
+        return "+=", v.right
+    if v.op is Op.ADD and v.right == a.target:
+        return "+=", v.left
+    if v.op is Op.SUB and v.left == a.target:
+        return "-=", v.right
+    return None
 
 
 def _locals(s: Stmt) -> dict[str, Expr]:
@@ -278,19 +301,23 @@ def task_bound(gtn: GTN) -> TaskBound:
             b = last_set(n, c)
             if b is not None and not _TEST[op](b, k):
                 tokens.setdefault(n, []).append((c, op, k, int(_TEST[op](_init(gtn, c), k))))
-            if op in (Op.LT, Op.LE):
+            if op in (Op.LT, Op.LE, Op.GT, Op.GE):
+                # up (x < c, x <= c): t adds d > 0, every other write adds >= 0; down (x > c, x >= c): subtracts
+                step = "+=" if op in (Op.LT, Op.LE) else "-="
                 ws = [w for w in writes[n] if _may_write(w, c)]
-                d = _constant(gtn, ws[0].value) if len(ws) == 1 and ws[0].op == "+=" and ws[0].cell == c else None
+                d = _constant(gtn, ws[0].value) if len(ws) == 1 and ws[0].op == step and ws[0].cell == c else None
                 others_ok = all(
-                    w.op == "+=" and (_constant(gtn, w.value) or -1) >= 0
+                    w.op == step and (_constant(gtn, w.value) if _constant(gtn, w.value) is not None else -1) >= 0
                     for m in names
                     if m != n
                     for w in writes[m]
                     if _may_write(w, c)
                 )
                 if d is not None and d > 0 and others_ok:
-                    limit = k if op is Op.LT else k + 1
-                    cnt = max(0, math.ceil((limit - _init(gtn, c)) / d))
+                    x0 = _init(gtn, c)
+                    # the distance to the first value that fails: x0, x0 +- d, ... all pass before it
+                    gap = {Op.LT: k - x0, Op.LE: k + 1 - x0, Op.GT: x0 - k, Op.GE: x0 - k + 1}[op]
+                    cnt = max(0, math.ceil(gap / d))
                     if n not in counters or cnt < counters[n]:
                         counters[n] = cnt
 
