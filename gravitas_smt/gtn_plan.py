@@ -417,8 +417,12 @@ MAXSAT_SEARCH = True
 #: ... and proves that plan optimal by the SAT certificate checked case by case (:mod:`.encode.maxsat_cases`)
 #: before the linear search (docs/decisions/2026-12-17-maxsat-cases.md)
 MAXSAT_CASES = True
-#: the share of ``timeout`` the maxsat engine gives that search (and the SAT certificates)
-MAXSAT_SEARCH_SHARE = 0.5
+#: the share of ``timeout`` the maxsat engine gives that search (and the SAT certificates): all of it. It is the
+#: path that answers without a limit (pipeline(8, 0): optimal in 0.26 s); at 0.5 a loaded machine missed it under
+#: ``--timeout 1`` and fell to the linear search, whose encoding alone (1.2 s there) is built in one piece that
+#: cannot be interrupted: unknown after 4.1 s where no limit gave optimal in 0.8 s. The linear search runs in the
+#: time left when the certificate fails for another reason than the limit.
+MAXSAT_SEARCH_SHARE = 1.0
 
 
 def maxsat_engine(gtn: GTN, *, timeout: float | None = None, horizon: int | None = None,
@@ -483,7 +487,25 @@ def maxsat_engine(gtn: GTN, *, timeout: float | None = None, horizon: int | None
                                          reason="proven over every plan: " + proof)
                 note += f"; the SAT certificate{' case by case' if key == 'cases' else ''}: " \
                         f"{cst.get('failed', 'not proven')}"
-    enc.check_faults(None if timeout is None else max(0.001, timeout - (time.monotonic() - start)))
+    def stopped(why: str) -> GtnPlanResult:
+        # the limit met before the linear search: the certificate's search's replayed plan, or nothing; no claim
+        stats = Stats(engine="maxsat", seconds=time.process_time() - t0, peak_memory_bytes=_peak_rss(),
+                      search="pysat linear search, not started" + note, extra=extra)
+        if inc is None:
+            return GtnPlanResult(Status.UNKNOWN, "maxsat", stats=stats, reason=f"time limit before any plan: {why}")
+        return GtnPlanResult(Status.FEASIBLE, "maxsat", inc[0], inc[1], stats=stats,
+                             reason=f"time limit: {why}; the certificate's search's replayed plan, "
+                                    "optimality not proven")
+
+    if timeout is not None and time.monotonic() - start >= timeout:
+        # its encoding is built in one piece that cannot be interrupted: not started once the limit has passed
+        return stopped("no time left for the linear search")
+    try:
+        enc.check_faults(None if timeout is None else max(0.001, timeout - (time.monotonic() - start)))
+    except ModelError as exc:
+        if exc.trace or not str(exc).startswith(FAULTS_UNDECIDED):  # a fault found is the model's error
+            raise
+        return stopped("the check for faults did not finish")
     left = None if timeout is None else max(0.001, timeout - (time.monotonic() - start))
     best, proven, st = enc.solve(left, incumbent=None if inc is None else inc[1])
     if inc is not None:

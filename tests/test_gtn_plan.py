@@ -238,3 +238,52 @@ def test_a_horizon_above_the_proven_bound_answers_optimal():
         assert r.status is Status.OPTIMAL and r.lambda_ == best, engine
         # the task-level search says that the bound capped the horizon (a certificate proves without one)
         assert "capped at the proven bound 20" in r.reason or r.stats.horizon == 1, (engine, r.reason)
+
+
+def test_maxsat_gives_its_certificate_the_whole_limit(monkeypatch):
+    """The certificate is the path that answers without a limit; under one it got half and, missed on a loaded
+    machine, fell to the linear search (unknown after 4.1 s for --timeout 1, optimal in 0.8 s without)."""
+    import time
+
+    import gravitas_smt.gtn_plan as gp
+
+    seen = []
+    real = gp._maxsat_proposal
+    monkeypatch.setattr(gp, "_maxsat_proposal", lambda g, deadline: seen.append(deadline - time.monotonic())
+                        or real(g, deadline))
+    r = plan_gtn(family.pipeline(2, 0), "maxsat", timeout=100)
+    assert r.status is Status.OPTIMAL and seen and seen[0] > 90
+
+
+def test_maxsat_does_not_start_the_linear_search_past_its_limit(monkeypatch):
+    """The linear search's encoding is built in one piece that cannot be interrupted: past the limit it is not
+    started; the answer is the search's replayed plan (feasible) or unknown, at once."""
+    import time
+
+    import gravitas_smt.gtn_plan as gp
+    from gravitas_smt.encode.task_maxsat import TaskMaxSAT
+
+    def late(g, deadline):
+        time.sleep(max(0.0, deadline - time.monotonic()) + 0.01)
+        return "the search stopped (injected)"
+
+    def never(self):
+        raise AssertionError("the linear search was started past the limit")
+
+    monkeypatch.setattr(gp, "_maxsat_proposal", late)
+    monkeypatch.setattr(TaskMaxSAT, "unroll", never)
+    r = plan_gtn(family.pipeline(2, 0), "maxsat", timeout=0.05)
+    assert r.status is Status.UNKNOWN and "no time left for the linear search" in r.reason
+
+
+def test_maxsat_fault_check_out_of_time_is_an_answer_not_an_error(monkeypatch):
+    from gravitas_smt.encode.task_maxsat import TaskMaxSAT
+    from gravitas_smt.errors import ModelError
+    from gravitas_smt.gtn_plan import FAULTS_UNDECIDED
+
+    def undecided(self, timeout=None):
+        raise ModelError(f"{FAULTS_UNDECIDED} whether a task can fault")
+
+    monkeypatch.setattr(TaskMaxSAT, "check_faults", undecided)
+    r = plan_gtn(family.pipeline(2, 0), "maxsat", timeout=100, search=False)
+    assert r.status is Status.UNKNOWN and "the check for faults did not finish" in r.reason
