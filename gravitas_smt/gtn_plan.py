@@ -164,7 +164,11 @@ def _peak_rss() -> int:
 
 
 def explicit_engine(gtn: GTN, *, timeout: float | None = None, max_states: int | None = 5_000_000) -> GtnPlanResult:
-    """``reaches goal with max(Lambda)`` by the explicit engine on the GTN's CSP# model."""
+    """``reaches goal with max(Lambda)`` by the explicit engine on the GTN's CSP# model.
+
+    Stopped by a limit, the answer is ``feasible`` with the best goal run the search hands over (replayed), else
+    ``unknown`` with the best value it met; a time limit is named as given (the search's own message gives what
+    building the system left of it)."""
     from .explicit.check import check_assertion
     from .explicit.store import Limits
     from .gtn.pipeline import gtn_model_and_names
@@ -180,7 +184,18 @@ def explicit_engine(gtn: GTN, *, timeout: float | None = None, max_states: int |
     if r.verdict is Verdict.NOT_VALID:
         return GtnPlanResult(Status.INFEASIBLE, "explicit", stats=stats,
                              reason="exhaustive search: no reachable state satisfies the goal")
-    return GtnPlanResult(Status.UNKNOWN, "explicit", stats=stats, reason=r.reason)
+    reason = r.reason
+    if timeout is not None and reason and reason.startswith("timeout of "):
+        # the search's own message gives what building the system left of the limit ("0.0 s"): the limit as given
+        reason = f"time limit of {timeout:g} s reached" + reason.partition(" reached")[2]
+    if r.witness is not None:  # the best goal run met before the limit, where the search hands it over
+        full = names.tasks_of(r.witness)
+        rp = replay_gtn(gtn, full)
+        if rp.ok:
+            plan, rp = _replayed_run(gtn, full, rp.lambda_)
+            return GtnPlanResult(Status.FEASIBLE, "explicit", plan, rp.lambda_, stats=stats,
+                                 reason=f"{reason}: the best plan found, optimality not proven")
+    return GtnPlanResult(Status.UNKNOWN, "explicit", stats=stats, reason=reason)
 
 
 #: how the task-level fault check says that it ran out of time (:meth:`~.encode.task_smt.TaskSMT.check_faults`)

@@ -287,3 +287,32 @@ def test_maxsat_fault_check_out_of_time_is_an_answer_not_an_error(monkeypatch):
     monkeypatch.setattr(TaskMaxSAT, "check_faults", undecided)
     r = plan_gtn(family.pipeline(2, 0), "maxsat", timeout=100, search=False)
     assert r.status is Status.UNKNOWN and "the check for faults did not finish" in r.reason
+
+
+def test_explicit_out_of_time_prints_the_limit_as_given():
+    r = plan_gtn(family.pipeline(3, 0), "explicit", timeout=0.001)
+    assert r.status in (Status.UNKNOWN, Status.FEASIBLE)
+    assert r.reason.startswith("time limit of 0.001 s reached"), r.reason  # was "timeout of 0.0 s"
+
+
+def test_explicit_out_of_time_answers_with_the_run_the_search_hands_over(monkeypatch):
+    """Where the search returns its best goal run with an inconclusive verdict, the answer is that plan, replayed,
+    feasible (the real run of an unlimited search stands in for one cut short)."""
+    from dataclasses import replace as dc_replace
+
+    import gravitas_smt.explicit.check as chk
+    from gravitas_smt.result import Verdict
+
+    g = family.pipeline(2, 0)
+    full = plan_gtn(g, "explicit")
+    real = chk.check_assertion
+
+    def cut(*a, **k):
+        r = real(*a, **k)
+        return dc_replace(r, verdict=Verdict.INCONCLUSIVE, value=None,
+                          reason=f"timeout of 0.0 s reached; best value found so far {r.value} (not proven maximal)")
+
+    monkeypatch.setattr(chk, "check_assertion", cut)
+    r = plan_gtn(g, "explicit", timeout=50)
+    assert r.status is Status.FEASIBLE and r.plan == full.plan and r.lambda_ == full.lambda_
+    assert r.reason.startswith("time limit of 50 s reached; best value found so far")
