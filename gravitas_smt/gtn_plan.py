@@ -176,7 +176,10 @@ def explicit_engine(gtn: GTN, *, timeout: float | None = None, max_states: int |
 
     t0 = time.process_time()
     model, names = gtn_model_and_names(gtn)
-    r = check_assertion(model, model.assertions[0], limits=Limits(max_states, timeout))
+    try:
+        r = check_assertion(model, model.assertions[0], limits=Limits(max_states, timeout))
+    except ModelError as exc:
+        raise _named_fault(gtn, model, names, exc) from None
     stats = replace(r.stats, engine="explicit", seconds=time.process_time() - t0, peak_memory_bytes=_peak_rss())
     if r.verdict is Verdict.VALID:
         return GtnPlanResult(Status.OPTIMAL, "explicit", names.tasks_of(r.witness), r.value, stats=stats,
@@ -196,6 +199,39 @@ def explicit_engine(gtn: GTN, *, timeout: float | None = None, max_states: int |
             return GtnPlanResult(Status.FEASIBLE, "explicit", plan, rp.lambda_, stats=stats,
                                  reason=f"{reason}: the best plan found, optimality not proven")
     return GtnPlanResult(Status.UNKNOWN, "explicit", stats=stats, reason=reason)
+
+
+def _named_fault(gtn: GTN, model, names, exc: ModelError) -> ModelError:
+    """A fault the explicit search met in the GTN's generated CSP# (its span points there: ``<input>:8:42``) as
+    the GTN semantics names it (``task a: effect 1:1: ...``, :meth:`~.gtn.semantics._Steps.fire`): the task is the
+    one whose event the span's line fires, fired again after the search's trace; ``exc`` itself where that fails."""
+    import re
+
+    from .gtn.semantics import _Steps, resolve
+
+    lines = model.text.splitlines()
+    if exc.span is None or not 0 < exc.span.line <= len(lines):
+        return exc
+    line = lines[exc.span.line - 1]
+    hit = [t for t, ev in names.event.items() if re.search(rf"(?<![\w.]){re.escape(ev)}(?![\w.])", line)]
+    try:
+        prefix = names.tasks_of(exc.trace)
+    except KeyError:
+        return exc
+    if len(hit) != 1:
+        return exc
+    g = resolve(gtn)
+    steps = _Steps(g)
+    v = steps.layout.initial()
+    try:
+        for k, t in enumerate(prefix):
+            v = steps.fire(g.tasks[t], v, prefix[:k])
+            if v is None:
+                return exc
+        steps.fire(g.tasks[hit[0]], v, prefix)
+    except ModelError as named:
+        return named
+    return type(exc)(f"task {hit[0]}: {exc.message}", None, (*exc.trace, names.event[hit[0]]))
 
 
 #: how the task-level fault check says that it ran out of time (:meth:`~.encode.task_smt.TaskSMT.check_faults`)
@@ -622,11 +658,12 @@ def greedy_run(gtn: GTN, *, max_steps: int | None = None, deadline: float | None
     q, v, seq = aut.initial, steps.layout.initial(), []
     best = (tuple(seq), int(v[lam])) if steps.holds(g.goal, v) else None
 
-    def moves(q, v):
+    def moves(q, v, done):  # done: the labels of the tasks fired so far (a fault's trace)
         for e in aut.successors(q):
-            u = v
+            u, at = v, done
             for t in e.tasks:
-                u = steps.fire(g.tasks[t], u) if u is not None else None
+                u = steps.fire(g.tasks[t], u, at) if u is not None else None
+                at = (*at, g.tasks[t].label)
             if u is not None:
                 yield e, u
 
@@ -641,9 +678,11 @@ def greedy_run(gtn: GTN, *, max_steps: int | None = None, deadline: float | None
             break
         seen.add((q, v))
         cands = []
-        for e, u in moves(q, v):
+        done = tuple(g.tasks[t].label for t in seq)
+        for e, u in moves(q, v, done):
             # the look-ahead only where a second step is still allowed
-            ahead = max((w[lam] - u[lam] for _, w in moves(e.dst, u)), default=0) if taken + 1 < max_steps else 0
+            ahead = max((w[lam] - u[lam] for _, w in moves(e.dst, u, (*done, *(g.tasks[t].label for t in e.tasks)))),
+                        default=0) if taken + 1 < max_steps else 0
             cands.append((not steps.holds(g.goal, u), -(u[lam] - v[lam] + max(ahead, 0)), e.tasks, e.dst, u))
         if not cands:
             break

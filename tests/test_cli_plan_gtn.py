@@ -115,3 +115,19 @@ def test_horizon_is_taken_by_maxsat_too(capsys):
     assert len([s for s in d["plan"] if s["task"] != "inspection"]) <= 3
     code, _, err = run(capsys, "plan", toml, "--engine", "explicit", "--horizon", "1")
     assert code == 2 and "--horizon" in err
+
+
+def test_a_range_fault_names_the_task_on_every_engine(capsys, tmp_path):
+    """explicit pointed into the generated CSP# (<input>:8:42); now it names the task and field as the others do,
+    with the trace to it (here the third execution of a counter that may reach only 2)."""
+    p = tmp_path / "g.json"
+    p.write_text(json.dumps({"format": "gravitas-gtn/1", "root": "main",
+                             "variables": [{"name": "n", "init": 0, "lo": 0, "hi": 2}],
+                             "tasks": [{"name": "tick", "guard": "n < 5", "effect": "n = n + 1;", "reward": 1},
+                                       {"name": "main", "subtasks": ["tick"]}]}))
+    for engine in ("explicit", "smt", "heuristic"):
+        code, out, err = run(capsys, "plan", str(p), "--engine", engine)
+        assert code == 2 and out == "", engine
+        assert "task tick: " in err and "<input>" not in err, (engine, err)
+        assert "n = 3 is outside its range {0..2}" in err, (engine, err)
+        assert "<init -> tick -> tick -> tick>" in err, (engine, err)
