@@ -696,11 +696,14 @@ def greedy_run(gtn: GTN, *, max_steps: int | None = None, deadline: float | None
     return GreedyRun(None if best is None else best[0], None if best is None else best[1], stopped, taken)
 
 
-def heuristic_engine(gtn: GTN, *, timeout: float | None = None) -> GtnPlanResult:
+def heuristic_engine(gtn: GTN, *, timeout: float | None = None, horizon: int | None = None) -> GtnPlanResult:
     """:func:`greedy_run` as an engine: ``feasible`` (never ``optimal``), or ``unknown``; ``timeout`` is the walk's
-    deadline (its best goal plan so far is the answer when it passes)."""
+    deadline (its best goal plan so far is the answer when it passes), ``horizon`` its step cap (None: the
+    default of :func:`greedy_run`)."""
+    if horizon is not None and (isinstance(horizon, bool) or not isinstance(horizon, int) or horizon < 0):
+        raise OptionError(f"horizon must be a non-negative integer, got {horizon!r}")
     t0 = time.process_time()
-    run = greedy_run(gtn, deadline=None if timeout is None else time.monotonic() + timeout)
+    run = greedy_run(gtn, max_steps=horizon, deadline=None if timeout is None else time.monotonic() + timeout)
     stats = Stats(engine="heuristic", seconds=time.process_time() - t0, peak_memory_bytes=_peak_rss(),
                   search="greedy on the immediate gain")
     cut = (f"; the walk stopped at the time limit ({timeout:g} s) after {run.steps} task executions"

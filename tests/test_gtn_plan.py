@@ -211,6 +211,10 @@ def test_the_heuristic_answers_at_its_limit_and_smt_within_a_horizon():
     g = _ping()
     h = plan_gtn(g, "heuristic", timeout=20)
     assert h.status is Status.FEASIBLE and "stopped at" in h.reason and h.lambda_ == len(h.plan)
+    h = plan_gtn(g, "heuristic", horizon=7)
+    assert h.status is Status.FEASIBLE and h.plan == ("ping",) * 7 and "step cap (7" in h.reason
+    with pytest.raises(OptionError, match="horizon"):
+        plan_gtn(g, "heuristic", horizon=-1)
     r = plan_gtn(g, "smt", horizon=10)  # the warm start is the greedy walk within the horizon
     assert r.status is Status.FEASIBLE and r.lambda_ == 10 and r.reason.startswith("best within 10")
 
