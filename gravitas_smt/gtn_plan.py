@@ -164,7 +164,11 @@ def _peak_rss() -> int:
 
 
 def explicit_engine(gtn: GTN, *, timeout: float | None = None, max_states: int | None = 5_000_000) -> GtnPlanResult:
-    """``reaches goal with max(Lambda)`` by the explicit engine on the GTN's CSP# model."""
+    """``reaches goal with max(Lambda)`` by the explicit engine on the GTN's CSP# model.
+
+    Stopped by a limit, the answer is ``feasible`` with the best goal run the search hands over (replayed), else
+    ``unknown`` with the best value it met; a time limit is named as given (the search's own message gives what
+    building the system left of it)."""
     from .explicit.check import check_assertion
     from .explicit.store import Limits
     from .gtn.pipeline import gtn_model_and_names
@@ -172,7 +176,10 @@ def explicit_engine(gtn: GTN, *, timeout: float | None = None, max_states: int |
 
     t0 = time.process_time()
     model, names = gtn_model_and_names(gtn)
-    r = check_assertion(model, model.assertions[0], limits=Limits(max_states, timeout))
+    try:
+        r = check_assertion(model, model.assertions[0], limits=Limits(max_states, timeout))
+    except ModelError as exc:
+        raise _named_fault(gtn, model, names, exc) from None
     stats = replace(r.stats, engine="explicit", seconds=time.process_time() - t0, peak_memory_bytes=_peak_rss())
     if r.verdict is Verdict.VALID:
         return GtnPlanResult(Status.OPTIMAL, "explicit", names.tasks_of(r.witness), r.value, stats=stats,
@@ -180,7 +187,51 @@ def explicit_engine(gtn: GTN, *, timeout: float | None = None, max_states: int |
     if r.verdict is Verdict.NOT_VALID:
         return GtnPlanResult(Status.INFEASIBLE, "explicit", stats=stats,
                              reason="exhaustive search: no reachable state satisfies the goal")
-    return GtnPlanResult(Status.UNKNOWN, "explicit", stats=stats, reason=r.reason)
+    reason = r.reason
+    if timeout is not None and reason and reason.startswith("timeout of "):
+        # the search's own message gives what building the system left of the limit ("0.0 s"): the limit as given
+        reason = f"time limit of {timeout:g} s reached" + reason.partition(" reached")[2]
+    if r.witness is not None:  # the best goal run met before the limit, where the search hands it over
+        full = names.tasks_of(r.witness)
+        rp = replay_gtn(gtn, full)
+        if rp.ok:
+            plan, rp = _replayed_run(gtn, full, rp.lambda_)
+            return GtnPlanResult(Status.FEASIBLE, "explicit", plan, rp.lambda_, stats=stats,
+                                 reason=f"{reason}: the best plan found, optimality not proven")
+    return GtnPlanResult(Status.UNKNOWN, "explicit", stats=stats, reason=reason)
+
+
+def _named_fault(gtn: GTN, model, names, exc: ModelError) -> ModelError:
+    """A fault the explicit search met in the GTN's generated CSP# (its span points there: ``<input>:8:42``) as
+    the GTN semantics names it (``task a: effect 1:1: ...``, :meth:`~.gtn.semantics._Steps.fire`): the task is the
+    one whose event the span's line fires, fired again after the search's trace; ``exc`` itself where that fails."""
+    import re
+
+    from .gtn.semantics import _Steps, resolve
+
+    lines = model.text.splitlines()
+    if exc.span is None or not 0 < exc.span.line <= len(lines):
+        return exc
+    line = lines[exc.span.line - 1]
+    hit = [t for t, ev in names.event.items() if re.search(rf"(?<![\w.]){re.escape(ev)}(?![\w.])", line)]
+    try:
+        prefix = names.tasks_of(exc.trace)
+    except KeyError:
+        return exc
+    if len(hit) != 1:
+        return exc
+    g = resolve(gtn)
+    steps = _Steps(g)
+    v = steps.layout.initial()
+    try:
+        for k, t in enumerate(prefix):
+            v = steps.fire(g.tasks[t], v, prefix[:k])
+            if v is None:
+                return exc
+        steps.fire(g.tasks[hit[0]], v, prefix)
+    except ModelError as named:
+        return named
+    return type(exc)(f"task {hit[0]}: {exc.message}", None, (*exc.trace, names.event[hit[0]]))
 
 
 #: how the task-level fault check says that it ran out of time (:meth:`~.encode.task_smt.TaskSMT.check_faults`)
@@ -310,10 +361,14 @@ def smt_engine(gtn: GTN, *, timeout: float | None = None, horizon: int | None = 
             return _certified(cert, t0)
     elif certificate:
         cert = f"not tried: the horizon {horizon} is not a complete bound, the question is the best within it"
-    inc = greedy_plan(gtn) if warm_start else None
+    # the greedy walk within the horizon (every incumbent is a plan of the question asked: at most K steps)
+    inc = greedy_plan(gtn, max_steps=prob.horizon, deadline=None if timeout is None else start + timeout) \
+        if warm_start else None
     from_cert = isinstance(cert, GtnCertificate) and (inc is None or cert.lambda_ > inc[1])
     if from_cert:
         inc = (cert.plan, cert.lambda_)
+    if inc is not None and _executions(prob, inc[0]) > prob.horizon:  # not a plan of the question "within K"
+        inc, from_cert = None, False
     note = None if cert is None else (
         cert if isinstance(cert, str) else f"not proven: {cert.stats.get('failed', 'no proof')}")
     unproven = "" if note is None else f"; the certificate: {note}"
@@ -374,6 +429,13 @@ def smt_engine(gtn: GTN, *, timeout: float | None = None, horizon: int | None = 
     return GtnPlanResult(Status.FEASIBLE, "smt", best[0], best[1], stats=stats, reason=why)
 
 
+def _executions(prob, plan: tuple[str, ...]) -> int:
+    """The task executions of ``plan`` as the horizon counts them (trivial transitions ride on the next step)."""
+    from .encode.task_level import _trivial
+
+    return sum(1 for t in plan if not _trivial(prob.gtn.tasks[t]))
+
+
 def _certified(cert: GtnCertificate, t0: float) -> GtnPlanResult:
     """The answer of a proven certificate (:func:`certify_gtn`)."""
     from .encode.certificate import SEARCH, proof_reason
@@ -406,8 +468,12 @@ MAXSAT_SEARCH = True
 #: ... and proves that plan optimal by the SAT certificate checked case by case (:mod:`.encode.maxsat_cases`)
 #: before the linear search (docs/decisions/2026-12-17-maxsat-cases.md)
 MAXSAT_CASES = True
-#: the share of ``timeout`` the maxsat engine gives that search (and the SAT certificates)
-MAXSAT_SEARCH_SHARE = 0.5
+#: the share of ``timeout`` the maxsat engine gives that search (and the SAT certificates): all of it. It is the
+#: path that answers without a limit (pipeline(8, 0): optimal in 0.26 s); at 0.5 a loaded machine missed it under
+#: ``--timeout 1`` and fell to the linear search, whose encoding alone (1.2 s there) is built in one piece that
+#: cannot be interrupted: unknown after 4.1 s where no limit gave optimal in 0.8 s. The linear search runs in the
+#: time left when the certificate fails for another reason than the limit.
+MAXSAT_SEARCH_SHARE = 1.0
 
 
 def maxsat_engine(gtn: GTN, *, timeout: float | None = None, horizon: int | None = None,
@@ -472,7 +538,25 @@ def maxsat_engine(gtn: GTN, *, timeout: float | None = None, horizon: int | None
                                          reason="proven over every plan: " + proof)
                 note += f"; the SAT certificate{' case by case' if key == 'cases' else ''}: " \
                         f"{cst.get('failed', 'not proven')}"
-    enc.check_faults(None if timeout is None else max(0.001, timeout - (time.monotonic() - start)))
+    def stopped(why: str) -> GtnPlanResult:
+        # the limit met before the linear search: the certificate's search's replayed plan, or nothing; no claim
+        stats = Stats(engine="maxsat", seconds=time.process_time() - t0, peak_memory_bytes=_peak_rss(),
+                      search="pysat linear search, not started" + note, extra=extra)
+        if inc is None:
+            return GtnPlanResult(Status.UNKNOWN, "maxsat", stats=stats, reason=f"time limit before any plan: {why}")
+        return GtnPlanResult(Status.FEASIBLE, "maxsat", inc[0], inc[1], stats=stats,
+                             reason=f"time limit: {why}; the certificate's search's replayed plan, "
+                                    "optimality not proven")
+
+    if timeout is not None and time.monotonic() - start >= timeout:
+        # its encoding is built in one piece that cannot be interrupted: not started once the limit has passed
+        return stopped("no time left for the linear search")
+    try:
+        enc.check_faults(None if timeout is None else max(0.001, timeout - (time.monotonic() - start)))
+    except ModelError as exc:
+        if exc.trace or not str(exc).startswith(FAULTS_UNDECIDED):  # a fault found is the model's error
+            raise
+        return stopped("the check for faults did not finish")
     left = None if timeout is None else max(0.001, timeout - (time.monotonic() - start))
     best, proven, st = enc.solve(left, incumbent=None if inc is None else inc[1])
     if inc is not None:
@@ -525,37 +609,80 @@ def _maxsat_proposal(gtn: GTN, deadline: float | None):
     return prop, names, plan
 
 
-def greedy_plan(gtn: GTN) -> tuple[tuple[str, ...], int] | None:
-    """An un-trusted greedy plan: the best goal state met while always taking the locally best task.
+#: the most task executions :func:`greedy_plan` takes when neither a step cap nor a proven plan-length bound is
+#: given (a task that may repeat for ever, say: each step is a new state, so the walk would never end)
+GREEDY_STEPS = 1_000
 
-    From the current configuration and state it executes the enabled task with the largest
-    Λ gain over it and the best next task (a two-step look-ahead; ties: name order) until
-    nothing is enabled; the best state on the way where the goal holds is the answer. No
+
+@dataclass(frozen=True)
+class GreedyRun:
+    """:func:`greedy_plan`'s walk: the best goal plan on it (None: none), its Λ, and why the walk stopped
+    (``"end"``: nothing enabled or a state met again; ``"steps"``: the step cap; ``"time"``: the deadline)."""
+
+    plan: tuple[str, ...] | None
+    lambda_: int | None
+    stopped: str
+    steps: int
+
+
+def greedy_plan(gtn: GTN, *, max_steps: int | None = None, deadline: float | None = None) -> tuple[
+        tuple[str, ...], int] | None:
+    """An un-trusted greedy plan ``(tasks, Λ)`` or None: the best goal state met while always taking the locally
+    best task (:func:`greedy_run`, whose docstring says where the walk stops)."""
+    run = greedy_run(gtn, max_steps=max_steps, deadline=deadline)
+    return None if run.plan is None else (run.plan, run.lambda_)
+
+
+def greedy_run(gtn: GTN, *, max_steps: int | None = None, deadline: float | None = None) -> GreedyRun:
+    """The greedy walk: from the current configuration and state execute the enabled task with the largest
+    Λ gain over it and the best next task (a two-step look-ahead; ties: name order) until nothing is
+    enabled, a state is met again, ``max_steps`` task executions (steps of the task automaton, trivial
+    compound transitions riding on them, as ``--horizon`` counts) are taken, or the :func:`time.monotonic`
+    instant ``deadline`` passes. Without ``max_steps`` the cap is the proven plan-length bound
+    (:func:`~.encode.task_bound.task_bound`) where there is one, else :data:`GREEDY_STEPS`. The best state
+    on the way where the goal holds is the answer; every plan it returns has at most the cap's steps. No
     claim of optimality.
     """
+    from .encode.task_bound import task_bound
     from .encode.task_level import task_automaton
     from .gtn.semantics import _Steps, resolve
 
     g = resolve(gtn)
+    if max_steps is None:
+        max_steps = task_bound(g).horizon
+        if max_steps is None:
+            max_steps = GREEDY_STEPS
     aut = task_automaton(g)
     steps = _Steps(g)
     lam = steps.layout[g.objective].offset
     q, v, seq = aut.initial, steps.layout.initial(), []
     best = (tuple(seq), int(v[lam])) if steps.holds(g.goal, v) else None
-    def moves(q, v):
+
+    def moves(q, v, done):  # done: the labels of the tasks fired so far (a fault's trace)
         for e in aut.successors(q):
-            u = v
+            u, at = v, done
             for t in e.tasks:
-                u = steps.fire(g.tasks[t], u) if u is not None else None
+                u = steps.fire(g.tasks[t], u, at) if u is not None else None
+                at = (*at, g.tasks[t].label)
             if u is not None:
                 yield e, u
 
     seen = set()
+    taken, stopped = 0, "end"
     while (q, v) not in seen:
+        if taken >= max_steps:
+            stopped = "steps"
+            break
+        if deadline is not None and time.monotonic() >= deadline:
+            stopped = "time"
+            break
         seen.add((q, v))
         cands = []
-        for e, u in moves(q, v):
-            ahead = max((w[lam] - u[lam] for _, w in moves(e.dst, u)), default=0)
+        done = tuple(g.tasks[t].label for t in seq)
+        for e, u in moves(q, v, done):
+            # the look-ahead only where a second step is still allowed
+            ahead = max((w[lam] - u[lam] for _, w in moves(e.dst, u, (*done, *(g.tasks[t].label for t in e.tasks)))),
+                        default=0) if taken + 1 < max_steps else 0
             cands.append((not steps.holds(g.goal, u), -(u[lam] - v[lam] + max(ahead, 0)), e.tasks, e.dst, u))
         if not cands:
             break
@@ -565,19 +692,28 @@ def greedy_plan(gtn: GTN) -> tuple[tuple[str, ...], int] | None:
                 best = ((*seq, *c[2]), int(c[4][lam]))
         _, _, tasks, q, v = cands[0]
         seq.extend(tasks)
-    return best
+        taken += 1
+    return GreedyRun(None if best is None else best[0], None if best is None else best[1], stopped, taken)
 
 
-def heuristic_engine(gtn: GTN, *, timeout: float | None = None) -> GtnPlanResult:
-    """:func:`greedy_plan` as an engine: ``feasible`` (never ``optimal``), or ``unknown``."""
+def heuristic_engine(gtn: GTN, *, timeout: float | None = None, horizon: int | None = None) -> GtnPlanResult:
+    """:func:`greedy_run` as an engine: ``feasible`` (never ``optimal``), or ``unknown``; ``timeout`` is the walk's
+    deadline (its best goal plan so far is the answer when it passes), ``horizon`` its step cap (None: the
+    default of :func:`greedy_run`)."""
+    if horizon is not None and (isinstance(horizon, bool) or not isinstance(horizon, int) or horizon < 0):
+        raise OptionError(f"horizon must be a non-negative integer, got {horizon!r}")
     t0 = time.process_time()
-    found = greedy_plan(gtn)
+    run = greedy_run(gtn, max_steps=horizon, deadline=None if timeout is None else time.monotonic() + timeout)
     stats = Stats(engine="heuristic", seconds=time.process_time() - t0, peak_memory_bytes=_peak_rss(),
                   search="greedy on the immediate gain")
-    if found is None:
-        return GtnPlanResult(Status.UNKNOWN, "heuristic", stats=stats, reason="the greedy planner found no plan")
-    return GtnPlanResult(Status.FEASIBLE, "heuristic", found[0], found[1], stats=stats,
-                         reason="un-trusted greedy planner: optimality not claimed")
+    cut = (f"; the walk stopped at the time limit ({timeout:g} s) after {run.steps} task executions"
+           if run.stopped == "time" else
+           f"; the walk stopped at its step cap ({run.steps} task executions)" if run.stopped == "steps" else "")
+    if run.plan is None:
+        return GtnPlanResult(Status.UNKNOWN, "heuristic", stats=stats,
+                             reason="the greedy planner found no plan" + cut)
+    return GtnPlanResult(Status.FEASIBLE, "heuristic", run.plan, run.lambda_, stats=stats,
+                         reason="un-trusted greedy planner: optimality not claimed" + cut)
 
 
 #: engine name -> ``f(gtn, *, timeout=None, **options) -> GtnPlanResult``

@@ -179,3 +179,144 @@ def test_maxsat_refuses_a_guard_that_reads_lambda():
     g = make_gtn([make_task("a", "Lambda < 5", reward=2), make_task("main", subtasks=["a"])], "main")
     with pytest.raises(OptionError, match="not a sum of per-execution terms"):
         plan_gtn(g, "maxsat", horizon=3)
+
+
+#: a task that may repeat for ever: every step is a new state (n grows), no plan-length bound
+PING = {"format": "gravitas-gtn/1", "root": "main", "variables": [{"name": "n", "init": 0}],
+        "tasks": [{"name": "ping", "effect": "n = n + 1;", "reward": 1}, {"name": "main", "subtasks": ["ping"]}]}
+
+
+def _ping():
+    from gravitas_smt.gtn.load import gtn_from_dict
+
+    return gtn_from_dict(PING)
+
+
+def test_the_greedy_walk_stops_at_its_step_cap_and_its_deadline():
+    """A task that repeats for ever: the walk ends at the cap (the horizon given, else GREEDY_STEPS) or the deadline
+    (it ran for ever before)."""
+    import time
+
+    from gravitas_smt.gtn_plan import GREEDY_STEPS, greedy_plan, greedy_run
+
+    g = _ping()
+    assert greedy_plan(g, max_steps=10) == (("ping",) * 10, 10)
+    run = greedy_run(g)
+    assert run.stopped == "steps" and run.steps == GREEDY_STEPS and run.lambda_ == GREEDY_STEPS
+    run = greedy_run(g, deadline=time.monotonic())  # an instant already past: not one step
+    assert run.stopped == "time" and run.steps == 0 and run.plan == () and run.lambda_ == 0
+
+
+def test_the_heuristic_answers_at_its_limit_and_smt_within_a_horizon():
+    g = _ping()
+    h = plan_gtn(g, "heuristic", timeout=20)
+    assert h.status is Status.FEASIBLE and "stopped at" in h.reason and h.lambda_ == len(h.plan)
+    h = plan_gtn(g, "heuristic", horizon=7)
+    assert h.status is Status.FEASIBLE and h.plan == ("ping",) * 7 and "step cap (7" in h.reason
+    with pytest.raises(OptionError, match="horizon"):
+        plan_gtn(g, "heuristic", horizon=-1)
+    r = plan_gtn(g, "smt", horizon=10)  # the warm start is the greedy walk within the horizon
+    assert r.status is Status.FEASIBLE and r.lambda_ == 10 and r.reason.startswith("best within 10")
+
+
+def test_best_within_k_is_a_plan_of_at_most_k_executions():
+    """harbour's greedy plan has 5 tasks (Λ 89): within 2 executions the best is dive, surface (Λ -4), as maxsat
+    says; smt printed the 5-task warm start as "best within 2"."""
+    from gravitas_smt.gtn.load import load_gtn
+    from tests.conftest import EXAMPLES
+
+    g = load_gtn(str(EXAMPLES / "gtn" / "harbour.toml"))
+    for engine in ("smt", "maxsat"):
+        r = plan_gtn(g, engine, horizon=2)
+        assert r.status is Status.FEASIBLE and r.plan == ("dive", "surface") and r.lambda_ == -4, engine
+
+
+def test_a_horizon_above_the_proven_bound_answers_optimal():
+    from gravitas_smt.gtn.load import load_gtn
+    from tests.conftest import EXAMPLES
+
+    g = load_gtn(str(EXAMPLES / "gtn" / "harbour.toml"))
+    best = plan_gtn(g, "explicit").lambda_
+    for engine in ("smt", "maxsat"):
+        r = plan_gtn(g, engine, horizon=100_000, timeout=60)
+        assert r.status is Status.OPTIMAL and r.lambda_ == best, engine
+        # the task-level search says that the bound capped the horizon (a certificate proves without one)
+        assert "capped at the proven bound 20" in r.reason or r.stats.horizon == 1, (engine, r.reason)
+
+
+def test_maxsat_gives_its_certificate_the_whole_limit(monkeypatch):
+    """The certificate is the path that answers without a limit; under one it got half and, missed on a loaded
+    machine, fell to the linear search (unknown after 4.1 s for --timeout 1, optimal in 0.8 s without)."""
+    import time
+
+    import gravitas_smt.gtn_plan as gp
+
+    seen = []
+    real = gp._maxsat_proposal
+    monkeypatch.setattr(gp, "_maxsat_proposal", lambda g, deadline: seen.append(deadline - time.monotonic())
+                        or real(g, deadline))
+    r = plan_gtn(family.pipeline(2, 0), "maxsat", timeout=100)
+    assert r.status is Status.OPTIMAL and seen and seen[0] > 90
+
+
+def test_maxsat_does_not_start_the_linear_search_past_its_limit(monkeypatch):
+    """The linear search's encoding is built in one piece that cannot be interrupted: past the limit it is not
+    started; the answer is the search's replayed plan (feasible) or unknown, at once."""
+    import time
+
+    import gravitas_smt.gtn_plan as gp
+    from gravitas_smt.encode.task_maxsat import TaskMaxSAT
+
+    def late(g, deadline):
+        time.sleep(max(0.0, deadline - time.monotonic()) + 0.01)
+        return "the search stopped (injected)"
+
+    def never(self):
+        raise AssertionError("the linear search was started past the limit")
+
+    monkeypatch.setattr(gp, "_maxsat_proposal", late)
+    monkeypatch.setattr(TaskMaxSAT, "unroll", never)
+    r = plan_gtn(family.pipeline(2, 0), "maxsat", timeout=0.05)
+    assert r.status is Status.UNKNOWN and "no time left for the linear search" in r.reason
+
+
+def test_maxsat_fault_check_out_of_time_is_an_answer_not_an_error(monkeypatch):
+    from gravitas_smt.encode.task_maxsat import TaskMaxSAT
+    from gravitas_smt.errors import ModelError
+    from gravitas_smt.gtn_plan import FAULTS_UNDECIDED
+
+    def undecided(self, timeout=None):
+        raise ModelError(f"{FAULTS_UNDECIDED} whether a task can fault")
+
+    monkeypatch.setattr(TaskMaxSAT, "check_faults", undecided)
+    r = plan_gtn(family.pipeline(2, 0), "maxsat", timeout=100, search=False)
+    assert r.status is Status.UNKNOWN and "the check for faults did not finish" in r.reason
+
+
+def test_explicit_out_of_time_prints_the_limit_as_given():
+    r = plan_gtn(family.pipeline(3, 0), "explicit", timeout=0.001)
+    assert r.status in (Status.UNKNOWN, Status.FEASIBLE)
+    assert r.reason.startswith("time limit of 0.001 s reached"), r.reason  # was "timeout of 0.0 s"
+
+
+def test_explicit_out_of_time_answers_with_the_run_the_search_hands_over(monkeypatch):
+    """Where the search returns its best goal run with an inconclusive verdict, the answer is that plan, replayed,
+    feasible (the real run of an unlimited search stands in for one cut short)."""
+    from dataclasses import replace as dc_replace
+
+    import gravitas_smt.explicit.check as chk
+    from gravitas_smt.result import Verdict
+
+    g = family.pipeline(2, 0)
+    full = plan_gtn(g, "explicit")
+    real = chk.check_assertion
+
+    def cut(*a, **k):
+        r = real(*a, **k)
+        return dc_replace(r, verdict=Verdict.INCONCLUSIVE, value=None,
+                          reason=f"timeout of 0.0 s reached; best value found so far {r.value} (not proven maximal)")
+
+    monkeypatch.setattr(chk, "check_assertion", cut)
+    r = plan_gtn(g, "explicit", timeout=50)
+    assert r.status is Status.FEASIBLE and r.plan == full.plan and r.lambda_ == full.lambda_
+    assert r.reason.startswith("time limit of 50 s reached; best value found so far")
