@@ -91,7 +91,7 @@ def reaches_optimum(
             reason = out.limit
             if out.value is not None:
                 reason += f"; best value found so far {out.value} (not proven {sense}imal)"
-            return CheckResult(text, Verdict.INCONCLUSIVE, stats, reason=reason)
+            return CheckResult(text, Verdict.INCONCLUSIVE, stats, reason=reason, witness=out.trace)
         if out.value is None:
             return CheckResult(text, Verdict.NOT_VALID, stats)
         return CheckResult(text, Verdict.VALID, stats, witness=out.trace, value=out.value)
@@ -113,7 +113,9 @@ def reaches_optimum(
         reason = exc.reason
         if best[0] is not None:
             reason += f"; best value found so far {best[0]} (not proven {sense}imal)"
-        return CheckResult(text, Verdict.INCONCLUSIVE, search.stats(**extra), reason=reason)
+        # the best goal run met so far goes with the answer (a run of the model, not proven best)
+        trace = search.store.trace(best[1]) if best[1] is not None else None
+        return CheckResult(text, Verdict.INCONCLUSIVE, search.stats(**extra), reason=reason, witness=trace)
     if best[1] is None:
         return CheckResult(text, Verdict.NOT_VALID, search.stats(**extra))
     value = int(best[0]) if not isinstance(best[0], bool) else int(best[0])

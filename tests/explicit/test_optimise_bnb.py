@@ -276,3 +276,30 @@ def test_check_json_says_what_pruned_how_many(tmp_path, capsys):
     out = json.loads(capsys.readouterr().out)
     stats = out["stats"]
     assert stats["branch_and_bound"] is False and "off" in stats["bound_reason"]
+
+
+@pytest.mark.parametrize("branch_and_bound", [True, False])
+def test_a_search_stopped_by_a_limit_hands_over_its_best_goal_run(branch_and_bound):
+    """INCONCLUSIVE at a state limit, with "best value found so far V": the witness is a run of the model
+    that ends in a goal state worth exactly V (the GTN planner answers it as a feasible plan)."""
+    import re
+
+    from gravitas_smt.gtn import to_csp
+    from gravitas_smt.lang.codegen import compile_expr
+    from gravitas_smt.mission import mission_gtn
+    from gravitas_smt.ts.replay import replay
+
+    model = parse_model(to_csp(mission_gtn(generate_mission(6, 2), 1)))
+    a = model.assertions[0]
+    full = check(model, 0, branch_and_bound=branch_and_bound)
+    r = check(model, 0, max_states=max(5, full.stats.states // 4), branch_and_bound=branch_and_bound)
+    assert r.verdict is Verdict.INCONCLUSIVE and r.value is None
+    best = re.search(r"best value found so far (-?\d+)", r.reason)
+    assert best is not None and r.witness is not None
+    ts = build_system(model, a.process)
+    run = replay(ts, r.witness)
+    assert run.ok, run.reason
+    goal, objective = (compile_expr(resolve_conditions(e, model.conditions), ts.env)
+                       for e in (a.condition, a.objective))
+    assert any(goal(s[1]) and objective(s[1]) == int(best.group(1)) for s in run.states)
+    assert int(best.group(1)) <= full.value
