@@ -54,8 +54,9 @@ def register(sub: argparse._SubParsersAction) -> None:
     p.add_argument("--engine", default="explicit", choices=("explicit", "smt"),
                    help="the oracle of Algorithm 1 and of goal selection (unsat cores always use smt)")
     p.add_argument("--enumerate", action="store_true", help="list every MUS, MSS and MCS (MARCO)")
-    p.add_argument("--horizon", type=int, metavar="K", help="bound executions to K steps of the model: its events, tau steps "
-                        "included, not task executions (answers say 'within K steps')")
+    p.add_argument("--horizon", type=int, metavar="K",
+                   help="bound executions to K steps of the model: its events, tau steps included, not task "
+                        "executions (answers say 'within K steps')")
     p.add_argument("--level", type=int, default=2, choices=(1, 2), help="mission abstraction level")
     p.add_argument("--format", default="text", choices=("text", "json"))
     from .csp_cmds import add_allow_import

@@ -38,7 +38,6 @@ from fractions import Fraction
 
 import z3
 
-
 #: the largest denominator of a multiplier ``λ`` (the integers of Z3's terms grow with it)
 DENOMINATOR = 16
 #: at most this many rounds of the longest-path fixpoint over the (location, value) pairs per pair
