@@ -117,6 +117,19 @@ def test_horizon_is_taken_by_maxsat_too(capsys):
     assert code == 2 and "--horizon" in err
 
 
+def test_horizon_is_the_heuristics_step_cap(capsys, tmp_path):
+    """--horizon K with the heuristic: its greedy walk stops after K task executions (a task that can repeat
+    for ever and no plan-length bound: the walk would otherwise run to its default cap)."""
+    p = tmp_path / "u.json"
+    p.write_text(json.dumps({"format": "gravitas-gtn/1", "root": "main", "variables": [{"name": "n", "init": 0}],
+                             "tasks": [{"name": "ping", "effect": "n = n + 1;", "reward": 1},
+                                       {"name": "main", "subtasks": ["ping"]}]}))
+    code, out, _ = run(capsys, "plan", str(p), "--engine", "heuristic", "--horizon", "7", "--format", "json")
+    d = json.loads(out)
+    assert code == 0 and d["status"] == "feasible" and d["lambda"] == 7
+    assert [s["task"] for s in d["plan"]] == ["ping"] * 7 and "step cap (7 task executions)" in d["reason"]
+
+
 def test_a_range_fault_names_the_task_on_every_engine(capsys, tmp_path):
     """explicit pointed into the generated CSP# (<input>:8:42); now it names the task and field as the others do,
     with the trace to it (here the third execution of a counter that may reach only 2)."""

@@ -31,8 +31,9 @@ def cmd_plan_gtn(args: argparse.Namespace) -> int:
         raise OptionError(f"unknown engine {args.engine!r} for a GTN; choose one of {', '.join(GTN_ENGINES)}")
     options = {}
     if args.horizon is not None:
-        if args.engine not in ("smt", "maxsat"):
-            raise OptionError("--horizon bounds the task-level unrolling: use it with --engine smt or maxsat")
+        if args.engine not in ("smt", "maxsat", "heuristic"):  # the heuristic's step cap
+            raise OptionError("--horizon bounds the task executions of a plan: use it with --engine smt, maxsat "
+                              "or heuristic")
         options["horizon"] = args.horizon
     if args.no_warm_start:
         only_with(args, "smt", "--no-warm-start is an option of the smt engine")

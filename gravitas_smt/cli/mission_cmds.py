@@ -62,7 +62,8 @@ def register(sub) -> None:
                    help="with --engine explicit: prune by an admissible bound (default: on where "
                         "the analysis allows it)")
     p.add_argument("--horizon", type=int, default=None,
-                   help="GTNs, --engine smt or maxsat: plan within this many task executions (best within k)")
+                   help="GTNs, --engine smt, maxsat or heuristic: plan within this many task executions "
+                        "(best within k; the heuristic's step cap)")
     p.add_argument("--format", choices=("text", "json"), default="text")
     p.add_argument("--out", help="also write the JSON report here")
     from .progress import add_quiet
