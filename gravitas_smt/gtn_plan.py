@@ -189,7 +189,7 @@ def explicit_engine(gtn: GTN, *, timeout: float | None = None, max_states: int |
                              reason="exhaustive search: no reachable state satisfies the goal")
     reason = r.reason
     if timeout is not None and reason and reason.startswith("timeout of "):
-        # the search's own message gives what building the system left of the limit ("0.0 s"): the limit as given
+        # worded as the other GTN engines word it ("time limit of T s reached", T as given)
         reason = f"time limit of {timeout:g} s reached" + reason.partition(" reached")[2]
     if r.witness is not None:  # the best goal run met before the limit, where the search hands it over
         full = names.tasks_of(r.witness)

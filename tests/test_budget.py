@@ -74,6 +74,28 @@ def test_replication_under_a_timeout_is_inconclusive_in_process():
     assert r.verdict is Verdict.INCONCLUSIVE and "timeout of 0.2 s" in r.reason
 
 
+def test_a_search_stopped_by_its_timeout_names_the_limit_asked(monkeypatch):
+    """The search gets what building the system left of the limit; its answer names the limit asked,
+    not that remainder (it printed "timeout of 0.0432… s")."""
+    import gravitas_smt.explicit.check as explicit_check
+
+    real = explicit_check.build_system
+
+    def slow_build(*a, **kw):  # building takes a known share of the limit
+        import time
+
+        time.sleep(0.05)
+        return real(*a, **kw)
+
+    monkeypatch.setattr(explicit_check, "build_system", slow_build)
+    from gravitas_smt.gtn import to_csp
+    from tests.gtn.pipeline_oracle import family
+
+    m = parse_model(to_csp(family.pipeline(12, 0)))  # built in ~0.1 s, searched in seconds
+    r = check_assertion(m, m.assertions[0], limits=Limits(max_states=None, timeout=0.3))
+    assert r.verdict is Verdict.INCONCLUSIVE and r.reason.startswith("timeout of 0.3 s reached"), r.reason
+
+
 def test_array_past_the_state_limit_is_reported_while_loading():
     with budget.limited(max_states=1000), pytest.raises(budget.LimitReached, match="cells of array a"):
         parse_model("var a[5000];\nP() = x -> P();")

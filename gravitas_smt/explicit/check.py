@@ -73,6 +73,7 @@ def check_assertion(
     if assertion.kind is AssertKind.REFINES:
         raise UnsupportedError("refinement checking (#assert ... refines ...)", assertion.span)
     limits = limits or Limits()
+    asked = limits.timeout
     started = time.perf_counter()
     system = None
     with budget.limited(limits.timeout, limits.max_states):
@@ -90,6 +91,9 @@ def check_assertion(
             extra = {"system": "compiled" if isinstance(system, TransitionSystem) else "terms"} if system else {}
             stats = Stats(engine="explicit", seconds=seconds, states=0, transitions=0, search=search, extra=extra)
             return CheckResult(assertion.text, Verdict.INCONCLUSIVE, stats, reason=exc.reason)
+    if asked is not None and result.reason and result.reason.startswith("timeout of "):
+        # the search's own message gives what building left of the limit: the limit as asked
+        result = replace(result, reason=f"timeout of {asked} s reached" + result.reason.partition(" reached")[2])
     s = result.stats
     extra = {**s.extra, "search_seconds": round(s.seconds, 6), "build_seconds": round(built, 6)}
     extra["system"] = "compiled" if isinstance(system, TransitionSystem) else "terms"
