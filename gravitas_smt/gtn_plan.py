@@ -167,8 +167,7 @@ def explicit_engine(gtn: GTN, *, timeout: float | None = None, max_states: int |
     """``reaches goal with max(Lambda)`` by the explicit engine on the GTN's CSP# model.
 
     Stopped by a limit, the answer is ``feasible`` with the best goal run the search hands over (replayed), else
-    ``unknown`` with the best value it met; a time limit is named as given (the search's own message gives what
-    building the system left of it)."""
+    ``unknown`` with the best value it met; a time limit is worded as the other GTN engines word it."""
     from .explicit.check import check_assertion
     from .explicit.store import Limits
     from .gtn.pipeline import gtn_model_and_names
@@ -656,6 +655,7 @@ def greedy_run(gtn: GTN, *, max_steps: int | None = None, deadline: float | None
     steps = _Steps(g)
     lam = steps.layout[g.objective].offset
     q, v, seq = aut.initial, steps.layout.initial(), []
+    done: tuple[str, ...] = ()  # the labels of seq's tasks (a fault's trace), kept beside it
     best = (tuple(seq), int(v[lam])) if steps.holds(g.goal, v) else None
 
     def moves(q, v, done):  # done: the labels of the tasks fired so far (a fault's trace)
@@ -678,7 +678,6 @@ def greedy_run(gtn: GTN, *, max_steps: int | None = None, deadline: float | None
             break
         seen.add((q, v))
         cands = []
-        done = tuple(g.tasks[t].label for t in seq)
         for e, u in moves(q, v, done):
             # the look-ahead only where a second step is still allowed
             ahead = max((w[lam] - u[lam] for _, w in moves(e.dst, u, (*done, *(g.tasks[t].label for t in e.tasks)))),
@@ -692,6 +691,7 @@ def greedy_run(gtn: GTN, *, max_steps: int | None = None, deadline: float | None
                 best = ((*seq, *c[2]), int(c[4][lam]))
         _, _, tasks, q, v = cands[0]
         seq.extend(tasks)
+        done = (*done, *(g.tasks[t].label for t in tasks))
         taken += 1
     return GreedyRun(None if best is None else best[0], None if best is None else best[1], stopped, taken)
 
