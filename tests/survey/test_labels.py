@@ -365,7 +365,7 @@ def test_with_the_walk_stage_generated_missions_agree_with_maxsat(monkeypatch):
 
 
 def test_the_time_limit_stops_the_search():
-    m = generate_mission(18, 3)
+    m = generate_mission(20, 2)  # a search of ~0.3 s: six times the limit
     model_system(m, 1)  # built (and cached) first: the limit then falls in the engine's stages, not in the build
     r = planning.plan(m, 1, engine="labels", timeout=0.05)
     assert r.status in (Status.FEASIBLE, Status.UNKNOWN)
