@@ -61,7 +61,7 @@ def test_dfs_option(capsys):
 def test_limits_give_inconclusive(capsys):
     code, out, _ = run(capsys, "check", str(CSP / "dining_free.csp"), "--assert", "1", "--max-states", "10")
     assert code == 1 and "NEITHER PROVED NOR DISPROVED" in out and "state limit 10" in out
-    code, out, _ = run(capsys, "check", str(CSP / "dining_free.csp"), "--assert", "1", "--timeout", "0")
+    code, out, _ = run(capsys, "check", str(CSP / "dining_free.csp"), "--assert", "1", "--timeout", "1e-9")
     assert code == 1 and "timeout" in out
 
 

@@ -112,3 +112,43 @@ def test_cli_validate_a_deep_plan_file(tmp_path, capsys):
     code = main(["validate", str(CASE), str(plan), "--level", "2"])
     err = capsys.readouterr().err
     assert code == 2 and "plan.json" in err and "nested deeper" in err and "Traceback" not in err
+
+
+def test_atomic_write_refuses_a_folder_and_writes_through_a_link(tmp_path):
+    """Audit 2: ``view RUN --out LINK`` replaced a link to a folder with the page ("written: examples")."""
+    import pytest
+
+    from gravitas_smt.io import atomic_write
+
+    folder = tmp_path / "folder"
+    folder.mkdir()
+    (folder / "keep.txt").write_text("kept")
+    link = tmp_path / "link"
+    link.symlink_to(folder)
+    for where in (folder, link):
+        with pytest.raises(IsADirectoryError, match="a folder, not a file") as info:
+            atomic_write(where, "page")
+        assert info.value.filename == str(where)
+    assert link.is_symlink() and (folder / "keep.txt").read_text() == "kept"
+    real = tmp_path / "real.html"
+    real.write_text("old")
+    to_file = tmp_path / "to_file.html"
+    to_file.symlink_to(real)
+    atomic_write(to_file, "new")
+    assert to_file.is_symlink() and real.read_text() == "new"
+
+
+def test_atomic_write_failure_names_the_path_asked_for(tmp_path):
+    """Audit 2: an --out under a file named the temporary file (``.x.html.zvfz5v9x.tmp``)."""
+    import pytest
+
+    from gravitas_smt.io import atomic_write
+
+    blocker = tmp_path / "a_file"
+    blocker.write_text("")
+    where = blocker / "x.html"
+    with pytest.raises(OSError) as info:
+        atomic_write(where, "page")
+    assert info.value.filename == str(where) and ".tmp" not in str(info.value)
+    assert f"{blocker} is a file, not a folder" in str(info.value)
+    assert list(tmp_path.iterdir()) == [blocker]

@@ -4,6 +4,7 @@ from __future__ import annotations
 
 import argparse
 import json
+import os
 import sys
 from pathlib import Path
 
@@ -91,7 +92,7 @@ def run_table1_command(args: argparse.Namespace) -> int:
                        explicit_limit=explicit_limit)
     total = len(levels) * len(cfg.areas) * len(engines) * runs
     bar = None
-    if not args.quiet:
+    if not args.quiet and sys.stderr.isatty():  # a redirected stderr gets no bar
         from tqdm import tqdm
 
         bar = tqdm(total=total, unit="run", file=sys.stderr)
@@ -112,13 +113,43 @@ def run_table1_command(args: argparse.Namespace) -> int:
     return 0
 
 
+def _check_scheduler(scheduler: str) -> None:
+    """'local', 'serial' or an address Dask can parse (``tcp://HOST:PORT``), before any run starts."""
+    if scheduler in ("local", "serial"):
+        return
+    from distributed.comm.addressing import parse_address, parse_host_port
+
+    try:
+        parse_host_port(parse_address(scheduler)[1])
+    except (ValueError, TypeError) as exc:
+        raise OptionError(
+            f"--scheduler {scheduler}: not 'local', 'serial' or a Dask scheduler address such as "
+            f"tcp://127.0.0.1:8786 ({exc})"
+        ) from None
+
+
+def _check_out_folder(out: Path) -> None:
+    """``--out`` must be a folder that can be made and written, known before the campaign's runs."""
+    if out.exists() and not out.is_dir():
+        raise OptionError(f"--out {out}: not a folder")
+    parent = out
+    while not parent.exists():  # the nearest folder that exists is where the new ones are made
+        parent = parent.parent
+    if not parent.is_dir() or not os.access(parent, os.W_OK | os.X_OK):
+        raise OptionError(f"--out {out}: cannot write there ({parent} is not a writable folder)")
+
+
 def run_campaign_command(args: argparse.Namespace) -> int:
     from ..bench.campaign import run_campaign, text_report, write_campaign
+    from .limits import at_least
 
-    if args.runs < 1 or args.workers < 1:
-        raise OptionError("--runs and --workers must be at least 1")
+    at_least("--runs", args.runs, 1)
+    at_least("--workers", args.workers, 1)
+    at_least("--seed", args.seed, 0)  # run i's seed + i seeds numpy's generator: never negative
+    _check_scheduler(args.scheduler)
+    _check_out_folder(Path(args.out))
     bar = None
-    if not args.quiet:
+    if not args.quiet and sys.stderr.isatty():
         from tqdm import tqdm
 
         bar = tqdm(total=args.runs, unit="run", file=sys.stderr)

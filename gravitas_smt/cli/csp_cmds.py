@@ -103,11 +103,12 @@ def run_parse(args: argparse.Namespace) -> int:
 def run_check(args: argparse.Namespace) -> int:
     from .. import budget
     from ..api import check
+    from .limits import at_least, seconds
 
-    if args.timeout is not None and args.timeout != args.timeout:  # NaN: every comparison with it is false
-        raise OptionError("--timeout must be a number of seconds, got nan")
+    timeout = seconds("--timeout", args.timeout)  # inf: no limit
+    at_least("--max-states", args.max_states, 0)  # 0: no limit
     try:  # the limits hold while the model loads too (huge replications, arrays)
-        with budget.limited(args.timeout, args.max_states or None):
+        with budget.limited(timeout, args.max_states or None):
             model = _load(args)
     except budget.LimitReached as exc:
         return _not_loaded(args, exc.reason)
@@ -119,7 +120,7 @@ def run_check(args: argparse.Namespace) -> int:
     if not assertions:
         raise OptionError(f"{args.model} has no #assert to check")
     # only what the user gave: an option the engine does not take is an OptionError (exit 2)
-    options = {"timeout": args.timeout}
+    options = {"timeout": timeout}
     if args.max_states is not None:
         options["max_states"] = args.max_states or None
     if args.search is not None:

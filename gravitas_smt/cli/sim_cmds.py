@@ -63,7 +63,9 @@ def cmd_simulate(args: argparse.Namespace) -> int:
     from ..planning import engine_names
     from ..sim.run import simulate
     from ..sim.world import load_world
+    from .limits import at_least
 
+    at_least("--seed", args.seed, 0)  # numpy's generators take no negative seed
     world = load_world(args.world)
     if args.engine is not None and args.engine not in engine_names():
         raise OptionError(
@@ -77,7 +79,7 @@ def cmd_simulate(args: argparse.Namespace) -> int:
     world = replace(world, simulation=replace(world.simulation, engine=engine))
     bar = None
     progress = None
-    if not args.quiet:
+    if not args.quiet and sys.stderr.isatty():  # a redirected stderr gets no bar (as check and plan)
         from tqdm import tqdm
 
         m = world.mission

@@ -53,15 +53,13 @@ def register(sub) -> None:
 
 
 def cmd_verify(args: argparse.Namespace) -> int:
-    from ..errors import OptionError
     from ..mission import load_mission
     from ..verify.verifier import verify
-
-    if args.max_k < 0:
-        raise OptionError("--max-k must be at least 0")
-    if args.timeout is not None and args.timeout <= 0:
-        raise OptionError("--timeout must be positive")
+    from .limits import at_least, seconds
     from .progress import Progress, wanted
+
+    at_least("--max-k", args.max_k, 0)
+    timeout = seconds("--timeout", args.timeout)
 
     mission = load_mission(args.mission)
     with Progress("gravitas verify", wanted(args)) as bar:
@@ -73,7 +71,7 @@ def cmd_verify(args: argparse.Namespace) -> int:
             args.method,
             drop_guards=args.drop_guard,
             max_k=args.max_k,
-            timeout=args.timeout,
+            timeout=timeout,
         )
     if args.format == "json":
         out = {

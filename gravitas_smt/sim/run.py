@@ -148,8 +148,11 @@ def simulate(
         return _simulate(world, seed, None, engine, progress, pictures)
     final = Path(out_dir)
     _check_run_folder(final)
-    final.parent.mkdir(parents=True, exist_ok=True)
-    stage = Path(tempfile.mkdtemp(dir=final.parent, prefix=f".{final.name}.new-"))
+    try:
+        final.parent.mkdir(parents=True, exist_ok=True)
+        stage = Path(tempfile.mkdtemp(dir=final.parent, prefix=f".{final.name}.new-"))
+    except OSError as exc:  # name the folder asked for, not the staging folder's made-up name
+        raise OSError(exc.errno, exc.strerror, str(final)) from None
     mask = os.umask(0)
     os.umask(mask)
     os.chmod(stage, 0o777 & ~mask)  # mkdtemp makes 0700; the folder gets the usual permissions
