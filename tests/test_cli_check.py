@@ -121,3 +121,14 @@ def test_a_bounded_optimum_is_not_printed_as_optimal():
     assert "Reason: best max found within the time limit" in text
     proven = CheckResult("P() reaches g with max(v)", Verdict.VALID, stats, witness=("a",), value=250)
     assert "with the optimal value 250" in render(proven, AssertKind.REACHES)
+
+
+def test_smt_answers_the_reaches_assertions_and_names_the_others(capsys):
+    """Audit 2: one deadlockfree among the assertions stopped ``--engine smt`` before it answered any."""
+    code, out, err = run(capsys, "check", str(CSP / "dining.csp"), "--engine", "smt")
+    assert code == 2 and "Traceback" not in err
+    assert "College() reaches eating) is VALID" in out
+    assert "error: College() deadlockfree: the smt engine answers reaches assertions, not deadlockfree" in err
+    assert "error: College() |= [] <> eat.0: the smt engine answers reaches assertions" in err
+    code, out, err = run(capsys, "check", str(CSP / "dining.csp"), "--engine", "smt", "--format", "json")
+    assert code == 2 and json.loads(out)[0]["verdict"] == "VALID"

@@ -143,13 +143,15 @@ def run_check(args: argparse.Namespace) -> int:
             bar.set(f"assertion {i}/{len(assertions)}: {a.text}")
             with bar:
                 r = check(model, a, engine=args.engine, **options)
-        except UnsupportedError as exc:  # one assertion we do not check; the others still are
-            print(f"error: {a.text}: {exc}", file=sys.stderr)
-            unsupported += 1
-            continue
         except UnknownOptionError as exc:  # name the flags the user typed
             flags = ", ".join(FLAGS.get(k, "--" + k.replace("_", "-")) for k in exc.unknown)
             raise OptionError(f"{flags}: not an option of --engine {args.engine} ({exc})") from None
+        except (UnsupportedError, OptionError) as exc:
+            # one assertion this engine does not check (refines; deadlockfree with --engine smt); the others
+            # still are, and the exit code is 2
+            print(f"error: {a.text}: {exc}", file=sys.stderr)
+            unsupported += 1
+            continue
         results.append(r)
         if args.format == "text":
             print(render(r, a.kind))
