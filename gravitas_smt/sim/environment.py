@@ -32,7 +32,7 @@ def current_schedule(spec: CurrentsSpec, horizon: float, seed: int) -> tuple[Int
     """The strong-current intervals ``(start, end)`` up to ``horizon`` seconds, sorted."""
     rng = np.random.default_rng(seed)
     out: list[Interval] = [(s, s + d) for s, d in spec.scripted]
-    t = 0.0
+    t = 0.0 if spec.chance > 0 else horizon  # no chance: nothing to draw (the generator is this call's own)
     while t < horizon:
         hit, offset, length = rng.random(), rng.random(), rng.random()
         if hit < spec.chance:

@@ -17,7 +17,8 @@ reported with :class:`~gravitas_smt.errors.MissionError` naming the field:
 - ``reporting``: ``{"acoustic_range", "surface_margin"}`` metres. Hostiles keep
   the mission's ``hostile_radius`` (the paper's 3 units) from a surfacing vehicle.
 - ``simulation``: ``{"time_step", "max_time", "level", "engine", "planner_timeout",
-  "depth", "heading", "sonar_range", "coverage_cell", "coverage_complete"}``.
+  "depth", "heading", "sonar_range", "coverage_cell", "coverage_complete"}``;
+  ``max_time`` is at most 10^7 s and, with strong currents, at most 10^6 of their periods.
 - ``new_goals``: areas that appear during the mission, ``{"time", "area": {...}}``
   with an area object as in ``areas``.
 
@@ -39,6 +40,11 @@ from ..errors import MissionError
 from ..mission.spec import Area, FieldReader, Mission, mission_from_dict
 
 XY = tuple[float, float]
+
+#: longest simulated mission, seconds (116 days; the default is 200,000 s): the sea is drawn up to it
+MAX_SIM_TIME = 1e7
+#: most periods of strong currents drawn up front (simulation.max_time / currents.strong.period)
+MAX_CURRENT_PERIODS = 1_000_000
 
 
 @dataclass(frozen=True, slots=True)
@@ -191,7 +197,7 @@ def world_from_dict(data: Any, source: str = "<world>") -> World:
         raise c.fail("simulation.engine", "expected an engine name")
     simulation = Simulation(
         time_step=c.real(sim, "time_step", s0.time_step, 0.05, 10.0, where="simulation"),
-        max_time=c.real(sim, "max_time", s0.max_time, 1.0, where="simulation"),
+        max_time=c.real(sim, "max_time", s0.max_time, 1.0, MAX_SIM_TIME, where="simulation"),
         level=level,
         engine=engine,
         planner_timeout=c.real(sim, "planner_timeout", s0.planner_timeout, 0.001, where="simulation"),
@@ -201,6 +207,10 @@ def world_from_dict(data: Any, source: str = "<world>") -> World:
         coverage_cell=c.real(sim, "coverage_cell", s0.coverage_cell, 0.5, where="simulation"),
         coverage_complete=c.real(sim, "coverage_complete", s0.coverage_complete, 0.5, 1.0, where="simulation"),
     )
+
+    if currents.chance > 0 and simulation.max_time / currents.period > MAX_CURRENT_PERIODS:
+        raise c.fail("currents.strong.period", f"{currents.period:g} s gives more than {MAX_CURRENT_PERIODS:,} "
+                     f"periods of strong currents to draw within simulation.max_time {simulation.max_time:g} s")
 
     goals: list[NewGoal] = []
     names = {a.name for a in mission.areas}

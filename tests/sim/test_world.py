@@ -92,3 +92,28 @@ def test_unreadable_world_is_an_input_error(tmp_path):
     with pytest.raises(MissionError) as info:
         load_world(p)
     assert info.value.field == "<file>"
+
+
+@pytest.mark.parametrize(
+    ("change", "field"),
+    [
+        ({"simulation": {"max_time": 1e12}}, "simulation.max_time"),
+        ({"simulation": {"max_time": 5e6}, "currents": {"strong": {"period": 1}}}, "currents.strong.period"),
+    ],
+)
+def test_a_horizon_that_cannot_be_simulated_is_refused(change, field):
+    """Audit 2: ``max_time: 1e12`` hung ``simulate`` drawing 5.6e8 current periods before the first step."""
+    import time
+
+    t0 = time.perf_counter()
+    with pytest.raises(MissionError) as info:
+        world_from_dict(small(**change), "w.json")
+    assert info.value.field == field and time.perf_counter() - t0 < 1.0
+
+
+def test_no_strong_currents_draw_no_periods():
+    """A zero chance draws nothing, at any horizon (the schedule is only the scripted currents)."""
+    from gravitas_smt.sim.environment import current_schedule
+    from gravitas_smt.sim.world import Currents
+
+    assert current_schedule(Currents(chance=0.0, period=1.0, scripted=((5.0, 2.0),)), 1e9, 0) == ((5.0, 7.0),)
