@@ -20,6 +20,17 @@ from ..io import atomic_write
 
 ENGINES = ("explicit", "smt")
 
+#: ``plan``'s flags for survey missions and GTNs -> whether the user gave it
+_UNUSED = {
+    "--level": lambda a: a.level is not None,
+    "--horizon": lambda a: a.horizon is not None,
+    "--reference": lambda a: a.reference is not None,
+    "--no-warm-start": lambda a: a.no_warm_start,
+    "--no-dominance": lambda a: a.no_dominance,
+    "--no-certificate": lambda a: a.no_certificate,
+    "--[no-]branch-and-bound": lambda a: a.branch_and_bound is not None,
+}
+
 
 def is_pddl(args: argparse.Namespace) -> bool:
     """True when ``plan`` was given a domain and a problem file (two .pddl arguments)."""
@@ -34,6 +45,12 @@ def plan_pddl(args: argparse.Namespace) -> int:
         raise OptionError("a PDDL plan needs two files: gravitas plan DOMAIN.pddl PROBLEM.pddl")
     if args.engine not in ENGINES:
         raise OptionError(f"PDDL problems are answered by {' or '.join(ENGINES)}, not {args.engine!r}")
+    from .limits import seconds
+
+    timeout = seconds("--timeout", args.timeout)
+    for flag, given in _UNUSED.items():  # an option of missions or GTNs is refused, not silently dropped
+        if given(args):
+            raise OptionError(f"{flag}: not an option for PDDL problems (survey missions or GTNs only)")
     require()
     from unified_planning.environment import get_environment
     from unified_planning.exceptions import UPNoSuitableEngineAvailableException
@@ -50,10 +67,10 @@ def plan_pddl(args: argparse.Namespace) -> int:
         missing = sorted(set(problem.kind.features) - set(GravitasEngine.supported_kind().features))
         raise UnsupportedError(f"PDDL features outside the gravitas engine: {', '.join(missing)}")
     compiled = compile_problem(problem)
-    out = GravitasEngine(engine=args.engine).solve_compiled(compiled, args.timeout)
+    out = GravitasEngine(engine=args.engine).solve_compiled(compiled, timeout)
     report = {"domain": args.mission, "problem": args.problem, "engine": out.engine, "status": out.status,
               "metric": compiled.metric, "value": out.value, "reason": out.reason, "plan": None,
-              "seconds": round(out.seconds, 6), "states": out.states, "horizon": out.horizon}
+              "proof": out.proof, "seconds": round(out.seconds, 6), "states": out.states, "horizon": out.horizon}
     if out.trace is not None:
         plan = to_plan(compiled, out.trace)
         mine = plan_for(original, plan)
@@ -87,6 +104,8 @@ def _text(r: dict) -> str:
             lines.append(f"{r['metric']}: {r['value']}")
         lines.append("replayed on the transition system: ok")
         lines.append(f"validated by {r['validated']}")
+    if r["proof"]:
+        lines.append(f"proof: {r['proof']}")
     if r["states"] is not None:
         lines.append(f"states: {r['states']}")
     if r["horizon"] is not None:

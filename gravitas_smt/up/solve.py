@@ -58,6 +58,7 @@ class Outcome:
     seconds: float
     states: int | None = None
     horizon: int | None = None
+    proof: str | None = None  # how an optimal plan was proven optimal (None for any other status)
 
     def __post_init__(self) -> None:
         if (self.trace is None) != (self.status not in ("optimal", "satisficing")):
@@ -142,13 +143,28 @@ def _outcome(c: Compiled, ts: TransitionSystem, r: CheckResult, proven: bool, st
         value = _confirm(c, ts, trace)
         if r.value is not None and value != r.value:
             raise InternalError(f"the engine valued its plan {r.value}, its replay {value}")
-        return Outcome("optimal" if proven and c.metric is not None else "satisficing", trace, value,
-                       reason or r.reason, **common)
+        optimal = proven and c.metric is not None
+        return Outcome("optimal" if optimal else "satisficing", trace, value, reason or r.reason, **common,
+                       proof=_proof(c, r, engine) if optimal else None)
     if r.verdict is Verdict.NOT_VALID:
         return Outcome("unsolvable", None, None, "no plan: the search is exhaustive", **common)
     why = r.reason or "undecided"
     timed_out = "timeout" in why or "canceled" in why
     return Outcome("timeout" if timed_out else "incomplete", None, None, why, **common)
+
+
+def _proof(c: Compiled, r: CheckResult, engine: str) -> str:
+    """What made an optimum proven: the exhaustive search, or the smt engine's complete bound."""
+    st = r.stats
+    if engine == "explicit":
+        if c.metric == "length":
+            return f"breadth-first search: the first plan found is a shortest one ({st.states} states)"
+        return f"exhaustive explicit-state search ({st.states} states)"
+    if c.metric == "length":
+        return f"z3 deepening: horizon {st.horizon} is the first with a plan"
+    if st.bound is not None:
+        return f"complete bound {st.bound}: {st.bound_reason}"
+    return st.search or "z3 over the complete horizon"
 
 
 def _confirm(c: Compiled, ts: TransitionSystem, trace: tuple[str, ...]) -> int | None:

@@ -139,3 +139,24 @@ def test_enhsp_agrees_on_the_minimum_cost():
     assert theirs.status.name == mine.status.name == "SOLVED_OPTIMALLY"
     assert len(theirs.plan.actions) == len(mine.plan.actions) == 3
     assert mine.metrics["value"] == "7"
+
+
+@pytest.mark.parametrize(
+    "extra",
+    [("--level", "2"), ("--horizon", "3"), ("--no-warm-start",), ("--no-dominance",), ("--no-certificate",),
+     ("--no-branch-and-bound",), ("--reference", "smt"), ("--timeout", "-1"), ("--timeout", "nan"), ("--timeout", "0")],
+)
+def test_an_option_pddl_does_not_use_is_exit_2(capsys, extra):
+    """Audit 2: these were accepted and silently ignored (``--timeout nan``: no limit at all)."""
+    code = main(["plan", ROVER, str(PDDL / "rover-cost.pddl"), *extra])
+    out, err = capsys.readouterr()
+    assert code == 2 and out == "" and extra[0].replace("--no-b", "--[no-]b") in err and "Traceback" not in err
+
+
+@pytest.mark.parametrize("engine", ["explicit", "smt"])
+def test_an_optimal_pddl_plan_says_how_it_was_proven(capsys, engine):
+    """Audit 2: ``optimal`` was printed with no word of the proof (smt: a bare ``horizon: 1``)."""
+    code, r = plan_json(capsys, ROVER, str(PDDL / "rover-reward.pddl"), "--engine", engine)
+    assert code == 0 and r["status"] == "optimal" and r["proof"]
+    assert main(["plan", ROVER, str(PDDL / "rover-reward.pddl"), "--engine", engine]) == 0
+    assert f"proof: {r['proof']}" in capsys.readouterr().out
