@@ -64,8 +64,7 @@ def plan_pddl(args: argparse.Namespace) -> int:
     original = read_pddl(args.mission, args.problem)
     problem = integer_problem(original)
     if not GravitasEngine.supports(problem.kind):
-        missing = sorted(set(problem.kind.features) - set(GravitasEngine.supported_kind().features))
-        raise UnsupportedError(f"PDDL features outside the gravitas engine: {', '.join(missing)}")
+        raise UnsupportedError(f"PDDL features outside the gravitas engine: {GravitasEngine.outside(problem.kind)}")
     compiled = compile_problem(problem)
     out = GravitasEngine(engine=args.engine).solve_compiled(compiled, timeout)
     report = {"domain": args.mission, "problem": args.problem, "engine": out.engine, "status": out.status,

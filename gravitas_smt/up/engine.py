@@ -138,6 +138,11 @@ class GravitasEngine(Engine, OneshotPlannerMixin):
         return problem_kind <= _SUPPORTED
 
     @staticmethod
+    def outside(kind: ProblemKind) -> str:
+        """The features of ``kind`` beyond :meth:`supported_kind`, comma-separated."""
+        return ", ".join(sorted(set(kind.features) - set(GravitasEngine.supported_kind().features)))
+
+    @staticmethod
     def satisfies(optimality_guarantee: OptimalityGuarantee) -> bool:
         return optimality_guarantee in (OptimalityGuarantee.SATISFICING, OptimalityGuarantee.SOLVED_OPTIMALLY)
 
@@ -156,6 +161,8 @@ class GravitasEngine(Engine, OneshotPlannerMixin):
         if heuristic is not None:
             logs.append(LogMessage(LogLevel.WARNING, "the gravitas engine ignores the heuristic"))
         try:
+            if not self.supports(problem.kind):  # asked by name, the framework only warns: say what is outside
+                raise UnsupportedError(f"PDDL features outside the gravitas engine: {self.outside(problem.kind)}")
             compiled = compile_problem(problem)  # type: ignore[arg-type]
         except UnsupportedError as exc:
             return PlanGenerationResult(Status.UNSUPPORTED_PROBLEM, None, self.name,

@@ -303,3 +303,18 @@ def test_unknown_parameter_is_refused():
         GravitasEngine(engine="maxsat")
     with pytest.raises(OptionError):
         GravitasEngine(depth=3)
+
+
+def test_a_pddl_problem_the_grounder_refuses_is_unsupported_not_an_exception():
+    """Audit 2: a PDDL problem read as is (real fluents, undefined numeric values) raised the grounder's
+    ``UPUsageError`` out of ``planner.solve``; ``gravitas plan`` answers it only after integer retyping."""
+    from pathlib import Path
+
+    from unified_planning.io import PDDLReader
+
+    pddl = Path(__file__).parent / "pddl"
+    problem = PDDLReader().parse_problem(str(pddl / "rover-domain.pddl"), str(pddl / "rover-cost.pddl"))
+    with pytest.warns(UserWarning, match="cannot establish"), OneshotPlanner(name="gravitas") as planner:
+        r = planner.solve(problem)
+    assert r.status is Status.UNSUPPORTED_PROBLEM and r.plan is None
+    assert any("REAL_FLUENTS" in m.message or "grounder" in m.message for m in r.log_messages)
