@@ -146,7 +146,8 @@ def load_scene(
             "--out` writes) nor a campaign folder (campaign.json)"
         )
     if not p.is_file():
-        raise InputError(f"{p}: no such file or folder")
+        what = "not a regular file (a device or a pipe)" if p.exists() else "no such file or folder"
+        raise InputError(f"{p}: {what}")
     data = _json(p)
     if isinstance(data, dict) and "runs" in data and "statistics" in data:
         return _campaign_scene(p, world)

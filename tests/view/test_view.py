@@ -4,6 +4,7 @@ from __future__ import annotations
 
 import json
 import re
+from pathlib import Path
 
 import pytest
 
@@ -144,6 +145,7 @@ def test_a_campaign_page_charts_the_distributions(tmp_path):
     "make, words",
     [
         (lambda d: d / "nothing-here", "no such file or folder"),
+        (lambda d: Path("/dev/null"), "/dev/null: not a regular file"),  # audit 2: it said "no such file"
         (lambda d: d, "not a simulation folder"),
         (lambda d: (d / "x.json").write_text("[1, 2]") and d / "x.json", "not a mission or world file"),
         (lambda d: (d / "y.json").write_text("{oops") and d / "y.json", "not JSON"),
