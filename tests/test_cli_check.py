@@ -132,3 +132,15 @@ def test_smt_answers_the_reaches_assertions_and_names_the_others(capsys):
     assert "error: College() |= [] <> eat.0: the smt engine answers reaches assertions" in err
     code, out, err = run(capsys, "check", str(CSP / "dining.csp"), "--engine", "smt", "--format", "json")
     assert code == 2 and json.loads(out)[0]["verdict"] == "VALID"
+
+
+def test_json_of_a_model_not_loaded_has_the_answer_shape(capsys, tmp_path):
+    """Audit 2: a limit met while loading printed ``{"model", "verdict", "reason"}``, without the keys every
+    other ``check --format json`` answer has (the README's ``assertion, verdict, witness, value, stats``)."""
+    model = tmp_path / "wide.csp"
+    model.write_text("var a[5000];\nP() = x -> P();\n#assert P() deadlockfree;\n")
+    code, out, _ = run(capsys, "check", str(model), "--max-states", "1000", "--format", "json")
+    d = json.loads(out)
+    assert code == 1 and d["verdict"] == "INCONCLUSIVE" and "5000 cells of array a" in d["reason"]
+    assert {"assertion", "verdict", "witness", "loop", "value", "reason", "stats"} <= set(d)
+    assert d["assertion"] is None and d["witness"] is None and d["stats"]["engine"] == "explicit"

@@ -167,7 +167,10 @@ def run_check(args: argparse.Namespace) -> int:
 def _not_loaded(args: argparse.Namespace, reason: str) -> int:
     """A limit ran out while the model loaded: no assertion was checked (inconclusive, exit 1)."""
     if args.format == "json":
-        print(json.dumps({"model": args.model, "verdict": Verdict.INCONCLUSIVE.value, "reason": reason}, indent=2))
+        # the keys of every other answer (CheckResult.as_dict), no assertion being checked
+        print(json.dumps({"model": args.model, "assertion": None, "verdict": Verdict.INCONCLUSIVE.value,
+                          "witness": None, "loop": None, "value": None, "reason": f"{reason} (loading the model)",
+                          "stats": {"engine": args.engine}}, indent=2))
     else:
         print("=" * 55)
         print(f"Model: {args.model}")
