@@ -9,20 +9,14 @@ from __future__ import annotations
 
 import pytest
 
-from gravitas_smt.cli import main
 from gravitas_smt.cli.limits import at_least, seconds
 from gravitas_smt.errors import OptionError
 from tests.conftest import EXAMPLES
+from tests.test_cli_check import run  # (code, stdout, stderr) of one ``gravitas`` call
 
 DINING = str(EXAMPLES / "csp" / "dining.csp")
 TINY_MISSION = str(EXAMPLES / "missions" / "tiny.json")
 TINY_WORLD = str(EXAMPLES / "worlds" / "tiny.json")
-
-
-def run(capsys, *argv):
-    code = main(list(argv))
-    out, err = capsys.readouterr()
-    return code, out, err
 
 
 def test_seconds_and_counts():
