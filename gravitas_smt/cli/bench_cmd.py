@@ -84,8 +84,11 @@ def run_table1_command(args: argparse.Namespace) -> int:
         hi, runs, cell_limit, explicit_limit = min(hi, 5), 1, min(cell_limit, 30.0), min(explicit_limit, 10.0)
     if not 1 <= lo <= hi:
         raise OptionError(f"need 1 <= --min-areas <= --max-areas, got {lo} and {hi}")
-    if runs < 1 or cell_limit <= 0 or explicit_limit <= 0:
-        raise OptionError("--runs and the limits must be positive")
+    from .limits import at_least, seconds
+
+    at_least("--runs", runs, 1)
+    if seconds("--cell-limit", cell_limit) is None or seconds("--explicit-limit", explicit_limit) is None:
+        raise OptionError("--cell-limit and --explicit-limit must be finite: an engine that misses one is dropped")
     out = args.out if args.out is not None else QUICK_RESULTS if args.quick else FULL_RESULTS
     cfg = Table1Config(out_dir=Path(out), levels=levels, areas=tuple(range(lo, hi + 1)),
                        engines=engines, runs=runs, seed=args.seed, cell_limit=cell_limit,

@@ -65,3 +65,11 @@ def test_campaign_negative_seed_and_bad_scheduler_are_exit_2(capsys, tmp_path):
                        "--out", str(tmp_path / "c"), "--quiet")
     assert code == 2 and "--scheduler bogus" in err and "Traceback" not in err
     assert not (tmp_path / "c").exists()
+
+
+@pytest.mark.parametrize("extra", [("--cell-limit", "nan"), ("--explicit-limit", "nan"), ("--cell-limit", "-1"),
+                                   ("--runs", "0")])
+def test_table1_limits_are_checked_before_any_run(capsys, tmp_path, extra):
+    """Audit 2: ``--cell-limit nan`` passed ``cell_limit <= 0`` (NaN compares false) and ran with no limit."""
+    code, out, err = run(capsys, "bench", "table1", "--out", str(tmp_path / "t1"), "--quiet", *extra)
+    assert code == 2 and out == "" and extra[0] in err and not (tmp_path / "t1").exists()
