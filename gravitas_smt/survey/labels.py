@@ -46,9 +46,10 @@ drops a label when
   subtree, the others' subtrees use that LP's penalties (node LPs; at Level 2
   their LPs cost more than the labels they save). From :data:`NODE_SURE`
   moves on a label gets its node LP only after a *trial* of its subtree under its
-  parent's bounds outgrew :data:`NODE_TRIAL` labels (the trial's labels are
-  taken out of the dominance fronts and the subtree is searched again): a node
-  LP costs as much as ~100 labels, most deep subtrees are smaller. In a large
+  parent's bounds outgrew :data:`NODE_TRIAL` labels: the node LP then bounds
+  the rest of the subtree, each frame of it taking its bounds when it next
+  moves (:data:`TRIAL_RESUME`; nothing is searched twice): a node LP costs as
+  much as ~60 labels, most deep subtrees are smaller. In a large
   search a label whose bound is far above the incumbent (:data:`TRIAL_SKIP`)
   gets its node LP without a trial: such subtrees outgrow it.
 
@@ -351,12 +352,16 @@ class LabelSearch:
         when it has at least ``node_energy`` (:data:`NODE_ENERGY` unless given) of the budget left; below
         ``node_sure`` moves (:data:`NODE_SURE` unless given) always, deeper only after a *trial*: the label's
         subtree is searched with its parent's bounds, and only when that grows past ``node_trial`` labels
-        (:data:`NODE_TRIAL`) is it stopped, its labels taken out of the dominance fronts, and searched again under
-        the label's node LP (a small subtree is not worth an LP).
+        (:data:`NODE_TRIAL`) does the label get its node LP (a small subtree is not worth an LP). With
+        :data:`TRIAL_RESUME` that LP drops the subtree or bounds the rest of it: every frame of the subtree on the
+        stack takes its bounds (path value, moves, child bound) when it next moves, and values its children not yet
+        expanded again; the labels expanded so far stay expanded. Otherwise the trial is stopped, its labels are
+        taken out of the dominance fronts, and the subtree is searched again under the node LP.
 
-        Taking the trial's labels out keeps dominance exact: a label outside the trial that one of them dominated
-        stays dropped, and may, as every continuation of it is one of the dominating label's with no less Λ, which
-        the search again covers (expanded, or dropped by a bound or by another dominating label).
+        Dominance stays exact either way: a label that a trial's label dominated stays dropped, and may, as every
+        continuation of it is one of the dominating label's with no less Λ, which the search covers (expanded, or
+        dropped by a sound bound, the node LP's included, or by another dominating label). Searched again, the
+        subtree's labels would meet their own copies in the fronts: hence the forgetting there.
         """
         best = [NO, None, False]  # Λ, options, rendezvous
         if incumbent is not None and incumbent.options is not None:
@@ -393,10 +398,11 @@ class LabelSearch:
         else:
             moves = {p: [(*m, 0.0, 0.0) for m in row] for p, row in moves.items()}
             lz0, lf0, node_depth = math.inf, None, 0
-        def node_table(nlp: LPBound, done: int, q: int, need: float) -> dict:
+        def node_table(nlp: LPBound, done: int, q: int, need: float, ok: list | None = None) -> dict:
             """The moves of the labels below a node LP's label (set ``done``, at ``q``) with that LP's penalties,
-            those no plan of Λ >= ``need`` takes dropped (:meth:`.lp_bound.LPBound.open_moves`)."""
-            ok = nlp.open_moves(q, done, need - LP_MARGIN).tolist()
+            those no plan of Λ >= ``need`` takes dropped (:meth:`.lp_bound.LPBound.open_moves`; ``ok``: its answer)."""
+            if ok is None:
+                ok = nlp.open_moves(q, done, need - LP_MARGIN).tolist()
             pen, col, tail = nlp.pen.tolist(), nlp.col, nlp.tail
 
             def row(p: int) -> list:
@@ -416,7 +422,13 @@ class LabelSearch:
         track = node_depth > 0
         sure = NODE_SURE if node_sure is None else node_sure
         budget = NODE_TRIAL if node_trial is None else node_trial
-        trial = [-NO, None]  # while a trial runs: the label count that stops it, the labels it put in the fronts
+        # while a trial runs: the label count that stops it, its root (path length, set, point, the LP above it) and
+        # (re-search mode) the labels it put in the fronts
+        trial = [-NO, None, None]
+        resume = TRIAL_RESUME
+        # node LPs that took over a trial's subtree while it was searched (:func:`_switch`): (the root's path length,
+        # the LP, its move table, its child bound, its Z with the margin, its open moves, its penalties as a list)
+        ovs: list[tuple] = []
         tried = [0, 0]  # node LPs after a trial, and how many of them dropped their label
         node_left = (NODE_ENERGY if node_energy is None else node_energy) * energy  # node LPs only for labels with at least this much energy left
         shared, derived, child_upper = self.shared, self.derived, self.child_upper
@@ -431,13 +443,21 @@ class LabelSearch:
             ``mv``, ``lf``: the moves with the penalties of the LP that bounds this subtree and its child bound
             (``pls`` its answer for the parent); ``depth``: the moves on the path; ``at``: that LP (a node LP's
             view, or the root's)."""
+            gen = len(ovs)
             c = counts[0] = counts[0] + 1
             if c & 255 == 0:
                 deadline.check()
             if c == stop_at:
                 raise _Limit
             if c >= trial[0]:
-                raise _Trial
+                if not resume:
+                    raise _Trial
+                _switch()
+            if len(ovs) != gen:  # a node LP took over the subtree this label is in: its bounds from here on
+                o = _taken(ovs, gen, depth)
+                gen = len(ovs)
+                if o is not None:
+                    lz, mv, lf, at, pls = _lz(o, depth, steps, path), o[2], o[3], o[1], None
             if done & critical == critical and lam + most_end > best[0]:
                 end = ending(p, used)
                 if end is not None and lam + end[0] > best[0]:
@@ -506,10 +526,29 @@ class LabelSearch:
                         front.append(label)
                 children.append((ub, n, d2, q, u, l2, z2, lz - lpen, label))
             children.sort(key=_first, reverse=True)
+            redo = None
             for ub, n, d2, q, u, l2, z2, lz2, label in children:
                 if not label[2]:
                     counts[2] += 1
                     continue
+                if len(ovs) != gen:  # as at the top: this frame's children valued again with the new LP
+                    o = _taken(ovs, gen, depth)
+                    gen = len(ovs)
+                    if o is not None:
+                        redo, lz, mv, lf, at = o, _lz(o, depth, steps, path), o[2], o[3], o[1]
+                        ls = lf[0](done) if use_lpc else None
+                if redo is not None:
+                    j = redo[1].col[(p, n)]
+                    if not redo[5][j]:
+                        counts[1] += 1
+                        continue
+                    lpen = redo[6][j]
+                    lz2 = lz - lpen
+                    lub = lz2 - redo[1].tail[q]
+                    if use_lpc:
+                        lub = min(lub, lz2 - (ls[0] - ls[1][(d2 & ~done).bit_length() - 1]))
+                    if lub < ub:
+                        ub = lub
                 if ub < best[0] + 1:
                     counts[1] += 1
                     continue
@@ -520,7 +559,7 @@ class LabelSearch:
                         depth < sure or tried[0] < TRIAL_RATE_AFTER or tried[1] >= TRIAL_RATE * tried[0]):
                     trying = depth >= sure and (ub - best[0] < skip or counts[0] < skip_after)
                     if trying and _tried(d2, q, u, l2, z2, lz2, items, d2 & ~done, ls, mv, lf, depth + 1, at):
-                        pass  # the subtree ended within the trial: not worth a node LP
+                        pass  # the subtree ended within the trial (or under the node LP that took it over)
                     else:
                         nlp = lp.node([lp.col[pn] for pn in zip(steps, path, strict=True)], d2, NODE_ROUNDS,
                                       best[0] + 1 - LP_MARGIN, at)
@@ -541,19 +580,45 @@ class LabelSearch:
 
         def _tried(*args) -> bool:
             """Expand the label (``args`` as :func:`expand`'s) as a trial: ``True`` when its subtree ended within
-            the trial's budget, else ``False`` with the trial's labels taken out of the dominance fronts."""
-            trial[0], trial[1] = counts[0] + budget, []
+            the trial's budget or (:data:`TRIAL_RESUME`) under the node LP that took it over (:func:`_switch`),
+            or that node LP dropped it; else (re-search mode) ``False`` with the trial's labels taken out of the
+            dominance fronts."""
+            trial[0], trial[1], trial[2] = counts[0] + budget, [], (len(path), args[0], args[1], args[-1])
             at, at_steps = len(path), len(steps)
             try:
                 expand(*args)
                 return True
             except _Trial:
                 del path[at:], steps[at_steps:]  # the trial's labels left theirs on
+                if resume:  # the node LP dropped the subtree (:func:`_switch`)
+                    return True
                 _forget(fronts, trial[1])
                 counts[3] += 1
                 return False
             finally:
-                trial[0], trial[1] = -NO, None
+                trial[0], trial[1], trial[2] = -NO, None, None
+
+        def _switch() -> None:
+            """A trial outgrew its budget: the node LP of its root, which then bounds the rest of the subtree (each
+            frame of it takes its bounds when it next moves, :func:`_taken`), or drops it (``_Trial``). Nothing is
+            searched again, so the trial's labels stay in the fronts: a label they dominate is dropped rightly, its
+            continuations being theirs with no less Λ, which the search covers (expanded, or dropped by a sound
+            bound: by this node LP too, which bounds every plan through the root's path)."""
+            r, d_root, q_root, start = trial[2]
+            trial[0], trial[1], trial[2] = -NO, None, None  # the trial is over: node LPs and trials below again
+            counts[3] += 1
+            nlp = lp.node([lp.col[pn] for pn in zip(steps[:r], path[:r], strict=True)], d_root, NODE_ROUNDS,
+                          best[0] + 1 - LP_MARGIN, start)
+            tried[0] += 1
+            if nlp is None:  # no optimal LP: the subtree keeps the bounds it has
+                return
+            if nlp.tail is None or nlp.value + LP_MARGIN - nlp.tail[q_root] < best[0] + 1:
+                counts[1] += 1
+                tried[1] += 1
+                raise _Trial
+            ok = nlp.open_moves(q_root, d_root, best[0] + 1 - LP_MARGIN).tolist()
+            ovs.append((r, nlp, node_table(nlp, d_root, q_root, best[0] + 1, ok), nlp.left_of(self, d_root),
+                        float(nlp.value) + LP_MARGIN, ok, nlp.pen.tolist()))
 
         proven = True
         collecting = gc.isenabled()
@@ -657,6 +722,27 @@ def _walk_columns(walk: WalkBound) -> list:
     return got[2]
 
 
+def _taken(ovs: list, gen: int, depth: int) -> tuple | None:
+    """The last node LP of ``ovs`` after its first ``gen`` that took over a subtree (:meth:`LabelSearch.run`) holding
+    the frame of a label of ``depth`` moves (its root at most that deep: the frames above it are not in it), or
+    ``None``."""
+    for k in range(len(ovs) - 1, gen - 1, -1):
+        if ovs[k][0] <= depth:
+            return ovs[k]
+    return None
+
+
+def _lz(o: tuple, depth: int, steps: list, path: list) -> float:
+    """The LP path value, under the node LP ``o`` of :func:`_taken`, of the label of ``depth`` moves on the search's
+    path (``steps``: the moves' points, ``path``: their options): its Z less the penalties of the moves below its
+    root (those above it are fixed in that LP, their reduced costs in its Z)."""
+    pen, col = o[6], o[1].col
+    v = o[4]
+    for k in range(o[0], depth):
+        v -= pen[col[(steps[k], path[k])]]
+    return v
+
+
 def _forget(fronts: dict, added: list) -> None:
     """Take the labels ``added`` (``(key, label)``, a stopped trial's) out of the dominance ``fronts``."""
     for key, label in added:
@@ -715,7 +801,7 @@ NODE_DEPTH = 8
 #: node LPs for the labels of fewer moves than this always, deeper ones only when a trial of their subtree with
 #: their parent's bounds grows past NODE_TRIAL labels (:meth:`LabelSearch.run`)
 NODE_SURE = 4
-NODE_TRIAL = 50
+NODE_TRIAL = 35
 #: ... and no trial, the node LP at once, for a label whose bound is above the incumbent by at least this fraction
 #: of the root's gap (the search's root bound less its first incumbent): such subtrees outgrow a trial
 TRIAL_SKIP = 0.3
@@ -741,6 +827,8 @@ NODE_LP_ROUND = 1
 #: probing: the LP's fractional areas tried (each one LP of at most PROBE_ROUNDS rounds of cuts)
 PROBES = 4
 PROBE_ROUNDS = 2
+#: a trial that outgrows NODE_TRIAL is not searched again: its root's node LP takes over the rest of its subtree
+TRIAL_RESUME = True
 #: improve the first search's plan by local search (:mod:`.local_search`) before the walk stage
 LOCAL_SEARCH = True
 

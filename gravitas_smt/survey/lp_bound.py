@@ -134,7 +134,8 @@ class LPBound:
         self.ok = False
         self._h: highspy.Highs | None = None  # the solver holding this LP (:meth:`_model`)
         self._sent = 0  # cut rows passed to it
-        self._rows_at = -1  # the number of cuts :attr:`_at` / :attr:`_rhs` were built with
+        self._base_of = None  # the equalities :attr:`_at` / :attr:`_rhs` were built with (:meth:`_base`)
+        self._cm = (None, 0)  # :meth:`_cut_matrix` and how many cut rows it holds
         self.nodes = 0  # node LPs solved (:meth:`node`)
         self.basis = None  # the solver's basis of this view (:meth:`node`), kept for its descendants' node LPs
         self._last = None  # the basis the solver holds now, when it is one of :attr:`basis`
@@ -172,12 +173,15 @@ class LPBound:
         self.cut_rows.extend(rows)
         self.cuts += len(ks)
 
-    def _ub(self):
-        """The ``<=`` rows (the budget, the areas, the cuts) and their right-hand sides."""
-        if not self.cut_rows:
-            return self.base_ub, self.base_b
-        return (vstack([self.base_ub, csr_array(np.array(self.cut_rows))]).tocsr(),
-                np.r_[self.base_b, np.zeros(len(self.cut_rows))])
+    def _cut_matrix(self) -> np.ndarray:
+        """:attr:`cut_rows` as one dense array ``[cut, column]``, extended by the rows added since the last call
+        (the list stacked and made sparse anew at every solve cost 1-3 ms at Level 1 and 8-18 ms at Level 2)."""
+        cm, n = self._cm
+        if n != len(self.cut_rows):
+            new = np.array(self.cut_rows[n:]).reshape(-1, self.nv)
+            cm = new if cm is None or n == 0 else np.concatenate([cm, new])
+            self._cm = (cm, len(self.cut_rows))
+        return cm
 
     def _separate(self, x: np.ndarray) -> int:
         """Add the violated subtour cuts of ``x`` found by maximum flow from the start to each area."""
@@ -233,15 +237,23 @@ class LPBound:
             self._sent = len(self.cut_rows)
         return self._h
 
-    def _rows(self):
-        """All rows in the solver's order (the equalities, then the ``<=`` rows), transposed, and the right-hand
-        sides; rebuilt when cuts were added."""
-        if self._rows_at != len(self.cut_rows):
-            a_ub, b_ub = self._ub()
-            self._at = vstack([self.a_eq, a_ub]).T.tocsr()
-            self._rhs = np.r_[self.b_eq, b_ub]
-            self._rows_at = len(self.cut_rows)
+    def _base(self):
+        """The rows before the cuts in the solver's order (the equalities, the budget, the areas), transposed, and
+        their right-hand sides (the cuts' are 0); built once per set of equalities (:meth:`fixing` adds one)."""
+        if self._base_of is not self.a_eq:
+            self._at = vstack([self.a_eq, self.base_ub]).T.tocsr()
+            self._rhs = np.r_[self.b_eq, self.base_b]
+            self._base_of = self.a_eq
         return self._at, self._rhs
+
+    def reduced(self, u: np.ndarray) -> np.ndarray:
+        """``c - uA`` for the row duals ``u`` (as the solver's rows: the equalities, the budget, the areas, the
+        cuts sent)."""
+        at, rhs = self._base()
+        r = self.c - at @ u[:len(rhs)]
+        if len(u) > len(rhs):
+            r -= u[len(rhs):] @ self._cut_matrix()[:len(u) - len(rhs)]
+        return r
 
     def _run(self, cutoff: bool = False) -> highspy.HighsSolution | None:
         """Solve the LP as it stands (warm from the solver's last basis); its solution, ``None`` unless optimal
@@ -257,21 +269,23 @@ class LPBound:
     def _duals(self, row_dual, fixed=()) -> tuple[float, np.ndarray, np.ndarray]:
         """``(Z, pen, u)`` from the solver's row duals by weak duality, the columns ``fixed`` at 1 (see the
         module docstring): valid whatever the duals are."""
-        at, rhs = self._rows()
+        _, rhs = self._base()
         neq = self.a_eq.shape[0]
         u = -np.asarray(row_dual)  # HiGHS minimised -c
-        free = np.ones(len(u), dtype=bool)  # the rows whose dual may have either sign: the equalities
-        free[neq:] = False
         if self.area_fix:  # area rows made equalities (:meth:`fix_area`): their right-hand side and sign
+            free = np.ones(len(u), dtype=bool)  # the rows whose dual may have either sign: the equalities
+            free[neq:] = False
             rhs = rhs.copy()
             for row, value in self.area_fix.items():
                 rhs[row], free[row] = value, value == 1.0
-        u[~free] = np.maximum(0.0, u[~free])
-        r = self.c - at @ u
+            u[~free] = np.maximum(0.0, u[~free])
+        else:
+            np.maximum(u[neq:], 0.0, out=u[neq:])
+        r = self.reduced(u)
         gain = np.maximum(r, 0.0)
         if len(fixed):
             gain[fixed] = r[fixed]
-        return float(u @ rhs + gain.sum()), np.maximum(0.0, -r), u
+        return float(u[:len(rhs)] @ rhs + gain.sum()), np.maximum(0.0, -r), u  # the cuts' right-hand sides are 0
 
     def solve(self, rounds: int = 30, deadline: Deadline = NEVER) -> float:
         """Solve the LP, adding violated cuts for up to ``rounds`` rounds; set :attr:`value`, :attr:`pen`,
@@ -317,8 +331,10 @@ class LPBound:
         h.deleteRows(len(drop), (drop + first).astype(np.int32))
         keep = np.ones(len(self.cut_rows), dtype=bool)
         keep[drop] = False
+        cm, n = self._cm
+        self._cm = (cm[keep], int(keep.sum())) if cm is not None and n == len(keep) else (None, 0)
         self.cut_rows = [r for r, k in zip(self.cut_rows, keep, strict=True) if k]
-        self._sent, self._rows_at = len(self.cut_rows), -1
+        self._sent = len(self.cut_rows)
         return len(drop)
 
     def keep_basis(self) -> None:
@@ -403,7 +419,7 @@ class LPBound:
         out.b_eq = np.r_[self.b_eq, float(value)]
         out.cut_rows = list(self.cut_rows)
         out.ok, out.value = False, float("inf")
-        out._h, out._rows_at = None, -1  # a solver of its own
+        out._h = None  # a solver of its own
         if self.area_fix:
             raise ValueError("fixing() copies an LP without fix_area() rows only")
         return out

@@ -274,9 +274,8 @@ def test_a_node_bound_without_the_paths_reduced_costs_is_caught(monkeypatch):
     def wrong(self, row_dual, fixed=()):
         z, pen, u = real(self, row_dual, fixed)
         if len(fixed):
-            at, _ = self._rows()
-            r = self.c - at @ np.where(np.arange(len(u)) >= self.a_eq.shape[0], np.maximum(0.0, -np.asarray(row_dual)),
-                                       -np.asarray(row_dual))
+            r = self.reduced(np.where(np.arange(len(u)) >= self.a_eq.shape[0], np.maximum(0.0, -np.asarray(row_dual)),
+                                      -np.asarray(row_dual)))
             z -= float(r[np.asarray(fixed)].sum())
         return z, pen, u
 
@@ -414,9 +413,11 @@ def test_a_node_below_what_is_needed_has_no_tails_and_otherwise_the_same_bounds(
     assert seen_below >= 20
 
 
-def _trials_equal_the_oracle(monkeypatch, seeds, n) -> int:
-    """The engine with node LPs after trials of 3 labels from the root (most trials stopped, their labels taken out
-    of the fronts) against the oracle at Level 1; returns how many trials were stopped."""
+def _trials_equal_the_oracle(monkeypatch, seeds, n, resume: bool = True) -> int:
+    """The engine with node LPs after trials of 3 labels from the root (most trials stopped: with ``resume`` their
+    root's node LP takes over the rest of the subtree, else their labels are taken out of the fronts and the subtree
+    is searched again) against the oracle at Level 1; returns how many trials were stopped."""
+    monkeypatch.setattr(labels, "TRIAL_RESUME", resume)
     monkeypatch.setattr(labels, "FIRST_LABELS", 1)
     monkeypatch.setattr(labels, "NODE_LP_ROUND", 0)
     monkeypatch.setattr(labels, "NODE_SURE", 0)
@@ -431,20 +432,40 @@ def _trials_equal_the_oracle(monkeypatch, seeds, n) -> int:
     return stopped
 
 
-def test_node_lps_after_trials_equal_the_oracle(monkeypatch):
-    assert _trials_equal_the_oracle(monkeypatch, range(740, 760), 7) >= 20
+@pytest.mark.parametrize("resume", [True, False])
+def test_node_lps_after_trials_equal_the_oracle(monkeypatch, resume):
+    assert _trials_equal_the_oracle(monkeypatch, range(740, 760), 7, resume) >= 20
 
 
 @pytest.mark.slow
 @pytest.mark.parametrize("n", [8, 9])
-def test_node_lps_after_trials_many_missions_equal_the_oracle(monkeypatch, n):
-    assert _trials_equal_the_oracle(monkeypatch, range(2500, 2530), n) >= 20
+@pytest.mark.parametrize("resume", [True, False])
+def test_node_lps_after_trials_many_missions_equal_the_oracle(monkeypatch, n, resume):
+    assert _trials_equal_the_oracle(monkeypatch, range(2500, 2530), n, resume) >= 20
 
 
 def test_a_stopped_trial_whose_labels_stay_in_the_fronts_is_caught(monkeypatch):
-    """A stopped trial's labels left in the dominance fronts drop their own copies when the subtree is searched
-    again: some optimum must be missed."""
+    """In the re-search mode a stopped trial's labels left in the dominance fronts drop their own copies when the
+    subtree is searched again: some optimum must be missed."""
     monkeypatch.setattr(labels, "_forget", lambda fronts, added: None)
+    with pytest.raises(AssertionError):
+        _trials_equal_the_oracle(monkeypatch, range(740, 760), 7, resume=False)
+
+
+def test_a_node_lp_taking_over_frames_above_its_subtree_is_caught(monkeypatch):
+    """With :data:`labels.TRIAL_RESUME` the node LP of a trial's root bounds the frames of its subtree only; one that
+    every frame on the stack takes (its ancestors too, whose other subtrees it does not bound) must miss some
+    optimum."""
+    monkeypatch.setattr(labels, "_taken", lambda ovs, gen, depth: ovs[-1] if len(ovs) > gen else None)
+    with pytest.raises(AssertionError):
+        _trials_equal_the_oracle(monkeypatch, range(740, 760), 7)
+
+
+def test_a_taken_over_path_value_less_the_fixed_moves_penalties_is_caught(monkeypatch):
+    """Under the node LP that took over a trial's subtree a label pays the penalties of its moves below the root only
+    (those above are fixed in that LP, their reduced costs in its Z); paying theirs too must miss some optimum."""
+    real = labels._lz
+    monkeypatch.setattr(labels, "_lz", lambda o, depth, steps, path: real((0, *o[1:]), depth, steps, path))
     with pytest.raises(AssertionError):
         _trials_equal_the_oracle(monkeypatch, range(740, 760), 7)
 
@@ -550,3 +571,36 @@ def test_node_lps_without_trials_far_above_the_incumbent_equal_the_oracle(monkey
     monkeypatch.setattr(lp_bound, "NODE_BASES", True)
     monkeypatch.setattr(lp_bound, "NODE_CUTOFF", True)
     _trials_equal_the_oracle(monkeypatch, range(760, 775), 7)
+
+
+def _reduced_afresh(lp: LPBound, u: np.ndarray) -> np.ndarray:
+    """``c - uA`` with every row of the solver's built again from the LP's parts."""
+    from scipy.sparse import csr_array, vstack
+
+    parts = [lp.a_eq, lp.base_ub] + ([csr_array(np.array(lp.cut_rows))] if lp.cut_rows else [])
+    return lp.c - vstack(parts).T.tocsr() @ u
+
+
+@pytest.mark.parametrize("level, n, seed", [(1, 12, 1), (1, 20, 2), (2, 8, 3)])
+def test_reduced_costs_from_the_kept_rows_equal_those_built_afresh(level, n, seed):
+    """:meth:`LPBound.reduced` (the base rows transposed once, the cut rows as a dense array extended as cuts come and
+    cut down with them) equals ``c - uA`` built afresh after the root's cut rounds, after the slack cuts are dropped
+    (and the LP solved again), and for a copy with an area fixed out (:meth:`LPBound.fixing`)."""
+    from gravitas_smt.survey.decisions import decision_problem
+
+    lp = LPBound(LabelSearch(decision_problem(generate_mission(n, seed * 1000 + n), level)))
+    lp.solve()
+    assert lp.cuts > 0
+    checked = 0
+    for step in ("root", "dropped", "fixing"):
+        if step == "dropped":
+            assert lp.drop_slack_cuts() > 0
+            lp.solve()
+        target = lp.fixing(lp.free_bits[0], 0) if step == "fixing" else lp
+        if step == "fixing":
+            target.solve()
+        u = -np.asarray(target._h.getSolution().row_dual)
+        assert len(u) == target._h.getNumRow()
+        assert np.allclose(target.reduced(u), _reduced_afresh(target, u), rtol=0, atol=1e-7)
+        checked += 1
+    assert checked == 3
