@@ -134,7 +134,8 @@ class LPBound:
         self.ok = False
         self._h: highspy.Highs | None = None  # the solver holding this LP (:meth:`_model`)
         self._sent = 0  # cut rows passed to it
-        self._base_of = None  # the equalities :attr:`_at` / :attr:`_rhs` were built with (:meth:`_base`)
+        self._base_of = None  # the equalities :attr:`_rhs` was built with (:meth:`_base`)
+        self._at, self._at_of = None, None  # the rows transposed (:meth:`reduced`) and what they were built of
         self._cm = (None, 0)  # :meth:`_cut_matrix` and how many cut rows it holds
         self.nodes = 0  # node LPs solved (:meth:`node`)
         self.basis = None  # the solver's basis of this view (:meth:`node`), kept for its descendants' node LPs
@@ -160,12 +161,9 @@ class LPBound:
         inside[np.arange(len(ab))[:, None], ab] = True
         self._cuts(inside, ab[np.arange(len(ab)), np.arange(len(ab)) % 2])
 
-    def _cut(self, inside: np.ndarray, k: int) -> None:
-        """Add ``y_k - in(S) <= 0`` for the node set ``inside`` (a boolean mask over nodes, the start not in it)."""
-        self._cuts(inside[None, :], np.array([k]))
-
     def _cuts(self, inside: np.ndarray, ks: np.ndarray) -> None:
-        """:meth:`_cut` for each row of ``inside`` (``[cut, node]``) and its area in ``ks``, in one numpy pass."""
+        """Add ``y_k - in(S) <= 0`` for each row of ``inside`` (``[cut, node]``: a boolean mask over nodes, the start
+        not in it) and its area ``k`` in ``ks``, in one numpy pass."""
         nm = self.nmoves
         dst, src = self.dst_node[:nm], self.src_node[:nm]
         rows = np.zeros((len(ks), self.nv))
@@ -173,13 +171,14 @@ class LPBound:
         self.cut_rows.extend(rows)
         self.cuts += len(ks)
 
-    def _cut_matrix(self) -> np.ndarray:
-        """:attr:`cut_rows` as one dense array ``[cut, column]``, extended by the rows added since the last call
-        (the list stacked and made sparse anew at every solve cost 1-3 ms at Level 1 and 8-18 ms at Level 2)."""
+    def _cut_matrix(self) -> csr_array:
+        """:attr:`cut_rows` as one sparse matrix ``[cut, column]``, extended by the rows added since the last call
+        (the list stacked and made sparse anew with the other rows at every solve cost 1-3 ms at Level 1 and 8-18
+        ms at Level 2)."""
         cm, n = self._cm
         if n != len(self.cut_rows):
-            new = np.array(self.cut_rows[n:]).reshape(-1, self.nv)
-            cm = new if cm is None or n == 0 else np.concatenate([cm, new])
+            new = csr_array(np.array(self.cut_rows[n:]).reshape(-1, self.nv))
+            cm = new if cm is None or n == 0 else vstack([cm, new]).tocsr()
             self._cm = (cm, len(self.cut_rows))
         return cm
 
@@ -192,9 +191,10 @@ class LPBound:
         np.add.at(cap, (self.src_node[:nm][on], self.dst_node[:nm][on]), xm[on])
         y = cap.sum(axis=0)
         rows = cap.tolist()
-        added, seen = 0, set()
+        near = _near(rows)
+        sets, ks, seen = [], [], set()
         for k in sorted(np.flatnonzero(y[1:] > _EPS) + 1, key=lambda k: -y[k]):
-            value, reach = _max_flow(rows, 0, int(k), y[k])
+            value, reach = _max_flow(rows, 0, int(k), y[k], near)
             if value >= y[k] - _EPS:
                 continue
             inside = np.ones(nn, dtype=bool)
@@ -204,9 +204,11 @@ class LPBound:
                 continue
             seen.add(key)
             for k2 in np.flatnonzero(inside & (y > value + _EPS)):  # the same set cuts off every such area
-                self._cut(inside, int(k2))
-                added += 1
-        return added
+                sets.append(inside)
+                ks.append(int(k2))
+        if ks:
+            self._cuts(np.array(sets), np.array(ks))  # the rows in the order found, in one numpy pass
+        return len(ks)
 
     def _model(self) -> highspy.Highs:
         """The HiGHS instance of this LP (built on first use: the flow and critical rows as equalities, the
@@ -238,22 +240,26 @@ class LPBound:
         return self._h
 
     def _base(self):
-        """The rows before the cuts in the solver's order (the equalities, the budget, the areas), transposed, and
-        their right-hand sides (the cuts' are 0); built once per set of equalities (:meth:`fixing` adds one)."""
+        """The right-hand sides of the rows before the cuts (the equalities, the budget, the areas; the cuts' are
+        0); built once per set of equalities (:meth:`fixing` adds one)."""
         if self._base_of is not self.a_eq:
-            self._at = vstack([self.a_eq, self.base_ub]).T.tocsr()
             self._rhs = np.r_[self.b_eq, self.base_b]
             self._base_of = self.a_eq
-        return self._at, self._rhs
+        return self._rhs
 
     def reduced(self, u: np.ndarray) -> np.ndarray:
         """``c - uA`` for the row duals ``u`` (as the solver's rows: the equalities, the budget, the areas, the
-        cuts sent)."""
-        at, rhs = self._base()
-        r = self.c - at @ u[:len(rhs)]
-        if len(u) > len(rhs):
-            r -= u[len(rhs):] @ self._cut_matrix()[:len(u) - len(rhs)]
-        return r
+        cuts sent): one product with the rows transposed, stacked again (sparse blocks: ~0.1-0.4 ms) when they
+        changed."""
+        cm = self._cut_matrix() if self.cut_rows else None
+        got = self._at_of
+        if got is None or got[0] is not self.a_eq or got[1] != len(u) or got[2] is not cm:
+            parts = [self.a_eq, self.base_ub]
+            ncut = len(u) - self.a_eq.shape[0] - self.base_ub.shape[0]
+            if ncut:
+                parts.append(cm if cm.shape[0] == ncut else cm[:ncut])
+            self._at, self._at_of = vstack(parts, format="csr").T, (self.a_eq, len(u), cm)
+        return self.c - self._at @ u
 
     def _run(self, cutoff: bool = False) -> highspy.HighsSolution | None:
         """Solve the LP as it stands (warm from the solver's last basis); its solution, ``None`` unless optimal
@@ -269,7 +275,7 @@ class LPBound:
     def _duals(self, row_dual, fixed=()) -> tuple[float, np.ndarray, np.ndarray]:
         """``(Z, pen, u)`` from the solver's row duals by weak duality, the columns ``fixed`` at 1 (see the
         module docstring): valid whatever the duals are."""
-        _, rhs = self._base()
+        rhs = self._base()
         neq = self.a_eq.shape[0]
         u = -np.asarray(row_dual)  # HiGHS minimised -c
         if self.area_fix:  # area rows made equalities (:meth:`fix_area`): their right-hand side and sign
@@ -613,10 +619,15 @@ def _shortest(g: list[list[float]], dist: list[float]) -> list[float]:
     return dist
 
 
-def _max_flow(cap: list[list[float]], s: int, t: int, enough: float) -> tuple[float, set[int]]:
+def _max_flow(cap: list[list[float]], s: int, t: int, enough: float,
+              near: list[list[int]] | None = None) -> tuple[float, set[int]]:
     """The maximum flow from ``s`` to ``t`` (capacities ``cap``, dense), stopped once it reaches ``enough``,
-    and the nodes reachable from ``s`` in the last residual graph (the source side of a minimum cut)."""
+    and the nodes reachable from ``s`` in the last residual graph (the source side of a minimum cut).
+    ``near``: per node, in increasing order, the nodes with a capacity to or from it (:func:`_near`; the only arcs a
+    residual graph can have: the search then scans those instead of every node, in the same order)."""
     n = len(cap)
+    if near is None:
+        near = _near(cap)
     res = [row[:] for row in cap]
     flow = 0.0
     while True:
@@ -625,7 +636,7 @@ def _max_flow(cap: list[list[float]], s: int, t: int, enough: float) -> tuple[fl
         queue = [s]
         for u in queue:
             ru = res[u]
-            for v in range(n):
+            for v in near[u]:
                 if parent[v] < 0 and ru[v] > 1e-12:
                     parent[v] = u
                     queue.append(v)
@@ -647,6 +658,12 @@ def _max_flow(cap: list[list[float]], s: int, t: int, enough: float) -> tuple[fl
         flow += b
         if flow >= enough - 1e-9:
             return flow, set()
+
+
+def _near(cap: list[list[float]]) -> list[list[int]]:
+    """Per node the nodes with a positive capacity to or from it, in increasing order (:func:`_max_flow`)."""
+    n = len(cap)
+    return [[v for v in range(n) if cap[u][v] > 0 or cap[v][u] > 0] for u in range(n)]
 
 
 def first_per_source(ways: list[tuple[float, int]]) -> list[tuple[float, int]]:

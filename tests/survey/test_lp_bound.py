@@ -604,3 +604,33 @@ def test_reduced_costs_from_the_kept_rows_equal_those_built_afresh(level, n, see
         assert np.allclose(target.reduced(u), _reduced_afresh(target, u), rtol=0, atol=1e-7)
         checked += 1
     assert checked == 3
+
+
+def test_max_flow_over_the_near_lists_equals_scipys_and_cuts_at_its_value():
+    """:func:`lp_bound._max_flow` scanning only the nodes with a capacity to or from each one (:func:`lp_bound._near`)
+    reaches the maximum flow (scipy's, on integer capacities) and its source side is a cut of that capacity; on a graph
+    whose second augmenting path runs against the first's flow, lists without the reverse-only neighbours come
+    short."""
+    from scipy.sparse import csr_array
+    from scipy.sparse.csgraph import maximum_flow
+
+    rng = np.random.default_rng(7)
+    for _ in range(150):
+        n = int(rng.integers(4, 22))
+        cap = np.where(rng.random((n, n)) < 0.25, rng.integers(1, 9, (n, n)), 0).astype(float)
+        np.fill_diagonal(cap, 0.0)
+        rows = cap.tolist()
+        t = int(rng.integers(1, n))
+        want = maximum_flow(csr_array(cap.astype(np.int32)), 0, t).flow_value
+        value, reach = lp_bound._max_flow(rows, 0, t, math.inf, lp_bound._near(rows))
+        assert math.isclose(value, want, abs_tol=1e-9)
+        inside = sorted(reach)
+        outside = [v for v in range(n) if v not in reach]
+        assert math.isclose(float(cap[np.ix_(inside, outside)].sum()), value, abs_tol=1e-9)
+    # the first augmenting path takes a -> b; the second needs the residual b -> a (s=0, a=1, c=2, b=3, d=4, t=5)
+    rows = [[0.0] * 6 for _ in range(6)]
+    for u, v in ((0, 1), (0, 2), (1, 3), (1, 4), (2, 3), (3, 5), (4, 5)):
+        rows[u][v] = 1.0
+    assert lp_bound._max_flow(rows, 0, 5, math.inf, lp_bound._near(rows))[0] == 2.0
+    forward = [[v for v in range(6) if rows[u][v] > 0] for u in range(6)]
+    assert lp_bound._max_flow(rows, 0, 5, math.inf, forward)[0] == 1.0
