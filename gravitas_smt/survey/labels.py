@@ -443,7 +443,8 @@ class LabelSearch:
             ``mv``, ``lf``: the moves with the penalties of the LP that bounds this subtree and its child bound
             (``pls`` its answer for the parent); ``depth``: the moves on the path; ``at``: that LP (a node LP's
             view, or the root's)."""
-            gen = len(ovs)
+            # only a frame that starts inside a trial can be taken over (:func:`_switch`): it watches ``ovs``
+            gen = -1 if trial[2] is None else len(ovs)
             c = counts[0] = counts[0] + 1
             if c & 255 == 0:
                 deadline.check()
@@ -453,7 +454,7 @@ class LabelSearch:
                 if not resume:
                     raise _Trial
                 _switch()
-            if len(ovs) != gen:  # a node LP took over the subtree this label is in: its bounds from here on
+            if gen >= 0 and len(ovs) != gen:  # a node LP took over the subtree this label is in: its bounds now
                 o = _taken(ovs, gen, depth)
                 gen = len(ovs)
                 if o is not None:
@@ -531,24 +532,25 @@ class LabelSearch:
                 if not label[2]:
                     counts[2] += 1
                     continue
-                if len(ovs) != gen:  # as at the top: this frame's children valued again with the new LP
-                    o = _taken(ovs, gen, depth)
-                    gen = len(ovs)
-                    if o is not None:
-                        redo, lz, mv, lf, at = o, _lz(o, depth, steps, path), o[2], o[3], o[1]
-                        ls = lf[0](done) if use_lpc else None
-                if redo is not None:
-                    j = redo[1].col[(p, n)]
-                    if not redo[5][j]:
-                        counts[1] += 1
-                        continue
-                    lpen = redo[6][j]
-                    lz2 = lz - lpen
-                    lub = lz2 - redo[1].tail[q]
-                    if use_lpc:
-                        lub = min(lub, lz2 - (ls[0] - ls[1][(d2 & ~done).bit_length() - 1]))
-                    if lub < ub:
-                        ub = lub
+                if gen >= 0:
+                    if len(ovs) != gen:  # as at the top: this frame's children valued again with the new LP
+                        o = _taken(ovs, gen, depth)
+                        gen = len(ovs)
+                        if o is not None:
+                            redo, lz, mv, lf, at = o, _lz(o, depth, steps, path), o[2], o[3], o[1]
+                            ls = lf[0](done) if use_lpc else None
+                    if redo is not None:
+                        j = redo[1].col[(p, n)]
+                        if not redo[5][j]:
+                            counts[1] += 1
+                            continue
+                        lpen = redo[6][j]
+                        lz2 = lz - lpen
+                        lub = lz2 - redo[1].tail[q]
+                        if use_lpc:
+                            lub = min(lub, lz2 - (ls[0] - ls[1][(d2 & ~done).bit_length() - 1]))
+                        if lub < ub:
+                            ub = lub
                 if ub < best[0] + 1:
                     counts[1] += 1
                     continue
