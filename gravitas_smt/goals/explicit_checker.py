@@ -11,6 +11,11 @@ steps" (unless ``k`` reaches the depth of the whole search, which the states
 one step deeper tell); without a horizon the search is exhaustive and a
 negative answer is proven.
 
+The system may be a large-block system (:mod:`gravitas_smt.ts.blocks`), as
+:func:`~.problem.make_checker` gives it with a horizon: the search then takes
+one block per step (:class:`BlockSteps`), so ``k`` counts block steps as the
+SMT checker's horizon does, and a witness is the original's events.
+
 A search limit (``max_states``, ``timeout``) leaves the checker undecided,
 which is an error (:class:`~gravitas_smt.errors.SolverError`), never a "no".
 The same exploration answers goal selection (:meth:`ExplicitChecker.optimise`),
@@ -20,10 +25,11 @@ as ``reaches`` with ``max`` over the recorded states would.
 from __future__ import annotations
 
 from ..errors import SolverError
-from ..explicit.store import LimitHit, Limits, Search
+from ..explicit.store import LimitHit, Limits, Search, kernel
 from ..lang.ast import Expr
 from ..lang.codegen import compile_expr
-from ..ts.system import System
+from ..ts.blocks import BlockSystem
+from ..ts.system import State, System
 from .checker import Answer, Checker, Optimum
 from .goal import GoalSet
 
@@ -39,7 +45,7 @@ class ExplicitChecker(Checker):
         super().__init__(goals, horizon, complete=horizon is None)
         self.system = system
         tests = [compile_expr(g.condition, system.env) for g in goals]
-        search = Search(system, limits, "bfs")
+        search = Search(BlockSteps(system) if isinstance(system, BlockSystem) else system, limits, "bfs")
         depth: list[int] = []
         masks: list[int] = []
 
@@ -100,4 +106,51 @@ class ExplicitChecker(Checker):
         return Optimum(best[0], self.search.store.trace(best[1]), states[best[1]][1])
 
 
-__all__ = ["ExplicitChecker"]
+class BlockSteps:
+    """A large-block system as the explicit search takes it: one step per block, labelled by its events.
+
+    A block's steps are the original's, taken with its compiled successor function through the
+    eliminated locations (every guard of each location on the way evaluated, as a search of the
+    original does, so a fault is the same model error) to the next kept location: exactly the
+    blocks of :func:`~gravitas_smt.ts.blocks.large_blocks`. The label is the tuple of events,
+    which the store's traces expand.
+    """
+
+    def __init__(self, blocks: BlockSystem) -> None:
+        self.blocks = blocks
+        self.layout = blocks.layout
+        self.env = blocks.env
+        self.name = blocks.name
+        self._succ = kernel(blocks.original)
+        self._elim = blocks.eliminated
+
+    def initial(self) -> State:
+        return self.blocks.initial()
+
+    def successors(self, state: State) -> list[tuple[tuple[str, ...], State]]:
+        out = []
+        stack = [((), iter(self._succ(state)))]  # depth first, in model order
+        while stack:
+            events, steps = stack[-1]
+            step = next(steps, None)
+            if step is None:
+                stack.pop()
+                continue
+            label, t = step
+            if t[0] in self._elim:
+                stack.append((events + (label,), iter(self._succ(t))))
+            else:
+                out.append((events + (label,), t))
+        return out
+
+    def terminated(self, state: State) -> bool:
+        return self.blocks.terminated(state)
+
+    def key(self, state: State):
+        return self.blocks.key(state)
+
+    def describe(self, state: State) -> str:
+        return self.blocks.describe(state)
+
+
+__all__ = ["BlockSteps", "ExplicitChecker"]

@@ -11,16 +11,22 @@ system and a goal set. :func:`make_checker` builds the oracle for an engine:
 * ``smt``: the Z3 unrolling to a horizon. Without a horizon one is taken
   from a completeness bound of :mod:`gravitas_smt.encode.bounds` (a ranking
   measure, else the recurrence diameter, deepened from the breadth-first
-  depth of the system, a lower bound of it), on the large-block system
-  (:mod:`gravitas_smt.ts.blocks`) for the names the goals read; with one,
-  the steps are the model's, the answer is proven only when a bound argument
-  covers it, and otherwise says "within k steps".
+  depth of the system, a lower bound of it).
+
+Both count steps of one system, :meth:`Problem.blocks`: the large-block system
+(:mod:`gravitas_smt.ts.blocks`) for the names the goals, Λ and the condition
+read, where the chains of bookkeeping steps of a GTN's template (``tau``,
+``if``, ``;``, ``Skip``) are one step with the task execution they lead to. A
+``horizon`` ``k`` is ``k`` such steps for both checkers, so their bounded
+answers are the same question (the explicit one searches the block system
+then; without a horizon it searches the model itself, the same answers). A
+model explored as process terms has no block system: its steps are its events.
 """
 
 from __future__ import annotations
 
 from collections.abc import Callable
-from dataclasses import dataclass
+from dataclasses import dataclass, field
 
 from ..errors import ChoiceError, OptionError, SemanticError
 from ..explicit.store import Limits
@@ -45,6 +51,19 @@ class Problem:
     resource: str | None = None  # a variable reported as "left" (a mission's energy)
     name: str = ""
     bound: tuple[int, str] | None = None  # a completeness bound known from the model's structure
+    _blocks: list = field(default_factory=list, init=False, repr=False, compare=False)
+
+    def blocks(self) -> System:
+        """The system both checkers count steps of (module docstring), derived once."""
+        if not self._blocks:
+            system = self.system
+            if isinstance(system, TransitionSystem):
+                from ..encode.blocks import derive
+
+                props = [g.condition for g in self.goals] + [self.objective, self.condition]
+                system = derive(system, props)
+            self._blocks.append(system)
+        return self._blocks[0]
 
 
 def model_problem(
@@ -151,23 +170,17 @@ def eccentricity(system: System, max_states: int = 100_000) -> int:
 def _explicit_checker(problem: Problem, horizon: int | None, limits) -> Checker:
     from .explicit_checker import ExplicitChecker
 
-    return ExplicitChecker(problem.system, problem.goals, horizon=horizon, limits=limits)
+    system = problem.system if horizon is None else problem.blocks()
+    return ExplicitChecker(system, problem.goals, horizon=horizon, limits=limits)
 
 
 def _smt_checker(problem: Problem, horizon: int | None, limits) -> Checker:
     from .smt_checker import SmtChecker
 
-    ts = problem.system
-    if not isinstance(ts, TransitionSystem):
+    if not isinstance(problem.system, TransitionSystem):
         raise OptionError("the smt engine needs a compiled transition system; this model is explored as terms")
-    if horizon is None:
-        # the checker picks its own complete horizon: it may count steps of the large-block system
-        # for the names the goals, the objective and the condition read (a bound in steps of the
-        # model still holds: a block is at least one step)
-        from ..encode.blocks import derive
-
-        props = [g.condition for g in problem.goals] + [problem.objective, problem.condition]
-        ts = derive(ts, props)
+    # a bound in steps of the model still holds in block steps: a block is at least one step
+    ts = problem.blocks()
     bound = problem.bound if problem.bound and (horizon is None or problem.bound[0] <= horizon) else None
     bound = bound or completeness(ts, horizon, eccentricity(ts) if horizon is None else 0)
     if horizon is None:

@@ -1,6 +1,6 @@
 """The SMT oracle: joint achievability over the bounded Z3 unrolling, one assumption literal per goal.
 
-One :class:`z3.Solver` holds ``init`` and ``trans(0..K-1)`` of the
+One Z3 solver holds ``init`` and ``trans(0..K-1)`` of the
 :class:`~gravitas_smt.encode.unroll.Unrolling` once; each goal ``g`` gets a
 literal ``a_g`` with ``a_g -> g@K``. Because the unrolling stutters (a done
 step repeats the state), the goals holding at step ``K`` covers every
@@ -19,6 +19,16 @@ The system may be a large-block system (:mod:`gravitas_smt.ts.blocks`): the
 horizon then counts block steps, witnesses are the original's events and are
 replayed on the original, and a condition or objective that reads a name the
 block system does not observe is refused (its answer could differ).
+
+Two things make the queries fast without changing an answer (measured:
+docs/decisions/2026-12-17-goals-horizon-core.md). They run on the slice of the
+system for the goals (:mod:`.slicing`: Λ, and whatever else no guard, index or
+goal needs, dropped, steps unchanged); :meth:`SmtChecker.optimise`, which reads
+the objective, runs on the whole system. And with ``solver="fd"`` (the
+default), where :mod:`.ranges` bounds every integer of the unrolling at every
+step, the solver is Z3's finite-domain one (bit-blasting to SAT; assumptions
+and unsat cores as in the arithmetic one) with those bounds added, invariants
+of every run; otherwise, or when it gives up, Z3's default solver.
 """
 
 from __future__ import annotations
@@ -27,8 +37,9 @@ import time
 
 import z3
 
+from ..encode.task_smt import _ran_out
 from ..encode.unroll import Unrolling
-from ..errors import InternalError, SolverError
+from ..errors import InternalError, OptionError, SolverError
 from ..lang.ast import Expr
 from ..lang.interp import evaluate
 from ..ts.blocks import BlockSystem, base_system
@@ -36,6 +47,11 @@ from ..ts.replay import replay
 from ..ts.system import TransitionSystem
 from .checker import Answer, Checker, Optimum
 from .goal import GoalSet
+from .ranges import bounds, step_ranges
+from .slicing import slice_system
+
+#: ``fd``: Z3's finite-domain solver where every integer is bounded (else ``lia``); ``lia``: Z3's default solver
+SOLVERS = ("fd", "lia")
 
 
 class CheckerTimeout(SolverError):
@@ -46,7 +62,8 @@ class SmtChecker(Checker):
     """Z3 over the bounded unrolling of ``system`` to ``horizon`` steps.
 
     ``bound`` is a proven completeness bound (every reachable state is reachable
-    within ``bound`` steps), or None when no argument is known.
+    within ``bound`` steps), or None when no argument is known. ``slicing`` and
+    ``solver`` (module docstring) are for comparisons: the answers are the same.
     """
 
     engine = "smt"
@@ -59,37 +76,61 @@ class SmtChecker(Checker):
         bound: int | None = None,
         bound_reason: str | None = None,
         timeout_ms: int | None = None,
+        *,
+        slicing: bool = True,
+        solver: str = "fd",
     ) -> None:
         super().__init__(goals, horizon, complete=bound is not None and horizon >= bound)
+        if solver not in SOLVERS:
+            raise OptionError(f"unknown smt solver {solver!r}; choose one of {', '.join(SOLVERS)}")
         self.system = system
         self.bound = bound
         self.bound_reason = bound_reason
-        self.unrolling = Unrolling(system)
-        self.solver = z3.Solver()
-        if timeout_ms is not None:
-            self.solver.set("timeout", timeout_ms)
         self.timeout_ms = timeout_ms
+        self.sliced, self.dropped = slice_system(system, [g.condition for g in goals]) if slicing else (system, ())
+        self.unrolling = Unrolling(self.sliced)
         self.base = [self.unrolling.init()]
         for k in range(horizon):
             self.base.extend(self.unrolling.trans(k))
-        self.solver.add(*self.base)
         self.literal: dict[str, z3.BoolRef] = {}
+        self.implications = []
         for i, g in enumerate(goals):
             lit = z3.Bool(f"@goal{i}")
             self.literal[g.name] = lit
-            self.solver.add(z3.Implies(lit, self.unrolling.prop(g.condition, horizon)))
+            self.implications.append(z3.Implies(lit, self.unrolling.prop(g.condition, horizon)))
         self._by_literal = {str(lit): name for name, lit in self.literal.items()}
+        self.finite = bounds(self.unrolling, step_ranges(self.sliced, horizon)) if solver == "fd" else None
+        #: which Z3 solver answers the queries, and why
+        self.solver_note = "finite domain (sat)" if self.finite is not None else "lia"
+        if solver == "fd" and self.finite is None:
+            self.solver_note = "lia (an integer of the unrolling has no bound)"
+        self.solver = self._new_solver()
         self.last_core: frozenset[str] | None = None
         #: a ``time.monotonic()`` instant after which a query raises :class:`CheckerTimeout` (None: no limit)
         self.deadline: float | None = None
+        self._full: tuple[Unrolling, list] | None = None
+
+    def _new_solver(self) -> z3.Solver:
+        s = z3.SolverFor("QF_FD") if self.finite is not None else z3.Solver()
+        if self.timeout_ms is not None:
+            s.set("timeout", self.timeout_ms)
+        s.add(*self.base, *self.implications, *(self.finite or ()))
+        return s
 
     def query(self, names: frozenset[str]) -> Answer:
-        if self.deadline is not None:
-            left_ms = int((self.deadline - time.monotonic()) * 1000)
-            if left_ms <= 0:
-                raise CheckerTimeout(f"no time left for goals {sorted(names)}")
-            self.solver.set("timeout", left_ms if self.timeout_ms is None else min(left_ms, self.timeout_ms))
-        result = self.solver.check(*(self.literal[n] for n in names))
+        while True:
+            if self.deadline is not None:
+                left_ms = int((self.deadline - time.monotonic()) * 1000)
+                if left_ms <= 0:
+                    raise CheckerTimeout(f"no time left for goals {sorted(names)}")
+                self.solver.set("timeout", left_ms if self.timeout_ms is None else min(left_ms, self.timeout_ms))
+            result = self.solver.check(*(self.literal[n] for n in names))
+            if result != z3.unknown or self.finite is None or _ran_out(self.solver):
+                break
+            # the finite-domain solver gave up (a term it cannot bit-blast): the default solver, from now on
+            self.solver_note = f"lia (the finite-domain solver gave up: {self.solver.reason_unknown()})"
+            self.finite = None
+            self.solver = self._new_solver()
         if result == z3.unknown and self.deadline is not None and time.monotonic() >= self.deadline - 0.01:
             raise CheckerTimeout(f"Z3 ran out of time for goals {sorted(names)}")
         if result == z3.unknown:
@@ -99,22 +140,35 @@ class SmtChecker(Checker):
             return Answer(False)
         self.last_core = None
         decoded = self.unrolling.decode(self.solver.model(), self.horizon)
-        if not _replays(self.system, decoded, self.goals.condition(names)):
+        if not _replays(self.system, decoded, self.goals.condition(names), self.dropped):
             raise InternalError(f"the SMT witness {decoded.trace} for {sorted(names)} does not replay")
         return Answer(True, decoded.trace)
+
+    def _whole(self) -> tuple[Unrolling, list]:
+        """The unrolling of the whole (unsliced) system to the horizon, and its constraints."""
+        if self.sliced is self.system:
+            return self.unrolling, self.base
+        if self._full is None:
+            u = Unrolling(self.system)
+            base = [u.init()]
+            for k in range(self.horizon):
+                base.extend(u.trans(k))
+            self._full = (u, base)
+        return self._full
 
     def optimise(self, required: Expr, objective: Expr) -> Optimum | None:
         """``z3.Optimize`` maximising ``objective`` at step K with the ``required`` goals there."""
         sys_ = self.system
         if isinstance(sys_, BlockSystem) and not (sys_.covers(required) and sys_.covers(objective)):
             raise InternalError("the large-block system was derived for other names than this objective reads")
+        unrolling, base = self._whole()
         opt = z3.Optimize()
         if self.timeout_ms is not None:
             opt.set("timeout", self.timeout_ms)
-        opt.add(*self.base)
+        opt.add(*base)
         cond = required
-        opt.add(self.unrolling.prop(cond, self.horizon))
-        value = self.unrolling.prop(objective, self.horizon)
+        opt.add(unrolling.prop(cond, self.horizon))
+        value = unrolling.prop(objective, self.horizon)
         if z3.is_bool(value):
             value = z3.If(value, 1, 0)
         opt.maximize(value)
@@ -124,7 +178,7 @@ class SmtChecker(Checker):
         if result == z3.unsat:
             return None
         model = opt.model()
-        decoded = self.unrolling.decode(model, self.horizon)
+        decoded = unrolling.decode(model, self.horizon)
         if not _replays(self.system, decoded, cond):
             raise InternalError(f"the SMT optimum {decoded.trace} does not replay")
         best = model.eval(value, model_completion=True).as_long()
@@ -134,12 +188,22 @@ class SmtChecker(Checker):
         return Optimum(best, decoded.trace, values)
 
 
-def _replays(system, decoded, goal) -> bool:
-    """The decoded trace replays on the explicit semantics to the decoded last state, which meets ``goal``."""
+def _replays(system, decoded, goal, dropped=()) -> bool:
+    """The decoded trace replays on the explicit semantics to the decoded last state, which meets ``goal``.
+
+    A trace of a slice replays on the whole system to a state that agrees with the decoded one
+    on every variable but the ``dropped`` ones (which the slice never wrote).
+    """
     system = base_system(system)
     result = replay(system, decoded.trace)
-    last = decoded.states[-1]
-    return result.ok and last in result.states and bool(evaluate(goal, system.env, last[1]))
+    loc, values = decoded.states[-1]
+    layout = system.layout
+    skip = {i for n in dropped for i in range(layout[n].offset, layout[n].offset + layout[n].decl.size)}
+    keep = [i for i in range(layout.width) if i not in skip]
+    for s in result.states if result.ok else ():
+        if s[0] == loc and all(s[1][i] == values[i] for i in keep) and evaluate(goal, system.env, s[1]):
+            return True
+    return False
 
 
-__all__ = ["CheckerTimeout", "SmtChecker"]
+__all__ = ["SOLVERS", "CheckerTimeout", "SmtChecker"]

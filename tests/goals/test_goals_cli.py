@@ -43,11 +43,12 @@ def test_report_avoiding_json(capsys):
 
 
 def test_bounded_answer_says_so(capsys):
+    """A horizon counts block steps: surface, satCom, dive and the end are one, so 0 steps do not report."""
     code, out, _ = run(capsys, "goals", REPORT, "--goals", "goalCompleteSurvey", "--process", "auvReportAvoiding",
-                       "--method", "core", "--horizon", "1", "--format", "json")
+                       "--method", "core", "--horizon", "0", "--format", "json")
     data = json.loads(out)
     assert code == 1 and not data["achievable"]
-    assert data["qualifier"] == "within 1 steps" and data["bound_reason"] is None
+    assert data["qualifier"] == "within 0 steps" and data["bound_reason"] is None
 
 
 def test_mission(capsys):
