@@ -30,7 +30,7 @@ from .cores import core_conflict, shrink_core
 from .enumerate import Enumeration, enumerate_all, shrink_minimise
 from .goal import GoalSet
 from .minimise import minimal_conflict
-from .problem import Problem, make_checker, mission_problem, model_problem
+from .problem import Problem, mission_problem, model_problem
 from .select import Selection, select
 from .smt_checker import CheckerTimeout
 
@@ -77,7 +77,7 @@ class Consistency:
 def consistent(model, goals=None, *, engine: str = "explicit", horizon: int | None = None, **kw) -> Consistency:
     """Can one execution reach a state where every goal holds? (``#assert P() reaches g1 && g2 ...``)."""
     problem = problem_of(model, goals, **kw)
-    checker = make_checker(problem, engine, horizon)
+    checker = problem.checker(engine, horizon)
     ok = checker.achievable(problem.goals.names)
     return Consistency(problem.goals.names, ok, checker.last.witness if ok else None, engine, checker.qualifier())
 
@@ -138,11 +138,9 @@ def minimal_conflicts(
     names = problem.goals.names
     checkers: dict[str, Checker] = {}
     if method in ("core", "both"):
-        checkers["core"] = make_checker(problem, "smt", horizon)
+        checkers["core"] = problem.checker("smt", horizon)
     if method in ("minimise", "both"):
-        smt = checkers.get("core")
-        same = engine == "smt" and smt is not None
-        checkers["minimise"] = smt if same else make_checker(problem, engine, horizon)
+        checkers["minimise"] = problem.checker(engine, horizon)
     lead = checkers.get("minimise") or checkers["core"]
     achievable = lead.achievable(names)
     witness = lead.last.witness if achievable else None
@@ -209,7 +207,7 @@ def _cross_check(checkers: dict[str, Checker], conflicts: dict, enumerations: di
 def select_goals(model, goals=None, *, engine: str = "explicit", horizon: int | None = None, **kw) -> Selection:
     """The goals to pursue: the subset maximising Λ subject to the critical goals, and its plan."""
     problem = problem_of(model, goals, **kw)
-    checker = make_checker(problem, engine, horizon)
+    checker = problem.checker(engine, horizon)
     return select(checker, problem.objective, problem.condition)
 
 
@@ -218,7 +216,7 @@ def enumerate_goals(
 ) -> Enumeration:
     """Every minimal conflict and maximal achievable subset (MARCO), shrinking by ``method``."""
     problem = problem_of(model, goals, **kw)
-    checker = make_checker(problem, "smt" if method == "core" else engine, horizon)
+    checker = problem.checker("smt" if method == "core" else engine, horizon)
     return enumerate_all(checker, problem.goals.names, shrink=shrink_core if method == "core" else shrink_minimise)
 
 

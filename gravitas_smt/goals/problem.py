@@ -52,6 +52,18 @@ class Problem:
     name: str = ""
     bound: tuple[int, str] | None = None  # a completeness bound known from the model's structure
     _blocks: list = field(default_factory=list, init=False, repr=False, compare=False)
+    _checkers: dict = field(default_factory=dict, init=False, repr=False, compare=False)
+
+    def checker(self, engine: str = "explicit", horizon: int | None = None) -> Checker:
+        """The oracle of ``engine`` to ``horizon`` (:func:`make_checker`), built once per problem.
+
+        The Goals Manager's calls on one problem (its conflicts, then its selection) share it.
+        """
+        key = (engine, horizon)
+        hit = self._checkers.get(key)
+        if hit is None:
+            hit = self._checkers[key] = make_checker(self, engine, horizon)
+        return hit
 
     def blocks(self) -> System:
         """The system both checkers count steps of (module docstring), derived once."""
