@@ -11,7 +11,11 @@ minimal conflict by each ``--method`` with the checker calls it took, with
 ``--enumerate`` every minimal conflict (MUS), maximal achievable subset (MSS)
 and minimal correction set (MCS), and the goal selection: the subset with the
 largest Λ that keeps the critical goals, and the plan to it. Negative answers
-say whether they are proven or only hold within ``--horizon`` steps.
+say whether they are proven or only hold within ``--horizon`` steps. ``--horizon K``
+counts steps of the model's large-block system on both engines: a step is one task
+execution with the bookkeeping around it (``tau``, ``if``, ``;``, ``Skip``), and a
+GTN takes one more step into its root task, so a plan of ``n`` task executions needs
+``K = n + 1``; the smt horizon the report prints counts the same steps.
 Exit code 0 when the goals are jointly achievable, 1 when they conflict. Under ``--method both``
 the core method runs after ``minimise`` with ``--core-timeout`` seconds (default
 :data:`CORE_TIMEOUT`): past it, it is reported as not decided and ``minimise`` answers.
@@ -55,8 +59,9 @@ def register(sub: argparse._SubParsersAction) -> None:
                    help="the oracle of Algorithm 1 and of goal selection (unsat cores always use smt)")
     p.add_argument("--enumerate", action="store_true", help="list every MUS, MSS and MCS (MARCO)")
     p.add_argument("--horizon", type=int, metavar="K",
-                   help="bound executions to K steps of the model: its events, tau steps included, not task "
-                        "executions (answers say 'within K steps')")
+                   help="bound executions to K steps of the model's large-block system, on both engines: one "
+                        "step per task execution, its tau/if/;/Skip bookkeeping merged in (a GTN: n executions "
+                        "need K = n + 1, one step into the root task); answers say 'within K steps'")
     p.add_argument("--level", type=int, default=2, choices=(1, 2), help="mission abstraction level")
     p.add_argument("--format", default="text", choices=("text", "json"))
     from .csp_cmds import add_allow_import

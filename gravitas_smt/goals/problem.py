@@ -18,9 +18,12 @@ Both count steps of one system, :meth:`Problem.blocks`: the large-block system
 read, where the chains of bookkeeping steps of a GTN's template (``tau``,
 ``if``, ``;``, ``Skip``) are one step with the task execution they lead to. A
 ``horizon`` ``k`` is ``k`` such steps for both checkers, so their bounded
-answers are the same question (the explicit one searches the block system
-then; without a horizon it searches the model itself, the same answers). A
-model explored as process terms has no block system: its steps are its events.
+answers are the same question. Without a horizon the explicit checker searches
+the model itself: the same answers, and its witnesses stop at the first event
+where the goals hold, as ``check``'s do (a block search would be faster, 4,766
+states instead of 29,295 on 6 pipeline segments, but ends every witness with
+its block's bookkeeping). A model explored as process terms has no block
+system: its steps are its events.
 """
 
 from __future__ import annotations

@@ -59,12 +59,13 @@ def step_ranges(system, horizon: int) -> list[Ranges]:
             off = env.layout[d.name].offset
             r[d.name] = [(int(v), int(v)) for v in values[off : off + d.size]]
     chains = [chain(system, i) for i in range(len(system.edges))]
+    tables: dict = {}
     out = [r]
     while len(out) <= horizon:
         cur = out[-1]
         nxt = {n: list(v) for n, v in cur.items()}
         for parts in chains:
-            st = _State(env, {n: list(v) for n, v in cur.items()})
+            st = _State(env, {n: list(v) for n, v in cur.items()}, tables)
             if all(st.guard(e.guard) and st.run(e.update) for e in parts):
                 _join_into(nxt, st.vals)
         if nxt == cur:  # a fixpoint: every later step has the same ranges
@@ -91,14 +92,16 @@ _FLIP = {Op.LT: Op.GT, Op.LE: Op.GE, Op.GT: Op.LT, Op.GE: Op.LE, Op.EQ: Op.EQ}
 class _State:
     """One abstract state while an edge runs: the ranges, the locals, and the ``x >= e`` facts."""
 
-    def __init__(self, env: Env, vals: Ranges) -> None:
+    def __init__(self, env: Env, vals: Ranges, tables: dict | None = None) -> None:
         self.env = env
         self.vals = vals
+        #: constant table name -> its shape and flat values (shared by the states of one analysis)
+        self.tables = {} if tables is None else tables
         self.local: dict[str, Interval | None] = {}
         self.facts: dict[tuple[str, int], set[Expr]] = {}
 
     def copy(self) -> _State:
-        s = _State(self.env, {n: list(v) for n, v in self.vals.items()})
+        s = _State(self.env, {n: list(v) for n, v in self.vals.items()}, self.tables)
         s.local = dict(self.local)
         s.facts = {c: set(es) for c, es in self.facts.items()}
         return s
@@ -180,7 +183,7 @@ class _State:
         if name in env.layout:
             shape = env.layout[name].decl.shape
         else:
-            shape, table = _table_shape(env.consts.get(name))
+            shape, table = self.table(name)
             if shape is None:
                 return None
         if len(idx) != len(shape):
@@ -201,6 +204,13 @@ class _State:
                 flat = flat * n + p
             offs.append(flat)
         return name, offs, table
+
+    def table(self, name: str) -> tuple[tuple[int, ...] | None, tuple | None]:
+        """The shape and flat values of the constant table ``name`` (``(None, None)``: not one)."""
+        hit = self.tables.get(name)
+        if hit is None:
+            hit = self.tables[name] = _table_shape(self.env.consts.get(name))
+        return hit
 
     # ------------------------------------------------------------ guards
     def guard(self, g: Expr, facts: bool = True) -> bool:
@@ -398,10 +408,12 @@ def _table_shape(v) -> tuple[tuple[int, ...] | None, tuple | None]:
     return tuple(shape), tuple(flat)
 
 
-def bounds(unrolling, ranges: list[Ranges]) -> list | None:
-    """``lo <= v@k <= hi`` for every written integer element of ``unrolling`` at every step; None if one is unknown."""
+def bounds(unrolling, ranges: list[Ranges]) -> tuple[list, int] | None:
+    """``lo <= v@k <= hi`` for every written integer element of ``unrolling`` at every step, and the
+    widest range's number of values; None when one is unknown."""
     layout = unrolling.layout
     out = []
+    widest = 1
     for name in unrolling.written:
         d = layout[name].decl
         if d.is_bool:
@@ -412,7 +424,8 @@ def bounds(unrolling, ranges: list[Ranges]) -> list | None:
                     return None
                 t = unrolling.var(name, k, i)
                 out += [t >= v[0], t <= v[1]]
-    return out
+                widest = max(widest, v[1] - v[0] + 1)
+    return out, widest
 
 
 __all__ = ["Ranges", "bounds", "step_ranges"]

@@ -38,7 +38,7 @@ from ..lang.ast import Assign, Binary, Block, Cond, Const, Expr, If, Index, Loca
 from ..lang.subst import names, statements, target_name
 from ..ts.blocks import BlockSystem, base_system
 from ..ts.system import TransitionSystem
-from .ranges import _State, _table_shape
+from .ranges import _State
 
 
 def slice_system(system, conditions: Iterable[Expr]):
@@ -140,7 +140,7 @@ class _Safe:
                 return False
             env = self.state.env
             n = e.name  # type: ignore[attr-defined]
-            shape = env.layout[n].decl.shape if n in env.layout else _table_shape(env.consts.get(n))[0]
+            shape = env.layout[n].decl.shape if n in env.layout else self.state.table(n)[0]
             if not shape or len(shape) != len(idx):
                 return False
             for i, size in zip(reversed(idx), shape, strict=True):

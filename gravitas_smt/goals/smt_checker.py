@@ -26,9 +26,10 @@ system for the goals (:mod:`.slicing`: Λ, and whatever else no guard, index or
 goal needs, dropped, steps unchanged); :meth:`SmtChecker.optimise`, which reads
 the objective, runs on the whole system. And with ``solver="fd"`` (the
 default), where :mod:`.ranges` bounds every integer of the unrolling at every
-step, the solver is Z3's finite-domain one (bit-blasting to SAT; assumptions
-and unsat cores as in the arithmetic one) with those bounds added, invariants
-of every run; otherwise, or when it gives up, Z3's default solver.
+step, each to at most :data:`FD_MAX_VALUES` values, the solver is Z3's
+finite-domain one (bit-blasting to SAT; assumptions and unsat cores as in the
+arithmetic one) with those bounds added, invariants of every run; otherwise,
+or when it gives up, Z3's default solver.
 """
 
 from __future__ import annotations
@@ -50,8 +51,12 @@ from .goal import GoalSet
 from .ranges import bounds, step_ranges
 from .slicing import slice_system
 
-#: ``fd``: Z3's finite-domain solver where every integer is bounded (else ``lia``); ``lia``: Z3's default solver
+#: ``fd``: Z3's finite-domain solver where every integer is bounded narrowly enough (else ``lia``);
+#: ``lia``: Z3's default solver
 SOLVERS = ("fd", "lia")
+#: the finite-domain solver only where no integer of the unrolling ranges over more values than this: its
+#: bit-blasted arithmetic grows with the width (survey missions, energy 0..60000: 2-3x slower than lia)
+FD_MAX_VALUES = 1 << 12
 
 
 class CheckerTimeout(SolverError):
@@ -99,11 +104,17 @@ class SmtChecker(Checker):
             self.literal[g.name] = lit
             self.implications.append(z3.Implies(lit, self.unrolling.prop(g.condition, horizon)))
         self._by_literal = {str(lit): name for name, lit in self.literal.items()}
-        self.finite = bounds(self.unrolling, step_ranges(self.sliced, horizon)) if solver == "fd" else None
         #: which Z3 solver answers the queries, and why
-        self.solver_note = "finite domain (sat)" if self.finite is not None else "lia"
-        if solver == "fd" and self.finite is None:
-            self.solver_note = "lia (an integer of the unrolling has no bound)"
+        self.solver_note = "lia"
+        self.finite = None
+        if solver == "fd":
+            found = bounds(self.unrolling, step_ranges(self.sliced, horizon))
+            if found is None:
+                self.solver_note = "lia (an integer of the unrolling has no bound)"
+            elif found[1] > FD_MAX_VALUES:
+                self.solver_note = f"lia (an integer ranges over {found[1]} values)"
+            else:
+                self.finite, self.solver_note = found[0], "finite domain (sat)"
         self.solver = self._new_solver()
         self.last_core: frozenset[str] | None = None
         #: a ``time.monotonic()`` instant after which a query raises :class:`CheckerTimeout` (None: no limit)
@@ -206,4 +217,4 @@ def _replays(system, decoded, goal, dropped=()) -> bool:
     return False
 
 
-__all__ = ["SOLVERS", "CheckerTimeout", "SmtChecker"]
+__all__ = ["FD_MAX_VALUES", "SOLVERS", "CheckerTimeout", "SmtChecker"]
