@@ -33,7 +33,8 @@ from pathlib import Path
 from ..errors import InputFileError, OptionError
 
 #: the core method's default time under ``--method both``: its unsat answers are bounded model checking
-#: proofs that took 70 s on 6 pipeline segments where minimise answered in 2 s (issue 12, item 5)
+#: proofs, which took 70 s on 6 pipeline segments where minimise answered in 2 s (issue 12, item 5; about
+#: 2 s since the goals' slice and the finite-domain solver, docs/decisions/2026-12-17-goals-horizon-core.md)
 CORE_TIMEOUT = 10.0
 
 
