@@ -4,7 +4,10 @@ The Python API is :mod:`.manager` (``consistent``, ``minimal_conflicts``,
 ``select_goals``, ``enumerate_goals``); the algorithms take any
 :class:`~.checker.Checker` as a black box: :mod:`.minimise` (the paper's
 Algorithm 1), :mod:`.cores` (Z3 unsat cores), :mod:`.enumerate` (MARCO),
-:mod:`.select` (max Λ subject to the critical goals).
+:mod:`.select` (max Λ subject to the critical goals). The oracles are
+:mod:`.explicit_checker` and :mod:`.smt_checker`; the latter asks Z3 on the
+goals' slice of the system (:mod:`.slicing`) with per-step value ranges
+(:mod:`.ranges`) that let Z3's finite-domain solver take the unrolling.
 """
 
 from .goal import Goal, GoalSet
