@@ -111,7 +111,8 @@ class _State:
         """A sound interval of ``e``'s values (None: unknown); comparisons and logic are ``(0, 1)``."""
         t = type(e)
         if t is Const:
-            return (int(e.value), int(e.value))  # type: ignore[attr-defined]
+            v = e.value  # type: ignore[attr-defined]
+            return (int(v), int(v)) if isinstance(v, int) else None
         if t is Name:
             return self._name(e.name)  # type: ignore[attr-defined]
         if t is Index:
@@ -120,7 +121,7 @@ class _State:
                 return None
             name, offs, table = cells
             if table is not None:
-                vs = [(int(table[o]), int(table[o])) for o in offs]
+                vs = [(int(table[o]), int(table[o])) if isinstance(table[o], int) else None for o in offs]
             elif name in self.vals:
                 vs = [self.vals[name][o] for o in offs]
             else:  # a bool array
@@ -160,8 +161,9 @@ class _State:
             if d.is_bool:
                 return (0, 1)
             return self.vals[n][0] if not d.shape else None
-        if n in env.bound:
-            return (int(env.bound[n]), int(env.bound[n]))
+        b = env.bound.get(n)
+        if isinstance(b, int):
+            return (int(b), int(b))
         c = env.consts.get(n)
         return (int(c), int(c)) if isinstance(c, int | bool) else None
 
