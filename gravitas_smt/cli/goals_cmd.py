@@ -158,16 +158,17 @@ def _rewards(args: argparse.Namespace) -> dict[str, int]:
 
 def run_goals(args: argparse.Namespace) -> int:
     from ..goals.manager import minimal_conflicts, select_goals
+    from .limits import seconds
     from .progress import Progress, wanted
 
     method = args.method or "both"
-    if args.core_timeout is not None and not args.core_timeout > 0:
-        raise OptionError(f"--core-timeout must be a positive number of seconds, got {args.core_timeout}")
-    if args.core_timeout is not None and method == "minimise":
+    given = args.core_timeout is not None
+    core_limit = seconds("--core-timeout", args.core_timeout)  # inf: no limit
+    if given and method == "minimise":
         raise OptionError("--core-timeout bounds the core method: use it with --method core or both")
     problem, gtn = _problem(args)
     method = args.method or ("minimise" if problem.resource is not None else "both")
-    core_timeout = args.core_timeout if args.core_timeout is not None or method != "both" else CORE_TIMEOUT
+    core_timeout = core_limit if given or method != "both" else CORE_TIMEOUT
     with Progress("gravitas goals", wanted(args)) as bar:
         bar.set(f"minimal conflicts ({method})")
         report = minimal_conflicts(

@@ -194,24 +194,30 @@ PIPE6_GOALS = "inspected[1] == 1,inspected[2] == 1,inspected[5] == 1,inspected[6
 
 def test_method_both_answers_where_minimise_does(capsys):
     """Issue 12 item 5: the default --method both answers within seconds of minimise; the core method's
-    Z3 queries (here ~70 s of unsat BMC proofs) get --core-timeout and are reported as not decided."""
+    Z3 queries get --core-timeout and are reported as not decided (0.1 s: the core queries take ~2 s
+    here since the goals' slice and finite-domain solver, ~70 s before)."""
     import time
 
     t = time.monotonic()
-    code, out, _ = run(capsys, "goals", PIPE6, "--goals", PIPE6_GOALS, "--core-timeout", "2", "--format", "json")
+    code, out, _ = run(capsys, "goals", PIPE6, "--goals", PIPE6_GOALS, "--core-timeout", "0.1", "--format", "json")
     assert time.monotonic() - t < 40
     d = json.loads(out)
     assert code == 1 and d["conflicts"]["minimise"] == ["inspected[6] == 1"]
-    assert "core" not in d["conflicts"] and "not decided within 2" in d["undecided"]["core"]
+    assert "core" not in d["conflicts"] and "not decided within 0.1" in d["undecided"]["core"]
     assert d["selection"]["status"] == "optimal" and d["selection"]["lambda"] == 280
-    code, out, _ = run(capsys, "goals", PIPE6, "--goals", PIPE6_GOALS, "--core-timeout", "2")
-    assert "minimal conflict (core, smt): not decided within 2" in out
+    code, out, _ = run(capsys, "goals", PIPE6, "--goals", PIPE6_GOALS, "--core-timeout", "0.1")
+    assert "minimal conflict (core, smt): not decided within 0.1" in out
     assert "minimal conflict (minimise, explicit): {inspected[6] == 1}" in out
 
 
 def test_core_timeout_is_checked(capsys):
     code, _, err = run(capsys, "goals", REPORT, "--goals", "goalCompleteSurvey", "--core-timeout", "0")
     assert code == 2 and "--core-timeout" in err
+    for bad in ("nan", "-1"):
+        code, _, err = run(capsys, "goals", REPORT, "--goals", "goalCompleteSurvey", "--core-timeout", bad)
+        assert code == 2 and "--core-timeout" in err and "Traceback" not in err
+    code, out, _ = run(capsys, "goals", REPORT, "--goals", "goalCompleteSurvey", "--core-timeout", "inf")
+    assert code in (0, 1) and "minimal conflict (core" in out  # inf: no limit (it was an OverflowError)
     code, _, err = run(capsys, "goals", REPORT, "--goals", "goalCompleteSurvey", "--method", "minimise",
                        "--core-timeout", "3")
     assert code == 2 and "--core-timeout" in err
