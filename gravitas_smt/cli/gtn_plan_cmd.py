@@ -10,6 +10,7 @@ from __future__ import annotations
 import argparse
 
 from ..errors import OptionError
+from .limits import seconds
 
 
 def cmd_plan_gtn(args: argparse.Namespace) -> int:
@@ -25,8 +26,7 @@ def cmd_plan_gtn(args: argparse.Namespace) -> int:
         raise OptionError(f"{args.problem}: a second file is for PDDL (DOMAIN.pddl PROBLEM.pddl), not for a GTN")
     if args.branch_and_bound is not None:
         raise OptionError("--branch-and-bound is an option for survey missions and CSP# models, not for a GTN")
-    if args.timeout is not None and not args.timeout > 0:  # NaN too: every comparison with it is false
-        raise OptionError(f"--timeout must be a positive number of seconds, got {args.timeout}")
+    timeout = seconds("--timeout", args.timeout)  # inf: no limit; nan, 0, negative: exit 2
     if args.engine not in GTN_ENGINES:
         raise OptionError(f"unknown engine {args.engine!r} for a GTN; choose one of {', '.join(GTN_ENGINES)}")
     options = {}
@@ -45,7 +45,7 @@ def cmd_plan_gtn(args: argparse.Namespace) -> int:
         only_with(args, "smt", "--no-certificate is an option of the smt engine")
         options["certificate"] = False
     gtn = load_gtn(args.mission)
-    result = plan_gtn(gtn, engine=args.engine, timeout=args.timeout, **options)
+    result = plan_gtn(gtn, engine=args.engine, timeout=timeout, **options)
     return emit_report(args, result, lambda: format_gtn_result(gtn, result))
 
 
