@@ -5,6 +5,9 @@ internal distances and exit corners, and every move costs ``consumed(d)``
 energy and ``floor(r_energy * consumed(d) ** e_energy)`` of the currency.
 The clearance tests of this project's extensions (obstacles, hostiles) are
 exact: squared distances in integers or fractions, never rounded floats.
+:func:`check_costs` (run on every mission built, at load time) refuses a
+mission whose plans' Λ could pass 2^53 (:data:`MAX_LAMBDA`): the engines'
+float64/int64 tables hold no more exactly, and past it they disagreed.
 
 >>> dist((0, 0), (3, 4))
 5
@@ -147,6 +150,68 @@ def cost(mission: Mission, consumed_energy: int) -> int:
     except (OverflowError, ValueError) as exc:
         raise MissionError(mission.source or "<mission>", "e_energy",
                            f"the currency cost of {consumed_energy} overflows: {exc}") from None
+
+
+#: the largest |Λ| a plan may reach, its currency costs included: the engines' numpy tables and bounds (float64,
+#: the LP) hold integers exactly up to 2^53 (int64 and Z3 further), so past it they and the exact Python
+#: integers of the explicit engine disagree (the first audit's e_energy 50: infeasible against optimal)
+MAX_LAMBDA = 2**53
+
+
+def _hull(points: list[Point]) -> list[Point]:
+    """The convex hull's vertices (Andrew's monotone chain, exact integer cross products)."""
+    pts = sorted(set(points))
+    if len(pts) <= 2:
+        return pts
+
+    def half(seq):
+        out: list[Point] = []
+        for p in seq:
+            while len(out) >= 2 and ((out[-1][0] - out[-2][0]) * (p[1] - out[-2][1])
+                                     - (out[-1][1] - out[-2][1]) * (p[0] - out[-2][0])) <= 0:
+                out.pop()
+            out.append(p)
+        return out[:-1]
+
+    return half(pts) + half(reversed(pts))
+
+
+def longest_move(mission: Mission) -> int:
+    """The longest move of the mission at either level: a transit between two of start, final and the areas'
+    corners (the longest segment between points of a set joins two vertices of its hull, and Level 1's centres
+    lie inside it), or a survey in either orientation (Level 1 takes the smaller one)."""
+    pts = [mission.start, mission.final] + [c for a in mission.areas for c in corners(a)]
+    hull = _hull(pts)
+    transit = max(dist(p, q) for i, p in enumerate(hull) for q in hull[i:])
+    survey = max(internal_distance(a, o, mission.lane_spacing) for a in mission.areas for o in (EW, NS))
+    return max(transit, survey)
+
+
+def lambda_span(mission: Mission) -> tuple[int, int, int]:
+    """``(span, top, energy)``: a bound on any plan's |Λ| (every reward, and at most one survey and one transit
+    per area, the final transit and the report's, each costing at most the longest move's ``top``: the cost
+    grows with the move's energy), the longest move's cost and its energy."""
+    c = consumed(mission, longest_move(mission))
+    top = abs(cost(mission, c))
+    rewards = sum(abs(a.reward) for a in mission.areas) + abs(mission.reward_rendezvous)
+    return rewards + (2 * len(mission.areas) + 3) * top, top, c
+
+
+def check_costs(mission: Mission) -> None:
+    """Refuse (``MissionError``, at load time: every engine and command alike) a mission whose plans' Λ could
+    pass :data:`MAX_LAMBDA`, naming ``e_energy``/``r_energy`` when the currency costs are what pass it."""
+    span, top, c = lambda_span(mission)
+    if span <= MAX_LAMBDA:
+        return
+    src, n = mission.source or "<mission>", len(mission.areas)
+    if (2 * n + 3) * top < span / 2:
+        raise MissionError(src, "areas", f"a plan's lambda could reach {span:.3g} (the rewards of {n} areas), past "
+                           "the 2^53 the planners hold exactly")
+    field = "e_energy" if mission.e_energy != 1 else "r_energy"
+    raise MissionError(src, field, f"with r_energy {mission.r_energy:g} and e_energy {mission.e_energy:g} the "
+                       f"longest move (energy {c}) costs floor({mission.r_energy:g} * {c} ** {mission.e_energy:g})"
+                       f" = {top:.3g} of the currency, so a plan's lambda could reach {span:.3g}, past the 2^53 "
+                       f"(about 9.0e15) the planners hold exactly: lower {field}")
 
 
 # ---------------------------------------------------------------- clearance (extensions)

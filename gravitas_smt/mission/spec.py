@@ -399,3 +399,6 @@ def _check_mission(m: Mission) -> None:
         raise MissionError(src, "lane_spacing", "must be >= 1")
     if m.e_energy < 0:
         raise MissionError(src, "e_energy", "must be >= 0")
+    from .geometry import check_costs  # geometry imports this module
+
+    check_costs(m)  # the currency costs the engines hold exactly

@@ -2,12 +2,17 @@
 
 from __future__ import annotations
 
-import pytest
+import json
 
+import pytest
+from conftest import EXAMPLES
+
+from gravitas_smt.cli import main
 from gravitas_smt.errors import MissionError
 from gravitas_smt.mission import geometry as g
-from gravitas_smt.mission.spec import Area, Mission
+from gravitas_smt.mission.spec import Area, Mission, mission_from_dict
 from gravitas_smt.mission.tables import FINAL, START, mission_tables
+from gravitas_smt.planning import plan
 
 A = Area("A", (100, 200), 90, 61, 0)  # EW: ceil(61/30)+1 = 4 lanes; NS: ceil(90/30)+1 = 4 lanes
 B = Area("B", (0, 0), 100, 60, 0)  # EW: ceil(60/30)+1 = 3 lanes; NS: ceil(100/30)+1 = 5 lanes
@@ -124,3 +129,60 @@ def test_clearance_and_hostile_tests_are_exact():
     assert g.area_clear(B, ((103, 64),), 5) and not g.area_clear(B, ((103, 64),), 6)
     assert not g.area_clear(B, ((50, 30),), 1)  # inside
     assert g.hostile_near((0, 0), ((3, 0),), 3) and not g.hostile_near((0, 0), ((3, 1),), 3)
+
+
+# ---- the currency costs the engines hold exactly (second user audit, docs/decisions/2026-12-17-user-audit-2.md)
+
+TINY = EXAMPLES / "missions" / "tiny.json"  # one area: longest move 330 (its survey), 1 area + rendezvous
+
+
+def _tiny(**changes) -> dict:
+    data = json.loads(TINY.read_text())
+    data.update(changes)
+    return data
+
+
+def test_longest_move_is_the_hull_diameter_or_a_survey():
+    m = mission_from_dict(_tiny())
+    pts = [m.start, m.final, *g.corners(m.areas[0])]
+    assert g.longest_move(m) == max(max(g.dist(p, q) for p in pts for q in pts),
+                                    max(g.internal_distance(m.areas[0], o, 30) for o in (g.EW, g.NS))) == 330
+    far = Mission((0, 0), (5, 5), 10, (Area("A", (1, 1), 2, 2, 0), Area("B", (900, -40), 3, 3, 0)))
+    assert g.longest_move(far) == g.dist((0, 0), (903, -40))  # a corner of B, not a survey
+
+
+@pytest.mark.parametrize("engine", ["labels", "smt", "explicit", "maxsat", "heuristic"])
+def test_the_audit_exponent_is_refused_at_load_by_every_engine(capsys, tmp_path, engine):
+    # e_energy 50: a move costs ~1e125; labels/smt said infeasible, explicit/maxsat optimal at -7.2e123
+    f = tmp_path / "m11.json"
+    f.write_text(json.dumps(_tiny(e_energy=50)))
+    code = main(["plan", str(f), "--level", "1", "--engine", engine])
+    out, err = capsys.readouterr()
+    assert code == 2 and out == "" and "Traceback" not in err
+    assert "field 'e_energy'" in err and "e_energy 50" in err and "2^53" in err
+
+
+def test_the_bound_is_a_plans_lambda_within_2_to_53():
+    # 5 cost terms (1 area: survey, 2 transits, final, report) of 1.3 * 330^6 and 1000 of rewards: just under
+    under = mission_from_dict(_tiny(e_energy=6, r_energy=1.3))
+    assert g.lambda_span(under)[0] == 1000 + 5 * g.cost(under, 330) <= g.MAX_LAMBDA
+    with pytest.raises(MissionError, match=r"field 'e_energy'.*1\.5 \* 330 \*\* 6"):
+        mission_from_dict(_tiny(e_energy=6, r_energy=1.5))
+    with pytest.raises(MissionError, match="field 'r_energy'"):  # e_energy 1: the factor is what passes it
+        mission_from_dict(_tiny(r_energy=10**12, energy_per_meter=10**6))
+    with pytest.raises(MissionError, match="field 'r_energy'"):  # Python-built missions alike
+        Mission((0, 0), (10**12, 10**12), 10, (A,), r_energy=5000.0)
+
+
+@pytest.mark.parametrize("changes", [dict(e_energy=6, r_energy=1.3), dict(e_energy=4.2, r_energy=0.3,
+                                     areas=[{"name": "A", "origin": [100, 100], "width": 90, "height": 60,
+                                             "reward": 10**12}])])
+@pytest.mark.parametrize("level", [1, 2])
+def test_a_mission_just_under_the_bound_plans_identically_on_every_engine(changes, level):
+    m = mission_from_dict(_tiny(**changes))
+    results = {e: plan(m, level, engine=e) for e in ("labels", "smt", "explicit", "maxsat")}
+    assert {r.status.value for r in results.values()} == {"optimal"}
+    assert len({r.lambda_ for r in results.values()}) == 1
+    assert len({tuple(map(str, r.plan)) for r in results.values()}) == 1
+    lam = results["explicit"].lambda_
+    assert abs(lam) > 10**11  # the size of the file's largest numbers (case 1: -9.5e14), still exact
