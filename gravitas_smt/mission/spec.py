@@ -327,12 +327,15 @@ class FieldReader:
                 raise self.fail(field, "required field is missing")
             return default
         v = obj[key]
-        ok = isinstance(v, list) and len(v) == 2 and all(
-            isinstance(c, int | float) and not isinstance(c, bool) and abs(c) <= MAX_MAGNITUDE
-            for c in v
-        )
-        if not ok:
-            raise self.fail(field, f"expected a pair of numbers [x, y], got {_kind(v)}")
+        if not isinstance(v, list) or len(v) != 2:
+            got = f"a list of {len(v)}" if isinstance(v, list) else _kind(v)
+            raise self.fail(field, f"expected a pair of numbers [x, y], got {got}")
+        for c in v:
+            if isinstance(c, bool) or not isinstance(c, int | float):
+                raise self.fail(field, f"coordinates must be numbers, got {_kind(c)}")
+            if isinstance(c, float) and not math.isfinite(c):
+                raise self.fail(field, f"must be finite, got {c}")
+            self.small(c, field)
         return (float(v[0]), float(v[1]))
 
     def name(self, obj: Mapping, where: str) -> str:

@@ -129,3 +129,27 @@ def test_bundled_missions_load():
     ll, ur, lr = cs.areas
     assert ll.origin[0] < lr.origin[0] and ll.origin[1] < ur.origin[1] and lr.origin[1] < ur.origin[1]
     assert cs.start[1] == cs.final[1] == 0
+
+
+# ---- FieldReader.pair (second user audit, docs/decisions/2026-12-17-user-audit-2.md)
+
+
+def test_a_real_pair_names_what_is_wrong_with_it():
+    from gravitas_smt.mission.spec import FieldReader
+    from gravitas_smt.sim.world import world_from_dict
+
+    r = FieldReader("w.json")
+    assert r.pair({"p": [1, 2.5]}, "p", "o") == (1.0, 2.5)
+    for value, problem in (([1, 2e12], "must be at most 10^12 in absolute value, got 2e+12"),
+                           ([-10**13, 0], "must be at most 10^12 in absolute value, got -1e+13"),
+                           ([1, 2, 3], "expected a pair of numbers [x, y], got a list of 3"),
+                           ("ab", "expected a pair of numbers [x, y], got a string"),
+                           ([1, "2"], "coordinates must be numbers, got a string"),
+                           ([True, 2], "coordinates must be numbers, got a boolean")):
+        with pytest.raises(MissionError) as exc:
+            r.pair({"p": value}, "p", "o")
+        assert exc.value.field == "o.p" and exc.value.problem == problem
+    world = json.loads((EXAMPLES / "worlds" / "tiny.json").read_text())
+    world["objects"][0]["position"] = [140, 1e13]
+    with pytest.raises(MissionError, match=r"field 'objects\[0\].position': must be at most 10\^12"):
+        world_from_dict(world, "w.json")
