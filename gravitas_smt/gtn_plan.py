@@ -117,14 +117,38 @@ class GtnReplay:
     reason: str | None = None
 
 
+def _fire(steps, task, v, tasks: tuple[str, ...], k: int):
+    """``steps.fire(task, v)`` as the ``k``-th task of ``tasks``: a fault carries the tasks before it, a prefix
+    built only then (building it for every step made a replay quadratic in the plan's length)."""
+    try:
+        return steps.fire(task, v)
+    except ModelError as exc:
+        raise type(exc)(exc.message, exc.span, (*tasks[:k], *exc.trace)) from None
+
+
+#: the last replays (gtn, tasks, answer): an engine's plan is replayed by the engine and again by
+#: :func:`plan_gtn`; the same frozen GTN and the same tasks give the same answer, so the second is a lookup
+_REPLAYED: list[tuple[GTN, tuple[str, ...], GtnReplay]] = []
+
+
 def replay_gtn(gtn: GTN, tasks: tuple[str, ...]) -> GtnReplay:
     """Replay ``tasks`` on the GTN semantics and on its transition system; both must agree.
 
     The GTN semantics fires each task's (lowered) guard and effect in turn; the transition
     system of the CSP# model follows the tasks' events with tau steps in between, which
     checks that the sequence is an attempt of the root (the hierarchy). ``ok`` only when both
-    replay, the final values agree and satisfy the goal.
+    replay, the final values agree and satisfy the goal. Linear in the plan's length.
     """
+    tasks = tuple(tasks)
+    for g_, t_, r_ in _REPLAYED:
+        if g_ is gtn and t_ == tasks:
+            return replace(r_, resources=dict(r_.resources))
+    out = _replay_gtn(gtn, tasks)
+    _REPLAYED[:] = [*_REPLAYED[-1:], (gtn, tasks, out)]
+    return replace(out, resources=dict(out.resources))
+
+
+def _replay_gtn(gtn: GTN, tasks: tuple[str, ...]) -> GtnReplay:
     from .gtn.pipeline import gtn_model_and_names, gtn_system
     from .gtn.semantics import _Steps, resolve
     from .ts.replay import replay
@@ -135,7 +159,7 @@ def replay_gtn(gtn: GTN, tasks: tuple[str, ...]) -> GtnReplay:
     for k, name in enumerate(tasks):
         if name not in g.tasks:
             return GtnReplay(False, failed_at=k, reason=f"no task named {name!r}")
-        w = steps.fire(g.tasks[name], v, tuple(tasks[:k]))
+        w = _fire(steps, g.tasks[name], v, tasks, k)
         if w is None:
             return GtnReplay(False, failed_at=k, reason=f"the guard of {name} is false")
         v = w
@@ -301,7 +325,7 @@ def _trimmed(gtn: GTN, tasks: tuple[str, ...], value: int) -> tuple[str, ...]:
     ends = []  # per prefix length: the goal holds with Λ value
     ends.append(steps.holds(g.goal, v) and int(steps.value(g.objective, v)) == value)
     for k, name in enumerate(tasks):
-        w = steps.fire(g.tasks[name], v, tuple(tasks[:k])) if name in g.tasks else None
+        w = _fire(steps, g.tasks[name], v, tasks, k) if name in g.tasks else None
         if w is None:
             return tasks
         v = w
