@@ -140,6 +140,10 @@ def read_source(path: Path) -> str:
         data = path.read_bytes()
     except OSError as exc:
         raise InputFileError(path, f"cannot read: {exc.strerror or exc}") from None
+    if data.startswith((b"\xff\xfe", b"\xfe\xff")) or b"\x00" in data[:4096]:
+        # UTF-16 (or UTF-32), as Windows editors save it: every other byte is NUL, no UTF-8 text has one
+        what = "UTF-16 text" if data[:2] in (b"\xff\xfe", b"\xfe\xff") else "NUL bytes (UTF-16 text or a binary file)"
+        raise InputFileError(path, f"not UTF-8: it holds {what}; save it as UTF-8")
     return data.decode(
         "utf-8-sig" if data.startswith(b"\xef\xbb\xbf") else "utf-8", errors="replace"
     )
@@ -206,7 +210,9 @@ class Resolver:
     def include(self, inc: RawInclude, base_dir: Path | None) -> None:
         p = include_path(inc.path, base_dir)
         if p is None:
-            raise self.fail(f"included file not found: {inc.path}", inc.span)
+            folder = any(_is_dir(c) for c in _include_candidates(inc.path, base_dir))
+            what = "included path is a folder, not a file" if folder else "included file not found"
+            raise self.fail(f"{what}: {inc.path}", inc.span)
         real = p.resolve()
         if real in self.stack:  # a file that includes itself, directly or through others
             chain = [*self.stack[self.stack.index(real) :], real]
@@ -590,19 +596,30 @@ def include_path(written: str, base_dir: Path | None) -> Path | None:
     (``C:\\Users\\me\\m.csp``) that does not exist here is looked up by its
     file name in the including file's folder, where a copied project keeps it.
     """
-    base = base_dir or Path.cwd()
-    win = PureWindowsPath(written)
-    p = Path(written.replace("\\", "/"))
-    candidates = [p if p.is_absolute() else base / p]
-    if win.drive or win.is_absolute():
-        candidates.append(base / win.name)
-    for c in candidates:
+    for c in _include_candidates(written, base_dir):
         try:
             if c.is_file():
                 return c
         except OSError:  # e.g. a name longer than the file system allows: no such file
             continue
     return None
+
+
+def _include_candidates(written: str, base_dir: Path | None) -> list[Path]:
+    base = base_dir or Path.cwd()
+    win = PureWindowsPath(written)
+    p = Path(written.replace("\\", "/"))
+    candidates = [p if p.is_absolute() else base / p]
+    if win.drive or win.is_absolute():
+        candidates.append(base / win.name)
+    return candidates
+
+
+def _is_dir(p: Path) -> bool:
+    try:
+        return p.is_dir()
+    except OSError:
+        return False
 
 
 _IMPORT = re.compile(r'^\s*#\s*import\s+"([^"]+)"', re.M)
