@@ -95,7 +95,7 @@ def statistics_of(summaries: list[dict[str, Any]]) -> dict[str, Any]:
 
 def text_report(report: dict[str, Any]) -> str:
     st = report["statistics"]
-    ps = st["planner_seconds"]
+    ps, lam, em = st["planner_seconds"], st["lambda"], st["energy_margin"]
 
     def f(x: float | None, spec: str = ".3f") -> str:
         return "–" if x is None else format(x, spec)
@@ -104,10 +104,10 @@ def text_report(report: dict[str, Any]) -> str:
         f"campaign of {st['runs']} runs of {report['world']} (seeds {report['seed']}..{report['seed'] + st['runs'] - 1}, "
         f"engine {report['engine']})",
         f"  rendezvous rate   {f(st['rendezvous_rate'], '.1%')}",
-        f"  Λ achieved        mean {f(st['lambda']['mean'], '.0f')}, median {f(st['lambda']['median'], '.0f')}, "
-        f"min {st['lambda']['min']}, max {st['lambda']['max']}",
+        f"  Λ achieved        mean {f(lam['mean'], '.1f')}, median {f(lam['median'], '.1f')}, "
+        f"min {f(lam['min'], 'g')}, max {f(lam['max'], 'g')}",  # integers; a mean or median may end in .5
         f"  areas surveyed    {', '.join(f'{k}: {v} runs' for k, v in st['areas_surveyed'].items())}",
-        f"  energy margin     mean {f(st['energy_margin']['mean'], '.0f')}, min {st['energy_margin']['min']}",
+        f"  energy margin     mean {f(em['mean'], '.1f')}, min {f(em['min'], '.1f')}",  # simulated: reals
         f"  re-plans          mean {f(st['replans']['mean'], '.2f')}, max {st['replans']['max']}",
         f"  planner seconds   p50 {f(ps['p50'])}, p90 {f(ps['p90'])}, p99 {f(ps['p99'])}, max {f(ps['max'])}",
     ])

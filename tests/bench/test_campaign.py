@@ -82,3 +82,18 @@ def test_cli_campaign_requires_its_output_folder(capsys, tmp_path, monkeypatch):
     assert main(["campaign", TINY, "--runs", "1", "--scheduler", "serial", "--quiet"]) == 2
     assert "--out" in capsys.readouterr().err
     assert list(tmp_path.iterdir()) == []
+
+
+def test_text_report_rounds_each_line_alike():
+    # the second user audit: "energy margin mean 1391, min 1391.005"
+    from gravitas_smt.bench.campaign import text_report
+
+    runs = [{"rendezvous": True, "lambda_achieved": 7, "areas_surveyed": ["A"], "energy_left": 1391.005,
+             "replans": [], "planner_seconds": [0.1]},
+            {"rendezvous": True, "lambda_achieved": 8, "areas_surveyed": ["A"], "energy_left": 1391.25,
+             "replans": [{}], "planner_seconds": [0.2]}]
+    text = text_report({"world": "w.json", "seed": 1, "engine": "smt", "statistics": statistics_of(runs)})
+    assert "energy margin     mean 1391.1, min 1391.0" in text
+    assert "Λ achieved        mean 7.5, median 7.5, min 7, max 8" in text
+    empty = text_report({"world": "w.json", "seed": 1, "engine": "smt", "statistics": statistics_of([])})
+    assert "energy margin     mean –, min –" in empty and "min –, max –" in empty
