@@ -94,10 +94,12 @@ def _emit(text: str, out: str | None) -> None:
 
 
 def cmd_generate(args: argparse.Namespace) -> int:
+    from ..errors import OptionRangeError
     from ..mission import generate_mission
+    from ..mission.generate import MAX_AREAS
 
-    if args.areas < 1:
-        raise OptionError("--areas must be at least 1")
+    if not 1 <= args.areas <= MAX_AREAS:  # what the engines plan (mission.generate's docstring)
+        raise OptionRangeError("--areas", args.areas, f"between 1 and {MAX_AREAS}")
     if not args.energy_fraction > 0:
         raise OptionError("--energy-fraction must be positive")
     m = generate_mission(args.areas, args.seed, energy_fraction=args.energy_fraction,

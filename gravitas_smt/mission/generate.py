@@ -7,6 +7,10 @@ give the same mission. Rewards are a random multiple (1.2 to 3) of the area's
 own survey energy, so every area is worth surveying by itself; the energy is
 ``energy_fraction`` of what visiting every area in file order would need, so a
 fraction below 1 forces a choice. Obstacles and hostiles are optional.
+At most :data:`MAX_AREAS` areas: five times the largest size any engine proves
+(Level 1 with 20 areas, Level 2 with 14, in about a second); past it no engine
+answers (Level 2 with 200 areas spent over 5 s building its model before any
+search; 100,000 areas wrote an 18 MB file of 400,002 positions).
 
 >>> m = generate_mission(4, seed=7)
 >>> len(m.areas), m.name, generate_mission(4, seed=7) == m
@@ -22,6 +26,9 @@ from ..errors import OptionRangeError
 from . import geometry as g
 from .spec import Area, Mission
 
+#: the most areas a generated mission has (see the module docstring)
+MAX_AREAS = 100
+
 
 def generate_mission(
     n: int,
@@ -36,8 +43,8 @@ def generate_mission(
     reward_rendezvous: int = 1000,
 ) -> Mission:
     """A random mission with ``n`` areas (see the module docstring)."""
-    if n < 1:
-        raise OptionRangeError("the number of areas", n, "at least 1")
+    if not 1 <= n <= MAX_AREAS:
+        raise OptionRangeError("the number of areas", n, f"between 1 and {MAX_AREAS}")
     rng = random.Random(seed)
     cols = math.ceil(math.sqrt(n))
     rows = math.ceil(n / cols)

@@ -1,0 +1,28 @@
+"""``gravitas mission generate``: at most :data:`~gravitas_smt.mission.generate.MAX_AREAS` areas.
+
+Regression of the second user audit (docs/decisions/2026-12-17-user-audit-2.md): ``--areas 100000`` wrote an 18 MB
+mission no engine can plan.
+"""
+
+from __future__ import annotations
+
+import pytest
+
+from gravitas_smt.cli import main
+from gravitas_smt.errors import OptionError
+from gravitas_smt.mission.generate import MAX_AREAS, generate_mission
+
+
+def test_the_generator_refuses_more_than_its_maximum():
+    assert len(generate_mission(MAX_AREAS, seed=1).areas) == MAX_AREAS
+    with pytest.raises(OptionError, match=f"the number of areas must be between 1 and {MAX_AREAS}"):
+        generate_mission(MAX_AREAS + 1, seed=1)
+
+
+@pytest.mark.parametrize("areas", ["100000", str(MAX_AREAS + 1), "0", "-3"])
+def test_cli_areas_out_of_range_is_exit_2_and_writes_nothing(capsys, tmp_path, areas):
+    out = tmp_path / "m.json"
+    code = main(["mission", "generate", "--areas", areas, "--seed", "1", "--out", str(out)])
+    o, err = capsys.readouterr()
+    assert code == 2 and o == "" and not out.exists() and "Traceback" not in err
+    assert f"--areas must be between 1 and {MAX_AREAS}" in err and f"got {int(areas)}" in err
