@@ -99,7 +99,7 @@ def cmd_generate(args: argparse.Namespace) -> int:
     from ..mission.generate import MAX_AREAS
 
     if not 1 <= args.areas <= MAX_AREAS:  # what the engines plan (mission.generate's docstring)
-        raise OptionRangeError("--areas", args.areas, f"between 1 and {MAX_AREAS}")
+        raise OptionRangeError("--areas", args.areas, "at least 1" if args.areas < 1 else f"at most {MAX_AREAS}")
     if not args.energy_fraction > 0:
         raise OptionError("--energy-fraction must be positive")
     m = generate_mission(args.areas, args.seed, energy_fraction=args.energy_fraction,

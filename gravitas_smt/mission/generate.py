@@ -44,7 +44,7 @@ def generate_mission(
 ) -> Mission:
     """A random mission with ``n`` areas (see the module docstring)."""
     if not 1 <= n <= MAX_AREAS:
-        raise OptionRangeError("the number of areas", n, f"between 1 and {MAX_AREAS}")
+        raise OptionRangeError("the number of areas", n, "at least 1" if n < 1 else f"at most {MAX_AREAS}")
     rng = random.Random(seed)
     cols = math.ceil(math.sqrt(n))
     rows = math.ceil(n / cols)

@@ -15,7 +15,7 @@ from gravitas_smt.mission.generate import MAX_AREAS, generate_mission
 
 def test_the_generator_refuses_more_than_its_maximum():
     assert len(generate_mission(MAX_AREAS, seed=1).areas) == MAX_AREAS
-    with pytest.raises(OptionError, match=f"the number of areas must be between 1 and {MAX_AREAS}"):
+    with pytest.raises(OptionError, match=f"the number of areas must be at most {MAX_AREAS}, got {MAX_AREAS + 1}"):
         generate_mission(MAX_AREAS + 1, seed=1)
 
 
@@ -25,4 +25,5 @@ def test_cli_areas_out_of_range_is_exit_2_and_writes_nothing(capsys, tmp_path, a
     code = main(["mission", "generate", "--areas", areas, "--seed", "1", "--out", str(out)])
     o, err = capsys.readouterr()
     assert code == 2 and o == "" and not out.exists() and "Traceback" not in err
-    assert f"--areas must be between 1 and {MAX_AREAS}" in err and f"got {int(areas)}" in err
+    expected = "at least 1" if int(areas) < 1 else f"at most {MAX_AREAS}"
+    assert f"--areas must be {expected}, got {int(areas)}" in err
