@@ -176,13 +176,23 @@ def _hull(points: list[Point]) -> list[Point]:
     return half(pts) + half(reversed(pts))
 
 
+#: most hull vertices whose pairs :func:`longest_move` measures one by one (2 million distances at most)
+_HULL_PAIRS = 2000
+
+
 def longest_move(mission: Mission) -> int:
     """The longest move of the mission at either level: a transit between two of start, final and the areas'
     corners (the longest segment between points of a set joins two vertices of its hull, and Level 1's centres
-    lie inside it), or a survey in either orientation (Level 1 takes the smaller one)."""
+    lie inside it), or a survey in either orientation (Level 1 takes the smaller one). A hull of more than
+    :data:`_HULL_PAIRS` vertices (areas laid on a circle) takes its bounding box's diagonal instead: an upper
+    bound, so that loading stays fast."""
     pts = [mission.start, mission.final] + [c for a in mission.areas for c in corners(a)]
     hull = _hull(pts)
-    transit = max(dist(p, q) for i, p in enumerate(hull) for q in hull[i:])
+    if len(hull) <= _HULL_PAIRS:
+        transit = max(dist(p, q) for i, p in enumerate(hull) for q in hull[i:])
+    else:
+        xs, ys = [p[0] for p in hull], [p[1] for p in hull]
+        transit = dist((min(xs), min(ys)), (max(xs), max(ys)))
     survey = max(internal_distance(a, o, mission.lane_spacing) for a in mission.areas for o in (EW, NS))
     return max(transit, survey)
 

@@ -186,3 +186,17 @@ def test_a_mission_just_under_the_bound_plans_identically_on_every_engine(change
     assert len({tuple(map(str, r.plan)) for r in results.values()}) == 1
     lam = results["explicit"].lambda_
     assert abs(lam) > 10**11  # the size of the file's largest numbers (case 1: -9.5e14), still exact
+
+
+def test_longest_move_of_a_huge_hull_is_its_box_diagonal_fast():
+    import math
+    import time
+
+    k = 3000  # areas on a circle: every corner on the hull
+    areas = tuple(Area(f"A{i}", (round(10**6 * math.cos(2 * math.pi * i / k)),
+                                 round(10**6 * math.sin(2 * math.pi * i / k))), 1, 1, 0) for i in range(k))
+    t = time.process_time()
+    m = Mission((0, 0), (0, 0), 10, areas)  # checked while built
+    assert time.process_time() - t < 5
+    assert len(g._hull([c for a in areas for c in g.corners(a)])) > g._HULL_PAIRS
+    assert g.longest_move(m) >= 2 * 10**6 and g.longest_move(m) <= g.dist((-10**6, -10**6), (10**6 + 1, 10**6 + 1))
