@@ -27,8 +27,14 @@ proven horizon with its argument in ``bound_reason``, say. ``constraints`` (``sm
 callable ``TaskSMT -> list of z3 Booleans`` over the encoding's own terms (``fire[j][task]``,
 ``S[j][variable]``, ``lam``) added to the search for a best plan, never to the fault check:
 dominance between consecutive tasks as forbidden windows, an upper bound on Λ (the greedy
-incumbent is not subject to them: a replayed plan to beat). Whatever they prune, the plan is
-replayed as every other.
+incumbent is not subject to them: a replayed plan to beat). ``incumbent`` (``smt``) is a
+callable ``deadline -> plan or None`` (``deadline`` a :func:`time.monotonic` instant or None;
+a plan is a tuple of task names, or ``(tasks, Λ)`` with the Λ its maker claims) called when the
+certificate has not proven the answer: the front end's best plan, never trusted: it is
+replayed on the GTN (:func:`replay_gtn`) and used, with the replay's Λ, only when it replays,
+within the horizon, with the claimed Λ if one is given; it is then the first bound of the
+``Λ > best`` loop (and the answer if the limit falls first) when it beats the greedy plan and
+the certificate's run. Whatever they prune, the plan is replayed as every other.
 
 >>> import importlib.util, pathlib, sys
 >>> p = pathlib.Path(__file__).parents[1] / "examples/gtn/auv_survey.py"
@@ -315,7 +321,8 @@ def _trimmed(gtn: GTN, tasks: tuple[str, ...], value: int) -> tuple[str, ...]:
 def smt_engine(gtn: GTN, *, timeout: float | None = None, horizon: int | None = None,
                method: str = "loop", warm_start: bool = True, window: bool = True,
                arcs: bool = False, solver: str = "fd", certificate: bool = True,
-               pruning: Callable | None = None, constraints: Callable | None = None) -> GtnPlanResult:
+               pruning: Callable | None = None, constraints: Callable | None = None,
+               incumbent: Callable | None = None) -> GtnPlanResult:
     """The certificate, then the task-level Z3 encoding; ``optimal`` only when proven.
 
     ``certificate`` (first, at most :data:`~.encode.certificate.CERTIFICATE_SHARE` of ``timeout``):
@@ -338,7 +345,7 @@ def smt_engine(gtn: GTN, *, timeout: float | None = None, horizon: int | None = 
     (Z3's finite-domain solver where every integer is bounded, else the default one) or ``lia``;
     ``arcs``: add the arc relaxation's rows (:mod:`gravitas_smt.encode.step_arcs`; off: slower
     where measured, docs/decisions/2026-12-17-task-arcs.md).
-    ``pruning``, ``constraints``: a front end's providers (the module docstring).
+    ``pruning``, ``constraints``, ``incumbent``: a front end's providers (the module docstring).
     """
     from .encode.certificate import CERTIFICATE_SHARE
     from .encode.task_level import task_problem
@@ -363,16 +370,20 @@ def smt_engine(gtn: GTN, *, timeout: float | None = None, horizon: int | None = 
     # the greedy walk within the horizon (every incumbent is a plan of the question asked: at most K steps)
     inc = greedy_plan(gtn, max_steps=prob.horizon, deadline=None if timeout is None else start + timeout) \
         if warm_start else None
-    from_cert = isinstance(cert, GtnCertificate) and (inc is None or cert.lambda_ > inc[1])
-    if from_cert:
-        inc = (cert.plan, cert.lambda_)
+    where = "the greedy plan"
+    if isinstance(cert, GtnCertificate) and (inc is None or cert.lambda_ > inc[1]):
+        inc, where = (cert.plan, cert.lambda_), "the certificate's run"
     if inc is not None and _executions(prob, inc[0]) > prob.horizon:  # not a plan of the question "within K"
-        inc, from_cert = None, False
+        inc = None
+    given_note = ""
+    if incumbent is not None:
+        given, given_note = _given_incumbent(gtn, prob, incumbent, None if timeout is None else start + timeout)
+        if given is not None and (inc is None or given[1] > inc[1]):
+            inc, where = given, "the front end's plan"
     note = None if cert is None else (
         cert if isinstance(cert, str) else f"not proven: {cert.stats.get('failed', 'no proof')}")
     unproven = "" if note is None else f"; the certificate: {note}"
-    start_note = "" if inc is None else (", from the certificate's run" if from_cert else ", from the greedy plan") + \
-        f" (Λ {inc[1]})"
+    start_note = ("" if inc is None else f", from {where} (Λ {inc[1]})") + given_note
     extra: dict[str, Any] = {}
     if cert is not None:
         extra["certificate"] = cert if isinstance(cert, str) else {**cert.stats, "lambda": cert.lambda_}
@@ -404,7 +415,7 @@ def smt_engine(gtn: GTN, *, timeout: float | None = None, horizon: int | None = 
         enc.base = [*enc.base, *constraints(enc)]
     best, proven, st = enc.solve(method, None if timeout is None else max(0.001, left()), inc)
     extra |= {"models": st["models"], **({"window_dominance": st["window_dominance"]}
-                                         if "window_dominance" in st else {})}
+                                         if "window_dominance" in st else {}), "faults": enc.fault_stats}
     stats = Stats(engine="smt", seconds=time.process_time() - t0, horizon=prob.horizon,
                   bound=prob.horizon if prob.complete else None, bound_reason=prob.bound_reason,
                   variables=st["variables"], clauses=st["clauses"], encode_seconds=st["encode_seconds"],
@@ -426,6 +437,25 @@ def smt_engine(gtn: GTN, *, timeout: float | None = None, horizon: int | None = 
                              reason=f"proven over every plan: {prob.bound_reason}")
     why = (f"best{within}" if proven else "time limit: best plan found, optimality not proven") + unproven
     return GtnPlanResult(Status.FEASIBLE, "smt", best[0], best[1], stats=stats, reason=why)
+
+
+def _given_incumbent(gtn: GTN, prob, incumbent: Callable, deadline: float | None):
+    """A front end's ``incumbent`` (the module docstring) replayed: ``((tasks, Λ) or None, a note for the
+    search's statistics)``. Never trusted: a plan that does not replay, replays with another Λ than its maker
+    claims, or has more executions than the horizon is not used, and the note says why."""
+    got = incumbent(deadline)
+    if got is None:
+        return None, ", the front end gave no plan"
+    plan, claimed = (got[0], got[1]) if len(got) == 2 and isinstance(got[1], int) else (tuple(got), None)
+    plan = tuple(plan)
+    rp = replay_gtn(gtn, plan)
+    if not rp.ok:
+        return None, f", the front end's plan rejected (it does not replay: step {rp.failed_at}: {rp.reason})"
+    if claimed is not None and claimed != rp.lambda_:
+        return None, f", the front end's plan rejected (Λ {claimed} claimed, the replay gives {rp.lambda_})"
+    if _executions(prob, plan) > prob.horizon:
+        return None, f", the front end's plan rejected (more task executions than the horizon {prob.horizon})"
+    return (plan, rp.lambda_), ""
 
 
 def _executions(prob, plan: tuple[str, ...]) -> int:

@@ -12,8 +12,9 @@ Generic for any GTN (nothing here knows a mission family). Over a horizon of ``H
   Λ lowered by :mod:`gravitas_smt.gtn.resources`: the same guards and costs);
 - whatever would make the interpreter fail (a write outside a range, an index out of bounds)
   is a *fault*: :meth:`TaskSMT.check_faults` proves no reachable step can fault (locally from
-  the declared ranges, else on the unrolling) before a plan is searched, and reports a model
-  error with its trace otherwise; plans then exclude faulty steps;
+  the declared ranges of the step's state, one small query per task and fault; the rest on the
+  unrolling) before a plan is searched, and reports a model error with its trace otherwise;
+  plans then exclude faulty steps;
 - implied, from the bound's argument: each task executes at most its bound's times
   (``counts``); optional prefix relaxations (``cuts``, off: slower where measured);
 - the goal holds in the last state, and Λ is the objective's value there;
@@ -91,9 +92,12 @@ class TaskSMT:
         self.deltas: list[dict[str, object]] = []
         A: list[z3.BoolRef] = []
         ranges: list[z3.BoolRef] = []
+        #: per step, the declared ranges of its written cells (what :meth:`check_faults` assumes locally)
+        self.ranges_at: list[list[z3.BoolRef]] = []
 
         def state(j: int) -> dict[str, list]:
             out = {}
+            here: list[z3.BoolRef] = []
             for d in g.variables:
                 if d.name in written:
                     mk = z3.Bool if d.is_bool else z3.Int
@@ -101,11 +105,13 @@ class TaskSMT:
                     if not d.is_bool:
                         for v in out[d.name]:
                             if d.lo is not None:
-                                ranges.append(v >= d.lo)
+                                here.append(v >= d.lo)
                             if d.hi is not None:
-                                ranges.append(v <= d.hi)
+                                here.append(v <= d.hi)
                 else:
                     out[d.name] = [z3.BoolVal(x) if isinstance(x, bool) else z3.IntVal(int(x)) for x in d.init]
+            ranges.extend(here)
+            self.ranges_at.append(here)
             return out
 
         S = [state(0)]
@@ -121,7 +127,9 @@ class TaskSMT:
         self.used: list[z3.BoolRef] = []
         self.no_fault: list[z3.BoolRef] = []
         self.faults: list[tuple[int, str, z3.BoolRef, str]] = []
-        self.local_faults: dict[str, list[tuple[z3.BoolRef, z3.BoolRef, str]]] = {}
+        #: what the last :meth:`check_faults` did: fault conditions in all, refuted locally, left to the unrolling
+        self.fault_stats: dict[str, object] = {}
+        self._renamings: dict[tuple[int, int], list] = {}
         for j in range(H):
             xs = [z3.Bool(f"x{k}@{j}") for k in range(len(aut.edges))]
             self.x.append(xs)
@@ -346,24 +354,83 @@ class TaskSMT:
             (z3.is_true(model.eval(b, model_completion=True)) for b in xs) for xs in self.x)
 
     def check_faults(self, timeout: float | None = None) -> None:
-        """Raise ModelError (with the trace) when some reachable step within the horizon faults."""
+        """Raise ModelError (with the trace) when some reachable step within the horizon faults.
+
+        Local first: a fault condition (a task's guard and the condition of one of its faults over
+        the state of step ``j``) that is unsatisfiable with the declared ranges of that state alone
+        can never be the *first* fault of a run: before its first fault a run writes every cell
+        within its declared range (a write outside is a fault), and the initial state is in range,
+        so that state satisfies the ranges. The written cells of every step are fresh variables
+        and the others the same constants, so the condition of one task and fault at step ``j`` is
+        the one at its first step renamed; it is checked once (a renamed copy that is not the same
+        term is checked on its own). Only the conditions left go to one query on the unrolling
+        without the declared ranges (:attr:`core`): the first fault of any faulting run is among
+        them, so ``unsat`` there proves that no step faults. :attr:`fault_stats` says what each part
+        decided. ``timeout`` covers both parts.
+        """
+        self.fault_stats = {"conditions": len(self.faults), "local": 0, "unrolled": 0}
         if not self.faults:
             return
+        t0 = time.process_time()
+        deadline = None if timeout is None else time.monotonic() + timeout
+        left = self._local_faults(deadline)
+        self.fault_stats.update(local=len(self.faults) - len(left), unrolled=len(left),
+                                local_seconds=round(time.process_time() - t0, 4))
+        if not left:
+            return
         s = z3.Solver()
-        if timeout is not None:
-            s.set("timeout", max(1, int(timeout * 1000)))
+        if deadline is not None:
+            rest = deadline - time.monotonic()
+            if rest <= 0:
+                raise ModelError("could not decide within the time limit whether a task can fault")
+            s.set("timeout", max(1, int(rest * 1000)))
         s.add(self.core)
-        s.add(z3.Or([z3.And(self.fire[j][t], fc) for j, t, fc, _ in self.faults]))
+        s.add(z3.Or([z3.And(self.fire[j][t], fc) for j, t, fc, _ in left]))
         r = s.check()
         if r == z3.sat:
             m = s.model()
-            for j, t, fc, msg in self.faults:
+            for j, t, fc, msg in self.faults:  # the earliest that holds: a run's first fault (see above)
                 if z3.is_true(m.eval(z3.And(self.fire[j][t], fc), model_completion=True)):
                     trace = self.decode(m)
                     raise ModelError(f"task {t}: {msg}", None, tuple(trace))
             raise InternalError("a fault model that no fault condition explains")
         if r != z3.unsat:
             raise ModelError("could not decide within the time limit whether a task can fault")
+
+    def _local_faults(self, deadline: float | None) -> list[tuple[int, str, z3.BoolRef, str]]:
+        """The fault conditions the declared ranges of their own step do not refute (:meth:`check_faults`)."""
+        first: dict[tuple[str, str, int], tuple[int, z3.BoolRef, bool]] = {}
+        seen: dict[tuple[int, str], int] = {}
+        left = []
+        for j, t, fc, msg in self.faults:
+            n = seen.get((j, t), 0)  # the n-th fault condition of task t at step j
+            seen[(j, t)] = n + 1
+            key = (t, msg, n)
+            refuted = None
+            if key in first:
+                j0, fc0, ok = first[key]
+                renamed = z3.substitute(fc0, *self._renaming(j0, j)) if j != j0 else fc0
+                if renamed.eq(fc):
+                    refuted = ok
+            if refuted is None:
+                s = z3.Solver()
+                if deadline is not None:
+                    s.set("timeout", max(1, int((deadline - time.monotonic()) * 1000)))
+                s.add(self.ranges_at[j])
+                s.add(fc)
+                refuted = s.check() == z3.unsat
+                first.setdefault(key, (j, fc, refuted))
+            if not refuted:
+                left.append((j, t, fc, msg))
+        return left
+
+    def _renaming(self, j0: int, j: int) -> list[tuple[z3.ExprRef, z3.ExprRef]]:
+        """The pairs (variable of step ``j0``, the same of step ``j``) over the written cells."""
+        key = (j0, j)
+        if key not in self._renamings:
+            self._renamings[key] = [(a, b) for name in self.written
+                                    for a, b in zip(self.S[j0][name], self.S[j][name], strict=True)]
+        return self._renamings[key]
 
     def verify_bound(self, timeout: float | None = None) -> bool | None:
         """True when no attempt has ``H + 1`` executions (so ``H`` bounds every plan); None: undecided."""

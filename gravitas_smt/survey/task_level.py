@@ -22,6 +22,12 @@ comes in through plan_gtn's two documented keyword arguments:
     consecutive tasks from the position before it; the knapsack relaxation bounds Λ and the
     energy by the surveyed areas' best gains and least energies, at the end and (optional
     prefix cuts) at every decision boundary (``busy == 0``).
+``incumbent`` (:func:`survey_incumbent`, smt only)
+    the survey stage's best plan: a short label search (:data:`.labels.FIRST_LABELS` labels) and
+    local search from its plan and from the critical areas (:mod:`.labels`, :mod:`.local_search`,
+    as :mod:`.smt` starts), scored by the spec's arithmetic and written as the GTN's task names
+    (the mission's events, one task each). plan_gtn replays it and takes it only with the Λ it
+    is claimed to have; it is the ``Λ > best`` loop's first bound, never part of a proof.
 
 :func:`plan_task_level` is the planning engine behind ``gravitas plan --engine gtn-smt``
 (the task-level maxsat refuses the mission GTN: its Λ has a declared range); its plan is replayed on the GTN (by plan_gtn) and on the mission model (by
@@ -31,17 +37,20 @@ comes in through plan_gtn's two documented keyword arguments:
 
 from __future__ import annotations
 
+import time
 from collections.abc import Callable
 from dataclasses import replace
 
 import z3
 
+from ..deadline import Deadline, TimeUp
 from ..errors import ModelError
-from ..mission.plan import plan_from_trace
+from ..mission.evaluate import evaluate_plan
+from ..mission.plan import plan_from_trace, trace_from_plan
 from ..mission.spec import Mission
 from ..mission.tables import FINAL
 from ..result import PlanResult, Status
-from .decisions import Decision, DecisionProblem, decision_problem
+from .decisions import Decision, DecisionProblem, decision_problem, plan_of
 from .dominance import dominated_pairs
 
 #: the report's tasks in the GTN: ``surface``, ``dive`` and ``report``'s own transition
@@ -179,6 +188,50 @@ def _constraints(prob: DecisionProblem, enc, pairs: bool, cuts: bool) -> list[z3
     return out
 
 
+def survey_incumbent(prob: DecisionProblem, gtn) -> Callable:
+    """plan_gtn's ``incumbent``: the survey stage's best plan as task names of ``gtn`` with its Λ, or None.
+
+    ``gtn`` is the mission's GTN (:func:`~gravitas_smt.mission.build.mission_gtn`); the plan's
+    events (:func:`~gravitas_smt.mission.plan.trace_from_plan`) are its tasks' events. The
+    search stops at plan_gtn's deadline with what it has.
+    """
+    from .labels import FIRST_LABELS, LabelSearch
+    from .local_search import local_search
+
+    task_of = {t.event: name for name, t in gtn.tasks.items()}
+    m, level = prob.mission, prob.level
+
+    def make(deadline: float | None):
+        search = LabelSearch(prob)
+        if search.impossible:
+            return None
+        best = None
+
+        def scored(options, rendezvous) -> None:
+            nonlocal best
+            steps = plan_of(prob, [prob.options[n] for n in options], m.report == "required", rendezvous)
+            ev = evaluate_plan(m, level, steps)
+            if ev.ok and (best is None or ev.lambda_ > best[1]):
+                best = (steps, ev.lambda_)
+
+        try:
+            first = search.run(Deadline(None if deadline is None else max(0.0, deadline - time.monotonic())),
+                               limit=FIRST_LABELS)
+            if first.options is not None:
+                scored(first.options, first.rendezvous)
+            for start in () if first.proven else (first.options, None):
+                found = local_search(search, start)
+                if found is not None:
+                    scored(found[0], found[1])
+        except TimeUp:
+            pass
+        if best is None:
+            return None
+        return tuple(task_of[e] for e in trace_from_plan(m, level, best[0])), best[1]
+
+    return make
+
+
 #: how the task-level encoding's fault check says that it ran out of time
 UNDECIDED = "could not decide within the time limit"
 
@@ -187,11 +240,12 @@ GTN_ENGINE_OF = {"gtn-smt": "smt"}
 
 
 def plan_task_level(mission: Mission, level: int, engine: str = "smt", *, timeout: float | None = None,
-                    providers: bool = True, name: str | None = None, certificate: bool = True) -> PlanResult:
+                    providers: bool = True, name: str | None = None, certificate: bool = True,
+                    incumbent: bool = True) -> PlanResult:
     """Plan ``mission`` through its GTN and the task-level ``engine`` (``smt`` or ``maxsat``).
 
-    ``providers``: give the survey's pruning (and, for smt, its constraints) to plan_gtn;
-    without them the generic analysis alone. ``certificate`` (smt): plan_gtn's certificate over
+    ``providers``: give the survey's pruning (and, for smt, its constraints and, with
+    ``incumbent``, its best plan) to plan_gtn; without them the generic analysis alone. ``certificate`` (smt): plan_gtn's certificate over
     the mission GTN's model before the task-level loop (``False``: the loop alone). The answer is the survey report's
     :class:`~gravitas_smt.result.PlanResult`, its plan decoded from the replayed trace.
     """
@@ -208,8 +262,11 @@ def plan_task_level(mission: Mission, level: int, engine: str = "smt", *, timeou
     if engine == "smt" and not certificate:
         options["certificate"] = False
     label = name or f"gtn-{engine}"
+    gtn = mission_gtn(mission, level)
+    if providers and engine == "smt" and incumbent:
+        options["incumbent"] = survey_incumbent(prob, gtn)
     try:
-        g = plan_gtn(mission_gtn(mission, level), engine=engine, timeout=timeout, **options)
+        g = plan_gtn(gtn, engine=engine, timeout=timeout, **options)
     except ModelError as exc:
         # the generic fault check (every attempt within the horizon) ran out of time: no
         # claim either way, so no plan; a fault it found (with its trace) is a real model error
