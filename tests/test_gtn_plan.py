@@ -320,3 +320,58 @@ def test_explicit_out_of_time_answers_with_the_run_the_search_hands_over(monkeyp
     r = plan_gtn(g, "explicit", timeout=50)
     assert r.status is Status.FEASIBLE and r.plan == full.plan and r.lambda_ == full.lambda_
     assert r.reason.startswith("time limit of 50 s reached; best value found so far")
+
+
+# ------------------------------------------------------------------ a front end's incumbent (2026-12-17)
+def _loop_answer(g, incumbent, **kw):
+    """The task-level loop alone (no certificate, no greedy start) from a front end's ``incumbent``."""
+    return plan_gtn(g, "smt", certificate=False, warm_start=False, incumbent=incumbent, **kw)
+
+
+def test_a_front_end_incumbent_is_the_loops_first_bound():
+    g = family.pipeline(2, 1)
+    want = oracle(family.instance(2, 1))[0]
+    best = plan_gtn(g, "explicit")
+    r = _loop_answer(g, lambda deadline: best.plan)
+    assert r.status is Status.OPTIMAL and r.lambda_ == want
+    assert f"from the front end's plan (Λ {want})" in r.stats.search
+    assert r.stats.extra["models"] == 0  # nothing beats it: one unsat call proves it
+
+
+def test_a_worse_front_end_incumbent_is_improved_to_the_optimum():
+    g = family.pipeline(2, 1)
+    greedy = plan_gtn(g, "heuristic")  # 133 against the optimum 180
+    r = _loop_answer(g, lambda deadline: (greedy.plan, greedy.lambda_))
+    assert r.status is Status.OPTIMAL and r.lambda_ == oracle(family.instance(2, 1))[0] > greedy.lambda_
+    assert "from the front end's plan" in r.stats.search
+
+
+def test_an_incumbent_claimed_above_its_value_is_not_trusted():
+    # a front end claiming more than its plan is worth (here: above the optimum) must not set the bound: the
+    # loop would then prove nothing beats the claim and answer `optimal` with the wrong plan
+    g = family.pipeline(2, 1)
+    want = oracle(family.instance(2, 1))[0]
+    greedy = plan_gtn(g, "heuristic")
+    r = _loop_answer(g, lambda deadline: (greedy.plan, want + 1000))
+    assert r.status is Status.OPTIMAL and r.lambda_ == want
+    assert "rejected (Λ" in r.stats.search and "the replay gives" in r.stats.search
+
+
+def test_an_incumbent_that_does_not_replay_is_not_used():
+    g = family.pipeline(2, 1)
+    want = oracle(family.instance(2, 1))[0]
+    best = plan_gtn(g, "explicit")
+    for bad in (("no_such_task",), best.plan + best.plan, best.plan[:1]):
+        assert not replay_gtn(g, bad).ok
+        r = _loop_answer(g, lambda deadline, bad=bad: bad)
+        assert r.status is Status.OPTIMAL and r.lambda_ == want
+        assert "the front end's plan rejected" in r.stats.search
+    r = _loop_answer(g, lambda deadline: None)
+    assert r.lambda_ == want and "the front end gave no plan" in r.stats.search
+
+
+def test_an_incumbent_past_the_horizon_is_not_a_plan_within_it():
+    g = family.pipeline(2, 1)
+    best = plan_gtn(g, "explicit")
+    r = _loop_answer(g, lambda deadline: best.plan, horizon=2)
+    assert r.status is not Status.OPTIMAL and "more task executions than the horizon" in r.stats.search

@@ -159,3 +159,33 @@ def test_plan_gtn_applies_the_providers_it_is_given():
     # certificate, which proves the optimum of the model itself: providers reach the task-level loop only)
     r = plan_gtn(g, engine="smt", pruning=prune, constraints=no_survey, warm_start=False, certificate=False)
     assert seen and "survey_0" not in r.plan and r.lambda_ < 381  # replayed, as every plan
+
+
+@settings(max_examples=3, deadline=None)
+@given(st.integers(0, 10_000), st.integers(1, 3), st.integers(1, 2))
+def test_the_survey_incumbent_is_a_plan_of_the_gtn_with_its_value(seed, n, level):
+    from gravitas_smt.gtn_plan import replay_gtn
+    from gravitas_smt.survey.task_level import survey_incumbent
+
+    m = random_mission(seed, n)
+    status, value, _ = oracle(m, level)
+    g = mission_gtn(m, level)
+    got = survey_incumbent(decision_problem(m, level), g)(None)
+    if got is None:
+        assert status == "infeasible"
+        return
+    rp = replay_gtn(g, got[0])
+    assert rp.ok and rp.lambda_ == got[1] <= value  # a plan, valued as the GTN values it; never above the optimum
+
+
+@pytest.mark.parametrize("level,n,seed", [(1, 2, 5), (1, 3, 11), (2, 1, 7)])
+def test_the_task_level_loop_from_the_survey_incumbent_agrees_with_the_oracle(level, n, seed):
+    from gravitas_smt.survey.task_level import plan_task_level
+
+    m = random_mission(seed, n)
+    status, value, _ = oracle(m, level)
+    for inc in (True, False):
+        r = plan_task_level(m, level, "smt", certificate=False, incumbent=inc)
+        assert (r.status.value, r.lambda_) == (status, value), (inc, r.reason)
+        assert ("from the front end's plan" in r.stats.search) == (inc and r.lambda_ is not None
+                                                                 and "greedy" not in r.stats.search)

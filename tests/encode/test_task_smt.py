@@ -1,0 +1,94 @@
+"""The task-level encoding's fault check, local first (:meth:`TaskSMT.check_faults`), against the whole unrolling."""
+
+from __future__ import annotations
+
+import pytest
+import z3
+
+from gravitas_smt.encode.task_level import task_problem
+from gravitas_smt.encode.task_smt import TaskSMT
+from gravitas_smt.errors import ModelError
+from gravitas_smt.gtn import make_gtn, make_task
+from gravitas_smt.lang.decl import VarDecl
+from gravitas_smt.mission.build import mission_gtn
+from gravitas_smt.survey.decisions import decision_problem
+from gravitas_smt.survey.task_level import survey_horizon, survey_pruning
+from tests.gtn.pipeline_oracle import family
+
+
+def _whole(enc: TaskSMT) -> bool:
+    """Whether some step within the horizon faults: every condition on the unrolling (the check before)."""
+    if not enc.faults:
+        return False
+    s = z3.Solver()
+    s.add(enc.core)
+    s.add(z3.Or([z3.And(enc.fire[j][t], fc) for j, t, fc, _ in enc.faults]))
+    r = s.check()
+    assert r != z3.unknown
+    return r == z3.sat
+
+
+def _local_check(enc: TaskSMT) -> bool:
+    try:
+        enc.check_faults()
+    except ModelError as exc:
+        assert exc.trace  # a fault found comes with the run that reaches it
+        return True
+    return False
+
+
+def _gtns():
+    """Small GTNs with faults that are: reachable at once, reachable only later, locally possible but never
+    reached (the unrolling must refute them), and none."""
+    x3 = [VarDecl("x", (0,), lo=0, hi=3)]
+    yield "at once", make_gtn([make_task("bump", "x < 3", "x += 2;"), make_task("main", subtasks=["bump"])],
+                              "main", x3)
+    # two executions of inc before bump: the fault (x = 4) only at the third step
+    inc = make_task("inc", "x < 2", "x += 1;")
+    big = make_task("big", "x == 2", "x += 2;")
+    yield "later", make_gtn([inc, big, make_task("main", subtasks=["inc", "big"])], "main",
+                            x3 + [VarDecl("n", (0,), lo=0, hi=5)])
+    # y + 3 is out of range from y = 1 locally, but y is 0 whenever once fires (the flag): never reached
+    once = make_task("once", "f == 0", "f = 1; y += 3;")
+    yield "unreached", make_gtn([once, make_task("main", subtasks=["once"])], "main",
+                                [VarDecl("f", (0,), lo=0, hi=1), VarDecl("y", (0,), lo=0, hi=3)])
+    yield "none", make_gtn([make_task("dec", "x > 0", "x -= 1;"), make_task("main", subtasks=["dec"])], "main",
+                           [VarDecl("x", (3,), lo=0, hi=3)])
+    yield "pipeline", family.pipeline(2, 1)
+
+
+@pytest.mark.parametrize("name,g", list(_gtns()), ids=[n for n, _ in _gtns()])
+def test_the_local_first_fault_check_agrees_with_the_whole_unrolling(name, g):
+    prob = task_problem(g, 4) if name != "pipeline" else task_problem(g)
+    want = _whole(TaskSMT(prob))
+    enc = TaskSMT(prob)
+    assert _local_check(enc) == want
+    assert want == (name in ("at once", "later"))
+    st = enc.fault_stats
+    assert st["conditions"] == len(enc.faults) and st["local"] + st["unrolled"] <= st["conditions"]
+    if name == "unreached":  # locally possible: only the unrolling refutes it
+        assert st["unrolled"] > 0
+
+
+def test_a_later_fault_is_reported_at_its_step():
+    g = dict(_gtns())["later"]
+    with pytest.raises(ModelError, match="outside its range") as exc:
+        TaskSMT(task_problem(g, 4)).check_faults()
+    assert exc.value.trace[-3:] == ("inc", "inc", "big")
+
+
+def test_the_survey_gtn_index_faults_are_refuted_locally():
+    from gravitas_smt.mission.spec import Area, Mission
+
+    m = Mission((0, 0), (100, 0), 400, (Area("A", (10, 0), 30, 30, 500), Area("B", (60, 40), 20, 20, 300)))
+    for level in (1, 2):
+        d = decision_problem(m, level)
+        prob = survey_pruning(d)(task_problem(mission_gtn(m, level), survey_horizon(d)[0]))
+        enc = TaskSMT(prob)
+        try:
+            enc.check_faults(30)
+        except ModelError as exc:  # Λ's range may stay undecided on a loaded machine; nothing is found
+            assert not exc.trace, exc
+        left = enc._local_faults(None)
+        assert left and {msg.split(" ")[0] for _, _, _, msg in left} == {"Lambda"}  # only Λ's global range
+        assert enc.fault_stats["local"] == len(enc.faults) - len(left)
