@@ -245,8 +245,9 @@ def plan_task_level(mission: Mission, level: int, engine: str = "smt", *, timeou
     """Plan ``mission`` through its GTN and the task-level ``engine`` (``smt`` or ``maxsat``).
 
     ``providers``: give the survey's pruning (and, for smt, its constraints and, with
-    ``incumbent``, its best plan) to plan_gtn; without them the generic analysis alone. ``certificate`` (smt): plan_gtn's certificate over
-    the mission GTN's model before the task-level loop (``False``: the loop alone). The answer is the survey report's
+    ``incumbent``, its best plan) to plan_gtn; without them the generic analysis alone.
+    ``certificate`` (smt): plan_gtn's certificate over the mission GTN's model before the
+    task-level loop (``False``: the loop alone). The answer is the survey report's
     :class:`~gravitas_smt.result.PlanResult`, its plan decoded from the replayed trace.
     """
     from ..gtn_plan import plan_gtn
