@@ -9,7 +9,9 @@ Generic for any GTN (nothing here knows a mission family). Over a horizon of ``H
 - the data state of step ``j`` is one Z3 term per variable cell that some task writes; the
   executed task's guard must hold in it, and the next state is its effect, both translated
   by symbolic execution exactly as :mod:`gravitas_smt.gtn.semantics` runs them (resources and
-  Λ lowered by :mod:`gravitas_smt.gtn.resources`: the same guards and costs);
+  Λ lowered by :mod:`gravitas_smt.gtn.resources`: the same guards and costs), once per task
+  over a template state and renamed to each step's variables (2.5-3x faster to build than
+  executing every step: docs/decisions/2026-12-17-survey-task-level-3x.md);
 - whatever would make the interpreter fail (a write outside a range, an index out of bounds)
   is a *fault*: :meth:`TaskSMT.check_faults` proves no reachable step can fault (locally from
   the declared ranges of the step's state, one small query per task and fault; the rest on the
@@ -44,6 +46,8 @@ from __future__ import annotations
 import time
 
 import z3
+from z3.z3 import _to_expr_ref
+from z3.z3core import Z3_substitute
 
 from ..deadline import NEVER, Deadline, solver_time_left
 from ..errors import InternalError, ModelError, OptionError
@@ -114,6 +118,27 @@ class TaskSMT:
             self.ranges_at.append(here)
             return out
 
+        # every task's guard, faults and effect once, over a template state (fresh variables for the
+        # written cells, the constants for the others), then renamed to each step's variables: the
+        # symbolic execution of a step is that of the template renamed (the same constants, fresh variables)
+        T = {}
+        self._template_ranges: list[z3.BoolRef] = []
+        for d in g.variables:
+            if d.name in written:
+                mk = z3.Bool if d.is_bool else z3.Int
+                T[d.name] = [mk(f"{d.name}_{k}@T") for k in range(d.size)]
+                if not d.is_bool:
+                    for v in T[d.name]:
+                        if d.lo is not None:
+                            self._template_ranges.append(v >= d.lo)
+                        if d.hi is not None:
+                            self._template_ranges.append(v <= d.hi)
+            else:
+                T[d.name] = [z3.BoolVal(x) if isinstance(x, bool) else z3.IntVal(int(x)) for x in d.init]
+        templates = {t: self._template(t, T, objective) for t in tasks}
+        #: the template fault conditions (task -> [(condition, message)]); a step's are these renamed
+        self._template_faults = {t: tp[1] for t, tp in templates.items()}
+        self._fault_origin: list[tuple[str, int]] = []  # per entry of :attr:`faults`: (task, template index)
         S = [state(0)]
         for d in g.variables:
             if d.name in written:
@@ -129,7 +154,6 @@ class TaskSMT:
         self.faults: list[tuple[int, str, z3.BoolRef, str]] = []
         #: what the last :meth:`check_faults` did: fault conditions in all, refuted locally, left to the unrolling
         self.fault_stats: dict[str, object] = {}
-        self._renamings: dict[tuple[int, int], list] = {}
         for j in range(H):
             xs = [z3.Bool(f"x{k}@{j}") for k in range(len(aut.edges))]
             self.x.append(xs)
@@ -151,26 +175,22 @@ class TaskSMT:
             C.append(nxtC)
             cur = S[j]
             nxt = state(j + 1)
+            here = _renamer([(a, b) for name in written for a, b in zip(T[name], cur[name], strict=True)])
+
             updates: dict[tuple[str, int], list[tuple[z3.BoolRef, object]]] = {}
             self.deltas.append({})
             for t in tasks:
-                task = g.tasks[t]
-                st = SymState({k: list(v) for k, v in cur.items()})
-                guard = as_bool(self.enc.expr(task.guard, st))
-                after = self.enc.block(task.effect, st)
+                guard, faults, news, delta = templates[t]
                 if not objective:
-                    self.deltas[j][t] = z3.simplify(as_int(after.vals[g.objective][0]))
-                A.append(z3.Implies(fire[t], guard))
-                for cond, msg in after.faults:
-                    fc = z3.simplify(z3.And(guard, cond))
-                    if z3.is_false(fc):
-                        continue
+                    self.deltas[j][t] = here(delta)
+                A.append(z3.Implies(fire[t], here(guard)))
+                for i, (fc, msg) in enumerate(faults):
+                    fc = here(fc)
                     self.faults.append((j, t, fc, msg))
+                    self._fault_origin.append((t, i))
                     self.no_fault.append(z3.Implies(fire[t], z3.Not(fc)))
-                for name in written:
-                    for k, (old, new) in enumerate(zip(cur[name], after.vals[name], strict=True)):
-                        if not new.eq(old):
-                            updates.setdefault((name, k), []).append((fire[t], new))
+                for cell, new in news.items():
+                    updates.setdefault(cell, []).append((fire[t], here(new)))
             for name in written:
                 for k, v in enumerate(nxt[name]):
                     term = cur[name][k]
@@ -197,6 +217,25 @@ class TaskSMT:
         self.core = A  # without the declared ranges, which hold only while nothing faults
         self.base = A + ranges
         self.encode_seconds = time.process_time() - t0
+
+    def _template(self, t: str, T: dict[str, list], objective: bool):
+        """Task ``t`` over the template state ``T``: its guard, its fault conditions (guard and fault, those not
+        false) with their messages, the cells it changes with their new values, and (``objective`` off) its
+        change of the objective."""
+        g = self.gtn
+        task = g.tasks[t]
+        st = SymState({k: list(v) for k, v in T.items()})
+        guard = as_bool(self.enc.expr(task.guard, st))
+        after = self.enc.block(task.effect, st)
+        delta = None if objective else z3.simplify(as_int(after.vals[g.objective][0]))
+        faults = []
+        for cond, msg in after.faults:
+            fc = z3.simplify(z3.And(guard, cond))
+            if not z3.is_false(fc):
+                faults.append((fc, msg))
+        news = {(name, k): new for name in self.written
+                for k, (old, new) in enumerate(zip(T[name], after.vals[name], strict=True)) if not new.eq(old)}
+        return guard, faults, news, delta
 
     def _prefix_cuts(self) -> list[z3.BoolRef]:
         """Implied relaxations: what the steps from ``j`` on can still add to Λ, or spend.
@@ -360,10 +399,9 @@ class TaskSMT:
         the state of step ``j``) that is unsatisfiable with the declared ranges of that state alone
         can never be the *first* fault of a run: before its first fault a run writes every cell
         within its declared range (a write outside is a fault), and the initial state is in range,
-        so that state satisfies the ranges. The written cells of every step are fresh variables
-        and the others the same constants, so the condition of one task and fault at step ``j`` is
-        the one at its first step renamed; it is checked once (a renamed copy that is not the same
-        term is checked on its own). Only the conditions left go to one query on the unrolling
+        so that state satisfies the ranges. A step's conditions are its task's template conditions
+        renamed (the encoding's construction), so each is checked once, on the template with its
+        ranges. Only the conditions left go to one query on the unrolling
         without the declared ranges (:attr:`core`): the first fault of any faulting run is among
         them, so ``unsat`` there proves that no step faults. :attr:`fault_stats` says what each part
         decided. ``timeout`` covers both parts.
@@ -398,39 +436,21 @@ class TaskSMT:
             raise ModelError("could not decide within the time limit whether a task can fault")
 
     def _local_faults(self, deadline: float | None) -> list[tuple[int, str, z3.BoolRef, str]]:
-        """The fault conditions the declared ranges of their own step do not refute (:meth:`check_faults`)."""
-        first: dict[tuple[str, str, int], tuple[int, z3.BoolRef, bool]] = {}
-        seen: dict[tuple[int, str], int] = {}
-        left = []
-        for j, t, fc, msg in self.faults:
-            n = seen.get((j, t), 0)  # the n-th fault condition of task t at step j
-            seen[(j, t)] = n + 1
-            key = (t, msg, n)
-            refuted = None
-            if key in first:
-                j0, fc0, ok = first[key]
-                renamed = z3.substitute(fc0, *self._renaming(j0, j)) if j != j0 else fc0
-                if renamed.eq(fc):
-                    refuted = ok
-            if refuted is None:
-                s = z3.Solver()
+        """The fault conditions the declared ranges of their own step do not refute (:meth:`check_faults`):
+        each task's template condition is checked once, with the template's declared ranges (a step's
+        condition and ranges are the template's renamed, so they are refuted together)."""
+        refuted: dict[tuple[str, int], bool] = {}
+        s = z3.Solver()
+        s.add(self._template_ranges)
+        for t, faults in self._template_faults.items():
+            for i, (fc, _) in enumerate(faults):
                 if deadline is not None:
                     s.set("timeout", max(1, int((deadline - time.monotonic()) * 1000)))
-                s.add(self.ranges_at[j])
+                s.push()
                 s.add(fc)
-                refuted = s.check() == z3.unsat
-                first.setdefault(key, (j, fc, refuted))
-            if not refuted:
-                left.append((j, t, fc, msg))
-        return left
-
-    def _renaming(self, j0: int, j: int) -> list[tuple[z3.ExprRef, z3.ExprRef]]:
-        """The pairs (variable of step ``j0``, the same of step ``j``) over the written cells."""
-        key = (j0, j)
-        if key not in self._renamings:
-            self._renamings[key] = [(a, b) for name in self.written
-                                    for a, b in zip(self.S[j0][name], self.S[j][name], strict=True)]
-        return self._renamings[key]
+                refuted[(t, i)] = s.check() == z3.unsat
+                s.pop()
+        return [f for f, o in zip(self.faults, self._fault_origin, strict=True) if not refuted[o]]
 
     def verify_bound(self, timeout: float | None = None) -> bool | None:
         """True when no attempt has ``H + 1`` executions (so ``H`` bounds every plan); None: undecided."""
@@ -508,6 +528,25 @@ class TaskSMT:
                                          "exclusions": len(self._windows),
                                          "seconds": round(self.dominance.stats.get("seconds", 0.0), 3)}
         return best, proven, stats
+
+
+def _renamer(pairs: list[tuple[z3.ExprRef, z3.ExprRef]]):
+    """``e -> e`` with each variable ``a`` of ``pairs`` replaced by its ``b`` (same sorts): :func:`z3.substitute`
+    with the arrays built once (its per-call checks of every pair's sorts were most of the encoding's time)."""
+    if not pairs:
+        return lambda e: e
+    ctx = pairs[0][0].ctx
+    n = len(pairs)
+    src, dst = (z3.Ast * n)(), (z3.Ast * n)()
+    for i, (a, b) in enumerate(pairs):
+        if not a.sort().eq(b.sort()):
+            raise InternalError(f"renaming {a} to {b}: the sorts differ")
+        src[i], dst[i] = a.as_ast(), b.as_ast()
+
+    def rename(e):
+        return _to_expr_ref(Z3_substitute(ctx.ref(), e.as_ast(), n, src, dst), ctx)
+
+    return rename
 
 
 def _ran_out(s: z3.Solver) -> bool:
