@@ -68,8 +68,14 @@ class TaskSMT:
 
     def __init__(self, prob: TaskProblem, horizon: int | None = None, counts: bool = True,
                  cuts: bool = False, objective: bool = True, window: bool = True,
-                 arcs: bool = False, solver: str = "fd") -> None:
+                 arcs: bool = False, solver: str = "fd",
+                 groups: list[tuple[frozenset[str], int]] | None = None) -> None:
         t0 = time.process_time()
+        #: a caller's claimed execution groups (tasks, at most this many executions of them in all), checked
+        #: by :meth:`check_groups` before :meth:`check_faults` uses them; never trusted
+        self.groups = list(groups or [])
+        self.proven_groups: list[tuple[frozenset[str], int]] = []
+        self._counts = counts
         if solver not in SOLVERS:
             raise OptionError(f"unknown smt solver {solver!r}; choose one of {', '.join(SOLVERS)}")
         self.solver = solver
@@ -135,6 +141,7 @@ class TaskSMT:
                             self._template_ranges.append(v <= d.hi)
             else:
                 T[d.name] = [z3.BoolVal(x) if isinstance(x, bool) else z3.IntVal(int(x)) for x in d.init]
+        self._T = T
         templates = {t: self._template(t, T, objective) for t in tasks}
         #: the template fault conditions (task -> [(condition, message)]); a step's are these renamed
         self._template_faults = {t: tp[1] for t, tp in templates.items()}
@@ -399,9 +406,10 @@ class TaskSMT:
         the state of step ``j``) that is unsatisfiable with the declared ranges of that state alone
         can never be the *first* fault of a run: before its first fault a run writes every cell
         within its declared range (a write outside is a fault), and the initial state is in range,
-        so that state satisfies the ranges. A step's conditions are its task's template conditions
-        renamed (the encoding's construction), so each is checked once, on the template with its
-        ranges. Only the conditions left go to one query on the unrolling
+        so that state satisfies the ranges, and the objective's bound of :meth:`objective_range`
+        (with the caller's groups that :meth:`check_groups` proves). A step's conditions are its
+        task's template conditions renamed (the encoding's construction), so each is checked once,
+        on the template with its ranges. Only the conditions left go to one query on the unrolling
         without the declared ranges (:attr:`core`): the first fault of any faulting run is among
         them, so ``unsat`` there proves that no step faults. :attr:`fault_stats` says what each part
         decided. ``timeout`` covers both parts.
@@ -411,6 +419,10 @@ class TaskSMT:
             return
         t0 = time.process_time()
         deadline = None if timeout is None else time.monotonic() + timeout
+        if self.groups:
+            self.check_groups(deadline)
+            self.fault_stats.update(groups=len(self.groups), proven_groups=len(self.proven_groups),
+                                    group_seconds=round(time.process_time() - t0, 4))
         left = self._local_faults(deadline)
         self.fault_stats.update(local=len(self.faults) - len(left), unrolled=len(left),
                                 local_seconds=round(time.process_time() - t0, 4))
@@ -442,6 +454,10 @@ class TaskSMT:
         refuted: dict[tuple[str, int], bool] = {}
         s = z3.Solver()
         s.add(self._template_ranges)
+        rng = self.objective_range()
+        if rng is not None:
+            v = as_int(self._T[self.gtn.objective][0])
+            s.add(v >= rng[0], v <= rng[1])
         for t, faults in self._template_faults.items():
             for i, (fc, _) in enumerate(faults):
                 if deadline is not None:
@@ -451,6 +467,72 @@ class TaskSMT:
                 refuted[(t, i)] = s.check() == z3.unsat
                 s.pop()
         return [f for f, o in zip(self.faults, self._fault_origin, strict=True) if not refuted[o]]
+
+    def objective_range(self) -> tuple[int, int] | None:
+        """Bounds on the objective in every state a task executes from (None: no bound found).
+
+        Such a state follows at most ``H - 1`` executions, each task's at most its cap (the proven
+        bound's executions, with ``counts`` on a complete horizon; else ``H``), and the tasks of a
+        proven group (:meth:`check_groups`) at most its cap in all; one execution of ``t`` changes
+        the objective by :func:`~.task_bound.objective_gain` at most. So the objective is its
+        initial value plus at most the largest ``H - 1`` such positive changes, and at least the
+        most negative ones: a knapsack of the executions, which :meth:`check_faults` assumes with the
+        declared ranges (where the objective's own range needs more than one step to refute).
+        """
+        from .task_bound import objective_gain
+
+        g, H = self.gtn, self.H
+        d = next((v for v in g.variables if v.name == g.objective), None)
+        if d is None or d.is_bool or d.size != 1 or g.objective not in self.written or H == 0:
+            return None
+        gains = {t: objective_gain(g, t) for t in self.tasks}
+        if any(v is None for v in gains.values()):
+            return None
+        capped = self._counts and self.prob.complete and self.prob.horizon == H
+        cap = {t: min(H, (self.prob.bound.executions.get(t) if capped else None) or H) for t in self.tasks}
+        group_of: dict[str, int] = {}
+        for i, (tasks, _) in enumerate(self.proven_groups):
+            for t in tasks:
+                group_of.setdefault(t, i)
+        n = H - 1
+        out = []
+        for side in (1, 0):  # the highest changes, then the lowest
+            sign = 1 if side else -1
+            singles, grouped = [], [[] for _ in self.proven_groups]
+            for t in self.tasks:
+                v = gains[t][side] * sign
+                if v > 0:
+                    (grouped[group_of[t]] if t in group_of else singles).extend([v] * cap[t])
+            for (_, c), vs in zip(self.proven_groups, grouped, strict=True):
+                singles += sorted(vs, reverse=True)[:c]
+            out.append(int(d.init[0]) + sign * sum(sorted(singles, reverse=True)[:n]))
+        return out[1], out[0]
+
+    def check_groups(self, deadline: float | None = None) -> list[tuple[frozenset[str], int]]:
+        """The caller's groups that hold: no run within the horizon executes more of a group's tasks than its
+        cap (one query each on the unrolling without the declared ranges, a superset of the runs: ``unsat``
+        proves it). Those undecided or refuted are dropped; the proven ones are :attr:`proven_groups`."""
+        self.proven_groups = []
+        if not self.groups:
+            return []
+        s = z3.Solver()
+        s.add(self.core)
+        for tasks, c in self.groups:
+            lits = [(self.fire[j][t], 1) for j in range(self.H) for t in tasks if t in self.fire[j]]
+            if len(lits) <= c:
+                self.proven_groups.append((frozenset(tasks), c))
+                continue
+            if deadline is not None:
+                left = deadline - time.monotonic()
+                if left <= 0:
+                    break
+                s.set("timeout", max(1, int(left * 1000)))
+            s.push()
+            s.add(z3.PbGe(lits, c + 1))
+            if s.check() == z3.unsat:
+                self.proven_groups.append((frozenset(tasks), c))
+            s.pop()
+        return self.proven_groups
 
     def verify_bound(self, timeout: float | None = None) -> bool | None:
         """True when no attempt has ``H + 1`` executions (so ``H`` bounds every plan); None: undecided."""
