@@ -34,7 +34,11 @@ certificate has not proven the answer: the front end's best plan, never trusted:
 replayed on the GTN (:func:`replay_gtn`) and used, with the replay's Λ, only when it replays,
 within the horizon, with the claimed Λ if one is given; it is then the first bound of the
 ``Λ > best`` loop (and the answer if the limit falls first) when it beats the greedy plan and
-the certificate's run. Whatever they prune, the plan is replayed as every other.
+the certificate's run. ``groups`` (``smt``) is a callable ``TaskProblem -> [(task names, cap)]``:
+sets of tasks claimed to execute at most ``cap`` times in all in any attempt (each area surveyed
+once, say), which the encoding checks on the unrolling before its fault check uses them
+(:meth:`~.encode.task_smt.TaskSMT.check_groups`; one not proven is dropped). Whatever they
+prune, the plan is replayed as every other.
 
 >>> import importlib.util, pathlib, sys
 >>> p = pathlib.Path(__file__).parents[1] / "examples/gtn/auv_survey.py"
@@ -322,7 +326,7 @@ def smt_engine(gtn: GTN, *, timeout: float | None = None, horizon: int | None = 
                method: str = "loop", warm_start: bool = True, window: bool = True,
                arcs: bool = False, solver: str = "fd", certificate: bool = True,
                pruning: Callable | None = None, constraints: Callable | None = None,
-               incumbent: Callable | None = None) -> GtnPlanResult:
+               incumbent: Callable | None = None, groups: Callable | None = None) -> GtnPlanResult:
     """The certificate, then the task-level Z3 encoding; ``optimal`` only when proven.
 
     ``certificate`` (first, at most :data:`~.encode.certificate.CERTIFICATE_SHARE` of ``timeout``):
@@ -345,7 +349,7 @@ def smt_engine(gtn: GTN, *, timeout: float | None = None, horizon: int | None = 
     (Z3's finite-domain solver where every integer is bounded, else the default one) or ``lia``;
     ``arcs``: add the arc relaxation's rows (:mod:`gravitas_smt.encode.step_arcs`; off: slower
     where measured, docs/decisions/2026-12-17-task-arcs.md).
-    ``pruning``, ``constraints``, ``incumbent``: a front end's providers (the module docstring).
+    ``pruning``, ``constraints``, ``incumbent``, ``groups``: a front end's providers (the module docstring).
     """
     from .encode.certificate import CERTIFICATE_SHARE
     from .encode.task_level import task_problem
@@ -404,7 +408,7 @@ def smt_engine(gtn: GTN, *, timeout: float | None = None, horizon: int | None = 
 
     if timeout is not None and left() <= 0:
         return unfinished("no time left for the task-level encoding")
-    enc = TaskSMT(prob, window=window, arcs=arcs, solver=solver)
+    enc = TaskSMT(prob, window=window, arcs=arcs, solver=solver, groups=None if groups is None else groups(prob))
     try:
         enc.check_faults(None if timeout is None else max(0.001, left()))
     except ModelError as exc:

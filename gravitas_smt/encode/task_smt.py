@@ -423,9 +423,10 @@ class TaskSMT:
             self.check_groups(deadline)
             self.fault_stats.update(groups=len(self.groups), proven_groups=len(self.proven_groups),
                                     group_seconds=round(time.process_time() - t0, 4))
+        t1 = time.process_time()
         left = self._local_faults(deadline)
         self.fault_stats.update(local=len(self.faults) - len(left), unrolled=len(left),
-                                local_seconds=round(time.process_time() - t0, 4))
+                                local_seconds=round(time.process_time() - t1, 4))
         if not left:
             return
         s = z3.Solver()
@@ -458,6 +459,14 @@ class TaskSMT:
         if rng is not None:
             v = as_int(self._T[self.gtn.objective][0])
             s.add(v >= rng[0], v <= rng[1])
+        every = [fc for faults in self._template_faults.values() for fc, _ in faults]
+        if deadline is not None:
+            s.set("timeout", max(1, int((deadline - time.monotonic()) * 1000)))
+        s.push()
+        s.add(z3.Or(every))
+        if s.check() == z3.unsat:  # all refuted at once (the usual case): one query
+            return []
+        s.pop()
         for t, faults in self._template_faults.items():
             for i, (fc, _) in enumerate(faults):
                 if deadline is not None:

@@ -39,12 +39,12 @@ from __future__ import annotations
 
 import time
 from collections.abc import Callable
-from dataclasses import replace
+from dataclasses import dataclass, replace
 
 import z3
 
 from ..deadline import Deadline, TimeUp
-from ..errors import ModelError
+from ..errors import InternalError, ModelError
 from ..mission.evaluate import evaluate_plan
 from ..mission.plan import plan_from_trace, trace_from_plan
 from ..mission.spec import Mission
@@ -52,6 +52,7 @@ from ..mission.tables import FINAL
 from ..result import PlanResult, Status
 from .decisions import Decision, DecisionProblem, decision_problem, plan_of
 from .dominance import dominated_pairs
+from .walk_tree import PrefixTree
 
 #: the report's tasks in the GTN: ``surface``, ``dive`` and ``report``'s own transition
 REPORT_TASKS = 3
@@ -188,52 +189,167 @@ def _constraints(prob: DecisionProblem, enc, pairs: bool, cuts: bool) -> list[z3
     return out
 
 
-def survey_incumbent(prob: DecisionProblem, gtn) -> Callable:
-    """plan_gtn's ``incumbent``: the survey stage's best plan as task names of ``gtn`` with its Λ, or None.
+#: the survey stage's prefix tree (:func:`survey_stage`): subgradient steps on the walk bound, the prefixes of the
+#: first tree (knapsack, walk and, at Level 1, the label search's child bound) and, when it leaves some open, of the
+#: second, with the LP of :mod:`.lp_bound` (node LPs by level, as the survey smt: :mod:`.smt`)
+STAGE_WALK_STEPS = 20
+STAGE_TREE = 200_000
+STAGE_NODE_DEPTH = {1: 8, 2: 0}
 
-    ``gtn`` is the mission's GTN (:func:`~gravitas_smt.mission.build.mission_gtn`); the plan's
-    events (:func:`~gravitas_smt.mission.plan.trace_from_plan`) are its tasks' events. The
-    search stops at plan_gtn's deadline with what it has.
-    """
+
+@dataclass
+class SurveyStage:
+    """What the survey's own analysis hands the task-level path: its best plan (decision steps, Λ) and, when the
+    walk bound's prefix tree closed (no frontier), the tree, whose clauses hold for plans above ``tree.lower``."""
+
+    plan: tuple | None = None
+    lambda_: int | None = None
+    tree: PrefixTree | None = None
+    seconds: float = 0.0
+    note: str = ""
+
+
+def survey_stage(prob: DecisionProblem, deadline: Deadline, tree: bool = True) -> SurveyStage:
+    """The survey stage: a short label search and local search (:mod:`.labels`, :mod:`.local_search`, as
+    :mod:`.smt` starts), then (``tree``) the walk bound's depth-first prefix tree (:mod:`.walk_tree`, with
+    ``improve``: a better plan it meets raises its ``lower``), and, when that tree leaves prefixes open,
+    the tree again with the LP bound. Every plan is scored by the spec's arithmetic; the tree is kept only
+    when it closed. The deadline stops it with what it has (no tree)."""
     from .labels import FIRST_LABELS, LabelSearch
     from .local_search import local_search
+    from .lp_bound import LPBound
+    from .walk_bound import WalkBound
+    from .walk_tree import prefix_tree
 
-    task_of = {t.event: name for name, t in gtn.tasks.items()}
+    t0 = time.process_time()
     m, level = prob.mission, prob.level
+    out = SurveyStage()
+
+    def scored(options, rendezvous, where: str) -> None:
+        steps = plan_of(prob, [prob.options[n] for n in options], m.report == "required", rendezvous)
+        ev = evaluate_plan(m, level, steps)
+        if ev.ok and (out.lambda_ is None or ev.lambda_ > out.lambda_):
+            out.plan, out.lambda_, out.note = steps, ev.lambda_, where
+
+    search = LabelSearch(prob)
+    if search.impossible:
+        return out
+    try:
+        first = search.run(deadline, limit=FIRST_LABELS)
+        if first.options is not None:
+            scored(first.options, first.rendezvous, "the label search")
+        for start in () if first.proven else (first.options, None):
+            found = local_search(search, start)
+            if found is not None:
+                scored(found[0], found[1], "local search")
+        if tree and out.lambda_ is not None:
+            wb = WalkBound(search)
+            wb = wb if wb.ok else None
+            if wb is not None:
+                wb.optimise(out.lambda_, iters=STAGE_WALK_STEPS, deadline=deadline)
+            t = prefix_tree(search, wb, out.lambda_, prob.horizon, STAGE_TREE, child=level == 1, improve=True,
+                            deadline=deadline)
+            if t.frontier:
+                lp = LPBound(search)
+                lp.solve(deadline=deadline)
+                if lp.ok:
+                    t = prefix_tree(search, wb, out.lambda_, prob.horizon, STAGE_TREE, child=level == 1,
+                                    lp=lp, node_depth=STAGE_NODE_DEPTH[level], improve=True, deadline=deadline)
+            if t.best is not None:
+                scored(t.best[0], t.best[1], "the prefix tree")
+                if out.lambda_ != t.lower:
+                    raise InternalError(f"the prefix tree's plan scores {out.lambda_}, not its Λ {t.lower}")
+            if not t.frontier and t.lower <= out.lambda_:
+                out.tree = t
+    except TimeUp:
+        pass
+    out.seconds = time.process_time() - t0
+    return out
+
+
+def task_plan(prob: DecisionProblem, gtn, steps) -> tuple[str, ...]:
+    """Decision steps (:func:`.decisions.plan_of`) as the task names of the mission GTN ``gtn``: the mission's
+    events (:func:`~gravitas_smt.mission.plan.trace_from_plan`) are its tasks' events, one task each."""
+    task_of = {t.event: name for name, t in gtn.tasks.items()}
+    return tuple(task_of[e] for e in trace_from_plan(prob.mission, prob.level, steps))
+
+
+def survey_incumbent(prob: DecisionProblem, gtn, stage: SurveyStage | None = None) -> Callable:
+    """plan_gtn's ``incumbent``: the survey stage's best plan (``stage``, else :func:`survey_stage` without its
+    tree, run when called) as task names of the mission GTN ``gtn`` with its Λ, or None."""
 
     def make(deadline: float | None):
-        search = LabelSearch(prob)
-        if search.impossible:
-            return None
-        best = None
-
-        def scored(options, rendezvous) -> None:
-            nonlocal best
-            steps = plan_of(prob, [prob.options[n] for n in options], m.report == "required", rendezvous)
-            ev = evaluate_plan(m, level, steps)
-            if ev.ok and (best is None or ev.lambda_ > best[1]):
-                best = (steps, ev.lambda_)
-
-        try:
-            first = search.run(Deadline(None if deadline is None else max(0.0, deadline - time.monotonic())),
-                               limit=FIRST_LABELS)
-            if first.options is not None:
-                scored(first.options, first.rendezvous)
-            for start in () if first.proven else (first.options, None):
-                found = local_search(search, start)
-                if found is not None:
-                    scored(found[0], found[1])
-        except TimeUp:
-            pass
-        if best is None:
-            return None
-        return tuple(task_of[e] for e in trace_from_plan(m, level, best[0])), best[1]
+        st = stage if stage is not None else survey_stage(
+            prob, Deadline(None if deadline is None else max(0.0, deadline - time.monotonic())), tree=False)
+        return None if st.plan is None else (task_plan(prob, gtn, st.plan), st.lambda_)
 
     return make
 
 
+def survey_groups(prob: DecisionProblem) -> Callable:
+    """plan_gtn's ``groups``: at Level 2 the survey tasks of one area (its 8 patterns) execute at most once in all
+    (each area once: ``done``), which the encoding checks; at Level 1 each area has one survey task, which the
+    generic bound already caps (no groups)."""
+    areas: dict[int, set[str]] = {}
+    if prob.level == 2:
+        for i in range(len(prob.mission.areas)):
+            areas[i] = {task_names(2, Decision(i, k, 0, 0, 0, 0))[1] for k in range(8)}
+
+    def make(tp) -> list[tuple[frozenset[str], int]]:
+        return [(frozenset(ts), 1) for ts in areas.values()]
+
+    return make
+
+
+def tree_constraints(prob: DecisionProblem, tree: PrefixTree) -> Callable:
+    """plan_gtn's ``constraints`` from a closed prefix tree: its clauses over the task positions, each implied by
+    ``Λ > tree.lower``.
+
+    Decision ``j`` of a plan is its ``j``-th transit and survey, task steps ``2 j`` and ``2 j + 1`` (only
+    decisions come before the report and the rendezvous, :func:`survey_horizon`), so the tree's literal
+    ``x{j}_{n}`` (option ``n`` is decision ``j``) is "option ``n``'s survey task fires at step ``2 j + 1``" and
+    ``used{j}`` "a survey task of a kept option fires there" (the pruned options' never do, with
+    :func:`survey_constraints`). The tree's contract (:mod:`.walk_tree`): if some plan has Λ above
+    ``lower``, one with no smaller Λ satisfies its clauses (with no frontier), so a search for ``Λ > best``
+    with ``best >= lower`` keeps an optimal plan; each clause is asserted as ``Λ > lower -> clause``, so
+    plans at or below ``lower`` are not touched whatever the loop's bound. The tree keeps one of two
+    prefixes as the label search does, so it goes without the survey's pair dominance and without the
+    generic window dominance (:func:`plan_task_level` turns both off), which could keep the other.
+    """
+    level, opts = prob.level, prob.options
+
+    def build(enc) -> list[z3.BoolRef]:
+        subst, decls = [], []
+        for j in range(prob.horizon):
+            xs = []
+            for n, o in enumerate(opts):
+                sv = task_names(level, o)[1]
+                lit = enc.fire[2 * j + 1][sv] if 2 * j + 1 < enc.H and sv in enc.fire[2 * j + 1] else \
+                    z3.BoolVal(False)
+                xs.append(lit)
+                subst.append((z3.Bool(f"x{j}_{n}"), lit))
+                decls.append(f"(declare-const x{j}_{n} Bool)")
+            subst.append((z3.Bool(f"used{j}"), z3.Or(xs) if xs else z3.BoolVal(False)))
+            decls.append(f"(declare-const used{j} Bool)")
+        text = "\n".join(decls + tree.decls) + "\n" + "\n".join(f"(assert {c})" for c in tree.clauses)
+        above = enc.lam > tree.lower
+        return [z3.Implies(above, z3.substitute(a, *subst)) for a in z3.parse_smt2_string(text)]
+
+    return build
+
+
+def _both(*makers: Callable) -> Callable:
+    def build(enc) -> list[z3.BoolRef]:
+        return [c for mk in makers for c in mk(enc)]
+
+    return build
+
+
 #: how the task-level encoding's fault check says that it ran out of time
 UNDECIDED = "could not decide within the time limit"
+
+#: the share of ``timeout`` the survey stage (:func:`survey_stage`) may take
+STAGE_SHARE = 0.5
 
 #: planning engine name -> the GTN engine it runs
 GTN_ENGINE_OF = {"gtn-smt": "smt"}
@@ -241,11 +357,14 @@ GTN_ENGINE_OF = {"gtn-smt": "smt"}
 
 def plan_task_level(mission: Mission, level: int, engine: str = "smt", *, timeout: float | None = None,
                     providers: bool = True, name: str | None = None, certificate: bool = True,
-                    incumbent: bool = True) -> PlanResult:
+                    incumbent: bool = True, tree: bool = True) -> PlanResult:
     """Plan ``mission`` through its GTN and the task-level ``engine`` (``smt`` or ``maxsat``).
 
     ``providers``: give the survey's pruning (and, for smt, its constraints and, with
-    ``incumbent``, its best plan) to plan_gtn; without them the generic analysis alone.
+    ``incumbent``, its best plan) to plan_gtn; without them the generic analysis alone. ``tree``
+    (smt, with providers): the survey stage's prefix tree (:func:`survey_stage`); where it closes, the
+    task-level loop carries the proof with its clauses (:func:`tree_constraints`), from the stage's plan,
+    and the certificate is not tried first.
     ``certificate`` (smt): plan_gtn's certificate over the mission GTN's model before the
     task-level loop (``False``: the loop alone). The answer is the survey report's
     :class:`~gravitas_smt.result.PlanResult`, its plan decoded from the replayed trace.
@@ -254,18 +373,28 @@ def plan_task_level(mission: Mission, level: int, engine: str = "smt", *, timeou
     from ..mission.build import mission_gtn
 
     options: dict = {}
+    gtn = mission_gtn(mission, level)
+    stage = None
     if providers:
         prob = decision_problem(mission, level)
         options["pruning"] = survey_pruning(prob)
         options["horizon"] = survey_horizon(prob)[0]
         if engine == "smt":
-            options["constraints"] = survey_constraints(prob)
+            options["groups"] = survey_groups(prob)
+            if tree:
+                stage = survey_stage(prob, Deadline(None if timeout is None else STAGE_SHARE * timeout))
+            if stage is not None and stage.tree is not None:
+                # the task-level loop carries the proof, from the stage's plan, with the tree's clauses (without
+                # the dominance rules that could keep another plan than the tree's): the certificate not first
+                both = _both(survey_constraints(prob, pairs=False), tree_constraints(prob, stage.tree))
+                options.update(constraints=both, window=False, warm_start=False, certificate=False, solver="lia")
+            else:
+                options["constraints"] = survey_constraints(prob)
+            if incumbent:
+                options["incumbent"] = survey_incumbent(prob, gtn, stage)
     if engine == "smt" and not certificate:
         options["certificate"] = False
     label = name or f"gtn-{engine}"
-    gtn = mission_gtn(mission, level)
-    if providers and engine == "smt" and incumbent:
-        options["incumbent"] = survey_incumbent(prob, gtn)
     try:
         g = plan_gtn(gtn, engine=engine, timeout=timeout, **options)
     except ModelError as exc:
