@@ -92,3 +92,29 @@ def test_the_survey_gtn_index_faults_are_refuted_locally():
         left = enc._local_faults(None)
         assert left and {msg.split(" ")[0] for _, _, _, msg in left} == {"Lambda"}  # only Λ's global range
         assert enc.fault_stats["local"] == len(enc.faults) - len(left)
+
+
+def _two_gains():
+    """Λ:{0..3} and a task adding 2 at most twice (its counter): the second execution faults (Λ = 4)."""
+    gain = make_task("gain", "n < 2", "n += 1; Lambda += 2;")
+    return make_gtn([gain, make_task("main", subtasks=["gain"])], "main",
+                    [VarDecl("n", (0,), lo=0, hi=2), VarDecl("Lambda", (0,), lo=0, hi=3)])
+
+
+def test_the_objective_range_counts_executions_under_their_caps():
+    enc = TaskSMT(task_problem(_two_gains()))
+    assert enc.H == 2 and enc.objective_range() == (0, 2)  # before the last step: one execution at most
+    with pytest.raises(ModelError, match="Lambda written outside its range"):
+        enc.check_faults()
+
+
+def test_a_wrong_group_is_not_trusted_by_the_fault_check():
+    # claimed: gain never executes (cap 0). Trusted, the objective's range would be {0..0} and the fault
+    # (Λ = 4 at the second execution) refuted locally; check_groups refutes the claim and drops it
+    prob = task_problem(_two_gains())
+    enc = TaskSMT(prob, groups=[(frozenset({"gain"}), 0)])
+    with pytest.raises(ModelError, match="Lambda written outside its range") as exc:
+        enc.check_faults()
+    assert enc.proven_groups == [] and exc.value.trace == ("gain", "gain")
+    right = TaskSMT(prob, groups=[(frozenset({"gain"}), 2)])
+    assert right.check_groups() == [(frozenset({"gain"}), 2)]

@@ -189,3 +189,37 @@ def test_the_task_level_loop_from_the_survey_incumbent_agrees_with_the_oracle(le
         assert (r.status.value, r.lambda_) == (status, value), (inc, r.reason)
         assert ("from the front end's plan" in r.stats.search) == (inc and r.lambda_ is not None
                                                                  and "greedy" not in r.stats.search)
+
+
+@pytest.mark.parametrize("level,n,seed", [(1, 3, 21), (1, 4, 22), (2, 2, 23)])
+def test_the_survey_tree_carries_the_task_level_proof(level, n, seed):
+    m = random_mission(seed, n)
+    status, value, _ = oracle(m, level)
+    r = planning.plan(m, level, engine="gtn-smt")
+    assert (r.status.value, r.lambda_) == (status, value)
+    if status == "optimal":
+        from gravitas_smt.deadline import NEVER
+        from gravitas_smt.survey.task_level import survey_stage
+
+        stage = survey_stage(decision_problem(m, level), NEVER)
+        assert stage.tree is not None and stage.tree.lower == stage.lambda_ == value  # closed, at the optimum
+        assert "(lia), from the front end's plan" in r.stats.search and "certificate" not in r.stats.search
+
+
+@pytest.mark.parametrize("level,n,seed", [(1, 3, 21), (2, 2, 24), (2, 2, 25)])
+def test_the_tree_clauses_bind_only_plans_above_its_lower(level, n, seed):
+    # without an incumbent the loop starts below the tree's lower: its clauses (a closed tree: unsatisfiable
+    # with the step structure) must leave every plan at or below it alone, or the loop would answer "no plan"
+    from gravitas_smt.deadline import NEVER
+    from gravitas_smt.gtn_plan import plan_gtn
+    from gravitas_smt.survey.task_level import _both, survey_constraints, survey_stage, tree_constraints
+
+    m = random_mission(seed, n)
+    status, value, _ = oracle(m, level)
+    prob = decision_problem(m, level)
+    stage = survey_stage(prob, NEVER)
+    assert status == "optimal" and stage.tree is not None
+    r = plan_gtn(mission_gtn(m, level), "smt", pruning=survey_pruning(prob), horizon=survey_horizon(prob)[0],
+                 constraints=_both(survey_constraints(prob, pairs=False), tree_constraints(prob, stage.tree)),
+                 window=False, warm_start=False, certificate=False, solver="lia")
+    assert r.status is Status.OPTIMAL and r.lambda_ == value
