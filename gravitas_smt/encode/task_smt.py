@@ -143,6 +143,22 @@ class TaskSMT:
                 T[d.name] = [z3.BoolVal(x) if isinstance(x, bool) else z3.IntVal(int(x)) for x in d.init]
         self._T = T
         templates = {t: self._template(t, T, objective) for t in tasks}
+        # flags: written cells that are Booleans or declared within 0..1; per task, the conjuncts of its guard
+        # over flags alone (their constraints with the flags' updates: a relaxation :meth:`check_groups` tries)
+        flags = {d.name for d in g.variables if d.name in written
+                 and (d.is_bool or (d.lo is not None and d.hi is not None and d.lo >= 0 and d.hi <= 1))}
+        other_vars = {v.get_id() for name in written - flags for v in T[name]}
+
+        def over_flags(e) -> bool:
+            seen = _variables(e)
+            return not (seen & other_vars)
+
+        flag_guards = {t: [c for c in _conjuncts(tp[0]) if over_flags(c)] for t, tp in templates.items()}
+        # a flag whose new value some task computes from other cells is left out of the relaxation
+        tainted = {cell for tp in templates.values() for cell, new in tp[2].items()
+                   if cell[0] in flags and not over_flags(new)}
+        #: the constraints over flags alone, with :attr:`structure` a relaxation of :attr:`core`
+        self.flag_core: list[z3.BoolRef] = []
         #: the template fault conditions (task -> [(condition, message)]); a step's are these renamed
         self._template_faults = {t: tp[1] for t, tp in templates.items()}
         self._fault_origin: list[tuple[str, int]] = []  # per entry of :attr:`faults`: (task, template index)
@@ -153,7 +169,12 @@ class TaskSMT:
                     A.append(v == (z3.BoolVal(x) if isinstance(x, bool) else z3.IntVal(int(x))))
         nq = len(aut.configs)
         C = [[z3.Bool(f"c{q}@0") for q in range(nq)]]
-        A += [C[0][q] if q == aut.initial else z3.Not(C[0][q]) for q in range(nq)]
+        #: the step structure alone: the automaton's configurations and edges, one edge a step, the plan a
+        #: prefix (Booleans only; :meth:`solve` tries a caller's constraints against it first)
+        self.structure: list[z3.BoolRef] = [C[0][q] if q == aut.initial else z3.Not(C[0][q]) for q in range(nq)]
+        #: a caller's constraints (plan_gtn's ``constraints``), also in :attr:`base`
+        self.extra: list[z3.BoolRef] = []
+        mark = len(A)
         self.x: list[list[z3.BoolRef]] = []
         self.fire: list[dict[str, z3.BoolRef]] = []
         self.used: list[z3.BoolRef] = []
@@ -180,6 +201,7 @@ class TaskSMT:
                 into = [xs[k] for k, e in enumerate(aut.edges) if e.dst == q]
                 A.append(nxtC[q] == z3.Or(*into, z3.And(z3.Not(used), C[j][q])))
             C.append(nxtC)
+            self.structure += A[mark:]
             cur = S[j]
             nxt = state(j + 1)
             here = _renamer([(a, b) for name in written for a, b in zip(T[name], cur[name], strict=True)])
@@ -191,6 +213,7 @@ class TaskSMT:
                 if not objective:
                     self.deltas[j][t] = here(delta)
                 A.append(z3.Implies(fire[t], here(guard)))
+                self.flag_core += [z3.Implies(fire[t], here(c)) for c in flag_guards[t]]
                 for i, (fc, msg) in enumerate(faults):
                     fc = here(fc)
                     self.faults.append((j, t, fc, msg))
@@ -206,7 +229,13 @@ class TaskSMT:
                             new, term = as_int(new), as_int(term)
                         term = z3.If(f, new, term)
                     A.append(v == term)
+                    if name in flags and (name, k) not in tainted:
+                        self.flag_core.append(v == term)
             S.append(nxt)
+            mark = len(A)
+        A += self.structure[:nq]  # the initial configuration
+        self.flag_core += [v == (z3.BoolVal(x) if isinstance(x, bool) else z3.IntVal(int(x)))
+                           for d in g.variables if d.name in flags for v, x in zip(S[0][d.name], d.init, strict=True)]
         self.S = S
         self.C = C
         if counts and prob.complete and prob.horizon == H:
@@ -395,6 +424,16 @@ class TaskSMT:
         return out, "finite domain (sat)"
 
     # ---------------------------------------------------------------- queries
+    def _structure_refutes(self, best: int, deadline: float | None) -> bool:
+        """Whether the step structure, the caller's constraints and ``Λ > best`` are unsatisfiable alone: a subset
+        of the search's constraints (no data state, no goal), so their ``unsat`` is the search's. Cheap where the
+        caller's constraints carry the proof (a closed branch-and-bound tree over the task positions)."""
+        s = z3.Solver()
+        if deadline is not None:
+            s.set("timeout", max(1, int(max(0.001, deadline - time.monotonic()) * 1000)))
+        s.add(self.structure + self.extra + [self.lam > best])
+        return s.check() == z3.unsat
+
     def decode(self, model: z3.ModelRef) -> tuple[str, ...]:
         return self.prob.automaton.plan(
             (z3.is_true(model.eval(b, model_completion=True)) for b in xs) for xs in self.x)
@@ -524,23 +563,27 @@ class TaskSMT:
         self.proven_groups = []
         if not self.groups:
             return []
-        s = z3.Solver()
-        s.add(self.core)
+        relaxed = z3.Solver()  # the step structure and the flags alone first: a subset of the core, so unsat holds
+        relaxed.add(self.structure + self.flag_core)
+        s = None
         for tasks, c in self.groups:
             lits = [(self.fire[j][t], 1) for j in range(self.H) for t in tasks if t in self.fire[j]]
             if len(lits) <= c:
                 self.proven_groups.append((frozenset(tasks), c))
                 continue
-            if deadline is not None:
-                left = deadline - time.monotonic()
-                if left <= 0:
-                    break
-                s.set("timeout", max(1, int(left * 1000)))
-            s.push()
-            s.add(z3.PbGe(lits, c + 1))
-            if s.check() == z3.unsat:
+            if deadline is not None and deadline <= time.monotonic():
+                break
+            more = z3.PbGe(lits, c + 1)
+            relaxed.set("timeout", _timeout_ms(deadline))
+            if relaxed.check(more) == z3.unsat:
                 self.proven_groups.append((frozenset(tasks), c))
-            s.pop()
+                continue
+            if s is None:
+                s = z3.Solver()
+                s.add(self.core)
+            s.set("timeout", _timeout_ms(deadline))
+            if s.check(more) == z3.unsat:
+                self.proven_groups.append((frozenset(tasks), c))
         return self.proven_groups
 
     def verify_bound(self, timeout: float | None = None) -> bool | None:
@@ -582,6 +625,8 @@ class TaskSMT:
                 best, proven, models = (self.decode(m), m.eval(self.lam).as_long()), True, 1
             elif r == z3.unsat:
                 proven = True
+        elif best is not None and self.extra and self._structure_refutes(best[1], deadline):
+            proven, self.solver_note = True, f"{self.solver}; the step structure and the caller's constraints alone"
         else:
             search = self.base + self.no_fault + [self.goal] + window
             bounds, self.solver_note = self.finite_bounds() if self.solver == "fd" else (None, "lia")
@@ -619,6 +664,35 @@ class TaskSMT:
                                          "exclusions": len(self._windows),
                                          "seconds": round(self.dominance.stats.get("seconds", 0.0), 3)}
         return best, proven, stats
+
+
+def _timeout_ms(deadline: float | None) -> int:
+    """A solver's ``timeout`` (ms) for the :func:`time.monotonic` instant ``deadline`` (None: Z3's own, none)."""
+    return 4294967295 if deadline is None else max(1, int((deadline - time.monotonic()) * 1000))
+
+
+def _conjuncts(e: z3.BoolRef) -> list[z3.BoolRef]:
+    """The top-level conjuncts of ``e``."""
+    if z3.is_and(e):
+        return [c for a in e.children() for c in _conjuncts(a)]
+    return [e]
+
+
+def _variables(e: z3.ExprRef) -> set[int]:
+    """The ids of the uninterpreted constants in ``e``."""
+    out: set[int] = set()
+    seen: set[int] = set()
+    todo = [e]
+    while todo:
+        a = todo.pop()
+        if a.get_id() in seen:
+            continue
+        seen.add(a.get_id())
+        if z3.is_const(a) and a.decl().kind() == z3.Z3_OP_UNINTERPRETED:
+            out.add(a.get_id())
+        else:
+            todo.extend(a.children())
+    return out
 
 
 def _renamer(pairs: list[tuple[z3.ExprRef, z3.ExprRef]]):

@@ -319,7 +319,8 @@ def tree_constraints(prob: DecisionProblem, tree: PrefixTree) -> Callable:
     level, opts = prob.level, prob.options
 
     def build(enc) -> list[z3.BoolRef]:
-        subst, decls = [], []
+        # the tree's literals are fresh names (x{j}_{n}, used{j}, t{i}: none of the encoding's), defined here
+        links, decls = [], []
         for j in range(prob.horizon):
             xs = []
             for n, o in enumerate(opts):
@@ -327,13 +328,13 @@ def tree_constraints(prob: DecisionProblem, tree: PrefixTree) -> Callable:
                 lit = enc.fire[2 * j + 1][sv] if 2 * j + 1 < enc.H and sv in enc.fire[2 * j + 1] else \
                     z3.BoolVal(False)
                 xs.append(lit)
-                subst.append((z3.Bool(f"x{j}_{n}"), lit))
+                links.append(z3.Bool(f"x{j}_{n}") == lit)
                 decls.append(f"(declare-const x{j}_{n} Bool)")
-            subst.append((z3.Bool(f"used{j}"), z3.Or(xs) if xs else z3.BoolVal(False)))
+            links.append(z3.Bool(f"used{j}") == (z3.Or(xs) if xs else z3.BoolVal(False)))
             decls.append(f"(declare-const used{j} Bool)")
         text = "\n".join(decls + tree.decls) + "\n" + "\n".join(f"(assert {c})" for c in tree.clauses)
         above = enc.lam > tree.lower
-        return [z3.Implies(above, z3.substitute(a, *subst)) for a in z3.parse_smt2_string(text)]
+        return links + [z3.Implies(above, a) for a in z3.parse_smt2_string(text)]
 
     return build
 

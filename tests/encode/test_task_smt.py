@@ -118,3 +118,14 @@ def test_a_wrong_group_is_not_trusted_by_the_fault_check():
     assert enc.proven_groups == [] and exc.value.trace == ("gain", "gain")
     right = TaskSMT(prob, groups=[(frozenset({"gain"}), 2)])
     assert right.check_groups() == [(frozenset({"gain"}), 2)]
+
+
+@pytest.mark.parametrize("name,g", list(_gtns())[2:], ids=[n for n, _ in list(_gtns())[2:]])
+def test_the_structure_and_the_flags_are_implied_by_the_core(name, g):
+    # both relaxations (check_groups' and solve's first check) must be subsets of what the unrolling says
+    enc = TaskSMT(task_problem(g, 4) if name != "pipeline" else task_problem(g))
+    s = z3.Solver()
+    s.add(enc.core)
+    s.add(z3.Not(z3.And(enc.structure + enc.flag_core)))
+    assert s.check() == z3.unsat
+    assert enc.flag_core or name == "none"

@@ -203,7 +203,8 @@ def test_the_survey_tree_carries_the_task_level_proof(level, n, seed):
 
         stage = survey_stage(decision_problem(m, level), NEVER)
         assert stage.tree is not None and stage.tree.lower == stage.lambda_ == value  # closed, at the optimum
-        assert "(lia), from the front end's plan" in r.stats.search and "certificate" not in r.stats.search
+        assert "z3 loop (lia" in r.stats.search and "from the front end's plan" in r.stats.search
+        assert "certificate" not in r.stats.search
 
 
 @pytest.mark.parametrize("level,n,seed", [(1, 3, 21), (2, 2, 24), (2, 2, 25)])
