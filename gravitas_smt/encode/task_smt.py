@@ -147,11 +147,11 @@ class TaskSMT:
         # over flags alone (their constraints with the flags' updates: a relaxation :meth:`check_groups` tries)
         flags = {d.name for d in g.variables if d.name in written
                  and (d.is_bool or (d.lo is not None and d.hi is not None and d.lo >= 0 and d.hi <= 1))}
-        other_vars = {v.get_id() for name in written - flags for v in T[name]}
+        # a term is over flags alone when renaming the other written cells leaves it as it is (C-side, fast)
+        away = _renamer([(v, z3.Const(f"{v}~", v.sort())) for name in written - flags for v in T[name]])
 
         def over_flags(e) -> bool:
-            seen = _variables(e)
-            return not (seen & other_vars)
+            return away(e).eq(e)
 
         flag_guards = {t: [c for c in _conjuncts(tp[0]) if over_flags(c)] for t, tp in templates.items()}
         # a flag whose new value some task computes from other cells is left out of the relaxation
@@ -678,23 +678,6 @@ def _conjuncts(e: z3.BoolRef) -> list[z3.BoolRef]:
     return [e]
 
 
-def _variables(e: z3.ExprRef) -> set[int]:
-    """The ids of the uninterpreted constants in ``e``."""
-    out: set[int] = set()
-    seen: set[int] = set()
-    todo = [e]
-    while todo:
-        a = todo.pop()
-        if a.get_id() in seen:
-            continue
-        seen.add(a.get_id())
-        if z3.is_const(a) and a.decl().kind() == z3.Z3_OP_UNINTERPRETED:
-            out.add(a.get_id())
-        else:
-            todo.extend(a.children())
-    return out
-
-
 def _renamer(pairs: list[tuple[z3.ExprRef, z3.ExprRef]]):
     """``e -> e`` with each variable ``a`` of ``pairs`` replaced by its ``b`` (same sorts): :func:`z3.substitute`
     with the arrays built once (its per-call checks of every pair's sorts were most of the encoding's time)."""
@@ -708,7 +691,7 @@ def _renamer(pairs: list[tuple[z3.ExprRef, z3.ExprRef]]):
             raise InternalError(f"renaming {a} to {b}: the sorts differ")
         src[i], dst[i] = a.as_ast(), b.as_ast()
 
-    def rename(e):
+    def rename(e, _keep=pairs):  # the pairs kept alive: the arrays hold their ASTs, not references
         return _to_expr_ref(Z3_substitute(ctx.ref(), e.as_ast(), n, src, dst), ctx)
 
     return rename
