@@ -182,6 +182,13 @@ class TaskSMT:
         self.faults: list[tuple[int, str, z3.BoolRef, str]] = []
         #: what the last :meth:`check_faults` did: fault conditions in all, refuted locally, left to the unrolling
         self.fault_stats: dict[str, object] = {}
+        # the configurations a plan can be in after exactly j executions (an unused step ends the plan): an
+        # edge from any other never fires at step j, so its task's guard and effect are not built there
+        reach = [{aut.initial}]
+        for _ in range(H):
+            reach.append({e.dst for e in aut.edges if e.src in reach[-1]})
+        #: per step, the tasks some edge from a configuration reachable there executes (the others never fire)
+        self.live: list[set[str]] = [{e.task for e in aut.edges if e.src in reach[j]} for j in range(H)]
         for j in range(H):
             xs = [z3.Bool(f"x{k}@{j}") for k in range(len(aut.edges))]
             self.x.append(xs)
@@ -196,7 +203,7 @@ class TaskSMT:
             self.fire.append(fire)
             nxtC = [z3.Bool(f"c{q}@{j + 1}") for q in range(nq)]
             for k, e in enumerate(aut.edges):
-                A.append(z3.Implies(xs[k], C[j][e.src]))
+                A.append(z3.Implies(xs[k], C[j][e.src]) if e.src in reach[j] else z3.Not(xs[k]))
             for q in range(nq):
                 into = [xs[k] for k, e in enumerate(aut.edges) if e.dst == q]
                 A.append(nxtC[q] == z3.Or(*into, z3.And(z3.Not(used), C[j][q])))
@@ -209,6 +216,10 @@ class TaskSMT:
             updates: dict[tuple[str, int], list[tuple[z3.BoolRef, object]]] = {}
             self.deltas.append({})
             for t in tasks:
+                if t not in self.live[j]:
+                    if not objective:
+                        self.deltas[j][t] = z3.IntVal(0)
+                    continue
                 guard, faults, news, delta = templates[t]
                 if not objective:
                     self.deltas[j][t] = here(delta)
