@@ -10,13 +10,15 @@ Generic for any GTN (nothing here knows a mission family). Over a horizon of ``H
   executed task's guard must hold in it, and the next state is its effect, both translated
   by symbolic execution exactly as :mod:`gravitas_smt.gtn.semantics` runs them (resources and
   Λ lowered by :mod:`gravitas_smt.gtn.resources`: the same guards and costs), once per task
-  over a template state and renamed to each step's variables (2.5-3x faster to build than
-  executing every step: docs/decisions/2026-12-17-survey-task-level-3x.md);
+  over a template state and renamed to each step's variables, and only at the steps where a
+  configuration it leaves from is reachable (2.5-4x faster to build than executing every task
+  at every step: docs/decisions/2026-12-17-survey-task-level-3x.md);
 - whatever would make the interpreter fail (a write outside a range, an index out of bounds)
   is a *fault*: :meth:`TaskSMT.check_faults` proves no reachable step can fault (locally from
-  the declared ranges of the step's state, one small query per task and fault; the rest on the
-  unrolling) before a plan is searched, and reports a model error with its trace otherwise;
-  plans then exclude faulty steps;
+  the declared ranges of the step's state and the objective's knapsack range over the
+  executions, :meth:`TaskSMT.objective_range`, with a caller's execution groups once
+  :meth:`TaskSMT.check_groups` has proven them; the rest on the unrolling) before a plan is
+  searched, and reports a model error with its trace otherwise; plans then exclude faulty steps;
 - implied, from the bound's argument: each task executes at most its bound's times
   (``counts``); optional prefix relaxations (``cuts``, off: slower where measured);
 - the goal holds in the last state, and Λ is the objective's value there;
@@ -32,7 +34,11 @@ Generic for any GTN (nothing here knows a mission family). Over a horizon of ``H
   and Λ); ``lia`` the default Z3 solver (simplex), used otherwise and when the finite-domain
   solver gives up on a caller's constraint. Measured: docs/decisions/2026-12-17-task-arcs.md;
 - optional, off (measured slower on the pipeline family, the same record): the arc relaxation of
-  :mod:`.step_arcs` as implied linear rows over 0/1 integers linked to the steps (``arcs``).
+  :mod:`.step_arcs` as implied linear rows over 0/1 integers linked to the steps (``arcs``);
+- a caller's constraints (:attr:`TaskSMT.extra`, plan_gtn's ``constraints``) are first tried with
+  the step structure alone (:attr:`TaskSMT.structure`, Booleans) and ``Λ > best``: a subset of the
+  search, so its ``unsat`` proves the incumbent optimal without the data state (where the caller's
+  constraints carry a branch-and-bound proof over the task positions).
 
 ``optimal`` only when the horizon is the proven bound; otherwise the answer is the best plan
 within ``k`` executions. :meth:`TaskSMT.verify_bound` checks a bound independently: no

@@ -3,8 +3,9 @@
 The survey mission is planned here as any GTN is: ``mission_gtn(mission, level)``
 (:mod:`gravitas_smt.mission.build`) through :func:`gravitas_smt.gtn_plan.plan_gtn`, whose
 task-level encodings (:mod:`gravitas_smt.encode.task_smt`, :mod:`~gravitas_smt.encode.task_maxsat`)
-know nothing of missions. The survey's own analysis (:mod:`.decisions`, :mod:`.dominance`)
-comes in through plan_gtn's two documented keyword arguments:
+know nothing of missions. The survey's own analysis (:mod:`.decisions`, :mod:`.dominance`, and
+the survey stage of :func:`survey_stage`: labels, local search, the walk bound's prefix tree)
+comes in through plan_gtn's documented keyword arguments:
 
 ``pruning`` (:func:`survey_pruning`)
     the plan-length bound from the decision problem: a task-level plan is a run of survey
@@ -14,25 +15,32 @@ comes in through plan_gtn's two documented keyword arguments:
     decisions of :func:`.decisions.mission_bound` (each area once, and the energy of the
     ``k + 1`` cheapest areas). It replaces the generic bound (a sum over the 8 patterns of
     every area at Level 2) with that argument as ``bound_reason``.
-``constraints`` (:func:`survey_constraints`, smt only)
+``constraints`` (:func:`survey_constraints`, :func:`tree_constraints`, smt only)
     over the encoding's own terms, all keeping some optimal plan (the arguments are those of
     :mod:`.decisions` and :mod:`.dominance`, which the survey's own encodings use together):
     the survey tasks of pruned options never fire; a dominated single decision or pair of
     consecutive decisions (:func:`.dominance.dominated_pairs`) is a forbidden window of
     consecutive tasks from the position before it; the knapsack relaxation bounds Λ and the
     energy by the surveyed areas' best gains and least energies, at the end and (optional
-    prefix cuts) at every decision boundary (``busy == 0``).
+    prefix cuts) at every decision boundary (``busy == 0``). Where the survey stage's prefix
+    tree closes, its clauses instead of the pair windows, mapped from decision ``j`` to task
+    step ``2 j + 1`` and each implied by ``Λ > lower`` (the tree's contract, argued at
+    :func:`tree_constraints`); the task-level loop then refutes them with its step structure
+    alone (:meth:`~gravitas_smt.encode.task_smt.TaskSMT.solve`).
 ``incumbent`` (:func:`survey_incumbent`, smt only)
-    the survey stage's best plan: a short label search (:data:`.labels.FIRST_LABELS` labels) and
-    local search from its plan and from the critical areas (:mod:`.labels`, :mod:`.local_search`,
-    as :mod:`.smt` starts), scored by the spec's arithmetic and written as the GTN's task names
-    (the mission's events, one task each). plan_gtn replays it and takes it only with the Λ it
-    is claimed to have; it is the ``Λ > best`` loop's first bound, never part of a proof.
+    the survey stage's best plan, scored by the spec's arithmetic and written as the GTN's task
+    names (the mission's events, one task each). plan_gtn replays it and takes it only with the Λ
+    it is claimed to have; it is the ``Λ > best`` loop's first bound, never part of a proof.
+``groups`` (:func:`survey_groups`, smt only)
+    at Level 2 the eight survey tasks of one area execute once at most in all; the encoding
+    proves it on the unrolling (a claim it cannot prove is dropped) and its fault check then
+    bounds Λ locally (:meth:`~gravitas_smt.encode.task_smt.TaskSMT.objective_range`).
 
 :func:`plan_task_level` is the planning engine behind ``gravitas plan --engine gtn-smt``
-(the task-level maxsat refuses the mission GTN: its Λ has a declared range); its plan is replayed on the GTN (by plan_gtn) and on the mission model (by
-:func:`gravitas_smt.planning.plan`). Measured against the survey's own encodings:
-``docs/decisions/2026-12-16-survey-task-level.md``.
+(the task-level maxsat refuses the mission GTN: its Λ has a declared range); its plan is
+replayed on the GTN (by plan_gtn) and on the mission model (by
+:func:`gravitas_smt.planning.plan`). Measured: ``docs/decisions/2026-12-16-survey-task-level.md``,
+``docs/decisions/2026-12-17-survey-task-level-3x.md``.
 """
 
 from __future__ import annotations
