@@ -111,9 +111,10 @@ class TaskSMT:
         #: per step, the declared ranges of its written cells (what :meth:`check_faults` assumes locally)
         self.ranges_at: list[list[z3.BoolRef]] = []
 
-        def state(j: int) -> dict[str, list]:
-            out = {}
-            here: list[z3.BoolRef] = []
+        def state(j: int | str) -> tuple[dict[str, list], list[z3.BoolRef]]:
+            """Step ``j``'s state (``"T"``: the template's): fresh variables for the written cells, the
+            constants for the others, and the written cells' declared ranges."""
+            out, here = {}, []
             for d in g.variables:
                 if d.name in written:
                     mk = z3.Bool if d.is_bool else z3.Int
@@ -126,6 +127,10 @@ class TaskSMT:
                                 here.append(v <= d.hi)
                 else:
                     out[d.name] = [z3.BoolVal(x) if isinstance(x, bool) else z3.IntVal(int(x)) for x in d.init]
+            return out, here
+
+        def step_state(j: int) -> dict[str, list]:
+            out, here = state(j)
             ranges.extend(here)
             self.ranges_at.append(here)
             return out
@@ -133,20 +138,7 @@ class TaskSMT:
         # every task's guard, faults and effect once, over a template state (fresh variables for the
         # written cells, the constants for the others), then renamed to each step's variables: the
         # symbolic execution of a step is that of the template renamed (the same constants, fresh variables)
-        T = {}
-        self._template_ranges: list[z3.BoolRef] = []
-        for d in g.variables:
-            if d.name in written:
-                mk = z3.Bool if d.is_bool else z3.Int
-                T[d.name] = [mk(f"{d.name}_{k}@T") for k in range(d.size)]
-                if not d.is_bool:
-                    for v in T[d.name]:
-                        if d.lo is not None:
-                            self._template_ranges.append(v >= d.lo)
-                        if d.hi is not None:
-                            self._template_ranges.append(v <= d.hi)
-            else:
-                T[d.name] = [z3.BoolVal(x) if isinstance(x, bool) else z3.IntVal(int(x)) for x in d.init]
+        T, self._template_ranges = state("T")
         self._T = T
         templates = {t: self._template(t, T, objective) for t in tasks}
         # flags: written cells that are Booleans or declared within 0..1; per task, the conjuncts of its guard
@@ -168,7 +160,7 @@ class TaskSMT:
         #: the template fault conditions (task -> [(condition, message)]); a step's are these renamed
         self._template_faults = {t: tp[1] for t, tp in templates.items()}
         self._fault_origin: list[tuple[str, int]] = []  # per entry of :attr:`faults`: (task, template index)
-        S = [state(0)]
+        S = [step_state(0)]
         for d in g.variables:
             if d.name in written:
                 for v, x in zip(S[0][d.name], d.init, strict=True):
@@ -216,7 +208,7 @@ class TaskSMT:
             C.append(nxtC)
             self.structure += A[mark:]
             cur = S[j]
-            nxt = state(j + 1)
+            nxt = step_state(j + 1)
             here = _renamer([(a, b) for name in written for a, b in zip(T[name], cur[name], strict=True)])
 
             updates: dict[tuple[str, int], list[tuple[z3.BoolRef, object]]] = {}
