@@ -437,11 +437,16 @@ class TaskSMT:
         """Whether the step structure, the caller's constraints and ``Λ > best`` are unsatisfiable alone: a subset
         of the search's constraints (no data state, no goal), so their ``unsat`` is the search's. Cheap where the
         caller's constraints carry the proof (a closed branch-and-bound tree over the task positions)."""
-        s = z3.Solver()
-        if deadline is not None:
-            s.set("timeout", max(1, int(max(0.001, deadline - time.monotonic()) * 1000)))
-        s.add(self.structure + self.extra + [self.lam > best])
-        return s.check() == z3.unsat
+        # propositional once the unconstrained integers are eliminated (Λ, a caller's sums over the last state):
+        # Z3's SAT solver; where some arithmetic is left it gives up, and the default solver decides
+        for s in (z3.Then("simplify", "elim-uncnstr", "simplify", "sat").solver(), z3.Solver()):
+            if deadline is not None:
+                s.set("timeout", max(1, int(max(0.001, deadline - time.monotonic()) * 1000)))
+            s.add(self.structure + self.extra + [self.lam > best])
+            r = s.check()
+            if r != z3.unknown or _ran_out(s):
+                return r == z3.unsat
+        return False
 
     def decode(self, model: z3.ModelRef) -> tuple[str, ...]:
         return self.prob.automaton.plan(

@@ -341,8 +341,8 @@ def tree_constraints(prob: DecisionProblem, tree: PrefixTree) -> Callable:
             links.append(z3.Bool(f"used{j}") == (z3.Or(xs) if xs else z3.BoolVal(False)))
             decls.append(f"(declare-const used{j} Bool)")
         text = "\n".join(decls + tree.decls) + "\n" + "\n".join(f"(assert {c})" for c in tree.clauses)
-        above = enc.lam > tree.lower
-        return links + [z3.Implies(above, a) for a in z3.parse_smt2_string(text)]
+        above = z3.Bool(f"lambda_above_{tree.lower}")  # one atom: the clauses stay propositional
+        return links + [above == (enc.lam > tree.lower)] + [z3.Implies(above, a) for a in z3.parse_smt2_string(text)]
 
     return build
 

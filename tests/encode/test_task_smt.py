@@ -129,3 +129,15 @@ def test_the_structure_and_the_flags_are_implied_by_the_core(name, g):
     s.add(z3.Not(z3.And(enc.structure + enc.flag_core)))
     assert s.check() == z3.unsat
     assert enc.flag_core or name == "none"
+
+
+def test_the_structure_check_proves_only_what_its_constraints_refute():
+    # solve's first check: the step structure, the caller's constraints and Λ > best alone (a subset of the search)
+    enc = TaskSMT(task_problem(family.pipeline(2, 1)))
+    q = z3.Int("q")
+    enc.extra = [enc.lam < 50, q * 3 == enc.lam]  # some Λ in 11..49 is a multiple of 3: not refuted
+    assert enc._structure_refutes(10, None) is False
+    enc.extra = [2 * enc.lam + 3 * q == 7, q > enc.lam]  # arithmetic left after elimination: the default solver
+    assert enc._structure_refutes(10, None) is True
+    enc.extra = [z3.Not(enc.used[0])]  # no plan at all beats 10 (the empty plan's Λ is 0)
+    assert enc._structure_refutes(10, None) is True
