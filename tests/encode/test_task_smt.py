@@ -139,5 +139,7 @@ def test_the_structure_check_proves_only_what_its_constraints_refute():
     assert enc._structure_refutes(10, None) is False
     enc.extra = [2 * enc.lam + 3 * q == 7, q > enc.lam]  # arithmetic left after elimination: the default solver
     assert enc._structure_refutes(10, None) is True
-    enc.extra = [z3.Not(enc.used[0])]  # no plan at all beats 10 (the empty plan's Λ is 0)
+    enc.extra = [z3.Not(enc.used[0])]  # the data state is not part of it: Λ is free there, nothing refuted
+    assert enc._structure_refutes(10, None) is False
+    enc.extra = [z3.Not(enc.used[0]), enc.used[1]]  # against the structure itself (a plan is a prefix)
     assert enc._structure_refutes(10, None) is True
