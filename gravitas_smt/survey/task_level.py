@@ -382,6 +382,7 @@ def plan_task_level(mission: Mission, level: int, engine: str = "smt", *, timeou
     from ..mission.build import mission_gtn
 
     options: dict = {}
+    start = time.monotonic()
     gtn = mission_gtn(mission, level)
     stage = None
     if providers:
@@ -405,7 +406,9 @@ def plan_task_level(mission: Mission, level: int, engine: str = "smt", *, timeou
         options["certificate"] = False
     label = name or f"gtn-{engine}"
     try:
-        g = plan_gtn(gtn, engine=engine, timeout=timeout, **options)
+        # the survey stage's time comes out of the caller's limit
+        left = None if timeout is None else max(0.001, timeout - (time.monotonic() - start))
+        g = plan_gtn(gtn, engine=engine, timeout=left, **options)
     except ModelError as exc:
         # the generic fault check (every attempt within the horizon) ran out of time: no
         # claim either way, so no plan; a fault it found (with its trace) is a real model error
