@@ -9,11 +9,16 @@ Generic for any GTN (nothing here knows a mission family). Over a horizon of ``H
 - the data state of step ``j`` is one Z3 term per variable cell that some task writes; the
   executed task's guard must hold in it, and the next state is its effect, both translated
   by symbolic execution exactly as :mod:`gravitas_smt.gtn.semantics` runs them (resources and
-  Λ lowered by :mod:`gravitas_smt.gtn.resources`: the same guards and costs);
+  Λ lowered by :mod:`gravitas_smt.gtn.resources`: the same guards and costs), once per task
+  over a template state and renamed to each step's variables, and only at the steps where a
+  configuration it leaves from is reachable (2.5-4x faster to build than executing every task
+  at every step: docs/decisions/2026-12-17-survey-task-level-3x.md);
 - whatever would make the interpreter fail (a write outside a range, an index out of bounds)
   is a *fault*: :meth:`TaskSMT.check_faults` proves no reachable step can fault (locally from
-  the declared ranges, else on the unrolling) before a plan is searched, and reports a model
-  error with its trace otherwise; plans then exclude faulty steps;
+  the declared ranges of the step's state and the objective's knapsack range over the
+  executions, :meth:`TaskSMT.objective_range`, with a caller's execution groups once
+  :meth:`TaskSMT.check_groups` has proven them; the rest on the unrolling) before a plan is
+  searched, and reports a model error with its trace otherwise; plans then exclude faulty steps;
 - implied, from the bound's argument: each task executes at most its bound's times
   (``counts``); optional prefix relaxations (``cuts``, off: slower where measured);
 - the goal holds in the last state, and Λ is the objective's value there;
@@ -29,7 +34,11 @@ Generic for any GTN (nothing here knows a mission family). Over a horizon of ``H
   and Λ); ``lia`` the default Z3 solver (simplex), used otherwise and when the finite-domain
   solver gives up on a caller's constraint. Measured: docs/decisions/2026-12-17-task-arcs.md;
 - optional, off (measured slower on the pipeline family, the same record): the arc relaxation of
-  :mod:`.step_arcs` as implied linear rows over 0/1 integers linked to the steps (``arcs``).
+  :mod:`.step_arcs` as implied linear rows over 0/1 integers linked to the steps (``arcs``);
+- a caller's constraints (:attr:`TaskSMT.extra`, plan_gtn's ``constraints``) are first tried with
+  the step structure alone (:attr:`TaskSMT.structure`, Booleans) and ``Λ > best``: a subset of the
+  search, so its ``unsat`` proves the incumbent optimal without the data state (where the caller's
+  constraints carry a branch-and-bound proof over the task positions).
 
 ``optimal`` only when the horizon is the proven bound; otherwise the answer is the best plan
 within ``k`` executions. :meth:`TaskSMT.verify_bound` checks a bound independently: no
@@ -43,6 +52,8 @@ from __future__ import annotations
 import time
 
 import z3
+from z3.z3 import _to_expr_ref
+from z3.z3core import Z3_substitute
 
 from ..deadline import NEVER, Deadline, solver_time_left
 from ..errors import InternalError, ModelError, OptionError
@@ -63,8 +74,14 @@ class TaskSMT:
 
     def __init__(self, prob: TaskProblem, horizon: int | None = None, counts: bool = True,
                  cuts: bool = False, objective: bool = True, window: bool = True,
-                 arcs: bool = False, solver: str = "fd") -> None:
+                 arcs: bool = False, solver: str = "fd",
+                 groups: list[tuple[frozenset[str], int]] | None = None) -> None:
         t0 = time.process_time()
+        #: a caller's claimed execution groups (tasks, at most this many executions of them in all), checked
+        #: by :meth:`check_groups` before :meth:`check_faults` uses them; never trusted
+        self.groups = list(groups or [])
+        self.proven_groups: list[tuple[frozenset[str], int]] = []
+        self._counts = counts
         if solver not in SOLVERS:
             raise OptionError(f"unknown smt solver {solver!r}; choose one of {', '.join(SOLVERS)}")
         self.solver = solver
@@ -91,9 +108,13 @@ class TaskSMT:
         self.deltas: list[dict[str, object]] = []
         A: list[z3.BoolRef] = []
         ranges: list[z3.BoolRef] = []
+        #: per step, the declared ranges of its written cells (what :meth:`check_faults` assumes locally)
+        self.ranges_at: list[list[z3.BoolRef]] = []
 
-        def state(j: int) -> dict[str, list]:
-            out = {}
+        def state(j: int | str) -> tuple[dict[str, list], list[z3.BoolRef]]:
+            """Step ``j``'s state (``"T"``: the template's): fresh variables for the written cells, the
+            constants for the others, and the written cells' declared ranges."""
+            out, here = {}, []
             for d in g.variables:
                 if d.name in written:
                     mk = z3.Bool if d.is_bool else z3.Int
@@ -101,27 +122,71 @@ class TaskSMT:
                     if not d.is_bool:
                         for v in out[d.name]:
                             if d.lo is not None:
-                                ranges.append(v >= d.lo)
+                                here.append(v >= d.lo)
                             if d.hi is not None:
-                                ranges.append(v <= d.hi)
+                                here.append(v <= d.hi)
                 else:
                     out[d.name] = [z3.BoolVal(x) if isinstance(x, bool) else z3.IntVal(int(x)) for x in d.init]
+            return out, here
+
+        def step_state(j: int) -> dict[str, list]:
+            out, here = state(j)
+            ranges.extend(here)
+            self.ranges_at.append(here)
             return out
 
-        S = [state(0)]
+        # every task's guard, faults and effect once, over a template state (fresh variables for the
+        # written cells, the constants for the others), then renamed to each step's variables: the
+        # symbolic execution of a step is that of the template renamed (the same constants, fresh variables)
+        T, self._template_ranges = state("T")
+        self._T = T
+        templates = {t: self._template(t, T, objective) for t in tasks}
+        # flags: written cells that are Booleans or declared within 0..1; per task, the conjuncts of its guard
+        # over flags alone (their constraints with the flags' updates: a relaxation :meth:`check_groups` tries)
+        flags = {d.name for d in g.variables if d.name in written
+                 and (d.is_bool or (d.lo is not None and d.hi is not None and d.lo >= 0 and d.hi <= 1))}
+        # a term is over flags alone when renaming the other written cells leaves it as it is (C-side, fast)
+        away = _renamer([(v, z3.Const(f"{v}~", v.sort())) for name in written - flags for v in T[name]])
+
+        def over_flags(e) -> bool:
+            return away(e).eq(e)
+
+        flag_guards = {t: [c for c in _conjuncts(tp[0]) if over_flags(c)] for t, tp in templates.items()}
+        # a flag whose new value some task computes from other cells is left out of the relaxation
+        tainted = {cell for tp in templates.values() for cell, new in tp[2].items()
+                   if cell[0] in flags and not over_flags(new)}
+        #: the constraints over flags alone, with :attr:`structure` a relaxation of :attr:`core`
+        self.flag_core: list[z3.BoolRef] = []
+        #: the template fault conditions (task -> [(condition, message)]); a step's are these renamed
+        self._template_faults = {t: tp[1] for t, tp in templates.items()}
+        self._fault_origin: list[tuple[str, int]] = []  # per entry of :attr:`faults`: (task, template index)
+        S = [step_state(0)]
         for d in g.variables:
             if d.name in written:
                 for v, x in zip(S[0][d.name], d.init, strict=True):
                     A.append(v == (z3.BoolVal(x) if isinstance(x, bool) else z3.IntVal(int(x))))
         nq = len(aut.configs)
         C = [[z3.Bool(f"c{q}@0") for q in range(nq)]]
-        A += [C[0][q] if q == aut.initial else z3.Not(C[0][q]) for q in range(nq)]
+        #: the step structure alone: the automaton's configurations and edges, one edge a step, the plan a
+        #: prefix (Booleans only; :meth:`solve` tries a caller's constraints against it first)
+        self.structure: list[z3.BoolRef] = [C[0][q] if q == aut.initial else z3.Not(C[0][q]) for q in range(nq)]
+        #: a caller's constraints (plan_gtn's ``constraints``), also in :attr:`base`
+        self.extra: list[z3.BoolRef] = []
+        mark = len(A)
         self.x: list[list[z3.BoolRef]] = []
         self.fire: list[dict[str, z3.BoolRef]] = []
         self.used: list[z3.BoolRef] = []
         self.no_fault: list[z3.BoolRef] = []
         self.faults: list[tuple[int, str, z3.BoolRef, str]] = []
-        self.local_faults: dict[str, list[tuple[z3.BoolRef, z3.BoolRef, str]]] = {}
+        #: what the last :meth:`check_faults` did: fault conditions in all, refuted locally, left to the unrolling
+        self.fault_stats: dict[str, object] = {}
+        # the configurations a plan can be in after exactly j executions (an unused step ends the plan): an
+        # edge from any other never fires at step j, so its task's guard and effect are not built there
+        reach = [{aut.initial}]
+        for _ in range(H):
+            reach.append({e.dst for e in aut.edges if e.src in reach[-1]})
+        #: per step, the tasks some edge from a configuration reachable there executes (the others never fire)
+        self.live: list[set[str]] = [{e.task for e in aut.edges if e.src in reach[j]} for j in range(H)]
         for j in range(H):
             xs = [z3.Bool(f"x{k}@{j}") for k in range(len(aut.edges))]
             self.x.append(xs)
@@ -136,33 +201,35 @@ class TaskSMT:
             self.fire.append(fire)
             nxtC = [z3.Bool(f"c{q}@{j + 1}") for q in range(nq)]
             for k, e in enumerate(aut.edges):
-                A.append(z3.Implies(xs[k], C[j][e.src]))
+                A.append(z3.Implies(xs[k], C[j][e.src]) if e.src in reach[j] else z3.Not(xs[k]))
             for q in range(nq):
                 into = [xs[k] for k, e in enumerate(aut.edges) if e.dst == q]
                 A.append(nxtC[q] == z3.Or(*into, z3.And(z3.Not(used), C[j][q])))
             C.append(nxtC)
+            self.structure += A[mark:]
             cur = S[j]
-            nxt = state(j + 1)
+            nxt = step_state(j + 1)
+            here = _renamer([(a, b) for name in written for a, b in zip(T[name], cur[name], strict=True)])
+
             updates: dict[tuple[str, int], list[tuple[z3.BoolRef, object]]] = {}
             self.deltas.append({})
             for t in tasks:
-                task = g.tasks[t]
-                st = SymState({k: list(v) for k, v in cur.items()})
-                guard = as_bool(self.enc.expr(task.guard, st))
-                after = self.enc.block(task.effect, st)
+                if t not in self.live[j]:
+                    if not objective:
+                        self.deltas[j][t] = z3.IntVal(0)
+                    continue
+                guard, faults, news, delta = templates[t]
                 if not objective:
-                    self.deltas[j][t] = z3.simplify(as_int(after.vals[g.objective][0]))
-                A.append(z3.Implies(fire[t], guard))
-                for cond, msg in after.faults:
-                    fc = z3.simplify(z3.And(guard, cond))
-                    if z3.is_false(fc):
-                        continue
+                    self.deltas[j][t] = here(delta)
+                A.append(z3.Implies(fire[t], here(guard)))
+                self.flag_core += [z3.Implies(fire[t], here(c)) for c in flag_guards[t]]
+                for i, (fc, msg) in enumerate(faults):
+                    fc = here(fc)
                     self.faults.append((j, t, fc, msg))
+                    self._fault_origin.append((t, i))
                     self.no_fault.append(z3.Implies(fire[t], z3.Not(fc)))
-                for name in written:
-                    for k, (old, new) in enumerate(zip(cur[name], after.vals[name], strict=True)):
-                        if not new.eq(old):
-                            updates.setdefault((name, k), []).append((fire[t], new))
+                for cell, new in news.items():
+                    updates.setdefault(cell, []).append((fire[t], here(new)))
             for name in written:
                 for k, v in enumerate(nxt[name]):
                     term = cur[name][k]
@@ -171,7 +238,13 @@ class TaskSMT:
                             new, term = as_int(new), as_int(term)
                         term = z3.If(f, new, term)
                     A.append(v == term)
+                    if name in flags and (name, k) not in tainted:
+                        self.flag_core.append(v == term)
             S.append(nxt)
+            mark = len(A)
+        A += self.structure[:nq]  # the initial configuration
+        self.flag_core += [v == (z3.BoolVal(x) if isinstance(x, bool) else z3.IntVal(int(x)))
+                           for d in g.variables if d.name in flags for v, x in zip(S[0][d.name], d.init, strict=True)]
         self.S = S
         self.C = C
         if counts and prob.complete and prob.horizon == H:
@@ -189,6 +262,25 @@ class TaskSMT:
         self.core = A  # without the declared ranges, which hold only while nothing faults
         self.base = A + ranges
         self.encode_seconds = time.process_time() - t0
+
+    def _template(self, t: str, T: dict[str, list], objective: bool):
+        """Task ``t`` over the template state ``T``: its guard, its fault conditions (guard and fault, those not
+        false) with their messages, the cells it changes with their new values, and (``objective`` off) its
+        change of the objective."""
+        g = self.gtn
+        task = g.tasks[t]
+        st = SymState({k: list(v) for k, v in T.items()})
+        guard = as_bool(self.enc.expr(task.guard, st))
+        after = self.enc.block(task.effect, st)
+        delta = None if objective else z3.simplify(as_int(after.vals[g.objective][0]))
+        faults = []
+        for cond, msg in after.faults:
+            fc = z3.simplify(z3.And(guard, cond))
+            if not z3.is_false(fc):
+                faults.append((fc, msg))
+        news = {(name, k): new for name in self.written
+                for k, (old, new) in enumerate(zip(T[name], after.vals[name], strict=True)) if not new.eq(old)}
+        return guard, faults, news, delta
 
     def _prefix_cuts(self) -> list[z3.BoolRef]:
         """Implied relaxations: what the steps from ``j`` on can still add to Λ, or spend.
@@ -341,29 +433,172 @@ class TaskSMT:
         return out, "finite domain (sat)"
 
     # ---------------------------------------------------------------- queries
+    def _structure_refutes(self, best: int, deadline: float | None) -> bool:
+        """Whether the step structure, the caller's constraints and ``Λ > best`` are unsatisfiable alone: a subset
+        of the search's constraints (no data state, no goal), so their ``unsat`` is the search's. Cheap where the
+        caller's constraints carry the proof (a closed branch-and-bound tree over the task positions)."""
+        # propositional once the unconstrained integers are eliminated (Λ, a caller's sums over the last state):
+        # Z3's SAT solver; where some arithmetic is left it gives up, and the default solver decides
+        for s in (z3.Then("simplify", "elim-uncnstr", "simplify", "sat").solver(), z3.Solver()):
+            if deadline is not None:
+                s.set("timeout", max(1, int(max(0.001, deadline - time.monotonic()) * 1000)))
+            s.add(self.structure + self.extra + [self.lam > best])
+            r = s.check()
+            if r != z3.unknown or _ran_out(s):
+                return r == z3.unsat
+        return False
+
     def decode(self, model: z3.ModelRef) -> tuple[str, ...]:
         return self.prob.automaton.plan(
             (z3.is_true(model.eval(b, model_completion=True)) for b in xs) for xs in self.x)
 
     def check_faults(self, timeout: float | None = None) -> None:
-        """Raise ModelError (with the trace) when some reachable step within the horizon faults."""
+        """Raise ModelError (with the trace) when some reachable step within the horizon faults.
+
+        Local first: a fault condition (a task's guard and the condition of one of its faults over
+        the state of step ``j``) that is unsatisfiable with the declared ranges of that state alone
+        can never be the *first* fault of a run: before its first fault a run writes every cell
+        within its declared range (a write outside is a fault), and the initial state is in range,
+        so that state satisfies the ranges, and the objective's bound of :meth:`objective_range`
+        (with the caller's groups that :meth:`check_groups` proves). A step's conditions are its
+        task's template conditions renamed (the encoding's construction), so each is checked once,
+        on the template with its ranges. Only the conditions left go to one query on the unrolling
+        without the declared ranges (:attr:`core`): the first fault of any faulting run is among
+        them, so ``unsat`` there proves that no step faults. :attr:`fault_stats` says what each part
+        decided. ``timeout`` covers both parts.
+        """
+        self.fault_stats = {"conditions": len(self.faults), "local": 0, "unrolled": 0}
         if not self.faults:
             return
+        t0 = time.process_time()
+        deadline = None if timeout is None else time.monotonic() + timeout
+        if self.groups:
+            self.check_groups(deadline)
+            self.fault_stats.update(groups=len(self.groups), proven_groups=len(self.proven_groups),
+                                    group_seconds=round(time.process_time() - t0, 4))
+        t1 = time.process_time()
+        left = self._local_faults(deadline)
+        self.fault_stats.update(local=len(self.faults) - len(left), unrolled=len(left),
+                                local_seconds=round(time.process_time() - t1, 4))
+        if not left:
+            return
         s = z3.Solver()
-        if timeout is not None:
-            s.set("timeout", max(1, int(timeout * 1000)))
+        if deadline is not None:
+            rest = deadline - time.monotonic()
+            if rest <= 0:
+                raise ModelError("could not decide within the time limit whether a task can fault")
+            s.set("timeout", max(1, int(rest * 1000)))
         s.add(self.core)
-        s.add(z3.Or([z3.And(self.fire[j][t], fc) for j, t, fc, _ in self.faults]))
+        s.add(z3.Or([z3.And(self.fire[j][t], fc) for j, t, fc, _ in left]))
         r = s.check()
         if r == z3.sat:
             m = s.model()
-            for j, t, fc, msg in self.faults:
+            for j, t, fc, msg in self.faults:  # the earliest that holds: a run's first fault (see above)
                 if z3.is_true(m.eval(z3.And(self.fire[j][t], fc), model_completion=True)):
                     trace = self.decode(m)
                     raise ModelError(f"task {t}: {msg}", None, tuple(trace))
             raise InternalError("a fault model that no fault condition explains")
         if r != z3.unsat:
             raise ModelError("could not decide within the time limit whether a task can fault")
+
+    def _local_faults(self, deadline: float | None) -> list[tuple[int, str, z3.BoolRef, str]]:
+        """The fault conditions the declared ranges of their own step do not refute (:meth:`check_faults`):
+        each task's template condition is checked once, with the template's declared ranges (a step's
+        condition and ranges are the template's renamed, so they are refuted together)."""
+        refuted: dict[tuple[str, int], bool] = {}
+        s = z3.Solver()
+        s.add(self._template_ranges)
+        rng = self.objective_range()
+        if rng is not None:
+            v = as_int(self._T[self.gtn.objective][0])
+            s.add(v >= rng[0], v <= rng[1])
+        every = [fc for faults in self._template_faults.values() for fc, _ in faults]
+        if deadline is not None:
+            s.set("timeout", max(1, int((deadline - time.monotonic()) * 1000)))
+        s.push()
+        s.add(z3.Or(every))
+        if s.check() == z3.unsat:  # all refuted at once (the usual case): one query
+            return []
+        s.pop()
+        for t, faults in self._template_faults.items():
+            for i, (fc, _) in enumerate(faults):
+                if deadline is not None:
+                    s.set("timeout", max(1, int((deadline - time.monotonic()) * 1000)))
+                s.push()
+                s.add(fc)
+                refuted[(t, i)] = s.check() == z3.unsat
+                s.pop()
+        return [f for f, o in zip(self.faults, self._fault_origin, strict=True) if not refuted[o]]
+
+    def objective_range(self) -> tuple[int, int] | None:
+        """Bounds on the objective in every state a task executes from (None: no bound found).
+
+        Such a state follows at most ``H - 1`` executions, each task's at most its cap (the proven
+        bound's executions, with ``counts`` on a complete horizon; else ``H``), and the tasks of a
+        proven group (:meth:`check_groups`) at most its cap in all; one execution of ``t`` changes
+        the objective by :func:`~.task_bound.objective_gain` at most. So the objective is its
+        initial value plus at most the largest ``H - 1`` such positive changes, and at least the
+        most negative ones: a knapsack of the executions, which :meth:`check_faults` assumes with the
+        declared ranges (where the objective's own range needs more than one step to refute).
+        """
+        from .task_bound import objective_gain
+
+        g, H = self.gtn, self.H
+        d = next((v for v in g.variables if v.name == g.objective), None)
+        if d is None or d.is_bool or d.size != 1 or g.objective not in self.written or H == 0:
+            return None
+        gains = {t: objective_gain(g, t) for t in self.tasks}
+        if any(v is None for v in gains.values()):
+            return None
+        capped = self._counts and self.prob.complete and self.prob.horizon == H
+        cap = {t: min(H, (self.prob.bound.executions.get(t) if capped else None) or H) for t in self.tasks}
+        group_of: dict[str, int] = {}
+        for i, (tasks, _) in enumerate(self.proven_groups):
+            for t in tasks:
+                group_of.setdefault(t, i)
+        n = H - 1
+        out = []
+        for side in (1, 0):  # the highest changes, then the lowest
+            sign = 1 if side else -1
+            singles, grouped = [], [[] for _ in self.proven_groups]
+            for t in self.tasks:
+                v = gains[t][side] * sign
+                if v > 0:
+                    (grouped[group_of[t]] if t in group_of else singles).extend([v] * cap[t])
+            for (_, c), vs in zip(self.proven_groups, grouped, strict=True):
+                singles += sorted(vs, reverse=True)[:c]
+            out.append(int(d.init[0]) + sign * sum(sorted(singles, reverse=True)[:n]))
+        return out[1], out[0]
+
+    def check_groups(self, deadline: float | None = None) -> list[tuple[frozenset[str], int]]:
+        """The caller's groups that hold: no run within the horizon executes more of a group's tasks than its
+        cap (one query each on the unrolling without the declared ranges, a superset of the runs: ``unsat``
+        proves it). Those undecided or refuted are dropped; the proven ones are :attr:`proven_groups`."""
+        self.proven_groups = []
+        if not self.groups:
+            return []
+        relaxed = z3.Solver()  # the step structure and the flags alone first: a subset of the core, so unsat holds
+        relaxed.add(self.structure + self.flag_core)
+        s = None
+        for tasks, c in self.groups:
+            lits = [(self.fire[j][t], 1) for j in range(self.H) for t in tasks if t in self.fire[j]]
+            if len(lits) <= c:
+                self.proven_groups.append((frozenset(tasks), c))
+                continue
+            if deadline is not None and deadline <= time.monotonic():
+                break
+            more = z3.PbGe(lits, c + 1)
+            relaxed.set("timeout", _timeout_ms(deadline))
+            if relaxed.check(more) == z3.unsat:
+                self.proven_groups.append((frozenset(tasks), c))
+                continue
+            if s is None:
+                s = z3.Solver()
+                s.add(self.core)
+            s.set("timeout", _timeout_ms(deadline))
+            if s.check(more) == z3.unsat:
+                self.proven_groups.append((frozenset(tasks), c))
+        return self.proven_groups
 
     def verify_bound(self, timeout: float | None = None) -> bool | None:
         """True when no attempt has ``H + 1`` executions (so ``H`` bounds every plan); None: undecided."""
@@ -404,6 +639,8 @@ class TaskSMT:
                 best, proven, models = (self.decode(m), m.eval(self.lam).as_long()), True, 1
             elif r == z3.unsat:
                 proven = True
+        elif best is not None and self.extra and self._structure_refutes(best[1], deadline):
+            proven, self.solver_note = True, f"{self.solver}; the step structure and the caller's constraints alone"
         else:
             search = self.base + self.no_fault + [self.goal] + window
             bounds, self.solver_note = self.finite_bounds() if self.solver == "fd" else (None, "lia")
@@ -441,6 +678,37 @@ class TaskSMT:
                                          "exclusions": len(self._windows),
                                          "seconds": round(self.dominance.stats.get("seconds", 0.0), 3)}
         return best, proven, stats
+
+
+def _timeout_ms(deadline: float | None) -> int:
+    """A solver's ``timeout`` (ms) for the :func:`time.monotonic` instant ``deadline`` (None: Z3's own, none)."""
+    return 4294967295 if deadline is None else max(1, int((deadline - time.monotonic()) * 1000))
+
+
+def _conjuncts(e: z3.BoolRef) -> list[z3.BoolRef]:
+    """The top-level conjuncts of ``e``."""
+    if z3.is_and(e):
+        return [c for a in e.children() for c in _conjuncts(a)]
+    return [e]
+
+
+def _renamer(pairs: list[tuple[z3.ExprRef, z3.ExprRef]]):
+    """``e -> e`` with each variable ``a`` of ``pairs`` replaced by its ``b`` (same sorts): :func:`z3.substitute`
+    with the arrays built once (its per-call checks of every pair's sorts were most of the encoding's time)."""
+    if not pairs:
+        return lambda e: e
+    ctx = pairs[0][0].ctx
+    n = len(pairs)
+    src, dst = (z3.Ast * n)(), (z3.Ast * n)()
+    for i, (a, b) in enumerate(pairs):
+        if not a.sort().eq(b.sort()):
+            raise InternalError(f"renaming {a} to {b}: the sorts differ")
+        src[i], dst[i] = a.as_ast(), b.as_ast()
+
+    def rename(e, _keep=pairs):  # the pairs kept alive: the arrays hold their ASTs, not references
+        return _to_expr_ref(Z3_substitute(ctx.ref(), e.as_ast(), n, src, dst), ctx)
+
+    return rename
 
 
 def _ran_out(s: z3.Solver) -> bool:

@@ -3,8 +3,9 @@
 The survey mission is planned here as any GTN is: ``mission_gtn(mission, level)``
 (:mod:`gravitas_smt.mission.build`) through :func:`gravitas_smt.gtn_plan.plan_gtn`, whose
 task-level encodings (:mod:`gravitas_smt.encode.task_smt`, :mod:`~gravitas_smt.encode.task_maxsat`)
-know nothing of missions. The survey's own analysis (:mod:`.decisions`, :mod:`.dominance`)
-comes in through plan_gtn's two documented keyword arguments:
+know nothing of missions. The survey's own analysis (:mod:`.decisions`, :mod:`.dominance`, and
+the survey stage of :func:`survey_stage`: labels, local search, the walk bound's prefix tree)
+comes in through plan_gtn's documented keyword arguments:
 
 ``pruning`` (:func:`survey_pruning`)
     the plan-length bound from the decision problem: a task-level plan is a run of survey
@@ -14,35 +15,52 @@ comes in through plan_gtn's two documented keyword arguments:
     decisions of :func:`.decisions.mission_bound` (each area once, and the energy of the
     ``k + 1`` cheapest areas). It replaces the generic bound (a sum over the 8 patterns of
     every area at Level 2) with that argument as ``bound_reason``.
-``constraints`` (:func:`survey_constraints`, smt only)
+``constraints`` (:func:`survey_constraints`, :func:`tree_constraints`, smt only)
     over the encoding's own terms, all keeping some optimal plan (the arguments are those of
     :mod:`.decisions` and :mod:`.dominance`, which the survey's own encodings use together):
     the survey tasks of pruned options never fire; a dominated single decision or pair of
     consecutive decisions (:func:`.dominance.dominated_pairs`) is a forbidden window of
     consecutive tasks from the position before it; the knapsack relaxation bounds Λ and the
     energy by the surveyed areas' best gains and least energies, at the end and (optional
-    prefix cuts) at every decision boundary (``busy == 0``).
+    prefix cuts) at every decision boundary (``busy == 0``). Where the survey stage's prefix
+    tree closes, its clauses instead of the pair windows, mapped from decision ``j`` to task
+    step ``2 j + 1`` and each implied by ``Λ > lower`` (the tree's contract, argued at
+    :func:`tree_constraints`); the task-level loop then refutes them with its step structure
+    alone (:meth:`~gravitas_smt.encode.task_smt.TaskSMT.solve`).
+``incumbent`` (:func:`survey_incumbent`, smt only)
+    the survey stage's best plan, scored by the spec's arithmetic and written as the GTN's task
+    names (the mission's events, one task each). plan_gtn replays it and takes it only with the Λ
+    it is claimed to have; it is the ``Λ > best`` loop's first bound, never part of a proof.
+``groups`` (:func:`survey_groups`, smt only)
+    at Level 2 the eight survey tasks of one area execute once at most in all; the encoding
+    proves it on the unrolling (a claim it cannot prove is dropped) and its fault check then
+    bounds Λ locally (:meth:`~gravitas_smt.encode.task_smt.TaskSMT.objective_range`).
 
 :func:`plan_task_level` is the planning engine behind ``gravitas plan --engine gtn-smt``
-(the task-level maxsat refuses the mission GTN: its Λ has a declared range); its plan is replayed on the GTN (by plan_gtn) and on the mission model (by
-:func:`gravitas_smt.planning.plan`). Measured against the survey's own encodings:
-``docs/decisions/2026-12-16-survey-task-level.md``.
+(the task-level maxsat refuses the mission GTN: its Λ has a declared range); its plan is
+replayed on the GTN (by plan_gtn) and on the mission model (by
+:func:`gravitas_smt.planning.plan`). Measured: ``docs/decisions/2026-12-16-survey-task-level.md``,
+``docs/decisions/2026-12-17-survey-task-level-3x.md``.
 """
 
 from __future__ import annotations
 
+import time
 from collections.abc import Callable
-from dataclasses import replace
+from dataclasses import dataclass, replace
 
 import z3
 
-from ..errors import ModelError
-from ..mission.plan import plan_from_trace
+from ..deadline import Deadline, TimeUp
+from ..errors import InternalError, ModelError
+from ..mission.evaluate import evaluate_plan
+from ..mission.plan import plan_from_trace, trace_from_plan
 from ..mission.spec import Mission
 from ..mission.tables import FINAL
 from ..result import PlanResult, Status
-from .decisions import Decision, DecisionProblem, decision_problem
+from .decisions import Decision, DecisionProblem, decision_problem, plan_of
 from .dominance import dominated_pairs
+from .walk_tree import PrefixTree
 
 #: the report's tasks in the GTN: ``surface``, ``dive`` and ``report``'s own transition
 REPORT_TASKS = 3
@@ -179,37 +197,218 @@ def _constraints(prob: DecisionProblem, enc, pairs: bool, cuts: bool) -> list[z3
     return out
 
 
+#: the survey stage's prefix tree (:func:`survey_stage`): subgradient steps on the walk bound, the prefixes of the
+#: first tree (knapsack, walk and, at Level 1, the label search's child bound) and, when it leaves some open, of the
+#: second, with the LP of :mod:`.lp_bound` (node LPs by level, as the survey smt: :mod:`.smt`)
+STAGE_WALK_STEPS = 20
+STAGE_TREE = 200_000
+STAGE_NODE_DEPTH = {1: 8, 2: 0}
+
+
+@dataclass
+class SurveyStage:
+    """What the survey's own analysis hands the task-level path: its best plan (decision steps, Λ) and, when the
+    walk bound's prefix tree closed (no frontier), the tree, whose clauses hold for plans above ``tree.lower``."""
+
+    plan: tuple | None = None
+    lambda_: int | None = None
+    tree: PrefixTree | None = None
+    seconds: float = 0.0
+    note: str = ""
+
+
+def survey_stage(prob: DecisionProblem, deadline: Deadline, tree: bool = True) -> SurveyStage:
+    """The survey stage: a short label search and local search (:mod:`.labels`, :mod:`.local_search`, as
+    :mod:`.smt` starts), then (``tree``) the walk bound's depth-first prefix tree (:mod:`.walk_tree`, with
+    ``improve``: a better plan it meets raises its ``lower``), and, when that tree leaves prefixes open,
+    the tree again with the LP bound. Every plan is scored by the spec's arithmetic; the tree is kept only
+    when it closed. The deadline stops it with what it has (no tree)."""
+    from .labels import FIRST_LABELS, LabelSearch
+    from .local_search import local_search
+    from .lp_bound import LPBound
+    from .walk_bound import WalkBound
+    from .walk_tree import prefix_tree
+
+    t0 = time.process_time()
+    m, level = prob.mission, prob.level
+    out = SurveyStage()
+
+    def scored(options, rendezvous, where: str) -> None:
+        steps = plan_of(prob, [prob.options[n] for n in options], m.report == "required", rendezvous)
+        ev = evaluate_plan(m, level, steps)
+        if ev.ok and (out.lambda_ is None or ev.lambda_ > out.lambda_):
+            out.plan, out.lambda_, out.note = steps, ev.lambda_, where
+
+    search = LabelSearch(prob)
+    if search.impossible:
+        return out
+    try:
+        first = search.run(deadline, limit=FIRST_LABELS)
+        if first.options is not None:
+            scored(first.options, first.rendezvous, "the label search")
+        for start in () if first.proven else (first.options, None):
+            found = local_search(search, start)
+            if found is not None:
+                scored(found[0], found[1], "local search")
+        if tree and out.lambda_ is not None:
+            wb = WalkBound(search)
+            wb = wb if wb.ok else None
+            if wb is not None:
+                wb.optimise(out.lambda_, iters=STAGE_WALK_STEPS, deadline=deadline)
+            t = prefix_tree(search, wb, out.lambda_, prob.horizon, STAGE_TREE, child=level == 1, improve=True,
+                            deadline=deadline)
+            if t.frontier:
+                lp = LPBound(search)
+                lp.solve(deadline=deadline)
+                if lp.ok:
+                    t = prefix_tree(search, wb, out.lambda_, prob.horizon, STAGE_TREE, child=level == 1,
+                                    lp=lp, node_depth=STAGE_NODE_DEPTH[level], improve=True, deadline=deadline)
+            if t.best is not None:
+                scored(t.best[0], t.best[1], "the prefix tree")
+                if out.lambda_ != t.lower:
+                    raise InternalError(f"the prefix tree's plan scores {out.lambda_}, not its Λ {t.lower}")
+            if not t.frontier and t.lower <= out.lambda_:
+                out.tree = t
+    except TimeUp:
+        pass
+    out.seconds = time.process_time() - t0
+    return out
+
+
+def task_plan(prob: DecisionProblem, gtn, steps) -> tuple[str, ...]:
+    """Decision steps (:func:`.decisions.plan_of`) as the task names of the mission GTN ``gtn``: the mission's
+    events (:func:`~gravitas_smt.mission.plan.trace_from_plan`) are its tasks' events, one task each."""
+    task_of = {t.event: name for name, t in gtn.tasks.items()}
+    return tuple(task_of[e] for e in trace_from_plan(prob.mission, prob.level, steps))
+
+
+def survey_incumbent(prob: DecisionProblem, gtn, stage: SurveyStage | None = None) -> Callable:
+    """plan_gtn's ``incumbent``: the survey stage's best plan (``stage``, else :func:`survey_stage` without its
+    tree, run when called) as task names of the mission GTN ``gtn`` with its Λ, or None."""
+
+    def make(deadline: float | None):
+        st = stage if stage is not None else survey_stage(
+            prob, Deadline(None if deadline is None else max(0.0, deadline - time.monotonic())), tree=False)
+        return None if st.plan is None else (task_plan(prob, gtn, st.plan), st.lambda_)
+
+    return make
+
+
+def survey_groups(prob: DecisionProblem) -> Callable:
+    """plan_gtn's ``groups``: at Level 2 the survey tasks of one area (its 8 patterns) execute at most once in all
+    (each area once: ``done``), which the encoding checks; at Level 1 each area has one survey task, which the
+    generic bound already caps (no groups)."""
+    areas: dict[int, set[str]] = {}
+    if prob.level == 2:
+        for i in range(len(prob.mission.areas)):
+            areas[i] = {task_names(2, Decision(i, k, 0, 0, 0, 0))[1] for k in range(8)}
+
+    def make(tp) -> list[tuple[frozenset[str], int]]:
+        return [(frozenset(ts), 1) for ts in areas.values()]
+
+    return make
+
+
+def tree_constraints(prob: DecisionProblem, tree: PrefixTree) -> Callable:
+    """plan_gtn's ``constraints`` from a closed prefix tree: its clauses over the task positions, each implied by
+    ``Λ > tree.lower``.
+
+    Decision ``j`` of a plan is its ``j``-th transit and survey, task steps ``2 j`` and ``2 j + 1`` (only
+    decisions come before the report and the rendezvous, :func:`survey_horizon`), so the tree's literal
+    ``x{j}_{n}`` (option ``n`` is decision ``j``) is "option ``n``'s survey task fires at step ``2 j + 1``" and
+    ``used{j}`` "a survey task of a kept option fires there" (the pruned options' never do, with
+    :func:`survey_constraints`). The tree's contract (:mod:`.walk_tree`): if some plan has Λ above
+    ``lower``, one with no smaller Λ satisfies its clauses (with no frontier), so a search for ``Λ > best``
+    with ``best >= lower`` keeps an optimal plan; each clause is asserted as ``Λ > lower -> clause``, so
+    plans at or below ``lower`` are not touched whatever the loop's bound. The tree keeps one of two
+    prefixes as the label search does, so it goes without the survey's pair dominance and without the
+    generic window dominance (:func:`plan_task_level` turns both off), which could keep the other.
+    """
+    level, opts = prob.level, prob.options
+
+    def build(enc) -> list[z3.BoolRef]:
+        # the tree's literals are fresh names (x{j}_{n}, used{j}, t{i}: none of the encoding's), defined here
+        links, decls = [], []
+        for j in range(prob.horizon):
+            xs = []
+            for n, o in enumerate(opts):
+                sv = task_names(level, o)[1]
+                lit = enc.fire[2 * j + 1][sv] if 2 * j + 1 < enc.H and sv in enc.fire[2 * j + 1] else \
+                    z3.BoolVal(False)
+                xs.append(lit)
+                links.append(z3.Bool(f"x{j}_{n}") == lit)
+                decls.append(f"(declare-const x{j}_{n} Bool)")
+            links.append(z3.Bool(f"used{j}") == (z3.Or(xs) if xs else z3.BoolVal(False)))
+            decls.append(f"(declare-const used{j} Bool)")
+        text = "\n".join(decls + tree.decls) + "\n" + "\n".join(f"(assert {c})" for c in tree.clauses)
+        above = z3.Bool(f"lambda_above_{tree.lower}")  # one atom: the clauses stay propositional
+        return links + [above == (enc.lam > tree.lower)] + [z3.Implies(above, a) for a in z3.parse_smt2_string(text)]
+
+    return build
+
+
+def _both(*makers: Callable) -> Callable:
+    def build(enc) -> list[z3.BoolRef]:
+        return [c for mk in makers for c in mk(enc)]
+
+    return build
+
+
 #: how the task-level encoding's fault check says that it ran out of time
 UNDECIDED = "could not decide within the time limit"
+
+#: the share of ``timeout`` the survey stage (:func:`survey_stage`) may take
+STAGE_SHARE = 0.5
 
 #: planning engine name -> the GTN engine it runs
 GTN_ENGINE_OF = {"gtn-smt": "smt"}
 
 
 def plan_task_level(mission: Mission, level: int, engine: str = "smt", *, timeout: float | None = None,
-                    providers: bool = True, name: str | None = None, certificate: bool = True) -> PlanResult:
+                    providers: bool = True, name: str | None = None, certificate: bool = True,
+                    incumbent: bool = True, tree: bool = True) -> PlanResult:
     """Plan ``mission`` through its GTN and the task-level ``engine`` (``smt`` or ``maxsat``).
 
-    ``providers``: give the survey's pruning (and, for smt, its constraints) to plan_gtn;
-    without them the generic analysis alone. ``certificate`` (smt): plan_gtn's certificate over
-    the mission GTN's model before the task-level loop (``False``: the loop alone). The answer is the survey report's
+    ``providers``: give the survey's pruning (and, for smt, its constraints and, with
+    ``incumbent``, its best plan) to plan_gtn; without them the generic analysis alone. ``tree``
+    (smt, with providers): the survey stage's prefix tree (:func:`survey_stage`); where it closes, the
+    task-level loop carries the proof with its clauses (:func:`tree_constraints`), from the stage's plan,
+    and the certificate is not tried first.
+    ``certificate`` (smt): plan_gtn's certificate over the mission GTN's model before the
+    task-level loop (``False``: the loop alone). The answer is the survey report's
     :class:`~gravitas_smt.result.PlanResult`, its plan decoded from the replayed trace.
     """
     from ..gtn_plan import plan_gtn
     from ..mission.build import mission_gtn
 
     options: dict = {}
+    start = time.monotonic()
+    gtn = mission_gtn(mission, level)
+    stage = None
     if providers:
         prob = decision_problem(mission, level)
         options["pruning"] = survey_pruning(prob)
         options["horizon"] = survey_horizon(prob)[0]
         if engine == "smt":
-            options["constraints"] = survey_constraints(prob)
+            options["groups"] = survey_groups(prob)
+            if tree:
+                stage = survey_stage(prob, Deadline(None if timeout is None else STAGE_SHARE * timeout))
+            if stage is not None and stage.tree is not None:
+                # the task-level loop carries the proof, from the stage's plan, with the tree's clauses (without
+                # the dominance rules that could keep another plan than the tree's): the certificate not first
+                both = _both(survey_constraints(prob, pairs=False), tree_constraints(prob, stage.tree))
+                options.update(constraints=both, window=False, warm_start=False, certificate=False, solver="lia")
+            else:
+                options["constraints"] = survey_constraints(prob)
+            if incumbent:
+                options["incumbent"] = survey_incumbent(prob, gtn, stage)
     if engine == "smt" and not certificate:
         options["certificate"] = False
     label = name or f"gtn-{engine}"
     try:
-        g = plan_gtn(mission_gtn(mission, level), engine=engine, timeout=timeout, **options)
+        # the survey stage's time comes out of the caller's limit
+        left = None if timeout is None else max(0.001, timeout - (time.monotonic() - start))
+        g = plan_gtn(gtn, engine=engine, timeout=left, **options)
     except ModelError as exc:
         # the generic fault check (every attempt within the horizon) ran out of time: no
         # claim either way, so no plan; a fault it found (with its trace) is a real model error
