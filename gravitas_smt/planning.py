@@ -232,15 +232,17 @@ def explicit_engine(mission: Mission, level: int, *, timeout: float | None = Non
 
 
 def gtn_smt_engine(mission: Mission, level: int, *, timeout: float | None = None,
-                   providers: bool = True, certificate: bool = True) -> PlanResult:
+                   providers: bool = True, certificate: bool = True, tree: bool = True) -> PlanResult:
     """The mission's GTN through the generic task-level Z3 encoding, the survey's analysis as providers.
 
     (:func:`gravitas_smt.survey.task_level.plan_task_level`; ``providers=False``: the
-    generic analysis alone; ``certificate=False``: without the certificate tried first.)
+    generic analysis alone; ``certificate=False``: without the certificate tried first; ``tree=False``:
+    without the survey stage's prefix tree carrying the proof.)
     """
     from .survey.task_level import plan_task_level
 
-    return plan_task_level(mission, level, "smt", timeout=timeout, providers=providers, certificate=certificate)
+    return plan_task_level(mission, level, "smt", timeout=timeout, providers=providers, certificate=certificate,
+                           tree=tree)
 
 
 def _explicit_bnb(mission, level, system, reached, lam, chains, gains, extra, t0, limits) -> PlanResult:

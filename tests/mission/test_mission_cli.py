@@ -178,11 +178,25 @@ def test_explicit_text_names_its_search_order(capsys):
     assert rc == 0 and "search: breadth first\n" in out
 
 
-def test_gtn_smt_text_states_the_certificate_as_its_proof(capsys):
-    # a certificate's bound is the invariant's one step: printed as its proof, like a GTN's, with no
-    # horizon of "1 task executions" and no encoding line of numbers it does not have
+def test_gtn_smt_text_states_its_proof(capsys):
+    # the survey stage's tree closes on the case study: the task-level loop carries the proof, from the
+    # stage's plan, under the complete bound it prints
     rc, out, _ = run(capsys, "plan", CS, "--level", "1", "--engine", "gtn-smt")
     assert rc == 0 and "engine gtn-smt: optimal" in out
+    assert "horizon: 11 task executions (complete bound: survey decisions" in out
+    assert "search: z3 loop (lia; the step structure and the caller's constraints alone), from the front end's plan" in out
+    assert "None" not in out
+
+
+def test_gtn_smt_text_states_the_certificate_as_its_proof():
+    # without the stage's tree the certificate proves it first: its bound is the invariant's one step,
+    # printed as its proof, like a GTN's, with no horizon of "1 task executions" and no encoding line of
+    # numbers it does not have
+    from gravitas_smt.cli.mission_cmds import format_result
+
+    mission = load_mission(CS)
+    out = format_result(mission, plan(mission, 1, engine="gtn-smt", tree=False))
+    assert "engine gtn-smt: optimal" in out
     assert "search: z3 proof of an inductive invariant (certificate)" in out
     assert "proof: an inductive invariant, proven by z3 over one step" in out
     assert "horizon:" not in out and "None" not in out
