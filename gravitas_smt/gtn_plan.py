@@ -56,6 +56,7 @@ from collections.abc import Callable
 from dataclasses import dataclass, field, replace
 from typing import Any
 
+from .deadline import NEVER, Deadline, TimeUp
 from .errors import GravitasError, InternalError, ModelError, OptionError
 from .gtn.model import GTN, default_label
 from .options import check_options
@@ -141,24 +142,25 @@ def _fire(steps, task, v, tasks: tuple[str, ...], k: int):
 _REPLAYED: list[tuple[GTN, tuple[str, ...], GtnReplay]] = []
 
 
-def replay_gtn(gtn: GTN, tasks: tuple[str, ...]) -> GtnReplay:
+def replay_gtn(gtn: GTN, tasks: tuple[str, ...], deadline: Deadline = NEVER) -> GtnReplay:
     """Replay ``tasks`` on the GTN semantics and on its transition system; both must agree.
 
     The GTN semantics fires each task's (lowered) guard and effect in turn; the transition
     system of the CSP# model follows the tasks' events with tau steps in between, which
     checks that the sequence is an attempt of the root (the hierarchy). ``ok`` only when both
-    replay, the final values agree and satisfy the goal. Linear in the plan's length.
+    replay, the final values agree and satisfy the goal. Linear in the plan's length;
+    :class:`~gravitas_smt.deadline.TimeUp` once ``deadline`` has passed (checked at every task).
     """
     tasks = tuple(tasks)
     for g_, t_, r_ in _REPLAYED:
         if g_ is gtn and t_ == tasks:
             return replace(r_, resources=dict(r_.resources))
-    out = _replay_gtn(gtn, tasks)
+    out = _replay_gtn(gtn, tasks, deadline)
     _REPLAYED[:] = [*_REPLAYED[-1:], (gtn, tasks, out)]
     return replace(out, resources=dict(out.resources))
 
 
-def _replay_gtn(gtn: GTN, tasks: tuple[str, ...]) -> GtnReplay:
+def _replay_gtn(gtn: GTN, tasks: tuple[str, ...], deadline: Deadline) -> GtnReplay:
     from .gtn.pipeline import gtn_model_and_names, gtn_system
     from .gtn.semantics import _Steps, resolve
     from .ts.replay import replay
@@ -167,6 +169,7 @@ def _replay_gtn(gtn: GTN, tasks: tuple[str, ...]) -> GtnReplay:
     steps = _Steps(g)
     v = steps.layout.initial()
     for k, name in enumerate(tasks):
+        deadline.check()
         if name not in g.tasks:
             return GtnReplay(False, failed_at=k, reason=f"no task named {name!r}")
         w = _fire(steps, g.tasks[name], v, tasks, k)
@@ -176,7 +179,7 @@ def _replay_gtn(gtn: GTN, tasks: tuple[str, ...]) -> GtnReplay:
     _, names = gtn_model_and_names(gtn)
     system = gtn_system(gtn)
     trace = tuple(names.event[t] for t in tasks)
-    r = replay(system, trace, implicit_tau=True)
+    r = replay(system, trace, implicit_tau=True, deadline=deadline)
     if not r.ok:
         return GtnReplay(False, failed_at=r.failed_at, reason=f"the transition system: {r.reason}")
     if not any(s[1] == v for s in r.states):
@@ -197,20 +200,31 @@ def _peak_rss() -> int:
     return resource.getrusage(resource.RUSAGE_SELF).ru_maxrss * 1024
 
 
+#: the share of ``--timeout`` the explicit engine keeps for replaying the best run a stopped search hands over
+EXPLICIT_REPLAY_SHARE = 0.1
+
+
 def explicit_engine(gtn: GTN, *, timeout: float | None = None, max_states: int | None = 5_000_000) -> GtnPlanResult:
     """``reaches goal with max(Lambda)`` by the explicit engine on the GTN's CSP# model.
 
     Stopped by a limit, the answer is ``feasible`` with the best goal run the search hands over (replayed), else
-    ``unknown`` with the best value it met; a time limit is worded as the other GTN engines word it."""
+    ``unknown`` with the best value it met; a time limit is worded as the other GTN engines word it. The
+    limit covers the whole call: the search gets what the model's build left of it less
+    :data:`EXPLICIT_REPLAY_SHARE`, the best run's replay the rest (a task that repeats without end makes that
+    run as long as the states searched: 85,000 tasks in 5 s, a minute to replay); a run not replayed in time
+    is not printed (``unknown``, with its length)."""
     from .explicit.check import check_assertion
     from .explicit.store import Limits
     from .gtn.pipeline import gtn_model_and_names
     from .result import Verdict
 
     t0 = time.process_time()
+    deadline = Deadline(timeout)
     model, names = gtn_model_and_names(gtn)
+    left = deadline.left()
+    search_limit = None if left is None else max(left * (1 - EXPLICIT_REPLAY_SHARE), 1e-3)
     try:
-        r = check_assertion(model, model.assertions[0], limits=Limits(max_states, timeout))
+        r = check_assertion(model, model.assertions[0], limits=Limits(max_states, search_limit))
     except ModelError as exc:
         raise _named_fault(gtn, model, names, exc) from None
     stats = replace(r.stats, engine="explicit", seconds=time.process_time() - t0, peak_memory_bytes=_peak_rss())
@@ -226,11 +240,15 @@ def explicit_engine(gtn: GTN, *, timeout: float | None = None, max_states: int |
         reason = f"time limit of {timeout:g} s reached" + reason.partition(" reached")[2]
     if r.witness is not None:  # the best goal run met before the limit, where the search hands it over
         full = names.tasks_of(r.witness)
-        rp = replay_gtn(gtn, full)
-        if rp.ok:
-            plan, rp = _replayed_run(gtn, full, rp.lambda_)
-            return GtnPlanResult(Status.FEASIBLE, "explicit", plan, rp.lambda_, stats=stats,
-                                 reason=f"{reason}: the best plan found, optimality not proven")
+        try:
+            rp = replay_gtn(gtn, full, deadline)
+            if rp.ok:
+                plan, rp = _replayed_run(gtn, full, rp.lambda_, deadline)
+                return GtnPlanResult(Status.FEASIBLE, "explicit", plan, rp.lambda_, stats=stats,
+                                     reason=f"{reason}: the best plan found, optimality not proven")
+        except TimeUp:
+            reason = (f"{reason}; the best run found ({len(full):,} task executions) was not replayed within "
+                      f"the limit, so it is not printed")
     return GtnPlanResult(Status.UNKNOWN, "explicit", stats=stats, reason=reason)
 
 
@@ -314,17 +332,17 @@ def certify_gtn(gtn: GTN, deadline: float | None = None) -> GtnCertificate | str
     return GtnCertificate(plan, c.value, c.proven, stats)
 
 
-def _replayed_run(gtn: GTN, full: tuple[str, ...], value: int):
+def _replayed_run(gtn: GTN, full: tuple[str, ...], value: int, deadline: Deadline = NEVER):
     """A search's run ``full`` (task names) cut after its goal (:func:`_trimmed`) where the cut run still replays
     with Λ ``value``, else whole (the hierarchy does not stop there), and its replay: ``(plan, replay)``."""
-    plan = _trimmed(gtn, full, value)
-    rp = replay_gtn(gtn, plan)
+    plan = _trimmed(gtn, full, value, deadline)
+    rp = replay_gtn(gtn, plan, deadline)
     if plan != full and not (rp.ok and rp.lambda_ == value):
-        plan, rp = full, replay_gtn(gtn, full)
+        plan, rp = full, replay_gtn(gtn, full, deadline)
     return plan, rp
 
 
-def _trimmed(gtn: GTN, tasks: tuple[str, ...], value: int) -> tuple[str, ...]:
+def _trimmed(gtn: GTN, tasks: tuple[str, ...], value: int, deadline: Deadline = NEVER) -> tuple[str, ...]:
     """The run may go on past its goal: its shortest prefix that ends, on the GTN semantics, with the goal
     holding and Λ ``value`` after every longer prefix too (one pass; :func:`replay_gtn` then checks it whole)."""
     from .gtn.semantics import _Steps, resolve
@@ -335,6 +353,7 @@ def _trimmed(gtn: GTN, tasks: tuple[str, ...], value: int) -> tuple[str, ...]:
     ends = []  # per prefix length: the goal holds with Λ value
     ends.append(steps.holds(g.goal, v) and int(steps.value(g.objective, v)) == value)
     for k, name in enumerate(tasks):
+        deadline.check()
         w = _fire(steps, g.tasks[name], v, tasks, k) if name in g.tasks else None
         if w is None:
             return tasks

@@ -69,3 +69,30 @@ def test_the_same_plan_replayed_again_is_the_same_answer(tmp_path):
     g = _gtn(tmp_path)
     a, b = replay_gtn(g, ("s",) * 50), replay_gtn(g, ("s",) * 50)
     assert a == b and a.resources is not b.resources  # a copy: a caller's change cannot reach the next
+
+
+def test_the_replay_keeps_a_deadline(tmp_path):
+    from gravitas_smt.deadline import Deadline, TimeUp
+
+    g = _gtn(tmp_path)
+    with pytest.raises(TimeUp):
+        replay_gtn(g, ("s",) * 50, Deadline(0.0))
+    assert replay_gtn(g, ("s",) * 50, Deadline(60.0)).ok
+
+
+def test_the_explicit_engine_keeps_its_limit_with_an_endless_task(tmp_path, monkeypatch):
+    """The best run of a stopped search is as long as the states searched (a task that repeats without end):
+    its replay is inside --timeout, and a run not replayed in time is not printed."""
+    import time
+
+    import gravitas_smt.gtn_plan as gp
+
+    g = _gtn(tmp_path)
+    t = time.monotonic()
+    r = gp.plan_gtn(g, "explicit", timeout=1.0)
+    assert time.monotonic() - t < 3.0  # was a minute at --timeout 5 (the replay after the limit)
+    assert r.status.value in ("feasible", "unknown")
+    monkeypatch.setattr(gp, "EXPLICIT_REPLAY_SHARE", 1e-9)  # the search takes the whole limit: no time to replay
+    r = gp.plan_gtn(g, "explicit", timeout=0.5)
+    assert r.status.value == "unknown" and r.plan is None
+    assert "was not replayed within the limit" in r.reason and "task executions" in r.reason

@@ -12,6 +12,7 @@ from __future__ import annotations
 from collections.abc import Callable, Hashable, Iterable, Sequence
 from dataclasses import dataclass
 
+from ..deadline import NEVER, Deadline
 from ..lang.interp import evaluate
 from ..lang.show import show
 from .system import TAU, State, System, TransitionSystem
@@ -56,11 +57,14 @@ def replay(
     *,
     implicit_tau: bool = False,
     successors: Callable[[State], Iterable[tuple[str, State]]] | None = None,
+    deadline: Deadline = NEVER,
 ) -> Replay:
     """Follow ``events`` from the initial state.
 
     With ``implicit_tau`` the trace lists visible events only and tau steps may
     be taken anywhere in between (for plans from engines that do not print them).
+    ``deadline`` is checked at every event (:class:`~gravitas_smt.deadline.TimeUp`
+    once it has passed): a long run's replay is part of its engine's time limit.
 
     >>> from gravitas_smt.lang.decl import Layout, VarDecl
     >>> from gravitas_smt.lang.interp import Env
@@ -82,6 +86,7 @@ def replay(
     if implicit_tau:
         current = _tau_closure(system, current, succ)
     for k, ev in enumerate(events):
+        deadline.check()
         nxt: dict[Hashable, State] = {}
         enabled: set[str] = set()
         for s in current.values():
