@@ -8,7 +8,9 @@ opens a budget with :func:`limited`; long loops of any stage call :func:`tick`
 (cheap: it reads the clock every few hundred calls) and :func:`count` for
 sizes that stand for states; both raise :class:`LimitReached`, which the
 caller turns into an INCONCLUSIVE answer with what was done. Without an open
-budget they never raise.
+budget they never raise. Budgets are per thread: a budget opened in one thread
+never stops the work of another (``plan()`` may run in a worker thread), and
+no signal or timer is involved, so any thread can open one.
 
 >>> with limited(timeout=0.0):
 ...     try:
@@ -20,6 +22,7 @@ timeout of 0.0 s reached while parsing
 
 from __future__ import annotations
 
+import threading
 import time
 from collections.abc import Iterator
 from contextlib import contextmanager
@@ -42,38 +45,56 @@ class _Budget:
     calls: int = 0
 
 
-_stack: list[_Budget] = []
+class _Stacks(threading.local):
+    def __init__(self) -> None:
+        self.budgets: list[_Budget] = []
+
+
+_local = _Stacks()
+#: budgets open in all threads: while none is, :func:`tick` returns at once, with no thread-local lookup
+_open = 0
+_open_lock = threading.Lock()
 
 
 @contextmanager
 def limited(timeout: float | None = None, max_states: int | None = None) -> Iterator[None]:
     """Within the block, :func:`tick` and :func:`count` enforce these limits (None: no limit)."""
     deadline = time.perf_counter() + timeout if timeout is not None else None
-    if _stack:  # an inner budget never outlasts the outer one
-        outer = _stack[-1]
+    stack = _local.budgets
+    if stack:  # an inner budget never outlasts the outer one
+        outer = stack[-1]
         if outer.deadline is not None and (deadline is None or outer.deadline < deadline):
             deadline, timeout = outer.deadline, outer.timeout
         if outer.max_states is not None and (max_states is None or outer.max_states < max_states):
             max_states = outer.max_states
-    _stack.append(_Budget(deadline, timeout, max_states))
+    global _open
+    stack.append(_Budget(deadline, timeout, max_states))
+    with _open_lock:
+        _open += 1
     try:
         yield
     finally:
-        _stack.pop()
+        stack.pop()
+        with _open_lock:
+            _open -= 1
 
 
 def remaining() -> float | None:
     """Seconds left in the innermost budget (None: no time limit)."""
-    if not _stack or _stack[-1].deadline is None:
+    stack = _local.budgets
+    if not stack or stack[-1].deadline is None:
         return None
-    return max(_stack[-1].deadline - time.perf_counter(), 0.0)
+    return max(stack[-1].deadline - time.perf_counter(), 0.0)
 
 
 def tick(where: str, every: int = 256) -> None:
     """Raise :class:`LimitReached` when the time is up (the clock is read every ``every`` calls)."""
-    if not _stack:
+    if not _open:
         return
-    b = _stack[-1]
+    stack = _local.budgets
+    if not stack:
+        return
+    b = stack[-1]
     b.calls += 1
     if b.deadline is None or b.calls % every:
         return
@@ -83,5 +104,6 @@ def tick(where: str, every: int = 256) -> None:
 
 def count(n: int, what: str) -> None:
     """Raise :class:`LimitReached` when ``n`` items of ``what`` (each one a state or more) pass the state limit."""
-    if _stack and _stack[-1].max_states is not None and n > _stack[-1].max_states:
-        raise LimitReached(f"state limit {_stack[-1].max_states} reached ({n} {what})")
+    stack = _local.budgets
+    if stack and stack[-1].max_states is not None and n > stack[-1].max_states:
+        raise LimitReached(f"state limit {stack[-1].max_states} reached ({n} {what})")

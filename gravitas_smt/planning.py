@@ -39,7 +39,7 @@ from collections.abc import Callable
 from dataclasses import replace
 from typing import Any
 
-from .deadline import TimeUp
+from . import budget
 from .errors import InternalError, OptionError
 from .mission.plan import plan_from_trace, trace_from_plan
 from .mission.spec import Mission
@@ -75,15 +75,19 @@ def plan(mission: Mission, level: int, engine: str = "explicit", timeout: float 
     t0 = time.perf_counter()
     asked = timeout
     if timeout is not None:
-        # the replay below belongs to the run: build its model first (cached), within the limit, and give
-        # the engine what is left, so that the answer comes within the limit, replay included; a limit
-        # shorter than the build leaves no plan that could be replayed in time: unknown, at the limit
+        # the replay below belongs to the run: build its model first (cached), within the limit (the
+        # build's parse, resolution and compilation tick the budget: :mod:`.budget`), and give the engine
+        # what is left, so that the answer comes within the limit, replay included; a limit shorter than
+        # the build leaves no plan that could be replayed in time: unknown, at the limit
         from .mission.validate import model_system
         from .result import Status
 
         try:
-            _within(timeout, lambda: model_system(mission, level))
-        except TimeUp:
+            with budget.limited(timeout):
+                model_system(mission, level)
+            if time.perf_counter() - t0 > timeout:  # a stage between two ticks ran past the limit
+                raise budget.LimitReached("past the limit")
+        except budget.LimitReached:
             return PlanResult(Status.UNKNOWN, engine, level, seconds=time.perf_counter() - t0,
                               reason=f"time limit of {timeout:g} s reached while building the model plans are "
                                      "replayed on, before the engine ran")
@@ -114,44 +118,6 @@ def plan(mission: Mission, level: int, engine: str = "explicit", timeout: float 
     if result.energy_used is not None and result.energy_used != v.energy_used:
         raise InternalError(f"engine {engine} reported energy {result.energy_used}, the model gives {v.energy_used}")
     return replace(result, trace=tuple(trace), energy_used=v.energy_used, seconds=time.perf_counter() - t0)
-
-
-class _Rang(BaseException):
-    """:func:`_within`'s alarm (a ``BaseException``: no ``except Exception`` in the interrupted code keeps it)."""
-
-
-def _within(seconds: float, build: Callable[[], Any]) -> Any:
-    """``build()`` (pure Python: the replay model) within ``seconds`` of wall time, else :class:`TimeUp`.
-
-    In the main thread, with no interval timer already set, a real-time alarm interrupts it at the limit;
-    elsewhere it runs to its end, and :class:`TimeUp` follows when it took longer.
-    """
-    import signal
-    import threading
-
-    t0 = time.monotonic()
-    alarm = (hasattr(signal, "setitimer") and threading.current_thread() is threading.main_thread()
-             and signal.getitimer(signal.ITIMER_REAL)[0] == 0)
-    if alarm:
-        def ring(signum, frame):
-            raise _Rang
-
-        old = signal.signal(signal.SIGALRM, ring)
-        signal.setitimer(signal.ITIMER_REAL, seconds)
-    try:
-        try:
-            out = build()
-        finally:
-            if alarm:
-                signal.setitimer(signal.ITIMER_REAL, 0)
-    except _Rang:
-        raise TimeUp(f"time limit of {seconds:g} s reached") from None
-    finally:
-        if alarm:
-            signal.signal(signal.SIGALRM, old)
-    if time.monotonic() - t0 > seconds:
-        raise TimeUp(f"time limit of {seconds:g} s reached")
-    return out
 
 
 def _cpu() -> float:

@@ -112,3 +112,36 @@ def test_cli_reports_a_limit_met_while_loading(tmp_path, capsys, fmt):
     out = capsys.readouterr().out
     assert "state limit 1000 reached (5000 cells of array a)" in out
     assert ("NEITHER PROVED NOR DISPROVED" in out) if fmt == "text" else ('"INCONCLUSIVE"' in out)
+
+
+def test_a_budget_is_the_opening_threads_own():
+    """A budget opened in one thread stops that thread's ticks and no other's (the replay model of a plan
+    run in a worker thread is built under its own budget while another thread parses without one)."""
+    import threading
+
+    opened, other_done = threading.Event(), threading.Event()
+    seen: dict[str, object] = {}
+
+    def limited_thread():
+        with budget.limited(0.0):
+            opened.set()
+            other_done.wait(30)
+            try:
+                budget.tick("parsing", every=1)
+            except budget.LimitReached as exc:
+                seen["limited"] = exc.reason
+
+    def free_thread():
+        opened.wait(30)
+        for _ in range(1000):
+            budget.tick("parsing", every=1)  # the other thread's budget, long past, is not this one's
+        seen["free"] = budget.remaining()
+        other_done.set()
+
+    threads = [threading.Thread(target=limited_thread), threading.Thread(target=free_thread)]
+    for t in threads:
+        t.start()
+    for t in threads:
+        t.join(60)
+    assert seen == {"limited": "timeout of 0.0 s reached while parsing", "free": None}
+    budget.tick("parsing", every=1)  # every budget is closed again

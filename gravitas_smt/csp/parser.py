@@ -30,6 +30,13 @@ numbers is one token (``INT_LIST``), and so is a run of them inside a longer or
 broken list (``INT_RUN``): a typo in a 10,000-cell table is reported as fast as
 the intact table parses.
 
+The parse keeps an open :mod:`~gravitas_smt.budget`'s time limit: every token
+lark reads and every node the transformer builds is a :func:`~gravitas_smt.budget.tick`
+(the clock is read every 256 of them, about 4 ms of parsing), so a ``--timeout``
+stops a parse of any length at the limit with
+:class:`~gravitas_smt.budget.LimitReached`; without an open budget a tick is
+one comparison.
+
 Syntax errors become :class:`~gravitas_smt.errors.ParseError` with a span,
 the offending line with a caret, and the expected tokens in plain words.
 """
@@ -50,6 +57,7 @@ from lark.exceptions import (
     VisitError,
 )
 
+from .. import budget
 from ..errors import GravitasError, ParseError, Span, source_context
 from ..lang.ast import Block, Expr
 from .ast import LTL
@@ -57,6 +65,18 @@ from .raw import SourceFile
 from .transform import END_MARK, REPLICA_VAR, ToAst
 
 GRAMMAR = Path(__file__).with_name("grammar.lark")
+
+
+class _Ticks:
+    """lark's post-lexer hook: one :func:`budget.tick` per token, the tokens unchanged."""
+
+    always_accept = ()
+
+    def process(self, stream):
+        tick = budget.tick
+        for tok in stream:
+            tick("parsing")
+            yield tok
 
 
 @cache
@@ -67,6 +87,7 @@ def _lark() -> Lark:
         start=["start", "expr_entry", "block_entry", "ltl_entry"],
         propagate_positions=True,
         maybe_placeholders=True,
+        postlex=_Ticks(),
         cache=True,  # the compiled tables are kept in the temp folder: ~10x faster start
     )
 
@@ -373,6 +394,7 @@ def run_parser(text: str, start: str, filename: str | None, transformer: Transfo
     """
     if ready is None:
         ready = prepare(text, filename, start)
+    budget.tick("parsing", every=1)  # the pre-scan is one pass, bounded by MAX_TOKENS: checked after it
     try:
         tree = _lark().parse(ready, start=start)
     except UnexpectedInput as exc:
@@ -381,6 +403,8 @@ def run_parser(text: str, start: str, filename: str | None, transformer: Transfo
         return transformer.transform(tree)
     except VisitError as exc:
         inner = exc.orig_exc
+        if isinstance(inner, budget.LimitReached):
+            raise inner from None
         if isinstance(inner, GravitasError):
             if inner.span is not None and not inner.context:
                 inner.context = source_context(text, inner.span.line, inner.span.column)

@@ -11,7 +11,9 @@ from __future__ import annotations
 from functools import reduce
 
 from lark import Token, Transformer_NonRecursive, v_args
+from lark.exceptions import GrammarError, VisitError
 
+from .. import budget
 from ..errors import InternalError, ParseError, Span, UnsupportedError
 from ..lang.ast import (
     Assign,
@@ -89,9 +91,28 @@ class ToAst(Transformer_NonRecursive):
     """lark tree -> AST. One method per rule or alias; anything else is a bug (``__default__``)."""
 
     def __init__(self, filename: str | None = None, text: str = "") -> None:
-        super().__init__(visit_tokens=True)
+        super().__init__(visit_tokens=False)  # no method is named after a terminal: tokens stay Tokens
         self.filename = filename
         self.text = text
+
+    def _call_userfunc(self, tree, new_children=None):
+        """lark's dispatch, with each rule's function looked up once per class.
+
+        lark's own builds a new ``v_args`` wrapper (``functools.update_wrapper``) at every
+        node and meets no method at every token; this is one dict lookup. Each node is a
+        :func:`~gravitas_smt.budget.tick`: the transform of a long text keeps the run's time limit.
+        """
+        budget.tick("parsing")
+        children = new_children if new_children is not None else tree.children
+        f = _RULE_FUNCS.get(tree.data)
+        if f is None:
+            return self.__default__(tree.data, children, tree.meta)
+        try:
+            return f(self, tree.meta, children)
+        except GrammarError:
+            raise
+        except Exception as exc:  # noqa: BLE001 - as lark's own: the parser unwraps it
+            raise VisitError(tree.data, tree, exc) from exc
 
     # ------------------------------------------------------------- helpers
     def span(self, meta) -> Span | None:
@@ -623,3 +644,11 @@ def _stmts(ch: list) -> tuple[Stmt, ...]:
         elif s is not None:
             out.append(s)
     return tuple(out)
+
+
+#: rule or alias name -> ToAst's plain function ``(self, meta, children)`` (``v_args(meta=True)`` unwrapped)
+_RULE_FUNCS = {
+    name: attr.base_func
+    for name, attr in vars(ToAst).items()
+    if not name.startswith("_") and hasattr(attr, "base_func") and name not in ("span", "tspan", "source")
+}

@@ -1,21 +1,26 @@
 """``plan(..., timeout=T)`` counts the limit from its start, the replay model's build included; smt's start honours it.
 
 The replay model (the mission's CSP# transition system every printed plan is replayed on) is built
-before the engine runs, within the limit: a build that would pass it is stopped there and the answer is
-``unknown`` at the limit, the engine not run (no plan it found could be replayed in time); otherwise the
-engine gets what is left. No wall-clock assertion: the build is replaced by one that would take 30 s
-(the code before ran it to its end and then gave the engine 1 ms), or that takes a known share of the limit;
-the smt engine's deadline is one that falls when the test says.
+before the engine runs, within the limit (a :mod:`gravitas_smt.budget`, ticked by the build's parse,
+resolution and compilation): a build that would pass it is stopped there and the answer is ``unknown``
+at the limit, the engine not run (no plan it found could be replayed in time); otherwise the engine gets
+what is left. In any thread: the budget is no signal. No tight wall-clock assertion: the build is replaced
+by one that would take 30 s (ticking as the parser does; the code before ran it to its end and then gave
+the engine 1 ms), or that takes a known share of the limit; the real build is stopped within seconds of a
+limit it takes ten times over; the smt engine's deadline is one that falls when the test says.
 """
 
 from __future__ import annotations
 
 import importlib
+import threading
 import time
 
 import pytest
 
-from gravitas_smt import planning
+from gravitas_smt import budget, planning
+from gravitas_smt.csp import parse_model
+from gravitas_smt.csp.parser import scan
 from gravitas_smt.deadline import NEVER, Deadline, TimeUp
 from gravitas_smt.mission import generate_mission
 from gravitas_smt.result import Status
@@ -46,7 +51,9 @@ def _slow_build(monkeypatch, seconds: float) -> list[bool]:
     real, done = validate_module.model_system, []
 
     def slow(mission, level, drop_guards=frozenset()):
-        time.sleep(seconds)  # an alarm interrupts the sleep as it would the parser
+        end = time.monotonic() + seconds
+        while time.monotonic() < end:  # a long parse: it ticks the budget, as lark's tokens do
+            budget.tick("parsing")
         done.append(True)
         monkeypatch.setattr(validate_module, "model_system", real)
         return real(mission, level, drop_guards)
@@ -71,17 +78,46 @@ def test_the_engine_gets_the_limit_less_the_build(monkeypatch, engine_calls):
     assert r.status is Status.OPTIMAL and r.plan  # replayed on the model built within the limit
 
 
-def test_within_stops_a_pure_python_loop_and_leaves_no_alarm():
-    import signal
+def test_a_build_longer_than_the_limit_answers_unknown_in_a_worker_thread(monkeypatch, engine_calls):
+    done = _slow_build(monkeypatch, 30.0)
+    out = []
+    worker = threading.Thread(target=lambda: out.append(planning.plan(M, 2, engine="smt", timeout=0.05)))
+    worker.start()
+    worker.join(29)
+    assert not worker.is_alive() and not done and engine_calls == []  # stopped, not waited for
+    assert out[0].status is Status.UNKNOWN and "while building the model plans are replayed on" in out[0].reason
 
-    def spin():
-        while True:
-            pass
 
-    with pytest.raises(TimeUp):
-        planning._within(0.02, spin)
-    assert signal.getitimer(signal.ITIMER_REAL)[0] == 0
-    assert planning._within(5, lambda: 7) == 7
+def test_the_real_build_is_stopped_at_the_limit_in_any_thread():
+    """The replay model of Level 2 with 14 areas (a 40,000-character CSP# text, about a second to build on
+    this machine) at a limit of 0.05 s: unknown, far sooner than the build, from the main thread and a worker."""
+    m = generate_mission(14, 3)  # a mission no other test builds: not in the model cache
+    for where in ("main", "worker"):
+        out = []
+        t = time.monotonic()
+        if where == "main":
+            out.append(planning.plan(m, 2, engine="smt", timeout=0.05))
+        else:
+            worker = threading.Thread(target=lambda: out.append(planning.plan(m, 2, engine="smt", timeout=0.05)))
+            worker.start()
+            worker.join()
+        assert out[0].status is Status.UNKNOWN and out[0].plan is None, where
+        assert time.monotonic() - t < 5, where  # the build alone takes ~1 s; a generous bound on a busy machine
+
+
+def test_the_parse_itself_ticks_the_budget(monkeypatch):
+    """Every token lark reads ticks the budget (so does every node the transformer builds): a parse of any
+    length is stopped within 256 tokens of the limit, and a LimitReached (not lark's VisitError) leaves it."""
+    text = "var x = 0;\n" + "".join(f"P{i}() = a.{i}{{x = x + {i} * 2 - 1;}} -> P{i}();\n" for i in range(300))
+    real, ticks = budget.tick, []
+    monkeypatch.setattr(budget, "tick", lambda where, every=256: ticks.append(where) or real(where, every))
+    parse_model(text)
+    assert ticks.count("parsing") > len(scan(text))  # the tokens, the nodes, and one after the pre-scan
+    monkeypatch.setattr(budget, "tick", lambda where, every=256: real(where, 1) if len(ticks) > 5000 else
+                        ticks.append(where))
+    ticks.clear()
+    with budget.limited(0.0), pytest.raises(budget.LimitReached, match="while parsing"):
+        parse_model(text)  # the first 5,000 ticks pass: stopped inside lark's parse or the transform
 
 
 class _Flagged(Deadline):
