@@ -81,7 +81,7 @@ class _Ticks:
 
 @cache
 def _lark() -> Lark:
-    return Lark(
+    lark = Lark(
         GRAMMAR.read_text(encoding="utf-8"),
         parser="lalr",
         start=["start", "expr_entry", "block_entry", "ltl_entry"],
@@ -90,6 +90,38 @@ def _lark() -> Lark:
         postlex=_Ticks(),
         cache=True,  # the compiled tables are kept in the temp folder: ~10x faster start
     )
+    _pass_single_children(lark)
+    return lark
+
+
+def _pass_single_children(lark: Lark) -> int:
+    """Reduce each ``?rule: one_symbol`` alternative to its child at once; the number of rules so reduced.
+
+    The precedence ladder (``expr`` → ``expr_or`` → … → ``expr_atom``, and the process and LTL ones) makes
+    an operand pass ten one-child reductions: three of every four reductions of a generated model. lark's
+    callback for one keeps the child (``ExpandSingleChild``) and then recomputes that child's own
+    positions from itself (``PropagatePositions``: its ``line``… already set, and ``container_*`` set to what
+    every reader of them takes when they are absent): nothing any reader sees changes, so the child is
+    passed on as it is (``children[0]``). Rules that filter a token (``"(" expr ")"``, whose positions do
+    change) or carry an alias keep lark's callback. Where lark's internals are not as expected nothing is
+    changed. The AST of every corpus model is the same either way (``tests/csp/test_parse_speedups.py``).
+    """
+    from operator import itemgetter
+
+    from lark.parse_tree_builder import ExpandSingleChild, PropagatePositions
+
+    try:
+        callbacks = lark.parser.parser.parser.callbacks
+    except AttributeError:
+        return 0
+    first = itemgetter(0)
+    n = 0
+    for rule, f in list(callbacks.items()):
+        if (len(rule.expansion) == 1 and rule.options.expand1 and not rule.alias
+                and type(f) is PropagatePositions and type(f.node_builder) is ExpandSingleChild):
+            callbacks[rule] = first
+            n += 1
+    return n
 
 
 # ------------------------------------------------------------------ pre-scan
