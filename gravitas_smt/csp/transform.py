@@ -114,16 +114,16 @@ class ToAst(Transformer_NonRecursive):
         except Exception as exc:  # noqa: BLE001 - as lark's own: the parser unwraps it
             raise VisitError(tree.data, tree, exc) from exc
 
-    # ------------------------------------------------------------- helpers
-    def span(self, meta) -> Span | None:
+    # ----------------------------------------- helpers (named ``_x``: ``v_args`` leaves them unwrapped)
+    def _span(self, meta) -> Span | None:
         if getattr(meta, "empty", True):
             return None
         return Span(self.filename, meta.line, meta.column, meta.end_line, meta.end_column)
 
-    def tspan(self, tok: Token) -> Span:
+    def _tspan(self, tok: Token) -> Span:
         return Span(self.filename, tok.line, tok.column, tok.end_line, tok.end_column)
 
-    def source(self, meta) -> str:
+    def _source(self, meta) -> str:
         return self.text[meta.start_pos : meta.end_pos]
 
     def __default__(self, data, children, meta):
@@ -138,7 +138,7 @@ class ToAst(Transformer_NonRecursive):
         return ch[0]
 
     def block_entry(self, meta, ch):
-        return Block(_stmts(ch), self.span(meta))
+        return Block(_stmts(ch), self._span(meta))
 
     def ltl_entry(self, meta, ch):
         return ch[0]
@@ -147,7 +147,7 @@ class ToAst(Transformer_NonRecursive):
     def var_decl(self, meta, ch):
         kw, name, dims, rng, init = ch
         lo, hi = rng if rng is not None else (None, None)
-        return RawVar(str(name), dims, lo, hi, init, kw.type == "HVAR", self.span(meta))
+        return RawVar(str(name), dims, lo, hi, init, kw.type == "HVAR", self._span(meta))
 
     def dims(self, meta, ch):
         return tuple(ch)
@@ -170,17 +170,17 @@ class ToAst(Transformer_NonRecursive):
                 items.extend(("one", v) for v in c[1])
             else:
                 items.append(c)
-        return RawArray(tuple(items), self.span(meta))
+        return RawArray(tuple(items), self._span(meta))
 
     def item_run(self, meta, ch):
-        span = self.tspan(ch[0])
+        span = self._tspan(ch[0])
         return ("run", tuple(Const(int(v), span) for v in ch[0].split(",")))
 
     def int_list(self, meta, ch):
         tok = ch[0]
-        span = self.tspan(tok)
+        span = self._tspan(tok)
         values = tok[1:-1].split(",")
-        return RawArray(tuple(("one", Const(int(v), span)) for v in values), self.span(meta))
+        return RawArray(tuple(("one", Const(int(v), span)) for v in values), self._span(meta))
 
     def item_one(self, meta, ch):
         return ("one", ch[0])
@@ -195,64 +195,64 @@ class ToAst(Transformer_NonRecursive):
         return ("nested", ch[0])
 
     def define(self, meta, ch):
-        return RawDefine(str(ch[0]), ch[1], self.span(meta))
+        return RawDefine(str(ch[0]), ch[1], self._span(meta))
 
     def macro_one(self, meta, ch):
         name, param, body = ch
         if not isinstance(param, Name):
             raise ParseError(
                 f"#define {name}: expected a parameter name in parentheses or a single expression",
-                getattr(param, "span", None) or self.span(meta),
+                getattr(param, "span", None) or self._span(meta),
             )
-        return RawMacro(str(name), (param.name,), body, self.span(meta))
+        return RawMacro(str(name), (param.name,), body, self._span(meta))
 
     def macro_many(self, meta, ch):
         name, first, rest, body = ch
-        return RawMacro(str(name), (str(first), *rest), body, self.span(meta))
+        return RawMacro(str(name), (str(first), *rest), body, self._span(meta))
 
     def macro_none(self, meta, ch):
-        return RawMacro(str(ch[0]), (), ch[1], self.span(meta))
+        return RawMacro(str(ch[0]), (), ch[1], self._span(meta))
 
     def macro_plain(self, meta, ch):
-        return RawMacro(str(ch[0]), (), ch[1], self.span(meta))
+        return RawMacro(str(ch[0]), (), ch[1], self._span(meta))
 
     def macro_if(self, meta, ch):
         name, test, then, orelse = ch
-        body = Block((If(test, then, orelse, self.span(meta)),), self.span(meta))
-        return RawMacro(str(name), (), body, self.span(meta))
+        body = Block((If(test, then, orelse, self._span(meta)),), self._span(meta))
+        return RawMacro(str(name), (), body, self._span(meta))
 
     def names(self, meta, ch):
         return tuple(str(c) for c in ch)
 
     def enum_decl(self, meta, ch):
-        return RawEnum(ch[0], self.span(meta))
+        return RawEnum(ch[0], self._span(meta))
 
     def channel_decl(self, meta, ch):
-        return RawChannel(str(ch[0]), ch[1], ch[2], self.span(meta))
+        return RawChannel(str(ch[0]), ch[1], ch[2], self._span(meta))
 
     def import_(self, meta, ch):
-        return RawImport(str(ch[0])[1:-1], self.span(meta))
+        return RawImport(str(ch[0])[1:-1], self._span(meta))
 
     def include(self, meta, ch):
-        return RawInclude(str(ch[0])[1:-1], self.span(meta))
+        return RawInclude(str(ch[0])[1:-1], self._span(meta))
 
     def alphabet(self, meta, ch):
-        return RawAlphabet(str(ch[0]), tuple(c for c in ch[1:] if c is not None), self.span(meta))
+        return RawAlphabet(str(ch[0]), tuple(c for c in ch[1:] if c is not None), self._span(meta))
 
     def alpha_indexed(self, meta, ch):
         return (ch[0], ch[1])
 
     def proc_def(self, meta, ch):
         name, params, body, _end = ch
-        return ProcDef(str(name), params or (), body, self.span(meta))
+        return ProcDef(str(name), params or (), body, self._span(meta))
 
     # ---------------------------------------------------------- assertions
     def assertion(self, meta, ch):
         proc, (kind, extra) = ch
-        text = " ".join(self.source(meta).split())
+        text = " ".join(self._source(meta).split())
         text = text.removeprefix("#assert").strip().removesuffix(";").strip()
         text = " ".join(text.replace(END_MARK, ";").split())
-        span = self.span(meta)
+        span = self._span(meta)
         if kind is AssertKind.REACHES:
             cond, sense, obj = extra
             a = Assertion(proc, kind, text, condition=cond, objective=obj, sense=sense, span=span)
@@ -266,7 +266,7 @@ class ToAst(Transformer_NonRecursive):
 
     def proc_ref(self, meta, ch):
         name, args = ch
-        return ProcCall(str(name), args or (), self.span(meta))
+        return ProcCall(str(name), args or (), self._span(meta))
 
     def a_deadlockfree(self, meta, ch):
         return (AssertKind.DEADLOCKFREE, None)
@@ -299,13 +299,13 @@ class ToAst(Transformer_NonRecursive):
     # ----------------------------------------------------------------- LTL
     def _lbin(op):  # noqa: N805
         def method(self, meta, ch):
-            return LBinary(op, ch[0], ch[-1], self.span(meta))
+            return LBinary(op, ch[0], ch[-1], self._span(meta))
 
         return method
 
     def _lun(op):  # noqa: N805
         def method(self, meta, ch):
-            return LUnary(op, ch[-1], self.span(meta))
+            return LUnary(op, ch[-1], self._span(meta))
 
         return method
 
@@ -321,13 +321,13 @@ class ToAst(Transformer_NonRecursive):
     l_next = _lun("X")
 
     def l_atom(self, meta, ch):
-        return LEvent(ch[0], self.span(meta))
+        return LEvent(ch[0], self._span(meta))
 
     def l_true(self, meta, ch):
-        return LProp(Const(True, self.span(meta)), self.span(meta))
+        return LProp(Const(True, self._span(meta)), self._span(meta))
 
     def l_false(self, meta, ch):
-        return LProp(Const(False, self.span(meta)), self.span(meta))
+        return LProp(Const(False, self._span(meta)), self._span(meta))
 
     # ----------------------------------------------------------- processes
     def _flat(cls, attr, **kw):  # noqa: N805
@@ -338,7 +338,7 @@ class ToAst(Transformer_NonRecursive):
                     procs.extend(getattr(c, attr))
                 else:
                     procs.append(c)
-            return cls(tuple(procs), span=self.span(meta), **kw)
+            return cls(tuple(procs), span=self._span(meta), **kw)
 
         return method
 
@@ -348,36 +348,36 @@ class ToAst(Transformer_NonRecursive):
     p_intchoice = _flat(Choice, "procs", internal=True)
 
     def p_interrupt(self, meta, ch):
-        return Interrupt(ch[0], ch[1], self.span(meta))
+        return Interrupt(ch[0], ch[1], self._span(meta))
 
     def p_hiding(self, meta, ch):
-        return Hide(ch[0], tuple(c for c in ch[1:] if c is not None), self.span(meta))
+        return Hide(ch[0], tuple(c for c in ch[1:] if c is not None), self._span(meta))
 
     def p_sequence(self, meta, ch):
-        return seq_chain(ch, self.span(meta))
+        return seq_chain(ch, self._span(meta))
 
     def p_guarded(self, meta, ch):
-        return Guard(ch[0], ch[1], self.span(meta))
+        return Guard(ch[0], ch[1], self._span(meta))
 
     def p_event(self, meta, ch):
         event, block, body = ch
-        return Prefix(event, body, block, self.span(meta))
+        return Prefix(event, body, block, self._span(meta))
 
     def p_tau_block(self, meta, ch):
         block, body = ch
-        return Prefix(EventRef("tau", (), self.span(meta)), body, block, self.span(meta))
+        return Prefix(EventRef("tau", (), self._span(meta)), body, block, self._span(meta))
 
     def p_chan_out(self, meta, ch):
         name, idx, vals, block, body = ch
-        return ChanOut(str(name), vals, body, block, self.span(meta), index=idx or ())
+        return ChanOut(str(name), vals, body, block, self._span(meta), index=idx or ())
 
     def p_chan_in(self, meta, ch):
         name, idx, pats, block, body = ch
-        return ChanIn(str(name), pats, body, block, None, self.span(meta), index=idx or ())
+        return ChanIn(str(name), pats, body, block, None, self._span(meta), index=idx or ())
 
     def p_chan_in_guarded(self, meta, ch):
         name, idx, guard, pats, block, body = ch
-        return ChanIn(str(name), pats, body, block, guard, self.span(meta), index=idx or ())
+        return ChanIn(str(name), pats, body, block, guard, self._span(meta), index=idx or ())
 
     def chan_vals(self, meta, ch):
         return tuple(ch)
@@ -386,32 +386,32 @@ class ToAst(Transformer_NonRecursive):
         return tuple(ch)
 
     def p_skip(self, meta, ch):
-        return Skip(self.span(meta))
+        return Skip(self._span(meta))
 
     def p_stop(self, meta, ch):
-        return Stop(self.span(meta))
+        return Stop(self._span(meta))
 
     def p_call(self, meta, ch):
-        return ProcCall(str(ch[0]), ch[1] or (), self.span(meta))
+        return ProcCall(str(ch[0]), ch[1] or (), self._span(meta))
 
     def p_ref(self, meta, ch):
-        return ProcCall(str(ch[0]), (), self.span(meta))
+        return ProcCall(str(ch[0]), (), self._span(meta))
 
     def p_atomic(self, meta, ch):
-        return Atomic(ch[0], self.span(meta))
+        return Atomic(ch[0], self._span(meta))
 
     def p_if(self, meta, ch):
-        return IfProc(ch[0], ch[1], ch[2], IfKind.IF, self.span(meta))
+        return IfProc(ch[0], ch[1], ch[2], IfKind.IF, self._span(meta))
 
     def p_ifa(self, meta, ch):
-        return IfProc(ch[0], ch[1], ch[2], IfKind.IFA, self.span(meta))
+        return IfProc(ch[0], ch[1], ch[2], IfKind.IFA, self._span(meta))
 
     def p_ifb(self, meta, ch):
-        return IfProc(ch[0], ch[1], None, IfKind.IFB, self.span(meta))
+        return IfProc(ch[0], ch[1], None, IfKind.IFB, self._span(meta))
 
     def p_case(self, meta, ch):
         branches = tuple(c for c in ch[:-1])
-        return Case(branches, ch[-1], self.span(meta))
+        return Case(branches, ch[-1], self._span(meta))
 
     def case_branch(self, meta, ch):
         return (ch[0], ch[1])
@@ -419,7 +419,7 @@ class ToAst(Transformer_NonRecursive):
     def _indexed(op):  # noqa: N805
         def method(self, meta, ch):
             ranges, body = ch
-            span = self.span(meta)
+            span = self._span(meta)
             for r in reversed(ranges):
                 if len(r) == 3:
                     body = Indexed(op, r[0], r[1], r[2], body, span)
@@ -438,7 +438,7 @@ class ToAst(Transformer_NonRecursive):
     def _replicated(op):  # noqa: N805
         def method(self, meta, ch):
             count, body = ch
-            span = self.span(meta)
+            span = self._span(meta)
             hi = Binary(Op.SUB, count, Const(1), span)
             return Indexed(op, REPLICA_VAR, Const(0, span), hi, body, span)
 
@@ -451,7 +451,7 @@ class ToAst(Transformer_NonRecursive):
 
     def p_rep_unbounded(self, meta, ch):
         raise UnsupportedError(
-            "unbounded replication {..}@P (an infinite number of processes)", self.span(meta)
+            "unbounded replication {..}@P (an infinite number of processes)", self._span(meta)
         )
 
     def ranges(self, meta, ch):
@@ -464,11 +464,11 @@ class ToAst(Transformer_NonRecursive):
         return (str(ch[0]), tuple(ch[1:]))
 
     def event(self, meta, ch):
-        return EventRef(str(ch[0]), tuple(ch[1:]), self.span(meta))
+        return EventRef(str(ch[0]), tuple(ch[1:]), self._span(meta))
 
     # ---------------------------------------------------------- statements
     def block(self, meta, ch):
-        return Block(_stmts(ch), self.span(meta))
+        return Block(_stmts(ch), self._span(meta))
 
     def stmt_last(self, meta, ch):
         return ch[0]
@@ -482,43 +482,43 @@ class ToAst(Transformer_NonRecursive):
             test,
             _as_block(then),
             _as_block(orelse) if orelse is not None else None,
-            self.span(meta),
+            self._span(meta),
         )
 
     def s_while(self, meta, ch):
-        return While(ch[0], _as_block(ch[1]), self.span(meta))
+        return While(ch[0], _as_block(ch[1]), self._span(meta))
 
     def _target(self, target: Expr, meta) -> Expr:
         base = target
         while isinstance(base, Index):
             base = base.base
         if not isinstance(base, Name):
-            raise ParseError("only a variable or an array element can be assigned", self.span(meta))
+            raise ParseError("only a variable or an array element can be assigned", self._span(meta))
         return target
 
     def s_assign(self, meta, ch):
         target, op, value = ch
-        return Assign(self._target(target, meta), str(op), value, self.span(meta))
+        return Assign(self._target(target, meta), str(op), value, self._span(meta))
 
     def s_incdec(self, meta, ch):
         target, op = ch
         return Assign(
-            self._target(target, meta), "+=" if str(op) == "++" else "-=", Const(1), self.span(meta)
+            self._target(target, meta), "+=" if str(op) == "++" else "-=", Const(1), self._span(meta)
         )
 
     def s_preincdec(self, meta, ch):
         op, target = ch
         return Assign(
-            self._target(target, meta), "+=" if str(op) == "++" else "-=", Const(1), self.span(meta)
+            self._target(target, meta), "+=" if str(op) == "++" else "-=", Const(1), self._span(meta)
         )
 
     def s_local(self, meta, ch):
         _kw, name, dims, init = ch
         if len(dims) > 1:
-            raise ParseError("local arrays have one dimension", self.span(meta))
+            raise ParseError("local arrays have one dimension", self._span(meta))
         if isinstance(init, RawArray):
-            return self._local_array(str(name), dims, init, self.span(meta))
-        return Local(str(name), init, dims, self.span(meta))
+            return self._local_array(str(name), dims, init, self._span(meta))
+        return Local(str(name), init, dims, self._span(meta))
 
     def _local_array(self, name: str, dims: tuple, init: RawArray, span) -> tuple:
         """``var a = [e0, e1, e2];`` as ``var a[3]; a[0] = e0; a[1] = e1; a[2] = e2;`` (spliced into the block)."""
@@ -533,20 +533,20 @@ class ToAst(Transformer_NonRecursive):
         return tuple(out)
 
     def s_expr(self, meta, ch):
-        return ExprStmt(ch[0], self.span(meta))
+        return ExprStmt(ch[0], self._span(meta))
 
     # --------------------------------------------------------- expressions
     def e_cond(self, meta, ch):
-        return Cond(ch[0], ch[1], ch[2], self.span(meta))
+        return Cond(ch[0], ch[1], ch[2], self._span(meta))
 
     def e_or(self, meta, ch):
-        return Binary(Op.OR, ch[0], ch[1], self.span(meta))
+        return Binary(Op.OR, ch[0], ch[1], self._span(meta))
 
     def e_and(self, meta, ch):
-        return Binary(Op.AND, ch[0], ch[1], self.span(meta))
+        return Binary(Op.AND, ch[0], ch[1], self._span(meta))
 
     def e_bin(self, meta, ch):
-        return Binary(_op(ch[1]), ch[0], ch[2], self.span(meta))
+        return Binary(_op(ch[1]), ch[0], ch[2], self._span(meta))
 
     def _tok(self, meta, ch):
         return str(ch[0])
@@ -554,25 +554,25 @@ class ToAst(Transformer_NonRecursive):
     bit_op = eq_op = rel_op = add_op = mul_op = assign_op = _tok
 
     def e_not(self, meta, ch):
-        return Unary(Op.NOT, ch[0], self.span(meta))
+        return Unary(Op.NOT, ch[0], self._span(meta))
 
     def e_neg(self, meta, ch):
-        return Unary(Op.NEG, ch[0], self.span(meta))
+        return Unary(Op.NEG, ch[0], self._span(meta))
 
     def e_index(self, meta, ch):
-        return Index(ch[0], ch[1], self.span(meta))
+        return Index(ch[0], ch[1], self._span(meta))
 
     def e_int(self, meta, ch):
-        return Const(int(ch[0]), self.span(meta))
+        return Const(int(ch[0]), self._span(meta))
 
     def e_true(self, meta, ch):
-        return Const(True, self.span(meta))
+        return Const(True, self._span(meta))
 
     def e_false(self, meta, ch):
-        return Const(False, self.span(meta))
+        return Const(False, self._span(meta))
 
     def e_name(self, meta, ch):
-        return Name(str(ch[0]), self.span(meta))
+        return Name(str(ch[0]), self._span(meta))
 
     def e_fold_and(self, meta, ch):
         return self._fold(Op.AND, meta, ch)
@@ -582,7 +582,7 @@ class ToAst(Transformer_NonRecursive):
 
     def _fold(self, op, meta, ch):
         ranges, body = ch
-        span = self.span(meta)
+        span = self._span(meta)
         for r in reversed(ranges):
             if len(r) == 3:
                 body = Fold(op, r[0], r[1], r[2], body, span)
@@ -592,10 +592,10 @@ class ToAst(Transformer_NonRecursive):
         return body
 
     def e_call(self, meta, ch):
-        return Call(str(ch[0]), tuple(ch[1:]), self.span(meta))
+        return Call(str(ch[0]), tuple(ch[1:]), self._span(meta))
 
     def e_func(self, meta, ch):
-        return Call(str(ch[0]), ch[1] or (), self.span(meta))
+        return Call(str(ch[0]), ch[1] or (), self._span(meta))
 
     def args(self, meta, ch):
         return tuple(ch)
@@ -650,5 +650,5 @@ def _stmts(ch: list) -> tuple[Stmt, ...]:
 _RULE_FUNCS = {
     name: attr.base_func
     for name, attr in vars(ToAst).items()
-    if not name.startswith("_") and hasattr(attr, "base_func") and name not in ("span", "tspan", "source")
+    if not name.startswith("_") and hasattr(attr, "base_func")
 }
