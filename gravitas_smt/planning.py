@@ -40,9 +40,12 @@ from dataclasses import replace
 from typing import Any
 
 from . import budget
+from .csp import compile as _compile  # noqa: F401 - loaded with this module: see load_grammar() below
+from .csp.parser import load_grammar
 from .errors import InternalError, OptionError
 from .mission.plan import plan_from_trace, trace_from_plan
 from .mission.spec import Mission
+from .mission.validate import model_system, validate
 from .options import check_options
 from .result import PlanResult
 from .survey.labels import plan_labels
@@ -51,6 +54,10 @@ from .survey.smt import plan_smt
 from .verify.heuristic_engine import heuristic_engine
 
 Engine = Callable[..., PlanResult]
+
+# every plan() builds the replay model: its compiler (imported above) and the CSP# grammar are loaded with
+# this module, once per process, as any import is; a run's time limit counts the model's build, not them
+load_grammar()
 
 
 def engine_names() -> tuple[str, ...]:
@@ -61,8 +68,6 @@ def engine_names() -> tuple[str, ...]:
 def plan(mission: Mission, level: int, engine: str = "explicit", timeout: float | None = None,
          **options: Any) -> PlanResult:
     """Plan ``mission`` at ``level`` with ``engine``; the answer's plan has been replayed on the model."""
-    from .mission.validate import validate
-
     if level not in (1, 2):
         raise OptionError(f"level must be 1 or 2, got {level!r}")
     try:
@@ -79,7 +84,6 @@ def plan(mission: Mission, level: int, engine: str = "explicit", timeout: float 
         # build's parse, resolution and compilation tick the budget: :mod:`.budget`), and give the engine
         # what is left, so that the answer comes within the limit, replay included; a limit shorter than
         # the build leaves no plan that could be replayed in time: unknown, at the limit
-        from .mission.validate import model_system
         from .result import Status
 
         try:
@@ -149,7 +153,6 @@ def explicit_engine(mission: Mission, level: int, *, timeout: float | None = Non
     from .explicit.store import LimitHit, Limits, Search
     from .lang.ast import Name
     from .lang.codegen import compile_expr
-    from .mission.validate import model_system
     from .result import Status
 
     t0 = time.perf_counter()

@@ -31,7 +31,8 @@ broken list (``INT_RUN``): a typo in a 10,000-cell table is reported as fast as
 the intact table parses.
 
 The parse keeps an open :mod:`~gravitas_smt.budget`'s time limit: every token
-lark reads and every node the transformer builds is a :func:`~gravitas_smt.budget.tick`
+of the pre-scan, every token lark reads and every node the transformer builds is a
+:func:`~gravitas_smt.budget.tick`
 (the clock is read every 256 of them, about 4 ms of parsing), so a ``--timeout``
 stops a parse of any length at the limit with
 :class:`~gravitas_smt.budget.LimitReached`; without an open budget a tick is
@@ -77,6 +78,11 @@ class _Ticks:
         for tok in stream:
             tick("parsing")
             yield tok
+
+
+def load_grammar() -> Lark:
+    """The CSP# parser, loaded once per process (~0.04 s from lark's cache); later calls return it."""
+    return _lark()
 
 
 @cache
@@ -156,7 +162,9 @@ def _limit_error(text: str, pos: int, filename: str | None, message: str) -> Par
 def _tokens(text: str) -> tuple[list[tuple[str, int]], int | None]:
     """Up to :data:`MAX_TOKENS` tokens with their offsets, and the offset of the next one if any."""
     toks: list[tuple[str, int]] = []
+    tick = budget.tick
     for m in _SCAN.finditer(text):
+        tick("parsing")
         tok = m.group()
         if tok.isspace() or tok.startswith(("//", "/*")):
             continue
@@ -222,7 +230,9 @@ def mark_definition_ends(
     saved: list[tuple[int, int]] = []  # the chains of each enclosing bracket level
     chain = seq = 0  # at the current level: the links of a prefix chain, of a sequence
     nesting = 0  # open brackets plus every open level's chains
+    tick = budget.tick
     for k, (tok, pos) in enumerate(toks):
+        tick("parsing")
         if at_start:
             in_proc = _is_name(tok) and tok not in _ITEM_KEYWORDS
             at_start = False
@@ -426,9 +436,10 @@ def run_parser(text: str, start: str, filename: str | None, transformer: Transfo
     """
     if ready is None:
         ready = prepare(text, filename, start)
-    budget.tick("parsing", every=1)  # the pre-scan is one pass, bounded by MAX_TOKENS: checked after it
+    lark = _lark()  # loaded once per process (~0.04 s)
+    budget.tick("parsing", every=1)  # the grammar's load (once per process): checked after it
     try:
-        tree = _lark().parse(ready, start=start)
+        tree = lark.parse(ready, start=start)
     except UnexpectedInput as exc:
         raise _syntax_error(exc, text, filename) from None
     try:
@@ -511,6 +522,7 @@ __all__ = [
     "SourceFile",
     "ToAst",
     "grammar_rule_names",
+    "load_grammar",
     "parse_items",
     "parse_expr_raw",
     "parse_block_raw",

@@ -29,6 +29,7 @@ from collections.abc import Sequence
 from dataclasses import dataclass
 from functools import lru_cache
 
+from .. import budget
 from ..errors import InternalError
 from ..lang.interp import Env, evaluate
 from ..ts.system import TAU, System
@@ -67,6 +68,7 @@ def _compiled(mission: Mission, level: int, drop: frozenset[str]):
     from ..gtn.semantics import resolve
 
     model = mission_model(mission, level, drop)
+    budget.tick("building the mission model", every=1)  # an open budget's limit (plan()'s), between stages
     system = gtn_system(model.gtn)
     return model, system, resolve(model.gtn).goal
 

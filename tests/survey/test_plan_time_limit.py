@@ -12,7 +12,6 @@ limit it takes ten times over; the smt engine's deadline is one that falls when 
 
 from __future__ import annotations
 
-import importlib
 import threading
 import time
 
@@ -28,7 +27,6 @@ from gravitas_smt.survey import smt
 from gravitas_smt.survey.decisions import decision_problem
 from gravitas_smt.survey.labels import FIRST_LABELS, LabelSearch
 
-validate_module = importlib.import_module("gravitas_smt.mission.validate")
 M = generate_mission(4, 2)
 
 
@@ -46,19 +44,20 @@ def engine_calls(monkeypatch):
     return calls
 
 
-def _slow_build(monkeypatch, seconds: float) -> list[bool]:
-    """Make the replay model's first build take ``seconds`` (then the real one); whether it finished."""
-    real, done = validate_module.model_system, []
+def _slow_build(monkeypatch, seconds: float) -> list[str]:
+    """Make the replay model's first build in plan() take ``seconds`` (then the real one): "start", "end" as it goes."""
+    real, done = planning.model_system, []
 
     def slow(mission, level, drop_guards=frozenset()):
+        done.append("start")
         end = time.monotonic() + seconds
         while time.monotonic() < end:  # a long parse: it ticks the budget, as lark's tokens do
             budget.tick("parsing")
-        done.append(True)
-        monkeypatch.setattr(validate_module, "model_system", real)
+        done.append("end")
+        monkeypatch.setattr(planning, "model_system", real)
         return real(mission, level, drop_guards)
 
-    monkeypatch.setattr(validate_module, "model_system", slow)
+    monkeypatch.setattr(planning, "model_system", slow)
     return done
 
 
@@ -66,7 +65,7 @@ def test_a_build_longer_than_the_limit_answers_unknown_at_the_limit(monkeypatch,
     done = _slow_build(monkeypatch, 30.0)
     t = time.monotonic()
     r = planning.plan(M, 2, engine="smt", timeout=0.05)
-    assert r.status is Status.UNKNOWN and r.plan is None and not done and engine_calls == []
+    assert r.status is Status.UNKNOWN and r.plan is None and done == ["start"] and engine_calls == []
     assert "time limit of 0.05 s reached while building the model plans are replayed on" in r.reason
     assert time.monotonic() - t < 29  # stopped, not waited for (the old code slept the 30 s)
 
@@ -74,7 +73,7 @@ def test_a_build_longer_than_the_limit_answers_unknown_at_the_limit(monkeypatch,
 def test_the_engine_gets_the_limit_less_the_build(monkeypatch, engine_calls):
     done = _slow_build(monkeypatch, 0.2)
     r = planning.plan(M, 2, engine="smt", timeout=60)
-    assert done and len(engine_calls) == 1 and engine_calls[0] <= 60 - 0.2
+    assert done == ["start", "end"] and len(engine_calls) == 1 and engine_calls[0] <= 60 - 0.2
     assert r.status is Status.OPTIMAL and r.plan  # replayed on the model built within the limit
 
 
@@ -84,7 +83,7 @@ def test_a_build_longer_than_the_limit_answers_unknown_in_a_worker_thread(monkey
     worker = threading.Thread(target=lambda: out.append(planning.plan(M, 2, engine="smt", timeout=0.05)))
     worker.start()
     worker.join(29)
-    assert not worker.is_alive() and not done and engine_calls == []  # stopped, not waited for
+    assert not worker.is_alive() and done == ["start"] and engine_calls == []  # stopped, not waited for
     assert out[0].status is Status.UNKNOWN and "while building the model plans are replayed on" in out[0].reason
 
 
@@ -93,12 +92,13 @@ def test_the_real_build_is_stopped_at_the_limit_in_any_thread():
     this machine) at a limit of 0.05 s: unknown, far sooner than the build, from the main thread and a worker."""
     m = generate_mission(14, 3)  # a mission no other test builds: not in the model cache
     for where in ("main", "worker"):
-        out = []
+        out: list = []
         t = time.monotonic()
+        run = lambda out=out: out.append(planning.plan(m, 2, engine="smt", timeout=0.05))  # noqa: E731
         if where == "main":
-            out.append(planning.plan(m, 2, engine="smt", timeout=0.05))
+            run()
         else:
-            worker = threading.Thread(target=lambda: out.append(planning.plan(m, 2, engine="smt", timeout=0.05)))
+            worker = threading.Thread(target=run)
             worker.start()
             worker.join()
         assert out[0].status is Status.UNKNOWN and out[0].plan is None, where
