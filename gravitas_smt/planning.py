@@ -89,9 +89,10 @@ def plan(mission: Mission, level: int, engine: str = "explicit", timeout: float 
         try:
             with budget.limited(timeout):
                 model_system(mission, level)
-            if time.perf_counter() - t0 > timeout:  # a stage between two ticks ran past the limit
-                raise budget.LimitReached("past the limit")
+            built = time.perf_counter() - t0 <= timeout  # a stage between two ticks may run past the limit
         except budget.LimitReached:
+            built = False
+        if not built:
             return PlanResult(Status.UNKNOWN, engine, level, seconds=time.perf_counter() - t0,
                               reason=f"time limit of {timeout:g} s reached while building the model plans are "
                                      "replayed on, before the engine ran")

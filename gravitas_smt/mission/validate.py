@@ -31,8 +31,8 @@ from functools import lru_cache
 
 from .. import budget
 from ..errors import InternalError
-from ..lang.interp import Env, evaluate
-from ..ts.system import TAU, System
+from ..lang.interp import Env, evaluate, execute
+from ..ts.system import TAU, System, TransitionSystem
 from .build import MissionModel, mission_model
 from .evaluate import evaluate_plan
 from .plan import REPORT, SURVEY, PlanStep, trace_from_plan
@@ -78,26 +78,38 @@ def model_system(mission: Mission, level: int, drop_guards: frozenset[str] = fro
     return _compiled(mission, level, frozenset(drop_guards))
 
 
+def _after(system: System, state, label: str):
+    """The states ``state`` reaches by one edge labelled ``label`` (only those edges' guards are evaluated:
+    the survey choice offers a hundred edges, and the replay wants one label of them)."""
+    if not isinstance(system, TransitionSystem):  # a lazily compiled system: its own successors
+        yield from (n for lab, n in system.successors(state) if lab == label)
+        return
+    loc, values = state
+    env = system.env
+    for e in system.outgoing(loc):
+        if e.label == label and evaluate(e.guard, env, values):
+            new = list(values)
+            execute(e.update, env, new)
+            yield (e.dst, tuple(new))
+
+
 def _closure(system: System, states: list) -> list:
     seen = {system.key(s): s for s in states}
     todo = list(states)
     while todo:
-        s = todo.pop()
-        for label, n in system.successors(s):
-            if label == TAU:
-                k = system.key(n)
-                if k not in seen:
-                    seen[k] = n
-                    todo.append(n)
+        for n in _after(system, todo.pop(), TAU):
+            k = system.key(n)
+            if k not in seen:
+                seen[k] = n
+                todo.append(n)
     return list(seen.values())
 
 
 def _fire(system: System, states: list, event: str) -> list:
     out = {}
     for s in _closure(system, states):
-        for label, n in system.successors(s):
-            if label == event:
-                out.setdefault(system.key(n), n)
+        for n in _after(system, s, event):
+            out.setdefault(system.key(n), n)
     return list(out.values())
 
 

@@ -118,3 +118,39 @@ def test_dropped_energy_guard_lets_energy_go_negative():
     assert validate(m, 1, (survey("A"),)).guard == "energy"
     v = validate(m, 1, (survey("A"),), drop_guards=frozenset({"energy"}))
     assert v.ok and v.energy_left < 0
+
+
+def _reference_after(system, state, label):
+    """The replay's step as it was: every successor computed, then the label's kept."""
+    return (n for lab, n in system.successors(state) if lab == label)
+
+
+@pytest.mark.parametrize("seed", range(6))
+def test_the_replay_evaluates_only_the_events_edges_and_answers_as_the_full_successors(monkeypatch, seed):
+    """Regression of the 0.24 s replay of a Level 2/14 plan (every edge of the survey choice evaluated at
+    every step): the replay that evaluates only the edges of the event it fires gives the same Validation
+    (Λ, energy, trace, failing step, guard and reason) as all successors filtered, on plans that replay and
+    plans that fail (orders shuffled, steps dropped, areas repeated), at both levels."""
+    import importlib
+    import random
+
+    validate_module = importlib.import_module("gravitas_smt.mission.validate")
+    rng = random.Random(seed)
+    m = random_mission(seed, 3 + seed % 3)
+    for level in (1, 2):
+        steps = []
+        for a in m.areas:
+            if level == 1:
+                steps.append(survey(a.name))
+            else:
+                steps.append(survey(a.name, rng.randrange(4), rng.choice(ORIENTATIONS)))
+        plans = [(*steps, RENDEZVOUS_STEP), tuple(steps), (steps[0], steps[0], RENDEZVOUS_STEP)]
+        for _ in range(4):
+            p = list(steps)
+            rng.shuffle(p)
+            plans.append((*p[: rng.randrange(len(p) + 1)], RENDEZVOUS_STEP))
+        for plan in plans:
+            fast = validate(m, level, plan, cross_check=False)
+            with monkeypatch.context() as mp:
+                mp.setattr(validate_module, "_after", _reference_after)
+                assert validate(m, level, plan, cross_check=False) == fast, (level, plan)
