@@ -30,8 +30,8 @@ numbers is one token (``INT_LIST``), and so is a run of them inside a longer or
 broken list (``INT_RUN``): a typo in a 10,000-cell table is reported as fast as
 the intact table parses.
 
-The parse keeps an open :mod:`~gravitas_smt.budget`'s time limit: every token
-of the pre-scan, every token lark reads and every node the transformer builds is a
+The parse keeps an open :mod:`~gravitas_smt.budget`'s time limit: every 64th token
+of the pre-scan, token lark reads and node the transformer builds is a
 :func:`~gravitas_smt.budget.tick`
 (the clock is read every 256 of them, about 4 ms of parsing), so a ``--timeout``
 stops a parse of any length at the limit with
@@ -69,14 +69,15 @@ GRAMMAR = Path(__file__).with_name("grammar.lark")
 
 
 class _Ticks:
-    """lark's post-lexer hook: one :func:`budget.tick` per token, the tokens unchanged."""
+    """lark's post-lexer hook: a :func:`budget.tick` every 64 tokens, the tokens unchanged."""
 
     always_accept = ()
 
     def process(self, stream):
         tick = budget.tick
-        for tok in stream:
-            tick("parsing")
+        for i, tok in enumerate(stream):
+            if not i & 63:
+                tick("parsing", every=4)  # the clock read every 256 tokens
             yield tok
 
 
@@ -163,8 +164,9 @@ def _tokens(text: str) -> tuple[list[tuple[str, int]], int | None]:
     """Up to :data:`MAX_TOKENS` tokens with their offsets, and the offset of the next one if any."""
     toks: list[tuple[str, int]] = []
     tick = budget.tick
-    for m in _SCAN.finditer(text):
-        tick("parsing")
+    for i, m in enumerate(_SCAN.finditer(text)):
+        if not i & 63:
+            tick("parsing", every=4)
         tok = m.group()
         if tok.isspace() or tok.startswith(("//", "/*")):
             continue
@@ -232,7 +234,8 @@ def mark_definition_ends(
     nesting = 0  # open brackets plus every open level's chains
     tick = budget.tick
     for k, (tok, pos) in enumerate(toks):
-        tick("parsing")
+        if not k & 63:
+            tick("parsing", every=4)
         if at_start:
             in_proc = _is_name(tok) and tok not in _ITEM_KEYWORDS
             at_start = False

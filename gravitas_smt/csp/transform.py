@@ -94,15 +94,18 @@ class ToAst(Transformer_NonRecursive):
         super().__init__(visit_tokens=False)  # no method is named after a terminal: tokens stay Tokens
         self.filename = filename
         self.text = text
+        self._nodes = 0
 
     def _call_userfunc(self, tree, new_children=None):
         """lark's dispatch, with each rule's function looked up once per class.
 
         lark's own builds a new ``v_args`` wrapper (``functools.update_wrapper``) at every
-        node and meets no method at every token; this is one dict lookup. Each node is a
+        node and meets no method at every token; this is one dict lookup. Every 64th node is a
         :func:`~gravitas_smt.budget.tick`: the transform of a long text keeps the run's time limit.
         """
-        budget.tick("parsing")
+        self._nodes += 1
+        if not self._nodes & 63:
+            budget.tick("parsing", every=4)
         children = new_children if new_children is not None else tree.children
         f = _RULE_FUNCS.get(tree.data)
         if f is None:

@@ -106,18 +106,21 @@ def test_the_real_build_is_stopped_at_the_limit_in_any_thread():
 
 
 def test_the_parse_itself_ticks_the_budget(monkeypatch):
-    """Every token lark reads ticks the budget (so does every node the transformer builds): a parse of any
-    length is stopped within 256 tokens of the limit, and a LimitReached (not lark's VisitError) leaves it."""
+    """Every 64th token of the pre-scan and of lark's parse, and every 64th node the transformer builds, ticks
+    the budget: a parse of any length is stopped within 256 of them of the limit, and a LimitReached (not
+    lark's VisitError) leaves it."""
     text = "var x = 0;\n" + "".join(f"P{i}() = a.{i}{{x = x + {i} * 2 - 1;}} -> P{i}();\n" for i in range(300))
     real, ticks = budget.tick, []
-    monkeypatch.setattr(budget, "tick", lambda where, every=256: ticks.append(where) or real(where, every))
+    monkeypatch.setattr(budget, "tick", lambda where, every=256: ticks.append((where, every)) or real(where, every))
     parse_model(text)
-    assert ticks.count("parsing") > len(scan(text))  # the tokens, the nodes, and one after the pre-scan
-    monkeypatch.setattr(budget, "tick", lambda where, every=256: real(where, 1) if len(ticks) > 5000 else
-                        ticks.append(where))
+    after_load = ticks.index(("parsing", 1))  # the one tick after the pre-scan and the grammar's load
+    assert after_load >= 2 * (len(scan(text)) // 64)  # the pre-scan's two passes
+    assert len(ticks) - after_load > len(scan(text)) // 64  # lark's tokens and the transformer's nodes
     ticks.clear()
+    monkeypatch.setattr(budget, "tick", lambda where, every=256: real(where, 1) if ("parsing", 1) in ticks
+                        else ticks.append((where, every)))
     with budget.limited(0.0), pytest.raises(budget.LimitReached, match="while parsing"):
-        parse_model(text)  # the first 5,000 ticks pass: stopped inside lark's parse or the transform
+        parse_model(text)  # the ticks up to the grammar's load pass: stopped inside lark's parse or the transform
 
 
 class _Flagged(Deadline):
