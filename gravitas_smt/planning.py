@@ -39,10 +39,13 @@ from collections.abc import Callable
 from dataclasses import replace
 from typing import Any
 
-from .deadline import TimeUp
+from . import budget
+from .csp import compile as _compile  # noqa: F401 - loaded with this module: see load_grammar() below
+from .csp.parser import load_grammar
 from .errors import InternalError, OptionError
 from .mission.plan import plan_from_trace, trace_from_plan
 from .mission.spec import Mission
+from .mission.validate import model_system, validate
 from .options import check_options
 from .result import PlanResult
 from .survey.labels import plan_labels
@@ -51,6 +54,10 @@ from .survey.smt import plan_smt
 from .verify.heuristic_engine import heuristic_engine
 
 Engine = Callable[..., PlanResult]
+
+# every plan() builds the replay model: its compiler (imported above) and the CSP# grammar are loaded with
+# this module, once per process, as any import is; a run's time limit counts the model's build, not them
+load_grammar()
 
 
 def engine_names() -> tuple[str, ...]:
@@ -61,8 +68,6 @@ def engine_names() -> tuple[str, ...]:
 def plan(mission: Mission, level: int, engine: str = "explicit", timeout: float | None = None,
          **options: Any) -> PlanResult:
     """Plan ``mission`` at ``level`` with ``engine``; the answer's plan has been replayed on the model."""
-    from .mission.validate import validate
-
     if level not in (1, 2):
         raise OptionError(f"level must be 1 or 2, got {level!r}")
     try:
@@ -75,15 +80,19 @@ def plan(mission: Mission, level: int, engine: str = "explicit", timeout: float 
     t0 = time.perf_counter()
     asked = timeout
     if timeout is not None:
-        # the replay below belongs to the run: build its model first (cached), within the limit, and give
-        # the engine what is left, so that the answer comes within the limit, replay included; a limit
-        # shorter than the build leaves no plan that could be replayed in time: unknown, at the limit
-        from .mission.validate import model_system
+        # the replay below belongs to the run: build its model first (cached), within the limit (the
+        # build's parse, resolution and compilation tick the budget: :mod:`.budget`), and give the engine
+        # what is left, so that the answer comes within the limit, replay included; a limit shorter than
+        # the build leaves no plan that could be replayed in time: unknown, at the limit
         from .result import Status
 
         try:
-            _within(timeout, lambda: model_system(mission, level))
-        except TimeUp:
+            with budget.limited(timeout):
+                model_system(mission, level)
+            built = time.perf_counter() - t0 <= timeout  # a stage between two ticks may run past the limit
+        except budget.LimitReached:
+            built = False
+        if not built:
             return PlanResult(Status.UNKNOWN, engine, level, seconds=time.perf_counter() - t0,
                               reason=f"time limit of {timeout:g} s reached while building the model plans are "
                                      "replayed on, before the engine ran")
@@ -116,44 +125,6 @@ def plan(mission: Mission, level: int, engine: str = "explicit", timeout: float 
     return replace(result, trace=tuple(trace), energy_used=v.energy_used, seconds=time.perf_counter() - t0)
 
 
-class _Rang(BaseException):
-    """:func:`_within`'s alarm (a ``BaseException``: no ``except Exception`` in the interrupted code keeps it)."""
-
-
-def _within(seconds: float, build: Callable[[], Any]) -> Any:
-    """``build()`` (pure Python: the replay model) within ``seconds`` of wall time, else :class:`TimeUp`.
-
-    In the main thread, with no interval timer already set, a real-time alarm interrupts it at the limit;
-    elsewhere it runs to its end, and :class:`TimeUp` follows when it took longer.
-    """
-    import signal
-    import threading
-
-    t0 = time.monotonic()
-    alarm = (hasattr(signal, "setitimer") and threading.current_thread() is threading.main_thread()
-             and signal.getitimer(signal.ITIMER_REAL)[0] == 0)
-    if alarm:
-        def ring(signum, frame):
-            raise _Rang
-
-        old = signal.signal(signal.SIGALRM, ring)
-        signal.setitimer(signal.ITIMER_REAL, seconds)
-    try:
-        try:
-            out = build()
-        finally:
-            if alarm:
-                signal.setitimer(signal.ITIMER_REAL, 0)
-    except _Rang:
-        raise TimeUp(f"time limit of {seconds:g} s reached") from None
-    finally:
-        if alarm:
-            signal.signal(signal.SIGALRM, old)
-    if time.monotonic() - t0 > seconds:
-        raise TimeUp(f"time limit of {seconds:g} s reached")
-    return out
-
-
 def _cpu() -> float:
     """CPU seconds of this process and of its finished children (an engine may solve in one)."""
     import resource
@@ -183,7 +154,6 @@ def explicit_engine(mission: Mission, level: int, *, timeout: float | None = Non
     from .explicit.store import LimitHit, Limits, Search
     from .lang.ast import Name
     from .lang.codegen import compile_expr
-    from .mission.validate import model_system
     from .result import Status
 
     t0 = time.perf_counter()

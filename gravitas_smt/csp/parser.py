@@ -30,6 +30,14 @@ numbers is one token (``INT_LIST``), and so is a run of them inside a longer or
 broken list (``INT_RUN``): a typo in a 10,000-cell table is reported as fast as
 the intact table parses.
 
+The parse keeps an open :mod:`~gravitas_smt.budget`'s time limit: every 64th token
+of the pre-scan, token lark reads and node the transformer builds is a
+:func:`~gravitas_smt.budget.tick`
+(the clock is read every 256 of them, about 4 ms of parsing), so a ``--timeout``
+stops a parse of any length at the limit with
+:class:`~gravitas_smt.budget.LimitReached`; without an open budget a tick is
+one comparison.
+
 Syntax errors become :class:`~gravitas_smt.errors.ParseError` with a span,
 the offending line with a caret, and the expected tokens in plain words.
 """
@@ -50,6 +58,7 @@ from lark.exceptions import (
     VisitError,
 )
 
+from .. import budget
 from ..errors import GravitasError, ParseError, Span, source_context
 from ..lang.ast import Block, Expr
 from .ast import LTL
@@ -59,16 +68,67 @@ from .transform import END_MARK, REPLICA_VAR, ToAst
 GRAMMAR = Path(__file__).with_name("grammar.lark")
 
 
+class _Ticks:
+    """lark's post-lexer hook: a :func:`budget.tick` every 64 tokens, the tokens unchanged."""
+
+    always_accept = ()
+
+    def process(self, stream):
+        tick = budget.tick
+        for i, tok in enumerate(stream):
+            if not i & 63:
+                tick("parsing", every=4)  # the clock read every 256 tokens
+            yield tok
+
+
+def load_grammar() -> Lark:
+    """The CSP# parser, loaded once per process (~0.04 s from lark's cache); later calls return it."""
+    return _lark()
+
+
 @cache
 def _lark() -> Lark:
-    return Lark(
+    lark = Lark(
         GRAMMAR.read_text(encoding="utf-8"),
         parser="lalr",
         start=["start", "expr_entry", "block_entry", "ltl_entry"],
         propagate_positions=True,
         maybe_placeholders=True,
+        postlex=_Ticks(),
         cache=True,  # the compiled tables are kept in the temp folder: ~10x faster start
     )
+    _pass_single_children(lark)
+    return lark
+
+
+def _pass_single_children(lark: Lark) -> int:
+    """Reduce each ``?rule: one_symbol`` alternative to its child at once; the number of rules so reduced.
+
+    The precedence ladder (``expr`` → ``expr_or`` → … → ``expr_atom``, and the process and LTL ones) makes
+    an operand pass ten one-child reductions: three of every four reductions of a generated model. lark's
+    callback for one keeps the child (``ExpandSingleChild``) and then recomputes that child's own
+    positions from itself (``PropagatePositions``: its ``line``… already set, and ``container_*`` set to what
+    every reader of them takes when they are absent): nothing any reader sees changes, so the child is
+    passed on as it is (``children[0]``). Rules that filter a token (``"(" expr ")"``, whose positions do
+    change) or carry an alias keep lark's callback. Where lark's internals are not as expected nothing is
+    changed. The AST of every corpus model is the same either way (``tests/csp/test_parse_speedups.py``).
+    """
+    from operator import itemgetter
+
+    from lark.parse_tree_builder import ExpandSingleChild, PropagatePositions
+
+    try:
+        callbacks = lark.parser.parser.parser.callbacks
+    except AttributeError:
+        return 0
+    first = itemgetter(0)
+    n = 0
+    for rule, f in list(callbacks.items()):
+        if (len(rule.expansion) == 1 and rule.options.expand1 and not rule.alias
+                and type(f) is PropagatePositions and type(f.node_builder) is ExpandSingleChild):
+            callbacks[rule] = first
+            n += 1
+    return n
 
 
 # ------------------------------------------------------------------ pre-scan
@@ -103,7 +163,10 @@ def _limit_error(text: str, pos: int, filename: str | None, message: str) -> Par
 def _tokens(text: str) -> tuple[list[tuple[str, int]], int | None]:
     """Up to :data:`MAX_TOKENS` tokens with their offsets, and the offset of the next one if any."""
     toks: list[tuple[str, int]] = []
-    for m in _SCAN.finditer(text):
+    tick = budget.tick
+    for i, m in enumerate(_SCAN.finditer(text)):
+        if not i & 63:
+            tick("parsing", every=4)
         tok = m.group()
         if tok.isspace() or tok.startswith(("//", "/*")):
             continue
@@ -169,7 +232,10 @@ def mark_definition_ends(
     saved: list[tuple[int, int]] = []  # the chains of each enclosing bracket level
     chain = seq = 0  # at the current level: the links of a prefix chain, of a sequence
     nesting = 0  # open brackets plus every open level's chains
+    tick = budget.tick
     for k, (tok, pos) in enumerate(toks):
+        if not k & 63:
+            tick("parsing", every=4)
         if at_start:
             in_proc = _is_name(tok) and tok not in _ITEM_KEYWORDS
             at_start = False
@@ -373,14 +439,18 @@ def run_parser(text: str, start: str, filename: str | None, transformer: Transfo
     """
     if ready is None:
         ready = prepare(text, filename, start)
+    lark = _lark()  # loaded once per process (~0.04 s)
+    budget.tick("parsing", every=1)  # the grammar's load (once per process): checked after it
     try:
-        tree = _lark().parse(ready, start=start)
+        tree = lark.parse(ready, start=start)
     except UnexpectedInput as exc:
         raise _syntax_error(exc, text, filename) from None
     try:
         return transformer.transform(tree)
     except VisitError as exc:
         inner = exc.orig_exc
+        if isinstance(inner, budget.LimitReached):
+            raise inner from None
         if isinstance(inner, GravitasError):
             if inner.span is not None and not inner.context:
                 inner.context = source_context(text, inner.span.line, inner.span.column)
@@ -455,6 +525,7 @@ __all__ = [
     "SourceFile",
     "ToAst",
     "grammar_rule_names",
+    "load_grammar",
     "parse_items",
     "parse_expr_raw",
     "parse_block_raw",
