@@ -184,7 +184,8 @@ def test_gtn_smt_text_states_its_proof(capsys):
     rc, out, _ = run(capsys, "plan", CS, "--level", "1", "--engine", "gtn-smt")
     assert rc == 0 and "engine gtn-smt: optimal" in out
     assert "horizon: 11 task executions (complete bound: survey decisions" in out
-    assert "search: z3 loop (lia; the step structure and the caller's constraints alone), from the front end's plan" in out
+    assert ("search: z3 loop (lia; the step structure and the caller's constraints alone), "
+            "from the front end's plan") in out
     assert "None" not in out
 
 
