@@ -45,6 +45,7 @@ def ranking_bound(ts: TransitionSystem, timeout_ms: int = 2000) -> tuple[int, st
     if not inner:
         return _dag_bound(g, "the location graph has no cycle")
     u = Unrolling(ts, stutter=False)
+    s = _one_step(u, timeout_ms)
     for name in u.written:
         d = ts.layout[name].decl
         if d.is_bool and d.shape:
@@ -58,11 +59,7 @@ def ranking_bound(ts: TransitionSystem, timeout_ms: int = 2000) -> tuple[int, st
         for direction in (-1, 1):
             ok = True
             for i in inner:
-                s = z3.Solver()
-                s.set("timeout", timeout_ms)
-                s.add(*u.ranges(0), *u.trans(0), u.edge(0) == i)
-                s.add(post >= pre if direction < 0 else post <= pre)
-                if s.check() != z3.unsat:
+                if _holds(s, u.edge(0) == i, post >= pre if direction < 0 else post <= pre) != z3.unsat:
                     ok = False
                     break
             if ok:
@@ -72,7 +69,7 @@ def ranking_bound(ts: TransitionSystem, timeout_ms: int = 2000) -> tuple[int, st
                 steps = {}
                 for c in {comp[ts.edges[i].src] for i in inner}:
                     mine = [i for i in inner if comp[ts.edges[i].src] == c]
-                    steps[c] = (hi - lo) // _least_change(u, mine, pre, post, direction, hi - lo, timeout_ms)
+                    steps[c] = (hi - lo) // _least_change(s, u, mine, pre, post, direction, hi - lo)
                 cond = nx.condensation(nx.DiGraph(g), sccs)
                 longest: dict[int, int] = {}
                 for c in reversed(list(nx.topological_sort(cond))):
@@ -83,7 +80,27 @@ def ranking_bound(ts: TransitionSystem, timeout_ms: int = 2000) -> tuple[int, st
                     f"ranking: every edge inside a cycle strictly {word} {what} (range {lo}..{hi}); "
                     f"{n} components, at most {max(steps.values())} steps inside one"
                 )
-    return _linear_ranking_bound(ts, u, g, sccs, comp, inner, timeout_ms)
+    return _linear_ranking_bound(ts, u, s, g, sccs, comp, inner, timeout_ms)
+
+
+def _one_step(u, timeout_ms: int) -> z3.Solver:
+    """One solver over the ranges and the transition relation of step 0, asked under assumptions by every
+    query below (a fresh solver per edge and measure re-asserted the relation each time: 11.7 s on a block
+    system of 3 variables and a few hundred inner edges, mostly ``Solver.add``)."""
+    s = z3.Solver()
+    s.set("timeout", timeout_ms)
+    s.add(*u.ranges(0), *u.trans(0))
+    return s
+
+
+def _holds(s: z3.Solver, *facts) -> z3.CheckSatResult:
+    """``s.check()`` with ``facts`` added in a scope of their own."""
+    s.push()
+    try:
+        s.add(*facts)
+        return s.check()
+    finally:
+        s.pop()
 
 
 def _longest(g: nx.MultiDiGraph, sccs: list, comp: dict, steps: dict[int, int], start: int) -> int:
@@ -95,7 +112,7 @@ def _longest(g: nx.MultiDiGraph, sccs: list, comp: dict, steps: dict[int, int], 
     return longest[comp[start]]
 
 
-def _linear_ranking_bound(ts, u, g, sccs, comp, inner, timeout_ms: int) -> tuple[int, str] | None:
+def _linear_ranking_bound(ts, u, s: z3.Solver, g, sccs, comp, inner, timeout_ms: int) -> tuple[int, str] | None:
     """A bound from a weighted sum of bounded variables that every edge inside a cycle strictly decreases.
 
     Per component: each inner edge changes each element ``v`` of a bounded
@@ -131,28 +148,31 @@ def _linear_ranking_bound(ts, u, g, sccs, comp, inner, timeout_ms: int) -> tuple
         deltas: list[list[int]] = []
         varying: set[int] = set()
         for i in (i for i in inner if comp[ts.edges[i].src] == c):
-            s = z3.Solver()
-            s.set("timeout", timeout_ms)
-            s.add(*u.ranges(0), *u.trans(0), u.edge(0) == i)
-            r = s.check()
-            if r == z3.unsat:
-                continue  # the edge never fires
-            if r != z3.sat:
-                return None
-            m = s.model()
-            delta = [m.eval(x, model_completion=True).as_long() for x in diffs]
-            while True:  # which elements can change by another amount
-                open_ = [v for v in range(len(elems)) if v not in varying]
-                s.push()
-                s.add(z3.Or([diffs[v] != delta[v] for v in open_]) if open_ else z3.BoolVal(False))
+            s.push()
+            try:
+                s.add(u.edge(0) == i)
                 r = s.check()
                 if r == z3.unsat:
-                    s.pop()
-                    break
+                    continue  # the edge never fires
                 if r != z3.sat:
                     return None
-                m2 = s.model()
-                varying |= {v for v in open_ if m2.eval(diffs[v], model_completion=True).as_long() != delta[v]}
+                m = s.model()
+                delta = [m.eval(x, model_completion=True).as_long() for x in diffs]
+                while True:  # which elements can change by another amount
+                    open_ = [v for v in range(len(elems)) if v not in varying]
+                    s.push()
+                    try:
+                        s.add(z3.Or([diffs[v] != delta[v] for v in open_]) if open_ else z3.BoolVal(False))
+                        r = s.check()
+                        if r == z3.unsat:
+                            break
+                        if r != z3.sat:
+                            return None
+                        m2 = s.model()
+                        varying |= {v for v in open_ if m2.eval(diffs[v], model_completion=True).as_long() != delta[v]}
+                    finally:
+                        s.pop()
+            finally:
                 s.pop()
             deltas.append(delta)
         if not deltas:
@@ -184,18 +204,14 @@ def _linear_ranking_bound(ts, u, g, sccs, comp, inner, timeout_ms: int) -> tuple
     )
 
 
-def _least_change(u, edges: list[int], pre, post, direction: int, width: int, timeout_ms: int) -> int:
+def _least_change(s: z3.Solver, u, edges: list[int], pre, post, direction: int, width: int) -> int:
     """The largest ``step`` such that every edge of ``edges`` moves the measure by at least ``step``."""
     lo, hi = 1, max(1, width)  # 1 holds (the ranking check); find the largest that does
     while lo < hi:
         mid = (lo + hi + 1) // 2
         holds = True
         for i in edges:
-            s = z3.Solver()
-            s.set("timeout", timeout_ms)
-            s.add(*u.ranges(0), *u.trans(0), u.edge(0) == i)
-            s.add(post > pre - mid if direction < 0 else post < pre + mid)
-            if s.check() != z3.unsat:
+            if _holds(s, u.edge(0) == i, post > pre - mid if direction < 0 else post < pre + mid) != z3.unsat:
                 holds = False
                 break
         lo, hi = (mid, hi) if holds else (lo, mid - 1)
