@@ -159,21 +159,17 @@ MAX_LAMBDA = 2**53
 
 
 def _hull(points: list[Point]) -> list[Point]:
-    """The convex hull's vertices (Andrew's monotone chain, exact integer cross products)."""
+    """The convex hull's vertices (scipy's Qhull; the coordinates, integers of at most 10^12, are exact in floats);
+    for collinear points the two extremes, for fewer than three the points themselves."""
+    from scipy.spatial import ConvexHull, QhullError
+
     pts = sorted(set(points))
     if len(pts) <= 2:
         return pts
-
-    def half(seq):
-        out: list[Point] = []
-        for p in seq:
-            while len(out) >= 2 and ((out[-1][0] - out[-2][0]) * (p[1] - out[-2][1])
-                                     - (out[-1][1] - out[-2][1]) * (p[0] - out[-2][0])) <= 0:
-                out.pop()
-            out.append(p)
-        return out[:-1]
-
-    return half(pts) + half(reversed(pts))
+    try:
+        return [pts[i] for i in ConvexHull(pts).vertices]
+    except QhullError:  # all on one line: its farthest pair is its ends
+        return [pts[0], pts[-1]]
 
 
 #: most hull vertices whose pairs :func:`longest_move` measures one by one (2 million distances at most)

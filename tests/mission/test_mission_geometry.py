@@ -6,6 +6,8 @@ import json
 
 import pytest
 from conftest import EXAMPLES
+from hypothesis import given, settings
+from hypothesis import strategies as st
 
 from gravitas_smt.cli import main
 from gravitas_smt.errors import MissionError
@@ -200,3 +202,14 @@ def test_longest_move_of_a_huge_hull_is_its_box_diagonal_fast():
     assert time.process_time() - t < 5
     assert len(g._hull([c for a in areas for c in g.corners(a)])) > g._HULL_PAIRS
     assert g.longest_move(m) >= 2 * 10**6 and g.longest_move(m) <= g.dist((-10**6, -10**6), (10**6 + 1, 10**6 + 1))
+
+
+@given(st.lists(st.tuples(st.integers(-50, 50), st.integers(-50, 50)), min_size=1, max_size=30)
+       | st.lists(st.integers(-10**12, 10**12).map(lambda x: (x, 2 * x)), min_size=1, max_size=10))
+@settings(max_examples=200, deadline=None)
+def test_the_hull_keeps_the_farthest_pair(points):
+    # the longest transit is measured between hull vertices only: the farthest pair of the points must be one
+    # (duplicates, collinear points and the file's largest coordinates included)
+    hull = g._hull(points)
+    assert set(hull) <= set(points)
+    assert max(g.dist(p, q) for p in hull for q in hull) == max(g.dist(p, q) for p in points for q in points)
