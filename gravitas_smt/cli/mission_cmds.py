@@ -156,11 +156,13 @@ def cmd_plan(args: argparse.Namespace) -> int:
     if args.branch_and_bound is not None:
         only_with(args, "explicit", "--branch-and-bound is an option of the explicit engine")
         options["branch_and_bound"] = args.branch_and_bound
+    from .limits import seconds
     from .progress import Progress, wanted
 
+    timeout = seconds("--timeout", args.timeout)  # inf: no limit; nan, 0, negative: exit 2
     with Progress("gravitas plan", wanted(args)) as bar:
         bar.set(f"{mission.name or args.mission}, level {args.level}, engine {args.engine}")
-        result = plan(mission, args.level, engine=args.engine, timeout=args.timeout, **options)
+        result = plan(mission, args.level, engine=args.engine, timeout=timeout, **options)
     return emit_report(args, result, lambda: format_result(mission, result))
 
 

@@ -92,6 +92,11 @@ def test_unknown_engine_and_bad_timeout(capsys):
     assert rc == 2 and "unknown engine" in err
     rc, _, err = run(capsys, "plan", CS, "--level", "1", "--timeout", "-1")
     assert rc == 2 and "timeout" in err
+    # as every other command (cli/limits.py): nan answered "time limit of nan s reached", inf was an OverflowError
+    rc, out, err = run(capsys, "plan", CS, "--level", "1", "--timeout", "nan")
+    assert rc == 2 and "--timeout must be a positive number of seconds" in err and out == ""
+    rc, out, _ = run(capsys, "plan", CS, "--level", "1", "--engine", "smt", "--timeout", "inf")
+    assert rc == 0 and "engine smt: optimal" in out
 
 
 def test_a_file_that_is_not_a_mission_says_so_before_asking_for_level(capsys, tmp_path):
