@@ -6,8 +6,9 @@ The Python API is :mod:`.manager` (``consistent``, ``minimal_conflicts``,
 Algorithm 1), :mod:`.cores` (Z3 unsat cores), :mod:`.enumerate` (MARCO),
 :mod:`.select` (max Λ subject to the critical goals). The oracles are
 :mod:`.explicit_checker` and :mod:`.smt_checker`; the latter asks Z3 on the
-goals' slice of the system (:mod:`.slicing`) with per-step value ranges
-(:mod:`.ranges`) that let Z3's finite-domain solver take the unrolling.
+goals' slice of the system (:mod:`gravitas_smt.encode.slicing`) with per-step
+value ranges (:mod:`gravitas_smt.encode.ranges`) that let Z3's finite-domain
+solver take the unrolling.
 """
 
 from .goal import Goal, GoalSet

@@ -22,11 +22,12 @@ block system does not observe is refused (its answer could differ).
 
 Two things make the queries fast without changing an answer (measured:
 docs/decisions/2026-12-17-goals-horizon-core.md). They run on the slice of the
-system for the goals (:mod:`.slicing`: Λ, and whatever else no guard, index or
-goal needs, dropped, steps unchanged); :meth:`SmtChecker.optimise`, which reads
-the objective, runs on the whole system. And with ``solver="fd"`` (the
-default), where :mod:`.ranges` bounds every integer of the unrolling at every
-step, each to at most :data:`FD_MAX_VALUES` values, the solver is Z3's
+system for the goals (:mod:`gravitas_smt.encode.slicing`: Λ, and whatever else
+no guard, index or goal needs, dropped, steps unchanged);
+:meth:`SmtChecker.optimise`, which reads the objective, runs on the whole
+system. And with ``solver="fd"`` (the default), where
+:mod:`gravitas_smt.encode.ranges` bounds every integer of the unrolling at
+every step, each to at most :data:`FD_MAX_VALUES` values, the solver is Z3's
 finite-domain one (bit-blasting to SAT; assumptions and unsat cores as in the
 arithmetic one) with those bounds added, invariants of every run; otherwise,
 or when it gives up, Z3's default solver.
@@ -38,6 +39,8 @@ import time
 
 import z3
 
+from ..encode.ranges import bounds, step_ranges
+from ..encode.slicing import slice_system
 from ..encode.task_smt import _ran_out
 from ..encode.unroll import Unrolling
 from ..errors import InternalError, OptionError, SolverError
@@ -48,8 +51,6 @@ from ..ts.replay import replay
 from ..ts.system import TransitionSystem
 from .checker import Answer, Checker, Optimum
 from .goal import GoalSet
-from .ranges import bounds, step_ranges
-from .slicing import slice_system
 
 #: ``fd``: Z3's finite-domain solver where every integer is bounded narrowly enough (else ``lia``);
 #: ``lia``: Z3's default solver

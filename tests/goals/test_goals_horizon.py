@@ -22,13 +22,13 @@ from hypothesis import strategies as st
 
 from gravitas_smt.cli import main
 from gravitas_smt.csp import parse_model
+from gravitas_smt.encode.ranges import step_ranges
+from gravitas_smt.encode.slicing import slice_system
 from gravitas_smt.goals.checker import is_minimal_conflict
 from gravitas_smt.goals.cores import core_conflict
 from gravitas_smt.goals.manager import consistent, minimal_conflicts, problem_of
 from gravitas_smt.goals.minimise import minimal_conflict
 from gravitas_smt.goals.problem import make_checker, model_problem
-from gravitas_smt.goals.ranges import step_ranges
-from gravitas_smt.goals.slicing import slice_system
 from gravitas_smt.goals.smt_checker import SmtChecker
 from gravitas_smt.gtn.load import load_gtn
 from gravitas_smt.gtn.pipeline import gtn_model_and_names
