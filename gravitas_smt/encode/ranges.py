@@ -37,12 +37,12 @@ from __future__ import annotations
 
 from itertools import product
 
-from ..lang.ast import Assign, Binary, Block, Cond, Const, Expr, If, Index, Local, Name, Op, Stmt, Unary, While
+from ..lang.ast import Assign, Binary, Block, Const, Expr, If, Index, Local, Name, Op, Stmt, While
 from ..lang.interp import Env
+from ..lang.intervals import Interval, IntervalWalker, join, minus, plus, times
 from ..lang.subst import names, written_names
 from ..ts.blocks import chain
 
-Interval = tuple[int, int]
 #: variable name -> one interval (or None: unknown) per element; bool variables are left out
 Ranges = dict[str, list[Interval | None]]
 #: more elements than this behind one symbolic index are read as the whole array's join
@@ -65,7 +65,7 @@ def step_ranges(system, horizon: int) -> list[Ranges]:
         cur = out[-1]
         nxt = {n: list(v) for n, v in cur.items()}
         for parts in chains:
-            st = _State(env, {n: list(v) for n, v in cur.items()}, tables)
+            st = IntervalState(env, {n: list(v) for n, v in cur.items()}, tables)
             if all(st.guard(e.guard) and st.run(e.update) for e in parts):
                 _join_into(nxt, st.vals)
         if nxt == cur:  # a fixpoint: every later step has the same ranges
@@ -75,21 +75,19 @@ def step_ranges(system, horizon: int) -> list[Ranges]:
     return out
 
 
-def _join(a: Interval | None, b: Interval | None) -> Interval | None:
-    return None if a is None or b is None else (min(a[0], b[0]), max(a[1], b[1]))
-
-
 def _join_into(dst: Ranges, src: Ranges) -> None:
     for n, vs in src.items():
         d = dst[n]
         for i, v in enumerate(vs):
-            d[i] = _join(d[i], v)
+            d[i] = join(d[i], v)
 
 
+#: ``x op= e`` as the interval operation it runs (``-=`` keeps a resource's fact: :meth:`IntervalState._spend`)
+_UPDATES = {"+=": plus, "*=": times}
 _FLIP = {Op.LT: Op.GT, Op.LE: Op.GE, Op.GT: Op.LT, Op.GE: Op.LE, Op.EQ: Op.EQ}
 
 
-class _State:
+class IntervalState:
     """One abstract state while an edge runs: the ranges, the locals, and the ``x >= e`` facts."""
 
     def __init__(self, env: Env, vals: Ranges, tables: dict | None = None) -> None:
@@ -99,58 +97,36 @@ class _State:
         self.tables = {} if tables is None else tables
         self.local: dict[str, Interval | None] = {}
         self.facts: dict[tuple[str, int], set[Expr]] = {}
+        self._walker = _Value(self)
 
-    def copy(self) -> _State:
-        s = _State(self.env, {n: list(v) for n, v in self.vals.items()}, self.tables)
+    def copy(self) -> IntervalState:
+        s = IntervalState(self.env, {n: list(v) for n, v in self.vals.items()}, self.tables)
         s.local = dict(self.local)
         s.facts = {c: set(es) for c, es in self.facts.items()}
         return s
 
     # ------------------------------------------------------------ expressions
     def value(self, e: Expr) -> Interval | None:
-        """A sound interval of ``e``'s values (None: unknown); comparisons and logic are ``(0, 1)``."""
-        t = type(e)
-        if t is Const:
-            v = e.value  # type: ignore[attr-defined]
-            return (int(v), int(v)) if isinstance(v, int) else None
-        if t is Name:
-            return self._name(e.name)  # type: ignore[attr-defined]
-        if t is Index:
-            cells = self.cells(e)
-            if cells is None:
-                return None
-            name, offs, table = cells
-            if table is not None:
-                vs = [(int(table[o]), int(table[o])) if isinstance(table[o], int) else None for o in offs]
-            elif name in self.vals:
-                vs = [self.vals[name][o] for o in offs]
-            else:  # a bool array
-                return (0, 1)
-            out = vs[0] if vs else None
-            for v in vs[1:]:
-                out = _join(out, v)
-            return out
-        if t is Unary:
-            a = self.value(e.operand)  # type: ignore[attr-defined]
-            if e.op is Op.NOT:  # type: ignore[attr-defined]
-                return (0, 1)
-            return None if a is None else (-a[1], -a[0])
-        if t is Binary:
-            op = e.op  # type: ignore[attr-defined]
-            if op not in (Op.ADD, Op.SUB, Op.MUL):
-                return None if op in (Op.DIV, Op.MOD, Op.BAND, Op.BOR, Op.XOR) else (0, 1)
-            a, b = self.value(e.left), self.value(e.right)  # type: ignore[attr-defined]
-            if a is None or b is None:
-                return None
-            if op is Op.ADD:
-                return (a[0] + b[0], a[1] + b[1])
-            if op is Op.SUB:
-                return (a[0] - b[1], a[1] - b[0])
-            ps = [x * y for x in a for y in b]
-            return (min(ps), max(ps))
-        if t is Cond:
-            return _join(self.value(e.then), self.value(e.orelse))  # type: ignore[attr-defined]
-        return None  # a call or a fold
+        """A sound interval of ``e``'s values (None: unknown): the language's interval walker, with names
+        and elements valued by this state."""
+        return self._walker.run(e)
+
+    def element(self, e: Index) -> Interval | None:
+        """The join of the elements ``e`` may name (a table's values, a variable's ranges)."""
+        cells = self.cells(e)
+        if cells is None:
+            return None
+        name, offs, table = cells
+        if table is not None:
+            vs = [(int(table[o]), int(table[o])) if isinstance(table[o], int) else None for o in offs]
+        elif name in self.vals:
+            vs = [self.vals[name][o] for o in offs]
+        else:  # a bool array
+            return (0, 1)
+        out = vs[0] if vs else None
+        for v in vs[1:]:
+            out = join(out, v)
+        return out
 
     def _name(self, n: str) -> Interval | None:
         if n in self.local:
@@ -284,12 +260,12 @@ class _State:
             ok = self.guard(s.test, facts=False) and self.run(s.then)  # type: ignore[attr-defined]
             ok2 = other.run(s.orelse) if s.orelse is not None else True  # type: ignore[attr-defined]
             if not ok:
-                self.__dict__.update(other.__dict__)
+                self.vals, self.local, self.facts = other.vals, other.local, other.facts
                 return ok2
             if ok2:
                 _join_into(self.vals, other.vals)
                 for n in set(self.local) | set(other.local):
-                    self.local[n] = _join(self.local.get(n), other.local.get(n))
+                    self.local[n] = join(self.local.get(n), other.local.get(n))
                 self.facts = {c: es & other.facts.get(c, set()) for c, es in self.facts.items()}
             return True
         if t is While:
@@ -335,7 +311,7 @@ class _State:
                     return False
                 cur[o] = v
             elif v != ():
-                cur[o] = _join(cur[o], v)
+                cur[o] = join(cur[o], v)
         return True
 
     def _combine(self, s: Assign, old: Interval | None, cell) -> Interval | None:
@@ -346,21 +322,17 @@ class _State:
             return v
         if old is None or v is None:
             return None
-        if s.op == "+=":
-            return (old[0] + v[0], old[1] + v[1])
         if s.op == "-=":
             return self._spend(cell, old, s.value)
-        if s.op == "*=":
-            ps = [x * y for x in old for y in v]
-            return (min(ps), max(ps))
-        return None
+        f = _UPDATES.get(s.op)
+        return None if f is None else f(old, v)
 
     def _spend(self, cell, old: Interval | None, amount: Expr) -> Interval | None:
         """``x - e``, at least 0 when the guard said ``x >= e`` (and nothing wrote either since)."""
         v = self.value(amount)
         if old is None or v is None:
             return None
-        lo, hi = old[0] - v[1], old[1] - v[0]
+        lo, hi = minus(old, v)
         if cell is not None and amount in self.facts.get(cell, ()):
             lo = max(lo, 0)
         return (lo, hi) if lo <= hi else (hi, hi)
@@ -372,6 +344,19 @@ class _State:
                 del self.facts[c]
             else:
                 self.facts[c] = {e for e in self.facts[c] if name not in names(e)}
+
+
+class _Value(IntervalWalker):
+    """The interval walker of one :class:`IntervalState`: names and elements valued by its ranges and locals."""
+
+    def __init__(self, state: IntervalState) -> None:
+        self.state = state
+
+    def Name(self, e: Name, ctx) -> Interval | None:
+        return self.state._name(e.name)
+
+    def Index(self, e: Index, ctx) -> Interval | None:
+        return self.state.element(e)
 
 
 def _cut(v: Interval | None, d) -> Interval | None | tuple[()]:
@@ -430,4 +415,4 @@ def bounds(unrolling, ranges: list[Ranges]) -> tuple[list, int] | None:
     return out, widest
 
 
-__all__ = ["Ranges", "bounds", "step_ranges"]
+__all__ = ["IntervalState", "Ranges", "bounds", "step_ranges"]

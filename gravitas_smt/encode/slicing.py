@@ -38,7 +38,7 @@ from ..lang.ast import Assign, Binary, Block, Cond, Const, Expr, If, Index, Loca
 from ..lang.subst import names, statements, target_name
 from ..ts.blocks import BlockSystem, base_system
 from ..ts.system import TransitionSystem
-from .ranges import _State
+from .ranges import IntervalState
 
 
 def slice_system(system, conditions: Iterable[Expr]):
@@ -115,7 +115,7 @@ class _Safe:
             else:
                 full = (d.lo, d.hi) if d.lo is not None and d.hi is not None else None
                 vals[d.name] = [full] * d.size
-        self.state = _State(env, vals)
+        self.state = IntervalState(env, vals)
 
     def write(self, s: Assign) -> bool:
         return type(s.target) is Name and s.op in ("=", "+=", "-=", "*=") and self.ok(s.value)

@@ -1,11 +1,18 @@
-"""Interval analysis of expressions: a sound range of an expression's values from declarations.
+"""Interval analysis of expressions: one sound walker, valued by declarations or by a caller's ranges.
 
-:func:`interval` bounds an expression by the declared ``{lo..hi}`` ranges of
-the variables it reads, the values of constants and bound names, and the
-values in constant tables; it answers None when some part has no finite
-range (an unbounded variable, ``/``, a call, a fold). Comparisons and logic
-are ``(0, 1)``. The encoders use it to tabulate user functions over the
-arguments they can receive; it belongs to the language, not to one encoder.
+:class:`IntervalWalker` is the interval arithmetic over the expression trees
+(``+``, ``-``, ``*``, negation, a conditional's two branches joined;
+comparisons, logic and ``!`` are ``(0, 1)``; ``/``, ``%``, calls and folds
+unknown, None) with the two leaf lookups, a name's and an index's, left to
+subclasses: what the program knows about a variable differs between callers.
+:func:`interval` values them by the declared ``{lo..hi}`` ranges, the values
+of constants and bound names, and the values in constant tables (the encoders
+tabulate user functions over the arguments they can receive);
+:mod:`gravitas_smt.encode.ranges` by a step's ranges. Bitwise ``&``, ``|``
+and ``^`` are logical on booleans and bitwise on integers, which the walker
+cannot tell apart: ``(0, 1)`` when both operands lie in ``0..1`` (booleans,
+or integers whose bitwise answer stays there), unknown otherwise. A walker,
+so a deep expression needs no deep Python stack.
 
 >>> from .ast import Binary, Const, Name, Op
 >>> from .decl import Layout, VarDecl
@@ -13,6 +20,8 @@ arguments they can receive; it belongs to the language, not to one encoder.
 >>> env = Env(Layout([VarDecl("x", (0,), lo=0, hi=5)]))
 >>> interval(Binary(Op.SUB, Const(10), Binary(Op.MUL, Name("x"), Const(2))), env)
 (0, 10)
+>>> interval(Binary(Op.BOR, Name("x"), Const(1)), env) is None
+True
 """
 
 from __future__ import annotations
@@ -24,19 +33,91 @@ from .walk import EXPR_NODES, Walker
 Interval = tuple[int, int]
 
 
+def join(a: Interval | None, b: Interval | None) -> Interval | None:
+    """The least interval holding both (None, unknown, when either is)."""
+    return None if a is None or b is None else (min(a[0], b[0]), max(a[1], b[1]))
+
+
+def plus(a: Interval, b: Interval) -> Interval:
+    return (a[0] + b[0], a[1] + b[1])
+
+
+def minus(a: Interval, b: Interval) -> Interval:
+    return (a[0] - b[1], a[1] - b[0])
+
+
+def times(a: Interval, b: Interval) -> Interval:
+    ps = [x * y for x in a for y in b]
+    return (min(ps), max(ps))
+
+
+#: the arithmetic operators the walker bounds, by operator
+ARITHMETIC = {Op.ADD: plus, Op.SUB: minus, Op.MUL: times}
+_BITWISE = (Op.BAND, Op.BOR, Op.XOR)
+_UNKNOWN = (Op.DIV, Op.MOD)
+
+
 def interval(e: Expr, env: Env) -> Interval | None:
     """A sound ``(lo, hi)`` of ``e``'s values from declared ranges, or None when unknown."""
     return _Interval(env).run(e)
 
 
-class _Interval(Walker):
+class IntervalWalker(Walker):
+    """A sound ``(lo, hi)`` of an expression's values (None: unknown); override ``Name`` and ``Index``.
+
+    The base knows nothing of names and elements (None); a subclass values them from what it knows.
+    """
+
     nodes = EXPR_NODES
+
+    def Const(self, e: Const, ctx) -> Interval | None:
+        v = e.value
+        return (int(v), int(v)) if isinstance(v, int) else None
+
+    def Name(self, e: Name, ctx) -> Interval | None:
+        return None
+
+    def Index(self, e: Index, ctx) -> Interval | None:
+        return None
+
+    def Unary(self, e: Unary, ctx):
+        if e.op is Op.NOT:
+            return (0, 1)
+        r = yield e.operand
+        return None if r is None else (-r[1], -r[0])
+
+    def Cond(self, e: Cond, ctx):
+        a = yield e.then
+        b = yield e.orelse
+        return join(a, b)
+
+    def Binary(self, e: Binary, ctx):
+        op = e.op
+        if op in _UNKNOWN:
+            return None
+        bitwise = op in _BITWISE
+        if not bitwise and op not in ARITHMETIC:
+            return (0, 1)  # a comparison or a logical operator
+        a = yield e.left
+        b = yield e.right
+        if a is None or b is None:
+            return None
+        if bitwise:
+            return (0, 1) if min(a[0], b[0]) >= 0 and max(a[1], b[1]) <= 1 else None
+        return ARITHMETIC[op](a, b)
+
+    def Call(self, e, ctx) -> None:
+        return None
+
+    def Fold(self, e, ctx) -> None:
+        return None
+
+
+class _Interval(IntervalWalker):
+    """Names and elements valued by their declarations, constants and bound values."""
 
     def __init__(self, env: Env) -> None:
         self.env = env
-
-    def Const(self, e: Const, ctx) -> Interval:
-        return (int(e.value), int(e.value))
 
     def Name(self, e: Name, ctx) -> Interval | None:
         env = self.env
@@ -51,46 +132,15 @@ class _Interval(Walker):
         c = env.consts.get(e.name)
         return (int(c), int(c)) if isinstance(c, int | bool) else None
 
-    def Index(self, e: Index, ctx):
+    def Index(self, e: Index, ctx) -> Interval | None:
         base: Expr = e
         while type(base) is Index:
             base = base.base  # type: ignore[attr-defined]
         if type(base) is not Name:
             return None
         if base.name in self.env.layout:  # type: ignore[attr-defined]
-            return (yield base)  # the element range of the array's declaration
+            return self.Name(base, ctx)  # type: ignore[arg-type]  (the element range of the array's declaration)
         return _table_range(self.env.consts.get(base.name))  # type: ignore[attr-defined]
-
-    def Unary(self, e: Unary, ctx):
-        r = yield e.operand
-        if r is None:
-            return None
-        return (0, 1) if e.op is Op.NOT else (-r[1], -r[0])
-
-    def Cond(self, e: Cond, ctx):
-        a = yield e.then
-        b = yield e.orelse
-        return None if a is None or b is None else (min(a[0], b[0]), max(a[1], b[1]))
-
-    def Binary(self, e: Binary, ctx):
-        if e.op not in (Op.ADD, Op.SUB, Op.MUL):
-            return (0, 1) if e.op not in (Op.DIV, Op.MOD) else None
-        a = yield e.left
-        b = yield e.right
-        if a is None or b is None:
-            return None
-        if e.op is Op.ADD:
-            return (a[0] + b[0], a[1] + b[1])
-        if e.op is Op.SUB:
-            return (a[0] - b[1], a[1] - b[0])
-        ps = [x * y for x in a for y in b]
-        return (min(ps), max(ps))
-
-    def Call(self, e, ctx) -> None:
-        return None
-
-    def Fold(self, e, ctx) -> None:
-        return None
 
 
 def _table_range(v) -> Interval | None:
@@ -106,3 +156,6 @@ def _table_range(v) -> Interval | None:
         else:
             flat.append(int(x))
     return (min(flat), max(flat)) if flat else None
+
+
+__all__ = ["ARITHMETIC", "Interval", "IntervalWalker", "interval", "join", "minus", "plus", "times"]
