@@ -13,6 +13,10 @@ checker's :attr:`Checker.complete` says which, and every report built on it
 carries the qualification. A solver's ``unknown`` is never an answer: the
 checker raises :class:`~gravitas_smt.errors.SolverError`.
 
+A witness ends at the first state where its goals hold (:func:`first_hold`):
+a checker that steps through a large-block system (its horizons count task
+executions) reaches that state inside a block and would otherwise run on to
+the block's end through its bookkeeping (``recover -> main -> terminate``).
 The two engine-backed checkers live in :mod:`.explicit_checker` and
 :mod:`.smt_checker`.
 """
@@ -20,11 +24,13 @@ The two engine-backed checkers live in :mod:`.explicit_checker` and
 from __future__ import annotations
 
 from abc import ABC, abstractmethod
-from collections.abc import Iterable
+from collections.abc import Callable, Iterable, Sequence
 from dataclasses import dataclass
 
-from ..errors import OptionError
+from ..errors import InternalError, OptionError
 from ..lang.ast import Expr
+from ..ts.blocks import base_system
+from ..ts.system import State
 from .goal import GoalSet
 
 
@@ -101,7 +107,41 @@ class Checker(ABC):
         return f"within {self.horizon} steps"
 
 
-__all__ = ["Answer", "Checker", "Optimum", "is_minimal_conflict"]
+def first_hold(
+    system, trace: Sequence[str], holds: Callable[[tuple], bool], start: State | None = None, successors=None
+) -> tuple[int, tuple]:
+    """The fewest events of ``trace`` after which ``holds`` of a state's values, and those values.
+
+    The events are followed on the original system of ``system`` (a large-block system's events
+    are the original's) from ``start`` (default: the initial state), every state an event may
+    lead to at once, as :func:`~gravitas_smt.ts.replay.replay` does; ``successors`` is that
+    system's successor function (default: its own). A trace whose states never meet ``holds`` is
+    not a witness: :class:`InternalError`.
+
+    >>> from gravitas_smt.lang.ast import Assign, Block, Const, Name
+    >>> from gravitas_smt.lang.decl import Layout, VarDecl
+    >>> from gravitas_smt.lang.interp import Env
+    >>> from gravitas_smt.ts.system import Edge, Location, TransitionSystem
+    >>> lay = Layout([VarDecl("x", (0,))])
+    >>> up = Edge(0, 0, "up", update=Block((Assign(Name("x"), "+=", Const(1)),)))
+    >>> first_hold(TransitionSystem(lay, Env(lay), (Location("P"),), (up,)), ["up"] * 5, lambda v: v[0] == 2)
+    (2, (2,))
+    """
+    system = base_system(system)
+    succ = successors or system.successors
+    s0 = system.initial() if start is None else start
+    current = {system.key(s0): s0}
+    for n in range(len(trace) + 1):
+        for _, values in current.values():
+            if holds(values):
+                return n, values
+        if n < len(trace):
+            ev = trace[n]
+            current = {system.key(t): t for s in current.values() for label, t in succ(s) if label == ev}
+    raise InternalError(f"no state along the witness {tuple(trace)} meets its goals")
+
+
+__all__ = ["Answer", "Checker", "Optimum", "first_hold", "is_minimal_conflict"]
 
 
 def is_minimal_conflict(checker: Checker, core: Iterable[str], background: Iterable[str] = ()) -> bool:

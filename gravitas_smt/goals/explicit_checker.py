@@ -14,7 +14,11 @@ negative answer is proven.
 The system may be a large-block system (:mod:`gravitas_smt.ts.blocks`), as
 :func:`~.problem.make_checker` gives it with a horizon: the search then takes
 one block per step (:class:`BlockSteps`), so ``k`` counts block steps as the
-SMT checker's horizon does, and a witness is the original's events.
+SMT checker's horizon does, and a witness is the original's events, cut at the
+first state where the goals hold (:func:`~.checker.first_hold`): that state may
+lie inside the last block, never before it (a state inside an earlier block has
+the observed values of a kept state before it, which the breadth-first order
+would have found first), so only the last block is followed again.
 
 A search limit (``max_states``, ``timeout``) leaves the checker undecided,
 which is an error (:class:`~gravitas_smt.errors.SolverError`), never a "no".
@@ -30,7 +34,7 @@ from ..lang.ast import Expr
 from ..lang.codegen import compile_expr
 from ..ts.blocks import BlockSystem
 from ..ts.system import State, System
-from .checker import Answer, Checker, Optimum
+from .checker import Answer, Checker, Optimum, first_hold
 from .goal import GoalSet
 
 
@@ -45,7 +49,8 @@ class ExplicitChecker(Checker):
         super().__init__(goals, horizon, complete=horizon is None)
         self.system = system
         tests = [compile_expr(g.condition, system.env) for g in goals]
-        search = Search(BlockSteps(system) if isinstance(system, BlockSystem) else system, limits, "bfs")
+        steps = BlockSteps(system) if isinstance(system, BlockSystem) else None
+        search = Search(steps or system, limits, "bfs")
         depth: list[int] = []
         masks: list[int] = []
 
@@ -63,6 +68,8 @@ class ExplicitChecker(Checker):
             hint = "" if horizon is not None else "; --horizon K answers within K steps"
             raise SolverError(f"the explicit goal search could not explore every state: {exc.reason}{hint}") from None
         self.search = search
+        self.tests = tests
+        self._steps = steps
         self.depth = depth
         self.masks = masks
         self.bit = {g.name: 1 << b for b, g in enumerate(goals)}
@@ -87,7 +94,8 @@ class ExplicitChecker(Checker):
         i = self.state_of(names)
         if i is None:
             return Answer(False)
-        return Answer(True, self.search.store.trace(i))
+        tests = [t for g, t in zip(self.goals, self.tests, strict=True) if g.name in names]
+        return Answer(True, self._trace_to(i, lambda values: all(t(values) for t in tests))[0])
 
     def optimise(self, required: Expr, objective: Expr) -> Optimum | None:
         """The nearest state maximising ``objective`` among the explored states where ``required`` holds."""
@@ -103,7 +111,19 @@ class ExplicitChecker(Checker):
                 best = (v, i)
         if best is None:
             return None
-        return Optimum(best[0], self.search.store.trace(best[1]), states[best[1]][1])
+        trace, values = self._trace_to(best[1], lambda values: ok(values) and int(f(values)) == best[0])
+        return Optimum(best[0], trace, values)
+
+    def _trace_to(self, i: int, holds) -> tuple[tuple[str, ...], tuple]:
+        """The events to state ``i``, cut at the first state where ``holds`` (module docstring), and its values."""
+        store = self.search.store
+        trace, parent = store.trace(i), store.parent[i]
+        if self._steps is None or parent < 0:
+            return trace, store.states[i][1]
+        head = store.trace(parent)
+        last = trace[len(head):]
+        n, values = first_hold(self.system, last, holds, store.states[parent], self._steps.original_successors)
+        return head + last[:n], values
 
 
 class BlockSteps:
@@ -121,7 +141,8 @@ class BlockSteps:
         self.layout = blocks.layout
         self.env = blocks.env
         self.name = blocks.name
-        self._succ = kernel(blocks.original)
+        #: the original system's compiled successor function (a block's steps, one by one)
+        self.original_successors = kernel(blocks.original)
         self._elim = blocks.eliminated
 
     def initial(self) -> State:
@@ -129,7 +150,7 @@ class BlockSteps:
 
     def successors(self, state: State) -> list[tuple[tuple[str, ...], State]]:
         out = []
-        stack = [((), iter(self._succ(state)))]  # depth first, in model order
+        stack = [((), iter(self.original_successors(state)))]  # depth first, in model order
         while stack:
             events, steps = stack[-1]
             step = next(steps, None)
@@ -138,7 +159,7 @@ class BlockSteps:
                 continue
             label, t = step
             if t[0] in self._elim:
-                stack.append((events + (label,), iter(self._succ(t))))
+                stack.append((events + (label,), iter(self.original_successors(t))))
             else:
                 out.append((events + (label,), t))
         return out

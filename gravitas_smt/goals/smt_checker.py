@@ -13,7 +13,9 @@ a minimal one.
 A negative answer means "not within K steps". It is proven over all
 executions only when ``K`` reaches a completeness bound of the system
 (``bound``, with the argument that gave it); :attr:`complete` says which.
-Every witness is replayed on the explicit semantics before it is returned.
+Every witness is replayed on the explicit semantics before it is returned,
+and cut at the first state where its goals hold (:func:`~.checker.first_hold`;
+the model may run on to step ``K``).
 
 The system may be a large-block system (:mod:`gravitas_smt.ts.blocks`): the
 horizon then counts block steps, witnesses are the original's events and are
@@ -44,12 +46,13 @@ from ..encode.slicing import slice_system
 from ..encode.task_smt import _ran_out
 from ..encode.unroll import Unrolling
 from ..errors import InternalError, OptionError, SolverError
+from ..explicit.store import kernel
 from ..lang.ast import Expr
 from ..lang.interp import evaluate
 from ..ts.blocks import BlockSystem, base_system
 from ..ts.replay import replay
 from ..ts.system import TransitionSystem
-from .checker import Answer, Checker, Optimum
+from .checker import Answer, Checker, Optimum, first_hold
 from .goal import GoalSet
 
 #: ``fd``: Z3's finite-domain solver where every integer is bounded narrowly enough (else ``lia``);
@@ -121,6 +124,7 @@ class SmtChecker(Checker):
         #: a ``time.monotonic()`` instant after which a query raises :class:`CheckerTimeout` (None: no limit)
         self.deadline: float | None = None
         self._full: tuple[Unrolling, list] | None = None
+        self._successors = None  # the original's compiled successor function, for cutting witnesses
 
     def _new_solver(self) -> z3.Solver:
         s = z3.SolverFor("QF_FD") if self.finite is not None else z3.Solver()
@@ -152,9 +156,17 @@ class SmtChecker(Checker):
             return Answer(False)
         self.last_core = None
         decoded = self.unrolling.decode(self.solver.model(), self.horizon)
-        if not _replays(self.system, decoded, self.goals.condition(names), self.dropped):
+        goal = self.goals.condition(names)
+        if not _replays(self.system, decoded, goal, self.dropped):
             raise InternalError(f"the SMT witness {decoded.trace} for {sorted(names)} does not replay")
-        return Answer(True, decoded.trace)
+        return Answer(True, self._cut(decoded.trace, lambda values: evaluate(goal, self.system.env, values))[0])
+
+    def _cut(self, trace: tuple[str, ...], holds) -> tuple[tuple[str, ...], tuple]:
+        """``trace`` to its first state where ``holds``, and that state's values (module docstring)."""
+        if self._successors is None:
+            self._successors = kernel(base_system(self.system))
+        n, values = first_hold(self.system, trace, holds, successors=self._successors)
+        return trace[:n], values
 
     def _whole(self) -> tuple[Unrolling, list]:
         """The unrolling of the whole (unsliced) system to the horizon, and its constraints."""
@@ -194,10 +206,13 @@ class SmtChecker(Checker):
         if not _replays(self.system, decoded, cond):
             raise InternalError(f"the SMT optimum {decoded.trace} does not replay")
         best = model.eval(value, model_completion=True).as_long()
-        values = decoded.states[-1][1]
-        if int(evaluate(objective, self.system.env, values)) != best:
+        env = self.system.env
+        if int(evaluate(objective, env, decoded.states[-1][1])) != best:
             raise InternalError(f"the SMT optimum {best} differs from its replayed state's value")
-        return Optimum(best, decoded.trace, values)
+        trace, values = self._cut(
+            decoded.trace, lambda v: bool(evaluate(cond, env, v)) and int(evaluate(objective, env, v)) == best
+        )
+        return Optimum(best, trace, values)
 
 
 def _replays(system, decoded, goal, dropped=()) -> bool:

@@ -26,13 +26,14 @@ from gravitas_smt.encode.ranges import step_ranges
 from gravitas_smt.encode.slicing import slice_system
 from gravitas_smt.goals.checker import is_minimal_conflict
 from gravitas_smt.goals.cores import core_conflict
-from gravitas_smt.goals.manager import consistent, minimal_conflicts, problem_of
+from gravitas_smt.goals.manager import consistent, minimal_conflicts, problem_of, select_goals
 from gravitas_smt.goals.minimise import minimal_conflict
 from gravitas_smt.goals.problem import make_checker, model_problem
 from gravitas_smt.goals.smt_checker import SmtChecker
 from gravitas_smt.gtn.load import load_gtn
 from gravitas_smt.gtn.pipeline import gtn_model_and_names
 from gravitas_smt.lang.interp import evaluate
+from gravitas_smt.ts.replay import replay
 from gravitas_smt.ts.system import TransitionSystem
 from tests._twins import slow_twin
 
@@ -70,7 +71,8 @@ def test_a_horizon_of_the_needed_block_steps_finds_the_goals_and_one_less_does_n
 
 
 def test_the_cli_horizon_counts_block_steps_on_both_methods(capsys):
-    """surface -> satCom -> dive -> the end is one block step: within 1 step reports, within 0 not."""
+    """surface -> satCom -> dive -> the end is one block step: within 1 step reports, within 0 not;
+    the witness stops at satCom, where the goal holds, not at the block's end."""
     for k, code in ((1, 0), (0, 1)):
         assert main(["goals", REPORT, "--goals", "goalCompleteSurvey", "--process", "auvReportAvoiding",
                      "--horizon", str(k), "--format", "json"]) == code
@@ -79,15 +81,54 @@ def test_the_cli_horizon_counts_block_steps_on_both_methods(capsys):
         conflict = None if k == 1 else ["goalCompleteSurvey"]
         assert data["conflicts"] == {"core": conflict, "minimise": conflict}
         if k == 1:
-            assert data["witness"] == ["surface", "satCom", "dive", "terminate"]
+            assert data["witness"] == ["surface", "satCom"]
+
+
+def _meets_first_at_its_end(system, witness, goal) -> bool:
+    """The witness replays to a state where ``goal`` holds, and no shorter prefix of it does."""
+    def meets(n: int) -> bool:
+        r = replay(system, witness[:n])
+        return r.ok and any(evaluate(goal, system.env, s[1]) for s in r.states)
+
+    return meets(len(witness)) and not any(meets(n) for n in range(len(witness)))
+
+
+@pytest.mark.parametrize("engine", ["explicit", "smt"])
+def test_a_bounded_witness_stops_where_the_goals_hold_as_the_unbounded_one_does(pipeline4, engine):
+    """Regression (issue 12, item 5): ``--horizon 7`` printed ``inspection -> recover -> main -> terminate``,
+    the last block's bookkeeping after the state where ``recovered_ok`` holds; without a horizon the
+    witness ends at ``recover``. The selection's plan stops likewise, at its optimal state."""
+    problem = problem_of(pipeline4, ["recovered_ok"])
+    bounded = consistent(problem, engine=engine, horizon=7).witness
+    assert _meets_first_at_its_end(problem.system, bounded, problem.goals["recovered_ok"].condition)
+    assert bounded[-1] == "recover"
+    if engine == "explicit":  # both breadth-first: the same nearest state
+        assert bounded == consistent(problem, engine="explicit").witness == ("tau", "inspection", "recover")
+    sel = select_goals(problem, engine=engine, horizon=7)
+    assert sel.plan[-1] == "recover" and replay(problem.system, sel.plan).ok
+    end = replay(problem.system, sel.plan).states
+    assert any(problem.system.env.layout.describe(s[1]) == sel.values for s in end)
+
+
+def test_the_cli_prints_the_cut_witness_and_plan_with_a_horizon(capsys):
+    target = str(EXAMPLES / "gtn" / "pipeline.py") + ":pipeline(6, 0)"
+    for extra in ([], ["--horizon", "7"]):
+        assert main(["goals", target, *extra, "--format", "json"]) == 0
+        data = json.loads(capsys.readouterr().out)
+        assert data["witness"] == ["tau", "inspection", "recover"], extra
+        assert data["witness_tasks"] == ["inspection", "recover"]
+        assert data["selection"]["plan"][-1] == "recover" and data["selection"]["tasks"][-1] == "recover"
 
 
 def test_bounded_conflicts_are_cross_checked_at_one_horizon(pipeline4):
     """Within 4 block steps {inspected[1], inspected[2], recovered} conflict (5 are needed),
-    and the core (smt) and minimise (explicit) methods answer the same question."""
+    and the core (smt) and minimise (explicit) methods answer the same question. Each inspection
+    with the recovery needs 5 (NEEDED), both inspections 4: two minimal conflicts, so the methods
+    may name either (which one Z3's core names depends on its history in the process)."""
     goals = ["inspected[1] == 1", "inspected[2] == 1", "recovered_ok"]
     report = minimal_conflicts(pipeline4, goals, method="both", horizon=4)
-    assert not report.achievable and report.agree
+    muses = {frozenset({"inspected[1] == 1", "recovered_ok"}), frozenset({"inspected[2] == 1", "recovered_ok"})}
+    assert not report.achievable and set(report.conflicts.values()) <= muses
     assert report.conflicts["core"] is not None and report.qualifier == "within 4 steps"
 
 
@@ -175,6 +216,10 @@ def test_bounded_checkers_agree_with_block_step_search(text, goals, horizon):
     assert brute_force(explicit, names) == truth
     assert brute_force(smt, names) == truth
     assert brute_force(plain, names) == truth
+    for reached in truth[1]:  # every witness stops at the first state where its goals hold
+        for checker in (explicit, smt):
+            assert checker.achievable(reached)
+            assert _meets_first_at_its_end(problem.system, checker.last.witness, problem.goals.condition(reached))
     muses = truth[0]
     by_core, by_minimise = core_conflict(smt, names), minimal_conflict(explicit, names)
     assert (by_core is None) == (by_minimise is None) == (not muses)
