@@ -141,7 +141,7 @@ def first_hold(
     raise InternalError(f"no state along the witness {tuple(trace)} meets its goals")
 
 
-__all__ = ["Answer", "Checker", "Optimum", "first_hold", "is_minimal_conflict"]
+__all__ = ["Answer", "Checker", "Optimum", "conflict_by", "first_hold", "is_minimal_conflict"]
 
 
 def is_minimal_conflict(checker: Checker, core: Iterable[str], background: Iterable[str] = ()) -> bool:
@@ -154,3 +154,25 @@ def is_minimal_conflict(checker: Checker, core: Iterable[str], background: Itera
     if checker.achievable(core, background):
         return False
     return all(checker.achievable(core - {g}, background) for g in checker.goals.ordered(core))
+
+
+def conflict_by(
+    shrink: Callable[[Checker, tuple[str, ...], frozenset[str]], frozenset[str]],
+    checker: Checker,
+    goals: Iterable[str],
+    background: Iterable[str] = (),
+) -> frozenset[str] | None:
+    """A minimal subset of ``goals`` unachievable with ``background`` by ``shrink``, or None.
+
+    The cases every method leaves open come first (two counted calls): ``background`` alone
+    unachievable gives ``frozenset()`` (it conflicts by itself), all of ``goals`` achievable with
+    it gives None (no conflict). Otherwise ``shrink(checker, goals in goal-set order, background)``
+    runs right after the unachievable query of all of ``goals`` (a core method reads its core).
+    """
+    goals = checker.goals.ordered(goals)
+    background = frozenset(background)
+    if not checker.achievable((), background):
+        return frozenset()
+    if checker.achievable(goals, background):
+        return None
+    return shrink(checker, goals, background)

@@ -20,7 +20,7 @@ from __future__ import annotations
 from collections.abc import Iterable
 
 from ..errors import InternalError, PreconditionError
-from .checker import Checker
+from .checker import Checker, conflict_by
 
 
 def core_conflict(checker: Checker, goals: Iterable[str], background: Iterable[str] = ()) -> frozenset[str] | None:
@@ -37,13 +37,12 @@ def core_conflict(checker: Checker, goals: Iterable[str], background: Iterable[s
     >>> sorted(core_conflict(Loose(GoalSet(tuple(Goal(n, TRUE) for n in "abcd"))), "abcd"))
     ['a', 'b']
     """
-    goals = checker.goals.ordered(goals)
-    background = frozenset(background)
-    if not checker.achievable((), background):
-        return frozenset()
-    if checker.achievable(goals, background):
-        return None
-    return _deletion(checker, _core(checker, goals, background), background)
+    return conflict_by(_shrunk, checker, goals, background)
+
+
+def _shrunk(checker: Checker, asked: Iterable[str], background: frozenset[str]) -> frozenset[str]:
+    """The last (unachievable) query's core, shrunk until every goal in it is necessary."""
+    return _deletion(checker, _core(checker, asked, background), background)
 
 
 def _deletion(checker: Checker, core: frozenset[str], background: frozenset[str]) -> frozenset[str]:
@@ -70,7 +69,7 @@ def shrink_core(checker: Checker, seed: tuple[str, ...], background: frozenset[s
     """A MARCO ``shrink`` by unsat cores (the seed must be unachievable with an achievable background)."""
     if checker.achievable(seed, background):
         raise PreconditionError("shrink_core", "the seed must be unachievable")
-    return _deletion(checker, _core(checker, seed, background), background)
+    return _shrunk(checker, seed, background)
 
 
 __all__ = ["core_conflict", "shrink_core"]

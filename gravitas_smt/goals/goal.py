@@ -30,8 +30,9 @@ class Goal:
     ``critical`` goals are always required: goal selection never drops them.
 
     >>> from gravitas_smt.lang.build import eq
-    >>> Goal("safe", eq("hvContact", 0), reward=5)
-    Goal(name='safe', condition=Binary(op=<Op.EQ: '=='>, left=Name(name='hvContact'), right=Const(value=0)), reward=5, critical=False)
+    >>> g = Goal("safe", eq("hvContact", 0), reward=5)
+    >>> g.name, g.condition, g.reward, g.critical
+    ('safe', Binary(op=<Op.EQ: '=='>, left=Name(name='hvContact'), right=Const(value=0)), 5, False)
     """
 
     name: str

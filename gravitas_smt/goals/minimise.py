@@ -40,7 +40,7 @@ from __future__ import annotations
 
 from collections.abc import Iterable, Sequence
 
-from .checker import Checker
+from .checker import Checker, conflict_by
 
 
 def minimise(checker: Checker, s: Sequence[str], s0: Iterable[str] = ()) -> frozenset[str]:
@@ -78,15 +78,9 @@ def minimal_conflict(checker: Checker, s: Iterable[str], s0: Iterable[str] = ())
 
     Checks the cases Algorithm 1 leaves open first (two counted calls):
     ``s0`` alone unachievable gives ``frozenset()``; ``s0 ∧ s`` achievable
-    gives ``None``. Otherwise the result of :func:`minimise`.
+    gives ``None`` (:func:`~.checker.conflict_by`). Otherwise the result of :func:`minimise`.
     """
-    s = checker.goals.ordered(s)
-    s0 = frozenset(s0)
-    if not checker.achievable((), s0):
-        return frozenset()
-    if checker.achievable(s, s0):
-        return None
-    return minimise(checker, s, s0)
+    return conflict_by(minimise, checker, s, s0)
 
 
 __all__ = ["minimal_conflict", "minimise"]

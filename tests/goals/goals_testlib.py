@@ -30,7 +30,7 @@ class PropChecker(Checker):
         conds = [self.goals[n].condition for n in names]
         for values in self.assignments:
             if all(evaluate(c, self.env, values) for c in conds):
-                return Answer(True, tuple(f"{v}={int(x)}" for v, x in zip(self.layout.slots, values)))
+                return Answer(True, tuple(f"{v}={int(x)}" for v, x in zip(self.layout.slots, values, strict=True)))
         return Answer(False)
 
 

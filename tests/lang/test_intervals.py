@@ -46,32 +46,23 @@ _ARITH = st.sampled_from([Op.ADD, Op.SUB, Op.MUL, Op.DIV, Op.MOD, Op.BAND, Op.BO
 _COMPARE = st.sampled_from([Op.EQ, Op.NE, Op.LT, Op.LE, Op.GT, Op.GE])
 _LOGIC = st.sampled_from([Op.AND, Op.OR, Op.IMPLIES, Op.XOR, Op.BAND, Op.BOR])
 @cache
-def _ints(depth: int):
-    """Integer expressions at most ``depth`` operators deep."""
-    leaves = st.one_of(st.integers(-6, 6).map(Const), st.sampled_from([*INTS, "K", "p"]).map(Name))
+def _exprs(depth: int):
+    """(integer, boolean) expressions at most ``depth`` operators deep."""
+    ints = st.one_of(st.integers(-6, 6).map(Const), st.sampled_from([*INTS, "K", "p"]).map(Name))
+    bools = st.one_of(st.booleans().map(Const), st.just(Name("b")))
     if depth == 0:
-        return leaves
-    i, b = _ints(depth - 1), _bools(depth - 1)
+        return ints, bools
+    i, b = _exprs(depth - 1)
     return st.one_of(
-        leaves,
+        ints,
         st.builds(lambda e: Index(Name("a"), e), i),
         st.builds(lambda e: Index(Name("tab"), e), i),
         st.builds(lambda e, f: Index(Index(Name("grid"), e), f), i, i),
         st.builds(lambda e: Unary(Op.NEG, e), i),
         st.builds(Binary, _ARITH, i, i),
         st.builds(Cond, b, i, i),
-    )
-
-
-@cache
-def _bools(depth: int):
-    """Boolean expressions at most ``depth`` operators deep."""
-    leaves = st.one_of(st.booleans().map(Const), st.just(Name("b")))
-    if depth == 0:
-        return leaves
-    i, b = _ints(depth - 1), _bools(depth - 1)
-    return st.one_of(
-        leaves,
+    ), st.one_of(
+        bools,
         st.builds(lambda e: Index(Name("flags"), e), i),
         st.builds(Binary, _COMPARE, i, i),
         st.builds(lambda e: Unary(Op.NOT, e), b),
@@ -79,8 +70,7 @@ def _bools(depth: int):
     )
 
 
-INT_EXPRS = _ints(4)
-BOOL_EXPRS = _bools(4)
+INT_EXPRS, BOOL_EXPRS = _exprs(4)
 EXPRS = st.one_of(INT_EXPRS, BOOL_EXPRS)
 
 
