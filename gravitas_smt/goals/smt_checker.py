@@ -98,9 +98,7 @@ class SmtChecker(Checker):
         self.timeout_ms = timeout_ms
         self.sliced, self.dropped = slice_system(system, [g.condition for g in goals]) if slicing else (system, ())
         self.unrolling = Unrolling(self.sliced)
-        self.base = [self.unrolling.init()]
-        for k in range(horizon):
-            self.base.extend(self.unrolling.trans(k))
+        self.base = _unrolled(self.unrolling, horizon)
         self.literal: dict[str, z3.BoolRef] = {}
         self.implications = []
         for i, g in enumerate(goals):
@@ -174,10 +172,7 @@ class SmtChecker(Checker):
             return self.unrolling, self.base
         if self._full is None:
             u = Unrolling(self.system)
-            base = [u.init()]
-            for k in range(self.horizon):
-                base.extend(u.trans(k))
-            self._full = (u, base)
+            self._full = (u, _unrolled(u, self.horizon))
         return self._full
 
     def optimise(self, required: Expr, objective: Expr) -> Optimum | None:
@@ -213,6 +208,14 @@ class SmtChecker(Checker):
             decoded.trace, lambda v: bool(evaluate(cond, env, v)) and int(evaluate(objective, env, v)) == best
         )
         return Optimum(best, trace, values)
+
+
+def _unrolled(unrolling: Unrolling, horizon: int) -> list:
+    """``init`` and ``trans(0..horizon-1)`` of ``unrolling``."""
+    out = [unrolling.init()]
+    for k in range(horizon):
+        out.extend(unrolling.trans(k))
+    return out
 
 
 def _replays(system, decoded, goal, dropped=()) -> bool:
