@@ -121,34 +121,45 @@ class _Safe:
         return type(s.target) is Name and s.op in ("=", "+=", "-=", "*=") and self.ok(s.value)
 
     def ok(self, e: Expr) -> bool:
-        """``e`` reads no call, fold, division or modulo, and every index it reads stays within bounds."""
-        t = type(e)
-        if t is Const or t is Name:
-            return True
-        if t is Unary:
-            return self.ok(e.operand)  # type: ignore[attr-defined]
-        if t is Binary:
-            return e.op not in (Op.DIV, Op.MOD) and self.ok(e.left) and self.ok(e.right)  # type: ignore[attr-defined]
-        if t is Cond:
-            return self.ok(e.test) and self.ok(e.then) and self.ok(e.orelse)  # type: ignore[attr-defined]
-        if t is Index:
-            idx: list[Expr] = []
-            while type(e) is Index:
-                idx.append(e.index)  # type: ignore[attr-defined]
-                e = e.base  # type: ignore[attr-defined]
-            if type(e) is not Name:
-                return False
-            env = self.state.env
-            n = e.name  # type: ignore[attr-defined]
-            shape = env.layout[n].decl.shape if n in env.layout else self.state.table(n)[0]
-            if not shape or len(shape) != len(idx):
-                return False
-            for i, size in zip(reversed(idx), shape, strict=True):
-                v = self.state.value(i)
-                if not self.ok(i) or v is None or v[0] < 0 or v[1] >= size:
+        """``e`` reads no call, fold, division or modulo, and every index it reads stays within bounds.
+
+        Iterative, as the walkers are: a deep expression needs no deep Python stack.
+        """
+        todo = [e]
+        while todo:
+            x = todo.pop()
+            t = type(x)
+            if t is Unary:
+                todo.append(x.operand)  # type: ignore[attr-defined]
+            elif t is Binary:
+                if x.op in (Op.DIV, Op.MOD):  # type: ignore[attr-defined]
                     return False
-            return True
-        return False  # a call, a fold
+                todo += (x.left, x.right)  # type: ignore[attr-defined]
+            elif t is Cond:
+                todo += (x.test, x.then, x.orelse)  # type: ignore[attr-defined]
+            elif t is Index:
+                idx: list[Expr] = []
+                while type(x) is Index:
+                    idx.append(x.index)  # type: ignore[attr-defined]
+                    x = x.base  # type: ignore[attr-defined]
+                if type(x) is not Name or not self._within(x.name, idx[::-1]):  # type: ignore[attr-defined]
+                    return False
+                todo += idx
+            elif t is not Const and t is not Name:
+                return False  # a call, a fold
+        return True
+
+    def _within(self, name: str, idx: list[Expr]) -> bool:
+        """Every index of ``name[idx[0]]...[idx[-1]]`` ranges within the array's or table's bounds."""
+        env = self.state.env
+        shape = env.layout[name].decl.shape if name in env.layout else self.state.table(name)[0]
+        if not shape or len(shape) != len(idx):
+            return False
+        for i, size in zip(idx, shape, strict=True):
+            v = self.state.value(i)
+            if v is None or v[0] < 0 or v[1] >= size:
+                return False
+        return True
 
 
 def _without(s: Stmt, dropped: frozenset[str]) -> Stmt:

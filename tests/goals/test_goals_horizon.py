@@ -259,3 +259,22 @@ def test_an_unbounded_integer_keeps_the_arithmetic_solver():
     smt = make_checker(model_problem(model, ["c == 0", "c == 1", "d >= 3"]), "smt", 4)
     assert smt.solver_note.startswith("lia") and not smt.dropped
     assert smt.achievable(["c == 0", "d >= 3"]) and not smt.achievable(["c == 1", "d >= 3"])
+
+
+def test_a_deep_expression_is_ranged_and_sliced_without_a_deep_python_stack():
+    """Regression: the step ranges and the slice's safety check recursed on the Python stack, so an
+    update ``cost += 1 + 1 + ... + 1`` 5,000 terms long was a RecursionError; both now walk iteratively."""
+    from gravitas_smt.lang.ast import Assign, Binary, Block, Const, Name, Op
+    from gravitas_smt.lang.build import eq, le
+    from gravitas_smt.lang.decl import Layout, VarDecl
+    from gravitas_smt.lang.interp import Env
+    from gravitas_smt.ts.system import Edge, Location
+
+    e = Const(1)
+    for _ in range(5_000):
+        e = Binary(Op.ADD, e, Const(1))
+    lay = Layout([VarDecl("x", (0,), lo=0, hi=3), VarDecl("cost", (0,))])
+    up = Block((Assign(Name("x"), "+=", Const(1)), Assign(Name("cost"), "+=", e)))
+    ts = TransitionSystem(lay, Env(lay), (Location("P"),), (Edge(0, 0, "up", guard=le("x", 2), update=up),))
+    assert [r["cost"] for r in step_ranges(ts, 2)] == [[(0, 0)], [(0, 5_001)], [(0, 10_002)]]
+    assert slice_system(ts, [eq("x", 3)])[1] == {"cost"}
