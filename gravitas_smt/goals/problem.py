@@ -18,12 +18,15 @@ Both count steps of one system, :meth:`Problem.blocks`: the large-block system
 read, where the chains of bookkeeping steps of a GTN's template (``tau``,
 ``if``, ``;``, ``Skip``) are one step with the task execution they lead to. A
 ``horizon`` ``k`` is ``k`` such steps for both checkers, so their bounded
-answers are the same question. Without a horizon the explicit checker searches
-the model itself: the same answers, and its witnesses stop at the first event
-where the goals hold, as ``check``'s do (a block search would be faster, 4,766
-states instead of 29,295 on 6 pipeline segments, but ends every witness with
-its block's bookkeeping). A model explored as process terms has no block
-system: its steps are its events.
+answers are the same question; every witness stops at the first state where
+its goals hold (:func:`~.checker.first_hold`), inside a block if need be.
+Without a horizon the explicit checker searches the model itself: the same
+answers, a witness with the fewest events (a block search, 4,766 states
+instead of 29,295 on 6 pipeline segments, was 1.2-1.8x faster on 8-10
+segments but 0.08 s slower on the small CSP# examples, where deriving the
+blocks costs more than it saves: docs/decisions/2026-12-18-goals-design.md).
+A model explored as process terms has no block system: its steps are its
+events.
 """
 
 from __future__ import annotations
