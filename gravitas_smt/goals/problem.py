@@ -22,8 +22,8 @@ answers are the same question; every witness stops at the first state where
 its goals hold (:func:`~.checker.first_hold`), inside a block if need be.
 Without a horizon the explicit checker searches the model itself: the same
 answers, a witness with the fewest events (a block search, 4,766 states
-instead of 29,295 on 6 pipeline segments, was 1.2-1.8x faster on 8-10
-segments but 0.08 s slower on the small CSP# examples, where deriving the
+instead of 29,295 on 6 pipeline segments, was 1.5-1.8x faster on 8-10
+segments but 0.1 s slower on the small CSP# examples, where deriving the
 blocks costs more than it saves: docs/decisions/2026-12-18-goals-design.md).
 A model explored as process terms has no block system: its steps are its
 events.
