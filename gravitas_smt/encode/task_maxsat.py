@@ -111,7 +111,46 @@ class NotApplicable(OptionError):
         super().__init__(f"maxsat does not apply: {why}")
 
 
-# ------------------------------------------------------------------ analysis of the GTN
+@dataclass(frozen=True)
+class Steps:
+    """What the encoder takes: a system whose every symbolic step is one execution of a *kind*.
+
+    ``kinds`` maps a kind to its *parts*, ``(guard, effect)`` pairs run in sequence (each guard read in the
+    state the effects before it left): a GTN task is one part (its guard and effect, :meth:`of_task_problem`),
+    a block of the large-block system its chain of original edges (:mod:`.block_maxsat`). The ``automaton``
+    (``configs``, ``edges`` with ``src``/``task``/``dst``/``tasks``, ``initial``, ``plan``) says which kind may
+    run next: a step takes an edge and runs its kind (``edge.task``); ``edge.tasks`` is what the plan shows.
+    ``objective`` is the variable Λ (None: no objective), maximised times ``sense`` (-1: minimised).
+    ``horizon`` is the unrolled length, the proven plan-length bound when ``complete`` (``bound_reason``
+    says why); ``executions`` bounds some kinds' executions (under the same proof).
+    """
+
+    variables: tuple[VarDecl, ...]
+    consts: object
+    funcs: object
+    kinds: dict[str, tuple[tuple[object, Block], ...]]
+    goal: object
+    objective: str | None
+    automaton: object
+    horizon: int
+    complete: bool
+    bound_reason: str
+    executions: dict[str, int | None]
+    sense: int = 1
+
+    def decl(self, name: str) -> VarDecl:
+        return next(d for d in self.variables if d.name == name)
+
+    @classmethod
+    def of_task_problem(cls, prob: TaskProblem) -> Steps:
+        """The steps of a GTN's task-level form: one kind per task, its guard and effect (:mod:`.task_level`)."""
+        g = prob.gtn
+        kinds = {t: ((g.tasks[t].guard, g.tasks[t].effect),) for t in sorted({e.task for e in prob.automaton.edges})}
+        return cls(tuple(g.variables), g.consts, g.funcs, kinds, g.goal, g.objective, prob.automaton,
+                   prob.horizon, prob.complete, prob.bound_reason, dict(prob.bound.executions))
+
+
+# ------------------------------------------------------------------ analysis of the steps
 def _split(cond, res) -> tuple:
     """``cond`` as (the conjunction of its conjuncts that read no resource, the ``_bound_of`` of the others)."""
     logic, reqs = [], []
@@ -139,26 +178,26 @@ def _is_update_of(s, name: str) -> bool:
     return type(s) is Assign and type(s.target) is Name and s.target.name == name
 
 
-def _monotone_violation(g, tasks, r: str, special: set[str]) -> str | None:
+def _monotone_violation(g: Steps, tasks, r: str, special: set[str]) -> str | None:
     """Why ``r`` is not a counted resource (None when it is one), see the module docstring."""
     d = g.decl(r)
     if not isinstance(d.init[0], int) or d.init[0] < 0:
         return f"{r} starts negative"
     for n in tasks:
-        t = g.tasks[n]
-        for c in conjuncts(t.guard):
-            if r in names_read(c):
-                b = _bound_of(c)
-                if b is None or b[0] != r or names_read(b[1]) & special:
-                    return f"the guard of {n} reads {r} in {show(c)}"
-        for s in t.effect.stmts:
-            if _is_update_of(s, r):
-                if s.op not in ("=", "+=", "-="):
-                    return f"{n} updates {r} by {s.op}"
-                if names_read(s.value) & special:
-                    return f"the amount {show(s.value)} of {r} in {n} reads a resource or {g.objective}"
-            elif r in free_names(s):
-                return f"{n} reads or writes {r} other than by a top-level update of its own"
+        for guard, effect in g.kinds[n]:
+            for c in conjuncts(guard):
+                if r in names_read(c):
+                    b = _bound_of(c)
+                    if b is None or b[0] != r or names_read(b[1]) & special:
+                        return f"the guard of {n} reads {r} in {show(c)}"
+            for s in effect.stmts:
+                if _is_update_of(s, r):
+                    if s.op not in ("=", "+=", "-="):
+                        return f"{n} updates {r} by {s.op}"
+                    if names_read(s.value) & special:
+                        return f"the amount {show(s.value)} of {r} in {n} reads a resource or {g.objective}"
+                elif r in free_names(s):
+                    return f"{n} reads or writes {r} other than by a top-level update of its own"
     for c in conjuncts(g.goal):
         if r in names_read(c):
             b = _bound_of(c)
@@ -167,22 +206,26 @@ def _monotone_violation(g, tasks, r: str, special: set[str]) -> str | None:
     return None
 
 
-def _check_objective(g, tasks) -> None:
+def _check_objective(g: Steps, tasks) -> None:
     obj = g.objective
+    if obj is None:
+        return
     d = g.decl(obj)
+    if d.shape or d.is_bool:
+        raise NotApplicable(f"{obj} is {'an array' if d.shape else 'a boolean'}: Λ must be an integer variable")
     if d.lo is not None or d.hi is not None:
         raise NotApplicable(f"{obj} has a declared range (Λ is not a sum of per-execution terms then)")
     for n in tasks:
-        t = g.tasks[n]
-        if obj in names_read(t.guard):
-            raise NotApplicable(f"the guard of {n} reads {obj}: Λ is not a sum of per-execution terms")
-        for s in t.effect.stmts:
-            if _is_update_of(s, obj):
-                if s.op not in ("+=", "-=") or obj in names_read(s.value):
-                    raise NotApplicable(f"{n} changes {obj} other than by += / -= of an amount "
-                                        "that does not read it: Λ is not a sum of per-execution terms")
-            elif obj in free_names(s):
-                raise NotApplicable(f"the effect of {n} reads {obj}: Λ is not a sum of per-execution terms")
+        for guard, effect in g.kinds[n]:
+            if obj in names_read(guard):
+                raise NotApplicable(f"the guard of {n} reads {obj}: Λ is not a sum of per-execution terms")
+            for s in effect.stmts:
+                if _is_update_of(s, obj):
+                    if s.op not in ("+=", "-=") or obj in names_read(s.value):
+                        raise NotApplicable(f"{n} changes {obj} other than by += / -= of an amount "
+                                            "that does not read it: Λ is not a sum of per-execution terms")
+                elif obj in free_names(s):
+                    raise NotApplicable(f"the effect of {n} reads {obj}: Λ is not a sum of per-execution terms")
     if obj in names_read(g.goal):
         raise NotApplicable(f"the goal reads {obj}: Λ is not a sum of per-execution terms")
 
@@ -257,6 +300,74 @@ def _leaves(cells: _Cells, run) -> list[tuple[dict[int, object], object]]:
             continue
         out.append((fixed, res))
     return out
+
+
+class _Tally:
+    """What a kind's parts do to the counted resources and Λ, part by part (one leaf's evaluation).
+
+    Per resource: the least start value the requirements met so far need (a requirement read after an
+    ``r = v`` of an earlier part is decided on the value itself), and the change from the start (``"d"``)
+    or the value an ``=`` set (``"s"``). Every consumption must be covered by the requirements read before
+    it (the module docstring); a value an ``=`` sets outside the range is a fault.
+    """
+
+    def __init__(self, enc: TaskMaxSAT, kind: str) -> None:
+        self.enc, self.kind = enc, kind
+        self.need: dict[str, int] = {}
+        self.cur: dict[str, tuple[bool, int]] = {}
+        self.low: dict[str, int] = {}
+        self.lam = 0
+
+    def require(self, amounts) -> bool:
+        """Add a part's requirements ``(r, least amount)``; False when one on a set value fails."""
+        for r, a in amounts:
+            absolute, v = self.cur.get(r, (False, 0))
+            if absolute:
+                if v < a:
+                    return False
+            else:
+                self.need[r] = max(self.need.get(r, 0), a - v)
+        return True
+
+    def req(self) -> tuple[tuple[str, int], ...]:
+        return tuple(sorted(self.need.items()))
+
+    def res(self) -> tuple[tuple[str, str, int], ...]:
+        return tuple((r, "s" if self.cur[r][0] else "d", self.cur[r][1]) for r in self.enc.resources
+                     if r in self.cur)
+
+    def run(self, ops) -> _Fault | None:
+        """Apply a part's updates ``(name, op, amount)`` of the resources and Λ; a fault, or None."""
+        n, steps = self.kind, self.enc.steps
+        for r in self.enc.resources:
+            mine = [(op, a) for name, op, a in ops if name == r]
+            if not mine:
+                continue
+            d = steps.decl(r)
+            floor = max(0, d.lo) if d.lo is not None else 0
+            absolute, cur = self.cur.get(r, (False, 0))
+            low = self.low.get(r, 0)
+            for op, a in mine:
+                if op == "=":
+                    absolute, cur = True, a
+                else:
+                    cur = cur - a if op == "-=" else cur + a
+                    if not absolute and op == "+=" and d.hi is not None:
+                        raise NotApplicable(f"{n} produces {r}, which has a declared upper bound "
+                                            "(a fault the counting encoding cannot see)")
+                if absolute:
+                    if cur < floor or (d.hi is not None and cur > d.hi):
+                        return _Fault(f"{r} = {cur} is outside its range", False, self.req())
+                else:
+                    low = min(low, cur)
+            if low < 0 and self.need.get(r, 0) + low < floor:
+                raise NotApplicable(f"{n} may spend {-low} of {r} where its guard requires only "
+                                    f"{self.need.get(r, 0)} (every consumption must need the amount to be left)")
+            self.cur[r], self.low[r] = (absolute, cur), low
+        for name, op, a in ops:
+            if name == steps.objective:
+                self.lam += a if op == "+=" else -a
+        return None
 
 
 # ------------------------------------------------------------------ the CNF
@@ -340,13 +451,16 @@ class TaskMaxSAT:
         #: the invariant clauses found (:meth:`_find_invariants`), literals ``(cell, value, equal)``
         self.invariants: list[tuple[tuple, ...]] = []
         self.unreachable = 0
-        g = prob.gtn
-        self.gtn = g
-        aut = prob.automaton
-        tasks = sorted({e.task for e in aut.edges})
+        g = prob if isinstance(prob, Steps) else Steps.of_task_problem(prob)
+        #: the steps encoded (:class:`Steps`); ``gtn``: the GTN of a task-level problem (None for other steps)
+        self.steps = g
+        self.gtn = getattr(prob, "gtn", None)
+        self.aut = g.automaton
+        self.horizon, self.complete, self.executions = g.horizon, g.complete, g.executions
+        tasks = sorted({e.task for e in self.aut.edges})
         self.tasks = tasks
         _check_objective(g, tasks)
-        written = {n for t in tasks for n in written_names(g.tasks[t].effect)}
+        written = {n for t in tasks for _, effect in g.kinds[t] for n in written_names(effect)}
         obj = g.objective
         why: dict[str, str] = {}
         res = {d.name for d in g.variables if d.name in written and not d.shape and not d.is_bool
@@ -364,23 +478,24 @@ class TaskMaxSAT:
             why.update(bad)
             res -= set(bad)
         self.resources = sorted(res)
-        special = res | {obj}
+        special = res | ({obj} if obj is not None else set())
         # --- cells
         pseudo: list[VarDecl] = []
-        plans: dict[str, tuple] = {}
+        plans: dict[str, list] = {}
         for n in tasks:
-            t = g.tasks[n]
-            logic, reqs = _split(t.guard, res)
-            stmts, ops = [], []
-            for s in t.effect.stmts:
-                if type(s) is Assign and type(s.target) is Name and s.target.name in special:
-                    p = f"__maxsat_amount_{len(pseudo)}"
-                    pseudo.append(VarDecl(p, (0,)))
-                    ops.append((s.target.name, s.op, p))
-                    stmts.append(Assign(Name(p), "=", s.value, s.span))
-                else:
-                    stmts.append(s)
-            plans[n] = (logic, reqs, Block(tuple(stmts), t.effect.span), ops)
+            plans[n] = []
+            for guard, effect in g.kinds[n]:
+                logic, reqs = _split(guard, res)
+                stmts, ops = [], []
+                for s in effect.stmts:
+                    if type(s) is Assign and type(s.target) is Name and s.target.name in special:
+                        p = f"__maxsat_amount_{len(pseudo)}"
+                        pseudo.append(VarDecl(p, (0,)))
+                        ops.append((s.target.name, s.op, p))
+                        stmts.append(Assign(Name(p), "=", s.value, s.span))
+                    else:
+                        stmts.append(s)
+                plans[n].append((logic, reqs, Block(tuple(stmts), effect.span), ops))
         layout = Layout(list(g.variables) + pseudo)
         self.layout = layout
         env = Env(layout, g.consts, g.funcs)
@@ -413,26 +528,30 @@ class TaskMaxSAT:
                      zip(range(layout[d.name].offset, layout[d.name].offset + d.size), d.init, strict=True)}
         offs = {n: layout[n].offset for n in special | {p.name for p in pseudo}}
 
-        # --- per task: the leaves of its guard and effect
+        # --- per kind: the leaves of its parts' guards and effects
         self.leaves: dict[str, list] = {}
         for n in tasks:
-            logic, reqs, effect, ops = plans[n]
 
-            def run(probe, logic=logic, reqs=reqs, effect=effect, ops=ops, n=n):
-                try:
-                    if not evaluate(logic, env, probe):
-                        return False
-                    need: dict[str, int] = {}
-                    for r, amount, plus in reqs:
-                        need[r] = max(need.get(r, 0), int(evaluate(amount, env, probe)) + plus)
-                except ModelError as exc:
-                    return _Fault(exc.message, True)
-                req = tuple(sorted(need.items()))
-                try:
-                    execute(effect, env, probe)
-                except ModelError as exc:
-                    return _Fault(exc.message, False, req)
-                return self._outcome(n, probe, ops, offs, need, req)
+            def run(probe, parts=plans[n], n=n):
+                tally = _Tally(self, n)
+                for logic, reqs, effect, ops in parts:
+                    try:
+                        if not evaluate(logic, env, probe):
+                            return False
+                        amounts = [(r, int(evaluate(amount, env, probe)) + plus) for r, amount, plus in reqs]
+                    except ModelError as exc:
+                        return _Fault(exc.message, True, tally.req())
+                    if not tally.require(amounts):
+                        return False  # a requirement on a resource an earlier part set, not met
+                    try:
+                        execute(effect, env, probe)
+                    except ModelError as exc:
+                        return _Fault(exc.message, False, tally.req())
+                    fault = tally.run([(name, op, int(probe.written[offs[p]])) for name, op, p in ops])
+                    if fault is not None:
+                        return fault
+                writes = tuple(sorted((o, v) for o, v in probe.written.items() if o in cells.domain))
+                return _Ok(writes, tally.res(), tally.req(), g.sense * tally.lam)
 
             lv = _leaves(cells, run)
             if lv is None:
@@ -460,7 +579,7 @@ class TaskMaxSAT:
         self.dominance_seconds = 0.0
         #: the goal's leaves (cube, resource requirements or False)
         self.goal_leaves = goal_leaves
-        self.lambda0 = int(g.decl(g.objective).init[0])
+        self.lambda0 = g.sense * int(g.decl(obj).init[0]) if obj is not None else 0
         self._dominance = dominance
         self.encode_seconds = time.process_time() - t0
         self.unrolled = False
@@ -583,7 +702,7 @@ class TaskMaxSAT:
         of them may be excluded together (as clauses over the step's edge and leaf literals).
         Whatever the check cannot fix (a cube reading a cell ``σ`` leaves open) dominates nothing.
         """
-        aut = self.prob.automaton
+        aut = self.aut
         edges = aut.edges
         out_of: dict[int, list[int]] = {}
         for k, e in enumerate(edges):
@@ -755,46 +874,9 @@ class TaskMaxSAT:
             done = set(found)
         self.forbidden = found
 
-    # ---------------------------------------------------------------- leaves
-    def _outcome(self, n, probe, ops, offs, need, req):
-        g = self.gtn
-        writes = tuple(sorted((o, v) for o, v in probe.written.items() if o in self.cells.domain))
-        lam = 0
-        out = []
-        for r in self.resources:
-            mine = [(op, probe.written[offs[p]]) for name, op, p in ops if name == r]
-            if not mine:
-                continue
-            d = g.decl(r)
-            floor = max(0, d.lo) if d.lo is not None else 0
-            cur, absolute, low = 0, False, 0
-            for op, a in mine:
-                a = int(a)
-                if op == "=":
-                    absolute, cur = True, a
-                else:
-                    cur = cur - a if op == "-=" else cur + a
-                    if not absolute and op == "+=" and d.hi is not None:
-                        raise NotApplicable(f"{n} produces {r}, which has a declared upper bound "
-                                            "(a fault the counting encoding cannot see)")
-                if absolute:
-                    if cur < floor or (d.hi is not None and cur > d.hi):
-                        return _Fault(f"{r} = {cur} is outside its range", False, req)
-                else:
-                    low = min(low, cur)
-            if low < 0 and need.get(r, 0) + low < floor:
-                raise NotApplicable(f"{n} may spend {-low} of {r} where its guard requires only "
-                                    f"{need.get(r, 0)} (every consumption must need the amount to be left)")
-            out.append((r, "s" if absolute else "d", cur))
-        for name, op, p in ops:
-            if name == g.objective:
-                a = int(probe.written[offs[p]])
-                lam += a if op == "+=" else -a
-        return _Ok(writes, tuple(out), req, lam)
-
     def _resource_tops(self) -> None:
         """The largest value each counted resource can take (the top of its order encoding)."""
-        g = self.gtn
+        g = self.steps
         self.top: dict[str, int] = {}
         for r in self.resources:
             top = int(g.decl(r).init[0])
@@ -809,8 +891,8 @@ class TaskMaxSAT:
                             elif name == r and v > 0:
                                 most = max(most, v)
                 if most:
-                    ub = self.prob.bound.executions.get(n) if self.prob.complete else None
-                    ub = self.prob.horizon if ub is None else min(ub, self.prob.horizon)
+                    ub = self.executions.get(n) if self.complete else None
+                    ub = self.horizon if ub is None else min(ub, self.horizon)
                     grow += ub * most
             top += grow
             if top > RESOURCE_LIMIT:
@@ -841,7 +923,7 @@ class TaskMaxSAT:
         if x > self.top[r]:
             return False
         if j == 0 and self.fixed_start:
-            return int(self.gtn.decl(r).init[0]) >= x
+            return int(self.steps.decl(r).init[0]) >= x
         return self.cnf.var(("r", r, j, x))
 
     def one_step(self) -> TaskMaxSAT:
@@ -860,7 +942,7 @@ class TaskMaxSAT:
         one.fixed_start = False
         cnf = one.cnf = _Clauses()
         one.x, one.faults, one.y_lambda = [], [], []
-        nq = len(self.prob.automaton.configs)
+        nq = len(self.aut.configs)
         conf0 = [cnf.var(("q", q, 0)) for q in range(nq)]
         cnf.add(conf0)
         cnf.card(conf0, 1)
@@ -895,8 +977,8 @@ class TaskMaxSAT:
     def _encode(self, goal_leaves) -> None:
         cnf = _Clauses()
         self.cnf = cnf
-        prob, aut = self.prob, self.prob.automaton
-        H = prob.horizon
+        aut = self.aut
+        H = self.horizon
         self.H = H
         # one-hot cells and order-encoded resources, steps 1..H
         for j in range(1, H + 1):
@@ -932,9 +1014,9 @@ class TaskMaxSAT:
                         clause.append(-self.x[j + d][k])
                 cnf.add(clause)
         # implied: each task executes at most its bound's times
-        if prob.complete:
+        if self.complete:
             for t in self.tasks:
-                ub = prob.bound.executions.get(t)
+                ub = self.executions.get(t)
                 if ub is not None and ub < H:
                     cnf.card([cnf.var(("fire", t, j)) for j in range(H)], ub)
         self._objective(gains)
@@ -953,14 +1035,13 @@ class TaskMaxSAT:
         for _, _, y, _ in self.faults:
             cnf.add([-y])
         self.hard = cnf.hard
-        self.lambda0 = int(self.gtn.decl(self.gtn.objective).init[0])
 
     def _step(self, j: int, conf_j: list, used_prev, gains: dict) -> tuple[list[int], int]:
         """The clauses of step ``j`` from the configuration literals ``conf_j``: its edge, leaf, cell and
         resource literals (the state before it is step ``j``'s, after it step ``j + 1``'s); returns the
         configuration literals after it and the step's "used" literal. Shared by :meth:`_encode` and
         :meth:`one_step` (the one-step form of the SAT certificate, :mod:`.maxsat_cert`)."""
-        cnf, aut = self.cnf, self.prob.automaton
+        cnf, aut = self.cnf, self.aut
         dom = self.cells.domain
         nq = len(aut.configs)
         conf = {j: conf_j}
@@ -1041,11 +1122,11 @@ class TaskMaxSAT:
         leaf pays ``b - v`` when it is the one that runs: RC2 then meets few positive weights,
         and every leaf's own term is a cost that not running it avoids.
         """
-        cnf, prob = self.cnf, self.prob
+        cnf = self.cnf
         for t, items in gains.items():
             best = max(v for _, _, v in items)
             if best > 0:
-                once = prob.complete and (prob.bound.executions.get(t) or 2) <= 1
+                once = self.complete and (self.executions.get(t) or 2) <= 1
                 if once:
                     ran = cnf.any_of(("ran", t), [cnf.var(("fire", t, j)) for j in range(self.H)])
                     self.softs.append(([ran], best))
@@ -1056,7 +1137,7 @@ class TaskMaxSAT:
                         self.offset += best
             else:
                 best = 0
-                once = prob.complete and (prob.bound.executions.get(t) or 2) <= 1
+                once = self.complete and (self.executions.get(t) or 2) <= 1
             if once:  # one soft per leaf, over the steps: at most one of its literals is true
                 by_leaf: dict[int, list[int]] = {}
                 for _, y, v in items:
@@ -1072,7 +1153,7 @@ class TaskMaxSAT:
 
     # ---------------------------------------------------------------- queries
     def decode(self, true: set[int]) -> tuple[str, ...]:
-        return self.prob.automaton.plan((x in true for x in xs) for xs in self.x)
+        return self.aut.plan((x in true for x in xs) for xs in self.x)
 
     def check_faults(self, timeout: float | None = None) -> None:
         """Raise ModelError (with the trace) when some reachable step within the horizon faults."""
@@ -1112,7 +1193,7 @@ class TaskMaxSAT:
             return none
         from pysat.solvers import Solver
 
-        aut, plan, assume, q = self.prob.automaton, tuple(self.phases), [], self.prob.automaton.initial
+        aut, plan, assume, q = self.aut, tuple(self.phases), [], self.aut.initial
         while plan and len(assume) < self.H:
             k = next((k for k, e in enumerate(aut.edges) if e.src == q and plan[:len(e.tasks)] == e.tasks), None)
             if k is None:
