@@ -57,9 +57,20 @@ def _smt(
                        certificate=certificate)
 
 
+def _maxsat(
+    model: Model, assertion: Assertion, *, timeout: float | None = None, max_horizon: int | None = None,
+    dominance: bool = True, method: str | None = None,
+) -> CheckResult:
+    from .encode.block_maxsat import check_model
+    from .encode.task_maxsat import METHOD
+
+    return check_model(model, assertion, timeout=timeout, max_horizon=max_horizon, dominance=dominance,
+                       method=method or METHOD)
+
+
 #: the check engines, one literal (the CLI's ``--engine`` choices):
 #: name -> ``f(model, assertion, **options) -> CheckResult``
-ENGINES: dict[str, Callable[..., CheckResult]] = {"explicit": _explicit, "smt": _smt}
+ENGINES: dict[str, Callable[..., CheckResult]] = {"explicit": _explicit, "smt": _smt, "maxsat": _maxsat}
 
 
 def check(model: Model, assertion: Assertion | int, engine: str = "explicit", **options) -> CheckResult:
@@ -73,7 +84,11 @@ def check(model: Model, assertion: Assertion | int, engine: str = "explicit", **
     ``timeout``, ``max_horizon``, ``dominance`` (default True: window
     dominance, :mod:`~gravitas_smt.encode.block_dominance`, where proven sound) and ``certificate``
     (default True: the inductive invariant of :mod:`~gravitas_smt.encode.certificate` first, for
-    ``reaches ... with max/min``). Any other option is an
+    ``reaches ... with max/min``); the maxsat engine (``reaches`` only, over the large-block system as weighted
+    MaxSAT: :mod:`~gravitas_smt.encode.block_maxsat`; a model outside its fragment is a
+    :class:`~gravitas_smt.encode.task_maxsat.NotApplicable`, an OptionError saying why) ``timeout``,
+    ``max_horizon``, ``dominance`` (window dominance over the blocks' leaves) and ``method`` (``"lsu"``, the
+    default, or ``"rc2"``). Any other option is an
     :class:`~gravitas_smt.errors.UnknownOptionError` (also a ``ValueError``).
     """
     if isinstance(assertion, int):

@@ -874,6 +874,94 @@ class TaskMaxSAT:
             done = set(found)
         self.forbidden = found
 
+    # ---------------------------------------------------------------- execution bounds from the leaves
+    def leaf_bounds(self) -> dict[str, tuple[int, str]]:
+        """Per kind, a bound on its executions in any run, from the live leaves alone, and its argument.
+
+        Each live leaf is exact over the discrete cells (its cube and its writes), so two arguments hold
+        of every run whatever the automaton and the resources allow:
+
+        - *counter*: every live leaf of ``k`` reads a cell ``o`` and writes it strictly higher, and no live
+          leaf of any kind writes ``o`` lower or without reading it: ``o`` never falls, each execution of
+          ``k`` raises it, and ``k`` fires only where ``o <= m`` (the largest value its cubes read), so
+          ``exec(k) <= m - o0 + 1`` (0 when ``m < o0``);
+        - *flag*: every live leaf of ``k`` reads ``o`` in a set ``A`` and writes it outside ``A``: between
+          two executions some other kind must write ``o`` back into ``A``, so ``exec(k) <= [o0 ∈ A] +
+          Σ exec(w)`` over the kinds ``w`` with a live leaf that does (iterated to a fixpoint);
+        - *acyclic*: no edge of ``k`` lies on a cycle of the automaton, so a run takes at most the most of
+          them on one path of the DAG of its strongly connected components.
+
+        Used by the block system's engine (:mod:`.block_maxsat`) to bound the horizon by their sum; the
+        GTN's task bound (:mod:`.task_bound`) argues on the syntax instead.
+        """
+        live = {t: [(cube, dict(out.writes)) for cube, out in self.leaves[t] if isinstance(out, _Ok)]
+                for t in self.tasks}
+        order = {o: {v: i for i, v in enumerate(vals)} for o, vals in self.cells.domain.items()}
+        init = self.init
+        out: dict[str, tuple[int, str]] = {}
+        for t, lv in live.items():
+            if not lv:
+                out[t] = (0, "no leaf fires")
+                continue
+            for o, rank in order.items():
+                if not all(o in c and o in w and rank[w[o]] > rank[c[o]] for c, w in lv):
+                    continue
+                if all(o not in w or (o in c and rank[w[o]] >= rank[c[o]]) for u in self.tasks for c, w in live[u]):
+                    m = max(rank[c[o]] for c, _ in lv)
+                    b = max(0, m - rank[init[o]] + 1)
+                    if t not in out or b < out[t][0]:
+                        out[t] = (b, f"counter {self.cell_name[o]}")
+        flags = {}
+        for t, lv in live.items():
+            for o in order:
+                if lv and all(o in c and o in w for c, w in lv):
+                    a = {c[o] for c, _ in lv}
+                    if not any(w[o] in a for _, w in lv):
+                        writers = {u for u in self.tasks if u != t and any(w.get(o, _UNSET) in a for _, w in live[u])}
+                        flags.setdefault(t, []).append((o, int(init[o] in a), writers))
+        import networkx as nx
+
+        graph = nx.MultiDiGraph()
+        graph.add_nodes_from(range(len(self.aut.configs)))
+        graph.add_edges_from((e.src, e.dst) for e in self.aut.edges)
+        sccs = list(nx.strongly_connected_components(graph))
+        comp = {q: i for i, c in enumerate(sccs) for q in c}
+        dag = nx.condensation(nx.DiGraph(graph), sccs)
+        topo = list(reversed(list(nx.topological_sort(dag))))
+        for t in self.tasks:
+            mine = [e for e in self.aut.edges if e.task == t]
+            if any(comp[e.src] == comp[e.dst] for e in mine):
+                continue
+            # the most edges of t on one path of the components' DAG
+            most: dict[int, int] = {}
+            for c in topo:
+                most[c] = max((most[d] for d in dag.successors(c)), default=0)
+                most[c] = max([most[c]] + [1 + most[comp[e.dst]] for e in mine if comp[e.src] == c])
+            b = most[comp[self.aut.initial]]
+            if t not in out or b < out[t][0]:
+                out[t] = (b, "acyclic")
+        changed = True
+        while changed:
+            changed = False
+            for t, options in flags.items():
+                for o, start, writers in options:
+                    if all(w in out for w in writers):
+                        b = start + sum(out[w][0] for w in writers)
+                        if t not in out or b < out[t][0]:
+                            via = f" + executions of {', '.join(sorted(writers))}" if writers else ""
+                            out[t] = (b, f"flag {self.cell_name[o]}{via}")
+                            changed = True
+        return out
+
+    def bound_executions(self, steps: Steps) -> None:
+        """Take ``steps``, the same kinds with a shorter horizon, its proof and execution bounds (before
+        :meth:`unroll`; :mod:`.block_maxsat` after :meth:`leaf_bounds`)."""
+        if self.unrolled or steps.kinds is not self.steps.kinds:
+            raise InternalError("bound_executions takes the same kinds, before the unrolling")
+        self.steps = steps
+        self.horizon, self.complete, self.executions = steps.horizon, steps.complete, steps.executions
+        self._resource_tops()
+
     def _resource_tops(self) -> None:
         """The largest value each counted resource can take (the top of its order encoding)."""
         g = self.steps
@@ -903,6 +991,8 @@ class TaskMaxSAT:
     # ---------------------------------------------------------------- encoding
     #: step 0 is the initial state (False: a free state, in :meth:`one_step`'s copy)
     fixed_start = True
+    #: what a kind is called in messages (a fault's "task dive: ..."; "block" for the block system's)
+    kind_word = "task"
 
     def cell(self, o: int, j: int, v):
         """The literal "cell ``o`` has value ``v`` before step ``j``" (a constant at step 0)."""
@@ -1181,7 +1271,7 @@ class TaskMaxSAT:
                 for _, t, y, msg in self.faults:
                     if y in true:
                         trace = self.decode(true)
-                        raise ModelError(f"task {t}: {msg}", None, tuple(trace))
+                        raise ModelError(f"{self.kind_word} {t}: {msg}", None, tuple(trace))
                 raise InternalError("a fault model that no fault literal explains")
 
     def _phase_literals(self) -> list[int] | None:
