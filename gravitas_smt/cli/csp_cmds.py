@@ -5,7 +5,9 @@ the N-th, 1-based, with ``--assert N``) and prints each answer in PAT's
 layout, or as JSON (``--format json``: one object per answer, an array when
 several assertions were checked). Exit code 0 when every checked assertion
 is VALID, 1 when one is NOT VALID or a limit left it INCONCLUSIVE, 2 on bad
-input or a model error (e.g. a write outside a declared range). An assertion
+input or a model error (e.g. a write outside a declared range). ``--engine maxsat``
+(:mod:`gravitas_smt.encode.block_maxsat`) answers ``reaches`` assertions of the models in
+its fragment; for another it says on stderr what is outside (exit 2). An assertion
 of an unsupported kind (``refines``) is reported on stderr and the others are
 still checked; the exit code is then 2.
 """
@@ -55,6 +57,9 @@ def register(sub: argparse._SubParsersAction) -> None:
         help=f"explicit engine: stop (inconclusive) after N states (default {DEFAULT_MAX_STATES:,}; 0: no limit)",
     )
     c.add_argument("--timeout", type=float, metavar="S", help="stop (inconclusive) after S seconds per assertion")
+    c.add_argument("--max-horizon", type=int, metavar="K",
+                   help="smt and maxsat engines: unroll at most K steps (an answer within K only, unless a proven "
+                        "plan-length bound is at most K)")
     c.add_argument("--no-dominance", action="store_true",
                    help="explicit engine: explore every state, no pruning by resource dominance; "
                         "smt engine: no window dominance")
@@ -125,6 +130,9 @@ def run_check(args: argparse.Namespace) -> int:
         options["max_states"] = args.max_states or None
     if args.search is not None:
         options["search"] = args.search
+    if args.max_horizon is not None:
+        at_least("--max-horizon", args.max_horizon, 0)
+        options["max_horizon"] = args.max_horizon
     if args.no_dominance:
         options["dominance"] = False
     if args.no_certificate:

@@ -195,7 +195,8 @@ def _monotone_violation(g: Steps, tasks, r: str, special: set[str]) -> str | Non
                     if s.op not in ("=", "+=", "-="):
                         return f"{n} updates {r} by {s.op}"
                     if names_read(s.value) & special:
-                        return f"the amount {show(s.value)} of {r} in {n} reads a resource or {g.objective}"
+                        what = "a resource" if g.objective is None else f"a resource or {g.objective}"
+                        return f"the amount {show(s.value)} of {r} in {n} reads {what}"
                 elif r in free_names(s):
                     return f"{n} reads or writes {r} other than by a top-level update of its own"
     for c in conjuncts(g.goal):
