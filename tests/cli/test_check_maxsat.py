@@ -28,7 +28,8 @@ def test_text_names_the_bound_and_the_optimum(capsys):
 
 
 def test_a_model_outside_the_fragment_is_exit_2_with_its_reason(capsys):
-    code, out, err = run(capsys, "check", str(EXAMPLES / "csp" / "auv_energy.csp"), "--engine", "maxsat", "--assert", "1")
+    path = str(EXAMPLES / "csp" / "auv_energy.csp")
+    code, out, err = run(capsys, "check", path, "--engine", "maxsat", "--assert", "1")
     assert code == 2 and "maxsat does not apply" in err and "Λ is not a sum of per-execution terms" in err
 
 

@@ -1,4 +1,5 @@
-"""``check --engine maxsat`` (the large-block system as weighted MaxSAT) agrees with explicit and smt, or says why not."""
+"""``check --engine maxsat`` (the large-block system as weighted MaxSAT) agrees with explicit and smt, or says why
+not."""
 
 from __future__ import annotations
 
@@ -122,7 +123,8 @@ def test_a_model_outside_the_fragment_says_why(name, index, why):
 
 
 def test_an_objective_that_is_an_expression_is_refused():
-    model = parse_model("var x:{0..3} = 0;\nP() = [x < 3] a{x = x + 1} -> P();\n#assert P() reaches x == 3 with max(x + 1);")
+    model = parse_model("var x:{0..3} = 0;\nP() = [x < 3] a{x = x + 1} -> P();\n"
+                        "#assert P() reaches x == 3 with max(x + 1);")
     with pytest.raises(NotApplicable, match="not a variable"):
         check(model, 0, engine="maxsat")
 
