@@ -59,13 +59,14 @@ def _smt(
 
 def _maxsat(
     model: Model, assertion: Assertion, *, timeout: float | None = None, max_horizon: int | None = None,
-    dominance: bool = True, method: str | None = None,
+    dominance: bool | None = None, method: str | None = None, certificate: bool = True,
 ) -> CheckResult:
-    from .encode.block_maxsat import check_model
+    from .encode.block_maxsat import DOMINANCE, check_model
     from .encode.task_maxsat import METHOD
 
-    return check_model(model, assertion, timeout=timeout, max_horizon=max_horizon, dominance=dominance,
-                       method=method or METHOD)
+    return check_model(model, assertion, timeout=timeout, max_horizon=max_horizon,
+                       dominance=DOMINANCE if dominance is None else dominance, method=method or METHOD,
+                       search=certificate)
 
 
 #: the check engines, one literal (the CLI's ``--engine`` choices):
@@ -87,8 +88,9 @@ def check(model: Model, assertion: Assertion | int, engine: str = "explicit", **
     ``reaches ... with max/min``); the maxsat engine (``reaches`` only, over the large-block system as weighted
     MaxSAT: :mod:`~gravitas_smt.encode.block_maxsat`; a model outside its fragment is a
     :class:`~gravitas_smt.encode.task_maxsat.NotApplicable`, an OptionError saying why) ``timeout``,
-    ``max_horizon``, ``dominance`` (window dominance over the blocks' leaves) and ``method`` (``"lsu"``, the
-    default, or ``"rc2"``). Any other option is an
+    ``max_horizon``, ``dominance`` (window dominance over the blocks' leaves, default off: measured slower
+    there), ``certificate`` (default True: the SAT certificate over one block step first) and ``method``
+    (``"lsu"``, the default, or ``"rc2"``). Any other option is an
     :class:`~gravitas_smt.errors.UnknownOptionError` (also a ``ValueError``).
     """
     if isinstance(assertion, int):

@@ -62,10 +62,11 @@ def register(sub: argparse._SubParsersAction) -> None:
                         "plan-length bound is at most K)")
     c.add_argument("--no-dominance", action="store_true",
                    help="explicit engine: explore every state, no pruning by resource dominance; "
-                        "smt engine: no window dominance")
+                        "smt and maxsat engines: no window dominance")
     c.add_argument("--no-certificate", action="store_true",
                    help="smt engine, reaches ... with max/min: no inductive-invariant certificate first, "
-                        "the Λ > best loop over the unrolling alone")
+                        "the Λ > best loop over the unrolling alone; maxsat engine: no SAT certificate first, "
+                        "the linear search over the complete horizon alone")
     c.add_argument("--branch-and-bound", action=argparse.BooleanOptionalAction, default=None,
                    help="explicit engine, reaches ... with max/min: prune by an admissible bound where the "
                         "analysis allows it (default: on there)")

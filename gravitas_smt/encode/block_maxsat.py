@@ -34,6 +34,10 @@ from .task_maxsat import METHOD, NotApplicable, Steps, TaskMaxSAT
 
 #: the horizon without a proven bound and without ``max_horizon`` (the answer is then "best within k")
 DEFAULT_HORIZON = 40
+#: window dominance over the blocks' leaves (:meth:`~.task_maxsat.TaskMaxSAT._find_dominance`): off by default, as
+#: measured on the pipeline CSP# (6/8/10 segments: its search cost 0.3-2.4 s, the solve gained nothing;
+#: docs/decisions/2026-12-18-check-maxsat.md)
+DOMINANCE = False
 #: the share of the time limit the certificate's search may take (``search``)
 SEARCH_SHARE = 0.5
 
@@ -176,16 +180,21 @@ def _cpu() -> float:
 
 
 def check_model(model, assertion, *, timeout: float | None = None, max_horizon: int | None = None,
-                method: str = METHOD, dominance: bool = True, search: bool = True, verify: bool = True) -> CheckResult:
+                method: str = METHOD, dominance: bool = DOMINANCE, search: bool = True,
+                verify: bool = True) -> CheckResult:
     """The ``maxsat`` engine of :func:`gravitas_smt.api.check` (``reaches`` assertions only; module docstring).
 
-    ``search`` (``max`` under a proven bound, the linear search): the best-first search of smt's certificate
-    (:func:`.maxsat_cert.propose`, at most :data:`SEARCH_SHARE` of the time) gives an incumbent, and the linear
-    search starts at "better than it": where it is optimal, one unsat call over the horizon is the proof, and
-    the answer is its run, replayed. ``verify``: the plan-length bound checked on the encoding first
+    ``search`` (``max``, the linear search): the best-first search of smt's certificate
+    (:func:`.maxsat_cert.propose`, at most :data:`SEARCH_SHARE` of the time) proposes an optimum, and PySAT
+    proves it over one block step of this encoding, case by case (:func:`.maxsat_cases.prove`, as ``gravitas
+    plan GTN --engine maxsat`` does: an inductive invariant, so over every run, with no bound needed, and no
+    fault reachable); when that fails, its run is the incumbent of the linear search (under a proven bound),
+    which starts at "better than it": where it is optimal, one unsat call over the horizon is the proof. Either
+    way the answer is a run, replayed. ``verify``: the plan-length bound checked on the encoding first
     (:func:`check_runs`).
     """
     from ..csp.ast import AssertKind
+    from .blocks import derive
     from .query import compile_query
 
     if assertion.kind is not AssertKind.REACHES:
@@ -193,7 +202,8 @@ def check_model(model, assertion, *, timeout: float | None = None, max_horizon: 
     t0 = _cpu()
     start = time.monotonic()
     q = compile_query(model, assertion)
-    steps = block_steps(q.ts, q.goal, q.objective, q.sense, max_horizon)
+    system = derive(q.ts, [q.goal, q.objective])
+    steps = block_steps(q.ts, q.goal, q.objective, q.sense, max_horizon, system=system)
     enc = TaskMaxSAT(steps, method=method, dominance=dominance, unroll=False)
     enc.kind_word = "block"
     steps = tightened(enc)
@@ -203,32 +213,44 @@ def check_model(model, assertion, *, timeout: float | None = None, max_horizon: 
     def left() -> float | None:
         return None if timeout is None else max(0.001, timeout - (time.monotonic() - start))
 
-    def stats(st: dict | None = None) -> Stats:
+    def stats(st: dict | None = None, proof: str | None = None) -> Stats:
         st = st or {}
-        return Stats(engine="maxsat", seconds=_cpu() - t0, horizon=steps.horizon,
-                     bound=steps.horizon if steps.complete else None, bound_reason=steps.bound_reason,
+        horizon = 1 if proof else steps.horizon
+        return Stats(engine="maxsat", seconds=_cpu() - t0, horizon=horizon,
+                     bound=horizon if proof or steps.complete else None, bound_reason=proof or steps.bound_reason,
                      variables=st.get("variables"), clauses=st.get("clauses"),
                      encode_seconds=enc.encode_seconds, solve_seconds=st.get("solve_seconds"),
                      peak_memory_bytes=peak_rss_bytes(), search=st.get("search", "pysat"),
                      extra={"kinds": len(steps.kinds), "block_edges": len(steps.automaton.edges),
                             "soft_clauses": st.get("softs"), "models": st.get("models", 0),
-                            "forbidden_windows": len(enc.forbidden)})
+                            "forbidden_windows": len(enc.forbidden), **extra})
 
+    inc, note, extra = None, "", {}
+    if search and q.sense == "max" and enc.method == "lsu":
+        from .maxsat_cert import propose
+
+        deadline = None if timeout is None else start + SEARCH_SHARE * timeout
+        found = propose(q, deadline)
+        if isinstance(found, str):
+            note = f"; the certificate's search: {found}"
+        elif _same_blocks(found.system, system):
+            inc = found
+            proof = _certified(enc, found, deadline, extra)
+            if proof is not None:
+                st = {"search": SAT_CERTIFICATE, "variables": extra["cases"].get("variables"),
+                      "clauses": extra["cases"].get("clauses"), "solve_seconds": extra["cases"].get("proof_seconds")}
+                return _replayed(q, found.trace, found.opt, stats(st, proof), None)
+            note = f"; the SAT certificate: {extra['cases'].get('failed', 'not proven')}"
+        else:
+            note = "; the certificate's search ran on another block system"
     try:
         check_runs(steps, left(), verify)
     except ModelError as exc:
         if exc.trace or not str(exc).startswith("could not decide"):
             raise
         return CheckResult(q.text, Verdict.INCONCLUSIVE, stats(), reason=f"time limit: {exc}")
-    inc, note = None, ""
-    if search and q.sense == "max" and steps.complete and enc.method == "lsu":
-        from .maxsat_cert import propose
-
-        found = propose(q, None if timeout is None else start + SEARCH_SHARE * timeout)
-        if isinstance(found, str):
-            note = f"; the certificate's search: {found}"
-        else:
-            inc = found
+    if not steps.complete:
+        inc = None  # its run may be longer than the horizon
     enc.unroll()
     best, proven, st = enc.solve(left(), incumbent=None if inc is None else inc.opt)
     st["search"] += note
@@ -252,6 +274,28 @@ def check_model(model, assertion, *, timeout: float | None = None, max_horizon: 
     else:
         reason = f"the best {q.sense}{within}, not proven optimal beyond it"
     return _replayed(q, trace, value, stats(st), reason)
+
+
+#: the search named when the SAT certificate proved the optimum
+SAT_CERTIFICATE = "pysat proof of an inductive invariant over one block step (SAT certificate)"
+
+
+def _same_blocks(a, b) -> bool:
+    """Whether two block systems have the same edges (the certificate's search derives its own)."""
+    return [(e.src, e.dst, getattr(e, "parts", None)) for e in a.edges] == \
+        [(e.src, e.dst, getattr(e, "parts", None)) for e in b.edges]
+
+
+def _certified(enc: TaskMaxSAT, prop, deadline: float | None, extra: dict) -> str | None:
+    """The proposal's optimum proven over every run by :func:`.maxsat_cases.prove` on ``enc`` (the block system's
+    locations are its configurations): the proof's reason, or None (``extra["cases"]`` says why)."""
+    from . import maxsat_cases
+
+    configs = {loc: {i} for i, loc in enumerate(enc.aut.configs)}
+    ok, cst = maxsat_cases.prove(enc, prop, None, deadline, configs=configs)
+    extra["cases"] = cst
+    extra["search_stats"] = prop.stats
+    return maxsat_cases.proof_reason({**prop.stats, **cst}).replace("task step", "block step") if ok else None
 
 
 def _replayed(q, trace, value, stats: Stats, reason) -> CheckResult:

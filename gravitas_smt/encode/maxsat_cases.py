@@ -103,7 +103,7 @@ def bound_steps(ch: _Checks, enc: TaskMaxSAT) -> str | None:
     """The ``bound`` obligation of the module docstring over ``ch``'s forms: None when every leaf keeps every
     form from growing (and every form's constant and weights are non-negative), else which leaf does not."""
     forms, tmx = ch.forms, ch.tmx
-    aut = enc.prob.automaton
+    aut = enc.aut
     dom = enc.cells.domain
 
     def weights(form) -> dict[int, dict]:
@@ -221,8 +221,8 @@ def _initial_bounded(enc: TaskMaxSAT, ch: _Checks, forms: _Forms, free: set) -> 
     init = enc.init
     cells = {ch.tmx[o][2]: init[ch.tmx[o][2]] for o in ch.disc} | dict(enc.cells.const)
     budget = forms.budget
-    return forms.holds(forms.flags(enc.prob.automaton.initial, cells, free), enc.lambda0,
-                       0 if budget is None else int(enc.gtn.decl(budget).init[0]))
+    return forms.holds(forms.flags(enc.aut.initial, cells, free), enc.lambda0,
+                       0 if budget is None else int(enc.steps.decl(budget).init[0]))
 
 
 def _getter(idx: list[int]):
@@ -327,7 +327,7 @@ def _prove_concrete(enc: TaskMaxSAT, prop: Proposal, rel: dict, deadline: float 
         stats["failed"] = f"bound: {why}"
         return False
     stats["bound_seconds"] = round(time.process_time() - t0, 3)
-    g, aut = enc.gtn, enc.prob.automaton
+    g, aut = enc.steps, enc.aut
     dom, const = enc.cells.domain, enc.cells.const
     forms = _Forms(ch)
     budget = forms.budget
@@ -555,10 +555,13 @@ def _prove_concrete(enc: TaskMaxSAT, prop: Proposal, rel: dict, deadline: float 
 
 
 def prove(enc: TaskMaxSAT, prop: Proposal, tasks_of, deadline: float | None = None,
-          concrete: bool = CONCRETE) -> tuple[bool, dict]:
+          concrete: bool = CONCRETE, configs: dict[int, set[int]] | None = None) -> tuple[bool, dict]:
     """The obligations of the module docstring for ``prop`` over ``enc``: ``(proven, stats)``; ``stats["failed"]``
     says which did not hold (or why none was tried). ``concrete``: R's steps checked concretely from the task
-    outcomes' successors where the rows allow it (:data:`CONCRETE`), else one SAT query per row."""
+    outcomes' successors where the rows allow it (:data:`CONCRETE`), else one SAT query per row. ``configs``: per
+    location of ``prop.system``, the configurations of ``enc``'s automaton a run can be in there, when the caller
+    knows them (the block system's own encoding, :mod:`.block_maxsat`: its locations are the configurations);
+    otherwise :func:`~.maxsat_cert.location_configs` with ``tasks_of``."""
     from pysat.solvers import Solver
 
     t0 = time.process_time()
@@ -567,7 +570,7 @@ def prove(enc: TaskMaxSAT, prop: Proposal, tasks_of, deadline: float | None = No
     if why is not None:
         stats["failed"] = why
         return False, stats
-    rel = location_configs(prop.system, enc.prob.automaton, tasks_of)
+    rel = configs if configs is not None else location_configs(prop.system, enc.aut, tasks_of)
     if concrete:
         done = _prove_concrete(enc, prop, rel, deadline, t0, stats)
         if done is not None:
@@ -584,7 +587,7 @@ def prove(enc: TaskMaxSAT, prop: Proposal, tasks_of, deadline: float | None = No
     stats["bound_seconds"] = round(time.process_time() - t0, 3)
     cnf, one = ch.cnf, ch.one
     forms = _Forms(ch)
-    aut = enc.prob.automaton
+    aut = enc.aut
     lay = prop.system.layout
 
     def fresh() -> int:
@@ -655,7 +658,7 @@ def prove(enc: TaskMaxSAT, prop: Proposal, tasks_of, deadline: float | None = No
     stats["build_seconds"] = round(time.process_time() - t0, 3)
     used, nofault = one.used0, ch.no_fault
     lam_over = ch.lam(0, prop.opt + 1)
-    obj = lay[enc.gtn.objective].offset
+    obj = lay[enc.steps.objective].offset
     res_of = {o: ch.tmx[o][0] for o in ch.res}  # block offset of a row column -> its name
     free = {ch.tmx[o][2] for o in ch.tmx if o not in ch.pol and o not in ch.disc}  # the unread cells
     out_of: dict[int, list] = {}
@@ -664,7 +667,7 @@ def prove(enc: TaskMaxSAT, prop: Proposal, tasks_of, deadline: float | None = No
     stats["bounded"] = 0
     budget = forms.budget
     cols = [res_of[o] for o in ch.res]
-    if any(ch.pol[o] != 1 for o in ch.res) or enc.gtn.objective not in cols or (budget is not None
+    if any(ch.pol[o] != 1 for o in ch.res) or enc.steps.objective not in cols or (budget is not None
                                                                                and budget not in cols):
         cols = None  # a row is not a vector of upper bounds on Λ and the budget: every leaf to SAT
     pos = {ch.tmx[o][2]: n for n, o in enumerate(ch.disc)}  # encoding cell -> its position in a group's values
@@ -721,7 +724,7 @@ def prove(enc: TaskMaxSAT, prop: Proposal, tasks_of, deadline: float | None = No
                 for name, kind, v in res:
                     if name == budget:
                         b = v if kind == "s" else b + v
-                if forms.holds(fl, top[enc.gtn.objective] + dl, b):
+                if forms.holds(fl, top[enc.steps.objective] + dl, b):
                     skip.append(neg_y)
                     continue
             if h is None:

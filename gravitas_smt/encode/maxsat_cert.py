@@ -166,7 +166,7 @@ class _Checks:
         self.enc, self.prop = enc, prop
         system = prop.system
         lay = system.layout
-        g = enc.gtn
+        g = enc.steps
         self.obj = g.objective
         # block cell offset -> (name, index) -> the encoding's cell offset
         self.tmx = {lay[d.name].offset + i: (d.name, i, enc.layout[d.name].offset + i)
@@ -221,11 +221,11 @@ class _Checks:
         """The literals of the initial state at step 0: its configuration, every discrete cell, each counted
         resource and Λ at their initial values."""
         enc, one = self.enc, self.one
-        init = [one.conf[0][enc.prob.automaton.initial]]
+        init = [one.conf[0][enc.aut.initial]]
         for o, vals in one.cells.domain.items():
             init += [one.cell(o, 0, v) if v == enc.init[o] else _neg(one.cell(o, 0, v)) for v in vals]
         for r in one.resources:
-            v0 = int(enc.gtn.decl(r).init[0])
+            v0 = int(enc.steps.decl(r).init[0])
             init += [one.at_least(r, 0, v0), _neg(one.at_least(r, 0, v0 + 1))]
         return init + [self.lam(0, enc.lambda0), _neg(self.lam(0, enc.lambda0 + 1))]
 
@@ -406,7 +406,7 @@ def prove(enc: TaskMaxSAT, prop: Proposal, tasks_of, deadline: float | None = No
     if why is not None:
         stats["failed"] = why
         return False, stats
-    rel = location_configs(prop.system, enc.prob.automaton, tasks_of)
+    rel = location_configs(prop.system, enc.aut, tasks_of)
     try:
         ch = _Checks(enc, prop, rel)
     except _Skip as exc:

@@ -161,9 +161,18 @@ def test_a_wrong_bound_in_the_engine_is_caught(monkeypatch):
     real = block_maxsat.tightened
     monkeypatch.setattr(block_maxsat, "tightened", lambda enc: replace(real(enc), horizon=5))
     with pytest.raises(InternalError, match="is wrong"):
-        check(model, 0, engine="maxsat")
-    unchecked = block_maxsat.check_model(model, model.assertions[0], verify=False)
+        check(model, 0, engine="maxsat", certificate=False)  # the SAT certificate would need no bound
+    unchecked = block_maxsat.check_model(model, model.assertions[0], verify=False, search=False)
     assert unchecked.verdict is Verdict.VALID  # unchecked, it would answer
+
+
+def test_the_sat_certificate_proves_the_pipeline_over_one_block_step():
+    model = parse_model(to_csp(family.pipeline(3, 2)))
+    r = check(model, 0, engine="maxsat")
+    assert r.stats.search == block_maxsat.SAT_CERTIFICATE and r.stats.bound == 1
+    assert r.value == oracle(family.instance(3, 2))[0] and r.reason is None
+    without = check(model, 0, engine="maxsat", certificate=False)
+    assert without.value == r.value and without.stats.bound == without.stats.horizon > 1
 
 
 def test_leaf_bounds_cut_the_ranking_bound_of_the_pipeline():
@@ -175,6 +184,6 @@ def test_leaf_bounds_cut_the_ranking_bound_of_the_pipeline():
 
 def test_without_a_proven_bound_the_answer_is_the_best_within_k():
     model = parse_model(to_csp(family.pipeline(2, 0)))
-    r = check(model, 0, engine="maxsat", max_horizon=3)
+    r = check(model, 0, engine="maxsat", max_horizon=3, certificate=False)  # the certificate needs no horizon
     assert r.stats.bound is None and "within 3 block steps" in r.reason
     assert r.verdict in (Verdict.VALID, Verdict.INCONCLUSIVE)
