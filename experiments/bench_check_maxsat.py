@@ -68,7 +68,7 @@ def main(argv=None) -> int:
                     got = {e: _run(str(path), e, args.timeout) for e in engines}  # interleaved
                     for e, r in got.items():
                         rows.setdefault((n, e), []).append(r)
-                    line = "  ".join(f"{e} {r['verdict']} {r['value']} cpu {r['cpu']:.2f}s"
+                    line = "  ".join(f"{e} {r['verdict']} {r['value']} cpu {r['cpu']:.2f}s wall {r['wall']:.1f}s"
                                      + (f" ({r['reason']})" if r["reason"] else "") for e, r in got.items())
                     agree = len({r["value"] for r in got.values()}) == 1
                     print(f"pipeline {n} seed {seed}: {line}{'' if agree else '  DISAGREE'}", flush=True)
