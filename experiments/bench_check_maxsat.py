@@ -52,7 +52,7 @@ def main(argv=None) -> int:
     p.add_argument("--timeout", type=float, default=60.0)
     p.add_argument("--engines", default="smt,maxsat")
     args = p.parse_args(argv)
-    sys.path.insert(0, str(ROOT / "examples" / "gtn"))
+    sys.path[:0] = [str(ROOT), str(ROOT / "examples" / "gtn")]
     from pipeline import pipeline
 
     from gravitas_smt.gtn import to_csp
