@@ -201,7 +201,10 @@ def check_model(model, assertion, *, timeout: float | None = None, max_horizon: 
         raise OptionError(f"the maxsat engine answers reaches assertions, not {assertion.kind.value}")
     t0 = _cpu()
     start = time.monotonic()
-    q = compile_query(model, assertion)
+    try:
+        q = compile_query(model, assertion)
+    except OptionError as exc:  # its words name the smt engine, whose set-up it is
+        raise OptionError(str(exc).replace("the smt engine", "the maxsat engine")) from None
     system = derive(q.ts, [q.goal, q.objective])
     steps = block_steps(q.ts, q.goal, q.objective, q.sense, max_horizon, system=system)
     enc = TaskMaxSAT(steps, method=method, dominance=dominance, unroll=False)
