@@ -83,11 +83,20 @@ def _random_agrees(g) -> None:
             check(model, a, engine="explicit")
         return
     want = check(model, a, engine="explicit")
+    _bound_holds(model)
     if got.reason is not None:  # no complete bound: the best within k is at most the optimum
         assume(want.verdict is Verdict.VALID and got.verdict is Verdict.VALID)
         assert got.value <= want.value
         return
     assert (got.verdict, got.value) == (want.verdict, want.value)
+
+
+def _bound_holds(model) -> None:
+    """The horizon the leaf bounds give (or the ranking bound) admits no run one step longer."""
+    q = compile_query(model, model.assertions[0])
+    steps = tightened(TaskMaxSAT(block_steps(q.ts, q.goal, q.objective, q.sense), unroll=False))
+    if steps.complete:
+        check_runs(steps)  # an InternalError if the bound is wrong
 
 
 @settings(max_examples=6, deadline=None, suppress_health_check=[HealthCheck.too_slow, HealthCheck.filter_too_much])
@@ -101,6 +110,14 @@ def test_random_gtn_models_agree_with_explicit_quick(g):
 @given(gtns())
 def test_random_gtn_models_agree_with_explicit(g):
     _random_agrees(g)
+
+
+@pytest.mark.parametrize("method", ["lsu", "rc2"])
+def test_the_linear_search_and_rc2_agree_without_the_certificate(method):
+    model = parse_model(to_csp(family.pipeline(2, 1)))
+    r = check(model, 0, engine="maxsat", method=method, certificate=False)
+    assert (r.value, r.reason) == (oracle(family.instance(2, 1))[0], None)
+    assert ("rc2" in r.stats.search) is (method == "rc2")
 
 
 def test_min_is_max_of_the_negation_and_plain_reaches_needs_no_objective():
