@@ -4,11 +4,16 @@ The same encoder as ``gravitas plan GTN --engine maxsat`` (:class:`.task_maxsat.
 :class:`~.task_maxsat.Steps`: one symbolic step is one block of the model's large-block system
 (:func:`.blocks.derive` for the goal and objective; for a GTN-template model one block is one task
 execution), the blocks with the same chain of guards and updates one *kind* (its parts, run in sequence
-by the reference interpreter over the discrete cells), the locations the configurations. The horizon is
-the ranking bound of the block system (:func:`.bounds.ranking_bound`, what ``--engine smt`` unrolls): under
-it an answer is ``optimal`` (for ``reaches G``: a witness, or "no state reaches G"); without one, or with
-``max_horizon`` below it, the answer is the best within ``k`` block steps and says so. Why the block system
-answers the original's question: :mod:`gravitas_smt.ts.blocks`.
+by the reference interpreter over the discrete cells), the locations the configurations.
+
+For ``max(E)``, first the SAT certificate (:func:`check_model`'s ``search``): an inductive invariant over one
+block step, proven by PySAT, so optimal over every run. Otherwise the linear search over a horizon: the ranking
+bound of the block system (:func:`.bounds.ranking_bound`, what ``--engine smt`` unrolls), cut to the sum of the
+kinds' execution bounds read off their leaves (:meth:`~.task_maxsat.TaskMaxSAT.leaf_bounds`, :func:`tightened`)
+and checked on the encoding one step longer (:func:`check_runs`): under it an answer is ``optimal`` (for
+``reaches G``: a witness, or "no state reaches G"); without one, or with ``max_horizon`` below it, the answer is
+the best within ``k`` block steps and says so. Why the block system answers the original's question:
+:mod:`gravitas_smt.ts.blocks`. Figures: docs/decisions/2026-12-18-check-maxsat.md.
 
 The fragment is :mod:`.task_maxsat`'s: the objective a variable that steps change only by ``+=``/``-=`` of
 amounts that do not read it (Λ a sum of per-execution terms; ``min(E)`` is ``max(-E)``), every other
