@@ -2,7 +2,10 @@
 
 Applies where Λ is a sum of per-execution terms and every other cell either has a small finite
 range or is a *counted resource*; otherwise :class:`NotApplicable` says why (exit 2 in the CLI),
-never a silent fallback. Generic over GTNs: nothing here knows a mission family.
+never a silent fallback. Generic over GTNs: nothing here knows a mission family. The encoder takes
+:class:`Steps` (kinds of ``(guard, effect)`` parts, an automaton, a horizon and its proof): a GTN's task-level
+form (:meth:`Steps.of_task_problem`, ``gravitas plan GTN --engine maxsat``) or a CSP# model's large-block
+system (:mod:`.block_maxsat`, ``gravitas check MODEL.csp --engine maxsat``); "task" below is a kind.
 
 - **Steps** as :mod:`.task_smt`: per step one edge literal of the hierarchy automaton
   (:mod:`.task_level`), at most one, the configuration one-hot, unused steps only at the end;
