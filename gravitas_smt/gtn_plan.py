@@ -459,8 +459,7 @@ def smt_engine(gtn: GTN, *, timeout: float | None = None, horizon: int | None = 
             raise
         return unfinished("the task-level check for faults did not finish")
     if constraints is not None:  # into the search only (the fault check covers every attempt)
-        enc.extra = constraints(enc)
-        enc.base = [*enc.base, *enc.extra]
+        enc.extra = constraints(enc)  # part of the search's base (TaskSMT.base)
     best, proven, st = enc.solve(method, None if timeout is None else max(0.001, left()), inc)
     extra |= {"models": st["models"], **({"window_dominance": st["window_dominance"]}
                                          if "window_dominance" in st else {}), "faults": enc.fault_stats}

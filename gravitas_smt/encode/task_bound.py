@@ -275,30 +275,15 @@ def task_bound(gtn: GTN) -> TaskBound:
         for s in set(t.subtasks):
             parents[s].append((n, t.subtasks.count(s)))
 
-    def first_guard(n: str) -> list[Expr]:
-        t = tasks[n]
-        if not t.subtasks:
-            return conjuncts(t.guard)
-        if t.ordered:
-            return first_guard(t.subtasks[0])
-        return []
-
-    def last_set(n: str, c: Cell) -> int | None:
-        """The constant ``t``'s effect leaves in ``c`` when its only write of ``c`` is ``c = b``."""
-        ws = [w for w in writes[n] if _may_write(w, c)]
-        if len(ws) == 1 and ws[0].cell == c and ws[0].op == "=":
-            return _constant(gtn, ws[0].value)
-        return None
-
     tokens: dict[str, list[tuple[Cell, Op, int, int]]] = {}  # cell, op, k, [C(x0)]
     counters: dict[str, int] = {}
     for n in names:
-        for g in first_guard(n):
+        for g in _first_guard(tasks, n):
             cond = _condition(gtn, g)
             if cond is None:
                 continue
             c, op, k = cond
-            b = last_set(n, c)
+            b = _last_set(gtn, writes[n], c)
             if b is not None and not _TEST[op](b, k):
                 tokens.setdefault(n, []).append((c, op, k, int(_TEST[op](_init(gtn, c), k))))
             if op in (Op.LT, Op.LE, Op.GT, Op.GE):
@@ -346,18 +331,7 @@ def task_bound(gtn: GTN) -> TaskBound:
                 cands.append((tot, "hierarchy: sub-task of ordered " + ", ".join(p for p, _ in parents[n])))
             for c, op, k, first in tokens.get(n, []):
                 tot = first
-                others = []
-                for m in names:
-                    if m == n:
-                        continue
-                    for w in writes[m]:
-                        if not _may_write(w, c):
-                            continue
-                        v = _constant(gtn, w.value) if w.op == "=" and w.cell == c else None
-                        if v is not None and not _TEST[op](v, k):
-                            continue
-                        others.append(m)
-                        break
+                others = _restorers(gtn, names, writes, {n}, (c, op, k))
                 for m in others:
                     if exec_[m] is None:
                         tot = None
@@ -406,6 +380,101 @@ def task_bound(gtn: GTN) -> TaskBound:
         if joint < horizon:
             horizon, best_r = joint, r
     return TaskBound(exec_, horizon, why, best_r)
+
+
+def _first_guard(tasks, n: str) -> list[Expr]:
+    """The conjuncts of the guard of the first event of every run of ``n``: its own for a primitive task, its first
+    sub-task's for an ordered one (recursively), none for an unordered one (any sub-task may go first)."""
+    t = tasks[n]
+    if not t.subtasks:
+        return conjuncts(t.guard)
+    if t.ordered:
+        return _first_guard(tasks, t.subtasks[0])
+    return []
+
+
+def _last_set(gtn: GTN, writes: list[_Write], c: Cell) -> int | None:
+    """The constant an effect (its ``writes``) leaves in ``c`` when its only write of ``c`` is ``c = b``."""
+    ws = [w for w in writes if _may_write(w, c)]
+    if len(ws) == 1 and ws[0].cell == c and ws[0].op == "=":
+        return _constant(gtn, ws[0].value)
+    return None
+
+
+def _restorers(gtn: GTN, names, writes, group: set[str], cond: tuple[Cell, Op, int]) -> list[str]:
+    """The tasks outside ``group`` that may write the cell of ``cond`` a value satisfying it (every write but a
+    constant one to exactly that cell that fails it)."""
+    c, op, k = cond
+    out = []
+    for m in names:
+        if m in group:
+            continue
+        for w in writes[m]:
+            if not _may_write(w, c):
+                continue
+            v = _constant(gtn, w.value) if w.op == "=" and w.cell == c else None
+            if v is not None and not _TEST[op](v, k):
+                continue
+            out.append(m)
+            break
+    return out
+
+
+def group_bound(gtn: GTN, group, executions: dict[str, int | None] | None = None) -> tuple[int, str] | None:
+    """The most executions the tasks of ``group`` have *in all* in any attempt of the root, by the once-flag
+    argument over a set of tasks, with its reason; None where it does not apply.
+
+    It applies when one condition ``C(x)`` on one cell is a conjunct of the guard of the first event of every
+    run of every task of the group (:func:`_first_guard`), each of their own effects ends with ``x = b`` where
+    ``C(b)`` is false (its only write of ``x``), and no task of the group is below another in the hierarchy.
+    Then the runs of the group's tasks never overlap (runs nest, and none contains another), each needs ``C(x)``
+    when it starts and leaves ``¬C(x)`` when it executes its own transition, so between two executions some task
+    outside the group that may write ``x`` a value satisfying ``C`` (:func:`_restorers`) executes:
+    ``executions(group) <= [C(x0)] + Σ executions(w)`` over those ``w`` (their bounds from ``executions``, e.g.
+    :attr:`TaskBound.executions`; one unbounded and the condition gives no bound). Over a ``resolve``-d GTN.
+
+    >>> from gravitas_smt.gtn.build import make_gtn, make_task
+    >>> from gravitas_smt.lang.decl import VarDecl
+    >>> a, b = make_task("a", "f == 0", "f = 1;"), make_task("b", "f == 0", "f = 1;")
+    >>> g = make_gtn([a, b, make_task("main", subtasks=["a", "b"])], "main", [VarDecl("f", (0,), lo=0, hi=1)])
+    >>> group_bound(g, {"a", "b"})[0]
+    1
+    """
+    import networkx as nx
+
+    names = gtn.reachable_tasks()
+    tasks = {n: gtn.tasks[n] for n in names}
+    members = {t for t in group if t in tasks}
+    if not members:
+        return 0, "no task of the group is below the root"
+    hier = gtn.hierarchy()
+    if any(nx.descendants(hier, t) & members for t in members):
+        return None
+    writes = {n: _writes(gtn, t.effect) for n, t in tasks.items()}
+    common: set[tuple[Cell, Op, int]] | None = None
+    for n in members:
+        here = set()
+        for e in _first_guard(tasks, n):
+            cond = _condition(gtn, e)
+            if cond is None:
+                continue
+            b = _last_set(gtn, writes[n], cond[0])
+            if b is not None and not _TEST[cond[1]](b, cond[2]):
+                here.add(cond)
+        common = here if common is None else common & here
+    best = None
+    for c, op, k in sorted(common or (), key=lambda x: (x[0], x[1].value, x[2])):
+        tot = int(_TEST[op](_init(gtn, c), k))
+        others = _restorers(gtn, names, writes, members, (c, op, k))
+        bounds = [(executions or {}).get(m) for m in others]
+        if any(v is None for v in bounds):
+            continue
+        tot += sum(bounds)
+        if best is None or tot < best[0]:
+            cell = f"{c[0]}[{c[1]}]" if gtn.decl(c[0]).shape else c[0]
+            best = (tot, f"{cell} {op.value} {k} needed to start each, made false by each"
+                    + (f", made true again only by {', '.join(others)}" if others else ", never made true again"))
+    return best
 
 
 def _spent_resources(gtn: GTN, tasks, writes) -> dict[str, tuple[int, dict[str, int]]]:

@@ -81,6 +81,8 @@ class TaskSMT:
         #: by :meth:`check_groups` before :meth:`check_faults` uses them; never trusted
         self.groups = list(groups or [])
         self.proven_groups: list[tuple[frozenset[str], int]] = []
+        #: per proven group, what proved it (:meth:`check_groups`)
+        self.group_reasons: dict[frozenset[str], str] = {}
         self._counts = counts
         if solver not in SOLVERS:
             raise OptionError(f"unknown smt solver {solver!r}; choose one of {', '.join(SOLVERS)}")
@@ -104,9 +106,7 @@ class TaskSMT:
         if not objective:  # the objective's changes are kept per step (self.deltas), not as a state
             written.discard(g.objective)
         self.written = written
-        #: per step, task -> the objective's change by that task there (with ``objective=False``)
-        self.deltas: list[dict[str, object]] = []
-        A: list[z3.BoolRef] = []
+        self._objective = objective
         ranges: list[z3.BoolRef] = []
         #: per step, the declared ranges of its written cells (what :meth:`check_faults` assumes locally)
         self.ranges_at: list[list[z3.BoolRef]] = []
@@ -129,18 +129,95 @@ class TaskSMT:
                     out[d.name] = [z3.BoolVal(x) if isinstance(x, bool) else z3.IntVal(int(x)) for x in d.init]
             return out, here
 
-        def step_state(j: int) -> dict[str, list]:
-            out, here = state(j)
-            ranges.extend(here)
-            self.ranges_at.append(here)
-            return out
-
         # every task's guard, faults and effect once, over a template state (fresh variables for the
         # written cells, the constants for the others), then renamed to each step's variables: the
         # symbolic execution of a step is that of the template renamed (the same constants, fresh variables)
         T, self._template_ranges = state("T")
         self._T = T
-        templates = {t: self._template(t, T, objective) for t in tasks}
+        self._templates = {t: self._template(t, T, objective) for t in tasks}
+        #: the template fault conditions (task -> [(condition, message)]); a step's are these renamed
+        self._template_faults = {t: tp[1] for t, tp in self._templates.items()}
+        S = []
+        for j in range(H + 1):
+            st, here = state(j)
+            S.append(st)
+            ranges.extend(here)
+            self.ranges_at.append(here)
+        self.S = S
+        self._ranges = ranges
+        nq = len(aut.configs)
+        C = [[z3.Bool(f"c{q}@0") for q in range(nq)]]
+        #: the step structure alone: the automaton's configurations and edges, one edge a step, the plan a
+        #: prefix (Booleans only; :meth:`solve` tries a caller's constraints against it first)
+        self.structure: list[z3.BoolRef] = [C[0][q] if q == aut.initial else z3.Not(C[0][q]) for q in range(nq)]
+        #: a caller's constraints (plan_gtn's ``constraints``), also in :attr:`base`
+        self.extra: list[z3.BoolRef] = []
+        self.x: list[list[z3.BoolRef]] = []
+        self.fire: list[dict[str, z3.BoolRef]] = []
+        self.used: list[z3.BoolRef] = []
+        #: what the last :meth:`check_faults` did: fault conditions in all, refuted locally, left to the unrolling
+        self.fault_stats: dict[str, object] = {}
+        # the configurations a plan can be in after exactly j executions (an unused step ends the plan): an
+        # edge from any other never fires at step j, so its task's guard and effect are not built there
+        reach = [{aut.initial}]
+        for _ in range(H):
+            reach.append({e.dst for e in aut.edges if e.src in reach[-1]})
+        #: per step, the tasks some edge from a configuration reachable there executes (the others never fire)
+        self.live: list[set[str]] = [{e.task for e in aut.edges if e.src in reach[j]} for j in range(H)]
+        A = self.structure
+        for j in range(H):
+            xs = [z3.Bool(f"x{k}@{j}") for k in range(len(aut.edges))]
+            self.x.append(xs)
+            used = z3.Bool(f"used@{j}")
+            self.used.append(used)
+            A.append(used == z3.Or(xs))
+            if xs:  # no edge at all (every task folded away): nothing to choose
+                A.append(z3.AtMost(*xs, 1))
+            if j > 0:
+                A.append(z3.Implies(used, self.used[j - 1]))
+            self.fire.append({t: z3.Or([xs[k] for k, e in enumerate(aut.edges) if e.task == t]) for t in tasks})
+            nxtC = [z3.Bool(f"c{q}@{j + 1}") for q in range(nq)]
+            for k, e in enumerate(aut.edges):
+                A.append(z3.Implies(xs[k], C[j][e.src]) if e.src in reach[j] else z3.Not(xs[k]))
+            for q in range(nq):
+                into = [xs[k] for k, e in enumerate(aut.edges) if e.dst == q]
+                A.append(nxtC[q] == z3.Or(*into, z3.And(z3.Not(used), C[j][q])))
+            C.append(nxtC)
+        self.C = C
+        #: the implied constraints over the steps (the proven caps, the optional cuts and arc rows)
+        self.implied: list[z3.BoolRef] = []
+        if counts and prob.complete and prob.horizon == H:
+            for t in tasks:
+                ub = prob.bound.executions.get(t)
+                if ub is not None and ub < H:
+                    self.implied.append(z3.AtMost(*[self.fire[j][t] for j in range(H)], ub))
+        self.goal = as_bool(self.enc.expr(g.goal, SymState({k: list(v) for k, v in S[H].items()})))
+        self.lam = as_int(S[H][g.objective][0])
+        if cuts and objective:
+            self.implied += self._prefix_cuts()
+        self.arcs = None
+        self.arc_cuts: list[z3.BoolRef] = self._arc_cuts() if arcs and objective else []
+        self.implied += self.arc_cuts
+        self._data: tuple | None = None  # the data state's constraints, built when first needed (:meth:`_built`)
+        self.encode_seconds = time.process_time() - t0
+
+    def _built(self) -> tuple:
+        """The data state's constraints, built on first use: ``(constraints, flag constraints, faults, fault
+        origins, no-fault implications, objective changes)``.
+
+        Per step ``j`` and live task ``t``: ``fire[j][t]`` implies ``t``'s guard over ``S[j]``, each next cell is
+        ``t``'s new value where ``t`` fires and the old one where nothing writing it fires, and ``t``'s fault
+        conditions over ``S[j]``; the initial state. Built apart from the step structure because a proof may
+        need only the structure (:meth:`solve`'s first check, :meth:`check_faults` when every condition is
+        refuted locally and every group statically): the data state then costs nothing. Whichever query needs
+        it (:attr:`core`, :attr:`base`, :attr:`no_fault`, :attr:`faults`, :attr:`flag_core`) builds it, so
+        every query asks exactly what it asked when everything was built at once.
+        """
+        if self._data is not None:
+            return self._data
+        t0 = time.process_time()
+        g, H, S, T, written = self.gtn, self.H, self.S, self._T, self.written
+        templates, objective = self._templates, self._objective
         # flags: written cells that are Booleans or declared within 0..1; per task, the conjuncts of its guard
         # over flags alone (their constraints with the flags' updates: a relaxation :meth:`check_groups` tries)
         flags = {d.name for d in g.variables if d.name in written
@@ -155,79 +232,36 @@ class TaskSMT:
         # a flag whose new value some task computes from other cells is left out of the relaxation
         tainted = {cell for tp in templates.values() for cell, new in tp[2].items()
                    if cell[0] in flags and not over_flags(new)}
-        #: the constraints over flags alone, with :attr:`structure` a relaxation of :attr:`core`
-        self.flag_core: list[z3.BoolRef] = []
-        #: the template fault conditions (task -> [(condition, message)]); a step's are these renamed
-        self._template_faults = {t: tp[1] for t, tp in templates.items()}
-        self._fault_origin: list[tuple[str, int]] = []  # per entry of :attr:`faults`: (task, template index)
-        S = [step_state(0)]
+        A: list[z3.BoolRef] = []
+        flag_core: list[z3.BoolRef] = []
+        faults: list[tuple[int, str, z3.BoolRef, str]] = []
+        origin: list[tuple[str, int]] = []  # per entry of faults: (task, template index)
+        no_fault: list[z3.BoolRef] = []
+        deltas: list[dict[str, object]] = []
         for d in g.variables:
             if d.name in written:
                 for v, x in zip(S[0][d.name], d.init, strict=True):
                     A.append(v == (z3.BoolVal(x) if isinstance(x, bool) else z3.IntVal(int(x))))
-        nq = len(aut.configs)
-        C = [[z3.Bool(f"c{q}@0") for q in range(nq)]]
-        #: the step structure alone: the automaton's configurations and edges, one edge a step, the plan a
-        #: prefix (Booleans only; :meth:`solve` tries a caller's constraints against it first)
-        self.structure: list[z3.BoolRef] = [C[0][q] if q == aut.initial else z3.Not(C[0][q]) for q in range(nq)]
-        #: a caller's constraints (plan_gtn's ``constraints``), also in :attr:`base`
-        self.extra: list[z3.BoolRef] = []
-        mark = len(A)
-        self.x: list[list[z3.BoolRef]] = []
-        self.fire: list[dict[str, z3.BoolRef]] = []
-        self.used: list[z3.BoolRef] = []
-        self.no_fault: list[z3.BoolRef] = []
-        self.faults: list[tuple[int, str, z3.BoolRef, str]] = []
-        #: what the last :meth:`check_faults` did: fault conditions in all, refuted locally, left to the unrolling
-        self.fault_stats: dict[str, object] = {}
-        # the configurations a plan can be in after exactly j executions (an unused step ends the plan): an
-        # edge from any other never fires at step j, so its task's guard and effect are not built there
-        reach = [{aut.initial}]
-        for _ in range(H):
-            reach.append({e.dst for e in aut.edges if e.src in reach[-1]})
-        #: per step, the tasks some edge from a configuration reachable there executes (the others never fire)
-        self.live: list[set[str]] = [{e.task for e in aut.edges if e.src in reach[j]} for j in range(H)]
         for j in range(H):
-            xs = [z3.Bool(f"x{k}@{j}") for k in range(len(aut.edges))]
-            self.x.append(xs)
-            used = z3.Bool(f"used@{j}")
-            self.used.append(used)
-            A.append(used == z3.Or(xs))
-            if xs:  # no edge at all (every task folded away): nothing to choose
-                A.append(z3.AtMost(*xs, 1))
-            if j > 0:
-                A.append(z3.Implies(used, self.used[j - 1]))
-            fire = {t: z3.Or([xs[k] for k, e in enumerate(aut.edges) if e.task == t]) for t in tasks}
-            self.fire.append(fire)
-            nxtC = [z3.Bool(f"c{q}@{j + 1}") for q in range(nq)]
-            for k, e in enumerate(aut.edges):
-                A.append(z3.Implies(xs[k], C[j][e.src]) if e.src in reach[j] else z3.Not(xs[k]))
-            for q in range(nq):
-                into = [xs[k] for k, e in enumerate(aut.edges) if e.dst == q]
-                A.append(nxtC[q] == z3.Or(*into, z3.And(z3.Not(used), C[j][q])))
-            C.append(nxtC)
-            self.structure += A[mark:]
-            cur = S[j]
-            nxt = step_state(j + 1)
+            cur, nxt, fire = S[j], S[j + 1], self.fire[j]
             here = _renamer([(a, b) for name in written for a, b in zip(T[name], cur[name], strict=True)])
-
             updates: dict[tuple[str, int], list[tuple[z3.BoolRef, object]]] = {}
-            self.deltas.append({})
-            for t in tasks:
+            deltas.append({})
+            for t in self.tasks:
                 if t not in self.live[j]:
                     if not objective:
-                        self.deltas[j][t] = z3.IntVal(0)
+                        deltas[j][t] = z3.IntVal(0)
                     continue
-                guard, faults, news, delta = templates[t]
+                guard, tfaults, news, delta = templates[t]
                 if not objective:
-                    self.deltas[j][t] = here(delta)
+                    deltas[j][t] = here(delta)
                 A.append(z3.Implies(fire[t], here(guard)))
-                self.flag_core += [z3.Implies(fire[t], here(c)) for c in flag_guards[t]]
-                for i, (fc, msg) in enumerate(faults):
+                flag_core += [z3.Implies(fire[t], here(c)) for c in flag_guards[t]]
+                for i, (fc, msg) in enumerate(tfaults):
                     fc = here(fc)
-                    self.faults.append((j, t, fc, msg))
-                    self._fault_origin.append((t, i))
-                    self.no_fault.append(z3.Implies(fire[t], z3.Not(fc)))
+                    faults.append((j, t, fc, msg))
+                    origin.append((t, i))
+                    no_fault.append(z3.Implies(fire[t], z3.Not(fc)))
                 for cell, new in news.items():
                     updates.setdefault(cell, []).append((fire[t], here(new)))
             for name in written:
@@ -239,29 +273,55 @@ class TaskSMT:
                         term = z3.If(f, new, term)
                     A.append(v == term)
                     if name in flags and (name, k) not in tainted:
-                        self.flag_core.append(v == term)
-            S.append(nxt)
-            mark = len(A)
-        A += self.structure[:nq]  # the initial configuration
-        self.flag_core += [v == (z3.BoolVal(x) if isinstance(x, bool) else z3.IntVal(int(x)))
-                           for d in g.variables if d.name in flags for v, x in zip(S[0][d.name], d.init, strict=True)]
-        self.S = S
-        self.C = C
-        if counts and prob.complete and prob.horizon == H:
-            for t in tasks:
-                ub = prob.bound.executions.get(t)
-                if ub is not None and ub < H:
-                    A.append(z3.AtMost(*[self.fire[j][t] for j in range(H)], ub))
-        self.goal = as_bool(self.enc.expr(g.goal, SymState({k: list(v) for k, v in S[H].items()})))
-        self.lam = as_int(S[H][g.objective][0])
-        if cuts and objective:
-            A += self._prefix_cuts()
-        self.arcs = None
-        self.arc_cuts: list[z3.BoolRef] = self._arc_cuts() if arcs and objective else []
-        A += self.arc_cuts
-        self.core = A  # without the declared ranges, which hold only while nothing faults
-        self.base = A + ranges
-        self.encode_seconds = time.process_time() - t0
+                        flag_core.append(v == term)
+        flag_core += [v == (z3.BoolVal(x) if isinstance(x, bool) else z3.IntVal(int(x)))
+                      for d in g.variables if d.name in flags for v, x in zip(S[0][d.name], d.init, strict=True)]
+        self._data = (A, flag_core, faults, origin, no_fault, deltas)
+        self.encode_seconds += time.process_time() - t0
+        return self._data
+
+    @property
+    def core(self) -> list[z3.BoolRef]:
+        """The step structure, the data state and the implied constraints, without the declared ranges (which hold
+        only while nothing faults)."""
+        return [*self.structure, *self._built()[0], *self.implied]
+
+    @property
+    def base(self) -> list[z3.BoolRef]:
+        """:attr:`core`, the declared ranges and the caller's constraints: what every plan of the search satisfies."""
+        return [*self.core, *self._ranges, *self.extra]
+
+    @property
+    def flag_core(self) -> list[z3.BoolRef]:
+        """The constraints over flags alone, with :attr:`structure` a relaxation of :attr:`core`."""
+        return self._built()[1]
+
+    @property
+    def faults(self) -> list[tuple[int, str, z3.BoolRef, str]]:
+        """Every step's fault conditions ``(j, task, condition over S[j], message)``."""
+        return self._built()[2]
+
+    @property
+    def no_fault(self) -> list[z3.BoolRef]:
+        """``fire[j][t] -> not condition`` for every fault condition: plans exclude faulty steps."""
+        return self._built()[4]
+
+    @property
+    def deltas(self) -> list[dict[str, object]]:
+        """Per step, task -> the objective's change by that task there (with ``objective=False``)."""
+        return self._built()[5]
+
+    def constraint_count(self) -> int:
+        """How many constraints the queries so far built: the structure, the implied and the caller's, and the
+        data state with the declared ranges and the fault exclusions where some query needed them."""
+        n = len(self.structure) + len(self.implied) + len(self.extra) + len(self._windows or ())
+        if self._data is not None:
+            n += len(self._data[0]) + len(self._ranges) + len(self._data[4])
+        return n
+
+    def fault_count(self) -> int:
+        """How many fault conditions the steps have (:attr:`faults` without building them)."""
+        return sum(len(self._template_faults[t]) for j in range(self.H) for t in self.live[j])
 
     def _template(self, t: str, T: dict[str, list], objective: bool):
         """Task ``t`` over the template state ``T``: its guard, its fault conditions (guard and fault, those not
@@ -467,18 +527,20 @@ class TaskSMT:
         them, so ``unsat`` there proves that no step faults. :attr:`fault_stats` says what each part
         decided. ``timeout`` covers both parts.
         """
-        self.fault_stats = {"conditions": len(self.faults), "local": 0, "unrolled": 0}
-        if not self.faults:
+        count = self.fault_count()
+        self.fault_stats = {"conditions": count, "local": 0, "unrolled": 0}
+        if not count:
             return
         t0 = time.process_time()
         deadline = None if timeout is None else time.monotonic() + timeout
         if self.groups:
             self.check_groups(deadline)
             self.fault_stats.update(groups=len(self.groups), proven_groups=len(self.proven_groups),
+                                    static_groups=sum(r not in _QUERIED for r in self.group_reasons.values()),
                                     group_seconds=round(time.process_time() - t0, 4))
         t1 = time.process_time()
         left = self._local_faults(deadline)
-        self.fault_stats.update(local=len(self.faults) - len(left), unrolled=len(left),
+        self.fault_stats.update(local=count - len(left), unrolled=len(left),
                                 local_seconds=round(time.process_time() - t1, 4))
         if not left:
             return
@@ -503,8 +565,9 @@ class TaskSMT:
 
     def _local_faults(self, deadline: float | None) -> list[tuple[int, str, z3.BoolRef, str]]:
         """The fault conditions the declared ranges of their own step do not refute (:meth:`check_faults`):
-        each task's template condition is checked once, with the template's declared ranges (a step's
-        condition and ranges are the template's renamed, so they are refuted together)."""
+        each task's template conditions are checked once, with the template's declared ranges (a step's
+        condition and ranges are the template's renamed, so they are refuted together): all of a task's at
+        once, then one by one where that query is not ``unsat``."""
         refuted: dict[tuple[str, int], bool] = {}
         s = z3.Solver()
         s.add(self._template_ranges)
@@ -512,15 +575,19 @@ class TaskSMT:
         if rng is not None:
             v = as_int(self._T[self.gtn.objective][0])
             s.add(v >= rng[0], v <= rng[1])
-        every = [fc for faults in self._template_faults.values() for fc, _ in faults]
-        if deadline is not None:
-            s.set("timeout", max(1, int((deadline - time.monotonic()) * 1000)))
-        s.push()
-        s.add(z3.Or(every))
-        if s.check() == z3.unsat:  # all refuted at once (the usual case): one query
-            return []
-        s.pop()
         for t, faults in self._template_faults.items():
+            if not faults:
+                continue
+            # a task's conditions at once first (the usual case: all refuted; one query per task is 4x faster
+            # than one over every task's at L2 / 10 areas, 0.2 against 0.86 s), one by one where that fails
+            s.set("timeout", _timeout_ms(deadline))
+            s.push()
+            s.add(z3.Or([fc for fc, _ in faults]))
+            r = s.check()
+            s.pop()
+            if r == z3.unsat:
+                refuted.update({(t, i): True for i in range(len(faults))})
+                continue
             for i, (fc, _) in enumerate(faults):
                 if deadline is not None:
                     s.set("timeout", max(1, int((deadline - time.monotonic()) * 1000)))
@@ -528,7 +595,10 @@ class TaskSMT:
                 s.add(fc)
                 refuted[(t, i)] = s.check() == z3.unsat
                 s.pop()
-        return [f for f, o in zip(self.faults, self._fault_origin, strict=True) if not refuted[o]]
+        if all(refuted.values()):  # the usual case: the steps' conditions (the data state) are not needed
+            return []
+        _, _, faults, origin, _, _ = self._built()
+        return [f for f, o in zip(faults, origin, strict=True) if not refuted[o]]
 
     def objective_range(self) -> tuple[int, int] | None:
         """Bounds on the objective in every state a task executes from (None: no bound found).
@@ -572,25 +642,39 @@ class TaskSMT:
 
     def check_groups(self, deadline: float | None = None) -> list[tuple[frozenset[str], int]]:
         """The caller's groups that hold: no run within the horizon executes more of a group's tasks than its
-        cap (one query each on the unrolling without the declared ranges, a superset of the runs: ``unsat``
-        proves it). Those undecided or refuted are dropped; the proven ones are :attr:`proven_groups`."""
+        cap. Proven by the once-flag argument over the group (:func:`~.task_bound.group_bound`, on the GTN
+        alone) where it applies, else by one query each on the step structure and the flags, then on the
+        unrolling without the declared ranges (both supersets of the runs: ``unsat`` proves it). Those
+        undecided or refuted are dropped; the proven ones are :attr:`proven_groups`, with how in
+        :attr:`group_reasons`."""
+        from .task_bound import group_bound
+
         self.proven_groups = []
+        self.group_reasons = {}
         if not self.groups:
             return []
-        relaxed = z3.Solver()  # the step structure and the flags alone first: a subset of the core, so unsat holds
-        relaxed.add(self.structure + self.flag_core)
-        s = None
+        relaxed = s = None
         for tasks, c in self.groups:
             lits = [(self.fire[j][t], 1) for j in range(self.H) for t in tasks if t in self.fire[j]]
             if len(lits) <= c:
                 self.proven_groups.append((frozenset(tasks), c))
+                self.group_reasons[frozenset(tasks)] = "fewer live steps than its cap"
                 continue
+            static = group_bound(self.gtn, tasks, self.prob.bound.executions)
+            if static is not None and static[0] <= c:  # the once-flag argument: no unrolling needed
+                self.proven_groups.append((frozenset(tasks), c))
+                self.group_reasons[frozenset(tasks)] = static[1]
+                continue
+            if relaxed is None:  # the step structure and the flags alone first: a subset of the core, so unsat holds
+                relaxed = z3.Solver()
+                relaxed.add(self.structure + self.flag_core)
             if deadline is not None and deadline <= time.monotonic():
                 break
             more = z3.PbGe(lits, c + 1)
             relaxed.set("timeout", _timeout_ms(deadline))
             if relaxed.check(more) == z3.unsat:
                 self.proven_groups.append((frozenset(tasks), c))
+                self.group_reasons[frozenset(tasks)] = _QUERIED[0]
                 continue
             if s is None:
                 s = z3.Solver()
@@ -598,6 +682,7 @@ class TaskSMT:
             s.set("timeout", _timeout_ms(deadline))
             if s.check(more) == z3.unsat:
                 self.proven_groups.append((frozenset(tasks), c))
+                self.group_reasons[frozenset(tasks)] = _QUERIED[1]
         return self.proven_groups
 
     def verify_bound(self, timeout: float | None = None) -> bool | None:
@@ -621,7 +706,6 @@ class TaskSMT:
         """
         t0 = time.process_time()
         deadline = None if timeout is None else time.monotonic() + timeout
-        window = self.windows(Deadline(timeout))
         best = incumbent
         proven = False
         models = 0
@@ -629,7 +713,7 @@ class TaskSMT:
             opt = z3.Optimize()
             if timeout is not None:
                 opt.set("timeout", max(1, int(timeout * 1000)))
-            opt.add(self.base + self.no_fault + [self.goal] + window)
+            opt.add(self.base + self.no_fault + [self.goal] + self.windows(Deadline(timeout)))
             if incumbent is not None:
                 opt.add(self.lam > incumbent[1])
             opt.maximize(self.lam)
@@ -642,7 +726,7 @@ class TaskSMT:
         elif best is not None and self.extra and self._structure_refutes(best[1], deadline):
             proven, self.solver_note = True, f"{self.solver}; the step structure and the caller's constraints alone"
         else:
-            search = self.base + self.no_fault + [self.goal] + window
+            search = self.base + self.no_fault + [self.goal] + self.windows(Deadline(timeout))
             bounds, self.solver_note = self.finite_bounds() if self.solver == "fd" else (None, "lia")
             s = self._solver(search, bounds, best)
             while True:
@@ -669,7 +753,7 @@ class TaskSMT:
             "models": models,
             "variables": self.H * (len(self.prob.automaton.edges) + sum(len(v) for k, v in self.S[0].items()
                                                                        if k in self.written)),
-            "clauses": len(self.base) + len(self.no_fault) + len(self.windows()),
+            "clauses": self.constraint_count(),
             "solver": self.solver_note,
         }
         if self.dominance is not None:
@@ -678,6 +762,10 @@ class TaskSMT:
                                          "exclusions": len(self._windows),
                                          "seconds": round(self.dominance.stats.get("seconds", 0.0), 3)}
         return best, proven, stats
+
+
+#: how :meth:`TaskSMT.check_groups` proved a group by a query (the others: on the GTN, without one)
+_QUERIED = ("the step structure and the flags", "the unrolling")
 
 
 def _timeout_ms(deadline: float | None) -> int:

@@ -108,7 +108,7 @@ def test_an_unbounded_constraint_falls_back_to_the_default_solver():
 
     enc = TaskSMT(task_problem(family.pipeline(1, 3)))
     free = z3.Int("free")  # a caller's constraint over an integer no bound covers
-    enc.base = [*enc.base, free >= enc.lam]
+    enc.extra = [free >= enc.lam]
     best, proven, st = enc.solve()
     assert proven and st["solver"].startswith("lia (the finite-domain solver gave up")
 
