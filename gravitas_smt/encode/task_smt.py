@@ -60,6 +60,7 @@ from ..errors import InternalError, ModelError, OptionError
 from ..gtn.model import GTN
 from ..lang.decl import Layout
 from ..lang.interp import Env
+from .cert_cases import or_any
 from .task_bound import _writes
 from .task_level import TaskProblem
 from .z3expr import SymState, Z3Encoder, as_bool, as_int
@@ -145,45 +146,49 @@ class TaskSMT:
             self.ranges_at.append(here)
         self.S = S
         self._ranges = ranges
-        nq = len(aut.configs)
-        C = [[z3.Bool(f"c{q}@0") for q in range(nq)]]
-        #: the step structure alone: the automaton's configurations and edges, one edge a step, the plan a
-        #: prefix (Booleans only; :meth:`solve` tries a caller's constraints against it first)
-        self.structure: list[z3.BoolRef] = [C[0][q] if q == aut.initial else z3.Not(C[0][q]) for q in range(nq)]
+        nq, edges = len(aut.configs), aut.edges
         #: a caller's constraints (plan_gtn's ``constraints``), also in :attr:`base`
         self.extra: list[z3.BoolRef] = []
-        self.x: list[list[z3.BoolRef]] = []
-        self.fire: list[dict[str, z3.BoolRef]] = []
-        self.used: list[z3.BoolRef] = []
         #: what the last :meth:`check_faults` did: fault conditions in all, refuted locally, left to the unrolling
         self.fault_stats: dict[str, object] = {}
         # the configurations a plan can be in after exactly j executions (an unused step ends the plan): an
         # edge from any other never fires at step j, so its task's guard and effect are not built there
         reach = [{aut.initial}]
         for _ in range(H):
-            reach.append({e.dst for e in aut.edges if e.src in reach[-1]})
+            reach.append({e.dst for e in edges if e.src in reach[-1]})
         #: per step, the tasks some edge from a configuration reachable there executes (the others never fire)
-        self.live: list[set[str]] = [{e.task for e in aut.edges if e.src in reach[j]} for j in range(H)]
-        A = self.structure
+        self.live: list[set[str]] = [{e.task for e in edges if e.src in reach[j]} for j in range(H)]
+        # the step structure as SMT-LIB text, parsed only when a query needs its terms (:attr:`structure`); a
+        # solver reads the text itself (:meth:`_structure_refutes`). Written as text because building its
+        # ~10^4 terms through z3's Python API was most of the encoding's time (40 µs a term against ~1 µs)
+        ctx = z3.main_ctx()
+        self.x = [[_bool(ctx, f"x{k}@{j}") for k in range(len(edges))] for j in range(H)]
+        self.used = [_bool(ctx, f"used@{j}") for j in range(H)]
+        by_task: dict[str, list[int]] = {t: [] for t in tasks}
+        into: list[list[int]] = [[] for _ in range(nq)]
+        for k, e in enumerate(edges):
+            by_task[e.task].append(k)
+            into[e.dst].append(k)
+        self.fire = [{t: _any([xs[k] for k in by_task[t]], ctx) for t in tasks} for xs in self.x]
+        decls = [f"(declare-const |c{q}@{j}| Bool)" for j in range(H + 1) for q in range(nq)]
+        decls += [f"(declare-const |x{k}@{j}| Bool)" for j in range(H) for k in range(len(edges))]
+        decls += [f"(declare-const |used@{j}| Bool)" for j in range(H)]
+        rows = [f"|c{q}@0|" if q == aut.initial else f"(not |c{q}@0|)" for q in range(nq)]
         for j in range(H):
-            xs = [z3.Bool(f"x{k}@{j}") for k in range(len(aut.edges))]
-            self.x.append(xs)
-            used = z3.Bool(f"used@{j}")
-            self.used.append(used)
-            A.append(used == z3.Or(xs))
-            if xs:  # no edge at all (every task folded away): nothing to choose
-                A.append(z3.AtMost(*xs, 1))
+            xs = [f"|x{k}@{j}|" for k in range(len(edges))]
+            rows.append(f"(= |used@{j}| (or {' '.join(xs)}))" if xs else f"(not |used@{j}|)")
+            if len(xs) > 1:  # no edge at all (every task folded away): nothing to choose
+                rows.append(f"((_ at-most 1) {' '.join(xs)})")
             if j > 0:
-                A.append(z3.Implies(used, self.used[j - 1]))
-            self.fire.append({t: z3.Or([xs[k] for k, e in enumerate(aut.edges) if e.task == t]) for t in tasks})
-            nxtC = [z3.Bool(f"c{q}@{j + 1}") for q in range(nq)]
-            for k, e in enumerate(aut.edges):
-                A.append(z3.Implies(xs[k], C[j][e.src]) if e.src in reach[j] else z3.Not(xs[k]))
-            for q in range(nq):
-                into = [xs[k] for k, e in enumerate(aut.edges) if e.dst == q]
-                A.append(nxtC[q] == z3.Or(*into, z3.And(z3.Not(used), C[j][q])))
-            C.append(nxtC)
-        self.C = C
+                rows.append(f"(=> |used@{j}| |used@{j - 1}|)")
+            rows += [f"(=> {xs[k]} |c{e.src}@{j}|)" if e.src in reach[j] else f"(not {xs[k]})"
+                     for k, e in enumerate(edges)]
+            rows += [f"(= |c{q}@{j + 1}| (or {' '.join(xs[k] for k in into[q])} (and (not |used@{j}|) |c{q}@{j}|)))"
+                     for q in range(nq)]
+        #: the step structure alone as SMT-LIB text: the automaton's configurations and edges, one edge a step, the
+        #: plan a prefix (Booleans only; :meth:`solve` tries a caller's constraints against it first)
+        self.structure_text = "\n".join(decls) + "\n" + "\n".join(f"(assert {r})" for r in rows)
+        self._structure: list[z3.BoolRef] | None = None
         #: the implied constraints over the steps (the proven caps, the optional cuts and arc rows)
         self.implied: list[z3.BoolRef] = []
         if counts and prob.complete and prob.horizon == H:
@@ -281,6 +286,14 @@ class TaskSMT:
         return self._data
 
     @property
+    def structure(self) -> list[z3.BoolRef]:
+        """The step structure's constraints as terms (:attr:`structure_text` parsed, once)."""
+        if self._structure is None:
+            v = z3.parse_smt2_string(self.structure_text)
+            self._structure = [v[i] for i in range(len(v))]
+        return self._structure
+
+    @property
     def core(self) -> list[z3.BoolRef]:
         """The step structure, the data state and the implied constraints, without the declared ranges (which hold
         only while nothing faults)."""
@@ -314,7 +327,7 @@ class TaskSMT:
     def constraint_count(self) -> int:
         """How many constraints the queries so far built: the structure, the implied and the caller's, and the
         data state with the declared ranges and the fault exclusions where some query needed them."""
-        n = len(self.structure) + len(self.implied) + len(self.extra) + len(self._windows or ())
+        n = self.structure_text.count("(assert ") + len(self.implied) + len(self.extra) + len(self._windows or ())
         if self._data is not None:
             n += len(self._data[0]) + len(self._ranges) + len(self._data[4])
         return n
@@ -502,7 +515,8 @@ class TaskSMT:
         for s in (z3.Then("simplify", "elim-uncnstr", "simplify", "sat").solver(), z3.Solver()):
             if deadline is not None:
                 s.set("timeout", max(1, int(max(0.001, deadline - time.monotonic()) * 1000)))
-            s.add(self.structure + self.extra + [self.lam > best])
+            s.from_string(self.structure_text)
+            s.add(self.extra + [self.lam > best])
             r = s.check()
             if r != z3.unknown or _ran_out(s):
                 return r == z3.unsat
@@ -766,6 +780,18 @@ class TaskSMT:
 
 #: how :meth:`TaskSMT.check_groups` proved a group by a query (the others: on the GTN, without one)
 _QUERIED = ("the step structure and the flags", "the unrolling")
+
+
+def _bool(ctx: z3.Context, name: str) -> z3.BoolRef:
+    """``z3.Bool(name)`` through the low-level interface (the wrapper's checks cost more than the term)."""
+    return z3.BoolRef(z3.Z3_mk_const(ctx.ref(), z3.Z3_mk_string_symbol(ctx.ref(), name), z3.BoolSort(ctx).ast), ctx)
+
+
+def _any(args: list[z3.BoolRef], ctx: z3.Context) -> z3.BoolRef:
+    """``z3.Or(args)`` (``False`` for none, the literal itself for one) through the low-level interface."""
+    if not args:
+        return z3.BoolVal(False, ctx)
+    return args[0] if len(args) == 1 else or_any(args)
 
 
 def _timeout_ms(deadline: float | None) -> int:
