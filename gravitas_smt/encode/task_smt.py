@@ -188,6 +188,9 @@ class TaskSMT:
         #: the step structure alone as SMT-LIB text: the automaton's configurations and edges, one edge a step, the
         #: plan a prefix (Booleans only; :meth:`solve` tries a caller's constraints against it first)
         self.structure_text = "\n".join(decls) + "\n" + "\n".join(f"(assert {r})" for r in rows)
+        #: the declarations of the structure's literals (SMT-LIB), for a caller's text over them (:meth:`fire_text`)
+        self.structure_decls = "\n".join(decls)
+        self._edges_of = by_task
         self._structure: list[z3.BoolRef] | None = None
         #: the implied constraints over the steps (the proven caps, the optional cuts and arc rows)
         self.implied: list[z3.BoolRef] = []
@@ -323,6 +326,13 @@ class TaskSMT:
     def deltas(self) -> list[dict[str, object]]:
         """Per step, task -> the objective's change by that task there (with ``objective=False``)."""
         return self._built()[5]
+
+    def fire_text(self, j: int, task: str) -> str:
+        """``fire[j][task]`` as SMT-LIB text over the names of :attr:`structure_decls` (``false`` where no edge of
+        ``task`` is a step ``j`` literal): for a caller that writes its constraints as text."""
+        ks = self._edges_of.get(task, []) if 0 <= j < self.H else []
+        lits = [f"|x{k}@{j}|" for k in ks]
+        return "false" if not lits else lits[0] if len(lits) == 1 else f"(or {' '.join(lits)})"
 
     def constraint_count(self) -> int:
         """How many constraints the queries so far built: the structure, the implied and the caller's, and the

@@ -60,6 +60,7 @@ from ..mission.tables import FINAL
 from ..result import PlanResult, Status
 from .decisions import Decision, DecisionProblem, decision_problem, plan_of
 from .dominance import dominated_pairs
+from .smtlib import _or
 from .walk_tree import PrefixTree
 
 #: the report's tasks in the GTN: ``surface``, ``dive`` and ``report``'s own transition
@@ -202,6 +203,9 @@ def _constraints(prob: DecisionProblem, enc, pairs: bool, cuts: bool) -> list[z3
 #: second, with the LP of :mod:`.lp_bound` (node LPs by level, as the survey smt: :mod:`.smt`)
 STAGE_WALK_STEPS = 20
 STAGE_TREE = 200_000
+#: ... the first tree's budget by level: at Level 1 a tree that needs the LP runs into any budget (20 areas, seed 2:
+#: 200 000 prefixes, 1.1 s, then the LP tree closed with 27 000), one that does not closes within 14 000 (16 areas)
+STAGE_FIRST_TREE = {1: 20_000, 2: 200_000}
 STAGE_NODE_DEPTH = {1: 8, 2: 0}
 
 
@@ -255,8 +259,8 @@ def survey_stage(prob: DecisionProblem, deadline: Deadline, tree: bool = True) -
             wb = wb if wb.ok else None
             if wb is not None:
                 wb.optimise(out.lambda_, iters=STAGE_WALK_STEPS, deadline=deadline)
-            t = prefix_tree(search, wb, out.lambda_, prob.horizon, STAGE_TREE, child=level == 1, improve=True,
-                            deadline=deadline)
+            t = prefix_tree(search, wb, out.lambda_, prob.horizon, STAGE_FIRST_TREE[level], child=level == 1,
+                            improve=True, deadline=deadline)
             if t.frontier:
                 lp = LPBound(search)
                 lp.solve(deadline=deadline)
@@ -327,22 +331,27 @@ def tree_constraints(prob: DecisionProblem, tree: PrefixTree) -> Callable:
     level, opts = prob.level, prob.options
 
     def build(enc) -> list[z3.BoolRef]:
-        # the tree's literals are fresh names (x{j}_{n}, used{j}, t{i}: none of the encoding's), defined here
+        # one SMT-LIB text over the encoding's literals (fire_text) and the tree's own fresh names (x{j}_{n},
+        # used{j}, t{i}: none of the encoding's), parsed in one call into two terms: the links and the clauses
+        # (building ~10^4 clauses through z3's Python API took 1-3 s at Level 1 / 20 areas)
         links, decls = [], []
         for j in range(prob.horizon):
             xs = []
             for n, o in enumerate(opts):
-                sv = task_names(level, o)[1]
-                lit = enc.fire[2 * j + 1][sv] if 2 * j + 1 < enc.H and sv in enc.fire[2 * j + 1] else \
-                    z3.BoolVal(False)
+                lit = enc.fire_text(2 * j + 1, task_names(level, o)[1])
                 xs.append(lit)
-                links.append(z3.Bool(f"x{j}_{n}") == lit)
+                links.append(f"(= x{j}_{n} {lit})")
                 decls.append(f"(declare-const x{j}_{n} Bool)")
-            links.append(z3.Bool(f"used{j}") == (z3.Or(xs) if xs else z3.BoolVal(False)))
+            links.append(f"(= used{j} {_or(xs)})")
             decls.append(f"(declare-const used{j} Bool)")
-        text = "\n".join(decls + tree.decls) + "\n" + "\n".join(f"(assert {c})" for c in tree.clauses)
-        above = z3.Bool(f"lambda_above_{tree.lower}")  # one atom: the clauses stay propositional
-        return links + [above == (enc.lam > tree.lower)] + [z3.Implies(above, a) for a in z3.parse_smt2_string(text)]
+        above = f"lambda_above_{tree.lower}"  # one atom: the clauses stay propositional
+        lam = enc.lam.sexpr()
+        text = "\n".join([enc.structure_decls, f"(declare-const {lam} Int)", f"(declare-const {above} Bool)",
+                          *decls, *tree.decls])
+        text += f"\n(assert (and {' '.join(links)} (= {above} (> {lam} {tree.lower}))))"
+        text += f"\n(assert (=> {above} (and true {' '.join(tree.clauses)})))"
+        parsed = z3.parse_smt2_string(text)
+        return [parsed[0], parsed[1]]
 
     return build
 
