@@ -520,16 +520,22 @@ class TaskSMT:
         """Whether the step structure, the caller's constraints and ``Λ > best`` are unsatisfiable alone: a subset
         of the search's constraints (no data state, no goal), so their ``unsat`` is the search's. Cheap where the
         caller's constraints carry the proof (a closed branch-and-bound tree over the task positions)."""
-        # propositional once the unconstrained integers are eliminated (Λ, a caller's sums over the last state):
-        # Z3's SAT solver; where some arithmetic is left it gives up, and the default solver decides
-        for s in (z3.Then("simplify", "elim-uncnstr", "simplify", "sat").solver(), z3.Solver()):
-            if deadline is not None:
-                s.set("timeout", max(1, int(max(0.001, deadline - time.monotonic()) * 1000)))
+        # first Z3's SAT solver on the propositional abstraction (each arithmetic atom a free Boolean: fewer
+        # constraints, so its unsat holds; it gives up rather than answer sat with atoms left; 2-3x faster than
+        # eliminating first at Level 1 / 20 and Level 2 / 10 areas); then propositional once the unconstrained
+        # integers are eliminated (Λ, a caller's sums over the last state); where arithmetic is left the SAT
+        # solver gives up again, and the default solver decides
+        stages = (z3.Then("simplify", "sat"), z3.Then("simplify", "elim-uncnstr", "simplify", "sat"), None)
+        for i, tactic in enumerate(stages):
+            s = z3.Solver() if tactic is None else tactic.solver()
+            s.set("timeout", _timeout_ms(deadline))
             s.from_string(self.structure_text)
             s.add(self.extra + [self.lam > best])
             r = s.check()
-            if r != z3.unknown or _ran_out(s):
-                return r == z3.unsat
+            if r == z3.unsat:
+                return True
+            if _ran_out(s) or (i > 0 and r == z3.sat):
+                return False
         return False
 
     def decode(self, model: z3.ModelRef) -> tuple[str, ...]:
