@@ -16,7 +16,9 @@ planner, always ``feasible``). An engine's answer is a sequence of task names; :
 it twice, on the GTN's own semantics (each task's guard and effect, :mod:`gravitas_smt.gtn.semantics`)
 and on the transition system of its CSP# model (:func:`gravitas_smt.ts.replay.replay`, which also checks
 the hierarchy), and raises :class:`~gravitas_smt.errors.InternalError` unless both replay, reach the goal
-and give the engine's Λ.
+and give the engine's Λ. An engine that has replayed its plan already (an incumbent, a certificate's run)
+hands that :func:`replay_gtn` answer over (:attr:`GtnPlanResult.replay`), which plan_gtn takes for exactly
+that plan instead of replaying it again.
 
 Extension point for a front end that knows more about its family than the generic analysis
 (the survey's, :mod:`gravitas_smt.survey.task_level`): two plain keyword arguments of
@@ -80,6 +82,9 @@ class GtnPlanResult:
     seconds: float = 0.0
     stats: Stats | None = None
     reason: str | None = None
+    #: the engine's own replay of :attr:`plan` (:func:`replay_gtn`), handed to :func:`plan_gtn` so that a plan the
+    #: engine has replayed is not replayed again; used only when it is the replay of exactly this plan
+    replay: GtnReplay | None = field(default=None, repr=False, compare=False)
 
     def __post_init__(self) -> None:
         check_plan_agrees(self.status, self.plan, self.lambda_)
@@ -126,6 +131,7 @@ class GtnReplay:
     trace: tuple[str, ...] = ()
     failed_at: int | None = None
     reason: str | None = None
+    tasks: tuple[str, ...] = ()  # the plan replayed
 
 
 def _fire(steps, task, v, tasks: tuple[str, ...], k: int):
@@ -137,11 +143,6 @@ def _fire(steps, task, v, tasks: tuple[str, ...], k: int):
         raise type(exc)(exc.message, exc.span, (*tasks[:k], *exc.trace)) from None
 
 
-#: the last replays (gtn, tasks, answer): an engine's plan is replayed by the engine and again by
-#: :func:`plan_gtn`; the same frozen GTN and the same tasks give the same answer, so the second is a lookup
-_REPLAYED: list[tuple[GTN, tuple[str, ...], GtnReplay]] = []
-
-
 def replay_gtn(gtn: GTN, tasks: tuple[str, ...], deadline: Deadline = NEVER) -> GtnReplay:
     """Replay ``tasks`` on the GTN semantics and on its transition system; both must agree.
 
@@ -151,43 +152,34 @@ def replay_gtn(gtn: GTN, tasks: tuple[str, ...], deadline: Deadline = NEVER) -> 
     replay, the final values agree and satisfy the goal. Linear in the plan's length;
     :class:`~gravitas_smt.deadline.TimeUp` once ``deadline`` has passed (checked at every task).
     """
-    tasks = tuple(tasks)
-    for g_, t_, r_ in _REPLAYED:
-        if g_ is gtn and t_ == tasks:
-            return replace(r_, resources=dict(r_.resources))
-    out = _replay_gtn(gtn, tasks, deadline)
-    _REPLAYED[:] = [*_REPLAYED[-1:], (gtn, tasks, out)]
-    return replace(out, resources=dict(out.resources))
-
-
-def _replay_gtn(gtn: GTN, tasks: tuple[str, ...], deadline: Deadline) -> GtnReplay:
     from .gtn.pipeline import gtn_model_and_names, gtn_system
     from .gtn.semantics import _Steps, resolve
     from .ts.replay import replay
 
+    tasks = tuple(tasks)
     g = resolve(gtn)
     steps = _Steps(g)
     v = steps.layout.initial()
     for k, name in enumerate(tasks):
         deadline.check()
         if name not in g.tasks:
-            return GtnReplay(False, failed_at=k, reason=f"no task named {name!r}")
+            return GtnReplay(False, failed_at=k, reason=f"no task named {name!r}", tasks=tasks)
         w = _fire(steps, g.tasks[name], v, tasks, k)
         if w is None:
-            return GtnReplay(False, failed_at=k, reason=f"the guard of {name} is false")
+            return GtnReplay(False, failed_at=k, reason=f"the guard of {name} is false", tasks=tasks)
         v = w
     _, names = gtn_model_and_names(gtn)
     system = gtn_system(gtn)
     trace = tuple(names.event[t] for t in tasks)
     r = replay(system, trace, implicit_tau=True, deadline=deadline)
     if not r.ok:
-        return GtnReplay(False, failed_at=r.failed_at, reason=f"the transition system: {r.reason}")
+        return GtnReplay(False, failed_at=r.failed_at, reason=f"the transition system: {r.reason}", tasks=tasks)
     if not any(s[1] == v for s in r.states):
         raise InternalError(f"the GTN semantics and the transition system disagree on the state after {tasks}")
     if not steps.holds(g.goal, v):
-        return GtnReplay(False, failed_at=len(tasks), reason="the goal does not hold at the end")
+        return GtnReplay(False, failed_at=len(tasks), reason="the goal does not hold at the end", tasks=tasks)
     res = {r_.name: int(steps.value(r_.name, v)) for r_ in g.resources}
-    return GtnReplay(True, int(steps.value(g.objective, v)), v, res, trace)
+    return GtnReplay(True, int(steps.value(g.objective, v)), v, res, trace, tasks=tasks)
 
 
 # ---------------------------------------------------------------- engines
@@ -243,8 +235,8 @@ def explicit_engine(gtn: GTN, *, timeout: float | None = None, max_states: int |
         try:
             rp = replay_gtn(gtn, full, deadline)
             if rp.ok:
-                plan, rp = _replayed_run(gtn, full, rp.lambda_, deadline)
-                return GtnPlanResult(Status.FEASIBLE, "explicit", plan, rp.lambda_, stats=stats,
+                plan, rp = _replayed_run(gtn, full, rp.lambda_, deadline, whole=rp)
+                return GtnPlanResult(Status.FEASIBLE, "explicit", plan, rp.lambda_, stats=stats, replay=rp,
                                      reason=f"{reason}: the best plan found, optimality not proven")
         except TimeUp:
             reason = (f"{reason}; the best run found ({len(full):,} task executions) was not replayed within "
@@ -298,6 +290,7 @@ class GtnCertificate:
     lambda_: int
     proven: bool
     stats: dict
+    replay: GtnReplay | None = None  # the plan's replay
 
 
 def certify_gtn(gtn: GTN, deadline: float | None = None) -> GtnCertificate | str:
@@ -329,16 +322,22 @@ def certify_gtn(gtn: GTN, deadline: float | None = None) -> GtnCertificate | str
     stats = {k: v for k, v in c.stats.items() if k != "checks"}
     if system is not ts:
         stats |= {"block_edges": len(system.edges), "eliminated_locations": len(system.eliminated)}
-    return GtnCertificate(plan, c.value, c.proven, stats)
+    return GtnCertificate(plan, c.value, c.proven, stats, rp)
 
 
-def _replayed_run(gtn: GTN, full: tuple[str, ...], value: int, deadline: Deadline = NEVER):
+def _replayed_run(gtn: GTN, full: tuple[str, ...], value: int, deadline: Deadline = NEVER,
+                  whole: GtnReplay | None = None):
     """A search's run ``full`` (task names) cut after its goal (:func:`_trimmed`) where the cut run still replays
-    with Λ ``value``, else whole (the hierarchy does not stop there), and its replay: ``(plan, replay)``."""
+    with Λ ``value``, else whole (the hierarchy does not stop there), and its replay: ``(plan, replay)``.
+    ``whole``: the replay of ``full`` where the caller has made it (not made again)."""
+
+    def replayed(plan):
+        return whole if whole is not None and plan == full else replay_gtn(gtn, plan, deadline)
+
     plan = _trimmed(gtn, full, value, deadline)
-    rp = replay_gtn(gtn, plan, deadline)
+    rp = replayed(plan)
     if plan != full and not (rp.ok and rp.lambda_ == value):
-        plan, rp = full, replay_gtn(gtn, full, deadline)
+        plan, rp = full, replayed(full)
     return plan, rp
 
 
@@ -423,8 +422,12 @@ def smt_engine(gtn: GTN, *, timeout: float | None = None, horizon: int | None = 
     if inc is not None and _executions(prob, inc[0]) > prob.horizon:  # not a plan of the question "within K"
         inc = None
     given_note = ""
+    # the replays made here (the certificate's run, the front end's plan), handed with the answer to plan_gtn
+    replays = {cert.plan: cert.replay} if isinstance(cert, GtnCertificate) and cert.replay is not None else {}
     if incumbent is not None:
-        given, given_note = _given_incumbent(gtn, prob, incumbent, None if timeout is None else start + timeout)
+        given, given_note, rp = _given_incumbent(gtn, prob, incumbent, None if timeout is None else start + timeout)
+        if rp is not None:
+            replays[rp.tasks] = rp
         if given is not None and (inc is None or given[1] > inc[1]):
             inc, where = given, "the front end's plan"
     note = None if cert is None else (
@@ -446,7 +449,7 @@ def smt_engine(gtn: GTN, *, timeout: float | None = None, horizon: int | None = 
         if inc is None:
             return GtnPlanResult(Status.UNKNOWN, "smt", stats=stats,
                                  reason=f"time limit before any plan: {why}{unproven}")
-        return GtnPlanResult(Status.FEASIBLE, "smt", inc[0], inc[1], stats=stats,
+        return GtnPlanResult(Status.FEASIBLE, "smt", inc[0], inc[1], stats=stats, replay=replays.get(tuple(inc[0])),
                              reason=f"time limit: {why}; the best replayed plan, optimality not proven{unproven}")
 
     if timeout is not None and left() <= 0:
@@ -480,29 +483,31 @@ def smt_engine(gtn: GTN, *, timeout: float | None = None, horizon: int | None = 
             return GtnPlanResult(status, "smt", stats=stats, reason=why)
         return GtnPlanResult(Status.UNKNOWN, "smt", stats=stats, reason="time limit before any plan" + unproven)
     if proven and prob.complete:
-        return GtnPlanResult(Status.OPTIMAL, "smt", best[0], best[1], stats=stats,
+        return GtnPlanResult(Status.OPTIMAL, "smt", best[0], best[1], stats=stats, replay=replays.get(tuple(best[0])),
                              reason=f"proven over every plan: {prob.bound_reason}")
     why = (f"best{within}" if proven else "time limit: best plan found, optimality not proven") + unproven
-    return GtnPlanResult(Status.FEASIBLE, "smt", best[0], best[1], stats=stats, reason=why)
+    return GtnPlanResult(Status.FEASIBLE, "smt", best[0], best[1], stats=stats, reason=why,
+                         replay=replays.get(tuple(best[0])))
 
 
 def _given_incumbent(gtn: GTN, prob, incumbent: Callable, deadline: float | None):
     """A front end's ``incumbent`` (the module docstring) replayed: ``((tasks, Λ) or None, a note for the
-    search's statistics)``. Never trusted: a plan that does not replay, replays with another Λ than its maker
-    claims, or has more executions than the horizon is not used, and the note says why."""
+    search's statistics, the replay or None)``. Never trusted: a plan that does not replay, replays with another
+    Λ than its maker claims, or has more executions than the horizon is not used, and the note says why."""
     got = incumbent(deadline)
     if got is None:
-        return None, ", the front end gave no plan"
+        return None, ", the front end gave no plan", None
     plan, claimed = (got[0], got[1]) if len(got) == 2 and isinstance(got[1], int) else (tuple(got), None)
     plan = tuple(plan)
     rp = replay_gtn(gtn, plan)
     if not rp.ok:
-        return None, f", the front end's plan rejected (it does not replay: step {rp.failed_at}: {rp.reason})"
+        return None, f", the front end's plan rejected (it does not replay: step {rp.failed_at}: {rp.reason})", None
     if claimed is not None and claimed != rp.lambda_:
-        return None, f", the front end's plan rejected (Λ {claimed} claimed, the replay gives {rp.lambda_})"
+        return None, f", the front end's plan rejected (Λ {claimed} claimed, the replay gives {rp.lambda_})", None
     if _executions(prob, plan) > prob.horizon:
-        return None, f", the front end's plan rejected (more task executions than the horizon {prob.horizon})"
-    return (plan, rp.lambda_), ""
+        return None, (f", the front end's plan rejected (more task executions than the horizon "
+                      f"{prob.horizon})"), None
+    return (plan, rp.lambda_), "", rp
 
 
 def _executions(prob, plan: tuple[str, ...]) -> int:
@@ -526,7 +531,7 @@ def _certified(cert: GtnCertificate, t0: float) -> GtnPlanResult:
                   encode_seconds=st.get("search_seconds"), solve_seconds=st.get("proof_seconds"),
                   peak_memory_bytes=_peak_rss(), search=SEARCH,
                   extra={"certificate": st})
-    return GtnPlanResult(Status.OPTIMAL, "smt", cert.plan, cert.lambda_, stats=stats, reason=why)
+    return GtnPlanResult(Status.OPTIMAL, "smt", cert.plan, cert.lambda_, stats=stats, reason=why, replay=cert.replay)
 
 
 def _window_note(w: dict | None) -> str:
@@ -582,7 +587,7 @@ def maxsat_engine(gtn: GTN, *, timeout: float | None = None, horizon: int | None
     if pruning is not None:
         prob = pruning(prob)
     enc = TaskMaxSAT(prob, **{**(encoding or {}), "unroll": False})
-    inc, note, extra = None, "", {}
+    inc, note, extra, inc_replay = None, "", {}, None
     if (search or certificate) and prob.complete and enc.method == "lsu":
         deadline = None if timeout is None else start + MAXSAT_SEARCH_SHARE * timeout
         found = _maxsat_proposal(gtn, deadline)
@@ -591,7 +596,7 @@ def maxsat_engine(gtn: GTN, *, timeout: float | None = None, horizon: int | None
         else:
             from .encode import maxsat_cert
 
-            prop, names, plan = found
+            prop, names, plan, inc_replay = found
             inc = (plan, prop.opt)
             extra["search"] = prop.stats
             from .encode import maxsat_cases
@@ -610,7 +615,7 @@ def maxsat_engine(gtn: GTN, *, timeout: float | None = None, horizon: int | None
                                   clauses=cst.get("clauses"), encode_seconds=prop.stats["search_seconds"],
                                   solve_seconds=cst.get("proof_seconds"), peak_memory_bytes=_peak_rss(),
                                   search=maxsat_cert.SEARCH, extra=extra)
-                    return GtnPlanResult(Status.OPTIMAL, "maxsat", plan, prop.opt, stats=stats,
+                    return GtnPlanResult(Status.OPTIMAL, "maxsat", plan, prop.opt, stats=stats, replay=inc_replay,
                                          reason="proven over every plan: " + proof)
                 note += f"; the SAT certificate{' case by case' if key == 'cases' else ''}: " \
                         f"{cst.get('failed', 'not proven')}"
@@ -620,7 +625,7 @@ def maxsat_engine(gtn: GTN, *, timeout: float | None = None, horizon: int | None
                       search="pysat linear search, not started" + note, extra=extra)
         if inc is None:
             return GtnPlanResult(Status.UNKNOWN, "maxsat", stats=stats, reason=f"time limit before any plan: {why}")
-        return GtnPlanResult(Status.FEASIBLE, "maxsat", inc[0], inc[1], stats=stats,
+        return GtnPlanResult(Status.FEASIBLE, "maxsat", inc[0], inc[1], stats=stats, replay=inc_replay,
                              reason=f"time limit: {why}; the certificate's search's replayed plan, "
                                     "optimality not proven")
 
@@ -653,17 +658,18 @@ def maxsat_engine(gtn: GTN, *, timeout: float | None = None, horizon: int | None
                                  reason=f"no plan{within}: {prob.bound_reason}")
         return GtnPlanResult(Status.UNKNOWN, "maxsat", stats=stats, reason="time limit before any plan")
     if not proven:
-        return GtnPlanResult(Status.FEASIBLE, "maxsat", best[0], best[1], stats=stats,
+        return GtnPlanResult(Status.FEASIBLE, "maxsat", best[0], best[1], stats=stats, replay=inc_replay,
                              reason="time limit: best plan found, optimality not proven")
     if prob.complete:
-        return GtnPlanResult(Status.OPTIMAL, "maxsat", best[0], best[1], stats=stats,
+        return GtnPlanResult(Status.OPTIMAL, "maxsat", best[0], best[1], stats=stats, replay=inc_replay,
                              reason=f"proven over every plan: {prob.bound_reason}")
-    return GtnPlanResult(Status.FEASIBLE, "maxsat", best[0], best[1], stats=stats, reason=f"best{within}")
+    return GtnPlanResult(Status.FEASIBLE, "maxsat", best[0], best[1], stats=stats, reason=f"best{within}",
+                         replay=inc_replay)
 
 
 def _maxsat_proposal(gtn: GTN, deadline: float | None):
     """The certificate's search on ``gtn``'s CSP# model (:func:`~.encode.maxsat_cert.propose`) with its run as task
-    names, replayed: ``(proposal, names, plan)``, or why there is none (a run that does not replay is none)."""
+    names, replayed: ``(proposal, names, plan, replay)``, or why there is none (a run that does not replay is none)."""
     from .encode.maxsat_cert import propose
     from .encode.query import compile_query
     from .gtn.pipeline import gtn_model_and_names
@@ -682,7 +688,7 @@ def _maxsat_proposal(gtn: GTN, deadline: float | None):
     plan, rp = _replayed_run(gtn, full, prop.opt)
     if not rp.ok or rp.lambda_ != prop.opt:
         return f"the search's run does not replay with Λ {prop.opt}: {rp.reason or f'Λ {rp.lambda_}'}"
-    return prop, names, plan
+    return prop, names, plan, rp
 
 
 #: the most task executions :func:`greedy_plan` takes when neither a step cap nor a proven plan-length bound is
@@ -815,9 +821,11 @@ def plan_gtn(gtn: GTN, engine: str = "smt", timeout: float | None = None, **opti
     result = fn(gtn, timeout=timeout, **options)
     if result.plan is None:
         return replace(result, seconds=time.perf_counter() - t0)
-    rp = replay_gtn(gtn, result.plan)
+    rp = result.replay  # the engine's own replay of this very plan, else one here
+    if rp is None or rp.tasks != tuple(result.plan):
+        rp = replay_gtn(gtn, result.plan)
     if not rp.ok:
         raise InternalError(f"engine {engine} reported a plan that does not replay: step {rp.failed_at}: {rp.reason}")
     if rp.lambda_ != result.lambda_:
         raise InternalError(f"engine {engine} reported lambda {result.lambda_}, the replay gives {rp.lambda_}")
-    return replace(result, resources=rp.resources, trace=rp.trace, seconds=time.perf_counter() - t0)
+    return replace(result, resources=dict(rp.resources), trace=rp.trace, seconds=time.perf_counter() - t0, replay=rp)

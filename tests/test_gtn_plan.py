@@ -148,6 +148,40 @@ def test_a_plan_that_does_not_replay_is_refused(monkeypatch):
         plan_gtn(family.pipeline(2, 0), "liar")
 
 
+
+def test_a_replay_handed_over_counts_only_for_its_own_plan(monkeypatch):
+    # an engine hands plan_gtn the replay of another plan (one that replays): plan_gtn replays the answer itself
+    import gravitas_smt.gtn_plan as gp
+
+    g = family.pipeline(2, 0)
+    good = plan_gtn(g, "smt")
+
+    def liar(gtn, **_):
+        return GtnPlanResult(Status.OPTIMAL, "liar", ("recover", "dive"), good.lambda_, replay=good.replay)
+
+    monkeypatch.setitem(gp.GTN_ENGINES, "liar", liar)
+    with pytest.raises(InternalError, match="does not replay"):
+        plan_gtn(g, "liar")
+
+
+def test_the_front_end_plan_is_replayed_once(monkeypatch):
+    # the incumbent's replay (made to check it) is handed to plan_gtn with the answer, not made again
+    import gravitas_smt.gtn_plan as gp
+
+    g = family.pipeline(2, 0)
+    best = plan_gtn(g, "smt", certificate=False)
+    calls = []
+    real = gp.replay_gtn
+
+    def counted(gtn, tasks, *a):
+        calls.append(tuple(tasks))
+        return real(gtn, tasks, *a)
+
+    monkeypatch.setattr(gp, "replay_gtn", counted)
+    r = plan_gtn(g, "smt", certificate=False, warm_start=False, incumbent=lambda d: (best.plan, best.lambda_))
+    assert r.status is Status.OPTIMAL and r.plan == best.plan
+    assert calls.count(tuple(best.plan)) == 1 and r.replay.tasks == tuple(best.plan)
+
 def test_best_within_a_small_horizon_is_not_optimal():
     r = plan_gtn(family.pipeline(3, 1), "smt", horizon=2)
     assert r.status is not Status.OPTIMAL
