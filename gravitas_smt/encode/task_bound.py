@@ -420,9 +420,9 @@ def _restorers(gtn: GTN, names, writes, group: set[str], cond: tuple[Cell, Op, i
     return out
 
 
-def group_bound(gtn: GTN, group, executions: dict[str, int | None] | None = None) -> tuple[int, str] | None:
-    """The most executions the tasks of ``group`` have *in all* in any attempt of the root, by the once-flag
-    argument over a set of tasks, with its reason; None where it does not apply.
+def group_bounds(gtn: GTN, groups, executions: dict[str, int | None] | None = None) -> list[tuple[int, str] | None]:
+    """Per group of tasks, the most executions its tasks have *in all* in any attempt of the root, by the
+    once-flag argument over a set of tasks, with its reason; None where it does not apply.
 
     It applies when one condition ``C(x)`` on one cell is a conjunct of the guard of the first event of every
     run of every task of the group (:func:`_first_guard`), each of their own effects ends with ``x = b`` where
@@ -437,44 +437,47 @@ def group_bound(gtn: GTN, group, executions: dict[str, int | None] | None = None
     >>> from gravitas_smt.lang.decl import VarDecl
     >>> a, b = make_task("a", "f == 0", "f = 1;"), make_task("b", "f == 0", "f = 1;")
     >>> g = make_gtn([a, b, make_task("main", subtasks=["a", "b"])], "main", [VarDecl("f", (0,), lo=0, hi=1)])
-    >>> group_bound(g, {"a", "b"})[0]
+    >>> group_bounds(g, [{"a", "b"}])[0][0]
     1
     """
     import networkx as nx
 
     names = gtn.reachable_tasks()
     tasks = {n: gtn.tasks[n] for n in names}
-    members = {t for t in group if t in tasks}
-    if not members:
-        return 0, "no task of the group is below the root"
     hier = gtn.hierarchy()
-    if any(nx.descendants(hier, t) & members for t in members):
-        return None
     writes = {n: _writes(gtn, t.effect) for n, t in tasks.items()}
-    common: set[tuple[Cell, Op, int]] | None = None
-    for n in members:
-        here = set()
+    once: dict[str, set[tuple[Cell, Op, int]]] = {}  # per task: the conditions its first event needs, it falsifies
+    for n in names:
+        once[n] = set()
         for e in _first_guard(tasks, n):
             cond = _condition(gtn, e)
             if cond is None:
                 continue
             b = _last_set(gtn, writes[n], cond[0])
             if b is not None and not _TEST[cond[1]](b, cond[2]):
-                here.add(cond)
-        common = here if common is None else common & here
-    best = None
-    for c, op, k in sorted(common or (), key=lambda x: (x[0], x[1].value, x[2])):
-        tot = int(_TEST[op](_init(gtn, c), k))
-        others = _restorers(gtn, names, writes, members, (c, op, k))
-        bounds = [(executions or {}).get(m) for m in others]
-        if any(v is None for v in bounds):
-            continue
-        tot += sum(bounds)
-        if best is None or tot < best[0]:
-            cell = f"{c[0]}[{c[1]}]" if gtn.decl(c[0]).shape else c[0]
-            best = (tot, f"{cell} {op.value} {k} needed to start each, made false by each"
-                    + (f", made true again only by {', '.join(others)}" if others else ", never made true again"))
-    return best
+                once[n].add(cond)
+
+    def bound(group) -> tuple[int, str] | None:
+        members = {t for t in group if t in tasks}
+        if not members:
+            return 0, "no task of the group is below the root"
+        if any(nx.descendants(hier, t) & members for t in members):
+            return None
+        common = set.intersection(*(once[n] for n in members))
+        best = None
+        for c, op, k in sorted(common, key=lambda x: (x[0], x[1].value, x[2])):
+            others = _restorers(gtn, names, writes, members, (c, op, k))
+            bounds = [(executions or {}).get(m) for m in others]
+            if any(v is None for v in bounds):
+                continue
+            tot = int(_TEST[op](_init(gtn, c), k)) + sum(bounds)
+            if best is None or tot < best[0]:
+                cell = f"{c[0]}[{c[1]}]" if gtn.decl(c[0]).shape else c[0]
+                best = (tot, f"{cell} {op.value} {k} needed to start each, made false by each"
+                        + (f", made true again only by {', '.join(others)}" if others else ", never made true again"))
+        return best
+
+    return [bound(g) for g in groups]
 
 
 def _spent_resources(gtn: GTN, tasks, writes) -> dict[str, tuple[int, dict[str, int]]]:

@@ -672,25 +672,25 @@ class TaskSMT:
 
     def check_groups(self, deadline: float | None = None) -> list[tuple[frozenset[str], int]]:
         """The caller's groups that hold: no run within the horizon executes more of a group's tasks than its
-        cap. Proven by the once-flag argument over the group (:func:`~.task_bound.group_bound`, on the GTN
+        cap. Proven by the once-flag argument over the group (:func:`~.task_bound.group_bounds`, on the GTN
         alone) where it applies, else by one query each on the step structure and the flags, then on the
         unrolling without the declared ranges (both supersets of the runs: ``unsat`` proves it). Those
         undecided or refuted are dropped; the proven ones are :attr:`proven_groups`, with how in
         :attr:`group_reasons`."""
-        from .task_bound import group_bound
+        from .task_bound import group_bounds
 
         self.proven_groups = []
         self.group_reasons = {}
         if not self.groups:
             return []
         relaxed = s = None
-        for tasks, c in self.groups:
+        statics = group_bounds(self.gtn, [tasks for tasks, _ in self.groups], self.prob.bound.executions)
+        for (tasks, c), static in zip(self.groups, statics, strict=True):
             lits = [(self.fire[j][t], 1) for j in range(self.H) for t in tasks if t in self.fire[j]]
             if len(lits) <= c:
                 self.proven_groups.append((frozenset(tasks), c))
                 self.group_reasons[frozenset(tasks)] = "fewer live steps than its cap"
                 continue
-            static = group_bound(self.gtn, tasks, self.prob.bound.executions)
             if static is not None and static[0] <= c:  # the once-flag argument: no unrolling needed
                 self.proven_groups.append((frozenset(tasks), c))
                 self.group_reasons[frozenset(tasks)] = static[1]

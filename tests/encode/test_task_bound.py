@@ -57,3 +57,48 @@ def test_a_counter_in_any_form_is_bounded_and_the_bound_is_tight(guard, effect, 
 def test_what_is_not_a_counter_gets_no_bound(guard, effect, other):
     g = _counter(guard, effect, 0, other)
     assert task_bound(resolve(g)).executions["tick"] is None
+
+
+def _once_group(reset: bool = False, nested: bool = False):
+    """Tasks ``a`` and ``b`` each needing ``f == 0`` and setting ``f = 1``; ``reset`` adds ``r`` (once, by its own flag)
+    setting ``f = 0`` again; ``nested`` makes ``b`` an ordered task whose first sub-task is ``a``."""
+    a = make_task("a", "f == 0", "f = 1; Lambda += 1;")
+    b = make_task("b", subtasks=["a"], ordered=True, effect="f = 1; Lambda += 1;") if nested else \
+        make_task("b", "f == 0", "f = 1; Lambda += 2;")
+    tasks = [a, b]
+    if reset:
+        tasks.append(make_task("r", "g == 0", "g = 1; f = 0;"))
+    tasks.append(make_task("main", subtasks=[t.name for t in tasks]))
+    return make_gtn(tasks, "main", [VarDecl("f", (0,), lo=0, hi=1), VarDecl("g", (0,), lo=0, hi=1),
+                                    VarDecl("Lambda", (0,), lo=0, hi=10)])
+
+
+def _most(g, names, depth=6) -> int:
+    """The most executions of ``names`` in all over every attempt (exhaustive)."""
+    traces = executions(g, depth, complete=False)
+    assert max(map(len, traces)) < depth  # the enumeration saw every attempt
+    return max(sum(1 for e in tr if e in names) for tr in traces)
+
+
+@pytest.mark.parametrize(("reset", "nested", "want"), [(False, False, 1), (True, False, 2), (False, True, None)])
+def test_the_once_flag_over_a_group_bounds_its_executions_in_all(reset, nested, want):
+    from gravitas_smt.encode.task_bound import group_bounds
+
+    g = resolve(_once_group(reset, nested))
+    got = group_bounds(g, [{"a", "b"}], task_bound(g).executions)[0]
+    most = _most(g, {"a", "b"})
+    if want is None:  # a run of b contains one of a: two executions under one flag, no bound from it
+        assert got is None and most == 2
+    else:
+        assert got[0] == want == most, got
+
+
+def test_a_group_cap_the_once_flag_does_not_give_is_checked_on_the_unrolling():
+    # nested: a and b execute twice in one run of b; a claimed cap of 1 is refuted, a cap of 2 proven
+    prob = task_problem(_once_group(nested=True))
+    wrong = TaskSMT(prob, groups=[(frozenset({"a", "b"}), 1)])
+    assert wrong.check_groups() == []
+    right = TaskSMT(prob, groups=[(frozenset({"a", "b"}), 2)])
+    assert right.check_groups() == [(frozenset({"a", "b"}), 2)]
+    assert right.group_reasons[frozenset({"a", "b"})] in ("the step structure and the flags", "the unrolling",
+                                                         "fewer live steps than its cap")
