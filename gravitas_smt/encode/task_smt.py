@@ -599,32 +599,42 @@ class TaskSMT:
         condition and ranges are the template's renamed, so they are refuted together): all of a task's at
         once, then one by one where that query is not ``unsat``."""
         refuted: dict[tuple[str, int], bool] = {}
-        s = z3.Solver()
-        s.add(self._template_ranges)
+        local = list(self._template_ranges)
         rng = self.objective_range()
         if rng is not None:
             v = as_int(self._T[self.gtn.objective][0])
-            s.add(v >= rng[0], v <= rng[1])
+            local += [v >= rng[0], v <= rng[1]]
+        fast = z3.SolverFor("QF_LIA")  # 30% faster per query than the default solver (L2 / 14 areas)
+        fast.add(local)
+        general = None  # the default solver, where QF_LIA gives up (a non-linear term, say)
+
+        def unsat(cond) -> bool:
+            nonlocal general
+            for s in (fast, general):
+                if s is None:
+                    general = s = z3.Solver()
+                    s.add(local)
+                s.set("timeout", _timeout_ms(deadline))
+                s.push()
+                s.add(cond)
+                r = s.check()
+                out = r == z3.unsat
+                if r != z3.unknown or _ran_out(s):
+                    s.pop()
+                    return out
+                s.pop()
+            return False
+
         for t, faults in self._template_faults.items():
             if not faults:
                 continue
             # a task's conditions at once first (the usual case: all refuted; one query per task is 4x faster
             # than one over every task's at L2 / 10 areas, 0.2 against 0.86 s), one by one where that fails
-            s.set("timeout", _timeout_ms(deadline))
-            s.push()
-            s.add(z3.Or([fc for fc, _ in faults]))
-            r = s.check()
-            s.pop()
-            if r == z3.unsat:
+            if unsat(z3.Or([fc for fc, _ in faults])):
                 refuted.update({(t, i): True for i in range(len(faults))})
                 continue
             for i, (fc, _) in enumerate(faults):
-                if deadline is not None:
-                    s.set("timeout", max(1, int((deadline - time.monotonic()) * 1000)))
-                s.push()
-                s.add(fc)
-                refuted[(t, i)] = s.check() == z3.unsat
-                s.pop()
+                refuted[(t, i)] = unsat(fc)
         if all(refuted.values()):  # the usual case: the steps' conditions (the data state) are not needed
             return []
         _, _, faults, origin, _, _ = self._built()
