@@ -393,7 +393,6 @@ def smt_engine(gtn: GTN, *, timeout: float | None = None, horizon: int | None = 
     where measured, docs/decisions/2026-12-17-task-arcs.md).
     ``pruning``, ``constraints``, ``incumbent``, ``groups``: a front end's providers (the module docstring).
     """
-    from .encode.certificate import CERTIFICATE_SHARE
     from .encode.task_level import task_problem
     from .encode.task_smt import METHODS, SOLVERS, TaskSMT
 
@@ -408,6 +407,8 @@ def smt_engine(gtn: GTN, *, timeout: float | None = None, horizon: int | None = 
         prob = pruning(prob)
     cert: GtnCertificate | str | None = None
     if certificate and (horizon is None or prob.complete):
+        from .encode.certificate import CERTIFICATE_SHARE  # here: the module and its own imports take 0.1-0.3 s
+
         cert = certify_gtn(gtn, None if timeout is None else start + CERTIFICATE_SHARE * timeout)
         if isinstance(cert, GtnCertificate) and cert.proven:
             return _certified(cert, t0)

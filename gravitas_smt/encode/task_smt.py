@@ -60,7 +60,6 @@ from ..errors import InternalError, ModelError, OptionError
 from ..gtn.model import GTN
 from ..lang.decl import Layout
 from ..lang.interp import Env
-from .cert_cases import or_any
 from .task_bound import _writes
 from .task_level import TaskProblem
 from .z3expr import SymState, Z3Encoder, as_bool, as_int
@@ -815,9 +814,9 @@ def _bool(ctx: z3.Context, name: str) -> z3.BoolRef:
 
 def _any(args: list[z3.BoolRef], ctx: z3.Context) -> z3.BoolRef:
     """``z3.Or(args)`` (``False`` for none, the literal itself for one) through the low-level interface."""
-    if not args:
-        return z3.BoolVal(False, ctx)
-    return args[0] if len(args) == 1 else or_any(args)
+    if len(args) < 2:
+        return args[0] if args else z3.BoolVal(False, ctx)
+    return z3.BoolRef(z3.Z3_mk_or(ctx.ref(), len(args), (z3.Ast * len(args))(*(a.as_ast() for a in args))), ctx)
 
 
 def _timeout_ms(deadline: float | None) -> int:
