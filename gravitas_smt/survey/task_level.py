@@ -33,8 +33,10 @@ comes in through plan_gtn's documented keyword arguments:
     it is claimed to have; it is the ``Λ > best`` loop's first bound, never part of a proof.
 ``groups`` (:func:`survey_groups`, smt only)
     at Level 2 the eight survey tasks of one area execute once at most in all; the encoding
-    proves it on the unrolling (a claim it cannot prove is dropped) and its fault check then
-    bounds Λ locally (:meth:`~gravitas_smt.encode.task_smt.TaskSMT.objective_range`).
+    proves it (the generic once-flag argument over a group, :func:`~gravitas_smt.encode.task_bound.group_bounds`:
+    each needs ``done[i] == 0`` to start and sets it to 1; else on the unrolling; a claim it cannot prove is
+    dropped) and its fault check then bounds Λ locally
+    (:meth:`~gravitas_smt.encode.task_smt.TaskSMT.objective_range`).
 
 :func:`plan_task_level` is the planning engine behind ``gravitas plan --engine gtn-smt``
 (the task-level maxsat refuses the mission GTN: its Λ has a declared range); its plan is
