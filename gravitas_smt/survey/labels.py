@@ -38,7 +38,8 @@ drops a label when
   over the areas left, both two subtractions a child); before it, the moves and
   areas the LP shows no plan better than the incumbent can use are dropped or
   made critical (reduced-cost fixing, probing), so that round looks only for
-  plans better than the incumbent, which it keeps otherwise. Where an area has
+  plans better than the incumbent, which it keeps otherwise (with node LPs the dropped
+  moves' columns leave the LP too: :data:`NODE_LP_KEPT`). Where an area has
   one option (Level 1) the LP comes in the second round, and that round
   solves it again (warm, :meth:`.lp_bound.LPBound.node`) for each label of at
   most :data:`NODE_DEPTH` moves about to be expanded, with the label's path
@@ -682,6 +683,10 @@ def _walk_stage(search: LabelSearch, wb: WalkBound, inc: Outcome, deadline: Dead
             elif inc.lambda_ is not None:
                 lp, must = _probed(lp, inc.lambda_, deadline)
                 search = search.restricted(None if lp is None else lp.fixed(inc.lambda_, LP_MARGIN), must)
+                if lp is not None and node_depth and NODE_LP_KEPT and not search.impossible:
+                    lp.restrict(search, deadline)
+                    if not lp.ok:
+                        lp = None
             if lp is not None and node_depth and DROP_SLACK_CUTS:
                 lp.drop_slack_cuts()
             if lp is not None and node_depth:
@@ -831,6 +836,9 @@ PROBES = 4
 PROBE_ROUNDS = 2
 #: a trial that outgrows NODE_TRIAL is not searched again: its root's node LP takes over the rest of its subtree
 TRIAL_RESUME = True
+#: with node LPs, the LP restricted to the moves reduced-cost fixing kept (:meth:`.lp_bound.LPBound.restrict`, ~40 %
+#: at Level 1 with 20 areas) before the search: a node LP's solve costs ~20 % less, its bounds are no weaker
+NODE_LP_KEPT = True
 #: improve the first search's plan by local search (:mod:`.local_search`) before the walk stage
 LOCAL_SEARCH = True
 

@@ -343,6 +343,40 @@ class LPBound:
         self._sent = len(self.cut_rows)
         return len(drop)
 
+    def restrict(self, s: LabelSearch, deadline: Deadline = NEVER) -> None:
+        """Keep only the move columns of ``s`` (a search on a subset of this LP's moves: :meth:`fixed`'s) and the
+        endings, in place: the columns leave the solver (``deleteCols``, its basis and cuts kept) and the LP is
+        solved again (warm; no iteration when the columns left were nonbasic at 0). Its bounds then hold for the
+        plans of ``s``. A node LP on the ~40 % of the columns reduced-cost fixing keeps at Level 1 with 20 areas
+        costs ~20 % less in the solver (a re-solve with no iteration 198 -> 66 µs).
+        """
+        keep = sorted({self.col[(p, n)] for p, row in s.moves.items() for _b, n, *_ in row})
+        nm = len(keep)
+        idx = np.array(keep + list(range(self.nmoves, self.nv)), dtype=np.int64)
+        gone = np.setdiff1d(np.arange(self.nv), idx).astype(np.int32)
+        new = np.full(self.nv, -1, dtype=np.int64)
+        new[idx] = np.arange(len(idx))
+        h = self._model()
+        if len(gone):
+            h.deleteCols(len(gone), gone)
+        self.col = {pn: int(new[j]) for pn, j in self.col.items() if new[j] >= 0}
+        self.stop_col = {p: int(new[j]) for p, j in self.stop_col.items()}
+        self.rend_col = {p: int(new[j]) for p, j in self.rend_col.items()}
+        self.nmoves, self.nv = nm, len(idx)
+        self.src_node, self.dst_node = self.src_node[idx], self.dst_node[idx]
+        self.src_row, self.dst_row = self.src_row[idx], self.dst_row[idx]
+        self.dst_bit = self.area_bits[self.dst_node[:nm] - 1]
+        self.c = self.c[idx]
+        self.a_eq = self.a_eq[:, idx].tocsr()
+        self.base_ub = self.base_ub[:, idx].tocsr()
+        self.cut_rows = [r[idx] for r in self.cut_rows]
+        self._sent = len(self.cut_rows)
+        self._cm, self._at, self._at_of, self._base_of = (None, 0), None, None, None
+        self._pairs_at, self._ends, self._g, self._g_done = None, None, None, -1
+        self._ways_cache, self._ways_unique = {}, {}
+        self.basis = self._last = None
+        self.solve(rounds=1, deadline=deadline)
+
     def keep_basis(self) -> None:
         """Keep the solver's basis (of the last solve) as this LP's: the node LPs asked from it start there."""
         if NODE_BASES and self._h is not None:

@@ -10,6 +10,7 @@ from mission.random_missions import random_mission
 from oracle import oracle
 
 from gravitas_smt import planning
+from gravitas_smt.deadline import NEVER
 from gravitas_smt.mission.generate import generate_mission
 from gravitas_smt.mission.tables import START
 from gravitas_smt.survey import labels, lp_bound
@@ -634,3 +635,48 @@ def test_max_flow_over_the_near_lists_equals_scipys_and_cuts_at_its_value():
     assert lp_bound._max_flow(rows, 0, 5, math.inf, lp_bound._near(rows))[0] == 2.0
     forward = [[v for v in range(6) if rows[u][v] > 0] for u in range(6)]
     assert lp_bound._max_flow(rows, 0, 5, math.inf, forward)[0] == 1.0
+
+
+def _restricted(seeds, n: int):
+    """``(mission, level, kept, lp, opt, columns before)``: the search with the moves the root LP fixes at the
+    optimum less 1 (:meth:`LPBound.fixed`) and that LP restricted to them (:meth:`LPBound.restrict`)."""
+    for m, level, s in searches(seeds, n=n):
+        lp = _solved(s)
+        opt = oracle(m, level)[1]
+        if lp is None or opt is None:
+            continue
+        kept = s.restricted(lp.fixed(opt - 1, labels.LP_MARGIN))
+        before = lp.nmoves
+        lp.restrict(kept)
+        yield m, level, kept, lp, opt, before
+
+
+def test_an_lp_restricted_to_the_kept_moves_bounds_every_plan_of_the_search():
+    checked = dropped = 0
+    for m, level, kept, lp, opt, before in _restricted(range(300, 312), 4):
+        assert lp.ok and lp.nmoves == sum(len(row) for row in kept.moves.values()), (m.name, level)
+        assert _best_of(kept, lambda done: True) == opt
+        assert not _violations(kept, lp), (m.name, level)
+        n, bad = _node_violations(kept, lp)
+        assert not bad, bad[:3]
+        checked, dropped = checked + n, dropped + before - lp.nmoves
+    assert checked >= 40 and dropped >= 500
+
+
+def test_an_lp_restricted_past_the_kept_moves_is_caught():
+    """The LP restricted to a search without the first move of the optimum's plan (columns deleted that a plan the
+    search must find takes): its root bound falls below the optimum, which the test above would catch."""
+    caught = tried = 0
+    for m, level, s in searches(range(300, 312), n=4):
+        lp = _solved(s)
+        opt = oracle(m, level)[1]
+        if lp is None or opt is None:
+            continue
+        kept = s.restricted(lp.fixed(opt - 1, labels.LP_MARGIN))
+        first = kept.run(NEVER).options
+        if not first:
+            continue
+        tried += 1
+        lp.restrict(kept.restricted(lambda p, n, n0=first[0]: not (p == START and n == n0)))
+        caught += not lp.ok or lp.value + labels.LP_MARGIN - lp.tail[START] < opt
+    assert tried >= 10 and caught >= 8
