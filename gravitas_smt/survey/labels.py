@@ -415,7 +415,10 @@ class LabelSearch:
         # no trial (the node LP at once) for a label whose bound is this far above the incumbent: its subtree is
         # seldom small
         skip, skip_after = TRIAL_SKIP * max(1, root - best[0]), TRIAL_SKIP_AFTER
-        knap_rem = KNAP_REM * energy if lp is not None and lp.ok else energy
+        # the knapsack bound's budget left below which it is asked, its calls and the children it dropped: in a search
+        # with the LP it is asked no more once it dropped fewer than KNAP_RATE of its first KNAP_TEST children
+        knap = [KNAP_REM * energy if lp is not None and lp.ok else energy, 0, 0]
+        knap_test = KNAP_TEST if lp is not None and lp.ok else -1
         most_end = max([0, *(r[1] for r in self.rend.values() if r is not None)])  # no ending adds more
         stop_at = limit if limit is not None else -1
         use_lpc = lf0 is not None and LP_CHILD
@@ -488,7 +491,15 @@ class LabelSearch:
                     counts[1] += 1
                     continue
                 d2, u, l2 = done | b, used + de, lam + dl
-                ub = upper(d2, q, u, l2) if use_bound and rem - de <= knap_rem else -NO
+                if use_bound and rem - de <= knap[0]:
+                    ub = upper(d2, q, u, l2)
+                    knap[1] += 1
+                    if ub < thr:
+                        knap[2] += 1
+                    if knap[1] == knap_test and knap[2] < KNAP_RATE * knap_test:
+                        knap[0] = -1  # no child has less than nothing left: never asked again
+                else:
+                    ub = -NO
                 if wub < ub:
                     ub = wub
                 if lub < ub:  # the LP's bounds too: children in the order of the least bound, checked again below
@@ -822,6 +833,11 @@ TRIAL_RATE_AFTER = 8
 #: budget left: above it (15-25 % of its calls at Level 1 with 20 areas) it seldom drops a child that the other
 #: bounds do not drop a move later (seeds 1-5: 10 labels more in 35k)
 KNAP_REM = 0.5
+#: ... and no more once it has dropped fewer than KNAP_RATE of its first KNAP_TEST children (a call costs ~2.5 µs, a
+#: label ~13: below ~0.2 it costs more than the labels it saves; L1/20 seed 2: 0.05 of 11k calls, 20 more labels
+#: without it; the other seeds of L1/16-20 0.2-0.5)
+KNAP_TEST = 2000
+KNAP_RATE = 0.1
 #: a node LP's solves: its violated cuts added, solved again
 NODE_ROUNDS = 1
 #: ... and with at least this fraction of the budget left (a label's subtree shrinks with its energy)

@@ -680,3 +680,26 @@ def test_an_lp_restricted_past_the_kept_moves_is_caught():
         lp.restrict(kept.restricted(lambda p, n, n0=first[0]: not (p == START and n == n0)))
         caught += not lp.ok or lp.value + labels.LP_MARGIN - lp.tail[START] < opt
     assert tried >= 10 and caught >= 8
+
+
+def test_the_knapsack_bound_given_up_early_in_the_lp_searches_equals_the_oracle(monkeypatch):
+    """``KNAP_TEST``: with the knapsack bound asked no more after 5 calls in every search with the LP (a bound left out
+    keeps every plan: the other bounds and dominance alone), node LPs on, against the oracle."""
+    monkeypatch.setattr(labels, "KNAP_TEST", 5)
+    monkeypatch.setattr(labels, "KNAP_RATE", 1.0)
+    _lp_from_the_first_round_equals_the_oracle(monkeypatch, 1, 6, range(2500, 2515), node_depth=8, node_energy=0.0)
+    _lp_from_the_first_round_equals_the_oracle(monkeypatch, 2, 4, range(2500, 2508))
+
+
+def test_the_knapsack_bound_is_given_up_only_below_its_rate(monkeypatch):
+    """L1/20 seed 2 (the knapsack drops ~5 % of its children there) gives it up, seed 5 (~50 %) does not: the labels
+    with the rule and without it (KNAP_TEST -1: always asked) are the same at seed 5 and not at seed 2."""
+    counts, rule = {}, labels.KNAP_TEST
+    for test in (rule, -1):
+        monkeypatch.setattr(labels, "KNAP_TEST", test)
+        for seed in (2, 5):
+            r = labels.plan_labels(generate_mission(20, seed * 1000 + 20), 1)
+            counts[(test, seed)] = r.stats.states
+            assert r.status.value == "optimal"
+    assert counts[(rule, 5)] == counts[(-1, 5)]
+    assert counts[(rule, 2)] != counts[(-1, 2)]
