@@ -475,6 +475,11 @@ class LabelSearch:
                 if lz - lpt < thr:
                     counts[1] += 1
                     continue
+                z2 = z + dz
+                wub = z2 + col[(rem - de) // wstep]
+                if wub < thr:  # the walk bound (a lookup) before the LP's child bound (its items built once a label)
+                    counts[1] += 1
+                    continue
                 if use_lpc:
                     if ls is None:
                         ls = lf[0](done) if pls is None else lf[1](pls, last, done)
@@ -485,11 +490,6 @@ class LabelSearch:
                         continue
                 else:
                     lub = lz - lpt
-                z2 = z + dz
-                wub = z2 + col[(rem - de) // wstep]
-                if wub < thr:
-                    counts[1] += 1
-                    continue
                 d2, u, l2 = done | b, used + de, lam + dl
                 if use_bound and rem - de <= knap[0]:
                     ub = upper(d2, q, u, l2)

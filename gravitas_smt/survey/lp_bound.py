@@ -568,9 +568,11 @@ class LPBound:
         endings = sorted((v, blist[k]) for k, v in enumerate(end.tolist()) if v < math.inf)
         outside = [k for k, b in enumerate(blist) if not done & b]
 
+        ways = [list(zip(vs, bs, strict=True)) for vs, bs in zip(values, sources, strict=True)]
+
         def first(k: int, done: int) -> tuple[float, int]:
             ob = out[k]
-            for v, b in zip(values[k], sources[k], strict=True):
+            for v, b in ways[k]:
                 if not v < ob:  # sorted: no later way beats leaving the area out
                     break
                 if not done & b:
@@ -592,19 +594,27 @@ class LPBound:
             return sum(ms) + end[0], ms, srcs, *end
 
         def derive(it: tuple, c: int, done: int) -> tuple[float, list[float], list[int], float, int]:
-            _total, ms, srcs, end, esrc = it
+            total, ms, srcs, end, esrc = it  # the total kept as it changes (no sum a call)
             ms, srcs = ms[:], srcs[:]
             k = c.bit_length() - 1
+            total -= ms[k]
             ms[k] = srcs[k] = 0
-            redo = srcs.count(c)
-            k = 0
-            for _ in range(redo):
-                k = srcs.index(c, k)
-                ms[k], srcs[k] = first(k, done)
-                k += 1
+            if c in srcs:
+                k = srcs.index(c)
+                while True:
+                    v, srcs[k] = first(k, done)
+                    total += v - ms[k]
+                    ms[k] = v
+                    if c not in srcs:
+                        break
+                    k = srcs.index(c, k + 1)
             if esrc == c:
-                end, esrc = ending(done)
-            return sum(ms) + end, ms, srcs, end, esrc
+                e, esrc = ending(done)
+                total += e - end
+                end = e
+            if not total < math.inf:  # an inf part (a critical area or the ending with no way left) came or went
+                total = sum(ms) + end
+            return total, ms, srcs, end, esrc
 
         return left, derive
 
