@@ -38,7 +38,8 @@ drops a label when
   over the areas left, both two subtractions a child); before it, the moves and
   areas the LP shows no plan better than the incumbent can use are dropped or
   made critical (reduced-cost fixing, probing), so that round looks only for
-  plans better than the incumbent, which it keeps otherwise. Where an area has
+  plans better than the incumbent, which it keeps otherwise (with node LPs the dropped
+  moves' columns leave the LP too: :data:`NODE_LP_KEPT`). Where an area has
   one option (Level 1) the LP comes in the second round, and that round
   solves it again (warm, :meth:`.lp_bound.LPBound.node`) for each label of at
   most :data:`NODE_DEPTH` moves about to be expanded, with the label's path
@@ -414,7 +415,10 @@ class LabelSearch:
         # no trial (the node LP at once) for a label whose bound is this far above the incumbent: its subtree is
         # seldom small
         skip, skip_after = TRIAL_SKIP * max(1, root - best[0]), TRIAL_SKIP_AFTER
-        knap_rem = KNAP_REM * energy if lp is not None and lp.ok else energy
+        # the knapsack bound's budget left below which it is asked, its calls and the children it dropped: in a search
+        # with the LP it is asked no more once it dropped fewer than KNAP_RATE of its first KNAP_TEST children
+        knap = [KNAP_REM * energy if lp is not None and lp.ok else energy, 0, 0]
+        knap_test = KNAP_TEST if lp is not None and lp.ok else -1
         most_end = max([0, *(r[1] for r in self.rend.values() if r is not None)])  # no ending adds more
         stop_at = limit if limit is not None else -1
         use_lpc = lf0 is not None and LP_CHILD
@@ -471,6 +475,11 @@ class LabelSearch:
                 if lz - lpt < thr:
                     counts[1] += 1
                     continue
+                z2 = z + dz
+                wub = z2 + col[(rem - de) // wstep]
+                if wub < thr:  # the walk bound (a lookup) before the LP's child bound (its items built once a label)
+                    counts[1] += 1
+                    continue
                 if use_lpc:
                     if ls is None:
                         ls = lf[0](done) if pls is None else lf[1](pls, last, done)
@@ -481,13 +490,16 @@ class LabelSearch:
                         continue
                 else:
                     lub = lz - lpt
-                z2 = z + dz
-                wub = z2 + col[(rem - de) // wstep]
-                if wub < thr:
-                    counts[1] += 1
-                    continue
                 d2, u, l2 = done | b, used + de, lam + dl
-                ub = upper(d2, q, u, l2) if use_bound and rem - de <= knap_rem else -NO
+                if use_bound and rem - de <= knap[0]:
+                    ub = upper(d2, q, u, l2)
+                    knap[1] += 1
+                    if ub < thr:
+                        knap[2] += 1
+                    if knap[1] == knap_test and knap[2] < KNAP_RATE * knap_test:
+                        knap[0] = -1  # no child has less than nothing left: never asked again
+                else:
+                    ub = -NO
                 if wub < ub:
                     ub = wub
                 if lub < ub:  # the LP's bounds too: children in the order of the least bound, checked again below
@@ -682,6 +694,10 @@ def _walk_stage(search: LabelSearch, wb: WalkBound, inc: Outcome, deadline: Dead
             elif inc.lambda_ is not None:
                 lp, must = _probed(lp, inc.lambda_, deadline)
                 search = search.restricted(None if lp is None else lp.fixed(inc.lambda_, LP_MARGIN), must)
+                if lp is not None and node_depth and NODE_LP_KEPT and not search.impossible:
+                    lp.restrict(search, deadline)
+                    if not lp.ok:
+                        lp = None
             if lp is not None and node_depth and DROP_SLACK_CUTS:
                 lp.drop_slack_cuts()
             if lp is not None and node_depth:
@@ -817,6 +833,11 @@ TRIAL_RATE_AFTER = 8
 #: budget left: above it (15-25 % of its calls at Level 1 with 20 areas) it seldom drops a child that the other
 #: bounds do not drop a move later (seeds 1-5: 10 labels more in 35k)
 KNAP_REM = 0.5
+#: ... and no more once it has dropped fewer than KNAP_RATE of its first KNAP_TEST children (a call costs ~2.5 µs, a
+#: label ~13: below ~0.2 it costs more than the labels it saves; L1/20 seed 2: 0.05 of 11k calls, 20 more labels
+#: without it; the other seeds of L1/16-20 0.2-0.5)
+KNAP_TEST = 2000
+KNAP_RATE = 0.1
 #: a node LP's solves: its violated cuts added, solved again
 NODE_ROUNDS = 1
 #: ... and with at least this fraction of the budget left (a label's subtree shrinks with its energy)
@@ -831,6 +852,9 @@ PROBES = 4
 PROBE_ROUNDS = 2
 #: a trial that outgrows NODE_TRIAL is not searched again: its root's node LP takes over the rest of its subtree
 TRIAL_RESUME = True
+#: with node LPs, the LP restricted to the moves reduced-cost fixing kept (:meth:`.lp_bound.LPBound.restrict`, ~40 %
+#: at Level 1 with 20 areas) before the search: a node LP's solve costs ~20 % less, its bounds are no weaker
+NODE_LP_KEPT = True
 #: improve the first search's plan by local search (:mod:`.local_search`) before the walk stage
 LOCAL_SEARCH = True
 
