@@ -27,10 +27,11 @@ from __future__ import annotations
 
 import re
 from collections.abc import Callable, Mapping
-from dataclasses import dataclass, field
+from dataclasses import dataclass, field, fields
 
 import networkx as nx
 
+from ..budget import tick
 from ..errors import SemanticError, Span
 from ..lang.ast import EMPTY_BLOCK, TRUE, Block, Const, Expr, Name, Value
 from ..lang.build import conjuncts
@@ -174,6 +175,10 @@ class GTN:
             object.__setattr__(self, key, tuple(getattr(self, key)))
         for key in ("consts", "funcs", "goals"):
             object.__setattr__(self, key, dict(getattr(self, key)))
+        self.check()
+
+    def check(self) -> None:
+        """Raise :class:`SemanticError` unless the GTN is well formed (run on construction)."""
         self._check_tasks()
         self._check_declarations()
         self._check_scope()
@@ -214,6 +219,7 @@ class GTN:
     # ---------------------------------------------------------- validation
     def _check_tasks(self) -> None:
         for key, t in self.tasks.items():
+            tick("checking the GTN's tasks", every=64)
             if not isinstance(t, Task):
                 raise SemanticError(f"tasks[{key!r}] is not a Task")
             if key != t.name:
@@ -295,6 +301,7 @@ class GTN:
             {d.name for d in self.variables}, set(self.consts), set(self.goals), set(self.funcs)
         )
         for t in self.tasks.values():
+            tick("checking the GTN's expressions", every=16)
             scope.check_expr(t.guard, f"guard of task {t.name}")
             scope.check_stmt(t.effect, f"effect of task {t.name}")
             for r, a in (*t.consumes, *t.produces):
@@ -305,6 +312,24 @@ class GTN:
         for n, g in self.goals.items():
             scope.check_expr(g, f"goal {n}")
         _check_goal_cycles(self.goals)
+
+
+def derived(gtn: GTN, *, check: bool = True, **changes) -> GTN:
+    """``dataclasses.replace(gtn, **changes)``, validated only when ``check`` is true.
+
+    The stages that rewrite a GTN (:func:`~.resources.lower`, :func:`~.semantics.resolve`) build
+    intermediate forms from an already validated GTN; they skip the checks (the hierarchy's cycle
+    search, every expression's scope) on those and run them once on the form they return.
+    """
+    new = object.__new__(GTN)
+    for f in fields(GTN):
+        value = changes.pop(f.name) if f.name in changes else getattr(gtn, f.name)
+        object.__setattr__(new, f.name, dict(value) if isinstance(value, Mapping) else value)
+    if changes:
+        raise TypeError(f"GTN has no fields {sorted(changes)}")
+    if check:
+        new.check()
+    return new
 
 
 def _check_goal_cycles(goals: Mapping[str, Expr]) -> None:

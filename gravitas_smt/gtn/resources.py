@@ -48,6 +48,7 @@ from __future__ import annotations
 
 from dataclasses import replace
 
+from ..budget import tick
 from ..errors import ModelError
 from ..lang.ast import (
     TRUE,
@@ -66,23 +67,28 @@ from ..lang.ast import (
 )
 from ..lang.build import conj, ge
 from .currency import Conversion
-from .model import GTN, Task
+from .model import GTN, Task, derived
 from .scope import fresh_name, names_read
 
 
-def lower(gtn: GTN) -> GTN:
-    """The same GTN with consumption, production and rewards written into guards and effects."""
+def lower(gtn: GTN, check: bool = True) -> GTN:
+    """The same GTN with consumption, production and rewards written into guards and effects.
+
+    ``check=False`` leaves out the validation of the result (:func:`~.model.derived`): for a caller
+    that validates the form it derives from it (:func:`~.semantics.resolve`).
+    """
     consts = dict(gtn.consts)
     funcs = dict(gtn.funcs)
     taken = {d.name for d in gtn.variables} | set(consts) | set(funcs) | set(gtn.goals)
     tables: dict[tuple[str, str], str] = {}
     tasks = {}
     for t in gtn.tasks.values():
+        tick("lowering the GTN's resources", every=16)
         if not (t.consumes or t.produces or t.reward != 0):
             tasks[t.name] = t
             continue
         tasks[t.name] = _lower_task(gtn, t, consts, funcs, taken, tables)
-    return replace(gtn, tasks=tasks, consts=consts, funcs=funcs)
+    return derived(gtn, check=check, tasks=tasks, consts=consts, funcs=funcs)
 
 
 def _lower_task(

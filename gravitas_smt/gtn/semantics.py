@@ -40,11 +40,12 @@ from collections import deque
 from dataclasses import dataclass, replace
 from functools import cache
 
+from ..budget import tick
 from ..errors import ModelError
 from ..lang.ast import Value
 from ..lang.decl import Layout
 from ..lang.interp import Env, evaluate, execute
-from .model import GTN, Task
+from .model import GTN, Task, derived
 from .resources import lower
 from .scope import substitute, substitute_stmt
 
@@ -53,16 +54,29 @@ Values = tuple[Value, ...]
 
 
 def resolve(gtn: GTN) -> GTN:
-    """``gtn`` with resources lowered and named goals inlined into guards, effects and the goal."""
-    g = lower(gtn)
-    if not g.goals:
-        return g
-    tasks = {
-        n: replace(t, guard=substitute(t.guard, g.goals), effect=substitute_stmt(t.effect, g.goals))
-        for n, t in g.tasks.items()
-    }
-    goals = {n: substitute(e, g.goals) for n, e in g.goals.items()}
-    return replace(g, tasks=tasks, goal=substitute(g.goal, g.goals), goals=goals)
+    """``gtn`` with resources lowered and named goals inlined into guards, effects and the goal.
+
+    Computed once per GTN object and kept on it (a GTN is immutable; a build asks for its resolved
+    form in several stages: the CSP# text, the model's functions, the goal), and validated once, on
+    the form returned (the lowered form in between is not: :func:`~.model.derived`).
+    """
+    done = gtn.__dict__.get(_RESOLVED)
+    if done is not None:
+        return done
+    g = lower(gtn, check=not gtn.goals)
+    if g.goals:
+        tasks = {}
+        for n, t in g.tasks.items():
+            tick("inlining the GTN's named goals", every=16)
+            tasks[n] = replace(t, guard=substitute(t.guard, g.goals), effect=substitute_stmt(t.effect, g.goals))
+        goals = {n: substitute(e, g.goals) for n, e in g.goals.items()}
+        g = derived(g, tasks=tasks, goal=substitute(g.goal, g.goals), goals=goals)
+    object.__setattr__(gtn, _RESOLVED, g)
+    return g
+
+
+#: the attribute a GTN keeps its resolved form in (not a field: equality, ``replace`` and ``repr`` leave it out)
+_RESOLVED = "_resolved"
 
 
 def _prefixed(tr: Trace, call, *args):

@@ -60,6 +60,7 @@ import re
 from collections.abc import Mapping
 from dataclasses import dataclass
 
+from ..budget import tick
 from ..errors import UnsupportedError
 from ..lang.ast import TRUE, Value
 from ..lang.decl import VarDecl
@@ -241,6 +242,7 @@ def emit(gtn: GTN) -> Emitted:
     lines += [f"#define {k} {show(e)};" for k, e in g.goals.items()]
     lines.append(f"#define {goal_name} {show(g.goal)};")
     for n in order:
+        tick("writing the GTN as CSP#", every=16)
         t = g.tasks[n]
         guard = "" if t.guard == TRUE else f"[{show(t.guard)}] "
         block = f"{{{show_stmt(t.effect)}}}" if t.effect.stmts else ""

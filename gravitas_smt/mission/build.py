@@ -64,6 +64,7 @@ from __future__ import annotations
 from collections.abc import Iterable
 from dataclasses import dataclass, field
 
+from .. import budget
 from ..errors import OptionError
 from ..gtn.build import make_gtn
 from ..gtn.currency import Conversion
@@ -139,6 +140,7 @@ def mission_model(mission: Mission, level: int, drop_guards: Iterable[str] = fro
 
     surveys: list[str] = []
     for i, a in enumerate(mission.areas):
+        budget.tick("building the mission's tasks", every=1)
         visited = ("visited", eq(_ix("done", i), 0))
         if level == 1:
             entries = [(None, t.centre(i))]
