@@ -30,10 +30,11 @@ from dataclasses import dataclass
 
 
 class LimitReached(Exception):
-    """A budget ran out; ``reason`` says which limit and in which stage."""
+    """A budget ran out; ``reason`` says which limit and in which stage, ``where`` the stage (the time limit's)."""
 
-    def __init__(self, reason: str) -> None:
+    def __init__(self, reason: str, where: str | None = None) -> None:
         self.reason = reason
+        self.where = where
         super().__init__(reason)
 
 
@@ -99,7 +100,7 @@ def tick(where: str, every: int = 256) -> None:
     if b.deadline is None or b.calls % every:
         return
     if time.perf_counter() > b.deadline:
-        raise LimitReached(f"timeout of {b.timeout} s reached while {where}")
+        raise LimitReached(f"timeout of {b.timeout} s reached while {where}", where)
 
 
 def count(n: int, what: str) -> None:

@@ -149,7 +149,12 @@ def explicit_engine(mission: Mission, level: int, *, timeout: float | None = Non
     (:mod:`~.explicit.dominance`, proven sound by the resource analysis).
     ``branch_and_bound`` (None: the default of :mod:`~.explicit.bound`) prunes by an
     admissible bound too (:func:`~.explicit.optimise.branch_and_bound`).
+
+    The limit covers the analyses before the search (resources, the bound's gains and fault check:
+    3-4 s at Level 2 with 14 areas), which tick a budget (:mod:`.budget`): a limit they reach answers
+    ``unknown`` before the search; the search gets what they left.
     """
+    from .explicit.bound import bound_for
     from .explicit.dominance import antichains_for
     from .explicit.store import LimitHit, Limits, Search
     from .lang.ast import Name
@@ -161,17 +166,23 @@ def explicit_engine(mission: Mission, level: int, *, timeout: float | None = Non
     env = system.env
     lam = system.layout["Lambda"].offset
     reached = compile_expr(goal, env)
-    chains, extra = antichains_for(system, goal, Name("Lambda"), "max", enabled=dominance)
+    try:
+        with budget.limited(timeout):
+            chains, extra = antichains_for(system, goal, Name("Lambda"), "max", enabled=dominance)
+            gains, more = bound_for(system, goal, Name("Lambda"), "max", enabled=branch_and_bound)
+    except budget.LimitReached as exc:
+        return PlanResult(Status.UNKNOWN, "explicit", level, seconds=time.perf_counter() - t0,
+                          reason=f"time limit of {timeout:g} s reached while {exc.where or 'analysing the model'}, "
+                                 "before the search ran")
     if chains is not None:
         chains.stop = reached
-    from .explicit.bound import bound_for
-
-    gains, more = bound_for(system, goal, Name("Lambda"), "max", enabled=branch_and_bound)
     extra = {**extra, **more}
+    left = None if timeout is None else max(0.001, timeout - (time.perf_counter() - t0))
+    limits = Limits(max_states=max_states, timeout=left)
     if gains is not None:
-        return _explicit_bnb(mission, level, system, reached, lam, chains, gains, extra, t0,
-                             Limits(max_states=max_states, timeout=timeout))
-    search = Search(system, Limits(max_states=max_states, timeout=timeout), dominance=chains)
+        return _said(_explicit_bnb(mission, level, system, reached, lam, chains, gains, extra, t0, limits),
+                     left, timeout)
+    search = Search(system, limits, dominance=chains)
     best: list = [None, None]  # value, state id
 
     def before(i: int, s) -> bool:
@@ -184,7 +195,7 @@ def explicit_engine(mission: Mission, level: int, *, timeout: float | None = Non
     try:
         search.run(lambda i, s, nxt: False, before=before)
     except LimitHit as exc:
-        limit = exc.reason
+        limit = _said_limit(exc.reason, left, timeout)
     seconds = time.perf_counter() - t0
     stats = search.stats(**extra)
     if best[1] is None:
@@ -199,6 +210,17 @@ def explicit_engine(mission: Mission, level: int, *, timeout: float | None = Non
         status, reason = Status.FEASIBLE, f"{limit}: the best plan found so far, optimality not proven"
     return PlanResult(status, "explicit", level, plan_from_trace(mission, level, trace), int(best[0]),
                       trace=trace, seconds=seconds, stats=stats, reason=reason)
+
+
+def _said_limit(reason: str, left: float | None, timeout: float | None) -> str:
+    """The search's limit message with the engine's limit in it, not the share the analyses left the search."""
+    if left is None or timeout is None:
+        return reason
+    return reason.replace(f"timeout of {left} s", f"time limit of {timeout:g} s")
+
+
+def _said(result: PlanResult, left: float | None, timeout: float | None) -> PlanResult:
+    return replace(result, reason=_said_limit(result.reason, left, timeout)) if result.reason else result
 
 
 def gtn_smt_engine(mission: Mission, level: int, *, timeout: float | None = None,

@@ -24,6 +24,7 @@ from __future__ import annotations
 
 import itertools
 
+from ..budget import tick
 from ..lang.ast import TRUE, Assign, Binary, Call, Const, Expr, Index, Name, Op
 from ..lang.build import conjuncts
 from ..lang.subst import written_names
@@ -35,6 +36,8 @@ from ..ts.system import System, TransitionSystem
 #: whether ``branch_and_bound=None`` (the default) uses the bound where it is allowed; see
 #: docs/decisions/2026-12-17-explicit-best-first.md for the measurements behind it
 ON_BY_DEFAULT = True
+#: what an open budget's :class:`~gravitas_smt.budget.LimitReached` says the run was doing
+_WHERE = "checking that no step of the model can fault (the bound's condition)"
 #: at most this many index valuations are enumerated per array access
 MAX_INDEX_VALUATIONS = 4096
 
@@ -77,6 +80,7 @@ def fault_free(ts: TransitionSystem, goal: Expr | None, objective: Expr | None, 
     budgets = {b.name for b in gains.budgets}
     init = ts.initial()[1]
     for e in ts.edges:
+        tick(_WHERE, every=4)
         for x in (e.guard, *_exprs_of(e.update)):
             _check_expr(x, ts, cells, e.src, proj)
         for s in stmts(e.update):
@@ -153,6 +157,7 @@ def _written_in_range(e, s: Assign, c: int, cells: Cells, proj: Projections) -> 
     ops = {"+=": lambda a, b: a + b, "-=": lambda a, b: a - b, "*=": lambda a, b: a * b, "/=": c_div, "%=": c_mod}
     tuples = proj.at(track)[e.src] if track else [()]
     for tup in tuples:
+        tick(_WHERE)
         for x, v in zip(track, tup, strict=True):
             vals[x] = v
         try:
@@ -215,6 +220,7 @@ def _index_in(idx: Expr, size: int, cells: Cells) -> None:
     f = compile_expr(idx, cells.ts.env)
     vals = list(cells.ts.initial()[1])
     for combo in itertools.product(*doms):  # type: ignore[arg-type]
+        tick(_WHERE)
         for c, v in zip(reads, combo, strict=True):
             vals[c] = v
         try:

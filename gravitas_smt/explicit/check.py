@@ -100,6 +100,14 @@ def check_assertion(
     return replace(result, stats=replace(s, seconds=s.seconds + built, extra=extra))
 
 
+def _after_analysis(limits: Limits) -> Limits:
+    """The search's limits: the time the analyses before it (resources, bound; they tick the run's budget) left."""
+    left = budget.remaining()
+    if limits.timeout is None or left is None:
+        return limits
+    return replace(limits, timeout=min(limits.timeout, left))
+
+
 def _dispatch(
     model: Model,
     assertion: Assertion,
@@ -132,12 +140,13 @@ def _dispatch(
             from .bound import bound_for
 
             gains, more = bound_for(system, goal_e, obj_e, sense, enabled=branch_and_bound)
+            limits = _after_analysis(limits)
             result = reaches_optimum(
                 system, goal, pred(assertion.objective), sense, text, limits, search, chains, {**extra, **more},
                 bound=gains,
             )
         else:
-            result = reaches(system, goal, text, limits, search, chains, extra)
+            result = reaches(system, goal, text, _after_analysis(limits), search, chains, extra)
         if result.verdict is Verdict.VALID:
             _confirm(system, result, lambda s: bool(goal(s[1])), "does not reach the goal")
         return result

@@ -74,6 +74,7 @@ from operator import add, itemgetter
 
 import networkx as nx
 
+from ..budget import tick
 from ..lang.ast import TRUE, Assign, Block, Const, Expr, Index, Name
 from ..lang.build import conjuncts
 from ..lang.codegen import compile_expr
@@ -89,6 +90,10 @@ MAX_TUPLES = 20_000
 #: whether the assignment relaxation over a position cell (:mod:`.route`) tightens the bound where it applies
 ROUTE = True
 _TOP = object()
+
+
+#: what an open budget's :class:`~gravitas_smt.budget.LimitReached` says the run was doing (:func:`tick`)
+_WHERE = "analysing the gains bound"
 
 
 class NoBound(Exception):
@@ -600,6 +605,7 @@ class Projections:
         while todo:
             loc, tup = todo.pop()
             for i in ts.out[loc]:
+                tick(_WHERE)
                 e = ts.edges[i]
                 if i not in fns:
                     fns[i] = self.transfer(e, track)
@@ -719,6 +725,7 @@ class _Range:
         fi = track.index(flag[0]) if flag else None
         xi = track.index(x) if x is not None else None
         for tup in tuples:
+            tick(_WHERE)
             if fi is not None and tup[fi] != flag[1]:
                 continue
             for c, v in zip(track, tup, strict=True):
@@ -761,6 +768,7 @@ def analyse_gains(ts: TransitionSystem, goal: Expr | None, objective: Expr | Non
     n_edges = len(ts.edges)
 
     def gain(i: int, flag=None) -> tuple[int, int] | None:
+        tick(_WHERE, every=16)
         r = rng.extremes(i, vcell, flag)
         if r is None:
             return None
@@ -826,6 +834,7 @@ def analyse_gains(ts: TransitionSystem, goal: Expr | None, objective: Expr | Non
         tests = [proj.fn(q) for q in (conjuncts(e.guard) if e.guard != TRUE else ()) if cells.reads(q) == {c}]
         vals = proj.base[:]
         out = set()
+        tick(_WHERE, every=16)
         for v in here:
             vals[c] = v
             try:
@@ -855,6 +864,7 @@ def analyse_gains(ts: TransitionSystem, goal: Expr | None, objective: Expr | Non
 
     assigned: dict[tuple[int, object], list[int]] = {}
     for i, e in enumerate(ts.edges):
+        tick(_WHERE, every=16)
         if his[i] <= 0 or crossing[i]:
             continue
         fl = closes(i)
@@ -917,6 +927,7 @@ def analyse_gains(ts: TransitionSystem, goal: Expr | None, objective: Expr | Non
         (x,) = r
         tables: dict = {}
         for i in ent:
+            tick(_WHERE, every=16)
             ex = exclusive(i)
             gv = rng.by_value(i, vcell, fl, x)
             cv = [rng.by_value(i, b.cell, fl, x) for b in budgets]
@@ -935,6 +946,7 @@ def analyse_gains(ts: TransitionSystem, goal: Expr | None, objective: Expr | Non
         write into ``x``, grouped by the flags each needs open."""
         groups: dict[frozenset, set] = {}
         for i, e in enumerate(ts.edges):
+            tick(_WHERE)
             w = None
             for st in stmts(e.update):
                 if isinstance(st, Assign) and cells.element(st.target) == x:
@@ -982,6 +994,7 @@ def analyse_gains(ts: TransitionSystem, goal: Expr | None, objective: Expr | Non
             (x,) = r
             vals = proj.base[:]
             for loc, s in enumerate(at):
+                tick(_WHERE)
                 ok = False
                 for t in s:
                     vals[x] = t[0]
@@ -1027,6 +1040,7 @@ def analyse_gains(ts: TransitionSystem, goal: Expr | None, objective: Expr | Non
     for i in range(n_edges):
         if not crossing[i]:
             continue
+        tick(_WHERE, every=16)
         e = ts.edges[i]
         deltas = [delta(e, vcell, cells)] + [delta(e, b.cell, cells) for b in budgets]
         if any(d is None for d in deltas):
@@ -1066,10 +1080,14 @@ def analyse_gains(ts: TransitionSystem, goal: Expr | None, objective: Expr | Non
         for cc in order:
             if any(t[3] is not None or t[0] in dyn for t in out[cc]):
                 dyn.add(cc)
-        below = {cc: [d for d in order if d in dyn and (d == cc or nx.has_path(cond, cc, d))] for cc in dyn}
+        below = {}
+        for cc in dyn:
+            tick(_WHERE, every=16)
+            below[cc] = [d for d in order if d in dyn and (d == cc or nx.has_path(cond, cc, d))]
         dag = (comp, below, goal_comp, out, best, cheap)
     out = Gains(vcell, sign, tuple(flags), tuple(budgets), ahead, least, dag)
     out.cells, out.proj = cells, proj  # for the fault check of the same system (explicit/bound.py)
+    tick(_WHERE, every=1)
     if ROUTE and with_route:
         from .route import route_for  # here, not at the top: importing SciPy's optimiser costs a CLI start
         route = route_for(ts, cells, out.flags, list(assigned.values()), [entries[fl] for fl in assigned],

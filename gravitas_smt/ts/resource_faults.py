@@ -12,6 +12,7 @@ from __future__ import annotations
 
 import itertools
 
+from ..budget import tick
 from ..errors import ModelError
 from ..lang.ast import Assign, Binary, Block, Const, Expr, Name, Op
 from ..lang.build import conjuncts
@@ -19,6 +20,9 @@ from ..lang.interp import evaluate
 from ..lang.subst import names as _names
 from ..lang.subst import written_names
 from .system import TransitionSystem
+
+#: what an open budget's :class:`~gravitas_smt.budget.LimitReached` says the run was doing
+WHERE = "analysing the model's resources"
 
 #: at most this many valuations are enumerated to bound an expression
 MAX_VALUATIONS = 4096
@@ -100,6 +104,7 @@ class _Domains:
         out = []
         vals = list(self.base)
         for combo in itertools.product(*(pos[k] for k in keys)):
+            tick(WHERE)
             for k, v in zip(keys, combo, strict=True):
                 vals[k] = v
             try:
@@ -185,6 +190,7 @@ def unsafe_bounds(ts: TransitionSystem, pol: dict[str, int], written: set[str], 
             continue  # no fault can hide in a pruned state
         safe = True
         for e in ts.edges:
+            tick(WHERE, every=16)
             firsts, clean, _ = _top_writes(e.update, pol)
             if r not in firsts and r not in written_names(e.update, locals=True):
                 continue
@@ -242,6 +248,7 @@ def _potential(ts, r: str, pol: dict[str, int], proven: dict[str, int], dom: _Do
             continue
         ok = True
         for e in ts.edges:
+            tick(WHERE, every=16)
             firsts, clean, _ = _top_writes(e.update, pol)
             if r not in firsts and w not in firsts:
                 if r in written_names(e.update, locals=True) or w in written_names(e.update, locals=True):

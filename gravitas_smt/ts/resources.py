@@ -40,12 +40,13 @@ from __future__ import annotations
 import re
 from dataclasses import dataclass, field
 
+from ..budget import tick
 from ..errors import OptionError
 from ..lang.ast import Const, Expr, Index, Name, Op
 from ..lang.subst import names as _names
 from ..lang.subst import written_names
 from ..lang.walk import EXPR_NODES, STMT_NODES, Walker
-from .resource_faults import _increment, _show, unsafe_bounds
+from .resource_faults import WHERE, _increment, _show, unsafe_bounds
 from .system import TransitionSystem
 
 _PRAGMA = re.compile(r"//\s*@resource\s+([A-Za-z_][\w ,]*)")
@@ -106,7 +107,24 @@ def analyse(
     >>> a = analyse(build_system(m, m.processes["P"].body))
     >>> [(r.name, r.polarity) for r in a.resources]  # with no goal, fewer steps taken is no worse
     [('e', 1), ('x', -1)]
+
+    The analysis of one system for one query is computed once and kept on the system (the
+    explicit engine's dominance and its bound's fault check both ask for it; 0.6 s at a survey's
+    Level 2 with 14 areas).
     """
+    key = (goal, objective, sense, exhaustive, tuple(declared))
+    kept = ts.__dict__.setdefault(_ANALYSES, {})
+    hit = kept.get(key)
+    if hit is None:
+        hit = kept[key] = _analyse(ts, goal, objective, sense, exhaustive, declared)
+    return hit
+
+
+#: the attribute a system keeps its analyses in, per query (not a field: equality leaves it out)
+_ANALYSES = "_resource_analyses"
+
+
+def _analyse(ts: TransitionSystem, goal, objective, sense, exhaustive: bool, declared: tuple[str, ...]) -> Analysis:
     lay = ts.layout
     written = {n for e in ts.edges for n in written_names(e.update)}
     read = _read(ts, goal, objective)
@@ -148,6 +166,7 @@ def _read(ts: TransitionSystem, goal: Expr | None, objective: Expr | None) -> se
     out: set[str] = set()
     reads = _Reads(out, ts.layout.slots)
     for e in ts.edges:
+        tick(WHERE, every=16)
         out.update(_names(e.guard))
         reads.run(e.update)
     for x in (goal, objective):
@@ -307,6 +326,7 @@ def _syntactic(ts: TransitionSystem, goal, objective, sense, pol: dict[str, int]
     """Resources (of ``pol``) read or written in a way that breaks the simulation, with the reason."""
     check = _Syntactic(pol)
     for e in ts.edges:
+        tick(WHERE, every=16)
         check.want(e.guard, (0, 1), "the guard")
         check.run(e.update)
     if goal is not None:

@@ -37,6 +37,8 @@ import networkx as nx
 import numpy as np
 from scipy.optimize import linear_sum_assignment
 
+from ..budget import tick
+
 #: the weight of a pair that cannot be matched (a finite stand-in for minus infinity)
 NEG = -1e12
 #: multipliers are rounded to this many decimals (any mu >= 0 is sound), so that their tables are shared
@@ -209,6 +211,7 @@ def route_for(ts, cells, flags, closing: list[list[int]], entries: list[list[int
     charged_src = {edges[i].src for i in charged}
 
     def nothing_charged_after(i: int) -> bool:
+        tick("analysing the gains bound's route relaxation", every=4)
         return not ((nx.descendants(g, edges[i].dst) | {edges[i].dst}) & charged_src)
 
     for i in range(len(edges)):
