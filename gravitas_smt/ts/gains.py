@@ -67,6 +67,7 @@ which the caller (:mod:`gravitas_smt.explicit.bound`) checks.
 from __future__ import annotations
 
 import itertools
+import sys
 from bisect import bisect_right
 from dataclasses import dataclass
 from math import floor as floor_
@@ -74,7 +75,7 @@ from operator import add, itemgetter
 
 import networkx as nx
 
-from ..budget import tick
+from ..budget import remaining, tick
 from ..lang.ast import TRUE, Assign, Block, Const, Expr, Index, Name
 from ..lang.build import conjuncts
 from ..lang.codegen import compile_expr
@@ -92,6 +93,9 @@ ROUTE = True
 _TOP = object()
 
 
+#: the route relaxation's module, and the time left under which its first import is not started
+_ROUTE = "gravitas_smt.ts.route"
+ROUTE_IMPORT_SECONDS = 1.0
 #: what an open budget's :class:`~gravitas_smt.budget.LimitReached` says the run was doing (:func:`tick`)
 _WHERE = "analysing the gains bound"
 
@@ -1088,7 +1092,12 @@ def analyse_gains(ts: TransitionSystem, goal: Expr | None, objective: Expr | Non
     out = Gains(vcell, sign, tuple(flags), tuple(budgets), ahead, least, dag)
     out.cells, out.proj = cells, proj  # for the fault check of the same system (explicit/bound.py)
     tick(_WHERE, every=1)
-    if ROUTE and with_route:
+    left = remaining()
+    if ROUTE and with_route and left is not None and left < ROUTE_IMPORT_SECONDS and _ROUTE not in sys.modules:
+        # its first import (SciPy's optimiser, 0.3-0.5 s here) would pass the limit unseen: the knapsack's
+        # bound alone, which is admissible too
+        out.route_reason = f"not loaded: less than {ROUTE_IMPORT_SECONDS:g} s of the time limit left to import it"
+    elif ROUTE and with_route:
         from .route import route_for  # here, not at the top: importing SciPy's optimiser costs a CLI start
         route = route_for(ts, cells, out.flags, list(assigned.values()), [entries[fl] for fl in assigned],
                           crossing, tabled, comp, cond, goal_comp, his, cross_cost, nb, stmts,

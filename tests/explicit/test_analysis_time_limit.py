@@ -107,3 +107,20 @@ def test_the_search_gets_what_the_analysis_left(monkeypatch):
     r = planning.explicit_engine(M, 2, timeout=60.0)
     assert r.status is Status.OPTIMAL
     assert given and given[0] <= 60.0 - 0.4
+
+
+def test_the_route_relaxation_is_not_first_imported_with_little_time_left(monkeypatch):
+    # its first import (SciPy's optimiser) takes longer than the limits it would be started under
+    import sys
+
+    from gravitas_smt.ts import gains as gains_mod
+
+    system, goal = _system()
+    monkeypatch.delitem(sys.modules, gains_mod._ROUTE, raising=False)
+    with budget.limited(timeout=gains_mod.ROUTE_IMPORT_SECONDS + 600):
+        assert analyse_gains(system, goal, LAM, "max").route is not None  # time enough: imported
+    monkeypatch.delitem(sys.modules, gains_mod._ROUTE, raising=False)
+    with budget.limited(timeout=gains_mod.ROUTE_IMPORT_SECONDS / 2):
+        g = analyse_gains(system, goal, LAM, "max")
+    assert g.route is None and g.route_reason.startswith("not loaded")
+    assert analyse_gains(system, goal, LAM, "max").route is not None  # once loaded, used again
