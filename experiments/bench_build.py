@@ -3,8 +3,8 @@
 Run: ``python experiments/bench_build.py [--cells 1/20,2/14] [--seeds 1,2,3,4,5] [--base DIR]``.
 For each cell (level/areas) and seed, a fresh Python process generates the mission of
 ``gravitas mission generate --areas A --seed S`` and builds
-:func:`gravitas_smt.mission.validate.model_system` five times (its caches cleared in between);
-it reports the first build's wall and CPU seconds and the least CPU of the five (the least
+:func:`gravitas_smt.mission.validate.model_system` five times (its caches, the GTN's model by
+text included, cleared in between); it reports the first build's wall and CPU seconds and the least CPU of the five (the least
 disturbed on a shared machine). With ``--base DIR`` (another tree, e.g. ``git archive REV | tar -x
 -C DIR``) DIR's code runs beside this one, alternating per seed, and the ratio new / base of the
 least CPU is printed per cell (median and worst over the seeds). A benchmark, not a test.
@@ -33,6 +33,7 @@ for _ in range(5):
     for f in (getattr(V, "_compiled", None), getattr(P, "_parse", None), getattr(V, "_built", None)):
         if hasattr(f, "cache_clear"):
             f.cache_clear()
+    getattr(P, "_BY_TEXT", {}).clear()  # the GTN's model by its text (each build makes a new GTN object)
     c, t = time.process_time(), time.perf_counter()
     V.model_system(m, level)
     w, c = time.perf_counter() - t, time.process_time() - c

@@ -62,6 +62,18 @@ def parse_model(
         raise UnsupportedError("nesting deeper than a recursive pass of the front end can follow") from None
 
 
+def model_of_items(items: Iterable, text: str, *, funcs: Funcs | None = None) -> Model:
+    """The resolved model of declarations already read: the raw items :func:`parse_model` gets from
+    the parser (no includes), ``text`` their source (for error contexts). For a front end that writes
+    the declarations itself: :func:`gravitas_smt.gtn.pipeline.gtn_model` builds a GTN's without
+    printing and re-reading them, and resolves them here, as a parsed file is.
+    """
+    r = Resolver(funcs)
+    r.texts[None] = text
+    r.items.extend(items)
+    return r.build(text)
+
+
 def load_model(
     path: str | Path, *, funcs: Funcs | None = None, allow_imports: Iterable[str] = ()
 ) -> Model:

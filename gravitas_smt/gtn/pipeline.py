@@ -6,6 +6,13 @@ front-end, and :func:`gtn_system` compiles that model like any other CSP#
 model. So a mission planned from Python and the same mission written out with
 ``gravitas mission to-csp`` and checked with ``gravitas check`` are one model.
 
+The text is not printed and re-read on the way: :func:`~.to_csp.emit` builds, beside each line, the
+declaration the parser reads from it (``emit(..., read=True)``), and those are resolved as a parsed
+file's are (:func:`~gravitas_smt.csp.model_of_items`), which saves the parse (half of a survey model's
+build). The text route stays the reference: :func:`model_from_text` parses the lean text, and
+``tests/gtn/test_read_items.py`` checks that both give equal models and transition systems on the
+bundled missions and random GTNs.
+
 Two things the text cannot carry are put back here: the constant tables,
 emitted as never-written ``var`` arrays, become ``Model.consts`` again (out of
 the state, visible to the encoders as constants), and the GTN's user functions
@@ -13,8 +20,8 @@ the state, visible to the encoders as constants), and the GTN's user functions
 ``Model.funcs``. The parser reads :attr:`Emitted.lean`, the same text with the
 tables declared by size only (their values come from the GTN, so thousands of
 distance-table numbers never go through the parser; the lines, and so every
-span, are those of the full text, which becomes ``Model.text``). Parsed models
-are cached by text, so ``gtn_model`` and ``gtn_system`` of one GTN parse once.
+span, are those of the full text, which becomes ``Model.text``). The model is kept
+on the GTN (immutable), so ``gtn_model`` and ``gtn_system`` of one GTN build it once.
 """
 
 from __future__ import annotations
@@ -55,6 +62,36 @@ def _parse(lean: str, funcs: tuple[tuple[str, Callable], ...]) -> Model:
 
 
 def _model(gtn: GTN) -> tuple[Model, CspNames]:
+    kept = gtn.__dict__.get(_MODEL)
+    if kept is None:
+        from ..csp import model_of_items
+
+        out = emit(gtn, read=True)
+        g = resolve(gtn)
+        key = (out.lean, tuple(sorted(g.funcs.items(), key=lambda kv: kv[0])))
+        try:
+            model = _BY_TEXT.get(key)
+        except TypeError:  # an unhashable user function: no sharing
+            key, model = None, None
+        if model is None:
+            model = model_of_items(out.declarations(), out.lean, funcs=g.funcs)
+            if key is not None:
+                _BY_TEXT[key] = model
+                while len(_BY_TEXT) > 16:
+                    _BY_TEXT.pop(next(iter(_BY_TEXT)))
+        kept = _finish(model, out, g)
+        object.__setattr__(gtn, _MODEL, kept)
+    return kept
+
+
+#: the attribute a GTN keeps its model in (not a field: equality, ``replace`` and ``repr`` leave it out)
+_MODEL = "_csp_model"
+#: resolved models by (lean text, user functions): equal GTNs built twice (a mission's, by two stages) share one
+_BY_TEXT: dict = {}
+
+
+def model_from_text(gtn: GTN) -> tuple[Model, CspNames]:
+    """:func:`gtn_model_and_names` by the reference route: the lean text printed and parsed (cached by text)."""
     out = emit(gtn)
     g = resolve(gtn)
     funcs = tuple(sorted(g.funcs.items(), key=lambda kv: kv[0]))
@@ -62,6 +99,11 @@ def _model(gtn: GTN) -> tuple[Model, CspNames]:
         model = _parse(out.lean, funcs)
     except TypeError:  # an unhashable user function: no caching
         model = _parse.__wrapped__(out.lean, funcs)
+    return _finish(model, out, g)
+
+
+def _finish(model: Model, out, g: GTN) -> tuple[Model, CspNames]:
+    """The parsed model with the constant tables as constants and the user functions registered."""
     tables = {n: g.consts[n] for n in out.names.tables}
     declared = {d.name: d for d in model.variables}
     for n, v in tables.items():

@@ -120,7 +120,8 @@ def test_the_route_relaxation_is_not_first_imported_with_little_time_left(monkey
     with budget.limited(timeout=gains_mod.ROUTE_IMPORT_SECONDS + 600):
         assert analyse_gains(system, goal, LAM, "max").route is not None  # time enough: imported
     monkeypatch.delitem(sys.modules, gains_mod._ROUTE, raising=False)
-    with budget.limited(timeout=gains_mod.ROUTE_IMPORT_SECONDS / 2):
+    monkeypatch.setattr(gains_mod, "ROUTE_IMPORT_SECONDS", 10**6)  # 600 s left: "too little" (no race with the clock)
+    with budget.limited(timeout=600):
         g = analyse_gains(system, goal, LAM, "max")
     assert g.route is None and g.route_reason.startswith("not loaded")
     assert analyse_gains(system, goal, LAM, "max").route is not None  # once loaded, used again
