@@ -4,10 +4,11 @@ Run: ``python experiments/bench_build.py [--cells 1/20,2/14] [--seeds 1,2,3,4,5]
 For each cell (level/areas) and seed, a fresh Python process generates the mission of
 ``gravitas mission generate --areas A --seed S`` and builds
 :func:`gravitas_smt.mission.validate.model_system` five times (its caches, the GTN's model by
-text included, cleared in between); it reports the first build's wall and CPU seconds and the least CPU of the five (the least
-disturbed on a shared machine). With ``--base DIR`` (another tree, e.g. ``git archive REV | tar -x
--C DIR``) DIR's code runs beside this one, alternating per seed, and the ratio new / base of the
-least CPU is printed per cell (median and worst over the seeds). A benchmark, not a test.
+text included, cleared in between); it reports the first build's wall and CPU seconds and the
+least CPU of the five (the least disturbed on a shared machine). With ``--base DIR`` (another
+tree, e.g. ``git archive REV | tar -x -C DIR``) DIR's code runs beside this one, alternating per
+seed, and the ratio new / base of the least CPU is printed per cell (median and worst over the
+seeds). A benchmark, not a test.
 """
 
 from __future__ import annotations
