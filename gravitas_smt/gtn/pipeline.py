@@ -1,27 +1,28 @@
 """One pipeline from a GTN to what the engines explore: CSP# text -> Model -> System.
 
-A GTN reaches the engines only through its CSP# text: :func:`gtn_model` parses
-:func:`~gravitas_smt.gtn.to_csp.to_csp`'s output with the project's own
-front-end, and :func:`gtn_system` compiles that model like any other CSP#
-model. So a mission planned from Python and the same mission written out with
-``gravitas mission to-csp`` and checked with ``gravitas check`` are one model.
+A GTN reaches the engines only as its CSP# text reads: :func:`gtn_model` is the model the
+project's own front end makes of :func:`~gravitas_smt.gtn.to_csp.to_csp`'s output, and
+:func:`gtn_system` compiles that model like any other CSP# model. So a mission planned from
+Python and the same mission written out with ``gravitas mission to-csp`` and checked with
+``gravitas check`` are one model.
 
-The text is not printed and re-read on the way: :func:`~.to_csp.emit` builds, beside each line, the
-declaration the parser reads from it (``emit(..., read=True)``), and those are resolved as a parsed
-file's are (:func:`~gravitas_smt.csp.model_of_items`), which saves the parse (half of a survey model's
-build). The text route stays the reference: :func:`model_from_text` parses the lean text, and
-``tests/gtn/test_read_items.py`` checks that both give equal models and transition systems on the
-bundled missions and random GTNs.
+The text is not printed and re-read on the way: :func:`~.to_csp.emit` keeps, beside each line,
+how to build the declaration the parser reads from it (``emit(..., read=True)``), and those are
+resolved as a parsed file's are (:func:`~gravitas_smt.csp.model_of_items`), which saves the parse
+(about half of a survey model's build). The text route stays the reference: :func:`model_from_text`
+parses the lean text, and ``tests/gtn/test_read_items.py`` checks that both give equal models and
+transition systems on the bundled missions and GTNs and on random GTNs.
 
 Two things the text cannot carry are put back here: the constant tables,
 emitted as never-written ``var`` arrays, become ``Model.consts`` again (out of
 the state, visible to the encoders as constants), and the GTN's user functions
 (including the ``lambda_<r>`` fallback conversions) are registered in
-``Model.funcs``. The parser reads :attr:`Emitted.lean`, the same text with the
+``Model.funcs``. The model is that of :attr:`Emitted.lean`, the same text with the
 tables declared by size only (their values come from the GTN, so thousands of
-distance-table numbers never go through the parser; the lines, and so every
+distance-table numbers never go through the front end; the lines, and so every
 span, are those of the full text, which becomes ``Model.text``). The model is kept
-on the GTN (immutable), so ``gtn_model`` and ``gtn_system`` of one GTN build it once.
+on the GTN (immutable), so ``gtn_model`` and ``gtn_system`` of one GTN build it once,
+and shared by text between equal GTNs.
 """
 
 from __future__ import annotations
