@@ -229,8 +229,9 @@ class GTN:
                     raise SemanticError(f"task {t.name}: unknown sub-task {s!r}", t.span)
         if self.root not in self.tasks:
             raise SemanticError(f"the root task {self.root!r} is not a task of the GTN")
-        try:
-            cycle = nx.find_cycle(self.hierarchy())
+        h = self.hierarchy()
+        try:  # the cycle's path only where there is one (a topological sort is the cheaper test)
+            cycle = None if nx.is_directed_acyclic_graph(h) else nx.find_cycle(h)
         except nx.NetworkXNoCycle:
             cycle = None
         if cycle:
@@ -336,6 +337,8 @@ def _check_goal_cycles(goals: Mapping[str, Expr]) -> None:
     g = nx.DiGraph()
     g.add_nodes_from(goals)
     g.add_edges_from((n, m) for n, e in goals.items() for m in names_read(e) if m in goals)
+    if nx.is_directed_acyclic_graph(g):
+        return
     try:
         cycle = nx.find_cycle(g)
     except nx.NetworkXNoCycle:

@@ -456,7 +456,9 @@ def _table(name: str, v: tuple, values: bool = True) -> str:
     dims = "".join(f"[{n}]" for n in shape)
     if not values:
         return f"{name}{dims}"
-    return f"{name}{dims} = [{', '.join(_value(x) for x in flat)}]"
+    if any(isinstance(x, bool) for x in flat):
+        return f"{name}{dims} = [{', '.join(_value(x) for x in flat)}]"
+    return f"{name}{dims} = [{', '.join(map(str, flat))}]"  # integers (thousands in a distance table)
 
 
 def _var(d: VarDecl) -> str:
