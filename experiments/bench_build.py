@@ -45,7 +45,8 @@ print(first[0], first[1], min(cpus))
 
 
 def _run(tree: Path, level: int, areas: int, seed: int) -> tuple[float, float, float]:
-    out = subprocess.run([sys.executable, "-c", CHILD, str(level), str(areas), str(seed)], check=True,
+    # cwd too: ``python -c`` puts the working folder first on sys.path, ahead of PYTHONPATH (the base ran this tree)
+    out = subprocess.run([sys.executable, "-c", CHILD, str(level), str(areas), str(seed)], check=True, cwd=tree,
                          capture_output=True, text=True, env={**os.environ, "PYTHONPATH": str(tree)})
     wall, cpu, least = map(float, out.stdout.split())
     return wall, cpu, least
