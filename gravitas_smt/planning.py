@@ -151,8 +151,9 @@ def explicit_engine(mission: Mission, level: int, *, timeout: float | None = Non
     admissible bound too (:func:`~.explicit.optimise.branch_and_bound`).
 
     The limit covers the analyses before the search (resources, the bound's gains and fault check:
-    3-4 s at Level 2 with 14 areas), which tick a budget (:mod:`.budget`): a limit they reach answers
-    ``unknown`` before the search; the search gets what they left.
+    3-4 s at Level 2 with 14 areas), which tick a budget (:mod:`.budget`): a limit the resource analysis
+    reaches answers ``unknown`` before the search; the bound's analysis may take :data:`BOUND_SHARE` of
+    the limit, past it the search runs without the bound (the stats say why); the search gets what they left.
     """
     from .explicit.bound import bound_for
     from .explicit.dominance import antichains_for
@@ -169,11 +170,17 @@ def explicit_engine(mission: Mission, level: int, *, timeout: float | None = Non
     try:
         with budget.limited(timeout):
             chains, extra = antichains_for(system, goal, Name("Lambda"), "max", enabled=dominance)
-            gains, more = bound_for(system, goal, Name("Lambda"), "max", enabled=branch_and_bound)
     except budget.LimitReached as exc:
         return PlanResult(Status.UNKNOWN, "explicit", level, seconds=time.perf_counter() - t0,
                           reason=f"time limit of {timeout:g} s reached while {exc.where or 'analysing the model'}, "
                                  "before the search ran")
+    try:  # the bound only prunes: past its share of the limit, the search goes on without it
+        with budget.limited(None if timeout is None else max(0.0, BOUND_SHARE * timeout - (time.perf_counter() - t0))):
+            gains, more = bound_for(system, goal, Name("Lambda"), "max", enabled=branch_and_bound)
+    except budget.LimitReached as exc:
+        gains, more = None, {"branch_and_bound": False,
+                             "bound_reason": f"its analysis passed {BOUND_SHARE:.0%} of the time limit "
+                                             f"(while {exc.where or 'analysing the bound'})"}
     if chains is not None:
         chains.stop = reached
     extra = {**extra, **more}
@@ -210,6 +217,10 @@ def explicit_engine(mission: Mission, level: int, *, timeout: float | None = Non
         status, reason = Status.FEASIBLE, f"{limit}: the best plan found so far, optimality not proven"
     return PlanResult(status, "explicit", level, plan_from_trace(mission, level, trace), int(best[0]),
                       trace=trace, seconds=seconds, stats=stats, reason=reason)
+
+
+#: the share of the explicit engine's time limit the bound's analysis may take before the search runs without it
+BOUND_SHARE = 0.5
 
 
 def _said_limit(reason: str, left: float | None, timeout: float | None) -> str:

@@ -2,9 +2,10 @@
 
 At a survey's Level 2 with 14 areas they take seconds (3.3 s for the gains alone, measured), and they
 did not look at the clock: ``plan(..., engine="explicit", timeout=1)`` answered after 5-6 s. They tick
-the run's :mod:`gravitas_smt.budget` now; ``explicit_engine`` opens one over them and answers
-``unknown`` ("... before the search ran") when it runs out, and the search gets what they left. No tight
-wall-clock assertion: a slow analysis is simulated by one that ticks for 30 s.
+the run's :mod:`gravitas_smt.budget` now; ``explicit_engine`` opens one over them: the resource analysis
+running out answers ``unknown`` ("... before the search ran"); the bound's analysis may take half the
+limit, past it the search runs without the bound; the search gets what they left. No tight wall-clock
+assertion: a slow analysis is simulated by one that ticks for 30 s.
 """
 
 from __future__ import annotations
@@ -58,27 +59,28 @@ def test_the_same_answers_without_a_limit_met():
     assert s1 == s2 and s1["branch_and_bound"] and g1.flags == g2.flags
 
 
-def _slow_bound(monkeypatch, seconds: float) -> None:
-    real = bound.bound_for
+def _slow(monkeypatch, module, name: str, seconds: float, where: str) -> None:
+    real = getattr(module, name)
 
     def slow(*args, **kw):
         end = time.monotonic() + seconds
         while time.monotonic() < end:
-            budget.tick("analysing the gains bound")
+            budget.tick(where)
         return real(*args, **kw)
 
-    monkeypatch.setattr(bound, "bound_for", slow)
+    monkeypatch.setattr(module, name, slow)
 
 
-@pytest.mark.parametrize("thread", [False, True])
-def test_a_limit_met_in_the_analysis_is_unknown_before_the_search(monkeypatch, thread):
-    model_system(M, 2)  # the replay model built: the limit falls in the engine's analysis
-    _slow_bound(monkeypatch, 30.0)
+def _slow_bound(monkeypatch, seconds: float) -> None:
+    _slow(monkeypatch, bound, "bound_for", seconds, "analysing the gains bound")
+
+
+def _plan(thread: bool, timeout: float) -> tuple:
     out = {}
 
     def run():
         t = time.monotonic()
-        out["r"] = planning.plan(M, 2, engine="explicit", timeout=0.3)
+        out["r"] = planning.plan(M, 2, engine="explicit", timeout=timeout)
         out["wall"] = time.monotonic() - t
 
     if thread:
@@ -87,10 +89,30 @@ def test_a_limit_met_in_the_analysis_is_unknown_before_the_search(monkeypatch, t
         th.join()
     else:
         run()
-    r = out["r"]
+    return out["r"], out["wall"]
+
+
+@pytest.mark.parametrize("thread", [False, True])
+def test_a_limit_met_in_the_resource_analysis_is_unknown_before_the_search(monkeypatch, thread):
+    from gravitas_smt.explicit import dominance
+
+    model_system(M, 2)  # the replay model built: the limit falls in the engine's analysis
+    _slow(monkeypatch, dominance, "antichains_for", 30.0, "analysing the model's resources")
+    r, wall = _plan(thread, 0.3)
     assert r.status is Status.UNKNOWN and r.plan is None
-    assert r.reason == "time limit of 0.3 s reached while analysing the gains bound, before the search ran"
-    assert out["wall"] < 15  # stopped, not the 30 s the analysis would take
+    assert r.reason == "time limit of 0.3 s reached while analysing the model's resources, before the search ran"
+    assert wall < 15  # stopped, not the 30 s the analysis would take
+
+
+@pytest.mark.parametrize("thread", [False, True])
+def test_past_its_share_the_bound_is_left_out_and_the_search_runs(monkeypatch, thread):
+    model_system(M, 2)
+    _slow_bound(monkeypatch, 30.0)
+    r, wall = _plan(thread, 3.0)
+    assert r.status in (Status.OPTIMAL, Status.FEASIBLE) and r.plan  # replayed by plan()
+    assert r.stats.extra["branch_and_bound"] is False
+    assert r.stats.extra["bound_reason"].startswith("its analysis passed 50% of the time limit")
+    assert wall < 20
 
 
 def test_the_search_gets_what_the_analysis_left(monkeypatch):
