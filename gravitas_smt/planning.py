@@ -152,10 +152,11 @@ def explicit_engine(mission: Mission, level: int, *, timeout: float | None = Non
 
     The limit covers the analyses before the search (resources, the bound's gains and fault check:
     3-4 s at Level 2 with 14 areas), which tick a budget (:mod:`.budget`): a limit the resource analysis
-    reaches answers ``unknown`` before the search; the bound's analysis may take :data:`BOUND_SHARE` of
-    the limit, past it the search runs without the bound (the stats say why); the search gets what they left.
+    reaches answers ``unknown`` before the search; the bound's analysis may take half the time left
+    (:func:`~.explicit.bound.bound_for_within`), past it the search runs without the bound (the stats say
+    why); the search gets what they left.
     """
-    from .explicit.bound import bound_for
+    from .explicit.bound import bound_for_within
     from .explicit.dominance import antichains_for
     from .explicit.store import LimitHit, Limits, Search
     from .lang.ast import Name
@@ -174,13 +175,8 @@ def explicit_engine(mission: Mission, level: int, *, timeout: float | None = Non
         return PlanResult(Status.UNKNOWN, "explicit", level, seconds=time.perf_counter() - t0,
                           reason=f"time limit of {timeout:g} s reached while {exc.where or 'analysing the model'}, "
                                  "before the search ran")
-    try:  # the bound only prunes: past its share of the limit, the search goes on without it
-        with budget.limited(None if timeout is None else max(0.0, BOUND_SHARE * timeout - (time.perf_counter() - t0))):
-            gains, more = bound_for(system, goal, Name("Lambda"), "max", enabled=branch_and_bound)
-    except budget.LimitReached as exc:
-        gains, more = None, {"branch_and_bound": False,
-                             "bound_reason": f"its analysis passed {BOUND_SHARE:.0%} of the time limit "
-                                             f"(while {exc.where or 'analysing the bound'})"}
+    left = None if timeout is None else max(0.0, timeout - (time.perf_counter() - t0))
+    gains, more = bound_for_within(system, goal, Name("Lambda"), "max", left, enabled=branch_and_bound)
     if chains is not None:
         chains.stop = reached
     extra = {**extra, **more}
@@ -217,10 +213,6 @@ def explicit_engine(mission: Mission, level: int, *, timeout: float | None = Non
         status, reason = Status.FEASIBLE, f"{limit}: the best plan found so far, optimality not proven"
     return PlanResult(status, "explicit", level, plan_from_trace(mission, level, trace), int(best[0]),
                       trace=trace, seconds=seconds, stats=stats, reason=reason)
-
-
-#: the share of the explicit engine's time limit the bound's analysis may take before the search runs without it
-BOUND_SHARE = 0.5
 
 
 def _said_limit(reason: str, left: float | None, timeout: float | None) -> str:

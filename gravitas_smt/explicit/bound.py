@@ -24,6 +24,7 @@ from __future__ import annotations
 
 import itertools
 
+from .. import budget
 from ..budget import tick
 from ..lang.ast import TRUE, Assign, Binary, Call, Const, Expr, Index, Name, Op
 from ..lang.build import conjuncts
@@ -64,6 +65,23 @@ def bound_for(system: System, goal: Expr | None, objective: Expr | None, sense: 
         "bound_budgets": [b.name for b in gains.budgets],
         "bound_route": True if gains.route is not None else gains.route_reason,
     }
+
+
+#: the share of the time left that :func:`bound_for_within` gives the analysis before the search runs without it
+BOUND_SHARE = 0.5
+
+
+def bound_for_within(system: System, goal: Expr | None, objective: Expr | None, sense: str | None,
+                     left: float | None, *, enabled: bool | None = True) -> tuple[Gains | None, dict]:
+    """:func:`bound_for` within :data:`BOUND_SHARE` of ``left`` seconds (None: no limit); past it, no bound
+    (the bound only prunes: the search goes on without it), and the stats say why."""
+    try:
+        with budget.limited(None if left is None else BOUND_SHARE * left):
+            return bound_for(system, goal, objective, sense, enabled=enabled)
+    except budget.LimitReached as exc:
+        return None, {"branch_and_bound": False,
+                      "bound_reason": f"its analysis passed {BOUND_SHARE:.0%} of the time left "
+                                      f"(while {exc.where or 'analysing the bound'})"}
 
 
 def fault_free(ts: TransitionSystem, goal: Expr | None, objective: Expr | None, sense: str | None,

@@ -137,9 +137,9 @@ def _dispatch(
             system, goal_e, obj_e, sense if obj_e is not None else None, enabled=dominance, declared=declared
         )
         if assertion.objective is not None:
-            from .bound import bound_for
+            from .bound import bound_for_within
 
-            gains, more = bound_for(system, goal_e, obj_e, sense, enabled=branch_and_bound)
+            gains, more = bound_for_within(system, goal_e, obj_e, sense, budget.remaining(), enabled=branch_and_bound)
             limits = _after_analysis(limits)
             result = reaches_optimum(
                 system, goal, pred(assertion.objective), sense, text, limits, search, chains, {**extra, **more},

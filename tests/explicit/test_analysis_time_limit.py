@@ -111,7 +111,7 @@ def test_past_its_share_the_bound_is_left_out_and_the_search_runs(monkeypatch, t
     r, wall = _plan(thread, 3.0)
     assert r.status in (Status.OPTIMAL, Status.FEASIBLE) and r.plan  # replayed by plan()
     assert r.stats.extra["branch_and_bound"] is False
-    assert r.stats.extra["bound_reason"].startswith("its analysis passed 50% of the time limit")
+    assert r.stats.extra["bound_reason"].startswith("its analysis passed 50% of the time left")
     assert wall < 20
 
 
@@ -147,3 +147,18 @@ def test_the_route_relaxation_is_not_first_imported_with_little_time_left(monkey
         g = analyse_gains(system, goal, LAM, "max")
     assert g.route is None and g.route_reason.startswith("not loaded")
     assert analyse_gains(system, goal, LAM, "max").route is not None  # once loaded, used again
+
+
+def test_gravitas_checks_explicit_search_leaves_a_slow_bound_out_too(monkeypatch):
+    from gravitas_smt.explicit.check import check_assertion
+    from gravitas_smt.explicit.store import Limits
+    from gravitas_smt.gtn import gtn_model
+    from gravitas_smt.mission.build import mission_model
+
+    model = gtn_model(mission_model(M, 2).gtn)
+    _slow_bound(monkeypatch, 30.0)
+    t = time.monotonic()
+    r = check_assertion(model, model.assertions[0], limits=Limits(timeout=3.0))
+    assert time.monotonic() - t < 20
+    assert r.stats.extra["branch_and_bound"] is False
+    assert r.stats.extra["bound_reason"].startswith("its analysis passed 50% of the time left")
