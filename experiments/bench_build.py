@@ -3,11 +3,12 @@
 Run: ``python experiments/bench_build.py [--cells 1/20,2/14] [--seeds 1,2,3,4,5] [--base DIR]``.
 For each cell (level/areas) and seed, a fresh Python process generates the mission of
 ``gravitas mission generate --areas A --seed S`` and builds
-:func:`gravitas_smt.mission.validate.model_system` five times (its caches cleared in between);
-it reports the first build's wall and CPU seconds and the least CPU of the five (the least
-disturbed on a shared machine). With ``--base DIR`` (another tree, e.g. ``git archive REV | tar -x
--C DIR``) DIR's code runs beside this one, alternating per seed, and the ratio new / base of the
-least CPU is printed per cell (median and worst over the seeds). A benchmark, not a test.
+:func:`gravitas_smt.mission.validate.model_system` five times (its caches, the GTN's model by
+text included, cleared in between); it reports the first build's wall and CPU seconds and the
+least CPU of the five (the least disturbed on a shared machine). With ``--base DIR`` (another
+tree, e.g. ``git archive REV | tar -x -C DIR``) DIR's code runs beside this one, alternating per
+seed, and the ratio new / base of the least CPU is printed per cell (median and worst over the
+seeds). A benchmark, not a test.
 """
 
 from __future__ import annotations
@@ -33,6 +34,7 @@ for _ in range(5):
     for f in (getattr(V, "_compiled", None), getattr(P, "_parse", None), getattr(V, "_built", None)):
         if hasattr(f, "cache_clear"):
             f.cache_clear()
+    getattr(P, "_BY_TEXT", {}).clear()  # the GTN's model by its text (each build makes a new GTN object)
     c, t = time.process_time(), time.perf_counter()
     V.model_system(m, level)
     w, c = time.perf_counter() - t, time.process_time() - c
@@ -43,7 +45,8 @@ print(first[0], first[1], min(cpus))
 
 
 def _run(tree: Path, level: int, areas: int, seed: int) -> tuple[float, float, float]:
-    out = subprocess.run([sys.executable, "-c", CHILD, str(level), str(areas), str(seed)], check=True,
+    # cwd too: ``python -c`` puts the working folder first on sys.path, ahead of PYTHONPATH (the base ran this tree)
+    out = subprocess.run([sys.executable, "-c", CHILD, str(level), str(areas), str(seed)], check=True, cwd=tree,
                          capture_output=True, text=True, env={**os.environ, "PYTHONPATH": str(tree)})
     wall, cpu, least = map(float, out.stdout.split())
     return wall, cpu, least

@@ -24,6 +24,8 @@ from __future__ import annotations
 
 import itertools
 
+from .. import budget
+from ..budget import tick
 from ..lang.ast import TRUE, Assign, Binary, Call, Const, Expr, Index, Name, Op
 from ..lang.build import conjuncts
 from ..lang.subst import written_names
@@ -35,6 +37,8 @@ from ..ts.system import System, TransitionSystem
 #: whether ``branch_and_bound=None`` (the default) uses the bound where it is allowed; see
 #: docs/decisions/2026-12-17-explicit-best-first.md for the measurements behind it
 ON_BY_DEFAULT = True
+#: what an open budget's :class:`~gravitas_smt.budget.LimitReached` says the run was doing
+_WHERE = "checking that no step of the model can fault (the bound's condition)"
 #: at most this many index valuations are enumerated per array access
 MAX_INDEX_VALUATIONS = 4096
 
@@ -63,6 +67,23 @@ def bound_for(system: System, goal: Expr | None, objective: Expr | None, sense: 
     }
 
 
+#: the share of the time left that :func:`bound_for_within` gives the analysis before the search runs without it
+BOUND_SHARE = 0.5
+
+
+def bound_for_within(system: System, goal: Expr | None, objective: Expr | None, sense: str | None,
+                     left: float | None, *, enabled: bool | None = True) -> tuple[Gains | None, dict]:
+    """:func:`bound_for` within :data:`BOUND_SHARE` of ``left`` seconds (None: no limit); past it, no bound
+    (the bound only prunes: the search goes on without it), and the stats say why."""
+    try:
+        with budget.limited(None if left is None else BOUND_SHARE * left):
+            return bound_for(system, goal, objective, sense, enabled=enabled)
+    except budget.LimitReached as exc:
+        return None, {"branch_and_bound": False,
+                      "bound_reason": f"its analysis passed {BOUND_SHARE:.0%} of the time left "
+                                      f"(while {exc.where or 'analysing the bound'})"}
+
+
 def fault_free(ts: TransitionSystem, goal: Expr | None, objective: Expr | None, sense: str | None,
                gains: Gains) -> None:
     """Raise :class:`~gravitas_smt.ts.gains.NoBound` unless no step of ``ts`` can fault (module docstring)."""
@@ -77,6 +98,7 @@ def fault_free(ts: TransitionSystem, goal: Expr | None, objective: Expr | None, 
     budgets = {b.name for b in gains.budgets}
     init = ts.initial()[1]
     for e in ts.edges:
+        tick(_WHERE, every=4)
         for x in (e.guard, *_exprs_of(e.update)):
             _check_expr(x, ts, cells, e.src, proj)
         for s in stmts(e.update):
@@ -153,6 +175,7 @@ def _written_in_range(e, s: Assign, c: int, cells: Cells, proj: Projections) -> 
     ops = {"+=": lambda a, b: a + b, "-=": lambda a, b: a - b, "*=": lambda a, b: a * b, "/=": c_div, "%=": c_mod}
     tuples = proj.at(track)[e.src] if track else [()]
     for tup in tuples:
+        tick(_WHERE)
         for x, v in zip(track, tup, strict=True):
             vals[x] = v
         try:
@@ -215,6 +238,7 @@ def _index_in(idx: Expr, size: int, cells: Cells) -> None:
     f = compile_expr(idx, cells.ts.env)
     vals = list(cells.ts.initial()[1])
     for combo in itertools.product(*doms):  # type: ignore[arg-type]
+        tick(_WHERE)
         for c, v in zip(reads, combo, strict=True):
             vals[c] = v
         try:
