@@ -4,7 +4,8 @@ Each command group lives in its own module with ``register(subparsers)``,
 which adds its sub-commands and sets ``func`` on them; :data:`COMMANDS` lists
 the modules (a plain registry, as the house style asks). ``main`` turns every
 :class:`~gravitas_smt.errors.InputError` into a diagnostic on stderr and exit
-code 2 (so is an ``OSError`` on a file the user named, e.g. an unwritable ``--out``):
+code 2 (so is an ``OSError`` on a file the user named, e.g. an unwritable ``--out``), and any other
+exception (a bug) into its traceback and exit code 3, never 1, which a script reads as an answer:
 exit 0 means the answer holds (or the job succeeded), 1 that a checked
 property is violated or a plan is infeasible, 2 bad input, 3 an internal error
 (always a bug).
@@ -82,6 +83,13 @@ def main(argv: Sequence[str] | None = None) -> int:
     except KeyboardInterrupt:
         print("interrupted", file=sys.stderr)
         return 130
+    except Exception as exc:  # noqa: BLE001 - not bad input, not an answer: a bug, exit 3 as the README says
+        import traceback
+
+        traceback.print_exc()
+        print(f"internal error (a bug in gravitas_smt, please report it with the command): "
+              f"{type(exc).__name__}: {exc}", file=sys.stderr)
+        return 3
 
 
 def _silence_stdout() -> None:
