@@ -104,14 +104,24 @@ def atomic_write(path: str | os.PathLike, data: str | bytes) -> None:
 
     A symbolic link is written through (its target replaced, the link kept), as ``open`` would;
     a folder is refused, and a failure to make the folder or the temporary file is an
-    ``OSError`` naming ``path``, the name the user gave, not the temporary file's.
+    ``OSError`` naming ``path``, the name the user gave, not the temporary file's. An existing
+    file that is not a regular one (``/dev/null``, ``/dev/stdout``, a FIFO) is written into, as
+    ``open`` would: a rename would replace the device node itself (run as root, ``--out /dev/full``
+    left a regular file there) and a FIFO's reader would never see the data.
     """
     target = Path(path)
+    mode = "wb" if isinstance(data, bytes) else "w"
+    if target.exists() and not target.is_file() and not target.is_dir():  # a device or a FIFO, through links too
+        try:
+            with open(path, mode) as fh:  # the name given: /dev/stdout's link leads to no real path
+                fh.write(data)
+        except OSError as exc:
+            raise OSError(exc.errno, exc.strerror, str(path)) from None
+        return
     if target.is_symlink():  # os.replace would put a file where the link was
         target = Path(os.path.realpath(target))
     if target.is_dir():
         raise IsADirectoryError(errno.EISDIR, "a folder, not a file", str(path))
-    mode = "wb" if isinstance(data, bytes) else "w"
     try:
         target.parent.mkdir(parents=True, exist_ok=True)
         fd, tmp = tempfile.mkstemp(dir=target.parent, prefix=f".{target.name}.", suffix=".tmp")

@@ -16,3 +16,32 @@ def test_a_bug_is_exit_3_naming_it_an_internal_error(capsys, monkeypatch, tmp_pa
     code, out, err = run(capsys, "view", str(tmp_path))
     assert code == 3 and out == ""
     assert "internal error (a bug in gravitas_smt" in err and "RuntimeError: a bug" in err
+
+
+def test_out_onto_a_fifo_or_device_writes_into_it_and_keeps_it(tmp_path, capsys):
+    # before: `plan M --out /dev/full` (or /dev/null, a FIFO) renamed the report over the device node: run as
+    # root it replaced /dev/full by a regular file (exit 0), and a reader of a FIFO never saw the report
+    import os
+    import stat
+    import threading
+
+    from gravitas_smt.io import atomic_write
+    from tests.conftest import EXAMPLES
+
+    fifo = tmp_path / "report.fifo"
+    os.mkfifo(fifo)
+    got: list[bytes] = []
+    reader = threading.Thread(target=lambda: got.append(fifo.read_bytes()))
+    reader.start()
+    code, _, err = run(capsys, "plan", str(EXAMPLES / "missions" / "tiny.json"), "--level", "1", "--quiet",
+                       "--out", str(fifo))
+    reader.join(10)
+    assert code == 0, err
+    assert stat.S_ISFIFO(os.lstat(fifo).st_mode) and b'"lambda": 273' in got[0]
+    assert [p.name for p in tmp_path.iterdir()] == ["report.fifo"]  # no temporary file left beside it
+    if os.path.exists("/dev/full") and stat.S_ISCHR(os.stat("/dev/full").st_mode):
+        import pytest
+
+        with pytest.raises(OSError, match="No space left"):  # the device's own answer, not a replaced node
+            atomic_write("/dev/full", "x")
+        assert stat.S_ISCHR(os.stat("/dev/full").st_mode)
