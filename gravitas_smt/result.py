@@ -122,6 +122,26 @@ def check_plan_agrees(status: Status, plan: object, lambda_: int | None) -> None
         raise ValueError(f"a {status.value} result has no plan")
 
 
+def claimed_mismatch(report: object, replayed: dict[str, int | None]) -> str | None:
+    """The first value a plan report claims (``lambda``, ``energy_used``) that its replay does not give.
+
+    ``validate`` and ``view --plan`` replay a report's plan; a report whose plan is valid but whose
+    figures are not the plan's (edited, or from a faulty planner) must not pass as checked.
+
+    >>> claimed_mismatch({"lambda": 9, "energy_used": 5}, {"lambda": 9, "energy_used": 4})
+    'the report claims energy_used 5, the replay gives 4'
+    >>> claimed_mismatch([{"area": "A"}], {"lambda": 9}) is None   # a bare plan claims nothing
+    True
+    """
+    if not isinstance(report, dict):
+        return None
+    for key, value in replayed.items():
+        claim = report.get(key)
+        if claim is not None and value is not None and claim != value:
+            return f"the report claims {key} {claim}, the replay gives {value}"
+    return None
+
+
 @dataclass(frozen=True, slots=True)
 class PlanResult:
     """What a planner answers; :meth:`as_dict` is the spec's report format.

@@ -217,6 +217,7 @@ def format_result(mission, result) -> str:
 
 def cmd_validate(args: argparse.Namespace) -> int:
     from ..mission import plan_from_json, validate
+    from ..result import claimed_mismatch
 
     mission = _load(args.mission)
     from ..io import read_json
@@ -225,15 +226,20 @@ def cmd_validate(args: argparse.Namespace) -> int:
     level = args.level or _level_of(data)
     plan = plan_from_json(data, mission, level, args.plan)
     v = validate(mission, level, plan)
+    # a report's own figures must be the plan's: a valid plan under a wrong Λ is not a checked report
+    claim = claimed_mismatch(data, {"lambda": v.lambda_, "energy_used": v.energy_used}) if v.ok else None
+    ok = v.ok and claim is None
     if args.format == "json":
-        out = {"ok": v.ok, "level": level, "lambda": v.lambda_, "energy_used": v.energy_used,
+        out = {"ok": ok, "level": level, "lambda": v.lambda_, "energy_used": v.energy_used,
                "energy_left": v.energy_left, "trace": list(v.trace)}
         if not v.ok:
             out.update(failed_step=v.failed_step, step=v.step, guard=v.guard, reason=v.reason)
+        elif claim:
+            out.update(reason=claim)
         sys.stdout.write(json.dumps(out, indent=2) + "\n")
     else:
-        sys.stdout.write(("plan validates: " if v.ok else "plan does not validate: ") + v.describe() + "\n")
-    return 0 if v.ok else 1
+        sys.stdout.write(("plan validates: " if ok else "plan does not validate: ") + (claim or v.describe()) + "\n")
+    return 0 if ok else 1
 
 
 def _level_of(data) -> int:

@@ -22,6 +22,7 @@ from ..errors import InputError, OptionError
 from ..mission.plan import plan_from_json, plan_to_json
 from ..mission.spec import mission_from_dict
 from ..mission.validate import validate
+from ..result import claimed_mismatch
 from ..sim.log import read_log
 from ..sim.planned import planned_energy, planned_path
 from ..sim.vehicle import VehicleParams
@@ -183,10 +184,11 @@ def _mission_scene(p: Path, data: dict[str, Any], plan: str | Path | None, level
         raise InputError(f"{plan}: level must be 1 or 2, got {lv!r}")
     steps = plan_from_json(pdata, w.mission, lv, str(plan))
     v = validate(w.mission, lv, steps)
-    if v.ok:
+    claim = claimed_mismatch(pdata, {"lambda": v.lambda_, "energy_used": v.energy_used}) if v.ok else None
+    if v.ok and claim is None:
         note = f"replayed on the level {lv} model: valid, Λ {v.lambda_}"
     else:
-        note = f"replayed on the level {lv} model: NOT VALID, {v.reason}"
+        note = f"replayed on the level {lv} model: NOT VALID, {claim or v.reason}"
     speed = VehicleParams().cruise_speed
     js = plan_to_json(steps)
     pif = PlanInForce(
@@ -194,7 +196,7 @@ def _mission_scene(p: Path, data: dict[str, Any], plan: str | Path | None, level
         tuple(js),
         None,
         v.lambda_ if v.ok else None,
-        "valid" if v.ok else "not valid",
+        "valid" if v.ok and claim is None else "not valid",
         w.mission.consumption_scale_percent,
         tuple(planned_energy(w.mission, lv, steps, 0.0, speed)) if v.ok else (),
         _path(w, w.mission.start, js),

@@ -45,3 +45,47 @@ def test_out_onto_a_fifo_or_device_writes_into_it_and_keeps_it(tmp_path, capsys)
         with pytest.raises(OSError, match="No space left"):  # the device's own answer, not a replaced node
             atomic_write("/dev/full", "x")
         assert stat.S_ISCHR(os.stat("/dev/full").st_mode)
+
+
+def _tampered_report(tmp_path, capsys, **claims):
+    import json
+
+    from tests.conftest import EXAMPLES
+
+    mission = str(EXAMPLES / "missions" / "tiny.json")
+    code, out, _ = run(capsys, "plan", mission, "--level", "1", "--format", "json", "--quiet")
+    assert code == 0
+    report = json.loads(out)
+    assert report["lambda"] == 273 and report["energy_used"] == 727
+    report.update(claims)
+    path = tmp_path / "claimed.json"
+    path.write_text(json.dumps(report))
+    return mission, str(path)
+
+
+def test_validate_refuses_a_report_whose_claimed_value_the_replay_does_not_give(tmp_path, capsys):
+    # before: a report claiming Λ 99999 for a plan worth 273 "validates: valid: lambda 273", exit 0
+    import json
+
+    mission, plan = _tampered_report(tmp_path, capsys, **{"lambda": 99999})
+    code, out, _ = run(capsys, "validate", mission, plan, "--level", "1")
+    assert code == 1 and out.startswith("plan does not validate")
+    assert "the report claims lambda 99999, the replay gives 273" in out
+    code, out, _ = run(capsys, "validate", mission, plan, "--level", "1", "--format", "json")
+    d = json.loads(out)
+    assert code == 1 and d["ok"] is False and d["lambda"] == 273 and "claims lambda 99999" in d["reason"]
+    mission, plan = _tampered_report(tmp_path, capsys, energy_used=5)
+    code, out, _ = run(capsys, "validate", mission, plan, "--level", "1")
+    assert code == 1 and "the report claims energy_used 5, the replay gives 727" in out
+    mission, plan = _tampered_report(tmp_path, capsys)  # the true claims validate as before
+    code, out, _ = run(capsys, "validate", mission, plan, "--level", "1")
+    assert code == 0 and out.startswith("plan validates: valid: lambda 273")
+
+
+def test_view_of_a_report_whose_claimed_value_is_wrong_says_not_valid(tmp_path, capsys):
+    mission, plan = _tampered_report(tmp_path, capsys, **{"lambda": 99999})
+    page = tmp_path / "p.html"
+    code, _, err = run(capsys, "view", mission, "--plan", plan, "--out", str(page))
+    assert code == 0, err
+    text = page.read_text()
+    assert "NOT VALID, the report claims lambda 99999, the replay gives 273" in text
