@@ -58,7 +58,7 @@ class Outcome:
     seconds: float
     states: int | None = None
     horizon: int | None = None
-    proof: str | None = None  # how an optimal plan was proven optimal (None for any other status)
+    proof: str | None = None  # how an optimal plan was proven optimal, or an unsolvable problem unsolvable
 
     def __post_init__(self) -> None:
         if (self.trace is None) != (self.status not in ("optimal", "satisficing")):
@@ -146,8 +146,9 @@ def _outcome(c: Compiled, ts: TransitionSystem, r: CheckResult, proven: bool, st
         optimal = proven and c.metric is not None
         return Outcome("optimal" if optimal else "satisficing", trace, value, reason or r.reason, **common,
                        proof=_proof(c, r, engine) if optimal else None)
-    if r.verdict is Verdict.NOT_VALID:
-        return Outcome("unsolvable", None, None, "no plan: the search is exhaustive", **common)
+    if r.verdict is Verdict.NOT_VALID:  # proven by what proved it: the smt engine's is no search
+        proof = _exhausted(r, engine)
+        return Outcome("unsolvable", None, None, f"no plan: {proof}", **common, proof=proof)
     why = r.reason or "undecided"
     timed_out = "timeout" in why or "canceled" in why
     return Outcome("timeout" if timed_out else "incomplete", None, None, why, **common)
@@ -156,12 +157,18 @@ def _outcome(c: Compiled, ts: TransitionSystem, r: CheckResult, proven: bool, st
 def _proof(c: Compiled, r: CheckResult, engine: str) -> str:
     """What made an optimum proven: the exhaustive search, or the smt engine's complete bound."""
     st = r.stats
-    if engine == "explicit":
-        if c.metric == "length":
-            return f"breadth-first search: the first plan found is a shortest one ({st.states} states)"
-        return f"exhaustive explicit-state search ({st.states} states)"
+    if c.metric == "length" and engine == "explicit":
+        return f"breadth-first search: the first plan found is a shortest one ({st.states} states)"
     if c.metric == "length":
         return f"z3 deepening: horizon {st.horizon} is the first with a plan"
+    return _exhausted(r, engine)
+
+
+def _exhausted(r: CheckResult, engine: str) -> str:
+    """Why every plan was considered: the explicit engine's whole search, or the smt engine's complete bound."""
+    st = r.stats
+    if engine == "explicit":
+        return f"exhaustive explicit-state search ({st.states} states)"
     if st.bound is not None:
         return f"complete bound {st.bound}: {st.bound_reason}"
     return st.search or "z3 over the complete horizon"

@@ -89,3 +89,23 @@ def test_view_of_a_report_whose_claimed_value_is_wrong_says_not_valid(tmp_path, 
     assert code == 0, err
     text = page.read_text()
     assert "NOT VALID, the report claims lambda 99999, the replay gives 273" in text
+
+
+def test_pddl_unsolvable_says_what_proved_it(capsys):
+    # before: both engines' "unsolvable" read "no plan: the search is exhaustive" with "proof": null, which for
+    # the smt engine named the wrong argument (it is a complete bound of the unrolling, not a search)
+    import json
+    from pathlib import Path
+
+    import pytest
+
+    pytest.importorskip("unified_planning")
+    data = Path(__file__).parent / "data"
+    domain, problem = str(data / "boxes-domain.pddl"), str(data / "boxes-blocked.pddl")
+    code, out, _ = run(capsys, "plan", domain, problem, "--engine", "smt", "--format", "json")
+    d = json.loads(out)
+    assert code == 1 and d["status"] == "unsolvable"
+    assert d["proof"].startswith("complete bound 0: ") and d["reason"] == f"no plan: {d['proof']}"
+    code, out, _ = run(capsys, "plan", domain, problem, "--engine", "explicit")
+    assert code == 1 and "(no plan: exhaustive explicit-state search (1 states))" in out
+    assert "proof: exhaustive explicit-state search (1 states)" in out

@@ -1,0 +1,5 @@
+(define (problem p2) (:domain boxes)
+  (:objects a b - box l1 l2 - place)
+  (:init (at a l1) (at b l2) (= (weight a) 3) (= (weight b) 1) (= (total-cost) 0))
+  (:goal (and (at a l2)))
+  (:metric minimize (total-cost)))
