@@ -56,8 +56,14 @@ def format_gtn_result(gtn, result) -> str:
 
     lines = [f"GTN {gtn.name or gtn.root}, engine {result.engine}: {result.status.value}"]
     st = result.stats
-    if result.reason and not (st is not None and st.bound_reason and st.bound_reason in result.reason):
-        lines.append(f"  ({result.reason})")
+    reason = result.reason
+    if reason and st is not None and st.bound_reason and st.bound_reason in reason:
+        # the bound's own words come on the horizon or proof line; what an answer without a plan adds to them
+        # ("no plan within 4 task executions") is still said here
+        head = reason.replace(f" ({st.bound_reason})", "").replace(st.bound_reason, "").rstrip(" :")
+        reason = head if result.plan is None and head else None
+    if reason:
+        lines.append(f"  ({reason})")
     if result.plan is not None:
         lines.append("plan:")
         if not result.plan:

@@ -109,3 +109,21 @@ def test_pddl_unsolvable_says_what_proved_it(capsys):
     code, out, _ = run(capsys, "plan", domain, problem, "--engine", "explicit")
     assert code == 1 and "(no plan: exhaustive explicit-state search (1 states))" in out
     assert "proof: exhaustive explicit-state search (1 states)" in out
+
+
+def test_gtn_unknown_within_a_horizon_says_so_in_text(tmp_path, capsys):
+    # before: the text of `plan G --engine smt --horizon 4` on a GTN without a complete bound was "unknown" and a
+    # horizon line, never "no plan within 4 task executions" (the reason was dropped because it holds the bound's)
+    import json
+
+    g = {"format": "gravitas-gtn/1", "root": "main",
+         "variables": [{"name": "d", "init": 0, "lo": 0, "hi": 1}, {"name": "n", "init": 0}],
+         "goals": {"g": "n == 7 && d == 1"}, "critical": ["g"],
+         "tasks": [{"name": "a", "guard": "d == 0", "effect": "d = 1;", "reward": 5},
+                   {"name": "tick", "effect": "n = n + 1;", "reward": -1},
+                   {"name": "main", "subtasks": ["a", "tick"]}]}
+    path = tmp_path / "unbounded.json"
+    path.write_text(json.dumps(g))
+    code, out, _ = run(capsys, "plan", str(path), "--engine", "smt", "--horizon", "4", "--quiet")
+    assert code == 1 and out.startswith("GTN unbounded, engine smt: unknown\n  (no plan within 4 task executions)\n")
+    assert "horizon: 4 task executions (not a complete bound: given horizon 4 (no complete bound:" in out
