@@ -10,7 +10,7 @@ from __future__ import annotations
 import argparse
 
 from ..errors import OptionError
-from .limits import seconds
+from .limits import at_least, seconds
 
 
 def cmd_plan_gtn(args: argparse.Namespace) -> int:
@@ -34,7 +34,7 @@ def cmd_plan_gtn(args: argparse.Namespace) -> int:
         if args.engine not in ("smt", "maxsat", "heuristic"):  # the heuristic's step cap
             raise OptionError("--horizon bounds the task executions of a plan: use it with --engine smt, maxsat "
                               "or heuristic")
-        options["horizon"] = args.horizon
+        options["horizon"] = at_least("--horizon", args.horizon, 0)
     if args.no_warm_start:
         only_with(args, "smt", "--no-warm-start is an option of the smt engine")
         options["warm_start"] = False

@@ -127,3 +127,12 @@ def test_gtn_unknown_within_a_horizon_says_so_in_text(tmp_path, capsys):
     code, out, _ = run(capsys, "plan", str(path), "--engine", "smt", "--horizon", "4", "--quiet")
     assert code == 1 and out.startswith("GTN unbounded, engine smt: unknown\n  (no plan within 4 task executions)\n")
     assert "horizon: 4 task executions (not a complete bound: given horizon 4 (no complete bound:" in out
+
+
+def test_gtn_negative_horizon_names_the_flag(capsys):
+    # before: "error: horizon must be a non-negative integer, got -1", naming no flag
+    from tests.conftest import EXAMPLES
+
+    code, out, err = run(capsys, "plan", str(EXAMPLES / "gtn" / "two_tasks.toml"), "--engine", "smt",
+                         "--horizon", "-1")
+    assert code == 2 and out == "" and "--horizon must be an integer of at least 0, got -1" in err
