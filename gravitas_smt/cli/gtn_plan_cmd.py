@@ -10,7 +10,7 @@ from __future__ import annotations
 import argparse
 
 from ..errors import OptionError
-from .limits import seconds
+from .limits import at_least, seconds
 
 
 def cmd_plan_gtn(args: argparse.Namespace) -> int:
@@ -34,7 +34,7 @@ def cmd_plan_gtn(args: argparse.Namespace) -> int:
         if args.engine not in ("smt", "maxsat", "heuristic"):  # the heuristic's step cap
             raise OptionError("--horizon bounds the task executions of a plan: use it with --engine smt, maxsat "
                               "or heuristic")
-        options["horizon"] = args.horizon
+        options["horizon"] = at_least("--horizon", args.horizon, 0)
     if args.no_warm_start:
         only_with(args, "smt", "--no-warm-start is an option of the smt engine")
         options["warm_start"] = False
@@ -56,8 +56,14 @@ def format_gtn_result(gtn, result) -> str:
 
     lines = [f"GTN {gtn.name or gtn.root}, engine {result.engine}: {result.status.value}"]
     st = result.stats
-    if result.reason and not (st is not None and st.bound_reason and st.bound_reason in result.reason):
-        lines.append(f"  ({result.reason})")
+    reason = result.reason
+    if reason and st is not None and st.bound_reason and st.bound_reason in reason:
+        # the bound's own words come on the horizon or proof line; what an answer without a plan adds to them
+        # ("no plan within 4 task executions") is still said here
+        head = reason.replace(f" ({st.bound_reason})", "").replace(st.bound_reason, "").rstrip(" :")
+        reason = head if result.plan is None and head else None
+    if reason:
+        lines.append(f"  ({reason})")
     if result.plan is not None:
         lines.append("plan:")
         if not result.plan:
