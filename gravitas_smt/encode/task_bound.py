@@ -367,8 +367,10 @@ def task_bound(gtn: GTN) -> TaskBound:
     if any(v is None for v in exec_.values()):
         return TaskBound(exec_, None, why)
     counted = [n for n in names if tasks[n].guard != TRUE or tasks[n].effect.stmts]
-    horizon = sum(exec_[n] for n in counted)  # type: ignore[misc]
-    best_r = None
+    # each resource bounds the runs on its own: its covered tasks together at most ``count`` times, every other
+    # task at most its own bound; so each joint bound starts from the plain sum, never from another's lowered one
+    plain = sum(exec_[n] for n in counted)  # type: ignore[misc]
+    horizon, best_r = plain, None
     for r, (r0, amounts) in spend.items():
         covered = {n: m for n, m in amounts.items() if m > 0 and n in counted}
         left, count = r0, 0
@@ -376,7 +378,7 @@ def task_bound(gtn: GTN) -> TaskBound:
             take = min(exec_[n], left // m)  # type: ignore[type-var]
             count += take
             left -= take * m
-        joint = horizon - sum(exec_[n] for n in covered) + count  # type: ignore[misc]
+        joint = plain - sum(exec_[n] for n in covered) + count  # type: ignore[misc]
         if joint < horizon:
             horizon, best_r = joint, r
     return TaskBound(exec_, horizon, why, best_r)

@@ -140,22 +140,28 @@ def test_gtn_negative_horizon_names_the_flag(capsys):
     assert code == 2 and out == "" and "--horizon must be an integer of at least 0, got -1" in err
 
 
-_JOINT = "the joint resource bound of encode/task_bound.py (htask7's) subtracts from an already lowered horizon"
+
 
 
 @pytest.mark.parametrize("engine", ["explicit", "smt", "maxsat"])
-def test_engines_agree_on_two_tasks_that_share_two_resources(capsys, engine, request):
+def test_engines_agree_on_two_tasks_that_share_two_resources(capsys, engine):
     # A wrong answer found by this audit, in a file it does not own (reported): with energy 8 and time 5, tasks
     # a (energy 5, time 5, reward 14) and b (energy 5, time 1, reward 10) give Λ 4 at best (either one); smt
     # and maxsat answered "optimal, Λ 0, horizon 0": after energy's joint bound cut the horizon 2 to 1, time's
-    # subtracted both tasks' bounds again (1 - 2 + 1 = 0). Strict: it fails here once the bound is fixed, so
-    # the marker is removed with the fix.
+    # subtracted both tasks' bounds again (1 - 2 + 1 = 0); each resource's bound starts from the plain sum now.
     import json
     from pathlib import Path
 
-    if engine != "explicit":
-        request.applymarker(pytest.mark.xfail(reason=_JOINT, strict=True))
     path = Path(__file__).parent / "data" / "joint-bound.toml"
     code, out, _ = run(capsys, "plan", str(path), "--engine", engine, "--format", "json", "--quiet")
     d = json.loads(out)
     assert code == 0 and d["status"] == "optimal" and d["lambda"] == 4
+
+
+def test_the_package_runs_as_a_module():
+    # the third audit: ``python -m gravitas_smt`` failed ("is a package and cannot be directly executed")
+    import subprocess
+    import sys
+
+    r = subprocess.run([sys.executable, "-m", "gravitas_smt", "--help"], capture_output=True, text=True, timeout=60)
+    assert r.returncode == 0 and r.stdout.startswith("usage: gravitas")

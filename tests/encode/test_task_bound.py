@@ -102,3 +102,20 @@ def test_a_group_cap_the_once_flag_does_not_give_is_checked_on_the_unrolling():
     assert right.check_groups() == [(frozenset({"a", "b"}), 2)]
     assert right.group_reasons[frozenset({"a", "b"})] in ("the step structure and the flags", "the unrolling",
                                                          "fewer live steps than its cap")
+
+
+@pytest.mark.parametrize(("energy", "time", "want"), [(8, 5, 1), (10, 6, 2), (10, 5, 2), (4, 9, 0), (20, 20, 4)])
+def test_each_resource_bounds_the_runs_from_the_plain_sum_not_from_another_resources_bound(energy, time, want):
+    # two tasks that both spend energy and time: each resource's joint bound is valid on its own, so the horizon is
+    # the least of them; deriving the second from the first's lowered horizon counted the covered tasks twice
+    # (energy 8, time 5: 1 - 2 + 1 = 0, and smt and maxsat answered 'optimal, Λ 0' where one task is worth 4)
+    from gravitas_smt.gtn.load import gtn_from_dict
+
+    g = gtn_from_dict({"format": "gravitas-gtn/1", "root": "main",
+                       "resources": [{"name": "energy", "initial": energy}, {"name": "time", "initial": time}],
+                       "tasks": [{"name": "a", "consumes": {"energy": 5, "time": 5}, "reward": 14},
+                                 {"name": "b", "consumes": {"energy": 5, "time": 1}, "reward": 10},
+                                 {"name": "main", "subtasks": ["a", "b"]}]})
+    b = task_bound(resolve(g))
+    assert _most(g, {"a", "b"}) == want
+    assert b.horizon == want, b.reason  # sound (no run is longer) and, here, tight
