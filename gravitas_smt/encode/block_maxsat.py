@@ -28,6 +28,7 @@ from __future__ import annotations
 import time
 from dataclasses import dataclass, replace
 
+from .. import budget
 from ..errors import InternalError, ModelError, OptionError
 from ..lang.ast import Name
 from ..lang.interp import evaluate
@@ -184,9 +185,22 @@ def _cpu() -> float:
     return me.ru_utime + me.ru_stime + kids.ru_utime + kids.ru_stime
 
 
-def check_model(model, assertion, *, timeout: float | None = None, max_horizon: int | None = None,
-                method: str = METHOD, dominance: bool = DOMINANCE, search: bool = True,
-                verify: bool = True) -> CheckResult:
+def check_model(model, assertion, *, timeout: float | None = None, **options) -> CheckResult:
+    """The ``maxsat`` engine (:func:`_check_model`), every stage under the time limit: a stage that does not
+    check its deadline (the large blocks' proofs, the encoding) stops at the budget's tick, INCONCLUSIVE."""
+    from .blocks import grace, timed_out
+
+    t0 = _cpu()
+    try:
+        with budget.limited(grace(timeout)):
+            return _check_model(model, assertion, timeout=timeout, **options)
+    except budget.LimitReached as exc:
+        return timed_out(assertion.text, "maxsat", exc, _cpu() - t0, timeout)
+
+
+def _check_model(model, assertion, *, timeout: float | None = None, max_horizon: int | None = None,
+                 method: str = METHOD, dominance: bool = DOMINANCE, search: bool = True,
+                 verify: bool = True) -> CheckResult:
     """The ``maxsat`` engine of :func:`gravitas_smt.api.check` (``reaches`` assertions only; module docstring).
 
     ``search`` (``max``, the linear search): the best-first search of smt's certificate
@@ -210,7 +224,7 @@ def check_model(model, assertion, *, timeout: float | None = None, max_horizon: 
         q = compile_query(model, assertion)
     except OptionError as exc:  # its words name the smt engine, whose set-up it is
         raise OptionError(str(exc).replace("the smt engine", "the maxsat engine")) from None
-    system = derive(q.ts, [q.goal, q.objective])
+    system = derive(q.ts, [q.goal, q.objective], timeout=timeout)
     steps = block_steps(q.ts, q.goal, q.objective, q.sense, max_horizon, system=system)
     enc = TaskMaxSAT(steps, method=method, dominance=dominance, unroll=False)
     enc.kind_word = "block"

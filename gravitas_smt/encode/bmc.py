@@ -60,6 +60,7 @@ from typing import Protocol
 
 import z3
 
+from .. import budget
 from ..deadline import Deadline, solver_time_left
 from ..errors import InternalError, ModelError, OptionError
 from ..lang.ast import Expr
@@ -70,7 +71,7 @@ from ..ts.replay import replay
 from ..ts.system import TransitionSystem
 from .arcs import analyse_arcs
 from .block_dominance import WindowHook
-from .blocks import derive
+from .blocks import derive, grace, timed_out
 from .bounds import loop_free_bound, ranking_bound
 from .certificate import CERTIFICATE_SHARE, Certificate, certify, proof_reason
 from .certificate import SEARCH as CERTIFICATE_SEARCH
@@ -163,11 +164,25 @@ def bmc_reaches(
     """
     if sense not in (None, "max", "min"):
         raise OptionError(f"sense must be max or min, not {sense!r}")
-    system = derive(ts, [goal, objective], blocks=blocks)
+    started = time.process_time()
+    try:  # every stage under the time limit: the large blocks' proofs, the encoding (their ticks)
+        with budget.limited(grace(timeout)):
+            return _reaches(ts, goal, objective, sense, text, timeout, blocks, dominance,
+                            (max_horizon, relaxed, prune, at_once, step_constraints, arcs, certificate))
+    except budget.LimitReached as exc:
+        return timed_out(text, "smt", exc, time.process_time() - started, timeout)
+
+
+def _reaches(ts, goal, objective, sense, text, timeout, blocks, dominance, opts) -> CheckResult:
+    max_horizon, relaxed, prune, at_once, step_constraints, arcs, certificate = opts
+    t_begin = time.monotonic()
+    system = derive(ts, [goal, objective], blocks=blocks, timeout=timeout)
     window = (WindowHook(goal, objective, sense, deadline=Deadline(timeout))
               if dominance and objective is not None else None)
     hooks = tuple(step_constraints) + ((window,) if window is not None else ())
     opts = (max_horizon, relaxed, prune, at_once, hooks, arcs, certificate)
+    if timeout is not None:  # what the large blocks left
+        timeout = max(0.001, timeout - (time.monotonic() - t_begin))
     t0 = time.monotonic()
     try:
         r = _bmc(ts, system, goal, objective, sense, text, timeout, *opts)

@@ -45,6 +45,7 @@ from collections.abc import Mapping, Sequence
 
 import z3
 
+from .. import budget
 from ..errors import EncodingError, OptionError, UnsupportedError
 from ..lang.ast import (
     Assign,
@@ -125,6 +126,35 @@ def concrete(t: Term):
     if z3.is_false(s):
         return False
     return None
+
+
+#: what an open budget's :class:`~gravitas_smt.budget.LimitReached` says the run was doing
+ENCODING = "encoding the model as Z3 terms"
+
+
+def term_size(terms: Sequence[Term], cap: int | None = None) -> int:
+    """How many distinct ``If`` nodes ``terms`` have (a DAG count), counting stops past ``cap``.
+
+    >>> x = z3.Int("x")
+    >>> t = z3.If(x > 0, z3.If(x > 1, 2, 1), 0)
+    >>> term_size([t, t + 1])
+    2
+    """
+    seen: set[int] = set()
+    todo = [t for t in terms if z3.is_expr(t)]
+    n = 0
+    while todo:
+        t = todo.pop()
+        h = t.get_id()
+        if h in seen:
+            continue
+        seen.add(h)
+        if z3.is_app_of(t, z3.Z3_OP_ITE):
+            n += 1
+            if cap is not None and n > cap:
+                return n
+        todo.extend(t.children())
+    return n
 
 
 def c_div_term(a: z3.ArithRef, b: z3.ArithRef) -> z3.ArithRef:
@@ -319,6 +349,7 @@ class Z3Encoder(Walker):
     # ------------------------------------------------------------ expressions
     def expr(self, e: Expr, st: SymState, path: z3.BoolRef | None = None) -> Term:
         """The Z3 term of ``e`` in ``st``; faults met under ``path`` go into ``st.faults``."""
+        budget.tick(ENCODING, every=64)
         return self.run(e, (st, z3.BoolVal(True) if path is None else path))
 
     def unknown(self, node, ctx):
@@ -553,6 +584,7 @@ class Z3Encoder(Walker):
     # ------------------------------------------------------------ statements
     def block(self, s: Stmt, st: SymState, path: z3.BoolRef | None = None) -> SymState:
         """Run ``s`` symbolically on a copy of ``st`` and return the new state."""
+        budget.tick(ENCODING, every=16)
         out = st.copy()
         self.run(s, (out, z3.BoolVal(True) if path is None else path))
         return out
@@ -693,6 +725,7 @@ def _write(
         else:
             axes.append([(None, v)])
     for combo in itertools.product(*axes):
+        budget.tick(ENCODING, every=1024)
         p = 0
         for (_, c), size in zip(combo, shape, strict=True):
             p = p * size + c
@@ -701,6 +734,7 @@ def _write(
 
 
 def _merge(t, x: Term, y: Term) -> Term:
+    budget.tick(ENCODING, every=4096)
     if z3.is_bool(x) != z3.is_bool(y):
         x, y = as_int(x), as_int(y)
     return z3.If(t, x, y)

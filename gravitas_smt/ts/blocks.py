@@ -74,6 +74,7 @@ from dataclasses import dataclass, field
 
 import networkx as nx
 
+from .. import budget
 from ..lang.ast import TRUE, Expr, Op, Unary
 from ..lang.interp import evaluate, execute
 from ..lang.subst import names, written_names
@@ -302,7 +303,8 @@ def _paths_from(ts: TransitionSystem, elim: set[int]) -> dict[int, int]:
 def _cap_blowup(ts: TransitionSystem, elim: set[int]) -> None:
     """Keep the eliminated locations with the most tails until the blocks number at most the cap."""
     cap = max(BLOWUP * len(ts.edges), MIN_CAP)
-    while True:
+    while True:  # one location per round: thousands of rounds on a large system, so the run's limit holds here
+        budget.tick("capping the large-block system's blocks", every=1)
         tails = _paths_from(ts, elim)
         total = sum(
             1 if ts.edges[i].dst not in elim else tails[ts.edges[i].dst]

@@ -1,0 +1,73 @@
+"""The large-block system's proofs and the encoding keep the run's time limit (the third audit's hang).
+
+``data/grid_walk.csp`` is a walk on an 8x8 grid in the style of a PAT
+student model (``return_home.csp``): its choices compile to 731 locations
+and 14,826 edges, whose large blocks took minutes past ``--timeout``.
+"""
+
+from __future__ import annotations
+
+import time
+from pathlib import Path
+
+import pytest
+import z3
+
+from gravitas_smt import budget
+from gravitas_smt.api import check, load_model
+from gravitas_smt.encode import blocks
+from gravitas_smt.encode.blocks import derive, exhaustive
+from gravitas_smt.encode.query import compile_query
+from gravitas_smt.lang.ast import Binary, Const, Name, Op
+from gravitas_smt.result import Verdict
+
+GRID = Path(__file__).parent / "data" / "grid_walk.csp"
+
+
+@pytest.fixture(scope="module")
+def grid():
+    return load_model(GRID)
+
+
+@pytest.mark.parametrize("engine", ["smt", "maxsat"])
+def test_the_engines_answer_at_the_time_limit_naming_the_stage(grid, engine):
+    t0 = time.monotonic()
+    r = check(grid, 0, engine=engine, timeout=1.0)
+    took = time.monotonic() - t0
+    assert r.verdict is Verdict.INCONCLUSIVE
+    assert r.reason.startswith("time limit: timeout of 1.0 s reached while ")
+    assert r.stats.extra["stage"] in r.reason
+    assert took < 4.0, took  # before: minutes
+
+
+def test_derive_ticks_the_open_budget(grid):
+    q = compile_query(grid, grid.assertions[0])
+    with budget.limited(0.0), pytest.raises(budget.LimitReached):
+        derive(q.ts, [q.goal, q.objective], blocks=True)
+
+
+def test_each_guard_set_is_proven_once(grid, monkeypatch):
+    q = compile_query(grid, grid.assertions[0])
+    x = Name("x")
+    guards = [Binary(Op.LT, x, Const(3)), Binary(Op.GE, x, Const(3))]
+    cache: dict = {}
+    assert exhaustive(q.ts, guards, cache)
+    calls = []
+    monkeypatch.setattr(z3, "Solver", lambda: calls.append(1))  # a second proof would call it
+    assert exhaustive(q.ts, list(reversed(guards)), cache)
+    assert not calls
+
+
+def test_guards_past_the_size_bound_are_not_proven_exhaustive(grid, monkeypatch):
+    q = compile_query(grid, grid.assertions[0])
+    wall = Binary(Op.EQ, _cell(), Const(2))  # world[x][y]: an If chain over the cells
+    guards = [wall, Binary(Op.NE, _cell(), Const(2))]
+    assert exhaustive(q.ts, guards, {})
+    monkeypatch.setattr(blocks, "EXHAUSTIVE_MAX_TERMS", 3)
+    assert not exhaustive(q.ts, guards, {})
+
+
+def _cell():
+    from gravitas_smt.lang.ast import Index
+
+    return Index(Index(Name("world"), Name("x")), Name("y"))
