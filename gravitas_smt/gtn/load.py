@@ -26,7 +26,6 @@ from __future__ import annotations
 import ast
 import importlib
 import importlib.util
-import json
 import re
 import sys
 import tomllib
@@ -73,9 +72,12 @@ def is_gtn_target(target: str) -> bool:
             text = Path(path).read_text(encoding="utf-8")
         except (OSError, ValueError):
             return False
+        from .. import io as gio
+        from ..errors import MissionError
+
         try:
-            data = json.loads(text)
-        except ValueError:  # broken JSON that says it is a GTN: the GTN loader names the file and the error
+            data = gio.parse_json(text, path)
+        except MissionError:  # broken JSON that says it is a GTN: the GTN loader names the file and the error
             return _SAYS_GTN.search(text) is not None
         fmt = data.get("format") if isinstance(data, dict) else None
         return isinstance(fmt, str) and fmt.startswith(FORMAT.split("/")[0] + "/")
@@ -148,18 +150,44 @@ def _call(path: str, attr: str) -> tuple[str, tuple | None]:
 
 # ---------------------------------------------------------------- declarative
 def _declarative(path: str) -> GTN:
+    """The GTN in a JSON or TOML file, read within :mod:`gravitas_smt.io`'s limits for JSON inputs (its size,
+    its nesting, its integers' digits): every broken file is a :class:`GtnFileError` naming it, never a traceback."""
+    from .. import io as gio
+    from ..errors import MissionError
+
+    try:
+        data = _toml(path) if path.endswith(".toml") else gio.read_json(path)
+    except MissionError as exc:
+        raise GtnFileError(path, "<file>", exc.problem) from None
+    return gtn_from_dict(data, path)
+
+
+def _toml(path: str) -> Any:
+    """The TOML document at ``path`` under the JSON inputs' limits (:data:`~gravitas_smt.io.MAX_JSON_BYTES`,
+    :data:`~gravitas_smt.io.MAX_JSON_DEPTH`)."""
+    from .. import io as gio
+
     p = Path(path)
     try:
-        text = p.read_text(encoding="utf-8")
+        if not p.is_file():
+            what = "a folder" if p.is_dir() else "not a regular file" if p.exists() else "no such file"
+            raise GtnFileError(path, "<file>", f"cannot read: {what}")
+        size = p.stat().st_size
+        if size > gio.MAX_JSON_BYTES:
+            raise GtnFileError(path, "<file>", f"{size:,} bytes, over the limit of {gio.MAX_JSON_BYTES:,} for inputs")
+        text = p.read_bytes().decode("utf-8-sig")
     except OSError as exc:
         raise GtnFileError(path, "<file>", f"cannot read: {exc.strerror or exc}") from None
+    except UnicodeDecodeError as exc:
+        raise GtnFileError(path, "<file>", f"not UTF-8 text (byte {exc.start})") from None
+    if gio._nesting(text) > gio.MAX_JSON_DEPTH:  # a bound: brackets in '...' strings count too
+        raise GtnFileError(path, "<file>", f"nested deeper than {gio.MAX_JSON_DEPTH} levels (the limit for inputs)")
     try:
-        data = tomllib.loads(text) if path.endswith(".toml") else json.loads(text)
-    except json.JSONDecodeError as exc:
-        raise GtnFileError(path, "<file>", f"not JSON: {exc.msg} at line {exc.lineno}") from None
+        return tomllib.loads(text)
     except tomllib.TOMLDecodeError as exc:
         raise GtnFileError(path, "<file>", f"not TOML: {exc}") from None
-    return gtn_from_dict(data, path)
+    except (ValueError, RecursionError) as exc:  # e.g. an integer of more than 4,300 digits
+        raise GtnFileError(path, "<file>", f"not usable TOML: {exc}") from None
 
 
 _TOP = {"format", "name", "root", "variables", "consts", "resources", "tasks", "goals", "critical", "goal",
