@@ -58,6 +58,7 @@ from collections.abc import Callable
 from dataclasses import dataclass, field, replace
 from typing import Any
 
+from . import budget
 from .deadline import NEVER, Deadline, TimeUp
 from .errors import GravitasError, InternalError, ModelError, OptionError
 from .gtn.model import GTN, default_label
@@ -308,10 +309,13 @@ def certify_gtn(gtn: GTN, deadline: float | None = None) -> GtnCertificate | str
     from .gtn.pipeline import gtn_model_and_names
 
     model, names = gtn_model_and_names(gtn)
-    try:
-        mc = certify_model(model, model.assertions[0], deadline)
+    try:  # under the deadline: the set-up (large blocks, gains bound) ticks the budget, the search its deadline
+        with budget.limited(None if deadline is None else max(0.0, deadline - time.monotonic())):
+            mc = certify_model(model, model.assertions[0], deadline)
     except OptionError as exc:
         return str(exc)
+    except budget.LimitReached as exc:
+        return f"time limit: {exc.reason}"
     c, system, ts = mc.certificate, mc.system, mc.query.ts
     if isinstance(c, str):
         return c
@@ -455,7 +459,12 @@ def smt_engine(gtn: GTN, *, timeout: float | None = None, horizon: int | None = 
 
     if timeout is not None and left() <= 0:
         return unfinished("no time left for the task-level encoding")
-    enc = TaskSMT(prob, window=window, arcs=arcs, solver=solver, groups=None if groups is None else groups(prob))
+    try:  # the encoding's construction ticks the budget (the fault check and the search keep their own limit)
+        with budget.limited(None if timeout is None else max(0.0, left())):
+            enc = TaskSMT(prob, window=window, arcs=arcs, solver=solver,
+                          groups=None if groups is None else groups(prob))
+    except budget.LimitReached as exc:
+        return unfinished(f"{exc.where or 'the task-level encoding'} did not finish")
     try:
         enc.check_faults(None if timeout is None else max(0.001, left()))
     except ModelError as exc:

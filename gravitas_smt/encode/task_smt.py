@@ -63,6 +63,7 @@ import z3
 from z3.z3 import _to_expr_ref
 from z3.z3core import Z3_substitute
 
+from .. import budget
 from ..deadline import NEVER, Deadline, solver_time_left
 from ..errors import InternalError, ModelError, OptionError
 from ..gtn.model import GTN
@@ -75,6 +76,8 @@ from .z3expr import SymState, Z3Encoder, as_bool, as_int
 METHODS = ("loop", "optimize")
 #: the loop's solver: ``fd`` Z3's finite-domain (SAT) solver where every integer is bounded, ``lia`` the default
 SOLVERS = ("fd", "lia")
+#: what an open budget's :class:`~gravitas_smt.budget.LimitReached` says the run was doing
+BUILDING = "building the task-level SMT encoding"
 
 
 class TaskSMT:
@@ -146,7 +149,8 @@ class TaskSMT:
         #: the template fault conditions (task -> [(condition, message)]); a step's are these renamed
         self._template_faults = {t: tp[1] for t, tp in self._templates.items()}
         S = []
-        for j in range(H + 1):
+        for j in range(H + 1):  # the run's budget holds while the encoding is built (gtn_plan.smt_engine)
+            budget.tick(BUILDING, every=1)
             st, here = state(j)
             S.append(st)
             ranges.extend(here)
@@ -182,6 +186,7 @@ class TaskSMT:
         decls += [f"(declare-const |used@{j}| Bool)" for j in range(H)]
         rows = [f"|c{q}@0|" if q == aut.initial else f"(not |c{q}@0|)" for q in range(nq)]
         for j in range(H):
+            budget.tick(BUILDING, every=1)
             xs = [f"|x{k}@{j}|" for k in range(len(edges))]
             rows.append(f"(= |used@{j}| (or {' '.join(xs)}))" if xs else f"(not |used@{j}|)")
             if len(xs) > 1:  # no edge at all (every task folded away): nothing to choose
