@@ -217,6 +217,7 @@ def gtn_from_dict(data: Any, path: str = "<gtn>") -> GTN:
     for i, v in enumerate(data.get("variables", [])):
         f = f"variables[{i}]"
         _need(isinstance(v, dict) and isinstance(v.get("name"), str), path, f, "needs a name")
+        _name(v["name"], path, f"{f}.name")
         unknown = set(v) - {"name", "init", "lo", "hi"}
         _need(not unknown, path, f"{f}.{', '.join(sorted(unknown))}", "unknown field")
         init = v.get("init", 0)
@@ -236,6 +237,8 @@ def gtn_from_dict(data: Any, path: str = "<gtn>") -> GTN:
         variables.append(VarDecl(v["name"], vals, shape=shape, lo=lo, hi=hi))
     consts = data.get("consts", {})
     _need(isinstance(consts, dict), path, "consts", "an object of name -> integer or nested lists")
+    for k in consts:
+        _name(k, path, f"consts.{k}")
     consts = {k: _table(c, path, f"consts.{k}") for k, c in consts.items()}
     resources = []
     for i, r in enumerate(data.get("resources", [])):
@@ -278,6 +281,11 @@ def gtn_from_dict(data: Any, path: str = "<gtn>") -> GTN:
                   path, f"{f}.{key}", "an object of resource -> integer or CSP# expression")
         reward = t.get("reward", 0)
         _need(_int(reward) or isinstance(reward, str), path, f"{f}.reward", "an integer or a CSP# expression")
+        for key in ("consumes", "produces"):  # a negative amount would turn one into the other, unseen
+            for r, a in t.get(key, {}).items():
+                _need(not _int(a) or a >= 0, path, f"{f}.{key}.{r}",
+                      f"{a} is negative: an amount is at least 0 (write the opposite as "
+                      f"{'produces' if key == 'consumes' else 'consumes'})")
         amounts = {key: {r: _csp(expr, a, path, f"{f}.{key}.{r}") for r, a in t.get(key, {}).items()}
                    for key in ("consumes", "produces")}
         guard = _csp(expr, t.get("guard") or "true", path, f"{f}.guard")
@@ -296,6 +304,8 @@ def gtn_from_dict(data: Any, path: str = "<gtn>") -> GTN:
     critical = data.get("critical", [])
     _need(isinstance(critical, list) and all(isinstance(c, str) for c in critical), path, "critical",
           "a list of goal names")
+    for k in goals:
+        _name(k, path, f"goals.{k}")
     goals = {k: _csp(expr, g, path, f"goals.{k}") for k, g in goals.items()}
     goal = data.get("goal", "true")
     _need(isinstance(goal, str), path, "goal", "a CSP# condition")
@@ -307,6 +317,16 @@ def gtn_from_dict(data: Any, path: str = "<gtn>") -> GTN:
         raise
     except InputError as exc:
         raise GtnFileError.of(path, None, exc) from None
+
+
+def _name(name: str, path: str, field: str) -> None:
+    """A declared name (variable, constant, goal) must be a CSP# identifier: ASCII letters, digits and ``_``,
+    not a CSP# keyword (it is written into the model's text as it is)."""
+    from .to_csp import _IDENT, KEYWORDS
+
+    _need(bool(_IDENT.match(name)), path, field,
+          f"{name!r} is not a CSP# identifier (ASCII letters, digits and _, not starting with a digit)")
+    _need(name not in KEYWORDS, path, field, f"{name!r} is a CSP# keyword")
 
 
 def _csp(parse, text: Any, path: str, field: str):

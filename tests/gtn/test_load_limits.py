@@ -51,3 +51,24 @@ def test_the_size_limit_holds(tmp_path, monkeypatch):
         p.write_text('format = "gravitas-gtn/1"\n' if name.endswith("toml") else json.dumps(DOC))
         with pytest.raises(GtnFileError, match="over the limit"):
             load_gtn(str(p))
+
+
+@pytest.mark.parametrize(
+    ("change", "field", "problem"),
+    [
+        ({"variables": [{**DOC["variables"][0], "name": "größe"}]}, "variables[0].name", "not a CSP# identifier"),
+        ({"variables": [{**DOC["variables"][0], "name": "a b"}]}, "variables[0].name", "not a CSP# identifier"),
+        ({"variables": [{**DOC["variables"][0], "name": "if"}]}, "variables[0].name", "is a CSP# keyword"),
+        ({"consts": {"else": 3}}, "consts.else", "is a CSP# keyword"),
+        ({"goals": {"x y": "true"}, "critical": []}, "goals.x y", "not a CSP# identifier"),
+        ({"tasks": [{**DOC["tasks"][0], "consumes": {"energy": -4}}, *DOC["tasks"][1:]]},
+         "tasks[0].consumes.energy", "-4 is negative"),
+    ],
+)
+def test_bad_names_and_negative_amounts_name_the_file_and_field(tmp_path, change, field, problem):
+    p = tmp_path / "bad.json"
+    p.write_text(json.dumps({**DOC, **change}))
+    with pytest.raises(GtnFileError) as exc:
+        load_gtn(str(p))
+    assert exc.value.field == field
+    assert str(exc.value).startswith(f"{p}: {field}: ") and problem in str(exc.value)
