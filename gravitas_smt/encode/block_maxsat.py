@@ -224,7 +224,7 @@ def _check_model(model, assertion, *, timeout: float | None = None, max_horizon:
         q = compile_query(model, assertion)
     except OptionError as exc:  # its words name the smt engine, whose set-up it is
         raise OptionError(str(exc).replace("the smt engine", "the maxsat engine")) from None
-    system = derive(q.ts, [q.goal, q.objective], timeout=timeout)
+    system = derive(q.ts, [q.goal, q.objective])  # under check_model's budget
     steps = block_steps(q.ts, q.goal, q.objective, q.sense, max_horizon, system=system)
     enc = TaskMaxSAT(steps, method=method, dominance=dominance, unroll=False)
     enc.kind_word = "block"

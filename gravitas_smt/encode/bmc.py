@@ -176,7 +176,7 @@ def bmc_reaches(
 def _reaches(ts, goal, objective, sense, text, timeout, blocks, dominance, opts) -> CheckResult:
     max_horizon, relaxed, prune, at_once, step_constraints, arcs, certificate = opts
     t_begin = time.monotonic()
-    system = derive(ts, [goal, objective], blocks=blocks, timeout=timeout)
+    system = derive(ts, [goal, objective], blocks=blocks)  # under bmc_reaches' budget
     window = (WindowHook(goal, objective, sense, deadline=Deadline(timeout))
               if dominance and objective is not None else None)
     hooks = tuple(step_constraints) + ((window,) if window is not None else ())
