@@ -181,6 +181,13 @@ def _is_update_of(s, name: str) -> bool:
     return type(s) is Assign and type(s.target) is Name and s.target.name == name
 
 
+def _read_what(hit: list[str], r: str, objective: str | None) -> str:
+    """What the names ``hit`` an amount of ``r`` reads are: ``r`` itself, the objective, or another counter."""
+    return ", ".join(f"{h} itself (write {r} += amount or {r} -= amount)" if h == r
+                     else f"the objective {h}" if h == objective
+                     else f"{h}, another counter (a resource candidate)" for h in hit)
+
+
 def _monotone_violation(g: Steps, tasks, r: str, special: set[str]) -> str | None:
     """Why ``r`` is not a counted resource (None when it is one), see the module docstring."""
     d = g.decl(r)
@@ -197,8 +204,9 @@ def _monotone_violation(g: Steps, tasks, r: str, special: set[str]) -> str | Non
                 if _is_update_of(s, r):
                     if s.op not in ("=", "+=", "-="):
                         return f"{n} updates {r} by {s.op}"
-                    if names_read(s.value) & special:
-                        what = "a resource" if g.objective is None else f"a resource or {g.objective}"
+                    hit = names_read(s.value) & special
+                    if hit:
+                        what = _read_what(sorted(hit), r, g.objective)
                         return f"the amount {show(s.value)} of {r} in {n} reads {what}"
                 elif r in free_names(s):
                     return f"{n} reads or writes {r} other than by a top-level update of its own"

@@ -380,3 +380,13 @@ def test_a_model_whose_soft_clauses_disagree_with_its_leaves_is_an_internal_erro
     enc.y_lambda = [(y, lam + 1) for y, lam in enc.y_lambda]  # a wrong objective
     with pytest.raises(InternalError, match="soft clauses cost"):
         enc.solve()
+
+
+def test_an_amount_that_reads_its_own_counter_says_so():
+    # `n = n + 1` reads neither a resource nor Lambda: the counter itself (the third audit's R7)
+    g = make_gtn([make_task("inc", "d == 0", "d = 1; n = n + 1;", reward=1), make_task("main", subtasks=["inc"])],
+                 "main", [VarDecl("n", (0,)), VarDecl("d", (0,), lo=0, hi=1)])
+    with pytest.raises(NotApplicable) as exc:
+        plan_gtn(g, "maxsat")
+    assert "the amount (n + 1) of n in inc reads n itself (write n += amount or n -= amount)" in str(exc.value)
+    assert "a resource or" not in str(exc.value)
