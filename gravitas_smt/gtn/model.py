@@ -256,8 +256,13 @@ class GTN:
             ("goal", list(self.goals)),
             ("function", list(self.funcs)),
         )
+        from .to_csp import _IDENT, KEYWORDS  # the names are written into the CSP# model as they are
+
         for kind, names in kinds:
             for n in names:
+                if not _IDENT.match(n) or n in KEYWORDS:
+                    why = "a CSP# keyword" if n in KEYWORDS else "not a CSP# identifier (ASCII letters, digits, _)"
+                    raise SemanticError(f"{kind} {n!r}: {why}")
                 if n in seen:
                     raise SemanticError(f"{n!r} is declared twice (as a {seen[n]} and as a {kind})")
                 seen[n] = kind

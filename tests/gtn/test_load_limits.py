@@ -72,3 +72,13 @@ def test_bad_names_and_negative_amounts_name_the_file_and_field(tmp_path, change
         load_gtn(str(p))
     assert exc.value.field == field
     assert str(exc.value).startswith(f"{p}: {field}: ") and problem in str(exc.value)
+
+
+@pytest.mark.parametrize("name", ["größe", "a b", "if"])
+def test_a_python_gtn_with_a_bad_variable_name_is_refused_by_name(name):
+    from gravitas_smt.errors import SemanticError
+    from gravitas_smt.gtn.build import make_gtn, make_task
+    from gravitas_smt.lang.decl import VarDecl
+
+    with pytest.raises(SemanticError, match=f"variable {name!r}: "):
+        make_gtn([make_task("a", reward=1), make_task("main", subtasks=["a"])], "main", [VarDecl(name, (0,))])
