@@ -459,14 +459,13 @@ def smt_engine(gtn: GTN, *, timeout: float | None = None, horizon: int | None = 
 
     if timeout is not None and left() <= 0:
         return unfinished("no time left for the task-level encoding")
-    try:  # the encoding's construction ticks the budget (the fault check and the search keep their own limit)
+    try:  # the encoding's construction (the data state, built by the fault check) ticks the budget
         with budget.limited(None if timeout is None else max(0.0, left())):
             enc = TaskSMT(prob, window=window, arcs=arcs, solver=solver,
                           groups=None if groups is None else groups(prob))
+            enc.check_faults(None if timeout is None else max(0.001, left()))
     except budget.LimitReached as exc:
         return unfinished(f"{exc.where or 'the task-level encoding'} did not finish")
-    try:
-        enc.check_faults(None if timeout is None else max(0.001, left()))
     except ModelError as exc:
         if exc.trace or not str(exc).startswith(FAULTS_UNDECIDED):  # a fault found is the model's error
             raise

@@ -268,6 +268,7 @@ class TaskSMT:
             updates: dict[tuple[str, int], list[tuple[z3.BoolRef, object]]] = {}
             deltas.append({})
             for t in self.tasks:
+                budget.tick(BUILDING, every=16)
                 if t not in self.live[j]:
                     if not objective:
                         deltas[j][t] = z3.IntVal(0)
