@@ -275,6 +275,7 @@ def large_blocks(ts: TransitionSystem, observed: Iterable[str], *, exhaustive=No
 def _break_cycles(ts: TransitionSystem, elim: set[int]) -> None:
     """Keep one location of every cycle among the eliminated ones, until none is left."""
     while True:
+        budget.tick("breaking the cycles of the large-block system", every=1)
         g = nx.DiGraph()
         g.add_nodes_from(elim)
         g.add_edges_from((e.src, e.dst) for e in ts.edges if e.src in elim and e.dst in elim)
@@ -323,6 +324,7 @@ def _blocks(ts: TransitionSystem, elim: set[int]) -> Iterator[BlockEdge]:
             continue
         todo: list[tuple[int, ...]] = [(i,) for i in reversed(ts.out[loc])]
         while todo:  # depth first, in model order
+            budget.tick("building the large-block system's blocks", every=1024)
             parts = todo.pop()
             dst = ts.edges[parts[-1]].dst
             if dst in elim:

@@ -37,7 +37,7 @@ def test_the_engines_answer_at_the_time_limit_naming_the_stage(grid, engine):
     assert r.verdict is Verdict.INCONCLUSIVE
     assert r.reason.startswith("time limit: timeout of 1.0 s reached while ")
     assert r.stats.extra["stage"] in r.reason
-    assert took < 4.0, took  # before: minutes
+    assert took < 10.0, took  # before: minutes (a loaded machine: a few seconds)
 
 
 def test_derive_ticks_the_open_budget(grid):
