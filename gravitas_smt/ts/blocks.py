@@ -74,6 +74,7 @@ from dataclasses import dataclass, field
 
 import networkx as nx
 
+from .. import budget
 from ..lang.ast import TRUE, Expr, Op, Unary
 from ..lang.interp import evaluate, execute
 from ..lang.subst import names, written_names
@@ -274,6 +275,7 @@ def large_blocks(ts: TransitionSystem, observed: Iterable[str], *, exhaustive=No
 def _break_cycles(ts: TransitionSystem, elim: set[int]) -> None:
     """Keep one location of every cycle among the eliminated ones, until none is left."""
     while True:
+        budget.tick("breaking the cycles of the large-block system", every=1)
         g = nx.DiGraph()
         g.add_nodes_from(elim)
         g.add_edges_from((e.src, e.dst) for e in ts.edges if e.src in elim and e.dst in elim)
@@ -302,7 +304,8 @@ def _paths_from(ts: TransitionSystem, elim: set[int]) -> dict[int, int]:
 def _cap_blowup(ts: TransitionSystem, elim: set[int]) -> None:
     """Keep the eliminated locations with the most tails until the blocks number at most the cap."""
     cap = max(BLOWUP * len(ts.edges), MIN_CAP)
-    while True:
+    while True:  # one location per round: thousands of rounds on a large system, so the run's limit holds here
+        budget.tick("capping the large-block system's blocks", every=1)
         tails = _paths_from(ts, elim)
         total = sum(
             1 if ts.edges[i].dst not in elim else tails[ts.edges[i].dst]
@@ -321,6 +324,7 @@ def _blocks(ts: TransitionSystem, elim: set[int]) -> Iterator[BlockEdge]:
             continue
         todo: list[tuple[int, ...]] = [(i,) for i in reversed(ts.out[loc])]
         while todo:  # depth first, in model order
+            budget.tick("building the large-block system's blocks", every=1024)
             parts = todo.pop()
             dst = ts.edges[parts[-1]].dst
             if dst in elim:
