@@ -22,6 +22,8 @@ answer: it is kept, or eliminated backward).
 from __future__ import annotations
 
 from collections.abc import Iterable
+from dataclasses import dataclass, field
+from typing import Any
 
 import z3
 
@@ -67,45 +69,54 @@ def derive(ts: TransitionSystem, properties: Iterable[Expr | None], *, blocks: b
     for p in properties:
         if p is not None:
             read_names(p, names)
-    cache: dict = {}
+    cache = Proofs()
     with budget.limited(timeout):
         bs = large_blocks(ts, names, exhaustive=lambda guards: exhaustive(ts, guards, cache))
     return ts if not bs.eliminated else bs
 
 
-def exhaustive(ts: TransitionSystem, guards: list[Expr], _cache: dict | None = None) -> bool:
+@dataclass
+class Proofs:
+    """What :func:`exhaustive` keeps for one system: its unrolling and first state, each guard's term and each
+    guard set's answer."""
+
+    unrolling: Any = None
+    state: Any = None
+    terms: dict = field(default_factory=dict)
+    answers: dict = field(default_factory=dict)
+
+
+def exhaustive(ts: TransitionSystem, guards: list[Expr], _cache: Proofs | None = None) -> bool:
     """True when one of ``guards`` holds in every state within the declared ranges.
 
-    ``_cache`` (one dict per system) keeps the unrolling, each guard's term and each
+    ``_cache`` (one :class:`Proofs` per system) keeps the unrolling, each guard's term and each
     guard set's answer. False when the terms pass :data:`EXHAUSTIVE_MAX_TERMS` or Z3
     gives up.
     """
     if syntactically_exhaustive(guards):
         return True
     budget.tick(STAGE, every=1)
-    cache = {} if _cache is None else _cache
+    memo = Proofs() if _cache is None else _cache
     try:
         key = frozenset(guards)
     except TypeError:  # an unhashable guard: prove it without the memo
         key = None
-    if key is not None and key in cache:
-        return cache[key]
+    if key is not None and key in memo.answers:
+        return memo.answers[key]
     from .unroll import Unrolling
 
     try:
-        u = cache.get("@unrolling")
-        if u is None:
-            u = cache["@unrolling"] = Unrolling(ts, stutter=False, prefix="@exh:", build="encode")
-        st = cache.get("@state")
-        if st is None:
-            st = cache["@state"] = u.state(0)
+        if memo.unrolling is None:
+            memo.unrolling = Unrolling(ts, stutter=False, prefix="@exh:", build="encode")
+            memo.state = memo.unrolling.state(0)
+        u, st = memo.unrolling, memo.state
         terms = []
         for g in guards:
-            t = cache.get(("@term", g)) if key is not None else None
+            t = memo.terms.get(g) if key is not None else None
             if t is None:
                 t = as_bool(u.enc.expr(g, st.copy()))
                 if key is not None:
-                    cache["@term", g] = t
+                    memo.terms[g] = t
             terms.append(t)
     except GravitasError:
         terms = None
@@ -119,7 +130,7 @@ def exhaustive(ts: TransitionSystem, guards: list[Expr], _cache: dict | None = N
         ok = s.check() == z3.unsat
         budget.tick(STAGE, every=1)  # a proof cut short by the run's limit is no answer
     if key is not None:
-        cache[key] = ok
+        memo.answers[key] = ok
     return ok
 
 

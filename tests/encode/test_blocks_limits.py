@@ -50,7 +50,7 @@ def test_each_guard_set_is_proven_once(grid, monkeypatch):
     q = compile_query(grid, grid.assertions[0])
     x = Name("x")
     guards = [Binary(Op.LT, x, Const(3)), Binary(Op.GE, x, Const(3))]
-    cache: dict = {}
+    cache = blocks.Proofs()
     assert exhaustive(q.ts, guards, cache)
     calls = []
     monkeypatch.setattr(z3, "Solver", lambda: calls.append(1))  # a second proof would call it
@@ -62,9 +62,9 @@ def test_guards_past_the_size_bound_are_not_proven_exhaustive(grid, monkeypatch)
     q = compile_query(grid, grid.assertions[0])
     wall = Binary(Op.EQ, _cell(), Const(2))  # world[x][y]: an If chain over the cells
     guards = [wall, Binary(Op.NE, _cell(), Const(2))]
-    assert exhaustive(q.ts, guards, {})
+    assert exhaustive(q.ts, guards, blocks.Proofs())
     monkeypatch.setattr(blocks, "EXHAUSTIVE_MAX_TERMS", 3)
-    assert not exhaustive(q.ts, guards, {})
+    assert not exhaustive(q.ts, guards, blocks.Proofs())
 
 
 def _cell():
