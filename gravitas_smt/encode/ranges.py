@@ -38,9 +38,10 @@ from __future__ import annotations
 from itertools import product
 
 from ..lang.ast import Assign, Binary, Block, Const, Expr, If, Index, Local, Name, Op, Stmt, While
+from ..lang.build import conjuncts
 from ..lang.interp import Env
 from ..lang.intervals import Interval, IntervalWalker, join, minus, plus, times
-from ..lang.subst import names, written_names
+from ..lang.subst import index_chain, names, written_names
 from ..ts.blocks import chain
 
 #: variable name -> one interval (or None: unknown) per element; bool variables are left out
@@ -148,14 +149,10 @@ class IntervalState:
 
         An index outside the bounds is a fault, a step no run takes, so only offsets within them count.
         """
-        idx: list[Expr] = []
-        while type(e) is Index:
-            idx.append(e.index)  # type: ignore[attr-defined]
-            e = e.base  # type: ignore[attr-defined]
-        if type(e) is not Name or e.name in self.local:  # type: ignore[attr-defined]
+        base, idx = index_chain(e)
+        if type(base) is not Name or base.name in self.local:  # type: ignore[attr-defined]
             return None
-        idx.reverse()
-        name = e.name  # type: ignore[attr-defined]
+        name = base.name  # type: ignore[attr-defined]
         env = self.env
         table = None
         if name in env.layout:
@@ -193,12 +190,8 @@ class IntervalState:
     # ------------------------------------------------------------ guards
     def guard(self, g: Expr, facts: bool = True) -> bool:
         """Refine by the conjuncts of ``g``; False when the guard cannot hold."""
-        todo = [g]
-        while todo:
-            c = todo.pop()
-            if type(c) is Binary and c.op is Op.AND:  # type: ignore[attr-defined]
-                todo += [c.right, c.left]  # type: ignore[attr-defined]
-            elif type(c) is Const and c.value is False:  # type: ignore[attr-defined]
+        for c in conjuncts(g):
+            if type(c) is Const and c.value is False:  # type: ignore[attr-defined]
                 return False
             elif type(c) is Binary and c.op in _FLIP:  # type: ignore[attr-defined]
                 for x, op, y in ((c.left, c.op, c.right), (c.right, _FLIP[c.op], c.left)):  # type: ignore[attr-defined]
@@ -286,9 +279,7 @@ class IntervalState:
             self.local[target.name] = self._combine(s, old, None)  # type: ignore[attr-defined]
             self._forget(target.name)  # type: ignore[attr-defined]
             return True
-        base = target
-        while type(base) is Index:
-            base = base.base  # type: ignore[attr-defined]
+        base, _ = index_chain(target)
         name = base.name  # type: ignore[attr-defined]
         if name in self.local or name not in self.vals:  # a local array, or a bool variable
             self._forget(name)

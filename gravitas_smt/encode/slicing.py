@@ -35,7 +35,7 @@ from collections.abc import Iterable
 from dataclasses import replace
 
 from ..lang.ast import Assign, Binary, Block, Cond, Const, Expr, If, Index, Local, Name, Op, Stmt, Unary, While
-from ..lang.subst import names, statements, target_name
+from ..lang.subst import index_chain, names, statements, target_name
 from ..ts.blocks import BlockSystem, base_system
 from ..ts.system import TransitionSystem
 from .ranges import IntervalState
@@ -138,11 +138,8 @@ class _Safe:
             elif t is Cond:
                 todo += (x.test, x.then, x.orelse)  # type: ignore[attr-defined]
             elif t is Index:
-                idx: list[Expr] = []
-                while type(x) is Index:
-                    idx.append(x.index)  # type: ignore[attr-defined]
-                    x = x.base  # type: ignore[attr-defined]
-                if type(x) is not Name or not self._within(x.name, idx[::-1]):  # type: ignore[attr-defined]
+                base, idx = index_chain(x)
+                if type(base) is not Name or not self._within(base.name, idx):  # type: ignore[attr-defined]
                     return False
                 todo += idx
             elif t is not Const and t is not Name:

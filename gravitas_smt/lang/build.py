@@ -31,12 +31,18 @@ def lift(x: Expr | Value | str) -> Expr:
     raise TypeError(f"not an expression: {x!r}")
 
 
-def conj(*xs: Expr | Value | str) -> Expr:
+def _junction(op: Op, unit: Const, zero: Const, xs) -> Expr:
+    """``x1 op x2 op ...`` left-nested: ``zero`` absorbs the whole, ``unit`` drops out, none is ``unit``."""
     parts = [lift(x) for x in xs]
-    if any(p == FALSE for p in parts):
-        return FALSE
-    parts = [p for p in parts if p != TRUE]
-    return reduce(lambda a, b: Binary(Op.AND, a, b), parts) if parts else TRUE
+    if any(p == zero for p in parts):
+        return zero
+    parts = [p for p in parts if p != unit]
+    return reduce(lambda a, b: Binary(op, a, b), parts) if parts else unit
+
+
+def conj(*xs: Expr | Value | str) -> Expr:
+    """``x1 && x2 && ...`` with the constants folded (:func:`disj` is its dual)."""
+    return _junction(Op.AND, TRUE, FALSE, xs)
 
 
 def conjuncts(e: Expr) -> list[Expr]:
@@ -57,11 +63,12 @@ def conjuncts(e: Expr) -> list[Expr]:
 
 
 def disj(*xs: Expr | Value | str) -> Expr:
-    parts = [lift(x) for x in xs]
-    if any(p == TRUE for p in parts):
-        return TRUE
-    parts = [p for p in parts if p != FALSE]
-    return reduce(lambda a, b: Binary(Op.OR, a, b), parts) if parts else FALSE
+    """``x1 || x2 || ...`` with the constants folded.
+
+    >>> show(disj("a", FALSE, "b")), show(disj("a", TRUE)), show(disj())
+    ('(a || b)', 'true', 'false')
+    """
+    return _junction(Op.OR, FALSE, TRUE, xs)
 
 
 def neg(x: Expr | Value | str) -> Expr:

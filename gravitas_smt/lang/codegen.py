@@ -43,6 +43,7 @@ from .ast import (
     While,
 )
 from .interp import MAX_LOOP, Env, RangeViolation, c_div, c_mod, evaluate, execute
+from .subst import index_chain
 from .walk import EXPR_NODES, STMT_NODES, Walker, depth
 
 _PY_OP = {
@@ -182,14 +183,14 @@ class _Gen(Walker):
 
     def _path(self, e: Expr, v: str):
         """The variable an index chain names and the source of its indices (a sub-generator)."""
+        base, chain = index_chain(e)
         idx: list[str] = []
-        while isinstance(e, Index):
-            idx.append((yield (e.index, v)))
-            e = e.base
-        if not isinstance(e, Name):
-            raise SemanticError("only variables can be indexed", getattr(e, "span", None))
+        for i in reversed(chain):  # the outermost index first, as the interpreter
+            idx.append((yield (i, v)))
+        if not isinstance(base, Name):
+            raise SemanticError("only variables can be indexed", getattr(base, "span", None))
         idx.reverse()
-        return e.name, idx
+        return base.name, idx
 
     def flat(self, name: str, idx: list[str], span) -> str:
         """Source of the flat position of global array element ``name[idx]`` (bounds checked)."""

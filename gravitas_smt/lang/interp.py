@@ -33,6 +33,7 @@ from .ast import (
     While,
 )
 from .decl import Layout
+from .subst import index_chain
 from .walk import EXPR_NODES, STMT_NODES, Walker
 
 #: iterations after which a ``while`` loop in an event block is reported as non-terminating
@@ -151,14 +152,14 @@ class _Eval(Walker):
 
     def _path(self, e: Expr):
         """The variable an index chain reads or writes and its index values (a sub-generator)."""
+        base, chain = index_chain(e)
         idx: list[int] = []
-        while isinstance(e, Index):
-            idx.append(int((yield e.index)))
-            e = e.base
-        if not isinstance(e, Name):
-            raise SemanticError("only variables can be indexed", getattr(e, "span", None))
+        for i in reversed(chain):  # the outermost index first, as before
+            idx.append(int((yield i)))
+        if not isinstance(base, Name):
+            raise SemanticError("only variables can be indexed", getattr(base, "span", None))
         idx.reverse()
-        return e.name, idx
+        return base.name, idx
 
     def Index(self, e: Index, ctx):
         name, idx = yield from self._path(e)

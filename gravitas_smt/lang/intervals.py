@@ -28,6 +28,7 @@ from __future__ import annotations
 
 from .ast import Binary, Cond, Const, Expr, Index, Name, Op, Unary
 from .interp import Env
+from .subst import index_chain
 from .walk import EXPR_NODES, Walker
 
 Interval = tuple[int, int]
@@ -133,9 +134,7 @@ class _Interval(IntervalWalker):
         return (int(c), int(c)) if isinstance(c, int | bool) else None
 
     def Index(self, e: Index, ctx) -> Interval | None:
-        base: Expr = e
-        while type(base) is Index:
-            base = base.base  # type: ignore[attr-defined]
+        base, _ = index_chain(e)
         if type(base) is not Name:
             return None
         if base.name in self.env.layout:  # type: ignore[attr-defined]

@@ -13,6 +13,7 @@ explicit-stack walker, so depth is limited by memory, not by recursion.
 :func:`names` is every name that occurs (fold variables included: a cheap
 superset of the free names, for passes that only need "may read").
 :func:`assignments` lists the assignments of a statement in source order,
+:func:`index_chain` what an index chain indexes and its indices,
 :func:`target_name` the variable an assignment target writes and
 :func:`written_names` the variables a statement may assign.
 
@@ -127,15 +128,33 @@ def free_names(x: Expr | Stmt) -> set[str]:
     return w.out
 
 
+def index_chain(e: Expr) -> tuple[Expr, list[Expr]]:
+    """What an index chain indexes and its indices in source order: ``a[i][j]`` is ``(a, [i, j])``.
+
+    Not an index: ``(e, [])``. The one walk down ``Index.base`` every pass that names an element uses
+    (the base is a :class:`~.ast.Name` in a well-formed model; the caller checks).
+
+    >>> from .show import show
+    >>> base, idx = index_chain(Index(Index(Name("a"), Name("i")), Name("j")))
+    >>> show(base), [show(i) for i in idx]
+    ('a', ['i', 'j'])
+    """
+    idx: list[Expr] = []
+    while type(e) is Index:
+        idx.append(e.index)  # type: ignore[attr-defined]
+        e = e.base  # type: ignore[attr-defined]
+    idx.reverse()
+    return e, idx
+
+
 def target_name(target: Expr) -> str | None:
     """The variable an assignment target writes (``a[i][j]`` writes ``a``); None for a non-variable.
 
     >>> target_name(Index(Index(Name("a"), Name("i")), Name("j")))
     'a'
     """
-    while type(target) is Index:
-        target = target.base  # type: ignore[attr-defined]
-    return target.name if type(target) is Name else None  # type: ignore[attr-defined]
+    base, _ = index_chain(target)
+    return base.name if type(base) is Name else None  # type: ignore[attr-defined]
 
 
 def names(x: Expr | Stmt) -> set[str]:

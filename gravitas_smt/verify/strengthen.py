@@ -39,6 +39,7 @@ import z3
 
 from ..encode.unroll import written_names
 from ..lang.ast import Assign, Binary, Block, Const, Expr, Name, Op, Stmt, Value
+from ..lang.build import conjuncts
 from ..ts.system import TransitionSystem
 
 
@@ -66,15 +67,11 @@ def _constant_writes(stmt: Stmt) -> tuple[dict[str, Value], set[str]]:
 def _guard_equalities(guard: Expr) -> dict[str, Value]:
     """``name -> constant`` for the top-level conjuncts ``name == constant`` of a guard."""
     out: dict[str, Value] = {}
-    todo = [guard]
-    while todo:
-        g = todo.pop()
-        if isinstance(g, Binary) and g.op is Op.AND:
-            todo += [g.left, g.right]
-        elif isinstance(g, Binary) and g.op is Op.EQ:
+    for g in conjuncts(guard):
+        if isinstance(g, Binary) and g.op is Op.EQ:
             a, b = (g.left, g.right) if isinstance(g.left, Name) else (g.right, g.left)
             if isinstance(a, Name) and isinstance(b, Const):
-                out[a.name] = b.value
+                out.setdefault(a.name, b.value)  # the leftmost of two, as the old walk (right first) left it
     return out
 
 
