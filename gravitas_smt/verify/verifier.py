@@ -234,18 +234,22 @@ def _first_violation(system, lem: Lemma, ind: InductionResult) -> InductionResul
     """The counterexample cut at the first state on its way that violates the lemma.
 
     A block step of the large-block system runs several of the model's steps;
-    the lemma may already fail inside the last one.
+    the lemma may already fail inside the last one. One pass along the trace
+    (:func:`~gravitas_smt.goals.checker.first_hold`, every state an event may lead
+    to, as a replay), not a replay of every prefix; a trace that never violates
+    the lemma is returned whole, for :func:`_check_counterexample` to refuse.
     """
     from dataclasses import replace
 
-    from ..ts.replay import replay
+    from ..goals.checker import first_hold
 
     trace = ind.trace or ()
-    for n in range(len(trace) + 1):
-        r = replay(system, trace[:n])
-        if r.ok and any(not evaluate(lem.prop, system.env, s[1]) for s in r.states):
-            return replace(ind, trace=trace[:n])
-    return ind
+    env = system.env
+    try:
+        n, _ = first_hold(system, trace, lambda values: not evaluate(lem.prop, env, values))
+    except InternalError:
+        return ind
+    return replace(ind, trace=trace[:n])
 
 
 def _drop_changes_nothing(
