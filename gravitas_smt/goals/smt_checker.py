@@ -138,7 +138,8 @@ class SmtChecker(Checker):
                 if left_ms <= 0:
                     raise CheckerTimeout(f"no time left for goals {sorted(names)}")
                 self.solver.set("timeout", left_ms if self.timeout_ms is None else min(left_ms, self.timeout_ms))
-            result = self.solver.check(*(self.literal[n] for n in names))
+            # in goal-set order: the same query is the same call to Z3 in every process (a set's order is not)
+            result = self.solver.check(*(self.literal[n] for n in self.goals.ordered(names)))
             if result != z3.unknown or self.finite is None or _ran_out(self.solver):
                 break
             # the finite-domain solver gave up (a term it cannot bit-blast): the default solver, from now on
