@@ -6,6 +6,11 @@ the median and worst child CPU seconds per cell and tree, their ratio, and wheth
 printed the same minimal conflict. Cells: the pipeline family at 4 and 6 segments over seeds
 (``--seeds``), with five inspection goals and the transmission (``--method core``), and the
 goal examples ``examples/goals/*.csp``. ``--quick``: 4 segments, two seeds, one run.
+
+``--set explicit`` measures the explicit checker instead (``--method minimise``, whose oracle and
+goal selection are the explicit search): the pipeline family at ``--sizes`` over the seeds, the
+bundled goal examples, GTNs and missions (both levels). Its answers compared are the conflicts,
+the witness, the selection (goals, Λ, plan) and the qualifier.
 """
 
 from __future__ import annotations
@@ -40,15 +45,36 @@ def cells(sizes: list[int], seeds: list[int]) -> list[tuple[str, list[str]]]:
     return out
 
 
-def run(tree: Path, argv: list[str], timeout: float) -> tuple[float, str]:
-    """Child CPU seconds and the conflicts the run printed (``timeout`` on a limit)."""
+def explicit_cells(sizes: list[int], seeds: list[int]) -> list[tuple[str, list[str]]]:
+    """The explicit checker's cells: ``--method minimise`` (the explicit oracle and selection)."""
+    out = [(name.replace(" core", " min"), [*argv[:-2], "--method", "minimise"])
+           for name, argv in cells(sizes, seeds) if name.startswith("pipeline")]
+    out.append(("report min", ["examples/goals/report.csp", "--goals", "goalCompleteSurvey,hvContact == 0",
+                               "--method", "minimise"]))
+    out.append(("report avoiding min", ["examples/goals/report.csp", "--goals", "goalCompleteSurvey,hvContact == 0",
+                                        "--process", "auvReportAvoiding", "--method", "minimise"]))
+    out.append(("auv_survey.csp min", ["examples/gtn/auv_survey.csp", "--goals", "goal", "--method", "minimise"]))
+    for gtn in ("harbour.toml", "two_tasks.toml"):
+        out.append((f"{gtn} min", [f"examples/gtn/{gtn}", "--method", "minimise"]))
+    for mission in ("tiny", "two-areas-tight", "hazards", "case-study"):
+        for level in (1, 2):
+            out.append((f"{mission} L{level}", [f"examples/missions/{mission}.json", "--level", str(level)]))
+    return out
+
+
+ANSWER_KEYS = {"core": ("conflicts",), "explicit": ("conflicts", "witness", "selection", "qualifier")}
+
+
+def run(tree: Path, argv: list[str], timeout: float, keys: tuple[str, ...] = ("conflicts",)) -> tuple[float, str]:
+    """Child CPU seconds and the answer the run printed, its ``keys`` (``timeout`` on a limit)."""
     env = {**os.environ, "PYTHONPATH": str(tree)}
     before = resource.getrusage(resource.RUSAGE_CHILDREN)
     try:
         p = subprocess.run([sys.executable, "-m", "gravitas_smt.cli", "goals", *argv, "--format", "json"],
                            cwd=tree, env=env, capture_output=True, text=True, timeout=timeout)
         try:
-            answer = json.dumps(json.loads(p.stdout)["conflicts"], sort_keys=True)
+            out = json.loads(p.stdout)
+            answer = json.dumps({k: out[k] for k in keys}, sort_keys=True)
         except (ValueError, KeyError):
             answer = f"exit {p.returncode}: {p.stderr.strip().splitlines()[-1] if p.stderr.strip() else ''}"
     except subprocess.TimeoutExpired:
@@ -65,6 +91,8 @@ def main(argv: list[str] | None = None) -> int:
     ap.add_argument("--seeds", default="0,1,2,3,4")
     ap.add_argument("--timeout", type=float, default=300.0)
     ap.add_argument("--quick", action="store_true")
+    ap.add_argument("--set", choices=tuple(ANSWER_KEYS), default="core",
+                    help="core: the unsat-core cells (default); explicit: the explicit checker's cells")
     args = ap.parse_args(argv)
     sizes = [4] if args.quick else [int(x) for x in args.sizes.split(",")]
     seeds = [0, 1] if args.quick else [int(x) for x in args.seeds.split(",")]
@@ -72,20 +100,32 @@ def main(argv: list[str] | None = None) -> int:
     trees = {"new": REPO, "base": args.base.resolve()}
     t0 = time.time()
     print(f"{'cell':28} {'new med':>8} {'worst':>7} {'base med':>9} {'worst':>7} {'ratio':>6}  same answer")
-    for name, cell in cells(sizes, seeds):
+    chosen = cells(sizes, seeds) if args.set == "core" else explicit_cells(sizes, seeds)
+    keys = ANSWER_KEYS[args.set]
+    for name, cell in chosen:
         times: dict[str, list[float]] = {"new": [], "base": []}
         answers: dict[str, set[str]] = {"new": set(), "base": set()}
         for _ in range(runs):
             for tree in ("new", "base"):  # alternating, so that the load falls on both alike
-                cpu, answer = run(trees[tree], cell, args.timeout)
+                cpu, answer = run(trees[tree], cell, args.timeout, keys)
                 times[tree].append(cpu)
                 answers[tree].add(answer)
         med = {t: statistics.median(v) for t, v in times.items()}
         same = answers["new"] == answers["base"] and len(answers["new"]) == 1
         print(f"{name:28} {med['new']:8.2f} {max(times['new']):7.2f} {med['base']:9.2f} {max(times['base']):7.2f}"
-              f" {med['new'] / med['base']:6.2f}  {'yes' if same else answers}", flush=True)
+              f" {med['new'] / med['base']:6.2f}  {'yes' if same else _differ(answers, args.set)}", flush=True)
     print(f"({runs} runs per cell and tree, child CPU seconds; {time.time() - t0:.0f} s wall)")
     return 0
+
+
+def _differ(answers: dict[str, set[str]], which: str) -> str:
+    """What differs: the answers themselves for the core cells, else how many distinct ones each tree gave
+    (and, on stderr, the first of each)."""
+    if which == "core":
+        return str(answers)
+    for tree, seen in answers.items():
+        print(f"  {tree}: {sorted(seen)[0]}", file=sys.stderr)
+    return f"NO ({len(answers['new'])} new / {len(answers['base'])} base distinct answers)"
 
 
 if __name__ == "__main__":
