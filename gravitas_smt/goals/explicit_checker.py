@@ -12,7 +12,7 @@ one step deeper tell); without a horizon the search is exhaustive and a
 negative answer is proven.
 
 The system may be a large-block system (:mod:`gravitas_smt.ts.blocks`), as
-:func:`~.problem.make_checker` gives it with a horizon: the search then takes
+:func:`~.problem.make_checker` gives it (with or without a horizon): the search then takes
 one block per step (:class:`BlockSteps`), so ``k`` counts block steps as the
 SMT checker's horizon does, and a witness is the original's events, cut at the
 first state where the goals hold (:func:`~.checker.first_hold`): that state may

@@ -20,13 +20,11 @@ read, where the chains of bookkeeping steps of a GTN's template (``tau``,
 ``horizon`` ``k`` is ``k`` such steps for both checkers, so their bounded
 answers are the same question; every witness stops at the first state where
 its goals hold (:func:`~.checker.first_hold`), inside a block if need be.
-Without a horizon the explicit checker searches the model itself: the same
-answers, a witness with the fewest events (a block search, 4,766 states
-instead of 29,295 on 6 pipeline segments, was 1.5-1.8x faster on 8-10
-segments but 0.1 s slower on the small CSP# examples, where deriving the
-blocks costs more than it saves: docs/decisions/2026-12-18-goals-design.md).
-A model explored as process terms has no block system: its steps are its
-events.
+Without a horizon too the explicit checker searches the block system (the same
+reachable kept states, so the same answers; 4,766 states instead of 29,295 on 6
+pipeline segments): 2x faster at 10 segments, alike on the bundled models
+(docs/decisions/2026-12-18-design-debts-8.md). A model explored as process terms
+has no block system: its steps are its events.
 """
 
 from __future__ import annotations
@@ -188,7 +186,7 @@ def eccentricity(system: System, max_states: int = 100_000) -> int:
 def _explicit_checker(problem: Problem, horizon: int | None, limits) -> Checker:
     from .explicit_checker import ExplicitChecker
 
-    system = problem.system if horizon is None else problem.blocks()
+    system = problem.blocks()
     return ExplicitChecker(system, problem.goals, horizon=horizon, limits=limits)
 
 
