@@ -8,11 +8,13 @@ fewest events) but replays on the model and meets its goals first at its end.
 
 from __future__ import annotations
 
+import re
+
 import pytest
 from conftest import EXAMPLES
 from goals_testlib import brute_force
 from hypothesis import assume, given, settings
-from test_goals_horizon import goal_conditions, models
+from test_goals_horizon import _meets_first_at_its_end, goal_conditions, models
 
 from gravitas_smt.csp import load_model, parse_model
 from gravitas_smt.goals.explicit_checker import ExplicitChecker
@@ -22,21 +24,11 @@ from gravitas_smt.goals.problem import model_problem
 from gravitas_smt.goals.select import select
 from gravitas_smt.gtn.load import load_gtn
 from gravitas_smt.gtn.pipeline import gtn_model_and_names
-from gravitas_smt.lang.ast import Name
-from gravitas_smt.lang.interp import evaluate
 from gravitas_smt.mission import load_mission
 from gravitas_smt.ts.blocks import BlockSystem
 from gravitas_smt.ts.replay import replay
 from gravitas_smt.ts.system import TransitionSystem
 from tests._twins import slow_twin
-
-
-def _meets_first_at_its_end(system, witness, goal) -> bool:
-    def meets(n: int) -> bool:
-        r = replay(system, witness[:n])
-        return r.ok and any(evaluate(goal, system.env, s[1]) for s in r.states)
-
-    return meets(len(witness)) and not any(meets(n) for n in range(len(witness)))
 
 
 def _both(problem):
@@ -90,10 +82,13 @@ def test_bundled_models_answer_alike_on_both_systems(name):
 @settings(max_examples=12, deadline=None)
 @given(models(), goal_conditions.flatmap(lambda g: goal_conditions.map(lambda h: [g, h])))
 def test_random_models_answer_alike_on_both_systems(text, goals):
+    """The horizon tests' random models without their ``cost`` updates (unbounded, so no exhaustive search
+    would end), with Λ = ``x + y``."""
     assume(goals[0] != goals[1])
-    problem = model_problem(parse_model(text), goals, objective="cost")
+    text = re.sub(r"(?<!var) cost = [^;]*;", "", text)
+    problem = model_problem(parse_model(text), goals, objective="x + y")
     assume(isinstance(problem.system, TransitionSystem))
-    assert problem.objective == Name("cost")
+    assert problem.objective is not None
     _same_answers(problem, every_subset=True)
 
 
