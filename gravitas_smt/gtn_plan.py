@@ -221,6 +221,9 @@ def explicit_engine(gtn: GTN, *, timeout: float | None = None, max_states: int |
     except ModelError as exc:
         raise _named_fault(gtn, model, names, exc) from None
     stats = replace(r.stats, engine="explicit", seconds=time.process_time() - t0, peak_memory_bytes=_peak_rss())
+    pump = stats.extra.get("unbounded")
+    if r.verdict is Verdict.VALID and pump is not None:
+        return _unbounded_plan(gtn, names, pump, stats)
     if r.verdict is Verdict.VALID:
         return GtnPlanResult(Status.OPTIMAL, "explicit", names.tasks_of(r.witness), r.value, stats=stats,
                              reason="exhaustive explicit-state search")
@@ -243,6 +246,43 @@ def explicit_engine(gtn: GTN, *, timeout: float | None = None, max_states: int |
             reason = (f"{reason}; the best run found ({len(full):,} task executions) was not replayed within "
                       f"the limit, so it is not printed")
     return GtnPlanResult(Status.UNKNOWN, "explicit", stats=stats, reason=reason)
+
+
+@dataclass(frozen=True)
+class GtnUnboundedResult(GtnPlanResult):
+    """The explicit engine's answer where Λ has no maximum (:mod:`gravitas_smt.explicit.unbounded`): ``feasible``
+    with the lasso plan (the prefix, the cycle once, the way to the end), and in the report ``"unbounded": true``
+    and the ``cycle`` (its tasks, where the plan enters it, Λ gained per round)."""
+
+    cycle: dict[str, Any] = field(default_factory=dict)
+
+    def as_dict(self) -> dict[str, Any]:
+        return {**super().as_dict(), "unbounded": True, "cycle": dict(self.cycle)}
+
+
+def _unbounded_plan(gtn: GTN, names, pump: dict, stats: Stats) -> GtnUnboundedResult:
+    """The explicit search's proven pump of Λ (``stats.extra["unbounded"]``, events) as a GTN answer, by task."""
+    prefix, cycle, suffix = (names.tasks_of(tuple(pump[k])) for k in ("prefix", "cycle", "suffix"))
+    gain = pump["gain_per_round"]
+    if not prefix:
+        where = "from the start"
+    elif len(prefix) <= 6:
+        where = f"from the state after {', '.join(prefix)}"
+    else:
+        where = f"from the state after the first {len(prefix)} task executions"
+    shown = ", ".join(cycle) if len(cycle) <= 6 else f"{', '.join(cycle[:4])}, ... ({len(cycle)} tasks)"
+    first, last = len(prefix) + 1, len(prefix) + len(cycle)
+    steps = f"step {first}" if first == last else f"steps {first}-{last}"
+    lam = "Λ" if gtn.objective == "Lambda" else gtn.objective
+    reason = (f"{lam} is unbounded: repeating {shown}, {gain:+d} each time, {where}, and the end stays reachable: "
+              f"no plan is best. The plan goes round once ({steps}); each further round adds {gain}")
+    plan = (*prefix, *cycle, *suffix)
+    rp = replay_gtn(gtn, plan)
+    if not rp.ok:
+        raise InternalError(f"the unbounded cycle's plan does not replay on the GTN: step {rp.failed_at}: {rp.reason}")
+    cyc = {"start": len(prefix), "tasks": list(cycle), "gain_per_round": gain, "events": list(pump["cycle"])}
+    return GtnUnboundedResult(Status.FEASIBLE, "explicit", plan, rp.lambda_, stats=stats, reason=reason, replay=rp,
+                              cycle=cyc)
 
 
 def _named_fault(gtn: GTN, model, names, exc: ModelError) -> ModelError:

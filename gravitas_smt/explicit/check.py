@@ -143,7 +143,7 @@ def _dispatch(
             limits = _after_analysis(limits)
             result = reaches_optimum(
                 system, goal, pred(assertion.objective), sense, text, limits, search, chains, {**extra, **more},
-                bound=gains,
+                bound=gains, pump=None if gains is not None else _pump_slot(system, goal_e, obj_e, sense, declared),
             )
         else:
             result = reaches(system, goal, text, _after_analysis(limits), search, chains, extra)
@@ -191,6 +191,19 @@ def _dispatch(
 
         return _loop_confirmed(system, check_ltl(system, assertion.ltl, pred, event_atom, text, limits))
     raise UnsupportedError(f"assertion kind {kind.value}", assertion.span)
+
+
+def _pump_slot(system: System, goal_e: Expr, obj_e: Expr, sense: str, declared: tuple[str, ...]):
+    """The objective a search without a bound may prove unbounded (:func:`.unbounded.pump_slot`), or None.
+
+    The resource analysis is the one dominance asked for (kept on the system), also with ``--no-dominance``.
+    """
+    from ..ts.resources import analyse
+    from .unbounded import pump_slot
+
+    if not isinstance(system, TransitionSystem):
+        return None
+    return pump_slot(system, analyse(system, goal_e, obj_e, sense, exhaustive=True, declared=declared), obj_e, sense)
 
 
 def _is_always(f: LTL) -> bool:

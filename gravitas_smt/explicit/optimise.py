@@ -39,12 +39,13 @@ from __future__ import annotations
 
 import time
 from collections.abc import Callable
-from dataclasses import dataclass
+from dataclasses import dataclass, replace
 
 from ..errors import ChoiceError
 from ..result import CheckResult, Verdict
 from ..ts.system import System
 from .store import LimitHit, Limits, Search
+from .unbounded import Pump, PumpWatch
 
 #: expansions of the greedy dive that gives branch and bound its first incumbent: at least DIVE, at most
 #: DIVE_MAX, and it stops once it has gone on DIVE_PATIENCE times as long as it took to find its best
@@ -64,8 +65,13 @@ def reaches_optimum(
     dominance=None,
     extra: dict | None = None,
     bound=None,
+    pump=None,
 ) -> CheckResult:
     """The maximum (``sense="max"``) or minimum of ``objective`` over reachable goal states.
+
+    ``pump`` (from :func:`.unbounded.pump_slot`, None: not looked for) lets the search without a bound
+    prove the objective unbounded (:mod:`.unbounded`): the answer is then VALID with no optimum, the
+    lasso run as its witness and value, the reason saying so and ``unbounded`` in the stats' extra.
 
     >>> from gravitas_smt.ts.system import Edge, Location, TransitionSystem
     >>> from gravitas_smt.lang.decl import Layout, VarDecl
@@ -98,6 +104,10 @@ def reaches_optimum(
     search = Search(system, limits, order, dominance=dominance)
     best: list = [None, None]  # value, state id
     better = (lambda a, b: a > b) if sense == "max" else (lambda a, b: a < b)
+    watch = None if pump is None else PumpWatch(system, pump, goal, objective, search.succ)
+    started = time.perf_counter()
+    deadline = None if search.limits.timeout is None else started + search.limits.timeout
+    expanded = [0]
 
     def before(i: int, s) -> bool:
         values = s[1]
@@ -105,21 +115,51 @@ def reaches_optimum(
             v = objective(values)
             if best[0] is None or better(v, best[0]):
                 best[0], best[1] = v, i
+        if watch is not None:
+            expanded[0] += 1
+            if watch.due(expanded[0]):
+                return watch.look(search.store, (i, best[1]), deadline) is not None
         return False
 
     try:
         search.run(lambda i, s, nxt: False, before=before)
     except LimitHit as exc:
         reason = exc.reason
+        if watch is not None and search.store:  # once more, a short suffix search past the limit
+            last = len(search.store) - 1
+            found = watch.look(search.store, (best[1], last), time.perf_counter() + LATE_SUFFIX_SECONDS,
+                               LATE_SUFFIX_STATES)
+            if found is not None:
+                return _unbounded(text, found, search.stats(**extra, **_watched(watch)))
         if best[0] is not None:
             reason += f"; best value found so far {best[0]} (not proven {sense}imal)"
         # the best goal run met so far goes with the answer (a run of the model, not proven best)
         trace = search.store.trace(best[1]) if best[1] is not None else None
-        return CheckResult(text, Verdict.INCONCLUSIVE, search.stats(**extra), reason=reason, witness=trace)
+        return CheckResult(text, Verdict.INCONCLUSIVE, search.stats(**extra, **_watched(watch)), reason=reason,
+                           witness=trace)
+    if watch is not None and watch.found is not None:
+        return _unbounded(text, watch.found, search.stats(**extra, **_watched(watch)))
     if best[1] is None:
-        return CheckResult(text, Verdict.NOT_VALID, search.stats(**extra))
+        return CheckResult(text, Verdict.NOT_VALID, search.stats(**extra, **_watched(watch)))
     value = int(best[0]) if not isinstance(best[0], bool) else int(best[0])
-    return CheckResult(text, Verdict.VALID, search.stats(**extra), witness=search.store.trace(best[1]), value=value)
+    return CheckResult(text, Verdict.VALID, search.stats(**extra, **_watched(watch)),
+                       witness=search.store.trace(best[1]), value=value)
+
+
+#: past a search's limit, the last look for a pump searches for its suffix this long and over this many states
+LATE_SUFFIX_SECONDS, LATE_SUFFIX_STATES = 0.25, 20_000
+
+
+def _watched(watch: PumpWatch | None) -> dict:
+    """The stats of the pump watch: how many checks ran (nothing where none was looked for)."""
+    return {} if watch is None else {"pump_checks": watch.checks}
+
+
+def _unbounded(text: str, pump: Pump, stats) -> CheckResult:
+    """A proven unbounded objective as an answer: VALID (a goal state is reachable), no optimum; the lasso run
+    with the cycle once is the witness and its value the value; ``unbounded`` in the stats says the rest."""
+    stats = replace(stats, extra={**stats.extra, "unbounded": pump.as_dict()})
+    return CheckResult(text, Verdict.VALID, stats, witness=pump.witness, value=pump.value, reason=pump.reason())
 
 
 @dataclass

@@ -337,6 +337,14 @@ class Store:
                 vals[p] = bool(vals[p])
         return (self._loc_of(lb), tuple(vals))
 
+    def any_state(self, i: int) -> State:
+        """State ``i`` decoded, retired or not (a retired state's row is kept, for its descendants' walks)."""
+        dead, self._dead = self._dead, None
+        try:
+            return self.state(i)  # type: ignore[return-value]
+        finally:
+            self._dead = dead
+
     # --------------------------------------------------------------- index
     def add(self, state: State, parent: int, event: str | None) -> tuple[int, bool]:
         """The id of ``state`` and whether it is new."""

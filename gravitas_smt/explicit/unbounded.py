@@ -1,0 +1,220 @@
+"""An objective with no optimum: a reachable cycle that gains, from which a goal state stays reachable.
+
+``reaches goal with max(x)`` has no maximum when some run reaches a state ``a``, goes on to a
+state ``b`` that equals ``a`` in every cell (location, every variable, hvars included) but
+``x``, with ``x`` larger (a *pump*: the part ``a → b`` is a cycle of the state graph with ``x``
+left out, gaining ``δ = b[x] - a[x] > 0``), and a goal state is reachable from ``b``. Why the
+runs ``prefix · cycleⁿ · suffix`` then reach goal states with ``x`` growing by ``δ`` each round,
+for every ``n``: ``x`` is a proven resource of the query (:mod:`gravitas_smt.ts.resources`,
+polarity +1 for ``max``, -1 for ``min``), so every guard and the goal are monotone in it, it is
+written only as ``x ± e`` with ``e`` free of resources and read nowhere else; a state that
+differs from another only by a larger ``x`` therefore enables every edge the other enables, the
+rest of its values evolve identically and ``x`` moves by the same amounts. By induction the
+cycle, taken again from ``b``, ends in ``b`` with ``x + δ``, and the suffix from ``b + nδ`` ends
+in the goal state of ``b``'s suffix shifted by ``nδ``, which is a goal state (monotone goal).
+A range fault is impossible on the shifted runs: ``x`` has no declared bound on its better side
+(checked; with one, the cycle would end in a fault and no pump is claimed), its worse bound is
+met no sooner when ``x`` is larger, and every other cell is the one of a run the search took.
+``min(x)`` is the mirror image. The objective must be ``x`` itself (``max(min(x, 9))`` is bounded).
+
+Detection (:class:`PumpWatch`), sound and cheap: after 64, 128, 256, ... expansions the search
+walks the parent chain (at most :data:`WALK` states) of the state it is about to expand and of
+the best goal state so far, and looks for two states on it that differ only in ``x``, the later
+one better; it takes the pair that closes first from the root (the shortest prefix and cycle).
+The walks cost O(:data:`WALK`) each and O(log states) of them run, so a bounded model pays
+nothing measurable (decision record 2026-12-18-unbounded-lambda-8.md); a search stopped by a
+limit looks once more. Then the suffix: the goal at ``b``, else a breadth-first search from
+``b`` that takes states equal but for ``x`` as one (:data:`SUFFIX_STATES` at most, within the
+search's time), its first goal state the end. The lasso ``prefix · cycle · cycle · suffix`` is
+replayed on the system and must give the claimed value plus ``δ`` before anything is reported.
+Why a state-space infinite for another reason (an unbounded counter) is not called unbounded:
+no two states on a path then differ in ``x`` alone. Why incomplete: a pump whose cycle is longer
+than :data:`WALK`, one that a later, better state has retired before the walk, a goal reachable
+only through a guard that reads ``x`` and that the ``x``-blind suffix search does not follow, or
+an ``x`` the resource analysis refuses: the search then goes on as before, to its limit.
+"""
+
+from __future__ import annotations
+
+import time
+from collections import deque
+from dataclasses import dataclass
+
+from ..errors import InternalError, ModelError
+from ..lang.ast import Expr, Name
+from ..ts.replay import replay
+from ..ts.system import System, TransitionSystem
+
+#: the first check after this many expansions, the next after twice as many, and so on
+FIRST_CHECK = 64
+#: at most this many states of a parent chain are looked at per check
+WALK = 4096
+#: at most this many states (equal but for the objective taken as one) in the search for a suffix
+SUFFIX_STATES = 200_000
+#: at most this many cycle events are named in a reason (the JSON has them all)
+SHOWN = 8
+
+
+@dataclass(frozen=True)
+class Pump:
+    """A proven unbounded objective: ``prefix · cycle · suffix`` is a goal run of value ``value``; each
+    further round of ``cycle`` (taken after ``prefix``) adds ``gain`` to the objective ``variable``."""
+
+    variable: str
+    gain: int
+    prefix: tuple[str, ...]
+    cycle: tuple[str, ...]
+    suffix: tuple[str, ...]
+    value: int
+
+    @property
+    def witness(self) -> tuple[str, ...]:
+        return (*self.prefix, *self.cycle, *self.suffix)
+
+    def as_dict(self) -> dict:
+        return {"variable": self.variable, "gain_per_round": self.gain, "prefix": list(self.prefix),
+                "cycle": list(self.cycle), "suffix": list(self.suffix)}
+
+    def reason(self) -> str:
+        """The answer in words, for a CSP# check.
+
+        >>> Pump("x", 3, (), ("inc",), (), 3).reason().split(", and")[0]
+        'x is unbounded: the cycle <inc> gains +3 each time round from the initial state'
+        """
+        where = "the initial state" if not self.prefix else f"the state after {_events(self.prefix)}"
+        return (f"{self.variable} is unbounded: the cycle {_events(self.cycle)} gains {self.gain:+d} each time "
+                f"round from {where}, and a goal state stays reachable; the trace goes round once")
+
+
+def _events(events: tuple[str, ...]) -> str:
+    """``<a -> b>``, the middle of a long one left out.
+
+    >>> _events(tuple("abcdefghij"))
+    '<a -> b -> c -> d -> ... (2 more) -> i -> j>'
+    """
+    if len(events) > SHOWN:
+        head, tail = events[:SHOWN // 2 + 2], events[-2:]
+        return "<" + " -> ".join((*head, f"... ({len(events) - len(head) - 2} more)", *tail)) + ">"
+    return "<" + " -> ".join(events) + ">"
+
+
+def pump_slot(system: System, analysis, objective: Expr | None, sense: str) -> tuple[str, int, int] | None:
+    """``(name, offset, polarity)`` of the objective when a pump of it would prove it unbounded, else None.
+
+    The objective is a variable the resource analysis proves a resource of polarity +1 (``max``) or -1
+    (``min``), with no declared bound on its better side.
+    """
+    if not isinstance(system, TransitionSystem) or analysis is None or type(objective) is not Name:
+        return None
+    want = 1 if sense == "max" else -1
+    for r in analysis.resources:
+        if r.name == objective.name and r.polarity == want:
+            decl = system.layout[r.name].decl
+            if (decl.hi if want == 1 else decl.lo) is not None:
+                return None
+            return r.name, r.offset, want
+    return None
+
+
+class PumpWatch:
+    """Looks for a pump on the search's parent chains (module docstring); ``found`` once one is proven."""
+
+    def __init__(self, system: System, slot: tuple[str, int, int], goal, objective, succ) -> None:
+        self.system, self.goal, self.objective, self.succ = system, goal, objective, succ
+        self.name, self.offset, self.polarity = slot
+        self.next = FIRST_CHECK
+        self.found: Pump | None = None
+        #: pumps (their start, ``x`` left out) from which no goal state was found: not searched again
+        self.dead: set = set()
+        self.checks = 0
+
+    def due(self, n: int) -> bool:
+        """Whether a check is due after ``n`` expansions (then the next is at twice as many)."""
+        if n < self.next:
+            return False
+        self.next = 2 * n
+        return True
+
+    def _key(self, state) -> tuple:
+        loc, vals = state
+        k = self.offset
+        return loc, vals[:k], vals[k + 1:]
+
+    def look(self, store, ids, deadline: float | None, suffix_states: int = SUFFIX_STATES) -> Pump | None:
+        """A pump on the parent chain of one of ``ids`` (None ids skipped), its suffix found within
+        ``deadline`` (a :func:`time.perf_counter` instant or None) and ``suffix_states``; replayed."""
+        self.checks += 1
+        for i in dict.fromkeys(j for j in ids if j is not None):
+            pair = self._pair(store, i)
+            if pair is None:
+                continue
+            a, b, sb = pair
+            key = self._key(sb)
+            if key in self.dead:
+                continue
+            suffix = self._suffix(sb, deadline, suffix_states)
+            if suffix is None:
+                self.dead.add(key)
+                continue
+            self.found = self._proven(store, a, b, *suffix)
+            return self.found
+        return None
+
+    def _pair(self, store, i: int):
+        """The pair ``(a, b, state of b)`` on ``i``'s parent chain that closes first from the top, or None."""
+        chain = []
+        parent, get = store.parent, store.any_state
+        j = i
+        while j >= 0 and len(chain) < WALK:
+            chain.append(j)
+            j = parent[j]
+        low: dict = {}  # key -> (polarity * x, id): the lowest met so far, top down
+        k, p = self.offset, self.polarity
+        for j in reversed(chain):
+            s = get(j)
+            key, x = self._key(s), p * s[1][k]
+            seen = low.get(key)
+            if seen is not None and x > seen[0]:
+                return seen[1], j, s
+            if seen is None or x < seen[0]:
+                low[key] = (x, j)
+        return None
+
+    def _suffix(self, start, deadline: float | None, limit: int) -> tuple[tuple[str, ...], tuple] | None:
+        """The events from ``start`` to a goal state and that state, by a search blind to ``x``; None: none found."""
+        if self.goal(start[1]):
+            return (), start
+        key = self._key
+        seen = {key(start): None}
+        todo = deque([(start, ())])
+        while todo:
+            if len(seen) > limit or (deadline is not None and time.perf_counter() > deadline):
+                return None
+            s, path = todo.popleft()
+            try:
+                nxt = self.succ(s)
+            except ModelError:  # a fault on the way: no claim (the search meets it, or its limit)
+                return None
+            for label, t in nxt:
+                kt = key(t)
+                if kt in seen:
+                    continue
+                seen[kt] = None
+                labels = (*path, *(label if isinstance(label, tuple) else (label,)))
+                if self.goal(t[1]):
+                    return labels, t
+                todo.append((t, labels))
+        return None
+
+    def _proven(self, store, a: int, b: int, suffix: tuple[str, ...], end) -> Pump:
+        """The pump ``a → b`` with its suffix, after the lasso with the cycle twice has replayed."""
+        prefix, upto = store.trace(a), store.trace(b)
+        cycle = upto[len(prefix):]
+        sa, sb = store.any_state(a), store.any_state(b)
+        gain = sb[1][self.offset] - sa[1][self.offset]
+        value = int(self.objective(end[1]))
+        twice = replay(self.system, (*upto, *cycle, *suffix))
+        if not twice.ok or not any(self.goal(s[1]) and self.objective(s[1]) == value + gain for s in twice.states):
+            raise InternalError(f"the cycle {cycle} that gains {gain} in {self.name} does not replay twice with "
+                                f"{value + gain}: {twice.reason}")
+        return Pump(self.name, int(gain), prefix, cycle, suffix, value)
