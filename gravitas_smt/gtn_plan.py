@@ -226,10 +226,10 @@ def explicit_engine(gtn: GTN, *, timeout: float | None = None, max_states: int |
         return _unbounded_plan(gtn, names, pump, stats)
     if r.verdict is Verdict.VALID:
         return GtnPlanResult(Status.OPTIMAL, "explicit", names.tasks_of(r.witness), r.value, stats=stats,
-                             reason="exhaustive explicit-state search")
+                             reason="exhaustive explicit-state search" + _dead_cycles(stats))
     if r.verdict is Verdict.NOT_VALID:
         return GtnPlanResult(Status.INFEASIBLE, "explicit", stats=stats,
-                             reason="exhaustive search: no reachable state satisfies the goal")
+                             reason="exhaustive search: no reachable state satisfies the goal" + _dead_cycles(stats))
     reason = r.reason
     if timeout is not None and reason and reason.startswith("timeout of "):
         # worded as the other GTN engines word it ("time limit of T s reached", T as given)
@@ -246,6 +246,13 @@ def explicit_engine(gtn: GTN, *, timeout: float | None = None, max_states: int |
             reason = (f"{reason}; the best run found ({len(full):,} task executions) was not replayed within "
                       f"the limit, so it is not printed")
     return GtnPlanResult(Status.UNKNOWN, "explicit", stats=stats, reason=reason)
+
+
+def _dead_cycles(stats: Stats) -> str:
+    """What an exhaustive answer left out: the states of cycles gaining Λ after which the end is out of reach."""
+    n = stats.extra.get("pump_pruned_states")
+    return (f"; not expanded: {n:,} state{'s' if n > 1 else ''} on a cycle that gains Λ, from which the end is out "
+            "of reach") if n else ""
 
 
 @dataclass(frozen=True)

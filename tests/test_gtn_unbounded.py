@@ -23,6 +23,7 @@ from gravitas_smt.gtn_plan import GtnUnboundedResult, plan_gtn, replay_gtn
 from gravitas_smt.lang.ast import Block
 from gravitas_smt.lang.decl import VarDecl
 from gravitas_smt.result import Status
+from tests._twins import slow_twin
 from tests.gtn.test_roundtrip import HI, conditions, statements
 
 DATA = Path(__file__).parent / "explicit" / "data"
@@ -88,14 +89,13 @@ def test_a_cycle_that_gains_nothing_or_loses_is_not_unbounded():
         assert r.status is Status.OPTIMAL and r.lambda_ == 7 and "unbounded" not in r.as_dict(), name
 
 
-def test_a_cycle_that_gains_but_never_reaches_the_end_is_not_unbounded():
-    from gravitas_smt.gtn_plan import explicit_engine
-
-    r = explicit_engine(load_gtn(str(DATA / "gains_without_end.toml")), max_states=3_000)
+def test_a_cycle_that_gains_but_never_reaches_the_end_is_not_unbounded_and_is_pruned():
+    r = plan_gtn(load_gtn(str(DATA / "gains_without_end.toml")), engine="explicit")
     d = r.as_dict()
-    assert "unbounded" not in d and "unbounded" not in (r.reason or "")
-    assert r.status is Status.FEASIBLE and r.lambda_ == 5 and r.plan == ("b",)  # the best met, not proven
-    assert r.stats.extra["pump_checks"] >= 1  # looked for, and refused: no goal after the cycle
+    assert "unbounded" not in d and "unbounded" not in r.reason
+    # looked for, refused (no goal after the cycle), its states left out: the search ends and proves b's 5
+    assert r.status is Status.OPTIMAL and r.lambda_ == 5 and r.plan == ("b",)
+    assert r.stats.extra["pump_pruned_states"] >= 1 and "from which the end is out of reach" in r.reason
 
 
 def test_smt_and_maxsat_still_ask_for_a_horizon(capsys):
@@ -130,9 +130,10 @@ def test_unbounded_only_where_smt_finds_values_growing_with_the_horizon(g):
     r = explicit_engine(g, max_states=20_000)
     assume(r.status is not Status.UNKNOWN)
     if not isinstance(r, GtnUnboundedResult):
-        if r.status is Status.OPTIMAL:  # a proven optimum: no plan within a horizon beats it
+        # a proven answer (dead cycles pruned or not): no plan within a horizon beats it, or none exists
+        if r.status in Status.PROVEN:
             s = plan_gtn(g, engine="smt", horizon=8)
-            assert s.lambda_ is None or s.lambda_ <= r.lambda_
+            assert s.lambda_ is None if r.status is Status.INFEASIBLE else s.lambda_ <= r.lambda_
         return
     gain = r.cycle["gain_per_round"]
     assert gain > 0
@@ -142,3 +143,7 @@ def test_unbounded_only_where_smt_finds_values_growing_with_the_horizon(g):
         assert rp.ok and rp.lambda_ == r.lambda_ + (rounds - 1) * gain
         s = plan_gtn(g, engine="smt", horizon=len(plan))  # an engine of its own, within the lasso's length
         assert s.status is Status.FEASIBLE and s.lambda_ >= rp.lambda_  # never optimal, and growing with it
+
+
+test_unbounded_only_where_smt_finds_values_growing_with_the_horizon_many = slow_twin(
+    test_unbounded_only_where_smt_finds_values_growing_with_the_horizon, max_examples=200)

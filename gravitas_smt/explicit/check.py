@@ -203,7 +203,8 @@ def _pump_slot(system: System, goal_e: Expr, obj_e: Expr, sense: str, declared: 
 
     if not isinstance(system, TransitionSystem):
         return None
-    return pump_slot(system, analyse(system, goal_e, obj_e, sense, exhaustive=True, declared=declared), obj_e, sense)
+    return pump_slot(system, analyse(system, goal_e, obj_e, sense, exhaustive=True, declared=declared), obj_e, sense,
+                     goal_e)
 
 
 def _is_always(f: LTL) -> bool:

@@ -108,6 +108,7 @@ def reaches_optimum(
     started = time.perf_counter()
     deadline = None if search.limits.timeout is None else started + search.limits.timeout
     expanded = [0]
+    current: list = [None]
 
     def before(i: int, s) -> bool:
         values = s[1]
@@ -117,12 +118,21 @@ def reaches_optimum(
                 best[0], best[1] = v, i
         if watch is not None:
             expanded[0] += 1
+            current[0] = s
             if watch.due(expanded[0]):
                 return watch.look(search.store, (i, best[1]), deadline) is not None
         return False
 
+    def expand(i: int) -> bool:  # a dead pump's state (no goal reachable from it) is not expanded
+        if watch.pruned and watch.dead_end(current[0]):
+            pruned[0] += 1
+            return False
+        return True
+
+    pruned = [0]
     try:
-        search.run(lambda i, s, nxt: False, before=before)
+        search.run(lambda i, s, nxt: False, before=before,
+                   expand=expand if watch is not None and watch.blind else None)
     except LimitHit as exc:
         reason = exc.reason
         if watch is not None and search.store:  # once more, a short suffix search past the limit
@@ -130,19 +140,19 @@ def reaches_optimum(
             found = watch.look(search.store, (best[1], last), time.perf_counter() + LATE_SUFFIX_SECONDS,
                                LATE_SUFFIX_STATES)
             if found is not None:
-                return _unbounded(text, found, search.stats(**extra, **_watched(watch)))
+                return _unbounded(text, found, search.stats(**extra, **_watched(watch, pruned[0])))
         if best[0] is not None:
             reason += f"; best value found so far {best[0]} (not proven {sense}imal)"
         # the best goal run met so far goes with the answer (a run of the model, not proven best)
         trace = search.store.trace(best[1]) if best[1] is not None else None
-        return CheckResult(text, Verdict.INCONCLUSIVE, search.stats(**extra, **_watched(watch)), reason=reason,
-                           witness=trace)
+        stats = search.stats(**extra, **_watched(watch, pruned[0]))
+        return CheckResult(text, Verdict.INCONCLUSIVE, stats, reason=reason, witness=trace)
     if watch is not None and watch.found is not None:
-        return _unbounded(text, watch.found, search.stats(**extra, **_watched(watch)))
+        return _unbounded(text, watch.found, search.stats(**extra, **_watched(watch, pruned[0])))
     if best[1] is None:
-        return CheckResult(text, Verdict.NOT_VALID, search.stats(**extra, **_watched(watch)))
+        return CheckResult(text, Verdict.NOT_VALID, search.stats(**extra, **_watched(watch, pruned[0])))
     value = int(best[0]) if not isinstance(best[0], bool) else int(best[0])
-    return CheckResult(text, Verdict.VALID, search.stats(**extra, **_watched(watch)),
+    return CheckResult(text, Verdict.VALID, search.stats(**extra, **_watched(watch, pruned[0])),
                        witness=search.store.trace(best[1]), value=value)
 
 
@@ -150,9 +160,10 @@ def reaches_optimum(
 LATE_SUFFIX_SECONDS, LATE_SUFFIX_STATES = 0.25, 20_000
 
 
-def _watched(watch: PumpWatch | None) -> dict:
-    """The stats of the pump watch: how many checks ran (nothing where none was looked for)."""
-    return {} if watch is None else {"pump_checks": watch.checks}
+def _watched(watch: PumpWatch | None, pruned: int = 0) -> dict:
+    """The stats of the pump watch: how many checks ran, states of dead pumps not expanded (nothing where none was
+    looked for)."""
+    return {} if watch is None else {"pump_checks": watch.checks, "pump_pruned_states": pruned}
 
 
 def _unbounded(text: str, pump: Pump, stats) -> CheckResult:

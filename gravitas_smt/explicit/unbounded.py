@@ -22,11 +22,20 @@ walks the parent chain (at most :data:`WALK` states) of the state it is about to
 the best goal state so far, and looks for two states on it that differ only in ``x``, the later
 one better; it takes the pair that closes first from the root (the shortest prefix and cycle).
 The walks cost O(:data:`WALK`) each and O(log states) of them run, so a bounded model pays
-nothing measurable (decision record 2026-12-18-unbounded-lambda-8.md); a search stopped by a
+nothing measurable (decision record docs/decisions/2026-12-18-unbounded-lambda.md); a search stopped by a
 limit looks once more. Then the suffix: the goal at ``b``, else a breadth-first search from
 ``b`` that takes states equal but for ``x`` as one (:data:`SUFFIX_STATES` at most, within the
 search's time), its first goal state the end. The lasso ``prefix · cycle · cycle · suffix`` is
 replayed on the system and must give the claimed value plus ``δ`` before anything is reported.
+
+A *dead* pump (the suffix search ends without a goal state) is not claimed; where ``x`` is *blind* (no guard
+and not the goal read it, no declared range: :class:`Slot`) the states that search met, ``x`` left out, are
+pruned from the rest of the search, so that it can end (``optimal``/``infeasible`` instead of a limit). Why
+that is sound: from a state that differs from one of them only in ``x``, the same edges are enabled (no guard
+reads ``x``), every other cell evolves identically and no step can fault differently (``x`` has no range and
+only its own updates read it), so the states reachable from it are those the search met, shifted in ``x``,
+none a goal state (the goal does not read ``x``) and none faulting (a fault stops the suffix search, and
+then nothing is pruned).
 Why a state-space infinite for another reason (an unbounded counter) is not called unbounded:
 no two states on a path then differ in ``x`` alone. Why incomplete: a pump whose cycle is longer
 than :data:`WALK`, one that a later, better state has retired before the walk, a goal reachable
@@ -42,6 +51,7 @@ from dataclasses import dataclass
 
 from ..errors import InternalError, ModelError
 from ..lang.ast import Expr, Name
+from ..lang.subst import names
 from ..ts.replay import replay
 from ..ts.system import System, TransitionSystem
 
@@ -98,11 +108,23 @@ def _events(events: tuple[str, ...]) -> str:
     return "<" + " -> ".join(events) + ">"
 
 
-def pump_slot(system: System, analysis, objective: Expr | None, sense: str) -> tuple[str, int, int] | None:
-    """``(name, offset, polarity)`` of the objective when a pump of it would prove it unbounded, else None.
+@dataclass(frozen=True)
+class Slot:
+    """The objective a pump may prove unbounded: its name, cell and polarity; ``blind`` when nothing but its own
+    updates reads it and it has no declared range, so that a dead pump's states may be pruned (module docstring)."""
+
+    name: str
+    offset: int
+    polarity: int
+    blind: bool = False
+
+
+def pump_slot(system: System, analysis, objective: Expr | None, sense: str, goal: Expr | None = None) -> Slot | None:
+    """The objective as a :class:`Slot` when a pump of it would prove it unbounded, else None.
 
     The objective is a variable the resource analysis proves a resource of polarity +1 (``max``) or -1
-    (``min``), with no declared bound on its better side.
+    (``min``), with no declared bound on its better side. It is ``blind`` when, besides, no guard and not the
+    ``goal`` read it and it has no declared bound at all.
     """
     if not isinstance(system, TransitionSystem) or analysis is None or type(objective) is not Name:
         return None
@@ -112,16 +134,21 @@ def pump_slot(system: System, analysis, objective: Expr | None, sense: str) -> t
             decl = system.layout[r.name].decl
             if (decl.hi if want == 1 else decl.lo) is not None:
                 return None
-            return r.name, r.offset, want
+            blind = (decl.lo is None and decl.hi is None and goal is not None and r.name not in names(goal)
+                     and not any(r.name in names(e.guard) for e in system.edges))
+            return Slot(r.name, r.offset, want, blind)
     return None
 
 
 class PumpWatch:
     """Looks for a pump on the search's parent chains (module docstring); ``found`` once one is proven."""
 
-    def __init__(self, system: System, slot: tuple[str, int, int], goal, objective, succ) -> None:
+    def __init__(self, system: System, slot: Slot, goal, objective, succ) -> None:
         self.system, self.goal, self.objective, self.succ = system, goal, objective, succ
-        self.name, self.offset, self.polarity = slot
+        self.name, self.offset, self.polarity, self.blind = slot.name, slot.offset, slot.polarity, slot.blind
+        #: with a blind objective, the states (objective left out) of dead pumps' exhausted suffix searches: no
+        #: goal state is reachable from any of them, whatever the objective's value
+        self.pruned: set = set()
         self.next = FIRST_CHECK
         self.found: Pump | None = None
         #: pumps (their start, ``x`` left out) from which no goal state was found: not searched again
@@ -204,7 +231,13 @@ class PumpWatch:
                 if self.goal(t[1]):
                     return labels, t
                 todo.append((t, labels))
+        if self.blind:  # exhausted: every state from here, with any value of the objective, reaches no goal
+            self.pruned.update(seen)
         return None
+
+    def dead_end(self, state) -> bool:
+        """Whether ``state`` is one of a dead pump's (:attr:`pruned`): no goal state is reachable from it."""
+        return self._key(state) in self.pruned
 
     def _proven(self, store, a: int, b: int, suffix: tuple[str, ...], end) -> Pump:
         """The pump ``a → b`` with its suffix, after the lasso with the cycle twice has replayed."""

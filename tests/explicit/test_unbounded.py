@@ -73,9 +73,23 @@ Q() = spin{x = x + 3;} -> Q();
 #define goal done == 1;
 #assert P() reaches goal with max(x);
 """
+    r = answer(text)
+    assert "unbounded" not in r.stats.extra and r.reason is None
+    # refused, and (x read by no guard nor the goal) its states are left out: the optimum is proven
+    assert r.verdict is Verdict.VALID and r.value == 1 and r.witness == ("fin",)
+    assert r.stats.extra["pump_pruned_states"] >= 1
+
+
+def test_a_dead_cycle_is_not_pruned_where_a_guard_reads_the_objective():
+    text = """var x = 0; var done:{0..1} = 0;
+P() = loop{x = x + 3;} -> Q() [] fin{done = 1; x = x + 1;} -> Stop;
+Q() = [x >= 0] spin{x = x + 3;} -> Q();
+#define goal done == 1;
+#assert P() reaches goal with max(x);
+"""
     r = answer(text, limits=Limits(max_states=2_000))
-    assert "unbounded" not in r.stats.extra and "unbounded" not in (r.reason or "")
-    assert r.stats.extra["pump_checks"] >= 1
+    assert r.verdict is Verdict.INCONCLUSIVE and "state limit" in r.reason
+    assert r.stats.extra["pump_pruned_states"] == 0 and "unbounded" not in r.stats.extra
 
 
 def test_an_objective_with_a_declared_bound_or_an_expression_is_not_claimed():
