@@ -56,3 +56,20 @@ def plan_lines(plan: tuple[str, ...] | list[str], indent: str = "  ") -> list[st
             what = block[0] if len(block) == 1 else f"({', '.join(block)})"
             lines.append(f"{indent}{first}-{first + rounds * len(block) - 1}. {what} × {rounds}")
     return lines
+
+
+def runs_text(items: tuple[str, ...] | list[str], sep: str = " -> ") -> str:
+    """``items`` joined by ``sep``, a run as its block and count (for a trace line).
+
+    >>> runs_text(["tau"] + ["go_x"] * 999)
+    'tau -> go_x × 999'
+    >>> runs_text(["a", "b", "a", "b", "a", "b", "c"])
+    '(a -> b) × 3 -> c'
+    """
+    parts = []
+    for _, block, rounds in plan_runs(items):
+        if rounds == 1:
+            parts.append(block[0])
+        else:
+            parts.append(f"{block[0] if len(block) == 1 else '(' + sep.join(block) + ')'} × {rounds}")
+    return sep.join(parts)
