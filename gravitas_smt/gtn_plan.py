@@ -205,7 +205,10 @@ def explicit_engine(gtn: GTN, *, timeout: float | None = None, max_states: int |
     limit covers the whole call: the search gets what the model's build left of it less
     :data:`EXPLICIT_REPLAY_SHARE`, the best run's replay the rest (a task that repeats without end makes that
     run as long as the states searched: 85,000 tasks in 5 s, a minute to replay); a run not replayed in time
-    is not printed (``unknown``, with its length)."""
+    is not printed (``unknown``, with its length). Where the search proves Λ unbounded (a reachable cycle that
+    gains Λ, after which the end stays reachable: :mod:`gravitas_smt.explicit.unbounded`), the answer is at once
+    ``feasible`` with the lasso plan (prefix, the cycle once, the way to the end), a :class:`GtnUnboundedResult`
+    whose report adds ``"unbounded": true`` and the ``cycle`` (decision record 2026-12-18-unbounded-lambda)."""
     from .explicit.check import check_assertion
     from .explicit.store import Limits
     from .gtn.pipeline import gtn_model_and_names
