@@ -205,7 +205,10 @@ def explicit_engine(gtn: GTN, *, timeout: float | None = None, max_states: int |
     limit covers the whole call: the search gets what the model's build left of it less
     :data:`EXPLICIT_REPLAY_SHARE`, the best run's replay the rest (a task that repeats without end makes that
     run as long as the states searched: 85,000 tasks in 5 s, a minute to replay); a run not replayed in time
-    is not printed (``unknown``, with its length)."""
+    is not printed (``unknown``, with its length). Where the search proves Λ unbounded (a reachable cycle that
+    gains Λ, after which the end stays reachable: :mod:`gravitas_smt.explicit.unbounded`), the answer is at once
+    ``feasible`` with the lasso plan (prefix, the cycle once, the way to the end), a :class:`GtnUnboundedResult`
+    whose report adds ``"unbounded": true`` and the ``cycle`` (decision record 2026-12-18-unbounded-lambda)."""
     from .explicit.check import check_assertion
     from .explicit.store import Limits
     from .gtn.pipeline import gtn_model_and_names
@@ -221,12 +224,15 @@ def explicit_engine(gtn: GTN, *, timeout: float | None = None, max_states: int |
     except ModelError as exc:
         raise _named_fault(gtn, model, names, exc) from None
     stats = replace(r.stats, engine="explicit", seconds=time.process_time() - t0, peak_memory_bytes=_peak_rss())
+    pump = stats.extra.get("unbounded")
+    if r.verdict is Verdict.VALID and pump is not None:
+        return _unbounded_plan(gtn, names, pump, stats)
     if r.verdict is Verdict.VALID:
         return GtnPlanResult(Status.OPTIMAL, "explicit", names.tasks_of(r.witness), r.value, stats=stats,
-                             reason="exhaustive explicit-state search")
+                             reason="exhaustive explicit-state search" + _dead_cycles(stats))
     if r.verdict is Verdict.NOT_VALID:
         return GtnPlanResult(Status.INFEASIBLE, "explicit", stats=stats,
-                             reason="exhaustive search: no reachable state satisfies the goal")
+                             reason="exhaustive search: no reachable state satisfies the goal" + _dead_cycles(stats))
     reason = r.reason
     if timeout is not None and reason and reason.startswith("timeout of "):
         # worded as the other GTN engines word it ("time limit of T s reached", T as given)
@@ -243,6 +249,50 @@ def explicit_engine(gtn: GTN, *, timeout: float | None = None, max_states: int |
             reason = (f"{reason}; the best run found ({len(full):,} task executions) was not replayed within "
                       f"the limit, so it is not printed")
     return GtnPlanResult(Status.UNKNOWN, "explicit", stats=stats, reason=reason)
+
+
+def _dead_cycles(stats: Stats) -> str:
+    """What an exhaustive answer left out: the states of cycles gaining Λ after which the end is out of reach."""
+    n = stats.extra.get("pump_pruned_states")
+    return (f"; not expanded: {n:,} state{'s' if n > 1 else ''} on a cycle that gains Λ, from which the end is out "
+            "of reach") if n else ""
+
+
+@dataclass(frozen=True)
+class GtnUnboundedResult(GtnPlanResult):
+    """The explicit engine's answer where Λ has no maximum (:mod:`gravitas_smt.explicit.unbounded`): ``feasible``
+    with the lasso plan (the prefix, the cycle once, the way to the end), and in the report ``"unbounded": true``
+    and the ``cycle`` (its tasks, where the plan enters it, Λ gained per round)."""
+
+    cycle: dict[str, Any] = field(default_factory=dict)
+
+    def as_dict(self) -> dict[str, Any]:
+        return {**super().as_dict(), "unbounded": True, "cycle": dict(self.cycle)}
+
+
+def _unbounded_plan(gtn: GTN, names, pump: dict, stats: Stats) -> GtnUnboundedResult:
+    """The explicit search's proven pump of Λ (``stats.extra["unbounded"]``, events) as a GTN answer, by task."""
+    prefix, cycle, suffix = (names.tasks_of(tuple(pump[k])) for k in ("prefix", "cycle", "suffix"))
+    gain = pump["gain_per_round"]
+    if not prefix:
+        where = "from the start"
+    elif len(prefix) <= 6:
+        where = f"from the state after {', '.join(prefix)}"
+    else:
+        where = f"from the state after the first {len(prefix)} task executions"
+    shown = ", ".join(cycle) if len(cycle) <= 6 else f"{', '.join(cycle[:4])}, ... ({len(cycle)} tasks)"
+    first, last = len(prefix) + 1, len(prefix) + len(cycle)
+    steps = f"step {first}" if first == last else f"steps {first}-{last}"
+    lam = "Λ" if gtn.objective == "Lambda" else gtn.objective
+    reason = (f"{lam} is unbounded: repeating {shown}, {gain:+d} each time, {where}, and the end stays reachable: "
+              f"no plan is best. The plan goes round once ({steps}); each further round adds {gain}")
+    plan = (*prefix, *cycle, *suffix)
+    rp = replay_gtn(gtn, plan)
+    if not rp.ok:
+        raise InternalError(f"the unbounded cycle's plan does not replay on the GTN: step {rp.failed_at}: {rp.reason}")
+    cyc = {"start": len(prefix), "tasks": list(cycle), "gain_per_round": gain, "events": list(pump["cycle"])}
+    return GtnUnboundedResult(Status.FEASIBLE, "explicit", plan, rp.lambda_, stats=stats, reason=reason, replay=rp,
+                              cycle=cyc)
 
 
 def _named_fault(gtn: GTN, model, names, exc: ModelError) -> ModelError:
