@@ -165,8 +165,12 @@ class UnknownOptionError(OptionError):
 class ModelError(GravitasError):
     """The model itself went wrong during exploration (e.g. a write outside a range).
 
-    ``trace`` is the event sequence that led to the faulty step.
+    ``trace`` is the event sequence that led to the faulty step. ``part_of`` is set where a GTN task's own
+    guard or effect went wrong (:meth:`gravitas_smt.gtn.semantics._Steps.fire`): ``(task, part, span within
+    that part's text, problem)``, so that a loader can name the field of its file (:func:`gtn.load.in_file`).
     """
+
+    part_of: tuple[str, str, Span | None, str] | None = None
 
     def __init__(self, message: str, span: Span | None = None, trace: tuple[str, ...] = ()) -> None:
         self.trace = tuple(trace)

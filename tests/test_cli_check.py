@@ -43,7 +43,7 @@ def test_check_all_valid_is_exit_0(capsys):
 
 def test_check_json(capsys):
     code, out, _ = run(capsys, "check", str(CSP / "coins.csp"), "--format", "json")
-    data = json.loads(out)
+    data = json.loads(out)["assertions"]
     assert code == 0 and len(data) == 3
     first = data[0]
     assert first["verdict"] == "VALID" and first["value"] == 2 and first["witness"] == ["three", "four"]
@@ -131,7 +131,9 @@ def test_smt_answers_the_reaches_assertions_and_names_the_others(capsys):
     assert "error: College() deadlockfree: the smt engine answers reaches assertions, not deadlockfree" in err
     assert "error: College() |= [] <> eat.0: the smt engine answers reaches assertions" in err
     code, out, err = run(capsys, "check", str(CSP / "dining.csp"), "--engine", "smt", "--format", "json")
-    assert code == 2 and json.loads(out)[0]["verdict"] == "VALID"
+    d = json.loads(out)
+    assert code == 2 and d["assertions"][0]["verdict"] == "VALID" and d["verdict"] == "INCONCLUSIVE"
+    assert [s["assertion"] for s in d["skipped"]] == ["College() deadlockfree", "College() |= [] <> eat.0"]
 
 
 def test_json_of_a_model_not_loaded_has_the_answer_shape(capsys, tmp_path):

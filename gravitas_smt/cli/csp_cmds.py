@@ -2,8 +2,8 @@
 
 ``gravitas check MODEL.csp`` answers every ``#assert`` of the model (or only
 the N-th, 1-based, with ``--assert N``) and prints each answer in PAT's
-layout, or as JSON (``--format json``: one object per answer, an array when
-several assertions were checked). Exit code 0 when every checked assertion
+layout, or as JSON (``--format json``: one object, its ``assertions`` a list of the answers;
+:func:`report`). Exit code 0 when every checked assertion
 is VALID, 1 when one is NOT VALID or a limit left it INCONCLUSIVE, 2 on bad
 input or a model error (e.g. a write outside a declared range). ``--engine maxsat``
 (:mod:`gravitas_smt.encode.block_maxsat`) answers ``reaches`` assertions of the models in
@@ -145,6 +145,7 @@ def run_check(args: argparse.Namespace) -> int:
     from .progress import Progress, wanted
 
     results = []
+    skipped: list[dict[str, str]] = []
     unsupported = 0
     bar = Progress("gravitas check", wanted(args))
     for i, a in enumerate(assertions, 1):
@@ -159,27 +160,57 @@ def run_check(args: argparse.Namespace) -> int:
             # one assertion this engine does not check (refines; deadlockfree with --engine smt); the others
             # still are, and the exit code is 2
             print(f"error: {a.text}: {exc}", file=sys.stderr)
+            skipped.append({"assertion": a.text, "reason": str(exc)})
             unsupported += 1
             continue
         results.append(r)
         if args.format == "text":
             print(render(r, a.kind))
             sys.stdout.flush()
-    if args.format == "json" and results:
-        data = [r.as_dict() for r in results]
-        print(json.dumps(data[0] if len(assertions) == 1 else data, indent=2))
+    if args.format == "json":
+        print(json.dumps(report(args.model, results, skipped, one=len(assertions) == 1), indent=2))
     if unsupported:
         return 2
     return 0 if all(r.verdict is Verdict.VALID for r in results) else 1
 
 
+def report(model: str, results: list[CheckResult], skipped: list[dict[str, str]], one: bool) -> dict:
+    """``check --format json``: always one object, ``{"model", "verdict", "assertions": [answer, ...],
+    "skipped": [{"assertion", "reason"}, ...]}``; ``verdict`` is the whole check's (VALID when every
+    assertion is, NOT VALID when one is not, else INCONCLUSIVE). When one assertion was asked for (a model
+    with one, or ``--assert N``), its answer's fields are also at the top (``assertion``, ``witness``,
+    ``loop``, ``value``, ``reason``, ``stats``), the object the command printed before the list was added.
+
+    >>> from gravitas_smt.result import Stats
+    >>> r = CheckResult("P() deadlockfree", Verdict.VALID, Stats(engine="explicit"))
+    >>> d = report("m.csp", [r], [], one=True)
+    >>> d["verdict"], d["assertion"], [a["assertion"] for a in d["assertions"]]
+    ('VALID', 'P() deadlockfree', ['P() deadlockfree'])
+    >>> sorted(report("m.csp", [r, r], [], one=False))
+    ['assertions', 'model', 'skipped', 'verdict']
+    """
+    verdicts = {r.verdict for r in results}
+    if Verdict.NOT_VALID in verdicts:
+        verdict = Verdict.NOT_VALID
+    elif verdicts == {Verdict.VALID} and not skipped:
+        verdict = Verdict.VALID
+    else:
+        verdict = Verdict.INCONCLUSIVE
+    answers = [r.as_dict() for r in results]
+    out: dict = {"model": model, "verdict": verdict.value}
+    if one and answers:
+        out.update(answers[0])
+    out.update(assertions=answers, skipped=skipped)
+    return out
+
+
 def _not_loaded(args: argparse.Namespace, reason: str) -> int:
     """A limit ran out while the model loaded: no assertion was checked (inconclusive, exit 1)."""
     if args.format == "json":
-        # the keys of every other answer (CheckResult.as_dict), no assertion being checked
+        # the shape of every other answer (:func:`report`, one answer's keys included), no assertion checked
         print(json.dumps({"model": args.model, "assertion": None, "verdict": Verdict.INCONCLUSIVE.value,
                           "witness": None, "loop": None, "value": None, "reason": f"{reason} (loading the model)",
-                          "stats": {"engine": args.engine}}, indent=2))
+                          "stats": {"engine": args.engine}, "assertions": [], "skipped": []}, indent=2))
     else:
         print("=" * 55)
         print(f"Model: {args.model}")

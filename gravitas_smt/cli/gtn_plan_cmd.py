@@ -9,12 +9,12 @@ from __future__ import annotations
 
 import argparse
 
-from ..errors import OptionError
+from ..errors import ModelError, OptionError
 from .limits import at_least, seconds
 
 
 def cmd_plan_gtn(args: argparse.Namespace) -> int:
-    from ..gtn.load import load_gtn
+    from ..gtn.load import in_file, load_gtn
     from ..gtn_plan import GTN_ENGINES, plan_gtn
     from .mission_cmds import emit_report, only_with
 
@@ -45,7 +45,12 @@ def cmd_plan_gtn(args: argparse.Namespace) -> int:
         only_with(args, "smt", "--no-certificate is an option of the smt engine")
         options["certificate"] = False
     gtn = load_gtn(args.mission)
-    result = plan_gtn(gtn, engine=args.engine, timeout=timeout, **options)
+    try:
+        result = plan_gtn(gtn, engine=args.engine, timeout=timeout, **options)
+    except ModelError as exc:  # a task's guard or effect went wrong: in a gravitas-gtn/1 file, name its field
+        if args.mission.endswith((".json", ".toml")) and ":" not in args.mission:
+            raise in_file(args.mission, list(gtn.tasks), exc) from None
+        raise
     return emit_report(args, result, lambda: format_gtn_result(gtn, result))
 
 

@@ -80,10 +80,21 @@ def register(sub) -> None:
     v.set_defaults(func=cmd_validate)
 
 
-def _load(path: str):
+def load_survey(path: str):
+    """The survey mission in ``path``; a file without its ``format`` says what it was read as, and how a GTN
+    file would say that it is one (a ``.json`` file is a GTN only by its ``format``)."""
+    from ..errors import MissionError
+    from ..gtn.load import FORMAT as GTN_FORMAT
     from ..mission import load_mission
 
-    return load_mission(path)
+    try:
+        return load_mission(path)
+    except MissionError as exc:
+        if exc.field != "format":
+            raise
+        raise MissionError(exc.path, exc.field, f"{exc.problem} (this file is read as a survey mission, "
+                           f"'gravitas-survey/1'; a GTN file says \"format\": \"{GTN_FORMAT}\")") from None
+
 
 
 def _emit(text: str, out: str | None) -> None:
@@ -113,7 +124,7 @@ def cmd_to_csp(args: argparse.Namespace) -> int:
     from ..gtn import to_csp
     from ..mission import mission_gtn
 
-    text = to_csp(mission_gtn(_load(args.mission), args.level))
+    text = to_csp(mission_gtn(load_survey(args.mission), args.level))
     _emit(text if text.endswith("\n") else text + "\n", args.out)
     return 0
 
@@ -135,7 +146,7 @@ def cmd_plan(args: argparse.Namespace) -> int:
         from .gtn_plan_cmd import cmd_plan_gtn
 
         return cmd_plan_gtn(args)
-    mission = _load(args.mission)  # a file that is not a mission says so before any option of a mission's
+    mission = load_survey(args.mission)  # a file that is not a mission says so before any option of a mission's
     if args.level is None:
         raise OptionError("--level 1|2 is required for a survey mission")
     if args.horizon is not None:
@@ -219,7 +230,7 @@ def cmd_validate(args: argparse.Namespace) -> int:
     from ..mission import plan_from_json, validate
     from ..result import claimed_mismatch
 
-    mission = _load(args.mission)
+    mission = load_survey(args.mission)
     from ..io import read_json
 
     data = read_json(args.plan)

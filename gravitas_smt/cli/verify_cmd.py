@@ -53,7 +53,6 @@ def register(sub) -> None:
 
 
 def cmd_verify(args: argparse.Namespace) -> int:
-    from ..mission import load_mission
     from ..verify.verifier import verify
     from .limits import at_least, seconds
     from .progress import Progress, wanted
@@ -61,7 +60,9 @@ def cmd_verify(args: argparse.Namespace) -> int:
     at_least("--max-k", args.max_k, 0)
     timeout = seconds("--timeout", args.timeout)
 
-    mission = load_mission(args.mission)
+    from .mission_cmds import load_survey
+
+    mission = load_survey(args.mission)
     with Progress("gravitas verify", wanted(args)) as bar:
         bar.set(f"{args.lemma or 'all lemmas'}, level {args.level}, method {args.method}")
         results = verify(

@@ -68,7 +68,7 @@ from ..lang.interp import evaluate
 from ..result import CheckResult, Stats, Verdict, peak_rss_bytes
 from ..ts.gains import NoBound
 from ..ts.replay import replay
-from ..ts.system import TransitionSystem
+from ..ts.system import TAU, TransitionSystem
 from .arcs import analyse_arcs
 from .block_dominance import WindowHook
 from .blocks import derive, grace, timed_out
@@ -307,12 +307,12 @@ def _bmc(ts, system, goal, objective, sense, text, timeout, max_horizon, relaxed
                 # an exhaustive answer expands every state within the bound, as the explicit engine
                 # does, so a faulty step from one of them is the model's error (a plain reaches that
                 # found its goal returned above: a breadth-first search stops there too)
-                _check_faults(u, fault_check, k, deadline)
+                _check_faults(ts, u, fault_check, k, deadline)
                 if best is None:
                     return CheckResult(text, Verdict.NOT_VALID, stats(k))
                 return _answer(ts, text, best, found, goal, objective, stats(k), None)
             if not stop:
-                _check_faults(u, fault_check, k, deadline)
+                _check_faults(ts, u, fault_check, k, deadline)
         except _FaultsUnknown:
             why, stop = f"the check of step {k} for faults did not finish", True
         if stop:
@@ -386,7 +386,7 @@ def _at_once(ts, system, u: Unrolling, goal, objective, sense, text, deadline, b
     fault_check.add(u.init())
     try:
         for k in range(bound + 1):
-            _check_faults(u, fault_check, k, deadline)
+            _check_faults(ts, u, fault_check, k, deadline)
     except _FaultsUnknown as exc:
         el = cpu() - t_start
         stats = Stats(engine="smt", seconds=el, horizon=bound, bound=bound, bound_reason=bound_reason,
@@ -533,8 +533,9 @@ class _FaultsUnknown(Exception):
     """The fault check of a step did not finish (time limit, or Z3 gave up): no exhaustive answer."""
 
 
-def _check_faults(u: Unrolling, fs: z3.Solver, k: int, deadline: float | None = None) -> None:
-    """Raise ModelError when a step that the interpreter rejects is reachable at step ``k``.
+def _check_faults(ts, u: Unrolling, fs: z3.Solver, k: int, deadline: float | None = None) -> None:
+    """Raise ModelError when a step that the interpreter rejects is reachable at step ``k`` (named on the
+    model ``ts`` by :func:`_named_fault`).
 
     The check gets what is left until ``deadline`` (a ``time.monotonic()``
     reading); when it does not finish, :class:`_FaultsUnknown`, never "no fault".
@@ -548,13 +549,52 @@ def _check_faults(u: Unrolling, fs: z3.Solver, k: int, deadline: float | None = 
         r = fs.check()
         if r == z3.sat:
             d = u.decode(fs.model(), k)
-            raise ModelError(
-                f"a step of the model goes wrong after {len(d.trace)} steps", trace=d.trace
-            )
+            raise _named_fault(ts, d.trace)
         fs.pop()
         if r != z3.unsat:
             raise _FaultsUnknown(k)
     fs.add(*u.trans(k))
+
+
+#: the most states :func:`_named_fault` visits after the run to find the step that faults
+NAME_FAULT_STATES = 10_000
+
+
+def _named_fault(ts, trace: tuple[str, ...]) -> ModelError:
+    """The fault the check found after the run ``trace``, named as the explicit engine names it: the write and
+    its position (``M.csp:3:28: v0 = 8 is outside its range {0..6}``), with the trace that leads to it.
+
+    The run is replayed on the model, then the model's own steps from where it ends are searched breadth first
+    (one block step is several of them) until the interpreter rejects one; where none does within
+    :data:`NAME_FAULT_STATES` states, the step count alone.
+    """
+    plain = ModelError(f"a step of the model goes wrong after {len(trace)} steps", trace=trace)
+    try:
+        rep = replay(ts, trace)
+        if not rep.ok:
+            rep = replay(ts, trace, implicit_tau=True)
+        if not rep.ok:
+            return plain
+        parent: dict = {ts.key(st): None for st in rep.states}
+        todo = list(rep.states)
+        for st in todo:  # breadth first: todo grows behind the cursor
+            try:
+                nxt = list(ts.successors(st))
+            except ModelError as exc:
+                path, key = [], ts.key(st)
+                while parent[key] is not None:
+                    key, label = parent[key]
+                    path.append(label)
+                more = tuple(lb for lb in reversed(path) if lb != TAU)
+                return type(exc)(exc.message, exc.span, (*trace, *more))
+            for label, t in nxt:
+                k = ts.key(t)
+                if k not in parent and len(parent) < NAME_FAULT_STATES:
+                    parent[k] = (ts.key(st), label)
+                    todo.append(t)
+    except ModelError as exc:  # met while replaying the run itself: a fault on the way, named all the same
+        return type(exc)(exc.message, exc.span, trace)
+    return plain
 
 
 def _answer(ts, text, best, found: Certificate | None, goal, objective, stats, reason) -> CheckResult:

@@ -32,11 +32,11 @@ import tomllib
 from pathlib import Path
 from typing import Any
 
-from ..errors import InputError
+from ..errors import GravitasError, InputError, ModelError
 from ..lang.decl import VarDecl
 from .build import block, expr, make_gtn, make_task
 from .currency import ARITY, Conversion
-from .model import GTN, Resource
+from .model import GTN, PartError, Resource
 
 FORMAT = "gravitas-gtn/1"
 _MODULE = re.compile(r"^[A-Za-z_][\w]*(\.[A-Za-z_][\w]*)*$")
@@ -207,7 +207,10 @@ def _int(x: Any) -> bool:
 def gtn_from_dict(data: Any, path: str = "<gtn>") -> GTN:
     """A GTN from the parsed ``gravitas-gtn/1`` document ``data`` (see docs/gtn-format.md)."""
     _need(isinstance(data, dict), path, "<document>", "expected an object/table at the top")
-    _need(data.get("format") == FORMAT, path, "format", f"must be {FORMAT!r}")
+    read_as = f"this file is read as a GTN, which says format = {FORMAT!r}"
+    _need("format" in data, path, "format", f"required field is missing ({read_as})")
+    _need(data["format"] == FORMAT, path, "format",
+          f"expected {FORMAT!r}, got {data['format']!r} (this file is read as a GTN)")
     extra = set(data) - _TOP
     _need(not extra, path, ", ".join(sorted(extra)), "unknown field")
     _need(isinstance(data.get("root"), str), path, "root", "required: the name of the root task")
@@ -315,8 +318,30 @@ def gtn_from_dict(data: Any, path: str = "<gtn>") -> GTN:
                         objective=data.get("objective", "Lambda"), name=data.get("name", Path(path).stem))
     except GtnFileError:
         raise
+    except PartError as exc:  # a name a task's guard, effect, amount or reward reads: that field of the file
+        raise in_file(path, [t.name for t in tasks], exc) from None
     except InputError as exc:
         raise GtnFileError.of(path, None, exc) from None
+
+
+def in_file(path: str, tasks: list[str], exc: GravitasError) -> GravitasError:
+    """``exc``, met in a part of a GTN read from the gravitas-gtn/1 file ``path`` whose tasks are ``tasks`` in
+    the file's order, as an error of that field: ``FILE: tasks[0].effect: 1:9: score = -3 is outside ...``
+    (a :class:`~gravitas_smt.gtn.model.PartError`, or a :class:`ModelError` with ``part_of``); ``exc`` itself
+    when it names no part."""
+    if isinstance(exc, PartError):
+        task, part, at, problem = exc.task, exc.part, exc.at, exc.problem
+    elif isinstance(exc, ModelError) and exc.part_of is not None:
+        task, part, at, problem = exc.part_of
+    else:
+        return exc
+    if task is not None and task not in tasks:
+        return exc
+    field = part if task is None else f"tasks[{tasks.index(task)}].{part}"
+    problem = (f"{at.line}:{at.column}: " if at else "") + problem
+    if isinstance(exc, ModelError):
+        return type(exc)(f"{path}: {field}: {problem}", None, exc.trace)
+    return GtnFileError(path, field, problem, exc.context)
 
 
 def _name(name: str, path: str, field: str) -> None:

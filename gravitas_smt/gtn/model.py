@@ -308,16 +308,36 @@ class GTN:
         )
         for t in self.tasks.values():
             tick("checking the GTN's expressions", every=16)
-            scope.check_expr(t.guard, f"guard of task {t.name}")
-            scope.check_stmt(t.effect, f"effect of task {t.name}")
-            for r, a in (*t.consumes, *t.produces):
-                scope.check_expr(a, f"amount of {r} in task {t.name}")
+            _in_part(t.name, "guard", scope.check_expr, t.guard, f"guard of task {t.name}")
+            _in_part(t.name, "effect", scope.check_stmt, t.effect, f"effect of task {t.name}")
+            for kind, amounts in (("consumes", t.consumes), ("produces", t.produces)):
+                for r, a in amounts:
+                    _in_part(t.name, f"{kind}.{r}", scope.check_expr, a, f"amount of {r} in task {t.name}")
             if isinstance(t.reward, Expr):
-                scope.check_expr(t.reward, f"reward of task {t.name}")
-        scope.check_expr(self.goal, "the goal")
+                _in_part(t.name, "reward", scope.check_expr, t.reward, f"reward of task {t.name}")
+        _in_part(None, "goal", scope.check_expr, self.goal, "the goal")
         for n, g in self.goals.items():
-            scope.check_expr(g, f"goal {n}")
+            _in_part(None, f"goals.{n}", scope.check_expr, g, f"goal {n}")
         _check_goal_cycles(self.goals)
+
+
+class PartError(SemanticError):
+    """An error in one part of a GTN's text: ``task`` (None for a goal) and ``part`` (``guard``, ``effect``,
+    ``reward``, ``consumes.energy``, ``goal``, ``goals.NAME``) say where, ``problem`` and ``at`` (the span within
+    that part's own text) what; a loader that knows the file's fields names them (:mod:`.load`)."""
+
+    def __init__(self, task: str | None, part: str, where: str, exc: SemanticError) -> None:
+        self.task, self.part, self.at = task, part, exc.span
+        self.problem = exc.message.removeprefix(f"{where}: ")  # the field says where
+        super().__init__(exc.message, exc.span, exc.context)
+
+
+def _in_part(task: str | None, part: str, check: Callable, what, where: str) -> None:
+    """``check(what, where)``, a :class:`SemanticError` it raises as a :class:`PartError` of ``task``'s ``part``."""
+    try:
+        check(what, where)
+    except SemanticError as exc:
+        raise PartError(task, part, where, exc) from None
 
 
 def derived(gtn: GTN, *, check: bool = True, **changes) -> GTN:

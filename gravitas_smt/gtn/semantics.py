@@ -88,7 +88,9 @@ def _prefixed(tr: Trace, call, *args):
     try:
         return call(*args)
     except ModelError as exc:
-        raise type(exc)(exc.message, exc.span, (*tr, *exc.trace)) from None
+        longer = type(exc)(exc.message, exc.span, (*tr, *exc.trace))
+        longer.part_of = getattr(exc, "part_of", None)
+        raise longer from None
 
 
 class _Steps:
@@ -110,7 +112,9 @@ class _Steps:
             execute(t.effect, self.env, out)
         except ModelError as exc:  # named by the task: the span is within its guard's or effect's own text
             at = f" {exc.span.line}:{exc.span.column}" if exc.span else ""
-            raise type(exc)(f"task {t.name}: {part}{at}: {exc.message}", None, (*trace, t.label)) from None
+            named = type(exc)(f"task {t.name}: {part}{at}: {exc.message}", None, (*trace, t.label))
+            named.part_of = (t.name, part, exc.span, exc.message)  # for a loader that names the file's field
+            raise named from None
         return tuple(out)
 
     def holds(self, cond, v: Values) -> bool:

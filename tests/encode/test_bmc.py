@@ -221,7 +221,7 @@ _OVER = TransitionSystem(LAYOUT, ENV, (Location("A"),), (
 @pytest.mark.parametrize("objective", [Name("x"), None])
 def test_the_fault_check_keeps_the_time_limit(objective):
     goal = Binary(Op.EQ, Name("x"), Const(9))  # never: every horizon is searched up to the bound
-    with pytest.raises(ModelError, match="goes wrong"):
+    with pytest.raises(ModelError, match=r"x = 5 is outside its range \{0..4\}"):  # named as explicit names it
         bmc_reaches(_OVER, goal, objective, "max" if objective is not None else None)
     r = bmc_reaches(_OVER, goal, objective, "max" if objective is not None else None, timeout=1e-9)
     assert r.verdict is Verdict.INCONCLUSIVE and r.reason  # neither the fault nor NOT_VALID, unproven

@@ -1,0 +1,87 @@
+"""Regressions of the fourth user audit (docs/decisions/2026-12-18-user-audit-4.md), one test per defect;
+the first ones are the third audit's leftovers (R3, R5, R6)."""
+
+from __future__ import annotations
+
+import json
+
+from tests.conftest import EXAMPLES
+from tests.test_cli_check import run  # (code, stdout, stderr) of one ``gravitas`` call
+
+#: a write of v0 past its range on the fourth a: both engines must name it, with its position
+FAULT = """var v0:{0..6} = 0;
+var n = 0;
+P() = [n < 5] a{n = n + 1; v0 = v0 + 2;} -> P() [] [n >= 5] stop{n = n;} -> Skip;
+#assert P() reaches (n == 5);
+"""
+
+
+def test_check_json_is_one_object_with_a_list_of_the_answers(capsys):
+    # before (R6): one object for a model with one assertion, a bare list for several
+    code, out, _ = run(capsys, "check", str(EXAMPLES / "csp" / "coins.csp"), "--format", "json")
+    d = json.loads(out)
+    assert code == 0 and isinstance(d, dict) and d["verdict"] == "VALID" and len(d["assertions"]) == 3
+    assert "witness" not in d and d["skipped"] == [] and d["model"].endswith("coins.csp")
+    code, out, _ = run(capsys, "check", str(EXAMPLES / "csp" / "coins.csp"), "--assert", "1", "--format", "json")
+    one = json.loads(out)  # one assertion: its fields at the top as before, and the list
+    assert one["assertions"] == [{k: one[k] for k in one["assertions"][0]}]
+    assert one["value"] == 2 and one["witness"] == ["three", "four"]
+
+
+def test_smt_names_the_faulting_write_as_explicit_does(capsys, tmp_path):
+    # before (R5): "ModelError: a step of the model goes wrong after 3 steps"
+    f = tmp_path / "fault.csp"
+    f.write_text(FAULT)
+    errs = {}
+    for engine in ("explicit", "smt"):
+        code, _, err = run(capsys, "check", str(f), "--engine", engine)
+        assert code == 2 and "Traceback" not in err
+        errs[engine] = err
+    assert f"{f}:3:28: v0 = 8 is outside its range {{0..6}}" in errs["smt"]
+    assert errs["smt"] == errs["explicit"]
+
+
+def _gtn(tmp_path, name, doc) -> str:
+    p = tmp_path / name
+    p.write_text(json.dumps(doc))
+    return str(p)
+
+
+def test_a_task_fault_names_the_file_and_the_field(capsys, tmp_path):
+    # before (R3): "error: task a: effect 1:1: score = -3 is outside its range {0..10}", no file
+    g = _gtn(tmp_path, "obj.json", {
+        "format": "gravitas-gtn/1", "root": "main", "objective": "score",
+        "variables": [{"name": "score", "init": 0, "lo": 0, "hi": 10}],
+        "tasks": [{"name": "a", "effect": "score = score - 3;"}, {"name": "main", "subtasks": ["a"]}]})
+    for engine in ("explicit", "heuristic"):
+        code, _, err = run(capsys, "plan", g, "--engine", engine)
+        assert code == 2 and f"{g}: tasks[0].effect: 1:1: score = -3 is outside its range {{0..10}}" in err, err
+        assert "trace: <init -> a>" in err
+
+
+def test_a_name_in_a_reward_names_the_field_as_the_docs_say(capsys, tmp_path):
+    # before (R3): "FILE: 1:1: reward of task main: undeclared name abc"
+    g = _gtn(tmp_path, "rew.json", {"format": "gravitas-gtn/1", "root": "main",
+                                    "tasks": [{"name": "a"}, {"name": "main", "subtasks": ["a"], "reward": "abc"}]})
+    code, _, err = run(capsys, "plan", g)
+    assert code == 2 and err.strip() == f"error: {g}: tasks[1].reward: 1:1: undeclared name abc"
+    g = _gtn(tmp_path, "goal.json", {"format": "gravitas-gtn/1", "root": "main", "goals": {"g": "zz > 1"},
+                                     "tasks": [{"name": "main", "consumes": {"e": "q"}}],
+                                     "resources": [{"name": "e", "initial": 3}]})
+    code, _, err = run(capsys, "plan", g)
+    assert code == 2 and f"{g}: tasks[0].consumes.e: 1:1: undeclared name q" in err
+
+
+def test_a_file_without_its_format_says_what_it_is_read_as(capsys, tmp_path):
+    # before (R3): an empty .toml "format: must be 'gravitas-gtn/1'", {} in JSON "field 'format': required
+    # field is missing", neither saying what the file was taken for
+    toml = tmp_path / "empty.toml"
+    toml.write_text("")
+    code, _, err = run(capsys, "plan", str(toml))
+    assert code == 2 and "format: required field is missing (this file is read as a GTN" in err
+    empty = tmp_path / "empty.json"
+    empty.write_text("{}")
+    for argv in (("plan", str(empty)), ("verify", str(empty), "--level", "1")):
+        code, _, err = run(capsys, *argv)
+        assert code == 2 and "'format': required field is missing (this file is read as a survey mission" in err
+        assert '"format": "gravitas-gtn/1"' in err
