@@ -90,14 +90,15 @@ def test_a_timeout_that_is_not_a_positive_number_exits_2(capsys):
 
 
 def test_a_write_outside_a_range_names_the_task(capsys, tmp_path):
-    """A fault found by the GTN semantics (the greedy warm start, the heuristic) says which task wrote what."""
+    """A fault found by the GTN semantics (the greedy warm start, the heuristic) says which task wrote what: in a
+    gravitas-gtn/1 file, the file and the task's field (the fourth audit)."""
     p = tmp_path / "g.json"
     p.write_text(json.dumps({"format": "gravitas-gtn/1", "root": "main",
                              "variables": [{"name": "done", "init": 0, "lo": 0, "hi": 1}],
                              "tasks": [{"name": "a", "guard": "done == 0", "effect": "done = 7;", "reward": 1},
                                        {"name": "main", "subtasks": ["a"]}]}))
     code, out, err = run(capsys, "plan", str(p), "--engine", "heuristic")
-    assert code == 2 and out == "" and "task a: effect 1:1: done = 7 is outside its range {0..1}" in err
+    assert code == 2 and out == "" and f"{p}: tasks[0].effect: 1:1: done = 7 is outside its range {{0..1}}" in err
 
 
 def test_horizon_is_taken_by_maxsat_too(capsys):
@@ -131,8 +132,8 @@ def test_horizon_is_the_heuristics_step_cap(capsys, tmp_path):
 
 
 def test_a_range_fault_names_the_task_on_every_engine(capsys, tmp_path):
-    """explicit pointed into the generated CSP# (<input>:8:42); now it names the task and field as the others do,
-    with the trace to it (here the third execution of a counter that may reach only 2)."""
+    """explicit pointed into the generated CSP# (<input>:8:42); now it names the task and field as the others do
+    (in a gravitas-gtn/1 file: the file and ``tasks[i].effect``), with the trace to it (here the third execution of a counter that may reach only 2)."""
     p = tmp_path / "g.json"
     p.write_text(json.dumps({"format": "gravitas-gtn/1", "root": "main",
                              "variables": [{"name": "n", "init": 0, "lo": 0, "hi": 2}],
@@ -141,6 +142,6 @@ def test_a_range_fault_names_the_task_on_every_engine(capsys, tmp_path):
     for engine in ("explicit", "smt", "heuristic"):
         code, out, err = run(capsys, "plan", str(p), "--engine", engine)
         assert code == 2 and out == "", engine
-        assert "task tick: " in err and "<input>" not in err, (engine, err)
+        assert f"{p}: tasks[0].effect: 1:1: " in err and "<input>" not in err, (engine, err)  # file and field
         assert "n = 3 is outside its range {0..2}" in err, (engine, err)
         assert "<init -> tick -> tick -> tick>" in err, (engine, err)

@@ -92,3 +92,56 @@ def format_gtn_result(gtn, result) -> str:
             lines.append(f"peak memory: {st.peak_memory_bytes / 2**20:.0f} MB")
     lines.append(f"time: {result.seconds:.3f} s")
     return "\n".join(lines) + "\n"
+
+
+def cmd_validate_gtn(args: argparse.Namespace) -> int:
+    """``gravitas validate GTN PLAN.json``: a plan (a ``gravitas plan --format json`` report of the GTN, or a
+    list of task names) replayed on the GTN's semantics and on its transition system, as every engine's plan
+    is before it is printed; a report's ``lambda`` and ``resources_left`` must be the replay's."""
+    import json
+    import sys
+
+    from ..errors import InputFileError
+    from ..gtn.load import in_file, load_gtn
+    from ..gtn_plan import replay_gtn
+    from ..io import read_json
+    from ..result import claimed_mismatch
+
+    if args.level is not None:
+        raise OptionError("--level is an option for survey missions, not for a GTN")
+    gtn = load_gtn(args.mission)
+    data = read_json(args.plan)
+    steps = data.get("plan") if isinstance(data, dict) else data
+    if isinstance(data, dict) and "plan" not in data:
+        raise InputFileError(args.plan, "a GTN plan report has a \"plan\" list (gravitas plan GTN --format json)")
+    if not isinstance(steps, list):
+        raise InputFileError(args.plan, "expected a list of task names or of {\"name\": ...} steps, or a report")
+    names = []
+    for i, st in enumerate(steps):
+        name = st.get("name") if isinstance(st, dict) else st
+        if not isinstance(name, str):
+            raise InputFileError(args.plan, f"plan[{i}]: a task name (a string, or a step with \"name\")")
+        names.append(name)
+    try:
+        rp = replay_gtn(gtn, tuple(names))
+    except ModelError as exc:  # the plan makes the model fault: bad input, named by the file's field
+        if args.mission.endswith((".json", ".toml")) and ":" not in args.mission:
+            raise in_file(args.mission, list(gtn.tasks), exc) from None
+        raise
+    claim = claimed_mismatch(data, {"lambda": rp.lambda_, "resources_left": rp.resources or None}) if rp.ok else None
+    ok = rp.ok and claim is None
+    if rp.ok:
+        left = ", ".join(f"{r} {v}" for r, v in rp.resources.items())
+        what = claim or f"valid: lambda {rp.lambda_}" + (f", left {left}" if left else "")
+    else:
+        k = rp.failed_at if rp.failed_at is not None else len(names)
+        what = f"step {k + 1} ({names[k]}): {rp.reason}" if k < len(names) else rp.reason
+    if args.format == "json":
+        out = {"ok": ok, "lambda": rp.lambda_ if rp.ok else None, "resources_left": rp.resources if rp.ok else None,
+               "tasks": names}
+        if not ok:
+            out.update(failed_step=rp.failed_at, reason=claim or rp.reason)
+        sys.stdout.write(json.dumps(out, indent=2) + "\n")
+    else:
+        sys.stdout.write(("plan validates: " if ok else "plan does not validate: ") + what + "\n")
+    return 0 if ok else 1

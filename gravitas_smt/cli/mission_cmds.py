@@ -34,9 +34,9 @@ def register(sub) -> None:
     g.add_argument("--hostiles", type=int, default=0)
     g.add_argument("--out", help="write the mission here instead of stdout")
     g.set_defaults(func=cmd_generate)
-    c = msub.add_parser("to-csp", help="the mission's CSP# model (for gravitas check)")
-    c.add_argument("mission")
-    c.add_argument("--level", type=int, choices=(1, 2), required=True)
+    c = msub.add_parser("to-csp", help="the CSP# model of a mission or a GTN (for gravitas check)")
+    c.add_argument("mission", help="a gravitas-survey/1 file, or a GTN as `gravitas plan` takes it")
+    c.add_argument("--level", type=int, choices=(1, 2), default=None, help="survey missions: required")
     c.add_argument("--out", help="write the model here instead of stdout")
     c.set_defaults(func=cmd_to_csp)
 
@@ -71,8 +71,8 @@ def register(sub) -> None:
     add_quiet(p)
     p.set_defaults(func=cmd_plan)
 
-    v = sub.add_parser("validate", help="replay a plan on the mission model")
-    v.add_argument("mission")
+    v = sub.add_parser("validate", help="replay a plan on the mission model (or on a GTN)")
+    v.add_argument("mission", help="a gravitas-survey/1 file, or a GTN as `gravitas plan` takes it")
     v.add_argument("plan", help="a plan (JSON list of steps) or a planner's JSON report")
     v.add_argument("--level", type=int, choices=(1, 2), default=None,
                    help="default: the report's level, else 2 when a step has an entry, else 1")
@@ -83,10 +83,14 @@ def register(sub) -> None:
 def load_survey(path: str):
     """The survey mission in ``path``; a file without its ``format`` says what it was read as, and how a GTN
     file would say that it is one (a ``.json`` file is a GTN only by its ``format``)."""
-    from ..errors import MissionError
+    from ..errors import InputFileError, MissionError
     from ..gtn.load import FORMAT as GTN_FORMAT
+    from ..gtn.load import is_gtn_target
     from ..mission import load_mission
 
+    if is_gtn_target(path):
+        raise InputFileError(path, "a GTN, not a survey mission: this command takes gravitas-survey/1 files "
+                                   "(`gravitas plan`, `goals`, `validate` and `mission to-csp` take GTNs)")
     try:
         return load_mission(path)
     except MissionError as exc:
@@ -122,9 +126,18 @@ def cmd_generate(args: argparse.Namespace) -> int:
 
 def cmd_to_csp(args: argparse.Namespace) -> int:
     from ..gtn import to_csp
+    from ..gtn.load import is_gtn_target, load_gtn
     from ..mission import mission_gtn
 
-    text = to_csp(mission_gtn(load_survey(args.mission), args.level))
+    if is_gtn_target(args.mission):
+        if args.level is not None:
+            raise OptionError("--level is an option for survey missions, not for a GTN")
+        text = to_csp(load_gtn(args.mission))
+    else:
+        mission = load_survey(args.mission)
+        if args.level is None:
+            raise OptionError("--level 1|2 is required for a survey mission")
+        text = to_csp(mission_gtn(mission, args.level))
     _emit(text if text.endswith("\n") else text + "\n", args.out)
     return 0
 
@@ -227,9 +240,14 @@ def format_result(mission, result) -> str:
 
 
 def cmd_validate(args: argparse.Namespace) -> int:
+    from ..gtn.load import is_gtn_target
     from ..mission import plan_from_json, validate
     from ..result import claimed_mismatch
 
+    if is_gtn_target(args.mission):
+        from .gtn_plan_cmd import cmd_validate_gtn
+
+        return cmd_validate_gtn(args)
     mission = load_survey(args.mission)
     from ..io import read_json
 

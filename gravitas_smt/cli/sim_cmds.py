@@ -66,6 +66,11 @@ def cmd_simulate(args: argparse.Namespace) -> int:
     from .limits import at_least
 
     at_least("--seed", args.seed, 0)  # numpy's generators take no negative seed
+    from ..gtn.load import is_gtn_target
+
+    if is_gtn_target(args.world):
+        raise OptionError(f"{args.world}: a GTN: `gravitas simulate` flies a survey mission or world file "
+                          "(gravitas-survey/1); `gravitas plan` plans a GTN")
     world = load_world(args.world)
     if args.engine is not None and args.engine not in engine_names():
         raise OptionError(

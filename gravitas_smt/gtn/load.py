@@ -140,12 +140,26 @@ def _call(path: str, attr: str) -> tuple[str, tuple | None]:
     """``NAME`` or ``NAME(ARGS)`` -> (NAME, the arguments or None); ARGS are Python literals, never code."""
     m = _CALL.match(attr)
     if m is None:
+        if "(" in attr or ")" in attr:
+            raise GtnFileError(path, attr, "expected NAME or NAME(ARGS), its brackets closed")
         return attr, None
     try:
         args = ast.literal_eval(f"({m.group(2)},)") if m.group(2).strip() else ()
     except (ValueError, SyntaxError, TypeError, MemoryError, RecursionError):
+        if _has_keyword(m.group(2)):
+            raise GtnFileError(path, attr, "a keyword argument is refused: the arguments are positional Python "
+                                           "literals (pipeline(8, 0))") from None
         raise GtnFileError(path, attr, "the arguments must be Python literals (numbers, strings, lists, ...)") from None
     return m.group(1), args
+
+
+def _has_keyword(args: str) -> bool:
+    """True when ``f(args)`` parses as a call with a keyword argument (never evaluated)."""
+    try:
+        call = ast.parse(f"f({args})", mode="eval").body
+    except (SyntaxError, ValueError, MemoryError, RecursionError):
+        return False
+    return isinstance(call, ast.Call) and bool(call.keywords)
 
 
 # ---------------------------------------------------------------- declarative

@@ -149,7 +149,13 @@ def load_scene(
     if not p.is_file():
         what = "not a regular file (a device or a pipe)" if p.exists() else "no such file or folder"
         raise InputError(f"{p}: {what}")
+    gtn = f"{p}: a GTN: `gravitas view` draws survey missions and worlds (a map), runs and campaigns; " \
+          "`gravitas plan` plans a GTN"
+    if p.suffix in (".toml", ".py"):
+        raise InputError(gtn)
     data = _json(p)
+    if isinstance(data, dict) and str(data.get("format", "")).startswith("gravitas-gtn/"):
+        raise InputError(gtn)
     if isinstance(data, dict) and "runs" in data and "statistics" in data:
         return _campaign_scene(p, world)
     if isinstance(data, dict) and "format" in data:

@@ -85,3 +85,48 @@ def test_a_file_without_its_format_says_what_it_is_read_as(capsys, tmp_path):
         code, _, err = run(capsys, *argv)
         assert code == 2 and "'format': required field is missing (this file is read as a survey mission" in err
         assert '"format": "gravitas-gtn/1"' in err
+
+
+def test_a_keyword_or_an_open_bracket_in_a_python_target_says_so(capsys):
+    # before: `pipeline(n=3)` "must be Python literals" (the docs: a keyword is refused), `pipeline(3` "no such
+    # attribute in the module"
+    target = str(EXAMPLES / "gtn" / "pipeline.py")
+    code, _, err = run(capsys, "plan", f"{target}:pipeline(n=3)")
+    assert code == 2 and "a keyword argument is refused: the arguments are positional Python literals" in err
+    code, _, err = run(capsys, "plan", f"{target}:pipeline(3")
+    assert code == 2 and "expected NAME or NAME(ARGS), its brackets closed" in err
+
+
+def test_a_gtn_given_to_a_survey_command_says_which_commands_take_it(capsys, tmp_path):
+    # before: view, simulate: "field 'format': expected 'gravitas-survey/1', got 'gravitas-gtn/1'"; verify and
+    # validate of a .toml GTN: "field '<file>': not JSON: Expecting value at line 1 column 1"
+    toml = str(EXAMPLES / "gtn" / "harbour.toml")
+    code, _, err = run(capsys, "view", toml)
+    assert code == 2 and "a GTN: `gravitas view` draws survey missions" in err
+    code, _, err = run(capsys, "simulate", toml, "--out", str(tmp_path / "run"))
+    assert code == 2 and "a GTN: `gravitas simulate` flies a survey mission" in err and not (tmp_path / "run").exists()
+    code, _, err = run(capsys, "verify", toml, "--level", "1")
+    assert code == 2 and "a GTN, not a survey mission" in err
+
+
+def test_validate_and_to_csp_take_a_gtn(capsys, tmp_path):
+    # before: `validate G.toml REPORT.json` "not JSON"; `mission to-csp G.toml` "--level is required"
+    toml = str(EXAMPLES / "gtn" / "harbour.toml")
+    code, out, _ = run(capsys, "plan", toml, "--engine", "smt", "--format", "json", "--quiet")
+    report = tmp_path / "report.json"
+    report.write_text(out)
+    code, out, _ = run(capsys, "validate", toml, str(report))
+    assert code == 0 and out == "plan validates: valid: lambda 89, left battery 5\n"
+    d = json.loads(report.read_text())
+    d["lambda"] = 99
+    report.write_text(json.dumps(d))
+    code, out, _ = run(capsys, "validate", toml, str(report), "--format", "json")
+    v = json.loads(out)
+    assert code == 1 and v["ok"] is False and v["reason"] == "the report claims lambda 99, the replay gives 89"
+    report.write_text(json.dumps(["dive", "nosuch"]))
+    code, out, _ = run(capsys, "validate", toml, str(report))
+    assert code == 1 and out == "plan does not validate: step 2 (nosuch): no task named 'nosuch'\n"
+    code, out, _ = run(capsys, "mission", "to-csp", toml)
+    assert code == 0 and "#assert" in out and "with max(Lambda)" in out
+    code, _, err = run(capsys, "mission", "to-csp", str(EXAMPLES / "missions" / "tiny.json"))
+    assert code == 2 and "--level 1|2 is required for a survey mission" in err
