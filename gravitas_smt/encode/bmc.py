@@ -313,8 +313,8 @@ def _bmc(ts, system, goal, objective, sense, text, timeout, max_horizon, relaxed
                 return _answer(ts, text, best, found, goal, objective, stats(k), None)
             if not stop:
                 _check_faults(ts, u, fault_check, k, deadline)
-        except _FaultsUnknown:
-            why, stop = f"the check of step {k} for faults did not finish", True
+        except _FaultsUnknown as exc:
+            why, stop = f"the check of step {k} for faults did not finish {exc.args[1]}", True
         if stop:
             if best is None:
                 return CheckResult(
@@ -392,7 +392,7 @@ def _at_once(ts, system, u: Unrolling, goal, objective, sense, text, deadline, b
         stats = Stats(engine="smt", seconds=el, horizon=bound, bound=bound, bound_reason=bound_reason,
                       variables=len(u.pool), clauses=0, encode_seconds=el, peak_memory_bytes=peak_rss_bytes(),
                       search="z3 complete horizon at once", extra={"checks": 0, "at_once": True})
-        why = f"the check of step {exc.args[0]} for faults did not finish within the time limit"
+        why = f"the check of step {exc.args[0]} for faults did not finish {exc.args[1]}"
         if found is not None:  # the certificate's run, replayed: a plan, with no claim beyond it
             return _answer(ts, text, (found.value, None), found, goal, objective, stats,
                            f"best {sense} found by the certificate's search, not proven optimal ({why}; the "
@@ -530,7 +530,8 @@ def _relaxed_closed(s: z3.Solver, u: Unrolling, relax: RelaxedSuffix, k: int, go
 
 
 class _FaultsUnknown(Exception):
-    """The fault check of a step did not finish (time limit, or Z3 gave up): no exhaustive answer."""
+    """The fault check of step ``args[0]`` did not finish (``args[1]``: "within the time limit", or why Z3 gave
+    up): no exhaustive answer."""
 
 
 def _check_faults(ts, u: Unrolling, fs: z3.Solver, k: int, deadline: float | None = None) -> None:
@@ -543,7 +544,7 @@ def _check_faults(ts, u: Unrolling, fs: z3.Solver, k: int, deadline: float | Non
     f = u.fault(k)
     if not z3.is_false(f):
         if not solver_time_left(fs, deadline):
-            raise _FaultsUnknown(k)
+            raise _FaultsUnknown(k, "within the time limit")
         fs.push()
         fs.add(*u.trans(k, exclude_faults=False), f)
         r = fs.check()
@@ -552,7 +553,8 @@ def _check_faults(ts, u: Unrolling, fs: z3.Solver, k: int, deadline: float | Non
             raise _named_fault(ts, d.trace)
         fs.pop()
         if r != z3.unsat:
-            raise _FaultsUnknown(k)
+            why = fs.reason_unknown()
+            raise _FaultsUnknown(k, "within the time limit" if why in ("timeout", "canceled") else f"(z3: {why})")
     fs.add(*u.trans(k))
 
 
