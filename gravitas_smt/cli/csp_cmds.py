@@ -94,7 +94,30 @@ def add_allow_import(p: argparse.ArgumentParser) -> None:
 def _load(args: argparse.Namespace):
     from ..csp import load_model
 
+    _not_a_gtn_or_mission(args.model)
     return load_model(args.model, allow_imports=args.allow_imports)
+
+
+def _not_a_gtn_or_mission(path: str) -> None:
+    """A GTN or a survey mission given where a CSP# model is expected says which commands take it (before, the
+    CSP# parser's "syntax error: unexpected '{'" at 1:1)."""
+    from pathlib import Path
+
+    from ..errors import InputFileError
+    from ..gtn.load import is_gtn_target
+
+    if is_gtn_target(path) and not path.endswith(".csp"):
+        raise InputFileError(path, "a GTN, not a CSP# model: `gravitas plan` plans it, and `gravitas mission to-csp "
+                                   "GTN` writes its CSP# model for `gravitas check`")
+    if path.endswith(".json") and Path(path).is_file():
+        try:
+            head = Path(path).read_bytes()[:4096].decode("utf-8-sig", "replace").lstrip()
+        except OSError:
+            return
+        if head.startswith(("{", "[")):
+            raise InputFileError(path, "a JSON file, not a CSP# model: a survey mission is planned by `gravitas "
+                                       "plan M --level 1|2`, and `gravitas mission to-csp M --level N` writes its "
+                                       "CSP# model for `gravitas check`")
 
 
 def run_parse(args: argparse.Namespace) -> int:

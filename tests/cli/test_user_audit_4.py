@@ -130,3 +130,11 @@ def test_validate_and_to_csp_take_a_gtn(capsys, tmp_path):
     assert code == 0 and "#assert" in out and "with max(Lambda)" in out
     code, _, err = run(capsys, "mission", "to-csp", str(EXAMPLES / "missions" / "tiny.json"))
     assert code == 2 and "--level 1|2 is required for a survey mission" in err
+
+
+def test_check_of_a_gtn_or_a_mission_says_which_commands_take_it(capsys):
+    # before: "harbour.toml:1:3: syntax error: unexpected 'A'", "tiny.json:1:1: syntax error: unexpected '{'"
+    code, _, err = run(capsys, "check", str(EXAMPLES / "gtn" / "harbour.toml"))
+    assert code == 2 and "a GTN, not a CSP# model: `gravitas plan` plans it" in err and "syntax error" not in err
+    code, _, err = run(capsys, "parse", str(EXAMPLES / "missions" / "tiny.json"))
+    assert code == 2 and "a JSON file, not a CSP# model" in err and "mission to-csp" in err
