@@ -5,6 +5,8 @@ from __future__ import annotations
 
 import json
 
+import pytest
+
 from tests.conftest import EXAMPLES
 from tests.test_cli_check import run  # (code, stdout, stderr) of one ``gravitas`` call
 
@@ -138,3 +140,28 @@ def test_check_of_a_gtn_or_a_mission_says_which_commands_take_it(capsys):
     assert code == 2 and "a GTN, not a CSP# model: `gravitas plan` plans it" in err and "syntax error" not in err
     code, _, err = run(capsys, "parse", str(EXAMPLES / "missions" / "tiny.json"))
     assert code == 2 and "a JSON file, not a CSP# model" in err and "mission to-csp" in err
+
+
+# ---- defects reported to their owners (docs/decisions/2026-12-18-user-audit-4.md): strict xfail, so that the
+# marker goes with the fix
+
+@pytest.mark.xfail(strict=True, reason="R1 (hunbound8, ts/gains.py): the gains analysis compiles a block-local var")
+def test_explicit_answers_a_model_whose_objective_reads_a_block_local(capsys, tmp_path):
+    # `check` (explicit, branch and bound on): "loc.csp:3:37: undeclared name t", exit 2; smt and maxsat: 6
+    f = tmp_path / "loc.csp"
+    f.write_text("var L = 0;\nvar n:{0..3} = 0;\nP() = [n < 3] a{var t = n + 1; L += t; n = n + 1;} -> P();\n"
+                 "#assert P() reaches (n == 3) with max(L);\n")
+    code, out, err = run(capsys, "check", str(f))
+    assert code == 0 and "optimal value 6" in out, err
+
+
+@pytest.mark.xfail(strict=True, reason="R2 (encode/block_maxsat.py): a fault's trace the model cannot run")
+def test_maxsat_names_a_fault_with_a_trace_the_model_runs(capsys, tmp_path):
+    # `check --engine maxsat`: "block ev1: x0 = 6 is outside its range {0..3}", trace of 5 events whose 4th faults
+    f = tmp_path / "fault.csp"
+    f.write_text("var x0:{0..3} = 1;\nvar n:{0..9} = 0;\nvar L = 0;\n"
+                 "P() = [n < 5] ev0{n = n + 1; x0 = ((x0 + n) % 5) % 4; L += 9;} -> P() [] [n < 5] ev1{n = n + 1; "
+                 "x0 = x0 * 2 % 7; L += 2;} -> P() [] [n < 5] ev2{n = n + 1; x0 = (x0 * 2 % 7) % 4; L += 3;} -> P();\n"
+                 "#define goal (n == 9);\n#assert P() reaches goal with max(L);\n")
+    errs = [run(capsys, "check", str(f), "--engine", e)[2] for e in ("explicit", "maxsat")]
+    assert errs[1] == errs[0]  # the write, its position and the run that leads to it
