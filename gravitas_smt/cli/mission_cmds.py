@@ -132,7 +132,15 @@ def cmd_to_csp(args: argparse.Namespace) -> int:
     if is_gtn_target(args.mission):
         if args.level is not None:
             raise OptionError("--level is an option for survey missions, not for a GTN")
-        text = to_csp(load_gtn(args.mission))
+        gtn = load_gtn(args.mission)
+        from ..gtn.semantics import resolve
+
+        funcs = sorted(resolve(gtn).funcs)
+        if funcs:  # the text would call them, and `gravitas check` of it says "unknown function"
+            raise OptionError(f"{args.mission}: its CSP# model calls Python functions the text cannot define "
+                              f"({', '.join(funcs)}: a conversion of an amount that is an expression, or the GTN's "
+                              "own functions), so it is not checkable on its own: plan the GTN with `gravitas plan`")
+        text = to_csp(gtn)
     else:
         mission = load_survey(args.mission)
         if args.level is None:

@@ -132,6 +132,14 @@ def test_validate_and_to_csp_take_a_gtn(capsys, tmp_path):
     assert code == 0 and "#assert" in out and "with max(Lambda)" in out
     code, _, err = run(capsys, "mission", "to-csp", str(EXAMPLES / "missions" / "tiny.json"))
     assert code == 2 and "--level 1|2 is required for a survey mission" in err
+    # a power conversion of an expression amount is a Python function the CSP# text calls: not checkable alone
+    g = _gtn(tmp_path, "f.json", {"format": "gravitas-gtn/1", "root": "main",
+                                  "resources": [{"name": "e", "initial": 20,
+                                                 "conversion": {"kind": "power", "params": [1.0, 1.5]}}],
+                                  "tasks": [{"name": "a", "consumes": {"e": "e / 2"}},
+                                            {"name": "main", "subtasks": ["a"], "ordered": True}]})
+    code, out, err = run(capsys, "mission", "to-csp", g)
+    assert code == 2 and out == "" and "calls Python functions the text cannot define (lambda_e" in err
 
 
 def test_check_of_a_gtn_or_a_mission_says_which_commands_take_it(capsys):
