@@ -106,8 +106,8 @@ def _python(path: str, attr: str, target: str) -> GTN:
         sys.modules[name] = mod  # dataclasses need their module registered while they are built
         try:
             spec.loader.exec_module(mod)
-        except InputError:
-            raise
+        except InputError as exc:  # a GTN built when the file runs: the file names it
+            raise _in_python(path, "<file>", exc) from None
         except Exception as exc:
             del sys.modules[name]
             raise GtnFileError(path, "<file>", f"running it failed: {type(exc).__name__}: {exc}") from None
@@ -127,13 +127,23 @@ def _python(path: str, attr: str, target: str) -> GTN:
     if callable(obj) and not isinstance(obj, GTN):
         try:
             obj = obj(*(args or ()))
-        except InputError:
-            raise
+        except InputError as exc:
+            raise _in_python(path, attr, exc) from None
         except Exception as exc:
             raise GtnFileError(path, attr, f"calling it failed: {type(exc).__name__}: {exc}") from None
     if not isinstance(obj, GTN):
         raise GtnFileError(path, attr, f"is a {type(obj).__name__}, not a GTN (nor a function returning one)")
     return obj
+
+
+def _in_python(path: str, field: str, exc: InputError) -> GtnFileError:
+    """``exc``, raised while a Python file or function built its GTN, naming the file and the function (and, for
+    a name a task's text reads, the task and the part: ``g.py: mission: task a: guard: 1:1: undeclared name x``)."""
+    if isinstance(exc, PartError):
+        at = f"{exc.at.line}:{exc.at.column}: " if exc.at else ""
+        where = f"task {exc.task}: {exc.part}" if exc.task is not None else exc.part
+        return GtnFileError(path, field, f"{where}: {at}{exc.problem}", exc.context)
+    return GtnFileError.of(path, field, exc)
 
 
 def _call(path: str, attr: str) -> tuple[str, tuple | None]:

@@ -150,6 +150,17 @@ def test_check_of_a_gtn_or_a_mission_says_which_commands_take_it(capsys):
     assert code == 2 and "a JSON file, not a CSP# model" in err and "mission to-csp" in err
 
 
+
+def test_an_error_in_a_python_gtn_names_the_file_and_the_function(capsys, tmp_path):
+    # before: "task a: guard 1:4: syntax error: ..." and "<input>:1:1: guard of task a: undeclared name x", no file
+    f = tmp_path / "g.py"
+    f.write_text("from gravitas_smt.gtn import make_gtn, make_task\n"
+                 "def mission():\n    return make_gtn([make_task('a', guard='x > 1'), "
+                 "make_task('main', subtasks=['a'])], 'main')\n")
+    code, _, err = run(capsys, "plan", str(f))
+    assert code == 2 and err.strip() == f"error: {f}: mission: task a: guard: 1:1: undeclared name x"
+
+
 # ---- defects reported to their owners (docs/decisions/2026-12-18-user-audit-4.md): strict xfail, so that the
 # marker goes with the fix
 
