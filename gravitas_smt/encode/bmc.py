@@ -68,7 +68,7 @@ from ..lang.interp import evaluate
 from ..result import CheckResult, Stats, Verdict, peak_rss_bytes
 from ..ts.gains import NoBound
 from ..ts.replay import replay
-from ..ts.system import TAU, TransitionSystem
+from ..ts.system import TransitionSystem
 from .arcs import analyse_arcs
 from .block_dominance import WindowHook
 from .blocks import derive, grace, timed_out
@@ -587,8 +587,7 @@ def _named_fault(ts, trace: tuple[str, ...]) -> ModelError:
                 while parent[key] is not None:
                     key, label = parent[key]
                     path.append(label)
-                more = tuple(lb for lb in reversed(path) if lb != TAU)
-                return type(exc)(exc.message, exc.span, (*trace, *more))
+                return type(exc)(exc.message, exc.span, (*trace, *reversed(path)))  # tau kept, as in witnesses
             for label, t in nxt:
                 k = ts.key(t)
                 if k not in parent and len(parent) < NAME_FAULT_STATES:
