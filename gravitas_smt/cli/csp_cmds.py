@@ -191,13 +191,15 @@ def run_check(args: argparse.Namespace) -> int:
             print(render(r, a.kind))
             sys.stdout.flush()
     if args.format == "json":
-        print(json.dumps(report(args.model, results, skipped, one=len(assertions) == 1), indent=2))
+        print(json.dumps(report(args.model, results, skipped, one=len(assertions) == 1, engine=args.engine),
+                         indent=2))
     if unsupported:
         return 2
     return 0 if all(r.verdict is Verdict.VALID for r in results) else 1
 
 
-def report(model: str, results: list[CheckResult], skipped: list[dict[str, str]], one: bool) -> dict:
+def report(model: str, results: list[CheckResult], skipped: list[dict[str, str]], one: bool,
+           engine: str = "explicit") -> dict:
     """``check --format json``: always one object, ``{"model", "verdict", "assertions": [answer, ...],
     "skipped": [{"assertion", "reason"}, ...]}``; ``verdict`` is the whole check's (VALID when every
     assertion is, NOT VALID when one is not, else INCONCLUSIVE). When one assertion was asked for (a model
@@ -223,6 +225,9 @@ def report(model: str, results: list[CheckResult], skipped: list[dict[str, str]]
     out: dict = {"model": model, "verdict": verdict.value}
     if one and answers:
         out.update(answers[0])
+    elif one and skipped:  # the one assertion not checked: its keys all the same (as a model not loaded has them)
+        out.update(assertion=skipped[0]["assertion"], witness=None, loop=None, value=None,
+                   reason=skipped[0]["reason"], stats={"engine": engine})
     out.update(assertions=answers, skipped=skipped)
     return out
 

@@ -28,6 +28,14 @@ def test_check_json_is_one_object_with_a_list_of_the_answers(capsys):
     one = json.loads(out)  # one assertion: its fields at the top as before, and the list
     assert one["assertions"] == [{k: one[k] for k in one["assertions"][0]}]
     assert one["value"] == 2 and one["witness"] == ["three", "four"]
+    # the one assertion asked for, not checked by the engine: the same keys, and it is named in `skipped`
+    code, out, _ = run(capsys, "check", str(EXAMPLES / "csp" / "dining.csp"), "--assert", "1", "--engine", "smt",
+                       "--format", "json")
+    d = json.loads(out)
+    assert code == 2 and d["verdict"] == "INCONCLUSIVE" and d["assertion"] == "College() deadlockfree"
+    assert {"witness", "loop", "value", "reason"} <= set(d) and d["stats"] == {"engine": "smt"}
+    assert d["assertions"] == []
+    assert d["skipped"] == [{"assertion": "College() deadlockfree", "reason": d["reason"]}]
 
 
 def test_smt_names_the_faulting_write_as_explicit_does(capsys, tmp_path):
