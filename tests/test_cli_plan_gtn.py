@@ -133,7 +133,8 @@ def test_horizon_is_the_heuristics_step_cap(capsys, tmp_path):
 
 def test_a_range_fault_names_the_task_on_every_engine(capsys, tmp_path):
     """explicit pointed into the generated CSP# (<input>:8:42); now it names the task and field as the others do
-    (in a gravitas-gtn/1 file: the file and ``tasks[i].effect``), with the trace to it (here the third execution of a counter that may reach only 2)."""
+    (in a gravitas-gtn/1 file: the file and ``tasks[i].effect``), with the trace to it (here the third execution
+    of a counter that may reach only 2)."""
     p = tmp_path / "g.json"
     p.write_text(json.dumps({"format": "gravitas-gtn/1", "root": "main",
                              "variables": [{"name": "n", "init": 0, "lo": 0, "hi": 2}],
