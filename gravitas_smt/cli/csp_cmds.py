@@ -2,8 +2,8 @@
 
 ``gravitas check MODEL.csp`` answers every ``#assert`` of the model (or only
 the N-th, 1-based, with ``--assert N``) and prints each answer in PAT's
-layout, or as JSON (``--format json``: one object per answer, an array when
-several assertions were checked). Exit code 0 when every checked assertion
+layout, or as JSON (``--format json``: one object, its ``assertions`` a list of the answers;
+:func:`report`). Exit code 0 when every checked assertion
 is VALID, 1 when one is NOT VALID or a limit left it INCONCLUSIVE, 2 on bad
 input or a model error (e.g. a write outside a declared range). ``--engine maxsat``
 (:mod:`gravitas_smt.encode.block_maxsat`) answers ``reaches`` assertions of the models in
@@ -94,7 +94,30 @@ def add_allow_import(p: argparse.ArgumentParser) -> None:
 def _load(args: argparse.Namespace):
     from ..csp import load_model
 
+    _not_a_gtn_or_mission(args.model)
     return load_model(args.model, allow_imports=args.allow_imports)
+
+
+def _not_a_gtn_or_mission(path: str) -> None:
+    """A GTN or a survey mission given where a CSP# model is expected says which commands take it (before, the
+    CSP# parser's "syntax error: unexpected '{'" at 1:1)."""
+    from pathlib import Path
+
+    from ..errors import InputFileError
+    from ..gtn.load import is_gtn_target
+
+    if is_gtn_target(path) and not path.endswith(".csp"):
+        raise InputFileError(path, "a GTN, not a CSP# model: `gravitas plan` plans it, and `gravitas mission to-csp "
+                                   "GTN` writes its CSP# model for `gravitas check`")
+    if path.endswith(".json") and Path(path).is_file():
+        try:
+            head = Path(path).read_bytes()[:4096].decode("utf-8-sig", "replace").lstrip()
+        except OSError:
+            return
+        if head.startswith(("{", "[")):
+            raise InputFileError(path, "a JSON file, not a CSP# model: a survey mission is planned by `gravitas "
+                                       "plan M --level 1|2`, and `gravitas mission to-csp M --level N` writes its "
+                                       "CSP# model for `gravitas check`")
 
 
 def run_parse(args: argparse.Namespace) -> int:
@@ -145,6 +168,7 @@ def run_check(args: argparse.Namespace) -> int:
     from .progress import Progress, wanted
 
     results = []
+    skipped: list[dict[str, str]] = []
     unsupported = 0
     bar = Progress("gravitas check", wanted(args))
     for i, a in enumerate(assertions, 1):
@@ -159,27 +183,62 @@ def run_check(args: argparse.Namespace) -> int:
             # one assertion this engine does not check (refines; deadlockfree with --engine smt); the others
             # still are, and the exit code is 2
             print(f"error: {a.text}: {exc}", file=sys.stderr)
+            skipped.append({"assertion": a.text, "reason": str(exc)})
             unsupported += 1
             continue
         results.append(r)
         if args.format == "text":
             print(render(r, a.kind))
             sys.stdout.flush()
-    if args.format == "json" and results:
-        data = [r.as_dict() for r in results]
-        print(json.dumps(data[0] if len(assertions) == 1 else data, indent=2))
+    if args.format == "json":
+        print(json.dumps(report(args.model, results, skipped, one=len(assertions) == 1, engine=args.engine),
+                         indent=2))
     if unsupported:
         return 2
     return 0 if all(r.verdict is Verdict.VALID for r in results) else 1
 
 
+def report(model: str, results: list[CheckResult], skipped: list[dict[str, str]], one: bool,
+           engine: str = "explicit") -> dict:
+    """``check --format json``: always one object, ``{"model", "verdict", "assertions": [answer, ...],
+    "skipped": [{"assertion", "reason"}, ...]}``; ``verdict`` is the whole check's (VALID when every
+    assertion is, NOT VALID when one is not, else INCONCLUSIVE). When one assertion was asked for (a model
+    with one, or ``--assert N``), its answer's fields are also at the top (``assertion``, ``witness``,
+    ``loop``, ``value``, ``reason``, ``stats``), the object the command printed before the list was added.
+
+    >>> from gravitas_smt.result import Stats
+    >>> r = CheckResult("P() deadlockfree", Verdict.VALID, Stats(engine="explicit"))
+    >>> d = report("m.csp", [r], [], one=True)
+    >>> d["verdict"], d["assertion"], [a["assertion"] for a in d["assertions"]]
+    ('VALID', 'P() deadlockfree', ['P() deadlockfree'])
+    >>> sorted(report("m.csp", [r, r], [], one=False))
+    ['assertions', 'model', 'skipped', 'verdict']
+    """
+    verdicts = {r.verdict for r in results}
+    if Verdict.NOT_VALID in verdicts:
+        verdict = Verdict.NOT_VALID
+    elif verdicts == {Verdict.VALID} and not skipped:
+        verdict = Verdict.VALID
+    else:
+        verdict = Verdict.INCONCLUSIVE
+    answers = [r.as_dict() for r in results]
+    out: dict = {"model": model, "verdict": verdict.value}
+    if one and answers:
+        out.update(answers[0])
+    elif one and skipped:  # the one assertion not checked: its keys all the same (as a model not loaded has them)
+        out.update(assertion=skipped[0]["assertion"], witness=None, loop=None, value=None,
+                   reason=skipped[0]["reason"], stats={"engine": engine})
+    out.update(assertions=answers, skipped=skipped)
+    return out
+
+
 def _not_loaded(args: argparse.Namespace, reason: str) -> int:
     """A limit ran out while the model loaded: no assertion was checked (inconclusive, exit 1)."""
     if args.format == "json":
-        # the keys of every other answer (CheckResult.as_dict), no assertion being checked
+        # the shape of every other answer (:func:`report`, one answer's keys included), no assertion checked
         print(json.dumps({"model": args.model, "assertion": None, "verdict": Verdict.INCONCLUSIVE.value,
                           "witness": None, "loop": None, "value": None, "reason": f"{reason} (loading the model)",
-                          "stats": {"engine": args.engine}}, indent=2))
+                          "stats": {"engine": args.engine}, "assertions": [], "skipped": []}, indent=2))
     else:
         print("=" * 55)
         print(f"Model: {args.model}")

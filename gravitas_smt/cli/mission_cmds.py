@@ -34,9 +34,9 @@ def register(sub) -> None:
     g.add_argument("--hostiles", type=int, default=0)
     g.add_argument("--out", help="write the mission here instead of stdout")
     g.set_defaults(func=cmd_generate)
-    c = msub.add_parser("to-csp", help="the mission's CSP# model (for gravitas check)")
-    c.add_argument("mission")
-    c.add_argument("--level", type=int, choices=(1, 2), required=True)
+    c = msub.add_parser("to-csp", help="the CSP# model of a mission or a GTN (for gravitas check)")
+    c.add_argument("mission", help="a gravitas-survey/1 file, or a GTN as `gravitas plan` takes it")
+    c.add_argument("--level", type=int, choices=(1, 2), default=None, help="survey missions: required")
     c.add_argument("--out", help="write the model here instead of stdout")
     c.set_defaults(func=cmd_to_csp)
 
@@ -71,8 +71,8 @@ def register(sub) -> None:
     add_quiet(p)
     p.set_defaults(func=cmd_plan)
 
-    v = sub.add_parser("validate", help="replay a plan on the mission model")
-    v.add_argument("mission")
+    v = sub.add_parser("validate", help="replay a plan on the mission model (or on a GTN)")
+    v.add_argument("mission", help="a gravitas-survey/1 file, or a GTN as `gravitas plan` takes it")
     v.add_argument("plan", help="a plan (JSON list of steps) or a planner's JSON report")
     v.add_argument("--level", type=int, choices=(1, 2), default=None,
                    help="default: the report's level, else 2 when a step has an entry, else 1")
@@ -80,10 +80,25 @@ def register(sub) -> None:
     v.set_defaults(func=cmd_validate)
 
 
-def _load(path: str):
+def load_survey(path: str):
+    """The survey mission in ``path``; a file without its ``format`` says what it was read as, and how a GTN
+    file would say that it is one (a ``.json`` file is a GTN only by its ``format``)."""
+    from ..errors import InputFileError, MissionError
+    from ..gtn.load import FORMAT as GTN_FORMAT
+    from ..gtn.load import is_gtn_target
     from ..mission import load_mission
 
-    return load_mission(path)
+    if is_gtn_target(path):
+        raise InputFileError(path, "a GTN, not a survey mission: this command takes gravitas-survey/1 files "
+                                   "(`gravitas plan`, `goals`, `validate` and `mission to-csp` take GTNs)")
+    try:
+        return load_mission(path)
+    except MissionError as exc:
+        if exc.field != "format":
+            raise
+        raise MissionError(exc.path, exc.field, f"{exc.problem} (this file is read as a survey mission, "
+                           f"'gravitas-survey/1'; a GTN file says \"format\": \"{GTN_FORMAT}\")") from None
+
 
 
 def _emit(text: str, out: str | None) -> None:
@@ -111,9 +126,26 @@ def cmd_generate(args: argparse.Namespace) -> int:
 
 def cmd_to_csp(args: argparse.Namespace) -> int:
     from ..gtn import to_csp
+    from ..gtn.load import is_gtn_target, load_gtn
     from ..mission import mission_gtn
 
-    text = to_csp(mission_gtn(_load(args.mission), args.level))
+    if is_gtn_target(args.mission):
+        if args.level is not None:
+            raise OptionError("--level is an option for survey missions, not for a GTN")
+        gtn = load_gtn(args.mission)
+        from ..gtn.semantics import resolve
+
+        funcs = sorted(resolve(gtn).funcs)
+        if funcs:  # the text would call them, and `gravitas check` of it says "unknown function"
+            raise OptionError(f"{args.mission}: its CSP# model calls Python functions the text cannot define "
+                              f"({', '.join(funcs)}: a conversion of an amount that is an expression, or the GTN's "
+                              "own functions), so it is not checkable on its own: plan the GTN with `gravitas plan`")
+        text = to_csp(gtn)
+    else:
+        mission = load_survey(args.mission)
+        if args.level is None:
+            raise OptionError("--level 1|2 is required for a survey mission")
+        text = to_csp(mission_gtn(mission, args.level))
     _emit(text if text.endswith("\n") else text + "\n", args.out)
     return 0
 
@@ -135,7 +167,7 @@ def cmd_plan(args: argparse.Namespace) -> int:
         from .gtn_plan_cmd import cmd_plan_gtn
 
         return cmd_plan_gtn(args)
-    mission = _load(args.mission)  # a file that is not a mission says so before any option of a mission's
+    mission = load_survey(args.mission)  # a file that is not a mission says so before any option of a mission's
     if args.level is None:
         raise OptionError("--level 1|2 is required for a survey mission")
     if args.horizon is not None:
@@ -216,10 +248,15 @@ def format_result(mission, result) -> str:
 
 
 def cmd_validate(args: argparse.Namespace) -> int:
+    from ..gtn.load import is_gtn_target
     from ..mission import plan_from_json, validate
     from ..result import claimed_mismatch
 
-    mission = _load(args.mission)
+    if is_gtn_target(args.mission):
+        from .gtn_plan_cmd import cmd_validate_gtn
+
+        return cmd_validate_gtn(args)
+    mission = load_survey(args.mission)
     from ..io import read_json
 
     data = read_json(args.plan)

@@ -32,11 +32,11 @@ import tomllib
 from pathlib import Path
 from typing import Any
 
-from ..errors import InputError
+from ..errors import GravitasError, InputError, ModelError
 from ..lang.decl import VarDecl
 from .build import block, expr, make_gtn, make_task
 from .currency import ARITY, Conversion
-from .model import GTN, Resource
+from .model import GTN, PartError, Resource
 
 FORMAT = "gravitas-gtn/1"
 _MODULE = re.compile(r"^[A-Za-z_][\w]*(\.[A-Za-z_][\w]*)*$")
@@ -106,8 +106,8 @@ def _python(path: str, attr: str, target: str) -> GTN:
         sys.modules[name] = mod  # dataclasses need their module registered while they are built
         try:
             spec.loader.exec_module(mod)
-        except InputError:
-            raise
+        except InputError as exc:  # a GTN built when the file runs: the file names it
+            raise _in_python(path, "<file>", exc) from None
         except Exception as exc:
             del sys.modules[name]
             raise GtnFileError(path, "<file>", f"running it failed: {type(exc).__name__}: {exc}") from None
@@ -127,8 +127,8 @@ def _python(path: str, attr: str, target: str) -> GTN:
     if callable(obj) and not isinstance(obj, GTN):
         try:
             obj = obj(*(args or ()))
-        except InputError:
-            raise
+        except InputError as exc:
+            raise _in_python(path, attr, exc) from None
         except Exception as exc:
             raise GtnFileError(path, attr, f"calling it failed: {type(exc).__name__}: {exc}") from None
     if not isinstance(obj, GTN):
@@ -136,16 +136,40 @@ def _python(path: str, attr: str, target: str) -> GTN:
     return obj
 
 
+def _in_python(path: str, field: str, exc: InputError) -> GtnFileError:
+    """``exc``, raised while a Python file or function built its GTN, naming the file and the function (and, for
+    a name a task's text reads, the task and the part: ``g.py: mission: task a: guard: 1:1: undeclared name x``)."""
+    if isinstance(exc, PartError):
+        at = f"{exc.at.line}:{exc.at.column}: " if exc.at else ""
+        where = f"task {exc.task}: {exc.part}" if exc.task is not None else exc.part
+        return GtnFileError(path, field, f"{where}: {at}{exc.problem}", exc.context)
+    return GtnFileError.of(path, field, exc)
+
+
 def _call(path: str, attr: str) -> tuple[str, tuple | None]:
     """``NAME`` or ``NAME(ARGS)`` -> (NAME, the arguments or None); ARGS are Python literals, never code."""
     m = _CALL.match(attr)
     if m is None:
+        if "(" in attr or ")" in attr:
+            raise GtnFileError(path, attr, "expected NAME or NAME(ARGS), its brackets closed")
         return attr, None
     try:
         args = ast.literal_eval(f"({m.group(2)},)") if m.group(2).strip() else ()
     except (ValueError, SyntaxError, TypeError, MemoryError, RecursionError):
+        if _has_keyword(m.group(2)):
+            raise GtnFileError(path, attr, "a keyword argument is refused: the arguments are positional Python "
+                                           "literals (pipeline(8, 0))") from None
         raise GtnFileError(path, attr, "the arguments must be Python literals (numbers, strings, lists, ...)") from None
     return m.group(1), args
+
+
+def _has_keyword(args: str) -> bool:
+    """True when ``f(args)`` parses as a call with a keyword argument (never evaluated)."""
+    try:
+        call = ast.parse(f"f({args})", mode="eval").body
+    except (SyntaxError, ValueError, MemoryError, RecursionError):
+        return False
+    return isinstance(call, ast.Call) and bool(call.keywords)
 
 
 # ---------------------------------------------------------------- declarative
@@ -207,7 +231,10 @@ def _int(x: Any) -> bool:
 def gtn_from_dict(data: Any, path: str = "<gtn>") -> GTN:
     """A GTN from the parsed ``gravitas-gtn/1`` document ``data`` (see docs/gtn-format.md)."""
     _need(isinstance(data, dict), path, "<document>", "expected an object/table at the top")
-    _need(data.get("format") == FORMAT, path, "format", f"must be {FORMAT!r}")
+    read_as = f"this file is read as a GTN, which says format = {FORMAT!r}"
+    _need("format" in data, path, "format", f"required field is missing ({read_as})")
+    _need(data["format"] == FORMAT, path, "format",
+          f"expected {FORMAT!r}, got {data['format']!r} (this file is read as a GTN)")
     extra = set(data) - _TOP
     _need(not extra, path, ", ".join(sorted(extra)), "unknown field")
     _need(isinstance(data.get("root"), str), path, "root", "required: the name of the root task")
@@ -315,8 +342,30 @@ def gtn_from_dict(data: Any, path: str = "<gtn>") -> GTN:
                         objective=data.get("objective", "Lambda"), name=data.get("name", Path(path).stem))
     except GtnFileError:
         raise
+    except PartError as exc:  # a name a task's guard, effect, amount or reward reads: that field of the file
+        raise in_file(path, [t.name for t in tasks], exc) from None
     except InputError as exc:
         raise GtnFileError.of(path, None, exc) from None
+
+
+def in_file(path: str, tasks: list[str], exc: GravitasError) -> GravitasError:
+    """``exc``, met in a part of a GTN read from the gravitas-gtn/1 file ``path`` whose tasks are ``tasks`` in
+    the file's order, as an error of that field: ``FILE: tasks[0].effect: 1:9: score = -3 is outside ...``
+    (a :class:`~gravitas_smt.gtn.model.PartError`, or a :class:`ModelError` with ``part_of``); ``exc`` itself
+    when it names no part."""
+    if isinstance(exc, PartError):
+        task, part, at, problem = exc.task, exc.part, exc.at, exc.problem
+    elif isinstance(exc, ModelError) and exc.part_of is not None:
+        task, part, at, problem = exc.part_of
+    else:
+        return exc
+    if task is not None and task not in tasks:
+        return exc
+    field = part if task is None else f"tasks[{tasks.index(task)}].{part}"
+    problem = (f"{at.line}:{at.column}: " if at else "") + problem
+    if isinstance(exc, ModelError):
+        return type(exc)(f"{path}: {field}: {problem}", None, exc.trace)
+    return GtnFileError(path, field, problem, exc.context)
 
 
 def _name(name: str, path: str, field: str) -> None:
