@@ -44,6 +44,24 @@ import itertools
 from collections.abc import Mapping, Sequence
 
 import z3
+from z3.z3consts import Z3_INT_SORT
+from z3.z3core import (
+    Z3_get_sort,
+    Z3_get_sort_kind,
+    Z3_mk_add,
+    Z3_mk_and,
+    Z3_mk_eq,
+    Z3_mk_ge,
+    Z3_mk_gt,
+    Z3_mk_int64,
+    Z3_mk_ite,
+    Z3_mk_le,
+    Z3_mk_lt,
+    Z3_mk_mul,
+    Z3_mk_not,
+    Z3_mk_or,
+    Z3_mk_sub,
+)
 
 from .. import budget
 from ..errors import EncodingError, OptionError, UnsupportedError
@@ -104,16 +122,121 @@ class SymState:
 
 
 def as_int(t: Term) -> z3.ArithRef:
-    return z3.If(t, z3.IntVal(1), z3.IntVal(0)) if z3.is_bool(t) else t  # type: ignore[return-value]
+    if type(t) is z3.ArithRef or type(t) is z3.IntNumRef:  # the usual case, without asking Z3 for the sort
+        return t
+    return _ite(t, _int_val(1), _int_val(0)) if z3.is_bool(t) else t  # type: ignore[return-value]
 
 
 def as_bool(t: Term) -> z3.BoolRef:
+    if type(t) is z3.BoolRef:
+        return t
     return t if z3.is_bool(t) else t != 0  # type: ignore[return-value]
+
+
+# ------------------------------------------------ terms through z3's low-level interface
+# The encoder's terms are built here where z3py's wrappers would check and coerce arguments that are already
+# Z3 terms of one sort (Bool, or Int, within one context): the same Z3 terms (Z3 shares equal terms), 4-8x
+# less Python per term (a survey GTN's templates: docs/decisions/2026-12-18-gtn-smt-fixed-cost.md). Anything
+# else (a Python value, a Real, another class) goes through z3py as before.
+
+#: small integer constants of the main context, built once (a table read compares its index with every position)
+_INTS: dict[int, z3.IntNumRef] = {}
+_INTS_CTX: list = [None]
+_INT_CACHE = 1 << 16
+_INT64 = 1 << 62
+
+
+def _int_val(v: int) -> z3.IntNumRef:
+    ctx = z3.main_ctx()
+    if _INTS_CTX[0] is not ctx:  # a new main context: the cached terms belong to the old one
+        _INTS.clear()
+        _INTS_CTX[0] = ctx
+    t = _INTS.get(v)
+    if t is None:
+        if not -_INT64 < v < _INT64:
+            return z3.IntVal(v)
+        t = z3.IntNumRef(Z3_mk_int64(ctx.ref(), v, z3.IntSort(ctx).ast), ctx)
+        if len(_INTS) < _INT_CACHE:
+            _INTS[v] = t
+    return t
+
+
+def _ints(*ts) -> bool:
+    """Whether every ``t`` is an Int term of one context (a numeral or not), so Z3 may take them as they are."""
+    ctx = ts[0].ctx if isinstance(ts[0], z3.ExprRef) else None
+    for t in ts:
+        k = type(t)
+        if k is z3.IntNumRef:
+            if t.ctx is not ctx:
+                return False
+        elif k is not z3.ArithRef or t.ctx is not ctx or \
+                Z3_get_sort_kind(ctx.ref(), Z3_get_sort(ctx.ref(), t.as_ast())) != Z3_INT_SORT:
+            return False
+    return True
+
+
+def _bools(*ts) -> bool:
+    ctx = ts[0].ctx if isinstance(ts[0], z3.ExprRef) else None
+    return all(type(t) is z3.BoolRef and t.ctx is ctx for t in ts)
+
+
+def _and(a, b) -> z3.BoolRef:
+    """``z3.And(a, b)``."""
+    if not _bools(a, b):
+        return z3.And(a, b)
+    arr = (z3.Ast * 2)(a.as_ast(), b.as_ast())
+    return z3.BoolRef(Z3_mk_and(a.ctx.ref(), 2, arr), a.ctx)
+
+
+def _or(args: list) -> z3.BoolRef:
+    """``z3.Or(args)`` of one or more terms."""
+    if not _bools(*args):
+        return z3.Or(args)
+    arr = (z3.Ast * len(args))(*(t.as_ast() for t in args))
+    return z3.BoolRef(Z3_mk_or(args[0].ctx.ref(), len(args), arr), args[0].ctx)
+
+
+def _not(a) -> z3.BoolRef:
+    """``z3.Not(a)``."""
+    if type(a) is not z3.BoolRef:
+        return z3.Not(a)
+    return z3.BoolRef(Z3_mk_not(a.ctx.ref(), a.as_ast()), a.ctx)
+
+
+_CMP = {"<": Z3_mk_lt, "<=": Z3_mk_le, ">": Z3_mk_gt, ">=": Z3_mk_ge, "==": Z3_mk_eq}
+
+
+def _cmp(a, op: str, b) -> z3.BoolRef:
+    """``a op b`` for an Int term ``a`` and an Int term or Python int ``b`` (``op`` of :data:`_CMP`)."""
+    if isinstance(b, int) and not isinstance(b, bool) and _ints(a):
+        b = _int_val(b)
+    if not _ints(a, b):
+        return {"<": a.__lt__, "<=": a.__le__, ">": a.__gt__, ">=": a.__ge__, "==": a.__eq__}[op](b)
+    return z3.BoolRef(_CMP[op](a.ctx.ref(), a.as_ast(), b.as_ast()), a.ctx)
+
+
+_ARITH = {"+": Z3_mk_add, "-": Z3_mk_sub, "*": Z3_mk_mul}
+
+
+def _arith(a, op: str, b) -> z3.ArithRef:
+    """``a op b`` (``+``, ``-``, ``*``) for Int terms ``a``, ``b``."""
+    if not _ints(a, b):
+        return {"+": a.__add__, "-": a.__sub__, "*": a.__mul__}[op](b)
+    arr = (z3.Ast * 2)(a.as_ast(), b.as_ast())
+    return z3.ArithRef(_ARITH[op](a.ctx.ref(), 2, arr), a.ctx)
+
+
+def _ite(t, x, y):
+    """``z3.If(t, x, y)`` for terms ``x``, ``y`` of one sort."""
+    if type(t) is z3.BoolRef and (_bools(x, y) or _ints(x, y)) and t.ctx is x.ctx:
+        kind = z3.BoolRef if type(x) is z3.BoolRef else z3.ArithRef
+        return kind(Z3_mk_ite(t.ctx.ref(), t.as_ast(), x.as_ast(), y.as_ast()), t.ctx)
+    return z3.If(t, x, y)
 
 
 def value_term(v) -> Term:
     """A Python bool/int as a Z3 constant."""
-    return z3.BoolVal(v) if isinstance(v, bool) else z3.IntVal(int(v))
+    return z3.BoolVal(v) if isinstance(v, bool) else _int_val(int(v))
 
 
 def concrete(t: Term):
@@ -215,7 +338,7 @@ def _pick(items: list, picks: list, mode: str):
         for i in range(len(node) - 2, -1, -1):
             x = pick(node[i], k + 1)
             if not x.eq(out):
-                out = _merge(p == i, x, out)
+                out = _merge(_cmp(p, "==", i), x, out)
         return out
 
     return pick(items, 0)
@@ -230,7 +353,7 @@ def _picks(items: list, idx: Sequence[Term], st: SymState, path, what: str) -> l
         v = concrete(ix)
         if v is None:
             st.faults.append(
-                (z3.And(path, z3.Or(ix < 0, ix >= n)), f"index out of bounds of {what}")
+                (_and(path, _or([_cmp(ix, "<", 0), _cmp(ix, ">=", n)])), f"index out of bounds of {what}")
             )
             picks.append(ix)
         elif not 0 <= v < n:
@@ -387,11 +510,11 @@ class Z3Encoder(Walker):
     def Cond(self, e: Cond, ctx):
         st, path = ctx
         t = as_bool((yield e.test))
-        a = yield (e.then, (st, z3.And(path, t)))
-        b = yield (e.orelse, (st, z3.And(path, z3.Not(t))))
+        a = yield (e.then, (st, _and(path, t)))
+        b = yield (e.orelse, (st, _and(path, _not(t))))
         if z3.is_bool(a) != z3.is_bool(b):
             a, b = as_int(a), as_int(b)
-        return z3.If(t, a, b)
+        return _ite(t, a, b)
 
     def Binary(self, e: Binary, ctx):
         st, path = ctx
@@ -399,9 +522,9 @@ class Z3Encoder(Walker):
         if op in (Op.AND, Op.OR, Op.IMPLIES):
             a = as_bool((yield e.left))
             # short circuit: faults of the right operand count only when it is evaluated
-            rpath = z3.And(path, z3.Not(a)) if op is Op.OR else z3.And(path, a)
+            rpath = _and(path, _not(a)) if op is Op.OR else _and(path, a)
             b = as_bool((yield (e.right, (st, rpath))))
-            return {Op.AND: z3.And, Op.OR: z3.Or, Op.IMPLIES: z3.Implies}[op](a, b)
+            return _and(a, b) if op is Op.AND else _or([a, b]) if op is Op.OR else z3.Implies(a, b)
         a = yield e.left
         b = yield e.right
         if op in (Op.XOR, Op.BAND, Op.BOR):
@@ -411,19 +534,17 @@ class Z3Encoder(Walker):
         if op in (Op.EQ, Op.NE):
             if z3.is_bool(a) != z3.is_bool(b):
                 a, b = as_int(a), as_int(b)
-            return a == b if op is Op.EQ else a != b
+            if op is Op.EQ:
+                return _cmp(a, "==", b) if not z3.is_bool(a) else a == b
+            return a != b
         a, b = as_int(a), as_int(b)
-        if op is Op.ADD:
-            return a + b
-        if op is Op.SUB:
-            return a - b
-        if op is Op.MUL:
-            return a * b
+        if op in _ARITH_OPS:
+            return _arith(a, _ARITH_OPS[op], b)
         if op in (Op.DIV, Op.MOD):
-            st.faults.append((z3.And(path, b == 0), f"division by zero in {e.op.value}"))
+            st.faults.append((_and(path, _cmp(b, "==", 0)), f"division by zero in {e.op.value}"))
             q = c_div_term(a, b)
             return q if op is Op.DIV else a - b * q
-        return {Op.LT: a < b, Op.LE: a <= b, Op.GT: a > b, Op.GE: a >= b}[op]
+        return _cmp(a, {Op.LT: "<", Op.LE: "<=", Op.GT: ">", Op.GE: ">="}[op], b)
 
     def _path_of(self, e: Expr):
         """The variable an index chain names and its index terms (a sub-generator)."""
@@ -629,9 +750,9 @@ class Z3Encoder(Walker):
             return
         a, b = st.copy(), st.copy()
         n0 = len(st.faults)
-        yield (s.then, (a, z3.And(path, t)))
+        yield (s.then, (a, _and(path, t)))
         if s.orelse is not None:
-            yield (s.orelse, (b, z3.And(path, z3.Not(t))))
+            yield (s.orelse, (b, _and(path, _not(t))))
         st.faults.extend(a.faults[n0:])
         st.faults.extend(b.faults[n0:])
         for k in st.vals:
@@ -657,7 +778,7 @@ class Z3Encoder(Walker):
                 q = c_div_term(old, new)
                 new = q if op is Op.DIV else old - new * q
             else:
-                new = {Op.ADD: old + new, Op.SUB: old - new, Op.MUL: old * new}[op]
+                new = _arith(old, _ARITH_OPS[op], new)
         base, idx = yield from self._path_of(s.target)
         n = base.name
         if n in st.local:
@@ -682,12 +803,12 @@ class Z3Encoder(Walker):
             new = as_int(new)
             out = []
             if d.lo is not None:
-                out.append(new < d.lo)
+                out.append(_cmp(new, "<", d.lo))
             if d.hi is not None:
-                out.append(new > d.hi)
+                out.append(_cmp(new, ">", d.hi))
             if out:
                 st.faults.append(
-                    (z3.And(path, z3.Or(out)), f"{n} written outside its range {{{d.lo}..{d.hi}}}")
+                    (_and(path, _or(out)), f"{n} written outside its range {{{d.lo}..{d.hi}}}")
                 )
         if not d.shape:
             st.vals[n][0] = new
@@ -733,11 +854,14 @@ def _write(
         arr[p] = z3.If(z3.And(conds) if len(conds) > 1 else conds[0], new, arr[p]) if conds else new
 
 
+_ARITH_OPS = {Op.ADD: "+", Op.SUB: "-", Op.MUL: "*"}
+
+
 def _merge(t, x: Term, y: Term) -> Term:
     budget.tick(ENCODING, every=4096)
-    if z3.is_bool(x) != z3.is_bool(y):
+    if type(x) is not type(y) and z3.is_bool(x) != z3.is_bool(y):
         x, y = as_int(x), as_int(y)
-    return z3.If(t, x, y)
+    return _ite(t, x, y)
 
 
 _MISSING = object()

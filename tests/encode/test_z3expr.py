@@ -7,6 +7,7 @@ import z3
 from hypothesis import example, given, settings
 from hypothesis import strategies as st
 
+from gravitas_smt.encode import z3expr
 from gravitas_smt.encode.z3expr import SymState, Z3Encoder
 from gravitas_smt.errors import EncodingError, GravitasError
 from gravitas_smt.lang.ast import (
@@ -373,8 +374,8 @@ def test_two_dimensional_writes_agree_with_interp(row, col):
 def test_constant_index_picks_the_sub_table_first(monkeypatch):
     enc, s0 = Z3Encoder(GENV), _grid_state()
     built = []
-    real_if = z3.If
-    monkeypatch.setattr(z3, "If", lambda *a: built.append(a) or real_if(*a))
+    real_if = z3expr._ite  # a table read builds its Ifs through it
+    monkeypatch.setattr(z3expr, "_ite", lambda *a: built.append(a) or real_if(*a))
     wide = Env(GRID, consts={"W": tuple(tuple(10 * r + c for c in range(5)) for r in range(4))})
     Z3Encoder(wide).expr(Index(Index(Name("W"), Name("i")), Const(3)), _grid_state())
     assert len(built) == 3  # one chain over the 4 rows, none over the columns
