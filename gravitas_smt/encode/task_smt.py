@@ -71,7 +71,7 @@ from ..lang.decl import Layout
 from ..lang.interp import Env
 from .task_bound import _writes
 from .task_level import TaskProblem
-from .z3expr import SymState, Z3Encoder, as_bool, as_int
+from .z3expr import IntTerm, SymState, Z3Encoder, _and, _cmp, as_bool, as_int, value_term
 
 METHODS = ("loop", "optimize")
 #: the loop's solver: ``fd`` Z3's finite-domain (SAT) solver where every integer is bounded, ``lia`` the default
@@ -122,22 +122,26 @@ class TaskSMT:
         #: per step, the declared ranges of its written cells (what :meth:`check_faults` assumes locally)
         self.ranges_at: list[list[z3.BoolRef]] = []
 
+        ctx = z3.main_ctx()
+        sorts = (z3.BoolSort(ctx), z3.IntSort(ctx))
+        # the cells no task writes: the same constants at every step
+        fixed = {d.name: [value_term(x) for x in d.init] for d in g.variables if d.name not in written}
+
         def state(j: int | str) -> tuple[dict[str, list], list[z3.BoolRef]]:
             """Step ``j``'s state (``"T"``: the template's): fresh variables for the written cells, the
             constants for the others, and the written cells' declared ranges."""
             out, here = {}, []
             for d in g.variables:
                 if d.name in written:
-                    mk = z3.Bool if d.is_bool else z3.Int
-                    out[d.name] = [mk(f"{d.name}_{k}@{j}") for k in range(d.size)]
+                    out[d.name] = [_const(ctx, f"{d.name}_{k}@{j}", sorts[not d.is_bool]) for k in range(d.size)]
                     if not d.is_bool:
                         for v in out[d.name]:
                             if d.lo is not None:
-                                here.append(v >= d.lo)
+                                here.append(_cmp(v, ">=", d.lo))
                             if d.hi is not None:
-                                here.append(v <= d.hi)
+                                here.append(_cmp(v, "<=", d.hi))
                 else:
-                    out[d.name] = [z3.BoolVal(x) if isinstance(x, bool) else z3.IntVal(int(x)) for x in d.init]
+                    out[d.name] = list(fixed[d.name])
             return out, here
 
         # every task's guard, faults and effect once, over a template state (fresh variables for the
@@ -172,15 +176,12 @@ class TaskSMT:
         # the step structure as SMT-LIB text, parsed only when a query needs its terms (:attr:`structure`); a
         # solver reads the text itself (:meth:`_structure_refutes`). Written as text because building its
         # ~10^4 terms through z3's Python API was most of the encoding's time (40 µs a term against ~1 µs)
-        ctx = z3.main_ctx()
-        self.x = [[_bool(ctx, f"x{k}@{j}") for k in range(len(edges))] for j in range(H)]
-        self.used = [_bool(ctx, f"used@{j}") for j in range(H)]
+        self._literals: tuple | None = None  # x, used, fire as terms, built when first needed (:attr:`x`)
         by_task: dict[str, list[int]] = {t: [] for t in tasks}
         into: list[list[int]] = [[] for _ in range(nq)]
         for k, e in enumerate(edges):
             by_task[e.task].append(k)
             into[e.dst].append(k)
-        self.fire = [{t: _any([xs[k] for k in by_task[t]], ctx) for t in tasks} for xs in self.x]
         decls = [f"(declare-const |c{q}@{j}| Bool)" for j in range(H + 1) for q in range(nq)]
         decls += [f"(declare-const |x{k}@{j}| Bool)" for j in range(H) for k in range(len(edges))]
         decls += [f"(declare-const |used@{j}| Bool)" for j in range(H)]
@@ -204,20 +205,13 @@ class TaskSMT:
         self.structure_decls = "\n".join(decls)
         self._edges_of = by_task
         self._structure: list[z3.BoolRef] | None = None
-        #: the implied constraints over the steps (the proven caps, the optional cuts and arc rows)
-        self.implied: list[z3.BoolRef] = []
-        if counts and prob.complete and prob.horizon == H:
-            for t in tasks:
-                ub = prob.bound.executions.get(t)
-                if ub is not None and ub < H:
-                    self.implied.append(z3.AtMost(*[self.fire[j][t] for j in range(H)], ub))
+        self._implied: list[z3.BoolRef] | None = None  # the proven caps, built when first needed (:attr:`implied`)
         self.goal = as_bool(self.enc.expr(g.goal, SymState({k: list(v) for k, v in S[H].items()})))
         self.lam = as_int(S[H][g.objective][0])
-        if cuts and objective:
-            self.implied += self._prefix_cuts()
+        #: the optional implied rows (the prefix cuts, the arc rows), part of :attr:`implied`
+        self.cuts = self._prefix_cuts() if cuts and objective else []
         self.arcs = None
         self.arc_cuts: list[z3.BoolRef] = self._arc_cuts() if arcs and objective else []
-        self.implied += self.arc_cuts
         self._data: tuple | None = None  # the data state's constraints, built when first needed (:meth:`_built`)
         self.encode_seconds = time.process_time() - t0
 
@@ -301,6 +295,48 @@ class TaskSMT:
         self.encode_seconds += time.process_time() - t0
         return self._data
 
+    def _lits(self) -> tuple:
+        """``(x, used, fire)`` as terms, built on first use: a proof by the structure's text alone (the structure
+        check, the groups proven on the GTN) needs none of them."""
+        if self._literals is None:
+            ctx, sort, n = z3.main_ctx(), z3.BoolSort(), len(self.prob.automaton.edges)
+            x = [[_const(ctx, f"x{k}@{j}", sort) for k in range(n)] for j in range(self.H)]
+            used = [_const(ctx, f"used@{j}", sort) for j in range(self.H)]
+            fire = [{t: _any([xs[k] for k in self._edges_of[t]], ctx) for t in self.tasks} for xs in x]
+            self._literals = (x, used, fire)
+        return self._literals
+
+    @property
+    def x(self) -> list[list[z3.BoolRef]]:
+        """Per step ``j``, per edge ``k`` of the automaton: edge ``k`` is step ``j``'s (the literal ``x{k}@{j}``)."""
+        return self._lits()[0]
+
+    @property
+    def used(self) -> list[z3.BoolRef]:
+        """Per step: some edge is taken there (``used@{j}``)."""
+        return self._lits()[1]
+
+    @property
+    def fire(self) -> list[dict[str, z3.BoolRef]]:
+        """Per step, per task: the task executes there (the disjunction of its edges' literals)."""
+        return self._lits()[2]
+
+    @property
+    def implied(self) -> list[z3.BoolRef]:
+        """The implied constraints over the steps: each task at most its proven bound's executions (on the complete
+        horizon, with ``counts``), the optional prefix cuts and arc rows. Built on first use (only the queries over
+        the data state ask for them)."""
+        if self._implied is None:
+            caps = []
+            prob, H = self.prob, self.H
+            if self._counts and prob.complete and prob.horizon == H:
+                for t in self.tasks:
+                    ub = prob.bound.executions.get(t)
+                    if ub is not None and ub < H:
+                        caps.append(z3.AtMost(*[self.fire[j][t] for j in range(H)], ub))
+            self._implied = [*caps, *self.cuts, *self.arc_cuts]
+        return self._implied
+
     @property
     def structure(self) -> list[z3.BoolRef]:
         """The step structure's constraints as terms (:attr:`structure_text` parsed, once)."""
@@ -350,7 +386,8 @@ class TaskSMT:
     def constraint_count(self) -> int:
         """How many constraints the queries so far built: the structure, the implied and the caller's, and the
         data state with the declared ranges and the fault exclusions where some query needed them."""
-        n = self.structure_text.count("(assert ") + len(self.implied) + len(self.extra) + len(self._windows or ())
+        n = self.structure_text.count("(assert ") + len(self._implied or ()) + len(self.extra)
+        n += len(self._windows or ())
         if self._data is not None:
             n += len(self._data[0]) + len(self._ranges) + len(self._data[4])
         return n
@@ -371,7 +408,7 @@ class TaskSMT:
         delta = None if objective else z3.simplify(as_int(after.vals[g.objective][0]))
         faults = []
         for cond, msg in after.faults:
-            fc = z3.simplify(z3.And(guard, cond))
+            fc = z3.simplify(_and(guard, cond))
             if not z3.is_false(fc):
                 faults.append((fc, msg))
         news = {(name, k): new for name in self.written
@@ -709,8 +746,8 @@ class TaskSMT:
         relaxed = s = None
         statics = group_bounds(self.gtn, [tasks for tasks, _ in self.groups], self.prob.bound.executions)
         for (tasks, c), static in zip(self.groups, statics, strict=True):
-            lits = [(self.fire[j][t], 1) for j in range(self.H) for t in tasks if t in self.fire[j]]
-            if len(lits) <= c:
+            live = [(j, t) for j in range(self.H) for t in tasks if t in self._edges_of]
+            if len(live) <= c:
                 self.proven_groups.append((frozenset(tasks), c))
                 self.group_reasons[frozenset(tasks)] = "fewer live steps than its cap"
                 continue
@@ -723,7 +760,7 @@ class TaskSMT:
                 relaxed.add(self.structure + self.flag_core)
             if deadline is not None and deadline <= time.monotonic():
                 break
-            more = z3.PbGe(lits, c + 1)
+            more = z3.PbGe([(self.fire[j][t], 1) for j, t in live], c + 1)
             relaxed.set("timeout", _timeout_ms(deadline))
             if relaxed.check(more) == z3.unsat:
                 self.proven_groups.append((frozenset(tasks), c))
@@ -821,9 +858,11 @@ class TaskSMT:
 _QUERIED = ("the step structure and the flags", "the unrolling")
 
 
-def _bool(ctx: z3.Context, name: str) -> z3.BoolRef:
-    """``z3.Bool(name)`` through the low-level interface (the wrapper's checks cost more than the term)."""
-    return z3.BoolRef(z3.Z3_mk_const(ctx.ref(), z3.Z3_mk_string_symbol(ctx.ref(), name), z3.BoolSort(ctx).ast), ctx)
+def _const(ctx: z3.Context, name: str, sort: z3.SortRef) -> z3.ExprRef:
+    """``z3.Bool(name)`` or ``z3.Int(name)`` (``sort``) through the low-level interface (the wrapper's checks cost
+    more than the term)."""
+    kind = z3.BoolRef if isinstance(sort, z3.BoolSortRef) else IntTerm
+    return kind(z3.Z3_mk_const(ctx.ref(), z3.Z3_mk_string_symbol(ctx.ref(), name), sort.ast), ctx)
 
 
 def _any(args: list[z3.BoolRef], ctx: z3.Context) -> z3.BoolRef:

@@ -122,7 +122,7 @@ class SymState:
 
 
 def as_int(t: Term) -> z3.ArithRef:
-    if type(t) is z3.ArithRef or type(t) is z3.IntNumRef:  # the usual case, without asking Z3 for the sort
+    if type(t) in _ARITH_TYPES:  # the usual case, without asking Z3 for the sort
         return t
     return _ite(t, _int_val(1), _int_val(0)) if z3.is_bool(t) else t  # type: ignore[return-value]
 
@@ -161,12 +161,19 @@ def _int_val(v: int) -> z3.IntNumRef:
     return t
 
 
+class IntTerm(z3.ArithRef):
+    """An Int term built here (or declared Int by a caller): its sort known without asking Z3."""
+
+
+_ARITH_TYPES = (z3.ArithRef, z3.IntNumRef, IntTerm)
+
+
 def _ints(*ts) -> bool:
     """Whether every ``t`` is an Int term of one context (a numeral or not), so Z3 may take them as they are."""
     ctx = ts[0].ctx if isinstance(ts[0], z3.ExprRef) else None
     for t in ts:
         k = type(t)
-        if k is z3.IntNumRef:
+        if k is z3.IntNumRef or k is IntTerm:
             if t.ctx is not ctx:
                 return False
         elif k is not z3.ArithRef or t.ctx is not ctx or \
@@ -223,13 +230,13 @@ def _arith(a, op: str, b) -> z3.ArithRef:
     if not _ints(a, b):
         return {"+": a.__add__, "-": a.__sub__, "*": a.__mul__}[op](b)
     arr = (z3.Ast * 2)(a.as_ast(), b.as_ast())
-    return z3.ArithRef(_ARITH[op](a.ctx.ref(), 2, arr), a.ctx)
+    return IntTerm(_ARITH[op](a.ctx.ref(), 2, arr), a.ctx)
 
 
 def _ite(t, x, y):
     """``z3.If(t, x, y)`` for terms ``x``, ``y`` of one sort."""
     if type(t) is z3.BoolRef and (_bools(x, y) or _ints(x, y)) and t.ctx is x.ctx:
-        kind = z3.BoolRef if type(x) is z3.BoolRef else z3.ArithRef
+        kind = z3.BoolRef if type(x) is z3.BoolRef else IntTerm
         return kind(Z3_mk_ite(t.ctx.ref(), t.as_ast(), x.as_ast(), y.as_ast()), t.ctx)
     return z3.If(t, x, y)
 
@@ -241,6 +248,8 @@ def value_term(v) -> Term:
 
 def concrete(t: Term):
     """The Python value of ``t`` when Z3 simplifies it to a constant, else None."""
+    if type(t) is z3.IntNumRef:
+        return int(t.as_string())
     s = t if z3.is_int_value(t) or z3.is_true(t) or z3.is_false(t) else z3.simplify(t)
     if z3.is_int_value(s):
         return s.as_long()

@@ -112,35 +112,41 @@ def survey_pruning(prob: DecisionProblem) -> Callable:
     return prune
 
 
-def survey_constraints(prob: DecisionProblem, pairs: bool = True, cuts: bool = False) -> Callable:
+def survey_constraints(prob: DecisionProblem, pairs: bool = True, cuts: bool = False, pruned: bool = True) -> Callable:
     """plan_gtn's ``constraints``: pruned options, dominance windows and the knapsack bounds.
 
-    ``cuts``: the prefix cuts too (off: slower where measured, the decision record).
+    ``cuts``: the prefix cuts too (off: slower where measured, the decision record). ``pruned`` off: without
+    the pruned options' exclusions (:func:`tree_constraints` writes them as text with its clauses).
     """
 
     def build(enc) -> list[z3.BoolRef]:
-        return _constraints(prob, enc, pairs, cuts)
+        return _constraints(prob, enc, pairs, cuts, pruned)
 
     return build
+
+
+def _pruned(prob: DecisionProblem, enc) -> list[str]:
+    """The survey tasks of the encoding that belong to options no optimal plan needs (unaffordable or dominated)."""
+    kept = {task_names(prob.level, o)[1] for o in prob.options}
+    return [t for t in enc.tasks if t.startswith("survey_") and t not in kept]
 
 
 def _int(t) -> z3.ArithRef:
     return z3.If(t, z3.IntVal(1), z3.IntVal(0)) if z3.is_bool(t) else t
 
 
-def _constraints(prob: DecisionProblem, enc, pairs: bool, cuts: bool) -> list[z3.BoolRef]:
+def _constraints(prob: DecisionProblem, enc, pairs: bool, cuts: bool, pruned: bool = True) -> list[z3.BoolRef]:
     m, level, opts, H = prob.mission, prob.level, prob.options, enc.H
-    S, fire = enc.S, enc.fire
+    S = enc.S
     out: list[z3.BoolRef] = []
 
     def fires(j: int, task: str) -> z3.BoolRef:
-        return fire[j][task] if 0 <= j < H and task in fire[j] else z3.BoolVal(False)
+        return enc.fire[j][task] if 0 <= j < H and task in enc.fire[j] else z3.BoolVal(False)
 
     # 1. the survey tasks of options no optimal plan needs (unaffordable or dominated) never fire
-    kept = {task_names(level, o)[1] for o in opts}
-    for t in enc.tasks:
-        if t.startswith("survey_") and t not in kept:
-            out += [z3.Not(fire[j][t]) for j in range(H)]
+    if pruned:
+        for t in _pruned(prob, enc):
+            out += [z3.Not(enc.fire[j][t]) for j in range(H)]
     # 2. dominance between consecutive decisions: a decision starts at an even step (only
     #    decisions come before the report and the rendezvous, two tasks each)
     if pairs:
@@ -322,8 +328,8 @@ def tree_constraints(prob: DecisionProblem, tree: PrefixTree) -> Callable:
     Decision ``j`` of a plan is its ``j``-th transit and survey, task steps ``2 j`` and ``2 j + 1`` (only
     decisions come before the report and the rendezvous, :func:`survey_horizon`), so the tree's literal
     ``x{j}_{n}`` (option ``n`` is decision ``j``) is "option ``n``'s survey task fires at step ``2 j + 1``" and
-    ``used{j}`` "a survey task of a kept option fires there" (the pruned options' never do, with
-    :func:`survey_constraints`). The tree's contract (:mod:`.walk_tree`): if some plan has Λ above
+    ``used{j}`` "a survey task of a kept option fires there" (the pruned options' never do: the text
+    says so too, as :func:`survey_constraints` does). The tree's contract (:mod:`.walk_tree`): if some plan has Λ above
     ``lower``, one with no smaller Λ satisfies its clauses (with no frontier), so a search for ``Λ > best``
     with ``best >= lower`` keeps an optimal plan; each clause is asserted as ``Λ > lower -> clause``, so
     plans at or below ``lower`` are not touched whatever the loop's bound. The tree keeps one of two
@@ -336,7 +342,9 @@ def tree_constraints(prob: DecisionProblem, tree: PrefixTree) -> Callable:
         # one SMT-LIB text over the encoding's literals (fire_text) and the tree's own fresh names (x{j}_{n},
         # used{j}, t{i}: none of the encoding's), parsed in one call into two terms: the links and the clauses
         # (building ~10^4 clauses through z3's Python API took 1-3 s at Level 1 / 20 areas)
-        links, decls = [], []
+        # the pruned options' survey tasks never fire (as :func:`survey_constraints`, here as text)
+        links = [f"(not {enc.fire_text(j, t)})" for t in _pruned(prob, enc) for j in range(enc.H)]
+        decls = []
         for j in range(prob.horizon):
             xs = []
             for n, o in enumerate(opts):
@@ -407,7 +415,7 @@ def plan_task_level(mission: Mission, level: int, engine: str = "smt", *, timeou
             if stage is not None and stage.tree is not None:
                 # the task-level loop carries the proof, from the stage's plan, with the tree's clauses (without
                 # the dominance rules that could keep another plan than the tree's): the certificate not first
-                both = _both(survey_constraints(prob, pairs=False), tree_constraints(prob, stage.tree))
+                both = _both(survey_constraints(prob, pairs=False, pruned=False), tree_constraints(prob, stage.tree))
                 options.update(constraints=both, window=False, warm_start=False, certificate=False, solver="lia")
             else:
                 options["constraints"] = survey_constraints(prob)
