@@ -868,7 +868,8 @@ _ARITH_OPS = {Op.ADD: "+", Op.SUB: "-", Op.MUL: "*"}
 
 def _merge(t, x: Term, y: Term) -> Term:
     budget.tick(ENCODING, every=4096)
-    if type(x) is not type(y) and z3.is_bool(x) != z3.is_bool(y):
+    kx, ky = type(x), type(y)
+    if kx is not ky and not (kx in _ARITH_TYPES and ky in _ARITH_TYPES) and z3.is_bool(x) != z3.is_bool(y):
         x, y = as_int(x), as_int(y)
     return _ite(t, x, y)
 
