@@ -141,7 +141,7 @@ def as_bool(t: Term) -> z3.BoolRef:
 
 #: small integer constants of the main context, built once (a table read compares its index with every position)
 _INTS: dict[int, z3.IntNumRef] = {}
-_INTS_CTX: list = [None]
+_INTS_CTX: list = [None, None]  # the context, its Int sort
 _INT_CACHE = 1 << 16
 _INT64 = 1 << 62
 
@@ -150,12 +150,12 @@ def _int_val(v: int) -> z3.IntNumRef:
     ctx = z3.main_ctx()
     if _INTS_CTX[0] is not ctx:  # a new main context: the cached terms belong to the old one
         _INTS.clear()
-        _INTS_CTX[0] = ctx
+        _INTS_CTX[:] = [ctx, z3.IntSort(ctx)]
     t = _INTS.get(v)
     if t is None:
         if not -_INT64 < v < _INT64:
             return z3.IntVal(v)
-        t = z3.IntNumRef(Z3_mk_int64(ctx.ref(), v, z3.IntSort(ctx).ast), ctx)
+        t = z3.IntNumRef(Z3_mk_int64(ctx.ref(), v, _INTS_CTX[1].ast), ctx)
         if len(_INTS) < _INT_CACHE:
             _INTS[v] = t
     return t

@@ -397,3 +397,24 @@ def test_write_with_a_constant_row_touches_only_that_row():
     out = Z3Encoder(GENV).block(block, s0)
     assert all(a.eq(b) for a, b in zip(out.vals["g"][:3], s0.vals["g"][:3], strict=True))
     assert not any(a.eq(b) for a, b in zip(out.vals["g"][3:], s0.vals["g"][3:], strict=True))
+
+
+def test_the_low_level_constructors_build_z3pys_terms():
+    """_ite, _cmp, _arith, _and, _or, _not and _int_val give the very terms z3py builds (Z3 shares equal terms), and
+    hand anything else (a Real, a Python value) to z3py."""
+    x, y, b, c = z3.Int("x"), z3.Int("y"), z3.Bool("b"), z3.Bool("c")
+    r = z3.Real("r")
+    t = z3expr.IntTerm(x.as_ast(), x.ctx)  # an Int term the encoder built
+    assert z3expr._ite(b, x, y).eq(z3.If(b, x, y)) and z3expr._ite(b, c, b).eq(z3.If(b, c, b))
+    assert z3expr._ite(b, t, z3expr._int_val(3)).eq(z3.If(b, x, 3))
+    assert z3expr._ite(b, r, x).eq(z3.If(b, r, x))  # a Real: z3py's coercion
+    for op, f in (("<", x.__lt__), ("<=", x.__le__), (">", x.__gt__), (">=", x.__ge__), ("==", x.__eq__)):
+        assert z3expr._cmp(x, op, 5).eq(f(5)) and z3expr._cmp(t, op, y).eq(f(y))
+    assert z3expr._cmp(r, "<", 1).eq(r < 1) and z3expr._cmp(x, "<", r).eq(x < r)
+    for op, f in (("+", x.__add__), ("-", x.__sub__), ("*", x.__mul__)):
+        assert z3expr._arith(x, op, y).eq(f(y)) and z3expr._arith(x, op, r).eq(f(r))
+    assert z3expr._and(b, c).eq(z3.And(b, c)) and z3expr._or([b]).eq(z3.Or([b])) and z3expr._not(b).eq(z3.Not(b))
+    assert z3expr._or([b, c, b]).eq(z3.Or(b, c, b))
+    assert z3expr._int_val(7).eq(z3.IntVal(7)) and z3expr._int_val(2**70).eq(z3.IntVal(2**70))
+    assert z3expr.as_int(b).eq(z3.If(b, 1, 0)) and z3expr.as_bool(x).eq(x != 0)
+    assert z3expr.concrete(z3expr._int_val(-4)) == -4 and z3expr.concrete(z3expr._ite(b, x, x)) is None
