@@ -40,13 +40,14 @@ Generic for any GTN (nothing here knows a mission family). Over a horizon of ``H
   search, so its ``unsat`` proves the incumbent optimal without the data state (where the caller's
   constraints carry a branch-and-bound proof over the task positions).
 
-Built in two parts: the step structure eagerly, as SMT-LIB text parsed in one call (its literals
-through z3's low-level interface), the templates, and the data state's variables; the data state's
-constraints (guards, effects, faults over every step) on first use (:meth:`TaskSMT._built`), by
-whichever query needs them. A proof that needs only the structure (the structure check, a fault
-check refuted locally with its groups proven on the GTN) never builds them; every query that does
-asks exactly what it asked when all was built at once (measured:
-docs/decisions/2026-12-17-survey-task-level-3x.md, the 2026-12-18 section).
+Built in two parts: the step structure eagerly, as SMT-LIB text (parsed in one call where a query needs
+its terms), the templates, and the data state's variables; the step literals as terms (:attr:`TaskSMT.x`,
+``used``, ``fire``), the proven caps and the data state's constraints (guards, effects, faults over every
+step) on first use (:meth:`TaskSMT._built`), by whichever query needs them. A proof that needs only
+the structure (the structure check, a fault check refuted locally with its groups proven on the GTN)
+never builds them; every query that does asks exactly what it asked when all was built at once
+(measured: docs/decisions/2026-12-17-survey-task-level-3x.md, the 2026-12-18 section, and
+docs/decisions/2026-12-18-gtn-smt-fixed-cost.md).
 
 ``optimal`` only when the horizon is the proven bound; otherwise the answer is the best plan
 within ``k`` executions. :meth:`TaskSMT.verify_bound` checks a bound independently: no

@@ -29,6 +29,11 @@ bounds, a write outside a declared ``{lo..hi}``, a failing user function) is
 recorded as a *fault*: a Z3 condition under which the step goes wrong, which
 the unrolling excludes or reports.
 
+The terms are built through z3's low-level interface where the arguments are
+already Bool or Int terms of one context (``_ite``, ``_cmp``, ``_arith``, ...):
+Z3 shares equal terms, so they are z3py's very terms, at a quarter of the
+Python per term (docs/decisions/2026-12-18-gtn-smt-fixed-cost.md).
+
 >>> from gravitas_smt.lang.ast import Binary, Const, Name, Op
 >>> from gravitas_smt.lang.decl import Layout, VarDecl
 >>> from gravitas_smt.lang.interp import Env
