@@ -276,7 +276,7 @@ def task_bound(gtn: GTN) -> TaskBound:
             parents[s].append((n, t.subtasks.count(s)))
 
     tokens: dict[str, list[tuple[Cell, Op, int, int]]] = {}  # cell, op, k, [C(x0)]
-    counters: dict[str, int] = {}
+    counters: dict[str, tuple[int, str]] = {}  # the count and the argument's words
     for n in names:
         for g in _first_guard(tasks, n):
             cond = _condition(gtn, g)
@@ -303,8 +303,9 @@ def task_bound(gtn: GTN) -> TaskBound:
                     # the distance to the first value that fails: x0, x0 +- d, ... all pass before it
                     gap = {Op.LT: k - x0, Op.LE: k + 1 - x0, Op.GT: x0 - k, Op.GE: x0 - k + 1}[op]
                     cnt = max(0, math.ceil(gap / d))
-                    if n not in counters or cnt < counters[n]:
-                        counters[n] = cnt
+                    if n not in counters or cnt < counters[n][0]:
+                        cell = f"{c[0]}[{c[1]}]" if gtn.decl(c[0]).shape else c[0]
+                        counters[n] = (cnt, f"counter: {cell} {op.value} {k} needed, {cell} {step} {d} by its effect")
 
     spend = _spent_resources(gtn, tasks, writes)
     exec_: dict[str, int | None] = {n: None for n in names}
@@ -341,7 +342,7 @@ def task_bound(gtn: GTN) -> TaskBound:
                 cands.append((tot, f"{cell} {op.value} {k} needed, made false by its effect"
                                + (f", made true again only by {', '.join(others)}" if others else "")))
             if n in counters:
-                cands.append((counters[n], "counter"))
+                cands.append(counters[n])
             e = exec_[n]
             if e is not None:
                 cands.append((e if not t.subtasks else e + 1, "its executions"))

@@ -39,6 +39,7 @@ def test_a_counter_in_any_form_is_bounded_and_the_bound_is_tight(guard, effect, 
     g = _counter(guard, effect, x0)
     b = task_bound(resolve(g))
     assert b.executions["tick"] == bound and b.horizon == bound, b.reason
+    assert f"tick <= {bound} (counter: n " in b.reason and "by its effect)" in b.reason  # the argument, in words
     traces = executions(g, bound + 3, complete=False)
     assert max(map(len, traces)) < bound + 3  # the enumeration saw every attempt
     longest = max(sum(1 for e in tr if "tick" in e) for tr in traces)
