@@ -364,8 +364,8 @@ def certify_gtn(gtn: GTN, deadline: float | None = None) -> GtnCertificate | str
             mc = certify_model(model, model.assertions[0], deadline)
     except OptionError as exc:
         return str(exc)
-    except budget.LimitReached as exc:
-        return f"time limit: {exc.reason}"
+    except budget.LimitReached as exc:  # its share of the limit, not the limit asked for: name the stage only
+        return f"the time limit was reached while {exc.where}" if exc.where else f"time limit: {exc.reason}"
     c, system, ts = mc.certificate, mc.system, mc.query.ts
     if isinstance(c, str):
         return c

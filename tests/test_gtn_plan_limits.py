@@ -18,3 +18,16 @@ def test_gtn_smt_answers_near_its_time_limit_on_a_large_survey(seed):
     took = time.monotonic() - t0
     assert took < 4.0, (took, r.status, r.reason)  # before: 8-20 s at 0.5 s
     assert r.status.value in ("feasible", "unknown", "optimal")
+
+
+def test_a_tiny_limit_names_the_stage_it_stopped_not_a_rounded_share_of_it():
+    # the fourth audit's R10: "--timeout 0.01" printed "timeout of 0.0 s reached while ...", the certificate's share
+    from pathlib import Path
+
+    from gravitas_smt.gtn.load import load_gtn
+    from gravitas_smt.gtn_plan import plan_gtn
+
+    gtn = load_gtn(str(Path(__file__).parents[1] / "examples" / "gtn" / "two_tasks.toml"))
+    r = plan_gtn(gtn, engine="smt", timeout=0.01)
+    assert r.status.value in ("unknown", "feasible")
+    assert "timeout of 0.0 s" not in (r.reason or "") and "time limit" in (r.reason or "")
