@@ -60,10 +60,13 @@ from typing import Any
 
 from . import budget
 from .deadline import NEVER, Deadline, TimeUp
+from .encode.task_level import task_problem
+from .encode.task_smt import METHODS, SOLVERS, TaskSMT
 from .errors import GravitasError, InternalError, ModelError, OptionError
 from .gtn.model import GTN, default_label
 from .options import check_options
 from .result import Stats, Status, check_plan_agrees
+from .ts.replay import replay
 
 
 @dataclass(frozen=True)
@@ -155,7 +158,6 @@ def replay_gtn(gtn: GTN, tasks: tuple[str, ...], deadline: Deadline = NEVER) -> 
     """
     from .gtn.pipeline import gtn_model_and_names, gtn_system
     from .gtn.semantics import _Steps, resolve
-    from .ts.replay import replay
 
     tasks = tuple(tasks)
     g = resolve(gtn)
@@ -447,8 +449,6 @@ def smt_engine(gtn: GTN, *, timeout: float | None = None, horizon: int | None = 
     where measured, docs/decisions/2026-12-17-task-arcs.md).
     ``pruning``, ``constraints``, ``incumbent``, ``groups``: a front end's providers (the module docstring).
     """
-    from .encode.task_level import task_problem
-    from .encode.task_smt import METHODS, SOLVERS, TaskSMT
 
     if method not in METHODS:  # before the certificate, which might answer without the loop
         raise OptionError(f"unknown smt method {method!r}; choose one of {', '.join(METHODS)}")
@@ -637,7 +637,6 @@ def maxsat_engine(gtn: GTN, *, timeout: float | None = None, horizon: int | None
     (:func:`gravitas_smt.encode.maxsat_cert.prove`, slower). ``pruning``: a front end's provider (the module
     docstring); ``encoding``: options of :class:`~.encode.task_maxsat.TaskMaxSAT` (the benchmark's variants).
     """
-    from .encode.task_level import task_problem
     from .encode.task_maxsat import TaskMaxSAT
 
     t0 = time.process_time()

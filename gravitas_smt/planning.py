@@ -51,6 +51,7 @@ from .result import PlanResult
 from .survey.labels import plan_labels
 from .survey.maxsat import plan_maxsat
 from .survey.smt import plan_smt
+from .survey.task_level import plan_task_level
 from .verify.heuristic_engine import heuristic_engine
 
 Engine = Callable[..., PlanResult]
@@ -234,8 +235,6 @@ def gtn_smt_engine(mission: Mission, level: int, *, timeout: float | None = None
     generic analysis alone; ``certificate=False``: without the certificate tried first; ``tree=False``:
     without the survey stage's prefix tree carrying the proof.)
     """
-    from .survey.task_level import plan_task_level
-
     return plan_task_level(mission, level, "smt", timeout=timeout, providers=providers, certificate=certificate,
                            tree=tree)
 

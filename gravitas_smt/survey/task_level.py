@@ -55,6 +55,8 @@ import z3
 
 from ..deadline import Deadline, TimeUp
 from ..errors import InternalError, ModelError
+from ..gtn_plan import plan_gtn
+from ..mission.build import mission_gtn
 from ..mission.evaluate import evaluate_plan
 from ..mission.plan import plan_from_trace, trace_from_plan
 from ..mission.spec import Mission
@@ -397,9 +399,6 @@ def plan_task_level(mission: Mission, level: int, engine: str = "smt", *, timeou
     task-level loop (``False``: the loop alone). The answer is the survey report's
     :class:`~gravitas_smt.result.PlanResult`, its plan decoded from the replayed trace.
     """
-    from ..gtn_plan import plan_gtn
-    from ..mission.build import mission_gtn
-
     options: dict = {}
     start = time.monotonic()
     gtn = mission_gtn(mission, level)
