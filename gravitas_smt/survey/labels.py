@@ -52,7 +52,10 @@ drops a label when
   moves (:data:`TRIAL_RESUME`; nothing is searched twice): a node LP costs as
   much as ~60 labels, most deep subtrees are smaller. In a large
   search a label whose bound is far above the incumbent (:data:`TRIAL_SKIP`)
-  gets its node LP without a trial: such subtrees outgrow it.
+  gets its node LP without a trial: such subtrees outgrow it. A search with node LPs
+  that grows past :data:`REWALK_AFTER` labels optimises the walk bound again on
+  its own moves, towards its incumbent; the node LPs' subtrees from then on
+  use that walk (any walk of the search's moves bounds its plans).
 
 Both rules keep some optimal plan, so a finished search is a proof. The
 numbers behind the choice of this engine, and what was tried:
@@ -98,6 +101,7 @@ class Outcome:
     lp_bound: int | None = None  # the LP's bound (:mod:`.lp_bound`) when the search used it
     node_lps: int = 0  # node LPs solved (:meth:`.lp_bound.LPBound.node`)
     trials: int = 0  # trials stopped for a node LP (:meth:`LabelSearch.run`)
+    walk_again: bool = False  # the walk bound was optimised again in the search (:data:`REWALK_AFTER`)
 
 
 class Items(NamedTuple):
@@ -367,7 +371,7 @@ class LabelSearch:
         best = [NO, None, False]  # Λ, options, rendezvous
         if incumbent is not None and incumbent.options is not None:
             best = [incumbent.lambda_, incumbent.options, incumbent.rendezvous]
-        counts = [0, 0, 0, 0]  # expanded, pruned by the bound, by dominance; trials stopped
+        counts = [0, 0, 0, 0, 0]  # expanded, pruned by a bound (but the walk's), by dominance; trials stopped; walk
         if self.impossible:  # no plan (better than the incumbent: with ``keep``) exists
             found = best[1] is not None
             return Outcome(best[1], best[2], best[0] if found else None, True, 0, 0, 0, None)
@@ -381,7 +385,7 @@ class LabelSearch:
             # buckets left (the penalties' total in), so that a child's walk bound is one lookup
             cols, wstep = _walk_columns(walk), walk.step
             wrow, wpi = walk.row, walk.pi_bit
-            moves = {p: [(b, n, q, de, dl, dl - wpi[b], cols[wrow[q]][walk.parea[wrow[p]]])
+            moves = {p: [(b, n, q, de, dl, dl - wpi[b], cols[wrow[q], walk.parea[wrow[p]]])
                          for b, n, q, de, dl in row] for p, row in self.moves.items()}
             root = min(root, walk.upper(0.0, START, 0, 0))
         else:
@@ -399,18 +403,49 @@ class LabelSearch:
         else:
             moves = {p: [(*m, 0.0, 0.0) for m in row] for p, row in moves.items()}
             lz0, lf0, node_depth = math.inf, None, 0
-        def node_table(nlp: LPBound, done: int, q: int, need: float, ok: list | None = None) -> dict:
+        # the walk's moves the node tables are built from (``wmoves``, or once the walk is optimised again its moves,
+        # :data:`REWALK_AFTER`) and that walk's penalties (``None``: the first walk's); the labels to expand before that
+        # (-NO: never again) and whether it was done
+        wcur = [wmoves, None]
+        rewalk = [-NO if walk is None or node_depth <= 0 or REWALK_AFTER is None else REWALK_AFTER, False]
+
+        def node_table(nlp: LPBound, done: int, q: int, need: float, ok: list | None = None, wm=None) -> dict:
             """The moves of the labels below a node LP's label (set ``done``, at ``q``) with that LP's penalties,
-            those no plan of Λ >= ``need`` takes dropped (:meth:`.lp_bound.LPBound.open_moves`; ``ok``: its answer)."""
+            those no plan of Λ >= ``need`` takes dropped (:meth:`.lp_bound.LPBound.open_moves`; ``ok``: its answer);
+            the walk's part from ``wm`` (the current walk's moves unless given), kept as the table's ``w``."""
             if ok is None:
                 ok = nlp.open_moves(q, done, need - LP_MARGIN).tolist()
             pen, col, tail = nlp.pen.tolist(), nlp.col, nlp.tail
+            if wm is None:
+                wm = wcur[0]
 
             def row(p: int) -> list:
-                return [(*m, pen[j], pen[j] + tail[m[2]]) for m in wmoves[p]
+                return [(*m, pen[j], pen[j] + tail[m[2]]) for m in wm[p]
                         if not done & m[0] and ok[j := col[(p, m[1])]]]
 
-            return _Lazy(row)  # a point's row when a label of the subtree is there (most are never)
+            out = _Lazy(row)  # a point's row when a label of the subtree is there (most are never)
+            out.w = wm
+            return out
+
+        def _rewalk() -> None:
+            """The walk bound optimised again on this search's moves, from the walk's penalties towards the
+            incumbent: the node tables made from now on use it (a frame's walk part ``z`` is its Λ less its set's
+            penalties under the walk of its move table: recomputed where a node LP's subtree starts on the new one).
+            Any walk of the same buckets bounds this search's plans, so each frame may use either. Not when the walk
+            bound has dropped at most :data:`REWALK_SHARE` times the children the other bounds dropped so far."""
+            rewalk[0] = -NO  # once
+            if counts[4] <= REWALK_SHARE * counts[1]:
+                return
+            w2 = WalkBound(self)
+            if not w2.ok or w2.step != walk.step or w2.nb != walk.nb:  # the moves' bucket lookups are the same
+                return
+            w2.warm(walk, best[0], REWALK_STEPS, deadline, REWALK_THETA)
+            if w2.table is None or w2.root >= walk.root:
+                return
+            cols2, wrow2, wpi2, parea2 = _walk_columns(w2), w2.row, w2.pi_bit, w2.parea
+            wcur[0] = _Lazy(lambda p: [(b, n, q, de, dl, dl - wpi2[b], cols2[wrow2[q], parea2[wrow2[p]]])
+                                       for b, n, q, de, dl in self.moves[p]])
+            wcur[1], rewalk[1] = wpi2, True
 
         # no trial (the node LP at once) for a label whose bound is this far above the incumbent: its subtree is
         # seldom small
@@ -478,7 +513,7 @@ class LabelSearch:
                 z2 = z + dz
                 wub = z2 + col[(rem - de) // wstep]
                 if wub < thr:  # the walk bound (a lookup) before the LP's child bound (its items built once a label)
-                    counts[1] += 1
+                    counts[4] += 1
                     continue
                 if use_lpc:
                     if ls is None:
@@ -575,6 +610,8 @@ class LabelSearch:
                     if trying and _tried(d2, q, u, l2, z2, lz2, items, d2 & ~done, ls, mv, lf, depth + 1, at):
                         pass  # the subtree ended within the trial (or under the node LP that took it over)
                     else:
+                        if counts[0] >= rewalk[0]:
+                            _rewalk()
                         nlp = lp.node([lp.col[pn] for pn in zip(steps, path, strict=True)], d2, NODE_ROUNDS,
                                       best[0] + 1 - LP_MARGIN, at)
                         tried[0] += depth >= sure
@@ -584,8 +621,12 @@ class LabelSearch:
                             counts[1] += 1
                             tried[1] += depth >= sure
                         else:
+                            wm = wcur[0]
+                            if wm is not getattr(mv, "w", wmoves):  # this frame's z is under the first walk
+                                z2 = _walk_z(l2, d2, wcur[1])
                             expand(d2, q, u, l2, z2, nlp.value + LP_MARGIN, items, d2 & ~done, None,
-                                   node_table(nlp, d2, q, best[0] + 1), nlp.left_of(self, d2), depth + 1, nlp)
+                                   node_table(nlp, d2, q, best[0] + 1, wm=wm), nlp.left_of(self, d2), depth + 1,
+                                   nlp)
                 else:
                     expand(d2, q, u, l2, z2, lz2, items, d2 & ~done, ls, mv, lf, depth + 1, at)
                 if track:
@@ -597,7 +638,8 @@ class LabelSearch:
             the trial's budget or (:data:`TRIAL_RESUME`) under the node LP that took it over (:func:`_switch`),
             or that node LP dropped it; else (re-search mode) ``False`` with the trial's labels taken out of the
             dominance fronts."""
-            trial[0], trial[1], trial[2] = counts[0] + budget, [], (len(path), args[0], args[1], args[-1])
+            trial[0], trial[1], trial[2] = counts[0] + budget, [], (len(path), args[0], args[1], args[-1],
+                                                                    getattr(args[9], "w", wmoves))
             at, at_steps = len(path), len(steps)
             try:
                 expand(*args)
@@ -618,9 +660,11 @@ class LabelSearch:
             searched again, so the trial's labels stay in the fronts: a label they dominate is dropped rightly, its
             continuations being theirs with no less Λ, which the search covers (expanded, or dropped by a sound
             bound: by this node LP too, which bounds every plan through the root's path)."""
-            r, d_root, q_root, start = trial[2]
+            r, d_root, q_root, start, wm = trial[2]  # wm: the walk of the trial's frames (their z is under it)
             trial[0], trial[1], trial[2] = -NO, None, None  # the trial is over: node LPs and trials below again
             counts[3] += 1
+            if counts[0] >= rewalk[0]:
+                _rewalk()
             nlp = lp.node([lp.col[pn] for pn in zip(steps[:r], path[:r], strict=True)], d_root, NODE_ROUNDS,
                           best[0] + 1 - LP_MARGIN, start)
             tried[0] += 1
@@ -631,7 +675,7 @@ class LabelSearch:
                 tried[1] += 1
                 raise _Trial
             ok = nlp.open_moves(q_root, d_root, best[0] + 1 - LP_MARGIN).tolist()
-            ovs.append((r, nlp, node_table(nlp, d_root, q_root, best[0] + 1, ok), nlp.left_of(self, d_root),
+            ovs.append((r, nlp, node_table(nlp, d_root, q_root, best[0] + 1, ok, wm), nlp.left_of(self, d_root),
                         float(nlp.value) + LP_MARGIN, ok, nlp.pen.tolist()))
 
         proven = True
@@ -647,8 +691,8 @@ class LabelSearch:
         found = best[1] is not None
         return Outcome(
             best[1] if found else None, best[2], best[0] if found else None, proven,
-            counts[0], counts[1], counts[2], None if root == NO else int(root), counts[0] > shared_after,
-            trials=counts[3],
+            counts[0], counts[1] + counts[4], counts[2], None if root == NO else int(root), counts[0] > shared_after,
+            trials=counts[3], walk_again=rewalk[1],
         )
 
 
@@ -731,12 +775,15 @@ def _probed(lp: LPBound, incumbent: int, deadline: Deadline) -> tuple[LPBound | 
 _COLUMNS: weakref.WeakKeyDictionary = weakref.WeakKeyDictionary()
 
 
-def _walk_columns(walk: WalkBound) -> list:
-    """:meth:`.walk_bound.WalkBound.columns`, kept while the walk's table is the same (the walk stage's rounds
-    after the last subgradient step search with one table: a list of ~10^5 floats built once)."""
+def _walk_columns(walk: WalkBound) -> dict:
+    """``(row, x) -> [bucket]``: :meth:`.walk_bound.WalkBound.columns` as a lazy dict, each column made a list when
+    a move first asks for it (the moves ask for ~1/3 of the ~460 at Level 1 with 20 areas: the whole table as lists
+    cost 2-5 ms a search), kept while the walk's table is the same (the walk stage's rounds after the last
+    subgradient step search with one table)."""
     got = _COLUMNS.get(walk)
     if got is None or got[0] is not walk.table or got[1] != walk.total:
-        got = _COLUMNS[walk] = (walk.table, walk.total, walk.columns())
+        t = walk.table.transpose(1, 2, 0) + (walk.total + 1e-6)  # as columns() computes it, one copy
+        got = _COLUMNS[walk] = (walk.table, walk.total, _Lazy(lambda k: t[k].tolist()))
     return got[2]
 
 
@@ -748,6 +795,16 @@ def _taken(ovs: list, gen: int, depth: int) -> tuple | None:
         if ovs[k][0] <= depth:
             return ovs[k]
     return None
+
+
+def _walk_z(lam: int, done: int, pi_bit: dict) -> float:
+    """A label's walk part (:meth:`LabelSearch.run`): its Λ ``lam`` less the penalties ``pi_bit`` of its set
+    ``done``."""
+    z = float(lam)
+    while done:
+        z -= pi_bit[done & -done]
+        done &= done - 1
+    return z
 
 
 def _lz(o: tuple, depth: int, steps: list, path: list) -> float:
@@ -855,6 +912,16 @@ TRIAL_RESUME = True
 #: with node LPs, the LP restricted to the moves reduced-cost fixing kept (:meth:`.lp_bound.LPBound.restrict`, ~40 %
 #: at Level 1 with 20 areas) before the search: a node LP's solve costs ~20 % less, its bounds are no weaker
 NODE_LP_KEPT = True
+#: with node LPs, at the first node LP after this many labels (``None``: never), the walk bound is optimised again on
+#: the search's own moves (:meth:`.walk_bound.WalkBound.warm`: REWALK_STEPS subgradient steps of factor REWALK_THETA
+#: from its penalties towards the incumbent) and the node LPs' subtrees from then on use it, if by then the walk bound
+#: has dropped more than REWALK_SHARE times the children the other bounds dropped (where the LP's bounds do the
+#: pruning a new walk drops no label: L1/20 seed 5). ~10 ms: L1/20 seed 2 10194 -> 6755 labels, seed 3 7042 -> 6835;
+#: the L1/16 searches end before it
+REWALK_AFTER: int | None = 1000
+REWALK_STEPS = 3
+REWALK_THETA = 1.0
+REWALK_SHARE = 0.3
 #: improve the first search's plan by local search (:mod:`.local_search`) before the walk stage
 LOCAL_SEARCH = True
 
@@ -919,7 +986,8 @@ def plan_labels(mission: Mission, level: int, *, timeout: float | None = None, b
         + (", walk bound" if walk_root is not None else "") + (", dominance" if dominance else "")
         + (f", child bound (past {SHARED_AFTER} labels)" if out.child_bound else "")
         + (", LP bound" if out.lp_bound is not None else "")
-        + (f", {out.node_lps} node LPs" if out.node_lps else ""),
+        + (f", {out.node_lps} node LPs" if out.node_lps else "")
+        + (", walk bound optimised again" if out.walk_again else ""),
         extra={
             "tables_seconds": round(t1 - t0, 6),
             "walk_seconds": round(t_walk, 6),
@@ -927,6 +995,7 @@ def plan_labels(mission: Mission, level: int, *, timeout: float | None = None, b
             "lp_bound": out.lp_bound,
             "node_lps": out.node_lps,
             "node_trials_stopped": out.trials,
+            "walk_again": out.walk_again,
             "pruned_by_bound": out.pruned_bound,
             "pruned_by_dominance": out.pruned_dominance,
             "lambda_upper_bound": out.lambda_ if out.proven else out.root_bound,

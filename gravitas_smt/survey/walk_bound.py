@@ -225,6 +225,16 @@ class WalkBound:
         pi = np.zeros(len(self.aidx))
         for a, g in s.item_gain.items():
             pi[self.aidx[s.bit[a]]] = max(0.0, g - ratio * s.item_weight[a])
+        return self._steps_from(pi, lower, iters, deadline, theta)
+
+    def warm(self, other: WalkBound, lower: int | None, iters: int, deadline: Deadline = NEVER,
+             theta: float = 1.0) -> float:
+        """Like :meth:`optimise`, the steps from ``other``'s best penalties instead (a walk of the same areas: the
+        label search's walk optimised again on the moves its last round keeps)."""
+        pi = np.array([other.pi_bit.get(b, 0.0) for b in sorted(self.aidx, key=self.aidx.get)])
+        return self._steps_from(pi, lower, iters, deadline, theta)
+
+    def _steps_from(self, pi: np.ndarray, lower: int | None, iters: int, deadline: Deadline, theta: float) -> float:
         self._next, self._theta, self._stall, self._best_h, self.settled = pi, theta, 0, None, False
         self.pi, self.root, self.steps = pi, math.inf, 0
         return self.more(lower, iters, deadline)

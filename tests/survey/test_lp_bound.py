@@ -414,10 +414,11 @@ def test_a_node_below_what_is_needed_has_no_tails_and_otherwise_the_same_bounds(
     assert seen_below >= 20
 
 
-def _trials_equal_the_oracle(monkeypatch, seeds, n, resume: bool = True) -> int:
+def _trials_equal_the_oracle(monkeypatch, seeds, n, resume: bool = True, count: str = "node_trials_stopped") -> int:
     """The engine with node LPs after trials of 3 labels from the root (most trials stopped: with ``resume`` their
     root's node LP takes over the rest of the subtree, else their labels are taken out of the fronts and the subtree
-    is searched again) against the oracle at Level 1; returns how many trials were stopped."""
+    is searched again) against the oracle at Level 1; returns how many trials were stopped (``count``: the sum of
+    that entry of the stats' extra instead)."""
     monkeypatch.setattr(labels, "TRIAL_RESUME", resume)
     monkeypatch.setattr(labels, "FIRST_LABELS", 1)
     monkeypatch.setattr(labels, "NODE_LP_ROUND", 0)
@@ -429,7 +430,7 @@ def _trials_equal_the_oracle(monkeypatch, seeds, n, resume: bool = True) -> int:
         m = generate_mission(n, seed)  # the random missions' searches are too small for trials
         r = planning.plan(m, 1, engine="labels", node_depth=8, node_energy=0.0)
         assert (r.status.value, r.lambda_) == oracle(m, 1)[:2], seed
-        stopped += r.stats.extra["node_trials_stopped"]
+        stopped += r.stats.extra[count]
     return stopped
 
 
@@ -703,3 +704,60 @@ def test_the_knapsack_bound_is_given_up_only_below_its_rate(monkeypatch):
             assert r.status.value == "optimal"
     assert counts[(rule, 5)] == counts[(-1, 5)]
     assert counts[(rule, 2)] != counts[(-1, 2)]
+
+
+def _walk_again_at_once(monkeypatch) -> None:
+    """The walk bound optimised again at a search's first node LP (:data:`labels.REWALK_AFTER` 0), whatever it
+    dropped so far."""
+    monkeypatch.setattr(labels, "REWALK_AFTER", 0)
+    monkeypatch.setattr(labels, "REWALK_SHARE", -1.0)
+
+
+def _walk_again_equals_the_oracle(monkeypatch, seeds, n) -> int:
+    """The engine with node LPs from the first round (its own trials) and the walk optimised again at the first node
+    LP against the oracle on generated Level 1 missions; returns how many searches took the new walk."""
+    _walk_again_at_once(monkeypatch)
+    monkeypatch.setattr(labels, "FIRST_LABELS", 1)
+    monkeypatch.setattr(labels, "LP_ROUND", 0)
+    monkeypatch.setattr(labels, "NODE_LP_ROUND", 0)
+    walked = 0
+    for seed in seeds:
+        m = generate_mission(n, seed)
+        r = planning.plan(m, 1, engine="labels")
+        assert (r.status.value, r.lambda_) == oracle(m, 1)[:2], seed
+        walked += r.stats.extra["walk_again"]
+    return walked
+
+
+def test_the_walk_optimised_again_mid_search_equals_the_oracle(monkeypatch):
+    """``REWALK_AFTER``: the node LPs' subtrees after the walk was optimised again use the new walk (each frame's walk
+    part under the walk of its move table), the frames before it the first walk; against the oracle."""
+    assert _walk_again_equals_the_oracle(monkeypatch, range(760, 800), 8) >= 4
+
+
+@pytest.mark.parametrize("resume", [True, False])
+def test_the_walk_optimised_again_under_trials_equals_the_oracle(monkeypatch, resume):
+    """The same with trials from the root: a trial's take-over builds its node table on the walk of the trial's frames
+    (their walk part is under it), though the walk was optimised again in between."""
+    _walk_again_at_once(monkeypatch)
+    assert _trials_equal_the_oracle(monkeypatch, range(740, 760), 7, resume, count="walk_again") >= 3
+
+
+def test_a_walk_part_under_the_wrong_penalties_is_caught(monkeypatch):
+    """A node LP's subtree on the new walk starting from a walk part that pays every area's penalty (not only its
+    set's): its walk bounds are too low, some optimum must be missed."""
+    monkeypatch.setattr(labels, "_walk_z", lambda lam, done, pi_bit: lam - sum(pi_bit.values()))
+    with pytest.raises(AssertionError):
+        _walk_again_equals_the_oracle(monkeypatch, range(760, 800), 8)
+
+
+def test_the_walk_is_optimised_again_in_the_large_l1_20_searches_only():
+    """L1/20 seed 2 (its walk bound drops about half the children) takes the new walk, seed 5 (the LP's bounds
+    drop ~15 times as many as the walk's) and seed 4 (its search ends before REWALK_AFTER labels) do not; all
+    proven."""
+    got = {}
+    for seed in (2, 4, 5):
+        r = labels.plan_labels(generate_mission(20, seed * 1000 + 20), 1)
+        assert r.status.value == "optimal"
+        got[seed] = r.stats.extra["walk_again"]
+    assert got == {2: True, 4: False, 5: False}
