@@ -916,9 +916,9 @@ NODE_LP_KEPT = True
 #: the search's own moves (:meth:`.walk_bound.WalkBound.warm`: REWALK_STEPS subgradient steps of factor REWALK_THETA
 #: from its penalties towards the incumbent) and the node LPs' subtrees from then on use it, if by then the walk bound
 #: has dropped more than REWALK_SHARE times the children the other bounds dropped (where the LP's bounds do the
-#: pruning a new walk drops no label: L1/20 seed 5). ~10 ms: L1/20 seed 2 10194 -> 6755 labels, seed 3 7042 -> 6835;
+#: pruning a new walk drops no label: L1/20 seed 5). ~10 ms: L1/20 seed 2 10194 -> 6754 labels, seed 3 7042 -> 6636;
 #: the L1/16 searches end before it
-REWALK_AFTER: int | None = 1000
+REWALK_AFTER: int | None = 500
 REWALK_STEPS = 3
 REWALK_THETA = 1.0
 REWALK_SHARE = 0.3
