@@ -67,6 +67,7 @@ the block system, and conversely.
 
 from __future__ import annotations
 
+import heapq
 from collections.abc import Hashable, Iterable, Iterator
 from contextlib import contextmanager
 from contextvars import ContextVar
@@ -296,26 +297,75 @@ def _paths_from(ts: TransitionSystem, elim: set[int]) -> dict[int, int]:
             hit = memo[loc] = sum(1 if ts.edges[i].dst not in elim else count(ts.edges[i].dst) for i in ts.out[loc])
         return hit
 
-    for loc in sorted(elim):
+    for loc in _topological(ts, elim)[::-1]:  # sinks first: no deep recursion
         count(loc)
     return memo
 
 
+def _topological(ts: TransitionSystem, elim: set[int]) -> list[int]:
+    """The eliminated locations in an order where every edge among them goes forward (they are acyclic)."""
+    g = nx.DiGraph()
+    g.add_nodes_from(sorted(elim))
+    g.add_edges_from((e.src, e.dst) for e in ts.edges if e.src in elim and e.dst in elim)
+    return list(nx.topological_sort(g))
+
+
 def _cap_blowup(ts: TransitionSystem, elim: set[int]) -> None:
-    """Keep the eliminated locations with the most tails until the blocks number at most the cap."""
+    """Keep the eliminated locations with the most tails until the blocks number at most the cap.
+
+    The greedy keeps one location a round, the one with the most tails (the least index among equals),
+    until the blocks (the tails out of kept locations) number at most the cap. Each round updates the
+    counts instead of recounting them: keeping ``v`` turns each tail through it into one that ends at
+    it, so the tails of an eliminated ancestor ``u`` fall by ``paths(u, v) * (tails(v) - 1)``, pushed
+    from ``v`` to its predecessors in reverse topological order, and the blocks fall by the same at every
+    edge from a kept location (and gain ``v``'s own ``tails(v)``). An ancestor of the chosen ``v`` has at
+    least its tails, so exactly as many: all its tails run through ``v`` and fall to 1, and a location
+    takes part in at most one round whose change is not 0: the rounds cost the edges once in all, not
+    once each (a heap, lazily updated, finds the most tails: counts only fall).
+    """
     cap = max(BLOWUP * len(ts.edges), MIN_CAP)
-    while True:  # one location per round: thousands of rounds on a large system, so the run's limit holds here
-        budget.tick("capping the large-block system's blocks", every=1)
-        tails = _paths_from(ts, elim)
-        total = sum(
-            1 if ts.edges[i].dst not in elim else tails[ts.edges[i].dst]
-            for loc in range(len(ts.locations))
-            if loc not in elim
-            for i in ts.out[loc]
-        )
-        if total <= cap or not elim:
-            return
-        elim.discard(max(elim, key=lambda v: (tails[v], -v)))
+    if not elim:
+        return
+    edges = ts.edges
+    tails = _paths_from(ts, elim)
+    total = sum(
+        1 if edges[i].dst not in elim else tails[edges[i].dst]
+        for loc in range(len(ts.locations))
+        if loc not in elim
+        for i in ts.out[loc]
+    )
+    if total <= cap:
+        return
+    order = {v: k for k, v in enumerate(_topological(ts, elim))}
+    preds: dict[int, list[int]] = {v: [] for v in elim}  # the source of every edge into an eliminated location
+    for e in edges:
+        if e.dst in preds:
+            preds[e.dst].append(e.src)
+    heap = [(-tails[v], v) for v in elim]
+    heapq.heapify(heap)
+    while total > cap and elim:
+        budget.tick("capping the large-block system's blocks", every=64)
+        neg, v = heapq.heappop(heap)
+        if v not in elim or -neg != tails[v]:
+            continue  # a count since lowered
+        elim.discard(v)
+        total += tails[v]  # v's own blocks: its tails, now blocks out of a kept location
+        drop = {v: tails[v] - 1}
+        todo = [(-order[v], v)] if drop[v] else []
+        while todo:  # descendants first: a location's drop is complete when it is popped
+            _, w = heapq.heappop(todo)
+            d = drop[w]
+            for u in preds[w]:
+                if u in elim:
+                    if u not in drop:
+                        drop[u] = 0
+                        heapq.heappush(todo, (-order[u], u))
+                    drop[u] += d
+                else:
+                    total -= d
+            if w != v:
+                tails[w] -= d
+                heapq.heappush(heap, (-tails[w], w))
 
 
 def _blocks(ts: TransitionSystem, elim: set[int]) -> Iterator[BlockEdge]:
