@@ -58,6 +58,7 @@ True
 
 from __future__ import annotations
 
+import inspect
 from collections.abc import Iterator
 from contextlib import contextmanager
 from contextvars import ContextVar
@@ -65,6 +66,7 @@ from dataclasses import dataclass
 
 import z3
 
+from .. import budget
 from ..errors import OptionError
 from ..lang.ast import Expr, Stmt
 from ..lang.ast import Value as LangValue
@@ -229,7 +231,12 @@ class Unrolling:
         With ``choice="onehot"`` this is a term over the step's Booleans
         (``If(@e0@k, 0, If(@e1@k, 1, ... -1))``), so ``edge(k) == i`` still
         means "edge ``i`` is taken"; :meth:`takes` gives that Boolean directly.
+        Raises :class:`~gravitas_smt.budget.LimitReached` when the run's time is up (:func:`_on_time`).
         """
+        _on_time()
+        return self._edge(k)
+
+    def _edge(self, k: int) -> z3.ArithRef:
         if self.choice == "int":
             return self.term("@edge", k)  # type: ignore[return-value]
         t = self._edge_terms.get(k)
@@ -245,6 +252,7 @@ class Unrolling:
         """Step ``k`` takes edge ``i`` (``i == STUTTER``: the step stutters)."""
         if self.choice == "int":
             return self.edge(k) == i
+        _on_time()
         return self._bits(k)[i]
 
     def _bits(self, k: int) -> list[z3.BoolRef]:
@@ -322,7 +330,7 @@ class Unrolling:
             tpl = self._template_unrolling()
             cons0, fault0, detect0 = tpl._step(0)
             rename = self._renaming(tpl, k)
-            cons = [rename(c) for c in cons0]
+            cons = rename.each(cons0)
             fault = fault0 if z3.is_false(fault0) else rename(fault0)
             detect = fault if detect0 is fault0 else rename(detect0)
             if self.stutter and k > 0:
@@ -352,25 +360,41 @@ class Unrolling:
             self._steps[k] = (self._stutter_cons(k, cons, pre, post), exclude, detect)
             return self._steps[k]
         moves: list = []
+        # one term per distinct guard and one state per distinct update (all read the step's own state)
+        reads: dict[object, tuple[z3.BoolRef, z3.BoolRef | None]] = {}
+        runs: dict[object, SymState] = {}
+        states = _States(self.written)
+        ends: dict[tuple, tuple[list, SymState, int]] = {}
+        shared = self.frame != "ite" and self._shares_frames(len(sys.edges), pre)
         for i, e in enumerate(sys.edges):
-            g_state = pre.copy()
-            guard = as_bool(self.enc.expr(e.guard, g_state))
-            after = self.enc.block(e.update, pre)
+            hit = reads.get(_node_key(e.guard))
+            if hit is None:
+                g_state = pre.copy()
+                hit = reads[_node_key(e.guard)] = (as_bool(self.enc.expr(e.guard, g_state)),
+                                        g_state.fault() if g_state.faults else None)
+            guard, gfault = hit
+            after = runs.get(_node_key(e.update))
+            if after is None:
+                after = runs[_node_key(e.update)] = self.enc.block(e.update, pre)
             fire = self.takes(k, i)
             if self.frame == "ite":
                 cons.append(z3.Implies(fire, z3.And(self.loc(k) == e.src, guard)))
                 moves.append((fire, e.dst, after))
+            elif shared:
+                cons.append(_mk(z3.Z3_mk_implies, [fire, _mk(z3.Z3_mk_and, [self.loc(k) == e.src, guard])]))
+                ends.setdefault((e.dst, states.key(after)), ([], after, e.dst))[0].append(fire)
             else:
                 frame = [
                     post.vals[n][j] == t for n in self.written for j, t in enumerate(after.vals[n])
                 ]
                 cons.append(z3.Implies(fire, z3.And(self.loc(k) == e.src, guard, nxt == e.dst, *frame)))
-            if g_state.faults:
+            if gfault is not None:
                 # every guard of the current location is evaluated, as the explicit engine does
                 # when it expands the state, whichever edge is then taken
-                faults.append(z3.And(self.loc(k) == e.src, g_state.fault()))
+                faults.append(z3.And(self.loc(k) == e.src, gfault))
             if after.faults:
                 faults.append(z3.And(fire, guard, after.fault()))
+        cons += self._shared_frames(k, post, ends)
         if moves:
             cons += self._ite_frame(k, pre, post, moves)
         cons = self._stutter_cons(k, cons, pre, post)
@@ -395,31 +419,57 @@ class Unrolling:
         prefix's guards hold); ``self._block_exclusions`` the faults of
         evaluating the guards at ``loc@k`` and those of each block's chain under
         its choice, as the original excludes each step it would take.
+
+        The terms are built once each: a compiled CSP# process repeats the same
+        guards and updates at many locations, and Z3 shares equal terms, so a
+        state is known by the terms of its written variables (:class:`_States`)
+        and a guard is encoded once per state, an update run once per state, the
+        guards of a location evaluated once per state (their faults as one
+        disjunction). On a system of many blocks (:data:`SHARED_FRAMES`) the
+        blocks that end at the same location in the same state share one frame:
+        ``fire_i -> cond_i`` per block and ``(fire_a | fire_b | ...) -> frame``
+        per shared end, the same relation.
         """
         sys: BlockSystem = self.system  # type: ignore[assignment]
         base = sys.original
         enc = self.enc
         loc, nxt = self.loc(k), self.loc(k + 1)
+        states = _States(self.written)
+        reads: dict[tuple, tuple[z3.BoolRef, list]] = {}  # (guard, state) -> its term, its fault conditions
+        guard_sets: dict[tuple, tuple[dict[int, z3.BoolRef], z3.BoolRef | None]] = {}  # (location, state) -> ...
+        steps: dict[tuple, tuple[SymState, z3.BoolRef | None]] = {}  # (update, state) -> after, its fault
         # prefix (original edge indices) -> (state after it, its guards, the faults on the way)
         runs: dict[tuple[int, ...], tuple[SymState, list, list]] = {}
-        guards: dict[tuple, tuple[dict[int, z3.BoolRef], list]] = {}  # (src, prefix) -> guard terms, faults
+        prefixes: dict[tuple, dict[int, z3.BoolRef]] = {}  # (src, prefix) -> the guard terms at its end
+        fault_of: dict[tuple, z3.BoolRef] = {}  # (src, prefix) -> the fault of its end's guards, when they have one
         state_level: list = []  # faults of evaluating the guards of the step's own location
+        at: dict[int, z3.BoolRef] = {}
 
-        def guards_at(key: tuple, loc_i: int, st: SymState, cond: list) -> tuple[dict[int, z3.BoolRef], list]:
-            """Every guard of ``loc_i`` in ``st`` (the explicit engine evaluates them all), once per prefix."""
-            hit = guards.get(key)
+        def guards_of(loc_i: int, st: SymState) -> tuple[dict[int, z3.BoolRef], z3.BoolRef | None]:
+            """Every guard of ``loc_i`` in ``st`` (the explicit engine evaluates them all) and their faults."""
+            skey = states.key(st)
+            hit = guard_sets.get((loc_i, skey))
             if hit is None:
                 terms: dict[int, z3.BoolRef] = {}
                 fs: list = []
                 for j in base.out[loc_i]:
-                    g_state = SymState(st.vals)
-                    terms[j] = as_bool(enc.expr(base.edges[j].guard, g_state))
-                    if g_state.faults:
-                        fs.append(z3.And(*cond, g_state.fault()))
-                detect.extend(fs)
-                if not key[1]:
-                    state_level.extend(fs)
-                hit = guards[key] = (terms, fs)
+                    g = base.edges[j].guard
+                    one = reads.get((_node_key(g), skey))
+                    if one is None:
+                        g_state = SymState(st.vals)
+                        one = (as_bool(enc.expr(g, g_state)), [c for c, _ in g_state.faults])
+                        reads[(_node_key(g), skey)] = one
+                    terms[j] = one[0]
+                    fs.extend(one[1])
+                hit = guard_sets[(loc_i, skey)] = (terms, _mk(z3.Z3_mk_or, fs) if fs else None)
+            return hit
+
+        def step(update: Stmt, st: SymState) -> tuple[SymState, z3.BoolRef | None]:
+            key = (_node_key(update), states.key(st))
+            hit = steps.get(key)
+            if hit is None:
+                after = enc.block(update, SymState(st.vals))
+                hit = steps[key] = (SymState(after.vals), after.fault() if after.faults else None)
             return hit
 
         def run(parts: tuple[int, ...], src: int) -> tuple[SymState, list, list]:
@@ -427,39 +477,84 @@ class Unrolling:
             if hit is not None:
                 return hit
             if len(parts) == 1:
-                st0, cond0, own0 = SymState(pre.vals), [loc == src], []
+                here = at.get(src)
+                if here is None:
+                    here = at[src] = loc == src
+                st0, cond0, own0 = pre, [here], []
             else:
                 st0, cond0, own0 = run(parts[:-1], src)
             e = base.edges[parts[-1]]
-            terms, gfs = guards_at((src, parts[:-1]), e.src, st0, cond0)
-            guard = terms[parts[-1]]
-            after = enc.block(e.update, SymState(st0.vals))
-            cond = cond0 + [guard]
-            own = own0 + gfs
-            if after.faults:
-                f = z3.And(*cond, after.fault())
+            key = (src, parts[:-1])
+            terms = prefixes.get(key)
+            own = own0
+            if terms is None:
+                terms, gf = guards_of(e.src, st0)
+                prefixes[key] = terms
+                if gf is not None:
+                    f = _mk(z3.Z3_mk_and, [*cond0, gf])
+                    detect.append(f)
+                    if not key[1]:
+                        state_level.append(f)
+                    own = own + [f]
+                    fault_of[key] = f
+            elif key in fault_of:
+                own = own + [fault_of[key]]
+            after, uf = step(e.update, st0)
+            cond = cond0 + [terms[parts[-1]]]
+            if uf is not None:
+                f = _mk(z3.Z3_mk_and, [*cond, uf])
                 detect.append(f)
                 own = own + [f]
-            hit = runs[parts] = (SymState(after.vals), cond, own)
+            hit = runs[parts] = (after, cond, own)
             return hit
 
         cons: list = []
         self._block_exclusions = state_level
         moves: list = []
+        shared = self.frame != "ite" and self._shares_frames(len(sys.edges), pre)
+        ends: dict[tuple, tuple[list, SymState, int]] = {}
         for i, b in enumerate(sys.edges):
             st, cond, own = run(b.parts, b.src)
             fire = self.takes(k, i)
             if self.frame == "ite":
                 cons.append(z3.Implies(fire, z3.And(*cond)))
                 moves.append((fire, b.dst, st))
+            elif shared:
+                cons.append(_mk(z3.Z3_mk_implies, [fire, _mk(z3.Z3_mk_and, cond)]))
+                end = ends.setdefault((b.dst, states.key(st)), ([], st, b.dst))
+                end[0].append(fire)
             else:
                 frame = [post.vals[n][j] == t for n in self.written for j, t in enumerate(st.vals[n])]
-                cons.append(z3.Implies(fire, z3.And(*cond, nxt == b.dst, *frame)))
+                cons.append(_mk(z3.Z3_mk_implies, [fire, _mk(z3.Z3_mk_and, [*cond, nxt == b.dst, *frame])]))
             if own:
-                self._block_exclusions.append(z3.And(fire, z3.Or(own)))
+                self._block_exclusions.append(_mk(z3.Z3_mk_and, [fire, _mk(z3.Z3_mk_or, own)]))
+        cons += self._shared_frames(k, post, ends)
         if moves:
             cons += self._ite_frame(k, pre, post, moves)
         return cons
+
+    def _shares_frames(self, edges: int, pre: SymState) -> bool:
+        """Whether a step of ``edges`` edges shares one frame among the edges that end alike (:data:`SHARED_FRAMES`)."""
+        return edges * (1 + sum(len(pre.vals[n]) for n in self.written)) >= SHARED_FRAMES
+
+    def _shared_frames(self, k: int, post: SymState, ends: dict) -> list:
+        """``(fire_a | fire_b | ...) -> loc@k+1 == dst & frame`` for each end ``(dst, state)`` of ``ends``
+        (its value: the edges' choices, the state, ``dst``); each equation of a cell built once."""
+        nxt = self.loc(k + 1)
+        posts = [t for n in self.written for t in post.vals[n]]
+        equal: dict[tuple, z3.BoolRef] = {}  # (cell, term) -> post's cell equals it
+        out = []
+        for fires, st, dst in ends.values():
+            frame = [nxt == dst]
+            for c, t in enumerate(v for n in self.written for v in st.vals[n]):
+                key = (c, _ptr(t))
+                eq = equal.get(key)
+                if eq is None:
+                    eq = equal[key] = posts[c] == t
+                frame.append(eq)
+            who = fires[0] if len(fires) == 1 else _mk(z3.Z3_mk_or, fires)
+            out.append(_mk(z3.Z3_mk_implies, [who, _mk(z3.Z3_mk_and, frame)]))
+        return out
 
     def _ite_frame(self, k: int, pre: SymState, post: SymState, moves: list) -> list:
         """``frame="ite"``: each next-step term as one ``If`` chain over the edges that change it.
@@ -487,7 +582,9 @@ class Unrolling:
         With ``exclude_faults`` (the default) a faulty step is excluded and the
         declared ranges of step ``k+1`` are added (they then hold anyway and
         help the solver); without it, neither, so that a fault stays visible.
+        Raises :class:`~gravitas_smt.budget.LimitReached` when the run's time is up (:func:`_on_time`).
         """
+        _on_time()
         cons, fault, _ = self._step(k)
         if not exclude_faults:
             return list(cons)
@@ -551,7 +648,7 @@ class Unrolling:
         trace: list[str] = []
         states = [self._read_state(model, 0)]
         for j in range(k):
-            e = model.eval(self.edge(j), model_completion=True).as_long()
+            e = model.eval(self._edge(j), model_completion=True).as_long()
             if e == STUTTER:
                 break
             edges.append(e)
@@ -570,6 +667,79 @@ class Unrolling:
         return (model.eval(self.loc(k), model_completion=True).as_long(), tuple(values))
 
 
+def _on_time() -> None:
+    """Raise :class:`~gravitas_smt.budget.LimitReached` when the open budget's time is up.
+
+    The step relation of a large system makes every query over it slow, and the stages that ask one per
+    edge or per measure (the bounds, the potential) loop over :meth:`Unrolling.edge` and
+    :meth:`Unrolling.trans`: checked there, such a loop stops at the run's limit, naming the function
+    outside this module that was running (a witness is decoded without the check).
+    """
+    left = budget.remaining()
+    if left is None or left > 0:
+        return
+    frame = inspect.currentframe()
+    building = False
+    while frame is not None and frame.f_globals.get("__name__") == __name__:
+        building |= frame.f_code.co_name == "_step"
+        frame = frame.f_back
+    while frame is not None and frame.f_back is not None and frame.f_code.co_name.startswith("_"):
+        frame = frame.f_back  # the public function of the stage: ranking_bound, not its helper
+    where = "the caller" if frame is None else (
+        f"{frame.f_globals.get('__name__', '?').removeprefix('gravitas_smt.')}.{frame.f_code.co_name}")
+    budget.tick(("encoding the step relation for " if building else "running ") + where
+                + ("" if building else " over the unrolled step relation"), every=1)
+
+
+#: blocks times written cells (a step's frame equations, one per block and cell) from which the blocks that end
+#: in the same state share one frame (:meth:`Unrolling._block_steps`)
+SHARED_FRAMES = 200_000
+
+
+class _States:
+    """A key per symbolic state: the Z3 terms of its written cells (equal keys, equal states: Z3 shares equal terms).
+
+    Computed once per ``vals`` dict (kept alive here, so that its id is not reused).
+    """
+
+    def __init__(self, written: tuple[str, ...]) -> None:
+        self.written = written
+        self._keys: dict[int, tuple] = {}
+        self._alive: list = []
+
+    def key(self, st: SymState) -> tuple:
+        hit = self._keys.get(id(st.vals))
+        if hit is None:
+            hit = self._keys[id(st.vals)] = tuple(_ptr(t) for n in self.written for t in st.vals[n])
+            self._alive.append(st.vals)
+        return hit
+
+
+def _node_key(node) -> object:
+    """``node`` (a guard or an update) as a key: itself, equal to an equal one, or its id if it cannot be hashed."""
+    try:
+        hash(node)
+    except TypeError:
+        return ("id", id(node))
+    return node
+
+
+def _ptr(t: z3.ExprRef) -> int:
+    """The address of ``t``'s AST: the same for equal terms while one of them lives (Z3 shares equal terms)."""
+    return t.as_ast().value
+
+
+def _mk(make, args: list) -> z3.BoolRef:
+    """``make`` (``z3.Z3_mk_and``, ``Z3_mk_or`` or, of two, ``Z3_mk_implies``) over Bool terms: the term
+    ``z3.And(*args)`` etc. builds, without the Python wrapper's checks of every argument (the step of a large
+    system builds hundreds of thousands)."""
+    ctx = args[0].ctx
+    if make is z3.Z3_mk_implies:
+        return z3.BoolRef(make(ctx.ref(), args[0].as_ast(), args[1].as_ast()), ctx)
+    arr = (z3.Ast * len(args))(*(a.as_ast() for a in args))
+    return z3.BoolRef(make(ctx.ref(), len(args), arr), ctx)
+
+
 class _Renaming:
     """``z3.substitute`` with its pairs converted once (the Python wrapper checks every pair per call)."""
 
@@ -584,3 +754,13 @@ class _Renaming:
     def __call__(self, e: z3.ExprRef) -> z3.ExprRef:
         ctx = e.ctx
         return z3.z3._to_expr_ref(z3.Z3_substitute(ctx.ref(), e.as_ast(), self.n, self.frm, self.to), ctx)
+
+    def each(self, terms: list[z3.BoolRef]) -> list[z3.BoolRef]:
+        """Every one of ``terms`` renamed, in one substitution of their conjunction: Z3 then renames a
+        subterm they share once, not once per term (a step of 60,000 blocks shares its states' terms)."""
+        if len(terms) < 2:
+            return [self(t) for t in terms]
+        both = self(_mk(z3.Z3_mk_and, terms))
+        if not z3.is_and(both) or both.num_args() != len(terms):  # not kept apart: one at a time
+            return [self(t) for t in terms]
+        return [both.arg(i) for i in range(len(terms))]

@@ -2,10 +2,13 @@
 
 from __future__ import annotations
 
+import pytest
 import z3
 from hypothesis import given, settings
 from hypothesis import strategies as st
 
+from gravitas_smt import budget
+from gravitas_smt.encode import unroll
 from gravitas_smt.encode.unroll import Unrolling
 from gravitas_smt.errors import GravitasError
 from gravitas_smt.lang.ast import TRUE, Assign, Binary, Block, Const, If, Index, Name, Op
@@ -160,3 +163,45 @@ def test_ite_frame_matches_successors(es, k, choice):
 
 
 test_ite_frame_matches_successors_many = slow_twin(test_ite_frame_matches_successors, max_examples=10)
+
+
+@settings(max_examples=10, deadline=None)
+@given(st.lists(edges, min_size=1, max_size=4), st.integers(1, 3), st.sampled_from(["int", "onehot"]))
+def test_shared_frames_match_successors(es, k, choice):
+    """Edges that end alike sharing one frame (as on a large system: ``SHARED_FRAMES``) reach the same states."""
+    ts = TransitionSystem(LAYOUT, ENV, (Location("A"), Location("B"), Location("C")), tuple(es))
+    with pytest.MonkeyPatch.context() as mp:
+        mp.setattr(unroll, "SHARED_FRAMES", 0)
+        _matches_successors(Unrolling(ts, choice=choice), k)
+
+
+def test_shared_frames_are_shared():
+    """Two edges into one location with the same update get one frame, and the step still says which fired."""
+    inc = Block((Assign(Name("x"), "+=", Const(1)),))
+    ts = TransitionSystem(LAYOUT, ENV, (Location("A"), Location("B")),
+                          (Edge(0, 1, "a", update=inc), Edge(1, 1, "b", update=inc)))
+    with pytest.MonkeyPatch.context() as mp:
+        mp.setattr(unroll, "SHARED_FRAMES", 0)
+        u = Unrolling(ts, stutter=False, build="encode")
+        cons = u.trans(0)
+    frames = [c for c in cons if z3.is_implies(c) and z3.is_or(c.arg(0))]
+    assert len(frames) == 1  # (edge 0 | edge 1) -> loc@1 == 1 & x@1 == x@0 + 1 & ...
+    s = z3.Solver()
+    s.add(u.init(), *cons, u.edge(0) == 1)
+    assert s.check() == z3.unsat  # edge b needs location B
+
+
+def test_a_loop_over_the_relation_stops_at_the_time_limit():
+    """``trans`` and ``edge`` raise LimitReached once the run's time is up, naming the stage; decoding does not."""
+    ts = TransitionSystem(LAYOUT, ENV, (Location("A"),), (Edge(0, 0, "a"),))
+    u = Unrolling(ts)
+    s = z3.Solver()
+    s.add(u.init(), *u.trans(0))
+    assert s.check() == z3.sat
+    with budget.limited(0.0):
+        with pytest.raises(budget.LimitReached) as exc:
+            u.edge(0)
+        assert "over the unrolled step relation" in exc.value.reason
+        with pytest.raises(budget.LimitReached):
+            Unrolling(ts).trans(0)
+        assert u.decode(s.model(), 1).trace in ((), ("a",))

@@ -20,6 +20,7 @@ from encode.test_unroll import ENV, LAYOUT, _symbolic, edges
 from hypothesis import example, given, settings
 from hypothesis import strategies as st
 
+from gravitas_smt.encode import unroll
 from gravitas_smt.encode.blocks import derive, exhaustive
 from gravitas_smt.encode.bmc import bmc_reaches
 from gravitas_smt.encode.unroll import Unrolling
@@ -115,6 +116,9 @@ def test_unrolling_of_blocks_matches_their_successors(ts, goal, k):
     assert depth  # the original is fault free, so is every chain of it
     assert _symbolic(Unrolling(bs), k) == {s for s, d in bdepth.items() if d <= k}
     assert _symbolic(Unrolling(bs, frame="ite"), k) == {s for s, d in bdepth.items() if d <= k}
+    with pytest.MonkeyPatch.context() as mp:  # the blocks that end alike share a frame, as on a large system
+        mp.setattr(unroll, "SHARED_FRAMES", 0)
+        assert _symbolic(Unrolling(bs), k) == {s for s, d in bdepth.items() if d <= k}
 
 
 test_unrolling_of_blocks_matches_their_successors_many = slow_twin(
