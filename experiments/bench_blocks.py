@@ -37,6 +37,15 @@ like the pipeline; with ``--gtn``, also ``gravitas plan MISSION --level L --engi
 engine's CPU seconds, as ``plan`` reports them), beside ``check``, with the certificate's options of each
 variant compared.
 
+``--construct``: instead of the checks, the large-block construction (``encode.blocks.derive``, the Z3 proofs
+of exhaustive guards included, as the engines call it) and the encoding of one step of its unrolling
+(``Unrolling(system).trans(0)``), CPU seconds, on every ``reaches`` of the bundled models and of the corpus
+models that have PAT output (``../shared/corpus/pat``, those whose process compiles), each in a fresh process of
+``NAME@DIR``'s tree (only the tree matters: ``--compare base@/tmp/base,new`` runs the old code beside this
+one), ``--runs`` times interleaved, median and worst per model and the ratio of the medians (B/A):
+
+    python experiments/bench_blocks.py --construct --compare base@/tmp/hblocks8/base,new --runs 3
+
 Pipeline rows are summarised per size over the seeds: median and worst, and where the second
 variant's CPU goes when it encodes the complete horizon at once (encoding, the window hooks in
 it, the loop until its last better plan, the last check: the proof of optimality when proven).
@@ -83,6 +92,108 @@ def _set_options(variant: str) -> None:
     for name, value in CERT_OPTIONS.get(variant, {}).items():
         module, _, attr = name.rpartition(".")
         setattr(modules[module], attr, value)
+
+
+#: the child of ``--construct`` (run with ``-c`` in the tree compared, so that an old tree needs no option of it):
+#: the large-block construction, then one step's encoding, each line printed as it is done
+_CONSTRUCT = """
+import json, sys, time
+from gravitas_smt.api import load_model
+from gravitas_smt.encode.blocks import derive
+from gravitas_smt.encode.query import compile_query
+from gravitas_smt.encode.unroll import Unrolling
+m = load_model(sys.argv[1])
+q = compile_query(m, m.assertions[int(sys.argv[2])])
+t = time.process_time()
+bs = derive(q.ts, [q.goal, q.objective], blocks=True)
+out = {"locations": len(q.ts.locations), "edges": len(q.ts.edges), "blocks": len(bs.edges),
+       "eliminated": len(getattr(bs, "eliminated", ())), "derive": time.process_time() - t}
+print(json.dumps(out), flush=True)
+t = time.process_time()
+Unrolling(bs).trans(0)
+print(json.dumps({"step": time.process_time() - t}), flush=True)
+"""
+
+
+def _constructed(path: str, index: int, tree: Path, timeout: float) -> dict:
+    """The ``--construct`` figures of one assertion in a fresh process of ``tree`` (``step`` None: cut off)."""
+    cmd = [sys.executable, "-c", _CONSTRUCT, path, str(index)]
+    env = {"PYTHONPATH": str(tree), "PATH": "/usr/bin:/bin"}
+    try:
+        out = subprocess.run(cmd, capture_output=True, text=True, timeout=timeout, cwd=tree, env=env).stdout
+    except subprocess.TimeoutExpired as exc:
+        out = exc.stdout.decode() if isinstance(exc.stdout, bytes) else (exc.stdout or "")
+    r: dict = {"derive": None, "step": None}
+    for line in out.splitlines():
+        r.update(json.loads(line))
+    return r
+
+
+def _corpus_models():
+    """``(name, path, index)`` of every ``reaches`` of the corpus models that have PAT output and compile."""
+    from gravitas_smt.csp import load_model
+    from gravitas_smt.encode.query import compile_query
+    from gravitas_smt.errors import GravitasError
+
+    corpus = ROOT.parent / "shared" / "corpus" / "pat"
+    outputs = ("pat_output.txt", "out.txt", "Results.txt", "traces.txt")
+    for folder in sorted({p.parent for name in outputs for p in corpus.rglob(name)}):
+        for path in sorted(folder.rglob("*.csp")):
+            try:
+                model = load_model(path)
+            except GravitasError:
+                continue
+            for i, a in enumerate(model.assertions):
+                if a.kind.value != "reaches":
+                    continue
+                try:
+                    compile_query(model, a)
+                except GravitasError:
+                    continue
+                yield f"{path.relative_to(corpus).parts[0].split('+')[0]}/{path.stem}#{i}", str(path), i
+
+
+def _construct(names: list[str], runs: int, timeout: float, only: str | None) -> None:
+    """``--construct`` (module docstring)."""
+    from gravitas_smt.csp import load_model
+
+    trees = [Path(n.partition("@")[2] or ROOT).resolve() for n in names]
+    files = sorted((ROOT / "examples" / "csp").glob("*.csp")) + [
+        ROOT / "examples" / "gtn" / "auv_survey.csp", ROOT / "examples" / "goals" / "report.csp"]
+    models = [(f"{p.stem}#{i}", str(p), i) for p in files
+              for i, a in enumerate(load_model(p).assertions) if a.kind.value == "reaches"]
+    models += list(_corpus_models())
+    va, vb = names[0].partition("@")[0], names[-1].partition("@")[0]
+    print(f"{'model':32} {'loc':>5} {'edges':>6} {'blocks':>6}  {'derive ' + va:>18} {'derive ' + vb:>18} "
+          f"{'ratio':>6}  {'step ' + va:>16} {'step ' + vb:>16} {'ratio':>6}   (CPU s, median/worst of {runs})")
+    ratios: dict[str, list[float]] = {"derive": [], "step": []}
+    for name, path, index in models:
+        if only and only not in name:
+            continue
+        rows: list[list[dict]] = [[] for _ in trees]
+        for _ in range(runs):  # interleaved: every tree once per round
+            for j, tree in enumerate(trees):
+                rows[j].append(_constructed(path, index, tree, timeout))
+        cells, meds = [], {}
+        for key in ("derive", "step"):
+            for j in range(len(trees)):
+                xs = [r[key] for r in rows[j] if r.get(key) is not None]
+                med = statistics.median(xs) if len(xs) == runs else None
+                meds[(key, j)] = med
+                cells.append(f"{med:8.3f}/{max(xs):8.3f}" if med is not None else f"{'> ' + str(timeout):>17}")
+            a, b = meds[(key, 0)], meds[(key, len(trees) - 1)]
+            ok = a is not None and b is not None and a > 0
+            cells.append(f"{b / a:6.2f}" if ok else f"{'-':>6}")
+            if ok:
+                ratios[key].append(b / a)
+        first = rows[-1][0]
+        print(f"{name[:32]:32} {first.get('locations', '?'):>5} {first.get('edges', '?'):>6} "
+              f"{first.get('blocks', '?'):>6}  {cells[0]:>18} {cells[1]:>18} {cells[2]:>6}  "
+              f"{cells[3]:>16} {cells[4]:>16} {cells[5]:>6}", flush=True)
+    for key, xs in ratios.items():
+        if xs:
+            print(f"{key}: ratio {vb}/{va} over {len(xs)} models: median {statistics.median(xs):.2f}, "
+                  f"least {min(xs):.2f}, largest {max(xs):.2f}")
 
 
 def _one(path: str, index: int, variant: str, timeout: float) -> dict:
@@ -245,8 +356,15 @@ def main(argv=None) -> int:
     p.add_argument("--survey", default="", help="survey cells LEVEL/AREAS, e.g. 2/5,1/12 (module docstring)")
     p.add_argument("--survey-seeds", default="1,2,3,4,5", help="survey instance seeds")
     p.add_argument("--gtn", action="store_true", help="also plan each survey mission with --engine gtn-smt")
+    p.add_argument("--construct", action="store_true",
+                   help="time the large-block construction and one step's encoding instead (module docstring)")
+    p.add_argument("--runs", type=int, default=3, help="--construct: runs per model and tree, interleaved")
     p.add_argument("--child", nargs=4, help=argparse.SUPPRESS)
     args = p.parse_args(argv)
+    if args.construct:
+        _construct(args.compare.split(",") if args.compare != "deep,once" else ["new"], args.runs, args.timeout,
+                   args.only)
+        return 0
     if args.child:
         path, index, variant, timeout = args.child
         if variant.startswith("plan"):
