@@ -353,9 +353,10 @@ class Unrolling:
         faults: list[z3.BoolRef] = []
         if isinstance(sys, BlockSystem):
             cons += self._block_steps(k, pre, post, faults)
-            detect = z3.Or(faults) if faults else z3.BoolVal(False)
+            _on_time()
+            detect = _mk(z3.Z3_mk_or, faults) if faults else z3.BoolVal(False)
             excl = self._block_exclusions
-            exclude = z3.Or(excl) if excl else z3.BoolVal(False)
+            exclude = _mk(z3.Z3_mk_or, excl) if excl else z3.BoolVal(False)
             self._block_exclusions = []
             self._steps[k] = (self._stutter_cons(k, cons, pre, post), exclude, detect)
             return self._steps[k]
@@ -545,6 +546,7 @@ class Unrolling:
         equal: dict[tuple, z3.BoolRef] = {}  # (cell, term) -> post's cell equals it
         out = []
         for fires, st, dst in ends.values():
+            _on_time()
             frame = [nxt == dst]
             for c, t in enumerate(v for n in self.written for v in st.vals[n]):
                 key = (c, _ptr(t))
@@ -763,4 +765,9 @@ class _Renaming:
         both = self(_mk(z3.Z3_mk_and, terms))
         if not z3.is_and(both) or both.num_args() != len(terms):  # not kept apart: one at a time
             return [self(t) for t in terms]
-        return [both.arg(i) for i in range(len(terms))]
+        out = []
+        for i in range(len(terms)):
+            if not i % 4096:
+                _on_time()
+            out.append(both.arg(i))
+        return out
