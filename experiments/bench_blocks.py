@@ -176,7 +176,7 @@ def _construct(names: list[str], runs: int, timeout: float, only: str | None) ->
                 rows[j].append(_constructed(path, index, tree, timeout))
         cells, meds = [], {}
         for key in ("derive", "step"):
-            for j in range(len(trees)):
+            for j in (0, len(trees) - 1):  # one tree: its figures in both columns
                 xs = [r[key] for r in rows[j] if r.get(key) is not None]
                 med = statistics.median(xs) if len(xs) == runs else None
                 meds[(key, j)] = med

@@ -288,17 +288,21 @@ def _break_cycles(ts: TransitionSystem, elim: set[int]) -> None:
 
 
 def _paths_from(ts: TransitionSystem, elim: set[int]) -> dict[int, int]:
-    """For each eliminated location, how many block tails start there."""
+    """For each eliminated location, how many block tails start there (depth first, no recursion)."""
     memo: dict[int, int] = {}
-
-    def count(loc: int) -> int:
-        hit = memo.get(loc)
-        if hit is None:
-            hit = memo[loc] = sum(1 if ts.edges[i].dst not in elim else count(ts.edges[i].dst) for i in ts.out[loc])
-        return hit
-
-    for loc in _topological(ts, elim)[::-1]:  # sinks first: no deep recursion
-        count(loc)
+    for root in sorted(elim):
+        todo = [root]
+        while todo:
+            loc = todo[-1]
+            if loc in memo:
+                todo.pop()
+                continue
+            ahead = [d for i in ts.out[loc] if (d := ts.edges[i].dst) in elim and d not in memo]
+            if ahead:  # acyclic: every location is pushed again only once its successors are counted
+                todo.extend(ahead)
+                continue
+            memo[loc] = sum(1 if ts.edges[i].dst not in elim else memo[ts.edges[i].dst] for i in ts.out[loc])
+            todo.pop()
     return memo
 
 
