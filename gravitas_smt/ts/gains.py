@@ -76,11 +76,12 @@ from operator import add, itemgetter
 import networkx as nx
 
 from ..budget import remaining, tick
-from ..lang.ast import TRUE, Assign, Block, Const, Expr, Index, Name
+from ..errors import SemanticError
+from ..lang.ast import TRUE, Assign, Block, Const, Expr, Index, Local, Name
 from ..lang.build import conjuncts
 from ..lang.codegen import compile_expr
 from ..lang.interp import c_div, c_mod
-from ..lang.subst import written_names
+from ..lang.subst import free_names, substitute, target_name, written_names
 from ..lang.walk import children
 from .system import TransitionSystem, location_components
 
@@ -493,7 +494,79 @@ def _join(a: tuple | None, b: tuple | None) -> tuple | None:
 
 
 def stmts(update) -> tuple:
-    return update.stmts if isinstance(update, Block) else (update,)
+    """The top-level statements of an edge's update, its block-local ``var``\ s substituted (:func:`_inline`).
+
+    >>> from ..lang.ast import Local, Op, Binary
+    >>> s = stmts(Block((Local("t", Binary(Op.ADD, Name("n"), Const(1))), Assign(Name("L"), "+=", Name("t")))))
+    >>> [(type(x).__name__, x.value == Binary(Op.ADD, Name("n"), Const(1))) for x in s]
+    [('Assign', True)]
+    """
+    if not isinstance(update, Block):
+        return (update,)
+    if not any(type(s) is Local for s in update.stmts):
+        return update.stmts
+    hit = _INLINED.get(id(update))
+    if hit is None or hit[0] is not update:  # the entry keeps the block alive, so its id is not reused
+        hit = _INLINED[id(update)] = (update, _inline(update.stmts))
+    return hit[1]
+
+
+_INLINED: dict[int, tuple] = {}
+
+
+def _inline(body: tuple) -> tuple:
+    """``body`` without its ``var`` locals: each use in a later top-level statement replaced by the local's
+    value over the edge's source state, and the writes of a local (``t = e``) folded into it; ``body`` as it
+    is (the analysis then finds no bound through it) when that would change a meaning: a local array, one
+    without a value, ``t += e``, one read or written inside an ``if``/``while``, or one whose value reads a
+    variable written between its declaration and a use."""
+    defs: dict[str, Expr | None] = {}  # local -> its value; None once a variable it reads is written
+    reads: dict[str, set[str]] = {}
+    out = []
+    for s in body:
+        if type(s) is Local:
+            if s.size or s.init is None:
+                return body
+            value = _use(s.init, defs)
+            if value is None:
+                return body
+            defs[s.name], reads[s.name] = value, free_names(value)
+            continue
+        if type(s) is Assign and target_name(s.target) in defs:
+            if s.op != "=" or type(s.target) is not Name:
+                return body
+            value = _use(s.value, defs)
+            if value is None:
+                return body
+            defs[s.target.name], reads[s.target.name] = value, free_names(value)
+            continue
+        if type(s) is Assign:
+            value, target = _use(s.value, defs), _use(s.target, defs, target=True)
+            if value is None or target is None:
+                return body
+            s = Assign(target, s.op, value, s.span)
+        elif free_names(s) & defs.keys():
+            return body
+        hit = written_names(s)
+        for n in defs:
+            if reads[n] & hit:
+                defs[n] = None
+        out.append(s)
+    return tuple(out)
+
+
+def _use(e: Expr, defs: dict, target: bool = False) -> Expr | None:
+    """``e`` with the locals of ``defs`` substituted (in a target: in its indices); None when it reads one whose
+    value is lost."""
+    if target:
+        if type(e) is not Index:
+            return e
+        base, index = _use(e.base, defs, True), _use(e.index, defs)
+        return None if base is None or index is None else Index(base, index, e.span)
+    used = free_names(e) & defs.keys()
+    if any(defs[n] is None for n in used):
+        return None
+    return substitute(e, {n: defs[n] for n in used}) if used else e
 
 
 _OPS = {"+=": lambda a, b: a + b, "-=": lambda a, b: a - b, "*=": lambda a, b: a * b, "/=": c_div, "%=": c_mod}
@@ -512,7 +585,11 @@ class Projections:
     def fn(self, e: Expr):
         f = self._compiled.get(id(e))
         if f is None:
-            f = self._compiled[id(e)] = compile_expr(e, self.env)
+            try:
+                f = compile_expr(e, self.env)
+            except SemanticError as exc:  # a block-local var :func:`stmts` could not substitute
+                raise NoBound(f"{exc.message}: a value the analysis does not follow") from None
+            self._compiled[id(e)] = f
         return f
 
     def transfer(self, edge, track: tuple[int, ...]):

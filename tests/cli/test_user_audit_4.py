@@ -172,14 +172,20 @@ def test_an_error_in_a_python_gtn_names_the_file_and_the_function(capsys, tmp_pa
 # ---- defects reported to their owners (docs/decisions/2026-12-18-user-audit-4.md): strict xfail, so that the
 # marker goes with the fix
 
-@pytest.mark.xfail(strict=True, reason="R1 (hunbound8, ts/gains.py): the gains analysis compiles a block-local var")
 def test_explicit_answers_a_model_whose_objective_reads_a_block_local(capsys, tmp_path):
-    # `check` (explicit, branch and bound on): "loc.csp:3:37: undeclared name t", exit 2; smt and maxsat: 6
+    # R1: `check` (explicit, branch and bound on) was "loc.csp:3:37: undeclared name t", exit 2; smt, maxsat: 6.
+    # The local is substituted (a bound), or, where its value is lost (n written before the use), no bound.
     f = tmp_path / "loc.csp"
     f.write_text("var L = 0;\nvar n:{0..3} = 0;\nP() = [n < 3] a{var t = n + 1; L += t; n = n + 1;} -> P();\n"
                  "#assert P() reaches (n == 3) with max(L);\n")
     code, out, err = run(capsys, "check", str(f))
     assert code == 0 and "optimal value 6" in out, err
+    f.write_text("var L = 0;\nvar n:{0..3} = 0;\nP() = [n < 3] a{var t = n + 1; n = n + 1; L += t;} -> P() [] "
+                 "[n < 3] b{var u = 0; if (n > 1) { u = 5; } L += u; n = n + 1;} -> P();\n"
+                 "#assert P() reaches (n == 3) with max(L);\n")
+    for engine in ("explicit", "smt", "maxsat"):
+        code, out, err = run(capsys, "check", str(f), "--engine", engine)
+        assert code == 0 and "optimal value 8" in out, (engine, err)
 
 
 @pytest.mark.xfail(strict=True, reason="R2 (encode/block_maxsat.py): a fault's trace the model cannot run")
