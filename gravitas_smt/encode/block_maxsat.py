@@ -268,9 +268,18 @@ def _check_model(model, assertion, *, timeout: float | None = None, max_horizon:
     try:
         check_runs(steps, left(), verify)
     except ModelError as exc:
-        if exc.trace or not str(exc).startswith("could not decide"):
-            raise
-        return CheckResult(q.text, Verdict.INCONCLUSIVE, stats(), reason=f"time limit: {exc}")
+        if not exc.trace:
+            if not str(exc).startswith("could not decide"):
+                raise
+            return CheckResult(q.text, Verdict.INCONCLUSIVE, stats(), reason=f"time limit: {exc}")
+        if q.objective is None:  # a goal within the block steps before the fault comes first, as for smt
+            short = TaskMaxSAT(replace(steps, horizon=exc.fault_step, complete=False), method=method,
+                               dominance=False)
+            short.kind_word = "block"
+            found_goal, _, st = short.solve(left())
+            if found_goal is not None:
+                return _replayed(q, found_goal[0], None, stats(st), None)
+        raise _first_fault(q.ts, exc) from None
     if not steps.complete:
         inc = None  # its run may be longer than the horizon
     enc.unroll()
@@ -299,6 +308,18 @@ def _check_model(model, assertion, *, timeout: float | None = None, max_horizon:
 
 
 #: the search named when the SAT certificate proved the optimum
+def _first_fault(ts, exc: ModelError) -> ModelError:
+    """The fault :meth:`~.task_maxsat.TaskMaxSAT.check_faults` found, named on the model as the explicit engine
+    names it (:func:`.bmc._named_fault`: the write, its position, the run to it): searched breadth first from
+    the start, where the explicit engine meets it first, else from the end of the block steps before it."""
+    from .bmc import _named_fault
+
+    named = _named_fault(ts, ())
+    if named.span is None:
+        named = _named_fault(ts, exc.before)
+    return named if named.span is not None else exc
+
+
 SAT_CERTIFICATE = "pysat proof of an inductive invariant over one block step (SAT certificate)"
 
 

@@ -279,7 +279,9 @@ def _bmc(ts, system, goal, objective, sense, text, timeout, max_horizon, relaxed
         checks += 1
         r = s.check(g)
         if r == z3.unknown:
-            why = f"z3 gave up at horizon {k}: {s.reason_unknown()}"
+            z3_why = s.reason_unknown()
+            why = (f"time limit reached at horizon {k} (z3 stopped)" if timeout is not None
+                   and z3_why in ("timeout", "canceled") else f"z3 gave up at horizon {k}: {z3_why}")
             if best is not None:  # an incumbent in hand (a plan of the loop's, or the certificate's run)
                 by = "" if best[1] is not None else " by the certificate's search"
                 return _answer(ts, text, best, found, goal, objective, stats(k),

@@ -1258,7 +1258,10 @@ class TaskMaxSAT:
         return self.aut.plan((x in true for x in xs) for xs in self.x)
 
     def check_faults(self, timeout: float | None = None) -> None:
-        """Raise ModelError (with the trace) when some reachable step within the horizon faults."""
+        """Raise ModelError when some reachable step within the horizon faults: the earliest such step ``j``
+        (one solver call per step in turn, as breadth first meets it), the message ``{kind_word} {kind}: ...``,
+        the trace the run's first ``j + 1`` steps (the faulting one last: what follows it in the model is free),
+        ``fault_step`` ``j`` and ``before`` the trace of the ``j`` steps before it."""
         self.unroll()
         if not self.faults:
             return
@@ -1266,25 +1269,38 @@ class TaskMaxSAT:
 
         from pysat.solvers import Solver
 
+        at: dict[int, list] = {}
+        for j, t, y, msg in self.faults:
+            at.setdefault(j, []).append((t, y, msg))
         with Solver(name="g4", bootstrap_with=self.base) as s:
-            s.add_clause([y for _, _, y, _ in self.faults])
+            s.add_clause([y for _, _, y, _ in self.faults])  # implied by each step's clause below: one unsat ends it
             timer = threading.Timer(timeout, s.interrupt) if timeout is not None else None
             if timer is not None:
                 timer.start()
             try:
-                r = s.solve_limited(expect_interrupt=True)
+                for j in sorted(at):
+                    pick = self.cnf.var(("fault at", j))
+                    s.add_clause([-pick, *(y for _, y, _ in at[j])])
+                    r = s.solve_limited(assumptions=[pick], expect_interrupt=True)
+                    if r is None:
+                        raise ModelError("could not decide within the time limit whether a task can fault")
+                    if r:
+                        break
+                    s.add_clause([-y for _, y, _ in at[j]])  # no run faults there: the later steps need not ask
+                else:
+                    return
             finally:
                 if timer is not None:
                     timer.cancel()
-            if r is None:
-                raise ModelError("could not decide within the time limit whether a task can fault")
-            if r:
-                true = {v for v in s.get_model() if v > 0}
-                for _, t, y, msg in self.faults:
-                    if y in true:
-                        trace = self.decode(true)
-                        raise ModelError(f"{self.kind_word} {t}: {msg}", None, tuple(trace))
-                raise InternalError("a fault model that no fault literal explains")
+            true = {v for v in s.get_model() if v > 0}
+            for t, y, msg in at[j]:
+                if y in true:
+                    trace = self.aut.plan((x in true for x in xs) for xs in self.x[:j + 1])
+                    exc = ModelError(f"{self.kind_word} {t}: {msg}", None, tuple(trace))
+                    exc.fault_step = j
+                    exc.before = tuple(self.aut.plan((x in true for x in xs) for xs in self.x[:j]))
+                    raise exc
+            raise InternalError("a fault model that no fault literal explains")
 
     def _phase_literals(self) -> list[int] | None:
         """The literals of :attr:`phases` (a plan's: the model of its edges, when the encoding has it)."""

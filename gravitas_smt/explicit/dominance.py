@@ -180,8 +180,10 @@ class Antichains:
             while todo:
                 pre, at, values, depth = todo.pop()
                 row = flat.get(at)
+                before = pre
                 try:
                     for label, g, u, dst in leaves(at) if row is None else row:
+                        before = pre + label[:-1]  # a leaf's flattened steps (unguarded, no update) come first
                         if g is None or g(values):
                             lab = pre + label
                             if u is None:
@@ -199,8 +201,8 @@ class Antichains:
                                     todo.append((lab, dst, nxt, depth + 1))
                                     continue
                             out.append((lab[0] if len(lab) == 1 else lab, (dst, nxt)))
-                except ModelError as exc:  # the trace of a chain's fault includes the chain
-                    raise ModelError(exc.message, exc.span, pre) from None
+                except ModelError as exc:  # the trace of a chain's fault includes the chain, and the leaf's steps
+                    raise ModelError(exc.message, exc.span, before) from None
             return out
 
         return chained

@@ -494,7 +494,7 @@ def _join(a: tuple | None, b: tuple | None) -> tuple | None:
 
 
 def stmts(update) -> tuple:
-    """The top-level statements of an edge's update, its block-local ``var``\ s substituted (:func:`_inline`).
+    """The top-level statements of an edge's update, its block-local ``var`` declarations substituted (:func:`_inline`).
 
     >>> from ..lang.ast import Local, Op, Binary
     >>> s = stmts(Block((Local("t", Binary(Op.ADD, Name("n"), Const(1))), Assign(Name("L"), "+=", Name("t")))))

@@ -5,8 +5,6 @@ from __future__ import annotations
 
 import json
 
-import pytest
-
 from tests.conftest import EXAMPLES
 from tests.test_cli_check import run  # (code, stdout, stderr) of one ``gravitas`` call
 
@@ -188,13 +186,47 @@ def test_explicit_answers_a_model_whose_objective_reads_a_block_local(capsys, tm
         assert code == 0 and "optimal value 8" in out, (engine, err)
 
 
-@pytest.mark.xfail(strict=True, reason="R2 (encode/block_maxsat.py): a fault's trace the model cannot run")
+FAULTY = ("var x0:{0..3} = 1;\nvar n:{0..9} = 0;\nvar L = 0;\n"
+          "P() = [n < 5] ev0{n = n + 1; x0 = ((x0 + n) % 5) % 4; L += 9;} -> P() [] [n < 5] ev1{n = n + 1; "
+          "x0 = x0 * 2 % 7; L += 2;} -> P() [] [n < 5] ev2{n = n + 1; x0 = (x0 * 2 % 7) % 4; L += 3;} -> P();\n")
+
+
 def test_maxsat_names_a_fault_with_a_trace_the_model_runs(capsys, tmp_path):
-    # `check --engine maxsat`: "block ev1: x0 = 6 is outside its range {0..3}", trace of 5 events whose 4th faults
+    # R2: `check --engine maxsat` was "block ev1: x0 = 6 is outside its range {0..3}", a trace of 5 events whose
+    # 4th faults; with a goal met before any fault, exit 2 where explicit and smt answer VALID
     f = tmp_path / "fault.csp"
-    f.write_text("var x0:{0..3} = 1;\nvar n:{0..9} = 0;\nvar L = 0;\n"
-                 "P() = [n < 5] ev0{n = n + 1; x0 = ((x0 + n) % 5) % 4; L += 9;} -> P() [] [n < 5] ev1{n = n + 1; "
-                 "x0 = x0 * 2 % 7; L += 2;} -> P() [] [n < 5] ev2{n = n + 1; x0 = (x0 * 2 % 7) % 4; L += 3;} -> P();\n"
-                 "#define goal (n == 9);\n#assert P() reaches goal with max(L);\n")
+    f.write_text(FAULTY + "#define goal (n == 9);\n#assert P() reaches goal with max(L);\n")
     errs = [run(capsys, "check", str(f), "--engine", e)[2] for e in ("explicit", "maxsat")]
+    assert "4:97: x0 = 4 is outside its range {0..3}" in errs[0] and "<init -> ev0>" in errs[0]
     assert errs[1] == errs[0]  # the write, its position and the run that leads to it
+    f.write_text(FAULTY + "#define goal (n == 1);\n#assert P() reaches goal;\n")
+    for engine in ("explicit", "smt", "maxsat"):
+        code, out, err = run(capsys, "check", str(f), "--engine", engine)
+        assert code == 0 and "is VALID" in out, (engine, err)
+
+
+def test_maxsat_plan_names_a_task_fault_as_the_other_engines(capsys, tmp_path):
+    # R4: `plan tick.json --engine maxsat` was "task tick: n = 3 is outside its range {0..2}" and a trace of four
+    # ticks (one past the faulting execution)
+    f = tmp_path / "tick.json"
+    f.write_text(json.dumps({"format": "gravitas-gtn/1", "variables": [{"name": "n", "init": 0, "lo": 0, "hi": 2}],
+                             "root": "main", "tasks": [{"name": "tick", "guard": "n < 5", "effect": "n = n + 1;",
+                                                        "reward": 1},
+                                                       {"name": "main", "subtasks": ["tick"], "ordered": False}]}))
+    errs = [run(capsys, "plan", str(f), "--engine", e) for e in ("explicit", "maxsat")]
+    assert errs[0][0] == errs[1][0] == 2
+    assert "tick.json: tasks[0].effect: 1:1: n = 3 is outside its range {0..2}" in errs[0][2]
+    assert "<init -> tick -> tick -> tick>" in errs[0][2] and errs[1][2] == errs[0][2]
+
+
+def test_a_fault_one_tau_step_from_the_start_has_its_trace(capsys, tmp_path):
+    # R11: explicit named the write with no trace line where smt gives `<init -> tau>` (dominance's flattened
+    # chain of a leaf, the tau before the faulting event, was left out of the fault's trace)
+    f = tmp_path / "obj2.csp"
+    f.write_text("var n:{0..5} = 0;\nvar score:{0..10} = 0;\nvar Lambda = 0;\n"
+                 "A() = [n < 3] a{Lambda += 1; n += 1; score = score - 3;} -> Skip;\n"
+                 "S() = A(); (S() <> Skip);\nP() = (S() <> Skip); main -> Skip;\n"
+                 "#assert P() reaches true with max(Lambda);\n")
+    errs = [run(capsys, "check", str(f), "--engine", e)[2] for e in ("explicit", "smt")]
+    assert "score = -3 is outside its range {0..10}" in errs[0] and "trace: <init -> tau>" in errs[0]
+    assert errs[1] == errs[0]

@@ -149,11 +149,28 @@ def test_an_objective_that_is_an_expression_is_refused():
 def test_a_reachable_fault_is_the_model_error_with_its_trace():
     model = parse_model("var x:{0..2} = 0;\nvar y = 0;\nP() = a{x = x + 1; y += 1} -> P();\n"
                         "#assert P() reaches x == 2 with max(y);")
-    with pytest.raises(ModelError):
+    with pytest.raises(ModelError) as first:
         check(model, 0, engine="explicit")
     with pytest.raises(ModelError) as exc:
         check(model, 0, engine="maxsat", max_horizon=6)
-    assert exc.value.trace and exc.value.trace.count("a") == 3
+    assert exc.value.trace == first.value.trace == ("a", "a")  # the run before the faulting step, as explicit
+    assert str(exc.value) == str(first.value)
+
+
+def test_the_fault_check_finds_the_earliest_fault_and_the_run_before_it():
+    # R2 of the fourth audit: the solver's model was any fault's, and its steps after the fault free (8 events
+    # where n < 5 allows 5); now the earliest block step that faults, the trace up to it, the run before it
+    # replaying on the model
+    model = parse_model("var x0:{0..3} = 1;\nvar n:{0..9} = 0;\nvar L = 0;\n"
+                        "P() = [n < 5] ev0{n = n + 1; x0 = ((x0 + n) % 5) % 4; L += 9;} -> P() [] [n < 5] "
+                        "ev1{n = n + 1; x0 = x0 * 2 % 7; L += 2;} -> P();\n#assert P() reaches n == 9 with max(L);")
+    q = compile_query(model, model.assertions[0])
+    steps = block_steps(q.ts, q.goal, q.objective, q.sense)
+    with pytest.raises(ModelError) as exc:
+        check_runs(steps)
+    e = exc.value
+    assert e.fault_step == 1 and len(e.trace) == len(e.before) + 1 == 2
+    assert replay(q.ts, e.before).ok
 
 
 # ---------------------------------------------------------------- the plan-length bound

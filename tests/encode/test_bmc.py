@@ -271,3 +271,15 @@ def test_pipeline_csp_at_once_and_deepening_agree_with_the_oracle(n, seed):
         assert bool(got.stats.extra.get("at_once")) is at_once
     got = check_model(model, model.assertions[0], timeout=120)  # the default: the certificate
     assert (got.verdict, got.value, got.reason) == (Verdict.VALID, want, None)
+
+
+def test_a_check_the_time_limit_stops_says_so_with_its_horizon(monkeypatch):
+    # R8 of the fourth audit: "z3 gave up at horizon 0: canceled" where the time limit had stopped z3
+    import z3
+
+    monkeypatch.setattr(z3.Solver, "check", lambda self, *a: z3.unknown)
+    monkeypatch.setattr(z3.Solver, "reason_unknown", lambda self: "canceled")
+    r = bmc_reaches(_CLIMB, _TRUE_GOAL, _SUM, "max", timeout=60, at_once=False, certificate=False)
+    assert r.verdict is Verdict.INCONCLUSIVE and r.reason == "time limit reached at horizon 0 (z3 stopped)"
+    r = bmc_reaches(_CLIMB, _TRUE_GOAL, _SUM, "max", at_once=False, certificate=False)  # no limit: z3's own words
+    assert r.reason == "z3 gave up at horizon 0: canceled"
