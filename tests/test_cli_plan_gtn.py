@@ -140,9 +140,23 @@ def test_a_range_fault_names_the_task_on_every_engine(capsys, tmp_path):
                              "variables": [{"name": "n", "init": 0, "lo": 0, "hi": 2}],
                              "tasks": [{"name": "tick", "guard": "n < 5", "effect": "n = n + 1;", "reward": 1},
                                        {"name": "main", "subtasks": ["tick"]}]}))
-    for engine in ("explicit", "smt", "heuristic"):
+    for engine in ("explicit", "smt", "maxsat", "heuristic"):
         code, out, err = run(capsys, "plan", str(p), "--engine", engine)
         assert code == 2 and out == "", engine
         assert f"{p}: tasks[0].effect: 1:1: " in err and "<input>" not in err, (engine, err)  # file and field
         assert "n = 3 is outside its range {0..2}" in err, (engine, err)
         assert "<init -> tick -> tick -> tick>" in err, (engine, err)
+
+
+def test_a_run_of_one_task_is_one_line_of_the_plan_and_the_trace(capsys, tmp_path):
+    """The heuristic at its step cap printed 1,000 plan lines and a trace of 1,000 events; now a run is one line
+    (``1-1000. a × 1000``, ``go_x × 1000``), the JSON complete."""
+    p = tmp_path / "G.toml"
+    p.write_text('format = "gravitas-gtn/1"\nroot = "main"\n[[tasks]]\nname = "a"\nreward = 3\nevent = "go.x"\n'
+                 '[[tasks]]\nname = "main"\nsubtasks = ["a"]\nordered = false\n')
+    code, out, _ = run(capsys, "plan", str(p), "--engine", "heuristic")
+    assert code == 0 and "\n  1-1000. a × 1000\nlambda: 3000\n" in out and " × 1000>" in out
+    assert len(out.splitlines()) < 15
+    code, out, _ = run(capsys, "plan", str(p), "--engine", "heuristic", "--format", "json")
+    d = json.loads(out)
+    assert code == 0 and len(d["plan"]) == len(d["trace"]) == 1000

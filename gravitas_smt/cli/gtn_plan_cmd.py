@@ -82,6 +82,7 @@ def format_gtn_result(gtn, result) -> str:
     """The text form: status and engine, the plan by task name, Λ, each resource left, the bound."""
     from ..encode.certificate import SEARCH
     from ..encode.maxsat_cert import SEARCH as SAT_SEARCH
+    from ..heuristic.runs import plan_lines, runs_text
 
     lines = [f"GTN {gtn.name or gtn.root}, engine {result.engine}: {result.status.value}"]
     st = result.stats
@@ -97,11 +98,11 @@ def format_gtn_result(gtn, result) -> str:
         lines.append("plan:")
         if not result.plan:
             lines.append("  (empty)")
-        lines += [f"  {k + 1}. {t}" for k, t in enumerate(result.plan)]
+        lines += plan_lines(result.plan)  # a run of one task or block as one line (the heuristic's cap: 1,000)
         lines.append(f"lambda: {result.lambda_}")
         for r in gtn.resources:
             lines.append(f"{r.name} left: {result.resources.get(r.name)} of {r.initial}")
-        lines.append(f"trace: <init -> {' -> '.join(result.trace)}>" if result.trace else "trace: <init>")
+        lines.append(f"trace: <init -> {runs_text(result.trace)}>" if result.trace else "trace: <init>")
     if st is not None:
         if st.search in (SEARCH, SAT_SEARCH):  # its bound is the invariant's one step, not a number of task executions
             lines.append(f"proof: {st.bound_reason}")
