@@ -507,11 +507,16 @@ def stmts(update) -> tuple:
         return update.stmts
     hit = _INLINED.get(id(update))
     if hit is None or hit[0] is not update:  # the entry keeps the block alive, so its id is not reused
+        if len(_INLINED) >= MAX_INLINED:
+            _INLINED.clear()
         hit = _INLINED[id(update)] = (update, _inline(update.stmts))
     return hit[1]
 
 
+#: ``id(block) -> (block, its statements inlined)``: one object per block, so that what is cached by the
+#: expressions' ids (:meth:`Cells.reads`, :meth:`Projections.fn`) is reused; cleared at :data:`MAX_INLINED`
 _INLINED: dict[int, tuple] = {}
+MAX_INLINED = 100_000
 
 
 def _inline(body: tuple) -> tuple:
