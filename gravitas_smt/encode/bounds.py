@@ -21,12 +21,16 @@ from __future__ import annotations
 import networkx as nx
 import z3
 
+from .. import budget
 from ..ts.system import TransitionSystem, location_components
 
+#: milliseconds a bound's query may take by default (its unknown proves nothing)
+QUERY_MS = 2000
 
 
 
-def ranking_bound(ts: TransitionSystem, timeout_ms: int = 2000) -> tuple[int, str] | None:
+
+def ranking_bound(ts: TransitionSystem, timeout_ms: int = QUERY_MS) -> tuple[int, str] | None:
     """A bound from a measure that strictly decreases (or increases) inside every cycle.
 
     The location graph's strongly connected components are visited in a DAG
@@ -94,7 +98,18 @@ def _one_step(u, timeout_ms: int) -> z3.Solver:
 
 
 def _holds(s: z3.Solver, *facts) -> z3.CheckSatResult:
-    """``s.check()`` with ``facts`` added in a scope of their own."""
+    """``s.check()`` with ``facts`` added in a scope of their own.
+
+    Under a time limit no scope is opened once the time is up (:class:`~gravitas_smt.budget.LimitReached`:
+    a push over a large step relation takes seconds), and a query gets at most the time left (Z3 is not
+    interrupted otherwise): its ``unknown`` proves nothing, as a query's own timeout. Time left only
+    shrinks, so the cap is only ever lowered; it applies below :data:`QUERY_MS`, the callers' default.
+    """
+    left = budget.remaining()
+    if left is not None:
+        budget.tick("proving a bound over the step relation", every=1)
+        if left * 1000 < QUERY_MS:
+            s.set("timeout", max(1, int(left * 1000)))
     s.push()
     try:
         s.add(*facts)
