@@ -297,6 +297,29 @@ def _unbounded_plan(gtn: GTN, names, pump: dict, stats: Stats) -> GtnUnboundedRe
                               cycle=cyc)
 
 
+def _fired_again(gtn: GTN, exc: ModelError) -> ModelError:
+    """A task's fault that names no part (the maxsat encoding's "task tick: n = 3 is outside ...", its trace the
+    tasks up to the faulting one) fired again on the GTN semantics (:meth:`~gravitas_smt.gtn.semantics._Steps.fire`),
+    which names the part as the explicit engine does; ``exc`` itself where the trace does not end in that fault."""
+    from .gtn.semantics import _Steps, resolve
+
+    if exc.part_of is not None or not exc.trace:
+        return exc
+    g = resolve(gtn)
+    steps, by_label = _Steps(g), {t.label: t for t in g.tasks.values() if t.primitive}
+    v = steps.layout.initial()
+    try:
+        for k, label in enumerate(exc.trace):
+            if label not in by_label:
+                return exc
+            v = steps.fire(by_label[label], v, exc.trace[:k])
+            if v is None:
+                return exc
+    except ModelError as named:
+        return named if len(named.trace) == len(exc.trace) else exc
+    return exc
+
+
 def _named_fault(gtn: GTN, model, names, exc: ModelError) -> ModelError:
     """A fault the explicit search met in the GTN's generated CSP# (its span points there: ``<input>:8:42``) as
     the GTN semantics names it (``task a: effect 1:1: ...``, :meth:`~.gtn.semantics._Steps.fire`): the task is the
@@ -518,7 +541,7 @@ def smt_engine(gtn: GTN, *, timeout: float | None = None, horizon: int | None = 
         return unfinished(f"{exc.where or 'the task-level encoding'} did not finish")
     except ModelError as exc:
         if exc.trace or not str(exc).startswith(FAULTS_UNDECIDED):  # a fault found is the model's error
-            raise
+            raise _fired_again(gtn, exc) from None
         return unfinished("the task-level check for faults did not finish")
     if constraints is not None:  # into the search only (the fault check covers every attempt)
         enc.extra = constraints(enc)  # part of the search's base (TaskSMT.base)
@@ -694,7 +717,7 @@ def maxsat_engine(gtn: GTN, *, timeout: float | None = None, horizon: int | None
         enc.check_faults(None if timeout is None else max(0.001, timeout - (time.monotonic() - start)))
     except ModelError as exc:
         if exc.trace or not str(exc).startswith(FAULTS_UNDECIDED):  # a fault found is the model's error
-            raise
+            raise _fired_again(gtn, exc) from None
         return stopped("the check for faults did not finish")
     left = None if timeout is None else max(0.001, timeout - (time.monotonic() - start))
     best, proven, st = enc.solve(left, incumbent=None if inc is None else inc[1])

@@ -48,34 +48,10 @@ def cmd_plan_gtn(args: argparse.Namespace) -> int:
     try:
         result = plan_gtn(gtn, engine=args.engine, timeout=timeout, **options)
     except ModelError as exc:  # a task's guard or effect went wrong: in a gravitas-gtn/1 file, name its field
-        exc = fired_again(gtn, exc)
         if args.mission.endswith((".json", ".toml")) and ":" not in args.mission:
             raise in_file(args.mission, list(gtn.tasks), exc) from None
         raise
     return emit_report(args, result, lambda: format_gtn_result(gtn, result))
-
-
-def fired_again(gtn, exc: ModelError) -> ModelError:
-    """A task's fault that names no part (the maxsat encoding's "task tick: n = 3 is outside ...", its trace the
-    tasks up to the faulting one) fired again on the GTN semantics (:meth:`~gravitas_smt.gtn.semantics._Steps.fire`),
-    which names the part as the explicit engine does; ``exc`` itself where the trace does not end in that fault."""
-    from ..gtn.semantics import _Steps, resolve
-
-    if exc.part_of is not None or not exc.trace:
-        return exc
-    g = resolve(gtn)
-    steps, by_label = _Steps(g), {t.label: t for t in g.tasks.values() if t.primitive}
-    v = steps.layout.initial()
-    try:
-        for k, label in enumerate(exc.trace):
-            if label not in by_label:
-                return exc
-            v = steps.fire(by_label[label], v, exc.trace[:k])
-            if v is None:
-                return exc
-    except ModelError as named:
-        return named if len(named.trace) == len(exc.trace) else exc
-    return exc
 
 
 def format_gtn_result(gtn, result) -> str:

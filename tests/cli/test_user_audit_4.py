@@ -230,3 +230,22 @@ def test_a_fault_one_tau_step_from_the_start_has_its_trace(capsys, tmp_path):
     errs = [run(capsys, "check", str(f), "--engine", e)[2] for e in ("explicit", "smt")]
     assert "score = -3 is outside its range {0..10}" in errs[0] and "trace: <init -> tau>" in errs[0]
     assert errs[1] == errs[0]
+
+
+def test_the_api_names_a_task_fault_of_maxsat_as_of_explicit():
+    # R4 in the Python API: plan_gtn(engine="maxsat") raised "task tick: ..." naming no part of the task
+    import pytest
+
+    from gravitas_smt.errors import ModelError
+    from gravitas_smt.gtn import make_gtn, make_task
+    from gravitas_smt.gtn_plan import plan_gtn
+    from gravitas_smt.lang.decl import VarDecl
+
+    gtn = make_gtn([make_task("tick", "n < 5", "n = n + 1; Lambda += 1;"), make_task("main", subtasks=["tick"])],
+                   "main", [VarDecl("n", (0,), lo=0, hi=2), VarDecl("Lambda", (0,))])
+    said = []
+    for engine in ("explicit", "maxsat"):
+        with pytest.raises(ModelError) as err:
+            plan_gtn(gtn, engine=engine)
+        said.append((str(err.value), err.value.part_of, tuple(err.value.trace)))
+    assert said[1] == said[0] and said[0][1] is not None, said
