@@ -145,7 +145,7 @@ def test_resets_and_productions_of_a_resource_agree_with_the_semantics(produce):
 def test_a_reachable_fault_is_reported_with_its_trace():
     g = make_gtn([make_task("inc", "x < 3", "x += 2;"), make_task("main", subtasks=["inc"])], "main",
                  [VarDecl("x", (0,), lo=0, hi=3)])
-    with pytest.raises(ModelError, match="task inc: x = 4 is outside its range") as exc:
+    with pytest.raises(ModelError, match="task inc: effect 1:1: x = 4 is outside its range") as exc:  # as explicit
         plan_gtn(g, "maxsat")
     assert exc.value.trace == ("inc", "inc")
 
