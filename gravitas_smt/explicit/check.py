@@ -21,7 +21,7 @@ from ..lang.build import conj, disj, neg
 from ..lang.codegen import compile_expr
 from ..result import CheckResult, Stats, Verdict
 from ..ts.replay import replay
-from ..ts.resources import declared_in
+from ..ts.resources import ResourceError, as_pragma, declared_in
 from ..ts.system import System, TransitionSystem
 from .deadlock import deadlock_free
 from .determinism import deterministic
@@ -85,7 +85,10 @@ def check_assertion(
             if limits.timeout is not None:  # the search gets what building left of the time
                 limits = replace(limits, timeout=max(limits.timeout - built, 0.0))
             declared = tuple(dict.fromkeys((*resources, *declared_in(model.text))))
-            result = _dispatch(model, assertion, system, search, limits, dominance, declared, branch_and_bound)
+            try:
+                result = _dispatch(model, assertion, system, search, limits, dominance, declared, branch_and_bound)
+            except ResourceError as exc:  # a name the model's own comment declared: say so, not "--resource"
+                raise as_pragma(exc, resources, model.text) from None
         except budget.LimitReached as exc:
             seconds = time.perf_counter() - started
             extra = {"system": "compiled" if isinstance(system, TransitionSystem) else "terms"} if system else {}

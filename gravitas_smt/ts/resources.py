@@ -89,6 +89,22 @@ def declared_in(text: str) -> tuple[str, ...]:
     return tuple(out)
 
 
+def as_pragma(exc: ResourceError, given: tuple[str, ...], text: str) -> ResourceError:
+    """``exc`` worded for the ``// @resource`` comment that declared its name (with the comment's line), when no
+    ``--resource`` flag named it: the analysis words every declared name as the flag.
+
+    >>> str(as_pragma(ResourceError("--resource e: no"), (), "var e = 3;\\n// @resource e"))
+    'line 2: // @resource e: no'
+    """
+    for m in _PRAGMA.finditer(text):
+        for n in re.split(r"[\s,]+", m.group(1)):
+            said = f"--resource {n}:"
+            if n and n not in given and str(exc).startswith(said):
+                line = text.count("\n", 0, m.start()) + 1
+                return ResourceError(f"line {line}: // @resource {n}:{str(exc)[len(said):]}")
+    return exc
+
+
 def analyse(
     ts: TransitionSystem,
     goal: Expr | None = None,

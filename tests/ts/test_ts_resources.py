@@ -150,3 +150,16 @@ def test_deep_guards_and_updates_are_analysed_without_recursion():
     ts = TransitionSystem(lay, Env(lay), (Location("P"),), (Edge(0, 0, "go", guard=guard, update=body),))
     a = analyse(ts, Binary(Op.GE, Name("x"), Const(0)))
     assert a.names == () and "e" in a.rejected  # e is written inside an if: refused, but analysed
+
+
+def test_a_comment_that_declares_a_resource_is_named_as_the_comment_not_as_the_flag():
+    # the fourth audit's R7: "// @resource e" on a variable no step writes said "--resource e: ...", a flag the
+    # user never gave
+    from gravitas_smt.explicit.check import check_assertion
+
+    m = parse_model("var e = 3; // @resource e\nvar n:{0..3} = 0;\nP() = [n < 3] a{n = n + 1;} -> P();\n"
+                    "#assert P() reaches (n == 3);\n")
+    with pytest.raises(ResourceError, match=r"^line 1: // @resource e: only a scalar"):
+        check_assertion(m, m.assertions[0])
+    with pytest.raises(ResourceError, match=r"^--resource e: only a scalar"):  # the flag is still the flag
+        check_assertion(m, m.assertions[0], resources=("e",))
