@@ -28,8 +28,6 @@ from ..ts.system import TransitionSystem, location_components
 QUERY_MS = 2000
 
 
-
-
 def ranking_bound(ts: TransitionSystem, timeout_ms: int = QUERY_MS) -> tuple[int, str] | None:
     """A bound from a measure that strictly decreases (or increases) inside every cycle.
 

@@ -53,7 +53,19 @@ _PRAGMA = re.compile(r"//\s*@resource\s+([A-Za-z_][\w ,]*)")
 
 
 class ResourceError(OptionError):
-    """A declared resource that the analysis cannot prove to be one."""
+    """A declared resource that the analysis cannot prove to be one.
+
+    ``name`` and ``problem`` (where the error is about one declared name) let a caller word it for the
+    declaration the name came from (:func:`as_pragma`); the message words it as the ``--resource`` flag.
+    """
+
+    def __init__(self, message: str, name: str | None = None, problem: str | None = None) -> None:
+        self.name, self.problem = name, problem
+        super().__init__(message)
+
+    @classmethod
+    def about(cls, name: str, problem: str) -> ResourceError:
+        return cls(f"--resource {name}: {problem}", name, problem)
 
 
 @dataclass(frozen=True, slots=True)
@@ -83,26 +95,28 @@ def declared_in(text: str) -> tuple[str, ...]:
     >>> declared_in("var e = 3; // @resource e\\n// @resource a, b")
     ('e', 'a', 'b')
     """
-    out: list[str] = []
+    return tuple(n for n, _ in _pragmas(text))
+
+
+def _pragmas(text: str):
+    """``(name, line)`` of every name a ``// @resource`` pragma declares, in order."""
     for m in _PRAGMA.finditer(text):
-        out += [n for n in re.split(r"[\s,]+", m.group(1)) if n]
-    return tuple(out)
+        line = text.count("\n", 0, m.start()) + 1
+        yield from ((n, line) for n in re.split(r"[\s,]+", m.group(1)) if n)
 
 
 def as_pragma(exc: ResourceError, given: tuple[str, ...], text: str) -> ResourceError:
     """``exc`` worded for the ``// @resource`` comment that declared its name (with the comment's line), when no
     ``--resource`` flag named it: the analysis words every declared name as the flag.
 
-    >>> str(as_pragma(ResourceError("--resource e: no"), (), "var e = 3;\\n// @resource e"))
+    >>> str(as_pragma(ResourceError.about("e", "no"), (), "var e = 3;\\n// @resource e"))
     'line 2: // @resource e: no'
     """
-    for m in _PRAGMA.finditer(text):
-        for n in re.split(r"[\s,]+", m.group(1)):
-            said = f"--resource {n}:"
-            if n and n not in given and str(exc).startswith(said):
-                line = text.count("\n", 0, m.start()) + 1
-                return ResourceError(f"line {line}: // @resource {n}:{str(exc)[len(said):]}")
-    return exc
+    if exc.name is None or exc.name in given:
+        return exc
+    line = next((k for n, k in _pragmas(text) if n == exc.name), None)
+    return exc if line is None else ResourceError(f"line {line}: // @resource {exc.name}: {exc.problem}",
+                                                  exc.name, exc.problem)
 
 
 def analyse(
@@ -152,11 +166,11 @@ def _analyse(ts: TransitionSystem, goal, objective, sense, exhaustive: bool, dec
     }
     for n in declared:
         if n not in lay:
-            raise ResourceError(f"--resource {n}: the model has no variable {n}")
+            raise ResourceError.about(n, f"the model has no variable {n}")
         if n not in candidates:
-            raise ResourceError(
-                f"--resource {n}: only a scalar integer variable (not an hvar) that some step writes and some "
-                "guard, update, goal or objective reads can be a resource"
+            raise ResourceError.about(
+                n, "only a scalar integer variable (not an hvar) that some step writes and some guard, update, "
+                "goal or objective reads can be a resource"
             )
     rejected: dict[str, str] = {}
     pol = {n: _polarity(n, ts, objective, sense) for n in candidates}
@@ -171,7 +185,7 @@ def _analyse(ts: TransitionSystem, goal, objective, sense, exhaustive: bool, dec
             pol.pop(n, None)
     for n in declared:
         if n in rejected:
-            raise ResourceError(f"--resource {n}: {n} is not provably a resource: {rejected[n]}")
+            raise ResourceError.about(n, f"{n} is not provably a resource: {rejected[n]}")
     res = tuple(Resource(n, candidates[n], p) for n, p in pol.items())
     unread = tuple(d.name for d in lay.decls if d.name not in read and d.name not in pol)
     return Analysis(res, {n: r for n, r in rejected.items() if n in candidates}, unread)
