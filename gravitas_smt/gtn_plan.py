@@ -306,18 +306,25 @@ def _fired_again(gtn: GTN, exc: ModelError) -> ModelError:
     if exc.part_of is not None or not exc.trace:
         return exc
     g = resolve(gtn)
-    steps, by_label = _Steps(g), {t.label: t for t in g.tasks.values() if t.primitive}
-    v = steps.layout.initial()
+    by_label = {t.label: t for t in g.tasks.values() if t.primitive}
+    if any(label not in by_label for label in exc.trace):
+        return exc
     try:
-        for k, label in enumerate(exc.trace):
-            if label not in by_label:
-                return exc
-            v = steps.fire(by_label[label], v, exc.trace[:k])
-            if v is None:
-                return exc
+        _fire_all(_Steps(g), [by_label[label] for label in exc.trace], exc.trace)
     except ModelError as named:
         return named if len(named.trace) == len(exc.trace) else exc
     return exc
+
+
+def _fire_all(steps, tasks: list, trace: tuple[str, ...]):
+    """``tasks`` fired in turn from the initial values, the ``k``-th with ``trace[:k]`` as the run before it (a
+    fault's trace: the error paths here, where a plan is short); the values after them, None where a guard fails."""
+    v = steps.layout.initial()
+    for k, t in enumerate(tasks):
+        v = steps.fire(t, v, tuple(trace[:k]))
+        if v is None:
+            return None
+    return v
 
 
 def _named_fault(gtn: GTN, model, names, exc: ModelError) -> ModelError:
@@ -341,12 +348,10 @@ def _named_fault(gtn: GTN, model, names, exc: ModelError) -> ModelError:
         return exc
     g = resolve(gtn)
     steps = _Steps(g)
-    v = steps.layout.initial()
     try:
-        for k, t in enumerate(prefix):
-            v = steps.fire(g.tasks[t], v, prefix[:k])
-            if v is None:
-                return exc
+        v = _fire_all(steps, [g.tasks[t] for t in prefix], prefix)
+        if v is None:
+            return exc
         steps.fire(g.tasks[hit[0]], v, prefix)
     except ModelError as named:
         return named
