@@ -42,7 +42,7 @@ from itertools import product
 
 from ..gtn.model import GTN, conjuncts
 from ..lang.ast import TRUE, Assign, Binary, Block, Const, Expr, Index, Local, Name, Op, Stmt
-from ..lang.subst import assignments, target_name
+from ..lang.subst import assignments, index_chain, target_name
 
 Cell = tuple[str, int]  # variable name, flat offset within it
 
@@ -69,19 +69,14 @@ class TaskBound:
 # ------------------------------------------------------------------ syntax helpers
 def _cell(gtn: GTN, e: Expr) -> Cell | None:
     """``(name, offset)`` of a scalar variable or an array element with constant indices."""
-    idx: list[int] = []
-    while isinstance(e, Index):
-        if not isinstance(e.index, Const) or isinstance(e.index.value, bool):
-            return None
-        idx.append(int(e.index.value))
-        e = e.base
-    if not isinstance(e, Name):
+    base, path = index_chain(e)
+    if not isinstance(base, Name) or not all(isinstance(i, Const) and not isinstance(i.value, bool) for i in path):
         return None
     try:
-        d = gtn.decl(e.name)
+        d = gtn.decl(base.name)
     except Exception:
         return None
-    idx.reverse()
+    idx = [int(i.value) for i in path]  # type: ignore[attr-defined]
     if len(idx) != len(d.shape):
         return None
     off = 0
@@ -89,7 +84,7 @@ def _cell(gtn: GTN, e: Expr) -> Cell | None:
         if not 0 <= i < n:
             return None
         off = off * n + i
-    return (e.name, off)
+    return (base.name, off)
 
 
 def _init(gtn: GTN, c: Cell):
@@ -206,12 +201,7 @@ def _interval(gtn: GTN, e: Expr, local: dict[str, Expr]) -> tuple[int, int] | No
             return None
         return d.lo, d.hi
     if isinstance(e, Index):
-        path: list[Expr] = []
-        b: Expr = e
-        while isinstance(b, Index):
-            path.append(b.index)
-            b = b.base
-        path.reverse()
+        b, path = index_chain(e)
         if not isinstance(b, Name):
             return None
         table = gtn.consts.get(b.name)
