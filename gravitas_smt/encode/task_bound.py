@@ -1,31 +1,42 @@
 """A plan-length bound for a GTN, derived from its tasks, with the argument that gives it.
 
-For every task ``t`` an upper bound on the executions of its own transition in any attempt of
-the root, and on the *starts* of its runs, from these arguments (each sound on its own; the
-bound of a task is the least that applies, iterated to a fixpoint because arguments refer to
-each other's bounds):
+In any attempt of the root (:mod:`gravitas_smt.gtn.semantics`) ``exec(t)`` counts the executions of
+task ``t``'s own transition and ``starts(t)`` its runs with at least one event. Runs of one task never
+overlap and only the innermost open runs of the attempt's one chain of them are incomplete, so at most
+one run of ``t`` is incomplete: ``exec <= starts <= exec + 1`` (``starts = exec`` for a primitive). The
+bound of a task is the least each of these arguments gives (each sound on its own), iterated to a
+fixpoint because they refer to each other's bounds, up and down the hierarchy:
 
-- *hierarchy*: the root starts once; a sub-task of ordered parents starts at most (its
-  multiplicity x the parent's starts) times summed over parents; under an unordered parent
-  nothing structural bounds it. A run executes its own transition at most once, and at most
-  one run of a compound task is still open at the end (runs of one task never overlap: the
-  hierarchy is acyclic), so ``exec <= starts <= exec + 1`` (``starts = exec`` for a primitive);
-- *once-flag / token*: the first event of every run of ``t`` needs a condition ``C(x)`` on one
-  cell ``x`` (a conjunct of the guard of the task that fires first: ``t`` itself, or the first
-  sub-task of an ordered ``t``, recursively), and ``t``'s own effect ends with ``x = b`` where
-  ``C(b)`` is false. Between two starts something else must make ``C(x)`` true again, so
-  ``starts(t) <= [C(x0)] + Σ exec(w)`` over the other tasks ``w`` that may write ``x`` a value
-  satisfying ``C``;
-- *counter*: the first event needs ``x < c`` (``x <= c``), ``t`` adds a constant ``d > 0`` to
-  ``x`` and every other write of ``x`` adds a non-negative constant: ``starts(t) <=
-  ⌈(c - x0) / d⌉``; down alike (``x > c``, every write subtracts). ``x = x + d``, ``x = d + x`` and
-  ``x = x - d`` are read as ``x += d`` and ``x -= d`` (on the parsed tree: the target and the operand
-  equal);
-- *a resource every execution strictly spends*: a variable that every task only decreases by
-  a non-negative amount ``a``, each time guarded by ``r >= a``, stays non-negative, so the
-  tasks that spend at least ``m_t > 0`` of it satisfy ``Σ m_t exec(t) <= r0``; per task
-  ``exec(t) <= r0 // m_t``, and together at most as many as a greedy fill of ``r0`` with the
-  cheapest amounts first.
+- *root*: ``starts(root) <= 1``;
+- *down* (hierarchy): a sub-task ``s`` whose parents are all ordered: ``starts(s) <= Σ m·starts(p)``
+  over them, ``m`` its multiplicity in ``p``'s list (a run of ``p`` runs each entry at most once); an
+  unordered parent repeats its sub-tasks at will, so nothing structural bounds them there;
+- *up, first sub-task*: every run of an ordered ``t`` with an event begins with a run of its first
+  sub-task ``f`` (a complete run of ``f`` ends with ``f``'s transition, so the first event is in it), a
+  complete run of ``t`` has ``m`` runs of ``f`` (``m`` its multiplicity) and the one incomplete run at
+  least one: ``starts(t) <= ⌈starts(f) / m⌉``;
+- *up, repetition*: an execution of an ordered ``t`` ends a complete run, which holds ``m`` complete runs,
+  so ``m`` executions, of each sub-task ``s`` (``m`` its multiplicity), disjoint for distinct runs:
+  ``exec(t) <= ⌊exec(s) / m⌋``. An unordered task runs none of its sub-tasks necessarily, so they bound
+  nothing of it;
+- *once-flag / token*: an event needs ``C(x)`` on one cell ``x`` (a conjunct of its guard) and ``t``'s own
+  effect's only write of ``x`` is ``x = b`` at its top level, ``C(b)`` false. Between two such events of
+  ``t``, ``t``'s own transition leaves ``¬C(x)`` (for the first events of two runs: the earlier run ended in
+  between) and something else must make ``C(x)`` true again before the later one, so their number is
+  ``<= [C(x0)] + Σ exec(w)`` over the other tasks ``w`` that may write ``x`` a value satisfying ``C``
+  (:func:`_restorers`; each of their executions falls in one gap). The event is the first of every run
+  of ``t`` (the guard of ``t`` itself, or of the first sub-task of an ordered ``t``, recursively; none for an
+  unordered one), bounding ``starts(t)``; for a compound ``t`` also its own transition, bounding ``exec(t)``;
+- *counter*: the event needs ``x < c`` (``x <= c``), ``t`` adds a constant ``d > 0`` to ``x`` and every
+  other write of ``x`` adds a non-negative constant: at most ``⌈(c - x0) / d⌉`` such events (the first event
+  of a run, for ``starts``, or a compound's own transition, for ``exec``); down alike (``x > c``, every write
+  subtracts). ``x = x + d``, ``x = d + x`` and ``x = x - d`` are read as ``x += d`` and ``x -= d`` (on the
+  parsed tree: the target and the operand equal);
+- *a resource every execution strictly spends* (:func:`_resource_flows`): a variable each task spends at
+  most once per execution by a guarded non-negative amount (``r >= a`` in its guard, ``r -= a``) and gives
+  back only by ``r += p``, ``0 <= p <= P_t``, stays non-negative, so ``Σ spent <= r0 + Σ given back``; a task
+  whose least net spend ``m_t = a_t - P_t`` is positive executes ``<= (r0 + Σ_{w≠t} P_w exec(w)) // m_t``
+  times, and those tasks together at most as many as a greedy fill of that budget with the cheapest first.
 
 The horizon is the sum of the execution bounds of the tasks that take a step (a trivial
 transition, guard true and no effect, rides on the next step's edge: :mod:`.task_level`),
@@ -43,6 +54,7 @@ from itertools import product
 from ..gtn.model import GTN, conjuncts
 from ..lang.ast import TRUE, Assign, Binary, Block, Const, Expr, Index, Local, Name, Op, Stmt
 from ..lang.subst import assignments, index_chain, target_name
+from ..lang.subst import names as read_names
 
 Cell = tuple[str, int]  # variable name, flat offset within it
 
@@ -264,95 +276,81 @@ def task_bound(gtn: GTN) -> TaskBound:
     for n, t in tasks.items():
         for s in set(t.subtasks):
             parents[s].append((n, t.subtasks.count(s)))
-
-    tokens: dict[str, list[tuple[Cell, Op, int, int]]] = {}  # cell, op, k, [C(x0)]
-    counters: dict[str, tuple[int, str]] = {}  # the count and the argument's words
-    for n in names:
-        for g in _first_guard(tasks, n):
-            cond = _condition(gtn, g)
-            if cond is None:
-                continue
-            c, op, k = cond
-            b = _last_set(gtn, writes[n], c)
-            if b is not None and not _TEST[op](b, k):
-                tokens.setdefault(n, []).append((c, op, k, int(_TEST[op](_init(gtn, c), k))))
-            if op in (Op.LT, Op.LE, Op.GT, Op.GE):
-                # up (x < c, x <= c): t adds d > 0, every other write adds >= 0; down (x > c, x >= c): subtracts
-                step = "+=" if op in (Op.LT, Op.LE) else "-="
-                ws = [w for w in writes[n] if _may_write(w, c)]
-                d = _constant(gtn, ws[0].value) if len(ws) == 1 and ws[0].op == step and ws[0].cell == c else None
-                others_ok = all(
-                    w.op == step and (_constant(gtn, w.value) if _constant(gtn, w.value) is not None else -1) >= 0
-                    for m in names
-                    if m != n
-                    for w in writes[m]
-                    if _may_write(w, c)
-                )
-                if d is not None and d > 0 and others_ok:
-                    x0 = _init(gtn, c)
-                    # the distance to the first value that fails: x0, x0 +- d, ... all pass before it
-                    gap = {Op.LT: k - x0, Op.LE: k + 1 - x0, Op.GT: x0 - k, Op.GE: x0 - k + 1}[op]
-                    cnt = max(0, math.ceil(gap / d))
-                    if n not in counters or cnt < counters[n][0]:
-                        cell = f"{c[0]}[{c[1]}]" if gtn.decl(c[0]).shape else c[0]
-                        counters[n] = (cnt, f"counter: {cell} {op.value} {k} needed, {cell} {step} {d} by its effect")
-
-    spend = _spent_resources(gtn, tasks, writes)
+    # per task: the once-flags and counters of the first event of its runs (bounding its starts) and, for a
+    # compound task, of its own transition (bounding its executions; a primitive's are the same conjuncts)
+    first = {n: _guard_arguments(gtn, names, writes, n, _first_guard(tasks, n)) for n in names}
+    own = {n: _guard_arguments(gtn, names, writes, n, conjuncts(tasks[n].guard)) if tasks[n].subtasks else ([], [])
+           for n in names}
+    flows = _resource_flows(gtn, tasks, writes)
     exec_: dict[str, int | None] = {n: None for n in names}
     starts: dict[str, int | None] = {n: None for n in names}
-    why: dict[str, str] = {}
+    why: dict[str, str] = {}  # the argument of exec_[n]
+    why_starts: dict[str, str] = {}
 
     def lt(a: int | None, b: int | None) -> bool:
         return a is not None and (b is None or a < b)
+
+    def total(bounds) -> int | None:
+        return None if any(v is None for v in bounds) else sum(bounds)
+
+    def flags(n: str, args, words: str) -> list[tuple[int | None, str]]:
+        tokens, counters = args
+        out = []
+        for c, op, k, at_start in tokens:
+            others = _restorers(gtn, names, writes, {n}, (c, op, k))
+            out.append((total([at_start, *(exec_[m] for m in others)]),
+                        f"{_cell_text(gtn, c)} {op.value} {k} needed{words}, made false by its effect"
+                        + (f", made true again only by {', '.join(others)}" if others else "")))
+        return out + counters
 
     for _ in range(4 * len(names) + 4):
         changed = False
         for n in names:
             t = tasks[n]
+            # -- starts: the runs of n begun (with at least one event)
             cands: list[tuple[int | None, str]] = []
             if n == gtn.root:
                 cands.append((1, "the root starts once"))
             elif parents[n] and all(tasks[p].ordered for p, _ in parents[n]):
-                tot = 0
-                for p, mult in parents[n]:
-                    if starts[p] is None:
-                        tot = None
-                        break
-                    tot += mult * starts[p]
-                cands.append((tot, "hierarchy: sub-task of ordered " + ", ".join(p for p, _ in parents[n])))
-            for c, op, k, first in tokens.get(n, []):
-                tot = first
-                others = _restorers(gtn, names, writes, {n}, (c, op, k))
-                for m in others:
-                    if exec_[m] is None:
-                        tot = None
-                        break
-                    tot += exec_[m]
-                cell = f"{c[0]}[{c[1]}]" if gtn.decl(c[0]).shape else c[0]
-                cands.append((tot, f"{cell} {op.value} {k} needed, made false by its effect"
-                               + (f", made true again only by {', '.join(others)}" if others else "")))
-            if n in counters:
-                cands.append(counters[n])
-            e = exec_[n]
-            if e is not None:
-                cands.append((e if not t.subtasks else e + 1, "its executions"))
+                cands.append((total([mult * starts[p] if starts[p] is not None else None for p, mult in parents[n]]),
+                              "hierarchy: sub-task of ordered " + ", ".join(p for p, _ in parents[n])))
+            cands += flags(n, first[n], "")
+            if t.ordered:  # every run begins with a run of its first sub-task, a complete one has m of them
+                f = t.subtasks[0]
+                m = t.subtasks.count(f)
+                if starts[f] is not None:
+                    cands.append((-(-starts[f] // m), f"each run begins with a run of its first sub-task {f}"
+                                  + (f", {m} in a complete run" if m > 1 else "") + f", which starts at most "
+                                  f"{_times(starts[f])}"))
+            if exec_[n] is not None:
+                cands.append((exec_[n] + 1 if t.subtasks else exec_[n], ""))
             for v, r in cands:
                 if lt(v, starts[n]):
-                    starts[n] = v
-                    changed = True
-                    if r != "its executions":
-                        why[n] = r
-            new = starts[n]
-            for r, (r0, amounts) in spend.items():
-                m = amounts.get(n)
-                if m:
-                    v = r0 // m
-                    if lt(v, new):
-                        new = v
-                        why[n] = f"spends at least {m} of {r} (starts at {r0}, never restored)"
-            if lt(new, exec_[n]):
-                exec_[n] = new
-                changed = True
+                    starts[n], changed = v, True
+                    if r:
+                        why_starts[n] = r
+                    elif not t.subtasks:
+                        why_starts[n] = why[n]
+            # -- executions of n's own transition
+            cands = [(starts[n], why_starts.get(n, ""))]
+            if t.subtasks:
+                cands += flags(n, own[n], " by its own transition")
+            if t.ordered:  # an execution ends a complete run, which has m complete runs of each sub-task s
+                for s in dict.fromkeys(t.subtasks):
+                    m = t.subtasks.count(s)
+                    if exec_[s] is not None:
+                        cands.append((exec_[s] // m, f"each execution completes {m} run{'s' if m > 1 else ''} of "
+                                      f"its sub-task {s}, which executes at most {_times(exec_[s])}"))
+            for r, (r0, spend, produce) in flows.items():
+                m = spend.get(n, 0) - produce.get(n, 0)  # the least net spend of one execution
+                if m > 0:
+                    back = total([p * exec_[w] if exec_[w] is not None else None
+                                  for w, p in produce.items() if w != n])
+                    if back is not None:
+                        cands.append(((r0 + back) // m, _spend_text(r, m, r0, produce, back, n)))
+            for v, r in cands:
+                if lt(v, exec_[n]):
+                    exec_[n], changed, why[n] = v, True, r
         if not changed:
             break
     if any(v is None for v in exec_.values()):
@@ -362,9 +360,11 @@ def task_bound(gtn: GTN) -> TaskBound:
     # task at most its own bound; so each joint bound starts from the plain sum, never from another's lowered one
     plain = sum(exec_[n] for n in counted)  # type: ignore[misc]
     horizon, best_r = plain, None
-    for r, (r0, amounts) in spend.items():
-        covered = {n: m for n, m in amounts.items() if m > 0 and n in counted}
-        left, count = r0, 0
+    for r, (r0, spend, produce) in flows.items():
+        net = {n: m - produce.get(n, 0) for n, m in spend.items()}
+        covered = {n: m for n, m in net.items() if m > 0 and n in counted}
+        left = r0 + sum(p * exec_[w] for w, p in produce.items() if w not in covered)  # type: ignore[operator]
+        count = 0
         for n, m in sorted(covered.items(), key=lambda kv: kv[1]):
             take = min(exec_[n], left // m)  # type: ignore[type-var]
             count += take
@@ -373,6 +373,57 @@ def task_bound(gtn: GTN) -> TaskBound:
         if joint < horizon:
             horizon, best_r = joint, r
     return TaskBound(exec_, horizon, why, best_r)
+
+
+def _times(k: int) -> str:
+    return "once" if k == 1 else f"{k} times"
+
+
+def _cell_text(gtn: GTN, c: Cell) -> str:
+    return f"{c[0]}[{c[1]}]" if gtn.decl(c[0]).shape else c[0]
+
+
+def _spend_text(r: str, m: int, r0: int, produce: dict[str, int], back: int, n: str) -> str:
+    net = " net" if n in produce else ""
+    others = [w for w in produce if w != n]
+    if not others:
+        return f"spends at least {m}{net} of {r} (starts at {r0}, never restored{' by another task' if net else ''})"
+    return f"spends at least {m}{net} of {r} (starts at {r0}, given back at most {back} in all by {', '.join(others)})"
+
+
+def _guard_arguments(gtn: GTN, names, writes, n: str, guard: list[Expr]):
+    """The once-flags ``(cell, op, k, [C(x0)])`` and counters ``(count, words)`` of ``guard``, conjuncts an event
+    of ``n`` needs, against ``n``'s own effect (its writes) and every other task's writes."""
+    tokens: list[tuple[Cell, Op, int, int]] = []
+    counters: list[tuple[int, str]] = []
+    for g in guard:
+        cond = _condition(gtn, g)
+        if cond is None:
+            continue
+        c, op, k = cond
+        b = _last_set(gtn, writes[n], c)
+        if b is not None and not _TEST[op](b, k):
+            tokens.append((c, op, k, int(_TEST[op](_init(gtn, c), k))))
+        if op in (Op.LT, Op.LE, Op.GT, Op.GE):
+            # up (x < c, x <= c): n adds d > 0, every other write adds >= 0; down (x > c, x >= c): subtracts
+            step = "+=" if op in (Op.LT, Op.LE) else "-="
+            ws = [w for w in writes[n] if _may_write(w, c)]
+            d = _constant(gtn, ws[0].value) if len(ws) == 1 and ws[0].op == step and ws[0].cell == c else None
+            others_ok = all(
+                w.op == step and (_constant(gtn, w.value) if _constant(gtn, w.value) is not None else -1) >= 0
+                for m in names
+                if m != n
+                for w in writes[m]
+                if _may_write(w, c)
+            )
+            if d is not None and d > 0 and others_ok:
+                x0 = _init(gtn, c)
+                # the distance to the first value that fails: x0, x0 +- d, ... all pass before it
+                gap = {Op.LT: k - x0, Op.LE: k + 1 - x0, Op.GT: x0 - k, Op.GE: x0 - k + 1}[op]
+                cell = _cell_text(gtn, c)
+                counters.append((max(0, math.ceil(gap / d)),
+                                 f"counter: {cell} {op.value} {k} needed, {cell} {step} {d} by its effect"))
+    return tokens, counters
 
 
 def _first_guard(tasks, n: str) -> list[Expr]:
@@ -473,9 +524,16 @@ def group_bounds(gtn: GTN, groups, executions: dict[str, int | None] | None = No
     return [bound(g) for g in groups]
 
 
-def _spent_resources(gtn: GTN, tasks, writes) -> dict[str, tuple[int, dict[str, int]]]:
-    """Variables only ever decreased (by guarded non-negative amounts): ``r -> (r0, {task: m})``."""
-    out: dict[str, tuple[int, dict[str, int]]] = {}
+def _resource_flows(gtn: GTN, tasks, writes) -> dict[str, tuple[int, dict[str, int], dict[str, int]]]:
+    """Variables that stay non-negative: ``r -> (r0, {task: least amount spent}, {task: most amount given back})``.
+
+    ``r`` (a scalar, not the objective, ``r0 >= 0``) qualifies when each task's writes of it are at most one
+    *spend* ``r -= a`` with ``r >= a`` a conjunct of the task's guard, ``a >= 0`` in every state and no earlier
+    write of the effect changing what ``a`` reads (so the guard read the amount the write takes), and any
+    number of *gifts* ``r += p`` with ``0 <= p <= P``; every write at the top level of the effect. Then
+    ``r >= 0`` after every execution, so ``Σ spent <= r0 + Σ given back``.
+    """
+    out: dict[str, tuple[int, dict[str, int], dict[str, int]]] = {}
     for d in gtn.variables:
         if d.shape or d.is_bool or d.name == gtn.objective:
             continue
@@ -483,33 +541,34 @@ def _spent_resources(gtn: GTN, tasks, writes) -> dict[str, tuple[int, dict[str, 
         r0 = d.init[0]
         if not isinstance(r0, int) or r0 < 0:
             continue
-        amounts: dict[str, int] = {}
+        spend: dict[str, int] = {}
+        produce: dict[str, int] = {}
         ok = True
         for n, t in tasks.items():
             local = _locals(t.effect)
-            ws = [w for w in writes[n] if w.base == r]
-            if not ws:
-                continue
             guards = conjuncts(t.guard)
-            for w in ws:
-                if w.op != "-=" or w.value is None:
-                    ok = False
-                    break
+            for i, w in enumerate(writes[n]):
+                if w.base != r:
+                    continue
                 amount = w.value
                 if isinstance(amount, Name) and amount.name in local:
                     amount = local[amount.name]
-                iv = _interval(gtn, amount, local)
-                if iv is None or iv[0] < 0:
+                iv = None if amount is None else _interval(gtn, amount, local)
+                if iv is None or iv[0] < 0 or w.op not in ("-=", "+="):
                     ok = False
-                    break
-                if Binary(Op.GE, Name(r), amount) not in guards:
+                elif w.op == "+=":
+                    produce[n] = produce.get(n, 0) + iv[1]
+                elif n in spend or Binary(Op.GE, Name(r), amount) not in guards or \
+                        read_names(amount) & {v.base for v in writes[n][:i]}:
                     ok = False
+                else:
+                    spend[n] = iv[0]
+                if not ok:
                     break
-                amounts[n] = amounts.get(n, 0) + iv[0]
             if not ok:
                 break
-        if ok and amounts:
-            out[r] = (r0, amounts)
+        if ok and spend:
+            out[r] = (r0, spend, produce)
     return out
 
 
@@ -538,7 +597,9 @@ def objective_gain(gtn: GTN, name: str) -> tuple[int, int] | None:
 
 
 def spent_resources(gtn: GTN) -> dict[str, tuple[int, dict[str, int]]]:
-    """Variables only ever decreased, by guarded non-negative amounts: ``r -> (r0, {task: least amount})``."""
+    """Variables only ever decreased, by guarded non-negative amounts: ``r -> (r0, {task: least amount})``
+    (:func:`_resource_flows` without gifts)."""
     names = gtn.reachable_tasks()
     tasks = {n: gtn.tasks[n] for n in names}
-    return _spent_resources(gtn, tasks, {n: _writes(gtn, t.effect) for n, t in tasks.items()})
+    flows = _resource_flows(gtn, tasks, {n: _writes(gtn, t.effect) for n, t in tasks.items()})
+    return {r: (r0, spend) for r, (r0, spend, produce) in flows.items() if not produce}

@@ -1,0 +1,180 @@
+"""How many random GTNs get a complete plan-length bound (:mod:`gravitas_smt.encode.task_bound`), and do the
+engines agree on them.
+
+The GTNs are the fourth user audit's (docs/decisions/2026-12-18-user-audit-4.md, "What was tried and held"):
+``gravitas-gtn/1`` documents with once-flags, up- and down-counters written three ways, positions with cost
+tables, state-dependent amounts and rewards, produced resources, every conversion kind, an ordered group under
+the unordered root, a root with a guard and an effect, critical and resource goals. :func:`doc` is its
+generator: variant ``"a"`` the first (seeds 100-499 there), ``"b"`` the second (seeds 5100-5399), so
+``--audit`` is exactly its 700 GTNs. Run it with ``PYTHONPATH`` at the code to measure (a base checkout beside
+the new one); the generator imports nothing of the package.
+
+    PYTHONPATH=$PWD python experiments/task_bound_census.py --audit
+    PYTHONPATH=$PWD python experiments/task_bound_census.py --audit --engines --timeout 10 --only-complete \
+        --changed base.jsonl  # only the GTNs whose bound the change moved
+"""
+
+from __future__ import annotations
+
+import argparse
+import json
+import random
+import sys
+import time
+from collections import Counter
+
+KINDS = [("linear", [1.0]), ("linear", [0.5, 1.0]), ("power", [1.0, 1.2]), ("power", [2.0, 1.0]),
+         ("exponential", [1.0, 0.3]), ("logarithmic", [2.0, 1.0]), ("logistic", [10.0, 0.5, 3.0])]
+
+AUDIT = [("a", s) for s in range(100, 500)] + [("b", s) for s in range(5100, 5400)]
+
+
+def doc(rng: random.Random, variant: str = "b") -> dict:
+    """A random ``gravitas-gtn/1`` document (the audit's generator; ``variant`` ``"a"`` has no down-counter,
+    no negative reward and no resource goal)."""
+    b = variant == "b"
+    n = rng.randint(1, 4)
+    res = []
+    for r in ["energy", "time"][:rng.randint(0, 2)]:
+        k, p = rng.choice(KINDS)
+        res.append({"name": r, "initial": rng.randint(3, 20), "conversion": {"kind": k, "params": p}})
+    variables = [{"name": "done", "init": [0] * n, "lo": 0, "hi": 1}]
+    cnt = rng.random() < 0.5
+    if cnt:
+        variables.append({"name": "c", "init": 0, "lo": 0, "hi": 9})
+        if b:
+            variables.append({"name": "k", "init": rng.randint(2, 5), "lo": -3, "hi": 9})
+    pos = rng.random() < 0.4
+    consts = {}
+    if pos:
+        variables.append({"name": "pos", "init": 0, "lo": 0, "hi": n})
+        consts["D"] = [[rng.randint(0, 5) for _ in range(n + 1)] for _ in range(n + 1)]
+    tasks, names = [], []
+    for i in range(n):
+        t = {"name": f"t{i}"}
+        guard = [f"done[{i}] == 0"] if rng.random() < 0.8 else []
+        effect = [f"done[{i}] = 1;"] if guard else []
+        if pos:
+            effect.append(f"pos = {i + 1};")
+        if rng.random() < 0.3 and res:
+            guard.append(f"{res[0]['name']} >= {rng.randint(1, 6)}")
+        if guard == [] and not cnt:
+            guard = [f"done[{i}] == 0"]
+            effect.insert(0, f"done[{i}] = 1;")
+        if not any("done" in g for g in guard) and cnt:
+            if not b or rng.random() < 0.5:
+                guard.append(f"c < {rng.randint(1, 4)}")
+                effect.append(rng.choice(["c += 1;", "c = c + 1;", "c += 2;"]))
+            else:
+                guard.append(f"k >= {rng.randint(1, 3)}")
+                effect.append(rng.choice(["k -= 1;", "k = k - 1;", "k -= 2;"]))
+        t["guard"] = " && ".join(guard) if guard else "true"
+        t["effect"] = " ".join(effect)
+        cons = {}
+        for r in res:
+            if rng.random() < 0.7:
+                if pos and rng.random() < 0.5:
+                    cons[r["name"]] = f"D[pos][{i + 1}] + {rng.randint(0, 2)}"
+                else:
+                    cons[r["name"]] = rng.randint(0, 6)
+        if cons:
+            t["consumes"] = cons
+        if res and rng.random() < 0.15:
+            t["produces"] = {res[-1]["name"]: rng.randint(1, 3)}
+        lo = -5 if b else 0
+        t["reward"] = rng.randint(lo, 15) if rng.random() < 0.8 else f"{rng.randint(1, 5)} * (done[{(i + 1) % n}] + 1)"
+        tasks.append(t)
+        names.append(t["name"])
+    root = {"name": "main", "subtasks": names}
+    if n >= 2 and rng.random() < 0.3:
+        tasks.append({"name": "grp", "subtasks": names[:2], "ordered": True})
+        root["subtasks"] = ["grp", *names[2:]]
+    if rng.random() < 0.2:
+        root["guard"] = "done[0] == 1"
+        root["effect"] = "fin = 1;"
+        variables.append({"name": "fin", "init": 0, "lo": 0, "hi": 1})
+    tasks.append(root)
+    d = {"format": "gravitas-gtn/1", "root": "main", "variables": variables, "resources": res, "tasks": tasks}
+    if consts:
+        d["consts"] = consts
+    if rng.random() < 0.4:
+        k = rng.randrange(n)
+        d["goals"] = {"g": f"done[{k}] == 1"}
+        if rng.random() < 0.7:
+            d["critical"] = ["g"]
+        else:
+            d["goal"] = "g"
+    if b and res and rng.random() < 0.2:
+        d["goal"] = f"{res[0]['name']} >= {rng.randint(1, 8)}"
+    if rng.random() < 0.15:
+        d["goal"] = "fin == 1" if any(v["name"] == "fin" for v in variables) else "done[0] == 1"
+    return d
+
+
+def _engine(g, engine: str, timeout: float) -> tuple[str, int | None]:
+    from gravitas_smt.errors import GravitasError
+    from gravitas_smt.gtn_plan import plan_gtn
+
+    try:
+        r = plan_gtn(g, engine=engine, timeout=timeout)
+        return r.status.value, r.lambda_
+    except GravitasError as exc:
+        return "error", None if "no complete bound" not in str(exc) else -1
+
+
+def main(argv: list[str] | None = None) -> int:
+    ap = argparse.ArgumentParser(description=__doc__.split("\n\n")[0])
+    ap.add_argument("--audit", action="store_true", help="the audit's 700 GTNs (variant a 100-499, b 5100-5399)")
+    ap.add_argument("--seeds", type=int, default=0, help="else this many of variant b from --seed")
+    ap.add_argument("--seed", type=int, default=0)
+    ap.add_argument("--engines", action="store_true", help="also plan with explicit, smt and maxsat and compare")
+    ap.add_argument("--only-complete", action="store_true", help="with --engines: only GTNs with a complete bound")
+    ap.add_argument("--changed", help="with --engines: only GTNs whose bound text differs from this --jsonl file's")
+    ap.add_argument("--timeout", type=float, default=10.0)
+    ap.add_argument("--jsonl", help="one line per GTN to this file")
+    a = ap.parse_args(argv)
+    from gravitas_smt.encode.task_bound import task_bound
+    from gravitas_smt.gtn.load import gtn_from_dict
+    from gravitas_smt.gtn.semantics import resolve
+
+    todo = AUDIT if a.audit else [("b", s) for s in range(a.seed, a.seed + a.seeds)]
+    before = {}
+    if a.changed:
+        with open(a.changed) as f:
+            before = {r["seed"]: r["reason"] for r in map(json.loads, f)}
+    tally: Counter = Counter()
+    out = open(a.jsonl, "w") if a.jsonl else None  # noqa: SIM115
+    t0 = time.process_time()
+    for variant, s in todo:
+        g = gtn_from_dict(doc(random.Random(s), variant), f"<seed {variant}{s}>")
+        b = task_bound(resolve(g))
+        row = {"seed": f"{variant}{s}", "horizon": b.horizon, "reason": b.reason}
+        tally["complete" if b.horizon is not None else "incomplete"] += 1
+        if a.engines and (b.horizon is not None or not a.only_complete) and before.get(row["seed"]) != b.reason:
+            ans = {e: _engine(g, e, a.timeout) for e in ("explicit", "smt", "maxsat")}
+            row["engines"] = ans
+            ex = ans["explicit"]
+            for e in ("smt", "maxsat"):
+                st, lam = ans[e]
+                if st == "optimal":
+                    tally[f"{e} optimal"] += 1
+                    if ex[0] == "optimal" and lam != ex[1] or ex[0] == "infeasible":
+                        tally[f"{e} DISAGREES"] += 1
+                        print("DISAGREE", row, flush=True)
+                elif st == "infeasible":
+                    tally[f"{e} infeasible"] += 1
+                    if ex[0] == "optimal":
+                        tally[f"{e} DISAGREES"] += 1
+                        print("DISAGREE", row, flush=True)
+                if ex[0] in ("optimal", "infeasible") and st == ex[0] and lam == ex[1]:
+                    tally[f"{e} agrees with a proven explicit"] += 1
+        if out:
+            out.write(json.dumps(row) + "\n")
+    if out:
+        out.close()
+    print(json.dumps(dict(sorted(tally.items())), indent=1), f"\n{time.process_time() - t0:.1f} s CPU", flush=True)
+    return 0
+
+
+if __name__ == "__main__":
+    sys.exit(main())
