@@ -111,6 +111,34 @@ def doc(rng: random.Random, variant: str = "b") -> dict:
     return d
 
 
+def exceeded(g, bound, cap: int = 14) -> list[str] | None:
+    """Where the attempts of ``g``'s root exceed ``bound`` (a :class:`~gravitas_smt.encode.task_bound.TaskBound`
+    with a horizon): every attempt with up to one event more than the per-task bounds allow in all, enumerated
+    exactly (:func:`~gravitas_smt.gtn.semantics.executions`), so a shortest violating attempt is among them.
+    ``[]``: never exceeded; None: not checked (more than ``cap`` events, labels shared, or a model fault)."""
+    from gravitas_smt.errors import ModelError
+    from gravitas_smt.gtn.semantics import executions, resolve
+    from gravitas_smt.lang.ast import TRUE
+
+    r = resolve(g)
+    by_label = {t.label: n for n, t in r.tasks.items() if n in bound.executions}
+    most = sum(bound.executions.values())
+    if len(by_label) != len(bound.executions) or most + 1 > cap:
+        return None
+    counted = {n for n in bound.executions if r.tasks[n].guard != TRUE or r.tasks[n].effect.stmts}
+    try:
+        traces = executions(g, most + 1, complete=False)
+    except ModelError:
+        return None
+    out = []
+    for tr in traces:
+        runs = Counter(by_label[e] for e in tr)
+        out += [f"{n} x{k} > {bound.executions[n]}: {tr}" for n, k in runs.items() if k > bound.executions[n]]
+        if sum(runs[n] for n in counted) > bound.horizon:
+            out.append(f"{sum(runs[n] for n in counted)} steps > horizon {bound.horizon}: {tr}")
+    return out
+
+
 def _engine(g, engine: str, timeout: float) -> tuple[str, int | None]:
     from gravitas_smt.errors import GravitasError
     from gravitas_smt.gtn_plan import plan_gtn
@@ -131,6 +159,8 @@ def main(argv: list[str] | None = None) -> int:
     ap.add_argument("--only-complete", action="store_true", help="with --engines: only GTNs with a complete bound")
     ap.add_argument("--changed", help="with --engines: only GTNs whose bound text differs from this --jsonl file's")
     ap.add_argument("--timeout", type=float, default=10.0)
+    ap.add_argument("--sound", type=int, default=0, metavar="CAP",
+                    help="check every bound against every attempt (exceeded) where it allows at most CAP events")
     ap.add_argument("--jsonl", help="one line per GTN to this file")
     a = ap.parse_args(argv)
     from gravitas_smt.encode.task_bound import task_bound
@@ -150,6 +180,11 @@ def main(argv: list[str] | None = None) -> int:
         b = task_bound(resolve(g))
         row = {"seed": f"{variant}{s}", "horizon": b.horizon, "reason": b.reason}
         tally["complete" if b.horizon is not None else "incomplete"] += 1
+        if a.sound and b.horizon is not None:
+            bad = exceeded(g, b, a.sound)
+            tally["sound: not checked" if bad is None else "sound: EXCEEDED" if bad else "sound: never exceeded"] += 1
+            if bad:
+                print("EXCEEDED", row["seed"], bad[:3], flush=True)
         if a.engines and (b.horizon is not None or not a.only_complete) and before.get(row["seed"]) != b.reason:
             ans = {e: _engine(g, e, a.timeout) for e in ("explicit", "smt", "maxsat")}
             row["engines"] = ans

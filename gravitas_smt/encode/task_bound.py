@@ -33,10 +33,11 @@ fixpoint because they refer to each other's bounds, up and down the hierarchy:
   subtracts). ``x = x + d``, ``x = d + x`` and ``x = x - d`` are read as ``x += d`` and ``x -= d`` (on the
   parsed tree: the target and the operand equal);
 - *a resource every execution strictly spends* (:func:`_resource_flows`): a variable each task spends at
-  most once per execution by a guarded non-negative amount (``r >= a`` in its guard, ``r -= a``) and gives
-  back only by ``r += p``, ``0 <= p <= P_t``, stays non-negative, so ``Σ spent <= r0 + Σ given back``; a task
-  whose least net spend ``m_t = a_t - P_t`` is positive executes ``<= (r0 + Σ_{w≠t} P_w exec(w)) // m_t``
-  times, and those tasks together at most as many as a greedy fill of that budget with the cheapest first.
+  most once per execution by a guarded amount (``r >= a`` in its guard, ``r -= a``, ``a >= m_t >= 0``) and
+  gives back only by ``r += p``, ``0 <= p <= P_t``: ``Σ_t m_t·exec(t) <= r0 + Σ_t P_t·exec(t)`` (before the
+  last spend ``r >= m``); a task whose least net spend ``m_t - P_t`` is positive executes at most
+  ``(r0 + Σ_{w≠t} P_w·exec(w)) // (m_t - P_t)`` times, and those tasks together at most as many as a greedy
+  fill of that budget with the cheapest first (``P = 0`` everywhere: the resource is never restored).
 
 The horizon is the sum of the execution bounds of the tasks that take a step (a trivial
 transition, guard true and no effect, rides on the next step's edge: :mod:`.task_level`),
@@ -54,7 +55,6 @@ from itertools import product
 from ..gtn.model import GTN, conjuncts
 from ..lang.ast import TRUE, Assign, Binary, Block, Const, Expr, Index, Local, Name, Op, Stmt
 from ..lang.subst import assignments, index_chain, target_name
-from ..lang.subst import names as read_names
 
 Cell = tuple[str, int]  # variable name, flat offset within it
 
@@ -525,13 +525,15 @@ def group_bounds(gtn: GTN, groups, executions: dict[str, int | None] | None = No
 
 
 def _resource_flows(gtn: GTN, tasks, writes) -> dict[str, tuple[int, dict[str, int], dict[str, int]]]:
-    """Variables that stay non-negative: ``r -> (r0, {task: least amount spent}, {task: most amount given back})``.
+    """Variables spent by guarded amounts and given back by bounded ones: ``r -> (r0, {task: least amount
+    spent}, {task: most amount given back})``, per execution.
 
-    ``r`` (a scalar, not the objective, ``r0 >= 0``) qualifies when each task's writes of it are at most one
-    *spend* ``r -= a`` with ``r >= a`` a conjunct of the task's guard, ``a >= 0`` in every state and no earlier
-    write of the effect changing what ``a`` reads (so the guard read the amount the write takes), and any
-    number of *gifts* ``r += p`` with ``0 <= p <= P``; every write at the top level of the effect. Then
-    ``r >= 0`` after every execution, so ``Σ spent <= r0 + Σ given back``.
+    ``r`` (a scalar, not the objective, ``r0 >= 0``) qualifies when each task's writes of it, all at the top
+    level of its effect, are at most one *spend* ``r -= a`` with ``r >= a`` a conjunct of the task's guard and
+    ``a >= m >= 0`` in every state, and any number of *gifts* ``r += p`` with ``0 <= p <= P``. Then ``r`` is
+    always ``r0 + given back - spent``, and before the last spending execution ``r >= a >= m`` (its guard), so
+    ``Σ_t m_t·exec(t) <= r0 + Σ_t P_t·exec(t)``. (Two spends in one effect would each be guarded alone, and the
+    guards would not cover their sum: such a variable does not qualify.)
     """
     out: dict[str, tuple[int, dict[str, int], dict[str, int]]] = {}
     for d in gtn.variables:
@@ -547,7 +549,7 @@ def _resource_flows(gtn: GTN, tasks, writes) -> dict[str, tuple[int, dict[str, i
         for n, t in tasks.items():
             local = _locals(t.effect)
             guards = conjuncts(t.guard)
-            for i, w in enumerate(writes[n]):
+            for w in writes[n]:
                 if w.base != r:
                     continue
                 amount = w.value
@@ -558,8 +560,7 @@ def _resource_flows(gtn: GTN, tasks, writes) -> dict[str, tuple[int, dict[str, i
                     ok = False
                 elif w.op == "+=":
                     produce[n] = produce.get(n, 0) + iv[1]
-                elif n in spend or Binary(Op.GE, Name(r), amount) not in guards or \
-                        read_names(amount) & {v.base for v in writes[n][:i]}:
+                elif n in spend or Binary(Op.GE, Name(r), amount) not in guards:
                     ok = False
                 else:
                     spend[n] = iv[0]
