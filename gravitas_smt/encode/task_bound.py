@@ -315,7 +315,7 @@ def task_bound(gtn: GTN) -> TaskBound:
                 cands.append((total([mult * starts[p] if starts[p] is not None else None for p, mult in parents[n]]),
                               "hierarchy: sub-task of ordered " + ", ".join(p for p, _ in parents[n])))
             cands += flags(n, first[n], "")
-            if t.ordered:  # every run begins with a run of its first sub-task, a complete one has m of them
+            if t.ordered and t.subtasks:  # every run begins with a run of its first sub-task, a complete run has m
                 f = t.subtasks[0]
                 m = t.subtasks.count(f)
                 if starts[f] is not None:

@@ -185,3 +185,10 @@ def test_most_of_the_audits_gtns_get_a_complete_bound():
     done = sum(task_bound(resolve(gtn_from_dict(census.doc(random.Random(s), v)))).horizon is not None
                for v, s in census.AUDIT)
     assert done == 692
+
+
+def test_an_ordered_task_without_sub_tasks_is_a_primitive_to_the_bound():
+    from gravitas_smt.gtn.model import Task
+
+    g = make_gtn([Task("a", ordered=True), make_task("main", subtasks=["a"], ordered=True)], "main")
+    assert task_bound(resolve(g)).executions == {"main": 1, "a": 1}
