@@ -296,8 +296,7 @@ def task_bound(gtn: GTN) -> TaskBound:
     def flags(n: str, args, words: str) -> list[tuple[int | None, str]]:
         tokens, counters = args
         out = []
-        for c, op, k, at_start in tokens:
-            others = _restorers(gtn, names, writes, {n}, (c, op, k))
+        for c, op, k, at_start, others in tokens:
             out.append((total([at_start, *(exec_[m] for m in others)]),
                         f"{_cell_text(gtn, c)} {op.value} {k} needed{words}, made false by its effect"
                         + (f", made true again only by {', '.join(others)}" if others else "")))
@@ -392,9 +391,9 @@ def _spend_text(r: str, m: int, r0: int, produce: dict[str, int], back: int, n: 
 
 
 def _guard_arguments(gtn: GTN, names, writes, n: str, guard: list[Expr]):
-    """The once-flags ``(cell, op, k, [C(x0)])`` and counters ``(count, words)`` of ``guard``, conjuncts an event
-    of ``n`` needs, against ``n``'s own effect (its writes) and every other task's writes."""
-    tokens: list[tuple[Cell, Op, int, int]] = []
+    """The once-flags ``(cell, op, k, [C(x0)], restorers)`` and counters ``(count, words)`` of ``guard``, conjuncts
+    an event of ``n`` needs, against ``n``'s own effect (its writes) and every other task's writes."""
+    tokens: list[tuple[Cell, Op, int, int, list[str]]] = []
     counters: list[tuple[int, str]] = []
     for g in guard:
         cond = _condition(gtn, g)
@@ -403,7 +402,7 @@ def _guard_arguments(gtn: GTN, names, writes, n: str, guard: list[Expr]):
         c, op, k = cond
         b = _last_set(gtn, writes[n], c)
         if b is not None and not _TEST[op](b, k):
-            tokens.append((c, op, k, int(_TEST[op](_init(gtn, c), k))))
+            tokens.append((c, op, k, int(_TEST[op](_init(gtn, c), k)), _restorers(gtn, names, writes, {n}, cond)))
         if op in (Op.LT, Op.LE, Op.GT, Op.GE):
             # up (x < c, x <= c): n adds d > 0, every other write adds >= 0; down (x > c, x >= c): subtracts
             step = "+=" if op in (Op.LT, Op.LE) else "-="
