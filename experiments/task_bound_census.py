@@ -9,7 +9,7 @@ generator: variant ``"a"`` the first (seeds 100-499 there), ``"b"`` the second (
 ``--audit`` is exactly its 700 GTNs. Run it with ``PYTHONPATH`` at the code to measure (a base checkout beside
 the new one); the generator imports nothing of the package.
 
-    PYTHONPATH=$PWD python experiments/task_bound_census.py --audit
+    PYTHONPATH=$PWD python experiments/task_bound_census.py --audit --sound 60  # every bound vs every attempt
     PYTHONPATH=$PWD python experiments/task_bound_census.py --audit --engines --timeout 10 --only-complete \
         --changed base.jsonl  # only the GTNs whose bound the change moved
 """
