@@ -77,9 +77,9 @@ def register(sub: argparse._SubParsersAction) -> None:
 def _problem(args: argparse.Namespace):
     """The problem ``args`` name, and for a GTN its CSP# names and resources (else None)."""
     from ..gtn.load import is_gtn_target
+    from .limits import at_least
 
-    if args.horizon is not None and args.horizon < 0:
-        raise OptionError("--horizon must be at least 0")
+    at_least("--horizon", args.horizon, 0)
     if is_gtn_target(args.model):
         return _gtn_problem(args)
     return _csp_or_mission_problem(args), None
@@ -98,13 +98,13 @@ def _csp_or_mission_problem(args: argparse.Namespace):
         raise InputFileError(args.model, "no such file")
     goals = split_goals(args.goals) if args.goals else None
     if path.suffix.lower() == ".json":
-        from ..mission.spec import load_mission
+        from .mission_cmds import load_survey
 
         if args.reward or args.critical or args.process or args.objective:
             raise OptionError(
                 "--reward, --critical, --objective and --process are for CSP# models; a mission file says them"
             )
-        return problem_of(load_mission(path), goals, level=args.level)
+        return problem_of(load_survey(args.model), goals, level=args.level)
     from ..csp import load_model
 
     critical = split_goals(args.critical) if args.critical else ()
@@ -177,7 +177,7 @@ def run_goals(args: argparse.Namespace) -> int:
         )
         bar.set("goal selection")
         selection = select_goals(problem, engine=args.engine, horizon=args.horizon)
-    out = _as_dict(problem, report, selection)
+    out = _as_dict(args.model, problem, report, selection)
     if gtn is not None:
         _name_tasks(out, selection, *gtn)
     if args.format == "json":
@@ -187,10 +187,13 @@ def run_goals(args: argparse.Namespace) -> int:
     return 0 if report.achievable else 1
 
 
-def _as_dict(problem, report, selection) -> dict:
+def _as_dict(target: str, problem, report, selection) -> dict:
+    """The report as JSON: ``model`` the target as given (the file, as ``check`` names it), ``process`` what
+    the goals are reasoned over (a CSP# process, a GTN's root task, a mission at its level)."""
     sets = lambda xs: [sorted(x, key=problem.goals.names.index) for x in xs]  # noqa: E731
     out = {
-        "model": problem.name,
+        "model": target,
+        "process": problem.name,
         "goals": [
             {"name": g.name, "reward": g.reward, "critical": g.critical} for g in problem.goals
         ],
@@ -232,7 +235,7 @@ def _text(out: dict) -> str:
     def show(xs) -> str:
         return "{" + ", ".join(xs) + "}"
 
-    lines = [f"goals over {out['model']}: {show(g['name'] for g in out['goals'])}"]
+    lines = [f"goals over {out['model']} ({out['process']}): {show(g['name'] for g in out['goals'])}"]
     if out["achievable"]:
         lines.append("jointly achievable: yes")
         lines.append(f"  witness: <init -> {' -> '.join(out['witness'])}>" if out["witness"] else "  witness: <init>")

@@ -58,7 +58,7 @@ def format_gtn_result(gtn, result) -> str:
     """The text form: status and engine, the plan by task name, Λ, each resource left, the bound."""
     from ..encode.certificate import SEARCH
     from ..encode.maxsat_cert import SEARCH as SAT_SEARCH
-    from ..heuristic.runs import plan_lines, runs_text
+    from .runs import plan_lines, runs_text
 
     lines = [f"GTN {gtn.name or gtn.root}, engine {result.engine}: {result.status.value}"]
     st = result.stats

@@ -1,6 +1,7 @@
 """A long plan for the terminal: a block of tasks repeated back to back shown once, with its count.
 
-A walk stopped at its step cap (:func:`gravitas_smt.gtn_plan.greedy_run` on a GTN whose task may repeat for
+Every engine's text report of a GTN plan (:mod:`.gtn_plan_cmd`) prints its plan and trace through it. A
+walk stopped at its step cap (:func:`gravitas_smt.gtn_plan.greedy_run` on a GTN whose task may repeat for
 ever) makes a plan of a thousand ``a``; the text report prints it as ``2-1000. a × 999`` rather than
 a thousand lines (the JSON report keeps every step). A block of up to :data:`BLOCK` tasks counts as a run
 when it repeats at least :data:`LEAST` times in a row; left to right, the block whose run covers the most
