@@ -63,7 +63,7 @@ def register(sub: argparse._SubParsersAction) -> None:
                    help="bound executions to K steps of the model's large-block system, on both engines: one "
                         "step per task execution, its tau/if/;/Skip bookkeeping merged in (a GTN: n executions "
                         "need K = n + 1, one step into the root task); answers say 'within K steps'")
-    p.add_argument("--level", type=int, default=2, choices=(1, 2), help="mission abstraction level")
+    p.add_argument("--level", type=int, choices=(1, 2), help="mission abstraction level (default 2; missions only)")
     p.add_argument("--format", default="text", choices=("text", "json"))
     from .csp_cmds import add_allow_import
 
@@ -104,9 +104,11 @@ def _csp_or_mission_problem(args: argparse.Namespace):
             raise OptionError(
                 "--reward, --critical, --objective and --process are for CSP# models; a mission file says them"
             )
-        return problem_of(load_survey(args.model), goals, level=args.level)
+        return problem_of(load_survey(args.model), goals, level=2 if args.level is None else args.level)
     from ..csp import load_model
 
+    if args.level is not None:
+        raise OptionError("--level is an option for survey missions, not for a CSP# model")
     critical = split_goals(args.critical) if args.critical else ()
     if goals is None and not critical:
         raise OptionError("--goals (or --critical) is required for a CSP# model")
@@ -131,6 +133,8 @@ def _gtn_problem(args: argparse.Namespace):
 
     if args.process:
         raise OptionError("--process is for CSP# models; a GTN's process is its root task")
+    if args.level is not None:
+        raise OptionError("--level is an option for survey missions, not for a GTN")
     if args.allow_imports:
         raise OptionError("--allow-import is for CSP# models; a GTN's functions come with it")
     gtn = load_gtn(args.model)

@@ -9,6 +9,7 @@ from __future__ import annotations
 
 import argparse
 import json
+import math
 import sys
 from collections.abc import Callable
 
@@ -91,6 +92,9 @@ def load_survey(path: str):
     if is_gtn_target(path):
         raise InputFileError(path, "a GTN, not a survey mission: this command takes gravitas-survey/1 files "
                                    "(`gravitas plan`, `goals`, `validate` and `mission to-csp` take GTNs)")
+    if path.lower().endswith(".csp"):  # read as JSON it would be "not JSON: Expecting value at line 1 column 1"
+        raise InputFileError(path, "a CSP# model, not a survey mission: `gravitas check` checks its assertions "
+                                   "and `gravitas goals` reasons about its goals")
     try:
         return load_mission(path)
     except MissionError as exc:
@@ -98,7 +102,6 @@ def load_survey(path: str):
             raise
         raise MissionError(exc.path, exc.field, f"{exc.problem} (this file is read as a survey mission, "
                            f"'gravitas-survey/1'; a GTN file says \"format\": \"{GTN_FORMAT}\")") from None
-
 
 
 def _emit(text: str, out: str | None) -> None:
@@ -109,18 +112,31 @@ def _emit(text: str, out: str | None) -> None:
 
 
 def cmd_generate(args: argparse.Namespace) -> int:
-    from ..errors import OptionRangeError
+    from ..errors import MissionError, OptionRangeError
     from ..mission import generate_mission
     from ..mission.generate import MAX_AREAS
+    from ..mission.spec import mission_from_dict
+    from .limits import at_least
 
     if not 1 <= args.areas <= MAX_AREAS:  # what the engines plan (mission.generate's docstring)
         raise OptionRangeError("--areas", args.areas, "at least 1" if args.areas < 1 else f"at most {MAX_AREAS}")
-    if not args.energy_fraction > 0:
-        raise OptionError("--energy-fraction must be positive")
+    if not 0 < args.energy_fraction < math.inf:  # nan and inf too (inf: an OverflowError in the generator)
+        raise OptionRangeError("--energy-fraction", args.energy_fraction, "a positive finite number")
+    at_least("--seed", args.seed, 0)  # random.Random(-5) is random.Random(5): the same mission under two seeds
+    for flag in ("--critical", "--obstacles", "--hostiles"):
+        at_least(flag, getattr(args, flag[2:]), 0)
+    if args.critical > args.areas:
+        raise OptionRangeError("--critical", args.critical, f"at most --areas ({args.areas})")
     m = generate_mission(args.areas, args.seed, energy_fraction=args.energy_fraction,
                          rendezvous=args.rendezvous, critical=args.critical,
                          obstacles=args.obstacles, hostiles=args.hostiles)
-    _emit(json.dumps(m.to_dict(), indent=2) + "\n", args.out)
+    data = m.to_dict()
+    try:  # what is written must be a file the reader takes (its numbers within mission.spec.MAX_MAGNITUDE)
+        mission_from_dict(data, "the generated mission")
+    except MissionError as exc:
+        raise OptionError(f"{exc} (from --energy-fraction {args.energy_fraction:g}: lower it)"
+                          if exc.field == "energy" else str(exc)) from None
+    _emit(json.dumps(data, indent=2) + "\n", args.out)
     return 0
 
 

@@ -107,10 +107,11 @@ def _python(path: str, attr: str, target: str) -> GTN:
         try:
             spec.loader.exec_module(mod)
         except InputError as exc:  # a GTN built when the file runs: the file names it
-            raise _in_python(path, "<file>", exc) from None
-        except Exception as exc:
             del sys.modules[name]
-            raise GtnFileError(path, "<file>", f"running it failed: {type(exc).__name__}: {exc}") from None
+            raise _in_python(path, "<file>", exc) from None
+        except (Exception, SystemExit) as exc:
+            del sys.modules[name]
+            raise GtnFileError(path, "<file>", f"running it failed: {_failure(exc)}") from None
     else:
         if not _MODULE.match(path):
             raise GtnFileError(target, "<target>", "expected FILE.py[:NAME], MODULE:NAME, FILE.json or FILE.toml")
@@ -118,6 +119,10 @@ def _python(path: str, attr: str, target: str) -> GTN:
             mod = importlib.import_module(path)
         except ImportError as exc:
             raise GtnFileError(path, "<module>", f"cannot import: {exc}") from None
+        except InputError as exc:
+            raise _in_python(path, "<module>", exc) from None
+        except (Exception, SystemExit) as exc:
+            raise GtnFileError(path, "<module>", f"importing it failed: {_failure(exc)}") from None
     attr, args = _call(path, attr)
     if not hasattr(mod, attr):
         raise GtnFileError(path, attr, "no such attribute in the module")
@@ -129,11 +134,23 @@ def _python(path: str, attr: str, target: str) -> GTN:
             obj = obj(*(args or ()))
         except InputError as exc:
             raise _in_python(path, attr, exc) from None
-        except Exception as exc:
-            raise GtnFileError(path, attr, f"calling it failed: {type(exc).__name__}: {exc}") from None
+        except (Exception, SystemExit) as exc:
+            raise GtnFileError(path, attr, f"calling it failed: {_failure(exc)}") from None
     if not isinstance(obj, GTN):
         raise GtnFileError(path, attr, f"is a {type(obj).__name__}, not a GTN (nor a function returning one)")
     return obj
+
+
+def _failure(exc: BaseException) -> str:
+    """How running a Python GTN's code failed: its exception, or the exit it asked for (``sys.exit(3)`` is a
+    :class:`SystemExit`, which would end ``gravitas`` with the file's own exit code and no word of why).
+
+    >>> _failure(SystemExit(3)), _failure(ValueError("bad"))
+    ('it called sys.exit(3)', 'ValueError: bad')
+    """
+    if isinstance(exc, SystemExit):
+        return f"it called sys.exit({'' if exc.code is None else repr(exc.code)})"
+    return f"{type(exc).__name__}: {exc}"
 
 
 def _in_python(path: str, field: str, exc: InputError) -> GtnFileError:

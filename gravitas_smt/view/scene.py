@@ -153,6 +153,9 @@ def load_scene(
           "`gravitas plan` plans a GTN"
     if p.suffix in (".toml", ".py"):
         raise InputError(gtn)
+    if p.suffix.lower() == ".csp":
+        raise InputError(f"{p}: a CSP# model: `gravitas view` draws survey missions and worlds (a map), runs and "
+                         "campaigns; `gravitas check` checks a model")
     data = _json(p)
     if isinstance(data, dict) and str(data.get("format", "")).startswith("gravitas-gtn/"):
         raise InputError(gtn)

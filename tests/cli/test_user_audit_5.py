@@ -31,3 +31,53 @@ def test_goals_of_a_json_without_format_says_what_it_was_read_as(capsys, tmp_pat
     f.write_text("{}")
     code, _, err = run(capsys, "goals", str(f))
     assert code == 2 and "read as a survey mission" in err and "gravitas-gtn/1" in err
+
+
+def test_goals_refuses_level_where_it_means_nothing(capsys):
+    # before: `goals G.toml --level 1` and `goals M.csp --level 1` ran, the flag silently ignored
+    code, _, err = run(capsys, "goals", TWO, "--level", "1")
+    assert code == 2 and "--level is an option for survey missions, not for a GTN" in err
+    csp = str(EXAMPLES / "goals" / "report.csp")
+    code, _, err = run(capsys, "goals", csp, "--goals", "goalCompleteSurvey", "--level", "2")
+    assert code == 2 and "--level is an option for survey missions, not for a CSP# model" in err
+
+
+def test_a_python_gtn_that_exits_is_bad_input(capsys, tmp_path):
+    # before: `raise SystemExit(3)` in the file ended gravitas with exit 3 and no word; sys.exit("bye") with exit 1
+    for body, said in (("raise SystemExit(3)\n", "sys.exit(3)"), ("import sys\nsys.exit('bye')\n", "sys.exit('bye')")):
+        f = tmp_path / "g.py"
+        f.write_text(body)
+        code, _, err = run(capsys, "plan", str(f))
+        assert code == 2 and f"{f}: <file>: running it failed: it called {said}" in err
+    f.write_text("import sys\ndef mission():\n    sys.exit()\n")
+    code, _, err = run(capsys, "plan", str(f))
+    assert code == 2 and "mission: calling it failed: it called sys.exit()" in err
+
+
+def test_a_csp_model_given_to_a_survey_command_says_which_commands_take_it(capsys, tmp_path):
+    # before: "field '<file>': not JSON: Expecting value at line 1 column 1"
+    csp = str(EXAMPLES / "csp" / "coins.csp")
+    for argv in (("plan", csp), ("verify", csp, "--level", "1"), ("mission", "to-csp", csp, "--level", "1"),
+                 ("view", csp, "--out", str(tmp_path / "v.html"))):
+        code, _, err = run(capsys, *argv)
+        assert code == 2 and "a CSP# model" in err and "`gravitas check`" in err, argv
+    assert not (tmp_path / "v.html").exists()
+
+
+def test_mission_generate_checks_every_count_and_its_output(capsys, tmp_path):
+    # before: --seed -5 gave seed 5's mission, --energy-fraction inf and --critical -1 a traceback (exit 3),
+    # --energy-fraction 1e300 a file no command reads, --obstacles -1 and --critical 99 were taken as 0 and 3
+    base = ("mission", "generate", "--areas", "3")
+    for extra, said in ((("--seed", "-5"), "--seed must be an integer of at least 0, got -5"),
+                        (("--seed", "1", "--energy-fraction", "inf"), "--energy-fraction must be a positive finite"),
+                        (("--seed", "1", "--energy-fraction", "1e300"), "field 'energy': must be at most 10^12"),
+                        (("--seed", "1", "--critical", "-1"), "--critical must be an integer of at least 0"),
+                        (("--seed", "1", "--critical", "4"), "--critical must be at most --areas (3), got 4"),
+                        (("--seed", "1", "--obstacles", "-1"), "--obstacles must be an integer of at least 0"),
+                        (("--seed", "1", "--hostiles", "-1"), "--hostiles must be an integer of at least 0")):
+        out = tmp_path / "m.json"
+        code, _, err = run(capsys, *base, *extra, "--out", str(out))
+        assert code == 2 and said in err and "Traceback" not in err, extra
+        assert not out.exists()
+    code, out, _ = run(capsys, *base, "--seed", "1", "--critical", "3", "--obstacles", "2")
+    assert code == 0 and json.loads(out)["format"] == "gravitas-survey/1"
