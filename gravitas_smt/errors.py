@@ -176,6 +176,21 @@ class ModelError(GravitasError):
         self.trace = tuple(trace)
         super().__init__(message, span)
 
+    def retraced(self, trace: tuple[str, ...]) -> ModelError:
+        """The same error (its type, message, span and ``part_of``) with ``trace`` as its trace: a caller that
+        knows the run before the step that went wrong puts it in front (copying the rest by hand lost
+        ``part_of``, so the file's field went unnamed).
+
+        >>> e = ModelError("x = 3 is outside its range {0..2}")
+        >>> e.part_of = ("t", "effect", None, "x = 3 is outside its range {0..2}")
+        >>> f = e.retraced(("a", "t"))
+        >>> f.trace, f.part_of[0], f.message
+        (('a', 't'), 't', 'x = 3 is outside its range {0..2}')
+        """
+        out = type(self)(self.message, self.span, trace)
+        out.part_of = self.part_of
+        return out
+
     def render(self) -> str:
         base = GravitasError.render(self)
         if self.trace:

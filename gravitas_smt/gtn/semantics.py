@@ -88,9 +88,7 @@ def _prefixed(tr: Trace, call, *args):
     try:
         return call(*args)
     except ModelError as exc:
-        longer = type(exc)(exc.message, exc.span, (*tr, *exc.trace))
-        longer.part_of = getattr(exc, "part_of", None)
-        raise longer from None
+        raise exc.retraced((*tr, *exc.trace)) from None
 
 
 class _Steps:

@@ -4,6 +4,8 @@ from __future__ import annotations
 
 import json
 
+import pytest
+
 from tests.conftest import EXAMPLES
 from tests.test_cli_check import run  # (code, stdout, stderr) of one ``gravitas`` call
 
@@ -81,3 +83,47 @@ def test_mission_generate_checks_every_count_and_its_output(capsys, tmp_path):
         assert not out.exists()
     code, out, _ = run(capsys, *base, "--seed", "1", "--critical", "3", "--obstacles", "2")
     assert code == 0 and json.loads(out)["format"] == "gravitas-survey/1"
+
+
+#: a task whose first execution writes score below its range: a fault one step from the start
+OBJ2 = {"format": "gravitas-gtn/1", "root": "main", "objective": "score",
+        "variables": [{"name": "n", "init": 0, "lo": 0, "hi": 5}, {"name": "score", "init": 0, "lo": 0, "hi": 10}],
+        "tasks": [{"name": "a", "guard": "n < 3", "effect": "n += 1; score = score - 3;"},
+                  {"name": "main", "subtasks": ["a"]}],
+        "goal": "n >= 0"}
+
+
+@pytest.mark.xfail(strict=True, reason="P1 (gtn_plan.replay_gtn, hfixed9's): the certificate's plan replayed on the "
+                                       "transition system meets a fault beside it, raised with the generated CSP#'s "
+                                       "position; remove this marker with the patch in user-audit-5.md")
+@pytest.mark.parametrize("what", ["plan", "validate"])
+def test_a_fault_beside_a_replayed_plan_names_the_gtn_field(capsys, tmp_path, what):
+    # before: "error: <input>:8:1: score = -3 is outside its range {0..10}", no trace
+    g = tmp_path / "obj2.json"
+    g.write_text(json.dumps(OBJ2))
+    if what == "plan":
+        code, _, err = run(capsys, "plan", str(g), "--engine", "smt")
+    else:
+        (tmp_path / "p.json").write_text("[]")
+        code, _, err = run(capsys, "validate", str(g), str(tmp_path / "p.json"))
+    assert code == 2 and "<input>" not in err
+    assert f"{g}: tasks[0].effect: 1:9: score = -3 is outside its range {{0..10}}" in err and "<init -> a>" in err
+
+
+#: the same update text at two places: a fault in the second is the second's
+TWICE = """var s:{0..1} = 0;
+P() = a{s = s + 1;} -> Q();
+Q() = b{s = s + 1;} -> Skip;
+#assert P() reaches s == 5;
+"""
+
+
+@pytest.mark.xfail(strict=True, reason="P2 (lang/codegen.Closures.update, htwins9's): updates compiled once per text, "
+                                       "so a fault names the first place the text occurs; remove with the patch")
+def test_the_explicit_engine_names_the_place_of_the_update_that_faults(capsys, tmp_path):
+    # before: explicit "M.csp:2:9" (a's update, which ran fine), smt and maxsat "M.csp:3:9" (b's)
+    f = tmp_path / "M.csp"
+    f.write_text(TWICE)
+    for engine in ("explicit", "smt"):
+        code, _, err = run(capsys, "check", str(f), "--engine", engine)
+        assert code == 2 and f"{f}:3:9: s = 2 is outside its range {{0..1}}" in err, engine
