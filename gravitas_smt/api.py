@@ -49,12 +49,22 @@ def _smt(
     model: Model, assertion: Assertion, *, timeout: float | None = None, max_horizon: int | None = None,
     dominance: bool = True, certificate: bool = True,
 ) -> CheckResult:
+    import time
+
+    from . import budget
+    from .encode.blocks import grace, timed_out
     from .encode.bmc import check_model
 
-    if max_horizon is None:
-        return check_model(model, assertion, timeout=timeout, dominance=dominance, certificate=certificate)
-    return check_model(model, assertion, timeout=timeout, max_horizon=max_horizon, dominance=dominance,
-                       certificate=certificate)
+    started = time.process_time()
+    horizon = {} if max_horizon is None else {"max_horizon": max_horizon}
+    try:  # the process' compilation too (a corpus model took 78 s of it under --timeout 5), as maxsat's is
+        with budget.limited(grace(timeout)):
+            return check_model(model, assertion, timeout=timeout, dominance=dominance, certificate=certificate,
+                               **horizon)
+    except budget.LimitReached as exc:
+        if exc.where is None:  # the process' compilation, whose limit names no stage of its own
+            exc = budget.LimitReached(exc.reason, "compiling the process to a transition system")
+        return timed_out(assertion.text, "smt", exc, time.process_time() - started, timeout)
 
 
 def _maxsat(

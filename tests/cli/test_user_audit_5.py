@@ -3,6 +3,7 @@
 from __future__ import annotations
 
 import json
+import time
 
 import pytest
 
@@ -127,3 +128,16 @@ def test_the_explicit_engine_names_the_place_of_the_update_that_faults(capsys, t
     for engine in ("explicit", "smt"):
         code, _, err = run(capsys, "check", str(f), "--engine", engine)
         assert code == 2 and f"{f}:3:9: s = 2 is outside its range {{0..1}}" in err, engine
+
+
+def test_smt_keeps_the_time_limit_while_the_process_compiles(capsys, corpus_dir):
+    # before: `check eventDeadlock.csp --engine smt --timeout 5` compiled for 21 s of CPU (78 s wall), then said
+    # "the smt engine needs a process that compiles to a finite transition system", exit 2
+    model = corpus_dir / "binhnguyennus+cs4211-nus" / "eventDeadlock.csp"
+    t0 = time.process_time()
+    code, out, _ = run(capsys, "check", str(model), "--engine", "smt", "--timeout", "1", "--assert", "1",
+                       "--format", "json")
+    d = json.loads(out)
+    assert code == 1 and d["verdict"] == "INCONCLUSIVE"
+    assert d["reason"] == "time limit: timeout of 1.0 s reached while compiling the process to a transition system"
+    assert time.process_time() - t0 < 6
