@@ -14,7 +14,7 @@ from .limits import at_least, seconds
 
 
 def cmd_plan_gtn(args: argparse.Namespace) -> int:
-    from ..gtn.load import in_file, load_gtn
+    from ..gtn.load import in_file, is_declarative, load_gtn
     from ..gtn_plan import GTN_ENGINES, plan_gtn
     from .mission_cmds import emit_report, only_with
 
@@ -48,7 +48,7 @@ def cmd_plan_gtn(args: argparse.Namespace) -> int:
     try:
         result = plan_gtn(gtn, engine=args.engine, timeout=timeout, **options)
     except ModelError as exc:  # a task's guard or effect went wrong: in a gravitas-gtn/1 file, name its field
-        if args.mission.endswith((".json", ".toml")) and ":" not in args.mission:
+        if is_declarative(args.mission):
             raise in_file(args.mission, list(gtn.tasks), exc) from None
         raise
     return emit_report(args, result, lambda: format_gtn_result(gtn, result))
@@ -103,7 +103,7 @@ def cmd_validate_gtn(args: argparse.Namespace) -> int:
     import sys
 
     from ..errors import InputFileError
-    from ..gtn.load import in_file, load_gtn
+    from ..gtn.load import in_file, is_declarative, load_gtn
     from ..gtn_plan import replay_gtn
     from ..io import read_json
     from ..result import claimed_mismatch
@@ -126,7 +126,7 @@ def cmd_validate_gtn(args: argparse.Namespace) -> int:
     try:
         rp = replay_gtn(gtn, tuple(names))
     except ModelError as exc:  # the plan makes the model fault: bad input, named by the file's field
-        if args.mission.endswith((".json", ".toml")) and ":" not in args.mission:
+        if is_declarative(args.mission):
             raise in_file(args.mission, list(gtn.tasks), exc) from None
         raise
     claim = claimed_mismatch(data, {"lambda": rp.lambda_, "resources_left": rp.resources or None}) if rp.ok else None

@@ -62,9 +62,23 @@ class GtnFileError(InputError):
         return cls(path, field, at + exc.message, exc.context)
 
 
+def _split(target: str) -> tuple[str, str, str]:
+    """``(path, ":", NAME)`` of ``FILE:NAME``, or ``(target, "", "")`` where ``target`` is itself a file: a path
+    with a colon in it (``runs/10:30.toml``) is the file it names, not ``runs/10`` and ``30.toml``."""
+    if ":" in target and target.endswith((".json", ".toml", ".py")) and Path(target).is_file():
+        return target, "", ""
+    return target.partition(":")
+
+
+def is_declarative(target: str) -> bool:
+    """True when ``target`` is a gravitas-gtn/1 file (JSON or TOML), whose errors name its fields."""
+    path, sep, _ = _split(target)
+    return not sep and path.endswith((".json", ".toml"))
+
+
 def is_gtn_target(target: str) -> bool:
     """True when ``target`` names a GTN (a ``.py``/``.toml`` file, ``x:attr``, or a gravitas-gtn JSON)."""
-    path, _, attr = target.partition(":")
+    path, _, attr = _split(target)
     if attr or path.endswith((".py", ".toml")):
         return True
     if path.endswith(".json") and Path(path).is_file():
@@ -86,7 +100,7 @@ def is_gtn_target(target: str) -> bool:
 
 def load_gtn(target: str) -> GTN:
     """The GTN named by ``target`` (see the module docstring)."""
-    path, sep, attr = target.partition(":")
+    path, sep, attr = _split(target)
     if path.endswith((".json", ".toml")) and not sep:
         return _declarative(path)
     return _python(path, attr or "mission", target)

@@ -141,3 +141,15 @@ def test_smt_keeps_the_time_limit_while_the_process_compiles(capsys, corpus_dir)
     assert code == 1 and d["verdict"] == "INCONCLUSIVE"
     assert d["reason"] == "time limit: timeout of 1.0 s reached while compiling the process to a transition system"
     assert time.process_time() - t0 < 6
+
+
+def test_a_gtn_file_whose_path_has_a_colon_is_that_file(capsys, tmp_path):
+    # before: `plan runs/10:30.toml` was read as FILE:NAME: "runs/10: <file>: no such Python file"
+    g = tmp_path / "10:30.toml"
+    g.write_text((EXAMPLES / "gtn" / "two_tasks.toml").read_text())
+    code, out, _ = run(capsys, "plan", str(g))
+    assert code == 0 and out.startswith("GTN two, engine explicit: optimal")
+    j = tmp_path / "o:2.json"
+    j.write_text(json.dumps(OBJ2))
+    code, _, err = run(capsys, "plan", str(j))  # a fault names the file's field, as for any declarative file
+    assert code == 2 and f"{j}: tasks[0].effect: 1:9: score = -3" in err
