@@ -153,3 +153,36 @@ def test_a_gtn_file_whose_path_has_a_colon_is_that_file(capsys, tmp_path):
     j.write_text(json.dumps(OBJ2))
     code, _, err = run(capsys, "plan", str(j))  # a fault names the file's field, as for any declarative file
     assert code == 2 and f"{j}: tasks[0].effect: 1:9: score = -3" in err
+
+
+#: a task t(1) (event t.1) that may run twice, its second run past s's range
+TWICE_GTN = {"format": "gravitas-gtn/1", "root": "main", "variables": [{"name": "s", "init": 0, "lo": 0, "hi": 1}],
+             "tasks": [{"name": "t(1)", "effect": "s = s + 1;"}, {"name": "main", "subtasks": ["t(1)"]}],
+             "goal": "s >= 0"}
+FAULT_TWICE = "tasks[0].effect: 1:1: s = 2 is outside its range {0..1}\n    trace: <init -> t.1 -> t.1>"
+
+
+@pytest.mark.xfail(strict=True, reason="P3 (gtn_plan._fired_again, hfixed9's): the maxsat encoding's fault trace names "
+                                       "tasks, which _fired_again does not look up; remove with the patch")
+def test_maxsat_names_a_fault_of_a_task_whose_event_is_not_its_name(capsys, tmp_path):
+    # before: "task t(1): s = 2 is outside its range {0..1}, trace <init -> t(1) -> t(1)>", no file, no field
+    g = tmp_path / "twice.json"
+    g.write_text(json.dumps(TWICE_GTN))
+    code, _, err = run(capsys, "plan", str(g), "--engine", "maxsat", "--horizon", "3")
+    assert code == 2 and f"{g}: {FAULT_TWICE}" in err
+
+
+@pytest.mark.xfail(strict=True, reason="P4 (gtn_plan._named_fault and _fire, hdom9's / hfixed9's): the run before a "
+                                       "fault as task names then the fault's event, and validate's loses part_of; "
+                                       "remove with the patch")
+@pytest.mark.parametrize("what", ["explicit", "validate"])
+def test_a_gtn_fault_trace_is_of_events_and_names_the_field(capsys, tmp_path, what):
+    # before: explicit "trace: <init -> t(1) -> t.1>"; validate "task t(1): effect 1:1: ..." (no file, no field)
+    g = tmp_path / "twice.json"
+    g.write_text(json.dumps(TWICE_GTN))
+    if what == "explicit":
+        code, _, err = run(capsys, "plan", str(g), "--engine", "explicit")
+    else:
+        (tmp_path / "p.json").write_text('["t(1)", "t(1)"]')
+        code, _, err = run(capsys, "validate", str(g), str(tmp_path / "p.json"))
+    assert code == 2 and f"{g}: {FAULT_TWICE}" in err
