@@ -186,3 +186,21 @@ def test_a_gtn_fault_trace_is_of_events_and_names_the_field(capsys, tmp_path, wh
         (tmp_path / "p.json").write_text('["t(1)", "t(1)"]')
         code, _, err = run(capsys, "validate", str(g), str(tmp_path / "p.json"))
     assert code == 2 and f"{g}: {FAULT_TWICE}" in err
+
+
+@pytest.mark.xfail(strict=True, reason="P5 (gtn/currency.Conversion.cost, shared): a constant amount is priced in floats "
+                                       "even by an integral linear conversion; remove with the patch")
+def test_an_integral_linear_conversion_of_a_large_amount_is_exact(capsys, tmp_path):
+    # before: Λ 724 on every engine ("optimal"), where reward 12345678901234567892 minus the energy
+    # 12345678901234567891 at linear [1] is 1: the amount went through a float (12345678901234567168)
+    g = tmp_path / "lin.json"
+    g.write_text(json.dumps({
+        "format": "gravitas-gtn/1", "root": "main", "critical": ["g"], "goals": {"g": "done == 1"},
+        "variables": [{"name": "done", "init": 0, "lo": 0, "hi": 1}],
+        "resources": [{"name": "energy", "initial": 10**23, "conversion": {"kind": "linear", "params": [1]}}],
+        "tasks": [{"name": "a", "guard": "done == 0", "effect": "done = 1;",
+                   "consumes": {"energy": 12345678901234567891}, "reward": 12345678901234567892},
+                  {"name": "main", "subtasks": ["a"]}]}))
+    for engine in ("explicit", "smt"):
+        code, out, _ = run(capsys, "plan", str(g), "--engine", engine, "--format", "json")
+        assert code == 0 and json.loads(out)["lambda"] == 1, engine
