@@ -94,19 +94,26 @@ OBJ2 = {"format": "gravitas-gtn/1", "root": "main", "objective": "score",
         "goal": "n >= 0"}
 
 
+def _fault_of(capsys, tmp_path, doc: dict, what: str, engine: str, steps: list):
+    """``(exit code, stderr, file)`` of ``plan FILE --engine ENGINE`` (``what`` not "validate") or of
+    ``validate FILE PLAN`` with the plan ``steps``, FILE holding the GTN ``doc``."""
+    g = tmp_path / "g.json"
+    g.write_text(json.dumps(doc))
+    if what == "validate":
+        (tmp_path / "p.json").write_text(json.dumps(steps))
+        code, _, err = run(capsys, "validate", str(g), str(tmp_path / "p.json"))
+    else:
+        code, _, err = run(capsys, "plan", str(g), "--engine", engine)
+    return code, err, g
+
+
 @pytest.mark.xfail(strict=True, reason="P1 (gtn_plan.replay_gtn, hfixed9's): the certificate's plan replayed on the "
                                        "transition system meets a fault beside it, raised with the generated CSP#'s "
                                        "position; remove this marker with the patch in user-audit-5.md")
 @pytest.mark.parametrize("what", ["plan", "validate"])
 def test_a_fault_beside_a_replayed_plan_names_the_gtn_field(capsys, tmp_path, what):
     # before: "error: <input>:8:1: score = -3 is outside its range {0..10}", no trace
-    g = tmp_path / "obj2.json"
-    g.write_text(json.dumps(OBJ2))
-    if what == "plan":
-        code, _, err = run(capsys, "plan", str(g), "--engine", "smt")
-    else:
-        (tmp_path / "p.json").write_text("[]")
-        code, _, err = run(capsys, "validate", str(g), str(tmp_path / "p.json"))
+    code, err, g = _fault_of(capsys, tmp_path, OBJ2, what, "smt", [])
     assert code == 2 and "<input>" not in err
     assert f"{g}: tasks[0].effect: 1:9: score = -3 is outside its range {{0..10}}" in err and "<init -> a>" in err
 
@@ -178,18 +185,12 @@ def test_maxsat_names_a_fault_of_a_task_whose_event_is_not_its_name(capsys, tmp_
 @pytest.mark.parametrize("what", ["explicit", "validate"])
 def test_a_gtn_fault_trace_is_of_events_and_names_the_field(capsys, tmp_path, what):
     # before: explicit "trace: <init -> t(1) -> t.1>"; validate "task t(1): effect 1:1: ..." (no file, no field)
-    g = tmp_path / "twice.json"
-    g.write_text(json.dumps(TWICE_GTN))
-    if what == "explicit":
-        code, _, err = run(capsys, "plan", str(g), "--engine", "explicit")
-    else:
-        (tmp_path / "p.json").write_text('["t(1)", "t(1)"]')
-        code, _, err = run(capsys, "validate", str(g), str(tmp_path / "p.json"))
+    code, err, g = _fault_of(capsys, tmp_path, TWICE_GTN, what, "explicit", ["t(1)", "t(1)"])
     assert code == 2 and f"{g}: {FAULT_TWICE}" in err
 
 
-@pytest.mark.xfail(strict=True, reason="P5 (gtn/currency.Conversion.cost, shared): a constant amount is priced in floats "
-                                       "even by an integral linear conversion; remove with the patch")
+@pytest.mark.xfail(strict=True, reason="P5 (gtn/currency.Conversion.cost, shared): a constant amount is priced in "
+                                       "floats even by an integral linear conversion; remove with the patch")
 def test_an_integral_linear_conversion_of_a_large_amount_is_exact(capsys, tmp_path):
     # before: Λ 724 on every engine ("optimal"), where reward 12345678901234567892 minus the energy
     # 12345678901234567891 at linear [1] is 1: the amount went through a float (12345678901234567168)
