@@ -52,6 +52,10 @@ SURF_E, SURF_T = 2, 2
 DOCK_T = 5
 TX_E, TX_T, TX_R = 2, 3, 40
 REC_R = 100
+#: the most segments :func:`instance` makes: its cost tables hold (n + 1)² entries (100,000 segments filled 2 GB
+#: before any engine started, past a plan's --timeout, which starts after the target is loaded); the engines
+#: prove 12, so this leaves room and refuses the mistyped size at once
+MAX_SEGMENTS = 200
 ENERGY_CONVERSION = Conversion("linear", (1.0,))
 TIME_CONVERSION = Conversion.paper(1.0, 1.2)
 
@@ -88,8 +92,8 @@ class PipelineInstance:
 
 def instance(n: int, seed: int = 0) -> PipelineInstance:
     """A seeded random instance with ``n`` segments."""
-    if n < 1:
-        raise ValueError(f"a pipeline needs at least one segment, got {n}")
+    if not 1 <= n <= MAX_SEGMENTS:
+        raise ValueError(f"a pipeline has 1 to {MAX_SEGMENTS} segments, got {n}")
     rng = random.Random(f"pipeline-{n}-{seed}")
     x = [0]
     for _ in range(n):
@@ -201,12 +205,19 @@ mission = pipeline(4, 0)
 
 
 def main(argv: list[str] | None = None) -> int:
-    argv = sys.argv[1:] if argv is None else argv
-    args = [a for a in argv if not a.startswith("--")]
-    n = int(args[0]) if args else 4
-    seed = int(args[1]) if len(args) > 1 else 0
-    g = pipeline(n, seed)
-    if "--csp" in argv:
+    """``python examples/gtn/pipeline.py [N] [SEED] [--csp]``: a bad argument is a usage error (exit 2)."""
+    import argparse
+
+    ap = argparse.ArgumentParser(description="the pipeline-inspection GTN family: solve or print one instance")
+    ap.add_argument("n", type=int, nargs="?", default=4, help=f"segments (1 to {MAX_SEGMENTS}; default 4)")
+    ap.add_argument("seed", type=int, nargs="?", default=0, help="the instance's seed (default 0)")
+    ap.add_argument("--csp", action="store_true", help="print the CSP# model instead of solving it")
+    args = ap.parse_args(sys.argv[1:] if argv is None else argv)
+    try:
+        g = pipeline(args.n, args.seed)
+    except ValueError as exc:
+        ap.error(str(exc))
+    if args.csp:
         sys.stdout.write(to_csp(g))
         return 0
     from gravitas_smt.explicit.check import check_assertion

@@ -205,3 +205,17 @@ def test_an_integral_linear_conversion_of_a_large_amount_is_exact(capsys, tmp_pa
     for engine in ("explicit", "smt"):
         code, out, _ = run(capsys, "plan", str(g), "--engine", engine, "--format", "json")
         assert code == 0 and json.loads(out)["lambda"] == 1, engine
+
+
+def test_the_pipeline_generator_refuses_a_size_no_engine_plans(capsys):
+    # before: `plan 'pipeline.py:pipeline(100000, 0)' --timeout 10` filled 2.2 GB building (n + 1)² tables and was
+    # still running at 60 s (the limit starts after the target is loaded); `pipeline.py abc` was a traceback
+    from examples.gtn import pipeline as ex
+
+    code, _, err = run(capsys, "plan", str(EXAMPLES / "gtn" / "pipeline.py") + ":pipeline(100000, 0)")
+    assert code == 2 and f"a pipeline has 1 to {ex.MAX_SEGMENTS} segments, got 100000" in err
+    for argv in (["abc"], ["0"]):
+        with pytest.raises(SystemExit) as stop:
+            ex.main(argv)
+        assert stop.value.code == 2
+    assert "usage:" in capsys.readouterr().err
