@@ -42,11 +42,13 @@ def register(sub: argparse._SubParsersAction) -> None:
     p = sub.add_parser("goals", help="goal consistency, minimal conflicts and goal selection")
     p.add_argument("model", help="a .csp model, a gravitas-survey/1 mission .json, or a GTN "
                                  "(FILE.py[:NAME], MODULE:NAME, a gravitas-gtn/1 .json or .toml)")
-    p.add_argument("--goals", help="comma-separated goals: #define names or conditions (missions: area names, rendezvous)")
+    p.add_argument("--goals",
+                   help="comma-separated goals: #define names or conditions (missions: area names, rendezvous)")
     p.add_argument("--process", help="the process to reason about (CSP#; default the first assertion's)")
     p.add_argument("--reward", action="append", default=[], metavar="GOAL=N", help="a goal's reward in Λ (CSP#)")
     p.add_argument("--critical", default="",
-                   help="comma-separated critical goals, added to --goals if not there (CSP#; missions say it in the file)")
+                   help="comma-separated critical goals, added to --goals if not there "
+                        "(CSP#; missions say it in the file)")
     p.add_argument("--objective", metavar="EXPR",
                    help="Λ as an expression of the model (CSP#; default: E of the process's "
                         "'reaches G with max(E)' assertion, else the goals' rewards)")
@@ -250,7 +252,8 @@ def _text(out: dict) -> str:
     if out["bound_reason"]:
         lines.append(f"  smt horizon {out['horizon']}: {out['bound_reason']}")
     elif out["horizon"] is not None:
-        lines.append(f"  horizon {out['horizon']} (no completeness bound: incompatible only within {out['horizon']} steps)")
+        k = out["horizon"]
+        lines.append(f"  horizon {k} (no completeness bound: incompatible only within {k} steps)")
     for m in out["engines"]:
         c = out["conflicts"].get(m)
         what = out["undecided"][m] if m in out["undecided"] else show(c) if c is not None else "none"
