@@ -42,11 +42,13 @@ def register(sub: argparse._SubParsersAction) -> None:
     p = sub.add_parser("goals", help="goal consistency, minimal conflicts and goal selection")
     p.add_argument("model", help="a .csp model, a gravitas-survey/1 mission .json, or a GTN "
                                  "(FILE.py[:NAME], MODULE:NAME, a gravitas-gtn/1 .json or .toml)")
-    p.add_argument("--goals", help="comma-separated goals: #define names or conditions (missions: area names, rendezvous)")
+    p.add_argument("--goals",
+                   help="comma-separated goals: #define names or conditions (missions: area names, rendezvous)")
     p.add_argument("--process", help="the process to reason about (CSP#; default the first assertion's)")
     p.add_argument("--reward", action="append", default=[], metavar="GOAL=N", help="a goal's reward in Λ (CSP#)")
     p.add_argument("--critical", default="",
-                   help="comma-separated critical goals, added to --goals if not there (CSP#; missions say it in the file)")
+                   help="comma-separated critical goals, added to --goals if not there "
+                        "(CSP#; missions say it in the file)")
     p.add_argument("--objective", metavar="EXPR",
                    help="Λ as an expression of the model (CSP#; default: E of the process's "
                         "'reaches G with max(E)' assertion, else the goals' rewards)")
@@ -63,7 +65,7 @@ def register(sub: argparse._SubParsersAction) -> None:
                    help="bound executions to K steps of the model's large-block system, on both engines: one "
                         "step per task execution, its tau/if/;/Skip bookkeeping merged in (a GTN: n executions "
                         "need K = n + 1, one step into the root task); answers say 'within K steps'")
-    p.add_argument("--level", type=int, default=2, choices=(1, 2), help="mission abstraction level")
+    p.add_argument("--level", type=int, choices=(1, 2), help="mission abstraction level (default 2; missions only)")
     p.add_argument("--format", default="text", choices=("text", "json"))
     from .csp_cmds import add_allow_import
 
@@ -77,9 +79,9 @@ def register(sub: argparse._SubParsersAction) -> None:
 def _problem(args: argparse.Namespace):
     """The problem ``args`` name, and for a GTN its CSP# names and resources (else None)."""
     from ..gtn.load import is_gtn_target
+    from .limits import at_least
 
-    if args.horizon is not None and args.horizon < 0:
-        raise OptionError("--horizon must be at least 0")
+    at_least("--horizon", args.horizon, 0)
     if is_gtn_target(args.model):
         return _gtn_problem(args)
     return _csp_or_mission_problem(args), None
@@ -98,15 +100,17 @@ def _csp_or_mission_problem(args: argparse.Namespace):
         raise InputFileError(args.model, "no such file")
     goals = split_goals(args.goals) if args.goals else None
     if path.suffix.lower() == ".json":
-        from ..mission.spec import load_mission
+        from .mission_cmds import load_survey
 
         if args.reward or args.critical or args.process or args.objective:
             raise OptionError(
                 "--reward, --critical, --objective and --process are for CSP# models; a mission file says them"
             )
-        return problem_of(load_mission(path), goals, level=args.level)
+        return problem_of(load_survey(args.model), goals, level=2 if args.level is None else args.level)
     from ..csp import load_model
 
+    if args.level is not None:
+        raise OptionError("--level is an option for survey missions, not for a CSP# model")
     critical = split_goals(args.critical) if args.critical else ()
     if goals is None and not critical:
         raise OptionError("--goals (or --critical) is required for a CSP# model")
@@ -131,6 +135,8 @@ def _gtn_problem(args: argparse.Namespace):
 
     if args.process:
         raise OptionError("--process is for CSP# models; a GTN's process is its root task")
+    if args.level is not None:
+        raise OptionError("--level is an option for survey missions, not for a GTN")
     if args.allow_imports:
         raise OptionError("--allow-import is for CSP# models; a GTN's functions come with it")
     gtn = load_gtn(args.model)
@@ -177,7 +183,7 @@ def run_goals(args: argparse.Namespace) -> int:
         )
         bar.set("goal selection")
         selection = select_goals(problem, engine=args.engine, horizon=args.horizon)
-    out = _as_dict(problem, report, selection)
+    out = _as_dict(args.model, problem, report, selection)
     if gtn is not None:
         _name_tasks(out, selection, *gtn)
     if args.format == "json":
@@ -187,10 +193,13 @@ def run_goals(args: argparse.Namespace) -> int:
     return 0 if report.achievable else 1
 
 
-def _as_dict(problem, report, selection) -> dict:
+def _as_dict(target: str, problem, report, selection) -> dict:
+    """The report as JSON: ``model`` the target as given (the file, as ``check`` names it), ``process`` what
+    the goals are reasoned over (a CSP# process, a GTN's root task, a mission at its level)."""
     sets = lambda xs: [sorted(x, key=problem.goals.names.index) for x in xs]  # noqa: E731
     out = {
-        "model": problem.name,
+        "model": target,
+        "process": problem.name,
         "goals": [
             {"name": g.name, "reward": g.reward, "critical": g.critical} for g in problem.goals
         ],
@@ -232,7 +241,7 @@ def _text(out: dict) -> str:
     def show(xs) -> str:
         return "{" + ", ".join(xs) + "}"
 
-    lines = [f"goals over {out['model']}: {show(g['name'] for g in out['goals'])}"]
+    lines = [f"goals over {out['model']} ({out['process']}): {show(g['name'] for g in out['goals'])}"]
     if out["achievable"]:
         lines.append("jointly achievable: yes")
         lines.append(f"  witness: <init -> {' -> '.join(out['witness'])}>" if out["witness"] else "  witness: <init>")
@@ -243,7 +252,8 @@ def _text(out: dict) -> str:
     if out["bound_reason"]:
         lines.append(f"  smt horizon {out['horizon']}: {out['bound_reason']}")
     elif out["horizon"] is not None:
-        lines.append(f"  horizon {out['horizon']} (no completeness bound: incompatible only within {out['horizon']} steps)")
+        k = out["horizon"]
+        lines.append(f"  horizon {k} (no completeness bound: incompatible only within {k} steps)")
     for m in out["engines"]:
         c = out["conflicts"].get(m)
         what = out["undecided"][m] if m in out["undecided"] else show(c) if c is not None else "none"

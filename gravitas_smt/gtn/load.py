@@ -62,9 +62,23 @@ class GtnFileError(InputError):
         return cls(path, field, at + exc.message, exc.context)
 
 
+def _split(target: str) -> tuple[str, str, str]:
+    """``(path, ":", NAME)`` of ``FILE:NAME``, or ``(target, "", "")`` where ``target`` is itself a file: a path
+    with a colon in it (``runs/10:30.toml``) is the file it names, not ``runs/10`` and ``30.toml``."""
+    if ":" in target and target.endswith((".json", ".toml", ".py")) and Path(target).is_file():
+        return target, "", ""
+    return target.partition(":")
+
+
+def is_declarative(target: str) -> bool:
+    """True when ``target`` is a gravitas-gtn/1 file (JSON or TOML), whose errors name its fields."""
+    path, sep, _ = _split(target)
+    return not sep and path.endswith((".json", ".toml"))
+
+
 def is_gtn_target(target: str) -> bool:
     """True when ``target`` names a GTN (a ``.py``/``.toml`` file, ``x:attr``, or a gravitas-gtn JSON)."""
-    path, _, attr = target.partition(":")
+    path, _, attr = _split(target)
     if attr or path.endswith((".py", ".toml")):
         return True
     if path.endswith(".json") and Path(path).is_file():
@@ -86,7 +100,7 @@ def is_gtn_target(target: str) -> bool:
 
 def load_gtn(target: str) -> GTN:
     """The GTN named by ``target`` (see the module docstring)."""
-    path, sep, attr = target.partition(":")
+    path, sep, attr = _split(target)
     if path.endswith((".json", ".toml")) and not sep:
         return _declarative(path)
     return _python(path, attr or "mission", target)
@@ -107,10 +121,11 @@ def _python(path: str, attr: str, target: str) -> GTN:
         try:
             spec.loader.exec_module(mod)
         except InputError as exc:  # a GTN built when the file runs: the file names it
-            raise _in_python(path, "<file>", exc) from None
-        except Exception as exc:
             del sys.modules[name]
-            raise GtnFileError(path, "<file>", f"running it failed: {type(exc).__name__}: {exc}") from None
+            raise _in_python(path, "<file>", exc) from None
+        except (Exception, SystemExit) as exc:
+            del sys.modules[name]
+            raise GtnFileError(path, "<file>", f"running it failed: {_failure(exc)}") from None
     else:
         if not _MODULE.match(path):
             raise GtnFileError(target, "<target>", "expected FILE.py[:NAME], MODULE:NAME, FILE.json or FILE.toml")
@@ -118,6 +133,10 @@ def _python(path: str, attr: str, target: str) -> GTN:
             mod = importlib.import_module(path)
         except ImportError as exc:
             raise GtnFileError(path, "<module>", f"cannot import: {exc}") from None
+        except InputError as exc:
+            raise _in_python(path, "<module>", exc) from None
+        except (Exception, SystemExit) as exc:
+            raise GtnFileError(path, "<module>", f"importing it failed: {_failure(exc)}") from None
     attr, args = _call(path, attr)
     if not hasattr(mod, attr):
         raise GtnFileError(path, attr, "no such attribute in the module")
@@ -129,11 +148,23 @@ def _python(path: str, attr: str, target: str) -> GTN:
             obj = obj(*(args or ()))
         except InputError as exc:
             raise _in_python(path, attr, exc) from None
-        except Exception as exc:
-            raise GtnFileError(path, attr, f"calling it failed: {type(exc).__name__}: {exc}") from None
+        except (Exception, SystemExit) as exc:
+            raise GtnFileError(path, attr, f"calling it failed: {_failure(exc)}") from None
     if not isinstance(obj, GTN):
         raise GtnFileError(path, attr, f"is a {type(obj).__name__}, not a GTN (nor a function returning one)")
     return obj
+
+
+def _failure(exc: BaseException) -> str:
+    """How running a Python GTN's code failed: its exception, or the exit it asked for (``sys.exit(3)`` is a
+    :class:`SystemExit`, which would end ``gravitas`` with the file's own exit code and no word of why).
+
+    >>> _failure(SystemExit(3)), _failure(ValueError("bad"))
+    ('it called sys.exit(3)', 'ValueError: bad')
+    """
+    if isinstance(exc, SystemExit):
+        return f"it called sys.exit({'' if exc.code is None else repr(exc.code)})"
+    return f"{type(exc).__name__}: {exc}"
 
 
 def _in_python(path: str, field: str, exc: InputError) -> GtnFileError:
