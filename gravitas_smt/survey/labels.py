@@ -736,16 +736,9 @@ def _walk_stage(search: LabelSearch, wb: WalkBound, inc: Outcome, deadline: Dead
             if not lp.ok:
                 lp = None
             elif inc.lambda_ is not None:
-                lp, must = _probed(lp, inc.lambda_, deadline)
-                search = search.restricted(None if lp is None else lp.fixed(inc.lambda_, LP_MARGIN), must)
-                if lp is not None and node_depth and NODE_LP_KEPT and not search.impossible:
-                    lp.restrict(search, deadline)
-                    if not lp.ok:
-                        lp = None
-            if lp is not None and node_depth and DROP_SLACK_CUTS:
-                lp.drop_slack_cuts()
+                search, lp = better_only(search, lp, inc.lambda_, deadline, node_depth > 0)
             if lp is not None and node_depth:
-                lp.keep_basis()
+                prepare_node_lps(lp)
         out = _added(search.run(deadline, inc, use_dominance=dominance, walk=wb, limit=None if last else limit,
                                 lp=lp, node_depth=node_depth if lp is not None else 0, node_energy=node_energy), inc)
         if lp is not None:
@@ -754,6 +747,31 @@ def _walk_stage(search: LabelSearch, wb: WalkBound, inc: Outcome, deadline: Dead
             return out
         inc = out
     raise AssertionError("the last round is unlimited")
+
+
+def better_only(search: LabelSearch, lp: LPBound, incumbent: int, deadline: Deadline,
+                node_lps: bool) -> tuple[LabelSearch, LPBound | None]:
+    """The search for plans better than ``incumbent`` only, by the solved LP ``lp``: probing (:func:`_probed`) makes
+    critical the areas every such plan surveys, reduced-cost fixing (:meth:`.lp_bound.LPBound.fixed`) drops the moves
+    none takes; with ``node_lps`` the LP restricted to the moves kept (:data:`NODE_LP_KEPT`). Returns the restricted
+    search (:meth:`LabelSearch.restricted`; ``impossible`` when no plan can beat ``incumbent``) and the LP (``None``
+    when a solve failed). Any plan above ``incumbent`` is a plan of the restricted search, so a bound or a proof
+    there holds for the plans above ``incumbent`` of the whole problem."""
+    lp, must = _probed(lp, incumbent, deadline)
+    search = search.restricted(None if lp is None else lp.fixed(incumbent, LP_MARGIN), must)
+    if lp is not None and node_lps and NODE_LP_KEPT and not search.impossible:
+        lp.restrict(search, deadline)
+        if not lp.ok:
+            lp = None
+    return search, lp
+
+
+def prepare_node_lps(lp: LPBound) -> None:
+    """The LP made ready for node LPs (:meth:`.lp_bound.LPBound.node`): its slack cuts dropped
+    (:data:`DROP_SLACK_CUTS`), its basis kept as each node LP's start."""
+    if DROP_SLACK_CUTS:
+        lp.drop_slack_cuts()
+    lp.keep_basis()
 
 
 def _probed(lp: LPBound, incumbent: int, deadline: Deadline) -> tuple[LPBound | None, int]:

@@ -213,10 +213,14 @@ def _constraints(prob: DecisionProblem, enc, pairs: bool, cuts: bool, pruned: bo
 #: second, with the LP of :mod:`.lp_bound` (node LPs by level, as the survey smt: :mod:`.smt`)
 STAGE_WALK_STEPS = 20
 STAGE_TREE = 200_000
-#: ... the first tree's budget by level: at Level 1 a tree that needs the LP runs into any budget (20 areas, seed 2:
-#: 200 000 prefixes, 1.1 s, then the LP tree closed with 27 000), one that does not closes within 14 000 (16 areas)
-STAGE_FIRST_TREE = {1: 20_000, 2: 200_000}
+#: ... the first tree's budget by level: at Level 1 the trees that close without the LP within 2 000 prefixes are
+#: the small ones (8-14 areas); past that the LP tree closes with fewer prefixes (L1/16: 14 000 without the LP, a few
+#: hundred to 10 000 with it), and its clauses are what the task-level proof checks
+STAGE_FIRST_TREE = {1: 2_000, 2: 200_000}
 STAGE_NODE_DEPTH = {1: 8, 2: 0}
+#: ... the second tree over the plans better than the incumbent only (:func:`~.labels.better_only`: probing and
+#: reduced-cost fixing, as the label search's LP round): at Level 1 its tree is 1.5-3x smaller
+STAGE_BETTER_ONLY = {1: True, 2: False}
 
 
 @dataclass
@@ -235,9 +239,11 @@ def survey_stage(prob: DecisionProblem, deadline: Deadline, tree: bool = True) -
     """The survey stage: a short label search and local search (:mod:`.labels`, :mod:`.local_search`, as
     :mod:`.smt` starts), then (``tree``) the walk bound's depth-first prefix tree (:mod:`.walk_tree`, with
     ``improve``: a better plan it meets raises its ``lower``), and, when that tree leaves prefixes open,
-    the tree again with the LP bound. Every plan is scored by the spec's arithmetic; the tree is kept only
-    when it closed. The deadline stops it with what it has (no tree)."""
-    from .labels import FIRST_LABELS, LabelSearch
+    the tree again with the LP bound, at Level 1 over the plans better than the incumbent only (the moves
+    and areas of :func:`~.labels.better_only`: every plan it leaves out has Λ at most the incumbent's, so the
+    tree's clauses are still implied by ``Λ > lower``). Every plan is scored by the spec's arithmetic; the
+    tree is kept only when it closed. The deadline stops it with what it has (no tree)."""
+    from .labels import FIRST_LABELS, LabelSearch, better_only, prepare_node_lps
     from .local_search import local_search
     from .lp_bound import LPBound
     from .walk_bound import WalkBound
@@ -274,9 +280,18 @@ def survey_stage(prob: DecisionProblem, deadline: Deadline, tree: bool = True) -
             if t.frontier:
                 lp = LPBound(search)
                 lp.solve(deadline=deadline)
-                if lp.ok:
-                    t = prefix_tree(search, wb, out.lambda_, prob.horizon, STAGE_TREE, child=level == 1,
-                                    lp=lp, node_depth=STAGE_NODE_DEPTH[level], improve=True, deadline=deadline)
+                ts, depth = search, STAGE_NODE_DEPTH[level]
+                if lp.ok and STAGE_BETTER_ONLY[level]:
+                    # the tree over the moves and areas the plans above the incumbent can take: its clauses are
+                    # implied by Λ > lower all the same (a plan with a dropped move is at most the incumbent)
+                    ts, lp = better_only(search, lp, out.lambda_, deadline, depth > 0)
+                    if ts.impossible:
+                        ts = search
+                    if lp is not None and depth:
+                        prepare_node_lps(lp)
+                if lp is not None and lp.ok:
+                    t = prefix_tree(ts, wb, out.lambda_, prob.horizon, STAGE_TREE, child=level == 1,
+                                    lp=lp, node_depth=depth, improve=True, deadline=deadline)
             if t.best is not None:
                 scored(t.best[0], t.best[1], "the prefix tree")
                 if out.lambda_ != t.lower:

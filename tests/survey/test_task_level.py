@@ -224,3 +224,69 @@ def test_the_tree_clauses_bind_only_plans_above_its_lower(level, n, seed):
                  constraints=_both(survey_constraints(prob, pairs=False), tree_constraints(prob, stage.tree)),
                  window=False, warm_start=False, certificate=False, solver="lia")
     assert r.status is Status.OPTIMAL and r.lambda_ == value
+
+
+def _weak_stage(monkeypatch, budget: int = 0) -> list:
+    """The survey stage from a weak incumbent (a first label search of 20 labels, no local search) straight into the
+    LP tree (a first tree of ``budget`` prefixes), so that its tree starts below the optimum and raises it; returns
+    the list the LP tree's restricted searches are recorded in (moves kept, moves of the whole search)."""
+    from gravitas_smt.survey import labels, local_search, task_level
+
+    monkeypatch.setattr(labels, "FIRST_LABELS", 20)
+    monkeypatch.setattr(local_search, "local_search", lambda *a, **k: None)
+    monkeypatch.setitem(task_level.STAGE_FIRST_TREE, 1, budget)
+    seen = []
+    real = labels.better_only
+
+    def recorded(search, *a, **k):
+        got = real(search, *a, **k)
+        seen.append((sum(map(len, got[0].moves.values())), sum(map(len, search.moves.values()))))
+        return got
+
+    monkeypatch.setattr(labels, "better_only", recorded)
+    return seen
+
+
+def _stage_agrees(seeds, n: int) -> int:
+    """gtn-smt and its stage's closed tree against the oracle on generated Level 1 missions; returns how many
+    stages had a better plan than their first incumbent to find (the tree raised its lower)."""
+    from gravitas_smt.deadline import NEVER
+    from gravitas_smt.mission.generate import generate_mission
+    from gravitas_smt.survey.task_level import survey_stage
+
+    raised = 0
+    for seed in seeds:
+        m = generate_mission(n, seed)
+        status, value, _ = oracle(m, 1)
+        r = planning.plan(m, 1, engine="gtn-smt")
+        assert (r.status.value, r.lambda_) == (status, value), seed
+        stage = survey_stage(decision_problem(m, 1), NEVER)
+        assert stage.tree is not None and stage.tree.lower == stage.lambda_ == value, seed
+        raised += bool(stage.tree.raised)
+    return raised
+
+
+def test_the_lp_tree_over_the_better_plans_only_agrees_with_the_oracle(monkeypatch):
+    # the stage's LP tree over the moves and areas of the plans above its incumbent (probing, reduced-cost fixing):
+    # its clauses, from a weak incumbent it raises, still carry the task-level proof to the optimum
+    seen = _weak_stage(monkeypatch)
+    assert _stage_agrees(range(860, 872), 7) >= 4
+    assert sum(kept < moves for kept, moves in seen) >= 4  # the fixing dropped moves
+
+
+@pytest.mark.slow
+def test_the_lp_tree_over_the_better_plans_only_agrees_on_many_missions(monkeypatch):
+    _weak_stage(monkeypatch)
+    assert _stage_agrees(range(880, 920), 8) >= 10
+
+
+def test_a_fixing_that_drops_better_plans_is_caught(monkeypatch):
+    # the restricted tree's argument is that only plans at or below the incumbent lose their moves and areas: a
+    # fixing and probing for a bound above the optimum (dropping the moves of better plans) makes the same check fail
+    from gravitas_smt.survey import labels
+
+    _weak_stage(monkeypatch)
+    real = labels.better_only
+    monkeypatch.setattr(labels, "better_only", lambda s, lp, inc, *a: real(s, lp, inc + 2000, *a))
+    with pytest.raises(AssertionError):
+        _stage_agrees(range(860, 872), 7)
