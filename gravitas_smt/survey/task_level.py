@@ -212,6 +212,9 @@ def _constraints(prob: DecisionProblem, enc, pairs: bool, cuts: bool, pruned: bo
 #: first tree (knapsack, walk and, at Level 1, the label search's child bound) and, when it leaves some open, of the
 #: second, with the LP of :mod:`.lp_bound` (node LPs by level, as the survey smt: :mod:`.smt`)
 STAGE_WALK_STEPS = 20
+#: ... of which before the first tree, by level (the rest before the LP tree): at Level 1 the first trees that close
+#: need no more than 6 (8-12 areas: the same or a few more prefixes, 6-12 ms less), the LP tree's size wants all 20
+STAGE_FIRST_WALK = {1: 6}
 STAGE_TREE = 200_000
 #: ... the first tree's budget by level: at Level 1 the trees that close without the LP within 2 000 prefixes are
 #: the small ones (8-14 areas); past that the LP tree closes with fewer prefixes (L1/16: 14 000 without the LP, a few
@@ -274,10 +277,14 @@ def survey_stage(prob: DecisionProblem, deadline: Deadline, tree: bool = True) -
             wb = WalkBound(search)
             wb = wb if wb.ok else None
             if wb is not None:
-                wb.optimise(out.lambda_, iters=STAGE_WALK_STEPS, deadline=deadline)
+                wb.optimise(out.lambda_, iters=STAGE_FIRST_WALK.get(level, STAGE_WALK_STEPS), deadline=deadline)
             t = prefix_tree(search, wb, out.lambda_, prob.horizon, STAGE_FIRST_TREE[level], child=level == 1,
                             improve=True, deadline=deadline)
             if t.frontier:
+                if t.best is not None:
+                    scored(t.best[0], t.best[1], "the prefix tree")
+                if wb is not None and wb.steps < STAGE_WALK_STEPS:
+                    wb.more(out.lambda_, STAGE_WALK_STEPS - wb.steps, deadline)
                 lp = LPBound(search)
                 lp.solve(deadline=deadline)
                 ts, depth = search, STAGE_NODE_DEPTH[level]
