@@ -222,8 +222,11 @@ STAGE_TREE = 200_000
 STAGE_FIRST_TREE = {1: 2_000, 2: 200_000}
 STAGE_NODE_DEPTH = {1: 8, 2: 0}
 #: ... the second tree over the plans better than the incumbent only (:func:`~.labels.better_only`: probing and
-#: reduced-cost fixing, as the label search's LP round): at Level 1 its tree is 1.5-3x smaller
+#: reduced-cost fixing, as the label search's LP round): at Level 1 with 20 areas 2.4-3.4x fewer prefixes
 STAGE_BETTER_ONLY = {1: True, 2: False}
+#: ... and from this many areas on (by level) the LP tree at once (a first tree of no prefixes): at Level 1 with 16
+#: areas 4 of 5 seeds' first trees run into the budget, with 20 all 5 (10-30 ms each)
+STAGE_LP_FROM = {1: 16}
 
 
 @dataclass
@@ -278,7 +281,8 @@ def survey_stage(prob: DecisionProblem, deadline: Deadline, tree: bool = True) -
             wb = wb if wb.ok else None
             if wb is not None:
                 wb.optimise(out.lambda_, iters=STAGE_FIRST_WALK.get(level, STAGE_WALK_STEPS), deadline=deadline)
-            t = prefix_tree(search, wb, out.lambda_, prob.horizon, STAGE_FIRST_TREE[level], child=level == 1,
+            first_budget = STAGE_FIRST_TREE[level] if len(search.areas) < STAGE_LP_FROM.get(level, 1 << 30) else 0
+            t = prefix_tree(search, wb, out.lambda_, prob.horizon, first_budget, child=level == 1,
                             improve=True, deadline=deadline)
             if t.frontier:
                 if t.best is not None:
