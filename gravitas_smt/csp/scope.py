@@ -44,7 +44,7 @@ from ..lang.ast import (
     While,
 )
 from ..lang.decl import VarDecl
-from ..lang.subst import Substitution, substitute, substitute_stmt
+from ..lang.subst import Substitution, index_chain, substitute, substitute_stmt
 from ..lang.walk import EXPR_NODES, STMT_NODES, Walker
 from .ast import (
     Atomic,
@@ -422,9 +422,7 @@ class Scope(ProcRebuild):
         return ExprStmt((yield e), s.span)
 
     def _lvalue(self, t: Expr, b: Bound):
-        base = t
-        while isinstance(base, Index):
-            base = base.base
+        base, _ = index_chain(t)
         if not isinstance(base, Name):
             raise self.fail("only variables can be assigned", getattr(t, "span", None))
         n = base.name

@@ -8,8 +8,6 @@ one binary process operator are flattened into one n-ary node.
 
 from __future__ import annotations
 
-from functools import reduce
-
 from lark import Token, Transformer_NonRecursive, v_args
 from lark.exceptions import GrammarError, VisitError
 
@@ -34,6 +32,8 @@ from ..lang.ast import (
     Unary,
     While,
 )
+from ..lang.build import nest
+from ..lang.subst import target_name
 from .ast import (
     Assertion,
     AssertKind,
@@ -492,10 +492,7 @@ class ToAst(Transformer_NonRecursive):
         return While(ch[0], _as_block(ch[1]), self._span(meta))
 
     def _target(self, target: Expr, meta) -> Expr:
-        base = target
-        while isinstance(base, Index):
-            base = base.base
-        if not isinstance(base, Name):
+        if target_name(target) is None:
             raise ParseError("only a variable or an array element can be assigned", self._span(meta))
         return target
 
@@ -591,7 +588,7 @@ class ToAst(Transformer_NonRecursive):
                 body = Fold(op, r[0], r[1], r[2], body, span)
             else:
                 parts = [subst_expr(body, {r[0]: v}) for v in r[1]]
-                body = reduce(lambda a, b: Binary(op, a, b, span), parts)
+                body = nest(op, parts, span)
         return body
 
     def e_call(self, meta, ch):

@@ -28,7 +28,7 @@ from .. import budget
 from ..budget import tick
 from ..lang.ast import TRUE, Assign, Binary, Call, Const, Expr, Index, Name, Op
 from ..lang.build import conjuncts
-from ..lang.subst import written_names
+from ..lang.subst import index_chain, target_name, written_names
 from ..lang.walk import STMT_NODES, children  # noqa: F401 - STMT_NODES: the statement kinds the check knows are Assign and Block
 from ..ts.gains import Cells, Gains, NoBound, Projections, analyse_gains, stmts
 from ..ts.resources import analyse
@@ -108,11 +108,9 @@ def fault_free(ts: TransitionSystem, goal: Expr | None, objective: Expr | None, 
                 continue
             c = cells.element(s.target)
             if c is None:
-                t = s.target
-                while type(t) is Index:
-                    t = t.base
-                if type(t) is Name and t.name in lay and _ranged(lay[t.name].decl):
-                    raise NoBound(f"edge {e.label}: a write into {t.name} at an index not known")
+                n = target_name(s.target)
+                if n in lay and _ranged(lay[n].decl):
+                    raise NoBound(f"edge {e.label}: a write into {n} at an index not known")
                 continue
             name, _, d = cells.decl[c]
             if not _ranged(d):
@@ -203,12 +201,7 @@ def _check_expr(e: Expr, ts: TransitionSystem, cells: Cells, src: int, proj: Pro
         if type(x) is Binary and x.op in (Op.DIV, Op.MOD) and type(x.right) is not Const:
             raise NoBound("a division by a non-constant may fault")
         if type(x) is Index:
-            chain = []
-            t = x
-            while type(t) is Index:
-                chain.append(t.index)
-                t = t.base
-            chain.reverse()
+            t, chain = index_chain(x)
             if type(t) is Name and t.name in lay:
                 shape = lay[t.name].decl.shape
                 for k, idx in enumerate(chain):

@@ -51,7 +51,6 @@ from dataclasses import replace
 from ..budget import tick
 from ..errors import ModelError
 from ..lang.ast import (
-    TRUE,
     Assign,
     Binary,
     Block,
@@ -66,6 +65,7 @@ from ..lang.ast import (
     Stmt,
 )
 from ..lang.build import conj, ge
+from ..lang.subst import index_chain
 from .currency import Conversion
 from .model import GTN, Task, derived
 from .scope import fresh_name, names_read
@@ -122,7 +122,7 @@ def _lower_task(
     if isinstance(t.reward, Expr) or t.reward != 0:
         reward = t.reward if isinstance(t.reward, Expr) else Const(t.reward)
         book.append(Assign(lam, "+=", pin(reward, "reward")))
-    guard = conj(*guards) if len(guards) > 1 or guards[0] != TRUE else TRUE
+    guard = conj(*guards)
     effect = Block((*pre, *book, *t.effect.stmts), t.effect.span)
     return replace(t, guard=guard, effect=effect, consumes=(), produces=(), reward=0)
 
@@ -183,11 +183,7 @@ def _tabulate(
         b = _tabulate(r, conv, e.orelse, consts, taken, tables)
         return Cond(e.test, a, b, e.span) if a is not None and b is not None else None
     if isinstance(e, Index):
-        path: list[Expr] = []
-        base: Expr = e
-        while isinstance(base, Index):
-            path.append(base.index)
-            base = base.base
+        base, path = index_chain(e)
         if not isinstance(base, Name) or not isinstance(consts.get(base.name), tuple):
             return None
         key = (r, base.name)
@@ -200,7 +196,7 @@ def _tabulate(
             consts[name] = mapped
             tables[key] = name
         out: Expr = Name(tables[key])
-        for idx in reversed(path):
+        for idx in path:
             out = Index(out, idx)
         return out
     return None

@@ -8,6 +8,7 @@ from __future__ import annotations
 
 from functools import reduce
 
+from ..errors import Span
 from .ast import FALSE, TRUE, Binary, Const, Expr, Name, Op, Unary, Value
 from .show import show  # noqa: F401  (used by the doctest)
 
@@ -31,13 +32,22 @@ def lift(x: Expr | Value | str) -> Expr:
     raise TypeError(f"not an expression: {x!r}")
 
 
+def nest(op: Op, parts, span: Span | None = None) -> Expr:
+    """``p1 op p2 op ...`` left-nested as written, nothing folded (a parser keeps the source's shape).
+
+    >>> show(nest(Op.AND, [Name("a"), TRUE, Name("b")]))
+    '((a && true) && b)'
+    """
+    return reduce(lambda a, b: Binary(op, a, b, span), parts)
+
+
 def _junction(op: Op, unit: Const, zero: Const, xs) -> Expr:
     """``x1 op x2 op ...`` left-nested: ``zero`` absorbs the whole, ``unit`` drops out, none is ``unit``."""
     parts = [lift(x) for x in xs]
     if any(p == zero for p in parts):
         return zero
     parts = [p for p in parts if p != unit]
-    return reduce(lambda a, b: Binary(op, a, b), parts) if parts else unit
+    return nest(op, parts) if parts else unit
 
 
 def conj(*xs: Expr | Value | str) -> Expr:

@@ -613,13 +613,9 @@ class Projections:
             if isinstance(s, Assign):
                 c = self.cells.element(s.target)
                 if c is None:
-                    hit = set()
-                    t = s.target
-                    while type(t) is Index:
-                        t = t.base
-                    if type(t) is Name and t.name in self.ts.layout:
-                        hit = self.cells.of_name(t.name) & tracked
-                    top |= hit
+                    n = target_name(s.target)
+                    if n in self.ts.layout:
+                        top |= self.cells.of_name(n) & tracked
                     continue
                 if c not in tracked:
                     continue
@@ -723,10 +719,8 @@ def writes(s, cells: Cells) -> set[int]:
         c = cells.element(s.target)
         if c is not None:
             return {c}
-        t = s.target
-        while type(t) is Index:
-            t = t.base
-        return cells.of_name(t.name) if type(t) is Name and t.name in cells.ts.layout else set()
+        n = target_name(s.target)
+        return cells.of_name(n) if n in cells.ts.layout else set()
     out: set[int] = set()
     for n in written_names(s):
         out |= cells.of_name(n)
@@ -904,11 +898,9 @@ def analyse_gains(ts: TransitionSystem, goal: Expr | None, objective: Expr | Non
                 if c is not None:
                     unflaggable.add(c)
                     continue
-                t = s.target
-                while type(t) is Index:
-                    t = t.base
-                if type(t) is Name and t.name in lay:
-                    unflaggable |= cells.of_name(t.name)
+                n = target_name(s.target)
+                if n in lay:
+                    unflaggable |= cells.of_name(n)
             else:
                 for n in written_names(s):
                     unflaggable |= cells.of_name(n)

@@ -43,8 +43,8 @@ from dataclasses import dataclass, field
 from ..budget import tick
 from ..errors import OptionError
 from ..lang.ast import Const, Expr, Index, Name, Op
+from ..lang.subst import index_chain, written_names
 from ..lang.subst import names as _names
-from ..lang.subst import written_names
 from ..lang.walk import EXPR_NODES, STMT_NODES, Walker
 from .resource_faults import WHERE, _increment, _show, unsafe_bounds
 from .system import TransitionSystem
@@ -221,10 +221,9 @@ class _Reads(Walker):
             yield x
 
     def Assign(self, s, ctx) -> None:
-        t = s.target
-        while type(t) is Index:
-            self.out.update(_names(t.index))
-            t = t.base
+        t, idx = index_chain(s.target)
+        for i in idx:
+            self.out.update(_names(i))
         if s.op != "=":
             self.out.update(_names(t))
         self.out.update(_names(s.value))
