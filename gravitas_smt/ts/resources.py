@@ -42,7 +42,7 @@ from dataclasses import dataclass, field
 
 from ..budget import tick
 from ..errors import OptionError
-from ..lang.ast import Const, Expr, Index, Name, Op
+from ..lang.ast import Const, Expr, Name, Op
 from ..lang.subst import index_chain, written_names
 from ..lang.subst import names as _names
 from ..lang.walk import EXPR_NODES, STMT_NODES, Walker
@@ -407,8 +407,8 @@ class _Syntactic(Walker):
             else:
                 self.free(inc[1], f"the update of {t.name}")
             return
-        if type(t) is Index:
-            self.free(t.index, "an index")
+        for i in index_chain(t)[1]:  # every index of ``a[i][j]``, not only the last: each picks the cell written
+            self.free(i, "an index")
         self.free(s.value, f"an assignment to {_show(t)}")
 
     def Local(self, s, ctx) -> None:

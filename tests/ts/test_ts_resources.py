@@ -70,6 +70,16 @@ def test_energy_is_refused(body, why):
     assert why in a.rejected["e"]
 
 
+@pytest.mark.parametrize("target", ["z[e - 14][0]", "z[0][e - 14]", "z[1][e - 14 - 6 * (e / 14)]"])
+def test_a_resource_read_in_any_index_of_a_write_target_is_refused(target):
+    # the base read only the last index of ``a[i][j] = v``: ``z[e - 14][0] = 1`` kept e a resource, though
+    # more energy writes another cell (a state with more e no longer simulates one with less)
+    body = f"P() = [e >= 3 && x < 3] go{{e -= 3; x++; {target} = 1; L += 5;}} -> P();"
+    a = analysis(model(body, decls="var z[8][2];\n"))
+    assert "e" not in a.names
+    assert "read in an index" in a.rejected["e"]
+
+
 def test_a_goal_that_needs_little_energy_refuses_it():
     a = analysis(model("P() = [e >= 3 && x < 3] go{e -= 3; x++;} -> P();", goal="x == 3 && e < 10"))
     assert "e" not in a.names and "the goal" in a.rejected["e"]
