@@ -1,4 +1,4 @@
-"""The factory's conjunction and disjunction (one folding of constants for both) and the index chain."""
+"""The factory's conjunction and disjunction (one constant folding for both), its plain nest, the index chain."""
 
 from __future__ import annotations
 
@@ -7,8 +7,9 @@ from functools import reduce
 from hypothesis import given, settings
 from hypothesis import strategies as st
 
+from gravitas_smt.csp import parse_expr
 from gravitas_smt.lang.ast import FALSE, TRUE, Binary, Const, Index, Name, Op
-from gravitas_smt.lang.build import conj, conjuncts, disj
+from gravitas_smt.lang.build import conj, conjuncts, disj, nest
 from gravitas_smt.lang.decl import Layout, VarDecl
 from gravitas_smt.lang.interp import Env, evaluate
 from gravitas_smt.lang.subst import index_chain, nodes, target_name
@@ -41,6 +42,22 @@ def test_constants_fold_away(xs):
         else:
             assert e == reduce(lambda p, q: Binary(op, p, q), names)
             assert not any(type(n) is Const for n in nodes(e))
+
+
+@settings(max_examples=40, deadline=None)
+@given(parts.filter(bool), st.sampled_from([Op.AND, Op.OR]))
+def test_nest_keeps_every_part_as_written(xs, op):
+    """No folding: the parser's enumerated fold keeps its constants and puts its span on every node."""
+    span = parse_expr("a").span
+    e = nest(op, xs, span)
+    assert e == reduce(lambda p, q: Binary(op, p, q, span), xs)
+    assert all(n.span is span for n in nodes(e) if type(n) is Binary)
+
+
+def test_the_parser_unfolds_an_enumerated_fold_without_folding_constants():
+    assert parse_expr("&& i:{1, 2}@(i > 0 || true)") == nest(
+        Op.AND, [parse_expr("1 > 0 || true"), parse_expr("2 > 0 || true")]
+    )
 
 
 def test_conjuncts_undo_conj():
