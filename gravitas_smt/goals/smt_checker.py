@@ -4,8 +4,8 @@ One Z3 solver holds ``init`` and ``trans(0..K-1)`` of the
 :class:`~gravitas_smt.encode.unroll.Unrolling` once; each goal ``g`` gets a
 literal ``a_g`` with ``a_g -> g@K``. Because the unrolling stutters (a done
 step repeats the state), the goals holding at step ``K`` covers every
-execution of at most ``K`` steps. A query assumes the literals of its goals
-(pyPMT's trick: the solver, its learnt clauses and the unrolling are reused
+execution of at most ``K`` steps. A query assumes the literals of its goals,
+in one fixed order (:meth:`SmtChecker._assumptions`) (pyPMT's trick: the solver, its learnt clauses and the unrolling are reused
 by every query), and an unsatisfiable answer leaves Z3's unsat core over
 those literals in :attr:`SmtChecker.last_core`, which :mod:`.cores` shrinks to
 a minimal one.
@@ -138,8 +138,7 @@ class SmtChecker(Checker):
                 if left_ms <= 0:
                     raise CheckerTimeout(f"no time left for goals {sorted(names)}")
                 self.solver.set("timeout", left_ms if self.timeout_ms is None else min(left_ms, self.timeout_ms))
-            # in goal-set order: the same query is the same call to Z3 in every process (a set's order is not)
-            result = self.solver.check(*(self.literal[n] for n in self.goals.ordered(names)))
+            result = self.solver.check(*self._assumptions(names))
             if result != z3.unknown or self.finite is None or _ran_out(self.solver):
                 break
             # the finite-domain solver gave up (a term it cannot bit-blast): the default solver, from now on
@@ -159,6 +158,13 @@ class SmtChecker(Checker):
         if not _replays(self.system, decoded, goal, self.dropped):
             raise InternalError(f"the SMT witness {decoded.trace} for {sorted(names)} does not replay")
         return Answer(True, self._cut(decoded.trace, lambda values: evaluate(goal, self.system.env, values))[0])
+
+    def _assumptions(self, names: frozenset[str]) -> list[z3.BoolRef]:
+        """The literals of ``names`` in *reversed* goal-set order: one fixed order, so the same query is the
+        same call to Z3 in every process (a set's order is not). Which fixed order is Z3's luck; reversed was
+        the fastest of goal-set, reversed and by-name order over the pipeline cells of
+        experiments/bench_goals.py (docs/decisions/2026-12-18-design-debts-9.md); no answer depends on it."""
+        return [self.literal[n] for n in reversed(self.goals.ordered(names))]
 
     def _cut(self, trace: tuple[str, ...], holds) -> tuple[tuple[str, ...], tuple]:
         """``trace`` to its first state where ``holds``, and that state's values (module docstring)."""
