@@ -4,9 +4,9 @@ One Z3 solver holds ``init`` and ``trans(0..K-1)`` of the
 :class:`~gravitas_smt.encode.unroll.Unrolling` once; each goal ``g`` gets a
 literal ``a_g`` with ``a_g -> g@K``. Because the unrolling stutters (a done
 step repeats the state), the goals holding at step ``K`` covers every
-execution of at most ``K`` steps. A query assumes the literals of its goals,
-in one fixed order (:meth:`SmtChecker._assumptions`) (pyPMT's trick: the solver, its learnt clauses and the unrolling are reused
-by every query), and an unsatisfiable answer leaves Z3's unsat core over
+execution of at most ``K`` steps. A query assumes the literals of its goals
+in one fixed order (:meth:`SmtChecker._assumptions`; pyPMT's trick: the solver,
+its learnt clauses and the unrolling are reused by every query), and an unsatisfiable answer leaves Z3's unsat core over
 those literals in :attr:`SmtChecker.last_core`, which :mod:`.cores` shrinks to
 a minimal one.
 
