@@ -42,9 +42,9 @@ from dataclasses import dataclass, field
 
 from ..budget import tick
 from ..errors import OptionError
-from ..lang.ast import Const, Expr, Index, Name, Op
+from ..lang.ast import Const, Expr, Name, Op
+from ..lang.subst import index_chain, written_names
 from ..lang.subst import names as _names
-from ..lang.subst import written_names
 from ..lang.walk import EXPR_NODES, STMT_NODES, Walker
 from .resource_faults import WHERE, _increment, _show, unsafe_bounds
 from .system import TransitionSystem
@@ -221,10 +221,9 @@ class _Reads(Walker):
             yield x
 
     def Assign(self, s, ctx) -> None:
-        t = s.target
-        while type(t) is Index:
-            self.out.update(_names(t.index))
-            t = t.base
+        t, idx = index_chain(s.target)
+        for i in idx:
+            self.out.update(_names(i))
         if s.op != "=":
             self.out.update(_names(t))
         self.out.update(_names(s.value))
@@ -408,8 +407,8 @@ class _Syntactic(Walker):
             else:
                 self.free(inc[1], f"the update of {t.name}")
             return
-        if type(t) is Index:
-            self.free(t.index, "an index")
+        for i in index_chain(t)[1]:  # every index of ``a[i][j]``, not only the last: each picks the cell written
+            self.free(i, "an index")
         self.free(s.value, f"an assignment to {_show(t)}")
 
     def Local(self, s, ctx) -> None:
