@@ -149,8 +149,35 @@ class Conversion:
         return float(v)
 
     def cost(self, amount: int) -> int:
-        """``floor(λ(amount))`` computed in Python floats: the integer charged to Λ."""
+        """``floor(λ(amount))``: the integer charged to Λ.
+
+        In integers when the conversion is ``a·x + b`` with integral ``a``, ``b`` (:meth:`integer_linear`),
+        as its symbolic lowering is, so amounts past 2^53 are priced exactly; otherwise in Python floats.
+
+        >>> Conversion("linear", (1,)).cost(12345678901234567891)   # a float gives 12345678901234567168
+        12345678901234567891
+        """
+        linear = self.integer_linear()
+        if linear is not None and isinstance(amount, int):
+            a, b = linear
+            return a * amount + b
         return math.floor(self.real(amount))
+
+    def integer_linear(self) -> tuple[int, int] | None:
+        """``(a, b)`` when this conversion is ``x -> a*x + b`` with integral a and b, else None.
+
+        >>> Conversion("power", (3.0, 1.0)).integer_linear(), Conversion("power", (1.0, 1.2)).integer_linear()
+        ((3, 0), None)
+        """
+        if self.kind == "linear":
+            a, b = self.params[0], self.params[1] if len(self.params) > 1 else 0.0
+        elif self.kind == "power" and self.params[1] == 1.0:
+            a, b = self.params[0], 0.0
+        else:
+            return None
+        if float(a).is_integer() and float(b).is_integer():
+            return int(a), int(b)
+        return None
 
     def describe(self) -> str:
         """A short human form, e.g. ``power(1.0, 1.0)``."""

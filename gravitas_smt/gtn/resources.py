@@ -139,7 +139,7 @@ def cost_expr(
     known = _tabulate(r, conv, amount, consts, taken, tables)
     if known is not None:
         return known
-    linear = _integer_linear(conv)
+    linear = conv.integer_linear()
     if linear is not None:
         a, b = linear
         scaled = amount if a == 1 else Binary(Op.MUL, Const(a), amount)
@@ -149,19 +149,6 @@ def cost_expr(
         tables[key] = fresh_name(f"lambda_{r}", taken)
         funcs[tables[key]] = conv.cost
     return Call(tables[key], (amount,))
-
-
-def _integer_linear(conv: Conversion) -> tuple[int, int] | None:
-    """``(a, b)`` when ``conv`` is ``x -> a*x + b`` with integral a and b, else None."""
-    if conv.kind == "linear":
-        a, b = conv.params[0], conv.params[1] if len(conv.params) > 1 else 0.0
-    elif conv.kind == "power" and conv.params[1] == 1.0:
-        a, b = conv.params[0], 0.0
-    else:
-        return None
-    if float(a).is_integer() and float(b).is_integer():
-        return int(a), int(b)
-    return None
 
 
 def _tabulate(

@@ -189,8 +189,6 @@ def test_a_gtn_fault_trace_is_of_events_and_names_the_field(capsys, tmp_path, wh
     assert code == 2 and f"{g}: {FAULT_TWICE}" in err
 
 
-@pytest.mark.xfail(strict=True, reason="P5 (gtn/currency.Conversion.cost, shared): a constant amount is priced in "
-                                       "floats even by an integral linear conversion; remove with the patch")
 def test_an_integral_linear_conversion_of_a_large_amount_is_exact(capsys, tmp_path):
     # before: Λ 724 on every engine ("optimal"), where reward 12345678901234567892 minus the energy
     # 12345678901234567891 at linear [1] is 1: the amount went through a float (12345678901234567168)
