@@ -463,7 +463,16 @@ class Closures:
 
     def update(self, blocks: Stmt | tuple[Stmt, ...]):
         """:func:`compile_block` of ``blocks`` (None when there is nothing to run)."""
-        f = self.updates.get(blocks, 0)
+        # the same text at two places is two updates: each fault names its own place (equality leaves spans out)
+        key = (blocks, _places(blocks))
+        f = self.updates.get(key, 0)
         if f == 0:
-            f = self.updates[blocks] = compile_block(blocks, self.env)
+            f = self.updates[key] = compile_block(blocks, self.env)
         return f
+
+
+def _places(blocks) -> tuple:
+    """The spans of ``blocks``' statements, one level into each block: what tells two equal updates apart."""
+    if isinstance(blocks, tuple):
+        return tuple(_places(b) for b in blocks)
+    return (blocks.span, *(getattr(s, "span", None) for s in getattr(blocks, "stmts", ())))

@@ -126,8 +126,6 @@ Q() = b{s = s + 1;} -> Skip;
 """
 
 
-@pytest.mark.xfail(strict=True, reason="P2 (lang/codegen.Closures.update, htwins9's): updates compiled once per text, "
-                                       "so a fault names the first place the text occurs; remove with the patch")
 def test_the_explicit_engine_names_the_place_of_the_update_that_faults(capsys, tmp_path):
     # before: explicit "M.csp:2:9" (a's update, which ran fine), smt and maxsat "M.csp:3:9" (b's)
     f = tmp_path / "M.csp"
