@@ -12,8 +12,17 @@ plan exists. The arguments:
   Z3 on the unrolling without stutter);
 - any transition system: a *ranking measure* — a bounded variable (or the sum
   of a bounded array) that every edge inside a strongly connected component
-  of the location graph strictly decreases (or every one increases), checked
-  edge by edge by Z3 (:func:`ranking_bound`).
+  of the location graph strictly decreases (or every one increases), or a
+  weighted sum of bounded elements that does (:func:`ranking_bound`).
+
+The ranking questions are asked with the edge left free: one query "does some
+inner edge move the measure the wrong way" over the step relation, not one
+per edge (a compiled CSP# process can have 60,000 block edges, and a query
+over their relation takes seconds); the edges that leave the same cells are
+asked about together (:func:`_deltas`); and steps of the first reachable
+states, run by the interpreter, refute a candidate without any query
+(:func:`_witnesses`). The answers are those of the edge-by-edge questions
+(tested against them).
 """
 
 from __future__ import annotations
@@ -22,6 +31,7 @@ import networkx as nx
 import z3
 
 from .. import budget
+from ..errors import GravitasError
 from ..ts.system import TransitionSystem, location_components
 
 #: milliseconds a bound's query may take by default (its unknown proves nothing)
@@ -39,6 +49,10 @@ def ranking_bound(ts: TransitionSystem, timeout_ms: int = QUERY_MS) -> tuple[int
     the longest path of the component DAG from the initial location, each
     component weighted by its steps inside, each edge between them one step.
     Returns None when no candidate works.
+
+    Each question is one query with the edge left free (:func:`_among`: "some inner edge moves ``v`` the
+    wrong way"), not one per edge: the answers are the same, and a step relation of 60,000 blocks is asked a
+    handful of times instead of 60,000.
     """
     from .unroll import Unrolling
 
@@ -47,7 +61,9 @@ def ranking_bound(ts: TransitionSystem, timeout_ms: int = QUERY_MS) -> tuple[int
     if not inner:
         return _dag_bound(g, "the location graph has no cycle")
     u = Unrolling(ts, stutter=False)
-    s = _one_step(u, timeout_ms)
+    s = _Step(u, timeout_ms)
+    any_inner = _among(u, inner)
+    seen = _witnesses(ts, set(inner))
     for name in u.written:
         d = ts.layout[name].decl
         if d.is_bool and d.shape:
@@ -58,13 +74,13 @@ def ranking_bound(ts: TransitionSystem, timeout_ms: int = QUERY_MS) -> tuple[int
             continue
         pre = z3.Sum([z3.If(t, 1, 0) if z3.is_bool(t) else t for t in u.state(0).vals[name]])
         post = z3.Sum([z3.If(t, 1, 0) if z3.is_bool(t) else t for t in u.state(1).vals[name]])
+        slot = ts.layout[name]
+        moves = {sum(after[slot.offset:slot.offset + d.size]) - sum(before[slot.offset:slot.offset + d.size])
+                 for _, before, after in seen}
         for direction in (-1, 1):
-            ok = True
-            for i in inner:
-                if _holds(s, u.edge(0) == i, post >= pre if direction < 0 else post <= pre) != z3.unsat:
-                    ok = False
-                    break
-            if ok:
+            if any(m >= 0 if direction < 0 else m <= 0 for m in moves):
+                continue  # an inner edge that fires moves it the other way: no query needed
+            if _holds(s, any_inner, post >= pre if direction < 0 else post <= pre) == z3.unsat:
                 # within a component at most (hi - lo) // step inner edges, where step is the least
                 # change of the measure by any of its inner edges (>= 1, just proven)
                 n = len(sccs)
@@ -72,38 +88,122 @@ def ranking_bound(ts: TransitionSystem, timeout_ms: int = QUERY_MS) -> tuple[int
                 for c in {comp[ts.edges[i].src] for i in inner}:
                     mine = [i for i in inner if comp[ts.edges[i].src] == c]
                     steps[c] = (hi - lo) // _least_change(s, u, mine, pre, post, direction, hi - lo)
-                cond = nx.condensation(nx.DiGraph(g), sccs)
-                longest: dict[int, int] = {}
-                for c in reversed(list(nx.topological_sort(cond))):
-                    longest[c] = steps.get(c, 0) + max((1 + longest[d] for d in cond.successors(c)), default=0)
                 word = "decreases" if direction < 0 else "increases"
                 what = f"sum of {name}" if d.shape else name
-                return longest[comp[ts.initial()[0]]], (
+                return _longest(g, sccs, comp, steps, ts.initial()[0]), (
                     f"ranking: every edge inside a cycle strictly {word} {what} (range {lo}..{hi}); "
                     f"{n} components, at most {max(steps.values())} steps inside one"
                 )
-    return _linear_ranking_bound(ts, u, s, g, sccs, comp, inner, timeout_ms)
+    return _linear_ranking_bound(ts, u, s, g, sccs, comp, inner, timeout_ms, seen)
 
 
-def _one_step(u, timeout_ms: int) -> z3.Solver:
+#: whether :func:`_deltas` asks about the edges in groups (False: one by one, the old loop; for the tests)
+GROUP_EDGES = True
+#: how many states :func:`_witnesses` expands, and how many edges it runs from them at most
+WITNESS_STATES, WITNESS_RUNS = 64, 20_000
+
+
+def _witnesses(ts, inner: set[int]) -> list[tuple[int, tuple, tuple]]:
+    """Steps of inner edges that fire: ``(edge, values before, values after)`` from the first states reached (breadth
+    first, at most :data:`WITNESS_STATES` of them and :data:`WITNESS_RUNS` edges run).
+
+    Each is a step of the relation the queries ask about (a reachable state is within the declared ranges; the
+    interpreter checks every write's range; a step is kept only if no guard of a location on its way and no
+    update goes wrong, the faults the unrolling excludes), so a measure it moves the wrong way, or a
+    component where it changes no bounded element, needs no query: on a compiled process whose step relation
+    has tens of thousands of blocks, a query takes seconds and often gives up.
+    """
+    from ..lang.interp import evaluate, execute
+    from ..ts.blocks import base_system, chain
+
+    base = base_system(ts)
+    env = base.env
+    start = ts.initial()
+    if not all(d.in_range(v) for d in base.layout.decls
+               for v in start[1][base.layout[d.name].offset:base.layout[d.name].offset + d.size]):
+        return []
+    queue, seen_states, out = [start], {start}, []
+    runs = 0
+    while queue and len(seen_states) <= WITNESS_STATES and runs < WITNESS_RUNS:
+        loc, values = queue.pop(0)
+        for i in ts.out[loc]:
+            runs += 1
+            vals = values
+            try:
+                for e in chain(ts, i):
+                    for j in base.out[e.src]:  # every guard of the location is evaluated: its fault excludes
+                        evaluate(base.edges[j].guard, env, vals)
+                    if not evaluate(e.guard, env, vals):
+                        break
+                    new = list(vals)
+                    execute(e.update, env, new)
+                    vals = tuple(new)
+                else:
+                    nxt = (ts.edges[i].dst, vals)
+                    if i in inner:
+                        out.append((i, values, vals))
+                    if nxt not in seen_states:
+                        seen_states.add(nxt)
+                        queue.append(nxt)
+            except GravitasError:
+                continue  # a step that goes wrong is excluded from the relation
+    return out
+
+
+def _among(u, edges: list[int]) -> z3.BoolRef:
+    """Step 0 takes one of ``edges`` (sorted): ``lo <= edge@0 <= hi`` per run of consecutive indices (the inner
+    edges of a compiled process are most of them, in a few runs); with a one-hot choice, one Bool per edge."""
+    if u.choice != "int":
+        return z3.Or([u.takes(0, i) for i in edges])
+    e, last = u.edge(0), len(u.system.edges) - 1
+    runs: list[list[int]] = []
+    for i in edges:
+        if runs and runs[-1][1] == i - 1:
+            runs[-1][1] = i
+        else:
+            runs.append([i, i])
+    parts = []
+    for lo, hi in runs:
+        if lo == hi:
+            parts.append(e == lo)
+            continue
+        within = ([e >= lo] if lo > 0 else []) + ([e <= hi] if hi < last else [])
+        if not within:
+            return z3.BoolVal(True)  # every edge (the step's own constraint bounds edge@0)
+        parts.append(z3.And(within))
+    return parts[0] if len(parts) == 1 else z3.Or(parts)
+
+
+class _Step:
     """One solver over the ranges and the transition relation of step 0, asked under assumptions by every
     query below (a fresh solver per edge and measure re-asserted the relation each time: 11.7 s on a block
-    system of 3 variables and a few hundred inner edges, mostly ``Solver.add``)."""
-    s = z3.Solver()
-    s.set("timeout", timeout_ms)
-    s.add(*u.ranges(0), *u.trans(0))
-    return s
+    system of 3 variables and a few hundred inner edges, mostly ``Solver.add``), built on the first query:
+    where the witnesses answer every question (:func:`_witnesses`), the relation is never encoded."""
+
+    def __init__(self, u, timeout_ms: int) -> None:
+        self.u, self.timeout_ms, self._solver = u, timeout_ms, None
+
+    @property
+    def solver(self) -> z3.Solver:
+        if self._solver is None:
+            s = z3.Solver()
+            s.set("timeout", self.timeout_ms)
+            s.add(*self.u.ranges(0), *self.u.trans(0))
+            self._solver = s
+        return self._solver
 
 
-def _holds(s: z3.Solver, *facts) -> z3.CheckSatResult:
+def _holds(step: _Step, *facts, model: bool = False) -> z3.CheckSatResult | z3.ModelRef:
     """``s.check()`` with ``facts`` added in a scope of their own.
 
     Under a time limit no scope is opened once the time is up (:class:`~gravitas_smt.budget.LimitReached`:
     a push over a large step relation takes seconds), and a query gets at most the time left (Z3 is not
     interrupted otherwise): its ``unknown`` proves nothing, as a query's own timeout. Time left only
     shrinks, so the cap is only ever lowered; it applies below :data:`QUERY_MS`, the callers' default.
+    With ``model``, a ``sat`` answer is the model instead.
     """
     left = budget.remaining()
+    s = step.solver
     if left is not None:
         budget.tick("proving a bound over the step relation", every=1)
         if left * 1000 < QUERY_MS:
@@ -111,7 +211,8 @@ def _holds(s: z3.Solver, *facts) -> z3.CheckSatResult:
     s.push()
     try:
         s.add(*facts)
-        return s.check()
+        r = s.check()
+        return s.model() if model and r == z3.sat else r
     finally:
         s.pop()
 
@@ -125,7 +226,8 @@ def _longest(g: nx.MultiDiGraph, sccs: list, comp: dict, steps: dict[int, int], 
     return longest[comp[start]]
 
 
-def _linear_ranking_bound(ts, u, s: z3.Solver, g, sccs, comp, inner, timeout_ms: int) -> tuple[int, str] | None:
+def _linear_ranking_bound(ts, u, s: _Step, g, sccs, comp, inner, timeout_ms: int, seen: list
+                          ) -> tuple[int, str] | None:
     """A bound from a weighted sum of bounded variables that every edge inside a cycle strictly decreases.
 
     Per component: each inner edge changes each element ``v`` of a bounded
@@ -151,43 +253,19 @@ def _linear_ranking_bound(ts, u, s: z3.Solver, g, sccs, comp, inner, timeout_ms:
     if not elems:
         return None
 
-    def term(k: int, name: str, j: int):
-        t = u.state(k).vals[name][j]
-        return z3.If(t, 1, 0) if z3.is_bool(t) else t
-
-    diffs = [term(1, n, j) - term(0, n, j) for n, j, _, _ in elems]
+    offsets = [ts.layout[n].offset + j for n, j, _, _ in elems]
+    for c in {comp[ts.edges[i].src] for i, _, _ in seen}:
+        mine = [[a[o] - b[o] for o in offsets] for i, b, a in seen if comp[ts.edges[i].src] == c]
+        if not _feasible(elems, mine, set()):
+            return None  # witnesses alone leave the component no weights (their edges' changes are theirs)
+    pre = u.state(0).vals
+    effects = u.effects(0)
     steps: dict[int, int] = {}
     for c in {comp[ts.edges[i].src] for i in inner}:
-        deltas: list[list[int]] = []
-        varying: set[int] = set()
-        for i in (i for i in inner if comp[ts.edges[i].src] == c):
-            s.push()
-            try:
-                s.add(u.edge(0) == i)
-                r = s.check()
-                if r == z3.unsat:
-                    continue  # the edge never fires
-                if r != z3.sat:
-                    return None
-                m = s.model()
-                delta = [m.eval(x, model_completion=True).as_long() for x in diffs]
-                while True:  # which elements can change by another amount
-                    open_ = [v for v in range(len(elems)) if v not in varying]
-                    s.push()
-                    try:
-                        s.add(z3.Or([diffs[v] != delta[v] for v in open_]) if open_ else z3.BoolVal(False))
-                        r = s.check()
-                        if r == z3.unsat:
-                            break
-                        if r != z3.sat:
-                            return None
-                        m2 = s.model()
-                        varying |= {v for v in open_ if m2.eval(diffs[v], model_completion=True).as_long() != delta[v]}
-                    finally:
-                        s.pop()
-            finally:
-                s.pop()
-            deltas.append(delta)
+        found = _deltas(s, u, elems, pre, effects, [i for i in inner if comp[ts.edges[i].src] == c])
+        if found is None:
+            return None
+        deltas, varying = found
         if not deltas:
             continue
         use = [v for v in range(len(elems)) if v not in varying and any(dl[v] for dl in deltas)]
@@ -217,17 +295,115 @@ def _linear_ranking_bound(ts, u, s: z3.Solver, g, sccs, comp, inner, timeout_ms:
     )
 
 
-def _least_change(s: z3.Solver, u, edges: list[int], pre, post, direction: int, width: int) -> int:
-    """The largest ``step`` such that every edge of ``edges`` moves the measure by at least ``step``."""
+def _deltas(s: _Step, u, elems: list, pre: dict, effects: list, edges: list[int]
+            ) -> tuple[list[list[int]], set[int]] | None:
+    """The change of every element of ``elems`` by each edge of ``edges`` that fires, and the elements some
+    firing edge changes by more than one amount (``varying``), for :func:`_linear_ranking_bound`; None when Z3
+    does not answer, or when no weights can work (:func:`_feasible`: the answer would be None anyway).
+
+    Edges are asked in groups, not one by one: the edges that leave the same cells (:meth:`.Unrolling.effects`)
+    change each element by the same term of the state before, and a term Z3 simplifies to a number is that
+    change wherever they fire. A group's numbers are one vector, and the groups of one vector are asked once
+    whether one of them fires. The other groups: a model of one of them firing gives the amounts, and a
+    query whether one of its edges changes an element by another amount either proves them or shows that
+    some element varies within the group; then the group is halved (down to one edge, where the element
+    varies as the old edge-by-edge loop said). The vectors are those of the edges that fire, each once,
+    sorted (the weights :func:`_linear_ranking_bound` finds do not depend on the order edges were asked in).
+    """
+    groups: dict[tuple, list[int]] = {}
+    terms: dict[int, list] = {}
+    for i in edges:
+        vals = effects[i]
+        dt = terms.get(id(vals))
+        if dt is None:
+            dt = terms[id(vals)] = [z3.simplify(_as_int(vals[n][j]) - _as_int(pre[n][j])) for n, j, _, _ in elems]
+        groups.setdefault(tuple(t.get_id() for t in dt) if GROUP_EDGES else (i,), []).append(i)
+    by_vector: dict[tuple[int, ...], list[int]] = {}
+    symbolic: list[list[int]] = []
+    for members in groups.values():
+        dt = terms[id(effects[members[0]])]
+        if GROUP_EDGES and all(z3.is_int_value(t) for t in dt):
+            by_vector.setdefault(tuple(t.as_long() for t in dt), []).extend(members)
+        else:
+            symbolic.append(members)
+    deltas: list[list[int]] = []
+    varying: set[int] = set()
+    for vector, members in by_vector.items():
+        r = _holds(s, _among(u, sorted(members)))
+        if r == z3.sat:
+            deltas.append(list(vector))
+            if not _feasible(elems, deltas, varying):
+                return None
+        elif r != z3.unsat:
+            return None
+    todo = [sorted(m) for m in reversed(symbolic)]
+    while todo:
+        members = todo.pop()
+        dt = terms[id(effects[members[0]])]
+        fires = _among(u, members)
+        m = _holds(s, fires, model=True)
+        if m == z3.unsat:
+            continue  # none of them fires
+        if not isinstance(m, z3.ModelRef):
+            return None
+        delta = [m.eval(t, model_completion=True).as_long() for t in dt]
+        split = False
+        while True:  # which elements can change by another amount
+            open_ = [v for v in range(len(elems)) if v not in varying and not z3.is_int_value(dt[v])]
+            m2 = _holds(s, fires, z3.Or([dt[v] != delta[v] for v in open_]) if open_ else z3.BoolVal(False),
+                        model=True)
+            if m2 == z3.unsat:
+                break
+            if not isinstance(m2, z3.ModelRef):
+                return None
+            other = {v for v in open_ if m2.eval(dt[v], model_completion=True).as_long() != delta[v]}
+            if len(members) > 1:  # by one edge or between two: ask each half
+                todo += [members[len(members) // 2:], members[:len(members) // 2]]
+                split = True
+                break
+            varying |= other
+        if split:
+            continue
+        deltas.append(delta)
+        if not _feasible(elems, deltas, varying):
+            return None
+    return [list(d) for d in sorted({tuple(d) for d in deltas})], varying  # each once, in one order
+
+
+def _feasible(elems: list, deltas: list[list[int]], varying: set[int]) -> bool:
+    """Whether weights in ``-16..16`` of the elements not ``varying`` can decrease along every one of ``deltas``:
+    more deltas and more varying elements only take candidates away, so False answers the component early."""
+    use = [v for v in range(len(elems)) if v not in varying and any(d[v] for d in deltas)]
+    if not use:
+        return False
+    chk = z3.Solver()
+    chk.set("timeout", QUERY_MS)
+    cs = {v: z3.Int(f"@rank_c{v}") for v in use}
+    chk.add(*(z3.And(c >= -16, c <= 16) for c in cs.values()))
+    chk.add(*(z3.Sum([cs[v] * d[v] for v in use]) <= -1 for d in deltas))
+    return chk.check() != z3.unsat
+
+
+def _as_int(t):
+    return z3.If(t, 1, 0) if z3.is_bool(t) else t
+
+
+def _least_change(s: _Step, u, edges: list[int], pre, post, direction: int, width: int) -> int:
+    """The largest ``step`` (at most ``width``) such that every edge of ``edges`` moves the measure by at least
+    ``step``: a bisection, one query per probe ("some edge of ``edges`` moves it by less"), its model's change
+    the new upper end (a query that does not answer lowers it as a failed probe)."""
     lo, hi = 1, max(1, width)  # 1 holds (the ranking check); find the largest that does
+    some = _among(u, edges)
+    change = pre - post if direction < 0 else post - pre
     while lo < hi:
         mid = (lo + hi + 1) // 2
-        holds = True
-        for i in edges:
-            if _holds(s, u.edge(0) == i, post > pre - mid if direction < 0 else post < pre + mid) != z3.unsat:
-                holds = False
-                break
-        lo, hi = (mid, hi) if holds else (lo, mid - 1)
+        r = _holds(s, some, change < mid, model=True)
+        if r == z3.unsat:
+            lo = mid
+        elif isinstance(r, z3.ModelRef):
+            hi = max(lo, r.eval(change, model_completion=True).as_long())
+        else:
+            hi = mid - 1
     return lo
 
 

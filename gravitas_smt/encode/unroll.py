@@ -205,6 +205,7 @@ class Unrolling:
         self._edge_terms: dict[int, z3.ExprRef] = {}
         self._states: dict[int, SymState] = {}
         self._steps: dict[int, tuple[list, z3.BoolRef, z3.BoolRef]] = {}
+        self._effects: dict[int, list[dict[str, list]]] = {}  # step -> per edge, the written cells after it
         self._block_exclusions: list = []
         self._template: Unrolling | None = None
         self._props: dict[Expr, z3.ExprRef] = {}
@@ -361,6 +362,8 @@ class Unrolling:
             self._steps[k] = (self._stutter_cons(k, cons, pre, post), exclude, detect)
             return self._steps[k]
         moves: list = []
+        effects: list = []
+        self._effects[k] = effects
         # one term per distinct guard and one state per distinct update (all read the step's own state)
         reads: dict[object, tuple[z3.BoolRef, z3.BoolRef | None]] = {}
         runs: dict[object, SymState] = {}
@@ -377,6 +380,7 @@ class Unrolling:
             after = runs.get(_node_key(e.update))
             if after is None:
                 after = runs[_node_key(e.update)] = self.enc.block(e.update, pre)
+            effects.append(after.vals)
             fire = self.takes(k, i)
             if self.frame == "ite":
                 cons.append(z3.Implies(fire, z3.And(self.loc(k) == e.src, guard)))
@@ -514,8 +518,11 @@ class Unrolling:
         moves: list = []
         shared = self.frame != "ite" and self._shares_frames(len(sys.edges), pre)
         ends: dict[tuple, tuple[list, SymState, int]] = {}
+        effects: list = []
+        self._effects[k] = effects
         for i, b in enumerate(sys.edges):
             st, cond, own = run(b.parts, b.src)
+            effects.append(st.vals)
             fire = self.takes(k, i)
             if self.frame == "ite":
                 cons.append(z3.Implies(fire, z3.And(*cond)))
@@ -594,6 +601,28 @@ class Unrolling:
         if not z3.is_false(fault):
             out.append(z3.Not(fault))
         return out
+
+    def effects(self, k: int) -> list[dict[str, list]]:
+        """Per edge ``i``, the cells after it fires at step ``k``: terms over the state at ``k`` (``state(k).vals``'s
+        shape), the ones ``trans(k)`` ties step ``k + 1`` to when edge ``i`` is taken.
+
+        Edges that leave the state alike share one dict (a compiled CSP# process repeats the same updates at
+        many locations), so a caller can group them by ``id``. Built with the step (:meth:`trans`).
+        """
+        self._step(k)
+        hit = self._effects.get(k)
+        if hit is None:  # build="substitute": the template's, renamed once per distinct dict
+            tpl = self._template_unrolling()
+            rename = self._renaming(tpl, k)
+            done: dict[int, dict[str, list]] = {}
+            hit = []
+            for vals in tpl.effects(0):
+                mine = done.get(id(vals))
+                if mine is None:
+                    mine = done[id(vals)] = {n: [rename(t) for t in ts] for n, ts in vals.items()}
+                hit.append(mine)
+            self._effects[k] = hit
+        return hit
 
     def fault(self, k: int) -> z3.BoolRef:
         """The step ``k -> k+1`` takes an edge whose guard or update goes wrong.

@@ -75,3 +75,46 @@ def test_once_flags_and_a_counter_rank_the_tasks_of_a_loop():
 def test_a_loop_that_changes_nothing_has_no_ranking_bound():
     ts = TransitionSystem(LAYOUT, ENV, (Location("A"),), (Edge(0, 0, "tau", tau=True),))
     assert ranking_bound(ts) is None
+
+
+def _edge_by_edge(ts):
+    """``ranking_bound`` asking about every edge on its own and without witnesses (the old loop's questions)."""
+    from gravitas_smt.encode import bounds
+
+    saved = bounds.GROUP_EDGES, bounds.WITNESS_STATES
+    bounds.GROUP_EDGES, bounds.WITNESS_STATES = False, 0
+    try:
+        return ranking_bound(ts)
+    finally:
+        bounds.GROUP_EDGES, bounds.WITNESS_STATES = saved
+
+
+@settings(max_examples=25, deadline=None)
+@given(st.lists(edges, min_size=1, max_size=5), st.booleans())
+def test_one_query_per_question_gives_the_edge_by_edge_bound(es, blocks):
+    # the edges grouped by their effect and the witnesses' answers change no bound, on block systems too
+    from gravitas_smt.ts.blocks import large_blocks
+
+    ts = TransitionSystem(LAYOUT, ENV, (Location("A"), Location("B"), Location("C")), tuple(es))
+    system = large_blocks(ts, {"x"}) if blocks else ts
+    try:
+        expected = _edge_by_edge(system)
+    except GravitasError:
+        return
+    assert ranking_bound(system) == expected
+
+
+test_one_query_per_question_gives_the_edge_by_edge_bound_many = slow_twin(
+    test_one_query_per_question_gives_the_edge_by_edge_bound, max_examples=150
+)
+
+
+def test_once_flags_rank_the_same_asked_edge_by_edge():
+    def once(i):
+        flag = Index(Name("d"), Const(i))
+        return Edge(0, 0, f"t{i}", guard=eq(flag, False), update=Block((Assign(flag, "=", Const(True)),)))
+
+    inc = Block((Assign(Name("x"), "+=", Const(1)),))
+    count = Edge(0, 0, "c", guard=Binary(Op.LT, Name("x"), Const(4)), update=inc)
+    ts = TransitionSystem(LAYOUT, ENV, (Location("A"), Location("B")), (once(0), once(1), count, Edge(0, 1, "end")))
+    assert ranking_bound(ts) == _edge_by_edge(ts) == (7, ranking_bound(ts)[1])
