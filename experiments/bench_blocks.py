@@ -37,6 +37,12 @@ like the pipeline; with ``--gtn``, also ``gravitas plan MISSION --level L --engi
 engine's CPU seconds, as ``plan`` reports them), beside ``check``, with the certificate's options of each
 variant compared.
 
+``--ranking``: as ``--construct``, but the child derives the large-block system and times
+``encode.bounds.ranking_bound`` on it (CPU seconds; the bound and its argument of every run are compared
+between the trees, "same" or "DIFFERENT"):
+
+    python experiments/bench_blocks.py --ranking --compare base@/tmp/base,new --runs 3
+
 ``--construct``: instead of the checks, the large-block construction (``encode.blocks.derive``, the Z3 proofs
 of exhaustive guards included, as the engines call it) and the encoding of one step of its unrolling
 (``Unrolling(system).trans(0)``), CPU seconds, on every ``reaches`` of the bundled models and of the corpus
@@ -115,15 +121,35 @@ print(json.dumps({"step": time.process_time() - t}), flush=True)
 """
 
 
-def _constructed(path: str, index: int, tree: Path, timeout: float) -> dict:
-    """The ``--construct`` figures of one assertion in a fresh process of ``tree`` (``step`` None: cut off)."""
-    cmd = [sys.executable, "-c", _CONSTRUCT, path, str(index)]
+#: the child of ``--ranking``: the large-block system as ``check --engine smt`` derives it, then
+#: ``bounds.ranking_bound`` on it (CPU and wall seconds, the bound and its argument)
+_RANKING = """
+import json, sys, time
+from gravitas_smt.api import load_model
+from gravitas_smt.encode.blocks import derive
+from gravitas_smt.encode.bounds import ranking_bound
+from gravitas_smt.encode.query import compile_query
+m = load_model(sys.argv[1])
+q = compile_query(m, m.assertions[int(sys.argv[2])])
+bs = derive(q.ts, [q.goal, q.objective], blocks=True)
+print(json.dumps({"locations": len(q.ts.locations), "edges": len(q.ts.edges), "blocks": len(bs.edges)}), flush=True)
+t, w = time.process_time(), time.monotonic()
+b = ranking_bound(bs)
+print(json.dumps({"rank": time.process_time() - t, "rank_wall": time.monotonic() - w,
+                  "bound": None if b is None else list(b)}), flush=True)
+"""
+
+
+def _constructed(path: str, index: int, tree: Path, timeout: float, child: str = _CONSTRUCT) -> dict:
+    """The ``--construct`` (or ``--ranking``: ``child``) figures of one assertion in a fresh process of ``tree``
+    (a figure None: cut off)."""
+    cmd = [sys.executable, "-c", child, path, str(index)]
     env = {"PYTHONPATH": str(tree), "PATH": "/usr/bin:/bin"}
     try:
         out = subprocess.run(cmd, capture_output=True, text=True, timeout=timeout, cwd=tree, env=env).stdout
     except subprocess.TimeoutExpired as exc:
         out = exc.stdout.decode() if isinstance(exc.stdout, bytes) else (exc.stdout or "")
-    r: dict = {"derive": None, "step": None}
+    r: dict = {"derive": None, "step": None, "rank": None}
     for line in out.splitlines():
         r.update(json.loads(line))
     return r
@@ -153,8 +179,8 @@ def _corpus_models():
                 yield f"{path.relative_to(corpus).parts[0].split('+')[0]}/{path.stem}#{i}", str(path), i
 
 
-def _construct(names: list[str], runs: int, timeout: float, only: str | None) -> None:
-    """``--construct`` (module docstring)."""
+def _construct(names: list[str], runs: int, timeout: float, only: str | None, ranking: bool = False) -> None:
+    """``--construct`` (module docstring); ``ranking``: ``--ranking`` instead."""
     from gravitas_smt.csp import load_model
 
     trees = [Path(n.partition("@")[2] or ROOT).resolve() for n in names]
@@ -164,18 +190,23 @@ def _construct(names: list[str], runs: int, timeout: float, only: str | None) ->
               for i, a in enumerate(load_model(p).assertions) if a.kind.value == "reaches"]
     models += list(_corpus_models())
     va, vb = names[0].partition("@")[0], names[-1].partition("@")[0]
-    print(f"{'model':32} {'loc':>5} {'edges':>6} {'blocks':>6}  {'derive ' + va:>18} {'derive ' + vb:>18} "
-          f"{'ratio':>6}  {'step ' + va:>16} {'step ' + vb:>16} {'ratio':>6}   (CPU s, median/worst of {runs})")
-    ratios: dict[str, list[float]] = {"derive": [], "step": []}
+    keys = ("rank",) if ranking else ("derive", "step")
+    if ranking:
+        print(f"{'model':32} {'loc':>5} {'edges':>6} {'blocks':>6}  {'rank ' + va:>18} {'rank ' + vb:>18} "
+              f"{'ratio':>6}  bound {va} / {vb}   (CPU s, median/worst of {runs})")
+    else:
+        print(f"{'model':32} {'loc':>5} {'edges':>6} {'blocks':>6}  {'derive ' + va:>18} {'derive ' + vb:>18} "
+              f"{'ratio':>6}  {'step ' + va:>16} {'step ' + vb:>16} {'ratio':>6}   (CPU s, median/worst of {runs})")
+    ratios: dict[str, list[float]] = {k: [] for k in keys}
     for name, path, index in models:
         if only and only not in name:
             continue
         rows: list[list[dict]] = [[] for _ in trees]
         for _ in range(runs):  # interleaved: every tree once per round
             for j, tree in enumerate(trees):
-                rows[j].append(_constructed(path, index, tree, timeout))
+                rows[j].append(_constructed(path, index, tree, timeout, _RANKING if ranking else _CONSTRUCT))
         cells, meds = [], {}
-        for key in ("derive", "step"):
+        for key in keys:
             for j in (0, len(trees) - 1):  # one tree: its figures in both columns
                 xs = [r[key] for r in rows[j] if r.get(key) is not None]
                 med = statistics.median(xs) if len(xs) == runs else None
@@ -187,6 +218,15 @@ def _construct(names: list[str], runs: int, timeout: float, only: str | None) ->
             if ok:
                 ratios[key].append(b / a)
         first = rows[-1][0]
+        if ranking:
+            bounds = [[json.dumps(r.get("bound")) for r in rows[j]] for j in (0, len(trees) - 1)]
+            same = "same" if len(set(bounds[0] + bounds[1])) == 1 else "DIFFERENT"
+            print(f"{name[:32]:32} {first.get('locations', '?'):>5} {first.get('edges', '?'):>6} "
+                  f"{first.get('blocks', '?'):>6}  {cells[0]:>18} {cells[1]:>18} {cells[2]:>6}  {same}: "
+                  f"{bounds[-1][0][:90]}", flush=True)
+            if same != "same":
+                print(f"{'':32}   {va}: {sorted(set(bounds[0]))}\n{'':32}   {vb}: {sorted(set(bounds[1]))}")
+            continue
         print(f"{name[:32]:32} {first.get('locations', '?'):>5} {first.get('edges', '?'):>6} "
               f"{first.get('blocks', '?'):>6}  {cells[0]:>18} {cells[1]:>18} {cells[2]:>6}  "
               f"{cells[3]:>16} {cells[4]:>16} {cells[5]:>6}", flush=True)
@@ -358,12 +398,14 @@ def main(argv=None) -> int:
     p.add_argument("--gtn", action="store_true", help="also plan each survey mission with --engine gtn-smt")
     p.add_argument("--construct", action="store_true",
                    help="time the large-block construction and one step's encoding instead (module docstring)")
-    p.add_argument("--runs", type=int, default=3, help="--construct: runs per model and tree, interleaved")
+    p.add_argument("--ranking", action="store_true",
+                   help="time bounds.ranking_bound on the large-block system instead, and compare its bounds")
+    p.add_argument("--runs", type=int, default=3, help="--construct/--ranking: runs per model and tree, interleaved")
     p.add_argument("--child", nargs=4, help=argparse.SUPPRESS)
     args = p.parse_args(argv)
-    if args.construct:
+    if args.construct or args.ranking:
         _construct(args.compare.split(",") if args.compare != "deep,once" else ["new"], args.runs, args.timeout,
-                   args.only)
+                   args.only, args.ranking)
         return 0
     if args.child:
         path, index, variant, timeout = args.child

@@ -83,7 +83,10 @@ from .system import Edge, State, TransitionSystem
 
 #: more block edges than this many times the original's and locations are kept until it fits
 BLOWUP = 2
-#: ... or than this many block edges, whichever is larger
+#: ... and more parts (the original edges the blocks run, summed over the blocks: the size of the step relation,
+#: one guard and one update per part) than this many times the original's edges
+PARTS_BLOWUP = 2
+#: ... or than this many block edges (parts), whichever is larger
 MIN_CAP = 500
 
 _ENABLED: ContextVar[bool] = ContextVar("gravitas_large_blocks", default=True)
@@ -315,7 +318,8 @@ def _topological(ts: TransitionSystem, elim: set[int]) -> list[int]:
 
 
 def _cap_blowup(ts: TransitionSystem, elim: set[int]) -> None:
-    """Keep the eliminated locations with the most tails until the blocks number at most the cap.
+    """Keep the eliminated locations with the most tails until the blocks number at most the cap, and their
+    parts (:func:`_parts`) at most theirs: the step relation's size linear in the original's.
 
     The greedy keeps one location a round, the one with the most tails (the least index among equals),
     until the blocks (the tails out of kept locations) number at most the cap. Each round updates the
@@ -326,8 +330,13 @@ def _cap_blowup(ts: TransitionSystem, elim: set[int]) -> None:
     least its tails, so exactly as many: all its tails run through ``v`` and fall to 1, and a location
     takes part in at most one round whose change is not 0: the rounds cost the edges once in all, not
     once each (a heap, lazily updated, finds the most tails: counts only fall).
+
+    The parts cap binds only once the blocks fit (on return_home: 60,009 blocks of 178,657 parts for 30,381
+    edges); then the same greedy goes on, a round at a time, until the parts fit too, each round recounting
+    the parts over the edges (:func:`_parts`: the rounds after the block cap cost an edge scan each).
     """
     cap = max(BLOWUP * len(ts.edges), MIN_CAP)
+    parts_cap = max(PARTS_BLOWUP * len(ts.edges), MIN_CAP)
     if not elim:
         return
     edges = ts.edges
@@ -338,7 +347,7 @@ def _cap_blowup(ts: TransitionSystem, elim: set[int]) -> None:
         if loc not in elim
         for i in ts.out[loc]
     )
-    if total <= cap:
+    if total <= cap and _parts(ts, elim, tails) <= parts_cap:
         return
     order = {v: k for k, v in enumerate(_topological(ts, elim))}
     preds: dict[int, list[int]] = {v: [] for v in elim}  # the source of every edge into an eliminated location
@@ -347,7 +356,7 @@ def _cap_blowup(ts: TransitionSystem, elim: set[int]) -> None:
             preds[e.dst].append(e.src)
     heap = [(-tails[v], v) for v in elim]
     heapq.heapify(heap)
-    while total > cap and elim:
+    while elim and (total > cap or _parts(ts, elim, tails) > parts_cap):
         budget.tick("capping the large-block system's blocks", every=64)
         neg, v = heapq.heappop(heap)
         if v not in elim or -neg != tails[v]:
@@ -370,6 +379,28 @@ def _cap_blowup(ts: TransitionSystem, elim: set[int]) -> None:
             if w != v:
                 tails[w] -= d
                 heapq.heappush(heap, (-tails[w], w))
+
+
+def _parts(ts: TransitionSystem, elim: set[int], tails: dict[int, int]) -> int:
+    """The original edges the blocks run, summed over the blocks (``tails``: the tails from each eliminated
+    location): an edge from a kept location to a kept one is a block of one part, one into an eliminated ``d``
+    starts ``tails[d]`` blocks of ``tails[d] + length[d]`` parts, where ``length[d]`` sums the tails' edges."""
+    length: dict[int, int] = {}
+    for root in sorted(elim):
+        todo = [root]
+        while todo:  # depth first, as _paths_from (acyclic)
+            loc = todo[-1]
+            if loc in length:
+                todo.pop()
+                continue
+            ahead = [d for i in ts.out[loc] if (d := ts.edges[i].dst) in elim and d not in length]
+            if ahead:
+                todo.extend(ahead)
+                continue
+            length[loc] = sum(1 if (d := ts.edges[i].dst) not in elim else tails[d] + length[d] for i in ts.out[loc])
+            todo.pop()
+    return sum(1 if (d := ts.edges[i].dst) not in elim else tails[d] + length[d]
+               for loc in range(len(ts.locations)) if loc not in elim for i in ts.out[loc])
 
 
 def _blocks(ts: TransitionSystem, elim: set[int]) -> Iterator[BlockEdge]:

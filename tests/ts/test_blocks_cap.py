@@ -2,7 +2,8 @@
 
 ``_cap_blowup`` updates the tails of the eliminated locations a round at a
 time instead of recounting them. The oracle here is the recount it replaced
-(one location kept per round, every count from scratch): on random acyclic
+(one location kept per round, every count from scratch, the blocks and their
+parts, until both fit their caps): on random acyclic
 eliminated sets with small caps, and on the bundled models and the corpus's
 grid models, both keep the same locations, so the block systems are the same
 edge for edge.
@@ -40,17 +41,33 @@ CORPUS = ["omar-thompson+3806ICT_Final_Assignment/pat/return_home.csp",
 
 
 def recount(ts: TransitionSystem, elim: set[int]) -> None:
-    """The cap as it was: every round recounts every location's tails and keeps the one with the most."""
+    """The cap by recounts: every round recounts every location's tails and their lengths and keeps the one with the
+    most tails, until the blocks and their parts fit."""
     cap = max(blocks.BLOWUP * len(ts.edges), blocks.MIN_CAP)
+    parts_cap = max(blocks.PARTS_BLOWUP * len(ts.edges), blocks.MIN_CAP)
     while True:
         tails: dict[int, int] = {}
         for loc in sorted(elim):
             _count(ts, elim, loc, tails)
         total = sum(1 if ts.edges[i].dst not in elim else tails[ts.edges[i].dst]
                     for loc in range(len(ts.locations)) if loc not in elim for i in ts.out[loc])
-        if total <= cap or not elim:
+        if (total <= cap and parts(ts, elim) <= parts_cap) or not elim:
             return
         elim.discard(max(elim, key=lambda v: (tails[v], -v)))
+
+
+def parts(ts: TransitionSystem, elim: set[int]) -> int:
+    """The blocks' parts summed, by enumerating every tail from every kept location."""
+    def tail_lengths(loc: int):  # the length of every tail from loc (eliminated)
+        for i in ts.out[loc]:
+            d = ts.edges[i].dst
+            if d in elim:
+                yield from (1 + n for n in tail_lengths(d))
+            else:
+                yield 1
+
+    return sum(1 if ts.edges[i].dst not in elim else sum(1 + n for n in tail_lengths(ts.edges[i].dst))
+               for loc in range(len(ts.locations)) if loc not in elim for i in ts.out[loc])
 
 
 def _count(ts: TransitionSystem, elim: set[int], loc: int, tails: dict[int, int]) -> int:
@@ -74,20 +91,22 @@ def dags(draw):
     lay = Layout([])
     ts = TransitionSystem(lay, Env(lay), tuple(Location(f"L{i}") for i in range(n)),
                           tuple(Edge(s, d, "tau", tau=True) for s, d in edges))
-    return ts, elim, draw(st.integers(0, 3)), draw(st.integers(0, 60))
+    return ts, elim, draw(st.integers(0, 3)), draw(st.integers(0, 3)), draw(st.integers(0, 60))
 
 
 @settings(max_examples=300, deadline=None)
 @given(dags())
 def test_the_incremental_cap_keeps_what_the_recount_keeps(case):
-    ts, elim, blowup, min_cap = case
+    ts, elim, blowup, parts_blowup, min_cap = case
     with pytest.MonkeyPatch.context() as mp:
         mp.setattr(blocks, "BLOWUP", blowup)
+        mp.setattr(blocks, "PARTS_BLOWUP", parts_blowup)
         mp.setattr(blocks, "MIN_CAP", min_cap)
         new, old = set(elim), set(elim)
         blocks._cap_blowup(ts, new)
         recount(ts, old)
     assert new == old
+    assert not new or parts(ts, new) <= max(parts_blowup * len(ts.edges), min_cap)
 
 
 test_the_incremental_cap_keeps_what_the_recount_keeps_many = slow_twin(
