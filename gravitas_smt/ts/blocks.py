@@ -291,7 +291,14 @@ def _break_cycles(ts: TransitionSystem, elim: set[int]) -> None:
 
 
 def _paths_from(ts: TransitionSystem, elim: set[int]) -> dict[int, int]:
-    """For each eliminated location, how many block tails start there (depth first, no recursion)."""
+    """For each eliminated location, how many block tails start there."""
+    return _backwards(ts, elim, lambda loc, memo: sum(1 if (d := ts.edges[i].dst) not in elim else memo[d]
+                                                      for i in ts.out[loc]))
+
+
+def _backwards(ts: TransitionSystem, elim: set[int], value) -> dict[int, int]:
+    """``value(loc, memo)`` for each eliminated location, once ``memo`` holds it for its eliminated successors
+    (depth first, no recursion; the eliminated locations are acyclic)."""
     memo: dict[int, int] = {}
     for root in sorted(elim):
         todo = [root]
@@ -304,7 +311,7 @@ def _paths_from(ts: TransitionSystem, elim: set[int]) -> dict[int, int]:
             if ahead:  # acyclic: every location is pushed again only once its successors are counted
                 todo.extend(ahead)
                 continue
-            memo[loc] = sum(1 if ts.edges[i].dst not in elim else memo[ts.edges[i].dst] for i in ts.out[loc])
+            memo[loc] = value(loc, memo)
             todo.pop()
     return memo
 
@@ -385,20 +392,8 @@ def _parts(ts: TransitionSystem, elim: set[int], tails: dict[int, int]) -> int:
     """The original edges the blocks run, summed over the blocks (``tails``: the tails from each eliminated
     location): an edge from a kept location to a kept one is a block of one part, one into an eliminated ``d``
     starts ``tails[d]`` blocks of ``tails[d] + length[d]`` parts, where ``length[d]`` sums the tails' edges."""
-    length: dict[int, int] = {}
-    for root in sorted(elim):
-        todo = [root]
-        while todo:  # depth first, as _paths_from (acyclic)
-            loc = todo[-1]
-            if loc in length:
-                todo.pop()
-                continue
-            ahead = [d for i in ts.out[loc] if (d := ts.edges[i].dst) in elim and d not in length]
-            if ahead:
-                todo.extend(ahead)
-                continue
-            length[loc] = sum(1 if (d := ts.edges[i].dst) not in elim else tails[d] + length[d] for i in ts.out[loc])
-            todo.pop()
+    length = _backwards(ts, elim, lambda loc, memo: sum(1 if (d := ts.edges[i].dst) not in elim else tails[d] + memo[d]
+                                                        for i in ts.out[loc]))
     return sum(1 if (d := ts.edges[i].dst) not in elim else tails[d] + length[d]
                for loc in range(len(ts.locations)) if loc not in elim for i in ts.out[loc])
 
