@@ -114,9 +114,9 @@ def _witnesses(ts, inner: set[int]) -> list[tuple[int, tuple, tuple]]:
     has tens of thousands of blocks, a query takes seconds and often gives up.
     """
     from ..lang.interp import evaluate, execute
-    from ..ts.blocks import base_system, chain
+    from ..ts.blocks import BlockSystem, base_system
 
-    base = base_system(ts)
+    base, blocks = base_system(ts), isinstance(ts, BlockSystem)
     env = base.env
     start = ts.initial()
     if not all(d.in_range(v) for d in base.layout.decls
@@ -126,14 +126,20 @@ def _witnesses(ts, inner: set[int]) -> list[tuple[int, tuple, tuple]]:
     runs = 0
     while queue and len(seen_states) <= WITNESS_STATES and runs < WITNESS_RUNS:
         loc, values = queue.pop(0)
+        try:  # the guards at the state's own location, once: each is a block's first, and their faults exclude all
+            first = {j: evaluate(base.edges[j].guard, env, values) for j in base.out[loc]}
+        except GravitasError:
+            continue
         for i in ts.out[loc]:
             runs += 1
             vals = values
             try:
-                for e in chain(ts, i):
-                    for j in base.out[e.src]:  # every guard of the location is evaluated: its fault excludes
-                        evaluate(base.edges[j].guard, env, vals)
-                    if not evaluate(e.guard, env, vals):
+                for k, j in enumerate(ts.edges[i].parts if blocks else (i,)):
+                    e = base.edges[j]
+                    if k:
+                        for g in base.out[e.src]:  # every guard of the location is evaluated: its fault excludes
+                            evaluate(base.edges[g].guard, env, vals)
+                    if not (evaluate(e.guard, env, vals) if k else first[j]):
                         break
                     new = list(vals)
                     execute(e.update, env, new)

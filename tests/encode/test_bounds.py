@@ -118,3 +118,32 @@ def test_once_flags_rank_the_same_asked_edge_by_edge():
     count = Edge(0, 0, "c", guard=Binary(Op.LT, Name("x"), Const(4)), update=inc)
     ts = TransitionSystem(LAYOUT, ENV, (Location("A"), Location("B")), (once(0), once(1), count, Edge(0, 1, "end")))
     assert ranking_bound(ts) == _edge_by_edge(ts) == (7, ranking_bound(ts)[1])
+
+
+@settings(max_examples=40, deadline=None)
+@given(st.lists(edges, min_size=1, max_size=5), st.booleans())
+def test_every_witness_is_a_step_of_the_relation_the_queries_ask(es, blocks):
+    # a witness refutes a measure without a query only if the step relation (ranges, faults excluded) has it
+    import z3
+
+    from gravitas_smt.encode.bounds import _witnesses
+    from gravitas_smt.encode.unroll import Unrolling
+    from gravitas_smt.encode.z3expr import value_term
+    from gravitas_smt.ts.blocks import large_blocks
+
+    ts = TransitionSystem(LAYOUT, ENV, (Location("A"), Location("B"), Location("C")), tuple(es))
+    system = large_blocks(ts, {"x"}) if blocks else ts
+    u = Unrolling(system, stutter=False)
+    try:
+        step = [*u.ranges(0), *u.trans(0)]
+    except GravitasError:
+        return
+    for i, before, after in _witnesses(system, set(range(len(system.edges)))):
+        s = z3.Solver()
+        s.add(*step, u.edge(0) == i, u.loc(0) == system.edges[i].src)
+        for k in (0, 1):
+            for name in u.written:
+                off = LAYOUT[name].offset
+                for j, t in enumerate(u.state(k).vals[name]):
+                    s.add(t == value_term((before, after)[k][off + j]))
+        assert s.check() == z3.sat, (i, before, after)
