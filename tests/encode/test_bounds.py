@@ -57,16 +57,21 @@ test_no_run_is_longer_than_the_ranking_bound_many = slow_twin(
 )
 
 
-def test_once_flags_and_a_counter_rank_the_tasks_of_a_loop():
-    # two once-only tasks (flags d[0], d[1]) and one counted by x (0 up to 4): no single variable moves
-    # on every edge of the loop, their weighted sum does; at most 2 + 4 steps in it, then the way out
+def _once_and_counted() -> TransitionSystem:
+    """Two once-only tasks (flags d[0], d[1]) and one counted by x (0 up to 4) in a loop, then the way out."""
     def once(i):
         flag = Index(Name("d"), Const(i))
         return Edge(0, 0, f"t{i}", guard=eq(flag, False), update=Block((Assign(flag, "=", Const(True)),)))
 
     inc = Block((Assign(Name("x"), "+=", Const(1)),))
     count = Edge(0, 0, "c", guard=Binary(Op.LT, Name("x"), Const(4)), update=inc)
-    ts = TransitionSystem(LAYOUT, ENV, (Location("A"), Location("B")), (once(0), once(1), count, Edge(0, 1, "end")))
+    return TransitionSystem(LAYOUT, ENV, (Location("A"), Location("B")), (once(0), once(1), count, Edge(0, 1, "end")))
+
+
+def test_once_flags_and_a_counter_rank_the_tasks_of_a_loop():
+    # no single variable moves on every edge of the loop, their weighted sum does; at most 2 + 4 steps in
+    # it, then the way out
+    ts = _once_and_counted()
     bound = ranking_bound(ts)
     assert bound is not None and "weighted sum" in bound[1]
     assert _longest_run(ts) == bound[0] == 7
@@ -110,13 +115,7 @@ test_one_query_per_question_gives_the_edge_by_edge_bound_many = slow_twin(
 
 
 def test_once_flags_rank_the_same_asked_edge_by_edge():
-    def once(i):
-        flag = Index(Name("d"), Const(i))
-        return Edge(0, 0, f"t{i}", guard=eq(flag, False), update=Block((Assign(flag, "=", Const(True)),)))
-
-    inc = Block((Assign(Name("x"), "+=", Const(1)),))
-    count = Edge(0, 0, "c", guard=Binary(Op.LT, Name("x"), Const(4)), update=inc)
-    ts = TransitionSystem(LAYOUT, ENV, (Location("A"), Location("B")), (once(0), once(1), count, Edge(0, 1, "end")))
+    ts = _once_and_counted()
     assert ranking_bound(ts) == _edge_by_edge(ts) == (7, ranking_bound(ts)[1])
 
 
