@@ -323,10 +323,22 @@ class Unrolling:
         return z3.And(parts)
 
     def _step(self, k: int) -> tuple[list, z3.BoolRef, z3.BoolRef]:
-        """The step's constraints, its excluded faults and its detected faults (the same off large blocks)."""
+        """The step's constraints, its excluded faults and its detected faults (the same off large blocks).
+
+        A time limit met while the step is built (the encoder's own ticks among them) names the stage that
+        asked for it (:func:`_stage`), not the encoder."""
         cached = self._steps.get(k)
         if cached is not None:
             return cached
+        try:
+            return self._build_step(k)
+        except budget.LimitReached as exc:
+            if exc.where is None or exc.where.startswith(("encoding the step relation for ", "running ")):
+                raise
+            where = _stage(True)
+            raise budget.LimitReached(exc.reason.replace(exc.where, where), where) from None
+
+    def _build_step(self, k: int) -> tuple[list, z3.BoolRef, z3.BoolRef]:
         if self.build == "substitute":
             tpl = self._template_unrolling()
             cons0, fault0, detect0 = tpl._step(0)
@@ -709,8 +721,14 @@ def _on_time() -> None:
     left = budget.remaining()
     if left is None or left > 0:
         return
+    budget.tick(_stage(False), every=1)
+
+
+def _stage(building: bool) -> str:
+    """What the run is doing, for a time limit met in this module: "running F over the unrolled step
+    relation", or "encoding the step relation for F" while a step is built (``building``, or a ``_step`` on
+    the stack), F the public function outside this module that asked."""
     frame = inspect.currentframe()
-    building = False
     while frame is not None and frame.f_globals.get("__name__") == __name__:
         building |= frame.f_code.co_name == "_step"
         frame = frame.f_back
@@ -718,8 +736,8 @@ def _on_time() -> None:
         frame = frame.f_back  # the public function of the stage: ranking_bound, not its helper
     where = "the caller" if frame is None else (
         f"{frame.f_globals.get('__name__', '?').removeprefix('gravitas_smt.')}.{frame.f_code.co_name}")
-    budget.tick(("encoding the step relation for " if building else "running ") + where
-                + ("" if building else " over the unrolled step relation"), every=1)
+    return (("encoding the step relation for " if building else "running ") + where
+            + ("" if building else " over the unrolled step relation"))
 
 
 #: blocks times written cells (a step's frame equations, one per block and cell) from which the blocks that end

@@ -205,3 +205,25 @@ def test_a_loop_over_the_relation_stops_at_the_time_limit():
         with pytest.raises(budget.LimitReached):
             Unrolling(ts).trans(0)
         assert u.decode(s.model(), 1).trace in ((), ("a",))
+
+
+def test_a_limit_met_in_the_encoder_names_the_stage_that_asked_for_the_step():
+    """The encoder's own tick (``encoding the model as Z3 terms``) met while a step is built is reported as the
+    step's encoding for the function that asked (a bound, the potential), as the unrolling's own checks are."""
+    one = Block((Assign(Name("x"), "=", Const(1)),))
+    ts = TransitionSystem(LAYOUT, ENV, (Location("A"),), (Edge(0, 0, "a", update=one),))
+
+    def stopped(*_):
+        raise budget.LimitReached("timeout of 1.0 s reached while encoding the model as Z3 terms",
+                                  "encoding the model as Z3 terms")
+
+    def asks_for_the_step():
+        return Unrolling(ts, stutter=False, build="encode").trans(0)
+
+    with pytest.MonkeyPatch.context() as mp:
+        mp.setattr(unroll.Z3Encoder, "block", stopped)
+        with pytest.raises(budget.LimitReached) as exc:
+            asks_for_the_step()
+    assert exc.value.where.startswith("encoding the step relation for ")
+    assert exc.value.where.endswith("asks_for_the_step")
+    assert exc.value.reason == f"timeout of 1.0 s reached while {exc.value.where}"
