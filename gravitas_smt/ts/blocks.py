@@ -354,7 +354,7 @@ def _cap_blowup(ts: TransitionSystem, elim: set[int]) -> None:
         if loc not in elim
         for i in ts.out[loc]
     )
-    if total <= cap and _parts(ts, elim, tails) <= parts_cap:
+    if total <= cap and _parts_fit(ts, elim, tails, total, parts_cap):
         return
     order = {v: k for k, v in enumerate(_topological(ts, elim))}
     preds: dict[int, list[int]] = {v: [] for v in elim}  # the source of every edge into an eliminated location
@@ -363,7 +363,7 @@ def _cap_blowup(ts: TransitionSystem, elim: set[int]) -> None:
             preds[e.dst].append(e.src)
     heap = [(-tails[v], v) for v in elim]
     heapq.heapify(heap)
-    while elim and (total > cap or _parts(ts, elim, tails) > parts_cap):
+    while elim and (total > cap or not _parts_fit(ts, elim, tails, total, parts_cap)):
         budget.tick("capping the large-block system's blocks", every=64)
         neg, v = heapq.heappop(heap)
         if v not in elim or -neg != tails[v]:
@@ -386,6 +386,12 @@ def _cap_blowup(ts: TransitionSystem, elim: set[int]) -> None:
             if w != v:
                 tails[w] -= d
                 heapq.heappush(heap, (-tails[w], w))
+
+
+def _parts_fit(ts: TransitionSystem, elim: set[int], tails: dict[int, int], blocks: int, cap: int) -> bool:
+    """Whether the ``blocks`` blocks run at most ``cap`` parts: at once when none can run more than
+    ``len(elim) + 1`` (a path through the acyclic eliminated locations), else counted (:func:`_parts`)."""
+    return blocks * (len(elim) + 1) <= cap or _parts(ts, elim, tails) <= cap
 
 
 def _parts(ts: TransitionSystem, elim: set[int], tails: dict[int, int]) -> int:
