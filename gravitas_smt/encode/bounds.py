@@ -308,13 +308,13 @@ def _deltas(s: _Step, u, elems: list, pre: dict, effects: list, edges: list[int]
     does not answer, or when no weights can work (:func:`_feasible`: the answer would be None anyway).
 
     Edges are asked in groups, not one by one: the edges that leave the same cells (:meth:`.Unrolling.effects`)
-    change each element by the same term of the state before, and a term Z3 simplifies to a number is that
-    change wherever they fire. A group's numbers are one vector, and the groups of one vector are asked once
-    whether one of them fires. The other groups: a model of one of them firing gives the amounts, and a
-    query whether one of its edges changes an element by another amount either proves them or shows that
-    some element varies within the group; then the group is halved (down to one edge, where the element
-    varies as the old edge-by-edge loop said). The vectors are those of the edges that fire, each once,
-    sorted (the weights :func:`_linear_ranking_bound` finds do not depend on the order edges were asked in).
+    change each element by the same term of the state before, and a term that is a number at sight (:func:`_change`)
+    is that change wherever they fire. A group's numbers are one vector, and the groups of one vector are asked once
+    whether one of them fires. The other groups: a model of one of them firing gives the amounts, and a query
+    whether one of its edges changes an element by another amount either proves them or shows that some element
+    varies within the group; then the group is halved (down to one edge, where the element varies as the old edge-
+    by-edge loop said). The vectors are those of the edges that fire, each once, sorted (the weights
+    :func:`_linear_ranking_bound` finds do not depend on the order edges were asked in).
     """
     groups: dict[tuple, list[int]] = {}
     terms: dict[int, list] = {}
@@ -322,7 +322,7 @@ def _deltas(s: _Step, u, elems: list, pre: dict, effects: list, edges: list[int]
         vals = effects[i]
         dt = terms.get(id(vals))
         if dt is None:
-            dt = terms[id(vals)] = [z3.simplify(_as_int(vals[n][j]) - _as_int(pre[n][j])) for n, j, _, _ in elems]
+            dt = terms[id(vals)] = [_change(vals[n][j], pre[n][j]) for n, j, _, _ in elems]
         groups.setdefault(tuple(t.get_id() for t in dt) if GROUP_EDGES else (i,), []).append(i)
     by_vector: dict[tuple[int, ...], list[int]] = {}
     symbolic: list[list[int]] = []
@@ -388,6 +388,27 @@ def _feasible(elems: list, deltas: list[list[int]], varying: set[int]) -> bool:
     chk.add(*(z3.And(c >= -16, c <= 16) for c in cs.values()))
     chk.add(*(z3.Sum([cs[v] * d[v] for v in use]) <= -1 for d in deltas))
     return chk.check() != z3.unsat
+
+
+def _change(after, before):
+    """``after - before`` as a term, a number where it is one at sight: the same term, two numbers, or ``before``
+    plus or minus a number (``z3.simplify`` of every element's change measured 6 ms a term on a 12x12 grid's
+    symbolic writes, more than the queries it saves)."""
+    if after.eq(before):
+        return z3.IntVal(0)
+    if z3.is_bool(after):
+        if (z3.is_true(after) or z3.is_false(after)) and (z3.is_true(before) or z3.is_false(before)):
+            return z3.IntVal(int(z3.is_true(after)) - int(z3.is_true(before)))
+        return _as_int(after) - _as_int(before)
+    if z3.is_int_value(after) and z3.is_int_value(before):
+        return z3.IntVal(after.as_long() - before.as_long())
+    if (z3.is_add(after) or z3.is_sub(after)) and after.num_args() == 2:
+        a, b = after.arg(0), after.arg(1)
+        if a.eq(before) and z3.is_int_value(b):
+            return z3.IntVal(b.as_long() if z3.is_add(after) else -b.as_long())
+        if b.eq(before) and z3.is_int_value(a) and z3.is_add(after):
+            return z3.IntVal(a.as_long())
+    return after - before
 
 
 def _as_int(t):
