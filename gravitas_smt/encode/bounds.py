@@ -312,8 +312,8 @@ def _deltas(s: _Step, u, elems: list, pre: dict, effects: list, edges: list[int]
     is that change wherever they fire. A group's numbers are one vector, and the groups of one vector are asked once
     whether one of them fires. The other groups: a model of one of them firing gives the amounts, and a query
     whether one of its edges changes an element by another amount either proves them or shows that some element
-    varies within the group; then the group is halved (down to one edge, where the element varies as the old edge-
-    by-edge loop said). The vectors are those of the edges that fire, each once, sorted (the weights
+    varies within the group; then the group is halved (down to one edge, where the element varies as the old
+    edge-by-edge loop said). The vectors are those of the edges that fire, each once, sorted (the weights
     :func:`_linear_ranking_bound` finds do not depend on the order edges were asked in).
     """
     groups: dict[tuple, list[int]] = {}
