@@ -88,6 +88,19 @@ def remaining() -> float | None:
     return max(stack[-1].deadline - time.perf_counter(), 0.0)
 
 
+def query_ms(where: str, default_ms: int) -> int:
+    """A Z3 query's timeout in ms under the innermost budget: ``default_ms``, lowered to the time left.
+
+    Z3 is not interrupted by :func:`tick`, so a query started near the deadline would run its whole
+    timeout past it. Raises :class:`LimitReached` (naming ``where``) when no time is left at all.
+    """
+    left = remaining()
+    if left is None:
+        return default_ms
+    tick(where, every=1)
+    return max(1, min(default_ms, int(left * 1000)))
+
+
 def tick(where: str, every: int = 256) -> None:
     """Raise :class:`LimitReached` when the time is up (the clock is read every ``every`` calls)."""
     if not _open:

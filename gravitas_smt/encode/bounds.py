@@ -208,12 +208,9 @@ def _holds(step: _Step, *facts, model: bool = False) -> z3.CheckSatResult | z3.M
     shrinks, so the cap is only ever lowered; it applies below :data:`QUERY_MS`, the callers' default.
     With ``model``, a ``sat`` answer is the model instead.
     """
-    left = budget.remaining()
     s = step.solver
-    if left is not None:
-        budget.tick("proving a bound over the step relation", every=1)
-        if left * 1000 < QUERY_MS:
-            s.set("timeout", max(1, int(left * 1000)))
+    if budget.remaining() is not None:
+        s.set("timeout", budget.query_ms("proving a bound over the step relation", QUERY_MS))
     s.push()
     try:
         s.add(*facts)

@@ -45,6 +45,7 @@ from __future__ import annotations
 import networkx as nx
 import z3
 
+from .. import budget
 from ..errors import GravitasError
 from ..lang.ast import Expr, Name
 from .bounds import location_components
@@ -161,7 +162,7 @@ def _resources(system, one, objective: str, made: dict) -> dict[str, dict[tuple,
         refills: dict[tuple, int] | None = {}
         for j in range(len(system.edges)):
             s = z3.Solver()
-            s.set("timeout", TIMEOUT_MS)
+            s.set("timeout", _query_ms())
             s.add(*_fires(one, j), x1 < x0, x1 < 0)
             if s.check() != z3.unsat:
                 refills = None
@@ -184,13 +185,18 @@ def _resources(system, one, objective: str, made: dict) -> dict[str, dict[tuple,
 def _least_cost(one, i: int, res: str) -> int:
     """The least amount of ``res`` edge ``i`` spends when it fires (0 when unknown)."""
     opt = z3.Optimize()
-    opt.set("timeout", TIMEOUT_MS)
+    opt.set("timeout", _query_ms())
     opt.add(*_fires(one, i))
     h = opt.minimize(one.var(res, 0) - one.var(res, 1))
     if opt.check() != z3.sat:
         return 0
     v = opt.lower(h)
     return max(0, v.as_long()) if z3.is_int_value(v) else 0
+
+
+def _query_ms() -> int:
+    """Each query's timeout: :data:`TIMEOUT_MS`, at most the time left (none begins past the limit)."""
+    return budget.query_ms("bounding what the objective can still gain (the potential)", TIMEOUT_MS)
 
 
 def _one_step(u):
@@ -206,7 +212,7 @@ def _fires(one, i: int) -> list:
 def _largest_gain(one, i: int, gain: z3.ArithRef) -> int | None:
     """The largest ``gain`` when edge ``i`` fires (0 when it never does), None when unbounded or unknown."""
     opt = z3.Optimize()
-    opt.set("timeout", TIMEOUT_MS)
+    opt.set("timeout", _query_ms())
     opt.add(*_fires(one, i))
     h = opt.maximize(gain)
     r = opt.check()
@@ -221,7 +227,7 @@ def _largest_gain(one, i: int, gain: z3.ArithRef) -> int | None:
 def _once_flag(system, one, i: int, cache: dict) -> tuple | None:
     """``(name, index, a)``: an element edge ``i`` needs at ``a`` and leaves elsewhere, that no edge makes ``a``."""
     s = z3.Solver()
-    s.set("timeout", TIMEOUT_MS)
+    s.set("timeout", _query_ms())
     s.add(*_fires(one, i))
     if s.check() != z3.sat:
         return None
@@ -255,7 +261,7 @@ def _ever_made(system, one, x0, x1, a, memo: list) -> bool:
 def _made(system, one, x0, x1, a) -> bool:
     for j in range(len(system.edges)):
         s = z3.Solver()
-        s.set("timeout", TIMEOUT_MS)
+        s.set("timeout", _query_ms())
         s.add(*_fires(one, j), x0 != a, x1 == a)
         if s.check() != z3.unsat:
             return True
