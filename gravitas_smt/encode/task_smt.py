@@ -68,8 +68,11 @@ from .. import budget
 from ..deadline import NEVER, Deadline, solver_time_left
 from ..errors import InternalError, ModelError, OptionError
 from ..gtn.model import GTN
+from ..lang.ast import Assign, Binary, Block, Cond, Const, Index, Name, Op, Unary
 from ..lang.decl import Layout
 from ..lang.interp import Env
+from ..lang.subst import index_chain
+from .ranges import IntervalState
 from .task_bound import _writes
 from .task_level import TaskProblem
 from .z3expr import IntTerm, SymState, Z3Encoder, _and, _cmp, as_bool, as_int, value_term
@@ -150,9 +153,9 @@ class TaskSMT:
         # symbolic execution of a step is that of the template renamed (the same constants, fresh variables)
         T, self._template_ranges = state("T")
         self._T = T
-        self._templates = {t: self._template(t, T, objective) for t in tasks}
-        #: the template fault conditions (task -> [(condition, message)]); a step's are these renamed
-        self._template_faults = {t: tp[1] for t, tp in self._templates.items()}
+        #: per task, its template (:meth:`_template`), built on first use (:meth:`_task_template`): a fault check
+        #: the interval analysis settles and a proof by the step structure need none
+        self._tmpl: dict[str, tuple] = {}
         S = []
         for j in range(H + 1):  # the run's budget holds while the encoding is built (gtn_plan.smt_engine)
             budget.tick(BUILDING, every=1)
@@ -232,7 +235,7 @@ class TaskSMT:
             return self._data
         t0 = time.process_time()
         g, H, S, T, written = self.gtn, self.H, self.S, self._T, self.written
-        templates, objective = self._templates, self._objective
+        templates, objective = {t: self._task_template(t) for t in self.tasks}, self._objective
         # flags: written cells that are Booleans or declared within 0..1; per task, the conjuncts of its guard
         # over flags alone (their constraints with the flags' updates: a relaxation :meth:`check_groups` tries)
         flags = {d.name for d in g.variables if d.name in written
@@ -395,7 +398,14 @@ class TaskSMT:
 
     def fault_count(self) -> int:
         """How many fault conditions the steps have (:attr:`faults` without building them)."""
-        return sum(len(self._template_faults[t]) for j in range(self.H) for t in self.live[j])
+        return sum(len(self._task_template(t)[1]) for j in range(self.H) for t in self.live[j])
+
+    def _task_template(self, t: str) -> tuple:
+        """Task ``t``'s template (:meth:`_template`), built once, on first use."""
+        hit = self._tmpl.get(t)
+        if hit is None:
+            hit = self._tmpl[t] = self._template(t, self._T, self._objective)
+        return hit
 
     def _template(self, t: str, T: dict[str, list], objective: bool):
         """Task ``t`` over the template state ``T``: its guard, its fault conditions (guard and fault, those not
@@ -603,14 +613,16 @@ class TaskSMT:
         so that state satisfies the ranges, and the objective's bound of :meth:`objective_range`
         (with the caller's groups that :meth:`check_groups` proves). A step's conditions are its
         task's template conditions renamed (the encoding's construction), so each is checked once,
-        on the template with its ranges. Only the conditions left go to one query on the unrolling
-        without the declared ranges (:attr:`core`): the first fault of any faulting run is among
-        them, so ``unsat`` there proves that no step faults. :attr:`fault_stats` says what each part
-        decided. ``timeout`` covers both parts.
+        on the template with its ranges; before that, without a template, by interval arithmetic over
+        the same box (:func:`_interval_free`: where it proves that the task cannot fault from any state
+        of the box, its conditions are unsatisfiable there). Only the conditions left go to one query on
+        the unrolling without the declared ranges (:attr:`core`): the first fault of any faulting run is
+        among them, so ``unsat`` there proves that no step faults. :attr:`fault_stats` says what each
+        part decided. ``timeout`` covers both parts.
         """
-        count = self.fault_count()
-        self.fault_stats = {"conditions": count, "local": 0, "unrolled": 0}
-        if not count:
+        live = sorted(set().union(*self.live)) if self.live else []
+        self.fault_stats = {"tasks": len(live), "interval": 0, "conditions": 0, "local": 0, "unrolled": 0}
+        if not live:
             return
         t0 = time.process_time()
         deadline = None if timeout is None else time.monotonic() + timeout
@@ -620,8 +632,8 @@ class TaskSMT:
                                     static_groups=sum(r not in _QUERIED for r in self.group_reasons.values()),
                                     group_seconds=round(time.process_time() - t0, 4))
         t1 = time.process_time()
-        left = self._local_faults(deadline)
-        self.fault_stats.update(local=count - len(left), unrolled=len(left),
+        left, count = self._local_faults(live, deadline)
+        self.fault_stats.update(conditions=count, local=count - len(left), unrolled=len(left),
                                 local_seconds=round(time.process_time() - t1, 4))
         if not left:
             return
@@ -644,14 +656,24 @@ class TaskSMT:
         if r != z3.unsat:
             raise ModelError("could not decide within the time limit whether a task can fault")
 
-    def _local_faults(self, deadline: float | None) -> list[tuple[int, str, z3.BoolRef, str]]:
-        """The fault conditions the declared ranges of their own step do not refute (:meth:`check_faults`):
-        each task's template conditions are checked once, with the template's declared ranges (a step's
-        condition and ranges are the template's renamed, so they are refuted together): all of a task's at
-        once, then one by one where that query is not ``unsat``."""
-        refuted: dict[tuple[str, int], bool] = {}
-        local = list(self._template_ranges)
+    def _local_faults(self, live: list[str], deadline: float | None) -> tuple[list[tuple[int, str, z3.BoolRef, str]],
+                                                                              int]:
+        """The fault conditions the declared ranges of their own step do not refute (:meth:`check_faults`), and
+        how many the steps of the tasks the interval analysis left have: each ``live`` task first by interval
+        arithmetic over its template's box (:func:`_interval_free`, no template built), then, where that does
+        not settle it, its template conditions once, with the template's declared ranges (a step's condition
+        and ranges are the template's renamed, so they are refuted together): all of a task's at once, then
+        one by one where that query is not ``unsat``."""
         rng = self.objective_range()
+        box = self._box(rng)
+        tables: dict = {}  # the constant tables' shapes and values, shared by the tasks' interval states
+        left = [t for t in live if box is None or not _interval_free(self.enc.env, self.gtn.tasks[t], box, tables)]
+        self.fault_stats["interval"] = len(live) - len(left)
+        refuted: dict[tuple[str, int], bool] = {}
+        count = sum(len(self._task_template(t)[1]) for j in range(self.H) for t in self.live[j] if t in left)
+        if not count:
+            return [], 0
+        local = list(self._template_ranges)
         if rng is not None:
             v = as_int(self._T[self.gtn.objective][0])
             local += [v >= rng[0], v <= rng[1]]
@@ -676,7 +698,8 @@ class TaskSMT:
                 s.pop()
             return False
 
-        for t, faults in self._template_faults.items():
+        for t in left:
+            faults = self._task_template(t)[1]
             if not faults:
                 continue
             # a task's conditions at once first (the usual case: all refuted; one query per task is 4x faster
@@ -687,9 +710,30 @@ class TaskSMT:
             for i, (fc, _) in enumerate(faults):
                 refuted[(t, i)] = unsat(fc)
         if all(refuted.values()):  # the usual case: the steps' conditions (the data state) are not needed
-            return []
+            return [], count
         _, _, faults, origin, _, _ = self._built()
-        return [f for f, o in zip(faults, origin, strict=True) if not refuted[o]]
+        return [f for f, o in zip(faults, origin, strict=True) if not refuted.get(o, True)], count
+
+    def _box(self, rng: tuple[int, int] | None) -> dict[str, list] | None:
+        """The template's state as intervals (:mod:`.ranges`' :data:`~.ranges.Ranges`): a written integer cell its
+        declared range (None where it has none), the objective that cut by ``rng`` (:meth:`objective_range`), a cell
+        no task writes its value; exactly what the local query assumes (the template's ranges and ``rng``)."""
+        g = self.gtn
+        out: dict[str, list] = {}
+        for d in g.variables:
+            if d.is_bool:
+                continue
+            if d.name not in self.written:
+                out[d.name] = [(int(x), int(x)) for x in d.init]
+                continue
+            lo, hi = d.lo, d.hi
+            if d.name == g.objective and rng is not None:
+                lo = rng[0] if lo is None else max(lo, rng[0])
+                hi = rng[1] if hi is None else min(hi, rng[1])
+                if lo > hi:  # no state of the box: leave it to the template's query
+                    return None
+            out[d.name] = [(lo, hi) if lo is not None and hi is not None else None] * d.size
+        return out
 
     def objective_range(self) -> tuple[int, int] | None:
         """Bounds on the objective in every state a task executes from (None: no bound found).
@@ -853,6 +897,106 @@ class TaskSMT:
                                          "exclusions": len(self._windows),
                                          "seconds": round(self.dominance.stats.get("seconds", 0.0), 3)}
         return best, proven, stats
+
+
+def _interval_free(env: Env, task, box: dict[str, list], tables: dict | None = None) -> bool:
+    """Whether interval arithmetic proves that ``task`` cannot fault from any state of ``box`` (:meth:`TaskSMT._box`).
+
+    Its guard is read within bounds in every state of the box; then, refined by the guard's conjuncts (with the
+    ``x >= e`` facts of :class:`~.ranges.IntervalState`, which keep ``x -= e`` at or above 0), each assignment of
+    its effect in turn reads and writes within bounds and writes within the declared range. A sound
+    over-approximation of the runs from the box where the guard holds (the intervals of :mod:`.ranges`), so
+    True means that every fault condition of the task's template is unsatisfiable with the box: the template's
+    local query would be ``unsat``. Only plain code is taken (assignments with ``=``, ``+=``, ``-=``, ``*=``, no
+    ``if``, loop, local, call, fold, division or bitwise operator); anything else is False, and the template's
+    query decides, as it would raise any error the encoder raises. ``tables``: the constant tables' cache of
+    :class:`~.ranges.IntervalState`, shared by the calls of one check."""
+    st = IntervalState(env, {n: list(v) for n, v in box.items()}, tables)
+    if not _reads_within(st, task.guard):
+        return False
+    if not st.guard(task.guard):  # no state of the box satisfies the guard: the task never fires from it
+        return True
+    layout = env.layout
+    todo = [task.effect]
+    while todo:
+        s = todo.pop()
+        if type(s) is Block:
+            todo.extend(reversed(s.stmts))
+            continue
+        if type(s) is not Assign or s.op not in ("=", "+=", "-=", "*=") or not _reads_within(st, s.value):
+            return False
+        base, idx = index_chain(s.target)
+        if type(base) is not Name or base.name not in layout:
+            return False
+        name = base.name
+        d = layout[name].decl
+        if not _indices_within(st, idx, d.shape):
+            return False
+        if d.is_bool:
+            if s.op != "=":
+                return False
+        elif d.lo is not None or d.hi is not None:  # a cell without a declared range cannot be written outside it
+            offs = st.cells(s.target)[1] if d.shape else [0]
+            for o in offs:  # the value written, before the cut to the declared range (IntervalState._assign's)
+                v = st._combine(s, st.vals[name][o], (name, o))
+                if v is None or (d.lo is not None and v[0] < d.lo) or (d.hi is not None and v[1] > d.hi):
+                    return False
+        st.run(s)
+    return True
+
+
+def _indices_within(st, idx: list, shape: tuple[int, ...]) -> bool:
+    """Whether the index expressions ``idx`` read within bounds and lie within ``shape`` in every state of ``st``."""
+    if len(idx) != len(shape):
+        return False
+    for i, n in zip(idx, shape, strict=True):
+        if not _reads_within(st, i):
+            return False
+        v = st.value(i)
+        if v is None or v[0] < 0 or v[1] >= n:
+            return False
+    return True
+
+
+_UNSAFE_OPS = frozenset({Op.DIV, Op.MOD, Op.XOR, Op.BAND, Op.BOR})
+
+
+def _reads_within(st, e) -> bool:
+    """Whether evaluating ``e`` cannot fault in any state of the interval state ``st``: every index within its
+    bounds, only scalars read by name, no division, call, fold or bitwise operator (False: not shown)."""
+    env = st.env
+    todo = [e]
+    while todo:
+        x = todo.pop()
+        k = type(x)
+        if k is Const:
+            continue
+        if k is Name:
+            n = x.name
+            if n in env.layout:
+                if env.layout[n].decl.shape:
+                    return False
+            elif n not in env.bound and isinstance(env.consts.get(n, ()), tuple | list):
+                return False
+        elif k is Unary:
+            todo.append(x.operand)
+        elif k is Binary:
+            if x.op in _UNSAFE_OPS:
+                return False
+            todo += [x.left, x.right]
+        elif k is Cond:
+            todo += [x.test, x.then, x.orelse]
+        elif k is Index:
+            base, idx = index_chain(x)
+            if type(base) is not Name:
+                return False
+            n = base.name
+            shape = env.layout[n].decl.shape if n in env.layout else st.table(n)[0]
+            if shape is None or not _indices_within(st, idx, shape):
+                return False
+        else:
+            return False
+    return True
 
 
 #: how :meth:`TaskSMT.check_groups` proved a group by a query (the others: on the GTN, without one)

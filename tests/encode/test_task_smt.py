@@ -65,7 +65,7 @@ def test_the_local_first_fault_check_agrees_with_the_whole_unrolling(name, g):
     assert _local_check(enc) == want
     assert want == (name in ("at once", "later"))
     st = enc.fault_stats
-    assert st["conditions"] == len(enc.faults) and st["local"] + st["unrolled"] <= st["conditions"]
+    assert st["local"] + st["unrolled"] == st["conditions"] <= len(enc.faults)
     if name == "unreached":  # locally possible: only the unrolling refutes it
         assert st["unrolled"] > 0
 
@@ -89,9 +89,9 @@ def test_the_survey_gtn_index_faults_are_refuted_locally():
             enc.check_faults(30)
         except ModelError as exc:  # Λ's range may stay undecided on a loaded machine; nothing is found
             assert not exc.trace, exc
-        left = enc._local_faults(None)
+        left, count = enc._local_faults(sorted(set().union(*enc.live)), None)
         assert left and {msg.split(" ")[0] for _, _, _, msg in left} == {"Lambda"}  # only Λ's global range
-        assert enc.fault_stats["local"] == len(enc.faults) - len(left)
+        assert enc.fault_stats["local"] == count - len(left)
 
 
 def _two_gains():
