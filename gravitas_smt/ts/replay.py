@@ -13,7 +13,7 @@ from collections.abc import Callable, Hashable, Iterable, Sequence
 from dataclasses import dataclass
 
 from ..deadline import NEVER, Deadline
-from ..lang.interp import evaluate
+from ..lang.interp import evaluate, execute
 from ..lang.show import show
 from .system import TAU, State, System, TransitionSystem
 
@@ -40,15 +40,45 @@ class Replay:
 
 
 def _tau_closure(system: System, states: dict[Hashable, State], succ) -> dict[Hashable, State]:
+    """``states`` with every state their tau steps reach (``succ(state, label)``: the successors along ``label``)."""
     todo = list(states.values())
     while todo:
         s = todo.pop()
-        for label, t in succ(s):
+        for t in succ(s, TAU):
             k = system.key(t)
-            if label == TAU and k not in states:
+            if k not in states:
                 states[k] = t
                 todo.append(t)
     return states
+
+
+def _along(system: System, successors: Callable[[State], Iterable[tuple[str, State]]] | None):
+    """``succ(state, label)``: the successors of ``state`` along ``label``. On a compiled system without a caller's
+    ``successors``, the edges of that label alone are evaluated (the reference :meth:`TransitionSystem.successors`
+    evaluates every edge's guard and update, then a replay keeps one label: most of a replay's time where a GTN's
+    choices give many tau steps); otherwise the given successors, filtered."""
+    if successors is None and isinstance(system, TransitionSystem):
+        env = system.env
+        by_label: dict[tuple[int, str], list] = {}
+
+        def along(state: State, label: str):
+            loc, values = state
+            edges = by_label.get((loc, label))
+            if edges is None:
+                edges = by_label[(loc, label)] = [e for e in system.outgoing(loc) if e.label == label]  # type: ignore[arg-type]
+            for e in edges:
+                if evaluate(e.guard, env, values):
+                    new = list(values)
+                    execute(e.update, env, new)
+                    yield (e.dst, tuple(new))
+
+        return along
+    succ = successors or system.successors
+
+    def filtered(state: State, label: str):
+        return (t for lab, t in succ(state) if lab == label)
+
+    return filtered
 
 
 def replay(
@@ -80,23 +110,22 @@ def replay(
     >>> r.failed_at, r.reason
     (2, "event 'inc' is not enabled: guard (x < 2) is false; enabled: none")
     """
-    succ = successors or system.successors
+    along = _along(system, successors)
     init = system.initial()
     current: dict[Hashable, State] = {system.key(init): init}
     if implicit_tau:
-        current = _tau_closure(system, current, succ)
+        current = _tau_closure(system, current, along)
     for k, ev in enumerate(events):
         deadline.check()
         nxt: dict[Hashable, State] = {}
-        enabled: set[str] = set()
         for s in current.values():
-            for label, t in succ(s):
-                enabled.add(label)
-                if label == ev:
-                    nxt.setdefault(system.key(t), t)
+            for t in along(s, ev):
+                nxt.setdefault(system.key(t), t)
         if implicit_tau:
-            nxt = _tau_closure(system, nxt, succ)
+            nxt = _tau_closure(system, nxt, along)
         if not nxt:
+            succ = successors or system.successors  # the events enabled instead, for the message
+            enabled = {label for s in current.values() for label, _ in succ(s)}
             why = f"event {ev!r} is not enabled"
             false = _false_guards(system, current.values(), ev)
             if false:
