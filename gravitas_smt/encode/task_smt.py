@@ -186,22 +186,33 @@ class TaskSMT:
         for k, e in enumerate(edges):
             by_task[e.task].append(k)
             into[e.dst].append(k)
-        decls = [f"(declare-const |c{q}@{j}| Bool)" for j in range(H + 1) for q in range(nq)]
-        decls += [f"(declare-const |x{k}@{j}| Bool)" for j in range(H) for k in range(len(edges))]
+        # only what a plan can reach is declared: at step j the edges from a configuration reached by exactly j
+        # executions (:attr:`live_edges`; the others never fire there: the constant false), and the configurations
+        # reached by at most j (a plan that ended keeps its configuration); the others are false constants, which
+        # the text leaves out (a third of the edges at Level 2 of the survey: a smaller structure to parse and solve)
+        self.live_edges: list[set[int]] = [{k for k, e in enumerate(edges) if e.src in reach[j]} for j in range(H)]
+        seen = [set(reach[0])]
+        for j in range(H):
+            seen.append(seen[-1] | reach[j + 1])
+        decls = [f"(declare-const |c{q}@{j}| Bool)" for j in range(H + 1) for q in sorted(seen[j])]
+        decls += [f"(declare-const |x{k}@{j}| Bool)" for j in range(H) for k in sorted(self.live_edges[j])]
         decls += [f"(declare-const |used@{j}| Bool)" for j in range(H)]
-        rows = [f"|c{q}@0|" if q == aut.initial else f"(not |c{q}@0|)" for q in range(nq)]
+        rows = [f"|c{aut.initial}@0|"]
         for j in range(H):
             budget.tick(BUILDING, every=1)
-            xs = [f"|x{k}@{j}|" for k in range(len(edges))]
+            here = self.live_edges[j]
+            xs = [f"|x{k}@{j}|" for k in sorted(here)]
             rows.append(f"(= |used@{j}| (or {' '.join(xs)}))" if xs else f"(not |used@{j}|)")
             if len(xs) > 1:  # no edge at all (every task folded away): nothing to choose
                 rows.append(f"((_ at-most 1) {' '.join(xs)})")
             if j > 0:
                 rows.append(f"(=> |used@{j}| |used@{j - 1}|)")
-            rows += [f"(=> {xs[k]} |c{e.src}@{j}|)" if e.src in reach[j] else f"(not {xs[k]})"
-                     for k, e in enumerate(edges)]
-            rows += [f"(= |c{q}@{j + 1}| (or {' '.join(xs[k] for k in into[q])} (and (not |used@{j}|) |c{q}@{j}|)))"
-                     for q in range(nq)]
+            rows += [f"(=> |x{k}@{j}| |c{edges[k].src}@{j}|)" for k in sorted(here)]
+            for q in sorted(seen[j + 1]):
+                parts = [f"|x{k}@{j}|" for k in into[q] if k in here]
+                if q in seen[j]:
+                    parts.append(f"(and (not |used@{j}|) |c{q}@{j}|)")
+                rows.append(f"(= |c{q}@{j + 1}| {parts[0] if len(parts) == 1 else '(or ' + ' '.join(parts) + ')'})")
         #: the step structure alone as SMT-LIB text: the automaton's configurations and edges, one edge a step, the
         #: plan a prefix (Booleans only; :meth:`solve` tries a caller's constraints against it first)
         self.structure_text = "\n".join(decls) + "\n" + "\n".join(f"(assert {r})" for r in rows)
@@ -304,15 +315,19 @@ class TaskSMT:
         check, the groups proven on the GTN) needs none of them."""
         if self._literals is None:
             ctx, sort, n = z3.main_ctx(), z3.BoolSort(), len(self.prob.automaton.edges)
-            x = [[_const(ctx, f"x{k}@{j}", sort) for k in range(n)] for j in range(self.H)]
+            false = z3.BoolVal(False, ctx)  # an edge that never fires at step j (not in the structure's text)
+            x = [[_const(ctx, f"x{k}@{j}", sort) if k in self.live_edges[j] else false for k in range(n)]
+                 for j in range(self.H)]
             used = [_const(ctx, f"used@{j}", sort) for j in range(self.H)]
-            fire = [{t: _any([xs[k] for k in self._edges_of[t]], ctx) for t in self.tasks} for xs in x]
+            fire = [{t: _any([xs[k] for k in self._edges_of[t] if k in live], ctx) for t in self.tasks}
+                    for xs, live in zip(x, self.live_edges, strict=True)]
             self._literals = (x, used, fire)
         return self._literals
 
     @property
     def x(self) -> list[list[z3.BoolRef]]:
-        """Per step ``j``, per edge ``k`` of the automaton: edge ``k`` is step ``j``'s (the literal ``x{k}@{j}``)."""
+        """Per step ``j``, per edge ``k`` of the automaton: edge ``k`` is step ``j``'s (the literal ``x{k}@{j}``; the
+        constant false where ``k`` is not in :attr:`live_edges`)."""
         return self._lits()[0]
 
     @property
@@ -384,7 +399,7 @@ class TaskSMT:
         """``fire[j][task]`` as SMT-LIB text over the names of :attr:`structure_decls` (``false`` where no edge of
         ``task`` is a step ``j`` literal): for a caller that writes its constraints as text."""
         ks = self._edges_of.get(task, []) if 0 <= j < self.H else []
-        lits = [f"|x{k}@{j}|" for k in ks]
+        lits = [f"|x{k}@{j}|" for k in ks if k in self.live_edges[j]]
         return "false" if not lits else lits[0] if len(lits) == 1 else f"(or {' '.join(lits)})"
 
     def constraint_count(self) -> int:
