@@ -122,49 +122,30 @@ class TaskSMT:
             written.discard(g.objective)
         self.written = written
         self._objective = objective
-        ranges: list[z3.BoolRef] = []
-        #: per step, the declared ranges of its written cells (what :meth:`check_faults` assumes locally)
-        self.ranges_at: list[list[z3.BoolRef]] = []
-
         ctx = z3.main_ctx()
         sorts = (z3.BoolSort(ctx), z3.IntSort(ctx))
         # the cells no task writes: the same constants at every step
         fixed = {d.name: [value_term(x) for x in d.init] for d in g.variables if d.name not in written}
 
-        def state(j: int | str) -> tuple[dict[str, list], list[z3.BoolRef]]:
+        def state(j: int | str) -> dict[str, list]:
             """Step ``j``'s state (``"T"``: the template's): fresh variables for the written cells, the
-            constants for the others, and the written cells' declared ranges."""
-            out, here = {}, []
-            for d in g.variables:
-                if d.name in written:
-                    out[d.name] = [_const(ctx, f"{d.name}_{k}@{j}", sorts[not d.is_bool]) for k in range(d.size)]
-                    if not d.is_bool:
-                        for v in out[d.name]:
-                            if d.lo is not None:
-                                here.append(_cmp(v, ">=", d.lo))
-                            if d.hi is not None:
-                                here.append(_cmp(v, "<=", d.hi))
-                else:
-                    out[d.name] = list(fixed[d.name])
-            return out, here
+            constants for the others."""
+            return {d.name: [_const(ctx, f"{d.name}_{k}@{j}", sorts[not d.is_bool]) for k in range(d.size)]
+                    if d.name in written else list(fixed[d.name]) for d in g.variables}
 
         # every task's guard, faults and effect once, over a template state (fresh variables for the
         # written cells, the constants for the others), then renamed to each step's variables: the
         # symbolic execution of a step is that of the template renamed (the same constants, fresh variables)
-        T, self._template_ranges = state("T")
-        self._T = T
+        self._T = state("T")
         #: per task, its template (:meth:`_template`), built on first use (:meth:`_task_template`): a fault check
         #: the interval analysis settles and a proof by the step structure need none
         self._tmpl: dict[str, tuple] = {}
         S = []
         for j in range(H + 1):  # the run's budget holds while the encoding is built (gtn_plan.smt_engine)
             budget.tick(BUILDING, every=1)
-            st, here = state(j)
-            S.append(st)
-            ranges.extend(here)
-            self.ranges_at.append(here)
+            S.append(state(j))
         self.S = S
-        self._ranges = ranges
+        self._range_terms: dict[str, list[z3.BoolRef]] = {}  # the declared ranges, built on first use (_ranges)
         nq, edges = len(aut.configs), aut.edges
         #: a caller's constraints (plan_gtn's ``constraints``), also in :attr:`base`
         self.extra: list[z3.BoolRef] = []
@@ -221,7 +202,7 @@ class TaskSMT:
         self._edges_of = by_task
         self._structure: list[z3.BoolRef] | None = None
         self._implied: list[z3.BoolRef] | None = None  # the proven caps, built when first needed (:attr:`implied`)
-        self.goal = as_bool(self.enc.expr(g.goal, SymState({k: list(v) for k, v in S[H].items()})))
+        self._goal: z3.BoolRef | None = None  # the goal over the last state, built on first use (:attr:`goal`)
         self.lam = as_int(S[H][g.objective][0])
         #: the optional implied rows (the prefix cuts, the arc rows), part of :attr:`implied`
         self.cuts = self._prefix_cuts() if cuts and objective else []
@@ -323,6 +304,38 @@ class TaskSMT:
                     for xs, live in zip(x, self.live_edges, strict=True)]
             self._literals = (x, used, fire)
         return self._literals
+
+    @property
+    def goal(self) -> z3.BoolRef:
+        """The goal over the last state (built on first use: only the search asks for it)."""
+        if self._goal is None:
+            last = SymState({k: list(v) for k, v in self.S[self.H].items()})
+            self._goal = as_bool(self.enc.expr(self.gtn.goal, last))
+        return self._goal
+
+    def _declared(self, which: str) -> list[z3.BoolRef]:
+        """The declared ranges of the written integer cells of the template's state (``which`` ``"T"``: what
+        :meth:`check_faults` assumes locally) or of every step's (``"S"``: :attr:`base`'s), built on first use."""
+        hit = self._range_terms.get(which)
+        if hit is None:
+            hit = self._range_terms[which] = []
+            decls = [d for d in self.gtn.variables if d.name in self.written and not d.is_bool]
+            for st in [self._T] if which == "T" else self.S:
+                for d in decls:
+                    for v in st[d.name]:
+                        if d.lo is not None:
+                            hit.append(_cmp(v, ">=", d.lo))
+                        if d.hi is not None:
+                            hit.append(_cmp(v, "<=", d.hi))
+        return hit
+
+    @property
+    def _template_ranges(self) -> list[z3.BoolRef]:
+        return self._declared("T")
+
+    @property
+    def _ranges(self) -> list[z3.BoolRef]:
+        return self._declared("S")
 
     @property
     def x(self) -> list[list[z3.BoolRef]]:
@@ -681,8 +694,8 @@ class TaskSMT:
         one by one where that query is not ``unsat``."""
         rng = self.objective_range()
         box = self._box(rng)
-        tables: dict = {}  # the constant tables' shapes and values, shared by the tasks' interval states
-        left = [t for t in live if box is None or not _interval_free(self.enc.env, self.gtn.tasks[t], box, tables)]
+        caches: tuple[dict, dict] = ({}, {})  # the constant tables' shapes and reads, shared by the tasks' checks
+        left = [t for t in live if box is None or not _interval_free(self.enc.env, self.gtn.tasks[t], box, caches)]
         self.fault_stats["interval"] = len(live) - len(left)
         refuted: dict[tuple[str, int], bool] = {}
         count = sum(len(self._task_template(t)[1]) for j in range(self.H) for t in self.live[j] if t in left)
@@ -914,7 +927,7 @@ class TaskSMT:
         return best, proven, stats
 
 
-def _interval_free(env: Env, task, box: dict[str, list], tables: dict | None = None) -> bool:
+def _interval_free(env: Env, task, box: dict[str, list], caches: tuple[dict, dict] | None = None) -> bool:
     """Whether interval arithmetic proves that ``task`` cannot fault from any state of ``box`` (:meth:`TaskSMT._box`).
 
     Its guard is read within bounds in every state of the box; then, refined by the guard's conjuncts (with the
@@ -924,9 +937,10 @@ def _interval_free(env: Env, task, box: dict[str, list], tables: dict | None = N
     True means that every fault condition of the task's template is unsatisfiable with the box: the template's
     local query would be ``unsat``. Only plain code is taken (assignments with ``=``, ``+=``, ``-=``, ``*=``, no
     ``if``, loop, local, call, fold, division or bitwise operator); anything else is False, and the template's
-    query decides, as it would raise any error the encoder raises. ``tables``: the constant tables' cache of
-    :class:`~.ranges.IntervalState`, shared by the calls of one check."""
-    st = IntervalState(env, {n: list(v) for n, v in box.items()}, tables)
+    query decides, as it would raise any error the encoder raises. ``caches``: the constant tables' shapes and
+    reads (:class:`_BoxState`), shared by the calls of one check."""
+    tables, reads = caches if caches is not None else ({}, {})
+    st = _BoxState(env, {n: list(v) for n, v in box.items()}, tables, reads)
     if not _reads_within(st, task.guard):
         return False
     if not st.guard(task.guard):  # no state of the box satisfies the guard: the task never fires from it
@@ -958,6 +972,29 @@ def _interval_free(env: Env, task, box: dict[str, list], tables: dict | None = N
                     return False
         st.run(s)
     return True
+
+
+class _BoxState(IntervalState):
+    """:class:`~.ranges.IntervalState` with its constant table reads kept by their index intervals (``reads``,
+    shared by the tasks of one check, as ``tables``: the survey's transits read the same columns of its tables at
+    the same position ranges): a read of a constant table is a function of the table and those intervals alone."""
+
+    def __init__(self, env: Env, vals: dict, tables: dict, reads: dict) -> None:
+        super().__init__(env, vals, tables)
+        self.reads = reads
+
+    def element(self, e: Index):
+        base, idx = index_chain(e)
+        if type(base) is not Name or base.name in self.env.layout or base.name in self.local:
+            return super().element(e)
+        key = (base.name, *(self.value(i) for i in idx))
+        hit = self.reads.get(key, _MISSING)
+        if hit is _MISSING:
+            hit = self.reads[key] = super().element(e)
+        return hit
+
+
+_MISSING = object()
 
 
 def _indices_within(st, idx: list, shape: tuple[int, ...]) -> bool:
