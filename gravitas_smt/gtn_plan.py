@@ -580,13 +580,20 @@ def smt_engine(gtn: GTN, *, timeout: float | None = None, horizon: int | None = 
 def _given_incumbent(gtn: GTN, prob, incumbent: Callable, deadline: float | None):
     """A front end's ``incumbent`` (the module docstring) replayed: ``((tasks, Λ) or None, a note for the
     search's statistics, the replay or None)``. Never trusted: a plan that does not replay, replays with another
-    Λ than its maker claims, or has more executions than the horizon is not used, and the note says why."""
+    Λ than its maker claims, or has more executions than the horizon is not used, and the note says why. The
+    replay (the model's build included) runs under ``deadline`` (a :func:`time.monotonic` instant): one not done
+    by then is not used either, so that the engine answers at its limit."""
     got = incumbent(deadline)
     if got is None:
         return None, ", the front end gave no plan", None
     plan, claimed = (got[0], got[1]) if len(got) == 2 and isinstance(got[1], int) else (tuple(got), None)
     plan = tuple(plan)
-    rp = replay_gtn(gtn, plan)
+    left = None if deadline is None else max(0.0, deadline - time.monotonic())
+    try:
+        with budget.limited(left):
+            rp = replay_gtn(gtn, plan, Deadline(left))
+    except (TimeUp, budget.LimitReached):
+        return None, ", the front end's plan not replayed within the time limit", None
     if not rp.ok:
         return None, f", the front end's plan rejected (it does not replay: step {rp.failed_at}: {rp.reason})", None
     if claimed is not None and claimed != rp.lambda_:

@@ -409,3 +409,20 @@ def test_an_incumbent_past_the_horizon_is_not_a_plan_within_it():
     best = plan_gtn(g, "explicit")
     r = _loop_answer(g, lambda deadline: best.plan, horizon=2)
     assert r.status is not Status.OPTIMAL and "more task executions than the horizon" in r.stats.search
+
+
+def test_an_incumbent_not_replayed_by_the_deadline_is_not_used():
+    # the replay of a front end's plan runs under the engine's deadline (it was not: 0.5 s past a 2 s limit on a
+    # loaded machine): past it the plan is not used, and the engine answers at its limit
+    import time
+
+    from gravitas_smt.encode.task_level import task_problem
+    from gravitas_smt.gtn_plan import _given_incumbent
+
+    g = family.pipeline(2, 1)
+    best = plan_gtn(g, "explicit")
+    prob = task_problem(g)
+    got, note, rp = _given_incumbent(g, prob, lambda deadline: best.plan, time.monotonic() - 1.0)
+    assert got is None and rp is None and "not replayed within the time limit" in note
+    got, note, rp = _given_incumbent(g, prob, lambda deadline: best.plan, time.monotonic() + 60.0)
+    assert got == (best.plan, best.lambda_) and note == "" and rp.ok
