@@ -3,9 +3,11 @@
 Generic for any GTN (nothing here knows a mission family). Over a horizon of ``H`` steps
 (:func:`~.task_level.task_problem`: the proven plan-length bound, or a given ``k``):
 
-- per step ``j`` a Boolean per edge of the hierarchy automaton (:mod:`.task_level`), at most
-  one true; the configuration is one-hot and follows the chosen edge; an unused step keeps
-  configuration and state, and only unused steps follow it (so the plan is a prefix);
+- per step ``j`` a Boolean per edge of the hierarchy automaton (:mod:`.task_level`) that leaves a
+  configuration reached by exactly ``j`` executions, at most one true; an edge at step ``j > 0``
+  needs one at step ``j - 1`` that enters its source (so the steps run the automaton from its
+  initial configuration); an unused step keeps the state, and only unused steps follow it (so
+  the plan is a prefix);
 - the data state of step ``j`` is one Z3 term per variable cell that some task writes; the
   executed task's guard must hold in it, and the next state is its effect, both translated
   by symbolic execution exactly as :mod:`gravitas_smt.gtn.semantics` runs them (resources and
@@ -168,34 +170,42 @@ class TaskSMT:
             by_task[e.task].append(k)
             into[e.dst].append(k)
         # only what a plan can reach is declared: at step j the edges from a configuration reached by exactly j
-        # executions (:attr:`live_edges`; the others never fire there: the constant false), and the configurations
-        # reached by at most j (a plan that ended keeps its configuration); the others are false constants, which
-        # the text leaves out (a third of the edges at Level 2 of the survey: a smaller structure to parse and solve)
+        # executions (:attr:`live_edges`; the others never fire there: the constant false; a third of the edges at
+        # Level 2 of the survey). The configuration is not a variable: at step 0 it is the initial one (every live
+        # edge leaves it), and an edge at step j > 0 needs one at step j - 1 that enters its source (a used step
+        # follows only used steps, so the plan's configuration at j is where its step j - 1 went). With at most one
+        # edge a step this is the automaton's run, as the one-hot configuration variables said it before, in half
+        # the constraints (the structure check's SAT solver took 5-7 ms at Level 1 with 8 areas mostly on them);
+        # where a configuration has many ways in and out (the survey's choice of the next area), one literal
+        # ``c{q}@{j}`` stands between them (implied by the edges out, implying one of the edges in)
         self.live_edges: list[set[int]] = [{k for k, e in enumerate(edges) if e.src in reach[j]} for j in range(H)]
-        seen = [set(reach[0])]
-        for j in range(H):
-            seen.append(seen[-1] | reach[j + 1])
-        decls = [f"(declare-const |c{q}@{j}| Bool)" for j in range(H + 1) for q in sorted(seen[j])]
-        decls += [f"(declare-const |x{k}@{j}| Bool)" for j in range(H) for k in sorted(self.live_edges[j])]
+        decls = [f"(declare-const |x{k}@{j}| Bool)" for j in range(H) for k in sorted(self.live_edges[j])]
         decls += [f"(declare-const |used@{j}| Bool)" for j in range(H)]
-        rows = [f"|c{aut.initial}@0|"]
+        rows = []
         for j in range(H):
             budget.tick(BUILDING, every=1)
-            here = self.live_edges[j]
-            xs = [f"|x{k}@{j}|" for k in sorted(here)]
+            here = sorted(self.live_edges[j])
+            xs = [f"|x{k}@{j}|" for k in here]
             rows.append(f"(= |used@{j}| (or {' '.join(xs)}))" if xs else f"(not |used@{j}|)")
             if len(xs) > 1:  # no edge at all (every task folded away): nothing to choose
                 rows.append(f"((_ at-most 1) {' '.join(xs)})")
-            if j > 0:
-                rows.append(f"(=> |used@{j}| |used@{j - 1}|)")
-            rows += [f"(=> |x{k}@{j}| |c{edges[k].src}@{j}|)" for k in sorted(here)]
-            for q in sorted(seen[j + 1]):
-                parts = [f"|x{k}@{j}|" for k in into[q] if k in here]
-                if q in seen[j]:
-                    parts.append(f"(and (not |used@{j}|) |c{q}@{j}|)")
-                rows.append(f"(= |c{q}@{j + 1}| {parts[0] if len(parts) == 1 else '(or ' + ' '.join(parts) + ')'})")
-        #: the step structure alone as SMT-LIB text: the automaton's configurations and edges, one edge a step, the
-        #: plan a prefix (Booleans only; :meth:`solve` tries a caller's constraints against it first)
+            if j == 0:
+                continue
+            before = self.live_edges[j - 1]
+            outs: dict[int, list[int]] = {}
+            for k in here:
+                outs.setdefault(edges[k].src, []).append(k)
+            for q, ks in outs.items():  # q in reach[j]: some live edge of step j - 1 enters it
+                ins = [f"|x{m}@{j - 1}|" for m in into[q] if m in before]
+                came = ins[0] if len(ins) == 1 else f"(or {' '.join(ins)})"
+                if len(ks) > 1 and len(ins) > 1:  # many ways in and out: one literal between, not ins x outs
+                    decls.append(f"(declare-const |c{q}@{j}| Bool)")
+                    rows.append(f"(=> |c{q}@{j}| {came})")
+                    came = f"|c{q}@{j}|"
+                rows += [f"(=> |x{k}@{j}| {came})" for k in ks]
+        #: the step structure alone as SMT-LIB text: the automaton's edges, at most one a step, each from where the
+        #: step before went, the plan a prefix (Booleans only; :meth:`solve` tries a caller's constraints against it
+        #: first)
         self.structure_text = "\n".join(decls) + "\n" + "\n".join(f"(assert {r})" for r in rows)
         #: the declarations of the structure's literals (SMT-LIB), for a caller's text over them (:meth:`fire_text`)
         self.structure_decls = "\n".join(decls)

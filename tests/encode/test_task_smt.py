@@ -143,3 +143,46 @@ def test_the_structure_check_proves_only_what_its_constraints_refute():
     assert enc._structure_refutes(10, None) is False
     enc.extra = [z3.Not(enc.used[0]), enc.used[1]]  # against the structure itself (a plan is a prefix)
     assert enc._structure_refutes(10, None) is True
+
+
+def _small_survey(level: int):
+    from gravitas_smt.mission.spec import Area, Mission
+
+    m = Mission((0, 0), (100, 0), 400, (Area("A", (10, 0), 30, 30, 500), Area("B", (60, 40), 20, 20, 300)))
+    return mission_gtn(m, level)
+
+
+_RUNS = [*list(_gtns())[1:], ("survey L1", _small_survey(1)), ("survey L2", _small_survey(2))]
+
+
+@pytest.mark.parametrize("name,g", _RUNS, ids=[n for n, _ in _RUNS])
+def test_the_step_structure_is_the_automatons_runs(name, g):
+    # the structure's models, on the edge literals, are exactly the runs of the task automaton of at most H edges
+    # from its initial configuration, each a prefix (the configuration follows the edge of the step before)
+    prob = task_problem(g, 3 if name == "pipeline" else 4)
+    enc = TaskSMT(prob)
+    aut, H = prob.automaton, enc.H
+    want, todo = set(), [(aut.initial, ())]
+    while todo:
+        q, run = todo.pop()
+        want.add(run)
+        if len(run) < H:
+            todo += [(e.dst, (*run, k)) for k, e in enumerate(aut.edges) if e.src == q]
+    s = z3.Solver()
+    s.add(enc.structure)
+    lits = [(j, k, enc.x[j][k]) for j in range(H) for k in range(len(aut.edges)) if not z3.is_false(enc.x[j][k])]
+    got = set()
+    while s.check() == z3.sat:
+        m = s.model()
+        on = {(j, k) for j, k, x in lits if z3.is_true(m.eval(x, model_completion=True))}
+        run = []
+        for j in range(H):
+            ks = [k for k in range(len(aut.edges)) if (j, k) in on]
+            assert len(ks) <= 1
+            if not ks:
+                break
+            run.append(ks[0])
+        assert len(run) == len(on)  # a used step follows only used steps
+        got.add(tuple(run))
+        s.add(z3.Or([z3.Not(x) if (j, k) in on else x for j, k, x in lits]))
+    assert got == want
