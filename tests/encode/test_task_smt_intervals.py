@@ -86,13 +86,8 @@ def _exprs(draw, depth: int = 2) -> str:
         return draw(_name)
     kind = draw(st.sampled_from(["+", "-", "*", "T", "a", "M"]))
     a, b = draw(_exprs(depth - 1)), draw(_exprs(depth - 1))
-    if kind == "T":
-        return f"T[{a}]"
-    if kind == "a":
-        return f"a[{a}]"
-    if kind == "M":
-        return f"M[{a}][{b}]"
-    return f"({a} {kind} {b})"
+    reads = {"T": f"T[{a}]", "a": f"a[{a}]", "M": f"M[{a}][{b}]"}
+    return reads.get(kind, f"({a} {kind} {b})")
 
 
 @st.composite
