@@ -19,7 +19,8 @@ Generic for any GTN (nothing here knows a mission family). Over a horizon of ``H
   is a *fault*: :meth:`TaskSMT.check_faults` proves no reachable step can fault (locally from
   the declared ranges of the step's state and the objective's knapsack range over the
   executions, :meth:`TaskSMT.objective_range`, with a caller's execution groups once
-  :meth:`TaskSMT.check_groups` has proven them; the rest on the unrolling) before a plan is
+  :meth:`TaskSMT.check_groups` has proven them: by interval arithmetic first, then by Z3 on the
+  task's template; the rest on the unrolling) before a plan is
   searched, and reports a model error with its trace otherwise; plans then exclude faulty steps;
 - implied, from the bound's argument: each task executes at most its bound's times
   (``counts``); optional prefix relaxations (``cuts``, off: slower where measured);
@@ -43,13 +44,13 @@ Generic for any GTN (nothing here knows a mission family). Over a horizon of ``H
   constraints carry a branch-and-bound proof over the task positions).
 
 Built in two parts: the step structure eagerly, as SMT-LIB text (parsed in one call where a query needs
-its terms), the templates, and the data state's variables; the step literals as terms (:attr:`TaskSMT.x`,
-``used``, ``fire``), the proven caps and the data state's constraints (guards, effects, faults over every
-step) on first use (:meth:`TaskSMT._built`), by whichever query needs them. A proof that needs only
-the structure (the structure check, a fault check refuted locally with its groups proven on the GTN)
-never builds them; every query that does asks exactly what it asked when all was built at once
-(measured: docs/decisions/2026-12-17-survey-task-level-3x.md, the 2026-12-18 section, and
-docs/decisions/2026-12-18-gtn-smt-fixed-cost.md).
+its terms), and the data state's variables; each task's template, the declared ranges, the goal, the step
+literals as terms (:attr:`TaskSMT.x`, ``used``, ``fire``), the proven caps and the data state's constraints
+(guards, effects, faults over every step) on first use (:meth:`TaskSMT._built`), by whichever query needs
+them. A proof that needs only the structure (the structure check, a fault check the interval analysis
+settles with its groups proven on the GTN) never builds them; every query that does asks exactly what it
+asked when all was built at once (measured: docs/decisions/2026-12-17-survey-task-level-3x.md, the
+2026-12-18 section, docs/decisions/2026-12-18-gtn-smt-fixed-cost.md and its -9 sequel).
 
 ``optimal`` only when the horizon is the proven bound; otherwise the answer is the best plan
 within ``k`` executions. :meth:`TaskSMT.verify_bound` checks a bound independently: no
