@@ -3,9 +3,11 @@
 Generic for any GTN (nothing here knows a mission family). Over a horizon of ``H`` steps
 (:func:`~.task_level.task_problem`: the proven plan-length bound, or a given ``k``):
 
-- per step ``j`` a Boolean per edge of the hierarchy automaton (:mod:`.task_level`), at most
-  one true; the configuration is one-hot and follows the chosen edge; an unused step keeps
-  configuration and state, and only unused steps follow it (so the plan is a prefix);
+- per step ``j`` a Boolean per edge of the hierarchy automaton (:mod:`.task_level`) that leaves a
+  configuration reached by exactly ``j`` executions, at most one true; an edge at step ``j > 0``
+  needs one at step ``j - 1`` that enters its source (so the steps run the automaton from its
+  initial configuration); an unused step keeps the state, and only unused steps follow it (so
+  the plan is a prefix);
 - the data state of step ``j`` is one Z3 term per variable cell that some task writes; the
   executed task's guard must hold in it, and the next state is its effect, both translated
   by symbolic execution exactly as :mod:`gravitas_smt.gtn.semantics` runs them (resources and
@@ -17,7 +19,8 @@ Generic for any GTN (nothing here knows a mission family). Over a horizon of ``H
   is a *fault*: :meth:`TaskSMT.check_faults` proves no reachable step can fault (locally from
   the declared ranges of the step's state and the objective's knapsack range over the
   executions, :meth:`TaskSMT.objective_range`, with a caller's execution groups once
-  :meth:`TaskSMT.check_groups` has proven them; the rest on the unrolling) before a plan is
+  :meth:`TaskSMT.check_groups` has proven them: by interval arithmetic first, then by Z3 on the
+  task's template; the rest on the unrolling) before a plan is
   searched, and reports a model error with its trace otherwise; plans then exclude faulty steps;
 - implied, from the bound's argument: each task executes at most its bound's times
   (``counts``); optional prefix relaxations (``cuts``, off: slower where measured);
@@ -41,13 +44,13 @@ Generic for any GTN (nothing here knows a mission family). Over a horizon of ``H
   constraints carry a branch-and-bound proof over the task positions).
 
 Built in two parts: the step structure eagerly, as SMT-LIB text (parsed in one call where a query needs
-its terms), the templates, and the data state's variables; the step literals as terms (:attr:`TaskSMT.x`,
-``used``, ``fire``), the proven caps and the data state's constraints (guards, effects, faults over every
-step) on first use (:meth:`TaskSMT._built`), by whichever query needs them. A proof that needs only
-the structure (the structure check, a fault check refuted locally with its groups proven on the GTN)
-never builds them; every query that does asks exactly what it asked when all was built at once
-(measured: docs/decisions/2026-12-17-survey-task-level-3x.md, the 2026-12-18 section, and
-docs/decisions/2026-12-18-gtn-smt-fixed-cost.md).
+its terms), and the data state's variables; each task's template, the declared ranges, the goal, the step
+literals as terms (:attr:`TaskSMT.x`, ``used``, ``fire``), the proven caps and the data state's constraints
+(guards, effects, faults over every step) on first use (:meth:`TaskSMT._built`), by whichever query needs
+them. A proof that needs only the structure (the structure check, a fault check the interval analysis
+settles with its groups proven on the GTN) never builds them; every query that does asks exactly what it
+asked when all was built at once (measured: docs/decisions/2026-12-17-survey-task-level-3x.md, the
+2026-12-18 section, docs/decisions/2026-12-18-gtn-smt-fixed-cost.md and its -9 sequel).
 
 ``optimal`` only when the horizon is the proven bound; otherwise the answer is the best plan
 within ``k`` executions. :meth:`TaskSMT.verify_bound` checks a bound independently: no
@@ -68,8 +71,11 @@ from .. import budget
 from ..deadline import NEVER, Deadline, solver_time_left
 from ..errors import InternalError, ModelError, OptionError
 from ..gtn.model import GTN
+from ..lang.ast import Assign, Binary, Block, Cond, Const, Index, Name, Op, Unary
 from ..lang.decl import Layout
 from ..lang.interp import Env
+from ..lang.subst import index_chain
+from .ranges import IntervalState
 from .task_bound import _writes
 from .task_level import TaskProblem
 from .z3expr import IntTerm, SymState, Z3Encoder, _and, _cmp, as_bool, as_int, value_term
@@ -119,49 +125,30 @@ class TaskSMT:
             written.discard(g.objective)
         self.written = written
         self._objective = objective
-        ranges: list[z3.BoolRef] = []
-        #: per step, the declared ranges of its written cells (what :meth:`check_faults` assumes locally)
-        self.ranges_at: list[list[z3.BoolRef]] = []
-
         ctx = z3.main_ctx()
         sorts = (z3.BoolSort(ctx), z3.IntSort(ctx))
         # the cells no task writes: the same constants at every step
         fixed = {d.name: [value_term(x) for x in d.init] for d in g.variables if d.name not in written}
 
-        def state(j: int | str) -> tuple[dict[str, list], list[z3.BoolRef]]:
+        def state(j: int | str) -> dict[str, list]:
             """Step ``j``'s state (``"T"``: the template's): fresh variables for the written cells, the
-            constants for the others, and the written cells' declared ranges."""
-            out, here = {}, []
-            for d in g.variables:
-                if d.name in written:
-                    out[d.name] = [_const(ctx, f"{d.name}_{k}@{j}", sorts[not d.is_bool]) for k in range(d.size)]
-                    if not d.is_bool:
-                        for v in out[d.name]:
-                            if d.lo is not None:
-                                here.append(_cmp(v, ">=", d.lo))
-                            if d.hi is not None:
-                                here.append(_cmp(v, "<=", d.hi))
-                else:
-                    out[d.name] = list(fixed[d.name])
-            return out, here
+            constants for the others."""
+            return {d.name: [_const(ctx, f"{d.name}_{k}@{j}", sorts[not d.is_bool]) for k in range(d.size)]
+                    if d.name in written else list(fixed[d.name]) for d in g.variables}
 
         # every task's guard, faults and effect once, over a template state (fresh variables for the
         # written cells, the constants for the others), then renamed to each step's variables: the
         # symbolic execution of a step is that of the template renamed (the same constants, fresh variables)
-        T, self._template_ranges = state("T")
-        self._T = T
-        self._templates = {t: self._template(t, T, objective) for t in tasks}
-        #: the template fault conditions (task -> [(condition, message)]); a step's are these renamed
-        self._template_faults = {t: tp[1] for t, tp in self._templates.items()}
+        self._T = state("T")
+        #: per task, its template (:meth:`_template`), built on first use (:meth:`_task_template`): a fault check
+        #: the interval analysis settles and a proof by the step structure need none
+        self._tmpl: dict[str, tuple] = {}
         S = []
         for j in range(H + 1):  # the run's budget holds while the encoding is built (gtn_plan.smt_engine)
             budget.tick(BUILDING, every=1)
-            st, here = state(j)
-            S.append(st)
-            ranges.extend(here)
-            self.ranges_at.append(here)
+            S.append(state(j))
         self.S = S
-        self._ranges = ranges
+        self._range_terms: dict[str, list[z3.BoolRef]] = {}  # the declared ranges, built on first use (_ranges)
         nq, edges = len(aut.configs), aut.edges
         #: a caller's constraints (plan_gtn's ``constraints``), also in :attr:`base`
         self.extra: list[z3.BoolRef] = []
@@ -183,31 +170,50 @@ class TaskSMT:
         for k, e in enumerate(edges):
             by_task[e.task].append(k)
             into[e.dst].append(k)
-        decls = [f"(declare-const |c{q}@{j}| Bool)" for j in range(H + 1) for q in range(nq)]
-        decls += [f"(declare-const |x{k}@{j}| Bool)" for j in range(H) for k in range(len(edges))]
+        # only what a plan can reach is declared: at step j the edges from a configuration reached by exactly j
+        # executions (:attr:`live_edges`; the others never fire there: the constant false; a third of the edges at
+        # Level 2 of the survey). The configuration is not a variable: at step 0 it is the initial one (every live
+        # edge leaves it), and an edge at step j > 0 needs one at step j - 1 that enters its source (a used step
+        # follows only used steps, so the plan's configuration at j is where its step j - 1 went). With at most one
+        # edge a step this is the automaton's run, as the one-hot configuration variables said it before, in half
+        # the constraints (the structure check's SAT solver took 5-7 ms at Level 1 with 8 areas mostly on them);
+        # where a configuration has many ways in and out (the survey's choice of the next area), one literal
+        # ``c{q}@{j}`` stands between them (implied by the edges out, implying one of the edges in)
+        self.live_edges: list[set[int]] = [{k for k, e in enumerate(edges) if e.src in reach[j]} for j in range(H)]
+        decls = [f"(declare-const |x{k}@{j}| Bool)" for j in range(H) for k in sorted(self.live_edges[j])]
         decls += [f"(declare-const |used@{j}| Bool)" for j in range(H)]
-        rows = [f"|c{q}@0|" if q == aut.initial else f"(not |c{q}@0|)" for q in range(nq)]
+        rows = []
         for j in range(H):
             budget.tick(BUILDING, every=1)
-            xs = [f"|x{k}@{j}|" for k in range(len(edges))]
+            here = sorted(self.live_edges[j])
+            xs = [f"|x{k}@{j}|" for k in here]
             rows.append(f"(= |used@{j}| (or {' '.join(xs)}))" if xs else f"(not |used@{j}|)")
             if len(xs) > 1:  # no edge at all (every task folded away): nothing to choose
                 rows.append(f"((_ at-most 1) {' '.join(xs)})")
-            if j > 0:
-                rows.append(f"(=> |used@{j}| |used@{j - 1}|)")
-            rows += [f"(=> {xs[k]} |c{e.src}@{j}|)" if e.src in reach[j] else f"(not {xs[k]})"
-                     for k, e in enumerate(edges)]
-            rows += [f"(= |c{q}@{j + 1}| (or {' '.join(xs[k] for k in into[q])} (and (not |used@{j}|) |c{q}@{j}|)))"
-                     for q in range(nq)]
-        #: the step structure alone as SMT-LIB text: the automaton's configurations and edges, one edge a step, the
-        #: plan a prefix (Booleans only; :meth:`solve` tries a caller's constraints against it first)
+            if j == 0:
+                continue
+            before = self.live_edges[j - 1]
+            outs: dict[int, list[int]] = {}
+            for k in here:
+                outs.setdefault(edges[k].src, []).append(k)
+            for q, ks in outs.items():  # q in reach[j]: some live edge of step j - 1 enters it
+                ins = [f"|x{m}@{j - 1}|" for m in into[q] if m in before]
+                came = ins[0] if len(ins) == 1 else f"(or {' '.join(ins)})"
+                if len(ks) > 1 and len(ins) > 1:  # many ways in and out: one literal between, not ins x outs
+                    decls.append(f"(declare-const |c{q}@{j}| Bool)")
+                    rows.append(f"(=> |c{q}@{j}| {came})")
+                    came = f"|c{q}@{j}|"
+                rows += [f"(=> |x{k}@{j}| {came})" for k in ks]
+        #: the step structure alone as SMT-LIB text: the automaton's edges, at most one a step, each from where the
+        #: step before went, the plan a prefix (Booleans only; :meth:`solve` tries a caller's constraints against it
+        #: first)
         self.structure_text = "\n".join(decls) + "\n" + "\n".join(f"(assert {r})" for r in rows)
         #: the declarations of the structure's literals (SMT-LIB), for a caller's text over them (:meth:`fire_text`)
         self.structure_decls = "\n".join(decls)
         self._edges_of = by_task
         self._structure: list[z3.BoolRef] | None = None
         self._implied: list[z3.BoolRef] | None = None  # the proven caps, built when first needed (:attr:`implied`)
-        self.goal = as_bool(self.enc.expr(g.goal, SymState({k: list(v) for k, v in S[H].items()})))
+        self._goal: z3.BoolRef | None = None  # the goal over the last state, built on first use (:attr:`goal`)
         self.lam = as_int(S[H][g.objective][0])
         #: the optional implied rows (the prefix cuts, the arc rows), part of :attr:`implied`
         self.cuts = self._prefix_cuts() if cuts and objective else []
@@ -232,7 +238,7 @@ class TaskSMT:
             return self._data
         t0 = time.process_time()
         g, H, S, T, written = self.gtn, self.H, self.S, self._T, self.written
-        templates, objective = self._templates, self._objective
+        templates, objective = {t: self._task_template(t) for t in self.tasks}, self._objective
         # flags: written cells that are Booleans or declared within 0..1; per task, the conjuncts of its guard
         # over flags alone (their constraints with the flags' updates: a relaxation :meth:`check_groups` tries)
         flags = {d.name for d in g.variables if d.name in written
@@ -301,15 +307,51 @@ class TaskSMT:
         check, the groups proven on the GTN) needs none of them."""
         if self._literals is None:
             ctx, sort, n = z3.main_ctx(), z3.BoolSort(), len(self.prob.automaton.edges)
-            x = [[_const(ctx, f"x{k}@{j}", sort) for k in range(n)] for j in range(self.H)]
+            false = z3.BoolVal(False, ctx)  # an edge that never fires at step j (not in the structure's text)
+            x = [[_const(ctx, f"x{k}@{j}", sort) if k in self.live_edges[j] else false for k in range(n)]
+                 for j in range(self.H)]
             used = [_const(ctx, f"used@{j}", sort) for j in range(self.H)]
-            fire = [{t: _any([xs[k] for k in self._edges_of[t]], ctx) for t in self.tasks} for xs in x]
+            fire = [{t: _any([xs[k] for k in self._edges_of[t] if k in live], ctx) for t in self.tasks}
+                    for xs, live in zip(x, self.live_edges, strict=True)]
             self._literals = (x, used, fire)
         return self._literals
 
     @property
+    def goal(self) -> z3.BoolRef:
+        """The goal over the last state (built on first use: only the search asks for it)."""
+        if self._goal is None:
+            last = SymState({k: list(v) for k, v in self.S[self.H].items()})
+            self._goal = as_bool(self.enc.expr(self.gtn.goal, last))
+        return self._goal
+
+    def _declared(self, which: str) -> list[z3.BoolRef]:
+        """The declared ranges of the written integer cells of the template's state (``which`` ``"T"``: what
+        :meth:`check_faults` assumes locally) or of every step's (``"S"``: :attr:`base`'s), built on first use."""
+        hit = self._range_terms.get(which)
+        if hit is None:
+            hit = self._range_terms[which] = []
+            decls = [d for d in self.gtn.variables if d.name in self.written and not d.is_bool]
+            for st in [self._T] if which == "T" else self.S:
+                for d in decls:
+                    for v in st[d.name]:
+                        if d.lo is not None:
+                            hit.append(_cmp(v, ">=", d.lo))
+                        if d.hi is not None:
+                            hit.append(_cmp(v, "<=", d.hi))
+        return hit
+
+    @property
+    def _template_ranges(self) -> list[z3.BoolRef]:
+        return self._declared("T")
+
+    @property
+    def _ranges(self) -> list[z3.BoolRef]:
+        return self._declared("S")
+
+    @property
     def x(self) -> list[list[z3.BoolRef]]:
-        """Per step ``j``, per edge ``k`` of the automaton: edge ``k`` is step ``j``'s (the literal ``x{k}@{j}``)."""
+        """Per step ``j``, per edge ``k`` of the automaton: edge ``k`` is step ``j``'s (the literal ``x{k}@{j}``; the
+        constant false where ``k`` is not in :attr:`live_edges`)."""
         return self._lits()[0]
 
     @property
@@ -381,7 +423,7 @@ class TaskSMT:
         """``fire[j][task]`` as SMT-LIB text over the names of :attr:`structure_decls` (``false`` where no edge of
         ``task`` is a step ``j`` literal): for a caller that writes its constraints as text."""
         ks = self._edges_of.get(task, []) if 0 <= j < self.H else []
-        lits = [f"|x{k}@{j}|" for k in ks]
+        lits = [f"|x{k}@{j}|" for k in ks if k in self.live_edges[j]]
         return "false" if not lits else lits[0] if len(lits) == 1 else f"(or {' '.join(lits)})"
 
     def constraint_count(self) -> int:
@@ -395,7 +437,14 @@ class TaskSMT:
 
     def fault_count(self) -> int:
         """How many fault conditions the steps have (:attr:`faults` without building them)."""
-        return sum(len(self._template_faults[t]) for j in range(self.H) for t in self.live[j])
+        return sum(len(self._task_template(t)[1]) for j in range(self.H) for t in self.live[j])
+
+    def _task_template(self, t: str) -> tuple:
+        """Task ``t``'s template (:meth:`_template`), built once, on first use."""
+        hit = self._tmpl.get(t)
+        if hit is None:
+            hit = self._tmpl[t] = self._template(t, self._T, self._objective)
+        return hit
 
     def _template(self, t: str, T: dict[str, list], objective: bool):
         """Task ``t`` over the template state ``T``: its guard, its fault conditions (guard and fault, those not
@@ -603,14 +652,16 @@ class TaskSMT:
         so that state satisfies the ranges, and the objective's bound of :meth:`objective_range`
         (with the caller's groups that :meth:`check_groups` proves). A step's conditions are its
         task's template conditions renamed (the encoding's construction), so each is checked once,
-        on the template with its ranges. Only the conditions left go to one query on the unrolling
-        without the declared ranges (:attr:`core`): the first fault of any faulting run is among
-        them, so ``unsat`` there proves that no step faults. :attr:`fault_stats` says what each part
-        decided. ``timeout`` covers both parts.
+        on the template with its ranges; before that, without a template, by interval arithmetic over
+        the same box (:func:`_interval_free`: where it proves that the task cannot fault from any state
+        of the box, its conditions are unsatisfiable there). Only the conditions left go to one query on
+        the unrolling without the declared ranges (:attr:`core`): the first fault of any faulting run is
+        among them, so ``unsat`` there proves that no step faults. :attr:`fault_stats` says what each
+        part decided. ``timeout`` covers both parts.
         """
-        count = self.fault_count()
-        self.fault_stats = {"conditions": count, "local": 0, "unrolled": 0}
-        if not count:
+        live = sorted(set().union(*self.live)) if self.live else []
+        self.fault_stats = {"tasks": len(live), "interval": 0, "conditions": 0, "local": 0, "unrolled": 0}
+        if not live:
             return
         t0 = time.process_time()
         deadline = None if timeout is None else time.monotonic() + timeout
@@ -620,8 +671,8 @@ class TaskSMT:
                                     static_groups=sum(r not in _QUERIED for r in self.group_reasons.values()),
                                     group_seconds=round(time.process_time() - t0, 4))
         t1 = time.process_time()
-        left = self._local_faults(deadline)
-        self.fault_stats.update(local=count - len(left), unrolled=len(left),
+        left, count = self._local_faults(live, deadline)
+        self.fault_stats.update(conditions=count, local=count - len(left), unrolled=len(left),
                                 local_seconds=round(time.process_time() - t1, 4))
         if not left:
             return
@@ -644,14 +695,24 @@ class TaskSMT:
         if r != z3.unsat:
             raise ModelError("could not decide within the time limit whether a task can fault")
 
-    def _local_faults(self, deadline: float | None) -> list[tuple[int, str, z3.BoolRef, str]]:
-        """The fault conditions the declared ranges of their own step do not refute (:meth:`check_faults`):
-        each task's template conditions are checked once, with the template's declared ranges (a step's
-        condition and ranges are the template's renamed, so they are refuted together): all of a task's at
-        once, then one by one where that query is not ``unsat``."""
-        refuted: dict[tuple[str, int], bool] = {}
-        local = list(self._template_ranges)
+    def _local_faults(self, live: list[str], deadline: float | None) -> tuple[list[tuple[int, str, z3.BoolRef, str]],
+                                                                              int]:
+        """The fault conditions the declared ranges of their own step do not refute (:meth:`check_faults`), and
+        how many the steps of the tasks the interval analysis left have: each ``live`` task first by interval
+        arithmetic over its template's box (:func:`_interval_free`, no template built), then, where that does
+        not settle it, its template conditions once, with the template's declared ranges (a step's condition
+        and ranges are the template's renamed, so they are refuted together): all of a task's at once, then
+        one by one where that query is not ``unsat``."""
         rng = self.objective_range()
+        box = self._box(rng)
+        caches: tuple[dict, dict] = ({}, {})  # the constant tables' shapes and reads, shared by the tasks' checks
+        left = [t for t in live if box is None or not _interval_free(self.enc.env, self.gtn.tasks[t], box, caches)]
+        self.fault_stats["interval"] = len(live) - len(left)
+        refuted: dict[tuple[str, int], bool] = {}
+        count = sum(len(self._task_template(t)[1]) for j in range(self.H) for t in self.live[j] if t in left)
+        if not count:
+            return [], 0
+        local = list(self._template_ranges)
         if rng is not None:
             v = as_int(self._T[self.gtn.objective][0])
             local += [v >= rng[0], v <= rng[1]]
@@ -676,7 +737,8 @@ class TaskSMT:
                 s.pop()
             return False
 
-        for t, faults in self._template_faults.items():
+        for t in left:
+            faults = self._task_template(t)[1]
             if not faults:
                 continue
             # a task's conditions at once first (the usual case: all refuted; one query per task is 4x faster
@@ -687,9 +749,30 @@ class TaskSMT:
             for i, (fc, _) in enumerate(faults):
                 refuted[(t, i)] = unsat(fc)
         if all(refuted.values()):  # the usual case: the steps' conditions (the data state) are not needed
-            return []
+            return [], count
         _, _, faults, origin, _, _ = self._built()
-        return [f for f, o in zip(faults, origin, strict=True) if not refuted[o]]
+        return [f for f, o in zip(faults, origin, strict=True) if not refuted.get(o, True)], count
+
+    def _box(self, rng: tuple[int, int] | None) -> dict[str, list] | None:
+        """The template's state as intervals (:mod:`.ranges`' :data:`~.ranges.Ranges`): a written integer cell its
+        declared range (None where it has none), the objective that cut by ``rng`` (:meth:`objective_range`), a cell
+        no task writes its value; exactly what the local query assumes (the template's ranges and ``rng``)."""
+        g = self.gtn
+        out: dict[str, list] = {}
+        for d in g.variables:
+            if d.is_bool:
+                continue
+            if d.name not in self.written:
+                out[d.name] = [(int(x), int(x)) for x in d.init]
+                continue
+            lo, hi = d.lo, d.hi
+            if d.name == g.objective and rng is not None:
+                lo = rng[0] if lo is None else max(lo, rng[0])
+                hi = rng[1] if hi is None else min(hi, rng[1])
+                if lo > hi:  # no state of the box: leave it to the template's query
+                    return None
+            out[d.name] = [(lo, hi) if lo is not None and hi is not None else None] * d.size
+        return out
 
     def objective_range(self) -> tuple[int, int] | None:
         """Bounds on the objective in every state a task executes from (None: no bound found).
@@ -853,6 +936,130 @@ class TaskSMT:
                                          "exclusions": len(self._windows),
                                          "seconds": round(self.dominance.stats.get("seconds", 0.0), 3)}
         return best, proven, stats
+
+
+def _interval_free(env: Env, task, box: dict[str, list], caches: tuple[dict, dict] | None = None) -> bool:
+    """Whether interval arithmetic proves that ``task`` cannot fault from any state of ``box`` (:meth:`TaskSMT._box`).
+
+    Its guard is read within bounds in every state of the box; then, refined by the guard's conjuncts (with the
+    ``x >= e`` facts of :class:`~.ranges.IntervalState`, which keep ``x -= e`` at or above 0), each assignment of
+    its effect in turn reads and writes within bounds and writes within the declared range. A sound
+    over-approximation of the runs from the box where the guard holds (the intervals of :mod:`.ranges`), so
+    True means that every fault condition of the task's template is unsatisfiable with the box: the template's
+    local query would be ``unsat``. Only plain code is taken (assignments with ``=``, ``+=``, ``-=``, ``*=``, no
+    ``if``, loop, local, call, fold, division or bitwise operator); anything else is False, and the template's
+    query decides, as it would raise any error the encoder raises. ``caches``: the constant tables' shapes and
+    reads (:class:`_BoxState`), shared by the calls of one check."""
+    tables, reads = caches if caches is not None else ({}, {})
+    st = _BoxState(env, {n: list(v) for n, v in box.items()}, tables, reads)
+    if not _reads_within(st, task.guard):
+        return False
+    if not st.guard(task.guard):  # no state of the box satisfies the guard: the task never fires from it
+        return True
+    layout = env.layout
+    todo = [task.effect]
+    while todo:
+        s = todo.pop()
+        if type(s) is Block:
+            todo.extend(reversed(s.stmts))
+            continue
+        if type(s) is not Assign or s.op not in ("=", "+=", "-=", "*=") or not _reads_within(st, s.value):
+            return False
+        base, idx = index_chain(s.target)
+        if type(base) is not Name or base.name not in layout:
+            return False
+        name = base.name
+        d = layout[name].decl
+        if not _indices_within(st, idx, d.shape):
+            return False
+        if d.is_bool:
+            if s.op != "=":
+                return False
+        elif d.lo is not None or d.hi is not None:  # a cell without a declared range cannot be written outside it
+            offs = st.cells(s.target)[1] if d.shape else [0]
+            for o in offs:  # the value written, before the cut to the declared range (IntervalState._assign's)
+                v = st._combine(s, st.vals[name][o], (name, o))
+                if v is None or (d.lo is not None and v[0] < d.lo) or (d.hi is not None and v[1] > d.hi):
+                    return False
+        st.run(s)
+    return True
+
+
+class _BoxState(IntervalState):
+    """:class:`~.ranges.IntervalState` with its constant table reads kept by their index intervals (``reads``,
+    shared by the tasks of one check, as ``tables``: the survey's transits read the same columns of its tables at
+    the same position ranges): a read of a constant table is a function of the table and those intervals alone."""
+
+    def __init__(self, env: Env, vals: dict, tables: dict, reads: dict) -> None:
+        super().__init__(env, vals, tables)
+        self.reads = reads
+
+    def element(self, e: Index):
+        base, idx = index_chain(e)
+        if type(base) is not Name or base.name in self.env.layout or base.name in self.local:
+            return super().element(e)
+        key = (base.name, *(self.value(i) for i in idx))
+        hit = self.reads.get(key, _MISSING)
+        if hit is _MISSING:
+            hit = self.reads[key] = super().element(e)
+        return hit
+
+
+_MISSING = object()
+
+
+def _indices_within(st, idx: list, shape: tuple[int, ...]) -> bool:
+    """Whether the index expressions ``idx`` read within bounds and lie within ``shape`` in every state of ``st``."""
+    if len(idx) != len(shape):
+        return False
+    for i, n in zip(idx, shape, strict=True):
+        if not _reads_within(st, i):
+            return False
+        v = st.value(i)
+        if v is None or v[0] < 0 or v[1] >= n:
+            return False
+    return True
+
+
+_UNSAFE_OPS = frozenset({Op.DIV, Op.MOD, Op.XOR, Op.BAND, Op.BOR})
+
+
+def _reads_within(st, e) -> bool:
+    """Whether evaluating ``e`` cannot fault in any state of the interval state ``st``: every index within its
+    bounds, only scalars read by name, no division, call, fold or bitwise operator (False: not shown)."""
+    env = st.env
+    todo = [e]
+    while todo:
+        x = todo.pop()
+        k = type(x)
+        if k is Const:
+            continue
+        if k is Name:
+            n = x.name
+            if n in env.layout:
+                if env.layout[n].decl.shape:
+                    return False
+            elif n not in env.bound and isinstance(env.consts.get(n, ()), tuple | list):
+                return False
+        elif k is Unary:
+            todo.append(x.operand)
+        elif k is Binary:
+            if x.op in _UNSAFE_OPS:
+                return False
+            todo += [x.left, x.right]
+        elif k is Cond:
+            todo += [x.test, x.then, x.orelse]
+        elif k is Index:
+            base, idx = index_chain(x)
+            if type(base) is not Name:
+                return False
+            n = base.name
+            shape = env.layout[n].decl.shape if n in env.layout else st.table(n)[0]
+            if shape is None or not _indices_within(st, idx, shape):
+                return False
+        else:
+            return False
+    return True
 
 
 #: how :meth:`TaskSMT.check_groups` proved a group by a query (the others: on the GTN, without one)

@@ -65,7 +65,7 @@ def test_the_local_first_fault_check_agrees_with_the_whole_unrolling(name, g):
     assert _local_check(enc) == want
     assert want == (name in ("at once", "later"))
     st = enc.fault_stats
-    assert st["conditions"] == len(enc.faults) and st["local"] + st["unrolled"] <= st["conditions"]
+    assert st["local"] + st["unrolled"] == st["conditions"] <= len(enc.faults)
     if name == "unreached":  # locally possible: only the unrolling refutes it
         assert st["unrolled"] > 0
 
@@ -89,9 +89,9 @@ def test_the_survey_gtn_index_faults_are_refuted_locally():
             enc.check_faults(30)
         except ModelError as exc:  # Λ's range may stay undecided on a loaded machine; nothing is found
             assert not exc.trace, exc
-        left = enc._local_faults(None)
+        left, count = enc._local_faults(sorted(set().union(*enc.live)), None)
         assert left and {msg.split(" ")[0] for _, _, _, msg in left} == {"Lambda"}  # only Λ's global range
-        assert enc.fault_stats["local"] == len(enc.faults) - len(left)
+        assert enc.fault_stats["local"] == count - len(left)
 
 
 def _two_gains():
@@ -143,3 +143,46 @@ def test_the_structure_check_proves_only_what_its_constraints_refute():
     assert enc._structure_refutes(10, None) is False
     enc.extra = [z3.Not(enc.used[0]), enc.used[1]]  # against the structure itself (a plan is a prefix)
     assert enc._structure_refutes(10, None) is True
+
+
+def _small_survey(level: int):
+    from gravitas_smt.mission.spec import Area, Mission
+
+    m = Mission((0, 0), (100, 0), 400, (Area("A", (10, 0), 30, 30, 500), Area("B", (60, 40), 20, 20, 300)))
+    return mission_gtn(m, level)
+
+
+_RUNS = [*list(_gtns())[1:], ("survey L1", _small_survey(1)), ("survey L2", _small_survey(2))]
+
+
+@pytest.mark.parametrize("name,g", _RUNS, ids=[n for n, _ in _RUNS])
+def test_the_step_structure_is_the_automatons_runs(name, g):
+    # the structure's models, on the edge literals, are exactly the runs of the task automaton of at most H edges
+    # from its initial configuration, each a prefix (the configuration follows the edge of the step before)
+    prob = task_problem(g, 3 if name == "pipeline" else 4)
+    enc = TaskSMT(prob)
+    aut, H = prob.automaton, enc.H
+    want, todo = set(), [(aut.initial, ())]
+    while todo:
+        q, run = todo.pop()
+        want.add(run)
+        if len(run) < H:
+            todo += [(e.dst, (*run, k)) for k, e in enumerate(aut.edges) if e.src == q]
+    s = z3.Solver()
+    s.add(enc.structure)
+    lits = [(j, k, enc.x[j][k]) for j in range(H) for k in range(len(aut.edges)) if not z3.is_false(enc.x[j][k])]
+    got = set()
+    while s.check() == z3.sat:
+        m = s.model()
+        on = {(j, k) for j, k, x in lits if z3.is_true(m.eval(x, model_completion=True))}
+        run = []
+        for j in range(H):
+            ks = [k for k in range(len(aut.edges)) if (j, k) in on]
+            assert len(ks) <= 1
+            if not ks:
+                break
+            run.append(ks[0])
+        assert len(run) == len(on)  # a used step follows only used steps
+        got.add(tuple(run))
+        s.add(z3.Or([z3.Not(x) if (j, k) in on else x for j, k, x in lits]))
+    assert got == want
