@@ -143,8 +143,8 @@ def _fire(steps, task, v, tasks: tuple[str, ...], k: int):
     built only then (building it for every step made a replay quadratic in the plan's length)."""
     try:
         return steps.fire(task, v)
-    except ModelError as exc:
-        raise type(exc)(exc.message, exc.span, (*tasks[:k], *exc.trace)) from None
+    except ModelError as exc:  # the run before it as events (the fault's own is the label), its part kept
+        raise exc.retraced((*(steps.gtn.tasks[t].label for t in tasks[:k]), *exc.trace)) from None
 
 
 def replay_gtn(gtn: GTN, tasks: tuple[str, ...], deadline: Deadline = NEVER) -> GtnReplay:
@@ -174,7 +174,10 @@ def replay_gtn(gtn: GTN, tasks: tuple[str, ...], deadline: Deadline = NEVER) -> 
     _, names = gtn_model_and_names(gtn)
     system = gtn_system(gtn)
     trace = tuple(names.event[t] for t in tasks)
-    r = replay(system, trace, implicit_tau=True, deadline=deadline)
+    try:
+        r = replay(system, trace, implicit_tau=True, deadline=deadline)
+    except ModelError as exc:  # a step beside the plan faults (the tau closure computes every successor)
+        raise _fault_beside(gtn, system, trace, exc) from None
     if not r.ok:
         return GtnReplay(False, failed_at=r.failed_at, reason=f"the transition system: {r.reason}", tasks=tasks)
     if not any(s[1] == v for s in r.states):
@@ -183,6 +186,21 @@ def replay_gtn(gtn: GTN, tasks: tuple[str, ...], deadline: Deadline = NEVER) -> 
         return GtnReplay(False, failed_at=len(tasks), reason="the goal does not hold at the end", tasks=tasks)
     res = {r_.name: int(steps.value(r_.name, v)) for r_ in g.resources}
     return GtnReplay(True, int(steps.value(g.objective, v)), v, res, trace, tasks=tasks)
+
+
+def _fault_beside(gtn: GTN, system, trace: tuple[str, ...], exc: ModelError) -> ModelError:
+    """A fault the transition system's replay of a plan met on a step beside it (its span in the generated CSP#,
+    no trace), named as the explicit engine names it (:func:`_named_fault`): its trace the shortest prefix of the
+    plan whose replay meets it (an error path: the plan replayed once per prefix); ``exc`` where none does."""
+    from .gtn.pipeline import gtn_model_and_names
+
+    model, names = gtn_model_and_names(gtn)
+    for k in range(len(trace) + 1):
+        try:
+            replay(system, trace[:k], implicit_tau=True)
+        except ModelError as e:
+            return _named_fault(gtn, model, names, e.retraced(trace[:k]))
+    return exc
 
 
 # ---------------------------------------------------------------- engines
@@ -307,10 +325,13 @@ def _fired_again(gtn: GTN, exc: ModelError) -> ModelError:
         return exc
     g = resolve(gtn)
     by_label = {t.label: t for t in g.tasks.values() if t.primitive}
-    if any(label not in by_label for label in exc.trace):
+    by_name = {t.name: t for t in g.tasks.values() if t.primitive}  # the maxsat encoding's trace names tasks
+    table = by_label if all(x in by_label for x in exc.trace) else by_name
+    if any(x not in table for x in exc.trace):
         return exc
+    tasks = [table[x] for x in exc.trace]
     try:
-        _fire_all(_Steps(g), [by_label[label] for label in exc.trace], exc.trace)
+        _fire_all(_Steps(g), tasks, tuple(t.label for t in tasks))
     except ModelError as named:
         return named if len(named.trace) == len(exc.trace) else exc
     return exc
@@ -348,11 +369,12 @@ def _named_fault(gtn: GTN, model, names, exc: ModelError) -> ModelError:
         return exc
     g = resolve(gtn)
     steps = _Steps(g)
+    labels = tuple(g.tasks[t].label for t in prefix)  # a fault's trace is of events, the faulting one's too
     try:
-        v = _fire_all(steps, [g.tasks[t] for t in prefix], prefix)
+        v = _fire_all(steps, [g.tasks[t] for t in prefix], labels)
         if v is None:
             return exc
-        steps.fire(g.tasks[hit[0]], v, prefix)
+        steps.fire(g.tasks[hit[0]], v, labels)
     except ModelError as named:
         return named
     return type(exc)(f"task {hit[0]}: {exc.message}", None, (*exc.trace, names.event[hit[0]]))

@@ -107,15 +107,16 @@ def _fault_of(capsys, tmp_path, doc: dict, what: str, engine: str, steps: list):
     return code, err, g
 
 
-@pytest.mark.xfail(strict=True, reason="P1 (gtn_plan.replay_gtn, hfixed9's): the certificate's plan replayed on the "
-                                       "transition system meets a fault beside it, raised with the generated CSP#'s "
-                                       "position; remove this marker with the patch in user-audit-5.md")
 @pytest.mark.parametrize("what", ["plan", "validate"])
 def test_a_fault_beside_a_replayed_plan_names_the_gtn_field(capsys, tmp_path, what):
     # before: "error: <input>:8:1: score = -3 is outside its range {0..10}", no trace
-    code, err, g = _fault_of(capsys, tmp_path, OBJ2, what, "smt", [])
+    # validate replays only the plan's own steps (ts/replay evaluates the edges of each step's event): the plan
+    # that faults is ["a"]; the empty plan is valid, its one successor's fault is not on it
+    code, err, g = _fault_of(capsys, tmp_path, OBJ2, what, "smt", ["a"])
     assert code == 2 and "<input>" not in err
     assert f"{g}: tasks[0].effect: 1:9: score = -3 is outside its range {{0..10}}" in err and "<init -> a>" in err
+    if what == "validate":
+        assert _fault_of(capsys, tmp_path, OBJ2, what, "smt", [])[0] == 0
 
 
 #: the same update text at two places: a fault in the second is the second's
@@ -167,8 +168,6 @@ TWICE_GTN = {"format": "gravitas-gtn/1", "root": "main", "variables": [{"name": 
 FAULT_TWICE = "tasks[0].effect: 1:1: s = 2 is outside its range {0..1}\n    trace: <init -> t.1 -> t.1>"
 
 
-@pytest.mark.xfail(strict=True, reason="P3 (gtn_plan._fired_again, hfixed9's): the maxsat encoding's fault trace names "
-                                       "tasks, which _fired_again does not look up; remove with the patch")
 def test_maxsat_names_a_fault_of_a_task_whose_event_is_not_its_name(capsys, tmp_path):
     # before: "task t(1): s = 2 is outside its range {0..1}, trace <init -> t(1) -> t(1)>", no file, no field
     g = tmp_path / "twice.json"
@@ -177,9 +176,6 @@ def test_maxsat_names_a_fault_of_a_task_whose_event_is_not_its_name(capsys, tmp_
     assert code == 2 and f"{g}: {FAULT_TWICE}" in err
 
 
-@pytest.mark.xfail(strict=True, reason="P4 (gtn_plan._named_fault and _fire, hdom9's / hfixed9's): the run before a "
-                                       "fault as task names then the fault's event, and validate's loses part_of; "
-                                       "remove with the patch")
 @pytest.mark.parametrize("what", ["explicit", "validate"])
 def test_a_gtn_fault_trace_is_of_events_and_names_the_field(capsys, tmp_path, what):
     # before: explicit "trace: <init -> t(1) -> t.1>"; validate "task t(1): effect 1:1: ..." (no file, no field)
