@@ -3,7 +3,8 @@
 Run: ``python experiments/bench_explicit.py [N ...] [--repeat K]`` (default N = 6, K = 1)
 for the dining philosophers and the corpus grid models; ``python experiments/bench_explicit.py plan
 [SEEDS]`` for the planning targets; ``python experiments/bench_explicit.py pipeline
-[SEGMENTS]`` for the pipeline-inspection GTN family.
+[SEGMENTS]`` for the pipeline-inspection GTN family; ``python experiments/bench_explicit.py compare
+--base DIR [--runs K] [--interleave] CELL ...`` for this tree beside another (old) one.
 
 - dining: for each N it checks ``deadlockfree`` on the deadlock-free variant (the last
   philosopher picks the right fork first), which explores every reachable state, once
@@ -30,6 +31,18 @@ for the dining philosophers and the corpus grid models; ``python experiments/ben
   the before/after of docs/decisions/2026-12-17-explicit-route-bound.md.
 - pipeline: ``gravitas check`` of the family's CSP# (``examples/gtn/pipeline.py``) with
   and without dominance, CPU seconds, states and peak memory.
+
+- compare: each CELL measured in a fresh interpreter K times (default 3) on this tree and on the tree at
+  ``--base DIR`` (e.g. an ``git archive`` of the start commit; this script runs there with ``PYTHONPATH=DIR``),
+  the two alternating with ``--interleave``: CPU seconds of the check, median and worst of each, the ratio
+  new / old (median and worst over the runs), and the answers (verdict, value, states) must be the same. A
+  family row gives the median and worst over its cells of the cells' medians. Cells:
+  ``chain:N`` (``[n < N] a{n = n + 1; x = x + 2; L += 1}`` with ``reaches (x >= 0) with max(L)``, no branch
+  and bound: every state at one place pairwise incomparable, the quadratic case of the fourth user audit),
+  ``chain-reach:N`` (the same chain, ``reaches (L >= 3 * N)``: unreachable, every state explored, no
+  retiring), ``pipeline:SEGMENTS:SEED`` (the family's CSP#, the default branch and bound),
+  ``survey:LEVEL:AREAS:SEED`` (``plan --engine explicit``), and ``pipeline-bfs``/``survey-bfs`` without
+  branch and bound. ``survey:2:5:1-5`` stands for seeds 1 to 5.
 
 A benchmark, not a test: figures vary with the load.
 """
@@ -234,7 +247,117 @@ def pipeline_family(segments: int = 10) -> None:
               f"reason={r.reason}", flush=True)
 
 
+def chain_text(n: int, reach: bool = False) -> str:
+    """The chain of pairwise incomparable states (``compare`` cells ``chain:N``, ``chain-reach:N``)."""
+    query = f"reaches (L >= {3 * n})" if reach else "reaches (x >= 0) with max(L)"
+    return (f"var n = 0; var x = 0; var L = 0;\nP() = [n < {n}] a{{n = n + 1; x = x + 2; L += 1;}} -> P();\n"
+            f"#assert P() {query};\n")
+
+
+def cell(spec: str) -> dict:
+    """One ``compare`` cell in this interpreter: CPU seconds of the check and its answer."""
+    import subprocess
+
+    kind, *args = spec.split(":")
+    nums = [int(a) for a in args]
+    bnb = False if kind.endswith("-bfs") else None
+    if kind.startswith("survey"):
+        from gravitas_smt.mission import generate_mission
+        from gravitas_smt.planning import plan
+
+        level, areas, seed = nums
+        m = generate_mission(areas, seed)
+        r, c = _cpu(lambda: plan(m, level, "explicit", branch_and_bound=bnb is None))
+        return {"cpu": c, "answer": [r.status.value, r.lambda_, r.stats.states]}
+    if kind.startswith("chain"):
+        text = chain_text(nums[0], kind == "chain-reach")
+        bnb = False
+    elif kind.startswith("pipeline"):
+        root = Path(__file__).resolve().parents[1]
+        text = subprocess.run([sys.executable, str(root / "examples/gtn/pipeline.py"), str(nums[0]), str(nums[1]),
+                               "--csp"], capture_output=True, text=True, check=True).stdout
+    else:
+        raise ValueError(f"unknown cell {spec!r}")
+    model = parse_model(text)
+    r, c = _cpu(lambda: check_assertion(model, model.assertions[0], branch_and_bound=bnb))
+    return {"cpu": c, "answer": [r.verdict.value, r.value, r.stats.states]}
+
+
+def _cells(specs: list[str]) -> list[str]:
+    """The cells, ``A-B`` in the last field spelled out."""
+    out = []
+    for spec in specs:
+        head, _, last = spec.rpartition(":")
+        if "-" in last:
+            lo, hi = (int(x) for x in last.split("-"))
+            out += [f"{head}:{k}" for k in range(lo, hi + 1)]
+        else:
+            out.append(spec)
+    return out
+
+
+def compare(argv: list[str]) -> None:
+    """``compare --base DIR [--runs K] [--interleave] CELL ...`` (module docstring)."""
+    import json
+    import os
+    import statistics
+    import subprocess
+
+    if "--base" not in argv:
+        raise ValueError("compare needs --base DIR")
+    k = argv.index("--base")
+    base = str(Path(argv[k + 1]).resolve())
+    argv = argv[:k] + argv[k + 2:]
+    runs = 3
+    if "--runs" in argv:
+        k = argv.index("--runs")
+        runs = int(argv[k + 1])
+        argv = argv[:k] + argv[k + 2:]
+    interleave = "--interleave" in argv
+    specs = _cells([a for a in argv if a != "--interleave"])
+    here = str(Path(__file__).resolve().parents[1])
+    trees = (("new", here), ("old", base))
+
+    def one(tree: str, spec: str) -> dict:
+        env = {**os.environ, "PYTHONPATH": tree}
+        out = subprocess.run(["nice", sys.executable, __file__, "_cell", spec], capture_output=True, text=True,
+                             env=env, check=True).stdout
+        return json.loads(out.strip().splitlines()[-1])
+
+    families: dict[str, list[tuple[float, float, float]]] = {}
+    for spec in specs:
+        got: dict[str, list[dict]] = {"new": [], "old": []}
+        order = [t for _ in range(runs) for t in trees] if interleave else [t for t in trees for _ in range(runs)]
+        for name, tree in order:
+            got[name].append(one(tree, spec))
+        answers = {json.dumps(d["answer"]) for ds in got.values() for d in ds}
+        if len(answers) != 1:
+            raise SystemExit(f"{spec}: the answers differ: {got}")
+        new, old = ([d["cpu"] for d in got[n]] for n in ("new", "old"))
+        ratios = [a / b if b else float("inf") for a, b in zip(new, old, strict=True)]
+        med = statistics.median
+        print(f"{spec:22} new {med(new):8.2f}s (worst {max(new):8.2f})  old {med(old):8.2f}s (worst {max(old):8.2f})"
+              f"  new/old {med(ratios):6.3f} (worst {max(ratios):6.3f})  answer {got['new'][0]['answer']}",
+              flush=True)
+        families.setdefault(spec.rsplit(":", 1)[0] if spec.startswith("survey") else spec, []).append(
+            (med(new), med(old), med(ratios)))
+    for fam, rows in families.items():
+        if len(rows) > 1:
+            cols = list(zip(*rows, strict=True))
+            print(f"{fam:22} over {len(rows)} cells: new median {statistics.median(cols[0]):.2f}s worst "
+                  f"{max(cols[0]):.2f}s; old median {statistics.median(cols[1]):.2f}s worst {max(cols[1]):.2f}s; "
+                  f"new/old median {statistics.median(cols[2]):.3f} worst {max(cols[2]):.3f}", flush=True)
+
+
 def main(argv: list[str]) -> None:
+    if argv[:1] == ["_cell"]:  # _cell SPEC: one compare cell, as JSON
+        import json
+
+        print(json.dumps(cell(argv[1])))
+        return
+    if argv[:1] == ["compare"]:
+        compare(argv[1:])
+        return
     if argv[:1] == ["_one"]:  # _one KIND ARG auto|terms|compiled: one measurement, as JSON (see _fresh)
         import json
 

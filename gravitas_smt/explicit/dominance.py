@@ -2,8 +2,12 @@
 
 The resources come from :mod:`gravitas_smt.ts.resources`. States are grouped
 by their *place*, the location and the visible non-resource values; each place
-keeps an antichain of resource vectors (each resource times its polarity, so
-larger is better). A new state whose vector is below a kept one's is dropped.
+keeps its resource vectors (each resource times its polarity, so larger is
+better). A new state whose vector is below a kept one's is dropped. A front is
+a plain list, scanned, while small (as on every bundled model); from
+:data:`~.fronts.INDEX_AT` vectors on an index of its maximal vectors
+(:mod:`.fronts`), which prunes the same states, so a place whose states are
+pairwise incomparable does not make the search quadratic.
 
 Why the answers do not change. Write ``t ⪰ s`` for two states at one place
 with ``t``'s vector no smaller. The analysis proves that this is a simulation:
@@ -36,16 +40,18 @@ from ..lang.ast import TRUE, Expr
 from ..lang.codegen import Closures
 from ..ts.resources import Analysis, analyse
 from ..ts.system import State, System, TransitionSystem
+from .fronts import INDEX_AT, indexed
 
 #: at most this many steps that change the values are followed through without storing a state
 MAX_CHAIN = 64
 
 
 class Antichains:
-    """Per place, the resource vectors kept so far (with their state ids)."""
+    """Per place, the resource vectors kept so far (with their state ids): a list, or an index once large."""
 
     __slots__ = (
         "analysis", "place", "vector", "fronts", "dropped", "retired", "supersede", "chained", "retire", "stop",
+        "indexed",
     )
 
     def __init__(self, system: TransitionSystem, analysis: Analysis, supersede: bool = False) -> None:
@@ -70,6 +76,8 @@ class Antichains:
         self.fronts: dict[Hashable, list] = {}
         self.dropped = 0
         self.retired = 0
+        #: places whose front grew to :data:`~.fronts.INDEX_AT` vectors and is indexed since
+        self.indexed = 0
         #: called with the id of every kept state a new one dominates (the search forgets its values)
         self.retire = lambda j: None
         #: optimisation: the goal on values, which a chain through single-step locations must not pass
@@ -86,6 +94,13 @@ class Antichains:
         place, x = self.place(state), self.vector(state)
         front = self.fronts.get(place)
         if front:
+            if type(front) is not list:  # an indexed front (:mod:`.fronts`): its maximal vectors
+                y = front.find(x)
+                if y is None:
+                    return False, place, x
+                if (y != x) if front.seen is None else (x not in front.seen):
+                    self.dropped += 1
+                return True, place, x
             if len(x) == 2:  # the common case (energy and value), without a generator per comparison
                 x0, x1 = x
                 for (y0, y1), _ in front:
@@ -102,23 +117,34 @@ class Antichains:
         return False, place, x
 
     def keep(self, place: Hashable, x: tuple, i: int) -> None:
-        """Record state ``i`` (vector ``x``) as kept; with ``supersede`` retire the kept ones it dominates."""
+        """Record state ``i`` (vector ``x``, which no kept one dominates) as kept; with ``supersede`` retire the
+        kept ones it dominates. A front of :data:`~.fronts.INDEX_AT` vectors becomes indexed."""
         front = self.fronts.get(place)
         if front is None:
             self.fronts[place] = [(x, i)]
             return
-        if self.supersede:
-            keep = []
-            for y, j in front:
-                if x[0] >= y[0] and all(a >= b for a, b in zip(x, y, strict=True)):
-                    self.retire(j)
-                    self.retired += 1
+        if type(front) is list:
+            if len(front) < INDEX_AT:
+                if self.supersede:
+                    keep = []
+                    for y, j in front:
+                        if x[0] >= y[0] and all(a >= b for a, b in zip(x, y, strict=True)):
+                            self.retire(j)
+                            self.retired += 1
+                        else:
+                            keep.append((y, j))
+                    keep.append((x, i))
+                    self.fronts[place] = keep
                 else:
-                    keep.append((y, j))
-            keep.append((x, i))
-            self.fronts[place] = keep
-        else:
-            front.append((x, i))
+                    front.append((x, i))
+                return
+            front = self.fronts[place] = indexed(front, len(x), not self.supersede)
+            self.indexed += 1
+        gone = front.put(x, i)
+        if self.supersede:
+            for j in gone:
+                self.retire(j)
+            self.retired += len(gone)
 
     def successors(self, system: TransitionSystem):
         """The successor function of the pruned search.
@@ -215,6 +241,7 @@ class Antichains:
             "dominated_states": self.dropped,
             "retired_states": self.retired,
             "chained_states": self.chained,
+            "indexed_fronts": self.indexed,
         }
 
 
