@@ -21,6 +21,10 @@ did); its precondition, met by the search, is that no kept vector dominates the 
   has none, so each query is O(d log n); in general it is a scan of the fewest candidates, never
   more than the list's.
 
+Each ordering is a :class:`Sorted` list cut into blocks of at most ``2 * LOAD`` entries, so that a
+vector put at the front of a long one (a chain grows at one end of some coordinate's order) moves
+one block, not the whole front: insertions and removals are O(log n + LOAD + n / LOAD).
+
 With ``seen`` (the reachability queries, which never retire) every vector ever kept is also
 remembered, so that a vector equal to a kept one that is no longer maximal (a revisit) is told
 apart from a strictly dominated one, as the list's count of dropped states did.
@@ -32,7 +36,114 @@ from bisect import bisect_left, bisect_right
 from itertools import islice
 
 #: a place's front becomes indexed once it holds this many vectors (below, the plain list is faster)
-INDEX_AT = 24
+INDEX_AT = 8
+#: a block of a :class:`Sorted` list is split in two once it holds more than twice this many entries
+LOAD = 512
+
+
+class Sorted:
+    """Entries ``(key, item)`` in key order (ties in the order put), kept in blocks.
+
+    >>> s = Sorted()
+    >>> for k in (5, 1, 3, 3, 9):
+    ...     s.insert(k, f"v{k}")
+    >>> s.locate_from(3)[2], list(s.scan_from(*s.locate_from(3)[:2])), s.locate_upto(3)[2]
+    (4, ['v3', 'v3', 'v5', 'v9'], 3)
+    >>> s.remove(3, "v3"), list(s.rev_upto(4)), len(s)
+    (None, ['v3', 'v1'], 4)
+    """
+
+    __slots__ = ("maxes", "keys", "items", "n")
+
+    def __init__(self) -> None:
+        self.maxes: list = []  # the last key of each block
+        self.keys: list[list] = []
+        self.items: list[list] = []
+        self.n = 0
+
+    def __len__(self) -> int:
+        return self.n
+
+    def insert(self, key, item) -> None:
+        maxes, keys, items = self.maxes, self.keys, self.items
+        self.n += 1
+        if not maxes:
+            maxes.append(key)
+            keys.append([key])
+            items.append([item])
+            return
+        b = min(bisect_right(maxes, key), len(maxes) - 1)
+        ks, its = keys[b], items[b]
+        p = bisect_right(ks, key)
+        ks.insert(p, key)
+        its.insert(p, item)
+        if len(ks) > 2 * LOAD:
+            keys[b:b + 1] = ks[:LOAD], ks[LOAD:]
+            items[b:b + 1] = its[:LOAD], its[LOAD:]
+            maxes[b:b + 1] = ks[LOAD - 1], ks[-1]
+        else:
+            maxes[b] = ks[-1]
+
+    def remove(self, key, item) -> None:
+        """Take out the entry ``(key, item)`` (there must be one)."""
+        maxes, keys, items = self.maxes, self.keys, self.items
+        b = bisect_left(maxes, key)
+        while True:
+            ks = keys[b]
+            try:
+                at = items[b].index(item, bisect_left(ks, key), bisect_right(ks, key))
+                break
+            except ValueError:  # ties across blocks: it is in a later one
+                b += 1
+        del ks[at], items[b][at]
+        self.n -= 1
+        if ks:
+            maxes[b] = ks[-1]
+        else:
+            del maxes[b], keys[b], items[b]
+
+    def locate_from(self, key) -> tuple[int, int, int]:
+        """Where the entries of key no smaller than ``key`` start (block, index) and how many they are."""
+        b = bisect_left(self.maxes, key)
+        if b == len(self.maxes):
+            return b, 0, 0
+        ks = self.keys[b]
+        p = bisect_left(ks, key)
+        return b, p, len(ks) - p + (sum(map(len, self.keys[b + 1:])) if b + 1 < len(self.keys) else 0)
+
+    def scan_from(self, b: int, p: int):
+        """The items from (block, index) on."""
+        items = self.items
+        if b < len(items):
+            yield from islice(items[b], p, None)
+            for its in islice(items, b + 1, None):
+                yield from its
+
+    def locate_upto(self, key) -> tuple[int, int, int]:
+        """Where the entries of key no larger than ``key`` end (block, index) and how many they are."""
+        b = bisect_right(self.maxes, key)
+        p = bisect_right(self.keys[b], key) if b < len(self.maxes) else 0
+        return b, p, (sum(map(len, self.keys[:b])) if b else 0) + p
+
+    def scan_upto(self, b: int, p: int):
+        """The items before (block, index)."""
+        items = self.items
+        for its in islice(items, b):
+            yield from its
+        if b < len(items):
+            yield from islice(items[b], p)
+
+    def rev_upto(self, key):
+        """The items of key no larger than ``key``, the last first."""
+        b, p, _ = self.locate_upto(key)
+        items = self.items
+        if b < len(items):
+            yield from reversed(items[b][:p])
+        for j in range(b - 1, -1, -1):
+            yield from reversed(items[j])
+
+    def __iter__(self):
+        return self.scan_from(0, 0)
 
 
 class Staircase:
@@ -41,45 +152,47 @@ class Staircase:
     >>> s = Staircase(seen=False)
     >>> s.put((0, 5), 1), s.put((3, 2), 2), s.put((1, 4), 3)
     ([], [], [])
-    >>> s.find((2, 2)), s.find((2, 3)), s.put((3, 4), 4), s.vectors()
-    ((3, 2), None, [3, 2], [(0, 5), (3, 4)])
+    >>> s.find((2, 2)), s.find((2, 3)), sorted(s.put((3, 4), 4)), s.vectors()
+    ((3, 2), None, [2, 3], [(0, 5), (3, 4)])
     """
 
-    __slots__ = ("a", "b", "ids", "seen")
+    __slots__ = ("order", "ids", "seen")
 
     def __init__(self, seen: bool) -> None:
-        self.a: list = []
-        self.b: list = []
-        self.ids: list[int] = []
+        self.order = Sorted()  # by the first coordinate
+        self.ids: dict[tuple, int] = {}
         self.seen: set | None = set() if seen else None
 
     def find(self, x: tuple):
         """A kept vector no smaller than ``x`` in both coordinates, or None."""
-        a = self.a
-        p = bisect_left(a, x[0])
-        if p < len(a) and self.b[p] >= x[1]:
-            return a[p], self.b[p]
+        order = self.order
+        b, p, n = order.locate_from(x[0])
+        if n:
+            y = order.items[b][p]  # of the firsts no smaller, the least: its second is the largest of them
+            if y[1] >= x[1]:
+                return y
         return None
 
     def put(self, x: tuple, i: int) -> list[int]:
         """Keep ``x`` (state ``i``), which no kept vector dominates; the ids of the kept vectors it dominates."""
-        a, b = self.a, self.b
-        x0, x1 = x
-        q = bisect_right(a, x0)
-        s = q
-        while s and b[s - 1] <= x1:
-            s -= 1
-        gone = self.ids[s:q]
-        a[s:q] = (x0,)
-        b[s:q] = (x1,)
-        self.ids[s:q] = (i,)
+        below = []
+        for y in self.order.rev_upto(x[0]):  # firsts no larger, seconds rising as they go down: a run at the end
+            if y[1] > x[1]:
+                break
+            below.append(y)
+        gone = []
+        for y in below:
+            self.order.remove(y[0], y)
+            gone.append(self.ids.pop(y))
+        self.order.insert(x[0], x)
+        self.ids[x] = i
         if self.seen is not None:
             self.seen.add(x)
         return gone
 
     def vectors(self) -> list[tuple]:
         """The kept (maximal) vectors, firsts ascending."""
-        return list(zip(self.a, self.b, strict=True))
+        return list(self.order)
 
 
 class Columns:
@@ -95,22 +208,20 @@ class Columns:
     __slots__ = ("cols", "ids", "seen")
 
     def __init__(self, d: int, seen: bool) -> None:
-        #: per coordinate k, the pairs ``(y[k], y)`` sorted (the vectors are distinct, so are the pairs)
-        self.cols: list[list] = [[] for _ in range(d)]
+        self.cols = [Sorted() for _ in range(d)]  # the kept vectors by each coordinate
         self.ids: dict[tuple, int] = {}
         self.seen: set | None = set() if seen else None
 
     def find(self, x: tuple):
         """A kept vector no smaller than ``x`` in every coordinate, or None."""
-        n = len(self.ids)
-        fewest = n + 1
+        fewest = len(self.ids) + 1
         for col, v in zip(self.cols, x, strict=True):
-            lo = bisect_left(col, (v,))  # the first pair whose coordinate is no smaller than v
-            if n - lo < fewest:
-                if lo == n:
+            b, p, n = col.locate_from(v)  # the vectors no smaller than x in this coordinate
+            if n < fewest:
+                if not n:
                     return None
-                fewest, at, scan = n - lo, lo, col
-        for _, y in islice(scan, at, None):
+                fewest, at, scan = n, (b, p), col
+        for y in scan.scan_from(*at):
             for p, q in zip(y, x, strict=True):
                 if p < q:
                     break
@@ -123,28 +234,27 @@ class Columns:
         cols, ids = self.cols, self.ids
         fewest = len(ids) + 1
         for col, v in zip(cols, x, strict=True):
-            hi = bisect_left(col, (v + 1,))  # the pairs before it have a coordinate no larger than v
-            if hi < fewest:
-                fewest, scan = hi, col
-                if not hi:
+            b, p, n = col.locate_upto(v)  # the vectors no larger than x in this coordinate
+            if n < fewest:
+                fewest, at, scan = n, (b, p), col
+                if not n:
                     break
-        below = [] if not fewest else [y for _, y in scan[:fewest] if all(p <= q for p, q in zip(y, x, strict=True))]
         gone = []
-        for y in below:
-            gone.append(ids.pop(y))
-            for col, v in zip(cols, y, strict=True):
-                del col[bisect_left(col, (v, y))]
+        if fewest:
+            for y in [y for y in scan.scan_upto(*at) if all(p <= q for p, q in zip(y, x, strict=True))]:
+                for col, v in zip(cols, y, strict=True):
+                    col.remove(v, y)
+                gone.append(ids.pop(y))
         for col, v in zip(cols, x, strict=True):
-            pair = (v, x)
-            col.insert(bisect_left(col, pair), pair)
+            col.insert(v, x)
         ids[x] = i
         if self.seen is not None:
             self.seen.add(x)
         return gone
 
     def vectors(self) -> list[tuple]:
-        """The kept (maximal) vectors."""
-        return list(self.ids)
+        """The kept (maximal) vectors, by their first coordinate."""
+        return list(self.cols[0])
 
 
 def indexed(front: list, d: int, seen: bool) -> Staircase | Columns:

@@ -24,7 +24,7 @@ from gravitas_smt.api import check
 from gravitas_smt.csp import load_model, parse_model
 from gravitas_smt.csp.compile import build_system
 from gravitas_smt.errors import ModelError
-from gravitas_smt.explicit import dominance
+from gravitas_smt.explicit import dominance, fronts
 from gravitas_smt.explicit.dominance import Antichains
 from gravitas_smt.mission import generate_mission
 from gravitas_smt.planning import plan
@@ -86,22 +86,28 @@ class Reference:
 
 @st.composite
 def vector_runs(draw):
-    d = draw(st.integers(1, 4))
-    spread = draw(st.sampled_from([2, 4, 30]))
+    d = draw(st.sampled_from([1, 2, 2, 3, 4]))
+    spread = draw(st.sampled_from([1, 2, 4, 30]))  # narrow: many ties and equal coordinates
     coord = st.integers(-spread, spread)
     run = draw(st.lists(st.tuples(st.integers(0, 2), st.tuples(*[coord] * d)), min_size=1, max_size=300))
-    chain = draw(st.booleans())  # besides: a chain of pairwise incomparable vectors, as in the quadratic model
-    if chain:
+    walk = draw(st.lists(st.tuples(*[st.integers(-1, 1)] * d), max_size=150))
+    if walk:  # a walk: each vector one step from the one before, often incomparable, often a little better
+        at = [0] * d
+        for step in walk:
+            at = [a + b for a, b in zip(at, step, strict=True)]
+            run.append((draw(st.sampled_from([0, 0, 0, 1])), tuple(at)))
+    if draw(st.booleans()):  # a chain of pairwise incomparable vectors, as in the quadratic model
         run += [(0, tuple((-k if c == 0 else (c + 1) * k) for c in range(d))) for k in range(draw(st.integers(1, 60)))]
     return d, run
 
 
-@settings(max_examples=60, deadline=None)
-@given(vector_runs(), st.booleans(), st.sampled_from([1, 2, 3]))
-def test_an_indexed_front_prunes_and_retires_exactly_what_the_scan_does(vectors, supersede, index_at):
+@settings(max_examples=100, deadline=None)
+@given(vector_runs(), st.booleans(), st.sampled_from([1, 2, 3]), st.sampled_from([1, 2, 512]))
+def test_an_indexed_front_prunes_and_retires_exactly_what_the_scan_does(vectors, supersede, index_at, load):
     d, run = vectors
     with pytest.MonkeyPatch.context() as mp:
         mp.setattr(dominance, "INDEX_AT", index_at)
+        mp.setattr(fronts, "LOAD", load)  # blocks of 2 to 3 entries: every split, every tie across blocks
         ours = _antichains(d, supersede)
         retired: list[int] = []
         ours.retire = retired.append
@@ -139,6 +145,7 @@ def _both(fn):
     for at in (1, 10**9):
         with pytest.MonkeyPatch.context() as mp:
             mp.setattr(dominance, "INDEX_AT", at)
+            mp.setattr(fronts, "LOAD", 2)
             try:
                 out.append(fn())
             except ModelError as exc:
