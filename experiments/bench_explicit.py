@@ -40,7 +40,9 @@ for the dining philosophers and the corpus grid models; ``python experiments/ben
   ``chain:N`` (``[n < N] a{n = n + 1; x = x + 2; L += 1}`` with ``reaches (x >= 0) with max(L)``, no branch
   and bound: every state at one place pairwise incomparable, the quadratic case of the fourth user audit),
   ``chain-reach:N`` (the same chain, ``reaches (L >= 3 * N)``: unreachable, every state explored, no
-  retiring), ``pipeline:SEGMENTS:SEED`` (the family's CSP#, the default branch and bound),
+  retiring), ``counter:N`` (``[n < N] a{n = n + 1; x = x + 2}``, ``reaches (n >= 0) with max(x)``, no dominance
+  and no branch and bound: the unbounded-objective watch's worst case, a chain whose every walk is full length),
+  ``pipeline:SEGMENTS:SEED`` (the family's CSP#, the default branch and bound),
   ``survey:LEVEL:AREAS:SEED`` (``plan --engine explicit``), and ``pipeline-bfs``/``survey-bfs`` without
   branch and bound. ``survey:2:5:1-5`` stands for seeds 1 to 5.
 
@@ -269,9 +271,14 @@ def cell(spec: str) -> dict:
         m = generate_mission(areas, seed)
         r, c = _cpu(lambda: plan(m, level, "explicit", branch_and_bound=bnb is None))
         return {"cpu": c, "answer": [r.status.value, r.lambda_, r.stats.states]}
+    dominance = True
     if kind.startswith("chain"):
         text = chain_text(nums[0], kind == "chain-reach")
         bnb = False
+    elif kind == "counter":
+        text = (f"var n = 0; var x = 0;\nP() = [n < {nums[0]}] a{{n = n + 1; x = x + 2;}} -> P();\n"
+                "#assert P() reaches (n >= 0) with max(x);\n")
+        bnb, dominance = False, False
     elif kind.startswith("pipeline"):
         root = Path(__file__).resolve().parents[1]
         text = subprocess.run([sys.executable, str(root / "examples/gtn/pipeline.py"), str(nums[0]), str(nums[1]),
@@ -279,7 +286,7 @@ def cell(spec: str) -> dict:
     else:
         raise ValueError(f"unknown cell {spec!r}")
     model = parse_model(text)
-    r, c = _cpu(lambda: check_assertion(model, model.assertions[0], branch_and_bound=bnb))
+    r, c = _cpu(lambda: check_assertion(model, model.assertions[0], branch_and_bound=bnb, dominance=dominance))
     return {"cpu": c, "answer": [r.verdict.value, r.value, r.stats.states]}
 
 

@@ -51,7 +51,7 @@ class Antichains:
 
     __slots__ = (
         "analysis", "place", "vector", "fronts", "dropped", "retired", "supersede", "chained", "retire", "stop",
-        "indexed",
+        "indexed", "twin", "twins",
     )
 
     def __init__(self, system: TransitionSystem, analysis: Analysis, supersede: bool = False) -> None:
@@ -78,6 +78,10 @@ class Antichains:
         self.retired = 0
         #: places whose front grew to :data:`~.fronts.INDEX_AT` vectors and is indexed since
         self.indexed = 0
+        #: the objective's place in the vector when a pump of it is looked for (set by the search), and the pairs
+        #: ``(retired id, id of the state that retired it)`` whose vectors differ there alone, not yet looked at
+        self.twin: int | None = None
+        self.twins: list[tuple[int, int]] = []
         #: called with the id of every kept state a new one dominates (the search forgets its values)
         self.retire = lambda j: None
         #: optimisation: the goal on values, which a chain through single-step locations must not pass
@@ -126,25 +130,36 @@ class Antichains:
         if type(front) is list:
             if len(front) < INDEX_AT:
                 if self.supersede:
-                    keep = []
+                    keep, gone = [], []
                     for y, j in front:
                         if x[0] >= y[0] and all(a >= b for a, b in zip(x, y, strict=True)):
-                            self.retire(j)
-                            self.retired += 1
+                            gone.append((y, j))
                         else:
                             keep.append((y, j))
                     keep.append((x, i))
                     self.fronts[place] = keep
+                    if gone:
+                        self._retire(x, i, gone)
                 else:
                     front.append((x, i))
                 return
             front = self.fronts[place] = indexed(front, len(x), not self.supersede)
             self.indexed += 1
         gone = front.put(x, i)
-        if self.supersede:
-            for j in gone:
-                self.retire(j)
-            self.retired += len(gone)
+        if self.supersede and gone:
+            self._retire(x, i, gone)
+
+    def _retire(self, x: tuple, i: int, gone: list) -> None:
+        """Retire the kept states ``gone`` (vector, id) that state ``i`` (vector ``x``) dominates; with ``twin``, a
+        pair that differs in that resource alone is a candidate pump ``(retired, new)`` (:mod:`.unbounded`)."""
+        for _, j in gone:
+            self.retire(j)
+        self.retired += len(gone)
+        k = self.twin
+        if k is not None:
+            for y, j in gone:
+                if y[:k] == x[:k] and y[k + 1:] == x[k + 1:]:
+                    self.twins.append((j, i))
 
     def successors(self, system: TransitionSystem):
         """The successor function of the pruned search.

@@ -10,7 +10,7 @@ Both hold only the *maximal* vectors of the front (an antichain, no two equal). 
 what the whole list prunes: a vector dominated by some kept one is dominated by a maximal one (the
 kept vectors are finitely many), and a maximal one is kept. Each :meth:`put` takes out the vectors
 the new one dominates (returned, so that the optimisation queries retire their states, as the list
-did); its precondition, met by the search, is that no kept vector dominates the new one.
+did, with their vectors); its precondition, met by the search, is that no kept vector dominates the new one.
 
 - :class:`Staircase`, two resources: the antichain sorted by the first coordinate ascending has the
   second strictly descending, so the one kept vector to look at is the first whose first coordinate
@@ -153,7 +153,7 @@ class Staircase:
     >>> s.put((0, 5), 1), s.put((3, 2), 2), s.put((1, 4), 3)
     ([], [], [])
     >>> s.find((2, 2)), s.find((2, 3)), sorted(s.put((3, 4), 4)), s.vectors()
-    ((3, 2), None, [2, 3], [(0, 5), (3, 4)])
+    ((3, 2), None, [((1, 4), 3), ((3, 2), 2)], [(0, 5), (3, 4)])
     """
 
     __slots__ = ("order", "ids", "seen")
@@ -174,7 +174,7 @@ class Staircase:
         return None
 
     def put(self, x: tuple, i: int) -> list[int]:
-        """Keep ``x`` (state ``i``), which no kept vector dominates; the ids of the kept vectors it dominates."""
+        """Keep ``x`` (state ``i``), which no kept vector dominates; the kept ones it dominates, with their ids."""
         below = []
         for y in self.order.rev_upto(x[0]):  # firsts no larger, seconds rising as they go down: a run at the end
             if y[1] > x[1]:
@@ -183,7 +183,7 @@ class Staircase:
         gone = []
         for y in below:
             self.order.remove(y[0], y)
-            gone.append(self.ids.pop(y))
+            gone.append((y, self.ids.pop(y)))
         self.order.insert(x[0], x)
         self.ids[x] = i
         if self.seen is not None:
@@ -201,7 +201,7 @@ class Columns:
     >>> c = Columns(3, seen=False)
     >>> [c.put((-k, 2 * k, k), k) for k in range(4)]
     [[], [], [], []]
-    >>> c.find((-2, 3, 1)), c.find((-1, 3, 1)), sorted(c.put((0, 6, 3), 9)), c.vectors()
+    >>> c.find((-2, 3, 1)), c.find((-1, 3, 1)), sorted(j for _, j in c.put((0, 6, 3), 9)), c.vectors()
     ((-2, 4, 2), None, [0, 1, 2, 3], [(0, 6, 3)])
     """
 
@@ -230,7 +230,7 @@ class Columns:
         return None
 
     def put(self, x: tuple, i: int) -> list[int]:
-        """Keep ``x`` (state ``i``), which no kept vector dominates; the ids of the kept vectors it dominates."""
+        """Keep ``x`` (state ``i``), which no kept vector dominates; the kept ones it dominates, with their ids."""
         cols, ids = self.cols, self.ids
         fewest = len(ids) + 1
         for col, v in zip(cols, x, strict=True):
@@ -244,7 +244,7 @@ class Columns:
             for y in [y for y in scan.scan_upto(*at) if all(p <= q for p, q in zip(y, x, strict=True))]:
                 for col, v in zip(cols, y, strict=True):
                     col.remove(v, y)
-                gone.append(ids.pop(y))
+                gone.append((y, ids.pop(y)))
         for col, v in zip(cols, x, strict=True):
             col.insert(v, x)
         ids[x] = i

@@ -105,6 +105,10 @@ def reaches_optimum(
     best: list = [None, None]  # value, state id
     better = (lambda a, b: a > b) if sense == "max" else (lambda a, b: a < b)
     watch = None if pump is None else PumpWatch(system, pump, goal, objective, search.succ)
+    twins = None  # with dominance, the pairs a pump may be made of, met as the later state retires the earlier
+    if watch is not None and dominance is not None:
+        dominance.twin = watch.twin(dominance.analysis)
+        twins = dominance.twins if dominance.twin is not None else None
     started = time.perf_counter()
     deadline = None if search.limits.timeout is None else started + search.limits.timeout
     expanded = [0]
@@ -119,6 +123,8 @@ def reaches_optimum(
         if watch is not None:
             expanded[0] += 1
             current[0] = s
+            if twins and watch.retired(search.store, twins, deadline, expanded[0]) is not None:
+                return True
             if watch.due(expanded[0]):
                 return watch.look(search.store, (i, best[1]), deadline) is not None
         return False
@@ -137,8 +143,10 @@ def reaches_optimum(
         reason = exc.reason
         if watch is not None and search.store:  # once more, a short suffix search past the limit
             last = len(search.store) - 1
-            found = watch.look(search.store, (best[1], last), time.perf_counter() + LATE_SUFFIX_SECONDS,
-                               LATE_SUFFIX_STATES)
+            late = time.perf_counter() + LATE_SUFFIX_SECONDS
+            found = watch.retired(search.store, twins, late, expanded[0]) if twins else None
+            if found is None:
+                found = watch.look(search.store, (best[1], last), late, LATE_SUFFIX_STATES)
             if found is not None:
                 return _unbounded(text, found, search.stats(**extra, **_watched(watch, pruned[0])))
         if best[0] is not None:
@@ -163,7 +171,8 @@ LATE_SUFFIX_SECONDS, LATE_SUFFIX_STATES = 0.25, 20_000
 def _watched(watch: PumpWatch | None, pruned: int = 0) -> dict:
     """The stats of the pump watch: how many checks ran, states of dead pumps not expanded (nothing where none was
     looked for)."""
-    return {} if watch is None else {"pump_checks": watch.checks, "pump_pruned_states": pruned}
+    return {} if watch is None else {"pump_checks": watch.checks, "pump_pruned_states": pruned,
+                                     "pump_twin_checks": watch.twin_checks}
 
 
 def _unbounded(text: str, pump: Pump, stats) -> CheckResult:

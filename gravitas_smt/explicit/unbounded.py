@@ -17,13 +17,21 @@ A range fault is impossible on the shifted runs: ``x`` has no declared bound on 
 met no sooner when ``x`` is larger, and every other cell is the one of a run the search took.
 ``min(x)`` is the mirror image. The objective must be ``x`` itself (``max(min(x, 9))`` is bounded).
 
-Detection (:class:`PumpWatch`), sound and cheap: after 64, 128, 256, ... expansions the search
-walks the parent chain (at most :data:`WALK` states) of the state it is about to expand and of
-the best goal state so far, and looks for two states on it that differ only in ``x``, the later
-one better; it takes the pair that closes first from the root (the shortest prefix and cycle).
-The walks cost O(:data:`WALK`) each and O(log states) of them run, so a bounded model pays
-nothing measurable (decision record docs/decisions/2026-12-18-unbounded-lambda.md); a search stopped by a
-limit looks once more. Then the suffix: the goal at ``b``, else a breadth-first search from
+Detection (:class:`PumpWatch`), sound and cheap, two ways. (1) After 64, 128, 256, ... expansions the
+search walks the parent chain of the state it is about to expand and of the best goal state so far
+(at most :data:`WALK` states, or a :data:`WINDOW_SHARE`-th of the expansions so far where that is more,
+so that a longer cycle is met later rather than never), and looks for two states on it that differ
+only in ``x``, the later one better; it takes the pair that closes first from the root (the shortest
+prefix and cycle). The walks cost O(window) each and O(log states) of them run, O(states /
+:data:`WINDOW_SHARE`) in all, so a bounded model pays nothing measurable (decision records
+docs/decisions/2026-12-18-unbounded-lambda.md, -9.md); a search stopped by a limit looks once more.
+(2) With dominance, the very pairs a pump is made of meet when the later state is kept: it dominates
+the earlier one, whose vector differs from it in ``x`` alone, and retires it (:class:`.dominance.Antichains`
+lists such pairs as ``twins``). Before the next expansion each pair is looked at: when the retired
+state is an ancestor of the other (its parent chain, followed by ids, which fall along it, reaches it;
+:data:`HOPS` parent steps to start with, :data:`HOP_CREDIT` more per expansion) and the two are equal
+in every other cell, that is the pump, found as its cycle closes, however long the cycle, and before
+a later, better state can retire its end. Then the suffix: the goal at ``b``, else a breadth-first search from
 ``b`` that takes states equal but for ``x`` as one (:data:`SUFFIX_STATES` at most, within the
 search's time), its first goal state the end. The lasso ``prefix · cycle · cycle · suffix`` is
 replayed on the system and must give the claimed value plus ``δ`` before anything is reported.
@@ -38,9 +46,10 @@ none a goal state (the goal does not read ``x``) and none faulting (a fault stop
 then nothing is pruned).
 Why a state-space infinite for another reason (an unbounded counter) is not called unbounded:
 no two states on a path then differ in ``x`` alone. Why incomplete: a pump whose cycle is longer
-than :data:`WALK`, one that a later, better state has retired before the walk, a goal reachable
-only through a guard that reads ``x`` and that the ``x``-blind suffix search does not follow, or
-an ``x`` the resource analysis refuses: the search then goes on as before, to its limit.
+than the walk's window and whose start was no longer kept when the cycle closed (dominance had retired
+it for another state, or there is no dominance), a goal reachable only through a guard that reads ``x``
+and that the ``x``-blind suffix search does not follow, or an ``x`` the resource analysis refuses: the
+search then goes on as before, to its limit.
 """
 
 from __future__ import annotations
@@ -57,8 +66,12 @@ from ..ts.system import System, TransitionSystem
 
 #: the first check after this many expansions, the next after twice as many, and so on
 FIRST_CHECK = 64
-#: at most this many states of a parent chain are looked at per check
+#: at least this many states of a parent chain are looked at per check
 WALK = 4096
+#: and at most this share of the expansions so far (the window grows with the search: 1/16 of it)
+WINDOW_SHARE = 16
+#: parent steps the look at retired pairs may take: this many to start with, and this many more per expansion
+HOPS, HOP_CREDIT = 1 << 16, 16
 #: at most this many states (equal but for the objective taken as one) in the search for a suffix
 SUFFIX_STATES = 200_000
 #: at most this many cycle events are named in a reason (the JSON has them all)
@@ -150,6 +163,11 @@ class PumpWatch:
         #: goal state is reachable from any of them, whatever the objective's value
         self.pruned: set = set()
         self.next = FIRST_CHECK
+        #: the states of a parent chain a walk looks at (grows with the search, :data:`WINDOW_SHARE`)
+        self.window = WALK
+        #: parent steps taken by :meth:`retired` so far, and the pairs it looked at
+        self.hops = 0
+        self.twin_checks = 0
         self.found: Pump | None = None
         #: pumps (their start, ``x`` left out) from which no goal state was found: not searched again
         self.dead: set = set()
@@ -160,7 +178,13 @@ class PumpWatch:
         if n < self.next:
             return False
         self.next = 2 * n
+        self.window = max(WALK, n // WINDOW_SHARE)
         return True
+
+    def twin(self, analysis) -> int | None:
+        """The objective's place in the resource vectors of ``analysis`` (dominance's), or None."""
+        offsets = [r.offset for r in analysis.resources]
+        return offsets.index(self.offset) if self.offset in offsets else None
 
     def _key(self, state) -> tuple:
         loc, vals = state
@@ -173,26 +197,55 @@ class PumpWatch:
         self.checks += 1
         for i in dict.fromkeys(j for j in ids if j is not None):
             pair = self._pair(store, i)
-            if pair is None:
-                continue
-            a, b, sb = pair
-            key = self._key(sb)
-            if key in self.dead:
-                continue
-            suffix = self._suffix(sb, deadline, suffix_states)
-            if suffix is None:
-                self.dead.add(key)
-                continue
-            self.found = self._proven(store, a, b, *suffix)
-            return self.found
+            if pair is not None and self._claim(store, *pair, deadline, suffix_states) is not None:
+                return self.found
         return None
+
+    def retired(self, store, pairs: list, deadline: float | None, expanded: int) -> Pump | None:
+        """A pump among ``pairs`` (retired id, id of the state that retired it: dominance's ``twins``, their
+        vectors equal but in the objective), where the retired state is an ancestor of the other; ``pairs`` is
+        emptied. Parent steps are spent from a credit of :data:`HOPS` plus :data:`HOP_CREDIT` per expansion."""
+        parent, get, k, p = store.parent, store.any_state, self.offset, self.polarity
+        left = HOPS + HOP_CREDIT * expanded - self.hops
+        found = None
+        for a, b in pairs:
+            if left <= 0:
+                break
+            self.twin_checks += 1
+            j, steps = parent[b], 0
+            while j > a and steps < left:  # ids fall along a parent chain: one below a is past it
+                j = parent[j]
+                steps += 1
+            left -= steps
+            self.hops += steps
+            if j != a:
+                continue
+            sa, sb = get(a), get(b)
+            if self._key(sa) == self._key(sb) and p * sb[1][k] > p * sa[1][k]:
+                found = self._claim(store, a, b, sb, deadline, SUFFIX_STATES)
+                if found is not None:
+                    break
+        pairs.clear()
+        return found
+
+    def _claim(self, store, a: int, b: int, sb, deadline: float | None, suffix_states: int) -> Pump | None:
+        """The pump ``a → b`` (``sb`` the state of ``b``) once a suffix from ``b`` is found; None for a dead one."""
+        key = self._key(sb)
+        if key in self.dead:
+            return None
+        suffix = self._suffix(sb, deadline, suffix_states)
+        if suffix is None:
+            self.dead.add(key)
+            return None
+        self.found = self._proven(store, a, b, *suffix)
+        return self.found
 
     def _pair(self, store, i: int):
         """The pair ``(a, b, state of b)`` on ``i``'s parent chain that closes first from the top, or None."""
         chain = []
         parent, get = store.parent, store.any_state
         j = i
-        while j >= 0 and len(chain) < WALK:
+        while j >= 0 and len(chain) < self.window:
             chain.append(j)
             j = parent[j]
         low: dict = {}  # key -> (polarity * x, id): the lowest met so far, top down

@@ -121,3 +121,52 @@ def test_check_prints_the_unbounded_answer(tmp_path, capsys):
     out = capsys.readouterr().out
     assert "is VALID" in out and "x is unbounded: the cycle <inc> gains +3 each time round" in out
     assert "<init -> inc>" in out
+
+
+def _long_round(cycle: int) -> str:
+    """ROUND with ``cycle`` positions: the pump goes round all of them."""
+    return ROUND.replace("{0..2}", f"{{0..{cycle - 1}}}").replace("% 3", f"% {cycle}")
+
+
+def test_a_cycle_longer_than_the_walk_is_found_as_dominance_retires_its_start():
+    """5,000 hops round, more than the walk's 4,096 states: the state that closes the cycle retires its start
+    (equal but for a larger x), and that pair is the pump; before, the search ran to its limit."""
+    r = answer(_long_round(5_000), limits=Limits(max_states=100_000))
+    assert r.verdict is Verdict.VALID and "unbounded" in r.stats.extra, r.reason
+    u = r.stats.extra["unbounded"]
+    assert u["cycle"] == ["hop"] * 5_000 and u["gain_per_round"] == 5_000 and u["suffix"] == ["end"]
+    assert r.stats.states < 20_000 and r.stats.extra["pump_twin_checks"] >= 1
+
+
+def test_a_pump_is_found_as_its_cycle_closes_without_any_walk(monkeypatch):
+    monkeypatch.setattr(unbounded, "FIRST_CHECK", 10**9)  # no walk before the limit
+    r = answer(ROUND, limits=Limits(max_states=50_000))
+    assert r.verdict is Verdict.VALID and r.stats.extra["unbounded"]["cycle"] == ["hop"] * 3
+    assert r.stats.extra["pump_checks"] == 0 and r.stats.states < 100
+
+
+def test_a_retired_state_that_is_no_ancestor_makes_no_pump():
+    """Two branches to one state, the later with more x: a pair of twins, but no cycle between them (a claim
+    here would not replay: the check raises)."""
+    text = ("var x = 0; var d:{0..1} = 0;\nP() = [d == 0] a{x = x + 1; d = 1;} -> P() [] [d == 0] b{x = x + 5; d = 1;}"
+            " -> P();\n#define goal true;\n#assert P() reaches goal with max(x);\n")
+    r = answer(text, branch_and_bound=False)
+    assert r.verdict is Verdict.VALID and r.value == 5 and "unbounded" not in r.stats.extra
+    assert r.stats.extra["pump_twin_checks"] == 1 and r.stats.extra["retired_states"] == 1
+
+
+def test_the_walk_grows_with_the_search_without_dominance(monkeypatch):
+    """Without dominance no pair is retired: the walk's window, a sixteenth of the expansions once that is more
+    than WALK, meets a cycle longer than WALK (scaled down here: WALK 64, a cycle of 300)."""
+    monkeypatch.setattr(unbounded, "WALK", 64)
+    r = answer(_long_round(300), dominance=False, limits=Limits(max_states=40_000))
+    assert r.verdict is Verdict.VALID and r.stats.extra["unbounded"]["cycle"] == ["hop"] * 300
+    monkeypatch.setattr(unbounded, "WINDOW_SHARE", 10**9)  # the window fixed at WALK, as before: not found
+    r = answer(_long_round(300), dominance=False, limits=Limits(max_states=40_000))
+    assert r.verdict is Verdict.INCONCLUSIVE and "unbounded" not in r.stats.extra
+
+
+@pytest.mark.slow
+def test_a_cycle_longer_than_the_walk_is_found_without_dominance():
+    r = answer(_long_round(5_000), dominance=False, limits=Limits(max_states=400_000))
+    assert r.verdict is Verdict.VALID and r.stats.extra["unbounded"]["cycle"] == ["hop"] * 5_000
