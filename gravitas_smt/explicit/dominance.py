@@ -5,7 +5,7 @@ by their *place*, the location and the visible non-resource values; each place
 keeps its resource vectors (each resource times its polarity, so larger is
 better). A new state whose vector is below a kept one's is dropped. A front is
 a plain list, scanned, while small (as on every bundled model); from
-:data:`~.fronts.INDEX_AT` vectors on an index of its maximal vectors
+:data:`INDEX_AT` vectors on an index of its maximal vectors
 (:mod:`.fronts`), which prunes the same states, so a place whose states are
 pairwise incomparable does not make the search quadratic.
 
@@ -40,10 +40,11 @@ from ..lang.ast import TRUE, Expr
 from ..lang.codegen import Closures
 from ..ts.resources import Analysis, analyse
 from ..ts.system import State, System, TransitionSystem
-from .fronts import INDEX_AT, indexed
 
 #: at most this many steps that change the values are followed through without storing a state
 MAX_CHAIN = 64
+#: a place's front becomes indexed (:mod:`.fronts`) once it holds this many vectors (below, the list is faster)
+INDEX_AT = 8
 
 
 class Antichains:
@@ -76,7 +77,7 @@ class Antichains:
         self.fronts: dict[Hashable, list] = {}
         self.dropped = 0
         self.retired = 0
-        #: places whose front grew to :data:`~.fronts.INDEX_AT` vectors and is indexed since
+        #: places whose front grew to :data:`INDEX_AT` vectors and is indexed since
         self.indexed = 0
         #: the objective's place in the vector when a pump of it is looked for (set by the search), and the pairs
         #: ``(retired id, id of the state that retired it)`` whose vectors differ there alone, not yet looked at
@@ -122,7 +123,7 @@ class Antichains:
 
     def keep(self, place: Hashable, x: tuple, i: int) -> None:
         """Record state ``i`` (vector ``x``, which no kept one dominates) as kept; with ``supersede`` retire the
-        kept ones it dominates. A front of :data:`~.fronts.INDEX_AT` vectors becomes indexed."""
+        kept ones it dominates. A front of :data:`INDEX_AT` vectors becomes indexed."""
         front = self.fronts.get(place)
         if front is None:
             self.fronts[place] = [(x, i)]
@@ -143,6 +144,8 @@ class Antichains:
                 else:
                     front.append((x, i))
                 return
+            from .fronts import indexed  # only where a front grows this large: no import cost on small models
+
             front = self.fronts[place] = indexed(front, len(x), not self.supersede)
             self.indexed += 1
         gone = front.put(x, i)

@@ -4,7 +4,7 @@ A place's front (:class:`~.dominance.Antichains`) is a plain list while it is sm
 pairwise: the bundled models' fronts hold one to three vectors, where nothing is faster. A model
 whose states at one place are pairwise incomparable (``n += 1; x += 2`` with ``n``'s polarity -1:
 the vectors ``(-k, 2k)``) grows one front to every state, and the scan makes the search quadratic.
-From :data:`INDEX_AT` vectors on the front is kept as one of these instead.
+From :data:`~.dominance.INDEX_AT` vectors on the front is kept as one of these instead.
 
 Both hold only the *maximal* vectors of the front (an antichain, no two equal). That prunes exactly
 what the whole list prunes: a vector dominated by some kept one is dominated by a maximal one (the
@@ -35,8 +35,6 @@ from __future__ import annotations
 from bisect import bisect_left, bisect_right
 from itertools import islice
 
-#: a place's front becomes indexed once it holds this many vectors (below, the plain list is faster)
-INDEX_AT = 8
 #: a block of a :class:`Sorted` list is split in two once it holds more than twice this many entries
 LOAD = 512
 
