@@ -346,7 +346,7 @@ def compare(argv: list[str]) -> None:
         print(f"{spec:22} new {med(new):8.2f}s (worst {max(new):8.2f})  old {med(old):8.2f}s (worst {max(old):8.2f})"
               f"  new/old {med(ratios):6.3f} (worst {max(ratios):6.3f})  answer {got['new'][0]['answer']}",
               flush=True)
-        families.setdefault(spec.rsplit(":", 1)[0] if spec.startswith("survey") else spec, []).append(
+        families.setdefault(spec.rsplit(":", 1)[0] if spec.startswith(("survey", "pipeline")) else spec, []).append(
             (med(new), med(old), med(ratios)))
     for fam, rows in families.items():
         if len(rows) > 1:
