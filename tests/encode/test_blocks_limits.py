@@ -29,13 +29,15 @@ def grid():
     return load_model(GRID)
 
 
-@pytest.mark.parametrize("engine", ["smt", "maxsat"])
-def test_the_engines_answer_at_the_time_limit_naming_the_stage(grid, engine):
+# maxsat refuses this model once its blocks are derived (the objective's block update is no single += ), which a
+# quiet machine reaches within 1 s since the blocks' cap weighs their size: its limit is set below that
+@pytest.mark.parametrize("engine, timeout", [("smt", 1.0), ("maxsat", 0.1)])
+def test_the_engines_answer_at_the_time_limit_naming_the_stage(grid, engine, timeout):
     t0 = time.monotonic()
-    r = check(grid, 0, engine=engine, timeout=1.0)
+    r = check(grid, 0, engine=engine, timeout=timeout)
     took = time.monotonic() - t0
     assert r.verdict is Verdict.INCONCLUSIVE
-    assert r.reason.startswith("time limit: timeout of 1.0 s reached while ")
+    assert r.reason.startswith(f"time limit: timeout of {timeout} s reached while ")
     assert r.stats.extra["stage"] in r.reason
     assert took < 10.0, took  # before: minutes (a loaded machine: a few seconds)
 
