@@ -171,13 +171,13 @@ def replay_gtn(gtn: GTN, tasks: tuple[str, ...], deadline: Deadline = NEVER) -> 
         if w is None:
             return GtnReplay(False, failed_at=k, reason=f"the guard of {name} is false", tasks=tasks)
         v = w
-    _, names = gtn_model_and_names(gtn)
+    model, names = gtn_model_and_names(gtn)
     system = gtn_system(gtn)
     trace = tuple(names.event[t] for t in tasks)
     try:
         r = replay(system, trace, implicit_tau=True, deadline=deadline)
-    except ModelError as exc:  # a step beside the plan faults (the tau closure computes every successor)
-        raise _fault_beside(gtn, system, trace, exc) from None
+    except ModelError as exc:  # a tau step beside the plan faults (the tau closure follows every tau edge)
+        raise _fault_beside(gtn, model, names, system, trace, exc) from None
     if not r.ok:
         return GtnReplay(False, failed_at=r.failed_at, reason=f"the transition system: {r.reason}", tasks=tasks)
     if not any(s[1] == v for s in r.states):
@@ -188,13 +188,10 @@ def replay_gtn(gtn: GTN, tasks: tuple[str, ...], deadline: Deadline = NEVER) -> 
     return GtnReplay(True, int(steps.value(g.objective, v)), v, res, trace, tasks=tasks)
 
 
-def _fault_beside(gtn: GTN, system, trace: tuple[str, ...], exc: ModelError) -> ModelError:
+def _fault_beside(gtn: GTN, model, names, system, trace: tuple[str, ...], exc: ModelError) -> ModelError:
     """A fault the transition system's replay of a plan met on a step beside it (its span in the generated CSP#,
     no trace), named as the explicit engine names it (:func:`_named_fault`): its trace the shortest prefix of the
     plan whose replay meets it (an error path: the plan replayed once per prefix); ``exc`` where none does."""
-    from .gtn.pipeline import gtn_model_and_names
-
-    model, names = gtn_model_and_names(gtn)
     for k in range(len(trace) + 1):
         try:
             replay(system, trace[:k], implicit_tau=True)

@@ -204,13 +204,12 @@ def _holds(step: _Step, *facts, model: bool = False) -> z3.CheckSatResult | z3.M
 
     Under a time limit no scope is opened once the time is up (:class:`~gravitas_smt.budget.LimitReached`:
     a push over a large step relation takes seconds), and a query gets at most the time left (Z3 is not
-    interrupted otherwise): its ``unknown`` proves nothing, as a query's own timeout. Time left only
-    shrinks, so the cap is only ever lowered; it applies below :data:`QUERY_MS`, the callers' default.
+    interrupted otherwise): its ``unknown`` proves nothing, as a query's own timeout. The cap applies below
+    the step's own timeout (:data:`QUERY_MS` unless the caller gave another).
     With ``model``, a ``sat`` answer is the model instead.
     """
     s = step.solver
-    if budget.remaining() is not None:
-        s.set("timeout", budget.query_ms("proving a bound over the step relation", QUERY_MS))
+    s.set("timeout", budget.query_ms("proving a bound over the step relation", step.timeout_ms))
     s.push()
     try:
         s.add(*facts)

@@ -276,7 +276,7 @@ class IntervalState:
         target = s.target
         if type(target) is Name and target.name in self.local:  # type: ignore[attr-defined]
             old = self.local[target.name]  # type: ignore[attr-defined]
-            self.local[target.name] = self._combine(s, old, None)  # type: ignore[attr-defined]
+            self.local[target.name] = self.combine(s, old, None)  # type: ignore[attr-defined]
             self._forget(target.name)  # type: ignore[attr-defined]
             return True
         base, _ = index_chain(target)
@@ -294,7 +294,7 @@ class IntervalState:
                 return False  # every index is out of bounds
         cur = self.vals[name]
         strong = len(offs) == 1 and not (type(target) is Name and d.shape)
-        new = {o: _cut(self._combine(s, cur[o], (name, o)), d) for o in offs}
+        new = {o: _cut(self.combine(s, cur[o], (name, o)), d) for o in offs}
         self._forget(name)
         for o, v in new.items():
             if strong:
@@ -305,7 +305,9 @@ class IntervalState:
                 cur[o] = join(cur[o], v)
         return True
 
-    def _combine(self, s: Assign, old: Interval | None, cell) -> Interval | None:
+    def combine(self, s: Assign, old: Interval | None, cell) -> Interval | None:
+        """The interval ``s`` writes into a cell holding ``old`` (``cell``: its ``(name, offset)``, for the
+        ``x >= e`` facts; None for a local), before the cut to the declared range; None when unbounded."""
         v = self.value(s.value)
         if s.op == "=":
             if type(s.value) is Binary and s.value.op is Op.SUB and s.value.left == s.target:  # type: ignore[attr-defined]

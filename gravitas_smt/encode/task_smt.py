@@ -977,8 +977,8 @@ def _interval_free(env: Env, task, box: dict[str, list], caches: tuple[dict, dic
                 return False
         elif d.lo is not None or d.hi is not None:  # a cell without a declared range cannot be written outside it
             offs = st.cells(s.target)[1] if d.shape else [0]
-            for o in offs:  # the value written, before the cut to the declared range (IntervalState._assign's)
-                v = st._combine(s, st.vals[name][o], (name, o))
+            for o in offs:  # the value written, before the cut to the declared range
+                v = st.combine(s, st.vals[name][o], (name, o))
                 if v is None or (d.lo is not None and v[0] < d.lo) or (d.hi is not None and v[1] > d.hi):
                     return False
         st.run(s)
