@@ -93,12 +93,6 @@ from ..lang.interp import Env
 from ..lang.intervals import interval
 from ..lang.walk import EXPR_NODES, STMT_NODES, Walker
 
-#: Z3's main context, made when this module is loaded (as the library itself is, by ``import z3``), not inside
-#: the first engine call that needs it: ``Z3_mk_context`` takes 10-40 ms once per process, which every Z3 engine
-#: (the survey's ``smt``, ``gtn-smt``, ``check --engine smt``) paid inside its timed call in a fresh process
-#: (docs/decisions/2026-12-18-gtn-smt-fixed-cost-9.md); every engine now gets it alike, at ``planning``'s import
-_MAIN = z3.main_ctx()
-
 #: most argument tuples a user function is tabulated over
 TABLE_LIMIT = 4096
 #: most iterations a statically bounded ``while`` is unrolled
