@@ -48,10 +48,16 @@ import z3
 from .. import budget
 from ..errors import GravitasError
 from ..lang.ast import Expr, Name
-from .bounds import location_components
+from ..ts.blocks import chain
+from .bounds import _among, _change, _witnesses, location_components
+from .relaxed import effects
 
 #: milliseconds per Z3 query while the potential is built
 TIMEOUT_MS = 2000
+#: whether edges whose statements only move the objective the other way are passed over without Z3 (:func:`_moves`;
+#: False: asked as the others, for the tests)
+AT_SIGHT = True
+_WHERE = "bounding what the objective can still gain (the potential)"
 
 
 class Potential:
@@ -110,24 +116,24 @@ def potential(system, u, objective: Expr | None, sense: str | None) -> Potential
     if system.layout[objective.name].decl.shape or system.layout[objective.name].decl.is_bool:
         return None
     sign = 1 if sense == "max" else -1
-    one = _one_step(u)
-    pre, post = one.var(objective.name, 0), one.var(objective.name, 1)
     g, sccs, comp = location_components(system)
+    # an edge between components counts once per pair of components (its largest gain), one inside a
+    # component needs its own once-flag: asked about alone (None)
+    role = [(comp[e.src], comp[e.dst]) if comp[e.src] != comp[e.dst] else None for e in system.edges]
+    q = _Step(system)
+    found = q.gains(objective.name, sign, role)
+    if found is None:
+        return None
     crossing: dict[tuple[int, int], int] = {}  # (component, component) -> largest gain of an edge between
-    made: dict = {}
     flagged: dict[tuple, int] = {}  # (name, index, a) -> largest gain of an edge it guards
     guarded: dict[tuple, list[int]] = {}  # the edges of each flag
-    for i, e in enumerate(system.edges):
-        gain = _largest_gain(one, i, sign * (post - pre))
-        if gain is None:
-            return None
-        if gain <= 0:
-            continue
-        if comp[e.src] != comp[e.dst]:
-            key = (comp[e.src], comp[e.dst])
+    for members, gain in found:
+        key = role[members[0]]
+        if key is not None:
             crossing[key] = max(crossing.get(key, 0), gain)
             continue
-        flag = _once_flag(system, one, i, made)
+        (i,) = members
+        flag = q.once_flag(i)
         if flag is None:
             return None
         flagged[flag] = max(flagged.get(flag, 0), gain)
@@ -141,131 +147,264 @@ def potential(system, u, objective: Expr | None, sense: str | None) -> Potential
     by_value: dict[int, list[int]] = {}
     for loc in range(len(system.locations)):
         by_value.setdefault(ahead[comp[loc]], []).append(loc)
-    budgets = _resources(system, one, objective.name, made) if flagged else {}
-    costs = {r: {f: min(_least_cost(one, i, r) for i in edges) for f, edges in guarded.items()} for r in budgets}
+    budgets = q.resources(objective.name) if flagged else {}
+    costs = {r: {f: q.least_cost(sorted(edges), r) for f, edges in guarded.items()} for r in budgets}
     return Potential(u, sign, by_value, flagged, costs, budgets)
-
-
-def _resources(system, one, objective: str, made: dict) -> dict[str, dict[tuple, int]]:
-    """Budgets: scalar integers every edge leaves at least 0 and only once-flagged edges raise.
-
-    For each, the once-flags of the edges that raise it and by how much at most
-    (a refill, e.g. a once-only recharge): what is left at step ``j`` plus the
-    refills still open bounds what every later step can spend.
-    """
-    out: dict[str, dict[tuple, int]] = {}
-    for name in one.written:
-        d = system.layout[name].decl
-        if name == objective or d.shape or d.is_bool:
-            continue
-        x0, x1 = one.var(name, 0), one.var(name, 1)
-        refills: dict[tuple, int] | None = {}
-        for j in range(len(system.edges)):
-            s = z3.Solver()
-            s.set("timeout", _query_ms())
-            s.add(*_fires(one, j), x1 < x0, x1 < 0)
-            if s.check() != z3.unsat:
-                refills = None
-                break
-            up = _largest_gain(one, j, x1 - x0)
-            if up is None:
-                refills = None
-                break
-            if up > 0:
-                flag = _once_flag(system, one, j, made)
-                if flag is None:
-                    refills = None
-                    break
-                refills[flag] = max(refills.get(flag, 0), up)
-        if refills is not None:
-            out[name] = refills
-    return out
-
-
-def _least_cost(one, i: int, res: str) -> int:
-    """The least amount of ``res`` edge ``i`` spends when it fires (0 when unknown)."""
-    opt = z3.Optimize()
-    opt.set("timeout", _query_ms())
-    opt.add(*_fires(one, i))
-    h = opt.minimize(one.var(res, 0) - one.var(res, 1))
-    if opt.check() != z3.sat:
-        return 0
-    v = opt.lower(h)
-    return max(0, v.as_long()) if z3.is_int_value(v) else 0
 
 
 def _query_ms() -> int:
     """Each query's timeout: :data:`TIMEOUT_MS`, at most the time left (none begins past the limit)."""
-    return budget.query_ms("bounding what the objective can still gain (the potential)", TIMEOUT_MS)
+    return budget.query_ms(_WHERE, TIMEOUT_MS)
 
 
-def _one_step(u):
-    from .unroll import Unrolling
-
-    return Unrolling(u.system, stutter=False, prefix="@pot:")
-
-
-def _fires(one, i: int) -> list:
-    return [*one.ranges(0), *one.trans(0), one.edge(0) == i]
-
-
-def _largest_gain(one, i: int, gain: z3.ArithRef) -> int | None:
-    """The largest ``gain`` when edge ``i`` fires (0 when it never does), None when unbounded or unknown."""
-    opt = z3.Optimize()
-    opt.set("timeout", _query_ms())
-    opt.add(*_fires(one, i))
-    h = opt.maximize(gain)
-    r = opt.check()
-    if r == z3.unsat:
-        return 0
-    if r != z3.sat:
-        return None
-    v = opt.upper(h)
-    return v.as_long() if z3.is_int_value(v) else None
+def _moves(system, i: int, name: str):
+    """How edge ``i``'s statements may change ``name``, from the statements alone (:func:`.relaxed.effects`:
+    None unchanged, "up", "down", or a value or "any" that only Z3 can tell)."""
+    out: dict = {}
+    for part in chain(system, i):
+        effects(part.update, {name}, out)
+    return out.get(name)
 
 
-def _once_flag(system, one, i: int, cache: dict) -> tuple | None:
-    """``(name, index, a)``: an element edge ``i`` needs at ``a`` and leaves elsewhere, that no edge makes ``a``."""
-    s = z3.Solver()
-    s.set("timeout", _query_ms())
-    s.add(*_fires(one, i))
-    if s.check() != z3.sat:
-        return None
-    m = s.model()
-    for name in one.written:
-        d = system.layout[name].decl
-        if not d.is_bool and (d.lo is None or d.hi is None):
-            continue
-        for idx in range(d.size):
-            x0, x1 = one.var(name, 0, idx), one.var(name, 1, idx)
-            a, b = m.eval(x0, model_completion=True), m.eval(x1, model_completion=True)
-            if a.eq(b):
-                continue
-            s.push()
-            s.add(z3.Or(x0 != a, x1 != b))
-            fixed = s.check() == z3.unsat  # the edge always goes from a to b
-            s.pop()
-            if fixed and not _ever_made(system, one, x0, x1, a, cache.setdefault((name, idx, str(a)), [])):
-                return (name, idx, z3.is_true(a) if z3.is_bool(a) else a.as_long())
-    return None
+class _Step:
+    """The questions the potential asks about one step of ``system``, each over the edges left free.
 
+    One solver and one optimiser hold the declared ranges and the step relation of a one-step unrolling
+    (added once, each question in a scope of its own; a fresh ``z3.Optimize`` per edge re-added the relation
+    each time: 32,346 times on a compiled CSP# process), built on the first question that needs them, and
+    steps of the first reachable states (:func:`.bounds._witnesses`) answer what they can before any query.
+    """
 
-def _ever_made(system, one, x0, x1, a, memo: list) -> bool:
-    """Some edge of the system can make the element equal ``a`` from another value."""
-    if memo:
-        return memo[0]
-    memo.append(_made(system, one, x0, x1, a))
-    return memo[0]
+    def __init__(self, system) -> None:
+        self.system = system
+        self._one = self._solver = self._opt = self._seen = None
+        self._made: dict[tuple, bool] = {}
 
+    @property
+    def one(self):
+        if self._one is None:
+            from .unroll import Unrolling
 
-def _made(system, one, x0, x1, a) -> bool:
-    for j in range(len(system.edges)):
-        s = z3.Solver()
+            self._one = Unrolling(self.system, stutter=False, prefix="@pot:")
+        return self._one
+
+    def _scoped(self, s, facts: list, ask):
         s.set("timeout", _query_ms())
-        s.add(*_fires(one, j), x0 != a, x1 == a)
-        if s.check() != z3.unsat:
-            return True
-    return False
+        s.push()
+        try:
+            s.add(*facts)
+            return ask(s)
+        finally:
+            s.pop()
+
+    def check(self, *facts, model: bool = False):
+        """``check()`` of the step with ``facts``: the result, or with ``model`` the model where ``sat``."""
+        if self._solver is None:
+            self._solver = z3.Solver()
+            self._solver.add(*self.one.ranges(0), *self.one.trans(0))
+
+        def ask(s):
+            r = s.check()
+            return s.model() if model and r == z3.sat else r
+
+        return self._scoped(self._solver, list(facts), ask)
+
+    def optimum(self, term, facts: list, sense: int):
+        """The largest (``sense`` 1) or least (-1) ``term`` over the step with ``facts``: ``(result, value, model)``,
+        ``value`` an int where bounded (else None)."""
+        if self._opt is None:
+            self._opt = z3.Optimize()
+            self._opt.add(*self.one.ranges(0), *self.one.trans(0))
+
+        def ask(s):
+            h = s.maximize(term) if sense > 0 else s.minimize(term)
+            r = s.check()
+            if r != z3.sat:
+                return r, None, None
+            v = s.upper(h) if sense > 0 else s.lower(h)
+            return r, (v.as_long() if z3.is_int_value(v) else None), s.model()
+
+        return self._scoped(self._opt, facts, ask)
+
+    def among(self, edges: list[int]) -> z3.BoolRef:
+        return _among(self.one, edges)
+
+    def edge_of(self, m: z3.ModelRef) -> int:
+        return m.eval(self.one.edge(0), model_completion=True).as_long()
+
+    @property
+    def seen(self) -> list[tuple[int, tuple, tuple]]:
+        """Steps ``(edge, values before, values after)`` of the relation, run by the interpreter."""
+        if self._seen is None:
+            self._seen = _witnesses(self.system, set(range(len(self.system.edges))))
+        return self._seen
+
+    def gains(self, name: str, sign: int, role: list) -> list[tuple[list[int], int]] | None:
+        """The positive largest gains of ``sign * (name' - name)``: ``(edges, gain)``, or None where one is unbounded
+        or unknown.
+
+        Edges whose statements only move ``name`` the other way or not at all gain nothing (:func:`_moves`, no
+        query). The others are grouped by the term their step leaves ``name`` at (:meth:`.Unrolling.effects`)
+        and by ``role``: a group of one role shares one answer, its largest gain (one query); where the role is
+        None each edge's own gain is wanted, so the model of each answer names an edge that attains it, which
+        leaves the group, until the rest gains nothing (one query per edge with a positive gain, and one).
+        """
+        worse = "up" if sign < 0 else "down"
+        todo = [i for i in range(len(self.system.edges)) if not AT_SIGHT or _moves(self.system, i, name) not in
+                (None, worse)]
+        if not todo:
+            return []
+        effects = self.one.effects(0)
+        pre = self.one.var(name, 0)
+        changes: dict[int, z3.ArithRef] = {}
+        groups: dict[tuple, list[int]] = {}
+        for i in todo:
+            ch = changes.get(id(effects[i]))
+            if ch is None:
+                ch = changes[id(effects[i])] = _change(effects[i][name][0], pre)
+            groups.setdefault((ch.get_id(), role[i]), []).append(i)
+        out: list[tuple[list[int], int]] = []
+        for (_, key), members in groups.items():
+            ch = changes[id(effects[members[0]])]
+            if z3.is_int_value(ch):
+                found = self._fired(members, sign * ch.as_long(), key is None)
+            else:
+                found = self._largest(members, sign * ch, key is None)
+            if found is None:
+                return None
+            out += found
+        return out
+
+    def _fired(self, members: list[int], gain: int, alone: bool) -> list | None:
+        """A gain the same number wherever the group fires: which of its edges fire (``alone``: each)."""
+        if gain <= 0:
+            return []
+        fired = {i for i, _, _ in self.seen}
+        if not alone:
+            if fired.intersection(members):
+                return [(members, gain)]
+            r = self.check(self.among(members))
+            return None if r == z3.unknown else [(members, gain)] if r == z3.sat else []
+        out = [([i], gain) for i in members if i in fired]
+        rest = [i for i in members if i not in fired]
+        while rest:
+            m = self.check(self.among(rest), model=True)
+            if m == z3.unsat:
+                break
+            if not isinstance(m, z3.ModelRef):
+                return None
+            i = self.edge_of(m)
+            out.append(([i], gain))
+            rest.remove(i)
+        return out
+
+    def _largest(self, members: list[int], gain, alone: bool) -> list | None:
+        """A symbolic gain: its largest value over the group (``alone``: over each of its edges)."""
+        out = []
+        rest = list(members)
+        while rest:
+            r, v, m = self.optimum(gain, [self.among(rest)], 1)
+            if r == z3.unsat:
+                break
+            if r != z3.sat or v is None:
+                return None
+            if v <= 0:
+                break
+            if not alone:
+                return [(rest, v)]
+            i = self.edge_of(m)
+            own = m.eval(gain, model_completion=True)
+            if not (z3.is_int_value(own) and own.as_long() == v):  # the model does not attain it: ask the edge
+                r, v, _ = self.optimum(gain, [self.among([i])], 1)
+                if r != z3.sat or v is None:
+                    return None
+            if v > 0:
+                out.append(([i], v))
+            rest.remove(i)
+        return out
+
+    def once_flag(self, i: int) -> tuple | None:
+        """``(name, index, a)``: an element edge ``i`` needs at ``a`` and leaves elsewhere, that no edge makes ``a``."""
+        one, system = self.one, self.system
+        m = self.check(self.among([i]), model=True)
+        if not isinstance(m, z3.ModelRef):
+            return None
+        mine = [(b, a) for j, b, a in self.seen if j == i]
+        for name in one.written:
+            d = system.layout[name].decl
+            if not d.is_bool and (d.lo is None or d.hi is None):
+                continue
+            off = system.layout[name].offset
+            for idx in range(d.size):
+                x0, x1 = one.var(name, 0, idx), one.var(name, 1, idx)
+                a, b = m.eval(x0, model_completion=True), m.eval(x1, model_completion=True)
+                if a.eq(b):
+                    continue
+                va, vb = _py(a), _py(b)
+                if any(before[off + idx] != va or after[off + idx] != vb for before, after in mine):
+                    continue  # a step of the edge that goes otherwise: not always from a to b
+                fixed = self.check(self.among([i]), z3.Or(x0 != a, x1 != b)) == z3.unsat
+                if fixed and not self.made(name, idx, a):
+                    return (name, idx, va)
+        return None
+
+    def made(self, name: str, idx: int, a) -> bool:
+        """Some edge can make element ``idx`` of ``name`` equal ``a`` from another value (one query, the edge free)."""
+        key = (name, idx, str(a))
+        hit = self._made.get(key)
+        if hit is None:
+            off, va = self.system.layout[name].offset + idx, _py(a)
+            if any(b[off] != va and x[off] == va for _, b, x in self.seen):
+                hit = True
+            else:
+                x0, x1 = self.one.var(name, 0, idx), self.one.var(name, 1, idx)
+                hit = self.check(x0 != a, x1 == a) != z3.unsat
+            self._made[key] = hit
+        return hit
+
+    def resources(self, objective: str) -> dict[str, dict[tuple, int]]:
+        """Budgets: scalar integers every edge leaves at least 0 and only once-flagged edges raise.
+
+        For each, the once-flags of the edges that raise it and by how much at most
+        (a refill, e.g. a once-only recharge): what is left at step ``j`` plus the
+        refills still open bounds what every later step can spend.
+        """
+        out: dict[str, dict[tuple, int]] = {}
+        one, system = self.one, self.system
+        alone = [None] * len(system.edges)
+        for name in one.written:
+            d = system.layout[name].decl
+            if name == objective or d.shape or d.is_bool:
+                continue
+            off = system.layout[name].offset
+            if any(x[off] < b[off] and x[off] < 0 for _, b, x in self.seen):
+                continue  # a step that leaves it below 0
+            x0, x1 = one.var(name, 0), one.var(name, 1)
+            if self.check(x1 < x0, x1 < 0) != z3.unsat:
+                continue
+            ups = self.gains(name, 1, alone)
+            if ups is None:
+                continue
+            refills: dict[tuple, int] | None = {}
+            for (j,), up in ups:
+                flag = self.once_flag(j)
+                if flag is None:
+                    refills = None
+                    break
+                refills[flag] = max(refills.get(flag, 0), up)
+            if refills is not None:
+                out[name] = refills
+        return out
+
+    def least_cost(self, edges: list[int], res: str) -> int:
+        """The least amount of ``res`` any of ``edges`` (each fires) spends when it fires (0 when unknown)."""
+        r, v, _ = self.optimum(self.one.var(res, 0) - self.one.var(res, 1), [self.among(edges)], -1)
+        return max(0, v) if r == z3.sat and v is not None else 0
+
+
+def _py(v):
+    """A Z3 value as the interpreter's (a bool or an int)."""
+    return z3.is_true(v) if z3.is_bool(v) else v.as_long()
 
 
 class GainsBound:
