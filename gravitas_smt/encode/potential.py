@@ -30,6 +30,18 @@ optimises (branch and bound inside the solver), and adds to its relaxed
 suffix, which may then prove a horizon complete. It is sound for any
 transition system, also large-block ones.
 
+The questions are asked with the edge left free, as the ranking bound's are
+(:mod:`.bounds`), not one ``z3.Optimize`` per edge (a compiled CSP# process has
+tens of thousands of block edges, and re-adding their step relation to each
+took seconds): an edge whose statements only move ``v`` the other way gains
+nothing without a query (:func:`.relaxed.effects`); the others are grouped by
+the term their step leaves ``v`` at (:meth:`.Unrolling.effects`) and by what
+their answer is for (one pair of components crossed, or an edge inside one,
+which needs its own flag and is named by the model of each answer); one
+solver and one optimiser hold the step relation, each question in a scope of
+its own; steps of the first reachable states answer before any query. The
+answers are the edge-by-edge ones (tested against them).
+
 :class:`GainsBound` is the other form, used where the complete horizon is
 encoded at once: the bound of :mod:`gravitas_smt.ts.gains` (the explicit
 engine's branch and bound) stated at every step, ``v_K <= v_j + what the state
@@ -515,7 +527,8 @@ ROUTE = False
 
 
 def gains_bound(ts, objective: Expr | None, goal: Expr | None, sense: str | None) -> GainsBound | str:
-    """The :class:`GainsBound` of ``reaches goal with sense(objective)`` on ``ts`` (the original system), or why none."""
+    """The :class:`GainsBound` of ``reaches goal with sense(objective)`` on ``ts`` (the original system), or why
+    none."""
     from ..ts.gains import NoBound, analyse_gains
 
     if sense not in ("max", "min") or not isinstance(objective, Name):

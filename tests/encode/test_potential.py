@@ -86,8 +86,9 @@ def test_gains_bound_keeps_the_optimum_and_bounds_it():
 
 def test_gains_bound_says_why_not():
     assert "not max or min of a variable" in gains_bound(None, Binary(Op.ADD, Name("x"), Name("y")), TRUE, "max")
+    inc = Block((Assign(Name("x"), "+=", Const(1)),))
     loop = TransitionSystem(LAYOUT, ENV, (Location("A"),), (  # x grows in a cycle with no once-flag
-        Edge(0, 0, "inc", guard=Binary(Op.LT, Name("x"), Const(4)), update=Block((Assign(Name("x"), "+=", Const(1)),))),))
+        Edge(0, 0, "inc", guard=Binary(Op.LT, Name("x"), Const(4)), update=inc),))
     assert isinstance(gains_bound(loop, Name("x"), TRUE, "max"), str)
     assert bmc_reaches(loop, TRUE, Name("x"), "max").stats.extra["gains_bound"] is False
 
