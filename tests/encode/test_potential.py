@@ -160,26 +160,23 @@ def _per_edge(system, objective: str, sense: str):
     ahead = {}
     for c in reversed(list(nx.topological_sort(cond))):
         ahead[c] = max((crossing.get((c, d), 0) + ahead[d] for d in cond.successors(c)), default=0)
-    budgets = {}
-    for name in one.written if flagged else ():
-        d = system.layout[name].decl
-        if name == objective or d.shape or d.is_bool:
-            continue
+    def refills_of(name):
         x0, x1 = one.var(name, 0), one.var(name, 1)
-        refills = {}
+        out = {}
         for j in range(len(system.edges)):
             up = largest(j, x1 - x0)
             if ask(j, x1 < x0, x1 < 0) != z3.unsat or up is None:
-                refills = None
-                break
-            if up > 0:
-                flag = flag_of(j)
-                if flag is None:
-                    refills = None
-                    break
-                refills[flag] = max(refills.get(flag, 0), up)
-        if refills is not None:
-            budgets[name] = refills
+                return None
+            flag = flag_of(j) if up > 0 else ()
+            if flag is None:
+                return None
+            if flag:
+                out[flag] = max(out.get(flag, 0), up)
+        return out
+
+    scalars = [n for n in one.written if n != objective and not system.layout[n].decl.shape
+               and not system.layout[n].decl.is_bool] if flagged else []
+    budgets = {n: r for n in scalars if (r := refills_of(n)) is not None}
 
     def least(i, res):
         r, v = ask(i, opt=(-1, one.var(res, 0) - one.var(res, 1)))
