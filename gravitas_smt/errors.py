@@ -216,6 +216,11 @@ class SolverError(GravitasError):
     """A solver answered ``unknown`` or failed where an answer was required."""
 
 
+class TimeLimitError(SolverError):
+    """A time limit passed before there was anything to answer with: a GTN's own Python code still running when
+    ``--timeout`` fell (:func:`gravitas_smt.gtn.load.load_gtn` with ``timeout=``); ``plan`` answers ``unknown``."""
+
+
 class InternalError(GravitasError):
     """A broken internal invariant, e.g. a solver witness that does not replay."""
 

@@ -8,14 +8,18 @@ Reached from the plan command (:mod:`.mission_cmds`) when its target names a GTN
 from __future__ import annotations
 
 import argparse
+import time
 
-from ..errors import ModelError, OptionError
+from ..errors import ModelError, OptionError, TimeLimitError
 from .limits import at_least, seconds
 
 
 def cmd_plan_gtn(args: argparse.Namespace) -> int:
+    from dataclasses import replace
+
     from ..gtn.load import in_file, is_declarative, load_gtn
-    from ..gtn_plan import GTN_ENGINES, plan_gtn
+    from ..gtn_plan import GTN_ENGINES, GtnPlanResult, plan_gtn
+    from ..result import Status
     from .mission_cmds import emit_report, only_with
 
     if args.level is not None:
@@ -44,14 +48,28 @@ def cmd_plan_gtn(args: argparse.Namespace) -> int:
     if args.no_certificate:
         only_with(args, "smt", "--no-certificate is an option of the smt engine")
         options["certificate"] = False
-    gtn = load_gtn(args.mission)
+    t0 = time.monotonic()
+    try:  # the limit covers the load: a Python GTN's own code may take any time (gtn.load.load_gtn)
+        gtn = load_gtn(args.mission, timeout)
+    except TimeLimitError as exc:
+        result = GtnPlanResult(Status.UNKNOWN, args.engine, seconds=time.monotonic() - t0, reason=exc.message)
+        return emit_report(args, result, lambda: _unloaded_text(args.mission, result))
+    left = None if timeout is None else max(timeout - (time.monotonic() - t0), 1e-6)
     try:
-        result = plan_gtn(gtn, engine=args.engine, timeout=timeout, **options)
+        result = plan_gtn(gtn, engine=args.engine, timeout=left, **options)
     except ModelError as exc:  # a task's guard or effect went wrong: in a gravitas-gtn/1 file, name its field
         if is_declarative(args.mission):
             raise in_file(args.mission, list(gtn.tasks), exc) from None
         raise
+    if left is not None and result.reason:  # the limit as given, not the part of it the planner had
+        result = replace(result, reason=result.reason.replace(f"{left:g} s", f"{timeout:g} s"))
     return emit_report(args, result, lambda: format_gtn_result(gtn, result))
+
+
+def _unloaded_text(target: str, result) -> str:
+    """The text form of an answer given before the GTN was loaded (the time limit fell while its code ran)."""
+    return (f"GTN {target}, engine {result.engine}: {result.status.value}\n  ({result.reason})\n"
+            f"time: {result.seconds:.3f} s\n")
 
 
 def format_gtn_result(gtn, result) -> str:

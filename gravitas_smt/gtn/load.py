@@ -11,6 +11,13 @@ Python literals only, read by :func:`ast.literal_eval`, so a family's generator 
 size from the command line). Loading a Python file *runs it*: it is code, trusted exactly as
 much as any script the user runs; only an explicit file or module argument is ever loaded.
 
+``load_gtn(target, timeout=T)`` loads under a time limit, so that ``plan --timeout`` covers the GTN's own
+code too (a generator at a large size, a slow module): in the main thread a timer interrupts that code at
+its next Python step with an exception that ``except Exception`` does not catch, and a load that returns
+after the limit (its code swallowed even that, or it ran in another thread, where no timer is set) is
+refused alike; either way a :class:`~gravitas_smt.errors.TimeLimitError`, and nothing of the load is kept.
+A long call into C code (a solver, ``sum`` over a huge range) is interrupted only when it returns.
+
 >>> import json, tempfile, os
 >>> doc = {"format": "gravitas-gtn/1", "root": "main",
 ...        "tasks": [{"name": "a", "reward": 2}, {"name": "main", "subtasks": ["a"]}]}
@@ -27,12 +34,17 @@ import ast
 import importlib
 import importlib.util
 import re
+import signal
 import sys
+import threading
+import time
 import tomllib
+from collections.abc import Iterator
+from contextlib import contextmanager
 from pathlib import Path
 from typing import Any
 
-from ..errors import GravitasError, InputError, ModelError
+from ..errors import GravitasError, InputError, ModelError, TimeLimitError
 from ..lang.decl import VarDecl
 from .build import block, expr, make_gtn, make_task
 from .currency import ARITY, Conversion
@@ -98,12 +110,58 @@ def is_gtn_target(target: str) -> bool:
     return False
 
 
-def load_gtn(target: str) -> GTN:
-    """The GTN named by ``target`` (see the module docstring)."""
+def load_gtn(target: str, timeout: float | None = None) -> GTN:
+    """The GTN named by ``target`` (see the module docstring), loaded within ``timeout`` seconds (None: no limit;
+    past it a :class:`~gravitas_smt.errors.TimeLimitError`)."""
+    if timeout is None:
+        return _load(target)
+    t0 = time.monotonic()
+    try:
+        with _alarm(timeout):
+            gtn = _load(target)
+    except _Expired:
+        gtn = None
+    if gtn is None or time.monotonic() - t0 >= timeout:
+        raise TimeLimitError(f"time limit of {timeout:g} s reached while loading the GTN {target} (its code was "
+                             "still running): no plan")
+    return gtn
+
+
+def _load(target: str) -> GTN:
     path, sep, attr = _split(target)
     if path.endswith((".json", ".toml")) and not sep:
         return _declarative(path)
     return _python(path, attr or "mission", target)
+
+
+class _Expired(BaseException):
+    """The load's time is up: raised inside the GTN's own code by :func:`_alarm`'s timer. Not an ``Exception``, so
+    the code's own ``except Exception`` (and the loader's) lets it through."""
+
+
+@contextmanager
+def _alarm(seconds: float) -> Iterator[None]:
+    """Within the block, :class:`_Expired` is raised once ``seconds`` have passed (a ``SIGALRM`` timer: in the main
+    thread only, elsewhere nothing is set). A timer someone else had set is put back, less the time spent here."""
+    if threading.current_thread() is not threading.main_thread() or not hasattr(signal, "setitimer"):
+        yield
+        return
+
+    def ring(signum, frame):
+        raise _Expired
+
+    old = signal.signal(signal.SIGALRM, ring)
+    t0 = time.monotonic()
+    before, interval = signal.setitimer(signal.ITIMER_REAL, max(seconds, 1e-6))
+    try:
+        yield
+    finally:
+        try:
+            signal.setitimer(signal.ITIMER_REAL, 0)
+        finally:
+            signal.signal(signal.SIGALRM, old)
+            if before:  # the earlier timer, as if this one had not been
+                signal.setitimer(signal.ITIMER_REAL, max(before - (time.monotonic() - t0), 1e-6), interval)
 
 
 # ---------------------------------------------------------------- Python
@@ -120,6 +178,9 @@ def _python(path: str, attr: str, target: str) -> GTN:
         sys.modules[name] = mod  # dataclasses need their module registered while they are built
         try:
             spec.loader.exec_module(mod)
+        except _Expired:  # the time limit (load_gtn's timeout): nothing of the file is kept
+            sys.modules.pop(name, None)
+            raise
         except InputError as exc:  # a GTN built when the file runs: the file names it
             del sys.modules[name]
             raise _in_python(path, "<file>", exc) from None
