@@ -64,3 +64,59 @@ def test_the_planner_gets_what_the_load_left_of_the_limit(capsys, tmp_path):
     r = json.loads(out)
     assert r["status"] in ("unknown", "feasible") and r["reason"].startswith("time limit of 3 s reached"), r["reason"]
     assert r["seconds"] < 2, r["seconds"]  # the planning call's own wall time: about the 0.5 s left
+
+
+#: a task with its own event label go.x (CSP# event go_x) and one whose name is no identifier (u_v__1), the second
+#: faulting at its second run
+EVENTS = {"format": "gravitas-gtn/1", "root": "main",
+          "variables": [{"name": "s", "init": 0, "lo": 0, "hi": 1}, {"name": "d", "init": 0, "lo": 0, "hi": 1}],
+          "tasks": [{"name": "go", "event": "go.x", "guard": "d == 0", "effect": "d = 1;"},
+                    {"name": "u-v #1", "effect": "s = s + 1;"}, {"name": "main", "subtasks": ["go", "u-v #1"]}],
+          "goal": "s >= 0"}
+
+
+@pytest.mark.xfail(strict=True, reason="needs patch P1 in gravitas_smt/gtn/semantics.py and gravitas_smt/gtn_plan.py")
+@pytest.mark.parametrize("argv", [("--engine", "explicit"), ("--engine", "smt", "--horizon", "4"),
+                                  ("--engine", "maxsat", "--horizon", "4"),
+                                  ("--engine", "heuristic"), ("validate",)])
+def test_a_gtn_fault_trace_uses_the_csp_events_the_plan_trace_uses(capsys, tmp_path, argv):
+    # before: "trace: <init -> u-v #1 -> u-v #1>" (the GTN's labels) where a plan's trace says u_v__1, go_x
+    g = tmp_path / "ev.json"
+    g.write_text(json.dumps(EVENTS))
+    (tmp_path / "p.json").write_text(json.dumps(["go", "u-v #1", "u-v #1"]))
+    cmd = ("validate", str(g), str(tmp_path / "p.json")) if argv == ("validate",) else ("plan", str(g), *argv)
+    code, _, err = run(capsys, *cmd)
+    trace = "<init -> go_x -> u_v__1 -> u_v__1>" if argv == ("validate",) else "<init -> u_v__1 -> u_v__1>"
+    assert code == 2 and f"{g}: tasks[1].effect: 1:1: s = 2 is outside its range {{0..1}}\n    trace: {trace}" in err
+
+
+@pytest.mark.xfail(strict=True, reason="needs patch P3 in gravitas_smt/goals/problem.py")
+def test_goals_with_a_horizon_past_the_proven_bound_unrolls_only_to_the_bound(tmp_path):
+    # before: `goals two_tasks.toml --horizon 100000000000000000000` built Z3's unrolling step by step for ever
+    # (--core-timeout does not cover the build), where the proven bound (4 steps) answers the same question
+    import subprocess
+    import sys
+
+    try:
+        p = subprocess.run([sys.executable, "-m", "gravitas_smt", "goals", TWO, "--horizon", str(10**20), "--method",
+                            "core", "--format", "json"], capture_output=True, text=True, timeout=40,
+                           cwd=EXAMPLES.parent)
+    except subprocess.TimeoutExpired:
+        pytest.fail("still unrolling after 40 s")
+    d = json.loads(p.stdout)
+    assert p.returncode == 0 and d["qualifier"] == "proven" and d["horizon"] < 10, d
+
+
+@pytest.mark.xfail(strict=True, reason="needs patch P2 in gravitas_smt/gtn_plan.py")
+def test_validate_of_a_plan_off_the_hierarchy_is_not_a_model_fault(capsys, tmp_path):
+    # before: EVENTS with an ordered root (go, then u-v #1 once) and the plan [go, u-v #1, u-v #1] was "error: ...
+    # s = 2 is outside its range", exit 2 (bad input): the GTN semantics fired u-v #1 twice before the transition
+    # system said that the hierarchy allows it once; the plan is what is wrong, as for [u-v #1, go]
+    doc = dict(EVENTS, tasks=[*EVENTS["tasks"][:2], {"name": "main", "subtasks": ["go", "u-v #1"], "ordered": True}])
+    g = tmp_path / "ev.json"
+    g.write_text(json.dumps(doc))
+    for plan, step in ((["go", "u-v #1", "u-v #1"], 3), (["u-v #1", "go"], 1)):
+        (tmp_path / "p.json").write_text(json.dumps(plan))
+        code, out, err = run(capsys, "validate", str(g), str(tmp_path / "p.json"))
+        assert code == 1 and out.startswith(f"plan does not validate: step {step} (u-v #1): the transition system: "
+                                            "event 'u_v__1' is not enabled"), (out, err)
