@@ -18,7 +18,7 @@ from collections.abc import Callable
 from .csp import load_model, parse_model  # noqa: F401  (re-exported: the API's front door)
 from .csp.ast import Assertion, Model
 from .errors import OptionError, UnknownOptionError
-from .options import check_options, declared_options
+from .options import check_options, declared_options, time_limit
 from .result import CheckResult
 
 _DEFAULT = object()  # "not given": the explicit engine's state limit stays at its default
@@ -100,7 +100,8 @@ def check(model: Model, assertion: Assertion | int, engine: str = "explicit", **
     :class:`~gravitas_smt.encode.task_maxsat.NotApplicable`, an OptionError saying why) ``timeout``,
     ``max_horizon``, ``dominance`` (window dominance over the blocks' leaves, default off: measured slower
     there), ``certificate`` (default True: the SAT certificate over one block step first) and ``method``
-    (``"lsu"``, the default, or ``"rc2"``). Any other option is an
+    (``"lsu"``, the default, or ``"rc2"``). ``timeout`` is a positive number (``inf``: none), else an
+    :class:`~gravitas_smt.errors.OptionError`. Any other option is an
     :class:`~gravitas_smt.errors.UnknownOptionError` (also a ``ValueError``).
     """
     if isinstance(assertion, int):
@@ -112,4 +113,6 @@ def check(model: Model, assertion: Assertion | int, engine: str = "explicit", **
     except KeyError:
         raise OptionError(f"unknown engine {engine!r}: choose one of {', '.join(sorted(ENGINES))}") from None
     check_options(f"engine {engine!r}", run, options)
+    if "timeout" in options:  # as the CLI's --timeout: positive, inf meaning none (NaN reached int() in the engines)
+        options["timeout"] = time_limit("timeout", options["timeout"])
     return run(model, assertion, **options)

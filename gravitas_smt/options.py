@@ -23,7 +23,7 @@ import inspect
 from collections.abc import Callable, Mapping
 from typing import Any
 
-from .errors import UnknownOptionError
+from .errors import OptionError, UnknownOptionError
 
 
 def declared_options(fn: Callable[..., Any]) -> tuple[str, ...] | None:
@@ -42,3 +42,22 @@ def check_options(owner: str, fn: Callable[..., Any], options: Mapping[str, Any]
     unknown = [k for k in options if k not in accepted]
     if unknown:
         raise UnknownOptionError(owner, unknown, accepted)
+
+
+def time_limit(name: str, value: float | None) -> float | None:
+    """``value`` as a time limit in seconds: None for none (absent or infinite); an :class:`OptionError` naming
+    ``name`` unless it is a positive number (NaN compares false with everything, so a NaN limit never fell, or
+    fell at once, by engine; ``int(nan * 1000)`` and ``int(inf)`` raised inside the solvers' set-up).
+
+    >>> time_limit("timeout", 2.5), time_limit("timeout", float("inf")), time_limit("timeout", None)
+    (2.5, None, None)
+    >>> time_limit("--timeout", float("nan"))
+    Traceback (most recent call last):
+    ...
+    gravitas_smt.errors.OptionError: --timeout must be a positive number of seconds, got nan
+    """
+    if value is None:
+        return None
+    if isinstance(value, bool) or not isinstance(value, int | float) or not value > 0:
+        raise OptionError(f"{name} must be a positive number of seconds, got {value!r}")
+    return None if value == float("inf") else value

@@ -22,18 +22,13 @@ gravitas_smt.errors.OptionError: --seed must be an integer of at least 0, got -1
 
 from __future__ import annotations
 
-import math
-
 from ..errors import OptionError
+from ..options import time_limit
 
 
 def seconds(flag: str, value: float | None) -> float | None:
-    """``value`` as a time limit: None for no limit (absent or infinite); exit 2 unless positive."""
-    if value is None:
-        return None
-    if not value > 0:  # NaN too: every comparison with it is false
-        raise OptionError(f"{flag} must be a positive number of seconds, got {value}")
-    return None if math.isinf(value) else value
+    """``value`` as a time limit: None for no limit (absent or infinite); exit 2 unless positive (NaN too)."""
+    return time_limit(flag, value)
 
 
 def at_least(flag: str, value: int | None, minimum: int) -> int | None:

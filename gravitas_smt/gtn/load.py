@@ -111,8 +111,11 @@ def is_gtn_target(target: str) -> bool:
 
 
 def load_gtn(target: str, timeout: float | None = None) -> GTN:
-    """The GTN named by ``target`` (see the module docstring), loaded within ``timeout`` seconds (None: no limit;
-    past it a :class:`~gravitas_smt.errors.TimeLimitError`)."""
+    """The GTN named by ``target`` (see the module docstring), loaded within ``timeout`` seconds (None or ``inf``: no
+    limit; past it a :class:`~gravitas_smt.errors.TimeLimitError`; NaN, 0 or below: an OptionError)."""
+    from ..options import time_limit
+
+    timeout = time_limit("timeout", timeout)
     if timeout is None:
         return _load(target)
     t0 = time.monotonic()

@@ -120,3 +120,50 @@ def test_validate_of_a_plan_off_the_hierarchy_is_not_a_model_fault(capsys, tmp_p
         code, out, err = run(capsys, "validate", str(g), str(tmp_path / "p.json"))
         assert code == 1 and out.startswith(f"plan does not validate: step {step} (u-v #1): the transition system: "
                                             "event 'u_v__1' is not enabled"), (out, err)
+
+
+@pytest.mark.parametrize("engine", ["explicit", "smt", "maxsat"])
+@pytest.mark.parametrize("timeout", [float("nan"), 0, -1])
+def test_api_check_refuses_a_time_limit_that_is_not_one(engine, timeout):
+    # before: check(..., timeout=nan) was a bare ValueError (smt, maxsat: int(nan * 1000)) or VALID as if no limit
+    # (explicit); 0 and -1 an INCONCLUSIVE "timeout of -1 s reached" instead of the CLI's refusal
+    from gravitas_smt.api import check
+    from gravitas_smt.csp import load_model
+    from gravitas_smt.errors import OptionError
+
+    model = load_model(EXAMPLES / "csp" / "coins.csp")
+    with pytest.raises(OptionError, match="timeout must be a positive number of seconds"):
+        check(model, 0, engine=engine, timeout=timeout)
+
+
+def test_api_check_takes_an_infinite_time_limit_as_none():
+    from gravitas_smt.api import check
+    from gravitas_smt.csp import load_model
+
+    model = load_model(EXAMPLES / "csp" / "coins.csp")
+    assert check(model, 0, engine="smt", timeout=float("inf")).verdict == check(model, 0, engine="smt").verdict
+
+
+def test_load_gtn_refuses_a_time_limit_that_is_not_one():
+    from gravitas_smt.errors import OptionError
+    from gravitas_smt.gtn.load import load_gtn
+
+    for t in (float("nan"), 0, -2):
+        with pytest.raises(OptionError, match="timeout must be a positive number of seconds"):
+            load_gtn(TWO, timeout=t)
+    assert load_gtn(TWO, timeout=float("inf")).root == "main"
+
+
+@pytest.mark.xfail(strict=True, reason="needs patch P4 in gravitas_smt/gtn_plan.py")
+@pytest.mark.parametrize("engine", ["explicit", "smt", "maxsat", "heuristic"])
+def test_plan_gtn_refuses_a_nan_time_limit_and_takes_inf_as_none(engine):
+    # before: timeout=nan was "unknown: time limit of nan s reached" (explicit), feasible (smt), optimal (maxsat);
+    # timeout=inf an OverflowError (smt; maxsat's child thread printed one)
+    from gravitas_smt.errors import OptionError
+    from gravitas_smt.gtn.load import load_gtn
+    from gravitas_smt.gtn_plan import plan_gtn
+
+    g = load_gtn(TWO)
+    with pytest.raises(OptionError, match="timeout must be a positive number"):
+        plan_gtn(g, engine=engine, timeout=float("nan"))
+    assert plan_gtn(g, engine=engine, timeout=float("inf")).lambda_ == 5
