@@ -167,3 +167,28 @@ def test_plan_gtn_refuses_a_nan_time_limit_and_takes_inf_as_none(engine):
     with pytest.raises(OptionError, match="timeout must be a positive number"):
         plan_gtn(g, engine=engine, timeout=float("nan"))
     assert plan_gtn(g, engine=engine, timeout=float("inf")).lambda_ == 5
+
+
+#: a random model (audit 6's CSP# fuzzing, seed 103) whose maxsat encoding spends minutes finding its invariants
+SLOW_MAXSAT = """var x:{0..5} = 0;
+var y:{-3..8} = 2;
+var L:{-40..60} = 0;
+var f[4]:{0..1};
+var c:{0..8} = 0;
+P() = [x < 5] e0{x = x + 1; L = L + 0;} -> P() [] [c < 8 && x != 1] e1{if (x > 1) { L = L + 4; } else { L = L - 1; } c = c + 1;} -> P() [] [x < 5 && y < 3] e2{x = x + 1; L = L + 5;} -> P() [] [c < 6 && y >= 0] e3{c = c + 1; L = L + y;} -> P();
+#define goal true;
+#assert P() reaches goal;
+"""
+
+
+@pytest.mark.xfail(strict=True, reason="needs patch P5 in gravitas_smt/encode/task_maxsat.py")
+def test_check_maxsat_keeps_the_time_limit_while_it_finds_its_invariants(capsys, tmp_path):
+    # before: `check M.csp --engine maxsat --timeout 2` spent 15-20 s of CPU in TaskMaxSAT._find_invariants (no tick)
+    # and answered "could not decide within the time limit whether a task can fault" at last (89 s wall at load 20);
+    # the stages before it take under a second of CPU, so 5 s (wall) reach it on a loaded machine too
+    f = tmp_path / "M.csp"
+    f.write_text(SLOW_MAXSAT)
+    t0 = time.process_time()
+    code, out, _ = run(capsys, "check", str(f), "--engine", "maxsat", "--timeout", "5", "--format", "json")
+    assert code == 1 and json.loads(out)["verdict"] == "INCONCLUSIVE"
+    assert time.process_time() - t0 < 10
