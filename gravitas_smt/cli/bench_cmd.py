@@ -35,6 +35,12 @@ def register(sub: argparse._SubParsersAction) -> None:
     camp.set_defaults(func=run_campaign_command)
 
 
+#: the most runs a campaign takes: each run is a simulation (200 took about 14 minutes on two workers), and the
+#: campaign holds every run's record; 10^8 filled 1.8 GB in 25 s before the first run
+MAX_RUNS = 100_000
+#: the most workers of a local cluster (each is a process): a few per core
+MAX_WORKERS = max(64, 4 * (os.cpu_count() or 1))
+
 #: where ``bench table1`` writes by default (relative to the current folder: run it from the checkout)
 FULL_RESULTS = "experiments/results"
 QUICK_RESULTS = "experiments/results/quick"
@@ -146,9 +152,15 @@ def run_campaign_command(args: argparse.Namespace) -> int:
     from ..bench.campaign import run_campaign, text_report, write_campaign
     from .limits import at_least
 
+    from ..errors import OptionRangeError
+
     at_least("--runs", args.runs, 1)
     at_least("--workers", args.workers, 1)
     at_least("--seed", args.seed, 0)  # run i's seed + i seeds numpy's generator: never negative
+    if args.runs > MAX_RUNS:
+        raise OptionRangeError("--runs", args.runs, f"at most {MAX_RUNS:,} (a campaign keeps every run's record)")
+    if args.workers > MAX_WORKERS:  # each one a process of the local cluster
+        raise OptionRangeError("--workers", args.workers, f"at most {MAX_WORKERS} (each is a process)")
     _check_scheduler(args.scheduler)
     _check_out_folder(Path(args.out))
     bar = None

@@ -192,3 +192,14 @@ def test_check_maxsat_keeps_the_time_limit_while_it_finds_its_invariants(capsys,
     code, out, _ = run(capsys, "check", str(f), "--engine", "maxsat", "--timeout", "5", "--format", "json")
     assert code == 1 and json.loads(out)["verdict"] == "INCONCLUSIVE"
     assert time.process_time() - t0 < 10
+
+
+def test_campaign_refuses_a_number_of_runs_or_workers_it_cannot_hold(capsys, tmp_path):
+    # before: `campaign tiny.json --runs 100000000 --scheduler serial` filled 1.8 GB in 25 s before its first run
+    from gravitas_smt.cli.bench_cmd import MAX_RUNS, MAX_WORKERS
+
+    world = str(EXAMPLES / "worlds" / "tiny.json")
+    for flag, n, most in (("--runs", 10**8, f"{MAX_RUNS:,}"), ("--workers", 10**6, f"{MAX_WORKERS}")):
+        code, _, err = run(capsys, "campaign", world, flag, str(n), "--out", str(tmp_path / "c"))
+        assert code == 2 and f"{flag} must be at most {most}" in err, err
+    assert not (tmp_path / "c").exists()
