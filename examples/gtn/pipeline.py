@@ -92,8 +92,8 @@ class PipelineInstance:
 
 def instance(n: int, seed: int = 0) -> PipelineInstance:
     """A seeded random instance with ``n`` segments."""
-    if not 1 <= n <= MAX_SEGMENTS:
-        raise ValueError(f"a pipeline has 1 to {MAX_SEGMENTS} segments, got {n}")
+    if isinstance(n, bool) or not isinstance(n, int) or not 1 <= n <= MAX_SEGMENTS:  # 'a', 4.0: no TypeError
+        raise ValueError(f"a pipeline has 1 to {MAX_SEGMENTS} segments, got {n!r}")
     rng = random.Random(f"pipeline-{n}-{seed}")
     x = [0]
     for _ in range(n):

@@ -150,9 +150,8 @@ def _check_out_folder(out: Path) -> None:
 
 def run_campaign_command(args: argparse.Namespace) -> int:
     from ..bench.campaign import run_campaign, text_report, write_campaign
-    from .limits import at_least
-
     from ..errors import OptionRangeError
+    from .limits import at_least
 
     at_least("--runs", args.runs, 1)
     at_least("--workers", args.workers, 1)

@@ -206,7 +206,7 @@ def _python(path: str, attr: str, target: str) -> GTN:
         raise GtnFileError(path, attr, "no such attribute in the module")
     obj = getattr(mod, attr)
     if args is not None and (isinstance(obj, GTN) or not callable(obj)):
-        raise GtnFileError(path, attr, f"is a {type(obj).__name__}, not a function: it takes no arguments")
+        raise GtnFileError(path, attr, f"is {_a(type(obj).__name__)}, not a function: it takes no arguments")
     if callable(obj) and not isinstance(obj, GTN):
         try:
             obj = obj(*(args or ()))
@@ -215,8 +215,13 @@ def _python(path: str, attr: str, target: str) -> GTN:
         except (Exception, SystemExit) as exc:
             raise GtnFileError(path, attr, f"calling it failed: {_failure(exc)}") from None
     if not isinstance(obj, GTN):
-        raise GtnFileError(path, attr, f"is a {type(obj).__name__}, not a GTN (nor a function returning one)")
+        raise GtnFileError(path, attr, f"is {_a(type(obj).__name__)}, not a GTN (nor a function returning one)")
     return obj
+
+
+def _a(noun: str) -> str:
+    """``noun`` with its article: ``an int``, ``a str``."""
+    return f"{'an' if noun[:1].lower() in 'aeiou' else 'a'} {noun}"
 
 
 def _failure(exc: BaseException) -> str:

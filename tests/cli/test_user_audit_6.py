@@ -175,7 +175,9 @@ var y:{-3..8} = 2;
 var L:{-40..60} = 0;
 var f[4]:{0..1};
 var c:{0..8} = 0;
-P() = [x < 5] e0{x = x + 1; L = L + 0;} -> P() [] [c < 8 && x != 1] e1{if (x > 1) { L = L + 4; } else { L = L - 1; } c = c + 1;} -> P() [] [x < 5 && y < 3] e2{x = x + 1; L = L + 5;} -> P() [] [c < 6 && y >= 0] e3{c = c + 1; L = L + y;} -> P();
+P() = [x < 5] e0{x = x + 1; L = L + 0;} -> P()
+    [] [c < 8 && x != 1] e1{if (x > 1) { L = L + 4; } else { L = L - 1; } c = c + 1;} -> P()
+    [] [x < 5 && y < 3] e2{x = x + 1; L = L + 5;} -> P() [] [c < 6 && y >= 0] e3{c = c + 1; L = L + y;} -> P();
 #define goal true;
 #assert P() reaches goal;
 """
@@ -203,3 +205,13 @@ def test_campaign_refuses_a_number_of_runs_or_workers_it_cannot_hold(capsys, tmp
         code, _, err = run(capsys, "campaign", world, flag, str(n), "--out", str(tmp_path / "c"))
         assert code == 2 and f"{flag} must be at most {most}" in err, err
     assert not (tmp_path / "c").exists()
+
+
+def test_a_python_target_that_is_no_gtn_is_named_in_plain_words(capsys):
+    # before: "MAX_SEGMENTS: is a int, ..."; pipeline('a', 0) "calling it failed: TypeError: '<=' not supported ..."
+    py = str(EXAMPLES / "gtn" / "pipeline.py")
+    code, _, err = run(capsys, "plan", py + ":MAX_SEGMENTS")
+    assert code == 2 and "MAX_SEGMENTS: is an int, not a GTN" in err
+    for arg in ("'a'", "4.0"):
+        code, _, err = run(capsys, "plan", f"{py}:pipeline({arg}, 0)")
+        assert code == 2 and f"ValueError: a pipeline has 1 to 200 segments, got {arg}" in err, err
