@@ -215,3 +215,16 @@ def test_a_python_target_that_is_no_gtn_is_named_in_plain_words(capsys):
     for arg in ("'a'", "4.0"):
         code, _, err = run(capsys, "plan", f"{py}:pipeline({arg}, 0)")
         assert code == 2 and f"ValueError: a pipeline has 1 to 200 segments, got {arg}" in err, err
+
+
+@pytest.mark.xfail(strict=True, reason="needs patch P6 in gravitas_smt/encode/bmc.py")
+def test_check_smt_unrolls_at_most_max_horizon_steps(capsys):
+    # before: `check coins.csp --engine smt --no-certificate --max-horizon 0` unrolled the complete horizon (7) at once
+    # and answered VALID "optimal value 2", Horizon 7: --max-horizon K is "unroll at most K steps" (maxsat keeps it)
+    coins = str(EXAMPLES / "csp" / "coins.csp")
+    for k in (0, 2):
+        code, out, _ = run(capsys, "check", coins, "--engine", "smt", "--no-certificate", "--max-horizon", str(k),
+                           "--assert", "1", "--format", "json")
+        d = json.loads(out)
+        assert d["stats"]["horizon"] <= k, d
+        assert d["verdict"] == "INCONCLUSIVE" or f"up to {k} steps only" in d["reason"], d["reason"]
