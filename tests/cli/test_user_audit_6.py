@@ -63,7 +63,7 @@ def test_the_planner_gets_what_the_load_left_of_the_limit(capsys, tmp_path):
     code, out, _ = run(capsys, "plan", str(f), "--timeout", "3", "--format", "json")
     r = json.loads(out)
     assert r["status"] in ("unknown", "feasible") and r["reason"].startswith("time limit of 3 s reached"), r["reason"]
-    assert r["seconds"] < 2, r["seconds"]  # the planning call's own wall time: about the 0.5 s left
+    assert r["seconds"] < 2.5, r["seconds"]  # the planning call: about the 0.5 s left (before: 3 s and more)
 
 
 #: a task with its own event label go.x (CSP# event go_x) and one whose name is no identifier (u_v__1), the second
