@@ -42,7 +42,10 @@ for the dining philosophers and the corpus grid models; ``python experiments/ben
   ``chain-reach:N`` (the same chain, ``reaches (L >= 3 * N)``: unreachable, every state explored, no
   retiring), ``counter:N`` (``[n < N] a{n = n + 1; x = x + 2}``, ``reaches (n >= 0) with max(x)``, no dominance
   and no branch and bound: the unbounded-objective watch's worst case, a chain whose every walk is full length),
-  ``pipeline:SEGMENTS:SEED`` (the family's CSP#, the default branch and bound),
+  ``front3:N`` and ``front4:N`` (``[n < N]`` moves that trade one resource for another, ``n += 1`` and +2 of one
+  of 2 (3) resources, -1 of the next: every state at one place pairwise incomparable in 3 (4) dimensions, none
+  dominated, ``reaches`` every resource ``>= -2N`` ``with max(a)``, no branch and bound: a front no sorted column
+  cuts short), ``pipeline:SEGMENTS:SEED`` (the family's CSP#, the default branch and bound),
   ``survey:LEVEL:AREAS:SEED`` (``plan --engine explicit``), and ``pipeline-bfs``/``survey-bfs`` without
   branch and bound. ``survey:2:5:1-5`` stands for seeds 1 to 5.
 
@@ -256,6 +259,16 @@ def chain_text(n: int, reach: bool = False) -> str:
             f"#assert P() {query};\n")
 
 
+def front_text(n: int, d: int) -> str:
+    """The ``compare`` cells ``front3:N``, ``front4:N``: ``d - 1`` trading moves, ``d`` resources ``n, a, b(, c)``."""
+    rs = "abc"[:d - 1]
+    moves = " [] ".join(f"[n < {n}] m{k}{{n = n + 1; {rs[k]} = {rs[k]} + 2; {rs[k - 1]} = {rs[k - 1]} - 1;}} -> P()"
+                        for k in range(d - 1))
+    goal = " && ".join(f"{r} >= {-2 * n}" for r in rs)
+    return ("var n = 0; " + " ".join(f"var {r} = 0;" for r in rs) + f"\nP() = {moves};\n"
+            f"#assert P() reaches ({goal}) with max(a);\n")
+
+
 def cell(spec: str) -> dict:
     """One ``compare`` cell in this interpreter: CPU seconds of the check and its answer."""
     import subprocess
@@ -274,6 +287,9 @@ def cell(spec: str) -> dict:
     dominance = True
     if kind.startswith("chain"):
         text = chain_text(nums[0], kind == "chain-reach")
+        bnb = False
+    elif kind in ("front3", "front4"):
+        text = front_text(nums[0], int(kind[-1]))
         bnb = False
     elif kind == "counter":
         text = (f"var n = 0; var x = 0;\nP() = [n < {nums[0]}] a{{n = n + 1; x = x + 2;}} -> P();\n"

@@ -1,4 +1,4 @@
-"""Indexed fronts for dominance pruning: the maximal resource vectors of one place, found in logarithmic time.
+"""Indexed fronts for dominance pruning: the maximal resource vectors of one place, found without a scan.
 
 A place's front (:class:`~.dominance.Antichains`) is a plain list while it is small, scanned
 pairwise: the bundled models' fronts hold one to three vectors, where nothing is faster. A model
@@ -15,15 +15,17 @@ did, with their vectors); its precondition, met by the search, is that no kept v
 - :class:`Staircase`, two resources: the antichain sorted by the first coordinate ascending has the
   second strictly descending, so the one kept vector to look at is the first whose first coordinate
   is no smaller (bisection), and the vectors a new one dominates are one run just before its place.
-- :class:`Columns`, any number: the antichain sorted once per coordinate. A query bisects each
-  column and scans the one with the fewest candidates (those no smaller, or no larger, in that
-  coordinate); none there settles it at once. On a chain like the one above some coordinate always
-  has none, so each query is O(d log n); in general it is a scan of the fewest candidates, never
-  more than the list's.
+- :class:`Boxes`, three or more: k-d trees whose every node has the box of the vectors under it. "Is
+  some kept vector no smaller than ``x``" enters only the nodes whose largest corner is no smaller,
+  "which are no larger" only those whose least corner is no larger: a chain that grows past the
+  front in some coordinate is answered at the roots, a front incomparable in every way (random
+  points of a plane) at the nodes whose boxes reach the orthant, not at every vector. (Sorted
+  columns, scanning the one with the fewest candidates, stayed linear there: decision record
+  docs/decisions/2026-12-18-dominance-store-10.md.)
 
-Each ordering is a :class:`Sorted` list cut into blocks of at most ``2 * LOAD`` entries, so that a
-vector put at the front of a long one (a chain grows at one end of some coordinate's order) moves
-one block, not the whole front: insertions and removals are O(log n + LOAD + n / LOAD).
+The staircase's ordering is a :class:`Sorted` list cut into blocks of at most ``2 * LOAD`` entries, so
+that a vector put at the front of a long one (a chain grows at one end of the order) moves one block,
+not the whole front: insertions and removals are O(log n + LOAD + n / LOAD).
 
 With ``seen`` (the reachability queries, which never retire) every vector ever kept is also
 remembered, so that a vector equal to a kept one that is no longer maximal (a revisit) is told
@@ -34,9 +36,12 @@ from __future__ import annotations
 
 from bisect import bisect_left, bisect_right
 from itertools import islice
+from operator import ge, itemgetter, le
 
 #: a block of a :class:`Sorted` list is split in two once it holds more than twice this many entries
 LOAD = 512
+#: a :class:`Boxes` tree's leaves hold at most this many vectors; its buffer becomes a tree at this many
+LEAF, BUFFER = 8, 32
 
 
 class Sorted:
@@ -123,14 +128,6 @@ class Sorted:
         p = bisect_right(self.keys[b], key) if b < len(self.maxes) else 0
         return b, p, (sum(map(len, self.keys[:b])) if b else 0) + p
 
-    def scan_upto(self, b: int, p: int):
-        """The items before (block, index)."""
-        items = self.items
-        for its in islice(items, b):
-            yield from its
-        if b < len(items):
-            yield from islice(items[b], p)
-
     def rev_upto(self, key):
         """The items of key no larger than ``key``, the last first."""
         b, p, _ = self.locate_upto(key)
@@ -193,76 +190,133 @@ class Staircase:
         return list(self.order)
 
 
-class Columns:
-    """The maximal vectors of one place, any number of resources, sorted once per coordinate.
+class Boxes:
+    """The maximal vectors of one place, three or more resources: k-d trees of boxes, queried by orthant.
 
-    >>> c = Columns(3, seen=False)
-    >>> [c.put((-k, 2 * k, k), k) for k in range(4)]
+    Every kept vector is a key of ``ids``; the vectors themselves sit in a short ``buffer`` (scanned) and in a
+    few static trees (:func:`_tree`), each node with the box (least and largest of each coordinate) of the
+    vectors under it. "Is some kept vector no smaller than ``x``" skips every node whose largest corner is
+    below ``x`` somewhere, "which kept vectors are no larger" every node whose least corner is above it: a
+    chain that grows past the front in some coordinate is answered at each tree's root, and a front
+    incomparable in every way looks at the nodes whose boxes reach the orthant, not at every vector.
+
+    A vector taken out stays in its tree, dead (not in ``ids``; it is never put again: the vector that
+    dominated it, or a better one, stays kept); the trees are rebuilt from the live vectors once the dead
+    outnumber them. A full buffer becomes a tree, merged with the smaller trees before it (the logarithmic
+    method: O(log n) trees, each vector rebuilt O(log n) times).
+
+    >>> b = Boxes(seen=False)
+    >>> [b.put((-k, 2 * k, k), k) for k in range(4)]
     [[], [], [], []]
-    >>> c.find((-2, 3, 1)), c.find((-1, 3, 1)), sorted(j for _, j in c.put((0, 6, 3), 9)), c.vectors()
+    >>> b.find((-2, 3, 1)), b.find((-1, 3, 1)), sorted(j for _, j in b.put((0, 6, 3), 9)), b.vectors()
     ((-2, 4, 2), None, [0, 1, 2, 3], [(0, 6, 3)])
     """
 
-    __slots__ = ("cols", "ids", "seen")
+    __slots__ = ("ids", "seen", "buffer", "hi", "lo", "trees", "dead")
 
-    def __init__(self, d: int, seen: bool) -> None:
-        self.cols = [Sorted() for _ in range(d)]  # the kept vectors by each coordinate
+    def __init__(self, seen: bool) -> None:
         self.ids: dict[tuple, int] = {}
         self.seen: set | None = set() if seen else None
+        self.buffer: list[tuple] = []  # the newest vectors, live or dead, scanned
+        self.hi = self.lo = None  # the corners of the buffer's box (None: empty)
+        self.trees: list[tuple[int, list, list]] = []  # (vectors when built, root, those vectors): sizes fall
+        self.dead = 0  # dead vectors in the buffer and the trees
 
     def find(self, x: tuple):
         """A kept vector no smaller than ``x`` in every coordinate, or None."""
-        fewest = len(self.ids) + 1
-        for col, v in zip(self.cols, x, strict=True):
-            b, p, n = col.locate_from(v)  # the vectors no smaller than x in this coordinate
-            if n < fewest:
-                if not n:
-                    return None
-                fewest, at, scan = n, (b, p), col
-        for y in scan.scan_from(*at):
-            for p, q in zip(y, x, strict=True):
-                if p < q:
-                    break
-            else:
-                return y
+        ids = self.ids
+        if self.hi is not None and all(map(ge, self.hi, x)):
+            for y in self.buffer:
+                if all(map(ge, y, x)) and y in ids:
+                    return y
+        for _, root, _ in self.trees:
+            todo = [root] if all(map(ge, root[0], x)) else None
+            while todo:
+                _, _, a, b = todo.pop()
+                if a is None:
+                    for y in b:
+                        if all(map(ge, y, x)) and y in ids:
+                            return y
+                else:
+                    if all(map(ge, b[0], x)):
+                        todo.append(b)
+                    if all(map(ge, a[0], x)):
+                        todo.append(a)
         return None
 
     def put(self, x: tuple, i: int) -> list[int]:
         """Keep ``x`` (state ``i``), which no kept vector dominates; the kept ones it dominates, with their ids."""
-        cols, ids = self.cols, self.ids
-        fewest = len(ids) + 1
-        for col, v in zip(cols, x, strict=True):
-            b, p, n = col.locate_upto(v)  # the vectors no larger than x in this coordinate
-            if n < fewest:
-                fewest, at, scan = n, (b, p), col
-                if not n:
-                    break
-        gone = []
-        if fewest:
-            for y in [y for y in scan.scan_upto(*at) if all(p <= q for p, q in zip(y, x, strict=True))]:
-                for col, v in zip(cols, y, strict=True):
-                    col.remove(v, y)
-                gone.append((y, ids.pop(y)))
-        for col, v in zip(cols, x, strict=True):
-            col.insert(v, x)
+        ids = self.ids
+        lo = self.lo
+        below = []
+        if lo is not None and all(map(le, lo, x)):
+            below = [y for y in self.buffer if all(map(le, y, x)) and y in ids]
+        for _, root, _ in self.trees:
+            todo = [root] if all(map(le, root[1], x)) else None
+            while todo:
+                _, _, a, b = todo.pop()
+                if a is None:
+                    below += [y for y in b if all(map(le, y, x)) and y in ids]
+                else:
+                    if all(map(le, b[1], x)):
+                        todo.append(b)
+                    if all(map(le, a[1], x)):
+                        todo.append(a)
+        gone = [(y, ids.pop(y)) for y in below]
+        self.dead += len(gone)
         ids[x] = i
         if self.seen is not None:
             self.seen.add(x)
+        buffer = self.buffer
+        buffer.append(x)
+        if lo is None:
+            self.hi = self.lo = x
+        else:
+            self.hi, self.lo = tuple(map(max, self.hi, x)), tuple(map(min, lo, x))
+        if len(buffer) >= BUFFER:
+            if self.dead > len(ids):  # mostly dead: one tree of the live vectors
+                live, self.trees, self.dead = list(ids), [], 0
+            else:
+                live = [y for y in buffer if y in ids]
+                self.dead -= len(buffer) - len(live)
+                trees = self.trees
+                while trees and trees[-1][0] <= len(live):  # the logarithmic method: merge with the smaller trees
+                    size, _, vectors = trees.pop()
+                    more = [y for y in vectors if y in ids]
+                    self.dead -= size - len(more)
+                    live += more
+            if live:
+                self.trees.append((len(live), _tree(live), live))
+            buffer.clear()
+            self.hi = self.lo = None
         return gone
 
     def vectors(self) -> list[tuple]:
-        """The kept (maximal) vectors, by their first coordinate."""
-        return list(self.cols[0])
+        """The kept (maximal) vectors, in the order they were kept."""
+        return list(self.ids)
 
 
-def indexed(front: list, d: int, seen: bool) -> Staircase | Columns:
+def _tree(vectors: list[tuple], depth: int = 0) -> list:
+    """A k-d tree of ``vectors`` (at least one): nodes ``[largest, least, left, right]`` (the box's corners),
+    leaves ``[largest, least, None, vectors]`` of at most :data:`LEAF` vectors; the node at ``depth`` is cut at
+    the median of coordinate ``depth mod d``, and its box is its children's (computed once, bottom up)."""
+    if len(vectors) <= LEAF:
+        return [tuple(map(max, *vectors)), tuple(map(min, *vectors)), None, vectors] if len(vectors) > 1 else \
+            [vectors[0], vectors[0], None, vectors]
+    part = sorted(vectors, key=itemgetter(depth % len(vectors[0])))
+    m = len(part) // 2
+    a, b = _tree(part[:m], depth + 1), _tree(part[m:], depth + 1)
+    return [tuple(map(max, a[0], b[0])), tuple(map(min, a[1], b[1])), a, b]
+
+
+def indexed(front: list, d: int, seen: bool) -> Staircase | Boxes:
     """The index of a plain front (pairs ``(vector, id)`` in the order they were kept).
 
     Without ``seen`` the list is an antichain already; with it, the vectors are put in their order,
     each not dominated by an earlier one (the search kept only such), and the ones a later vector
     dominates drop out of the index (they stay in ``seen``).
     """
-    out = Staircase(seen) if d == 2 else Columns(d, seen)
+    out = Staircase(seen) if d == 2 else Boxes(seen)
     for x, i in front:
         out.put(x, i)
     return out

@@ -104,10 +104,18 @@ def vector_runs(draw):
 @settings(max_examples=100, deadline=None)
 @given(vector_runs(), st.booleans(), st.sampled_from([1, 2, 3]), st.sampled_from([1, 2, 512]))
 def test_an_indexed_front_prunes_and_retires_exactly_what_the_scan_does(vectors, supersede, index_at, load):
+    _agree(vectors, supersede, index_at, load, (min(load, 8), min(load + 1, 32)))
+
+
+def _agree(vectors, supersede: bool, index_at: int, load: int, boxes: tuple[int, int]) -> None:
+    """:class:`Antichains` with fronts indexed from ``index_at`` vectors, blocks of ``load`` and k-d trees of
+    ``boxes`` (leaf, buffer), fed ``vectors``: every answer, count and retired state the reference's."""
     d, run = vectors
     with pytest.MonkeyPatch.context() as mp:
         mp.setattr(dominance, "INDEX_AT", index_at)
         mp.setattr(fronts, "LOAD", load)  # blocks of 2 to 3 entries: every split, every tie across blocks
+        mp.setattr(fronts, "LEAF", boxes[0])  # leaves of one vector up, buffers of one up: every merge
+        mp.setattr(fronts, "BUFFER", boxes[1])
         ours = _antichains(d, supersede)
         retired: list[int] = []
         ours.retire = retired.append
@@ -133,6 +141,55 @@ def test_an_indexed_front_prunes_and_retires_exactly_what_the_scan_does(vectors,
                 assert kept == {y for y, _ in front}
 
 
+@st.composite
+def wide_runs(draw):
+    """Three or four resources, fronts of many vectors incomparable in every way: random points of a plane
+    (an antichain), the breadth-first levels of moves that trade one resource for another (every pair
+    incomparable), points of a cube (most dominated), and a walk that often rises (kept vectors retired in
+    numbers: the trees' dead outnumber the live), in any mix and order."""
+    d = draw(st.sampled_from([3, 4]))
+    spread = draw(st.sampled_from([3, 50, 10**6]))
+    run: list = []
+    for kind in draw(st.lists(st.sampled_from(["plane", "levels", "cube", "rise"]), min_size=1, max_size=3)):
+        n = draw(st.integers(1, 150))
+        if kind == "plane":
+            for _ in range(n):
+                v = draw(st.tuples(*[st.integers(0, spread)] * (d - 1)))
+                run.append((0, (*v, spread * d - sum(v))))
+        elif kind == "levels":  # (-level, the trades): d - 1 moves, each +2 of one resource and -1 of the next
+            lev = 0
+            while n > 0:
+                for moves in _compositions(lev, d - 1):
+                    run.append((0, (-lev, *(2 * moves[c] - moves[c - 1] for c in range(d - 1)))))
+                    n -= 1
+                lev += 1
+        elif kind == "cube":
+            run += [(draw(st.integers(0, 1)), draw(st.tuples(*[st.integers(-spread, spread)] * d))) for _ in range(n)]
+        else:
+            at = [0] * d
+            for step in draw(st.lists(st.tuples(*[st.integers(-1, 2)] * d), min_size=n, max_size=n)):
+                at = [a + b for a, b in zip(at, step, strict=True)]
+                run.append((0, tuple(at)))
+    return d, run
+
+
+def _compositions(total: int, parts: int):
+    """Every tuple of ``parts`` naturals summing to ``total``."""
+    if parts == 1:
+        yield (total,)
+        return
+    for k in range(total + 1):
+        for rest in _compositions(total - k, parts - 1):
+            yield (k, *rest)
+
+
+@settings(max_examples=100, deadline=None)
+@given(wide_runs(), st.booleans(), st.sampled_from([1, 8]), st.sampled_from([(1, 1), (1, 2), (2, 3), (8, 32)]))
+def test_a_wide_front_in_three_and_four_dimensions_prunes_exactly_what_the_scan_does(vectors, supersede, index_at,
+                                                                                     boxes):
+    _agree(vectors, supersede, index_at, 512, boxes)
+
+
 def _figures(r):
     x = r.stats.extra
     return (r.verdict, r.value, r.witness, r.stats.states, r.stats.transitions, x.get("dominated_states"),
@@ -146,6 +203,8 @@ def _both(fn):
         with pytest.MonkeyPatch.context() as mp:
             mp.setattr(dominance, "INDEX_AT", at)
             mp.setattr(fronts, "LOAD", 2)
+            mp.setattr(fronts, "LEAF", 1)
+            mp.setattr(fronts, "BUFFER", 2)
             try:
                 out.append(fn())
             except ModelError as exc:
@@ -223,6 +282,9 @@ def test_a_chain_of_incomparable_states_is_searched_in_linear_time():
 
 test_an_indexed_front_prunes_and_retires_exactly_what_the_scan_does_many = slow_twin(
     test_an_indexed_front_prunes_and_retires_exactly_what_the_scan_does, max_examples=600
+)
+test_a_wide_front_in_three_and_four_dimensions_prunes_exactly_what_the_scan_does_many = slow_twin(
+    test_a_wide_front_in_three_and_four_dimensions_prunes_exactly_what_the_scan_does, max_examples=600
 )
 test_indexed_and_plain_fronts_explore_the_same_states_many = slow_twin(
     test_indexed_and_plain_fronts_explore_the_same_states, max_examples=300
