@@ -43,6 +43,8 @@ from ..ts.system import State, System, TransitionSystem
 
 #: at most this many steps that change the values are followed through without storing a state
 MAX_CHAIN = 64
+#: at most this many retired states below a new one in the objective alone are paired with it (``Antichains._lost``)
+LOST_PAIRS = 8
 #: a place's front becomes indexed (:mod:`.fronts`) once it holds this many vectors (below, the list is faster)
 INDEX_AT = 8
 
@@ -52,7 +54,7 @@ class Antichains:
 
     __slots__ = (
         "analysis", "place", "vector", "fronts", "dropped", "retired", "supersede", "chained", "retire", "stop",
-        "indexed", "twin", "twins",
+        "indexed", "twin", "twins", "lost",
     )
 
     def __init__(self, system: TransitionSystem, analysis: Analysis, supersede: bool = False) -> None:
@@ -83,6 +85,8 @@ class Antichains:
         #: ``(retired id, id of the state that retired it)`` whose vectors differ there alone, not yet looked at
         self.twin: int | None = None
         self.twins: list[tuple[int, int]] = []
+        #: with ``twin``, the retired states by place and vector without the objective: their objective, and id
+        self.lost: dict[tuple, list[tuple[int, int]]] = {}
         #: called with the id of every kept state a new one dominates (the search forgets its values)
         self.retire = lambda j: None
         #: optimisation: the goal on values, which a chain through single-step locations must not pass
@@ -125,6 +129,8 @@ class Antichains:
         """Record state ``i`` (vector ``x``, which no kept one dominates) as kept; with ``supersede`` retire the
         kept ones it dominates. A front of :data:`INDEX_AT` vectors becomes indexed."""
         front = self.fronts.get(place)
+        if self.lost:
+            self._lost(place, x, i)
         if front is None:
             self.fronts[place] = [(x, i)]
             return
@@ -140,7 +146,7 @@ class Antichains:
                     keep.append((x, i))
                     self.fronts[place] = keep
                     if gone:
-                        self._retire(x, i, gone)
+                        self._retire(place, x, i, gone)
                 else:
                     front.append((x, i))
                 return
@@ -150,19 +156,34 @@ class Antichains:
             self.indexed += 1
         gone = front.put(x, i)
         if self.supersede and gone:
-            self._retire(x, i, gone)
+            self._retire(place, x, i, gone)
 
-    def _retire(self, x: tuple, i: int, gone: list) -> None:
+    def _retire(self, place: Hashable, x: tuple, i: int, gone: list) -> None:
         """Retire the kept states ``gone`` (vector, id) that state ``i`` (vector ``x``) dominates; with ``twin``, a
-        pair that differs in that resource alone is a candidate pump ``(retired, new)`` (:mod:`.unbounded`)."""
+        pair that differs in that resource alone is a candidate pump ``(retired, new)`` (:mod:`.unbounded`), and
+        every retired state is remembered in ``lost``, for a later one that is better in that resource alone
+        (:meth:`_lost`)."""
         for _, j in gone:
             self.retire(j)
         self.retired += len(gone)
         k = self.twin
         if k is not None:
+            lost = self.lost
             for y, j in gone:
-                if y[:k] == x[:k] and y[k + 1:] == x[k + 1:]:
+                rest = y[:k] + y[k + 1:]
+                if rest == x[:k] + x[k + 1:]:
                     self.twins.append((j, i))
+                lost.setdefault((place, rest), []).append((y[k], j))
+
+    def _lost(self, place: Hashable, x: tuple, i: int) -> None:
+        """The pairs ``(retired id, i)`` of state ``i`` (vector ``x``, about to be kept) with the retired states of
+        its place whose vectors are below it in the objective alone (the newest :data:`LOST_PAIRS` of them): a pump
+        whose start was retired for another state before its cycle closed (:mod:`.unbounded`)."""
+        k = self.twin
+        got = self.lost.get((place, x[:k] + x[k + 1:]))  # type: ignore[index,operator]
+        if got:
+            v = x[k]  # type: ignore[index]
+            self.twins += [(j, i) for w, j in got[-LOST_PAIRS:] if w < v]
 
     def successors(self, system: TransitionSystem):
         """The successor function of the pruned search.

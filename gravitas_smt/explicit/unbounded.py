@@ -31,9 +31,15 @@ lists such pairs as ``twins``). Before the next expansion each pair is looked at
 state is an ancestor of the other (its parent chain, followed by ids, which fall along it, reaches it;
 :data:`HOPS` parent steps to start with, :data:`HOP_CREDIT` more per expansion) and the two are equal
 in every other cell, that is the pump, found as its cycle closes, however long the cycle, and before
-a later, better state can retire its end. Then the suffix: the goal at ``b``, else a breadth-first search from
+a later, better state can retire its end. A pump whose start was retired for another state (better
+elsewhere too) before its cycle closed is met the same way: every retired state is remembered by its
+place and vector without ``x`` (``Antichains.lost``), and a state kept later that is better in ``x``
+alone is paired with it. Then the suffix: the goal at ``b``, else a breadth-first search from
 ``b`` that takes states equal but for ``x`` as one (:data:`SUFFIX_STATES` at most, within the
-search's time), its first goal state the end. The lasso ``prefix · cycle · cycle · suffix`` is
+search's time), its first goal state the end. Where a guard or the goal reads ``x`` and that search
+ends without a goal state, it is made again from ``b`` with ``x`` 1, 2, 4, ... rounds' gains better
+(:data:`ROUNDS`): the state that many more rounds reach, where a guard monotone in ``x`` may be open;
+the prefix then goes round that many times. The lasso ``prefix · cycle · cycle · suffix`` is
 replayed on the system and must give the claimed value plus ``δ`` before anything is reported.
 
 A *dead* pump (the suffix search ends without a goal state) is not claimed; where ``x`` is *blind* (no guard
@@ -46,10 +52,10 @@ none a goal state (the goal does not read ``x``) and none faulting (a fault stop
 then nothing is pruned).
 Why a state-space infinite for another reason (an unbounded counter) is not called unbounded:
 no two states on a path then differ in ``x`` alone. Why incomplete: a pump whose cycle is longer
-than the walk's window and whose start was no longer kept when the cycle closed (dominance had retired
-it for another state, or there is no dominance), a goal reachable only through a guard that reads ``x``
-and that the ``x``-blind suffix search does not follow, or an ``x`` the resource analysis refuses: the
-search then goes on as before, to its limit.
+than the walk's window without dominance (or whose end is dropped for a better state), a goal that needs
+more rounds first than :data:`ROUNDS` (or :data:`ROUND_EVENTS` events of them), or a way to it that must
+gain ``x`` round another cycle after leaving this one (the ``x``-blind suffix search takes a state once),
+or an ``x`` the resource analysis refuses: the search then goes on as before, to its limit.
 """
 
 from __future__ import annotations
@@ -74,6 +80,9 @@ WINDOW_SHARE = 16
 HOPS, HOP_CREDIT = 1 << 16, 16
 #: at most this many states (equal but for the objective taken as one) in the search for a suffix
 SUFFIX_STATES = 200_000
+#: a dead pump whose guards or goal read the objective is searched again from up to this many more rounds of its
+#: cycle, as long as they are at most this many events (:meth:`PumpWatch._claim`)
+ROUNDS, ROUND_EVENTS = 1 << 20, 1 << 16
 #: at most this many cycle events are named in a reason (the JSON has them all)
 SHOWN = 8
 
@@ -172,6 +181,8 @@ class PumpWatch:
         #: pumps (their start, ``x`` left out) from which no goal state was found: not searched again
         self.dead: set = set()
         self.checks = 0
+        #: of the last suffix search: whether it ended for want of states (not at a limit), and the states it met
+        self.exhausted, self.spent = False, 0
 
     def due(self, n: int) -> bool:
         """Whether a check is due after ``n`` expansions (then the next is at twice as many)."""
@@ -229,15 +240,35 @@ class PumpWatch:
         return found
 
     def _claim(self, store, a: int, b: int, sb, deadline: float | None, suffix_states: int) -> Pump | None:
-        """The pump ``a → b`` (``sb`` the state of ``b``) once a suffix from ``b`` is found; None for a dead one."""
+        """The pump ``a → b`` (``sb`` the state of ``b``) once a suffix from ``b`` is found; None for a dead one.
+
+        Where a guard or the goal reads the objective and the search from ``b`` ends without a goal state, it is
+        searched again from ``b`` with the objective ``rounds`` gains better (1, 2, 4, ... rounds, at most
+        :data:`ROUNDS` and :data:`ROUND_EVENTS` events of them; the states of all these searches within
+        ``suffix_states``): the state that many more rounds of the cycle reach, where a guard monotone in the
+        objective may be open that was closed at ``b``."""
         key = self._key(sb)
         if key in self.dead:
             return None
+        k = self.offset
         suffix = self._suffix(sb, deadline, suffix_states)
+        rounds, left = 0, suffix_states - self.spent
+        if suffix is None and self.exhausted and not self.blind:
+            gain = sb[1][k] - store.any_state(a)[1][k]
+            most = min(ROUNDS, ROUND_EVENTS // max(1, len(store.trace(b)) - len(store.trace(a))))
+            rounds = 1
+            while rounds <= most and left > 0:
+                vals = sb[1]
+                shifted = (sb[0], (*vals[:k], vals[k] + rounds * gain, *vals[k + 1:]))
+                suffix = self._suffix(shifted, deadline, left)
+                left -= self.spent
+                if suffix is not None or not self.exhausted:
+                    break
+                rounds *= 2
         if suffix is None:
             self.dead.add(key)
             return None
-        self.found = self._proven(store, a, b, *suffix)
+        self.found = self._proven(store, a, b, *suffix, rounds)
         return self.found
 
     def _pair(self, store, i: int):
@@ -262,12 +293,14 @@ class PumpWatch:
 
     def _suffix(self, start, deadline: float | None, limit: int) -> tuple[tuple[str, ...], tuple] | None:
         """The events from ``start`` to a goal state and that state, by a search blind to ``x``; None: none found."""
+        self.exhausted, self.spent = False, 1
         if self.goal(start[1]):
             return (), start
         key = self._key
         seen = {key(start): None}
         todo = deque([(start, ())])
         while todo:
+            self.spent = len(seen)
             if len(seen) > limit or (deadline is not None and time.perf_counter() > deadline):
                 return None
             s, path = todo.popleft()
@@ -284,6 +317,7 @@ class PumpWatch:
                 if self.goal(t[1]):
                     return labels, t
                 todo.append((t, labels))
+        self.exhausted, self.spent = True, len(seen)
         if self.blind:  # exhausted: every state from here, with any value of the objective, reaches no goal
             self.pruned.update(seen)
         return None
@@ -292,10 +326,12 @@ class PumpWatch:
         """Whether ``state`` is one of a dead pump's (:attr:`pruned`): no goal state is reachable from it."""
         return self._key(state) in self.pruned
 
-    def _proven(self, store, a: int, b: int, suffix: tuple[str, ...], end) -> Pump:
-        """The pump ``a → b`` with its suffix, after the lasso with the cycle twice has replayed."""
+    def _proven(self, store, a: int, b: int, suffix: tuple[str, ...], end, rounds: int = 0) -> Pump:
+        """The pump ``a → b`` with its suffix (from ``b`` after ``rounds`` more rounds of the cycle), after the
+        lasso with the cycle twice has replayed; the prefix goes round ``rounds`` times."""
         prefix, upto = store.trace(a), store.trace(b)
         cycle = upto[len(prefix):]
+        prefix, upto = (*prefix, *cycle * rounds), (*upto, *cycle * rounds)
         sa, sb = store.any_state(a), store.any_state(b)
         gain = sb[1][self.offset] - sa[1][self.offset]
         value = int(self.objective(end[1]))

@@ -170,3 +170,85 @@ def test_the_walk_grows_with_the_search_without_dominance(monkeypatch):
 def test_a_cycle_longer_than_the_walk_is_found_without_dominance():
     r = answer(_long_round(5_000), dominance=False, limits=Limits(max_states=400_000))
     assert r.verdict is Verdict.VALID and r.stats.extra["unbounded"]["cycle"] == ["hop"] * 5_000
+
+
+def test_a_pump_whose_start_another_state_retired_before_the_cycle_closed(monkeypatch):
+    """A boost of y at position 0 retires every start of the 300-hop round (it differs in y, not in x alone) long
+    before the round closes: no twin pair and (WALK scaled down to 64, the window fixed) no walk meets the cycle.
+    The retired starts are remembered by place and vector without x, and the state that closes the round is paired
+    with its own start; before, the search ran to its limit."""
+    monkeypatch.setattr(unbounded, "WALK", 64)
+    monkeypatch.setattr(unbounded, "WINDOW_SHARE", 10**9)
+    text = """var x = 0; var y = 0; var pos:{0..299} = 0; var fin:{0..1} = 0;
+P() = [fin == 0] hop{x = x + 1; pos = (pos + 1) % 300;} -> P() [] [fin == 0 && pos == 0] boost{y = y + 1;} -> P()
+   [] [fin == 0] end{fin = 1;} -> Stop;
+#define goal fin == 1 && y >= 0;
+#assert P() reaches goal with max(x);
+"""
+    r = answer(text, limits=Limits(max_states=150_000))
+    assert r.verdict is Verdict.VALID and "unbounded" in r.stats.extra, r.reason
+    u = r.stats.extra["unbounded"]
+    assert u["cycle"] == ["hop"] * 300 and u["gain_per_round"] == 300 and u["suffix"] == ["end"]
+
+
+ROUND_GUARDED = """var x = 0; var pos:{0..2} = 0; var fin:{0..1} = 0;
+P() = [fin == 0] hop{x = x + 1; pos = (pos + 1) % 3;} -> P() [] [fin == 0 && GUARD] end{fin = 1;} -> Stop;
+#define goal fin == 1 && GOAL;
+#assert P() reaches goal with max(x);
+"""
+
+
+@pytest.mark.parametrize(("guard", "goal"), [("x >= 30", "true"), ("true", "x >= 30"), ("x >= 1000", "true")])
+def test_a_goal_reachable_only_once_the_objective_is_large_enough(guard, goal):
+    """The way to the goal reads x: from the state that closes the round (x = 3) it is shut, so the x-blind suffix
+    search found none and the pump was dead. It is searched again from more rounds on (x monotone in every guard
+    and the goal): the lasso goes round first, and replays; before, the search ran to its limit."""
+    r = answer(ROUND_GUARDED.replace("GUARD", guard).replace("GOAL", goal), limits=Limits(max_states=50_000))
+    assert r.verdict is Verdict.VALID and "unbounded" in r.stats.extra, r.reason
+    u = r.stats.extra["unbounded"]
+    need = int(f"{guard} {goal}".split(">= ")[1].split()[0])
+    assert u["cycle"] == ["hop"] * 3 and u["suffix"] == ["end"] and set(u["prefix"]) == {"hop"}
+    assert need <= r.value < 2 * need + 6 and r.stats.states < 100
+    m = parse_model(ROUND_GUARDED.replace("GUARD", guard).replace("GOAL", goal))
+    from gravitas_smt.csp.compile import build_system
+
+    rp = replay(build_system(m, m.assertions[0].process), (*u["prefix"], *u["cycle"] * 3, *u["suffix"]))
+    assert rp.ok and rp.states[-1][1][0] == r.value + 2 * 3
+
+
+#: bounded models that look like pumps: x gains round a cycle, but something else runs out or moves, the way to
+#: the goal is shut for good, or the pair is no cycle
+BOUNDED = {
+    # fuel: the round spends f, so no two states of it differ in x alone; the goal's guard reads x
+    "fuel": ("var x = 0; var f = 30; var pos:{0..2} = 0; var fin:{0..1} = 0;\n"
+             "P() = [fin == 0 && f >= 1] hop{x = x + 1; f = f - 1; pos = (pos + 1) % 3;} -> P()"
+             " [] [fin == 0 && x >= 9] end{fin = 1;} -> Stop;\n#define goal fin == 1;\n"
+             "#assert P() reaches goal with max(x);\n", 30),
+    # a guard that wants less x: x is no resource of max(x), no pump is looked for
+    "capped": (ROUND_GUARDED.replace("[fin == 0] hop", "[fin == 0 && x < 30] hop").replace("GUARD", "x >= 9")
+               .replace("GOAL", "true"), 30),
+    # a retired state below a later one in x alone, on another branch: paired, and refused (no cycle between them)
+    "branches": ("var x = 0; var y = 0; var d:{0..1} = 0;\n"
+                 "P() = [d == 0] a{x = x + 1; d = 1;} -> P() [] [d == 0] c{x = x + 1; y = y + 1; d = 1;} -> P()"
+                 " [] [d == 0] e{x = x + 5; d = 1;} -> P();\n#define goal y >= 0;\n"
+                 "#assert P() reaches goal with max(x);\n", 5),
+    # the round's way out needs x and a flag nothing sets: dead however many rounds; bounded by the end it needs
+    "shut": ("var x = 0; var k:{0..1} = 0; var pos:{0..2} = 0; var fin:{0..1} = 0;\n"
+             "P() = [fin == 0 && pos == 0] out{x = x + 7; fin = 1;} -> Stop [] [fin == 0] loop{pos = 1;} -> Q();\n"
+             "Q() = [x >= 0] hop{x = x + 1; pos = (pos + 1) % 3;} -> Q()"
+             " [] [x >= 60 && k == 1] end{fin = 1;} -> Stop;\n"
+             "#define goal fin == 1;\n#assert P() reaches goal with max(x);\n", None),
+}
+
+
+@pytest.mark.parametrize("name", sorted(BOUNDED))
+def test_bounded_models_that_look_like_pumps_are_not_unbounded(name):
+    text, best = BOUNDED[name]
+    r = answer(text, branch_and_bound=False, limits=Limits(max_states=20_000))
+    assert "unbounded" not in r.stats.extra
+    if best is None:  # the dead round grows x for ever: unknown at the limit, never unbounded
+        assert r.verdict is Verdict.INCONCLUSIVE and "state limit" in r.reason
+    else:
+        assert r.verdict is Verdict.VALID and r.value == best
+    if name == "branches":
+        assert r.stats.extra["pump_twin_checks"] == 1
