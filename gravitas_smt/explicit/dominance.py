@@ -54,7 +54,7 @@ class Antichains:
 
     __slots__ = (
         "analysis", "place", "vector", "fronts", "dropped", "retired", "supersede", "chained", "retire", "stop",
-        "indexed", "twin", "twins", "lost",
+        "indexed", "twin", "twins", "lost", "lost_rest",
     )
 
     def __init__(self, system: TransitionSystem, analysis: Analysis, supersede: bool = False) -> None:
@@ -85,8 +85,11 @@ class Antichains:
         #: ``(retired id, id of the state that retired it)`` whose vectors differ there alone, not yet looked at
         self.twin: int | None = None
         self.twins: list[tuple[int, int]] = []
-        #: with ``twin``, the retired states by place and vector without the objective: their objective, and id
+        #: with ``twin``, the retired states by place and vector without the objective: their objective, and id;
+        #: and those vectors alone, looked at first (a place can be hundreds of cells, a model's constant tables,
+        #: whose hash a kept state would otherwise pay once more)
         self.lost: dict[tuple, list[tuple[int, int]]] = {}
+        self.lost_rest: set[tuple] = set()
         #: called with the id of every kept state a new one dominates (the search forgets its values)
         self.retire = lambda j: None
         #: optimisation: the goal on values, which a chain through single-step locations must not pass
@@ -174,13 +177,15 @@ class Antichains:
                 if rest == x[:k] + x[k + 1:]:
                     self.twins.append((j, i))
                 lost.setdefault((place, rest), []).append((y[k], j))
+                self.lost_rest.add(rest)
 
     def _lost(self, place: Hashable, x: tuple, i: int) -> None:
         """The pairs ``(retired id, i)`` of state ``i`` (vector ``x``, about to be kept) with the retired states of
         its place whose vectors are below it in the objective alone (the newest :data:`LOST_PAIRS` of them): a pump
         whose start was retired for another state before its cycle closed (:mod:`.unbounded`)."""
         k = self.twin
-        got = self.lost.get((place, x[:k] + x[k + 1:]))  # type: ignore[index,operator]
+        rest = x[:k] + x[k + 1:]  # type: ignore[index,operator]
+        got = self.lost.get((place, rest)) if rest in self.lost_rest else None
         if got:
             v = x[k]  # type: ignore[index]
             self.twins += [(j, i) for w, j in got[-LOST_PAIRS:] if w < v]
