@@ -22,7 +22,9 @@ tables declared by size only (their values come from the GTN, so thousands of
 distance-table numbers never go through the front end; the lines, and so every
 span, are those of the full text, which becomes ``Model.text``). The model is kept
 on the GTN (immutable), so ``gtn_model`` and ``gtn_system`` of one GTN build it once,
-and shared by text between equal GTNs.
+and shared by text between equal GTNs; so is the compiled transition system (a frozen
+:class:`~gravitas_smt.ts.system.TransitionSystem`: a plan's replay in an engine and on the
+mission model compile it once).
 """
 
 from __future__ import annotations
@@ -137,6 +139,17 @@ def gtn_system(gtn: GTN):
     ['main', 'terminate']
     """
     from ..csp.compile import build_system
+    from ..ts.system import TransitionSystem
 
+    kept = gtn.__dict__.get(_SYSTEM)
+    if kept is not None:
+        return kept
     model, names = _model(gtn)
-    return build_system(model, ProcCall(names.root), name=gtn.name or names.root)
+    system = build_system(model, ProcCall(names.root), name=gtn.name or names.root)
+    if isinstance(system, TransitionSystem):  # immutable: kept (a TermSystem interns terms as it is explored)
+        object.__setattr__(gtn, _SYSTEM, system)
+    return system
+
+
+#: the attribute a GTN keeps its compiled transition system in (as :data:`_MODEL`)
+_SYSTEM = "_transition_system"

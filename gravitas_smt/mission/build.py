@@ -63,6 +63,7 @@ from __future__ import annotations
 
 from collections.abc import Iterable
 from dataclasses import dataclass, field
+from functools import lru_cache
 
 from .. import budget
 from ..errors import OptionError
@@ -112,11 +113,30 @@ def mission_gtn(mission: Mission, level: int, drop_guards: Iterable[str] = froze
 
 
 def mission_model(mission: Mission, level: int, drop_guards: Iterable[str] = frozenset()) -> MissionModel:
-    """The GTN of ``mission`` at ``level`` with its guard table (for :mod:`.validate`)."""
+    """The GTN of ``mission`` at ``level`` with its guard table (for :mod:`.validate`).
+
+    Built once per (mission, level, dropped guards) and kept (both are immutable): the GTN keeps what its
+    stages derive from it (its resolved form, its CSP# model, its transition system: :mod:`gravitas_smt.gtn`),
+    so the model a plan is replayed on (:func:`.validate.model_system`) and the GTN an engine plans
+    (:func:`mission_gtn`) are one object, built and checked once.
+    """
     drop = frozenset(drop_guards)
     if drop - GUARDS:
         raise OptionError(f"unknown guard(s) {sorted(drop - GUARDS)}; known: {sorted(GUARDS)}")
-    t = mission_tables(mission, level)
+    return _mission_model(mission, level, drop)
+
+
+@lru_cache(maxsize=32)
+def tables_of(mission: Mission, level: int) -> Tables:
+    """:func:`.tables.mission_tables`, computed once per (mission, level) and kept (immutable): the GTN's
+    constants and the survey's decision problem (:func:`gravitas_smt.survey.decisions.decision_problem`) read
+    the same tables."""
+    return mission_tables(mission, level)
+
+
+@lru_cache(maxsize=32)
+def _mission_model(mission: Mission, level: int, drop: frozenset[str]) -> MissionModel:
+    t = tables_of(mission, level)
     n = len(mission.areas)
     guards: dict[str, tuple[tuple[str, Expr], ...]] = {}
     tasks: list[Task] = []

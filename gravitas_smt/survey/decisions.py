@@ -16,11 +16,12 @@ from collections.abc import Iterable
 from dataclasses import dataclass
 
 from ..errors import InternalError
+from ..mission.build import tables_of
 from ..mission.evaluate import evaluate_plan
 from ..mission.geometry import ORIENTATIONS
 from ..mission.plan import RENDEZVOUS_STEP, REPORT_STEP, survey, trace_from_plan
 from ..mission.spec import Mission
-from ..mission.tables import FINAL, mission_tables
+from ..mission.tables import FINAL
 from ..result import PlanResult, Stats, Status
 
 
@@ -70,7 +71,7 @@ class DecisionProblem:
 
 def decision_problem(mission: Mission, level: int) -> DecisionProblem:
     """The options of every area (those no budget can afford pruned) and the plan-length bound."""
-    t = mission_tables(mission, level)
+    t = tables_of(mission, level)
     opts = []
     for i, a in enumerate(mission.areas):
         if not t.area_clear[i]:
