@@ -47,6 +47,7 @@ replayed on the GTN (by plan_gtn) and on the mission model (by
 
 from __future__ import annotations
 
+import math
 import time
 from collections.abc import Callable
 from dataclasses import dataclass, replace
@@ -64,7 +65,7 @@ from ..mission.tables import FINAL
 from ..result import PlanResult, Status
 from .decisions import Decision, DecisionProblem, decision_problem, plan_of
 from .dominance import dominated_pairs
-from .smtlib import _or
+from .smtlib import _ite, _n, _or, _sum
 from .walk_tree import PrefixTree
 
 #: the report's tasks in the GTN: ``surface``, ``dive`` and ``report``'s own transition
@@ -168,20 +169,7 @@ def _constraints(prob: DecisionProblem, enc, pairs: bool, cuts: bool, pruned: bo
                         then = z3.Or([fires(j + 3, task_names(level, opts[n])[1]) for n in n2s])
                         out.append(z3.Implies(first, z3.Not(then)))
     # 3. the knapsack relaxation: what the surveyed areas can add to Λ at most, spend at least
-    best_gain: dict[int, int] = {}
-    least_energy: dict[int, int] = {}
-    for o in opts:
-        src = prob.sources(o)
-        if not src:
-            continue
-        g = o.gain - min(prob.leg_cost[p][o.entry] for p in src)
-        e = o.cons + min(prob.leg_cons[p][o.entry] for p in src)
-        best_gain[o.area] = max(best_gain.get(o.area, g), g)
-        least_energy[o.area] = min(least_energy.get(o.area, e), e)
-    n = len(prob.near)
-    fin = [prob.leg_cons[p][FINAL] for p in range(n) if prob.leg_ok(p, FINAL)]
-    fcost = [prob.leg_cost[p][FINAL] for p in range(n) if prob.leg_ok(p, FINAL)]
-    rend_gain, rend_energy = m.reward_rendezvous - min(fcost, default=0), min(fin, default=0)
+    best_gain, least_energy, rend_gain, rend_energy = _knapsack(prob)
     done_H = {i: _int(S[H]["done"][i]) == 1 for i in best_gain}
     rdv_H = _int(S[H]["rdv"][0]) == 1
     lam_H = _int(S[H]["Lambda"][0])
@@ -208,6 +196,45 @@ def _constraints(prob: DecisionProblem, enc, pairs: bool, cuts: bool, pruned: bo
     return out
 
 
+def _knapsack(prob: DecisionProblem) -> tuple[dict[int, int], dict[int, int], int, int]:
+    """The knapsack relaxation's items: per area the most its survey (with its best way in) adds to Λ and the
+    least energy it spends, and the rendezvous' gain and energy (its cheapest final leg)."""
+    best_gain: dict[int, int] = {}
+    least_energy: dict[int, int] = {}
+    for o in prob.options:
+        src = prob.sources(o)
+        if not src:
+            continue
+        g = o.gain - min(prob.leg_cost[p][o.entry] for p in src)
+        e = o.cons + min(prob.leg_cons[p][o.entry] for p in src)
+        best_gain[o.area] = max(best_gain.get(o.area, g), g)
+        least_energy[o.area] = min(least_energy.get(o.area, e), e)
+    n = len(prob.near)
+    fin = [prob.leg_cons[p][FINAL] for p in range(n) if prob.leg_ok(p, FINAL)]
+    fcost = [prob.leg_cost[p][FINAL] for p in range(n) if prob.leg_ok(p, FINAL)]
+    return best_gain, least_energy, prob.mission.reward_rendezvous - min(fcost, default=0), min(fin, default=0)
+
+
+def _knapsack_text(prob: DecisionProblem, enc, decls: dict[str, str]) -> list[str]:
+    """:func:`survey_constraints`' knapsack bound at the end (``Λ <= gain``, ``spend <= energy``) as SMT-LIB
+    text over the last state's terms, whose declarations go into ``decls`` (name -> declaration): the same two
+    constraints, for a caller that parses them with its own text in one call (:func:`tree_constraints`)."""
+    best_gain, least_energy, rend_gain, rend_energy = _knapsack(prob)
+    last = enc.S[enc.H]
+
+    def term(t) -> str:
+        name = t.sexpr()
+        if z3.is_const(t) and t.decl().kind() == z3.Z3_OP_UNINTERPRETED:
+            decls.setdefault(name, f"(declare-const {name} {t.sort().sexpr()})")
+        return f"(ite {name} 1 0)" if z3.is_bool(t) else name
+
+    done = {i: f"(= {term(last['done'][i])} 1)" for i in best_gain}
+    rdv = f"(= {term(last['rdv'][0])} 1)"
+    gain = _sum([_ite(done[i], best_gain[i]) for i in best_gain] + [_ite(rdv, rend_gain)])
+    spend = _sum([_ite(done[i], least_energy[i]) for i in best_gain] + [_ite(rdv, rend_energy)])
+    return [f"(<= {term(last['Lambda'][0])} {gain})", f"(<= {spend} {_n(prob.mission.energy)})"]
+
+
 #: the survey stage's prefix tree (:func:`survey_stage`): subgradient steps on the walk bound, the prefixes of the
 #: first tree (knapsack, walk and, at Level 1, the label search's child bound) and, when it leaves some open, of the
 #: second, with the LP of :mod:`.lp_bound` (node LPs by level, as the survey smt: :mod:`.smt`)
@@ -216,6 +243,11 @@ STAGE_WALK_STEPS = 20
 #: need no more than 6 (8-12 areas: the same or a few more prefixes, 6-12 ms less), the LP tree's size wants all 20
 STAGE_FIRST_WALK = {1: 6}
 STAGE_TREE = 200_000
+#: ... and the other steps (by level) only where the LP tree's root LP (over the better plans only) leaves a gap
+#: above the incumbent of more than this share of its Λ: at Level 1 with 16-20 areas, below ~1 % the tree is the
+#: same or a few prefixes larger without them (none at all where the LP closes it at the root), and the 14 steps
+#: cost 30-50 ms; above ~1.5 % they save up to half the tree (L1/20 seed 5: 8 408 -> 4 090 prefixes)
+STAGE_WALK_GAP = {1: 0.012}
 #: ... the first tree's budget by level: at Level 1 the trees that close without the LP within 2 000 prefixes are
 #: the small ones (8-14 areas); past that the LP tree closes with fewer prefixes (L1/16: 14 000 without the LP, a few
 #: hundred to 10 000 with it), and its clauses are what the task-level proof checks
@@ -249,10 +281,9 @@ def survey_stage(prob: DecisionProblem, deadline: Deadline, tree: bool = True) -
     and areas of :func:`~.labels.better_only`: every plan it leaves out has Λ at most the incumbent's, so the
     tree's clauses are still implied by ``Λ > lower``). Every plan is scored by the spec's arithmetic; the
     tree is kept only when it closed. The deadline stops it with what it has (no tree)."""
-    from .labels import FIRST_LABELS, LabelSearch, better_only, prepare_node_lps
+    from .labels import FIRST_LABELS, LP_MARGIN, LabelSearch, better_only, prepare_node_lps
     from .local_search import local_search
     from .lp_bound import LPBound
-    from .walk_bound import WalkBound
     from .walk_tree import prefix_tree
 
     t0 = time.process_time()
@@ -277,18 +308,14 @@ def survey_stage(prob: DecisionProblem, deadline: Deadline, tree: bool = True) -
             if found is not None:
                 scored(found[0], found[1], "local search")
         if tree and out.lambda_ is not None:
-            wb = WalkBound(search)
-            wb = wb if wb.ok else None
-            if wb is not None:
-                wb.optimise(out.lambda_, iters=STAGE_FIRST_WALK.get(level, STAGE_WALK_STEPS), deadline=deadline)
+            first_walk = STAGE_FIRST_WALK.get(level, STAGE_WALK_STEPS)
+            wb = _walk(search, out.lambda_, first_walk, deadline) if first_walk else None
             first_budget = STAGE_FIRST_TREE[level] if len(search.areas) < STAGE_LP_FROM.get(level, 1 << 30) else 0
             t = prefix_tree(search, wb, out.lambda_, prob.horizon, first_budget, child=level == 1,
                             improve=True, deadline=deadline)
             if t.frontier:
                 if t.best is not None:
                     scored(t.best[0], t.best[1], "the prefix tree")
-                if wb is not None and wb.steps < STAGE_WALK_STEPS:
-                    wb.more(out.lambda_, STAGE_WALK_STEPS - wb.steps, deadline)
                 lp = LPBound(search)
                 lp.solve(deadline=deadline)
                 ts, depth = search, STAGE_NODE_DEPTH[level]
@@ -301,6 +328,14 @@ def survey_stage(prob: DecisionProblem, deadline: Deadline, tree: bool = True) -
                     if lp is not None and depth:
                         prepare_node_lps(lp)
                 if lp is not None and lp.ok:
+                    # the walk's other steps only where the LP leaves a gap they pay for (the tree's bound is the
+                    # smaller of the two; the steps do not change the LP)
+                    share = STAGE_WALK_GAP.get(level)
+                    if share is None or math.floor(lp.value + LP_MARGIN) - out.lambda_ > share * abs(out.lambda_):
+                        if not first_walk:
+                            wb = _walk(search, out.lambda_, STAGE_WALK_STEPS, deadline)
+                        elif wb is not None and wb.steps < STAGE_WALK_STEPS:
+                            wb.more(out.lambda_, STAGE_WALK_STEPS - wb.steps, deadline)
                     t = prefix_tree(ts, wb, out.lambda_, prob.horizon, STAGE_TREE, child=level == 1,
                                     lp=lp, node_depth=depth, improve=True, deadline=deadline)
             if t.best is not None:
@@ -313,6 +348,17 @@ def survey_stage(prob: DecisionProblem, deadline: Deadline, tree: bool = True) -
         pass
     out.seconds = time.process_time() - t0
     return out
+
+
+def _walk(search, lower: int, iters: int, deadline: Deadline):
+    """The walk bound of ``search`` after ``iters`` subgradient steps towards ``lower``, or None where it has none."""
+    from .walk_bound import WalkBound
+
+    wb = WalkBound(search)
+    if not wb.ok:
+        return None
+    wb.optimise(lower, iters=iters, deadline=deadline)
+    return wb
 
 
 def task_plan(prob: DecisionProblem, gtn, steps) -> tuple[str, ...]:
@@ -349,7 +395,7 @@ def survey_groups(prob: DecisionProblem) -> Callable:
     return make
 
 
-def tree_constraints(prob: DecisionProblem, tree: PrefixTree) -> Callable:
+def tree_constraints(prob: DecisionProblem, tree: PrefixTree, knapsack: bool = False) -> Callable:
     """plan_gtn's ``constraints`` from a closed prefix tree: its clauses over the task positions, each implied by
     ``Λ > tree.lower``.
 
@@ -363,6 +409,8 @@ def tree_constraints(prob: DecisionProblem, tree: PrefixTree) -> Callable:
     plans at or below ``lower`` are not touched whatever the loop's bound. The tree keeps one of two
     prefixes as the label search does, so it goes without the survey's pair dominance and without the
     generic window dominance (:func:`plan_task_level` turns both off), which could keep the other.
+    ``knapsack``: with :func:`survey_constraints`' knapsack bound at the end (``pairs=False, pruned=False``; the
+    same two constraints) in the same text, parsed in the same call.
     """
     level, opts = prob.level, prob.options
 
@@ -384,12 +432,13 @@ def tree_constraints(prob: DecisionProblem, tree: PrefixTree) -> Callable:
             decls.append(f"(declare-const used{j} Bool)")
         above = f"lambda_above_{tree.lower}"  # one atom: the clauses stay propositional
         lam = enc.lam.sexpr()
-        text = "\n".join([enc.structure_decls, f"(declare-const {lam} Int)", f"(declare-const {above} Bool)",
-                          *decls, *tree.decls])
+        state = {lam: f"(declare-const {lam} Int)"}
+        bound = _knapsack_text(prob, enc, state) if knapsack else []
+        text = "\n".join([enc.structure_decls, *state.values(), f"(declare-const {above} Bool)", *decls, *tree.decls])
         text += f"\n(assert (and {' '.join(links)} (= {above} (> {lam} {tree.lower}))))"
         text += f"\n(assert (=> {above} (and true {' '.join(tree.clauses)})))"
-        parsed = z3.parse_smt2_string(text)
-        return [parsed[0], parsed[1]]
+        text += "".join(f"\n(assert {b})" for b in bound)
+        return list(z3.parse_smt2_string(text))
 
     return build
 
@@ -440,8 +489,8 @@ def plan_task_level(mission: Mission, level: int, engine: str = "smt", *, timeou
             if stage is not None and stage.tree is not None:
                 # the task-level loop carries the proof, from the stage's plan, with the tree's clauses (without
                 # the dominance rules that could keep another plan than the tree's): the certificate not first
-                both = _both(survey_constraints(prob, pairs=False, pruned=False), tree_constraints(prob, stage.tree))
-                options.update(constraints=both, window=False, warm_start=False, certificate=False, solver="lia")
+                options.update(constraints=tree_constraints(prob, stage.tree, knapsack=True), window=False,
+                               warm_start=False, certificate=False, solver="lia")
             else:
                 options["constraints"] = survey_constraints(prob)
             if incumbent:

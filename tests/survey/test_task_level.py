@@ -21,7 +21,7 @@ from gravitas_smt.mission.spec import Area, Mission
 from gravitas_smt.mission.validate import validate
 from gravitas_smt.result import Status
 from gravitas_smt.survey.decisions import decision_problem
-from gravitas_smt.survey.task_level import survey_horizon, survey_pruning, task_names
+from gravitas_smt.survey.task_level import survey_constraints, survey_horizon, survey_pruning, task_names
 from tests._twins import slow_twin
 
 TINY = Mission((0, 0), (100, 0), 1000, (Area("A", (10, 0), 30, 30, 500),), reward_rendezvous=7)
@@ -290,3 +290,23 @@ def test_a_fixing_that_drops_better_plans_is_caught(monkeypatch):
     monkeypatch.setattr(labels, "better_only", lambda s, lp, inc, *a: real(s, lp, inc + 2000, *a))
     with pytest.raises(AssertionError):
         _stage_agrees(range(860, 872), 7)
+
+
+@pytest.mark.parametrize("level,n,seed", [(1, 3, 21), (1, 4, 5), (2, 2, 24)])
+def test_the_knapsack_as_text_is_the_knapsack_of_the_survey_constraints(level, n, seed):
+    # tree_constraints(knapsack=True) writes survey_constraints' knapsack bound (pairs and pruned off) into its own
+    # text: the same two constraints over the same terms (equivalent, checked by Z3, and each alone)
+    from gravitas_smt.survey.task_level import _knapsack_text
+
+    m = random_mission(seed, n)
+    d = decision_problem(m, level)
+    enc = TaskSMT(survey_pruning(d)(task_problem(mission_gtn(m, level), survey_horizon(d)[0])))
+    terms = survey_constraints(d, pairs=False, pruned=False)(enc)
+    decls: dict[str, str] = {}
+    text = _knapsack_text(d, enc, decls)
+    parsed = list(z3.parse_smt2_string("\n".join([*decls.values(), *(f"(assert {t})" for t in text)])))
+    assert len(terms) == len(parsed) == 2
+    for a, b in zip(terms, parsed, strict=True):
+        s = z3.Solver()
+        s.add(a != b)
+        assert s.check() == z3.unsat
