@@ -48,6 +48,7 @@ replayed on the GTN (by plan_gtn) and on the mission model (by
 from __future__ import annotations
 
 import math
+import re
 import time
 from collections.abc import Callable
 from dataclasses import dataclass, replace
@@ -222,11 +223,11 @@ def _knapsack_text(prob: DecisionProblem, enc, decls: dict[str, str]) -> list[st
     best_gain, least_energy, rend_gain, rend_energy = _knapsack(prob)
     last = enc.S[enc.H]
 
-    def term(t) -> str:
-        name = t.sexpr()
-        if z3.is_const(t) and t.decl().kind() == z3.Z3_OP_UNINTERPRETED:
-            decls.setdefault(name, f"(declare-const {name} {t.sort().sexpr()})")
-        return f"(ite {name} 1 0)" if z3.is_bool(t) else name
+    def term(t) -> str:  # a state cell: a constant of the encoding or a value
+        name, sort = t.sexpr(), t.sort().sexpr()
+        if name not in decls and t.decl().kind() == z3.Z3_OP_UNINTERPRETED:
+            decls[name] = f"(declare-const {name} {sort})"
+        return f"(ite {name} 1 0)" if sort == "Bool" else name
 
     done = {i: f"(= {term(last['done'][i])} 1)" for i in best_gain}
     rdv = f"(= {term(last['rdv'][0])} 1)"
@@ -243,10 +244,11 @@ STAGE_WALK_STEPS = 20
 #: need no more than 6 (8-12 areas: the same or a few more prefixes, 6-12 ms less), the LP tree's size wants all 20
 STAGE_FIRST_WALK = {1: 6}
 STAGE_TREE = 200_000
-#: ... and the other steps (by level) only where the LP tree's root LP (over the better plans only) leaves a gap
-#: above the incumbent of more than this share of its Λ: at Level 1 with 16-20 areas, below ~1 % the tree is the
-#: same or a few prefixes larger without them (none at all where the LP closes it at the root), and the 14 steps
-#: cost 30-50 ms; above ~1.5 % they save up to half the tree (L1/20 seed 5: 8 408 -> 4 090 prefixes)
+#: ... and the other steps (by level; all 20 where the first tree had no budget and so no walk) only where the LP
+#: tree's root LP (over the better plans only) leaves a gap above the incumbent of more than this share of its Λ:
+#: at Level 1 with 16-20 areas, below ~1 % the tree is the same or up to a quarter larger without them (none at all
+#: where the LP closes it at the root), and the steps cost 30-60 ms; above ~1.5 % they save up to half the tree
+#: (L1/20 seed 5: 8 408 -> 4 090 prefixes)
 STAGE_WALK_GAP = {1: 0.012}
 #: ... the first tree's budget by level: at Level 1 the trees that close without the LP within 2 000 prefixes are
 #: the small ones (8-14 areas); past that the LP tree closes with fewer prefixes (L1/16: 14 000 without the LP, a few
@@ -279,7 +281,9 @@ def survey_stage(prob: DecisionProblem, deadline: Deadline, tree: bool = True) -
     ``improve``: a better plan it meets raises its ``lower``), and, when that tree leaves prefixes open,
     the tree again with the LP bound, at Level 1 over the plans better than the incumbent only (the moves
     and areas of :func:`~.labels.better_only`: every plan it leaves out has Λ at most the incumbent's, so the
-    tree's clauses are still implied by ``Λ > lower``). Every plan is scored by the spec's arithmetic; the
+    tree's clauses are still implied by ``Λ > lower``). The walk bound's subgradient steps are spent where they
+    pay (:data:`STAGE_FIRST_WALK`, :data:`STAGE_WALK_GAP`); any penalties give an admissible bound, so how many
+    are taken changes the tree's size only. Every plan is scored by the spec's arithmetic; the
     tree is kept only when it closed. The deadline stops it with what it has (no tree)."""
     from .labels import FIRST_LABELS, LP_MARGIN, LabelSearch, better_only, prepare_node_lps
     from .local_search import local_search
@@ -308,9 +312,10 @@ def survey_stage(prob: DecisionProblem, deadline: Deadline, tree: bool = True) -
             if found is not None:
                 scored(found[0], found[1], "local search")
         if tree and out.lambda_ is not None:
-            first_walk = STAGE_FIRST_WALK.get(level, STAGE_WALK_STEPS)
-            wb = _walk(search, out.lambda_, first_walk, deadline) if first_walk else None
             first_budget = STAGE_FIRST_TREE[level] if len(search.areas) < STAGE_LP_FROM.get(level, 1 << 30) else 0
+            # the walk for a first tree that has a budget (else for the LP tree only, where its gap asks for it)
+            first_walk = STAGE_FIRST_WALK.get(level, STAGE_WALK_STEPS) if first_budget else 0
+            wb = _walk(search, out.lambda_, first_walk, deadline) if first_walk else None
             t = prefix_tree(search, wb, out.lambda_, prob.horizon, first_budget, child=level == 1,
                             improve=True, deadline=deadline)
             if t.frontier:
@@ -395,6 +400,10 @@ def survey_groups(prob: DecisionProblem) -> Callable:
     return make
 
 
+#: an SMT-LIB quoted symbol (the step literals of :meth:`~gravitas_smt.encode.task_smt.TaskSMT.fire_text`)
+_QUOTED = re.compile(r"\|[^|]*\|")
+
+
 def tree_constraints(prob: DecisionProblem, tree: PrefixTree, knapsack: bool = False) -> Callable:
     """plan_gtn's ``constraints`` from a closed prefix tree: its clauses over the task positions, each implied by
     ``Λ > tree.lower``.
@@ -420,21 +429,23 @@ def tree_constraints(prob: DecisionProblem, tree: PrefixTree, knapsack: bool = F
         # (building ~10^4 clauses through z3's Python API took 1-3 s at Level 1 / 20 areas)
         # the pruned options' survey tasks never fire (as :func:`survey_constraints`, here as text)
         links = [f"(not {enc.fire_text(j, t)})" for t in _pruned(prob, enc) for j in range(enc.H)]
+        # only the names the clauses use: the literals x{j}_{n} they name and used{j} to their deepest node (a
+        # definition of a name nothing else reads changes nothing), and the encoding's literals those read
+        surveys = [task_names(level, o)[1] for o in opts]
         decls = []
-        for j in range(prob.horizon):
-            xs = []
-            for n, o in enumerate(opts):
-                lit = enc.fire_text(2 * j + 1, task_names(level, o)[1])
-                xs.append(lit)
-                links.append(f"(= x{j}_{n} {lit})")
-                decls.append(f"(declare-const x{j}_{n} Bool)")
-            links.append(f"(= used{j} {_or(xs)})")
+        for j, n in sorted(tree.lits):
+            links.append(f"(= x{j}_{n} {enc.fire_text(2 * j + 1, surveys[n])})")
+            decls.append(f"(declare-const x{j}_{n} Bool)")
+        for j in range(min(prob.horizon, tree.depth + 1)):
+            links.append(f"(= used{j} {_or([enc.fire_text(2 * j + 1, t) for t in surveys])})")
             decls.append(f"(declare-const used{j} Bool)")
+        fires = sorted(set(_QUOTED.findall(" ".join(links))))  # the step literals: Booleans (fire_text)
         above = f"lambda_above_{tree.lower}"  # one atom: the clauses stay propositional
         lam = enc.lam.sexpr()
         state = {lam: f"(declare-const {lam} Int)"}
         bound = _knapsack_text(prob, enc, state) if knapsack else []
-        text = "\n".join([enc.structure_decls, *state.values(), f"(declare-const {above} Bool)", *decls, *tree.decls])
+        text = "\n".join([*(f"(declare-const {f} Bool)" for f in fires), *state.values(),
+                          f"(declare-const {above} Bool)", *decls, *tree.decls])
         text += f"\n(assert (and {' '.join(links)} (= {above} (> {lam} {tree.lower}))))"
         text += f"\n(assert (=> {above} (and true {' '.join(tree.clauses)})))"
         text += "".join(f"\n(assert {b})" for b in bound)

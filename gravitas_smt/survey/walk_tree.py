@@ -77,6 +77,8 @@ class PrefixTree:
     best: tuple[tuple[int, ...], bool, int] | None = None  # with ``improve``: its best plan (options, rendezvous, Λ)
     expanded: int = 0  # nodes expanded (one deadline check each)
     raised: list[tuple[int, int]] = field(default_factory=list)  # with ``improve``: (nodes expanded, Λ) per raise
+    lits: set[tuple[int, int]] = field(default_factory=set)  # the decision literals ``x{j}_{n}`` the clauses name
+    depth: int = 0  # the deepest ``used{k}`` the clauses name
 
 
 class TreeStopped(TimeUp):
@@ -139,6 +141,7 @@ def prefix_tree(s: LabelSearch, wb: WalkBound | None, lower: int, horizon: int, 
         if k >= horizon:
             cl.append(f"(not {t})")
             return
+        out.depth = max(out.depth, k)
         if ctx is not None and 0 < k <= node_depth:  # the node's own LP, its path fixed
             nlp = lp.node([lp.col[an] for an in zip(at, p, strict=True)], done, NODE_ROUNDS,
                           cut[0] - LP_MARGIN if node_need else -math.inf)
@@ -200,6 +203,7 @@ def prefix_tree(s: LabelSearch, wb: WalkBound | None, lower: int, horizon: int, 
                 continue
             x = _lit(k, n)
             lits.append(x)
+            out.lits.add((k, n))
             c = f"t{len(decls)}"
             decls.append(f"(declare-const {c} Bool)")
             cl.append(f"(= {c} (and {t} {x}))" if t != "true" else f"(= {c} {x})")
