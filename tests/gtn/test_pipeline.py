@@ -98,3 +98,13 @@ def test_the_full_text_carries_the_tables_and_the_lean_text_only_their_sizes():
     assert (
         check_assertion(full, full.assertions[0]).value == check_assertion(m, m.assertions[0]).value
     )
+
+
+def test_a_gtn_keeps_its_compiled_system_and_an_equal_gtn_compiles_its_own():
+    from dataclasses import replace
+
+    g = make_gtn([Task("a", reward=2), Task("main", subtasks=("a",))], "main")
+    s = gtn_system(g)
+    assert isinstance(s, TransitionSystem) and gtn_system(g) is s
+    fresh = gtn_system(replace(g))  # an equal GTN, another object: its own system, alike
+    assert fresh is not s and (fresh.edges, fresh.locations) == (s.edges, s.locations)

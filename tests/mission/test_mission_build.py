@@ -89,3 +89,20 @@ def test_gtn_direct_semantics_agrees(seed, level):
         assert r.status.value == "infeasible"
     else:
         assert r.lambda_ == best.value
+
+
+def test_the_mission_model_is_built_once_and_an_unknown_guard_is_refused_every_time():
+    from gravitas_smt.gtn import gtn_system
+    from gravitas_smt.mission import generate_mission
+    from gravitas_smt.mission.validate import model_system
+
+    m = generate_mission(5, 41)
+    model, system, _ = model_system(m, 1)
+    assert mission_model(m, 1) is model and mission_gtn(m, 1) is model.gtn  # the GTN an engine plans
+    assert gtn_system(model.gtn) is system  # its compiled system, kept on it
+    assert mission_model(m, 1, drop_guards={"energy"}) is not model
+    fresh = mission_model(m.replace(name="other"), 1)  # another mission: its own model
+    assert fresh is not model and fresh.gtn.tasks == model.gtn.tasks
+    for _ in range(2):
+        with pytest.raises(OptionError, match="unknown guard"):
+            mission_model(m, 1, drop_guards={"speed"})
