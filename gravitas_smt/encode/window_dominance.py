@@ -154,21 +154,21 @@ class _Analysis:
         self.kinds: dict[tuple, int] = {}
         self.info: list[tuple] = []  # per kind: (guard term, after state, read cells, written cells)
         self.kind_of: list[int] = []
-        written: set[Cell] = set()
+        written: set[Cell] = set()  # membership only: what is iterated (and so built in Z3) is in layout order
         full = self._state(self.var)
         for s in self.steps:
             key = (s.guard, s.effect)
             if key not in self.kinds:
                 g = as_bool(self.enc.expr(s.guard, full.copy()))
                 after = self.enc.block(s.effect, full.copy())
-                wr = {c for c, v in self.var.items() if not self._term(after, c).eq(v)}
+                wr = tuple(c for c, v in self.var.items() if not self._term(after, c).eq(v))
                 terms = [g, *(f for f, _ in after.faults), *(self._term(after, c) for c in wr)]
                 rd = {self.cell_of[str(v)] for t in terms for v in _vars(t)}
                 self.kinds[key] = len(self.info)
                 self.info.append((s.guard, s.effect, rd, wr))
-                written |= wr
+                written.update(wr)
             self.kind_of.append(self.kinds[key])
-        self.written = written
+        self.written = {c: None for c in self.var if c in written}  # ordered: the monotonicity query's terms
         rnames = set(resources) | ({objective} if objective else set())
         self.R = sorted(c for c in written if c[0] in rnames)
         self.D = sorted(c for c in written if c[0] not in rnames)
@@ -475,15 +475,6 @@ def window_dominance(steps: Sequence[Step], variables: Sequence[VarDecl], consts
     stats = {"windows": 0, "skipped": 0, "forbidden": 0, "cubes": 0}
     found: list[Forbidden] = []
 
-    def chains(q: int, actions: tuple[str, ...], end: int) -> Iterator[tuple[int, ...]]:
-        if not actions:
-            if q == end:
-                yield ()
-            return
-        for i in by_src_action.get((q, actions[0]), []):
-            for rest in chains(steps[i].dst, actions[1:], end):
-                yield (i, *rest)
-
     def branch(items: list, cells: list[Cell]) -> list | None:
         out = items
         for c in cells:
@@ -503,7 +494,7 @@ def window_dominance(steps: Sequence[Step], variables: Sequence[VarDecl], consts
         actions = tuple(steps[i].action for i in chain)
         alts = []
         for perm in sorted(set(itertools.permutations(actions))):
-            for alt in chains(steps[chain[0]].src, perm, steps[chain[-1]].dst):
+            for alt in _chains(steps, by_src_action, steps[chain[0]].src, perm, steps[chain[-1]].dst):
                 if alt != chain:
                     alts.append(alt)
         if not alts:
@@ -540,20 +531,25 @@ def window_dominance(steps: Sequence[Step], variables: Sequence[VarDecl], consts
         stats["forbidden"] += 1
         stats["cubes"] += len(cubes)
 
-    def extend(chain: tuple[int, ...], items: list, unknown: list) -> None:
-        if stats["windows"] >= max_windows or deadline.expired():
-            stats["stopped"] = True
-            return
-        if len(chain) in sizes:
-            window(chain, items, unknown)
-        if len(chain) == top:
-            return
-        for i in by_src.get(steps[chain[-1]].dst, []):
+    def longer(chain: tuple[int, ...], items: list, unknown: list, nexts: Iterable[int]) -> Iterator[tuple]:
+        """``chain`` one step longer by each of ``nexts`` that some of ``items`` can take, with its valuations."""
+        for i in nexts:
             moved = advance(items, an.kind_of[i], unknown)
             if moved is None:
                 stats["skipped"] += 1
             elif moved[0]:
-                extend((*chain, i), *moved)
+                yield (*chain, i), *moved
+
+    def visit(chain: tuple[int, ...], items: list, unknown: list) -> Iterator[tuple] | None:
+        """``chain``'s window (of a length in ``sizes``), then its extensions (None: none)."""
+        if stats["windows"] >= max_windows or deadline.expired():
+            stats["stopped"] = True
+            return None
+        if len(chain) in sizes:
+            window(chain, items, unknown)
+        if len(chain) == top:
+            return None
+        return longer(chain, items, unknown, by_src.get(steps[chain[-1]].dst, []))
 
     def advance(items: list, kind: int, unknown: list) -> tuple[list, list] | None:
         """``items`` through one step of ``kind``, branching on the cells it reads that they do
@@ -573,15 +569,32 @@ def window_dominance(steps: Sequence[Step], variables: Sequence[VarDecl], consts
                     nxt.append((sg2, r))
         return nxt, unk
 
-    for i in range(len(steps)):
-        moved = advance([({}, _Sim({}, {}, {}, []))], an.kind_of[i], [])
-        if moved is None:
-            stats["skipped"] += 1
-        elif moved[0]:
-            extend((i,), *moved)
+    # depth first, each chain's window before its extensions, on a stack of generators: a recursive closure
+    # refers to itself, a cycle that held ``an``'s Z3 terms until the collector ran, and when it runs depends
+    # on the process (Z3 reuses a freed term's id, and its search depends on the ids:
+    # docs/decisions/2026-12-18-determinism.md)
+    stack = [longer((), [({}, _Sim({}, {}, {}, []))], [], range(len(steps)))]
+    while stack:
+        nxt = next(stack[-1], None)
+        if nxt is None:
+            stack.pop()
+        elif (deeper := visit(*nxt)) is not None:
+            stack.append(deeper)
     stats["seconds"] = time.process_time() - t0
     return Dominance(True, "every step and the goal are monotone in " + ", ".join(
         f"{n}" if k == 0 else f"{n}[{k}]" for n, k in an.R), tuple(found), stats)
+
+
+def _chains(steps: Sequence[Step], by_src_action: dict, q: int, actions: tuple[str, ...],
+            end: int) -> Iterator[tuple[int, ...]]:
+    """The chains of steps from ``q`` to ``end`` that take ``actions`` in turn."""
+    if not actions:
+        if q == end:
+            yield ()
+        return
+    for i in by_src_action.get((q, actions[0]), []):
+        for rest in _chains(steps, by_src_action, steps[i].dst, actions[1:], end):
+            yield (i, *rest)
 
 
 def _with(sim: _Sim, c: Cell, v) -> _Sim:
