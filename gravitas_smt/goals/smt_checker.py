@@ -160,11 +160,12 @@ class SmtChecker(Checker):
         return Answer(True, self._cut(decoded.trace, lambda values: evaluate(goal, self.system.env, values))[0])
 
     def _assumptions(self, names: frozenset[str]) -> list[z3.BoolRef]:
-        """The literals of ``names`` in *reversed* goal-set order: one fixed order, so the same query is the
-        same call to Z3 in every process (a set's order is not). Which fixed order is Z3's luck; reversed was
-        the fastest of goal-set, reversed and by-name order over the pipeline cells of
-        experiments/bench_goals.py (docs/decisions/2026-12-18-design-debts-9.md); no answer depends on it."""
-        return [self.literal[n] for n in reversed(self.goals.ordered(names))]
+        """The literals of ``names`` in goal-set order, the order deletion drops them in: one fixed order, so
+        the same query is the same call to Z3 in every process (a set's order is not). No answer depends on
+        it; the time does, by Z3's luck, and the luck moves with the Z3 terms the process made before (which
+        order was faster flipped between two commits that changed nothing here: goal-set order is the faster
+        on median and worst at this one, docs/decisions/2026-12-18-design-debts-10.md)."""
+        return [self.literal[n] for n in self.goals.ordered(names)]
 
     def _cut(self, trace: tuple[str, ...], holds) -> tuple[tuple[str, ...], tuple]:
         """``trace`` to its first state where ``holds``, and that state's values (module docstring)."""
