@@ -94,8 +94,9 @@ ROUTE = True
 _TOP = object()
 
 
-#: the route relaxation's module, and the time left under which its first import is not started
-_ROUTE = "gravitas_smt.ts.route"
+#: the route relaxation's solver (SciPy's optimiser, imported by :mod:`.route` on its first assignment), and the
+#: time left under which a route is not built while it is not loaded yet
+_ROUTE = "scipy.optimize"
 ROUTE_IMPORT_SECONDS = 1.0
 #: what an open budget's :class:`~gravitas_smt.budget.LimitReached` says the run was doing (:func:`tick`)
 _WHERE = "analysing the gains bound"
@@ -1172,7 +1173,7 @@ def analyse_gains(ts: TransitionSystem, goal: Expr | None, objective: Expr | Non
         # bound alone, which is admissible too
         out.route_reason = f"not loaded: less than {ROUTE_IMPORT_SECONDS:g} s of the time limit left to import it"
     elif ROUTE and with_route:
-        from .route import route_for  # here, not at the top: importing SciPy's optimiser costs a CLI start
+        from .route import route_for
         route = route_for(ts, cells, out.flags, list(assigned.values()), [entries[fl] for fl in assigned],
                           crossing, tabled, comp, cond, goal_comp, his, cross_cost, nb, stmts,
                           lambda st: writes(st, cells))

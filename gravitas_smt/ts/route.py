@@ -35,7 +35,6 @@ from __future__ import annotations
 
 import networkx as nx
 import numpy as np
-from scipy.optimize import linear_sum_assignment
 
 from ..budget import tick
 
@@ -131,6 +130,8 @@ class Route:
             mat[0, col] = self.close_gain[r] - (mu * self.close_cost[j, r] if j is not None else 0.0)
             mat[1 + col, col] = 0.0
         self.solved += 1
+        from scipy.optimize import linear_sum_assignment  # here: SciPy's optimiser costs 0.4-0.8 s to import
+
         rows, cols = linear_sum_assignment(mat, maximize=True)
         got = float(mat[rows, cols].sum())
         if got < NEG / 2:
