@@ -25,19 +25,24 @@ fixpoint because they refer to each other's bounds, up and down the hierarchy:
   between) and something else must make ``C(x)`` true again before the later one, so their number is
   ``<= [C(x0)] + Σ exec(w)`` over the other tasks ``w`` that may write ``x`` a value satisfying ``C``
   (:func:`_restorers`; each of their executions falls in one gap). The event is the first of every run
-  of ``t`` (the guard of ``t`` itself, or of the first sub-task of an ordered ``t``, recursively; none for an
-  unordered one), bounding ``starts(t)``; for a compound ``t`` also its own transition, bounding ``exec(t)``;
+  of ``t`` (the guard of ``t`` itself, or of the first sub-task of an ordered ``t``, recursively; for an
+  unordered ``t`` a conjunct of its own guard that is also one of every sub-task's first guard: the first
+  event is ``t``'s own transition or a sub-task run's first), bounding ``starts(t)``; for a compound ``t``
+  also its own transition, bounding ``exec(t)``;
 - *counter*: the event needs ``x < c`` (``x <= c``), ``t`` adds a constant ``d > 0`` to ``x`` and every
   other write of ``x`` adds a non-negative constant: at most ``⌈(c - x0) / d⌉`` such events (the first event
   of a run, for ``starts``, or a compound's own transition, for ``exec``); down alike (``x > c``, every write
   subtracts). ``x = x + d``, ``x = d + x`` and ``x = x - d`` are read as ``x += d`` and ``x -= d`` (on the
   parsed tree: the target and the operand equal);
-- *a resource every execution strictly spends* (:func:`_resource_flows`): a variable each task spends at
-  most once per execution by a guarded amount (``r >= a`` in its guard, ``r -= a``, ``a >= m_t >= 0``) and
-  gives back only by ``r += p``, ``0 <= p <= P_t``: ``Σ_t m_t·exec(t) <= r0 + Σ_t P_t·exec(t)`` (before the
-  last spend ``r >= m``); a task whose least net spend ``m_t - P_t`` is positive executes at most
-  ``(r0 + Σ_{w≠t} P_w·exec(w)) // (m_t - P_t)`` times, and those tasks together at most as many as a greedy
-  fill of that budget with the cheapest first (``P = 0`` everywhere: the resource is never restored).
+- *a resource every execution strictly spends* (:func:`_resource_flows`): a variable only spent (``r -= a``,
+  ``a >= 0``; ``m_t`` the least a task's spends add up to per execution) and given back (``r += p``, ``0 <= p
+  <= P_t``): ``Σ_t m_t·exec(t) <= r0 - floor + Σ_t P_t·exec(t)``, the floor the declared lower bound of ``r``
+  (every write is range-checked, so ``r >= lo`` after the last spend) or, where every spender's guard has
+  ``r >= g``, ``min(0, min_t (g_t - m_t))`` (before the last spend ``r >= g``; 0 for ``consumes``, whose guard
+  is its one amount; two spends under one guard count with their slack); a task whose least net spend ``m_t -
+  P_t`` is positive executes at most ``(r0 - floor + Σ_{w≠t} P_w·exec(w)) // (m_t - P_t)`` times, and those
+  tasks together at most as many as a greedy fill of that budget with the cheapest first (``P = 0`` everywhere:
+  the resource is never restored).
 
 The horizon is the sum of the execution bounds of the tasks that take a step (a trivial
 transition, guard true and no effect, rides on the next step's edge: :mod:`.task_level`),
@@ -61,12 +66,14 @@ Cell = tuple[str, int]  # variable name, flat offset within it
 
 @dataclass(frozen=True)
 class TaskBound:
-    """Execution bounds per task (None: unbounded), the horizon (None: no complete bound), why."""
+    """Execution bounds per task (None: unbounded), the horizon (None: no complete bound), why; and the bounds of
+    the runs begun with an event (``starts``, the fixpoint's other half)."""
 
     executions: dict[str, int | None]
     horizon: int | None
     reasons: dict[str, str] = field(default_factory=dict)
     resource: str | None = None
+    starts: dict[str, int | None] = field(default_factory=dict)
 
     @property
     def reason(self) -> str:
@@ -340,29 +347,29 @@ def task_bound(gtn: GTN) -> TaskBound:
                     if exec_[s] is not None:
                         cands.append((exec_[s] // m, f"each execution completes {m} run{'s' if m > 1 else ''} of "
                                       f"its sub-task {s}, which executes at most {_times(exec_[s])}"))
-            for r, (r0, spend, produce) in flows.items():
+            for r, (r0, floor, spend, produce) in flows.items():
                 m = spend.get(n, 0) - produce.get(n, 0)  # the least net spend of one execution
                 if m > 0:
                     back = total([p * exec_[w] if exec_[w] is not None else None
                                   for w, p in produce.items() if w != n])
                     if back is not None:
-                        cands.append(((r0 + back) // m, _spend_text(r, m, r0, produce, back, n)))
+                        cands.append(((r0 - floor + back) // m, _spend_text(r, m, r0, floor, produce, back, n)))
             for v, r in cands:
                 if lt(v, exec_[n]):
                     exec_[n], changed, why[n] = v, True, r
         if not changed:
             break
     if any(v is None for v in exec_.values()):
-        return TaskBound(exec_, None, why)
+        return TaskBound(exec_, None, why, starts=starts)
     counted = [n for n in names if tasks[n].guard != TRUE or tasks[n].effect.stmts]
     # each resource bounds the runs on its own: its covered tasks together at most ``count`` times, every other
     # task at most its own bound; so each joint bound starts from the plain sum, never from another's lowered one
     plain = sum(exec_[n] for n in counted)  # type: ignore[misc]
     horizon, best_r = plain, None
-    for r, (r0, spend, produce) in flows.items():
+    for r, (r0, floor, spend, produce) in flows.items():
         net = {n: m - produce.get(n, 0) for n, m in spend.items()}
         covered = {n: m for n, m in net.items() if m > 0 and n in counted}
-        left = r0 + sum(p * exec_[w] for w, p in produce.items() if w not in covered)  # type: ignore[operator]
+        left = r0 - floor + sum(p * exec_[w] for w, p in produce.items() if w not in covered)  # type: ignore[operator]
         count = 0
         for n, m in sorted(covered.items(), key=lambda kv: kv[1]):
             take = min(exec_[n], left // m)  # type: ignore[type-var]
@@ -371,7 +378,7 @@ def task_bound(gtn: GTN) -> TaskBound:
         joint = plain - sum(exec_[n] for n in covered) + count  # type: ignore[misc]
         if joint < horizon:
             horizon, best_r = joint, r
-    return TaskBound(exec_, horizon, why, best_r)
+    return TaskBound(exec_, horizon, why, best_r, starts)
 
 
 def _times(k: int) -> str:
@@ -382,12 +389,13 @@ def _cell_text(gtn: GTN, c: Cell) -> str:
     return f"{c[0]}[{c[1]}]" if gtn.decl(c[0]).shape else c[0]
 
 
-def _spend_text(r: str, m: int, r0: int, produce: dict[str, int], back: int, n: str) -> str:
+def _spend_text(r: str, m: int, r0: int, floor: int, produce: dict[str, int], back: int, n: str) -> str:
     net = " net" if n in produce else ""
     others = [w for w in produce if w != n]
+    start = f"starts at {r0}" + (f", spent down to {floor} at most" if floor else "")
     if not others:
-        return f"spends at least {m}{net} of {r} (starts at {r0}, never restored{' by another task' if net else ''})"
-    return f"spends at least {m}{net} of {r} (starts at {r0}, given back at most {back} in all by {', '.join(others)})"
+        return f"spends at least {m}{net} of {r} ({start}, never restored{' by another task' if net else ''})"
+    return f"spends at least {m}{net} of {r} ({start}, given back at most {back} in all by {', '.join(others)})"
 
 
 def _guard_arguments(gtn: GTN, names, writes, n: str, guard: list[Expr]):
@@ -427,13 +435,21 @@ def _guard_arguments(gtn: GTN, names, writes, n: str, guard: list[Expr]):
 
 def _first_guard(tasks, n: str) -> list[Expr]:
     """The conjuncts of the guard of the first event of every run of ``n``: its own for a primitive task, its first
-    sub-task's for an ordered one (recursively), none for an unordered one (any sub-task may go first)."""
+    sub-task's for an ordered one (recursively); for an unordered one those of its own guard that are also in
+    every sub-task's (recursively): its first event is its own transition (no sub-task run) or the first event of
+    a sub-task's run, whichever goes first."""
     t = tasks[n]
     if not t.subtasks:
         return conjuncts(t.guard)
     if t.ordered:
         return _first_guard(tasks, t.subtasks[0])
-    return []
+    common = conjuncts(t.guard)
+    for s in dict.fromkeys(t.subtasks):
+        if not common:
+            break
+        theirs = _first_guard(tasks, s)
+        common = [c for c in common if c in theirs]
+    return common
 
 
 def _last_set(gtn: GTN, writes: list[_Write], c: Cell) -> int | None:
@@ -523,31 +539,42 @@ def group_bounds(gtn: GTN, groups, executions: dict[str, int | None] | None = No
     return [bound(g) for g in groups]
 
 
-def _resource_flows(gtn: GTN, tasks, writes) -> dict[str, tuple[int, dict[str, int], dict[str, int]]]:
-    """Variables spent by guarded amounts and given back by bounded ones: ``r -> (r0, {task: least amount
-    spent}, {task: most amount given back})``, per execution.
+def _resource_flows(gtn: GTN, tasks, writes) -> dict[str, tuple[int, int, dict[str, int], dict[str, int]]]:
+    """Variables spent by bounded amounts and given back by bounded ones: ``r -> (r0, floor, {task: least amount
+    spent}, {task: most amount given back})``, per execution, where ``Σ_t spent_t·exec(t) <= r0 - floor +
+    Σ_t given_t·exec(t)`` in every attempt.
 
-    ``r`` (a scalar, not the objective, ``r0 >= 0``) qualifies when each task's writes of it, all at the top
-    level of its effect, are at most one *spend* ``r -= a`` with ``r >= a`` a conjunct of the task's guard and
-    ``a >= m >= 0`` in every state, and any number of *gifts* ``r += p`` with ``0 <= p <= P``. Then ``r`` is
-    always ``r0 + given back - spent``, and before the last spending execution ``r >= a >= m`` (its guard), so
-    ``Σ_t m_t·exec(t) <= r0 + Σ_t P_t·exec(t)``. (Two spends in one effect would each be guarded alone, and the
-    guards would not cover their sum: such a variable does not qualify.)
+    ``r`` (a scalar, not the objective) qualifies when every write of it, all at the top level of the effects,
+    is a *spend* ``r -= a`` (``a >= 0`` in every state; a task's spends add up to its least spend ``s_t``) or a
+    *gift* ``r += p`` (``0 <= p <= P_t``), so ``r`` is always ``r0 + given - spent``, and a floor holds:
+
+    - *declared*: ``r`` has a declared lower bound ``lo``. Every write is checked against its range (a write
+      outside is a fault: no step), so after the last spending execution ``r >= lo``: the spends in all are at
+      most ``r0 - lo + given``. Unguarded spends count here;
+    - *guarded*: every spending task ``t`` needs ``r >= g`` (a conjunct of its guard, ``g >= g_t`` in every state).
+      Before the last spending execution (of ``u``), ``r >= g_u``, so what was spent before it is at most ``r0 +
+      given - g_u``, and it spends ``s_u`` more: the floor is ``min(0, min_t (g_t - s_t))``. One spend guarded by
+      its own amount (``r >= a``, ``r -= a``: the lowered ``consumes``) has ``g_t = s_t``, floor 0. Two spends in
+      one effect with one guard (``energy >= 3``, ``energy -= 3`` twice) may end ``s_t - g_t`` below 0, so their
+      sum counts only with that slack: from 5 the bound is ``(5 + 3) // 6 = 1``, the true most (5 -> -1).
+
+    The floor is the larger where both hold; ``r0 - floor >= 0`` is required (then the bound also holds in an
+    attempt that spends nothing).
     """
-    out: dict[str, tuple[int, dict[str, int], dict[str, int]]] = {}
+    out: dict[str, tuple[int, int, dict[str, int], dict[str, int]]] = {}
     for d in gtn.variables:
         if d.shape or d.is_bool or d.name == gtn.objective:
             continue
         r = d.name
         r0 = d.init[0]
-        if not isinstance(r0, int) or r0 < 0:
+        if not isinstance(r0, int):
             continue
         spend: dict[str, int] = {}
         produce: dict[str, int] = {}
+        guarded = 0  # the guarded floor so far (None: a spending task without a guard on r)
         ok = True
         for n, t in tasks.items():
             local = _locals(t.effect)
-            guards = conjuncts(t.guard)
             for w in writes[n]:
                 if w.base != r:
                     continue
@@ -557,19 +584,39 @@ def _resource_flows(gtn: GTN, tasks, writes) -> dict[str, tuple[int, dict[str, i
                 iv = None if amount is None else _interval(gtn, amount, local)
                 if iv is None or iv[0] < 0 or w.op not in ("-=", "+="):
                     ok = False
-                elif w.op == "+=":
-                    produce[n] = produce.get(n, 0) + iv[1]
-                elif n in spend or Binary(Op.GE, Name(r), amount) not in guards:
-                    ok = False
-                else:
-                    spend[n] = iv[0]
-                if not ok:
                     break
+                if w.op == "+=":
+                    produce[n] = produce.get(n, 0) + iv[1]
+                else:
+                    spend[n] = spend.get(n, 0) + iv[0]
             if not ok:
                 break
-        if ok and spend:
-            out[r] = (r0, spend, produce)
+            if n in spend and guarded is not None:
+                g = _guarded_amount(gtn, r, t.guard)
+                guarded = None if g is None else min(guarded, g - spend[n])
+        floors = [f for f in (d.lo, guarded) if f is not None]
+        if ok and spend and floors and r0 - max(floors) >= 0:
+            out[r] = (r0, max(floors), spend, produce)
     return out
+
+
+def _guarded_amount(gtn: GTN, r: str, guard: Expr) -> int | None:
+    """The largest ``g_lo`` over the conjuncts ``r >= g`` (or ``g <= r``) of ``guard``, ``g >= g_lo`` in every
+    state (:func:`_interval`); None where there is none."""
+    best = None
+    for c in conjuncts(guard):
+        if not isinstance(c, Binary):
+            continue
+        if c.op is Op.GE and c.left == Name(r):
+            g = c.right
+        elif c.op is Op.LE and c.right == Name(r):
+            g = c.left
+        else:
+            continue
+        iv = _interval(gtn, g, {})
+        if iv is not None and (best is None or iv[0] > best):
+            best = iv[0]
+    return best
 
 
 def objective_gain(gtn: GTN, name: str) -> tuple[int, int] | None:
@@ -597,9 +644,10 @@ def objective_gain(gtn: GTN, name: str) -> tuple[int, int] | None:
 
 
 def spent_resources(gtn: GTN) -> dict[str, tuple[int, dict[str, int]]]:
-    """Variables only ever decreased, by guarded non-negative amounts: ``r -> (r0, {task: least amount})``
-    (:func:`_resource_flows` without gifts)."""
+    """Variables only ever decreased, by non-negative amounts, never below 0 after a spending execution's guard:
+    ``r -> (r0, {task: least amount})``, so ``Σ_t m_t·exec(t) <= r0`` (:func:`_resource_flows` without gifts,
+    floor at least 0)."""
     names = gtn.reachable_tasks()
     tasks = {n: gtn.tasks[n] for n in names}
     flows = _resource_flows(gtn, tasks, {n: _writes(gtn, t.effect) for n, t in tasks.items()})
-    return {r: (r0, spend) for r, (r0, spend, produce) in flows.items() if not produce}
+    return {r: (r0, spend) for r, (r0, floor, spend, produce) in flows.items() if not produce and floor >= 0}

@@ -126,14 +126,70 @@ def test_a_task_that_spends_net_after_giving_back_is_bounded_by_its_net_spend():
     _tight(g, {"t": 2}, "spends at least 2 net of energy")
 
 
-def test_two_spends_in_one_effect_are_not_a_spent_resource():
-    # energy >= 3 twice in the guard, energy -= 3 twice: from 5 it runs once (to -1); the bound summed the two
-    # spends (6 > 5: "t <= 0") and smt answered "optimal, Λ 0" where explicit finds 2
+def _engines_agree(g) -> None:
+    from gravitas_smt.gtn_plan import plan_gtn
+
+    ex, smt = plan_gtn(g, engine="explicit"), plan_gtn(g, engine="smt")
+    assert (ex.status.value, ex.lambda_) == (smt.status.value, smt.lambda_) == ("optimal", ex.lambda_), (ex, smt)
+
+
+def test_two_spends_under_one_guard_count_with_their_slack():
+    # energy >= 3 (twice, the same conjunct), energy -= 3 twice: from 5 it runs once (to -1). Summing the spends
+    # against 0 said "t <= 0" and smt answered "optimal, Λ 0" where explicit finds 2; the guard covers 3 of the 6,
+    # so the spends in all are at most 5 + 3: (5 + 3) // 6 = 1
     t = make_task("t", "energy >= 3", "energy -= 3;", consumes={"energy": 3}, reward=5)
     g = make_gtn([t, make_task("main", subtasks=["t"])], "main", resources=[Resource("energy", 5)])
+    _tight(g, {"t": 1}, "t <= 1 (spends at least 6 of energy (starts at 5, spent down to -3 at most, never restored))")
+    _engines_agree(g)
+
+
+def test_the_guarded_floor_is_the_least_over_the_spenders():
+    # t spends 3 twice under energy >= 3 (floor -3), u spends 1 under energy >= 1 (floor 0): the floor is -3 for
+    # both, whichever task comes first; from 5: u, u, t (5 -> 3 -> -3), and t at most once
+    t = make_task("t", "energy >= 3", "energy -= 3;", consumes={"energy": 3}, reward=5)
+    u = make_task("u", consumes={"energy": 1}, reward=1)
+    for order in ([t, u], [u, t]):
+        g = make_gtn([*order, make_task("main", subtasks=["t", "u"])], "main", resources=[Resource("energy", 5)])
+        _tight(g, {"t": 1}, "spent down to -3 at most")
+
+
+def test_a_declared_lower_bound_floors_unguarded_spends():
+    # fuel in 0..9 from 9, t needs fuel > 3 (not read as a spend's guard) and spends 2 twice: 9 -> 5 -> 1, twice,
+    # and every write is range-checked, so the spends in all are at most 9 - 0
+    t = make_task("t", "fuel > 3", "fuel -= 2; fuel -= 2; Lambda += 1;")
+    g = make_gtn([t, make_task("main", subtasks=["t"])], "main",
+                 [VarDecl("fuel", (9,), lo=0, hi=9), VarDecl("Lambda", (0,))])
+    _tight(g, {"t": 2}, "t <= 2 (spends at least 4 of fuel (starts at 9, never restored))")
+    _engines_agree(g)
+    below = make_gtn([t, make_task("main", subtasks=["t"])], "main",
+                     [VarDecl("fuel", (9,), lo=-4, hi=9), VarDecl("Lambda", (0,))])
+    assert task_bound(resolve(below)).executions["t"] == 3  # (9 + 4) // 4: the floor is the declared one
+
+
+def _unordered_first(a_guard: str, a_effect: str):
+    # q = u; t1 (ordered) under the unordered root; u unordered over a, its own guard u == 0, its effect u = 1
+    t1 = make_task("t1", effect="Lambda += 1;")
+    u = make_task("u", "v == 0", "v = 1;", subtasks=["a"])
+    a = make_task("a", a_guard, a_effect)
+    return make_gtn([a, u, t1, make_task("q", subtasks=["u", "t1"], ordered=True), make_task("main", subtasks=["q"])],
+                    "main", [VarDecl(n, (0,), lo=0, hi=9) for n in ("v", "d", "c")] + [VarDecl("Lambda", (0,))])
+
+
+def test_an_unordered_task_starts_as_often_as_a_condition_of_its_guard_and_every_first_guard_allows():
+    # every run of u begins with a or u's own transition, both need v == 0, and u leaves v = 1: u starts once,
+    # so q does and t1 executes once (before: u's exec + 1 = 2 starts, t1 <= 2)
+    g = _unordered_first("v == 0 && d == 0", "d = 1;")
+    _tight(g, {"t1": 1, "u": 1, "a": 1}, "t1 <= 1 (hierarchy: sub-task of ordered q)")
+    assert task_bound(resolve(g)).starts["u"] == 1
+
+
+def test_an_unordered_task_whose_sub_task_may_begin_without_the_condition_starts_again():
+    # a needs only c < 2: after u's run (v = 1) a second run of q and of u begins with a, so u starts twice
+    g = _unordered_first("c < 2", "c += 1;")
+    attempts = executions(g, 6, complete=False)
+    assert any("a" in tr[tr.index("u"):] for tr in attempts if "u" in tr)  # an a after u: a second run of u
     b = task_bound(resolve(g))
-    assert b.executions["t"] is None and b.horizon is None  # nothing else bounds it: incomplete, never wrong
-    assert max(tr.count("t") for tr in executions(g, 4, complete=False)) == 1
+    assert b.starts["u"] >= 2 and b.executions["u"] == 1, b.starts
 
 
 def test_the_audits_r5_document_gets_its_bound():
