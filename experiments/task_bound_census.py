@@ -32,7 +32,8 @@ AUDIT = [("a", s) for s in range(100, 500)] + [("b", s) for s in range(5100, 540
 def doc(rng: random.Random, variant: str = "b") -> dict:
     """A random ``gravitas-gtn/1`` document (the audit's generator; ``variant`` ``"a"`` has no down-counter,
     no negative reward and no resource goal)."""
-    b = variant == "b"
+    b = variant in ("b", "c")
+    c = variant == "c"
     n = rng.randint(1, 4)
     res = []
     for r in ["energy", "time"][:rng.randint(0, 2)]:
@@ -58,10 +59,14 @@ def doc(rng: random.Random, variant: str = "b") -> dict:
             effect.append(f"pos = {i + 1};")
         if rng.random() < 0.3 and res:
             guard.append(f"{res[0]['name']} >= {rng.randint(1, 6)}")
+        twice = c and res and rng.random() < 0.35  # spends res[0] by hand beside its consumes, no flag
+        if twice:
+            j = rng.randint(1, 3)
+            guard, effect = [f"{res[0]['name']} >= {j}"], [f"{res[0]['name']} -= {j};"]
         if guard == [] and not cnt:
             guard = [f"done[{i}] == 0"]
             effect.insert(0, f"done[{i}] = 1;")
-        if not any("done" in g for g in guard) and cnt:
+        if not any("done" in g for g in guard) and cnt and not twice:
             if not b or rng.random() < 0.5:
                 guard.append(f"c < {rng.randint(1, 4)}")
                 effect.append(rng.choice(["c += 1;", "c = c + 1;", "c += 2;"]))
@@ -77,6 +82,8 @@ def doc(rng: random.Random, variant: str = "b") -> dict:
                     cons[r["name"]] = f"D[pos][{i + 1}] + {rng.randint(0, 2)}"
                 else:
                     cons[r["name"]] = rng.randint(0, 6)
+        if twice:
+            cons[res[0]["name"]] = rng.randint(1, 4)
         if cons:
             t["consumes"] = cons
         if res and rng.random() < 0.15:
@@ -86,7 +93,14 @@ def doc(rng: random.Random, variant: str = "b") -> dict:
         tasks.append(t)
         names.append(t["name"])
     root = {"name": "main", "subtasks": names}
-    if n >= 2 and rng.random() < 0.3:
+    if c and n >= 3 and rng.random() < 0.5:  # seq = grp; t2 with grp unordered over t0, t1, all needing u == 0
+        variables.append({"name": "u", "init": 0, "lo": 0, "hi": 1})
+        for t in tasks[:2]:
+            t["guard"] = "u == 0" if t["guard"] == "true" else f"u == 0 && {t['guard']}"
+        tasks.append({"name": "grp", "subtasks": names[:2], "guard": "u == 0", "effect": "u = 1;"})
+        tasks.append({"name": "seq", "subtasks": ["grp", names[2]], "ordered": True})
+        root["subtasks"] = ["seq", *names[3:]]
+    elif n >= 2 and rng.random() < 0.3:
         tasks.append({"name": "grp", "subtasks": names[:2], "ordered": True})
         root["subtasks"] = ["grp", *names[2:]]
     if rng.random() < 0.2:
@@ -150,10 +164,46 @@ def _engine(g, engine: str, timeout: float) -> tuple[str, int | None]:
         return "error", None if "no complete bound" not in str(exc) else -1
 
 
+def _against(base: str, argv: list[str]) -> int:
+    """The census of this tree and of ``base``, each in its own process (its own ``PYTHONPATH``), GTN by GTN."""
+    import os
+    import subprocess
+    import tempfile
+    from pathlib import Path
+
+    i = argv.index("--against")
+    rest = argv[:i] + argv[i + 2:]
+    rows = {}
+    for name, path in (("base", base), ("new", str(Path(__file__).resolve().parents[1]))):
+        with tempfile.NamedTemporaryFile("r", suffix=".jsonl") as f:
+            env = {**os.environ, "PYTHONPATH": path}
+            out = subprocess.run([sys.executable, __file__, *rest, "--jsonl", f.name], env=env, check=True,
+                                 capture_output=True, text=True).stdout
+            print(f"{name} ({path}):", out.strip(), flush=True)
+            rows[name] = {r["seed"]: r for r in map(json.loads, f)}
+    old, new = rows["base"], rows["new"]
+    diff: Counter = Counter()
+    for k, r in new.items():
+        h0, h1 = old[k]["horizon"], r["horizon"]
+        kind = ("newly complete" if h0 is None and h1 is not None else "LOST" if h1 is None and h0 is not None
+                else "both incomplete" if h1 is None else "horizon lower" if h1 < h0 else
+                "HORIZON HIGHER" if h1 > h0 else "same horizon, text changed" if r["reason"] != old[k]["reason"]
+                else "unchanged")
+        diff[kind] += 1
+        if kind not in ("unchanged", "both incomplete"):
+            print(f"  {k}: {kind}: {h0} -> {h1}", flush=True)
+    print(json.dumps(dict(sorted(diff.items())), indent=1), flush=True)
+    return 0
+
+
 def main(argv: list[str] | None = None) -> int:
     ap = argparse.ArgumentParser(description=__doc__.split("\n\n")[0])
     ap.add_argument("--audit", action="store_true", help="the audit's 700 GTNs (variant a 100-499, b 5100-5399)")
-    ap.add_argument("--seeds", type=int, default=0, help="else this many of variant b from --seed")
+    ap.add_argument("--seeds", type=int, default=0, help="else this many of --variant from --seed")
+    ap.add_argument("--variant", default="b", choices="abc",
+                    help="c: b with tasks that spend a resource twice and an unordered group first in an ordered one")
+    ap.add_argument("--against", metavar="DIR",
+                    help="also run the same census with PYTHONPATH=DIR (a base tree) and compare GTN by GTN")
     ap.add_argument("--seed", type=int, default=0)
     ap.add_argument("--engines", action="store_true", help="also plan with explicit, smt and maxsat and compare")
     ap.add_argument("--only-complete", action="store_true", help="with --engines: only GTNs with a complete bound")
@@ -167,7 +217,9 @@ def main(argv: list[str] | None = None) -> int:
     from gravitas_smt.gtn.load import gtn_from_dict
     from gravitas_smt.gtn.semantics import resolve
 
-    todo = AUDIT if a.audit else [("b", s) for s in range(a.seed, a.seed + a.seeds)]
+    todo = AUDIT if a.audit else [(a.variant, s) for s in range(a.seed, a.seed + a.seeds)]
+    if a.against:
+        return _against(a.against, [x for x in (argv if argv is not None else sys.argv[1:])])
     before = {}
     if a.changed:
         with open(a.changed) as f:

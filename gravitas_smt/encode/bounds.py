@@ -63,7 +63,7 @@ def ranking_bound(ts: TransitionSystem, timeout_ms: int = QUERY_MS) -> tuple[int
     u = Unrolling(ts, stutter=False)
     s = _Step(u, timeout_ms)
     any_inner = _among(u, inner)
-    seen = _witnesses(ts, set(inner))
+    seen = _witnesses(ts, set(inner), u.written)
     for name in u.written:
         d = ts.layout[name].decl
         if d.is_bool and d.shape:
@@ -100,36 +100,40 @@ def ranking_bound(ts: TransitionSystem, timeout_ms: int = QUERY_MS) -> tuple[int
 #: whether :func:`_deltas` asks about the edges in groups (False: one by one, the old loop; for the tests)
 GROUP_EDGES = True
 #: how many states :func:`_witnesses` expands, and how many edges it runs from them at most
-WITNESS_STATES, WITNESS_RUNS = 64, 20_000
+WITNESS_STATES, WITNESS_RUNS, WITNESS_SAMPLES = 64, 20_000, 64
 
 
-def _witnesses(ts, inner: set[int]) -> list[tuple[int, tuple, tuple]]:
+def _witnesses(ts, inner: set[int], written=()) -> list[tuple[int, tuple, tuple]]:
     """Steps of inner edges that fire: ``(edge, values before, values after)`` from the first states reached (breadth
-    first, at most :data:`WITNESS_STATES` of them and :data:`WITNESS_RUNS` edges run).
+    first, at most :data:`WITNESS_STATES` of them and :data:`WITNESS_RUNS` edges run), and where those give none,
+    from :data:`WITNESS_SAMPLES` states drawn at the inner edges' sources with the ``written`` variables drawn in
+    their declared ranges (the others are the unrolling's constants; seeded: the same draws every run).
 
-    Each is a step of the relation the queries ask about (a reachable state is within the declared ranges; the
-    interpreter checks every write's range; a step is kept only if no guard of a location on its way and no
-    update goes wrong, the faults the unrolling excludes), so a measure it moves the wrong way, or a
-    component where it changes no bounded element, needs no query: on a compiled process whose step relation
-    has tens of thousands of blocks, a query takes seconds and often gives up.
+    Each is a step of the relation the queries ask about, which is every state within the declared ranges
+    (``ranges(0)``), reachable or not: the interpreter checks every write's range, and a step is kept only if no
+    guard of a location on its way and no update goes wrong (the faults the unrolling excludes). So a measure
+    it moves the wrong way, or a component where it changes no bounded element, needs no query: on a compiled
+    process whose step relation has tens of thousands of blocks, a query takes seconds and often gives up; on a
+    small grid whose initial state steps nowhere (a guard's index out of range at the border), the drawn states
+    answer what six queries over the relation took seconds to.
     """
+    import random
+
     from ..lang.interp import evaluate, execute
     from ..ts.blocks import BlockSystem, base_system
 
     base, blocks = base_system(ts), isinstance(ts, BlockSystem)
     env = base.env
-    start = ts.initial()
-    if not all(d.in_range(v) for d in base.layout.decls
-               for v in start[1][base.layout[d.name].offset:base.layout[d.name].offset + d.size]):
-        return []
-    queue, seen_states, out = [start], {start}, []
+    out: list[tuple[int, tuple, tuple]] = []
     runs = 0
-    while queue and len(seen_states) <= WITNESS_STATES and runs < WITNESS_RUNS:
-        loc, values = queue.pop(0)
+
+    def steps(loc, values):
+        """The steps of ``ts``'s edges from ``(loc, values)`` that go right: ``(edge, state after)``."""
+        nonlocal runs
         try:  # the guards at the state's own location, once: each is a block's first, and their faults exclude all
             first = {j: evaluate(base.edges[j].guard, env, values) for j in base.out[loc]}
         except GravitasError:
-            continue
+            return
         for i in ts.out[loc]:
             runs += 1
             vals = values
@@ -145,14 +149,41 @@ def _witnesses(ts, inner: set[int]) -> list[tuple[int, tuple, tuple]]:
                     execute(e.update, env, new)
                     vals = tuple(new)
                 else:
-                    nxt = (ts.edges[i].dst, vals)
                     if i in inner:
                         out.append((i, values, vals))
-                    if nxt not in seen_states:
-                        seen_states.add(nxt)
-                        queue.append(nxt)
+                    yield ts.edges[i].dst, vals
             except GravitasError:
                 continue  # a step that goes wrong is excluded from the relation
+
+    start = ts.initial()
+    decls = base.layout.decls
+    at = {d.name: base.layout[d.name].offset for d in decls}
+    if all(d.in_range(v) for d in decls for v in start[1][at[d.name]:at[d.name] + d.size]):
+        queue, seen_states = [start], {start}
+        while queue and len(seen_states) <= WITNESS_STATES and runs < WITNESS_RUNS:
+            for nxt in steps(*queue.pop(0)):
+                if nxt not in seen_states:
+                    seen_states.add(nxt)
+                    queue.append(nxt)
+    if out or not inner or not written:
+        return out
+    rng = random.Random(0)
+    sources = sorted({ts.edges[i].src for i in inner})
+    for _ in range(WITNESS_SAMPLES):
+        if runs >= WITNESS_RUNS:
+            break
+        values = list(start[1])
+        for d in decls:
+            if d.name not in written:
+                continue
+            o = base.layout[d.name].offset
+            for k in range(d.size):
+                if d.is_bool:
+                    values[o + k] = rng.random() < 0.5
+                elif d.lo is not None and d.hi is not None:
+                    values[o + k] = rng.randint(d.lo, d.hi)  # else the initial value (any value is in range)
+        for _ in steps(rng.choice(sources), tuple(values)):
+            pass
     return out
 
 
@@ -376,13 +407,15 @@ def _feasible(elems: list, deltas: list[list[int]], varying: set[int]) -> bool:
     """Whether weights in ``-16..16`` of the elements not ``varying`` can decrease along every one of ``deltas``:
     more deltas and more varying elements only take candidates away, so False answers the component early."""
     use = [v for v in range(len(elems)) if v not in varying and any(d[v] for d in deltas)]
-    if not use:
-        return False
+    rows = {tuple(d[v] for v in use) for d in deltas}  # each change once (witnesses repeat them)
+    if not use or not all(any(r) for r in rows):
+        return False  # a step that changes none of the weighted elements cannot decrease their sum
     chk = z3.Solver()
     chk.set("timeout", QUERY_MS)
-    cs = {v: z3.Int(f"@rank_c{v}") for v in use}
-    chk.add(*(z3.And(c >= -16, c <= 16) for c in cs.values()))
-    chk.add(*(z3.Sum([cs[v] * d[v] for v in use]) <= -1 for d in deltas))
+    cs = [z3.Int(f"@rank_c{v}") for v in use]
+    chk.add(*(z3.And(c >= -16, c <= 16) for c in cs))
+    chk.add(*(z3.Sum([c * x if x not in (1, -1) else c if x == 1 else -c for c, x in zip(cs, r, strict=True) if x])
+              <= -1 for r in rows))
     return chk.check() != z3.unsat
 
 

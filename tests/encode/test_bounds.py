@@ -86,12 +86,12 @@ def _edge_by_edge(ts):
     """``ranking_bound`` asking about every edge on its own and without witnesses (the old loop's questions)."""
     from gravitas_smt.encode import bounds
 
-    saved = bounds.GROUP_EDGES, bounds.WITNESS_STATES
-    bounds.GROUP_EDGES, bounds.WITNESS_STATES = False, 0
+    saved = bounds.GROUP_EDGES, bounds.WITNESS_STATES, bounds.WITNESS_SAMPLES
+    bounds.GROUP_EDGES, bounds.WITNESS_STATES, bounds.WITNESS_SAMPLES = False, 0, 0
     try:
         return ranking_bound(ts)
     finally:
-        bounds.GROUP_EDGES, bounds.WITNESS_STATES = saved
+        bounds.GROUP_EDGES, bounds.WITNESS_STATES, bounds.WITNESS_SAMPLES = saved
 
 
 @settings(max_examples=25, deadline=None)
@@ -137,7 +137,7 @@ def test_every_witness_is_a_step_of_the_relation_the_queries_ask(es, blocks):
         step = [*u.ranges(0), *u.trans(0)]
     except GravitasError:
         return
-    for i, before, after in _witnesses(system, set(range(len(system.edges)))):
+    for i, before, after in _witnesses(system, set(range(len(system.edges))), u.written):
         s = z3.Solver()
         s.add(*step, u.edge(0) == i, u.loc(0) == system.edges[i].src)
         for k in (0, 1):
