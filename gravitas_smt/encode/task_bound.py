@@ -588,7 +588,7 @@ def _resource_flows(gtn: GTN, tasks, writes) -> dict[str, tuple[int, int, dict[s
                 if w.op == "+=":
                     produce[n] = produce.get(n, 0) + iv[1]
                 else:
-                    spend[n] = iv[0]
+                    spend[n] = spend.get(n, 0) + iv[0]
             if not ok:
                 break
             if n in spend and guarded is not None:
