@@ -101,6 +101,8 @@ def ranking_bound(ts: TransitionSystem, timeout_ms: int = QUERY_MS) -> tuple[int
 GROUP_EDGES = True
 #: how many states :func:`_witnesses` expands, and how many edges it runs from them at most
 WITNESS_STATES, WITNESS_RUNS, WITNESS_SAMPLES = 64, 20_000, 64
+#: a component with at most this many inner edges is asked about edge by edge (:func:`_deltas_by_edge`)
+FEW_EDGES = 8
 
 
 def _witnesses(ts, inner: set[int], written=()) -> list[tuple[int, tuple, tuple]]:
@@ -292,10 +294,15 @@ def _linear_ranking_bound(ts, u, s: _Step, g, sccs, comp, inner, timeout_ms: int
         if not _feasible(elems, mine, set()):
             return None  # witnesses alone leave the component no weights (their edges' changes are theirs)
     pre = u.state(0).vals
-    effects = u.effects(0)
+    effects = None  # built for the first component with more than FEW_EDGES inner edges
     steps: dict[int, int] = {}
-    for c in {comp[ts.edges[i].src] for i in inner}:
-        found = _deltas(s, u, elems, pre, effects, [i for i in inner if comp[ts.edges[i].src] == c])
+    for c in sorted({comp[ts.edges[i].src] for i in inner}):
+        mine = [i for i in inner if comp[ts.edges[i].src] == c]
+        if len(mine) <= FEW_EDGES or not GROUP_EDGES:
+            found = _deltas_by_edge(s, u, elems, mine)
+        else:
+            effects = u.effects(0) if effects is None else effects
+            found = _deltas(s, u, elems, pre, effects, mine)
         if found is None:
             return None
         deltas, varying = found
@@ -401,6 +408,41 @@ def _deltas(s: _Step, u, elems: list, pre: dict, effects: list, edges: list[int]
         if not _feasible(elems, deltas, varying):
             return None
     return [list(d) for d in sorted({tuple(d) for d in deltas})], varying  # each once, in one order
+
+
+def _deltas_by_edge(s: _Step, u, elems: list, edges: list[int]) -> tuple[list[list[int]], set[int]] | None:
+    """:func:`_deltas` asked one edge at a time, over the change ``after - before`` of every element (no
+    :meth:`.Unrolling.effects`: its substitution took 1.9-2.5 s on mellic03's 4-block grids, where the old loop
+    answered in one query): a model of the edge firing gives its amounts, a query whether it changes an element
+    by another amount proves them or marks the element ``varying``. The same answers as the groups'."""
+    def term(k: int, name: str, j: int):
+        t = u.state(k).vals[name][j]
+        return z3.If(t, 1, 0) if z3.is_bool(t) else t
+
+    diffs = [term(1, n, j) - term(0, n, j) for n, j, _, _ in elems]
+    deltas: list[list[int]] = []
+    varying: set[int] = set()
+    for i in edges:
+        fires = _among(u, [i])
+        m = _holds(s, fires, model=True)
+        if m == z3.unsat:
+            continue  # the edge never fires
+        if not isinstance(m, z3.ModelRef):
+            return None
+        delta = [m.eval(x, model_completion=True).as_long() for x in diffs]
+        while True:  # which elements can change by another amount
+            open_ = [v for v in range(len(elems)) if v not in varying]
+            m2 = _holds(s, fires, z3.Or([diffs[v] != delta[v] for v in open_]) if open_ else z3.BoolVal(False),
+                        model=True)
+            if m2 == z3.unsat:
+                break
+            if not isinstance(m2, z3.ModelRef):
+                return None
+            varying |= {v for v in open_ if m2.eval(diffs[v], model_completion=True).as_long() != delta[v]}
+        deltas.append(delta)
+        if not _feasible(elems, deltas, varying):
+            return None
+    return [list(d) for d in sorted({tuple(d) for d in deltas})], varying
 
 
 def _feasible(elems: list, deltas: list[list[int]], varying: set[int]) -> bool:

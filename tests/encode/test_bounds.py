@@ -106,7 +106,15 @@ def test_one_query_per_question_gives_the_edge_by_edge_bound(es, blocks):
         expected = _edge_by_edge(system)
     except GravitasError:
         return
-    assert ranking_bound(system) == expected
+    assert ranking_bound(system) == expected  # these few edges: asked edge by edge (FEW_EDGES), with witnesses
+    from gravitas_smt.encode import bounds
+
+    saved = bounds.FEW_EDGES
+    bounds.FEW_EDGES = 0  # every component's edges in groups (Unrolling.effects), as a large system's are
+    try:
+        assert ranking_bound(system) == expected
+    finally:
+        bounds.FEW_EDGES = saved
 
 
 test_one_query_per_question_gives_the_edge_by_edge_bound_many = slow_twin(
