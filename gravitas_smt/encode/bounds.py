@@ -381,22 +381,19 @@ def _deltas(s: _Step, u, elems: list, pre: dict, effects: list, edges: list[int]
         members = todo.pop()
         dt = terms[id(effects[members[0]])]
         fires = _among(u, members)
-        m = _holds(s, fires, model=True)
-        if m == z3.unsat:
-            continue  # none of them fires
-        if not isinstance(m, z3.ModelRef):
+        delta = _amounts(s, fires, dt)
+        if not isinstance(delta, list):
+            if delta == z3.unsat:
+                continue  # none of them fires
             return None
-        delta = [m.eval(t, model_completion=True).as_long() for t in dt]
         split = False
         while True:  # which elements can change by another amount
             open_ = [v for v in range(len(elems)) if v not in varying and not z3.is_int_value(dt[v])]
-            m2 = _holds(s, fires, z3.Or([dt[v] != delta[v] for v in open_]) if open_ else z3.BoolVal(False),
-                        model=True)
-            if m2 == z3.unsat:
-                break
-            if not isinstance(m2, z3.ModelRef):
+            other = _other_amounts(s, fires, dt, delta, open_)
+            if other is None:
                 return None
-            other = {v for v in open_ if m2.eval(dt[v], model_completion=True).as_long() != delta[v]}
+            if not other:
+                break
             if len(members) > 1:  # by one edge or between two: ask each half
                 todo += [members[len(members) // 2:], members[:len(members) // 2]]
                 split = True
@@ -424,25 +421,39 @@ def _deltas_by_edge(s: _Step, u, elems: list, edges: list[int]) -> tuple[list[li
     varying: set[int] = set()
     for i in edges:
         fires = _among(u, [i])
-        m = _holds(s, fires, model=True)
-        if m == z3.unsat:
-            continue  # the edge never fires
-        if not isinstance(m, z3.ModelRef):
+        delta = _amounts(s, fires, diffs)
+        if not isinstance(delta, list):
+            if delta == z3.unsat:
+                continue  # the edge never fires
             return None
-        delta = [m.eval(x, model_completion=True).as_long() for x in diffs]
         while True:  # which elements can change by another amount
-            open_ = [v for v in range(len(elems)) if v not in varying]
-            m2 = _holds(s, fires, z3.Or([diffs[v] != delta[v] for v in open_]) if open_ else z3.BoolVal(False),
-                        model=True)
-            if m2 == z3.unsat:
-                break
-            if not isinstance(m2, z3.ModelRef):
+            other = _other_amounts(s, fires, diffs, delta, [v for v in range(len(elems)) if v not in varying])
+            if other is None:
                 return None
-            varying |= {v for v in open_ if m2.eval(diffs[v], model_completion=True).as_long() != delta[v]}
+            if not other:
+                break
+            varying |= other
         deltas.append(delta)
         if not _feasible(elems, deltas, varying):
             return None
     return [list(d) for d in sorted({tuple(d) for d in deltas})], varying
+
+
+def _amounts(s: _Step, fires, terms: list) -> list[int] | z3.CheckSatResult:
+    """The amounts of ``terms`` in a model of ``fires`` (Z3's answer where it gives no model)."""
+    m = _holds(s, fires, model=True)
+    return [m.eval(t, model_completion=True).as_long() for t in terms] if isinstance(m, z3.ModelRef) else m
+
+
+def _other_amounts(s: _Step, fires, terms: list, delta: list[int], open_: list[int]) -> set[int] | None:
+    """The elements of ``open_`` whose term takes another amount than ``delta``'s in a model of ``fires``: empty
+    where none can (unsat), None where Z3 does not answer."""
+    m = _holds(s, fires, z3.Or([terms[v] != delta[v] for v in open_]) if open_ else z3.BoolVal(False), model=True)
+    if m == z3.unsat:
+        return set()
+    if not isinstance(m, z3.ModelRef):
+        return None
+    return {v for v in open_ if m.eval(terms[v], model_completion=True).as_long() != delta[v]}
 
 
 def _feasible(elems: list, deltas: list[list[int]], varying: set[int]) -> bool:
