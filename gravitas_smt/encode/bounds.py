@@ -27,6 +27,8 @@ states, run by the interpreter, refute a candidate without any query
 
 from __future__ import annotations
 
+import random
+
 import networkx as nx
 import z3
 
@@ -63,7 +65,7 @@ def ranking_bound(ts: TransitionSystem, timeout_ms: int = QUERY_MS) -> tuple[int
     u = Unrolling(ts, stutter=False)
     s = _Step(u, timeout_ms)
     any_inner = _among(u, inner)
-    seen = _witnesses(ts, set(inner), u.written)
+    wit = _Witnesses(ts, set(inner), u.written)
     for name in u.written:
         d = ts.layout[name].decl
         if d.is_bool and d.shape:
@@ -74,11 +76,9 @@ def ranking_bound(ts: TransitionSystem, timeout_ms: int = QUERY_MS) -> tuple[int
             continue
         pre = z3.Sum([z3.If(t, 1, 0) if z3.is_bool(t) else t for t in u.state(0).vals[name]])
         post = z3.Sum([z3.If(t, 1, 0) if z3.is_bool(t) else t for t in u.state(1).vals[name]])
-        slot = ts.layout[name]
-        moves = {sum(after[slot.offset:slot.offset + d.size]) - sum(before[slot.offset:slot.offset + d.size])
-                 for _, before, after in seen}
+        at = slice(ts.layout[name].offset, ts.layout[name].offset + d.size)
         for direction in (-1, 1):
-            if any(m >= 0 if direction < 0 else m <= 0 for m in moves):
+            if wit.refutes(lambda b, a, at=at, direction=direction: (sum(a[at]) - sum(b[at])) * direction <= 0):
                 continue  # an inner edge that fires moves it the other way: no query needed
             if _holds(s, any_inner, post >= pre if direction < 0 else post <= pre) == z3.unsat:
                 # within a component at most (hi - lo) // step inner edges, where step is the least
@@ -94,53 +94,79 @@ def ranking_bound(ts: TransitionSystem, timeout_ms: int = QUERY_MS) -> tuple[int
                     f"ranking: every edge inside a cycle strictly {word} {what} (range {lo}..{hi}); "
                     f"{n} components, at most {max(steps.values())} steps inside one"
                 )
-    return _linear_ranking_bound(ts, u, s, g, sccs, comp, inner, timeout_ms, seen)
+    return _linear_ranking_bound(ts, u, s, g, sccs, comp, inner, timeout_ms, wit)
 
 
 #: whether :func:`_deltas` asks about the edges in groups (False: one by one, the old loop; for the tests)
 GROUP_EDGES = True
 #: how many states :func:`_witnesses` expands, and how many edges it runs from them at most
-WITNESS_STATES, WITNESS_RUNS, WITNESS_SAMPLES = 64, 20_000, 64
+WITNESS_STATES, WITNESS_RUNS, WITNESS_SAMPLES, WITNESS_ROUND = 64, 20_000, 64, 8
 #: a component with at most this many inner edges is asked about edge by edge (:func:`_deltas_by_edge`)
 FEW_EDGES = 8
 
 
 def _witnesses(ts, inner: set[int], written=()) -> list[tuple[int, tuple, tuple]]:
-    """Steps of inner edges that fire: ``(edge, values before, values after)`` from the first states reached (breadth
-    first, at most :data:`WITNESS_STATES` of them and :data:`WITNESS_RUNS` edges run), and where those give none,
-    from :data:`WITNESS_SAMPLES` states drawn at the inner edges' sources with the ``written`` variables drawn in
-    their declared ranges (the others are the unrolling's constants; seeded: the same draws every run).
+    """Every witness :class:`_Witnesses` gives: those of the reachable states, then of all its draws."""
+    wit = _Witnesses(ts, inner, written)
+    while wit.draw():
+        pass
+    return wit.seen
+
+
+class _Witnesses:
+    """Steps of inner edges that fire, ``seen``: ``(edge, values before, values after)`` from the first states
+    reached (breadth first, at most :data:`WITNESS_STATES` of them and :data:`WITNESS_RUNS` edges run); where those
+    give none, :meth:`draw` adds the steps from states drawn at the inner edges' sources, with the ``written``
+    variables drawn in their declared ranges (the others are the unrolling's constants; seeded: the same draws
+    every run), :data:`WITNESS_ROUND` at a time, at most :data:`WITNESS_SAMPLES`.
 
     Each is a step of the relation the queries ask about, which is every state within the declared ranges
     (``ranges(0)``), reachable or not: the interpreter checks every write's range, and a step is kept only if no
     guard of a location on its way and no update goes wrong (the faults the unrolling excludes). So a measure
     it moves the wrong way, or a component where it changes no bounded element, needs no query: on a compiled
     process whose step relation has tens of thousands of blocks, a query takes seconds and often gives up; on a
-    small grid whose initial state steps nowhere (a guard's index out of range at the border), the drawn states
-    answer what six queries over the relation took seconds to.
+    small grid whose initial state steps nowhere (a guard's index out of range at the border), drawn states
+    answer what six queries over the relation took seconds to. A measure no witness refutes gets one more round
+    (:meth:`refutes`), so one that holds costs one round of draws, not all of them; the weighted sum, asked last,
+    gets the rounds left.
     """
-    import random
 
-    from ..lang.interp import evaluate, execute
-    from ..ts.blocks import BlockSystem, base_system
+    def __init__(self, ts, inner: set[int], written=()) -> None:
+        from ..ts.blocks import BlockSystem, base_system
 
-    base, blocks = base_system(ts), isinstance(ts, BlockSystem)
-    env = base.env
-    out: list[tuple[int, tuple, tuple]] = []
-    runs = 0
+        self.ts, self.inner, self.written = ts, inner, set(written)
+        self.base, self.blocks = base_system(ts), isinstance(ts, BlockSystem)
+        self.seen: list[tuple[int, tuple, tuple]] = []
+        self.runs = 0
+        start = ts.initial()
+        decls, layout = self.base.layout.decls, self.base.layout
+        if all(d.in_range(v) for d in decls for v in start[1][layout[d.name].offset:layout[d.name].offset + d.size]):
+            queue, states = [start], {start}
+            while queue and len(states) <= WITNESS_STATES and self.runs < WITNESS_RUNS:
+                for nxt in self._steps(*queue.pop(0)):
+                    if nxt not in states:
+                        states.add(nxt)
+                        queue.append(nxt)
+        self.left = WITNESS_SAMPLES if not self.seen and inner and self.written else 0
+        self._rng = random.Random(0)
+        self._sources = sorted({ts.edges[i].src for i in inner})
+        self._start = start[1]
 
-    def steps(loc, values):
-        """The steps of ``ts``'s edges from ``(loc, values)`` that go right: ``(edge, state after)``."""
-        nonlocal runs
+    def _steps(self, loc, values):
+        """The steps of the system's edges from ``(loc, values)`` that go right: ``(location, values)`` after each;
+        those of inner edges are added to ``seen``."""
+        from ..lang.interp import evaluate, execute
+
+        base, ts, env = self.base, self.ts, self.base.env
         try:  # the guards at the state's own location, once: each is a block's first, and their faults exclude all
             first = {j: evaluate(base.edges[j].guard, env, values) for j in base.out[loc]}
         except GravitasError:
             return
         for i in ts.out[loc]:
-            runs += 1
+            self.runs += 1
             vals = values
             try:
-                for k, j in enumerate(ts.edges[i].parts if blocks else (i,)):
+                for k, j in enumerate(ts.edges[i].parts if self.blocks else (i,)):
                     e = base.edges[j]
                     if k:
                         for g in base.out[e.src]:  # every guard of the location is evaluated: its fault excludes
@@ -151,42 +177,36 @@ def _witnesses(ts, inner: set[int], written=()) -> list[tuple[int, tuple, tuple]
                     execute(e.update, env, new)
                     vals = tuple(new)
                 else:
-                    if i in inner:
-                        out.append((i, values, vals))
+                    if i in self.inner:
+                        self.seen.append((i, values, vals))
                     yield ts.edges[i].dst, vals
             except GravitasError:
                 continue  # a step that goes wrong is excluded from the relation
 
-    start = ts.initial()
-    decls = base.layout.decls
-    at = {d.name: base.layout[d.name].offset for d in decls}
-    if all(d.in_range(v) for d in decls for v in start[1][at[d.name]:at[d.name] + d.size]):
-        queue, seen_states = [start], {start}
-        while queue and len(seen_states) <= WITNESS_STATES and runs < WITNESS_RUNS:
-            for nxt in steps(*queue.pop(0)):
-                if nxt not in seen_states:
-                    seen_states.add(nxt)
-                    queue.append(nxt)
-    if out or not inner or not written:
-        return out
-    rng = random.Random(0)
-    sources = sorted({ts.edges[i].src for i in inner})
-    for _ in range(WITNESS_SAMPLES):
-        if runs >= WITNESS_RUNS:
-            break
-        values = list(start[1])
-        for d in decls:
-            if d.name not in written:
-                continue
-            o = base.layout[d.name].offset
-            for k in range(d.size):
-                if d.is_bool:
-                    values[o + k] = rng.random() < 0.5
-                elif d.lo is not None and d.hi is not None:
-                    values[o + k] = rng.randint(d.lo, d.hi)  # else the initial value (any value is in range)
-        for _ in steps(rng.choice(sources), tuple(values)):
-            pass
-    return out
+    def draw(self) -> bool:
+        """One more round of drawn states (False: none left to draw); their witnesses go to ``seen``."""
+        if self.left <= 0 or self.runs >= WITNESS_RUNS:
+            return False
+        layout = self.base.layout
+        for _ in range(min(WITNESS_ROUND, self.left)):
+            self.left -= 1
+            values = list(self._start)
+            for d in layout.decls:
+                if d.name not in self.written or (not d.is_bool and (d.lo is None or d.hi is None)):
+                    continue  # a constant of the unrolling, or any value (the initial one) is in range
+                o = layout[d.name].offset
+                for k in range(d.size):
+                    values[o + k] = self._rng.random() < 0.5 if d.is_bool else self._rng.randint(d.lo, d.hi)
+            for _ in self._steps(self._rng.choice(self._sources), tuple(values)):
+                pass
+        return True
+
+    def refutes(self, wrong) -> bool:
+        """Whether some witness ``(before, after)`` satisfies ``wrong``; where none does, after one more round."""
+        if any(wrong(b, a) for _, b, a in self.seen):
+            return True
+        done = len(self.seen)
+        return self.draw() and any(wrong(b, a) for _, b, a in self.seen[done:])
 
 
 def _among(u, edges: list[int]) -> z3.BoolRef:
@@ -261,7 +281,7 @@ def _longest(g: nx.MultiDiGraph, sccs: list, comp: dict, steps: dict[int, int], 
     return longest[comp[start]]
 
 
-def _linear_ranking_bound(ts, u, s: _Step, g, sccs, comp, inner, timeout_ms: int, seen: list
+def _linear_ranking_bound(ts, u, s: _Step, g, sccs, comp, inner, timeout_ms: int, wit: _Witnesses
                           ) -> tuple[int, str] | None:
     """A bound from a weighted sum of bounded variables that every edge inside a cycle strictly decreases.
 
@@ -289,10 +309,17 @@ def _linear_ranking_bound(ts, u, s: _Step, g, sccs, comp, inner, timeout_ms: int
         return None
 
     offsets = [ts.layout[n].offset + j for n, j, _, _ in elems]
-    for c in {comp[ts.edges[i].src] for i, _, _ in seen}:
-        mine = [[a[o] - b[o] for o in offsets] for i, b, a in seen if comp[ts.edges[i].src] == c]
-        if not _feasible(elems, mine, set()):
-            return None  # witnesses alone leave the component no weights (their edges' changes are theirs)
+
+    def no_weights(seen) -> bool:  # witnesses alone leave a component no weights (their edges' changes are theirs)
+        return any(not _feasible(elems, [[a[o] - b[o] for o in offsets] for i, b, a in seen
+                                         if comp[ts.edges[i].src] == c], set())
+                   for c in {comp[ts.edges[i].src] for i, _, _ in seen})
+
+    if no_weights(wit.seen):
+        return None
+    while wit.draw():  # the rounds left: here they stand in for queries over every inner edge
+        if no_weights(wit.seen):
+            return None
     pre = u.state(0).vals
     effects = None  # built for the first component with more than FEW_EDGES inner edges
     steps: dict[int, int] = {}
