@@ -19,10 +19,12 @@ The ranking questions are asked with the edge left free: one query "does some
 inner edge move the measure the wrong way" over the step relation, not one
 per edge (a compiled CSP# process can have 60,000 block edges, and a query
 over their relation takes seconds); the edges that leave the same cells are
-asked about together (:func:`_deltas`); and steps of the first reachable
-states, run by the interpreter, refute a candidate without any query
-(:func:`_witnesses`). The answers are those of the edge-by-edge questions
-(tested against them).
+asked about together (:func:`_deltas`), but a component of at most
+:data:`FEW_EDGES` inner edges edge by edge (:func:`_deltas_by_edge`: grouping
+them costs more than it saves); and steps of the first reachable states, or
+where those step nowhere of states drawn in the declared ranges, run by the
+interpreter, refute a candidate without any query (:class:`_Witnesses`). The
+answers are those of the edge-by-edge questions (tested against them).
 """
 
 from __future__ import annotations
