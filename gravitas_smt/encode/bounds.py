@@ -103,6 +103,9 @@ def ranking_bound(ts: TransitionSystem, timeout_ms: int = QUERY_MS) -> tuple[int
 GROUP_EDGES = True
 #: how many states :func:`_witnesses` expands, and how many edges it runs from them at most
 WITNESS_STATES, WITNESS_RUNS, WITNESS_SAMPLES, WITNESS_ROUND = 64, 20_000, 64, 8
+#: states are drawn only for at least this many written cells: below, a query over the relation takes about a
+#: millisecond (auv_goals, 5 cells: 0.4-0.7 ms) and a round of draws more (1.3 ms); mellic03's grids have 148
+DRAW_CELLS = 32
 #: a component with at most this many inner edges is asked about edge by edge (:func:`_deltas_by_edge`)
 FEW_EDGES = 8
 
@@ -118,9 +121,10 @@ def _witnesses(ts, inner: set[int], written=()) -> list[tuple[int, tuple, tuple]
 class _Witnesses:
     """Steps of inner edges that fire, ``seen``: ``(edge, values before, values after)`` from the first states
     reached (breadth first, at most :data:`WITNESS_STATES` of them and :data:`WITNESS_RUNS` edges run); where those
-    give none, :meth:`draw` adds the steps from states drawn at the inner edges' sources, with the ``written``
-    variables drawn in their declared ranges (the others are the unrolling's constants; seeded: the same draws
-    every run), :data:`WITNESS_ROUND` at a time, at most :data:`WITNESS_SAMPLES`.
+    give none and the written variables have at least :data:`DRAW_CELLS` cells, :meth:`draw` adds the steps from
+    states drawn at the inner edges' sources, with the ``written`` variables drawn in their declared ranges (the
+    others are the unrolling's constants; seeded: the same draws every run), :data:`WITNESS_ROUND` at a time, at
+    most :data:`WITNESS_SAMPLES`.
 
     Each is a step of the relation the queries ask about, which is every state within the declared ranges
     (``ranges(0)``), reachable or not: the interpreter checks every write's range, and a step is kept only if no
@@ -149,7 +153,8 @@ class _Witnesses:
                     if nxt not in states:
                         states.add(nxt)
                         queue.append(nxt)
-        self.left = WITNESS_SAMPLES if not self.seen and inner and self.written else 0
+        cells = sum(layout[n].decl.size for n in self.written)  # where a query over the relation costs more
+        self.left = WITNESS_SAMPLES if not self.seen and inner and cells >= DRAW_CELLS else 0
         self._rng = random.Random(0)
         self._sources = sorted({ts.edges[i].src for i in inner})
         self._start = start[1]

@@ -145,7 +145,14 @@ def test_every_witness_is_a_step_of_the_relation_the_queries_ask(es, blocks):
         step = [*u.ranges(0), *u.trans(0)]
     except GravitasError:
         return
-    for i, before, after in _witnesses(system, set(range(len(system.edges))), u.written):
+    from gravitas_smt.encode import bounds
+
+    saved, bounds.DRAW_CELLS = bounds.DRAW_CELLS, 0  # these systems have 3 cells: draw states as a grid would
+    try:
+        seen = _witnesses(system, set(range(len(system.edges))), u.written)
+    finally:
+        bounds.DRAW_CELLS = saved
+    for i, before, after in seen:
         s = z3.Solver()
         s.add(*step, u.edge(0) == i, u.loc(0) == system.edges[i].src)
         for k in (0, 1):
