@@ -19,13 +19,17 @@ The ranking questions are asked with the edge left free: one query "does some
 inner edge move the measure the wrong way" over the step relation, not one
 per edge (a compiled CSP# process can have 60,000 block edges, and a query
 over their relation takes seconds); the edges that leave the same cells are
-asked about together (:func:`_deltas`); and steps of the first reachable
-states, run by the interpreter, refute a candidate without any query
-(:func:`_witnesses`). The answers are those of the edge-by-edge questions
-(tested against them).
+asked about together (:func:`_deltas`), but a component of at most
+:data:`FEW_EDGES` inner edges edge by edge (:func:`_deltas_by_edge`: grouping
+them costs more than it saves); and steps of the first reachable states, or
+where those step nowhere of states drawn in the declared ranges, run by the
+interpreter, refute a candidate without any query (:class:`_Witnesses`). The
+answers are those of the edge-by-edge questions (tested against them).
 """
 
 from __future__ import annotations
+
+import random
 
 import networkx as nx
 import z3
@@ -63,7 +67,7 @@ def ranking_bound(ts: TransitionSystem, timeout_ms: int = QUERY_MS) -> tuple[int
     u = Unrolling(ts, stutter=False)
     s = _Step(u, timeout_ms)
     any_inner = _among(u, inner)
-    seen = _witnesses(ts, set(inner))
+    wit = _Witnesses(ts, set(inner), u.written)
     for name in u.written:
         d = ts.layout[name].decl
         if d.is_bool and d.shape:
@@ -74,11 +78,9 @@ def ranking_bound(ts: TransitionSystem, timeout_ms: int = QUERY_MS) -> tuple[int
             continue
         pre = z3.Sum([z3.If(t, 1, 0) if z3.is_bool(t) else t for t in u.state(0).vals[name]])
         post = z3.Sum([z3.If(t, 1, 0) if z3.is_bool(t) else t for t in u.state(1).vals[name]])
-        slot = ts.layout[name]
-        moves = {sum(after[slot.offset:slot.offset + d.size]) - sum(before[slot.offset:slot.offset + d.size])
-                 for _, before, after in seen}
+        at = slice(ts.layout[name].offset, ts.layout[name].offset + d.size)
         for direction in (-1, 1):
-            if any(m >= 0 if direction < 0 else m <= 0 for m in moves):
+            if wit.refutes(lambda b, a, at=at, direction=direction: (sum(a[at]) - sum(b[at])) * direction <= 0):
                 continue  # an inner edge that fires moves it the other way: no query needed
             if _holds(s, any_inner, post >= pre if direction < 0 else post <= pre) == z3.unsat:
                 # within a component at most (hi - lo) // step inner edges, where step is the least
@@ -94,47 +96,84 @@ def ranking_bound(ts: TransitionSystem, timeout_ms: int = QUERY_MS) -> tuple[int
                     f"ranking: every edge inside a cycle strictly {word} {what} (range {lo}..{hi}); "
                     f"{n} components, at most {max(steps.values())} steps inside one"
                 )
-    return _linear_ranking_bound(ts, u, s, g, sccs, comp, inner, timeout_ms, seen)
+    return _linear_ranking_bound(ts, u, s, g, sccs, comp, inner, timeout_ms, wit)
 
 
 #: whether :func:`_deltas` asks about the edges in groups (False: one by one, the old loop; for the tests)
 GROUP_EDGES = True
 #: how many states :func:`_witnesses` expands, and how many edges it runs from them at most
-WITNESS_STATES, WITNESS_RUNS = 64, 20_000
+WITNESS_STATES, WITNESS_RUNS, WITNESS_SAMPLES, WITNESS_ROUND = 64, 20_000, 64, 8
+#: states are drawn only for at least this many written cells: below, a query over the relation takes about a
+#: millisecond (auv_goals, 5 cells: 0.4-0.7 ms) and a round of draws more (1.3 ms); mellic03's grids have 148
+DRAW_CELLS = 32
+#: a component with at most this many inner edges is asked about edge by edge (:func:`_deltas_by_edge`)
+FEW_EDGES = 8
 
 
-def _witnesses(ts, inner: set[int]) -> list[tuple[int, tuple, tuple]]:
-    """Steps of inner edges that fire: ``(edge, values before, values after)`` from the first states reached (breadth
-    first, at most :data:`WITNESS_STATES` of them and :data:`WITNESS_RUNS` edges run).
+def _witnesses(ts, inner: set[int], written=()) -> list[tuple[int, tuple, tuple]]:
+    """Every witness :class:`_Witnesses` gives: those of the reachable states, then of all its draws."""
+    wit = _Witnesses(ts, inner, written)
+    while wit.draw():
+        pass
+    return wit.seen
 
-    Each is a step of the relation the queries ask about (a reachable state is within the declared ranges; the
-    interpreter checks every write's range; a step is kept only if no guard of a location on its way and no
-    update goes wrong, the faults the unrolling excludes), so a measure it moves the wrong way, or a
-    component where it changes no bounded element, needs no query: on a compiled process whose step relation
-    has tens of thousands of blocks, a query takes seconds and often gives up.
+
+class _Witnesses:
+    """Steps of inner edges that fire, ``seen``: ``(edge, values before, values after)`` from the first states
+    reached (breadth first, at most :data:`WITNESS_STATES` of them and :data:`WITNESS_RUNS` edges run); where those
+    give none and the written variables have at least :data:`DRAW_CELLS` cells, :meth:`draw` adds the steps from
+    states drawn at the inner edges' sources, with the ``written`` variables drawn in their declared ranges (the
+    others are the unrolling's constants; seeded: the same draws every run), :data:`WITNESS_ROUND` at a time, at
+    most :data:`WITNESS_SAMPLES`.
+
+    Each is a step of the relation the queries ask about, which is every state within the declared ranges
+    (``ranges(0)``), reachable or not: the interpreter checks every write's range, and a step is kept only if no
+    guard of a location on its way and no update goes wrong (the faults the unrolling excludes). So a measure
+    it moves the wrong way, or a component where it changes no bounded element, needs no query: on a compiled
+    process whose step relation has tens of thousands of blocks, a query takes seconds and often gives up; on a
+    small grid whose initial state steps nowhere (a guard's index out of range at the border), drawn states
+    answer what six queries over the relation took seconds to. A measure no witness refutes gets one more round
+    (:meth:`refutes`), so one that holds costs one round of draws, not all of them; the weighted sum, asked last,
+    gets the rounds left.
     """
-    from ..lang.interp import evaluate, execute
-    from ..ts.blocks import BlockSystem, base_system
 
-    base, blocks = base_system(ts), isinstance(ts, BlockSystem)
-    env = base.env
-    start = ts.initial()
-    if not all(d.in_range(v) for d in base.layout.decls
-               for v in start[1][base.layout[d.name].offset:base.layout[d.name].offset + d.size]):
-        return []
-    queue, seen_states, out = [start], {start}, []
-    runs = 0
-    while queue and len(seen_states) <= WITNESS_STATES and runs < WITNESS_RUNS:
-        loc, values = queue.pop(0)
+    def __init__(self, ts, inner: set[int], written=()) -> None:
+        from ..ts.blocks import BlockSystem, base_system
+
+        self.ts, self.inner, self.written = ts, inner, set(written)
+        self.base, self.blocks = base_system(ts), isinstance(ts, BlockSystem)
+        self.seen: list[tuple[int, tuple, tuple]] = []
+        self.runs = 0
+        start = ts.initial()
+        decls, layout = self.base.layout.decls, self.base.layout
+        if all(d.in_range(v) for d in decls for v in start[1][layout[d.name].offset:layout[d.name].offset + d.size]):
+            queue, states = [start], {start}
+            while queue and len(states) <= WITNESS_STATES and self.runs < WITNESS_RUNS:
+                for nxt in self._steps(*queue.pop(0)):
+                    if nxt not in states:
+                        states.add(nxt)
+                        queue.append(nxt)
+        cells = sum(layout[n].decl.size for n in self.written)  # where a query over the relation costs more
+        self.left = WITNESS_SAMPLES if not self.seen and inner and cells >= DRAW_CELLS else 0
+        self._rng = random.Random(0)
+        self._sources = sorted({ts.edges[i].src for i in inner})
+        self._start = start[1]
+
+    def _steps(self, loc, values):
+        """The steps of the system's edges from ``(loc, values)`` that go right: ``(location, values)`` after each;
+        those of inner edges are added to ``seen``."""
+        from ..lang.interp import evaluate, execute
+
+        base, ts, env = self.base, self.ts, self.base.env
         try:  # the guards at the state's own location, once: each is a block's first, and their faults exclude all
             first = {j: evaluate(base.edges[j].guard, env, values) for j in base.out[loc]}
         except GravitasError:
-            continue
+            return
         for i in ts.out[loc]:
-            runs += 1
+            self.runs += 1
             vals = values
             try:
-                for k, j in enumerate(ts.edges[i].parts if blocks else (i,)):
+                for k, j in enumerate(ts.edges[i].parts if self.blocks else (i,)):
                     e = base.edges[j]
                     if k:
                         for g in base.out[e.src]:  # every guard of the location is evaluated: its fault excludes
@@ -145,15 +184,36 @@ def _witnesses(ts, inner: set[int]) -> list[tuple[int, tuple, tuple]]:
                     execute(e.update, env, new)
                     vals = tuple(new)
                 else:
-                    nxt = (ts.edges[i].dst, vals)
-                    if i in inner:
-                        out.append((i, values, vals))
-                    if nxt not in seen_states:
-                        seen_states.add(nxt)
-                        queue.append(nxt)
+                    if i in self.inner:
+                        self.seen.append((i, values, vals))
+                    yield ts.edges[i].dst, vals
             except GravitasError:
                 continue  # a step that goes wrong is excluded from the relation
-    return out
+
+    def draw(self) -> bool:
+        """One more round of drawn states (False: none left to draw); their witnesses go to ``seen``."""
+        if self.left <= 0 or self.runs >= WITNESS_RUNS:
+            return False
+        layout = self.base.layout
+        for _ in range(min(WITNESS_ROUND, self.left)):
+            self.left -= 1
+            values = list(self._start)
+            for d in layout.decls:
+                if d.name not in self.written or (not d.is_bool and (d.lo is None or d.hi is None)):
+                    continue  # a constant of the unrolling, or any value (the initial one) is in range
+                o = layout[d.name].offset
+                for k in range(d.size):
+                    values[o + k] = self._rng.random() < 0.5 if d.is_bool else self._rng.randint(d.lo, d.hi)
+            for _ in self._steps(self._rng.choice(self._sources), tuple(values)):
+                pass
+        return True
+
+    def refutes(self, wrong) -> bool:
+        """Whether some witness ``(before, after)`` satisfies ``wrong``; where none does, after one more round."""
+        if any(wrong(b, a) for _, b, a in self.seen):
+            return True
+        done = len(self.seen)
+        return self.draw() and any(wrong(b, a) for _, b, a in self.seen[done:])
 
 
 def _among(u, edges: list[int]) -> z3.BoolRef:
@@ -228,7 +288,7 @@ def _longest(g: nx.MultiDiGraph, sccs: list, comp: dict, steps: dict[int, int], 
     return longest[comp[start]]
 
 
-def _linear_ranking_bound(ts, u, s: _Step, g, sccs, comp, inner, timeout_ms: int, seen: list
+def _linear_ranking_bound(ts, u, s: _Step, g, sccs, comp, inner, timeout_ms: int, wit: _Witnesses
                           ) -> tuple[int, str] | None:
     """A bound from a weighted sum of bounded variables that every edge inside a cycle strictly decreases.
 
@@ -256,15 +316,27 @@ def _linear_ranking_bound(ts, u, s: _Step, g, sccs, comp, inner, timeout_ms: int
         return None
 
     offsets = [ts.layout[n].offset + j for n, j, _, _ in elems]
-    for c in {comp[ts.edges[i].src] for i, _, _ in seen}:
-        mine = [[a[o] - b[o] for o in offsets] for i, b, a in seen if comp[ts.edges[i].src] == c]
-        if not _feasible(elems, mine, set()):
-            return None  # witnesses alone leave the component no weights (their edges' changes are theirs)
+
+    def no_weights(seen) -> bool:  # witnesses alone leave a component no weights (their edges' changes are theirs)
+        return any(not _feasible(elems, [[a[o] - b[o] for o in offsets] for i, b, a in seen
+                                         if comp[ts.edges[i].src] == c], set())
+                   for c in {comp[ts.edges[i].src] for i, _, _ in seen})
+
+    if no_weights(wit.seen):
+        return None
+    while wit.draw():  # the rounds left: here they stand in for queries over every inner edge
+        if no_weights(wit.seen):
+            return None
     pre = u.state(0).vals
-    effects = u.effects(0)
+    effects = None  # built for the first component with more than FEW_EDGES inner edges
     steps: dict[int, int] = {}
-    for c in {comp[ts.edges[i].src] for i in inner}:
-        found = _deltas(s, u, elems, pre, effects, [i for i in inner if comp[ts.edges[i].src] == c])
+    for c in sorted({comp[ts.edges[i].src] for i in inner}):
+        mine = [i for i in inner if comp[ts.edges[i].src] == c]
+        if len(mine) <= FEW_EDGES or not GROUP_EDGES:
+            found = _deltas_by_edge(s, u, elems, mine)
+        else:
+            effects = u.effects(0) if effects is None else effects
+            found = _deltas(s, u, elems, pre, effects, mine)
         if found is None:
             return None
         deltas, varying = found
@@ -343,22 +415,19 @@ def _deltas(s: _Step, u, elems: list, pre: dict, effects: list, edges: list[int]
         members = todo.pop()
         dt = terms[id(effects[members[0]])]
         fires = _among(u, members)
-        m = _holds(s, fires, model=True)
-        if m == z3.unsat:
-            continue  # none of them fires
-        if not isinstance(m, z3.ModelRef):
+        delta = _amounts(s, fires, dt)
+        if not isinstance(delta, list):
+            if delta == z3.unsat:
+                continue  # none of them fires
             return None
-        delta = [m.eval(t, model_completion=True).as_long() for t in dt]
         split = False
         while True:  # which elements can change by another amount
             open_ = [v for v in range(len(elems)) if v not in varying and not z3.is_int_value(dt[v])]
-            m2 = _holds(s, fires, z3.Or([dt[v] != delta[v] for v in open_]) if open_ else z3.BoolVal(False),
-                        model=True)
-            if m2 == z3.unsat:
-                break
-            if not isinstance(m2, z3.ModelRef):
+            other = _other_amounts(s, fires, dt, delta, open_)
+            if other is None:
                 return None
-            other = {v for v in open_ if m2.eval(dt[v], model_completion=True).as_long() != delta[v]}
+            if not other:
+                break
             if len(members) > 1:  # by one edge or between two: ask each half
                 todo += [members[len(members) // 2:], members[:len(members) // 2]]
                 split = True
@@ -372,17 +441,68 @@ def _deltas(s: _Step, u, elems: list, pre: dict, effects: list, edges: list[int]
     return [list(d) for d in sorted({tuple(d) for d in deltas})], varying  # each once, in one order
 
 
+def _deltas_by_edge(s: _Step, u, elems: list, edges: list[int]) -> tuple[list[list[int]], set[int]] | None:
+    """:func:`_deltas` asked one edge at a time, over the change ``after - before`` of every element (no
+    :meth:`.Unrolling.effects`: its substitution took 1.9-2.5 s on mellic03's 4-block grids, where the old loop
+    answered in one query): a model of the edge firing gives its amounts, a query whether it changes an element
+    by another amount proves them or marks the element ``varying``. The same answers as the groups'."""
+    def term(k: int, name: str, j: int):
+        t = u.state(k).vals[name][j]
+        return z3.If(t, 1, 0) if z3.is_bool(t) else t
+
+    diffs = [term(1, n, j) - term(0, n, j) for n, j, _, _ in elems]
+    deltas: list[list[int]] = []
+    varying: set[int] = set()
+    for i in edges:
+        fires = _among(u, [i])
+        delta = _amounts(s, fires, diffs)
+        if not isinstance(delta, list):
+            if delta == z3.unsat:
+                continue  # the edge never fires
+            return None
+        while True:  # which elements can change by another amount
+            other = _other_amounts(s, fires, diffs, delta, [v for v in range(len(elems)) if v not in varying])
+            if other is None:
+                return None
+            if not other:
+                break
+            varying |= other
+        deltas.append(delta)
+        if not _feasible(elems, deltas, varying):
+            return None
+    return [list(d) for d in sorted({tuple(d) for d in deltas})], varying
+
+
+def _amounts(s: _Step, fires, terms: list) -> list[int] | z3.CheckSatResult:
+    """The amounts of ``terms`` in a model of ``fires`` (Z3's answer where it gives no model)."""
+    m = _holds(s, fires, model=True)
+    return [m.eval(t, model_completion=True).as_long() for t in terms] if isinstance(m, z3.ModelRef) else m
+
+
+def _other_amounts(s: _Step, fires, terms: list, delta: list[int], open_: list[int]) -> set[int] | None:
+    """The elements of ``open_`` whose term takes another amount than ``delta``'s in a model of ``fires``: empty
+    where none can (unsat), None where Z3 does not answer."""
+    m = _holds(s, fires, z3.Or([terms[v] != delta[v] for v in open_]) if open_ else z3.BoolVal(False), model=True)
+    if m == z3.unsat:
+        return set()
+    if not isinstance(m, z3.ModelRef):
+        return None
+    return {v for v in open_ if m.eval(terms[v], model_completion=True).as_long() != delta[v]}
+
+
 def _feasible(elems: list, deltas: list[list[int]], varying: set[int]) -> bool:
     """Whether weights in ``-16..16`` of the elements not ``varying`` can decrease along every one of ``deltas``:
     more deltas and more varying elements only take candidates away, so False answers the component early."""
     use = [v for v in range(len(elems)) if v not in varying and any(d[v] for d in deltas)]
-    if not use:
-        return False
+    rows = {tuple(d[v] for v in use) for d in deltas}  # each change once (witnesses repeat them)
+    if not use or not all(any(r) for r in rows):
+        return False  # a step that changes none of the weighted elements cannot decrease their sum
     chk = z3.Solver()
     chk.set("timeout", QUERY_MS)
-    cs = {v: z3.Int(f"@rank_c{v}") for v in use}
-    chk.add(*(z3.And(c >= -16, c <= 16) for c in cs.values()))
-    chk.add(*(z3.Sum([cs[v] * d[v] for v in use]) <= -1 for d in deltas))
+    cs = [z3.Int(f"@rank_c{v}") for v in use]
+    chk.add(*(z3.And(c >= -16, c <= 16) for c in cs))
+    chk.add(*(z3.Sum([c * x if x not in (1, -1) else c if x == 1 else -c for c, x in zip(cs, r, strict=True) if x])
+              <= -1 for r in rows))
     return chk.check() != z3.unsat
 
 

@@ -86,12 +86,12 @@ def _edge_by_edge(ts):
     """``ranking_bound`` asking about every edge on its own and without witnesses (the old loop's questions)."""
     from gravitas_smt.encode import bounds
 
-    saved = bounds.GROUP_EDGES, bounds.WITNESS_STATES
-    bounds.GROUP_EDGES, bounds.WITNESS_STATES = False, 0
+    saved = bounds.GROUP_EDGES, bounds.WITNESS_STATES, bounds.WITNESS_SAMPLES
+    bounds.GROUP_EDGES, bounds.WITNESS_STATES, bounds.WITNESS_SAMPLES = False, 0, 0
     try:
         return ranking_bound(ts)
     finally:
-        bounds.GROUP_EDGES, bounds.WITNESS_STATES = saved
+        bounds.GROUP_EDGES, bounds.WITNESS_STATES, bounds.WITNESS_SAMPLES = saved
 
 
 @settings(max_examples=25, deadline=None)
@@ -106,7 +106,15 @@ def test_one_query_per_question_gives_the_edge_by_edge_bound(es, blocks):
         expected = _edge_by_edge(system)
     except GravitasError:
         return
-    assert ranking_bound(system) == expected
+    assert ranking_bound(system) == expected  # these few edges: asked edge by edge (FEW_EDGES), with witnesses
+    from gravitas_smt.encode import bounds
+
+    saved = bounds.FEW_EDGES
+    bounds.FEW_EDGES = 0  # every component's edges in groups (Unrolling.effects), as a large system's are
+    try:
+        assert ranking_bound(system) == expected
+    finally:
+        bounds.FEW_EDGES = saved
 
 
 test_one_query_per_question_gives_the_edge_by_edge_bound_many = slow_twin(
@@ -137,7 +145,14 @@ def test_every_witness_is_a_step_of_the_relation_the_queries_ask(es, blocks):
         step = [*u.ranges(0), *u.trans(0)]
     except GravitasError:
         return
-    for i, before, after in _witnesses(system, set(range(len(system.edges)))):
+    from gravitas_smt.encode import bounds
+
+    saved, bounds.DRAW_CELLS = bounds.DRAW_CELLS, 0  # these systems have 3 cells: draw states as a grid would
+    try:
+        seen = _witnesses(system, set(range(len(system.edges))), u.written)
+    finally:
+        bounds.DRAW_CELLS = saved
+    for i, before, after in seen:
         s = z3.Solver()
         s.add(*step, u.edge(0) == i, u.loc(0) == system.edges[i].src)
         for k in (0, 1):
