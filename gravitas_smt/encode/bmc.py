@@ -215,7 +215,8 @@ def _bmc(ts, system, goal, objective, sense, text, timeout, max_horizon, relaxed
         cert_stats = {"certificate": c}
     static = ranking_bound(system)
     bound, bound_reason = static if static else (None, None)
-    if at_once and objective is not None and bound is not None and bound <= AT_ONCE_MAX:
+    # the complete horizon at once only where the caller's max_horizon allows that many steps
+    if at_once and objective is not None and bound is not None and bound <= min(AT_ONCE_MAX, max_horizon):
         return _at_once(ts, system, u, goal, objective, sense, text, deadline, bound, bound_reason, hooks,
                         t_start, gb, arcs, cert_stats, found)
     relax = RelaxedSuffix(system, u.written) if relaxed else None

@@ -67,6 +67,7 @@ from dataclasses import dataclass
 from pysat.card import CardEnc, EncType
 from pysat.formula import IDPool
 
+from ..budget import tick
 from ..errors import InternalError, ModelError, OptionError
 from ..gtn.model import conjuncts
 from ..gtn.scope import names_read
@@ -659,6 +660,7 @@ class TaskMaxSAT:
                 found.append((a,))
         units = {a[0] for (a,) in found}
         for x in range(len(lits)):
+            tick("finding the maxsat encoding's invariants", every=1)  # pairs x leaves: minutes on some models
             a = lits[x]
             for b in lits[x + 1:]:
                 if b[0] == a[0] or a[0] in units or b[0] in units or not (holds0(a) or holds0(b)):
@@ -1143,6 +1145,7 @@ class TaskMaxSAT:
         resource literals (the state before it is step ``j``'s, after it step ``j + 1``'s); returns the
         configuration literals after it and the step's "used" literal. Shared by :meth:`_encode` and
         :meth:`one_step` (the one-step form of the SAT certificate, :mod:`.maxsat_cert`)."""
+        tick("encoding the maxsat steps", every=1)
         cnf, aut = self.cnf, self.aut
         dom = self.cells.domain
         nq = len(aut.configs)

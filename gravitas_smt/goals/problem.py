@@ -162,7 +162,8 @@ def completeness(ts, horizon: int | None, start: int = 0) -> tuple[int, str] | N
     ranked = ranking_bound(ts)
     if ranked is not None and (horizon is None or ranked[0] <= horizon):
         return ranked
-    for k in [horizon] if horizon is not None else range(start, MAX_DIAMETER + 1):
+    # a horizon past MAX_DIAMETER is covered by any diameter found below it (its loop-free check would unroll it)
+    for k in [horizon] if horizon is not None and horizon <= MAX_DIAMETER else range(start, MAX_DIAMETER + 1):
         if loop_free_bound(ts, k):
             return k, f"no loop-free path longer than {k} steps (recurrence diameter)"
     return None
@@ -207,6 +208,8 @@ def _smt_checker(problem: Problem, horizon: int | None, limits) -> Checker:
             )
         horizon = bound[0]
     k, reason = bound if bound is not None else (None, None)
+    if k is not None and horizon > k:  # every reachable state is within k steps: a longer unrolling answers the same
+        horizon = k
     return SmtChecker(ts, problem.goals, horizon, bound=k, bound_reason=reason)
 
 

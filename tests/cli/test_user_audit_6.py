@@ -90,7 +90,6 @@ def test_a_gtn_fault_trace_uses_the_csp_events_the_plan_trace_uses(capsys, tmp_p
     assert code == 2 and f"{g}: tasks[1].effect: 1:1: s = 2 is outside its range {{0..1}}\n    trace: {trace}" in err
 
 
-@pytest.mark.xfail(strict=True, reason="needs patch P3 in gravitas_smt/goals/problem.py")
 def test_goals_with_a_horizon_past_the_proven_bound_unrolls_only_to_the_bound(tmp_path):
     # before: `goals two_tasks.toml --horizon 100000000000000000000` built Z3's unrolling step by step for ever
     # (--core-timeout does not cover the build), where the proven bound (4 steps) answers the same question
@@ -183,7 +182,6 @@ P() = [x < 5] e0{x = x + 1; L = L + 0;} -> P()
 """
 
 
-@pytest.mark.xfail(strict=True, reason="needs patch P5 in gravitas_smt/encode/task_maxsat.py")
 def test_check_maxsat_keeps_the_time_limit_while_it_finds_its_invariants(capsys, tmp_path):
     # before: `check M.csp --engine maxsat --timeout 2` spent 15-20 s of CPU in TaskMaxSAT._find_invariants (no tick)
     # and answered "could not decide within the time limit whether a task can fault" at last (89 s wall at load 20);
@@ -217,7 +215,6 @@ def test_a_python_target_that_is_no_gtn_is_named_in_plain_words(capsys):
         assert code == 2 and f"ValueError: a pipeline has 1 to 200 segments, got {arg}" in err, err
 
 
-@pytest.mark.xfail(strict=True, reason="needs patch P6 in gravitas_smt/encode/bmc.py")
 def test_check_smt_unrolls_at_most_max_horizon_steps(capsys):
     # before: `check coins.csp --engine smt --no-certificate --max-horizon 0` unrolled the complete horizon (7) at once
     # and answered VALID "optimal value 2", Horizon 7: --max-horizon K is "unroll at most K steps" (maxsat keeps it)
