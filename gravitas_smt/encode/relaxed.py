@@ -187,7 +187,8 @@ class RelaxedSuffix:
         also covers the states inside a block, where its later parts run.
         """
         out = []
-        for e in base_system(self.system).edges:
+        # the condition reads no location: each distinct (guard, update) once (return_home: 16 of 30,381 edges)
+        for e in {(e.guard, e.update): e for e in base_system(self.system).edges}.values():
             g_state = end.copy()
             guard = as_bool(u.enc.expr(e.guard, g_state))
             if g_state.faults:

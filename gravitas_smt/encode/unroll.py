@@ -490,16 +490,24 @@ class Unrolling:
             return hit
 
         def run(parts: tuple[int, ...], src: int) -> tuple[SymState, list, list]:
-            hit = runs.get(parts)
-            if hit is not None:
-                return hit
+            # the prefixes not run yet, shortest first: a loop, as a recursive closure refers to itself, a cycle
+            # that keeps the step's Z3 terms until the collector runs (and Z3 reuses a freed term's id)
+            m = len(parts)
+            while m and parts[:m] not in runs:
+                m -= 1
+            for j in range(m + 1, len(parts) + 1):
+                runs[parts[:j]] = one_more(parts[:j], src)
+            return runs[parts]
+
+        def one_more(parts: tuple[int, ...], src: int) -> tuple[SymState, list, list]:
+            """The run of ``parts``, its prefix's already run."""
             if len(parts) == 1:
                 here = at.get(src)
                 if here is None:
                     here = at[src] = loc == src
                 st0, cond0, own0 = pre, [here], []
             else:
-                st0, cond0, own0 = run(parts[:-1], src)
+                st0, cond0, own0 = runs[parts[:-1]]
             e = base.edges[parts[-1]]
             key = (src, parts[:-1])
             terms = prefixes.get(key)
@@ -522,8 +530,7 @@ class Unrolling:
                 f = _mk(z3.Z3_mk_and, [*cond, uf])
                 detect.append(f)
                 own = own + [f]
-            hit = runs[parts] = (after, cond, own)
-            return hit
+            return after, cond, own
 
         cons: list = []
         self._block_exclusions = state_level

@@ -85,8 +85,6 @@ def test_window_dominance_leaves_no_z3_term_in_a_cycle():
     assert not _z3_in_cycles(lambda: window_dominance(steps, variables, {}, {}, _true(), "Lambda", ["e"]))
 
 
-@pytest.mark.xfail(strict=True, reason="cycles in encode/z3expr.py (_pick's pick) and encode/unroll.py "
-                   "(_block_steps' run), other owners' files: the patch is in docs/decisions/2026-12-18-determinism.md")
 def test_check_smt_leaves_no_z3_term_in_a_cycle():
     """No Z3 term of a whole ``check --engine smt`` waits for the collector, so when it runs does not matter."""
     from gravitas_smt.api import check, load_model
