@@ -74,20 +74,21 @@ VARIANTS = {variants!r}
 engine, n, seed, limit = sys.argv[1], int(sys.argv[2]), int(sys.argv[3]), float(sys.argv[4])
 from tests.gtn.pipeline_oracle import family, optimum
 t0 = time.process_time()
-cert = False
+r = None
 if engine == "oracle":
     lam, status = optimum(family.instance(n, seed))[0], "optimal"
 else:
-    from gravitas_smt.encode.certificate import SEARCH
-    from gravitas_smt.encode.maxsat_cert import SEARCH as SAT_SEARCH
     from gravitas_smt.gtn_plan import plan_gtn
     name, opts = VARIANTS.get(engine, (engine, {{}}))
     r = plan_gtn(family.pipeline(n, seed), name, timeout=limit, **opts)
     lam, status = r.lambda_, r.status.value
-    cert = r.stats is not None and r.stats.search in (SEARCH, SAT_SEARCH)
 ch = resource.getrusage(resource.RUSAGE_CHILDREN)  # maxsat's RC2 runs in a child process
 cpu = time.process_time() - t0 + ch.ru_utime + ch.ru_stime
 rss = max(resource.getrusage(resource.RUSAGE_SELF).ru_maxrss, ch.ru_maxrss) * 1024
+# after the timer and the peak: the explicit engine loads neither Z3 nor PySAT, the report's column must not charge it them
+from gravitas_smt.encode.certificate import SEARCH
+from gravitas_smt.encode.maxsat_cert import SEARCH as SAT_SEARCH
+cert = r is not None and r.stats is not None and r.stats.search in (SEARCH, SAT_SEARCH)
 print(json.dumps({{"cpu": cpu, "rss": rss, "lambda": lam, "status": status, "certificate": cert}}))
 """
 
