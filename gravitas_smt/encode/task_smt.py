@@ -62,6 +62,7 @@ system by :func:`gravitas_smt.gtn_plan.plan_gtn` before anyone sees them.
 from __future__ import annotations
 
 import time
+from collections.abc import Sequence
 
 import z3
 from z3.z3 import _to_expr_ref
@@ -143,11 +144,9 @@ class TaskSMT:
         #: per task, its template (:meth:`_template`), built on first use (:meth:`_task_template`): a fault check
         #: the interval analysis settles and a proof by the step structure need none
         self._tmpl: dict[str, tuple] = {}
-        S = []
-        for j in range(H + 1):  # the run's budget holds while the encoding is built (gtn_plan.smt_engine)
-            budget.tick(BUILDING, every=1)
-            S.append(state(j))
-        self.S = S
+        #: per step ``j`` (0..H) its state, each built on first use (:class:`_LazySteps`): the structure check and an
+        #: interval-settled fault check ask for the last one only (Λ, a caller's bounds over the end)
+        self.S = S = _LazySteps(H + 1, state)
         self._range_terms: dict[str, list[z3.BoolRef]] = {}  # the declared ranges, built on first use (_ranges)
         nq, edges = len(aut.configs), aut.edges
         #: a caller's constraints (plan_gtn's ``constraints``), also in :attr:`base`
@@ -622,10 +621,12 @@ class TaskSMT:
         caller's constraints carry the proof (a closed branch-and-bound tree over the task positions)."""
         # first Z3's SAT solver on the propositional abstraction (each arithmetic atom a free Boolean: fewer
         # constraints, so its unsat holds; it gives up rather than answer sat with atoms left; 2-3x faster than
-        # eliminating first at Level 1 / 20 and Level 2 / 10 areas); then propositional once the unconstrained
-        # integers are eliminated (Λ, a caller's sums over the last state); where arithmetic is left the SAT
-        # solver gives up again, and the default solver decides
-        stages = (z3.Then("simplify", "sat"), z3.Then("simplify", "elim-uncnstr", "simplify", "sat"), None)
+        # eliminating first at Level 1 / 20 and Level 2 / 10 areas; without Z3's simplifier first, which cost 25-35%
+        # more where the SAT solver refutes: the decision record 2026-12-18-gtn-smt-fixed-cost-10); then
+        # propositional once the unconstrained integers are eliminated (Λ, a caller's sums over the last state), the
+        # simplifier first; where arithmetic is left the SAT solver gives up again, and the default solver decides.
+        # The last stage is complete, so the stages change only how soon the answer comes (and a time limit's reach)
+        stages = (z3.Tactic("sat"), z3.Then("simplify", "elim-uncnstr", "simplify", "sat"), None)
         for i, tactic in enumerate(stages):
             s = z3.Solver() if tactic is None else tactic.solver()
             s.set("timeout", _timeout_ms(deadline))
@@ -936,6 +937,28 @@ class TaskSMT:
                                          "exclusions": len(self._windows),
                                          "seconds": round(self.dominance.stats.get("seconds", 0.0), 3)}
         return best, proven, stats
+
+
+class _LazySteps(Sequence):
+    """The steps' states ``0..n-1`` as a sequence, state ``j`` made by ``make(j)`` when first read (the same fresh
+    variables, by name, whenever it is made: Z3 shares equal constants). The run's budget is ticked per state made
+    (:data:`BUILDING`, as the eager construction did)."""
+
+    def __init__(self, n: int, make) -> None:
+        self._made: list = [None] * n
+        self._make = make
+
+    def __len__(self) -> int:
+        return len(self._made)
+
+    def __getitem__(self, j):
+        if isinstance(j, slice):
+            return [self[i] for i in range(*j.indices(len(self._made)))]
+        hit = self._made[j]
+        if hit is None:
+            budget.tick(BUILDING, every=1)
+            hit = self._made[j] = self._make(j % len(self._made))
+        return hit
 
 
 def _interval_free(env: Env, task, box: dict[str, list], caches: tuple[dict, dict] | None = None) -> bool:
