@@ -75,9 +75,8 @@ from ..gtn.model import GTN
 from ..lang.ast import Assign, Binary, Block, Cond, Const, Index, Name, Op, Unary
 from ..lang.decl import Layout
 from ..lang.interp import Env
-from ..lang.subst import index_chain
+from ..lang.subst import index_chain, written_names
 from .ranges import IntervalState
-from .task_bound import _writes
 from .task_level import TaskProblem
 from .z3expr import IntTerm, SymState, Z3Encoder, _and, _cmp, as_bool, as_int, value_term
 
@@ -121,7 +120,7 @@ class TaskSMT:
         self.enc = Z3Encoder(Env(layout, g.consts, g.funcs))
         tasks = sorted({e.task for e in aut.edges})
         self.tasks = tasks
-        written = {w.base for t in tasks for w in _writes(g, g.tasks[t].effect)}
+        written = {n for t in tasks for n in written_names(g.tasks[t].effect)}
         if not objective:  # the objective's changes are kept per step (self.deltas), not as a state
             written.discard(g.objective)
         self.written = written
@@ -155,11 +154,14 @@ class TaskSMT:
         self.fault_stats: dict[str, object] = {}
         # the configurations a plan can be in after exactly j executions (an unused step ends the plan): an
         # edge from any other never fires at step j, so its task's guard and effect are not built there
+        out_of: list[list[int]] = [[] for _ in range(nq)]  # per configuration, the edges leaving it
+        for k, e in enumerate(edges):
+            out_of[e.src].append(k)
         reach = [{aut.initial}]
         for _ in range(H):
-            reach.append({e.dst for e in edges if e.src in reach[-1]})
+            reach.append({edges[k].dst for q in reach[-1] for k in out_of[q]})
         #: per step, the tasks some edge from a configuration reachable there executes (the others never fire)
-        self.live: list[set[str]] = [{e.task for e in edges if e.src in reach[j]} for j in range(H)]
+        self.live: list[set[str]] = [{edges[k].task for q in reach[j] for k in out_of[q]} for j in range(H)]
         # the step structure as SMT-LIB text, parsed only when a query needs its terms (:attr:`structure`); a
         # solver reads the text itself (:meth:`_structure_refutes`). Written as text because building its
         # ~10^4 terms through z3's Python API was most of the encoding's time (40 µs a term against ~1 µs)
@@ -178,7 +180,7 @@ class TaskSMT:
         # the constraints (the structure check's SAT solver took 5-7 ms at Level 1 with 8 areas mostly on them);
         # where a configuration has many ways in and out (the survey's choice of the next area), one literal
         # ``c{q}@{j}`` stands between them (implied by the edges out, implying one of the edges in)
-        self.live_edges: list[set[int]] = [{k for k, e in enumerate(edges) if e.src in reach[j]} for j in range(H)]
+        self.live_edges: list[set[int]] = [{k for q in reach[j] for k in out_of[q]} for j in range(H)]
         decls = [f"(declare-const |x{k}@{j}| Bool)" for j in range(H) for k in sorted(self.live_edges[j])]
         decls += [f"(declare-const |used@{j}| Bool)" for j in range(H)]
         rows = []
