@@ -13,6 +13,7 @@ from collections.abc import Callable, Hashable, Iterable, Sequence
 from dataclasses import dataclass
 
 from ..deadline import NEVER, Deadline
+from ..lang.ast import Block, Const
 from ..lang.interp import evaluate, execute
 from ..lang.show import show
 from .system import TAU, State, System, TransitionSystem
@@ -64,13 +65,19 @@ def _along(system: System, successors: Callable[[State], Iterable[tuple[str, Sta
         def along(state: State, label: str):
             loc, values = state
             edges = by_label.get((loc, label))
-            if edges is None:
-                edges = by_label[(loc, label)] = [e for e in system.outgoing(loc) if e.label == label]  # type: ignore[arg-type]
-            for e in edges:
-                if evaluate(e.guard, env, values):
+            if edges is None:  # per edge: its guard (None: the constant true) and update (None: the empty block)
+                edges = by_label[(loc, label)] = [
+                    (e.dst, None if type(e.guard) is Const and e.guard.value is True else e.guard,
+                     None if type(e.update) is Block and not e.update.stmts else e.update)
+                    for e in system.outgoing(loc) if e.label == label]  # type: ignore[arg-type]
+            for dst, guard, update in edges:
+                if guard is None or evaluate(guard, env, values):
+                    if update is None:  # a tau step of the template's glue, say: the values stay
+                        yield (dst, values)
+                        continue
                     new = list(values)
-                    execute(e.update, env, new)
-                    yield (e.dst, tuple(new))
+                    execute(update, env, new)
+                    yield (dst, tuple(new))
 
         return along
     succ = successors or system.successors

@@ -186,3 +186,32 @@ def test_the_step_structure_is_the_automatons_runs(name, g):
         got.add(tuple(run))
         s.add(z3.Or([z3.Not(x) if (j, k) in on else x for j, k, x in lits]))
     assert got == want
+
+
+@pytest.mark.parametrize("level,areas,seed", [(1, 6, 1), (1, 8, 4), (2, 4, 2)])
+def test_the_structure_checks_stages_answer_as_one_complete_solver(monkeypatch, level, areas, seed):
+    # solve's first check on the survey's own query (the step structure, the survey stage's tree clauses, Λ > best):
+    # its staged solvers (the SAT solver alone first) give the verdict of Z3's default solver on the same query, at
+    # the front end's bound and around it
+    from gravitas_smt import planning
+    from gravitas_smt.mission.generate import generate_mission
+
+    seen = []
+    real = TaskSMT._structure_refutes
+
+    def spy(self, best, deadline):
+        seen.append((self, best))
+        return real(self, best, deadline)
+
+    monkeypatch.setattr(TaskSMT, "_structure_refutes", spy)
+    r = planning.plan(generate_mission(areas, seed * 1000 + areas), level, engine="gtn-smt", timeout=60)
+    assert r.status.value == "optimal" and seen
+    enc, best = seen[0]
+    for bound in (best, best - 1, best - 1000, best + 1000):
+        s = z3.Solver()
+        s.from_string(enc.structure_text)
+        s.add(enc.extra + [enc.lam > bound])
+        want = s.check()
+        assert want != z3.unknown
+        assert real(enc, bound, None) is (want == z3.unsat), bound
+    assert real(enc, best, None) is True  # the survey's proof: the tree's clauses refute every better plan
