@@ -83,6 +83,10 @@ from .z3expr import IntTerm, SymState, Z3Encoder, _and, _cmp, as_bool, as_int, v
 METHODS = ("loop", "optimize")
 #: the loop's solver: ``fd`` Z3's finite-domain (SAT) solver where every integer is bounded, ``lia`` the default
 SOLVERS = ("fd", "lia")
+#: the structure check's first solver (:meth:`TaskSMT._structure_refutes`), Z3's SMT core, for a step structure of at
+#: most this many characters of SMT-LIB text, within this resource limit (Z3's ``rlimit``; past it the SAT stages):
+#: the survey's Level 1 with 8-16 areas and Level 2 with 5 (13 000-48 000 characters, 16 000-180 000 used)
+SMALL_STRUCTURE = (60_000, 250_000)
 #: what an open budget's :class:`~gravitas_smt.budget.LimitReached` says the run was doing
 BUILDING = "building the task-level SMT encoding"
 
@@ -628,6 +632,21 @@ class TaskSMT:
         # propositional once the unconstrained integers are eliminated (Λ, a caller's sums over the last state), the
         # simplifier first; where arithmetic is left the SAT solver gives up again, and the default solver decides.
         # The last stage is complete, so the stages change only how soon the answer comes (and a time limit's reach)
+        # Before them, on a small structure, Z3's SMT core under a resource limit (:data:`SMALL_STRUCTURE`): complete,
+        # and without the SAT solver's fixed cost (the SAT tactic sets up a term manager of its own each check, 8 MB
+        # of fresh pages: 2 000 page faults, about 5 ms of a fresh process, more than its search at Level 1 with 8-12
+        # areas); past its limit the stages as above
+        if len(self.structure_text) <= SMALL_STRUCTURE[0]:
+            s = z3.SimpleSolver()
+            s.set("timeout", _timeout_ms(deadline))
+            s.set("rlimit", SMALL_STRUCTURE[1])
+            s.from_string(self.structure_text)
+            s.add(self.extra + [self.lam > best])
+            r = s.check()
+            if r != z3.unknown:
+                return r == z3.unsat
+            if deadline is not None and time.monotonic() >= deadline:
+                return False
         stages = (z3.Tactic("sat"), z3.Then("simplify", "elim-uncnstr", "simplify", "sat"), None)
         for i, tactic in enumerate(stages):
             s = z3.Solver() if tactic is None else tactic.solver()
