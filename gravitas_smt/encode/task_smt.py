@@ -44,7 +44,7 @@ Generic for any GTN (nothing here knows a mission family). Over a horizon of ``H
   constraints carry a branch-and-bound proof over the task positions).
 
 Built in two parts: the step structure eagerly, as SMT-LIB text (parsed in one call where a query needs
-its terms), and the data state's variables; each task's template, the declared ranges, the goal, the step
+its terms); the data state's variables per step, each task's template, the declared ranges, the goal, the step
 literals as terms (:attr:`TaskSMT.x`, ``used``, ``fire``), the proven caps and the data state's constraints
 (guards, effects, faults over every step) on first use (:meth:`TaskSMT._built`), by whichever query needs
 them. A proof that needs only the structure (the structure check, a fault check the interval analysis
