@@ -44,7 +44,7 @@ Generic for any GTN (nothing here knows a mission family). Over a horizon of ``H
   constraints carry a branch-and-bound proof over the task positions).
 
 Built in two parts: the step structure eagerly, as SMT-LIB text (parsed in one call where a query needs
-its terms), and the data state's variables; each task's template, the declared ranges, the goal, the step
+its terms); the data state's variables per step, each task's template, the declared ranges, the goal, the step
 literals as terms (:attr:`TaskSMT.x`, ``used``, ``fire``), the proven caps and the data state's constraints
 (guards, effects, faults over every step) on first use (:meth:`TaskSMT._built`), by whichever query needs
 them. A proof that needs only the structure (the structure check, a fault check the interval analysis
@@ -62,6 +62,7 @@ system by :func:`gravitas_smt.gtn_plan.plan_gtn` before anyone sees them.
 from __future__ import annotations
 
 import time
+from collections.abc import Sequence
 
 import z3
 from z3.z3 import _to_expr_ref
@@ -74,15 +75,18 @@ from ..gtn.model import GTN
 from ..lang.ast import Assign, Binary, Block, Cond, Const, Index, Name, Op, Unary
 from ..lang.decl import Layout
 from ..lang.interp import Env
-from ..lang.subst import index_chain
+from ..lang.subst import index_chain, written_names
 from .ranges import IntervalState
-from .task_bound import _writes
 from .task_level import TaskProblem
 from .z3expr import IntTerm, SymState, Z3Encoder, _and, _cmp, as_bool, as_int, value_term
 
 METHODS = ("loop", "optimize")
 #: the loop's solver: ``fd`` Z3's finite-domain (SAT) solver where every integer is bounded, ``lia`` the default
 SOLVERS = ("fd", "lia")
+#: the structure check's first solver (:meth:`TaskSMT._structure_refutes`), Z3's SMT core, for a step structure of at
+#: most this many characters of SMT-LIB text, within this resource limit (Z3's ``rlimit``; past it the SAT stages):
+#: the survey's Level 1 with 8-16 areas and Level 2 with 5 (13 000-48 000 characters, 16 000-180 000 used)
+SMALL_STRUCTURE = (60_000, 250_000)
 #: what an open budget's :class:`~gravitas_smt.budget.LimitReached` says the run was doing
 BUILDING = "building the task-level SMT encoding"
 
@@ -120,7 +124,7 @@ class TaskSMT:
         self.enc = Z3Encoder(Env(layout, g.consts, g.funcs))
         tasks = sorted({e.task for e in aut.edges})
         self.tasks = tasks
-        written = {w.base for t in tasks for w in _writes(g, g.tasks[t].effect)}
+        written = {n for t in tasks for n in written_names(g.tasks[t].effect)}
         if not objective:  # the objective's changes are kept per step (self.deltas), not as a state
             written.discard(g.objective)
         self.written = written
@@ -143,11 +147,9 @@ class TaskSMT:
         #: per task, its template (:meth:`_template`), built on first use (:meth:`_task_template`): a fault check
         #: the interval analysis settles and a proof by the step structure need none
         self._tmpl: dict[str, tuple] = {}
-        S = []
-        for j in range(H + 1):  # the run's budget holds while the encoding is built (gtn_plan.smt_engine)
-            budget.tick(BUILDING, every=1)
-            S.append(state(j))
-        self.S = S
+        #: per step ``j`` (0..H) its state, each built on first use (:class:`_LazySteps`): the structure check and an
+        #: interval-settled fault check ask for the last one only (Λ, a caller's bounds over the end)
+        self.S = S = _LazySteps(H + 1, state)
         self._range_terms: dict[str, list[z3.BoolRef]] = {}  # the declared ranges, built on first use (_ranges)
         nq, edges = len(aut.configs), aut.edges
         #: a caller's constraints (plan_gtn's ``constraints``), also in :attr:`base`
@@ -156,11 +158,14 @@ class TaskSMT:
         self.fault_stats: dict[str, object] = {}
         # the configurations a plan can be in after exactly j executions (an unused step ends the plan): an
         # edge from any other never fires at step j, so its task's guard and effect are not built there
+        out_of: list[list[int]] = [[] for _ in range(nq)]  # per configuration, the edges leaving it
+        for k, e in enumerate(edges):
+            out_of[e.src].append(k)
         reach = [{aut.initial}]
         for _ in range(H):
-            reach.append({e.dst for e in edges if e.src in reach[-1]})
+            reach.append({edges[k].dst for q in reach[-1] for k in out_of[q]})
         #: per step, the tasks some edge from a configuration reachable there executes (the others never fire)
-        self.live: list[set[str]] = [{e.task for e in edges if e.src in reach[j]} for j in range(H)]
+        self.live: list[set[str]] = [{edges[k].task for q in reach[j] for k in out_of[q]} for j in range(H)]
         # the step structure as SMT-LIB text, parsed only when a query needs its terms (:attr:`structure`); a
         # solver reads the text itself (:meth:`_structure_refutes`). Written as text because building its
         # ~10^4 terms through z3's Python API was most of the encoding's time (40 µs a term against ~1 µs)
@@ -179,7 +184,7 @@ class TaskSMT:
         # the constraints (the structure check's SAT solver took 5-7 ms at Level 1 with 8 areas mostly on them);
         # where a configuration has many ways in and out (the survey's choice of the next area), one literal
         # ``c{q}@{j}`` stands between them (implied by the edges out, implying one of the edges in)
-        self.live_edges: list[set[int]] = [{k for k, e in enumerate(edges) if e.src in reach[j]} for j in range(H)]
+        self.live_edges: list[set[int]] = [{k for q in reach[j] for k in out_of[q]} for j in range(H)]
         decls = [f"(declare-const |x{k}@{j}| Bool)" for j in range(H) for k in sorted(self.live_edges[j])]
         decls += [f"(declare-const |used@{j}| Bool)" for j in range(H)]
         rows = []
@@ -622,10 +627,27 @@ class TaskSMT:
         caller's constraints carry the proof (a closed branch-and-bound tree over the task positions)."""
         # first Z3's SAT solver on the propositional abstraction (each arithmetic atom a free Boolean: fewer
         # constraints, so its unsat holds; it gives up rather than answer sat with atoms left; 2-3x faster than
-        # eliminating first at Level 1 / 20 and Level 2 / 10 areas); then propositional once the unconstrained
-        # integers are eliminated (Λ, a caller's sums over the last state); where arithmetic is left the SAT
-        # solver gives up again, and the default solver decides
-        stages = (z3.Then("simplify", "sat"), z3.Then("simplify", "elim-uncnstr", "simplify", "sat"), None)
+        # eliminating first at Level 1 / 20 and Level 2 / 10 areas; without Z3's simplifier first, which cost 25-35%
+        # more where the SAT solver refutes: the decision record 2026-12-18-gtn-smt-fixed-cost-10); then
+        # propositional once the unconstrained integers are eliminated (Λ, a caller's sums over the last state), the
+        # simplifier first; where arithmetic is left the SAT solver gives up again, and the default solver decides.
+        # The last stage is complete, so the stages change only how soon the answer comes (and a time limit's reach)
+        # Before them, on a small structure, Z3's SMT core under a resource limit (:data:`SMALL_STRUCTURE`): complete,
+        # and without the SAT solver's fixed cost (the SAT tactic sets up a term manager of its own each check, 8 MB
+        # of fresh pages: 2 000 page faults, about 5 ms of a fresh process, more than its search at Level 1 with 8-12
+        # areas); past its limit the stages as above
+        if len(self.structure_text) <= SMALL_STRUCTURE[0]:
+            s = z3.SimpleSolver()
+            s.set("timeout", _timeout_ms(deadline))
+            s.set("rlimit", SMALL_STRUCTURE[1])
+            s.from_string(self.structure_text)
+            s.add(self.extra + [self.lam > best])
+            r = s.check()
+            if r != z3.unknown:
+                return r == z3.unsat
+            if deadline is not None and time.monotonic() >= deadline:
+                return False
+        stages = (z3.Tactic("sat"), z3.Then("simplify", "elim-uncnstr", "simplify", "sat"), None)
         for i, tactic in enumerate(stages):
             s = z3.Solver() if tactic is None else tactic.solver()
             s.set("timeout", _timeout_ms(deadline))
@@ -936,6 +958,28 @@ class TaskSMT:
                                          "exclusions": len(self._windows),
                                          "seconds": round(self.dominance.stats.get("seconds", 0.0), 3)}
         return best, proven, stats
+
+
+class _LazySteps(Sequence):
+    """The steps' states ``0..n-1`` as a sequence, state ``j`` made by ``make(j)`` when first read (the same fresh
+    variables, by name, whenever it is made: Z3 shares equal constants). The run's budget is ticked per state made
+    (:data:`BUILDING`, as the eager construction did)."""
+
+    def __init__(self, n: int, make) -> None:
+        self._made: list = [None] * n
+        self._make = make
+
+    def __len__(self) -> int:
+        return len(self._made)
+
+    def __getitem__(self, j):
+        if isinstance(j, slice):
+            return [self[i] for i in range(*j.indices(len(self._made)))]
+        hit = self._made[j]
+        if hit is None:
+            budget.tick(BUILDING, every=1)
+            hit = self._made[j] = self._make(j % len(self._made))
+        return hit
 
 
 def _interval_free(env: Env, task, box: dict[str, list], caches: tuple[dict, dict] | None = None) -> bool:
