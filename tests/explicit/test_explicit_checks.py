@@ -89,7 +89,7 @@ def test_limits_are_inconclusive_never_a_guess(assertion):
     r = answer(text, max_states=50)
     assert r.verdict is INC and "state limit 50" in r.reason
     assert r.stats.states is not None and r.stats.states > 0
-    r = answer(text, timeout=0.0)
+    r = answer(text, timeout=1e-9)  # a limit must be positive (api.check refuses 0, as plan and the CLI do)
     assert r.verdict is INC and "timeout" in r.reason
 
 
