@@ -143,8 +143,8 @@ def _fire(steps, task, v, tasks: tuple[str, ...], k: int):
     built only then (building it for every step made a replay quadratic in the plan's length)."""
     try:
         return steps.fire(task, v)
-    except ModelError as exc:  # the run before it as events (the fault's own is the label), its part kept
-        raise exc.retraced((*(steps.gtn.tasks[t].label for t in tasks[:k]), *exc.trace)) from None
+    except ModelError as exc:  # the run before it as CSP# events, as the fault's own is; its part kept
+        raise exc.retraced((*steps.events(tuple(steps.gtn.tasks[t].label for t in tasks[:k])), *exc.trace)) from None
 
 
 def replay_gtn(gtn: GTN, tasks: tuple[str, ...], deadline: Deadline = NEVER) -> GtnReplay:
@@ -167,7 +167,13 @@ def replay_gtn(gtn: GTN, tasks: tuple[str, ...], deadline: Deadline = NEVER) -> 
         deadline.check()
         if name not in g.tasks:
             return GtnReplay(False, failed_at=k, reason=f"no task named {name!r}", tasks=tasks)
-        w = _fire(steps, g.tasks[name], v, tasks, k)
+        try:
+            w = _fire(steps, g.tasks[name], v, tasks, k)
+        except ModelError:  # the model's fault only where the plan up to it is an attempt of the root
+            off = _off_the_hierarchy(gtn, tasks, k)
+            if off is not None:
+                return off
+            raise
         if w is None:
             return GtnReplay(False, failed_at=k, reason=f"the guard of {name} is false", tasks=tasks)
         v = w
@@ -186,6 +192,22 @@ def replay_gtn(gtn: GTN, tasks: tuple[str, ...], deadline: Deadline = NEVER) -> 
         return GtnReplay(False, failed_at=len(tasks), reason="the goal does not hold at the end", tasks=tasks)
     res = {r_.name: int(steps.value(r_.name, v)) for r_ in g.resources}
     return GtnReplay(True, int(steps.value(g.objective, v)), v, res, trace, tasks=tasks)
+
+
+def _off_the_hierarchy(gtn: GTN, tasks: tuple[str, ...], k: int) -> GtnReplay | None:
+    """The replay's answer where ``tasks[:k + 1]``, whose last task faults on the GTN semantics, is no attempt of
+    the root: the transition system does not follow it (that step cannot be taken, so its fault is not the
+    model's); None where it does (an error path: the prefix replayed once)."""
+    from .gtn.pipeline import gtn_model_and_names, gtn_system
+
+    _, names = gtn_model_and_names(gtn)
+    try:
+        r = replay(gtn_system(gtn), tuple(names.event[t] for t in tasks[:k + 1]), implicit_tau=True)
+    except ModelError:  # the system meets the fault too: it is the model's
+        return None
+    if r.ok:
+        return None
+    return GtnReplay(False, failed_at=r.failed_at, reason=f"the transition system: {r.reason}", tasks=tasks)
 
 
 def _fault_beside(gtn: GTN, model, names, system, trace: tuple[str, ...], exc: ModelError) -> ModelError:
@@ -926,8 +948,10 @@ def plan_gtn(gtn: GTN, engine: str = "smt", timeout: float | None = None, **opti
         fn = GTN_ENGINES[engine]
     except KeyError:
         raise OptionError(f"unknown engine {engine!r} for a GTN; choose one of {', '.join(GTN_ENGINES)}") from None
-    if timeout is not None and timeout <= 0:
-        raise OptionError(f"timeout must be positive, got {timeout}")
+    if timeout is not None and not timeout > 0:  # NaN too: it compares false with everything
+        raise OptionError(f"timeout must be a positive number of seconds, got {timeout!r}")
+    if timeout == float("inf"):  # no limit (int(inf) raised in the engines' set-up)
+        timeout = None
     check_options(f"engine {engine!r}", fn, options)
     t0 = time.perf_counter()
     result = fn(gtn, timeout=timeout, **options)

@@ -340,22 +340,25 @@ def _pick(items: list, picks: list, mode: str):
             return sub[0]
         return z3.Select(_store_chain(sub), flat)
 
-    def pick(node, k: int):
-        if k == len(picks):
-            return node
-        p = picks[k]
-        if isinstance(p, int):
-            return pick(node[p], k + 1)
-        if mode == "tree":
-            return _tree(p, [pick(x, k + 1) for x in node])
-        out = pick(node[-1], k + 1)
-        for i in range(len(node) - 2, -1, -1):
-            x = pick(node[i], k + 1)
-            if not x.eq(out):
-                out = _merge(_cmp(p, "==", i), x, out)
-        return out
+    return _pick_at(items, 0, picks, mode)
 
-    return pick(items, 0)
+
+def _pick_at(node, k: int, picks: list, mode: str):
+    """The read of ``node`` at the indices ``picks[k:]`` (a module function, not a closure: a recursive closure
+    refers to itself, a cycle that keeps its Z3 terms until the collector runs, and Z3 reuses a freed term's id)."""
+    if k == len(picks):
+        return node
+    p = picks[k]
+    if isinstance(p, int):
+        return _pick_at(node[p], k + 1, picks, mode)
+    if mode == "tree":
+        return _tree(p, [_pick_at(x, k + 1, picks, mode) for x in node])
+    out = _pick_at(node[-1], k + 1, picks, mode)
+    for i in range(len(node) - 2, -1, -1):
+        x = _pick_at(node[i], k + 1, picks, mode)
+        if not x.eq(out):
+            out = _merge(_cmp(p, "==", i), x, out)
+    return out
 
 
 def _picks(items: list, idx: Sequence[Term], st: SymState, path, what: str) -> list:

@@ -79,8 +79,8 @@ def resolve(gtn: GTN) -> GTN:
 _RESOLVED = "_resolved"
 
 
-def _prefixed(tr: Trace, call, *args):
-    """``call(*args)``, with ``tr`` put in front of the trace of a ModelError it raises.
+def _prefixed(steps: _Steps, tr: Trace, call, *args):
+    """``call(*args)``, with ``tr`` (labels) put in front of the trace of a ModelError it raises, as events.
 
     Summaries are computed per (task, entry state), so a fault deep inside
     knows only the trace from its task's start; each level adds its prefix.
@@ -88,7 +88,7 @@ def _prefixed(tr: Trace, call, *args):
     try:
         return call(*args)
     except ModelError as exc:
-        raise exc.retraced((*tr, *exc.trace)) from None
+        raise exc.retraced((*steps.events(tr), *exc.trace)) from None
 
 
 class _Steps:
@@ -98,9 +98,22 @@ class _Steps:
         self.gtn = gtn
         self.layout = Layout(gtn.variables)
         self.env = Env(self.layout, gtn.consts, gtn.funcs)
+        self._events: dict[str, str] | None = None  # label -> CSP# event, made on the first fault
+
+    def events(self, labels: Trace) -> Trace:
+        """``labels`` (tasks' :attr:`~.model.Task.label`) as the events of the GTN's CSP# model
+        (:class:`~.to_csp.CspNames`: ``go.x`` is ``go_x``, ``u-v #1`` is ``u_v__1``), the plan report's ``trace``
+        words; an error path (the names are those of the whole model, made once)."""
+        if self._events is None:
+            from .to_csp import emit
+
+            names = emit(self.gtn).names
+            self._events = {self.gtn.tasks[n].label: e for n, e in names.event.items()}
+        return tuple(self._events[x] for x in labels)
 
     def fire(self, t: Task, v: Values, trace: Trace = ()) -> Values | None:
-        """The state after ``t``'s transition from ``v``, or None where its guard fails."""
+        """The state after ``t``'s transition from ``v``, or None where its guard fails; a fault's trace is the run
+        ``trace`` (labels) and ``t``, as CSP# events (:meth:`events`)."""
         part = "guard"
         try:
             if not evaluate(t.guard, self.env, v):
@@ -110,7 +123,7 @@ class _Steps:
             execute(t.effect, self.env, out)
         except ModelError as exc:  # named by the task: the span is within its guard's or effect's own text
             at = f" {exc.span.line}:{exc.span.column}" if exc.span else ""
-            named = type(exc)(f"task {t.name}: {part}{at}: {exc.message}", None, (*trace, t.label))
+            named = type(exc)(f"task {t.name}: {part}{at}: {exc.message}", None, self.events((*trace, t.label)))
             named.part_of = (t.name, part, exc.span, exc.message)  # for a loader that names the file's field
             raise named from None
         return tuple(out)
@@ -159,8 +172,8 @@ def executions(gtn: GTN, max_len: int, complete: bool = True) -> frozenset[Trace
                 for tr, u in stage:
                     if partial is not None:
                         partial.add(tr)
-                        partial |= {tr + p for p in _prefixed(tr, attempts, s, u, budget - len(tr))}
-                    nxt |= {(tr + r, w) for r, w in _prefixed(tr, runs, s, u, budget - len(tr))}
+                        partial |= {tr + p for p in _prefixed(steps, tr, attempts, s, u, budget - len(tr))}
+                    nxt |= {(tr + r, w) for r, w in _prefixed(steps, tr, runs, s, u, budget - len(tr))}
                 stage = nxt
             return stage
         seen = {((), v)}
@@ -169,8 +182,8 @@ def executions(gtn: GTN, max_len: int, complete: bool = True) -> frozenset[Trace
             tr, u = queue.popleft()
             for s in t.subtasks:
                 if partial is not None:
-                    partial |= {tr + p for p in _prefixed(tr, attempts, s, u, budget - len(tr))}
-                for r, w in _prefixed(tr, runs, s, u, budget - len(tr)):
+                    partial |= {tr + p for p in _prefixed(steps, tr, attempts, s, u, budget - len(tr))}
+                for r, w in _prefixed(steps, tr, runs, s, u, budget - len(tr)):
                     item = (tr + r, w)
                     if item not in seen:
                         seen.add(item)
@@ -224,7 +237,7 @@ def reachable(gtn: GTN, max_states: int | None = None) -> dict[Values, Trace]:
             for s in t.subtasks:
                 nxt: dict[Values, Trace] = {}
                 for u, tr in stage.items():
-                    fin, vis = _prefixed(tr, summary, s, u)
+                    fin, vis = _prefixed(steps, tr, summary, s, u)
                     for w, r in vis.items():
                         visited.setdefault(w, tr + r)
                     for w, r in fin.items():
@@ -237,7 +250,7 @@ def reachable(gtn: GTN, max_states: int | None = None) -> dict[Values, Trace]:
                 u = queue.popleft()
                 tr = stage[u]
                 for s in t.subtasks:
-                    fin, vis = _prefixed(tr, summary, s, u)
+                    fin, vis = _prefixed(steps, tr, summary, s, u)
                     for w, r in vis.items():
                         visited.setdefault(w, tr + r)
                     for w, r in fin.items():

@@ -75,7 +75,6 @@ EVENTS = {"format": "gravitas-gtn/1", "root": "main",
           "goal": "s >= 0"}
 
 
-@pytest.mark.xfail(strict=True, reason="needs patch P1 in gravitas_smt/gtn/semantics.py and gravitas_smt/gtn_plan.py")
 @pytest.mark.parametrize("argv", [("--engine", "explicit"), ("--engine", "smt", "--horizon", "4"),
                                   ("--engine", "maxsat", "--horizon", "4"),
                                   ("--engine", "heuristic"), ("validate",)])
@@ -106,7 +105,6 @@ def test_goals_with_a_horizon_past_the_proven_bound_unrolls_only_to_the_bound(tm
     assert p.returncode == 0 and d["qualifier"] == "proven" and d["horizon"] < 10, d
 
 
-@pytest.mark.xfail(strict=True, reason="needs patch P2 in gravitas_smt/gtn_plan.py")
 def test_validate_of_a_plan_off_the_hierarchy_is_not_a_model_fault(capsys, tmp_path):
     # before: EVENTS with an ordered root (go, then u-v #1 once) and the plan [go, u-v #1, u-v #1] was "error: ...
     # s = 2 is outside its range", exit 2 (bad input): the GTN semantics fired u-v #1 twice before the transition
@@ -153,7 +151,6 @@ def test_load_gtn_refuses_a_time_limit_that_is_not_one():
     assert load_gtn(TWO, timeout=float("inf")).root == "main"
 
 
-@pytest.mark.xfail(strict=True, reason="needs patch P4 in gravitas_smt/gtn_plan.py")
 @pytest.mark.parametrize("engine", ["explicit", "smt", "maxsat", "heuristic"])
 def test_plan_gtn_refuses_a_nan_time_limit_and_takes_inf_as_none(engine):
     # before: timeout=nan was "unknown: time limit of nan s reached" (explicit), feasible (smt), optimal (maxsat);
