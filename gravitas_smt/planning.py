@@ -46,7 +46,7 @@ from .errors import InternalError, OptionError
 from .mission.plan import plan_from_trace, trace_from_plan
 from .mission.spec import Mission
 from .mission.validate import model_system, validate
-from .options import check_options
+from .options import check_options, time_limit
 from .result import PlanResult
 from .survey.labels import plan_labels
 from .survey.maxsat import plan_maxsat
@@ -75,8 +75,7 @@ def plan(mission: Mission, level: int, engine: str = "explicit", timeout: float 
         fn = ENGINES[engine]
     except KeyError:
         raise OptionError(f"unknown engine {engine!r}; choose one of {', '.join(ENGINES)}") from None
-    if timeout is not None and timeout <= 0:
-        raise OptionError(f"timeout must be positive, got {timeout}")
+    timeout = time_limit("timeout", timeout)  # NaN refused, infinity no limit: as the CLI's --timeout
     check_options(f"engine {engine!r}", fn, options)
     t0 = time.perf_counter()
     asked = timeout

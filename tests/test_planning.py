@@ -112,3 +112,11 @@ def test_state_limit_after_a_goal_state_gives_feasible_with_a_valid_plan():
     assert r.status is Status.FEASIBLE and "state limit" in r.reason
     full = planning.plan(m, 2)
     assert full.status is Status.OPTIMAL and r.lambda_ <= full.lambda_
+
+
+@pytest.mark.parametrize("engine", ["explicit", "smt"])
+def test_a_nan_limit_is_refused_and_an_infinite_one_is_none(engine):
+    # audit 6 (R2): NaN answered unknown on every engine, and smt raised OverflowError on infinity
+    with pytest.raises(OptionError, match="timeout"):
+        planning.plan(CS, 1, engine=engine, timeout=float("nan"))
+    assert planning.plan(CS, 1, engine=engine, timeout=float("inf")).status is Status.OPTIMAL
