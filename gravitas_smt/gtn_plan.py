@@ -64,7 +64,7 @@ from .encode.task_level import task_problem
 from .encode.task_smt import METHODS, SOLVERS, TaskSMT
 from .errors import GravitasError, InternalError, ModelError, OptionError
 from .gtn.model import GTN, default_label
-from .options import check_options
+from .options import check_options, time_limit
 from .result import Stats, Status, check_plan_agrees
 from .ts.replay import replay
 
@@ -948,10 +948,7 @@ def plan_gtn(gtn: GTN, engine: str = "smt", timeout: float | None = None, **opti
         fn = GTN_ENGINES[engine]
     except KeyError:
         raise OptionError(f"unknown engine {engine!r} for a GTN; choose one of {', '.join(GTN_ENGINES)}") from None
-    if timeout is not None and not timeout > 0:  # NaN too: it compares false with everything
-        raise OptionError(f"timeout must be a positive number of seconds, got {timeout!r}")
-    if timeout == float("inf"):  # no limit (int(inf) raised in the engines' set-up)
-        timeout = None
+    timeout = time_limit("timeout", timeout)  # NaN refused, infinity no limit: as plan's and the CLI's
     check_options(f"engine {engine!r}", fn, options)
     t0 = time.perf_counter()
     result = fn(gtn, timeout=timeout, **options)
