@@ -54,7 +54,7 @@ def ranking_bound(ts: TransitionSystem, timeout_ms: int = QUERY_MS) -> tuple[int
     component weighted by its steps inside, each edge between them one step.
     Returns None when no candidate works.
 
-    Each question is one query with the edge left free (:func:`_among`: "some inner edge moves ``v`` the
+    Each question is one query with the edge left free (:func:`takes_one_of`: "some inner edge moves ``v`` the
     wrong way"), not one per edge: the answers are the same, and a step relation of 60,000 blocks is asked a
     handful of times instead of 60,000.
     """
@@ -66,7 +66,7 @@ def ranking_bound(ts: TransitionSystem, timeout_ms: int = QUERY_MS) -> tuple[int
         return _dag_bound(g, "the location graph has no cycle")
     u = Unrolling(ts, stutter=False)
     s = _Step(u, timeout_ms)
-    any_inner = _among(u, inner)
+    any_inner = takes_one_of(u, inner)
     wit = _Witnesses(ts, set(inner), u.written)
     for name in u.written:
         d = ts.layout[name].decl
@@ -101,7 +101,7 @@ def ranking_bound(ts: TransitionSystem, timeout_ms: int = QUERY_MS) -> tuple[int
 
 #: whether :func:`_deltas` asks about the edges in groups (False: one by one, the old loop; for the tests)
 GROUP_EDGES = True
-#: how many states :func:`_witnesses` expands, and how many edges it runs from them at most
+#: how many states :func:`step_witnesses` expands, and how many edges it runs from them at most
 WITNESS_STATES, WITNESS_RUNS, WITNESS_SAMPLES, WITNESS_ROUND = 64, 20_000, 64, 8
 #: states are drawn only for at least this many written cells: below, a query over the relation takes about a
 #: millisecond (auv_goals, 5 cells: 0.4-0.7 ms) and a round of draws more (1.3 ms); mellic03's grids have 148
@@ -110,7 +110,7 @@ DRAW_CELLS = 32
 FEW_EDGES = 8
 
 
-def _witnesses(ts, inner: set[int], written=()) -> list[tuple[int, tuple, tuple]]:
+def step_witnesses(ts, inner: set[int], written=()) -> list[tuple[int, tuple, tuple]]:
     """Every witness :class:`_Witnesses` gives: those of the reachable states, then of all its draws."""
     wit = _Witnesses(ts, inner, written)
     while wit.draw():
@@ -216,7 +216,7 @@ class _Witnesses:
         return self.draw() and any(wrong(b, a) for _, b, a in self.seen[done:])
 
 
-def _among(u, edges: list[int]) -> z3.BoolRef:
+def takes_one_of(u, edges: list[int]) -> z3.BoolRef:
     """Step 0 takes one of ``edges`` (sorted): ``lo <= edge@0 <= hi`` per run of consecutive indices (the inner
     edges of a compiled process are most of them, in a few runs); with a one-hot choice, one Bool per edge."""
     if u.choice != "int":
@@ -244,7 +244,7 @@ class _Step:
     """One solver over the ranges and the transition relation of step 0, asked under assumptions by every
     query below (a fresh solver per edge and measure re-asserted the relation each time: 11.7 s on a block
     system of 3 variables and a few hundred inner edges, mostly ``Solver.add``), built on the first query:
-    where the witnesses answer every question (:func:`_witnesses`), the relation is never encoded."""
+    where the witnesses answer every question (:func:`step_witnesses`), the relation is never encoded."""
 
     def __init__(self, u, timeout_ms: int) -> None:
         self.u, self.timeout_ms, self._solver = u, timeout_ms, None
@@ -376,7 +376,7 @@ def _deltas(s: _Step, u, elems: list, pre: dict, effects: list, edges: list[int]
     does not answer, or when no weights can work (:func:`_feasible`: the answer would be None anyway).
 
     Edges are asked in groups, not one by one: the edges that leave the same cells (:meth:`.Unrolling.effects`)
-    change each element by the same term of the state before, and a term that is a number at sight (:func:`_change`)
+    change each element by the same term of the state before, and a term that is a number at sight (:func:`change_of`)
     is that change wherever they fire. A group's numbers are one vector, and the groups of one vector are asked once
     whether one of them fires. The other groups: a model of one of them firing gives the amounts, and a query
     whether one of its edges changes an element by another amount either proves them or shows that some element
@@ -390,7 +390,7 @@ def _deltas(s: _Step, u, elems: list, pre: dict, effects: list, edges: list[int]
         vals = effects[i]
         dt = terms.get(id(vals))
         if dt is None:
-            dt = terms[id(vals)] = [_change(vals[n][j], pre[n][j]) for n, j, _, _ in elems]
+            dt = terms[id(vals)] = [change_of(vals[n][j], pre[n][j]) for n, j, _, _ in elems]
         groups.setdefault(tuple(t.get_id() for t in dt) if GROUP_EDGES else (i,), []).append(i)
     by_vector: dict[tuple[int, ...], list[int]] = {}
     symbolic: list[list[int]] = []
@@ -403,7 +403,7 @@ def _deltas(s: _Step, u, elems: list, pre: dict, effects: list, edges: list[int]
     deltas: list[list[int]] = []
     varying: set[int] = set()
     for vector, members in by_vector.items():
-        r = _holds(s, _among(u, sorted(members)))
+        r = _holds(s, takes_one_of(u, sorted(members)))
         if r == z3.sat:
             deltas.append(list(vector))
             if not _feasible(elems, deltas, varying):
@@ -414,7 +414,7 @@ def _deltas(s: _Step, u, elems: list, pre: dict, effects: list, edges: list[int]
     while todo:
         members = todo.pop()
         dt = terms[id(effects[members[0]])]
-        fires = _among(u, members)
+        fires = takes_one_of(u, members)
         delta = _amounts(s, fires, dt)
         if not isinstance(delta, list):
             if delta == z3.unsat:
@@ -454,7 +454,7 @@ def _deltas_by_edge(s: _Step, u, elems: list, edges: list[int]) -> tuple[list[li
     deltas: list[list[int]] = []
     varying: set[int] = set()
     for i in edges:
-        fires = _among(u, [i])
+        fires = takes_one_of(u, [i])
         delta = _amounts(s, fires, diffs)
         if not isinstance(delta, list):
             if delta == z3.unsat:
@@ -506,7 +506,7 @@ def _feasible(elems: list, deltas: list[list[int]], varying: set[int]) -> bool:
     return chk.check() != z3.unsat
 
 
-def _change(after, before):
+def change_of(after, before):
     """``after - before`` as a term, a number where it is one at sight: the same term, two numbers, or ``before``
     plus or minus a number (``z3.simplify`` of every element's change measured 6 ms a term on a 12x12 grid's
     symbolic writes, more than the queries it saves)."""
@@ -536,7 +536,7 @@ def _least_change(s: _Step, u, edges: list[int], pre, post, direction: int, widt
     ``step``: a bisection, one query per probe ("some edge of ``edges`` moves it by less"), its model's change
     the new upper end (a query that does not answer lowers it as a failed probe)."""
     lo, hi = 1, max(1, width)  # 1 holds (the ranking check); find the largest that does
-    some = _among(u, edges)
+    some = takes_one_of(u, edges)
     change = pre - post if direction < 0 else post - pre
     while lo < hi:
         mid = (lo + hi + 1) // 2

@@ -61,7 +61,7 @@ from .. import budget
 from ..errors import GravitasError
 from ..lang.ast import Expr, Name
 from ..ts.blocks import chain
-from .bounds import _among, _change, _witnesses, location_components
+from .bounds import change_of, location_components, step_witnesses, takes_one_of
 from .relaxed import effects
 
 #: milliseconds per Z3 query while the potential is built
@@ -184,7 +184,7 @@ class _Step:
     One solver and one optimiser hold the declared ranges and the step relation of a one-step unrolling
     (added once, each question in a scope of its own; a fresh ``z3.Optimize`` per edge re-added the relation
     each time: 32,346 times on a compiled CSP# process), built on the first question that needs them, and
-    steps of the first reachable states (:func:`.bounds._witnesses`) answer what they can before any query.
+    steps of the first reachable states (:func:`.bounds.step_witnesses`) answer what they can before any query.
     """
 
     def __init__(self, system) -> None:
@@ -239,7 +239,7 @@ class _Step:
         return self._scoped(self._opt, facts, ask)
 
     def among(self, edges: list[int]) -> z3.BoolRef:
-        return _among(self.one, edges)
+        return takes_one_of(self.one, edges)
 
     def edge_of(self, m: z3.ModelRef) -> int:
         return m.eval(self.one.edge(0), model_completion=True).as_long()
@@ -248,7 +248,7 @@ class _Step:
     def seen(self) -> list[tuple[int, tuple, tuple]]:
         """Steps ``(edge, values before, values after)`` of the relation, run by the interpreter."""
         if self._seen is None:
-            self._seen = _witnesses(self.system, set(range(len(self.system.edges))))
+            self._seen = step_witnesses(self.system, set(range(len(self.system.edges))))
         return self._seen
 
     def gains(self, name: str, sign: int, role: list) -> list[tuple[list[int], int]] | None:
@@ -273,7 +273,7 @@ class _Step:
         for i in todo:
             ch = changes.get(id(effects[i]))
             if ch is None:
-                ch = changes[id(effects[i])] = _change(effects[i][name][0], pre)
+                ch = changes[id(effects[i])] = change_of(effects[i][name][0], pre)
             groups.setdefault((ch.get_id(), role[i]), []).append(i)
         out: list[tuple[list[int], int]] = []
         for (_, key), members in groups.items():

@@ -133,7 +133,7 @@ def test_every_witness_is_a_step_of_the_relation_the_queries_ask(es, blocks):
     # a witness refutes a measure without a query only if the step relation (ranges, faults excluded) has it
     import z3
 
-    from gravitas_smt.encode.bounds import _witnesses
+    from gravitas_smt.encode.bounds import step_witnesses
     from gravitas_smt.encode.unroll import Unrolling
     from gravitas_smt.encode.z3expr import value_term
     from gravitas_smt.ts.blocks import large_blocks
@@ -149,7 +149,7 @@ def test_every_witness_is_a_step_of_the_relation_the_queries_ask(es, blocks):
 
     saved, bounds.DRAW_CELLS = bounds.DRAW_CELLS, 0  # these systems have 3 cells: draw states as a grid would
     try:
-        seen = _witnesses(system, set(range(len(system.edges))), u.written)
+        seen = step_witnesses(system, set(range(len(system.edges))), u.written)
     finally:
         bounds.DRAW_CELLS = saved
     for i, before, after in seen:
