@@ -161,11 +161,14 @@ class TaskSMT:
         out_of: list[list[int]] = [[] for _ in range(nq)]  # per configuration, the edges leaving it
         for k, e in enumerate(edges):
             out_of[e.src].append(k)
-        reach = [{aut.initial}]
+        #: per step, the edges from a configuration reached by exactly that many executions (the others never fire)
+        self.live_edges: list[set[int]] = []
+        reach = {aut.initial}
         for _ in range(H):
-            reach.append({edges[k].dst for q in reach[-1] for k in out_of[q]})
+            self.live_edges.append({k for q in reach for k in out_of[q]})
+            reach = {edges[k].dst for k in self.live_edges[-1]}
         #: per step, the tasks some edge from a configuration reachable there executes (the others never fire)
-        self.live: list[set[str]] = [{edges[k].task for q in reach[j] for k in out_of[q]} for j in range(H)]
+        self.live: list[set[str]] = [{edges[k].task for k in ks} for ks in self.live_edges]
         # the step structure as SMT-LIB text, parsed only when a query needs its terms (:attr:`structure`); a
         # solver reads the text itself (:meth:`_structure_refutes`). Written as text because building its
         # ~10^4 terms through z3's Python API was most of the encoding's time (40 µs a term against ~1 µs)
@@ -184,7 +187,6 @@ class TaskSMT:
         # the constraints (the structure check's SAT solver took 5-7 ms at Level 1 with 8 areas mostly on them);
         # where a configuration has many ways in and out (the survey's choice of the next area), one literal
         # ``c{q}@{j}`` stands between them (implied by the edges out, implying one of the edges in)
-        self.live_edges: list[set[int]] = [{k for q in reach[j] for k in out_of[q]} for j in range(H)]
         decls = [f"(declare-const |x{k}@{j}| Bool)" for j in range(H) for k in sorted(self.live_edges[j])]
         decls += [f"(declare-const |used@{j}| Bool)" for j in range(H)]
         rows = []
@@ -201,7 +203,7 @@ class TaskSMT:
             outs: dict[int, list[int]] = {}
             for k in here:
                 outs.setdefault(edges[k].src, []).append(k)
-            for q, ks in outs.items():  # q in reach[j]: some live edge of step j - 1 enters it
+            for q, ks in outs.items():  # q reached at step j: some live edge of step j - 1 enters it
                 ins = [f"|x{m}@{j - 1}|" for m in into[q] if m in before]
                 came = ins[0] if len(ins) == 1 else f"(or {' '.join(ins)})"
                 if len(ks) > 1 and len(ins) > 1:  # many ways in and out: one literal between, not ins x outs
