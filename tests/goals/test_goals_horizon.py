@@ -190,7 +190,7 @@ def block_depths(system, horizon: int) -> dict:
     return depth
 
 
-@settings(max_examples=12, deadline=None)
+@settings(max_examples=6, deadline=None)  # the fast tier; 60 in the slow twin below
 @given(models(), st.lists(goal_conditions, min_size=2, max_size=4, unique=True), st.integers(0, 4))
 def test_bounded_checkers_agree_with_block_step_search(text, goals, horizon):
     problem = model_problem(parse_model(text), goals)
