@@ -24,6 +24,7 @@ from __future__ import annotations
 import time
 from dataclasses import dataclass, field
 
+from .. import budget
 from ..errors import InternalError, OptionError
 from .checker import Checker, is_minimal_conflict
 from .cores import core_conflict, shrink_core
@@ -137,12 +138,24 @@ def minimal_conflicts(
     problem = problem_of(model, goals, **kw)
     names = problem.goals.names
     checkers: dict[str, Checker] = {}
-    if method in ("core", "both"):
-        checkers["core"] = problem.checker("smt", horizon)
+    engines: dict[str, str] = {m: "smt" for m in ("core",) if method in ("core", "both")}
     if method in ("minimise", "both"):
         checkers["minimise"] = problem.checker(engine, horizon)
-    lead = checkers.get("minimise") or checkers["core"]
-    achievable = lead.achievable(names)
+        engines["minimise"] = checkers["minimise"].engine
+    if method == "core":  # the core checker answers achievability too: all of it under the core's time
+        deadline = _deadline(core_timeout)
+        checkers["core"] = _core_checker(problem, horizon, deadline, core_timeout)
+        checkers["core"].deadline = deadline
+        try:
+            achievable = checkers["core"].achievable(names)
+        except CheckerTimeout as exc:
+            raise CheckerTimeout(f"the core method did not decide within {core_timeout:g} s ({exc})") from None
+        finally:
+            checkers["core"].deadline = None
+        lead = checkers["core"]
+    else:
+        lead = checkers["minimise"]
+        achievable = lead.achievable(names)
     witness = lead.last.witness if achievable else None
     found: dict[str, frozenset[str] | None] = {}
     calls: dict[str, int] = {}
@@ -150,35 +163,64 @@ def minimal_conflicts(
     enumerations: dict[str, Enumeration] = {}
     run = {"core": core_conflict, "minimise": minimal_conflict}
     shrinks = {"core": shrink_core, "minimise": shrink_minimise}
-    for m in sorted(checkers, key=("minimise", "core").index):  # the bounded core method last
-        checker = checkers[m]
-        before = checker.calls
-        if m == "core" and core_timeout is not None:
-            checker.deadline = time.monotonic() + core_timeout
+    for m in ("minimise", "core"):  # the bounded core method last
+        if m not in engines:
+            continue
+        checker = checkers.get(m)
+        before = checker.calls if checker is not None else 0
         try:
+            if checker is None:  # the core's checker: its unrolling and completeness bound are the core's time too
+                deadline = _deadline(core_timeout)
+                checker = checkers[m] = _core_checker(problem, horizon, deadline, core_timeout)
+                before = checker.calls
+            if m == "core":
+                checker.deadline = deadline
             found[m] = run[m](checker, names)
             calls[m] = checker.calls - before  # the method's own calls: its verification is not counted
             if found[m] is not None and not is_minimal_conflict(checker, found[m]):
                 raise InternalError(f"the {m} method returned {sorted(found[m])}, which is not a minimal conflict")
             if enumerate:
                 enumerations[m] = enumerate_all(checker, names, shrink=shrinks[m])
-        except CheckerTimeout:
-            calls.setdefault(m, checker.calls - before)
+        except CheckerTimeout as exc:
+            calls.setdefault(m, checker.calls - before if checker is not None else 0)
             found.pop(m, None)
             enumerations.pop(m, None)
-            undecided[m] = f"not decided within {core_timeout:g} s (Z3's unsat proofs over the unrolling)"
+            what = getattr(exc, "building", None) or "Z3's unsat proofs over the unrolling"
+            undecided[m] = f"not decided within {core_timeout:g} s ({what})"
         finally:
-            if m == "core":
+            if m == "core" and checker is not None:
                 checker.deadline = None
     conflicts = {m: found[m] for m in ("core", "minimise") if m in found}
     _cross_check(checkers, conflicts, enumerations)
     qualifiers = {c.qualifier() for c in checkers.values()}
     smt = checkers.get("core") or (lead if lead.engine == "smt" else None)
     return ConflictReport(
-        names, achievable, witness, conflicts, calls, {m: c.engine for m, c in checkers.items()},
+        names, achievable, witness, conflicts, calls, engines,
         " / ".join(sorted(qualifiers)), getattr(smt, "horizon", None) if smt else horizon,
         getattr(smt, "bound_reason", None), enumerations, undecided,
     )
+
+
+def _deadline(seconds: float | None) -> float | None:
+    """The ``time.monotonic()`` instant ``seconds`` from now (None: no limit)."""
+    return None if seconds is None else time.monotonic() + seconds
+
+
+def _core_checker(problem: Problem, horizon: int | None, deadline: float | None, seconds: float | None) -> Checker:
+    """The core method's smt checker, built before ``deadline``: its completeness bound and its unrolling are
+    Z3 work of the core method as its queries are (the case study's recurrence diameter alone took 18 s),
+    so ``--core-timeout`` covers them. A build past the limit raises :class:`CheckerTimeout` with
+    ``building`` saying which stage it was in (the stages tick :mod:`gravitas_smt.budget`)."""
+    if deadline is None:
+        return problem.checker("smt", horizon)
+    try:
+        with budget.limited(timeout=max(deadline - time.monotonic(), 0.0)):
+            return problem.checker("smt", horizon)
+    except budget.LimitReached as exc:
+        what = f"its Z3 unrolling and completeness bound still being built: {exc.where or 'the smt checker'}"
+        timeout = CheckerTimeout(f"the core method did not decide within {seconds:g} s ({what})")
+        timeout.building = what
+        raise timeout from None
 
 
 def _cross_check(checkers: dict[str, Checker], conflicts: dict, enumerations: dict) -> None:

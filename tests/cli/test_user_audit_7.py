@@ -1,0 +1,168 @@
+"""Regressions of the seventh user audit (docs/decisions/2026-12-18-user-audit-7.md), one test per defect.
+
+A test marked ``xfail(strict=True, reason="needs patch P<n> ...")`` is a defect in another helper's file: the
+record holds the patch, which turns the test into an XPASS (so the marker goes with the patch).
+"""
+
+from __future__ import annotations
+
+import json
+import time
+
+import pytest
+
+from gravitas_smt.errors import SemanticError
+from tests.conftest import EXAMPLES
+from tests.test_cli_check import run  # (code, stdout, stderr) of one ``gravitas`` call
+
+#: a counter that can always be reset: no ranking bound, a recurrence diameter far past goals' MAX_DIAMETER
+COUNTER = """var c:{0..5000} = 0;
+var d:{0..1} = 0;
+P() = [c < 5000] inc{c = c + 1} -> P() [] reset{c = 0} -> P() [] [c == 5] mark{d = 1} -> P();
+#define big (c == 4999);
+#define marked (d == 1);
+#assert P() reaches big;
+"""
+
+
+def _counter(tmp_path) -> str:
+    f = tmp_path / "counter.csp"
+    f.write_text(COUNTER)
+    return str(f)
+
+
+def test_core_timeout_covers_the_core_methods_unrolling(capsys, tmp_path):
+    # R1. before: `goals counter.csp --horizon 5000 --method core --core-timeout 1` built Z3's unrolling of 5000
+    # steps (and searched the recurrence diameter) outside the limit: still running at 100 s
+    model = _counter(tmp_path)
+    t0 = time.monotonic()
+    code, out, err = run(capsys, "goals", model, "--goals", "big,marked", "--horizon", "5000",
+                         "--method", "core", "--core-timeout", "1")
+    assert time.monotonic() - t0 < 30
+    assert code == 1 and "Traceback" not in err and out == ""
+    assert "the core method did not decide within 1 s (its Z3 unrolling and completeness bound still being built" \
+        in err
+
+
+def test_core_timeout_under_method_both_leaves_minimise_its_answer(capsys, tmp_path):
+    # R1, the default --method both: the core's build past its time is "not decided", minimise and selection answer
+    model = _counter(tmp_path)
+    t0 = time.monotonic()
+    code, out, err = run(capsys, "goals", model, "--goals", "big,marked", "--horizon", "5000",
+                         "--core-timeout", "1", "--format", "json")
+    assert time.monotonic() - t0 < 40
+    d = json.loads(out)
+    assert code == 0 and d["achievable"] and d["conflicts"] == {"minimise": None}
+    assert d["undecided"]["core"].startswith("not decided within 1 s (its Z3 unrolling and completeness bound")
+    assert d["engines"] == {"core": "smt", "minimise": "explicit"} and d["calls"]["core"] == 0
+    assert d["selection"]["status"] == "feasible"  # within 5000 steps: no completeness bound
+
+
+@pytest.mark.xfail(strict=True, reason="needs patch P1 (encode/bounds.py, hbound11): loop_free_bound's Z3 query "
+                                       "takes its timeout from the open budget")
+def test_the_recurrence_diameters_query_keeps_the_open_budget():
+    # R1's remainder: under `goals case-study.json --method core --core-timeout 2` the recurrence diameter's query
+    # (one Z3 check: 5-6 s of CPU, 20 s wall at load 14) ran on past the limit, as Z3 is not stopped by the
+    # budget's ticks: 18-22 s wall. Its Unrolling is built in 0.7 s, so a 4 s budget cuts the query itself.
+    from gravitas_smt import budget
+    from gravitas_smt.encode.bounds import loop_free_bound
+    from gravitas_smt.goals.manager import problem_of
+    from gravitas_smt.mission import load_mission
+
+    ts = problem_of(load_mission(EXAMPLES / "missions" / "case-study.json"), None, level=2).blocks()
+    t0 = time.monotonic()
+    try:
+        with budget.limited(timeout=4.0):
+            answer = loop_free_bound(ts, 12)  # True (no loop-free path of 13 steps) after the whole query
+    except budget.LimitReached as exc:
+        answer = exc.reason
+    assert answer is None or "loop-free path" in str(answer)  # cut at the limit, or refused with no time left
+    assert time.monotonic() - t0 < 14
+
+
+def _gtn(tmp_path, body: str) -> str:
+    f = tmp_path / "g.toml"
+    f.write_text('format = "gravitas-gtn/1"\nroot = "main"\n' + body + """
+[[variables]]
+name = "d"
+init = 0
+lo = 0
+hi = 1
+
+[[tasks]]
+name = "a"
+guard = "d == 0"
+effect = "d = 1;"
+consumes = { energy = 4 }
+reward = 9
+
+[[tasks]]
+name = "main"
+subtasks = ["a"]
+""")
+    return str(f)
+
+
+ENERGY = '[[resources]]\nname = "energy"\ninitial = 10\n'
+
+
+@pytest.mark.parametrize("body, says", [
+    (ENERGY + '[[resources]]\nname = "energy"\ninitial = 5\n',
+     "g.toml: resources[1].name: 'energy' is declared twice (resources[0] too)"),
+    ('[[variables]]\nname = "energy"\ninit = 3\n' + ENERGY,
+     "g.toml: variables[0].init: 3, but resource 'energy' launches with 10"),
+    ('[[resources]]\nname = "en ergy"\ninitial = 10\n',
+     "g.toml: resources[0].name: 'en ergy' is not a CSP# identifier"),
+    ('objective = "lamda"\n' + ENERGY, "g.toml: objective: 'lamda' is not among the variables (d)"),
+])
+def test_a_gtn_files_resources_and_objective_are_checked_as_its_fields(capsys, tmp_path, body, says):
+    # R3. before: "resource 'energy': variable starts at 10, launch amount is 5" for a resource given twice, the same
+    # for a variable declared with another init (no field named), "variable 'en ergy'" for a resource's name, and
+    # a misspelt objective silently a new variable: plan optimal, Λ 5, the declared objective never read
+    code, out, err = run(capsys, "plan", _gtn(tmp_path, body))
+    assert code == 2 and out == "" and "Traceback" not in err
+    assert says in err
+
+
+def test_a_declared_objective_other_than_lambda_is_planned(capsys, tmp_path):
+    body = 'objective = "score"\n[[variables]]\nname = "score"\ninit = 0\n' + ENERGY
+    code, out, _ = run(capsys, "plan", _gtn(tmp_path, body), "--format", "json")
+    assert code == 0 and json.loads(out)["lambda"] == 5
+
+
+def test_the_gtn_names_a_resource_given_twice_and_its_launch_amounts():
+    # R3 in Python: before, two Resource("energy", ...) of 10 and 5 said "variable starts at 10, launch amount is 5"
+    from gravitas_smt.gtn import Resource, make_gtn, make_task
+
+    tasks = [make_task("a", consumes={"energy": 4}, reward=9), make_task("main", subtasks=["a"])]
+    with pytest.raises(SemanticError, match=r"resource 'energy' is declared twice \(launch amounts 10 and 5\)"):
+        make_gtn(tasks, "main", resources=[Resource("energy", 10), Resource("energy", 5)])
+    with pytest.raises(SemanticError, match=r"resource 'energy' is declared twice \(both launching with 10\)"):
+        make_gtn(tasks, "main", resources=[Resource("energy", 10), Resource("energy", 10)])
+
+
+def test_a_renamed_objective_that_no_task_changes_is_refused():
+    # R3: objective "scor" beside a variable `score` the effects raise: before, planned as a constant 0, "optimal"
+    # (make_gtn declares an objective it does not find; P2 refuses that earlier, so the GTN is built directly here)
+    from gravitas_smt.gtn import GTN, make_gtn, make_task
+    from gravitas_smt.lang.decl import VarDecl
+
+    tasks = [make_task("a", guard="score == 0", effect="score = 5;"), make_task("main", subtasks=["a"])]
+    decls = (VarDecl("score", (0,)), VarDecl("scor", (0,)))
+    with pytest.raises(SemanticError, match=r"the objective 'scor' is never changed.*misspelt\? the other variables: "
+                                            r"score"):
+        GTN(tasks, "main", decls, objective="scor")
+    assert GTN(tasks, "main", decls, objective="score").objective == "score"
+    make_gtn(tasks, "main", [VarDecl("score", (0,))])  # Lambda, the default, may stay constant: any plan will do
+
+
+@pytest.mark.xfail(strict=True, reason="needs patch P2 (gtn/build.py, hstage11): make_gtn declares an undeclared "
+                                       "objective only when it is the default Lambda")
+def test_make_gtn_refuses_an_undeclared_objective_other_than_lambda():
+    # R3: make_gtn(objective="lamda") with rewards: a new variable `lamda` took the rewards, a declared Lambda stayed 0
+    from gravitas_smt.gtn import make_gtn, make_task
+    from gravitas_smt.lang.decl import VarDecl
+
+    tasks = [make_task("a", reward=3), make_task("main", subtasks=["a"])]
+    with pytest.raises(SemanticError, match="the objective 'lamda' is not among the variables"):
+        make_gtn(tasks, "main", [VarDecl("Lambda", (0,))], objective="lamda")
