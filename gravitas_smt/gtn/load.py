@@ -371,9 +371,17 @@ def gtn_from_dict(data: Any, path: str = "<gtn>") -> GTN:
     for i, r in enumerate(data.get("resources", [])):
         f = f"resources[{i}]"
         _need(isinstance(r, dict) and isinstance(r.get("name"), str), path, f, "needs a name")
+        _name(r["name"], path, f"{f}.name")
         unknown = set(r) - {"name", "initial", "conversion"}
         _need(not unknown, path, f"{f}.{', '.join(sorted(unknown))}", "unknown field")
         _need(_int(r.get("initial")), path, f"{f}.initial", "required: an integer launch amount")
+        for j, q in enumerate(resources):
+            _need(q.name != r["name"], path, f"{f}.name",
+                  f"{r['name']!r} is declared twice (resources[{j}] too): one entry per resource")
+        for j, v in enumerate(variables):
+            _need(v.name != r["name"] or v.init == (r["initial"],), path, f"variables[{j}].init",
+                  f"{v.init[0] if len(v.init) == 1 else list(v.init)}, but resource {r['name']!r} launches with "
+                  f"{r['initial']}: a resource's variable starts at its launch amount (and is declared for you)")
         conv = r.get("conversion", {"kind": "power", "params": [1.0, 1.0]})
         _need(isinstance(conv, dict) and conv.get("kind") in ARITY and conv.get("kind") != "custom", path,
               f"{f}.conversion.kind", f"one of {', '.join(k for k in ARITY if k != 'custom')}")
@@ -436,10 +444,16 @@ def gtn_from_dict(data: Any, path: str = "<gtn>") -> GTN:
     goals = {k: _csp(expr, g, path, f"goals.{k}") for k, g in goals.items()}
     goal = data.get("goal", "true")
     _need(isinstance(goal, str), path, "goal", "a CSP# condition")
+    objective = data.get("objective", "Lambda")
+    declared = [v.name for v in variables]
+    _need(objective == "Lambda" or objective in declared, path, "objective",
+          f"{objective!r} is not among the variables ({', '.join(declared) or 'none'}): the default objective "
+          "Lambda is declared for you, any other must be declared under variables (a misspelt one would "
+          "otherwise be a new variable that only the rewards and costs change)")
     try:  # the GTN's own checks (sub-tasks, root, resources, critical goals) name the task at fault
         return make_gtn(tasks, data["root"], variables, consts=consts, resources=resources,
                         goal=_csp(expr, goal, path, "goal"), critical=critical, goals=goals,
-                        objective=data.get("objective", "Lambda"), name=data.get("name", Path(path).stem))
+                        objective=objective, name=data.get("name", Path(path).stem))
     except GtnFileError:
         raise
     except PartError as exc:  # a name a task's guard, effect, amount or reward reads: that field of the file

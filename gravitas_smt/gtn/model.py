@@ -36,6 +36,7 @@ from ..errors import SemanticError, Span
 from ..lang.ast import EMPTY_BLOCK, TRUE, Block, Const, Expr, Name, Value
 from ..lang.build import conjuncts
 from ..lang.decl import VarDecl
+from ..lang.subst import written_names
 from .currency import Conversion
 from .scope import Scope, names_read
 
@@ -167,9 +168,13 @@ class GTN:
     def __post_init__(self) -> None:
         tasks = self.tasks
         if not isinstance(tasks, Mapping):
-            tasks = {t.name: t for t in tasks}
-            if len(tasks) != len(self.tasks):
-                raise SemanticError("two tasks share a name")
+            tasks = {}
+            for i, t in enumerate(self.tasks):
+                if not isinstance(t, Task):
+                    raise SemanticError(f"tasks[{i}] is {type(t).__name__} {t!r}, not a Task")
+                if t.name in tasks:
+                    raise SemanticError(f"two tasks are named {t.name!r}", t.span)
+                tasks[t.name] = t
         object.__setattr__(self, "tasks", dict(tasks))
         for key in ("variables", "resources", "critical"):
             object.__setattr__(self, key, tuple(getattr(self, key)))
@@ -264,7 +269,8 @@ class GTN:
                     why = "a CSP# keyword" if n in KEYWORDS else "not a CSP# identifier (ASCII letters, digits, _)"
                     raise SemanticError(f"{kind} {n!r}: {why}")
                 if n in seen:
-                    raise SemanticError(f"{n!r} is declared twice (as a {seen[n]} and as a {kind})")
+                    also = "" if seen[n] == kind else f" (as a {seen[n]} and as a {kind})"
+                    raise SemanticError(f"{kind if not also else 'the name'} {n!r} is declared twice{also}")
                 seen[n] = kind
         decls = {d.name: d for d in self.variables}
         obj = decls.get(self.objective)
@@ -272,23 +278,29 @@ class GTN:
             raise SemanticError(
                 f"the objective {self.objective!r} must be a declared integer scalar variable"
             )
-        rnames: set[str] = set()
+        launch: dict[str, int] = {}
+        for r in self.resources:  # a second declaration first: its launch amount is not the variable's fault
+            if r.name in launch:
+                amounts = f"launch amounts {launch[r.name]} and {r.initial}" if launch[r.name] != r.initial \
+                    else f"both launching with {r.initial}"
+                raise SemanticError(f"resource {r.name!r} is declared twice ({amounts}): one resource, one entry")
+            launch[r.name] = r.initial
         for r in self.resources:
             d = decls.get(r.name)
+            if r.name == self.objective:
+                raise SemanticError(f"the objective {self.objective!r} cannot be a resource")
             if d is None or d.shape or d.is_bool:
                 raise SemanticError(
                     f"resource {r.name!r} must be a declared integer scalar variable"
                 )
             if d.init != (r.initial,):
                 raise SemanticError(
-                    f"resource {r.name!r}: variable starts at {d.init[0]}, "
-                    f"launch amount is {r.initial}"
+                    f"resource {r.name!r}: its variable starts at {d.init[0]}, but its launch amount is "
+                    f"{r.initial} (they must be equal; make_gtn and gravitas-gtn/1 files declare a resource's "
+                    "variable for you, starting at its launch amount)"
                 )
-            if r.name in rnames:
-                raise SemanticError(f"resource {r.name!r} declared twice")
-            if r.name == self.objective:
-                raise SemanticError(f"the objective {self.objective!r} cannot be a resource")
-            rnames.add(r.name)
+        rnames = set(launch)
+        self._check_objective_changes()
         for t in self.tasks.values():
             for r, _ in (*t.consumes, *t.produces):
                 if r not in rnames:
@@ -301,6 +313,24 @@ class GTN:
             parts = set(conjuncts(self.goal))
             if Name(c) not in parts and not set(conjuncts(self.goals[c])) <= parts:
                 raise SemanticError(f"critical goal {c!r} is not a conjunct of the goal")
+
+    def _check_objective_changes(self) -> None:
+        """A named objective that no task can change is a misspelt one: every plan would have the same Λ.
+
+        Only a rename is checked (``Lambda``, the default, may well stay constant in a GTN that asks for any
+        plan reaching the goal): ``objective="scor"`` beside a variable ``score`` that the effects raise would
+        otherwise be planned as a constant 0 (make_gtn declares an objective it does not find)."""
+        if self.objective == "Lambda":
+            return
+        for t in self.tasks.values():
+            if t.consumes or (t.reward != 0 and t.reward != Const(0)) or self.objective in written_names(t.effect):
+                return
+        others = ", ".join(d.name for d in self.variables if d.name != self.objective) or "none"
+        raise SemanticError(
+            f"the objective {self.objective!r} is never changed: no task has a reward or consumes a resource, "
+            f"and no effect writes it, so every plan would have the same value (misspelt? the other "
+            f"variables: {others})"
+        )
 
     def _check_scope(self) -> None:
         scope = Scope(

@@ -133,7 +133,7 @@ def test_unknown_function():
     [
         ({"objective": "score"}, "objective 'score' must be a declared integer scalar"),
         ({"resources": (Resource("energy", 5),)}, "resource 'energy' must be a declared"),
-        ({"resources": (Resource("x", 5),)}, "variable starts at 0, launch amount is 5"),
+        ({"resources": (Resource("x", 5),)}, "its variable starts at 0, but its launch amount is 5"),
         ({"critical": ("c",)}, "critical goal 'c' is not a named goal"),
         ({"critical": ("c",), "goals": {"c": eq(Name("x"), 1)}}, "not a conjunct of the goal"),
         ({"goals": {"a": Name("b"), "b": Name("a")}}, "cycle"),
