@@ -122,12 +122,9 @@ def atomic_write(path: str | os.PathLike, data: str | bytes) -> None:
         target = Path(os.path.realpath(target))
     if target.is_dir():
         raise IsADirectoryError(errno.EISDIR, "a folder, not a file", str(path))
+    make_folder(target.parent, path)
     try:
-        target.parent.mkdir(parents=True, exist_ok=True)
         fd, tmp = tempfile.mkstemp(dir=target.parent, prefix=f".{target.name}.", suffix=".tmp")
-    except FileExistsError:  # a file where a folder of the path should be
-        blocker = next(p for p in target.parents if p.exists())
-        raise NotADirectoryError(errno.ENOTDIR, f"{blocker} is a file, not a folder", str(path)) from None
     except OSError as exc:
         raise OSError(exc.errno, exc.strerror, str(path)) from None
     try:
@@ -140,6 +137,19 @@ def atomic_write(path: str | os.PathLike, data: str | bytes) -> None:
     except BaseException:
         Path(tmp).unlink(missing_ok=True)
         raise
+
+
+def make_folder(folder: Path, named: str | os.PathLike) -> None:
+    """``folder`` and its parents made where missing, for writing ``named`` (the name the user gave, which an
+    error names): a file where a folder of the path should be is ``NotADirectoryError`` naming that file
+    (``mkdir`` alone says "File exists")."""
+    try:
+        folder.mkdir(parents=True, exist_ok=True)
+    except (FileExistsError, NotADirectoryError):
+        blocker = next(p for p in (folder, *folder.parents) if p.exists())
+        raise NotADirectoryError(errno.ENOTDIR, f"{blocker} is a file, not a folder", str(named)) from None
+    except OSError as exc:
+        raise OSError(exc.errno, exc.strerror, str(named)) from None
 
 
 def _umask() -> int:

@@ -30,7 +30,7 @@ from pathlib import Path
 from typing import Any
 
 from ..errors import OptionError
-from ..io import atomic_write_json
+from ..io import atomic_write_json, make_folder
 from ..mission import geometry as g
 from ..mission.plan import plan_from_json
 from ..mission.spec import mission_from_dict
@@ -148,8 +148,8 @@ def simulate(
         return _simulate(world, seed, None, engine, progress, pictures)
     final = Path(out_dir)
     _check_run_folder(final)
+    make_folder(final.parent, final)
     try:
-        final.parent.mkdir(parents=True, exist_ok=True)
         stage = Path(tempfile.mkdtemp(dir=final.parent, prefix=f".{final.name}.new-"))
     except OSError as exc:  # name the folder asked for, not the staging folder's made-up name
         raise OSError(exc.errno, exc.strerror, str(final)) from None

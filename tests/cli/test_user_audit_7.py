@@ -166,3 +166,21 @@ def test_make_gtn_refuses_an_undeclared_objective_other_than_lambda():
     tasks = [make_task("a", reward=3), make_task("main", subtasks=["a"])]
     with pytest.raises(SemanticError, match="the objective 'lamda' is not among the variables"):
         make_gtn(tasks, "main", [VarDecl("Lambda", (0,))], objective="lamda")
+
+
+@pytest.mark.parametrize("command", [
+    ["simulate", str(EXAMPLES / "worlds" / "case-study.json"), "--seed", "1", "--out", "{blocker}/run"],
+    ["simulate", str(EXAMPLES / "worlds" / "case-study.json"), "--seed", "1", "--out", "{blocker}/a/run"],
+    ["plan", str(EXAMPLES / "gtn" / "two_tasks.toml"), "--out", "{blocker}/a/r.json"],
+    ["mission", "generate", "--areas", "3", "--seed", "1", "--out", "{blocker}/a/m.json"],
+])
+def test_an_output_path_through_a_file_names_that_file(capsys, tmp_path, command):
+    # R4. before: `simulate W --out FILE/run` said "FILE/run: File exists", `plan --out FILE/a/r.json` "Not a
+    # directory"; now every writer says which part of the path is a file (io.make_folder), before any work
+    blocker = tmp_path / "notes.txt"
+    blocker.write_text("x")
+    t0 = time.monotonic()
+    code, out, err = run(capsys, *[c.replace("{blocker}", str(blocker)) for c in command])
+    assert code == 2 and out == "" and "Traceback" not in err
+    assert f"{blocker} is a file, not a folder" in err
+    assert blocker.read_text() == "x" and time.monotonic() - t0 < 30
