@@ -184,3 +184,31 @@ def test_an_output_path_through_a_file_names_that_file(capsys, tmp_path, command
     assert code == 2 and out == "" and "Traceback" not in err
     assert f"{blocker} is a file, not a folder" in err
     assert blocker.read_text() == "x" and time.monotonic() - t0 < 30
+
+
+def _pipeline(n: int, seed: int):
+    from gravitas_smt.gtn.load import load_gtn
+
+    return load_gtn(f"{EXAMPLES / 'gtn' / 'pipeline.py'}:pipeline({n}, {seed})")
+
+
+@pytest.mark.parametrize("engine, patch", [
+    pytest.param("smt", "P3", marks=pytest.mark.xfail(strict=True, reason=(
+        "needs patch P3 (gtn_plan.smt_engine, hfixed11; encode/window_dominance.py, shared): the task-level "
+        "search's preparation under the budget"))),
+    pytest.param("maxsat", "P4", marks=pytest.mark.xfail(strict=True, reason=(
+        "needs patch P4 (gtn_plan.maxsat_engine, hfixed11): the maxsat encoding's construction under the budget"))),
+    ("explicit", None),
+    ("heuristic", None),
+])
+def test_plan_gtn_keeps_its_time_limit_on_a_large_gtn(engine, patch):
+    # R5. `plan 'pipeline.py:pipeline(30, 1)' --timeout 2` (a wall-clock limit): smt answered after 38-97 s (window dominance's analysis,
+    # the step ranges and the search's encoding built without a look at the clock), maxsat after 8-26 s (its
+    # encoding's invariants before any check of the limit), at load 15; explicit and heuristic kept it
+    from gravitas_smt.gtn_plan import plan_gtn
+
+    gtn = _pipeline(30, 1)
+    t0 = time.monotonic()
+    r = plan_gtn(gtn, engine=engine, timeout=2.0)
+    assert time.monotonic() - t0 < 4.5  # with the patches 1.8-2.0 s (before: 6-26 s maxsat, 38-97 s smt)
+    assert r.status.value in ("feasible", "unknown") and (r.plan is None or r.lambda_ is not None)
