@@ -25,34 +25,30 @@ P() = [c < 5000] inc{c = c + 1} -> P() [] reset{c = 0} -> P() [] [c == 5] mark{d
 """
 
 
-def _counter(tmp_path) -> str:
+def _goals_of_the_counter(capsys, tmp_path, *options: str) -> tuple[int, str, str, float]:
+    """``goals counter.csp --goals big,marked --horizon 5000 --core-timeout 1 OPTIONS``: (code, out, err, seconds)."""
     f = tmp_path / "counter.csp"
     f.write_text(COUNTER)
-    return str(f)
+    t0 = time.monotonic()
+    code, out, err = run(capsys, "goals", str(f), "--goals", "big,marked", "--horizon", "5000", "--core-timeout", "1",
+                         *options)
+    return code, out, err, time.monotonic() - t0
 
 
 def test_core_timeout_covers_the_core_methods_unrolling(capsys, tmp_path):
     # R1. before: `goals counter.csp --horizon 5000 --method core --core-timeout 1` built Z3's unrolling of 5000
     # steps (and searched the recurrence diameter) outside the limit: still running at 100 s
-    model = _counter(tmp_path)
-    t0 = time.monotonic()
-    code, out, err = run(capsys, "goals", model, "--goals", "big,marked", "--horizon", "5000",
-                         "--method", "core", "--core-timeout", "1")
-    assert time.monotonic() - t0 < 30
-    assert code == 1 and "Traceback" not in err and out == ""
+    code, out, err, seconds = _goals_of_the_counter(capsys, tmp_path, "--method", "core")
+    assert seconds < 30 and code == 1 and "Traceback" not in err and out == ""
     assert "the core method did not decide within 1 s (its Z3 unrolling and completeness bound still being built" \
         in err
 
 
 def test_core_timeout_under_method_both_leaves_minimise_its_answer(capsys, tmp_path):
     # R1, the default --method both: the core's build past its time is "not decided", minimise and selection answer
-    model = _counter(tmp_path)
-    t0 = time.monotonic()
-    code, out, err = run(capsys, "goals", model, "--goals", "big,marked", "--horizon", "5000",
-                         "--core-timeout", "1", "--format", "json")
-    assert time.monotonic() - t0 < 40
+    code, out, _, seconds = _goals_of_the_counter(capsys, tmp_path, "--format", "json")
     d = json.loads(out)
-    assert code == 0 and d["achievable"] and d["conflicts"] == {"minimise": None}
+    assert seconds < 40 and code == 0 and d["achievable"] and d["conflicts"] == {"minimise": None}
     assert d["undecided"]["core"].startswith("not decided within 1 s (its Z3 unrolling and completeness bound")
     assert d["engines"] == {"core": "smt", "minimise": "explicit"} and d["calls"]["core"] == 0
     assert d["selection"]["status"] == "feasible"  # within 5000 steps: no completeness bound
@@ -202,9 +198,10 @@ def _pipeline(n: int, seed: int):
     ("heuristic", None),
 ])
 def test_plan_gtn_keeps_its_time_limit_on_a_large_gtn(engine, patch):
-    # R5. `plan 'pipeline.py:pipeline(30, 1)' --timeout 2` (a wall-clock limit): smt answered after 38-97 s (window dominance's analysis,
-    # the step ranges and the search's encoding built without a look at the clock), maxsat after 8-26 s (its
-    # encoding's invariants before any check of the limit), at load 15; explicit and heuristic kept it
+    # R5. `plan 'pipeline.py:pipeline(30, 1)' --timeout 2` (a wall-clock limit): smt answered after 38-97 s (window
+    # dominance's analysis, the step ranges and the search's encoding built without a look at the clock), maxsat
+    # after 6-26 s (its encoding's invariants before any check of the limit), at load 15; explicit and heuristic
+    # kept it
     from gravitas_smt.gtn_plan import plan_gtn
 
     gtn = _pipeline(30, 1)
