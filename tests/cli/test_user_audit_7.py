@@ -56,24 +56,35 @@ def test_core_timeout_under_method_both_leaves_minimise_its_answer(capsys, tmp_p
 
 @pytest.mark.xfail(strict=True, reason="needs patch P1 (encode/bounds.py, hbound11): loop_free_bound's Z3 query "
                                        "takes its timeout from the open budget")
-def test_the_recurrence_diameters_query_keeps_the_open_budget():
+def test_the_recurrence_diameters_query_keeps_the_open_budget(monkeypatch):
     # R1's remainder: under `goals case-study.json --method core --core-timeout 2` the recurrence diameter's query
-    # (one Z3 check: 5-6 s of CPU, 20 s wall at load 14) ran on past the limit, as Z3 is not stopped by the
-    # budget's ticks: 18-22 s wall. Its Unrolling is built in 0.7 s, so a 4 s budget cuts the query itself.
-    from gravitas_smt import budget
-    from gravitas_smt.encode.bounds import loop_free_bound
-    from gravitas_smt.goals.manager import problem_of
-    from gravitas_smt.mission import load_mission
+    # (one Z3 check: 5-6 s of CPU, 20 s wall at load 14) ran on past the limit: 18-22 s wall, as Z3 is not stopped
+    # by the budget's ticks. The query must get the budget's time left as its Z3 timeout (checked on a small model:
+    # which timeout the solver is given, not how long it takes on a loaded machine).
+    import z3
 
-    ts = problem_of(load_mission(EXAMPLES / "missions" / "case-study.json"), None, level=2).blocks()
-    t0 = time.monotonic()
-    try:
-        with budget.limited(timeout=4.0):
-            answer = loop_free_bound(ts, 12)  # True (no loop-free path of 13 steps) after the whole query
-    except budget.LimitReached as exc:
-        answer = exc.reason
-    assert answer is None or "loop-free path" in str(answer)  # cut at the limit, or refused with no time left
-    assert time.monotonic() - t0 < 14
+    from gravitas_smt import budget
+    from gravitas_smt.csp import load_model
+    from gravitas_smt.csp.compile import build_system
+    from gravitas_smt.encode.bounds import loop_free_bound
+
+    model = load_model(EXAMPLES / "csp" / "coins.csp")
+    ts = build_system(model, model.assertions[0].process)
+    given = []
+    real_set = z3.Solver.set
+
+    def record(self, *args, **kw):
+        if args and args[0] == "timeout":
+            given.append(args[1])
+        return real_set(self, *args, **kw)
+
+    monkeypatch.setattr(z3.Solver, "set", record)
+    with budget.limited(timeout=30.0):
+        loop_free_bound(ts, 3)
+    assert given and all(0 < ms <= 30_000 for ms in given)
+    given.clear()
+    loop_free_bound(ts, 3)  # no budget, no timeout asked: Z3's own
+    assert given == []
 
 
 def _gtn(tmp_path, body: str) -> str:
