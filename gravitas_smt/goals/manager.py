@@ -131,7 +131,10 @@ def minimal_conflicts(
     proven, or the same horizon) and the goals have a single MUS, the two
     conflicts must be equal. ``core_timeout`` (seconds) bounds the core method, run after
     ``minimise``: Z3's unsat answers are bounded model checking proofs that can take far longer
-    than the explicit oracle's, and a method past its time is reported in ``undecided``.
+    than the explicit oracle's, and a method past its time is reported in ``undecided``. The limit
+    covers the core's smt checker too (its completeness bound and its unrolling, built when the core's
+    turn comes) and, under ``method="core"``, the achievability query, whose timeout raises
+    :class:`~.smt_checker.CheckerTimeout` (there is no other method to answer).
     """
     if method not in METHODS:
         raise OptionError(f"unknown method {method!r}; choose one of {', '.join(METHODS)}")
