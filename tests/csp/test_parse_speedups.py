@@ -79,13 +79,23 @@ def test_the_single_child_pass_applies_here():
     assert parser._pass_single_children(fresh) > 20
 
 
-@pytest.mark.parametrize("path", sorted(CORPUS.rglob("*.csp")), ids=lambda p: str(p.relative_to(CORPUS)))
+def _corpus_cases():
+    """Every corpus file; of the 60 generated mazes (10 per size and folder) the ``_0`` of each in the fast tier,
+    the rest, the dearest half of this sweep, in the slow tier."""
+    for path in sorted(CORPUS.rglob("*.csp")):
+        maze = path.parent.name in ("mazes", "mazesoriginal") and not path.stem.endswith("_0")
+        yield pytest.param(path, marks=pytest.mark.slow) if maze else path
+
+
+@pytest.mark.parametrize("path", _corpus_cases(), ids=lambda p: str(p.relative_to(CORPUS)))
 def test_corpus_parses_to_the_same_ast_and_spans(path):
     fast, plain = _both(path.read_text(encoding="utf-8", errors="replace"), str(path))
     assert fast == plain
 
 
-@pytest.mark.parametrize(("n", "seed", "level"), [(5, 1, 1), (8, 2, 2), (14, 1, 2)])
+@pytest.mark.parametrize(("n", "seed", "level"), [
+    (5, 1, 1), (8, 2, 2), pytest.param(14, 1, 2, marks=pytest.mark.slow)  # 14 areas: the slow tier
+])
 def test_mission_models_parse_to_the_same_ast_and_spans(n, seed, level):
     out = emit(mission_model(generate_mission(n, seed), level, frozenset()).gtn)
     for text in (out.lean, out.text):

@@ -127,7 +127,7 @@ def test_once_flags_rank_the_same_asked_edge_by_edge():
     assert ranking_bound(ts) == _edge_by_edge(ts) == (7, ranking_bound(ts)[1])
 
 
-@settings(max_examples=40, deadline=None)
+@settings(max_examples=12, deadline=None)  # the fast tier; 40 in the slow twin below
 @given(st.lists(edges, min_size=1, max_size=5), st.booleans())
 def test_every_witness_is_a_step_of_the_relation_the_queries_ask(es, blocks):
     # a witness refutes a measure without a query only if the step relation (ranges, faults excluded) has it
@@ -161,3 +161,8 @@ def test_every_witness_is_a_step_of_the_relation_the_queries_ask(es, blocks):
                 for j, t in enumerate(u.state(k).vals[name]):
                     s.add(t == value_term((before, after)[k][off + j]))
         assert s.check() == z3.sat, (i, before, after)
+
+
+test_every_witness_is_a_step_of_the_relation_the_queries_ask_many = slow_twin(
+    test_every_witness_is_a_step_of_the_relation_the_queries_ask, max_examples=40
+)

@@ -17,6 +17,7 @@ from gravitas_smt.encode.certificate import Certificate, Mover, _moves, certify
 from gravitas_smt.encode.potential import gains_bound
 from gravitas_smt.gtn import to_csp
 from gravitas_smt.lang.codegen import Closures, compile_expr
+from tests._twins import slow_twin
 from tests.gtn.pipeline_oracle import family
 from tests.gtn.pipeline_oracle import optimum as pipeline_oracle
 from tests.oracle import oracle as survey_oracle
@@ -129,7 +130,7 @@ def test_survey_optimum_is_proven_with_the_bound_and_agrees_with_the_oracle(n, s
     assert c.value == survey_oracle(m, level)[1]
 
 
-@settings(max_examples=6, deadline=None)
+@settings(max_examples=3, deadline=None)  # the fast tier; 6 in the slow twin below
 @given(st.integers(2, 4), st.integers(0, 10_000), st.sampled_from([1, 2]))
 def test_random_surveys_agree_with_the_oracle(n, seed, level):
     m = _mission(n, seed)
@@ -138,12 +139,22 @@ def test_random_surveys_agree_with_the_oracle(n, seed, level):
     assert isinstance(c, Certificate) and c.proven and c.value == want, (c, want)
 
 
-@settings(max_examples=6, deadline=None)
+test_random_surveys_agree_with_the_oracle_many = slow_twin(
+    test_random_surveys_agree_with_the_oracle, max_examples=6
+)
+
+
+@settings(max_examples=3, deadline=None)  # the fast tier; 6 in the slow twin below
 @given(st.integers(2, 4), st.integers(0, 10_000))
 def test_random_pipelines_agree_with_the_oracle(n, seed):
     c = _certify(_pipeline_model(n, seed))
     want = pipeline_oracle(family.instance(n, seed))[0]
     assert isinstance(c, Certificate) and c.proven and c.value == want, (c, want)
+
+
+test_random_pipelines_agree_with_the_oracle_many = slow_twin(
+    test_random_pipelines_agree_with_the_oracle, max_examples=6
+)
 
 
 @pytest.mark.parametrize("wrong", ["phi", "flags", "budget"])
@@ -285,7 +296,7 @@ def test_a_potential_made_least_at_any_reachable_state_is_admissible(kind, n, se
                 assert all(pb.floor_at(t) is None or best[t] is None or pb.floor_at(t) <= b for t in ts)
 
 
-@pytest.mark.parametrize(("n", "seed", "level"), [(5, 7, 1), (4, 3, 2)])
+@pytest.mark.parametrize(("n", "seed", "level"), [(5, 7, 1), pytest.param(4, 3, 2, marks=pytest.mark.slow)])
 def test_the_search_refreshing_its_potential_at_every_state_proves_the_oracles_optimum(n, seed, level, monkeypatch):
     monkeypatch.setattr(cert, "REFRESH", 1)
     monkeypatch.setattr(cert, "MAX_REFRESH", 12)

@@ -34,7 +34,9 @@ def _z3_value(u, f: Form, state, sign: int, objective) -> int:
     return z3.simplify(z3.substitute(t, *pairs)).as_long()
 
 
-@pytest.mark.parametrize(("kind", "n", "seed", "level"), CASES)
+# Level 2 (every reachable state of a survey at Level 2 checked) in the slow tier; its edges close fast below
+@pytest.mark.parametrize(("kind", "n", "seed", "level"),
+                         [pytest.param(*c, marks=pytest.mark.slow) if c[3] == 2 else c for c in CASES])
 def test_the_forms_are_the_bounds_of_the_search_and_their_formulas(kind, n, seed, level):
     _, bs, goal, obj, gb = _parts(_model(kind, n, seed, level))
     pb = cert_lp.potential_bound(bs, gb, goal, obj)

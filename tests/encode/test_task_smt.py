@@ -155,7 +155,9 @@ def _small_survey(level: int):
 _RUNS = [*list(_gtns())[1:], ("survey L1", _small_survey(1)), ("survey L2", _small_survey(2))]
 
 
-@pytest.mark.parametrize("name,g", _RUNS, ids=[n for n, _ in _RUNS])
+# the Level 2 survey (the dearest run count; Level 1 takes the same path fast) in the slow tier
+@pytest.mark.parametrize("name,g", [pytest.param(n, g, marks=pytest.mark.slow) if n == "survey L2" else (n, g)
+                                    for n, g in _RUNS], ids=[n for n, _ in _RUNS])
 def test_the_step_structure_is_the_automatons_runs(name, g):
     # the structure's models, on the edge literals, are exactly the runs of the task automaton of at most H edges
     # from its initial configuration, each a prefix (the configuration follows the edge of the step before)

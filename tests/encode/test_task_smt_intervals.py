@@ -17,6 +17,7 @@ from gravitas_smt.mission.build import mission_gtn
 from gravitas_smt.mission.generate import generate_mission
 from gravitas_smt.survey.decisions import decision_problem
 from gravitas_smt.survey.task_level import survey_groups, survey_horizon, survey_pruning
+from tests._twins import slow_twin
 
 VARS = [VarDecl("x", (0,), lo=0, hi=3), VarDecl("y", (2,), lo=-2, hi=5), VarDecl("z", (0,)),
         VarDecl("a", (0, 1, 2), shape=(3,), lo=0, hi=4), VarDecl("k", (1,), lo=0, hi=1)]
@@ -101,11 +102,16 @@ def _tasks(draw) -> tuple[str, str]:
     return guard, " ".join(stmts)
 
 
-@settings(max_examples=150, deadline=None)
+@settings(max_examples=50, deadline=None)  # the fast tier; 150 in the slow twin below
 @given(st.lists(_tasks(), min_size=1, max_size=3))
 def test_where_the_intervals_prove_a_task_fault_free_z3_refutes_its_template(tasks):
     for t, (free, refuted) in _verdicts(_enc(tasks)).items():
         assert refuted or not free, t
+
+
+test_where_the_intervals_prove_a_task_fault_free_z3_refutes_its_template_many = slow_twin(
+    test_where_the_intervals_prove_a_task_fault_free_z3_refutes_its_template, max_examples=150
+)
 
 
 @pytest.mark.parametrize("level,areas", [(1, 6), (2, 4)])

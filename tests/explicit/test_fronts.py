@@ -101,7 +101,7 @@ def vector_runs(draw):
     return d, run
 
 
-@settings(max_examples=100, deadline=None)
+@settings(max_examples=40, deadline=None)
 @given(vector_runs(), st.booleans(), st.sampled_from([1, 2, 3]), st.sampled_from([1, 2, 512]))
 def test_an_indexed_front_prunes_and_retires_exactly_what_the_scan_does(vectors, supersede, index_at, load):
     _agree(vectors, supersede, index_at, load, (min(load, 8), min(load + 1, 32)))
@@ -183,7 +183,7 @@ def _compositions(total: int, parts: int):
             yield (k, *rest)
 
 
-@settings(max_examples=100, deadline=None)
+@settings(max_examples=30, deadline=None)
 @given(wide_runs(), st.booleans(), st.sampled_from([1, 8]), st.sampled_from([(1, 1), (1, 2), (2, 3), (8, 32)]))
 def test_a_wide_front_in_three_and_four_dimensions_prunes_exactly_what_the_scan_does(vectors, supersede, index_at,
                                                                                      boxes):

@@ -79,7 +79,7 @@ def test_bundled_models_answer_alike_on_both_systems(name):
     _same_answers(problem, every_subset=len(problem.goals.names) <= 5)
 
 
-@settings(max_examples=6, deadline=None)  # the fast tier; 60 in the slow twin below
+@settings(max_examples=3, deadline=None)  # the fast tier; 60 in the slow twin below
 @given(models(), goal_conditions.flatmap(lambda g: goal_conditions.map(lambda h: [g, h])))
 def test_random_models_answer_alike_on_both_systems(text, goals):
     """The horizon tests' random models without their ``cost`` updates (unbounded, so no exhaustive search

@@ -37,6 +37,7 @@ from gravitas_smt.lang.ast import (
 from gravitas_smt.lang.show import show, show_stmt
 from gravitas_smt.mission import generate_mission, load_mission
 from gravitas_smt.mission.build import mission_model
+from tests._twins import slow_twin
 from tests.csp.test_parser_roundtrip import NAMES, _extend, _stmts
 
 from .test_roundtrip import gtns
@@ -81,10 +82,14 @@ def test_bundled_gtns_give_the_parsed_model(make):
     _same_model(make())
 
 
-@settings(max_examples=60, deadline=None, suppress_health_check=[HealthCheck.too_slow])
+# the fast tier; 60 in the slow twin below
+@settings(max_examples=20, deadline=None, suppress_health_check=[HealthCheck.too_slow])
 @given(gtns())
 def test_random_gtns_give_the_parsed_model(g):
     _same_model(g)
+
+
+test_random_gtns_give_the_parsed_model_many = slow_twin(test_random_gtns_give_the_parsed_model, max_examples=60)
 
 
 def _grow(children):
@@ -104,16 +109,26 @@ STMTS = st.lists(st.one_of(
 ), min_size=1, max_size=4).map(lambda ss: Block(tuple(ss)))
 
 
-@settings(max_examples=300, deadline=None)
+@settings(max_examples=100, deadline=None)  # the fast tier; 300 in the slow twin below
 @given(EXPRS)
 def test_as_read_is_the_parse_of_the_printed_expression(e):
     assert as_read(e) == parse_expr_raw(show(e))
 
 
-@settings(max_examples=200, deadline=None)
+test_as_read_is_the_parse_of_the_printed_expression_many = slow_twin(
+    test_as_read_is_the_parse_of_the_printed_expression, max_examples=300
+)
+
+
+@settings(max_examples=60, deadline=None)  # the fast tier; 200 in the slow twin below
 @given(STMTS)
 def test_as_read_is_the_parse_of_the_printed_statements(b):
     assert as_read(b) == parse_block_raw(show_stmt(b))
+
+
+test_as_read_is_the_parse_of_the_printed_statements_many = slow_twin(
+    test_as_read_is_the_parse_of_the_printed_statements, max_examples=200
+)
 
 
 def test_a_wrong_as_read_is_caught(monkeypatch):

@@ -24,6 +24,7 @@ from gravitas_smt.lang.decl import Layout, VarDecl
 from gravitas_smt.lang.interp import Env, evaluate
 from gravitas_smt.lang.intervals import IntervalWalker, interval
 from gravitas_smt.lang.walk import nodes
+from tests._twins import slow_twin
 
 LAYOUT = Layout([
     VarDecl("x", (0,), lo=-3, hi=5),
@@ -96,7 +97,7 @@ def _contains(r, v) -> bool:
 
 
 # ------------------------------------------------------------ the laws
-@settings(max_examples=400, deadline=None)
+@settings(max_examples=130, deadline=None)  # the fast tier; 400 in the slow twin below
 @given(EXPRS, states())
 def test_the_declared_interval_contains_every_value_the_interpreter_gives(e, values):
     v = _concrete(e, ENV, values)
@@ -104,7 +105,12 @@ def test_the_declared_interval_contains_every_value_the_interpreter_gives(e, val
         assert _contains(interval(e, ENV), v)
 
 
-@settings(max_examples=400, deadline=None)
+test_the_declared_interval_contains_every_value_the_interpreter_gives_many = slow_twin(
+    test_the_declared_interval_contains_every_value_the_interpreter_gives, max_examples=400
+)
+
+
+@settings(max_examples=130, deadline=None)  # the fast tier; 400 in the slow twin below
 @given(EXPRS, states(), st.lists(st.tuples(st.integers(0, 3), st.integers(0, 3)), min_size=6, max_size=6))
 def test_the_step_ranges_interval_contains_every_value_of_a_state_within_them(e, values, widths):
     """The ranges' walker (a state's own intervals, any widths around the values) is as sound."""
@@ -124,7 +130,12 @@ def test_the_step_ranges_interval_contains_every_value_of_a_state_within_them(e,
         assert _contains(IntervalState(ENV, vals).value(e), v)
 
 
-@settings(max_examples=200, deadline=None)
+test_the_step_ranges_interval_contains_every_value_of_a_state_within_them_many = slow_twin(
+    test_the_step_ranges_interval_contains_every_value_of_a_state_within_them, max_examples=400
+)
+
+
+@settings(max_examples=70, deadline=None)  # the fast tier; 200 in the slow twin below
 @given(INT_EXPRS, states())
 def test_the_two_valuations_agree_where_the_ranges_are_the_declared_ones(e, values):
     """Same walker: a step's ranges equal to the declarations answer as the declarations do, but
@@ -132,6 +143,11 @@ def test_the_two_valuations_agree_where_the_ranges_are_the_declared_ones(e, valu
     vals = {d.name: [(d.lo, d.hi)] * d.size for d in LAYOUT.decls if not d.is_bool}
     if not any(type(n) is Index for n in nodes(e)):
         assert IntervalState(ENV, vals).value(e) == interval(e, ENV)
+
+
+test_the_two_valuations_agree_where_the_ranges_are_the_declared_ones_many = slow_twin(
+    test_the_two_valuations_agree_where_the_ranges_are_the_declared_ones, max_examples=200
+)
 
 
 # ------------------------------------------------------------ the answers that changed, and those that did not

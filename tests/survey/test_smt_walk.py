@@ -22,6 +22,7 @@ from gravitas_smt.survey.decisions import decision_problem
 from gravitas_smt.survey.labels import LabelSearch
 from gravitas_smt.survey.smt import MissionSMT, _label_start, plan_smt
 from gravitas_smt.survey.walk_bound import NO, WalkBound
+from tests._twins import slow_twin
 
 missions = varied_missions(4)
 
@@ -51,10 +52,13 @@ def _keeps_optimum(m, level: int, wb_of=_walk) -> bool:
     return s.check() == z3.sat
 
 
-@settings(max_examples=40, deadline=None)
+@settings(max_examples=12, deadline=None)  # the fast tier; 40 in the slow twin below
 @given(missions, st.sampled_from((1, 2)))
 def test_the_walk_cuts_keep_the_optimum(m, level):
     assert _keeps_optimum(m, level), (m.name, level)
+
+
+test_the_walk_cuts_keep_the_optimum_many = slow_twin(test_the_walk_cuts_keep_the_optimum, max_examples=40)
 
 
 @settings(max_examples=25, deadline=None)

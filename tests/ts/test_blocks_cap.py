@@ -128,7 +128,9 @@ def _same_blocks(path: Path, monkeypatch) -> None:
         assert new.edges == old.edges, (path.name, i)
 
 
-@pytest.mark.parametrize("path", BUNDLED, ids=lambda p: p.name)
+# grid_walk (the dearest, the same path as the others) in the slow tier
+@pytest.mark.parametrize("path", [pytest.param(p, marks=pytest.mark.slow) if p.name == "grid_walk.csp" else p
+                                  for p in BUNDLED], ids=lambda p: p.name)
 def test_bundled_models_get_the_same_blocks(path, monkeypatch):
     _same_blocks(path, monkeypatch)
 
