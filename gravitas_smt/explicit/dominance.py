@@ -27,7 +27,11 @@ expanded), and a step that leaves the values alone (an internal choice, a
 guard's location change) is followed through rather than stored, for its end
 state has the very values its source was tested with (:meth:`Antichains.successors`).
 A variable nothing reads is left out of the place: two states that differ
-only there have the same futures.
+only there have the same futures. So is a variable no edge writes (a model's
+constant tables: :func:`fixed_cells`): it holds its initial value in every
+reachable state, so leaving it out merges no two places and only saves
+hashing it (some 600 cells per state of a pipeline model of 10 segments,
+decision record docs/decisions/2026-12-18-dominance-store-11.md).
 """
 
 from __future__ import annotations
@@ -38,6 +42,7 @@ from operator import itemgetter
 from ..errors import ModelError
 from ..lang.ast import TRUE, Expr
 from ..lang.codegen import Closures
+from ..lang.subst import written_names
 from ..ts.resources import Analysis, analyse
 from ..ts.system import State, System, TransitionSystem
 
@@ -47,6 +52,21 @@ MAX_CHAIN = 64
 LOST_PAIRS = 8
 #: a place's front becomes indexed (:mod:`.fronts`) once it holds this many vectors (below, the list is faster)
 INDEX_AT = 8
+
+
+def fixed_cells(system: TransitionSystem) -> set[int]:
+    """The cells of the variables no edge's update writes: every reachable state has their initial values.
+
+    >>> from gravitas_smt.csp import parse_model
+    >>> from gravitas_smt.csp.compile import build_system
+    >>> m = parse_model("var t[3] = [4, 5, 6]; var x = 0; P() = a{x = x + t[x % 3]} -> P(); #assert P() deadlockfree;")
+    >>> sorted(fixed_cells(build_system(m, m.assertions[0].process)))
+    [0, 1, 2]
+    """
+    lay = system.layout
+    written = {n for e in system.edges for n in written_names(e.update)}
+    return {i for d in lay.decls if d.name not in written
+            for i in range(lay[d.name].offset, lay[d.name].offset + d.size)}
 
 
 class Antichains:
@@ -65,6 +85,7 @@ class Antichains:
         for n in analysis.unread:
             slot = lay[n]
             offsets.update(range(slot.offset, slot.offset + slot.decl.size))
+        offsets.update(fixed_cells(system))
         rest = [i for i in lay.visible if i not in offsets]
         get = itemgetter(*rest) if len(rest) > 1 else (lambda v, i=rest[0]: (v[i],)) if rest else (lambda v: ())
         self.place = lambda s: (s[0], get(s[1]))

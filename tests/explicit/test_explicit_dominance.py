@@ -215,3 +215,56 @@ test_pruned_and_full_search_agree_many = slow_twin(test_pruned_and_full_search_a
 test_a_resource_is_one_on_every_pair_of_reachable_states_many = slow_twin(
     test_a_resource_is_one_on_every_pair_of_reachable_states, max_examples=300
 )
+
+
+def _place_figures(model, bnb):
+    try:
+        r = check(model, 0, max_states=200_000, branch_and_bound=bnb)
+    except ModelError as exc:
+        return ("model error", str(exc), exc.trace)
+    x = r.stats.extra
+    return (r.verdict, r.value, r.witness, r.stats.states, r.stats.transitions, x.get("dominated_states"),
+            x.get("retired_states"), x.get("chained_states"), x.get("pump_checks"), x.get("pump_twin_checks"))
+
+
+def _with_and_without_fixed_cells(model, bnb):
+    """The figures of a check with the cells no edge writes left out of the place (as the engine does), and with
+    every visible cell in it (as before): the same states must be explored."""
+    from gravitas_smt.explicit import dominance
+
+    cut = _place_figures(model, bnb)
+    with pytest.MonkeyPatch.context() as mp:
+        mp.setattr(dominance, "fixed_cells", lambda system: set())
+        whole = _place_figures(model, bnb)
+    return cut, whole
+
+
+@settings(max_examples=15, deadline=None)
+@given(resource_models(), st.sampled_from(["", "var t[3] = [2, 0, 1];\n"]), st.sampled_from([None, False]))
+def test_a_place_without_the_cells_no_edge_writes_explores_the_same_states(text, table, bnb):
+    if table:  # a constant table the guards read, as the GTN templates' distance tables are
+        text = table + text.replace("x < y", "t[x] < y")
+    cut, whole = _with_and_without_fixed_cells(parse_model(text), bnb)
+    assert cut == whole
+
+
+@pytest.mark.parametrize(("n", "seed"), [(5, 1), (6, 3)])
+def test_the_pipeline_place_leaves_out_its_constant_tables_and_explores_the_same_states(n, seed):
+    from gravitas_smt.explicit.dominance import Antichains, fixed_cells
+    from gravitas_smt.gtn import to_csp
+    from tests.gtn.pipeline_oracle import family
+
+    text = to_csp(family.pipeline(n, seed))
+    model = parse_model(text)
+    system = build_system(model, model.assertions[0].process)
+    fixed = fixed_cells(system)
+    tables = [line.split()[1].split("[")[0] for line in text.splitlines() if line.endswith("// constant table")]
+    assert tables and all(system.layout[t].offset in fixed for t in tables)
+    assert system.layout["inspected"].offset not in fixed  # written by the inspections
+    a = analyse(system, None, None, None)
+    chains = Antichains(system, a)
+    s0 = system.initial()
+    assert len(chains.place(s0)[1]) <= len(system.layout.visible) - len(fixed)
+    for bnb in (None, False):
+        cut, whole = _with_and_without_fixed_cells(model, bnb)
+        assert cut == whole
