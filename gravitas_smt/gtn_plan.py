@@ -247,7 +247,9 @@ def explicit_engine(gtn: GTN, *, timeout: float | None = None, max_states: int |
     is not printed (``unknown``, with its length). Where the search proves Λ unbounded (a reachable cycle that
     gains Λ, after which the end stays reachable: :mod:`gravitas_smt.explicit.unbounded`), the answer is at once
     ``feasible`` with the lasso plan (prefix, the cycle once, the way to the end), a :class:`GtnUnboundedResult`
-    whose report adds ``"unbounded": true`` and the ``cycle`` (decision record 2026-12-18-unbounded-lambda)."""
+    whose report adds ``"unbounded": true`` and the ``cycle`` (decision record 2026-12-18-unbounded-lambda); where
+    the end is reachable only after more rounds than a plan is written out with, ``unknown`` (no plan) with the
+    same ``unbounded`` and ``cycle`` (its ``rounds`` too)."""
     from .explicit.check import check_assertion
     from .explicit.store import Limits
     from .gtn.pipeline import gtn_model_and_names
@@ -323,6 +325,15 @@ def _unbounded_plan(gtn: GTN, names, pump: dict, stats: Stats) -> GtnUnboundedRe
     first, last = len(prefix) + 1, len(prefix) + len(cycle)
     steps = f"step {first}" if first == last else f"steps {first}-{last}"
     lam = "Λ" if gtn.objective == "Lambda" else gtn.objective
+    rounds = pump.get("rounds", 0)
+    if rounds:  # the end needs more rounds first than a plan can be written out with: no plan printed
+        n = len(prefix) + (rounds + 1) * len(cycle) + len(suffix)
+        cyc = {"start": len(prefix), "tasks": list(cycle), "gain_per_round": gain, "events": list(pump["cycle"]),
+               "rounds": rounds + 1}
+        reason = (f"{lam} is unbounded: repeating {shown}, {gain:+d} each time, {where}, and after {rounds + 1:,} "
+                  f"rounds the end is reachable and stays so: no plan is best. That plan ({n:,} task executions) "
+                  "is not written out")
+        return GtnUnboundedResult(Status.UNKNOWN, "explicit", stats=stats, reason=reason, cycle=cyc)
     reason = (f"{lam} is unbounded: repeating {shown}, {gain:+d} each time, {where}, and the end stays reachable: "
               f"no plan is best. The plan goes round once ({steps}); each further round adds {gain}")
     plan = (*prefix, *cycle, *suffix)

@@ -150,7 +150,8 @@ def _dispatch(
             )
         else:
             result = reaches(system, goal, text, _after_analysis(limits), search, chains, extra)
-        if result.verdict is Verdict.VALID:
+        # a pump whose goal needs rounds not written out is replayed in two parts (.unbounded.PumpWatch._proven)
+        if result.verdict is Verdict.VALID and not result.stats.extra.get("unbounded", {}).get("rounds"):
             _confirm(system, result, lambda s: bool(goal(s[1])), "does not reach the goal")
         return result
     if kind is AssertKind.DEADLOCKFREE:

@@ -38,9 +38,14 @@ alone is paired with it. Then the suffix: the goal at ``b``, else a breadth-firs
 ``b`` that takes states equal but for ``x`` as one (:data:`SUFFIX_STATES` at most, within the
 search's time), its first goal state the end. Where a guard or the goal reads ``x`` and that search
 ends without a goal state, it is made again from ``b`` with ``x`` 1, 2, 4, ... rounds' gains better
-(:data:`ROUNDS`): the state that many more rounds reach, where a guard monotone in ``x`` may be open;
-the prefix then goes round that many times. The lasso ``prefix · cycle · cycle · suffix`` is
-replayed on the system and must give the claimed value plus ``δ`` before anything is reported.
+(:data:`ROUNDS`), then bisected back to the fewest rounds that reach a goal: the state that many more
+rounds reach, where a guard monotone in ``x`` may be open; the prefix then goes round that many times
+(a way out that gains ``x`` round a second cycle of its own is found so too: more rounds of this one
+give that ``x``). The lasso ``prefix · cycle · cycle · suffix`` is replayed on the system and must give
+the claimed value plus ``δ`` before anything is reported; one longer than :data:`WRITTEN` events keeps
+its rounds as a count (``Pump.rounds``, no witness written out) and is replayed in two parts: the prefix
+and the cycle twice from the initial state, then the cycle and the suffix from ``b`` shifted by the
+rounds' gains.
 
 A *dead* pump (the suffix search ends without a goal state) is not claimed; where ``x`` is *blind* (no guard
 and not the goal read it, no declared range: :class:`Slot`) the states that search met, ``x`` left out, are
@@ -53,9 +58,9 @@ then nothing is pruned).
 Why a state-space infinite for another reason (an unbounded counter) is not called unbounded:
 no two states on a path then differ in ``x`` alone. Why incomplete: a pump whose cycle is longer
 than the walk's window without dominance (or whose end is dropped for a better state), a goal that needs
-more rounds first than :data:`ROUNDS` (or :data:`ROUND_EVENTS` events of them), or a way to it that must
-gain ``x`` round another cycle after leaving this one (the ``x``-blind suffix search takes a state once),
-or an ``x`` the resource analysis refuses: the search then goes on as before, to its limit.
+more rounds first than :data:`ROUNDS`, a suffix that needs more states than :data:`SUFFIX_STATES` (all the
+shifted searches share them), or an ``x`` the resource analysis refuses: the search then goes on as before,
+to its limit.
 """
 
 from __future__ import annotations
@@ -63,6 +68,7 @@ from __future__ import annotations
 import time
 from collections import deque
 from dataclasses import dataclass
+from dataclasses import replace as dc_replace
 
 from ..errors import InternalError, ModelError
 from ..lang.ast import Expr, Name
@@ -81,16 +87,21 @@ HOPS, HOP_CREDIT = 1 << 16, 16
 #: at most this many states (equal but for the objective taken as one) in the search for a suffix
 SUFFIX_STATES = 200_000
 #: a dead pump whose guards or goal read the objective is searched again from up to this many more rounds of its
-#: cycle, as long as they are at most this many events (:meth:`PumpWatch._claim`)
-ROUNDS, ROUND_EVENTS = 1 << 20, 1 << 16
+#: cycle (:meth:`PumpWatch._claim`: doubling, then bisection back to the fewest that reach a goal state)
+ROUNDS = 1 << 62
+#: a lasso of at most this many events is written out (its rounds in the prefix) and replayed whole; a longer one
+#: keeps its further rounds as a count (:attr:`Pump.rounds`) and is replayed in two parts (:meth:`PumpWatch._proven`)
+WRITTEN = 1 << 20
 #: at most this many cycle events are named in a reason (the JSON has them all)
 SHOWN = 8
 
 
 @dataclass(frozen=True)
 class Pump:
-    """A proven unbounded objective: ``prefix · cycle · suffix`` is a goal run of value ``value``; each
-    further round of ``cycle`` (taken after ``prefix``) adds ``gain`` to the objective ``variable``."""
+    """A proven unbounded objective: ``prefix · cycle^(rounds + 1) · suffix`` is a goal run of value ``value``;
+    each further round of ``cycle`` (taken after ``prefix``) adds ``gain`` to the objective ``variable``.
+    ``rounds`` is 0 where the run is short enough to be written out (:data:`WRITTEN`: the rounds are then in the
+    prefix), else the count of rounds the goal needs first, not written out."""
 
     variable: str
     gain: int
@@ -98,14 +109,19 @@ class Pump:
     cycle: tuple[str, ...]
     suffix: tuple[str, ...]
     value: int
+    rounds: int = 0
 
     @property
-    def witness(self) -> tuple[str, ...]:
-        return (*self.prefix, *self.cycle, *self.suffix)
+    def witness(self) -> tuple[str, ...] | None:
+        """The goal run, events; None where it is not written out (``rounds``)."""
+        return None if self.rounds else (*self.prefix, *self.cycle, *self.suffix)
 
     def as_dict(self) -> dict:
-        return {"variable": self.variable, "gain_per_round": self.gain, "prefix": list(self.prefix),
-                "cycle": list(self.cycle), "suffix": list(self.suffix)}
+        out = {"variable": self.variable, "gain_per_round": self.gain, "prefix": list(self.prefix),
+               "cycle": list(self.cycle), "suffix": list(self.suffix)}
+        if self.rounds:
+            out["rounds"] = self.rounds
+        return out
 
     def reason(self) -> str:
         """The answer in words, for a CSP# check.
@@ -114,6 +130,11 @@ class Pump:
         'x is unbounded: the cycle <inc> gains +3 each time round from the initial state'
         """
         where = "the initial state" if not self.prefix else f"the state after {_events(self.prefix)}"
+        if self.rounds:
+            n = len(self.prefix) + (self.rounds + 1) * len(self.cycle) + len(self.suffix)
+            return (f"{self.variable} is unbounded: the cycle {_events(self.cycle)} gains {self.gain:+d} each time "
+                    f"round from {where}, and after {self.rounds + 1:,} rounds the end {_events(self.suffix)} is "
+                    f"reachable, worth {self.value}, and stays so; that run ({n:,} events) is not written out")
         return (f"{self.variable} is unbounded: the cycle {_events(self.cycle)} gains {self.gain:+d} each time "
                 f"round from {where}, and a goal state stays reachable; the trace goes round once")
 
@@ -244,9 +265,12 @@ class PumpWatch:
 
         Where a guard or the goal reads the objective and the search from ``b`` ends without a goal state, it is
         searched again from ``b`` with the objective ``rounds`` gains better (1, 2, 4, ... rounds, at most
-        :data:`ROUNDS` and :data:`ROUND_EVENTS` events of them; the states of all these searches within
-        ``suffix_states``): the state that many more rounds of the cycle reach, where a guard monotone in the
-        objective may be open that was closed at ``b``."""
+        :data:`ROUNDS`, then bisection back to the fewest that reach a goal state; the states of all these searches
+        within ``suffix_states``): the state that many more rounds of the cycle reach, where a guard monotone in the
+        objective may be open that was closed at ``b``. A goal found from fewer rounds is found from more (the
+        shifted state simulates the other), so the bisection's answer reaches one, and every round it skips is
+        one the lasso need not go. A way to the end that gains the objective round a second cycle of its own is
+        found the same way: those gains made by more rounds of this cycle instead."""
         key = self._key(sb)
         if key in self.dead:
             return None
@@ -255,16 +279,27 @@ class PumpWatch:
         rounds, left = 0, suffix_states - self.spent
         if suffix is None and self.exhausted and not self.blind:
             gain = sb[1][k] - store.any_state(a)[1][k]
-            most = min(ROUNDS, ROUND_EVENTS // max(1, len(store.trace(b)) - len(store.trace(a))))
-            rounds = 1
-            while rounds <= most and left > 0:
-                vals = sb[1]
-                shifted = (sb[0], (*vals[:k], vals[k] + rounds * gain, *vals[k + 1:]))
-                suffix = self._suffix(shifted, deadline, left)
+            vals = sb[1]
+
+            def shifted(r: int):
+                nonlocal left
+                got = self._suffix((sb[0], (*vals[:k], vals[k] + r * gain, *vals[k + 1:])), deadline, left)
                 left -= self.spent
+                return got
+
+            low, rounds = 0, 1  # no goal from ``low`` rounds (b itself: 0)
+            while rounds <= ROUNDS and left > 0:
+                suffix = shifted(rounds)
                 if suffix is not None or not self.exhausted:
                     break
-                rounds *= 2
+                low, rounds = rounds, 2 * rounds
+            while suffix is not None and rounds - low > 1 and left > 0:  # the fewest rounds, by bisection
+                mid = (low + rounds) // 2
+                got = shifted(mid)
+                if got is None:
+                    low = mid
+                else:
+                    rounds, suffix = mid, got
         if suffix is None:
             self.dead.add(key)
             return None
@@ -328,13 +363,33 @@ class PumpWatch:
 
     def _proven(self, store, a: int, b: int, suffix: tuple[str, ...], end, rounds: int = 0) -> Pump:
         """The pump ``a → b`` with its suffix (from ``b`` after ``rounds`` more rounds of the cycle), after the
-        lasso with the cycle twice has replayed; the prefix goes round ``rounds`` times."""
+        lasso with the cycle twice has replayed; the prefix goes round ``rounds`` times.
+
+        A lasso longer than :data:`WRITTEN` events keeps ``rounds`` as a count, and is replayed in two parts: the
+        prefix and the cycle twice from the initial state (ending equal to ``b`` but for a further ``gain``), and
+        the cycle and the suffix from ``b`` shifted by ``rounds`` gains (the state those rounds reach, by the
+        module's argument), ending in a goal state worth the claimed value plus ``gain``."""
         prefix, upto = store.trace(a), store.trace(b)
         cycle = upto[len(prefix):]
-        prefix, upto = (*prefix, *cycle * rounds), (*upto, *cycle * rounds)
         sa, sb = store.any_state(a), store.any_state(b)
-        gain = sb[1][self.offset] - sa[1][self.offset]
+        k = self.offset
+        gain = sb[1][k] - sa[1][k]
         value = int(self.objective(end[1]))
+        if rounds and len(upto) + (rounds + 1) * len(cycle) + len(suffix) > WRITTEN:
+            base = replay(self.system, (*upto, *cycle))
+            vals = sb[1]
+            start = (sb[0], (*vals[:k], vals[k] + rounds * gain, *vals[k + 1:]))
+            more = replay(dc_replace(self.system, initial_location=start[0], initial_values=start[1]),
+                          (*cycle, *suffix))
+            if not base.ok or not any(self._key(s) == self._key(sb) and s[1][k] == vals[k] + gain
+                                      for s in base.states):
+                raise InternalError(f"the cycle {cycle} that gains {gain} in {self.name} does not replay twice: "
+                                    f"{base.reason}")
+            if not more.ok or not any(self.goal(s[1]) and self.objective(s[1]) == value + gain for s in more.states):
+                raise InternalError(f"the cycle {cycle} and the suffix after {rounds} rounds do not replay with "
+                                    f"{value + gain}: {more.reason}")
+            return Pump(self.name, int(gain), prefix, cycle, suffix, value, rounds)
+        prefix, upto = (*prefix, *cycle * rounds), (*upto, *cycle * rounds)
         twice = replay(self.system, (*upto, *cycle, *suffix))
         if not twice.ok or not any(self.goal(s[1]) and self.objective(s[1]) == value + gain for s in twice.states):
             raise InternalError(f"the cycle {cycle} that gains {gain} in {self.name} does not replay twice with "

@@ -207,8 +207,9 @@ def test_a_goal_reachable_only_once_the_objective_is_large_enough(guard, goal):
     assert r.verdict is Verdict.VALID and "unbounded" in r.stats.extra, r.reason
     u = r.stats.extra["unbounded"]
     need = int(f"{guard} {goal}".split(">= ")[1].split()[0])
-    assert u["cycle"] == ["hop"] * 3 and u["suffix"] == ["end"] and set(u["prefix"]) == {"hop"}
-    assert need <= r.value < 2 * need + 6 and r.stats.states < 100
+    # the fewest rounds (bisection): the suffix may take a hop or two of the next round before the end
+    assert u["cycle"] == ["hop"] * 3 and u["suffix"][-1] == "end" and set(u["prefix"] + u["suffix"][:-1]) == {"hop"}
+    assert need <= r.value < need + 3 and r.stats.states < 100
     m = parse_model(ROUND_GUARDED.replace("GUARD", guard).replace("GOAL", goal))
     from gravitas_smt.csp.compile import build_system
 
@@ -252,3 +253,92 @@ def test_bounded_models_that_look_like_pumps_are_not_unbounded(name):
         assert r.verdict is Verdict.VALID and r.value == best
     if name == "branches":
         assert r.stats.extra["pump_twin_checks"] == 1
+
+
+#: the way out of ROUND needs the objective large: 3,333,334 rounds of its 3 hops (10,000,002 events)
+FAR = ROUND_GUARDED.replace("GUARD", "x >= 10000000").replace("GOAL", "true")
+#: a second cycle in the suffix: after the 50-hop round, ``grow`` gains x round a 50-step cycle of q, and the end
+#: needs x >= 10^8 (no way to it writes out in fewer than 14 million events)
+SECOND = """var x = 0; var pos:{0..49} = 0; var q:{0..49} = 0; var fin:{0..2} = 0;
+P() = [fin == 0] hop{x = x + 1; pos = (pos + 1) % 50;} -> P() [] [fin == 0] out{fin = 1;} -> Q();
+Q() = [fin == 1] grow{x = x + 7; q = (q + 1) % 50;} -> Q() [] [fin == 1 && x >= 100000000] end{fin = 2;} -> Stop;
+#define goal fin == 2;
+#assert P() reaches goal with max(x);
+"""
+
+
+def _two_part_replay(text: str, u: dict, value: int) -> None:
+    """The definition, checked from outside: the prefix and the cycle once and twice replay from the initial state
+    and end equal but for the gain; from there shifted by ``rounds`` gains (the rounds not written out), the suffix
+    ends in a goal state worth ``value``, and one more round first gives one more gain."""
+    from dataclasses import replace
+
+    from gravitas_smt.csp.compile import build_system
+    from gravitas_smt.csp.semantics import resolve_conditions
+    from gravitas_smt.lang.codegen import compile_expr
+
+    m = parse_model(text)
+    a = m.assertions[0]
+    system = build_system(m, a.process)
+    goal = compile_expr(resolve_conditions(a.condition, m.conditions), system.env)
+    k, gain = system.layout[u["variable"]].offset, u["gain_per_round"]
+    once, twice = (replay(system, (*u["prefix"], *u["cycle"] * n)) for n in (1, 2))
+    assert once.ok and twice.ok
+    (b,), (b2,) = once.states, twice.states
+    assert b2[0] == b[0] and b2[1][k] == b[1][k] + gain and b2[1][:k] + b2[1][k + 1:] == b[1][:k] + b[1][k + 1:]
+    for more in (0, 1):
+        vals = b[1]
+        start = (b[0], (*vals[:k], vals[k] + u["rounds"] * gain, *vals[k + 1:]))  # after the rounds not written
+        rp = replay(replace(system, initial_location=start[0], initial_values=start[1]),
+                    (*u["cycle"] * more, *u["suffix"]))
+        assert rp.ok and any(goal(s[1]) and s[1][k] == value + more * gain for s in rp.states)
+
+
+@pytest.mark.parametrize(("text", "value", "rounds"), [(FAR, 10_000_000, 3_333_333), (SECOND, 100_000_000, None)],
+                         ids=["one cycle", "a second cycle in the suffix"])
+def test_a_goal_that_needs_more_rounds_than_a_run_can_be_written_out_with(text, value, rounds):
+    """Before: the shifted searches stopped at 2^20 rounds and 65,536 events of them, and the search ran to its
+    limit (INCONCLUSIVE at 50,000 states). Now the rounds double, then bisect back to the fewest, and a lasso too
+    long to write out keeps them as a count, replayed in two parts; no witness is written out."""
+    r = answer(text, limits=Limits(max_states=50_000))
+    assert r.verdict is Verdict.VALID and "unbounded" in r.stats.extra, r.reason
+    u = r.stats.extra["unbounded"]
+    assert r.witness is None and "not written out" in r.reason and r.value == value
+    if rounds is not None:
+        assert u["cycle"] == ["hop"] * 3 and u["rounds"] + 1 == rounds and r.stats.states < 100
+    _two_part_replay(text, u, value)
+
+
+def test_the_fewest_rounds_are_taken_and_a_run_of_up_to_a_million_events_is_written_out():
+    """x >= 100,000 needs 33,334 rounds (100,002 events): past the old 65,536 events (INCONCLUSIVE at the limit),
+    below :data:`unbounded.WRITTEN`, so the lasso is written out whole, and with the fewest rounds (bisection)."""
+    text = ROUND_GUARDED.replace("GUARD", "x >= 100000").replace("GOAL", "true")
+    r = answer(text, limits=Limits(max_states=50_000))
+    assert r.verdict is Verdict.VALID and "unbounded" in r.stats.extra, r.reason
+    u = r.stats.extra["unbounded"]
+    assert "rounds" not in u and r.value == 100_000 and len(r.witness) == 100_001
+    assert u["suffix"][-1] == "end" and len(u["prefix"]) == 3 * 33_332
+
+
+def test_a_gtn_plan_whose_end_needs_too_many_rounds_is_unknown_with_the_cycle(monkeypatch, tmp_path):
+    """A GTN whose end needs Λ >= 300 (``unbounded_then_end.toml``'s finish guarded so) through ``plan_gtn``'s explicit
+    engine: written out it is ``feasible`` (a plan of tasks, replayed on the GTN); with :data:`unbounded.WRITTEN`
+    lowered below its length, ``unknown`` without a plan, the report saying unbounded, with the rounds."""
+    from pathlib import Path
+
+    from gravitas_smt.gtn.load import load_gtn
+    from gravitas_smt.gtn_plan import plan_gtn
+
+    text = (Path(__file__).parent / "data" / "unbounded_then_end.toml").read_text()
+    assert text.count('guard = "fin == 0"') == 2
+    f = tmp_path / "far.toml"
+    f.write_text(text.replace('guard = "fin == 0"\neffect = "fin = 1;"', 'guard = "fin == 0 && Lambda >= 300"\n'
+                                                                        'effect = "fin = 1;"'))
+    gtn = load_gtn(str(f))
+    r = plan_gtn(gtn, "explicit")
+    assert r.status.value == "feasible" and r.as_dict()["unbounded"] is True and 300 <= r.lambda_ <= 305
+    monkeypatch.setattr(unbounded, "WRITTEN", 100)
+    r = plan_gtn(gtn, "explicit")
+    d = r.as_dict()
+    assert r.status.value == "unknown" and r.plan is None and d["unbounded"] is True and d["cycle"]["rounds"] > 30
+    assert "not written out" in r.reason
