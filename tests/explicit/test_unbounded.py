@@ -7,6 +7,8 @@ equal in every other cell, a goal state reachable after it; the lasso replays tw
 from __future__ import annotations
 
 import pytest
+from hypothesis import HealthCheck, given, settings
+from hypothesis import strategies as st
 
 from gravitas_smt.cli import main
 from gravitas_smt.csp import parse_model
@@ -16,6 +18,7 @@ from gravitas_smt.explicit.check import check_assertion
 from gravitas_smt.explicit.store import Limits
 from gravitas_smt.result import Verdict
 from gravitas_smt.ts.replay import replay
+from tests._twins import slow_twin
 
 
 def answer(text: str, **kw):
@@ -342,3 +345,82 @@ def test_a_gtn_plan_whose_end_needs_too_many_rounds_is_unknown_with_the_cycle(mo
     d = r.as_dict()
     assert r.status.value == "unknown" and r.plan is None and d["unbounded"] is True and d["cycle"]["rounds"] > 30
     assert "not written out" in r.reason
+
+
+@st.composite
+def gaining_models(draw):
+    """Random models where x is a resource of max(x): 4 positions, steps that move x by -1..3, guards ``x >= c``
+    (monotone), ways out to the end from some positions, a goal that may read x too; cycles that gain, lose or
+    keep x, ways out shut until x is large enough, or shut for good."""
+    edges, met = [], [0]  # steps mostly leave positions met already, so that most models reach an end
+    for k in range(draw(st.integers(2, 7))):
+        i, j, d = draw(st.sampled_from(met)), draw(st.integers(0, 3)), draw(st.integers(-1, 3))
+        met.append(j)
+        guard = draw(st.sampled_from(["", "", f" && x >= {draw(st.integers(0, 40))}"]))
+        edges.append(f"[fin == 0 && p == {i}{guard}] e{k}{{x = x + {d}; p = {j};}} -> P()")
+    for k in range(draw(st.integers(0, 2))):
+        i = draw(st.sampled_from([*met, 3]))
+        guard = draw(st.sampled_from(["", f" && x >= {draw(st.integers(0, 300))}"]))
+        edges.append(f"[fin == 0 && p == {i}{guard}] end{k}{{fin = 1;}} -> Stop")
+    goal = draw(st.sampled_from(["fin == 1", "fin == 1", f"fin == 1 && x >= {draw(st.integers(0, 60))}"]))
+    return (f"var x = 0; var p:{{0..3}} = 0; var fin:{{0..1}} = 0;\nP() = {' [] '.join(edges)};\n"
+            f"#define goal {goal};\n#assert P() reaches goal with max(x);\n")
+
+
+_WRITTEN = unbounded.WRITTEN
+#: the oracle's window of x: states outside it are not followed
+LOW, HIGH = -40, 900
+
+
+def _window(text: str):
+    """The definition, by brute force: every state reachable with x kept within [LOW, HIGH] (beyond that, not
+    followed); the largest x of a goal state met, or None. With 8 control states and steps of -1..3, a model whose
+    goal values are unbounded has goal states far up the window (a gaining cycle and a way out of at most 8 steps,
+    at most 24 down), a bounded one has none above 40 + 3 * 8 * 8."""
+    from gravitas_smt.csp.compile import build_system
+    from gravitas_smt.csp.semantics import resolve_conditions
+    from gravitas_smt.lang.codegen import compile_expr
+
+    m = parse_model(text)
+    a = m.assertions[0]
+    system = build_system(m, a.process)
+    goal = compile_expr(resolve_conditions(a.condition, m.conditions), system.env)
+    k = system.layout["x"].offset
+    s0 = system.initial()
+    seen, todo, best = {s0}, [s0], None
+    while todo:
+        s = todo.pop()
+        if goal(s[1]):
+            best = s[1][k] if best is None else max(best, s[1][k])
+        for _, t in system.successors(s):
+            if LOW <= t[1][k] <= HIGH and t not in seen:
+                seen.add(t)
+                todo.append(t)
+    return best
+
+
+@settings(max_examples=12, deadline=None, suppress_health_check=[HealthCheck.function_scoped_fixture])
+@given(text=gaining_models(), short=st.booleans())
+def test_random_models_are_called_unbounded_exactly_when_their_goal_values_are(text, short, monkeypatch):
+    """Against the definition (goal states of every value, :func:`_window`): a pump is claimed only where the
+    window meets goal states near its top, and where it does, a pump is found (these models need few states);
+    a bounded model keeps its optimum, with or without branch and bound. With ``short`` no run of more than 30
+    events is written out: the two-part replay is checked from outside."""
+    monkeypatch.setattr(unbounded, "WRITTEN", 30 if short else _WRITTEN)
+    top = _window(text)
+    unbounded_by_definition = top is not None and top >= HIGH - 24
+    for bnb in (None, False):
+        r = answer(text, branch_and_bound=bnb, limits=Limits(max_states=3_000))
+        claimed = "unbounded" in r.stats.extra
+        assert claimed == unbounded_by_definition, (r.verdict, r.value, r.reason, top)
+        if claimed:
+            u = r.stats.extra["unbounded"]
+            assert u["gain_per_round"] > 0
+            if "rounds" in u:
+                _two_part_replay(text, u, r.value)
+        elif r.verdict is not Verdict.INCONCLUSIVE:  # a state space infinite without a pump: at the limit
+            assert (r.verdict, r.value) == ((Verdict.NOT_VALID, None) if top is None else (Verdict.VALID, top))
+
+
+test_random_models_are_called_unbounded_exactly_when_their_goal_values_are_many = slow_twin(
+    test_random_models_are_called_unbounded_exactly_when_their_goal_values_are, max_examples=200)
