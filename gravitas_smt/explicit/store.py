@@ -27,6 +27,7 @@ from collections import deque
 from collections.abc import Callable
 from dataclasses import dataclass
 from heapq import heappop, heappush
+from operator import itemgetter
 
 from ..errors import ModelError
 from ..lang.ast import TRUE as _TRUE
@@ -202,30 +203,51 @@ class Store:
     values are packed in a row of their own beside the key. ``states[i]``
     decodes a state; bool variables come back as bools.
 
+    The cells no edge writes are not stored (their initial values are put back on decoding): the states
+    added must be reached from the initial state, as every search's are.
+
+    >>> from gravitas_smt.lang.ast import Assign, Block, Const, Name
     >>> from gravitas_smt.lang.decl import Layout, VarDecl
     >>> from gravitas_smt.lang.interp import Env
-    >>> from gravitas_smt.ts.system import TransitionSystem, Location
-    >>> lay = Layout([VarDecl("x", (0,), lo=0, hi=3), VarDecl("b", (False,), is_bool=True)])
-    >>> st = Store(TransitionSystem(lay, Env(lay), (Location("A"),), ()))
-    >>> st.add((0, (2, True)), -1, None), st.add((0, (2, True)), 0, "a"), st.add((0, (300, True)), 0, "b")
-    ((0, True), (0, False), (1, True))
+    >>> from gravitas_smt.ts.system import Edge, TransitionSystem, Location
+    >>> lay = Layout([VarDecl("x", (0,), lo=0, hi=3), VarDecl("b", (False,), is_bool=True), VarDecl("t", (7, 8),
+    ...     shape=(2,))])
+    >>> put = Block((Assign(Name("x"), "=", Const(1)), Assign(Name("b"), "=", Const(True))))
+    >>> st = Store(TransitionSystem(lay, Env(lay), (Location("A"),), (Edge(0, 0, "a", update=put),)))
+    >>> st.add((0, (2, True, 7, 8)), -1, None), st.add((0, (2, True, 7, 8)), 0, "a")
+    ((0, True), (0, False))
+    >>> st.add((0, (300, True, 7, 8)), 0, "b")
+    (1, True)
     >>> st.states[1], st.mode, st.trace(1)
-    ((0, (300, True)), 'h', ('b',))
+    ((0, (300, True, 7, 8)), 'h', ('b',))
     """
 
     __slots__ = (
         "system", "parent", "hidden", "mode", "_vis", "_hid", "_bools", "_codec", "_hcodec", "_blob", "_width",
         "_off", "_hblob", "_hoff", "_hash", "_table", "_mask", "_used", "_event", "_labels", "_label_ids",
-        "_locs", "_loc_ids", "_dead", "_n", "_fast",
+        "_locs", "_loc_ids", "_dead", "_n", "_fast", "_pick", "_template",
     )
 
     def __init__(self, system: System) -> None:
         self.system = system
         lay = system.layout
-        self.hidden = len(lay.visible) != lay.width
-        self._vis = tuple(lay.visible)
+        # the cells no edge writes (a model's constant tables) hold their initial values in every state reached
+        # from the initial one: not stored, put back on decoding (:func:`.dominance.fixed_cells`)
+        if type(system) is TransitionSystem:
+            from .dominance import fixed_cells
+
+            fixed = fixed_cells(system)
+        else:
+            fixed = set()
+        self._vis = tuple(i for i in lay.visible if i not in fixed)
         visible = set(lay.visible)
-        self._hid = tuple(i for i in range(lay.width) if i not in visible)
+        self._hid = tuple(i for i in range(lay.width) if i not in visible and i not in fixed)
+        self.hidden = len(self._vis) != lay.width
+        #: with cells not in the key row (hvars, fixed cells): the visible values stored, and the values to decode on
+        vis = self._vis
+        self._pick = None if not self.hidden else itemgetter(*vis) if len(vis) > 1 else (
+            (lambda v, i=vis[0]: (v[i],)) if vis else (lambda v: ()))
+        self._template = list(system.initial()[1]) if fixed else [0] * lay.width
         self._bools = tuple(i for s in lay.slots.values() if s.decl.is_bool
                             for i in range(s.offset, s.offset + s.decl.size))
         self.parent = array("i")
@@ -242,8 +264,8 @@ class Store:
         self.mode = mode
         self._codec = _Codec(mode, len(self._vis))
         self._hcodec = _Codec(mode, len(self._hid))
-        #: the common case's packing, inlined in add and state: no hvars, a fixed-width code
-        self._fast = self._codec.struct if not self.hidden else None
+        #: the common case's packing, inlined in add and state: no hvar row, a fixed-width code
+        self._fast = self._codec.struct if not self._hid else None
         self._blob = bytearray()
         self._width: int | None = 0  # every row this long (0: no row yet); None: rows vary, see _off
         self._off = array("Q", [0])
@@ -291,8 +313,8 @@ class Store:
     def key(self, state: State) -> bytes:
         """The packed identity of ``state``: visible values, then the location."""
         loc, values = state
-        if self.hidden:
-            values = [values[i] for i in self._vis]
+        if self._pick is not None:
+            values = self._pick(values)
         try:
             vb = self._codec.pack(values) if values else b""
         except (struct.error, OverflowError, TypeError):
@@ -320,16 +342,23 @@ class Store:
             size = fast.size
             tag = self._blob[at + size]
             if tag == 4 or tag == 0:
-                return (int.from_bytes(self._blob[at + size + 1:at + w], "little"), fast.unpack_from(self._blob, at))
+                loc, vals = int.from_bytes(self._blob[at + size + 1:at + w], "little"), fast.unpack_from(self._blob, at)
+                if self._pick is None:
+                    return (loc, vals)
+                full = self._template.copy()
+                for p, v in zip(self._vis, vals, strict=True):
+                    full[p] = v
+                return (loc, tuple(full))
         vb, lb = self._split(self._row(i))
         vals = self._codec.unpack(vb) if self._vis else ()
         if self.hidden:
-            full = [0] * (len(self._vis) + len(self._hid))
+            full = self._template.copy()
             for p, v in zip(self._vis, vals, strict=True):
                 full[p] = v
-            hb = self._hblob[self._hoff[i]:self._hoff[i + 1]]
-            for p, v in zip(self._hid, self._hcodec.unpack(bytes(hb)) if self._hid else (), strict=True):
-                full[p] = v
+            if self._hid:
+                hb = self._hblob[self._hoff[i]:self._hoff[i + 1]]
+                for p, v in zip(self._hid, self._hcodec.unpack(bytes(hb)), strict=True):
+                    full[p] = v
             vals = full
         if self._bools:
             vals = list(vals)
@@ -354,7 +383,7 @@ class Store:
             loc, values = state
             try:
                 lb = _SHORT[loc] if type(loc) is int and 0 <= loc < 256 else self._loc_bytes(loc)
-                key = fast.pack(*values) + lb
+                key = fast.pack(*(values if self._pick is None else self._pick(values))) + lb
                 hrow = None
             except (struct.error, OverflowError, TypeError):
                 key = None
@@ -400,10 +429,8 @@ class Store:
     def _rows(self, state: State) -> tuple[bytes, bytes | None]:
         """The key of ``state`` and the row of its hvar values (None without hvars)."""
         key = self.key(state)
-        if not self.hidden:
-            return key, None
         if not self._hid:
-            return key, b""
+            return key, None
         try:
             return key, self._hcodec.pack([state[1][p] for p in self._hid])
         except (struct.error, OverflowError, TypeError):

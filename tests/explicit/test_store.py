@@ -15,16 +15,20 @@ from hypothesis import strategies as st
 from gravitas_smt.csp import parse_model
 from gravitas_smt.explicit.check import check_assertion
 from gravitas_smt.explicit.store import Search, Store
+from gravitas_smt.lang.ast import Assign, Block, Const, Name
 from gravitas_smt.lang.decl import Layout, VarDecl
 from gravitas_smt.lang.interp import Env
 from gravitas_smt.ts.replay import replay
-from gravitas_smt.ts.system import Location, TransitionSystem
+from gravitas_smt.ts.system import Edge, Location, TransitionSystem
 from tests._twins import slow_twin
 
 
-def system_of(decls) -> TransitionSystem:
+def system_of(decls, fixed: frozenset = frozenset()) -> TransitionSystem:
+    """A system over ``decls`` whose one edge writes every variable but those named in ``fixed`` (the store keeps
+    no cell nothing writes: a state added must have their initial values)."""
     lay = Layout(decls)
-    return TransitionSystem(lay, Env(lay), (Location("A"),), ())
+    put = Block(tuple(Assign(Name(d.name), "=", Const(0)) for d in decls if d.name not in fixed))
+    return TransitionSystem(lay, Env(lay), (Location("A"),), (Edge(0, 0, "w", update=put),))
 
 
 @st.composite
@@ -66,11 +70,15 @@ locations = st.one_of(
 
 @st.composite
 def runs(draw):
+    """Variables, which of them no edge writes (their cells keep the initial values), and states to add."""
     decls = draw(layouts())
     lay = Layout(decls)
-    values = st.tuples(*(value_for(lay.decl_at(i)) for i in range(lay.width)))
+    fixed = frozenset(draw(st.sets(st.sampled_from([d.name for d in decls])))) if decls else frozenset()
+    init = lay.initial()
+    values = st.tuples(*(st.just(init[i]) if lay.decl_at(i).name in fixed else value_for(lay.decl_at(i))
+                         for i in range(lay.width)))
     states = draw(st.lists(st.tuples(locations, values), min_size=1, max_size=12))
-    return decls, states
+    return decls, fixed, states
 
 
 def identity(lay: Layout, state):
@@ -81,8 +89,8 @@ def identity(lay: Layout, state):
 @settings(max_examples=30, deadline=None)
 @given(runs(), st.data())
 def test_store_agrees_with_a_dict_of_states(run, data):
-    decls, states = run
-    system = system_of(decls)
+    decls, fixed, states = run
+    system = system_of(decls, fixed)
     lay = system.layout
     store = Store(system)
     ids: dict = {}
