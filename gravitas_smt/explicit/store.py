@@ -5,9 +5,12 @@ state (hvars included) packed into one bytes row, the id of the state it was
 first reached from and the event that reached it, so a witness is rebuilt by
 walking parents, never stored per state. A state's identity is its location
 and its visible values (``hvar`` values are kept beside it, left out of the
-key). Rows, index, parents and events live in flat arrays, not in Python
-objects per state: about 50 bytes a state on the dining philosophers, under
-100 on a 64-cell grid world (figures: docs/decisions/2026-12-16-compact-states.md).
+key). The cells no edge writes (a model's constant tables) are not stored:
+every state reached from the initial one has their initial values, put back
+on decoding (a pipeline model's 570 cells are 16 in a row). Rows, index,
+parents and events live in flat arrays, not in Python objects per state: about
+50 bytes a state on the dining philosophers, under 100 on a 64-cell grid world
+(figures: docs/decisions/2026-12-16-compact-states.md, -dominance-store-11.md).
 
 :func:`kernel` gives the fastest successor function of a system: for a
 compiled :class:`~gravitas_smt.ts.system.TransitionSystem` the guards and
