@@ -32,8 +32,14 @@ AUDIT = [("a", s) for s in range(100, 500)] + [("b", s) for s in range(5100, 540
 def doc(rng: random.Random, variant: str = "b") -> dict:
     """A random ``gravitas-gtn/1`` document (the audit's generator; ``variant`` ``"a"`` has no down-counter,
     no negative reward and no resource goal)."""
-    b = variant in ("b", "c")
-    c = variant == "c"
+    b = variant in ("b", "c", "d")
+    c = variant in ("c", "d")
+
+    def ge(x: str, k: int, i: int) -> str:  # x >= k; variant d writes it strictly, x > k - 1 or k - 1 < x
+        if variant != "d":
+            return f"{x} >= {k}"
+        return f"{x} > {k - 1}" if i % 2 == 0 else f"{k - 1} < {x}"
+
     n = rng.randint(1, 4)
     res = []
     for r in ["energy", "time"][:rng.randint(0, 2)]:
@@ -58,11 +64,11 @@ def doc(rng: random.Random, variant: str = "b") -> dict:
         if pos:
             effect.append(f"pos = {i + 1};")
         if rng.random() < 0.3 and res:
-            guard.append(f"{res[0]['name']} >= {rng.randint(1, 6)}")
+            guard.append(ge(res[0]["name"], rng.randint(1, 6), i))
         twice = c and res and rng.random() < 0.35  # spends res[0] by hand beside its consumes, no flag
         if twice:
             j = rng.randint(1, 3)
-            guard, effect = [f"{res[0]['name']} >= {j}"], [f"{res[0]['name']} -= {j};"]
+            guard, effect = [ge(res[0]["name"], j, i)], [f"{res[0]['name']} -= {j};"]
         if guard == [] and not cnt:
             guard = [f"done[{i}] == 0"]
             effect.insert(0, f"done[{i}] = 1;")
@@ -71,7 +77,7 @@ def doc(rng: random.Random, variant: str = "b") -> dict:
                 guard.append(f"c < {rng.randint(1, 4)}")
                 effect.append(rng.choice(["c += 1;", "c = c + 1;", "c += 2;"]))
             else:
-                guard.append(f"k >= {rng.randint(1, 3)}")
+                guard.append(ge("k", rng.randint(1, 3), i))
                 effect.append(rng.choice(["k -= 1;", "k = k - 1;", "k -= 2;"]))
         t["guard"] = " && ".join(guard) if guard else "true"
         t["effect"] = " ".join(effect)
@@ -84,6 +90,8 @@ def doc(rng: random.Random, variant: str = "b") -> dict:
                     cons[r["name"]] = rng.randint(0, 6)
         if twice:
             cons[res[0]["name"]] = rng.randint(1, 4)
+            if variant == "d":  # spent by hand instead: the strict guard is then its only guard on res[0]
+                t["effect"] += f" {res[0]['name']} -= {cons.pop(res[0]['name'])};"
         if cons:
             t["consumes"] = cons
         if res and rng.random() < 0.15:
@@ -200,8 +208,10 @@ def main(argv: list[str] | None = None) -> int:
     ap = argparse.ArgumentParser(description=__doc__.split("\n\n")[0])
     ap.add_argument("--audit", action="store_true", help="the audit's 700 GTNs (variant a 100-499, b 5100-5399)")
     ap.add_argument("--seeds", type=int, default=0, help="else this many of --variant from --seed")
-    ap.add_argument("--variant", default="b", choices="abc",
-                    help="c: b with tasks that spend a resource twice and an unordered group first in an ordered one")
+    ap.add_argument("--variant", default="b", choices="abcd",
+                    help="c: b with tasks that spend a resource twice and an unordered group first in an ordered one; "
+                    "d: c (the same draws) with the guards on resources and k strict (x > k - 1, k - 1 < x) "
+                    "and the second spend of c's twice-spending tasks written by hand instead of as consumes")
     ap.add_argument("--against", metavar="DIR",
                     help="also run the same census with PYTHONPATH=DIR (a base tree) and compare GTN by GTN")
     ap.add_argument("--seed", type=int, default=0)

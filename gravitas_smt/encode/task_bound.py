@@ -42,7 +42,7 @@ fixpoint because they refer to each other's bounds, up and down the hierarchy:
   is its one amount; two spends under one guard count with their slack); a task whose least net spend ``m_t -
   P_t`` is positive executes at most ``(r0 - floor + Σ_{w≠t} P_w·exec(w)) // (m_t - P_t)`` times, and those
   tasks together at most as many as a greedy fill of that budget with the cheapest first (``P = 0`` everywhere:
-  the resource is never restored).
+  the resource is never restored). A strict ``r > g`` is read as ``r >= g + 1`` (every cell is an integer).
 
 The horizon is the sum of the execution bounds of the tasks that take a step (a trivial
 transition, guard true and no effect, rides on the next step's edge: :mod:`.task_level`),
@@ -551,7 +551,8 @@ def _resource_flows(gtn: GTN, tasks, writes) -> dict[str, tuple[int, int, dict[s
     - *declared*: ``r`` has a declared lower bound ``lo``. Every write is checked against its range (a write
       outside is a fault: no step), so after the last spending execution ``r >= lo``: the spends in all are at
       most ``r0 - lo + given``. Unguarded spends count here;
-    - *guarded*: every spending task ``t`` needs ``r >= g`` (a conjunct of its guard, ``g >= g_t`` in every state).
+    - *guarded*: every spending task ``t`` needs ``r >= g`` (a conjunct of its guard, ``g >= g_t`` in every state;
+      ``r > g`` is ``r >= g + 1``).
       Before the last spending execution (of ``u``), ``r >= g_u``, so what was spent before it is at most ``r0 +
       given - g_u``, and it spends ``s_u`` more: the floor is ``min(0, min_t (g_t - s_t))``. One spend guarded by
       its own amount (``r >= a``, ``r -= a``: the lowered ``consumes``) has ``g_t = s_t``, floor 0. Two spends in
@@ -602,20 +603,23 @@ def _resource_flows(gtn: GTN, tasks, writes) -> dict[str, tuple[int, int, dict[s
 
 def _guarded_amount(gtn: GTN, r: str, guard: Expr) -> int | None:
     """The largest ``g_lo`` over the conjuncts ``r >= g`` (or ``g <= r``) of ``guard``, ``g >= g_lo`` in every
-    state (:func:`_interval`); None where there is none."""
+    state (:func:`_interval`), a strict ``r > g`` (or ``g < r``) as ``r >= g + 1`` (integers); None where there is
+    none."""
     best = None
     for c in conjuncts(guard):
         if not isinstance(c, Binary):
             continue
-        if c.op is Op.GE and c.left == Name(r):
+        if c.op in (Op.GE, Op.GT) and c.left == Name(r):
             g = c.right
-        elif c.op is Op.LE and c.right == Name(r):
+        elif c.op in (Op.LE, Op.LT) and c.right == Name(r):
             g = c.left
         else:
             continue
         iv = _interval(gtn, g, {})
-        if iv is not None and (best is None or iv[0] > best):
-            best = iv[0]
+        if iv is not None:
+            lo = iv[0] + (c.op in (Op.GT, Op.LT))
+            if best is None or lo > best:
+                best = lo
     return best
 
 

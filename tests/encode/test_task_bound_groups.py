@@ -161,9 +161,29 @@ def test_a_declared_lower_bound_floors_unguarded_spends():
                  [VarDecl("fuel", (9,), lo=0, hi=9), VarDecl("Lambda", (0,))])
     _tight(g, {"t": 2}, "t <= 2 (spends at least 4 of fuel (starts at 9, never restored))")
     _engines_agree(g)
+    # t's guard fuel > 3 is fuel >= 4 (strict, integers): the guarded floor 0 beats the declared -4, 9 // 4 = 2;
+    # unguarded, the declared floor alone: 9 -> 5 -> 1 -> -3, (9 + 4) // 4 = 3
     below = make_gtn([t, make_task("main", subtasks=["t"])], "main",
                      [VarDecl("fuel", (9,), lo=-4, hi=9), VarDecl("Lambda", (0,))])
-    assert task_bound(resolve(below)).executions["t"] == 3  # (9 + 4) // 4: the floor is the declared one
+    _tight(below, {"t": 2}, "t <= 2 (spends at least 4 of fuel (starts at 9, never restored))")
+    free = make_task("t", effect="fuel -= 2; fuel -= 2; Lambda += 1;")
+    below = make_gtn([free, make_task("main", subtasks=["t"])], "main",
+                     [VarDecl("fuel", (9,), lo=-4, hi=9), VarDecl("Lambda", (0,))])
+    b = task_bound(resolve(below))  # a fourth run faults (-5), so the attempts cannot be enumerated
+    assert b.executions["t"] == 3 and "spent down to -4 at most" in b.reason, b.reason
+
+
+@pytest.mark.parametrize("guard", ["energy > 2", "2 < energy", "energy > L - 1", "L - 1 < energy"])
+@pytest.mark.parametrize(("r0", "want"), [(8, 1), (9, 2)])
+def test_a_strict_guard_is_the_guard_one_higher(guard, r0, want):
+    # energy > 2 is energy >= 3 on integers; 3 spent twice: floor 3 - 6 = -3. From 8: 8 -> 2, once ((8 + 3) // 6;
+    # read as energy >= 2, (8 + 4) // 6 = 2 would be loose); from 9: 9 -> 3 -> -3, twice ((9 + 3) // 6; read as
+    # energy >= 4, (9 + 2) // 6 = 1 would be wrong). Without the strict guard there is no floor and no bound.
+    t = make_task("t", guard, "energy -= 3; energy -= 3; Lambda += 1;")
+    g = make_gtn([t, make_task("main", subtasks=["t"])], "main", [VarDecl("energy", (r0,)), VarDecl("Lambda", (0,))],
+                 consts={"L": 3})
+    _tight(g, {"t": want}, f"t <= {want} (spends at least 6 of energy (starts at {r0}, spent down to -3 at most")
+    _engines_agree(g)
 
 
 def _unordered_first(a_guard: str, a_effect: str):
