@@ -30,11 +30,13 @@ system (:mod:`.block_maxsat`, ``gravitas check MODEL.csp --engine maxsat``); "ta
   is ``Σ_{v>0} v - Λ``): the ⌊t^1.2⌋ conversions, table lookups and rewards are plain numbers here.
 - **Counted resources**: a scalar integer whose every use is monotone: read only by guard or goal
   conjuncts ``r >= amount`` and by its own top-level ``r -= a`` / ``r += a`` / ``r = v`` (amounts
-  free of resources and Λ), every consumption covered by the guard's requirement ("every
-  consumption needs the amount to be left"). Its value per step is order-encoded (``r_j >= x``,
-  a sequential weight counter that also takes resets ``energy = E0`` and productions); it is a
-  lower bound of the true value, which is exact for the question asked: the guards and the goal
-  only ever want more of it.
+  free of resources and Λ), every consumption under a requirement on what is left (within a
+  declared lower bound, whose fault the counting cannot see). Its value per step is order-encoded
+  (``r_j >= x``, a sequential weight counter that also takes resets ``energy = E0`` and
+  productions) from a *bottom* (at most 0: a task may spend more than its guard requires, two
+  spends under one ``energy >= 3``, and end below 0; every such leaf ends at ``need + low`` or
+  higher, so nothing reachable is lower) to a top; it is a lower bound of the true value, which is
+  exact for the question asked: the guards and the goal only ever want more of it.
 
 Faults (a write outside a range) are leaves too: :meth:`TaskMaxSAT.check_faults` asks a SAT solver
 whether one is reachable within the horizon (a ModelError with its trace, as smt does); plans
@@ -338,8 +340,8 @@ class _Tally:
             if absolute:
                 if v < a:
                     return False
-            else:
-                self.need[r] = max(self.need.get(r, 0), a - v)
+            else:  # relative to the start; no default of 0 (the resource may be below 0: its bottom)
+                self.need[r] = max(self.need[r], a - v) if r in self.need else a - v
         return True
 
     def req(self) -> tuple[tuple[str, int], ...]:
@@ -357,9 +359,9 @@ class _Tally:
             if not mine:
                 continue
             d = steps.decl(r)
-            floor = max(0, d.lo) if d.lo is not None else 0
             absolute, cur = self.cur.get(r, (False, 0))
             low = self.low.get(r, 0)
+            lowest = self.enc.lowest
             for op, a in mine:
                 if op == "=":
                     absolute, cur = True, a
@@ -369,13 +371,22 @@ class _Tally:
                         raise NotApplicable(f"{n} produces {r}, which has a declared upper bound "
                                             "(a fault the counting encoding cannot see)")
                 if absolute:
-                    if cur < floor or (d.hi is not None and cur > d.hi):
+                    if (d.lo is not None and cur < d.lo) or (d.hi is not None and cur > d.hi):
                         return _Fault(f"{r} = {cur} is outside its range", False, self.req())
+                    lowest[r] = min(lowest.get(r, 0), cur)
                 else:
                     low = min(low, cur)
-            if low < 0 and self.need.get(r, 0) + low < floor:
-                raise NotApplicable(f"{n} may spend {-low} of {r} where its guard requires only "
-                                    f"{self.need.get(r, 0)} (every consumption must need the amount to be left)")
+            if low < 0:
+                # from a start r >= need (the requirements so far), r never goes below need + low in this execution
+                need = self.need.get(r)
+                if need is None:
+                    raise NotApplicable(f"{n} may spend {-low} of {r} where its guard requires none of it "
+                                        "(every consumption must have a requirement on what is left)")
+                if d.lo is not None and need + low < d.lo:
+                    raise NotApplicable(f"{n} may spend {-low} of {r} where its guard requires only {need}, "
+                                        f"below its declared lower bound {d.lo} (a fault the counting encoding "
+                                        "cannot see)")
+                lowest[r] = min(lowest.get(r, 0), need + low)
             self.cur[r], self.low[r] = (absolute, cur), low
         for name, op, a in ops:
             if name == steps.objective:
@@ -542,6 +553,9 @@ class TaskMaxSAT:
         offs = {n: layout[n].offset for n in special | {p.name for p in pseudo}}
 
         # --- per kind: the leaves of its parts' guards and effects
+        #: per counted resource, the least value a leaf's evaluation reached (:class:`_Tally`); the bottom of
+        #: its order encoding is ``min(0, that)``
+        self.lowest: dict[str, int] = {}
         self.leaves: dict[str, list] = {}
         for n in tasks:
 
@@ -785,11 +799,12 @@ class TaskMaxSAT:
             res = {}
             for r in resources:
                 need, off, const = None, 0, None
+                bottom = self.bottom[r]  # a requirement at or below it always holds
                 for t, i in seq:
                     out = leaves[t][i][1]
-                    req = dict(out.req).get(r, 0)
+                    req = dict(out.req).get(r, bottom)
                     if const is None:
-                        if req > 0 or need is not None:
+                        if req > bottom or need is not None:
                             need = req - off if need is None else max(need, req - off)
                     elif const < req:
                         return None
@@ -977,8 +992,14 @@ class TaskMaxSAT:
         self._resource_tops()
 
     def _resource_tops(self) -> None:
-        """The largest value each counted resource can take (the top of its order encoding)."""
+        """The largest value each counted resource can take (the top of its order encoding), and the least
+        (:attr:`bottom`, at most 0): every leaf that lowers ``r`` requires ``r >= need`` and reaches ``need + low``
+        at the least from a start ``r >= need`` (:class:`_Tally`), one that does not lower it ends no lower than it
+        started, and a set value is itself: by induction over the steps from ``r0 >= 0``, no value reached, after a
+        step or inside one, is below the least of these and 0."""
         g = self.steps
+        #: the least value of each counted resource (``at_least(r, j, x)`` is true for ``x <= bottom[r]``)
+        self.bottom = {r: min(0, self.lowest.get(r, 0)) for r in self.resources}
         self.top: dict[str, int] = {}
         for r in self.resources:
             top = int(g.decl(r).init[0])
@@ -1021,8 +1042,9 @@ class TaskMaxSAT:
         return self.cnf.var(("c", o, j, v))
 
     def at_least(self, r: str, j: int, x: int):
-        """The literal "resource ``r`` is at least ``x`` before step ``j``" (order encoding)."""
-        if x <= 0:
+        """The literal "resource ``r`` is at least ``x`` before step ``j``" (order encoding over
+        ``bottom[r]..top[r]``)."""
+        if x <= self.bottom[r]:
             return True
         if x > self.top[r]:
             return False
@@ -1042,6 +1064,12 @@ class TaskMaxSAT:
         """
         import copy
 
+        below = sorted(r for r in self.resources if self.bottom[r] < 0)
+        if below:  # the certificates' encodings of a resource's value count from 0 (see the module docstring)
+            from .maxsat_cert import _Skip
+
+            raise _Skip(f"{', '.join(below)} may go below 0, and the certificate's checks count a counted "
+                        "resource's value from 0")
         one = copy.copy(self)
         one.fixed_start = False
         cnf = one.cnf = _Clauses()
@@ -1075,7 +1103,7 @@ class TaskMaxSAT:
                 self.cnf.add(lits)
                 self.cnf.card(lits, 1)
         for r in self.resources:
-            for x in range(1, self.top[r]):
+            for x in range(self.bottom[r] + 1, self.top[r]):
                 self.cnf.add([_neg(self.at_least(r, j, x + 1)), self.at_least(r, j, x)])
 
     def _encode(self, goal_leaves) -> None:
@@ -1209,13 +1237,14 @@ class TaskMaxSAT:
             top = self.top[r]
             jump = res_step[r]["jump"]
             pj = cnf.any_of(("jump", r, j), jump) if jump else False
-            for x in range(1, top + 1):
+            values = range(self.bottom[r] + 1, top + 1)
+            for x in values:
                 cnf.add([_neg(self.at_least(r, j + 1, x)), pj, self.at_least(r, j, x)])
             for c, ys in sorted(res_step[r]["d"].items()):
                 dc = cnf.var(("spend", r, j, c))
                 for y in ys:
                     cnf.add([-y, dc])
-                for x in range(1, top + 1):
+                for x in values:
                     cnf.add([-dc, _neg(self.at_least(r, j + 1, x)), self.at_least(r, j, x + c)])
         return nxt, used
 

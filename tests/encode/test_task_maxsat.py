@@ -390,3 +390,96 @@ def test_an_amount_that_reads_its_own_counter_says_so():
         plan_gtn(g, "maxsat")
     assert "the amount (n + 1) of n in inc reads n itself (write n += amount or n -= amount)" in str(exc.value)
     assert "a resource or" not in str(exc.value)
+
+
+# ---------------------------------------------------------------- a task that spends more than its guard requires
+def _below_zero(need_u: int):
+    # t needs energy >= 3 and spends 3 twice (consumes and by hand): from 5 to -1, the bottom of the order encoding;
+    # g gives 2 back once after t (to 1); u, after g, needs energy >= need_u and spends it. Λ: t 5 - 3 (its consumes'
+    # conversion), u 3
+    t = make_task("t", "energy >= 3 && d == 0", "energy -= 3; d = 1;", consumes={"energy": 3}, reward=5)
+    gift = make_task("g", "e == 0 && d == 1", "e = 1; energy += 2;", reward=0)
+    u = make_task("u", f"energy >= {need_u} && f == 0 && e == 1", f"energy -= {need_u}; f = 1;", reward=3)
+    return make_gtn([t, gift, u, make_task("main", subtasks=["t", "g", "u"])], "main",
+                    [VarDecl(n, (0,), lo=0, hi=1) for n in "def"] + [VarDecl("Lambda", (0,))],
+                    resources=[Resource("energy", 5)])
+
+
+@pytest.mark.parametrize(("need_u", "want"), [(1, 5), (2, 2)])
+def test_a_resource_spent_below_zero_counts_from_its_bottom(need_u, want):
+    # after t, energy is -1 and g makes it 1: u (needs 1) runs, Λ 5; u needing 2 does not (Λ 2). An order encoding
+    # clamped at 0 would let g make it 2 and u run: 5 where 2 is the optimum. The bottom is 3 - 6 (t's requirement
+    # less what it spends), below the -1 reached
+    g = _below_zero(need_u)
+    prob = task_problem(g)
+    enc = TaskMaxSAT(prob)
+    assert enc.bottom["energy"] == -3
+    best, proven, _ = enc.solve()
+    assert proven and best[1] == want == optimum(g).value
+    ex, mx, smt = (plan_gtn(g, e) for e in ("explicit", "maxsat", "smt"))
+    assert {(r.status, r.lambda_) for r in (ex, mx, smt)} == {(Status.OPTIMAL, want)}
+
+
+def test_a_bottom_clamped_at_zero_is_caught():
+    g = _below_zero(2)
+    enc = TaskMaxSAT(task_problem(g), unroll=False)
+    enc.bottom = {r: 0 for r in enc.resources}  # the old encoding's floor: -1 + 2 reads as 2, and u runs
+    enc.unroll()
+    best, proven, _ = enc.solve()
+    assert proven and best[1] == 5 != optimum(g).value
+
+
+def test_a_spend_without_a_requirement_or_below_a_declared_bound_is_still_refused():
+    free = make_task("t", "d == 0", "d = 1;", consumes={"energy": 0}, reward=1)
+    spend = make_task("s", "d == 1 && e == 0", "e = 1; energy -= 2;", reward=1)
+    g = make_gtn([free, spend, make_task("main", subtasks=["t", "s"])], "main",
+                 [VarDecl(n, (0,), lo=0, hi=1) for n in "de"] + [VarDecl("Lambda", (0,))],
+                 resources=[Resource("energy", 5)])
+    with pytest.raises(NotApplicable, match="s may spend 2 of energy where its guard requires none of it"):
+        TaskMaxSAT(task_problem(g))
+    t = make_task("t", "fuel >= 3 && d == 0", "fuel -= 3; fuel -= 3; d = 1;", reward=1)
+    g = make_gtn([t, make_task("main", subtasks=["t"])], "main",
+                 [VarDecl("d", (0,), lo=0, hi=1), VarDecl("fuel", (5,), lo=-2, hi=9), VarDecl("Lambda", (0,))])
+    with pytest.raises(NotApplicable, match="below its declared lower bound -2"):
+        TaskMaxSAT(task_problem(g))
+
+
+def _census():
+    import importlib.util
+    import sys
+    from pathlib import Path
+
+    if "task_bound_census" not in sys.modules:
+        path = Path(__file__).resolve().parents[2] / "experiments" / "task_bound_census.py"
+        spec = importlib.util.spec_from_file_location("task_bound_census", path)
+        sys.modules["task_bound_census"] = mod = importlib.util.module_from_spec(spec)
+        spec.loader.exec_module(mod)
+    return sys.modules["task_bound_census"]
+
+
+@settings(max_examples=4, deadline=None, suppress_health_check=[HealthCheck.too_slow, HealthCheck.filter_too_much])
+@given(variant=st.sampled_from("cd"), seed=st.integers(0, 10**6))
+def test_maxsat_agrees_with_explicit_on_random_gtns_that_spend_twice_quick(variant, seed):
+    # the census's variants c and d: tasks that spend a resource twice (or more than their guard requires)
+    import random
+
+    from gravitas_smt.gtn.load import gtn_from_dict
+
+    d = _census().doc(random.Random(seed), variant)
+    res = [r["name"] for r in d["resources"]]
+    assume(res and any(f"{res[0]} -=" in t.get("effect", "") for t in d["tasks"]))
+    g = gtn_from_dict(d, f"<{variant}{seed}>")
+    prob = task_problem(g, 4) if not task_problem(g).complete else task_problem(g)
+    assume(prob.complete)
+    try:
+        mx = plan_gtn(g, "maxsat")
+    except NotApplicable as exc:
+        assert "requires none of it" in str(exc) or "declared" in str(exc) or "no declared range" in str(exc), exc
+        return
+    ex = plan_gtn(g, "explicit")
+    assert (mx.status, mx.lambda_) == (ex.status, ex.lambda_)
+    assert mx.status in (Status.OPTIMAL, Status.INFEASIBLE)
+
+
+test_maxsat_agrees_with_explicit_on_random_gtns_that_spend_twice = slow_twin(
+    test_maxsat_agrees_with_explicit_on_random_gtns_that_spend_twice_quick, max_examples=60)
