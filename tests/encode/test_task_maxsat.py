@@ -469,8 +469,10 @@ def test_maxsat_agrees_with_explicit_on_random_gtns_that_spend_twice_quick(varia
     res = [r["name"] for r in d["resources"]]
     assume(res and any(f"{res[0]} -=" in t.get("effect", "") for t in d["tasks"]))
     g = gtn_from_dict(d, f"<{variant}{seed}>")
-    prob = task_problem(g, 4) if not task_problem(g).complete else task_problem(g)
-    assume(prob.complete)
+    try:
+        task_problem(g)
+    except OptionError:  # no complete bound: nothing to prove
+        assume(False)
     try:
         mx = plan_gtn(g, "maxsat")
     except NotApplicable as exc:
