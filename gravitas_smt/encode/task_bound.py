@@ -88,6 +88,11 @@ class TaskBound:
 # ------------------------------------------------------------------ syntax helpers
 def _cell(gtn: GTN, e: Expr) -> Cell | None:
     """``(name, offset)`` of a scalar variable or an array element with constant indices."""
+    if type(e) is Name:  # the common case, without the chain and the exception of an unknown name
+        for d in gtn.variables:
+            if d.name == e.name:
+                return None if d.shape else (e.name, 0)
+        return None
     base, path = index_chain(e)
     if not isinstance(base, Name) or not all(isinstance(i, Const) and not isinstance(i.value, bool) for i in path):
         return None
@@ -279,16 +284,17 @@ def task_bound(gtn: GTN) -> TaskBound:
     names = gtn.reachable_tasks()
     tasks = {n: gtn.tasks[n] for n in names}
     writes = {n: _writes(gtn, t.effect) for n, t in tasks.items()}
+    by_base = _by_base(writes)
     parents: dict[str, list[tuple[str, int]]] = {n: [] for n in names}
     for n, t in tasks.items():
         for s in set(t.subtasks):
             parents[s].append((n, t.subtasks.count(s)))
     # per task: the once-flags and counters of the first event of its runs (bounding its starts) and, for a
     # compound task, of its own transition (bounding its executions; a primitive's are the same conjuncts)
-    first = {n: _guard_arguments(gtn, names, writes, n, _first_guard(tasks, n)) for n in names}
-    own = {n: _guard_arguments(gtn, names, writes, n, conjuncts(tasks[n].guard)) if tasks[n].subtasks else ([], [])
-           for n in names}
-    flows = _resource_flows(gtn, tasks, writes)
+    first = {n: _guard_arguments(gtn, by_base, writes, n, _first_guard(tasks, n)) for n in names}
+    own = {n: _guard_arguments(gtn, by_base, writes, n, conjuncts(tasks[n].guard)) if tasks[n].subtasks
+           else ([], []) for n in names}
+    flows = _resource_flows(gtn, tasks, by_base)
     exec_: dict[str, int | None] = {n: None for n in names}
     starts: dict[str, int | None] = {n: None for n in names}
     why: dict[str, str] = {}  # the argument of exec_[n]
@@ -300,14 +306,24 @@ def task_bound(gtn: GTN) -> TaskBound:
     def total(bounds) -> int | None:
         return None if any(v is None for v in bounds) else sum(bounds)
 
-    def flags(n: str, args, words: str) -> list[tuple[int | None, str]]:
+    def worded(args, words: str):  # the once-flags with their reasons (fixed: written once, not every round)
         tokens, counters = args
-        out = []
-        for c, op, k, at_start, others in tokens:
-            out.append((total([at_start, *(exec_[m] for m in others)]),
-                        f"{_cell_text(gtn, c)} {op.value} {k} needed{words}, made false by its effect"
-                        + (f", made true again only by {', '.join(others)}" if others else "")))
-        return out + counters
+        return [(at_start, others, f"{_cell_text(gtn, c)} {op.value} {k} needed{words}, made false by its effect"
+                 + (f", made true again only by {', '.join(others)}" if others else ""))
+                for c, op, k, at_start, others in tokens], counters
+
+    first = {n: worded(a, "") for n, a in first.items()}
+    own = {n: worded(a, " by its own transition") for n, a in own.items()}
+    # the sub-tasks of ordered parents only: their parents' starts bound theirs
+    down = {n: "hierarchy: sub-task of ordered " + ", ".join(p for p, _ in parents[n])
+            for n in names if n != gtn.root and parents[n] and all(tasks[p].ordered for p, _ in parents[n])}
+
+    def flags(n: str, args) -> list[tuple[int | None, str]]:
+        tokens, counters = args
+        return [(total([at_start, *(exec_[m] for m in others)]), text) for at_start, others, text in tokens] + counters
+
+    # a candidate's reason is a string or, where it depends on the round's bounds, a function that writes it: only
+    # the chosen ones are written
 
     for _ in range(4 * len(names) + 4):
         changed = False
@@ -317,46 +333,48 @@ def task_bound(gtn: GTN) -> TaskBound:
             cands: list[tuple[int | None, str]] = []
             if n == gtn.root:
                 cands.append((1, "the root starts once"))
-            elif parents[n] and all(tasks[p].ordered for p, _ in parents[n]):
+            elif n in down:
                 cands.append((total([mult * starts[p] if starts[p] is not None else None for p, mult in parents[n]]),
-                              "hierarchy: sub-task of ordered " + ", ".join(p for p, _ in parents[n])))
-            cands += flags(n, first[n], "")
+                              down[n]))
+            cands += flags(n, first[n])
             if t.ordered and t.subtasks:  # every run begins with a run of its first sub-task, a complete run has m
                 f = t.subtasks[0]
                 m = t.subtasks.count(f)
                 if starts[f] is not None:
-                    cands.append((-(-starts[f] // m), f"each run begins with a run of its first sub-task {f}"
-                                  + (f", {m} in a complete run" if m > 1 else "") + f", which starts at most "
-                                  f"{_times(starts[f])}"))
+                    cands.append((-(-starts[f] // m), lambda f=f, m=m: f"each run begins with a run of its first "
+                                  f"sub-task {f}" + (f", {m} in a complete run" if m > 1 else "")
+                                  + f", which starts at most {_times(starts[f])}"))
             if exec_[n] is not None:
                 cands.append((exec_[n] + 1 if t.subtasks else exec_[n], ""))
             for v, r in cands:
                 if lt(v, starts[n]):
                     starts[n], changed = v, True
                     if r:
-                        why_starts[n] = r
+                        why_starts[n] = r if type(r) is str else r()
                     elif not t.subtasks:
                         why_starts[n] = why[n]
             # -- executions of n's own transition
             cands = [(starts[n], why_starts.get(n, ""))]
             if t.subtasks:
-                cands += flags(n, own[n], " by its own transition")
+                cands += flags(n, own[n])
             if t.ordered:  # an execution ends a complete run, which has m complete runs of each sub-task s
                 for s in dict.fromkeys(t.subtasks):
                     m = t.subtasks.count(s)
                     if exec_[s] is not None:
-                        cands.append((exec_[s] // m, f"each execution completes {m} run{'s' if m > 1 else ''} of "
-                                      f"its sub-task {s}, which executes at most {_times(exec_[s])}"))
+                        cands.append((exec_[s] // m, lambda s=s, m=m: f"each execution completes {m} "
+                                      f"run{'s' if m > 1 else ''} of its sub-task {s}, which executes at most "
+                                      f"{_times(exec_[s])}"))
             for r, (r0, floor, spend, produce) in flows.items():
                 m = spend.get(n, 0) - produce.get(n, 0)  # the least net spend of one execution
                 if m > 0:
                     back = total([p * exec_[w] if exec_[w] is not None else None
                                   for w, p in produce.items() if w != n])
                     if back is not None:
-                        cands.append(((r0 - floor + back) // m, _spend_text(r, m, r0, floor, produce, back, n)))
+                        cands.append(((r0 - floor + back) // m, lambda a=(r, m, r0, floor, produce, back, n):
+                                      _spend_text(*a)))
             for v, r in cands:
                 if lt(v, exec_[n]):
-                    exec_[n], changed, why[n] = v, True, r
+                    exec_[n], changed, why[n] = v, True, r if type(r) is str else r()
         if not changed:
             break
     if any(v is None for v in exec_.values()):
@@ -398,9 +416,19 @@ def _spend_text(r: str, m: int, r0: int, floor: int, produce: dict[str, int], ba
     return f"spends at least {m}{net} of {r} ({start}, given back at most {back} in all by {', '.join(others)})"
 
 
-def _guard_arguments(gtn: GTN, names, writes, n: str, guard: list[Expr]):
+def _by_base(writes: dict[str, list[_Write]]) -> dict[str, list[tuple[str, _Write]]]:
+    """Per variable, ``(task, write)`` of every write of it, in the order of ``writes`` (tasks, then source)."""
+    out: dict[str, list[tuple[str, _Write]]] = {}
+    for n, ws in writes.items():
+        for w in ws:
+            out.setdefault(w.base, []).append((n, w))
+    return out
+
+
+def _guard_arguments(gtn: GTN, by_base, writes, n: str, guard: list[Expr]):
     """The once-flags ``(cell, op, k, [C(x0)], restorers)`` and counters ``(count, words)`` of ``guard``, conjuncts
-    an event of ``n`` needs, against ``n``'s own effect (its writes) and every other task's writes."""
+    an event of ``n`` needs, against ``n``'s own effect (its writes) and every other task's writes (``by_base``:
+    :func:`_by_base`)."""
     tokens: list[tuple[Cell, Op, int, int, list[str]]] = []
     counters: list[tuple[int, str]] = []
     for g in guard:
@@ -410,7 +438,7 @@ def _guard_arguments(gtn: GTN, names, writes, n: str, guard: list[Expr]):
         c, op, k = cond
         b = _last_set(gtn, writes[n], c)
         if b is not None and not _TEST[op](b, k):
-            tokens.append((c, op, k, int(_TEST[op](_init(gtn, c), k)), _restorers(gtn, names, writes, {n}, cond)))
+            tokens.append((c, op, k, int(_TEST[op](_init(gtn, c), k)), _restorers(gtn, by_base, {n}, cond)))
         if op in (Op.LT, Op.LE, Op.GT, Op.GE):
             # up (x < c, x <= c): n adds d > 0, every other write adds >= 0; down (x > c, x >= c): subtracts
             step = "+=" if op in (Op.LT, Op.LE) else "-="
@@ -418,10 +446,8 @@ def _guard_arguments(gtn: GTN, names, writes, n: str, guard: list[Expr]):
             d = _constant(gtn, ws[0].value) if len(ws) == 1 and ws[0].op == step and ws[0].cell == c else None
             others_ok = all(
                 w.op == step and (_constant(gtn, w.value) if _constant(gtn, w.value) is not None else -1) >= 0
-                for m in names
-                if m != n
-                for w in writes[m]
-                if _may_write(w, c)
+                for m, w in by_base.get(c[0], ())
+                if m != n and _may_write(w, c)
             )
             if d is not None and d > 0 and others_ok:
                 x0 = _init(gtn, c)
@@ -460,23 +486,18 @@ def _last_set(gtn: GTN, writes: list[_Write], c: Cell) -> int | None:
     return None
 
 
-def _restorers(gtn: GTN, names, writes, group: set[str], cond: tuple[Cell, Op, int]) -> list[str]:
+def _restorers(gtn: GTN, by_base, group: set[str], cond: tuple[Cell, Op, int]) -> list[str]:
     """The tasks outside ``group`` that may write the cell of ``cond`` a value satisfying it (every write but a
-    constant one to exactly that cell that fails it)."""
+    constant one to exactly that cell that fails it), in the order of ``by_base`` (:func:`_by_base`)."""
     c, op, k = cond
-    out = []
-    for m in names:
-        if m in group:
+    out: dict[str, None] = {}
+    for m, w in by_base.get(c[0], ()):
+        if m in group or m in out or not _may_write(w, c):
             continue
-        for w in writes[m]:
-            if not _may_write(w, c):
-                continue
-            v = _constant(gtn, w.value) if w.op == "=" and w.cell == c else None
-            if v is not None and not _TEST[op](v, k):
-                continue
-            out.append(m)
-            break
-    return out
+        v = _constant(gtn, w.value) if w.op == "=" and w.cell == c else None
+        if v is None or _TEST[op](v, k):
+            out[m] = None
+    return list(out)
 
 
 def group_bounds(gtn: GTN, groups, executions: dict[str, int | None] | None = None) -> list[tuple[int, str] | None]:
@@ -505,6 +526,7 @@ def group_bounds(gtn: GTN, groups, executions: dict[str, int | None] | None = No
     tasks = {n: gtn.tasks[n] for n in names}
     hier = gtn.hierarchy()
     writes = {n: _writes(gtn, t.effect) for n, t in tasks.items()}
+    by_base = _by_base(writes)
     once: dict[str, set[tuple[Cell, Op, int]]] = {}  # per task: the conditions its first event needs, it falsifies
     for n in names:
         once[n] = set()
@@ -525,7 +547,7 @@ def group_bounds(gtn: GTN, groups, executions: dict[str, int | None] | None = No
         common = set.intersection(*(once[n] for n in members))
         best = None
         for c, op, k in sorted(common, key=lambda x: (x[0], x[1].value, x[2])):
-            others = _restorers(gtn, names, writes, members, (c, op, k))
+            others = _restorers(gtn, by_base, members, (c, op, k))
             bounds = [(executions or {}).get(m) for m in others]
             if any(v is None for v in bounds):
                 continue
@@ -539,7 +561,7 @@ def group_bounds(gtn: GTN, groups, executions: dict[str, int | None] | None = No
     return [bound(g) for g in groups]
 
 
-def _resource_flows(gtn: GTN, tasks, writes) -> dict[str, tuple[int, int, dict[str, int], dict[str, int]]]:
+def _resource_flows(gtn: GTN, tasks, by_base) -> dict[str, tuple[int, int, dict[str, int], dict[str, int]]]:
     """Variables spent by bounded amounts and given back by bounded ones: ``r -> (r0, floor, {task: least amount
     spent}, {task: most amount given back})``, per execution, where ``Σ_t spent_t·exec(t) <= r0 - floor +
     Σ_t given_t·exec(t)`` in every attempt.
@@ -574,11 +596,13 @@ def _resource_flows(gtn: GTN, tasks, writes) -> dict[str, tuple[int, int, dict[s
         produce: dict[str, int] = {}
         guarded = 0  # the guarded floor so far (None: a spending task without a guard on r)
         ok = True
-        for n, t in tasks.items():
+        mine: dict[str, list[_Write]] = {}  # per task, its writes of r (by_base: :func:`_by_base`)
+        for n, w in by_base.get(r, ()):
+            mine.setdefault(n, []).append(w)
+        for n, ws in mine.items():
+            t = tasks[n]
             local = _locals(t.effect)
-            for w in writes[n]:
-                if w.base != r:
-                    continue
+            for w in ws:
                 amount = w.value
                 if isinstance(amount, Name) and amount.name in local:
                     amount = local[amount.name]
@@ -653,5 +677,5 @@ def spent_resources(gtn: GTN) -> dict[str, tuple[int, dict[str, int]]]:
     floor at least 0)."""
     names = gtn.reachable_tasks()
     tasks = {n: gtn.tasks[n] for n in names}
-    flows = _resource_flows(gtn, tasks, {n: _writes(gtn, t.effect) for n, t in tasks.items()})
+    flows = _resource_flows(gtn, tasks, _by_base({n: _writes(gtn, t.effect) for n, t in tasks.items()}))
     return {r: (r0, spend) for r, (r0, floor, spend, produce) in flows.items() if not produce and floor >= 0}
