@@ -42,6 +42,7 @@ variant compared.
 between the trees, "same" or "DIFFERENT"):
 
     python experiments/bench_blocks.py --ranking --compare base@/tmp/base,new --runs 3
+    python experiments/bench_blocks.py --ranking --compare new,few4:FEW_EDGES=4 --runs 3  # a constant swept
 
 ``--construct``: instead of the checks, the large-block construction (``encode.blocks.derive``, the Z3 proofs
 of exhaustive guards included, as the engines call it) and the encoding of one step of its unrolling
@@ -127,8 +128,11 @@ _RANKING = """
 import json, sys, time
 from gravitas_smt.api import load_model
 from gravitas_smt.encode.blocks import derive
+from gravitas_smt.encode import bounds
 from gravitas_smt.encode.bounds import ranking_bound
 from gravitas_smt.encode.query import compile_query
+for kv in filter(None, sys.argv[3].split(":")):  # the variant's settings of encode.bounds, NAME=INT
+    setattr(bounds, kv.partition("=")[0], int(kv.partition("=")[2]))
 m = load_model(sys.argv[1])
 q = compile_query(m, m.assertions[int(sys.argv[2])])
 bs = derive(q.ts, [q.goal, q.objective], blocks=True)
@@ -140,10 +144,11 @@ print(json.dumps({"rank": time.process_time() - t, "rank_wall": time.monotonic()
 """
 
 
-def _constructed(path: str, index: int, tree: Path, timeout: float, child: str = _CONSTRUCT) -> dict:
-    """The ``--construct`` (or ``--ranking``: ``child``) figures of one assertion in a fresh process of ``tree``
-    (a figure None: cut off)."""
-    cmd = [sys.executable, "-c", child, path, str(index)]
+def _constructed(path: str, index: int, tree: Path, timeout: float, child: str = _CONSTRUCT,
+                 settings: str = "") -> dict:
+    """The ``--construct`` (or ``--ranking``: ``child``, with ``settings`` of ``encode.bounds``) figures of one
+    assertion in a fresh process of ``tree`` (a figure None: cut off)."""
+    cmd = [sys.executable, "-c", child, path, str(index), settings]
     env = {"PYTHONPATH": str(tree), "PATH": "/usr/bin:/bin"}
     try:
         out = subprocess.run(cmd, capture_output=True, text=True, timeout=timeout, cwd=tree, env=env).stdout
@@ -184,12 +189,14 @@ def _construct(names: list[str], runs: int, timeout: float, only: str | None, ra
     from gravitas_smt.csp import load_model
 
     trees = [Path(n.partition("@")[2] or ROOT).resolve() for n in names]
+    # --ranking: a variant's name may set constants of encode.bounds, "few4:FEW_EDGES=4:DRAW_CELLS=16@DIR"
+    settings = [":".join(kv for kv in n.partition("@")[0].split(":") if "=" in kv) for n in names]
     files = sorted((ROOT / "examples" / "csp").glob("*.csp")) + [
         ROOT / "examples" / "gtn" / "auv_survey.csp", ROOT / "examples" / "goals" / "report.csp"]
     models = [(f"{p.stem}#{i}", str(p), i) for p in files
               for i, a in enumerate(load_model(p).assertions) if a.kind.value == "reaches"]
     models += list(_corpus_models())
-    va, vb = names[0].partition("@")[0], names[-1].partition("@")[0]
+    va, vb = (n.partition("@")[0].split(":")[0] for n in (names[0], names[-1]))
     keys = ("rank",) if ranking else ("derive", "step")
     if ranking:
         print(f"{'model':32} {'loc':>5} {'edges':>6} {'blocks':>6}  {'rank ' + va:>18} {'rank ' + vb:>18} "
@@ -199,12 +206,13 @@ def _construct(names: list[str], runs: int, timeout: float, only: str | None, ra
               f"{'ratio':>6}  {'step ' + va:>16} {'step ' + vb:>16} {'ratio':>6}   (CPU s, median/worst of {runs})")
     ratios: dict[str, list[float]] = {k: [] for k in keys}
     for name, path, index in models:
-        if only and only not in name:
+        if only and not any(o in name for o in only.split(",")):
             continue
         rows: list[list[dict]] = [[] for _ in trees]
         for _ in range(runs):  # interleaved: every tree once per round
             for j, tree in enumerate(trees):
-                rows[j].append(_constructed(path, index, tree, timeout, _RANKING if ranking else _CONSTRUCT))
+                rows[j].append(_constructed(path, index, tree, timeout, _RANKING if ranking else _CONSTRUCT,
+                                            settings[j]))
         cells, meds = [], {}
         for key in keys:
             for j in (0, len(trees) - 1):  # one tree: its figures in both columns
@@ -390,7 +398,8 @@ def main(argv=None) -> int:
     p.add_argument("--timeout", type=float, default=60.0)
     p.add_argument("--pipeline", default="4,6,8", help="pipeline sizes (segments)")
     p.add_argument("--seeds", default="0,1,2", help="pipeline instance seeds")
-    p.add_argument("--only", help="only the models whose name contains this")
+    p.add_argument("--only", help="only the models whose name contains this (--construct/--ranking: any of these, "
+                   "comma-separated)")
     p.add_argument("--compare", default="deep,once", help="variants A,B (or one) of " + ", ".join(VARIANTS)
                    + "; NAME@DIR runs variant NAME of the code in the tree DIR (e.g. a git archive of a commit)")
     p.add_argument("--survey", default="", help="survey cells LEVEL/AREAS, e.g. 2/5,1/12 (module docstring)")
