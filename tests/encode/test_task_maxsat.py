@@ -485,3 +485,16 @@ def test_maxsat_agrees_with_explicit_on_random_gtns_that_spend_twice_quick(varia
 
 test_maxsat_agrees_with_explicit_on_random_gtns_that_spend_twice = slow_twin(
     test_maxsat_agrees_with_explicit_on_random_gtns_that_spend_twice_quick, max_examples=60)
+
+
+def test_the_certificate_is_skipped_where_a_resource_may_go_below_zero():
+    # maxsat_cert / maxsat_cases count a resource's value from 0: with a bottom below 0 they say so and the linear
+    # search proves the optimum (t: 5 -> -1, u cannot follow: explicit's 2)
+    t = make_task("t", "energy >= 3 && d == 0", "energy -= 3; d = 1;", consumes={"energy": 3}, reward=5)
+    u = make_task("u", "e == 0", "e = 1;", consumes={"energy": 1}, reward=1)
+    g = make_gtn([t, u, make_task("main", subtasks=["t", "u"])], "main",
+                 [VarDecl(n, (0,), lo=0, hi=1) for n in "de"] + [VarDecl("Lambda", (0,))],
+                 resources=[Resource("energy", 5)])
+    r = plan_gtn(g, "maxsat")
+    assert (r.status, r.lambda_) == (Status.OPTIMAL, plan_gtn(g, "explicit").lambda_)
+    assert "energy may go below 0, and the certificate's checks count" in r.stats.search
