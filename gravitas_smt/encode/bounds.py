@@ -104,9 +104,12 @@ GROUP_EDGES = True
 #: how many states :func:`step_witnesses` expands, and how many edges it runs from them at most
 WITNESS_STATES, WITNESS_RUNS, WITNESS_SAMPLES, WITNESS_ROUND = 64, 20_000, 64, 8
 #: states are drawn only for at least this many written cells: below, a query over the relation takes about a
-#: millisecond (auv_goals, 5 cells: 0.4-0.7 ms) and a round of draws more (1.3 ms); mellic03's grids have 148
+#: millisecond (auv_goals, 5 cells: 0.4-0.7 ms) and a round of draws more (1.3 ms); mellic03's grids have 148.
+#: Swept on the corpus (docs/decisions/2026-12-18-task-bound-groups-11.md): the same from 0 to 64, 43-52x slower on
+#: the grids above 148
 DRAW_CELLS = 32
-#: a component with at most this many inner edges is asked about edge by edge (:func:`_deltas_by_edge`)
+#: a component with at most this many inner edges is asked about edge by edge (:func:`_deltas_by_edge`); swept
+#: from 0 to 64 on the corpus, the same within noise
 FEW_EDGES = 8
 
 
