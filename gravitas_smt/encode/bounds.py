@@ -567,8 +567,9 @@ def loop_free_bound(ts: TransitionSystem, k: int, timeout_ms: int | None = None)
 
     u = Unrolling(ts, stutter=False, prefix="lf_")
     s = z3.Solver()
-    if timeout_ms:
-        s.set("timeout", timeout_ms)
+    if timeout_ms or budget.remaining() is not None:  # Z3 is not stopped by the budget's ticks: its time left
+        s.set("timeout", budget.query_ms("searching for a loop-free path (the recurrence diameter)",
+                                         timeout_ms or 1 << 30))
     s.add(u.init())
     for j in range(k + 1):
         s.add(*u.trans(j))

@@ -54,8 +54,6 @@ def test_core_timeout_under_method_both_leaves_minimise_its_answer(capsys, tmp_p
     assert d["selection"]["status"] == "feasible"  # within 5000 steps: no completeness bound
 
 
-@pytest.mark.xfail(strict=True, reason="needs patch P1 (encode/bounds.py, hbound11): loop_free_bound's Z3 query "
-                                       "takes its timeout from the open budget")
 def test_the_recurrence_diameters_query_keeps_the_open_budget(monkeypatch):
     # R1's remainder: under `goals case-study.json --method core --core-timeout 2` the recurrence diameter's query
     # (one Z3 check: 5-6 s of CPU, 20 s wall at load 14) ran on past the limit: 18-22 s wall, as Z3 is not stopped
