@@ -56,6 +56,7 @@ from dataclasses import dataclass, replace
 import z3
 
 from ..deadline import Deadline, TimeUp
+from ..encode import task_bound as _task_bound  # noqa: F401 - see below
 from ..errors import InternalError, ModelError
 from ..gtn_plan import plan_gtn
 from ..mission.build import mission_gtn
@@ -68,6 +69,10 @@ from .decisions import Decision, DecisionProblem, decision_problem, plan_of
 from .dominance import dominated_pairs
 from .smtlib import _ite, _n, _or, _sum
 from .walk_tree import PrefixTree
+
+# ``_task_bound``: the generic plan-length bound that every plan_gtn call computes (task_problem imports it on first
+# use) is loaded with this engine's module, as the survey's own stages are, not inside its first planning call (a
+# fresh process: 2.5-3 ms of the call)
 
 #: the report's tasks in the GTN: ``surface``, ``dive`` and ``report``'s own transition
 REPORT_TASKS = 3
