@@ -23,10 +23,11 @@ comes in through plan_gtn's documented keyword arguments:
     consecutive tasks from the position before it; the knapsack relaxation bounds Λ and the
     energy by the surveyed areas' best gains and least energies, at the end and (optional
     prefix cuts) at every decision boundary (``busy == 0``). Where the survey stage's prefix
-    tree closes, its clauses instead of the pair windows, mapped from decision ``j`` to task
-    step ``2 j + 1`` and each implied by ``Λ > lower`` (the tree's contract, argued at
-    :func:`tree_constraints`); the task-level loop then refutes them with its step structure
-    alone (:meth:`~gravitas_smt.encode.task_smt.TaskSMT.solve`).
+    tree closes, its clauses (and the pruned options' exclusions) instead of the pair windows and
+    the knapsack bounds, mapped from decision ``j`` to task step ``2 j + 1`` and each implied by
+    ``Λ > lower`` (the tree's contract, argued at :func:`tree_constraints`); the task-level loop
+    then refutes them with its step structure alone
+    (:meth:`~gravitas_smt.encode.task_smt.TaskSMT.solve`).
 ``incumbent`` (:func:`survey_incumbent`, smt only)
     the survey stage's best plan, scored by the spec's arithmetic and written as the GTN's task
     names (the mission's events, one task each). plan_gtn replays it and takes it only with the Λ
@@ -504,8 +505,11 @@ def plan_task_level(mission: Mission, level: int, engine: str = "smt", *, timeou
                 stage = survey_stage(prob, Deadline(None if timeout is None else STAGE_SHARE * timeout))
             if stage is not None and stage.tree is not None:
                 # the task-level loop carries the proof, from the stage's plan, with the tree's clauses (without
-                # the dominance rules that could keep another plan than the tree's): the certificate not first
-                options.update(constraints=tree_constraints(prob, stage.tree, knapsack=True), window=False,
+                # the dominance rules that could keep another plan than the tree's): the certificate not first. The
+                # closed tree's clauses alone contradict Λ > its lower (>= the incumbent's Λ) with the step structure,
+                # so no knapsack bound beside them: it made the structure check's query arithmetic (L1/8-12 1-2.5 ms
+                # more, its text and terms 0.5-0.8 ms; the decision record 2026-12-18-gtn-smt-survey-stage-11)
+                options.update(constraints=tree_constraints(prob, stage.tree), window=False,
                                warm_start=False, certificate=False, solver="lia")
             else:
                 options["constraints"] = survey_constraints(prob)

@@ -205,6 +205,9 @@ def test_the_survey_tree_carries_the_task_level_proof(level, n, seed):
         assert stage.tree is not None and stage.tree.lower == stage.lambda_ == value  # closed, at the optimum
         assert "z3 loop (lia" in r.stats.search and "from the front end's plan" in r.stats.search
         assert "certificate" not in r.stats.search
+        # the closed tree's clauses alone (no knapsack bound beside them) refute every better plan with the step
+        # structure: the proof is that check's, not the search's
+        assert "the step structure and the caller's constraints alone" in r.stats.search
 
 
 @pytest.mark.parametrize("level,n,seed", [(1, 3, 21), (2, 2, 24), (2, 2, 25)])
