@@ -121,10 +121,10 @@ def prefix_tree(s: LabelSearch, wb: WalkBound | None, lower: int, horizon: int, 
     ctx0 = _lp_context(s, lp, 0) if lp is not None and lp.ok else None
 
     def expand(t: str, p: tuple[int, ...], at: tuple[int, ...], done: int, pi: float, q: int, used: int,
-               lam: int, lz: float, ctx: tuple | None, pls: tuple | None, last: int) -> None:
+               lam: int, lz: float, ctx: tuple | None, pls: tuple | None, last: int, up=None) -> None:
         """The node ``t`` (prefix ``p`` through the points ``at``; set, Σ π, position, energy, Λ; the LP's
         ``Z`` less the path's penalties, the LP of the subtree, its child bound's answer for the parent
-        and the area surveyed last)."""
+        and the area surveyed last; ``up``: the parent's child-bound items, if it built them)."""
         deadline.check()
         out.expanded += 1
         k = len(p)
@@ -154,7 +154,7 @@ def prefix_tree(s: LabelSearch, wb: WalkBound | None, lower: int, horizon: int, 
                 ctx, pls = _lp_context(s, nlp, done), None
                 lz = ctx[0]
         cl.append(f"(=> {t} used{k})")  # stopping here is no better: it goes on
-        items = s.shared(done) if child else None
+        items = None  # the child bound's items, built for the first child that bound is asked for (from the parent's)
         ls, kids, thr = None, [], cut[0]
         for bit, n, q2, de, dl in s.moves[q]:
             if bit & done or used + de > energy:
@@ -175,7 +175,9 @@ def prefix_tree(s: LabelSearch, wb: WalkBound | None, lower: int, horizon: int, 
             if wb is not None and b >= thr:
                 pi2 = pi + wb.pi_bit[bit]
                 b = min(b, wb.upper(pi2, q2, u2, l2, q))
-            if items is not None and b >= thr:
+            if child and b >= thr:
+                if items is None:
+                    items = s.shared(done) if up is None else s.derived(up, last, done)
                 b = min(b, s.child_upper(items, bit, u2, l2))
             if b < thr or b <= NO:
                 out.by_bound += 1
@@ -211,7 +213,7 @@ def prefix_tree(s: LabelSearch, wb: WalkBound | None, lower: int, horizon: int, 
                 out.frontier.append((*p, n))
                 cl.append(f"(not {c})")
             else:
-                expand(c, (*p, n), (*at, q), d2, pi2, q2, u2, l2, lz2, ctx, ls, bit)
+                expand(c, (*p, n), (*at, q), d2, pi2, q2, u2, l2, lz2, ctx, ls, bit, items)
         cl.append(f"(=> (and {t} used{k}) {_or(lits)})" if t != "true" else f"(=> used{k} {_or(lits)})")
 
     try:
