@@ -19,11 +19,12 @@ decision literals (``x{j}_{n}``: option ``n`` at step ``j``; ``used{j}``),
 one node at a time, depth first (children by bound, best first), for the
 label ``(set, position, energy, Λ)`` each prefix fixes exactly:
 
-* an open node continues with one of its open children
-  (``t ∧ used{k} -> x{k}_{n1} ∨ …``; with the encoding's one option a step
-  this rules out every other child), and, where stopping there (the best
-  ending, the critical areas surveyed) is no better than ``lower``, it
-  continues (``t -> used{k}``); a node whose stop beats ``lower`` is left to
+* an open node, where stopping there (the best ending, the critical areas
+  surveyed) is no better than ``lower``, continues, with one of its open
+  children (``t -> used{k} ∧ (x{k}_{n1} ∨ …)``, one clause: with the
+  encoding's one option a step this rules out every other child; written as
+  two, ``t -> used{k}`` and ``t ∧ used{k} -> …``, the structure check took up
+  to a quarter longer on trees of 100-1 000 clauses); a node whose stop beats ``lower`` is left to
   the frontier (``not t``), or, with ``improve``, raises ``lower`` to that
   plan (every rule below that closed a child for the old ``lower`` closes it
   for a higher one, so the clauses hold for the last ``lower``); every child
@@ -121,10 +122,10 @@ def prefix_tree(s: LabelSearch, wb: WalkBound | None, lower: int, horizon: int, 
     ctx0 = _lp_context(s, lp, 0) if lp is not None and lp.ok else None
 
     def expand(t: str, p: tuple[int, ...], at: tuple[int, ...], done: int, pi: float, q: int, used: int,
-               lam: int, lz: float, ctx: tuple | None, pls: tuple | None, last: int) -> None:
+               lam: int, lz: float, ctx: tuple | None, pls: tuple | None, last: int, up=None) -> None:
         """The node ``t`` (prefix ``p`` through the points ``at``; set, Σ π, position, energy, Λ; the LP's
         ``Z`` less the path's penalties, the LP of the subtree, its child bound's answer for the parent
-        and the area surveyed last)."""
+        and the area surveyed last; ``up``: the parent's child-bound items, if it built them)."""
         deadline.check()
         out.expanded += 1
         k = len(p)
@@ -153,8 +154,8 @@ def prefix_tree(s: LabelSearch, wb: WalkBound | None, lower: int, horizon: int, 
                     return
                 ctx, pls = _lp_context(s, nlp, done), None
                 lz = ctx[0]
-        cl.append(f"(=> {t} used{k})")  # stopping here is no better: it goes on
-        items = s.shared(done) if child else None
+        # stopping here is no better: it goes on (``used{k}``, in the node's one clause below, with its open children)
+        items = None  # the child bound's items, built for the first child that bound is asked for (from the parent's)
         ls, kids, thr = None, [], cut[0]
         for bit, n, q2, de, dl in s.moves[q]:
             if bit & done or used + de > energy:
@@ -175,7 +176,9 @@ def prefix_tree(s: LabelSearch, wb: WalkBound | None, lower: int, horizon: int, 
             if wb is not None and b >= thr:
                 pi2 = pi + wb.pi_bit[bit]
                 b = min(b, wb.upper(pi2, q2, u2, l2, q))
-            if items is not None and b >= thr:
+            if child and b >= thr:
+                if items is None:
+                    items = s.shared(done) if up is None else s.derived(up, last, done)
                 b = min(b, s.child_upper(items, bit, u2, l2))
             if b < thr or b <= NO:
                 out.by_bound += 1
@@ -211,8 +214,8 @@ def prefix_tree(s: LabelSearch, wb: WalkBound | None, lower: int, horizon: int, 
                 out.frontier.append((*p, n))
                 cl.append(f"(not {c})")
             else:
-                expand(c, (*p, n), (*at, q), d2, pi2, q2, u2, l2, lz2, ctx, ls, bit)
-        cl.append(f"(=> (and {t} used{k}) {_or(lits)})" if t != "true" else f"(=> used{k} {_or(lits)})")
+                expand(c, (*p, n), (*at, q), d2, pi2, q2, u2, l2, lz2, ctx, ls, bit, items)
+        cl.append(f"(=> {t} (and used{k} {_or(lits)}))" if t != "true" else f"(and used{k} {_or(lits)})")
 
     try:
         expand("true", (), (), 0, 0.0, START, 0, 0, 0.0 if ctx0 is None else ctx0[0], ctx0, None, 0)
