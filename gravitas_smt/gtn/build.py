@@ -115,7 +115,8 @@ def make_gtn(
     initial value must equal the launch amount); otherwise it is declared as
     ``var r = initial`` without a range (CSP# ranges are closed intervals, and
     the consumption guard ``r >= amount`` already keeps ``r`` from going below
-    zero for non-negative amounts). The objective is declared unbounded. Each critical
+    zero for non-negative amounts). The objective ``Lambda`` is declared unbounded when ``variables`` do not
+    declare it; any other objective must be declared there. Each critical
     goal ``c`` is conjoined to ``goal`` as ``Name(c)`` unless already a conjunct.
     """
     decls = list(variables)
@@ -126,6 +127,11 @@ def make_gtn(
             decls.append(VarDecl(r.name, (r.initial,)))
             names.add(r.name)
     if objective not in names:
+        if objective != "Lambda":  # a misspelt name would be a new variable only the rewards and costs change
+            raise SemanticError(
+                f"the objective {objective!r} is not among the variables ({', '.join(sorted(names)) or 'none'}): "
+                "Lambda, the default, is declared for you; any other objective must be declared in variables"
+            )
         decls.append(VarDecl(objective, (objective_init,)))
     goals_e = {k: expr(v) for k, v in (goals or {}).items()}
     g = expr(goal)

@@ -161,8 +161,6 @@ def test_a_renamed_objective_that_no_task_changes_is_refused():
     make_gtn(tasks, "main", [VarDecl("score", (0,))])  # Lambda, the default, may stay constant: any plan will do
 
 
-@pytest.mark.xfail(strict=True, reason="needs patch P2 (gtn/build.py, hstage11): make_gtn declares an undeclared "
-                                       "objective only when it is the default Lambda")
 def test_make_gtn_refuses_an_undeclared_objective_other_than_lambda():
     # R3: make_gtn(objective="lamda") with rewards: a new variable `lamda` took the rewards, a declared Lambda stayed 0
     from gravitas_smt.gtn import make_gtn, make_task
