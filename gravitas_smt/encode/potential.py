@@ -34,7 +34,7 @@ The questions are asked with the edge left free, as the ranking bound's are
 (:mod:`.bounds`), not one ``z3.Optimize`` per edge (a compiled CSP# process has
 tens of thousands of block edges, and re-adding their step relation to each
 took seconds): an edge whose statements only move ``v`` the other way gains
-nothing without a query (:func:`.relaxed.effects`); the others are grouped by
+nothing without a query (:func:`gravitas_smt.ts.effects.gains_nothing`); the others are grouped by
 the term their step leaves ``v`` at (:meth:`.Unrolling.effects`) and by what
 their answer is for (one pair of components crossed, or an edge inside one,
 which needs its own flag and is named by the model of each answer); one
@@ -61,13 +61,13 @@ from .. import budget
 from ..errors import GravitasError
 from ..lang.ast import Expr, Name
 from ..ts.blocks import chain
+from ..ts.effects import gains_nothing
 from .bounds import change_of, location_components, step_witnesses, takes_one_of
-from .relaxed import effects
 
 #: milliseconds per Z3 query while the potential is built
 TIMEOUT_MS = 2000
-#: whether edges whose statements only move the objective the other way are passed over without Z3 (:func:`_moves`;
-#: False: asked as the others, for the tests)
+#: whether edges whose statements only move the objective the other way are passed over without Z3
+#: (:func:`_gains_nothing`; False: asked as the others, for the tests)
 AT_SIGHT = True
 _WHERE = "bounding what the objective can still gain (the potential)"
 
@@ -169,13 +169,10 @@ def _query_ms() -> int:
     return budget.query_ms(_WHERE, TIMEOUT_MS)
 
 
-def _moves(system, i: int, name: str):
-    """How edge ``i``'s statements may change ``name``, from the statements alone (:func:`.relaxed.effects`:
-    None unchanged, "up", "down", or a value or "any" that only Z3 can tell)."""
-    out: dict = {}
-    for part in chain(system, i):
-        effects(part.update, {name}, out)
-    return out.get(name)
+def _gains_nothing(system, i: int, name: str, sign: int) -> bool:
+    """Edge ``i``'s statements only move ``sign * name`` down or leave it, from the statements alone
+    (:func:`gravitas_smt.ts.effects.gains_nothing`): it gains at most 0, no query."""
+    return gains_nothing((part.update for part in chain(system, i)), name, sign)
 
 
 class _Step:
@@ -255,15 +252,14 @@ class _Step:
         """The positive largest gains of ``sign * (name' - name)``: ``(edges, gain)``, or None where one is unbounded
         or unknown.
 
-        Edges whose statements only move ``name`` the other way or not at all gain nothing (:func:`_moves`, no
+        Edges whose statements only move ``name`` the other way or not at all gain nothing (:func:`_gains_nothing`, no
         query). The others are grouped by the term their step leaves ``name`` at (:meth:`.Unrolling.effects`)
         and by ``role``: a group of one role shares one answer, its largest gain (one query); where the role is
         None each edge's own gain is wanted, so the model of each answer names an edge that attains it, which
         leaves the group, until the rest gains nothing (one query per edge with a positive gain, and one).
         """
-        worse = "up" if sign < 0 else "down"
-        todo = [i for i in range(len(self.system.edges)) if not AT_SIGHT or _moves(self.system, i, name) not in
-                (None, worse)]
+        todo = [i for i in range(len(self.system.edges)) if not AT_SIGHT or not _gains_nothing(self.system, i, name,
+                                                                                                sign)]
         if not todo:
             return []
         effects = self.one.effects(0)

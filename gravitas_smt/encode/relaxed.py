@@ -13,7 +13,8 @@ relaxation is of the transition system's runs from a state reachable at step
   statements alone (:func:`effects`): only ``+= c`` / ``x = x + c`` with
   ``c >= 0`` ("up": it never decreases), only ``-= c`` ("down"), only
   constants ("set": the current value or one of them), else "any" (a value
-  in its declared range).
+  in its declared range); :mod:`gravitas_smt.ts.effects` holds that summary,
+  which :mod:`gravitas_smt.ts.gains` and :mod:`.potential` trust too.
 
 The certificate also needs the model not to go wrong later, because the
 explicit engine would report a faulty step (division by zero, a write
@@ -44,72 +45,10 @@ from __future__ import annotations
 import networkx as nx
 import z3
 
-from ..lang.ast import Assign, Binary, Const, Expr, Name, Op, Stmt
-from ..lang.subst import assignments, target_name
 from ..ts.blocks import BlockSystem, base_system, chain
+from ..ts.effects import Effect, effects, join
 from ..ts.system import TransitionSystem
 from .z3expr import SymState, as_bool
-
-#: a variable's summary: "up", "down", ("set", values) or "any"; absent means unchanged
-Effect = object
-#: more constants than this in a "set" summary and it becomes "any"
-MAX_SET = 16
-
-
-def join(a: Effect | None, b: Effect | None) -> Effect | None:
-    """The least summary covering both (``None``: unchanged)."""
-    if a is None or a == b:
-        return b
-    if b is None:
-        return a
-    if isinstance(a, tuple) and isinstance(b, tuple):
-        values = a[1] | b[1]
-        return ("set", values) if len(values) <= MAX_SET else "any"
-    return "any"
-
-
-def _assign_effect(s: Assign, name: str) -> Effect | None:
-    """One assignment's effect on ``name`` (``None``: it cannot change it)."""
-    v = s.value
-    step = None
-    if s.op in ("+=", "-=") and _int(v):
-        step = v.value if s.op == "+=" else -v.value
-    elif (
-        s.op == "="
-        and isinstance(v, Binary)
-        and v.op in (Op.ADD, Op.SUB)
-        and isinstance(s.target, Name)
-        and isinstance(v.left, Name)
-        and v.left.name == name
-        and _int(v.right)
-    ):
-        step = v.right.value if v.op is Op.ADD else -v.right.value
-    if step is not None:
-        return None if step == 0 else ("up" if step > 0 else "down")
-    if s.op == "=" and isinstance(v, Const):
-        return ("set", frozenset({v.value}))  # an element of an array: it or the others keep theirs
-    return "any"
-
-
-def _int(e: Expr) -> bool:
-    return isinstance(e, Const) and isinstance(e.value, int) and not isinstance(e.value, bool)
-
-
-def effects(stmt: Stmt, names: set[str], out: dict[str, Effect] | None = None) -> dict[str, Effect]:
-    """How ``stmt`` may change each of ``names`` (a name it never changes is absent).
-
-    Conservative by construction: anything not recognised is "any", a local
-    that shadows a variable counts as the variable, and a loop body counts as
-    its statements (repeating "up" is still "up").
-    """
-    out = {} if out is None else out
-    for a in assignments(stmt):
-        name = target_name(a.target)
-        if name in names:
-            eff = _assign_effect(a, name)
-            if eff is not None:
-                out[name] = join(out.get(name), eff)
-    return out
 
 
 class RelaxedSuffix:

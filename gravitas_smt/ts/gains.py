@@ -18,7 +18,9 @@ The pieces, each an over-approximation (when in doubt: no bound):
   guard conjuncts over them, so a survey's leg to area ``i`` never counts the
   free "leg" from ``i``'s own corner, where ``i`` is already done.
 - each edge's largest gain ``hi`` of ``v`` (its writes must be ``v += e``, ``v -= e``
-  with ``e`` over projected cells and constants);
+  with ``e`` over projected cells and constants, or else only move ``v`` the other
+  way, from the statements alone: :func:`.effects.gains_nothing`, and then ``hi`` is 0,
+  e.g. ``cost = cost + 1; if (...) { cost = cost + 4 }`` under ``min(cost)``);
 - *crossings*: an edge between two components of the location graph fires at
   most once on a run, which crosses the component DAG along one path ending in
   a component where the goal may hold (its conjuncts over one cell checked on
@@ -83,6 +85,7 @@ from ..lang.codegen import compile_expr
 from ..lang.interp import c_div, c_mod
 from ..lang.subst import free_names, substitute, target_name, written_names
 from ..lang.walk import children
+from .effects import gains_nothing
 from .system import TransitionSystem, location_components
 
 #: a cell whose declared range is wider than this is not projected
@@ -848,13 +851,17 @@ def analyse_gains(ts: TransitionSystem, goal: Expr | None, objective: Expr | Non
     rng = _Range(ts, cells, proj)
     n_edges = len(ts.edges)
 
-    def gain(i: int, flag=None) -> tuple[int, int] | None:
+    def gain(i: int, flag=None) -> int | None:
+        """Edge ``i``'s largest gain of ``sign * v`` (with ``flag`` open); None when unknown. Where ``delta`` does
+        not follow the writes (an ``if`` that adds to a cost) but they only move ``sign * v`` down or leave it
+        (:func:`.effects.gains_nothing`, from the statements alone), 0: an upper bound, which is all the
+        analysis takes from an edge's gain."""
         tick(_WHERE, every=16)
         r = rng.extremes(i, vcell, flag)
         if r is None:
-            return None
+            return 0 if gains_nothing((ts.edges[i].update,), objective.name, sign) else None
         lo, hi = r
-        return (lo, hi) if sign > 0 else (-hi, -lo)
+        return hi if sign > 0 else -lo
 
     # components of the location graph
     g, sccs, comp = location_components(ts)
@@ -866,7 +873,7 @@ def analyse_gains(ts: TransitionSystem, goal: Expr | None, objective: Expr | Non
         if r is None:
             raise NoBound(f"edge {ts.edges[i].label}: {objective.name} is not moved by v += e / v -= e "
                           "over small-range variables")
-        his.append(r[1])
+        his.append(r)
 
     # budgets: scalar integers with a lower bound that no edge raises
     budgets: list[Budget] = []
@@ -1041,7 +1048,7 @@ def analyse_gains(ts: TransitionSystem, goal: Expr | None, objective: Expr | Non
     for fl, closing in assigned.items():
         c, a = fl
         gains_ = [gain(i, fl) for i in closing]
-        top = max(r[1] for r in gains_ if r is not None) if all(r is not None for r in gains_) else None
+        top = max(gains_) if all(r is not None for r in gains_) else None
         if top is None:
             raise NoBound("a closing edge's gain is unknown")
         cost = tuple(min(_cost(rng, i, b.cell, fl) if exclusive(i) else 0 for i in closing) for b in budgets)
@@ -1051,7 +1058,9 @@ def analyse_gains(ts: TransitionSystem, goal: Expr | None, objective: Expr | Non
             eg = []
             for i in ent:
                 r = gain(i, fl)
-                eg.append(max(r[1], 0) if r is None or not exclusive(i) else r[1])  # type: ignore[index]
+                if r is None:  # with the flag open the analysis does not follow it: no bound
+                    raise NoBound("an entry edge's gain is unknown")
+                eg.append(r if exclusive(i) else max(r, 0))
             entry_gain = max(eg)
             entry_cost = tuple(min(_cost(rng, i, b.cell, fl) if exclusive(i) else 0 for i in ent) for b in budgets)
             x, tables, groups = entry_data(fl, ent)

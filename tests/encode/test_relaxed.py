@@ -5,13 +5,14 @@ from __future__ import annotations
 import pytest
 
 from gravitas_smt.encode.bmc import bmc_reaches
-from gravitas_smt.encode.relaxed import RelaxedSuffix, effects, join
+from gravitas_smt.encode.relaxed import RelaxedSuffix
 from gravitas_smt.errors import ModelError
 from gravitas_smt.explicit.reach import reaches
 from gravitas_smt.lang.ast import Assign, Binary, Block, Const, If, Index, Name, Op
 from gravitas_smt.lang.decl import Layout, VarDecl
 from gravitas_smt.lang.interp import Env, evaluate
 from gravitas_smt.result import Verdict
+from gravitas_smt.ts.effects import effects, join
 from gravitas_smt.ts.system import Edge, Location, TransitionSystem
 
 X, Y = Name("x"), Name("y")
