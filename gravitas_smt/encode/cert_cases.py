@@ -5,7 +5,8 @@ shared atoms; :func:`by_cases` runs the checks, each case on a fresh solver or
 in a frame of an incremental one, and says which failed; the bound's cases per
 edge and R's groups go through :mod:`.cert_edges` first (:data:`EDGE_CASES`,
 :data:`SIMULATION`), the bound's cases through :mod:`.cert_rows` before that where
-the certificate gives them (``rows``).
+the certificate gives them (``rows``), and on a system of many edges through
+:mod:`.cert_groups` (:data:`GROUPED`) before any of that.
 """
 
 from __future__ import annotations
@@ -44,6 +45,11 @@ FAULT_CASES_MERGED = True
 #: R's group cases closed by the simulation of :mod:`.cert_edges` where it holds, the rest by their queries
 #: (False: every group by its query, as before; for comparison)
 SIMULATION = True
+#: the bound's cases on a system of at least GROUP_EDGES edges asked per group of edges first (:mod:`.cert_groups`:
+#: one query per group in a scope of one solver that holds the relation; an edge a group does not close goes
+#: through the edge-by-edge path; False: every edge by itself, as before; for comparison)
+GROUPED = True
+GROUP_EDGES = 1024
 
 
 def limited(s: z3.Solver, deadline: float | None) -> z3.Solver | None:
@@ -302,25 +308,43 @@ def by_cases(u, mem: Members, base, pruned, inv, goal, objective, sign: int, opt
         return shared
 
     edges = len(u.system.edges)
-    split = EdgeSteps.of(u) if EDGE_CASES or SIMULATION else None
-    for i in range(edges):
+    split = EdgeSteps.of(u) if EDGE_CASES or SIMULATION or GROUPED else None
+
+    def per_edge(i: int) -> str | None:
+        """The bound's step case of edge ``i``: None when closed, else why not."""
         if EDGE_CASES:
             if rows is not None and rows.closes(i, b0, b1, deadline):
-                continue
-            why = closed(split.case(i, b0, p0, b1, p1), [], lambda: [z3.Not(mem.any(1))], solver=case_solver)
-            if why is not None:
-                return fail(f"step (the bound, edge {i}): {why}")
-            continue
+                return None
+            return closed(split.case(i, b0, p0, b1, p1), [], lambda: [z3.Not(mem.any(1))], solver=case_solver)
         if SHARED and edges >= SHARED_EDGES:
             s = the_shared()
             if s is None:
-                return fail("step: the time limit")
+                return "the time limit"
             queries[0] += 1
             if s.check(p0, u.takes(0, i)) == z3.unsat:
-                continue
-        why = closed([*after, p0, u.takes(0, i)], [], lambda: [z3.Not(mem.any(1))])
+                return None
+        return closed([*after, p0, u.takes(0, i)], [], lambda: [z3.Not(mem.any(1))])
+
+    if GROUPED and edges >= GROUP_EDGES:
+        from .cert_groups import GroupCases
+
+        named: list = []  # the edge a failure is about
+
+        def by_edge(i: int) -> str | None:
+            named[:] = [i]
+            return per_edge(i)
+
+        cases = GroupCases(u, split, b0, p0, b1, p1, deadline, by_edge)
+        why = cases.run(range(edges))
+        stats["edge_groups"] = cases.stats
+        queries[0] += cases.stats["group_queries"]
         if why is not None:
-            return fail(f"step (the bound, edge {i}): {why}")
+            return fail(f"step (the bound, edge {named[0] if named else '?'}): {why}")
+    else:
+        for i in range(edges):
+            why = per_edge(i)
+            if why is not None:
+                return fail(f"step (the bound, edge {i}): {why}")
     stats["step_bound_seconds"] = round(time.process_time() - t0, 3)
     # step, M: per location (one solver each, the location known from the start; with SHARED a frame of the
     # shared solver), then per group of R there, its targets (else all of M')

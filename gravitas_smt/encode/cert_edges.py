@@ -76,6 +76,23 @@ class EdgeSteps:
             else:
                 self._rest.append(z3.Not(d))
 
+        self._dst: dict[int, int] = {}  # edge -> loc@1 as a shared frame of its end fixes it
+        self._frame: dict[int, z3.BoolRef] = {}  # edge -> the consequent of that frame
+        nxt = u.loc(1)
+
+        def frame_part(c) -> None:  # ``(takes(a) | takes(b) | ...) -> (loc@1 == dst & ...)``: a shared frame
+            if not (z3.is_implies(c) and z3.is_and(c.arg(1)) and c.arg(1).num_args() > 0):
+                return
+            dst = _other(c.arg(1).arg(0), nxt)
+            if dst is None or not z3.is_int_value(dst):
+                return
+            who = c.arg(0).children() if z3.is_or(c.arg(0)) else [c.arg(0)]
+            mine = [edge_of(a) for a in who]
+            if all(j is not None for j in mine):
+                for j in mine:
+                    self._dst.setdefault(j, dst.as_long())
+                    self._frame.setdefault(j, c.arg(1))
+
         for c in trans:
             if z3.is_implies(c) and edge_of(c.arg(0)) is not None and edge_of(c.arg(0)) not in self._bodies:
                 self._bodies[edge_of(c.arg(0))] = c.arg(1)
@@ -85,6 +102,7 @@ class EdgeSteps:
             elif z3.is_not(c):
                 fault_part(c.arg(0))
             else:
+                frame_part(c)
                 self._rest.append(c)
         if u.choice == "int":
             self._fix = lambda i: [(u.edge(0), z3.IntVal(i))]
@@ -130,10 +148,40 @@ class EdgeSteps:
             hit = self._memo[("ends", i)] = tuple(found)
         return hit
 
+    def reach(self, i: int) -> tuple[int | None, int | None]:
+        """``(loc@0, loc@1)`` as :meth:`step` fixes them: :meth:`ends`, the target also from a shared frame
+        (``(takes(i) | ...) -> (loc@1 == dst & ...)``, a conjunct of the step that edge ``i`` makes hold), None
+        where neither does."""
+        src, dst = self.ends(i)
+        return src, (self._dst.get(i) if dst is None else dst)
+
+    def says(self, i: int, post: z3.ExprRef, index: int | None = None) -> z3.ExprRef | None:
+        """The term ``t`` of a conjunct ``post == t`` (``post``: a cell's term at step 1, the ``index``-th of the
+        written cells) of the shared frame of edge ``i``'s end or of its own body (each holds whenever edge ``i``
+        is taken), None when neither has one. A shared frame is ``loc@1 == dst`` and then one equation per cell
+        in order, so its ``1 + index``-th conjunct is read first (and checked), else every conjunct is."""
+        frame, body = self._frame.get(i), self._bodies.get(i)
+        if frame is not None and index is not None and frame.num_args() > 1 + index:
+            t = _other(frame.arg(1 + index), post)
+            if t is not None:
+                return t
+        for part in (frame, body):
+            if part is not None:
+                for c in part.children() if z3.is_and(part) else [part]:
+                    t = _other(c, post)
+                    if t is not None:
+                        return t
+        return None
+
     def at(self, f: z3.BoolRef, j: int, loc: int | None) -> z3.BoolRef:
         """``f`` (over step ``j``) with ``loc@j`` replaced by ``loc`` and simplified (``f`` itself when ``loc`` is
         None): sound wherever ``loc@j == loc`` holds."""
         if loc is None:
+            return f
+        free = self._memo.get(("free", f.get_id(), j))
+        if free is None:  # whether f reads loc@j at all (P without location tables, return_home's: one term)
+            free = self._memo[("free", f.get_id(), j)] = (f, z3.substitute(f, (self.u.loc(j), z3.IntVal(0))).eq(f))
+        if free[1]:
             return f
         key = (f.get_id(), j, loc)
         hit = self._memo.get(key)
@@ -146,6 +194,14 @@ class EdgeSteps:
         src, dst = self.ends(i)
         return [self.at(and_all(b0), 0, src), self.at(p0, 0, src), *self.step(i),
                 self.at(and_all(b1), 1, dst), z3.Not(self.at(p1, 1, dst))]
+
+
+def _other(c: z3.ExprRef, t: z3.ExprRef) -> z3.ExprRef | None:
+    """``u`` where ``c`` is the equation ``t == u`` (Z3 may keep its two sides in either order), else None."""
+    if not z3.is_eq(c):
+        return None
+    a, b = c.arg(0), c.arg(1)
+    return b if a.eq(t) else a if b.eq(t) else None
 
 
 class Simulation:

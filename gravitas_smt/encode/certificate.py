@@ -67,7 +67,10 @@ Faster still (:mod:`.cert_edges`, ``docs/decisions/2026-12-17-certificate-faster
 the bound's case (2) per edge on the relation specialised to that edge and its
 two locations, or (:mod:`.cert_rows`) without ``P`` in the query at all: Z3 proves the edge's effect on the
 objective, the budgets, the flags and the position (its arcs rows), and each bound's change along the rows is
-checked ``<= 0`` in Python, from the same description its formula is built from; and the groups' cases (3)
+checked ``<= 0`` in Python, from the same description its formula is built from; on a system of many block
+edges (:mod:`.cert_groups`) the bound's cases (2) are first asked per group of edges (the terms the step
+leaves ``P``'s cells at, ``P`` at the source and ``P'`` at the target), each group one query, an edge a group
+leaves open going edge by edge as above; and the groups' cases (3)
 without a query each, by a
 simulation Z3 proves once per edge (a state that dominates another takes the
 same edge to a state that dominates its successor) and a check of the
