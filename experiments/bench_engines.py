@@ -34,11 +34,19 @@ median and worst per-instance ratio to the survey's own encoding of that kind.
     git archive COMMIT | tar -x -C /tmp/before    # an older commit's engine beside this one's, in one run:
     python experiments/bench_engines.py --levels 1 --sizes 16 --engines cpsat,labels,labels@base --base /tmp/before \
         --runs 3 --interleave                       # the runs of the engines in turn, per seed
+
+Before it measures, the script compiles the source trees it runs (``python -m compileall`` of ``gravitas_smt``,
+``experiments`` and ``tests`` of this package's tree and of ``--base``): a process that imports a module
+inside a timed call (an engine's lazy imports) would otherwise compile it there when no bytecode exists,
+as on a machine with ``PYTHONDONTWRITEBYTECODE=1`` and a fresh ``git archive`` tree. That is the state of an
+installed package, and what the header line says was measured; ``--no-compile`` measures the trees as they
+are (bytecode wherever it already exists, else compiled in the run).
 """
 
 from __future__ import annotations
 
 import argparse
+import compileall
 import contextlib
 import json
 import os
@@ -133,6 +141,31 @@ def _own_engine(engine: str) -> str | None:
     return None
 
 
+#: the folders of a source tree :func:`compile_trees` compiles (those a measurement imports from)
+COMPILED = ("gravitas_smt", "experiments", "tests")
+
+
+def compile_trees(trees: list[Path]) -> list[Path]:
+    """Compile every module of each tree's :data:`COMPILED` folders to bytecode (``python -m compileall``, quietly;
+    written even under ``PYTHONDONTWRITEBYTECODE``); the folders compiled. A module that fails to compile is
+    left to fail where it is imported, as it would."""
+    done = []
+    for tree in trees:
+        for sub in COMPILED:
+            folder = tree / sub
+            if folder.is_dir():
+                compileall.compile_dir(str(folder), quiet=2)
+                done.append(folder)
+    return done
+
+
+def _tree_of_package() -> Path:
+    """The source tree the measurement processes import ``gravitas_smt`` from when run without ``@base``."""
+    import gravitas_smt
+
+    return Path(gravitas_smt.__file__).resolve().parents[1]
+
+
 def instance_paths(folder: Path, n: int, seeds: list[int]) -> dict[int, Path]:
     """The seeded missions with ``n`` areas (one per seed, the same for every level), written into ``folder``."""
     paths = {}
@@ -158,7 +191,16 @@ def main(argv: list[str] | None = None) -> int:
                          "(a shared machine's load drifts over all alike)")
     ap.add_argument("--base", type=Path, default=None,
                     help="a source tree (e.g. `git archive COMMIT | tar -x -C DIR`) for the engines named ENGINE@base")
+    ap.add_argument("--no-compile", dest="compile", action="store_false",
+                    help="do not compile the source trees first (modules without bytecode compile in the timed runs)")
     args = ap.parse_args(argv)
+    trees = [_tree_of_package()] + ([args.base.resolve()] if args.base is not None else [])
+    if args.compile:
+        compile_trees(trees)
+        print("bytecode: compiled first (python -m compileall) in " + ", ".join(map(str, trees)))
+    else:
+        print("bytecode: as found (--no-compile; PYTHONDONTWRITEBYTECODE="
+              f"{os.environ.get('PYTHONDONTWRITEBYTECODE', '')!r}) in " + ", ".join(map(str, trees)))
     seeds = [int(s) for s in args.seeds.split(",")]
     if args.quick:
         seeds = seeds[:2]
