@@ -118,9 +118,12 @@ class IntervalState:
         if cells is None:
             return None
         name, offs, table = cells
-        if table is not None:
-            vs = [(int(table[o]), int(table[o])) if isinstance(table[o], int) else None for o in offs]
-        elif name in self.vals:
+        if table is not None:  # the least and greatest entry named (None: none, or one not an integer)
+            xs = [table[o] for o in offs]
+            if not xs or not all(isinstance(x, int) for x in xs):
+                return None
+            return (int(min(xs)), int(max(xs)))
+        if name in self.vals:
             vs = [self.vals[name][o] for o in offs]
         else:  # a bool array
             return (0, 1)
@@ -166,12 +169,14 @@ class IntervalState:
         ranges = []
         count = 1
         for i, n in zip(idx, shape, strict=True):
-            v = self.value(i)
+            v = (i.value, i.value) if type(i) is Const and type(i.value) is int else self.value(i)
             lo, hi = (0, n - 1) if v is None else (max(v[0], 0), min(v[1], n - 1))
             ranges.append(range(lo, hi + 1))
             count *= max(hi - lo + 1, 0)
         if count > MAX_CELLS:
             ranges = [range(n) for n in shape]
+        if len(shape) == 1:  # the usual case: the offsets are the index's range itself
+            return name, list(ranges[0]), table
         offs = []
         for pos in product(*ranges):
             flat = 0
@@ -273,17 +278,23 @@ class IntervalState:
         return True  # an expression statement writes nothing
 
     def _assign(self, s: Assign) -> bool:
+        return self.assign(s)[0]
+
+    def assign(self, s: Assign) -> tuple[bool, dict[int, Interval | None]]:
+        """Run the assignment ``s`` (False: it can only fault) and say what it wrote: per flat offset of the
+        variable it may write, the interval before the cut to the declared range (:meth:`combine`; empty for a
+        local or a bool variable)."""
         target = s.target
         if type(target) is Name and target.name in self.local:  # type: ignore[attr-defined]
             old = self.local[target.name]  # type: ignore[attr-defined]
             self.local[target.name] = self.combine(s, old, None)  # type: ignore[attr-defined]
             self._forget(target.name)  # type: ignore[attr-defined]
-            return True
+            return True, {}
         base, _ = index_chain(target)
         name = base.name  # type: ignore[attr-defined]
         if name in self.local or name not in self.vals:  # a local array, or a bool variable
             self._forget(name)
-            return True
+            return True, {}
         d = self.env.layout[name].decl
         if type(target) is Name:
             offs = list(range(d.size)) if d.shape else [0]
@@ -291,19 +302,20 @@ class IntervalState:
             cells = self.cells(target)
             offs = list(range(d.size)) if cells is None else cells[1]
             if not offs:
-                return False  # every index is out of bounds
+                return False, {}  # every index is out of bounds
         cur = self.vals[name]
         strong = len(offs) == 1 and not (type(target) is Name and d.shape)
-        new = {o: _cut(self.combine(s, cur[o], (name, o)), d) for o in offs}
+        written = {o: self.combine(s, cur[o], (name, o)) for o in offs}
         self._forget(name)
-        for o, v in new.items():
+        for o, w in written.items():
+            v = _cut(w, d)
             if strong:
                 if v == ():
-                    return False
+                    return False, written
                 cur[o] = v
             elif v != ():
                 cur[o] = join(cur[o], v)
-        return True
+        return True, written
 
     def combine(self, s: Assign, old: Interval | None, cell) -> Interval | None:
         """The interval ``s`` writes into a cell holding ``old`` (``cell``: its ``(name, offset)``, for the
@@ -366,6 +378,10 @@ def _table_shape(v) -> tuple[tuple[int, ...] | None, tuple | None]:
     """The shape and flat values of a (nested, rectangular) constant table; ``(None, None)`` for none."""
     if not isinstance(v, tuple | list) or not v:
         return None, None
+    if all(type(x) is int for x in v):  # a vector of integers (most tables): no walk
+        return (len(v),), tuple(v)
+    if all(isinstance(r, tuple | list) and len(r) == len(v[0]) and r and all(type(x) is int for x in r) for r in v):
+        return (len(v), len(v[0])), tuple(x for r in v for x in r)  # a rectangular matrix of integers, row by row
     shape: list[int] = []
     x = v
     while isinstance(x, tuple | list):

@@ -1018,16 +1018,13 @@ def _interval_free(env: Env, task, box: dict[str, list], caches: tuple[dict, dic
         d = layout[name].decl
         if not _indices_within(st, idx, d.shape):
             return False
-        if d.is_bool:
-            if s.op != "=":
-                return False
-        elif d.lo is not None or d.hi is not None:  # a cell without a declared range cannot be written outside it
-            offs = st.cells(s.target)[1] if d.shape else [0]
-            for o in offs:  # the value written, before the cut to the declared range
-                v = st.combine(s, st.vals[name][o], (name, o))
+        if d.is_bool and s.op != "=":
+            return False
+        _, written = st.assign(s)  # per cell it may write, the value before the cut to the declared range
+        if not d.is_bool and (d.lo is not None or d.hi is not None):  # without one, no write is outside it
+            for v in written.values():
                 if v is None or (d.lo is not None and v[0] < d.lo) or (d.hi is not None and v[1] > d.hi):
                     return False
-        st.run(s)
     return True
 
 

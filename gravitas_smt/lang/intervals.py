@@ -12,7 +12,10 @@ tabulate user functions over the arguments they can receive);
 and ``^`` are logical on booleans and bitwise on integers, which the walker
 cannot tell apart: ``(0, 1)`` when both operands lie in ``0..1`` (booleans,
 or integers whose bitwise answer stays there), unknown otherwise. A walker,
-so a deep expression needs no deep Python stack.
+so a deep expression needs no deep Python stack; a shallow one (at most
+:data:`DIRECT_DEPTH` levels, every expression of the bundled models) is valued
+by direct recursion over the same methods, the same answers without the
+walker's generators (3-4 times faster a node: docs/decisions/2026-12-18-gtn-smt-fixed-cost-11.md).
 
 >>> from .ast import Binary, Const, Name, Op
 >>> from .decl import Layout, VarDecl
@@ -56,6 +59,12 @@ def times(a: Interval, b: Interval) -> Interval:
 ARITHMETIC = {Op.ADD: plus, Op.SUB: minus, Op.MUL: times}
 _BITWISE = (Op.BAND, Op.BOR, Op.XOR)
 _UNKNOWN = (Op.DIV, Op.MOD)
+#: the deepest expression :meth:`IntervalWalker.run` values by direct recursion (deeper: the explicit-stack walk)
+DIRECT_DEPTH = 64
+
+
+class _TooDeep(Exception):
+    """The direct valuation went past :data:`DIRECT_DEPTH` levels (the walk takes over)."""
 
 
 def interval(e: Expr, env: Env) -> Interval | None:
@@ -70,6 +79,65 @@ class IntervalWalker(Walker):
     """
 
     nodes = EXPR_NODES
+    #: whether :meth:`run` may value directly: the class keeps this base's methods for every node but the leaves
+    #: (``Name`` and ``Index``, which must then be plain functions); set per subclass
+    _direct = True
+
+    def __init_subclass__(cls, **kw) -> None:
+        super().__init_subclass__(**kw)
+        base = IntervalWalker.__dict__
+        cls._direct = all(getattr(cls, m) is base[m] for m in ("Const", "Unary", "Cond", "Binary", "Call", "Fold")) \
+            and not any(cls._table[k][1] for k in (Name, Index))
+
+    def run(self, root, ctx=None):
+        """The interval of ``root`` (None: unknown): by direct recursion where the tree is at most
+        :data:`DIRECT_DEPTH` deep and the class allows it, else (or past that depth) by the walk."""
+        if self._direct:
+            try:
+                return self._value(root, ctx, DIRECT_DEPTH)
+            except _TooDeep:
+                pass
+        return super().run(root, ctx)
+
+    def _value(self, e, ctx, depth: int) -> Interval | None:
+        """The walk's answer for ``e``, computed recursively: the same methods' arithmetic, children in the same
+        order (both operands of a binary operator, both branches of a conditional)."""
+        k = type(e)
+        if k is Const:
+            v = e.value
+            return (int(v), int(v)) if isinstance(v, int) else None
+        if k is Name:
+            return self.Name(e, ctx)
+        if k is Index:
+            return self.Index(e, ctx)
+        if depth == 0:
+            raise _TooDeep
+        if k is Binary:
+            op = e.op
+            if op in _UNKNOWN:
+                return None
+            bitwise = op in _BITWISE
+            if not bitwise and op not in ARITHMETIC:
+                return (0, 1)
+            a = self._value(e.left, ctx, depth - 1)
+            b = self._value(e.right, ctx, depth - 1)
+            if a is None or b is None:
+                return None
+            if bitwise:
+                return (0, 1) if min(a[0], b[0]) >= 0 and max(a[1], b[1]) <= 1 else None
+            return ARITHMETIC[op](a, b)
+        if k is Unary:
+            if e.op is Op.NOT:
+                return (0, 1)
+            r = self._value(e.operand, ctx, depth - 1)
+            return None if r is None else (-r[1], -r[0])
+        if k is Cond:
+            a = self._value(e.then, ctx, depth - 1)
+            b = self._value(e.orelse, ctx, depth - 1)
+            return join(a, b)
+        if k in self._table:  # a call or a fold
+            return None
+        return self.unknown(e, ctx)
 
     def Const(self, e: Const, ctx) -> Interval | None:
         v = e.value

@@ -122,3 +122,32 @@ def test_the_survey_gtns_tasks_are_proven_by_the_intervals_and_refuted_by_z3(lev
     verdicts = _verdicts(TaskSMT(prob))
     assert all(refuted or not free for free, refuted in verdicts.values())
     assert level == 1 or not all(free for free, _ in verdicts.values())
+
+
+@pytest.mark.parametrize("table, shape_flat", [
+    ((4, -2, 7), ((3,), (4, -2, 7))),
+    (((1, 2), (3, 4), (5, 6)), ((3, 2), (1, 2, 3, 4, 5, 6))),
+    (((1, 2), (3,)), (None, None)),  # ragged
+    (((1, 2), ()), (None, None)),
+    ((True, 0), ((2,), (True, 0))),  # a bool entry: the general walk, the same answer
+    ((((1,), (2,)), ((3,), (4,))), ((2, 2, 1), (1, 2, 3, 4))),
+    ((), (None, None)),
+    (5, (None, None)),
+])
+def test_constant_tables_shapes_and_values_read_row_by_row(table, shape_flat):
+    from gravitas_smt.encode.ranges import _table_shape
+
+    assert _table_shape(table) == shape_flat
+
+
+def test_an_assignment_says_what_it_wrote_before_the_cut():
+    from gravitas_smt.encode.ranges import IntervalState
+    from gravitas_smt.gtn.build import block
+    from gravitas_smt.lang.decl import Layout
+    from gravitas_smt.lang.interp import Env
+
+    env = Env(Layout(VARS), CONSTS)
+    s = IntervalState(env, {"x": [(0, 3)], "y": [(-2, 5)], "z": [None], "a": [(0, 4)] * 3, "k": [(0, 1)]})
+    assert s.assign(block("x += 2;").stmts[0]) == (True, {0: (2, 5)}) and s.vals["x"] == [(2, 3)]
+    assert s.assign(block("a[x - 2] = T[x];").stmts[0]) == (True, {0: (7, 7), 1: (7, 7)})  # T[2], within bounds
+    assert s.assign(block("y = 9;").stmts[0]) == (False, {0: (9, 9)})  # always outside -2..5: only faults

@@ -180,3 +180,39 @@ def test_the_base_walker_knows_no_name_and_a_deep_expression_needs_no_deep_stack
         e = Binary(Op.ADD, e, Const(1))
     assert interval(e, ENV) == (5_001, 5_001)
     assert IntervalState(ENV, {}).value(e) == (5_001, 5_001)
+
+
+# ------------------------------------------------------------ the direct valuation (speed only): the walk's answers
+def _walked(walker, e):
+    """The explicit-stack walk's answer, bypassing the direct valuation."""
+    return super(IntervalWalker, walker).run(e)
+
+
+@settings(max_examples=400, deadline=None)
+@given(EXPRS, st.lists(st.tuples(st.integers(0, 3), st.integers(0, 3)), min_size=6, max_size=6))
+def test_the_direct_valuation_answers_as_the_walk_for_both_valuations(e, widths):
+    from gravitas_smt.lang.intervals import _Interval
+
+    assert _Interval(ENV).run(e) == _walked(_Interval(ENV), e)
+    vals = {d.name: [(d.lo - w[0], d.hi + w[1]) for w in widths[:d.size]] for d in LAYOUT.decls if not d.is_bool}
+    s = IntervalState(ENV, vals)
+    assert s.value(e) == _walked(s._walker, e)
+
+
+def test_past_the_direct_depth_the_walk_answers_and_a_generator_override_is_never_bypassed():
+    from gravitas_smt.lang.intervals import DIRECT_DEPTH, _Interval
+
+    e = Name("x")
+    for _ in range(DIRECT_DEPTH + 5):  # an odd number of negations of x in -3..5
+        e = Unary(Op.NEG, Binary(Op.MUL, e, Const(1)))
+    assert interval(e, ENV) == (-5, 3) == _walked(_Interval(ENV), e)
+
+    class Wider(IntervalWalker):  # a subclass that changes a node's arithmetic keeps the walk
+        def Name(self, e, ctx):
+            return (0, 1)
+
+        def Unary(self, e, ctx):
+            r = yield e.operand
+            return None if r is None else (r[0] - 1, r[1] + 1)
+
+    assert not Wider._direct and Wider().run(Unary(Op.NEG, Name("x"))) == (-1, 2)
