@@ -15,7 +15,8 @@ or integers whose bitwise answer stays there), unknown otherwise. A walker,
 so a deep expression needs no deep Python stack; a shallow one (at most
 :data:`DIRECT_DEPTH` levels, every expression of the bundled models) is valued
 by direct recursion over the same methods, the same answers without the
-walker's generators (3-4 times faster a node: docs/decisions/2026-12-18-gtn-smt-fixed-cost-11.md).
+walker's generators (1.6-1.7 times faster on a 9-node expression:
+docs/decisions/2026-12-18-gtn-smt-fixed-cost-11.md).
 
 >>> from .ast import Binary, Const, Name, Op
 >>> from .decl import Layout, VarDecl
