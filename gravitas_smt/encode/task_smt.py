@@ -78,7 +78,7 @@ from ..lang.interp import Env
 from ..lang.subst import index_chain, written_names
 from .ranges import IntervalState
 from .task_level import TaskProblem
-from .z3expr import IntTerm, SymState, Z3Encoder, _and, _cmp, as_bool, as_int, value_term
+from .z3expr import IntTerm, SymState, Z3Encoder, _and, _cmp, as_bool, as_int, main_context, value_term
 
 METHODS = ("loop", "optimize")
 #: the loop's solver: ``fd`` Z3's finite-domain (SAT) solver where every integer is bounded, ``lia`` the default
@@ -129,7 +129,7 @@ class TaskSMT:
             written.discard(g.objective)
         self.written = written
         self._objective = objective
-        ctx = z3.main_ctx()
+        ctx = main_context()  # the first z3 call of a run: the context is made here (its pages on huge pages)
         sorts = (z3.BoolSort(ctx), z3.IntSort(ctx))
         # the cells no task writes: the same constants at every step
         fixed = {d.name: [value_term(x) for x in d.init] for d in g.variables if d.name not in written}
@@ -638,10 +638,13 @@ class TaskSMT:
         # and without the SAT solver's fixed cost (the SAT tactic sets up a term manager of its own each check, 8 MB
         # of fresh pages: 2 000 page faults, about 5 ms of a fresh process, more than its search at Level 1 with 8-12
         # areas); past its limit the stages as above
+        # (without relevancy propagation, a heuristic of the SMT core for formulas with many Boolean connectives: the
+        # same verdicts, 5-25% less time on the survey's structure checks at Level 1 with 8-16 areas, the record -11)
         if len(self.structure_text) <= SMALL_STRUCTURE[0]:
             s = z3.SimpleSolver()
             s.set("timeout", _timeout_ms(deadline))
             s.set("rlimit", SMALL_STRUCTURE[1])
+            s.set("relevancy", 0)
             s.from_string(self.structure_text)
             s.add(self.extra + [self.lam > best])
             r = s.check()
@@ -1018,16 +1021,13 @@ def _interval_free(env: Env, task, box: dict[str, list], caches: tuple[dict, dic
         d = layout[name].decl
         if not _indices_within(st, idx, d.shape):
             return False
-        if d.is_bool:
-            if s.op != "=":
-                return False
-        elif d.lo is not None or d.hi is not None:  # a cell without a declared range cannot be written outside it
-            offs = st.cells(s.target)[1] if d.shape else [0]
-            for o in offs:  # the value written, before the cut to the declared range
-                v = st.combine(s, st.vals[name][o], (name, o))
+        if d.is_bool and s.op != "=":
+            return False
+        _, written = st.assign(s)  # per cell it may write, the value before the cut to the declared range
+        if not d.is_bool and (d.lo is not None or d.hi is not None):  # without one, no write is outside it
+            for v in written.values():
                 if v is None or (d.lo is not None and v[0] < d.lo) or (d.hi is not None and v[1] > d.hi):
                     return False
-        st.run(s)
     return True
 
 
