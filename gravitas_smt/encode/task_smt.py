@@ -78,7 +78,7 @@ from ..lang.interp import Env
 from ..lang.subst import index_chain, written_names
 from .ranges import IntervalState
 from .task_level import TaskProblem
-from .z3expr import IntTerm, SymState, Z3Encoder, _and, _cmp, as_bool, as_int, main_context, value_term
+from .z3expr import IntTerm, SymState, Z3Encoder, _and, _cmp, as_bool, as_int, value_term
 
 METHODS = ("loop", "optimize")
 #: the loop's solver: ``fd`` Z3's finite-domain (SAT) solver where every integer is bounded, ``lia`` the default
@@ -129,7 +129,7 @@ class TaskSMT:
             written.discard(g.objective)
         self.written = written
         self._objective = objective
-        ctx = main_context()  # the first z3 call of a run: the context is made here (its pages on huge pages)
+        ctx = z3.main_ctx()
         sorts = (z3.BoolSort(ctx), z3.IntSort(ctx))
         # the cells no task writes: the same constants at every step
         fixed = {d.name: [value_term(x) for x in d.init] for d in g.variables if d.name not in written}

@@ -45,10 +45,7 @@ Python per term (docs/decisions/2026-12-18-gtn-smt-fixed-cost.md).
 
 from __future__ import annotations
 
-import ctypes
 import itertools
-import os
-import sys
 from collections.abc import Mapping, Sequence
 
 import z3
@@ -146,64 +143,6 @@ def as_bool(t: Term) -> z3.BoolRef:
 # Z3 terms of one sort (Bool, or Int, within one context): the same Z3 terms (Z3 shares equal terms), 4-8x
 # less Python per term (a survey GTN's templates: docs/decisions/2026-12-18-gtn-smt-fixed-cost.md). Anything
 # else (a Python value, a Real, another class) goes through z3py as before.
-
-# ------------------------------------------------ z3's main context
-# Creating a Z3 context touches 17 MB of fresh memory: its term manager and that manager's formatting manager each
-# clear a hash table of 2^19 cells (8.1 MB, a constant of the library: no configuration or parameter changes it),
-# about 4 250 page faults, 12-16 ms of a fresh process on the development machine, mostly the kernel's. Served from
-# transparent huge pages the same memory is cleared in 3-5 ms (docs/decisions/2026-12-18-gtn-smt-fixed-cost-11.md).
-
-#: bytes of the C heap's top prepared on huge pages before the main context is made (its two tables and some slack)
-CONTEXT_HEAP = 20 << 20
-_HUGE = 2 << 20  # a transparent huge page
-_MADV_HUGEPAGE = 14
-
-
-def main_context() -> z3.Context:
-    """z3's main context (:func:`z3.main_ctx`); when this call creates it, first the top of the C heap where its
-    tables will go is marked for transparent huge pages (:func:`heap_on_huge_pages`). The same context, the same
-    work inside the caller's time: only the pages are larger."""
-    if getattr(z3.z3, "_main_ctx", None) is None:
-        heap_on_huge_pages(CONTEXT_HEAP)
-    return z3.main_ctx()
-
-
-def heap_on_huge_pages(n: int) -> bool:
-    """Leave ``n`` bytes of untouched memory, marked ``MADV_HUGEPAGE``, at the top of glibc's heap, where the next
-    large allocations are carved from; True when done (Linux with glibc and transparent huge pages not ``never``;
-    anywhere else, or on any failure, nothing is done and the allocations fault page by page as before).
-
-    A block above glibc's mmap threshold, freed, raises that threshold past ``n`` (glibc's own rule after any large
-    free: the blocks of such a size then come from the heap); a block of ``n`` bytes then comes from the heap's top,
-    fresh; its huge-page-aligned part is marked, and the block freed back into the top (below the trim threshold
-    that rule also raised, so kept), where z3's tables are allocated next."""
-    if sys.platform != "linux":
-        return False
-    try:
-        if not os.confstr("CS_GNU_LIBC_VERSION").startswith("glibc"):
-            return False
-        with open("/sys/kernel/mm/transparent_hugepage/enabled") as f:
-            if "[never]" in f.read():
-                return False
-        libc = ctypes.CDLL(None)
-        malloc, free, madvise = libc.malloc, libc.free, libc.madvise
-        malloc.restype, malloc.argtypes = ctypes.c_void_p, [ctypes.c_size_t]
-        free.restype, free.argtypes = None, [ctypes.c_void_p]
-        madvise.restype, madvise.argtypes = ctypes.c_int, [ctypes.c_void_p, ctypes.c_size_t, ctypes.c_int]
-        big = malloc(n + 2 * _HUGE)
-        if not big:
-            return False
-        free(big)
-        p = malloc(n)
-        if not p:
-            return False
-        lo, hi = (p + _HUGE - 1) & ~(_HUGE - 1), (p + n) & ~(_HUGE - 1)
-        done = hi > lo and madvise(lo, hi - lo, _MADV_HUGEPAGE) == 0
-        free(p)
-        return done
-    except (OSError, AttributeError, ValueError):
-        return False
-
 
 #: small integer constants of the main context, built once (a table read compares its index with every position)
 _INTS: dict[int, z3.IntNumRef] = {}

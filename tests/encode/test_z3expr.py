@@ -418,29 +418,3 @@ def test_the_low_level_constructors_build_z3pys_terms():
     assert z3expr._int_val(7).eq(z3.IntVal(7)) and z3expr._int_val(2**70).eq(z3.IntVal(2**70))
     assert z3expr.as_int(b).eq(z3.If(b, 1, 0)) and z3expr.as_bool(x).eq(x != 0)
     assert z3expr.concrete(z3expr._int_val(-4)) == -4 and z3expr.concrete(z3expr._ite(b, x, x)) is None
-
-
-# ------------------------------------------------------------ the main context, made on huge pages
-def test_main_context_is_z3s_main_context_made_once_in_a_fresh_process():
-    import subprocess
-    import sys
-
-    code = """
-import resource, z3
-from gravitas_smt.encode import z3expr
-calls = []
-real = z3expr.heap_on_huge_pages
-z3expr.heap_on_huge_pages = lambda n: calls.append(real(n)) or calls[-1]
-ctx = z3expr.main_context()
-assert ctx is z3.main_ctx() and z3expr.main_context() is ctx and len(calls) == 1, calls
-s = z3.Solver(); x = z3.Int("x"); s.add(x > 2, x < 4)
-assert s.check() == z3.sat and s.model()[x].as_long() == 3
-print(calls[0])
-"""
-    out = subprocess.run([sys.executable, "-c", code], capture_output=True, text=True, check=True)
-    assert out.stdout.strip() in ("True", "False")  # False where the platform has no transparent huge pages
-
-
-def test_the_heap_is_left_alone_off_linux(monkeypatch):
-    monkeypatch.setattr(z3expr.sys, "platform", "darwin")
-    assert z3expr.heap_on_huge_pages(1 << 20) is False
