@@ -602,7 +602,11 @@ def smt_engine(gtn: GTN, *, timeout: float | None = None, horizon: int | None = 
         return unfinished("the task-level check for faults did not finish")
     if constraints is not None:  # into the search only (the fault check covers every attempt)
         enc.extra = constraints(enc)  # part of the search's base (TaskSMT.base)
-    best, proven, st = enc.solve(method, None if timeout is None else max(0.001, left()), inc)
+    try:  # its analyses (window dominance, step ranges) and the search's encoding tick the budget too
+        with budget.limited(None if timeout is None else max(0.0, left())):
+            best, proven, st = enc.solve(method, None if timeout is None else max(0.001, left()), inc)
+    except budget.LimitReached as exc:
+        return unfinished(f"{exc.where or 'the task-level search'} did not finish")
     extra |= {"models": st["models"], **({"window_dominance": st["window_dominance"]}
                                          if "window_dominance" in st else {}), "faults": enc.fault_stats}
     stats = Stats(engine="smt", seconds=time.process_time() - t0, horizon=prob.horizon,
@@ -731,7 +735,14 @@ def maxsat_engine(gtn: GTN, *, timeout: float | None = None, horizon: int | None
     prob = task_problem(gtn, horizon)
     if pruning is not None:
         prob = pruning(prob)
-    enc = TaskMaxSAT(prob, **{**(encoding or {}), "unroll": False})
+    try:  # its leaves and invariants tick the budget: minutes on some models, before any other check of the limit
+        with budget.limited(timeout):
+            enc = TaskMaxSAT(prob, **{**(encoding or {}), "unroll": False})
+    except budget.LimitReached as exc:
+        stats = Stats(engine="maxsat", seconds=time.process_time() - t0, peak_memory_bytes=_peak_rss(),
+                      search="pysat linear search, not started")
+        return GtnPlanResult(Status.UNKNOWN, "maxsat", stats=stats,
+                             reason=f"time limit before any plan: {exc.where or 'the maxsat encoding'} did not finish")
     inc, note, extra, inc_replay = None, "", {}, None
     if (search or certificate) and prob.complete and enc.method == "lsu":
         deadline = None if timeout is None else start + MAXSAT_SEARCH_SHARE * timeout

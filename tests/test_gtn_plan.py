@@ -311,7 +311,8 @@ def test_maxsat_does_not_start_the_linear_search_past_its_limit(monkeypatch):
     monkeypatch.setattr(gp, "_maxsat_proposal", late)
     monkeypatch.setattr(TaskMaxSAT, "unroll", never)
     r = plan_gtn(family.pipeline(2, 0), "maxsat", timeout=0.05)
-    assert r.status is Status.UNKNOWN and "no time left for the linear search" in r.reason
+    assert r.status is Status.UNKNOWN  # past the limit before the search, or while its encoding was built (P4)
+    assert "no time left for the linear search" in r.reason or "did not finish" in r.reason
 
 
 def test_maxsat_fault_check_out_of_time_is_an_answer_not_an_error(monkeypatch):

@@ -60,6 +60,7 @@ from dataclasses import dataclass, field
 
 import z3
 
+from .. import budget
 from ..deadline import NEVER, Deadline
 from ..errors import GravitasError
 from ..lang.ast import Expr, Stmt
@@ -134,6 +135,10 @@ class _Sim:
         return _Sim(dict(self.d), dict(self.aff), dict(self.need), list(self.trail))
 
 
+#: what an open budget's :class:`~gravitas_smt.budget.LimitReached` says the run was doing
+ANALYSING = "analysing the steps for window dominance and step ranges"
+
+
 class _Analysis:
     def __init__(self, steps: Sequence[Step], variables: Sequence[VarDecl], consts, funcs,
                  goal: Expr, objective: str | None, resources: Iterable[str]) -> None:
@@ -159,6 +164,7 @@ class _Analysis:
         for s in self.steps:
             key = (s.guard, s.effect)
             if key not in self.kinds:
+                budget.tick(ANALYSING, every=8)  # each kind's terms: 0.3 s apiece on 30 pipeline segments
                 g = as_bool(self.enc.expr(s.guard, full.copy()))
                 after = self.enc.block(s.effect, full.copy())
                 wr = tuple(c for c, v in self.var.items() if not self._term(after, c).eq(v))
@@ -255,6 +261,7 @@ class _Analysis:
         hit = self.memo.get(key, False)
         if hit is not False:
             return hit
+        budget.tick(ANALYSING, every=16)
         terms = dict(self.var)
         for c in reads:
             terms[c] = _value(d[c])

@@ -196,11 +196,8 @@ def _pipeline(n: int, seed: int):
 
 
 @pytest.mark.parametrize("engine, patch", [
-    pytest.param("smt", "P3", marks=pytest.mark.xfail(strict=True, reason=(
-        "needs patch P3 (gtn_plan.smt_engine, hfixed11; encode/window_dominance.py, shared): the task-level "
-        "search's preparation under the budget"))),
-    pytest.param("maxsat", "P4", marks=pytest.mark.xfail(strict=True, reason=(
-        "needs patch P4 (gtn_plan.maxsat_engine, hfixed11): the maxsat encoding's construction under the budget"))),
+    ("smt", "P3"),
+    ("maxsat", "P4"),
     ("explicit", None),
     ("heuristic", None),
 ])
