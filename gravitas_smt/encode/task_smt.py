@@ -61,6 +61,7 @@ system by :func:`gravitas_smt.gtn_plan.plan_gtn` before anyone sees them.
 
 from __future__ import annotations
 
+import functools
 import time
 from collections.abc import Sequence
 
@@ -472,6 +473,14 @@ class TaskSMT:
                 for k, (old, new) in enumerate(zip(T[name], after.vals[name], strict=True)) if not new.eq(old)}
         return guard, faults, news, delta
 
+    @functools.cached_property
+    def _objective_gains(self) -> dict[str, tuple[int, int] | None]:
+        """Per task, the sound (lo, hi) change of the objective by one execution (:func:`~.task_bound.objective_gain`;
+        None: unknown), derived once for the prefix cuts and the objective's range."""
+        from .task_bound import objective_gain
+
+        return {t: objective_gain(self.gtn, t) for t in self.tasks}
+
     def _prefix_cuts(self) -> list[z3.BoolRef]:
         """Implied relaxations: what the steps from ``j`` on can still add to Λ, or spend.
 
@@ -481,10 +490,10 @@ class TaskSMT:
         m_t · (executions of t from j on) <= r_j``. Both are sums of sound per-execution bounds
         over the plan's own later steps, so they remove no plan.
         """
-        from .task_bound import objective_gain, spent_resources
+        from .task_bound import spent_resources
 
         g, H = self.gtn, self.H
-        gains = {t: objective_gain(g, t) for t in self.tasks}
+        gains = self._objective_gains
         spend = spent_resources(g)
         out: list[z3.BoolRef] = []
         later: dict[str, z3.ArithRef] = {t: z3.IntVal(0) for t in self.tasks}
@@ -812,13 +821,11 @@ class TaskSMT:
         most negative ones: a knapsack of the executions, which :meth:`check_faults` assumes with the
         declared ranges (where the objective's own range needs more than one step to refute).
         """
-        from .task_bound import objective_gain
-
         g, H = self.gtn, self.H
         d = next((v for v in g.variables if v.name == g.objective), None)
         if d is None or d.is_bool or d.size != 1 or g.objective not in self.written or H == 0:
             return None
-        gains = {t: objective_gain(g, t) for t in self.tasks}
+        gains = self._objective_gains
         if any(v is None for v in gains.values()):
             return None
         capped = self._counts and self.prob.complete and self.prob.horizon == H
