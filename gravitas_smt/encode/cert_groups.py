@@ -50,6 +50,7 @@ import z3
 from .. import budget
 from .bounds import change_of, takes_one_of
 from .cert_cases import solver_until
+from .z3expr import free_constants
 
 #: milliseconds per group query at most (less when less time is left); a group that runs out goes edge by edge
 QUERY_MS = 10_000
@@ -66,19 +67,7 @@ def read_cells(u, f: z3.ExprRef, j: int) -> list[tuple[str, int]]:
     """The cells ``(name, index)`` of ``u``'s state at step ``j`` that ``f`` reads, in the layout's order."""
     st = u.state(j)
     slot = {t.get_id(): (name, k) for name in u.written for k, t in enumerate(st.vals[name])}
-    found: set = set()
-    seen: set = set()
-    todo = [f]
-    while todo:
-        t = todo.pop()
-        if t.get_id() in seen:
-            continue
-        seen.add(t.get_id())
-        hit = slot.get(t.get_id())
-        if hit is not None:
-            found.add(hit)
-        elif z3.is_app(t):
-            todo.extend(t.children())
+    found = {slot[v.get_id()] for v in free_constants(f) if v.get_id() in slot}
     order = {c: n for n, c in enumerate(slot.values())}
     return sorted(found, key=order.__getitem__)
 

@@ -66,7 +66,7 @@ from ..errors import GravitasError
 from ..lang.ast import Expr, Stmt
 from ..lang.decl import Layout, VarDecl
 from ..lang.interp import Env
-from .z3expr import SymState, Z3Encoder, as_bool, as_int, concrete
+from .z3expr import SymState, Z3Encoder, as_bool, as_int, concrete, free_constants
 
 #: most discrete valuations examined per window (more: the window is skipped)
 CUBE_LIMIT = 4096
@@ -169,7 +169,7 @@ class _Analysis:
                 after = self.enc.block(s.effect, full.copy())
                 wr = tuple(c for c, v in self.var.items() if not self._term(after, c).eq(v))
                 terms = [g, *(f for f, _ in after.faults), *(self._term(after, c) for c in wr)]
-                rd = {self.cell_of[str(v)] for t in terms for v in _vars(t)}
+                rd = {self.cell_of[str(v)] for t in terms for v in free_constants(t)}
                 self.kinds[key] = len(self.info)
                 self.info.append((s.guard, s.effect, rd, wr))
                 written.update(wr)
@@ -405,19 +405,6 @@ class _Analysis:
             if sa == sw == 1 and oa > ow:
                 return True
         return strict_lex
-
-
-def _vars(t) -> Iterator[z3.ExprRef]:
-    seen, todo = set(), [t]
-    while todo:
-        x = todo.pop()
-        if x.get_id() in seen:
-            continue
-        seen.add(x.get_id())
-        if z3.is_const(x) and x.decl().kind() == z3.Z3_OP_UNINTERPRETED:
-            yield x
-        else:
-            todo.extend(x.children())
 
 
 def _value(v) -> z3.ExprRef:

@@ -46,7 +46,7 @@ Python per term (docs/decisions/2026-12-18-gtn-smt-fixed-cost.md).
 from __future__ import annotations
 
 import itertools
-from collections.abc import Mapping, Sequence
+from collections.abc import Iterator, Mapping, Sequence
 
 import z3
 from z3.z3consts import Z3_INT_SORT
@@ -292,6 +292,25 @@ def term_size(terms: Sequence[Term], cap: int | None = None) -> int:
                 return n
         todo.extend(t.children())
     return n
+
+
+def free_constants(t: z3.ExprRef) -> Iterator[z3.ExprRef]:
+    """The uninterpreted constants ``t`` reads, each once (a walk over the term's DAG, no recursion).
+
+    >>> x, y = z3.Ints("x y")
+    >>> sorted(str(v) for v in free_constants(z3.If(x > 0, x + y, 3)))
+    ['x', 'y']
+    """
+    seen, todo = set(), [t]
+    while todo:
+        x = todo.pop()
+        if x.get_id() in seen:
+            continue
+        seen.add(x.get_id())
+        if z3.is_const(x) and x.decl().kind() == z3.Z3_OP_UNINTERPRETED:
+            yield x
+        else:
+            todo.extend(x.children())
 
 
 def c_div_term(a: z3.ArithRef, b: z3.ArithRef) -> z3.ArithRef:
