@@ -66,7 +66,7 @@ import time
 from contextlib import contextmanager
 from operator import itemgetter
 
-from .maxsat_cert import Proposal, _Checks, _Skip, antichain, increasing, location_configs
+from .maxsat_cert import CertificateSkipped, Proposal, _Checks, antichain, increasing, location_configs
 from .task_maxsat import TaskMaxSAT, _neg, _Ok
 
 #: the SAT solver of the checks: MiniSat 2.2 (thousands of small queries under assumptions; it answered them in
@@ -321,7 +321,7 @@ def _prove_concrete(enc: TaskMaxSAT, prop: Proposal, rel: dict, deadline: float 
     try:
         ch = _Checks(enc, prop, rel, margin=False, lam=False, groups=False)
         why = bound_steps(ch, enc)
-    except _Skip as exc:
+    except CertificateSkipped as exc:
         why = str(exc)
     if why is not None:
         stats["failed"] = f"bound: {why}"
@@ -579,7 +579,7 @@ def prove(enc: TaskMaxSAT, prop: Proposal, tasks_of, deadline: float | None = No
     try:
         ch = _Checks(enc, prop, rel, margin=False)
         why = bound_steps(ch, enc)
-    except _Skip as exc:
+    except CertificateSkipped as exc:
         why = str(exc)
     if why is not None:
         stats["failed"] = f"bound: {why}"

@@ -177,7 +177,7 @@ class _Checks:
         width = len(system.initial()[1])
         self.disc = [i for i in range(width) if i not in pol and i not in dead]
         if any(i not in self.tmx for i in (*self.disc, *pol)):
-            raise _Skip("the CSP# model has cells the GTN does not declare")
+            raise CertificateSkipped("the CSP# model has cells the GTN does not declare")
         # Λ's window
         lams = [v for _, v in one.y_lambda]
         rows_lam = [s[1][lay[self.obj].offset] for s in prop.inside]
@@ -357,7 +357,7 @@ class _Checks:
             for c in budget:
                 name, _, _ = self.tmx[c]
                 if name not in self.one.resources:
-                    raise _Skip(f"the budget {name} is not a counted resource of the task-level encoding")
+                    raise CertificateSkipped(f"the budget {name} is not a counted resource of the task-level encoding")
                 for x in range(1, self.one.top[name] + 1):
                     lits.append(self.one.at_least(name, j, x))
                     weights.append(p)
@@ -368,12 +368,13 @@ class _Checks:
         """The literal "the flag cell ``c`` is ``a``" (one literal: flags are discrete cells of the encoding)."""
         eq = self.equal(c, a, j)
         if len(eq) != 1:
-            raise _Skip(f"the flag {self.tmx[c][0]} is not a discrete cell of the task-level encoding")
+            raise CertificateSkipped(f"the flag {self.tmx[c][0]} is not a discrete cell of the task-level encoding")
         return eq[0]
 
 
-class _Skip(Exception):
-    """The proposal cannot be stated over this encoding: no proof, said why."""
+class CertificateSkipped(Exception):
+    """The proposal cannot be stated over this encoding: no proof, said why (raised by the certificates and by
+    :meth:`.task_maxsat.TaskMaxSAT.one_step`, where a counted resource may go below 0)."""
 
 
 
@@ -409,7 +410,7 @@ def prove(enc: TaskMaxSAT, prop: Proposal, tasks_of, deadline: float | None = No
     rel = location_configs(prop.system, enc.aut, tasks_of)
     try:
         ch = _Checks(enc, prop, rel)
-    except _Skip as exc:
+    except CertificateSkipped as exc:
         stats["failed"] = str(exc)
         return False, stats
     cnf, one = ch.cnf, ch.one

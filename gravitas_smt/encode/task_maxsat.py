@@ -1066,9 +1066,9 @@ class TaskMaxSAT:
 
         below = sorted(r for r in self.resources if self.bottom[r] < 0)
         if below:  # the certificates' encodings of a resource's value count from 0 (see the module docstring)
-            from .maxsat_cert import _Skip
+            from .maxsat_cert import CertificateSkipped
 
-            raise _Skip(f"{', '.join(below)} may go below 0, and the certificate's checks count a counted "
+            raise CertificateSkipped(f"{', '.join(below)} may go below 0, and the certificate's checks count a counted "
                         "resource's value from 0")
         one = copy.copy(self)
         one.fixed_start = False
