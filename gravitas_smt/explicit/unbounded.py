@@ -96,6 +96,11 @@ WRITTEN = 1 << 20
 SHOWN = 8
 
 
+def _shifted(state, k: int, by: int):
+    """``state`` with the value of cell ``k`` raised by ``by`` (the state that many gains of a pump's cycle reach)."""
+    loc, vals = state
+    return (loc, (*vals[:k], vals[k] + by, *vals[k + 1:]))
+
 @dataclass(frozen=True)
 class Pump:
     """A proven unbounded objective: ``prefix · cycle^(rounds + 1) · suffix`` is a goal run of value ``value``;
@@ -279,23 +284,22 @@ class PumpWatch:
         rounds, left = 0, suffix_states - self.spent
         if suffix is None and self.exhausted and not self.blind:
             gain = sb[1][k] - store.any_state(a)[1][k]
-            vals = sb[1]
 
-            def shifted(r: int):
+            def suffix_after(r: int):
                 nonlocal left
-                got = self._suffix((sb[0], (*vals[:k], vals[k] + r * gain, *vals[k + 1:])), deadline, left)
+                got = self._suffix(_shifted(sb, k, r * gain), deadline, left)
                 left -= self.spent
                 return got
 
             low, rounds = 0, 1  # no goal from ``low`` rounds (b itself: 0)
             while rounds <= ROUNDS and left > 0:
-                suffix = shifted(rounds)
+                suffix = suffix_after(rounds)
                 if suffix is not None or not self.exhausted:
                     break
                 low, rounds = rounds, 2 * rounds
             while suffix is not None and rounds - low > 1 and left > 0:  # the fewest rounds, by bisection
                 mid = (low + rounds) // 2
-                got = shifted(mid)
+                got = suffix_after(mid)
                 if got is None:
                     low = mid
                 else:
@@ -378,7 +382,7 @@ class PumpWatch:
         if rounds and len(upto) + (rounds + 1) * len(cycle) + len(suffix) > WRITTEN:
             base = replay(self.system, (*upto, *cycle))
             vals = sb[1]
-            start = (sb[0], (*vals[:k], vals[k] + rounds * gain, *vals[k + 1:]))
+            start = _shifted(sb, k, rounds * gain)
             more = replay(dc_replace(self.system, initial_location=start[0], initial_values=start[1]),
                           (*cycle, *suffix))
             if not base.ok or not any(self._key(s) == self._key(sb) and s[1][k] == vals[k] + gain
