@@ -141,7 +141,7 @@ def minimal_conflicts(
     problem = problem_of(model, goals, **kw)
     names = problem.goals.names
     checkers: dict[str, Checker] = {}
-    engines: dict[str, str] = {m: "smt" for m in ("core",) if method in ("core", "both")}
+    engines: dict[str, str] = {"core": "smt"} if method in ("core", "both") else {}  # method -> its engine
     if method in ("minimise", "both"):
         checkers["minimise"] = problem.checker(engine, horizon)
         engines["minimise"] = checkers["minimise"].engine
