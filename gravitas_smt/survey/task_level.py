@@ -68,7 +68,7 @@ from ..mission.tables import FINAL
 from ..result import PlanResult, Status
 from .decisions import Decision, DecisionProblem, decision_problem, plan_of
 from .dominance import dominated_pairs
-from .smtlib import _ite, _n, _or, _sum
+from .smtlib import _or
 from .walk_tree import PrefixTree
 
 # ``_task_bound``: the generic plan-length bound that every plan_gtn call computes (task_problem imports it on first
@@ -220,26 +220,6 @@ def _knapsack(prob: DecisionProblem) -> tuple[dict[int, int], dict[int, int], in
     fin = [prob.leg_cons[p][FINAL] for p in range(n) if prob.leg_ok(p, FINAL)]
     fcost = [prob.leg_cost[p][FINAL] for p in range(n) if prob.leg_ok(p, FINAL)]
     return best_gain, least_energy, prob.mission.reward_rendezvous - min(fcost, default=0), min(fin, default=0)
-
-
-def _knapsack_text(prob: DecisionProblem, enc, decls: dict[str, str]) -> list[str]:
-    """:func:`survey_constraints`' knapsack bound at the end (``Λ <= gain``, ``spend <= energy``) as SMT-LIB
-    text over the last state's terms, whose declarations go into ``decls`` (name -> declaration): the same two
-    constraints, for a caller that parses them with its own text in one call (:func:`tree_constraints`)."""
-    best_gain, least_energy, rend_gain, rend_energy = _knapsack(prob)
-    last = enc.S[enc.H]
-
-    def term(t) -> str:  # a state cell: a constant of the encoding or a value
-        name, sort = t.sexpr(), t.sort().sexpr()
-        if name not in decls and t.decl().kind() == z3.Z3_OP_UNINTERPRETED:
-            decls[name] = f"(declare-const {name} {sort})"
-        return f"(ite {name} 1 0)" if sort == "Bool" else name
-
-    done = {i: f"(= {term(last['done'][i])} 1)" for i in best_gain}
-    rdv = f"(= {term(last['rdv'][0])} 1)"
-    gain = _sum([_ite(done[i], best_gain[i]) for i in best_gain] + [_ite(rdv, rend_gain)])
-    spend = _sum([_ite(done[i], least_energy[i]) for i in best_gain] + [_ite(rdv, rend_energy)])
-    return [f"(<= {term(last['Lambda'][0])} {gain})", f"(<= {spend} {_n(prob.mission.energy)})"]
 
 
 #: the survey stage's prefix tree (:func:`survey_stage`): subgradient steps on the walk bound, the prefixes of the
@@ -410,7 +390,7 @@ def survey_groups(prob: DecisionProblem) -> Callable:
 _QUOTED = re.compile(r"\|[^|]*\|")
 
 
-def tree_constraints(prob: DecisionProblem, tree: PrefixTree, knapsack: bool = False) -> Callable:
+def tree_constraints(prob: DecisionProblem, tree: PrefixTree) -> Callable:
     """plan_gtn's ``constraints`` from a closed prefix tree: its clauses over the task positions, each implied by
     ``Λ > tree.lower``.
 
@@ -424,8 +404,6 @@ def tree_constraints(prob: DecisionProblem, tree: PrefixTree, knapsack: bool = F
     plans at or below ``lower`` are not touched whatever the loop's bound. The tree keeps one of two
     prefixes as the label search does, so it goes without the survey's pair dominance and without the
     generic window dominance (:func:`plan_task_level` turns both off), which could keep the other.
-    ``knapsack``: with :func:`survey_constraints`' knapsack bound at the end (``pairs=False, pruned=False``; the
-    same two constraints) in the same text, parsed in the same call.
     """
     level, opts = prob.level, prob.options
 
@@ -448,13 +426,10 @@ def tree_constraints(prob: DecisionProblem, tree: PrefixTree, knapsack: bool = F
         fires = sorted(set(_QUOTED.findall(" ".join(links))))  # the step literals: Booleans (fire_text)
         above = f"lambda_above_{tree.lower}"  # one atom: the clauses stay propositional
         lam = enc.lam.sexpr()
-        state = {lam: f"(declare-const {lam} Int)"}
-        bound = _knapsack_text(prob, enc, state) if knapsack else []
-        text = "\n".join([*(f"(declare-const {f} Bool)" for f in fires), *state.values(),
+        text = "\n".join([*(f"(declare-const {f} Bool)" for f in fires), f"(declare-const {lam} Int)",
                           f"(declare-const {above} Bool)", *decls, *tree.decls])
         text += f"\n(assert (and {' '.join(links)} (= {above} (> {lam} {tree.lower}))))"
         text += f"\n(assert (=> {above} (and true {' '.join(tree.clauses)})))"
-        text += "".join(f"\n(assert {b})" for b in bound)
         return list(z3.parse_smt2_string(text))
 
     return build

@@ -216,7 +216,7 @@ def test_the_tree_clauses_bind_only_plans_above_its_lower(level, n, seed):
     # with the step structure) must leave every plan at or below it alone, or the loop would answer "no plan"
     from gravitas_smt.deadline import NEVER
     from gravitas_smt.gtn_plan import plan_gtn
-    from gravitas_smt.survey.task_level import _both, survey_constraints, survey_stage, tree_constraints
+    from gravitas_smt.survey.task_level import _both, survey_stage, tree_constraints
 
     m = random_mission(seed, n)
     status, value, _ = oracle(m, level)
@@ -293,23 +293,3 @@ def test_a_fixing_that_drops_better_plans_is_caught(monkeypatch):
     monkeypatch.setattr(labels, "better_only", lambda s, lp, inc, *a: real(s, lp, inc + 2000, *a))
     with pytest.raises(AssertionError):
         _stage_agrees(range(860, 872), 7)
-
-
-@pytest.mark.parametrize("level,n,seed", [(1, 3, 21), (1, 4, 5), (2, 2, 24)])
-def test_the_knapsack_as_text_is_the_knapsack_of_the_survey_constraints(level, n, seed):
-    # tree_constraints(knapsack=True) writes survey_constraints' knapsack bound (pairs and pruned off) into its own
-    # text: the same two constraints over the same terms (equivalent, checked by Z3, and each alone)
-    from gravitas_smt.survey.task_level import _knapsack_text
-
-    m = random_mission(seed, n)
-    d = decision_problem(m, level)
-    enc = TaskSMT(survey_pruning(d)(task_problem(mission_gtn(m, level), survey_horizon(d)[0])))
-    terms = survey_constraints(d, pairs=False, pruned=False)(enc)
-    decls: dict[str, str] = {}
-    text = _knapsack_text(d, enc, decls)
-    parsed = list(z3.parse_smt2_string("\n".join([*decls.values(), *(f"(assert {t})" for t in text)])))
-    assert len(terms) == len(parsed) == 2
-    for a, b in zip(terms, parsed, strict=True):
-        s = z3.Solver()
-        s.add(a != b)
-        assert s.check() == z3.unsat
