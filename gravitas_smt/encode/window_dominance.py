@@ -663,4 +663,5 @@ def task_dominance(prob, *, sizes: Sequence[int] = (2, 3), cap: int = CUBE_LIMIT
     """:func:`window_dominance` of a task problem's edges, its resources and Λ."""
     g = prob.gtn
     return window_dominance(task_steps(prob), g.variables, g.consts, g.funcs, g.goal, g.objective,
-                            [r.name for r in g.resources], sizes=sizes, cap=cap, max_windows=max_windows, deadline=deadline)
+                            [r.name for r in g.resources], sizes=sizes, cap=cap, max_windows=max_windows,
+                            deadline=deadline)
