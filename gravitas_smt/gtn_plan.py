@@ -735,15 +735,23 @@ def maxsat_engine(gtn: GTN, *, timeout: float | None = None, horizon: int | None
     prob = task_problem(gtn, horizon)
     if pruning is not None:
         prob = pruning(prob)
+    inc, note, extra, inc_replay = None, "", {}, None
+
+    def stopped(why: str) -> GtnPlanResult:
+        # the limit met before the linear search: the certificate's search's replayed plan, or nothing; no claim
+        stats = Stats(engine="maxsat", seconds=time.process_time() - t0, peak_memory_bytes=_peak_rss(),
+                      search="pysat linear search, not started" + note, extra=extra)
+        if inc is None:
+            return GtnPlanResult(Status.UNKNOWN, "maxsat", stats=stats, reason=f"time limit before any plan: {why}")
+        return GtnPlanResult(Status.FEASIBLE, "maxsat", inc[0], inc[1], stats=stats, replay=inc_replay,
+                             reason=f"time limit: {why}; the certificate's search's replayed plan, "
+                                    "optimality not proven")
+
     try:  # its leaves and invariants tick the budget: minutes on some models, before any other check of the limit
         with budget.limited(timeout):
             enc = TaskMaxSAT(prob, **{**(encoding or {}), "unroll": False})
     except budget.LimitReached as exc:
-        stats = Stats(engine="maxsat", seconds=time.process_time() - t0, peak_memory_bytes=_peak_rss(),
-                      search="pysat linear search, not started")
-        return GtnPlanResult(Status.UNKNOWN, "maxsat", stats=stats,
-                             reason=f"time limit before any plan: {exc.where or 'the maxsat encoding'} did not finish")
-    inc, note, extra, inc_replay = None, "", {}, None
+        return stopped(f"{exc.where or 'the maxsat encoding'} did not finish")
     if (search or certificate) and prob.complete and enc.method == "lsu":
         deadline = None if timeout is None else start + MAXSAT_SEARCH_SHARE * timeout
         found = _maxsat_proposal(gtn, deadline)
@@ -775,15 +783,6 @@ def maxsat_engine(gtn: GTN, *, timeout: float | None = None, horizon: int | None
                                          reason="proven over every plan: " + proof)
                 note += f"; the SAT certificate{' case by case' if key == 'cases' else ''}: " \
                         f"{cst.get('failed', 'not proven')}"
-    def stopped(why: str) -> GtnPlanResult:
-        # the limit met before the linear search: the certificate's search's replayed plan, or nothing; no claim
-        stats = Stats(engine="maxsat", seconds=time.process_time() - t0, peak_memory_bytes=_peak_rss(),
-                      search="pysat linear search, not started" + note, extra=extra)
-        if inc is None:
-            return GtnPlanResult(Status.UNKNOWN, "maxsat", stats=stats, reason=f"time limit before any plan: {why}")
-        return GtnPlanResult(Status.FEASIBLE, "maxsat", inc[0], inc[1], stats=stats, replay=inc_replay,
-                             reason=f"time limit: {why}; the certificate's search's replayed plan, "
-                                    "optimality not proven")
 
     if timeout is not None and time.monotonic() - start >= timeout:
         # its encoding is built in one piece that cannot be interrupted: not started once the limit has passed
