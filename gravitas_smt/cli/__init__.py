@@ -9,14 +9,21 @@ exception (a bug) into its traceback and exit code 3, never 1, which a script re
 exit 0 means the answer holds (or the job succeeded), 1 that a checked
 property is violated or a plan is infeasible, 2 bad input, 3 an internal error
 (always a bug).
+
+Ctrl-C (SIGINT) is ``interrupted`` and exit code 130 wherever it falls, no answer printed and no output
+file written: Z3 catches SIGINT itself while it solves and returns ``unknown`` ("interrupted from
+keyboard"), which an engine would report as an undecided answer (exit 1), so while a command runs
+:func:`_z3_interrupts` turns that ``unknown`` back into the :class:`KeyboardInterrupt` it was; and an
+interrupt that falls inside a ctypes call reaches Python as ``ctypes.ArgumentError`` naming it.
 """
 
 from __future__ import annotations
 
 import argparse
+import contextlib
 import importlib
 import sys
-from collections.abc import Sequence
+from collections.abc import Iterator, Sequence
 
 from ..errors import GravitasError, InputError, ModelError, SolverError
 
@@ -56,10 +63,48 @@ def make_parser() -> argparse.ArgumentParser:
     return parser
 
 
+#: Z3's reason for an ``unknown`` when its own SIGINT handler cancelled the check
+Z3_INTERRUPTED = "interrupted from keyboard"
+
+
+@contextlib.contextmanager
+def _z3_interrupts() -> Iterator[None]:
+    """While open, a Z3 ``check`` that Ctrl-C cancelled raises :class:`KeyboardInterrupt` instead of answering
+    ``unknown``; the methods are restored on leaving (``main`` may run many times in one process)."""
+    import z3  # every command imports it already (the engines, the parser's checks)
+
+    saved = {cls: cls.check for cls in (z3.Solver, z3.Optimize)}
+
+    def wrap(check):
+        def checked(self, *args, **kwargs):
+            r = check(self, *args, **kwargs)
+            if r == z3.unknown and self.reason_unknown() == Z3_INTERRUPTED:
+                raise KeyboardInterrupt
+            return r
+
+        return checked
+
+    for cls, check in saved.items():
+        cls.check = wrap(check)
+    try:
+        yield
+    finally:
+        for cls, check in saved.items():
+            cls.check = check
+
+
+def _interrupted(exc: BaseException) -> bool:
+    """A KeyboardInterrupt that reached Python inside a ctypes call (Z3's, PySAT's) as ``ArgumentError``."""
+    import ctypes
+
+    return isinstance(exc, ctypes.ArgumentError) and "KeyboardInterrupt" in str(exc)
+
+
 def main(argv: Sequence[str] | None = None) -> int:
     try:
         args = make_parser().parse_args(argv)
-        return int(args.func(args) or 0)
+        with _z3_interrupts():
+            return int(args.func(args) or 0)
     except _UsageError as exc:
         print(exc, file=sys.stderr)
         return 2
@@ -84,6 +129,9 @@ def main(argv: Sequence[str] | None = None) -> int:
         print("interrupted", file=sys.stderr)
         return 130
     except Exception as exc:  # noqa: BLE001 - not bad input, not an answer: a bug, exit 3 as the README says
+        if _interrupted(exc):
+            print("interrupted", file=sys.stderr)
+            return 130
         import traceback
 
         traceback.print_exc()

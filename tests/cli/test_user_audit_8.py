@@ -1,0 +1,90 @@
+"""Regressions of the eighth user audit (docs/decisions/2026-12-18-user-audit-8.md), one test per defect.
+
+A test marked ``xfail(strict=True, reason="P<n>: ...")`` is a defect in another helper's file: the record holds
+the patch, which turns the test into an XPASS (so the marker goes with the patch).
+"""
+
+from __future__ import annotations
+
+import ctypes
+import os
+import signal
+import subprocess
+import sys
+import textwrap
+
+import z3
+
+from tests.conftest import EXAMPLES
+from tests.test_cli_check import run  # (code, stdout, stderr) of one ``gravitas`` call
+
+ROOT = os.path.dirname(os.path.dirname(os.path.dirname(os.path.abspath(__file__))))
+
+
+def test_ctrl_c_that_z3_caught_is_interrupted_not_an_answer(capsys, monkeypatch):
+    # R1. before: Ctrl-C during `check p4.csp --engine smt` fell in Z3's check, which answers unknown
+    # ("interrupted from keyboard"): NEITHER PROVED NOR DISPROVED, exit 1, an answer to a question not finished
+    monkeypatch.setattr(z3.Solver, "check", lambda self, *a, **k: z3.unknown)
+    monkeypatch.setattr(z3.Optimize, "check", lambda self, *a, **k: z3.unknown)
+    monkeypatch.setattr(z3.Solver, "reason_unknown", lambda self: "interrupted from keyboard")
+    monkeypatch.setattr(z3.Optimize, "reason_unknown", lambda self: "interrupted from keyboard")
+    code, out, err = run(capsys, "check", str(EXAMPLES / "csp" / "coins.csp"), "--assert", "1", "--engine", "smt",
+                         "--no-certificate")
+    assert (code, out, err.strip()) == (130, "", "interrupted")
+    plain = z3.Solver()  # the wrapper is gone after the command: a library caller still gets Z3's unknown
+    assert plain.check() == z3.unknown
+
+
+def test_ctrl_c_inside_a_ctypes_call_is_interrupted_not_a_bug(capsys, monkeypatch):
+    # R1. before: Ctrl-C in a Z3 call's argument conversion ended in "ctypes.ArgumentError: argument 1:
+    # KeyboardInterrupt", a traceback and exit 3 ("a bug in gravitas_smt")
+    import gravitas_smt.cli.csp_cmds as csp_cmds
+
+    def interrupted(args):
+        raise ctypes.ArgumentError("argument 1: KeyboardInterrupt: ")
+
+    monkeypatch.setattr(csp_cmds, "run_parse", interrupted)
+    code, out, err = run(capsys, "parse", str(EXAMPLES / "csp" / "coins.csp"))
+    assert (code, out, err.strip()) == (130, "", "interrupted")
+
+
+HARD = textwrap.dedent("""
+    import sys, z3
+    import gravitas_smt.cli as cli, gravitas_smt.cli.csp_cmds as csp_cmds
+
+    def hard(args):  # pigeonhole 14 -> 13: minutes of Z3's SAT search
+        n = 14
+        p = [[z3.Bool(f"p{i}_{j}") for j in range(n - 1)] for i in range(n)]
+        s = z3.Solver()
+        for row in p:
+            s.add(z3.Or(row))
+        for j in range(n - 1):
+            for i in range(n):
+                for k in range(i):
+                    s.add(z3.Not(z3.And(p[i][j], p[k][j])))
+        print("started", file=sys.stderr, flush=True)
+        r = s.check()
+        print(f"answered {r}: {s.reason_unknown()}")
+        return 1
+
+    csp_cmds.run_parse = hard
+    sys.exit(cli.main(["parse", "x.csp"]))
+""")
+
+
+def test_real_sigint_during_a_z3_check():
+    # R1, the real signal: sent while Z3's check runs (after "started"), exit 130 and nothing on stdout
+    p = subprocess.Popen([sys.executable, "-c", HARD], stdout=subprocess.PIPE, stderr=subprocess.PIPE, text=True,
+                         cwd=ROOT, env={**os.environ, "PYTHONPATH": ROOT},
+                         preexec_fn=lambda: signal.signal(signal.SIGINT, signal.SIG_DFL))
+    try:
+        assert p.stderr.readline().strip() == "started"
+        import time
+
+        time.sleep(0.5)  # inside s.check() by now (the clauses are added before "started")
+        p.send_signal(signal.SIGINT)
+        out, err = p.communicate(timeout=60)
+    finally:
+        p.kill()
+    assert (p.returncode, out) == (130, ""), err
+    assert err.strip().endswith("interrupted")
