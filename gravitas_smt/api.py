@@ -41,6 +41,10 @@ def _explicit(
     unknown = [k for k in options if k not in own]
     if unknown:
         raise UnknownOptionError("engine 'explicit'", unknown, ("max_states", "timeout", *own))
+    if max_states is not _DEFAULT and max_states is not None and (
+            isinstance(max_states, bool) or not isinstance(max_states, int) or max_states < 1):
+        # a negative or fractional limit was taken as given and answered INCONCLUSIVE "state limit -3 reached"
+        raise OptionError(f"max_states must be a positive integer (None: no limit), got {max_states!r}")
     limits = Limits(DEFAULT_MAX_STATES if max_states is _DEFAULT else max_states, timeout)
     return check_assertion(model, assertion, limits=limits, **options)
 
@@ -87,11 +91,14 @@ ENGINES: dict[str, Callable[..., CheckResult]] = {"explicit": _explicit, "smt": 
 def check(model: Model, assertion: Assertion | int, engine: str = "explicit", **options) -> CheckResult:
     """Answer one assertion of ``model`` (an :class:`Assertion` or its index in ``model.assertions``).
 
+    ``assertion`` as an index counts from 0 (``--assert N`` of the CLI is index ``N - 1``); an index out of
+    range or anything else is an :class:`~gravitas_smt.errors.OptionError`.
     ``options`` go to the engine; the explicit engine takes ``max_states``
-    (default 5,000,000; None for no limit), ``timeout`` (seconds; default none),
+    (a positive integer, default 5,000,000; None for no limit), ``timeout`` (seconds; default none),
     ``search`` (``"bfs"`` or ``"dfs"``), ``compiled``, ``dominance`` (default
-    True: resource-dominance pruning where it is proven sound) and
-    ``resources`` (names that must be proven resources); the smt engine
+    True: resource-dominance pruning where it is proven sound), ``resources`` (names that must be
+    proven resources) and ``branch_and_bound`` (default None: on where the bound's analysis allows it,
+    ``reaches ... with max/min`` searched best first; False: breadth first); the smt engine
     ``timeout``, ``max_horizon``, ``dominance`` (default True: window
     dominance, :mod:`~gravitas_smt.encode.block_dominance`, where proven sound) and ``certificate``
     (default True: the inductive invariant of :mod:`~gravitas_smt.encode.certificate` first, for
@@ -104,10 +111,14 @@ def check(model: Model, assertion: Assertion | int, engine: str = "explicit", **
     :class:`~gravitas_smt.errors.OptionError`. Any other option is an
     :class:`~gravitas_smt.errors.UnknownOptionError` (also a ``ValueError``).
     """
-    if isinstance(assertion, int):
-        if not 0 <= assertion < len(model.assertions):
-            raise OptionError(f"no assertion {assertion + 1}: the model has {len(model.assertions)}")
+    if isinstance(assertion, int) and not isinstance(assertion, bool):
+        if not 0 <= assertion < len(model.assertions):  # "no assertion 0" had been said of index -1
+            raise OptionError(f"no assertion of index {assertion}: the model has {len(model.assertions)} "
+                              f"(indices 0 to {len(model.assertions) - 1})" if model.assertions else
+                              f"no assertion of index {assertion}: the model has none")
         assertion = model.assertions[assertion]
+    elif not isinstance(assertion, Assertion):  # a float or a string reached the engines (AttributeError)
+        raise OptionError(f"assertion must be one of model.assertions or its index (an int), got {assertion!r}")
     try:
         run = ENGINES[engine]
     except KeyError:

@@ -88,3 +88,37 @@ def test_real_sigint_during_a_z3_check():
         p.kill()
     assert (p.returncode, out) == (130, ""), err
     assert err.strip().endswith("interrupted")
+
+
+def test_api_check_refuses_what_is_no_assertion_nor_index():
+    # R2. before: check(m, True) answered assertion 1; check(m, 1.0) and check(m, "x") were AttributeErrors
+    # ("'float' object has no attribute 'kind'"); check(m, -1) said "no assertion 0"
+    import pytest
+
+    from gravitas_smt.api import check
+    from gravitas_smt.csp import load_model
+    from gravitas_smt.errors import OptionError
+
+    m = load_model(str(EXAMPLES / "csp" / "dining.csp"))
+    for bad in (True, 1.0, "x", None):
+        with pytest.raises(OptionError, match="assertion must be one of model.assertions or its index"):
+            check(m, bad)
+    with pytest.raises(OptionError, match=r"no assertion of index -1: the model has 3 \(indices 0 to 2\)"):
+        check(m, -1)
+    assert check(m, 2).verdict.value == "VALID"  # an index still works
+
+
+def test_api_check_refuses_a_state_limit_that_is_no_positive_integer():
+    # R2. before: max_states=-3 or 2.5 was taken as given: INCONCLUSIVE "state limit -3 reached"
+    import pytest
+
+    from gravitas_smt.api import check
+    from gravitas_smt.csp import load_model
+    from gravitas_smt.errors import OptionError
+
+    m = load_model(str(EXAMPLES / "csp" / "dining.csp"))
+    for bad in (-3, 0, 2.5, True, "10"):
+        with pytest.raises(OptionError, match="max_states must be a positive integer"):
+            check(m, 0, max_states=bad)
+    assert check(m, 0, max_states=None).verdict.value == "NOT VALID"
+    assert check(m, 0, max_states=10).verdict.value == "INCONCLUSIVE"
