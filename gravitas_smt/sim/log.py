@@ -99,9 +99,28 @@ class RunLog:
 
 
 def read_log(path: str | os.PathLike) -> list[dict[str, Any]]:
-    """The records of a log file, in order."""
-    with open(path, encoding="utf-8") as fh:
-        return [json.loads(line) for line in fh if line.strip()]
+    """The records of a log file, in order; a line that is not UTF-8 or not JSON (or nested past
+    :data:`~gravitas_smt.io.MAX_JSON_DEPTH`) is an :class:`~gravitas_smt.errors.InputError` naming the file's
+    line (``json.loads`` alone named the line within the line, and undecodable bytes were a traceback)."""
+    from ..errors import InputError
+    from ..io import MAX_JSON_DEPTH, _nesting
+
+    records = []
+    with open(path, "rb") as fh:
+        for number, raw in enumerate(fh, 1):
+            try:
+                line = raw.decode("utf-8")
+            except UnicodeDecodeError as exc:
+                raise InputError(f"{path}: line {number}: not UTF-8 text (byte {exc.start} of the line)") from None
+            if not line.strip():
+                continue
+            if line.count("[") + line.count("{") > MAX_JSON_DEPTH and _nesting(line) > MAX_JSON_DEPTH:
+                raise InputError(f"{path}: line {number}: nested deeper than {MAX_JSON_DEPTH} levels")
+            try:
+                records.append(json.loads(line.rstrip("\r\n")))
+            except json.JSONDecodeError as exc:
+                raise InputError(f"{path}: line {number}: not JSON: {exc.msg} at column {exc.colno}") from None
+    return records
 
 
 def digest(path: str | os.PathLike) -> str:

@@ -122,3 +122,28 @@ def test_api_check_refuses_a_state_limit_that_is_no_positive_integer():
             check(m, 0, max_states=bad)
     assert check(m, 0, max_states=None).verdict.value == "NOT VALID"
     assert check(m, 0, max_states=10).verdict.value == "INCONCLUSIVE"
+
+
+def test_view_of_a_run_whose_log_is_broken_names_the_line(capsys, tmp_path):
+    # R3. before: `gravitas view RUN` with a log line that is not UTF-8 was a UnicodeDecodeError traceback (exit 3),
+    # one nested 100,000 deep a RecursionError (exit 3), and a broken line was "Expecting value: line 2 column 1",
+    # the position inside the line, not the file's line
+    import shutil
+
+    from gravitas_smt.sim.run import simulate
+
+    run_dir = tmp_path / "run"
+    simulate(EXAMPLES / "worlds" / "tiny.json", 1, run_dir, pictures=False)
+    lines = (run_dir / "log.jsonl").read_bytes().count(b"\n")
+    for tail, said in ((b"\xff\xfe\n", "not UTF-8 text (byte 0 of the line)"),
+                       (b"[" * 100_000 + b"\n", "nested deeper than 64 levels"),
+                       (b'{"x":\n', "not JSON: Expecting value at column 6")):
+        broken = tmp_path / f"broken{len(tail)}"
+        shutil.copytree(run_dir, broken)
+        with open(broken / "log.jsonl", "ab") as fh:
+            fh.write(tail)
+        code, out, err = run(capsys, "view", str(broken))
+        assert code == 2 and "Traceback" not in err, err
+        assert err.strip() == f"error: {broken / 'log.jsonl'}: line {lines + 1}: {said}", err
+        assert not (broken / "view.html").exists()
+    assert run(capsys, "view", str(run_dir))[0] == 0
