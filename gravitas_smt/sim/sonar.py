@@ -31,20 +31,33 @@ from .app import App
 from .community import Variable
 from .world import WorldObject
 
+#: the margin of the coverage grid around the areas, metres
+MARGIN = 30.0
+
+
+def grid_of(areas, cell: float, margin: float = MARGIN) -> tuple[float, float, int, int]:
+    """The coverage grid over ``areas`` plus ``margin``: its south-west corner and its cells ``nx`` by ``ny``."""
+    xs = [a.origin[0] for a in areas] + [a.origin[0] + a.width for a in areas]
+    ys = [a.origin[1] for a in areas] + [a.origin[1] + a.height for a in areas]
+    x0, y0 = min(xs) - margin, min(ys) - margin
+    return (x0, y0, max(1, math.ceil((max(xs) + margin - x0) / cell)),
+            max(1, math.ceil((max(ys) + margin - y0) / cell)))
+
+
+def swath_samples(rng: float, cell: float) -> int:
+    """How many samples one swath of ``rng`` metres each side takes across (every half cell)."""
+    return max(1, math.ceil(2 * rng / (cell / 2.0))) + 1
+
 
 class Coverage:
     """A boolean grid over the survey areas (plus a margin) and each area's cells."""
 
     def __init__(
-        self, areas: list[Area] | tuple[Area, ...], cell: float = 5.0, margin: float = 30.0
+        self, areas: list[Area] | tuple[Area, ...], cell: float = 5.0, margin: float = MARGIN
     ):
         self.cell = cell
         self.areas: dict[str, Area] = {}
-        xs = [a.origin[0] for a in areas] + [a.origin[0] + a.width for a in areas]
-        ys = [a.origin[1] for a in areas] + [a.origin[1] + a.height for a in areas]
-        self.x0, self.y0 = min(xs) - margin, min(ys) - margin
-        self.nx = max(1, math.ceil((max(xs) + margin - self.x0) / cell))
-        self.ny = max(1, math.ceil((max(ys) + margin - self.y0) / cell))
+        self.x0, self.y0, self.nx, self.ny = grid_of(areas, cell, margin)
         self.grid = np.zeros((self.ny, self.nx), dtype=bool)
         self._across: dict[float, np.ndarray] = {}
         self._masks: dict[str, tuple[slice, slice, np.ndarray]] = {}
@@ -104,7 +117,7 @@ class Coverage:
         cy = p0[1] + (p1[1] - p0[1]) * t
         across = self._across.get(rng)
         if across is None:
-            k = max(1, math.ceil(2 * rng / step))
+            k = swath_samples(rng, self.cell) - 1
             across = self._across[rng] = -rng + (2 * rng / k) * np.arange(k + 1)
         xs = (cx[:, None] + across[None, :] * np.cos(hx)[:, None]).ravel()
         ys = (cy[:, None] - across[None, :] * np.sin(hx)[:, None]).ravel()

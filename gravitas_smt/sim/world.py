@@ -22,6 +22,9 @@ reported with :class:`~gravitas_smt.errors.MissionError` naming the field:
 - ``new_goals``: areas that appear during the mission, ``{"time", "area": {...}}``
   with an area object as in ``areas``.
 
+Any other top-level field than these and the mission's (and ``description``, free text) is an error, as is a
+sonar grid past :data:`MAX_COVERAGE_CELLS` cells or a swath past :data:`MAX_SWATH_SAMPLES` samples.
+
 >>> w = world_from_dict({"format": "gravitas-survey/1", "start": [0, 0], "final": [0, 0],
 ...     "energy": 10,
 ...     "areas": [{"name": "A", "origin": [0, 0], "width": 5, "height": 5, "reward": 1}],
@@ -45,6 +48,17 @@ XY = tuple[float, float]
 MAX_SIM_TIME = 1e7
 #: most periods of strong currents drawn up front (simulation.max_time / currents.strong.period)
 MAX_CURRENT_PERIODS = 1_000_000
+#: most cells of the sonar's coverage grid (one byte each; the case study's has 264,000): a far area or a tiny
+#: ``coverage_cell`` had asked numpy for terabytes
+MAX_COVERAGE_CELLS = 50_000_000
+#: most samples across one sonar swath (``4 * sonar_range / coverage_cell``; the default 12)
+MAX_SWATH_SAMPLES = 100_000
+#: the top-level fields of a world file: a mission's (``mission.spec``) and the sea's; any other is an error
+MISSION_FIELDS = frozenset({
+    "format", "name", "description", "start", "final", "energy", "energy_per_meter", "consumption_scale_percent",
+    "r_energy", "e_energy", "reward_rendezvous", "rendezvous", "lane_spacing", "areas", "obstacles", "hostiles",
+    "obstacle_clearance", "hostile_radius", "report"})
+WORLD_FIELDS = frozenset({"objects", "vessels", "currents", "reporting", "simulation", "new_goals"})
 
 
 @dataclass(frozen=True, slots=True)
@@ -126,6 +140,7 @@ def world_from_dict(data: Any, source: str = "<world>") -> World:
     """Check a decoded world object; the mission part is checked by the mission loader."""
     mission = mission_from_dict(data, source)
     c = FieldReader(source)
+    c.keys(data, set(MISSION_FIELDS | WORLD_FIELDS), "")  # a misspelt "simulaton" had been run with the defaults
     objects: list[WorldObject] = []
     for i, o in enumerate(c.lst(data.get("objects", []), "objects")):
         o = c.obj(o, f"objects[{i}]")
@@ -230,6 +245,15 @@ def world_from_dict(data: Any, source: str = "<world>") -> World:
             raise c.fail(f"{where}.area.name", f"duplicate area name {area.name!r}")
         names.add(area.name)
         goals.append(NewGoal(t, area))
+    from .sonar import grid_of, swath_samples  # (sonar imports this module)
+
+    _, _, nx, ny = grid_of([*mission.areas, *(g.area for g in goals)], simulation.coverage_cell)
+    if nx * ny > MAX_COVERAGE_CELLS:
+        raise c.fail("simulation.coverage_cell", f"cells of {simulation.coverage_cell:g} m give a coverage grid of "
+                     f"{nx:,} x {ny:,} over the areas, more than {MAX_COVERAGE_CELLS:,} cells")
+    if swath_samples(simulation.sonar_range, simulation.coverage_cell) > MAX_SWATH_SAMPLES:
+        raise c.fail("simulation.sonar_range", f"{simulation.sonar_range:g} m each side takes more than "
+                     f"{MAX_SWATH_SAMPLES:,} samples across the swath at coverage_cell {simulation.coverage_cell:g} m")
     return World(
         mission,
         tuple(objects),

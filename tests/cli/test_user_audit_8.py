@@ -147,3 +147,38 @@ def test_view_of_a_run_whose_log_is_broken_names_the_line(capsys, tmp_path):
         assert err.strip() == f"error: {broken / 'log.jsonl'}: line {lines + 1}: {said}", err
         assert not (broken / "view.html").exists()
     assert run(capsys, "view", str(run_dir))[0] == 0
+
+
+def _world(tmp_path, name: str, change) -> str:
+    import json
+
+    d = json.loads((EXAMPLES / "worlds" / "tiny.json").read_text())
+    change(d)
+    f = tmp_path / f"{name}.json"
+    f.write_text(json.dumps(d))
+    return str(f)
+
+
+def test_simulate_refuses_a_misspelt_world_field(capsys, tmp_path):
+    # R4. before: a world with "simulaton": {"max_time": 10} ran with every default (200,000 s), exit 0
+    f = _world(tmp_path, "typo", lambda d: d.update(simulaton={"max_time": 10}))
+    code, out, err = run(capsys, "simulate", f, "--out", str(tmp_path / "run"), "--quiet", "--no-pictures")
+    assert code == 2 and err.startswith(f"error: {f}: field 'simulaton': unknown field; expected one of ["), err
+    assert not (tmp_path / "run").exists()
+    # the mission's own fields, the sea's and a description are a world's
+    ok = _world(tmp_path, "ok", lambda d: d.update(description="free text", report="none", obstacles=[]))
+    assert run(capsys, "simulate", ok, "--out", str(tmp_path / "ok"), "--quiet", "--no-pictures")[0] == 0
+
+
+def test_simulate_refuses_a_sonar_grid_or_swath_past_memory(capsys, tmp_path):
+    # R4. before: simulation.sonar_range 1e12 was "MemoryError: Unable to allocate 5.82 TiB", exit 3; an area
+    # 10^6 m away asked numpy for a 4 * 10^10-cell coverage grid
+    cases = (
+        (lambda d: d["simulation"].update(sonar_range=1e12), "simulation.sonar_range", "samples across the swath"),
+        (lambda d: d["areas"].append({"name": "F", "origin": [10**6, 10**6], "width": 10, "height": 10,
+                                      "reward": 1}), "simulation.coverage_cell", "more than 50,000,000 cells"),
+    )
+    for i, (change, field, said) in enumerate(cases):
+        f = _world(tmp_path, f"big{i}", change)
+        code, out, err = run(capsys, "simulate", f, "--out", str(tmp_path / f"run{i}"), "--quiet", "--no-pictures")
+        assert code == 2 and err.startswith(f"error: {f}: field '{field}': ") and said in err, err
