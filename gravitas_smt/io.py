@@ -139,6 +139,25 @@ def atomic_write(path: str | os.PathLike, data: str | bytes) -> None:
         raise
 
 
+def check_writable(path: str | os.PathLike) -> None:
+    """Raise the ``OSError`` :func:`atomic_write` would (naming ``path``) where it certainly cannot write ``path``: a
+    folder there, a file where a folder of the path should be, or a nearest existing folder not writable. Commands
+    call it before their work, so that a long run is not lost to its ``--out`` (a device or a full disk still
+    fails at the write, with nothing written)."""
+    target = Path(path)
+    if target.is_dir():
+        raise IsADirectoryError(errno.EISDIR, "a folder, not a file", str(path))
+    parent = target.parent
+    while not parent.exists() and parent != parent.parent:  # where atomic_write's make_folder would start
+        parent = parent.parent
+    if parent.exists() and not parent.is_dir():
+        raise NotADirectoryError(errno.ENOTDIR, f"{parent} is a file, not a folder", str(path))
+    if target.exists() and not target.is_file():
+        return  # a device or a FIFO: written into as open would
+    if not os.access(parent, os.W_OK | os.X_OK):
+        raise PermissionError(errno.EACCES, f"{parent} is not a writable folder", str(path))
+
+
 def make_folder(folder: Path, named: str | os.PathLike) -> None:
     """``folder`` and its parents made where missing, for writing ``named`` (the name the user gave, which an
     error names): a file where a folder of the path should be is ``NotADirectoryError`` naming that file

@@ -14,7 +14,7 @@ import sys
 from collections.abc import Callable
 
 from ..errors import OptionError
-from ..io import atomic_write
+from ..io import atomic_write, check_writable
 
 #: the explicit engine's search orders, as the plan report names them (``check`` says them PAT's way)
 _SEARCH = {"bfs": "breadth first", "dfs": "depth first",
@@ -118,6 +118,8 @@ def cmd_generate(args: argparse.Namespace) -> int:
     from ..mission.spec import mission_from_dict
     from .limits import at_least
 
+    if args.out:
+        check_writable(args.out)
     if not 1 <= args.areas <= MAX_AREAS:  # what the engines plan (mission.generate's docstring)
         raise OptionRangeError("--areas", args.areas, "at least 1" if args.areas < 1 else f"at most {MAX_AREAS}")
     if not 0 < args.energy_fraction < math.inf:  # nan and inf too (inf: an OverflowError in the generator)
@@ -145,6 +147,8 @@ def cmd_to_csp(args: argparse.Namespace) -> int:
     from ..gtn.load import is_gtn_target, load_gtn
     from ..mission import mission_gtn
 
+    if args.out:
+        check_writable(args.out)
     if is_gtn_target(args.mission):
         if args.level is not None:
             raise OptionError("--level is an option for survey missions, not for a GTN")
@@ -177,6 +181,8 @@ def cmd_plan(args: argparse.Namespace) -> int:
     from ..planning import plan
     from .pddl_cmd import is_pddl, plan_pddl
 
+    if args.out:  # before the planner's run, which --out onto a folder had wasted (the report then lost)
+        check_writable(args.out)
     if is_pddl(args):
         return plan_pddl(args)
     if is_gtn_target(args.mission):

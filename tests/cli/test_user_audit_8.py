@@ -182,3 +182,30 @@ def test_simulate_refuses_a_sonar_grid_or_swath_past_memory(capsys, tmp_path):
         f = _world(tmp_path, f"big{i}", change)
         code, out, err = run(capsys, "simulate", f, "--out", str(tmp_path / f"run{i}"), "--quiet", "--no-pictures")
         assert code == 2 and err.startswith(f"error: {f}: field '{field}': ") and said in err, err
+
+
+def test_plan_refuses_an_out_it_cannot_write_before_planning(capsys, tmp_path, monkeypatch):
+    # R5. before: `plan G --out FOLDER` (or through a file) planned first, minutes on a large GTN, then failed on
+    # the write: the report was lost, the run wasted
+    import gravitas_smt.gtn_plan as gtn_plan
+    import gravitas_smt.planning as planning
+
+    def never(*a, **k):
+        raise AssertionError("planned before --out was checked")
+
+    monkeypatch.setattr(gtn_plan, "plan_gtn", never)
+    monkeypatch.setattr(planning, "plan", never)
+    (tmp_path / "afile").write_text("x")
+    for target in (str(EXAMPLES / "gtn" / "two_tasks.toml"), str(EXAMPLES / "missions" / "tiny.json")):
+        level = ["--level", "1"] if target.endswith(".json") else []
+        code, out, err = run(capsys, "plan", target, *level, "--out", str(tmp_path))
+        assert (code, out, err.strip()) == (2, "", f"error: {tmp_path}: a folder, not a file")
+        code, out, err = run(capsys, "plan", target, *level, "--out", str(tmp_path / "afile" / "r.json"))
+        assert (code, err.strip()) == (2, f"error: {tmp_path / 'afile' / 'r.json'}: {tmp_path / 'afile'} is a file, "
+                                          "not a folder")
+    code, out, err = run(capsys, "mission", "generate", "--areas", "3", "--seed", "1", "--out", str(tmp_path))
+    assert (code, err.strip()) == (2, f"error: {tmp_path}: a folder, not a file")
+    monkeypatch.undo()
+    out_file = tmp_path / "new" / "r.json"  # a missing folder is still made, as before
+    assert run(capsys, "plan", str(EXAMPLES / "gtn" / "two_tasks.toml"), "--out", str(out_file))[0] == 0
+    assert out_file.is_file()
