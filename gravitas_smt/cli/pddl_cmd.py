@@ -3,7 +3,8 @@
 The files are read by the framework's ``PDDLReader`` and answered by the
 ``gravitas`` engine (:mod:`gravitas_smt.up`); the plan, replayed on the
 project's transition system by the engine, is printed as PDDL actions and
-validated again by the framework's own plan validator. Exit 0 a validated
+validated again by the framework's own plan validator. Its ``status`` has the words of every plan report
+(:data:`STATUS`: ``optimal`` only when proven, ``feasible``, ``infeasible``, ``unknown``). Exit 0 a validated
 plan, 1 none (unsolvable, or undecided within the limits), 2 bad input
 (unreadable PDDL, a problem outside the engine's kind, or unified-planning
 not installed: "install the [up] extra").
@@ -19,6 +20,11 @@ from ..errors import InternalError, OptionError, UnsupportedError
 from ..io import atomic_write
 
 ENGINES = ("explicit", "smt")
+
+#: the engine's outcome -> the report's ``status``, the words of every ``gravitas plan`` report (survey missions,
+#: GTNs: ``../shared/spec/survey-mission.md``); the framework's own statuses stay the UP engine's
+STATUS = {"optimal": "optimal", "satisficing": "feasible", "unsolvable": "infeasible", "incomplete": "unknown",
+          "timeout": "unknown"}
 
 #: ``plan``'s flags for survey missions and GTNs -> whether the user gave it
 _UNUSED = {
@@ -67,7 +73,7 @@ def plan_pddl(args: argparse.Namespace) -> int:
         raise UnsupportedError(f"PDDL features outside the gravitas engine: {GravitasEngine.outside(problem.kind)}")
     compiled = compile_problem(problem)
     out = GravitasEngine(engine=args.engine).solve_compiled(compiled, timeout)
-    report = {"domain": args.mission, "problem": args.problem, "engine": out.engine, "status": out.status,
+    report = {"domain": args.mission, "problem": args.problem, "engine": out.engine, "status": STATUS[out.status],
               "metric": compiled.metric, "value": out.value, "reason": out.reason, "plan": None,
               "proof": out.proof, "seconds": round(out.seconds, 6), "states": out.states, "horizon": out.horizon}
     if out.trace is not None:

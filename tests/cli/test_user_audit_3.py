@@ -106,7 +106,7 @@ def test_pddl_unsolvable_says_what_proved_it(capsys):
     domain, problem = str(data / "boxes-domain.pddl"), str(data / "boxes-blocked.pddl")
     code, out, _ = run(capsys, "plan", domain, problem, "--engine", "smt", "--format", "json")
     d = json.loads(out)
-    assert code == 1 and d["status"] == "unsolvable"
+    assert code == 1 and d["status"] == "infeasible"  # "unsolvable" before the eighth audit's R6
     assert d["proof"].startswith("complete bound 0: ") and d["reason"] == f"no plan: {d['proof']}"
     code, out, _ = run(capsys, "plan", domain, problem, "--engine", "explicit")
     assert code == 1 and "(no plan: exhaustive explicit-state search (1 states))" in out

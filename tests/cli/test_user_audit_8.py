@@ -209,3 +209,23 @@ def test_plan_refuses_an_out_it_cannot_write_before_planning(capsys, tmp_path, m
     out_file = tmp_path / "new" / "r.json"  # a missing folder is still made, as before
     assert run(capsys, "plan", str(EXAMPLES / "gtn" / "two_tasks.toml"), "--out", str(out_file))[0] == 0
     assert out_file.is_file()
+
+
+def test_pddl_report_has_the_status_words_of_every_plan_report(capsys, tmp_path):
+    # R6. before: `plan DOMAIN PROBLEM --format json` said "satisficing", "unsolvable", "incomplete" or "timeout",
+    # where every survey and GTN report (and the spec) says feasible, infeasible or unknown
+    import json
+
+    import pytest
+
+    pytest.importorskip("unified_planning")
+    data = EXAMPLES.parent / "tests" / "cli" / "data"
+    domain = str(data / "boxes-domain.pddl")
+    plain = tmp_path / "plain.pddl"  # the blocked problem's objects, a reachable goal and no metric
+    plain.write_text("(define (problem p3) (:domain boxes)\n  (:objects a b - box l1 l2 - place)\n"
+                     "  (:init (at a l1) (at b l2) (= (weight a) 3) (= (weight b) 1) (= (total-cost) 0))\n"
+                     "  (:goal (and (at b l2))))\n")
+    code, out, err = run(capsys, "plan", domain, str(plain), "--format", "json")
+    assert code == 0 and json.loads(out)["status"] == "feasible", (out, err)
+    code, out, _ = run(capsys, "plan", domain, str(data / "boxes-blocked.pddl"), "--format", "json")
+    assert code == 1 and json.loads(out)["status"] == "infeasible"
