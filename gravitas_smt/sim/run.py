@@ -164,8 +164,10 @@ def simulate(
     return summary
 
 
-#: the files a run writes into its folder
-RUN_FILES = frozenset({"log.jsonl", "world.json", "summary.json", "mission.png"})
+#: the files a run writes into its folder, and ``view.html``, the page ``gravitas view DIR`` writes there by default:
+#: a new run replaces it with the rest (it drew the old run), so the README's ``simulate ... --out run12 && gravitas
+#: view run12`` runs again (the page had made the folder "hold files that are not a run's")
+RUN_FILES = frozenset({"log.jsonl", "world.json", "summary.json", "mission.png", "view.html"})
 
 
 def _check_run_folder(final: Path) -> None:

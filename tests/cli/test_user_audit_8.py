@@ -229,3 +229,16 @@ def test_pddl_report_has_the_status_words_of_every_plan_report(capsys, tmp_path)
     assert code == 0 and json.loads(out)["status"] == "feasible", (out, err)
     code, out, _ = run(capsys, "plan", domain, str(data / "boxes-blocked.pddl"), "--format", "json")
     assert code == 1 and json.loads(out)["status"] == "infeasible"
+
+
+def test_simulate_again_into_a_run_folder_the_viewer_drew(capsys, tmp_path):
+    # R7. before: the README's `gravitas simulate W --seed 12 --out run12 && gravitas view run12`, run a second time,
+    # was "--out run12: holds files that are not a run's (view.html)", exit 2: the page the viewer puts there
+    out = tmp_path / "run"
+    world = str(EXAMPLES / "worlds" / "tiny.json")
+    assert run(capsys, "simulate", world, "--seed", "1", "--out", str(out), "--quiet", "--no-pictures")[0] == 0
+    assert run(capsys, "view", str(out))[0] == 0 and (out / "view.html").is_file()
+    code, _, err = run(capsys, "simulate", world, "--seed", "2", "--out", str(out), "--quiet", "--no-pictures")
+    assert code == 0, err
+    assert not (out / "view.html").exists()  # it drew the old run: replaced with it
+    assert run(capsys, "view", str(out))[0] == 0
