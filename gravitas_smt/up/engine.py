@@ -39,7 +39,7 @@ from unified_planning.plans import ActionInstance, SequentialPlan
 
 from ..errors import GravitasError, InternalError, OptionError, SolverError, UnsupportedError
 from .compile import Compiled, compile_problem
-from .solve import ENGINES, Outcome, solve
+from .solve import ENGINES, Outcome, check_limits, solve
 
 NAME = "gravitas"
 
@@ -121,6 +121,7 @@ class GravitasEngine(Engine, OneshotPlannerMixin):
             raise OptionError(f"unknown parameter(s) of the gravitas engine: {', '.join(sorted(kwargs))}")
         if engine not in ENGINES:
             raise OptionError(f"unknown engine {engine!r}: choose one of {', '.join(ENGINES)}")
+        check_limits(max_states, max_horizon)  # when the planner is made, not at its first solve
         self.engine = engine
         self.max_states = max_states
         self.max_horizon = max_horizon

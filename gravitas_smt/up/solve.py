@@ -33,6 +33,7 @@ from ..explicit.store import Limits
 from ..lang.ast import Expr
 from ..lang.codegen import compile_expr
 from ..lang.interp import evaluate
+from ..options import time_limit
 from ..result import CheckResult, Verdict
 from ..ts.replay import replay
 from ..ts.system import TransitionSystem
@@ -65,6 +66,14 @@ class Outcome:
             raise ValueError(f"status {self.status} with plan {self.trace}")
 
 
+def check_limits(max_states: int | None, max_horizon: int | None) -> None:
+    """An OptionError unless ``max_states`` and ``max_horizon`` are each None (the default) or a positive integer
+    (``max_states=-5`` had answered "state limit -5 reached", ``max_horizon="x"`` a TypeError)."""
+    for name, value in (("max_states", max_states), ("max_horizon", max_horizon)):
+        if value is not None and (isinstance(value, bool) or not isinstance(value, int) or value < 1):
+            raise OptionError(f"{name} must be a positive integer (None: the default), got {value!r}")
+
+
 def solve(
     c: Compiled,
     engine: str = "explicit",
@@ -73,9 +82,12 @@ def solve(
     max_states: int | None = None,
     max_horizon: int | None = None,
 ) -> Outcome:
-    """The best plan ``engine`` can prove for ``c`` (see the module docstring)."""
+    """The best plan ``engine`` can prove for ``c`` (see the module docstring); ``timeout`` a positive number of
+    seconds (None or ``inf``: none), the limits as :func:`check_limits` takes them, else an OptionError."""
     if engine not in ENGINES:
         raise OptionError(f"unknown engine {engine!r}: choose one of {', '.join(ENGINES)}")
+    timeout = time_limit("timeout", timeout)  # -1, 0 or NaN had been run as 0.01 s ("timeout of 0.01 s reached")
+    check_limits(max_states, max_horizon)
     started = time.perf_counter()
     deadline = None if timeout is None else time.monotonic() + timeout
     run = _Runner(engine, deadline, max_states, max_horizon)

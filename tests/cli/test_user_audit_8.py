@@ -242,3 +242,24 @@ def test_simulate_again_into_a_run_folder_the_viewer_drew(capsys, tmp_path):
     assert code == 0, err
     assert not (out / "view.html").exists()  # it drew the old run: replaced with it
     assert run(capsys, "view", str(out))[0] == 0
+
+
+def test_up_engine_refuses_limits_that_are_no_limits():
+    # R8. before: OneshotPlanner(name="gravitas", params={"max_states": -5}) answered UNSOLVABLE_INCOMPLETELY
+    # "state limit -5 reached", max_horizon "x" was a TypeError, and solve(p, timeout=-1 | 0 | nan) ran with
+    # 0.01 s ("timeout of 0.01 s reached")
+    import pytest
+
+    pytest.importorskip("unified_planning")
+    from gravitas_smt.errors import OptionError
+    from gravitas_smt.up.engine import GravitasEngine
+    from gravitas_smt.up.solve import solve
+
+    for params in ({"max_states": -5}, {"max_states": 2.5}, {"max_states": True}, {"engine": "smt", "max_horizon": 0},
+                   {"engine": "smt", "max_horizon": "x"}):
+        with pytest.raises(OptionError, match="must be a positive integer"):
+            GravitasEngine(**params)
+    for timeout in (-1, 0, float("nan")):
+        with pytest.raises(OptionError, match="timeout must be a positive number of seconds"):
+            solve(None, "explicit", timeout=timeout)  # refused before the problem is looked at
+    assert GravitasEngine(max_states=3, max_horizon=5).max_states == 3
