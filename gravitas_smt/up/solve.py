@@ -149,7 +149,9 @@ def _outcome(c: Compiled, ts: TransitionSystem, r: CheckResult, proven: bool, st
              reason: str | None = None) -> Outcome:
     seconds = time.perf_counter() - started
     st = r.stats
-    common = dict(engine=engine, seconds=seconds, states=st.states if st else None, horizon=st.horizon if st else None)
+    # a certificate's horizon and bound are its one proof step, not the plan's length ("horizon: 1" of a 4-step plan)
+    horizon = st.horizon if st and not _certified(r) else None
+    common = dict(engine=engine, seconds=seconds, states=st.states if st else None, horizon=horizon)
     if r.verdict is Verdict.VALID:
         trace = tuple(r.witness or ())
         value = _confirm(c, ts, trace)
@@ -181,9 +183,18 @@ def _exhausted(r: CheckResult, engine: str) -> str:
     st = r.stats
     if engine == "explicit":
         return f"exhaustive explicit-state search ({st.states} states)"
+    if _certified(r):  # "complete bound 1: an inductive invariant ..." read as a plan of one step
+        return st.bound_reason or st.search
     if st.bound is not None:
         return f"complete bound {st.bound}: {st.bound_reason}"
     return st.search or "z3 over the complete horizon"
+
+
+def _certified(r: CheckResult) -> bool:
+    """Whether the smt engine's answer is proven by its certificate (an inductive invariant over one step)."""
+    from ..encode.certificate import SEARCH
+
+    return r.stats is not None and r.stats.search == SEARCH
 
 
 def _confirm(c: Compiled, ts: TransitionSystem, trace: tuple[str, ...]) -> int | None:

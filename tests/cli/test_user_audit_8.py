@@ -263,3 +263,62 @@ def test_up_engine_refuses_limits_that_are_no_limits():
         with pytest.raises(OptionError, match="timeout must be a positive number of seconds"):
             solve(None, "explicit", timeout=timeout)  # refused before the problem is looked at
     assert GravitasEngine(max_states=3, max_horizon=5).max_states == 3
+
+
+FUEL_DOMAIN = """(define (domain p-domain)
+ (:requirements :strips :typing :negative-preconditions :equality :numeric-fluents :action-costs)
+ (:types loc)
+ (:predicates 
+             (at ?l - loc)
+             (visited ?l - loc)
+ )
+ (:functions 
+             (fuel)
+             (total-cost)
+ )
+ (:action move
+  :parameters ( ?a - loc ?b - loc)
+  :precondition (and (at ?a) (not (= ?a ?b)) (<= 3 (fuel)))
+  :effect (and (not (at ?a)) (at ?b) (visited ?b) (decrease (fuel) 3) (increase (total-cost) 2)))
+ (:action refuel
+  :parameters ( ?a - loc)
+  :precondition (and (at ?a) (<= (fuel) 10))
+  :effect (and (increase (fuel) 10) (increase (total-cost) 5)))
+)
+"""
+FUEL_PROBLEM = """(define (problem p-problem)
+ (:domain p-domain)
+ (:objects
+   l0 l1 l2 l3 - loc
+ )
+ (:init
+              (at l0)
+              (= (fuel) 4)
+              (= (total-cost) 0)
+ )
+ (:goal (and 
+           (visited l1)
+           (visited l2)
+           (visited l3)
+        )
+ )
+ (:metric minimize (total-cost))
+)
+"""
+
+
+def test_pddl_proof_by_certificate_is_not_a_horizon_of_one(capsys, tmp_path):
+    # R9. before: `plan d.pddl p.pddl --engine smt` proved a 4-step plan by the certificate and printed "proof: complete
+    # bound 1: an inductive invariant ..." and "horizon: 1", the certificate's one proof step read as the plan's bound
+    import json
+
+    import pytest
+
+    pytest.importorskip("unified_planning")
+    (tmp_path / "d.pddl").write_text(FUEL_DOMAIN)
+    (tmp_path / "p.pddl").write_text(FUEL_PROBLEM)
+    code, out, err = run(capsys, "plan", str(tmp_path / "d.pddl"), str(tmp_path / "p.pddl"), "--engine", "smt",
+                         "--format", "json")
+    r = json.loads(out)
+    assert code == 0 and r["status"] == "optimal" and r["value"] == 11 and len(r["plan"]) == 4, (out, err)
+    assert r["proof"].startswith("an inductive invariant") and r["horizon"] is None
