@@ -13,6 +13,7 @@ import subprocess
 import sys
 import textwrap
 
+import pytest
 import z3
 
 from tests.conftest import EXAMPLES
@@ -322,3 +323,17 @@ def test_pddl_proof_by_certificate_is_not_a_horizon_of_one(capsys, tmp_path):
     r = json.loads(out)
     assert code == 0 and r["status"] == "optimal" and r["value"] == 11 and len(r["plan"]) == 4, (out, err)
     assert r["proof"].startswith("an inductive invariant") and r["horizon"] is None
+
+
+@pytest.mark.xfail(strict=True, reason="P1: gtn_plan.greedy_run/heuristic_engine (hfixed12) say 'step cap' of the "
+                                       "proven bound")
+def test_heuristic_does_not_call_the_proven_bound_a_step_cap(capsys, tmp_path):
+    # R10. `plan G --engine heuristic` on a GTN whose root has no sub-tasks: "the walk stopped at its step cap (0 task
+    # executions)" beside the optimal empty plan; the cap was the proven plan-length bound, which no plan exceeds
+    g = tmp_path / "g.toml"
+    g.write_text('format = "gravitas-gtn/1"\nroot = "main"\n[[tasks]]\nname = "main"\nsubtasks = []\n')
+    code, out, err = run(capsys, "plan", str(g), "--engine", "heuristic")
+    assert code == 0 and "feasible" in out
+    assert "step cap" not in out
+    code, out, err = run(capsys, "plan", str(g), "--engine", "heuristic", "--horizon", "0")  # a cap given: said
+    assert code == 0 and "step cap (0 task executions)" in out
