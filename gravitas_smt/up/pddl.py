@@ -44,8 +44,10 @@ def read_pddl(domain: str | Path, problem: str | Path) -> Problem:
     from unified_planning.io import PDDLReader
 
     for path in (domain, problem):
-        if not Path(path).is_file():
-            raise PDDLError(f"{path}: no such file")
+        p = Path(path)
+        if not p.is_file():  # a folder had been "no such file"
+            what = "a folder" if p.is_dir() else "not a regular file" if p.exists() else "no such file"
+            raise PDDLError(f"{path}: {what}")
     try:
         return PDDLReader().parse_problem(str(domain), str(problem))
     except Exception as exc:  # the reader raises pyparsing, UP and plain Python errors alike

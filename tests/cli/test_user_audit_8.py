@@ -337,3 +337,15 @@ def test_heuristic_does_not_call_the_proven_bound_a_step_cap(capsys, tmp_path):
     assert "step cap" not in out
     code, out, err = run(capsys, "plan", str(g), "--engine", "heuristic", "--horizon", "0")  # a cap given: said
     assert code == 0 and "step cap (0 task executions)" in out
+
+
+def test_pddl_file_that_is_a_folder_says_so(capsys, tmp_path):
+    # R11. before: `plan d.pddl /tmp` was "/tmp: no such file"
+    import pytest
+
+    pytest.importorskip("unified_planning")
+    (tmp_path / "d.pddl").write_text(FUEL_DOMAIN)
+    code, out, err = run(capsys, "plan", str(tmp_path / "d.pddl"), str(tmp_path))
+    assert (code, err.strip()) == (2, f"error: {tmp_path}: a folder")
+    code, out, err = run(capsys, "plan", str(tmp_path / "d.pddl"), str(tmp_path / "none.pddl"))
+    assert (code, err.strip()) == (2, f"error: {tmp_path / 'none.pddl'}: no such file")
