@@ -33,6 +33,7 @@ from __future__ import annotations
 import ast
 import importlib
 import importlib.util
+import os
 import re
 import signal
 import sys
@@ -110,11 +111,18 @@ def is_gtn_target(target: str) -> bool:
     return False
 
 
-def load_gtn(target: str, timeout: float | None = None) -> GTN:
-    """The GTN named by ``target`` (see the module docstring), loaded within ``timeout`` seconds (None or ``inf``: no
-    limit; past it a :class:`~gravitas_smt.errors.TimeLimitError`; NaN, 0 or below: an OptionError)."""
+def load_gtn(target: str | os.PathLike, timeout: float | None = None) -> GTN:
+    """The GTN named by ``target`` (see the module docstring; a ``pathlib.Path`` of a file too), loaded within
+    ``timeout`` seconds (None or ``inf``: no limit; past it a :class:`~gravitas_smt.errors.TimeLimitError`; NaN, 0 or
+    below: an OptionError). A target that is neither a string nor a path is an OptionError."""
+    from ..errors import OptionError
     from ..options import time_limit
 
+    if isinstance(target, os.PathLike):  # Path("g.toml") had been "TypeError: argument of type 'PosixPath' ..."
+        target = os.fspath(target)
+    if not isinstance(target, str):
+        raise OptionError(f"a GTN target is a string (FILE.py[:NAME], MODULE:NAME, FILE.json, FILE.toml) or a path, "
+                          f"got {target!r}")
     timeout = time_limit("timeout", timeout)
     if timeout is None:
         return _load(target)

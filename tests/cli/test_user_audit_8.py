@@ -349,3 +349,19 @@ def test_pddl_file_that_is_a_folder_says_so(capsys, tmp_path):
     assert (code, err.strip()) == (2, f"error: {tmp_path}: a folder")
     code, out, err = run(capsys, "plan", str(tmp_path / "d.pddl"), str(tmp_path / "none.pddl"))
     assert (code, err.strip()) == (2, f"error: {tmp_path / 'none.pddl'}: no such file")
+
+
+def test_load_gtn_takes_a_path_and_refuses_what_is_no_target():
+    # R12. before: load_gtn(Path("g.toml")) was "TypeError: argument of type 'PosixPath' is not iterable", and
+    # load_gtn(None) or load_gtn(5) a TypeError too
+    from pathlib import Path
+
+    import pytest
+
+    from gravitas_smt.errors import OptionError
+    from gravitas_smt.gtn.load import load_gtn
+
+    assert load_gtn(Path(EXAMPLES / "gtn" / "two_tasks.toml")).root == "main"
+    for bad in (None, 5, b"g.toml"):
+        with pytest.raises(OptionError, match="a GTN target is a string"):
+            load_gtn(bad)
