@@ -365,3 +365,18 @@ def test_load_gtn_takes_a_path_and_refuses_what_is_no_target():
     for bad in (None, 5, b"g.toml"):
         with pytest.raises(OptionError, match="a GTN target is a string"):
             load_gtn(bad)
+
+
+@pytest.mark.xfail(strict=True, reason="P2: gtn_plan.explicit_engine (no owner this session) takes any max_states")
+def test_plan_gtn_explicit_refuses_a_state_limit_that_is_no_positive_integer():
+    # R13. plan_gtn(g, "explicit", max_states=-1) answered feasible Λ 5 "state limit -1 reached; best value found so
+    # far 5 (not proven maximal)" on two_tasks.toml, as api.check did before R2
+    from gravitas_smt.errors import OptionError
+    from gravitas_smt.gtn.load import load_gtn
+    from gravitas_smt.gtn_plan import plan_gtn
+
+    g = load_gtn(str(EXAMPLES / "gtn" / "two_tasks.toml"))
+    for bad in (-1, 0, 2.5, True):
+        with pytest.raises(OptionError, match="max_states must be a positive integer"):
+            plan_gtn(g, "explicit", max_states=bad)
+    assert plan_gtn(g, "explicit", max_states=None).lambda_ == 5
