@@ -19,6 +19,15 @@ GTN takes one more step into its root task, so a plan of ``n`` task executions n
 Exit code 0 when the goals are jointly achievable, 1 when they conflict. Under ``--method both``
 the core method runs after ``minimise`` with ``--core-timeout`` seconds (default
 :data:`CORE_TIMEOUT`): past it, it is reported as not decided and ``minimise`` answers.
+``--timeout S`` bounds the whole command (loading the model, building the
+problem and the checkers, every method, goal selection) through one
+:func:`gravitas_smt.budget.limited`; ``--core-timeout`` inside it bounds the core
+method alone, so the smaller of the two holds for the core. Past ``--timeout``
+the report gives what was proven before the limit (the achievability answer if
+decided, each method's conflict once verified minimal, the goal sets decided),
+says what is therefore not proven, gives no goal set as chosen, and exits 1, as
+``check`` does for an INCONCLUSIVE answer; JSON ``status`` is ``limit`` (else
+``complete``) and ``limit`` the reason.
 For a mission the default ``--method`` is ``minimise`` on the explicit engine:
 building the Z3 unrolling of a mission's event-level system takes seconds a
 step, so ``--method core|both`` there is for small missions.
@@ -58,6 +67,10 @@ def register(sub: argparse._SubParsersAction) -> None:
     p.add_argument("--core-timeout", type=float, metavar="S",
                    help="seconds for the unsat-core method (default with --method both: "
                         f"{CORE_TIMEOUT:g}; past it the core is reported as not decided and minimise answers)")
+    p.add_argument("--timeout", type=float, metavar="S",
+                   help="stop after S seconds in all (the model's load, both methods, the checkers' build, goal "
+                        "selection): what was proven before is printed, what was not is said, exit 1; "
+                        "--core-timeout still bounds the core method inside it (the smaller wins)")
     p.add_argument("--engine", default="explicit", choices=("explicit", "smt"),
                    help="the oracle of Algorithm 1 and of goal selection (unsat cores always use smt)")
     p.add_argument("--enumerate", action="store_true", help="list every MUS, MSS and MCS (MARCO)")
@@ -128,6 +141,7 @@ def _gtn_problem(args: argparse.Namespace):
     own; the objective is the GTN's (the ``max`` of its ``reaches goal`` assertion).
     Returns the problem and what the report needs to name tasks and resources.
     """
+    from .. import budget
     from ..goals.goal import split_goals
     from ..goals.manager import problem_of
     from ..gtn.load import load_gtn
@@ -139,7 +153,8 @@ def _gtn_problem(args: argparse.Namespace):
         raise OptionError("--level is an option for survey missions, not for a GTN")
     if args.allow_imports:
         raise OptionError("--allow-import is for CSP# models; a GTN's functions come with it")
-    gtn = load_gtn(args.model)
+    left = budget.remaining()  # a GTN's own Python code is stopped by a timer, not by the budget's ticks
+    gtn = load_gtn(args.model, None if left is None else max(left, 1e-6))
     goals = split_goals(args.goals) if args.goals else list(gtn.goals)
     critical = list(dict.fromkeys([*gtn.critical, *(split_goals(args.critical) if args.critical else ())]))
     if not goals and not critical:
@@ -163,41 +178,74 @@ def _rewards(args: argparse.Namespace) -> dict[str, int]:
 
 
 def run_goals(args: argparse.Namespace) -> int:
-    from ..goals.manager import minimal_conflicts, select_goals
+    from .. import budget
+    from ..errors import TimeLimitError
+    from ..goals.manager import STOPPED, minimal_conflicts, select_goals
+    from ..goals.select import Selection
+    from ..result import Status
     from .limits import seconds
     from .progress import Progress, wanted
 
     method = args.method or "both"
     given = args.core_timeout is not None
     core_limit = seconds("--core-timeout", args.core_timeout)  # inf: no limit
+    timeout = seconds("--timeout", args.timeout)  # inf: no limit; nan, 0, negative: exit 2
     if given and method == "minimise":
         raise OptionError("--core-timeout bounds the core method: use it with --method core or both")
-    problem, gtn = _problem(args)
-    method = args.method or ("minimise" if problem.resource is not None else "both")
-    core_timeout = core_limit if given or method != "both" else CORE_TIMEOUT
-    with Progress("gravitas goals", wanted(args)) as bar:
-        bar.set(f"minimal conflicts ({method})")
-        report = minimal_conflicts(
-            problem, method=method, engine=args.engine, horizon=args.horizon, enumerate=args.enumerate,
-            core_timeout=core_timeout,
-        )
-        bar.set("goal selection")
-        selection = select_goals(problem, engine=args.engine, horizon=args.horizon)
-    out = _as_dict(args.model, problem, report, selection)
+    with budget.limited(timeout):  # the whole command: the model's load too
+        try:
+            problem, gtn = _problem(args)
+        except budget.LimitReached as exc:
+            return _not_built(args, exc.reason)
+        except TimeLimitError as exc:
+            return _not_built(args, exc.message.replace(": no plan", ""))
+        method = args.method or ("minimise" if problem.resource is not None else "both")
+        core_timeout = core_limit if given or method != "both" else CORE_TIMEOUT
+        with Progress("gravitas goals", wanted(args)) as bar:
+            bar.set(f"minimal conflicts ({method})")
+            report = minimal_conflicts(
+                problem, method=method, engine=args.engine, horizon=args.horizon, enumerate=args.enumerate,
+                core_timeout=core_timeout,
+            )
+            if report.limit is None:
+                bar.set("goal selection")
+                selection = select_goals(problem, engine=args.engine, horizon=args.horizon)
+            else:
+                selection = Selection(Status.UNKNOWN, reason=f"{STOPPED}not started; no goal set chosen")
+    limit = report.limit or (selection.reason if (selection.reason or "").startswith(STOPPED) else None)
+    out = _as_dict(args.model, problem, report, selection, limit, timeout)
     if gtn is not None:
         _name_tasks(out, selection, *gtn)
     if args.format == "json":
         print(json.dumps(out, indent=2))
     else:
         print(_text(out))
-    return 0 if report.achievable else 1
+    return 1 if limit is not None or not report.achievable else 0
 
 
-def _as_dict(target: str, problem, report, selection) -> dict:
+def _not_built(args: argparse.Namespace, reason: str) -> int:
+    """The time limit fell before the problem was built (the model loading, its system compiling): nothing
+    decided, exit 1 (as ``check`` answers a model not loaded)."""
+    if args.format == "json":
+        print(json.dumps({"model": args.model, "status": "limit", "limit": f"{reason} (building the problem)",
+                          "achievable": None, "conflicts": {}, "selection": None}, indent=2))
+    else:
+        print(f"goals over {args.model}: nothing decided\n"
+              f"time limit: {reason} (building the problem)\n"
+              "  not proven: whether the goals are jointly achievable, any conflict, any goal selection")
+    return 1
+
+
+def _as_dict(target: str, problem, report, selection, limit: str | None = None, timeout=None) -> dict:
     """The report as JSON: ``model`` the target as given (the file, as ``check`` names it), ``process`` what
-    the goals are reasoned over (a CSP# process, a GTN's root task, a mission at its level)."""
+    the goals are reasoned over (a CSP# process, a GTN's root task, a mission at its level). ``status`` is
+    ``complete``, or ``limit`` when ``--timeout`` stopped the command (``limit`` then says where, and
+    ``decided`` lists each method's goal sets decided before it)."""
     sets = lambda xs: [sorted(x, key=problem.goals.names.index) for x in xs]  # noqa: E731
     out = {
+        "status": "complete" if limit is None else "limit",
+        "limit": limit,
+        "timeout": timeout,
         "model": target,
         "process": problem.name,
         "goals": [
@@ -218,6 +266,12 @@ def _as_dict(target: str, problem, report, selection) -> dict:
     }
     if problem.resource is not None and selection.values:
         out["selection"][f"{problem.resource}_left"] = selection.values.get(problem.resource)
+    if limit is not None:
+        out["decided"] = {
+            m: {"qualifier": report.qualifiers[m],
+                "sets": [{"goals": sets([g])[0], "achievable": ok} for g, ok in answered]}
+            for m, answered in report.decided.items()
+        }
     if report.enumerations:
         out["enumeration"] = {
             m: {"muses": sets(e.muses), "msses": sets(e.msses), "mcses": sets(e.mcses), "calls": e.calls}
@@ -242,7 +296,9 @@ def _text(out: dict) -> str:
         return "{" + ", ".join(xs) + "}"
 
     lines = [f"goals over {out['model']} ({out['process']}): {show(g['name'] for g in out['goals'])}"]
-    if out["achievable"]:
+    if out["achievable"] is None:
+        lines.append("jointly achievable: not decided (the time limit came first)")
+    elif out["achievable"]:
         lines.append("jointly achievable: yes")
         lines.append(f"  witness: <init -> {' -> '.join(out['witness'])}>" if out["witness"] else "  witness: <init>")
         if out.get("witness_tasks") is not None:
@@ -257,7 +313,7 @@ def _text(out: dict) -> str:
     for m in out["engines"]:
         c = out["conflicts"].get(m)
         what = out["undecided"][m] if m in out["undecided"] else show(c) if c is not None else "none"
-        lines.append(f"minimal conflict ({m}, {out['engines'][m]}): {what}  [{out['calls'][m]} checker calls]")
+        lines.append(f"minimal conflict ({m}, {out['engines'][m]}): {what}  [{out['calls'].get(m, 0)} checker calls]")
     for m, e in out.get("enumeration", {}).items():
         lines.append(f"enumeration (shrink by {m}): {e['calls']} checker calls")
         lines.append(f"  minimal conflicts (MUS):       {', '.join(map(show, e['muses'])) or 'none'}")
@@ -274,4 +330,28 @@ def _text(out: dict) -> str:
         lines.append(f"  plan: <init -> {' -> '.join(s['plan'])}>" if s["plan"] else "  plan: <init>")
         if s.get("tasks") is not None:
             lines.append(f"  tasks: {', '.join(s['tasks']) or '(none)'}")
+    if out["limit"] is not None:
+        lines.extend(_limit_lines(out, show))
     return "\n".join(lines)
+
+
+#: the goal sets decided before a time limit shown per method in the text (the JSON has them all)
+SHOWN_SETS = 12
+
+
+def _limit_lines(out: dict, show) -> list[str]:
+    """What ``--timeout`` stopped: where, what is therefore not proven, the goal sets decided before it."""
+    lines = [f"time limit: {out['limit']}"]
+    missing = [] if out["achievable"] is not None else ["whether the goals are jointly achievable"]
+    missing += [f"the {m} method's minimal conflict" for m in out["engines"] if m in out["undecided"]]
+    missing.append("the goal selection (no goal set is chosen as the best)")
+    lines.append(f"  not proven: {'; '.join(missing)}")
+    for m, decided in out["decided"].items():
+        sets = decided["sets"]
+        lines.append(f"  goal sets decided before the limit ({m}, {out['engines'].get(m, 'smt')}): {len(sets)}")
+        for d in sets[:SHOWN_SETS]:
+            what = "achievable" if d["achievable"] else f"not achievable ({decided['qualifier']})"
+            lines.append(f"    {show(d['goals'])}: {what}")
+        if len(sets) > SHOWN_SETS:
+            lines.append(f"    ... {len(sets) - SHOWN_SETS} more (--format json lists them all)")
+    return lines

@@ -105,10 +105,7 @@ def check_assertion(
 
 def _after_analysis(limits: Limits) -> Limits:
     """The search's limits: the time the analyses before it (resources, bound; they tick the run's budget) left."""
-    left = budget.remaining()
-    if limits.timeout is None or left is None:
-        return limits
-    return replace(limits, timeout=min(limits.timeout, left))
+    return limits if limits.timeout is None else limits.within_budget()
 
 
 def _dispatch(

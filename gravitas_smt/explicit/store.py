@@ -28,10 +28,11 @@ import time
 from array import array
 from collections import deque
 from collections.abc import Callable
-from dataclasses import dataclass
+from dataclasses import dataclass, replace
 from heapq import heappop, heappush
 from operator import itemgetter
 
+from .. import budget
 from ..errors import ModelError
 from ..lang.ast import TRUE as _TRUE
 from ..lang.codegen import Closures
@@ -82,6 +83,16 @@ class Limits:
 
     max_states: int | None = DEFAULT_MAX_STATES
     timeout: float | None = None
+
+    def within_budget(self) -> Limits:
+        """These limits with the open budget's time left (:func:`~gravitas_smt.budget.remaining`) as the
+        timeout where that is sooner: a search started inside a run's budget keeps the run's limit (the
+        search reads its deadline after every expansion; a caller tells the budget's end from its own
+        limit by :func:`~gravitas_smt.budget.tick`, which then raises)."""
+        left = budget.remaining()
+        if left is None or (self.timeout is not None and self.timeout <= left):
+            return self
+        return replace(self, timeout=left)
 
 
 class LimitHit(Exception):

@@ -72,6 +72,8 @@ class Checker(ABC):
         self.complete = complete
         self.calls = 0
         self.last: Answer | None = None
+        #: every answered query in order, ``(goals, achievable)``: what a run stopped by a time limit still proved
+        self.answered: list[tuple[frozenset[str], bool]] = []
 
     def achievable(self, goals: Iterable[str], background: Iterable[str] = ()) -> bool:
         """True when one execution reaches a state where every goal of ``goals ∪ background`` holds."""
@@ -82,6 +84,7 @@ class Checker(ABC):
         if not isinstance(answer, Answer):
             raise TypeError(f"{type(self).__name__}.query returned {answer!r}")
         self.last = answer
+        self.answered.append((names, answer.achievable))
         return answer.achievable
 
     def witness(self, goals: Iterable[str]) -> tuple[str, ...] | None:

@@ -22,12 +22,19 @@ would have found first), so only the last block is followed again.
 
 A search limit (``max_states``, ``timeout``) leaves the checker undecided,
 which is an error (:class:`~gravitas_smt.errors.SolverError`), never a "no".
+The search keeps the run's time limit too, as ``check`` does
+(:meth:`~gravitas_smt.explicit.store.Limits.within_budget`): past the open
+budget's deadline it raises :class:`~gravitas_smt.budget.LimitReached`
+(naming :data:`STAGE` and the states explored), the run's answer to give, not
+this checker's. The limit is read when the search starts, never stored: a
+checker built once answers every later query (lookups) under any limit.
 The same exploration answers goal selection (:meth:`ExplicitChecker.optimise`),
 as ``reaches`` with ``max`` over the recorded states would.
 """
 
 from __future__ import annotations
 
+from .. import budget
 from ..errors import SolverError
 from ..explicit.store import LimitHit, Limits, Search, kernel
 from ..lang.ast import Expr
@@ -36,6 +43,9 @@ from ..ts.blocks import BlockSystem
 from ..ts.system import State, System
 from .checker import Answer, Checker, Optimum, first_hold
 from .goal import GoalSet
+
+#: what a time limit met in the checker's search says the run was doing
+STAGE = "exploring every state for the explicit goal checker"
 
 
 class ExplicitChecker(Checker):
@@ -50,7 +60,7 @@ class ExplicitChecker(Checker):
         self.system = system
         tests = [compile_expr(g.condition, system.env) for g in goals]
         steps = BlockSteps(system) if isinstance(system, BlockSystem) else None
-        search = Search(steps or system, limits, "bfs")
+        search = Search(steps or system, (limits or Limits()).within_budget(), "bfs")
         depth: list[int] = []
         masks: list[int] = []
 
@@ -65,6 +75,10 @@ class ExplicitChecker(Checker):
         try:
             search.run(lambda i, s, nxt: False, before=before, expand=expand)
         except LimitHit as exc:
+            try:  # the run's time limit, not this checker's: the run answers it
+                budget.tick(STAGE, every=1)
+            except budget.LimitReached as stop:
+                raise budget.LimitReached(f"{stop.reason} ({len(masks)} states explored)", STAGE) from None
             hint = "" if horizon is not None else "; --horizon K answers within K steps"
             raise SolverError(f"the explicit goal search could not explore every state: {exc.reason}{hint}") from None
         self.search = search
@@ -104,6 +118,7 @@ class ExplicitChecker(Checker):
         best: tuple[int, int] | None = None
         states = self.search.store.states
         for i, (_, values) in enumerate(states):
+            budget.tick("choosing the best explored state (goal selection)", every=4096)
             if (self.horizon is not None and self.depth[i] > self.horizon) or not ok(values):
                 continue
             v = int(f(values))

@@ -61,7 +61,10 @@ class Problem:
     def checker(self, engine: str = "explicit", horizon: int | None = None) -> Checker:
         """The oracle of ``engine`` to ``horizon`` (:func:`make_checker`), built once per problem.
 
-        The Goals Manager's calls on one problem (its conflicts, then its selection) share it.
+        The Goals Manager's calls on one problem (its conflicts, then its selection) share it. Only a
+        finished build is kept: one a time limit stopped raised and left nothing here, and a kept checker
+        holds no time limit (each query reads the run's open budget when it is asked), so a checker built
+        under one limit serves a later call under another, or none, as if built for it.
         """
         key = (engine, horizon)
         hit = self._checkers.get(key)
@@ -175,6 +178,7 @@ def eccentricity(system: System, max_states: int = 100_000) -> int:
     Every reachable state is this close to the initial one, so the recurrence
     diameter is at least this: a cheap place to start looking for it.
     """
+    from .. import budget
     from ..errors import SolverError
     from .explicit_checker import ExplicitChecker
 
@@ -182,6 +186,9 @@ def eccentricity(system: System, max_states: int = 100_000) -> int:
         return max(ExplicitChecker(system, GoalSet(()), limits=Limits(max_states=max_states)).depth)
     except SolverError:
         return 0
+    except budget.LimitReached as exc:  # the run's time limit: name this stage, not the goal checker's
+        where = "finding the breadth-first depth the completeness bound's search starts from"
+        raise budget.LimitReached(exc.reason.replace(exc.where or "", where), where) from None
 
 
 def _explicit_checker(problem: Problem, horizon: int | None, limits) -> Checker:

@@ -33,6 +33,14 @@ every step, each to at most :data:`FD_MAX_VALUES` values, the solver is Z3's
 finite-domain one (bit-blasting to SAT; assumptions and unsat cores as in the
 arithmetic one) with those bounds added, invariants of every run; otherwise,
 or when it gives up, Z3's default solver.
+
+Two time limits reach a query, both read when it is asked and never stored in
+the solver past it (a checker is built once per problem and serves the
+conflicts, the core method and the selection): :attr:`SmtChecker.deadline`, the
+core method's own (``--core-timeout``; past it :class:`CheckerTimeout`), and the
+open :mod:`gravitas_smt.budget`, the run's (``goals --timeout``; past it
+:class:`~gravitas_smt.budget.LimitReached`, which stops the whole run). Z3 gets
+the nearer of the two as its timeout, and no limit when there is none.
 """
 
 from __future__ import annotations
@@ -41,6 +49,7 @@ import time
 
 import z3
 
+from .. import budget
 from ..encode.ranges import bounds, step_ranges
 from ..encode.slicing import slice_system
 from ..encode.task_smt import _ran_out
@@ -58,6 +67,12 @@ from .goal import GoalSet
 #: ``fd``: Z3's finite-domain solver where every integer is bounded narrowly enough (else ``lia``);
 #: ``lia``: Z3's default solver
 SOLVERS = ("fd", "lia")
+#: Z3's "no timeout" (its parameter's default), set again where an earlier query had a limit
+NO_TIMEOUT_MS = 4294967295
+#: what a time limit met in a query says the run was doing
+STAGE = "asking Z3 whether the goals are jointly achievable"
+#: the same for goal selection's optimisation
+SELECTING = "maximising Λ with Z3 Optimize (goal selection)"
 #: the finite-domain solver only where no integer of the unrolling ranges over more values than this: its
 #: bit-blasted arithmetic grows with the width (survey missions, energy 0..60000: 2-3x slower than lia)
 FD_MAX_VALUES = 1 << 12
@@ -133,11 +148,7 @@ class SmtChecker(Checker):
 
     def query(self, names: frozenset[str]) -> Answer:
         while True:
-            if self.deadline is not None:
-                left_ms = int((self.deadline - time.monotonic()) * 1000)
-                if left_ms <= 0:
-                    raise CheckerTimeout(f"no time left for goals {sorted(names)}")
-                self.solver.set("timeout", left_ms if self.timeout_ms is None else min(left_ms, self.timeout_ms))
+            self.solver.set("timeout", self._timeout_ms(names))
             result = self.solver.check(*self._assumptions(names))
             if result != z3.unknown or self.finite is None or _ran_out(self.solver):
                 break
@@ -145,6 +156,8 @@ class SmtChecker(Checker):
             self.solver_note = f"lia (the finite-domain solver gave up: {self.solver.reason_unknown()})"
             self.finite = None
             self.solver = self._new_solver()
+        if result == z3.unknown and budget.remaining() is not None and budget.remaining() <= 0.01:
+            budget.tick(STAGE, every=1)  # the run's limit: it stops the run, not only this method
         if result == z3.unknown and self.deadline is not None and time.monotonic() >= self.deadline - 0.01:
             raise CheckerTimeout(f"Z3 ran out of time for goals {sorted(names)}")
         if result == z3.unknown:
@@ -158,6 +171,18 @@ class SmtChecker(Checker):
         if not _replays(self.system, decoded, goal, self.dropped):
             raise InternalError(f"the SMT witness {decoded.trace} for {sorted(names)} does not replay")
         return Answer(True, self._cut(decoded.trace, lambda values: evaluate(goal, self.system.env, values))[0])
+
+    def _timeout_ms(self, names: frozenset[str]) -> int:
+        """Z3's timeout for one query: the nearest of ``timeout_ms``, :attr:`deadline` and the run's budget."""
+        limits = [] if self.timeout_ms is None else [self.timeout_ms]
+        if budget.remaining() is not None:  # first: past both limits, the run's stops the run
+            limits.append(budget.query_ms(STAGE, NO_TIMEOUT_MS))  # none left: LimitReached
+        if self.deadline is not None:
+            left_ms = int((self.deadline - time.monotonic()) * 1000)
+            if left_ms <= 0:
+                raise CheckerTimeout(f"no time left for goals {sorted(names)}")
+            limits.append(left_ms)
+        return min(limits, default=NO_TIMEOUT_MS)
 
     def _assumptions(self, names: frozenset[str]) -> list[z3.BoolRef]:
         """The literals of ``names`` in goal-set order, the order deletion drops them in: one fixed order, so
@@ -190,8 +215,8 @@ class SmtChecker(Checker):
             raise InternalError("the large-block system was derived for other names than this objective reads")
         unrolling, base = self._whole()
         opt = z3.Optimize()
-        if self.timeout_ms is not None:
-            opt.set("timeout", self.timeout_ms)
+        if self.timeout_ms is not None or budget.remaining() is not None:
+            opt.set("timeout", budget.query_ms(SELECTING, self.timeout_ms or NO_TIMEOUT_MS))
         opt.add(*base)
         cond = required
         opt.add(unrolling.prop(cond, self.horizon))
@@ -200,6 +225,8 @@ class SmtChecker(Checker):
             value = z3.If(value, 1, 0)
         opt.maximize(value)
         result = opt.check()
+        if result == z3.unknown and budget.remaining() is not None and budget.remaining() <= 0.01:
+            budget.tick(SELECTING, every=1)
         if result == z3.unknown:
             raise SolverError(f"Z3 Optimize answered unknown ({opt.reason_unknown()})")
         if result == z3.unsat:
