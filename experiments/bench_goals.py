@@ -11,6 +11,11 @@ goal examples ``examples/goals/*.csp``. ``--quick``: 4 segments, two seeds, one 
 goal selection are the explicit search): the pipeline family at ``--sizes`` over the seeds, the
 bundled goal examples, GTNs and missions (both levels). Its answers compared are the conflicts,
 the witness, the selection (goals, Λ, plan) and the qualifier.
+
+``--limits 1,3,10`` measures ``goals --timeout T`` instead (no ``--base``): the wall seconds of each run of
+the slow cells (:func:`limit_cells`, every method) at each ``T``, its exit code and JSON ``status``, beside
+the wall of Python's start and the command's imports alone (``startup``), which the limit does not count
+(it starts with the command, as ``check``'s and ``plan``'s do).
 """
 
 from __future__ import annotations
@@ -62,6 +67,57 @@ def explicit_cells(sizes: list[int], seeds: list[int]) -> list[tuple[str, list[s
     return out
 
 
+def limit_cells() -> list[tuple[str, list[str]]]:
+    """Models whose default ``goals`` run takes 20 s of wall and more on the shared machine, each method."""
+    corpus = REPO.parent / "shared" / "corpus" / "pat" / "omar-thompson+3806ICT_Final_Assignment" / "pat"
+    models = [("pipeline(12, 1)", ["examples/gtn/pipeline.py:pipeline(12, 1)"]),
+              ("pipeline(14, 1)", ["examples/gtn/pipeline.py:pipeline(14, 1)"]),
+              ("collect_survivors", [str(corpus / "collect_survivors.csp"), "--goals", "goal"])]
+    return [(f"{name} {m}", [*argv, "--method", m]) for name, argv in models for m in ("both", "minimise", "core")]
+
+
+def run_limited(argv: list[str], limit: float, timeout: float) -> tuple[float, int, str]:
+    """Wall seconds, exit code and JSON ``status`` of ``goals ARGV --timeout LIMIT`` in a fresh process."""
+    env = {**os.environ, "PYTHONPATH": str(REPO)}
+    t = time.perf_counter()
+    try:
+        p = subprocess.run([sys.executable, "-m", "gravitas_smt.cli", "goals", *argv, "--format", "json",
+                            "--timeout", str(limit)], cwd=REPO, env=env, capture_output=True, text=True,
+                           timeout=timeout)
+    except subprocess.TimeoutExpired:
+        return time.perf_counter() - t, -1, "killed"
+    wall = time.perf_counter() - t
+    try:
+        status = json.loads(p.stdout)["status"]
+    except (ValueError, KeyError):
+        status = p.stderr.strip().splitlines()[-1] if p.stderr.strip() else "?"
+    return wall, p.returncode, status
+
+
+def startup() -> float:
+    """Wall seconds of Python's start and the imports of ``goals`` alone."""
+    t = time.perf_counter()
+    subprocess.run([sys.executable, "-c", "import gravitas_smt.cli, gravitas_smt.goals.manager, "
+                    "gravitas_smt.goals.smt_checker, gravitas_smt.gtn.load"],
+                   cwd=REPO, env={**os.environ, "PYTHONPATH": str(REPO)}, check=True)
+    return time.perf_counter() - t
+
+
+def limits_table(limits: list[float], runs: int, timeout: float) -> int:
+    print(f"{'cell':28} {'T':>5} {'wall med':>9} {'worst':>7} {'startup med':>12}  exit/status")
+    for name, cell in limit_cells():
+        for limit in limits:
+            walls, starts, seen = [], [], set()
+            for _ in range(runs):  # startup beside each run, so that the load falls on both alike
+                starts.append(startup())
+                wall, code, status = run_limited(cell, limit, timeout)
+                walls.append(wall)
+                seen.add(f"{code}/{status}")
+            print(f"{name:28} {limit:5g} {statistics.median(walls):9.2f} {max(walls):7.2f} "
+                  f"{statistics.median(starts):12.2f}  {', '.join(sorted(seen))}", flush=True)
+    return 0
+
+
 ANSWER_KEYS = {"core": ("conflicts",), "explicit": ("conflicts", "witness", "selection", "qualifier")}
 
 
@@ -85,7 +141,8 @@ def run(tree: Path, argv: list[str], timeout: float, keys: tuple[str, ...] = ("c
 
 def main(argv: list[str] | None = None) -> int:
     ap = argparse.ArgumentParser(description=__doc__.splitlines()[0])
-    ap.add_argument("--base", type=Path, required=True, help="the other tree (e.g. git archive of the start commit)")
+    ap.add_argument("--base", type=Path, help="the other tree (e.g. git archive of the start commit)")
+    ap.add_argument("--limits", help="comma-separated --timeout values: measure goals --timeout (no --base)")
     ap.add_argument("--runs", type=int, default=3)
     ap.add_argument("--sizes", default="4,6")
     ap.add_argument("--seeds", default="0,1,2,3,4")
@@ -94,6 +151,10 @@ def main(argv: list[str] | None = None) -> int:
     ap.add_argument("--set", choices=tuple(ANSWER_KEYS), default="core",
                     help="core: the unsat-core cells (default); explicit: the explicit checker's cells")
     args = ap.parse_args(argv)
+    if args.limits:
+        return limits_table([float(x) for x in args.limits.split(",")], args.runs, args.timeout)
+    if args.base is None:
+        ap.error("--base is required (unless --limits)")
     sizes = [4] if args.quick else [int(x) for x in args.sizes.split(",")]
     seeds = [0, 1] if args.quick else [int(x) for x in args.seeds.split(",")]
     runs = 1 if args.quick else args.runs

@@ -202,17 +202,25 @@ def run_goals(args: argparse.Namespace) -> int:
         method = args.method or ("minimise" if problem.resource is not None else "both")
         core_timeout = core_limit if given or method != "both" else CORE_TIMEOUT
         with Progress("gravitas goals", wanted(args)) as bar:
+            # on the explicit engine the selection is a lookup in the search minimise needs too: first, so that
+            # a time limit met later (the core method's proofs) still leaves the plan (the answers are the same)
+            selection = None
+            if args.engine == "explicit":
+                bar.set("goal selection")
+                selection = select_goals(problem, engine=args.engine, horizon=args.horizon)
             bar.set(f"minimal conflicts ({method})")
             report = minimal_conflicts(
                 problem, method=method, engine=args.engine, horizon=args.horizon, enumerate=args.enumerate,
                 core_timeout=core_timeout,
             )
-            if report.limit is None:
+            if selection is None and report.limit is None:
                 bar.set("goal selection")
                 selection = select_goals(problem, engine=args.engine, horizon=args.horizon)
-            else:
-                selection = Selection(Status.UNKNOWN, reason=f"{STOPPED}not started; no goal set chosen")
-    limit = report.limit or (selection.reason if (selection.reason or "").startswith(STOPPED) else None)
+            elif selection is None:
+                selection = Selection(Status.UNKNOWN, reason=f"{STOPPED}not started")
+    # the first limit met: the selection's when it ran first (the conflicts then had no time to start)
+    limit = (selection.reason[len(STOPPED):] if (selection.reason or "").startswith(STOPPED) and
+             not selection.reason.startswith(f"{STOPPED}not started") else None) or report.limit
     out = _as_dict(args.model, problem, report, selection, limit, timeout)
     if gtn is not None:
         _name_tasks(out, selection, *gtn)
@@ -344,7 +352,11 @@ def _limit_lines(out: dict, show) -> list[str]:
     lines = [f"time limit: {out['limit']}"]
     missing = [] if out["achievable"] is not None else ["whether the goals are jointly achievable"]
     missing += [f"the {m} method's minimal conflict" for m in out["engines"] if m in out["undecided"]]
-    missing.append("the goal selection (no goal set is chosen as the best)")
+    from ..goals.manager import STOPPED
+
+    if (out["selection"]["reason"] or "").startswith(STOPPED):
+        missing.append("the goal selection (no goal set is chosen as the best)" if out["selection"]["plan"] is None
+                       else "the selection's optimality (its plan is the best found before the limit)")
     lines.append(f"  not proven: {'; '.join(missing)}")
     for m, decided in out["decided"].items():
         sets = decided["sets"]

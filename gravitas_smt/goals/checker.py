@@ -27,6 +27,7 @@ from abc import ABC, abstractmethod
 from collections.abc import Callable, Iterable, Sequence
 from dataclasses import dataclass
 
+from .. import budget
 from ..errors import InternalError, OptionError
 from ..lang.ast import Expr
 from ..ts.blocks import base_system
@@ -53,6 +54,14 @@ class Optimum:
     value: int
     witness: tuple[str, ...]
     values: tuple
+
+
+class StoppedWithBest(budget.LimitReached):
+    """The run's time limit stopped an optimisation that held a plan, replayed: ``best``, not proven optimal."""
+
+    def __init__(self, reason: str, where: str | None, best: Optimum) -> None:
+        super().__init__(reason, where)
+        self.best = best
 
 
 class Checker(ABC):
@@ -144,7 +153,7 @@ def first_hold(
     raise InternalError(f"no state along the witness {tuple(trace)} meets its goals")
 
 
-__all__ = ["Answer", "Checker", "Optimum", "conflict_by", "first_hold", "is_minimal_conflict"]
+__all__ = ["Answer", "Checker", "Optimum", "StoppedWithBest", "conflict_by", "first_hold", "is_minimal_conflict"]
 
 
 def is_minimal_conflict(checker: Checker, core: Iterable[str], background: Iterable[str] = ()) -> bool:

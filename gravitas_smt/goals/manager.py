@@ -37,13 +37,13 @@ from dataclasses import dataclass, field
 from .. import budget
 from ..errors import InternalError, OptionError
 from ..result import Status
-from .checker import Checker, is_minimal_conflict
+from .checker import Checker, StoppedWithBest, is_minimal_conflict
 from .cores import core_conflict, shrink_core
 from .enumerate import Enumeration, enumerate_all, shrink_minimise
 from .goal import GoalSet
 from .minimise import minimal_conflict
 from .problem import Problem, mission_problem, model_problem
-from .select import Selection, select
+from .select import Selection, select, stopped_selection
 from .smt_checker import CheckerTimeout
 
 METHODS = ("core", "minimise", "both")
@@ -196,6 +196,7 @@ class _Run:
         problem, method, horizon, core_timeout = self.problem, self.method, self.horizon, self.core_timeout
         names = problem.goals.names
         checkers, engines = self.checkers, self.engines
+        budget.tick("starting the search for minimal conflicts", every=1)  # a limit already past: nothing started
         if method in ("minimise", "both"):
             self.running = "minimise"
             checkers["minimise"] = problem.checker(self.engine, horizon)
@@ -356,8 +357,12 @@ def select_goals(
             problem = problem_of(model, goals, **kw)
             checker = problem.checker(engine, horizon)
             return select(checker, problem.objective, problem.condition)
+        except StoppedWithBest as exc:  # Z3 Optimize's best so far, replayed
+            return stopped_selection(checker, problem.objective, exc.best,
+                                     f"{STOPPED}{exc.reason}: the best plan found before it, replayed; "
+                                     "not proven optimal")
         except budget.LimitReached as exc:
-            return Selection(Status.UNKNOWN, reason=f"{STOPPED}{exc.reason}; no goal set chosen")
+            return Selection(Status.UNKNOWN, reason=f"{STOPPED}{exc.reason}")
 
 
 def enumerate_goals(

@@ -27,7 +27,7 @@ from ..lang.ast import TRUE, Cond, Const, Expr
 from ..lang.build import add, conj, mul
 from ..lang.interp import evaluate
 from ..result import Status
-from .checker import Checker
+from .checker import Checker, Optimum
 
 
 @dataclass(frozen=True, slots=True)
@@ -107,15 +107,25 @@ def select(checker: Checker, objective: Expr | None = None, condition: Expr = TR
         if bounded:
             return Selection(Status.UNKNOWN, reason=f"no state satisfies the critical goals {bounded}")
         return Selection(Status.INFEASIBLE, reason="no state satisfies the critical goals")
+    status = Status.OPTIMAL if bounded is None else Status.FEASIBLE
+    return selection_of(checker, best, base, status, None if bounded is None else f"optimal {bounded}")
+
+
+def selection_of(checker: Checker, best: Optimum, base: Expr, status: Status, reason: str | None) -> Selection:
+    """The selection of the state ``best`` reaches: the goals that hold there, Λ (``base``) and the plan."""
     env = checker.system.env  # type: ignore[attr-defined]  (the engine checkers have one)
     chosen = tuple(g.name for g in checker.goals if evaluate(g.condition, env, best.values))
     dropped = tuple(n for n in checker.goals.names if n not in chosen)
     value = int(evaluate(base, env, best.values))
-    status = Status.OPTIMAL if bounded is None else Status.FEASIBLE
-    reason = None if bounded is None else f"optimal {bounded}"
     return Selection(
         status, chosen, dropped, value, best.witness, reason, env.layout.describe(best.values)
     )
 
 
-__all__ = ["Selection", "rewards", "select", "selection_objective"]
+def stopped_selection(checker: Checker, objective: Expr | None, best: Optimum, reason: str) -> Selection:
+    """A selection the run's time limit stopped with a replayed plan: ``feasible``, never ``optimal``."""
+    base = objective if objective is not None else rewards(checker)
+    return selection_of(checker, best, base, Status.FEASIBLE, reason)
+
+
+__all__ = ["Selection", "rewards", "select", "selection_objective", "selection_of", "stopped_selection"]

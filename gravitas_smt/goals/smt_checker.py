@@ -61,7 +61,7 @@ from ..lang.interp import evaluate
 from ..ts.blocks import BlockSystem, base_system
 from ..ts.replay import replay
 from ..ts.system import TransitionSystem
-from .checker import Answer, Checker, Optimum, first_hold
+from .checker import Answer, Checker, Optimum, StoppedWithBest, first_hold
 from .goal import GoalSet
 
 #: ``fd``: Z3's finite-domain solver where every integer is bounded narrowly enough (else ``lia``);
@@ -226,23 +226,43 @@ class SmtChecker(Checker):
         opt.maximize(value)
         result = opt.check()
         if result == z3.unknown and budget.remaining() is not None and budget.remaining() <= 0.01:
-            budget.tick(SELECTING, every=1)
+            self._stopped(opt, unrolling, cond, value, objective)
         if result == z3.unknown:
             raise SolverError(f"Z3 Optimize answered unknown ({opt.reason_unknown()})")
         if result == z3.unsat:
             return None
-        model = opt.model()
+        found = self._optimum(opt.model(), unrolling, cond, value, objective)
+        if isinstance(found, str):
+            raise InternalError(f"the SMT optimum {found}")
+        return found
+
+    def _optimum(self, model, unrolling: Unrolling, cond: Expr, value, objective: Expr) -> Optimum | str:
+        """The plan of an Optimize model, replayed and cut (module docstring), or what is wrong with it."""
         decoded = unrolling.decode(model, self.horizon)
         if not _replays(self.system, decoded, cond):
-            raise InternalError(f"the SMT optimum {decoded.trace} does not replay")
+            return f"{decoded.trace} does not replay"
         best = model.eval(value, model_completion=True).as_long()
         env = self.system.env
         if int(evaluate(objective, env, decoded.states[-1][1])) != best:
-            raise InternalError(f"the SMT optimum {best} differs from its replayed state's value")
+            return f"{best} differs from its replayed state's value"
         trace, values = self._cut(
             decoded.trace, lambda v: bool(evaluate(cond, env, v)) and int(evaluate(objective, env, v)) == best
         )
         return Optimum(best, trace, values)
+
+    def _stopped(self, opt: z3.Optimize, unrolling: Unrolling, cond: Expr, value, objective: Expr) -> None:
+        """The run's time limit stopped Optimize: :class:`StoppedWithBest` with the best model it had found when
+        that replays (its cost: one trace replayed past the limit), else the budget's ``LimitReached``."""
+        try:
+            best = self._optimum(opt.model(), unrolling, cond, value, objective)
+        except z3.Z3Exception:  # no model yet
+            best = None
+        try:
+            budget.tick(SELECTING, every=1)
+        except budget.LimitReached as exc:
+            if isinstance(best, Optimum):
+                raise StoppedWithBest(exc.reason, exc.where, best) from None
+            raise
 
 
 def _unrolled(unrolling: Unrolling, horizon: int) -> list:
