@@ -12,10 +12,10 @@ goal selection are the explicit search): the pipeline family at ``--sizes`` over
 bundled goal examples, GTNs and missions (both levels). Its answers compared are the conflicts,
 the witness, the selection (goals, Λ, plan) and the qualifier.
 
-``--limits 1,3,10`` measures ``goals --timeout T`` instead (no ``--base``): the wall seconds of each run of
-the slow cells (:func:`limit_cells`, every method) at each ``T``, its exit code and JSON ``status``, beside
-the wall of Python's start and the command's imports alone (``startup``), which the limit does not count
-(it starts with the command, as ``check``'s and ``plan``'s do).
+``--limits 1,3,10`` measures ``goals --timeout T`` instead (no ``--base``): for each run of the slow cells
+(:func:`limit_cells`, every method) at each ``T``, the wall seconds of ``main`` (the command, after Python's
+start and the command line's imports, which the limit does not count: it starts with the command, as
+``check``'s and ``plan``'s do) and of the whole process, its exit code and JSON ``status``.
 """
 
 from __future__ import annotations
@@ -76,45 +76,50 @@ def limit_cells() -> list[tuple[str, list[str]]]:
     return [(f"{name} {m}", [*argv, "--method", m]) for name, argv in models for m in ("both", "minimise", "core")]
 
 
-def run_limited(argv: list[str], limit: float, timeout: float) -> tuple[float, int, str]:
-    """Wall seconds, exit code and JSON ``status`` of ``goals ARGV --timeout LIMIT`` in a fresh process."""
+#: a child that times ``main`` alone: Python's start and the command line's imports (the parser's every
+#: subcommand) come before the clock starts, as they come before ``--timeout``'s
+TIMED_MAIN = ("import sys, time\n"
+              "from gravitas_smt.cli import main, make_parser\n"
+              "make_parser()\n"
+              "t = time.perf_counter()\n"
+              "code = main(sys.argv[1:])\n"
+              "print(f'@main {time.perf_counter() - t:.3f}', file=sys.stderr)\n"
+              "raise SystemExit(code)\n")
+
+
+def run_limited(argv: list[str], limit: float, timeout: float) -> tuple[float, float, int, str]:
+    """Wall seconds of the process and of ``main`` in it, exit code and JSON ``status`` of
+    ``goals ARGV --timeout LIMIT`` in a fresh process."""
     env = {**os.environ, "PYTHONPATH": str(REPO)}
     t = time.perf_counter()
     try:
-        p = subprocess.run([sys.executable, "-m", "gravitas_smt.cli", "goals", *argv, "--format", "json",
+        p = subprocess.run([sys.executable, "-c", TIMED_MAIN, "goals", *argv, "--format", "json",
                             "--timeout", str(limit)], cwd=REPO, env=env, capture_output=True, text=True,
                            timeout=timeout)
     except subprocess.TimeoutExpired:
-        return time.perf_counter() - t, -1, "killed"
+        return time.perf_counter() - t, float("nan"), -1, "killed"
     wall = time.perf_counter() - t
+    inside = next((float(line.split()[1]) for line in p.stderr.splitlines() if line.startswith("@main ")),
+                  float("nan"))
     try:
         status = json.loads(p.stdout)["status"]
     except (ValueError, KeyError):
         status = p.stderr.strip().splitlines()[-1] if p.stderr.strip() else "?"
-    return wall, p.returncode, status
-
-
-def startup() -> float:
-    """Wall seconds of Python's start and the imports of ``goals`` alone."""
-    t = time.perf_counter()
-    subprocess.run([sys.executable, "-c", "import gravitas_smt.cli, gravitas_smt.goals.manager, "
-                    "gravitas_smt.goals.smt_checker, gravitas_smt.gtn.load"],
-                   cwd=REPO, env={**os.environ, "PYTHONPATH": str(REPO)}, check=True)
-    return time.perf_counter() - t
+    return wall, inside, p.returncode, status
 
 
 def limits_table(limits: list[float], runs: int, timeout: float) -> int:
-    print(f"{'cell':28} {'T':>5} {'wall med':>9} {'worst':>7} {'startup med':>12}  exit/status")
+    print(f"{'cell':28} {'T':>5} {'main med':>9} {'worst':>7} {'process med':>12} {'worst':>7}  exit/status")
     for name, cell in limit_cells():
         for limit in limits:
-            walls, starts, seen = [], [], set()
-            for _ in range(runs):  # startup beside each run, so that the load falls on both alike
-                starts.append(startup())
-                wall, code, status = run_limited(cell, limit, timeout)
+            walls, insides, seen = [], [], set()
+            for _ in range(runs):
+                wall, inside, code, status = run_limited(cell, limit, timeout)
                 walls.append(wall)
+                insides.append(inside)
                 seen.add(f"{code}/{status}")
-            print(f"{name:28} {limit:5g} {statistics.median(walls):9.2f} {max(walls):7.2f} "
-                  f"{statistics.median(starts):12.2f}  {', '.join(sorted(seen))}", flush=True)
+            print(f"{name:28} {limit:5g} {statistics.median(insides):9.2f} {max(insides):7.2f} "
+                  f"{statistics.median(walls):12.2f} {max(walls):7.2f}  {', '.join(sorted(seen))}", flush=True)
     return 0
 
 

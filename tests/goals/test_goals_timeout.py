@@ -173,3 +173,31 @@ def test_a_cached_checker_does_not_keep_the_limit_it_was_built_under():
 
     assert small.checker("smt") is smt and smt._timeout_ms(frozenset()) == NO_TIMEOUT_MS
     assert minimal_conflicts(small, method="both") == minimal_conflicts(small, method="both", timeout=600)
+
+
+def test_optimize_stopped_by_the_limit_gives_its_best_model_only_as_feasible(monkeypatch):
+    """Z3 Optimize that holds a model when the run's limit falls: the plan, replayed, as ``feasible`` (here
+    Optimize is made to answer ``unknown`` after finding the optimum, past the deadline: the model is real)."""
+    import z3
+
+    problem = problem_of(parse_model(Path(REPORT).read_text()), ["goalCompleteSurvey", "hvContact == 0"])
+    free = select_goals(problem, engine="smt")
+    real = z3.Optimize.check
+
+    def late(self, *assumptions):
+        real(self, *assumptions)
+        time.sleep(max(budget.remaining() or 0.0, 0.0) + 0.05)
+        return z3.unknown
+
+    monkeypatch.setattr(z3.Optimize, "check", late)
+    s = select_goals(problem, engine="smt", timeout=0.5)
+    assert s.status is Status.FEASIBLE and "not proven optimal" in s.reason and s.reason.startswith("time limit: ")
+    assert (s.chosen, s.value, s.plan) == (free.chosen, free.value, free.plan)
+
+    def empty(self, *assumptions):  # no model at all: unknown, no plan
+        time.sleep(max(budget.remaining() or 0.0, 0.0) + 0.05)
+        return z3.unknown
+
+    monkeypatch.setattr(z3.Optimize, "check", empty)
+    s = select_goals(problem, engine="smt", timeout=0.5)
+    assert s.status is Status.UNKNOWN and s.plan is None
