@@ -39,7 +39,7 @@ import argparse
 import json
 from pathlib import Path
 
-from ..errors import InputFileError, OptionError
+from ..errors import InputFileError, OptionError, TimeLimitError
 
 #: the core method's default time under ``--method both``: its unsat answers are bounded model checking
 #: proofs, which took 70 s on 6 pipeline segments where minimise answered in 2 s (issue 12, item 5; about
@@ -154,7 +154,11 @@ def _gtn_problem(args: argparse.Namespace):
     if args.allow_imports:
         raise OptionError("--allow-import is for CSP# models; a GTN's functions come with it")
     left = budget.remaining()  # a GTN's own Python code is stopped by a timer, not by the budget's ticks
-    gtn = load_gtn(args.model, None if left is None else max(left, 1e-6))
+    try:
+        gtn = load_gtn(args.model, None if left is None else max(left, 1e-6))
+    except TimeLimitError:  # the run's limit, named as the run's (the loader was given only what was left of it)
+        budget.tick(f"loading the GTN {args.model} (its code was still running)", every=1)
+        raise
     goals = split_goals(args.goals) if args.goals else list(gtn.goals)
     critical = list(dict.fromkeys([*gtn.critical, *(split_goals(args.critical) if args.critical else ())]))
     if not goals and not critical:
@@ -179,7 +183,6 @@ def _rewards(args: argparse.Namespace) -> dict[str, int]:
 
 def run_goals(args: argparse.Namespace) -> int:
     from .. import budget
-    from ..errors import TimeLimitError
     from ..goals.manager import STOPPED, minimal_conflicts, select_goals
     from ..goals.select import Selection
     from ..result import Status
@@ -196,9 +199,9 @@ def run_goals(args: argparse.Namespace) -> int:
         try:
             problem, gtn = _problem(args)
         except budget.LimitReached as exc:
-            return _not_built(args, exc.reason)
+            return _not_built(args, exc.reason, timeout)
         except TimeLimitError as exc:
-            return _not_built(args, exc.message.replace(": no plan", ""))
+            return _not_built(args, exc.message.replace(": no plan", ""), timeout)
         method = args.method or ("minimise" if problem.resource is not None else "both")
         core_timeout = core_limit if given or method != "both" else CORE_TIMEOUT
         with Progress("gravitas goals", wanted(args)) as bar:
@@ -231,12 +234,19 @@ def run_goals(args: argparse.Namespace) -> int:
     return 1 if limit is not None or not report.achievable else 0
 
 
-def _not_built(args: argparse.Namespace, reason: str) -> int:
+def _not_built(args: argparse.Namespace, reason: str, timeout: float | None) -> int:
     """The time limit fell before the problem was built (the model loading, its system compiling): nothing
     decided, exit 1 (as ``check`` answers a model not loaded)."""
-    if args.format == "json":
-        print(json.dumps({"model": args.model, "status": "limit", "limit": f"{reason} (building the problem)",
-                          "achievable": None, "conflicts": {}, "selection": None}, indent=2))
+    if args.format == "json":  # the keys of every report that :func:`_as_dict` gives, nothing decided
+        from ..goals.select import Selection
+        from ..result import Status
+
+        print(json.dumps({
+            "status": "limit", "limit": f"{reason} (building the problem)", "timeout": timeout,
+            "model": args.model, "process": None, "goals": [], "achievable": None, "witness": None,
+            "qualifier": None, "horizon": None, "bound_reason": None, "conflicts": {}, "undecided": {},
+            "engines": {}, "calls": {}, "selection": Selection(Status.UNKNOWN, reason="not started").as_dict(),
+        }, indent=2))
     else:
         print(f"goals over {args.model}: nothing decided\n"
               f"time limit: {reason} (building the problem)\n"

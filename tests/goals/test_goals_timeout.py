@@ -70,8 +70,9 @@ def test_the_text_says_what_stopped_and_what_is_not_proven(capsys):
     code, out, _ = run(capsys, "goals", SLOW, "--timeout", "1", "--quiet")
     assert time.monotonic() - t < 1 + MARGIN and code == 1
     assert "time limit: timeout of 1.0 s reached while" in out
-    assert "not proven:" in out and "the goal selection (no goal set is chosen as the best)" in out
-    assert "optimal" not in out and "pursue:" not in out
+    assert "not proven:" in out and "optimal" not in out and "pursue:" not in out
+    # past the GTN's load (on a loaded machine the limit can fall in it: "nothing decided ... any goal selection")
+    assert "the goal selection (no goal set is chosen as the best)" in out or "any goal selection" in out
 
 
 def test_the_api_keeps_the_limit():
@@ -88,13 +89,18 @@ def test_the_api_keeps_the_limit():
     assert s.status is Status.UNKNOWN and s.plan is None and "timeout of 1.0 s reached" in s.reason
 
 
-def test_the_command_limit_wins_over_a_larger_core_timeout(capsys):
+def test_the_command_limit_wins_over_a_larger_core_timeout():
+    """``--core-timeout 60 --timeout 1``: the smaller holds, and the core is stopped by the run's limit (the
+    problem built before, so that the limit falls in the core's own work)."""
+    model, goals, critical = _slow_problem()
+    problem = problem_of(model, goals, critical=critical)
     t = time.monotonic()
-    code, out, _ = run(capsys, "goals", SLOW, "--method", "core", "--core-timeout", "60", "--timeout", "1",
-                       "--quiet", "--format", "json")
-    assert time.monotonic() - t < 1 + MARGIN and code == 1
-    d = json.loads(out)
-    assert d["status"] == "limit" and "the time limit stopped it" in d["undecided"]["core"]
+    r = minimal_conflicts(problem, method="core", core_timeout=60.0, timeout=1.0)
+    assert time.monotonic() - t < 1 + MARGIN
+    assert r.limit is not None and r.achievable is None and "the time limit stopped it" in r.undecided["core"]
+    t = time.monotonic()
+    r = minimal_conflicts(problem, method="both", core_timeout=60.0, timeout=1.0)
+    assert time.monotonic() - t < 1 + MARGIN and r.limit is not None and "core" not in r.conflicts
 
 
 @pytest.mark.parametrize("value", ["nan", "-1", "0", "-0.5"])
