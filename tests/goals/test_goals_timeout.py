@@ -110,21 +110,35 @@ def test_bad_timeouts_are_exit_2(capsys, value):
     assert f"--timeout must be a positive number of seconds, got {float(value)}" in err
 
 
+def _without_core_calls(report: dict) -> dict:
+    """A report without the core method's call count: its unsat cores only make it fast (goals/cores.py) and
+    move with the Z3 terms the process made before, limit or not (the conflict it finds does not)."""
+    report["calls"].pop("core", None)
+    return report
+
+
 @pytest.mark.parametrize("argv", [
     (REPORT, "--goals", "goalCompleteSurvey,hvContact == 0"),
     (REPORT, "--goals", "goalCompleteSurvey,hvContact == 0", "--method", "minimise", "--enumerate"),
     (PIPE4, "--goals", PIPE4_GOALS),
+    (PIPE4, "--goals", PIPE4_GOALS, "--method", "minimise"),
 ])
 def test_a_run_within_its_limit_answers_as_without_one(capsys, argv):
+    import re
+
     code, out, _ = run(capsys, "goals", *argv, "--format", "json")
     limited_code, limited_out, _ = run(capsys, "goals", *argv, "--format", "json", "--timeout", "600")
     free, limited = json.loads(out), json.loads(limited_out)
     assert limited["status"] == free["status"] == "complete" and limited["limit"] is free["limit"] is None
     assert limited["timeout"] == 600 and free["timeout"] is None
     del limited["timeout"], free["timeout"]
-    assert limited == free and limited_code == code
+    assert _without_core_calls(limited) == _without_core_calls(free) and limited_code == code
     code, text, _ = run(capsys, "goals", *argv)
-    assert run(capsys, "goals", *argv, "--timeout", "600")[:2] == (code, text)  # the text too, byte for byte
+    limited_code, limited_text, _ = run(capsys, "goals", *argv, "--timeout", "600")
+    core_calls = re.compile(r"(minimal conflict \(core, smt\): .*)\[\d+ checker calls\]")
+    assert (limited_code, core_calls.sub(r"\1", limited_text)) == (code, core_calls.sub(r"\1", text))
+    if "--method" in argv:  # no core method: the text byte for byte
+        assert limited_text == text
 
 
 def test_a_run_on_the_smt_engine_within_its_limit_answers_as_without_one():
