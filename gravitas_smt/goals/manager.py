@@ -120,7 +120,8 @@ class ConflictReport:
     undecided: dict[str, str] = field(default_factory=dict)
     #: why the run's time limit stopped the call (None: it finished); ``achievable`` is then None when undecided
     limit: str | None = None
-    #: method -> the goal sets its checker decided, in order, ``(goals, achievable)`` (verification included)
+    #: method -> the goal sets its checker decided, ``(goals, achievable)``, each once in the order first asked
+    #: (verification included)
     decided: dict[str, tuple[tuple[frozenset[str], bool], ...]] = field(default_factory=dict)
     #: method -> how its checker's "no" is qualified ("proven", "within k steps")
     qualifiers: dict[str, str] = field(default_factory=dict)
@@ -284,7 +285,7 @@ class _Run:
             self.problem.goals.names, self.achievable, self.witness, self.conflicts(), self.calls, self.engines,
             " / ".join(sorted(qualifiers)) or "not decided", getattr(smt, "horizon", None) if smt else self.horizon,
             getattr(smt, "bound_reason", None), self.enumerations, self.undecided, limit,
-            {m: tuple(c.answered[self.since.get(m, 0):]) for m, c in checkers.items()},
+            {m: tuple(dict.fromkeys(c.answered[self.since.get(m, 0):])) for m, c in checkers.items()},
             {m: c.qualifier() for m, c in checkers.items()},
         )
 
