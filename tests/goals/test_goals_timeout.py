@@ -120,7 +120,7 @@ def _without_core_calls(report: dict) -> dict:
 @pytest.mark.parametrize("argv", [
     (REPORT, "--goals", "goalCompleteSurvey,hvContact == 0"),
     (REPORT, "--goals", "goalCompleteSurvey,hvContact == 0", "--method", "minimise", "--enumerate"),
-    (PIPE4, "--goals", PIPE4_GOALS),
+    pytest.param((PIPE4, "--goals", PIPE4_GOALS), marks=pytest.mark.slow),  # 20 s: the core's proofs, four runs
     (PIPE4, "--goals", PIPE4_GOALS, "--method", "minimise"),
 ])
 def test_a_run_within_its_limit_answers_as_without_one(capsys, argv):
@@ -141,6 +141,7 @@ def test_a_run_within_its_limit_answers_as_without_one(capsys, argv):
         assert limited_text == text
 
 
+@pytest.mark.slow  # 70 s: Z3 Optimize's selection, in two fresh processes
 def test_a_run_on_the_smt_engine_within_its_limit_answers_as_without_one():
     """In fresh processes: Z3 Optimize picks among plans of equal Λ by its luck, which moves with the Z3
     terms the process made before (a second run in one process may pick another, with or without a limit)."""
