@@ -11,6 +11,11 @@ goal examples ``examples/goals/*.csp``. ``--quick``: 4 segments, two seeds, one 
 goal selection are the explicit search): the pipeline family at ``--sizes`` over the seeds, the
 bundled goal examples, GTNs and missions (both levels). Its answers compared are the conflicts,
 the witness, the selection (goals, Λ, plan) and the qualifier.
+
+``--limits 1,3,10`` measures ``goals --timeout T`` instead (no ``--base``): for each run of the slow cells
+(:func:`limit_cells`, every method) at each ``T``, the wall seconds of ``main`` (the command, after Python's
+start and the command line's imports, which the limit does not count: it starts with the command, as
+``check``'s and ``plan``'s do) and of the whole process, its exit code and JSON ``status``.
 """
 
 from __future__ import annotations
@@ -62,6 +67,62 @@ def explicit_cells(sizes: list[int], seeds: list[int]) -> list[tuple[str, list[s
     return out
 
 
+def limit_cells() -> list[tuple[str, list[str]]]:
+    """Models whose default ``goals`` run takes 20 s of wall and more on the shared machine, each method."""
+    corpus = REPO.parent / "shared" / "corpus" / "pat" / "omar-thompson+3806ICT_Final_Assignment" / "pat"
+    models = [("pipeline(12, 1)", ["examples/gtn/pipeline.py:pipeline(12, 1)"]),
+              ("pipeline(14, 1)", ["examples/gtn/pipeline.py:pipeline(14, 1)"]),
+              ("collect_survivors", [str(corpus / "collect_survivors.csp"), "--goals", "goal"])]
+    return [(f"{name} {m}", [*argv, "--method", m]) for name, argv in models for m in ("both", "minimise", "core")]
+
+
+#: a child that times ``main`` alone: Python's start and the command line's imports (the parser's every
+#: subcommand) come before the clock starts, as they come before ``--timeout``'s
+TIMED_MAIN = ("import sys, time\n"
+              "from gravitas_smt.cli import main, make_parser\n"
+              "make_parser()\n"
+              "t = time.perf_counter()\n"
+              "code = main(sys.argv[1:])\n"
+              "print(f'@main {time.perf_counter() - t:.3f}', file=sys.stderr)\n"
+              "raise SystemExit(code)\n")
+
+
+def run_limited(argv: list[str], limit: float, timeout: float) -> tuple[float, float, int, str]:
+    """Wall seconds of the process and of ``main`` in it, exit code and JSON ``status`` of
+    ``goals ARGV --timeout LIMIT`` in a fresh process."""
+    env = {**os.environ, "PYTHONPATH": str(REPO)}
+    t = time.perf_counter()
+    try:
+        p = subprocess.run([sys.executable, "-c", TIMED_MAIN, "goals", *argv, "--format", "json",
+                            "--timeout", str(limit)], cwd=REPO, env=env, capture_output=True, text=True,
+                           timeout=timeout)
+    except subprocess.TimeoutExpired:
+        return time.perf_counter() - t, float("nan"), -1, "killed"
+    wall = time.perf_counter() - t
+    inside = next((float(line.split()[1]) for line in p.stderr.splitlines() if line.startswith("@main ")),
+                  float("nan"))
+    try:
+        status = json.loads(p.stdout)["status"]
+    except (ValueError, KeyError):
+        status = p.stderr.strip().splitlines()[-1] if p.stderr.strip() else "?"
+    return wall, inside, p.returncode, status
+
+
+def limits_table(limits: list[float], runs: int, timeout: float) -> int:
+    print(f"{'cell':28} {'T':>5} {'main med':>9} {'worst':>7} {'process med':>12} {'worst':>7}  exit/status")
+    for name, cell in limit_cells():
+        for limit in limits:
+            walls, insides, seen = [], [], set()
+            for _ in range(runs):
+                wall, inside, code, status = run_limited(cell, limit, timeout)
+                walls.append(wall)
+                insides.append(inside)
+                seen.add(f"{code}/{status}")
+            print(f"{name:28} {limit:5g} {statistics.median(insides):9.2f} {max(insides):7.2f} "
+                  f"{statistics.median(walls):12.2f} {max(walls):7.2f}  {', '.join(sorted(seen))}", flush=True)
+    return 0
+
+
 ANSWER_KEYS = {"core": ("conflicts",), "explicit": ("conflicts", "witness", "selection", "qualifier")}
 
 
@@ -85,7 +146,8 @@ def run(tree: Path, argv: list[str], timeout: float, keys: tuple[str, ...] = ("c
 
 def main(argv: list[str] | None = None) -> int:
     ap = argparse.ArgumentParser(description=__doc__.splitlines()[0])
-    ap.add_argument("--base", type=Path, required=True, help="the other tree (e.g. git archive of the start commit)")
+    ap.add_argument("--base", type=Path, help="the other tree (e.g. git archive of the start commit)")
+    ap.add_argument("--limits", help="comma-separated --timeout values: measure goals --timeout (no --base)")
     ap.add_argument("--runs", type=int, default=3)
     ap.add_argument("--sizes", default="4,6")
     ap.add_argument("--seeds", default="0,1,2,3,4")
@@ -94,6 +156,10 @@ def main(argv: list[str] | None = None) -> int:
     ap.add_argument("--set", choices=tuple(ANSWER_KEYS), default="core",
                     help="core: the unsat-core cells (default); explicit: the explicit checker's cells")
     args = ap.parse_args(argv)
+    if args.limits:
+        return limits_table([float(x) for x in args.limits.split(",")], args.runs, args.timeout)
+    if args.base is None:
+        ap.error("--base is required (unless --limits)")
     sizes = [4] if args.quick else [int(x) for x in args.sizes.split(",")]
     seeds = [0, 1] if args.quick else [int(x) for x in args.seeds.split(",")]
     runs = 1 if args.quick else args.runs

@@ -27,6 +27,7 @@ from abc import ABC, abstractmethod
 from collections.abc import Callable, Iterable, Sequence
 from dataclasses import dataclass
 
+from .. import budget
 from ..errors import InternalError, OptionError
 from ..lang.ast import Expr
 from ..ts.blocks import base_system
@@ -55,6 +56,14 @@ class Optimum:
     values: tuple
 
 
+class StoppedWithBest(budget.LimitReached):
+    """The run's time limit stopped an optimisation that held a plan, replayed: ``best``, not proven optimal."""
+
+    def __init__(self, reason: str, where: str | None, best: Optimum) -> None:
+        super().__init__(reason, where)
+        self.best = best
+
+
 class Checker(ABC):
     """Black-box joint-achievability oracle over the goals of one goal set.
 
@@ -72,6 +81,8 @@ class Checker(ABC):
         self.complete = complete
         self.calls = 0
         self.last: Answer | None = None
+        #: every answered query in order, ``(goals, achievable)``: what a run stopped by a time limit still proved
+        self.answered: list[tuple[frozenset[str], bool]] = []
 
     def achievable(self, goals: Iterable[str], background: Iterable[str] = ()) -> bool:
         """True when one execution reaches a state where every goal of ``goals ∪ background`` holds."""
@@ -82,6 +93,7 @@ class Checker(ABC):
         if not isinstance(answer, Answer):
             raise TypeError(f"{type(self).__name__}.query returned {answer!r}")
         self.last = answer
+        self.answered.append((names, answer.achievable))
         return answer.achievable
 
     def witness(self, goals: Iterable[str]) -> tuple[str, ...] | None:
@@ -141,7 +153,7 @@ def first_hold(
     raise InternalError(f"no state along the witness {tuple(trace)} meets its goals")
 
 
-__all__ = ["Answer", "Checker", "Optimum", "conflict_by", "first_hold", "is_minimal_conflict"]
+__all__ = ["Answer", "Checker", "Optimum", "StoppedWithBest", "conflict_by", "first_hold", "is_minimal_conflict"]
 
 
 def is_minimal_conflict(checker: Checker, core: Iterable[str], background: Iterable[str] = ()) -> bool:
