@@ -18,7 +18,7 @@ from collections.abc import Callable
 from .csp import load_model, parse_model  # noqa: F401  (re-exported: the API's front door)
 from .csp.ast import Assertion, Model
 from .errors import OptionError, UnknownOptionError
-from .options import check_options, declared_options, time_limit
+from .options import check_options, declared_options, state_limit, time_limit
 from .result import CheckResult
 
 _DEFAULT = object()  # "not given": the explicit engine's state limit stays at its default
@@ -41,11 +41,7 @@ def _explicit(
     unknown = [k for k in options if k not in own]
     if unknown:
         raise UnknownOptionError("engine 'explicit'", unknown, ("max_states", "timeout", *own))
-    if max_states is not _DEFAULT and max_states is not None and (
-            isinstance(max_states, bool) or not isinstance(max_states, int) or max_states < 1):
-        # a negative or fractional limit was taken as given and answered INCONCLUSIVE "state limit -3 reached"
-        raise OptionError(f"max_states must be a positive integer (None: no limit), got {max_states!r}")
-    limits = Limits(DEFAULT_MAX_STATES if max_states is _DEFAULT else max_states, timeout)
+    limits = Limits(DEFAULT_MAX_STATES if max_states is _DEFAULT else state_limit("max_states", max_states), timeout)
     return check_assertion(model, assertion, limits=limits, **options)
 
 

@@ -61,3 +61,20 @@ def time_limit(name: str, value: float | None) -> float | None:
     if isinstance(value, bool) or not isinstance(value, int | float) or not value > 0:
         raise OptionError(f"{name} must be a positive number of seconds, got {value!r}")
     return None if value == float("inf") else value
+
+
+def state_limit(name: str, value: int | None) -> int | None:
+    """``value`` as a limit on explored states: None for none; an :class:`OptionError` naming ``name`` unless it
+    is a positive integer (``-1`` had been taken as given and answered "state limit -1 reached", and ``True``
+    as a limit of one state).
+
+    >>> state_limit("max_states", 1000), state_limit("max_states", None)
+    (1000, None)
+    >>> state_limit("max_states", -1)
+    Traceback (most recent call last):
+    ...
+    gravitas_smt.errors.OptionError: max_states must be a positive integer (None: no limit), got -1
+    """
+    if value is not None and (isinstance(value, bool) or not isinstance(value, int) or value < 1):
+        raise OptionError(f"{name} must be a positive integer (None: no limit), got {value!r}")
+    return value

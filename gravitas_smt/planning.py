@@ -46,7 +46,7 @@ from .errors import InternalError, OptionError
 from .mission.plan import plan_from_trace, trace_from_plan
 from .mission.spec import Mission
 from .mission.validate import model_system, validate
-from .options import check_options, time_limit
+from .options import check_options, state_limit, time_limit
 from .result import PlanResult
 from .survey.labels import plan_labels
 from .survey.maxsat import plan_maxsat
@@ -69,7 +69,7 @@ def engine_names() -> tuple[str, ...]:
 def plan(mission: Mission, level: int, engine: str = "explicit", timeout: float | None = None,
          **options: Any) -> PlanResult:
     """Plan ``mission`` at ``level`` with ``engine``; the answer's plan has been replayed on the model."""
-    if level not in (1, 2):
+    if isinstance(level, bool) or level not in (1, 2):  # True == 1: it had been planned as Level 1
         raise OptionError(f"level must be 1 or 2, got {level!r}")
     try:
         fn = ENGINES[engine]
@@ -163,6 +163,7 @@ def explicit_engine(mission: Mission, level: int, *, timeout: float | None = Non
     from .lang.codegen import compile_expr
     from .result import Status
 
+    state_limit("max_states", max_states)  # before the model's build: -1 had answered "state limit -1 reached"
     t0 = time.perf_counter()
     _, system, goal = model_system(mission, level)
     env = system.env

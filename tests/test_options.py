@@ -42,3 +42,24 @@ def test_check_passes_declared_options_on():
     model = load_model(EXAMPLES / "csp" / "dining.csp")
     r = check(model, 0, engine="explicit", max_states=5, search="dfs")
     assert r.verdict.value == "INCONCLUSIVE" and "5" in r.reason
+
+
+@pytest.mark.parametrize("bad", [-1, 0, 2.5, True, "10"])
+def test_state_limits_that_are_no_positive_integer_are_refused_by_every_front_door(bad):
+    from gravitas_smt.api import parse_model
+    from gravitas_smt.mission.generate import generate_mission
+    from gravitas_smt.planning import plan
+
+    with pytest.raises(OptionError, match="max_states must be a positive integer"):
+        plan(generate_mission(2, seed=1), 1, engine="explicit", max_states=bad)
+    model = parse_model("var x = 0; P = a{x = x + 1} -> Skip; #assert P reaches x == 1;")
+    with pytest.raises(OptionError, match="max_states must be a positive integer"):
+        check(model, 0, max_states=bad)
+
+
+def test_level_true_is_not_level_one():
+    from gravitas_smt.mission.generate import generate_mission
+    from gravitas_smt.planning import plan
+
+    with pytest.raises(OptionError, match="level must be 1 or 2, got True"):
+        plan(generate_mission(2, seed=1), True)
