@@ -108,5 +108,7 @@ def obligation_conflict(mission: Mission, obligations: Sequence[str], level: int
         report = minimal_conflicts(mission, list(obligations), method="minimise", engine="explicit", level=level)
     except GravitasError as exc:
         return None, f"the Goals Manager could not answer: {exc}"
+    if report.limit is not None:  # under an open budget a stopped search is no "no conflict"
+        return None, f"the Goals Manager could not answer: {report.limit}"
     found = report.conflicts.get("minimise")
     return (sorted(found) if found is not None else None), report.qualifier

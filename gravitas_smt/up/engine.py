@@ -224,6 +224,8 @@ class GravitasEngine(Engine, OneshotPlannerMixin):
             raise OptionError("the problem has no goals to reason about")
         gp = GoalsProblem(c.ts, GoalSet(tuple(goals)), name=c.ts.name)
         report = minimal_conflicts(gp, method=method, engine=self.engine, enumerate=True)
+        if report.limit is not None:  # an open budget stopped it: no enumeration to read
+            raise SolverError(f"the goal conflicts were not decided: {report.limit}")
         lead = "minimise" if "minimise" in report.enumerations else "core"
         en = report.enumerations[lead]
         back = lambda names: frozenset(nodes[n] for n in names)  # noqa: E731

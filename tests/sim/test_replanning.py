@@ -44,3 +44,15 @@ def test_obligation_conflict_names_the_obligations_that_cannot_be_met_together()
     starved = CS.replace(energy=1)
     conflict, qualifier = obligation_conflict(starved, ["rendezvous"], 1)
     assert conflict == ["rendezvous"] and qualifier == "proven"
+
+
+def test_obligation_conflict_stopped_by_an_open_budget_is_no_answer_not_no_conflict():
+    import time
+
+    from gravitas_smt import budget
+
+    starved = CS.replace(energy=1)
+    with budget.limited(1e-6):
+        time.sleep(0.01)
+        conflict, qualifier = obligation_conflict(starved, ["rendezvous"], 1)
+    assert conflict is None and qualifier.startswith("the Goals Manager could not answer: ")

@@ -296,6 +296,17 @@ def test_goal_conflicts():
     assert free.achievable and names(free.conflicts) == []
 
 
+def test_goal_conflicts_stopped_by_an_open_budget_are_an_error_not_a_key_error():
+    import time
+
+    from gravitas_smt import budget
+    from gravitas_smt.errors import SolverError
+
+    with budget.limited(1e-6), pytest.raises(SolverError, match="goal conflicts were not decided"):
+        time.sleep(0.01)
+        GravitasEngine().goal_conflicts(survey(6))
+
+
 def test_unknown_parameter_is_refused():
     from gravitas_smt.errors import OptionError
 
