@@ -32,6 +32,8 @@ goal: the first four count what the run does, the last adds each step's change
 at most (a step whose chain faults is no step of an answered run: :mod:`.bmc`
 reports a reachable fault before any answer). So adding them removes no plan
 and no optimum; they are redundant, stated once, independent of the best value.
+The analysis ticks the run's open budget (:func:`gravitas_smt.budget.tick`, as :mod:`gravitas_smt.ts.gains`'
+projections do): on a large GTN it takes seconds, and a caller's time limit must stop it.
 Why it can help: the objective's tables are ``If`` chains the simplex cannot
 see through before the search fixes the steps; the arc terms give it the
 assignment problem of the route (totally unimodular: its LP is integral), which
@@ -46,9 +48,13 @@ from dataclasses import dataclass
 import networkx as nx
 import z3
 
+from ..budget import tick
 from ..lang.ast import TRUE, Assign, Binary, Const, Expr, Name, Op
 from ..lang.build import conjuncts
 from ..ts.gains import Cells, NoBound, Projections, delta, objective_cell, stmts, writes
+
+#: what an open budget's :class:`~gravitas_smt.budget.LimitReached` says the run was doing
+_WHERE = "analysing the arcs of the position (the arcs bound)"
 
 
 @dataclass(frozen=True)
@@ -74,6 +80,7 @@ class Arcs:
         x: dict[tuple[int, int], list] = {}
         n: dict[int, list] = {}
         for j in range(horizon):
+            tick(_WHERE, every=1)
             p = u.var(name, j, idx)
             step: list = []
             for e, table in self.tabled.items():
@@ -158,6 +165,7 @@ def analyse_arcs(system, goal: Expr | None, objective: Expr | None, sense: str |
     deltas = {}
     read_by_gain: dict[int, int] = {}
     for k, e in enumerate(ts.edges):
+        tick(_WHERE, every=16)
         d = delta(e, vcell, cells)
         if d is None:
             raise NoBound(f"edge {e.label}: {objective.name} is not moved by v += e / v -= e")
@@ -180,6 +188,7 @@ def analyse_arcs(system, goal: Expr | None, objective: Expr | None, sense: str |
         fns = [proj.transfer(e, track) for e in chains[i]]
         ok = set()
         for tup in proj.at(track)[system.edges[i].src]:
+            tick(_WHERE)
             cur = [tup]
             for f in fns:
                 if f is not None:
@@ -213,6 +222,7 @@ def analyse_arcs(system, goal: Expr | None, objective: Expr | None, sense: str |
     fixed: dict[int, tuple] = {}
     leaves: dict[int, int] = {}
     for i in range(n_edges):
+        tick(_WHERE, every=4)
         reads_p = False
         last = None
         for e in chains[i]:
@@ -226,6 +236,7 @@ def analyse_arcs(system, goal: Expr | None, objective: Expr | None, sense: str |
         starts = sorted(start_values(i)) if reads_p or last is not None else [None]
         table = {}
         for q in starts:
+            tick(_WHERE)
             row = _simulate(chains[i], index, deltas, budgets, pc, q, base, proj, cells)
             if row is not None:
                 table[q] = (sign * row[0], row[1], row[2])
@@ -239,6 +250,7 @@ def analyse_arcs(system, goal: Expr | None, objective: Expr | None, sense: str |
     init = ts.initial()[1]
     flag_of: dict[tuple[int, object], list[int]] = {}
     for i in range(n_edges):
+        tick(_WHERE, every=4)
         for c, vs in const_writes.items():
             if c in other or c == pc or cells.domain(c) is None:
                 continue
@@ -306,6 +318,7 @@ def _budgets(ts, cells, vcell: int, pc: int) -> list[_Budget]:
         steps: dict[int, list] = {}
         ok = True
         for i, e in enumerate(ts.edges):
+            tick(_WHERE, every=64)
             parts = set(conjuncts(e.guard)) if e.guard != TRUE else set()
             written: set[int] = set()
             seq = []

@@ -52,6 +52,7 @@ exactly (an unknown transfer, an update of slope other than 0 or 1, a written va
 on more than the tuple) leaves the cell, or the resource's rows, or (for Λ) the whole relaxation
 out: never a smaller bound. Tested on exhaustive runs and by the optimum with and without the
 rows (tests/encode/test_step_arcs.py); measured in docs/decisions/2026-12-17-task-arcs.md.
+Its own loops tick the run's open budget (:func:`gravitas_smt.budget.tick`): a time limit stops them.
 
 >>> from gravitas_smt.lang.build import ge
 >>> from gravitas_smt.lang.ast import Assign, Block, Const, Index, Name
@@ -74,10 +75,14 @@ import math
 from collections.abc import Iterable, Mapping, Sequence
 from dataclasses import dataclass
 
+from ..budget import tick
 from ..lang.decl import VarDecl
 from .step_relax import INF, StepSummary
 from .window_dominance import CUBE_LIMIT, Cell, Step
 
+#: what an open budget's :class:`~gravitas_smt.budget.LimitReached` says the run was doing (the summaries
+#: themselves tick as :mod:`.step_relax`'s analysis)
+_WHERE = "analysing the arcs of the steps (the arcs rows)"
 #: most tuples an arc cell may take (more: the cell is left out; the rows grow with it)
 VALUE_LIMIT = 256
 
@@ -227,6 +232,7 @@ class StepArcs:
         writers: dict[str, dict] = {}
         readers: dict[str, tuple] = {}
         for a in self.actions:
+            tick(_WHERE, every=16)
             e = rel.entries[a]
             wr = {frozenset(set(cells) & set(tr.d_after)) for _, tr in e}
             if len(wr) > 1:
@@ -269,6 +275,7 @@ class StepArcs:
         ac = self.primary[a]
         out: dict = {}
         for key in self._keys(a):
+            tick(_WHERE, every=64)
             vals = []
             for sg, tr in self.rel.entries[a]:
                 if key is not None and not all(k is None or sg.get(c, k) == k
@@ -311,6 +318,7 @@ class StepArcs:
             return []
         out: list[Row] = []
         for ac in self.cells:
+            tick(_WHERE, every=1)
             out += self._flow(ac, hi)
         out += [Row(((("n", a), 1),), "<=", hi[a]) for a in self.actions]
         lam: list[tuple[Key, int]] = [(("lam",), 1)]
@@ -333,6 +341,7 @@ class StepArcs:
             for u, w in m.items():
                 into[w].append(("x", cid, a, u))
         for v in ac.values:
+            tick(_WHERE, every=16)
             coef: dict[Key, int] = {}
             for k in into[v]:
                 coef[k] = coef.get(k, 0) + 1
