@@ -705,6 +705,9 @@ MAXSAT_CASES = True
 #: cannot be interrupted: unknown after 4.1 s where no limit gave optimal in 0.8 s. The linear search runs in the
 #: time left when the certificate fails for another reason than the limit.
 MAXSAT_SEARCH_SHARE = 1.0
+#: the most seconds of that share the search leaves for the replay of the run it found (at most 10% of the
+#: share): the search reads the clock every 256 states, 0.1-0.25 s apart on pipeline(30, 1)
+MAXSAT_REPLAY_RESERVE = 0.5
 
 
 def maxsat_engine(gtn: GTN, *, timeout: float | None = None, horizon: int | None = None,
@@ -727,6 +730,13 @@ def maxsat_engine(gtn: GTN, *, timeout: float | None = None, horizon: int | None
     ``certificate``: before that, the SAT certificate as one query per obligation
     (:func:`gravitas_smt.encode.maxsat_cert.prove`, slower). ``pruning``: a front end's provider (the module
     docstring); ``encoding``: options of :class:`~.encode.task_maxsat.TaskMaxSAT` (the benchmark's variants).
+
+    Under a ``timeout`` the engine holds the best plan in hand from the start, as smt does: the greedy plan
+    within the horizon (:func:`_greedy_incumbent`), then the certificate's search's run where it is better (its
+    best run met when the search stops at the limit too). A run stopped before or in the linear search answers
+    ``feasible`` with the best of these and the linear search's models ("best found, not proven optimal", with
+    the stage the limit stopped), or ``unknown`` without any; ``optimal`` only when proven. The plan is replayed
+    by :func:`plan_gtn` before it is printed.
     """
     from .encode.task_maxsat import TaskMaxSAT
 
@@ -735,20 +745,26 @@ def maxsat_engine(gtn: GTN, *, timeout: float | None = None, horizon: int | None
     prob = task_problem(gtn, horizon)
     if pruning is not None:
         prob = pruning(prob)
-    inc, note, extra, inc_replay = None, "", {}, None
+    extra, inc_replay = {}, None
+    # without a limit nothing stops the linear search early: no incumbent is needed, none is walked for
+    inc = None if timeout is None else _greedy_incumbent(gtn, prob, start + timeout)
+    where = "the greedy plan"
+
+    def started() -> str:
+        return "" if inc is None else f", from {where} (Λ {inc[1]})"
 
     def stopped(why: str) -> GtnPlanResult:
-        # the limit met before the linear search: the certificate's search's replayed plan, or nothing; no claim
+        # the limit met before the linear search: the best replayed plan in hand, or nothing; no claim
         stats = Stats(engine="maxsat", seconds=time.process_time() - t0, peak_memory_bytes=_peak_rss(),
-                      search="pysat linear search, not started" + note, extra=extra)
+                      search="pysat linear search, not started" + started() + note, extra=extra)
         if inc is None:
             return GtnPlanResult(Status.UNKNOWN, "maxsat", stats=stats, reason=f"time limit before any plan: {why}")
         return GtnPlanResult(Status.FEASIBLE, "maxsat", inc[0], inc[1], stats=stats, replay=inc_replay,
-                             reason=f"time limit: {why}; the certificate's search's replayed plan, "
-                                    "optimality not proven")
+                             reason=f"time limit: {why}; the best replayed plan ({where}), optimality not proven")
 
+    note = ""
     try:  # its leaves and invariants tick the budget: minutes on some models, before any other check of the limit
-        with budget.limited(timeout):
+        with budget.limited(None if timeout is None else max(0.0, timeout - (time.monotonic() - start))):
             enc = TaskMaxSAT(prob, **{**(encoding or {}), "unroll": False})
     except budget.LimitReached as exc:
         return stopped(f"{exc.where or 'the maxsat encoding'} did not finish")
@@ -759,14 +775,20 @@ def maxsat_engine(gtn: GTN, *, timeout: float | None = None, horizon: int | None
             note = f"; the certificate's search: {found}"
         else:
             from .encode import maxsat_cert
+            from .encode.certificate import Stopped
 
-            prop, names, plan, inc_replay = found
-            inc = (plan, prop.opt)
-            extra["search"] = prop.stats
+            prop, names, plan, rp = found
+            if inc is None or prop.opt > inc[1]:
+                inc, inc_replay, where = (plan, prop.opt), rp, "the certificate's search's plan"
+            if isinstance(prop, Stopped):  # its best run at the limit: an incumbent, nothing to prove
+                note = f"; the certificate's search: {prop.why}"
+            else:
+                extra["search"] = prop.stats
             from .encode import maxsat_cases
 
-            provers = ([("cases", maxsat_cases)] if cases and search else []) + ([("certificate", maxsat_cert)]
-                                                                         if certificate else [])
+            provers = [] if isinstance(prop, Stopped) else (
+                ([("cases", maxsat_cases)] if cases and search else [])
+                + ([("certificate", maxsat_cert)] if certificate else []))
             for key, prover in provers:
                 kw = {"concrete": concrete} if key == "cases" and concrete is not None else {}
                 ok, cst = prover.prove(enc, prop, names.tasks_of, deadline, **kw)
@@ -779,7 +801,7 @@ def maxsat_engine(gtn: GTN, *, timeout: float | None = None, horizon: int | None
                                   clauses=cst.get("clauses"), encode_seconds=prop.stats["search_seconds"],
                                   solve_seconds=cst.get("proof_seconds"), peak_memory_bytes=_peak_rss(),
                                   search=maxsat_cert.SEARCH, extra=extra)
-                    return GtnPlanResult(Status.OPTIMAL, "maxsat", plan, prop.opt, stats=stats, replay=inc_replay,
+                    return GtnPlanResult(Status.OPTIMAL, "maxsat", plan, prop.opt, stats=stats, replay=rp,
                                          reason="proven over every plan: " + proof)
                 note += f"; the SAT certificate{' case by case' if key == 'cases' else ''}: " \
                         f"{cst.get('failed', 'not proven')}"
@@ -787,8 +809,11 @@ def maxsat_engine(gtn: GTN, *, timeout: float | None = None, horizon: int | None
     if timeout is not None and time.monotonic() - start >= timeout:
         # its encoding is built in one piece that cannot be interrupted: not started once the limit has passed
         return stopped("no time left for the linear search")
-    try:
-        enc.check_faults(None if timeout is None else max(0.001, timeout - (time.monotonic() - start)))
+    try:  # the unrolling (its window dominance and steps) ticks the budget, the solver calls get the time left
+        with budget.limited(None if timeout is None else max(0.0, timeout - (time.monotonic() - start))):
+            enc.check_faults(None if timeout is None else max(0.001, timeout - (time.monotonic() - start)))
+    except budget.LimitReached as exc:
+        return stopped(f"{exc.where or 'the maxsat encoding'} did not finish")
     except ModelError as exc:
         if exc.trace or not str(exc).startswith(FAULTS_UNDECIDED):  # a fault found is the model's error
             raise _fired_again(gtn, exc) from None
@@ -799,7 +824,7 @@ def maxsat_engine(gtn: GTN, *, timeout: float | None = None, horizon: int | None
         extra["incumbent"] = st.get("incumbent")
         if best is None:
             best = inc
-        st["search"] += " (the certificate's search's plan)" + (
+        st["search"] += f" ({where}, Λ {inc[1]})" + (
             ": no plan within the horizon beats it (the first call unsat)" if st.get("incumbent") == "optimal" else "")
     stats = Stats(engine="maxsat", seconds=time.process_time() - t0, horizon=prob.horizon,
                   bound=prob.horizon if prob.complete else None, bound_reason=prob.bound_reason,
@@ -822,25 +847,48 @@ def maxsat_engine(gtn: GTN, *, timeout: float | None = None, horizon: int | None
                          replay=inc_replay)
 
 
+def _greedy_incumbent(gtn: GTN, prob, deadline: float | None) -> tuple[tuple[str, ...], int] | None:
+    """An engine's first incumbent: :func:`greedy_plan` within ``prob``'s horizon by ``deadline`` (a
+    :func:`time.monotonic` instant), ``(tasks, Λ)``, or None where the walk meets no goal or its plan has more
+    task executions than the horizon (no plan of the question "within K"). Un-trusted: :func:`plan_gtn` replays
+    whatever plan is answered. (smt's warm start is the same walk and check.)"""
+    inc = greedy_plan(gtn, max_steps=prob.horizon, deadline=deadline)
+    return None if inc is None or _executions(prob, inc[0]) > prob.horizon else inc
+
+
 def _maxsat_proposal(gtn: GTN, deadline: float | None):
     """The certificate's search on ``gtn``'s CSP# model (:func:`~.encode.maxsat_cert.propose`) with its run as task
-    names, replayed: ``(proposal, names, plan, replay)``, or why there is none (a run that does not replay is none)."""
+    names, replayed: ``(proposal, names, plan, replay)``, or why there is none (a run that does not replay is none).
+    The proposal is a :class:`~.encode.certificate.Stopped` where the search stopped after a goal state (its best
+    run, nothing to prove). Everything here (the model, the search's set-up analyses, which tick the budget opened
+    here, the search and the replay) keeps ``deadline`` (a :func:`time.monotonic` instant)."""
     from .encode.maxsat_cert import propose
     from .encode.query import compile_query
     from .gtn.pipeline import gtn_model_and_names
 
-    model, names = gtn_model_and_names(gtn)
+    left = None if deadline is None else max(0.0, deadline - time.monotonic())
+    # the search stops a little before the budget, so that its best run met is replayed within the limit
+    # (a tick of the budget first, in the lazily compiled model say, would lose the run)
+    search_by = None if deadline is None else deadline - min(MAXSAT_REPLAY_RESERVE, 0.1 * left)
     try:
-        prop = propose(compile_query(model, model.assertions[0]), deadline)
-    except GravitasError as exc:  # a model the search cannot take: the linear search alone answers
-        return str(exc)
-    if isinstance(prop, str):
-        return prop
-    try:
-        full = names.tasks_of(prop.trace)
-    except KeyError as exc:
-        return f"the search's run has an event of no task: {exc}"
-    plan, rp = _replayed_run(gtn, full, prop.opt)
+        with budget.limited(left):
+            model, names = gtn_model_and_names(gtn)
+            try:
+                prop = propose(compile_query(model, model.assertions[0]), search_by, runs=True)
+            except GravitasError as exc:  # a model the search cannot take: the linear search alone answers
+                return str(exc)
+            if isinstance(prop, str):
+                return prop
+            try:
+                full = names.tasks_of(prop.trace)
+            except KeyError as exc:
+                return f"the search's run has an event of no task: {exc}"
+            plan, rp = _replayed_run(gtn, full, prop.opt,
+                                     NEVER if deadline is None else Deadline(max(0.0, deadline - time.monotonic())))
+    except budget.LimitReached as exc:  # its share of the limit: name the stage only
+        return f"the time limit was reached while {exc.where}" if exc.where else f"time limit: {exc.reason}"
+    except TimeUp:
+        return "the time limit was reached while replaying the search's run"
     if not rp.ok or rp.lambda_ != prop.opt:
         return f"the search's run does not replay with Λ {prop.opt}: {rp.reason or f'Λ {rp.lambda_}'}"
     return prop, names, plan, rp

@@ -311,7 +311,8 @@ def test_maxsat_does_not_start_the_linear_search_past_its_limit(monkeypatch):
     monkeypatch.setattr(gp, "_maxsat_proposal", late)
     monkeypatch.setattr(TaskMaxSAT, "unroll", never)
     r = plan_gtn(family.pipeline(2, 0), "maxsat", timeout=0.05)
-    assert r.status is Status.UNKNOWN  # past the limit before the search, or while its encoding was built (P4)
+    # past the limit before the search, or while its encoding was built (P4): the greedy plan, replayed, else unknown
+    assert r.status in (Status.UNKNOWN, Status.FEASIBLE) and (r.plan is not None) == (r.status is Status.FEASIBLE)
     assert "no time left for the linear search" in r.reason or "did not finish" in r.reason
 
 
@@ -325,6 +326,9 @@ def test_maxsat_fault_check_out_of_time_is_an_answer_not_an_error(monkeypatch):
 
     monkeypatch.setattr(TaskMaxSAT, "check_faults", undecided)
     r = plan_gtn(family.pipeline(2, 0), "maxsat", timeout=100, search=False)
+    assert r.status is Status.FEASIBLE and "the check for faults did not finish" in r.reason  # the greedy plan
+    assert "the best replayed plan (the greedy plan), optimality not proven" in r.reason and r.trace
+    r = plan_gtn(family.pipeline(2, 0), "maxsat", search=False)  # without a limit: no incumbent walked
     assert r.status is Status.UNKNOWN and "the check for faults did not finish" in r.reason
 
 

@@ -76,9 +76,11 @@ class Proposal:
     stats: dict = field(default_factory=dict)
 
 
-def propose(query, deadline: float | None = None, knapsack: bool = True) -> Proposal | str:
+def propose(query, deadline: float | None = None, knapsack: bool = True, runs: bool = False):
     """The certificate's search (:func:`.certificate.search`) on ``query`` (:func:`.query.compile_query`'s), set up
-    as :func:`.certificate.certify` does; a string says why there is no proposal (no bound, no goal met, stopped)."""
+    as :func:`.certificate.certify` does: a :class:`Proposal`, or a string that says why there is none (no bound, no
+    goal met, stopped). ``runs``: a search stopped after it met a goal state gives its best run instead of the
+    string (:class:`.certificate.Stopped`: an incumbent to replay, nothing to prove)."""
     from . import certificate as cert
     from .blocks import derive
     from .potential import gains_bound
@@ -97,7 +99,7 @@ def propose(query, deadline: float | None = None, knapsack: bool = True) -> Prop
     if isinstance(found, str):
         return found
     if isinstance(found, cert.Stopped):
-        return found.why
+        return found if runs else found.why
     opt, trace, inside, expanded, moves = found
     return Proposal(opt, trace, inside, system, gb, knap, res.resources, res.unread,
                     {"states": len(inside), "expanded": expanded, "transitions": moves,

@@ -874,6 +874,7 @@ class TaskMaxSAT:
                         return
 
         def extend(m: int, chain: tuple[int, ...], picks: tuple[int, ...], sigma: dict, state: dict) -> None:
+            tick("finding the maxsat encoding's window dominance", every=64)
             if len(chain) == m:
                 budget[0] -= 1
                 if budget[0] >= 0 and not any((chain[a:b], picks[a:b]) in done
