@@ -138,7 +138,8 @@ def bound_steps(ch: _Checks, enc: TaskMaxSAT) -> str | None:
             spent = 0
             for r, kind, v in out.res:
                 if r == budget:
-                    spent = v if kind == "d" else v - max(0, need.get(r, 0))
+                    # a reset to v from at least its requirement, and never from below the resource's bottom
+                    spent = v if kind == "d" else v - max(enc.bottom[r], need.get(r, enc.bottom[r]))
             for k, (before, after) in enumerate(zip(fa, fb, strict=True)):
                 qq, p = before[0], before[3]
                 if after[0] != qq or after[3] != p:
@@ -408,19 +409,17 @@ def _prove_concrete(enc: TaskMaxSAT, prop: Proposal, rel: dict, deadline: float 
     pool = cnf.pool.obj2id
     families: dict = {}
 
-    levels = {r: ([one.at_least(r, 0, x) for x in range(one.top[r] + 1)],
-                  [one.at_least(r, 1, x) for x in range(one.top[r] + 1)]) for r in enc.resources}
-
     def family(r: str, c: int, d) -> bool:
-        """Every ``[¬d, ¬(r' >= x), r >= x + c]`` (``d`` None: ``[¬(r' >= x), r >= x]``) is a clause of the CNF
-        (``r >= x + c`` above the order encoding's top is false and drops out)."""
+        """Every ``[¬d, ¬(r' >= x), r >= x + c]`` (``d`` None: ``[¬(r' >= x), r >= x]``) for ``x`` above the
+        resource's bottom is a clause of the CNF (the order encoding runs from the bottom: ``r >= x + c`` at or below
+        it is true, the clause too, and above the top false, so it drops out)."""
         hit = families.get((r, c, d))
         if hit is None:
-            before, after = levels[r]
-            top = len(before) - 1
+            bottom, top = one.bottom[r], one.top[r]
             gate = () if d is None else (-d,)
-            hit = all(frozenset((-after[x], *gate, *((before[x + c],) if x + c <= top else ()))) in have
-                      for x in range(1, top + 1))
+            hit = all(frozenset((-one.at_least(r, 1, x), *gate,
+                                 *((one.at_least(r, 0, x + c),) if x + c <= top else ()))) in have
+                      for x in range(bottom + 1, top + 1) if x + c > bottom)
             families[(r, c, d)] = hit
         return hit
 

@@ -35,7 +35,10 @@ polarity +1 (fewer of them is dominated, and the bound grows with them), and the
 value at or below the exact successor's (the order encodings are lower bounds, and Λ's window is
 clamped at ``lo``: ``Λ <= lo`` stands for any value up to ``lo``), so each check covers the exact
 successor; where a counted resource is ever increased by an amount (not reset), the check is not
-tried (the exact successor could leave the order encoding's range).
+tried (the exact successor could leave the order encoding's range). A counted resource's value is
+counted from the encoding's bottom (:attr:`.task_maxsat.TaskMaxSAT.bottom`, below 0 where a task
+spends more than its guard requires): ``r = bottom + Σ [r >= x]`` over ``bottom < x <= top``, the
+same order encoding as the unrolling's, so that the certificates apply to such GTNs too.
 
 How ``R``'s block locations become configurations: a product of the block system's location graph
 and the automaton along the tasks of each block edge (:func:`location_configs`); a group of ``R`` at
@@ -360,7 +363,10 @@ class _Checks:
                 name, _, _ = self.tmx[c]
                 if name not in self.one.resources:
                     raise CertificateSkipped(f"the budget {name} is not a counted resource of the task-level encoding")
-                for x in range(1, self.one.top[name] + 1):
+                # the value is bottom + Σ [r >= x] over bottom < x <= top (the order encoding from the floor)
+                bottom = self.one.bottom[name]
+                k -= p * bottom
+                for x in range(bottom + 1, self.one.top[name] + 1):
                     lits.append(self.one.at_least(name, j, x))
                     weights.append(p)
             out.append((lits, weights, k))
@@ -375,8 +381,7 @@ class _Checks:
 
 
 class CertificateSkipped(Exception):
-    """The proposal cannot be stated over this encoding: no proof, said why (raised by the certificates and by
-    :meth:`.task_maxsat.TaskMaxSAT.one_step`, where a counted resource may go below 0)."""
+    """The proposal cannot be stated over this encoding: no proof, said why (raised by the certificates)."""
 
 
 

@@ -1065,13 +1065,7 @@ class TaskMaxSAT:
         """
         import copy
 
-        below = sorted(r for r in self.resources if self.bottom[r] < 0)
-        if below:  # the certificates' encodings of a resource's value count from 0 (see the module docstring)
-            from .maxsat_cert import CertificateSkipped
-
-            raise CertificateSkipped(f"{', '.join(below)} may go below 0, and the certificate's checks count a counted "
-                        "resource's value from 0")
-        one = copy.copy(self)
+        one = copy.copy(self)  # a resource's values from its bottom, as in the unrolling (the certificates too)
         one.fixed_start = False
         cnf = one.cnf = _Clauses()
         one.x, one.faults, one.y_lambda = [], [], []

@@ -487,14 +487,111 @@ test_maxsat_agrees_with_explicit_on_random_gtns_that_spend_twice = slow_twin(
     test_maxsat_agrees_with_explicit_on_random_gtns_that_spend_twice_quick, max_examples=60)
 
 
-def test_the_certificate_is_skipped_where_a_resource_may_go_below_zero():
-    # maxsat_cert / maxsat_cases count a resource's value from 0: with a bottom below 0 they say so and the linear
-    # search proves the optimum (t: 5 -> -1, u cannot follow: explicit's 2)
+def _spend_below_zero():
+    # t: energy 5 -> -1 (needs 3, spends 3 by consumes and 3 by hand); u consumes 1: it cannot follow t
     t = make_task("t", "energy >= 3 && d == 0", "energy -= 3; d = 1;", consumes={"energy": 3}, reward=5)
     u = make_task("u", "e == 0", "e = 1;", consumes={"energy": 1}, reward=1)
-    g = make_gtn([t, u, make_task("main", subtasks=["t", "u"])], "main",
-                 [VarDecl(n, (0,), lo=0, hi=1) for n in "de"] + [VarDecl("Lambda", (0,))],
-                 resources=[Resource("energy", 5)])
+    return make_gtn([t, u, make_task("main", subtasks=["t", "u"])], "main",
+                    [VarDecl(n, (0,), lo=0, hi=1) for n in "de"] + [VarDecl("Lambda", (0,))],
+                    resources=[Resource("energy", 5)])
+
+
+#: the maxsat engine's three SAT certificates: case by case (concrete), case by case (one query per row), whole
+CERTIFICATES = ({}, {"concrete": False}, {"cases": False, "certificate": True})
+
+
+def test_the_certificate_counts_from_the_bottom_where_a_resource_may_go_below_zero():
+    # maxsat_cert / maxsat_cases count a resource's value from its bottom (they were skipped below 0, and the linear
+    # search proved it): each certificate proves explicit's 2
+    from gravitas_smt.encode.maxsat_cert import SEARCH
+
+    g = _spend_below_zero()
+    assert TaskMaxSAT(task_problem(g), unroll=False).bottom["energy"] == -3
+    want = plan_gtn(g, "explicit").lambda_
+    for kw in CERTIFICATES:
+        r = plan_gtn(g, "maxsat", **kw)
+        assert (r.status, r.lambda_) == (Status.OPTIMAL, want) and r.stats.search == SEARCH, (kw, r.stats.search)
+
+
+def _read_at_zero():
+    # t: energy 5 -> -1; u needs energy >= 0 and spends none: after t it cannot run, before t it can (Λ 3 + 2)
+    t = make_task("t", "energy >= 3 && d == 0", "energy -= 3; d = 1;", consumes={"energy": 3}, reward=5)
+    u = make_task("u", "energy >= 0 && e == 0", "e = 1;", reward=3)
+    return make_gtn([t, u, make_task("main", subtasks=["t", "u"])], "main",
+                    [VarDecl(n, (0,), lo=0, hi=1) for n in "de"] + [VarDecl("Lambda", (0,))],
+                    resources=[Resource("energy", 5)])
+
+
+def test_a_step_encoded_from_a_wrong_floor_fails_the_certificate(monkeypatch):
+    # the step's clauses built from a floor of 0 (the old clamp) while the values run from the bottom -3: the
+    # certificate, which counts from the bottom, finds no clause for the values -2..0 and refuses (a check counting
+    # from 0 would pass the lemma); the linear search still answers
+    g = _read_at_zero()
+    real = TaskMaxSAT.one_step
+
+    def from_zero(self):
+        keep = self.bottom
+        self.bottom = {r: 0 for r in keep}
+        try:
+            one = real(self)
+        finally:
+            self.bottom = keep
+        one.bottom = dict(keep)
+        return one
+
+    monkeypatch.setattr(TaskMaxSAT, "one_step", from_zero)
     r = plan_gtn(g, "maxsat")
     assert (r.status, r.lambda_) == (Status.OPTIMAL, plan_gtn(g, "explicit").lambda_)
-    assert "energy may go below 0, and the certificate's checks count" in r.stats.search
+    assert "lemma: the encoding's step of t (outcome 0) does not bound energy by the outcome's own change" in \
+        r.stats.search, r.stats.search
+
+
+def _double_spend(rnd):
+    """2-4 once-only tasks of any order, each needing some energy and spending up to 3 more than it needs."""
+    n = rnd.randint(2, 4)
+    tasks = []
+    for i in range(n):
+        need, over = rnd.randint(0, 4), rnd.randint(0, 3)
+        cons = rnd.randint(0, need)
+        eff = f"f{i} = 1;" + (f" energy -= {need - cons + over};" if need - cons + over else "")
+        tasks.append(make_task(f"t{i}", f"energy >= {need} && f{i} == 0", eff,
+                               consumes={"energy": cons} if cons else {}, reward=rnd.randint(-2, 6)))
+    return make_gtn(tasks + [make_task("main", subtasks=[f"t{i}" for i in range(n)])], "main",
+                    [VarDecl(f"f{i}", (0,), lo=0, hi=1) for i in range(n)] + [VarDecl("Lambda", (0,))],
+                    resources=[Resource("energy", rnd.randint(2, 8))])
+
+
+def _certificates_agree(seed: int) -> bool:
+    """Each maxsat certificate's answer on ``_double_spend(seed)`` is explicit's and smt's; whether all proved."""
+    import random
+
+    from gravitas_smt.encode.maxsat_cert import SEARCH
+
+    g = _double_spend(random.Random(seed))
+    ex, sm = plan_gtn(g, "explicit"), plan_gtn(g, "smt")
+    assert (ex.status, ex.lambda_) == (sm.status, sm.lambda_)
+    proved = True
+    for kw in CERTIFICATES:
+        r = plan_gtn(g, "maxsat", **kw)
+        assert (r.status, r.lambda_) == (ex.status, ex.lambda_), (seed, kw, r.stats.search)
+        proved = proved and r.stats.search == SEARCH
+    return proved
+
+
+@settings(max_examples=4, deadline=None, suppress_health_check=[HealthCheck.too_slow])
+@given(seed=st.integers(0, 10**6))
+def test_maxsat_certificates_agree_on_random_double_spends_quick(seed):
+    _certificates_agree(seed)
+
+
+test_maxsat_certificates_agree_on_random_double_spends = slow_twin(
+    test_maxsat_certificates_agree_on_random_double_spends_quick, max_examples=40)
+
+
+def test_the_certificates_prove_double_spends_below_zero():
+    # seeds 0-7 of the generator: every one has a bottom below 0, and every certificate proves it (before: skipped)
+    import random
+
+    for seed in range(8):
+        assert min(TaskMaxSAT(task_problem(_double_spend(random.Random(seed))), unroll=False).bottom.values()) < 0
+        assert _certificates_agree(seed), seed
