@@ -3,7 +3,9 @@
 Run: ``python experiments/bench_limits.py [--missions 14 case-study] [--timeouts 0.05 0.5 2]
 [--seeds 1 2 3] [--engines smt maxsat explicit heuristic labels gtn-smt] [--thread main|worker|both]
 [--base DIR]``. For each mission (a number A: the Level 2 mission of ``gravitas mission generate
---areas A --seed S`` for every seed; a name: ``examples/missions/NAME.json``, run once per seed), limit,
+--areas A --seed S`` for every seed; ``pipelineN``: the GTN ``pipeline(N, S)`` of ``examples/gtn/pipeline.py``,
+planned by :func:`gravitas_smt.gtn_plan.plan_gtn`, with the status and Λ printed per run under ``--verbose``;
+a name: ``examples/missions/NAME.json``, run once per seed), limit,
 engine and thread, it runs :func:`gravitas_smt.planning.plan` with the limit in a fresh Python process
 (so no cache of an earlier run helps), timing the call from inside that process (start-up and imports
 aside, as the contract says), in the main thread or in a worker thread (a ``threading.Thread``: no
@@ -30,12 +32,20 @@ import json, sys, threading, time
 from gravitas_smt.mission import generate_mission, load_mission
 from gravitas_smt.planning import plan
 what, seed, engine, timeout, thread = sys.argv[1], int(sys.argv[2]), sys.argv[3], float(sys.argv[4]), sys.argv[5]
-m = generate_mission(int(what), seed) if what.isdigit() else load_mission(what)
+gtn = what.startswith("pipeline")
+if gtn:
+    sys.path.insert(0, "examples/gtn")
+    from pipeline import pipeline
+    from gravitas_smt.gtn_plan import plan_gtn
+    m = pipeline(int(what[len("pipeline"):]), seed)
+else:
+    m = generate_mission(int(what), seed) if what.isdigit() else load_mission(what)
 out = {}
 def run():
     t = time.monotonic()
-    r = plan(m, 2, engine=engine, timeout=timeout)
-    out.update(status=r.status.value, wall=time.monotonic() - t, reason=r.reason or "")
+    r = plan_gtn(m, engine, timeout=timeout) if gtn else plan(m, 2, engine=engine, timeout=timeout)
+    out.update(status=r.status.value, wall=time.monotonic() - t, reason=r.reason or "",
+               value=getattr(r, "lambda_", None))
 if thread == "worker":
     th = threading.Thread(target=run)
     th.start()
@@ -47,7 +57,8 @@ print(json.dumps(out))
 
 
 def one(tree: Path, mission: str, seed: int, engine: str, timeout: float, thread: str) -> dict:
-    what = mission if mission.isdigit() else str(ROOT / "examples" / "missions" / f"{mission}.json")
+    what = mission if mission.isdigit() or mission.startswith("pipeline") else \
+        str(ROOT / "examples" / "missions" / f"{mission}.json")
     try:
         done = subprocess.run(
             [sys.executable, "-c", CHILD, what, str(seed), engine, str(timeout), thread],
@@ -64,7 +75,8 @@ def one(tree: Path, mission: str, seed: int, engine: str, timeout: float, thread
 def main(argv: list[str] | None = None) -> int:
     ap = argparse.ArgumentParser(description=__doc__.splitlines()[0])
     ap.add_argument("--missions", nargs="+", default=["14"],
-                    help="area counts (generated Level 2 missions) or names under examples/missions")
+                    help="area counts (generated Level 2 missions), pipelineN (the GTN pipeline(N, seed)) or "
+                         "names under examples/missions")
     ap.add_argument("--areas", type=int, help="the same as --missions A (kept for old command lines)")
     ap.add_argument("--timeouts", type=float, nargs="+", default=[2.0])
     ap.add_argument("--timeout", type=float, help="the same as --timeouts T")
@@ -93,7 +105,9 @@ def main(argv: list[str] | None = None) -> int:
                             rows[name].append(r)
                             if args.verbose:
                                 print(f"  {mission} {timeout:g} {engine} {thread} {name} seed {seed}: "
-                                      f"{r['status']} {r['wall']:.3f} s {r.get('reason', '')[:90]}")
+                                      f"{r['status']} {r['wall']:.3f} s"
+                                      + (f" Λ {r['value']}" if r.get("value") is not None else "")
+                                      + f" {r.get('reason', '')[:90]}")
                     for name, rs in rows.items():
                         overs = [r["wall"] - timeout for r in rs]
                         ok = [o for o in overs if o == o]

@@ -705,6 +705,10 @@ MAXSAT_CASES = True
 #: cannot be interrupted: unknown after 4.1 s where no limit gave optimal in 0.8 s. The linear search runs in the
 #: time left when the certificate fails for another reason than the limit.
 MAXSAT_SEARCH_SHARE = 1.0
+#: the most seconds of the limit (at most 10% of it) the maxsat engine's stages leave for the greedy walk, which
+#: runs only where they stop or fail (0.005-0.02 s on pipeline(6..30): walked first, it cost 2-4% where the
+#: certificate answers in 0.2 s)
+MAXSAT_GREEDY_RESERVE = 0.25
 #: the most seconds of that share the search leaves for the replay of the run it found (at most 10% of the
 #: share): the search reads the clock every 256 states, 0.1-0.25 s apart on pipeline(30, 1)
 MAXSAT_REPLAY_RESERVE = 0.5
@@ -731,12 +735,13 @@ def maxsat_engine(gtn: GTN, *, timeout: float | None = None, horizon: int | None
     (:func:`gravitas_smt.encode.maxsat_cert.prove`, slower). ``pruning``: a front end's provider (the module
     docstring); ``encoding``: options of :class:`~.encode.task_maxsat.TaskMaxSAT` (the benchmark's variants).
 
-    Under a ``timeout`` the engine holds the best plan in hand from the start, as smt does: the greedy plan
-    within the horizon (:func:`_greedy_incumbent`), then the certificate's search's run where it is better (its
-    best run met when the search stops at the limit too). A run stopped before or in the linear search answers
-    ``feasible`` with the best of these and the linear search's models ("best found, not proven optimal", with
-    the stage the limit stopped), or ``unknown`` without any; ``optimal`` only when proven. The plan is replayed
-    by :func:`plan_gtn` before it is printed.
+    Under a ``timeout``, where no certificate proves the plan, the engine goes on from the best plan in hand,
+    as smt does: the certificate's search's run (its best run met where the search stops at the limit too) or
+    the greedy plan within the horizon (:func:`_greedy_incumbent`, walked only then, in the last
+    :data:`MAXSAT_GREEDY_RESERVE` of the limit that the stages leave it), whichever is better; the linear search
+    starts above it. A run stopped before or in the linear search answers ``feasible`` with the best of these
+    and the linear search's models ("optimality not proven", with the stage the limit stopped), or ``unknown``
+    without any; ``optimal`` only when proven. The plan is replayed by :func:`plan_gtn` before it is printed.
     """
     from .encode.task_maxsat import TaskMaxSAT
 
@@ -745,16 +750,24 @@ def maxsat_engine(gtn: GTN, *, timeout: float | None = None, horizon: int | None
     prob = task_problem(gtn, horizon)
     if pruning is not None:
         prob = pruning(prob)
-    extra, inc_replay = {}, None
-    # without a limit nothing stops the linear search early: no incumbent is needed, none is walked for
-    inc = None if timeout is None else _greedy_incumbent(gtn, prob, start + timeout)
-    where = "the greedy plan"
+    extra, inc_replay, inc, where = {}, None, None, ""
+    # the stages' own limit: the greedy walk, wanted only where they stop (or fail), gets the rest
+    limit = None if timeout is None else timeout - min(MAXSAT_GREEDY_RESERVE, 0.1 * timeout)
+
+    def greedy() -> None:  # the incumbent where no proof came (without a limit none is needed: nothing stops)
+        nonlocal inc, where, inc_replay
+        # by the limit, or (where a stage ran past its own) in a short walk after it: 5-20 ms on pipeline(30, s)
+        walked = None if timeout is None else _greedy_incumbent(
+            gtn, prob, max(start + timeout, time.monotonic() + min(MAXSAT_GREEDY_RESERVE, 0.1 * timeout)))
+        if walked is not None and (inc is None or walked[1] > inc[1]):
+            inc, where, inc_replay = walked, "the greedy plan", None
 
     def started() -> str:
         return "" if inc is None else f", from {where} (Λ {inc[1]})"
 
     def stopped(why: str) -> GtnPlanResult:
         # the limit met before the linear search: the best replayed plan in hand, or nothing; no claim
+        greedy()
         stats = Stats(engine="maxsat", seconds=time.process_time() - t0, peak_memory_bytes=_peak_rss(),
                       search="pysat linear search, not started" + started() + note, extra=extra)
         if inc is None:
@@ -764,12 +777,12 @@ def maxsat_engine(gtn: GTN, *, timeout: float | None = None, horizon: int | None
 
     note = ""
     try:  # its leaves and invariants tick the budget: minutes on some models, before any other check of the limit
-        with budget.limited(None if timeout is None else max(0.0, timeout - (time.monotonic() - start))):
+        with budget.limited(None if timeout is None else max(0.0, limit - (time.monotonic() - start))):
             enc = TaskMaxSAT(prob, **{**(encoding or {}), "unroll": False})
     except budget.LimitReached as exc:
         return stopped(f"{exc.where or 'the maxsat encoding'} did not finish")
     if (search or certificate) and prob.complete and enc.method == "lsu":
-        deadline = None if timeout is None else start + MAXSAT_SEARCH_SHARE * timeout
+        deadline = None if timeout is None else start + MAXSAT_SEARCH_SHARE * limit
         found = _maxsat_proposal(gtn, deadline)
         if isinstance(found, str):
             note = f"; the certificate's search: {found}"
@@ -778,8 +791,7 @@ def maxsat_engine(gtn: GTN, *, timeout: float | None = None, horizon: int | None
             from .encode.certificate import Stopped
 
             prop, names, plan, rp = found
-            if inc is None or prop.opt > inc[1]:
-                inc, inc_replay, where = (plan, prop.opt), rp, "the certificate's search's plan"
+            inc, inc_replay, where = (plan, prop.opt), rp, "the certificate's search's plan"
             if isinstance(prop, Stopped):  # its best run at the limit: an incumbent, nothing to prove
                 note = f"; the certificate's search: {prop.why}"
             else:
@@ -806,19 +818,20 @@ def maxsat_engine(gtn: GTN, *, timeout: float | None = None, horizon: int | None
                 note += f"; the SAT certificate{' case by case' if key == 'cases' else ''}: " \
                         f"{cst.get('failed', 'not proven')}"
 
-    if timeout is not None and time.monotonic() - start >= timeout:
+    if timeout is not None and time.monotonic() - start >= limit:
         # its encoding is built in one piece that cannot be interrupted: not started once the limit has passed
         return stopped("no time left for the linear search")
+    greedy()  # the linear search starts above it (where the certificate's search gave no plan)
     try:  # the unrolling (its window dominance and steps) ticks the budget, the solver calls get the time left
-        with budget.limited(None if timeout is None else max(0.0, timeout - (time.monotonic() - start))):
-            enc.check_faults(None if timeout is None else max(0.001, timeout - (time.monotonic() - start)))
+        with budget.limited(None if timeout is None else max(0.0, limit - (time.monotonic() - start))):
+            enc.check_faults(None if timeout is None else max(0.001, limit - (time.monotonic() - start)))
     except budget.LimitReached as exc:
         return stopped(f"{exc.where or 'the maxsat encoding'} did not finish")
     except ModelError as exc:
         if exc.trace or not str(exc).startswith(FAULTS_UNDECIDED):  # a fault found is the model's error
             raise _fired_again(gtn, exc) from None
         return stopped("the check for faults did not finish")
-    left = None if timeout is None else max(0.001, timeout - (time.monotonic() - start))
+    left = None if timeout is None else max(0.001, limit - (time.monotonic() - start))
     best, proven, st = enc.solve(left, incumbent=None if inc is None else inc[1])
     if inc is not None:
         extra["incumbent"] = st.get("incumbent")
