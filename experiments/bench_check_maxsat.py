@@ -6,6 +6,9 @@ CPU seconds are the child's own and its children's (the MaxSAT solver runs in on
 row per check and a summary per size: median and worst CPU per engine, and the ratio maxsat / smt.
 
     python experiments/bench_check_maxsat.py [--sizes 4,6,8] [--seeds 0,1,2,3,4] [--runs 1] [--timeout 60]
+
+An engine written ``ENGINE@DIR`` (``--engines maxsat@/tmp/base,maxsat``) runs through the source tree DIR (e.g. ``git
+archive REV | tar -x -C DIR``), so that old and new code run side by side, interleaved, in one run.
 """
 
 from __future__ import annotations
@@ -25,12 +28,14 @@ ROOT = Path(__file__).resolve().parents[1]
 
 
 def _run(path: str, engine: str, timeout: float) -> dict:
-    env = {**os.environ, "PYTHONPATH": str(ROOT)}
+    label = engine
+    engine, _, tree = engine.partition("@")
+    env = {**os.environ, "PYTHONPATH": tree or str(ROOT)}
     before = resource.getrusage(resource.RUSAGE_CHILDREN)
     t = time.monotonic()
     p = subprocess.Popen([sys.executable, "-m", "gravitas_smt.cli", "check", path, "--engine", engine,
                           "--timeout", str(timeout), "--format", "json"], stdout=subprocess.PIPE,
-                         stderr=subprocess.PIPE, env=env, text=True)
+                         stderr=subprocess.PIPE, env=env, text=True, cwd=tree or str(ROOT))
     out, err = p.communicate()
     wall = time.monotonic() - t
     after = resource.getrusage(resource.RUSAGE_CHILDREN)
@@ -38,9 +43,9 @@ def _run(path: str, engine: str, timeout: float) -> dict:
     try:
         d = json.loads(out)
     except json.JSONDecodeError:
-        return {"engine": engine, "verdict": f"error: {err.strip().splitlines()[-1:]}", "value": None,
+        return {"engine": label, "verdict": f"error: {err.strip().splitlines()[-1:]}", "value": None,
                 "cpu": cpu, "wall": wall, "reason": None}
-    return {"engine": engine, "verdict": d["verdict"], "value": d["value"], "reason": d["reason"],
+    return {"engine": label, "verdict": d["verdict"], "value": d["value"], "reason": d["reason"],
             "cpu": cpu, "wall": wall, "seconds": d["stats"].get("seconds"), "horizon": d["stats"].get("horizon")}
 
 
