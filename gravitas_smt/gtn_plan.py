@@ -873,8 +873,9 @@ def _maxsat_proposal(gtn: GTN, deadline: float | None):
     """The certificate's search on ``gtn``'s CSP# model (:func:`~.encode.maxsat_cert.propose`) with its run as task
     names, replayed: ``(proposal, names, plan, replay)``, or why there is none (a run that does not replay is none).
     The proposal is a :class:`~.encode.certificate.Stopped` where the search stopped after a goal state (its best
-    run, nothing to prove). Everything here (the model, the search's set-up analyses, which tick the budget opened
-    here, the search and the replay) keeps ``deadline`` (a :func:`time.monotonic` instant)."""
+    run, nothing to prove). The model, the search's set-up analyses (which tick the budget opened here) and the
+    search keep ``deadline`` (a :func:`time.monotonic` instant); the replay of the run found too, or takes at most
+    :data:`MAXSAT_REPLAY_RESERVE` past it where the search ran over (it reads the clock every 256 states)."""
     from .encode.maxsat_cert import propose
     from .encode.query import compile_query
     from .gtn.pipeline import gtn_model_and_names
@@ -890,16 +891,17 @@ def _maxsat_proposal(gtn: GTN, deadline: float | None):
                 prop = propose(compile_query(model, model.assertions[0]), search_by, runs=True)
             except GravitasError as exc:  # a model the search cannot take: the linear search alone answers
                 return str(exc)
-            if isinstance(prop, str):
-                return prop
-            try:
-                full = names.tasks_of(prop.trace)
-            except KeyError as exc:
-                return f"the search's run has an event of no task: {exc}"
-            plan, rp = _replayed_run(gtn, full, prop.opt,
-                                     NEVER if deadline is None else Deadline(max(0.0, deadline - time.monotonic())))
     except budget.LimitReached as exc:  # its share of the limit: name the stage only
         return f"the time limit was reached while {exc.where}" if exc.where else f"time limit: {exc.reason}"
+    if isinstance(prop, str):
+        return prop
+    try:
+        full = names.tasks_of(prop.trace)
+    except KeyError as exc:
+        return f"the search's run has an event of no task: {exc}"
+    try:  # by the deadline, or in a short time past it where the search ran over (it reads the clock every 256 states)
+        plan, rp = _replayed_run(gtn, full, prop.opt, NEVER if deadline is None else Deadline(
+            max(deadline - time.monotonic(), min(MAXSAT_REPLAY_RESERVE, 0.1 * left))))
     except TimeUp:
         return "the time limit was reached while replaying the search's run"
     if not rp.ok or rp.lambda_ != prop.opt:
