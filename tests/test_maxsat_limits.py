@@ -30,6 +30,7 @@ def test_maxsat_at_a_small_limit_on_a_large_pipeline_answers_a_replayed_plan(lar
     assert rp.ok and rp.lambda_ == r.lambda_ and r.trace == rp.trace and r.resources == dict(rp.resources)
 
 
+@pytest.mark.slow  # 8 s of wall clock
 def test_maxsat_keeps_the_certificate_search_s_run_when_the_search_stops(large):
     # the search stopped at its deadline hands over its best run (replayed), better than the greedy plan there
     import gravitas_smt.gtn_plan as gp
@@ -78,7 +79,7 @@ def test_the_step_arcs_analysis_ticks_the_budget():
     assert time.monotonic() - t0 < 0.2 + 3.0
 
 
-@pytest.mark.parametrize("engine", ["smt", "maxsat"])
+@pytest.mark.parametrize("engine", ["smt", pytest.param("maxsat", marks=pytest.mark.slow)])
 def test_check_keeps_its_limit_on_a_large_pipeline(large, engine):
     # check --engine smt: the certificate's knapsack runs the arcs analysis under bmc_reaches' budget; maxsat's
     # block encoding the certificate's search (the model's load is the CLI's, outside this call)

@@ -560,6 +560,7 @@ class TaskMaxSAT:
         for n in tasks:
 
             def run(probe, parts=plans[n], n=n):
+                tick("building the maxsat encoding's leaves", every=64)  # 0.9 s on pipeline(30, s), before the rest
                 tally = _Tally(self, n)
                 for logic, reqs, effect, ops in parts:
                     try:
