@@ -560,6 +560,7 @@ class TaskMaxSAT:
         for n in tasks:
 
             def run(probe, parts=plans[n], n=n):
+                tick("building the maxsat encoding's leaves", every=64)  # 0.9 s on pipeline(30, s), before the rest
                 tally = _Tally(self, n)
                 for logic, reqs, effect, ops in parts:
                     try:
@@ -874,6 +875,7 @@ class TaskMaxSAT:
                         return
 
         def extend(m: int, chain: tuple[int, ...], picks: tuple[int, ...], sigma: dict, state: dict) -> None:
+            tick("finding the maxsat encoding's window dominance", every=64)
             if len(chain) == m:
                 budget[0] -= 1
                 if budget[0] >= 0 and not any((chain[a:b], picks[a:b]) in done
@@ -1064,13 +1066,7 @@ class TaskMaxSAT:
         """
         import copy
 
-        below = sorted(r for r in self.resources if self.bottom[r] < 0)
-        if below:  # the certificates' encodings of a resource's value count from 0 (see the module docstring)
-            from .maxsat_cert import CertificateSkipped
-
-            raise CertificateSkipped(f"{', '.join(below)} may go below 0, and the certificate's checks count a counted "
-                        "resource's value from 0")
-        one = copy.copy(self)
+        one = copy.copy(self)  # a resource's values from its bottom, as in the unrolling (the certificates too)
         one.fixed_start = False
         cnf = one.cnf = _Clauses()
         one.x, one.faults, one.y_lambda = [], [], []
