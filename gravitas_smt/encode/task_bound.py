@@ -74,6 +74,9 @@ class TaskBound:
     reasons: dict[str, str] = field(default_factory=dict)
     resource: str | None = None
     starts: dict[str, int | None] = field(default_factory=dict)
+    #: per reachable task, the writes of its effect the bound was derived from (:func:`objective_gain` reads them
+    #: instead of deriving them again)
+    writes: dict[str, list[_Write]] = field(default_factory=dict, repr=False, compare=False)
 
     @property
     def reason(self) -> str:
@@ -378,7 +381,7 @@ def task_bound(gtn: GTN) -> TaskBound:
         if not changed:
             break
     if any(v is None for v in exec_.values()):
-        return TaskBound(exec_, None, why, starts=starts)
+        return TaskBound(exec_, None, why, starts=starts, writes=writes)
     counted = [n for n in names if tasks[n].guard != TRUE or tasks[n].effect.stmts]
     # each resource bounds the runs on its own: its covered tasks together at most ``count`` times, every other
     # task at most its own bound; so each joint bound starts from the plain sum, never from another's lowered one
@@ -396,7 +399,7 @@ def task_bound(gtn: GTN) -> TaskBound:
         joint = plain - sum(exec_[n] for n in covered) + count  # type: ignore[misc]
         if joint < horizon:
             horizon, best_r = joint, r
-    return TaskBound(exec_, horizon, why, best_r, starts)
+    return TaskBound(exec_, horizon, why, best_r, starts, writes)
 
 
 def _times(k: int) -> str:
@@ -647,16 +650,17 @@ def _guarded_amount(gtn: GTN, r: str, guard: Expr) -> int | None:
     return best
 
 
-def objective_gain(gtn: GTN, name: str) -> tuple[int, int] | None:
+def objective_gain(gtn: GTN, name: str, writes: list[_Write] | None = None) -> tuple[int, int] | None:
     """Sound (lo, hi) of the change of the objective by one execution of ``name`` (None: unknown).
 
     Read off the (lowered) effect: every write of the objective must be ``+=`` or ``-=`` of an
     amount with a known interval (a constant, a cost-table lookup); anything else is unknown.
+    ``writes``: the effect's writes where the caller has them (:attr:`TaskBound.writes`), else derived here.
     """
     t = gtn.tasks[name]
     local = _locals(t.effect)
     lo = hi = 0
-    for w in _writes(gtn, t.effect):
+    for w in _writes(gtn, t.effect) if writes is None else writes:
         if w.base != gtn.objective:
             continue
         if w.op not in ("+=", "-=") or w.value is None:

@@ -476,10 +476,12 @@ class TaskSMT:
     @functools.cached_property
     def _objective_gains(self) -> dict[str, tuple[int, int] | None]:
         """Per task, the sound (lo, hi) change of the objective by one execution (:func:`~.task_bound.objective_gain`;
-        None: unknown), derived once for the prefix cuts and the objective's range."""
+        None: unknown), derived once for the prefix cuts and the objective's range, from the writes the bound read
+        (:attr:`~.task_bound.TaskBound.writes`; of the same resolved GTN)."""
         from .task_bound import objective_gain
 
-        return {t: objective_gain(self.gtn, t) for t in self.tasks}
+        writes = self.prob.bound.writes
+        return {t: objective_gain(self.gtn, t, writes.get(t)) for t in self.tasks}
 
     def _prefix_cuts(self) -> list[z3.BoolRef]:
         """Implied relaxations: what the steps from ``j`` on can still add to Λ, or spend.
@@ -648,12 +650,15 @@ class TaskSMT:
         # of fresh pages: 2 000 page faults, about 5 ms of a fresh process, more than its search at Level 1 with 8-12
         # areas); past its limit the stages as above
         # (without relevancy propagation, a heuristic of the SMT core for formulas with many Boolean connectives: the
-        # same verdicts, 5-25% less time on the survey's structure checks at Level 1 with 8-16 areas, the record -11)
+        # same verdicts, 5-25% less time on the survey's structure checks at Level 1 with 8-16 areas, the record -11;
+        # and without the value propagation of its preprocessing, which rewrites every assertion by the unit ones
+        # before the search: the same verdicts, 10-25% less time on the same checks, the record -12)
         if len(self.structure_text) <= SMALL_STRUCTURE[0]:
             s = z3.SimpleSolver()
             s.set("timeout", _timeout_ms(deadline))
             s.set("rlimit", SMALL_STRUCTURE[1])
             s.set("relevancy", 0)
+            s.set("propagate_values", False)
             s.from_string(self.structure_text)
             s.add(self.extra + [self.lam > best])
             r = s.check()
