@@ -58,8 +58,8 @@ from dataclasses import dataclass, field
 from itertools import product
 
 from ..gtn.model import GTN, conjuncts
-from ..lang.ast import TRUE, Assign, Binary, Block, Const, Expr, Index, Local, Name, Op, Stmt
-from ..lang.subst import assignments, index_chain, target_name
+from ..lang.ast import TRUE, Assign, Binary, Block, Const, Expr, If, Index, Local, Name, Op, Stmt, While
+from ..lang.subst import index_chain, target_name
 
 Cell = tuple[str, int]  # variable name, flat offset within it
 
@@ -158,21 +158,28 @@ class _Write:
 
 
 def _writes(gtn: GTN, s: Stmt) -> list[_Write]:
-    """The writes of ``s`` in source order; one inside a branch or a loop has the operator ``"?"``."""
-    plain: set[int] = set()  # the assignments reached through blocks alone
-    todo = [s]
-    while todo:
-        t = todo.pop()
-        if type(t) is Block:
-            todo.extend(t.stmts)
-        elif type(t) is Assign:
-            plain.add(id(t))
+    """The writes of ``s`` in source order; one inside a branch or a loop has the operator ``"?"``.
+
+    One pre-order walk (as :func:`~gravitas_smt.lang.subst.statements`), each statement with whether only blocks
+    lead to it."""
     out: list[_Write] = []
-    for a in assignments(s):
-        b = target_name(a.target)
-        if b is not None:
-            op, value = _increment(a) or (a.op, a.value)
-            out.append(_Write(b, _cell(gtn, a.target), op if id(a) in plain else "?", value))
+    todo: list[tuple[Stmt, bool]] = [(s, True)]
+    while todo:
+        t, plain = todo.pop()
+        k = type(t)
+        if k is Block:
+            todo.extend((c, plain) for c in reversed(t.stmts))  # type: ignore[attr-defined]
+        elif k is Assign:
+            b = target_name(t.target)  # type: ignore[attr-defined]
+            if b is not None:
+                op, value = _increment(t) or (t.op, t.value)  # type: ignore[arg-type, attr-defined]
+                out.append(_Write(b, _cell(gtn, t.target), op if plain else "?", value))  # type: ignore[attr-defined]
+        elif k is If:
+            if t.orelse is not None:  # type: ignore[attr-defined]
+                todo.append((t.orelse, False))  # type: ignore[attr-defined]
+            todo.append((t.then, False))  # type: ignore[attr-defined]
+        elif k is While:
+            todo.append((t.body, False))  # type: ignore[attr-defined]
     return out
 
 

@@ -120,3 +120,14 @@ def test_each_resource_bounds_the_runs_from_the_plain_sum_not_from_another_resou
     b = task_bound(resolve(g))
     assert _most(g, {"a", "b"}) == want
     assert b.horizon == want, b.reason  # sound (no run is longer) and, here, tight
+
+
+def test_the_writes_are_in_source_order_and_those_in_a_branch_or_loop_are_unknown():
+    from gravitas_smt.encode.task_bound import _writes
+    from gravitas_smt.gtn.build import block
+
+    g = make_gtn([make_task("main")], "main", [VarDecl(v, (0,)) for v in "wxyz"])
+    s = block("y = 1; if (x > 0) { y = 2; } else { z = z - 2; } w = w + 1; while (x < 3) { x += 1; } z -= 4;")
+    got = [(w.base, w.cell, w.op, None if w.value is None else w.value.value) for w in _writes(g, s)]
+    assert got == [("y", ("y", 0), "=", 1), ("y", ("y", 0), "?", 2), ("z", ("z", 0), "?", 2),
+                   ("w", ("w", 0), "+=", 1), ("x", ("x", 0), "?", 1), ("z", ("z", 0), "-=", 4)]
