@@ -157,6 +157,10 @@ class TaskSMT:
         self.extra: list[z3.BoolRef] = []
         #: what the last :meth:`check_faults` did: fault conditions in all, refuted locally, left to the unrolling
         self.fault_stats: dict[str, object] = {}
+        #: the last step whose literals a caller took by :meth:`fire_text` (-1: none); :attr:`x`, :attr:`used`,
+        #: :attr:`fire`, :attr:`structure` and :attr:`structure_decls` hand out every step's (:meth:`_named_upto`)
+        self._named = -1
+        self._named_all = False
         # the configurations a plan can be in after exactly j executions (an unused step ends the plan): an
         # edge from any other never fires at step j, so its task's guard and effect are not built there
         out_of: list[list[int]] = [[] for _ in range(nq)]  # per configuration, the edges leaving it
@@ -188,16 +192,19 @@ class TaskSMT:
         # the constraints (the structure check's SAT solver took 5-7 ms at Level 1 with 8 areas mostly on them);
         # where a configuration has many ways in and out (the survey's choice of the next area), one literal
         # ``c{q}@{j}`` stands between them (implied by the edges out, implying one of the edges in)
-        decls = [f"(declare-const |x{k}@{j}| Bool)" for j in range(H) for k in sorted(self.live_edges[j])]
-        decls += [f"(declare-const |used@{j}| Bool)" for j in range(H)]
-        rows = []
+        # per step j: its declarations (the edge literals, used@j, the c{q}@j) and its rows, kept apart so that the
+        # structure check can take the steps up to the last one a caller's constraints name (:meth:`_structure_upto`)
+        xdecls = [[f"(declare-const |x{k}@{j}| Bool)" for k in sorted(self.live_edges[j])] for j in range(H)]
+        cdecls: list[list[str]] = [[] for _ in range(H)]
+        rows: list[list[str]] = [[] for _ in range(H)]
         for j in range(H):
             budget.tick(BUILDING, every=1)
             here = sorted(self.live_edges[j])
             xs = [f"|x{k}@{j}|" for k in here]
-            rows.append(f"(= |used@{j}| (or {' '.join(xs)}))" if xs else f"(not |used@{j}|)")
+            out = rows[j]
+            out.append(f"(= |used@{j}| (or {' '.join(xs)}))" if xs else f"(not |used@{j}|)")
             if len(xs) > 1:  # no edge at all (every task folded away): nothing to choose
-                rows.append(f"((_ at-most 1) {' '.join(xs)})")
+                out.append(f"((_ at-most 1) {' '.join(xs)})")
             if j == 0:
                 continue
             before = self.live_edges[j - 1]
@@ -208,16 +215,15 @@ class TaskSMT:
                 ins = [f"|x{m}@{j - 1}|" for m in into[q] if m in before]
                 came = ins[0] if len(ins) == 1 else f"(or {' '.join(ins)})"
                 if len(ks) > 1 and len(ins) > 1:  # many ways in and out: one literal between, not ins x outs
-                    decls.append(f"(declare-const |c{q}@{j}| Bool)")
-                    rows.append(f"(=> |c{q}@{j}| {came})")
+                    cdecls[j].append(f"(declare-const |c{q}@{j}| Bool)")
+                    out.append(f"(=> |c{q}@{j}| {came})")
                     came = f"|c{q}@{j}|"
-                rows += [f"(=> |x{k}@{j}| {came})" for k in ks]
+                out += [f"(=> |x{k}@{j}| {came})" for k in ks]
+        self._step_text = (xdecls, cdecls, rows)
         #: the step structure alone as SMT-LIB text: the automaton's edges, at most one a step, each from where the
         #: step before went, the plan a prefix (Booleans only; :meth:`solve` tries a caller's constraints against it
         #: first)
-        self.structure_text = "\n".join(decls) + "\n" + "\n".join(f"(assert {r})" for r in rows)
-        #: the declarations of the structure's literals (SMT-LIB), for a caller's text over them (:meth:`fire_text`)
-        self.structure_decls = "\n".join(decls)
+        self.structure_text = self._structure_upto(H - 1)
         self._edges_of = by_task
         self._structure: list[z3.BoolRef] | None = None
         self._implied: list[z3.BoolRef] | None = None  # the proven caps, built when first needed (:attr:`implied`)
@@ -310,9 +316,33 @@ class TaskSMT:
         self.encode_seconds += time.process_time() - t0
         return self._data
 
+    def _structure_upto(self, last: int) -> str:
+        """The step structure of steps ``0..last`` as SMT-LIB text (``last = H - 1``: :attr:`structure_text`), in the
+        order of the whole: the edge literals, the ``used`` literals, the ``c`` literals, then the rows by step."""
+        rows = self._step_text[2]
+        return self._decls_upto(last) + "\n" + "\n".join(f"(assert {r})" for j in range(last + 1) for r in rows[j])
+
+    def _decls_upto(self, last: int) -> str:
+        xdecls, cdecls, _ = self._step_text
+        steps = range(last + 1)
+        decls = [d for j in steps for d in xdecls[j]] + [f"(declare-const |used@{j}| Bool)" for j in steps]
+        return "\n".join(decls + [d for j in steps for d in cdecls[j]])
+
+    def _named_upto(self) -> int:
+        """The last step whose structure literals a caller has been handed (:attr:`_named`; every step once the
+        literals went out as terms or declarations)."""
+        return self.H - 1 if self._named_all else self._named
+
+    @property
+    def structure_decls(self) -> str:
+        """The declarations of the structure's literals (SMT-LIB), for a caller's text over them (:meth:`fire_text`)."""
+        self._named_all = True
+        return self._decls_upto(self.H - 1)
+
     def _lits(self) -> tuple:
         """``(x, used, fire)`` as terms, built on first use: a proof by the structure's text alone (the structure
         check, the groups proven on the GTN) needs none of them."""
+        self._named_all = True  # the literals of every step handed out as terms (:meth:`_named_upto`)
         if self._literals is None:
             ctx, sort, n = z3.main_ctx(), z3.BoolSort(), len(self.prob.automaton.edges)
             false = z3.BoolVal(False, ctx)  # an edge that never fires at step j (not in the structure's text)
@@ -391,6 +421,7 @@ class TaskSMT:
     @property
     def structure(self) -> list[z3.BoolRef]:
         """The step structure's constraints as terms (:attr:`structure_text` parsed, once)."""
+        self._named_all = True
         if self._structure is None:
             v = z3.parse_smt2_string(self.structure_text)
             self._structure = [v[i] for i in range(len(v))]
@@ -431,6 +462,8 @@ class TaskSMT:
         """``fire[j][task]`` as SMT-LIB text over the names of :attr:`structure_decls` (``false`` where no edge of
         ``task`` is a step ``j`` literal): for a caller that writes its constraints as text."""
         ks = self._edges_of.get(task, []) if 0 <= j < self.H else []
+        if ks:
+            self._named = max(self._named, j)
         lits = [f"|x{k}@{j}|" for k in ks if k in self.live_edges[j]]
         return "false" if not lits else lits[0] if len(lits) == 1 else f"(or {' '.join(lits)})"
 
@@ -653,13 +686,21 @@ class TaskSMT:
         # same verdicts, 5-25% less time on the survey's structure checks at Level 1 with 8-16 areas, the record -11;
         # and without the value propagation of its preprocessing, which rewrites every assertion by the unit ones
         # before the search: the same verdicts, 10-25% less time on the same checks, the record -12)
-        if len(self.structure_text) <= SMALL_STRUCTURE[0]:
+        # Only the steps up to the last one whose literals the caller's constraints were given (:meth:`_named_upto`):
+        # the rows of a later step are satisfied by leaving it and every step after it unused (no edge literal true,
+        # used false, each c literal false), whatever the steps before do, and they share no literal with the
+        # constraints or with Λ (free here); so the query without them has the same answer. It is a subset of the
+        # search's constraints either way, so its unsat is the search's whatever a caller named (the survey's closed
+        # tree names the steps up to its depth: 12 of 16 at Level 1 with 8 areas, 18 of 24 with 12)
+        last = self._named_upto()
+        text = self.structure_text if last >= self.H - 1 else self._structure_upto(max(last, 0))
+        if len(text) <= SMALL_STRUCTURE[0]:
             s = z3.SimpleSolver()
             s.set("timeout", _timeout_ms(deadline))
             s.set("rlimit", SMALL_STRUCTURE[1])
             s.set("relevancy", 0)
             s.set("propagate_values", False)
-            s.from_string(self.structure_text)
+            s.from_string(text)
             s.add(self.extra + [self.lam > best])
             r = s.check()
             if r != z3.unknown:
@@ -670,7 +711,7 @@ class TaskSMT:
         for i, tactic in enumerate(stages):
             s = z3.Solver() if tactic is None else tactic.solver()
             s.set("timeout", _timeout_ms(deadline))
-            s.from_string(self.structure_text)
+            s.from_string(text)
             s.add(self.extra + [self.lam > best])
             r = s.check()
             if r == z3.unsat:

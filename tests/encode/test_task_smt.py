@@ -217,3 +217,20 @@ def test_the_structure_checks_stages_answer_as_one_complete_solver(monkeypatch, 
         assert want != z3.unknown
         assert real(enc, bound, None) is (want == z3.unsat), bound
     assert real(enc, best, None) is True  # the survey's proof: the tree's clauses refute every better plan
+
+
+def test_the_structure_check_takes_the_steps_up_to_the_last_one_the_constraints_name():
+    # the rows of the steps after the last one a caller's text names (fire_text) are left out of the structure check
+    # (equisatisfiable: those steps stay unused); literals handed out as terms or declarations name every step
+    enc = TaskSMT(task_problem(family.pipeline(2, 1)))
+    H = enc.H
+    assert enc._structure_upto(H - 1) == enc.structure_text and enc._named_upto() == -1
+    t = next(t for t in enc.tasks if enc.fire_text(1, t) != "false")
+    assert enc._named_upto() == 1 and len(enc._structure_upto(1)) < len(enc.structure_text)
+    lit = z3.Bool(enc.fire_text(1, t).strip("|")) if enc.fire_text(1, t).startswith("|") else None
+    if lit is not None:  # one edge: the literal itself; a plan may use step 1 (nothing refuted), not step 1 alone
+        enc.extra = [lit]
+        assert enc._structure_refutes(-10**9, None) is False
+    enc.extra = [z3.Not(enc.used[0]), enc.used[1]]  # the terms name every step: the whole structure refutes it
+    assert enc._named_upto() == H - 1
+    assert enc._structure_refutes(10, None) is True
