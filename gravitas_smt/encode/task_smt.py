@@ -41,7 +41,9 @@ Generic for any GTN (nothing here knows a mission family). Over a horizon of ``H
 - a caller's constraints (:attr:`TaskSMT.extra`, plan_gtn's ``constraints``) are first tried with
   the step structure alone (:attr:`TaskSMT.structure`, Booleans) and ``Λ > best``: a subset of the
   search, so its ``unsat`` proves the incumbent optimal without the data state (where the caller's
-  constraints carry a branch-and-bound proof over the task positions).
+  constraints carry a branch-and-bound proof over the task positions); only the steps up to the last one whose
+  literals the caller took by :meth:`TaskSMT.fire_text` (every step once they went out as terms): the later ones,
+  left unused, satisfy their rows, so the answer is the same.
 
 Built in two parts: the step structure eagerly, as SMT-LIB text (parsed in one call where a query needs
 its terms); the data state's variables per step, each task's template, the declared ranges, the goal, the step
