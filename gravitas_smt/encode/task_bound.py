@@ -58,8 +58,8 @@ from dataclasses import dataclass, field
 from itertools import product
 
 from ..gtn.model import GTN, conjuncts
-from ..lang.ast import TRUE, Assign, Binary, Block, Const, Expr, Index, Local, Name, Op, Stmt
-from ..lang.subst import assignments, index_chain, target_name
+from ..lang.ast import TRUE, Assign, Binary, Block, Const, Expr, If, Index, Local, Name, Op, Stmt, While
+from ..lang.subst import index_chain, target_name
 
 Cell = tuple[str, int]  # variable name, flat offset within it
 
@@ -74,6 +74,9 @@ class TaskBound:
     reasons: dict[str, str] = field(default_factory=dict)
     resource: str | None = None
     starts: dict[str, int | None] = field(default_factory=dict)
+    #: per reachable task, the writes of its effect the bound was derived from (:func:`objective_gain` reads them
+    #: instead of deriving them again)
+    writes: dict[str, list[_Write]] = field(default_factory=dict, repr=False, compare=False)
 
     @property
     def reason(self) -> str:
@@ -155,21 +158,28 @@ class _Write:
 
 
 def _writes(gtn: GTN, s: Stmt) -> list[_Write]:
-    """The writes of ``s`` in source order; one inside a branch or a loop has the operator ``"?"``."""
-    plain: set[int] = set()  # the assignments reached through blocks alone
-    todo = [s]
-    while todo:
-        t = todo.pop()
-        if type(t) is Block:
-            todo.extend(t.stmts)
-        elif type(t) is Assign:
-            plain.add(id(t))
+    """The writes of ``s`` in source order; one inside a branch or a loop has the operator ``"?"``.
+
+    One pre-order walk (as :func:`~gravitas_smt.lang.subst.statements`), each statement with whether only blocks
+    lead to it."""
     out: list[_Write] = []
-    for a in assignments(s):
-        b = target_name(a.target)
-        if b is not None:
-            op, value = _increment(a) or (a.op, a.value)
-            out.append(_Write(b, _cell(gtn, a.target), op if id(a) in plain else "?", value))
+    todo: list[tuple[Stmt, bool]] = [(s, True)]
+    while todo:
+        t, plain = todo.pop()
+        k = type(t)
+        if k is Block:
+            todo.extend((c, plain) for c in reversed(t.stmts))  # type: ignore[attr-defined]
+        elif k is Assign:
+            b = target_name(t.target)  # type: ignore[attr-defined]
+            if b is not None:
+                op, value = _increment(t) or (t.op, t.value)  # type: ignore[arg-type, attr-defined]
+                out.append(_Write(b, _cell(gtn, t.target), op if plain else "?", value))  # type: ignore[attr-defined]
+        elif k is If:
+            if t.orelse is not None:  # type: ignore[attr-defined]
+                todo.append((t.orelse, False))  # type: ignore[attr-defined]
+            todo.append((t.then, False))  # type: ignore[attr-defined]
+        elif k is While:
+            todo.append((t.body, False))  # type: ignore[attr-defined]
     return out
 
 
@@ -378,7 +388,7 @@ def task_bound(gtn: GTN) -> TaskBound:
         if not changed:
             break
     if any(v is None for v in exec_.values()):
-        return TaskBound(exec_, None, why, starts=starts)
+        return TaskBound(exec_, None, why, starts=starts, writes=writes)
     counted = [n for n in names if tasks[n].guard != TRUE or tasks[n].effect.stmts]
     # each resource bounds the runs on its own: its covered tasks together at most ``count`` times, every other
     # task at most its own bound; so each joint bound starts from the plain sum, never from another's lowered one
@@ -396,7 +406,7 @@ def task_bound(gtn: GTN) -> TaskBound:
         joint = plain - sum(exec_[n] for n in covered) + count  # type: ignore[misc]
         if joint < horizon:
             horizon, best_r = joint, r
-    return TaskBound(exec_, horizon, why, best_r, starts)
+    return TaskBound(exec_, horizon, why, best_r, starts, writes)
 
 
 def _times(k: int) -> str:
@@ -647,16 +657,17 @@ def _guarded_amount(gtn: GTN, r: str, guard: Expr) -> int | None:
     return best
 
 
-def objective_gain(gtn: GTN, name: str) -> tuple[int, int] | None:
+def objective_gain(gtn: GTN, name: str, writes: list[_Write] | None = None) -> tuple[int, int] | None:
     """Sound (lo, hi) of the change of the objective by one execution of ``name`` (None: unknown).
 
     Read off the (lowered) effect: every write of the objective must be ``+=`` or ``-=`` of an
     amount with a known interval (a constant, a cost-table lookup); anything else is unknown.
+    ``writes``: the effect's writes where the caller has them (:attr:`TaskBound.writes`), else derived here.
     """
     t = gtn.tasks[name]
     local = _locals(t.effect)
     lo = hi = 0
-    for w in _writes(gtn, t.effect):
+    for w in _writes(gtn, t.effect) if writes is None else writes:
         if w.base != gtn.objective:
             continue
         if w.op not in ("+=", "-=") or w.value is None:
