@@ -395,14 +395,18 @@ def by_cases(u, mem: Members, base, pruned, inv, goal, objective, sign: int, opt
 
 def _by_source(u, fault) -> dict | None:
     """The disjuncts of ``fault`` by the location their first conjunct ``loc@0 == l`` names (each is false
-    elsewhere), None when one does not have that form."""
+    elsewhere), None when one does not have that form. Read on the raw ASTs (:class:`.cert_edges.Raw`)."""
+    from .cert_edges import Raw
+
+    raw = Raw(fault.ctx)
     out: dict = {}
-    loc = u.loc(0)
-    for d in fault.children() if z3.is_or(fault) else [fault]:
-        first = d.arg(0) if z3.is_and(d) and d.num_args() > 0 else d
-        if not (z3.is_eq(first) and first.arg(0).eq(loc) and z3.is_int_value(first.arg(1))):
+    loc = raw.id(u.loc(0).as_ast())
+    f = fault.as_ast()
+    for d in raw.args(f) if raw.op(f) == z3.Z3_OP_OR else [f]:
+        first = raw.arg(d, 0) if raw.op(d) == z3.Z3_OP_AND and raw.nargs(d) > 0 else d
+        if raw.op(first) != z3.Z3_OP_EQ or raw.id(raw.arg(first, 0)) != loc or not raw.is_int(raw.arg(first, 1)):
             return None
-        out.setdefault(first.arg(1).as_long(), []).append(d)
+        out.setdefault(raw.int_value(raw.arg(first, 1)), []).append(raw.wrap(d))
     return out
 
 

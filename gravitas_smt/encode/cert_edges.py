@@ -59,56 +59,88 @@ class EdgeSteps:
     def __init__(self, u, trans: list) -> None:
         self.u = u
         n = len(u.system.edges)
-        takes = [u.takes(0, i) for i in range(n)]
-        index = {t.get_id(): i for i, t in enumerate(takes)}
         self.n = n
         self._bodies: dict[int, z3.BoolRef] = {}
         self._guarded: dict[int, list] = {}
         self._rest: list = []
-
-        def edge_of(a) -> int | None:
-            return index.get(a.get_id())
-
-        def fault_part(d) -> None:  # one disjunct of an excluded fault: ``takes(j) ∧ X`` is only edge j's
-            if z3.is_and(d) and d.num_args() >= 2 and edge_of(d.arg(0)) is not None:
-                rest = [d.arg(k) for k in range(1, d.num_args())]
-                self._guarded.setdefault(edge_of(d.arg(0)), []).append(z3.Not(and_all(rest)))
-            else:
-                self._rest.append(z3.Not(d))
-
         self._dst: dict[int, int] = {}  # edge -> loc@1 as a shared frame of its end fixes it
         self._frame: dict[int, z3.BoolRef] = {}  # edge -> the consequent of that frame
-        nxt = u.loc(1)
+        self._memo: dict = {}
+        ctx = u.loc(0).ctx
+        self._raw = raw = Raw(ctx)
+        # the relation is read on the raw ASTs (the Python wrappers cost several times the walk: 7.6 s against
+        # ... on return_home's 32,346 edges, ``docs/decisions/2026-12-18-certificate-groups-12.md``); a wrapper
+        # is made only for what is kept
+        if u.choice == "int":
+            edge = u.edge(0)
+            self._edge_id = raw.id(edge.as_ast())
+            self._takes = None
+            self._fix = lambda i: [(edge, z3.IntVal(i))]
+        else:
+            takes = [u.takes(0, i) for i in range(n)]
+            self._edge_id = None
+            self._takes = {t.get_id(): i for i, t in enumerate(takes)}
+            self._fix = lambda i: [(t, z3.BoolVal(j == i)) for j, t in enumerate(takes)]
+        nxt = raw.id(u.loc(1).as_ast())
+        self._loc_ids = {raw.id(u.loc(0).as_ast()): 0, nxt: 1}
+        op, arg, nargs, wrap = raw.op, raw.arg, raw.nargs, raw.wrap
+
+        def fault_part(d) -> None:  # one disjunct of an excluded fault: ``takes(j) ∧ X`` is only edge j's
+            k = nargs(d)
+            j = self._edge_of(arg(d, 0)) if op(d) == z3.Z3_OP_AND and k >= 2 else None
+            if j is not None:
+                rest = [arg(d, m) for m in range(1, k)]
+                self._guarded.setdefault(j, []).append(wrap(raw.not_(rest[0] if k == 2 else raw.and_(rest))))
+            else:
+                self._rest.append(wrap(raw.not_(d)))
 
         def frame_part(c) -> None:  # ``(takes(a) | takes(b) | ...) -> (loc@1 == dst & ...)``: a shared frame
-            if not (z3.is_implies(c) and z3.is_and(c.arg(1)) and c.arg(1).num_args() > 0):
+            then = arg(c, 1)
+            if op(then) != z3.Z3_OP_AND or nargs(then) == 0:
                 return
-            dst = _other(c.arg(1).arg(0), nxt)
-            if dst is None or not z3.is_int_value(dst):
+            dst = raw.other(arg(then, 0), nxt)
+            if dst is None or not raw.is_int(dst):
                 return
-            who = c.arg(0).children() if z3.is_or(c.arg(0)) else [c.arg(0)]
-            mine = [edge_of(a) for a in who]
+            who = arg(c, 0)
+            mine = [self._edge_of(a) for a in (raw.args(who) if op(who) == z3.Z3_OP_OR else [who])]
             if all(j is not None for j in mine):
+                value, frame = raw.int_value(dst), None
                 for j in mine:
-                    self._dst.setdefault(j, dst.as_long())
-                    self._frame.setdefault(j, c.arg(1))
+                    if j not in self._dst:
+                        self._dst[j] = value
+                    if j not in self._frame:
+                        frame = wrap(then) if frame is None else frame
+                        self._frame[j] = frame
 
-        for c in trans:
-            if z3.is_implies(c) and edge_of(c.arg(0)) is not None and edge_of(c.arg(0)) not in self._bodies:
-                self._bodies[edge_of(c.arg(0))] = c.arg(1)
-            elif z3.is_not(c) and z3.is_or(c.arg(0)):
-                for d in c.arg(0).children():
-                    fault_part(d)
-            elif z3.is_not(c):
-                fault_part(c.arg(0))
-            else:
+        for conj in trans:
+            c = conj.as_ast()
+            kind = op(c)
+            if kind == z3.Z3_OP_IMPLIES:
+                j = self._edge_of(arg(c, 0))
+                if j is not None and j not in self._bodies:
+                    self._bodies[j] = wrap(arg(c, 1))
+                    continue
                 frame_part(c)
-                self._rest.append(c)
-        if u.choice == "int":
-            self._fix = lambda i: [(u.edge(0), z3.IntVal(i))]
-        else:
-            self._fix = lambda i: [(t, z3.BoolVal(j == i)) for j, t in enumerate(takes)]
-        self._memo: dict = {}
+                self._rest.append(conj)
+            elif kind == z3.Z3_OP_NOT:
+                inner = arg(c, 0)
+                for d in raw.args(inner) if op(inner) == z3.Z3_OP_OR else [inner]:
+                    fault_part(d)
+            else:
+                self._rest.append(conj)
+
+    def _edge_of(self, a) -> int | None:
+        """The edge ``i`` when the raw AST ``a`` is the unrolling's ``takes(0, i)``, else None."""
+        raw = self._raw
+        if self._takes is not None:
+            return self._takes.get(raw.id(a))
+        if raw.op(a) != z3.Z3_OP_EQ or raw.id(raw.arg(a, 0)) != self._edge_id:
+            return None
+        v = raw.arg(a, 1)
+        if not raw.is_int(v):
+            return None
+        i = raw.int_value(v)
+        return i if 0 <= i < self.n else None
 
     def step(self, i: int) -> list:
         """Conjuncts equivalent to ``T ∧ takes(0, i)``: edge ``i``'s implication's body, its own excluded faults,
@@ -138,13 +170,16 @@ class EdgeSteps:
         if hit is None:
             found = [None, None]
             body = self._bodies.get(i)
-            if body is not None and z3.is_and(body):
-                locs = [self.u.loc(0), self.u.loc(1)]
-                for c in body.children():
-                    if z3.is_eq(c) and z3.is_int_value(c.arg(1)):
-                        for j in (0, 1):
-                            if c.arg(0).eq(locs[j]) and found[j] is None:
-                                found[j] = c.arg(1).as_long()
+            raw = self._raw
+            if body is not None and raw.op(body.as_ast()) == z3.Z3_OP_AND:
+                locs = self._loc_ids
+                for c in raw.args(body.as_ast()):
+                    if raw.op(c) == z3.Z3_OP_EQ:
+                        v = raw.arg(c, 1)
+                        if raw.is_int(v):
+                            j = locs.get(raw.id(raw.arg(c, 0)))
+                            if j is not None and found[j] is None:
+                                found[j] = raw.int_value(v)
             hit = self._memo[("ends", i)] = tuple(found)
         return hit
 
@@ -160,15 +195,29 @@ class EdgeSteps:
         written cells) of the shared frame of edge ``i``'s end or of its own body (each holds whenever edge ``i``
         is taken), None when neither has one. A shared frame is ``loc@1 == dst`` and then one equation per cell
         in order, so its ``1 + index``-th conjunct is read first (and checked), else every conjunct is."""
+        t = self._says(i, self._raw.id(post.as_ast()), index)
+        return None if t is None else z3.z3._to_expr_ref(t, post.ctx)
+
+    def tells(self, i: int, post: z3.ExprRef, index: int | None, term: z3.ExprRef) -> bool:
+        """:meth:`says` gives ``term`` (compared on the ASTs, without a wrapper)."""
+        t = self._says(i, self._raw.id(post.as_ast()), index)
+        return t is not None and self._raw.id(t) == self._raw.id(term.as_ast())
+
+    def _says(self, i: int, post: int, index: int | None):
+        """:meth:`says` on the raw ASTs (``post``: the id of the cell's term)."""
+        raw = self._raw
         frame, body = self._frame.get(i), self._bodies.get(i)
-        if frame is not None and index is not None and frame.num_args() > 1 + index:
-            t = _other(frame.arg(1 + index), post)
-            if t is not None:
-                return t
+        if frame is not None and index is not None:
+            f = frame.as_ast()
+            if raw.nargs(f) > 1 + index:
+                t = raw.other(raw.arg(f, 1 + index), post)
+                if t is not None:
+                    return t
         for part in (frame, body):
             if part is not None:
-                for c in part.children() if z3.is_and(part) else [part]:
-                    t = _other(c, post)
+                a = part.as_ast()
+                for c in raw.args(a) if raw.op(a) == z3.Z3_OP_AND else [a]:
+                    t = raw.other(c, post)
                     if t is not None:
                         return t
         return None
@@ -196,12 +245,58 @@ class EdgeSteps:
                 self.at(and_all(b1), 1, dst), z3.Not(self.at(p1, 1, dst))]
 
 
-def _other(c: z3.ExprRef, t: z3.ExprRef) -> z3.ExprRef | None:
-    """``u`` where ``c`` is the equation ``t == u`` (Z3 may keep its two sides in either order), else None."""
-    if not z3.is_eq(c):
-        return None
-    a, b = c.arg(0), c.arg(1)
-    return b if a.eq(t) else a if b.eq(t) else None
+class Raw:
+    """The few reads and builds of :class:`EdgeSteps` on raw ASTs of ``ctx`` (no Python wrapper per term)."""
+
+    def __init__(self, ctx) -> None:
+        self.ctx = ctx
+        self.c = ctx.ref()
+
+    def id(self, a) -> int:
+        return z3.Z3_get_ast_id(self.c, a)
+
+    def op(self, a) -> int | None:
+        """The declaration kind of an application (``Z3_OP_AND`` ...), None for anything else."""
+        c = self.c
+        if z3.Z3_get_ast_kind(c, a) != z3.Z3_APP_AST:
+            return None
+        return z3.Z3_get_decl_kind(c, z3.Z3_get_app_decl(c, a))
+
+    def nargs(self, a) -> int:
+        return z3.Z3_get_app_num_args(self.c, a)
+
+    def arg(self, a, k: int):
+        return z3.Z3_get_app_arg(self.c, a, k)
+
+    def args(self, a) -> list:
+        c = self.c
+        return [z3.Z3_get_app_arg(c, a, k) for k in range(z3.Z3_get_app_num_args(c, a))]
+
+    def is_int(self, a) -> bool:
+        """An integer numeral."""
+        c = self.c
+        return (z3.Z3_get_ast_kind(c, a) == z3.Z3_NUMERAL_AST
+                and z3.Z3_get_sort_kind(c, z3.Z3_get_sort(c, a)) == z3.Z3_INT_SORT)
+
+    def int_value(self, a) -> int:
+        return int(z3.Z3_get_numeral_string(self.c, a))
+
+    def other(self, a, t: int):
+        """``u`` where ``a`` is the equation ``t == u`` or ``u == t`` (``t``: an AST's id), else None."""
+        if self.op(a) != z3.Z3_OP_EQ:
+            return None
+        x, y = self.arg(a, 0), self.arg(a, 1)
+        return y if self.id(x) == t else x if self.id(y) == t else None
+
+    def not_(self, a):
+        return z3.Z3_mk_not(self.c, a)
+
+    def and_(self, args: list):
+        return z3.Z3_mk_and(self.c, len(args), (z3.Ast * len(args))(*args))
+
+    def wrap(self, a) -> z3.BoolRef:
+        """A Boolean AST as a wrapper that holds its reference (call it on a fresh AST before any other call)."""
+        return z3.BoolRef(a, self.ctx)
 
 
 class Simulation:

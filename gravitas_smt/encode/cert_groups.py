@@ -94,7 +94,7 @@ def group_edges(u, split, p0, p1, edges) -> tuple[list[tuple[list[int], list | N
         ch = changes.get(id(eff))
         if ch is None:
             ch = changes[id(eff)] = tuple(change_of(eff[name][k], pre[name][k]).get_id() for name, k in cells)
-        told = all(_eq(split.says(i, post[name][k], flat[(name, k)]), eff[name][k]) for name, k in cells)
+        told = all(split.tells(i, post[name][k], flat[(name, k)], eff[name][k]) for name, k in cells)
         by.setdefault((ch, split.at(p0, 0, src).get_id(), split.at(p1, 1, dst).get_id(), told), []).append(i)
     out = []
     for (_, _, _, told), members in by.items():
@@ -110,10 +110,6 @@ def group_edges(u, split, p0, p1, edges) -> tuple[list[tuple[list[int], list | N
                 eqs.append(post[name][k] == same)
         out.append((members, eqs))
     return out, loose
-
-
-def _eq(a, b) -> bool:
-    return a is not None and a.eq(b)
 
 
 class GroupCases:
