@@ -167,13 +167,14 @@ class Members:
 
 
 def by_cases(u, mem: Members, base, pruned, inv, goal, objective, sign: int, opt: int, start, deadline,
-              stats: dict, sim_parts: tuple | None = None, rows=None) -> bool:
+              stats: dict, sim_parts: tuple | None = None, rows=None, fault_free: list | None = None) -> bool:
     """The checks of the module docstring as the sound case splits described there; ``stats`` gets their
     times, their number of queries and of cases that needed their fallback, or why one failed.
 
     ``sim_parts`` (``(disc, res, pol, unread)`` of :func:`.certificate.prove`): with :data:`SIMULATION`, R's
     groups are first closed by :class:`.cert_edges.Simulation`. ``rows`` (:class:`.cert_rows.EdgeRows`): the
-    bound's case of an edge it closes needs no query with ``P``."""
+    bound's case of an edge it closes needs no query with ``P``. ``fault_free``: the ids of a ``Base`` the caller
+    found to admit no fault (``Base ∧ fault`` unsat); where ``base(0)`` is that very list, it is not asked again."""
     from .cert_edges import EdgeSteps, case_solver
 
     t0 = time.process_time()
@@ -271,13 +272,17 @@ def by_cases(u, mem: Members, base, pruned, inv, goal, objective, sign: int, opt
     # faults: none from the base alone, or else none from the invariant
     fault = u.fault(0)
     if not z3.is_false(fault):
-        parts = _by_source(u, fault) if BY_LOCATION else None
-        if parts is not None:
-            why = closed([*b0, fault], [])  # the base alone, else by the locations the fault runs from
-            if why is not None:
+        # the base alone (``fault_free``: the caller asked that very query already), else by the locations the
+        # fault runs from, else with the invariant as one query
+        known = fault_free is not None and fault_free == [c.get_id() for c in b0]
+        why = None if known else closed([*b0, fault], [])
+        if why is not None:
+            parts = _by_source(u, fault) if BY_LOCATION else None
+            if parts is not None:
                 why = faults_by_source(parts)
-        else:
-            why = closed([*b0, fault], [], lambda: [or_any([mem.any(0), p0])])
+            else:
+                queries[1] += 1  # the invariant's alternative, counted as a fallback as before
+                why = closed([*b0, fault], [or_any([mem.any(0), p0])])
         if why is not None:
             return fail(f"faults: {why}")
     stats["faults_seconds"] = round(time.process_time() - t0, 3)
@@ -290,7 +295,10 @@ def by_cases(u, mem: Members, base, pruned, inv, goal, objective, sign: int, opt
     stats["goal_seconds"] = round(time.process_time() - t0, 3)
     # step, the base: inductive on its own
     trans = u.trans(0)
-    why = closed([*b0, *trans], [z3.Not(and_all(b1))])
+    edges = len(u.system.edges)
+    # on a large relation with the specialised cases' tactic (return_home: 3.9 CPU s and 218 MB against 6.0 and
+    # 240 with the QF_LIA solver; ``docs/decisions/2026-12-18-certificate-groups-12.md``)
+    why = closed([*b0, *trans], [z3.Not(and_all(b1))], solver=case_solver if edges >= GROUP_EDGES else solver_until)
     stats["step_base_seconds"] = round(time.process_time() - t0, 3)
     if why is not None:  # the base needs the rest: the step as one query
         why = closed([inv(0), *trans], [z3.Not(inv(1))])
@@ -307,7 +315,6 @@ def by_cases(u, mem: Members, base, pruned, inv, goal, objective, sign: int, opt
                 shared.add(*after)
         return shared
 
-    edges = len(u.system.edges)
     split = EdgeSteps.of(u) if EDGE_CASES or SIMULATION or GROUPED else None
 
     def per_edge(i: int) -> str | None:

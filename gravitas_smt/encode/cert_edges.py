@@ -31,11 +31,13 @@ import weakref
 
 import z3
 
+from .. import budget
 from .cert_cases import and_all, limited
 
 #: the tactic each specialised case runs: the edge's frame equations substituted away before the search
 #: (``SolverFor("QF_LIA")`` on the same cases: 1.5-2x slower, ``docs/decisions/2026-12-17-certificate-faster.md``)
 TACTIC = ("simplify", "propagate-values", "solve-eqs", "smt")
+_WHERE = "running encode.cert_edges.EdgeSteps over the unrolled step relation"
 #: :meth:`EdgeSteps.of`'s, per unrolling
 _OF: weakref.WeakKeyDictionary = weakref.WeakKeyDictionary()
 
@@ -71,16 +73,16 @@ class EdgeSteps:
         # the relation is read on the raw ASTs (the Python wrappers cost several times the walk: 7.6 s against
         # ... on return_home's 32,346 edges, ``docs/decisions/2026-12-18-certificate-groups-12.md``); a wrapper
         # is made only for what is kept
-        if u.choice == "int":
+        if u.choice == "int":  # ``edge@0 == i`` as ``u.takes`` builds it (Z3 shares equal terms: the same ids)
             edge = u.edge(0)
-            self._edge_id = raw.id(edge.as_ast())
-            self._takes = None
+            e, sort = edge.as_ast(), z3.Z3_get_sort(raw.c, edge.as_ast())
+            takes = [raw.wrap(z3.Z3_mk_eq(raw.c, e, z3.Z3_mk_int(raw.c, i, sort))) for i in range(n)]
             self._fix = lambda i: [(edge, z3.IntVal(i))]
         else:
             takes = [u.takes(0, i) for i in range(n)]
-            self._edge_id = None
-            self._takes = {t.get_id(): i for i, t in enumerate(takes)}
             self._fix = lambda i: [(t, z3.BoolVal(j == i)) for j, t in enumerate(takes)]
+        self._takes = takes  # held: an id stays theirs while they live
+        self._index = {t.get_id(): i for i, t in enumerate(takes)}
         nxt = raw.id(u.loc(1).as_ast())
         self._loc_ids = {raw.id(u.loc(0).as_ast()): 0, nxt: 1}
         op, arg, nargs, wrap = raw.op, raw.arg, raw.nargs, raw.wrap
@@ -113,6 +115,7 @@ class EdgeSteps:
                         self._frame[j] = frame
 
         for conj in trans:
+            budget.tick(_WHERE)  # as the unrolling's own loops over the relation: stopped at the run's limit
             c = conj.as_ast()
             kind = op(c)
             if kind == z3.Z3_OP_IMPLIES:
@@ -131,16 +134,7 @@ class EdgeSteps:
 
     def _edge_of(self, a) -> int | None:
         """The edge ``i`` when the raw AST ``a`` is the unrolling's ``takes(0, i)``, else None."""
-        raw = self._raw
-        if self._takes is not None:
-            return self._takes.get(raw.id(a))
-        if raw.op(a) != z3.Z3_OP_EQ or raw.id(raw.arg(a, 0)) != self._edge_id:
-            return None
-        v = raw.arg(a, 1)
-        if not raw.is_int(v):
-            return None
-        i = raw.int_value(v)
-        return i if 0 <= i < self.n else None
+        return self._index.get(self._raw.id(a))
 
     def step(self, i: int) -> list:
         """Conjuncts equivalent to ``T ∧ takes(0, i)``: edge ``i``'s implication's body, its own excluded faults,

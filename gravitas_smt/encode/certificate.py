@@ -600,11 +600,15 @@ def prove(system, gb, goal, objective, opt: int, inside: list, resources, deadli
     stats["checks"] = ["faults", "initial", "goal", "step"]
     t_floor = time.process_time()
     fault = u.fault(0)
+    fault_free = None  # the base's conjuncts (ids) when the query below shows it admits no fault
     if not z3.is_false(fault):  # a faulty step from the base: conjoin a floor of the objective, if one is found
         s = solver_until(deadline)
         if s is not None:
             s.add(*base(0), fault)
-            if s.check() == z3.sat:
+            r = s.check()
+            if r == z3.unsat:
+                fault_free = [c.get_id() for c in base(0)]
+            if r == z3.sat:
                 f = objective_floor(system, u, base, objective, sign, resources, successors or {}, deadline)
                 if f is not None:
                     lifted.append(f)
@@ -622,7 +626,7 @@ def prove(system, gb, goal, objective, opt: int, inside: list, resources, deadli
 
         rows = _edge_rows(system, u, gb, goal, objective, forms, excluded) if EDGE_ROWS else None
         ok = by_cases(u, mem, base, pruned, flat, goal, objective, sign, opt, start, deadline, stats,
-                      (disc, res, pol, unread), rows)
+                      (disc, res, pol, unread), rows, fault_free)
         if rows is not None:
             stats["edge_rows"] = rows.stats
         stats["variables"] = len(u.pool)

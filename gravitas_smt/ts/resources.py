@@ -374,21 +374,27 @@ class _Syntactic(Walker):
         self.pol = pol
         self.why: dict[str, str] = {}
 
-    def blame(self, e: Expr, ok: tuple[int, ...], reason: str) -> None:
-        # the candidates that break ``e`` on their own; all of them when only their combination does
-        pol = self.pol
+    def blame(self, e: Expr, ok: tuple[int, ...], reason) -> None:
+        """The candidates that break ``e`` on their own, all of them when only their combination does, get
+        ``reason()`` unless they have a reason already (only the first is kept: where every candidate ``e``
+        reads has one, nothing is computed, the text least of all; on return_home's 30,381 edges the texts of
+        the guards had cost most of the analysis)."""
+        pol, why = self.pol, self.why
         names = [n for n in _names(e) if n in pol]
+        if all(n in why for n in names):
+            return
         alone = [n for n in names if _sign(e, {n: pol[n]}) not in ok]
+        text = reason()
         for n in alone or names:
-            self.why.setdefault(n, reason)
+            why.setdefault(n, text)
 
     def want(self, e: Expr, ok: tuple[int, ...], where: str) -> None:
         if _sign(e, self.pol) not in ok:
-            self.blame(e, ok, f"read in {where} ({_show(e)}) in the wrong direction")
+            self.blame(e, ok, lambda: f"read in {where} ({_show(e)}) in the wrong direction")
 
     def free(self, e: Expr, where: str) -> None:
         if _sign(e, self.pol) != 0:
-            self.blame(e, (0,), f"read in {where} ({_show(e)})")
+            self.blame(e, (0,), lambda: f"read in {where} ({_show(e)})")
 
     def unknown(self, node, ctx) -> None:
         for n in self.pol:
