@@ -67,6 +67,14 @@ def solver_until(deadline: float | None) -> z3.Solver | None:
     return limited(z3.SolverFor("QF_LIA"), deadline)
 
 
+def big_solver(deadline: float | None) -> z3.Solver | None:
+    """The solver of ``Base ∧ T ⇒ Base'`` on a relation of at least :data:`GROUP_EDGES` edges: Z3's ``smt``
+    tactic, limited to the time left (return_home's 36,599 conjuncts: 4.2 CPU s and +219 MB RSS against 6.0 s
+    and +240 MB with the QF_LIA solver, 4.5-4.9 s and +225 MB with simplify or solve-eqs before it;
+    ``docs/decisions/2026-12-18-certificate-groups-12.md``)."""
+    return limited(z3.Tactic("smt").solver(), deadline)
+
+
 def why_not(s: z3.Solver, r) -> str:
     """The result of a check that did not close it, with Z3's reason when it is ``unknown``."""
     return f"{r}" + (f" ({s.reason_unknown()})" if r == z3.unknown else "")
@@ -296,9 +304,8 @@ def by_cases(u, mem: Members, base, pruned, inv, goal, objective, sign: int, opt
     # step, the base: inductive on its own
     trans = u.trans(0)
     edges = len(u.system.edges)
-    # on a large relation with the specialised cases' tactic (return_home: 3.9 CPU s and 218 MB against 6.0 and
-    # 240 with the QF_LIA solver; ``docs/decisions/2026-12-18-certificate-groups-12.md``)
-    why = closed([*b0, *trans], [z3.Not(and_all(b1))], solver=case_solver if edges >= GROUP_EDGES else solver_until)
+    # on a large relation with Z3's smt tactic alone (:func:`big_solver`)
+    why = closed([*b0, *trans], [z3.Not(and_all(b1))], solver=big_solver if edges >= GROUP_EDGES else solver_until)
     stats["step_base_seconds"] = round(time.process_time() - t0, 3)
     if why is not None:  # the base needs the rest: the step as one query
         why = closed([inv(0), *trans], [z3.Not(inv(1))])
