@@ -8,6 +8,8 @@ with the step's two locations substituted when the edge's own conjuncts fix
 them (checked on the formula, never assumed). Z3 then preprocesses one edge of
 one location instead of the whole relation: on the survey's Level 2 models
 7 ms a case against 40 (``docs/decisions/2026-12-17-certificate-faster.md``).
+The relation is read on its raw ASTs (:class:`Raw`), without a Python wrapper per
+term read.
 
 :class:`Simulation` closes the step case of R's groups (``Base ∧ M_g ∧ T ∧
 Base' ∧ ¬P' ∧ ¬M'``) without a query per group. With ``σ ⪰ s`` (same location
@@ -70,9 +72,9 @@ class EdgeSteps:
         self._memo: dict = {}
         ctx = u.loc(0).ctx
         self._raw = raw = Raw(ctx)
-        # the relation is read on the raw ASTs (the Python wrappers cost several times the walk: 7.6 s against
-        # ... on return_home's 32,346 edges, ``docs/decisions/2026-12-18-certificate-groups-12.md``); a wrapper
-        # is made only for what is kept
+        # the relation is read on the raw ASTs (:class:`Raw`; through the Python wrappers this took 7.7 CPU s on
+        # return_home's 32,346 edges, on them 2.6: ``docs/decisions/2026-12-18-certificate-groups-12.md``); a
+        # wrapper is made only for what is kept
         if u.choice == "int":  # ``edge@0 == i`` as ``u.takes`` builds it (Z3 shares equal terms: the same ids)
             edge = u.edge(0)
             e, sort = edge.as_ast(), z3.Z3_get_sort(raw.c, edge.as_ast())
