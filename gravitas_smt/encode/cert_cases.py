@@ -67,6 +67,14 @@ def solver_until(deadline: float | None) -> z3.Solver | None:
     return limited(z3.SolverFor("QF_LIA"), deadline)
 
 
+def big_solver(deadline: float | None) -> z3.Solver | None:
+    """The solver of ``Base ∧ T ⇒ Base'`` on a relation of at least :data:`GROUP_EDGES` edges: Z3's ``smt``
+    tactic, limited to the time left (return_home's 36,599 conjuncts: 4.2 CPU s and +219 MB RSS against 6.0 s
+    and +240 MB with the QF_LIA solver, 4.5-4.9 s and +225 MB with simplify or solve-eqs before it;
+    ``docs/decisions/2026-12-18-certificate-groups-12.md``)."""
+    return limited(z3.Tactic("smt").solver(), deadline)
+
+
 def why_not(s: z3.Solver, r) -> str:
     """The result of a check that did not close it, with Z3's reason when it is ``unknown``."""
     return f"{r}" + (f" ({s.reason_unknown()})" if r == z3.unknown else "")
@@ -167,13 +175,14 @@ class Members:
 
 
 def by_cases(u, mem: Members, base, pruned, inv, goal, objective, sign: int, opt: int, start, deadline,
-              stats: dict, sim_parts: tuple | None = None, rows=None) -> bool:
+              stats: dict, sim_parts: tuple | None = None, rows=None, fault_free: list | None = None) -> bool:
     """The checks of the module docstring as the sound case splits described there; ``stats`` gets their
     times, their number of queries and of cases that needed their fallback, or why one failed.
 
     ``sim_parts`` (``(disc, res, pol, unread)`` of :func:`.certificate.prove`): with :data:`SIMULATION`, R's
     groups are first closed by :class:`.cert_edges.Simulation`. ``rows`` (:class:`.cert_rows.EdgeRows`): the
-    bound's case of an edge it closes needs no query with ``P``."""
+    bound's case of an edge it closes needs no query with ``P``. ``fault_free``: the ids of a ``Base`` the caller
+    found to admit no fault (``Base ∧ fault`` unsat); where ``base(0)`` is that very list, it is not asked again."""
     from .cert_edges import EdgeSteps, case_solver
 
     t0 = time.process_time()
@@ -271,13 +280,17 @@ def by_cases(u, mem: Members, base, pruned, inv, goal, objective, sign: int, opt
     # faults: none from the base alone, or else none from the invariant
     fault = u.fault(0)
     if not z3.is_false(fault):
-        parts = _by_source(u, fault) if BY_LOCATION else None
-        if parts is not None:
-            why = closed([*b0, fault], [])  # the base alone, else by the locations the fault runs from
-            if why is not None:
+        # the base alone (``fault_free``: the caller asked that very query already), else by the locations the
+        # fault runs from, else with the invariant as one query
+        known = fault_free is not None and fault_free == [c.get_id() for c in b0]
+        why = None if known else closed([*b0, fault], [])
+        if why is not None:
+            parts = _by_source(u, fault) if BY_LOCATION else None
+            if parts is not None:
                 why = faults_by_source(parts)
-        else:
-            why = closed([*b0, fault], [], lambda: [or_any([mem.any(0), p0])])
+            else:
+                queries[1] += 1  # the invariant's alternative, counted as a fallback as before
+                why = closed([*b0, fault], [or_any([mem.any(0), p0])])
         if why is not None:
             return fail(f"faults: {why}")
     stats["faults_seconds"] = round(time.process_time() - t0, 3)
@@ -290,7 +303,9 @@ def by_cases(u, mem: Members, base, pruned, inv, goal, objective, sign: int, opt
     stats["goal_seconds"] = round(time.process_time() - t0, 3)
     # step, the base: inductive on its own
     trans = u.trans(0)
-    why = closed([*b0, *trans], [z3.Not(and_all(b1))])
+    edges = len(u.system.edges)
+    # on a large relation with Z3's smt tactic alone (:func:`big_solver`)
+    why = closed([*b0, *trans], [z3.Not(and_all(b1))], solver=big_solver if edges >= GROUP_EDGES else solver_until)
     stats["step_base_seconds"] = round(time.process_time() - t0, 3)
     if why is not None:  # the base needs the rest: the step as one query
         why = closed([inv(0), *trans], [z3.Not(inv(1))])
@@ -307,7 +322,6 @@ def by_cases(u, mem: Members, base, pruned, inv, goal, objective, sign: int, opt
                 shared.add(*after)
         return shared
 
-    edges = len(u.system.edges)
     split = EdgeSteps.of(u) if EDGE_CASES or SIMULATION or GROUPED else None
 
     def per_edge(i: int) -> str | None:
@@ -395,14 +409,18 @@ def by_cases(u, mem: Members, base, pruned, inv, goal, objective, sign: int, opt
 
 def _by_source(u, fault) -> dict | None:
     """The disjuncts of ``fault`` by the location their first conjunct ``loc@0 == l`` names (each is false
-    elsewhere), None when one does not have that form."""
+    elsewhere), None when one does not have that form. Read on the raw ASTs (:class:`.cert_edges.Raw`)."""
+    from .cert_edges import Raw
+
+    raw = Raw(fault.ctx)
     out: dict = {}
-    loc = u.loc(0)
-    for d in fault.children() if z3.is_or(fault) else [fault]:
-        first = d.arg(0) if z3.is_and(d) and d.num_args() > 0 else d
-        if not (z3.is_eq(first) and first.arg(0).eq(loc) and z3.is_int_value(first.arg(1))):
+    loc = raw.id(u.loc(0).as_ast())
+    f = fault.as_ast()
+    for d in raw.args(f) if raw.op(f) == z3.Z3_OP_OR else [f]:
+        first = raw.arg(d, 0) if raw.op(d) == z3.Z3_OP_AND and raw.nargs(d) > 0 else d
+        if raw.op(first) != z3.Z3_OP_EQ or raw.id(raw.arg(first, 0)) != loc or not raw.is_int(raw.arg(first, 1)):
             return None
-        out.setdefault(first.arg(1).as_long(), []).append(d)
+        out.setdefault(raw.int_value(raw.arg(first, 1)), []).append(raw.wrap(d))
     return out
 
 
