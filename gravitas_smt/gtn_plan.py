@@ -64,7 +64,7 @@ from .encode.task_level import task_problem
 from .encode.task_smt import METHODS, SOLVERS, TaskSMT
 from .errors import GravitasError, InternalError, ModelError, OptionError
 from .gtn.model import GTN, default_label
-from .options import check_options, time_limit
+from .options import check_options, state_limit, time_limit
 from .result import Stats, Status, check_plan_agrees
 from .ts.replay import replay
 
@@ -255,6 +255,7 @@ def explicit_engine(gtn: GTN, *, timeout: float | None = None, max_states: int |
     from .gtn.pipeline import gtn_model_and_names
     from .result import Verdict
 
+    state_limit("max_states", max_states)  # -1 had answered feasible "state limit -1 reached" (audit-8 P2)
     t0 = time.process_time()
     deadline = Deadline(timeout)
     model, names = gtn_model_and_names(gtn)
@@ -923,6 +924,7 @@ class GreedyRun:
     lambda_: int | None
     stopped: str
     steps: int
+    capped_by_bound: bool = False  # the cap was the proven plan-length bound: no plan has more steps
 
 
 def greedy_plan(gtn: GTN, *, max_steps: int | None = None, deadline: float | None = None) -> tuple[
@@ -948,8 +950,10 @@ def greedy_run(gtn: GTN, *, max_steps: int | None = None, deadline: float | None
     from .gtn.semantics import _Steps, resolve
 
     g = resolve(gtn)
+    by_bound = False
     if max_steps is None:
         max_steps = task_bound(g).horizon
+        by_bound = max_steps is not None
         if max_steps is None:
             max_steps = GREEDY_STEPS
     aut = task_automaton(g)
@@ -994,7 +998,8 @@ def greedy_run(gtn: GTN, *, max_steps: int | None = None, deadline: float | None
         seq.extend(tasks)
         done = (*done, *(g.tasks[t].label for t in tasks))
         taken += 1
-    return GreedyRun(None if best is None else best[0], None if best is None else best[1], stopped, taken)
+    return GreedyRun(None if best is None else best[0], None if best is None else best[1], stopped, taken,
+                     by_bound and stopped == "steps")
 
 
 def heuristic_engine(gtn: GTN, *, timeout: float | None = None, horizon: int | None = None) -> GtnPlanResult:
@@ -1009,7 +1014,8 @@ def heuristic_engine(gtn: GTN, *, timeout: float | None = None, horizon: int | N
                   search="greedy on the immediate gain")
     cut = (f"; the walk stopped at the time limit ({timeout:g} s) after {run.steps} task executions"
            if run.stopped == "time" else
-           f"; the walk stopped at its step cap ({run.steps} task executions)" if run.stopped == "steps" else "")
+           f"; the walk stopped at its step cap ({run.steps} task executions)"
+           if run.stopped == "steps" and not run.capped_by_bound else "")
     if run.plan is None:
         return GtnPlanResult(Status.UNKNOWN, "heuristic", stats=stats,
                              reason="the greedy planner found no plan" + cut)

@@ -1,7 +1,7 @@
 """Regressions of the eighth user audit (docs/decisions/2026-12-18-user-audit-8.md), one test per defect.
 
-A test marked ``xfail(strict=True, reason="P<n>: ...")`` is a defect in another helper's file: the record holds
-the patch, which turns the test into an XPASS (so the marker goes with the patch).
+The tests of R10 and R13 were strict xfails until their patches (P1, P2 in the record) were applied to
+``gtn_plan.py`` by the coordinator.
 """
 
 from __future__ import annotations
@@ -325,8 +325,6 @@ def test_pddl_proof_by_certificate_is_not_a_horizon_of_one(capsys, tmp_path):
     assert r["proof"].startswith("an inductive invariant") and r["horizon"] is None
 
 
-@pytest.mark.xfail(strict=True, reason="P1: gtn_plan.greedy_run/heuristic_engine (hfixed12) say 'step cap' of the "
-                                       "proven bound")
 def test_heuristic_does_not_call_the_proven_bound_a_step_cap(capsys, tmp_path):
     # R10. `plan G --engine heuristic` on a GTN whose root has no sub-tasks: "the walk stopped at its step cap (0 task
     # executions)" beside the optimal empty plan; the cap was the proven plan-length bound, which no plan exceeds
@@ -367,7 +365,6 @@ def test_load_gtn_takes_a_path_and_refuses_what_is_no_target():
             load_gtn(bad)
 
 
-@pytest.mark.xfail(strict=True, reason="P2: gtn_plan.explicit_engine (no owner this session) takes any max_states")
 def test_plan_gtn_explicit_refuses_a_state_limit_that_is_no_positive_integer():
     # R13. plan_gtn(g, "explicit", max_states=-1) answered feasible Λ 5 "state limit -1 reached; best value found so
     # far 5 (not proven maximal)" on two_tasks.toml, as api.check did before R2
