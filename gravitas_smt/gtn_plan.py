@@ -550,13 +550,11 @@ def smt_engine(gtn: GTN, *, timeout: float | None = None, horizon: int | None = 
     elif certificate:
         cert = f"not tried: the horizon {horizon} is not a complete bound, the question is the best within it"
     # the greedy walk within the horizon (every incumbent is a plan of the question asked: at most K steps)
-    inc = greedy_plan(gtn, max_steps=prob.horizon, deadline=None if timeout is None else start + timeout) \
-        if warm_start else None
+    inc = _greedy_incumbent(gtn, prob, None if timeout is None else start + timeout) if warm_start else None
     where = "the greedy plan"
-    if isinstance(cert, GtnCertificate) and (inc is None or cert.lambda_ > inc[1]):
+    if isinstance(cert, GtnCertificate) and (inc is None or cert.lambda_ > inc[1]) \
+            and _executions(prob, cert.plan) <= prob.horizon:  # not a plan of the question "within K"
         inc, where = (cert.plan, cert.lambda_), "the certificate's run"
-    if inc is not None and _executions(prob, inc[0]) > prob.horizon:  # not a plan of the question "within K"
-        inc = None
     given_note = ""
     # the replays made here (the certificate's run, the front end's plan), handed with the answer to plan_gtn
     replays = {cert.plan: cert.replay} if isinstance(cert, GtnCertificate) and cert.replay is not None else {}
@@ -865,7 +863,7 @@ def _greedy_incumbent(gtn: GTN, prob, deadline: float | None) -> tuple[tuple[str
     """An engine's first incumbent: :func:`greedy_plan` within ``prob``'s horizon by ``deadline`` (a
     :func:`time.monotonic` instant), ``(tasks, Λ)``, or None where the walk meets no goal or its plan has more
     task executions than the horizon (no plan of the question "within K"). Un-trusted: :func:`plan_gtn` replays
-    whatever plan is answered. (smt's warm start is the same walk and check.)"""
+    whatever plan is answered. smt's warm start and maxsat's incumbent where no certificate proves."""
     inc = greedy_plan(gtn, max_steps=prob.horizon, deadline=deadline)
     return None if inc is None or _executions(prob, inc[0]) > prob.horizon else inc
 
