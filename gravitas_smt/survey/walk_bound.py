@@ -84,14 +84,15 @@ class WalkBound:
         parea = np.array(self.parea)
         self.src_area = parea[src]
         key = src * (na + 1) + self.area
-        self.gstarts = np.flatnonzero(np.r_[True, key[1:] != key[:-1]])  # groups: (source, area)
+        self.gstarts = np.flatnonzero(np.concatenate(([True], key[1:] != key[:-1])))  # groups: (source, area)
         gsrc = src[self.gstarts]
         self.garea = self.area[self.gstarts]
-        self.sstarts = np.flatnonzero(np.r_[True, gsrc[1:] != gsrc[:-1]])  # groups of groups: source
+        self.sstarts = np.flatnonzero(np.concatenate(([True], gsrc[1:] != gsrc[:-1])))  # groups of groups: source
         self.srows = gsrc[self.sstarts]
         # [source, area] -> its group, or the row of -inf after the groups (a last column always is)
         self.dense = np.full((len(self.srows), na + 1), len(self.gstarts))
-        self.dense[np.cumsum(np.r_[0, (gsrc[1:] != gsrc[:-1]).astype(int)]), self.garea] = np.arange(len(self.gstarts))
+        srank = np.cumsum(np.concatenate(([0], (gsrc[1:] != gsrc[:-1]).astype(int))))  # each group's source's rank
+        self.dense[srank, self.garea] = np.arange(len(self.gstarts))
         self.single = len(self.gstarts) == len(moves)  # one move per (source, area) (Level 1): group = move
         self.whole = np.array_equal(self.srows, np.arange(len(pts)))  # every point has a move out
         self.by_row: dict[int, list[int]] = {}
@@ -114,7 +115,10 @@ class WalkBound:
 
     def _undominated(self, moves: list[tuple]) -> list[tuple]:
         """Drop a move when another from the same point into the same area and exit costs no more buckets and
-        gains no less: the walks are the same with either, the penalty is the area's (at Level 2 about half go)."""
+        gains no less: the walks are the same with either, the penalty is the area's (at Level 2 about half go).
+        With one move per point, area and exit (Level 1) none goes: the moves as given (the caller sorts them)."""
+        if len({(m[0], m[4], m[1]) for m in moves}) == len(moves):
+            return moves
         best: dict[tuple[int, int, int], list[tuple]] = {}
         for m in sorted(moves, key=lambda m: (m[2] // self.step, -m[3])):
             front = best.setdefault((m[0], m[4], m[1]), [])
@@ -122,16 +126,18 @@ class WalkBound:
                 front.append(m)
         return [m for front in best.values() for m in front]
 
-    def _dp(self, pi: np.ndarray) -> np.ndarray:
+    def _dp(self, pi: np.ndarray, into: np.ndarray | None = None) -> np.ndarray:
         """``[bucket, row, x]``: the best walk from ``row`` within ``bucket`` buckets whose first area is
-        not ``x``, for the penalties ``pi``.
+        not ``x``, for the penalties ``pi`` (written into the memory of ``into``, a table of :meth:`_dp`'s that
+        nothing reads any more, where given).
 
         Per block of buckets, every move's value is one lookup (its end point, its source's area as the
         ``x`` there, the buckets left: :meth:`_blocks`), the best per ``[bucket, source, area]``; per
         source the best and the next area's value (one partition) and the best's area give every ``x``.
         """
         nr, na = len(self.row), len(self.aidx)
-        flat = np.empty((self.nb + 1) * nr * (na + 1) + 1)  # and a last cell of -inf: a move that does not fit
+        # and a last cell of -inf: a move that does not fit
+        flat = np.empty((self.nb + 1) * nr * (na + 1) + 1) if into is None else into.base
         flat[-1] = -np.inf
         h = flat[:-1].reshape(self.nb + 1, nr, na + 1)
         h[...] = self.base[:, :, None]
@@ -169,17 +175,23 @@ class WalkBound:
         the costs changed."""
         key = (self.cost, self.cmin)
         if self._block_key is None or self._block_key[0] is not key[0] or self._block_key[1] != key[1]:
-            c, dst, nr, nx = self.cost[:, None], self.dst[:, None], len(self.row), len(self.aidx) + 1
-            sa = self.src_area[:, None]
+            nr, nx, single = len(self.row), len(self.aidx) + 1, self.single
             never = (self.nb + 1) * nr * nx
+            if single:
+                # [source, area] -> its move's cost and its cell's offset (end point, source's area), laid out as the
+                # DP reads them ([bucket, source, area]); the cells without a move cost more than every bucket, so
+                # they read the last cell (-inf) as a move that does not fit does
+                c = np.append(self.cost, self.nb + 1)[self.dense][None]
+                off = (np.append(self.dst, 0) * nx + np.append(self.src_area, 0))[self.dense][None]
+            else:  # [move, bucket]
+                c, off = self.cost[:, None], (self.dst * nx + self.src_area)[:, None]
             blocks, lo = [], 0
             while lo <= self.nb:
                 hi = min(self.nb + 1, lo + self.cmin)
-                idx = np.arange(lo, hi)[None, :] - c
-                cells = np.where(idx >= 0, (idx * nr + dst) * nx + sa, never)
-                cells = np.concatenate((cells, np.full((1, hi - lo), never)))  # [move, bucket]
-                if self.single:  # [bucket, source, area], contiguous (a gather through a strided index copies it)
-                    cells = np.ascontiguousarray(np.moveaxis(cells[self.dense], -1, 0))
+                idx = np.arange(lo, hi)[:, None, None] - c if single else np.arange(lo, hi)[None, :] - c
+                cells = np.where(idx >= 0, idx * (nr * nx) + off, never)
+                if not single:
+                    cells = np.concatenate((cells, np.full((1, hi - lo), never)))  # and the row of no move
                 blocks.append((lo, hi, cells,
                                self.base[lo:hi, self.srows].ravel(), np.arange((hi - lo) * len(self.srows))))
                 lo = hi
@@ -245,17 +257,23 @@ class WalkBound:
         pi, theta, stall, best = self._next, self._theta, self._stall, self.root
         target = lower if lower is not None and lower > NO else None
         r0 = self.row[START]
+        # a table of this call's that nothing reads any more (a step's that was not the best, or the best one before
+        # a better step's): the next step writes into it instead of fresh memory (a table is 0.1-0.3 MB at Level 1)
+        spare, ours = None, False
         for _ in range(iters):
             if self.settled:
                 break
             deadline.check()
-            h = self._dp(pi)
+            h, spare = self._dp(pi, spare), None
             self.steps += 1
             root = h[self.nb, r0, self.none] + pi.sum()
             counts = self._walk(h, pi)
             if root < best:
-                self._best_h, self.pi, best, stall = h, pi, root, 0
+                if ours:
+                    spare = self._best_h
+                self._best_h, self.pi, best, stall, ours = h, pi, root, 0, True
             else:
+                spare = h
                 stall += 1
                 if stall >= 2:
                     theta, stall = theta / 2, 0
