@@ -141,11 +141,34 @@ class WalkBound:
         flat[-1] = -np.inf
         h = flat[:-1].reshape(self.nb + 1, nr, na + 1)
         h[...] = self.base[:, :, None]
+        single, gstarts, dense, srows, whole = self.single, self.gstarts, self.dense, self.srows, self.whole
+        if single and whole:
+            # [bucket, source, area] with the bucket's ending value in the last column (its cell reads the table's
+            # entry of the bucket itself, still the ending's: :meth:`_blocks`; every cell without a move reads the
+            # -inf cell, 0 added): per row its best cell and the best of the others, the ending in both; the
+            # value for x = the row's best area is the second, for every other x and the start's none the first.
+            # The same maxima over the same sums as below, so the same table
+            v = np.append(self.val - pi[self.area], 0.0)[dense]
+            for lo, hi, cells, _, _, off in self._blocks():
+                d = flat.take(cells)
+                d += v
+                d = d.reshape(len(off), na + 1)
+                first = d.argmax(axis=1)
+                first += off  # flat indices of the rows' best cells
+                flat_d = d.ravel()
+                top1 = flat_d.take(first)
+                flat_d[first] = -np.inf
+                second = d.argmax(axis=1)
+                second += off
+                out = h[lo:hi].reshape(len(off), na + 1)  # every point is a source: the block is a view
+                out[...] = top1[:, None]
+                out.ravel()[first] = flat_d.take(second)
+                out[:, na] = top1
+            return h
         v = np.append(self.val - pi[self.area], -np.inf)  # and a last "move" of -inf: none
-        single, gstarts, dense = self.single, np.append(self.gstarts, len(self.cost)), self.dense
+        gstarts = np.append(gstarts, len(self.cost))
         v = v[dense] if single else v[:, None]
-        srows, whole = self.srows, self.whole
-        for lo, hi, cells, bv, at in self._blocks():
+        for lo, hi, cells, bv, at, _ in self._blocks():
             if single:  # cells and v laid out [bucket, source, area] already
                 d = flat.take(cells) + v
             else:  # [move, bucket], the best per (source, area), then laid out
@@ -171,8 +194,9 @@ class WalkBound:
         """The DP's blocks of buckets ``lo..hi-1`` (each reads only buckets below ``lo``), with what does
         not depend on the penalties: per bucket each move's flat index into ``[bucket, row, x]`` (its end
         point, its source's area, the buckets left; the last cell, -inf, where it does not fit or there is
-        no move), at Level 1 laid out ``[bucket, source, area]``, and the endings' values; built again if
-        the costs changed."""
+        no move), at Level 1 laid out ``[bucket, source, area]`` (where every point has a move out, the last column
+        reading the bucket's own ending value), the endings' values, the rows ``[bucket * source]`` and their first
+        cells; built again if the costs changed."""
         key = (self.cost, self.cmin)
         if self._block_key is None or self._block_key[0] is not key[0] or self._block_key[1] != key[1]:
             nr, nx, single = len(self.row), len(self.aidx) + 1, self.single
@@ -185,6 +209,11 @@ class WalkBound:
                 off = (np.append(self.dst, 0) * nx + np.append(self.src_area, 0))[self.dense][None]
             else:  # [move, bucket]
                 c, off = self.cost[:, None], (self.dst * nx + self.src_area)[:, None]
+            fill = single and self.whole
+            if fill:  # the cells of each bucket's own ending values, [bucket, source]
+                ends = (np.arange(self.nb + 1)[:, None] * nr + np.arange(nr)[None, :]) * nx
+            rows = np.arange(self.cmin * len(self.srows))  # a block's rows [bucket * source] (the last's fewer)
+            firsts = rows * nx  # and their first cells
             blocks, lo = [], 0
             while lo <= self.nb:
                 hi = min(self.nb + 1, lo + self.cmin)
@@ -192,8 +221,10 @@ class WalkBound:
                 cells = np.where(idx >= 0, idx * (nr * nx) + off, never)
                 if not single:
                     cells = np.concatenate((cells, np.full((1, hi - lo), never)))  # and the row of no move
-                blocks.append((lo, hi, cells,
-                               self.base[lo:hi, self.srows].ravel(), np.arange((hi - lo) * len(self.srows))))
+                elif fill:  # the last column (no area) reads the bucket's own ending value (:meth:`_dp`)
+                    cells[:, :, -1] = ends[lo:hi]
+                k = (hi - lo) * len(self.srows)
+                blocks.append((lo, hi, cells, self.base[lo:hi, self.srows].ravel(), rows[:k], firsts[:k]))
                 lo = hi
             self._block_key, self._block_list = key, blocks
         return self._block_list
