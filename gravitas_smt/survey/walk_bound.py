@@ -210,21 +210,29 @@ class WalkBound:
             else:  # [move, bucket]
                 c, off = self.cost[:, None], (self.dst * nx + self.src_area)[:, None]
             fill = single and self.whole
-            if fill:  # the cells of each bucket's own ending values, [bucket, source]
-                ends = (np.arange(self.nb + 1)[:, None] * nr + np.arange(nr)[None, :]) * nx
+            if single:  # the cells of every bucket at once, [bucket, source, area] (a block's are a slice of them)
+                every = np.arange(self.nb + 1)[:, None, None] - c
+                gone = every < 0
+                every *= nr * nx
+                every += off
+                every[gone] = never
+                if fill:  # the last column (no area) reads the bucket's own ending value (:meth:`_dp`)
+                    every[:, :, -1] = (np.arange(self.nb + 1)[:, None] * nr + np.arange(nr)[None, :]) * nx
             rows = np.arange(self.cmin * len(self.srows))  # a block's rows [bucket * source] (the last's fewer)
             firsts = rows * nx  # and their first cells
             blocks, lo = [], 0
             while lo <= self.nb:
                 hi = min(self.nb + 1, lo + self.cmin)
-                idx = np.arange(lo, hi)[:, None, None] - c if single else np.arange(lo, hi)[None, :] - c
-                cells = np.where(idx >= 0, idx * (nr * nx) + off, never)
-                if not single:
+                if single:
+                    cells = every[lo:hi]
+                else:
+                    idx = np.arange(lo, hi)[None, :] - c
+                    cells = np.where(idx >= 0, idx * (nr * nx) + off, never)
                     cells = np.concatenate((cells, np.full((1, hi - lo), never)))  # and the row of no move
-                elif fill:  # the last column (no area) reads the bucket's own ending value (:meth:`_dp`)
-                    cells[:, :, -1] = ends[lo:hi]
                 k = (hi - lo) * len(self.srows)
-                blocks.append((lo, hi, cells, self.base[lo:hi, self.srows].ravel(), rows[:k], firsts[:k]))
+                # the endings' values (the DP over the last column reads them in the table itself)
+                bv = None if fill else self.base[lo:hi, self.srows].ravel()
+                blocks.append((lo, hi, cells, bv, rows[:k], firsts[:k]))
                 lo = hi
             self._block_key, self._block_list = key, blocks
         return self._block_list
