@@ -69,41 +69,51 @@ class WalkBound:
             return
         moves = self._undominated(moves)
         moves.sort(key=lambda m: (m[0], m[4], m[1]))  # by source point, then area
-        src = np.array([m[0] for m in moves])
+        # the tables below are built from Python lists (a few hundred moves at most): the same arrays as numpy's
+        # grouping would give, without a dozen numpy functions' first calls in the process (20-50 µs each)
+        step, na = self.step, len(bits)
         self.dst = np.array([m[1] for m in moves])
         self.energies = np.array([m[2] for m in moves])
-        self.cost = self.energies // self.step
+        cost = [m[2] // step for m in moves]
+        self.cost = np.array(cost)
         self.val = np.array([m[3] for m in moves], dtype=float)
         self.area = np.array([m[4] for m in moves])
         self.option = [m[5] for m in moves]
-        na = len(bits)
         self.none = na  # the "previous area" of the start
         self.parea = [na] * len(pts)  # the area of each point
         for o in s.prob.options:
             self.parea[self.row[o.exit]] = self.aidx[s.bit[o.area]]
-        parea = np.array(self.parea)
-        self.src_area = parea[src]
-        key = src * (na + 1) + self.area
-        self.gstarts = np.flatnonzero(np.concatenate(([True], key[1:] != key[:-1])))  # groups: (source, area)
-        gsrc = src[self.gstarts]
-        self.garea = self.area[self.gstarts]
-        self.sstarts = np.flatnonzero(np.concatenate(([True], gsrc[1:] != gsrc[:-1])))  # groups of groups: source
-        self.srows = gsrc[self.sstarts]
-        # [source, area] -> its group, or the row of -inf after the groups (a last column always is)
-        self.dense = np.full((len(self.srows), na + 1), len(self.gstarts))
-        srank = np.cumsum(np.concatenate(([0], (gsrc[1:] != gsrc[:-1]).astype(int))))  # each group's source's rank
-        self.dense[srank, self.garea] = np.arange(len(self.gstarts))
-        self.single = len(self.gstarts) == len(moves)  # one move per (source, area) (Level 1): group = move
-        self.whole = np.array_equal(self.srows, np.arange(len(pts)))  # every point has a move out
+        self.src_area = np.array([self.parea[m[0]] for m in moves])
+        # groups: (source, area), the moves in a row; groups of groups: source; [source, area] -> its group, or the
+        # row of -inf after the groups (a last column always is)
+        gstarts, gsrc, garea, srows, dense = [], [], [], [], []
+        for k, m in enumerate(moves):
+            if k == 0 or m[0] != moves[k - 1][0] or m[4] != moves[k - 1][4]:
+                if not gsrc or m[0] != gsrc[-1]:
+                    srows.append(m[0])
+                    dense.append([None] * (na + 1))
+                dense[-1][m[4]] = len(gstarts)
+                gstarts.append(k)
+                gsrc.append(m[0])
+                garea.append(m[4])
+        for row in dense:
+            row[:] = [len(gstarts) if g is None else g for g in row]
+        self.gstarts, self.garea, self.srows = np.array(gstarts), np.array(garea), np.array(srows)
+        self.sstarts = np.array([i for i in range(len(gsrc)) if i == 0 or gsrc[i] != gsrc[i - 1]])
+        self.dense = np.array(dense)
+        self.single = len(gstarts) == len(moves)  # one move per (source, area) (Level 1): group = move
+        self.whole = srows == list(range(len(pts)))  # every point has a move out
         self.by_row: dict[int, list[int]] = {}
         for k, m in enumerate(moves):
             self.by_row.setdefault(m[0], []).append(k)
-        self.cmin = int(self.cost.min())
-        stop = np.array([0.0 if s.stop[p] else -np.inf for p in pts])
-        rvc = np.array([(s.rend[p][0] // self.step) if s.rend[p] else 0 for p in pts])
-        rvv = np.array([s.rend[p][1] if s.rend[p] else -np.inf for p in pts], dtype=float)
-        b = np.arange(self.nb + 1)
-        base = np.maximum(stop[None, :], np.where(b[:, None] >= rvc[None, :], rvv[None, :], -np.inf))
+        self.cmin = min(cost)
+        # [bucket, point]: the best ending there (stop: 0, or the rendezvous from its buckets on), -inf for none
+        base = np.empty((self.nb + 1, len(pts)))
+        for k, p in enumerate(pts):
+            stop = 0.0 if s.stop[p] else -math.inf
+            base[:, k] = stop
+            if s.rend[p]:
+                base[s.rend[p][0] // step:, k] = max(stop, float(s.rend[p][1]))
         self.base = base
         self.pi = np.zeros(len(bits))
         self.table: np.ndarray | None = None  # [bucket, row, x], after optimise
