@@ -69,40 +69,51 @@ class WalkBound:
             return
         moves = self._undominated(moves)
         moves.sort(key=lambda m: (m[0], m[4], m[1]))  # by source point, then area
-        src = np.array([m[0] for m in moves])
+        # the tables below are built from Python lists (a few hundred moves at most): the same arrays as numpy's
+        # grouping would give, without a dozen numpy functions' first calls in the process (20-50 µs each)
+        step, na = self.step, len(bits)
         self.dst = np.array([m[1] for m in moves])
         self.energies = np.array([m[2] for m in moves])
-        self.cost = self.energies // self.step
+        cost = [m[2] // step for m in moves]
+        self.cost = np.array(cost)
         self.val = np.array([m[3] for m in moves], dtype=float)
         self.area = np.array([m[4] for m in moves])
         self.option = [m[5] for m in moves]
-        na = len(bits)
         self.none = na  # the "previous area" of the start
         self.parea = [na] * len(pts)  # the area of each point
         for o in s.prob.options:
             self.parea[self.row[o.exit]] = self.aidx[s.bit[o.area]]
-        parea = np.array(self.parea)
-        self.src_area = parea[src]
-        key = src * (na + 1) + self.area
-        self.gstarts = np.flatnonzero(np.r_[True, key[1:] != key[:-1]])  # groups: (source, area)
-        gsrc = src[self.gstarts]
-        self.garea = self.area[self.gstarts]
-        self.sstarts = np.flatnonzero(np.r_[True, gsrc[1:] != gsrc[:-1]])  # groups of groups: source
-        self.srows = gsrc[self.sstarts]
-        # [source, area] -> its group, or the row of -inf after the groups (a last column always is)
-        self.dense = np.full((len(self.srows), na + 1), len(self.gstarts))
-        self.dense[np.cumsum(np.r_[0, (gsrc[1:] != gsrc[:-1]).astype(int)]), self.garea] = np.arange(len(self.gstarts))
-        self.single = len(self.gstarts) == len(moves)  # one move per (source, area) (Level 1): group = move
-        self.whole = np.array_equal(self.srows, np.arange(len(pts)))  # every point has a move out
+        self.src_area = np.array([self.parea[m[0]] for m in moves])
+        # groups: (source, area), the moves in a row; groups of groups: source; [source, area] -> its group, or the
+        # row of -inf after the groups (a last column always is)
+        gstarts, gsrc, garea, srows, dense = [], [], [], [], []
+        for k, m in enumerate(moves):
+            if k == 0 or m[0] != moves[k - 1][0] or m[4] != moves[k - 1][4]:
+                if not gsrc or m[0] != gsrc[-1]:
+                    srows.append(m[0])
+                    dense.append([None] * (na + 1))
+                dense[-1][m[4]] = len(gstarts)
+                gstarts.append(k)
+                gsrc.append(m[0])
+                garea.append(m[4])
+        for row in dense:
+            row[:] = [len(gstarts) if g is None else g for g in row]
+        self.gstarts, self.garea, self.srows = np.array(gstarts), np.array(garea), np.array(srows)
+        self.sstarts = np.array([i for i in range(len(gsrc)) if i == 0 or gsrc[i] != gsrc[i - 1]])
+        self.dense = np.array(dense)
+        self.single = len(gstarts) == len(moves)  # one move per (source, area) (Level 1): group = move
+        self.whole = srows == list(range(len(pts)))  # every point has a move out
         self.by_row: dict[int, list[int]] = {}
         for k, m in enumerate(moves):
             self.by_row.setdefault(m[0], []).append(k)
-        self.cmin = int(self.cost.min())
-        stop = np.array([0.0 if s.stop[p] else -np.inf for p in pts])
-        rvc = np.array([(s.rend[p][0] // self.step) if s.rend[p] else 0 for p in pts])
-        rvv = np.array([s.rend[p][1] if s.rend[p] else -np.inf for p in pts], dtype=float)
-        b = np.arange(self.nb + 1)
-        base = np.maximum(stop[None, :], np.where(b[:, None] >= rvc[None, :], rvv[None, :], -np.inf))
+        self.cmin = min(cost)
+        # [bucket, point]: the best ending there (stop: 0, or the rendezvous from its buckets on), -inf for none
+        base = np.empty((self.nb + 1, len(pts)))
+        for k, p in enumerate(pts):
+            stop = 0.0 if s.stop[p] else -math.inf
+            base[:, k] = stop
+            if s.rend[p]:
+                base[s.rend[p][0] // step:, k] = max(stop, float(s.rend[p][1]))
         self.base = base
         self.pi = np.zeros(len(bits))
         self.table: np.ndarray | None = None  # [bucket, row, x], after optimise
@@ -114,7 +125,10 @@ class WalkBound:
 
     def _undominated(self, moves: list[tuple]) -> list[tuple]:
         """Drop a move when another from the same point into the same area and exit costs no more buckets and
-        gains no less: the walks are the same with either, the penalty is the area's (at Level 2 about half go)."""
+        gains no less: the walks are the same with either, the penalty is the area's (at Level 2 about half go).
+        With one move per point, area and exit (Level 1) none goes: the moves as given (the caller sorts them)."""
+        if len({(m[0], m[4], m[1]) for m in moves}) == len(moves):
+            return moves
         best: dict[tuple[int, int, int], list[tuple]] = {}
         for m in sorted(moves, key=lambda m: (m[2] // self.step, -m[3])):
             front = best.setdefault((m[0], m[4], m[1]), [])
@@ -122,24 +136,49 @@ class WalkBound:
                 front.append(m)
         return [m for front in best.values() for m in front]
 
-    def _dp(self, pi: np.ndarray) -> np.ndarray:
+    def _dp(self, pi: np.ndarray, into: np.ndarray | None = None) -> np.ndarray:
         """``[bucket, row, x]``: the best walk from ``row`` within ``bucket`` buckets whose first area is
-        not ``x``, for the penalties ``pi``.
+        not ``x``, for the penalties ``pi`` (written into the memory of ``into``, a table of :meth:`_dp`'s that
+        nothing reads any more, where given).
 
         Per block of buckets, every move's value is one lookup (its end point, its source's area as the
         ``x`` there, the buckets left: :meth:`_blocks`), the best per ``[bucket, source, area]``; per
         source the best and the next area's value (one partition) and the best's area give every ``x``.
         """
         nr, na = len(self.row), len(self.aidx)
-        flat = np.empty((self.nb + 1) * nr * (na + 1) + 1)  # and a last cell of -inf: a move that does not fit
+        # and a last cell of -inf: a move that does not fit
+        flat = np.empty((self.nb + 1) * nr * (na + 1) + 1) if into is None else into.base
         flat[-1] = -np.inf
         h = flat[:-1].reshape(self.nb + 1, nr, na + 1)
         h[...] = self.base[:, :, None]
+        single, gstarts, dense, srows, whole = self.single, self.gstarts, self.dense, self.srows, self.whole
+        if single and whole:
+            # [bucket, source, area] with the bucket's ending value in the last column (its cell reads the table's
+            # entry of the bucket itself, still the ending's: :meth:`_blocks`; every cell without a move reads the
+            # -inf cell, 0 added): per row its best cell and the best of the others, the ending in both; the
+            # value for x = the row's best area is the second, for every other x and the start's none the first.
+            # The same maxima over the same sums as below, so the same table
+            v = np.append(self.val - pi[self.area], 0.0)[dense]
+            for lo, hi, cells, _, _, off in self._blocks():
+                d = flat.take(cells)
+                d += v
+                d = d.reshape(len(off), na + 1)
+                first = d.argmax(axis=1)
+                first += off  # flat indices of the rows' best cells
+                flat_d = d.ravel()
+                top1 = flat_d.take(first)
+                flat_d[first] = -np.inf
+                second = d.argmax(axis=1)
+                second += off
+                out = h[lo:hi].reshape(len(off), na + 1)  # every point is a source: the block is a view
+                out[...] = top1[:, None]
+                out.ravel()[first] = flat_d.take(second)
+                out[:, na] = top1
+            return h
         v = np.append(self.val - pi[self.area], -np.inf)  # and a last "move" of -inf: none
-        single, gstarts, dense = self.single, np.append(self.gstarts, len(self.cost)), self.dense
+        gstarts = np.append(gstarts, len(self.cost))
         v = v[dense] if single else v[:, None]
-        srows, whole = self.srows, self.whole
-        for lo, hi, cells, bv, at in self._blocks():
+        for lo, hi, cells, bv, at, _ in self._blocks():
             if single:  # cells and v laid out [bucket, source, area] already
                 d = flat.take(cells) + v
             else:  # [move, bucket], the best per (source, area), then laid out
@@ -165,23 +204,45 @@ class WalkBound:
         """The DP's blocks of buckets ``lo..hi-1`` (each reads only buckets below ``lo``), with what does
         not depend on the penalties: per bucket each move's flat index into ``[bucket, row, x]`` (its end
         point, its source's area, the buckets left; the last cell, -inf, where it does not fit or there is
-        no move), at Level 1 laid out ``[bucket, source, area]``, and the endings' values; built again if
-        the costs changed."""
+        no move), at Level 1 laid out ``[bucket, source, area]`` (where every point has a move out, the last column
+        reading the bucket's own ending value), the endings' values, the rows ``[bucket * source]`` and their first
+        cells; built again if the costs changed."""
         key = (self.cost, self.cmin)
         if self._block_key is None or self._block_key[0] is not key[0] or self._block_key[1] != key[1]:
-            c, dst, nr, nx = self.cost[:, None], self.dst[:, None], len(self.row), len(self.aidx) + 1
-            sa = self.src_area[:, None]
+            nr, nx, single = len(self.row), len(self.aidx) + 1, self.single
             never = (self.nb + 1) * nr * nx
+            if single:
+                # [source, area] -> its move's cost and its cell's offset (end point, source's area), laid out as the
+                # DP reads them ([bucket, source, area]); the cells without a move cost more than every bucket, so
+                # they read the last cell (-inf) as a move that does not fit does
+                c = np.append(self.cost, self.nb + 1)[self.dense][None]
+                off = (np.append(self.dst, 0) * nx + np.append(self.src_area, 0))[self.dense][None]
+            else:  # [move, bucket]
+                c, off = self.cost[:, None], (self.dst * nx + self.src_area)[:, None]
+            fill = single and self.whole
+            if single:  # the cells of every bucket at once, [bucket, source, area] (a block's are a slice of them)
+                every = np.arange(self.nb + 1)[:, None, None] - c
+                gone = every < 0
+                every *= nr * nx
+                every += off
+                every[gone] = never
+                if fill:  # the last column (no area) reads the bucket's own ending value (:meth:`_dp`)
+                    every[:, :, -1] = (np.arange(self.nb + 1)[:, None] * nr + np.arange(nr)[None, :]) * nx
+            rows = np.arange(self.cmin * len(self.srows))  # a block's rows [bucket * source] (the last's fewer)
+            firsts = rows * nx  # and their first cells
             blocks, lo = [], 0
             while lo <= self.nb:
                 hi = min(self.nb + 1, lo + self.cmin)
-                idx = np.arange(lo, hi)[None, :] - c
-                cells = np.where(idx >= 0, (idx * nr + dst) * nx + sa, never)
-                cells = np.concatenate((cells, np.full((1, hi - lo), never)))  # [move, bucket]
-                if self.single:  # [bucket, source, area], contiguous (a gather through a strided index copies it)
-                    cells = np.ascontiguousarray(np.moveaxis(cells[self.dense], -1, 0))
-                blocks.append((lo, hi, cells,
-                               self.base[lo:hi, self.srows].ravel(), np.arange((hi - lo) * len(self.srows))))
+                if single:
+                    cells = every[lo:hi]
+                else:
+                    idx = np.arange(lo, hi)[None, :] - c
+                    cells = np.where(idx >= 0, idx * (nr * nx) + off, never)
+                    cells = np.concatenate((cells, np.full((1, hi - lo), never)))  # and the row of no move
+                k = (hi - lo) * len(self.srows)
+                # the endings' values (the DP over the last column reads them in the table itself)
+                bv = None if fill else self.base[lo:hi, self.srows].ravel()
+                blocks.append((lo, hi, cells, bv, rows[:k], firsts[:k]))
                 lo = hi
             self._block_key, self._block_list = key, blocks
         return self._block_list
@@ -245,17 +306,23 @@ class WalkBound:
         pi, theta, stall, best = self._next, self._theta, self._stall, self.root
         target = lower if lower is not None and lower > NO else None
         r0 = self.row[START]
+        # a table of this call's that nothing reads any more (a step's that was not the best, or the best one before
+        # a better step's): the next step writes into it instead of fresh memory (a table is 0.1-0.3 MB at Level 1)
+        spare, ours = None, False
         for _ in range(iters):
             if self.settled:
                 break
             deadline.check()
-            h = self._dp(pi)
+            h, spare = self._dp(pi, spare), None
             self.steps += 1
             root = h[self.nb, r0, self.none] + pi.sum()
             counts = self._walk(h, pi)
             if root < best:
-                self._best_h, self.pi, best, stall = h, pi, root, 0
+                if ours:
+                    spare = self._best_h
+                self._best_h, self.pi, best, stall, ours = h, pi, root, 0, True
             else:
+                spare = h
                 stall += 1
                 if stall >= 2:
                     theta, stall = theta / 2, 0
