@@ -157,8 +157,9 @@ test_random_pipelines_agree_with_the_oracle_many = slow_twin(
 )
 
 
+@pytest.mark.parametrize("areas", [4, pytest.param(6, marks=pytest.mark.slow)])  # 6 areas: 2-3 s of CPU each
 @pytest.mark.parametrize("wrong", ["phi", "flags", "budget"])
-def test_a_too_tight_potential_is_caught(wrong, monkeypatch):
+def test_a_too_tight_potential_is_caught(wrong, areas, monkeypatch):
     """Φ, the flags' weights or the budget's price cut: the search prunes with a bound below what runs gain,
     and Z3 refuses the invariant; the run found is real (no better than the optimum)."""
     real = cert_lp.potential_bound
@@ -175,7 +176,7 @@ def test_a_too_tight_potential_is_caught(wrong, monkeypatch):
         return cert_lp.PotentialBound(pb.gb, pb.q, pb.vcell, budgets, pb.flags, pb.pos, pb.pcell, pb.phi, pb.root)
 
     monkeypatch.setattr(cert_lp, "potential_bound", tight)
-    m = _mission(6, 1)
+    m = _mission(areas, 1)
     want = survey_oracle(m, 1)[1]
     monkeypatch.setattr(cert, "RETRY", False)
     c = _certify(_survey_model(m, 1))

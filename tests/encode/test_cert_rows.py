@@ -94,16 +94,17 @@ def _lying(effects, wrong: str):
     return out
 
 
+@pytest.mark.parametrize("level", [1, pytest.param(2, marks=pytest.mark.slow)])  # Level 2: 4-5 s of CPU each
 @pytest.mark.parametrize("wrong", ["gain", "budget", "flag", "position"])
-def test_a_wrong_effect_is_refused_by_its_lemma(wrong, monkeypatch):
+def test_a_wrong_effect_is_refused_by_its_lemma(wrong, level, monkeypatch):
     """Each way an effect can lie is caught by Z3 on some edge (its case then goes to its query with P), and the
     optimum is still proven as before."""
     real = cert_rows.effects
     monkeypatch.setattr(cert_rows, "effects", lambda *a: _lying(real(*a), wrong))
     m = _mission(3, 1)
-    _, bs, goal, obj, gb = _parts(_survey_model(m, 2))
+    _, bs, goal, obj, gb = _parts(_survey_model(m, level))
     c = certify(bs, gb, goal, obj)
-    assert isinstance(c, Certificate) and c.proven and c.value == survey_oracle(m, 2)[1], c.stats
+    assert isinstance(c, Certificate) and c.proven and c.value == survey_oracle(m, level)[1], c.stats
     rows = c.stats["edge_rows"]
     assert rows["rows_lemma_failed"] > 0, rows
     if wrong in ("gain", "budget"):  # every edge that fires spends or gains: none is closed

@@ -17,6 +17,8 @@ from hypothesis import assume, given, settings
 from test_goals_horizon import _meets_first_at_its_end, goal_conditions, models
 
 from gravitas_smt.csp import load_model, parse_model
+from gravitas_smt.csp.compile import compile_system
+from gravitas_smt.csp.semantics import Semantics
 from gravitas_smt.goals.explicit_checker import ExplicitChecker
 from gravitas_smt.goals.manager import problem_of
 from gravitas_smt.goals.minimise import minimal_conflict
@@ -79,6 +81,18 @@ def test_bundled_models_answer_alike_on_both_systems(name):
     _same_answers(problem, every_subset=len(problem.goals.names) <= 5)
 
 
+#: the random models' compiled systems have a few dozen locations, rarely a few hundred; a draw whose process
+#: term grows (an internal choice under a recursive external choice) is refused here at this many terms, where
+#: ``compile_system``'s own cap (MAX_LOCATIONS, 20,000, or the term COMPILE_GROWTH nodes larger) takes 5-10 s
+#: of CPU per draw to refuse it (``docs/decisions/2026-12-18-fast-tier-4.md``)
+TERM_CAP = 2_000
+
+
+def _compiles_small(model) -> bool:
+    """The first assertion's process compiles to a transition system of at most TERM_CAP locations."""
+    return compile_system(Semantics(model), model.assertions[0].process, max_locations=TERM_CAP) is not None
+
+
 @settings(max_examples=3, deadline=None)  # the fast tier; 60 in the slow twin below
 @given(models(), goal_conditions.flatmap(lambda g: goal_conditions.map(lambda h: [g, h])))
 def test_random_models_answer_alike_on_both_systems(text, goals):
@@ -86,7 +100,9 @@ def test_random_models_answer_alike_on_both_systems(text, goals):
     would end), with Λ = ``x + y``."""
     assume(goals[0] != goals[1])
     text = re.sub(r"(?<!var) cost = [^;]*;", "", text)
-    problem = model_problem(parse_model(text), goals, objective="x + y")
+    model = parse_model(text)
+    assume(_compiles_small(model))
+    problem = model_problem(model, goals, objective="x + y")
     assume(isinstance(problem.system, TransitionSystem))
     assert problem.objective is not None
     _same_answers(problem, every_subset=True)

@@ -257,9 +257,17 @@ def _best_through(s: LabelSearch, prefix, done0: int, q0: int, keep) -> int:
     return best
 
 
-def test_node_lps_bound_every_plan_through_their_path():
+def _split(fast, slow):
+    """Seed sets for a test's two tiers: ``fast`` a few cheap seeds that meet the test's counts on their own, ``slow``
+    the test's former range (its Level 2 searches of a few hundred node LPs take seconds each), in the slow tier."""
+    return pytest.mark.parametrize("seeds", [pytest.param(tuple(fast), id="fast"),
+                                             pytest.param(slow, id="all", marks=pytest.mark.slow)])
+
+
+@_split((303, 307, 308, 309), range(300, 306))
+def test_node_lps_bound_every_plan_through_their_path(seeds):
     checked = 0
-    for _, _, s in searches(range(300, 306), n=4):
+    for _, _, s in searches(seeds, n=4):
         lp = _solved(s)
         if lp is not None:
             n, bad = _node_violations(s, lp)
@@ -381,9 +389,10 @@ def _dropped(s: LabelSearch) -> tuple[LPBound | None, int]:
     return lp, k
 
 
-def test_node_lps_without_the_slack_cuts_bound_every_plan_through_their_path():
+@_split((303, 309), range(300, 312))
+def test_node_lps_without_the_slack_cuts_bound_every_plan_through_their_path(seeds):
     checked = dropped = 0
-    for _, _, s in searches(range(300, 312), n=4):
+    for _, _, s in searches(seeds, n=4):
         lp, k = _dropped(s)
         if lp is not None:
             dropped += k
@@ -530,12 +539,13 @@ def test_a_shortest_path_that_stops_at_the_first_end_is_caught():
     assert wrong
 
 
-def test_node_lps_from_an_ancestors_basis_and_cut_off_at_what_is_needed_keep_every_plan_that_reaches_it():
+@_split((303, 309), range(300, 308))
+def test_node_lps_from_an_ancestors_basis_and_cut_off_at_what_is_needed_keep_every_plan_that_reaches_it(seeds):
     """A node LP started from its parent node's basis (``start``) and stopped at the objective bound it is asked for
     (``need``: the best plan through the path, or that plus 1) drops the path only when no plan through it reaches
     ``need``; where it keeps it, its bounds hold for every plan through the path (depth 2, both levels)."""
     checked = dropped = 0
-    for _, _, s in searches(range(300, 308), n=4):
+    for _, _, s in searches(seeds, n=4):
         lp = _solved(s)
         if lp is None:
             continue
