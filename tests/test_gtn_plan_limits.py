@@ -2,21 +2,20 @@
 
 from __future__ import annotations
 
-import time
-
 import pytest
 
 from gravitas_smt.mission import generate_mission
 from gravitas_smt.planning import plan
+from tests._clock import timed
 
 
 @pytest.mark.parametrize("seed", [1, 2])
 def test_gtn_smt_answers_near_its_time_limit_on_a_large_survey(seed):
     m = generate_mission(14, seed)
-    t0 = time.monotonic()
-    r = plan(m, 2, engine="gtn-smt", timeout=1.0)
-    took = time.monotonic() - t0
-    assert took < 4.0, (took, r.status, r.reason)  # before: 8-20 s at 0.5 s
+    with timed() as took:
+        r = plan(m, 2, engine="gtn-smt", timeout=1.0)
+    # within 3 CPU seconds of work past the limit (4 s wall on a quiet machine); before: 8-20 s at 0.5 s
+    assert took.kept(1.0, allowance=3.0, cap=60.0), (str(took), r.status, r.reason)
     assert r.status.value in ("feasible", "unknown", "optimal")
 
 

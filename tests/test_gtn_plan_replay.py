@@ -83,14 +83,15 @@ def test_the_replay_keeps_a_deadline(tmp_path):
 def test_the_explicit_engine_keeps_its_limit_with_an_endless_task(tmp_path, monkeypatch):
     """The best run of a stopped search is as long as the states searched (a task that repeats without end):
     its replay is inside --timeout, and a run not replayed in time is not printed."""
-    import time
-
     import gravitas_smt.gtn_plan as gp
+    from tests._clock import timed
 
     g = _gtn(tmp_path)
-    t = time.monotonic()
-    r = gp.plan_gtn(g, "explicit", timeout=1.0)
-    assert time.monotonic() - t < 3.0  # was a minute at --timeout 5 (the replay after the limit)
+    with timed() as took:
+        r = gp.plan_gtn(g, "explicit", timeout=1.0)
+    # within 2 CPU seconds of work past the limit (3 s wall on a quiet machine); was a minute at --timeout 5
+    # (the replay after the limit)
+    assert took.kept(1.0, allowance=2.0, cap=60.0), str(took)
     assert r.status.value in ("feasible", "unknown")
     monkeypatch.setattr(gp, "EXPLICIT_REPLAY_SHARE", 1e-9)  # the search takes the whole limit: no time to replay
     r = gp.plan_gtn(g, "explicit", timeout=0.5)

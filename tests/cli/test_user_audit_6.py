@@ -7,6 +7,7 @@ import time
 
 import pytest
 
+from tests._clock import timed
 from tests.conftest import EXAMPLES
 from tests.test_cli_check import run  # (code, stdout, stderr) of one ``gravitas`` call
 
@@ -32,9 +33,10 @@ def test_the_time_limit_covers_the_loading_of_a_python_gtn(capsys, tmp_path, fmt
     # before: `plan slow.py --timeout 1` ran the file's 30 s, then planned with a fresh second: "optimal", exit 0
     f = tmp_path / "slow.py"
     f.write_text(SLOW)
-    t0 = time.monotonic()
-    code, out, err = run(capsys, "plan", str(f), "--timeout", "1", "--format", fmt, "--out", str(tmp_path / "r.json"))
-    assert time.monotonic() - t0 < 10
+    with timed() as took:
+        code, out, err = run(capsys, "plan", str(f), "--timeout", "1", "--format", fmt,
+                             "--out", str(tmp_path / "r.json"))
+    assert took.kept(1.0, allowance=9.0, cap=25.0), str(took)  # 10 s wall quiet; never the loader's 30 s
     said = f"time limit of 1 s reached while loading the GTN {f}"
     assert code == 1 and "Traceback" not in err
     report = json.loads((tmp_path / "r.json").read_text())

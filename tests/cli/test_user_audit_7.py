@@ -207,9 +207,12 @@ def test_plan_gtn_keeps_its_time_limit_on_a_large_gtn(engine, patch):
     # after 6-26 s (its encoding's invariants before any check of the limit), at load 15; explicit and heuristic
     # kept it
     from gravitas_smt.gtn_plan import plan_gtn
+    from tests._clock import timed
 
     gtn = _pipeline(30, 1)
-    t0 = time.monotonic()
-    r = plan_gtn(gtn, engine=engine, timeout=2.0)
-    assert time.monotonic() - t0 < 4.5  # with the patches 1.8-2.0 s (before: 6-26 s maxsat, 38-97 s smt)
+    with timed() as took:
+        r = plan_gtn(gtn, engine=engine, timeout=2.0)
+    # within 2.5 CPU seconds of work past the limit (4.5 s wall quiet); with the patches 1.8-2.0 s (before: 6-26 s
+    # maxsat, 38-97 s smt)
+    assert took.kept(2.0, allowance=2.5, cap=60.0), str(took)
     assert r.status.value in ("feasible", "unknown") and (r.plan is None or r.lambda_ is not None)

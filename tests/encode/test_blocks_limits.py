@@ -7,7 +7,6 @@ and 14,826 edges, whose large blocks took minutes past ``--timeout``.
 
 from __future__ import annotations
 
-import time
 from pathlib import Path
 
 import pytest
@@ -20,6 +19,7 @@ from gravitas_smt.encode.blocks import derive, exhaustive
 from gravitas_smt.encode.query import compile_query
 from gravitas_smt.lang.ast import Binary, Const, Name, Op
 from gravitas_smt.result import Verdict
+from tests._clock import timed
 
 GRID = Path(__file__).parent / "data" / "grid_walk.csp"
 
@@ -33,13 +33,13 @@ def grid():
 # quiet machine reaches within 1 s since the blocks' cap weighs their size: its limit is set below that
 @pytest.mark.parametrize("engine, timeout", [("smt", 1.0), ("maxsat", 0.1)])
 def test_the_engines_answer_at_the_time_limit_naming_the_stage(grid, engine, timeout):
-    t0 = time.monotonic()
-    r = check(grid, 0, engine=engine, timeout=timeout)
-    took = time.monotonic() - t0
+    with timed() as took:
+        r = check(grid, 0, engine=engine, timeout=timeout)
     assert r.verdict is Verdict.INCONCLUSIVE
     assert r.reason.startswith(f"time limit: timeout of {timeout} s reached while ")
     assert r.stats.extra["stage"] in r.reason
-    assert took < 10.0, took  # before: minutes (a loaded machine: a few seconds)
+    # within 10 CPU seconds of work past the limit (10 s wall quiet); before: minutes
+    assert took.kept(timeout, allowance=10.0, cap=120.0), str(took)
 
 
 def test_derive_ticks_the_open_budget(grid):

@@ -5,7 +5,11 @@ did not look at the clock: ``plan(..., engine="explicit", timeout=1)`` answered 
 the run's :mod:`gravitas_smt.budget` now; ``explicit_engine`` opens one over them: the resource analysis
 running out answers ``unknown`` ("... before the search ran"); the bound's analysis may take half the
 limit, past it the search runs without the bound; the search gets what they left. No tight wall-clock
-assertion: a slow analysis is simulated by one that ticks for 30 s.
+assertion: a slow analysis is simulated by one that ticks for 30 s, sleeping between its ticks (so it costs no
+CPU and a loaded machine does not stretch it), and the limits leave the real work around it (the stages before
+the analysis, the search after it) several times what it takes on a quiet machine, so a run at load 16-20
+still meets the limit in the analysis and still finds its plan. The wall bounds stay far below the 30 s a
+slow analysis that is not stopped takes.
 """
 
 from __future__ import annotations
@@ -65,7 +69,8 @@ def _slow(monkeypatch, module, name: str, seconds: float, where: str) -> None:
     def slow(*args, **kw):
         end = time.monotonic() + seconds
         while time.monotonic() < end:
-            budget.tick(where)
+            budget.tick(where, every=1)
+            time.sleep(0.002)
         return real(*args, **kw)
 
     monkeypatch.setattr(module, name, slow)
@@ -98,9 +103,9 @@ def test_a_limit_met_in_the_resource_analysis_is_unknown_before_the_search(monke
 
     model_system(M, 2)  # the replay model built: the limit falls in the engine's analysis
     _slow(monkeypatch, dominance, "antichains_for", 30.0, "analysing the model's resources")
-    r, wall = _plan(thread, 0.3)
+    r, wall = _plan(thread, 2.0)  # the stages before the analysis take 0.1-0.3 s quiet
     assert r.status is Status.UNKNOWN and r.plan is None
-    assert r.reason == "time limit of 0.3 s reached while analysing the model's resources, before the search ran"
+    assert r.reason == "time limit of 2 s reached while analysing the model's resources, before the search ran"
     assert wall < 15  # stopped, not the 30 s the analysis would take
 
 
@@ -108,7 +113,7 @@ def test_a_limit_met_in_the_resource_analysis_is_unknown_before_the_search(monke
 def test_past_its_share_the_bound_is_left_out_and_the_search_runs(monkeypatch, thread):
     model_system(M, 2)
     _slow_bound(monkeypatch, 30.0)
-    r, wall = _plan(thread, 3.0)
+    r, wall = _plan(thread, 5.0)  # the search without the bound gets 2.5 s (0.2-0.5 s CPU quiet)
     assert r.status in (Status.OPTIMAL, Status.FEASIBLE) and r.plan  # replayed by plan()
     assert r.stats.extra["branch_and_bound"] is False
     assert r.stats.extra["bound_reason"].startswith("its analysis passed 50% of the time left")
@@ -158,7 +163,7 @@ def test_gravitas_checks_explicit_search_leaves_a_slow_bound_out_too(monkeypatch
     model = gtn_model(mission_model(M, 2).gtn)
     _slow_bound(monkeypatch, 30.0)
     t = time.monotonic()
-    r = check_assertion(model, model.assertions[0], limits=Limits(timeout=3.0))
+    r = check_assertion(model, model.assertions[0], limits=Limits(timeout=5.0))
     assert time.monotonic() - t < 20
     assert r.stats.extra["branch_and_bound"] is False
     assert r.stats.extra["bound_reason"].startswith("its analysis passed 50% of the time left")

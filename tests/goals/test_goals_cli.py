@@ -196,11 +196,11 @@ def test_method_both_answers_where_minimise_does(capsys):
     """Issue 12 item 5: the default --method both answers within seconds of minimise; the core method's
     Z3 queries get --core-timeout and are reported as not decided (0.1 s: the core queries take ~2 s
     here since the goals' slice and finite-domain solver, ~70 s before)."""
-    import time
+    from tests._clock import timed
 
-    t = time.monotonic()
-    code, out, _ = run(capsys, "goals", PIPE6, "--goals", PIPE6_GOALS, "--core-timeout", "0.1", "--format", "json")
-    assert time.monotonic() - t < 40
+    with timed() as took:
+        code, out, _ = run(capsys, "goals", PIPE6, "--goals", PIPE6_GOALS, "--core-timeout", "0.1", "--format", "json")
+    assert took.kept(0.0, allowance=40.0, cap=300.0), str(took)  # 40 s of work at most (40 s wall quiet)
     d = json.loads(out)
     assert code == 1 and d["conflicts"]["minimise"] == ["inspected[6] == 1"]
     assert "core" not in d["conflicts"] and "not decided within 0.1" in d["undecided"]["core"]

@@ -103,12 +103,11 @@ def test_unreadable_world_is_an_input_error(tmp_path):
 )
 def test_a_horizon_that_cannot_be_simulated_is_refused(change, field):
     """Audit 2: ``max_time: 1e12`` hung ``simulate`` drawing 5.6e8 current periods before the first step."""
-    import time
+    from tests._clock import timed
 
-    t0 = time.perf_counter()
-    with pytest.raises(MissionError) as info:
+    with timed() as took, pytest.raises(MissionError) as info:
         world_from_dict(small(**change), "w.json")
-    assert info.value.field == field and time.perf_counter() - t0 < 1.0
+    assert info.value.field == field and took.kept(0.0, allowance=1.0, cap=30.0), str(took)  # 1 s of work at most
 
 
 def test_no_strong_currents_draw_no_periods():

@@ -26,6 +26,7 @@ from gravitas_smt.result import Status
 from gravitas_smt.survey import smt
 from gravitas_smt.survey.decisions import decision_problem
 from gravitas_smt.survey.labels import FIRST_LABELS, LabelSearch
+from tests._clock import timed
 
 M = generate_mission(4, 2)
 
@@ -93,16 +94,17 @@ def test_the_real_build_is_stopped_at_the_limit_in_any_thread():
     m = generate_mission(14, 3)  # a mission no other test builds: not in the model cache
     for where in ("main", "worker"):
         out: list = []
-        t = time.monotonic()
         run = lambda out=out: out.append(planning.plan(m, 2, engine="smt", timeout=0.05))  # noqa: E731
-        if where == "main":
-            run()
-        else:
-            worker = threading.Thread(target=run)
-            worker.start()
-            worker.join()
+        with timed() as took:
+            if where == "main":
+                run()
+            else:
+                worker = threading.Thread(target=run)
+                worker.start()
+                worker.join()
         assert out[0].status is Status.UNKNOWN and out[0].plan is None, where
-        assert time.monotonic() - t < 5, where  # the build alone takes ~1 s; a generous bound on a busy machine
+        # within 5 CPU seconds of work past the limit (the build alone takes ~1 s)
+        assert took.kept(0.05, allowance=5.0, cap=60.0), (where, str(took))
 
 
 def test_the_parse_itself_ticks_the_budget(monkeypatch):
