@@ -130,7 +130,7 @@ def test_survey_optimum_is_proven_with_the_bound_and_agrees_with_the_oracle(n, s
     assert c.value == survey_oracle(m, level)[1]
 
 
-@settings(max_examples=3, deadline=None)  # the fast tier; 6 in the slow twin below
+@settings(max_examples=2, deadline=None)  # the fast tier; 6 in the slow twin below
 @given(st.integers(2, 4), st.integers(0, 10_000), st.sampled_from([1, 2]))
 def test_random_surveys_agree_with_the_oracle(n, seed, level):
     m = _mission(n, seed)

@@ -183,7 +183,7 @@ def _compositions(total: int, parts: int):
             yield (k, *rest)
 
 
-@settings(max_examples=30, deadline=None)
+@settings(max_examples=15, deadline=None)  # the fast tier; 600 in the slow twin below
 @given(wide_runs(), st.booleans(), st.sampled_from([1, 8]), st.sampled_from([(1, 1), (1, 2), (2, 3), (8, 32)]))
 def test_a_wide_front_in_three_and_four_dimensions_prunes_exactly_what_the_scan_does(vectors, supersede, index_at,
                                                                                      boxes):

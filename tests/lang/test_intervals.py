@@ -204,7 +204,7 @@ def _walked(walker, e):
     return super(IntervalWalker, walker).run(e)
 
 
-@settings(max_examples=400, deadline=None)
+@settings(max_examples=130, deadline=None)  # the fast tier; 400 in the slow twin below
 @given(EXPRS, st.lists(st.tuples(st.integers(0, 3), st.integers(0, 3)), min_size=6, max_size=6))
 def test_the_direct_valuation_answers_as_the_walk_for_both_valuations(e, widths):
     from gravitas_smt.lang.intervals import _Interval
@@ -213,6 +213,11 @@ def test_the_direct_valuation_answers_as_the_walk_for_both_valuations(e, widths)
     vals = {d.name: [(d.lo - w[0], d.hi + w[1]) for w in widths[:d.size]] for d in LAYOUT.decls if not d.is_bool}
     s = IntervalState(ENV, vals)
     assert s.value(e) == _walked(s._walker, e)
+
+
+test_the_direct_valuation_answers_as_the_walk_for_both_valuations_many = slow_twin(
+    test_the_direct_valuation_answers_as_the_walk_for_both_valuations, max_examples=400
+)
 
 
 def test_past_the_direct_depth_the_walk_answers_and_a_generator_override_is_never_bypassed():
