@@ -42,7 +42,9 @@ def test_no_position_is_no_bound():
         analyse_arcs(ts, None, Name("x"), "max")
 
 
-@pytest.mark.parametrize(("n", "seed"), [(2, 0), pytest.param(3, 1, marks=pytest.mark.slow)])
+# one segment fast (its inspection tabled as each of two would be); the former 2-segment case slow
+@pytest.mark.parametrize(("n", "seed"), [(1, 0), pytest.param(2, 0, marks=pytest.mark.slow),
+                                         pytest.param(3, 1, marks=pytest.mark.slow)])
 def test_arcs_keep_the_pipeline_optimum(n, seed):
     _, ts, _, goal, obj = _pipeline(n, seed)
     got = bmc_reaches(ts, goal, obj, "max", arcs=True, certificate=False, timeout=120)

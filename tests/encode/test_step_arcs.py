@@ -134,7 +134,9 @@ def test_a_too_tight_relaxation_is_caught(monkeypatch, slip):
     assert violations(prob, prob.horizon)
 
 
-@pytest.mark.parametrize(("n", "seed"), [(2, 0), pytest.param(3, 1, marks=pytest.mark.slow)])
+# one segment fast (its inspection tabled as each of two would be); the former 2-segment case slow
+@pytest.mark.parametrize(("n", "seed"), [(1, 0), pytest.param(2, 0, marks=pytest.mark.slow),
+                                         pytest.param(3, 1, marks=pytest.mark.slow)])
 def test_the_optimum_with_arc_rows_is_the_oracle(n, seed):
     prob = task_problem(family.pipeline(n, seed))
     for solver in ("fd", "lia"):
