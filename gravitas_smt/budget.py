@@ -88,6 +88,13 @@ def remaining() -> float | None:
     return max(stack[-1].deadline - time.perf_counter(), 0.0)
 
 
+def exhausted(margin: float = 0.01) -> bool:
+    """Whether the innermost budget has a time limit and at most ``margin`` seconds of it are left: a Z3
+    ``unknown`` then is the run's limit (Z3 got the time left as its timeout), not a give-up of the query's own."""
+    left = remaining()
+    return left is not None and left <= margin
+
+
 def query_ms(where: str, default_ms: int) -> int:
     """A Z3 query's timeout in ms under the innermost budget: ``default_ms``, lowered to the time left.
 

@@ -145,3 +145,18 @@ def test_a_budget_is_the_opening_threads_own():
         t.join(60)
     assert seen == {"limited": "timeout of 0.0 s reached while parsing", "free": None}
     budget.tick("parsing", every=1)  # every budget is closed again
+
+
+def test_exhausted_only_under_a_time_limit_with_no_time_left():
+    import time
+
+    from gravitas_smt import budget
+
+    assert not budget.exhausted()  # no budget open
+    with budget.limited(max_states=10):
+        assert not budget.exhausted()  # a budget without a time limit
+    with budget.limited(timeout=60):
+        assert not budget.exhausted()
+    with budget.limited(timeout=1e-6):
+        time.sleep(0.01)
+        assert budget.exhausted()

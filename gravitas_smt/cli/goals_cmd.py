@@ -207,23 +207,24 @@ def run_goals(args: argparse.Namespace) -> int:
         with Progress("gravitas goals", wanted(args)) as bar:
             # on the explicit engine the selection is a lookup in the search minimise needs too: first, so that
             # a time limit met later (the core method's proofs) still leaves the plan (the answers are the same)
-            selection = None
+            selection, limit = None, None
             if args.engine == "explicit":
                 bar.set("goal selection")
                 selection = select_goals(problem, engine=args.engine, horizon=args.horizon)
+                limit = _stopped(selection, STOPPED)
             bar.set(f"minimal conflicts ({method})")
             report = minimal_conflicts(
                 problem, method=method, engine=args.engine, horizon=args.horizon, enumerate=args.enumerate,
                 core_timeout=core_timeout,
             )
-            if selection is None and report.limit is None:
+            # the first limit met: the selection's when it ran first (the conflicts then had no time to start)
+            limit = limit or report.limit
+            if selection is None and limit is None:
                 bar.set("goal selection")
                 selection = select_goals(problem, engine=args.engine, horizon=args.horizon)
+                limit = _stopped(selection, STOPPED)
             elif selection is None:
                 selection = Selection(Status.UNKNOWN, reason=f"{STOPPED}not started")
-    # the first limit met: the selection's when it ran first (the conflicts then had no time to start)
-    limit = (selection.reason[len(STOPPED):] if (selection.reason or "").startswith(STOPPED) and
-             not selection.reason.startswith(f"{STOPPED}not started") else None) or report.limit
     out = _as_dict(args.model, problem, report, selection, limit, timeout)
     if gtn is not None:
         _name_tasks(out, selection, *gtn)
@@ -232,6 +233,11 @@ def run_goals(args: argparse.Namespace) -> int:
     else:
         print(_text(out))
     return 1 if limit is not None or not report.achievable else 0
+
+
+def _stopped(selection, prefix: str) -> str | None:
+    """Where the run's time limit stopped a selection (its reason after ``prefix``), None if it did not."""
+    return selection.reason[len(prefix):] if (selection.reason or "").startswith(prefix) else None
 
 
 def _not_built(args: argparse.Namespace, reason: str, timeout: float | None) -> int:

@@ -308,7 +308,7 @@ def _core_checker(problem: Problem, horizon: int | None, deadline: float | None,
         with budget.limited(timeout=max(deadline - time.monotonic(), 0.0)):
             return problem.checker("smt", horizon)
     except budget.LimitReached as exc:
-        if _run_out():
+        if budget.exhausted():  # the run's limit (the open budget, outside the core's own) has passed
             raise
         what = f"its Z3 unrolling and completeness bound still being built: {exc.where or 'the smt checker'}"
         timeout = CheckerTimeout(f"the core method did not decide within {seconds:g} s ({what})")
@@ -316,10 +316,6 @@ def _core_checker(problem: Problem, horizon: int | None, deadline: float | None,
         raise timeout from None
 
 
-def _run_out() -> bool:
-    """Whether the run's time limit (the open budget, outside the core's own) has passed."""
-    left = budget.remaining()
-    return left is not None and left <= 0.01
 
 
 def _cross_check(checkers: dict[str, Checker], conflicts: dict, enumerations: dict) -> None:

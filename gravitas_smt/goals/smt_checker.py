@@ -156,7 +156,7 @@ class SmtChecker(Checker):
             self.solver_note = f"lia (the finite-domain solver gave up: {self.solver.reason_unknown()})"
             self.finite = None
             self.solver = self._new_solver()
-        if result == z3.unknown and budget.remaining() is not None and budget.remaining() <= 0.01:
+        if result == z3.unknown and budget.exhausted():
             budget.tick(STAGE, every=1)  # the run's limit: it stops the run, not only this method
         if result == z3.unknown and self.deadline is not None and time.monotonic() >= self.deadline - 0.01:
             raise CheckerTimeout(f"Z3 ran out of time for goals {sorted(names)}")
@@ -225,7 +225,7 @@ class SmtChecker(Checker):
             value = z3.If(value, 1, 0)
         opt.maximize(value)
         result = opt.check()
-        if result == z3.unknown and budget.remaining() is not None and budget.remaining() <= 0.01:
+        if result == z3.unknown and budget.exhausted():
             self._stopped(opt, unrolling, cond, value, objective)
         if result == z3.unknown:
             raise SolverError(f"Z3 Optimize answered unknown ({opt.reason_unknown()})")
