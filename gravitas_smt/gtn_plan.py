@@ -753,6 +753,9 @@ def maxsat_engine(gtn: GTN, *, timeout: float | None = None, horizon: int | None
     # the stages' own limit: the greedy walk, wanted only where they stop (or fail), gets the rest
     limit = None if timeout is None else timeout - min(MAXSAT_GREEDY_RESERVE, 0.1 * timeout)
 
+    def left(floor: float) -> float | None:  # the stages' seconds left, at least ``floor`` (None: no limit)
+        return None if limit is None else max(floor, limit - (time.monotonic() - start))
+
     def greedy() -> None:  # the incumbent where no proof came (without a limit none is needed: nothing stops)
         nonlocal inc, where, inc_replay
         # by the limit, or (where a stage ran past its own) in a short walk after it: 5-20 ms on pipeline(30, s)
@@ -776,7 +779,7 @@ def maxsat_engine(gtn: GTN, *, timeout: float | None = None, horizon: int | None
 
     note = ""
     try:  # its leaves and invariants tick the budget: minutes on some models, before any other check of the limit
-        with budget.limited(None if timeout is None else max(0.0, limit - (time.monotonic() - start))):
+        with budget.limited(left(0.0)):
             enc = TaskMaxSAT(prob, **{**(encoding or {}), "unroll": False})
     except budget.LimitReached as exc:
         return stopped(f"{exc.where or 'the maxsat encoding'} did not finish")
@@ -822,16 +825,15 @@ def maxsat_engine(gtn: GTN, *, timeout: float | None = None, horizon: int | None
         return stopped("no time left for the linear search")
     greedy()  # the linear search starts above it (where the certificate's search gave no plan)
     try:  # the unrolling (its window dominance and steps) ticks the budget, the solver calls get the time left
-        with budget.limited(None if timeout is None else max(0.0, limit - (time.monotonic() - start))):
-            enc.check_faults(None if timeout is None else max(0.001, limit - (time.monotonic() - start)))
+        with budget.limited(left(0.0)):
+            enc.check_faults(left(0.001))
     except budget.LimitReached as exc:
         return stopped(f"{exc.where or 'the maxsat encoding'} did not finish")
     except ModelError as exc:
         if exc.trace or not str(exc).startswith(FAULTS_UNDECIDED):  # a fault found is the model's error
             raise _fired_again(gtn, exc) from None
         return stopped("the check for faults did not finish")
-    left = None if timeout is None else max(0.001, limit - (time.monotonic() - start))
-    best, proven, st = enc.solve(left, incumbent=None if inc is None else inc[1])
+    best, proven, st = enc.solve(left(0.001), incumbent=None if inc is None else inc[1])
     if inc is not None:
         extra["incumbent"] = st.get("incumbent")
         if best is None:
