@@ -56,7 +56,8 @@ def register(sub: argparse._SubParsersAction) -> None:
         metavar="N",
         help=f"explicit engine: stop (inconclusive) after N states (default {DEFAULT_MAX_STATES:,}; 0: no limit)",
     )
-    c.add_argument("--timeout", type=float, metavar="S", help="stop (inconclusive) after S seconds per assertion; loading the model has its own S")
+    c.add_argument("--timeout", type=float, metavar="S",
+                   help="stop (inconclusive) after S seconds per assertion; loading the model has its own S")
     c.add_argument("--max-horizon", type=int, metavar="K",
                    help="smt and maxsat engines: unroll at most K steps (an answer within K only, unless a proven "
                         "plan-length bound is at most K)")
